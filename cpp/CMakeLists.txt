@@ -1,0 +1,52 @@
+find_package(Eigen3 3.3 REQUIRED NO_MODULE)
+
+add_library(lambdatwist
+  src/p3p.cpp
+  src/quaternion.cpp
+  src/dataset.cpp
+  src/scoring.cpp)
+add_library(lambdatwist::lambdatwist ALIAS lambdatwist)
+target_compile_features(lambdatwist PUBLIC cxx_std_17)
+target_include_directories(lambdatwist PUBLIC
+  $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
+  $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
+target_link_libraries(lambdatwist PUBLIC Eigen3::Eigen)
+set_target_properties(lambdatwist PROPERTIES POSITION_INDEPENDENT_CODE ON)
+
+# The wasm build's floating-point semantics: no fused multiply-add, so native and wasm round
+# identically. -fno-math-errno only lets sqrt compile to one instruction; results are unchanged.
+if(CMAKE_CXX_COMPILER_ID MATCHES "GNU|Clang")
+  set(LAMBDATWIST_FP_FLAGS -ffp-contract=off -fno-math-errno)
+  target_compile_options(lambdatwist PRIVATE ${LAMBDATWIST_FP_FLAGS} -Wall -Wextra)
+  if(LAMBDATWIST_NATIVE_ARCH)
+    target_compile_options(lambdatwist PRIVATE -march=native)
+  endif()
+endif()
+
+if(LAMBDATWIST_BUILD_TOOLS)
+  add_executable(lambdatwist-native tools/lambdatwist_native.cpp)
+  target_link_libraries(lambdatwist-native PRIVATE lambdatwist)
+  target_compile_options(lambdatwist-native PRIVATE ${LAMBDATWIST_FP_FLAGS})
+endif()
+
+# Installed package: find_package(lambdatwist) then link lambdatwist::lambdatwist.
+include(GNUInstallDirs)
+include(CMakePackageConfigHelpers)
+install(TARGETS lambdatwist EXPORT lambdatwistTargets
+  ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR}
+  LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR})
+install(DIRECTORY include/lambdatwist DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
+if(LAMBDATWIST_BUILD_TOOLS)
+  install(TARGETS lambdatwist-native RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
+endif()
+install(EXPORT lambdatwistTargets NAMESPACE lambdatwist::
+  DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/lambdatwist)
+configure_package_config_file(cmake/lambdatwistConfig.cmake.in
+  ${CMAKE_CURRENT_BINARY_DIR}/lambdatwistConfig.cmake
+  INSTALL_DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/lambdatwist)
+write_basic_package_version_file(${CMAKE_CURRENT_BINARY_DIR}/lambdatwistConfigVersion.cmake
+  VERSION ${PROJECT_VERSION} COMPATIBILITY SameMajorVersion)
+install(FILES ${CMAKE_CURRENT_BINARY_DIR}/lambdatwistConfig.cmake
+  ${CMAKE_CURRENT_BINARY_DIR}/lambdatwistConfigVersion.cmake
+  DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/lambdatwist)
+install(FILES ${PROJECT_SOURCE_DIR}/LICENSE DESTINATION ${CMAKE_INSTALL_DATADIR}/licenses/lambdatwist)

@@ -1,0 +1,74 @@
+// The one synthetic data generator of the project (native tool, wasm module and bench all use
+// it), and the dataset file format.
+//
+// Samples are bit-identical on every platform for a given (dataset, seed): the generator uses
+// its own xoshiro256** stream, its own Gaussian (Marsaglia's polar method with a log built from
+// basic operations) and explicit scalar arithmetic, and the library is compiled without fused
+// multiply-add. Sample k of a stream does not depend on how many samples are requested.
+//
+// File format: headerless little-endian float64, 30 values per sample:
+//   y1 y2 y3 (9: unit bearings), x1 x2 x3 (9: world points), R (9, row-major), t (3),
+// with lambda_i y_i = R x_i + t.
+#pragma once
+
+#include <Eigen/Core>
+#include <cstddef>
+#include <cstdint>
+#include <string>
+#include <vector>
+
+namespace lambdatwist {
+
+struct Sample {
+    Eigen::Vector3d y[3];  // unit bearings
+    Eigen::Vector3d x[3];  // world points
+    Eigen::Matrix3d R;     // generating pose
+    Eigen::Vector3d t;
+};
+
+enum class Dataset {
+    generic,          // paper Sect. 4.1: (u, v) in [-1, 1]^2, depth in [0.1, 10]
+    narrow,           // AR marker: points within a tan(2 deg) square window, depth in [1, 50]
+    near_degenerate,  // generic, then x3 moved to 1e-3 |x1 - x2| off the line x1 x2
+    wide_depth,       // generic with depth in [0.1, 100]
+};
+
+constexpr int kSampleDoubles = 30;
+constexpr std::size_t kSampleBytes = kSampleDoubles * sizeof(double);
+
+const char* to_string(Dataset dataset);
+bool parse_dataset(const std::string& name, Dataset* dataset);  // "generic", "narrow", ...
+// Comma-separated list of the names parse_dataset accepts.
+const char* dataset_names();
+
+class SampleGenerator {
+public:
+    SampleGenerator(Dataset dataset, std::uint64_t seed);
+    Sample next();
+
+private:
+    double uniform(double lo, double hi);  // [lo, hi)
+    double normal();
+    std::uint64_t next_u64();
+    bool draw(Sample& s);  // one attempt; false if rejected
+
+    Dataset dataset_;
+    std::uint64_t state_[4];
+    bool has_spare_ = false;
+    double spare_ = 0;
+};
+
+std::vector<Sample> generate_samples(Dataset dataset, std::size_t n, std::uint64_t seed);
+
+void encode_sample(const Sample& s, double out[kSampleDoubles]);
+Sample decode_sample(const double in[kSampleDoubles]);
+
+// Little-endian conversion of whole samples (identity on little-endian hosts).
+void samples_to_bytes(const Sample* samples, std::size_t n, unsigned char* out);
+void bytes_to_samples(const unsigned char* in, std::size_t n, Sample* out);
+
+// Returns false and sets *error on I/O failure or a size that is not a multiple of 240 bytes.
+bool write_dataset_file(const std::string& path, const std::vector<Sample>& samples, std::string* error);
+bool read_dataset_file(const std::string& path, std::vector<Sample>* samples, std::string* error);
+
+}  // namespace lambdatwist

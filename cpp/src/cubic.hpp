@@ -1,0 +1,98 @@
+// One real root of a monic cubic  f(x) = x^3 + a x^2 + b x + c.
+//
+// Lambda Twist needs a single real root gamma of det(D1 + gamma D2) (Sect. 3.4). For data
+// from a real pose every real root gives a real pair of planes, so any root works in exact
+// arithmetic; numerically, the best conditioned root is the one with the largest |f'|. Of
+// three real roots r1 < r2 < r3, |f'(r2)| is always the smallest, and between r1 and r3 the
+// one on the far side of the inflection point x_i = -a/3 from f(x_i)'s sign is the more
+// isolated. When there is one real root it lies on that same side. So both methods below
+// return "the extreme root on the side opposite to sign(f(x_i))", and are interchangeable.
+//
+// With x = x_i + sign * u the problem becomes the rightmost root u* >= 0 of the depressed
+//   h(u) = u^3 + p u - Q,   p = b - a^2/3,   Q = |f(x_i)|,
+// which is convex on [0, inf) with h'(u*) >= 0: Newton from any start above u* decreases
+// monotonically to u*, and stops on its own when rounding makes h(u) <= 0.
+#pragma once
+
+#include <cmath>
+
+#include "portable_math.hpp"
+
+namespace lambdatwist::detail {
+
+struct DepressedCubic {
+    double xi;    // inflection point
+    double sign;  // root = xi + sign * u
+    double p, Q;
+};
+
+inline DepressedCubic depress_cubic(double a, double b, double c) {
+    DepressedCubic d;
+    d.xi = -a / 3.0;
+    d.p = b + a * d.xi;  // b - a^2/3
+    const double fxi = ((d.xi + a) * d.xi + b) * d.xi + c;
+    d.sign = fxi > 0 ? -1.0 : 1.0;
+    d.Q = std::fabs(fxi);
+    return d;
+}
+
+// Monotone Newton on h from u > u*; stops when h(u) <= 0 (rounding reached) or the step is
+// no longer positive. Bounded: at most `max_iter` steps.
+inline double newton_from_above(double u, double p, double Q, int max_iter) {
+    for (int i = 0; i < max_iter; ++i) {
+        const double u2 = u * u;
+        const double h = (u2 + p) * u - Q;
+        if (!(h > 0)) break;
+        const double dh = 3.0 * u2 + p;
+        const double step = h / dh;
+        if (!(step > 0)) break;
+        u -= step;
+    }
+    return u;
+}
+
+// One Newton step on the original cubic removes the cancellation in xi + sign * u.
+inline double polish_cubic_root(double x, double a, double b, double c) {
+    const double f = ((x + a) * x + b) * x + c;
+    const double df = (3.0 * x + 2.0 * a) * x + b;
+    if (df != 0) {
+        const double x1 = x - f / df;
+        if (std::isfinite(x1)) return x1;
+    }
+    return x;
+}
+
+inline double cubic_root_closed_form(double a, double b, double c) {
+    const DepressedCubic d = depress_cubic(a, b, c);
+    const double p3 = d.p / 3.0;
+    const double half_Q = 0.5 * d.Q;
+    const double disc = half_Q * half_Q + p3 * p3 * p3;
+    double u;
+    if (disc > 0) {
+        // One real root: u = A - p/(3A) with A^3 = Q/2 + sqrt(disc) > 0 (no cancellation in A).
+        const double A = portable_cbrt(half_Q + std::sqrt(disc));
+        u = A - p3 / A;
+        // Newton polish on h (here h' = 3u^2 + p > 0 at the single root).
+        for (int i = 0; i < 2; ++i) {
+            const double u2 = u * u;
+            const double dh = 3.0 * u2 + d.p;
+            if (dh > 0) u -= ((u2 + d.p) * u - d.Q) / dh;
+        }
+    } else {
+        // Three real roots (p < 0): u* lies in [sqrt(-p), 2 sqrt(-p/3)].
+        u = newton_from_above(2.0 * std::sqrt(-p3), d.p, d.Q, 8);
+    }
+    return polish_cubic_root(d.xi + d.sign * u, a, b, c);
+}
+
+inline double cubic_root_newton(double a, double b, double c) {
+    const DepressedCubic d = depress_cubic(a, b, c);
+    // Upper bounds on u*: cbrt(Q) when p >= 0; sqrt(-p) + cbrt(Q) when p < 0, since with
+    // s = sqrt(-p), k = cbrt(Q): h(s + k) = 2 s^2 k + 3 s k^2 >= 0.
+    double u0 = portable_cbrt(d.Q);
+    if (d.p < 0) u0 += std::sqrt(-d.p);
+    const double u = newton_from_above(u0, d.p, d.Q, 60);
+    return polish_cubic_root(d.xi + d.sign * u, a, b, c);
+}
+
+}  // namespace lambdatwist::detail

@@ -1,0 +1,287 @@
+#include "lambdatwist/dataset.hpp"
+
+#include <cmath>
+#include <cstring>
+#include <fstream>
+
+#include "lambdatwist/p3p.hpp"
+#include "portable_math.hpp"
+
+namespace lambdatwist {
+
+namespace {
+
+// Explicit scalar arithmetic: the evaluation order is fixed by the source, not by how a
+// vectorising library groups the sums, so every platform rounds identically.
+struct V3 {
+    double v[3];
+};
+double dot(const V3& a, const V3& b) { return a.v[0] * b.v[0] + a.v[1] * b.v[1] + a.v[2] * b.v[2]; }
+V3 scaled(const V3& a, double s) { return {{a.v[0] * s, a.v[1] * s, a.v[2] * s}}; }
+V3 sub(const V3& a, const V3& b) { return {{a.v[0] - b.v[0], a.v[1] - b.v[1], a.v[2] - b.v[2]}}; }
+V3 add(const V3& a, const V3& b) { return {{a.v[0] + b.v[0], a.v[1] + b.v[1], a.v[2] + b.v[2]}}; }
+V3 normalized(const V3& a) { return scaled(a, 1.0 / std::sqrt(dot(a, a))); }
+
+struct M3 {
+    double m[3][3];  // row-major
+};
+V3 mul(const M3& R, const V3& x) {
+    return {{R.m[0][0] * x.v[0] + R.m[0][1] * x.v[1] + R.m[0][2] * x.v[2],
+             R.m[1][0] * x.v[0] + R.m[1][1] * x.v[1] + R.m[1][2] * x.v[2],
+             R.m[2][0] * x.v[0] + R.m[2][1] * x.v[1] + R.m[2][2] * x.v[2]}};
+}
+V3 mul_transposed(const M3& R, const V3& x) {
+    return {{R.m[0][0] * x.v[0] + R.m[1][0] * x.v[1] + R.m[2][0] * x.v[2],
+             R.m[0][1] * x.v[0] + R.m[1][1] * x.v[1] + R.m[2][1] * x.v[2],
+             R.m[0][2] * x.v[0] + R.m[1][2] * x.v[1] + R.m[2][2] * x.v[2]}};
+}
+M3 rotation_of_unit_quaternion(double w, double x, double y, double z) {
+    return {{{1 - 2 * (y * y + z * z), 2 * (x * y - w * z), 2 * (x * z + w * y)},
+             {2 * (x * y + w * z), 1 - 2 * (x * x + z * z), 2 * (y * z - w * x)},
+             {2 * (x * z - w * y), 2 * (y * z + w * x), 1 - 2 * (x * x + y * y)}}};
+}
+
+Eigen::Vector3d to_eigen(const V3& a) { return Eigen::Vector3d(a.v[0], a.v[1], a.v[2]); }
+
+std::uint64_t splitmix64(std::uint64_t& x) {
+    std::uint64_t z = (x += 0x9e3779b97f4a7c15ull);
+    z = (z ^ (z >> 30)) * 0xbf58476d1ce4e5b9ull;
+    z = (z ^ (z >> 27)) * 0x94d049bb133111ebull;
+    return z ^ (z >> 31);
+}
+std::uint64_t rotl(std::uint64_t x, int k) { return (x << k) | (x >> (64 - k)); }
+
+// tan(2 degrees): the side of the narrow dataset's image window.
+constexpr double kTan2Deg = 0.034920769491747730;
+
+}  // namespace
+
+const char* to_string(Dataset dataset) {
+    switch (dataset) {
+        case Dataset::generic: return "generic";
+        case Dataset::narrow: return "narrow";
+        case Dataset::near_degenerate: return "near-degenerate";
+        case Dataset::wide_depth: return "wide-depth";
+    }
+    return "unknown";
+}
+
+const char* dataset_names() { return "generic, narrow, near-degenerate, wide-depth"; }
+
+bool parse_dataset(const std::string& name, Dataset* dataset) {
+    for (Dataset d : {Dataset::generic, Dataset::narrow, Dataset::near_degenerate, Dataset::wide_depth}) {
+        if (name == to_string(d)) {
+            *dataset = d;
+            return true;
+        }
+    }
+    return false;
+}
+
+SampleGenerator::SampleGenerator(Dataset dataset, std::uint64_t seed) : dataset_(dataset) {
+    std::uint64_t s = seed;
+    for (auto& word : state_) word = splitmix64(s);
+}
+
+std::uint64_t SampleGenerator::next_u64() {  // xoshiro256**
+    const std::uint64_t result = rotl(state_[1] * 5, 7) * 9;
+    const std::uint64_t t = state_[1] << 17;
+    state_[2] ^= state_[0];
+    state_[3] ^= state_[1];
+    state_[1] ^= state_[2];
+    state_[0] ^= state_[3];
+    state_[2] ^= t;
+    state_[3] = rotl(state_[3], 45);
+    return result;
+}
+
+double SampleGenerator::uniform(double lo, double hi) {
+    const double u = static_cast<double>(next_u64() >> 11) * 0x1.0p-53;  // [0, 1)
+    return lo + (hi - lo) * u;
+}
+
+double SampleGenerator::normal() {  // Marsaglia's polar method
+    if (has_spare_) {
+        has_spare_ = false;
+        return spare_;
+    }
+    double u, v, s;
+    do {
+        u = uniform(-1, 1);
+        v = uniform(-1, 1);
+        s = u * u + v * v;
+    } while (s >= 1 || s == 0);
+    const double f = std::sqrt(-2 * detail::portable_log(s) / s);
+    spare_ = v * f;
+    has_spare_ = true;
+    return u * f;
+}
+
+bool SampleGenerator::draw(Sample& s) {
+    // Uniform rotation: a normalised isotropic 4D Gaussian (Muller), as in Sect. 4.1.
+    double q[4];
+    for (double& c : q) c = normal();
+    const double qn2 = q[0] * q[0] + q[1] * q[1] + q[2] * q[2] + q[3] * q[3];
+    if (!(qn2 > 1e-20)) return false;
+    const double inv = 1.0 / std::sqrt(qn2);
+    const M3 R = rotation_of_unit_quaternion(q[0] * inv, q[1] * inv, q[2] * inv, q[3] * inv);
+    V3 t;
+    for (double& c : t.v) c = normal();
+
+    const bool narrow = dataset_ == Dataset::narrow;
+    const double zmin = narrow ? 1.0 : 0.1;
+    const double zmax = narrow ? 50.0 : (dataset_ == Dataset::wide_depth ? 100.0 : 10.0);
+    double cu = 0, cv = 0;
+    if (narrow) {
+        cu = uniform(-1, 1);
+        cv = uniform(-1, 1);
+    }
+    V3 x[3], y[3];
+    for (int i = 0; i < 3; ++i) {
+        double u, v;
+        if (narrow) {
+            u = cu + uniform(-0.5 * kTan2Deg, 0.5 * kTan2Deg);
+            v = cv + uniform(-0.5 * kTan2Deg, 0.5 * kTan2Deg);
+        } else {
+            u = uniform(-1, 1);
+            v = uniform(-1, 1);
+        }
+        const double z = uniform(zmin, zmax);
+        const V3 yh = {{u, v, 1.0}};
+        x[i] = mul_transposed(R, sub(scaled(yh, z), t));  // x = R^T (z (u, v, 1) - t)
+        y[i] = normalized(yh);
+    }
+
+    if (dataset_ == Dataset::near_degenerate) {
+        // x3 = x1 + alpha (x2 - x1) + 1e-3 |x2 - x1| p, p a random unit vector normal to the line.
+        const V3 d = sub(x[1], x[0]);
+        const double len = std::sqrt(dot(d, d));
+        const V3 dir = scaled(d, 1.0 / len);
+        const double alpha = uniform(-0.5, 1.5);
+        V3 g;
+        for (double& c : g.v) c = normal();
+        const V3 perp = sub(g, scaled(dir, dot(g, dir)));
+        const double pn2 = dot(perp, perp);
+        if (!(pn2 > 1e-20)) return false;
+        const V3 p = scaled(perp, 1.0 / std::sqrt(pn2));
+        x[2] = add(add(x[0], scaled(d, alpha)), scaled(p, 1e-3 * len));
+        const V3 cam = add(mul(R, x[2]), t);
+        if (!(cam.v[2] > 0)) return false;  // behind the camera
+        y[2] = normalized(cam);
+    }
+
+    for (int i = 0; i < 3; ++i) {
+        s.x[i] = to_eigen(x[i]);
+        s.y[i] = to_eigen(y[i]);
+    }
+    for (int r = 0; r < 3; ++r)
+        for (int c = 0; c < 3; ++c) s.R(r, c) = R.m[r][c];
+    s.t = to_eigen(t);
+    // Remove exactly degenerate configurations with the solver's own definition.
+    return check_p3p_input(s.y, s.x) == P3PStatus::ok;
+}
+
+Sample SampleGenerator::next() {
+    Sample s;
+    while (!draw(s)) {
+    }
+    return s;
+}
+
+std::vector<Sample> generate_samples(Dataset dataset, std::size_t n, std::uint64_t seed) {
+    SampleGenerator gen(dataset, seed);
+    std::vector<Sample> samples(n);
+    for (auto& s : samples) s = gen.next();
+    return samples;
+}
+
+void encode_sample(const Sample& s, double out[kSampleDoubles]) {
+    for (int i = 0; i < 3; ++i)
+        for (int k = 0; k < 3; ++k) {
+            out[3 * i + k] = s.y[i](k);
+            out[9 + 3 * i + k] = s.x[i](k);
+            out[18 + 3 * i + k] = s.R(i, k);
+        }
+    for (int k = 0; k < 3; ++k) out[27 + k] = s.t(k);
+}
+
+Sample decode_sample(const double in[kSampleDoubles]) {
+    Sample s;
+    for (int i = 0; i < 3; ++i)
+        for (int k = 0; k < 3; ++k) {
+            s.y[i](k) = in[3 * i + k];
+            s.x[i](k) = in[9 + 3 * i + k];
+            s.R(i, k) = in[18 + 3 * i + k];
+        }
+    for (int k = 0; k < 3; ++k) s.t(k) = in[27 + k];
+    return s;
+}
+
+void samples_to_bytes(const Sample* samples, std::size_t n, unsigned char* out) {
+    double values[kSampleDoubles];
+    for (std::size_t i = 0; i < n; ++i) {
+        encode_sample(samples[i], values);
+        for (int k = 0; k < kSampleDoubles; ++k) {
+            std::uint64_t bits;
+            std::memcpy(&bits, &values[k], 8);
+            for (int b = 0; b < 8; ++b) *out++ = static_cast<unsigned char>(bits >> (8 * b));
+        }
+    }
+}
+
+void bytes_to_samples(const unsigned char* in, std::size_t n, Sample* out) {
+    double values[kSampleDoubles];
+    for (std::size_t i = 0; i < n; ++i) {
+        for (int k = 0; k < kSampleDoubles; ++k) {
+            std::uint64_t bits = 0;
+            for (int b = 0; b < 8; ++b) bits |= static_cast<std::uint64_t>(*in++) << (8 * b);
+            std::memcpy(&values[k], &bits, 8);
+        }
+        out[i] = decode_sample(values);
+    }
+}
+
+bool write_dataset_file(const std::string& path, const std::vector<Sample>& samples, std::string* error) {
+    std::ofstream f(path, std::ios::binary | std::ios::trunc);
+    if (!f) {
+        *error = "cannot open " + path + " for writing";
+        return false;
+    }
+    std::vector<unsigned char> buffer(kSampleBytes * 4096);
+    for (std::size_t i = 0; i < samples.size(); i += 4096) {
+        const std::size_t n = std::min<std::size_t>(4096, samples.size() - i);
+        samples_to_bytes(samples.data() + i, n, buffer.data());
+        f.write(reinterpret_cast<const char*>(buffer.data()), static_cast<std::streamsize>(n * kSampleBytes));
+    }
+    if (!f) {
+        *error = "write to " + path + " failed";
+        return false;
+    }
+    return true;
+}
+
+bool read_dataset_file(const std::string& path, std::vector<Sample>* samples, std::string* error) {
+    std::ifstream f(path, std::ios::binary | std::ios::ate);
+    if (!f) {
+        *error = "cannot open " + path;
+        return false;
+    }
+    const std::streamoff size = f.tellg();
+    if (size < 0 || size % static_cast<std::streamoff>(kSampleBytes) != 0) {
+        *error = path + ": size " + std::to_string(size) + " bytes is not a multiple of " +
+                 std::to_string(kSampleBytes) + " (30 float64 per sample)";
+        return false;
+    }
+    f.seekg(0);
+    const std::size_t n = static_cast<std::size_t>(size) / kSampleBytes;
+    std::vector<unsigned char> bytes(static_cast<std::size_t>(size));
+    if (n > 0 && !f.read(reinterpret_cast<char*>(bytes.data()), size)) {
+        *error = "read from " + path + " failed";
+        return false;
+    }
+    samples->resize(n);
+    bytes_to_samples(bytes.data(), n, samples->data());
+    return true;
+}
+
+}  // namespace lambdatwist

@@ -1,0 +1,121 @@
+#include "lambdatwist/scoring.hpp"
+
+#include <Eigen/LU>
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <limits>
+
+namespace lambdatwist {
+
+double pose_error(const Sample& sample, const Eigen::Matrix3d& R, const Eigen::Vector3d& t) {
+    return (sample.t - t).cwiseAbs().sum() + (sample.R - R).cwiseAbs().sum();
+}
+
+bool pose_is_valid(const Sample& sample, const Eigen::Matrix3d& R, const Eigen::Vector3d& t) {
+    if (!R.allFinite() || !t.allFinite()) return false;
+    if (!(std::fabs(R.determinant() - 1) <= kValidityTolerance)) return false;
+    if (!((R.transpose() * R - Eigen::Matrix3d::Identity()).cwiseAbs().sum() <= kValidityTolerance)) return false;
+    for (int i = 0; i < 3; ++i)
+        if (!((R * sample.x[i] + t).dot(sample.y[i]) > 0)) return false;
+    return true;
+}
+
+SampleScore score_sample(const Sample& sample, const CameraPose* poses, int count) {
+    SampleScore score{std::numeric_limits<double>::infinity(), count, 0, 0, 0};
+    const CameraPose* kept[4];
+    int num_kept = 0;
+    for (int k = 0; k < count; ++k) {
+        const CameraPose& p = poses[k];
+        if (!pose_is_valid(sample, p.R, p.t)) {
+            ++score.invalid;
+            continue;
+        }
+        score.error = std::min(score.error, pose_error(sample, p.R, p.t));
+        bool duplicate = false;
+        for (int m = 0; m < num_kept && !duplicate; ++m)
+            duplicate = (kept[m]->R - p.R).cwiseAbs().sum() <= kUniqueThreshold;
+        if (duplicate) {
+            ++score.duplicates;
+        } else {
+            ++score.unique;
+            if (num_kept < 4) kept[num_kept++] = &p;
+        }
+    }
+    return score;
+}
+
+void AccuracyAccumulator::add(const SampleScore& s) {
+    ++totals_.samples;
+    if (s.error <= kSuccessThreshold)
+        ++totals_.successes;
+    else
+        ++totals_.failures;
+    totals_.solutions += s.solutions;
+    totals_.unique += s.unique;
+    totals_.duplicates += s.duplicates;
+    totals_.invalid += s.invalid;
+    errors_.push_back(s.error);
+}
+
+AccuracyReport AccuracyAccumulator::report() const {
+    AccuracyReport r = totals_;
+    if (r.samples == 0) return r;
+    r.mean_solutions = static_cast<double>(r.solutions) / static_cast<double>(r.samples);
+    std::vector<double> e = errors_;
+    auto percentile = [&](double p) {
+        // Nearest rank: the smallest error such that a fraction p of samples is at or below it.
+        std::size_t rank = static_cast<std::size_t>(std::ceil(p * static_cast<double>(e.size())));
+        rank = std::min(std::max<std::size_t>(rank, 1), e.size()) - 1;
+        std::nth_element(e.begin(), e.begin() + static_cast<std::ptrdiff_t>(rank), e.end());
+        return e[rank];
+    };
+    r.p50 = percentile(0.5);
+    r.p90 = percentile(0.9);
+    r.p99 = percentile(0.99);
+    r.p999 = percentile(0.999);
+    r.max_error = *std::max_element(e.begin(), e.end());
+    return r;
+}
+
+static std::string number(double v) {
+    if (!std::isfinite(v)) return "null";
+    char buf[32];
+    std::snprintf(buf, sizeof buf, "%.6g", v);
+    return buf;
+}
+
+std::string to_json(const AccuracyReport& r, const std::string& extra) {
+    char buf[512];
+    std::snprintf(buf, sizeof buf,
+                  "\"samples\":%llu,\"successes\":%llu,\"failures\":%llu,\"solutions\":%llu,"
+                  "\"mean_solutions\":%.6f,\"unique\":%llu,\"duplicates\":%llu,\"invalid\":%llu,",
+                  static_cast<unsigned long long>(r.samples), static_cast<unsigned long long>(r.successes),
+                  static_cast<unsigned long long>(r.failures), static_cast<unsigned long long>(r.solutions),
+                  r.mean_solutions, static_cast<unsigned long long>(r.unique),
+                  static_cast<unsigned long long>(r.duplicates), static_cast<unsigned long long>(r.invalid));
+    return "{" + extra + buf + "\"error_percentiles\":{\"p50\":" + number(r.p50) + ",\"p90\":" + number(r.p90) +
+           ",\"p99\":" + number(r.p99) + ",\"p99.9\":" + number(r.p999) + "},\"max_error\":" + number(r.max_error) +
+           "}";
+}
+
+std::string to_text(const AccuracyReport& r) {
+    char buf[1024];
+    std::snprintf(buf, sizeof buf,
+                  "samples         %llu\n"
+                  "successes       %llu\n"
+                  "failures        %llu\n"
+                  "mean solutions  %.6f\n"
+                  "unique          %llu\n"
+                  "duplicates      %llu\n"
+                  "invalid         %llu\n"
+                  "error p50 %s  p90 %s  p99 %s  p99.9 %s  max %s\n",
+                  static_cast<unsigned long long>(r.samples), static_cast<unsigned long long>(r.successes),
+                  static_cast<unsigned long long>(r.failures), r.mean_solutions,
+                  static_cast<unsigned long long>(r.unique), static_cast<unsigned long long>(r.duplicates),
+                  static_cast<unsigned long long>(r.invalid), number(r.p50).c_str(), number(r.p90).c_str(),
+                  number(r.p99).c_str(), number(r.p999).c_str(), number(r.max_error).c_str());
+    return buf;
+}
+
+}  // namespace lambdatwist

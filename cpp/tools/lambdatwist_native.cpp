@@ -1,0 +1,294 @@
+// lambdatwist-native: generate data sets, measure accuracy (paper Table 1) and time (Tables 1-2)
+// of the native Lambda Twist solver.
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <cstdlib>
+#include <cstring>
+#include <map>
+#include <string>
+#include <vector>
+
+#include "lambdatwist/dataset.hpp"
+#include "lambdatwist/p3p.hpp"
+#include "lambdatwist/scoring.hpp"
+
+using namespace lambdatwist;
+
+namespace {
+
+const char* kUsage =
+    "usage: lambdatwist-native <command> [options]\n"
+    "\n"
+    "commands:\n"
+    "  generate   --dataset NAME --samples N --seed S --output FILE\n"
+    "  accuracy   (--input FILE | --dataset NAME --samples N --seed S) [--json]\n"
+    "  bench      (--input FILE | --dataset NAME --samples N --seed S) [--repeat K] [--json]\n"
+    "  quaternion (--input FILE | --dataset NAME --samples N --seed S) [--json]\n"
+    "             accuracy of both quaternion methods against the generating rotation\n"
+    "\n"
+    "datasets: generic, narrow, near-degenerate, wide-depth (default generic)\n"
+    "solver options (accuracy, bench, quaternion): --cubic closed-form|newton,\n"
+    "  --quaternion rotation|correspondences, --refine N (Newton steps, default 3)\n";
+
+[[noreturn]] void fail(const std::string& message) {
+    std::fprintf(stderr, "lambdatwist-native: %s\n", message.c_str());
+    std::exit(2);
+}
+
+struct Args {
+    std::string command;
+    std::map<std::string, std::string> values;
+    bool json = false;
+
+    bool has(const std::string& k) const { return values.count(k) != 0; }
+    std::string get(const std::string& k, const std::string& fallback) const {
+        auto it = values.find(k);
+        return it == values.end() ? fallback : it->second;
+    }
+    unsigned long long number(const std::string& k, unsigned long long fallback) const {
+        if (!has(k)) return fallback;
+        const std::string& s = values.at(k);
+        char* end = nullptr;
+        const double v = std::strtod(s.c_str(), &end);  // accepts 1e6
+        if (end == s.c_str() || *end != '\0' || !(v >= 0) || v > 1e15 || v != std::floor(v))
+            fail("--" + k + " needs a non-negative integer, got '" + s + "'");
+        return static_cast<unsigned long long>(v);
+    }
+};
+
+Args parse_args(int argc, char** argv) {
+    if (argc < 2) {
+        std::fputs(kUsage, stderr);
+        std::exit(2);
+    }
+    Args args;
+    args.command = argv[1];
+    if (args.command == "--help" || args.command == "-h" || args.command == "help") {
+        std::fputs(kUsage, stdout);
+        std::exit(0);
+    }
+    static const char* kValued[] = {"dataset", "samples", "seed", "output", "input",
+                                    "repeat", "cubic", "quaternion", "refine"};
+    for (int i = 2; i < argc; ++i) {
+        std::string a = argv[i];
+        if (a == "--json") {
+            args.json = true;
+            continue;
+        }
+        if (a == "--help" || a == "-h") {
+            std::fputs(kUsage, stdout);
+            std::exit(0);
+        }
+        if (a.rfind("--", 0) != 0) fail("unexpected argument '" + a + "'");
+        std::string key = a.substr(2), value;
+        const auto eq = key.find('=');
+        if (eq != std::string::npos) {
+            value = key.substr(eq + 1);
+            key = key.substr(0, eq);
+        } else if (i + 1 < argc) {
+            value = argv[++i];
+        } else {
+            fail("--" + key + " needs a value");
+        }
+        if (std::find_if(std::begin(kValued), std::end(kValued), [&](const char* k) { return key == k; }) ==
+            std::end(kValued))
+            fail("unknown option --" + key);
+        args.values[key] = value;
+    }
+    return args;
+}
+
+Dataset dataset_of(const Args& args) {
+    Dataset d;
+    const std::string name = args.get("dataset", "generic");
+    if (!parse_dataset(name, &d)) fail("unknown dataset '" + name + "' (expected " + dataset_names() + ")");
+    return d;
+}
+
+P3POptions options_of(const Args& args) {
+    P3POptions o;
+    const std::string cubic = args.get("cubic", "closed-form");
+    if (cubic == "closed-form")
+        o.cubic = CubicRootMethod::closed_form;
+    else if (cubic == "newton")
+        o.cubic = CubicRootMethod::newton;
+    else
+        fail("--cubic must be closed-form or newton");
+    const std::string quat = args.get("quaternion", "rotation");
+    if (quat == "rotation")
+        o.quaternion = QuaternionMethod::from_rotation;
+    else if (quat == "correspondences")
+        o.quaternion = QuaternionMethod::from_correspondences;
+    else
+        fail("--quaternion must be rotation or correspondences");
+    o.refine_iterations = static_cast<int>(args.number("refine", 3));
+    return o;
+}
+
+// Source description for JSON output, e.g. "dataset":"generic","seed":1,
+std::string source_json(const Args& args) {
+    if (args.has("input")) return "\"input\":\"" + args.get("input", "") + "\",";
+    return std::string("\"dataset\":\"") + to_string(dataset_of(args)) + "\",\"seed\":" +
+           std::to_string(args.number("seed", 1)) + ",";
+}
+
+// Runs `fn` on every sample of the input file or of the generated stream, in order.
+template <typename Fn>
+void for_each_sample(const Args& args, Fn fn) {
+    if (args.has("input")) {
+        std::vector<Sample> samples;
+        std::string error;
+        if (!read_dataset_file(args.get("input", ""), &samples, &error)) fail(error);
+        for (const Sample& s : samples) fn(s);
+        return;
+    }
+    SampleGenerator gen(dataset_of(args), args.number("seed", 1));
+    const unsigned long long n = args.number("samples", 100000);
+    for (unsigned long long i = 0; i < n; ++i) fn(gen.next());
+}
+
+std::vector<Sample> load_samples(const Args& args) {
+    std::vector<Sample> samples;
+    if (args.has("input")) {
+        std::string error;
+        if (!read_dataset_file(args.get("input", ""), &samples, &error)) fail(error);
+    } else {
+        samples = generate_samples(dataset_of(args), args.number("samples", 100000), args.number("seed", 1));
+    }
+    if (samples.empty()) fail("no samples");
+    return samples;
+}
+
+int cmd_generate(const Args& args) {
+    if (!args.has("output")) fail("generate needs --output FILE");
+    const auto samples =
+        generate_samples(dataset_of(args), args.number("samples", 100000), args.number("seed", 1));
+    std::string error;
+    if (!write_dataset_file(args.get("output", ""), samples, &error)) fail(error);
+    std::fprintf(stderr, "wrote %zu %s samples to %s\n", samples.size(), to_string(dataset_of(args)),
+                 args.get("output", "").c_str());
+    return 0;
+}
+
+int cmd_accuracy(const Args& args) {
+    const P3POptions options = options_of(args);
+    AccuracyAccumulator acc;
+    CameraPose poses[4];
+    for_each_sample(args, [&](const Sample& s) {
+        const int n = p3p(s.y, s.x, poses, options);
+        acc.add(score_sample(s, poses, n));
+    });
+    const AccuracyReport r = acc.report();
+    if (args.json)
+        std::printf("%s\n", to_json(r, source_json(args)).c_str());
+    else
+        std::printf("%s", to_text(r).c_str());
+    return 0;
+}
+
+int cmd_bench(const Args& args) {
+    const P3POptions options = options_of(args);
+    const std::vector<Sample> samples = load_samples(args);
+    const unsigned long long repeat = std::max<unsigned long long>(1, args.number("repeat", 5));
+    std::vector<double> pass_ns;
+    CameraPose poses[4];
+    unsigned long long solutions = 0;
+    double sink = 0;
+    for (unsigned long long pass = 0; pass < repeat; ++pass) {
+        const auto t0 = std::chrono::steady_clock::now();
+        for (const Sample& s : samples) {
+            const int n = p3p(s.y, s.x, poses, options);
+            solutions += static_cast<unsigned>(n);
+            sink += poses[0].t(0);
+        }
+        const auto t1 = std::chrono::steady_clock::now();
+        pass_ns.push_back(std::chrono::duration<double, std::nano>(t1 - t0).count() /
+                          static_cast<double>(samples.size()));
+    }
+    std::vector<double> sorted = pass_ns;
+    std::sort(sorted.begin(), sorted.end());
+    double mean = 0;
+    for (double v : pass_ns) mean += v;
+    mean /= static_cast<double>(pass_ns.size());
+    const double median = sorted.size() % 2 ? sorted[sorted.size() / 2]
+                                            : 0.5 * (sorted[sorted.size() / 2 - 1] + sorted[sorted.size() / 2]);
+    if (args.json) {
+        std::printf(
+            "{%s\"samples\":%zu,\"repeat\":%llu,\"mean_ns\":%.2f,\"median_ns\":%.2f,\"min_ns\":%.2f,"
+            "\"max_ns\":%.2f,\"mean_solutions\":%.6f,\"checksum\":%.17g}\n",
+            source_json(args).c_str(), samples.size(), repeat, mean, median, sorted.front(), sorted.back(),
+            static_cast<double>(solutions) / static_cast<double>(samples.size() * repeat), sink);
+    } else {
+        std::printf("samples %zu x %llu passes\nmean    %.1f ns/solve\nmedian  %.1f ns\nmin     %.1f ns\n"
+                    "max     %.1f ns\n",
+                    samples.size(), repeat, mean, median, sorted.front(), sorted.back());
+    }
+    return 0;
+}
+
+// Angle (radians) between two unit quaternions, insensitive to sign: 2 acos |<p, q>| computed
+// stably as 2 atan2(|p - q|, |p + q|) after aligning signs.
+double quaternion_angle(Eigen::Vector4d p, const Eigen::Vector4d& q) {
+    if (p.dot(q) < 0) p = -p;
+    return 2 * std::atan2((p - q).norm(), (p + q).norm());
+}
+
+int cmd_quaternion(const Args& args) {
+    P3POptions options = options_of(args);
+    struct Stat {
+        std::vector<double> angles;
+        double sum = 0;
+    } stats[2];
+    CameraPose poses[4];
+    for_each_sample(args, [&](const Sample& s) {
+        const Eigen::Vector4d q_gen = rotation_to_quaternion(s.R);
+        for (int m = 0; m < 2; ++m) {
+            options.quaternion = m == 0 ? QuaternionMethod::from_rotation : QuaternionMethod::from_correspondences;
+            const int n = p3p(s.y, s.x, poses, options);
+            int best = -1;
+            double best_err = kSuccessThreshold;
+            for (int k = 0; k < n; ++k) {
+                const double e = pose_error(s, poses[k].R, poses[k].t);
+                if (e <= best_err) best_err = e, best = k;
+            }
+            if (best < 0) continue;  // a failure: no pose to compare
+            const double angle = quaternion_angle(poses[best].q, q_gen);
+            stats[m].angles.push_back(angle);
+            stats[m].sum += angle;
+        }
+    });
+    const char* names[2] = {"rotation", "correspondences"};
+    std::string json = "{" + source_json(args) + "\"methods\":[";
+    for (int m = 0; m < 2; ++m) {
+        auto& a = stats[m].angles;
+        if (a.empty()) fail("no successful samples");
+        std::sort(a.begin(), a.end());
+        const double mean = stats[m].sum / static_cast<double>(a.size());
+        const double p99 = a[static_cast<std::size_t>(0.99 * static_cast<double>(a.size() - 1))];
+        const double max = a.back();
+        char buf[256];
+        if (args.json) {
+            std::snprintf(buf, sizeof buf, "%s{\"name\":\"%s\",\"samples\":%zu,\"mean_rad\":%.3e,\"p99_rad\":%.3e,"
+                          "\"max_rad\":%.3e}", m ? "," : "", names[m], a.size(), mean, p99, max);
+            json += buf;
+        } else {
+            std::printf("%-16s samples %zu  angle to truth: mean %.3e  p99 %.3e  max %.3e rad\n", names[m], a.size(),
+                        mean, p99, max);
+        }
+    }
+    if (args.json) std::printf("%s]}\n", json.c_str());
+    return 0;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+    const Args args = parse_args(argc, argv);
+    if (args.command == "generate") return cmd_generate(args);
+    if (args.command == "accuracy") return cmd_accuracy(args);
+    if (args.command == "bench") return cmd_bench(args);
+    if (args.command == "quaternion") return cmd_quaternion(args);
+    fail("unknown command '" + args.command + "'\n" + kUsage);
+}
