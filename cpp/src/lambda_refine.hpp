@@ -26,10 +26,9 @@ inline LambdaResidual lambda_residual(const Eigen::Vector3d y[3], const double a
     return res;
 }
 
-// Returns the number of accepted steps.
-inline int refine_lambda(const Eigen::Vector3d y[3], const double a[3], Eigen::Vector3d& L, int max_steps) {
+// Refines L in place; returns the residual at the final L (its z_ij give the rotation).
+inline LambdaResidual refine_lambda(const Eigen::Vector3d y[3], const double a[3], Eigen::Vector3d& L, int max_steps) {
     LambdaResidual cur = lambda_residual(y, a, L);
-    int accepted = 0;
     for (int it = 0; it < max_steps && cur.norm2 > 0; ++it) {
         // J = 2 [ z12.y1  -z12.y2     0    ]   =: [ p  q  0 ]
         //       [ z13.y1     0    -z13.y3  ]      [ c  0  d ]
@@ -49,9 +48,8 @@ inline int refine_lambda(const Eigen::Vector3d y[3], const double a[3], Eigen::V
         if (!(res.norm2 < cur.norm2)) break;
         L = next;
         cur = res;
-        ++accepted;
     }
-    return accepted;
+    return cur;
 }
 
 }  // namespace lambdatwist::detail

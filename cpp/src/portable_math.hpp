@@ -5,28 +5,50 @@
 #pragma once
 
 #include <cmath>
+#include <cstdint>
+#include <cstring>
 
 namespace lambdatwist::detail {
 
-// Cube root of x for finite x (any sign). Relative error below 2 ulp.
+// Cube root of x for finite x (any sign). Relative error about 1 ulp.
 inline double portable_cbrt(double x) {
     if (x == 0.0 || !std::isfinite(x)) return x;
-    const double ax = std::fabs(x);
-    int e;
-    double m = std::frexp(ax, &e);  // ax = m * 2^e, m in [0.5, 1)
+    std::uint64_t bits;
+    std::memcpy(&bits, &x, 8);
+    const std::uint64_t sign = bits & 0x8000000000000000ull;
+    bits &= ~0x8000000000000000ull;
+    int shift = 0;  // subnormals: scale by 2^54 (a multiple of 3) first
+    if ((bits >> 52) == 0) {
+        double ax;
+        std::memcpy(&ax, &bits, 8);
+        ax *= 0x1p54;
+        std::memcpy(&bits, &ax, 8);
+        shift = 18;
+    }
+    int e = static_cast<int>(bits >> 52) - 1023;  // |x| = m 2^e, m in [1, 2)
     int r = e % 3;
     if (r < 0) r += 3;
-    m = std::ldexp(m, r);  // exact; m in [0.5, 4)
-    e -= r;                // now a multiple of 3
-    // Linear start (max relative error ~8% on [0.5, 4)), then three Halley steps
-    // (cubic convergence: 8e-2 -> 5e-4 -> 1e-10 -> below rounding).
-    double y = 0.6 + 0.4 * m;
+    e -= r;  // a multiple of 3
+    // m' = m 2^r in [1, 8): set the exponent field to r.
+    const std::uint64_t mbits = (bits & 0x000fffffffffffffull) | (static_cast<std::uint64_t>(1023 + r) << 52);
+    double m;
+    std::memcpy(&m, &mbits, 8);
+    // Least-squares quadratic start (relative error < 3.7%), then Halley steps (cubic
+    // convergence: 3.7e-2 -> 3.1e-5 -> 2e-14 -> rounding).
+    double y = 0.8015231020535905 + m * (0.24785613855325783 - 0.012732316238327763 * m);
     for (int i = 0; i < 3; ++i) {
         const double y3 = y * y * y;
         y = y * (y3 + 2.0 * m) / (2.0 * y3 + m);
     }
-    y = std::ldexp(y, e / 3);
-    return x < 0 ? -y : y;
+    // y * 2^(e/3 - shift), exact.
+    const std::uint64_t pbits = static_cast<std::uint64_t>(1023 + e / 3 - shift) << 52;
+    double p;
+    std::memcpy(&p, &pbits, 8);
+    y *= p;
+    std::memcpy(&bits, &y, 8);
+    bits |= sign;
+    std::memcpy(&y, &bits, 8);
+    return y;
 }
 
 // Natural logarithm for finite x > 0. Relative error about 1 ulp.
