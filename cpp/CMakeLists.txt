@@ -14,9 +14,10 @@ target_link_libraries(lambdatwist PUBLIC Eigen3::Eigen)
 set_target_properties(lambdatwist PROPERTIES POSITION_INDEPENDENT_CODE ON)
 
 # The wasm build's floating-point semantics: no fused multiply-add, so native and wasm round
-# identically. -fno-math-errno only lets sqrt compile to one instruction; results are unchanged.
+# identically. -fno-math-errno and -fno-trapping-math only let sqrt and comparisons compile to
+# single instructions and branchless selects; results are unchanged.
 if(CMAKE_CXX_COMPILER_ID MATCHES "GNU|Clang")
-  set(LAMBDATWIST_FP_FLAGS -ffp-contract=off -fno-math-errno)
+  set(LAMBDATWIST_FP_FLAGS -ffp-contract=off -fno-math-errno -fno-trapping-math)
   target_compile_options(lambdatwist PRIVATE ${LAMBDATWIST_FP_FLAGS} -Wall -Wextra)
   target_compile_definitions(lambdatwist PRIVATE EIGEN_DONT_VECTORIZE)
   if(LAMBDATWIST_NATIVE_ARCH)

@@ -70,14 +70,13 @@ inline double cubic_root_closed_form(double a, double b, double c) {
     double u;
     if (disc > 0) {
         // One real root: u = A - p/(3A) with A^3 = Q/2 + sqrt(disc) > 0 (no cancellation in A).
-        const double A = portable_cbrt(half_Q + std::sqrt(disc));
+        const double A = portable_cbrt(half_Q + std::sqrt(disc), 2);
         u = A - p3 / A;
-        // Newton polish on h (here h' = 3u^2 + p > 0 at the single root).
-        for (int i = 0; i < 2; ++i) {
-            const double u2 = u * u;
-            const double dh = 3.0 * u2 + d.p;
-            if (dh > 0) u -= ((u2 + d.p) * u - d.Q) / dh;
-        }
+        // One Newton polish on h (h' = 3u^2 + p > 0 at the single root) takes the 2e-14 of
+        // the cube root, or the cancellation in A - p/(3A) when p > 0, to rounding.
+        const double u2 = u * u;
+        const double dh = 3.0 * u2 + d.p;
+        if (dh > 0) u -= ((u2 + d.p) * u - d.Q) / dh;
     } else {
         // Three real roots (p < 0): u* lies in [sqrt(-p), 2 sqrt(-p/3)].
         u = newton_from_above(2.0 * std::sqrt(-p3), d.p, d.Q, 8);

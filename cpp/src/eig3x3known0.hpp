@@ -10,34 +10,37 @@
 // the null vector likewise from M's rows, and the third eigenvector as their cross product.
 #pragma once
 
-#include <Eigen/Core>
-#include <Eigen/Geometry>
 #include <cmath>
+
+#include "vec3.hpp"
 
 namespace lambdatwist::detail {
 
 struct Eig3x3Known0 {
-    Eigen::Vector3d v_big;    // eigenvector of sigma_big, |sigma_big| >= |sigma_small|
-    Eigen::Vector3d v_small;  // eigenvector of sigma_small
-    Eigen::Vector3d v_null;   // eigenvector of the known zero eigenvalue
+    Vec3 v_big;    // unit eigenvector of sigma_big, |sigma_big| >= |sigma_small|
+    Vec3 v_small;  // unit eigenvector of sigma_small
+    Vec3 v_null;   // unit eigenvector of the known zero eigenvalue
     double sigma_big;
     double sigma_small;
 };
 
 // Unit vector orthogonal to the rows r0, r1, r2 (assumed to span at most a plane): the
-// longest of their pairwise cross products, normalised. Zero vector if all rows are parallel.
-inline Eigen::Vector3d orthogonal_to_rows(const Eigen::Vector3d& r0, const Eigen::Vector3d& r1,
-                                          const Eigen::Vector3d& r2) {
-    const Eigen::Vector3d c01 = r0.cross(r1);
-    const Eigen::Vector3d c02 = r0.cross(r2);
-    const Eigen::Vector3d c12 = r1.cross(r2);
-    const double n01 = c01.squaredNorm(), n02 = c02.squaredNorm(), n12 = c12.squaredNorm();
-    if (n01 >= n02 && n01 >= n12) return n01 > 0 ? Eigen::Vector3d(c01 / std::sqrt(n01)) : c01;
-    if (n02 >= n12) return c02 / std::sqrt(n02);
-    return c12 / std::sqrt(n12);
+// longest of their pairwise cross products, normalised. Zero if all rows are parallel.
+inline Vec3 orthogonal_to_rows(const Vec3& r0, const Vec3& r1, const Vec3& r2) {
+    const Vec3 c01 = cross(r0, r1), c02 = cross(r0, r2), c12 = cross(r1, r2);
+    const double n01 = norm2(c01), n02 = norm2(c02), n12 = norm2(c12);
+    Vec3 c = c12;
+    double n = n12;
+    if (n01 >= n02 && n01 >= n12) {
+        c = c01, n = n01;
+    } else if (n02 >= n12) {
+        c = c02, n = n02;
+    }
+    return n > 0 ? c * (1 / std::sqrt(n)) : c;
 }
 
-inline Eig3x3Known0 eig3x3known0(const Eigen::Matrix3d& M) {
+// M symmetric; only its upper triangle is read.
+inline Eig3x3Known0 eig3x3known0(const Mat3& M) {
     const double m00 = M(0, 0), m01 = M(0, 1), m02 = M(0, 2);
     const double m11 = M(1, 1), m12 = M(1, 2), m22 = M(2, 2);
     const double trace = m00 + m11 + m22;
@@ -51,15 +54,13 @@ inline Eig3x3Known0 eig3x3known0(const Eigen::Matrix3d& M) {
     e.sigma_small = e.sigma_big != 0 ? minors / e.sigma_big : 0.0;
 
     const double s = e.sigma_big;
-    e.v_big = orthogonal_to_rows(Eigen::Vector3d(m00 - s, m01, m02), Eigen::Vector3d(m01, m11 - s, m12),
-                                 Eigen::Vector3d(m02, m12, m22 - s));
-    e.v_null = orthogonal_to_rows(Eigen::Vector3d(m00, m01, m02), Eigen::Vector3d(m01, m11, m12),
-                                  Eigen::Vector3d(m02, m12, m22));
+    e.v_big = orthogonal_to_rows({{m00 - s, m01, m02}}, {{m01, m11 - s, m12}}, {{m02, m12, m22 - s}});
+    Vec3 null = orthogonal_to_rows({{m00, m01, m02}}, {{m01, m11, m12}}, {{m02, m12, m22}});
     // Make the null vector exactly orthogonal to v_big before completing the basis.
-    e.v_null -= e.v_null.dot(e.v_big) * e.v_big;
-    const double nn = e.v_null.squaredNorm();
-    if (nn > 0) e.v_null /= std::sqrt(nn);
-    e.v_small = e.v_null.cross(e.v_big);
+    null = null - e.v_big * dot(null, e.v_big);
+    const double nn = norm2(null);
+    e.v_null = nn > 0 ? null * (1 / std::sqrt(nn)) : null;
+    e.v_small = cross(e.v_null, e.v_big);
     return e;
 }
 

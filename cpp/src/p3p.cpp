@@ -9,6 +9,7 @@
 
 #include "cubic.hpp"
 #include "eig3x3known0.hpp"
+#include "vec3.hpp"
 #include "lambda_refine.hpp"
 
 namespace lambdatwist {
@@ -32,6 +33,9 @@ const char* to_string(P3PStatus status) {
 
 namespace {
 
+using detail::Mat3;
+using detail::Vec3;
+
 // Relative size below which a configuration counts as exactly degenerate: distances between
 // points relative to the largest, and the sine of the triangle's angle at x1. Exact data
 // rounded to double sits near 1e-16, far below.
@@ -48,63 +52,96 @@ bool all_finite(const Vector3d v[3]) {
 // Validated, normalised problem. World points are rescaled by an exact power of two when their
 // squared distances would leave the comfortable range; t is scaled back at the end.
 struct Problem {
-    Vector3d y[3];
-    Vector3d x[3];
-    Vector3d e[3];  // x1 - x2, x1 - x3, x2 - x3
-    double a[3];    // a12, a13, a23
-    double b[3];    // b12, b13, b23
-    Vector3d normal;  // e[0] x e[1]: twice the triangle's area, oriented
-    double scale = 1.0;  // x_input = scale * x
+    Vec3 y[3];
+    Vec3 x[3];
+    Vec3 e[3];     // x1 - x2, x1 - x3, x2 - x3
+    double a[3];   // a12, a13, a23
+    double b[3];   // b12, b13, b23
+    double scale;  // x_input = scale * x
 };
 
 void set_points(Problem& pb) {
     pb.e[0] = pb.x[0] - pb.x[1], pb.e[1] = pb.x[0] - pb.x[2], pb.e[2] = pb.x[1] - pb.x[2];
-    for (int k = 0; k < 3; ++k) pb.a[k] = pb.e[k].squaredNorm();
+    for (int k = 0; k < 3; ++k) pb.a[k] = detail::norm2(pb.e[k]);
 }
 
 // The checks are arranged so that the common case costs a few comparisons: a NaN or an
-// infinity anywhere makes one of the range tests below fail, and only then is the input
-// examined value by value.
+// infinity anywhere makes one of the range tests fail, and only then is the input examined
+// value by value.
 P3PStatus prepare(const Vector3d bearings[3], const Vector3d points[3], Problem& pb) {
     for (int i = 0; i < 3; ++i) {
-        const double n2 = bearings[i].squaredNorm();
+        const Vec3 b = detail::vec3(bearings[i]);
+        const double n2 = detail::norm2(b);
         if (n2 > DBL_MIN && n2 < DBL_MAX) {
-            pb.y[i] = bearings[i] * (1 / std::sqrt(n2));
+            pb.y[i] = b * (1 / std::sqrt(n2));
             continue;
         }
         if (!all_finite(bearings) || !all_finite(points)) return P3PStatus::non_finite_input;
         const double m = bearings[i].cwiseAbs().maxCoeff();  // tiny or huge: rescale first
         if (!(m > 0)) return P3PStatus::zero_bearing;
-        pb.y[i] = (bearings[i] / m).normalized();
+        pb.y[i] = detail::normalized(b * (1 / m));
     }
-    for (int i = 0; i < 3; ++i) pb.x[i] = points[i];
+    for (int i = 0; i < 3; ++i) pb.x[i] = detail::vec3(points[i]);
+    pb.scale = 1;
     set_points(pb);
     if (!(pb.a[0] < 1e150 && pb.a[1] < 1e150 && pb.a[2] < 1e150 && pb.a[0] + pb.a[1] + pb.a[2] > 1e-150)) {
         if (!all_finite(points)) return P3PStatus::non_finite_input;
         double m = 0;
-        for (int i = 0; i < 3; ++i) m = std::fmax(m, pb.x[i].cwiseAbs().maxCoeff());
+        for (int i = 0; i < 3; ++i) m = std::fmax(m, points[i].cwiseAbs().maxCoeff());
         if (!(m > 0)) return P3PStatus::coincident_points;
         int e;
         std::frexp(m, &e);
         pb.scale = std::ldexp(1.0, e);
-        for (int i = 0; i < 3; ++i) pb.x[i] /= pb.scale;  // exact: a power of two
+        for (int i = 0; i < 3; ++i) pb.x[i] = pb.x[i] * (1 / pb.scale);  // exact: a power of two
         set_points(pb);
     }
-    pb.b[0] = pb.y[0].dot(pb.y[1]), pb.b[1] = pb.y[0].dot(pb.y[2]), pb.b[2] = pb.y[1].dot(pb.y[2]);
+    pb.b[0] = dot(pb.y[0], pb.y[1]), pb.b[1] = dot(pb.y[0], pb.y[2]), pb.b[2] = dot(pb.y[1], pb.y[2]);
     if (pb.b[0] > kParallelCosine || pb.b[1] > kParallelCosine || pb.b[2] > kParallelCosine)
         return P3PStatus::parallel_bearings;
-    const double amax = std::fmax(pb.a[0], std::fmax(pb.a[1], pb.a[2]));
-    const double amin = std::fmin(pb.a[0], std::fmin(pb.a[1], pb.a[2]));
+    const double* a = pb.a;  // all finite and positive here
+    const double amax = a[0] > a[1] ? (a[0] > a[2] ? a[0] : a[2]) : (a[1] > a[2] ? a[1] : a[2]);
+    const double amin = a[0] < a[1] ? (a[0] < a[2] ? a[0] : a[2]) : (a[1] < a[2] ? a[1] : a[2]);
     if (!(amin > kDegenerate * kDegenerate * amax)) return P3PStatus::coincident_points;
-    pb.normal = pb.e[0].cross(pb.e[1]);
-    if (!(pb.normal.squaredNorm() > kDegenerate * kDegenerate * pb.a[0] * pb.a[1])) return P3PStatus::collinear_points;
+    if (!(detail::norm2(cross(pb.e[0], pb.e[1])) > kDegenerate * kDegenerate * pb.a[0] * pb.a[1]))
+        return P3PStatus::collinear_points;
     return P3PStatus::ok;
 }
 
 // Index of the largest |v_k|.
-int argmax_abs(const Vector3d& v) {
-    const double a0 = std::fabs(v(0)), a1 = std::fabs(v(1)), a2 = std::fabs(v(2));
+int argmax_abs(const Vec3& v) {
+    const double a0 = std::fabs(v[0]), a1 = std::fabs(v[1]), a2 = std::fabs(v[2]);
     return (a0 >= a1 && a0 >= a2) ? 0 : (a1 >= a2 ? 1 : 2);
+}
+
+// 1/sqrt(s) for s = 1 + d with |d| small, from 1/sqrt(s0) of the nearby s0 = 1: one Newton
+// step, exact to O(d^2). Falls back to the square root when d is not small.
+double inv_sqrt_near_one(double s) {
+    const double d = s - 1;
+    return std::fabs(d) < 1e-4 ? 1 - 0.5 * d * (1 - 0.75 * d) : 1 / std::sqrt(s);
+}
+
+// Unit quaternion (w >= 0) of an orthonormal R (Shepperd; see quaternion.cpp for the general
+// version), normalised by one Newton step since R is orthonormal to rounding.
+Eigen::Vector4d quaternion_of(const Mat3& R) {
+    const double tr = R(0, 0) + R(1, 1) + R(2, 2);
+    const double cw = 1 + tr, cx = 1 + 2 * R(0, 0) - tr, cy = 1 + 2 * R(1, 1) - tr, cz = 1 + 2 * R(2, 2) - tr;
+    double q[4];
+    if (cw >= cx && cw >= cy && cw >= cz) {
+        const double r = std::sqrt(cw), f = 0.5 / r;
+        q[0] = 0.5 * r, q[1] = (R(2, 1) - R(1, 2)) * f, q[2] = (R(0, 2) - R(2, 0)) * f, q[3] = (R(1, 0) - R(0, 1)) * f;
+    } else if (cx >= cy && cx >= cz) {
+        const double r = std::sqrt(cx), f = 0.5 / r;
+        q[0] = (R(2, 1) - R(1, 2)) * f, q[1] = 0.5 * r, q[2] = (R(0, 1) + R(1, 0)) * f, q[3] = (R(0, 2) + R(2, 0)) * f;
+    } else if (cy >= cz) {
+        const double r = std::sqrt(cy), f = 0.5 / r;
+        q[0] = (R(0, 2) - R(2, 0)) * f, q[1] = (R(0, 1) + R(1, 0)) * f, q[2] = 0.5 * r, q[3] = (R(1, 2) + R(2, 1)) * f;
+    } else {
+        const double r = std::sqrt(cz), f = 0.5 / r;
+        q[0] = (R(1, 0) - R(0, 1)) * f, q[1] = (R(0, 2) + R(2, 0)) * f, q[2] = (R(1, 2) + R(2, 1)) * f, q[3] = 0.5 * r;
+    }
+    double s = inv_sqrt_near_one(q[0] * q[0] + q[1] * q[1] + q[2] * q[2] + q[3] * q[3]);
+    if (q[0] < 0) s = -s;
+    return Eigen::Vector4d(q[0] * s, q[1] * s, q[2] * s, q[3] * s);
 }
 
 }  // namespace
@@ -126,14 +163,13 @@ int p3p(const Vector3d bearings[3], const Vector3d points[3], CameraPose poses[4
         if (status) *status = input;
         return 0;
     }
-    const Vector3d* y = pb.y;
+    const Vec3* y = pb.y;
     const double a12 = pb.a[0], a13 = pb.a[1], a23 = pb.a[2];
     const double b12 = pb.b[0], b13 = pb.b[1], b23 = pb.b[2];
 
     // Eqs. (5)-(6): D1 = a23 M12 - a12 M23, D2 = a23 M13 - a13 M23.
-    Matrix3d D1, D2;
-    D1 << a23, -a23 * b12, 0, -a23 * b12, a23 - a12, a12 * b23, 0, a12 * b23, -a12;
-    D2 << a23, 0, -a23 * b13, 0, -a13, a13 * b23, -a23 * b13, a13 * b23, a23 - a13;
+    const Mat3 D1 = {{{a23, -a23 * b12, 0}, {-a23 * b12, a23 - a12, a12 * b23}, {0, a12 * b23, -a12}}};
+    const Mat3 D2 = {{{a23, 0, -a23 * b13}, {0, -a13, a13 * b23}, {-a23 * b13, a13 * b23, a23 - a13}}};
 
     // Eq. (10), corrected, expanded and divided by the common factor -a23 (only the root is
     // needed). s_ij = 1 - b_ij^2.
@@ -147,65 +183,67 @@ int p3p(const Vector3d bearings[3], const Vector3d points[3], CameraPose poses[4
     // D0 = D1 + gamma D2, or mu D1 + D2 when |c3| < |c0| (the reversed cubic in mu = 1/gamma is
     // the better conditioned one). The tau quadratic uses whichever of D1, D2 is farther from
     // D0: on the planes of D0, D1 = -gamma D2, so the nearer one nearly vanishes there.
-    Matrix3d D0;
-    const Matrix3d* Dq;
+    double w1 = 1, w2 = 0;  // D0 = w1 D1 + w2 D2
+    bool quadratic_on_d1 = false;
     auto root = [&](double a, double b, double c) {
         return options.cubic == CubicRootMethod::closed_form ? detail::cubic_root_closed_form(a, b, c)
                                                              : detail::cubic_root_newton(a, b, c);
     };
     if (c3 == 0) {
-        D0 = D2, Dq = &D1;
+        w1 = 0, w2 = 1, quadratic_on_d1 = true;
     } else if (c0 == 0) {
-        D0 = D1, Dq = &D2;
+        w1 = 1, w2 = 0;
     } else if (std::fabs(c3) >= std::fabs(c0)) {
         const double inv = 1 / c3;
-        const double g = root(c2 * inv, c1 * inv, c0 * inv);
-        D0 = D1 + g * D2;
-        Dq = std::fabs(g) <= 1 ? &D2 : &D1;
+        w2 = root(c2 * inv, c1 * inv, c0 * inv);
+        quadratic_on_d1 = std::fabs(w2) > 1;
     } else {
         const double inv = 1 / c0;
-        const double mu = root(c1 * inv, c2 * inv, c3 * inv);
-        D0 = mu * D1 + D2;
-        Dq = std::fabs(mu) <= 1 ? &D1 : &D2;
+        w1 = root(c1 * inv, c2 * inv, c3 * inv), w2 = 1;
+        quadratic_on_d1 = std::fabs(w1) <= 1;
     }
-    const Matrix3d& D = *Dq;
+    Mat3 D0;
+    for (int r = 0; r < 3; ++r)
+        for (int c = 0; c < 3; ++c) D0(r, c) = w1 * D1(r, c) + w2 * D2(r, c);
+    const Mat3& D = quadratic_on_d1 ? D1 : D2;
 
     // Sect. 3.5-3.6: D0 = sigma_b v_b v_b^T + sigma_s v_s v_s^T with opposite signs, so
     // Lambda^T D0 Lambda = 0 is the pair of planes n+- . Lambda = 0 with
-    // n+- = sqrt|sigma_b| v_b +- sqrt|sigma_s| v_s. (Written symmetrically, this needs no choice
-    // of which eigenvalue goes under the division in s = sqrt(-sigma_2 / sigma_1).)
+    // n+- = v_b +- sqrt(-sigma_s / sigma_b) v_s. (Written this way, no choice is needed of which
+    // eigenvalue goes under the division in the paper's s = sqrt(-sigma_2 / sigma_1).)
     const detail::Eig3x3Known0 eig = detail::eig3x3known0(D0);
     const bool opposite = (eig.sigma_big > 0) != (eig.sigma_small > 0) && eig.sigma_small != 0;
     const double ratio = opposite ? std::sqrt(eig.sigma_small / -eig.sigma_big) : 0.0;
-    const Vector3d normals[2] = {eig.v_big + ratio * eig.v_small, eig.v_big - ratio * eig.v_small};
+    const Vec3 normals[2] = {eig.v_big + eig.v_small * ratio, eig.v_big - eig.v_small * ratio};
     const int num_planes = ratio > 0 ? 2 : 1;  // a double plane would give every solution twice
 
-    // Rotation from orthonormal frames (Eqs. 17-21 made exactly orthogonal): the world frame
-    // G has the longest edge as first axis and the triangle's normal as third. The camera frame
-    // is built from the same edges z_ij = lambda_i y_i - lambda_j y_j = R e_ij, whose lengths
-    // |e_ij| and |e_p x e_s| are known here, so no square root is needed per pose.
+    // Rotation from orthonormal frames (Eqs. 17-21 made exactly orthogonal). The world frame G
+    // has the longest edge as first axis and the triangle's normal as third. The camera frame F
+    // is built the same way from z_ij = lambda_i y_i - lambda_j y_j = R e_ij, whose lengths are
+    // known here, so each pose needs no square root.
     const int primary = (a12 >= a13 && a12 >= a23) ? 0 : (a13 >= a23 ? 1 : 2);
     const int secondary = primary == 0 ? 1 : 0;
-    // Any two edges span the triangle: |e_p x e_s| = |e12 x e13| for every pair.
-    const Vector3d g3 = pb.e[primary].cross(pb.e[secondary]);
+    const Vec3 g3 = cross(pb.e[primary], pb.e[secondary]);
+    const double area2 = detail::norm2(g3);
     const double inv_len_p = 1 / std::sqrt(pb.a[primary]);
-    const double inv_len_n = 1 / std::sqrt(g3.squaredNorm());
-    Matrix3d G;
-    G.col(0) = pb.e[primary] * inv_len_p;
-    G.col(2) = g3 * inv_len_n;
-    G.col(1) = G.col(2).cross(G.col(0));
-    const Vector3d x_sum = pb.x[0] + pb.x[1] + pb.x[2];
+    const double inv_len_n = 1 / std::sqrt(area2);
+    Vec3 G[3];  // columns
+    G[0] = pb.e[primary] * inv_len_p;
+    G[2] = g3 * inv_len_n;
+    G[1] = cross(G[2], G[0]);
+    const Vec3 x_sum = pb.x[0] + pb.x[1] + pb.x[2];
 
     int count = 0;
     for (int plane = 0; plane < num_planes; ++plane) {
-        const Vector3d& n = normals[plane];
+        const Vec3& n = normals[plane];
         // Solve the plane for its largest coefficient (the paper always takes lambda_1, whose
         // coefficient s e1 - e0 in Eq. 13 can vanish): lambda_i = 1, lambda_j = tau,
         // lambda_k = alpha + beta tau.
         const int k = argmax_abs(n);
-        if (n(k) == 0) continue;
+        if (n[k] == 0) continue;
         const int i = k == 0 ? 1 : 0, j = k == 2 ? 1 : 2;
-        const double alpha = -n(i) / n(k), beta = -n(j) / n(k);
+        const double inv_nk = -1 / n[k];
+        const double alpha = n[i] * inv_nk, beta = n[j] * inv_nk;
         // (v0 + tau v1)^T D (v0 + tau v1) = A tau^2 + 2 B tau + C with v0 = e_i + alpha e_k,
         // v1 = e_j + beta e_k.
         const double A = D(j, j) + beta * (2 * D(j, k) + beta * D(k, k));
@@ -227,33 +265,50 @@ int p3p(const Vector3d bearings[3], const Vector3d points[3], CameraPose poses[4
         for (int r = 0; r < num_taus; ++r) {
             const double tau = taus[r];
             if (!(tau > 0 && tau < DBL_MAX)) continue;
-            Vector3d L;
-            L(i) = 1, L(j) = tau, L(k) = alpha + beta * tau;
-            if (!(L(k) > 0)) continue;
-            // Scale from Eq. (4), all three equations at once: sum_ij |l_i y_i - l_j y_j|^2 = sum a_ij.
-            const double q_sum = L(0) * (L(0) - 2 * b12 * L(1)) + L(1) * L(1) + L(0) * (L(0) - 2 * b13 * L(2)) +
-                                 L(2) * L(2) + L(1) * (L(1) - 2 * b23 * L(2)) + L(2) * L(2);
-            L *= std::sqrt((a12 + a13 + a23) / q_sum);
-            const detail::LambdaResidual res = detail::refine_lambda(y, pb.a, L, options.refine_iterations);
-            if (!(L(0) > 0 && L(1) > 0 && L(2) > 0)) continue;
+            Vec3 L;
+            L[i] = 1, L[j] = tau, L[k] = alpha + beta * tau;
+            if (!(L[k] > 0)) continue;
+            // Scale from Eq. (4), all three at once: sum_ij |l_i y_i - l_j y_j|^2 = sum_ij a_ij.
+            const double q_sum = 2 * (L[0] * L[0] + L[1] * L[1] + L[2] * L[2]) -
+                                 2 * (b12 * L[0] * L[1] + b13 * L[0] * L[2] + b23 * L[1] * L[2]);
+            L = L * std::sqrt((a12 + a13 + a23) / q_sum);
+            detail::LambdaResidual res;
+            detail::refine_lambda(y, pb.a, pb.b, L, options.refine_iterations, res);
+            if (!(L[0] > 0 && L[1] > 0 && L[2] > 0)) continue;
 
-            const Vector3d* z[3] = {&res.z12, &res.z13, &res.z23};
-            const Vector3d f1 = *z[primary] * inv_len_p;
-            const Vector3d f3 = z[primary]->cross(*z[secondary]) * inv_len_n;
-            Matrix3d F;
-            F.col(0) = f1, F.col(1) = f3.cross(f1), F.col(2) = f3;
-            CameraPose& pose = poses[count];
-            pose.R.noalias() = F * G.transpose();
-            pose.t = (L(0) * y[0] + L(1) * y[1] + L(2) * y[2] - pose.R * x_sum) * (1.0 / 3.0);
-            if (!(std::isfinite(pose.R.sum() + pose.t.sum()))) continue;
+            // F: f1 = z_p / |e_p|, f3 = (z_p x z_s) / |e_p x e_s|, each corrected to unit length
+            // by one Newton step (|z_p|^2 = a_p + r_p is known from the residual).
+            const Vec3& zp = res.z[primary];
+            const Vec3 f1 = zp * (inv_len_p * inv_sqrt_near_one(1 + res.r[primary] / pb.a[primary]));
+            Vec3 f3 = cross(zp, res.z[secondary]) * inv_len_n;
+            f3 = f3 * inv_sqrt_near_one(detail::norm2(f3));
+            const Vec3 f2 = cross(f3, f1);
+            // R = F G^T.
+            Mat3 R;
+            for (int row = 0; row < 3; ++row)
+                for (int col = 0; col < 3; ++col)
+                    R(row, col) = f1[row] * G[0][col] + f2[row] * G[1][col] + f3[row] * G[2][col];
+            // t from all three points: t = mean(lambda_i y_i - R x_i).
+            const Vec3 t = (y[0] * L[0] + y[1] * L[1] + y[2] * L[2] - R * x_sum) * (1.0 / 3.0);
+            double finite = t[0] + t[1] + t[2];
+            for (int row = 0; row < 3; ++row) finite += R(row, 0) + R(row, 1) + R(row, 2);
+            if (!std::isfinite(finite)) continue;
             bool duplicate = false;
-            for (int m = 0; m < count; ++m) duplicate |= (poses[m].R - pose.R).cwiseAbs().sum() <= 1e-6;
+            for (int m = 0; m < count && !duplicate; ++m) {
+                double d = 0;
+                for (int row = 0; row < 3; ++row)
+                    for (int col = 0; col < 3; ++col) d += std::fabs(poses[m].R(row, col) - R(row, col));
+                duplicate = d <= 1e-6;
+            }
             if (duplicate) continue;
+            CameraPose& pose = poses[count++];
+            for (int row = 0; row < 3; ++row)
+                for (int col = 0; col < 3; ++col) pose.R(row, col) = R(row, col);
+            pose.t = detail::to_eigen(t) * pb.scale;
             pose.q = options.quaternion == QuaternionMethod::from_rotation
-                         ? rotation_to_quaternion(pose.R)
-                         : quaternion_from_correspondences(F.col(0), G.col(0), F.col(2), G.col(2));
-            pose.t *= pb.scale;
-            ++count;
+                         ? quaternion_of(R)
+                         : quaternion_from_correspondences(detail::to_eigen(f1), detail::to_eigen(G[0]),
+                                                           detail::to_eigen(f3), detail::to_eigen(G[2]));
         }
     }
     if (status) *status = count > 0 ? P3PStatus::ok : P3PStatus::no_solution;

@@ -10,8 +10,9 @@
 
 namespace lambdatwist::detail {
 
-// Cube root of x for finite x (any sign). Relative error about 1 ulp.
-inline double portable_cbrt(double x) {
+// Cube root of x for finite x (any sign). Relative error about 1 ulp with 3 Halley steps,
+// 2e-14 with 2 (enough for a start that Newton polishes anyway).
+inline double portable_cbrt(double x, int halley_steps = 3) {
     if (x == 0.0 || !std::isfinite(x)) return x;
     std::uint64_t bits;
     std::memcpy(&bits, &x, 8);
@@ -36,7 +37,7 @@ inline double portable_cbrt(double x) {
     // Least-squares quadratic start (relative error < 3.7%), then Halley steps (cubic
     // convergence: 3.7e-2 -> 3.1e-5 -> 2e-14 -> rounding).
     double y = 0.8015231020535905 + m * (0.24785613855325783 - 0.012732316238327763 * m);
-    for (int i = 0; i < 3; ++i) {
+    for (int i = 0; i < halley_steps; ++i) {
         const double y3 = y * y * y;
         y = y * (y3 + 2.0 * m) / (2.0 * y3 + m);
     }

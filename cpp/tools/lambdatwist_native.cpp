@@ -30,7 +30,7 @@ const char* kUsage =
     "\n"
     "datasets: generic, narrow, near-degenerate, wide-depth (default generic)\n"
     "solver options (accuracy, bench, quaternion): --cubic closed-form|newton,\n"
-    "  --quaternion rotation|correspondences, --refine N (Newton steps, default 3)\n";
+    "  --quaternion rotation|correspondences, --refine N (max Newton steps, default 5)\n";
 
 [[noreturn]] void fail(const std::string& message) {
     std::fprintf(stderr, "lambdatwist-native: %s\n", message.c_str());
@@ -123,7 +123,7 @@ P3POptions options_of(const Args& args) {
         o.quaternion = QuaternionMethod::from_correspondences;
     else
         fail("--quaternion must be rotation or correspondences");
-    o.refine_iterations = static_cast<int>(args.number("refine", 3));
+    o.refine_iterations = static_cast<int>(args.number("refine", 5));
     return o;
 }
 

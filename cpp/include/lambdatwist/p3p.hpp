@@ -36,7 +36,8 @@ enum class CubicRootMethod {
 struct P3POptions {
     QuaternionMethod quaternion = QuaternionMethod::from_rotation;
     CubicRootMethod cubic = CubicRootMethod::closed_form;
-    int refine_iterations = 3;  // Newton steps on Eq. (4), each kept only if it lowers the residual
+    int refine_iterations = 5;  // at most this many Newton steps on Eq. (4), each kept only if it
+                                // lowers the residual; they stop once converged
 };
 
 // Writes up to four poses to `poses` (room for 4 is required) and returns how many. Bearings
