@@ -11,6 +11,7 @@
 #include "eig3x3known0.hpp"
 #include "vec3.hpp"
 #include "lambda_refine.hpp"
+#include "p3p_steps.hpp"
 
 namespace lambdatwist {
 
@@ -167,18 +168,12 @@ int p3p(const Vector3d bearings[3], const Vector3d points[3], CameraPose poses[4
     const double a12 = pb.a[0], a13 = pb.a[1], a23 = pb.a[2];
     const double b12 = pb.b[0], b13 = pb.b[1], b23 = pb.b[2];
 
-    // Eqs. (5)-(6): D1 = a23 M12 - a12 M23, D2 = a23 M13 - a13 M23.
-    const Mat3 D1 = {{{a23, -a23 * b12, 0}, {-a23 * b12, a23 - a12, a12 * b23}, {0, a12 * b23, -a12}}};
-    const Mat3 D2 = {{{a23, 0, -a23 * b13}, {0, -a13, a13 * b23}, {-a23 * b13, a13 * b23, a23 - a13}}};
-
-    // Eq. (10), corrected, expanded and divided by the common factor -a23 (only the root is
-    // needed). s_ij = 1 - b_ij^2.
-    const double s12 = 1 - b12 * b12, s13 = 1 - b13 * b13, s23 = 1 - b23 * b23;
-    const double t123 = 2 - 2 * b12 * b13 * b23;
-    const double c3 = a13 * (a23 * s13 - a13 * s23);
-    const double c2 = a12 * (a23 * s13 - 2 * a13 * s23) + a13 * (a23 * t123 - a13 * s23) - a23 * a23 * s13;
-    const double c1 = a12 * (a23 * t123 - a12 * s23 - 2 * a13 * s23) + a23 * (a13 * s12 - a23 * s12);
-    const double c0 = a12 * (a23 * s12 - a12 * s23);
+    // Eqs. (5)-(10): the two conics and the cubic det(D1 + gamma D2) = 0.
+    Mat3 D1, D2;
+    detail::conic_matrices(pb.a, pb.b, D1, D2);
+    double cc[4];
+    detail::cubic_coefficients(pb.a, pb.b, cc);
+    const double c0 = cc[0], c1 = cc[1], c2 = cc[2], c3 = cc[3];
 
     // D0 = D1 + gamma D2, or mu D1 + D2 when |c3| < |c0| (the reversed cubic in mu = 1/gamma is
     // the better conditioned one). The tau quadratic uses whichever of D1, D2 is farther from
@@ -249,19 +244,8 @@ int p3p(const Vector3d bearings[3], const Vector3d points[3], CameraPose poses[4
         const double A = D(j, j) + beta * (2 * D(j, k) + beta * D(k, k));
         const double B = D(i, j) + alpha * D(k, j) + beta * (D(i, k) + alpha * D(k, k));
         const double C = D(i, i) + alpha * (2 * D(i, k) + alpha * D(k, k));
-        double disc = B * B - A * C;
-        if (disc < 0) {
-            if (disc < -1e-12 * (B * B + std::fabs(A * C))) continue;  // complex pair
-            disc = 0;  // a double root pushed below zero by rounding: keep it, once
-        }
         double taus[2];
-        int num_taus;
-        if (disc == 0) {
-            taus[0] = -B / A, num_taus = 1;
-        } else {
-            const double qq = -(B + std::copysign(std::sqrt(disc), B));
-            taus[0] = qq / A, taus[1] = C / qq, num_taus = 2;
-        }
+        const int num_taus = detail::real_quadratic_roots(A, B, C, taus);
         for (int r = 0; r < num_taus; ++r) {
             const double tau = taus[r];
             if (!(tau > 0 && tau < DBL_MAX)) continue;
