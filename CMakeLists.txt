@@ -9,6 +9,11 @@ if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
   set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
 endif()
 
+# Shared by the library, the tool and the tests (see cpp/CMakeLists.txt for why).
+if(CMAKE_CXX_COMPILER_ID MATCHES "GNU|Clang")
+  set(LAMBDATWIST_FP_FLAGS -ffp-contract=off -fno-math-errno -fno-trapping-math)
+endif()
+
 add_subdirectory(cpp)
 
 if(LAMBDATWIST_BUILD_TESTS)

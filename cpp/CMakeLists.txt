@@ -1,4 +1,5 @@
 find_package(Eigen3 3.3 REQUIRED NO_MODULE)
+include(GNUInstallDirs)
 
 add_library(lambdatwist
   src/p3p.cpp
@@ -17,7 +18,6 @@ set_target_properties(lambdatwist PROPERTIES POSITION_INDEPENDENT_CODE ON)
 # identically. -fno-math-errno and -fno-trapping-math only let sqrt and comparisons compile to
 # single instructions and branchless selects; results are unchanged.
 if(CMAKE_CXX_COMPILER_ID MATCHES "GNU|Clang")
-  set(LAMBDATWIST_FP_FLAGS -ffp-contract=off -fno-math-errno -fno-trapping-math)
   target_compile_options(lambdatwist PRIVATE ${LAMBDATWIST_FP_FLAGS} -Wall -Wextra)
   target_compile_definitions(lambdatwist PRIVATE EIGEN_DONT_VECTORIZE)
   if(LAMBDATWIST_NATIVE_ARCH)
@@ -32,7 +32,6 @@ if(LAMBDATWIST_BUILD_TOOLS)
 endif()
 
 # Installed package: find_package(lambdatwist) then link lambdatwist::lambdatwist.
-include(GNUInstallDirs)
 include(CMakePackageConfigHelpers)
 install(TARGETS lambdatwist EXPORT lambdatwistTargets
   ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR}

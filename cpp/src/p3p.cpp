@@ -206,9 +206,17 @@ int p3p(const Vector3d bearings[3], const Vector3d points[3], CameraPose poses[4
     // Lambda^T D0 Lambda = 0 is the pair of planes n+- . Lambda = 0 with
     // n+- = v_b +- sqrt(-sigma_s / sigma_b) v_s. (Written this way, no choice is needed of which
     // eigenvalue goes under the division in the paper's s = sqrt(-sigma_2 / sigma_1).)
+    // If both eigenvalues have the same sign, D0's "planes" are a complex-conjugate pair: the
+    // conics then meet in no real point (with a real solution present, every real root of the
+    // cubic gives a real pair), so there is no pose. A same-sign sigma_small at rounding level
+    // is a rank-one D0, a double plane.
     const detail::Eig3x3Known0 eig = detail::eig3x3known0(D0);
-    const bool opposite = (eig.sigma_big > 0) != (eig.sigma_small > 0) && eig.sigma_small != 0;
-    const double ratio = opposite ? std::sqrt(eig.sigma_small / -eig.sigma_big) : 0.0;
+    const double sigma_ratio = eig.sigma_small / -eig.sigma_big;  // >= 0 for opposite signs
+    if (!(sigma_ratio >= -1e-12)) {
+        if (status) *status = P3PStatus::no_solution;
+        return 0;
+    }
+    const double ratio = sigma_ratio > 0 ? std::sqrt(sigma_ratio) : 0.0;
     const Vec3 normals[2] = {eig.v_big + eig.v_small * ratio, eig.v_big - eig.v_small * ratio};
     const int num_planes = ratio > 0 ? 2 : 1;  // a double plane would give every solution twice
 
@@ -227,6 +235,7 @@ int p3p(const Vector3d bearings[3], const Vector3d points[3], CameraPose poses[4
     G[2] = g3 * inv_len_n;
     G[1] = cross(G[2], G[0]);
     const Vec3 x_sum = pb.x[0] + pb.x[1] + pb.x[2];
+    const double a_sum = a12 + a13 + a23;
 
     int count = 0;
     for (int plane = 0; plane < num_planes; ++plane) {
@@ -255,10 +264,11 @@ int p3p(const Vector3d bearings[3], const Vector3d points[3], CameraPose poses[4
             // Scale from Eq. (4), all three at once: sum_ij |l_i y_i - l_j y_j|^2 = sum_ij a_ij.
             const double q_sum = 2 * (L[0] * L[0] + L[1] * L[1] + L[2] * L[2]) -
                                  2 * (b12 * L[0] * L[1] + b13 * L[0] * L[2] + b23 * L[1] * L[2]);
-            L = L * std::sqrt((a12 + a13 + a23) / q_sum);
+            L = L * std::sqrt(a_sum / q_sum);
             detail::LambdaResidual res;
             detail::refine_lambda(y, pb.a, pb.b, L, options.refine_iterations, res);
-            if (!(L[0] > 0 && L[1] > 0 && L[2] > 0)) continue;
+            // A root that Newton could not bring onto Eq. (4) is not a solution.
+            if (!(L[0] > 0 && L[1] > 0 && L[2] > 0 && res.norm2 <= 1e-10 * a_sum * a_sum)) continue;
 
             // F: f1 = z_p / |e_p|, f3 = (z_p x z_s) / |e_p x e_s|, each corrected to unit length
             // by one Newton step (|z_p|^2 = a_p + r_p is known from the residual).

@@ -10,7 +10,7 @@
 
 namespace lambdatwist::detail {
 
-// Cube root of x for finite x (any sign). Relative error about 1 ulp with 3 Halley steps,
+// Cube root of x for finite x (any sign). Relative error within a few ulp with 3 Halley steps,
 // 2e-14 with 2 (enough for a start that Newton polishes anyway).
 inline double portable_cbrt(double x, int halley_steps = 3) {
     if (x == 0.0 || !std::isfinite(x)) return x;

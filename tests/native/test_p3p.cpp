@@ -1,0 +1,291 @@
+// The solver end to end: every pose reproduces its input, the truth is found, and bad input
+// yields zero poses with the right status and no stray writes.
+#include <gtest/gtest.h>
+
+#include <Eigen/Dense>
+#include <cmath>
+#include <cstring>
+#include <limits>
+#include <random>
+#include <set>
+#include <string>
+
+#include "lambdatwist/dataset.hpp"
+#include "lambdatwist/p3p.hpp"
+#include "lambdatwist/scoring.hpp"
+
+using namespace lambdatwist;
+using Eigen::Vector3d;
+
+namespace {
+
+constexpr double kInf = std::numeric_limits<double>::infinity();
+constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
+
+// Residual of Eq. (1) for one pose, relative: max_i |v_i - (v_i . y_i) y_i| / |v_i|, v_i = R x_i + t.
+double reprojection_residual(const CameraPose& p, const Vector3d y[3], const Vector3d x[3], bool* in_front) {
+    double worst = 0;
+    *in_front = true;
+    for (int i = 0; i < 3; ++i) {
+        const Vector3d v = p.R * x[i] + p.t;
+        const Vector3d yn = y[i].normalized();
+        const double lambda = v.dot(yn);
+        *in_front = *in_front && lambda > 0;
+        worst = std::max(worst, (v - lambda * yn).norm() / v.norm());
+    }
+    return worst;
+}
+
+void expect_valid_pose(const CameraPose& p, const Vector3d y[3], const Vector3d x[3]) {
+    bool in_front;
+    EXPECT_LE(reprojection_residual(p, y, x, &in_front), 1e-9);
+    EXPECT_TRUE(in_front);
+    EXPECT_LE((p.R.transpose() * p.R - Eigen::Matrix3d::Identity()).cwiseAbs().maxCoeff(), 1e-9);
+    EXPECT_NEAR(p.R.determinant(), 1, 1e-9);
+    EXPECT_NEAR(p.q.norm(), 1, 1e-12);
+    EXPECT_GE(p.q(0), 0);
+    EXPECT_LE((quaternion_to_rotation(p.q) - p.R).cwiseAbs().maxCoeff(), 1e-9);
+    EXPECT_LE((p.center() + p.R.transpose() * p.t).norm(), 1e-9 * (1 + p.t.norm()));
+}
+
+// A simple well-conditioned problem: camera at the origin looking down +z.
+void simple_problem(Vector3d y[3], Vector3d x[3]) {
+    x[0] = Vector3d(0, 0, 5), x[1] = Vector3d(1, 0, 6), x[2] = Vector3d(0, 1, 4);
+    for (int i = 0; i < 3; ++i) y[i] = x[i].normalized();
+}
+
+}  // namespace
+
+// Well-conditioned data: every pose meets the bounds. Narrow and near-degenerate data are
+// ill-conditioned (a 2-degree window; a third point 1e-3 off the line): there the rotation
+// about the long edge is only as good as the data's rounding allows, so the 1e-9 residual
+// bound holds for all but a small fraction of poses, and a looser one for all.
+TEST(P3P, EveryPoseReproducesItsInputOnEveryDataset) {
+    struct Case {
+        Dataset d;
+        double max_fraction_over;  // of poses with residual above 1e-9
+        double worst;
+    };
+    for (const Case& c : {Case{Dataset::generic, 0, 1e-9}, Case{Dataset::wide_depth, 0, 1e-9},
+                          Case{Dataset::narrow, 1e-4, 1e-6}, Case{Dataset::near_degenerate, 1e-3, 1e-4}}) {
+        SCOPED_TRACE(to_string(c.d));
+        SampleGenerator gen(c.d, 11);
+        CameraPose poses[4];
+        int total = 0, over = 0;
+        for (int s = 0; s < 50000; ++s) {
+            const Sample sample = gen.next();
+            P3PStatus status;
+            const int n = p3p(sample.y, sample.x, poses, &status);
+            ASSERT_LE(n, 4);
+            EXPECT_EQ(status, n > 0 ? P3PStatus::ok : P3PStatus::no_solution);
+            for (int k = 0; k < n; ++k) {
+                bool in_front;
+                const double r = reprojection_residual(poses[k], sample.y, sample.x, &in_front);
+                EXPECT_TRUE(in_front);
+                EXPECT_LE(r, c.worst);
+                over += r > 1e-9;
+                EXPECT_LE((poses[k].R.transpose() * poses[k].R - Eigen::Matrix3d::Identity()).cwiseAbs().maxCoeff(), 1e-9);
+                EXPECT_NEAR(poses[k].R.determinant(), 1, 1e-9);
+                EXPECT_NEAR(poses[k].q.norm(), 1, 1e-12);
+            }
+            total += n;
+            if (HasFailure()) return;
+        }
+        EXPECT_GT(total, 50000);
+        EXPECT_LE(over, c.max_fraction_over * total) << over << " of " << total;
+    }
+}
+
+TEST(P3P, RecoversTheGroundTruthOn100kGenericSamples) {
+    SampleGenerator gen(Dataset::generic, 2024);
+    AccuracyAccumulator acc;
+    CameraPose poses[4];
+    for (int s = 0; s < 100000; ++s) {
+        const Sample sample = gen.next();
+        acc.add(score_sample(sample, poses, p3p(sample.y, sample.x, poses)));
+    }
+    const AccuracyReport r = acc.report();
+    EXPECT_LE(r.failures, 1u);
+    EXPECT_EQ(r.duplicates, 0u);
+    EXPECT_EQ(r.invalid, 0u);
+    EXPECT_NEAR(r.mean_solutions, 1.69, 0.03);
+    EXPECT_LT(r.p99, 1e-10);
+}
+
+TEST(P3P, BothCubicMethodsAndBothQuaternionMethodsGiveTheSamePoses) {
+    SampleGenerator gen(Dataset::generic, 5);
+    CameraPose a[4], b[4];
+    P3POptions newton;
+    newton.cubic = CubicRootMethod::newton;
+    newton.quaternion = QuaternionMethod::from_correspondences;
+    for (int s = 0; s < 20000; ++s) {
+        const Sample sample = gen.next();
+        const int na = p3p(sample.y, sample.x, a);
+        const int nb = p3p(sample.y, sample.x, b, newton);
+        ASSERT_EQ(na, nb);
+        for (int k = 0; k < na; ++k) {
+            // Matched by rotation (the order may differ when the roots differ).
+            int best = 0;
+            for (int m = 1; m < nb; ++m)
+                if ((b[m].R - a[k].R).norm() < (b[best].R - a[k].R).norm()) best = m;
+            EXPECT_LE((b[best].R - a[k].R).cwiseAbs().maxCoeff(), 1e-8);
+            EXPECT_LE((b[best].q - a[k].q).cwiseAbs().maxCoeff(), 1e-8);
+        }
+    }
+}
+
+TEST(P3P, BearingLengthAndWorldScaleDoNotMatter) {
+    Vector3d y[3], x[3];
+    simple_problem(y, x);
+    CameraPose ref[4];
+    const int n = p3p(y, x, ref);
+    ASSERT_GE(n, 1);
+    for (double world_scale : {1e-200, 1e-9, 1e9, 1e200}) {
+        Vector3d ys[3], xs[3];
+        for (int i = 0; i < 3; ++i) {
+            ys[i] = y[i] * (i + 1) * 1e-100;  // any positive length
+            xs[i] = x[i] * world_scale;
+        }
+        CameraPose poses[4];
+        P3PStatus status;
+        ASSERT_EQ(p3p(ys, xs, poses, &status), n) << world_scale;
+        EXPECT_EQ(status, P3PStatus::ok);
+        for (int k = 0; k < n; ++k) {
+            EXPECT_LE((poses[k].R - ref[k].R).cwiseAbs().maxCoeff(), 1e-12);
+            EXPECT_LE((poses[k].t / world_scale - ref[k].t).cwiseAbs().maxCoeff(), 1e-12);
+        }
+    }
+}
+
+TEST(P3P, FindsTheTruthOfASimpleProblem) {
+    Vector3d y[3], x[3];
+    simple_problem(y, x);
+    CameraPose poses[4];
+    const int n = p3p(y, x, poses);
+    bool found = false;
+    for (int k = 0; k < n; ++k)
+        found |= (poses[k].R - Eigen::Matrix3d::Identity()).cwiseAbs().maxCoeff() < 1e-12 &&
+                 poses[k].t.cwiseAbs().maxCoeff() < 1e-12;
+    EXPECT_TRUE(found);
+}
+
+// Degenerate and non-finite input: zero poses, the right status, nothing written past poses[3]
+// and nothing at all written for rejected input.
+class BadInput : public ::testing::Test {
+protected:
+    CameraPose poses[6];
+    unsigned char before[sizeof(CameraPose) * 6];
+
+    void SetUp() override { std::memcpy(before, static_cast<void*>(poses), sizeof before); }
+    void expect(const Vector3d y[3], const Vector3d x[3], P3PStatus expected) {
+        P3PStatus status = P3PStatus::ok;
+        EXPECT_EQ(p3p(y, x, poses, &status), 0);
+        EXPECT_EQ(status, expected) << to_string(status);
+        EXPECT_EQ(std::memcmp(before, static_cast<void*>(poses), sizeof before), 0);
+        EXPECT_EQ(check_p3p_input(y, x), expected);
+    }
+};
+
+TEST_F(BadInput, CollinearWorldPoints) {
+    Vector3d y[3], x[3];
+    simple_problem(y, x);
+    x[2] = x[0] + 0.37 * (x[1] - x[0]);
+    expect(y, x, P3PStatus::collinear_points);
+    x[2] = x[0] + 1e-14 * Vector3d(0, 1, 0) + 2.0 * (x[1] - x[0]);  // 1e-14 relative: still degenerate
+    expect(y, x, P3PStatus::collinear_points);
+}
+
+TEST_F(BadInput, CoincidentWorldPoints) {
+    Vector3d y[3], x[3];
+    simple_problem(y, x);
+    x[1] = x[0];
+    expect(y, x, P3PStatus::coincident_points);
+    for (auto& p : x) p = Vector3d(1, 2, 3);
+    expect(y, x, P3PStatus::coincident_points);
+    for (auto& p : x) p = Vector3d::Zero();
+    expect(y, x, P3PStatus::coincident_points);
+}
+
+TEST_F(BadInput, ParallelBearings) {
+    Vector3d y[3], x[3];
+    simple_problem(y, x);
+    y[2] = 3.0 * y[0];
+    expect(y, x, P3PStatus::parallel_bearings);
+}
+
+TEST_F(BadInput, ZeroBearing) {
+    Vector3d y[3], x[3];
+    simple_problem(y, x);
+    for (int i = 0; i < 3; ++i) {
+        Vector3d yz[3] = {y[0], y[1], y[2]};
+        yz[i] = Vector3d::Zero();
+        expect(yz, x, P3PStatus::zero_bearing);
+    }
+}
+
+TEST_F(BadInput, NonFiniteValueInAnyCoordinate) {
+    Vector3d y[3], x[3];
+    simple_problem(y, x);
+    for (double bad : {kNaN, kInf, -kInf}) {
+        for (int v = 0; v < 18; ++v) {
+            Vector3d yb[3] = {y[0], y[1], y[2]}, xb[3] = {x[0], x[1], x[2]};
+            (v < 9 ? yb[v / 3] : xb[(v - 9) / 3])(v % 3) = bad;
+            expect(yb, xb, P3PStatus::non_finite_input);
+        }
+    }
+}
+
+TEST(P3P, HugeFiniteValuesGiveFinitePosesOrNone) {
+    Vector3d y[3], x[3];
+    simple_problem(y, x);
+    x[0](0) = 1.7e308;  // differences overflow: the solver rescales
+    CameraPose poses[4];
+    P3PStatus status;
+    const int n = p3p(y, x, poses, &status);
+    for (int k = 0; k < n; ++k) {
+        EXPECT_TRUE(poses[k].R.allFinite());
+        EXPECT_TRUE(poses[k].t.allFinite());
+    }
+    EXPECT_NE(status, P3PStatus::non_finite_input);
+}
+
+TEST(P3P, StatusIsNoSolutionExactlyWhenValidInputHasNoPose) {
+    // Random bearings and points: many have no pose with all points in front.
+    std::mt19937_64 rng(9);
+    std::normal_distribution<double> N(0, 1);
+    int none = 0, some = 0;
+    CameraPose poses[4];
+    for (int s = 0; s < 20000; ++s) {
+        Vector3d y[3], x[3];
+        for (int i = 0; i < 3; ++i) {
+            y[i] = Vector3d(N(rng), N(rng), N(rng));
+            x[i] = Vector3d(N(rng), N(rng), N(rng));
+        }
+        P3PStatus status;
+        const int n = p3p(y, x, poses, &status);
+        ASSERT_EQ(status, n > 0 ? P3PStatus::ok : P3PStatus::no_solution);
+        for (int k = 0; k < n; ++k) expect_valid_pose(poses[k], y, x);
+        (n ? some : none)++;
+    }
+    EXPECT_GT(none, 1000);
+    EXPECT_GT(some, 1000);
+}
+
+TEST(P3P, VectorOverloadChecksSizes) {
+    Vector3d y[3], x[3];
+    simple_problem(y, x);
+    std::vector<CameraPose> out(7);
+    P3PStatus status;
+    EXPECT_EQ(p3p(std::vector<Vector3d>(y, y + 2), std::vector<Vector3d>(x, x + 3), &out, &status), 0);
+    EXPECT_EQ(status, P3PStatus::invalid_argument);
+    EXPECT_TRUE(out.empty());
+    const int n = p3p(std::vector<Vector3d>(y, y + 3), std::vector<Vector3d>(x, x + 3), &out, &status);
+    EXPECT_GE(n, 1);
+    EXPECT_EQ(out.size(), static_cast<std::size_t>(n));
+}
+
+TEST(P3P, StatusNamesAreDistinct) {
+    std::set<std::string> names;
+    for (int s = 0; s <= 7; ++s) names.insert(to_string(static_cast<P3PStatus>(s)));
+    EXPECT_EQ(names.size(), 8u);
+}

@@ -1,0 +1,49 @@
+#!/usr/bin/env bash
+# lambdatwist-native end to end: generate, accuracy and bench, text and JSON, files and streams.
+set -euo pipefail
+tool="$1"
+work=$(mktemp -d)
+trap 'rm -rf "$work"' EXIT
+fail() { echo "FAIL: $*" >&2; exit 1; }
+
+"$tool" generate --dataset narrow --samples 5000 --seed 3 --output "$work/narrow.bin" 2>/dev/null
+[ "$(stat -c %s "$work/narrow.bin")" = $((5000 * 240)) ] || fail "file size"
+
+# The file and the generated stream with the same seed give identical reports.
+from_file=$("$tool" accuracy --input "$work/narrow.bin" --json)
+from_stream=$("$tool" accuracy --dataset narrow --samples 5000 --seed 3 --json)
+strip() { sed -e 's/"input":"[^"]*",//' -e 's/"dataset":"[^"]*","seed":[0-9]*,//'; }
+[ "$(echo "$from_file" | strip)" = "$(echo "$from_stream" | strip)" ] || fail "file vs stream: $from_file / $from_stream"
+
+json=$("$tool" accuracy --dataset generic --samples 20000 --seed 1 --json)
+for key in samples successes failures mean_solutions unique duplicates invalid error_percentiles; do
+  echo "$json" | grep -q "\"$key\":" || fail "missing key $key in $json"
+done
+echo "$json" | grep -q '"samples":20000,' || fail "samples in $json"
+echo "$json" | grep -q '"failures":0,' || fail "failures in $json"
+echo "$json" | grep -q '"duplicates":0,' || fail "duplicates in $json"
+echo "$json" | grep -q '"invalid":0,' || fail "invalid in $json"
+python3 -c 'import json,sys; json.loads(sys.argv[1])' "$json" || fail "invalid JSON: $json"
+
+bench=$("$tool" bench --input "$work/narrow.bin" --repeat 3 --json)
+python3 -c 'import json,sys; d=json.loads(sys.argv[1]); assert d["samples"]==5000 and d["repeat"]==3 and 0 < d["min_ns"] <= d["median_ns"] <= d["max_ns"] and d["mean_ns"] > 0, d' "$bench" || fail "bench: $bench"
+
+quat=$("$tool" quaternion --dataset generic --samples 2000 --json)
+python3 -c 'import json,sys; d=json.loads(sys.argv[1]); assert [m["name"] for m in d["methods"]]==["rotation","correspondences"] and all(m["max_rad"] < 1e-6 for m in d["methods"]), d' "$quat" || fail "quaternion: $quat"
+
+"$tool" accuracy --dataset generic --samples 100 | grep -q '^failures' || fail "text output"
+
+# Bad arguments: exit code 2 and a message, never a crash.
+for args in "accuracy --dataset nope" "accuracy --samples -4" "generate --samples 10" "frobnicate" \
+            "accuracy --input $work/missing.bin" "bench --cubic sideways"; do
+  set +e
+  msg=$("$tool" $args 2>&1 >/dev/null)
+  code=$?
+  set -e
+  [ "$code" = 2 ] || fail "'$args' exited $code"
+  [ -n "$msg" ] || fail "'$args' printed no message"
+done
+head -c 1000 "$work/narrow.bin" > "$work/bad.bin"
+set +e; "$tool" accuracy --input "$work/bad.bin" 2>"$work/err"; code=$?; set -e
+[ "$code" = 2 ] && grep -q "not a multiple of 240" "$work/err" || fail "truncated file: $code $(cat "$work/err")"
+echo "tool test passed"
