@@ -69,17 +69,29 @@ inline double cubic_root_closed_form(double a, double b, double c) {
     const double disc = half_Q * half_Q + p3 * p3 * p3;
     double u;
     if (disc > 0) {
-        // One real root: u = A - p/(3A) with A^3 = Q/2 + sqrt(disc) > 0 (no cancellation in A).
-        const double A = portable_cbrt(half_Q + std::sqrt(disc), 2);
-        u = A - p3 / A;
-        // One Newton polish on h (h' = 3u^2 + p > 0 at the single root) takes the 2e-14 of
-        // the cube root, or the cancellation in A - p/(3A) when p > 0, to rounding.
-        const double u2 = u * u;
-        const double dh = 3.0 * u2 + d.p;
-        if (dh > 0) u -= ((u2 + d.p) * u - d.Q) / dh;
+        // One real root: u = A - p/(3A) with A^3 = X = Q/2 + sqrt(disc) > 0 (no cancellation in
+        // X). p/(3A) = p A^2 / (3X), with 1/X computed beside the cube root rather than after
+        // it. The 1e-14 of the one-step cube root, and the cancellation in u when p > 0, are
+        // removed by the Newton polish on f below.
+        const double X = half_Q + std::sqrt(disc);
+        const double inv_X = 1 / X;
+        const double A = portable_cbrt(X, 1);
+        u = A - p3 * (A * A) * inv_X;
     } else {
-        // Three real roots (p < 0): u* lies in [sqrt(-p), 2 sqrt(-p/3)].
-        u = newton_from_above(2.0 * std::sqrt(-p3), d.p, d.Q, 8);
+        // Three real roots (p < 0): with s = sqrt(-p/3), u = s w where w in [sqrt3, 2] is the
+        // largest root of w^3 - 3w - 2k, k = Q / (2 s^3) in [0, 1], i.e. w = 2 cos(acos(k)/3):
+        // smooth on [0, 1], so a least-squares quartic gives it to 1e-5, and one Halley step on
+        // h to about 1e-15.
+        const double s = std::sqrt(-p3);
+        double k = d.Q / (2 * s * -p3);
+        k = k < 1 ? k : 1;
+        const double w = 1.7320678527873914 +
+                         k * (0.332773022238355 + k * (-0.0918063665726829 + k * (0.03515171465800565 -
+                                                                                  0.008200853483444508 * k)));
+        u = s * w;
+        const double h = (u * u + d.p) * u - d.Q, dh = 3 * u * u + d.p, ddh = 6 * u;
+        const double den = 2 * dh * dh - h * ddh;
+        if (den != 0) u -= 2 * h * dh / den;
     }
     return polish_cubic_root(d.xi + d.sign * u, a, b, c);
 }

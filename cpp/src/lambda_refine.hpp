@@ -18,7 +18,7 @@ struct LambdaResidual {
     double norm2;
 };
 
-inline LambdaResidual lambda_residual(const Vec3 y[3], const double a[3], const Vec3& L) {
+LAMBDATWIST_INLINE LambdaResidual lambda_residual(const Vec3 y[3], const double a[3], const Vec3& L) {
     LambdaResidual res;
     const Vec3 p0 = y[0] * L[0], p1 = y[1] * L[1], p2 = y[2] * L[2];
     res.z[0] = p0 - p1;
@@ -33,7 +33,7 @@ inline LambdaResidual lambda_residual(const Vec3 y[3], const double a[3], const 
 // rotation). b = (b12, b13, b23). Stops after `max_steps`, when a step fails to lower the
 // residual, or once a step is below 1e-10 relative: Newton converges quadratically, so the
 // next one would be below rounding.
-inline void refine_lambda(const Vec3 y[3], const double a[3], const double b[3], Vec3& L, int max_steps,
+LAMBDATWIST_INLINE void refine_lambda(const Vec3 y[3], const double a[3], const double b[3], Vec3& L, int max_steps,
                           LambdaResidual& cur) {
     cur = lambda_residual(y, a, L);
     for (int it = 0; it < max_steps && cur.norm2 > 0; ++it) {

@@ -66,6 +66,13 @@ void set_points(Problem& pb) {
     for (int k = 0; k < 3; ++k) pb.a[k] = detail::norm2(pb.e[k]);
 }
 
+// 1/sqrt(s) for s = 1 + d: the series 1 - d/2 + 3d^2/8 (error 5|d|^3/16 < 1e-18 for
+// |d| < 1e-6) with no square root or division on the common path, the root otherwise.
+double inv_sqrt_near_one(double s) {
+    const double d = s - 1;
+    return std::fabs(d) < 1e-6 ? 1 - 0.5 * d * (1 - 0.75 * d) : 1 / std::sqrt(s);
+}
+
 // The checks are arranged so that the common case costs a few comparisons: a NaN or an
 // infinity anywhere makes one of the range tests fail, and only then is the input examined
 // value by value.
@@ -74,7 +81,7 @@ P3PStatus prepare(const Vector3d bearings[3], const Vector3d points[3], Problem&
         const Vec3 b = detail::vec3(bearings[i]);
         const double n2 = detail::norm2(b);
         if (n2 > DBL_MIN && n2 < DBL_MAX) {
-            pb.y[i] = b * (1 / std::sqrt(n2));
+            pb.y[i] = b * inv_sqrt_near_one(n2);  // unit bearings (the common case) skip the root
             continue;
         }
         if (!all_finite(bearings) || !all_finite(points)) return P3PStatus::non_finite_input;
@@ -114,35 +121,25 @@ int argmax_abs(const Vec3& v) {
     return (a0 >= a1 && a0 >= a2) ? 0 : (a1 >= a2 ? 1 : 2);
 }
 
-// 1/sqrt(s) for s = 1 + d with |d| small, from 1/sqrt(s0) of the nearby s0 = 1: one Newton
-// step, exact to O(d^2). Falls back to the square root when d is not small.
-double inv_sqrt_near_one(double s) {
-    const double d = s - 1;
-    return std::fabs(d) < 1e-4 ? 1 - 0.5 * d * (1 - 0.75 * d) : 1 / std::sqrt(s);
-}
-
-// Unit quaternion (w >= 0) of an orthonormal R (Shepperd; see quaternion.cpp for the general
-// version), normalised by one Newton step since R is orthonormal to rounding.
+// Unit quaternion (w >= 0) of an orthonormal R: Shepperd's method without its four-way branch.
+// For a rotation, K = [[1+tr, R21-R12, R02-R20, R10-R01], [., 1+2R00-tr, R01+R10, R02+R20],
+// [., ., 1+2R11-tr, R12+R21], [., ., ., 1+2R22-tr]] (symmetric) equals 4 q q^T, so its row with
+// the largest diagonal, divided by 2 sqrt(that diagonal), is +-q with no cancellation.
 Eigen::Vector4d quaternion_of(const Mat3& R) {
     const double tr = R(0, 0) + R(1, 1) + R(2, 2);
-    const double cw = 1 + tr, cx = 1 + 2 * R(0, 0) - tr, cy = 1 + 2 * R(1, 1) - tr, cz = 1 + 2 * R(2, 2) - tr;
-    double q[4];
-    if (cw >= cx && cw >= cy && cw >= cz) {
-        const double r = std::sqrt(cw), f = 0.5 / r;
-        q[0] = 0.5 * r, q[1] = (R(2, 1) - R(1, 2)) * f, q[2] = (R(0, 2) - R(2, 0)) * f, q[3] = (R(1, 0) - R(0, 1)) * f;
-    } else if (cx >= cy && cx >= cz) {
-        const double r = std::sqrt(cx), f = 0.5 / r;
-        q[0] = (R(2, 1) - R(1, 2)) * f, q[1] = 0.5 * r, q[2] = (R(0, 1) + R(1, 0)) * f, q[3] = (R(0, 2) + R(2, 0)) * f;
-    } else if (cy >= cz) {
-        const double r = std::sqrt(cy), f = 0.5 / r;
-        q[0] = (R(0, 2) - R(2, 0)) * f, q[1] = (R(0, 1) + R(1, 0)) * f, q[2] = 0.5 * r, q[3] = (R(1, 2) + R(2, 1)) * f;
-    } else {
-        const double r = std::sqrt(cz), f = 0.5 / r;
-        q[0] = (R(1, 0) - R(0, 1)) * f, q[1] = (R(0, 2) + R(2, 0)) * f, q[2] = (R(1, 2) + R(2, 1)) * f, q[3] = 0.5 * r;
-    }
-    double s = inv_sqrt_near_one(q[0] * q[0] + q[1] * q[1] + q[2] * q[2] + q[3] * q[3]);
-    if (q[0] < 0) s = -s;
-    return Eigen::Vector4d(q[0] * s, q[1] * s, q[2] * s, q[3] * s);
+    const double d0 = 1 + tr, d1 = 1 + 2 * R(0, 0) - tr, d2 = 1 + 2 * R(1, 1) - tr, d3 = 1 + 2 * R(2, 2) - tr;
+    const double k01 = R(2, 1) - R(1, 2), k02 = R(0, 2) - R(2, 0), k03 = R(1, 0) - R(0, 1);
+    const double k12 = R(0, 1) + R(1, 0), k13 = R(0, 2) + R(2, 0), k23 = R(1, 2) + R(2, 1);
+    const double K[4][4] = {{d0, k01, k02, k03}, {k01, d1, k12, k13}, {k02, k12, d2, k23}, {k03, k13, k23, d3}};
+    const int a = d0 >= d1 ? 0 : 1, b = d2 >= d3 ? 2 : 3;
+    const int k = K[a][a] >= K[b][b] ? a : b;
+    const double* row = K[k];
+    double f = 0.5 / std::sqrt(row[k]);
+    // Unit length to O(rounding of R) by one Newton step; then w >= 0.
+    const double n2 = (row[0] * row[0] + row[1] * row[1] + row[2] * row[2] + row[3] * row[3]) * (f * f);
+    f *= inv_sqrt_near_one(n2);
+    f = std::copysign(f, row[0]);
+    return Eigen::Vector4d(row[0] * f, row[1] * f, row[2] * f, row[3] * f);
 }
 
 }  // namespace
@@ -202,23 +199,29 @@ int p3p(const Vector3d bearings[3], const Vector3d points[3], CameraPose poses[4
         for (int c = 0; c < 3; ++c) D0(r, c) = w1 * D1(r, c) + w2 * D2(r, c);
     const Mat3& D = quadratic_on_d1 ? D1 : D2;
 
-    // Sect. 3.5-3.6: D0 = sigma_b v_b v_b^T + sigma_s v_s v_s^T with opposite signs, so
-    // Lambda^T D0 Lambda = 0 is the pair of planes n+- . Lambda = 0 with
-    // n+- = v_b +- sqrt(-sigma_s / sigma_b) v_s. (Written this way, no choice is needed of which
-    // eigenvalue goes under the division in the paper's s = sqrt(-sigma_2 / sigma_1).)
-    // If both eigenvalues have the same sign, D0's "planes" are a complex-conjugate pair: the
-    // conics then meet in no real point (with a real solution present, every real root of the
-    // cubic gives a real pair), so there is no pose. A same-sign sigma_small at rounding level
-    // is a rank-one D0, a double plane.
-    const detail::Eig3x3Known0 eig = detail::eig3x3known0(D0);
-    const double sigma_ratio = eig.sigma_small / -eig.sigma_big;  // >= 0 for opposite signs
-    if (!(sigma_ratio >= -1e-12)) {
+    // Sect. 3.5-3.6: Lambda^T D0 Lambda = 0 is a pair of planes n . Lambda = 0. The paper finds
+    // them from the eigen-decomposition D0 = sigma_b v_b v_b^T + sigma_s v_s v_s^T (signs
+    // opposite): n+- = v_b +- sqrt(-sigma_s / sigma_b) v_s (written so that no choice is needed
+    // of which eigenvalue goes under the division in s = sqrt(-sigma_2 / sigma_1)). The default
+    // reads them off D0's adjugate instead (same planes, one square root; see p3p_steps.hpp).
+    // Same-sign eigenvalues mean a complex pair of planes: the conics then meet in no real
+    // point (when a real solution exists every real root of the cubic gives real planes), so
+    // there is no pose. A same-sign sigma_small at rounding level is a double plane.
+    Vec3 normals[2];
+    int num_planes;
+    if (options.planes == PlaneMethod::adjugate) {
+        num_planes = detail::split_degenerate_conic(D0, normals);
+    } else {
+        const detail::Eig3x3Known0 eig = detail::eig3x3known0(D0);
+        const double sigma_ratio = eig.sigma_small / -eig.sigma_big;  // >= 0 for opposite signs
+        const double ratio = sigma_ratio > 0 ? std::sqrt(sigma_ratio) : 0.0;
+        normals[0] = eig.v_big + eig.v_small * ratio, normals[1] = eig.v_big - eig.v_small * ratio;
+        num_planes = !(sigma_ratio >= -1e-12) ? 0 : (ratio > 0 ? 2 : 1);
+    }
+    if (num_planes == 0) {
         if (status) *status = P3PStatus::no_solution;
         return 0;
     }
-    const double ratio = sigma_ratio > 0 ? std::sqrt(sigma_ratio) : 0.0;
-    const Vec3 normals[2] = {eig.v_big + eig.v_small * ratio, eig.v_big - eig.v_small * ratio};
-    const int num_planes = ratio > 0 ? 2 : 1;  // a double plane would give every solution twice
 
     // Rotation from orthonormal frames (Eqs. 17-21 made exactly orthogonal). The world frame G
     // has the longest edge as first axis and the triangle's normal as third. The camera frame F
@@ -229,6 +232,7 @@ int p3p(const Vector3d bearings[3], const Vector3d points[3], CameraPose poses[4
     const Vec3 g3 = cross(pb.e[primary], pb.e[secondary]);
     const double area2 = detail::norm2(g3);
     const double inv_len_p = 1 / std::sqrt(pb.a[primary]);
+    const double inv_a_p = inv_len_p * inv_len_p;
     const double inv_len_n = 1 / std::sqrt(area2);
     Vec3 G[3];  // columns
     G[0] = pb.e[primary] * inv_len_p;
@@ -273,7 +277,7 @@ int p3p(const Vector3d bearings[3], const Vector3d points[3], CameraPose poses[4
             // F: f1 = z_p / |e_p|, f3 = (z_p x z_s) / |e_p x e_s|, each corrected to unit length
             // by one Newton step (|z_p|^2 = a_p + r_p is known from the residual).
             const Vec3& zp = res.z[primary];
-            const Vec3 f1 = zp * (inv_len_p * inv_sqrt_near_one(1 + res.r[primary] / pb.a[primary]));
+            const Vec3 f1 = zp * (inv_len_p * inv_sqrt_near_one(1 + res.r[primary] * inv_a_p));
             Vec3 f3 = cross(zp, res.z[secondary]) * inv_len_n;
             f3 = f3 * inv_sqrt_near_one(detail::norm2(f3));
             const Vec3 f2 = cross(f3, f1);

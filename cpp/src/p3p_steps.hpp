@@ -49,3 +49,44 @@ inline int real_quadratic_roots(double A, double B, double C, double roots[2]) {
 }
 
 }  // namespace lambdatwist::detail
+
+namespace lambdatwist::detail {
+
+// The two planes of a rank-2 symmetric M with one positive and one negative eigenvalue, without
+// its eigen-decomposition: such an M is (g h^T + h g^T)/2 for the plane normals g, h, its
+// adjugate is -(g x h)(g x h)^T / 4, and with p = +-(g x h)/2 read off a column of the adjugate,
+// M + [p]x = h g^T has rank one: its largest row is a multiple of g, the largest entry's column
+// a multiple of h. Returns 2 (two planes), 1 (a double plane: M of rank one) or 0 (the planes
+// are a complex pair: M semi-definite, no real solution).
+inline int split_degenerate_conic(const Mat3& M, Vec3 normals[2]) {
+    const double m00 = M(0, 0), m01 = M(0, 1), m02 = M(0, 2), m11 = M(1, 1), m12 = M(1, 2), m22 = M(2, 2);
+    const double B00 = m11 * m22 - m12 * m12, B11 = m00 * m22 - m02 * m02, B22 = m00 * m11 - m01 * m01;
+    const double trace = m00 + m11 + m22;
+    const double minors = B00 + B11 + B22;  // product of the two non-zero eigenvalues
+    if (minors > 1e-12 * trace * trace) return 0;
+    // The most negative diagonal entry of adj(M) gives the best-scaled column.
+    int i = B00 <= B11 ? (B00 <= B22 ? 0 : 2) : (B11 <= B22 ? 1 : 2);
+    const double Bii = i == 0 ? B00 : (i == 1 ? B11 : B22);
+    Vec3 p = {{0, 0, 0}};
+    bool rank_one = !(Bii < 0);
+    if (!rank_one) {
+        const double f = 1 / std::sqrt(-Bii);
+        const double B01 = m02 * m12 - m01 * m22, B02 = m01 * m12 - m02 * m11, B12 = m01 * m02 - m00 * m12;
+        const Vec3 col = i == 0 ? Vec3{{B00, B01, B02}} : (i == 1 ? Vec3{{B01, B11, B12}} : Vec3{{B02, B12, B22}});
+        p = col * f;
+    }
+    // C = M + [p]x (rows).
+    const Vec3 rows[3] = {{{m00, m01 - p[2], m02 + p[1]}}, {{m01 + p[2], m11, m12 - p[0]}},
+                          {{m02 - p[1], m12 + p[0], m22}}};
+    const double n0 = norm2(rows[0]), n1 = norm2(rows[1]), n2 = norm2(rows[2]);
+    const int r = n0 >= n1 ? (n0 >= n2 ? 0 : 2) : (n1 >= n2 ? 1 : 2);
+    const Vec3& g = rows[r];
+    normals[0] = g;
+    if (rank_one) return 1;
+    const double a0 = std::fabs(g[0]), a1 = std::fabs(g[1]), a2 = std::fabs(g[2]);
+    const int c = a0 >= a1 ? (a0 >= a2 ? 0 : 2) : (a1 >= a2 ? 1 : 2);
+    normals[1] = {{rows[0][c], rows[1][c], rows[2][c]}};
+    return 2;
+}
+
+}  // namespace lambdatwist::detail

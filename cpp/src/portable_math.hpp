@@ -10,9 +10,9 @@
 
 namespace lambdatwist::detail {
 
-// Cube root of x for finite x (any sign). Relative error within a few ulp with 3 Halley steps,
-// 2e-14 with 2 (enough for a start that Newton polishes anyway).
-inline double portable_cbrt(double x, int halley_steps = 3) {
+// Cube root of x for finite x (any sign), within a few ulp with 2 Halley steps (the default);
+// 1 step leaves about 1e-14 relative, enough for a start that Newton polishes anyway.
+inline double portable_cbrt(double x, int halley_steps = 2) {
     if (x == 0.0 || !std::isfinite(x)) return x;
     std::uint64_t bits;
     std::memcpy(&bits, &x, 8);
@@ -29,17 +29,21 @@ inline double portable_cbrt(double x, int halley_steps = 3) {
     int e = static_cast<int>(bits >> 52) - 1023;  // |x| = m 2^e, m in [1, 2)
     int r = e % 3;
     if (r < 0) r += 3;
-    e -= r;  // a multiple of 3
-    // m' = m 2^r in [1, 8): set the exponent field to r.
-    const std::uint64_t mbits = (bits & 0x000fffffffffffffull) | (static_cast<std::uint64_t>(1023 + r) << 52);
+    e -= r;  // a multiple of 3; |x| = (m 2^r) 2^e
+    const std::uint64_t mbits = (bits & 0x000fffffffffffffull) | (1023ull << 52);
     double m;
     std::memcpy(&m, &mbits, 8);
-    // Least-squares quadratic start (relative error < 3.7%), then Halley steps (cubic
-    // convergence: 3.7e-2 -> 3.1e-5 -> 2e-14 -> rounding).
-    double y = 0.8015231020535905 + m * (0.24785613855325783 - 0.012732316238327763 * m);
+    // cbrt(m) on [1, 2) by a least-squares quartic (relative error < 2.2e-5), times cbrt(2^r).
+    static constexpr double kCbrt2[3] = {1.0, 1.2599210498948731648, 1.5874010519681994748};
+    double y = (0.5087615970476 +
+                m * (0.7135247780406455 + m * (-0.2962150272963619 + m * (0.08428153909241541 -
+                                                                           0.010331381302387555 * m)))) *
+               kCbrt2[r];
+    const double mr = m * static_cast<double>(1 << r);  // exact
+    // Halley: cubic convergence, 2e-5 -> 1e-14 -> rounding.
     for (int i = 0; i < halley_steps; ++i) {
         const double y3 = y * y * y;
-        y = y * (y3 + 2.0 * m) / (2.0 * y3 + m);
+        y = y * (y3 + 2.0 * mr) / (2.0 * y3 + mr);
     }
     // y * 2^(e/3 - shift), exact.
     const std::uint64_t pbits = static_cast<std::uint64_t>(1023 + e / 3 - shift) << 52;

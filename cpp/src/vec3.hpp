@@ -6,6 +6,14 @@
 #include <Eigen/Core>
 #include <cmath>
 
+// The solver is one hot function; its helpers must be inlined into it for the compiler to keep
+// the values in registers.
+#if defined(__GNUC__) || defined(__clang__)
+#define LAMBDATWIST_INLINE inline __attribute__((always_inline))
+#else
+#define LAMBDATWIST_INLINE inline
+#endif
+
 namespace lambdatwist::detail {
 
 struct Vec3 {

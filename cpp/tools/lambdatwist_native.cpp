@@ -30,7 +30,8 @@ const char* kUsage =
     "\n"
     "datasets: generic, narrow, near-degenerate, wide-depth (default generic)\n"
     "solver options (accuracy, bench, quaternion): --cubic closed-form|newton,\n"
-    "  --quaternion rotation|correspondences, --refine N (max Newton steps, default 5)\n";
+    "  --quaternion rotation|correspondences, --planes adjugate|eigen,\n"
+    "  --refine N (max Newton steps, default 5)\n";
 
 [[noreturn]] void fail(const std::string& message) {
     std::fprintf(stderr, "lambdatwist-native: %s\n", message.c_str());
@@ -70,7 +71,7 @@ Args parse_args(int argc, char** argv) {
         std::exit(0);
     }
     static const char* kValued[] = {"dataset", "samples", "seed", "output", "input",
-                                    "repeat", "cubic", "quaternion", "refine"};
+                                    "repeat", "cubic", "quaternion", "refine", "planes"};
     for (int i = 2; i < argc; ++i) {
         std::string a = argv[i];
         if (a == "--json") {
@@ -123,6 +124,13 @@ P3POptions options_of(const Args& args) {
         o.quaternion = QuaternionMethod::from_correspondences;
     else
         fail("--quaternion must be rotation or correspondences");
+    const std::string planes = args.get("planes", "adjugate");
+    if (planes == "adjugate")
+        o.planes = PlaneMethod::adjugate;
+    else if (planes == "eigen")
+        o.planes = PlaneMethod::eigen;
+    else
+        fail("--planes must be adjugate or eigen");
     o.refine_iterations = static_cast<int>(args.number("refine", 5));
     return o;
 }
@@ -242,8 +250,10 @@ int cmd_quaternion(const Args& args) {
         double sum = 0;
     } stats[2];
     CameraPose poses[4];
+    unsigned long long closer[2] = {0, 0};
     for_each_sample(args, [&](const Sample& s) {
         const Eigen::Vector4d q_gen = rotation_to_quaternion(s.R);
+        double angle_of[2] = {-1, -1};
         for (int m = 0; m < 2; ++m) {
             options.quaternion = m == 0 ? QuaternionMethod::from_rotation : QuaternionMethod::from_correspondences;
             const int n = p3p(s.y, s.x, poses, options);
@@ -257,7 +267,9 @@ int cmd_quaternion(const Args& args) {
             const double angle = quaternion_angle(poses[best].q, q_gen);
             stats[m].angles.push_back(angle);
             stats[m].sum += angle;
+            angle_of[m] = angle;
         }
+        if (angle_of[0] >= 0 && angle_of[1] >= 0 && angle_of[0] != angle_of[1]) ++closer[angle_of[0] < angle_of[1] ? 0 : 1];
     });
     const char* names[2] = {"rotation", "correspondences"};
     std::string json = "{" + source_json(args) + "\"methods\":[";
@@ -271,11 +283,11 @@ int cmd_quaternion(const Args& args) {
         char buf[256];
         if (args.json) {
             std::snprintf(buf, sizeof buf, "%s{\"name\":\"%s\",\"samples\":%zu,\"mean_rad\":%.3e,\"p99_rad\":%.3e,"
-                          "\"max_rad\":%.3e}", m ? "," : "", names[m], a.size(), mean, p99, max);
+                          "\"max_rad\":%.3e,\"closer\":%llu}", m ? "," : "", names[m], a.size(), mean, p99, max, closer[m]);
             json += buf;
         } else {
-            std::printf("%-16s samples %zu  angle to truth: mean %.3e  p99 %.3e  max %.3e rad\n", names[m], a.size(),
-                        mean, p99, max);
+            std::printf("%-16s samples %zu  angle to truth: mean %.4e  p99 %.3e  max %.3e rad  closer in %llu\n",
+                        names[m], a.size(), mean, p99, max, closer[m]);
         }
     }
     if (args.json) std::printf("%s]}\n", json.c_str());

@@ -33,7 +33,13 @@ enum class CubicRootMethod {
     newton,       // Newton from a loose upper bound
 };
 
+enum class PlaneMethod {
+    adjugate,  // split D0 into its two planes through its adjugate (one square root)
+    eigen,     // the paper's eig3x3known0 (Alg. 2), then n = v1 +- s v2
+};
+
 struct P3POptions {
+    PlaneMethod planes = PlaneMethod::adjugate;
     QuaternionMethod quaternion = QuaternionMethod::from_rotation;
     CubicRootMethod cubic = CubicRootMethod::closed_form;
     int refine_iterations = 5;  // at most this many Newton steps on Eq. (4), each kept only if it
