@@ -68,7 +68,8 @@ inline int split_degenerate_conic(const Mat3& M, Vec3 normals[2]) {
     int i = B00 <= B11 ? (B00 <= B22 ? 0 : 2) : (B11 <= B22 ? 1 : 2);
     const double Bii = i == 0 ? B00 : (i == 1 ? B11 : B22);
     Vec3 p = {{0, 0, 0}};
-    bool rank_one = !(Bii < 0);
+    // -Bii is |g x h|^2 / 4: at rounding level (relative to trace^2) the planes coincide.
+    const bool rank_one = !(-Bii > 1e-15 * trace * trace);
     if (!rank_one) {
         const double f = 1 / std::sqrt(-Bii);
         const double B01 = m02 * m12 - m01 * m22, B02 = m01 * m12 - m02 * m11, B12 = m01 * m02 - m00 * m12;

@@ -264,3 +264,54 @@ TEST(Quaternion, ShepperdAndAppendixA2AgreeWithTheRotation) {
         EXPECT_GE(q2(0), 0);
     }
 }
+
+namespace {
+double parallelism(const Vec3& a, const Vec3& b) {  // |cos| of the angle between a and b
+    return std::fabs(dot(a, b)) / std::sqrt(norm2(a) * norm2(b));
+}
+Mat3 sym_outer(const Vec3& g, const Vec3& h, double s) {  // s (g h^T + h g^T) / 2
+    Mat3 M;
+    for (int r = 0; r < 3; ++r)
+        for (int c = 0; c < 3; ++c) M(r, c) = 0.5 * s * (g[r] * h[c] + h[r] * g[c]);
+    return M;
+}
+}  // namespace
+
+// The adjugate split recovers both planes of (g h^T + h g^T)/2 and agrees with the planes from
+// eig3x3known0 (the paper's route).
+TEST(SplitDegenerateConic, RecoversBothPlanesAndAgreesWithTheEigenRoute) {
+    std::mt19937_64 rng(10);
+    std::normal_distribution<double> N(0, 1);
+    for (int i = 0; i < 20000; ++i) {
+        const Vec3 g = {{N(rng), N(rng), N(rng)}}, h = {{N(rng), N(rng), N(rng)}};
+        const double scale = log_uniform(rng, -6, 6);
+        const Mat3 M = sym_outer(g, h, scale);
+        Vec3 n[2];
+        ASSERT_EQ(split_degenerate_conic(M, n), 2);
+        const bool direct = parallelism(n[0], g) > parallelism(n[0], h);
+        EXPECT_NEAR(parallelism(n[0], direct ? g : h), 1, 1e-10);
+        EXPECT_NEAR(parallelism(n[1], direct ? h : g), 1, 1e-10);
+        // eig3x3known0: n+- = v_b +- sqrt(-s_s/s_b) v_s span the same two planes.
+        const Eig3x3Known0 e = eig3x3known0(M);
+        const double ratio = std::sqrt(e.sigma_small / -e.sigma_big);
+        const Vec3 p = e.v_big + e.v_small * ratio, q = e.v_big - e.v_small * ratio;
+        EXPECT_NEAR(std::max(parallelism(p, g), parallelism(p, h)), 1, 1e-9);
+        EXPECT_NEAR(std::max(parallelism(q, g), parallelism(q, h)), 1, 1e-9);
+    }
+}
+
+TEST(SplitDegenerateConic, SemidefiniteHasNoRealPlanesAndRankOneIsADoublePlane) {
+    std::mt19937_64 rng(11);
+    std::normal_distribution<double> N(0, 1);
+    for (int i = 0; i < 1000; ++i) {
+        const Vec3 g = {{N(rng), N(rng), N(rng)}}, h = {{N(rng), N(rng), N(rng)}};
+        Mat3 M;  // g g^T + h h^T: positive semi-definite, rank 2
+        for (int r = 0; r < 3; ++r)
+            for (int c = 0; c < 3; ++c) M(r, c) = g[r] * g[c] + h[r] * h[c];
+        Vec3 n[2];
+        EXPECT_EQ(split_degenerate_conic(M, n), 0);
+        const Mat3 G = sym_outer(g, g, -2.0);  // -2 g g^T: rank one
+        ASSERT_EQ(split_degenerate_conic(G, n), 1);
+        EXPECT_NEAR(parallelism(n[0], g), 1, 1e-12);
+    }
+}

@@ -112,12 +112,13 @@ TEST(P3P, RecoversTheGroundTruthOn100kGenericSamples) {
     EXPECT_LT(r.p99, 1e-10);
 }
 
-TEST(P3P, BothCubicMethodsAndBothQuaternionMethodsGiveTheSamePoses) {
+TEST(P3P, EveryMethodChoiceGivesTheSamePoses) {
     SampleGenerator gen(Dataset::generic, 5);
     CameraPose a[4], b[4];
-    P3POptions newton;
+    P3POptions newton;  // every non-default choice at once
     newton.cubic = CubicRootMethod::newton;
     newton.quaternion = QuaternionMethod::from_correspondences;
+    newton.planes = PlaneMethod::eigen;
     for (int s = 0; s < 20000; ++s) {
         const Sample sample = gen.next();
         const int na = p3p(sample.y, sample.x, a);
