@@ -5,6 +5,7 @@ add_library(lambdatwist
   src/p3p.cpp
   src/quaternion.cpp
   src/dataset.cpp
+  src/dataset_file.cpp
   src/scoring.cpp)
 add_library(lambdatwist::lambdatwist ALIAS lambdatwist)
 target_compile_features(lambdatwist PUBLIC cxx_std_17)

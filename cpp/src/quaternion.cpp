@@ -4,6 +4,17 @@
 
 namespace lambdatwist {
 
+void encode_pose(const CameraPose& pose, double out[kPoseDoubles]) {
+    for (int r = 0; r < 3; ++r)
+        for (int c = 0; c < 3; ++c) out[3 * r + c] = pose.R(r, c);
+    const Eigen::Vector3d center = pose.center();
+    for (int k = 0; k < 3; ++k) {
+        out[9 + k] = pose.t(k);
+        out[16 + k] = center(k);
+    }
+    for (int k = 0; k < 4; ++k) out[12 + k] = pose.q(k);
+}
+
 Eigen::Matrix3d quaternion_to_rotation(const Eigen::Vector4d& q) {
     const double w = q(0), x = q(1), y = q(2), z = q(3);
     Eigen::Matrix3d R;

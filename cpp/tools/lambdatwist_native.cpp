@@ -5,6 +5,7 @@
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
+#include <cstdint>
 #include <cstring>
 #include <map>
 #include <string>
@@ -27,9 +28,12 @@ const char* kUsage =
     "  bench      (--input FILE | --dataset NAME --samples N --seed S) [--repeat K] [--json]\n"
     "  quaternion (--input FILE | --dataset NAME --samples N --seed S) [--json]\n"
     "             accuracy of both quaternion methods against the generating rotation\n"
+    "  solve      (--input FILE | --dataset ...) --output FILE\n"
+    "             per sample: the pose count, then 4 poses of 19 float64 (R row-major, t,\n"
+    "             q w-first, centre; unused slots 0), little-endian\n"
     "\n"
     "datasets: generic, narrow, near-degenerate, wide-depth (default generic)\n"
-    "solver options (accuracy, bench, quaternion): --cubic closed-form|newton,\n"
+    "solver options (accuracy, bench, quaternion, solve): --cubic closed-form|newton,\n"
     "  --quaternion rotation|correspondences, --planes adjugate|eigen,\n"
     "  --refine N (max Newton steps, default 5)\n";
 
@@ -196,6 +200,32 @@ int cmd_accuracy(const Args& args) {
     return 0;
 }
 
+int cmd_solve(const Args& args) {
+    if (!args.has("output")) fail("solve needs --output FILE");
+    const P3POptions options = options_of(args);
+    std::vector<double> out;
+    CameraPose poses[4];
+    for_each_sample(args, [&](const Sample& s) {
+        const int n = p3p(s.y, s.x, poses, options);
+        const std::size_t base = out.size();
+        out.resize(base + 1 + 4 * kPoseDoubles, 0.0);
+        out[base] = n;
+        for (int k = 0; k < n; ++k) encode_pose(poses[k], &out[base + 1 + k * kPoseDoubles]);
+    });
+    std::FILE* f = std::fopen(args.get("output", "").c_str(), "wb");
+    if (!f) fail("cannot open " + args.get("output", "") + " for writing");
+    // Little-endian on every host.
+    std::vector<unsigned char> bytes(out.size() * 8);
+    for (std::size_t i = 0; i < out.size(); ++i) {
+        std::uint64_t bits;
+        std::memcpy(&bits, &out[i], 8);
+        for (int b = 0; b < 8; ++b) bytes[8 * i + b] = static_cast<unsigned char>(bits >> (8 * b));
+    }
+    const bool ok = std::fwrite(bytes.data(), 1, bytes.size(), f) == bytes.size();
+    if (std::fclose(f) != 0 || !ok) fail("write to " + args.get("output", "") + " failed");
+    return 0;
+}
+
 int cmd_bench(const Args& args) {
     const P3POptions options = options_of(args);
     const std::vector<Sample> samples = load_samples(args);
@@ -302,5 +332,6 @@ int main(int argc, char** argv) {
     if (args.command == "accuracy") return cmd_accuracy(args);
     if (args.command == "bench") return cmd_bench(args);
     if (args.command == "quaternion") return cmd_quaternion(args);
+    if (args.command == "solve") return cmd_solve(args);
     fail("unknown command '" + args.command + "'\n" + kUsage);
 }

@@ -18,6 +18,11 @@ struct CameraPose {
     Eigen::Vector3d center() const { return -R.transpose() * t; }
 };
 
+// Flat layout of a pose used by every binding and file here: R (9, row-major), t (3),
+// q (4, w first), camera centre (3).
+constexpr int kPoseDoubles = 19;
+void encode_pose(const CameraPose& pose, double out[kPoseDoubles]);
+
 // Rotation matrix of a unit quaternion (w, x, y, z).
 Eigen::Matrix3d quaternion_to_rotation(const Eigen::Vector4d& q);
 

@@ -1,0 +1,49 @@
+// The dataset file format and the data generator's names.
+import { LambdaTwistError } from './errors.js';
+
+/** Datasets of the core's generator (see the README for each protocol). */
+export type DatasetName = 'generic' | 'narrow' | 'near-degenerate' | 'wide-depth';
+export const DATASETS: readonly DatasetName[] = ['generic', 'narrow', 'near-degenerate', 'wide-depth'];
+
+/** float64 values per sample: y1 y2 y3, x1 x2 x3, R (row-major), t. */
+export const SAMPLE_DOUBLES = 30;
+export const SAMPLE_BYTES = SAMPLE_DOUBLES * 8;
+
+export function datasetIndex(name: string): number {
+  const i = DATASETS.indexOf(name as DatasetName);
+  if (i < 0) throw new LambdaTwistError('INVALID_ARGUMENT', `unknown dataset '${name}' (expected ${DATASETS.join(', ')})`);
+  return i;
+}
+
+const littleEndianHost = new Uint8Array(new Float64Array([1]).buffer)[7] === 0x3f;
+
+/** Samples to the file format's bytes (little-endian float64). */
+export function samplesToBytes(samples: Float64Array): Uint8Array {
+  if (samples.length % SAMPLE_DOUBLES !== 0) {
+    throw new LambdaTwistError('WRONG_LENGTH', `${samples.length} values is not a multiple of ${SAMPLE_DOUBLES}`);
+  }
+  const bytes = new Uint8Array(samples.length * 8);
+  if (littleEndianHost) {
+    bytes.set(new Uint8Array(samples.buffer, samples.byteOffset, samples.byteLength));
+  } else {
+    const view = new DataView(bytes.buffer);
+    samples.forEach((v, i) => view.setFloat64(8 * i, v, true));
+  }
+  return bytes;
+}
+
+/** The file format's bytes to samples; the length must be a multiple of 240 bytes. */
+export function bytesToSamples(bytes: Uint8Array): Float64Array {
+  if (bytes.length % SAMPLE_BYTES !== 0) {
+    throw new LambdaTwistError('WRONG_LENGTH',
+      `size ${bytes.length} bytes is not a multiple of ${SAMPLE_BYTES} (30 float64 per sample)`);
+  }
+  const out = new Float64Array(bytes.length / 8);
+  if (littleEndianHost) {
+    new Uint8Array(out.buffer).set(bytes);
+  } else {
+    const view = new DataView(bytes.buffer, bytes.byteOffset, bytes.byteLength);
+    for (let i = 0; i < out.length; ++i) out[i] = view.getFloat64(8 * i, true);
+  }
+  return out;
+}

@@ -1,0 +1,23 @@
+/** Why a lambdatwist call failed. */
+export type LambdaTwistErrorCode =
+  /** An array has the wrong length (bearings, points, batch buffers, dataset bytes). */
+  | 'WRONG_LENGTH'
+  /** A NaN or an infinity in the input. */
+  | 'NON_FINITE'
+  /** Degenerate geometry (only with `init({ degenerate: 'throw' })`; by default an empty result). */
+  | 'DEGENERATE'
+  /** The solver was disposed. */
+  | 'NOT_INITIALIZED'
+  /** An argument of the wrong type or out of range (intrinsics, dataset name, sample count). */
+  | 'INVALID_ARGUMENT'
+  /** The wasm module could not be fetched, compiled or instantiated. */
+  | 'WASM_LOAD_FAILED';
+
+export class LambdaTwistError extends Error {
+  readonly code: LambdaTwistErrorCode;
+  constructor(code: LambdaTwistErrorCode, message: string) {
+    super(`${code}: ${message}`);
+    this.name = 'LambdaTwistError';
+    this.code = code;
+  }
+}

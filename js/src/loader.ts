@@ -1,0 +1,115 @@
+// Fetches, compiles and instantiates the standalone wasm module: no emscripten glue.
+import { LambdaTwistError } from './errors.js';
+
+/** Where the module comes from: a URL or path, bytes, a compiled module, or a fetch Response. */
+export type WasmSource = string | URL | ArrayBuffer | ArrayBufferView | WebAssembly.Module | Response;
+
+export interface WasmExports {
+  memory: WebAssembly.Memory;
+  _initialize(): void;
+  lt_alloc(bytes: number): number;
+  lt_free(ptr: number): void;
+  lt_pose_doubles(): number;
+  lt_sample_doubles(): number;
+  lt_p3p(problem: number, poses: number): number;
+  lt_p3p_batch(bearings: number, points: number, n: number, poses: number, counts: number, status: number): number;
+  lt_generator_new(dataset: number, seedLo: number, seedHi: number): number;
+  lt_generator_next(gen: number, n: number, out: number): void;
+  lt_generator_delete(gen: number): void;
+  lt_accuracy_new(): number;
+  lt_accuracy_add_samples(acc: number, samples: number, n: number): void;
+  lt_accuracy_add_poses(acc: number, samples: number, n: number, poses: number, counts: number): void;
+  lt_accuracy_report(acc: number, json: number, extra: number, out: number, cap: number): number;
+  lt_accuracy_delete(acc: number): void;
+}
+
+// (module (func (result v128) v128.const i64x2 0 0)): validates only where SIMD is supported.
+const SIMD_PROBE = new Uint8Array([
+  0, 97, 115, 109, 1, 0, 0, 0, 1, 5, 1, 96, 0, 1, 123, 3, 2, 1, 0, 10, 22, 1, 20, 0, 253, 12,
+  0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 11,
+]);
+
+/** Whether this engine runs wasm SIMD (probed once with WebAssembly.validate). */
+export function simdSupported(): boolean {
+  try {
+    return WebAssembly.validate(SIMD_PROBE);
+  } catch {
+    return false;
+  }
+}
+
+export function defaultWasmUrl(simd: boolean): URL {
+  // Two literal URLs, so that bundlers (Vite, webpack, esbuild) see and emit both files.
+  return simd
+    ? new URL('./lambdatwist-simd.wasm', import.meta.url)
+    : new URL('./lambdatwist-baseline.wasm', import.meta.url);
+}
+
+const isNode = typeof process !== 'undefined' && typeof process.versions?.node === 'string';
+
+async function readFileUrl(url: URL): Promise<Uint8Array<ArrayBuffer>> {
+  // A variable specifier keeps bundlers from resolving a Node module for the browser.
+  const fsName = 'node:fs/promises';
+  const fs = (await import(/* @vite-ignore */ fsName)) as typeof import('node:fs/promises');
+  return new Uint8Array(await fs.readFile(url));
+}
+
+async function compile(source: WasmSource): Promise<WebAssembly.Module> {
+  if (source instanceof WebAssembly.Module) return source;
+  if (source instanceof ArrayBuffer) return WebAssembly.compile(source);
+  if (ArrayBuffer.isView(source)) {
+    return WebAssembly.compile(new Uint8Array(source.buffer, source.byteOffset, source.byteLength).slice());
+  }
+  if (typeof Response !== 'undefined' && source instanceof Response) {
+    if (typeof WebAssembly.compileStreaming === 'function' && source.headers.get('content-type')?.startsWith('application/wasm')) {
+      return WebAssembly.compileStreaming(source);
+    }
+    return WebAssembly.compile(await source.arrayBuffer());
+  }
+  const url = source instanceof URL ? source : new URL(source as string, isNode ? `file://${process.cwd()}/` : globalThis.location?.href);
+  if (url.protocol === 'file:' && isNode) return WebAssembly.compile((await readFileUrl(url)).slice());
+  const response = await fetch(url);
+  if (!response.ok) throw new Error(`fetch ${url.href}: HTTP ${response.status}`);
+  return compile(response);
+}
+
+export interface LoadedModule {
+  exports: WasmExports;
+  /** Set to true by the module whenever its memory grows (views must be remade). */
+  grown: { value: boolean };
+}
+
+export async function compileModule(source: WasmSource): Promise<WebAssembly.Module> {
+  try {
+    return await compile(source);
+  } catch (e) {
+    throw new LambdaTwistError('WASM_LOAD_FAILED', `cannot load the wasm module: ${(e as Error).message}`);
+  }
+}
+
+export async function loadModule(source: WasmSource): Promise<LoadedModule> {
+  const module = await compileModule(source);
+  const grown = { value: false };
+  const imports: WebAssembly.Imports = {
+    env: {
+      emscripten_notify_memory_growth: () => {
+        grown.value = true;
+      },
+    },
+    // Only reached if the C++ runtime aborts (e.g. out of memory): surface it as an error.
+    wasi_snapshot_preview1: {
+      proc_exit: (code: number) => {
+        throw new LambdaTwistError('WASM_LOAD_FAILED', `the wasm module aborted (exit ${code})`);
+      },
+    },
+  };
+  let instance: WebAssembly.Instance;
+  try {
+    instance = await WebAssembly.instantiate(module, imports);
+  } catch (e) {
+    throw new LambdaTwistError('WASM_LOAD_FAILED', `cannot instantiate the wasm module: ${(e as Error).message}`);
+  }
+  const exports = instance.exports as unknown as WasmExports;
+  exports._initialize();
+  return { exports, grown };
+}

@@ -1,0 +1,528 @@
+// The solver object: typed arrays in, typed arrays out, one crossing into wasm per call.
+import { DATASETS, datasetIndex, SAMPLE_DOUBLES, type DatasetName } from './dataset.js';
+import { LambdaTwistError } from './errors.js';
+import { compileModule, defaultWasmUrl, loadModule, simdSupported, type WasmExports, type WasmSource } from './loader.js';
+
+/** float64 values per pose in flat arrays: R (9, row-major), t (3), q (4, w first), centre (3). */
+export const POSE_DOUBLES = 19;
+/** Offsets of each part inside a flat pose. */
+export const POSE_R = 0;
+export const POSE_T = 9;
+export const POSE_Q = 12;
+export const POSE_CENTER = 16;
+const PROBLEM_POSES = 4 * POSE_DOUBLES;
+
+/** A camera pose: lambda * y = R * x + t (x world, y unit bearing), camera centre = -R^T t. */
+export interface Pose {
+  /** Rotation, 3x3 row-major. */
+  R: Float64Array;
+  /** Translation. */
+  t: Float64Array;
+  /** Unit quaternion of R, w first (w, x, y, z), w >= 0. */
+  q: Float64Array;
+  /** Camera centre in world coordinates. */
+  center: Float64Array;
+}
+
+/** Why a solve returned what it did (the core's P3PStatus). */
+export type P3PStatus =
+  | 'ok'
+  | 'no_solution'
+  | 'non_finite_input'
+  | 'zero_bearing'
+  | 'parallel_bearings'
+  | 'coincident_points'
+  | 'collinear_points'
+  | 'invalid_argument';
+export const P3P_STATUS: readonly P3PStatus[] = [
+  'ok', 'no_solution', 'non_finite_input', 'zero_bearing', 'parallel_bearings', 'coincident_points',
+  'collinear_points', 'invalid_argument',
+];
+
+/** Pinhole intrinsics: pixel (u, v) has the bearing ((u - cx) / fx, (v - cy) / fy, 1). */
+export interface Intrinsics {
+  fx: number;
+  fy: number;
+  cx: number;
+  cy: number;
+}
+
+/** Three 3-vectors: [[x, y, z], [x, y, z], [x, y, z]] or a flat array of 9 numbers. */
+export type Points3 = ArrayLike<number> | readonly [ArrayLike<number>, ArrayLike<number>, ArrayLike<number>];
+/** Three 2-vectors (pixels): [[u, v], [u, v], [u, v]] or a flat array of 6 numbers. */
+export type Points2 = ArrayLike<number> | readonly [ArrayLike<number>, ArrayLike<number>, ArrayLike<number>];
+
+/** Results of a batch, in caller-reusable flat arrays. */
+export interface BatchResult {
+  /** Number of problems this result has room for. */
+  readonly capacity: number;
+  /** Problems solved in the last call. */
+  size: number;
+  /** Poses per problem (0..4). */
+  counts: Uint8Array;
+  /** P3P_STATUS index per problem. */
+  status: Uint8Array;
+  /** Problem i's pose k at (4 i + k) * POSE_DOUBLES. */
+  poses: Float64Array;
+  /** Poses in the last call, all problems together. */
+  total: number;
+}
+
+export function createBatchResult(capacity: number): BatchResult {
+  if (!Number.isSafeInteger(capacity) || capacity < 0) {
+    throw new LambdaTwistError('INVALID_ARGUMENT', `capacity must be a non-negative integer, got ${capacity}`);
+  }
+  return {
+    capacity,
+    size: 0,
+    counts: new Uint8Array(capacity),
+    status: new Uint8Array(capacity),
+    poses: new Float64Array(capacity * PROBLEM_POSES),
+    total: 0,
+  };
+}
+
+/** The paper's Table 1 metrics, as the core's scorer reports them (same keys as lambdatwist-native). */
+export interface AccuracyReport {
+  samples: number;
+  successes: number;
+  failures: number;
+  solutions: number;
+  mean_solutions: number;
+  unique: number;
+  duplicates: number;
+  invalid: number;
+  /** null where that many samples have no valid pose. */
+  error_percentiles: { p50: number | null; p90: number | null; p99: number | null; 'p99.9': number | null };
+  max_error: number | null;
+}
+
+export interface InitOptions {
+  /** 'auto' (default): the SIMD module where the engine supports it, else the baseline one. */
+  simd?: boolean | 'auto';
+  /** Where to load the module from (default: the .wasm file next to this script). */
+  wasm?: WasmSource;
+  /** Degenerate geometry: an empty result (default) or a LambdaTwistError('DEGENERATE'). */
+  degenerate?: 'empty' | 'throw';
+}
+
+/** A stream of samples from the core's generator (identical to lambdatwist-native's). */
+export interface SampleStream {
+  /** The next n samples, 30 float64 each (the dataset file layout). */
+  next(n: number): Float64Array;
+  dispose(): void;
+}
+
+/** Table 1 metrics accumulated over samples, with the core's scorer. */
+export interface AccuracyRun {
+  /** Solves each sample with lambdatwist and scores the poses. */
+  addSamples(samples: Float64Array): void;
+  /** Scores someone else's poses (only R and t are read) against the samples. */
+  addPoses(samples: Float64Array, poses: Float64Array, counts: Uint8Array): void;
+  report(): AccuracyReport;
+  /** The report exactly as lambdatwist-native prints it: text, or JSON with `extra` after "{". */
+  format(json: boolean, extra?: string): string;
+  dispose(): void;
+}
+
+export interface LambdaTwist {
+  /** Whether the SIMD build was loaded. */
+  readonly simd: boolean;
+  /** Status of the last single solve. */
+  readonly lastStatus: P3PStatus;
+  /** Bytes of wasm memory (for leak checks). */
+  readonly memoryBytes: number;
+  /**
+   * Every pose (up to 4) that maps the three points onto the three bearings, or, with
+   * intrinsics, onto the three pixels. Throws on wrong lengths and non-finite values;
+   * degenerate geometry gives [] (see lastStatus) unless init({ degenerate: 'throw' }).
+   */
+  solveP3P(observations: Points3 | Points2, points: Points3, intrinsics?: Intrinsics): Pose[];
+  /** Like solveP3P without allocating: poses written flat into out (76 values); returns the count. */
+  solveP3PInto(observations: Points3 | Points2, points: Points3, out: Float64Array, intrinsics?: Intrinsics): number;
+  /**
+   * N problems: bearings and points 9 N values each. Never throws for a bad problem: its
+   * status says why it has no pose. Results go into `out` (reused) or a new BatchResult.
+   */
+  solveP3PBatch(bearings: Float64Array, points: Float64Array, out?: BatchResult): BatchResult;
+  /** n samples of a dataset (30 float64 each), identical to lambdatwist-native generate. */
+  generate(dataset: DatasetName, n: number, seed: number | bigint): Float64Array;
+  createSampleStream(dataset: DatasetName, seed: number | bigint): SampleStream;
+  /** Table 1 metrics of lambdatwist on these samples. */
+  accuracy(samples: Float64Array): AccuracyReport;
+  createAccuracyRun(): AccuracyRun;
+  /** Frees the module's buffers; every later call throws NOT_INITIALIZED. */
+  dispose(): void;
+}
+
+const moduleCache = new Map<string, Promise<WebAssembly.Module>>();
+
+function isNestedTriple(v: unknown): v is readonly [ArrayLike<number>, ArrayLike<number>, ArrayLike<number>] {
+  return Array.isArray(v) && v.length === 3 && typeof v[0] === 'object' && v[0] !== null;
+}
+
+function seedWords(seed: number | bigint): [number, number] {
+  if (typeof seed === 'bigint') {
+    if (seed < 0n || seed >= 1n << 64n) throw new LambdaTwistError('INVALID_ARGUMENT', `seed ${seed} is outside [0, 2^64)`);
+    return [Number(seed & 0xffffffffn), Number(seed >> 32n)];
+  }
+  if (!Number.isSafeInteger(seed) || seed < 0) {
+    throw new LambdaTwistError('INVALID_ARGUMENT', `seed must be a non-negative safe integer or a bigint, got ${seed}`);
+  }
+  return [seed % 2 ** 32, Math.floor(seed / 2 ** 32)];
+}
+
+function checkCount(n: number, what: string): void {
+  if (!Number.isSafeInteger(n) || n < 0) throw new LambdaTwistError('INVALID_ARGUMENT', `${what} must be a non-negative integer, got ${n}`);
+}
+
+class Solver implements LambdaTwist {
+  readonly simd: boolean;
+  lastStatus: P3PStatus = 'ok';
+  private readonly wasm: WasmExports;
+  private readonly grown: { value: boolean };
+  private readonly throwOnDegenerate: boolean;
+  private f64!: Float64Array;
+  private u8!: Uint8Array;
+  private disposed = false;
+  // Single solve: 18 doubles of input, then 76 of output.
+  private readonly problemPtr: number;
+  private readonly posesPtr: number;
+  // Batch buffers, grown on demand (doubling), reused between calls.
+  private batchPtr = 0;
+  private batchCapacity = 0;
+
+  constructor(wasm: WasmExports, grown: { value: boolean }, simd: boolean, throwOnDegenerate: boolean) {
+    this.wasm = wasm;
+    this.grown = grown;
+    this.simd = simd;
+    this.throwOnDegenerate = throwOnDegenerate;
+    if (wasm.lt_pose_doubles() !== POSE_DOUBLES || wasm.lt_sample_doubles() !== SAMPLE_DOUBLES) {
+      throw new LambdaTwistError('WASM_LOAD_FAILED', 'the wasm module does not match this version of the JS API');
+    }
+    this.problemPtr = this.alloc((18 + PROBLEM_POSES) * 8);
+    this.posesPtr = this.problemPtr + 18 * 8;
+    this.views();
+  }
+
+  get memoryBytes(): number {
+    return this.wasm.memory.buffer.byteLength;
+  }
+
+  private alloc(bytes: number): number {
+    const p = this.wasm.lt_alloc(bytes);
+    if (p === 0) throw new LambdaTwistError('INVALID_ARGUMENT', `out of wasm memory allocating ${bytes} bytes`);
+    this.views();
+    return p;
+  }
+
+  // Typed-array views over the module's memory; remade after the memory grows (which
+  // detaches the old buffer).
+  private views(): void {
+    this.f64 = new Float64Array(this.wasm.memory.buffer);
+    this.u8 = new Uint8Array(this.wasm.memory.buffer);
+    this.grown.value = false;
+  }
+
+  private live(): void {
+    if (this.disposed) throw new LambdaTwistError('NOT_INITIALIZED', 'this solver was disposed');
+    if (this.grown.value || this.f64.buffer !== this.wasm.memory.buffer) this.views();
+  }
+
+  // Writes three 3-vectors (or, with intrinsics, the bearings of three pixels) at f64[at..at+9).
+  private writeTriple(input: Points3 | Points2, at: number, name: string, intrinsics?: Intrinsics): void {
+    const f = this.f64;
+    const dims = intrinsics ? 2 : 3;
+    if (input === null || typeof input !== 'object') {
+      throw new LambdaTwistError('INVALID_ARGUMENT', `${name} must be an array of 3 points or ${3 * dims} numbers`);
+    }
+    const nested = isNestedTriple(input);
+    if (!nested && input.length !== 3 * dims) {
+      throw new LambdaTwistError('WRONG_LENGTH', `${name} needs ${3 * dims} numbers or 3 points of ${dims}, got length ${input.length}`);
+    }
+    for (let i = 0; i < 3; ++i) {
+      let a: number, b: number, c: number;
+      if (nested) {
+        const p = (input as readonly ArrayLike<number>[])[i];
+        if (p === null || typeof p !== 'object' || p.length !== dims) {
+          throw new LambdaTwistError('WRONG_LENGTH', `${name}[${i}] must have ${dims} numbers`);
+        }
+        a = p[0]; b = p[1]; c = dims === 3 ? p[2] : 1;
+      } else {
+        const flat = input as ArrayLike<number>;
+        a = flat[dims * i]; b = flat[dims * i + 1]; c = dims === 3 ? flat[dims * i + 2] : 1;
+      }
+      if (typeof a !== 'number' || typeof b !== 'number' || typeof c !== 'number') {
+        throw new LambdaTwistError('INVALID_ARGUMENT', `${name} must hold numbers`);
+      }
+      if (intrinsics) {
+        a = (a - intrinsics.cx) / intrinsics.fx;
+        b = (b - intrinsics.cy) / intrinsics.fy;
+      }
+      f[at + 3 * i] = a;
+      f[at + 3 * i + 1] = b;
+      f[at + 3 * i + 2] = c;
+    }
+  }
+
+  private checkIntrinsics(k: Intrinsics | undefined): void {
+    if (k === undefined) return;
+    if (k === null || typeof k !== 'object') throw new LambdaTwistError('INVALID_ARGUMENT', 'intrinsics must be { fx, fy, cx, cy }');
+    for (const key of ['fx', 'fy', 'cx', 'cy'] as const) {
+      if (typeof k[key] !== 'number' || !Number.isFinite(k[key])) {
+        throw new LambdaTwistError('INVALID_ARGUMENT', `intrinsics.${key} must be a finite number, got ${k[key]}`);
+      }
+    }
+    if (k.fx === 0 || k.fy === 0) throw new LambdaTwistError('INVALID_ARGUMENT', 'intrinsics fx and fy must be non-zero');
+  }
+
+  // Returns the pose count after the status checks.
+  private solveOnce(observations: Points3 | Points2, points: Points3, intrinsics?: Intrinsics): number {
+    this.live();
+    this.checkIntrinsics(intrinsics);
+    const at = this.problemPtr / 8;
+    this.writeTriple(observations, at, intrinsics ? 'pixels' : 'bearings', intrinsics);
+    this.writeTriple(points, at + 9, 'points');
+    const r = this.wasm.lt_p3p(this.problemPtr, this.posesPtr);
+    const status = P3P_STATUS[r >> 4] ?? 'invalid_argument';
+    this.lastStatus = status;
+    if (status === 'non_finite_input') throw new LambdaTwistError('NON_FINITE', 'a bearing, pixel or point is NaN or infinite');
+    if (status !== 'ok' && status !== 'no_solution' && this.throwOnDegenerate) {
+      throw new LambdaTwistError('DEGENERATE', `degenerate configuration: ${status}`);
+    }
+    return r & 15;
+  }
+
+  solveP3P(observations: Points3 | Points2, points: Points3, intrinsics?: Intrinsics): Pose[] {
+    const n = this.solveOnce(observations, points, intrinsics);
+    const f = this.f64;
+    const poses: Pose[] = [];
+    for (let k = 0; k < n; ++k) {
+      const o = this.posesPtr / 8 + k * POSE_DOUBLES;
+      poses.push({
+        R: f.slice(o + POSE_R, o + POSE_R + 9),
+        t: f.slice(o + POSE_T, o + POSE_T + 3),
+        q: f.slice(o + POSE_Q, o + POSE_Q + 4),
+        center: f.slice(o + POSE_CENTER, o + POSE_CENTER + 3),
+      });
+    }
+    return poses;
+  }
+
+  solveP3PInto(observations: Points3 | Points2, points: Points3, out: Float64Array, intrinsics?: Intrinsics): number {
+    if (!(out instanceof Float64Array) || out.length < PROBLEM_POSES) {
+      throw new LambdaTwistError('WRONG_LENGTH', `out must be a Float64Array of at least ${PROBLEM_POSES} values`);
+    }
+    const n = this.solveOnce(observations, points, intrinsics);
+    const o = this.posesPtr / 8;
+    out.set(this.f64.subarray(o, o + n * POSE_DOUBLES));
+    return n;
+  }
+
+  private ensureBatch(n: number): void {
+    if (n <= this.batchCapacity) return;
+    const capacity = Math.max(n, 2 * this.batchCapacity, 256);
+    if (this.batchPtr) this.wasm.lt_free(this.batchPtr);
+    this.batchPtr = 0;
+    this.batchCapacity = 0;
+    this.batchPtr = this.alloc(capacity * (18 + PROBLEM_POSES) * 8 + 2 * capacity);
+    this.batchCapacity = capacity;
+  }
+
+  solveP3PBatch(bearings: Float64Array, points: Float64Array, out?: BatchResult): BatchResult {
+    this.live();
+    if (!(bearings instanceof Float64Array) || !(points instanceof Float64Array)) {
+      throw new LambdaTwistError('INVALID_ARGUMENT', 'bearings and points must be Float64Arrays');
+    }
+    if (bearings.length % 9 !== 0 || points.length !== bearings.length) {
+      throw new LambdaTwistError('WRONG_LENGTH',
+        `bearings and points need 9 values per problem and equal lengths, got ${bearings.length} and ${points.length}`);
+    }
+    const n = bearings.length / 9;
+    const result = out ?? createBatchResult(n);
+    if (result.counts.length < n || result.status.length < n || result.poses.length < n * PROBLEM_POSES) {
+      throw new LambdaTwistError('WRONG_LENGTH', `the BatchResult has room for fewer than ${n} problems`);
+    }
+    this.ensureBatch(n);
+    const cap = this.batchCapacity;
+    const yPtr = this.batchPtr;
+    const xPtr = yPtr + 9 * cap * 8;
+    const pPtr = xPtr + 9 * cap * 8;
+    const cPtr = pPtr + PROBLEM_POSES * cap * 8;
+    const sPtr = cPtr + cap;
+    this.live();
+    this.f64.set(bearings, yPtr / 8);
+    this.f64.set(points, xPtr / 8);
+    result.total = this.wasm.lt_p3p_batch(yPtr, xPtr, n, pPtr, cPtr, sPtr);
+    result.size = n;
+    result.poses.set(this.f64.subarray(pPtr / 8, pPtr / 8 + n * PROBLEM_POSES));
+    result.counts.set(this.u8.subarray(cPtr, cPtr + n));
+    result.status.set(this.u8.subarray(sPtr, sPtr + n));
+    return result;
+  }
+
+  createSampleStream(dataset: DatasetName, seed: number | bigint): SampleStream {
+    this.live();
+    const index = datasetIndex(dataset);
+    const [lo, hi] = seedWords(seed);
+    const gen = this.wasm.lt_generator_new(index, lo >>> 0, hi >>> 0);
+    let alive = true;
+    const self = this;
+    return {
+      next(n: number): Float64Array {
+        if (!alive) throw new LambdaTwistError('NOT_INITIALIZED', 'this sample stream was disposed');
+        checkCount(n, 'n');
+        const out = new Float64Array(n * SAMPLE_DOUBLES);
+        const chunk = 65536;
+        const buf = self.alloc(Math.min(n, chunk) * SAMPLE_DOUBLES * 8 || 8);
+        try {
+          for (let done = 0; done < n; done += chunk) {
+            const m = Math.min(chunk, n - done);
+            self.wasm.lt_generator_next(gen, m, buf);
+            self.live();
+            out.set(self.f64.subarray(buf / 8, buf / 8 + m * SAMPLE_DOUBLES), done * SAMPLE_DOUBLES);
+          }
+        } finally {
+          self.wasm.lt_free(buf);
+        }
+        return out;
+      },
+      dispose(): void {
+        if (alive) self.wasm.lt_generator_delete(gen);
+        alive = false;
+      },
+    };
+  }
+
+  generate(dataset: DatasetName, n: number, seed: number | bigint): Float64Array {
+    checkCount(n, 'n');
+    const stream = this.createSampleStream(dataset, seed);
+    try {
+      return stream.next(n);
+    } finally {
+      stream.dispose();
+    }
+  }
+
+  createAccuracyRun(): AccuracyRun {
+    this.live();
+    const acc = this.wasm.lt_accuracy_new();
+    let alive = true;
+    const self = this;
+    const check = (samples: Float64Array): number => {
+      if (!alive) throw new LambdaTwistError('NOT_INITIALIZED', 'this accuracy run was disposed');
+      self.live();
+      if (!(samples instanceof Float64Array) || samples.length % SAMPLE_DOUBLES !== 0) {
+        throw new LambdaTwistError('WRONG_LENGTH', `samples must be a Float64Array of 30 values per sample`);
+      }
+      return samples.length / SAMPLE_DOUBLES;
+    };
+    // Copies samples (and poses) into the module in chunks, then calls fn on each chunk.
+    const chunked = (samples: Float64Array, perSample: number, fn: (ptr: number, m: number, first: number) => void) => {
+      const n = samples.length / SAMPLE_DOUBLES;
+      const chunk = 32768;
+      const buf = self.alloc(Math.max(1, Math.min(n, chunk)) * perSample * 8);
+      try {
+        for (let done = 0; done < n; done += chunk) {
+          const m = Math.min(chunk, n - done);
+          self.live();
+          self.f64.set(samples.subarray(done * SAMPLE_DOUBLES, (done + m) * SAMPLE_DOUBLES), buf / 8);
+          fn(buf, m, done);
+        }
+      } finally {
+        self.wasm.lt_free(buf);
+      }
+    };
+    return {
+      addSamples(samples: Float64Array): void {
+        check(samples);
+        chunked(samples, SAMPLE_DOUBLES, (ptr, m) => self.wasm.lt_accuracy_add_samples(acc, ptr, m));
+      },
+      addPoses(samples: Float64Array, poses: Float64Array, counts: Uint8Array): void {
+        const n = check(samples);
+        if (!(poses instanceof Float64Array) || poses.length < n * PROBLEM_POSES || !(counts instanceof Uint8Array) || counts.length < n) {
+          throw new LambdaTwistError('WRONG_LENGTH', `poses need ${PROBLEM_POSES} values and counts 1 per sample`);
+        }
+        // Layout per chunk: samples, then poses, then counts.
+        const per = SAMPLE_DOUBLES + PROBLEM_POSES + 1;
+        chunked(samples, per, (ptr, m, first) => {
+          const posesAt = ptr / 8 + m * SAMPLE_DOUBLES;
+          self.f64.set(poses.subarray(first * PROBLEM_POSES, (first + m) * PROBLEM_POSES), posesAt);
+          const countsPtr = (posesAt + m * PROBLEM_POSES) * 8;
+          self.u8.set(counts.subarray(first, first + m), countsPtr);
+          self.wasm.lt_accuracy_add_poses(acc, ptr, m, posesAt * 8, countsPtr);
+        });
+      },
+      report(): AccuracyReport {
+        return JSON.parse(this.format(true)) as AccuracyReport;
+      },
+      format(json: boolean, extra = ''): string {
+        if (!alive) throw new LambdaTwistError('NOT_INITIALIZED', 'this accuracy run was disposed');
+        const extraBytes = new TextEncoder().encode(extra);
+        const cap = 4096 + extraBytes.length;
+        const buf = self.alloc(extraBytes.length + 1 + cap);
+        try {
+          self.live();
+          self.u8.set(extraBytes, buf);
+          self.u8[buf + extraBytes.length] = 0;
+          const outPtr = buf + extraBytes.length + 1;
+          const len = self.wasm.lt_accuracy_report(acc, json ? 1 : 0, buf, outPtr, cap);
+          self.live();
+          return new TextDecoder().decode(self.u8.subarray(outPtr, outPtr + Math.min(len, cap - 1)));
+        } finally {
+          self.wasm.lt_free(buf);
+        }
+      },
+      dispose(): void {
+        if (alive) self.wasm.lt_accuracy_delete(acc);
+        alive = false;
+      },
+    };
+  }
+
+  accuracy(samples: Float64Array): AccuracyReport {
+    const run = this.createAccuracyRun();
+    try {
+      run.addSamples(samples);
+      return run.report();
+    } finally {
+      run.dispose();
+    }
+  }
+
+  dispose(): void {
+    if (this.disposed) return;
+    if (this.batchPtr) this.wasm.lt_free(this.batchPtr);
+    this.wasm.lt_free(this.problemPtr);
+    this.disposed = true;
+  }
+}
+
+/**
+ * Loads and instantiates the module (once per call; the compiled module is cached per URL)
+ * and returns a solver. Node reads the .wasm file next to this script; browsers fetch it.
+ */
+export async function init(options: InitOptions = {}): Promise<LambdaTwist> {
+  const simdOption = options.simd ?? 'auto';
+  if (simdOption !== 'auto' && typeof simdOption !== 'boolean') {
+    throw new LambdaTwistError('INVALID_ARGUMENT', `simd must be true, false or 'auto'`);
+  }
+  const simd = simdOption === 'auto' ? simdSupported() : simdOption;
+  if (simd && !simdSupported()) throw new LambdaTwistError('WASM_LOAD_FAILED', 'this engine has no wasm SIMD');
+  let source: WasmSource = options.wasm ?? defaultWasmUrl(simd);
+  if (options.wasm === undefined) {
+    // Compile the default module once; each init() still gets its own instance and memory.
+    const key = (source as URL).href;
+    let compiled = moduleCache.get(key);
+    if (!compiled) {
+      compiled = compileModule(source);
+      moduleCache.set(key, compiled);
+      compiled.catch(() => moduleCache.delete(key));
+    }
+    source = await compiled;
+  }
+  const { exports, grown } = await loadModule(source);
+  return new Solver(exports, grown, simd, options.degenerate === 'throw');
+}
+
+export { DATASETS };

@@ -1,0 +1,55 @@
+// Builds the two wasm modules from the C++ core (no solver code is compiled twice or copied):
+// dist/lambdatwist-simd.wasm (-msimd128) and dist/lambdatwist-baseline.wasm. Standalone modules
+// with no emscripten JS glue; js/src/loader.ts instantiates them.
+import { spawnSync } from 'node:child_process';
+import { mkdirSync, statSync } from 'node:fs';
+import { gzipSync } from 'node:zlib';
+import { readFileSync } from 'node:fs';
+import path from 'node:path';
+import { fileURLToPath } from 'node:url';
+
+const root = path.resolve(path.dirname(fileURLToPath(import.meta.url)), '..');
+const dist = path.join(root, 'dist');
+
+export const EXPORTS = [
+  'lt_alloc', 'lt_free', 'lt_pose_doubles', 'lt_sample_doubles', 'lt_p3p', 'lt_p3p_batch',
+  'lt_generator_new', 'lt_generator_next', 'lt_generator_delete',
+  'lt_accuracy_new', 'lt_accuracy_add_samples', 'lt_accuracy_add_poses', 'lt_accuracy_report', 'lt_accuracy_delete',
+];
+
+const SOURCES = ['cpp/src/p3p.cpp', 'cpp/src/quaternion.cpp', 'cpp/src/dataset.cpp', 'cpp/src/scoring.cpp',
+  'wasm/lambdatwist_wasm.cpp'];
+
+// The native build's floating-point semantics (wasm has no fused multiply-add in any case).
+const FLAGS = ['-O3', '-std=c++17', '-fno-exceptions', '-fno-rtti', '-ffp-contract=off', '-fno-math-errno',
+  '-DEIGEN_DONT_VECTORIZE', '-DNDEBUG', '-flto', '-I', 'cpp/include', '-I', '/usr/include/eigen3'];
+
+const LINK = ['--no-entry', '-sSTANDALONE_WASM', '-sMALLOC=emmalloc', '-sALLOW_MEMORY_GROWTH=1',
+  '-sINITIAL_MEMORY=2MB', '-sTOTAL_STACK=256KB', `-sEXPORTED_FUNCTIONS=${JSON.stringify(EXPORTS.map((e) => `_${e}`))}`];
+
+export function buildWasm({ quiet = false } = {}) {
+  mkdirSync(dist, { recursive: true });
+  const env = { ...process.env, NODE_PATH: process.env.NODE_PATH ?? '/usr/share/nodejs' };
+  const sizes = {};
+  for (const [name, simd] of [['simd', true], ['baseline', false]]) {
+    const out = path.join(dist, `lambdatwist-${name}.wasm`);
+    const args = [...FLAGS, ...(simd ? ['-msimd128'] : []), ...SOURCES, ...LINK, '-o', out];
+    const r = spawnSync('em++', args, { cwd: root, env, encoding: 'utf8' });
+    if (r.error) throw new Error(`em++ not found (apt-get install -y emscripten node-acorn): ${r.error.message}`);
+    if (r.status !== 0) throw new Error(`em++ failed for ${name}:\n${r.stderr}`);
+    sizes[name] = { raw: statSync(out).size, gzip: gzipSync(readFileSync(out), { level: 9 }).length };
+  }
+  if (!quiet) {
+    for (const [name, s] of Object.entries(sizes)) console.log(`dist/lambdatwist-${name}.wasm: ${s.raw} bytes, ${s.gzip} gzipped`);
+  }
+  return sizes;
+}
+
+if (process.argv[1] === fileURLToPath(import.meta.url)) {
+  try {
+    buildWasm();
+  } catch (e) {
+    console.error(e.message);
+    process.exit(1);
+  }
+}

@@ -1,0 +1,115 @@
+// The C ABI of the wasm module: thin wrappers over the C++ core (no solver code here).
+//
+// Every array crosses as a pointer into the module's memory, allocated once by the JS side
+// with lt_alloc and reused. Layouts:
+//   problem: 18 float64 = bearings y1 y2 y3 (9), then points x1 x2 x3 (9)
+//   pose:    19 float64 = R (9, row-major), t (3), q (4, w first), camera centre (3)
+//   sample:  30 float64 = the dataset file format (see lambdatwist/dataset.hpp)
+#include <cstdint>
+#include <cstdlib>
+#include <cstring>
+#include <string>
+
+#include "lambdatwist/dataset.hpp"
+#include "lambdatwist/p3p.hpp"
+#include "lambdatwist/scoring.hpp"
+
+using namespace lambdatwist;
+
+#define LT_EXPORT extern "C" __attribute__((used, visibility("default")))
+
+namespace {
+
+void load3(const double* v, Eigen::Vector3d out[3]) {
+    for (int i = 0; i < 3; ++i) out[i] = Eigen::Vector3d(v[3 * i], v[3 * i + 1], v[3 * i + 2]);
+}
+
+// Solves one problem; returns count | status << 4.
+int solve_into(const double* y9, const double* x9, double* poses_out) {
+    Eigen::Vector3d y[3], x[3];
+    load3(y9, y);
+    load3(x9, x);
+    CameraPose poses[4];
+    P3PStatus status;
+    const int n = p3p(y, x, poses, &status);
+    for (int k = 0; k < n; ++k) encode_pose(poses[k], poses_out + k * kPoseDoubles);
+    return n | (static_cast<int>(status) << 4);
+}
+
+}  // namespace
+
+LT_EXPORT void* lt_alloc(std::uint32_t bytes) { return std::malloc(bytes); }
+LT_EXPORT void lt_free(void* p) { std::free(p); }
+
+LT_EXPORT std::int32_t lt_pose_doubles() { return kPoseDoubles; }
+LT_EXPORT std::int32_t lt_sample_doubles() { return kSampleDoubles; }
+
+// One problem at `problem` (18 doubles); up to 4 poses written to `poses_out` (76 doubles).
+LT_EXPORT std::int32_t lt_p3p(const double* problem, double* poses_out) {
+    return solve_into(problem, problem + 9, poses_out);
+}
+
+// n problems: bearings (9 n), points (9 n); poses_out (76 n, problem i's pose k at
+// (4 i + k) 19); counts (n bytes), statuses (n bytes). Returns the total number of poses.
+LT_EXPORT std::int32_t lt_p3p_batch(const double* bearings, const double* points, std::int32_t n,
+                                    double* poses_out, std::uint8_t* counts, std::uint8_t* statuses) {
+    std::int32_t total = 0;
+    for (std::int32_t i = 0; i < n; ++i) {
+        const int r = solve_into(bearings + 9 * i, points + 9 * i, poses_out + 4 * kPoseDoubles * i);
+        counts[i] = static_cast<std::uint8_t>(r & 15);
+        statuses[i] = static_cast<std::uint8_t>(r >> 4);
+        total += r & 15;
+    }
+    return total;
+}
+
+// Generators: a handle keeps the stream, so samples can be drawn in chunks.
+LT_EXPORT SampleGenerator* lt_generator_new(std::int32_t dataset, std::uint32_t seed_lo, std::uint32_t seed_hi) {
+    if (dataset < 0 || dataset > 3) return nullptr;
+    const std::uint64_t seed = (static_cast<std::uint64_t>(seed_hi) << 32) | seed_lo;
+    return new SampleGenerator(static_cast<Dataset>(dataset), seed);
+}
+LT_EXPORT void lt_generator_next(SampleGenerator* g, std::int32_t n, double* samples_out) {
+    for (std::int32_t i = 0; i < n; ++i) encode_sample(g->next(), samples_out + kSampleDoubles * i);
+}
+LT_EXPORT void lt_generator_delete(SampleGenerator* g) { delete g; }
+
+// Accuracy (paper Table 1) with the core's scorer, fed in chunks of samples.
+LT_EXPORT AccuracyAccumulator* lt_accuracy_new() { return new AccuracyAccumulator(); }
+LT_EXPORT void lt_accuracy_add_samples(AccuracyAccumulator* acc, const double* samples, std::int32_t n) {
+    CameraPose poses[4];
+    for (std::int32_t i = 0; i < n; ++i) {
+        const Sample s = decode_sample(samples + kSampleDoubles * i);
+        acc->add(score_sample(s, poses, p3p(s.y, s.x, poses)));
+    }
+}
+// Scores given poses (19 doubles each, R and t read) against samples: for peers' output.
+LT_EXPORT void lt_accuracy_add_poses(AccuracyAccumulator* acc, const double* samples, std::int32_t n,
+                                     const double* poses, const std::uint8_t* counts) {
+    for (std::int32_t i = 0; i < n; ++i) {
+        const Sample s = decode_sample(samples + kSampleDoubles * i);
+        CameraPose p[4];
+        const int c = counts[i] > 4 ? 4 : counts[i];
+        for (int k = 0; k < c; ++k) {
+            const double* v = poses + (4 * i + k) * kPoseDoubles;
+            for (int r = 0; r < 3; ++r)
+                for (int col = 0; col < 3; ++col) p[k].R(r, col) = v[3 * r + col];
+            p[k].t = Eigen::Vector3d(v[9], v[10], v[11]);
+        }
+        acc->add(score_sample(s, p, c));
+    }
+}
+// Writes the report as JSON (json != 0, with `extra` after the brace) or text into out (cap
+// bytes, NUL-terminated). Returns the full length; a result >= cap means it was cut.
+LT_EXPORT std::int32_t lt_accuracy_report(AccuracyAccumulator* acc, std::int32_t json, const char* extra, char* out,
+                                          std::int32_t cap) {
+    const AccuracyReport r = acc->report();
+    const std::string s = json ? to_json(r, extra ? extra : "") : to_text(r);
+    if (cap > 0) {
+        const std::size_t n = s.size() < static_cast<std::size_t>(cap) ? s.size() : static_cast<std::size_t>(cap - 1);
+        std::memcpy(out, s.data(), n);
+        out[n] = 0;
+    }
+    return static_cast<std::int32_t>(s.size());
+}
+LT_EXPORT void lt_accuracy_delete(AccuracyAccumulator* acc) { delete acc; }
