@@ -1,33 +1,70 @@
-// npm test: build everything from source, run every suite, end with "N passed, N failed".
+// npm test: install what is missing, build everything from source (C++ core, native tool, wasm
+// modules, TypeScript), run every suite (ctest, vitest incl. the packaging and browser test, the
+// type test), and end with "N passed, N failed".
 import { spawnSync } from 'node:child_process';
+import { readFileSync, rmSync } from 'node:fs';
+import path from 'node:path';
 import { buildNative, nativeBuildDir, root } from './build-native.mjs';
+import { build } from './build.mjs';
+import { ensureDeps } from './deps.mjs';
 
 let passed = 0;
 let failed = 0;
 
-function nativeSuite() {
+function suite(name, fn) {
+  console.log(`\n=== ${name}`);
+  try {
+    fn();
+  } catch (e) {
+    console.error(`${name} could not run: ${e.message}`);
+    failed += 1;
+  }
+}
+
+suite('dependencies', () => ensureDeps());
+
+suite('native (ctest)', () => {
   buildNative();
-  const result = spawnSync('ctest', ['--test-dir', nativeBuildDir, '--output-on-failure', '-j2'], {
-    cwd: root,
-    encoding: 'utf8',
-  });
-  process.stdout.write(result.stdout ?? '');
-  process.stderr.write(result.stderr ?? '');
-  const m = /(\d+)% tests passed, (\d+) tests? failed out of (\d+)/.exec(result.stdout ?? '');
-  if (!m) throw new Error('ctest printed no summary');
-  const total = Number(m[3]);
-  const bad = Number(m[2]);
-  if (total === 0) throw new Error('ctest ran no test');
-  passed += total - bad;
-  failed += bad;
-}
+  const r = spawnSync('ctest', ['--test-dir', nativeBuildDir, '--output-on-failure', '-j2'], { cwd: root, encoding: 'utf8' });
+  process.stdout.write(r.stdout ?? '');
+  process.stderr.write(r.stderr ?? '');
+  const m = /(\d+)% tests passed, (\d+) tests? failed out of (\d+)/.exec(r.stdout ?? '');
+  if (!m || Number(m[3]) === 0) throw new Error('ctest ran no test');
+  passed += Number(m[3]) - Number(m[2]);
+  failed += Number(m[2]);
+});
 
-try {
-  nativeSuite();
-} catch (e) {
-  console.error(`native suite could not run: ${e.message}`);
-  failed += 1;
-}
+// The wasm modules and dist/ are rebuilt on every run, so no test sees a stale artifact.
+let built = false;
+suite('build (wasm + TypeScript)', () => {
+  build();
+  built = true;
+});
 
-console.log(`${passed} passed, ${failed} failed`);
+suite('vitest (Node API, CLI, packaging, Chromium)', () => {
+  if (!built) throw new Error('the build failed');
+  const out = path.join(root, 'build', 'vitest.json');
+  rmSync(out, { force: true });
+  const vitest = path.join(root, 'node_modules', 'vitest', 'vitest.mjs');
+  spawnSync(process.execPath, [vitest, 'run', '--reporter=default', '--reporter=json', `--outputFile.json=${out}`],
+    { cwd: root, stdio: 'inherit', env: { ...process.env, NO_COLOR: '1' } });
+  const report = JSON.parse(readFileSync(out, 'utf8'));
+  if (report.numTotalTests === 0) throw new Error('vitest ran no test');
+  passed += report.numPassedTests;
+  failed += report.numFailedTests + (report.numTotalTests - report.numPassedTests - report.numFailedTests - report.numPendingTests);
+  if (report.numPendingTests > 0) {
+    console.error(`${report.numPendingTests} tests skipped: counted as failed`);
+    failed += report.numPendingTests;
+  }
+});
+
+suite('types (tsc against the shipped .d.ts)', () => {
+  if (!built) throw new Error('the build failed');
+  const tsc = path.join(root, 'node_modules', 'typescript', 'bin', 'tsc');
+  const r = spawnSync(process.execPath, [tsc, '-p', path.join(root, 'tests', 'types', 'tsconfig.json')], { stdio: 'inherit' });
+  if (r.status === 0) passed += 1;
+  else failed += 1;
+});
+
+console.log(`\n${passed} passed, ${failed} failed`);
 process.exit(failed === 0 ? 0 : 1);

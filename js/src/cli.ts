@@ -1,0 +1,188 @@
+#!/usr/bin/env node
+// lambdatwist: the native tool's generate and accuracy, through the wasm module, with the same
+// flags, output and JSON keys (the report text itself comes from the same C++ scorer).
+import { closeSync, openSync, readSync, fstatSync, writeSync } from 'node:fs';
+import { DATASETS, SAMPLE_BYTES, bytesToSamples, samplesToBytes, type DatasetName } from './dataset.js';
+import { LambdaTwistError } from './errors.js';
+import { init, type LambdaTwist } from './solver.js';
+
+const USAGE = `usage: lambdatwist <command> [options]
+
+commands:
+  generate   --dataset NAME --samples N --seed S --output FILE
+  accuracy   (--input FILE | --dataset NAME --samples N --seed S) [--json]
+  bench      (reserved: the peer benchmark)
+
+datasets: ${DATASETS.join(', ')} (default generic)
+options: --simd | --no-simd (default: SIMD where the engine has it)
+`;
+
+class UsageError extends Error {}
+
+interface Args {
+  command: string;
+  values: Map<string, string>;
+  json: boolean;
+  simd: boolean | 'auto';
+}
+
+const VALUED = ['dataset', 'samples', 'seed', 'output', 'input', 'repeat'];
+
+function parseArgs(argv: string[]): Args {
+  if (argv.length === 0) throw new UsageError('');
+  const args: Args = { command: argv[0], values: new Map(), json: false, simd: 'auto' };
+  if (['--help', '-h', 'help'].includes(args.command)) {
+    process.stdout.write(USAGE);
+    process.exit(0);
+  }
+  for (let i = 1; i < argv.length; ++i) {
+    const a = argv[i];
+    if (a === '--json') args.json = true;
+    else if (a === '--simd') args.simd = true;
+    else if (a === '--no-simd') args.simd = false;
+    else if (a === '--help' || a === '-h') {
+      process.stdout.write(USAGE);
+      process.exit(0);
+    } else if (a.startsWith('--')) {
+      let key = a.slice(2);
+      let value: string | undefined;
+      const eq = key.indexOf('=');
+      if (eq >= 0) {
+        value = key.slice(eq + 1);
+        key = key.slice(0, eq);
+      } else if (i + 1 < argv.length) {
+        value = argv[++i];
+      } else {
+        throw new UsageError(`--${key} needs a value`);
+      }
+      if (!VALUED.includes(key)) throw new UsageError(`unknown option --${key}`);
+      args.values.set(key, value);
+    } else {
+      throw new UsageError(`unexpected argument '${a}'`);
+    }
+  }
+  return args;
+}
+
+// The native tool's rule: strtod syntax (1e6 allowed), a non-negative integer up to 1e15.
+function number(args: Args, key: string, fallback: number): number {
+  const s = args.values.get(key);
+  if (s === undefined) return fallback;
+  const v = s.trim() === s && s !== '' ? Number(s) : NaN;
+  if (!(v >= 0) || v > 1e15 || !Number.isInteger(v)) throw new UsageError(`--${key} needs a non-negative integer, got '${s}'`);
+  return v;
+}
+
+function dataset(args: Args): DatasetName {
+  const name = args.values.get('dataset') ?? 'generic';
+  if (!DATASETS.includes(name as DatasetName)) throw new UsageError(`unknown dataset '${name}' (expected ${DATASETS.join(', ')})`);
+  return name as DatasetName;
+}
+
+function sourceJson(args: Args): string {
+  const input = args.values.get('input');
+  if (input !== undefined) return `"input":"${input}",`;
+  return `"dataset":"${dataset(args)}","seed":${number(args, 'seed', 1)},`;
+}
+
+const CHUNK = 65536;
+
+function generate(lt: LambdaTwist, args: Args): void {
+  const output = args.values.get('output');
+  if (output === undefined) throw new UsageError('generate needs --output FILE');
+  const name = dataset(args);
+  const n = number(args, 'samples', 100000);
+  const stream = lt.createSampleStream(name, number(args, 'seed', 1));
+  let fd: number;
+  try {
+    fd = openSync(output, 'w');
+  } catch {
+    throw new UsageError(`cannot open ${output} for writing`);
+  }
+  try {
+    for (let done = 0; done < n; done += CHUNK) {
+      const bytes = samplesToBytes(stream.next(Math.min(CHUNK, n - done)));
+      for (let off = 0; off < bytes.length; ) off += writeSync(fd, bytes, off);
+    }
+  } finally {
+    closeSync(fd);
+    stream.dispose();
+  }
+  process.stderr.write(`wrote ${n} ${name} samples to ${output}\n`);
+}
+
+function accuracy(lt: LambdaTwist, args: Args): void {
+  const run = lt.createAccuracyRun();
+  try {
+    const input = args.values.get('input');
+    if (input !== undefined) {
+      let fd: number;
+      try {
+        fd = openSync(input, 'r');
+      } catch {
+        throw new UsageError(`cannot open ${input}`);
+      }
+      try {
+        const size = fstatSync(fd).size;
+        if (size % SAMPLE_BYTES !== 0) {
+          throw new UsageError(`${input}: size ${size} bytes is not a multiple of ${SAMPLE_BYTES} (30 float64 per sample)`);
+        }
+        const buf = new Uint8Array(CHUNK * SAMPLE_BYTES);
+        for (let pos = 0; pos < size; ) {
+          const want = Math.min(buf.length, size - pos);
+          let got = 0;
+          while (got < want) {
+            const r = readSync(fd, buf, got, want - got, pos + got);
+            if (r <= 0) throw new UsageError(`read from ${input} failed`);
+            got += r;
+          }
+          run.addSamples(bytesToSamples(buf.subarray(0, want)));
+          pos += want;
+        }
+      } finally {
+        closeSync(fd);
+      }
+    } else {
+      const n = number(args, 'samples', 100000);
+      const stream = lt.createSampleStream(dataset(args), number(args, 'seed', 1));
+      try {
+        for (let done = 0; done < n; done += CHUNK) run.addSamples(stream.next(Math.min(CHUNK, n - done)));
+      } finally {
+        stream.dispose();
+      }
+    }
+    const text = args.json ? `${run.format(true, sourceJson(args))}\n` : run.format(false);
+    process.stdout.write(text);
+  } finally {
+    run.dispose();
+  }
+}
+
+async function main(argv: string[]): Promise<number> {
+  let args: Args;
+  try {
+    args = parseArgs(argv);
+    if (!['generate', 'accuracy', 'bench'].includes(args.command)) {
+      throw new UsageError(`unknown command '${args.command}'\n${USAGE}`);
+    }
+    if (args.command === 'bench') throw new UsageError('bench is not implemented yet (see the README)');
+    const lt = await init({ simd: args.simd });
+    if (args.command === 'generate') generate(lt, args);
+    else accuracy(lt, args);
+    lt.dispose();
+    return 0;
+  } catch (e) {
+    if (e instanceof UsageError) {
+      process.stderr.write(e.message ? `lambdatwist: ${e.message}\n` : USAGE);
+      return 2;
+    }
+    if (e instanceof LambdaTwistError) {
+      process.stderr.write(`lambdatwist: ${e.message}\n`);
+      return 2;
+    }
+    throw e;
+  }
+}
+
+
+process.exitCode = await main(process.argv.slice(2));

@@ -1,0 +1,259 @@
+// The public API: every input form, batch = single, errors with their codes, state intact.
+import { beforeAll, describe, expect, it } from 'vitest';
+import {
+  LambdaTwistError, POSE_DOUBLES, POSE_Q, POSE_R, createBatchResult, init, simdSupported, type LambdaTwist,
+} from '../../dist/index.js';
+
+let lt: LambdaTwist;
+beforeAll(async () => {
+  lt = await init();
+});
+
+// Camera at the origin looking down +z: the bearings are the points themselves.
+const X = [[0, 0, 5], [1, 0, 6], [0, 1, 4]];
+
+function expectError(fn: () => unknown, code: string) {
+  try {
+    fn();
+  } catch (e) {
+    expect(e).toBeInstanceOf(LambdaTwistError);
+    expect((e as LambdaTwistError).code).toBe(code);
+    return;
+  }
+  throw new Error(`expected LambdaTwistError ${code}`);
+}
+
+function expectHealthy() {
+  // A valid call still returns the right answer after any failure.
+  const poses = lt.solveP3P(X, X);
+  expect(poses.some((p) => Math.abs(p.R[0] - 1) < 1e-12 && Math.abs(p.t[2]) < 1e-12)).toBe(true);
+}
+
+describe('solveP3P', () => {
+  it('loads the SIMD build where the engine has SIMD', () => {
+    expect(simdSupported()).toBe(true);
+    expect(lt.simd).toBe(true);
+  });
+
+  it('finds the identity pose, with R, t, q and centre consistent', () => {
+    const poses = lt.solveP3P(X, X);
+    expect(poses.length).toBeGreaterThanOrEqual(1);
+    expect(lt.lastStatus).toBe('ok');
+    const id = poses.find((p) => Math.abs(p.R[0] - 1) < 1e-12);
+    expect(id).toBeDefined();
+    expect(Array.from(id!.R)).toEqual([1, 0, 0, 0, 1, 0, 0, 0, 1].map((v, i) => expect.closeTo(v, 12) as unknown as number));
+    expect(Math.abs(id!.q[0] - 1)).toBeLessThan(1e-12);
+    for (const p of poses) {
+      expect(p.R).toBeInstanceOf(Float64Array);
+      expect(p.R.length).toBe(9);
+      expect(p.t.length).toBe(3);
+      expect(p.q.length).toBe(4);
+      expect(p.center.length).toBe(3);
+      // centre = -R^T t
+      for (let k = 0; k < 3; ++k) {
+        const c = -(p.R[k] * p.t[0] + p.R[3 + k] * p.t[1] + p.R[6 + k] * p.t[2]);
+        expect(p.center[k]).toBeCloseTo(c, 12);
+      }
+      expect(Math.hypot(...p.q)).toBeCloseTo(1, 14);
+      expect(p.q[0]).toBeGreaterThanOrEqual(0);
+    }
+  });
+
+  it('accepts nested arrays, flat arrays and Float64Arrays alike', () => {
+    const a = lt.solveP3P(X, X);
+    const b = lt.solveP3P(X.flat(), new Float64Array(X.flat()));
+    const c = lt.solveP3P(new Float32Array(X.flat()), X);
+    expect(b).toEqual(a);
+    expect(c.length).toBe(a.length);
+  });
+
+  it('solves from pixels and intrinsics', () => {
+    const K = { fx: 800, fy: 700, cx: 320, cy: 240 };
+    const pixels = X.map(([x, y, z]) => [K.fx * (x / z) + K.cx, K.fy * (y / z) + K.cy]);
+    const fromPixels = lt.solveP3P(pixels, X, K);
+    const fromBearings = lt.solveP3P(X, X);
+    expect(fromPixels.length).toBe(fromBearings.length);
+    for (let k = 0; k < fromPixels.length; ++k) {
+      for (let v = 0; v < 9; ++v) expect(fromPixels[k].R[v]).toBeCloseTo(fromBearings[k].R[v], 10);
+    }
+    expect(lt.solveP3P(pixels.flat(), X, K).length).toBe(fromPixels.length);
+  });
+
+  it('solveP3PInto writes flat poses without allocating', () => {
+    const out = new Float64Array(76);
+    const n = lt.solveP3PInto(X, X, out);
+    const poses = lt.solveP3P(X, X);
+    expect(n).toBe(poses.length);
+    for (let k = 0; k < n; ++k) {
+      expect(Array.from(out.subarray(k * POSE_DOUBLES + POSE_R, k * POSE_DOUBLES + POSE_R + 9))).toEqual(Array.from(poses[k].R));
+      expect(Array.from(out.subarray(k * POSE_DOUBLES + POSE_Q, k * POSE_DOUBLES + POSE_Q + 4))).toEqual(Array.from(poses[k].q));
+    }
+    expectError(() => lt.solveP3PInto(X, X, new Float64Array(75)), 'WRONG_LENGTH');
+  });
+});
+
+describe('bad input', () => {
+  const cases: [string, () => unknown, string][] = [
+    ['too few bearings', () => lt.solveP3P([[0, 0, 1], [1, 0, 1]], X), 'WRONG_LENGTH'],
+    ['flat bearings of 8', () => lt.solveP3P(new Float64Array(8), X), 'WRONG_LENGTH'],
+    ['a point of 2', () => lt.solveP3P(X, [[0, 0, 5], [1, 0], [0, 1, 4]]), 'WRONG_LENGTH'],
+    ['pixels of 3 with intrinsics', () => lt.solveP3P(X, X, { fx: 1, fy: 1, cx: 0, cy: 0 }), 'WRONG_LENGTH'],
+    ['NaN in a bearing', () => lt.solveP3P([[0, NaN, 1], X[1], X[2]], X), 'NON_FINITE'],
+    ['Infinity in a point', () => lt.solveP3P(X, [[0, 0, Infinity], X[1], X[2]]), 'NON_FINITE'],
+    ['-Infinity in a flat point array', () => lt.solveP3P(X, [0, 0, 5, 1, 0, 6, 0, 1, -Infinity]), 'NON_FINITE'],
+    ['a string', () => lt.solveP3P('abc' as never, X), 'INVALID_ARGUMENT'],
+    ['null', () => lt.solveP3P(null as never, X), 'INVALID_ARGUMENT'],
+    ['strings inside', () => lt.solveP3P([['0', '0', '1'], X[1], X[2]] as never, X), 'INVALID_ARGUMENT'],
+    ['fx = 0', () => lt.solveP3P([[1, 2], [3, 4], [5, 6]], X, { fx: 0, fy: 1, cx: 0, cy: 0 }), 'INVALID_ARGUMENT'],
+    ['NaN cx', () => lt.solveP3P([[1, 2], [3, 4], [5, 6]], X, { fx: 1, fy: 1, cx: NaN, cy: 0 }), 'INVALID_ARGUMENT'],
+    ['batch of mismatched lengths', () => lt.solveP3PBatch(new Float64Array(18), new Float64Array(9)), 'WRONG_LENGTH'],
+    ['batch not a multiple of 9', () => lt.solveP3PBatch(new Float64Array(10), new Float64Array(10)), 'WRONG_LENGTH'],
+    ['batch of plain arrays', () => lt.solveP3PBatch([1] as never, [1] as never), 'INVALID_ARGUMENT'],
+    ['batch result too small', () => lt.solveP3PBatch(new Float64Array(18), new Float64Array(18), createBatchResult(1)), 'WRONG_LENGTH'],
+    ['unknown dataset', () => lt.generate('nope' as never, 1, 1), 'INVALID_ARGUMENT'],
+    ['negative sample count', () => lt.generate('generic', -1, 1), 'INVALID_ARGUMENT'],
+    ['fractional seed', () => lt.generate('generic', 1, 0.5), 'INVALID_ARGUMENT'],
+    ['bigint seed out of range', () => lt.generate('generic', 1, 1n << 64n), 'INVALID_ARGUMENT'],
+    ['accuracy of 29 values', () => lt.accuracy(new Float64Array(29)), 'WRONG_LENGTH'],
+  ];
+  it.each(cases)('%s', (_name, fn, code) => {
+    expectError(fn, code);
+    expectHealthy();
+  });
+
+  it('degenerate geometry gives [] and a status, or throws DEGENERATE when asked', async () => {
+    const collinear = [[0, 0, 5], [1, 0, 6], [2, 0, 7]];
+    const coincident = [[0, 0, 5], [0, 0, 5], [0, 1, 4]];
+    const parallel = [[0, 0, 1], [0, 0, 2], [0, 1, 4]];
+    const zero = [[0, 0, 0], X[1], X[2]];
+    expect(lt.solveP3P(X, collinear)).toEqual([]);
+    expect(lt.lastStatus).toBe('collinear_points');
+    expect(lt.solveP3P(X, coincident)).toEqual([]);
+    expect(lt.lastStatus).toBe('coincident_points');
+    expect(lt.solveP3P(parallel, X)).toEqual([]);
+    expect(lt.lastStatus).toBe('parallel_bearings');
+    expect(lt.solveP3P(zero, X)).toEqual([]);
+    expect(lt.lastStatus).toBe('zero_bearing');
+    expectHealthy();
+    const strict = await init({ degenerate: 'throw' });
+    expectError(() => strict.solveP3P(X, collinear), 'DEGENERATE');
+    expect(strict.solveP3P(X, X).length).toBeGreaterThan(0);
+    strict.dispose();
+  });
+
+  it('a disposed solver throws NOT_INITIALIZED', async () => {
+    const other = await init();
+    other.dispose();
+    expectError(() => other.solveP3P(X, X), 'NOT_INITIALIZED');
+    expectError(() => other.solveP3PBatch(new Float64Array(9), new Float64Array(9)), 'NOT_INITIALIZED');
+    expectError(() => other.generate('generic', 1, 1), 'NOT_INITIALIZED');
+    other.dispose();  // idempotent
+    expectHealthy();
+  });
+
+  it('init rejects a bad wasm source with WASM_LOAD_FAILED', async () => {
+    await expect(init({ wasm: new Uint8Array([0, 1, 2, 3]) })).rejects.toMatchObject({ code: 'WASM_LOAD_FAILED' });
+    await expect(init({ wasm: new URL('file:///nonexistent/lt.wasm') })).rejects.toMatchObject({ code: 'WASM_LOAD_FAILED' });
+    await expect(init({ simd: 'maybe' as never })).rejects.toMatchObject({ code: 'INVALID_ARGUMENT' });
+  });
+});
+
+describe('solveP3PBatch', () => {
+  it('equals single solves bit for bit, reuses its result arrays, and flags bad problems', () => {
+    const n = 2000;
+    const samples = lt.generate('generic', n, 3);
+    const bearings = new Float64Array(9 * n);
+    const points = new Float64Array(9 * n);
+    for (let i = 0; i < n; ++i) {
+      bearings.set(samples.subarray(30 * i, 30 * i + 9), 9 * i);
+      points.set(samples.subarray(30 * i + 9, 30 * i + 18), 9 * i);
+    }
+    bearings[9 * 5 + 1] = NaN;  // problem 5: non-finite
+    points.set([1, 1, 1, 2, 2, 2, 3, 3, 3], 9 * 7);  // problem 7: collinear
+    const out = createBatchResult(n);
+    const r = lt.solveP3PBatch(bearings, points, out);
+    expect(r).toBe(out);
+    expect(r.size).toBe(n);
+    expect(r.counts[5]).toBe(0);
+    expect(r.status[5]).toBe(2);  // non_finite_input
+    expect(r.counts[7]).toBe(0);
+    expect(r.status[7]).toBe(6);  // collinear_points
+    let total = 0;
+    const single = new Float64Array(76);
+    for (let i = 0; i < n; ++i) {
+      let count = 0;
+      try {
+        count = lt.solveP3PInto(bearings.subarray(9 * i, 9 * i + 9), points.subarray(9 * i, 9 * i + 9), single);
+      } catch (e) {
+        expect(i).toBe(5);
+      }
+      expect(r.counts[i]).toBe(count);
+      for (let v = 0; v < count * POSE_DOUBLES; ++v) expect(Object.is(r.poses[76 * i + v], single[v])).toBe(true);
+      total += count;
+    }
+    expect(r.total).toBe(total);
+    // Reuse with a smaller batch.
+    lt.solveP3PBatch(bearings.subarray(0, 90), points.subarray(0, 90), out);
+    expect(out.size).toBe(10);
+  });
+
+  it('an empty batch is fine', () => {
+    const r = lt.solveP3PBatch(new Float64Array(0), new Float64Array(0));
+    expect(r.size).toBe(0);
+    expect(r.total).toBe(0);
+  });
+});
+
+describe('two instances', () => {
+  it('do not share state or memory', async () => {
+    const a = await init();
+    const b = await init({ simd: false });
+    expect(b.simd).toBe(false);
+    const pa = a.solveP3P(X, X);
+    b.solveP3P(X, [[0, 0, 5], [1, 0, 6], [2, 0, 7]]);
+    expect(b.lastStatus).toBe('collinear_points');
+    expect(a.lastStatus).toBe('ok');
+    expect(b.solveP3P(X, X)).toEqual(pa);
+    a.dispose();
+    expect(b.solveP3P(X, X)).toEqual(pa);
+    b.dispose();
+  });
+});
+
+describe('generate and accuracy', () => {
+  it('gives the same samples for a seed as a number or a bigint, and a prefix-stable stream', () => {
+    const a = lt.generate('narrow', 100, 42);
+    const b = lt.generate('narrow', 100, 42n);
+    expect(b).toEqual(a);
+    const s = lt.createSampleStream('narrow', 42);
+    const first = s.next(30);
+    const rest = s.next(70);
+    s.dispose();
+    expect(first).toEqual(a.subarray(0, 30 * 30));
+    expect(rest).toEqual(a.subarray(30 * 30));
+    expect(lt.generate('narrow', 100, 43)).not.toEqual(a);
+    expectError(() => s.next(1), 'NOT_INITIALIZED');
+  });
+
+  it('scores samples and foreign poses with the core scorer', () => {
+    const samples = lt.generate('generic', 5000, 9);
+    const report = lt.accuracy(samples);
+    expect(report.samples).toBe(5000);
+    expect(report.failures).toBe(0);
+    expect(report.duplicates).toBe(0);
+    // Feeding back the ground truth as a "peer" pose: all successes, error 0.
+    const n = 5000;
+    const poses = new Float64Array(76 * n);
+    const counts = new Uint8Array(n).fill(1);
+    for (let i = 0; i < n; ++i) {
+      poses.set(samples.subarray(30 * i + 18, 30 * i + 27), 76 * i);
+      poses.set(samples.subarray(30 * i + 27, 30 * i + 30), 76 * i + 9);
+    }
+    const run = lt.createAccuracyRun();
+    run.addPoses(samples, poses, counts);
+    const r = run.report();
+    run.dispose();
+    expect(r.successes).toBe(n);
+    expect(r.max_error).toBe(0);
+  });
+});

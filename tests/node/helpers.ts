@@ -1,0 +1,28 @@
+import { execFileSync } from 'node:child_process';
+import { mkdtempSync, readFileSync } from 'node:fs';
+import { tmpdir } from 'node:os';
+import path from 'node:path';
+import { fileURLToPath } from 'node:url';
+
+export const root = path.resolve(path.dirname(fileURLToPath(import.meta.url)), '..', '..');
+export const nativeTool = path.join(root, 'build', 'native', 'cpp', 'lambdatwist-native');
+export const cli = path.join(root, 'dist', 'cli.js');
+
+export function tempDir(): string {
+  return mkdtempSync(path.join(tmpdir(), 'lambdatwist-'));
+}
+
+export function runNative(args: string[]): string {
+  return execFileSync(nativeTool, args, { encoding: 'utf8', maxBuffer: 1 << 28 });
+}
+
+export function runCli(args: string[]): string {
+  return execFileSync(process.execPath, [cli, ...args], { encoding: 'utf8', maxBuffer: 1 << 28 });
+}
+
+export function readFloat64(file: string): Float64Array {
+  const b = readFileSync(file);
+  const out = new Float64Array(b.length / 8);
+  new Uint8Array(out.buffer).set(b);
+  return out;
+}

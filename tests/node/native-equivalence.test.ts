@@ -1,0 +1,48 @@
+// The wasm module computes what the native build computes: same pose counts, same values.
+import { describe, expect, it } from 'vitest';
+import path from 'node:path';
+import { DATASETS, POSE_DOUBLES, init } from '../../dist/index.js';
+import { readFloat64, runNative, tempDir } from './helpers.js';
+
+const N = 100_000;
+const PER = 1 + 4 * POSE_DOUBLES;
+
+describe.each(DATASETS)('%s', (dataset) => {
+  it(`matches lambdatwist-native on ${N} samples (SIMD and baseline builds)`, async () => {
+    const dir = tempDir();
+    const file = path.join(dir, 'native.bin');
+    runNative(['solve', '--dataset', dataset, '--samples', String(N), '--seed', '1', '--output', file]);
+    const native = readFloat64(file);
+    expect(native.length).toBe(N * PER);
+
+    for (const simd of [true, false]) {
+      const lt = await init({ simd });
+      const samples = lt.generate(dataset, N, 1);
+      const bearings = new Float64Array(9 * N);
+      const points = new Float64Array(9 * N);
+      for (let i = 0; i < N; ++i) {
+        bearings.set(samples.subarray(30 * i, 30 * i + 9), 9 * i);
+        points.set(samples.subarray(30 * i + 9, 30 * i + 18), 9 * i);
+      }
+      const result = lt.solveP3PBatch(bearings, points);
+      let maxDiff = 0;
+      let bitIdentical = 0;
+      let values = 0;
+      for (let i = 0; i < N; ++i) {
+        const count = native[PER * i];
+        expect(result.counts[i], `sample ${i}`).toBe(count);
+        for (let v = 0; v < count * POSE_DOUBLES; ++v) {
+          const a = native[PER * i + 1 + v];
+          const b = result.poses[4 * POSE_DOUBLES * i + v];
+          maxDiff = Math.max(maxDiff, Math.abs(a - b));
+          bitIdentical += Object.is(a, b) ? 1 : 0;
+          ++values;
+        }
+      }
+      expect(maxDiff).toBeLessThanOrEqual(1e-12);
+      // Same floating-point semantics in both builds (no FMA, portable cube root and log).
+      expect(bitIdentical).toBe(values);
+      lt.dispose();
+    }
+  });
+});

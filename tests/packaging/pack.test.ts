@@ -1,0 +1,113 @@
+// The package as users get it: npm pack, install into a scratch project with no compilers on
+// PATH, then (a) import and solve in Node ESM, (b) vite build a page and solve in Chromium.
+import { describe, expect, it } from 'vitest';
+import { execFileSync, spawnSync } from 'node:child_process';
+import { existsSync, mkdirSync, readFileSync, readdirSync, symlinkSync, writeFileSync } from 'node:fs';
+import { createServer } from 'node:http';
+import type { AddressInfo } from 'node:net';
+import path from 'node:path';
+import { root, tempDir } from '../node/helpers.js';
+
+const CHROMIUM = '/usr/bin/chromium';
+
+function restrictedPath(dir: string): string {
+  // Only node and npm: no emcc, cmake or C++ compiler can be found.
+  const bin = path.join(dir, 'bin');
+  mkdirSync(bin);
+  symlinkSync(process.execPath, path.join(bin, 'node'));
+  const npmCli = execFileSync('sh', ['-c', 'readlink -f "$(command -v npm)"'], { encoding: 'utf8' }).trim();
+  symlinkSync(npmCli, path.join(bin, 'npm'));
+  return bin;
+}
+
+function run(cmd: string, args: string[], cwd: string, PATH: string): string {
+  const r = spawnSync(cmd, args, { cwd, encoding: 'utf8', env: { ...process.env, PATH, npm_config_update_notifier: 'false' } });
+  if (r.status !== 0) throw new Error(`${cmd} ${args.join(' ')} failed (${r.status}):\n${r.stdout}\n${r.stderr}`);
+  return r.stdout;
+}
+
+const APP = `import { init } from 'lambdatwist';
+const X = [[0, 0, 5], [1, 0, 6], [0, 1, 4]];
+const result = {};
+for (const simd of [true, false]) {
+  const lt = await init({ simd });
+  const poses = lt.solveP3P(X, X);
+  result[simd ? 'simd' : 'baseline'] = {
+    count: poses.length,
+    identity: poses.some((p) => Math.abs(p.R[0] - 1) < 1e-12 && Math.abs(p.R[4] - 1) < 1e-12),
+  };
+}
+`;
+
+describe('npm package', () => {
+  it('installs without a toolchain, solves in Node ESM, and in a Vite-built page in Chromium', async () => {
+    const dir = tempDir();
+    const PATH = restrictedPath(dir);
+    for (const tool of ['emcc', 'em++', 'cmake', 'g++', 'c++', 'gcc', 'clang', 'cc']) {
+      expect(spawnSync('/bin/sh', ['-c', `command -v ${tool}`], { env: { PATH } }).status, tool).not.toBe(0);
+    }
+    // The tarball, from the current build (npm test builds before it runs this).
+    const out = execFileSync('npm', ['pack', '--ignore-scripts', '--json', '--pack-destination', dir], { cwd: root, encoding: 'utf8' });
+    const info = JSON.parse(out)[0];
+    const files: string[] = info.files.map((f: { path: string }) => f.path).sort();
+    expect(files).toContain('dist/lambdatwist-simd.wasm');
+    expect(files).toContain('dist/lambdatwist-baseline.wasm');
+    expect(files).toContain('dist/index.d.ts');
+    expect(files.filter((f) => /\.(cpp|hpp|ts)$/.test(f) && !f.endsWith('.d.ts'))).toEqual([]);
+    const tarball = path.join(dir, info.filename);
+
+    const app = path.join(dir, 'app');
+    mkdirSync(app);
+    writeFileSync(path.join(app, 'package.json'), JSON.stringify({ name: 'app', private: true, type: 'module' }));
+    run('npm', ['install', '--no-audit', '--no-fund', '--offline', tarball], app, PATH);
+
+    // (a) Node ESM
+    writeFileSync(path.join(app, 'node.mjs'), `${APP}console.log(JSON.stringify(result));\n`);
+    const nodeResult = JSON.parse(run('node', ['node.mjs'], app, PATH));
+    expect(nodeResult.simd.identity).toBe(true);
+    expect(nodeResult.baseline).toEqual(nodeResult.simd);
+
+    // (b) vite build, then headless Chromium
+    writeFileSync(path.join(app, 'index.html'), '<!doctype html><html><head><link rel="icon" href="data:,"></head><body><script type="module" src="./main.js"></script></body></html>\n');
+    writeFileSync(path.join(app, 'main.js'), `${APP}window.__result = result;\ndocument.body.dataset.done = '1';\n`);
+    const vite = path.join(root, 'node_modules', 'vite', 'bin', 'vite.js');
+    run('node', [vite, 'build', '--logLevel', 'warn'], app, PATH);
+    const distDir = path.join(app, 'dist');
+    const assets = readdirSync(path.join(distDir, 'assets'));
+    expect(assets.filter((f) => f.endsWith('.wasm')).length).toBe(2);
+
+    const server = createServer((req, res) => {
+      const file = path.join(distDir, decodeURIComponent(new URL(req.url ?? '/', 'http://x').pathname));
+      const target = file.endsWith('/') ? path.join(file, 'index.html') : file;
+      if (!target.startsWith(distDir) || !existsSync(target)) {
+        res.writeHead(404).end();
+        return;
+      }
+      const type = target.endsWith('.wasm') ? 'application/wasm' : target.endsWith('.js') ? 'text/javascript' : 'text/html';
+      res.writeHead(200, { 'content-type': type }).end(readFileSync(target));
+    });
+    await new Promise<void>((resolve) => server.listen(0, '127.0.0.1', resolve));
+    const port = (server.address() as AddressInfo).port;
+    expect(existsSync(CHROMIUM), `${CHROMIUM} (apt-get install -y chromium)`).toBe(true);
+    const { chromium } = await import('playwright-core');
+    const browser = await chromium.launch({
+      executablePath: CHROMIUM,
+      args: ['--no-sandbox', '--disable-gpu', '--disable-quic', '--no-first-run', '--disable-background-networking',
+        '--disable-component-update', '--disable-sync'],
+    });
+    try {
+      const page = await browser.newPage();
+      const errors: string[] = [];
+      page.on('console', (m) => { if (m.type() === 'error') errors.push(m.text()); });
+      page.on('pageerror', (e) => errors.push(e.message));
+      await page.goto(`http://127.0.0.1:${port}/`);
+      await page.waitForSelector('body[data-done="1"]', { state: 'attached', timeout: 30_000 });
+      const browserResult = await page.evaluate(() => (window as unknown as { __result: unknown }).__result);
+      expect(browserResult).toEqual(nodeResult);
+      expect(errors).toEqual([]);
+    } finally {
+      await browser.close();
+      server.close();
+    }
+  });
+});

@@ -1,0 +1,41 @@
+// Compiled with tsc --noEmit against the shipped .d.ts: the API's types say what the docs say,
+// and misuse does not type-check (each @ts-expect-error must be an error, or tsc fails).
+import {
+  init, createBatchResult, LambdaTwistError, POSE_DOUBLES, type LambdaTwist, type Pose, type BatchResult,
+  type AccuracyReport, type LambdaTwistErrorCode, type P3PStatus, type DatasetName,
+} from 'lambdatwist';
+
+async function main(): Promise<void> {
+  const lt: LambdaTwist = await init({ simd: 'auto', degenerate: 'empty' });
+  const poses: Pose[] = lt.solveP3P([[0, 0, 5], [1, 0, 6], [0, 1, 4]], new Float64Array(9));
+  const r: Float64Array = poses[0].R;
+  const q: Float64Array = poses[0].q;
+  const s: P3PStatus = lt.lastStatus;
+  lt.solveP3P([[10, 20], [30, 40], [50, 60]], [[0, 0, 5], [1, 0, 6], [0, 1, 4]], { fx: 800, fy: 800, cx: 320, cy: 240 });
+  const out: BatchResult = lt.solveP3PBatch(new Float64Array(9), new Float64Array(9), createBatchResult(1));
+  const counts: Uint8Array = out.counts;
+  const n: number = lt.solveP3PInto(new Float64Array(9), new Float64Array(9), new Float64Array(4 * POSE_DOUBLES));
+  const d: DatasetName = 'near-degenerate';
+  const report: AccuracyReport = lt.accuracy(lt.generate(d, 10, 1n));
+  const p999: number | null = report.error_percentiles['p99.9'];
+  try {
+    lt.dispose();
+  } catch (e) {
+    if (e instanceof LambdaTwistError) {
+      const code: LambdaTwistErrorCode = e.code;
+      void code;
+    }
+  }
+  // @ts-expect-error: simd takes a boolean or 'auto'
+  await init({ simd: 'yes' });
+  // @ts-expect-error: unknown dataset names are rejected
+  lt.generate('random', 10, 1);
+  // @ts-expect-error: batches take Float64Arrays
+  lt.solveP3PBatch([1, 2, 3], [1, 2, 3]);
+  // @ts-expect-error: intrinsics need fx, fy, cx, cy
+  lt.solveP3P([[1, 2], [3, 4], [5, 6]], [[0, 0, 5], [1, 0, 6], [0, 1, 4]], { f: 800 });
+  // @ts-expect-error: poses are read-only facts, not strings
+  const wrong: string = poses[0].t;
+  void [r, q, s, counts, n, p999, wrong];
+}
+void main;

@@ -1,0 +1,11 @@
+import { defineConfig } from 'vitest/config';
+
+export default defineConfig({
+  test: {
+    include: ['tests/node/**/*.test.ts', 'tests/packaging/**/*.test.ts'],
+    testTimeout: 300_000,
+    hookTimeout: 300_000,
+    // Timing checks and the packaging test want a machine to themselves.
+    fileParallelism: false,
+  },
+});
