@@ -2,6 +2,9 @@
 // (Tables 1-2) on generic. The JS bench against peers replaces this in a later issue.
 import { spawnSync } from 'node:child_process';
 import { buildNative, nativeTool, root } from './build-native.mjs';
+import { build } from './build.mjs';
+import { benchWasm, printWasmBench } from './bench-wasm.mjs';
+import { ensureDeps } from './deps.mjs';
 
 const datasets = [
   ['generic', 1_000_000],
@@ -17,7 +20,9 @@ function tool(args) {
 }
 
 try {
+  ensureDeps({ browser: false });
   buildNative();
+  build();
   const pad = (s, n) => String(s).padStart(n);
   console.log('\nlambdatwist native, Table 1 metrics (error = |t - t_gen|_1 + |R - R_gen|_1, success <= 1e-6)\n');
   console.log(`${'dataset'.padEnd(16)}${pad('samples', 10)}${pad('failures', 10)}${pad('mean sol', 10)}${pad('duplicates', 12)}${pad('invalid', 9)}${pad('err p50', 11)}${pad('err p99.9', 11)}`);
@@ -29,6 +34,7 @@ try {
   const b = tool(['bench', '--dataset', 'generic', '--samples', '1000000', '--seed', '1', '--repeat', '5', '--json']);
   console.log(`\ntiming, generic, ${b.samples} samples x ${b.repeat} passes (one timer per pass):`);
   console.log(`  mean ${b.mean_ns.toFixed(1)} ns/solve   median ${b.median_ns.toFixed(1)}   min ${b.min_ns.toFixed(1)}   max ${b.max_ns.toFixed(1)}`);
+  printWasmBench(await benchWasm({ samples: 1_000_000, repeat: 3 }));
 } catch (e) {
   console.error(e.message);
   process.exit(1);

@@ -21,7 +21,7 @@ const SOURCES = ['cpp/src/p3p.cpp', 'cpp/src/quaternion.cpp', 'cpp/src/dataset.c
   'wasm/lambdatwist_wasm.cpp'];
 
 // The native build's floating-point semantics (wasm has no fused multiply-add in any case).
-const FLAGS = ['-O3', '-std=c++17', '-fno-exceptions', '-fno-rtti', '-ffp-contract=off', '-fno-math-errno',
+const FLAGS = ['-O3', '-std=c++17', '-fno-exceptions', '-fno-rtti', '-ffp-contract=off', '-fno-math-errno', '-fno-trapping-math',
   '-DEIGEN_DONT_VECTORIZE', '-DNDEBUG', '-flto', '-I', 'cpp/include', '-I', '/usr/include/eigen3'];
 
 const LINK = ['--no-entry', '-sSTANDALONE_WASM', '-sMALLOC=emmalloc', '-sALLOW_MEMORY_GROWTH=1',

@@ -48,10 +48,20 @@ export function defaultWasmUrl(simd: boolean): URL {
 const isNode = typeof process !== 'undefined' && typeof process.versions?.node === 'string';
 
 async function readFileUrl(url: URL): Promise<Uint8Array<ArrayBuffer>> {
-  // A variable specifier keeps bundlers from resolving a Node module for the browser.
-  const fsName = 'node:fs/promises';
-  const fs = (await import(/* @vite-ignore */ fsName)) as typeof import('node:fs/promises');
-  return new Uint8Array(await fs.readFile(url));
+  // process.getBuiltinModule (Node >= 20.16) is synchronous and cheap; the variable specifier
+  // of the fallback keeps bundlers from resolving a Node module for the browser.
+  type Fs = typeof import('node:fs');
+  const getBuiltin = (process as unknown as { getBuiltinModule?: (id: string) => unknown }).getBuiltinModule;
+  const fsName = 'node:fs';
+  const fs = (getBuiltin ? getBuiltin(fsName) : await import(/* @vite-ignore */ fsName)) as Fs;
+  return new Uint8Array(fs.readFileSync(url));
+}
+
+// A fetch Response, recognised without touching the global Response (which makes Node load its
+// fetch implementation, ~15 ms).
+function isResponse(v: unknown): v is Response {
+  return typeof v === 'object' && v !== null && typeof (v as Response).arrayBuffer === 'function' &&
+    typeof (v as Response).headers === 'object';
 }
 
 async function compile(source: WasmSource): Promise<WebAssembly.Module> {
@@ -60,14 +70,14 @@ async function compile(source: WasmSource): Promise<WebAssembly.Module> {
   if (ArrayBuffer.isView(source)) {
     return WebAssembly.compile(new Uint8Array(source.buffer, source.byteOffset, source.byteLength).slice());
   }
-  if (typeof Response !== 'undefined' && source instanceof Response) {
+  if (isResponse(source)) {
     if (typeof WebAssembly.compileStreaming === 'function' && source.headers.get('content-type')?.startsWith('application/wasm')) {
       return WebAssembly.compileStreaming(source);
     }
     return WebAssembly.compile(await source.arrayBuffer());
   }
   const url = source instanceof URL ? source : new URL(source as string, isNode ? `file://${process.cwd()}/` : globalThis.location?.href);
-  if (url.protocol === 'file:' && isNode) return WebAssembly.compile((await readFileUrl(url)).slice());
+  if (url.protocol === 'file:' && isNode) return WebAssembly.compile(await readFileUrl(url));
   const response = await fetch(url);
   if (!response.ok) throw new Error(`fetch ${url.href}: HTTP ${response.status}`);
   return compile(response);

@@ -82,6 +82,28 @@ export function createBatchResult(capacity: number): BatchResult {
   };
 }
 
+/**
+ * Problems and results in the module's memory (see LambdaTwist.createBatch). The arrays are
+ * views; read them through these properties each time rather than keeping them, since they are
+ * remade when the module's memory grows.
+ */
+export interface Batch {
+  readonly capacity: number;
+  /** 9 values per problem: y1, y2, y3. */
+  readonly bearings: Float64Array;
+  /** 9 values per problem: x1, x2, x3. */
+  readonly points: Float64Array;
+  readonly counts: Uint8Array;
+  readonly status: Uint8Array;
+  /** Problem i's pose k at (4 i + k) * POSE_DOUBLES. */
+  readonly poses: Float64Array;
+  /** Problems and poses of the last solveBatch. */
+  readonly size: number;
+  readonly total: number;
+  /** Frees the batch's memory; its arrays must not be used afterwards. */
+  dispose(): void;
+}
+
 /** The paper's Table 1 metrics, as the core's scorer reports them (same keys as lambdatwist-native). */
 export interface AccuracyReport {
   samples: number;
@@ -145,6 +167,13 @@ export interface LambdaTwist {
    * status says why it has no pose. Results go into `out` (reused) or a new BatchResult.
    */
   solveP3PBatch(bearings: Float64Array, points: Float64Array, out?: BatchResult): BatchResult;
+  /**
+   * A batch that lives in the module's memory: write problems into `bearings` and `points`
+   * in place, call solveBatch, read results in place: no copy either way.
+   */
+  createBatch(capacity: number): Batch;
+  /** Solves the first n (default: capacity) problems of a batch; returns the number of poses. */
+  solveBatch(batch: Batch, n?: number): number;
   /** n samples of a dataset (30 float64 each), identical to lambdatwist-native generate. */
   generate(dataset: DatasetName, n: number, seed: number | bigint): Float64Array;
   createSampleStream(dataset: DatasetName, seed: number | bigint): SampleStream;
@@ -174,6 +203,68 @@ function seedWords(seed: number | bigint): [number, number] {
 
 function checkCount(n: number, what: string): void {
   if (!Number.isSafeInteger(n) || n < 0) throw new LambdaTwistError('INVALID_ARGUMENT', `${what} must be a non-negative integer, got ${n}`);
+}
+
+// One allocation: bearings, points, poses (float64), then counts and statuses (bytes).
+class ModuleBatch implements Batch {
+  readonly capacity: number;
+  readonly owner: Solver;
+  size = 0;
+  total = 0;
+  private readonly wasm: WasmExports;
+  private ptr: number;
+  private buffer: ArrayBuffer | null = null;
+  private v!: { bearings: Float64Array; points: Float64Array; poses: Float64Array; counts: Uint8Array; status: Uint8Array };
+
+  constructor(owner: Solver, wasm: WasmExports, capacity: number) {
+    this.owner = owner;
+    this.wasm = wasm;
+    this.capacity = capacity;
+    this.ptr = wasm.lt_alloc(capacity * (18 + PROBLEM_POSES) * 8 + 2 * capacity);
+    if (this.ptr === 0) throw new LambdaTwistError('INVALID_ARGUMENT', `out of wasm memory for a batch of ${capacity}`);
+    owner.isLive();
+  }
+
+  private views() {
+    if (this.ptr === 0) throw new LambdaTwistError('NOT_INITIALIZED', 'this batch was disposed');
+    const buffer = this.wasm.memory.buffer;
+    if (buffer !== this.buffer) {
+      const c = this.capacity;
+      const y = this.ptr;
+      const x = y + 9 * c * 8;
+      const p = x + 9 * c * 8;
+      const k = p + PROBLEM_POSES * c * 8;
+      this.v = {
+        bearings: new Float64Array(buffer, y, 9 * c),
+        points: new Float64Array(buffer, x, 9 * c),
+        poses: new Float64Array(buffer, p, PROBLEM_POSES * c),
+        counts: new Uint8Array(buffer, k, c),
+        status: new Uint8Array(buffer, k + c, c),
+      };
+      this.buffer = buffer;
+    }
+    return this.v;
+  }
+
+  get bearings() { return this.views().bearings; }
+  get points() { return this.views().points; }
+  get poses() { return this.views().poses; }
+  get counts() { return this.views().counts; }
+  get status() { return this.views().status; }
+
+  solve(n: number): number {
+    const v = this.views();
+    this.total = this.wasm.lt_p3p_batch(v.bearings.byteOffset, v.points.byteOffset, n, v.poses.byteOffset,
+      v.counts.byteOffset, v.status.byteOffset);
+    this.size = n;
+    return this.total;
+  }
+
+  dispose(): void {
+    if (this.ptr !== 0) this.wasm.lt_free(this.ptr);
+    this.ptr = 0;
+    this.buffer = null;
+  }
 }
 
 class Solver implements LambdaTwist {
@@ -224,14 +315,19 @@ class Solver implements LambdaTwist {
     this.grown.value = false;
   }
 
+  // The module reports every growth of its memory (emscripten_notify_memory_growth).
   private live(): void {
     if (this.disposed) throw new LambdaTwistError('NOT_INITIALIZED', 'this solver was disposed');
-    if (this.grown.value || this.f64.buffer !== this.wasm.memory.buffer) this.views();
+    if (this.grown.value) this.views();
   }
 
   // Writes three 3-vectors (or, with intrinsics, the bearings of three pixels) at f64[at..at+9).
   private writeTriple(input: Points3 | Points2, at: number, name: string, intrinsics?: Intrinsics): void {
     const f = this.f64;
+    if (!intrinsics && input instanceof Float64Array && input.length === 9) {
+      f.set(input, at);  // the fast path: one copy, no per-element checks (NaN is caught by the core)
+      return;
+    }
     const dims = intrinsics ? 2 : 3;
     if (input === null || typeof input !== 'object') {
       throw new LambdaTwistError('INVALID_ARGUMENT', `${name} must be an array of 3 points or ${3 * dims} numbers`);
@@ -284,13 +380,18 @@ class Solver implements LambdaTwist {
     this.writeTriple(observations, at, intrinsics ? 'pixels' : 'bearings', intrinsics);
     this.writeTriple(points, at + 9, 'points');
     const r = this.wasm.lt_p3p(this.problemPtr, this.posesPtr);
-    const status = P3P_STATUS[r >> 4] ?? 'invalid_argument';
+    this.afterStatus(r >> 4);
+    return r & 15;
+  }
+
+  // Records the status of a single solve and throws where the API says so.
+  private afterStatus(code: number): void {
+    const status = P3P_STATUS[code] ?? 'invalid_argument';
     this.lastStatus = status;
     if (status === 'non_finite_input') throw new LambdaTwistError('NON_FINITE', 'a bearing, pixel or point is NaN or infinite');
     if (status !== 'ok' && status !== 'no_solution' && this.throwOnDegenerate) {
       throw new LambdaTwistError('DEGENERATE', `degenerate configuration: ${status}`);
     }
-    return r & 15;
   }
 
   solveP3P(observations: Points3 | Points2, points: Points3, intrinsics?: Intrinsics): Pose[] {
@@ -310,12 +411,30 @@ class Solver implements LambdaTwist {
   }
 
   solveP3PInto(observations: Points3 | Points2, points: Points3, out: Float64Array, intrinsics?: Intrinsics): number {
-    if (!(out instanceof Float64Array) || out.length < PROBLEM_POSES) {
+    if (!(out instanceof Float64Array && out.length >= PROBLEM_POSES)) {
       throw new LambdaTwistError('WRONG_LENGTH', `out must be a Float64Array of at least ${PROBLEM_POSES} values`);
     }
+    // The RANSAC fast path: two Float64Array(9), no intrinsics; element copies, one call.
+    if (intrinsics === undefined && observations instanceof Float64Array && observations.length === 9 &&
+        points instanceof Float64Array && points.length === 9 && !this.disposed && !this.grown.value) {
+      const f = this.f64;
+      const at = this.problemPtr >> 3;
+      for (let k = 0; k < 9; ++k) {
+        f[at + k] = observations[k];
+        f[at + 9 + k] = points[k];
+      }
+      const r = this.wasm.lt_p3p(this.problemPtr, this.posesPtr);
+      const n = r & 15;
+      if (r >> 4 !== 0) this.afterStatus(r >> 4);
+      else this.lastStatus = 'ok';
+      const o = this.posesPtr >> 3;
+      for (let v = 0, end = n * POSE_DOUBLES; v < end; ++v) out[v] = f[o + v];
+      return n;
+    }
     const n = this.solveOnce(observations, points, intrinsics);
+    const f = this.f64;
     const o = this.posesPtr / 8;
-    out.set(this.f64.subarray(o, o + n * POSE_DOUBLES));
+    for (let v = 0, end = n * POSE_DOUBLES; v < end; ++v) out[v] = f[o + v];
     return n;
   }
 
@@ -359,6 +478,30 @@ class Solver implements LambdaTwist {
     result.counts.set(this.u8.subarray(cPtr, cPtr + n));
     result.status.set(this.u8.subarray(sPtr, sPtr + n));
     return result;
+  }
+
+  createBatch(capacity: number): Batch {
+    this.live();
+    if (!Number.isSafeInteger(capacity) || capacity < 1) {
+      throw new LambdaTwistError('INVALID_ARGUMENT', `capacity must be a positive integer, got ${capacity}`);
+    }
+    return new ModuleBatch(this, this.wasm, capacity);
+  }
+
+  solveBatch(batch: Batch, n: number = batch.capacity): number {
+    this.live();
+    if (!(batch instanceof ModuleBatch) || batch.owner !== this) {
+      throw new LambdaTwistError('INVALID_ARGUMENT', 'the batch was not created by this solver');
+    }
+    if (!Number.isSafeInteger(n) || n < 0 || n > batch.capacity) {
+      throw new LambdaTwistError('WRONG_LENGTH', `n must be an integer in [0, ${batch.capacity}], got ${n}`);
+    }
+    return batch.solve(n);
+  }
+
+  /** @internal */
+  isLive(): void {
+    this.live();
   }
 
   createSampleStream(dataset: DatasetName, seed: number | bigint): SampleStream {

@@ -257,3 +257,61 @@ describe('generate and accuracy', () => {
     expect(r.max_error).toBe(0);
   });
 });
+
+describe('createBatch / solveBatch (in module memory)', () => {
+  it('solves in place, equals solveP3PBatch, survives memory growth, and checks its arguments', () => {
+    const n = 3000;
+    const samples = lt.generate('wide-depth', n, 8);
+    const batch = lt.createBatch(n);
+    expect(batch.capacity).toBe(n);
+    for (let i = 0; i < n; ++i) {
+      batch.bearings.set(samples.subarray(30 * i, 30 * i + 9), 9 * i);
+      batch.points.set(samples.subarray(30 * i + 9, 30 * i + 18), 9 * i);
+    }
+    const copy = lt.solveP3PBatch(batch.bearings.slice(), batch.points.slice());
+    const total = lt.solveBatch(batch);
+    expect(total).toBe(copy.total);
+    expect(batch.size).toBe(n);
+    expect(Array.from(batch.counts)).toEqual(Array.from(copy.counts));
+    // Only the slots of returned poses are defined.
+    const usedEqual = (a: Float64Array, b: Float64Array) => {
+      let bad = 0;
+      for (let i = 0; i < n; ++i) {
+        for (let v = 0; v < copy.counts[i] * POSE_DOUBLES; ++v) bad += Object.is(a[76 * i + v], b[76 * i + v]) ? 0 : 1;
+      }
+      return bad;
+    };
+    expect(usedEqual(batch.poses, copy.poses)).toBe(0);
+    // Grow the module's memory: the batch's views are remade, its contents kept.
+    const before = batch.poses.slice();
+    const bufferBefore = batch.poses.buffer;
+    const big = lt.createBatch(200_000);
+    expect(batch.poses.buffer).not.toBe(bufferBefore);
+    expect(usedEqual(batch.poses, before)).toBe(0);
+    expect(lt.solveBatch(batch, 10)).toBe(Array.from(copy.counts.subarray(0, 10)).reduce((a, b) => a + b, 0));
+    big.dispose();
+    expectError(() => lt.solveBatch(batch, n + 1), 'WRONG_LENGTH');
+    expectError(() => lt.solveBatch({} as never), 'INVALID_ARGUMENT');
+    expectError(() => lt.createBatch(0), 'INVALID_ARGUMENT');
+    batch.dispose();
+    expectError(() => batch.bearings, 'NOT_INITIALIZED');
+    expectHealthy();
+  });
+
+  it('the Float64Array fast path of solveP3PInto equals the general path bit for bit', () => {
+    const samples = lt.generate('narrow', 500, 4);
+    const a = new Float64Array(76), b = new Float64Array(76);
+    for (let i = 0; i < 500; ++i) {
+      const y = samples.slice(30 * i, 30 * i + 9), x = samples.slice(30 * i + 9, 30 * i + 18);
+      const na = lt.solveP3PInto(y, x, a);
+      const nb = lt.solveP3PInto(Array.from(y), Array.from(x), b);
+      expect(na).toBe(nb);
+      for (let v = 0; v < na * POSE_DOUBLES; ++v) expect(Object.is(a[v], b[v])).toBe(true);
+    }
+    const bad = new Float64Array(9);
+    bad[4] = NaN;
+    expectError(() => lt.solveP3PInto(bad, new Float64Array(9), a), 'NON_FINITE');
+    expect(lt.lastStatus).toBe('non_finite_input');
+    expectHealthy();
+  });
+});

@@ -1,0 +1,120 @@
+// The wasm module against the native tool on the same data in the same run: single solves
+// from JS (with argument passing and reading results), batch solves, and cold init().
+import { spawnSync } from 'node:child_process';
+import { mkdtempSync, rmSync, writeFileSync } from 'node:fs';
+import { tmpdir } from 'node:os';
+import path from 'node:path';
+import { fileURLToPath, pathToFileURL } from 'node:url';
+
+const root = path.resolve(path.dirname(fileURLToPath(import.meta.url)), '..');
+const nativeTool = path.join(root, 'build', 'native', 'cpp', 'lambdatwist-native');
+
+export async function benchWasm({ samples = 1_000_000, repeat = 5 } = {}) {
+  const { init, samplesToBytes } = await import(pathToFileURL(path.join(root, 'dist', 'index.js')).href);
+  const lt = await init();
+  const data = lt.generate('generic', samples, 1);
+  const dir = mkdtempSync(path.join(tmpdir(), 'lambdatwist-bench-'));
+  const file = path.join(dir, 'generic.bin');
+  writeFileSync(file, samplesToBytes(data));
+  const bearings = new Float64Array(9 * samples);
+  const points = new Float64Array(9 * samples);
+  for (let i = 0; i < samples; ++i) {
+    bearings.set(data.subarray(30 * i, 30 * i + 9), 9 * i);
+    points.set(data.subarray(30 * i + 9, 30 * i + 18), 9 * i);
+  }
+
+  const rows = [];
+  const median = (a) => [...a].sort((x, y) => x - y)[Math.floor(a.length / 2)];
+  const nativeRun = () => {
+    const r = spawnSync(nativeTool, ['bench', '--input', file, '--repeat', String(repeat), '--json'], { encoding: 'utf8' });
+    if (r.status !== 0) throw new Error(`native bench failed: ${r.stderr}`);
+    return JSON.parse(r.stdout).median_ns;
+  };
+  const out = new Float64Array(76);
+  const single = () => {
+    const t0 = performance.now();
+    for (let i = 0; i < samples; ++i) lt.solveP3PInto(bearings.subarray(9 * i, 9 * i + 9), points.subarray(9 * i, 9 * i + 9), out);
+    return ((performance.now() - t0) * 1e6) / samples;
+  };
+  const objects = () => {
+    const t0 = performance.now();
+    for (let i = 0; i < samples; ++i) lt.solveP3P(bearings.subarray(9 * i, 9 * i + 9), points.subarray(9 * i, 9 * i + 9));
+    return ((performance.now() - t0) * 1e6) / samples;
+  };
+  const chunk = 10_000;
+  const result = (await import(pathToFileURL(path.join(root, 'dist', 'index.js')).href)).createBatchResult(chunk);
+  const batch = (solver) => {
+    const t0 = performance.now();
+    for (let i = 0; i < samples; i += chunk) {
+      const m = Math.min(chunk, samples - i);
+      solver.solveP3PBatch(bearings.subarray(9 * i, 9 * (i + m)), points.subarray(9 * i, 9 * (i + m)), result);
+    }
+    return ((performance.now() - t0) * 1e6) / samples;
+  };
+  const base = await init({ simd: false });
+  // Zero-copy: problems already written into module-owned batches (as a caller that fills
+  // them directly would), solved in place.
+  const batches = [];
+  for (let i = 0; i < samples; i += chunk) {
+    const m = Math.min(chunk, samples - i);
+    const b = lt.createBatch(m);
+    b.bearings.set(bearings.subarray(9 * i, 9 * (i + m)));
+    b.points.set(points.subarray(9 * i, 9 * (i + m)));
+    batches.push(b);
+  }
+  const inPlace = () => {
+    const t0 = performance.now();
+    for (const b of batches) lt.solveBatch(b);
+    return ((performance.now() - t0) * 1e6) / samples;
+  };
+  // Interleave the passes so that machine noise hits every row alike.
+  const t = { native: [], single: [], objects: [], batch: [], batchBase: [], inPlace: [] };
+  for (let k = 0; k < repeat; ++k) {
+    t.native.push(nativeRun());
+    t.single.push(single());
+    t.objects.push(objects());
+    t.batch.push(batch(lt));
+    t.batchBase.push(batch(base));
+    t.inPlace.push(inPlace());
+  }
+  const native = median(t.native);
+  rows.push(['native (lambdatwist-native bench, median of passes)', native]);
+  rows.push(['wasm SIMD, solveP3PInto from JS', median(t.single)]);
+  rows.push(['wasm SIMD, solveP3P (Pose objects)', median(t.objects)]);
+  rows.push(['wasm SIMD, solveP3PBatch (chunks of 10^4)', median(t.batch)]);
+  rows.push(['wasm baseline, solveP3PBatch', median(t.batchBase)]);
+  rows.push(['wasm SIMD, solveBatch in module memory (no copies)', median(t.inPlace)]);
+
+  // Cold init(): a fresh Node process each time, timing import + init and init alone.
+  const probe = `const t0 = performance.now(); const m = await import(${JSON.stringify(pathToFileURL(path.join(root, 'dist', 'index.js')).href)});
+const t1 = performance.now(); const lt = await m.init(); const t2 = performance.now();
+console.log(JSON.stringify({ importMs: t1 - t0, initMs: t2 - t1 }));`;
+  const cold = [];
+  for (let k = 0; k < 7; ++k) {
+    const r = spawnSync(process.execPath, ['--input-type=module', '-e', probe], { encoding: 'utf8' });
+    cold.push(JSON.parse(r.stdout));
+  }
+  rmSync(dir, { recursive: true, force: true });
+  for (const b of batches) b.dispose();
+  lt.dispose();
+  base.dispose();
+  return {
+    samples,
+    repeat,
+    rows: rows.map(([name, ns]) => ({ name, ns_per_solve: ns, ratio_to_native: ns / native })),
+    cold_init_ms: median(cold.map((c) => c.initMs)),
+    cold_import_ms: median(cold.map((c) => c.importMs)),
+  };
+}
+
+export function printWasmBench(r) {
+  console.log(`\nwasm vs native, generic, ${r.samples} samples, median of ${r.repeat} interleaved passes:`);
+  for (const row of r.rows) {
+    console.log(`  ${row.name.padEnd(52)} ${row.ns_per_solve.toFixed(1).padStart(8)} ns   ${row.ratio_to_native.toFixed(2)}x native`);
+  }
+  console.log(`  cold init() in a fresh Node process: ${r.cold_init_ms.toFixed(1)} ms (import of the package ${r.cold_import_ms.toFixed(1)} ms)`);
+}
+
+if (process.argv[1] === fileURLToPath(import.meta.url)) {
+  printWasmBench(await benchWasm());
+}
