@@ -151,6 +151,18 @@ describe('bad input', () => {
     expectHealthy();
   });
 
+  it('init accepts the module as bytes, a file URL, a path or a compiled WebAssembly.Module', async () => {
+    const { readFileSync } = await import('node:fs');
+    const url = new URL('../../dist/lambdatwist-baseline.wasm', import.meta.url);
+    const bytes = readFileSync(url);
+    const module = new WebAssembly.Module(bytes);
+    for (const wasm of [bytes, new Uint8Array(bytes).buffer, url, url.pathname, module]) {
+      const other = await init({ wasm, simd: false });
+      expect(other.solveP3P(X, X)).toEqual(lt.solveP3P(X, X));
+      other.dispose();
+    }
+  });
+
   it('init rejects a bad wasm source with WASM_LOAD_FAILED', async () => {
     await expect(init({ wasm: new Uint8Array([0, 1, 2, 3]) })).rejects.toMatchObject({ code: 'WASM_LOAD_FAILED' });
     await expect(init({ wasm: new URL('file:///nonexistent/lt.wasm') })).rejects.toMatchObject({ code: 'WASM_LOAD_FAILED' });

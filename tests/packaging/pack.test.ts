@@ -76,6 +76,26 @@ describe('npm package', () => {
     const assets = readdirSync(path.join(distDir, 'assets'));
     expect(assets.filter((f) => f.endsWith('.wasm')).length).toBe(2);
 
+    // Vite's dev server, with the package excluded from dependency pre-bundling (README).
+    writeFileSync(path.join(app, 'vite.config.js'), "export default { optimizeDeps: { exclude: ['lambdatwist'] } };\n");
+    const { spawn } = await import('node:child_process');
+    const dev = spawn(process.execPath, [vite, '--host', '127.0.0.1', '--port', '0', '--strictPort', 'false'],
+      { cwd: app, env: { ...process.env, PATH, NO_COLOR: '1' } });
+    const devUrl = await new Promise<string>((resolve, reject) => {
+      let log = '';
+      const timer = setTimeout(() => reject(new Error(`vite dev did not start:\n${log}`)), 60_000);
+      const onData = (d: Buffer) => {
+        log += d.toString();
+        const m = /(http:\/\/127\.0\.0\.1:\d+\/)/.exec(log);
+        if (m) {
+          clearTimeout(timer);
+          resolve(m[1]);
+        }
+      };
+      dev.stdout.on('data', onData);
+      dev.stderr.on('data', onData);
+    });
+
     const server = createServer((req, res) => {
       const file = path.join(distDir, decodeURIComponent(new URL(req.url ?? '/', 'http://x').pathname));
       const target = file.endsWith('/') ? path.join(file, 'index.html') : file;
@@ -105,9 +125,18 @@ describe('npm package', () => {
       const browserResult = await page.evaluate(() => (window as unknown as { __result: unknown }).__result);
       expect(browserResult).toEqual(nodeResult);
       expect(errors).toEqual([]);
+      // The same page under vite dev.
+      const devPage = await browser.newPage();
+      const devErrors: string[] = [];
+      devPage.on('pageerror', (e) => devErrors.push(e.message));
+      await devPage.goto(devUrl);
+      await devPage.waitForSelector('body[data-done="1"]', { state: 'attached', timeout: 60_000 });
+      expect(await devPage.evaluate(() => (window as unknown as { __result: unknown }).__result)).toEqual(nodeResult);
+      expect(devErrors).toEqual([]);
     } finally {
       await browser.close();
       server.close();
+      dev.kill();
     }
   });
 });
