@@ -74,6 +74,21 @@ LT_EXPORT void lt_generator_next(SampleGenerator* g, std::int32_t n, double* sam
 }
 LT_EXPORT void lt_generator_delete(SampleGenerator* g) { delete g; }
 
+// A fourth correspondence per sample (6 doubles: y4, x4), from the same pose.
+LT_EXPORT void lt_fourth_points(std::int32_t dataset, std::uint32_t seed_lo, std::uint32_t seed_hi, const double* samples,
+                                std::int32_t n, double* out) {
+    if (dataset < 0 || dataset > 3) return;
+    FourthPointGenerator gen(static_cast<Dataset>(dataset), (static_cast<std::uint64_t>(seed_hi) << 32) | seed_lo);
+    Eigen::Vector3d y4, x4;
+    for (std::int32_t i = 0; i < n; ++i) {
+        gen.next(decode_sample(samples + kSampleDoubles * i), &y4, &x4);
+        for (int k = 0; k < 3; ++k) {
+            out[6 * i + k] = y4(k);
+            out[6 * i + 3 + k] = x4(k);
+        }
+    }
+}
+
 // Accuracy (paper Table 1) with the core's scorer, fed in chunks of samples.
 LT_EXPORT AccuracyAccumulator* lt_accuracy_new() { return new AccuracyAccumulator(); }
 LT_EXPORT void lt_accuracy_add_samples(AccuracyAccumulator* acc, const double* samples, std::int32_t n) {
@@ -111,5 +126,12 @@ LT_EXPORT std::int32_t lt_accuracy_report(AccuracyAccumulator* acc, std::int32_t
         out[n] = 0;
     }
     return static_cast<std::int32_t>(s.size());
+}
+// Per-sample errors in the order added (+inf where a sample has no valid pose).
+LT_EXPORT std::int32_t lt_accuracy_count(AccuracyAccumulator* acc) {
+    return static_cast<std::int32_t>(acc->errors().size());
+}
+LT_EXPORT void lt_accuracy_errors(AccuracyAccumulator* acc, double* out) {
+    std::memcpy(out, acc->errors().data(), acc->errors().size() * sizeof(double));
 }
 LT_EXPORT void lt_accuracy_delete(AccuracyAccumulator* acc) { delete acc; }

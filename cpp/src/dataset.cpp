@@ -187,6 +187,34 @@ Sample SampleGenerator::next() {
     return s;
 }
 
+FourthPointGenerator::FourthPointGenerator(Dataset dataset, std::uint64_t seed)
+    : dataset_(dataset), rng_(dataset, seed ^ 0x4f55525448505431ull) {}
+
+void FourthPointGenerator::next(const Sample& s, Eigen::Vector3d* y4, Eigen::Vector3d* x4) {
+    double u, v, z;
+    if (dataset_ == Dataset::narrow) {
+        double cu = 0, cv = 0;
+        for (int i = 0; i < 3; ++i) {
+            cu += s.y[i](0) / s.y[i](2);
+            cv += s.y[i](1) / s.y[i](2);
+        }
+        u = cu / 3 + rng_.uniform(-0.5 * kTan2Deg, 0.5 * kTan2Deg);
+        v = cv / 3 + rng_.uniform(-0.5 * kTan2Deg, 0.5 * kTan2Deg);
+        z = rng_.uniform(1.0, 50.0);
+    } else {
+        u = rng_.uniform(-1, 1);
+        v = rng_.uniform(-1, 1);
+        z = rng_.uniform(0.1, dataset_ == Dataset::wide_depth ? 100.0 : 10.0);
+    }
+    M3 R;
+    for (int r = 0; r < 3; ++r)
+        for (int c = 0; c < 3; ++c) R.m[r][c] = s.R(r, c);
+    const V3 t = {{s.t(0), s.t(1), s.t(2)}};
+    const V3 yh = {{u, v, 1.0}};
+    *x4 = to_eigen(mul_transposed(R, sub(scaled(yh, z), t)));
+    *y4 = to_eigen(normalized(yh));
+}
+
 std::vector<Sample> generate_samples(Dataset dataset, std::size_t n, std::uint64_t seed) {
     SampleGenerator gen(dataset, seed);
     std::vector<Sample> samples(n);

@@ -5,13 +5,21 @@ import { closeSync, openSync, readSync, fstatSync, writeSync } from 'node:fs';
 import { DATASETS, SAMPLE_BYTES, bytesToSamples, samplesToBytes, type DatasetName } from './dataset.js';
 import { LambdaTwistError } from './errors.js';
 import { init, type LambdaTwist } from './solver.js';
+import { SOLVERS, runBench, type SolverName } from './bench.js';
+import { ReportError, formatHtml, formatJson, formatText } from './bench-report.js';
+import { mkdirSync, readFileSync, writeFileSync } from 'node:fs';
+import path from 'node:path';
 
 const USAGE = `usage: lambdatwist <command> [options]
 
 commands:
   generate   --dataset NAME --samples N --seed S --output FILE
   accuracy   (--input FILE | --dataset NAME --samples N --seed S) [--json]
-  bench      (reserved: the peer benchmark)
+  bench      [--dataset NAME --samples N | --input FILE] [--seed S] [--repeat K]
+             [--solvers LIST] [--peer-samples N] [--json] [--out DIR] [--quiet]
+             Tables 1-2 and Fig. 2 of the paper for lambdatwist and its peers; with no
+             dataset: generic (10^6) and each stress dataset (10^5); the slow peers on the
+             first --peer-samples (default 10^5 of generic, 10^4 of the others). Solvers: ${SOLVERS.join(', ')}
 
 datasets: ${DATASETS.join(', ')} (default generic)
 options: --simd | --no-simd (default: SIMD where the engine has it)
@@ -23,14 +31,15 @@ interface Args {
   command: string;
   values: Map<string, string>;
   json: boolean;
+  quiet: boolean;
   simd: boolean | 'auto';
 }
 
-const VALUED = ['dataset', 'samples', 'seed', 'output', 'input', 'repeat'];
+const VALUED = ['dataset', 'samples', 'seed', 'output', 'input', 'repeat', 'solvers', 'out', 'peer-samples'];
 
 function parseArgs(argv: string[]): Args {
   if (argv.length === 0) throw new UsageError('');
-  const args: Args = { command: argv[0], values: new Map(), json: false, simd: 'auto' };
+  const args: Args = { command: argv[0], values: new Map(), json: false, quiet: false, simd: 'auto' };
   if (['--help', '-h', 'help'].includes(args.command)) {
     process.stdout.write(USAGE);
     process.exit(0);
@@ -38,6 +47,7 @@ function parseArgs(argv: string[]): Args {
   for (let i = 1; i < argv.length; ++i) {
     const a = argv[i];
     if (a === '--json') args.json = true;
+    else if (a === '--quiet') args.quiet = true;
     else if (a === '--simd') args.simd = true;
     else if (a === '--no-simd') args.simd = false;
     else if (a === '--help' || a === '-h') {
@@ -158,6 +168,81 @@ function accuracy(lt: LambdaTwist, args: Args): void {
   }
 }
 
+async function progressBar(quiet: boolean) {
+  if (quiet || !process.stderr.isTTY) return undefined;
+  try {
+    const name = 'cli-progress';
+    const { default: cliProgress } = (await import(/* @vite-ignore */ name)) as { default: typeof import('cli-progress') };
+    const bar = new cliProgress.SingleBar({ stream: process.stderr, format: '{bar} {percentage}% | {label}', clearOnComplete: true, hideCursor: true },
+      cliProgress.Presets.shades_classic);
+    let started = false;
+    return {
+      update(label: string, done: number, total: number) {
+        if (!started) {
+          bar.start(total, done, { label });
+          started = true;
+        }
+        bar.setTotal(total);
+        bar.update(done, { label });
+      },
+      stop() {
+        if (started) bar.stop();
+      },
+    };
+  } catch {
+    return undefined;  // without the library the bench simply runs quietly
+  }
+}
+
+async function bench(args: Args): Promise<void> {
+  const solvers = (args.values.get('solvers') ?? SOLVERS.join(',')).split(',').map((x) => x.trim()).filter(Boolean);
+  for (const s of solvers) if (!SOLVERS.includes(s as SolverName)) throw new UsageError(`unknown solver '${s}' (expected ${SOLVERS.join(', ')})`);
+  const input = args.values.get('input');
+  const seed = number(args, 'seed', 1);
+  const repeat = Math.max(1, number(args, 'repeat', 3));
+  let suite: { name: DatasetName; samples: number }[];
+  let fromFile: Float64Array | undefined;
+  if (input !== undefined) {
+    let bytes: Uint8Array;
+    try {
+      bytes = readFileSync(input);
+    } catch {
+      throw new UsageError(`cannot open ${input}`);
+    }
+    if (bytes.length % SAMPLE_BYTES !== 0) throw new UsageError(`${input}: size ${bytes.length} bytes is not a multiple of ${SAMPLE_BYTES} (30 float64 per sample)`);
+    fromFile = bytesToSamples(bytes);
+    suite = [{ name: 'generic', samples: fromFile.length / 30 }];
+  } else if (args.values.has('dataset')) {
+    const d = dataset(args);
+    suite = [{ name: d, samples: number(args, 'samples', d === 'generic' ? 1_000_000 : 100_000) }];
+  } else {
+    const n = args.values.has('samples') ? number(args, 'samples', 0) : undefined;
+    suite = DATASETS.map((d) => ({ name: d, samples: n ?? (d === 'generic' ? 1_000_000 : 100_000) }));
+  }
+  const bar = await progressBar(args.quiet);
+  const lt = await init();
+  let result;
+  try {
+    result = await runBench(
+      { datasets: suite, input, seed, repeat, solvers: solvers as SolverName[],
+        peerSamples: args.values.has('peer-samples') ? number(args, 'peer-samples', 0) : (d) => (d === 'generic' ? 100_000 : 10_000),
+        progress: bar ? (label, done, total) => bar.update(label, done, total) : undefined },
+      (d, n) => fromFile ?? lt.generate(d, n, seed),
+    );
+  } finally {
+    bar?.stop();
+    lt.dispose();
+  }
+  process.stdout.write(args.json ? formatJson(result) : formatText(result));
+  const out = args.values.get('out');
+  if (out !== undefined) {
+    mkdirSync(out, { recursive: true });
+    writeFileSync(path.join(out, 'report.html'), formatHtml(result));
+    writeFileSync(path.join(out, 'bench.json'), formatJson(result));
+    if (!args.quiet) process.stderr.write(`wrote ${path.join(out, 'report.html')}\n`);
+  }
+}
+
 async function main(argv: string[]): Promise<number> {
   let args: Args;
   try {
@@ -165,7 +250,10 @@ async function main(argv: string[]): Promise<number> {
     if (!['generate', 'accuracy', 'bench'].includes(args.command)) {
       throw new UsageError(`unknown command '${args.command}'\n${USAGE}`);
     }
-    if (args.command === 'bench') throw new UsageError('bench is not implemented yet (see the README)');
+    if (args.command === 'bench') {
+      await bench(args);
+      return 0;
+    }
     const lt = await init({ simd: args.simd });
     if (args.command === 'generate') generate(lt, args);
     else accuracy(lt, args);
@@ -176,7 +264,7 @@ async function main(argv: string[]): Promise<number> {
       process.stderr.write(e.message ? `lambdatwist: ${e.message}\n` : USAGE);
       return 2;
     }
-    if (e instanceof LambdaTwistError) {
+    if (e instanceof LambdaTwistError || e instanceof ReportError) {
       process.stderr.write(`lambdatwist: ${e.message}\n`);
       return 2;
     }

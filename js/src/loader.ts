@@ -21,6 +21,9 @@ export interface WasmExports {
   lt_accuracy_add_poses(acc: number, samples: number, n: number, poses: number, counts: number): void;
   lt_accuracy_report(acc: number, json: number, extra: number, out: number, cap: number): number;
   lt_accuracy_delete(acc: number): void;
+  lt_accuracy_count(acc: number): number;
+  lt_accuracy_errors(acc: number, out: number): void;
+  lt_fourth_points(dataset: number, seedLo: number, seedHi: number, samples: number, n: number, out: number): void;
 }
 
 // (module (func (result v128) v128.const i64x2 0 0)): validates only where SIMD is supported.

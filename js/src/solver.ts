@@ -142,6 +142,8 @@ export interface AccuracyRun {
   /** Scores someone else's poses (only R and t are read) against the samples. */
   addPoses(samples: Float64Array, poses: Float64Array, counts: Uint8Array): void;
   report(): AccuracyReport;
+  /** Per-sample pose error in the order added (+Infinity where no valid pose). */
+  errors(): Float64Array;
   /** The report exactly as lambdatwist-native prints it: text, or JSON with `extra` after "{". */
   format(json: boolean, extra?: string): string;
   dispose(): void;
@@ -177,6 +179,11 @@ export interface LambdaTwist {
   /** n samples of a dataset (30 float64 each), identical to lambdatwist-native generate. */
   generate(dataset: DatasetName, n: number, seed: number | bigint): Float64Array;
   createSampleStream(dataset: DatasetName, seed: number | bigint): SampleStream;
+  /**
+   * A fourth correspondence per sample from the same pose and the dataset's protocol (6 values
+   * each: y4, x4), for solvers that need four points. Deterministic for (dataset, seed).
+   */
+  fourthPoints(dataset: DatasetName, seed: number | bigint, samples: Float64Array): Float64Array;
   /** Table 1 metrics of lambdatwist on these samples. */
   accuracy(samples: Float64Array): AccuracyReport;
   createAccuracyRun(): AccuracyRun;
@@ -537,6 +544,26 @@ class Solver implements LambdaTwist {
     };
   }
 
+  fourthPoints(dataset: DatasetName, seed: number | bigint, samples: Float64Array): Float64Array {
+    this.live();
+    const index = datasetIndex(dataset);
+    const [lo, hi] = seedWords(seed);
+    if (!(samples instanceof Float64Array) || samples.length % SAMPLE_DOUBLES !== 0) {
+      throw new LambdaTwistError('WRONG_LENGTH', 'samples must be a Float64Array of 30 values per sample');
+    }
+    const n = samples.length / SAMPLE_DOUBLES;
+    const buf = this.alloc(Math.max(1, n) * (SAMPLE_DOUBLES + 6) * 8);
+    try {
+      this.live();
+      this.f64.set(samples, buf / 8);
+      const out = buf + n * SAMPLE_DOUBLES * 8;
+      this.wasm.lt_fourth_points(index, lo >>> 0, hi >>> 0, buf, n, out);
+      return this.f64.slice(out / 8, out / 8 + 6 * n);
+    } finally {
+      this.wasm.lt_free(buf);
+    }
+  }
+
   generate(dataset: DatasetName, n: number, seed: number | bigint): Float64Array {
     checkCount(n, 'n');
     const stream = this.createSampleStream(dataset, seed);
@@ -598,6 +625,18 @@ class Solver implements LambdaTwist {
       },
       report(): AccuracyReport {
         return JSON.parse(this.format(true)) as AccuracyReport;
+      },
+      errors(): Float64Array {
+        if (!alive) throw new LambdaTwistError('NOT_INITIALIZED', 'this accuracy run was disposed');
+        const n = self.wasm.lt_accuracy_count(acc);
+        const buf = self.alloc(Math.max(1, n) * 8);
+        try {
+          self.wasm.lt_accuracy_errors(acc, buf);
+          self.live();
+          return self.f64.slice(buf / 8, buf / 8 + n);
+        } finally {
+          self.wasm.lt_free(buf);
+        }
       },
       format(json: boolean, extra = ''): string {
         if (!alive) throw new LambdaTwistError('NOT_INITIALIZED', 'this accuracy run was disposed');

@@ -45,9 +45,9 @@ class SampleGenerator {
 public:
     SampleGenerator(Dataset dataset, std::uint64_t seed);
     Sample next();
+    double uniform(double lo, double hi);  // [lo, hi)
 
 private:
-    double uniform(double lo, double hi);  // [lo, hi)
     double normal();
     std::uint64_t next_u64();
     bool draw(Sample& s);  // one attempt; false if rejected
@@ -56,6 +56,21 @@ private:
     std::uint64_t state_[4];
     bool has_spare_ = false;
     double spare_ = 0;
+};
+
+// A fourth correspondence for each sample, drawn from the same pose with the dataset's
+// protocol (for solvers that need four points, e.g. OpenCV's solvePnP): (u, v) and depth as for
+// the dataset's points (for `narrow`, in the tan(2 deg) window around the sample's three image
+// points), x4 = R^T (z (u, v, 1) - t), y4 its unit bearing. Its own stream, so the samples do
+// not change.
+class FourthPointGenerator {
+public:
+    FourthPointGenerator(Dataset dataset, std::uint64_t seed);
+    void next(const Sample& sample, Eigen::Vector3d* y4, Eigen::Vector3d* x4);
+
+private:
+    Dataset dataset_;
+    SampleGenerator rng_;
 };
 
 std::vector<Sample> generate_samples(Dataset dataset, std::size_t n, std::uint64_t seed);

@@ -45,6 +45,7 @@ class AccuracyAccumulator {
 public:
     void add(const SampleScore& score);
     AccuracyReport report() const;  // percentiles need the stored errors: O(n)
+    const std::vector<double>& errors() const { return errors_; }  // per sample, in order added
 
 private:
     AccuracyReport totals_;

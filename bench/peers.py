@@ -1,0 +1,140 @@
+#!/usr/bin/env python3
+"""Native P3P peers for `lambdatwist bench`, run in the virtual environment the bench creates.
+
+Reads a lambdatwist dataset file (30 little-endian float64 per sample: y1 y2 y3, x1 x2 x3, R, t),
+solves each sample with each peer, and writes per peer: the poses in lambdatwist's flat layout
+(per sample 4 poses of 19 float64: R row-major, t, then q and centre left 0), the pose counts
+(uint8) and the per-sample times (float64 ns). Prints one JSON object on stdout.
+
+Timings include the Python binding (argument conversion, list building): these are the times a
+Python user sees, not the C++ solvers' own.
+"""
+import argparse
+import json
+import sys
+import time
+
+import numpy as np
+
+
+def load(path, limit):
+    data = np.fromfile(path, dtype="<f8")
+    if data.size % 30:
+        sys.exit(f"{path}: not a multiple of 30 float64")
+    data = data.reshape(-1, 30)
+    if limit:
+        data = data[:limit]
+    y = data[:, 0:9].reshape(-1, 3, 3)
+    x = data[:, 9:18].reshape(-1, 3, 3)
+    return y, x
+
+
+def opencv_solver(flag):
+    import cv2
+
+    K = np.eye(3)
+    dist = np.zeros((4, 1))
+
+    def prepare(y, x):
+        image = np.ascontiguousarray(y[:, :2] / y[:, 2:3])  # normalised image coordinates
+        return (np.ascontiguousarray(x), image)
+
+    def solve(args):
+        _, rvecs, tvecs = cv2.solveP3P(args[0], args[1], K, dist, flags=flag)
+        # OpenCV returns rotation vectors; R comes from Rodrigues (as an OpenCV user gets it).
+        return [(cv2.Rodrigues(r)[0], t.ravel()) for r, t in zip(rvecs, tvecs)]
+
+    return prepare, solve
+
+
+def poselib_solver():
+    import poselib
+
+    def prepare(y, x):
+        return (np.ascontiguousarray(y), np.ascontiguousarray(x))
+
+    def solve(args):
+        return [(p.R, p.t) for p in poselib.p3p(args[0], args[1])]
+
+    return prepare, solve
+
+
+def versions():
+    out = {"python": sys.version.split()[0], "numpy": np.__version__}
+    try:
+        import cv2
+        out["opencv"] = cv2.__version__
+    except Exception as e:  # noqa: BLE001
+        out["opencv"] = f"unavailable: {e}"
+    try:
+        from importlib.metadata import version
+        out["poselib"] = version("poselib")
+    except Exception as e:  # noqa: BLE001
+        out["poselib"] = f"unavailable: {e}"
+    return out
+
+
+def main():
+    ap = argparse.ArgumentParser()
+    ap.add_argument("--input", required=True)
+    ap.add_argument("--out-prefix", required=True)
+    ap.add_argument("--solvers", default="opencv-ap3p,opencv-p3p,poselib-p3p")
+    ap.add_argument("--repeat", type=int, default=1)
+    ap.add_argument("--limit", type=int, default=0)
+    args = ap.parse_args()
+
+    y, x = load(args.input, args.limit)
+    n = len(y)
+    results = []
+    for name in args.solvers.split(","):
+        try:
+            if name == "opencv-ap3p":
+                import cv2
+                prepare, solve = opencv_solver(cv2.SOLVEPNP_AP3P)
+            elif name == "opencv-p3p":
+                import cv2
+                prepare, solve = opencv_solver(cv2.SOLVEPNP_P3P)
+            elif name == "poselib-p3p":
+                prepare, solve = poselib_solver()
+            else:
+                results.append({"name": name, "error": "unknown peer"})
+                continue
+        except Exception as e:  # noqa: BLE001
+            results.append({"name": name, "error": f"{type(e).__name__}: {e}"})
+            continue
+        inputs = [prepare(y[i], x[i]) for i in range(n)]
+        poses = np.zeros((n, 4, 19))
+        counts = np.zeros(n, dtype=np.uint8)
+        # Pass 1 keeps the poses; all passes time the whole loop with one timer.
+        pass_ns = []
+        for k in range(max(1, args.repeat)):
+            t0 = time.perf_counter_ns()
+            if k == 0:
+                for i in range(n):
+                    sols = solve(inputs[i])
+                    c = min(len(sols), 4)
+                    counts[i] = c
+                    for j in range(c):
+                        R, t = sols[j]
+                        poses[i, j, 0:9] = np.asarray(R).reshape(9)
+                        poses[i, j, 9:12] = np.asarray(t).reshape(3)
+            else:
+                for i in range(n):
+                    solve(inputs[i])
+            pass_ns.append((time.perf_counter_ns() - t0) / n)
+        # Per-sample times (Fig. 2b), a separate pass so that the timer calls do not weigh on Table 1.
+        per_sample = np.zeros(min(n, 20000))
+        for i in range(len(per_sample)):
+            t0 = time.perf_counter_ns()
+            solve(inputs[i])
+            per_sample[i] = time.perf_counter_ns() - t0
+        prefix = f"{args.out_prefix}.{name}"
+        poses.astype("<f8").tofile(prefix + ".poses")
+        counts.tofile(prefix + ".counts")
+        per_sample.astype("<f8").tofile(prefix + ".times")
+        results.append({"name": name, "samples": n, "pass_ns": pass_ns, "prefix": prefix})
+    json.dump({"versions": versions(), "peers": results}, sys.stdout)
+
+
+if __name__ == "__main__":
+    main()

@@ -1,0 +1,447 @@
+// lambdatwist bench: the paper's Tables 1 and 2 and Fig. 2 for lambdatwist (wasm, native) and
+// its peers (opencv.js; OpenCV and PoseLib from PyPI), on the same samples, scored by the one
+// scorer of the C++ core.
+import { spawnSync } from 'node:child_process';
+import { existsSync, mkdtempSync, readFileSync, rmSync, writeFileSync } from 'node:fs';
+import { createRequire } from 'node:module';
+import { homedir, tmpdir } from 'node:os';
+import path from 'node:path';
+import { fileURLToPath } from 'node:url';
+import { SAMPLE_DOUBLES, samplesToBytes, type DatasetName } from './dataset.js';
+import { createBatchResult, init, POSE_DOUBLES, type AccuracyRun, type LambdaTwist } from './solver.js';
+
+const here = path.dirname(fileURLToPath(import.meta.url));
+const packageRoot = path.resolve(here, '..');
+const PROBLEM_POSES = 4 * POSE_DOUBLES;
+const WARMUP = 20_000;
+// Fig. 2b times each solve alone; a sample of this many is enough for the distribution.
+const PER_SAMPLE_TIMES = 20_000;
+
+export const SOLVERS = [
+  'lt-wasm-simd-single', 'lt-wasm-simd-batch', 'lt-wasm-baseline-single', 'lt-wasm-baseline-batch', 'lt-native',
+  'opencvjs-ap3p', 'opencvjs-p3p', 'opencv-ap3p', 'opencv-p3p', 'poselib-p3p',
+] as const;
+export type SolverName = (typeof SOLVERS)[number];
+
+const LABELS: Record<SolverName, string> = {
+  'lt-wasm-simd-single': 'lambdatwist wasm SIMD, single',
+  'lt-wasm-simd-batch': 'lambdatwist wasm SIMD, batch',
+  'lt-wasm-baseline-single': 'lambdatwist wasm baseline, single',
+  'lt-wasm-baseline-batch': 'lambdatwist wasm baseline, batch',
+  'lt-native': 'lambdatwist native (C++)',
+  'opencvjs-ap3p': 'opencv.js solvePnP AP3P (Ke), 4 pts',
+  'opencvjs-p3p': 'opencv.js solvePnP P3P, 4 pts',
+  'opencv-ap3p': 'OpenCV solveP3P AP3P (Ke), Python',
+  'opencv-p3p': 'OpenCV solveP3P P3P (Ding), Python',
+  'poselib-p3p': 'PoseLib p3p (Ding), Python',
+};
+
+export interface BenchOptions {
+  /** Datasets with their sample counts, or an input file (then `datasets` holds one entry naming it). */
+  datasets: { name: DatasetName; samples: number }[];
+  input?: string;
+  seed: number;
+  repeat: number;
+  solvers: SolverName[];
+  /** Samples for the slow peers (opencv.js and the Python rows): the first ones of each set. */
+  peerSamples: number | ((dataset: DatasetName) => number);
+  /** Progress callback: (label, done, total). */
+  progress?: (label: string, done: number, total: number) => void;
+}
+
+export interface BenchRow {
+  name: string;
+  solver: SolverName;
+  dataset: string;
+  samples: number;
+  mean_ns: number | null;
+  median_ns: number | null;
+  min_ns: number | null;
+  max_ns: number | null;
+  successes: number | null;
+  failures: number | null;
+  unique: number | null;
+  duplicates: number | null;
+  invalid: number | null;
+  mean_solutions: number | null;
+  note: string;
+  /** Fig. 2a: fraction of samples per log10(error) bin, ERROR_BINS, then failures. */
+  error_hist?: number[];
+  /** Fig. 2b: fraction of samples per log10(ns) bin, TIME_BINS. */
+  time_hist?: number[];
+}
+
+export interface BenchResult {
+  seed: number;
+  repeat: number;
+  machine: { node: string; platform: string; cpu: string };
+  versions: Record<string, string>;
+  rows: BenchRow[];
+}
+
+export const ERROR_BINS = { from: -18, to: -6, step: 0.25 };
+export const TIME_BINS = { from: 1.5, to: 5.5, step: 0.05 };
+
+function histogram(values: ArrayLike<number>, bins: { from: number; to: number; step: number }, withFailures: boolean) {
+  const n = Math.round((bins.to - bins.from) / bins.step);
+  const h = new Array(n + (withFailures ? 1 : 0)).fill(0);
+  for (let i = 0; i < values.length; ++i) {
+    const v = values[i];
+    if (withFailures && !(v <= 1e-6)) {
+      h[n] += 1;
+      continue;
+    }
+    const l = v > 0 ? Math.log10(v) : bins.from;
+    const b = Math.min(n - 1, Math.max(0, Math.floor((l - bins.from) / bins.step)));
+    h[b] += 1;
+  }
+  return h.map((c) => c / Math.max(1, values.length));
+}
+
+function passStats(passes: number[]) {
+  const sorted = [...passes].sort((a, b) => a - b);
+  const mid = sorted.length >> 1;
+  return {
+    mean_ns: passes.reduce((a, b) => a + b, 0) / passes.length,
+    median_ns: sorted.length % 2 ? sorted[mid] : 0.5 * (sorted[mid - 1] + sorted[mid]),
+    min_ns: sorted[0],
+    max_ns: sorted[sorted.length - 1],
+  };
+}
+
+function emptyRow(solver: SolverName, dataset: string, samples: number, note: string): BenchRow {
+  return {
+    name: LABELS[solver], solver, dataset, samples, mean_ns: null, median_ns: null, min_ns: null, max_ns: null,
+    successes: null, failures: null, unique: null, duplicates: null, invalid: null, mean_solutions: null, note,
+  };
+}
+
+// Scores poses (76 per sample) with the core's scorer and fills a row.
+function scoredRow(lt: LambdaTwist, solver: SolverName, dataset: string, samples: Float64Array, poses: Float64Array,
+  counts: Uint8Array, passes: number[], note: string, times?: ArrayLike<number>): BenchRow {
+  const run: AccuracyRun = lt.createAccuracyRun();
+  try {
+    run.addPoses(samples, poses, counts);
+    const r = run.report();
+    const row: BenchRow = {
+      ...emptyRow(solver, dataset, r.samples, note),
+      ...(passes.length ? passStats(passes) : {}),
+      successes: r.successes, failures: r.failures, unique: r.unique, duplicates: r.duplicates, invalid: r.invalid,
+      mean_solutions: r.mean_solutions,
+    };
+    row.error_hist = histogram(run.errors(), ERROR_BINS, true);
+    if (times) row.time_hist = histogram(times, TIME_BINS, false);
+    return row;
+  } finally {
+    run.dispose();
+  }
+}
+
+function split(samples: Float64Array) {
+  const n = samples.length / SAMPLE_DOUBLES;
+  const bearings = new Float64Array(9 * n);
+  const points = new Float64Array(9 * n);
+  for (let i = 0; i < n; ++i) {
+    bearings.set(samples.subarray(30 * i, 30 * i + 9), 9 * i);
+    points.set(samples.subarray(30 * i + 9, 30 * i + 18), 9 * i);
+  }
+  return { n, bearings, points };
+}
+
+function lambdatwistRows(lt: LambdaTwist, simd: boolean, want: (s: SolverName) => boolean, dataset: string,
+  samples: Float64Array, repeat: number, progress: BenchOptions['progress']): BenchRow[] {
+  const rows: BenchRow[] = [];
+  const { n, bearings, points } = split(samples);
+  const tag = simd ? 'simd' : 'baseline';
+  const singleName = `lt-wasm-${tag}-single` as SolverName;
+  const batchName = `lt-wasm-${tag}-batch` as SolverName;
+  if (want(singleName)) {
+    const poses = new Float64Array(PROBLEM_POSES * n);
+    const counts = new Uint8Array(n);
+    const out = new Float64Array(PROBLEM_POSES);
+    const passes: number[] = [];
+    // One untimed warm-up pass, so that every timed pass runs optimised code.
+    for (let i = 0; i < Math.min(n, WARMUP); ++i) {
+      lt.solveP3PInto(bearings.subarray(9 * i, 9 * i + 9), points.subarray(9 * i, 9 * i + 9), out);
+    }
+    for (let k = 0; k < repeat; ++k) {
+      const keep = k === 0;
+      const t0 = performance.now();
+      for (let i = 0; i < n; ++i) {
+        const c = lt.solveP3PInto(bearings.subarray(9 * i, 9 * i + 9), points.subarray(9 * i, 9 * i + 9), out);
+        if (keep) {
+          counts[i] = c;
+          poses.set(out.subarray(0, c * POSE_DOUBLES), PROBLEM_POSES * i);
+        }
+      }
+      passes.push(((performance.now() - t0) * 1e6) / n);
+      progress?.(`${dataset}: ${LABELS[singleName]}`, k + 1, repeat + 1);
+    }
+    // Per-sample times (Fig. 2b) in their own pass.
+    const times = new Float64Array(Math.min(n, PER_SAMPLE_TIMES));
+    for (let i = 0; i < times.length; ++i) {
+      const t0 = process.hrtime.bigint();
+      lt.solveP3PInto(bearings.subarray(9 * i, 9 * i + 9), points.subarray(9 * i, 9 * i + 9), out);
+      times[i] = Number(process.hrtime.bigint() - t0);
+    }
+    progress?.(`${dataset}: ${LABELS[singleName]}`, repeat + 1, repeat + 1);
+    rows.push(scoredRow(lt, singleName, dataset, samples, poses, counts, passes, 'solveP3PInto per problem, from JS', times));
+  }
+  if (want(batchName)) {
+    const chunk = 10_000;
+    const result = createBatchResult(chunk);
+    const poses = new Float64Array(PROBLEM_POSES * n);
+    const counts = new Uint8Array(n);
+    const passes: number[] = [];
+    lt.solveP3PBatch(bearings.subarray(0, 9 * Math.min(n, chunk)), points.subarray(0, 9 * Math.min(n, chunk)), result);  // warm-up
+    for (let k = 0; k < repeat; ++k) {
+      const t0 = performance.now();
+      for (let i = 0; i < n; i += chunk) {
+        const m = Math.min(chunk, n - i);
+        lt.solveP3PBatch(bearings.subarray(9 * i, 9 * (i + m)), points.subarray(9 * i, 9 * (i + m)), result);
+        if (k === 0) {
+          poses.set(result.poses.subarray(0, PROBLEM_POSES * m), PROBLEM_POSES * i);
+          counts.set(result.counts.subarray(0, m), i);
+        }
+      }
+      passes.push(((performance.now() - t0) * 1e6) / n);
+      progress?.(`${dataset}: ${LABELS[batchName]}`, k + 1, repeat);
+    }
+    rows.push(scoredRow(lt, batchName, dataset, samples, poses, counts, passes, `solveP3PBatch, ${chunk} per call`));
+  }
+  return rows;
+}
+
+function nativeTool(): string | null {
+  const candidates = [
+    process.env.LAMBDATWIST_NATIVE,
+    path.join(packageRoot, 'build', 'native', 'cpp', 'lambdatwist-native'),
+  ].filter((p): p is string => !!p);
+  return candidates.find((p) => existsSync(p)) ?? null;
+}
+
+function readF64(file: string): Float64Array {
+  const b = readFileSync(file);
+  const out = new Float64Array(b.length / 8);
+  new Uint8Array(out.buffer).set(b);
+  return out;
+}
+
+function nativeRow(lt: LambdaTwist, dataset: string, samples: Float64Array, file: string, work: string, repeat: number): BenchRow {
+  const tool = nativeTool();
+  const n = samples.length / SAMPLE_DOUBLES;
+  if (!tool) return emptyRow('lt-native', dataset, n, 'not built (npm run build:native)');
+  const out = path.join(work, 'native.poses');
+  const s = spawnSync(tool, ['solve', '--input', file, '--output', out], { encoding: 'utf8' });
+  if (s.status !== 0) return emptyRow('lt-native', dataset, n, `solve failed: ${s.stderr.trim()}`);
+  const raw = readF64(out);
+  const per = 1 + PROBLEM_POSES;
+  const poses = new Float64Array(PROBLEM_POSES * n);
+  const counts = new Uint8Array(n);
+  for (let i = 0; i < n; ++i) {
+    counts[i] = raw[per * i];
+    poses.set(raw.subarray(per * i + 1, per * (i + 1)), PROBLEM_POSES * i);
+  }
+  const b = spawnSync(tool, ['bench', '--input', file, '--repeat', String(repeat), '--json'], { encoding: 'utf8' });
+  if (b.status !== 0) return emptyRow('lt-native', dataset, n, `bench failed: ${b.stderr.trim()}`);
+  const t = JSON.parse(b.stdout);
+  const row = scoredRow(lt, 'lt-native', dataset, samples, poses, counts, [], 'lambdatwist-native bench on the same file');
+  Object.assign(row, { mean_ns: t.mean_ns, median_ns: t.median_ns, min_ns: t.min_ns, max_ns: t.max_ns });
+  return row;
+}
+
+interface OpenCv {
+  Mat: new () => { delete(): void; data64F: Float64Array };
+  matFromArray(rows: number, cols: number, type: number, data: ArrayLike<number>): { delete(): void };
+  solvePnP(obj: unknown, img: unknown, K: unknown, dist: unknown, rvec: unknown, tvec: unknown, guess: boolean, flags: number): boolean;
+  Rodrigues(src: unknown, dst: unknown): void;
+  CV_64F: number;
+  SOLVEPNP_AP3P: number;
+  SOLVEPNP_P3P: number;
+}
+
+async function loadOpenCv(): Promise<OpenCv | string> {
+  try {
+    const name = '@techstark/opencv-js';
+    const mod = (await import(/* @vite-ignore */ name)) as { default?: unknown };
+    let cv = (mod.default ?? mod) as OpenCv & { onRuntimeInitialized?: () => void; then?: unknown };
+    if (cv instanceof Promise) cv = await cv;
+    else if (typeof cv.solvePnP !== 'function') {
+      await new Promise<void>((resolve) => {
+        cv.onRuntimeInitialized = resolve;
+      });
+    }
+    return cv;
+  } catch (e) {
+    return `not installed (npm install -D @techstark/opencv-js): ${(e as Error).message.split('\n')[0]}`;
+  }
+}
+
+function opencvJsRow(lt: LambdaTwist, cv: OpenCv, solver: 'opencvjs-ap3p' | 'opencvjs-p3p', dataset: DatasetName | 'input',
+  samples: Float64Array, seed: number, repeat: number, progress: BenchOptions['progress']): BenchRow {
+  const n = samples.length / SAMPLE_DOUBLES;
+  // The fourth point, from the same pose and protocol (generic's for an input file).
+  const fourth = lt.fourthPoints(dataset === 'input' ? 'generic' : dataset, seed, samples);
+  const flag = solver === 'opencvjs-ap3p' ? cv.SOLVEPNP_AP3P : cv.SOLVEPNP_P3P;
+  const K = cv.matFromArray(3, 3, cv.CV_64F, [1, 0, 0, 0, 1, 0, 0, 0, 1]);
+  const dist = cv.matFromArray(4, 1, cv.CV_64F, [0, 0, 0, 0]);
+  const poses = new Float64Array(PROBLEM_POSES * n);
+  const counts = new Uint8Array(n);
+  const objData = new Float64Array(12);
+  const imgData = new Float64Array(8);
+  let failedCalls = 0;
+  const solveOne = (i: number, keep: boolean) => {
+    for (let p = 0; p < 4; ++p) {
+      const y = p < 3 ? samples.subarray(30 * i + 3 * p, 30 * i + 3 * p + 3) : fourth.subarray(6 * i, 6 * i + 3);
+      const x = p < 3 ? samples.subarray(30 * i + 9 + 3 * p, 30 * i + 12 + 3 * p) : fourth.subarray(6 * i + 3, 6 * i + 6);
+      objData[3 * p] = x[0]; objData[3 * p + 1] = x[1]; objData[3 * p + 2] = x[2];
+      imgData[2 * p] = y[0] / y[2]; imgData[2 * p + 1] = y[1] / y[2];
+    }
+    // The Mat handling a JS user writes: build, solve, convert, read, delete.
+    const obj = cv.matFromArray(4, 3, cv.CV_64F, objData);
+    const img = cv.matFromArray(4, 2, cv.CV_64F, imgData);
+    const rvec = new cv.Mat();
+    const tvec = new cv.Mat();
+    const R = new cv.Mat();
+    let ok = false;
+    try {
+      ok = cv.solvePnP(obj, img, K, dist, rvec, tvec, false, flag);
+      if (ok) cv.Rodrigues(rvec, R);
+    } catch {
+      ok = false;
+    }
+    if (keep) {
+      if (ok) {
+        poses.set(R.data64F.subarray(0, 9), PROBLEM_POSES * i);
+        poses.set(tvec.data64F.subarray(0, 3), PROBLEM_POSES * i + 9);
+        counts[i] = 1;
+      } else {
+        ++failedCalls;
+      }
+    }
+    obj.delete(); img.delete(); rvec.delete(); tvec.delete(); R.delete();
+  };
+  const passes: number[] = [];
+  for (let i = 0; i < Math.min(n, WARMUP / 10); ++i) solveOne(i, false);  // warm-up
+  for (let k = 0; k < repeat; ++k) {
+    const t0 = performance.now();
+    for (let i = 0; i < n; ++i) solveOne(i, k === 0);
+    passes.push(((performance.now() - t0) * 1e6) / n);
+    progress?.(`${dataset}: ${LABELS[solver]}`, k + 1, repeat + 1);
+  }
+  const times = new Float64Array(Math.min(n, PER_SAMPLE_TIMES));
+  for (let i = 0; i < times.length; ++i) {
+    const t0 = process.hrtime.bigint();
+    solveOne(i, false);
+    times[i] = Number(process.hrtime.bigint() - t0);
+  }
+  progress?.(`${dataset}: ${LABELS[solver]}`, repeat + 1, repeat + 1);
+  K.delete();
+  dist.delete();
+  const note = `one pose from 4 points; R by Rodrigues (costs a few failures near 180 deg); times include Mat handling${failedCalls ? `; ${failedCalls} calls returned no pose` : ''}`;
+  return scoredRow(lt, solver, dataset, samples, poses, counts, passes, note, times);
+}
+
+export const PEER_REQUIREMENTS = ['opencv-python-headless==5.1.0.95', 'poselib==2.0.5', 'numpy'];
+
+function venvDir(): string {
+  if (process.env.LAMBDATWIST_PEERS_VENV) return process.env.LAMBDATWIST_PEERS_VENV;
+  if (existsSync(path.join(packageRoot, 'CMakeLists.txt'))) return path.join(packageRoot, 'build', 'peers-venv');
+  return path.join(homedir(), '.cache', 'lambdatwist', 'peers-venv');
+}
+
+// Creates the virtual environment on first use; returns its python, or why it cannot.
+function peerPython(progress: BenchOptions['progress']): { python: string } | { error: string } {
+  const dir = venvDir();
+  const python = path.join(dir, 'bin', 'python');
+  const marker = path.join(dir, 'lambdatwist-peers.txt');
+  if (existsSync(marker) && readFileSync(marker, 'utf8') === PEER_REQUIREMENTS.join('\n')) return { python };
+  progress?.('creating the Python peers environment', 0, 1);
+  const sys = spawnSync('python3', ['-m', 'venv', dir], { encoding: 'utf8' });
+  if (sys.status !== 0) return { error: `python3 -m venv failed (apt-get install python3-venv): ${(sys.stderr || String(sys.error)).trim()}` };
+  const pip = spawnSync(python, ['-m', 'pip', 'install', '--quiet', '--disable-pip-version-check', ...PEER_REQUIREMENTS], { encoding: 'utf8' });
+  if (pip.status !== 0) return { error: `pip install ${PEER_REQUIREMENTS.join(' ')} failed (PyPI unreachable?): ${pip.stderr.trim().split('\n').slice(-1)[0]}` };
+  writeFileSync(marker, PEER_REQUIREMENTS.join('\n'));
+  progress?.('creating the Python peers environment', 1, 1);
+  return { python };
+}
+
+function pythonRows(lt: LambdaTwist, peers: SolverName[], dataset: string, samples: Float64Array, file: string, work: string,
+  repeat: number, versions: Record<string, string>, progress: BenchOptions['progress']): BenchRow[] {
+  const n = samples.length / SAMPLE_DOUBLES;
+  const env = peerPython(progress);
+  if ('error' in env) return peers.map((p) => emptyRow(p, dataset, n, env.error));
+  progress?.(`${dataset}: Python peers`, 0, 1);
+  const script = path.join(packageRoot, 'bench', 'peers.py');
+  const r = spawnSync(env.python, [script, '--input', file, '--out-prefix', path.join(work, 'peer'), '--solvers', peers.join(','),
+    '--repeat', String(repeat), '--limit', String(n)], { encoding: 'utf8', maxBuffer: 1 << 26 });
+  progress?.(`${dataset}: Python peers`, 1, 1);
+  if (r.status !== 0) return peers.map((p) => emptyRow(p, dataset, n, `peers.py failed: ${r.stderr.trim().split('\n').slice(-1)[0]}`));
+  const out = JSON.parse(r.stdout) as { versions: Record<string, string>; peers: { name: SolverName; error?: string; pass_ns?: number[]; prefix?: string }[] };
+  Object.assign(versions, out.versions);
+  return out.peers.map((p) => {
+    if (p.error || !p.prefix) return emptyRow(p.name, dataset, n, p.error ?? 'no output');
+    const poses = readF64(`${p.prefix}.poses`);
+    const counts = new Uint8Array(readFileSync(`${p.prefix}.counts`));
+    const times = readF64(`${p.prefix}.times`);
+    const note = p.name.startsWith('opencv')
+      ? 'times include the Python binding; R by Rodrigues (costs a few failures near 180 deg)'
+      : 'times include the Python binding';
+    return scoredRow(lt, p.name, dataset, samples, poses, counts, p.pass_ns ?? [], note, times);
+  });
+}
+
+export async function runBench(options: BenchOptions, getSamples: (dataset: DatasetName, n: number) => Float64Array): Promise<BenchResult> {
+  const lt = await init({ simd: true });
+  const base = await init({ simd: false });
+  const want = (s: SolverName) => options.solvers.includes(s);
+  const versions: Record<string, string> = { lambdatwist: JSON.parse(readFileSync(path.join(packageRoot, 'package.json'), 'utf8')).version };
+  const cpuInfo = existsSync('/proc/cpuinfo') ? /model name\s*:\s*(.*)/.exec(readFileSync('/proc/cpuinfo', 'utf8'))?.[1] ?? '' : '';
+  const result: BenchResult = {
+    seed: options.seed, repeat: options.repeat, versions, rows: [],
+    machine: { node: process.version, platform: `${process.platform}-${process.arch}`, cpu: cpuInfo },
+  };
+  const cvWanted = want('opencvjs-ap3p') || want('opencvjs-p3p');
+  const cv = cvWanted ? await loadOpenCv() : 'not requested';
+  const work = mkdtempSync(path.join(tmpdir(), 'lambdatwist-bench-'));
+  try {
+    for (const { name, samples: count } of options.datasets) {
+      const samples = getSamples(name, count);
+      const label = options.input ? 'input' : name;
+      const n = samples.length / SAMPLE_DOUBLES;
+      const file = path.join(work, `${label}.bin`);
+      writeFileSync(file, samplesToBytes(samples));
+      const cap = typeof options.peerSamples === 'function' ? options.peerSamples(name) : options.peerSamples;
+      const peerN = Math.min(n, cap);
+      const peerSamples = samples.subarray(0, peerN * SAMPLE_DOUBLES);
+      const peerFile = path.join(work, `${label}.peers.bin`);
+      writeFileSync(peerFile, samplesToBytes(peerSamples));
+
+      const progress = options.progress;
+      const ds = options.input ? `input ${path.basename(options.input)}` : name;
+      result.rows.push(...lambdatwistRows(lt, true, want, ds, samples, options.repeat, progress));
+      result.rows.push(...lambdatwistRows(base, false, want, ds, samples, options.repeat, progress));
+      if (want('lt-native')) result.rows.push(nativeRow(lt, ds, samples, file, work, options.repeat));
+      for (const s of ['opencvjs-ap3p', 'opencvjs-p3p'] as const) {
+        if (!want(s)) continue;
+        if (typeof cv === 'string') result.rows.push(emptyRow(s, ds, peerN, cv));
+        else result.rows.push(opencvJsRow(lt, cv, s, options.input ? 'input' : name, peerSamples, options.seed, options.repeat, progress));
+      }
+      const py = (['opencv-ap3p', 'opencv-p3p', 'poselib-p3p'] as const).filter(want);
+      if (py.length) result.rows.push(...pythonRows(lt, [...py], ds, peerSamples, peerFile, work, options.repeat, versions, progress));
+    }
+    if (typeof cv !== 'string') {
+      try {
+        const req = createRequire(import.meta.url);
+        versions['opencv.js'] = JSON.parse(readFileSync(req.resolve('@techstark/opencv-js/package.json'), 'utf8')).version;
+      } catch {
+        // the version is informative only
+      }
+    }
+  } finally {
+    rmSync(work, { recursive: true, force: true });
+    lt.dispose();
+    base.dispose();
+  }
+  return result;
+}
