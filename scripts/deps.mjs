@@ -21,6 +21,7 @@ const APT = [
   [() => has('em++'), 'emscripten'],
   [() => existsSync('/usr/share/nodejs/acorn'), 'node-acorn'],
   [() => has('python3'), 'python3'],
+  [() => spawnSync('python3', ['-m', 'venv', '--help'], { stdio: 'ignore' }).status === 0, 'python3-venv'],
   [() => existsSync('/usr/bin/chromium'), 'chromium'],
 ];
 

@@ -8,7 +8,7 @@ import { homedir, tmpdir } from 'node:os';
 import path from 'node:path';
 import { fileURLToPath } from 'node:url';
 import { SAMPLE_DOUBLES, samplesToBytes, type DatasetName } from './dataset.js';
-import { createBatchResult, init, POSE_DOUBLES, type AccuracyRun, type LambdaTwist } from './solver.js';
+import { createBatchResult, init, POSE_DOUBLES, type LambdaTwist } from './solver.js';
 
 const here = path.dirname(fileURLToPath(import.meta.url));
 const packageRoot = path.resolve(here, '..');
@@ -69,6 +69,10 @@ export interface BenchRow {
   error_hist?: number[];
   /** Fig. 2b: fraction of samples per log10(ns) bin, TIME_BINS. */
   time_hist?: number[];
+  /** Failures among the samples the slow peers ran on (lambdatwist rows, when those are fewer). */
+  failures_on_peer_samples?: { samples: number; failures: number };
+  /** Per-sample errors (internal: dropped from the output). */
+  errors?: Float64Array;
 }
 
 export interface BenchResult {
@@ -116,25 +120,35 @@ function emptyRow(solver: SolverName, dataset: string, samples: number, note: st
   };
 }
 
-// Scores poses (76 per sample) with the core's scorer and fills a row.
-function scoredRow(lt: LambdaTwist, solver: SolverName, dataset: string, samples: Float64Array, poses: Float64Array,
-  counts: Uint8Array, passes: number[], note: string, times?: ArrayLike<number>): BenchRow {
-  const run: AccuracyRun = lt.createAccuracyRun();
+/**
+ * Scores poses (76 values per sample, up to 4 per sample, R and t read) with the core's scorer,
+ * after the paper's post-processing: invalid poses (lambda <= 0, not in SO(3) to 1e-6, NaN)
+ * are counted and removed before the error is taken.
+ */
+export function scorePoses(lt: LambdaTwist, samples: Float64Array, poses: Float64Array, counts: Uint8Array) {
+  const run = lt.createAccuracyRun();
   try {
     run.addPoses(samples, poses, counts);
-    const r = run.report();
-    const row: BenchRow = {
-      ...emptyRow(solver, dataset, r.samples, note),
-      ...(passes.length ? passStats(passes) : {}),
-      successes: r.successes, failures: r.failures, unique: r.unique, duplicates: r.duplicates, invalid: r.invalid,
-      mean_solutions: r.mean_solutions,
-    };
-    row.error_hist = histogram(run.errors(), ERROR_BINS, true);
-    if (times) row.time_hist = histogram(times, TIME_BINS, false);
-    return row;
+    return { report: run.report(), errors: run.errors() };
   } finally {
     run.dispose();
   }
+}
+
+// Scores poses (76 per sample) with the core's scorer and fills a row.
+function scoredRow(lt: LambdaTwist, solver: SolverName, dataset: string, samples: Float64Array, poses: Float64Array,
+  counts: Uint8Array, passes: number[], note: string, times?: ArrayLike<number>): BenchRow {
+  const { report: r, errors } = scorePoses(lt, samples, poses, counts);
+  const row: BenchRow = {
+    ...emptyRow(solver, dataset, r.samples, note),
+    ...(passes.length ? passStats(passes) : {}),
+    successes: r.successes, failures: r.failures, unique: r.unique, duplicates: r.duplicates, invalid: r.invalid,
+    mean_solutions: r.mean_solutions,
+  };
+  row.error_hist = histogram(errors, ERROR_BINS, true);
+  row.errors = errors;
+  if (times) row.time_hist = histogram(times, TIME_BINS, false);
+  return row;
 }
 
 function split(samples: Float64Array) {
@@ -429,6 +443,16 @@ export async function runBench(options: BenchOptions, getSamples: (dataset: Data
       }
       const py = (['opencv-ap3p', 'opencv-p3p', 'poselib-p3p'] as const).filter(want);
       if (py.length) result.rows.push(...pythonRows(lt, [...py], ds, peerSamples, peerFile, work, options.repeat, versions, progress));
+      // The peers' failure counts are over their (first) samples: give ours over the same ones.
+      for (const row of result.rows) {
+        if (row.dataset !== ds || !row.errors) continue;
+        if (row.samples > peerN && peerN > 0) {
+          let f = 0;
+          for (let i = 0; i < peerN; ++i) f += row.errors[i] <= 1e-6 ? 0 : 1;
+          row.failures_on_peer_samples = { samples: peerN, failures: f };
+        }
+        delete row.errors;
+      }
     }
     if (typeof cv !== 'string') {
       try {
