@@ -105,23 +105,21 @@ def main():
         inputs = [prepare(y[i], x[i]) for i in range(n)]
         poses = np.zeros((n, 4, 19))
         counts = np.zeros(n, dtype=np.uint8)
-        # Pass 1 keeps the poses; all passes time the whole loop with one timer.
+        # Timed passes solve only (one timer around the whole loop); an untimed pass keeps the poses.
         pass_ns = []
-        for k in range(max(1, args.repeat)):
+        for _ in range(max(1, args.repeat)):
             t0 = time.perf_counter_ns()
-            if k == 0:
-                for i in range(n):
-                    sols = solve(inputs[i])
-                    c = min(len(sols), 4)
-                    counts[i] = c
-                    for j in range(c):
-                        R, t = sols[j]
-                        poses[i, j, 0:9] = np.asarray(R).reshape(9)
-                        poses[i, j, 9:12] = np.asarray(t).reshape(3)
-            else:
-                for i in range(n):
-                    solve(inputs[i])
+            for i in range(n):
+                solve(inputs[i])
             pass_ns.append((time.perf_counter_ns() - t0) / n)
+        for i in range(n):
+            sols = solve(inputs[i])
+            c = min(len(sols), 4)
+            counts[i] = c
+            for j in range(c):
+                R, t = sols[j]
+                poses[i, j, 0:9] = np.asarray(R).reshape(9)
+                poses[i, j, 9:12] = np.asarray(t).reshape(3)
         # Per-sample times (Fig. 2b), a separate pass so that the timer calls do not weigh on Table 1.
         per_sample = np.zeros(min(n, 20000))
         for i in range(len(per_sample)):

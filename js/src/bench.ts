@@ -178,18 +178,17 @@ function lambdatwistRows(lt: LambdaTwist, simd: boolean, want: (s: SolverName) =
     for (let i = 0; i < Math.min(n, WARMUP); ++i) {
       lt.solveP3PInto(bearings.subarray(9 * i, 9 * i + 9), points.subarray(9 * i, 9 * i + 9), out);
     }
+    // Timed passes solve only; the poses for scoring are collected in an untimed pass.
     for (let k = 0; k < repeat; ++k) {
-      const keep = k === 0;
       const t0 = performance.now();
-      for (let i = 0; i < n; ++i) {
-        const c = lt.solveP3PInto(bearings.subarray(9 * i, 9 * i + 9), points.subarray(9 * i, 9 * i + 9), out);
-        if (keep) {
-          counts[i] = c;
-          poses.set(out.subarray(0, c * POSE_DOUBLES), PROBLEM_POSES * i);
-        }
-      }
+      for (let i = 0; i < n; ++i) lt.solveP3PInto(bearings.subarray(9 * i, 9 * i + 9), points.subarray(9 * i, 9 * i + 9), out);
       passes.push(((performance.now() - t0) * 1e6) / n);
       progress?.(`${dataset}: ${LABELS[singleName]}`, k + 1, repeat + 1);
+    }
+    for (let i = 0; i < n; ++i) {
+      const c = lt.solveP3PInto(bearings.subarray(9 * i, 9 * i + 9), points.subarray(9 * i, 9 * i + 9), out);
+      counts[i] = c;
+      poses.set(out.subarray(0, c * POSE_DOUBLES), PROBLEM_POSES * i);
     }
     // Per-sample times (Fig. 2b) in their own pass.
     const times = new Float64Array(Math.min(n, PER_SAMPLE_TIMES));
@@ -213,13 +212,15 @@ function lambdatwistRows(lt: LambdaTwist, simd: boolean, want: (s: SolverName) =
       for (let i = 0; i < n; i += chunk) {
         const m = Math.min(chunk, n - i);
         lt.solveP3PBatch(bearings.subarray(9 * i, 9 * (i + m)), points.subarray(9 * i, 9 * (i + m)), result);
-        if (k === 0) {
-          poses.set(result.poses.subarray(0, PROBLEM_POSES * m), PROBLEM_POSES * i);
-          counts.set(result.counts.subarray(0, m), i);
-        }
       }
       passes.push(((performance.now() - t0) * 1e6) / n);
       progress?.(`${dataset}: ${LABELS[batchName]}`, k + 1, repeat);
+    }
+    for (let i = 0; i < n; i += chunk) {  // untimed: collect the poses for scoring
+      const m = Math.min(chunk, n - i);
+      lt.solveP3PBatch(bearings.subarray(9 * i, 9 * (i + m)), points.subarray(9 * i, 9 * (i + m)), result);
+      poses.set(result.poses.subarray(0, PROBLEM_POSES * m), PROBLEM_POSES * i);
+      counts.set(result.counts.subarray(0, m), i);
     }
     rows.push(scoredRow(lt, batchName, dataset, samples, poses, counts, passes, `solveP3PBatch, ${chunk} per call`));
   }
@@ -339,10 +340,11 @@ function opencvJsRow(lt: LambdaTwist, cv: OpenCv, solver: 'opencvjs-ap3p' | 'ope
   for (let i = 0; i < Math.min(n, WARMUP / 10); ++i) solveOne(i, false);  // warm-up
   for (let k = 0; k < repeat; ++k) {
     const t0 = performance.now();
-    for (let i = 0; i < n; ++i) solveOne(i, k === 0);
+    for (let i = 0; i < n; ++i) solveOne(i, false);
     passes.push(((performance.now() - t0) * 1e6) / n);
     progress?.(`${dataset}: ${LABELS[solver]}`, k + 1, repeat + 1);
   }
+  for (let i = 0; i < n; ++i) solveOne(i, true);  // untimed: collect the poses for scoring
   const times = new Float64Array(Math.min(n, PER_SAMPLE_TIMES));
   for (let i = 0; i < times.length; ++i) {
     const t0 = process.hrtime.bigint();
