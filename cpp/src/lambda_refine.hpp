@@ -29,37 +29,154 @@ LAMBDATWIST_INLINE LambdaResidual lambda_residual(const Vec3 y[3], const double 
     return res;
 }
 
+// The residual in double-double arithmetic (Dekker's error-free products and Knuth's two-sum,
+// no fused multiply-add, so still identical on every platform): exact to ~1e-30 relative of
+// its terms. For near-degenerate data cond(J) reaches 1e8, and a residual rounded to double
+// (~1e-16 of a_ij) then limits lambda to ~1e-8: the accurate residual lets Newton go on to the
+// data's own precision. Only the slow path below uses it.
+struct DoubleDouble {
+    double hi, lo;
+};
+LAMBDATWIST_INLINE DoubleDouble two_sum(double a, double b) {
+    const double s = a + b, bb = s - a;
+    return {s, (a - (s - bb)) + (b - bb)};
+}
+LAMBDATWIST_INLINE void veltkamp_split(double a, double& hi, double& lo) {
+    const double c = 134217729.0 * a;  // 2^27 + 1
+    hi = c - (c - a);
+    lo = a - hi;
+}
+LAMBDATWIST_INLINE DoubleDouble two_prod(double a, double b) {
+    const double p = a * b;
+    double ah, al, bh, bl;
+    veltkamp_split(a, ah, al);
+    veltkamp_split(b, bh, bl);
+    return {p, ((ah * bh - p) + ah * bl + al * bh) + al * bl};
+}
+LAMBDATWIST_INLINE DoubleDouble dd_add(DoubleDouble a, DoubleDouble b) {
+    const DoubleDouble s = two_sum(a.hi, b.hi);
+    return two_sum(s.hi, s.lo + a.lo + b.lo);
+}
+LAMBDATWIST_INLINE DoubleDouble dd_square(DoubleDouble a) {
+    const DoubleDouble p = two_prod(a.hi, a.hi);
+    return two_sum(p.hi, p.lo + 2 * a.hi * a.lo);
+}
+// |x_i - x_j|^2 in double-double, from the original (rounded) coordinates.
+LAMBDATWIST_INLINE DoubleDouble dd_distance2(const Vec3& xi, const Vec3& xj) {
+    DoubleDouble s = {0, 0};
+    for (int c = 0; c < 3; ++c) s = dd_add(s, dd_square(two_sum(xi[c], -xj[c])));
+    return s;
+}
+// r_ij = |l_i y_i - l_j y_j|^2 - a_ij, rounded once at the end.
+LAMBDATWIST_INLINE double dd_residual(const Vec3& yi, const Vec3& yj, double li, double lj, DoubleDouble a) {
+    DoubleDouble s = {-a.hi, -a.lo};
+    for (int c = 0; c < 3; ++c) {
+        const DoubleDouble pi = two_prod(li, yi[c]), pj = two_prod(lj, yj[c]);
+        s = dd_add(s, dd_square(dd_add(pi, {-pj.hi, -pj.lo})));
+    }
+    return s.hi + s.lo;
+}
+
+// The Newton step for the current iterate: delta = J^{-1} r, with
+//   J = 2 [ l1 - b12 l2   l2 - b12 l1       0       ]   =: [ p  q  0 ]
+//         [ l1 - b13 l3       0        l3 - b13 l1  ]      [ c  0  d ]
+//         [      0        l2 - b23 l3  l3 - b23 l2  ]      [ 0  e  f ]
+// (z_ij . y_i = l_i - b_ij l_j for unit bearings; J only steers, r decides). false if J is
+// singular.
+LAMBDATWIST_INLINE bool solve_jacobian(double p, double q, double c, double d, double e, double f, const double r[3],
+                                        Vec3& delta, double* conditioning) {
+    const double pde = p * d * e, qcf = q * c * f;
+    const double det = pde + qcf;
+    // |det| relative to its two terms: near 0 when J is nearly singular (cancellation).
+    if (conditioning) *conditioning = std::fabs(det) / (std::fabs(pde) + std::fabs(qcf));
+    if (det == 0) return false;
+    const double inv = 1 / det;  // J^{-1} = adj(J) / det(J), signs folded in
+    delta = {{(d * e * r[0] + q * f * r[1] - q * d * r[2]) * inv, (c * f * r[0] - p * f * r[1] + p * d * r[2]) * inv,
+              (-c * e * r[0] + p * e * r[1] + q * c * r[2]) * inv}};
+    return true;
+}
+
+// J from the b_ij: cheap, and accurate enough to steer while J is well conditioned.
+LAMBDATWIST_INLINE bool newton_step(const double b[3], const Vec3& L, const double r[3], Vec3& delta,
+                                     double* conditioning = nullptr) {
+    return solve_jacobian(2 * (L[0] - b[0] * L[1]), 2 * (L[1] - b[0] * L[0]), 2 * (L[0] - b[1] * L[2]),
+                          2 * (L[2] - b[1] * L[0]), 2 * (L[1] - b[2] * L[2]), 2 * (L[2] - b[2] * L[1]), r, delta,
+                          conditioning);
+}
+
+// J from the z_ij (2 z_ij . y_i, -2 z_ij . y_j): l_i - b_ij l_j cancels for nearly parallel
+// bearings, the dot products of the difference vectors do not.
+LAMBDATWIST_INLINE bool newton_step_accurate(const Vec3 y[3], const Vec3& L, const double r[3], Vec3& delta) {
+    const Vec3 p0 = y[0] * L[0], p1 = y[1] * L[1], p2 = y[2] * L[2];
+    const Vec3 z12 = p0 - p1, z13 = p0 - p2, z23 = p1 - p2;
+    return solve_jacobian(2 * dot(z12, y[0]), -2 * dot(z12, y[1]), 2 * dot(z13, y[0]), -2 * dot(z13, y[2]),
+                          2 * dot(z23, y[1]), -2 * dot(z23, y[2]), r, delta, nullptr);
+}
+
 // Refines L in place and leaves in `cur` the residual at the final L (its z_ij give the
-// rotation). b = (b12, b13, b23). Stops after `max_steps`, when a step fails to lower the
-// residual, or once a step is below 1e-10 relative: Newton converges quadratically, so the
-// next one would be below rounding.
-LAMBDATWIST_INLINE void refine_lambda(const Vec3 y[3], const double a[3], const double b[3], Vec3& L, int max_steps,
-                          LambdaResidual& cur) {
+// rotation). b = (b12, b13, b23), a_sum = a12 + a13 + a23.
+//
+// The common case: full Newton steps, at most `max_steps`, each kept only if it lowers the
+// residual of the current iterate, stopping once a step is below 1e-10 relative (Newton
+// converges quadratically, so the next would be below rounding).
+// Near-degenerate data (two solutions about to merge, J nearly singular) converge slowly and
+// overshoot: if the residual is then still above rounding level, Newton goes on with
+// backtracking (halved steps, still kept only if they lower the residual), up to 40 steps, on
+// the double-double residual; so does a well-converged but ill-conditioned J (|det J| below
+// 1e-3 of its terms), where the double residual's rounding limits lambda.
+LAMBDATWIST_INLINE void refine_lambda(const Vec3 y[3], const Vec3 x[3], const double a[3], const double b[3], Vec3& L,
+                                      int max_steps, LambdaResidual& cur) {
     cur = lambda_residual(y, a, L);
+    Vec3 delta;
+    double conditioning = 1;
     for (int it = 0; it < max_steps && cur.norm2 > 0; ++it) {
-        // J = 2 [ l1 - b12 l2   l2 - b12 l1       0       ]   =: [ p  q  0 ]
-        //       [ l1 - b13 l3       0        l3 - b13 l1  ]      [ c  0  d ]
-        //       [      0        l2 - b23 l3  l3 - b23 l2  ]      [ 0  e  f ]
-        // (z_ij . y_i = l_i - b_ij l_j for unit bearings; J only steers, r decides.)
-        const double p = 2 * (L[0] - b[0] * L[1]), q = 2 * (L[1] - b[0] * L[0]);
-        const double c = 2 * (L[0] - b[1] * L[2]), d = 2 * (L[2] - b[1] * L[0]);
-        const double e = 2 * (L[1] - b[2] * L[2]), f = 2 * (L[2] - b[2] * L[1]);
-        const double det = p * d * e + q * c * f;
-        if (det == 0) break;
-        const double* r = cur.r;
-        // delta = J^{-1} r via the adjugate.
-        const double inv = 1 / det;
-        const double d0 = (d * e * r[0] + q * f * r[1] - q * d * r[2]) * inv;
-        const double d1 = (c * f * r[0] - p * f * r[1] + p * d * r[2]) * inv;
-        const double d2 = (-c * e * r[0] + p * e * r[1] + q * c * r[2]) * inv;
-        const Vec3 next = {{L[0] - d0, L[1] - d1, L[2] - d2}};
+        if (!newton_step(b, L, cur.r, delta, &conditioning)) break;
+        const Vec3 next = L - delta;
         const LambdaResidual res = lambda_residual(y, a, next);
         if (!(res.norm2 < cur.norm2)) break;
         L = next;
         cur = res;
-        const double step = std::fabs(d0) + std::fabs(d1) + std::fabs(d2);
+        const double step = std::fabs(delta[0]) + std::fabs(delta[1]) + std::fabs(delta[2]);
         if (step <= 1e-10 * (L[0] + L[1] + L[2])) break;
     }
+    if (max_steps <= 0) return;
+    const double a_sum = a[0] + a[1] + a[2];
+    const double converged = 1e-14 * a_sum;
+    if (!(cur.norm2 > converged * converged) && conditioning > 1e-3) return;
+
+    // The slow path: Newton with backtracking on the double-double residual.
+    const int pairs[3][2] = {{0, 1}, {0, 2}, {1, 2}};
+    DoubleDouble add[3];
+    for (int k = 0; k < 3; ++k) add[k] = dd_distance2(x[pairs[k][0]], x[pairs[k][1]]);
+    auto accurate = [&](const Vec3& l, double r[3]) {
+        double n2 = 0;
+        for (int k = 0; k < 3; ++k) {
+            const int i = pairs[k][0], j = pairs[k][1];
+            r[k] = dd_residual(y[i], y[j], l[i], l[j], add[k]);
+            n2 += r[k] * r[k];
+        }
+        return n2;
+    };
+    double r[3];
+    double n2 = accurate(L, r);
+    for (int it = 0; it < 40 && n2 > 0; ++it) {
+        if (!newton_step_accurate(y, L, r, delta)) break;
+        bool improved = false;
+        for (int halving = 0; halving < 6 && !improved; ++halving) {
+            const Vec3 next = L - delta;
+            double rn[3];
+            const double nn = accurate(next, rn);
+            if (nn < n2) {
+                L = next;
+                n2 = nn;
+                for (int k = 0; k < 3; ++k) r[k] = rn[k];
+                improved = true;
+            }
+            delta = delta * 0.5;
+        }
+        if (!improved) break;
+    }
+    cur = lambda_residual(y, a, L);  // the z_ij at the final L, for the rotation
 }
 
 }  // namespace lambdatwist::detail

@@ -270,7 +270,7 @@ int p3p(const Vector3d bearings[3], const Vector3d points[3], CameraPose poses[4
                                  2 * (b12 * L[0] * L[1] + b13 * L[0] * L[2] + b23 * L[1] * L[2]);
             L = L * std::sqrt(a_sum / q_sum);
             detail::LambdaResidual res;
-            detail::refine_lambda(y, pb.a, pb.b, L, options.refine_iterations, res);
+            detail::refine_lambda(y, pb.x, pb.a, pb.b, L, options.refine_iterations, res);
             // A root that Newton could not bring onto Eq. (4) is not a solution.
             if (!(L[0] > 0 && L[1] > 0 && L[2] > 0 && res.norm2 <= 1e-10 * a_sum * a_sum)) continue;
 

@@ -29,13 +29,20 @@ inline void cubic_coefficients(const double a[3], const double b[3], double c[4]
 }
 
 // Real roots of A t^2 + 2 B t + C = 0 (A != 0 expected; a root at infinity comes back as
-// +-inf). A discriminant B^2 - AC below zero by no more than 1e-12 of its terms is a double
-// root moved by rounding: it is returned once. Returns the number of roots (0, 1 or 2).
+// +-inf). Returns the number of roots (0, 1 or 2).
+// A discriminant B^2 - AC below zero by no more than 1e-12 of its terms is rounding, not a
+// complex pair: the true roots are real, double or two close ones as far apart as
+// 2 sqrt|disc| / A at most. Both -B/A +- sqrt|disc| / A are returned, so that Newton on Eq. (4)
+// can reach both of two close solutions; where they are one (a double root), the solver keeps
+// it once (its duplicate check). An exactly zero discriminant gives one root.
 inline int real_quadratic_roots(double A, double B, double C, double roots[2]) {
     double disc = B * B - A * C;
     if (disc < 0) {
         if (disc < -1e-12 * (B * B + std::fabs(A * C))) return 0;
-        disc = 0;
+        const double t = -B / A, h = std::sqrt(-disc) / A;
+        roots[0] = t - h;
+        roots[1] = t + h;
+        return 2;
     }
     if (disc == 0) {
         roots[0] = -B / A;

@@ -197,7 +197,7 @@ TEST(TauQuadratic, RootsSatisfyTheQuadratic) {
         double t[2];
         const int n = real_quadratic_roots(A, B, C, t);
         const double disc = B * B - A * C;
-        EXPECT_EQ(n, disc > 0 ? 2 : (disc < -1e-12 * (B * B + std::fabs(A * C)) ? 0 : 1));
+        EXPECT_EQ(n, disc > 0 ? 2 : (disc < -1e-12 * (B * B + std::fabs(A * C)) ? 0 : (disc == 0 ? 1 : 2)));
         for (int k = 0; k < n; ++k) {
             const double scale = std::fabs(A * t[k] * t[k]) + std::fabs(2 * B * t[k]) + std::fabs(C);
             EXPECT_LE(std::fabs(A * t[k] * t[k] + 2 * B * t[k] + C), 1e-13 * scale);
@@ -209,14 +209,20 @@ TEST(TauQuadratic, RootsSatisfyTheQuadratic) {
     EXPECT_GT(none, 10000);
 }
 
-TEST(TauQuadratic, DoubleRootPushedNegativeByRoundingIsKeptOnce) {
+TEST(TauQuadratic, DoubleRootPushedNegativeByRoundingIsKept) {
     // (t - 0.1)^2 scaled: B^2 - AC is exactly 0 in reals; nudge C so the discriminant is
-    // slightly negative, as rounding does.
+    // slightly negative, as rounding does. Both close candidates come back (the solver's
+    // duplicate check keeps a true double root once: see P3P tests, 0 duplicates).
     const double A = 3, B = -0.3, C = 0.03 * (1 + 1e-15);
     double t[2];
-    ASSERT_EQ(real_quadratic_roots(A, B, C, t), 1);
-    EXPECT_NEAR(t[0], 0.1, 1e-12);
-    EXPECT_EQ(real_quadratic_roots(1, 0, 1, t), 0);  // t^2 + 1: complex pair, dropped
+    ASSERT_EQ(real_quadratic_roots(A, B, C, t), 2);
+    EXPECT_NEAR(t[0], 0.1, 1e-7);
+    EXPECT_NEAR(t[1], 0.1, 1e-7);
+    EXPECT_LT(t[0], t[1]);
+    EXPECT_EQ(real_quadratic_roots(3, -0.3, 0.03 * (1 + 1e-6), t), 0);  // beyond rounding: complex, dropped
+    EXPECT_EQ(real_quadratic_roots(1, 0, 1, t), 0);                     // t^2 + 1: complex pair, dropped
+    EXPECT_EQ(real_quadratic_roots(1, -1, 1, t), 1);                    // exactly (t - 1)^2
+    EXPECT_EQ(t[0], 1);
 }
 
 TEST(LambdaRefine, ConvergesToExactDepthsAndNeverIncreasesTheResidual) {
@@ -236,7 +242,7 @@ TEST(LambdaRefine, ConvergesToExactDepthsAndNeverIncreasesTheResidual) {
         Vec3 L = {{lam[0] * (1 + 1e-6 * N(rng)), lam[1] * (1 + 1e-6 * N(rng)), lam[2] * (1 + 1e-6 * N(rng))}};
         const double before = lambda_residual(y, a, L).norm2;
         LambdaResidual res;
-        refine_lambda(y, a, b, L, 5, res);
+        refine_lambda(y, p, a, b, L, 5, res);
         EXPECT_LE(res.norm2, before);
         for (int k = 0; k < 3; ++k) EXPECT_NEAR(L[k], lam[k], 1e-10 * lam[k]);
         EXPECT_NEAR(res.norm2, lambda_residual(y, a, L).norm2, 1e-30 + 1e-12 * res.norm2);
