@@ -142,7 +142,7 @@ LAMBDATWIST_INLINE void refine_lambda(const Vec3 y[3], const Vec3 x[3], const do
     if (max_steps <= 0) return;
     const double a_sum = a[0] + a[1] + a[2];
     const double converged = 1e-14 * a_sum;
-    if (!(cur.norm2 > converged * converged) && conditioning > 1e-3) return;
+    if (!(cur.norm2 > converged * converged) && conditioning > 1e-5) return;
 
     // The slow path: Newton with backtracking on the double-double residual.
     const int pairs[3][2] = {{0, 1}, {0, 2}, {1, 2}};
@@ -161,8 +161,11 @@ LAMBDATWIST_INLINE void refine_lambda(const Vec3 y[3], const Vec3 x[3], const do
     double n2 = accurate(L, r);
     for (int it = 0; it < 40 && n2 > 0; ++it) {
         if (!newton_step_accurate(y, L, r, delta)) break;
+        // Full steps while they help; halved ones only while far from converged (an
+        // ill-conditioned J near a double root overshoots).
+        const int halvings = n2 > converged * converged ? 6 : 1;
         bool improved = false;
-        for (int halving = 0; halving < 6 && !improved; ++halving) {
+        for (int h = 0; h < halvings && !improved; ++h) {
             const Vec3 next = L - delta;
             double rn[3];
             const double nn = accurate(next, rn);
@@ -175,6 +178,8 @@ LAMBDATWIST_INLINE void refine_lambda(const Vec3 y[3], const Vec3 x[3], const do
             delta = delta * 0.5;
         }
         if (!improved) break;
+        const double step = std::fabs(delta[0]) + std::fabs(delta[1]) + std::fabs(delta[2]);  // halved once
+        if (step <= 1e-16 * (L[0] + L[1] + L[2])) break;  // below rounding of L itself
     }
     cur = lambda_residual(y, a, L);  // the z_ij at the final L, for the rotation
 }
