@@ -113,38 +113,15 @@ LAMBDATWIST_INLINE bool newton_step_accurate(const Vec3 y[3], const Vec3& L, con
                           2 * dot(z23, y[1]), -2 * dot(z23, y[2]), r, delta, nullptr);
 }
 
-// Refines L in place and leaves in `cur` the residual at the final L (its z_ij give the
-// rotation). b = (b12, b13, b23), a_sum = a12 + a13 + a23.
-//
-// The common case: full Newton steps, at most `max_steps`, each kept only if it lowers the
-// residual of the current iterate, stopping once a step is below 1e-10 relative (Newton
-// converges quadratically, so the next would be below rounding).
-// Near-degenerate data (two solutions about to merge, J nearly singular) converge slowly and
-// overshoot: if the residual is then still above rounding level, Newton goes on with
-// backtracking (halved steps, still kept only if they lower the residual), up to 40 steps, on
-// the double-double residual; so does a well-converged but ill-conditioned J (|det J| below
-// 1e-3 of its terms), where the double residual's rounding limits lambda.
-LAMBDATWIST_INLINE void refine_lambda(const Vec3 y[3], const Vec3 x[3], const double a[3], const double b[3], Vec3& L,
-                                      int max_steps, LambdaResidual& cur) {
-    cur = lambda_residual(y, a, L);
+// The slow path of refine_lambda, kept out of line: it is rare, and inlined it would only
+// crowd the hot path.
+#if defined(__GNUC__) || defined(__clang__)
+__attribute__((noinline))
+#endif
+inline void refine_lambda_slow(const Vec3 y[3], const Vec3 x[3], const double a[3], double converged, Vec3& L,
+                               LambdaResidual& cur) {
     Vec3 delta;
-    double conditioning = 1;
-    for (int it = 0; it < max_steps && cur.norm2 > 0; ++it) {
-        if (!newton_step(b, L, cur.r, delta, &conditioning)) break;
-        const Vec3 next = L - delta;
-        const LambdaResidual res = lambda_residual(y, a, next);
-        if (!(res.norm2 < cur.norm2)) break;
-        L = next;
-        cur = res;
-        const double step = std::fabs(delta[0]) + std::fabs(delta[1]) + std::fabs(delta[2]);
-        if (step <= 1e-10 * (L[0] + L[1] + L[2])) break;
-    }
-    if (max_steps <= 0) return;
-    const double a_sum = a[0] + a[1] + a[2];
-    const double converged = 1e-14 * a_sum;
-    if (!(cur.norm2 > converged * converged) && conditioning > 1e-5) return;
-
-    // The slow path: Newton with backtracking on the double-double residual.
+    // Newton with backtracking on the double-double residual.
     const int pairs[3][2] = {{0, 1}, {0, 2}, {1, 2}};
     DoubleDouble add[3];
     for (int k = 0; k < 3; ++k) add[k] = dd_distance2(x[pairs[k][0]], x[pairs[k][1]]);
@@ -182,6 +159,40 @@ LAMBDATWIST_INLINE void refine_lambda(const Vec3 y[3], const Vec3 x[3], const do
         if (step <= 1e-16 * (L[0] + L[1] + L[2])) break;  // below rounding of L itself
     }
     cur = lambda_residual(y, a, L);  // the z_ij at the final L, for the rotation
+}
+
+// Refines L in place and leaves in `cur` the residual at the final L (its z_ij give the
+// rotation). b = (b12, b13, b23), a_sum = a12 + a13 + a23.
+//
+// The common case: full Newton steps, at most `max_steps`, each kept only if it lowers the
+// residual of the current iterate, stopping once a step is below 1e-10 relative (Newton
+// converges quadratically, so the next would be below rounding).
+// Near-degenerate data (two solutions about to merge, J nearly singular) converge slowly and
+// overshoot: if the residual is then still above rounding level, Newton goes on with
+// backtracking (halved steps, still kept only if they lower the residual), up to 40 steps, on
+// the double-double residual; so does a well-converged but ill-conditioned J (|det J| below
+// 1e-3 of its terms), where the double residual's rounding limits lambda.
+LAMBDATWIST_INLINE void refine_lambda(const Vec3 y[3], const Vec3 x[3], const double a[3], const double b[3], Vec3& L,
+                                      int max_steps, LambdaResidual& cur) {
+    cur = lambda_residual(y, a, L);
+    Vec3 delta;
+    double conditioning = 1;
+    for (int it = 0; it < max_steps && cur.norm2 > 0; ++it) {
+        if (!newton_step(b, L, cur.r, delta, &conditioning)) break;
+        const Vec3 next = L - delta;
+        const LambdaResidual res = lambda_residual(y, a, next);
+        if (!(res.norm2 < cur.norm2)) break;
+        L = next;
+        cur = res;
+        const double step = std::fabs(delta[0]) + std::fabs(delta[1]) + std::fabs(delta[2]);
+        if (step <= 1e-10 * (L[0] + L[1] + L[2])) break;
+    }
+    if (max_steps <= 0) return;
+    const double a_sum = a[0] + a[1] + a[2];
+    const double converged = 1e-14 * a_sum;
+    if (!(cur.norm2 > converged * converged) && conditioning > 1e-5) return;
+
+    refine_lambda_slow(y, x, a, converged, L, cur);
 }
 
 }  // namespace lambdatwist::detail
