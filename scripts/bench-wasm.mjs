@@ -10,18 +10,13 @@ const root = path.resolve(path.dirname(fileURLToPath(import.meta.url)), '..');
 const nativeTool = path.join(root, 'build', 'native', 'cpp', 'lambdatwist-native');
 
 export async function benchWasm({ samples = 1_000_000, repeat = 5 } = {}) {
-  const { init, samplesToBytes } = await import(pathToFileURL(path.join(root, 'dist', 'index.js')).href);
+  const { init, samplesToBytes, samplesToProblems } = await import(pathToFileURL(path.join(root, 'dist', 'index.js')).href);
   const lt = await init();
   const data = lt.generate('generic', samples, 1);
   const dir = mkdtempSync(path.join(tmpdir(), 'lambdatwist-bench-'));
   const file = path.join(dir, 'generic.bin');
   writeFileSync(file, samplesToBytes(data));
-  const bearings = new Float64Array(9 * samples);
-  const points = new Float64Array(9 * samples);
-  for (let i = 0; i < samples; ++i) {
-    bearings.set(data.subarray(30 * i, 30 * i + 9), 9 * i);
-    points.set(data.subarray(30 * i + 9, 30 * i + 18), 9 * i);
-  }
+  const { bearings, points } = samplesToProblems(data);
 
   const rows = [];
   const median = (a) => [...a].sort((x, y) => x - y)[Math.floor(a.length / 2)];

@@ -7,7 +7,7 @@ import { createRequire } from 'node:module';
 import { homedir, tmpdir } from 'node:os';
 import path from 'node:path';
 import { fileURLToPath } from 'node:url';
-import { SAMPLE_DOUBLES, samplesToBytes, type DatasetName } from './dataset.js';
+import { SAMPLE_DOUBLES, samplesToBytes, samplesToProblems, type DatasetName } from './dataset.js';
 import { createBatchResult, init, POSE_DOUBLES, type LambdaTwist } from './solver.js';
 
 const here = path.dirname(fileURLToPath(import.meta.url));
@@ -151,21 +151,10 @@ function scoredRow(lt: LambdaTwist, solver: SolverName, dataset: string, samples
   return row;
 }
 
-function split(samples: Float64Array) {
-  const n = samples.length / SAMPLE_DOUBLES;
-  const bearings = new Float64Array(9 * n);
-  const points = new Float64Array(9 * n);
-  for (let i = 0; i < n; ++i) {
-    bearings.set(samples.subarray(30 * i, 30 * i + 9), 9 * i);
-    points.set(samples.subarray(30 * i + 9, 30 * i + 18), 9 * i);
-  }
-  return { n, bearings, points };
-}
-
 function lambdatwistRows(lt: LambdaTwist, simd: boolean, want: (s: SolverName) => boolean, dataset: string,
   samples: Float64Array, repeat: number, progress: BenchOptions['progress']): BenchRow[] {
   const rows: BenchRow[] = [];
-  const { n, bearings, points } = split(samples);
+  const { n, bearings, points } = samplesToProblems(samples);
   const tag = simd ? 'simd' : 'baseline';
   const singleName = `lt-wasm-${tag}-single` as SolverName;
   const batchName = `lt-wasm-${tag}-batch` as SolverName;

@@ -47,3 +47,18 @@ export function bytesToSamples(bytes: Uint8Array): Float64Array {
   }
   return out;
 }
+
+/** The bearings and points of samples (9 values each per sample), ready for solveP3PBatch. */
+export function samplesToProblems(samples: Float64Array): { n: number; bearings: Float64Array; points: Float64Array } {
+  if (samples.length % SAMPLE_DOUBLES !== 0) {
+    throw new LambdaTwistError('WRONG_LENGTH', `${samples.length} values is not a multiple of ${SAMPLE_DOUBLES}`);
+  }
+  const n = samples.length / SAMPLE_DOUBLES;
+  const bearings = new Float64Array(9 * n);
+  const points = new Float64Array(9 * n);
+  for (let i = 0; i < n; ++i) {
+    bearings.set(samples.subarray(SAMPLE_DOUBLES * i, SAMPLE_DOUBLES * i + 9), 9 * i);
+    points.set(samples.subarray(SAMPLE_DOUBLES * i + 9, SAMPLE_DOUBLES * i + 18), 9 * i);
+  }
+  return { n, bearings, points };
+}

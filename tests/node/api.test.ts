@@ -1,7 +1,7 @@
 // The public API: every input form, batch = single, errors with their codes, state intact.
 import { beforeAll, describe, expect, it } from 'vitest';
 import {
-  LambdaTwistError, POSE_DOUBLES, POSE_Q, POSE_R, createBatchResult, init, simdSupported, type LambdaTwist,
+  LambdaTwistError, POSE_DOUBLES, POSE_Q, POSE_R, createBatchResult, init, samplesToProblems, simdSupported, type LambdaTwist,
 } from '../../dist/index.js';
 
 let lt: LambdaTwist;
@@ -173,13 +173,7 @@ describe('bad input', () => {
 describe('solveP3PBatch', () => {
   it('equals single solves bit for bit, reuses its result arrays, and flags bad problems', () => {
     const n = 2000;
-    const samples = lt.generate('generic', n, 3);
-    const bearings = new Float64Array(9 * n);
-    const points = new Float64Array(9 * n);
-    for (let i = 0; i < n; ++i) {
-      bearings.set(samples.subarray(30 * i, 30 * i + 9), 9 * i);
-      points.set(samples.subarray(30 * i + 9, 30 * i + 18), 9 * i);
-    }
+    const { bearings, points } = samplesToProblems(lt.generate('generic', n, 3));
     bearings[9 * 5 + 1] = NaN;  // problem 5: non-finite
     points.set([1, 1, 1, 2, 2, 2, 3, 3, 3], 9 * 7);  // problem 7: collinear
     const out = createBatchResult(n);

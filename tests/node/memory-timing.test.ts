@@ -1,17 +1,10 @@
 // Memory stays flat; timing checked only as ratios within one test or against bounds far above
 // the measured figures (this machine: ~0.5 us per single solve, ~0.4 us per batch problem).
 import { describe, expect, it } from 'vitest';
-import { init } from '../../dist/index.js';
+import { init, samplesToProblems } from '../../dist/index.js';
 
 function problems(lt: Awaited<ReturnType<typeof init>>, n: number) {
-  const samples = lt.generate('generic', n, 5);
-  const bearings = new Float64Array(9 * n);
-  const points = new Float64Array(9 * n);
-  for (let i = 0; i < n; ++i) {
-    bearings.set(samples.subarray(30 * i, 30 * i + 9), 9 * i);
-    points.set(samples.subarray(30 * i + 9, 30 * i + 18), 9 * i);
-  }
-  return { bearings, points };
+  return samplesToProblems(lt.generate('generic', n, 5));
 }
 
 describe('memory', () => {

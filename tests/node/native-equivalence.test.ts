@@ -1,7 +1,7 @@
 // The wasm module computes what the native build computes: same pose counts, same values.
 import { describe, expect, it } from 'vitest';
 import path from 'node:path';
-import { DATASETS, POSE_DOUBLES, init } from '../../dist/index.js';
+import { DATASETS, POSE_DOUBLES, init, samplesToProblems } from '../../dist/index.js';
 import { readFloat64, runNative, tempDir } from './helpers.js';
 
 const N = 100_000;
@@ -17,13 +17,7 @@ describe.each(DATASETS)('%s', (dataset) => {
 
     for (const simd of [true, false]) {
       const lt = await init({ simd });
-      const samples = lt.generate(dataset, N, 1);
-      const bearings = new Float64Array(9 * N);
-      const points = new Float64Array(9 * N);
-      for (let i = 0; i < N; ++i) {
-        bearings.set(samples.subarray(30 * i, 30 * i + 9), 9 * i);
-        points.set(samples.subarray(30 * i + 9, 30 * i + 18), 9 * i);
-      }
+      const { bearings, points } = samplesToProblems(lt.generate(dataset, N, 1));
       const result = lt.solveP3PBatch(bearings, points);
       let maxDiff = 0;
       let bitIdentical = 0;
