@@ -56,10 +56,10 @@ void simple_problem(Vector3d y[3], Vector3d x[3]) {
 
 }  // namespace
 
-// Well-conditioned data: every pose meets the bounds. Narrow and near-degenerate data are
-// ill-conditioned (a 2-degree window; a third point 1e-3 off the line): there the rotation
-// about the long edge is only as good as the data's rounding allows, so the 1e-9 residual
-// bound holds for all but a small fraction of poses, and a looser one for all.
+// Generic, wide-depth and narrow data: every pose meets the 1e-9 bound. Near-degenerate data (a
+// third point 1e-3 off the line) is ill-conditioned: the rotation about the long edge is only
+// as good as the data's rounding allows, so there the bound holds for all but a small fraction
+// of poses (measured: 3 of 4e5, worst 1.3e-8), and 1e-6 for all.
 TEST(P3P, EveryPoseReproducesItsInputOnEveryDataset) {
     struct Case {
         Dataset d;
@@ -67,7 +67,7 @@ TEST(P3P, EveryPoseReproducesItsInputOnEveryDataset) {
         double worst;
     };
     for (const Case& c : {Case{Dataset::generic, 0, 1e-9}, Case{Dataset::wide_depth, 0, 1e-9},
-                          Case{Dataset::narrow, 1e-4, 1e-6}, Case{Dataset::near_degenerate, 1e-3, 1e-4}}) {
+                          Case{Dataset::narrow, 0, 1e-9}, Case{Dataset::near_degenerate, 1e-4, 1e-6}}) {
         SCOPED_TRACE(to_string(c.d));
         SampleGenerator gen(c.d, 11);
         CameraPose poses[4];
