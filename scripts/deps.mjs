@@ -23,6 +23,7 @@ const APT = [
   [() => has('python3'), 'python3'],
   [() => spawnSync('python3', ['-m', 'venv', '--help'], { stdio: 'ignore' }).status === 0, 'python3-venv'],
   [() => existsSync('/usr/bin/chromium'), 'chromium'],
+  [() => has('clang++-14') && existsSync('/usr/lib/llvm-14/lib/clang'), 'clang-14'],
 ];
 
 export function ensureDeps({ browser = true } = {}) {

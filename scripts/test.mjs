@@ -34,6 +34,34 @@ suite('native (ctest)', () => {
   failed += Number(m[2]);
 });
 
+suite('native under ASan + UBSan (ctest)', () => {
+  const dir = path.join(root, 'build', 'asan');
+  const san = '-fsanitize=address,undefined -fno-sanitize-recover=all -fno-omit-frame-pointer';
+  const gen = spawnSync('sh', ['-c', 'command -v ninja'], { stdio: 'ignore' }).status === 0 ? ['-G', 'Ninja'] : [];
+  for (const args of [
+    ['-S', root, '-B', dir, ...gen, '-DCMAKE_BUILD_TYPE=RelWithDebInfo', `-DCMAKE_CXX_FLAGS=${san}`, `-DCMAKE_EXE_LINKER_FLAGS=${san}`],
+    ['--build', dir, '--parallel'],
+  ]) {
+    const r = spawnSync('cmake', args, { cwd: root, stdio: ['ignore', 'ignore', 'inherit'] });
+    if (r.status !== 0) throw new Error(`cmake ${args.join(' ')} failed`);
+  }
+  // The package-consumer test builds its own unsanitised copies: it runs in the plain suite.
+  const r = spawnSync('ctest', ['--test-dir', dir, '--output-on-failure', '-j2', '-E', 'cmake_package_consumers'],
+    { cwd: root, encoding: 'utf8', env: { ...process.env, ASAN_OPTIONS: 'detect_leaks=1', UBSAN_OPTIONS: 'print_stacktrace=1' } });
+  process.stdout.write((r.stdout ?? '').split('\n').filter((l) => /tests passed|Failed|\*\*\*/.test(l)).join('\n') + '\n');
+  process.stderr.write(r.stderr ?? '');
+  const m = /(\d+)% tests passed, (\d+) tests? failed out of (\d+)/.exec(r.stdout ?? '');
+  if (!m || Number(m[3]) === 0) throw new Error('ctest ran no test');
+  passed += Number(m[3]) - Number(m[2]);
+  failed += Number(m[2]);
+});
+
+suite('fuzz (libFuzzer + ASan + UBSan, 30 s per harness, fixed seed)', () => {
+  const r = spawnSync('bash', [path.join(root, 'tests', 'fuzz', 'run.sh'), '30'], { cwd: root, stdio: 'inherit' });
+  if (r.status === 0) passed += 1;
+  else failed += 1;
+});
+
 // The wasm modules and dist/ are rebuilt on every run, so no test sees a stale artifact.
 let built = false;
 suite('build (wasm + TypeScript)', () => {

@@ -110,6 +110,12 @@ P3PStatus prepare(const Vector3d bearings[3], const Vector3d points[3], Problem&
     const double amax = a[0] > a[1] ? (a[0] > a[2] ? a[0] : a[2]) : (a[1] > a[2] ? a[1] : a[2]);
     const double amin = a[0] < a[1] ? (a[0] < a[2] ? a[0] : a[2]) : (a[1] < a[2] ? a[1] : a[2]);
     if (!(amin > kDegenerate * kDegenerate * amax)) return P3PStatus::coincident_points;
+    // Two points closer than 1e-9 of their coordinates' magnitude (~10^7 ulps; e.g. 1e-25 apart
+    // at 1e-13) leave the pose at the rounding level: coincident too (found by the fuzzer).
+    double xmax = 0;
+    for (int i = 0; i < 3; ++i)
+        for (int k = 0; k < 3; ++k) xmax = std::fmax(xmax, std::fabs(pb.x[i][k]));
+    if (!(amin > 1e-18 * xmax * xmax)) return P3PStatus::coincident_points;
     if (!(detail::norm2(cross(pb.e[0], pb.e[1])) > kDegenerate * kDegenerate * pb.a[0] * pb.a[1]))
         return P3PStatus::collinear_points;
     return P3PStatus::ok;
@@ -237,6 +243,7 @@ int p3p(const Vector3d bearings[3], const Vector3d points[3], CameraPose poses[4
     Vec3 G[3];  // columns
     G[0] = pb.e[primary] * inv_len_p;
     G[2] = g3 * inv_len_n;
+    G[2] = detail::normalized(G[2] - G[0] * dot(G[2], G[0]));  // exactly normal to G[0] (thin triangles)
     G[1] = cross(G[2], G[0]);
     const Vec3 x_sum = pb.x[0] + pb.x[1] + pb.x[2];
     const double a_sum = a12 + a13 + a23;
@@ -271,15 +278,26 @@ int p3p(const Vector3d bearings[3], const Vector3d points[3], CameraPose poses[4
             L = L * std::sqrt(a_sum / q_sum);
             detail::LambdaResidual res;
             detail::refine_lambda(y, pb.x, pb.a, pb.b, L, options.refine_iterations, res);
-            // A root that Newton could not bring onto Eq. (4) is not a solution.
-            if (!(L[0] > 0 && L[1] > 0 && L[2] > 0 && res.norm2 <= 1e-10 * a_sum * a_sum)) continue;
+            // A root that Newton could not bring onto Eq. (4) is not a solution, nor is one with
+            // a point at the camera centre (lambda ~ 0: an exact boundary solution of Eq. 4 when a
+            // right angle at x_i meets perpendicular bearings; found by the fuzzer).
+            const double lambda_min = 1e-10 * (L[0] + L[1] + L[2]);
+            if (!(L[0] > lambda_min && L[1] > lambda_min && L[2] > lambda_min && res.norm2 <= 1e-10 * a_sum * a_sum))
+                continue;
 
             // F: f1 = z_p / |e_p|, f3 = (z_p x z_s) / |e_p x e_s|, each corrected to unit length
             // by one Newton step (|z_p|^2 = a_p + r_p is known from the residual).
             const Vec3& zp = res.z[primary];
             const Vec3 f1 = zp * (inv_len_p * inv_sqrt_near_one(1 + res.r[primary] * inv_a_p));
             Vec3 f3 = cross(zp, res.z[secondary]) * inv_len_n;
-            f3 = f3 * inv_sqrt_near_one(detail::norm2(f3));
+            // For a thin triangle the computed cross product is off-normal by ~eps / sin(angle):
+            // one Gram-Schmidt step keeps F orthonormal to rounding whatever the shape.
+            f3 = f3 - f1 * dot(f3, f1);
+            // |z_p x z_s| = |e_p x e_s| for a true solution; far from it, the camera-side triangle
+            // is degenerate at double precision and the "solution" is noise (found by the fuzzer).
+            const double n3 = detail::norm2(f3);
+            if (!(std::fabs(n3 - 1) < 1e-3)) continue;
+            f3 = f3 * inv_sqrt_near_one(n3);
             const Vec3 f2 = cross(f3, f1);
             // R = F G^T.
             Mat3 R;
@@ -299,10 +317,19 @@ int p3p(const Vector3d bearings[3], const Vector3d points[3], CameraPose poses[4
                 duplicate = d <= 1e-6;
             }
             if (duplicate) continue;
+            const Vec3 t_out = t * pb.scale;
+            if (pb.scale != 1) {
+                // Rescaled input (coordinates near the ends of the double range): t may have
+                // under- or overflowed on the way back, so check the depths on the caller's data.
+                bool in_front = std::isfinite(t_out[0] + t_out[1] + t_out[2]);
+                for (int i = 0; i < 3 && in_front; ++i)
+                    in_front = dot(R * detail::vec3(points[i]) + t_out, y[i]) > 0;
+                if (!in_front) continue;
+            }
             CameraPose& pose = poses[count++];
             for (int row = 0; row < 3; ++row)
                 for (int col = 0; col < 3; ++col) pose.R(row, col) = R(row, col);
-            pose.t = detail::to_eigen(t) * pb.scale;
+            pose.t = detail::to_eigen(t_out);
             pose.q = options.quaternion == QuaternionMethod::from_rotation
                          ? quaternion_of(R)
                          : quaternion_from_correspondences(detail::to_eigen(f1), detail::to_eigen(G[0]),
