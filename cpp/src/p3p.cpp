@@ -114,7 +114,10 @@ P3PStatus prepare(const Vector3d bearings[3], const Vector3d points[3], Problem&
     // at 1e-13) leave the pose at the rounding level: coincident too (found by the fuzzer).
     double xmax = 0;
     for (int i = 0; i < 3; ++i)
-        for (int k = 0; k < 3; ++k) xmax = std::fmax(xmax, std::fabs(pb.x[i][k]));
+        for (int k = 0; k < 3; ++k) {
+            const double v = std::fabs(pb.x[i][k]);
+            xmax = v > xmax ? v : xmax;
+        }
     if (!(amin > 1e-18 * xmax * xmax)) return P3PStatus::coincident_points;
     if (!(detail::norm2(cross(pb.e[0], pb.e[1])) > kDegenerate * kDegenerate * pb.a[0] * pb.a[1]))
         return P3PStatus::collinear_points;
