@@ -23,15 +23,21 @@ function suite(name, fn) {
 
 suite('dependencies', () => ensureDeps());
 
-suite('native (ctest)', () => {
-  buildNative();
-  const r = spawnSync('ctest', ['--test-dir', nativeBuildDir, '--output-on-failure', '-j2'], { cwd: root, encoding: 'utf8' });
-  process.stdout.write(r.stdout ?? '');
+// Runs ctest in `dir` and adds its counts.
+function ctest(dir, args = [], env = process.env, quiet = false) {
+  const r = spawnSync('ctest', ['--test-dir', dir, '--output-on-failure', '-j2', ...args], { cwd: root, encoding: 'utf8', env });
+  const out = r.stdout ?? '';
+  process.stdout.write(quiet ? out.split('\n').filter((l) => /tests passed|Failed|\*\*\*/.test(l)).join('\n') + '\n' : out);
   process.stderr.write(r.stderr ?? '');
-  const m = /(\d+)% tests passed, (\d+) tests? failed out of (\d+)/.exec(r.stdout ?? '');
+  const m = /(\d+)% tests passed, (\d+) tests? failed out of (\d+)/.exec(out);
   if (!m || Number(m[3]) === 0) throw new Error('ctest ran no test');
   passed += Number(m[3]) - Number(m[2]);
   failed += Number(m[2]);
+}
+
+suite('native (ctest)', () => {
+  buildNative();
+  ctest(nativeBuildDir);
 });
 
 suite('native under ASan + UBSan (ctest)', () => {
@@ -46,14 +52,7 @@ suite('native under ASan + UBSan (ctest)', () => {
     if (r.status !== 0) throw new Error(`cmake ${args.join(' ')} failed`);
   }
   // The package-consumer test builds its own unsanitised copies: it runs in the plain suite.
-  const r = spawnSync('ctest', ['--test-dir', dir, '--output-on-failure', '-j2', '-E', 'cmake_package_consumers'],
-    { cwd: root, encoding: 'utf8', env: { ...process.env, ASAN_OPTIONS: 'detect_leaks=1', UBSAN_OPTIONS: 'print_stacktrace=1' } });
-  process.stdout.write((r.stdout ?? '').split('\n').filter((l) => /tests passed|Failed|\*\*\*/.test(l)).join('\n') + '\n');
-  process.stderr.write(r.stderr ?? '');
-  const m = /(\d+)% tests passed, (\d+) tests? failed out of (\d+)/.exec(r.stdout ?? '');
-  if (!m || Number(m[3]) === 0) throw new Error('ctest ran no test');
-  passed += Number(m[3]) - Number(m[2]);
-  failed += Number(m[2]);
+  ctest(dir, ['-E', 'cmake_package_consumers'], { ...process.env, ASAN_OPTIONS: 'detect_leaks=1', UBSAN_OPTIONS: 'print_stacktrace=1' }, true);
 });
 
 suite('fuzz (libFuzzer + ASan + UBSan, 30 s per harness, fixed seed)', () => {

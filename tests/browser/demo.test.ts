@@ -4,14 +4,11 @@
 // a screenshot per preset in test-results/demo/.
 import { describe, expect, it } from 'vitest';
 import { spawnSync } from 'node:child_process';
-import { existsSync, mkdirSync, readFileSync } from 'node:fs';
-import { createServer } from 'node:http';
-import type { AddressInfo } from 'node:net';
+import { mkdirSync } from 'node:fs';
 import path from 'node:path';
 import { init } from '../../dist/index.js';
+import { launchChromium, serveDir } from '../node/browser.js';
 import { root } from '../node/helpers.js';
-
-const CHROMIUM = '/usr/bin/chromium';
 const shots = path.join(root, 'test-results', 'demo');
 
 type Demo = {
@@ -40,23 +37,8 @@ describe('demo', () => {
     const b = spawnSync(process.execPath, [vite, 'build', '--config', path.join(root, 'demo', 'vite.config.ts'), '--logLevel', 'warn'],
       { cwd: path.join(root, 'demo'), encoding: 'utf8' });
     expect(b.status, b.stderr).toBe(0);
-    const dist = path.join(root, 'build', 'demo');
-    const server = createServer((req, res) => {
-      const file = path.join(dist, decodeURIComponent(new URL(req.url ?? '/', 'http://x').pathname));
-      const target = file.endsWith('/') ? path.join(file, 'index.html') : file;
-      if (!target.startsWith(dist) || !existsSync(target)) return void res.writeHead(404).end();
-      const type = target.endsWith('.wasm') ? 'application/wasm' : target.endsWith('.js') ? 'text/javascript' : 'text/html';
-      res.writeHead(200, { 'content-type': type }).end(readFileSync(target));
-    });
-    await new Promise<void>((resolve) => server.listen(0, '127.0.0.1', resolve));
-    const port = (server.address() as AddressInfo).port;
-    expect(existsSync(CHROMIUM), `${CHROMIUM} (apt-get install -y chromium)`).toBe(true);
-    const { chromium } = await import('playwright-core');
-    const browser = await chromium.launch({
-      executablePath: CHROMIUM,
-      args: ['--no-sandbox', '--disable-quic', '--no-first-run', '--disable-background-networking', '--disable-component-update',
-        '--disable-sync', '--use-angle=swiftshader', '--enable-unsafe-swiftshader'],
-    });
+    const { url, server } = await serveDir(path.join(root, 'build', 'demo'));
+    const browser = await launchChromium();
     const lt = await init();
     mkdirSync(shots, { recursive: true });
     try {
@@ -64,7 +46,7 @@ describe('demo', () => {
       const errors: string[] = [];
       page.on('console', (m) => { if (m.type() === 'error') errors.push(m.text()); });
       page.on('pageerror', (e) => errors.push(e.message));
-      await page.goto(`http://127.0.0.1:${port}/index.html`);
+      await page.goto(`${url}index.html`);
       await page.waitForSelector('body[data-ready="1"]', { state: 'attached', timeout: 30_000 });
       const presets = await page.evaluate(() => (window as unknown as { __demo: Demo }).__demo.presets);
       expect(presets.length).toBeGreaterThanOrEqual(6);

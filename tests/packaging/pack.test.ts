@@ -2,13 +2,10 @@
 // PATH, then (a) import and solve in Node ESM, (b) vite build a page and solve in Chromium.
 import { describe, expect, it } from 'vitest';
 import { execFileSync, spawnSync } from 'node:child_process';
-import { existsSync, mkdirSync, readFileSync, readdirSync, symlinkSync, writeFileSync } from 'node:fs';
-import { createServer } from 'node:http';
-import type { AddressInfo } from 'node:net';
+import { mkdirSync, readdirSync, symlinkSync, writeFileSync } from 'node:fs';
 import path from 'node:path';
+import { launchChromium, serveDir } from '../node/browser.js';
 import { root, tempDir } from '../node/helpers.js';
-
-const CHROMIUM = '/usr/bin/chromium';
 
 function restrictedPath(dir: string): string {
   // Only node and npm: no emcc, cmake or C++ compiler can be found.
@@ -96,31 +93,14 @@ describe('npm package', () => {
       dev.stderr.on('data', onData);
     });
 
-    const server = createServer((req, res) => {
-      const file = path.join(distDir, decodeURIComponent(new URL(req.url ?? '/', 'http://x').pathname));
-      const target = file.endsWith('/') ? path.join(file, 'index.html') : file;
-      if (!target.startsWith(distDir) || !existsSync(target)) {
-        res.writeHead(404).end();
-        return;
-      }
-      const type = target.endsWith('.wasm') ? 'application/wasm' : target.endsWith('.js') ? 'text/javascript' : 'text/html';
-      res.writeHead(200, { 'content-type': type }).end(readFileSync(target));
-    });
-    await new Promise<void>((resolve) => server.listen(0, '127.0.0.1', resolve));
-    const port = (server.address() as AddressInfo).port;
-    expect(existsSync(CHROMIUM), `${CHROMIUM} (apt-get install -y chromium)`).toBe(true);
-    const { chromium } = await import('playwright-core');
-    const browser = await chromium.launch({
-      executablePath: CHROMIUM,
-      args: ['--no-sandbox', '--disable-gpu', '--disable-quic', '--no-first-run', '--disable-background-networking',
-        '--disable-component-update', '--disable-sync'],
-    });
+    const { url, server } = await serveDir(distDir);
+    const browser = await launchChromium();
     try {
       const page = await browser.newPage();
       const errors: string[] = [];
       page.on('console', (m) => { if (m.type() === 'error') errors.push(m.text()); });
       page.on('pageerror', (e) => errors.push(e.message));
-      await page.goto(`http://127.0.0.1:${port}/`);
+      await page.goto(url);
       await page.waitForSelector('body[data-done="1"]', { state: 'attached', timeout: 30_000 });
       const browserResult = await page.evaluate(() => (window as unknown as { __result: unknown }).__result);
       expect(browserResult).toEqual(nodeResult);
