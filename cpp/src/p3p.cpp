@@ -59,6 +59,8 @@ struct Problem {
     double a[3];   // a12, a13, a23
     double b[3];   // b12, b13, b23
     double scale;  // x_input = scale * x
+    double xmax2;  // largest |coordinate|^2 of the (scaled) points
+    double amax;   // largest squared distance between them
 };
 
 void set_points(Problem& pb) {
@@ -119,6 +121,8 @@ P3PStatus prepare(const Vector3d bearings[3], const Vector3d points[3], Problem&
             xmax = v > xmax ? v : xmax;
         }
     if (!(amin > 1e-18 * xmax * xmax)) return P3PStatus::coincident_points;
+    pb.xmax2 = xmax * xmax;
+    pb.amax = amax;
     if (!(detail::norm2(cross(pb.e[0], pb.e[1])) > kDegenerate * kDegenerate * pb.a[0] * pb.a[1]))
         return P3PStatus::collinear_points;
     return P3PStatus::ok;
@@ -250,6 +254,7 @@ int p3p(const Vector3d bearings[3], const Vector3d points[3], CameraPose poses[4
     G[1] = cross(G[2], G[0]);
     const Vec3 x_sum = pb.x[0] + pb.x[1] + pb.x[2];
     const double a_sum = a12 + a13 + a23;
+    const double xmax2 = pb.xmax2, amax = pb.amax;
 
     int count = 0;
     for (int plane = 0; plane < num_planes; ++plane) {
@@ -320,6 +325,18 @@ int p3p(const Vector3d bearings[3], const Vector3d points[3], CameraPose poses[4
                 duplicate = d <= 1e-6;
             }
             if (duplicate) continue;
+            // Near-boundary solutions (a point almost at the camera centre) and scenes far from
+            // the origin relative to their size leave depths at the rounding level of R x + t:
+            // there, check them on the pose as returned (found by the fuzzer). Rare on real data.
+            const double lmin = L[0] < L[1] ? (L[0] < L[2] ? L[0] : L[2]) : (L[1] < L[2] ? L[1] : L[2]);
+            if (lmin < 1e-3 * (L[0] + L[1] + L[2]) || xmax2 > 1e8 * amax) {
+                bool clear = true;
+                for (int i = 0; i < 3 && clear; ++i) {
+                    const Vec3 c = R * pb.x[i] + t;
+                    clear = dot(c, y[i]) > 1e-9 * (std::sqrt(xmax2) + std::sqrt(detail::norm2(t)));
+                }
+                if (!clear) continue;
+            }
             const Vec3 t_out = t * pb.scale;
             if (pb.scale != 1) {
                 // Rescaled input (coordinates near the ends of the double range): t may have
