@@ -59,7 +59,7 @@ struct Problem {
     double a[3];   // a12, a13, a23
     double b[3];   // b12, b13, b23
     double scale;  // x_input = scale * x
-    double xmax2;  // largest |coordinate|^2 of the (scaled) points
+    double xmax2;  // largest |x_i|^2 of the (scaled) points
     double amax;   // largest squared distance between them
 };
 
@@ -114,14 +114,10 @@ P3PStatus prepare(const Vector3d bearings[3], const Vector3d points[3], Problem&
     if (!(amin > kDegenerate * kDegenerate * amax)) return P3PStatus::coincident_points;
     // Two points closer than 1e-9 of their coordinates' magnitude (~10^7 ulps; e.g. 1e-25 apart
     // at 1e-13) leave the pose at the rounding level: coincident too (found by the fuzzer).
-    double xmax = 0;
-    for (int i = 0; i < 3; ++i)
-        for (int k = 0; k < 3; ++k) {
-            const double v = std::fabs(pb.x[i][k]);
-            xmax = v > xmax ? v : xmax;
-        }
-    if (!(amin > 1e-18 * xmax * xmax)) return P3PStatus::coincident_points;
-    pb.xmax2 = xmax * xmax;
+    const double n0 = detail::norm2(pb.x[0]), n1 = detail::norm2(pb.x[1]), n2 = detail::norm2(pb.x[2]);
+    const double xmax2 = n0 > n1 ? (n0 > n2 ? n0 : n2) : (n1 > n2 ? n1 : n2);  // largest |x_i|^2
+    if (!(amin > 1e-18 * xmax2)) return P3PStatus::coincident_points;
+    pb.xmax2 = xmax2;
     pb.amax = amax;
     if (!(detail::norm2(cross(pb.e[0], pb.e[1])) > kDegenerate * kDegenerate * pb.a[0] * pb.a[1]))
         return P3PStatus::collinear_points;
