@@ -5,42 +5,21 @@
 
 #include "lambdatwist/p3p.hpp"
 #include "portable_math.hpp"
+#include "vec3.hpp"
 
 namespace lambdatwist {
 
 namespace {
 
-// Explicit scalar arithmetic: the evaluation order is fixed by the source, not by how a
-// vectorising library groups the sums, so every platform rounds identically.
-struct V3 {
-    double v[3];
-};
-double dot(const V3& a, const V3& b) { return a.v[0] * b.v[0] + a.v[1] * b.v[1] + a.v[2] * b.v[2]; }
-V3 scaled(const V3& a, double s) { return {{a.v[0] * s, a.v[1] * s, a.v[2] * s}}; }
-V3 sub(const V3& a, const V3& b) { return {{a.v[0] - b.v[0], a.v[1] - b.v[1], a.v[2] - b.v[2]}}; }
-V3 add(const V3& a, const V3& b) { return {{a.v[0] + b.v[0], a.v[1] + b.v[1], a.v[2] + b.v[2]}}; }
-V3 normalized(const V3& a) { return scaled(a, 1.0 / std::sqrt(dot(a, a))); }
+using detail::Mat3;
+using detail::Vec3;
+using V3 = Vec3;  // explicit scalar arithmetic (vec3.hpp): every platform rounds identically
 
-struct M3 {
-    double m[3][3];  // row-major
-};
-V3 mul(const M3& R, const V3& x) {
-    return {{R.m[0][0] * x.v[0] + R.m[0][1] * x.v[1] + R.m[0][2] * x.v[2],
-             R.m[1][0] * x.v[0] + R.m[1][1] * x.v[1] + R.m[1][2] * x.v[2],
-             R.m[2][0] * x.v[0] + R.m[2][1] * x.v[1] + R.m[2][2] * x.v[2]}};
-}
-V3 mul_transposed(const M3& R, const V3& x) {
-    return {{R.m[0][0] * x.v[0] + R.m[1][0] * x.v[1] + R.m[2][0] * x.v[2],
-             R.m[0][1] * x.v[0] + R.m[1][1] * x.v[1] + R.m[2][1] * x.v[2],
-             R.m[0][2] * x.v[0] + R.m[1][2] * x.v[1] + R.m[2][2] * x.v[2]}};
-}
-M3 rotation_of_unit_quaternion(double w, double x, double y, double z) {
+Mat3 rotation_of_unit_quaternion(double w, double x, double y, double z) {
     return {{{1 - 2 * (y * y + z * z), 2 * (x * y - w * z), 2 * (x * z + w * y)},
              {2 * (x * y + w * z), 1 - 2 * (x * x + z * z), 2 * (y * z - w * x)},
              {2 * (x * z - w * y), 2 * (y * z + w * x), 1 - 2 * (x * x + y * y)}}};
 }
-
-Eigen::Vector3d to_eigen(const V3& a) { return Eigen::Vector3d(a.v[0], a.v[1], a.v[2]); }
 
 std::uint64_t splitmix64(std::uint64_t& x) {
     std::uint64_t z = (x += 0x9e3779b97f4a7c15ull);
@@ -123,7 +102,7 @@ bool SampleGenerator::draw(Sample& s) {
     const double qn2 = q[0] * q[0] + q[1] * q[1] + q[2] * q[2] + q[3] * q[3];
     if (!(qn2 > 1e-20)) return false;
     const double inv = 1.0 / std::sqrt(qn2);
-    const M3 R = rotation_of_unit_quaternion(q[0] * inv, q[1] * inv, q[2] * inv, q[3] * inv);
+    const Mat3 R = rotation_of_unit_quaternion(q[0] * inv, q[1] * inv, q[2] * inv, q[3] * inv);
     V3 t;
     for (double& c : t.v) c = normal();
 
@@ -147,35 +126,35 @@ bool SampleGenerator::draw(Sample& s) {
         }
         const double z = uniform(zmin, zmax);
         const V3 yh = {{u, v, 1.0}};
-        x[i] = mul_transposed(R, sub(scaled(yh, z), t));  // x = R^T (z (u, v, 1) - t)
-        y[i] = normalized(yh);
+        x[i] = detail::mul_transposed(R, yh * z - t);  // x = R^T (z (u, v, 1) - t)
+        y[i] = detail::normalized(yh);
     }
 
     if (dataset_ == Dataset::near_degenerate) {
         // x3 = x1 + alpha (x2 - x1) + 1e-3 |x2 - x1| p, p a random unit vector normal to the line.
-        const V3 d = sub(x[1], x[0]);
-        const double len = std::sqrt(dot(d, d));
-        const V3 dir = scaled(d, 1.0 / len);
+        const V3 d = x[1] - x[0];
+        const double len = std::sqrt(detail::norm2(d));
+        const V3 dir = d * (1.0 / len);
         const double alpha = uniform(-0.5, 1.5);
         V3 g;
         for (double& c : g.v) c = normal();
-        const V3 perp = sub(g, scaled(dir, dot(g, dir)));
-        const double pn2 = dot(perp, perp);
+        const V3 perp = g - dir * detail::dot(g, dir);
+        const double pn2 = detail::norm2(perp);
         if (!(pn2 > 1e-20)) return false;
-        const V3 p = scaled(perp, 1.0 / std::sqrt(pn2));
-        x[2] = add(add(x[0], scaled(d, alpha)), scaled(p, 1e-3 * len));
-        const V3 cam = add(mul(R, x[2]), t);
+        const V3 p = perp * (1.0 / std::sqrt(pn2));
+        x[2] = (x[0] + d * alpha) + p * (1e-3 * len);
+        const V3 cam = R * x[2] + t;
         if (!(cam.v[2] > 0)) return false;  // behind the camera
-        y[2] = normalized(cam);
+        y[2] = detail::normalized(cam);
     }
 
     for (int i = 0; i < 3; ++i) {
-        s.x[i] = to_eigen(x[i]);
-        s.y[i] = to_eigen(y[i]);
+        s.x[i] = detail::to_eigen(x[i]);
+        s.y[i] = detail::to_eigen(y[i]);
     }
     for (int r = 0; r < 3; ++r)
-        for (int c = 0; c < 3; ++c) s.R(r, c) = R.m[r][c];
-    s.t = to_eigen(t);
+        for (int c = 0; c < 3; ++c) s.R(r, c) = R(r, c);
+    s.t = detail::to_eigen(t);
     // Remove exactly degenerate configurations with the solver's own definition.
     return check_p3p_input(s.y, s.x) == P3PStatus::ok;
 }
@@ -206,13 +185,12 @@ void FourthPointGenerator::next(const Sample& s, Eigen::Vector3d* y4, Eigen::Vec
         v = rng_.uniform(-1, 1);
         z = rng_.uniform(0.1, dataset_ == Dataset::wide_depth ? 100.0 : 10.0);
     }
-    M3 R;
+    Mat3 R;
     for (int r = 0; r < 3; ++r)
-        for (int c = 0; c < 3; ++c) R.m[r][c] = s.R(r, c);
-    const V3 t = {{s.t(0), s.t(1), s.t(2)}};
+        for (int c = 0; c < 3; ++c) R(r, c) = s.R(r, c);
     const V3 yh = {{u, v, 1.0}};
-    *x4 = to_eigen(mul_transposed(R, sub(scaled(yh, z), t)));
-    *y4 = to_eigen(normalized(yh));
+    *x4 = detail::to_eigen(detail::mul_transposed(R, yh * z - detail::vec3(s.t)));
+    *y4 = detail::to_eigen(detail::normalized(yh));
 }
 
 std::vector<Sample> generate_samples(Dataset dataset, std::size_t n, std::uint64_t seed) {
