@@ -286,9 +286,8 @@ class Solver implements LambdaTwist {
   // Single solve: 18 doubles of input, then 76 of output.
   private readonly problemPtr: number;
   private readonly posesPtr: number;
-  // Batch buffers, grown on demand (doubling), reused between calls.
-  private batchPtr = 0;
-  private batchCapacity = 0;
+  // solveP3PBatch's buffers in module memory: a batch grown on demand (doubling), reused.
+  private scratch: ModuleBatch | null = null;
 
   constructor(wasm: WasmExports, grown: { value: boolean }, simd: boolean, throwOnDegenerate: boolean) {
     this.wasm = wasm;
@@ -445,16 +444,6 @@ class Solver implements LambdaTwist {
     return n;
   }
 
-  private ensureBatch(n: number): void {
-    if (n <= this.batchCapacity) return;
-    const capacity = Math.max(n, 2 * this.batchCapacity, 256);
-    if (this.batchPtr) this.wasm.lt_free(this.batchPtr);
-    this.batchPtr = 0;
-    this.batchCapacity = 0;
-    this.batchPtr = this.alloc(capacity * (18 + PROBLEM_POSES) * 8 + 2 * capacity);
-    this.batchCapacity = capacity;
-  }
-
   solveP3PBatch(bearings: Float64Array, points: Float64Array, out?: BatchResult): BatchResult {
     this.live();
     if (!(bearings instanceof Float64Array) || !(points instanceof Float64Array)) {
@@ -469,21 +458,20 @@ class Solver implements LambdaTwist {
     if (result.counts.length < n || result.status.length < n || result.poses.length < n * PROBLEM_POSES) {
       throw new LambdaTwistError('WRONG_LENGTH', `the BatchResult has room for fewer than ${n} problems`);
     }
-    this.ensureBatch(n);
-    const cap = this.batchCapacity;
-    const yPtr = this.batchPtr;
-    const xPtr = yPtr + 9 * cap * 8;
-    const pPtr = xPtr + 9 * cap * 8;
-    const cPtr = pPtr + PROBLEM_POSES * cap * 8;
-    const sPtr = cPtr + cap;
-    this.live();
-    this.f64.set(bearings, yPtr / 8);
-    this.f64.set(points, xPtr / 8);
-    result.total = this.wasm.lt_p3p_batch(yPtr, xPtr, n, pPtr, cPtr, sPtr);
+    if (!this.scratch || this.scratch.capacity < n) {
+      const capacity = Math.max(n, 2 * (this.scratch?.capacity ?? 0), 256);
+      this.scratch?.dispose();
+      this.scratch = null;
+      this.scratch = new ModuleBatch(this, this.wasm, capacity);
+    }
+    const batch = this.scratch;
+    batch.bearings.set(bearings);
+    batch.points.set(points);
+    result.total = batch.solve(n);
     result.size = n;
-    result.poses.set(this.f64.subarray(pPtr / 8, pPtr / 8 + n * PROBLEM_POSES));
-    result.counts.set(this.u8.subarray(cPtr, cPtr + n));
-    result.status.set(this.u8.subarray(sPtr, sPtr + n));
+    result.poses.set(batch.poses.subarray(0, n * PROBLEM_POSES));
+    result.counts.set(batch.counts.subarray(0, n));
+    result.status.set(batch.status.subarray(0, n));
     return result;
   }
 
@@ -674,7 +662,7 @@ class Solver implements LambdaTwist {
 
   dispose(): void {
     if (this.disposed) return;
-    if (this.batchPtr) this.wasm.lt_free(this.batchPtr);
+    this.scratch?.dispose();
     this.wasm.lt_free(this.problemPtr);
     this.disposed = true;
   }
