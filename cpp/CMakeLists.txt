@@ -3,6 +3,7 @@ include(GNUInstallDirs)
 
 add_library(lambdatwist
   src/p3p.cpp
+  src/p3p_batch.cpp
   src/quaternion.cpp
   src/dataset.cpp
   src/dataset_file.cpp

@@ -17,22 +17,27 @@
 #include <cmath>
 
 #include "portable_math.hpp"
+#include "vec3.hpp"
 
 namespace lambdatwist::detail {
 
-struct DepressedCubic {
-    double xi;    // inflection point
-    double sign;  // root = xi + sign * u
-    double p, Q;
+// T is double, or F2 for two cubics at once (lanes.hpp): the same operations either way.
+template <class T>
+struct DepressedCubicT {
+    T xi;    // inflection point
+    T sign;  // root = xi + sign * u
+    T p, Q;
 };
+using DepressedCubic = DepressedCubicT<double>;
 
-inline DepressedCubic depress_cubic(double a, double b, double c) {
-    DepressedCubic d;
+template <class T>
+LAMBDATWIST_INLINE DepressedCubicT<T> depress_cubic(T a, T b, T c) {
+    DepressedCubicT<T> d;
     d.xi = -a / 3.0;
     d.p = b + a * d.xi;  // b - a^2/3
-    const double fxi = ((d.xi + a) * d.xi + b) * d.xi + c;
-    d.sign = fxi > 0 ? -1.0 : 1.0;
-    d.Q = std::fabs(fxi);
+    const T fxi = ((d.xi + a) * d.xi + b) * d.xi + c;
+    d.sign = select(fxi > 0, broadcast<T>(-1.0), broadcast<T>(1.0));
+    d.Q = fabs(fxi);
     return d;
 }
 
@@ -52,14 +57,45 @@ inline double newton_from_above(double u, double p, double Q, int max_iter) {
 }
 
 // One Newton step on the original cubic removes the cancellation in xi + sign * u.
-inline double polish_cubic_root(double x, double a, double b, double c) {
-    const double f = ((x + a) * x + b) * x + c;
-    const double df = (3.0 * x + 2.0 * a) * x + b;
-    if (df != 0) {
-        const double x1 = x - f / df;
-        if (std::isfinite(x1)) return x1;
-    }
-    return x;
+template <class T>
+LAMBDATWIST_INLINE T polish_cubic_root(T x, T a, T b, T c) {
+    const T f = ((x + a) * x + b) * x + c;
+    const T df = (3.0 * x + 2.0 * a) * x + b;
+    const T x1 = x - f / df;
+    return select((df != 0) & isfinite(x1), x1, x);
+}
+
+// One cube root to ~1e-14 (one Halley step): each lane on its own, the function is scalar.
+LAMBDATWIST_INLINE double rough_cbrt(double x) { return portable_cbrt(x, 1); }
+
+// u* when h has one real root (disc = (Q/2)^2 + (p/3)^3 > 0): u = A - p/(3A) with
+// A^3 = X = Q/2 + sqrt(disc) > 0 (no cancellation in X). p/(3A) = p A^2 / (3X), with 1/X
+// computed beside the cube root rather than after it. The 1e-14 of the one-step cube root, and
+// the cancellation in u when p > 0, are removed by the Newton polish on f.
+template <class T>
+LAMBDATWIST_INLINE T depressed_root_one_real(T half_Q, T p3, T disc) {
+    const T X = half_Q + sqrt(disc);
+    const T inv_X = 1 / X;
+    const T A = rough_cbrt(X);
+    return A - p3 * (A * A) * inv_X;
+}
+
+// u* when h has three real roots (p < 0): with s = sqrt(-p/3), u = s w where w in [sqrt3, 2]
+// is the largest root of w^3 - 3w - 2k, k = Q / (2 s^3) in [0, 1], i.e. w = 2 cos(acos(k)/3):
+// smooth on [0, 1], so a least-squares quartic gives it to 1e-5, and one Halley step on h to
+// about 1e-15.
+template <class T>
+LAMBDATWIST_INLINE T depressed_root_three_real(T p, T Q, T p3) {
+    const T s = sqrt(-p3);
+    T k = Q / (2 * s * -p3);
+    k = select(k < 1, k, broadcast<T>(1.0));
+    const T w = 1.7320678527873914 +
+                k * (0.332773022238355 + k * (-0.0918063665726829 + k * (0.03515171465800565 -
+                                                                         0.008200853483444508 * k)));
+    const T u = s * w;
+    const T h = (u * u + p) * u - Q, dh = 3 * u * u + p, ddh = 6 * u;
+    const T den = 2 * dh * dh - h * ddh;
+    return select(den != 0, u - 2 * h * dh / den, u);
 }
 
 inline double cubic_root_closed_form(double a, double b, double c) {
@@ -67,32 +103,7 @@ inline double cubic_root_closed_form(double a, double b, double c) {
     const double p3 = d.p / 3.0;
     const double half_Q = 0.5 * d.Q;
     const double disc = half_Q * half_Q + p3 * p3 * p3;
-    double u;
-    if (disc > 0) {
-        // One real root: u = A - p/(3A) with A^3 = X = Q/2 + sqrt(disc) > 0 (no cancellation in
-        // X). p/(3A) = p A^2 / (3X), with 1/X computed beside the cube root rather than after
-        // it. The 1e-14 of the one-step cube root, and the cancellation in u when p > 0, are
-        // removed by the Newton polish on f below.
-        const double X = half_Q + std::sqrt(disc);
-        const double inv_X = 1 / X;
-        const double A = portable_cbrt(X, 1);
-        u = A - p3 * (A * A) * inv_X;
-    } else {
-        // Three real roots (p < 0): with s = sqrt(-p/3), u = s w where w in [sqrt3, 2] is the
-        // largest root of w^3 - 3w - 2k, k = Q / (2 s^3) in [0, 1], i.e. w = 2 cos(acos(k)/3):
-        // smooth on [0, 1], so a least-squares quartic gives it to 1e-5, and one Halley step on
-        // h to about 1e-15.
-        const double s = std::sqrt(-p3);
-        double k = d.Q / (2 * s * -p3);
-        k = k < 1 ? k : 1;
-        const double w = 1.7320678527873914 +
-                         k * (0.332773022238355 + k * (-0.0918063665726829 + k * (0.03515171465800565 -
-                                                                                  0.008200853483444508 * k)));
-        u = s * w;
-        const double h = (u * u + d.p) * u - d.Q, dh = 3 * u * u + d.p, ddh = 6 * u;
-        const double den = 2 * dh * dh - h * ddh;
-        if (den != 0) u -= 2 * h * dh / den;
-    }
+    const double u = disc > 0 ? depressed_root_one_real(half_Q, p3, disc) : depressed_root_three_real(d.p, d.Q, p3);
     return polish_cubic_root(d.xi + d.sign * u, a, b, c);
 }
 

@@ -12,15 +12,18 @@
 
 namespace lambdatwist::detail {
 
-struct LambdaResidual {
-    Vec3 z[3];  // lambda_i y_i - lambda_j y_j for ij = 12, 13, 23
-    double r[3];
-    double norm2;
+template <class T>
+struct LambdaResidualT {
+    V3<T> z[3];  // lambda_i y_i - lambda_j y_j for ij = 12, 13, 23
+    T r[3];
+    T norm2;
 };
+using LambdaResidual = LambdaResidualT<double>;
 
-LAMBDATWIST_INLINE LambdaResidual lambda_residual(const Vec3 y[3], const double a[3], const Vec3& L) {
-    LambdaResidual res;
-    const Vec3 p0 = y[0] * L[0], p1 = y[1] * L[1], p2 = y[2] * L[2];
+template <class T>
+LAMBDATWIST_INLINE LambdaResidualT<T> lambda_residual(const V3<T> y[3], const T a[3], const V3<T>& L) {
+    LambdaResidualT<T> res;
+    const V3<T> p0 = y[0] * L[0], p1 = y[1] * L[1], p2 = y[2] * L[2];
     res.z[0] = p0 - p1;
     res.z[1] = p0 - p2;
     res.z[2] = p1 - p2;
@@ -81,27 +84,26 @@ LAMBDATWIST_INLINE double dd_residual(const Vec3& yi, const Vec3& yj, double li,
 //   J = 2 [ l1 - b12 l2   l2 - b12 l1       0       ]   =: [ p  q  0 ]
 //         [ l1 - b13 l3       0        l3 - b13 l1  ]      [ c  0  d ]
 //         [      0        l2 - b23 l3  l3 - b23 l2  ]      [ 0  e  f ]
-// (z_ij . y_i = l_i - b_ij l_j for unit bearings; J only steers, r decides). false if J is
-// singular.
-LAMBDATWIST_INLINE bool solve_jacobian(double p, double q, double c, double d, double e, double f, const double r[3],
-                                        Vec3& delta, double* conditioning) {
-    const double pde = p * d * e, qcf = q * c * f;
-    const double det = pde + qcf;
+// (z_ij . y_i = l_i - b_ij l_j for unit bearings; J only steers, r decides). Returns
+// det(J) != 0 (false: J singular, delta meaningless); per lane for T = F2.
+template <class T>
+LAMBDATWIST_INLINE auto solve_jacobian(T p, T q, T c, T d, T e, T f, const T r[3], V3<T>& delta, T* conditioning) {
+    const T pde = p * d * e, qcf = q * c * f;
+    const T det = pde + qcf;
     // |det| relative to its two terms: near 0 when J is nearly singular (cancellation).
-    if (conditioning) *conditioning = std::fabs(det) / (std::fabs(pde) + std::fabs(qcf));
-    if (det == 0) return false;
-    const double inv = 1 / det;  // J^{-1} = adj(J) / det(J), signs folded in
+    if (conditioning) *conditioning = fabs(det) / (fabs(pde) + fabs(qcf));
+    const T inv = 1 / det;  // J^{-1} = adj(J) / det(J), signs folded in
     delta = {{(d * e * r[0] + q * f * r[1] - q * d * r[2]) * inv, (c * f * r[0] - p * f * r[1] + p * d * r[2]) * inv,
               (-c * e * r[0] + p * e * r[1] + q * c * r[2]) * inv}};
-    return true;
+    return det != 0;
 }
 
 // J from the b_ij: cheap, and accurate enough to steer while J is well conditioned.
-LAMBDATWIST_INLINE bool newton_step(const double b[3], const Vec3& L, const double r[3], Vec3& delta,
-                                     double* conditioning = nullptr) {
-    return solve_jacobian(2 * (L[0] - b[0] * L[1]), 2 * (L[1] - b[0] * L[0]), 2 * (L[0] - b[1] * L[2]),
-                          2 * (L[2] - b[1] * L[0]), 2 * (L[1] - b[2] * L[2]), 2 * (L[2] - b[2] * L[1]), r, delta,
-                          conditioning);
+template <class T>
+LAMBDATWIST_INLINE auto newton_step(const T b[3], const V3<T>& L, const T r[3], V3<T>& delta, T* conditioning = nullptr) {
+    return solve_jacobian<T>(2 * (L[0] - b[0] * L[1]), 2 * (L[1] - b[0] * L[0]), 2 * (L[0] - b[1] * L[2]),
+                             2 * (L[2] - b[1] * L[0]), 2 * (L[1] - b[2] * L[2]), 2 * (L[2] - b[2] * L[1]), r, delta,
+                             conditioning);
 }
 
 // J from the z_ij (2 z_ij . y_i, -2 z_ij . y_j): l_i - b_ij l_j cancels for nearly parallel
@@ -109,8 +111,8 @@ LAMBDATWIST_INLINE bool newton_step(const double b[3], const Vec3& L, const doub
 LAMBDATWIST_INLINE bool newton_step_accurate(const Vec3 y[3], const Vec3& L, const double r[3], Vec3& delta) {
     const Vec3 p0 = y[0] * L[0], p1 = y[1] * L[1], p2 = y[2] * L[2];
     const Vec3 z12 = p0 - p1, z13 = p0 - p2, z23 = p1 - p2;
-    return solve_jacobian(2 * dot(z12, y[0]), -2 * dot(z12, y[1]), 2 * dot(z13, y[0]), -2 * dot(z13, y[2]),
-                          2 * dot(z23, y[1]), -2 * dot(z23, y[2]), r, delta, nullptr);
+    return solve_jacobian<double>(2 * dot(z12, y[0]), -2 * dot(z12, y[1]), 2 * dot(z13, y[0]), -2 * dot(z13, y[2]),
+                                  2 * dot(z23, y[1]), -2 * dot(z23, y[2]), r, delta, nullptr);
 }
 
 // The slow path of refine_lambda, kept out of line: it is rare, and inlined it would only

@@ -11,6 +11,7 @@
 #include "eig3x3known0.hpp"
 #include "vec3.hpp"
 #include "lambda_refine.hpp"
+#include "p3p_common.hpp"
 #include "p3p_steps.hpp"
 
 namespace lambdatwist {
@@ -34,15 +35,12 @@ const char* to_string(P3PStatus status) {
 
 namespace {
 
+using detail::inv_sqrt_near_one;
+using detail::kDegenerate;
+using detail::kParallelCosine;
 using detail::Mat3;
+using detail::quaternion_of;
 using detail::Vec3;
-
-// Relative size below which a configuration counts as exactly degenerate: distances between
-// points relative to the largest, and the sine of the triangle's angle at x1. Exact data
-// rounded to double sits near 1e-16, far below.
-constexpr double kDegenerate = 1e-12;
-// Bearings whose cosine rounds to within 4 ulp of 1 (angle below ~3e-8 rad) are parallel.
-constexpr double kParallelCosine = 1 - 4 * DBL_EPSILON;
 
 bool all_finite(const Vector3d v[3]) {
     for (int i = 0; i < 3; ++i)
@@ -66,13 +64,6 @@ struct Problem {
 void set_points(Problem& pb) {
     pb.e[0] = pb.x[0] - pb.x[1], pb.e[1] = pb.x[0] - pb.x[2], pb.e[2] = pb.x[1] - pb.x[2];
     for (int k = 0; k < 3; ++k) pb.a[k] = detail::norm2(pb.e[k]);
-}
-
-// 1/sqrt(s) for s = 1 + d: the series 1 - d/2 + 3d^2/8 (error 5|d|^3/16 < 1e-18 for
-// |d| < 1e-6) with no square root or division on the common path, the root otherwise.
-double inv_sqrt_near_one(double s) {
-    const double d = s - 1;
-    return std::fabs(d) < 1e-6 ? 1 - 0.5 * d * (1 - 0.75 * d) : 1 / std::sqrt(s);
 }
 
 // The checks are arranged so that the common case costs a few comparisons: a NaN or an
@@ -128,27 +119,6 @@ P3PStatus prepare(const Vector3d bearings[3], const Vector3d points[3], Problem&
 int argmax_abs(const Vec3& v) {
     const double a0 = std::fabs(v[0]), a1 = std::fabs(v[1]), a2 = std::fabs(v[2]);
     return (a0 >= a1 && a0 >= a2) ? 0 : (a1 >= a2 ? 1 : 2);
-}
-
-// Unit quaternion (w >= 0) of an orthonormal R: Shepperd's method without its four-way branch.
-// For a rotation, K = [[1+tr, R21-R12, R02-R20, R10-R01], [., 1+2R00-tr, R01+R10, R02+R20],
-// [., ., 1+2R11-tr, R12+R21], [., ., ., 1+2R22-tr]] (symmetric) equals 4 q q^T, so its row with
-// the largest diagonal, divided by 2 sqrt(that diagonal), is +-q with no cancellation.
-Eigen::Vector4d quaternion_of(const Mat3& R) {
-    const double tr = R(0, 0) + R(1, 1) + R(2, 2);
-    const double d0 = 1 + tr, d1 = 1 + 2 * R(0, 0) - tr, d2 = 1 + 2 * R(1, 1) - tr, d3 = 1 + 2 * R(2, 2) - tr;
-    const double k01 = R(2, 1) - R(1, 2), k02 = R(0, 2) - R(2, 0), k03 = R(1, 0) - R(0, 1);
-    const double k12 = R(0, 1) + R(1, 0), k13 = R(0, 2) + R(2, 0), k23 = R(1, 2) + R(2, 1);
-    const double K[4][4] = {{d0, k01, k02, k03}, {k01, d1, k12, k13}, {k02, k12, d2, k23}, {k03, k13, k23, d3}};
-    const int a = d0 >= d1 ? 0 : 1, b = d2 >= d3 ? 2 : 3;
-    const int k = K[a][a] >= K[b][b] ? a : b;
-    const double* row = K[k];
-    double f = 0.5 / std::sqrt(row[k]);
-    // Unit length to O(rounding of R) by one Newton step; then w >= 0.
-    const double n2 = (row[0] * row[0] + row[1] * row[1] + row[2] * row[2] + row[3] * row[3]) * (f * f);
-    f *= inv_sqrt_near_one(n2);
-    f = std::copysign(f, row[0]);
-    return Eigen::Vector4d(row[0] * f, row[1] * f, row[2] * f, row[3] * f);
 }
 
 }  // namespace

@@ -9,19 +9,23 @@ namespace lambdatwist::detail {
 
 // Eqs. (5)-(6): D1 = a23 M12 - a12 M23, D2 = a23 M13 - a13 M23, a = (a12, a13, a23),
 // b = (b12, b13, b23).
-inline void conic_matrices(const double a[3], const double b[3], Mat3& D1, Mat3& D2) {
-    const double a12 = a[0], a13 = a[1], a23 = a[2], b12 = b[0], b13 = b[1], b23 = b[2];
-    D1 = {{{a23, -a23 * b12, 0}, {-a23 * b12, a23 - a12, a12 * b23}, {0, a12 * b23, -a12}}};
-    D2 = {{{a23, 0, -a23 * b13}, {0, -a13, a13 * b23}, {-a23 * b13, a13 * b23, a23 - a13}}};
+// T: double, or F2 for two problems (lanes.hpp).
+template <class T>
+LAMBDATWIST_INLINE void conic_matrices(const T a[3], const T b[3], M3<T>& D1, M3<T>& D2) {
+    const T a12 = a[0], a13 = a[1], a23 = a[2], b12 = b[0], b13 = b[1], b23 = b[2];
+    const T z{};
+    D1 = {{{a23, -a23 * b12, z}, {-a23 * b12, a23 - a12, a12 * b23}, {z, a12 * b23, -a12}}};
+    D2 = {{{a23, z, -a23 * b13}, {z, -a13, a13 * b23}, {-a23 * b13, a13 * b23, a23 - a13}}};
 }
 
 // det(D1 + gamma D2) = -a23 (c[3] gamma^3 + c[2] gamma^2 + c[1] gamma + c[0]): Eq. (10) with
 // its c1/c2 swap corrected, expanded symbolically and divided by the common factor -a23.
 // s_ij = 1 - b_ij^2.
-inline void cubic_coefficients(const double a[3], const double b[3], double c[4]) {
-    const double a12 = a[0], a13 = a[1], a23 = a[2], b12 = b[0], b13 = b[1], b23 = b[2];
-    const double s12 = 1 - b12 * b12, s13 = 1 - b13 * b13, s23 = 1 - b23 * b23;
-    const double t123 = 2 - 2 * b12 * b13 * b23;
+template <class T>
+LAMBDATWIST_INLINE void cubic_coefficients(const T a[3], const T b[3], T c[4]) {
+    const T a12 = a[0], a13 = a[1], a23 = a[2], b12 = b[0], b13 = b[1], b23 = b[2];
+    const T s12 = 1 - b12 * b12, s13 = 1 - b13 * b13, s23 = 1 - b23 * b23;
+    const T t123 = 2 - 2 * b12 * b13 * b23;
     c[3] = a13 * (a23 * s13 - a13 * s23);
     c[2] = a12 * (a23 * s13 - 2 * a13 * s23) + a13 * (a23 * t123 - a13 * s23) - a23 * a23 * s13;
     c[1] = a12 * (a23 * t123 - a12 * s23 - 2 * a13 * s23) + a23 * (a13 * s12 - a23 * s12);

@@ -6,6 +6,8 @@
 #include <Eigen/Core>
 #include <cmath>
 
+#include "lanes.hpp"
+
 // The solver is one hot function; its helpers must be inlined into it for the compiler to keep
 // the values in registers.
 #if defined(__GNUC__) || defined(__clang__)
@@ -16,38 +18,70 @@
 
 namespace lambdatwist::detail {
 
-struct Vec3 {
-    double v[3];
-    double operator[](int i) const { return v[i]; }
-    double& operator[](int i) { return v[i]; }
+using std::copysign;
+using std::fabs;
+using std::isfinite;
+using std::sqrt;
+
+// T is double (the scalar solver) or F2 (two lanes, lanes.hpp): one definition of every
+// formula serves both.
+template <class T>
+struct V3 {
+    T v[3];
+    T operator[](int i) const { return v[i]; }
+    T& operator[](int i) { return v[i]; }
 };
+using Vec3 = V3<double>;
 
 inline Vec3 vec3(const Eigen::Vector3d& e) { return {{e(0), e(1), e(2)}}; }
 inline Eigen::Vector3d to_eigen(const Vec3& a) { return Eigen::Vector3d(a[0], a[1], a[2]); }
 
-inline Vec3 operator+(const Vec3& a, const Vec3& b) { return {{a[0] + b[0], a[1] + b[1], a[2] + b[2]}}; }
-inline Vec3 operator-(const Vec3& a, const Vec3& b) { return {{a[0] - b[0], a[1] - b[1], a[2] - b[2]}}; }
-inline Vec3 operator*(const Vec3& a, double s) { return {{a[0] * s, a[1] * s, a[2] * s}}; }
-inline Vec3 operator*(double s, const Vec3& a) { return a * s; }
-inline double dot(const Vec3& a, const Vec3& b) { return a[0] * b[0] + a[1] * b[1] + a[2] * b[2]; }
-inline double norm2(const Vec3& a) { return dot(a, a); }
-inline Vec3 cross(const Vec3& a, const Vec3& b) {
+template <class T>
+LAMBDATWIST_INLINE V3<T> operator+(const V3<T>& a, const V3<T>& b) { return {{a[0] + b[0], a[1] + b[1], a[2] + b[2]}}; }
+template <class T>
+LAMBDATWIST_INLINE V3<T> operator-(const V3<T>& a, const V3<T>& b) { return {{a[0] - b[0], a[1] - b[1], a[2] - b[2]}}; }
+template <class T, class S>
+LAMBDATWIST_INLINE V3<T> operator*(const V3<T>& a, S s) { return {{a[0] * s, a[1] * s, a[2] * s}}; }
+template <class T>
+LAMBDATWIST_INLINE V3<T> operator*(double s, const V3<T>& a) { return a * s; }
+template <class T>
+LAMBDATWIST_INLINE T dot(const V3<T>& a, const V3<T>& b) { return a[0] * b[0] + a[1] * b[1] + a[2] * b[2]; }
+template <class T>
+LAMBDATWIST_INLINE T norm2(const V3<T>& a) { return dot(a, a); }
+template <class T>
+LAMBDATWIST_INLINE V3<T> cross(const V3<T>& a, const V3<T>& b) {
     return {{a[1] * b[2] - a[2] * b[1], a[2] * b[0] - a[0] * b[2], a[0] * b[1] - a[1] * b[0]}};
 }
-inline Vec3 normalized(const Vec3& a) { return a * (1 / std::sqrt(norm2(a))); }
+template <class T>
+LAMBDATWIST_INLINE V3<T> normalized(const V3<T>& a) { return a * (1 / sqrt(norm2(a))); }
+
+// c as a T: T{} is zero for double and for a vector type, and adding a scalar broadcasts it.
+template <class T>
+LAMBDATWIST_INLINE T broadcast(double c) { return T{} + c; }
+
+// m ? a : b without a branch; the two-lane overloads (M2 masks) are in lanes.hpp.
+LAMBDATWIST_INLINE double select(bool m, double a, double b) { return m ? a : b; }
+template <class Mask, class T>
+LAMBDATWIST_INLINE V3<T> select(Mask m, const V3<T>& a, const V3<T>& b) {
+    return {{select(m, a[0], b[0]), select(m, a[1], b[1]), select(m, a[2], b[2])}};
+}
 
 // Row-major 3x3.
-struct Mat3 {
-    double m[3][3];
-    double operator()(int r, int c) const { return m[r][c]; }
-    double& operator()(int r, int c) { return m[r][c]; }
+template <class T>
+struct M3 {
+    T m[3][3];
+    T operator()(int r, int c) const { return m[r][c]; }
+    T& operator()(int r, int c) { return m[r][c]; }
 };
+using Mat3 = M3<double>;
 
-inline Vec3 operator*(const Mat3& R, const Vec3& x) {
+template <class T>
+LAMBDATWIST_INLINE V3<T> operator*(const M3<T>& R, const V3<T>& x) {
     return {{R(0, 0) * x[0] + R(0, 1) * x[1] + R(0, 2) * x[2], R(1, 0) * x[0] + R(1, 1) * x[1] + R(1, 2) * x[2],
              R(2, 0) * x[0] + R(2, 1) * x[1] + R(2, 2) * x[2]}};
 }
-inline Vec3 mul_transposed(const Mat3& R, const Vec3& x) {
+template <class T>
+LAMBDATWIST_INLINE V3<T> mul_transposed(const M3<T>& R, const V3<T>& x) {
     return {{R(0, 0) * x[0] + R(1, 0) * x[1] + R(2, 0) * x[2], R(0, 1) * x[0] + R(1, 1) * x[1] + R(2, 1) * x[2],
              R(0, 2) * x[0] + R(1, 2) * x[1] + R(2, 2) * x[2]}};
 }

@@ -3,6 +3,7 @@
 #pragma once
 
 #include <Eigen/Core>
+#include <cstdint>
 #include <vector>
 
 #include "lambdatwist/pose.hpp"
@@ -57,6 +58,18 @@ int p3p(const Eigen::Vector3d bearings[3], const Eigen::Vector3d points[3], Came
 // PoseLib-style convenience: clears and fills `output`.
 int p3p(const std::vector<Eigen::Vector3d>& bearings, const std::vector<Eigen::Vector3d>& points,
         std::vector<CameraPose>* output, P3PStatus* status = nullptr);
+
+// Many problems at once: bearings and points are 9 n doubles each (problem i's y1 y2 y3 at
+// bearings + 9 i, its x1 x2 x3 at points + 9 i). Problem i's pose k is written to
+// poses + (4 i + k) kPoseDoubles in the flat pose layout (pose.hpp), its count to counts[i],
+// its status (a P3PStatus value) to statuses[i] if statuses is not null. Returns the total
+// number of poses. Default options. Two problems per 128-bit vector (SSE2 natively,
+// wasm_simd128 in the SIMD module), with exactly the poses, counts and statuses of p3p().
+int p3p_batch(const double* bearings, const double* points, int n, double* poses, std::uint8_t* counts,
+              std::uint8_t* statuses = nullptr);
+// The same, one problem at a time through p3p(): the reference for p3p_batch.
+int p3p_batch_scalar(const double* bearings, const double* points, int n, double* poses, std::uint8_t* counts,
+                     std::uint8_t* statuses = nullptr);
 
 // The validity checks p3p applies before solving: `ok` if the input is solvable.
 P3PStatus check_p3p_input(const Eigen::Vector3d bearings[3], const Eigen::Vector3d points[3]);

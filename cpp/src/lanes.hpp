@@ -1,0 +1,57 @@
+// Two float64 lanes: the vector type of the batch solver. GCC/Clang vector extensions give the
+// arithmetic; a few intrinsics fill what they lack (sqrt). Compiles to SSE2 on x86-64,
+// wasm_simd128 with -msimd128, and to plain scalar code anywhere else (the baseline wasm).
+// Each lane rounds exactly like the scalar double code (IEEE +, -, *, /, sqrt; no FMA, since
+// every build here is compiled with -ffp-contract=off), so a lane reproduces the scalar solver
+// bit for bit when it performs the same operations.
+#pragma once
+
+#include <cmath>
+#include <cstdint>
+
+#include "portable_math.hpp"
+
+#if defined(__wasm_simd128__)
+#include <wasm_simd128.h>
+#elif defined(__SSE2__)
+#include <emmintrin.h>
+#endif
+
+namespace lambdatwist::detail {
+
+typedef double F2 __attribute__((vector_size(16)));
+typedef std::int64_t M2 __attribute__((vector_size(16)));  // lane masks: all ones or zero
+
+inline F2 splat(double a) { return F2{a, a}; }
+inline F2 lanes(double a, double b) { return F2{a, b}; }
+
+inline F2 sqrt(F2 a) {
+#if defined(__wasm_simd128__)
+    return (F2)wasm_f64x2_sqrt((v128_t)a);
+#elif defined(__SSE2__)
+    return (F2)_mm_sqrt_pd((__m128d)a);
+#else
+    return F2{std::sqrt(a[0]), std::sqrt(a[1])};
+#endif
+}
+
+// m ? a : b, per lane.
+inline F2 select(M2 m, F2 a, F2 b) { return (F2)((m & (M2)a) | (~m & (M2)b)); }
+inline M2 select(M2 m, M2 a, M2 b) { return (m & a) | (~m & b); }
+inline F2 fabs(F2 a) { return (F2)((M2)a & M2{INT64_MAX, INT64_MAX}); }
+inline F2 copysign(F2 magnitude, F2 sign) {
+    const M2 s = (M2)sign & M2{INT64_MIN, INT64_MIN};
+    return (F2)(((M2)magnitude & M2{INT64_MAX, INT64_MAX}) | s);
+}
+inline F2 rough_cbrt(F2 a) { return F2{portable_cbrt(a[0], 1), portable_cbrt(a[1], 1)}; }
+inline bool any(M2 m) { return (m[0] | m[1]) != 0; }
+inline bool all(M2 m) { return (m[0] & m[1]) != 0; }
+// 1/sqrt(s), s near 1 (the scalar inv_sqrt_near_one of p3p_common.hpp, both branches).
+inline F2 inv_sqrt_near_one(F2 s) {
+    const F2 d = s - 1;
+    return select(fabs(d) < 1e-6, 1 - 0.5 * d * (1 - 0.75 * d), 1 / sqrt(s));
+}
+// Per lane: finite (neither NaN nor an infinity).
+inline M2 isfinite(F2 a) { return fabs(a) < splat(INFINITY); }
+
+}  // namespace lambdatwist::detail

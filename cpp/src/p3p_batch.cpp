@@ -1,0 +1,381 @@
+// The batch solver: two problems per 128-bit vector of float64 (F2, lanes.hpp).
+//
+// Every lane performs exactly the operations of the scalar solver (p3p.cpp) in the same order,
+// with branches turned into per-lane selects, so it returns the same poses bit for bit; the
+// formulas themselves are the templates shared with the scalar code (vec3.hpp, cubic.hpp,
+// p3p_steps.hpp, lambda_refine.hpp). Problems the fast path does not take (bad or rescaled
+// input, an exactly vanishing cubic coefficient) go through the scalar solver whole, and the
+// rare per-solution slow paths (the double-double refinement, the depth re-check) run per lane.
+//
+// The per-solution work runs in rounds: round r refines lane 0's r-th candidate root and lane
+// 1's r-th together, so no problem waits for a whole pass over the other's roots.
+#include <cfloat>
+#include <cmath>
+#include <cstring>
+
+#include "lambda_refine.hpp"
+#include "lambdatwist/p3p.hpp"
+#include "p3p_common.hpp"
+#include "p3p_steps.hpp"
+#include "cubic.hpp"
+
+namespace lambdatwist {
+
+namespace {
+
+using namespace detail;
+using V = V3<F2>;
+using M = M3<F2>;
+
+// Lane-wise choice among three values by two exclusive masks (the third is "neither").
+LAMBDATWIST_INLINE F2 select3(M2 m0, M2 m1, F2 v0, F2 v1, F2 v2) { return select(m0, v0, select(m1, v1, v2)); }
+LAMBDATWIST_INLINE V select3(M2 m0, M2 m1, const V& v0, const V& v1, const V& v2) {
+    return select(m0, v0, select(m1, v1, v2));
+}
+
+LAMBDATWIST_INLINE V load3(const double* p, const double* q) {
+    return {{lanes(p[0], q[0]), lanes(p[1], q[1]), lanes(p[2], q[2])}};
+}
+LAMBDATWIST_INLINE Vec3 lane(const V& v, int l) { return {{v[0][l], v[1][l], v[2][l]}}; }
+LAMBDATWIST_INLINE void set_lane(V& v, int l, const Vec3& s) {
+    for (int c = 0; c < 3; ++c) v[c][l] = s[c];
+}
+
+// Outputs of one problem.
+struct Out {
+    double* poses;
+    std::uint8_t* count;
+    std::uint8_t* status;
+};
+
+void solve_scalar(const double* y9, const double* x9, const Out& out) {
+    Eigen::Vector3d y[3], x[3];
+    for (int i = 0; i < 3; ++i) {
+        y[i] = Eigen::Vector3d(y9[3 * i], y9[3 * i + 1], y9[3 * i + 2]);
+        x[i] = Eigen::Vector3d(x9[3 * i], x9[3 * i + 1], x9[3 * i + 2]);
+    }
+    CameraPose poses[4];
+    P3PStatus status;
+    const int n = p3p(y, x, poses, &status);
+    for (int k = 0; k < n; ++k) encode_pose(poses[k], out.poses + k * kPoseDoubles);
+    *out.count = static_cast<std::uint8_t>(n);
+    if (out.status) *out.status = static_cast<std::uint8_t>(status);
+}
+
+// The lanes of the scalar split_degenerate_conic (p3p_steps.hpp): the same expressions, its
+// index choices as selects. planes = 0, 1 or 2 per lane.
+LAMBDATWIST_INLINE void split_conic_lanes(const M& D0, V normals[2], M2& two_planes, M2& no_planes) {
+    const F2 m00 = D0(0, 0), m01 = D0(0, 1), m02 = D0(0, 2), m11 = D0(1, 1), m12 = D0(1, 2), m22 = D0(2, 2);
+    const F2 B00 = m11 * m22 - m12 * m12, B11 = m00 * m22 - m02 * m02, B22 = m00 * m11 - m01 * m01;
+    const F2 trace = m00 + m11 + m22;
+    const F2 minors = B00 + B11 + B22;
+    no_planes = minors > 1e-12 * trace * trace;
+    const M2 i0 = (B00 <= B11) & (B00 <= B22), i1 = ~(B00 <= B11) & (B11 <= B22);
+    const F2 Bii = select3(i0, i1, B00, B11, B22);
+    const M2 rank_one = ~(-Bii > 1e-15 * trace * trace);
+    const F2 f = 1 / sqrt(-Bii);
+    const F2 B01 = m02 * m12 - m01 * m22, B02 = m01 * m12 - m02 * m11, B12 = m01 * m02 - m00 * m12;
+    const V col = select3(i0, i1, V{{B00, B01, B02}}, V{{B01, B11, B12}}, V{{B02, B12, B22}});
+    const V p = select(rank_one, V{{F2{}, F2{}, F2{}}}, col * f);
+    const V rows[3] = {{{m00, m01 - p[2], m02 + p[1]}}, {{m01 + p[2], m11, m12 - p[0]}}, {{m02 - p[1], m12 + p[0], m22}}};
+    const F2 n0 = norm2(rows[0]), n1 = norm2(rows[1]), n2 = norm2(rows[2]);
+    const M2 r0 = (n0 >= n1) & (n0 >= n2), r1 = ~(n0 >= n1) & (n1 >= n2);
+    const V g = select3(r0, r1, rows[0], rows[1], rows[2]);
+    normals[0] = g;
+    const F2 a0 = fabs(g[0]), a1 = fabs(g[1]), a2 = fabs(g[2]);
+    const M2 c0 = (a0 >= a1) & (a0 >= a2), c1 = ~(a0 >= a1) & (a1 >= a2);
+    normals[1] = {{select3(c0, c1, rows[0][0], rows[0][1], rows[0][2]), select3(c0, c1, rows[1][0], rows[1][1], rows[1][2]),
+                   select3(c0, c1, rows[2][0], rows[2][1], rows[2][2])}};
+    two_planes = ~no_planes & ~rank_one;
+}
+
+// Candidate Lambdas (scaled onto Eq. 4, not yet refined) of one problem, in the scalar order.
+struct Candidates {
+    int n = 0;
+    Vec3 L[4];
+};
+
+// The tau quadratic of one plane for both lanes; appends each lane's valid roots.
+LAMBDATWIST_INLINE void plane_candidates(const V& n, const M& D, M2 active, const F2 b[3], F2 a_sum, Candidates cand[2]) {
+    const F2 a0 = fabs(n[0]), a1 = fabs(n[1]), a2 = fabs(n[2]);
+    const M2 k0 = (a0 >= a1) & (a0 >= a2), k1 = ~k0 & (a1 >= a2), k2 = ~k0 & ~k1;
+    const F2 nk = select3(k0, k1, n[0], n[1], n[2]);
+    active &= nk != 0;
+    if (!any(active)) return;
+    // (i, j, k) = (1, 2, 0), (0, 2, 1) or (0, 1, 2).
+    const F2 inv_nk = -1 / nk;
+    const F2 alpha = select(k0, n[1], n[0]) * inv_nk, beta = select(k2, n[1], n[2]) * inv_nk;
+    const F2 Djj = select(k2, D(1, 1), D(2, 2)), Dkk = select3(k0, k1, D(0, 0), D(1, 1), D(2, 2));
+    const F2 Djk = select3(k0, k1, D(2, 0), D(2, 1), D(1, 2)), Dkj = select3(k0, k1, D(0, 2), D(1, 2), D(2, 1));
+    const F2 Dij = select3(k0, k1, D(1, 2), D(0, 2), D(0, 1)), Dik = select3(k0, k1, D(1, 0), D(0, 1), D(0, 2));
+    const F2 Dii = select(k0, D(1, 1), D(0, 0));
+    const F2 A = Djj + beta * (2 * Djk + beta * Dkk);
+    const F2 B = Dij + alpha * Dkj + beta * (Dik + alpha * Dkk);
+    const F2 C = Dii + alpha * (2 * Dik + alpha * Dkk);
+    // real_quadratic_roots (p3p_steps.hpp), all three cases.
+    const F2 disc = B * B - A * C;
+    const M2 negative = disc < 0, zero = disc == 0;
+    const M2 none = negative & (disc < -1e-12 * (B * B + fabs(A * C)));
+    const F2 t = -B / A, h = sqrt(-disc) / A;
+    const F2 q = -(B + copysign(sqrt(disc), B));
+    const F2 roots[2] = {select(negative, t - h, select(zero, t, q / A)), select(negative, t + h, C / q)};
+    const M2 has[2] = {active & ~none, active & ~none & ~zero};
+    for (int r = 0; r < 2; ++r) {
+        const F2 tau = roots[r];
+        const F2 Lk = alpha + beta * tau;
+        const M2 ok = has[r] & (tau > 0) & (tau < DBL_MAX) & (Lk > 0);
+        if (!any(ok)) continue;
+        const F2 one = broadcast<F2>(1.0);
+        V L = {{select(k0, Lk, one), select(k0, one, select(k1, Lk, tau)), select(k2, Lk, tau)}};
+        const F2 q_sum = 2 * (L[0] * L[0] + L[1] * L[1] + L[2] * L[2]) -
+                         2 * (b[0] * L[0] * L[1] + b[1] * L[0] * L[2] + b[2] * L[1] * L[2]);
+        L = L * sqrt(a_sum / q_sum);
+        for (int l = 0; l < 2; ++l)
+            if (ok[l]) cand[l].L[cand[l].n++] = lane(L, l);
+    }
+}
+
+// The problem data the per-solution stage needs, both lanes.
+struct PairFrame {
+    V y[3], x[3];
+    F2 a[3], b[3];
+    M2 primary0, primary1, secondary0;  // primary edge 0/1/2, secondary edge 0 (else 1)
+    F2 inv_len_p, inv_a_p, inv_len_n, a_sum, xmax2, amax;
+    V G[3], x_sum;
+};
+
+// refine_lambda (lambda_refine.hpp) for both lanes in lockstep: a lane stops where the scalar
+// loop breaks, and keeps its value from then on.
+LAMBDATWIST_INLINE void refine_lanes(const PairFrame& f, M2 active, V& L, LambdaResidualT<F2>& cur) {
+    cur = lambda_residual(f.y, f.a, L);
+    F2 conditioning = broadcast<F2>(1.0);
+    const M2 present = active;
+    active &= cur.norm2 > 0;
+    for (int it = 0; it < 5 && any(active); ++it) {
+        V delta;
+        F2 cond;
+        const M2 invertible = newton_step(f.b, L, cur.r, delta, &cond);
+        conditioning = select(active, cond, conditioning);  // set before the singular-J exit, as in the scalar loop
+        active &= invertible;
+        const V next = L - delta;
+        const LambdaResidualT<F2> res = lambda_residual(f.y, f.a, next);
+        active &= res.norm2 < cur.norm2;
+        L = select(active, next, L);
+        for (int k = 0; k < 3; ++k) {
+            cur.z[k] = select(active, res.z[k], cur.z[k]);
+            cur.r[k] = select(active, res.r[k], cur.r[k]);
+        }
+        cur.norm2 = select(active, res.norm2, cur.norm2);
+        const F2 step = fabs(delta[0]) + fabs(delta[1]) + fabs(delta[2]);
+        active &= ~(step <= 1e-10 * (L[0] + L[1] + L[2])) & (cur.norm2 > 0);
+    }
+    const F2 converged = 1e-14 * f.a_sum;
+    const M2 slow = present & ((cur.norm2 > converged * converged) | ~(conditioning > 1e-5));
+    if (!any(slow)) return;
+    for (int l = 0; l < 2; ++l) {
+        if (!slow[l]) continue;
+        const Vec3 y[3] = {lane(f.y[0], l), lane(f.y[1], l), lane(f.y[2], l)};
+        const Vec3 x[3] = {lane(f.x[0], l), lane(f.x[1], l), lane(f.x[2], l)};
+        const double a[3] = {f.a[0][l], f.a[1][l], f.a[2][l]};
+        Vec3 Ll = lane(L, l);
+        LambdaResidual c;
+        refine_lambda_slow(y, x, a, converged[l], Ll, c);
+        set_lane(L, l, Ll);
+        for (int k = 0; k < 3; ++k) {
+            set_lane(cur.z[k], l, c.z[k]);
+            cur.r[k][l] = c.r[k];
+        }
+        cur.norm2[l] = c.norm2;
+    }
+}
+
+// One round of candidates (one per lane where `active`): refine, build the pose, and append it
+// to the lane's output unless it is a duplicate or fails a check.
+LAMBDATWIST_INLINE void finish_round(const PairFrame& f, M2 active, V L, const Out out[2]) {
+    LambdaResidualT<F2> res;
+    refine_lanes(f, active, L, res);
+    const F2 lambda_min = 1e-10 * (L[0] + L[1] + L[2]);
+    active &= (L[0] > lambda_min) & (L[1] > lambda_min) & (L[2] > lambda_min) & (res.norm2 <= 1e-10 * f.a_sum * f.a_sum);
+    if (!any(active)) return;
+    const V zp = select3(f.primary0, f.primary1, res.z[0], res.z[1], res.z[2]);
+    const V zs = select(f.secondary0, res.z[0], res.z[1]);
+    const F2 rp = select3(f.primary0, f.primary1, res.r[0], res.r[1], res.r[2]);
+    const V f1 = zp * (f.inv_len_p * inv_sqrt_near_one(1 + rp * f.inv_a_p));
+    V f3 = cross(zp, zs) * f.inv_len_n;
+    f3 = f3 - f1 * dot(f3, f1);
+    const F2 n3 = norm2(f3);
+    active &= fabs(n3 - 1) < 1e-3;
+    f3 = f3 * inv_sqrt_near_one(n3);
+    const V f2 = cross(f3, f1);
+    M R;
+    for (int row = 0; row < 3; ++row)
+        for (int col = 0; col < 3; ++col) R(row, col) = f1[row] * f.G[0][col] + f2[row] * f.G[1][col] + f3[row] * f.G[2][col];
+    const V t = (f.y[0] * L[0] + f.y[1] * L[1] + f.y[2] * L[2] - R * f.x_sum) * (1.0 / 3.0);
+    F2 finite = t[0] + t[1] + t[2];
+    for (int row = 0; row < 3; ++row) finite += R(row, 0) + R(row, 1) + R(row, 2);
+    active &= isfinite(finite);
+    for (int l = 0; l < 2; ++l) {
+        if (!active[l]) continue;
+        const Out& o = out[l];
+        Mat3 Rl;
+        for (int row = 0; row < 3; ++row)
+            for (int col = 0; col < 3; ++col) Rl(row, col) = R(row, col)[l];
+        const Vec3 tl = lane(t, l);
+        bool duplicate = false;
+        for (int m = 0; m < *o.count && !duplicate; ++m) {
+            const double* prev = o.poses + m * kPoseDoubles;
+            double d = 0;
+            for (int row = 0; row < 3; ++row)
+                for (int col = 0; col < 3; ++col) d += std::fabs(prev[3 * row + col] - Rl(row, col));
+            duplicate = d <= 1e-6;
+        }
+        if (duplicate) continue;
+        const Vec3 Ll = lane(L, l);
+        const double lmin = Ll[0] < Ll[1] ? (Ll[0] < Ll[2] ? Ll[0] : Ll[2]) : (Ll[1] < Ll[2] ? Ll[1] : Ll[2]);
+        const double xmax2 = f.xmax2[l];
+        if (lmin < 1e-3 * (Ll[0] + Ll[1] + Ll[2]) || xmax2 > 1e8 * f.amax[l]) {
+            bool clear = true;
+            for (int i = 0; i < 3 && clear; ++i) {
+                const Vec3 c = Rl * lane(f.x[i], l) + tl;
+                clear = dot(c, lane(f.y[i], l)) > 1e-9 * (std::sqrt(xmax2) + std::sqrt(norm2(tl)));
+            }
+            if (!clear) continue;
+        }
+        CameraPose pose;
+        for (int row = 0; row < 3; ++row)
+            for (int col = 0; col < 3; ++col) pose.R(row, col) = Rl(row, col);
+        pose.t = to_eigen(tl * 1.0);
+        pose.q = quaternion_of(Rl);
+        encode_pose(pose, o.poses + *o.count * kPoseDoubles);
+        ++*o.count;
+    }
+}
+
+// Two problems, p and q.
+void solve_pair(const double* yp, const double* xp, const double* yq, const double* xq, const Out out[2]) {
+    PairFrame f;
+    // prepare() of p3p.cpp, its common case only: every test below that fails sends the lane to
+    // the scalar solver, which then returns the exact status.
+    M2 fast = ~M2{};
+    for (int i = 0; i < 3; ++i) {
+        const V b = load3(yp + 3 * i, yq + 3 * i);
+        const F2 n2 = norm2(b);
+        fast &= (n2 > DBL_MIN) & (n2 < DBL_MAX);
+        f.y[i] = b * inv_sqrt_near_one(n2);
+        f.x[i] = load3(xp + 3 * i, xq + 3 * i);
+    }
+    const V e[3] = {f.x[0] - f.x[1], f.x[0] - f.x[2], f.x[1] - f.x[2]};
+    F2* a = f.a;
+    for (int k = 0; k < 3; ++k) a[k] = norm2(e[k]);
+    fast &= (a[0] < 1e150) & (a[1] < 1e150) & (a[2] < 1e150) & (a[0] + a[1] + a[2] > 1e-150);
+    F2* b = f.b;
+    b[0] = dot(f.y[0], f.y[1]), b[1] = dot(f.y[0], f.y[2]), b[2] = dot(f.y[1], f.y[2]);
+    fast &= ~(b[0] > kParallelCosine) & ~(b[1] > kParallelCosine) & ~(b[2] > kParallelCosine);
+    f.amax = select(a[0] > a[1], select(a[0] > a[2], a[0], a[2]), select(a[1] > a[2], a[1], a[2]));
+    const F2 amin = select(a[0] < a[1], select(a[0] < a[2], a[0], a[2]), select(a[1] < a[2], a[1], a[2]));
+    fast &= amin > kDegenerate * kDegenerate * f.amax;
+    const F2 n0 = norm2(f.x[0]), n1 = norm2(f.x[1]), n2 = norm2(f.x[2]);
+    f.xmax2 = select(n0 > n1, select(n0 > n2, n0, n2), select(n1 > n2, n1, n2));
+    fast &= amin > 1e-18 * f.xmax2;
+    fast &= norm2(cross(e[0], e[1])) > kDegenerate * kDegenerate * a[0] * a[1];
+
+    M D1, D2;
+    conic_matrices(a, b, D1, D2);
+    F2 c[4];
+    cubic_coefficients(a, b, c);
+    fast &= (c[3] != 0) & (c[0] != 0);
+    for (int l = 0; l < 2; ++l)
+        if (!fast[l]) solve_scalar(l ? yq : yp, l ? xq : xp, out[l]);
+    if (!any(fast)) return;
+
+    // The better conditioned of the cubic in gamma and the reversed one in mu = 1/gamma.
+    const M2 forward = fabs(c[3]) >= fabs(c[0]);
+    const F2 inv = 1 / select(forward, c[3], c[0]);
+    const F2 ca = select(forward, c[2], c[1]) * inv, cb = select(forward, c[1], c[2]) * inv,
+             cc = select(forward, c[0], c[3]) * inv;
+    // cubic_root_closed_form, both of its cases.
+    const DepressedCubicT<F2> dc = depress_cubic(ca, cb, cc);
+    const F2 p3 = dc.p / 3.0, half_Q = 0.5 * dc.Q;
+    const F2 disc = half_Q * half_Q + p3 * p3 * p3;
+    const M2 one_real = disc > 0;
+    F2 u;
+    if (all(one_real | ~fast)) u = depressed_root_one_real(half_Q, p3, disc);
+    else if (!any(one_real & fast)) u = depressed_root_three_real(dc.p, dc.Q, p3);
+    else u = select(one_real, depressed_root_one_real(half_Q, p3, disc), depressed_root_three_real(dc.p, dc.Q, p3));
+    const F2 root = polish_cubic_root(dc.xi + dc.sign * u, ca, cb, cc);
+    const F2 one = broadcast<F2>(1.0);
+    const F2 w1 = select(forward, one, root), w2 = select(forward, root, one);
+    const M2 quadratic_on_d1 = select(forward, fabs(w2) > 1, fabs(w1) <= 1);
+    M D0, D;
+    for (int r = 0; r < 3; ++r)
+        for (int col = 0; col < 3; ++col) {
+            D0(r, col) = w1 * D1(r, col) + w2 * D2(r, col);
+            D(r, col) = select(quadratic_on_d1, D1(r, col), D2(r, col));
+        }
+    V normals[2];
+    M2 two_planes, no_planes;
+    split_conic_lanes(D0, normals, two_planes, no_planes);
+
+    // The frames (p3p.cpp): primary = longest edge, secondary = the first other one.
+    f.primary0 = (a[0] >= a[1]) & (a[0] >= a[2]);
+    f.primary1 = ~f.primary0 & (a[1] >= a[2]);
+    f.secondary0 = ~f.primary0;
+    const V ep = select3(f.primary0, f.primary1, e[0], e[1], e[2]), es = select(f.secondary0, e[0], e[1]);
+    const V g3 = cross(ep, es);
+    const F2 area2 = norm2(g3);
+    const F2 ap = select3(f.primary0, f.primary1, a[0], a[1], a[2]);
+    f.inv_len_p = 1 / sqrt(ap);
+    f.inv_a_p = f.inv_len_p * f.inv_len_p;
+    f.inv_len_n = 1 / sqrt(area2);
+    f.G[0] = ep * f.inv_len_p;
+    f.G[2] = g3 * f.inv_len_n;
+    f.G[2] = normalized(f.G[2] - f.G[0] * dot(f.G[2], f.G[0]));
+    f.G[1] = cross(f.G[2], f.G[0]);
+    f.x_sum = f.x[0] + f.x[1] + f.x[2];
+    f.a_sum = a[0] + a[1] + a[2];
+
+    Candidates cand[2];
+    const M2 live = fast & ~no_planes;
+    plane_candidates(normals[0], D, live, b, f.a_sum, cand);
+    plane_candidates(normals[1], D, live & two_planes, b, f.a_sum, cand);
+    for (int l = 0; l < 2; ++l)
+        if (fast[l]) *out[l].count = 0;
+    const int rounds = cand[0].n > cand[1].n ? cand[0].n : cand[1].n;
+    for (int r = 0; r < rounds; ++r) {
+        const M2 active = M2{cand[0].n > r ? -1 : 0, cand[1].n > r ? -1 : 0};
+        V L;
+        for (int c = 0; c < 3; ++c) L[c] = lanes(cand[0].L[r < cand[0].n ? r : 0][c], cand[1].L[r < cand[1].n ? r : 0][c]);
+        finish_round(f, active, L, out);
+    }
+    for (int l = 0; l < 2; ++l)
+        if (fast[l] && out[l].status)
+            *out[l].status = static_cast<std::uint8_t>(*out[l].count > 0 ? P3PStatus::ok : P3PStatus::no_solution);
+}
+
+}  // namespace
+
+int p3p_batch(const double* bearings, const double* points, int n, double* poses, std::uint8_t* counts,
+              std::uint8_t* statuses) {
+    int i = 0;
+    for (; i + 1 < n; i += 2) {
+        const Out out[2] = {{poses + 4 * kPoseDoubles * i, counts + i, statuses ? statuses + i : nullptr},
+                            {poses + 4 * kPoseDoubles * (i + 1), counts + i + 1, statuses ? statuses + i + 1 : nullptr}};
+        solve_pair(bearings + 9 * i, points + 9 * i, bearings + 9 * (i + 1), points + 9 * (i + 1), out);
+    }
+    if (i < n) solve_scalar(bearings + 9 * i, points + 9 * i, {poses + 4 * kPoseDoubles * i, counts + i, statuses ? statuses + i : nullptr});
+    int total = 0;
+    for (int k = 0; k < n; ++k) total += counts[k];
+    return total;
+}
+
+int p3p_batch_scalar(const double* bearings, const double* points, int n, double* poses, std::uint8_t* counts,
+                     std::uint8_t* statuses) {
+    int total = 0;
+    for (int i = 0; i < n; ++i) {
+        solve_scalar(bearings + 9 * i, points + 9 * i, {poses + 4 * kPoseDoubles * i, counts + i, statuses ? statuses + i : nullptr});
+        total += counts[i];
+    }
+    return total;
+}
+
+}  // namespace lambdatwist

@@ -1,0 +1,116 @@
+// The two-lane batch solver against the scalar one: same counts, statuses and poses, bit for
+// bit, on every dataset and on every kind of bad input mixed into a batch.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <cstring>
+#include <limits>
+#include <vector>
+
+#include "lambdatwist/dataset.hpp"
+#include "lambdatwist/p3p.hpp"
+
+using namespace lambdatwist;
+
+namespace {
+
+struct Flat {
+    std::vector<double> y, x;
+    int n() const { return static_cast<int>(y.size() / 9); }
+    void add(const Eigen::Vector3d yy[3], const Eigen::Vector3d xx[3]) {
+        for (int i = 0; i < 3; ++i)
+            for (int c = 0; c < 3; ++c) y.push_back(yy[i](c)), x.push_back(xx[i](c));
+    }
+};
+
+struct Result {
+    std::vector<double> poses;
+    std::vector<std::uint8_t> counts, statuses;
+    int total = 0;
+};
+
+Result run(const Flat& f, bool batch) {
+    Result r;
+    const int n = f.n();
+    r.poses.assign(4 * kPoseDoubles * n, 0.0);
+    r.counts.assign(n, 99);
+    r.statuses.assign(n, 99);
+    r.total = (batch ? p3p_batch : p3p_batch_scalar)(f.y.data(), f.x.data(), n, r.poses.data(), r.counts.data(),
+                                                     r.statuses.data());
+    return r;
+}
+
+// Number of problems whose output differs in any bit.
+int mismatches(const Flat& f) {
+    const Result a = run(f, true), b = run(f, false);
+    EXPECT_EQ(a.total, b.total);
+    int bad = 0;
+    for (int i = 0; i < f.n(); ++i) {
+        const bool same = a.counts[i] == b.counts[i] && a.statuses[i] == b.statuses[i] &&
+                          std::memcmp(&a.poses[4 * kPoseDoubles * i], &b.poses[4 * kPoseDoubles * i],
+                                      sizeof(double) * kPoseDoubles * b.counts[i]) == 0;
+        bad += !same;
+    }
+    return bad;
+}
+
+}  // namespace
+
+class BatchEqualsScalar : public ::testing::TestWithParam<Dataset> {};
+
+TEST_P(BatchEqualsScalar, BitForBitOn100kSamples) {
+    Flat f;
+    for (const Sample& s : generate_samples(GetParam(), 100001, 7)) f.add(s.y, s.x);  // odd: a scalar tail
+    EXPECT_EQ(mismatches(f), 0);
+}
+
+INSTANTIATE_TEST_SUITE_P(Datasets, BatchEqualsScalar,
+                         ::testing::Values(Dataset::generic, Dataset::narrow, Dataset::near_degenerate,
+                                           Dataset::wide_depth),
+                         [](const auto& info) {
+                             std::string s = to_string(info.param);
+                             for (char& c : s)
+                                 if (c == '-') c = '_';
+                             return s;
+                         });
+
+TEST(BatchSolver, BadInputInEitherLane) {
+    const auto samples = generate_samples(Dataset::generic, 64, 3);
+    const double nan = std::numeric_limits<double>::quiet_NaN(), inf = std::numeric_limits<double>::infinity();
+    Flat f;
+    int k = 0;
+    // Each bad problem once in lane 0 and once in lane 1, next to a good one.
+    for (int variant = 0; variant < 10; ++variant)
+        for (int slot = 0; slot < 2; ++slot) {
+            for (int p = 0; p < 2; ++p) {
+                Sample s = samples[k++ % samples.size()];
+                if (p == slot) {
+                    switch (variant) {
+                        case 0: s.y[1](2) = nan; break;
+                        case 1: s.x[2](0) = inf; break;
+                        case 2: s.y[0].setZero(); break;
+                        case 3: s.y[2] = s.y[0]; break;
+                        case 4: s.x[1] = s.x[0]; break;
+                        case 5: s.x[2] = 0.25 * s.x[0] + 0.75 * s.x[1]; break;
+                        case 6: s.y[0] *= 1e-200; break;                   // rescaled bearing
+                        case 7: for (auto& x : s.x) x *= 1e160; break;       // rescaled points
+                        case 8: for (auto& x : s.x) x = x * 1e-6 + Eigen::Vector3d(1e4, 0, 0); break;
+                        case 9: s.y[1] = -s.y[1]; break;                     // no valid pose, likely
+                    }
+                }
+                f.add(s.y, s.x);
+            }
+        }
+    EXPECT_EQ(mismatches(f), 0);
+    const Result r = run(f, true);
+    for (int i = 0; i < f.n(); ++i)
+        for (int j = 0; j < 4 * kPoseDoubles * r.counts[i]; ++j) EXPECT_TRUE(std::isfinite(r.poses[4 * kPoseDoubles * i + j]));
+}
+
+TEST(BatchSolver, EmptyAndSingle) {
+    EXPECT_EQ(p3p_batch(nullptr, nullptr, 0, nullptr, nullptr), 0);
+    Flat f;
+    const Sample s = generate_samples(Dataset::generic, 1, 5)[0];
+    f.add(s.y, s.x);
+    EXPECT_EQ(mismatches(f), 0);
+}
