@@ -252,7 +252,7 @@ LAMBDATWIST_INLINE void finish_round(const PairFrame& f, M2 active, V L, const O
 }
 
 // Two problems, p and q.
-void solve_pair(const double* yp, const double* xp, const double* yq, const double* xq, const Out out[2]) {
+LAMBDATWIST_INLINE void solve_pair(const double* yp, const double* xp, const double* yq, const double* xq, const Out out[2]) {
     PairFrame f;
     // prepare() of p3p.cpp, its common case only: every test below that fails sends the lane to
     // the scalar solver, which then returns the exact status.
@@ -352,17 +352,55 @@ void solve_pair(const double* yp, const double* xp, const double* yq, const doub
             *out[l].status = static_cast<std::uint8_t>(*out[l].count > 0 ? P3PStatus::ok : P3PStatus::no_solution);
 }
 
+// The loop over pairs, compiled once per instruction set: everything it calls on the hot path is
+// inlined into it, so each copy is the whole solver in that ISA. Results are identical (no FMA).
+#define LAMBDATWIST_BATCH_LOOP(name, attributes)                                                                      \
+    attributes void name(const double* bearings, const double* points, int n, double* poses, std::uint8_t* counts,   \
+                         std::uint8_t* statuses) {                                                                   \
+        int i = 0;                                                                                                   \
+        for (; i + 1 < n; i += 2) {                                                                                  \
+            const Out out[2] = {                                                                                     \
+                {poses + 4 * kPoseDoubles * i, counts + i, statuses ? statuses + i : nullptr},                      \
+                {poses + 4 * kPoseDoubles * (i + 1), counts + i + 1, statuses ? statuses + i + 1 : nullptr}};       \
+            solve_pair(bearings + 9 * i, points + 9 * i, bearings + 9 * (i + 1), points + 9 * (i + 1), out);         \
+        }                                                                                                            \
+        if (i < n)                                                                                                   \
+            solve_scalar(bearings + 9 * i, points + 9 * i,                                                           \
+                         {poses + 4 * kPoseDoubles * i, counts + i, statuses ? statuses + i : nullptr});             \
+    }
+
+LAMBDATWIST_BATCH_LOOP(batch_loop_baseline, )
+#if defined(__x86_64__) && (defined(__GNUC__) || defined(__clang__)) && !defined(__AVX2__)
+// x86-64: SSE2 always; AVX2 (three-operand forms, one-instruction blends) where the CPU has it.
+#define LAMBDATWIST_HAVE_AVX2_LOOP 1
+LAMBDATWIST_BATCH_LOOP(batch_loop_avx2, __attribute__((target("avx2"))))
+#endif
+
 }  // namespace
+
+const char* p3p_batch_isa() {
+#ifdef LAMBDATWIST_HAVE_AVX2_LOOP
+    if (__builtin_cpu_supports("avx2")) return "avx2";
+    return "sse2";
+#elif defined(__wasm_simd128__)
+    return "wasm-simd128";
+#elif defined(__AVX2__)
+    return "avx2";
+#elif defined(__SSE2__)
+    return "sse2";
+#else
+    return "scalar";
+#endif
+}
 
 int p3p_batch(const double* bearings, const double* points, int n, double* poses, std::uint8_t* counts,
               std::uint8_t* statuses) {
-    int i = 0;
-    for (; i + 1 < n; i += 2) {
-        const Out out[2] = {{poses + 4 * kPoseDoubles * i, counts + i, statuses ? statuses + i : nullptr},
-                            {poses + 4 * kPoseDoubles * (i + 1), counts + i + 1, statuses ? statuses + i + 1 : nullptr}};
-        solve_pair(bearings + 9 * i, points + 9 * i, bearings + 9 * (i + 1), points + 9 * (i + 1), out);
-    }
-    if (i < n) solve_scalar(bearings + 9 * i, points + 9 * i, {poses + 4 * kPoseDoubles * i, counts + i, statuses ? statuses + i : nullptr});
+#ifdef LAMBDATWIST_HAVE_AVX2_LOOP
+    static const bool avx2 = __builtin_cpu_supports("avx2");
+    (avx2 ? batch_loop_avx2 : batch_loop_baseline)(bearings, points, n, poses, counts, statuses);
+#else
+    batch_loop_baseline(bearings, points, n, poses, counts, statuses);
+#endif
     int total = 0;
     for (int k = 0; k < n; ++k) total += counts[k];
     return total;

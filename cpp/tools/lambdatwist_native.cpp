@@ -26,6 +26,8 @@ const char* kUsage =
     "  generate   --dataset NAME --samples N --seed S --output FILE\n"
     "  accuracy   (--input FILE | --dataset NAME --samples N --seed S) [--json]\n"
     "  bench      (--input FILE | --dataset NAME --samples N --seed S) [--repeat K] [--json]\n"
+    "             [--path single|batch|batch-scalar]: p3p() per sample (default), p3p_batch\n"
+    "             (two problems per SIMD vector) or p3p_batch_scalar over the whole set\n"
     "  quaternion (--input FILE | --dataset NAME --samples N --seed S) [--json]\n"
     "             accuracy of both quaternion methods against the generating rotation\n"
     "  solve      (--input FILE | --dataset ...) --output FILE\n"
@@ -75,7 +77,7 @@ Args parse_args(int argc, char** argv) {
         std::exit(0);
     }
     static const char* kValued[] = {"dataset", "samples", "seed", "output", "input",
-                                    "repeat", "cubic", "quaternion", "refine", "planes"};
+                                    "repeat", "path", "cubic", "quaternion", "refine", "planes"};
     for (int i = 2; i < argc; ++i) {
         std::string a = argv[i];
         if (a == "--json") {
@@ -230,16 +232,37 @@ int cmd_bench(const Args& args) {
     const P3POptions options = options_of(args);
     const std::vector<Sample> samples = load_samples(args);
     const unsigned long long repeat = std::max<unsigned long long>(1, args.number("repeat", 5));
+    const std::string path = args.get("path", "single");
+    if (path != "single" && path != "batch" && path != "batch-scalar") fail("--path: single, batch or batch-scalar");
+    if (path != "single" && args.has("cubic") + args.has("planes") + args.has("quaternion") + args.has("refine"))
+        fail("the batch paths use the default solver options");
     std::vector<double> pass_ns;
     CameraPose poses[4];
     unsigned long long solutions = 0;
     double sink = 0;
+    // The batch paths read flat arrays: built once, outside the timer.
+    const int n = static_cast<int>(samples.size());
+    std::vector<double> y, x, out;
+    std::vector<std::uint8_t> counts;
+    if (path != "single") {
+        y.resize(9 * samples.size()), x.resize(9 * samples.size());
+        for (int i = 0; i < n; ++i)
+            for (int k = 0; k < 3; ++k)
+                for (int c = 0; c < 3; ++c) y[9 * i + 3 * k + c] = samples[i].y[k](c), x[9 * i + 3 * k + c] = samples[i].x[k](c);
+        out.resize(4 * kPoseDoubles * samples.size());
+        counts.resize(samples.size());
+    }
     for (unsigned long long pass = 0; pass < repeat; ++pass) {
         const auto t0 = std::chrono::steady_clock::now();
-        for (const Sample& s : samples) {
-            const int n = p3p(s.y, s.x, poses, options);
-            solutions += static_cast<unsigned>(n);
-            sink += poses[0].t(0);
+        if (path == "single") {
+            for (const Sample& s : samples) {
+                const int k = p3p(s.y, s.x, poses, options);
+                solutions += static_cast<unsigned>(k);
+                sink += poses[0].t(0);
+            }
+        } else {
+            solutions += (path == "batch" ? p3p_batch : p3p_batch_scalar)(y.data(), x.data(), n, out.data(), counts.data(), nullptr);
+            for (int i = 0; i < n; ++i) sink += counts[i] ? out[4 * kPoseDoubles * i + 9] : 0.0;
         }
         const auto t1 = std::chrono::steady_clock::now();
         pass_ns.push_back(std::chrono::duration<double, std::nano>(t1 - t0).count() /
@@ -254,9 +277,9 @@ int cmd_bench(const Args& args) {
                                             : 0.5 * (sorted[sorted.size() / 2 - 1] + sorted[sorted.size() / 2]);
     if (args.json) {
         std::printf(
-            "{%s\"samples\":%zu,\"repeat\":%llu,\"mean_ns\":%.2f,\"median_ns\":%.2f,\"min_ns\":%.2f,"
+            "{%s\"path\":\"%s\",\"samples\":%zu,\"repeat\":%llu,\"mean_ns\":%.2f,\"median_ns\":%.2f,\"min_ns\":%.2f,"
             "\"max_ns\":%.2f,\"mean_solutions\":%.6f,\"checksum\":%.17g}\n",
-            source_json(args).c_str(), samples.size(), repeat, mean, median, sorted.front(), sorted.back(),
+            source_json(args).c_str(), path.c_str(), samples.size(), repeat, mean, median, sorted.front(), sorted.back(),
             static_cast<double>(solutions) / static_cast<double>(samples.size() * repeat), sink);
     } else {
         std::printf("samples %zu x %llu passes\nmean    %.1f ns/solve\nmedian  %.1f ns\nmin     %.1f ns\n"

@@ -67,6 +67,9 @@ int p3p(const std::vector<Eigen::Vector3d>& bearings, const std::vector<Eigen::V
 // wasm_simd128 in the SIMD module), with exactly the poses, counts and statuses of p3p().
 int p3p_batch(const double* bearings, const double* points, int n, double* poses, std::uint8_t* counts,
               std::uint8_t* statuses = nullptr);
+// The instruction set p3p_batch runs on here: "avx2" or "sse2" (x86-64, chosen at run time),
+// "wasm-simd128", or "scalar" (no vector unit: the lanes are plain doubles).
+const char* p3p_batch_isa();
 // The same, one problem at a time through p3p(): the reference for p3p_batch.
 int p3p_batch_scalar(const double* bearings, const double* points, int n, double* poses, std::uint8_t* counts,
                      std::uint8_t* statuses = nullptr);
