@@ -26,6 +26,7 @@ namespace {
 using namespace detail;
 using V = V3<F2>;
 using M = M3<F2>;
+using detail::select;  // overloaded below for V4
 
 // Lane-wise choice among three values by two exclusive masks (the third is "neither").
 LAMBDATWIST_INLINE F2 select3(M2 m0, M2 m1, F2 v0, F2 v1, F2 v2) { return select(m0, v0, select(m1, v1, v2)); }
@@ -39,6 +40,31 @@ LAMBDATWIST_INLINE V load3(const double* p, const double* q) {
 LAMBDATWIST_INLINE Vec3 lane(const V& v, int l) { return {{v[0][l], v[1][l], v[2][l]}}; }
 LAMBDATWIST_INLINE void set_lane(V& v, int l, const Vec3& s) {
     for (int c = 0; c < 3; ++c) v[c][l] = s[c];
+}
+
+struct V4 {
+    F2 v[4];
+};
+LAMBDATWIST_INLINE V4 select(M2 m, const V4& a, const V4& b) {
+    return {{select(m, a.v[0], b.v[0]), select(m, a.v[1], b.v[1]), select(m, a.v[2], b.v[2]), select(m, a.v[3], b.v[3])}};
+}
+
+// quaternion_of (p3p_common.hpp) in lanes: its row choices as selects.
+LAMBDATWIST_INLINE V4 quaternion_lanes(const M& R) {
+    const F2 tr = R(0, 0) + R(1, 1) + R(2, 2);
+    const F2 d0 = 1 + tr, d1 = 1 + 2 * R(0, 0) - tr, d2 = 1 + 2 * R(1, 1) - tr, d3 = 1 + 2 * R(2, 2) - tr;
+    const F2 k01 = R(2, 1) - R(1, 2), k02 = R(0, 2) - R(2, 0), k03 = R(1, 0) - R(0, 1);
+    const F2 k12 = R(0, 1) + R(1, 0), k13 = R(0, 2) + R(2, 0), k23 = R(1, 2) + R(2, 1);
+    const M2 first = d0 >= d1, third = d2 >= d3;
+    const F2 Kaa = select(first, d0, d1), Kbb = select(third, d2, d3);
+    const M2 use_a = Kaa >= Kbb;
+    const V4 row = select(use_a, select(first, V4{{d0, k01, k02, k03}}, V4{{k01, d1, k12, k13}}),
+                          select(third, V4{{k02, k12, d2, k23}}, V4{{k03, k13, k23, d3}}));
+    F2 f = 0.5 / sqrt(select(use_a, Kaa, Kbb));
+    const F2 n2 = (row.v[0] * row.v[0] + row.v[1] * row.v[1] + row.v[2] * row.v[2] + row.v[3] * row.v[3]) * (f * f);
+    f *= inv_sqrt_near_one(n2);
+    f = copysign(f, row.v[0]);
+    return {{row.v[0] * f, row.v[1] * f, row.v[2] * f, row.v[3] * f}};
 }
 
 // Outputs of one problem.
@@ -161,14 +187,13 @@ LAMBDATWIST_INLINE void refine_lanes(const PairFrame& f, M2 active, V& L, Lambda
         const LambdaResidualT<F2> res = lambda_residual(f.y, f.a, next);
         active &= res.norm2 < cur.norm2;
         L = select(active, next, L);
-        for (int k = 0; k < 3; ++k) {
-            cur.z[k] = select(active, res.z[k], cur.z[k]);
-            cur.r[k] = select(active, res.r[k], cur.r[k]);
-        }
+        // The z_ij are recomputed from the final L below (the same values): not carried here.
+        for (int k = 0; k < 3; ++k) cur.r[k] = select(active, res.r[k], cur.r[k]);
         cur.norm2 = select(active, res.norm2, cur.norm2);
         const F2 step = fabs(delta[0]) + fabs(delta[1]) + fabs(delta[2]);
         active &= ~(step <= 1e-10 * (L[0] + L[1] + L[2])) & (cur.norm2 > 0);
     }
+    cur = lambda_residual(f.y, f.a, L);
     const F2 converged = 1e-14 * f.a_sum;
     const M2 slow = present & ((cur.norm2 > converged * converged) | ~(conditioning > 1e-5));
     if (!any(slow)) return;
@@ -214,19 +239,20 @@ LAMBDATWIST_INLINE void finish_round(const PairFrame& f, M2 active, V L, const O
     F2 finite = t[0] + t[1] + t[2];
     for (int row = 0; row < 3; ++row) finite += R(row, 0) + R(row, 1) + R(row, 2);
     active &= isfinite(finite);
+    if (!any(active)) return;
+    const V4 q = quaternion_lanes(R);
+    // The camera centre -R^T t, summed as encode_pose (Eigen) sums it.
+    V c;
+    for (int i = 0; i < 3; ++i) c[i] = -R(0, i) * t[0] + (-R(1, i) * t[1] + -R(2, i) * t[2]);
     for (int l = 0; l < 2; ++l) {
         if (!active[l]) continue;
         const Out& o = out[l];
-        Mat3 Rl;
-        for (int row = 0; row < 3; ++row)
-            for (int col = 0; col < 3; ++col) Rl(row, col) = R(row, col)[l];
-        const Vec3 tl = lane(t, l);
         bool duplicate = false;
         for (int m = 0; m < *o.count && !duplicate; ++m) {
             const double* prev = o.poses + m * kPoseDoubles;
             double d = 0;
             for (int row = 0; row < 3; ++row)
-                for (int col = 0; col < 3; ++col) d += std::fabs(prev[3 * row + col] - Rl(row, col));
+                for (int col = 0; col < 3; ++col) d += std::fabs(prev[3 * row + col] - R(row, col)[l]);
             duplicate = d <= 1e-6;
         }
         if (duplicate) continue;
@@ -234,19 +260,22 @@ LAMBDATWIST_INLINE void finish_round(const PairFrame& f, M2 active, V L, const O
         const double lmin = Ll[0] < Ll[1] ? (Ll[0] < Ll[2] ? Ll[0] : Ll[2]) : (Ll[1] < Ll[2] ? Ll[1] : Ll[2]);
         const double xmax2 = f.xmax2[l];
         if (lmin < 1e-3 * (Ll[0] + Ll[1] + Ll[2]) || xmax2 > 1e8 * f.amax[l]) {
+            Mat3 Rl;
+            for (int row = 0; row < 3; ++row)
+                for (int col = 0; col < 3; ++col) Rl(row, col) = R(row, col)[l];
+            const Vec3 tl = lane(t, l);
             bool clear = true;
             for (int i = 0; i < 3 && clear; ++i) {
-                const Vec3 c = Rl * lane(f.x[i], l) + tl;
-                clear = dot(c, lane(f.y[i], l)) > 1e-9 * (std::sqrt(xmax2) + std::sqrt(norm2(tl)));
+                const Vec3 ci = Rl * lane(f.x[i], l) + tl;
+                clear = dot(ci, lane(f.y[i], l)) > 1e-9 * (std::sqrt(xmax2) + std::sqrt(norm2(tl)));
             }
             if (!clear) continue;
         }
-        CameraPose pose;
+        double* p = o.poses + *o.count * kPoseDoubles;
         for (int row = 0; row < 3; ++row)
-            for (int col = 0; col < 3; ++col) pose.R(row, col) = Rl(row, col);
-        pose.t = to_eigen(tl * 1.0);
-        pose.q = quaternion_of(Rl);
-        encode_pose(pose, o.poses + *o.count * kPoseDoubles);
+            for (int col = 0; col < 3; ++col) p[3 * row + col] = R(row, col)[l];
+        for (int k = 0; k < 3; ++k) p[9 + k] = t[k][l], p[16 + k] = c[k][l];
+        for (int k = 0; k < 4; ++k) p[12 + k] = q.v[k][l];
         ++*o.count;
     }
 }
