@@ -12,13 +12,13 @@ const root = path.resolve(path.dirname(fileURLToPath(import.meta.url)), '..');
 const dist = path.join(root, 'dist');
 
 export const EXPORTS = [
-  'lt_alloc', 'lt_free', 'lt_pose_doubles', 'lt_sample_doubles', 'lt_p3p', 'lt_p3p_batch',
+  'lt_alloc', 'lt_free', 'lt_pose_doubles', 'lt_sample_doubles', 'lt_p3p', 'lt_p3p_batch', 'lt_p3p_batch_scalar',
   'lt_generator_new', 'lt_generator_next', 'lt_generator_delete',
   'lt_accuracy_new', 'lt_accuracy_add_samples', 'lt_accuracy_add_poses', 'lt_accuracy_report', 'lt_accuracy_delete',
   'lt_accuracy_count', 'lt_accuracy_errors', 'lt_fourth_points',
 ];
 
-const SOURCES = ['cpp/src/p3p.cpp', 'cpp/src/quaternion.cpp', 'cpp/src/dataset.cpp', 'cpp/src/scoring.cpp',
+const SOURCES = ['cpp/src/p3p.cpp', 'cpp/src/p3p_batch.cpp', 'cpp/src/quaternion.cpp', 'cpp/src/dataset.cpp', 'cpp/src/scoring.cpp',
   'wasm/lambdatwist_wasm.cpp'];
 
 // The native build's floating-point semantics (wasm has no fused multiply-add in any case).

@@ -51,16 +51,15 @@ LT_EXPORT std::int32_t lt_p3p(const double* problem, double* poses_out) {
 
 // n problems: bearings (9 n), points (9 n); poses_out (76 n, problem i's pose k at
 // (4 i + k) 19); counts (n bytes), statuses (n bytes). Returns the total number of poses.
+// lt_p3p_batch runs two problems per SIMD vector (p3p_batch); lt_p3p_batch_scalar one at a time
+// (p3p_batch_scalar): the same output bit for bit, kept for the benchmark's comparison.
 LT_EXPORT std::int32_t lt_p3p_batch(const double* bearings, const double* points, std::int32_t n,
                                     double* poses_out, std::uint8_t* counts, std::uint8_t* statuses) {
-    std::int32_t total = 0;
-    for (std::int32_t i = 0; i < n; ++i) {
-        const int r = solve_into(bearings + 9 * i, points + 9 * i, poses_out + 4 * kPoseDoubles * i);
-        counts[i] = static_cast<std::uint8_t>(r & 15);
-        statuses[i] = static_cast<std::uint8_t>(r >> 4);
-        total += r & 15;
-    }
-    return total;
+    return p3p_batch(bearings, points, n, poses_out, counts, statuses);
+}
+LT_EXPORT std::int32_t lt_p3p_batch_scalar(const double* bearings, const double* points, std::int32_t n,
+                                           double* poses_out, std::uint8_t* counts, std::uint8_t* statuses) {
+    return p3p_batch_scalar(bearings, points, n, poses_out, counts, statuses);
 }
 
 // Generators: a handle keeps the stream, so samples can be drawn in chunks.

@@ -35,17 +35,52 @@ inline F2 sqrt(F2 a) {
 #endif
 }
 
-// m ? a : b, per lane.
-inline F2 select(M2 m, F2 a, F2 b) { return (F2)((m & (M2)a) | (~m & (M2)b)); }
-inline M2 select(M2 m, M2 a, M2 b) { return (m & a) | (~m & b); }
-inline F2 fabs(F2 a) { return (F2)((M2)a & M2{INT64_MAX, INT64_MAX}); }
+// m ? a : b, per lane: one instruction where the target has one (wasm bitselect; the vector
+// ternary lets GCC/Clang emit blendv in the AVX2 copy of the batch loop).
+inline F2 select(M2 m, F2 a, F2 b) {
+#if defined(__wasm_simd128__)
+    return (F2)wasm_v128_bitselect((v128_t)a, (v128_t)b, (v128_t)m);
+#else
+    return m ? a : b;
+#endif
+}
+inline M2 select(M2 m, M2 a, M2 b) {
+#if defined(__wasm_simd128__)
+    return (M2)wasm_v128_bitselect((v128_t)a, (v128_t)b, (v128_t)m);
+#else
+    return m ? a : b;
+#endif
+}
+inline F2 fabs(F2 a) {
+#if defined(__wasm_simd128__)
+    return (F2)wasm_f64x2_abs((v128_t)a);
+#else
+    return (F2)((M2)a & M2{INT64_MAX, INT64_MAX});
+#endif
+}
 inline F2 copysign(F2 magnitude, F2 sign) {
     const M2 s = (M2)sign & M2{INT64_MIN, INT64_MIN};
     return (F2)(((M2)magnitude & M2{INT64_MAX, INT64_MAX}) | s);
 }
 inline F2 rough_cbrt(F2 a) { return F2{portable_cbrt(a[0], 1), portable_cbrt(a[1], 1)}; }
-inline bool any(M2 m) { return (m[0] | m[1]) != 0; }
-inline bool all(M2 m) { return (m[0] & m[1]) != 0; }
+inline bool any(M2 m) {
+#if defined(__wasm_simd128__)
+    return wasm_v128_any_true((v128_t)m);
+#elif defined(__SSE2__)
+    return _mm_movemask_pd((__m128d)m) != 0;
+#else
+    return (m[0] | m[1]) != 0;
+#endif
+}
+inline bool all(M2 m) {
+#if defined(__wasm_simd128__)
+    return wasm_i64x2_all_true((v128_t)m);
+#elif defined(__SSE2__)
+    return _mm_movemask_pd((__m128d)m) == 3;
+#else
+    return (m[0] & m[1]) != 0;
+#endif
+}
 // 1/sqrt(s), s near 1 (the scalar inv_sqrt_near_one of p3p_common.hpp, both branches).
 inline F2 inv_sqrt_near_one(F2 s) {
     const F2 d = s - 1;

@@ -398,7 +398,17 @@ LAMBDATWIST_INLINE void solve_pair(const double* yp, const double* xp, const dou
                          {poses + 4 * kPoseDoubles * i, counts + i, statuses ? statuses + i : nullptr});             \
     }
 
+#if defined(__SSE2__) || defined(__wasm_simd128__) || defined(__ARM_NEON)
 LAMBDATWIST_BATCH_LOOP(batch_loop_baseline, )
+#else
+// No vector unit (the baseline wasm module): two lanes would be two scalar streams with the
+// selects' extra work, measured slower than the scalar loop. Same results either way.
+void batch_loop_baseline(const double* bearings, const double* points, int n, double* poses, std::uint8_t* counts,
+                         std::uint8_t* statuses) {
+    for (int i = 0; i < n; ++i)
+        solve_scalar(bearings + 9 * i, points + 9 * i, {poses + 4 * kPoseDoubles * i, counts + i, statuses ? statuses + i : nullptr});
+}
+#endif
 #if defined(__x86_64__) && (defined(__GNUC__) || defined(__clang__)) && !defined(__AVX2__)
 // x86-64: SSE2 always; AVX2 (three-operand forms, one-instruction blends) where the CPU has it.
 #define LAMBDATWIST_HAVE_AVX2_LOOP 1
