@@ -30,7 +30,7 @@ const char* kUsage =
     "             (two problems per SIMD vector) or p3p_batch_scalar over the whole set\n"
     "  quaternion (--input FILE | --dataset NAME --samples N --seed S) [--json]\n"
     "             accuracy of both quaternion methods against the generating rotation\n"
-    "  solve      (--input FILE | --dataset ...) --output FILE\n"
+    "  solve      (--input FILE | --dataset ...) --output FILE [--path single|batch|batch-scalar]\n"
     "             per sample: the pose count, then 4 poses of 19 float64 (R row-major, t,\n"
     "             q w-first, centre; unused slots 0), little-endian\n"
     "\n"
@@ -202,18 +202,50 @@ int cmd_accuracy(const Args& args) {
     return 0;
 }
 
+// --path single|batch|batch-scalar (solve, bench): p3p() per sample, or a batch call over flat arrays.
+std::string path_of(const Args& args) {
+    const std::string path = args.get("path", "single");
+    if (path != "single" && path != "batch" && path != "batch-scalar") fail("--path: single, batch or batch-scalar");
+    if (path != "single" && args.has("cubic") + args.has("planes") + args.has("quaternion") + args.has("refine"))
+        fail("the batch paths use the default solver options");
+    return path;
+}
+
+// Bearings and points of every sample as the batch calls read them (9 doubles each per sample).
+void flatten(const std::vector<Sample>& samples, std::vector<double>& y, std::vector<double>& x) {
+    y.resize(9 * samples.size()), x.resize(9 * samples.size());
+    for (std::size_t i = 0; i < samples.size(); ++i)
+        for (int k = 0; k < 3; ++k)
+            for (int c = 0; c < 3; ++c) y[9 * i + 3 * k + c] = samples[i].y[k](c), x[9 * i + 3 * k + c] = samples[i].x[k](c);
+}
+
 int cmd_solve(const Args& args) {
     if (!args.has("output")) fail("solve needs --output FILE");
     const P3POptions options = options_of(args);
+    const std::string path = path_of(args);
     std::vector<double> out;
-    CameraPose poses[4];
-    for_each_sample(args, [&](const Sample& s) {
-        const int n = p3p(s.y, s.x, poses, options);
-        const std::size_t base = out.size();
-        out.resize(base + 1 + 4 * kPoseDoubles, 0.0);
-        out[base] = n;
-        for (int k = 0; k < n; ++k) encode_pose(poses[k], &out[base + 1 + k * kPoseDoubles]);
-    });
+    if (path == "single") {
+        CameraPose poses[4];
+        for_each_sample(args, [&](const Sample& s) {
+            const int n = p3p(s.y, s.x, poses, options);
+            const std::size_t base = out.size();
+            out.resize(base + 1 + 4 * kPoseDoubles, 0.0);
+            out[base] = n;
+            for (int k = 0; k < n; ++k) encode_pose(poses[k], &out[base + 1 + k * kPoseDoubles]);
+        });
+    } else {
+        const std::vector<Sample> samples = load_samples(args);
+        const int n = static_cast<int>(samples.size());
+        std::vector<double> y, x, poses(4 * kPoseDoubles * samples.size(), 0.0);
+        std::vector<std::uint8_t> counts(samples.size());
+        flatten(samples, y, x);
+        (path == "batch" ? p3p_batch : p3p_batch_scalar)(y.data(), x.data(), n, poses.data(), counts.data(), nullptr);
+        out.assign((1 + 4 * kPoseDoubles) * samples.size(), 0.0);
+        for (int i = 0; i < n; ++i) {
+            out[(1 + 4 * kPoseDoubles) * i] = counts[i];
+            std::copy_n(&poses[4 * kPoseDoubles * i], kPoseDoubles * counts[i], &out[(1 + 4 * kPoseDoubles) * i + 1]);
+        }
+    }
     std::FILE* f = std::fopen(args.get("output", "").c_str(), "wb");
     if (!f) fail("cannot open " + args.get("output", "") + " for writing");
     // Little-endian on every host.
@@ -232,10 +264,7 @@ int cmd_bench(const Args& args) {
     const P3POptions options = options_of(args);
     const std::vector<Sample> samples = load_samples(args);
     const unsigned long long repeat = std::max<unsigned long long>(1, args.number("repeat", 5));
-    const std::string path = args.get("path", "single");
-    if (path != "single" && path != "batch" && path != "batch-scalar") fail("--path: single, batch or batch-scalar");
-    if (path != "single" && args.has("cubic") + args.has("planes") + args.has("quaternion") + args.has("refine"))
-        fail("the batch paths use the default solver options");
+    const std::string path = path_of(args);
     std::vector<double> pass_ns;
     CameraPose poses[4];
     unsigned long long solutions = 0;
@@ -245,10 +274,7 @@ int cmd_bench(const Args& args) {
     std::vector<double> y, x, out;
     std::vector<std::uint8_t> counts;
     if (path != "single") {
-        y.resize(9 * samples.size()), x.resize(9 * samples.size());
-        for (int i = 0; i < n; ++i)
-            for (int k = 0; k < 3; ++k)
-                for (int c = 0; c < 3; ++c) y[9 * i + 3 * k + c] = samples[i].y[k](c), x[9 * i + 3 * k + c] = samples[i].x[k](c);
+        flatten(samples, y, x);
         out.resize(4 * kPoseDoubles * samples.size());
         counts.resize(samples.size());
     }
@@ -277,9 +303,9 @@ int cmd_bench(const Args& args) {
                                             : 0.5 * (sorted[sorted.size() / 2 - 1] + sorted[sorted.size() / 2]);
     if (args.json) {
         std::printf(
-            "{%s\"path\":\"%s\",\"samples\":%zu,\"repeat\":%llu,\"mean_ns\":%.2f,\"median_ns\":%.2f,\"min_ns\":%.2f,"
+            "{%s\"path\":\"%s\",\"isa\":\"%s\",\"samples\":%zu,\"repeat\":%llu,\"mean_ns\":%.2f,\"median_ns\":%.2f,\"min_ns\":%.2f,"
             "\"max_ns\":%.2f,\"mean_solutions\":%.6f,\"checksum\":%.17g}\n",
-            source_json(args).c_str(), path.c_str(), samples.size(), repeat, mean, median, sorted.front(), sorted.back(),
+            source_json(args).c_str(), path.c_str(), path == "batch" ? p3p_batch_isa() : "scalar", samples.size(), repeat, mean, median, sorted.front(), sorted.back(),
             static_cast<double>(solutions) / static_cast<double>(samples.size() * repeat), sink);
     } else {
         std::printf("samples %zu x %llu passes\nmean    %.1f ns/solve\nmedian  %.1f ns\nmin     %.1f ns\n"

@@ -18,17 +18,20 @@ const WARMUP = 20_000;
 const PER_SAMPLE_TIMES = 20_000;
 
 export const SOLVERS = [
-  'lt-wasm-simd-single', 'lt-wasm-simd-batch', 'lt-wasm-baseline-single', 'lt-wasm-baseline-batch', 'lt-native',
+  'lt-wasm-simd-single', 'lt-wasm-simd-batch', 'lt-wasm-simd-batch-scalar', 'lt-wasm-baseline-single',
+  'lt-wasm-baseline-batch', 'lt-native', 'lt-native-batch',
   'opencvjs-ap3p', 'opencvjs-p3p', 'opencv-ap3p', 'opencv-p3p', 'poselib-p3p',
 ] as const;
 export type SolverName = (typeof SOLVERS)[number];
 
 const LABELS: Record<SolverName, string> = {
   'lt-wasm-simd-single': 'lambdatwist wasm SIMD, single',
-  'lt-wasm-simd-batch': 'lambdatwist wasm SIMD, batch',
+  'lt-wasm-simd-batch': 'lambdatwist wasm SIMD, batch (2 lanes)',
+  'lt-wasm-simd-batch-scalar': 'lambdatwist wasm SIMD module, scalar batch',
   'lt-wasm-baseline-single': 'lambdatwist wasm baseline, single',
   'lt-wasm-baseline-batch': 'lambdatwist wasm baseline, batch',
   'lt-native': 'lambdatwist native (C++)',
+  'lt-native-batch': 'lambdatwist native (C++), batch (2 lanes)',
   'opencvjs-ap3p': 'opencv.js solvePnP AP3P (Ke), 4 pts',
   'opencvjs-p3p': 'opencv.js solvePnP P3P, 4 pts',
   'opencv-ap3p': 'OpenCV solveP3P AP3P (Ke), Python',
@@ -189,29 +192,34 @@ function lambdatwistRows(lt: LambdaTwist, simd: boolean, want: (s: SolverName) =
     progress?.(`${dataset}: ${LABELS[singleName]}`, repeat + 1, repeat + 1);
     rows.push(scoredRow(lt, singleName, dataset, samples, poses, counts, passes, 'solveP3PInto per problem, from JS', times));
   }
-  if (want(batchName)) {
+  const batches: [SolverName, boolean][] = [[batchName, false]];
+  if (simd) batches.push(['lt-wasm-simd-batch-scalar', true]);
+  for (const [name, scalar] of batches) {
+    if (!want(name)) continue;
     const chunk = 10_000;
     const result = createBatchResult(chunk);
     const poses = new Float64Array(PROBLEM_POSES * n);
     const counts = new Uint8Array(n);
     const passes: number[] = [];
-    lt.solveP3PBatch(bearings.subarray(0, 9 * Math.min(n, chunk)), points.subarray(0, 9 * Math.min(n, chunk)), result);  // warm-up
+    const options = { scalar };
+    lt.solveP3PBatch(bearings.subarray(0, 9 * Math.min(n, chunk)), points.subarray(0, 9 * Math.min(n, chunk)), result, options);  // warm-up
     for (let k = 0; k < repeat; ++k) {
       const t0 = performance.now();
       for (let i = 0; i < n; i += chunk) {
         const m = Math.min(chunk, n - i);
-        lt.solveP3PBatch(bearings.subarray(9 * i, 9 * (i + m)), points.subarray(9 * i, 9 * (i + m)), result);
+        lt.solveP3PBatch(bearings.subarray(9 * i, 9 * (i + m)), points.subarray(9 * i, 9 * (i + m)), result, options);
       }
       passes.push(((performance.now() - t0) * 1e6) / n);
-      progress?.(`${dataset}: ${LABELS[batchName]}`, k + 1, repeat);
+      progress?.(`${dataset}: ${LABELS[name]}`, k + 1, repeat);
     }
     for (let i = 0; i < n; i += chunk) {  // untimed: collect the poses for scoring
       const m = Math.min(chunk, n - i);
-      lt.solveP3PBatch(bearings.subarray(9 * i, 9 * (i + m)), points.subarray(9 * i, 9 * (i + m)), result);
+      lt.solveP3PBatch(bearings.subarray(9 * i, 9 * (i + m)), points.subarray(9 * i, 9 * (i + m)), result, options);
       poses.set(result.poses.subarray(0, PROBLEM_POSES * m), PROBLEM_POSES * i);
       counts.set(result.counts.subarray(0, m), i);
     }
-    rows.push(scoredRow(lt, batchName, dataset, samples, poses, counts, passes, `solveP3PBatch, ${chunk} per call`));
+    const how = scalar ? 'one problem at a time' : simd ? 'two problems per SIMD vector' : 'scalar loop (no SIMD)';
+    rows.push(scoredRow(lt, name, dataset, samples, poses, counts, passes, `solveP3PBatch, ${chunk} per call, ${how}`));
   }
   return rows;
 }
@@ -231,13 +239,15 @@ function readF64(file: string): Float64Array {
   return out;
 }
 
-function nativeRow(lt: LambdaTwist, dataset: string, samples: Float64Array, file: string, work: string, repeat: number): BenchRow {
+function nativeRow(lt: LambdaTwist, solver: 'lt-native' | 'lt-native-batch', dataset: string, samples: Float64Array,
+  file: string, work: string, repeat: number): BenchRow {
   const tool = nativeTool();
   const n = samples.length / SAMPLE_DOUBLES;
-  if (!tool) return emptyRow('lt-native', dataset, n, 'not built (npm run build:native)');
+  if (!tool) return emptyRow(solver, dataset, n, 'not built (npm run build:native)');
+  const pathArgs = ['--path', solver === 'lt-native' ? 'single' : 'batch'];
   const out = path.join(work, 'native.poses');
-  const s = spawnSync(tool, ['solve', '--input', file, '--output', out], { encoding: 'utf8' });
-  if (s.status !== 0) return emptyRow('lt-native', dataset, n, `solve failed: ${s.stderr.trim()}`);
+  const s = spawnSync(tool, ['solve', '--input', file, '--output', out, ...pathArgs], { encoding: 'utf8' });
+  if (s.status !== 0) return emptyRow(solver, dataset, n, `solve failed: ${s.stderr.trim()}`);
   const raw = readF64(out);
   const per = 1 + PROBLEM_POSES;
   const poses = new Float64Array(PROBLEM_POSES * n);
@@ -246,10 +256,11 @@ function nativeRow(lt: LambdaTwist, dataset: string, samples: Float64Array, file
     counts[i] = raw[per * i];
     poses.set(raw.subarray(per * i + 1, per * (i + 1)), PROBLEM_POSES * i);
   }
-  const b = spawnSync(tool, ['bench', '--input', file, '--repeat', String(repeat), '--json'], { encoding: 'utf8' });
-  if (b.status !== 0) return emptyRow('lt-native', dataset, n, `bench failed: ${b.stderr.trim()}`);
+  const b = spawnSync(tool, ['bench', '--input', file, '--repeat', String(repeat), '--json', ...pathArgs], { encoding: 'utf8' });
+  if (b.status !== 0) return emptyRow(solver, dataset, n, `bench failed: ${b.stderr.trim()}`);
   const t = JSON.parse(b.stdout);
-  const row = scoredRow(lt, 'lt-native', dataset, samples, poses, counts, [], 'lambdatwist-native bench on the same file');
+  const how = solver === 'lt-native' ? 'p3p() per problem' : `p3p_batch (${t.isa ?? '?'})`;
+  const row = scoredRow(lt, solver, dataset, samples, poses, counts, [], `lambdatwist-native bench on the same file, ${how}`);
   Object.assign(row, { mean_ns: t.mean_ns, median_ns: t.median_ns, min_ns: t.min_ns, max_ns: t.max_ns });
   return row;
 }
@@ -426,7 +437,9 @@ export async function runBench(options: BenchOptions, getSamples: (dataset: Data
       const ds = options.input ? `input ${path.basename(options.input)}` : name;
       result.rows.push(...lambdatwistRows(lt, true, want, ds, samples, options.repeat, progress));
       result.rows.push(...lambdatwistRows(base, false, want, ds, samples, options.repeat, progress));
-      if (want('lt-native')) result.rows.push(nativeRow(lt, ds, samples, file, work, options.repeat));
+      for (const s of ['lt-native', 'lt-native-batch'] as const) {
+        if (want(s)) result.rows.push(nativeRow(lt, s, ds, samples, file, work, options.repeat));
+      }
       for (const s of ['opencvjs-ap3p', 'opencvjs-p3p'] as const) {
         if (!want(s)) continue;
         if (typeof cv === 'string') result.rows.push(emptyRow(s, ds, peerN, cv));

@@ -2,7 +2,7 @@
 // Convention: lambda * y = R * x + t (x world point, y unit bearing); R row-major; q = (w, x, y, z).
 export { init, createBatchResult, POSE_DOUBLES, POSE_R, POSE_T, POSE_Q, POSE_CENTER, P3P_STATUS } from './solver.js';
 export type {
-  LambdaTwist, InitOptions, Pose, P3PStatus, Intrinsics, Points2, Points3, Batch, BatchResult, AccuracyReport,
+  LambdaTwist, InitOptions, Pose, P3PStatus, Intrinsics, Points2, Points3, Batch, BatchOptions, BatchResult, AccuracyReport,
   SampleStream, AccuracyRun,
 } from './solver.js';
 export { LambdaTwistError } from './errors.js';

@@ -13,6 +13,7 @@ export interface WasmExports {
   lt_sample_doubles(): number;
   lt_p3p(problem: number, poses: number): number;
   lt_p3p_batch(bearings: number, points: number, n: number, poses: number, counts: number, status: number): number;
+  lt_p3p_batch_scalar(bearings: number, points: number, n: number, poses: number, counts: number, status: number): number;
   lt_generator_new(dataset: number, seedLo: number, seedHi: number): number;
   lt_generator_next(gen: number, n: number, out: number): void;
   lt_generator_delete(gen: number): void;

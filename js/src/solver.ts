@@ -52,6 +52,16 @@ export type Points3 = ArrayLike<number> | readonly [ArrayLike<number>, ArrayLike
 /** Three 2-vectors (pixels): [[u, v], [u, v], [u, v]] or a flat array of 6 numbers. */
 export type Points2 = ArrayLike<number> | readonly [ArrayLike<number>, ArrayLike<number>, ArrayLike<number>];
 
+/** How a batch is solved. */
+export interface BatchOptions {
+  /**
+   * false (default): two problems per SIMD vector (the C++ core's p3p_batch). true: one at a
+   * time through the scalar solver. Both return the same poses bit for bit; the scalar path is
+   * there for comparisons. In the baseline (non-SIMD) module both are the scalar loop.
+   */
+  scalar?: boolean;
+}
+
 /** Results of a batch, in caller-reusable flat arrays. */
 export interface BatchResult {
   /** Number of problems this result has room for. */
@@ -168,14 +178,14 @@ export interface LambdaTwist {
    * N problems: bearings and points 9 N values each. Never throws for a bad problem: its
    * status says why it has no pose. Results go into `out` (reused) or a new BatchResult.
    */
-  solveP3PBatch(bearings: Float64Array, points: Float64Array, out?: BatchResult): BatchResult;
+  solveP3PBatch(bearings: Float64Array, points: Float64Array, out?: BatchResult, options?: BatchOptions): BatchResult;
   /**
    * A batch that lives in the module's memory: write problems into `bearings` and `points`
    * in place, call solveBatch, read results in place: no copy either way.
    */
   createBatch(capacity: number): Batch;
   /** Solves the first n (default: capacity) problems of a batch; returns the number of poses. */
-  solveBatch(batch: Batch, n?: number): number;
+  solveBatch(batch: Batch, n?: number, options?: BatchOptions): number;
   /** n samples of a dataset (30 float64 each), identical to lambdatwist-native generate. */
   generate(dataset: DatasetName, n: number, seed: number | bigint): Float64Array;
   createSampleStream(dataset: DatasetName, seed: number | bigint): SampleStream;
@@ -259,9 +269,9 @@ class ModuleBatch implements Batch {
   get counts() { return this.views().counts; }
   get status() { return this.views().status; }
 
-  solve(n: number): number {
+  solve(n: number, scalar = false): number {
     const v = this.views();
-    this.total = this.wasm.lt_p3p_batch(v.bearings.byteOffset, v.points.byteOffset, n, v.poses.byteOffset,
+    this.total = (scalar ? this.wasm.lt_p3p_batch_scalar : this.wasm.lt_p3p_batch)(v.bearings.byteOffset, v.points.byteOffset, n, v.poses.byteOffset,
       v.counts.byteOffset, v.status.byteOffset);
     this.size = n;
     return this.total;
@@ -444,7 +454,7 @@ class Solver implements LambdaTwist {
     return n;
   }
 
-  solveP3PBatch(bearings: Float64Array, points: Float64Array, out?: BatchResult): BatchResult {
+  solveP3PBatch(bearings: Float64Array, points: Float64Array, out?: BatchResult, options: BatchOptions = {}): BatchResult {
     this.live();
     if (!(bearings instanceof Float64Array) || !(points instanceof Float64Array)) {
       throw new LambdaTwistError('INVALID_ARGUMENT', 'bearings and points must be Float64Arrays');
@@ -467,7 +477,7 @@ class Solver implements LambdaTwist {
     const batch = this.scratch;
     batch.bearings.set(bearings);
     batch.points.set(points);
-    result.total = batch.solve(n);
+    result.total = batch.solve(n, options?.scalar === true);
     result.size = n;
     result.poses.set(batch.poses.subarray(0, n * PROBLEM_POSES));
     result.counts.set(batch.counts.subarray(0, n));
@@ -483,7 +493,7 @@ class Solver implements LambdaTwist {
     return new ModuleBatch(this, this.wasm, capacity);
   }
 
-  solveBatch(batch: Batch, n: number = batch.capacity): number {
+  solveBatch(batch: Batch, n: number = batch.capacity, options: BatchOptions = {}): number {
     this.live();
     if (!(batch instanceof ModuleBatch) || batch.owner !== this) {
       throw new LambdaTwistError('INVALID_ARGUMENT', 'the batch was not created by this solver');
@@ -491,7 +501,7 @@ class Solver implements LambdaTwist {
     if (!Number.isSafeInteger(n) || n < 0 || n > batch.capacity) {
       throw new LambdaTwistError('WRONG_LENGTH', `n must be an integer in [0, ${batch.capacity}], got ${n}`);
     }
-    return batch.solve(n);
+    return batch.solve(n, options?.scalar === true);
   }
 
   /** @internal */
