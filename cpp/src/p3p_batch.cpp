@@ -214,13 +214,23 @@ LAMBDATWIST_INLINE void refine_lanes(const PairFrame& f, M2 active, V& L, Lambda
     }
 }
 
+// The poses a pair of problems has kept so far, lane by lane (round r's R at lane l is
+// problem l's r-th candidate's).
+struct Kept {
+    M R[4];
+    M2 kept[4];
+    int rounds = 0;
+};
+
 // One round of candidates (one per lane where `active`): refine, build the pose, and append it
 // to the lane's output unless it is a duplicate or fails a check.
-LAMBDATWIST_INLINE void finish_round(const PairFrame& f, M2 active, V L, const Out out[2]) {
+LAMBDATWIST_INLINE void finish_round(const PairFrame& f, M2 active, V L, const Out out[2], Kept& kept) {
     LambdaResidualT<F2> res;
     refine_lanes(f, active, L, res);
     const F2 lambda_min = 1e-10 * (L[0] + L[1] + L[2]);
     active &= (L[0] > lambda_min) & (L[1] > lambda_min) & (L[2] > lambda_min) & (res.norm2 <= 1e-10 * f.a_sum * f.a_sum);
+    const int round = kept.rounds++;
+    kept.kept[round] = M2{};
     if (!any(active)) return;
     const V zp = select3(f.primary0, f.primary1, res.z[0], res.z[1], res.z[2]);
     const V zs = select(f.secondary0, res.z[0], res.z[1]);
@@ -232,13 +242,43 @@ LAMBDATWIST_INLINE void finish_round(const PairFrame& f, M2 active, V L, const O
     active &= fabs(n3 - 1) < 1e-3;
     f3 = f3 * inv_sqrt_near_one(n3);
     const V f2 = cross(f3, f1);
-    M R;
+    M& R = kept.R[round];
     for (int row = 0; row < 3; ++row)
         for (int col = 0; col < 3; ++col) R(row, col) = f1[row] * f.G[0][col] + f2[row] * f.G[1][col] + f3[row] * f.G[2][col];
     const V t = (f.y[0] * L[0] + f.y[1] * L[1] + f.y[2] * L[2] - R * f.x_sum) * (1.0 / 3.0);
     F2 finite = t[0] + t[1] + t[2];
     for (int row = 0; row < 3; ++row) finite += R(row, 0) + R(row, 1) + R(row, 2);
     active &= isfinite(finite);
+    // Duplicates of a pose the lane kept in an earlier round (the scalar check, both lanes at once).
+    for (int k = 0; k < round; ++k) {
+        if (!any(kept.kept[k] & active)) continue;
+        F2 d{};
+        for (int row = 0; row < 3; ++row)
+            for (int col = 0; col < 3; ++col) d += fabs(kept.R[k](row, col) - R(row, col));
+        active &= ~(kept.kept[k] & (d <= 1e-6));
+    }
+    if (!any(active)) return;
+    // Near-boundary solutions and scenes far from the origin: the depth re-check of p3p.cpp, per
+    // lane (rare).
+    const F2 lmin = select(L[0] < L[1], select(L[0] < L[2], L[0], L[2]), select(L[1] < L[2], L[1], L[2]));
+    const M2 recheck = active & ((lmin < 1e-3 * (L[0] + L[1] + L[2])) | (f.xmax2 > 1e8 * f.amax));
+    if (any(recheck)) {
+        for (int l = 0; l < 2; ++l) {
+            if (!recheck[l]) continue;
+            Mat3 Rl;
+            for (int row = 0; row < 3; ++row)
+                for (int col = 0; col < 3; ++col) Rl(row, col) = R(row, col)[l];
+            const Vec3 tl = lane(t, l);
+            const double xmax2 = f.xmax2[l];
+            bool clear = true;
+            for (int i = 0; i < 3 && clear; ++i) {
+                const Vec3 ci = Rl * lane(f.x[i], l) + tl;
+                clear = dot(ci, lane(f.y[i], l)) > 1e-9 * (std::sqrt(xmax2) + std::sqrt(norm2(tl)));
+            }
+            if (!clear) active[l] = 0;
+        }
+    }
+    kept.kept[round] = active;
     if (!any(active)) return;
     const V4 q = quaternion_lanes(R);
     // The camera centre -R^T t, summed as encode_pose (Eigen) sums it.
@@ -247,30 +287,6 @@ LAMBDATWIST_INLINE void finish_round(const PairFrame& f, M2 active, V L, const O
     for (int l = 0; l < 2; ++l) {
         if (!active[l]) continue;
         const Out& o = out[l];
-        bool duplicate = false;
-        for (int m = 0; m < *o.count && !duplicate; ++m) {
-            const double* prev = o.poses + m * kPoseDoubles;
-            double d = 0;
-            for (int row = 0; row < 3; ++row)
-                for (int col = 0; col < 3; ++col) d += std::fabs(prev[3 * row + col] - R(row, col)[l]);
-            duplicate = d <= 1e-6;
-        }
-        if (duplicate) continue;
-        const Vec3 Ll = lane(L, l);
-        const double lmin = Ll[0] < Ll[1] ? (Ll[0] < Ll[2] ? Ll[0] : Ll[2]) : (Ll[1] < Ll[2] ? Ll[1] : Ll[2]);
-        const double xmax2 = f.xmax2[l];
-        if (lmin < 1e-3 * (Ll[0] + Ll[1] + Ll[2]) || xmax2 > 1e8 * f.amax[l]) {
-            Mat3 Rl;
-            for (int row = 0; row < 3; ++row)
-                for (int col = 0; col < 3; ++col) Rl(row, col) = R(row, col)[l];
-            const Vec3 tl = lane(t, l);
-            bool clear = true;
-            for (int i = 0; i < 3 && clear; ++i) {
-                const Vec3 ci = Rl * lane(f.x[i], l) + tl;
-                clear = dot(ci, lane(f.y[i], l)) > 1e-9 * (std::sqrt(xmax2) + std::sqrt(norm2(tl)));
-            }
-            if (!clear) continue;
-        }
         double* p = o.poses + *o.count * kPoseDoubles;
         for (int row = 0; row < 3; ++row)
             for (int col = 0; col < 3; ++col) p[3 * row + col] = R(row, col)[l];
@@ -370,11 +386,12 @@ LAMBDATWIST_INLINE void solve_pair(const double* yp, const double* xp, const dou
     for (int l = 0; l < 2; ++l)
         if (fast[l]) *out[l].count = 0;
     const int rounds = cand[0].n > cand[1].n ? cand[0].n : cand[1].n;
+    Kept kept;
     for (int r = 0; r < rounds; ++r) {
         const M2 active = M2{cand[0].n > r ? -1 : 0, cand[1].n > r ? -1 : 0};
         V L;
         for (int c = 0; c < 3; ++c) L[c] = lanes(cand[0].L[r < cand[0].n ? r : 0][c], cand[1].L[r < cand[1].n ? r : 0][c]);
-        finish_round(f, active, L, out);
+        finish_round(f, active, L, out, kept);
     }
     for (int l = 0; l < 2; ++l)
         if (fast[l] && out[l].status)
