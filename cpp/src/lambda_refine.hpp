@@ -86,12 +86,23 @@ LAMBDATWIST_INLINE double dd_residual(const Vec3& yi, const Vec3& yj, double li,
 //         [      0        l2 - b23 l3  l3 - b23 l2  ]      [ 0  e  f ]
 // (z_ij . y_i = l_i - b_ij l_j for unit bearings; J only steers, r decides). Returns
 // det(J) != 0 (false: J singular, delta meaningless); per lane for T = F2.
+// The two terms of det J = pde + qcf, kept from the last step taken: |det| relative to them
+// (near 0 when they cancel) says how nearly singular J is. Computed once, after the loop.
 template <class T>
-LAMBDATWIST_INLINE auto solve_jacobian(T p, T q, T c, T d, T e, T f, const T r[3], V3<T>& delta, T* conditioning) {
+struct JacobianTerms {
+    T pde, qcf;
+};
+template <class T>
+LAMBDATWIST_INLINE T conditioning(const JacobianTerms<T>& j) {
+    return fabs(j.pde + j.qcf) / (fabs(j.pde) + fabs(j.qcf));
+}
+
+template <class T>
+LAMBDATWIST_INLINE auto solve_jacobian(T p, T q, T c, T d, T e, T f, const T r[3], V3<T>& delta,
+                                       JacobianTerms<T>* terms) {
     const T pde = p * d * e, qcf = q * c * f;
     const T det = pde + qcf;
-    // |det| relative to its two terms: near 0 when J is nearly singular (cancellation).
-    if (conditioning) *conditioning = fabs(det) / (fabs(pde) + fabs(qcf));
+    if (terms) *terms = {pde, qcf};
     const T inv = 1 / det;  // J^{-1} = adj(J) / det(J), signs folded in
     delta = {{(d * e * r[0] + q * f * r[1] - q * d * r[2]) * inv, (c * f * r[0] - p * f * r[1] + p * d * r[2]) * inv,
               (-c * e * r[0] + p * e * r[1] + q * c * r[2]) * inv}};
@@ -100,10 +111,11 @@ LAMBDATWIST_INLINE auto solve_jacobian(T p, T q, T c, T d, T e, T f, const T r[3
 
 // J from the b_ij: cheap, and accurate enough to steer while J is well conditioned.
 template <class T>
-LAMBDATWIST_INLINE auto newton_step(const T b[3], const V3<T>& L, const T r[3], V3<T>& delta, T* conditioning = nullptr) {
+LAMBDATWIST_INLINE auto newton_step(const T b[3], const V3<T>& L, const T r[3], V3<T>& delta,
+                                    JacobianTerms<T>* terms = nullptr) {
     return solve_jacobian<T>(2 * (L[0] - b[0] * L[1]), 2 * (L[1] - b[0] * L[0]), 2 * (L[0] - b[1] * L[2]),
                              2 * (L[2] - b[1] * L[0]), 2 * (L[1] - b[2] * L[2]), 2 * (L[2] - b[2] * L[1]), r, delta,
-                             conditioning);
+                             terms);
 }
 
 // J from the z_ij (2 z_ij . y_i, -2 z_ij . y_j): l_i - b_ij l_j cancels for nearly parallel
@@ -178,9 +190,9 @@ LAMBDATWIST_INLINE void refine_lambda(const Vec3 y[3], const Vec3 x[3], const do
                                       int max_steps, LambdaResidual& cur) {
     cur = lambda_residual(y, a, L);
     Vec3 delta;
-    double conditioning = 1;
+    JacobianTerms<double> terms = {1, 0};  // conditioning 1 until a step is taken
     for (int it = 0; it < max_steps && cur.norm2 > 0; ++it) {
-        if (!newton_step(b, L, cur.r, delta, &conditioning)) break;
+        if (!newton_step(b, L, cur.r, delta, &terms)) break;
         const Vec3 next = L - delta;
         const LambdaResidual res = lambda_residual(y, a, next);
         if (!(res.norm2 < cur.norm2)) break;
@@ -192,7 +204,7 @@ LAMBDATWIST_INLINE void refine_lambda(const Vec3 y[3], const Vec3 x[3], const do
     if (max_steps <= 0) return;
     const double a_sum = a[0] + a[1] + a[2];
     const double converged = 1e-14 * a_sum;
-    if (!(cur.norm2 > converged * converged) && conditioning > 1e-5) return;
+    if (!(cur.norm2 > converged * converged) && conditioning(terms) > 1e-5) return;
 
     refine_lambda_slow(y, x, a, converged, L, cur);
 }

@@ -81,10 +81,14 @@ inline bool all(M2 m) {
     return (m[0] & m[1]) != 0;
 #endif
 }
-// 1/sqrt(s), s near 1 (the scalar inv_sqrt_near_one of p3p_common.hpp, both branches).
+// 1/sqrt(s), s near 1: the scalar inv_sqrt_near_one of p3p_common.hpp, per lane.
+// The root and division only when a lane needs them (rare: unit-length input is the rule).
 inline F2 inv_sqrt_near_one(F2 s) {
     const F2 d = s - 1;
-    return select(fabs(d) < 1e-6, 1 - 0.5 * d * (1 - 0.75 * d), 1 / sqrt(s));
+    const M2 near = fabs(d) < 1e-6;
+    const F2 series = 1 - 0.5 * d * (1 - 0.75 * d);
+    if (all(near)) return series;
+    return select(near, series, 1 / sqrt(s));
 }
 // Per lane: finite (neither NaN nor an infinity).
 inline M2 isfinite(F2 a) { return fabs(a) < splat(INFINITY); }

@@ -174,28 +174,36 @@ struct PairFrame {
 // loop breaks, and keeps its value from then on.
 LAMBDATWIST_INLINE void refine_lanes(const PairFrame& f, M2 active, V& L, LambdaResidualT<F2>& cur) {
     cur = lambda_residual(f.y, f.a, L);
-    F2 conditioning = broadcast<F2>(1.0);
+    JacobianTerms<F2> terms = {broadcast<F2>(1.0), F2{}};
     const M2 present = active;
     active &= cur.norm2 > 0;
     for (int it = 0; it < 5 && any(active); ++it) {
         V delta;
-        F2 cond;
-        const M2 invertible = newton_step(f.b, L, cur.r, delta, &cond);
-        conditioning = select(active, cond, conditioning);  // set before the singular-J exit, as in the scalar loop
-        active &= invertible;
+        JacobianTerms<F2> step_terms;
+        const M2 invertible = newton_step(f.b, L, cur.r, delta, &step_terms);
         const V next = L - delta;
         const LambdaResidualT<F2> res = lambda_residual(f.y, f.a, next);
-        active &= res.norm2 < cur.norm2;
-        L = select(active, next, L);
-        // The z_ij are recomputed from the final L below (the same values): not carried here.
-        for (int k = 0; k < 3; ++k) cur.r[k] = select(active, res.r[k], cur.r[k]);
-        cur.norm2 = select(active, res.norm2, cur.norm2);
+        const M2 accept = active & invertible & (res.norm2 < cur.norm2);
+        if (all(accept)) {  // the common case: no blends
+            terms = step_terms;
+            L = next;
+            for (int k = 0; k < 3; ++k) cur.r[k] = res.r[k];
+            cur.norm2 = res.norm2;
+        } else {
+            // Kept before the singular-J exit, as in the scalar loop.
+            terms = {select(active, step_terms.pde, terms.pde), select(active, step_terms.qcf, terms.qcf)};
+            L = select(accept, next, L);
+            // The z_ij are recomputed from the final L below (the same values): not carried here.
+            for (int k = 0; k < 3; ++k) cur.r[k] = select(accept, res.r[k], cur.r[k]);
+            cur.norm2 = select(accept, res.norm2, cur.norm2);
+        }
+        active = accept;
         const F2 step = fabs(delta[0]) + fabs(delta[1]) + fabs(delta[2]);
         active &= ~(step <= 1e-10 * (L[0] + L[1] + L[2])) & (cur.norm2 > 0);
     }
     cur = lambda_residual(f.y, f.a, L);
     const F2 converged = 1e-14 * f.a_sum;
-    const M2 slow = present & ((cur.norm2 > converged * converged) | ~(conditioning > 1e-5));
+    const M2 slow = present & ((cur.norm2 > converged * converged) | ~(conditioning(terms) > 1e-5));
     if (!any(slow)) return;
     for (int l = 0; l < 2; ++l) {
         if (!slow[l]) continue;
@@ -385,7 +393,11 @@ LAMBDATWIST_INLINE void solve_pair(const double* yp, const double* xp, const dou
     plane_candidates(normals[1], D, live & two_planes, b, f.a_sum, cand);
     for (int l = 0; l < 2; ++l)
         if (fast[l]) *out[l].count = 0;
+#ifdef LT_EXPERIMENT
+    const int rounds = 0;
+#else
     const int rounds = cand[0].n > cand[1].n ? cand[0].n : cand[1].n;
+#endif
     Kept kept;
     for (int r = 0; r < rounds; ++r) {
         const M2 active = M2{cand[0].n > r ? -1 : 0, cand[1].n > r ? -1 : 0};
@@ -426,7 +438,7 @@ void batch_loop_baseline(const double* bearings, const double* points, int n, do
         solve_scalar(bearings + 9 * i, points + 9 * i, {poses + 4 * kPoseDoubles * i, counts + i, statuses ? statuses + i : nullptr});
 }
 #endif
-#if defined(__x86_64__) && (defined(__GNUC__) || defined(__clang__)) && !defined(__AVX2__)
+#if defined(__x86_64__) && (defined(__GNUC__) || defined(__clang__)) && !defined(__AVX2__) && !defined(LAMBDATWIST_NO_AVX2)
 // x86-64: SSE2 always; AVX2 (three-operand forms, one-instruction blends) where the CPU has it.
 #define LAMBDATWIST_HAVE_AVX2_LOOP 1
 LAMBDATWIST_BATCH_LOOP(batch_loop_avx2, __attribute__((target("avx2"))))
