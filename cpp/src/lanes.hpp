@@ -17,15 +17,21 @@
 #include <emmintrin.h>
 #endif
 
+#if defined(__GNUC__) || defined(__clang__)
+#define LAMBDATWIST_LANE_INLINE inline __attribute__((always_inline))
+#else
+#define LAMBDATWIST_LANE_INLINE inline
+#endif
+
 namespace lambdatwist::detail {
 
 typedef double F2 __attribute__((vector_size(16)));
 typedef std::int64_t M2 __attribute__((vector_size(16)));  // lane masks: all ones or zero
 
-inline F2 splat(double a) { return F2{a, a}; }
-inline F2 lanes(double a, double b) { return F2{a, b}; }
+LAMBDATWIST_LANE_INLINE F2 splat(double a) { return F2{a, a}; }
+LAMBDATWIST_LANE_INLINE F2 lanes(double a, double b) { return F2{a, b}; }
 
-inline F2 sqrt(F2 a) {
+LAMBDATWIST_LANE_INLINE F2 sqrt(F2 a) {
 #if defined(__wasm_simd128__)
     return (F2)wasm_f64x2_sqrt((v128_t)a);
 #elif defined(__SSE2__)
@@ -37,33 +43,33 @@ inline F2 sqrt(F2 a) {
 
 // m ? a : b, per lane: one instruction where the target has one (wasm bitselect; the vector
 // ternary lets GCC/Clang emit blendv in the AVX2 copy of the batch loop).
-inline F2 select(M2 m, F2 a, F2 b) {
+LAMBDATWIST_LANE_INLINE F2 select(M2 m, F2 a, F2 b) {
 #if defined(__wasm_simd128__)
     return (F2)wasm_v128_bitselect((v128_t)a, (v128_t)b, (v128_t)m);
 #else
     return m ? a : b;
 #endif
 }
-inline M2 select(M2 m, M2 a, M2 b) {
+LAMBDATWIST_LANE_INLINE M2 select(M2 m, M2 a, M2 b) {
 #if defined(__wasm_simd128__)
     return (M2)wasm_v128_bitselect((v128_t)a, (v128_t)b, (v128_t)m);
 #else
     return m ? a : b;
 #endif
 }
-inline F2 fabs(F2 a) {
+LAMBDATWIST_LANE_INLINE F2 fabs(F2 a) {
 #if defined(__wasm_simd128__)
     return (F2)wasm_f64x2_abs((v128_t)a);
 #else
     return (F2)((M2)a & M2{INT64_MAX, INT64_MAX});
 #endif
 }
-inline F2 copysign(F2 magnitude, F2 sign) {
+LAMBDATWIST_LANE_INLINE F2 copysign(F2 magnitude, F2 sign) {
     const M2 s = (M2)sign & M2{INT64_MIN, INT64_MIN};
     return (F2)(((M2)magnitude & M2{INT64_MAX, INT64_MAX}) | s);
 }
-inline F2 rough_cbrt(F2 a) { return F2{portable_cbrt(a[0], 1), portable_cbrt(a[1], 1)}; }
-inline bool any(M2 m) {
+LAMBDATWIST_LANE_INLINE F2 rough_cbrt(F2 a) { return F2{portable_cbrt(a[0], 1), portable_cbrt(a[1], 1)}; }
+LAMBDATWIST_LANE_INLINE bool any(M2 m) {
 #if defined(__wasm_simd128__)
     return wasm_v128_any_true((v128_t)m);
 #elif defined(__SSE2__)
@@ -72,7 +78,7 @@ inline bool any(M2 m) {
     return (m[0] | m[1]) != 0;
 #endif
 }
-inline bool all(M2 m) {
+LAMBDATWIST_LANE_INLINE bool all(M2 m) {
 #if defined(__wasm_simd128__)
     return wasm_i64x2_all_true((v128_t)m);
 #elif defined(__SSE2__)
@@ -83,7 +89,7 @@ inline bool all(M2 m) {
 }
 // 1/sqrt(s), s near 1: the scalar inv_sqrt_near_one of p3p_common.hpp, per lane.
 // The root and division only when a lane needs them (rare: unit-length input is the rule).
-inline F2 inv_sqrt_near_one(F2 s) {
+LAMBDATWIST_LANE_INLINE F2 inv_sqrt_near_one(F2 s) {
     const F2 d = s - 1;
     const M2 near = fabs(d) < 1e-6;
     const F2 series = 1 - 0.5 * d * (1 - 0.75 * d);
@@ -91,6 +97,75 @@ inline F2 inv_sqrt_near_one(F2 s) {
     return select(near, series, 1 / sqrt(s));
 }
 // Per lane: finite (neither NaN nor an infinity).
-inline M2 isfinite(F2 a) { return fabs(a) < splat(INFINITY); }
+LAMBDATWIST_LANE_INLINE M2 isfinite(F2 a) { return fabs(a) < splat(INFINITY); }
+
+
+// Four lanes in one 256-bit vector, for the AVX2 copy of the batch loop on x86-64 only (its
+// helpers are plain vector code, inlined into a target("avx2") function and compiled there; they
+// are never called out of line, so GCC's -Wpsabi note about 256-bit arguments does not apply:
+// the build passes -Wno-psabi).
+#if defined(__x86_64__) && (defined(__GNUC__) || defined(__clang__))
+#define LAMBDATWIST_HAVE_F4 1
+typedef double F4 __attribute__((vector_size(32)));
+typedef std::int64_t M4 __attribute__((vector_size(32)));
+LAMBDATWIST_LANE_INLINE F4 select(M4 m, F4 a, F4 b) { return m ? a : b; }
+LAMBDATWIST_LANE_INLINE M4 select(M4 m, M4 a, M4 b) { return m ? a : b; }
+LAMBDATWIST_LANE_INLINE F4 sqrt(F4 a) { return F4{std::sqrt(a[0]), std::sqrt(a[1]), std::sqrt(a[2]), std::sqrt(a[3])}; }
+LAMBDATWIST_LANE_INLINE F4 fabs(F4 a) {
+    return (F4)((M4)a & M4{INT64_MAX, INT64_MAX, INT64_MAX, INT64_MAX});
+}
+LAMBDATWIST_LANE_INLINE F4 copysign(F4 magnitude, F4 sign) {
+    const M4 s = (M4)sign & M4{INT64_MIN, INT64_MIN, INT64_MIN, INT64_MIN};
+    return (F4)(((M4)magnitude & M4{INT64_MAX, INT64_MAX, INT64_MAX, INT64_MAX}) | s);
+}
+LAMBDATWIST_LANE_INLINE M4 isfinite(F4 a) { return fabs(a) < INFINITY; }
+LAMBDATWIST_LANE_INLINE F4 rough_cbrt(F4 a) {
+    return F4{portable_cbrt(a[0], 1), portable_cbrt(a[1], 1), portable_cbrt(a[2], 1), portable_cbrt(a[3], 1)};
+}
+LAMBDATWIST_LANE_INLINE bool any(M4 m) { return (m[0] | m[1] | m[2] | m[3]) != 0; }
+LAMBDATWIST_LANE_INLINE bool all(M4 m) { return (m[0] & m[1] & m[2] & m[3]) != 0; }
+LAMBDATWIST_LANE_INLINE F4 inv_sqrt_near_one(F4 s) {
+    const F4 d = s - 1;
+    const M4 near = fabs(d) < 1e-6;
+    const F4 series = 1 - 0.5 * d * (1 - 0.75 * d);
+    if (all(near)) return series;
+    return select(near, series, 1 / sqrt(s));
+}
+#endif
+
+// Lane access, the same for every width.
+LAMBDATWIST_LANE_INLINE double get(F2 v, int l) { return v[l]; }
+
+LAMBDATWIST_LANE_INLINE bool get(M2 m, int l) { return m[l] != 0; }
+
+LAMBDATWIST_LANE_INLINE void put(F2& v, int l, double x) { v[l] = x; }
+
+LAMBDATWIST_LANE_INLINE void clear_lane(M2& m, int l) { m[l] = 0; }
+
+
+template <class F>
+struct LaneTraits;
+template <>
+struct LaneTraits<F2> {
+    static constexpr int N = 2;
+    using Mask = M2;
+    LAMBDATWIST_LANE_INLINE static F2 make(const double* v) { return F2{v[0], v[1]}; }
+    LAMBDATWIST_LANE_INLINE static M2 mask(const bool* b) { return M2{b[0] ? -1 : 0, b[1] ? -1 : 0}; }
+};
+#ifdef LAMBDATWIST_HAVE_F4
+LAMBDATWIST_LANE_INLINE double get(F4 v, int l) { return v[l]; }
+LAMBDATWIST_LANE_INLINE bool get(M4 m, int l) { return m[l] != 0; }
+LAMBDATWIST_LANE_INLINE void put(F4& v, int l, double x) { v[l] = x; }
+LAMBDATWIST_LANE_INLINE void clear_lane(M4& m, int l) { m[l] = 0; }
+template <>
+struct LaneTraits<F4> {
+    static constexpr int N = 4;
+    using Mask = M4;
+    LAMBDATWIST_LANE_INLINE static F4 make(const double* v) { return F4{v[0], v[1], v[2], v[3]}; }
+    LAMBDATWIST_LANE_INLINE static M4 mask(const bool* b) {
+        return M4{b[0] ? -1 : 0, b[1] ? -1 : 0, b[2] ? -1 : 0, b[3] ? -1 : 0};
+    }
+};
+#endif
 
 }  // namespace lambdatwist::detail

@@ -24,44 +24,66 @@ namespace lambdatwist {
 namespace {
 
 using namespace detail;
-using V = V3<F2>;
-using M = M3<F2>;
 using detail::select;  // overloaded below for V4
 
+// Everything below is written for any lane type F (F2: two problems per 128-bit vector; F4: two
+// such vectors interleaved), with Mk its mask type and N its number of lanes.
+#define LAMBDATWIST_LANES(F)                      \
+    using Mk = typename LaneTraits<F>::Mask; \
+    constexpr int N = LaneTraits<F>::N;      \
+    (void)N
+
 // Lane-wise choice among three values by two exclusive masks (the third is "neither").
-LAMBDATWIST_INLINE F2 select3(M2 m0, M2 m1, F2 v0, F2 v1, F2 v2) { return select(m0, v0, select(m1, v1, v2)); }
-LAMBDATWIST_INLINE V select3(M2 m0, M2 m1, const V& v0, const V& v1, const V& v2) {
+template <class F, class Mk>
+LAMBDATWIST_INLINE F select3(Mk m0, Mk m1, F v0, F v1, F v2) { return select(m0, v0, select(m1, v1, v2)); }
+template <class F, class Mk>
+LAMBDATWIST_INLINE V3<F> select3(Mk m0, Mk m1, const V3<F>& v0, const V3<F>& v1, const V3<F>& v2) {
     return select(m0, v0, select(m1, v1, v2));
 }
 
-LAMBDATWIST_INLINE V load3(const double* p, const double* q) {
-    return {{lanes(p[0], q[0]), lanes(p[1], q[1]), lanes(p[2], q[2])}};
+// Component c of each lane's 3-vector, the lanes' vectors at p[l].
+template <class F>
+LAMBDATWIST_INLINE V3<F> load3(const double* const p[], int offset) {
+    constexpr int N = LaneTraits<F>::N;
+    V3<F> v;
+    for (int c = 0; c < 3; ++c) {
+        double t[N];
+        for (int l = 0; l < N; ++l) t[l] = p[l][offset + c];
+        v[c] = LaneTraits<F>::make(t);
+    }
+    return v;
 }
-LAMBDATWIST_INLINE Vec3 lane(const V& v, int l) { return {{v[0][l], v[1][l], v[2][l]}}; }
-LAMBDATWIST_INLINE void set_lane(V& v, int l, const Vec3& s) {
-    for (int c = 0; c < 3; ++c) v[c][l] = s[c];
+template <class F>
+LAMBDATWIST_INLINE Vec3 lane(const V3<F>& v, int l) { return {{get(v[0], l), get(v[1], l), get(v[2], l)}}; }
+template <class F>
+LAMBDATWIST_INLINE void set_lane(V3<F>& v, int l, const Vec3& s) {
+    for (int c = 0; c < 3; ++c) put(v[c], l, s[c]);
 }
 
-struct V4 {
-    F2 v[4];
+template <class F>
+struct Q4 {
+    F v[4];
 };
-LAMBDATWIST_INLINE V4 select(M2 m, const V4& a, const V4& b) {
+template <class F, class Mk>
+LAMBDATWIST_INLINE Q4<F> select(Mk m, const Q4<F>& a, const Q4<F>& b) {
     return {{select(m, a.v[0], b.v[0]), select(m, a.v[1], b.v[1]), select(m, a.v[2], b.v[2]), select(m, a.v[3], b.v[3])}};
 }
 
 // quaternion_of (p3p_common.hpp) in lanes: its row choices as selects.
-LAMBDATWIST_INLINE V4 quaternion_lanes(const M& R) {
-    const F2 tr = R(0, 0) + R(1, 1) + R(2, 2);
-    const F2 d0 = 1 + tr, d1 = 1 + 2 * R(0, 0) - tr, d2 = 1 + 2 * R(1, 1) - tr, d3 = 1 + 2 * R(2, 2) - tr;
-    const F2 k01 = R(2, 1) - R(1, 2), k02 = R(0, 2) - R(2, 0), k03 = R(1, 0) - R(0, 1);
-    const F2 k12 = R(0, 1) + R(1, 0), k13 = R(0, 2) + R(2, 0), k23 = R(1, 2) + R(2, 1);
-    const M2 first = d0 >= d1, third = d2 >= d3;
-    const F2 Kaa = select(first, d0, d1), Kbb = select(third, d2, d3);
-    const M2 use_a = Kaa >= Kbb;
-    const V4 row = select(use_a, select(first, V4{{d0, k01, k02, k03}}, V4{{k01, d1, k12, k13}}),
-                          select(third, V4{{k02, k12, d2, k23}}, V4{{k03, k13, k23, d3}}));
-    F2 f = 0.5 / sqrt(select(use_a, Kaa, Kbb));
-    const F2 n2 = (row.v[0] * row.v[0] + row.v[1] * row.v[1] + row.v[2] * row.v[2] + row.v[3] * row.v[3]) * (f * f);
+template <class F>
+LAMBDATWIST_INLINE Q4<F> quaternion_lanes(const M3<F>& R) {
+    LAMBDATWIST_LANES(F);
+    const F tr = R(0, 0) + R(1, 1) + R(2, 2);
+    const F d0 = 1 + tr, d1 = 1 + 2 * R(0, 0) - tr, d2 = 1 + 2 * R(1, 1) - tr, d3 = 1 + 2 * R(2, 2) - tr;
+    const F k01 = R(2, 1) - R(1, 2), k02 = R(0, 2) - R(2, 0), k03 = R(1, 0) - R(0, 1);
+    const F k12 = R(0, 1) + R(1, 0), k13 = R(0, 2) + R(2, 0), k23 = R(1, 2) + R(2, 1);
+    const Mk first = d0 >= d1, third = d2 >= d3;
+    const F Kaa = select(first, d0, d1), Kbb = select(third, d2, d3);
+    const Mk use_a = Kaa >= Kbb;
+    const Q4<F> row = select(use_a, select(first, Q4<F>{{d0, k01, k02, k03}}, Q4<F>{{k01, d1, k12, k13}}),
+                          select(third, Q4<F>{{k02, k12, d2, k23}}, Q4<F>{{k03, k13, k23, d3}}));
+    F f = 0.5 / sqrt(select(use_a, Kaa, Kbb));  // NOLINT
+    const F n2 = (row.v[0] * row.v[0] + row.v[1] * row.v[1] + row.v[2] * row.v[2] + row.v[3] * row.v[3]) * (f * f);
     f *= inv_sqrt_near_one(n2);
     f = copysign(f, row.v[0]);
     return {{row.v[0] * f, row.v[1] * f, row.v[2] * f, row.v[3] * f}};
@@ -90,26 +112,27 @@ void solve_scalar(const double* y9, const double* x9, const Out& out) {
 
 // The lanes of the scalar split_degenerate_conic (p3p_steps.hpp): the same expressions, its
 // index choices as selects. planes = 0, 1 or 2 per lane.
-LAMBDATWIST_INLINE void split_conic_lanes(const M& D0, V normals[2], M2& two_planes, M2& no_planes) {
-    const F2 m00 = D0(0, 0), m01 = D0(0, 1), m02 = D0(0, 2), m11 = D0(1, 1), m12 = D0(1, 2), m22 = D0(2, 2);
-    const F2 B00 = m11 * m22 - m12 * m12, B11 = m00 * m22 - m02 * m02, B22 = m00 * m11 - m01 * m01;
-    const F2 trace = m00 + m11 + m22;
-    const F2 minors = B00 + B11 + B22;
+template <class F, class Mk>
+LAMBDATWIST_INLINE void split_conic_lanes(const M3<F>& D0, V3<F> normals[2], Mk& two_planes, Mk& no_planes) {
+    const F m00 = D0(0, 0), m01 = D0(0, 1), m02 = D0(0, 2), m11 = D0(1, 1), m12 = D0(1, 2), m22 = D0(2, 2);
+    const F B00 = m11 * m22 - m12 * m12, B11 = m00 * m22 - m02 * m02, B22 = m00 * m11 - m01 * m01;
+    const F trace = m00 + m11 + m22;
+    const F minors = B00 + B11 + B22;
     no_planes = minors > 1e-12 * trace * trace;
-    const M2 i0 = (B00 <= B11) & (B00 <= B22), i1 = ~(B00 <= B11) & (B11 <= B22);
-    const F2 Bii = select3(i0, i1, B00, B11, B22);
-    const M2 rank_one = ~(-Bii > 1e-15 * trace * trace);
-    const F2 f = 1 / sqrt(-Bii);
-    const F2 B01 = m02 * m12 - m01 * m22, B02 = m01 * m12 - m02 * m11, B12 = m01 * m02 - m00 * m12;
-    const V col = select3(i0, i1, V{{B00, B01, B02}}, V{{B01, B11, B12}}, V{{B02, B12, B22}});
-    const V p = select(rank_one, V{{F2{}, F2{}, F2{}}}, col * f);
-    const V rows[3] = {{{m00, m01 - p[2], m02 + p[1]}}, {{m01 + p[2], m11, m12 - p[0]}}, {{m02 - p[1], m12 + p[0], m22}}};
-    const F2 n0 = norm2(rows[0]), n1 = norm2(rows[1]), n2 = norm2(rows[2]);
-    const M2 r0 = (n0 >= n1) & (n0 >= n2), r1 = ~(n0 >= n1) & (n1 >= n2);
-    const V g = select3(r0, r1, rows[0], rows[1], rows[2]);
+    const Mk i0 = (B00 <= B11) & (B00 <= B22), i1 = ~(B00 <= B11) & (B11 <= B22);
+    const F Bii = select3(i0, i1, B00, B11, B22);
+    const Mk rank_one = ~(-Bii > 1e-15 * trace * trace);
+    const F f = 1 / sqrt(-Bii);
+    const F B01 = m02 * m12 - m01 * m22, B02 = m01 * m12 - m02 * m11, B12 = m01 * m02 - m00 * m12;
+    const V3<F> col = select3(i0, i1, V3<F>{{B00, B01, B02}}, V3<F>{{B01, B11, B12}}, V3<F>{{B02, B12, B22}});
+    const V3<F> p = select(rank_one, V3<F>{{F{}, F{}, F{}}}, col * f);
+    const V3<F> rows[3] = {{{m00, m01 - p[2], m02 + p[1]}}, {{m01 + p[2], m11, m12 - p[0]}}, {{m02 - p[1], m12 + p[0], m22}}};
+    const F n0 = norm2(rows[0]), n1 = norm2(rows[1]), n2 = norm2(rows[2]);
+    const Mk r0 = (n0 >= n1) & (n0 >= n2), r1 = ~(n0 >= n1) & (n1 >= n2);
+    const V3<F> g = select3(r0, r1, rows[0], rows[1], rows[2]);
     normals[0] = g;
-    const F2 a0 = fabs(g[0]), a1 = fabs(g[1]), a2 = fabs(g[2]);
-    const M2 c0 = (a0 >= a1) & (a0 >= a2), c1 = ~(a0 >= a1) & (a1 >= a2);
+    const F a0 = fabs(g[0]), a1 = fabs(g[1]), a2 = fabs(g[2]);
+    const Mk c0 = (a0 >= a1) & (a0 >= a2), c1 = ~(a0 >= a1) & (a1 >= a2);
     normals[1] = {{select3(c0, c1, rows[0][0], rows[0][1], rows[0][2]), select3(c0, c1, rows[1][0], rows[1][1], rows[1][2]),
                    select3(c0, c1, rows[2][0], rows[2][1], rows[2][2])}};
     two_planes = ~no_planes & ~rank_one;
@@ -122,75 +145,79 @@ struct Candidates {
 };
 
 // The tau quadratic of one plane for both lanes; appends each lane's valid roots.
-LAMBDATWIST_INLINE void plane_candidates(const V& n, const M& D, M2 active, const F2 b[3], F2 a_sum, Candidates cand[2]) {
-    const F2 a0 = fabs(n[0]), a1 = fabs(n[1]), a2 = fabs(n[2]);
-    const M2 k0 = (a0 >= a1) & (a0 >= a2), k1 = ~k0 & (a1 >= a2), k2 = ~k0 & ~k1;
-    const F2 nk = select3(k0, k1, n[0], n[1], n[2]);
+template <class F, class Mk>
+LAMBDATWIST_INLINE void plane_candidates(const V3<F>& n, const M3<F>& D, Mk active, const F b[3], F a_sum, Candidates cand[]) {
+    const F a0 = fabs(n[0]), a1 = fabs(n[1]), a2 = fabs(n[2]);
+    const Mk k0 = (a0 >= a1) & (a0 >= a2), k1 = ~k0 & (a1 >= a2), k2 = ~k0 & ~k1;
+    const F nk = select3(k0, k1, n[0], n[1], n[2]);
     active &= nk != 0;
     if (!any(active)) return;
     // (i, j, k) = (1, 2, 0), (0, 2, 1) or (0, 1, 2).
-    const F2 inv_nk = -1 / nk;
-    const F2 alpha = select(k0, n[1], n[0]) * inv_nk, beta = select(k2, n[1], n[2]) * inv_nk;
-    const F2 Djj = select(k2, D(1, 1), D(2, 2)), Dkk = select3(k0, k1, D(0, 0), D(1, 1), D(2, 2));
-    const F2 Djk = select3(k0, k1, D(2, 0), D(2, 1), D(1, 2)), Dkj = select3(k0, k1, D(0, 2), D(1, 2), D(2, 1));
-    const F2 Dij = select3(k0, k1, D(1, 2), D(0, 2), D(0, 1)), Dik = select3(k0, k1, D(1, 0), D(0, 1), D(0, 2));
-    const F2 Dii = select(k0, D(1, 1), D(0, 0));
-    const F2 A = Djj + beta * (2 * Djk + beta * Dkk);
-    const F2 B = Dij + alpha * Dkj + beta * (Dik + alpha * Dkk);
-    const F2 C = Dii + alpha * (2 * Dik + alpha * Dkk);
+    const F inv_nk = -1 / nk;
+    const F alpha = select(k0, n[1], n[0]) * inv_nk, beta = select(k2, n[1], n[2]) * inv_nk;
+    const F Djj = select(k2, D(1, 1), D(2, 2)), Dkk = select3(k0, k1, D(0, 0), D(1, 1), D(2, 2));
+    const F Djk = select3(k0, k1, D(2, 0), D(2, 1), D(1, 2)), Dkj = select3(k0, k1, D(0, 2), D(1, 2), D(2, 1));
+    const F Dij = select3(k0, k1, D(1, 2), D(0, 2), D(0, 1)), Dik = select3(k0, k1, D(1, 0), D(0, 1), D(0, 2));
+    const F Dii = select(k0, D(1, 1), D(0, 0));
+    const F A = Djj + beta * (2 * Djk + beta * Dkk);
+    const F B = Dij + alpha * Dkj + beta * (Dik + alpha * Dkk);
+    const F C = Dii + alpha * (2 * Dik + alpha * Dkk);
     // real_quadratic_roots (p3p_steps.hpp), all three cases.
-    const F2 disc = B * B - A * C;
-    const M2 negative = disc < 0, zero = disc == 0;
-    const M2 none = negative & (disc < -1e-12 * (B * B + fabs(A * C)));
-    const F2 t = -B / A, h = sqrt(-disc) / A;
-    const F2 q = -(B + copysign(sqrt(disc), B));
-    const F2 roots[2] = {select(negative, t - h, select(zero, t, q / A)), select(negative, t + h, C / q)};
-    const M2 has[2] = {active & ~none, active & ~none & ~zero};
+    const F disc = B * B - A * C;
+    const Mk negative = disc < 0, zero = disc == 0;
+    const Mk none = negative & (disc < -1e-12 * (B * B + fabs(A * C)));
+    const F t = -B / A, h = sqrt(-disc) / A;
+    const F q = -(B + copysign(sqrt(disc), B));
+    const F roots[2] = {select(negative, t - h, select(zero, t, q / A)), select(negative, t + h, C / q)};
+    const Mk has[2] = {active & ~none, active & ~none & ~zero};
     for (int r = 0; r < 2; ++r) {
-        const F2 tau = roots[r];
-        const F2 Lk = alpha + beta * tau;
-        const M2 ok = has[r] & (tau > 0) & (tau < DBL_MAX) & (Lk > 0);
+        const F tau = roots[r];
+        const F Lk = alpha + beta * tau;
+        const Mk ok = has[r] & (tau > 0) & (tau < DBL_MAX) & (Lk > 0);
         if (!any(ok)) continue;
-        const F2 one = broadcast<F2>(1.0);
-        V L = {{select(k0, Lk, one), select(k0, one, select(k1, Lk, tau)), select(k2, Lk, tau)}};
-        const F2 q_sum = 2 * (L[0] * L[0] + L[1] * L[1] + L[2] * L[2]) -
+        const F one = broadcast<F>(1.0);
+        V3<F> L = {{select(k0, Lk, one), select(k0, one, select(k1, Lk, tau)), select(k2, Lk, tau)}};
+        const F q_sum = 2 * (L[0] * L[0] + L[1] * L[1] + L[2] * L[2]) -
                          2 * (b[0] * L[0] * L[1] + b[1] * L[0] * L[2] + b[2] * L[1] * L[2]);
         L = L * sqrt(a_sum / q_sum);
-        for (int l = 0; l < 2; ++l)
-            if (ok[l]) cand[l].L[cand[l].n++] = lane(L, l);
+        for (int l = 0; l < LaneTraits<F>::N; ++l)
+            if (get(ok, l)) cand[l].L[cand[l].n++] = lane(L, l);
     }
 }
 
-// The problem data the per-solution stage needs, both lanes.
-struct PairFrame {
-    V y[3], x[3];
-    F2 a[3], b[3];
-    M2 primary0, primary1, secondary0;  // primary edge 0/1/2, secondary edge 0 (else 1)
-    F2 inv_len_p, inv_a_p, inv_len_n, a_sum, xmax2, amax;
-    V G[3], x_sum;
+// The problem data the per-solution stage needs, every lane.
+template <class F>
+struct Frame {
+    using Mk = typename LaneTraits<F>::Mask;
+    V3<F> y[3], x[3];
+    F a[3], b[3];
+    Mk primary0, primary1, secondary0;  // primary edge 0/1/2, secondary edge 0 (else 1)
+    F inv_len_p, inv_a_p, inv_len_n, a_sum, xmax2, amax;
+    V3<F> G[3], x_sum;
 };
 
 // refine_lambda (lambda_refine.hpp) for both lanes in lockstep: a lane stops where the scalar
 // loop breaks, and keeps its value from then on.
-LAMBDATWIST_INLINE void refine_lanes(const PairFrame& f, M2 active, V& L, LambdaResidualT<F2>& cur) {
+template <class F, class Mk>
+LAMBDATWIST_INLINE void refine_lanes(const Frame<F>& f, Mk active, V3<F>& L, LambdaResidualT<F>& cur) {
     cur = lambda_residual(f.y, f.a, L);
-    JacobianTerms<F2> terms = {broadcast<F2>(1.0), F2{}};
-    const M2 present = active;
+    JacobianTerms<F> terms = {broadcast<F>(1.0), F{}};
+    const Mk present = active;
     active &= cur.norm2 > 0;
     for (int it = 0; it < 5 && any(active); ++it) {
-        V delta;
-        JacobianTerms<F2> step_terms;
-        const M2 invertible = newton_step(f.b, L, cur.r, delta, &step_terms);
-        const V next = L - delta;
-        const LambdaResidualT<F2> res = lambda_residual(f.y, f.a, next);
-        const M2 accept = active & invertible & (res.norm2 < cur.norm2);
+        V3<F> delta;
+        JacobianTerms<F> step_terms;
+        const Mk invertible = newton_step(f.b, L, cur.r, delta, &step_terms);
+        const V3<F> next = L - delta;
+        const LambdaResidualT<F> res = lambda_residual(f.y, f.a, next);
+        const Mk accept = active & invertible & (res.norm2 < cur.norm2);
         if (all(accept)) {  // the common case: no blends
             terms = step_terms;
             L = next;
             for (int k = 0; k < 3; ++k) cur.r[k] = res.r[k];
             cur.norm2 = res.norm2;
         } else {
-            // Kept before the singular-J exit, as in the scalar loop.
+            // Kept<F> before the singular-J exit, as in the scalar loop.
             terms = {select(active, step_terms.pde, terms.pde), select(active, step_terms.qcf, terms.qcf)};
             L = select(accept, next, L);
             // The z_ij are recomputed from the final L below (the same values): not carried here.
@@ -198,69 +225,73 @@ LAMBDATWIST_INLINE void refine_lanes(const PairFrame& f, M2 active, V& L, Lambda
             cur.norm2 = select(accept, res.norm2, cur.norm2);
         }
         active = accept;
-        const F2 step = fabs(delta[0]) + fabs(delta[1]) + fabs(delta[2]);
+        const F step = fabs(delta[0]) + fabs(delta[1]) + fabs(delta[2]);
         active &= ~(step <= 1e-10 * (L[0] + L[1] + L[2])) & (cur.norm2 > 0);
     }
     cur = lambda_residual(f.y, f.a, L);
-    const F2 converged = 1e-14 * f.a_sum;
-    const M2 slow = present & ((cur.norm2 > converged * converged) | ~(conditioning(terms) > 1e-5));
+    const F converged = 1e-14 * f.a_sum;
+    const Mk slow = present & ((cur.norm2 > converged * converged) | ~(conditioning(terms) > 1e-5));
     if (!any(slow)) return;
-    for (int l = 0; l < 2; ++l) {
-        if (!slow[l]) continue;
+    for (int l = 0; l < LaneTraits<F>::N; ++l) {
+        if (!get(slow, l)) continue;
         const Vec3 y[3] = {lane(f.y[0], l), lane(f.y[1], l), lane(f.y[2], l)};
         const Vec3 x[3] = {lane(f.x[0], l), lane(f.x[1], l), lane(f.x[2], l)};
-        const double a[3] = {f.a[0][l], f.a[1][l], f.a[2][l]};
+        const double a[3] = {get(f.a[0], l), get(f.a[1], l), get(f.a[2], l)};
         Vec3 Ll = lane(L, l);
         LambdaResidual c;
-        refine_lambda_slow(y, x, a, converged[l], Ll, c);
+        refine_lambda_slow(y, x, a, get(converged, l), Ll, c);
         set_lane(L, l, Ll);
         for (int k = 0; k < 3; ++k) {
             set_lane(cur.z[k], l, c.z[k]);
-            cur.r[k][l] = c.r[k];
+            put(cur.r[k], l, c.r[k]);
         }
-        cur.norm2[l] = c.norm2;
+        put(cur.norm2, l, c.norm2);
     }
 }
 
 // The poses a pair of problems has kept so far, lane by lane (round r's R at lane l is
 // problem l's r-th candidate's).
+template <class F>
 struct Kept {
-    M R[4];
-    M2 kept[4];
+    using Mk = typename LaneTraits<F>::Mask;
+    M3<F> R[4];
+    Mk kept[4];
     int rounds = 0;
 };
 
 // One round of candidates (one per lane where `active`): refine, build the pose, and append it
 // to the lane's output unless it is a duplicate or fails a check.
-LAMBDATWIST_INLINE void finish_round(const PairFrame& f, M2 active, V L, const Out out[2], Kept& kept) {
-    LambdaResidualT<F2> res;
+template <class F, class Mk>
+LAMBDATWIST_INLINE void finish_round(const Frame<F>& f, Mk active, V3<F> L, const Out out[], Kept<F>& kept) {
+    constexpr int N = LaneTraits<F>::N;
+    LambdaResidualT<F> res;
     refine_lanes(f, active, L, res);
-    const F2 lambda_min = 1e-10 * (L[0] + L[1] + L[2]);
+    const F lambda_min = 1e-10 * (L[0] + L[1] + L[2]);
     active &= (L[0] > lambda_min) & (L[1] > lambda_min) & (L[2] > lambda_min) & (res.norm2 <= 1e-10 * f.a_sum * f.a_sum);
     const int round = kept.rounds++;
-    kept.kept[round] = M2{};
+    kept.kept[round] = Mk{};
     if (!any(active)) return;
-    const V zp = select3(f.primary0, f.primary1, res.z[0], res.z[1], res.z[2]);
-    const V zs = select(f.secondary0, res.z[0], res.z[1]);
-    const F2 rp = select3(f.primary0, f.primary1, res.r[0], res.r[1], res.r[2]);
-    const V f1 = zp * (f.inv_len_p * inv_sqrt_near_one(1 + rp * f.inv_a_p));
-    V f3 = cross(zp, zs) * f.inv_len_n;
+    const V3<F> zp = select3(f.primary0, f.primary1, res.z[0], res.z[1], res.z[2]);
+    const V3<F> zs = select(f.secondary0, res.z[0], res.z[1]);
+    const F rp = select3(f.primary0, f.primary1, res.r[0], res.r[1], res.r[2]);
+    const V3<F> f1 = zp * (f.inv_len_p * inv_sqrt_near_one(1 + rp * f.inv_a_p));
+    V3<F> f3 = cross(zp, zs) * f.inv_len_n;
     f3 = f3 - f1 * dot(f3, f1);
-    const F2 n3 = norm2(f3);
+    const F n3 = norm2(f3);
     active &= fabs(n3 - 1) < 1e-3;
     f3 = f3 * inv_sqrt_near_one(n3);
-    const V f2 = cross(f3, f1);
-    M& R = kept.R[round];
+    const V3<F> f2 = cross(f3, f1);
+    M3<F>& R = kept.R[round];
     for (int row = 0; row < 3; ++row)
         for (int col = 0; col < 3; ++col) R(row, col) = f1[row] * f.G[0][col] + f2[row] * f.G[1][col] + f3[row] * f.G[2][col];
-    const V t = (f.y[0] * L[0] + f.y[1] * L[1] + f.y[2] * L[2] - R * f.x_sum) * (1.0 / 3.0);
-    F2 finite = t[0] + t[1] + t[2];
+    const V3<F> t = (f.y[0] * L[0] + f.y[1] * L[1] + f.y[2] * L[2] - R * f.x_sum) * (1.0 / 3.0);
+    F finite = t[0] + t[1] + t[2];
     for (int row = 0; row < 3; ++row) finite += R(row, 0) + R(row, 1) + R(row, 2);
     active &= isfinite(finite);
     // Duplicates of a pose the lane kept in an earlier round (the scalar check, both lanes at once).
     for (int k = 0; k < round; ++k) {
         if (!any(kept.kept[k] & active)) continue;
-        F2 d{};
+        F d{};
         for (int row = 0; row < 3; ++row)
             for (int col = 0; col < 3; ++col) d += fabs(kept.R[k](row, col) - R(row, col));
         active &= ~(kept.kept[k] & (d <= 1e-6));
@@ -268,115 +299,117 @@ LAMBDATWIST_INLINE void finish_round(const PairFrame& f, M2 active, V L, const O
     if (!any(active)) return;
     // Near-boundary solutions and scenes far from the origin: the depth re-check of p3p.cpp, per
     // lane (rare).
-    const F2 lmin = select(L[0] < L[1], select(L[0] < L[2], L[0], L[2]), select(L[1] < L[2], L[1], L[2]));
-    const M2 recheck = active & ((lmin < 1e-3 * (L[0] + L[1] + L[2])) | (f.xmax2 > 1e8 * f.amax));
+    const F lmin = select(L[0] < L[1], select(L[0] < L[2], L[0], L[2]), select(L[1] < L[2], L[1], L[2]));
+    const Mk recheck = active & ((lmin < 1e-3 * (L[0] + L[1] + L[2])) | (f.xmax2 > 1e8 * f.amax));
     if (any(recheck)) {
-        for (int l = 0; l < 2; ++l) {
-            if (!recheck[l]) continue;
+        for (int l = 0; l < N; ++l) {
+            if (!get(recheck, l)) continue;
             Mat3 Rl;
             for (int row = 0; row < 3; ++row)
-                for (int col = 0; col < 3; ++col) Rl(row, col) = R(row, col)[l];
+                for (int col = 0; col < 3; ++col) Rl(row, col) = get(R(row, col), l);
             const Vec3 tl = lane(t, l);
-            const double xmax2 = f.xmax2[l];
+            const double xmax2 = get(f.xmax2, l);
             bool clear = true;
             for (int i = 0; i < 3 && clear; ++i) {
                 const Vec3 ci = Rl * lane(f.x[i], l) + tl;
                 clear = dot(ci, lane(f.y[i], l)) > 1e-9 * (std::sqrt(xmax2) + std::sqrt(norm2(tl)));
             }
-            if (!clear) active[l] = 0;
+            if (!clear) clear_lane(active, l);
         }
     }
     kept.kept[round] = active;
     if (!any(active)) return;
-    const V4 q = quaternion_lanes(R);
+    const Q4<F> q = quaternion_lanes<F>(R);
     // The camera centre -R^T t, summed as encode_pose (Eigen) sums it.
-    V c;
+    V3<F> c;
     for (int i = 0; i < 3; ++i) c[i] = -R(0, i) * t[0] + (-R(1, i) * t[1] + -R(2, i) * t[2]);
-    for (int l = 0; l < 2; ++l) {
-        if (!active[l]) continue;
+    for (int l = 0; l < N; ++l) {
+        if (!get(active, l)) continue;
         const Out& o = out[l];
         double* p = o.poses + *o.count * kPoseDoubles;
         for (int row = 0; row < 3; ++row)
-            for (int col = 0; col < 3; ++col) p[3 * row + col] = R(row, col)[l];
-        for (int k = 0; k < 3; ++k) p[9 + k] = t[k][l], p[16 + k] = c[k][l];
-        for (int k = 0; k < 4; ++k) p[12 + k] = q.v[k][l];
+            for (int col = 0; col < 3; ++col) p[3 * row + col] = get(R(row, col), l);
+        for (int k = 0; k < 3; ++k) p[9 + k] = get(t[k], l), p[16 + k] = get(c[k], l);
+        for (int k = 0; k < 4; ++k) p[12 + k] = get(q.v[k], l);
         ++*o.count;
     }
 }
 
-// Two problems, p and q.
-LAMBDATWIST_INLINE void solve_pair(const double* yp, const double* xp, const double* yq, const double* xq, const Out out[2]) {
-    PairFrame f;
+// N problems, lane l's bearings at y[l] and points at x[l].
+template <class F>
+LAMBDATWIST_INLINE void solve_lanes(const double* const y[], const double* const x[], const Out out[]) {
+    LAMBDATWIST_LANES(F);
+    Frame<F> f;
     // prepare() of p3p.cpp, its common case only: every test below that fails sends the lane to
     // the scalar solver, which then returns the exact status.
-    M2 fast = ~M2{};
+    Mk fast = ~Mk{};
     for (int i = 0; i < 3; ++i) {
-        const V b = load3(yp + 3 * i, yq + 3 * i);
-        const F2 n2 = norm2(b);
+        const V3<F> b = load3<F>(y, 3 * i);
+        const F n2 = norm2(b);
         fast &= (n2 > DBL_MIN) & (n2 < DBL_MAX);
         f.y[i] = b * inv_sqrt_near_one(n2);
-        f.x[i] = load3(xp + 3 * i, xq + 3 * i);
+        f.x[i] = load3<F>(x, 3 * i);
     }
-    const V e[3] = {f.x[0] - f.x[1], f.x[0] - f.x[2], f.x[1] - f.x[2]};
-    F2* a = f.a;
+    const V3<F> e[3] = {f.x[0] - f.x[1], f.x[0] - f.x[2], f.x[1] - f.x[2]};
+    F* a = f.a;
     for (int k = 0; k < 3; ++k) a[k] = norm2(e[k]);
     fast &= (a[0] < 1e150) & (a[1] < 1e150) & (a[2] < 1e150) & (a[0] + a[1] + a[2] > 1e-150);
-    F2* b = f.b;
+    F* b = f.b;
     b[0] = dot(f.y[0], f.y[1]), b[1] = dot(f.y[0], f.y[2]), b[2] = dot(f.y[1], f.y[2]);
     fast &= ~(b[0] > kParallelCosine) & ~(b[1] > kParallelCosine) & ~(b[2] > kParallelCosine);
     f.amax = select(a[0] > a[1], select(a[0] > a[2], a[0], a[2]), select(a[1] > a[2], a[1], a[2]));
-    const F2 amin = select(a[0] < a[1], select(a[0] < a[2], a[0], a[2]), select(a[1] < a[2], a[1], a[2]));
+    const F amin = select(a[0] < a[1], select(a[0] < a[2], a[0], a[2]), select(a[1] < a[2], a[1], a[2]));
     fast &= amin > kDegenerate * kDegenerate * f.amax;
-    const F2 n0 = norm2(f.x[0]), n1 = norm2(f.x[1]), n2 = norm2(f.x[2]);
+    const F n0 = norm2(f.x[0]), n1 = norm2(f.x[1]), n2 = norm2(f.x[2]);
     f.xmax2 = select(n0 > n1, select(n0 > n2, n0, n2), select(n1 > n2, n1, n2));
     fast &= amin > 1e-18 * f.xmax2;
     fast &= norm2(cross(e[0], e[1])) > kDegenerate * kDegenerate * a[0] * a[1];
 
-    M D1, D2;
+    M3<F> D1, D2;
     conic_matrices(a, b, D1, D2);
-    F2 c[4];
+    F c[4];
     cubic_coefficients(a, b, c);
     fast &= (c[3] != 0) & (c[0] != 0);
-    for (int l = 0; l < 2; ++l)
-        if (!fast[l]) solve_scalar(l ? yq : yp, l ? xq : xp, out[l]);
+    for (int l = 0; l < N; ++l)
+        if (!get(fast, l)) solve_scalar(y[l], x[l], out[l]);
     if (!any(fast)) return;
 
     // The better conditioned of the cubic in gamma and the reversed one in mu = 1/gamma.
-    const M2 forward = fabs(c[3]) >= fabs(c[0]);
-    const F2 inv = 1 / select(forward, c[3], c[0]);
-    const F2 ca = select(forward, c[2], c[1]) * inv, cb = select(forward, c[1], c[2]) * inv,
+    const Mk forward = fabs(c[3]) >= fabs(c[0]);
+    const F inv = 1 / select(forward, c[3], c[0]);
+    const F ca = select(forward, c[2], c[1]) * inv, cb = select(forward, c[1], c[2]) * inv,
              cc = select(forward, c[0], c[3]) * inv;
     // cubic_root_closed_form, both of its cases.
-    const DepressedCubicT<F2> dc = depress_cubic(ca, cb, cc);
-    const F2 p3 = dc.p / 3.0, half_Q = 0.5 * dc.Q;
-    const F2 disc = half_Q * half_Q + p3 * p3 * p3;
-    const M2 one_real = disc > 0;
-    F2 u;
+    const DepressedCubicT<F> dc = depress_cubic(ca, cb, cc);
+    const F p3 = dc.p / 3.0, half_Q = 0.5 * dc.Q;
+    const F disc = half_Q * half_Q + p3 * p3 * p3;
+    const Mk one_real = disc > 0;
+    F u;
     if (all(one_real | ~fast)) u = depressed_root_one_real(half_Q, p3, disc);
     else if (!any(one_real & fast)) u = depressed_root_three_real(dc.p, dc.Q, p3);
     else u = select(one_real, depressed_root_one_real(half_Q, p3, disc), depressed_root_three_real(dc.p, dc.Q, p3));
-    const F2 root = polish_cubic_root(dc.xi + dc.sign * u, ca, cb, cc);
-    const F2 one = broadcast<F2>(1.0);
-    const F2 w1 = select(forward, one, root), w2 = select(forward, root, one);
-    const M2 quadratic_on_d1 = select(forward, fabs(w2) > 1, fabs(w1) <= 1);
-    M D0, D;
+    const F root = polish_cubic_root(dc.xi + dc.sign * u, ca, cb, cc);
+    const F one = broadcast<F>(1.0);  // NOLINT
+    const F w1 = select(forward, one, root), w2 = select(forward, root, one);
+    const Mk quadratic_on_d1 = select(forward, fabs(w2) > 1, fabs(w1) <= 1);
+    M3<F> D0, D;
     for (int r = 0; r < 3; ++r)
         for (int col = 0; col < 3; ++col) {
             D0(r, col) = w1 * D1(r, col) + w2 * D2(r, col);
             D(r, col) = select(quadratic_on_d1, D1(r, col), D2(r, col));
         }
-    V normals[2];
-    M2 two_planes, no_planes;
+    V3<F> normals[2];
+    Mk two_planes, no_planes;
     split_conic_lanes(D0, normals, two_planes, no_planes);
 
     // The frames (p3p.cpp): primary = longest edge, secondary = the first other one.
     f.primary0 = (a[0] >= a[1]) & (a[0] >= a[2]);
     f.primary1 = ~f.primary0 & (a[1] >= a[2]);
     f.secondary0 = ~f.primary0;
-    const V ep = select3(f.primary0, f.primary1, e[0], e[1], e[2]), es = select(f.secondary0, e[0], e[1]);
-    const V g3 = cross(ep, es);
-    const F2 area2 = norm2(g3);
-    const F2 ap = select3(f.primary0, f.primary1, a[0], a[1], a[2]);
+    const V3<F> ep = select3(f.primary0, f.primary1, e[0], e[1], e[2]), es = select(f.secondary0, e[0], e[1]);
+    const V3<F> g3 = cross(ep, es);
+    const F area2 = norm2(g3);
+    const F ap = select3(f.primary0, f.primary1, a[0], a[1], a[2]);
     f.inv_len_p = 1 / sqrt(ap);
     f.inv_a_p = f.inv_len_p * f.inv_len_p;
     f.inv_len_n = 1 / sqrt(area2);
@@ -387,48 +420,62 @@ LAMBDATWIST_INLINE void solve_pair(const double* yp, const double* xp, const dou
     f.x_sum = f.x[0] + f.x[1] + f.x[2];
     f.a_sum = a[0] + a[1] + a[2];
 
-    Candidates cand[2];
-    const M2 live = fast & ~no_planes;
+    Candidates cand[N];
+    const Mk live = fast & ~no_planes;
     plane_candidates(normals[0], D, live, b, f.a_sum, cand);
     plane_candidates(normals[1], D, live & two_planes, b, f.a_sum, cand);
-    for (int l = 0; l < 2; ++l)
-        if (fast[l]) *out[l].count = 0;
-#ifdef LT_EXPERIMENT
-    const int rounds = 0;
-#else
-    const int rounds = cand[0].n > cand[1].n ? cand[0].n : cand[1].n;
-#endif
-    Kept kept;
-    for (int r = 0; r < rounds; ++r) {
-        const M2 active = M2{cand[0].n > r ? -1 : 0, cand[1].n > r ? -1 : 0};
-        V L;
-        for (int c = 0; c < 3; ++c) L[c] = lanes(cand[0].L[r < cand[0].n ? r : 0][c], cand[1].L[r < cand[1].n ? r : 0][c]);
-        finish_round(f, active, L, out, kept);
+    int rounds = 0;
+    for (int l = 0; l < N; ++l) {
+        if (get(fast, l)) *out[l].count = 0;
+        rounds = cand[l].n > rounds ? cand[l].n : rounds;
     }
-    for (int l = 0; l < 2; ++l)
-        if (fast[l] && out[l].status)
+    Kept<F> kept;
+    for (int r = 0; r < rounds; ++r) {
+        bool present[N];
+        double Lc[3][N];
+        for (int l = 0; l < N; ++l) {
+            present[l] = cand[l].n > r;
+            const Vec3& Ll = cand[l].L[present[l] ? r : 0];  // an absent lane repeats a value: harmless
+            for (int c = 0; c < 3; ++c) Lc[c][l] = Ll[c];
+        }
+        const V3<F> L = {{LaneTraits<F>::make(Lc[0]), LaneTraits<F>::make(Lc[1]), LaneTraits<F>::make(Lc[2])}};
+        finish_round(f, LaneTraits<F>::mask(present), L, out, kept);
+    }
+    for (int l = 0; l < N; ++l)
+        if (get(fast, l) && out[l].status)
             *out[l].status = static_cast<std::uint8_t>(*out[l].count > 0 ? P3PStatus::ok : P3PStatus::no_solution);
 }
 
-// The loop over pairs, compiled once per instruction set: everything it calls on the hot path is
-// inlined into it, so each copy is the whole solver in that ISA. Results are identical (no FMA).
-#define LAMBDATWIST_BATCH_LOOP(name, attributes)                                                                      \
-    attributes void name(const double* bearings, const double* points, int n, double* poses, std::uint8_t* counts,   \
-                         std::uint8_t* statuses) {                                                                   \
-        int i = 0;                                                                                                   \
-        for (; i + 1 < n; i += 2) {                                                                                  \
-            const Out out[2] = {                                                                                     \
-                {poses + 4 * kPoseDoubles * i, counts + i, statuses ? statuses + i : nullptr},                      \
-                {poses + 4 * kPoseDoubles * (i + 1), counts + i + 1, statuses ? statuses + i + 1 : nullptr}};       \
-            solve_pair(bearings + 9 * i, points + 9 * i, bearings + 9 * (i + 1), points + 9 * (i + 1), out);         \
-        }                                                                                                            \
-        if (i < n)                                                                                                   \
-            solve_scalar(bearings + 9 * i, points + 9 * i,                                                           \
-                         {poses + 4 * kPoseDoubles * i, counts + i, statuses ? statuses + i : nullptr});             \
+// Groups of N problems; the last n mod N go through the scalar solver.
+template <class F>
+LAMBDATWIST_INLINE void batch_lanes(const double* bearings, const double* points, int n, double* poses,
+                                    std::uint8_t* counts, std::uint8_t* statuses) {
+    constexpr int N = LaneTraits<F>::N;
+    int i = 0;
+    for (; i + N <= n; i += N) {
+        const double* y[N];
+        const double* x[N];
+        Out out[N];
+        for (int l = 0; l < N; ++l) {
+            y[l] = bearings + 9 * (i + l), x[l] = points + 9 * (i + l);
+            out[l] = {poses + 4 * kPoseDoubles * (i + l), counts + i + l, statuses ? statuses + i + l : nullptr};
+        }
+        solve_lanes<F>(y, x, out);
+    }
+    for (; i < n; ++i)
+        solve_scalar(bearings + 9 * i, points + 9 * i, {poses + 4 * kPoseDoubles * i, counts + i, statuses ? statuses + i : nullptr});
+}
+
+// The loop, compiled once per instruction set: everything it calls on the hot path is inlined
+// into it, so each copy is the whole solver in that ISA. Results are identical (no FMA).
+#define LAMBDATWIST_BATCH_LOOP(name, attributes, F)                                                                  \
+    attributes void name(const double* bearings, const double* points, int n, double* poses, std::uint8_t* counts,  \
+                         std::uint8_t* statuses) {                                                                  \
+        batch_lanes<F>(bearings, points, n, poses, counts, statuses);                                               \
     }
 
 #if defined(__SSE2__) || defined(__wasm_simd128__) || defined(__ARM_NEON)
-LAMBDATWIST_BATCH_LOOP(batch_loop_baseline, )
+LAMBDATWIST_BATCH_LOOP(batch_loop_baseline, , F2)
 #else
 // No vector unit (the baseline wasm module): two lanes would be two scalar streams with the
 // selects' extra work, measured slower than the scalar loop. Same results either way.
@@ -441,7 +488,7 @@ void batch_loop_baseline(const double* bearings, const double* points, int n, do
 #if defined(__x86_64__) && (defined(__GNUC__) || defined(__clang__)) && !defined(__AVX2__) && !defined(LAMBDATWIST_NO_AVX2)
 // x86-64: SSE2 always; AVX2 (three-operand forms, one-instruction blends) where the CPU has it.
 #define LAMBDATWIST_HAVE_AVX2_LOOP 1
-LAMBDATWIST_BATCH_LOOP(batch_loop_avx2, __attribute__((target("avx2"))))
+LAMBDATWIST_BATCH_LOOP(batch_loop_avx2, __attribute__((target("avx2"))), F4)
 #endif
 
 }  // namespace
