@@ -166,9 +166,13 @@ LAMBDATWIST_INLINE void plane_candidates(const V3<F>& n, const M3<F>& D, Mk acti
     const F disc = B * B - A * C;
     const Mk negative = disc < 0, zero = disc == 0;
     const Mk none = negative & (disc < -1e-12 * (B * B + fabs(A * C)));
-    const F t = -B / A, h = sqrt(-disc) / A;
     const F q = -(B + copysign(sqrt(disc), B));
-    const F roots[2] = {select(negative, t - h, select(zero, t, q / A)), select(negative, t + h, C / q)};
+    F roots[2] = {q / A, C / q};
+    if (any(negative | zero)) {  // rare: computed only when a lane needs them
+        const F t = -B / A, h = sqrt(-disc) / A;
+        roots[0] = select(negative, t - h, select(zero, t, roots[0]));
+        roots[1] = select(negative, t + h, roots[1]);
+    }
     const Mk has[2] = {active & ~none, active & ~none & ~zero};
     for (int r = 0; r < 2; ++r) {
         const F tau = roots[r];
