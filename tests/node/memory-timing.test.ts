@@ -54,6 +54,29 @@ describe('timing', () => {
     lt.dispose();
   });
 
+  it('the two-lane SIMD batch beats the scalar batch in the same module (measured ~1.5x; asserted > 1.15x)', async () => {
+    const lt = await init({ simd: true });
+    const n = 20_000;
+    const { bearings, points } = problems(lt, n);
+    const result = lt.solveP3PBatch(bearings, points);
+    const time = (scalar: boolean) => {
+      const t0 = performance.now();
+      lt.solveP3PBatch(bearings, points, result, { scalar });
+      return performance.now() - t0;
+    };
+    time(true);
+    time(false);  // warm up both paths
+    // Interleaved, best of 7 each: a load spike hits both alike.
+    let lanes = Infinity;
+    let scalar = Infinity;
+    for (let k = 0; k < 7; ++k) {
+      scalar = Math.min(scalar, time(true));
+      lanes = Math.min(lanes, time(false));
+    }
+    expect(scalar / lanes).toBeGreaterThan(1.15);
+    lt.dispose();
+  });
+
   it('SIMD and baseline builds run at comparable speed (neither is 3x slower)', async () => {
     const a = await init({ simd: true });
     const c = await init({ simd: false });

@@ -1,5 +1,7 @@
-// The wasm module computes what the native build computes: same pose counts, same values.
+// The wasm module computes what the native build computes: same pose counts, same values, for
+// the scalar solver and the SIMD batch path (two problems per vector), native and wasm alike.
 import { describe, expect, it } from 'vitest';
+import { readFileSync } from 'node:fs';
 import path from 'node:path';
 import { DATASETS, POSE_DOUBLES, init, samplesToProblems } from '../../dist/index.js';
 import { readFloat64, runNative, tempDir } from './helpers.js';
@@ -8,17 +10,21 @@ const N = 100_000;
 const PER = 1 + 4 * POSE_DOUBLES;
 
 describe.each(DATASETS)('%s', (dataset) => {
-  it(`matches lambdatwist-native on ${N} samples (SIMD and baseline builds)`, async () => {
+  it(`matches lambdatwist-native on ${N} samples (SIMD and baseline builds, batch and scalar paths)`, async () => {
     const dir = tempDir();
     const file = path.join(dir, 'native.bin');
     runNative(['solve', '--dataset', dataset, '--samples', String(N), '--seed', '1', '--output', file]);
     const native = readFloat64(file);
     expect(native.length).toBe(N * PER);
+    // The native SIMD batch (AVX2 or SSE2 here) writes the same file, byte for byte.
+    const batchFile = path.join(dir, 'native-batch.bin');
+    runNative(['solve', '--dataset', dataset, '--samples', String(N), '--seed', '1', '--output', batchFile, '--path', 'batch']);
+    expect(Buffer.compare(readFileSync(file), readFileSync(batchFile))).toBe(0);
 
-    for (const simd of [true, false]) {
+    for (const [simd, scalar] of [[true, false], [true, true], [false, false]]) {
       const lt = await init({ simd });
       const { bearings, points } = samplesToProblems(lt.generate(dataset, N, 1));
-      const result = lt.solveP3PBatch(bearings, points);
+      const result = lt.solveP3PBatch(bearings, points, undefined, { scalar });
       let maxDiff = 0;
       let bitIdentical = 0;
       let values = 0;
