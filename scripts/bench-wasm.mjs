@@ -20,10 +20,13 @@ export async function benchWasm({ samples = 1_000_000, repeat = 5 } = {}) {
 
   const rows = [];
   const median = (a) => [...a].sort((x, y) => x - y)[Math.floor(a.length / 2)];
-  const nativeRun = () => {
-    const r = spawnSync(nativeTool, ['bench', '--input', file, '--repeat', String(repeat), '--json'], { encoding: 'utf8' });
+  let isa = '';
+  const nativeRun = (p = 'single') => {
+    const r = spawnSync(nativeTool, ['bench', '--input', file, '--repeat', String(repeat), '--json', '--path', p], { encoding: 'utf8' });
     if (r.status !== 0) throw new Error(`native bench failed: ${r.stderr}`);
-    return JSON.parse(r.stdout).median_ns;
+    const j = JSON.parse(r.stdout);
+    if (p === 'batch') isa = j.isa;
+    return j.median_ns;
   };
   const out = new Float64Array(76);
   const single = () => {
@@ -38,11 +41,11 @@ export async function benchWasm({ samples = 1_000_000, repeat = 5 } = {}) {
   };
   const chunk = 10_000;
   const result = (await import(pathToFileURL(path.join(root, 'dist', 'index.js')).href)).createBatchResult(chunk);
-  const batch = (solver) => {
+  const batch = (solver, scalar = false) => {
     const t0 = performance.now();
     for (let i = 0; i < samples; i += chunk) {
       const m = Math.min(chunk, samples - i);
-      solver.solveP3PBatch(bearings.subarray(9 * i, 9 * (i + m)), points.subarray(9 * i, 9 * (i + m)), result);
+      solver.solveP3PBatch(bearings.subarray(9 * i, 9 * (i + m)), points.subarray(9 * i, 9 * (i + m)), result, { scalar });
     }
     return ((performance.now() - t0) * 1e6) / samples;
   };
@@ -57,28 +60,34 @@ export async function benchWasm({ samples = 1_000_000, repeat = 5 } = {}) {
     b.points.set(points.subarray(9 * i, 9 * (i + m)));
     batches.push(b);
   }
-  const inPlace = () => {
+  const inPlace = (scalar = false) => {
     const t0 = performance.now();
-    for (const b of batches) lt.solveBatch(b);
+    for (const b of batches) lt.solveBatch(b, b.capacity, { scalar });
     return ((performance.now() - t0) * 1e6) / samples;
   };
   // Interleave the passes so that machine noise hits every row alike.
-  const t = { native: [], single: [], objects: [], batch: [], batchBase: [], inPlace: [] };
+  const t = { native: [], nativeBatch: [], single: [], objects: [], batch: [], batchScalar: [], batchBase: [], inPlace: [], inPlaceScalar: [] };
   for (let k = 0; k < repeat; ++k) {
     t.native.push(nativeRun());
+    t.nativeBatch.push(nativeRun('batch'));
+    t.batchScalar.push(batch(lt, true));
     t.single.push(single());
     t.objects.push(objects());
     t.batch.push(batch(lt));
     t.batchBase.push(batch(base));
     t.inPlace.push(inPlace());
+    t.inPlaceScalar.push(inPlace(true));
   }
   const native = median(t.native);
   rows.push(['native (lambdatwist-native bench, median of passes)', native]);
   rows.push(['wasm SIMD, solveP3PInto from JS', median(t.single)]);
   rows.push(['wasm SIMD, solveP3P (Pose objects)', median(t.objects)]);
-  rows.push(['wasm SIMD, solveP3PBatch (chunks of 10^4)', median(t.batch)]);
-  rows.push(['wasm baseline, solveP3PBatch', median(t.batchBase)]);
-  rows.push(['wasm SIMD, solveBatch in module memory (no copies)', median(t.inPlace)]);
+  rows.push([`native p3p_batch (${isa})`, median(t.nativeBatch)]);
+  rows.push(['wasm SIMD, solveP3PBatch (chunks of 10^4, two lanes)', median(t.batch)]);
+  rows.push(['wasm SIMD module, solveP3PBatch { scalar: true }', median(t.batchScalar)]);
+  rows.push(['wasm baseline, solveP3PBatch (scalar loop)', median(t.batchBase)]);
+  rows.push(['wasm SIMD, solveBatch in module memory (no copies, two lanes)', median(t.inPlace)]);
+  rows.push(['wasm SIMD, solveBatch in module memory { scalar: true }', median(t.inPlaceScalar)]);
 
   // Cold init(): a fresh Node process each time, timing import + init and init alone.
   const probe = `const t0 = performance.now(); const m = await import(${JSON.stringify(pathToFileURL(path.join(root, 'dist', 'index.js')).href)});
@@ -97,6 +106,17 @@ console.log(JSON.stringify({ importMs: t1 - t0, initMs: t2 - t1 }));`;
     samples,
     repeat,
     rows: rows.map(([name, ns]) => ({ name, ns_per_solve: ns, ratio_to_native: ns / native })),
+    // The SIMD batch's ratios (issue 6): throughput of the two-lane wasm batch over the scalar
+    // wasm batch (same module, and the baseline module), its time over native scalar, native
+    // batch over native scalar.
+    simd_batch: {
+      wasm_lanes_vs_wasm_scalar: median(t.batchScalar) / median(t.batch),
+      wasm_lanes_vs_wasm_scalar_in_place: median(t.inPlaceScalar) / median(t.inPlace),
+      wasm_lanes_vs_wasm_baseline: median(t.batchBase) / median(t.batch),
+      wasm_lanes_time_over_native_scalar: median(t.batch) / native,
+      native_batch_vs_native_scalar: native / median(t.nativeBatch),
+      native_isa: isa,
+    },
     cold_init_ms: median(cold.map((c) => c.initMs)),
     cold_import_ms: median(cold.map((c) => c.importMs)),
   };
@@ -105,8 +125,12 @@ console.log(JSON.stringify({ importMs: t1 - t0, initMs: t2 - t1 }));`;
 export function printWasmBench(r) {
   console.log(`\nwasm vs native, generic, ${r.samples} samples, median of ${r.repeat} interleaved passes:`);
   for (const row of r.rows) {
-    console.log(`  ${row.name.padEnd(52)} ${row.ns_per_solve.toFixed(1).padStart(8)} ns   ${row.ratio_to_native.toFixed(2)}x native`);
+    console.log(`  ${row.name.padEnd(62)} ${row.ns_per_solve.toFixed(1).padStart(8)} ns   ${row.ratio_to_native.toFixed(2)}x native`);
   }
+  const b = r.simd_batch;
+  console.log(`  SIMD batch: wasm two-lane ${b.wasm_lanes_vs_wasm_scalar_in_place.toFixed(2)}x the wasm scalar batch in module memory, ` +
+    `${b.wasm_lanes_vs_wasm_scalar.toFixed(2)}x with solveP3PBatch's copies (${b.wasm_lanes_vs_wasm_baseline.toFixed(2)}x the baseline module's), ` +
+    `${b.wasm_lanes_time_over_native_scalar.toFixed(2)}x native scalar's time; native batch (${b.native_isa}) ${b.native_batch_vs_native_scalar.toFixed(2)}x native scalar`);
   console.log(`  cold init() in a fresh Node process: ${r.cold_init_ms.toFixed(1)} ms (import of the package ${r.cold_import_ms.toFixed(1)} ms)`);
 }
 
