@@ -166,9 +166,10 @@ LAMBDATWIST_INLINE void plane_candidates(const V3<F>& n, const M3<F>& D, Mk acti
     const F disc = B * B - A * C;
     const Mk negative = disc < 0, zero = disc == 0;
     const Mk none = negative & (disc < -1e-12 * (B * B + fabs(A * C)));
+    if (!any(active & ~none)) return;  // common: this plane's roots are complex in every lane
     const F q = -(B + copysign(sqrt(disc), B));
     F roots[2] = {q / A, C / q};
-    if (any(negative | zero)) {  // rare: computed only when a lane needs them
+    if (any(active & ((negative & ~none) | zero))) {  // rare: computed only when a lane needs them
         const F t = -B / A, h = sqrt(-disc) / A;
         roots[0] = select(negative, t - h, select(zero, t, roots[0]));
         roots[1] = select(negative, t + h, roots[1]);
