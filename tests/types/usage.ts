@@ -2,7 +2,7 @@
 // and misuse does not type-check (each @ts-expect-error must be an error, or tsc fails).
 import {
   init, createBatchResult, LambdaTwistError, POSE_DOUBLES, type LambdaTwist, type Pose, type BatchResult,
-  type AccuracyReport, type LambdaTwistErrorCode, type P3PStatus, type DatasetName,
+  type AccuracyReport, type LambdaTwistErrorCode, type P3PStatus, type DatasetName, type BatchOptions,
 } from 'lambdatwist';
 
 async function main(): Promise<void> {
@@ -14,6 +14,10 @@ async function main(): Promise<void> {
   lt.solveP3P([[10, 20], [30, 40], [50, 60]], [[0, 0, 5], [1, 0, 6], [0, 1, 4]], { fx: 800, fy: 800, cx: 320, cy: 240 });
   const out: BatchResult = lt.solveP3PBatch(new Float64Array(9), new Float64Array(9), createBatchResult(1));
   const counts: Uint8Array = out.counts;
+  const opts: BatchOptions = { scalar: true };
+  lt.solveP3PBatch(new Float64Array(9), new Float64Array(9), out, opts);
+  const batch = lt.createBatch(2);
+  const total: number = lt.solveBatch(batch, 2, { scalar: false });
   const n: number = lt.solveP3PInto(new Float64Array(9), new Float64Array(9), new Float64Array(4 * POSE_DOUBLES));
   const d: DatasetName = 'near-degenerate';
   const report: AccuracyReport = lt.accuracy(lt.generate(d, 10, 1n));
@@ -32,10 +36,12 @@ async function main(): Promise<void> {
   lt.generate('random', 10, 1);
   // @ts-expect-error: batches take Float64Arrays
   lt.solveP3PBatch([1, 2, 3], [1, 2, 3]);
+  // @ts-expect-error: the batch option is a boolean
+  lt.solveBatch(batch, 2, { scalar: 'yes' });
   // @ts-expect-error: intrinsics need fx, fy, cx, cy
   lt.solveP3P([[1, 2], [3, 4], [5, 6]], [[0, 0, 5], [1, 0, 6], [0, 1, 4]], { f: 800 });
   // @ts-expect-error: poses are read-only facts, not strings
   const wrong: string = poses[0].t;
-  void [r, q, s, counts, n, p999, wrong];
+  void [r, q, s, counts, n, p999, wrong, total];
 }
 void main;
