@@ -10,6 +10,12 @@ export type LambdaTwistErrorCode =
   | 'NOT_INITIALIZED'
   /** An argument of the wrong type or out of range (intrinsics, dataset name, sample count). */
   | 'INVALID_ARGUMENT'
+  /** Fewer than 4 correspondences for a pose from many points. */
+  | 'TOO_FEW_POINTS'
+  /** Camera intrinsics not usable (fx, fy not finite and > 0, a non-finite coefficient). */
+  | 'INVALID_CAMERA'
+  /** Robust estimation found no pose with 4 or more inliers. */
+  | 'NO_MODEL'
   /** The wasm module could not be fetched, compiled or instantiated. */
   | 'WASM_LOAD_FAILED';
 

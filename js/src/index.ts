@@ -5,6 +5,7 @@ export type {
   LambdaTwist, InitOptions, Pose, P3PStatus, Intrinsics, Points2, Points3, Batch, BatchResult, AccuracyReport,
   SampleStream, AccuracyRun,
 } from './solver.js';
+export type { Camera, RansacOptions, RansacResult, RobustLoss } from './robust-types.js';
 export { LambdaTwistError } from './errors.js';
 export type { LambdaTwistErrorCode } from './errors.js';
 export { simdSupported } from './loader.js';

@@ -1,6 +1,7 @@
 // The solver object: typed arrays in, typed arrays out, one crossing into wasm per call.
 import { DATASETS, datasetIndex, SAMPLE_DOUBLES, type DatasetName } from './dataset.js';
 import { LambdaTwistError } from './errors.js';
+import type { Camera, RansacOptions, RansacResult } from './robust-types.js';
 import { compileModule, defaultWasmUrl, loadModule, simdSupported, type WasmExports, type WasmSource } from './loader.js';
 
 /** float64 values per pose in flat arrays: R (9, row-major), t (3), q (4, w first), centre (3). */
@@ -187,6 +188,17 @@ export interface LambdaTwist {
   /** Table 1 metrics of lambdatwist on these samples. */
   accuracy(samples: Float64Array): AccuracyReport;
   createAccuracyRun(): AccuracyRun;
+  /**
+   * Robust pose from n >= 4 matches (points2D: 2n pixels, points3D: 3n): Lambda Twist P3P in
+   * LO-RANSAC, then robust Levenberg-Marquardt. Throws LambdaTwistError on bad input
+   * (TOO_FEW_POINTS, NON_FINITE, DEGENERATE, INVALID_CAMERA, WRONG_LENGTH, INVALID_ARGUMENT)
+   * and NO_MODEL when no pose has 4 or more inliers.
+   */
+  estimateAbsolutePose(points2D: Float64Array, points3D: Float64Array, camera: Camera, options?: RansacOptions): RansacResult;
+  /** The same robust Levenberg-Marquardt from `initial`, on all points. */
+  refinePose(points2D: Float64Array, points3D: Float64Array, camera: Camera, initial: Pose, options?: RansacOptions): RansacResult;
+  /** Exactly four matches (points2D 8 values, points3D 12), e.g. marker corners; planar is fine. */
+  solveP4P(points2D: Float64Array, points3D: Float64Array, camera: Camera): Pose;
   /** Frees the module's buffers; every later call throws NOT_INITIALIZED. */
   dispose(): void;
 }
@@ -658,6 +670,18 @@ class Solver implements LambdaTwist {
     } finally {
       run.dispose();
     }
+  }
+
+  estimateAbsolutePose(_points2D: Float64Array, _points3D: Float64Array, _camera: Camera, _options?: RansacOptions): RansacResult {
+    throw new LambdaTwistError('INVALID_ARGUMENT', 'estimateAbsolutePose: interface committed, implementation in progress');
+  }
+
+  refinePose(_points2D: Float64Array, _points3D: Float64Array, _camera: Camera, _initial: Pose, _options?: RansacOptions): RansacResult {
+    throw new LambdaTwistError('INVALID_ARGUMENT', 'refinePose: interface committed, implementation in progress');
+  }
+
+  solveP4P(_points2D: Float64Array, _points3D: Float64Array, _camera: Camera): Pose {
+    throw new LambdaTwistError('INVALID_ARGUMENT', 'solveP4P: interface committed, implementation in progress');
   }
 
   dispose(): void {
