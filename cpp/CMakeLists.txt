@@ -6,7 +6,12 @@ add_library(lambdatwist
   src/quaternion.cpp
   src/dataset.cpp
   src/dataset_file.cpp
-  src/scoring.cpp)
+  src/scoring.cpp
+  src/camera.cpp
+  src/pnp_problem.cpp
+  src/robust_lm.cpp
+  src/ransac.cpp
+  src/p4p.cpp)
 add_library(lambdatwist::lambdatwist ALIAS lambdatwist)
 target_compile_features(lambdatwist PUBLIC cxx_std_17)
 target_include_directories(lambdatwist PUBLIC

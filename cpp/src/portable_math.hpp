@@ -77,4 +77,35 @@ inline double portable_log(double x) {
     return (e * ln2_hi + log_m) + e * ln2_lo;
 }
 
+// sin(x) / x and cos(x) for finite x, from + - * / only (so native and wasm agree to the bit):
+// Taylor series on x / 2^k with |x / 2^k| <= 1/4, then k double-angle steps. About 1e-15
+// absolute for |x| < 4 (the exponential map's half angles); beyond that x is first reduced
+// modulo 2 pi, which costs a few ulp of |x|.
+inline void portable_sinc_cos(double x, double* sinc, double* cosine) {
+    constexpr double kTwoPi = 6.283185307179586476925;
+    double xr = x;
+    if (xr > 4 || xr < -4) xr -= kTwoPi * std::floor(xr / kTwoPi + 0.5);  // into [-pi, pi]
+    int k = 0;
+    double h = xr;
+    while (h > 0.25 || h < -0.25) {
+        h *= 0.5;
+        ++k;
+    }
+    // |h| <= 1/4: sin h / h and cos h to the h^16 terms (error < 1e-20).
+    const double h2 = h * h;
+    double sn = 1, cs = 1;  // Horner, highest term first
+    for (int j = 8; j >= 1; --j) {
+        sn = 1 - h2 / ((2 * j) * (2 * j + 1)) * sn;
+        cs = 1 - h2 / ((2 * j - 1) * (2 * j)) * cs;
+    }
+    double s = sn * h, c = cs;
+    for (int j = 0; j < k; ++j) {  // sin 2a = 2 sin a cos a, cos 2a = 1 - 2 sin^2 a
+        const double s2 = 2 * s * c;
+        c = 1 - 2 * s * s;
+        s = s2;
+    }
+    *cosine = c;
+    *sinc = (k == 0 && xr == x) ? sn : (x == 0 ? 1.0 : s / x);
+}
+
 }  // namespace lambdatwist::detail

@@ -1,0 +1,205 @@
+// LO-RANSAC around Lambda Twist P3P: minimal samples of 3 plus a fourth point that every
+// candidate must fit before full MSAC scoring, an adaptive iteration count from the best
+// inlier ratio, robust LM on each new best (local optimisation) and a final one.
+#include <Eigen/LU>
+#include <cmath>
+#include <limits>
+
+#include "lambdatwist/p3p.hpp"
+#include "lambdatwist/random.hpp"
+#include "lambdatwist/robust_pose.hpp"
+#include "pnp_problem.hpp"
+#include "portable_math.hpp"
+#include "robust_lm.hpp"
+
+namespace lambdatwist {
+
+const char* to_string(PnPStatus status) {
+    switch (status) {
+        case PnPStatus::ok: return "ok";
+        case PnPStatus::too_few_points: return "too_few_points";
+        case PnPStatus::non_finite_input: return "non_finite_input";
+        case PnPStatus::degenerate_points: return "degenerate_points";
+        case PnPStatus::invalid_camera: return "invalid_camera";
+        case PnPStatus::invalid_argument: return "invalid_argument";
+        case PnPStatus::no_model: return "no_model";
+    }
+    return "unknown";
+}
+
+namespace {
+
+using detail::Correspondence;
+using detail::PnPProblem;
+using detail::PoseRt;
+
+constexpr int kLocalIterations = 10;   // LM iterations of one local optimisation
+constexpr int kFinalIterations = 50;   // of the final refinement
+
+// Iterations needed to draw, with probability `confidence`, one sample whose 3 points and
+// fourth check point are all inliers, at inlier ratio w.
+int iterations_needed(double w, double confidence, int max_iterations) {
+    const double w4 = w * w * w * w;
+    if (w4 >= 1) return 0;
+    if (confidence >= 1 || w4 <= 0) return max_iterations;
+    const double k = detail::portable_log(1 - confidence) / detail::portable_log(1 - w4);
+    return k >= max_iterations ? max_iterations : static_cast<int>(std::ceil(k));
+}
+
+void draw_sample(Xoshiro256& rng, std::uint32_t n, int idx[4]) {
+    for (int j = 0; j < 4; ++j) {
+        bool fresh;
+        do {
+            idx[j] = static_cast<int>(rng.below(n));
+            fresh = true;
+            for (int m = 0; m < j; ++m) fresh = fresh && idx[m] != idx[j];
+        } while (!fresh);
+    }
+}
+
+void load(const Correspondence& k, Eigen::Vector3d* y, Eigen::Vector3d* x) {
+    *y = Eigen::Vector3d(k.y[0], k.y[1], k.y[2]);
+    *x = Eigen::Vector3d(k.X[0], k.X[1], k.X[2]);
+}
+
+void fill_result(const PnPProblem& pb, const PoseRt& P, double T, RansacResult* result) {
+    const int n = pb.size();
+    result->pose = detail::to_camera_pose(P);
+    const PoseRt Q = detail::to_rt(result->pose);  // score the pose as returned
+    result->inliers.assign(n, 0);
+    int count = 0;
+    double score = 0;
+    for (int i = 0; i < n; ++i) {
+        const double e2 = detail::squared_error(pb.pts[i], Q, pb.s1, pb.s2);
+        if (e2 < T) {
+            result->inliers[i] = 1;
+            ++count;
+            score += e2;
+        } else {
+            score += T;
+        }
+    }
+    result->num_inliers = count;
+    result->score = score;
+}
+
+void clear(RansacResult* result, int n) {
+    result->pose = CameraPose();
+    result->inliers.assign(n > 0 ? n : 0, 0);
+    result->num_inliers = result->iterations = result->refinements = 0;
+    result->score = 0;
+}
+
+// LO and the final refinement run on the inliers of the model they start from, so that even
+// the Huber and Cauchy losses see no gross outliers.
+PnPStatus ransac(PnPProblem& pb, const RansacOptions& o, RansacResult* result) {
+    const int n = pb.size();
+    const double T = o.threshold * o.threshold;
+    const detail::LMSettings local{kLocalIterations, o.threshold, o.loss};
+    Xoshiro256 rng(o.seed);
+    pb.active.resize(n);
+    PoseRt best{};
+    double best_score = std::numeric_limits<double>::infinity();
+    int needed = o.max_iterations, iterations = 0, refinements = 0;
+    Eigen::Vector3d y[3], x[3];
+    CameraPose poses[4];
+    int idx[4];
+    for (; iterations < o.max_iterations && (iterations < o.min_iterations || iterations < needed); ++iterations) {
+        draw_sample(rng, static_cast<std::uint32_t>(n), idx);
+        for (int j = 0; j < 3; ++j) load(pb.pts[idx[j]], &y[j], &x[j]);
+        const int m = p3p(y, x, poses);
+        for (int c = 0; c < m; ++c) {
+            PoseRt P = detail::to_rt(poses[c]);
+            if (!(detail::squared_error(pb.pts[idx[3]], P, pb.s1, pb.s2) < T)) continue;  // the fourth point
+            int inliers;
+            double score = detail::msac_score(pb, P, T, best_score, &inliers);
+            if (!(score < best_score)) continue;
+            if (o.refine) {  // local optimisation: keep it only if it scores better
+                PoseRt L = P;
+                detail::mark_inliers(pb, P, T, pb.active.data());
+                detail::robust_lm(pb, local, &L, pb.active.data());
+                ++refinements;
+                int lo_inliers;
+                const double lo_score = detail::msac_score(pb, L, T, score, &lo_inliers);
+                if (lo_score < score) {
+                    P = L;
+                    score = lo_score;
+                    inliers = lo_inliers;
+                }
+            }
+            best = P;
+            best_score = score;
+            needed = iterations_needed(static_cast<double>(inliers) / n, o.confidence, o.max_iterations);
+        }
+    }
+    result->iterations = iterations;
+    if (!std::isfinite(best_score)) {
+        result->refinements = refinements;
+        return PnPStatus::no_model;
+    }
+    if (o.refine) {
+        PoseRt F = best;
+        detail::mark_inliers(pb, best, T, pb.active.data());
+        detail::robust_lm(pb, {kFinalIterations, o.threshold, o.loss}, &F, pb.active.data());
+        ++refinements;
+        int inliers;
+        if (detail::msac_score(pb, F, T, best_score, &inliers) < best_score) best = F;
+    }
+    fill_result(pb, best, T, result);
+    result->refinements = refinements;
+    return PnPStatus::ok;
+}
+
+// One problem buffer per thread, reused across calls: no allocation after the first call of a
+// given size.
+PnPProblem& scratch_problem() {
+    static thread_local PnPProblem problem;
+    return problem;
+}
+
+}  // namespace
+
+PnPStatus estimate_absolute_pose(const double* points2d, const double* points3d, int n, const Camera& camera,
+                                 const RansacOptions& options, RansacResult* result) {
+    if (!result) return PnPStatus::invalid_argument;
+    clear(result, n);
+    PnPStatus s = detail::check_options(options);
+    if (s != PnPStatus::ok) return s;
+    PnPProblem& pb = scratch_problem();
+    if ((s = detail::prepare_pixels(points2d, points3d, n, camera, &pb)) != PnPStatus::ok) return s;
+    return ransac(pb, options, result);
+}
+
+PnPStatus estimate_absolute_pose_bearings(const double* bearings, const double* points3d, int n,
+                                          const RansacOptions& options, RansacResult* result) {
+    if (!result) return PnPStatus::invalid_argument;
+    clear(result, n);
+    PnPStatus s = detail::check_options(options);
+    if (s != PnPStatus::ok) return s;
+    PnPProblem& pb = scratch_problem();
+    if ((s = detail::prepare_bearings(bearings, points3d, n, &pb)) != PnPStatus::ok) return s;
+    return ransac(pb, options, result);
+}
+
+PnPStatus refine_pose(const double* points2d, const double* points3d, int n, const Camera& camera,
+                      const CameraPose& initial, const RansacOptions& options, RansacResult* result) {
+    if (!result) return PnPStatus::invalid_argument;
+    clear(result, n);
+    PnPStatus s = detail::check_options(options);
+    if (s != PnPStatus::ok) return s;
+    if (!initial.R.allFinite() || !initial.t.allFinite()) return PnPStatus::non_finite_input;
+    // The initial rotation must be one (to 1e-6), else the manifold update is meaningless.
+    if (!((initial.R.transpose() * initial.R - Eigen::Matrix3d::Identity()).cwiseAbs().maxCoeff() < 1e-6 &&
+          initial.R.determinant() > 0))
+        return PnPStatus::invalid_argument;
+    PnPProblem& pb = scratch_problem();
+    if ((s = detail::prepare_pixels(points2d, points3d, n, camera, &pb)) != PnPStatus::ok) return s;
+    PoseRt P = detail::to_rt(initial);
+    const double T = options.threshold * options.threshold;
+    result->iterations = detail::robust_lm(pb, {kFinalIterations, options.threshold, options.loss}, &P);
+    result->refinements = 1;
+    fill_result(pb, P, T, result);
+    return PnPStatus::ok;
+}
+
+}  // namespace lambdatwist

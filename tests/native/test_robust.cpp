@@ -1,0 +1,390 @@
+// The robust estimator: LM convergence and Jacobians, RANSAC on outliers, determinism, planar
+// markers, distortion, and a typed status for every bad input.
+#include <gtest/gtest.h>
+
+#include <Eigen/Geometry>
+#include <cmath>
+#include <cstring>
+#include <limits>
+#include <random>
+
+#include "lambdatwist/robust_pose.hpp"
+#include "pnp_problem.hpp"
+#include "robust_lm.hpp"
+#include "robust_scene.hpp"
+
+using namespace lambdatwist;
+using robust_test::make_scene;
+using robust_test::Scene;
+
+namespace {
+
+constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
+constexpr double kInf = std::numeric_limits<double>::infinity();
+
+double pose_distance(const CameraPose& a, const CameraPose& b) {
+    return std::max((a.R - b.R).cwiseAbs().maxCoeff(), (a.t - b.t).cwiseAbs().maxCoeff());
+}
+
+CameraPose perturbed(const CameraPose& p, std::mt19937_64& rng, double rot_rad, double trans) {
+    std::normal_distribution<double> N(0, 1);
+    const Eigen::Vector3d axis = Eigen::Vector3d(N(rng), N(rng), N(rng)).normalized();
+    CameraPose q = p;
+    q.R = Eigen::AngleAxisd(rot_rad, axis).toRotationMatrix() * p.R;
+    q.t = p.t + trans * Eigen::Vector3d(N(rng), N(rng), N(rng)).normalized();
+    return q;
+}
+
+int count(const std::vector<std::uint8_t>& v) {
+    int c = 0;
+    for (auto x : v) c += x;
+    return c;
+}
+
+}  // namespace
+
+TEST(RobustLM, ConvergesFromPerturbedPosesToTheTruthOnExactData) {
+    // Far starts (6 degrees, 0.2 units: tens of pixels of error) with the smooth losses, or with
+    // the truncated one at a threshold that keeps every point; near starts (0.3 degrees) with
+    // the default truncated loss at 4 px.
+    struct Case { RobustLoss loss; double threshold, rot, trans; };
+    const Case cases[] = {{RobustLoss::huber, 4, 0.1, 0.2}, {RobustLoss::cauchy, 4, 0.1, 0.2},
+                          {RobustLoss::truncated, 1e4, 0.1, 0.2}, {RobustLoss::truncated, 4, 0.005, 0.005}};
+    std::mt19937_64 rng(7);
+    for (const Case& c : cases) {
+        for (int trial = 0; trial < 30; ++trial) {
+            const Scene s = make_scene(100 + trial, 30, 0, 0);
+            const CameraPose start = perturbed(s.truth, rng, c.rot, c.trans);
+            ASSERT_GT(pose_distance(start, s.truth), 1e-3);
+            RansacOptions o;
+            o.loss = c.loss;
+            o.threshold = c.threshold;
+            RansacResult r;
+            ASSERT_EQ(refine_pose(s.pixels.data(), s.points.data(), 30, s.camera, start, o, &r), PnPStatus::ok);
+            EXPECT_LT(pose_distance(r.pose, s.truth), 1e-9) << "loss " << static_cast<int>(c.loss) << " trial " << trial;
+            EXPECT_EQ(r.num_inliers, 30);
+            EXPECT_EQ(r.refinements, 1);
+            EXPECT_GT(r.iterations, 1);
+            EXPECT_LT(r.score, 1e-12);
+        }
+    }
+}
+
+TEST(RobustLM, JacobianMatchesFiniteDifferences) {
+    std::mt19937_64 rng(3);
+    std::normal_distribution<double> N(0, 1);
+    for (int mode = 0; mode < 2; ++mode) {  // pixels, then bearings
+        const Scene s = make_scene(11, 20, 0, 0.5);
+        detail::PnPProblem pb;
+        if (mode == 0) {
+            ASSERT_EQ(detail::prepare_pixels(s.pixels.data(), s.points.data(), 20, s.camera, &pb), PnPStatus::ok);
+        } else {
+            std::vector<double> b(60);
+            for (int i = 0; i < 20; ++i) {  // bearings of the noisy pixels, in all directions of length
+                const double len = 0.5 + i;
+                b[3 * i] = len * (s.pixels[2 * i] - 320) / 500;
+                b[3 * i + 1] = len * (s.pixels[2 * i + 1] - 240) / 500;
+                b[3 * i + 2] = len;
+            }
+            ASSERT_EQ(detail::prepare_bearings(b.data(), s.points.data(), 20, &pb), PnPStatus::ok);
+        }
+        const detail::PoseRt P = detail::to_rt(perturbed(s.truth, rng, 0.05, 0.05));
+        for (const auto& k : pb.pts) {
+            double r[2], J[12];
+            ASSERT_TRUE(detail::residual_jacobian(k, P, pb.s1, pb.s2, r, J));
+            EXPECT_NEAR(r[0] * r[0] + r[1] * r[1], detail::squared_error(k, P, pb.s1, pb.s2), 1e-9 * (1 + r[0] * r[0]));
+            for (int c = 0; c < 6; ++c) {
+                const double h = 1e-6;
+                double d[6] = {0, 0, 0, 0, 0, 0};
+                detail::PoseRt plus = P, minus = P;
+                d[c] = h;
+                detail::apply_update(d, &plus);
+                d[c] = -h;
+                detail::apply_update(d, &minus);
+                double rp[2], rm[2], Jd[12];
+                ASSERT_TRUE(detail::residual_jacobian(k, plus, pb.s1, pb.s2, rp, Jd));
+                ASSERT_TRUE(detail::residual_jacobian(k, minus, pb.s1, pb.s2, rm, Jd));
+                for (int row = 0; row < 2; ++row) {
+                    const double fd = (rp[row] - rm[row]) / (2 * h);
+                    EXPECT_NEAR(J[6 * row + c], fd, 1e-6 * (1 + std::fabs(fd))) << "mode " << mode << " col " << c;
+                }
+            }
+        }
+    }
+}
+
+TEST(RobustLM, ExponentialMapIsARotation) {
+    const double deltas[][6] = {{1e-12, 0, 0, 0, 0, 0}, {0.3, -0.2, 0.1, 0, 0, 0}, {2.5, 1.0, -1.5, 1, 2, 3},
+                                {40, -3, 7, 0, 0, 0}};
+    for (const auto& d : deltas) {
+        detail::PoseRt P = detail::to_rt(CameraPose());
+        detail::apply_update(d, &P);
+        Eigen::Matrix3d R;
+        for (int i = 0; i < 9; ++i) R(i / 3, i % 3) = P.R[i];
+        const Eigen::Vector3d w(d[0], d[1], d[2]);
+        const Eigen::Matrix3d expected = Eigen::AngleAxisd(w.norm(), w.normalized()).toRotationMatrix();
+        EXPECT_LT((R - expected).cwiseAbs().maxCoeff(), 1e-13 * (1 + w.norm()));
+        EXPECT_EQ(P.t[0], d[3]);
+    }
+}
+
+TEST(Ransac, FindsExactlyTheInliersOnNoiseFree50PercentOutliers) {
+    for (int trial = 0; trial < 20; ++trial) {
+        const Scene s = make_scene(200 + trial, 100, 0.5, 0);
+        RansacResult r;
+        ASSERT_EQ(estimate_absolute_pose(s.pixels.data(), s.points.data(), 100, s.camera, RansacOptions{}, &r),
+                  PnPStatus::ok);
+        EXPECT_LT(pose_distance(r.pose, s.truth), 1e-9) << "trial " << trial;
+        // Expected mask: points within the threshold under the true pose (a replaced pixel may
+        // land within 4 px of its true projection by chance).
+        int expected = 0;
+        for (int i = 0; i < 100; ++i) {
+            double uv[2];
+            ASSERT_TRUE(project(s.camera, s.truth, &s.points[3 * i], uv));
+            const double e2 = std::pow(uv[0] - s.pixels[2 * i], 2) + std::pow(uv[1] - s.pixels[2 * i + 1], 2);
+            const int in = e2 < 16;
+            expected += in;
+            EXPECT_EQ(r.inliers[i], in) << "trial " << trial << " point " << i;
+            if (!s.outlier[i]) EXPECT_EQ(r.inliers[i], 1);
+        }
+        EXPECT_EQ(r.num_inliers, expected);
+        EXPECT_EQ(count(r.inliers), r.num_inliers);
+        EXPECT_GE(r.refinements, 2);  // at least one local optimisation and the final one
+        EXPECT_GT(r.iterations, 0);
+        EXPECT_LE(r.iterations, 1000);
+    }
+}
+
+TEST(Ransac, NoisyScenesWithOutliersAreSolvedWithEveryLoss) {
+    const std::pair<int, double> cases[] = {{50, 0}, {100, 0.25}, {100, 0.5}, {200, 0.75}};
+    for (RobustLoss loss : {RobustLoss::truncated, RobustLoss::huber, RobustLoss::cauchy}) {
+        for (const auto& [n, ratio] : cases) {
+            int ok = 0;
+            for (int trial = 0; trial < 10; ++trial) {
+                const Scene s = make_scene(300 + trial, n, ratio, 1.0);
+                RansacOptions o;
+                o.loss = loss;
+                o.seed = trial;
+                RansacResult r;
+                ASSERT_EQ(estimate_absolute_pose(s.pixels.data(), s.points.data(), n, s.camera, o, &r), PnPStatus::ok);
+                const double rot = robust_test::rotation_error_deg(r.pose.R, s.truth.R);
+                const double pos = (r.pose.center() - s.truth.center()).norm() / s.truth.center().norm();
+                ok += rot < 1 && pos < 0.02;
+            }
+            EXPECT_GE(ok, 10) << "loss " << static_cast<int>(loss) << " n " << n << " outliers " << ratio;
+        }
+    }
+}
+
+TEST(Ransac, DeterministicForASeed) {
+    const Scene s = make_scene(42, 100, 0.5, 1.0);
+    RansacOptions o;
+    o.seed = 1234;
+    RansacResult a, b, c;
+    ASSERT_EQ(estimate_absolute_pose(s.pixels.data(), s.points.data(), 100, s.camera, o, &a), PnPStatus::ok);
+    ASSERT_EQ(estimate_absolute_pose(s.pixels.data(), s.points.data(), 100, s.camera, o, &b), PnPStatus::ok);
+    EXPECT_EQ(std::memcmp(a.pose.R.data(), b.pose.R.data(), 9 * sizeof(double)), 0);
+    EXPECT_EQ(std::memcmp(a.pose.t.data(), b.pose.t.data(), 3 * sizeof(double)), 0);
+    EXPECT_EQ(a.inliers, b.inliers);
+    EXPECT_EQ(a.iterations, b.iterations);
+    EXPECT_EQ(a.refinements, b.refinements);
+    EXPECT_EQ(a.score, b.score);
+    // Another seed draws other samples (iteration counts or poses differ in some of 5 seeds).
+    bool differs = false;
+    for (std::uint64_t seed = 1; seed <= 5; ++seed) {
+        o.seed = seed;
+        ASSERT_EQ(estimate_absolute_pose(s.pixels.data(), s.points.data(), 100, s.camera, o, &c), PnPStatus::ok);
+        differs = differs || c.iterations != a.iterations || c.pose.t != a.pose.t;
+    }
+    EXPECT_TRUE(differs);
+}
+
+TEST(Ransac, MinAndMaxIterationsAreHonoured) {
+    const Scene s = make_scene(43, 50, 0, 0.5);
+    RansacOptions o;
+    RansacResult r;
+    ASSERT_EQ(estimate_absolute_pose(s.pixels.data(), s.points.data(), 50, s.camera, o, &r), PnPStatus::ok);
+    EXPECT_LT(r.iterations, 10);  // all inliers: the adaptive count stops almost at once
+    o.min_iterations = 300;
+    ASSERT_EQ(estimate_absolute_pose(s.pixels.data(), s.points.data(), 50, s.camera, o, &r), PnPStatus::ok);
+    EXPECT_EQ(r.iterations, 300);
+    const Scene hard = make_scene(44, 200, 0.75, 1.0);
+    o = RansacOptions{};
+    o.max_iterations = 7;
+    estimate_absolute_pose(hard.pixels.data(), hard.points.data(), 200, hard.camera, o, &r);
+    EXPECT_LE(r.iterations, 7);
+}
+
+TEST(Ransac, RefineOffSkipsEveryRefinement) {
+    const Scene s = make_scene(45, 100, 0.25, 1.0);
+    RansacOptions o;
+    o.refine = false;
+    RansacResult r;
+    ASSERT_EQ(estimate_absolute_pose(s.pixels.data(), s.points.data(), 100, s.camera, o, &r), PnPStatus::ok);
+    EXPECT_EQ(r.refinements, 0);
+    EXPECT_LT(robust_test::rotation_error_deg(r.pose.R, s.truth.R), 5);
+}
+
+TEST(Ransac, BearingVariantRecoversTheTruth) {
+    const Scene s = make_scene(46, 100, 0.5, 0);
+    std::vector<double> b(300);
+    for (int i = 0; i < 100; ++i) {  // bearings with assorted lengths
+        const double len = 0.1 + 0.37 * i;
+        b[3 * i] = len * (s.pixels[2 * i] - 320) / 500;
+        b[3 * i + 1] = len * (s.pixels[2 * i + 1] - 240) / 500;
+        b[3 * i + 2] = len;
+    }
+    RansacOptions o;
+    o.threshold = 4.0 / 500;  // radians
+    RansacResult r;
+    ASSERT_EQ(estimate_absolute_pose_bearings(b.data(), s.points.data(), 100, o, &r), PnPStatus::ok);
+    EXPECT_LT(pose_distance(r.pose, s.truth), 1e-9);
+    for (int i = 0; i < 100; ++i)
+        if (!s.outlier[i]) EXPECT_EQ(r.inliers[i], 1);
+}
+
+TEST(Camera, UndistortInvertsTheForwardModel) {
+    const Camera cams[] = {{500, 500, 320, 240, -0.28, 0.07, 0.001, -0.0005, 0.0},
+                           {600, 610, 300, 250, 0.1, -0.05, -0.002, 0.001, 0.01},
+                           {500, 500, 320, 240, -0.1, 0, 0, 0, 0}};
+    std::mt19937_64 rng(5);
+    std::uniform_real_distribution<double> U(-0.6, 0.6);
+    for (const Camera& c : cams) {
+        for (int i = 0; i < 2000; ++i) {
+            const double x = U(rng), y = U(rng);
+            double xd, yd, xu, yu;
+            distort(c, x, y, &xd, &yd);
+            ASSERT_TRUE(undistort(c, xd, yd, &xu, &yu)) << x << " " << y;
+            EXPECT_NEAR(xu, x, 1e-12);
+            EXPECT_NEAR(yu, y, 1e-12);
+        }
+    }
+    // Far beyond the fold of a barrel model there is no inverse: reported, not a garbage point.
+    double xu, yu;
+    EXPECT_FALSE(undistort(Camera{500, 500, 320, 240, -0.5, 0, 0, 0, 0}, 5.0, 5.0, &xu, &yu));
+}
+
+TEST(Ransac, DistortedPixelsAreUndistortedBeforeSolving) {
+    const Camera cam{500, 500, 320, 240, -0.2, 0.05, 0.001, -0.001, 0};
+    const Scene s = make_scene(47, 100, 0.25, 0, false, cam);
+    RansacResult r;
+    ASSERT_EQ(estimate_absolute_pose(s.pixels.data(), s.points.data(), 100, cam, RansacOptions{}, &r), PnPStatus::ok);
+    EXPECT_LT(pose_distance(r.pose, s.truth), 1e-9);
+    // Ignoring the distortion gives a visibly different pose (the test is not vacuous).
+    RansacResult plain;
+    estimate_absolute_pose(s.pixels.data(), s.points.data(), 100, Camera{500, 500, 320, 240}, RansacOptions{}, &plain);
+    EXPECT_GT(pose_distance(plain.pose, s.truth), 1e-3);
+}
+
+TEST(P4P, PlanarMarkersAreSolvedExactly) {
+    std::mt19937_64 rng(9);
+    const double corners[12] = {-1, -1, 0, 1, -1, 0, 1, 1, 0, -1, 1, 0};
+    const Camera cam{500, 500, 320, 240};
+    int solved = 0;
+    for (int trial = 0; trial < 500; ++trial) {
+        const CameraPose truth = robust_test::look_at_origin(rng, true);
+        double px[8];
+        bool visible = true;
+        for (int i = 0; i < 4; ++i) visible = visible && project(cam, truth, corners + 3 * i, px + 2 * i);
+        ASSERT_TRUE(visible);
+        CameraPose p;
+        ASSERT_EQ(solve_p4p(px, corners, cam, &p), PnPStatus::ok);
+        solved += pose_distance(p, truth) < 1e-9;
+    }
+    EXPECT_EQ(solved, 500);
+}
+
+TEST(Ransac, PlanarScenesWithOutliers) {
+    int ok = 0;
+    for (int trial = 0; trial < 50; ++trial) {
+        const Scene s = make_scene(500 + trial, 50, 0.25, 1.0, true);
+        RansacResult r;
+        ASSERT_EQ(estimate_absolute_pose(s.pixels.data(), s.points.data(), 50, s.camera, RansacOptions{}, &r),
+                  PnPStatus::ok);
+        ok += robust_test::rotation_error_deg(r.pose.R, s.truth.R) < 5 &&
+              (r.pose.center() - s.truth.center()).norm() < 0.05 * s.truth.center().norm();
+    }
+    EXPECT_GE(ok, 49);
+}
+
+TEST(RobustBadInput, EveryDegenerateInputGetsATypedStatus) {
+    const Scene s = make_scene(48, 10, 0, 0.5);
+    const Camera cam = s.camera;
+    const RansacOptions o;
+    RansacResult r;
+    auto run = [&](const std::vector<double>& px, const std::vector<double>& X, int n, const Camera& c,
+                   const RansacOptions& opt) {
+        r.num_inliers = 99;
+        const PnPStatus st = estimate_absolute_pose(px.data(), X.data(), n, c, opt, &r);
+        if (st != PnPStatus::ok) EXPECT_EQ(r.num_inliers, 0);
+        return st;
+    };
+    EXPECT_EQ(run(s.pixels, s.points, 3, cam, o), PnPStatus::too_few_points);
+    EXPECT_EQ(run(s.pixels, s.points, 0, cam, o), PnPStatus::too_few_points);
+    EXPECT_EQ(run(s.pixels, s.points, -5, cam, o), PnPStatus::too_few_points);
+    std::vector<double> same(30);
+    for (int i = 0; i < 10; ++i) same[3 * i] = same[3 * i + 1] = same[3 * i + 2] = 0.25;
+    EXPECT_EQ(run(s.pixels, same, 10, cam, o), PnPStatus::degenerate_points);
+    std::vector<double> line(30);
+    for (int i = 0; i < 10; ++i) {
+        line[3 * i] = 0.1 * i;
+        line[3 * i + 1] = -0.3 * i + 1;
+        line[3 * i + 2] = 0.2 * i;
+    }
+    EXPECT_EQ(run(s.pixels, line, 10, cam, o), PnPStatus::degenerate_points);
+    for (double bad : {kNaN, kInf, -kInf}) {
+        auto px = s.pixels;
+        px[7] = bad;
+        EXPECT_EQ(run(px, s.points, 10, cam, o), PnPStatus::non_finite_input);
+        auto X = s.points;
+        X[29] = bad;
+        EXPECT_EQ(run(s.pixels, X, 10, cam, o), PnPStatus::non_finite_input);
+        Camera c = cam;
+        c.k2 = bad;
+        EXPECT_EQ(run(s.pixels, s.points, 10, c, o), PnPStatus::invalid_camera);
+    }
+    for (double f : {0.0, -500.0, kNaN}) {
+        Camera c = cam;
+        c.fy = f;
+        EXPECT_EQ(run(s.pixels, s.points, 10, c, o), PnPStatus::invalid_camera);
+    }
+    RansacOptions bad = o;
+    bad.threshold = 0;
+    EXPECT_EQ(run(s.pixels, s.points, 10, cam, bad), PnPStatus::invalid_argument);
+    bad = o;
+    bad.confidence = 1.5;
+    EXPECT_EQ(run(s.pixels, s.points, 10, cam, bad), PnPStatus::invalid_argument);
+    bad = o;
+    bad.max_iterations = 0;
+    EXPECT_EQ(run(s.pixels, s.points, 10, cam, bad), PnPStatus::invalid_argument);
+    bad = o;
+    bad.loss = static_cast<RobustLoss>(17);
+    EXPECT_EQ(run(s.pixels, s.points, 10, cam, bad), PnPStatus::invalid_argument);
+    EXPECT_EQ(estimate_absolute_pose(nullptr, s.points.data(), 10, cam, o, &r), PnPStatus::invalid_argument);
+    EXPECT_EQ(estimate_absolute_pose(s.pixels.data(), s.points.data(), 10, cam, o, nullptr), PnPStatus::invalid_argument);
+    // Every pixel the same: no sample has a pose, so no model (with a typed status).
+    std::vector<double> one(20, 100.0);
+    EXPECT_EQ(run(one, s.points, 10, cam, o), PnPStatus::no_model);
+    // Bearings: a zero bearing.
+    std::vector<double> b(30, 1.0);
+    b[3] = b[4] = b[5] = 0;
+    EXPECT_EQ(estimate_absolute_pose_bearings(b.data(), s.points.data(), 10, o, &r), PnPStatus::degenerate_points);
+    // refine_pose: a NaN or non-rotation initial pose.
+    CameraPose init = s.truth;
+    init.t(1) = kNaN;
+    EXPECT_EQ(refine_pose(s.pixels.data(), s.points.data(), 10, cam, init, o, &r), PnPStatus::non_finite_input);
+    init = s.truth;
+    init.R *= 2;
+    EXPECT_EQ(refine_pose(s.pixels.data(), s.points.data(), 10, cam, init, o, &r), PnPStatus::invalid_argument);
+    // P4P: collinear or identical corners.
+    CameraPose p;
+    EXPECT_EQ(solve_p4p(s.pixels.data(), line.data(), cam, &p), PnPStatus::degenerate_points);
+    EXPECT_EQ(solve_p4p(s.pixels.data(), same.data(), cam, &p), PnPStatus::degenerate_points);
+    auto px = s.pixels;
+    px[0] = kNaN;
+    EXPECT_EQ(solve_p4p(px.data(), s.points.data(), cam, &p), PnPStatus::non_finite_input);
+    // The estimator still works after every rejection (no state left behind).
+    ASSERT_EQ(run(s.pixels, s.points, 10, cam, o), PnPStatus::ok);
+    EXPECT_LT(robust_test::rotation_error_deg(r.pose.R, s.truth.R), 1);
+    EXPECT_STREQ(to_string(PnPStatus::degenerate_points), "degenerate_points");
+}
