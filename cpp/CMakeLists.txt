@@ -32,7 +32,7 @@ if(CMAKE_CXX_COMPILER_ID MATCHES "GNU|Clang")
 endif()
 
 if(LAMBDATWIST_BUILD_TOOLS)
-  add_executable(lambdatwist-native tools/lambdatwist_native.cpp)
+  add_executable(lambdatwist-native tools/lambdatwist_native.cpp tools/robust_command.cpp)
   target_link_libraries(lambdatwist-native PRIVATE lambdatwist)
   target_compile_options(lambdatwist-native PRIVATE ${LAMBDATWIST_FP_FLAGS})
 endif()

@@ -16,9 +16,11 @@ export const EXPORTS = [
   'lt_generator_new', 'lt_generator_next', 'lt_generator_delete',
   'lt_accuracy_new', 'lt_accuracy_add_samples', 'lt_accuracy_add_poses', 'lt_accuracy_report', 'lt_accuracy_delete',
   'lt_accuracy_count', 'lt_accuracy_errors', 'lt_fourth_points',
+  'lt_estimate_absolute_pose', 'lt_estimate_absolute_pose_bearings', 'lt_refine_pose', 'lt_solve_p4p',
 ];
 
 const SOURCES = ['cpp/src/p3p.cpp', 'cpp/src/quaternion.cpp', 'cpp/src/dataset.cpp', 'cpp/src/scoring.cpp',
+  'cpp/src/camera.cpp', 'cpp/src/pnp_problem.cpp', 'cpp/src/robust_lm.cpp', 'cpp/src/ransac.cpp', 'cpp/src/p4p.cpp',
   'wasm/lambdatwist_wasm.cpp'];
 
 // The native build's floating-point semantics (wasm has no fused multiply-add in any case).

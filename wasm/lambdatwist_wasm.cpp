@@ -12,6 +12,7 @@
 
 #include "lambdatwist/dataset.hpp"
 #include "lambdatwist/p3p.hpp"
+#include "lambdatwist/robust_pose.hpp"
 #include "lambdatwist/scoring.hpp"
 
 using namespace lambdatwist;
@@ -135,3 +136,89 @@ LT_EXPORT void lt_accuracy_errors(AccuracyAccumulator* acc, double* out) {
     std::memcpy(out, acc->errors().data(), acc->errors().size() * sizeof(double));
 }
 LT_EXPORT void lt_accuracy_delete(AccuracyAccumulator* acc) { delete acc; }
+
+// Robust pose (lambdatwist/robust_pose.hpp). Layouts:
+//   camera:  9 float64 = fx fy cx cy k1 k2 p1 p2 k3
+//   options: 8 float64 = threshold confidence min_iterations max_iterations seed_lo seed_hi
+//            loss (0 truncated, 1 huber, 2 cauchy) refine (0/1)
+//   stats:   4 float64 = num_inliers iterations refinements score
+// Each returns the PnPStatus; pose (19) and inliers (n bytes) are written on `ok` only.
+namespace {
+
+Camera decode_camera(const double* c) { return Camera{c[0], c[1], c[2], c[3], c[4], c[5], c[6], c[7], c[8]}; }
+
+bool decode_options(const double* o, RansacOptions* out) {
+    // Out-of-range counts or losses become invalid values the core rejects.
+    const auto to_int = [](double v) { return v >= -1 && v <= 2147483647.0 ? static_cast<int>(v) : -1; };
+    out->threshold = o[0];
+    out->confidence = o[1];
+    out->min_iterations = to_int(o[2]);
+    out->max_iterations = to_int(o[3]);
+    out->seed = (static_cast<std::uint64_t>(o[5]) << 32) | static_cast<std::uint64_t>(o[4]);
+    out->loss = static_cast<RobustLoss>(o[6] >= 0 && o[6] <= 2 ? static_cast<int>(o[6]) : 99);
+    out->refine = o[7] != 0;
+    return true;
+}
+
+// Reused across calls: its inlier vector keeps its capacity.
+RansacResult& shared_result() {
+    static RansacResult result;
+    return result;
+}
+
+std::int32_t write_result(PnPStatus status, const RansacResult& r, std::int32_t n, double* pose_out,
+                          std::uint8_t* inliers_out, double* stats) {
+    stats[0] = r.num_inliers;
+    stats[1] = r.iterations;
+    stats[2] = r.refinements;
+    stats[3] = r.score;
+    if (status == PnPStatus::ok) {
+        encode_pose(r.pose, pose_out);
+        std::memcpy(inliers_out, r.inliers.data(), static_cast<std::size_t>(n));
+    }
+    return static_cast<std::int32_t>(status);
+}
+
+}  // namespace
+
+LT_EXPORT std::int32_t lt_estimate_absolute_pose(const double* points2d, const double* points3d, std::int32_t n,
+                                                 const double* camera, const double* options, double* pose_out,
+                                                 std::uint8_t* inliers_out, double* stats) {
+    RansacOptions o;
+    decode_options(options, &o);
+    RansacResult& r = shared_result();
+    const PnPStatus s = estimate_absolute_pose(points2d, points3d, n, decode_camera(camera), o, &r);
+    return write_result(s, r, n, pose_out, inliers_out, stats);
+}
+
+LT_EXPORT std::int32_t lt_estimate_absolute_pose_bearings(const double* bearings, const double* points3d, std::int32_t n,
+                                                          const double* options, double* pose_out,
+                                                          std::uint8_t* inliers_out, double* stats) {
+    RansacOptions o;
+    decode_options(options, &o);
+    RansacResult& r = shared_result();
+    const PnPStatus s = estimate_absolute_pose_bearings(bearings, points3d, n, o, &r);
+    return write_result(s, r, n, pose_out, inliers_out, stats);
+}
+
+// initial: a pose in the 19-double layout (R and t read).
+LT_EXPORT std::int32_t lt_refine_pose(const double* points2d, const double* points3d, std::int32_t n,
+                                      const double* camera, const double* options, const double* initial,
+                                      double* pose_out, std::uint8_t* inliers_out, double* stats) {
+    RansacOptions o;
+    decode_options(options, &o);
+    CameraPose start;
+    for (int i = 0; i < 9; ++i) start.R(i / 3, i % 3) = initial[i];
+    start.t = Eigen::Vector3d(initial[9], initial[10], initial[11]);
+    RansacResult& r = shared_result();
+    const PnPStatus s = refine_pose(points2d, points3d, n, decode_camera(camera), start, o, &r);
+    return write_result(s, r, n, pose_out, inliers_out, stats);
+}
+
+LT_EXPORT std::int32_t lt_solve_p4p(const double* points2d, const double* points3d, const double* camera,
+                                    double* pose_out) {
+    CameraPose pose;
+    const PnPStatus s = solve_p4p(points2d, points3d, decode_camera(camera), &pose);
+    if (s == PnPStatus::ok) encode_pose(pose, pose_out);
+    return static_cast<std::int32_t>(s);
+}

@@ -58,8 +58,21 @@ inline double portable_cbrt(double x, int halley_steps = 2) {
 
 // Natural logarithm for finite x > 0. Relative error about 1 ulp.
 inline double portable_log(double x) {
-    int e;
-    double m = std::frexp(x, &e);  // m in [0.5, 1)
+    // frexp by hand (the same m and e for every finite x > 0): emscripten 3.1.6 with -msimd128
+    // miscompiles two std::frexp calls that its SLP vectorizer pairs (log(a) / log(b) came out
+    // wrong in ransac.cpp's iteration count).
+    int e = 0;
+    std::uint64_t bits;
+    std::memcpy(&bits, &x, 8);
+    if ((bits >> 52) == 0) {  // subnormal: scale into the normal range first (exact)
+        const double scaled = x * 0x1p54;
+        std::memcpy(&bits, &scaled, 8);
+        e = -54;
+    }
+    e += static_cast<int>(bits >> 52) - 1022;
+    bits = (bits & 0x000fffffffffffffull) | (1022ull << 52);  // m in [0.5, 1)
+    double m;
+    std::memcpy(&m, &bits, 8);
     if (m < 0.70710678118654752440) {
         m *= 2.0;
         e -= 1;

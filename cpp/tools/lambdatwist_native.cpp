@@ -17,6 +17,10 @@
 
 using namespace lambdatwist;
 
+namespace lambdatwist {
+int cmd_robust(const std::string& input, const std::string& output);  // robust_command.cpp
+}
+
 namespace {
 
 const char* kUsage =
@@ -31,6 +35,8 @@ const char* kUsage =
     "  solve      (--input FILE | --dataset ...) --output FILE\n"
     "             per sample: the pose count, then 4 poses of 19 float64 (R row-major, t,\n"
     "             q w-first, centre; unused slots 0), little-endian\n"
+    "  robust     --input FILE --output FILE\n"
+    "             the robust estimator on the problems in FILE (layout: cpp/tools/robust_command.cpp)\n"
     "\n"
     "datasets: generic, narrow, near-degenerate, wide-depth (default generic)\n"
     "solver options (accuracy, bench, quaternion, solve): --cubic closed-form|newton,\n"
@@ -333,5 +339,9 @@ int main(int argc, char** argv) {
     if (args.command == "bench") return cmd_bench(args);
     if (args.command == "quaternion") return cmd_quaternion(args);
     if (args.command == "solve") return cmd_solve(args);
+    if (args.command == "robust") {
+        if (!args.has("input") || !args.has("output")) fail("robust needs --input FILE --output FILE");
+        return cmd_robust(args.get("input", ""), args.get("output", ""));
+    }
     fail("unknown command '" + args.command + "'\n" + kUsage);
 }

@@ -4,7 +4,10 @@ export type LambdaTwistErrorCode =
   | 'WRONG_LENGTH'
   /** A NaN or an infinity in the input. */
   | 'NON_FINITE'
-  /** Degenerate geometry (only with `init({ degenerate: 'throw' })`; by default an empty result). */
+  /**
+   * Degenerate geometry: from solveP3P only with `init({ degenerate: 'throw' })` (by default an
+   * empty result); from the robust calls always (3D points identical or collinear, zero bearing).
+   */
   | 'DEGENERATE'
   /** The solver was disposed. */
   | 'NOT_INITIALIZED'

@@ -24,6 +24,13 @@ export interface WasmExports {
   lt_accuracy_count(acc: number): number;
   lt_accuracy_errors(acc: number, out: number): void;
   lt_fourth_points(dataset: number, seedLo: number, seedHi: number, samples: number, n: number, out: number): void;
+  lt_estimate_absolute_pose(points2d: number, points3d: number, n: number, camera: number, options: number, pose: number,
+    inliers: number, stats: number): number;
+  lt_estimate_absolute_pose_bearings(bearings: number, points3d: number, n: number, options: number, pose: number,
+    inliers: number, stats: number): number;
+  lt_refine_pose(points2d: number, points3d: number, n: number, camera: number, options: number, initial: number,
+    pose: number, inliers: number, stats: number): number;
+  lt_solve_p4p(points2d: number, points3d: number, camera: number, pose: number): number;
 }
 
 // (module (func (result v128) v128.const i64x2 0 0)): validates only where SIMD is supported.

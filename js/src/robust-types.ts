@@ -1,5 +1,5 @@
 // Types of the robust estimator (estimateAbsolutePose, refinePose, solveP4P).
-import type { Pose } from './solver.js';
+import type { Pose } from './pose.js';
 
 /** Pinhole camera with optional Brown-Conrady distortion (OpenCV's k1, k2, p1, p2, k3). */
 export interface Camera {

@@ -1,29 +1,14 @@
 // The solver object: typed arrays in, typed arrays out, one crossing into wasm per call.
 import { DATASETS, datasetIndex, SAMPLE_DOUBLES, type DatasetName } from './dataset.js';
 import { LambdaTwistError } from './errors.js';
+import { RobustCalls } from './robust.js';
 import type { Camera, RansacOptions, RansacResult } from './robust-types.js';
 import { compileModule, defaultWasmUrl, loadModule, simdSupported, type WasmExports, type WasmSource } from './loader.js';
 
-/** float64 values per pose in flat arrays: R (9, row-major), t (3), q (4, w first), centre (3). */
-export const POSE_DOUBLES = 19;
-/** Offsets of each part inside a flat pose. */
-export const POSE_R = 0;
-export const POSE_T = 9;
-export const POSE_Q = 12;
-export const POSE_CENTER = 16;
+import { POSE_DOUBLES, poseAt, type Pose } from './pose.js';
+export { POSE_DOUBLES, POSE_R, POSE_T, POSE_Q, POSE_CENTER } from './pose.js';
+export type { Pose } from './pose.js';
 const PROBLEM_POSES = 4 * POSE_DOUBLES;
-
-/** A camera pose: lambda * y = R * x + t (x world, y unit bearing), camera centre = -R^T t. */
-export interface Pose {
-  /** Rotation, 3x3 row-major. */
-  R: Float64Array;
-  /** Translation. */
-  t: Float64Array;
-  /** Unit quaternion of R, w first (w, x, y, z), w >= 0. */
-  q: Float64Array;
-  /** Camera centre in world coordinates. */
-  center: Float64Array;
-}
 
 /** Why a solve returned what it did (the core's P3PStatus). */
 export type P3PStatus =
@@ -195,6 +180,11 @@ export interface LambdaTwist {
    * and NO_MODEL when no pose has 4 or more inliers.
    */
   estimateAbsolutePose(points2D: Float64Array, points3D: Float64Array, camera: Camera, options?: RansacOptions): RansacResult;
+  /**
+   * The bearing variant: bearings 3n values (any non-zero length, any direction); the error of
+   * a point is the tangent of its angular error, so options.threshold is in radians.
+   */
+  estimateAbsolutePoseBearings(bearings: Float64Array, points3D: Float64Array, options?: RansacOptions): RansacResult;
   /** The same robust Levenberg-Marquardt from `initial`, on all points. */
   refinePose(points2D: Float64Array, points3D: Float64Array, camera: Camera, initial: Pose, options?: RansacOptions): RansacResult;
   /** Exactly four matches (points2D 8 values, points3D 12), e.g. marker corners; planar is fine. */
@@ -300,6 +290,8 @@ class Solver implements LambdaTwist {
   private readonly posesPtr: number;
   // solveP3PBatch's buffers in module memory: a batch grown on demand (doubling), reused.
   private scratch: ModuleBatch | null = null;
+  // estimateAbsolutePose & co.: their own buffers in module memory, grown on demand.
+  private readonly robust: RobustCalls;
 
   constructor(wasm: WasmExports, grown: { value: boolean }, simd: boolean, throwOnDegenerate: boolean) {
     this.wasm = wasm;
@@ -312,6 +304,14 @@ class Solver implements LambdaTwist {
     this.problemPtr = this.alloc((18 + PROBLEM_POSES) * 8);
     this.posesPtr = this.problemPtr + 18 * 8;
     this.views();
+    const self = this;
+    this.robust = new RobustCalls({
+      wasm,
+      live: () => self.live(),
+      f64: () => self.f64,
+      u8: () => self.u8,
+      alloc: (bytes: number) => self.alloc(bytes),
+    });
   }
 
   get memoryBytes(): number {
@@ -416,15 +416,7 @@ class Solver implements LambdaTwist {
     const n = this.solveOnce(observations, points, intrinsics);
     const f = this.f64;
     const poses: Pose[] = [];
-    for (let k = 0; k < n; ++k) {
-      const o = this.posesPtr / 8 + k * POSE_DOUBLES;
-      poses.push({
-        R: f.slice(o + POSE_R, o + POSE_R + 9),
-        t: f.slice(o + POSE_T, o + POSE_T + 3),
-        q: f.slice(o + POSE_Q, o + POSE_Q + 4),
-        center: f.slice(o + POSE_CENTER, o + POSE_CENTER + 3),
-      });
-    }
+    for (let k = 0; k < n; ++k) poses.push(poseAt(f, this.posesPtr / 8 + k * POSE_DOUBLES));
     return poses;
   }
 
@@ -672,21 +664,26 @@ class Solver implements LambdaTwist {
     }
   }
 
-  estimateAbsolutePose(_points2D: Float64Array, _points3D: Float64Array, _camera: Camera, _options?: RansacOptions): RansacResult {
-    throw new LambdaTwistError('INVALID_ARGUMENT', 'estimateAbsolutePose: interface committed, implementation in progress');
+  estimateAbsolutePose(points2D: Float64Array, points3D: Float64Array, camera: Camera, options?: RansacOptions): RansacResult {
+    return this.robust.estimate(points2D, points3D, camera, options);
   }
 
-  refinePose(_points2D: Float64Array, _points3D: Float64Array, _camera: Camera, _initial: Pose, _options?: RansacOptions): RansacResult {
-    throw new LambdaTwistError('INVALID_ARGUMENT', 'refinePose: interface committed, implementation in progress');
+  estimateAbsolutePoseBearings(bearings: Float64Array, points3D: Float64Array, options?: RansacOptions): RansacResult {
+    return this.robust.estimateBearings(bearings, points3D, options);
   }
 
-  solveP4P(_points2D: Float64Array, _points3D: Float64Array, _camera: Camera): Pose {
-    throw new LambdaTwistError('INVALID_ARGUMENT', 'solveP4P: interface committed, implementation in progress');
+  refinePose(points2D: Float64Array, points3D: Float64Array, camera: Camera, initial: Pose, options?: RansacOptions): RansacResult {
+    return this.robust.refine(points2D, points3D, camera, initial, options);
+  }
+
+  solveP4P(points2D: Float64Array, points3D: Float64Array, camera: Camera): Pose {
+    return this.robust.p4p(points2D, points3D, camera);
   }
 
   dispose(): void {
     if (this.disposed) return;
     this.scratch?.dispose();
+    this.robust.dispose();
     this.wasm.lt_free(this.problemPtr);
     this.disposed = true;
   }

@@ -1,0 +1,229 @@
+// estimateAbsolutePose, refinePose and solveP4P: argument checks, one copy into module memory,
+// one call into the core (lambdatwist/robust_pose.hpp), one copy out.
+import { LambdaTwistError, type LambdaTwistErrorCode } from './errors.js';
+import type { WasmExports } from './loader.js';
+import { POSE_DOUBLES, poseAt, type Pose } from './pose.js';
+import type { Camera, RansacOptions, RansacResult } from './robust-types.js';
+
+/** What the robust calls need from their solver: the module, fresh views, allocation. */
+export interface ModuleAccess {
+  readonly wasm: WasmExports;
+  /** Throws after dispose(); remakes the views after memory growth. */
+  live(): void;
+  f64(): Float64Array;
+  u8(): Uint8Array;
+  alloc(bytes: number): number;
+}
+
+const LOSSES = ['truncated', 'huber', 'cauchy'] as const;
+// PnPStatus (robust_pose.hpp) -> error code; index 0 is ok.
+const STATUS_ERRORS: readonly [LambdaTwistErrorCode, string][] = [
+  ['INVALID_ARGUMENT', 'ok'],
+  ['TOO_FEW_POINTS', 'at least 4 correspondences are needed'],
+  ['NON_FINITE', 'a pixel, point or pose value is NaN or infinite'],
+  ['DEGENERATE', 'the 3D points are all identical or collinear (or a bearing is zero)'],
+  ['INVALID_CAMERA', 'fx and fy must be finite and > 0, cx, cy and the distortion finite'],
+  ['INVALID_ARGUMENT', 'an option is out of range'],
+  ['NO_MODEL', 'no pose has 4 or more inliers'],
+];
+const CAMERA_KEYS = ['fx', 'fy', 'cx', 'cy', 'k1', 'k2', 'p1', 'p2', 'k3'] as const;
+const DISTORTION_KEYS: ReadonlySet<string> = new Set(['k1', 'k2', 'p1', 'p2', 'k3']);
+
+// Module-memory layout for up to `capacity` points, in doubles from the base: observations
+// (3n, room for bearings), points (3n), camera (9), options (8), pose out (19), initial pose
+// (19), stats (4); then the inlier mask (n bytes).
+const FIXED = 9 + 8 + 2 * POSE_DOUBLES + 4;
+
+export class RobustCalls {
+  private readonly m: ModuleAccess;
+  private ptr = 0;
+  private capacity = 0;
+
+  constructor(m: ModuleAccess) {
+    this.m = m;
+  }
+
+  private reserve(n: number): number {
+    if (n > this.capacity) {
+      const capacity = Math.max(n, 2 * this.capacity, 64);
+      if (this.ptr !== 0) this.m.wasm.lt_free(this.ptr);
+      this.ptr = 0;
+      this.capacity = 0;
+      this.ptr = this.m.alloc((6 * capacity + FIXED) * 8 + capacity);
+      this.capacity = capacity;
+    }
+    return this.ptr;
+  }
+
+  // Offsets (in doubles, except inliers in bytes) for n points.
+  private layout(n: number) {
+    const base = this.reserve(n) / 8;
+    const obs = base, pts = base + 3 * this.capacity, cam = pts + 3 * this.capacity;
+    const opt = cam + 9, pose = opt + 8, initial = pose + POSE_DOUBLES, stats = initial + POSE_DOUBLES;
+    return { obs, pts, cam, opt, pose, initial, stats, inliers: (stats + 4) * 8 };
+  }
+
+  private points(points2D: Float64Array, points3D: Float64Array, dims: number): number {
+    if (!isNumberArray(points2D) || !isNumberArray(points3D)) {
+      throw new LambdaTwistError('INVALID_ARGUMENT', `points must be Float64Arrays (${dims} and 3 values per point)`);
+    }
+    if (points2D.length % dims !== 0 || points3D.length % 3 !== 0 || points2D.length / dims !== points3D.length / 3) {
+      throw new LambdaTwistError('WRONG_LENGTH',
+        `need ${dims} observation and 3 point values per correspondence, got ${points2D.length} and ${points3D.length}`);
+    }
+    const n = points3D.length / 3;
+    if (n < 4) throw new LambdaTwistError('TOO_FEW_POINTS', `at least 4 correspondences are needed, got ${n}`);
+    return n;
+  }
+
+  private writeInputs(L: ReturnType<RobustCalls['layout']>, obs: Float64Array, pts: Float64Array, camera: Camera | null,
+    options: RansacOptions | undefined): void {
+    this.m.live();
+    const f = this.m.f64();
+    f.set(obs, L.obs);
+    f.set(pts, L.pts);
+    if (camera) writeCamera(f, L.cam, camera);
+    writeOptions(f, L.opt, options);
+  }
+
+  private finish(status: number, L: ReturnType<RobustCalls['layout']>, n: number): RansacResult {
+    this.m.live();
+    if (status !== 0) {
+      const [code, message] = STATUS_ERRORS[status] ?? ['INVALID_ARGUMENT', `status ${status}`];
+      throw new LambdaTwistError(code, message);
+    }
+    const f = this.m.f64();
+    return {
+      pose: poseAt(f, L.pose),
+      inliers: this.m.u8().slice(L.inliers, L.inliers + n),
+      numInliers: f[L.stats],
+      iterations: f[L.stats + 1],
+      refinements: f[L.stats + 2],
+      score: f[L.stats + 3],
+    };
+  }
+
+  estimate(points2D: Float64Array, points3D: Float64Array, camera: Camera, options?: RansacOptions): RansacResult {
+    this.m.live();
+    const n = this.points(points2D, points3D, 2);
+    checkCamera(camera);
+    const L = this.layout(n);
+    this.writeInputs(L, points2D, points3D, camera, options);
+    const s = this.m.wasm.lt_estimate_absolute_pose(L.obs * 8, L.pts * 8, n, L.cam * 8, L.opt * 8, L.pose * 8, L.inliers,
+      L.stats * 8);
+    return this.finish(s, L, n);
+  }
+
+  estimateBearings(bearings: Float64Array, points3D: Float64Array, options?: RansacOptions): RansacResult {
+    this.m.live();
+    const n = this.points(bearings, points3D, 3);
+    const L = this.layout(n);
+    this.writeInputs(L, bearings, points3D, null, options);
+    const s = this.m.wasm.lt_estimate_absolute_pose_bearings(L.obs * 8, L.pts * 8, n, L.opt * 8, L.pose * 8, L.inliers,
+      L.stats * 8);
+    return this.finish(s, L, n);
+  }
+
+  refine(points2D: Float64Array, points3D: Float64Array, camera: Camera, initial: Pose, options?: RansacOptions): RansacResult {
+    this.m.live();
+    const n = this.points(points2D, points3D, 2);
+    checkCamera(camera);
+    if (initial === null || typeof initial !== 'object' || !isNumberArray(initial.R) || !isNumberArray(initial.t)) {
+      throw new LambdaTwistError('INVALID_ARGUMENT', 'initial must be a Pose { R (9), t (3) }');
+    }
+    if (initial.R.length !== 9 || initial.t.length !== 3) {
+      throw new LambdaTwistError('WRONG_LENGTH', `initial.R needs 9 values and initial.t 3, got ${initial.R.length} and ${initial.t.length}`);
+    }
+    const L = this.layout(n);
+    this.writeInputs(L, points2D, points3D, camera, options);
+    const f = this.m.f64();
+    f.set(initial.R, L.initial);
+    f.set(initial.t, L.initial + 9);
+    const s = this.m.wasm.lt_refine_pose(L.obs * 8, L.pts * 8, n, L.cam * 8, L.opt * 8, L.initial * 8, L.pose * 8,
+      L.inliers, L.stats * 8);
+    return this.finish(s, L, n);
+  }
+
+  p4p(points2D: Float64Array, points3D: Float64Array, camera: Camera): Pose {
+    this.m.live();
+    const n = this.points(points2D, points3D, 2);
+    if (n !== 4) throw new LambdaTwistError('WRONG_LENGTH', `solveP4P needs exactly 4 correspondences (8 and 12 values), got ${n}`);
+    checkCamera(camera);
+    const L = this.layout(4);
+    this.writeInputs(L, points2D, points3D, camera, undefined);
+    const s = this.m.wasm.lt_solve_p4p(L.obs * 8, L.pts * 8, L.cam * 8, L.pose * 8);
+    this.m.live();
+    if (s !== 0) {
+      const [code, message] = STATUS_ERRORS[s] ?? ['INVALID_ARGUMENT', `status ${s}`];
+      throw new LambdaTwistError(code, message);
+    }
+    return poseAt(this.m.f64(), L.pose);
+  }
+
+  dispose(): void {
+    if (this.ptr !== 0) this.m.wasm.lt_free(this.ptr);
+    this.ptr = 0;
+    this.capacity = 0;
+  }
+}
+
+// Float64Array is the documented input; any other numeric typed array or plain array is
+// copied the same way (non-numbers become NaN, which the core reports as NON_FINITE).
+function isNumberArray(v: unknown): v is Float64Array {
+  if (Array.isArray(v)) return true;
+  return ArrayBuffer.isView(v) && !(v instanceof DataView) && !(v instanceof BigInt64Array) && !(v instanceof BigUint64Array);
+}
+
+function checkCamera(camera: Camera): void {
+  if (camera === null || typeof camera !== 'object') {
+    throw new LambdaTwistError('INVALID_CAMERA', 'camera must be { fx, fy, cx, cy, k1?, k2?, p1?, p2?, k3? }');
+  }
+  for (const key of CAMERA_KEYS) {
+    const v = camera[key];
+    if (DISTORTION_KEYS.has(key) && v === undefined) continue;
+    if (typeof v !== 'number') throw new LambdaTwistError('INVALID_CAMERA', `camera.${key} must be a number, got ${typeof v}`);
+  }
+}
+
+function writeCamera(f: Float64Array, at: number, camera: Camera): void {
+  CAMERA_KEYS.forEach((key, i) => {
+    f[at + i] = camera[key] ?? 0;
+  });
+}
+
+function writeOptions(f: Float64Array, at: number, o: RansacOptions | undefined): void {
+  if (o !== undefined && (o === null || typeof o !== 'object')) {
+    throw new LambdaTwistError('INVALID_ARGUMENT', 'options must be an object');
+  }
+  const opt = o ?? {};
+  const num = (v: unknown, name: string, fallback: number): number => {
+    if (v === undefined) return fallback;
+    if (typeof v !== 'number' || Number.isNaN(v)) throw new LambdaTwistError('INVALID_ARGUMENT', `options.${name} must be a number`);
+    return v;
+  };
+  const int = (v: unknown, name: string, fallback: number): number => {
+    const x = num(v, name, fallback);
+    if (!Number.isInteger(x) || x < 0 || x > 2147483647) {
+      throw new LambdaTwistError('INVALID_ARGUMENT', `options.${name} must be an integer in [0, 2^31), got ${x}`);
+    }
+    return x;
+  };
+  const seed = num(opt.seed, 'seed', 0);
+  if (!Number.isSafeInteger(seed) || seed < 0) {
+    throw new LambdaTwistError('INVALID_ARGUMENT', `options.seed must be a non-negative safe integer, got ${seed}`);
+  }
+  const loss = opt.loss ?? 'truncated';
+  const lossIndex = LOSSES.indexOf(loss);
+  if (lossIndex < 0) throw new LambdaTwistError('INVALID_ARGUMENT', `options.loss must be one of ${LOSSES.join(', ')}, got ${String(loss)}`);
+  if (opt.refine !== undefined && typeof opt.refine !== 'boolean') {
+    throw new LambdaTwistError('INVALID_ARGUMENT', 'options.refine must be a boolean');
+  }
+  f[at] = num(opt.threshold, 'threshold', 4);
+  f[at + 1] = num(opt.confidence, 'confidence', 0.9999);
+  f[at + 2] = int(opt.minIterations, 'minIterations', 0);
+  f[at + 3] = int(opt.maxIterations, 'maxIterations', 10000);
+  f[at + 4] = seed % 2 ** 32;
+  f[at + 5] = Math.floor(seed / 2 ** 32);
+  f[at + 6] = lossIndex;
+  f[at + 7] = opt.refine === false ? 0 : 1;
+}
