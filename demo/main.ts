@@ -1,5 +1,6 @@
 // The lambdatwist demo: drag world points, the true camera or image points, and watch every
-// candidate camera pose P3P allows.
+// candidate camera pose P3P allows; or, in the "robust" mode, N noisy points with outliers and
+// the pose and inliers estimateAbsolutePose finds.
 import * as THREE from 'three';
 import { OrbitControls } from 'three/examples/jsm/controls/OrbitControls.js';
 import { DragControls } from 'three/examples/jsm/controls/DragControls.js';
@@ -7,6 +8,7 @@ import { TransformControls } from 'three/examples/jsm/controls/TransformControls
 import { init, type Pose } from 'lambdatwist';
 import { applyPoseToObject3D, object3DToPose } from 'lambdatwist/three';
 import { PRESETS, type Preset } from './presets.js';
+import { createRobustView, type RobustSettings } from './robust.js';
 
 // The true camera's intrinsics (pixels of the 320 x 240 inset image).
 const K = { fx: 200, fy: 200, cx: 160, cy: 120 };
@@ -23,11 +25,14 @@ interface State {
   t: number[];
   pixels: (number[] | null)[];  // image points dragged away from the projection, or null
   fourth: boolean;
+  mode?: 'p3p' | 'robust';
+  robust?: RobustSettings;
 }
+const ROBUST_DEFAULT: RobustSettings = { n: 200, outlierPct: 50, noisePx: 1, seed: 1 };
 
 function presetState(p: Preset, name: string): State {
   return { preset: name, points: [p.x.slice(0, 3), p.x.slice(3, 6), p.x.slice(6, 9), p.x4], R: p.R.slice(), t: p.t.slice(),
-    pixels: [null, null, null, null], fourth: false };
+    pixels: [null, null, null, null], fourth: false, mode: 'p3p' };
 }
 
 function readHash(): State | null {
@@ -90,6 +95,11 @@ const candidates = [0, 1, 2, 3].map((k) => {
   scene.add(f);
   return f;
 });
+const estimated = frustum(COLORS[0], 1.4);
+estimated.visible = false;
+scene.add(estimated);
+const robust = createRobustView(lt, scene, estimated, K);
+const isRobust = () => state.mode === 'robust';
 const rays = new THREE.LineSegments(new THREE.BufferGeometry(), new THREE.LineBasicMaterial({ color: 0x55607a }));
 scene.add(rays);
 
@@ -145,6 +155,11 @@ function rotationErrorDeg(R: ArrayLike<number>): number {
 }
 
 function solve(): void {
+  if (isRobust()) {
+    robust.solve(state.R, state.t);
+    last = { candidates: [], us: 0, status: '', pick: -1 };
+    return;
+  }
   const px = pixelsOf();
   if (px.slice(0, 3).some((p) => p === null)) {
     last = { candidates: [], us: 0, status: 'a point is behind the true camera', pick: -1 };
@@ -183,7 +198,44 @@ function solve(): void {
   last = { candidates: cands, us, status: lt.lastStatus, pick };
 }
 
+function drawRobust(): void {
+  handles.forEach((h) => { h.visible = false; });
+  candidates.forEach((f) => { f.visible = false; });
+  rays.visible = false;
+  applyPoseToObject3D({ R: state.R, t: state.t }, truth);
+  const r = robust.last;
+  robust.setVisible(true);
+  if (r?.result) applyPoseToObject3D(r.result.pose, estimated);
+  document.body.dataset.frustums = r?.result ? '1' : '0';
+  const s = state.robust ?? ROBUST_DEFAULT;
+  const res = r?.result;
+  document.getElementById('legend')!.innerHTML = res
+    ? `<tr><th>estimated pose</th><th>rot. err</th><th>centre err</th><th>inliers</th></tr>
+       <tr><td><span class="swatch" style="background:${CSS[0]}"></span>LO-RANSAC + LM</td><td>${r.rotDeg.toFixed(3)}°</td>
+       <td>${r.centreErr.toExponential(2)}</td><td>${res.numInliers} / ${r.visible}</td></tr>
+       <tr><td colspan="4">inlier recall ${(100 * r.recall).toFixed(1)}% · precision ${(100 * r.precision).toFixed(1)}% ·
+       ${res.iterations} iterations · ${res.refinements} LM runs</td></tr>`
+    : `<tr><td>no pose: ${r?.error ?? ''}</td></tr>`;
+  document.getElementById('status')!.textContent =
+    `${s.n} points, ${s.outlierPct}% outliers, σ = ${s.noisePx} px · estimate ${((r?.us ?? 0) / 1000).toFixed(3)} ms · ${lt.simd ? 'wasm SIMD' : 'wasm'}`;
+  ctx.fillStyle = '#05070b';
+  ctx.fillRect(0, 0, inset.width, inset.height);
+  robust.draw(ctx);
+}
+
 function draw(): void {
+  robustPanel.hidden = !isRobust();
+  p3pPanel.hidden = isRobust();
+  document.getElementById('help')!.textContent = isRobust() ? HELP_ROBUST : HELP_P3P;
+  document.getElementById('insetLabel')!.textContent = isRobust()
+    ? 'image of the true camera (green: inliers found, red: outliers)' : 'image of the true camera (drag the points)';
+  if (isRobust()) {
+    drawRobust();
+    return;
+  }
+  robust.setVisible(false);
+  estimated.visible = false;
+  rays.visible = true;
   handles.forEach((h, i) => { h.position.fromArray(state.points[i]); h.visible = i < 3 || state.fourth; });
   applyPoseToObject3D({ R: state.R, t: state.t }, truth);
   candidates.forEach((f, k) => {
@@ -231,6 +283,7 @@ let dragging = -1;
 inset.addEventListener('pointerdown', (e) => {
   const r = inset.getBoundingClientRect();
   const u = ((e.clientX - r.left) * inset.width) / r.width, v = ((e.clientY - r.top) * inset.height) / r.height;
+  if (isRobust()) return;
   pixelsOf().forEach((p, i) => { if (p && (i < 3 || state.fourth) && Math.hypot(p[0] - u, p[1] - v) < 12) dragging = i; });
   if (dragging >= 0) inset.setPointerCapture(e.pointerId);
 });
@@ -251,12 +304,62 @@ for (const [name, p] of Object.entries(PRESETS)) {
   b.onclick = () => loadPreset(name);
   presetBar.appendChild(b);
 }
+const robustButton = document.createElement('button');
+robustButton.textContent = 'robust: N points + outliers';
+robustButton.dataset.preset = 'robust';
+robustButton.onclick = () => setMode('robust');
+presetBar.appendChild(robustButton);
+const robustPanel = document.getElementById('robustControls')!;
+const HELP_P3P = document.getElementById('help')!.textContent ?? '';
+const HELP_ROBUST = 'Move or rotate the grey camera (truth; T/R): the cloud is re-projected and the pose estimated ' +
+  'again. Sliders: number of points, share of outliers, pixel noise. Drag empty space to orbit.';
+const p3pPanel = document.getElementById('p3pControls')!;
+const sliders = {
+  n: document.getElementById('robustN') as HTMLInputElement,
+  outlierPct: document.getElementById('robustOutliers') as HTMLInputElement,
+  noisePx: document.getElementById('robustNoise') as HTMLInputElement,
+};
+function syncSliders(): void {
+  const s = state.robust ?? ROBUST_DEFAULT;
+  for (const key of Object.keys(sliders) as (keyof typeof sliders)[]) {
+    sliders[key].value = String(s[key]);
+    document.getElementById(`${sliders[key].id}Value`)!.textContent = String(s[key]);
+  }
+}
+function setRobust(s: RobustSettings): void {
+  state.robust = s;
+  robust.regenerate(s, state.R, state.t);
+  syncSliders();
+  changed();
+  save();
+}
+for (const key of Object.keys(sliders) as (keyof typeof sliders)[]) {
+  sliders[key].oninput = () => setRobust({ ...(state.robust ?? ROBUST_DEFAULT), [key]: Number(sliders[key].value) });
+}
+document.getElementById('robustNew')!.onclick = () => {
+  const s = state.robust ?? ROBUST_DEFAULT;
+  setRobust({ ...s, seed: s.seed + 1 });
+};
+// The robust mode keeps the current true camera; the cloud is made in front of it.
+function setMode(mode: 'p3p' | 'robust', settings?: RobustSettings): void {
+  state.mode = mode;
+  state.preset = mode === 'robust' ? 'robust' : state.preset;
+  if (mode === 'robust') {
+    state.robust = settings ?? state.robust ?? ROBUST_DEFAULT;
+    robust.regenerate(state.robust, state.R, state.t);
+    syncSliders();
+  }
+  changed();
+  frameView();
+  save();
+}
 const fourthBox = document.getElementById('fourth') as HTMLInputElement;
 fourthBox.onchange = () => { state.fourth = fourthBox.checked; changed(); save(); };
 
 function frameView(): void {
   const box = new THREE.Box3();
-  state.points.forEach((x) => box.expandByPoint(new THREE.Vector3().fromArray(x)));
+  if (isRobust()) box.union(robust.extent());
+  else state.points.forEach((x) => box.expandByPoint(new THREE.Vector3().fromArray(x)));
   box.expandByPoint(truth.position);
   const centre = box.getCenter(new THREE.Vector3());
   const size = box.getSize(new THREE.Vector3()).length();
@@ -291,6 +394,10 @@ window.addEventListener('resize', resize);
 resize();
 fourthBox.checked = state.fourth;
 applyPoseToObject3D({ R: state.R, t: state.t }, truth);
+if (isRobust()) {
+  robust.regenerate(state.robust ?? ROBUST_DEFAULT, state.R, state.t);
+  syncSliders();
+}
 frameView();
 save();
 renderer.setAnimationLoop(() => {
@@ -310,6 +417,13 @@ Object.assign(window, {
     problem: () => ({ pixels: pixelsOf().slice(0, 3), points: state.points.slice(0, 3), K }),
     result: () => last.candidates.map((c) => ({ R: Array.from(c.pose.R), t: Array.from(c.pose.t), isTruth: c.isTruth })),
     pick: () => last.pick,
+    setMode,
+    robust: () => {
+      const r = robust.last;
+      return { problem: robust.problem(), settings: state.robust, rotDeg: r?.rotDeg, centreErr: r?.centreErr, recall: r?.recall,
+        precision: r?.precision, error: r?.error, inliers: r?.result ? Array.from(r.result.inliers) : null,
+        R: r?.result ? Array.from(r.result.pose.R) : null, t: r?.result ? Array.from(r.result.pose.t) : null };
+    },
     setFourth: (on: boolean) => { state.fourth = on; fourthBox.checked = on; changed(); },
     handleScreen: (i: number) => {
       const p = handles[i].position.clone().project(camera);

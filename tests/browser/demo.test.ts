@@ -1,7 +1,9 @@
 // The built demo in headless Chromium: no console errors; per preset the frustums drawn equal
 // the library's pose count for that configuration (solved here in Node); a mouse drag of a
 // point handle changes the candidates and each still reprojects the three image points;
-// a screenshot per preset in test-results/demo/.
+// a screenshot per preset in test-results/demo/. The robust mode: the pose and inliers shown
+// are estimateAbsolutePose's on the displayed problem (solved again here in Node), close to the
+// truth, and follow the sliders.
 import { describe, expect, it } from 'vitest';
 import { spawnSync } from 'node:child_process';
 import { mkdirSync } from 'node:fs';
@@ -15,6 +17,11 @@ type Demo = {
   presets: string[]; loadPreset(n: string): void; frame(): Promise<void>; pick(): number; setFourth(on: boolean): void;
   problem(): { pixels: number[][]; points: number[][]; K: { fx: number; fy: number; cx: number; cy: number } };
   result(): { R: number[]; t: number[]; isTruth: boolean }[]; handleScreen(i: number): [number, number];
+  robust(): {
+    problem: { pixels: number[]; points: number[]; outlier: number[]; K: { fx: number; fy: number; cx: number; cy: number } };
+    settings: { n: number; outlierPct: number; noisePx: number; seed: number }; rotDeg: number; centreErr: number;
+    recall: number; precision: number; error: string; inliers: number[] | null; R: number[] | null; t: number[] | null;
+  };
 };
 
 function reprojection(pose: { R: number[]; t: number[] }, p: ReturnType<Demo['problem']>): number {
@@ -80,6 +87,35 @@ describe('demo', () => {
       expect(after.length).toBeGreaterThan(0);
       for (const pose of after) expect(reprojection(pose, problem)).toBeLessThan(1e-6);
       await page.screenshot({ path: path.join(shots, 'after-drag.png') });
+
+      // Robust mode, through its button: 200 points, 50% outliers, 1 px noise.
+      await page.click('button[data-preset="robust"]');
+      await page.evaluate(() => (window as unknown as { __demo: Demo }).__demo.frame());
+      const rob = await page.evaluate(() => (window as unknown as { __demo: Demo }).__demo.robust());
+      expect(rob.settings.outlierPct).toBe(50);
+      expect(rob.error).toBe('');
+      const n = rob.problem.points.length / 3;
+      expect(n).toBeGreaterThan(150);
+      expect(Number(await page.evaluate(() => document.body.dataset.frustums))).toBe(1);
+      const mine = lt.estimateAbsolutePose(new Float64Array(rob.problem.pixels), new Float64Array(rob.problem.points), rob.problem.K, { seed: 1 });
+      expect(rob.R).toEqual(Array.from(mine.pose.R));
+      expect(rob.inliers).toEqual(Array.from(mine.inliers));
+      expect(rob.rotDeg).toBeLessThan(2);
+      expect(rob.recall).toBeGreaterThan(0.95);
+      expect(rob.precision).toBeGreaterThan(0.9);
+      expect(await page.locator('#robustControls').isVisible()).toBe(true);
+      await page.screenshot({ path: path.join(shots, 'robust.png') });
+      // Fewer points from the slider: the problem follows.
+      await page.locator('#robustN').fill('60');
+      await page.evaluate(() => (window as unknown as { __demo: Demo }).__demo.frame());
+      const fewer = await page.evaluate(() => (window as unknown as { __demo: Demo }).__demo.robust());
+      expect(fewer.settings.n).toBe(60);
+      expect(fewer.problem.points.length / 3).toBeLessThanOrEqual(60);
+      expect(fewer.rotDeg).toBeLessThan(3);
+      // Back to a P3P preset: the robust panel hides again.
+      await page.evaluate(async () => { const d = (window as unknown as { __demo: Demo }).__demo; d.loadPreset('generic4'); await d.frame(); });
+      expect(await page.locator('#robustControls').isVisible()).toBe(false);
+      expect(Number(await page.evaluate(() => document.body.dataset.frustums))).toBe(4);
       expect(errors).toEqual([]);
     } finally {
       lt.dispose();
