@@ -157,28 +157,32 @@ PnPProblem& scratch_problem() {
     return problem;
 }
 
+// Options, then the input (prepare fills the problem), then RANSAC.
+template <class Prepare>
+PnPStatus checked_ransac(int n, const RansacOptions& options, RansacResult* result, Prepare prepare) {
+    if (!result) return PnPStatus::invalid_argument;
+    clear(result, n);
+    PnPStatus s = detail::check_options(options);
+    if (s != PnPStatus::ok) return s;
+    PnPProblem& pb = scratch_problem();
+    if ((s = prepare(&pb)) != PnPStatus::ok) return s;
+    return ransac(pb, options, result);
+}
+
 }  // namespace
 
 PnPStatus estimate_absolute_pose(const double* points2d, const double* points3d, int n, const Camera& camera,
                                  const RansacOptions& options, RansacResult* result) {
-    if (!result) return PnPStatus::invalid_argument;
-    clear(result, n);
-    PnPStatus s = detail::check_options(options);
-    if (s != PnPStatus::ok) return s;
-    PnPProblem& pb = scratch_problem();
-    if ((s = detail::prepare_pixels(points2d, points3d, n, camera, &pb)) != PnPStatus::ok) return s;
-    return ransac(pb, options, result);
+    return checked_ransac(n, options, result, [&](PnPProblem* pb) {
+        return detail::prepare_pixels(points2d, points3d, n, camera, pb);
+    });
 }
 
 PnPStatus estimate_absolute_pose_bearings(const double* bearings, const double* points3d, int n,
                                           const RansacOptions& options, RansacResult* result) {
-    if (!result) return PnPStatus::invalid_argument;
-    clear(result, n);
-    PnPStatus s = detail::check_options(options);
-    if (s != PnPStatus::ok) return s;
-    PnPProblem& pb = scratch_problem();
-    if ((s = detail::prepare_bearings(bearings, points3d, n, &pb)) != PnPStatus::ok) return s;
-    return ransac(pb, options, result);
+    return checked_ransac(n, options, result, [&](PnPProblem* pb) {
+        return detail::prepare_bearings(bearings, points3d, n, pb);
+    });
 }
 
 PnPStatus refine_pose(const double* points2d, const double* points3d, int n, const Camera& camera,

@@ -1,8 +1,9 @@
 // The public API: every input form, batch = single, errors with their codes, state intact.
 import { beforeAll, describe, expect, it } from 'vitest';
 import {
-  LambdaTwistError, POSE_DOUBLES, POSE_Q, POSE_R, createBatchResult, init, samplesToProblems, simdSupported, type LambdaTwist,
+  POSE_DOUBLES, POSE_Q, POSE_R, createBatchResult, init, samplesToProblems, simdSupported, type LambdaTwist,
 } from '../../dist/index.js';
+import { expectErrorCode } from './helpers.js';
 
 let lt: LambdaTwist;
 beforeAll(async () => {
@@ -12,16 +13,7 @@ beforeAll(async () => {
 // Camera at the origin looking down +z: the bearings are the points themselves.
 const X = [[0, 0, 5], [1, 0, 6], [0, 1, 4]];
 
-function expectError(fn: () => unknown, code: string) {
-  try {
-    fn();
-  } catch (e) {
-    expect(e).toBeInstanceOf(LambdaTwistError);
-    expect((e as LambdaTwistError).code).toBe(code);
-    return;
-  }
-  throw new Error(`expected LambdaTwistError ${code}`);
-}
+const expectError = expectErrorCode;
 
 function expectHealthy() {
   // A valid call still returns the right answer after any failure.

@@ -3,6 +3,8 @@ import { mkdtempSync, readFileSync } from 'node:fs';
 import { tmpdir } from 'node:os';
 import path from 'node:path';
 import { fileURLToPath } from 'node:url';
+import { expect } from 'vitest';
+import { LambdaTwistError } from '../../dist/index.js';
 
 export const root = path.resolve(path.dirname(fileURLToPath(import.meta.url)), '..', '..');
 export const nativeTool = path.join(root, 'build', 'native', 'cpp', 'lambdatwist-native');
@@ -25,4 +27,16 @@ export function readFloat64(file: string): Float64Array {
   const out = new Float64Array(b.length / 8);
   new Uint8Array(out.buffer).set(b);
   return out;
+}
+
+/** Asserts that fn throws a LambdaTwistError with this code. */
+export function expectErrorCode(fn: () => unknown, code: string): void {
+  try {
+    fn();
+  } catch (e) {
+    expect(e).toBeInstanceOf(LambdaTwistError);
+    expect((e as LambdaTwistError).code).toBe(code);
+    return;
+  }
+  throw new Error(`expected LambdaTwistError ${code}`);
 }

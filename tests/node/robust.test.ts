@@ -4,7 +4,7 @@ import { writeFileSync } from 'node:fs';
 import path from 'node:path';
 import { beforeAll, describe, expect, it } from 'vitest';
 import { LambdaTwistError, init, type Camera, type LambdaTwist, type Pose } from '../../dist/index.js';
-import { readFloat64, runNative, tempDir } from './helpers.js';
+import { expectErrorCode, readFloat64, runNative, tempDir } from './helpers.js';
 
 let lt: LambdaTwist;
 beforeAll(async () => {
@@ -83,15 +83,8 @@ function poseError(p: Pose, s: Scene): number {
 }
 
 function expectError(fn: () => unknown, code: string) {
-  try {
-    fn();
-  } catch (e) {
-    expect(e).toBeInstanceOf(LambdaTwistError);
-    expect((e as LambdaTwistError).code).toBe(code);
-    expectHealthy();
-    return;
-  }
-  throw new Error(`expected LambdaTwistError ${code}`);
+  expectErrorCode(fn, code);
+  expectHealthy();
 }
 
 const healthy = scene(99, 60, 0.3, 0);
