@@ -2,7 +2,8 @@
 // and misuse does not type-check (each @ts-expect-error must be an error, or tsc fails).
 import {
   init, createBatchResult, LambdaTwistError, POSE_DOUBLES, type LambdaTwist, type Pose, type BatchResult,
-  type AccuracyReport, type LambdaTwistErrorCode, type P3PStatus, type DatasetName,
+  type AccuracyReport, type LambdaTwistErrorCode, type P3PStatus, type DatasetName, type Camera, type RansacOptions,
+  type RansacResult,
 } from 'lambdatwist';
 
 async function main(): Promise<void> {
@@ -36,6 +37,18 @@ async function main(): Promise<void> {
   lt.solveP3P([[1, 2], [3, 4], [5, 6]], [[0, 0, 5], [1, 0, 6], [0, 1, 4]], { f: 800 });
   // @ts-expect-error: poses are read-only facts, not strings
   const wrong: string = poses[0].t;
-  void [r, q, s, counts, n, p999, wrong];
+  // The robust estimator.
+  const camera: Camera = { fx: 500, fy: 500, cx: 320, cy: 240, k1: -0.1 };
+  const opts: RansacOptions = { threshold: 4, confidence: 0.999, minIterations: 0, maxIterations: 100, seed: 3, loss: 'huber', refine: true };
+  const rr: RansacResult = lt.estimateAbsolutePose(new Float64Array(8), new Float64Array(12), camera, opts);
+  const mask: Uint8Array = rr.inliers;
+  const refined: RansacResult = lt.refinePose(new Float64Array(8), new Float64Array(12), camera, rr.pose);
+  const marker: Pose = lt.solveP4P(new Float64Array(8), new Float64Array(12), camera);
+  const code: LambdaTwistErrorCode = 'NO_MODEL';
+  // @ts-expect-error: unknown losses are rejected
+  lt.estimateAbsolutePose(new Float64Array(8), new Float64Array(12), camera, { loss: 'l1' });
+  // @ts-expect-error: the camera needs cx and cy
+  lt.solveP4P(new Float64Array(8), new Float64Array(12), { fx: 1, fy: 1 });
+  void [r, q, s, counts, n, p999, wrong, mask, refined, marker, code];
 }
 void main;
