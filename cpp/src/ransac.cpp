@@ -1,7 +1,7 @@
 // LO-RANSAC around Lambda Twist P3P: minimal samples of 3 plus a fourth point that every
 // candidate must fit before full MSAC scoring, an adaptive iteration count from the best
 // inlier ratio, robust LM on each new best (local optimisation) and a final one.
-#include <Eigen/LU>
+#include <Eigen/Geometry>
 #include <cmath>
 #include <limits>
 
@@ -193,8 +193,9 @@ PnPStatus refine_pose(const double* points2d, const double* points3d, int n, con
     if (s != PnPStatus::ok) return s;
     if (!initial.R.allFinite() || !initial.t.allFinite()) return PnPStatus::non_finite_input;
     // The initial rotation must be one (to 1e-6), else the manifold update is meaningless.
-    if (!((initial.R.transpose() * initial.R - Eigen::Matrix3d::Identity()).cwiseAbs().maxCoeff() < 1e-6 &&
-          initial.R.determinant() > 0))
+    const Eigen::Matrix3d& R = initial.R;
+    const double det = R.col(0).dot(R.col(1).cross(R.col(2)));
+    if (!((R.transpose() * R - Eigen::Matrix3d::Identity()).cwiseAbs().maxCoeff() < 1e-6 && det > 0))
         return PnPStatus::invalid_argument;
     PnPProblem& pb = scratch_problem();
     if ((s = detail::prepare_pixels(points2d, points3d, n, camera, &pb)) != PnPStatus::ok) return s;

@@ -1,6 +1,5 @@
 #include "robust_lm.hpp"
 
-#include <Eigen/Cholesky>
 #include <Eigen/Core>
 #include <cmath>
 #include <cstdint>
@@ -62,6 +61,38 @@ void apply_update(const double delta[6], PoseRt* P) {
     for (int i = 0; i < 3; ++i) P->t[i] += delta[3 + i];
 }
 
+namespace {
+
+// Solves A x = b for a symmetric positive definite 6x6 A by Cholesky (A is overwritten);
+// false if A is not positive definite (too few active points to fix all six parameters).
+bool solve_spd6(Eigen::Matrix<double, 6, 6>& A, const Eigen::Matrix<double, 6, 1>& b, Eigen::Matrix<double, 6, 1>* x) {
+    for (int j = 0; j < 6; ++j) {
+        double d = A(j, j);
+        for (int k = 0; k < j; ++k) d -= A(j, k) * A(j, k);
+        if (!(d > 0)) return false;
+        A(j, j) = std::sqrt(d);
+        for (int i = j + 1; i < 6; ++i) {
+            double v = A(i, j);
+            for (int k = 0; k < j; ++k) v -= A(i, k) * A(j, k);
+            A(i, j) = v / A(j, j);
+        }
+    }
+    Eigen::Matrix<double, 6, 1>& y = *x;
+    for (int i = 0; i < 6; ++i) {  // L y = b
+        double v = b(i);
+        for (int k = 0; k < i; ++k) v -= A(i, k) * y(k);
+        y(i) = v / A(i, i);
+    }
+    for (int i = 5; i >= 0; --i) {  // L^T x = y
+        double v = y(i);
+        for (int k = i + 1; k < 6; ++k) v -= A(k, i) * y(k);
+        y(i) = v / A(i, i);
+    }
+    return true;
+}
+
+}  // namespace
+
 int robust_lm(const PnPProblem& pb, const LMSettings& s, PoseRt* pose, const std::uint8_t* active) {
     using Mat6 = Eigen::Matrix<double, 6, 6>;
     using Vec6 = Eigen::Matrix<double, 6, 1>;
@@ -94,7 +125,7 @@ int robust_lm(const PnPProblem& pb, const LMSettings& s, PoseRt* pose, const std
         while (lambda < 1e8) {
             Mat6 A = H;
             for (int a = 0; a < 6; ++a) A(a, a) += lambda * H(a, a) + 1e-300;
-            step = A.ldlt().solve(-g);
+            if (!solve_spd6(A, -g, &step)) break;  // rank-deficient: no step to take
             PoseRt trial = *pose;
             apply_update(step.data(), &trial);
             new_cost = total_cost(pb, trial, s.loss, T, active);
