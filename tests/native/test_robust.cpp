@@ -388,3 +388,41 @@ TEST(RobustBadInput, EveryDegenerateInputGetsATypedStatus) {
     EXPECT_LT(robust_test::rotation_error_deg(r.pose.R, s.truth.R), 1);
     EXPECT_STREQ(to_string(PnPStatus::degenerate_points), "degenerate_points");
 }
+
+TEST(RobustBadInput, RandomAndExtremeInputNeverGivesANonFinitePose) {
+    // Garbage of every scale (including values whose products overflow), duplicated points,
+    // all-outlier pixels: a typed status, and on ok a finite pose with R in SO(3).
+    std::mt19937_64 rng(77);
+    std::uniform_real_distribution<double> U(-1, 1);
+    std::uniform_int_distribution<int> pick(0, 5);
+    const double scales[] = {1e-300, 1e-150, 1e-8, 1, 1e8, 1e150, 1e300};
+    int ok = 0;
+    for (int trial = 0; trial < 600; ++trial) {
+        const int n = 4 + trial % 30;
+        std::vector<double> px(2 * n), X(3 * n);
+        const double sx = scales[trial % 7], sp = scales[(trial / 7) % 7];
+        for (auto& v : px) v = sp * U(rng);
+        for (auto& v : X) v = sx * U(rng);
+        if (pick(rng) == 0)  // duplicated points
+            for (int i = 1; i < n; i += 2) std::copy(&X[3 * (i - 1)], &X[3 * i], &X[3 * i]);
+        Camera cam{500, 500, 320, 240};
+        if (pick(rng) == 0) cam.k1 = U(rng);
+        RansacOptions o;
+        o.max_iterations = 200;
+        o.loss = static_cast<RobustLoss>(trial % 3);
+        RansacResult r;
+        const PnPStatus s = estimate_absolute_pose(px.data(), X.data(), n, cam, o, &r);
+        ASSERT_TRUE(s == PnPStatus::ok || s == PnPStatus::no_model || s == PnPStatus::degenerate_points) << static_cast<int>(s);
+        if (s != PnPStatus::ok) continue;
+        ++ok;
+        ASSERT_TRUE(r.pose.R.allFinite() && r.pose.t.allFinite() && r.pose.q.allFinite()) << "trial " << trial;
+        EXPECT_LT((r.pose.R.transpose() * r.pose.R - Eigen::Matrix3d::Identity()).cwiseAbs().maxCoeff(), 1e-12);
+        EXPECT_TRUE(std::isfinite(r.score));
+        EXPECT_EQ(count(r.inliers), r.num_inliers);
+        RansacResult rr;
+        const PnPStatus sr = refine_pose(px.data(), X.data(), n, cam, r.pose, o, &rr);
+        ASSERT_EQ(sr, PnPStatus::ok);
+        ASSERT_TRUE(rr.pose.R.allFinite() && rr.pose.t.allFinite());
+    }
+    EXPECT_GT(ok, 50) << ok;  // plenty of garbage has 4 points that fit a pose
+}
