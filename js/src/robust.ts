@@ -23,7 +23,7 @@ const STATUS_ERRORS: readonly [LambdaTwistErrorCode, string][] = [
   ['NON_FINITE', 'a pixel, point or pose value is NaN or infinite'],
   ['DEGENERATE', 'the 3D points are all identical or collinear (or a bearing is zero)'],
   ['INVALID_CAMERA', 'fx and fy must be finite and > 0, cx, cy and the distortion finite'],
-  ['INVALID_ARGUMENT', 'an option is out of range'],
+  ['INVALID_ARGUMENT', 'an option is out of range (or refinePose: initial.R is not a rotation)'],
   ['NO_MODEL', 'no pose has 4 or more inliers'],
 ];
 const CAMERA_KEYS = ['fx', 'fy', 'cx', 'cy', 'k1', 'k2', 'p1', 'p2', 'k3'] as const;

@@ -245,6 +245,7 @@ describe('bad input', () => {
     const initial = lt.estimateAbsolutePose(s.px, s.X, CAM).pose;
     expectError(() => lt.refinePose(s.px, s.X, CAM, { ...initial, t: new Float64Array([0, NaN, 1]) }), 'NON_FINITE');
     expectError(() => lt.refinePose(s.px, s.X, CAM, { ...initial, R: new Float64Array(4) }), 'WRONG_LENGTH');
+    expectError(() => lt.refinePose(s.px, s.X, CAM, { ...initial, R: new Float64Array(9).fill(0.5) }), 'INVALID_ARGUMENT');
     expectError(() => lt.solveP4P(s.px.subarray(0, 6), s.X.subarray(0, 9), CAM), 'TOO_FEW_POINTS');
     expectError(() => lt.solveP4P(s.px.subarray(0, 10), s.X.subarray(0, 15), CAM), 'WRONG_LENGTH');
     expectError(() => lt.solveP4P(s.px.subarray(0, 8), line.subarray(0, 12), CAM), 'DEGENERATE');
