@@ -79,7 +79,9 @@ CameraPose to_camera_pose(const PoseRt& P) {
 }
 
 PnPStatus check_options(const RansacOptions& o) {
-    if (!(std::isfinite(o.threshold) && o.threshold > 0)) return PnPStatus::invalid_argument;
+    // threshold^2 must stay a normal number, and 1e4 threshold^2 (the cost of a point behind
+    // the camera) finite.
+    if (!(o.threshold >= 1e-150 && o.threshold <= 1e150)) return PnPStatus::invalid_argument;
     if (!(o.confidence > 0 && o.confidence <= 1)) return PnPStatus::invalid_argument;
     if (o.min_iterations < 0 || o.max_iterations < 1 || o.min_iterations > o.max_iterations)
         return PnPStatus::invalid_argument;

@@ -351,6 +351,11 @@ TEST(RobustBadInput, EveryDegenerateInputGetsATypedStatus) {
     RansacOptions bad = o;
     bad.threshold = 0;
     EXPECT_EQ(run(s.pixels, s.points, 10, cam, bad), PnPStatus::invalid_argument);
+    for (double t : {-1.0, 1e-151, 1e151, kNaN, kInf}) {  // a square that overflows or underflows is refused
+        bad = o;
+        bad.threshold = t;
+        EXPECT_EQ(run(s.pixels, s.points, 10, cam, bad), PnPStatus::invalid_argument) << t;
+    }
     bad = o;
     bad.confidence = 1.5;
     EXPECT_EQ(run(s.pixels, s.points, 10, cam, bad), PnPStatus::invalid_argument);

@@ -48,7 +48,8 @@ enum class PnPStatus : int {
     non_finite_input,   // a NaN or an infinity in a point, pixel or bearing (or the initial pose)
     degenerate_points,  // the 3D points all identical or on one line, or a zero bearing
     invalid_camera,     // fx, fy not finite and > 0, cx, cy or a distortion coefficient not finite
-    invalid_argument,   // options out of range (threshold <= 0, confidence outside (0, 1], ...)
+    invalid_argument,   // options out of range (threshold outside [1e-150, 1e150], confidence outside
+                        // (0, 1], min_iterations > max_iterations, ...); refine_pose: R not a rotation
     no_model,           // valid input, but no pose has 4 or more inliers
 };
 const char* to_string(PnPStatus status);
