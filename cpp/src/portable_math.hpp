@@ -90,14 +90,18 @@ inline double portable_log(double x) {
     return (e * ln2_hi + log_m) + e * ln2_lo;
 }
 
-// sin(x) / x and cos(x) for finite x, from + - * / only (so native and wasm agree to the bit):
-// Taylor series on x / 2^k with |x / 2^k| <= 1/4, then k double-angle steps. About 1e-15
-// absolute for |x| < 4 (the exponential map's half angles); beyond that x is first reduced
-// modulo 2 pi, which costs a few ulp of |x|.
+// sin(x) / x and cos(x) for finite x, from + - * / and the exact fmod only (so native and wasm
+// agree to the bit): Taylor series on x / 2^k with |x / 2^k| <= 1/4, then k double-angle steps.
+// About 1e-15 absolute for |x| < 4 (the exponential map's half angles); beyond that x is first
+// reduced modulo (the double nearest) 2 pi.
 inline void portable_sinc_cos(double x, double* sinc, double* cosine) {
     constexpr double kTwoPi = 6.283185307179586476925;
     double xr = x;
-    if (xr > 4 || xr < -4) xr -= kTwoPi * std::floor(xr / kTwoPi + 0.5);  // into [-pi, pi]
+    if (xr > 4 || xr < -4) {  // into [-pi, pi]; fmod is exact, so this is the same everywhere
+        xr = std::fmod(xr, kTwoPi);
+        if (xr > 0.5 * kTwoPi) xr -= kTwoPi;
+        if (xr < -0.5 * kTwoPi) xr += kTwoPi;
+    }
     int k = 0;
     double h = xr;
     while (h > 0.25 || h < -0.25) {

@@ -46,7 +46,11 @@ double total_cost(const PnPProblem& pb, const PoseRt& P, RobustLoss loss, double
 void apply_update(const double delta[6], PoseRt* P) {
     // Exp([w]x) as the unit quaternion (cos(a/2), sin(a/2) w/a), a = |w|.
     const double* w = delta;
-    const double a = std::sqrt(w[0] * w[0] + w[1] * w[1] + w[2] * w[2]);
+    double a = std::sqrt(w[0] * w[0] + w[1] * w[1] + w[2] * w[2]);
+    if (!(a <= 1e150)) {  // |w|^2 may overflow: scale by the largest component first
+        const double m = std::fmax(std::fabs(w[0]), std::fmax(std::fabs(w[1]), std::fabs(w[2])));
+        a = m * std::sqrt((w[0] / m) * (w[0] / m) + (w[1] / m) * (w[1] / m) + (w[2] / m) * (w[2] / m));
+    }
     double sinc_half, cos_half;
     portable_sinc_cos(0.5 * a, &sinc_half, &cos_half);  // sin(a/2) / (a/2)
     const double qw = cos_half, f = 0.5 * sinc_half;
@@ -128,7 +132,12 @@ int robust_lm(const PnPProblem& pb, const LMSettings& s, PoseRt* pose, const std
             if (!solve_spd6(A, -g, &step)) break;  // rank-deficient: no step to take
             PoseRt trial = *pose;
             apply_update(step.data(), &trial);
-            new_cost = total_cost(pb, trial, s.loss, T, active);
+            // A step that overflowed is never taken (its cost could look low: NaN errors
+            // count as points behind the camera).
+            bool finite = true;
+            for (double v : trial.R) finite = finite && std::isfinite(v);
+            for (double v : trial.t) finite = finite && std::isfinite(v);
+            new_cost = finite ? total_cost(pb, trial, s.loss, T, active) : cost;
             if (new_cost < cost) {
                 *pose = trial;
                 accepted = true;

@@ -126,6 +126,16 @@ TEST(RobustLM, ExponentialMapIsARotation) {
         EXPECT_LT((R - expected).cwiseAbs().maxCoeff(), 1e-13 * (1 + w.norm()));
         EXPECT_EQ(P.t[0], d[3]);
     }
+    // Absurd steps (an LM step that blew up) still give a rotation, never NaN.
+    for (double a : {1e6, 1e30, 1e200, 1.7e308}) {
+        const double d[6] = {a, -a / 3, 0, 0, 0, 0};
+        detail::PoseRt P = detail::to_rt(CameraPose());
+        detail::apply_update(d, &P);
+        Eigen::Matrix3d R;
+        for (int i = 0; i < 9; ++i) R(i / 3, i % 3) = P.R[i];
+        ASSERT_TRUE(R.allFinite()) << a;
+        EXPECT_LT((R.transpose() * R - Eigen::Matrix3d::Identity()).cwiseAbs().maxCoeff(), 1e-12) << a;
+    }
 }
 
 TEST(Ransac, FindsExactlyTheInliersOnNoiseFree50PercentOutliers) {
