@@ -7,7 +7,12 @@ add_library(lambdatwist
   src/quaternion.cpp
   src/dataset.cpp
   src/dataset_file.cpp
-  src/scoring.cpp)
+  src/scoring.cpp
+  src/camera.cpp
+  src/pnp_problem.cpp
+  src/robust_lm.cpp
+  src/ransac.cpp
+  src/p4p.cpp)
 add_library(lambdatwist::lambdatwist ALIAS lambdatwist)
 target_compile_features(lambdatwist PUBLIC cxx_std_17)
 target_include_directories(lambdatwist PUBLIC
@@ -29,7 +34,7 @@ if(CMAKE_CXX_COMPILER_ID MATCHES "GNU|Clang")
 endif()
 
 if(LAMBDATWIST_BUILD_TOOLS)
-  add_executable(lambdatwist-native tools/lambdatwist_native.cpp)
+  add_executable(lambdatwist-native tools/lambdatwist_native.cpp tools/robust_command.cpp)
   target_link_libraries(lambdatwist-native PRIVATE lambdatwist)
   target_compile_options(lambdatwist-native PRIVATE ${LAMBDATWIST_FP_FLAGS})
 endif()

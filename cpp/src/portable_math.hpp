@@ -58,8 +58,21 @@ inline double portable_cbrt(double x, int halley_steps = 2) {
 
 // Natural logarithm for finite x > 0. Relative error about 1 ulp.
 inline double portable_log(double x) {
-    int e;
-    double m = std::frexp(x, &e);  // m in [0.5, 1)
+    // frexp by hand (the same m and e for every finite x > 0): emscripten 3.1.6 with -msimd128
+    // miscompiles two std::frexp calls that its SLP vectorizer pairs (log(a) / log(b) came out
+    // wrong in ransac.cpp's iteration count).
+    int e = 0;
+    std::uint64_t bits;
+    std::memcpy(&bits, &x, 8);
+    if ((bits >> 52) == 0) {  // subnormal: scale into the normal range first (exact)
+        const double scaled = x * 0x1p54;
+        std::memcpy(&bits, &scaled, 8);
+        e = -54;
+    }
+    e += static_cast<int>(bits >> 52) - 1022;
+    bits = (bits & 0x000fffffffffffffull) | (1022ull << 52);  // m in [0.5, 1)
+    double m;
+    std::memcpy(&m, &bits, 8);
     if (m < 0.70710678118654752440) {
         m *= 2.0;
         e -= 1;
@@ -75,6 +88,41 @@ inline double portable_log(double x) {
     constexpr double ln2_hi = 6.93147180369123816490e-01;
     constexpr double ln2_lo = 1.90821492927058770002e-10;
     return (e * ln2_hi + log_m) + e * ln2_lo;
+}
+
+// sin(x) / x and cos(x) for finite x, from + - * / and the exact fmod only (so native and wasm
+// agree to the bit): Taylor series on x / 2^k with |x / 2^k| <= 1/4, then k double-angle steps.
+// About 1e-15 absolute for |x| < 4 (the exponential map's half angles); beyond that x is first
+// reduced modulo (the double nearest) 2 pi.
+inline void portable_sinc_cos(double x, double* sinc, double* cosine) {
+    constexpr double kTwoPi = 6.283185307179586476925;
+    double xr = x;
+    if (xr > 4 || xr < -4) {  // into [-pi, pi]; fmod is exact, so this is the same everywhere
+        xr = std::fmod(xr, kTwoPi);
+        if (xr > 0.5 * kTwoPi) xr -= kTwoPi;
+        if (xr < -0.5 * kTwoPi) xr += kTwoPi;
+    }
+    int k = 0;
+    double h = xr;
+    while (h > 0.25 || h < -0.25) {
+        h *= 0.5;
+        ++k;
+    }
+    // |h| <= 1/4: sin h / h and cos h to the h^16 terms (error < 1e-20).
+    const double h2 = h * h;
+    double sn = 1, cs = 1;  // Horner, highest term first
+    for (int j = 8; j >= 1; --j) {
+        sn = 1 - h2 / ((2 * j) * (2 * j + 1)) * sn;
+        cs = 1 - h2 / ((2 * j - 1) * (2 * j)) * cs;
+    }
+    double s = sn * h, c = cs;
+    for (int j = 0; j < k; ++j) {  // sin 2a = 2 sin a cos a, cos 2a = 1 - 2 sin^2 a
+        const double s2 = 2 * s * c;
+        c = 1 - 2 * s * s;
+        s = s2;
+    }
+    *cosine = c;
+    *sinc = (k == 0 && xr == x) ? sn : (x == 0 ? 1.0 : s / x);
 }
 
 }  // namespace lambdatwist::detail
