@@ -68,7 +68,6 @@ LAMBDATWIST_LANE_INLINE F2 copysign(F2 magnitude, F2 sign) {
     const M2 s = (M2)sign & M2{INT64_MIN, INT64_MIN};
     return (F2)(((M2)magnitude & M2{INT64_MAX, INT64_MAX}) | s);
 }
-LAMBDATWIST_LANE_INLINE F2 rough_cbrt(F2 a) { return F2{portable_cbrt(a[0], 1), portable_cbrt(a[1], 1)}; }
 LAMBDATWIST_LANE_INLINE bool any(M2 m) {
 #if defined(__wasm_simd128__)
     return wasm_v128_any_true((v128_t)m);
@@ -119,9 +118,6 @@ LAMBDATWIST_LANE_INLINE F4 copysign(F4 magnitude, F4 sign) {
     return (F4)(((M4)magnitude & M4{INT64_MAX, INT64_MAX, INT64_MAX, INT64_MAX}) | s);
 }
 LAMBDATWIST_LANE_INLINE M4 isfinite(F4 a) { return fabs(a) < INFINITY; }
-LAMBDATWIST_LANE_INLINE F4 rough_cbrt(F4 a) {
-    return F4{portable_cbrt(a[0], 1), portable_cbrt(a[1], 1), portable_cbrt(a[2], 1), portable_cbrt(a[3], 1)};
-}
 LAMBDATWIST_LANE_INLINE bool any(M4 m) { return (m[0] | m[1] | m[2] | m[3]) != 0; }
 LAMBDATWIST_LANE_INLINE bool all(M4 m) { return (m[0] & m[1] & m[2] & m[3]) != 0; }
 LAMBDATWIST_LANE_INLINE F4 inv_sqrt_near_one(F4 s) {
@@ -130,6 +126,42 @@ LAMBDATWIST_LANE_INLINE F4 inv_sqrt_near_one(F4 s) {
     const F4 series = 1 - 0.5 * d * (1 - 0.75 * d);
     if (all(near)) return series;
     return select(near, series, 1 / sqrt(s));
+}
+#endif
+
+// portable_cbrt(x, 1) of every lane at once, for normal positive x (the case of the cubic's
+// one-real-root branch; anything else goes lane by lane through portable_cbrt). The same
+// operations: x = m 2^e with m in [1, 2), r = e mod 3 (= E mod 3 for the biased exponent E,
+// since 1023 = 3 * 341), the quartic times cbrt(2^r), one Halley step, times 2^((e - r) / 3).
+// floor(E / 3) = (E * 0xAAAB) >> 17, exact for E < 2^16.
+template <class F, class M>
+LAMBDATWIST_LANE_INLINE F rough_cbrt_normal(F x) {
+    const M bits = (M)x;
+    const M E = bits >> 52;
+    const M q = (E * 0xAAAB) >> 17;
+    const M r = E - 3 * q;
+    const F m = (F)((bits & 0x000fffffffffffffll) | (1023ll << 52));
+    const M r0 = r == 0, r1 = r == 1;
+    const F one = m - m + 1;  // 1 in every lane
+    const F cbrt2r = select(r0, one, select(r1, one * 1.2599210498948731648, one * 1.5874010519681994748));
+    const F pow2r = select(r0, one, select(r1, one * 2, one * 4));
+    F y = (0.5087615970476 +
+           m * (0.7135247780406455 + m * (-0.2962150272963619 + m * (0.08428153909241541 - 0.010331381302387555 * m)))) *
+          cbrt2r;
+    const F mr = m * pow2r;
+    const F y3 = y * y * y;
+    y = y * (y3 + 2.0 * mr) / (2.0 * y3 + mr);
+    return y * (F)((682 + q) << 52);
+}
+
+LAMBDATWIST_LANE_INLINE F2 rough_cbrt(F2 a) {
+    if (all((a >= 2.2250738585072014e-308) & (a < INFINITY))) return rough_cbrt_normal<F2, M2>(a);
+    return F2{portable_cbrt(a[0], 1), portable_cbrt(a[1], 1)};
+}
+#ifdef LAMBDATWIST_HAVE_F4
+LAMBDATWIST_LANE_INLINE F4 rough_cbrt(F4 a) {
+    if (all((a >= 2.2250738585072014e-308) & (a < INFINITY))) return rough_cbrt_normal<F4, M4>(a);
+    return F4{portable_cbrt(a[0], 1), portable_cbrt(a[1], 1), portable_cbrt(a[2], 1), portable_cbrt(a[3], 1)};
 }
 #endif
 
