@@ -114,3 +114,34 @@ TEST(BatchSolver, EmptyAndSingle) {
     f.add(s.y, s.x);
     EXPECT_EQ(mismatches(f), 0);
 }
+
+#include "lanes.hpp"
+
+// The lanes' cube root is portable_cbrt(x, 1) bit for bit: every exponent, both ends of the
+// normal range, and the lane-by-lane fallback (subnormal, zero, infinite, negative).
+TEST(BatchSolver, LaneCubeRootIsTheScalarOne) {
+    using namespace lambdatwist::detail;
+    std::uint64_t state = 88172645463325252ull;
+    auto next = [&] {
+        state ^= state << 13, state ^= state >> 7, state ^= state << 17;
+        return state;
+    };
+    int checked = 0;
+    for (int e = -1074; e <= 1023; ++e)
+        for (int k = 0; k < 8; ++k) {
+            const double m = 1 + static_cast<double>(next() >> 12) * 0x1p-52;
+            const double a = std::ldexp(m, e), b = std::ldexp(2 - m / 2, e < 1023 ? e : 1022);
+            const F2 r = rough_cbrt(F2{a, b});
+            const double pa = portable_cbrt(a, 1), pb = portable_cbrt(b, 1);
+            const double ra = r[0], rb = r[1];
+            EXPECT_EQ(std::memcmp(&ra, &pa, 8), 0) << a;
+            EXPECT_EQ(std::memcmp(&rb, &pb, 8), 0) << b;
+            checked += 2;
+        }
+    for (double special : {0.0, -0.0, 1e-310, -8.0, std::numeric_limits<double>::infinity()}) {
+        const F2 r = rough_cbrt(F2{special, 27.0});
+        const double p = portable_cbrt(special, 1), r0 = r[0];
+        EXPECT_EQ(std::memcmp(&r0, &p, 8), 0) << special;
+    }
+    EXPECT_GT(checked, 30000);
+}
