@@ -26,7 +26,7 @@ set_target_properties(lambdatwist PROPERTIES POSITION_INDEPENDENT_CODE ON)
 # single instructions and branchless selects; results are unchanged.
 if(CMAKE_CXX_COMPILER_ID MATCHES "GNU|Clang")
   target_compile_options(lambdatwist PRIVATE ${LAMBDATWIST_FP_FLAGS} -Wall -Wextra
-    $<$<CXX_COMPILER_ID:GNU>:-Wno-psabi>)
+    -Wno-psabi)
   target_compile_definitions(lambdatwist PRIVATE EIGEN_DONT_VECTORIZE)
   if(LAMBDATWIST_NATIVE_ARCH)
     target_compile_options(lambdatwist PRIVATE -march=native)

@@ -396,7 +396,7 @@ LAMBDATWIST_INLINE void solve_lanes(const double* const y[], const double* const
     const F root = polish_cubic_root(dc.xi + dc.sign * u, ca, cb, cc);
     const F one = broadcast<F>(1.0);  // NOLINT
     const F w1 = select(forward, one, root), w2 = select(forward, root, one);
-    const Mk quadratic_on_d1 = select(forward, fabs(w2) > 1, fabs(w1) <= 1);
+    const Mk quadratic_on_d1 = select(forward, Mk(fabs(w2) > 1), Mk(fabs(w1) <= 1));
     M3<F> D0, D;
     for (int r = 0; r < 3; ++r)
         for (int col = 0; col < 3; ++col) {

@@ -11,7 +11,7 @@ add_executable(lambdatwist-tests
 target_link_libraries(lambdatwist-tests PRIVATE lambdatwist GTest::gtest_main)
 # The tests reach the solver's internal steps (cpp/src) to check each against an independent one.
 target_include_directories(lambdatwist-tests PRIVATE ${PROJECT_SOURCE_DIR}/cpp/src)
-target_compile_options(lambdatwist-tests PRIVATE ${LAMBDATWIST_FP_FLAGS} $<$<CXX_COMPILER_ID:GNU>:-Wno-psabi>)
+target_compile_options(lambdatwist-tests PRIVATE ${LAMBDATWIST_FP_FLAGS} -Wno-psabi)
 gtest_discover_tests(lambdatwist-tests DISCOVERY_TIMEOUT 60)
 
 # The native tool end to end, and the CMake package as another project would use it.

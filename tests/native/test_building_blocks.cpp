@@ -36,7 +36,7 @@ TEST(PortableMath, CbrtMatchesLibmToAFewUlp) {
         const double expected = std::cbrt(x);
         EXPECT_NEAR(portable_cbrt(x), expected, 1e-15 * std::fabs(expected)) << x;
     }
-    EXPECT_NEAR(portable_cbrt(4.9e-324), std::cbrt(4.9e-324), 1e-16 * std::cbrt(4.9e-324));  // subnormal
+    EXPECT_NEAR(portable_cbrt(4.9e-324), std::cbrt(4.9e-324), 4e-16 * std::cbrt(4.9e-324));  // subnormal, 2 ulp
     EXPECT_EQ(portable_cbrt(0.0), 0.0);
     EXPECT_EQ(portable_cbrt(27.0), 3.0);
     EXPECT_EQ(portable_cbrt(-8.0), -2.0);
