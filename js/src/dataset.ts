@@ -1,5 +1,5 @@
 // The dataset file format and the data generator's names.
-import { LambdaTwistError } from './errors.js';
+import { describe, LambdaTwistError } from './errors.js';
 
 /** Datasets of the core's generator (see the README for each protocol). */
 export type DatasetName = 'generic' | 'narrow' | 'near-degenerate' | 'wide-depth';
@@ -11,14 +11,20 @@ export const SAMPLE_BYTES = SAMPLE_DOUBLES * 8;
 
 export function datasetIndex(name: string): number {
   const i = DATASETS.indexOf(name as DatasetName);
-  if (i < 0) throw new LambdaTwistError('INVALID_ARGUMENT', `unknown dataset '${name}' (expected ${DATASETS.join(', ')})`);
+  if (i < 0) throw new LambdaTwistError('INVALID_ARGUMENT', `unknown dataset ${describe(name)} (expected ${DATASETS.join(', ')})`);
   return i;
+}
+
+/** Throws INVALID_ARGUMENT unless v is a `type` (e.g. Float64Array): wrong types are not wrong lengths. */
+export function requireType(v: unknown, type: Float64ArrayConstructor | Uint8ArrayConstructor, name: string): void {
+  if (!(v instanceof type)) throw new LambdaTwistError('INVALID_ARGUMENT', `${name} must be a ${type.name}, got ${describe(v)}`);
 }
 
 const littleEndianHost = new Uint8Array(new Float64Array([1]).buffer)[7] === 0x3f;
 
 /** Samples to the file format's bytes (little-endian float64). */
 export function samplesToBytes(samples: Float64Array): Uint8Array {
+  requireType(samples, Float64Array, 'samples');
   if (samples.length % SAMPLE_DOUBLES !== 0) {
     throw new LambdaTwistError('WRONG_LENGTH', `${samples.length} values is not a multiple of ${SAMPLE_DOUBLES}`);
   }
@@ -34,6 +40,7 @@ export function samplesToBytes(samples: Float64Array): Uint8Array {
 
 /** The file format's bytes to samples; the length must be a multiple of 240 bytes. */
 export function bytesToSamples(bytes: Uint8Array): Float64Array {
+  requireType(bytes, Uint8Array, 'bytes');
   if (bytes.length % SAMPLE_BYTES !== 0) {
     throw new LambdaTwistError('WRONG_LENGTH',
       `size ${bytes.length} bytes is not a multiple of ${SAMPLE_BYTES} (30 float64 per sample)`);
@@ -50,6 +57,7 @@ export function bytesToSamples(bytes: Uint8Array): Float64Array {
 
 /** The bearings and points of samples (9 values each per sample), ready for solveP3PBatch. */
 export function samplesToProblems(samples: Float64Array): { n: number; bearings: Float64Array; points: Float64Array } {
+  requireType(samples, Float64Array, 'samples');
   if (samples.length % SAMPLE_DOUBLES !== 0) {
     throw new LambdaTwistError('WRONG_LENGTH', `${samples.length} values is not a multiple of ${SAMPLE_DOUBLES}`);
   }

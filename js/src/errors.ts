@@ -21,3 +21,13 @@ export class LambdaTwistError extends Error {
     this.code = code;
   }
 }
+
+/** A short description of a value for an error message; never throws (symbols, prototype-less objects). */
+export function describe(v: unknown): string {
+  if (typeof v === 'string') return `'${v.length > 40 ? `${v.slice(0, 40)}...` : v}'`;
+  if (typeof v === 'function') return 'a function';
+  if (typeof v !== 'object' || v === null) return String(v);
+  const name = (v as { constructor?: { name?: unknown } }).constructor?.name;
+  const length = (v as { length?: unknown }).length;
+  return `${typeof name === 'string' ? `a ${name}` : 'an object'}${typeof length === 'number' ? ` of length ${length}` : ''}`;
+}

@@ -123,6 +123,10 @@ export async function loadModule(source: WasmSource): Promise<LoadedModule> {
     throw new LambdaTwistError('WASM_LOAD_FAILED', `cannot instantiate the wasm module: ${(e as Error).message}`);
   }
   const exports = instance.exports as unknown as WasmExports;
+  // Any valid module instantiates with these imports; only ours has these exports.
+  for (const name of ['memory', '_initialize', 'lt_alloc', 'lt_p3p', 'lt_p3p_batch', 'lt_pose_doubles', 'lt_sample_doubles'] as const) {
+    if (!(name in exports)) throw new LambdaTwistError('WASM_LOAD_FAILED', `the wasm module has no export ${name}: not a lambdatwist module`);
+  }
   exports._initialize();
   return { exports, grown };
 }

@@ -1,6 +1,6 @@
 // The solver object: typed arrays in, typed arrays out, one crossing into wasm per call.
-import { DATASETS, datasetIndex, SAMPLE_DOUBLES, type DatasetName } from './dataset.js';
-import { LambdaTwistError } from './errors.js';
+import { DATASETS, datasetIndex, requireType, SAMPLE_DOUBLES, type DatasetName } from './dataset.js';
+import { describe, LambdaTwistError } from './errors.js';
 import { compileModule, defaultWasmUrl, loadModule, simdSupported, type WasmExports, type WasmSource } from './loader.js';
 
 /** float64 values per pose in flat arrays: R (9, row-major), t (3), q (4, w first), centre (3). */
@@ -70,16 +70,41 @@ export interface BatchResult {
 
 export function createBatchResult(capacity: number): BatchResult {
   if (!Number.isSafeInteger(capacity) || capacity < 0) {
-    throw new LambdaTwistError('INVALID_ARGUMENT', `capacity must be a non-negative integer, got ${capacity}`);
+    throw new LambdaTwistError('INVALID_ARGUMENT', `capacity must be a non-negative integer, got ${describe(capacity)}`);
   }
   return {
     capacity,
     size: 0,
-    counts: new Uint8Array(capacity),
-    status: new Uint8Array(capacity),
-    poses: new Float64Array(capacity * PROBLEM_POSES),
+    counts: jsArray(Uint8Array, capacity),
+    status: jsArray(Uint8Array, capacity),
+    poses: jsArray(Float64Array, capacity * PROBLEM_POSES),
     total: 0,
   };
+}
+
+// A typed array of n elements; INVALID_ARGUMENT (not a RangeError) when the engine cannot make one.
+function jsArray<T>(type: new (n: number) => T, n: number): T {
+  try {
+    return new type(n);
+  } catch (e) {
+    throw new LambdaTwistError('INVALID_ARGUMENT', `cannot allocate ${n} values: ${(e as Error).message}`);
+  }
+}
+
+function isBatchResult(v: unknown): v is BatchResult {
+  const r = v as BatchResult;
+  return typeof v === 'object' && v !== null && r.counts instanceof Uint8Array && r.status instanceof Uint8Array &&
+    r.poses instanceof Float64Array;
+}
+
+// The module's memory is at most 2 GB: a larger request cannot succeed, and above 4 GB it would
+// wrap around as lt_alloc's uint32 argument and allocate a wrong, small block.
+const MAX_ALLOC_BYTES = 2 ** 31 - 1;
+
+function wasmAlloc(wasm: WasmExports, bytes: number): number {
+  const p = bytes <= MAX_ALLOC_BYTES ? wasm.lt_alloc(bytes) : 0;
+  if (p === 0) throw new LambdaTwistError('INVALID_ARGUMENT', `out of wasm memory allocating ${bytes} bytes`);
+  return p;
 }
 
 /**
@@ -193,23 +218,24 @@ export interface LambdaTwist {
 
 const moduleCache = new Map<string, Promise<WebAssembly.Module>>();
 
+// Three entries of which one is an object: meant as three points (a non-object among them is then a wrong type).
 function isNestedTriple(v: unknown): v is readonly [ArrayLike<number>, ArrayLike<number>, ArrayLike<number>] {
-  return Array.isArray(v) && v.length === 3 && typeof v[0] === 'object' && v[0] !== null;
+  return Array.isArray(v) && v.length === 3 && v.some((p) => typeof p === 'object' && p !== null);
 }
 
 function seedWords(seed: number | bigint): [number, number] {
   if (typeof seed === 'bigint') {
-    if (seed < 0n || seed >= 1n << 64n) throw new LambdaTwistError('INVALID_ARGUMENT', `seed ${seed} is outside [0, 2^64)`);
+    if (seed < 0n || seed >= 1n << 64n) throw new LambdaTwistError('INVALID_ARGUMENT', `seed ${describe(seed)} is outside [0, 2^64)`);
     return [Number(seed & 0xffffffffn), Number(seed >> 32n)];
   }
   if (!Number.isSafeInteger(seed) || seed < 0) {
-    throw new LambdaTwistError('INVALID_ARGUMENT', `seed must be a non-negative safe integer or a bigint, got ${seed}`);
+    throw new LambdaTwistError('INVALID_ARGUMENT', `seed must be a non-negative safe integer or a bigint, got ${describe(seed)}`);
   }
   return [seed % 2 ** 32, Math.floor(seed / 2 ** 32)];
 }
 
 function checkCount(n: number, what: string): void {
-  if (!Number.isSafeInteger(n) || n < 0) throw new LambdaTwistError('INVALID_ARGUMENT', `${what} must be a non-negative integer, got ${n}`);
+  if (!Number.isSafeInteger(n) || n < 0) throw new LambdaTwistError('INVALID_ARGUMENT', `${what} must be a non-negative integer, got ${describe(n)}`);
 }
 
 // One allocation: bearings, points, poses (float64), then counts and statuses (bytes).
@@ -227,8 +253,7 @@ class ModuleBatch implements Batch {
     this.owner = owner;
     this.wasm = wasm;
     this.capacity = capacity;
-    this.ptr = wasm.lt_alloc(capacity * (18 + PROBLEM_POSES) * 8 + 2 * capacity);
-    if (this.ptr === 0) throw new LambdaTwistError('INVALID_ARGUMENT', `out of wasm memory for a batch of ${capacity}`);
+    this.ptr = wasmAlloc(wasm, capacity * (18 + PROBLEM_POSES) * 8 + 2 * capacity);
     owner.isLive();
   }
 
@@ -307,8 +332,7 @@ class Solver implements LambdaTwist {
   }
 
   private alloc(bytes: number): number {
-    const p = this.wasm.lt_alloc(bytes);
-    if (p === 0) throw new LambdaTwistError('INVALID_ARGUMENT', `out of wasm memory allocating ${bytes} bytes`);
+    const p = wasmAlloc(this.wasm, bytes);
     this.views();
     return p;
   }
@@ -339,6 +363,9 @@ class Solver implements LambdaTwist {
       throw new LambdaTwistError('INVALID_ARGUMENT', `${name} must be an array of 3 points or ${3 * dims} numbers`);
     }
     const nested = isNestedTriple(input);
+    if (typeof input.length !== 'number') {
+      throw new LambdaTwistError('INVALID_ARGUMENT', `${name} must be an array of 3 points or ${3 * dims} numbers, got ${describe(input)}`);
+    }
     if (!nested && input.length !== 3 * dims) {
       throw new LambdaTwistError('WRONG_LENGTH', `${name} needs ${3 * dims} numbers or 3 points of ${dims}, got length ${input.length}`);
     }
@@ -346,7 +373,8 @@ class Solver implements LambdaTwist {
       let a: number, b: number, c: number;
       if (nested) {
         const p = (input as readonly ArrayLike<number>[])[i];
-        if (p === null || typeof p !== 'object' || p.length !== dims) {
+        if (p === null || typeof p !== 'object') throw new LambdaTwistError('INVALID_ARGUMENT', `${name}[${i}] must be a point, got ${describe(p)}`);
+        if (p.length !== dims) {
           throw new LambdaTwistError('WRONG_LENGTH', `${name}[${i}] must have ${dims} numbers`);
         }
         a = p[0]; b = p[1]; c = dims === 3 ? p[2] : 1;
@@ -372,7 +400,7 @@ class Solver implements LambdaTwist {
     if (k === null || typeof k !== 'object') throw new LambdaTwistError('INVALID_ARGUMENT', 'intrinsics must be { fx, fy, cx, cy }');
     for (const key of ['fx', 'fy', 'cx', 'cy'] as const) {
       if (typeof k[key] !== 'number' || !Number.isFinite(k[key])) {
-        throw new LambdaTwistError('INVALID_ARGUMENT', `intrinsics.${key} must be a finite number, got ${k[key]}`);
+        throw new LambdaTwistError('INVALID_ARGUMENT', `intrinsics.${key} must be a finite number, got ${describe(k[key])}`);
       }
     }
     if (k.fx === 0 || k.fy === 0) throw new LambdaTwistError('INVALID_ARGUMENT', 'intrinsics fx and fy must be non-zero');
@@ -454,6 +482,9 @@ class Solver implements LambdaTwist {
         `bearings and points need 9 values per problem and equal lengths, got ${bearings.length} and ${points.length}`);
     }
     const n = bearings.length / 9;
+    if (out !== undefined && !isBatchResult(out)) {
+      throw new LambdaTwistError('INVALID_ARGUMENT', 'out must be a BatchResult (createBatchResult)');
+    }
     const result = out ?? createBatchResult(n);
     if (result.counts.length < n || result.status.length < n || result.poses.length < n * PROBLEM_POSES) {
       throw new LambdaTwistError('WRONG_LENGTH', `the BatchResult has room for fewer than ${n} problems`);
@@ -465,8 +496,10 @@ class Solver implements LambdaTwist {
       this.scratch = new ModuleBatch(this, this.wasm, capacity);
     }
     const batch = this.scratch;
-    batch.bearings.set(bearings);
-    batch.points.set(points);
+    if (n > 0) {  // (a detached view has length 0, and set() refuses it)
+      batch.bearings.set(bearings);
+      batch.points.set(points);
+    }
     result.total = batch.solve(n);
     result.size = n;
     result.poses.set(batch.poses.subarray(0, n * PROBLEM_POSES));
@@ -478,7 +511,7 @@ class Solver implements LambdaTwist {
   createBatch(capacity: number): Batch {
     this.live();
     if (!Number.isSafeInteger(capacity) || capacity < 1) {
-      throw new LambdaTwistError('INVALID_ARGUMENT', `capacity must be a positive integer, got ${capacity}`);
+      throw new LambdaTwistError('INVALID_ARGUMENT', `capacity must be a positive integer, got ${describe(capacity)}`);
     }
     return new ModuleBatch(this, this.wasm, capacity);
   }
@@ -489,7 +522,7 @@ class Solver implements LambdaTwist {
       throw new LambdaTwistError('INVALID_ARGUMENT', 'the batch was not created by this solver');
     }
     if (!Number.isSafeInteger(n) || n < 0 || n > batch.capacity) {
-      throw new LambdaTwistError('WRONG_LENGTH', `n must be an integer in [0, ${batch.capacity}], got ${n}`);
+      throw new LambdaTwistError('WRONG_LENGTH', `n must be an integer in [0, ${batch.capacity}], got ${describe(n)}`);
     }
     return batch.solve(n);
   }
@@ -509,8 +542,9 @@ class Solver implements LambdaTwist {
     return {
       next(n: number): Float64Array {
         if (!alive) throw new LambdaTwistError('NOT_INITIALIZED', 'this sample stream was disposed');
+        self.live();
         checkCount(n, 'n');
-        const out = new Float64Array(n * SAMPLE_DOUBLES);
+        const out = jsArray(Float64Array, n * SAMPLE_DOUBLES);
         const chunk = 65536;
         const buf = self.alloc(Math.min(n, chunk) * SAMPLE_DOUBLES * 8 || 8);
         try {
@@ -536,7 +570,8 @@ class Solver implements LambdaTwist {
     this.live();
     const index = datasetIndex(dataset);
     const [lo, hi] = seedWords(seed);
-    if (!(samples instanceof Float64Array) || samples.length % SAMPLE_DOUBLES !== 0) {
+    requireType(samples, Float64Array, 'samples');
+    if (samples.length % SAMPLE_DOUBLES !== 0) {
       throw new LambdaTwistError('WRONG_LENGTH', 'samples must be a Float64Array of 30 values per sample');
     }
     const n = samples.length / SAMPLE_DOUBLES;
@@ -570,7 +605,8 @@ class Solver implements LambdaTwist {
     const check = (samples: Float64Array): number => {
       if (!alive) throw new LambdaTwistError('NOT_INITIALIZED', 'this accuracy run was disposed');
       self.live();
-      if (!(samples instanceof Float64Array) || samples.length % SAMPLE_DOUBLES !== 0) {
+      requireType(samples, Float64Array, 'samples');
+      if (samples.length % SAMPLE_DOUBLES !== 0) {
         throw new LambdaTwistError('WRONG_LENGTH', `samples must be a Float64Array of 30 values per sample`);
       }
       return samples.length / SAMPLE_DOUBLES;
@@ -598,7 +634,9 @@ class Solver implements LambdaTwist {
       },
       addPoses(samples: Float64Array, poses: Float64Array, counts: Uint8Array): void {
         const n = check(samples);
-        if (!(poses instanceof Float64Array) || poses.length < n * PROBLEM_POSES || !(counts instanceof Uint8Array) || counts.length < n) {
+        requireType(poses, Float64Array, 'poses');
+        requireType(counts, Uint8Array, 'counts');
+        if (poses.length < n * PROBLEM_POSES || counts.length < n) {
           throw new LambdaTwistError('WRONG_LENGTH', `poses need ${PROBLEM_POSES} values and counts 1 per sample`);
         }
         // Layout per chunk: samples, then poses, then counts.
@@ -628,6 +666,7 @@ class Solver implements LambdaTwist {
       },
       format(json: boolean, extra = ''): string {
         if (!alive) throw new LambdaTwistError('NOT_INITIALIZED', 'this accuracy run was disposed');
+        if (typeof extra !== 'string') throw new LambdaTwistError('INVALID_ARGUMENT', `extra must be a string, got ${describe(extra)}`);
         const extraBytes = new TextEncoder().encode(extra);
         const cap = 4096 + extraBytes.length;
         const buf = self.alloc(extraBytes.length + 1 + cap);
@@ -672,10 +711,14 @@ class Solver implements LambdaTwist {
  * Loads and instantiates the module (once per call; the compiled module is cached per URL)
  * and returns a solver. Node reads the .wasm file next to this script; browsers fetch it.
  */
-export async function init(options: InitOptions = {}): Promise<LambdaTwist> {
+export async function init(options: InitOptions | null = {}): Promise<LambdaTwist> {
+  options ??= {};
   const simdOption = options.simd ?? 'auto';
   if (simdOption !== 'auto' && typeof simdOption !== 'boolean') {
     throw new LambdaTwistError('INVALID_ARGUMENT', `simd must be true, false or 'auto'`);
+  }
+  if (options.degenerate !== undefined && options.degenerate !== 'empty' && options.degenerate !== 'throw') {
+    throw new LambdaTwistError('INVALID_ARGUMENT', `degenerate must be 'empty' or 'throw', got ${describe(options.degenerate)}`);
   }
   const simd = simdOption === 'auto' ? simdSupported() : simdOption;
   if (simd && !simdSupported()) throw new LambdaTwistError('WASM_LOAD_FAILED', 'this engine has no wasm SIMD');
