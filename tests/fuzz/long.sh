@@ -1,0 +1,17 @@
+#!/usr/bin/env bash
+# The long fuzz runs: every harness at once for $1 seconds (default 1800) under nice -n 19,
+# each in build/fuzz-long/<harness>/ (log: <harness>.log there; summary: build/fuzz-long/<harness>.out).
+# Usage: long.sh [SECONDS] [HARNESS...]
+set -uo pipefail
+here=$(cd "$(dirname "$0")" && pwd)
+root=$(cd "$here/../.." && pwd)
+seconds=${1:-1800}
+shift || true
+harnesses=("$@")
+[ ${#harnesses[@]} -gt 0 ] || harnesses=(p3p batch dataset)
+mkdir -p "$root/build/fuzz-long"
+for h in "${harnesses[@]}"; do
+  FUZZ_OUT="$root/build/fuzz-long/$h" nice -n 19 bash "$here/run.sh" "$seconds" "$h" > "$root/build/fuzz-long/$h.out" 2>&1 &
+done
+wait
+grep -H . "$root"/build/fuzz-long/*.out
