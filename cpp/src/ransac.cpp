@@ -113,7 +113,9 @@ PnPStatus ransac(PnPProblem& pb, const RansacOptions& o, RansacResult* result) {
             if (!(detail::squared_error(pb.pts[idx[3]], P, pb.s1, pb.s2) < T)) continue;  // the fourth point
             int inliers;
             double score = detail::msac_score(pb, P, T, best_score, &inliers);
-            if (!(score < best_score)) continue;
+            // A model needs 4 inliers (no_model otherwise): a sample can hold a point that is
+            // never an inlier (one that cannot be undistorted), leaving only 3.
+            if (!(score < best_score) || inliers < 4) continue;
             if (o.refine) {  // local optimisation: keep it only if it scores better
                 PoseRt L = P;
                 detail::mark_inliers(pb, P, T, pb.active.data());
@@ -121,7 +123,7 @@ PnPStatus ransac(PnPProblem& pb, const RansacOptions& o, RansacResult* result) {
                 ++refinements;
                 int lo_inliers;
                 const double lo_score = detail::msac_score(pb, L, T, score, &lo_inliers);
-                if (lo_score < score) {
+                if (lo_score < score && lo_inliers >= 4) {
                     P = L;
                     score = lo_score;
                     inliers = lo_inliers;
@@ -143,9 +145,15 @@ PnPStatus ransac(PnPProblem& pb, const RansacOptions& o, RansacResult* result) {
         detail::robust_lm(pb, {kFinalIterations, o.threshold, o.loss}, &F, pb.active.data());
         ++refinements;
         int inliers;
-        if (detail::msac_score(pb, F, T, best_score, &inliers) < best_score) best = F;
+        if (detail::msac_score(pb, F, T, best_score, &inliers) < best_score && inliers >= 4) best = F;
     }
     fill_result(pb, best, T, result);
+    if (result->num_inliers < 4) {  // the returned (re-orthonormalised) pose lost one to rounding
+        clear(result, n);
+        result->iterations = iterations;
+        result->refinements = refinements;
+        return PnPStatus::no_model;
+    }
     result->refinements = refinements;
     return PnPStatus::ok;
 }
