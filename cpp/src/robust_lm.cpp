@@ -62,6 +62,14 @@ void apply_update(const double delta[6], PoseRt* P) {
     for (int i = 0; i < 3; ++i) P->t[i] += delta[3 + i];
 }
 
+static bool finite(const PoseRt& P) {
+    for (double v : P.R)
+        if (!std::isfinite(v)) return false;
+    for (double v : P.t)
+        if (!std::isfinite(v)) return false;
+    return true;
+}
+
 int robust_lm(const PnPProblem& pb, const LMSettings& s, PoseRt* pose, const std::uint8_t* active) {
     using Mat6 = Eigen::Matrix<double, 6, 6>;
     using Vec6 = Eigen::Matrix<double, 6, 1>;
@@ -97,6 +105,13 @@ int robust_lm(const PnPProblem& pb, const LMSettings& s, PoseRt* pose, const std
             step = A.ldlt().solve(-g);
             PoseRt trial = *pose;
             apply_update(step.data(), &trial);
+            // A step that overflowed (huge Jacobians, e.g. a point at depth 1e-148) must not be
+            // taken: total_cost counts non-finite errors as a bounded cost, so a NaN pose could
+            // score below a finite bad one under Huber or Cauchy.
+            if (!finite(trial)) {
+                lambda *= 10;
+                continue;
+            }
             new_cost = total_cost(pb, trial, s.loss, T, active);
             if (new_cost < cost) {
                 *pose = trial;
