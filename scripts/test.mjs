@@ -55,10 +55,13 @@ suite('native under ASan + UBSan (ctest)', () => {
   ctest(dir, ['-E', 'cmake_package_consumers'], { ...process.env, ASAN_OPTIONS: 'detect_leaks=1', UBSAN_OPTIONS: 'print_stacktrace=1' }, true);
 });
 
-suite('fuzz (libFuzzer + ASan + UBSan, 30 s per harness, fixed seed)', () => {
-  const r = spawnSync('bash', [path.join(root, 'tests', 'fuzz', 'run.sh'), '30'], { cwd: root, stdio: 'inherit' });
-  if (r.status === 0) passed += 1;
-  else failed += 1;
+// One count per harness: p3p, batch (lt_p3p_batch), dataset (file reader), robust (estimator).
+suite('fuzz (libFuzzer + ASan + UBSan, 60 s per harness, fixed seed)', () => {
+  for (const harness of ['p3p', 'batch', 'dataset', 'robust']) {
+    const r = spawnSync('bash', [path.join(root, 'tests', 'fuzz', 'run.sh'), '60', harness], { cwd: root, stdio: 'inherit' });
+    if (r.status === 0) passed += 1;
+    else failed += 1;
+  }
 });
 
 // The wasm modules and dist/ are rebuilt on every run, so no test sees a stale artifact.

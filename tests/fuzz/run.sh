@@ -1,7 +1,7 @@
 #!/usr/bin/env bash
 # Builds the libFuzzer harnesses (clang++-14, libFuzzer + ASan + UBSan) and runs each for $1
 # seconds (default 60, fixed seed) from its seed corpus in tests/fuzz/corpus/<harness>/.
-# Usage: run.sh [SECONDS] [HARNESS...]   (harnesses: p3p batch dataset; default all)
+# Usage: run.sh [SECONDS] [HARNESS...]   (harnesses: p3p batch dataset robust; default all)
 # FUZZ_OUT (default build/fuzz) holds the binaries, the growing corpora, the logs and any crash
 # input. Prints each harness's execs and exits non-zero on a crash or a violated invariant.
 set -euo pipefail
@@ -10,7 +10,7 @@ root=$(cd "$here/../.." && pwd)
 seconds=${1:-60}
 shift || true
 harnesses=("$@")
-[ ${#harnesses[@]} -gt 0 ] || harnesses=(p3p batch dataset)
+[ ${#harnesses[@]} -gt 0 ] || harnesses=(p3p batch dataset robust)
 out=${FUZZ_OUT:-$root/build/fuzz}
 mkdir -p "$out"
 CXX=${CXX_FUZZ:-clang++-14}
@@ -24,6 +24,7 @@ for harness in "${harnesses[@]}"; do
     p3p) max_len=256 ;;
     batch) max_len=4096; src+=("$root/wasm/lambdatwist_wasm.cpp") ;;
     dataset) max_len=4800; src+=("$root/cpp/src/dataset_file.cpp") ;;
+    robust) max_len=1024; src+=("$root"/cpp/src/{camera,pnp_problem,ransac,robust_lm,p4p}.cpp) ;;
     *) echo "unknown harness $harness"; exit 1 ;;
   esac
   "$CXX" "${flags[@]}" "$here/fuzz_$harness.cpp" "${src[@]}" -o "$out/fuzz_$harness"
