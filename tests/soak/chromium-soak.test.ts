@@ -20,5 +20,5 @@ describe('soak (Chromium)', () => {
     } finally {
       await session.close();
     }
-  });
+  }, FULL ? 3_600_000 : 300_000);
 });

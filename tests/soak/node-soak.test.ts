@@ -9,7 +9,7 @@ import { FULL, report } from './figures.js';
 const SINGLES = FULL ? 10_000_000 : 1_000_000;
 const BATCHES = FULL ? 10_000 : 100;
 const BATCH = 10_000;
-const RSS_SLACK = 64 << 20;
+const RSS_SLACK = 64 << 20;  // (the full run took 991 s here with three fuzzers on the same 2 cores)
 
 interface Reading { wasm: number; rss: number; heap: number }
 const read = (lt: LambdaTwist): Reading => ({ wasm: lt.memoryBytes, rss: process.memoryUsage.rss(), heap: process.memoryUsage().heapUsed });
@@ -77,5 +77,5 @@ describe('soak (Node)', () => {
     }
     batch.dispose();
     lt.dispose();
-  });
+  }, FULL ? 7_200_000 : 300_000);
 });
