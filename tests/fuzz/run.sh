@@ -17,14 +17,16 @@ CXX=${CXX_FUZZ:-clang++-14}
 command -v "$CXX" >/dev/null || { echo "$CXX not found (apt-get install -y clang-14)"; exit 1; }
 flags=(-O1 -g -std=c++17 -fsanitize=fuzzer,address,undefined -fno-sanitize-recover=all -ffp-contract=off
        -I "$root/cpp/include" -I /usr/include/eigen3)
-core=("$root/cpp/src/p3p.cpp" "$root/cpp/src/quaternion.cpp" "$root/cpp/src/dataset.cpp" "$root/cpp/src/scoring.cpp")
+# Every core source, so that what the core adds (e.g. a SIMD batch path behind lt_p3p_batch)
+# is in each harness without editing this list.
+core=("$root"/cpp/src/*.cpp)
 for harness in "${harnesses[@]}"; do
   src=("${core[@]}")
   case $harness in
     p3p) max_len=256 ;;
     batch) max_len=4096; src+=("$root/wasm/lambdatwist_wasm.cpp") ;;
-    dataset) max_len=4800; src+=("$root/cpp/src/dataset_file.cpp") ;;
-    robust) max_len=1024; src+=("$root"/cpp/src/{camera,pnp_problem,ransac,robust_lm,p4p}.cpp) ;;
+    dataset) max_len=4800 ;;
+    robust) max_len=1024 ;;
     *) echo "unknown harness $harness"; exit 1 ;;
   esac
   "$CXX" "${flags[@]}" "$here/fuzz_$harness.cpp" "${src[@]}" -o "$out/fuzz_$harness"
