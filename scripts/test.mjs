@@ -57,9 +57,12 @@ suite('native under ASan + UBSan (ctest)', () => {
 
 // One count per harness: p3p, batch (lt_p3p_batch), dataset (file reader), robust (estimator).
 suite('fuzz (libFuzzer + ASan + UBSan, 60 s per harness, fixed seed)', () => {
-  for (const harness of ['p3p', 'batch', 'dataset', 'robust']) {
-    const r = spawnSync('bash', [path.join(root, 'tests', 'fuzz', 'run.sh'), '60', harness], { cwd: root, stdio: 'inherit' });
-    if (r.status === 0) passed += 1;
+  const harnesses = ['p3p', 'batch', 'dataset', 'robust'];
+  const r = spawnSync('bash', [path.join(root, 'tests', 'fuzz', 'run.sh'), '60', ...harnesses], { cwd: root, encoding: 'utf8' });
+  process.stdout.write(r.stdout ?? '');
+  process.stderr.write(r.stderr ?? '');
+  for (const h of harnesses) {
+    if (new RegExp(`^fuzz PASS ${h}$`, 'm').test(r.stdout ?? '')) passed += 1;
     else failed += 1;
   }
 });

@@ -3,7 +3,7 @@
 # seconds (default 60, fixed seed) from its seed corpus in tests/fuzz/corpus/<harness>/.
 # Usage: run.sh [SECONDS] [HARNESS...]   (harnesses: p3p batch dataset robust; default all)
 # FUZZ_OUT (default build/fuzz) holds the binaries, the growing corpora, the logs and any crash
-# input. Prints each harness's execs and exits non-zero on a crash or a violated invariant.
+# input. Prints each harness's execs and "fuzz PASS|FAIL <harness>"; exits non-zero if any failed.
 set -euo pipefail
 here=$(cd "$(dirname "$0")" && pwd)
 root=$(cd "$here/../.." && pwd)
@@ -19,12 +19,17 @@ flags=(-O1 -g -std=c++17 -fsanitize=fuzzer,address,undefined -fno-sanitize-recov
        -I "$root/cpp/include" -I /usr/include/eigen3)
 # Every core source, so that what the core adds (e.g. a SIMD batch path behind lt_p3p_batch)
 # is in each harness without editing this list.
-core=("$root"/cpp/src/*.cpp)
+# Compiled once into objects (two at a time), then linked into each harness.
+mkdir -p "$out/obj"
+printf '%s\n' "$root"/cpp/src/*.cpp "$root/wasm/lambdatwist_wasm.cpp" |
+  xargs -P 2 -I{} sh -c 'cxx=$0 obj=$1; shift; exec "$cxx" "$@" -c "{}" -o "$obj/$(basename "{}" .cpp).o"' "$CXX" "$out/obj" "${flags[@]}"
+core=()
+for f in "$root"/cpp/src/*.cpp; do core+=("$out/obj/$(basename "$f" .cpp).o"); done
 for harness in "${harnesses[@]}"; do
   src=("${core[@]}")
   case $harness in
     p3p) max_len=256 ;;
-    batch) max_len=4096; src+=("$root/wasm/lambdatwist_wasm.cpp") ;;
+    batch) max_len=4096; src+=("$out/obj/lambdatwist_wasm.o") ;;
     dataset) max_len=4800 ;;
     robust) max_len=1024 ;;
     *) echo "unknown harness $harness"; exit 1 ;;
@@ -33,9 +38,14 @@ for harness in "${harnesses[@]}"; do
   work="$out/corpus_$harness"
   mkdir -p "$work"
   cp -n "$here/corpus/$harness/"* "$work/" 2>/dev/null || true
-  "$out/fuzz_$harness" "$work" -seed=1 -max_total_time="$seconds" -print_final_stats=1 -max_len="$max_len" \
-    -artifact_prefix="$out/$harness-" 2> "$out/$harness.log" || {
-    tail -40 "$out/$harness.log"; exit 1; }
-  grep -E "stat::number_of_executed_units|stat::average_exec_per_sec" "$out/$harness.log" | sed "s/^/$harness: /"
+  if "$out/fuzz_$harness" "$work" -seed=1 -max_total_time="$seconds" -print_final_stats=1 -max_len="$max_len" \
+       -artifact_prefix="$out/$harness-" 2> "$out/$harness.log"; then
+    grep -E "stat::number_of_executed_units|stat::average_exec_per_sec" "$out/$harness.log" | sed "s/^/$harness: /"
+    echo "fuzz PASS $harness"
+  else
+    tail -40 "$out/$harness.log"
+    echo "fuzz FAIL $harness (input in $out/$harness-*)"
+    failed=1
+  fi
 done
-echo "fuzz: all harnesses passed"
+exit "${failed:-0}"
