@@ -129,7 +129,8 @@ void scene(fuzz::Reader& r, Input* in) {
 
 // ransac: estimate_absolute_pose(_bearings), where ok means >= 4 inliers and iterations are
 // RANSAC's; refine_pose may return a pose with fewer (its iterations are LM's).
-void check_result(const Input& in, PnPStatus status, const RansacResult& res, bool pixels, bool ransac) {
+// T: the threshold the call was given (pixels, or radians for the bearing variant).
+void check_result(const Input& in, PnPStatus status, const RansacResult& res, bool pixels, bool ransac, double T) {
     fuzz::check(static_cast<int>(status) >= 0 && static_cast<int>(status) <= 6, "status in range");
     if (status != PnPStatus::ok) {
         fuzz::check(res.num_inliers == 0, "no inliers unless ok");
@@ -143,7 +144,6 @@ void check_result(const Input& in, PnPStatus status, const RansacResult& res, bo
     int count = 0;
     for (std::uint8_t f : res.inliers) count += f != 0;
     fuzz::check(count == res.num_inliers && (count >= 4 || !ransac), "num_inliers = flags, >= 4 from RANSAC");
-    const double T = in.options.threshold;
     // (A threshold above ~1e154 squares to +inf: then so may the score.)
     fuzz::check(res.score >= 0 && (!std::isfinite(T * T) || res.score <= in.n * T * T * (1 + 1e-12)), "score in [0, n T^2]");
     fuzz::check(res.iterations >= 0 && (!ransac || res.iterations <= in.options.max_iterations), "iterations <= max");
@@ -196,7 +196,7 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
 
     RansacResult res;
     const PnPStatus status = estimate_absolute_pose(uv.get(), X.get(), in.n, in.camera, o, &res);
-    check_result(in, status, res, true, true);
+    check_result(in, status, res, true, true, o.threshold);
     if (!camera_valid(in.camera) || !options_valid || in.n < 4) fuzz::check(status != PnPStatus::ok, "bad camera, options or n: not ok");
     if (in.exact && options_valid && o.max_iterations >= 50 && o.refine) {
         fuzz::check(status == PnPStatus::ok, "clean scene: ok");
@@ -207,11 +207,11 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
     ob.threshold = o.threshold / in.camera.fx;  // radians, about the same as the pixel threshold
     RansacResult rb;
     const PnPStatus sb = estimate_absolute_pose_bearings(y.get(), X.get(), in.n, ob, &rb);
-    check_result(in, sb, rb, false, true);
+    check_result(in, sb, rb, false, true, ob.threshold);
 
     RansacResult rr;
     const PnPStatus sr = refine_pose(uv.get(), X.get(), in.n, in.camera, in.exact ? in.truth : res.pose, o, &rr);
-    check_result(in, sr, rr, true, false);
+    check_result(in, sr, rr, true, false, o.threshold);
     // (Huber and Cauchy give outliers some weight, so only the truncated loss keeps the truth exactly with outliers.)
     if (in.exact && options_valid && (in.outliers == 0 || o.loss == RobustLoss::truncated))
         fuzz::check(sr == PnPStatus::ok && truth_error(rr.pose, in.truth) <= 1e-6 * (1 + in.truth.t.norm()), "refining the truth stays there");
