@@ -1,29 +1,53 @@
 #!/usr/bin/env bash
-# Builds the fuzz harnesses with clang's libFuzzer + ASan + UBSan and runs each for $1 seconds
-# (default 30) from the seed corpus in tests/fuzz/corpus/. Prints execs and exits non-zero on a
-# crash or a violated invariant.
+# Builds the libFuzzer harnesses (clang++-14, libFuzzer + ASan + UBSan) and runs each for $1
+# seconds (default 60, fixed seed) from its seed corpus in tests/fuzz/corpus/<harness>/.
+# Usage: run.sh [SECONDS] [HARNESS...]   (harnesses: p3p batch dataset robust; default all)
+# FUZZ_OUT (default build/fuzz) holds the binaries, the growing corpora, the logs and any crash
+# input. Prints each harness's execs and "fuzz PASS|FAIL <harness>"; exits non-zero if any failed.
 set -euo pipefail
 here=$(cd "$(dirname "$0")" && pwd)
 root=$(cd "$here/../.." && pwd)
-seconds=${1:-30}
-out="$root/build/fuzz"
+seconds=${1:-60}
+shift || true
+harnesses=("$@")
+[ ${#harnesses[@]} -gt 0 ] || harnesses=(p3p batch dataset robust)
+out=${FUZZ_OUT:-$root/build/fuzz}
 mkdir -p "$out"
 CXX=${CXX_FUZZ:-clang++-14}
 command -v "$CXX" >/dev/null || { echo "$CXX not found (apt-get install -y clang-14)"; exit 1; }
-flags=(-O1 -g -std=c++17 -fsanitize=fuzzer,address,undefined -fno-sanitize-recover=all -ffp-contract=off
+# The library's floating-point flags (cpp/CMakeLists.txt), so that bit-identity checks hold as in the real build.
+flags=(-O1 -g -std=c++17 -fsanitize=fuzzer,address,undefined -fno-sanitize-recover=all
+       -ffp-contract=off -fno-math-errno -fno-trapping-math -DEIGEN_DONT_VECTORIZE
        -I "$root/cpp/include" -I /usr/include/eigen3)
-src=("$root/cpp/src/p3p.cpp" "$root/cpp/src/quaternion.cpp" "$root/cpp/src/dataset.cpp" "$root/cpp/src/scoring.cpp"
-     "$root/cpp/src/camera.cpp" "$root/cpp/src/pnp_problem.cpp" "$root/cpp/src/robust_lm.cpp" "$root/cpp/src/ransac.cpp"
-     "$root/cpp/src/p4p.cpp")
-for harness in p3p robust; do
-  max_len=256  # a P3P input is 145 bytes; the robust harness reads up to 35 points
-  [ "$harness" = robust ] && max_len=2048
+# Every core source, so that what the core adds (e.g. a SIMD batch path behind lt_p3p_batch)
+# is in each harness without editing this list.
+# Compiled once into objects (two at a time), then linked into each harness.
+mkdir -p "$out/obj"
+printf '%s\n' "$root"/cpp/src/*.cpp "$root/wasm/lambdatwist_wasm.cpp" |
+  xargs -P 2 -I{} sh -c 'cxx=$0 obj=$1; shift; exec "$cxx" "$@" -c "{}" -o "$obj/$(basename "{}" .cpp).o"' "$CXX" "$out/obj" "${flags[@]}"
+core=()
+for f in "$root"/cpp/src/*.cpp; do core+=("$out/obj/$(basename "$f" .cpp).o"); done
+for harness in "${harnesses[@]}"; do
+  src=("${core[@]}")
+  case $harness in
+    p3p) max_len=256 ;;
+    batch) max_len=4096; src+=("$out/obj/lambdatwist_wasm.o") ;;
+    dataset) max_len=4800 ;;
+    robust) max_len=1024 ;;
+    *) echo "unknown harness $harness"; exit 1 ;;
+  esac
   "$CXX" "${flags[@]}" "$here/fuzz_$harness.cpp" "${src[@]}" -o "$out/fuzz_$harness"
   work="$out/corpus_$harness"
   mkdir -p "$work"
   cp -n "$here/corpus/$harness/"* "$work/" 2>/dev/null || true
-  "$out/fuzz_$harness" "$work" -seed=1 -max_total_time="$seconds" -print_final_stats=1 -max_len="$max_len" 2> "$out/$harness.log" || {
-    tail -40 "$out/$harness.log"; exit 1; }
-  grep -E "stat::number_of_executed_units|stat::average_exec_per_sec" "$out/$harness.log" | sed "s/^/$harness: /"
+  if "$out/fuzz_$harness" "$work" -seed=1 -max_total_time="$seconds" -print_final_stats=1 -max_len="$max_len" \
+       -artifact_prefix="$out/$harness-" 2> "$out/$harness.log"; then
+    grep -E "stat::number_of_executed_units|stat::average_exec_per_sec" "$out/$harness.log" | sed "s/^/$harness: /"
+    echo "fuzz PASS $harness"
+  else
+    tail -40 "$out/$harness.log"
+    echo "fuzz FAIL $harness (input in $out/$harness-*)"
+    failed=1
+  fi
 done
-echo "fuzz: all harnesses passed"
+exit "${failed:-0}"
