@@ -4,6 +4,7 @@ include(GNUInstallDirs)
 add_library(lambdatwist
   src/p3p.cpp
   src/quaternion.cpp
+  src/random.cpp
   src/dataset.cpp
   src/dataset_file.cpp
   src/scoring.cpp)

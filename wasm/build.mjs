@@ -18,7 +18,7 @@ export const EXPORTS = [
   'lt_accuracy_count', 'lt_accuracy_errors', 'lt_fourth_points',
 ];
 
-const SOURCES = ['cpp/src/p3p.cpp', 'cpp/src/quaternion.cpp', 'cpp/src/dataset.cpp', 'cpp/src/scoring.cpp',
+const SOURCES = ['cpp/src/p3p.cpp', 'cpp/src/quaternion.cpp', 'cpp/src/random.cpp', 'cpp/src/dataset.cpp', 'cpp/src/scoring.cpp',
   'wasm/lambdatwist_wasm.cpp'];
 
 // The native build's floating-point semantics (wasm has no fused multiply-add in any case).

@@ -17,6 +17,8 @@
 #include <string>
 #include <vector>
 
+#include "lambdatwist/random.hpp"
+
 namespace lambdatwist {
 
 struct Sample {
@@ -49,13 +51,10 @@ public:
 
 private:
     double normal();
-    std::uint64_t next_u64();
     bool draw(Sample& s);  // one attempt; false if rejected
 
     Dataset dataset_;
-    std::uint64_t state_[4];
-    bool has_spare_ = false;
-    double spare_ = 0;
+    Random rng_;
 };
 
 // A fourth correspondence for each sample, drawn from the same pose with the dataset's
