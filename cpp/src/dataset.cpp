@@ -21,6 +21,14 @@ Mat3 rotation_of_unit_quaternion(double w, double x, double y, double z) {
              {2 * (x * z - w * y), 2 * (y * z + w * x), 1 - 2 * (x * x + y * y)}}};
 }
 
+std::uint64_t splitmix64(std::uint64_t& x) {
+    std::uint64_t z = (x += 0x9e3779b97f4a7c15ull);
+    z = (z ^ (z >> 30)) * 0xbf58476d1ce4e5b9ull;
+    z = (z ^ (z >> 27)) * 0x94d049bb133111ebull;
+    return z ^ (z >> 31);
+}
+std::uint64_t rotl(std::uint64_t x, int k) { return (x << k) | (x >> (64 - k)); }
+
 // tan(2 degrees): the side of the narrow dataset's image window.
 constexpr double kTan2Deg = 0.034920769491747730;
 
@@ -48,10 +56,44 @@ bool parse_dataset(const std::string& name, Dataset* dataset) {
     return false;
 }
 
-SampleGenerator::SampleGenerator(Dataset dataset, std::uint64_t seed) : dataset_(dataset), rng_(seed) {}
+SampleGenerator::SampleGenerator(Dataset dataset, std::uint64_t seed) : dataset_(dataset) {
+    std::uint64_t s = seed;
+    for (auto& word : state_) word = splitmix64(s);
+}
 
-double SampleGenerator::uniform(double lo, double hi) { return rng_.uniform(lo, hi); }
-double SampleGenerator::normal() { return rng_.normal(); }
+std::uint64_t SampleGenerator::next_u64() {  // xoshiro256**
+    const std::uint64_t result = rotl(state_[1] * 5, 7) * 9;
+    const std::uint64_t t = state_[1] << 17;
+    state_[2] ^= state_[0];
+    state_[3] ^= state_[1];
+    state_[1] ^= state_[2];
+    state_[0] ^= state_[3];
+    state_[2] ^= t;
+    state_[3] = rotl(state_[3], 45);
+    return result;
+}
+
+double SampleGenerator::uniform(double lo, double hi) {
+    const double u = static_cast<double>(next_u64() >> 11) * 0x1.0p-53;  // [0, 1)
+    return lo + (hi - lo) * u;
+}
+
+double SampleGenerator::normal() {  // Marsaglia's polar method
+    if (has_spare_) {
+        has_spare_ = false;
+        return spare_;
+    }
+    double u, v, s;
+    do {
+        u = uniform(-1, 1);
+        v = uniform(-1, 1);
+        s = u * u + v * v;
+    } while (s >= 1 || s == 0);
+    const double f = std::sqrt(-2 * detail::portable_log(s) / s);
+    spare_ = v * f;
+    has_spare_ = true;
+    return u * f;
+}
 
 bool SampleGenerator::draw(Sample& s) {
     // Uniform rotation: a normalised isotropic 4D Gaussian (Muller), as in Sect. 4.1.

@@ -17,8 +17,6 @@
 #include <string>
 #include <vector>
 
-#include "lambdatwist/random.hpp"
-
 namespace lambdatwist {
 
 struct Sample {
@@ -51,10 +49,13 @@ public:
 
 private:
     double normal();
+    std::uint64_t next_u64();
     bool draw(Sample& s);  // one attempt; false if rejected
 
     Dataset dataset_;
-    Random rng_;
+    std::uint64_t state_[4];
+    bool has_spare_ = false;
+    double spare_ = 0;
 };
 
 // A fourth correspondence for each sample, drawn from the same pose with the dataset's
