@@ -4,10 +4,11 @@ include(GNUInstallDirs)
 add_library(lambdatwist
   src/p3p.cpp
   src/quaternion.cpp
-  src/random.cpp
   src/dataset.cpp
   src/dataset_file.cpp
-  src/scoring.cpp)
+  src/scoring.cpp
+  src/pnp_scenario.cpp
+  src/pnp_scoring.cpp)
 add_library(lambdatwist::lambdatwist ALIAS lambdatwist)
 target_compile_features(lambdatwist PUBLIC cxx_std_17)
 target_include_directories(lambdatwist PUBLIC
@@ -28,7 +29,7 @@ if(CMAKE_CXX_COMPILER_ID MATCHES "GNU|Clang")
 endif()
 
 if(LAMBDATWIST_BUILD_TOOLS)
-  add_executable(lambdatwist-native tools/lambdatwist_native.cpp)
+  add_executable(lambdatwist-native tools/lambdatwist_native.cpp tools/pnp_bench.cpp)
   target_link_libraries(lambdatwist-native PRIVATE lambdatwist)
   target_compile_options(lambdatwist-native PRIVATE ${LAMBDATWIST_FP_FLAGS})
 endif()

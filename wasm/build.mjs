@@ -16,10 +16,12 @@ export const EXPORTS = [
   'lt_generator_new', 'lt_generator_next', 'lt_generator_delete',
   'lt_accuracy_new', 'lt_accuracy_add_samples', 'lt_accuracy_add_poses', 'lt_accuracy_report', 'lt_accuracy_delete',
   'lt_accuracy_count', 'lt_accuracy_errors', 'lt_fourth_points',
+  'lt_pnp_case_count', 'lt_pnp_case', 'lt_pnp_camera', 'lt_pnp_generate',
+  'lt_pnp_score_new', 'lt_pnp_score_add', 'lt_pnp_score_report', 'lt_pnp_score_delete',
 ];
 
-const SOURCES = ['cpp/src/p3p.cpp', 'cpp/src/quaternion.cpp', 'cpp/src/random.cpp', 'cpp/src/dataset.cpp', 'cpp/src/scoring.cpp',
-  'wasm/lambdatwist_wasm.cpp'];
+const SOURCES = ['cpp/src/p3p.cpp', 'cpp/src/quaternion.cpp', 'cpp/src/dataset.cpp', 'cpp/src/scoring.cpp',
+  'cpp/src/pnp_scenario.cpp', 'cpp/src/pnp_scoring.cpp', 'wasm/lambdatwist_wasm.cpp', 'wasm/lambdatwist_pnp_bench_wasm.cpp'];
 
 // The native build's floating-point semantics (wasm has no fused multiply-add in any case).
 const FLAGS = ['-O3', '-std=c++17', '-fno-exceptions', '-fno-rtti', '-ffp-contract=off', '-fno-math-errno', '-fno-trapping-math',

@@ -13,7 +13,9 @@
 
 #include "lambdatwist/dataset.hpp"
 #include "lambdatwist/p3p.hpp"
+#include "lambdatwist/pnp_scenario.hpp"
 #include "lambdatwist/scoring.hpp"
+#include "pnp_bench.hpp"
 
 using namespace lambdatwist;
 
@@ -31,6 +33,12 @@ const char* kUsage =
     "  solve      (--input FILE | --dataset ...) --output FILE\n"
     "             per sample: the pose count, then 4 poses of 19 float64 (R row-major, t,\n"
     "             q w-first, centre; unused slots 0), little-endian\n"
+    "\n"
+    "  pnp-generate --case I --trials N --seed S --output FILE\n"
+    "             the PnP bench scenario's trials of case I (0-4; see pnp_scenario.hpp)\n"
+    "  bench-pnp  [--case I] [--trials N] [--seed S] [--json]  [--input FILE] [--output FILE]\n"
+    "             the robust estimator on every case (default 500 trials, seed 1), or on case I\n"
+    "             from a trial file, writing its estimates (pnp_scoring.hpp's file format)\n"
     "\n"
     "datasets: generic, narrow, near-degenerate, wide-depth (default generic)\n"
     "solver options (accuracy, bench, quaternion, solve): --cubic closed-form|newton,\n"
@@ -75,7 +83,7 @@ Args parse_args(int argc, char** argv) {
         std::exit(0);
     }
     static const char* kValued[] = {"dataset", "samples", "seed", "output", "input",
-                                    "repeat", "cubic", "quaternion", "refine", "planes"};
+                                    "repeat", "cubic", "quaternion", "refine", "planes", "case", "trials"};
     for (int i = 2; i < argc; ++i) {
         std::string a = argv[i];
         if (a == "--json") {
@@ -333,5 +341,16 @@ int main(int argc, char** argv) {
     if (args.command == "bench") return cmd_bench(args);
     if (args.command == "quaternion") return cmd_quaternion(args);
     if (args.command == "solve") return cmd_solve(args);
+    if (args.command == "pnp-generate" || args.command == "bench-pnp") {
+        tools::PnPBenchArgs p;
+        p.case_index = args.has("case") ? static_cast<int>(args.number("case", 0)) : -1;
+        if (p.case_index >= static_cast<int>(pnp_cases().size())) fail("--case must be 0.." + std::to_string(pnp_cases().size() - 1));
+        p.trials = args.number("trials", 500);
+        p.seed = args.number("seed", 1);
+        p.input = args.get("input", "");
+        p.output = args.get("output", "");
+        p.json = args.json;
+        return args.command == "bench-pnp" ? tools::bench_pnp(p) : tools::pnp_generate(p);
+    }
     fail("unknown command '" + args.command + "'\n" + kUsage);
 }

@@ -5,7 +5,8 @@ add_executable(lambdatwist-tests
   test_building_blocks.cpp
   test_p3p.cpp
   test_dataset.cpp
-  test_scoring.cpp)
+  test_scoring.cpp
+  test_pnp_scenario.cpp)
 target_link_libraries(lambdatwist-tests PRIVATE lambdatwist GTest::gtest_main)
 # The tests reach the solver's internal steps (cpp/src) to check each against an independent one.
 target_include_directories(lambdatwist-tests PRIVATE ${PROJECT_SOURCE_DIR}/cpp/src)

@@ -48,9 +48,10 @@ public:
     SampleGenerator(Dataset dataset, std::uint64_t seed);
     Sample next();
     double uniform(double lo, double hi);  // [lo, hi)
+    // Standard Gaussian from the same stream (also drawn by the PnP bench scenario).
+    double normal();
 
 private:
-    double normal();
     bool draw(Sample& s);  // one attempt; false if rejected
 
     Dataset dataset_;

@@ -1,0 +1,125 @@
+#include "lambdatwist/pnp_scoring.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <limits>
+
+namespace lambdatwist {
+
+namespace {
+
+constexpr double kInf = std::numeric_limits<double>::infinity();
+
+double percentile(std::vector<double> v, double p) {
+    if (v.empty()) return 0;
+    std::size_t rank = static_cast<std::size_t>(std::ceil(p * static_cast<double>(v.size())));
+    rank = std::min(std::max<std::size_t>(rank, 1), v.size()) - 1;
+    std::nth_element(v.begin(), v.begin() + static_cast<std::ptrdiff_t>(rank), v.end());
+    return v[rank];
+}
+
+}  // namespace
+
+void encode_pnp_estimate(const PnPEstimate& e, int n, double* out) {
+    *out++ = e.has_pose ? 1 : 0;
+    for (int r = 0; r < 3; ++r)
+        for (int k = 0; k < 3; ++k) *out++ = e.R(r, k);
+    for (int r = 0; r < 3; ++r) *out++ = e.t(r);
+    *out++ = e.ms;
+    for (int i = 0; i < n; ++i) *out++ = i < static_cast<int>(e.inliers.size()) && e.inliers[i] ? 1 : 0;
+}
+
+PnPEstimate decode_pnp_estimate(const double* in, int n) {
+    PnPEstimate e;
+    e.has_pose = *in++ != 0;
+    for (int r = 0; r < 3; ++r)
+        for (int k = 0; k < 3; ++k) e.R(r, k) = *in++;
+    for (int r = 0; r < 3; ++r) e.t(r) = *in++;
+    e.ms = *in++;
+    e.inliers.resize(n);
+    for (int i = 0; i < n; ++i) e.inliers[i] = in[i] != 0;
+    return e;
+}
+
+double rotation_error_deg(const Eigen::Matrix3d& Ra, const Eigen::Matrix3d& Rb) {
+    const Eigen::Matrix3d D = Ra * Rb.transpose();
+    // D = exp([theta w]x): its skew part is sin(theta) w, its trace 1 + 2 cos(theta).
+    const double s = 0.5 * Eigen::Vector3d(D(2, 1) - D(1, 2), D(0, 2) - D(2, 0), D(1, 0) - D(0, 1)).norm();
+    const double c = 0.5 * (D.trace() - 1);
+    return std::atan2(s, c) * (180.0 / 3.14159265358979323846);
+}
+
+PnPTrialScore score_pnp_trial(const PnPTrial& trial, const PnPEstimate& e) {
+    PnPTrialScore s{kInf, kInf, false, 0, 0, e.ms};
+    if (!e.has_pose || !e.R.allFinite() || !e.t.allFinite()) return s;
+    s.rotation_deg = rotation_error_deg(e.R, trial.R);
+    const Eigen::Vector3d c_true = -trial.R.transpose() * trial.t;
+    const Eigen::Vector3d c_est = -e.R.transpose() * e.t;
+    s.centre_relative = (c_est - c_true).norm() / c_true.norm();
+    if (!std::isfinite(s.rotation_deg)) s.rotation_deg = kInf;
+    if (!std::isfinite(s.centre_relative)) s.centre_relative = kInf;
+    s.success = s.rotation_deg < kPnPSuccessRotationDeg && s.centre_relative < kPnPSuccessCentreRelative;
+    int true_inliers = 0, found = 0, correct = 0;
+    for (std::size_t i = 0; i < trial.inliers.size(); ++i) {
+        const bool est = i < e.inliers.size() && e.inliers[i];
+        true_inliers += trial.inliers[i];
+        found += est;
+        correct += est && trial.inliers[i];
+    }
+    s.recall = true_inliers ? static_cast<double>(correct) / true_inliers : 1.0;
+    s.precision = found ? static_cast<double>(correct) / found : 0.0;
+    return s;
+}
+
+void PnPAccumulator::add(const PnPTrialScore& score) { scores_.push_back(score); }
+
+PnPReport PnPAccumulator::report() const {
+    PnPReport r;
+    r.trials = scores_.size();
+    if (r.trials == 0) return r;
+    std::vector<double> rot, pos, ms;
+    double recall = 0, precision = 0, ms_sum = 0;
+    for (const PnPTrialScore& s : scores_) {
+        r.successes += s.success;
+        r.no_pose += std::isinf(s.rotation_deg);
+        rot.push_back(s.rotation_deg);
+        pos.push_back(s.centre_relative);
+        ms.push_back(s.ms);
+        recall += s.recall;
+        precision += s.precision;
+        ms_sum += s.ms;
+    }
+    const double n = static_cast<double>(r.trials);
+    r.success = static_cast<double>(r.successes) / n;
+    r.median_rot_deg = percentile(rot, 0.5);
+    r.p90_rot_deg = percentile(rot, 0.9);
+    r.median_pos_rel = percentile(pos, 0.5);
+    r.p90_pos_rel = percentile(pos, 0.9);
+    r.recall = recall / n;
+    r.precision = precision / n;
+    r.median_ms = percentile(ms, 0.5);
+    r.mean_ms = ms_sum / n;
+    return r;
+}
+
+static std::string json_number(double v) {
+    if (!std::isfinite(v)) return "null";
+    char buf[32];
+    std::snprintf(buf, sizeof buf, "%.6g", v);
+    return buf;
+}
+
+std::string to_json(const PnPReport& r, const std::string& extra) {
+    char buf[64];
+    std::snprintf(buf, sizeof buf, "\"trials\":%llu,\"successes\":%llu,\"no_pose\":%llu,",
+                  static_cast<unsigned long long>(r.trials), static_cast<unsigned long long>(r.successes),
+                  static_cast<unsigned long long>(r.no_pose));
+    return "{" + extra + buf + "\"success\":" + json_number(r.success) +
+           ",\"median_rot_deg\":" + json_number(r.median_rot_deg) + ",\"p90_rot_deg\":" + json_number(r.p90_rot_deg) +
+           ",\"median_pos_rel\":" + json_number(r.median_pos_rel) + ",\"p90_pos_rel\":" + json_number(r.p90_pos_rel) +
+           ",\"recall\":" + json_number(r.recall) + ",\"precision\":" + json_number(r.precision) +
+           ",\"median_ms\":" + json_number(r.median_ms) + ",\"mean_ms\":" + json_number(r.mean_ms) + "}";
+}
+
+}  // namespace lambdatwist
