@@ -3,6 +3,8 @@ import { readFileSync } from 'node:fs';
 import { createRequire } from 'node:module';
 import path from 'node:path';
 import { ERROR_BINS, TIME_BINS, type BenchResult, type BenchRow } from './bench.js';
+import type { PnpBenchResult } from './bench-pnp.js';
+import { PNP_CHART_SCRIPT, formatPnpHtmlSection } from './bench-pnp-report.js';
 
 export class ReportError extends Error {}
 
@@ -52,22 +54,14 @@ function table(rows: BenchRow[], cols: [string, (row: BenchRow) => string][]): s
   return `<table><thead><tr>${head}</tr></thead><tbody>${body}</tbody></table>`;
 }
 
-/** report.html: both tables and Fig. 2a/2b per dataset, drawn by Chart.js (inlined). */
-export function formatHtml(r: BenchResult): string {
-  let chartJs: string;
-  try {
-    // The UMD build sits beside the CommonJS entry (the exports map does not expose it).
-    const main = createRequire(import.meta.url).resolve('chart.js');
-    chartJs = readFileSync(path.join(path.dirname(main), 'chart.umd.min.js'), 'utf8');
-  } catch {
-    throw new ReportError('report.html needs chart.js (npm install -D chart.js)');
-  }
+// The P3P bench's section per dataset: Tables 1-2 and Fig. 2a/2b.
+function p3pSections(r: BenchResult): string[] {
   const errorLabels: string[] = [];
   for (let l = ERROR_BINS.from; l < ERROR_BINS.to - 1e-9; l += ERROR_BINS.step) errorLabels.push(l.toFixed(2));
   errorLabels.push('fail');
   const timeLabels: string[] = [];
   for (let l = TIME_BINS.from; l < TIME_BINS.to - 1e-9; l += TIME_BINS.step) timeLabels.push(l.toFixed(2));
-  const sections = datasets(r).map((ds, d) => {
+  return datasets(r).map((ds, d) => {
     const rows = r.rows.filter((row) => row.dataset === ds);
     const t1 = table(rows, [
       ['solver', (x) => x.name], ['samples', (x) => String(x.samples)], ['mean ns', (x) => fmt(x.mean_ns)],
@@ -89,17 +83,34 @@ export function formatHtml(r: BenchResult): string {
 <script>plot('err${d}', ${JSON.stringify(errorLabels)}, ${JSON.stringify(errSets)}, 'log10 error');
 plot('time${d}', ${JSON.stringify(timeLabels)}, ${JSON.stringify(timeSets)}, 'log10 ns');</script></section>`;
   });
+}
+
+/**
+ * report.html: the P3P tables and Fig. 2a/2b per dataset, then the PnP bench's tables and
+ * plots (either may be absent), drawn by Chart.js (inlined).
+ */
+export function formatHtml(r: BenchResult | null, pnp?: PnpBenchResult): string {
+  let chartJs: string;
+  try {
+    // The UMD build sits beside the CommonJS entry (the exports map does not expose it).
+    const main = createRequire(import.meta.url).resolve('chart.js');
+    chartJs = readFileSync(path.join(path.dirname(main), 'chart.umd.min.js'), 'utf8');
+  } catch {
+    throw new ReportError('report.html needs chart.js (npm install -D chart.js)');
+  }
   return `<!doctype html><html><head><meta charset="utf-8"><title>lambdatwist bench</title>
 <style>body{font-family:system-ui,sans-serif;margin:2em;max-width:1200px}table{border-collapse:collapse;margin:.5em 0}
 td,th{border:1px solid #ccc;padding:.2em .5em;text-align:right}td:first-child,th:first-child,td:last-child{text-align:left}
 .plots{display:flex;gap:1em}figure{flex:1;margin:0}</style>
 <script>${chartJs}</script>
 <script>const colors=['#1f77b4','#ff7f0e','#2ca02c','#d62728','#9467bd','#8c564b','#e377c2','#7f7f7f','#bcbd22','#17becf'];
-function plot(id, labels, sets, x){new Chart(document.getElementById(id),{type:'line',data:{labels,datasets:sets.map((s,i)=>({label:s.label,data:s.data,borderColor:colors[i%10],backgroundColor:colors[i%10],pointRadius:0,borderWidth:1.5,stepped:true}))},options:{animation:false,scales:{x:{title:{display:true,text:x}},y:{type:'logarithmic',title:{display:true,text:'fraction of samples'}}}}});}</script>
+function plot(id, labels, sets, x){new Chart(document.getElementById(id),{type:'line',data:{labels,datasets:sets.map((s,i)=>({label:s.label,data:s.data,borderColor:colors[i%10],backgroundColor:colors[i%10],pointRadius:0,borderWidth:1.5,stepped:true}))},options:{animation:false,scales:{x:{title:{display:true,text:x}},y:{type:'logarithmic',title:{display:true,text:'fraction of samples'}}}}});}
+${PNP_CHART_SCRIPT}</script>
 </head><body><h1>lambdatwist bench</h1>
-<p>seed ${r.seed}, ${r.repeat} passes; ${esc(r.machine.cpu)}, ${esc(r.machine.platform)}, Node ${esc(r.machine.node)};
-${esc(Object.entries(r.versions).map(([k, v]) => `${k} ${v}`).join(', '))}</p>
-${sections.join('\n')}
+${r ? `<p>seed ${r.seed}, ${r.repeat} passes; ${esc(r.machine.cpu)}, ${esc(r.machine.platform)}, Node ${esc(r.machine.node)};
+${esc(Object.entries(r.versions).map(([k, v]) => `${k} ${v}`).join(', '))}</p>` : ''}
+${(r ? p3pSections(r) : []).join('\n')}
+${pnp ? formatPnpHtmlSection(pnp) : ''}
 </body></html>
 `;
 }

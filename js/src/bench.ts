@@ -4,7 +4,7 @@
 import { spawnSync } from 'node:child_process';
 import { existsSync, mkdtempSync, readFileSync, rmSync, writeFileSync } from 'node:fs';
 import { createRequire } from 'node:module';
-import { homedir, tmpdir } from 'node:os';
+import { availableParallelism, homedir, tmpdir } from 'node:os';
 import path from 'node:path';
 import { fileURLToPath } from 'node:url';
 import { SAMPLE_DOUBLES, samplesToBytes, samplesToProblems, type DatasetName } from './dataset.js';
@@ -216,7 +216,7 @@ function lambdatwistRows(lt: LambdaTwist, simd: boolean, want: (s: SolverName) =
   return rows;
 }
 
-function nativeTool(): string | null {
+export function nativeTool(): string | null {
   const candidates = [
     process.env.LAMBDATWIST_NATIVE,
     path.join(packageRoot, 'build', 'native', 'cpp', 'lambdatwist-native'),
@@ -224,7 +224,7 @@ function nativeTool(): string | null {
   return candidates.find((p) => existsSync(p)) ?? null;
 }
 
-function readF64(file: string): Float64Array {
+export function readF64(file: string): Float64Array {
   const b = readFileSync(file);
   const out = new Float64Array(b.length / 8);
   new Uint8Array(out.buffer).set(b);
@@ -254,7 +254,7 @@ function nativeRow(lt: LambdaTwist, dataset: string, samples: Float64Array, file
   return row;
 }
 
-interface OpenCv {
+export interface OpenCv {
   Mat: new () => { delete(): void; data64F: Float64Array };
   matFromArray(rows: number, cols: number, type: number, data: ArrayLike<number>): { delete(): void };
   solvePnP(obj: unknown, img: unknown, K: unknown, dist: unknown, rvec: unknown, tvec: unknown, guess: boolean, flags: number): boolean;
@@ -262,9 +262,13 @@ interface OpenCv {
   CV_64F: number;
   SOLVEPNP_AP3P: number;
   SOLVEPNP_P3P: number;
+  SOLVEPNP_EPNP: number;
+  USAC_DEFAULT?: number;
+  solvePnPRansac(obj: unknown, img: unknown, K: unknown, dist: unknown, rvec: unknown, tvec: unknown, guess: boolean,
+    iterations: number, threshold: number, confidence: number, inliers: unknown, flags: number): boolean;
 }
 
-async function loadOpenCv(): Promise<OpenCv | string> {
+export async function loadOpenCv(): Promise<OpenCv | string> {
   try {
     const name = '@techstark/opencv-js';
     const mod = (await import(/* @vite-ignore */ name)) as { default?: unknown };
@@ -356,7 +360,7 @@ function venvDir(): string {
 }
 
 // Creates the virtual environment on first use; returns its python, or why it cannot.
-function peerPython(progress: BenchOptions['progress']): { python: string } | { error: string } {
+export function peerPython(progress: BenchOptions['progress']): { python: string } | { error: string } {
   const dir = venvDir();
   const python = path.join(dir, 'bin', 'python');
   const marker = path.join(dir, 'lambdatwist-peers.txt');
@@ -396,16 +400,19 @@ function pythonRows(lt: LambdaTwist, peers: SolverName[], dataset: string, sampl
   });
 }
 
+/** Node, platform and CPU model of this machine (for the bench's outputs). */
+export function machineInfo() {
+  const cpu = existsSync('/proc/cpuinfo') ? /model name\s*:\s*(.*)/.exec(readFileSync('/proc/cpuinfo', 'utf8'))?.[1] ?? '' : '';
+  return { node: process.version, platform: `${process.platform}-${process.arch}`, cpu, cores: availableParallelism() };
+}
+
 export async function runBench(options: BenchOptions, getSamples: (dataset: DatasetName, n: number) => Float64Array): Promise<BenchResult> {
   const lt = await init({ simd: true });
   const base = await init({ simd: false });
   const want = (s: SolverName) => options.solvers.includes(s);
   const versions: Record<string, string> = { lambdatwist: JSON.parse(readFileSync(path.join(packageRoot, 'package.json'), 'utf8')).version };
-  const cpuInfo = existsSync('/proc/cpuinfo') ? /model name\s*:\s*(.*)/.exec(readFileSync('/proc/cpuinfo', 'utf8'))?.[1] ?? '' : '';
-  const result: BenchResult = {
-    seed: options.seed, repeat: options.repeat, versions, rows: [],
-    machine: { node: process.version, platform: `${process.platform}-${process.arch}`, cpu: cpuInfo },
-  };
+  const { cores: _cores, ...machine } = machineInfo();
+  const result: BenchResult = { seed: options.seed, repeat: options.repeat, versions, rows: [], machine };
   const cvWanted = want('opencvjs-ap3p') || want('opencvjs-p3p');
   const cv = cvWanted ? await loadOpenCv() : 'not requested';
   const work = mkdtempSync(path.join(tmpdir(), 'lambdatwist-bench-'));

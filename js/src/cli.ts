@@ -7,6 +7,8 @@ import { LambdaTwistError } from './errors.js';
 import { init, type LambdaTwist } from './solver.js';
 import { SOLVERS, runBench, type SolverName } from './bench.js';
 import { ReportError, formatHtml, formatJson, formatText } from './bench-report.js';
+import { PNP_SOLVERS, runPnpBench, type PnpBenchResult, type PnpSolverName } from './bench-pnp.js';
+import { formatPnpJson, formatPnpText } from './bench-pnp-report.js';
 import { mkdirSync, readFileSync, writeFileSync } from 'node:fs';
 import path from 'node:path';
 
@@ -20,6 +22,10 @@ commands:
              Tables 1-2 and Fig. 2 of the paper for lambdatwist and its peers; with no
              dataset: generic (10^6) and each stress dataset (10^5); the slow peers on the
              first --peer-samples (default 10^5 of generic, 10^4 of the others). Solvers: ${SOLVERS.join(', ')}
+             Then the PnP bench as the second table (--pnp-trials N, default 500; 0 skips it).
+  bench-pnp  [--trials N] [--seed S] [--solvers LIST] [--json] [--out DIR] [--quiet]
+             robust pose from noisy matches with outliers (issue 7): 5 cases, N trials each
+             (default 500, seed 1). Solvers: ${PNP_SOLVERS.join(', ')}
 
 datasets: ${DATASETS.join(', ')} (default generic)
 options: --simd | --no-simd (default: SIMD where the engine has it)
@@ -35,7 +41,7 @@ interface Args {
   simd: boolean | 'auto';
 }
 
-const VALUED = ['dataset', 'samples', 'seed', 'output', 'input', 'repeat', 'solvers', 'out', 'peer-samples'];
+const VALUED = ['dataset', 'samples', 'seed', 'output', 'input', 'repeat', 'solvers', 'out', 'peer-samples', 'trials', 'pnp-trials'];
 
 function parseArgs(argv: string[]): Args {
   if (argv.length === 0) throw new UsageError('');
@@ -219,9 +225,11 @@ async function bench(args: Args): Promise<void> {
     const n = args.values.has('samples') ? number(args, 'samples', 0) : undefined;
     suite = DATASETS.map((d) => ({ name: d, samples: n ?? (d === 'generic' ? 1_000_000 : 100_000) }));
   }
+  const pnpTrials = number(args, 'pnp-trials', 500);
   const bar = await progressBar(args.quiet);
   const lt = await init();
   let result;
+  let pnp: PnpBenchResult | undefined;
   try {
     result = await runBench(
       { datasets: suite, input, seed, repeat, solvers: solvers as SolverName[],
@@ -229,29 +237,59 @@ async function bench(args: Args): Promise<void> {
         progress: bar ? (label, done, total) => bar.update(label, done, total) : undefined },
       (d, n) => fromFile ?? lt.generate(d, n, seed),
     );
+    if (pnpTrials > 0) pnp = await runPnpBench({ trials: pnpTrials, seed, solvers: [...PNP_SOLVERS], progress: bar?.update });
   } finally {
     bar?.stop();
     lt.dispose();
   }
-  process.stdout.write(args.json ? formatJson(result) : formatText(result));
-  const out = args.values.get('out');
-  if (out !== undefined) {
-    mkdirSync(out, { recursive: true });
-    writeFileSync(path.join(out, 'report.html'), formatHtml(result));
-    writeFileSync(path.join(out, 'bench.json'), formatJson(result));
-    if (!args.quiet) process.stderr.write(`wrote ${path.join(out, 'report.html')}\n`);
+  if (args.json) {
+    const p3p = JSON.parse(formatJson(result));
+    process.stdout.write(`${JSON.stringify(pnp ? { ...p3p, pnp } : p3p)}\n`);
+  } else {
+    process.stdout.write(formatText(result) + (pnp ? formatPnpText(pnp) : ''));
   }
+  writeOutputs(args, formatHtml(result, pnp), { 'bench.json': formatJson(result), ...(pnp ? { 'bench-pnp.json': formatPnpJson(pnp) } : {}) });
+}
+
+// --out DIR: report.html and the JSON files.
+function writeOutputs(args: Args, html: string, json: Record<string, string>): void {
+  const out = args.values.get('out');
+  if (out === undefined) return;
+  mkdirSync(out, { recursive: true });
+  writeFileSync(path.join(out, 'report.html'), html);
+  for (const [name, text] of Object.entries(json)) writeFileSync(path.join(out, name), text);
+  if (!args.quiet) process.stderr.write(`wrote ${path.join(out, 'report.html')}\n`);
+}
+
+async function benchPnp(args: Args): Promise<void> {
+  const solvers = (args.values.get('solvers') ?? PNP_SOLVERS.join(',')).split(',').map((x) => x.trim()).filter(Boolean);
+  for (const s of solvers) if (!PNP_SOLVERS.includes(s as PnpSolverName)) throw new UsageError(`unknown solver '${s}' (expected ${PNP_SOLVERS.join(', ')})`);
+  const trials = number(args, 'trials', 500);
+  if (trials < 1) throw new UsageError('--trials needs at least 1');
+  const bar = await progressBar(args.quiet);
+  let pnp: PnpBenchResult;
+  try {
+    pnp = await runPnpBench({ trials, seed: number(args, 'seed', 1), solvers: solvers as PnpSolverName[], progress: bar?.update });
+  } finally {
+    bar?.stop();
+  }
+  process.stdout.write(args.json ? formatPnpJson(pnp) : formatPnpText(pnp));
+  writeOutputs(args, formatHtml(null, pnp), { 'bench-pnp.json': formatPnpJson(pnp) });
 }
 
 async function main(argv: string[]): Promise<number> {
   let args: Args;
   try {
     args = parseArgs(argv);
-    if (!['generate', 'accuracy', 'bench'].includes(args.command)) {
+    if (!['generate', 'accuracy', 'bench', 'bench-pnp'].includes(args.command)) {
       throw new UsageError(`unknown command '${args.command}'\n${USAGE}`);
     }
     if (args.command === 'bench') {
       await bench(args);
+      return 0;
+    }
+    if (args.command === 'bench-pnp') {
+      await benchPnp(args);
       return 0;
     }
     const lt = await init({ simd: args.simd });

@@ -1,0 +1,241 @@
+// lambdatwist bench-pnp: the issue-7 scenario (robust pose from noisy matches with outliers) for
+// lambdatwist's robust estimator (wasm, native) and its peers (opencv.js solvePnPRansac; PyPI
+// PoseLib and OpenCV), every estimate scored by the core's PnP scorer.
+import { spawnSync } from 'node:child_process';
+import { mkdtempSync, readFileSync, rmSync, writeFileSync } from 'node:fs';
+import { createRequire } from 'node:module';
+import { loadavg, tmpdir } from 'node:os';
+import path from 'node:path';
+import { fileURLToPath } from 'node:url';
+import { LambdaTwistError } from './errors.js';
+import { loadOpenCv, machineInfo, nativeTool, peerPython, readF64, type OpenCv } from './bench.js';
+import { createPnpScenario, trialView, writeEstimate, type PnpCase, type PnpReport, type PnpScenario } from './pnp-scenario.js';
+import { init, type LambdaTwist } from './solver.js';
+
+const packageRoot = path.resolve(path.dirname(fileURLToPath(import.meta.url)), '..');
+
+/** The issue's options for every estimator: 4 px threshold; the RANSAC loops 0.9999 / 10000. */
+export const PNP_THRESHOLD = 4;
+export const PNP_CONFIDENCE = 0.9999;
+export const PNP_MAX_ITERATIONS = 10000;
+const WARMUP_TRIALS = 3;
+
+export const PNP_SOLVERS = [
+  'lt-wasm', 'lt-native', 'opencvjs-ap3p', 'opencvjs-epnp', 'opencvjs-usac',
+  'poselib', 'poselib-min0', 'opencv-ap3p', 'opencv-sqpnp', 'opencv-usac',
+] as const;
+export type PnpSolverName = (typeof PNP_SOLVERS)[number];
+const PYTHON_PEERS: readonly PnpSolverName[] = ['poselib', 'poselib-min0', 'opencv-ap3p', 'opencv-sqpnp', 'opencv-usac'];
+
+export const PNP_LABELS: Record<PnpSolverName, string> = {
+  'lt-wasm': 'lambdatwist wasm SIMD',
+  'lt-native': 'lambdatwist native (C++)',
+  'opencvjs-ap3p': 'opencv.js solvePnPRansac AP3P',
+  'opencvjs-epnp': 'opencv.js solvePnPRansac EPnP',
+  'opencvjs-usac': 'opencv.js solvePnPRansac USAC_DEFAULT',
+  poselib: 'PoseLib estimate_absolute_pose (Python)',
+  'poselib-min0': 'PoseLib, min_iterations = 0 (Python)',
+  'opencv-ap3p': 'OpenCV solvePnPRansac AP3P (Python)',
+  'opencv-sqpnp': 'OpenCV solvePnPRansac SQPnP (Python)',
+  'opencv-usac': 'OpenCV solvePnPRansac UsacParams() (Python)',
+};
+
+export interface PnpRow extends Partial<PnpReport> {
+  name: string;
+  solver: PnpSolverName;
+  trials: number;
+  note: string;
+}
+
+export interface PnpCaseResult {
+  name: string;
+  points: number;
+  outlier_fraction: number;
+  planar: boolean;
+  rows: PnpRow[];
+}
+
+export interface PnpBenchResult {
+  seed: number;
+  trials: number;
+  threshold_px: number;
+  machine: { node: string; platform: string; cpu: string; cores: number; loadavg_start: number[]; loadavg_end: number[] };
+  versions: Record<string, string>;
+  cases: PnpCaseResult[];
+}
+
+export interface PnpBenchOptions {
+  trials: number;
+  seed: number;
+  solvers: PnpSolverName[];
+  progress?: (label: string, done: number, total: number) => void;
+}
+
+function emptyRow(solver: PnpSolverName, trials: number, note: string): PnpRow {
+  return { name: PNP_LABELS[solver], solver, trials, note };
+}
+
+function scoredRow(scenario: PnpScenario, c: PnpCase, solver: PnpSolverName, trials: Float64Array, estimates: Float64Array,
+  note: string): PnpRow {
+  return { name: PNP_LABELS[solver], solver, ...scenario.score(c.index, trials, estimates), note };
+}
+
+function ltWasmRow(lt: LambdaTwist, scenario: PnpScenario, c: PnpCase, trials: Float64Array, count: number): PnpRow {
+  const camera = { fx: scenario.camera.fx, fy: scenario.camera.fy, cx: scenario.camera.cx, cy: scenario.camera.cy };
+  const options = { threshold: PNP_THRESHOLD };
+  const estimates = new Float64Array(count * c.estimateDoubles);
+  let noModel = 0;
+  const solve = (k: number, keep: boolean) => {
+    const t = trialView(c, trials, k);
+    const t0 = performance.now();
+    let result = null;
+    try {
+      result = lt.estimateAbsolutePose(t.pixels, t.points, camera, options);
+    } catch (e) {
+      if (!(e instanceof LambdaTwistError)) throw e;
+    }
+    const ms = performance.now() - t0;
+    if (!keep) return;
+    if (!result) ++noModel;
+    writeEstimate(c, estimates, k, result ? result.pose : null, ms, result?.inliers);
+  };
+  for (let k = 0; k < Math.min(count, WARMUP_TRIALS); ++k) solve(k, false);
+  for (let k = 0; k < count; ++k) solve(k, true);
+  return scoredRow(scenario, c, 'lt-wasm', trials, estimates,
+    `estimateAbsolutePose (threshold 4 px, defaults), timed around the call from JS${noModel ? `; ${noModel} calls threw` : ''}`);
+}
+
+function ltNativeRow(scenario: PnpScenario, c: PnpCase, trials: Float64Array, file: string, work: string, count: number): PnpRow {
+  const tool = nativeTool();
+  if (!tool) return emptyRow('lt-native', count, 'not built (npm run build:native)');
+  const out = path.join(work, `native-${c.index}.estimates`);
+  const r = spawnSync(tool, ['bench-pnp', '--case', String(c.index), '--input', file, '--output', out, '--json'], { encoding: 'utf8' });
+  if (r.status !== 0) return emptyRow('lt-native', count, `lambdatwist-native bench-pnp failed: ${(r.stderr || String(r.error)).trim()}`);
+  return scoredRow(scenario, c, 'lt-native', trials, readF64(out), 'lambdatwist-native bench-pnp on the same trial file, timed around the C++ call');
+}
+
+interface CvMat { delete(): void; data64F: Float64Array; data32S: Int32Array; rows: number; cols: number }
+
+function opencvJsRow(cv: OpenCv, scenario: PnpScenario, c: PnpCase, solver: 'opencvjs-ap3p' | 'opencvjs-epnp' | 'opencvjs-usac',
+  trials: Float64Array, count: number): PnpRow {
+  const flag = { 'opencvjs-ap3p': cv.SOLVEPNP_AP3P, 'opencvjs-epnp': cv.SOLVEPNP_EPNP, 'opencvjs-usac': cv.USAC_DEFAULT }[solver];
+  if (typeof flag !== 'number') return emptyRow(solver, count, 'this opencv.js build lacks the flag');
+  const k = scenario.camera;
+  const K = cv.matFromArray(3, 3, cv.CV_64F, [k.fx, 0, k.cx, 0, k.fy, k.cy, 0, 0, 1]);
+  const dist = cv.matFromArray(4, 1, cv.CV_64F, [0, 0, 0, 0]);
+  const estimates = new Float64Array(count * c.estimateDoubles);
+  const mask = new Uint8Array(c.points);
+  let failed = 0;
+  const solve = (i: number, keep: boolean) => {
+    const t = trialView(c, trials, i);
+    const obj = cv.matFromArray(c.points, 3, cv.CV_64F, t.points) as unknown as CvMat;
+    const img = cv.matFromArray(c.points, 2, cv.CV_64F, t.pixels) as unknown as CvMat;
+    const rvec = new cv.Mat() as unknown as CvMat;
+    const tvec = new cv.Mat() as unknown as CvMat;
+    const inliers = new cv.Mat() as unknown as CvMat;
+    const R = new cv.Mat() as unknown as CvMat;
+    let ok = false;
+    const t0 = performance.now();
+    try {
+      ok = cv.solvePnPRansac(obj, img, K, dist, rvec, tvec, false, PNP_MAX_ITERATIONS, PNP_THRESHOLD, PNP_CONFIDENCE, inliers, flag);
+    } catch {
+      ok = false;
+    }
+    const ms = performance.now() - t0;
+    if (keep) {
+      if (ok && rvec.rows * rvec.cols === 3) {
+        cv.Rodrigues(rvec, R);
+        mask.fill(0);
+        const idx = inliers.data32S;
+        for (let j = 0; j < idx.length; ++j) if (idx[j] >= 0 && idx[j] < c.points) mask[idx[j]] = 1;
+        writeEstimate(c, estimates, i, { R: R.data64F, t: tvec.data64F }, ms, mask);
+      } else {
+        ++failed;
+        writeEstimate(c, estimates, i, null, ms);
+      }
+    }
+    for (const m of [obj, img, rvec, tvec, inliers, R]) m.delete();
+  };
+  for (let i = 0; i < Math.min(count, WARMUP_TRIALS); ++i) solve(i, false);
+  for (let i = 0; i < count; ++i) solve(i, true);
+  K.delete();
+  dist.delete();
+  const how = solver === 'opencvjs-usac' ? 'flags = USAC_DEFAULT' : `flags = SOLVEPNP_${solver === 'opencvjs-ap3p' ? 'AP3P' : 'EPNP'}`;
+  return scoredRow(scenario, c, solver, trials, estimates,
+    `${how}, 10000 iterations, confidence 0.9999, 4 px; timed around the call (Mats built before)${failed ? `; ${failed} calls returned no pose` : ''}`);
+}
+
+function pythonRows(scenario: PnpScenario, c: PnpCase, peers: PnpSolverName[], trials: Float64Array, file: string, work: string,
+  count: number, versions: Record<string, string>, progress: PnpBenchOptions['progress']): PnpRow[] {
+  const env = peerPython(progress);
+  if ('error' in env) throw new LambdaTwistError('INVALID_ARGUMENT', `the Python peers cannot run: ${env.error}`);
+  const k = scenario.camera;
+  const r = spawnSync(env.python, [path.join(packageRoot, 'bench', 'pnp_peers.py'), '--input', file, '--points', String(c.points),
+    '--camera', [k.fx, k.fy, k.cx, k.cy, k.width, k.height].join(','), '--out-prefix', path.join(work, `peer-${c.index}`),
+    '--solvers', peers.join(',')], { encoding: 'utf8', maxBuffer: 1 << 26 });
+  if (r.status !== 0) return peers.map((p) => emptyRow(p, count, `pnp_peers.py failed: ${(r.stderr || String(r.error)).trim().split('\n').slice(-1)[0]}`));
+  const out = JSON.parse(r.stdout) as { versions: Record<string, string>; peers: { name: PnpSolverName; error?: string; estimates?: string }[] };
+  Object.assign(versions, out.versions);
+  return out.peers.map((p) => {
+    if (p.error || !p.estimates) return emptyRow(p.name, count, p.error ?? 'no output');
+    const note = p.name.startsWith('poselib')
+      ? `max_reproj_error 4 px${p.name === 'poselib-min0' ? ', min_iterations 0' : ''}, other RansacOptions defaults; timed around the call, binding included`
+      : `${p.name === 'opencv-usac' ? 'UsacParams() with threshold 4, confidence 0.9999, maxIterations 10000' : '10000 iterations, confidence 0.9999, 4 px'}; timed around the call, binding included`;
+    return scoredRow(scenario, c, p.name, trials, readF64(p.estimates), note);
+  });
+}
+
+export async function runPnpBench(options: PnpBenchOptions): Promise<PnpBenchResult> {
+  const want = (s: PnpSolverName) => options.solvers.includes(s);
+  const scenario = await createPnpScenario();
+  const lt = await init({ simd: true });
+  const versions: Record<string, string> = { lambdatwist: JSON.parse(readFileSync(path.join(packageRoot, 'package.json'), 'utf8')).version };
+  const machine = { ...machineInfo(), loadavg_start: loadavg(), loadavg_end: [] as number[] };
+  const cvWanted = PNP_SOLVERS.some((s) => s.startsWith('opencvjs') && want(s));
+  const cv = cvWanted ? await loadOpenCv() : 'not requested';
+  if (typeof cv !== 'string') {
+    try {
+      versions['opencv.js'] = JSON.parse(readFileSync(createRequire(import.meta.url).resolve('@techstark/opencv-js/package.json'), 'utf8')).version;
+    } catch {
+      // the version is informative only
+    }
+  }
+  const work = mkdtempSync(path.join(tmpdir(), 'lambdatwist-bench-pnp-'));
+  const result: PnpBenchResult = { seed: options.seed, trials: options.trials, threshold_px: PNP_THRESHOLD, machine, versions, cases: [] };
+  try {
+    for (const c of scenario.cases) {
+      const count = options.trials;
+      const trials = scenario.generate(c.index, options.seed, 0, count);
+      const file = path.join(work, `case-${c.index}.trials`);
+      writeFileSync(file, new Uint8Array(trials.buffer, trials.byteOffset, trials.byteLength));
+      const rows: PnpRow[] = [];
+      const step = (label: string) => options.progress?.(`${c.name}: ${label}`, rows.length, options.solvers.length);
+      if (want('lt-wasm')) {
+        step(PNP_LABELS['lt-wasm']);
+        rows.push(ltWasmRow(lt, scenario, c, trials, count));
+      }
+      if (want('lt-native')) {
+        step(PNP_LABELS['lt-native']);
+        rows.push(ltNativeRow(scenario, c, trials, file, work, count));
+      }
+      for (const s of ['opencvjs-ap3p', 'opencvjs-epnp', 'opencvjs-usac'] as const) {
+        if (!want(s)) continue;
+        step(PNP_LABELS[s]);
+        rows.push(typeof cv === 'string' ? emptyRow(s, count, cv) : opencvJsRow(cv, scenario, c, s, trials, count));
+      }
+      const py = PYTHON_PEERS.filter(want);
+      if (py.length) {
+        step('Python peers');
+        rows.push(...pythonRows(scenario, c, [...py], trials, file, work, count, versions, options.progress));
+      }
+      result.cases.push({ name: c.name, points: c.points, outlier_fraction: c.outlierFraction, planar: c.planar, rows });
+    }
+  } finally {
+    rmSync(work, { recursive: true, force: true });
+    lt.dispose();
+    scenario.dispose();
+  }
+  machine.loadavg_end = loadavg();
+  return result;
+}
+
