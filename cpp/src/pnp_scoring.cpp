@@ -106,7 +106,7 @@ PnPReport PnPAccumulator::report() const {
 static std::string json_number(double v) {
     if (!std::isfinite(v)) return "null";
     char buf[32];
-    std::snprintf(buf, sizeof buf, "%.6g", v);
+    std::snprintf(buf, sizeof buf, "%.9g", v);  // enough for any comparison the bench makes
     return buf;
 }
 

@@ -40,7 +40,7 @@ describe('bench scoring (the paper\'s post-processing, then Table 1)', () => {
 describe('lambdatwist bench', () => {
   it('bench --samples 2000 --json runs end to end with every row, and writes report.html', () => {
     const out = tempDir();
-    const r = spawnSync(process.execPath, [cli, 'bench', '--samples', '2000', '--repeat', '2', '--json', '--out', out, '--quiet'],
+    const r = spawnSync(process.execPath, [cli, 'bench', '--samples', '2000', '--repeat', '2', '--pnp-trials', '0', '--json', '--out', out, '--quiet'],
       { encoding: 'utf8', maxBuffer: 1 << 26 });
     expect(r.status, r.stderr).toBe(0);
     const result = JSON.parse(r.stdout);

@@ -1,0 +1,163 @@
+// lambdatwist bench-pnp: the core's PnP scenario and scorer through wasm (equal to the native
+// tool's), and the command end to end with every row, including the Python peers.
+import { describe, expect, it } from 'vitest';
+import { spawnSync } from 'node:child_process';
+import { readFileSync, writeFileSync } from 'node:fs';
+import path from 'node:path';
+import { createPnpScenario, trialView, writeEstimate } from '../../dist/pnp-scenario.js';
+import { PNP_SOLVERS } from '../../dist/bench-pnp.js';
+import { cli, readFloat64, runNative, tempDir } from './helpers.js';
+
+const TRIALS = 10;  // keeps npm test quick: the slowest peers take ~1 s per call at 75% outliers
+
+function bytesOf(a: Float64Array): Uint8Array {
+  return new Uint8Array(a.buffer, a.byteOffset, a.byteLength);
+}
+
+describe('PnP scenario (the core\'s generator through wasm)', () => {
+  it('is deterministic, trial k independent of the range asked for, and bit-identical to lambdatwist-native', async () => {
+    const s = await createPnpScenario();
+    const dir = tempDir();
+    for (const c of s.cases) {
+      const all = s.generate(c.index, 9, 0, 30);
+      expect(all.length).toBe(30 * c.trialDoubles);
+      expect(s.generate(c.index, 9, 0, 30)).toEqual(all);
+      expect(s.generate(c.index, 9, 12, 5)).toEqual(all.subarray(12 * c.trialDoubles, 17 * c.trialDoubles));
+      expect(s.generate(c.index, 10, 0, 1)).not.toEqual(all.subarray(0, c.trialDoubles));
+      const file = path.join(dir, `case${c.index}.trials`);
+      runNative(['pnp-generate', '--case', String(c.index), '--trials', '30', '--seed', '9', '--output', file]);
+      expect(Buffer.compare(readFileSync(file), Buffer.from(bytesOf(all))), c.name).toBe(0);
+    }
+    s.dispose();
+  });
+
+  it('has the issue\'s five cases, exact outlier counts and planar z = 0', async () => {
+    const s = await createPnpScenario();
+    expect(s.cases.map((c) => [c.points, c.outlierFraction, c.planar])).toEqual(
+      [[50, 0, false], [100, 0.25, false], [100, 0.5, false], [200, 0.75, false], [50, 0.25, true]]);
+    expect(s.camera).toEqual({ fx: 500, fy: 500, cx: 320, cy: 240, width: 640, height: 480, noise: 1 });
+    for (const c of s.cases) {
+      const trials = s.generate(c.index, 1, 0, 50);
+      for (let k = 0; k < 50; ++k) {
+        const t = trialView(c, trials, k);
+        expect(t.inliers.reduce((a, b) => a + (b ? 0 : 1), 0)).toBe(Math.round(c.outlierFraction * c.points));
+        if (c.planar) for (let i = 0; i < c.points; ++i) expect(t.points[3 * i + 2]).toBe(0);
+      }
+    }
+    expect(() => s.generate(5, 1, 0, 1)).toThrow(/no PnP case/);
+    expect(() => s.generate(0, -1, 0, 1)).toThrow(/seed/);
+    s.dispose();
+  });
+});
+
+describe('PnP scorer (the core\'s, through wasm)', () => {
+  it('scores hand-made estimates: the truth, a 10 deg rotation, no pose', async () => {
+    const s = await createPnpScenario();
+    const c = s.cases[1];
+    const trials = s.generate(c.index, 4, 0, 3);
+    const est = new Float64Array(3 * c.estimateDoubles);
+    const t0 = trialView(c, trials, 0);
+    writeEstimate(c, est, 0, { R: t0.R, t: t0.t }, 2, t0.inliers);          // exact
+    const t1 = trialView(c, trials, 1);
+    const a = (10 * Math.PI) / 180, co = Math.cos(a), si = Math.sin(a);   // Rz(10 deg) R, centre kept
+    const Rz = [co, -si, 0, si, co, 0, 0, 0, 1];
+    const R = new Float64Array(9);
+    for (let r = 0; r < 3; ++r) for (let k = 0; k < 3; ++k) for (let m = 0; m < 3; ++m) R[3 * r + k] += Rz[3 * r + m] * t1.R[3 * m + k];
+    const centre = [0, 1, 2].map((k) => -(t1.R[k] * t1.t[0] + t1.R[3 + k] * t1.t[1] + t1.R[6 + k] * t1.t[2]));
+    const t = [0, 1, 2].map((r) => -(R[3 * r] * centre[0] + R[3 * r + 1] * centre[1] + R[3 * r + 2] * centre[2]));
+    writeEstimate(c, est, 1, { R, t }, 4, t1.inliers);
+    writeEstimate(c, est, 2, null, 6);                                    // no pose
+    const r = s.score(c.index, trials, est);
+    expect(r.trials).toBe(3);
+    expect(r.successes).toBe(1);
+    expect(r.no_pose).toBe(1);
+    expect(r.success).toBeCloseTo(1 / 3, 8);  // JSON carries 9 digits
+    expect(r.median_rot_deg).toBeCloseTo(10, 7);   // nearest rank: 0, 10, inf
+    expect(r.p90_rot_deg).toBeNull();               // infinite
+    expect(r.median_pos_rel).toBeCloseTo(0, 12);
+    expect(r.recall).toBeCloseTo(2 / 3, 8);
+    expect(r.precision).toBeCloseTo(2 / 3, 8);
+    expect(r.median_ms).toBe(4);
+    expect(r.mean_ms).toBe(4);
+    expect(() => s.score(c.index, trials, est.subarray(1))).toThrow(/do not match/);
+    s.dispose();
+  });
+
+  it('gives the native tool\'s report for the native estimator\'s own estimates', async () => {
+    const s = await createPnpScenario();
+    const dir = tempDir();
+    for (const c of [s.cases[2], s.cases[4]]) {
+      const trials = s.generate(c.index, 3, 0, 15);
+      const file = path.join(dir, 'trials');
+      const out = path.join(dir, 'estimates');
+      writeFileSync(file, bytesOf(trials));
+      const native = JSON.parse(runNative(['bench-pnp', '--case', String(c.index), '--input', file, '--output', out, '--json']));
+      const { name: _n, ...nativeRow } = native.cases[0].rows[0];
+      expect(native.cases[0].name).toBe(c.name);
+      expect(s.score(c.index, trials, readFloat64(out))).toEqual(nativeRow);
+      expect(nativeRow.trials).toBe(15);
+    }
+    s.dispose();
+  });
+});
+
+describe('lambdatwist bench-pnp', () => {
+  it(`--trials ${TRIALS} --json: every case and every row, peers included, and report.html`, () => {
+    const out = tempDir();
+    const r = spawnSync(process.execPath, [cli, 'bench-pnp', '--trials', String(TRIALS), '--json', '--out', out, '--quiet'],
+      { encoding: 'utf8', maxBuffer: 1 << 26 });
+    expect(r.status, r.stderr).toBe(0);
+    const result = JSON.parse(r.stdout);
+    expect(result.cases.map((c: { name: string }) => c.name)).toEqual(
+      ['50 pts, 0% outliers', '100 pts, 25% outliers', '100 pts, 50% outliers', '200 pts, 75% outliers', 'planar 50 pts, 25% outliers']);
+    for (const c of result.cases) {
+      expect(c.rows.map((x: { solver: string }) => x.solver)).toEqual([...PNP_SOLVERS]);
+      for (const row of c.rows) {
+        const what = `${c.name} / ${row.name}: ${row.note}`;
+        expect(typeof row.name).toBe('string');
+        expect(row.trials, what).toBe(TRIALS);
+        // Every row ran (the peers venv is created by the bench; no row may be an empty note).
+        expect(typeof row.success, what).toBe('number');
+        expect(row.success).toBeGreaterThanOrEqual(0);
+        expect(row.success).toBeLessThanOrEqual(1);
+        expect(row).toHaveProperty('median_rot_deg');
+        expect(typeof row.median_ms, what).toBe('number');
+        expect(row.median_ms).toBeGreaterThan(0);
+      }
+      // One core: the wasm and native estimators return the same poses, so the same scores.
+      const lt = (s: string) => c.rows.find((x: { solver: string }) => x.solver === s);
+      for (const key of ['success', 'median_rot_deg', 'p90_rot_deg', 'median_pos_rel', 'recall', 'precision']) {
+        expect(lt('lt-wasm')[key], `${c.name} ${key}`).toBe(lt('lt-native')[key]);
+      }
+    }
+    expect(result.machine.loadavg_start.length).toBe(3);
+    expect(result.versions.poselib).toBe('2.0.5');
+    const html = readFileSync(path.join(out, 'report.html'), 'utf8');
+    expect(html).toContain('Robust pose (PnP) bench');
+    expect(html).toContain("bars('pnpSuccess'");
+    expect(html).toContain("bars('pnpMs'");
+    expect(JSON.parse(readFileSync(path.join(out, 'bench-pnp.json'), 'utf8')).cases.length).toBe(5);
+  });
+
+  it('is the second table of lambdatwist bench', () => {
+    const out = tempDir();
+    const r = spawnSync(process.execPath, [cli, 'bench', '--dataset', 'generic', '--samples', '500', '--repeat', '1',
+      '--solvers', 'lt-wasm-simd-batch', '--pnp-trials', '2', '--json', '--out', out, '--quiet'], { encoding: 'utf8', maxBuffer: 1 << 26 });
+    expect(r.status, r.stderr).toBe(0);
+    const result = JSON.parse(r.stdout);
+    expect(result.rows.length).toBe(1);
+    expect(result.pnp.cases.length).toBe(5);
+    expect(result.pnp.cases[0].rows.length).toBe(PNP_SOLVERS.length);
+    const html = readFileSync(path.join(out, 'report.html'), 'utf8');
+    expect(html.indexOf('Fig. 2a')).toBeGreaterThan(0);
+    expect(html.indexOf('Robust pose (PnP) bench')).toBeGreaterThan(html.indexOf('Fig. 2a'));
+  });
+
+  it('rejects bad arguments with exit 2', () => {
+    for (const args of [['--solvers', 'nope'], ['--trials', '0'], ['--trials', '-3']]) {
+      const r = spawnSync(process.execPath, [cli, 'bench-pnp', ...args], { encoding: 'utf8' });
+      expect(r.status, args.join(' ')).toBe(2);
+      expect(r.stderr).toMatch(/lambdatwist:/);
+    }
+  });
+});
