@@ -33,9 +33,17 @@ python3 -c 'import json,sys; d=json.loads(sys.argv[1]); assert [m["name"] for m 
 
 "$tool" accuracy --dataset generic --samples 100 | grep -q '^failures' || fail "text output"
 
+# The PnP bench scenario: a trial file of the stated size, and the estimator on it (JSON rows).
+"$tool" pnp-generate --case 4 --trials 7 --seed 2 --output "$work/planar.trials"
+[ "$(stat -c %s "$work/planar.trials")" = $((7 * (12 + 6 * 50) * 8)) ] || fail "pnp trial file size"
+pnp=$("$tool" bench-pnp --case 4 --input "$work/planar.trials" --output "$work/planar.estimates" --json)
+[ "$(stat -c %s "$work/planar.estimates")" = $((7 * (14 + 50) * 8)) ] || fail "pnp estimate file size"
+python3 -c 'import json,sys; d=json.loads(sys.argv[1]); r=d["cases"][0]["rows"][0]; assert d["cases"][0]["name"].startswith("planar") and r["trials"]==7 and 0 <= r["success"] <= 1 and r["median_ms"] > 0, d' "$pnp" || fail "bench-pnp: $pnp"
+
 # Bad arguments: exit code 2 and a message, never a crash.
 for args in "accuracy --dataset nope" "accuracy --samples -4" "generate --samples 10" "frobnicate" \
-            "accuracy --input $work/missing.bin" "bench --cubic sideways"; do
+            "accuracy --input $work/missing.bin" "bench --cubic sideways" "bench-pnp --case 5" \
+            "pnp-generate --trials 3" "bench-pnp --output $work/x.est" "bench-pnp --case 0 --input $work/narrow.bin"; do
   set +e
   msg=$("$tool" $args 2>&1 >/dev/null)
   code=$?
