@@ -14,10 +14,14 @@ defaults (and with min_iterations = 0). The time of a call is measured around th
 """
 import argparse
 import json
+import os
 import sys
 import time
 
 import numpy as np
+
+sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
+from peers import versions  # noqa: E402  (the P3P peers' report of the same packages)
 
 THRESHOLD = 4.0
 CONFIDENCE = 0.9999
@@ -90,21 +94,6 @@ def poselib_peer(min_iterations, camera):
         return (pose.R, pose.t), ms, np.asarray(info["inliers"], dtype=float)
 
     return run
-
-
-def versions():
-    out = {"python": sys.version.split()[0], "numpy": np.__version__}
-    try:
-        import cv2
-        out["opencv"] = cv2.__version__
-    except Exception as e:  # noqa: BLE001
-        out["opencv"] = f"unavailable: {e}"
-    try:
-        from importlib.metadata import version
-        out["poselib"] = version("poselib")
-    except Exception as e:  # noqa: BLE001
-        out["poselib"] = f"unavailable: {e}"
-    return out
 
 
 PEERS = {
