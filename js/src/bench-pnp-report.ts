@@ -36,6 +36,8 @@ export function formatPnpText(r: PnpBenchResult): string {
       lines.push(`${row.name.padEnd(w)}${cells}`);
     }
   }
+  lines.push('\nissue 7 targets (lambdatwist wasm):');
+  for (const t of r.targets) lines.push(`  ${t.met === null ? 'n/a ' : t.met ? 'met ' : 'MISS'} ${t.case}: ${t.target} (${t.value})`);
   lines.push(`\nversions: ${Object.entries(r.versions).map(([k, v]) => `${k} ${v}`).join(', ')}`);
   return `${lines.join('\n')}\n`;
 }
@@ -67,8 +69,10 @@ export function formatPnpHtmlSection(r: PnpBenchResult): string {
     }),
   }));
   const labels = JSON.stringify(r.cases.map((c) => c.name));
+  const targets = r.targets.map((t) => `<tr><td>${esc(t.case)}</td><td>${esc(t.target)}</td><td>${esc(t.value)}</td><td>${t.met === null ? 'n/a' : t.met ? 'met' : 'MISSED'}</td></tr>`).join('\n');
   return `<section><h2>Robust pose (PnP) bench</h2><p>${esc(header(r))}</p>
 ${tables.join('\n')}
+<h3>Issue 7 targets (lambdatwist wasm)</h3><table><thead><tr><th>case</th><th>target</th><th>value (ours vs theirs)</th><th></th></tr></thead><tbody>${targets}</tbody></table>
 <div class="plots"><figure><canvas id="pnpSuccess"></canvas><figcaption>success per case (fraction of ${r.trials} trials)</figcaption></figure>
 <figure><canvas id="pnpMs"></canvas><figcaption>median ms per call per case (log scale)</figcaption></figure></div>
 <script>bars('pnpSuccess', ${labels}, ${JSON.stringify(series((row) => row.success))}, 'linear', 'success');

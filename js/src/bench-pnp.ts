@@ -62,6 +62,15 @@ export interface PnpBenchResult {
   machine: { node: string; platform: string; cpu: string; cores: number; loadavg_start: number[]; loadavg_end: number[] };
   versions: Record<string, string>;
   cases: PnpCaseResult[];
+  targets: PnpTarget[];
+}
+
+/** One of the issue's "figures it must reach", checked on this run's rows. */
+export interface PnpTarget {
+  case: string;
+  target: string;
+  value: string;
+  met: boolean | null;  // null: a row it needs did not run
 }
 
 export interface PnpBenchOptions {
@@ -201,7 +210,7 @@ export async function runPnpBench(options: PnpBenchOptions): Promise<PnpBenchRes
     }
   }
   const work = mkdtempSync(path.join(tmpdir(), 'lambdatwist-bench-pnp-'));
-  const result: PnpBenchResult = { seed: options.seed, trials: options.trials, threshold_px: PNP_THRESHOLD, machine, versions, cases: [] };
+  const result: PnpBenchResult = { seed: options.seed, trials: options.trials, threshold_px: PNP_THRESHOLD, machine, versions, cases: [], targets: [] };
   try {
     for (const c of scenario.cases) {
       const count = options.trials;
@@ -236,6 +245,37 @@ export async function runPnpBench(options: PnpBenchOptions): Promise<PnpBenchRes
     scenario.dispose();
   }
   machine.loadavg_end = loadavg();
+  result.targets = pnpTargets(result.cases);
   return result;
+}
+
+/**
+ * The issue's targets for the wasm estimator: success at least PoseLib's (min_iterations = 0)
+ * and median rotation error at most PoseLib's + 0.01 deg on every case; median ms no higher than
+ * PoseLib's on every case and at least 10x below opencv.js AP3P at 50% and 75% outliers; planar
+ * success at least 99%.
+ */
+export function pnpTargets(cases: PnpCaseResult[]): PnpTarget[] {
+  const out: PnpTarget[] = [];
+  const f = (v: number | null | undefined, d: number) => (v === null ? 'inf' : v === undefined ? '-' : v.toFixed(d));
+  for (const c of cases) {
+    const row = (s: PnpSolverName) => c.rows.find((r) => r.solver === s && r.success !== undefined);
+    const lt = row('lt-wasm');
+    const pl = row('poselib-min0');
+    const cvjs = row('opencvjs-ap3p');
+    const add = (target: string, value: string, met: boolean | null) => out.push({ case: c.name, target, value, met });
+    const have = lt && pl;
+    add('success >= PoseLib (min_iterations 0)', `${f(lt?.success, 3)} vs ${f(pl?.success, 3)}`, have ? lt.success! >= pl.success! : null);
+    const rot = (r: PnpRow | undefined) => (r?.median_rot_deg === null ? Infinity : r?.median_rot_deg);
+    add('median rotation error <= PoseLib + 0.01 deg', `${f(lt?.median_rot_deg, 3)} vs ${f(pl?.median_rot_deg, 3)}`,
+      have ? rot(lt)! <= rot(pl)! + 0.01 : null);
+    add('median ms (wasm) <= PoseLib', `${f(lt?.median_ms, 3)} vs ${f(pl?.median_ms, 3)}`, have ? lt.median_ms! <= pl.median_ms! : null);
+    if (!c.planar && (c.outlier_fraction === 0.5 || c.outlier_fraction === 0.75)) {
+      add('median ms (wasm) >= 10x below opencv.js AP3P', `${f(lt?.median_ms, 3)} vs ${f(cvjs?.median_ms, 3)}`,
+        lt && cvjs ? 10 * lt.median_ms! <= cvjs.median_ms! : null);
+    }
+    if (c.planar) add('planar success >= 99%', f(lt?.success, 3), lt ? lt.success! >= 0.99 : null);
+  }
+  return out;
 }
 

@@ -5,7 +5,7 @@ import { spawnSync } from 'node:child_process';
 import { readFileSync, writeFileSync } from 'node:fs';
 import path from 'node:path';
 import { createPnpScenario, trialView, writeEstimate } from '../../dist/pnp-scenario.js';
-import { PNP_SOLVERS } from '../../dist/bench-pnp.js';
+import { PNP_SOLVERS, pnpTargets } from '../../dist/bench-pnp.js';
 import { cli, readFloat64, runNative, tempDir } from './helpers.js';
 
 const TRIALS = 10;  // keeps npm test quick: the slowest peers take ~1 s per call at 75% outliers
@@ -101,6 +101,23 @@ describe('PnP scorer (the core\'s, through wasm)', () => {
   });
 });
 
+describe('the issue\'s targets', () => {
+  it('are checked against PoseLib (min_iterations 0) and opencv.js AP3P rows', () => {
+    const row = (solver: string, success: number, rot: number | null, ms: number) =>
+      ({ name: solver, solver, trials: 10, note: '', success, median_rot_deg: rot, median_ms: ms });
+    const t = pnpTargets([
+      { name: 'a', points: 100, outlier_fraction: 0.5, planar: false,
+        rows: [row('lt-wasm', 1, 0.2, 0.1), row('poselib-min0', 1, 0.195, 0.3), row('opencvjs-ap3p', 1, 0.2, 0.9)] },
+      { name: 'p', points: 50, outlier_fraction: 0.25, planar: true,
+        rows: [row('lt-wasm', 0.98, null, 0.1), row('poselib-min0', 0.97, 0.4, 0.05)] },
+    ] as never);
+    expect(t.map((x) => [x.case, x.met])).toEqual([
+      ['a', true], ['a', true], ['a', true], ['a', false],   // 0.1 ms is not 10x below 0.9 ms
+      ['p', true], ['p', false], ['p', false], ['p', false], // no pose half the time: infinite median
+    ]);
+  });
+});
+
 describe('lambdatwist bench-pnp', () => {
   it(`--trials ${TRIALS} --json: every case and every row, peers included, and report.html`, () => {
     const out = tempDir();
@@ -131,6 +148,7 @@ describe('lambdatwist bench-pnp', () => {
       }
     }
     expect(result.machine.loadavg_start.length).toBe(3);
+    expect(result.targets.length).toBe(5 * 3 + 2 + 1);
     expect(result.versions.poselib).toBe('2.0.5');
     const html = readFileSync(path.join(out, 'report.html'), 'utf8');
     expect(html).toContain('Robust pose (PnP) bench');
