@@ -1,6 +1,6 @@
 // npm run bench: build everything, then `lambdatwist bench` with its defaults (10^6 generic and
-// 10^5 of each stress dataset; the slow peers on the first 10^5 / 10^4), writing
-// build/bench/report.html too.
+// 10^5 of each stress dataset; the slow peers on the first 10^5 / 10^4; then the PnP bench,
+// 500 trials per case), writing build/bench/report.html too.
 import { spawnSync } from 'node:child_process';
 import path from 'node:path';
 import { buildNative, root } from './build-native.mjs';
