@@ -18,9 +18,11 @@ export const EXPORTS = [
   'lt_accuracy_count', 'lt_accuracy_errors', 'lt_fourth_points',
   'lt_pnp_case_count', 'lt_pnp_case', 'lt_pnp_camera', 'lt_pnp_generate',
   'lt_pnp_score_new', 'lt_pnp_score_add', 'lt_pnp_score_report', 'lt_pnp_score_delete',
+  'lt_estimate_absolute_pose', 'lt_estimate_absolute_pose_bearings', 'lt_refine_pose', 'lt_solve_p4p',
 ];
 
 const SOURCES = ['cpp/src/p3p.cpp', 'cpp/src/quaternion.cpp', 'cpp/src/dataset.cpp', 'cpp/src/scoring.cpp',
+  'cpp/src/camera.cpp', 'cpp/src/pnp_problem.cpp', 'cpp/src/robust_lm.cpp', 'cpp/src/ransac.cpp', 'cpp/src/p4p.cpp',
   'cpp/src/pnp_scenario.cpp', 'cpp/src/pnp_scoring.cpp', 'wasm/lambdatwist_wasm.cpp', 'wasm/lambdatwist_pnp_bench_wasm.cpp'];
 
 // The native build's floating-point semantics (wasm has no fused multiply-add in any case).

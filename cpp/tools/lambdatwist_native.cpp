@@ -19,6 +19,10 @@
 
 using namespace lambdatwist;
 
+namespace lambdatwist {
+int cmd_robust(const std::string& input, const std::string& output);  // robust_command.cpp
+}
+
 namespace {
 
 const char* kUsage =
@@ -33,7 +37,8 @@ const char* kUsage =
     "  solve      (--input FILE | --dataset ...) --output FILE\n"
     "             per sample: the pose count, then 4 poses of 19 float64 (R row-major, t,\n"
     "             q w-first, centre; unused slots 0), little-endian\n"
-    "\n"
+    "  robust     --input FILE --output FILE\n"
+    "             the robust estimator on the problems in FILE (layout: cpp/tools/robust_command.cpp)\n"
     "  pnp-generate --case I --trials N --seed S --output FILE\n"
     "             the PnP bench scenario's trials of case I (0-4; see pnp_scenario.hpp)\n"
     "  bench-pnp  [--case I] [--trials N] [--seed S] [--json]  [--input FILE] [--output FILE]\n"
@@ -351,6 +356,10 @@ int main(int argc, char** argv) {
         p.output = args.get("output", "");
         p.json = args.json;
         return args.command == "bench-pnp" ? tools::bench_pnp(p) : tools::pnp_generate(p);
+    }
+    if (args.command == "robust") {
+        if (!args.has("input") || !args.has("output")) fail("robust needs --input FILE --output FILE");
+        return cmd_robust(args.get("input", ""), args.get("output", ""));
     }
     fail("unknown command '" + args.command + "'\n" + kUsage);
 }
