@@ -18,7 +18,15 @@ const packageRoot = path.resolve(path.dirname(fileURLToPath(import.meta.url)), '
 export const PNP_THRESHOLD = 4;
 export const PNP_CONFIDENCE = 0.9999;
 export const PNP_MAX_ITERATIONS = 10000;
-const WARMUP_TRIALS = 3;
+// Untimed calls before the timed ones (JS rows), so that the module and the JIT are warm: up
+// to this many, or until this long has been spent.
+const WARMUP_CALLS = 20;
+const WARMUP_MS = 500;
+
+function warmUp(count: number, solve: (k: number) => void): void {
+  const t0 = performance.now();
+  for (let i = 0; i < WARMUP_CALLS && performance.now() - t0 < WARMUP_MS; ++i) solve(i % count);
+}
 
 export const PNP_SOLVERS = [
   'lt-wasm', 'lt-native', 'opencvjs-ap3p', 'opencvjs-epnp', 'opencvjs-usac',
@@ -108,7 +116,7 @@ function ltWasmRow(lt: LambdaTwist, scenario: PnpScenario, c: PnpCase, trials: F
     if (!result) ++noModel;
     writeEstimate(c, estimates, k, result ? result.pose : null, ms, result?.inliers);
   };
-  for (let k = 0; k < Math.min(count, WARMUP_TRIALS); ++k) solve(k, false);
+  warmUp(count, (k) => solve(k, false));
   for (let k = 0; k < count; ++k) solve(k, true);
   return scoredRow(scenario, c, 'lt-wasm', trials, estimates,
     `estimateAbsolutePose (threshold 4 px, defaults), timed around the call from JS${noModel ? `; ${noModel} calls threw` : ''}`);
@@ -165,7 +173,7 @@ function opencvJsRow(cv: OpenCv, scenario: PnpScenario, c: PnpCase, solver: 'ope
     }
     for (const m of [obj, img, rvec, tvec, inliers, R]) m.delete();
   };
-  for (let i = 0; i < Math.min(count, WARMUP_TRIALS); ++i) solve(i, false);
+  warmUp(count, (i) => solve(i, false));
   for (let i = 0; i < count; ++i) solve(i, true);
   K.delete();
   dist.delete();
