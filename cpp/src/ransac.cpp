@@ -1,7 +1,7 @@
 // LO-RANSAC around Lambda Twist P3P: minimal samples of 3 plus a fourth point that every
 // candidate must fit before full MSAC scoring, an adaptive iteration count from the best
 // inlier ratio, robust LM on each new best (local optimisation) and a final one.
-#include <Eigen/LU>
+#include <Eigen/Geometry>
 #include <cmath>
 #include <limits>
 
@@ -157,28 +157,32 @@ PnPProblem& scratch_problem() {
     return problem;
 }
 
+// Options, then the input (prepare fills the problem), then RANSAC.
+template <class Prepare>
+PnPStatus checked_ransac(int n, const RansacOptions& options, RansacResult* result, Prepare prepare) {
+    if (!result) return PnPStatus::invalid_argument;
+    clear(result, n);
+    PnPStatus s = detail::check_options(options);
+    if (s != PnPStatus::ok) return s;
+    PnPProblem& pb = scratch_problem();
+    if ((s = prepare(&pb)) != PnPStatus::ok) return s;
+    return ransac(pb, options, result);
+}
+
 }  // namespace
 
 PnPStatus estimate_absolute_pose(const double* points2d, const double* points3d, int n, const Camera& camera,
                                  const RansacOptions& options, RansacResult* result) {
-    if (!result) return PnPStatus::invalid_argument;
-    clear(result, n);
-    PnPStatus s = detail::check_options(options);
-    if (s != PnPStatus::ok) return s;
-    PnPProblem& pb = scratch_problem();
-    if ((s = detail::prepare_pixels(points2d, points3d, n, camera, &pb)) != PnPStatus::ok) return s;
-    return ransac(pb, options, result);
+    return checked_ransac(n, options, result, [&](PnPProblem* pb) {
+        return detail::prepare_pixels(points2d, points3d, n, camera, pb);
+    });
 }
 
 PnPStatus estimate_absolute_pose_bearings(const double* bearings, const double* points3d, int n,
                                           const RansacOptions& options, RansacResult* result) {
-    if (!result) return PnPStatus::invalid_argument;
-    clear(result, n);
-    PnPStatus s = detail::check_options(options);
-    if (s != PnPStatus::ok) return s;
-    PnPProblem& pb = scratch_problem();
-    if ((s = detail::prepare_bearings(bearings, points3d, n, &pb)) != PnPStatus::ok) return s;
-    return ransac(pb, options, result);
+    return checked_ransac(n, options, result, [&](PnPProblem* pb) {
+        return detail::prepare_bearings(bearings, points3d, n, pb);
+    });
 }
 
 PnPStatus refine_pose(const double* points2d, const double* points3d, int n, const Camera& camera,
@@ -189,8 +193,9 @@ PnPStatus refine_pose(const double* points2d, const double* points3d, int n, con
     if (s != PnPStatus::ok) return s;
     if (!initial.R.allFinite() || !initial.t.allFinite()) return PnPStatus::non_finite_input;
     // The initial rotation must be one (to 1e-6), else the manifold update is meaningless.
-    if (!((initial.R.transpose() * initial.R - Eigen::Matrix3d::Identity()).cwiseAbs().maxCoeff() < 1e-6 &&
-          initial.R.determinant() > 0))
+    const Eigen::Matrix3d& R = initial.R;
+    const double det = R.col(0).dot(R.col(1).cross(R.col(2)));
+    if (!((R.transpose() * R - Eigen::Matrix3d::Identity()).cwiseAbs().maxCoeff() < 1e-6 && det > 0))
         return PnPStatus::invalid_argument;
     PnPProblem& pb = scratch_problem();
     if ((s = detail::prepare_pixels(points2d, points3d, n, camera, &pb)) != PnPStatus::ok) return s;
