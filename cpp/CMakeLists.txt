@@ -8,6 +8,8 @@ add_library(lambdatwist
   src/dataset.cpp
   src/dataset_file.cpp
   src/scoring.cpp
+  src/pnp_scenario.cpp
+  src/pnp_scoring.cpp
   src/camera.cpp
   src/pnp_problem.cpp
   src/robust_lm.cpp
@@ -34,7 +36,7 @@ if(CMAKE_CXX_COMPILER_ID MATCHES "GNU|Clang")
 endif()
 
 if(LAMBDATWIST_BUILD_TOOLS)
-  add_executable(lambdatwist-native tools/lambdatwist_native.cpp tools/robust_command.cpp)
+  add_executable(lambdatwist-native tools/lambdatwist_native.cpp tools/robust_command.cpp tools/pnp_bench.cpp)
   target_link_libraries(lambdatwist-native PRIVATE lambdatwist)
   target_compile_options(lambdatwist-native PRIVATE ${LAMBDATWIST_FP_FLAGS})
 endif()

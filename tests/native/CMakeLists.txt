@@ -7,6 +7,7 @@ add_executable(lambdatwist-tests
   test_dataset.cpp
   test_scoring.cpp
   test_p3p_batch.cpp
+  test_pnp_scenario.cpp
   test_robust.cpp
   test_robust_fuzz_regressions.cpp)
 target_link_libraries(lambdatwist-tests PRIVATE lambdatwist GTest::gtest_main)
