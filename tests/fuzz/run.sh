@@ -17,7 +17,7 @@ CXX=${CXX_FUZZ:-clang++-14}
 command -v "$CXX" >/dev/null || { echo "$CXX not found (apt-get install -y clang-14)"; exit 1; }
 # The library's floating-point flags (cpp/CMakeLists.txt), so that bit-identity checks hold as in the real build.
 flags=(-O1 -g -std=c++17 -fsanitize=fuzzer,address,undefined -fno-sanitize-recover=all
-       -ffp-contract=off -fno-math-errno -fno-trapping-math -DEIGEN_DONT_VECTORIZE
+       -ffp-contract=off -fno-math-errno -fno-trapping-math -DEIGEN_DONT_VECTORIZE -Wno-psabi
        -I "$root/cpp/include" -I /usr/include/eigen3)
 # Every core source, so that what the core adds (e.g. a SIMD batch path behind lt_p3p_batch)
 # is in each harness without editing this list.
