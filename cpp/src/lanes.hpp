@@ -29,7 +29,6 @@ typedef double F2 __attribute__((vector_size(16)));
 typedef std::int64_t M2 __attribute__((vector_size(16)));  // lane masks: all ones or zero
 
 LAMBDATWIST_LANE_INLINE F2 splat(double a) { return F2{a, a}; }
-LAMBDATWIST_LANE_INLINE F2 lanes(double a, double b) { return F2{a, b}; }
 
 LAMBDATWIST_LANE_INLINE F2 sqrt(F2 a) {
 #if defined(__wasm_simd128__)
@@ -86,15 +85,6 @@ LAMBDATWIST_LANE_INLINE bool all(M2 m) {
     return (m[0] & m[1]) != 0;
 #endif
 }
-// 1/sqrt(s), s near 1: the scalar inv_sqrt_near_one of p3p_common.hpp, per lane.
-// The root and division only when a lane needs them (rare: unit-length input is the rule).
-LAMBDATWIST_LANE_INLINE F2 inv_sqrt_near_one(F2 s) {
-    const F2 d = s - 1;
-    const M2 near = fabs(d) < 1e-6;
-    const F2 series = 1 - 0.5 * d * (1 - 0.75 * d);
-    if (all(near)) return series;
-    return select(near, series, 1 / sqrt(s));
-}
 // Per lane: finite (neither NaN nor an infinity).
 LAMBDATWIST_LANE_INLINE M2 isfinite(F2 a) { return fabs(a) < splat(INFINITY); }
 
@@ -120,13 +110,6 @@ LAMBDATWIST_LANE_INLINE F4 copysign(F4 magnitude, F4 sign) {
 LAMBDATWIST_LANE_INLINE M4 isfinite(F4 a) { return fabs(a) < INFINITY; }
 LAMBDATWIST_LANE_INLINE bool any(M4 m) { return (m[0] | m[1] | m[2] | m[3]) != 0; }
 LAMBDATWIST_LANE_INLINE bool all(M4 m) { return (m[0] & m[1] & m[2] & m[3]) != 0; }
-LAMBDATWIST_LANE_INLINE F4 inv_sqrt_near_one(F4 s) {
-    const F4 d = s - 1;
-    const M4 near = fabs(d) < 1e-6;
-    const F4 series = 1 - 0.5 * d * (1 - 0.75 * d);
-    if (all(near)) return series;
-    return select(near, series, 1 / sqrt(s));
-}
 #endif
 
 // portable_cbrt(x, 1) of every lane at once, for normal positive x (the case of the cubic's
@@ -154,16 +137,6 @@ LAMBDATWIST_LANE_INLINE F rough_cbrt_normal(F x) {
     return y * (F)((682 + q) << 52);
 }
 
-LAMBDATWIST_LANE_INLINE F2 rough_cbrt(F2 a) {
-    if (all((a >= 2.2250738585072014e-308) & (a < INFINITY))) return rough_cbrt_normal<F2, M2>(a);
-    return F2{portable_cbrt(a[0], 1), portable_cbrt(a[1], 1)};
-}
-#ifdef LAMBDATWIST_HAVE_F4
-LAMBDATWIST_LANE_INLINE F4 rough_cbrt(F4 a) {
-    if (all((a >= 2.2250738585072014e-308) & (a < INFINITY))) return rough_cbrt_normal<F4, M4>(a);
-    return F4{portable_cbrt(a[0], 1), portable_cbrt(a[1], 1), portable_cbrt(a[2], 1), portable_cbrt(a[3], 1)};
-}
-#endif
 
 // Lane access, the same for every width.
 LAMBDATWIST_LANE_INLINE double get(F2 v, int l) { return v[l]; }
@@ -199,5 +172,27 @@ struct LaneTraits<F4> {
     }
 };
 #endif
+
+
+// The same for every lane type (F2, F4); double has its scalar versions (p3p_common.hpp,
+// cubic.hpp), which overload resolution prefers.
+// 1/sqrt(s), s near 1: the scalar inv_sqrt_near_one per lane, its root and division only when a
+// lane needs them (rare: unit-length input is the rule).
+template <class F, class M = typename LaneTraits<F>::Mask>
+LAMBDATWIST_LANE_INLINE F inv_sqrt_near_one(F s) {
+    const F d = s - 1;
+    const M near = fabs(d) < 1e-6;
+    const F series = 1 - 0.5 * d * (1 - 0.75 * d);
+    if (all(near)) return series;
+    return select(near, series, 1 / sqrt(s));
+}
+// portable_cbrt(x, 1) per lane: all lanes at once when every one is normal and positive.
+template <class F, class M = typename LaneTraits<F>::Mask>
+LAMBDATWIST_LANE_INLINE F rough_cbrt(F a) {
+    if (all((a >= 2.2250738585072014e-308) & (a < INFINITY))) return rough_cbrt_normal<F, M>(a);
+    F r = a;
+    for (int l = 0; l < LaneTraits<F>::N; ++l) put(r, l, portable_cbrt(get(a, l), 1));
+    return r;
+}
 
 }  // namespace lambdatwist::detail

@@ -451,6 +451,19 @@ LAMBDATWIST_INLINE void solve_lanes(const double* const y[], const double* const
             *out[l].status = static_cast<std::uint8_t>(*out[l].count > 0 ? P3PStatus::ok : P3PStatus::no_solution);
 }
 
+// Problems [begin, end) one at a time through the scalar solver.
+void solve_scalar_range(const double* bearings, const double* points, int begin, int end, double* poses,
+                        std::uint8_t* counts, std::uint8_t* statuses) {
+    for (int i = begin; i < end; ++i)
+        solve_scalar(bearings + 9 * i, points + 9 * i, {poses + 4 * kPoseDoubles * i, counts + i, statuses ? statuses + i : nullptr});
+}
+
+int total_poses(const std::uint8_t* counts, int n) {
+    int total = 0;
+    for (int k = 0; k < n; ++k) total += counts[k];
+    return total;
+}
+
 // Groups of N problems; the last n mod N go through the scalar solver.
 template <class F>
 LAMBDATWIST_INLINE void batch_lanes(const double* bearings, const double* points, int n, double* poses,
@@ -467,8 +480,7 @@ LAMBDATWIST_INLINE void batch_lanes(const double* bearings, const double* points
         }
         solve_lanes<F>(y, x, out);
     }
-    for (; i < n; ++i)
-        solve_scalar(bearings + 9 * i, points + 9 * i, {poses + 4 * kPoseDoubles * i, counts + i, statuses ? statuses + i : nullptr});
+    solve_scalar_range(bearings, points, i, n, poses, counts, statuses);
 }
 
 // The loop, compiled once per instruction set: everything it calls on the hot path is inlined
@@ -486,8 +498,7 @@ LAMBDATWIST_BATCH_LOOP(batch_loop_baseline, , F2)
 // selects' extra work, measured slower than the scalar loop. Same results either way.
 void batch_loop_baseline(const double* bearings, const double* points, int n, double* poses, std::uint8_t* counts,
                          std::uint8_t* statuses) {
-    for (int i = 0; i < n; ++i)
-        solve_scalar(bearings + 9 * i, points + 9 * i, {poses + 4 * kPoseDoubles * i, counts + i, statuses ? statuses + i : nullptr});
+    solve_scalar_range(bearings, points, 0, n, poses, counts, statuses);
 }
 #endif
 #if defined(__x86_64__) && (defined(__GNUC__) || defined(__clang__)) && !defined(__AVX2__) && !defined(LAMBDATWIST_NO_AVX2)
@@ -521,19 +532,13 @@ int p3p_batch(const double* bearings, const double* points, int n, double* poses
 #else
     batch_loop_baseline(bearings, points, n, poses, counts, statuses);
 #endif
-    int total = 0;
-    for (int k = 0; k < n; ++k) total += counts[k];
-    return total;
+    return total_poses(counts, n);
 }
 
 int p3p_batch_scalar(const double* bearings, const double* points, int n, double* poses, std::uint8_t* counts,
                      std::uint8_t* statuses) {
-    int total = 0;
-    for (int i = 0; i < n; ++i) {
-        solve_scalar(bearings + 9 * i, points + 9 * i, {poses + 4 * kPoseDoubles * i, counts + i, statuses ? statuses + i : nullptr});
-        total += counts[i];
-    }
-    return total;
+    solve_scalar_range(bearings, points, 0, n, poses, counts, statuses);
+    return total_poses(counts, n);
 }
 
 }  // namespace lambdatwist
