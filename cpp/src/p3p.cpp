@@ -100,13 +100,15 @@ P3PStatus prepare(const Vector3d bearings[3], const Vector3d points[3], Problem&
     if (pb.b[0] > kParallelCosine || pb.b[1] > kParallelCosine || pb.b[2] > kParallelCosine)
         return P3PStatus::parallel_bearings;
     const double* a = pb.a;  // all finite and positive here
-    const double amax = a[0] > a[1] ? (a[0] > a[2] ? a[0] : a[2]) : (a[1] > a[2] ? a[1] : a[2]);
-    const double amin = a[0] < a[1] ? (a[0] < a[2] ? a[0] : a[2]) : (a[1] < a[2] ? a[1] : a[2]);
+    // Largest and smallest by maxsd/minsd: the same values as any order of comparisons, since
+    // the a_ij are finite and non-negative here.
+    const double amax = detail::max2(detail::max2(a[0], a[1]), a[2]);
+    const double amin = detail::min2(detail::min2(a[0], a[1]), a[2]);
     if (!(amin > kDegenerate * kDegenerate * amax)) return P3PStatus::coincident_points;
     // Two points closer than 1e-9 of their coordinates' magnitude (~10^7 ulps; e.g. 1e-25 apart
     // at 1e-13) leave the pose at the rounding level: coincident too (found by the fuzzer).
     const double n0 = detail::norm2(pb.x[0]), n1 = detail::norm2(pb.x[1]), n2 = detail::norm2(pb.x[2]);
-    const double xmax2 = n0 > n1 ? (n0 > n2 ? n0 : n2) : (n1 > n2 ? n1 : n2);  // largest |x_i|^2
+    const double xmax2 = detail::max2(detail::max2(n0, n1), n2);  // largest |x_i|^2 (finite here)
     if (!(amin > 1e-18 * xmax2)) return P3PStatus::coincident_points;
     pb.xmax2 = xmax2;
     pb.amax = amax;
@@ -117,8 +119,7 @@ P3PStatus prepare(const Vector3d bearings[3], const Vector3d points[3], Problem&
 
 // Index of the largest |v_k|.
 int argmax_abs(const Vec3& v) {
-    const double a0 = std::fabs(v[0]), a1 = std::fabs(v[1]), a2 = std::fabs(v[2]);
-    return (a0 >= a1 && a0 >= a2) ? 0 : (a1 >= a2 ? 1 : 2);
+    return detail::index_of_first_max3(std::fabs(v[0]), std::fabs(v[1]), std::fabs(v[2]));
 }
 
 }  // namespace
@@ -149,7 +150,7 @@ int p3p(const Vector3d bearings[3], const Vector3d points[3], CameraPose poses[4
     detail::conic_matrices(pb.a, pb.b, D1, D2);
     double cc[4];
     detail::cubic_coefficients(pb.a, pb.b, cc);
-    const double c0 = cc[0], c1 = cc[1], c2 = cc[2], c3 = cc[3];
+    const double c0 = cc[0], c3 = cc[3];
 
     // D0 = D1 + gamma D2, or mu D1 + D2 when |c3| < |c0| (the reversed cubic in mu = 1/gamma is
     // the better conditioned one). The tau quadratic uses whichever of D1, D2 is farther from
@@ -164,19 +165,23 @@ int p3p(const Vector3d bearings[3], const Vector3d points[3], CameraPose poses[4
         w1 = 0, w2 = 1, quadratic_on_d1 = true;
     } else if (c0 == 0) {
         w1 = 1, w2 = 0;
-    } else if (std::fabs(c3) >= std::fabs(c0)) {
-        const double inv = 1 / c3;
-        w2 = root(c2 * inv, c1 * inv, c0 * inv);
-        quadratic_on_d1 = std::fabs(w2) > 1;
     } else {
-        const double inv = 1 / c0;
-        w1 = root(c1 * inv, c2 * inv, c3 * inv), w2 = 1;
-        quadratic_on_d1 = std::fabs(w1) <= 1;
+        // Forward: w2 = root(c2/c3, c1/c3, c0/c3); reversed: w1 = root(c1/c0, c2/c0, c3/c0). The
+        // choice is data (unpredictable), so it is made by indexing, not by a branch.
+        const bool forward = std::fabs(c3) >= std::fabs(c0);
+        const int f = forward;
+        const double inv = 1 / cc[3 * f];
+        const double r = root(cc[1 + f] * inv, cc[2 - f] * inv, cc[3 - 3 * f] * inv);
+        const double w[2] = {r, 1};
+        w1 = w[f], w2 = w[1 - f];
+        const bool big = std::fabs(r) > 1, small = std::fabs(r) <= 1;
+        quadratic_on_d1 = (forward & big) | (!forward & small);
     }
     Mat3 D0;
     for (int r = 0; r < 3; ++r)
         for (int c = 0; c < 3; ++c) D0(r, c) = w1 * D1(r, c) + w2 * D2(r, c);
-    const Mat3& D = quadratic_on_d1 ? D1 : D2;
+    const Mat3* const D1_or_D2[2] = {&D2, &D1};
+    const Mat3& D = *D1_or_D2[quadratic_on_d1];
 
     // Sect. 3.5-3.6: Lambda^T D0 Lambda = 0 is a pair of planes n . Lambda = 0. The paper finds
     // them from the eigen-decomposition D0 = sigma_b v_b v_b^T + sigma_s v_s v_s^T (signs
@@ -206,7 +211,7 @@ int p3p(const Vector3d bearings[3], const Vector3d points[3], CameraPose poses[4
     // has the longest edge as first axis and the triangle's normal as third. The camera frame F
     // is built the same way from z_ij = lambda_i y_i - lambda_j y_j = R e_ij, whose lengths are
     // known here, so each pose needs no square root.
-    const int primary = (a12 >= a13 && a12 >= a23) ? 0 : (a13 >= a23 ? 1 : 2);
+    const int primary = detail::index_of_first_max3(a12, a13, a23);
     const int secondary = primary == 0 ? 1 : 0;
     const Vec3 g3 = cross(pb.e[primary], pb.e[secondary]);
     const double area2 = detail::norm2(g3);
@@ -230,7 +235,7 @@ int p3p(const Vector3d bearings[3], const Vector3d points[3], CameraPose poses[4
         // lambda_k = alpha + beta tau.
         const int k = argmax_abs(n);
         if (n[k] == 0) continue;
-        const int i = k == 0 ? 1 : 0, j = k == 2 ? 1 : 2;
+        const int i = k == 0, j = 2 - (k >> 1);  // (1, 2), (0, 2) or (0, 1): arithmetic, no branch
         const double inv_nk = -1 / n[k];
         const double alpha = n[i] * inv_nk, beta = n[j] * inv_nk;
         // (v0 + tau v1)^T D (v0 + tau v1) = A tau^2 + 2 B tau + C with v0 = e_i + alpha e_k,
@@ -294,7 +299,7 @@ int p3p(const Vector3d bearings[3], const Vector3d points[3], CameraPose poses[4
             // Near-boundary solutions (a point almost at the camera centre) and scenes far from
             // the origin relative to their size leave depths at the rounding level of R x + t:
             // there, check them on the pose as returned (found by the fuzzer). Rare on real data.
-            const double lmin = L[0] < L[1] ? (L[0] < L[2] ? L[0] : L[2]) : (L[1] < L[2] ? L[1] : L[2]);
+            const double lmin = detail::min2(detail::min2(L[0], L[1]), L[2]);  // L finite and positive here
             if (lmin < 1e-3 * (L[0] + L[1] + L[2]) || xmax2 > 1e8 * amax) {
                 bool clear = true;
                 for (int i = 0; i < 3 && clear; ++i) {
@@ -322,7 +327,8 @@ int p3p(const Vector3d bearings[3], const Vector3d points[3], CameraPose poses[4
                                                            detail::to_eigen(f3), detail::to_eigen(G[2]));
         }
     }
-    if (status) *status = count > 0 ? P3PStatus::ok : P3PStatus::no_solution;
+    if (status) *status = static_cast<P3PStatus>(detail::pick(count > 0, static_cast<int>(P3PStatus::ok),
+                                                              static_cast<int>(P3PStatus::no_solution)));
     return count;
 }
 

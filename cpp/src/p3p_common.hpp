@@ -33,8 +33,8 @@ inline Eigen::Vector4d quaternion_of(const Mat3& R) {
     const double k01 = R(2, 1) - R(1, 2), k02 = R(0, 2) - R(2, 0), k03 = R(1, 0) - R(0, 1);
     const double k12 = R(0, 1) + R(1, 0), k13 = R(0, 2) + R(2, 0), k23 = R(1, 2) + R(2, 1);
     const double K[4][4] = {{d0, k01, k02, k03}, {k01, d1, k12, k13}, {k02, k12, d2, k23}, {k03, k13, k23, d3}};
-    const int a = d0 >= d1 ? 0 : 1, b = d2 >= d3 ? 2 : 3;
-    const int k = K[a][a] >= K[b][b] ? a : b;
+    const int a = pick(d0 >= d1, 0, 1), b = pick(d2 >= d3, 2, 3);  // branch-free: data (vec3.hpp)
+    const int k = pick(K[a][a] >= K[b][b], a, b);
     const double* row = K[k];
     double f = 0.5 / std::sqrt(row[k]);
     // Unit length to O(rounding of R) by one Newton step; then w >= 0.

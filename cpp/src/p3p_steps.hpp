@@ -76,27 +76,28 @@ inline int split_degenerate_conic(const Mat3& M, Vec3 normals[2]) {
     const double minors = B00 + B11 + B22;  // product of the two non-zero eigenvalues
     if (minors > 1e-12 * trace * trace) return 0;
     // The most negative diagonal entry of adj(M) gives the best-scaled column.
-    int i = B00 <= B11 ? (B00 <= B22 ? 0 : 2) : (B11 <= B22 ? 1 : 2);
-    const double Bii = i == 0 ? B00 : (i == 1 ? B11 : B22);
+    const int i = pick(B00 <= B11, pick(B00 <= B22, 0, 2), pick(B11 <= B22, 1, 2));  // branch-free (vec3.hpp)
+    const double Bd[3] = {B00, B11, B22};
+    const double Bii = Bd[i];
     Vec3 p = {{0, 0, 0}};
     // -Bii is |g x h|^2 / 4: at rounding level (relative to trace^2) the planes coincide.
     const bool rank_one = !(-Bii > 1e-15 * trace * trace);
     if (!rank_one) {
         const double f = 1 / std::sqrt(-Bii);
         const double B01 = m02 * m12 - m01 * m22, B02 = m01 * m12 - m02 * m11, B12 = m01 * m02 - m00 * m12;
-        const Vec3 col = i == 0 ? Vec3{{B00, B01, B02}} : (i == 1 ? Vec3{{B01, B11, B12}} : Vec3{{B02, B12, B22}});
-        p = col * f;
+        const Vec3 cols[3] = {{{B00, B01, B02}}, {{B01, B11, B12}}, {{B02, B12, B22}}};
+        p = cols[i] * f;
     }
     // C = M + [p]x (rows).
     const Vec3 rows[3] = {{{m00, m01 - p[2], m02 + p[1]}}, {{m01 + p[2], m11, m12 - p[0]}},
                           {{m02 - p[1], m12 + p[0], m22}}};
     const double n0 = norm2(rows[0]), n1 = norm2(rows[1]), n2 = norm2(rows[2]);
-    const int r = n0 >= n1 ? (n0 >= n2 ? 0 : 2) : (n1 >= n2 ? 1 : 2);
+    const int r = index_of_max3(n0, n1, n2);
     const Vec3& g = rows[r];
     normals[0] = g;
     if (rank_one) return 1;
     const double a0 = std::fabs(g[0]), a1 = std::fabs(g[1]), a2 = std::fabs(g[2]);
-    const int c = a0 >= a1 ? (a0 >= a2 ? 0 : 2) : (a1 >= a2 ? 1 : 2);
+    const int c = index_of_max3(a0, a1, a2);
     normals[1] = {{rows[0][c], rows[1][c], rows[2][c]}};
     return 2;
 }
