@@ -141,7 +141,7 @@ LAMBDATWIST_INLINE void split_conic_lanes(const M3<F>& D0, V3<F> normals[2], Mk&
 // Candidate Lambdas (scaled onto Eq. 4, not yet refined) of one problem, in the scalar order.
 struct Candidates {
     int n = 0;
-    Vec3 L[4];
+    Vec3 L[5];  // one spare: every lane writes its root, and only a valid one is counted
 };
 
 // The tau quadratic of one plane for both lanes; appends each lane's valid roots.
@@ -185,8 +185,10 @@ LAMBDATWIST_INLINE void plane_candidates(const V3<F>& n, const M3<F>& D, Mk acti
         const F q_sum = 2 * (L[0] * L[0] + L[1] * L[1] + L[2] * L[2]) -
                          2 * (b[0] * L[0] * L[1] + b[1] * L[0] * L[2] + b[2] * L[1] * L[2]);
         L = L * sqrt(a_sum / q_sum);
-        for (int l = 0; l < LaneTraits<F>::N; ++l)
-            if (get(ok, l)) cand[l].L[cand[l].n++] = lane(L, l);
+        for (int l = 0; l < LaneTraits<F>::N; ++l) {  // no branch: whether a lane has a root is data
+            cand[l].L[cand[l].n] = lane(L, l);
+            cand[l].n += get(ok, l);
+        }
     }
 }
 
