@@ -221,21 +221,23 @@ LAMBDATWIST_INLINE void refine_lanes(const Frame<F>& f, Mk active, V3<F>& L, Lam
         if (all(accept)) {  // the common case: no blends
             terms = step_terms;
             L = next;
-            for (int k = 0; k < 3; ++k) cur.r[k] = res.r[k];
-            cur.norm2 = res.norm2;
+            cur = res;
         } else {
             // Kept<F> before the singular-J exit, as in the scalar loop.
             terms = {select(active, step_terms.pde, terms.pde), select(active, step_terms.qcf, terms.qcf)};
             L = select(accept, next, L);
-            // The z_ij are recomputed from the final L below (the same values): not carried here.
-            for (int k = 0; k < 3; ++k) cur.r[k] = select(accept, res.r[k], cur.r[k]);
+            for (int k = 0; k < 3; ++k) {
+                cur.z[k] = select(accept, res.z[k], cur.z[k]);
+                cur.r[k] = select(accept, res.r[k], cur.r[k]);
+            }
             cur.norm2 = select(accept, res.norm2, cur.norm2);
         }
         active = accept;
         const F step = fabs(delta[0]) + fabs(delta[1]) + fabs(delta[2]);
         active &= ~(step <= 1e-10 * (L[0] + L[1] + L[2])) & (cur.norm2 > 0);
     }
-    cur = lambda_residual(f.y, f.a, L);
+    // cur is the residual of the final L in every lane (computed where that L was; as the
+    // scalar loop keeps it), so it is not recomputed.
     const F converged = 1e-14 * f.a_sum;
     const Mk slow = present & ((cur.norm2 > converged * converged) | ~(conditioning(terms) > 1e-5));
     if (!any(slow)) return;
