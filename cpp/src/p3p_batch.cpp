@@ -258,6 +258,18 @@ LAMBDATWIST_INLINE void refine_lanes(const Frame<F>& f, Mk active, V3<F>& L, Lam
     }
 }
 
+// Lane l's pose (its 19 values at v[k][l]) appended to its output: two values per store.
+template <int l>
+LAMBDATWIST_INLINE void store_pose_lane(const F2 v[kPoseDoubles], const Out& o) {
+    double* p = o.poses + *o.count * kPoseDoubles;
+    for (int k = 0; k + 1 < kPoseDoubles; k += 2) {
+        const F2 w = __builtin_shufflevector(v[k], v[k + 1], l, 2 + l);
+        std::memcpy(p + k, &w, sizeof w);
+    }
+    p[kPoseDoubles - 1] = v[kPoseDoubles - 1][l];
+    ++*o.count;
+}
+
 // The poses a pair of problems has kept so far, lane by lane (round r's R at lane l is
 // problem l's r-th candidate's).
 template <class F>
@@ -332,15 +344,23 @@ LAMBDATWIST_INLINE void finish_round(const Frame<F>& f, Mk active, V3<F> L, cons
     // The camera centre -R^T t, summed as encode_pose (Eigen) sums it.
     V3<F> c;
     for (int i = 0; i < 3; ++i) c[i] = -R(0, i) * t[0] + (-R(1, i) * t[1] + -R(2, i) * t[2]);
-    for (int l = 0; l < N; ++l) {
-        if (!get(active, l)) continue;
-        const Out& o = out[l];
-        double* p = o.poses + *o.count * kPoseDoubles;
-        for (int row = 0; row < 3; ++row)
-            for (int col = 0; col < 3; ++col) p[3 * row + col] = get(R(row, col), l);
-        for (int k = 0; k < 3; ++k) p[9 + k] = get(t[k], l), p[16 + k] = get(c[k], l);
-        for (int k = 0; k < 4; ++k) p[12 + k] = get(q.v[k], l);
-        ++*o.count;
+    if constexpr (N == 2) {
+        // The 19 values in encode_pose's order; each lane's neighbours stored as one vector.
+        const F2 v[kPoseDoubles] = {R(0, 0), R(0, 1), R(0, 2), R(1, 0), R(1, 1), R(1, 2), R(2, 0), R(2, 1), R(2, 2),
+                                    t[0], t[1], t[2], q.v[0], q.v[1], q.v[2], q.v[3], c[0], c[1], c[2]};
+        if (get(active, 0)) store_pose_lane<0>(v, out[0]);
+        if (get(active, 1)) store_pose_lane<1>(v, out[1]);
+    } else {
+        for (int l = 0; l < N; ++l) {
+            if (!get(active, l)) continue;
+            const Out& o = out[l];
+            double* p = o.poses + *o.count * kPoseDoubles;
+            for (int row = 0; row < 3; ++row)
+                for (int col = 0; col < 3; ++col) p[3 * row + col] = get(R(row, col), l);
+            for (int k = 0; k < 3; ++k) p[9 + k] = get(t[k], l), p[16 + k] = get(c[k], l);
+            for (int k = 0; k < 4; ++k) p[12 + k] = get(q.v[k], l);
+            ++*o.count;
+        }
     }
 }
 
