@@ -31,7 +31,7 @@ const LABELS: Record<SolverName, string> = {
   'lt-wasm-baseline-single': 'lambdatwist wasm baseline, single',
   'lt-wasm-baseline-batch': 'lambdatwist wasm baseline, batch',
   'lt-native': 'lambdatwist native (C++)',
-  'lt-native-batch': 'lambdatwist native (C++), batch (2 lanes)',
+  'lt-native-batch': 'lambdatwist native (C++), SIMD batch',
   'opencvjs-ap3p': 'opencv.js solvePnP AP3P (Ke), 4 pts',
   'opencvjs-p3p': 'opencv.js solvePnP P3P, 4 pts',
   'opencv-ap3p': 'OpenCV solveP3P AP3P (Ke), Python',
