@@ -33,7 +33,7 @@ using DepressedCubic = DepressedCubicT<double>;
 template <class T>
 LAMBDATWIST_INLINE DepressedCubicT<T> depress_cubic(T a, T b, T c) {
     DepressedCubicT<T> d;
-    d.xi = -a / 3.0;
+    d.xi = a * (-1.0 / 3);  // a multiplication, not a division, on the solve's critical path
     d.p = b + a * d.xi;  // b - a^2/3
     const T fxi = ((d.xi + a) * d.xi + b) * d.xi + c;
     d.sign = select(fxi > 0, broadcast<T>(-1.0), broadcast<T>(1.0));
@@ -100,7 +100,7 @@ LAMBDATWIST_INLINE T depressed_root_three_real(T p, T Q, T p3) {
 
 inline double cubic_root_closed_form(double a, double b, double c) {
     const DepressedCubic d = depress_cubic(a, b, c);
-    const double p3 = d.p / 3.0;
+    const double p3 = d.p * (1.0 / 3);
     const double half_Q = 0.5 * d.Q;
     const double disc = half_Q * half_Q + p3 * p3 * p3;
     const double u = disc > 0 ? depressed_root_one_real(half_Q, p3, disc) : depressed_root_three_real(d.p, d.Q, p3);

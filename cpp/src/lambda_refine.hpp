@@ -92,9 +92,11 @@ template <class T>
 struct JacobianTerms {
     T pde, qcf;
 };
+// |det J| / (|pde| + |qcf|) > 1e-5, without the division (false for 0/0 and NaN, as the
+// quotient's comparison would be).
 template <class T>
-LAMBDATWIST_INLINE T conditioning(const JacobianTerms<T>& j) {
-    return fabs(j.pde + j.qcf) / (fabs(j.pde) + fabs(j.qcf));
+LAMBDATWIST_INLINE auto well_conditioned(const JacobianTerms<T>& j) {
+    return fabs(j.pde + j.qcf) > 1e-5 * (fabs(j.pde) + fabs(j.qcf));
 }
 
 template <class T>
@@ -204,7 +206,7 @@ LAMBDATWIST_INLINE void refine_lambda(const Vec3 y[3], const Vec3 x[3], const do
     if (max_steps <= 0) return;
     const double a_sum = a[0] + a[1] + a[2];
     const double converged = 1e-14 * a_sum;
-    if (!(cur.norm2 > converged * converged) && conditioning(terms) > 1e-5) return;
+    if (!(cur.norm2 > converged * converged) && well_conditioned(terms)) return;
 
     refine_lambda_slow(y, x, a, converged, L, cur);
 }

@@ -239,7 +239,7 @@ LAMBDATWIST_INLINE void refine_lanes(const Frame<F>& f, Mk active, V3<F>& L, Lam
     // cur is the residual of the final L in every lane (computed where that L was; as the
     // scalar loop keeps it), so it is not recomputed.
     const F converged = 1e-14 * f.a_sum;
-    const Mk slow = present & ((cur.norm2 > converged * converged) | ~(conditioning(terms) > 1e-5));
+    const Mk slow = present & ((cur.norm2 > converged * converged) | ~well_conditioned(terms));
     if (!any(slow)) return;
     for (int l = 0; l < LaneTraits<F>::N; ++l) {
         if (!get(slow, l)) continue;
@@ -410,7 +410,7 @@ LAMBDATWIST_INLINE void solve_lanes(const double* const y[], const double* const
              cc = select(forward, c[0], c[3]) * inv;
     // cubic_root_closed_form, both of its cases.
     const DepressedCubicT<F> dc = depress_cubic(ca, cb, cc);
-    const F p3 = dc.p / 3.0, half_Q = 0.5 * dc.Q;
+    const F p3 = dc.p * (1.0 / 3), half_Q = 0.5 * dc.Q;  // as cubic_root_closed_form
     const F disc = half_Q * half_Q + p3 * p3 * p3;
     const Mk one_real = disc > 0;
     F u;
