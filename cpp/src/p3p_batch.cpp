@@ -141,7 +141,9 @@ LAMBDATWIST_INLINE void split_conic_lanes(const M3<F>& D0, V3<F> normals[2], Mk&
 // Candidate Lambdas (scaled onto Eq. 4, not yet refined) of one problem, in the scalar order.
 struct Candidates {
     int n = 0;
-    Vec3 L[5];  // one spare: every lane writes its root, and only a valid one is counted
+    // Every lane writes each of its (at most four: two planes, two roots) roots at L[n] and
+    // counts only the valid ones, so the k-th write lands at n <= k <= 3.
+    Vec3 L[4];
 };
 
 // The tau quadratic of one plane for both lanes; appends each lane's valid roots.
