@@ -56,6 +56,22 @@ LAMBDATWIST_LANE_INLINE M2 select(M2 m, M2 a, M2 b) {
     return m ? a : b;
 #endif
 }
+// a < b ? a : b and a > b ? a : b, per lane: wasm's pmin/pmax compute exactly these (one
+// instruction each, against a compare and a bitselect).
+LAMBDATWIST_LANE_INLINE F2 min2(F2 a, F2 b) {
+#if defined(__wasm_simd128__)
+    return (F2)wasm_f64x2_pmin((v128_t)b, (v128_t)a);
+#else
+    return select(a < b, a, b);
+#endif
+}
+LAMBDATWIST_LANE_INLINE F2 max2(F2 a, F2 b) {
+#if defined(__wasm_simd128__)
+    return (F2)wasm_f64x2_pmax((v128_t)b, (v128_t)a);
+#else
+    return select(a > b, a, b);
+#endif
+}
 LAMBDATWIST_LANE_INLINE F2 fabs(F2 a) {
 #if defined(__wasm_simd128__)
     return (F2)wasm_f64x2_abs((v128_t)a);
@@ -99,6 +115,8 @@ typedef double F4 __attribute__((vector_size(32)));
 typedef std::int64_t M4 __attribute__((vector_size(32)));
 LAMBDATWIST_LANE_INLINE F4 select(M4 m, F4 a, F4 b) { return m ? a : b; }
 LAMBDATWIST_LANE_INLINE M4 select(M4 m, M4 a, M4 b) { return m ? a : b; }
+LAMBDATWIST_LANE_INLINE F4 min2(F4 a, F4 b) { return select(a < b, a, b); }
+LAMBDATWIST_LANE_INLINE F4 max2(F4 a, F4 b) { return select(a > b, a, b); }
 LAMBDATWIST_LANE_INLINE F4 sqrt(F4 a) { return F4{std::sqrt(a[0]), std::sqrt(a[1]), std::sqrt(a[2]), std::sqrt(a[3])}; }
 LAMBDATWIST_LANE_INLINE F4 fabs(F4 a) {
     return (F4)((M4)a & M4{INT64_MAX, INT64_MAX, INT64_MAX, INT64_MAX});

@@ -78,11 +78,11 @@ LAMBDATWIST_INLINE Q4<F> quaternion_lanes(const M3<F>& R) {
     const F k01 = R(2, 1) - R(1, 2), k02 = R(0, 2) - R(2, 0), k03 = R(1, 0) - R(0, 1);
     const F k12 = R(0, 1) + R(1, 0), k13 = R(0, 2) + R(2, 0), k23 = R(1, 2) + R(2, 1);
     const Mk first = d0 >= d1, third = d2 >= d3;
-    const F Kaa = select(first, d0, d1), Kbb = select(third, d2, d3);
+    const F Kaa = max2(d0, d1), Kbb = max2(d2, d3);  // the values select(first, d0, d1) etc. take (R finite)
     const Mk use_a = Kaa >= Kbb;
     const Q4<F> row = select(use_a, select(first, Q4<F>{{d0, k01, k02, k03}}, Q4<F>{{k01, d1, k12, k13}}),
                           select(third, Q4<F>{{k02, k12, d2, k23}}, Q4<F>{{k03, k13, k23, d3}}));
-    F f = 0.5 / sqrt(select(use_a, Kaa, Kbb));  // NOLINT
+    F f = 0.5 / sqrt(max2(Kaa, Kbb));  // NOLINT
     const F n2 = (row.v[0] * row.v[0] + row.v[1] * row.v[1] + row.v[2] * row.v[2] + row.v[3] * row.v[3]) * (f * f);
     f *= inv_sqrt_near_one(n2);
     f = copysign(f, row.v[0]);
@@ -322,7 +322,7 @@ LAMBDATWIST_INLINE void finish_round(const Frame<F>& f, Mk active, V3<F> L, cons
     if (!any(active)) return;
     // Near-boundary solutions and scenes far from the origin: the depth re-check of p3p.cpp, per
     // lane (rare).
-    const F lmin = select(L[0] < L[1], select(L[0] < L[2], L[0], L[2]), select(L[1] < L[2], L[1], L[2]));
+    const F lmin = min2(min2(L[0], L[1]), L[2]);  // as p3p.cpp (L finite and positive in active lanes)
     const Mk recheck = active & ((lmin < 1e-3 * (L[0] + L[1] + L[2])) | (f.xmax2 > 1e8 * f.amax));
     if (any(recheck)) {
         for (int l = 0; l < N; ++l) {
@@ -388,11 +388,12 @@ LAMBDATWIST_INLINE void solve_lanes(const double* const y[], const double* const
     F* b = f.b;
     b[0] = dot(f.y[0], f.y[1]), b[1] = dot(f.y[0], f.y[2]), b[2] = dot(f.y[1], f.y[2]);
     fast &= ~(b[0] > kParallelCosine) & ~(b[1] > kParallelCosine) & ~(b[2] > kParallelCosine);
-    f.amax = select(a[0] > a[1], select(a[0] > a[2], a[0], a[2]), select(a[1] > a[2], a[1], a[2]));
-    const F amin = select(a[0] < a[1], select(a[0] < a[2], a[0], a[2]), select(a[1] < a[2], a[1], a[2]));
+    // As p3p.cpp: the same values as any order of comparisons where the lane is on the fast path.
+    f.amax = max2(max2(a[0], a[1]), a[2]);
+    const F amin = min2(min2(a[0], a[1]), a[2]);
     fast &= amin > kDegenerate * kDegenerate * f.amax;
     const F n0 = norm2(f.x[0]), n1 = norm2(f.x[1]), n2 = norm2(f.x[2]);
-    f.xmax2 = select(n0 > n1, select(n0 > n2, n0, n2), select(n1 > n2, n1, n2));
+    f.xmax2 = max2(max2(n0, n1), n2);
     fast &= amin > 1e-18 * f.xmax2;
     fast &= norm2(cross(e[0], e[1])) > kDegenerate * kDegenerate * a[0] * a[1];
 
