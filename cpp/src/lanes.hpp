@@ -49,13 +49,9 @@ LAMBDATWIST_LANE_INLINE F2 select(M2 m, F2 a, F2 b) {
     return m ? a : b;
 #endif
 }
-LAMBDATWIST_LANE_INLINE M2 select(M2 m, M2 a, M2 b) {
-#if defined(__wasm_simd128__)
-    return (M2)wasm_v128_bitselect((v128_t)a, (v128_t)b, (v128_t)m);
-#else
-    return m ? a : b;
-#endif
-}
+// Masks through the same code (a bit pattern either way). Not the other way round: GCC's SSE2
+// lowering of the int64 ternary costs the batch ~400 more instructions per problem.
+LAMBDATWIST_LANE_INLINE M2 select(M2 m, M2 a, M2 b) { return (M2)select(m, (F2)a, (F2)b); }
 // a < b ? a : b and a > b ? a : b, per lane: wasm's pmin/pmax compute exactly these (one
 // instruction each, against a compare and a bitselect).
 LAMBDATWIST_LANE_INLINE F2 min2(F2 a, F2 b) {

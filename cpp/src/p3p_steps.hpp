@@ -76,7 +76,7 @@ inline int split_degenerate_conic(const Mat3& M, Vec3 normals[2]) {
     const double minors = B00 + B11 + B22;  // product of the two non-zero eigenvalues
     if (minors > 1e-12 * trace * trace) return 0;
     // The most negative diagonal entry of adj(M) gives the best-scaled column.
-    const int i = pick(B00 <= B11, pick(B00 <= B22, 0, 2), pick(B11 <= B22, 1, 2));  // branch-free (vec3.hpp)
+    const int i = index_of_max3(-B00, -B11, -B22);  // the smallest B_ii (negation is exact)
     const double Bd[3] = {B00, B11, B22};
     const double Bii = Bd[i];
     Vec3 p = {{0, 0, 0}};
