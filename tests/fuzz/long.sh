@@ -8,7 +8,7 @@ root=$(cd "$here/../.." && pwd)
 seconds=${1:-1800}
 shift || true
 harnesses=("$@")
-[ ${#harnesses[@]} -gt 0 ] || harnesses=(p3p batch dataset robust)
+[ ${#harnesses[@]} -gt 0 ] || read -r -a harnesses <<< "$(bash "$here/run.sh" --list)"
 mkdir -p "$root/build/fuzz-long"
 for h in "${harnesses[@]}"; do
   FUZZ_OUT="$root/build/fuzz-long/$h" nice -n 19 bash "$here/run.sh" "$seconds" "$h" > "$root/build/fuzz-long/$h.out" 2>&1 &

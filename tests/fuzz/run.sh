@@ -2,15 +2,18 @@
 # Builds the libFuzzer harnesses (clang++-14, libFuzzer + ASan + UBSan) and runs each for $1
 # seconds (default 60, fixed seed) from its seed corpus in tests/fuzz/corpus/<harness>/.
 # Usage: run.sh [SECONDS] [HARNESS...]   (harnesses: p3p batch dataset robust; default all)
+#        run.sh --list                   (prints the harnesses: long.sh's default)
 # FUZZ_OUT (default build/fuzz) holds the binaries, the growing corpora, the logs and any crash
 # input. Prints each harness's execs and "fuzz PASS|FAIL <harness>"; exits non-zero if any failed.
 set -euo pipefail
+all=(p3p batch dataset robust)
+if [ "${1:-}" = --list ]; then echo "${all[@]}"; exit 0; fi
 here=$(cd "$(dirname "$0")" && pwd)
 root=$(cd "$here/../.." && pwd)
 seconds=${1:-60}
 shift || true
 harnesses=("$@")
-[ ${#harnesses[@]} -gt 0 ] || harnesses=(p3p batch dataset robust)
+[ ${#harnesses[@]} -gt 0 ] || harnesses=("${all[@]}")
 out=${FUZZ_OUT:-$root/build/fuzz}
 mkdir -p "$out"
 CXX=${CXX_FUZZ:-clang++-14}
