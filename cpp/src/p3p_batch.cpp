@@ -1,4 +1,4 @@
-// The batch solver: two problems per 128-bit vector of float64 (F2, lanes.hpp).
+// The batch solver: several problems per vector of float64 (F2 or F4, lanes.hpp).
 //
 // Every lane performs exactly the operations of the scalar solver (p3p.cpp) in the same order,
 // with branches turned into per-lane selects, so it returns the same poses bit for bit; the
@@ -24,21 +24,38 @@ namespace lambdatwist {
 namespace {
 
 using namespace detail;
-using detail::select;  // overloaded below for V4
+using detail::select;  // overloaded below for Q4
 
-// Everything below is written for any lane type F (F2: two problems per 128-bit vector; F4: two
-// such vectors interleaved), with Mk its mask type and N its number of lanes.
+// Everything below is written for any lane type F (F2: two problems per 128-bit vector; F4: four
+// per 256-bit vector), with Mk its mask type and N its number of lanes.
 #define LAMBDATWIST_LANES(F)                      \
     using Mk = typename LaneTraits<F>::Mask; \
     constexpr int N = LaneTraits<F>::N;      \
     (void)N
 
-// Lane-wise choice among three values by two exclusive masks (the third is "neither").
+// A per-lane index 0, 1 or 2 as two exclusive masks (index 2 where neither is set).
+template <class Mk>
+struct Choice3 {
+    Mk is0, is1;
+};
+// index_of_max3 and index_of_first_max3 (vec3.hpp) per lane: the same comparisons, so the same
+// index in every lane (NaN included).
+template <class F, class Mk = typename LaneTraits<F>::Mask>
+LAMBDATWIST_INLINE Choice3<Mk> choice_of_max3(F v0, F v1, F v2) {
+    const Mk ge01 = v0 >= v1;
+    return {ge01 & (v0 >= v2), ~ge01 & (v1 >= v2)};
+}
+template <class F, class Mk = typename LaneTraits<F>::Mask>
+LAMBDATWIST_INLINE Choice3<Mk> choice_of_first_max3(F v0, F v1, F v2) {
+    const Mk first = (v0 >= v1) & (v0 >= v2);
+    return {first, ~first & (v1 >= v2)};
+}
+// Lane-wise v0, v1 or v2 as `c` says.
 template <class F, class Mk>
-LAMBDATWIST_INLINE F select3(Mk m0, Mk m1, F v0, F v1, F v2) { return select(m0, v0, select(m1, v1, v2)); }
+LAMBDATWIST_INLINE F select3(const Choice3<Mk>& c, F v0, F v1, F v2) { return select(c.is0, v0, select(c.is1, v1, v2)); }
 template <class F, class Mk>
-LAMBDATWIST_INLINE V3<F> select3(Mk m0, Mk m1, const V3<F>& v0, const V3<F>& v1, const V3<F>& v2) {
-    return select(m0, v0, select(m1, v1, v2));
+LAMBDATWIST_INLINE V3<F> select3(const Choice3<Mk>& c, const V3<F>& v0, const V3<F>& v1, const V3<F>& v2) {
+    return select(c.is0, v0, select(c.is1, v1, v2));
 }
 
 // Component c of each lane's 3-vector, the lanes' vectors at p[l].
@@ -119,22 +136,21 @@ LAMBDATWIST_INLINE void split_conic_lanes(const M3<F>& D0, V3<F> normals[2], Mk&
     const F trace = m00 + m11 + m22;
     const F minors = B00 + B11 + B22;
     no_planes = minors > 1e-12 * trace * trace;
-    const Mk i0 = (B00 <= B11) & (B00 <= B22), i1 = ~(B00 <= B11) & (B11 <= B22);
-    const F Bii = select3(i0, i1, B00, B11, B22);
+    const Choice3<Mk> i = choice_of_max3(-B00, -B11, -B22);  // the smallest B_ii (negation is exact)
+    const F Bii = select3(i, B00, B11, B22);
     const Mk rank_one = ~(-Bii > 1e-15 * trace * trace);
     const F f = 1 / sqrt(-Bii);
     const F B01 = m02 * m12 - m01 * m22, B02 = m01 * m12 - m02 * m11, B12 = m01 * m02 - m00 * m12;
-    const V3<F> col = select3(i0, i1, V3<F>{{B00, B01, B02}}, V3<F>{{B01, B11, B12}}, V3<F>{{B02, B12, B22}});
+    const V3<F> col = select3(i, V3<F>{{B00, B01, B02}}, V3<F>{{B01, B11, B12}}, V3<F>{{B02, B12, B22}});
     const V3<F> p = select(rank_one, V3<F>{{F{}, F{}, F{}}}, col * f);
     const V3<F> rows[3] = {{{m00, m01 - p[2], m02 + p[1]}}, {{m01 + p[2], m11, m12 - p[0]}}, {{m02 - p[1], m12 + p[0], m22}}};
     const F n0 = norm2(rows[0]), n1 = norm2(rows[1]), n2 = norm2(rows[2]);
-    const Mk r0 = (n0 >= n1) & (n0 >= n2), r1 = ~(n0 >= n1) & (n1 >= n2);
-    const V3<F> g = select3(r0, r1, rows[0], rows[1], rows[2]);
+    const V3<F> g = select3(choice_of_max3(n0, n1, n2), rows[0], rows[1], rows[2]);
     normals[0] = g;
     const F a0 = fabs(g[0]), a1 = fabs(g[1]), a2 = fabs(g[2]);
-    const Mk c0 = (a0 >= a1) & (a0 >= a2), c1 = ~(a0 >= a1) & (a1 >= a2);
-    normals[1] = {{select3(c0, c1, rows[0][0], rows[0][1], rows[0][2]), select3(c0, c1, rows[1][0], rows[1][1], rows[1][2]),
-                   select3(c0, c1, rows[2][0], rows[2][1], rows[2][2])}};
+    const Choice3<Mk> c = choice_of_max3(a0, a1, a2);
+    normals[1] = {{select3(c, rows[0][0], rows[0][1], rows[0][2]), select3(c, rows[1][0], rows[1][1], rows[1][2]),
+                   select3(c, rows[2][0], rows[2][1], rows[2][2])}};
     two_planes = ~no_planes & ~rank_one;
 }
 
@@ -150,16 +166,17 @@ struct Candidates {
 template <class F, class Mk>
 LAMBDATWIST_INLINE void plane_candidates(const V3<F>& n, const M3<F>& D, Mk active, const F b[3], F a_sum, Candidates cand[]) {
     const F a0 = fabs(n[0]), a1 = fabs(n[1]), a2 = fabs(n[2]);
-    const Mk k0 = (a0 >= a1) & (a0 >= a2), k1 = ~k0 & (a1 >= a2), k2 = ~k0 & ~k1;
-    const F nk = select3(k0, k1, n[0], n[1], n[2]);
+    const Choice3<Mk> k = choice_of_first_max3(a0, a1, a2);  // argmax_abs of p3p.cpp
+    const Mk k0 = k.is0, k1 = k.is1, k2 = ~k0 & ~k1;
+    const F nk = select3(k, n[0], n[1], n[2]);
     active &= nk != 0;
     if (!any(active)) return;
     // (i, j, k) = (1, 2, 0), (0, 2, 1) or (0, 1, 2).
     const F inv_nk = -1 / nk;
     const F alpha = select(k0, n[1], n[0]) * inv_nk, beta = select(k2, n[1], n[2]) * inv_nk;
-    const F Djj = select(k2, D(1, 1), D(2, 2)), Dkk = select3(k0, k1, D(0, 0), D(1, 1), D(2, 2));
-    const F Djk = select3(k0, k1, D(2, 0), D(2, 1), D(1, 2)), Dkj = select3(k0, k1, D(0, 2), D(1, 2), D(2, 1));
-    const F Dij = select3(k0, k1, D(1, 2), D(0, 2), D(0, 1)), Dik = select3(k0, k1, D(1, 0), D(0, 1), D(0, 2));
+    const F Djj = select(k2, D(1, 1), D(2, 2)), Dkk = select3(k, D(0, 0), D(1, 1), D(2, 2));
+    const F Djk = select3(k, D(2, 0), D(2, 1), D(1, 2)), Dkj = select3(k, D(0, 2), D(1, 2), D(2, 1));
+    const F Dij = select3(k, D(1, 2), D(0, 2), D(0, 1)), Dik = select3(k, D(1, 0), D(0, 1), D(0, 2));
     const F Dii = select(k0, D(1, 1), D(0, 0));
     const F A = Djj + beta * (2 * Djk + beta * Dkk);
     const F B = Dij + alpha * Dkj + beta * (Dik + alpha * Dkk);
@@ -200,7 +217,8 @@ struct Frame {
     using Mk = typename LaneTraits<F>::Mask;
     V3<F> y[3], x[3];
     F a[3], b[3];
-    Mk primary0, primary1, secondary0;  // primary edge 0/1/2, secondary edge 0 (else 1)
+    Choice3<Mk> primary;  // the primary edge (0, 1 or 2)
+    Mk secondary0;        // the secondary edge is 0 (else 1)
     F inv_len_p, inv_a_p, inv_len_n, a_sum, xmax2, amax;
     V3<F> G[3], x_sum;
 };
@@ -294,9 +312,9 @@ LAMBDATWIST_INLINE void finish_round(const Frame<F>& f, Mk active, V3<F> L, cons
     const int round = kept.rounds++;
     kept.kept[round] = Mk{};
     if (!any(active)) return;
-    const V3<F> zp = select3(f.primary0, f.primary1, res.z[0], res.z[1], res.z[2]);
+    const V3<F> zp = select3(f.primary, res.z[0], res.z[1], res.z[2]);
     const V3<F> zs = select(f.secondary0, res.z[0], res.z[1]);
-    const F rp = select3(f.primary0, f.primary1, res.r[0], res.r[1], res.r[2]);
+    const F rp = select3(f.primary, res.r[0], res.r[1], res.r[2]);
     const V3<F> f1 = zp * (f.inv_len_p * inv_sqrt_near_one(1 + rp * f.inv_a_p));
     V3<F> f3 = cross(zp, zs) * f.inv_len_n;
     f3 = f3 - f1 * dot(f3, f1);
@@ -435,13 +453,12 @@ LAMBDATWIST_INLINE void solve_lanes(const double* const y[], const double* const
     split_conic_lanes(D0, normals, two_planes, no_planes);
 
     // The frames (p3p.cpp): primary = longest edge, secondary = the first other one.
-    f.primary0 = (a[0] >= a[1]) & (a[0] >= a[2]);
-    f.primary1 = ~f.primary0 & (a[1] >= a[2]);
-    f.secondary0 = ~f.primary0;
-    const V3<F> ep = select3(f.primary0, f.primary1, e[0], e[1], e[2]), es = select(f.secondary0, e[0], e[1]);
+    f.primary = choice_of_first_max3(a[0], a[1], a[2]);
+    f.secondary0 = ~f.primary.is0;
+    const V3<F> ep = select3(f.primary, e[0], e[1], e[2]), es = select(f.secondary0, e[0], e[1]);
     const V3<F> g3 = cross(ep, es);
     const F area2 = norm2(g3);
-    const F ap = select3(f.primary0, f.primary1, a[0], a[1], a[2]);
+    const F ap = select3(f.primary, a[0], a[1], a[2]);
     f.inv_len_p = 1 / sqrt(ap);
     f.inv_a_p = f.inv_len_p * f.inv_len_p;
     f.inv_len_n = 1 / sqrt(area2);

@@ -63,8 +63,9 @@ int p3p(const std::vector<Eigen::Vector3d>& bearings, const std::vector<Eigen::V
 // bearings + 9 i, its x1 x2 x3 at points + 9 i). Problem i's pose k is written to
 // poses + (4 i + k) kPoseDoubles in the flat pose layout (pose.hpp), its count to counts[i],
 // its status (a P3PStatus value) to statuses[i] if statuses is not null. Returns the total
-// number of poses. Default options. Two problems per 128-bit vector (SSE2 natively,
-// wasm_simd128 in the SIMD module), with exactly the poses, counts and statuses of p3p().
+// number of poses. Default options. Several problems per vector: four per 256-bit vector on
+// x86-64 CPUs with AVX2 (chosen at run time), else two per 128-bit vector (SSE2, wasm_simd128
+// in the SIMD module); with exactly the poses, counts and statuses of p3p().
 int p3p_batch(const double* bearings, const double* points, int n, double* poses, std::uint8_t* counts,
               std::uint8_t* statuses = nullptr);
 // The instruction set p3p_batch runs on here: "avx2" or "sse2" (x86-64, chosen at run time),
