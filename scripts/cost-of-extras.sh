@@ -1,11 +1,12 @@
 #!/bin/bash
 # What the single-solve p3p() costs without the work this project adds to the paper's algorithm:
-# builds the library five times from the committed sources, the last four with
-# bench/experiments/strip-extras.patch applied and more of it switched on, and prints
+# builds the library five times from the committed sources with
+# bench/experiments/strip-extras.patch applied (its blocks are #ifdef'd: with no flag the code is
+# the shipped code), each build switching on more of it, and prints
 # instructions per solve (callgrind, p3p() alone, 2*10^4 generic samples) and the median time
 # per solve over interleaved passes (10^6 generic samples, 3 timed passes each, `rounds` times).
 # The stripped builds are measurements only: they drop checks the tests require.
-# usage: scripts/cost-of-extras.sh [rounds]   (default 5; ~3 minutes)
+# usage: scripts/cost-of-extras.sh [rounds]   (default 5; ~1.5 minutes)
 set -euo pipefail
 root=$(cd "$(dirname "$0")/.." && pwd)
 rounds=${1:-5}
@@ -13,15 +14,13 @@ work=$(mktemp -d)
 trap 'rm -rf "$work"' EXIT
 command -v valgrind >/dev/null || { echo "cost-of-extras: valgrind is not installed (apt-get install -y valgrind)" >&2; exit 1; }
 
-git -C "$root" archive HEAD | tar -x -C "$work"
-mkdir "$work/stripped" && git -C "$root" archive HEAD | tar -x -C "$work/stripped"
-(cd "$work/stripped" && git apply "$root/bench/experiments/strip-extras.patch")
+mkdir "$work/src" && git -C "$root" archive HEAD | tar -x -C "$work/src"
+(cd "$work/src" && git apply "$root/bench/experiments/strip-extras.patch")
 
 names=(as-shipped no-quaternion no-output-checks no-input-checks one-point-t)
 flags=("" "-DLEAN_Q" "-DLEAN_Q -DLEAN_CHK" "-DLEAN_Q -DLEAN_CHK -DLEAN_PREP" "-DLEAN_Q -DLEAN_CHK -DLEAN_PREP -DLEAN_T")
 for k in "${!names[@]}"; do
-  src="$work/stripped"; [ "$k" = 0 ] && src="$work"
-  cmake -S "$src" -B "$work/b$k" -G Ninja -DCMAKE_BUILD_TYPE=Release -DLAMBDATWIST_BUILD_TESTS=OFF \
+  cmake -S "$work/src" -B "$work/b$k" -G Ninja -DCMAKE_BUILD_TYPE=Release -DLAMBDATWIST_BUILD_TESTS=OFF \
     -DCMAKE_CXX_FLAGS="${flags[$k]}" >/dev/null
   cmake --build "$work/b$k" --target lambdatwist-native >/dev/null
 done
