@@ -1,23 +1,16 @@
 #include "lambdatwist/pnp_scoring.hpp"
 
-#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <limits>
+
+#include "report_format.hpp"
 
 namespace lambdatwist {
 
 namespace {
 
 constexpr double kInf = std::numeric_limits<double>::infinity();
-
-double percentile(std::vector<double> v, double p) {
-    if (v.empty()) return 0;
-    std::size_t rank = static_cast<std::size_t>(std::ceil(p * static_cast<double>(v.size())));
-    rank = std::min(std::max<std::size_t>(rank, 1), v.size()) - 1;
-    std::nth_element(v.begin(), v.begin() + static_cast<std::ptrdiff_t>(rank), v.end());
-    return v[rank];
-}
 
 }  // namespace
 
@@ -92,23 +85,19 @@ PnPReport PnPAccumulator::report() const {
     }
     const double n = static_cast<double>(r.trials);
     r.success = static_cast<double>(r.successes) / n;
-    r.median_rot_deg = percentile(rot, 0.5);
-    r.p90_rot_deg = percentile(rot, 0.9);
-    r.median_pos_rel = percentile(pos, 0.5);
-    r.p90_pos_rel = percentile(pos, 0.9);
+    r.median_rot_deg = detail::nearest_rank_percentile(rot, 0.5);
+    r.p90_rot_deg = detail::nearest_rank_percentile(rot, 0.9);
+    r.median_pos_rel = detail::nearest_rank_percentile(pos, 0.5);
+    r.p90_pos_rel = detail::nearest_rank_percentile(pos, 0.9);
     r.recall = recall / n;
     r.precision = precision / n;
-    r.median_ms = percentile(ms, 0.5);
+    r.median_ms = detail::nearest_rank_percentile(ms, 0.5);
     r.mean_ms = ms_sum / n;
     return r;
 }
 
-static std::string json_number(double v) {
-    if (!std::isfinite(v)) return "null";
-    char buf[32];
-    std::snprintf(buf, sizeof buf, "%.9g", v);  // enough for any comparison the bench makes
-    return buf;
-}
+// 9 significant digits: enough for any comparison the bench makes.
+static std::string json_number(double v) { return detail::json_number(v, 9); }
 
 std::string to_json(const PnPReport& r, const std::string& extra) {
     char buf[64];

@@ -6,6 +6,8 @@
 #include <cstdio>
 #include <limits>
 
+#include "report_format.hpp"
+
 namespace lambdatwist {
 
 double pose_error(const Sample& sample, const Eigen::Matrix3d& R, const Eigen::Vector3d& t) {
@@ -63,27 +65,15 @@ AccuracyReport AccuracyAccumulator::report() const {
     if (r.samples == 0) return r;
     r.mean_solutions = static_cast<double>(r.solutions) / static_cast<double>(r.samples);
     std::vector<double> e = errors_;
-    auto percentile = [&](double p) {
-        // Nearest rank: the smallest error such that a fraction p of samples is at or below it.
-        std::size_t rank = static_cast<std::size_t>(std::ceil(p * static_cast<double>(e.size())));
-        rank = std::min(std::max<std::size_t>(rank, 1), e.size()) - 1;
-        std::nth_element(e.begin(), e.begin() + static_cast<std::ptrdiff_t>(rank), e.end());
-        return e[rank];
-    };
-    r.p50 = percentile(0.5);
-    r.p90 = percentile(0.9);
-    r.p99 = percentile(0.99);
-    r.p999 = percentile(0.999);
+    r.p50 = detail::nearest_rank_percentile(e, 0.5);
+    r.p90 = detail::nearest_rank_percentile(e, 0.9);
+    r.p99 = detail::nearest_rank_percentile(e, 0.99);
+    r.p999 = detail::nearest_rank_percentile(e, 0.999);
     r.max_error = *std::max_element(e.begin(), e.end());
     return r;
 }
 
-static std::string number(double v) {
-    if (!std::isfinite(v)) return "null";
-    char buf[32];
-    std::snprintf(buf, sizeof buf, "%.6g", v);
-    return buf;
-}
+static std::string number(double v) { return detail::json_number(v, 6); }
 
 std::string to_json(const AccuracyReport& r, const std::string& extra) {
     char buf[512];

@@ -1,0 +1,35 @@
+// What the accuracy and PnP reports share: nearest-rank percentiles and JSON numbers.
+#pragma once
+
+#include <algorithm>
+#include <cmath>
+#include <cstddef>
+#include <cstdio>
+#include <string>
+#include <vector>
+
+namespace lambdatwist::detail {
+
+// Nearest rank: the smallest value such that a fraction p of the values is at or below it;
+// 0 for no values. Reorders v (nth_element). Kept out of line: the reports call it at nine
+// sites, none of them hot, and each inlined copy would cost wasm module bytes.
+#if defined(__GNUC__) || defined(__clang__)
+__attribute__((noinline))
+#endif
+inline double nearest_rank_percentile(std::vector<double>& v, double p) {
+    if (v.empty()) return 0;
+    std::size_t rank = static_cast<std::size_t>(std::ceil(p * static_cast<double>(v.size())));
+    rank = std::min(std::max<std::size_t>(rank, 1), v.size()) - 1;
+    std::nth_element(v.begin(), v.begin() + static_cast<std::ptrdiff_t>(rank), v.end());
+    return v[rank];
+}
+
+// v with `precision` significant digits (printf %.*g); null when not finite.
+inline std::string json_number(double v, int precision) {
+    if (!std::isfinite(v)) return "null";
+    char buf[32];
+    std::snprintf(buf, sizeof buf, "%.*g", precision, v);
+    return buf;
+}
+
+}  // namespace lambdatwist::detail
