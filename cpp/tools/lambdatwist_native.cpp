@@ -6,7 +6,6 @@
 #include <cstdio>
 #include <cstdlib>
 #include <cstdint>
-#include <cstring>
 #include <map>
 #include <string>
 #include <vector>
@@ -15,13 +14,10 @@
 #include "lambdatwist/p3p.hpp"
 #include "lambdatwist/pnp_scenario.hpp"
 #include "lambdatwist/scoring.hpp"
-#include "pnp_bench.hpp"
+#include "tools.hpp"
 
 using namespace lambdatwist;
-
-namespace lambdatwist {
-int cmd_robust(const std::string& input, const std::string& output);  // robust_command.cpp
-}
+using lambdatwist::tools::fail;
 
 namespace {
 
@@ -51,11 +47,6 @@ const char* kUsage =
     "solver options (accuracy, bench, quaternion, solve): --cubic closed-form|newton,\n"
     "  --quaternion rotation|correspondences, --planes adjugate|eigen,\n"
     "  --refine N (max Newton steps, default 5)\n";
-
-[[noreturn]] void fail(const std::string& message) {
-    std::fprintf(stderr, "lambdatwist-native: %s\n", message.c_str());
-    std::exit(2);
-}
 
 struct Args {
     std::string command;
@@ -259,17 +250,10 @@ int cmd_solve(const Args& args) {
             std::copy_n(&poses[4 * kPoseDoubles * i], kPoseDoubles * counts[i], &out[(1 + 4 * kPoseDoubles) * i + 1]);
         }
     }
-    std::FILE* f = std::fopen(args.get("output", "").c_str(), "wb");
-    if (!f) fail("cannot open " + args.get("output", "") + " for writing");
-    // Little-endian on every host.
-    std::vector<unsigned char> bytes(out.size() * 8);
-    for (std::size_t i = 0; i < out.size(); ++i) {
-        std::uint64_t bits;
-        std::memcpy(&bits, &out[i], 8);
-        for (int b = 0; b < 8; ++b) bytes[8 * i + b] = static_cast<unsigned char>(bits >> (8 * b));
-    }
-    const bool ok = std::fwrite(bytes.data(), 1, bytes.size(), f) == bytes.size();
-    if (std::fclose(f) != 0 || !ok) fail("write to " + args.get("output", "") + " failed");
+    const std::string file = args.get("output", "");
+    const tools::WriteStatus written = tools::write_float64_file(file, out);
+    if (written == tools::WriteStatus::cannot_open) fail("cannot open " + file + " for writing");
+    if (written == tools::WriteStatus::write_failed) fail("write to " + file + " failed");
     return 0;
 }
 
@@ -408,7 +392,7 @@ int main(int argc, char** argv) {
     }
     if (args.command == "robust") {
         if (!args.has("input") || !args.has("output")) fail("robust needs --input FILE --output FILE");
-        return cmd_robust(args.get("input", ""), args.get("output", ""));
+        return tools::cmd_robust(args.get("input", ""), args.get("output", ""));
     }
     fail("unknown command '" + args.command + "'\n" + kUsage);
 }

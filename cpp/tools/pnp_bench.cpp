@@ -1,39 +1,15 @@
-#include "pnp_bench.hpp"
-
 #include <chrono>
 #include <cstdio>
-#include <fstream>
 #include <vector>
 
 #include "lambdatwist/pnp_scenario.hpp"
 #include "lambdatwist/pnp_scoring.hpp"
 #include "lambdatwist/robust_pose.hpp"
+#include "tools.hpp"
 
 namespace lambdatwist::tools {
 
 namespace {
-
-int error(const std::string& message) {
-    std::fprintf(stderr, "lambdatwist-native: %s\n", message.c_str());
-    return 2;
-}
-
-bool write_doubles(const std::string& path, const std::vector<double>& v) {
-    std::ofstream f(path, std::ios::binary);
-    f.write(reinterpret_cast<const char*>(v.data()), static_cast<std::streamsize>(v.size() * sizeof(double)));
-    return static_cast<bool>(f);
-}
-
-bool read_doubles(const std::string& path, std::vector<double>* v) {
-    std::ifstream f(path, std::ios::binary | std::ios::ate);
-    if (!f) return false;
-    const auto size = static_cast<std::size_t>(f.tellg());
-    if (size % sizeof(double)) return false;
-    v->resize(size / sizeof(double));
-    f.seekg(0);
-    f.read(reinterpret_cast<char*>(v->data()), static_cast<std::streamsize>(size));
-    return static_cast<bool>(f);
-}
 
 // The trials of one case: from the input file or generated.
 bool trials_of(const PnPBenchArgs& args, int c, std::vector<PnPTrial>* trials, std::string* why) {
@@ -43,7 +19,9 @@ bool trials_of(const PnPBenchArgs& args, int c, std::vector<PnPTrial>* trials, s
         return true;
     }
     std::vector<double> raw;
-    if (!read_doubles(args.input, &raw)) return *why = "cannot read " + args.input, false;
+    std::size_t trailing_bytes;
+    if (!read_float64_file(args.input, &raw, &trailing_bytes) || trailing_bytes)
+        return *why = "cannot read " + args.input, false;
     const std::size_t per = pnp_trial_doubles(n);
     if (raw.size() % per) return *why = args.input + ": not a whole number of trials of this case", false;
     for (std::size_t k = 0; k < raw.size() / per; ++k) trials->push_back(decode_pnp_trial(raw.data() + k * per, n));
@@ -81,7 +59,7 @@ int pnp_generate(const PnPBenchArgs& args) {
     std::vector<double> out(args.trials * pnp_trial_doubles(n));
     for (std::uint64_t k = 0; k < args.trials; ++k)
         encode_pnp_trial(generate_pnp_trial(args.case_index, args.seed, k), out.data() + k * pnp_trial_doubles(n));
-    if (!write_doubles(args.output, out)) return error("cannot write " + args.output);
+    if (write_float64_file(args.output, out) != WriteStatus::ok) return error("cannot write " + args.output);
     return 0;
 }
 
@@ -103,7 +81,8 @@ int bench_pnp(const PnPBenchArgs& args) {
             acc.add(score_pnp_trial(trials[k], e));
             encode_pnp_estimate(e, pc.points, estimates.data() + k * pnp_estimate_doubles(pc.points));
         }
-        if (!args.output.empty() && !write_doubles(args.output, estimates)) return error("cannot write " + args.output);
+        if (!args.output.empty() && write_float64_file(args.output, estimates) != WriteStatus::ok)
+            return error("cannot write " + args.output);
         const PnPReport r = acc.report();
         if (args.json) {
             json += std::string(c > first ? "," : "") + "{\"name\":\"" + pc.name + "\",\"rows\":[" +

@@ -7,39 +7,24 @@
 // Output per problem: status, num_inliers, iterations, refinements, score, the pose (19), then
 // n inlier flags (0/1), all float64.
 #include <cstdint>
-#include <cstdio>
-#include <cstring>
-#include <fstream>
-#include <iterator>
 #include <string>
 #include <vector>
 
 #include "lambdatwist/robust_pose.hpp"
+#include "tools.hpp"
 
-namespace lambdatwist {
+namespace lambdatwist::tools {
 
 int cmd_robust(const std::string& input, const std::string& output) {
-    std::ifstream in(input, std::ios::binary);
-    if (!in) {
-        std::fprintf(stderr, "lambdatwist-native: cannot read %s\n", input.c_str());
-        return 2;
-    }
-    const std::vector<char> bytes((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
-    std::vector<double> v(bytes.size() / 8);
-    for (std::size_t i = 0; i < v.size(); ++i) {  // little-endian, whatever the host
-        std::uint64_t bits = 0;
-        for (int b = 0; b < 8; ++b) bits |= static_cast<std::uint64_t>(static_cast<unsigned char>(bytes[8 * i + b])) << (8 * b);
-        std::memcpy(&v[i], &bits, 8);
-    }
+    std::vector<double> v;  // a trailing partial value is ignored
+    if (!read_float64_file(input, &v)) return error("cannot read " + input);
     std::vector<double> out;
     RansacResult r;
     for (std::size_t at = 0; at + 17 <= v.size();) {
         const int n = static_cast<int>(v[at]);
         const double* h = &v[at];
-        if (n < 0 || at + 17 + 5 * static_cast<std::size_t>(n) > v.size()) {
-            std::fprintf(stderr, "lambdatwist-native: truncated problem at value %zu\n", at);
-            return 2;
-        }
+        if (n < 0 || at + 17 + 5 * static_cast<std::size_t>(n) > v.size())
+            return error("truncated problem at value " + std::to_string(at));
         const Camera camera{h[1], h[2], h[3], h[4], h[5], h[6], h[7], h[8], h[9]};
         RansacOptions o;
         o.threshold = h[10];
@@ -59,17 +44,8 @@ int cmd_robust(const std::string& input, const std::string& output) {
         for (int i = 0; i < n; ++i) out.push_back(i < static_cast<int>(r.inliers.size()) ? r.inliers[i] : 0);
         at += 17 + 5 * static_cast<std::size_t>(n);
     }
-    std::ofstream o(output, std::ios::binary);
-    for (double d : out) {
-        std::uint64_t bits;
-        std::memcpy(&bits, &d, 8);
-        for (int b = 0; b < 8; ++b) o.put(static_cast<char>(bits >> (8 * b)));
-    }
-    if (!o) {
-        std::fprintf(stderr, "lambdatwist-native: cannot write %s\n", output.c_str());
-        return 2;
-    }
+    if (write_float64_file(output, out) != WriteStatus::ok) return error("cannot write " + output);
     return 0;
 }
 
-}  // namespace lambdatwist
+}  // namespace lambdatwist::tools
