@@ -7,12 +7,6 @@ namespace lambdatwist::detail {
 
 namespace {
 
-bool all_finite(const double* v, long count) {
-    for (long i = 0; i < count; ++i)
-        if (!std::isfinite(v[i])) return false;
-    return true;
-}
-
 // All points identical, or all on one line, relative to their spread (1e-12 of the coordinates'
 // magnitude for identical, 1e-9 of the spread off the line for collinear).
 bool degenerate_points(const double* X, int n) {

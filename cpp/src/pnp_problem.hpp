@@ -8,6 +8,7 @@
 // to it and c = y, i.e. the tangent of the angular error along two axes.
 #pragma once
 
+#include <cmath>
 #include <cstdint>
 #include <limits>
 #include <vector>
@@ -45,6 +46,13 @@ PnPStatus check_options(const RansacOptions& options);
 PnPStatus prepare_pixels(const double* points2d, const double* points3d, int n, const Camera& camera,
                          PnPProblem* problem);
 PnPStatus prepare_bearings(const double* bearings, const double* points3d, int n, PnPProblem* problem);
+
+// No value among v[0 .. count - 1] is NaN or infinite.
+inline bool all_finite(const double* v, long count) {
+    for (long i = 0; i < count; ++i)
+        if (!std::isfinite(v[i])) return false;
+    return true;
+}
 
 inline double dot3(const double* a, const double* b) { return a[0] * b[0] + a[1] * b[1] + a[2] * b[2]; }
 

@@ -134,9 +134,7 @@ int robust_lm(const PnPProblem& pb, const LMSettings& s, PoseRt* pose, const std
             apply_update(step.data(), &trial);
             // A step that overflowed is never taken (its cost could look low: NaN errors
             // count as points behind the camera).
-            bool finite = true;
-            for (double v : trial.R) finite = finite && std::isfinite(v);
-            for (double v : trial.t) finite = finite && std::isfinite(v);
+            const bool finite = all_finite(trial.R, 9) && all_finite(trial.t, 3);
             new_cost = finite ? total_cost(pb, trial, s.loss, T, active) : cost;
             if (new_cost < cost) {
                 *pose = trial;
