@@ -2,15 +2,12 @@
 // pnp_scoring.hpp): thin wrappers, so that the JS bench generates and scores with the core.
 // Layouts are those of the trial and estimate files (see the headers).
 #include <cstdint>
-#include <cstring>
-#include <string>
 
 #include "lambdatwist/pnp_scenario.hpp"
 #include "lambdatwist/pnp_scoring.hpp"
+#include "wasm_abi.hpp"
 
 using namespace lambdatwist;
-
-#define LT_EXPORT extern "C" __attribute__((used, visibility("default")))
 
 namespace {
 bool valid_case(std::int32_t c) { return c >= 0 && static_cast<std::size_t>(c) < pnp_cases().size(); }
@@ -65,12 +62,6 @@ LT_EXPORT void lt_pnp_score_add(ScoreRun* run, const double* trials, const doubl
 
 // The report as JSON (to_json) into out (cap bytes, NUL-terminated); returns the full length.
 LT_EXPORT std::int32_t lt_pnp_score_report(ScoreRun* run, char* out, std::int32_t cap) {
-    const std::string s = to_json(run->acc.report());
-    if (cap > 0) {
-        const std::size_t n = s.size() < static_cast<std::size_t>(cap) ? s.size() : static_cast<std::size_t>(cap - 1);
-        std::memcpy(out, s.data(), n);
-        out[n] = 0;
-    }
-    return static_cast<std::int32_t>(s.size());
+    return wasm::copy_string_out(to_json(run->acc.report()), out, cap);
 }
 LT_EXPORT void lt_pnp_score_delete(ScoreRun* run) { delete run; }

@@ -14,10 +14,9 @@
 #include "lambdatwist/p3p.hpp"
 #include "lambdatwist/robust_pose.hpp"
 #include "lambdatwist/scoring.hpp"
+#include "wasm_abi.hpp"
 
 using namespace lambdatwist;
-
-#define LT_EXPORT extern "C" __attribute__((used, visibility("default")))
 
 namespace {
 
@@ -35,6 +34,12 @@ int solve_into(const double* y9, const double* x9, double* poses_out) {
     const int n = p3p(y, x, poses, &status);
     for (int k = 0; k < n; ++k) encode_pose(poses[k], poses_out + k * kPoseDoubles);
     return n | (static_cast<int>(status) << 4);
+}
+
+// Sets R and t of *pose from a pose in the 19-double layout (the rest is not read).
+void decode_pose_rt(const double* v, CameraPose* pose) {
+    for (int i = 0; i < 9; ++i) pose->R(i / 3, i % 3) = v[i];
+    pose->t = Eigen::Vector3d(v[9], v[10], v[11]);
 }
 
 }  // namespace
@@ -105,12 +110,7 @@ LT_EXPORT void lt_accuracy_add_poses(AccuracyAccumulator* acc, const double* sam
         const Sample s = decode_sample(samples + kSampleDoubles * i);
         CameraPose p[4];
         const int c = counts[i] > 4 ? 4 : counts[i];
-        for (int k = 0; k < c; ++k) {
-            const double* v = poses + (4 * i + k) * kPoseDoubles;
-            for (int r = 0; r < 3; ++r)
-                for (int col = 0; col < 3; ++col) p[k].R(r, col) = v[3 * r + col];
-            p[k].t = Eigen::Vector3d(v[9], v[10], v[11]);
-        }
+        for (int k = 0; k < c; ++k) decode_pose_rt(poses + (4 * i + k) * kPoseDoubles, &p[k]);
         acc->add(score_sample(s, p, c));
     }
 }
@@ -119,13 +119,7 @@ LT_EXPORT void lt_accuracy_add_poses(AccuracyAccumulator* acc, const double* sam
 LT_EXPORT std::int32_t lt_accuracy_report(AccuracyAccumulator* acc, std::int32_t json, const char* extra, char* out,
                                           std::int32_t cap) {
     const AccuracyReport r = acc->report();
-    const std::string s = json ? to_json(r, extra ? extra : "") : to_text(r);
-    if (cap > 0) {
-        const std::size_t n = s.size() < static_cast<std::size_t>(cap) ? s.size() : static_cast<std::size_t>(cap - 1);
-        std::memcpy(out, s.data(), n);
-        out[n] = 0;
-    }
-    return static_cast<std::int32_t>(s.size());
+    return wasm::copy_string_out(json ? to_json(r, extra ? extra : "") : to_text(r), out, cap);
 }
 // Per-sample errors in the order added (+inf where a sample has no valid pose).
 LT_EXPORT std::int32_t lt_accuracy_count(AccuracyAccumulator* acc) {
@@ -146,7 +140,7 @@ namespace {
 
 Camera decode_camera(const double* c) { return Camera{c[0], c[1], c[2], c[3], c[4], c[5], c[6], c[7], c[8]}; }
 
-bool decode_options(const double* o, RansacOptions* out) {
+void decode_options(const double* o, RansacOptions* out) {
     // Out-of-range counts or losses become invalid values the core rejects.
     const auto to_int = [](double v) { return v >= -1 && v <= 2147483647.0 ? static_cast<int>(v) : -1; };
     out->threshold = o[0];
@@ -156,7 +150,6 @@ bool decode_options(const double* o, RansacOptions* out) {
     out->seed = (static_cast<std::uint64_t>(o[5]) << 32) | static_cast<std::uint64_t>(o[4]);
     out->loss = static_cast<RobustLoss>(o[6] >= 0 && o[6] <= 2 ? static_cast<int>(o[6]) : 99);
     out->refine = o[7] != 0;
-    return true;
 }
 
 // Reused across calls: its inlier vector keeps its capacity.
@@ -207,8 +200,7 @@ LT_EXPORT std::int32_t lt_refine_pose(const double* points2d, const double* poin
     RansacOptions o;
     decode_options(options, &o);
     CameraPose start;
-    for (int i = 0; i < 9; ++i) start.R(i / 3, i % 3) = initial[i];
-    start.t = Eigen::Vector3d(initial[9], initial[10], initial[11]);
+    decode_pose_rt(initial, &start);
     RansacResult& r = shared_result();
     const PnPStatus s = refine_pose(points2d, points3d, n, decode_camera(camera), start, o, &r);
     return write_result(s, r, n, pose_out, inliers_out, stats);

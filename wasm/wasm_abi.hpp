@@ -1,0 +1,23 @@
+// What the wasm module's C ABI files share.
+#pragma once
+
+#include <cstdint>
+#include <cstring>
+#include <string>
+
+#define LT_EXPORT extern "C" __attribute__((used, visibility("default")))
+
+namespace lambdatwist::wasm {
+
+// Copies s into out (cap bytes, NUL-terminated; cut to cap - 1 characters, nothing written
+// for cap <= 0). Returns the full length: a result >= cap means it was cut.
+inline std::int32_t copy_string_out(const std::string& s, char* out, std::int32_t cap) {
+    if (cap > 0) {
+        const std::size_t n = s.size() < static_cast<std::size_t>(cap) ? s.size() : static_cast<std::size_t>(cap - 1);
+        std::memcpy(out, s.data(), n);
+        out[n] = 0;
+    }
+    return static_cast<std::int32_t>(s.size());
+}
+
+}  // namespace lambdatwist::wasm
