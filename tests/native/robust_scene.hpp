@@ -74,9 +74,4 @@ inline Scene make_scene(std::uint64_t seed, int n, double outlier_ratio, double 
     return s;
 }
 
-inline double rotation_error_deg(const Eigen::Matrix3d& A, const Eigen::Matrix3d& B) {
-    const double c = std::clamp(((A.transpose() * B).trace() - 1) / 2, -1.0, 1.0);
-    return std::acos(c) * 180 / M_PI;
-}
-
 }  // namespace robust_test

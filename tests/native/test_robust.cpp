@@ -8,6 +8,7 @@
 #include <limits>
 #include <random>
 
+#include "lambdatwist/pnp_scoring.hpp"
 #include "lambdatwist/robust_pose.hpp"
 #include "pnp_problem.hpp"
 #include "robust_lm.hpp"
@@ -177,7 +178,7 @@ TEST(Ransac, NoisyScenesWithOutliersAreSolvedWithEveryLoss) {
                 o.seed = trial;
                 RansacResult r;
                 ASSERT_EQ(estimate_absolute_pose(s.pixels.data(), s.points.data(), n, s.camera, o, &r), PnPStatus::ok);
-                const double rot = robust_test::rotation_error_deg(r.pose.R, s.truth.R);
+                const double rot = rotation_error_deg(r.pose.R, s.truth.R);
                 const double pos = (r.pose.center() - s.truth.center()).norm() / s.truth.center().norm();
                 ok += rot < 1 && pos < 0.02;
             }
@@ -232,7 +233,7 @@ TEST(Ransac, RefineOffSkipsEveryRefinement) {
     RansacResult r;
     ASSERT_EQ(estimate_absolute_pose(s.pixels.data(), s.points.data(), 100, s.camera, o, &r), PnPStatus::ok);
     EXPECT_EQ(r.refinements, 0);
-    EXPECT_LT(robust_test::rotation_error_deg(r.pose.R, s.truth.R), 5);
+    EXPECT_LT(rotation_error_deg(r.pose.R, s.truth.R), 5);
 }
 
 TEST(Ransac, BearingVariantRecoversTheTruth) {
@@ -311,7 +312,7 @@ TEST(Ransac, PlanarScenesWithOutliers) {
         RansacResult r;
         ASSERT_EQ(estimate_absolute_pose(s.pixels.data(), s.points.data(), 50, s.camera, RansacOptions{}, &r),
                   PnPStatus::ok);
-        ok += robust_test::rotation_error_deg(r.pose.R, s.truth.R) < 5 &&
+        ok += rotation_error_deg(r.pose.R, s.truth.R) < 5 &&
               (r.pose.center() - s.truth.center()).norm() < 0.05 * s.truth.center().norm();
     }
     EXPECT_GE(ok, 49);
@@ -400,7 +401,7 @@ TEST(RobustBadInput, EveryDegenerateInputGetsATypedStatus) {
     EXPECT_EQ(solve_p4p(px.data(), s.points.data(), cam, &p), PnPStatus::non_finite_input);
     // The estimator still works after every rejection (no state left behind).
     ASSERT_EQ(run(s.pixels, s.points, 10, cam, o), PnPStatus::ok);
-    EXPECT_LT(robust_test::rotation_error_deg(r.pose.R, s.truth.R), 1);
+    EXPECT_LT(rotation_error_deg(r.pose.R, s.truth.R), 1);
     EXPECT_STREQ(to_string(PnPStatus::degenerate_points), "degenerate_points");
 }
 
