@@ -2,7 +2,8 @@
 // with name, trials, success, median_rot_deg, median_ms, ...) and the report.html section.
 import type { PnpBenchResult, PnpRow } from './bench-pnp.js';
 
-const num = (v: number | null | undefined, digits: number) => (v === null ? 'inf' : v === undefined ? '-' : v.toFixed(digits));
+/** A number with `digits` decimals; null (no finite value) is 'inf', undefined (not measured) '-'. */
+export const num = (v: number | null | undefined, digits: number) => (v === null ? 'inf' : v === undefined ? '-' : v.toFixed(digits));
 const pct = (v: number | undefined) => (v === undefined ? '-' : `${(100 * v).toFixed(1)}%`);
 
 const COLUMNS: [string, (r: PnpRow) => string][] = [
@@ -46,7 +47,8 @@ export function formatPnpJson(r: PnpBenchResult): string {
   return `${JSON.stringify(r)}\n`;
 }
 
-function esc(s: string): string {
+/** HTML-escapes text for report.html (element content and quoted attribute values). */
+export function esc(s: string): string {
   return s.replace(/[&<>"]/g, (c) => ({ '&': '&amp;', '<': '&lt;', '>': '&gt;', '"': '&quot;' })[c] as string);
 }
 

@@ -9,6 +9,7 @@ import path from 'node:path';
 import { fileURLToPath } from 'node:url';
 import { LambdaTwistError } from './errors.js';
 import { loadOpenCv, machineInfo, nativeTool, peerPython, readF64, type OpenCv } from './bench.js';
+import { num } from './bench-pnp-report.js';
 import { createPnpScenario, trialView, writeEstimate, type PnpCase, type PnpReport, type PnpScenario } from './pnp-scenario.js';
 import { init, type LambdaTwist } from './solver.js';
 
@@ -265,7 +266,6 @@ export async function runPnpBench(options: PnpBenchOptions): Promise<PnpBenchRes
  */
 export function pnpTargets(cases: PnpCaseResult[]): PnpTarget[] {
   const out: PnpTarget[] = [];
-  const f = (v: number | null | undefined, d: number) => (v === null ? 'inf' : v === undefined ? '-' : v.toFixed(d));
   for (const c of cases) {
     const row = (s: PnpSolverName) => c.rows.find((r) => r.solver === s && r.success !== undefined);
     const lt = row('lt-wasm');
@@ -273,16 +273,16 @@ export function pnpTargets(cases: PnpCaseResult[]): PnpTarget[] {
     const cvjs = row('opencvjs-ap3p');
     const add = (target: string, value: string, met: boolean | null) => out.push({ case: c.name, target, value, met });
     const have = lt && pl;
-    add('success >= PoseLib (min_iterations 0)', `${f(lt?.success, 3)} vs ${f(pl?.success, 3)}`, have ? lt.success! >= pl.success! : null);
+    add('success >= PoseLib (min_iterations 0)', `${num(lt?.success, 3)} vs ${num(pl?.success, 3)}`, have ? lt.success! >= pl.success! : null);
     const rot = (r: PnpRow | undefined) => (r?.median_rot_deg === null ? Infinity : r?.median_rot_deg);
-    add('median rotation error <= PoseLib + 0.01 deg', `${f(lt?.median_rot_deg, 3)} vs ${f(pl?.median_rot_deg, 3)}`,
+    add('median rotation error <= PoseLib + 0.01 deg', `${num(lt?.median_rot_deg, 3)} vs ${num(pl?.median_rot_deg, 3)}`,
       have ? rot(lt)! <= rot(pl)! + 0.01 : null);
-    add('median ms (wasm) <= PoseLib', `${f(lt?.median_ms, 3)} vs ${f(pl?.median_ms, 3)}`, have ? lt.median_ms! <= pl.median_ms! : null);
+    add('median ms (wasm) <= PoseLib', `${num(lt?.median_ms, 3)} vs ${num(pl?.median_ms, 3)}`, have ? lt.median_ms! <= pl.median_ms! : null);
     if (!c.planar && (c.outlier_fraction === 0.5 || c.outlier_fraction === 0.75)) {
-      add('median ms (wasm) >= 10x below opencv.js AP3P', `${f(lt?.median_ms, 3)} vs ${f(cvjs?.median_ms, 3)}`,
+      add('median ms (wasm) >= 10x below opencv.js AP3P', `${num(lt?.median_ms, 3)} vs ${num(cvjs?.median_ms, 3)}`,
         lt && cvjs ? 10 * lt.median_ms! <= cvjs.median_ms! : null);
     }
-    if (c.planar) add('planar success >= 99%', f(lt?.success, 3), lt ? lt.success! >= 0.99 : null);
+    if (c.planar) add('planar success >= 99%', num(lt?.success, 3), lt ? lt.success! >= 0.99 : null);
   }
   return out;
 }

@@ -4,7 +4,7 @@ import { createRequire } from 'node:module';
 import path from 'node:path';
 import { ERROR_BINS, TIME_BINS, type BenchResult, type BenchRow } from './bench.js';
 import type { PnpBenchResult } from './bench-pnp.js';
-import { PNP_CHART_SCRIPT, formatPnpHtmlSection } from './bench-pnp-report.js';
+import { PNP_CHART_SCRIPT, esc, formatPnpHtmlSection } from './bench-pnp-report.js';
 
 export class ReportError extends Error {}
 
@@ -42,10 +42,6 @@ export function formatJson(r: BenchResult): string {
   // Plot data stays out of the JSON rows (it is in report.html).
   const rows = r.rows.map(({ error_hist: _e, time_hist: _t, ...row }) => row);
   return `${JSON.stringify({ ...r, rows })}\n`;
-}
-
-function esc(s: string): string {
-  return s.replace(/[&<>"]/g, (c) => ({ '&': '&amp;', '<': '&lt;', '>': '&gt;', '"': '&quot;' })[c] as string);
 }
 
 function table(rows: BenchRow[], cols: [string, (row: BenchRow) => string][]): string {
