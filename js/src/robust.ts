@@ -88,10 +88,7 @@ export class RobustCalls {
 
   private finish(status: number, L: ReturnType<RobustCalls['layout']>, n: number): RansacResult {
     this.m.live();
-    if (status !== 0) {
-      const [code, message] = STATUS_ERRORS[status] ?? ['INVALID_ARGUMENT', `status ${status}`];
-      throw new LambdaTwistError(code, message);
-    }
+    checkStatus(status);
     const f = this.m.f64();
     return {
       pose: poseAt(f, L.pose),
@@ -153,10 +150,7 @@ export class RobustCalls {
     this.writeInputs(L, points2D, points3D, camera, undefined);
     const s = this.m.wasm.lt_solve_p4p(L.obs * 8, L.pts * 8, L.cam * 8, L.pose * 8);
     this.m.live();
-    if (s !== 0) {
-      const [code, message] = STATUS_ERRORS[s] ?? ['INVALID_ARGUMENT', `status ${s}`];
-      throw new LambdaTwistError(code, message);
-    }
+    checkStatus(s);
     return poseAt(this.m.f64(), L.pose);
   }
 
@@ -164,6 +158,14 @@ export class RobustCalls {
     if (this.ptr !== 0) this.m.wasm.lt_free(this.ptr);
     this.ptr = 0;
     this.capacity = 0;
+  }
+}
+
+// Throws the LambdaTwistError of a non-zero PnPStatus returned by the core.
+function checkStatus(status: number): void {
+  if (status !== 0) {
+    const [code, message] = STATUS_ERRORS[status] ?? ['INVALID_ARGUMENT', `status ${status}`];
+    throw new LambdaTwistError(code, message);
   }
 }
 
