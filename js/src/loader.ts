@@ -1,4 +1,5 @@
-// Fetches, compiles and instantiates the standalone wasm module: no emscripten glue.
+// Fetches, compiles and instantiates the standalone wasm module (no emscripten glue), and the
+// views and allocation over its memory that the solver and the PnP scenario share.
 import { LambdaTwistError } from './errors.js';
 
 /** Where the module comes from: a URL or path, bytes, a compiled module, or a fetch Response. */
@@ -108,6 +109,21 @@ export async function compileModule(source: WasmSource): Promise<WebAssembly.Mod
   }
 }
 
+const moduleCache = new Map<string, Promise<WebAssembly.Module>>();
+
+/** The packaged module (defaultWasmUrl), compiled once per URL; each caller still gets its own instance and memory. */
+export function defaultModule(simd: boolean): Promise<WebAssembly.Module> {
+  const url = defaultWasmUrl(simd);
+  const key = url.href;
+  let compiled = moduleCache.get(key);
+  if (!compiled) {
+    compiled = compileModule(url);
+    moduleCache.set(key, compiled);
+    compiled.catch(() => moduleCache.delete(key));
+  }
+  return compiled;
+}
+
 export async function loadModule(source: WasmSource): Promise<LoadedModule> {
   const module = await compileModule(source);
   const grown = { value: false };
@@ -137,4 +153,52 @@ export async function loadModule(source: WasmSource): Promise<LoadedModule> {
   }
   exports._initialize();
   return { exports, grown };
+}
+
+// The module's memory is at most 2 GB: a larger request cannot succeed, and above 4 GB it would
+// wrap around as lt_alloc's uint32 argument and allocate a wrong, small block.
+const MAX_ALLOC_BYTES = 2 ** 31 - 1;
+
+export function wasmAlloc(wasm: WasmExports, bytes: number): number {
+  const p = bytes <= MAX_ALLOC_BYTES ? wasm.lt_alloc(bytes) : 0;
+  if (p === 0) throw new LambdaTwistError('INVALID_ARGUMENT', `out of wasm memory allocating ${bytes} bytes`);
+  return p;
+}
+
+/**
+ * An instance's memory: typed-array views, remade after the memory grows (which detaches the old
+ * buffer), and allocation. After dispose, live() throws NOT_INITIALIZED ("this <what> was disposed").
+ */
+export class ModuleMemory {
+  readonly wasm: WasmExports;
+  f64!: Float64Array;
+  u8!: Uint8Array;
+  disposed = false;
+  protected readonly grown: { value: boolean };
+  private readonly what: string;
+
+  constructor(wasm: WasmExports, grown: { value: boolean }, what: string) {
+    this.wasm = wasm;
+    this.grown = grown;
+    this.what = what;
+    this.views();
+  }
+
+  alloc(bytes: number): number {
+    const p = wasmAlloc(this.wasm, bytes);
+    this.views();
+    return p;
+  }
+
+  protected views(): void {
+    this.f64 = new Float64Array(this.wasm.memory.buffer);
+    this.u8 = new Uint8Array(this.wasm.memory.buffer);
+    this.grown.value = false;
+  }
+
+  // The module reports every growth of its memory (emscripten_notify_memory_growth).
+  live(): void {
+    if (this.disposed) throw new LambdaTwistError('NOT_INITIALIZED', `this ${this.what} was disposed`);
+    if (this.grown.value) this.views();
+  }
 }

@@ -2,7 +2,7 @@
 // pnp_scoring.hpp), through their C ABI in the wasm module: trials are generated and every
 // estimator's output is scored by the same code as in lambdatwist-native.
 import { LambdaTwistError } from './errors.js';
-import { compileModule, defaultWasmUrl, loadModule, simdSupported, type WasmExports } from './loader.js';
+import { defaultModule, loadModule, ModuleMemory, simdSupported, type WasmExports } from './loader.js';
 
 interface PnpExports extends WasmExports {
   lt_pnp_case_count(): number;
@@ -94,41 +94,29 @@ export function writeEstimate(c: PnpCase, out: Float64Array, k: number, pose: { 
 }
 
 export async function createPnpScenario(): Promise<PnpScenario> {
-  const { exports, grown } = await loadModule(await compileModule(defaultWasmUrl(simdSupported())));
+  // The module compiled once (shared with init()); an instance of its own.
+  const { exports, grown } = await loadModule(await defaultModule(simdSupported()));
   const w = exports as PnpExports;
   if (typeof w.lt_pnp_generate !== 'function') throw new LambdaTwistError('WASM_LOAD_FAILED', 'the wasm module has no PnP scenario');
-  let f64 = new Float64Array(w.memory.buffer);
-  let u8 = new Uint8Array(w.memory.buffer);
-  const live = () => {
-    if (grown.value || f64.buffer !== w.memory.buffer) {
-      f64 = new Float64Array(w.memory.buffer);
-      u8 = new Uint8Array(w.memory.buffer);
-      grown.value = false;
-    }
-  };
-  const alloc = (bytes: number) => {
-    const p = w.lt_alloc(Math.max(8, bytes));
-    if (p === 0) throw new LambdaTwistError('INVALID_ARGUMENT', `out of wasm memory allocating ${bytes} bytes`);
-    live();
-    return p;
-  };
+  const m = new ModuleMemory(w, grown, 'scenario');
+  const alloc = (bytes: number) => m.alloc(Math.max(8, bytes));
   const cstring = (p: number) => {
     let end = p;
-    while (u8[end] !== 0) ++end;
-    return new TextDecoder().decode(u8.subarray(p, end));
+    while (m.u8[end] !== 0) ++end;
+    return new TextDecoder().decode(m.u8.subarray(p, end));
   };
   const tmp = alloc(8 * 8);
   const cases: PnpCase[] = [];
   for (let c = 0; c < w.lt_pnp_case_count(); ++c) {
     const name = w.lt_pnp_case(c, tmp);
-    live();
-    const v = f64.subarray(tmp / 8, tmp / 8 + 4);
+    m.live();
+    const v = m.f64.subarray(tmp / 8, tmp / 8 + 4);
     cases.push({ index: c, name: cstring(name), points: v[0], outlierFraction: v[1], outliers: v[2], planar: v[3] !== 0,
       trialDoubles: 12 + 6 * v[0], estimateDoubles: 14 + v[0] });
   }
   w.lt_pnp_camera(tmp);
-  live();
-  const k = f64.slice(tmp / 8, tmp / 8 + 7);
+  m.live();
+  const k = m.f64.slice(tmp / 8, tmp / 8 + 7);
   w.lt_free(tmp);
   const camera: PnpCamera = { fx: k[0], fy: k[1], cx: k[2], cy: k[3], width: k[4], height: k[5], noise: k[6] };
   const caseOf = (i: number) => {
@@ -136,15 +124,11 @@ export async function createPnpScenario(): Promise<PnpScenario> {
     if (!c) throw new LambdaTwistError('INVALID_ARGUMENT', `no PnP case ${i} (0..${cases.length - 1})`);
     return c;
   };
-  let disposed = false;
-  const check = () => {
-    if (disposed) throw new LambdaTwistError('NOT_INITIALIZED', 'this scenario was disposed');
-  };
   return {
     cases,
     camera,
     generate(caseIndex, seed, first, count) {
-      check();
+      m.live();
       const c = caseOf(caseIndex);
       for (const [v, what] of [[seed, 'seed'], [first, 'first'], [count, 'count']] as const) {
         if (!Number.isSafeInteger(v) || v < 0) throw new LambdaTwistError('INVALID_ARGUMENT', `${what} must be a non-negative integer, got ${v}`);
@@ -153,14 +137,14 @@ export async function createPnpScenario(): Promise<PnpScenario> {
       const p = alloc(8 * count * c.trialDoubles);
       try {
         w.lt_pnp_generate(caseIndex, seed % 2 ** 32, Math.floor(seed / 2 ** 32), first, count, p);
-        live();
-        return f64.slice(p / 8, p / 8 + count * c.trialDoubles);
+        m.live();
+        return m.f64.slice(p / 8, p / 8 + count * c.trialDoubles);
       } finally {
         w.lt_free(p);
       }
     },
     score(caseIndex, trials, estimates) {
-      check();
+      m.live();
       const c = caseOf(caseIndex);
       const count = trials.length / c.trialDoubles;
       if (!Number.isInteger(count) || estimates.length !== count * c.estimateDoubles) {
@@ -170,20 +154,20 @@ export async function createPnpScenario(): Promise<PnpScenario> {
       const cap = 4096;
       const p = alloc(8 * (trials.length + estimates.length) + cap);
       try {
-        f64.set(trials, p / 8);
-        f64.set(estimates, p / 8 + trials.length);
+        m.f64.set(trials, p / 8);
+        m.f64.set(estimates, p / 8 + trials.length);
         w.lt_pnp_score_add(run, p, p + 8 * trials.length, count);
         const out = p + 8 * (trials.length + estimates.length);
         const len = w.lt_pnp_score_report(run, out, cap);
-        live();
-        return JSON.parse(new TextDecoder().decode(u8.subarray(out, out + Math.min(len, cap - 1)))) as PnpReport;
+        m.live();
+        return JSON.parse(new TextDecoder().decode(m.u8.subarray(out, out + Math.min(len, cap - 1)))) as PnpReport;
       } finally {
         w.lt_free(p);
         w.lt_pnp_score_delete(run);
       }
     },
     dispose() {
-      disposed = true;
+      m.disposed = true;
     },
   };
 }

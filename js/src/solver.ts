@@ -3,7 +3,7 @@ import { DATASETS, datasetIndex, requireType, SAMPLE_DOUBLES, type DatasetName }
 import { describe, LambdaTwistError } from './errors.js';
 import { RobustCalls } from './robust.js';
 import type { Camera, RansacOptions, RansacResult } from './robust-types.js';
-import { compileModule, defaultWasmUrl, loadModule, simdSupported, type WasmExports, type WasmSource } from './loader.js';
+import { defaultModule, loadModule, ModuleMemory, simdSupported, wasmAlloc, type WasmExports, type WasmSource } from './loader.js';
 
 import { POSE_DOUBLES, poseAt, type Pose } from './pose.js';
 export { POSE_DOUBLES, POSE_R, POSE_T, POSE_Q, POSE_CENTER } from './pose.js';
@@ -91,16 +91,6 @@ function isBatchResult(v: unknown): v is BatchResult {
   const r = v as BatchResult;
   return typeof v === 'object' && v !== null && r.counts instanceof Uint8Array && r.status instanceof Uint8Array &&
     r.poses instanceof Float64Array;
-}
-
-// The module's memory is at most 2 GB: a larger request cannot succeed, and above 4 GB it would
-// wrap around as lt_alloc's uint32 argument and allocate a wrong, small block.
-const MAX_ALLOC_BYTES = 2 ** 31 - 1;
-
-function wasmAlloc(wasm: WasmExports, bytes: number): number {
-  const p = bytes <= MAX_ALLOC_BYTES ? wasm.lt_alloc(bytes) : 0;
-  if (p === 0) throw new LambdaTwistError('INVALID_ARGUMENT', `out of wasm memory allocating ${bytes} bytes`);
-  return p;
 }
 
 /**
@@ -228,8 +218,6 @@ export interface LambdaTwist {
   dispose(): void;
 }
 
-const moduleCache = new Map<string, Promise<WebAssembly.Module>>();
-
 // Three entries of which one is an object: meant as three points (a non-object among them is then a wrong type).
 function isNestedTriple(v: unknown): v is readonly [ArrayLike<number>, ArrayLike<number>, ArrayLike<number>] {
   return Array.isArray(v) && v.length === 3 && v.some((p) => typeof p === 'object' && p !== null);
@@ -311,15 +299,11 @@ class ModuleBatch implements Batch {
   }
 }
 
-class Solver implements LambdaTwist {
+// The module's memory (views, live(), alloc, disposed) comes from ModuleMemory.
+class Solver extends ModuleMemory implements LambdaTwist {
   readonly simd: boolean;
   lastStatus: P3PStatus = 'ok';
-  private readonly wasm: WasmExports;
-  private readonly grown: { value: boolean };
   private readonly throwOnDegenerate: boolean;
-  private f64!: Float64Array;
-  private u8!: Uint8Array;
-  private disposed = false;
   // Single solve: 18 doubles of input, then 76 of output.
   private readonly problemPtr: number;
   private readonly posesPtr: number;
@@ -329,8 +313,7 @@ class Solver implements LambdaTwist {
   private readonly robust: RobustCalls;
 
   constructor(wasm: WasmExports, grown: { value: boolean }, simd: boolean, throwOnDegenerate: boolean) {
-    this.wasm = wasm;
-    this.grown = grown;
+    super(wasm, grown, 'solver');
     this.simd = simd;
     this.throwOnDegenerate = throwOnDegenerate;
     if (wasm.lt_pose_doubles() !== POSE_DOUBLES || wasm.lt_sample_doubles() !== SAMPLE_DOUBLES) {
@@ -351,26 +334,6 @@ class Solver implements LambdaTwist {
 
   get memoryBytes(): number {
     return this.wasm.memory.buffer.byteLength;
-  }
-
-  private alloc(bytes: number): number {
-    const p = wasmAlloc(this.wasm, bytes);
-    this.views();
-    return p;
-  }
-
-  // Typed-array views over the module's memory; remade after the memory grows (which
-  // detaches the old buffer).
-  private views(): void {
-    this.f64 = new Float64Array(this.wasm.memory.buffer);
-    this.u8 = new Uint8Array(this.wasm.memory.buffer);
-    this.grown.value = false;
-  }
-
-  // The module reports every growth of its memory (emscripten_notify_memory_growth).
-  private live(): void {
-    if (this.disposed) throw new LambdaTwistError('NOT_INITIALIZED', 'this solver was disposed');
-    if (this.grown.value) this.views();
   }
 
   // Writes three 3-vectors (or, with intrinsics, the bearings of three pixels) at f64[at..at+9).
@@ -753,18 +716,8 @@ export async function init(options: InitOptions | null = {}): Promise<LambdaTwis
   }
   const simd = simdOption === 'auto' ? simdSupported() : simdOption;
   if (simd && !simdSupported()) throw new LambdaTwistError('WASM_LOAD_FAILED', 'this engine has no wasm SIMD');
-  let source: WasmSource = options.wasm ?? defaultWasmUrl(simd);
-  if (options.wasm === undefined) {
-    // Compile the default module once; each init() still gets its own instance and memory.
-    const key = (source as URL).href;
-    let compiled = moduleCache.get(key);
-    if (!compiled) {
-      compiled = compileModule(source);
-      moduleCache.set(key, compiled);
-      compiled.catch(() => moduleCache.delete(key));
-    }
-    source = await compiled;
-  }
+  // The default module is compiled once; each init() still gets its own instance and memory.
+  const source: WasmSource = options.wasm ?? await defaultModule(simd);
   const { exports, grown } = await loadModule(source);
   return new Solver(exports, grown, simd, options.degenerate === 'throw');
 }
