@@ -233,8 +233,7 @@ function draw(): void {
     drawRobust();
     return;
   }
-  robust.setVisible(false);
-  estimated.visible = false;
+  robust.setVisible(false);  // also hides the estimated frustum
   rays.visible = true;
   handles.forEach((h, i) => { h.position.fromArray(state.points[i]); h.visible = i < 3 || state.fourth; });
   applyPoseToObject3D({ R: state.R, t: state.t }, truth);
