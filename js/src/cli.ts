@@ -200,9 +200,15 @@ async function progressBar(quiet: boolean) {
   }
 }
 
+// --solvers LIST (comma-separated; default: all), each checked against the command's solvers.
+function solverList<T extends string>(args: Args, all: readonly T[]): T[] {
+  const solvers = (args.values.get('solvers') ?? all.join(',')).split(',').map((x) => x.trim()).filter(Boolean);
+  for (const s of solvers) if (!all.includes(s as T)) throw new UsageError(`unknown solver '${s}' (expected ${all.join(', ')})`);
+  return solvers as T[];
+}
+
 async function bench(args: Args): Promise<void> {
-  const solvers = (args.values.get('solvers') ?? SOLVERS.join(',')).split(',').map((x) => x.trim()).filter(Boolean);
-  for (const s of solvers) if (!SOLVERS.includes(s as SolverName)) throw new UsageError(`unknown solver '${s}' (expected ${SOLVERS.join(', ')})`);
+  const solvers = solverList<SolverName>(args, SOLVERS);
   const input = args.values.get('input');
   const seed = number(args, 'seed', 1);
   const repeat = Math.max(1, number(args, 'repeat', 3));
@@ -232,7 +238,7 @@ async function bench(args: Args): Promise<void> {
   let pnp: PnpBenchResult | undefined;
   try {
     result = await runBench(
-      { datasets: suite, input, seed, repeat, solvers: solvers as SolverName[],
+      { datasets: suite, input, seed, repeat, solvers,
         peerSamples: args.values.has('peer-samples') ? number(args, 'peer-samples', 0) : (d) => (d === 'generic' ? 100_000 : 10_000),
         progress: bar ? (label, done, total) => bar.update(label, done, total) : undefined },
       (d, n) => fromFile ?? lt.generate(d, n, seed),
@@ -242,13 +248,14 @@ async function bench(args: Args): Promise<void> {
     bar?.stop();
     lt.dispose();
   }
+  const p3pJson = formatJson(result);  // one object and a newline, with no key "pnp"
   if (args.json) {
-    const p3p = JSON.parse(formatJson(result));
-    process.stdout.write(`${JSON.stringify(pnp ? { ...p3p, pnp } : p3p)}\n`);
+    // With the PnP bench, its result is the object's last key.
+    process.stdout.write(pnp ? `${p3pJson.slice(0, -2)},"pnp":${JSON.stringify(pnp)}}\n` : p3pJson);
   } else {
     process.stdout.write(formatText(result) + (pnp ? formatPnpText(pnp) : ''));
   }
-  writeOutputs(args, formatHtml(result, pnp), { 'bench.json': formatJson(result), ...(pnp ? { 'bench-pnp.json': formatPnpJson(pnp) } : {}) });
+  writeOutputs(args, formatHtml(result, pnp), { 'bench.json': p3pJson, ...(pnp ? { 'bench-pnp.json': formatPnpJson(pnp) } : {}) });
 }
 
 // --out DIR: report.html and the JSON files.
@@ -262,14 +269,13 @@ function writeOutputs(args: Args, html: string, json: Record<string, string>): v
 }
 
 async function benchPnp(args: Args): Promise<void> {
-  const solvers = (args.values.get('solvers') ?? PNP_SOLVERS.join(',')).split(',').map((x) => x.trim()).filter(Boolean);
-  for (const s of solvers) if (!PNP_SOLVERS.includes(s as PnpSolverName)) throw new UsageError(`unknown solver '${s}' (expected ${PNP_SOLVERS.join(', ')})`);
+  const solvers = solverList<PnpSolverName>(args, PNP_SOLVERS);
   const trials = number(args, 'trials', 500);
   if (trials < 1) throw new UsageError('--trials needs at least 1');
   const bar = await progressBar(args.quiet);
   let pnp: PnpBenchResult;
   try {
-    pnp = await runPnpBench({ trials, seed: number(args, 'seed', 1), solvers: solvers as PnpSolverName[], progress: bar?.update });
+    pnp = await runPnpBench({ trials, seed: number(args, 'seed', 1), solvers, progress: bar?.update });
   } finally {
     bar?.stop();
   }
