@@ -262,11 +262,6 @@ describe('bad input', () => {
   it('throws NOT_INITIALIZED after dispose', async () => {
     const other = await init();
     other.dispose();
-    try {
-      other.estimateAbsolutePose(s.px, s.X, CAM);
-      throw new Error('expected NOT_INITIALIZED');
-    } catch (e) {
-      expect((e as LambdaTwistError).code).toBe('NOT_INITIALIZED');
-    }
+    expectErrorCode(() => other.estimateAbsolutePose(s.px, s.X, CAM), 'NOT_INITIALIZED');
   });
 });
