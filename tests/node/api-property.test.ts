@@ -7,8 +7,9 @@ import fc from 'fast-check';
 import { beforeAll, describe, expect, it } from 'vitest';
 import {
   LambdaTwistError, POSE_DOUBLES, bytesToSamples, createBatchResult, init, samplesToBytes, samplesToProblems,
-  type LambdaTwist, type LambdaTwistErrorCode,
+  type LambdaTwist,
 } from '../../dist/index.js';
+import { outcome, type Outcome } from './helpers.js';
 
 fc.configureGlobal({ seed: Number(process.env.FC_SEED ?? 20261213), numRuns: Number(process.env.FC_RUNS ?? 300) });
 
@@ -20,19 +21,6 @@ beforeAll(async () => {
   strict = await init({ degenerate: 'throw' });
   samples = lt.generate('generic', 200, 77);
 });
-
-type Outcome = 'ok' | LambdaTwistErrorCode;
-
-// Runs fn; returns 'ok' or the LambdaTwistError's code. Anything else thrown fails the test.
-function outcome(fn: () => unknown): Outcome {
-  try {
-    fn();
-    return 'ok';
-  } catch (e) {
-    if (!(e instanceof LambdaTwistError)) throw new Error(`not a LambdaTwistError: ${String(e)}`, { cause: e });
-    return e.code;
-  }
-}
 
 // A fixed problem with a known answer: the identity pose (camera at the origin, bearings = points).
 const X = [[0, 0, 5], [1, 0, 6], [0, 1, 4]];

@@ -4,7 +4,7 @@ import { tmpdir } from 'node:os';
 import path from 'node:path';
 import { fileURLToPath } from 'node:url';
 import { expect } from 'vitest';
-import { LambdaTwistError } from '../../dist/index.js';
+import { LambdaTwistError, type LambdaTwistErrorCode } from '../../dist/index.js';
 
 export const root = path.resolve(path.dirname(fileURLToPath(import.meta.url)), '..', '..');
 export const nativeTool = path.join(root, 'build', 'native', 'cpp', 'lambdatwist-native');
@@ -39,4 +39,17 @@ export function expectErrorCode(fn: () => unknown, code: string): void {
     return;
   }
   throw new Error(`expected LambdaTwistError ${code}`);
+}
+
+export type Outcome = 'ok' | LambdaTwistErrorCode;
+
+/** Runs fn; returns 'ok' or the LambdaTwistError's code. Anything else thrown fails the test. */
+export function outcome(fn: () => unknown): Outcome {
+  try {
+    fn();
+    return 'ok';
+  } catch (e) {
+    if (!(e instanceof LambdaTwistError)) throw new Error(`not a LambdaTwistError: ${String(e)}`, { cause: e });
+    return e.code;
+  }
 }

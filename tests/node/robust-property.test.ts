@@ -5,7 +5,8 @@
 // answers a clean scene exactly. FC_SEED=<n> explores other inputs.
 import fc from 'fast-check';
 import { beforeAll, describe, expect, it } from 'vitest';
-import { LambdaTwistError, init, type LambdaTwist, type Pose } from '../../dist/index.js';
+import { init, type LambdaTwist, type Pose } from '../../dist/index.js';
+import { outcome } from './helpers.js';
 
 fc.configureGlobal({ seed: Number(process.env.FC_SEED ?? 20261214), numRuns: Number(process.env.FC_RUNS ?? 200) });
 
@@ -55,15 +56,15 @@ function expectPose(p: Pose) {
 
 // Runs fn: a result (checked by check) or a LambdaTwistError with a documented code.
 function run<T>(fn: () => T, check: (r: T) => void): string {
-  let r: T;
-  try {
+  let r: T | undefined;
+  const got = outcome(() => {
     r = fn();
-  } catch (e) {
-    if (!(e instanceof LambdaTwistError)) throw new Error(`not a LambdaTwistError: ${String(e)}`, { cause: e });
-    expect(CODES.has(e.code), e.code).toBe(true);
-    return e.code;
+  });
+  if (got !== 'ok') {
+    expect(CODES.has(got), got).toBe(true);
+    return got;
   }
-  check(r);
+  check(r as T);
   return 'ok';
 }
 
@@ -129,23 +130,28 @@ describe('robust estimator with random and malformed arguments', () => {
   });
 
   it('estimateAbsolutePoseBearings, refinePose and solveP4P likewise', () => {
+    const results = [0, 0, 0];  // per call (which): how many returned a result
     fc.assert(fc.property(fc.integer({ min: 0, max: 12 }), fc.integer(), fc.integer({ min: 0, max: 2 }), options, cameras,
       (n, seed, which, opt, cam) => {
         const sc = scene(Math.max(n, 4), seed);
         const bearings = new Float64Array(3 * n);
         for (let i = 0; i < n; ++i) bearings.set([(sc.pixels[2 * i] - 320) / 500, (sc.pixels[2 * i + 1] - 240) / 500, 1], 3 * i);
+        let got: string;
         if (which === 0) {
-          run(() => lt.estimateAbsolutePoseBearings(bearings, sc.points.subarray(0, 3 * n), opt as never), (r) => expectResult(r, n));
+          got = run(() => lt.estimateAbsolutePoseBearings(bearings, sc.points.subarray(0, 3 * n), opt as never), (r) => expectResult(r, n));
         } else if (which === 1) {
           const initial = lt.estimateAbsolutePose(clean.pixels, clean.points, camera).pose;
-          run(() => lt.refinePose(sc.pixels.subarray(0, 2 * n), sc.points.subarray(0, 3 * n), cam as never, initial, opt as never),
+          got = run(() => lt.refinePose(sc.pixels.subarray(0, 2 * n), sc.points.subarray(0, 3 * n), cam as never, initial, opt as never),
             (r) => expectResult(r, n));
         } else {
-          run(() => lt.solveP4P(sc.pixels.subarray(0, 2 * Math.min(n, 4)), sc.points.subarray(0, 3 * Math.min(n, 4)), cam as never),
+          got = run(() => lt.solveP4P(sc.pixels.subarray(0, 2 * Math.min(n, 4)), sc.points.subarray(0, 3 * Math.min(n, 4)), cam as never),
             (p) => expectPose(p));
         }
+        if (got === 'ok') results[which] += 1;
         expectHealthy();
       }));
+    // Each call returns results too (24, 28 and 27 of the 200 runs at the default seed; at least 12 over FC_SEED 1..20).
+    ['estimateAbsolutePoseBearings', 'refinePose', 'solveP4P'].forEach((name, i) => expect(results[i], name).toBeGreaterThan(5));
   });
 
   it('on clean scenes of 4 to 60 points the truth comes back (1e-9), whatever the seed and loss', () => {
