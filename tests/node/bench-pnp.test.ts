@@ -1,5 +1,6 @@
 // lambdatwist bench-pnp: the core's PnP scenario and scorer through wasm (equal to the native
-// tool's), and the command end to end with every row, including the Python peers.
+// tool's), and the PnP bench end to end with every row, including the Python peers (one run of
+// lambdatwist bench, whose second table it is), plus a cheap run of the bench-pnp command itself.
 import { describe, expect, it } from 'vitest';
 import { spawnSync } from 'node:child_process';
 import { readFileSync, writeFileSync } from 'node:fs';
@@ -118,13 +119,26 @@ describe('the issue\'s targets', () => {
   });
 });
 
-describe('lambdatwist bench-pnp', () => {
-  it(`--trials ${TRIALS} --json: every case and every row, peers included, and report.html`, () => {
+// One run of lambdatwist bench (a one-row P3P table, then the PnP bench with every estimator,
+// peers included, at TRIALS trials) feeds the first two tests; bench-pnp itself runs the same
+// runPnpBench, and its own output is checked by a cheap run (two estimators) in the third.
+type BenchRun = { result: ReturnType<typeof JSON.parse>; out: string };
+let benchRun: BenchRun | undefined;
+function runBenchOnce(): BenchRun {
+  if (!benchRun) {
     const out = tempDir();
-    const r = spawnSync(process.execPath, [cli, 'bench-pnp', '--trials', String(TRIALS), '--json', '--out', out, '--quiet'],
-      { encoding: 'utf8', maxBuffer: 1 << 26 });
+    const r = spawnSync(process.execPath, [cli, 'bench', '--dataset', 'generic', '--samples', '500', '--repeat', '1',
+      '--solvers', 'lt-wasm-simd-batch', '--pnp-trials', String(TRIALS), '--json', '--out', out, '--quiet'], { encoding: 'utf8', maxBuffer: 1 << 26 });
     expect(r.status, r.stderr).toBe(0);
-    const result = JSON.parse(r.stdout);
+    benchRun = { result: JSON.parse(r.stdout), out };
+  }
+  return benchRun;
+}
+
+describe('lambdatwist bench-pnp', () => {
+  it(`--trials ${TRIALS}: every case and every row, peers included, and report.html (through bench)`, () => {
+    const { result: bench, out } = runBenchOnce();
+    const result = bench.pnp;
     expect(result.cases.map((c: { name: string }) => c.name)).toEqual(
       ['50 pts, 0% outliers', '100 pts, 25% outliers', '100 pts, 50% outliers', '200 pts, 75% outliers', 'planar 50 pts, 25% outliers']);
     for (const c of result.cases) {
@@ -154,21 +168,44 @@ describe('lambdatwist bench-pnp', () => {
     expect(html).toContain('Robust pose (PnP) bench');
     expect(html).toContain("bars('pnpSuccess'");
     expect(html).toContain("bars('pnpMs'");
-    expect(JSON.parse(readFileSync(path.join(out, 'bench-pnp.json'), 'utf8')).cases.length).toBe(5);
+    const json = JSON.parse(readFileSync(path.join(out, 'bench-pnp.json'), 'utf8'));
+    expect(json.cases.length).toBe(5);
+    expect(json).toEqual(result);
   });
 
   it('is the second table of lambdatwist bench', () => {
-    const out = tempDir();
-    const r = spawnSync(process.execPath, [cli, 'bench', '--dataset', 'generic', '--samples', '500', '--repeat', '1',
-      '--solvers', 'lt-wasm-simd-batch', '--pnp-trials', '2', '--json', '--out', out, '--quiet'], { encoding: 'utf8', maxBuffer: 1 << 26 });
-    expect(r.status, r.stderr).toBe(0);
-    const result = JSON.parse(r.stdout);
+    const { result, out } = runBenchOnce();
     expect(result.rows.length).toBe(1);
     expect(result.pnp.cases.length).toBe(5);
     expect(result.pnp.cases[0].rows.length).toBe(PNP_SOLVERS.length);
     const html = readFileSync(path.join(out, 'report.html'), 'utf8');
     expect(html.indexOf('Fig. 2a')).toBeGreaterThan(0);
     expect(html.indexOf('Robust pose (PnP) bench')).toBeGreaterThan(html.indexOf('Fig. 2a'));
+  });
+
+  it('--trials 2 --solvers lt-wasm,lt-native --json: its own JSON, report.html and bench-pnp.json', () => {
+    const out = tempDir();
+    const r = spawnSync(process.execPath, [cli, 'bench-pnp', '--trials', '2', '--solvers', 'lt-wasm,lt-native', '--json', '--out', out, '--quiet'],
+      { encoding: 'utf8', maxBuffer: 1 << 26 });
+    expect(r.status, r.stderr).toBe(0);
+    const result = JSON.parse(r.stdout);
+    expect(result.cases.map((c: { name: string }) => c.name)).toEqual(
+      ['50 pts, 0% outliers', '100 pts, 25% outliers', '100 pts, 50% outliers', '200 pts, 75% outliers', 'planar 50 pts, 25% outliers']);
+    for (const c of result.cases) {
+      expect(c.rows.map((x: { solver: string }) => x.solver)).toEqual(['lt-wasm', 'lt-native']);
+      for (const row of c.rows) {
+        expect(row.trials, `${c.name} / ${row.name}: ${row.note}`).toBe(2);
+        expect(typeof row.success, `${c.name} / ${row.name}: ${row.note}`).toBe('number');
+      }
+    }
+    expect(result.machine.loadavg_start.length).toBe(3);
+    expect(result.targets.length).toBe(5 * 3 + 2 + 1);
+    const html = readFileSync(path.join(out, 'report.html'), 'utf8');
+    expect(html).toContain('Robust pose (PnP) bench');
+    expect(html).toContain("bars('pnpSuccess'");
+    expect(html).toContain("bars('pnpMs'");
+    expect(html).not.toContain('Fig. 2a');
+    expect(JSON.parse(readFileSync(path.join(out, 'bench-pnp.json'), 'utf8'))).toEqual(result);
   });
 
   it('rejects bad arguments with exit 2', () => {
