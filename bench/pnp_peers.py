@@ -1,7 +1,7 @@
 #!/usr/bin/env python3
 """Python peers of `lambdatwist bench-pnp` (issue 7), run in the bench's virtual environment.
 
-Reads a PnP trial file (cpp/include/lambdatwist/pnp_scenario.hpp: headerless little-endian
+Reads a PnP trial file (cpp/include/lambdatwist/eval/pnp_scenario.hpp: headerless little-endian
 float64, 12 + 6 n per trial: R (9), t (3), pixels (2 n), points (3 n), inlier mask (n)), runs each
 peer on every trial and writes its estimates in the core's estimate file format
 (pnp_scoring.hpp: 14 + n float64 per trial: has_pose, R (9, row-major), t (3), ms per call, inlier

@@ -2,24 +2,26 @@ find_package(Eigen3 3.3 REQUIRED NO_MODULE)
 include(GNUInstallDirs)
 
 add_library(lambdatwist
-  src/p3p.cpp
-  src/p3p_batch.cpp
-  src/quaternion.cpp
-  src/dataset.cpp
-  src/dataset_file.cpp
-  src/scoring.cpp
-  src/pnp_scenario.cpp
-  src/pnp_scoring.cpp
-  src/camera.cpp
-  src/pnp_problem.cpp
-  src/robust_lm.cpp
-  src/ransac.cpp
-  src/p4p.cpp)
+  src/p3p/p3p.cpp
+  src/p3p/p3p_batch.cpp
+  src/p3p/quaternion.cpp
+  src/eval/dataset.cpp
+  src/eval/dataset_file.cpp
+  src/eval/scoring.cpp
+  src/eval/pnp_scenario.cpp
+  src/eval/pnp_scoring.cpp
+  src/robust/camera.cpp
+  src/robust/pnp_problem.cpp
+  src/robust/robust_lm.cpp
+  src/robust/ransac.cpp
+  src/robust/p4p.cpp)
 add_library(lambdatwist::lambdatwist ALIAS lambdatwist)
 target_compile_features(lambdatwist PUBLIC cxx_std_17)
 target_include_directories(lambdatwist PUBLIC
   $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
   $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
+# The private headers are included by their path below src/ (e.g. "math/vec3.hpp").
+target_include_directories(lambdatwist PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src)
 target_link_libraries(lambdatwist PUBLIC Eigen3::Eigen)
 set_target_properties(lambdatwist PROPERTIES POSITION_INDEPENDENT_CODE ON)
 

@@ -17,5 +17,5 @@ try {
 }
 const args = process.argv.slice(2);
 const out = args.includes('--out') ? [] : ['--out', path.join(root, 'build', 'bench')];
-const r = spawnSync(process.execPath, [path.join(root, 'dist', 'cli.js'), 'bench', ...out, ...args], { stdio: 'inherit' });
+const r = spawnSync(process.execPath, [path.join(root, 'dist', 'cli', 'cli.js'), 'bench', ...out, ...args], { stdio: 'inherit' });
 process.exit(r.status ?? 1);

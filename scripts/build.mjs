@@ -11,7 +11,7 @@ export function buildJs() {
   const tsc = path.join(root, 'node_modules', 'typescript', 'bin', 'tsc');
   const r = spawnSync(process.execPath, [tsc, '-p', root], { cwd: root, stdio: 'inherit' });
   if (r.status !== 0) throw new Error('tsc failed');
-  chmodSync(path.join(root, 'dist', 'cli.js'), 0o755);
+  chmodSync(path.join(root, 'dist', 'cli', 'cli.js'), 0o755);
 }
 
 export function build() {

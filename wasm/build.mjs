@@ -21,13 +21,14 @@ export const EXPORTS = [
   'lt_estimate_absolute_pose', 'lt_estimate_absolute_pose_bearings', 'lt_refine_pose', 'lt_solve_p4p',
 ];
 
-const SOURCES = ['cpp/src/p3p.cpp', 'cpp/src/p3p_batch.cpp', 'cpp/src/quaternion.cpp', 'cpp/src/dataset.cpp', 'cpp/src/scoring.cpp',
-  'cpp/src/camera.cpp', 'cpp/src/pnp_problem.cpp', 'cpp/src/robust_lm.cpp', 'cpp/src/ransac.cpp', 'cpp/src/p4p.cpp',
-  'cpp/src/pnp_scenario.cpp', 'cpp/src/pnp_scoring.cpp', 'wasm/lambdatwist_wasm.cpp', 'wasm/lambdatwist_pnp_bench_wasm.cpp'];
+const SOURCES = ['cpp/src/p3p/p3p.cpp', 'cpp/src/p3p/p3p_batch.cpp', 'cpp/src/p3p/quaternion.cpp', 'cpp/src/eval/dataset.cpp',
+  'cpp/src/eval/scoring.cpp', 'cpp/src/robust/camera.cpp', 'cpp/src/robust/pnp_problem.cpp', 'cpp/src/robust/robust_lm.cpp',
+  'cpp/src/robust/ransac.cpp', 'cpp/src/robust/p4p.cpp', 'cpp/src/eval/pnp_scenario.cpp', 'cpp/src/eval/pnp_scoring.cpp',
+  'wasm/lambdatwist_wasm.cpp', 'wasm/lambdatwist_pnp_bench_wasm.cpp'];
 
 // The native build's floating-point semantics (wasm has no fused multiply-add in any case).
 const FLAGS = ['-O3', '-std=c++17', '-fno-exceptions', '-fno-rtti', '-ffp-contract=off', '-fno-math-errno', '-fno-trapping-math',
-  '-DEIGEN_DONT_VECTORIZE', '-DNDEBUG', '-flto', '-I', 'cpp/include', '-I', '/usr/include/eigen3'];
+  '-DEIGEN_DONT_VECTORIZE', '-DNDEBUG', '-flto', '-I', 'cpp/include', '-I', 'cpp/src', '-I', '/usr/include/eigen3'];
 
 const LINK = ['--no-entry', '-sSTANDALONE_WASM', '-sMALLOC=emmalloc', '-sALLOW_MEMORY_GROWTH=1',
   '-sINITIAL_MEMORY=2MB', '-sTOTAL_STACK=256KB', `-sEXPORTED_FUNCTIONS=${JSON.stringify(EXPORTS.map((e) => `_${e}`))}`];

@@ -1,10 +1,10 @@
-// The C ABI of the PnP bench scenario and scorer (cpp/include/lambdatwist/pnp_scenario.hpp,
+// The C ABI of the PnP bench scenario and scorer (cpp/include/lambdatwist/eval/pnp_scenario.hpp,
 // pnp_scoring.hpp): thin wrappers, so that the JS bench generates and scores with the core.
 // Layouts are those of the trial and estimate files (see the headers).
 #include <cstdint>
 
-#include "lambdatwist/pnp_scenario.hpp"
-#include "lambdatwist/pnp_scoring.hpp"
+#include "lambdatwist/eval/pnp_scenario.hpp"
+#include "lambdatwist/eval/pnp_scoring.hpp"
 #include "wasm_abi.hpp"
 
 using namespace lambdatwist;

@@ -4,16 +4,16 @@
 // with lt_alloc and reused. Layouts:
 //   problem: 18 float64 = bearings y1 y2 y3 (9), then points x1 x2 x3 (9)
 //   pose:    19 float64 = R (9, row-major), t (3), q (4, w first), camera centre (3)
-//   sample:  30 float64 = the dataset file format (see lambdatwist/dataset.hpp)
+//   sample:  30 float64 = the dataset file format (see lambdatwist/eval/dataset.hpp)
 #include <cstdint>
 #include <cstdlib>
 #include <cstring>
 #include <string>
 
-#include "lambdatwist/dataset.hpp"
+#include "lambdatwist/eval/dataset.hpp"
 #include "lambdatwist/p3p.hpp"
 #include "lambdatwist/robust_pose.hpp"
-#include "lambdatwist/scoring.hpp"
+#include "lambdatwist/eval/scoring.hpp"
 #include "wasm_abi.hpp"
 
 using namespace lambdatwist;

@@ -10,10 +10,10 @@
 #include <string>
 #include <vector>
 
-#include "lambdatwist/dataset.hpp"
+#include "lambdatwist/eval/dataset.hpp"
 #include "lambdatwist/p3p.hpp"
-#include "lambdatwist/pnp_scenario.hpp"
-#include "lambdatwist/scoring.hpp"
+#include "lambdatwist/eval/pnp_scenario.hpp"
+#include "lambdatwist/eval/scoring.hpp"
 #include "tools.hpp"
 
 using namespace lambdatwist;

@@ -2,8 +2,8 @@
 #include <cstdio>
 #include <vector>
 
-#include "lambdatwist/pnp_scenario.hpp"
-#include "lambdatwist/pnp_scoring.hpp"
+#include "lambdatwist/eval/pnp_scenario.hpp"
+#include "lambdatwist/eval/pnp_scoring.hpp"
 #include "lambdatwist/robust_pose.hpp"
 #include "tools.hpp"
 

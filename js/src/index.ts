@@ -10,5 +10,5 @@ export { LambdaTwistError } from './errors.js';
 export type { LambdaTwistErrorCode } from './errors.js';
 export { simdSupported } from './loader.js';
 export type { WasmSource } from './loader.js';
-export { DATASETS, SAMPLE_DOUBLES, SAMPLE_BYTES, samplesToBytes, bytesToSamples, samplesToProblems } from './dataset.js';
-export type { DatasetName } from './dataset.js';
+export { DATASETS, SAMPLE_DOUBLES, SAMPLE_BYTES, samplesToBytes, bytesToSamples, samplesToProblems } from './eval/dataset.js';
+export type { DatasetName } from './eval/dataset.js';

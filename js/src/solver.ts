@@ -1,5 +1,5 @@
 // The solver object: typed arrays in, typed arrays out, one crossing into wasm per call.
-import { DATASETS, datasetIndex, requireType, SAMPLE_DOUBLES, type DatasetName } from './dataset.js';
+import { DATASETS, datasetIndex, requireType, SAMPLE_DOUBLES, type DatasetName } from './eval/dataset.js';
 import { describe, LambdaTwistError } from './errors.js';
 import { RobustCalls } from './robust.js';
 import type { Camera, RansacOptions, RansacResult } from './robust-types.js';

@@ -12,9 +12,9 @@
 
 #include <Eigen/Dense>
 
-#include "lambdatwist/dataset.hpp"
+#include "lambdatwist/eval/dataset.hpp"
 #include "lambdatwist/p3p.hpp"
-#include "lambdatwist/scoring.hpp"
+#include "lambdatwist/eval/scoring.hpp"
 
 namespace fuzz {
 

@@ -21,15 +21,15 @@ command -v "$CXX" >/dev/null || { echo "$CXX not found (apt-get install -y clang
 # The library's floating-point flags (cpp/CMakeLists.txt), so that bit-identity checks hold as in the real build.
 flags=(-O1 -g -std=c++17 -fsanitize=fuzzer,address,undefined -fno-sanitize-recover=all
        -ffp-contract=off -fno-math-errno -fno-trapping-math -DEIGEN_DONT_VECTORIZE -Wno-psabi
-       -I "$root/cpp/include" -I /usr/include/eigen3)
+       -I "$root/cpp/include" -I "$root/cpp/src" -I /usr/include/eigen3)
 # Every core source, so that what the core adds (e.g. a SIMD batch path behind lt_p3p_batch)
 # is in each harness without editing this list.
 # Compiled once into objects (two at a time), then linked into each harness.
 mkdir -p "$out/obj"
-printf '%s\n' "$root"/cpp/src/*.cpp "$root/wasm/lambdatwist_wasm.cpp" |
+printf '%s\n' "$root"/cpp/src/*/*.cpp "$root/wasm/lambdatwist_wasm.cpp" |
   xargs -P 2 -I{} sh -c 'cxx=$0 obj=$1; shift; exec "$cxx" "$@" -c "{}" -o "$obj/$(basename "{}" .cpp).o"' "$CXX" "$out/obj" "${flags[@]}"
 core=()
-for f in "$root"/cpp/src/*.cpp; do core+=("$out/obj/$(basename "$f" .cpp).o"); done
+for f in "$root"/cpp/src/*/*.cpp; do core+=("$out/obj/$(basename "$f" .cpp).o"); done
 for harness in "${harnesses[@]}"; do
   src=("${core[@]}")
   case $harness in

@@ -7,7 +7,7 @@
 #include <cstring>
 #include <fstream>
 
-#include "lambdatwist/dataset.hpp"
+#include "lambdatwist/eval/dataset.hpp"
 #include "lambdatwist/p3p.hpp"
 
 using namespace lambdatwist;

@@ -10,9 +10,9 @@
 #include <set>
 #include <string>
 
-#include "lambdatwist/dataset.hpp"
+#include "lambdatwist/eval/dataset.hpp"
 #include "lambdatwist/p3p.hpp"
-#include "lambdatwist/scoring.hpp"
+#include "lambdatwist/eval/scoring.hpp"
 
 using namespace lambdatwist;
 using Eigen::Vector3d;

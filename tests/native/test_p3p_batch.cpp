@@ -7,7 +7,7 @@
 #include <limits>
 #include <vector>
 
-#include "lambdatwist/dataset.hpp"
+#include "lambdatwist/eval/dataset.hpp"
 #include "lambdatwist/p3p.hpp"
 
 using namespace lambdatwist;
@@ -115,7 +115,7 @@ TEST(BatchSolver, EmptyAndSingle) {
     EXPECT_EQ(mismatches(f), 0);
 }
 
-#include "lanes.hpp"
+#include "math/lanes.hpp"
 
 // The lanes' cube root is portable_cbrt(x, 1) bit for bit: every exponent, both ends of the
 // normal range, and the lane-by-lane fallback (subnormal, zero, infinite, negative).

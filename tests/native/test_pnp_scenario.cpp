@@ -6,8 +6,8 @@
 #include <cmath>
 #include <limits>
 
-#include "lambdatwist/pnp_scenario.hpp"
-#include "lambdatwist/pnp_scoring.hpp"
+#include "lambdatwist/eval/pnp_scenario.hpp"
+#include "lambdatwist/eval/pnp_scoring.hpp"
 
 using namespace lambdatwist;
 

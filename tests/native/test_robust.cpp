@@ -8,10 +8,10 @@
 #include <limits>
 #include <random>
 
-#include "lambdatwist/pnp_scoring.hpp"
+#include "lambdatwist/eval/pnp_scoring.hpp"
 #include "lambdatwist/robust_pose.hpp"
-#include "pnp_problem.hpp"
-#include "robust_lm.hpp"
+#include "robust/pnp_problem.hpp"
+#include "robust/robust_lm.hpp"
 #include "robust_scene.hpp"
 
 using namespace lambdatwist;

@@ -4,8 +4,8 @@
 #include <Eigen/Dense>
 #include <cmath>
 
-#include "lambdatwist/dataset.hpp"
-#include "lambdatwist/scoring.hpp"
+#include "lambdatwist/eval/dataset.hpp"
+#include "lambdatwist/eval/scoring.hpp"
 
 using namespace lambdatwist;
 

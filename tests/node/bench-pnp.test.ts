@@ -5,8 +5,8 @@ import { describe, expect, it } from 'vitest';
 import { spawnSync } from 'node:child_process';
 import { readFileSync, writeFileSync } from 'node:fs';
 import path from 'node:path';
-import { createPnpScenario, trialView, writeEstimate } from '../../dist/pnp-scenario.js';
-import { PNP_SOLVERS, pnpTargets } from '../../dist/bench-pnp.js';
+import { createPnpScenario, trialView, writeEstimate } from '../../dist/eval/pnp-scenario.js';
+import { PNP_SOLVERS, pnpTargets } from '../../dist/cli/bench-pnp.js';
 import { cli, readFloat64, runNative, tempDir } from './helpers.js';
 
 const TRIALS = 10;  // keeps npm test quick: the slowest peers take ~1 s per call at 75% outliers

@@ -4,7 +4,7 @@ import { spawnSync } from 'node:child_process';
 import { readFileSync } from 'node:fs';
 import path from 'node:path';
 import { init } from '../../dist/index.js';
-import { SOLVERS, scorePoses } from '../../dist/bench.js';
+import { SOLVERS, scorePoses } from '../../dist/cli/bench.js';
 import { cli, tempDir } from './helpers.js';
 
 describe('bench scoring (the paper\'s post-processing, then Table 1)', () => {

@@ -8,7 +8,7 @@ import { LambdaTwistError, type LambdaTwistErrorCode } from '../../dist/index.js
 
 export const root = path.resolve(path.dirname(fileURLToPath(import.meta.url)), '..', '..');
 export const nativeTool = path.join(root, 'build', 'native', 'cpp', 'lambdatwist-native');
-export const cli = path.join(root, 'dist', 'cli.js');
+export const cli = path.join(root, 'dist', 'cli', 'cli.js');
 
 export function tempDir(): string {
   return mkdtempSync(path.join(tmpdir(), 'lambdatwist-'));

@@ -6,7 +6,7 @@
 #include <string>
 #include <vector>
 
-#include "lambdatwist/dataset.hpp"
+#include "lambdatwist/eval/dataset.hpp"
 #include "lambdatwist/pose.hpp"
 
 namespace lambdatwist {

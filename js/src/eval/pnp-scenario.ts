@@ -1,8 +1,8 @@
-// The PnP bench scenario and scorer of the C++ core (cpp/include/lambdatwist/pnp_scenario.hpp,
+// The PnP bench scenario and scorer of the C++ core (cpp/include/lambdatwist/eval/pnp_scenario.hpp,
 // pnp_scoring.hpp), through their C ABI in the wasm module: trials are generated and every
 // estimator's output is scored by the same code as in lambdatwist-native.
-import { LambdaTwistError } from './errors.js';
-import { defaultModule, loadModule, ModuleMemory, simdSupported, type WasmExports } from './loader.js';
+import { LambdaTwistError } from '../errors.js';
+import { defaultModule, loadModule, ModuleMemory, simdSupported, type WasmExports } from '../loader.js';
 
 interface PnpExports extends WasmExports {
   lt_pnp_case_count(): number;

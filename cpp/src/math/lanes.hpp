@@ -9,7 +9,7 @@
 #include <cmath>
 #include <cstdint>
 
-#include "portable_math.hpp"
+#include "math/portable_math.hpp"
 
 #if defined(__wasm_simd128__)
 #include <wasm_simd128.h>

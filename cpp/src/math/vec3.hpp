@@ -6,7 +6,7 @@
 #include <Eigen/Core>
 #include <cmath>
 
-#include "lanes.hpp"
+#include "math/lanes.hpp"
 
 // The solver is one hot function; its helpers must be inlined into it for the compiler to keep
 // the values in registers.

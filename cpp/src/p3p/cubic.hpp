@@ -16,8 +16,8 @@
 
 #include <cmath>
 
-#include "portable_math.hpp"
-#include "vec3.hpp"
+#include "math/portable_math.hpp"
+#include "math/vec3.hpp"
 
 namespace lambdatwist::detail {
 

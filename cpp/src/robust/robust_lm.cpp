@@ -1,10 +1,10 @@
-#include "robust_lm.hpp"
+#include "robust/robust_lm.hpp"
 
 #include <Eigen/Core>
 #include <cmath>
 #include <cstdint>
 
-#include "portable_math.hpp"
+#include "math/portable_math.hpp"
 
 namespace lambdatwist::detail {
 

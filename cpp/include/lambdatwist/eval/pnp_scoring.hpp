@@ -16,7 +16,7 @@
 #include <string>
 #include <vector>
 
-#include "lambdatwist/pnp_scenario.hpp"
+#include "lambdatwist/eval/pnp_scenario.hpp"
 
 namespace lambdatwist {
 

@@ -8,7 +8,7 @@
 
 #include <cmath>
 
-#include "vec3.hpp"
+#include "math/vec3.hpp"
 
 namespace lambdatwist::detail {
 

@@ -1,10 +1,10 @@
-#include "lambdatwist/pnp_scenario.hpp"
+#include "lambdatwist/eval/pnp_scenario.hpp"
 
 #include <algorithm>
 #include <cmath>
 
-#include "lambdatwist/dataset.hpp"
-#include "vec3.hpp"
+#include "lambdatwist/eval/dataset.hpp"
+#include "math/vec3.hpp"
 
 namespace lambdatwist {
 

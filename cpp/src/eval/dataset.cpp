@@ -1,11 +1,11 @@
-#include "lambdatwist/dataset.hpp"
+#include "lambdatwist/eval/dataset.hpp"
 
 #include <cmath>
 #include <cstring>
 
 #include "lambdatwist/p3p.hpp"
-#include "portable_math.hpp"
-#include "vec3.hpp"
+#include "math/portable_math.hpp"
+#include "math/vec3.hpp"
 
 namespace lambdatwist {
 

@@ -3,7 +3,7 @@
 
 #include <cmath>
 
-#include "vec3.hpp"
+#include "math/vec3.hpp"
 
 namespace lambdatwist::detail {
 

@@ -4,8 +4,8 @@
 
 #include "lambdatwist/p3p.hpp"
 #include "lambdatwist/robust_pose.hpp"
-#include "pnp_problem.hpp"
-#include "robust_lm.hpp"
+#include "robust/pnp_problem.hpp"
+#include "robust/robust_lm.hpp"
 
 namespace lambdatwist {
 

@@ -7,12 +7,12 @@
 #include <cfloat>
 #include <cmath>
 
-#include "cubic.hpp"
-#include "eig3x3known0.hpp"
-#include "vec3.hpp"
-#include "lambda_refine.hpp"
-#include "p3p_common.hpp"
-#include "p3p_steps.hpp"
+#include "p3p/cubic.hpp"
+#include "p3p/eig3x3known0.hpp"
+#include "math/vec3.hpp"
+#include "p3p/lambda_refine.hpp"
+#include "p3p/p3p_common.hpp"
+#include "p3p/p3p_steps.hpp"
 
 namespace lambdatwist {
 

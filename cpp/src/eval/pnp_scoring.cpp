@@ -1,10 +1,10 @@
-#include "lambdatwist/pnp_scoring.hpp"
+#include "lambdatwist/eval/pnp_scoring.hpp"
 
 #include <cmath>
 #include <cstdio>
 #include <limits>
 
-#include "report_format.hpp"
+#include "eval/report_format.hpp"
 
 namespace lambdatwist {
 

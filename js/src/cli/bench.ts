@@ -7,11 +7,11 @@ import { createRequire } from 'node:module';
 import { availableParallelism, homedir, tmpdir } from 'node:os';
 import path from 'node:path';
 import { fileURLToPath } from 'node:url';
-import { SAMPLE_DOUBLES, samplesToBytes, samplesToProblems, type DatasetName } from './dataset.js';
-import { createBatchResult, init, POSE_DOUBLES, type LambdaTwist } from './solver.js';
+import { SAMPLE_DOUBLES, samplesToBytes, samplesToProblems, type DatasetName } from '../eval/dataset.js';
+import { createBatchResult, init, POSE_DOUBLES, type LambdaTwist } from '../solver.js';
 
 const here = path.dirname(fileURLToPath(import.meta.url));
-const packageRoot = path.resolve(here, '..');
+const packageRoot = path.resolve(here, '..', '..');
 const PROBLEM_POSES = 4 * POSE_DOUBLES;
 const WARMUP = 20_000;
 // Fig. 2b times each solve alone; a sample of this many is enough for the distribution.

@@ -2,7 +2,7 @@
 #include <algorithm>
 #include <fstream>
 
-#include "lambdatwist/dataset.hpp"
+#include "lambdatwist/eval/dataset.hpp"
 
 namespace lambdatwist {
 

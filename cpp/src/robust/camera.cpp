@@ -2,7 +2,7 @@
 #include <cmath>
 
 #include "lambdatwist/robust_pose.hpp"
-#include "pnp_problem.hpp"
+#include "robust/pnp_problem.hpp"
 
 namespace lambdatwist {
 

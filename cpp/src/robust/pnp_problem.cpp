@@ -1,7 +1,7 @@
 // Validation and preparation of correspondences for robust pose estimation.
 #include <cmath>
 
-#include "pnp_problem.hpp"
+#include "robust/pnp_problem.hpp"
 
 namespace lambdatwist::detail {
 

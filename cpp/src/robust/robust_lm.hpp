@@ -2,7 +2,7 @@
 // Jacobians (pnp_problem.hpp), IRLS weights of the chosen loss with the threshold as scale.
 #pragma once
 
-#include "pnp_problem.hpp"
+#include "robust/pnp_problem.hpp"
 
 namespace lambdatwist::detail {
 

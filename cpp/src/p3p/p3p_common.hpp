@@ -5,7 +5,7 @@
 #include <cfloat>
 #include <cmath>
 
-#include "vec3.hpp"
+#include "math/vec3.hpp"
 
 namespace lambdatwist::detail {
 

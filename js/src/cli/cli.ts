@@ -2,9 +2,9 @@
 // lambdatwist: the native tool's generate and accuracy, through the wasm module, with the same
 // flags, output and JSON keys (the report text itself comes from the same C++ scorer).
 import { closeSync, openSync, readSync, fstatSync, writeSync } from 'node:fs';
-import { DATASETS, SAMPLE_BYTES, bytesToSamples, samplesToBytes, type DatasetName } from './dataset.js';
-import { LambdaTwistError } from './errors.js';
-import { init, type LambdaTwist } from './solver.js';
+import { DATASETS, SAMPLE_BYTES, bytesToSamples, samplesToBytes, type DatasetName } from '../eval/dataset.js';
+import { LambdaTwistError } from '../errors.js';
+import { init, type LambdaTwist } from '../solver.js';
 import { SOLVERS, runBench, type SolverName } from './bench.js';
 import { ReportError, formatHtml, formatJson, formatText } from './bench-report.js';
 import { PNP_SOLVERS, runPnpBench, type PnpBenchResult, type PnpSolverName } from './bench-pnp.js';

@@ -13,11 +13,11 @@
 #include <cmath>
 #include <cstring>
 
-#include "lambda_refine.hpp"
+#include "p3p/lambda_refine.hpp"
 #include "lambdatwist/p3p.hpp"
-#include "p3p_common.hpp"
-#include "p3p_steps.hpp"
-#include "cubic.hpp"
+#include "p3p/p3p_common.hpp"
+#include "p3p/p3p_steps.hpp"
+#include "p3p/cubic.hpp"
 
 namespace lambdatwist {
 

@@ -1,4 +1,4 @@
-#include "lambdatwist/scoring.hpp"
+#include "lambdatwist/eval/scoring.hpp"
 
 #include <Eigen/LU>
 #include <algorithm>
@@ -6,7 +6,7 @@
 #include <cstdio>
 #include <limits>
 
-#include "report_format.hpp"
+#include "eval/report_format.hpp"
 
 namespace lambdatwist {
 

@@ -12,7 +12,7 @@
 
 #include <cmath>
 
-#include "vec3.hpp"
+#include "math/vec3.hpp"
 
 namespace lambdatwist::detail {
 

@@ -8,9 +8,9 @@
 #include "lambdatwist/p3p.hpp"
 #include "lambdatwist/random.hpp"
 #include "lambdatwist/robust_pose.hpp"
-#include "pnp_problem.hpp"
-#include "portable_math.hpp"
-#include "robust_lm.hpp"
+#include "robust/pnp_problem.hpp"
+#include "math/portable_math.hpp"
+#include "robust/robust_lm.hpp"
 
 namespace lambdatwist {
 

@@ -1,5 +1,5 @@
 // The dataset file format and the data generator's names.
-import { describe, LambdaTwistError } from './errors.js';
+import { describe, LambdaTwistError } from '../errors.js';
 
 /** Datasets of the core's generator (see the README for each protocol). */
 export type DatasetName = 'generic' | 'narrow' | 'near-degenerate' | 'wide-depth';
