@@ -1,9 +1,7 @@
 // Output of lambdatwist bench-pnp: the text table, the JSON object of the issue (cases[].rows[]
 // with name, trials, success, median_rot_deg, median_ms, ...) and the report.html section.
-import type { PnpBenchResult, PnpRow } from './bench-pnp.js';
+import { num, type PnpBenchResult, type PnpRow } from './bench-pnp.js';
 
-/** A number with `digits` decimals; null (no finite value) is 'inf', undefined (not measured) '-'. */
-export const num = (v: number | null | undefined, digits: number) => (v === null ? 'inf' : v === undefined ? '-' : v.toFixed(digits));
 const pct = (v: number | undefined) => (v === undefined ? '-' : `${(100 * v).toFixed(1)}%`);
 
 const COLUMNS: [string, (r: PnpRow) => string][] = [

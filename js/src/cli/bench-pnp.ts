@@ -9,11 +9,13 @@ import path from 'node:path';
 import { fileURLToPath } from 'node:url';
 import { LambdaTwistError } from '../errors.js';
 import { loadOpenCv, machineInfo, nativeTool, peerPython, readF64, type OpenCv } from './bench.js';
-import { num } from './bench-pnp-report.js';
 import { createPnpScenario, trialView, writeEstimate, type PnpCase, type PnpReport, type PnpScenario } from '../eval/pnp-scenario.js';
 import { init, type LambdaTwist } from '../solver.js';
 
 const packageRoot = path.resolve(path.dirname(fileURLToPath(import.meta.url)), '..', '..');
+
+/** A number with `digits` decimals; null (no finite value) is 'inf', undefined (not measured) '-'. */
+export const num = (v: number | null | undefined, digits: number) => (v === null ? 'inf' : v === undefined ? '-' : v.toFixed(digits));
 
 /** The issue's options for every estimator: 4 px threshold; the RANSAC loops 0.9999 / 10000. */
 export const PNP_THRESHOLD = 4;
