@@ -238,14 +238,15 @@ TEST(LambdaRefine, ConvergesToExactDepthsAndNeverIncreasesTheResidual) {
             p[k] = y[k] * lam[k];
         }
         const double a[3] = {norm2(p[0] - p[1]), norm2(p[0] - p[2]), norm2(p[1] - p[2])};
+        const double ia[3] = {1 / a[0], 1 / a[1], 1 / a[2]};
         const double b[3] = {dot(y[0], y[1]), dot(y[0], y[2]), dot(y[1], y[2])};
         Vec3 L = {{lam[0] * (1 + 1e-6 * N(rng)), lam[1] * (1 + 1e-6 * N(rng)), lam[2] * (1 + 1e-6 * N(rng))}};
-        const double before = lambda_residual(y, a, L).norm2;
+        const double before = lambda_residual(y, a, ia, L).norm2;
         LambdaResidual res;
-        refine_lambda(y, p, a, b, L, 5, res);
+        refine_lambda(y, p, a, ia, b, L, 5, res);
         EXPECT_LE(res.norm2, before);
         for (int k = 0; k < 3; ++k) EXPECT_NEAR(L[k], lam[k], 1e-10 * lam[k]);
-        EXPECT_NEAR(res.norm2, lambda_residual(y, a, L).norm2, 1e-30 + 1e-12 * res.norm2);
+        EXPECT_NEAR(res.norm2, lambda_residual(y, a, ia, L).norm2, 1e-30 + 1e-12 * res.norm2);
     }
 }
 

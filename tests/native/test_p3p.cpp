@@ -151,9 +151,15 @@ TEST(P3P, BearingLengthAndWorldScaleDoNotMatter) {
         P3PStatus status;
         ASSERT_EQ(p3p(ys, xs, poses, &status), n) << world_scale;
         EXPECT_EQ(status, P3PStatus::ok);
+        // The same poses, in any order: the problem has two equal edges (a12 = a13), and the
+        // scaled copies' rounding may break that tie the other way (the solver relabels the
+        // points so that the shortest edge is x1 x2), which reorders the solutions.
         for (int k = 0; k < n; ++k) {
-            EXPECT_LE((poses[k].R - ref[k].R).cwiseAbs().maxCoeff(), 1e-12);
-            EXPECT_LE((poses[k].t / world_scale - ref[k].t).cwiseAbs().maxCoeff(), 1e-12);
+            double best = INFINITY;
+            for (int m = 0; m < n; ++m)
+                best = std::fmin(best, std::fmax((poses[k].R - ref[m].R).cwiseAbs().maxCoeff(),
+                                                 (poses[k].t / world_scale - ref[m].t).cwiseAbs().maxCoeff()));
+            EXPECT_LE(best, 1e-12) << world_scale << " pose " << k;
         }
     }
 }

@@ -9,6 +9,7 @@
 #include <cmath>
 
 #include "math/vec3.hpp"
+#include "p3p/p3p_steps.hpp"
 
 namespace lambdatwist::detail {
 
@@ -16,19 +17,31 @@ template <class T>
 struct LambdaResidualT {
     V3<T> z[3];  // lambda_i y_i - lambda_j y_j for ij = 12, 13, 23
     T r[3];
+    // sum_ij (r_ij / a_ij)^2: each equation relative to its own a_ij. With absolute residuals a
+    // short edge beside two long ones (two near points and a far one) is judged at the long
+    // ones' rounding (eps a_long), and Newton stops, or rejects its own step, while the short
+    // edge's lambdas are still off by 1e-8 (found on the extreme-depth dataset).
     T norm2;
 };
 using LambdaResidual = LambdaResidualT<double>;
 
+// Converged: norm2 at most (3e-14)^2, i.e. 3e-14 of a_ij per equation (for equal edges the
+// 1e-14 sum_ij a_ij of absolute residuals this replaces).
+inline constexpr double kConvergedNorm2 = 9e-28;
+// A refined root is a solution of Eq. (4) only if norm2 is at most (3e-5)^2.
+inline constexpr double kSolutionNorm2 = 9e-10;
+
+// ia = (1/a12, 1/a13, 1/a23).
 template <class T>
-LAMBDATWIST_INLINE LambdaResidualT<T> lambda_residual(const V3<T> y[3], const T a[3], const V3<T>& L) {
+LAMBDATWIST_INLINE LambdaResidualT<T> lambda_residual(const V3<T> y[3], const T a[3], const T ia[3], const V3<T>& L) {
     LambdaResidualT<T> res;
     const V3<T> p0 = y[0] * L[0], p1 = y[1] * L[1], p2 = y[2] * L[2];
     res.z[0] = p0 - p1;
     res.z[1] = p0 - p2;
     res.z[2] = p1 - p2;
     for (int k = 0; k < 3; ++k) res.r[k] = norm2(res.z[k]) - a[k];
-    res.norm2 = res.r[0] * res.r[0] + res.r[1] * res.r[1] + res.r[2] * res.r[2];
+    const T w0 = res.r[0] * ia[0], w1 = res.r[1] * ia[1], w2 = res.r[2] * ia[2];
+    res.norm2 = w0 * w0 + w1 * w1 + w2 * w2;
     return res;
 }
 
@@ -121,23 +134,48 @@ LAMBDATWIST_INLINE auto newton_step(const T b[3], const V3<T>& L, const T r[3], 
 }
 
 // J from the z_ij (2 z_ij . y_i, -2 z_ij . y_j): l_i - b_ij l_j cancels for nearly parallel
-// bearings, the dot products of the difference vectors do not.
-LAMBDATWIST_INLINE bool newton_step_accurate(const Vec3 y[3], const Vec3& L, const double r[3], Vec3& delta) {
+// bearings, the dot products of the difference vectors do not. Rows r12, r13, r23.
+LAMBDATWIST_INLINE void accurate_jacobian(const Vec3 y[3], const Vec3& L, Vec3 J[3]) {
     const Vec3 p0 = y[0] * L[0], p1 = y[1] * L[1], p2 = y[2] * L[2];
     const Vec3 z12 = p0 - p1, z13 = p0 - p2, z23 = p1 - p2;
-    return solve_jacobian<double>(2 * dot(z12, y[0]), -2 * dot(z12, y[1]), 2 * dot(z13, y[0]), -2 * dot(z13, y[2]),
-                                  2 * dot(z23, y[1]), -2 * dot(z23, y[2]), r, delta, nullptr);
+    J[0] = {{2 * dot(z12, y[0]), -2 * dot(z12, y[1]), 0}};
+    J[1] = {{2 * dot(z13, y[0]), 0, -2 * dot(z13, y[2])}};
+    J[2] = {{0, 2 * dot(z23, y[1]), -2 * dot(z23, y[2])}};
+}
+LAMBDATWIST_INLINE bool newton_step_accurate(const Vec3 y[3], const Vec3& L, const double r[3], Vec3& delta,
+                                             JacobianTerms<double>* terms = nullptr) {
+    Vec3 J[3];
+    accurate_jacobian(y, L, J);
+    return solve_jacobian<double>(J[0][0], J[0][1], J[1][0], J[1][2], J[2][1], J[2][2], r, delta, terms);
+}
+
+// The unit vector most nearly orthogonal to v[0], v[1], v[2] (rows of a nearly singular 3x3):
+// the longest of their pairwise cross products, normalised.
+LAMBDATWIST_INLINE Vec3 null_direction(const Vec3 v[3]) {
+    const Vec3 c[3] = {cross(v[0], v[1]), cross(v[0], v[2]), cross(v[1], v[2])};
+    const int k = index_of_max3(norm2(c[0]), norm2(c[1]), norm2(c[2]));
+    const double n = norm2(c[k]);
+    return n > 0 ? c[k] * (1 / std::sqrt(n)) : c[k];
 }
 
 // The slow path of refine_lambda, kept out of line: it is rare, and inlined it would only
 // crowd the hot path.
+//
+// First Newton with backtracking on the double-double residual. Where that stalls, or ends at
+// a J that is nearly singular, L sits at a fold of Eq. (4): two solutions about to merge (the
+// mirror pair of a nearly collinear triangle, or of a near and a far point), J singular between
+// them, and Newton's accuracy there only sqrt(eps). Eq. (4) is quadratic, so along any
+// direction v it is exactly f(L + s v) = f(L) + s J v + s^2 Q(v), Q_ij(v) = |v_i y_i - v_j y_j|^2.
+// With v J's null direction and u its left one, u . f(L + s v) = 0 is a quadratic in s whose two
+// roots put a start beside each solution of the pair; Newton from there converges to it. Of
+// the two, L becomes the one nearer the candidate root it started from (the other member of
+// the pair comes from the plane's other root). Found where the candidate roots of
+// near-degenerate and extreme-depth data were lost or left at 1e-6.
 #if defined(__GNUC__) || defined(__clang__)
 __attribute__((noinline))
 #endif
-inline void refine_lambda_slow(const Vec3 y[3], const Vec3 x[3], const double a[3], double converged, Vec3& L,
-                               LambdaResidual& cur) {
-    Vec3 delta;
-    // Newton with backtracking on the double-double residual.
+inline void refine_lambda_slow(const Vec3 y[3], const Vec3 x[3], const double a[3], const double ia[3],
+                               double converged, Vec3& L, LambdaResidual& cur) {
     const int pairs[3][2] = {{0, 1}, {0, 2}, {1, 2}};
     DoubleDouble add[3];
     for (int k = 0; k < 3; ++k) add[k] = dd_distance2(x[pairs[k][0]], x[pairs[k][1]]);
@@ -150,53 +188,87 @@ inline void refine_lambda_slow(const Vec3 y[3], const Vec3 x[3], const double a[
         }
         return n2;
     };
-    double r[3];
-    double n2 = accurate(L, r);
-    for (int it = 0; it < 40 && n2 > 0; ++it) {
-        if (!newton_step_accurate(y, L, r, delta)) break;
-        // Full steps while they help; halved ones only while far from converged (an
-        // ill-conditioned J near a double root overshoots).
-        const int halvings = n2 > converged * converged ? 6 : 1;
-        bool improved = false;
-        for (int h = 0; h < halvings && !improved; ++h) {
-            const Vec3 next = L - delta;
-            double rn[3];
-            const double nn = accurate(next, rn);
-            if (nn < n2) {
-                L = next;
-                n2 = nn;
-                for (int k = 0; k < 3; ++k) r[k] = rn[k];
-                improved = true;
+    // Newton with backtracking from l; returns the final squared residual, r at the final l.
+    auto polish = [&](Vec3& l, double r[3]) {
+        double n2 = accurate(l, r);
+        Vec3 delta;
+        for (int it = 0; it < 40 && n2 > 0; ++it) {
+            if (!newton_step_accurate(y, l, r, delta)) break;
+            // Full steps while they help; halved ones only while far from converged (an
+            // ill-conditioned J near a double root overshoots).
+            const int halvings = n2 > converged * converged ? 6 : 1;
+            bool improved = false;
+            for (int h = 0; h < halvings && !improved; ++h) {
+                const Vec3 next = l - delta;
+                double rn[3];
+                const double nn = accurate(next, rn);
+                if (nn < n2) {
+                    l = next;
+                    n2 = nn;
+                    for (int k = 0; k < 3; ++k) r[k] = rn[k];
+                    improved = true;
+                }
+                delta = delta * 0.5;
             }
-            delta = delta * 0.5;
+            if (!improved) break;
+            const double step = std::fabs(delta[0]) + std::fabs(delta[1]) + std::fabs(delta[2]);  // halved once
+            if (step <= 1e-16 * (l[0] + l[1] + l[2])) break;  // below rounding of L itself
         }
-        if (!improved) break;
-        const double step = std::fabs(delta[0]) + std::fabs(delta[1]) + std::fabs(delta[2]);  // halved once
-        if (step <= 1e-16 * (L[0] + L[1] + L[2])) break;  // below rounding of L itself
+        return n2;
+    };
+    const Vec3 start = L;
+    double r[3];
+    const double n2 = polish(L, r);
+    Vec3 J[3];
+    accurate_jacobian(y, L, J);
+    const JacobianTerms<double> terms = {J[0][0] * J[1][2] * J[2][1], J[0][1] * J[1][0] * J[2][2]};  // pde, qcf
+    if (!(n2 > converged * converged) && well_conditioned(terms)) {
+        cur = lambda_residual(y, a, ia, L);  // the z_ij at the final L, for the rotation
+        return;
     }
-    cur = lambda_residual(y, a, L);  // the z_ij at the final L, for the rotation
+    // The fold: u . (f + s J v + s^2 Q(v)) = 0.
+    const Vec3 columns[3] = {{{J[0][0], J[1][0], J[2][0]}}, {{J[0][1], J[1][1], J[2][1]}}, {{J[0][2], J[1][2], J[2][2]}}};
+    const Vec3 v = null_direction(J), u = null_direction(columns);
+    const Vec3 yv0 = y[0] * v[0], yv1 = y[1] * v[1], yv2 = y[2] * v[2];
+    const Vec3 Q = {{norm2(yv0 - yv1), norm2(yv0 - yv2), norm2(yv1 - yv2)}};
+    const Vec3 Jv = {{dot(J[0], v), dot(J[1], v), dot(J[2], v)}};
+    const Vec3 f = {{r[0], r[1], r[2]}};
+    double s[2];
+    const int ns = real_quadratic_roots(dot(u, Q), 0.5 * dot(u, Jv), dot(u, f), s);
+    double nearest = 0;
+    bool found = false;
+    Vec3 best = L;
+    for (int m = 0; m < ns; ++m) {
+        Vec3 l = L + v * s[m];
+        double rl[3];
+        if (polish(l, rl) > converged * converged) continue;
+        const double d = norm2(l - start);
+        if (!found || d < nearest) best = l, nearest = d, found = true;
+    }
+    L = best;
+    cur = lambda_residual(y, a, ia, L);
 }
 
 // Refines L in place and leaves in `cur` the residual at the final L (its z_ij give the
-// rotation). b = (b12, b13, b23), a_sum = a12 + a13 + a23.
+// rotation). b = (b12, b13, b23), ia = (1/a12, 1/a13, 1/a23).
 //
 // The common case: full Newton steps, at most `max_steps`, each kept only if it lowers the
 // residual of the current iterate, stopping once a step is below 1e-10 relative (Newton
 // converges quadratically, so the next would be below rounding).
 // Near-degenerate data (two solutions about to merge, J nearly singular) converge slowly and
 // overshoot: if the residual is then still above rounding level, Newton goes on with
-// backtracking (halved steps, still kept only if they lower the residual), up to 40 steps, on
-// the double-double residual; so does a well-converged but ill-conditioned J (|det J| below
-// 1e-3 of its terms), where the double residual's rounding limits lambda.
-LAMBDATWIST_INLINE void refine_lambda(const Vec3 y[3], const Vec3 x[3], const double a[3], const double b[3], Vec3& L,
-                                      int max_steps, LambdaResidual& cur) {
-    cur = lambda_residual(y, a, L);
+// backtracking on the double-double residual, and from the fold of the pair if it stalls
+// (refine_lambda_slow); so does a well-converged but ill-conditioned J (|det J| below 1e-5 of
+// its terms), where the double residual's rounding limits lambda.
+LAMBDATWIST_INLINE void refine_lambda(const Vec3 y[3], const Vec3 x[3], const double a[3], const double ia[3],
+                                      const double b[3], Vec3& L, int max_steps, LambdaResidual& cur) {
+    cur = lambda_residual(y, a, ia, L);
     Vec3 delta;
     JacobianTerms<double> terms = {1, 0};  // conditioning 1 until a step is taken
     for (int it = 0; it < max_steps && cur.norm2 > 0; ++it) {
         if (!newton_step(b, L, cur.r, delta, &terms)) break;
         const Vec3 next = L - delta;
-        const LambdaResidual res = lambda_residual(y, a, next);
+        const LambdaResidual res = lambda_residual(y, a, ia, next);
         if (!(res.norm2 < cur.norm2)) break;
         L = next;
         cur = res;
@@ -204,11 +276,8 @@ LAMBDATWIST_INLINE void refine_lambda(const Vec3 y[3], const Vec3 x[3], const do
         if (step <= 1e-10 * (L[0] + L[1] + L[2])) break;
     }
     if (max_steps <= 0) return;
-    const double a_sum = a[0] + a[1] + a[2];
-    const double converged = 1e-14 * a_sum;
-    if (!(cur.norm2 > converged * converged) && well_conditioned(terms)) return;
-
-    refine_lambda_slow(y, x, a, converged, L, cur);
+    if (!(cur.norm2 > kConvergedNorm2) && well_conditioned(terms)) return;
+    refine_lambda_slow(y, x, a, ia, 1e-14 * (a[0] + a[1] + a[2]), L, cur);
 }
 
 }  // namespace lambdatwist::detail

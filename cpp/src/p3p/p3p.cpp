@@ -55,6 +55,7 @@ struct Problem {
     Vec3 x[3];
     Vec3 e[3];     // x1 - x2, x1 - x3, x2 - x3
     double a[3];   // a12, a13, a23
+    double ia[3];  // 1 / a
     double b[3];   // b12, b13, b23
     double scale;  // x_input = scale * x
     double xmax2;  // largest |x_i|^2 of the (scaled) points
@@ -64,6 +65,25 @@ struct Problem {
 void set_points(Problem& pb) {
     pb.e[0] = pb.x[0] - pb.x[1], pb.e[1] = pb.x[0] - pb.x[2], pb.e[2] = pb.x[1] - pb.x[2];
     for (int k = 0; k < 3; ++k) pb.a[k] = detail::norm2(pb.e[k]);
+}
+
+// Relabels the correspondences so that the shortest edge is x1 x2 (a12), and sets ia and b for
+// the new order. Why: the pencil D1 + gamma D2 (Eqs. 5-6) eliminates the conic of x2 x3. When
+// the point off the shortest edge is far from the other two (edges 12 and 13 long, 23 short:
+// a far landmark beside a near marker), the conics of 12 and 13 are nearly one and all three
+// degenerate members crowd in at gamma = -1, where D1 - D2 cancels: the cubic's root comes
+// with sqrt(eps)-sized errors and the planes miss the solutions (7 % of such triples came back
+// no_solution). With that point as x3, the crowd sits at mu = 1/gamma = 0 instead, where the
+// reversed cubic resolves it to rounding. Cheap, and the same cubic for every other triangle.
+void relabel(Problem& pb) {
+    const int shortest = detail::index_of_first_max3(-pb.a[0], -pb.a[1], -pb.a[2]);  // the first smallest
+    static constexpr int kOrder[3][3] = {{0, 1, 2}, {0, 2, 1}, {1, 2, 0}};  // for a12, a13, a23 shortest
+    const int* p = kOrder[shortest];
+    const Vec3 y[3] = {pb.y[0], pb.y[1], pb.y[2]}, x[3] = {pb.x[0], pb.x[1], pb.x[2]};
+    for (int i = 0; i < 3; ++i) pb.y[i] = y[p[i]], pb.x[i] = x[p[i]];
+    set_points(pb);
+    for (int k = 0; k < 3; ++k) pb.ia[k] = 1 / pb.a[k];
+    pb.b[0] = dot(pb.y[0], pb.y[1]), pb.b[1] = dot(pb.y[0], pb.y[2]), pb.b[2] = dot(pb.y[1], pb.y[2]);
 }
 
 // The checks are arranged so that the common case costs a few comparisons: a NaN or an
@@ -114,6 +134,7 @@ P3PStatus prepare(const Vector3d bearings[3], const Vector3d points[3], Problem&
     pb.amax = amax;
     if (!(detail::norm2(cross(pb.e[0], pb.e[1])) > kDegenerate * kDegenerate * pb.a[0] * pb.a[1]))
         return P3PStatus::collinear_points;
+    relabel(pb);
     return P3PStatus::ok;
 }
 
@@ -227,6 +248,20 @@ int p3p(const Vector3d bearings[3], const Vector3d points[3], CameraPose poses[4
     const double a_sum = a12 + a13 + a23;
     const double xmax2 = pb.xmax2, amax = pb.amax;
 
+    // How far A, B, C of the tau quadratics may be off, as a factor on the 1e-12 rounding bound
+    // of real_quadratic_roots (p3p_steps.hpp): for two nearly equal planes (sin^2 of their angle
+    // small) the adjugate split divides D0's errors by that sine, and a spread of edge lengths
+    // (amin/amax small) brings cancellation into the cubic's coefficients, so a near-tangent
+    // plane's pair of close solutions turns complex. Such a pair's mean is still a start
+    // beside them for Newton (which also splits the pair, lambda_refine.hpp). A double plane
+    // always gives its pair. Measured: 1e6 samples per dataset lost 30 near-degenerate poses,
+    // 0 generic; the looser bound sends a complex pair to Newton in < 1e-5 of generic problems.
+    double looseness = 0;
+    if (num_planes == 2) {
+        const double sin2 = detail::norm2(cross(normals[0], normals[1])) /
+                            (detail::norm2(normals[0]) * detail::norm2(normals[1]));
+        looseness = sin2 * (a12 / amax);  // a12 is the shortest edge (relabel)
+    }
     int count = 0;
     for (int plane = 0; plane < num_planes; ++plane) {
         const Vec3& n = normals[plane];
@@ -244,7 +279,7 @@ int p3p(const Vector3d bearings[3], const Vector3d points[3], CameraPose poses[4
         const double B = D(i, j) + alpha * D(k, j) + beta * (D(i, k) + alpha * D(k, k));
         const double C = D(i, i) + alpha * (2 * D(i, k) + alpha * D(k, k));
         double taus[2];
-        const int num_taus = detail::real_quadratic_roots(A, B, C, taus);
+        const int num_taus = detail::real_quadratic_roots(A, B, C, taus, looseness);
         for (int r = 0; r < num_taus; ++r) {
             const double tau = taus[r];
             if (!(tau > 0 && tau < DBL_MAX)) continue;
@@ -256,12 +291,12 @@ int p3p(const Vector3d bearings[3], const Vector3d points[3], CameraPose poses[4
                                  2 * (b12 * L[0] * L[1] + b13 * L[0] * L[2] + b23 * L[1] * L[2]);
             L = L * std::sqrt(a_sum / q_sum);
             detail::LambdaResidual res;
-            detail::refine_lambda(y, pb.x, pb.a, pb.b, L, options.refine_iterations, res);
+            detail::refine_lambda(y, pb.x, pb.a, pb.ia, pb.b, L, options.refine_iterations, res);
             // A root that Newton could not bring onto Eq. (4) is not a solution, nor is one with
             // a point at the camera centre (lambda ~ 0: an exact boundary solution of Eq. 4 when a
             // right angle at x_i meets perpendicular bearings; found by the fuzzer).
             const double lambda_min = 1e-10 * (L[0] + L[1] + L[2]);
-            if (!(L[0] > lambda_min && L[1] > lambda_min && L[2] > lambda_min && res.norm2 <= 1e-10 * a_sum * a_sum))
+            if (!(L[0] > lambda_min && L[1] > lambda_min && L[2] > lambda_min && res.norm2 <= detail::kSolutionNorm2))
                 continue;
 
             // F: f1 = z_p / |e_p|, f3 = (z_p x z_s) / |e_p x e_s|, each corrected to unit length

@@ -164,7 +164,8 @@ struct Candidates {
 
 // The tau quadratic of one plane for both lanes; appends each lane's valid roots.
 template <class F, class Mk>
-LAMBDATWIST_INLINE void plane_candidates(const V3<F>& n, const M3<F>& D, Mk active, const F b[3], F a_sum, Candidates cand[]) {
+LAMBDATWIST_INLINE void plane_candidates(const V3<F>& n, const M3<F>& D, Mk active, const F b[3], F a_sum, F looseness,
+                                         Candidates cand[]) {
     const F a0 = fabs(n[0]), a1 = fabs(n[1]), a2 = fabs(n[2]);
     const Choice3<Mk> k = choice_of_first_max3(a0, a1, a2);  // argmax_abs of p3p.cpp
     const Mk k0 = k.is0, k1 = k.is1, k2 = ~k0 & ~k1;
@@ -184,7 +185,7 @@ LAMBDATWIST_INLINE void plane_candidates(const V3<F>& n, const M3<F>& D, Mk acti
     // real_quadratic_roots (p3p_steps.hpp), all three cases.
     const F disc = B * B - A * C;
     const Mk negative = disc < 0, zero = disc == 0;
-    const Mk none = negative & (disc < -1e-12 * (B * B + fabs(A * C)));
+    const Mk none = negative & (disc * looseness < -1e-12 * (B * B + fabs(A * C)));
     if (!any(active & ~none)) return;  // common: this plane's roots are complex in every lane
     const F q = -(B + copysign(sqrt(disc), B));
     F roots[2] = {q / A, C / q};
@@ -216,7 +217,7 @@ template <class F>
 struct Frame {
     using Mk = typename LaneTraits<F>::Mask;
     V3<F> y[3], x[3];
-    F a[3], b[3];
+    F a[3], ia[3], b[3];
     Choice3<Mk> primary;  // the primary edge (0, 1 or 2)
     Mk secondary0;        // the secondary edge is 0 (else 1)
     F inv_len_p, inv_a_p, inv_len_n, a_sum, xmax2, amax;
@@ -227,7 +228,7 @@ struct Frame {
 // loop breaks, and keeps its value from then on.
 template <class F, class Mk>
 LAMBDATWIST_INLINE void refine_lanes(const Frame<F>& f, Mk active, V3<F>& L, LambdaResidualT<F>& cur) {
-    cur = lambda_residual(f.y, f.a, L);
+    cur = lambda_residual(f.y, f.a, f.ia, L);
     JacobianTerms<F> terms = {broadcast<F>(1.0), F{}};
     const Mk present = active;
     active &= cur.norm2 > 0;
@@ -236,7 +237,7 @@ LAMBDATWIST_INLINE void refine_lanes(const Frame<F>& f, Mk active, V3<F>& L, Lam
         JacobianTerms<F> step_terms;
         const Mk invertible = newton_step(f.b, L, cur.r, delta, &step_terms);
         const V3<F> next = L - delta;
-        const LambdaResidualT<F> res = lambda_residual(f.y, f.a, next);
+        const LambdaResidualT<F> res = lambda_residual(f.y, f.a, f.ia, next);
         const Mk accept = active & invertible & (res.norm2 < cur.norm2);
         if (all(accept)) {  // the common case: no blends
             terms = step_terms;
@@ -258,17 +259,17 @@ LAMBDATWIST_INLINE void refine_lanes(const Frame<F>& f, Mk active, V3<F>& L, Lam
     }
     // cur is the residual of the final L in every lane (computed where that L was; as the
     // scalar loop keeps it), so it is not recomputed.
-    const F converged = 1e-14 * f.a_sum;
-    const Mk slow = present & ((cur.norm2 > converged * converged) | ~well_conditioned(terms));
+    const Mk slow = present & ((cur.norm2 > kConvergedNorm2) | ~well_conditioned(terms));
     if (!any(slow)) return;
     for (int l = 0; l < LaneTraits<F>::N; ++l) {
         if (!get(slow, l)) continue;
         const Vec3 y[3] = {lane(f.y[0], l), lane(f.y[1], l), lane(f.y[2], l)};
         const Vec3 x[3] = {lane(f.x[0], l), lane(f.x[1], l), lane(f.x[2], l)};
         const double a[3] = {get(f.a[0], l), get(f.a[1], l), get(f.a[2], l)};
+        const double ia[3] = {get(f.ia[0], l), get(f.ia[1], l), get(f.ia[2], l)};
         Vec3 Ll = lane(L, l);
         LambdaResidual c;
-        refine_lambda_slow(y, x, a, get(converged, l), Ll, c);
+        refine_lambda_slow(y, x, a, ia, 1e-14 * (a[0] + a[1] + a[2]), Ll, c);
         set_lane(L, l, Ll);
         for (int k = 0; k < 3; ++k) {
             set_lane(cur.z[k], l, c.z[k]);
@@ -308,7 +309,7 @@ LAMBDATWIST_INLINE void finish_round(const Frame<F>& f, Mk active, V3<F> L, cons
     LambdaResidualT<F> res;
     refine_lanes(f, active, L, res);
     const F lambda_min = 1e-10 * (L[0] + L[1] + L[2]);
-    active &= (L[0] > lambda_min) & (L[1] > lambda_min) & (L[2] > lambda_min) & (res.norm2 <= 1e-10 * f.a_sum * f.a_sum);
+    active &= (L[0] > lambda_min) & (L[1] > lambda_min) & (L[2] > lambda_min) & (res.norm2 <= kSolutionNorm2);
     const int round = kept.rounds++;
     kept.kept[round] = Mk{};
     if (!any(active)) return;
@@ -399,7 +400,7 @@ LAMBDATWIST_INLINE void solve_lanes(const double* const y[], const double* const
         f.y[i] = b * inv_sqrt_near_one(n2);
         f.x[i] = load3<F>(x, 3 * i);
     }
-    const V3<F> e[3] = {f.x[0] - f.x[1], f.x[0] - f.x[2], f.x[1] - f.x[2]};
+    V3<F> e[3] = {f.x[0] - f.x[1], f.x[0] - f.x[2], f.x[1] - f.x[2]};
     F* a = f.a;
     for (int k = 0; k < 3; ++k) a[k] = norm2(e[k]);
     fast &= (a[0] < 1e150) & (a[1] < 1e150) & (a[2] < 1e150) & (a[0] + a[1] + a[2] > 1e-150);
@@ -414,6 +415,20 @@ LAMBDATWIST_INLINE void solve_lanes(const double* const y[], const double* const
     f.xmax2 = max2(max2(n0, n1), n2);
     fast &= amin > 1e-18 * f.xmax2;
     fast &= norm2(cross(e[0], e[1])) > kDegenerate * kDegenerate * a[0] * a[1];
+    // relabel() of p3p.cpp: the shortest edge becomes x1 x2, then e, a, 1/a and b anew.
+    {
+        const Choice3<Mk> s = choice_of_first_max3(-a[0], -a[1], -a[2]);  // orders (0 1 2), (0 2 1), (1 2 0)
+        const Mk s2 = ~s.is0 & ~s.is1;
+        for (V3<F>* v : {f.y, f.x}) {
+            const V3<F> v0 = v[0], v1 = v[1], v2 = v[2];
+            v[0] = select(s2, v1, v0);
+            v[1] = select(s.is0, v1, v2);
+            v[2] = select3(s, v2, v1, v0);
+        }
+        e[0] = f.x[0] - f.x[1], e[1] = f.x[0] - f.x[2], e[2] = f.x[1] - f.x[2];
+        for (int k = 0; k < 3; ++k) a[k] = norm2(e[k]), f.ia[k] = 1 / a[k];
+        b[0] = dot(f.y[0], f.y[1]), b[1] = dot(f.y[0], f.y[2]), b[2] = dot(f.y[1], f.y[2]);
+    }
 
     M3<F> D1, D2;
     conic_matrices(a, b, D1, D2);
@@ -469,10 +484,13 @@ LAMBDATWIST_INLINE void solve_lanes(const double* const y[], const double* const
     f.x_sum = f.x[0] + f.x[1] + f.x[2];
     f.a_sum = a[0] + a[1] + a[2];
 
+    // The looseness of p3p.cpp's tau quadratics.
+    const F sin2 = norm2(cross(normals[0], normals[1])) / (norm2(normals[0]) * norm2(normals[1]));
+    const F looseness = select(two_planes, sin2 * (a[0] / f.amax), F{});
     Candidates cand[N];
     const Mk live = fast & ~no_planes;
-    plane_candidates(normals[0], D, live, b, f.a_sum, cand);
-    plane_candidates(normals[1], D, live & two_planes, b, f.a_sum, cand);
+    plane_candidates(normals[0], D, live, b, f.a_sum, looseness, cand);
+    plane_candidates(normals[1], D, live & two_planes, b, f.a_sum, looseness, cand);
     int rounds = 0;
     for (int l = 0; l < N; ++l) {
         if (get(fast, l)) *out[l].count = 0;
