@@ -70,7 +70,7 @@ LT_EXPORT std::int32_t lt_p3p_batch_scalar(const double* bearings, const double*
 
 // Generators: a handle keeps the stream, so samples can be drawn in chunks.
 LT_EXPORT SampleGenerator* lt_generator_new(std::int32_t dataset, std::uint32_t seed_lo, std::uint32_t seed_hi) {
-    if (dataset < 0 || dataset > 3) return nullptr;
+    if (dataset < 0 || dataset >= kDatasetCount) return nullptr;
     const std::uint64_t seed = (static_cast<std::uint64_t>(seed_hi) << 32) | seed_lo;
     return new SampleGenerator(static_cast<Dataset>(dataset), seed);
 }
@@ -82,7 +82,7 @@ LT_EXPORT void lt_generator_delete(SampleGenerator* g) { delete g; }
 // A fourth correspondence per sample (6 doubles: y4, x4), from the same pose.
 LT_EXPORT void lt_fourth_points(std::int32_t dataset, std::uint32_t seed_lo, std::uint32_t seed_hi, const double* samples,
                                 std::int32_t n, double* out) {
-    if (dataset < 0 || dataset > 3) return;
+    if (dataset < 0 || dataset >= kDatasetCount) return;
     FourthPointGenerator gen(static_cast<Dataset>(dataset), (static_cast<std::uint64_t>(seed_hi) << 32) | seed_lo);
     Eigen::Vector3d y4, x4;
     for (std::int32_t i = 0; i < n; ++i) {

@@ -120,6 +120,8 @@ export interface AccuracyReport {
   samples: number;
   successes: number;
   failures: number;
+  /** Samples with no pose within 1e-6 rad and 1e-6 of the scene's extent from the camera (scale-free). */
+  scale_free_failures: number;
   solutions: number;
   mean_solutions: number;
   unique: number;

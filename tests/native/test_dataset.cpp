@@ -2,6 +2,7 @@
 #include <gtest/gtest.h>
 
 #include <Eigen/Dense>
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <cstring>
@@ -15,7 +16,8 @@ using Eigen::Vector3d;
 
 namespace {
 
-const Dataset kAll[] = {Dataset::generic, Dataset::narrow, Dataset::near_degenerate, Dataset::wide_depth};
+const Dataset kAll[] = {Dataset::generic, Dataset::narrow, Dataset::near_degenerate, Dataset::wide_depth,
+                        Dataset::extreme_depth};
 
 std::string temp_path(const char* name) { return ::testing::TempDir() + name; }
 
@@ -197,4 +199,36 @@ TEST(DatasetFile, RejectsTruncatedAndMissingFiles) {
     EXPECT_TRUE(read_dataset_file(path, &out, &error));
     EXPECT_TRUE(out.empty());
     std::remove(path.c_str());
+}
+
+// extreme-depth: in every triple two points at depth [0.05, 1] and one 1e4 to 3e4 times as deep
+// as the deeper of them, image coordinates within +-1.5, the far point at each index.
+TEST(Dataset, ExtremeDepthProtocol) {
+    SampleGenerator gen(Dataset::extreme_depth, 3);
+    int far_at[3] = {0, 0, 0};
+    double umax = 0;
+    for (int k = 0; k < 20000; ++k) {
+        const Sample s = gen.next();
+        double z[3];
+        for (int i = 0; i < 3; ++i) {
+            const Vector3d c = camera_point(s, i);
+            z[i] = c(2);
+            umax = std::max({umax, std::fabs(c(0) / c(2)), std::fabs(c(1) / c(2))});
+        }
+        const int far = static_cast<int>(std::max_element(z, z + 3) - z);
+        ++far_at[far];
+        double deeper = 0;
+        for (int i = 0; i < 3; ++i) {
+            if (i == far) continue;
+            EXPECT_GE(z[i], 0.05 * (1 - 1e-9));
+            EXPECT_LE(z[i], 1.0 * (1 + 1e-9));
+            deeper = std::max(deeper, z[i]);
+        }
+        EXPECT_GE(z[far] / deeper, 1e4 * (1 - 1e-9));
+        EXPECT_LE(z[far] / deeper, 3e4 * (1 + 1e-9));
+        if (HasFailure()) return;
+    }
+    EXPECT_LE(umax, 1.5 * (1 + 1e-9));
+    EXPECT_GT(umax, 1.45);
+    for (int i = 0; i < 3; ++i) EXPECT_GT(far_at[i], 6000) << i;
 }

@@ -67,7 +67,8 @@ TEST(P3P, EveryPoseReproducesItsInputOnEveryDataset) {
         double worst;
     };
     for (const Case& c : {Case{Dataset::generic, 0, 1e-9}, Case{Dataset::wide_depth, 0, 1e-9},
-                          Case{Dataset::narrow, 0, 1e-9}, Case{Dataset::near_degenerate, 1e-4, 1e-6}}) {
+                          Case{Dataset::narrow, 0, 1e-9}, Case{Dataset::near_degenerate, 1e-4, 1e-6},
+                          Case{Dataset::extreme_depth, 1e-3, 1e-6}}) {
         SCOPED_TRACE(to_string(c.d));
         SampleGenerator gen(c.d, 11);
         CameraPose poses[4];
@@ -110,6 +111,81 @@ TEST(P3P, RecoversTheGroundTruthOn100kGenericSamples) {
     EXPECT_EQ(r.invalid, 0u);
     EXPECT_NEAR(r.mean_solutions, 1.69, 0.03);
     EXPECT_LT(r.p99, 1e-10);
+}
+
+// Exact, valid input (the generator keeps only triples whose true pose puts every point in
+// front) always has a pose: no_solution there is a lost root. 10^5 samples of every dataset.
+TEST(P3P, NeverNoSolutionOnExactInputOfAnyDataset) {
+    for (int d = 0; d < kDatasetCount; ++d) {
+        const Dataset dataset = static_cast<Dataset>(d);
+        SCOPED_TRACE(to_string(dataset));
+        SampleGenerator gen(dataset, 1);
+        CameraPose poses[4];
+        int lost = 0, scale_free_failures = 0;
+        for (int s = 0; s < 100000; ++s) {
+            const Sample sample = gen.next();
+            P3PStatus status;
+            const int n = p3p(sample.y, sample.x, poses, &status);
+            if (n == 0 || status != P3PStatus::ok) {
+                if (++lost <= 3) ADD_FAILURE() << "sample " << s << ": " << to_string(status);
+            }
+            scale_free_failures += !score_sample(sample, poses, n).scale_free;
+        }
+        EXPECT_EQ(lost, 0);
+        // Measured 0 per 10^5 on each (extreme-depth: 3 per 10^6).
+        EXPECT_LE(scale_free_failures, 2);
+    }
+}
+
+// Triples that an earlier solver lost (no_solution, or the true pose off by 1e-4), by dataset,
+// seed 1 and index: each cause had its own fix (p3p.cpp's relabel and tau-quadratic bound,
+// lambda_refine.hpp's relative residuals, fold split and floor-relative convergence).
+TEST(P3P, RegressionTriplesFindTheirTruePose) {
+    struct Case {
+        Dataset d;
+        int index;
+    };
+    for (const Case& c : {Case{Dataset::near_degenerate, 94208}, Case{Dataset::near_degenerate, 128698},
+                          Case{Dataset::near_degenerate, 150309}, Case{Dataset::near_degenerate, 267778},
+                          Case{Dataset::narrow, 831895}, Case{Dataset::extreme_depth, 241603},
+                          Case{Dataset::extreme_depth, 287271}}) {
+        SCOPED_TRACE(std::string(to_string(c.d)) + " " + std::to_string(c.index));
+        SampleGenerator gen(c.d, 1);
+        for (int s = 0; s < c.index; ++s) gen.next();
+        const Sample sample = gen.next();
+        CameraPose poses[4];
+        P3PStatus status;
+        const int n = p3p(sample.y, sample.x, poses, &status);
+        ASSERT_GT(n, 0) << to_string(status);
+        const SampleScore score = score_sample(sample, poses, n);
+        EXPECT_TRUE(score.scale_free);
+        EXPECT_LE(score.error, kSuccessThreshold);
+        // The batch path returns the same poses (it shares the fixes).
+        double y9[9], x9[9], out[4 * kPoseDoubles];
+        for (int i = 0; i < 3; ++i)
+            for (int k = 0; k < 3; ++k) y9[3 * i + k] = sample.y[i](k), x9[3 * i + k] = sample.x[i](k);
+        std::uint8_t count;
+        p3p_batch(y9, x9, 1, out, &count);
+        EXPECT_EQ(count, n);
+    }
+}
+
+// A far point opposite the shortest edge, as x1, x2 or x3: the relabelling makes the order of
+// the correspondences irrelevant (the first-found bug: x1 far lost 7 % of such triples).
+TEST(P3P, FarPointInEveryPosition) {
+    SampleGenerator gen(Dataset::extreme_depth, 5);
+    int lost[3] = {0, 0, 0};
+    for (int s = 0; s < 20000; ++s) {
+        const Sample sample = gen.next();
+        for (int rot = 0; rot < 3; ++rot) {
+            Vector3d y[3], x[3];
+            for (int i = 0; i < 3; ++i) y[i] = sample.y[(i + rot) % 3], x[i] = sample.x[(i + rot) % 3];
+            CameraPose poses[4];
+            const int n = p3p(y, x, poses);
+            lost[rot] += !score_sample(sample, poses, n).scale_free;
+        }
+    }
+    for (int rot = 0; rot < 3; ++rot) EXPECT_LE(lost[rot], 1) << "rotation " << rot;
 }
 
 TEST(P3P, EveryMethodChoiceGivesTheSamePoses) {

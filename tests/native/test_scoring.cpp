@@ -78,14 +78,15 @@ TEST(Scoring, PointBehindTheCameraOrNaNIsInvalid) {
 TEST(Scoring, AccumulatorCountsAndPercentiles) {
     AccuracyAccumulator acc;
     for (int k = 1; k <= 1000; ++k) {
-        SampleScore sc{k <= 990 ? k * 1e-12 : 1.0, 2, 2, 0, 0};
+        SampleScore sc{k <= 990 ? k * 1e-12 : 1.0, k <= 995, 2, 2, 0, 0};
         acc.add(sc);
     }
-    acc.add(SampleScore{std::numeric_limits<double>::infinity(), 0, 0, 0, 0});  // no solution
+    acc.add(SampleScore{std::numeric_limits<double>::infinity(), false, 0, 0, 0, 0});  // no solution
     const AccuracyReport r = acc.report();
     EXPECT_EQ(r.samples, 1001u);
     EXPECT_EQ(r.successes, 990u);
     EXPECT_EQ(r.failures, 11u);
+    EXPECT_EQ(r.scale_free_failures, 6u);
     EXPECT_EQ(r.solutions, 2000u);
     EXPECT_NEAR(r.mean_solutions, 2000.0 / 1001, 1e-12);
     EXPECT_NEAR(r.p50, 501e-12, 1e-20);
@@ -93,8 +94,30 @@ TEST(Scoring, AccumulatorCountsAndPercentiles) {
     EXPECT_EQ(r.p99, 1.0);
     EXPECT_TRUE(std::isinf(r.max_error));
     const std::string json = to_json(r, "\"dataset\":\"x\",");
-    for (const char* key : {"\"dataset\":\"x\"", "\"samples\":1001", "\"successes\":990", "\"failures\":11",
+    for (const char* key : {"\"dataset\":\"x\"", "\"samples\":1001", "\"successes\":990", "\"failures\":11", "\"scale_free_failures\":6",
                             "\"mean_solutions\":", "\"unique\":2000", "\"duplicates\":0", "\"invalid\":0",
                             "\"max_error\":null"})
         EXPECT_NE(json.find(key), std::string::npos) << key << " in " << json;
+}
+
+// The scale-free criterion: 1e-6 rad of rotation and 1e-6 of the scene's extent from the camera
+// in t, whatever the scene's size; the absolute pose_error judges a 1 km scene by 1e-6 m.
+TEST(Scoring, ScaleFreeSuccessScalesWithTheScene) {
+    for (double scale : {1e-3, 1.0, 1e4}) {
+        Sample s = generate_samples(Dataset::generic, 1, 3)[0];
+        for (int i = 0; i < 3; ++i) s.x[i] *= scale;
+        s.t *= scale;
+        const Eigen::Vector3d c = -s.R.transpose() * s.t;
+        double extent = 0;
+        for (int i = 0; i < 3; ++i) extent = std::max(extent, (s.x[i] - c).norm());
+        EXPECT_TRUE(scale_free_success(s, s.R, s.t));
+        const Eigen::Vector3d dir = Eigen::Vector3d(1, 2, 2) / 3;
+        EXPECT_TRUE(scale_free_success(s, s.R, s.t + 0.9e-6 * extent * dir)) << scale;
+        EXPECT_FALSE(scale_free_success(s, s.R, s.t + 1.1e-6 * extent * dir)) << scale;
+        // A rotation of 0.9e-6 rad passes, 1.1e-6 rad does not.
+        for (double angle : {0.9e-6, 1.1e-6}) {
+            const Eigen::Matrix3d Rd = Eigen::AngleAxisd(angle, dir).toRotationMatrix() * s.R;
+            EXPECT_EQ(scale_free_success(s, Rd, s.t), angle < 1e-6) << scale << " " << angle;
+        }
+    }
 }

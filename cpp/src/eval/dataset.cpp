@@ -32,14 +32,16 @@ const char* to_string(Dataset dataset) {
         case Dataset::narrow: return "narrow";
         case Dataset::near_degenerate: return "near-degenerate";
         case Dataset::wide_depth: return "wide-depth";
+        case Dataset::extreme_depth: return "extreme-depth";
     }
     return "unknown";
 }
 
-const char* dataset_names() { return "generic, narrow, near-degenerate, wide-depth"; }
+const char* dataset_names() { return "generic, narrow, near-degenerate, wide-depth, extreme-depth"; }
 
 bool parse_dataset(const std::string& name, Dataset* dataset) {
-    for (Dataset d : {Dataset::generic, Dataset::narrow, Dataset::near_degenerate, Dataset::wide_depth}) {
+    for (int k = 0; k < kDatasetCount; ++k) {
+        const Dataset d = static_cast<Dataset>(k);
         if (name == to_string(d)) {
             *dataset = d;
             return true;
@@ -89,16 +91,30 @@ bool SampleGenerator::draw(Sample& s) {
         cv = uniform(-1, 1);
     }
     V3 x[3], y[3];
+    // extreme-depth: two points near the camera and one 1e4 to 3e4 times as deep as the deeper of
+    // them (a marker at arm's length and a landmark kilometres away in one minimal sample), in a
+    // +-56 degree field of view; the far point's index is drawn too.
+    double z_extreme[3] = {0, 0, 0};
+    if (dataset_ == Dataset::extreme_depth) {
+        const int far = static_cast<int>(detail::min2(uniform(0, 3), 2.0));
+        double deeper = 0;
+        for (int i = 0; i < 3; ++i)
+            if (i != far) deeper = detail::max2(deeper, z_extreme[i] = uniform(0.05, 1.0));
+        z_extreme[far] = deeper * uniform(1e4, 3e4);
+    }
     for (int i = 0; i < 3; ++i) {
         double u, v;
-        if (narrow) {
+        if (dataset_ == Dataset::extreme_depth) {
+            u = uniform(-1.5, 1.5);
+            v = uniform(-1.5, 1.5);
+        } else if (narrow) {
             u = cu + uniform(-0.5 * kTan2Deg, 0.5 * kTan2Deg);
             v = cv + uniform(-0.5 * kTan2Deg, 0.5 * kTan2Deg);
         } else {
             u = uniform(-1, 1);
             v = uniform(-1, 1);
         }
-        const double z = uniform(zmin, zmax);
+        const double z = dataset_ == Dataset::extreme_depth ? z_extreme[i] : uniform(zmin, zmax);
         const V3 yh = {{u, v, 1.0}};
         x[i] = detail::mul_transposed(R, yh * z - t);  // x = R^T (z (u, v, 1) - t)
         y[i] = detail::normalized(yh);
@@ -154,6 +170,10 @@ void FourthPointGenerator::next(const Sample& s, Eigen::Vector3d* y4, Eigen::Vec
         u = cu / 3 + rng_.uniform(-0.5 * kTan2Deg, 0.5 * kTan2Deg);
         v = cv / 3 + rng_.uniform(-0.5 * kTan2Deg, 0.5 * kTan2Deg);
         z = rng_.uniform(1.0, 50.0);
+    } else if (dataset_ == Dataset::extreme_depth) {  // a fourth near point (the marker's)
+        u = rng_.uniform(-1.5, 1.5);
+        v = rng_.uniform(-1.5, 1.5);
+        z = rng_.uniform(0.05, 1.0);
     } else {
         u = rng_.uniform(-1, 1);
         v = rng_.uniform(-1, 1);

@@ -23,8 +23,19 @@ bool pose_is_valid(const Sample& sample, const Eigen::Matrix3d& R, const Eigen::
     return true;
 }
 
+bool scale_free_success(const Sample& sample, const Eigen::Matrix3d& R, const Eigen::Vector3d& t) {
+    // The angle of the relative rotation from its trace is inaccurate near 0 (1 - cos); from the
+    // Frobenius distance it is not: |R - R_gen|_F = 2 sqrt(2) sin(angle / 2).
+    const double chord = (R - sample.R).norm();
+    const double angle = 2 * std::asin(std::min(1.0, chord / std::sqrt(8.0)));
+    const Eigen::Vector3d c = -sample.R.transpose() * sample.t;
+    double extent = 0;
+    for (int i = 0; i < 3; ++i) extent = std::max(extent, (sample.x[i] - c).norm());
+    return angle <= kScaleFreeThreshold && (t - sample.t).norm() <= kScaleFreeThreshold * extent;
+}
+
 SampleScore score_sample(const Sample& sample, const CameraPose* poses, int count) {
-    SampleScore score{std::numeric_limits<double>::infinity(), count, 0, 0, 0};
+    SampleScore score{std::numeric_limits<double>::infinity(), false, count, 0, 0, 0};
     const CameraPose* kept[4];
     int num_kept = 0;
     for (int k = 0; k < count; ++k) {
@@ -34,6 +45,7 @@ SampleScore score_sample(const Sample& sample, const CameraPose* poses, int coun
             continue;
         }
         score.error = std::min(score.error, pose_error(sample, p.R, p.t));
+        score.scale_free = score.scale_free || scale_free_success(sample, p.R, p.t);
         bool duplicate = false;
         for (int m = 0; m < num_kept && !duplicate; ++m)
             duplicate = (kept[m]->R - p.R).cwiseAbs().sum() <= kUniqueThreshold;
@@ -53,6 +65,7 @@ void AccuracyAccumulator::add(const SampleScore& s) {
         ++totals_.successes;
     else
         ++totals_.failures;
+    if (!s.scale_free) ++totals_.scale_free_failures;
     totals_.solutions += s.solutions;
     totals_.unique += s.unique;
     totals_.duplicates += s.duplicates;
@@ -78,10 +91,11 @@ static std::string number(double v) { return detail::json_number(v, 6); }
 std::string to_json(const AccuracyReport& r, const std::string& extra) {
     char buf[512];
     std::snprintf(buf, sizeof buf,
-                  "\"samples\":%llu,\"successes\":%llu,\"failures\":%llu,\"solutions\":%llu,"
-                  "\"mean_solutions\":%.6f,\"unique\":%llu,\"duplicates\":%llu,\"invalid\":%llu,",
+                  "\"samples\":%llu,\"successes\":%llu,\"failures\":%llu,\"scale_free_failures\":%llu,"
+                  "\"solutions\":%llu,\"mean_solutions\":%.6f,\"unique\":%llu,\"duplicates\":%llu,\"invalid\":%llu,",
                   static_cast<unsigned long long>(r.samples), static_cast<unsigned long long>(r.successes),
-                  static_cast<unsigned long long>(r.failures), static_cast<unsigned long long>(r.solutions),
+                  static_cast<unsigned long long>(r.failures), static_cast<unsigned long long>(r.scale_free_failures),
+                  static_cast<unsigned long long>(r.solutions),
                   r.mean_solutions, static_cast<unsigned long long>(r.unique),
                   static_cast<unsigned long long>(r.duplicates), static_cast<unsigned long long>(r.invalid));
     return "{" + extra + buf + "\"error_percentiles\":{\"p50\":" + number(r.p50) + ",\"p90\":" + number(r.p90) +
@@ -95,13 +109,15 @@ std::string to_text(const AccuracyReport& r) {
                   "samples         %llu\n"
                   "successes       %llu\n"
                   "failures        %llu\n"
+                  "scale-free fail %llu\n"
                   "mean solutions  %.6f\n"
                   "unique          %llu\n"
                   "duplicates      %llu\n"
                   "invalid         %llu\n"
                   "error p50 %s  p90 %s  p99 %s  p99.9 %s  max %s\n",
                   static_cast<unsigned long long>(r.samples), static_cast<unsigned long long>(r.successes),
-                  static_cast<unsigned long long>(r.failures), r.mean_solutions,
+                  static_cast<unsigned long long>(r.failures), static_cast<unsigned long long>(r.scale_free_failures),
+                  r.mean_solutions,
                   static_cast<unsigned long long>(r.unique), static_cast<unsigned long long>(r.duplicates),
                   static_cast<unsigned long long>(r.invalid), number(r.p50).c_str(), number(r.p90).c_str(),
                   number(r.p99).c_str(), number(r.p999).c_str(), number(r.max_error).c_str());

@@ -171,20 +171,30 @@ LAMBDATWIST_INLINE Vec3 null_direction(const Vec3 v[3]) {
 // the two, L becomes the one nearer the candidate root it started from (the other member of
 // the pair comes from the plane's other root). Found where the candidate roots of
 // near-degenerate and extreme-depth data were lost or left at 1e-6.
+//
+// The double-double residual r_ij is exact to ~1e-30; what limits it is L itself, a double:
+// rounding lambda_i and lambda_j moves r_ij by about 2 eps |z_ij| (lambda_i + lambda_j). So each
+// equation is measured against that floor, r_ij / (|e_ij| (lambda_i + lambda_j)), and L counts
+// as converged within 4e-15 (~20 eps) of it. (An absolute bound, 1e-14 sum_ij a_ij, passed a
+// short edge beside two long ones with r_12 at 1 % of a_12: extreme-depth data.)
+inline constexpr double kFloorConverged = 4e-15;
 #if defined(__GNUC__) || defined(__clang__)
 __attribute__((noinline))
 #endif
-inline void refine_lambda_slow(const Vec3 y[3], const Vec3 x[3], const double a[3], const double ia[3],
-                               double converged, Vec3& L, LambdaResidual& cur) {
+inline void refine_lambda_slow(const Vec3 y[3], const Vec3 x[3], const double a[3], const double ia[3], Vec3& L,
+                               LambdaResidual& cur) {
     const int pairs[3][2] = {{0, 1}, {0, 2}, {1, 2}};
     DoubleDouble add[3];
-    for (int k = 0; k < 3; ++k) add[k] = dd_distance2(x[pairs[k][0]], x[pairs[k][1]]);
+    double len[3];
+    for (int k = 0; k < 3; ++k) add[k] = dd_distance2(x[pairs[k][0]], x[pairs[k][1]]), len[k] = std::sqrt(a[k]);
+    const double converged = kFloorConverged;
     auto accurate = [&](const Vec3& l, double r[3]) {
         double n2 = 0;
         for (int k = 0; k < 3; ++k) {
             const int i = pairs[k][0], j = pairs[k][1];
             r[k] = dd_residual(y[i], y[j], l[i], l[j], add[k]);
-            n2 += r[k] * r[k];
+            const double w = r[k] / (len[k] * (l[i] + l[j]));
+            n2 += w * w;
         }
         return n2;
     };
@@ -277,7 +287,7 @@ LAMBDATWIST_INLINE void refine_lambda(const Vec3 y[3], const Vec3 x[3], const do
     }
     if (max_steps <= 0) return;
     if (!(cur.norm2 > kConvergedNorm2) && well_conditioned(terms)) return;
-    refine_lambda_slow(y, x, a, ia, 1e-14 * (a[0] + a[1] + a[2]), L, cur);
+    refine_lambda_slow(y, x, a, ia, L, cur);
 }
 
 }  // namespace lambdatwist::detail

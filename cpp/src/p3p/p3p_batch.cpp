@@ -269,7 +269,7 @@ LAMBDATWIST_INLINE void refine_lanes(const Frame<F>& f, Mk active, V3<F>& L, Lam
         const double ia[3] = {get(f.ia[0], l), get(f.ia[1], l), get(f.ia[2], l)};
         Vec3 Ll = lane(L, l);
         LambdaResidual c;
-        refine_lambda_slow(y, x, a, ia, 1e-14 * (a[0] + a[1] + a[2]), Ll, c);
+        refine_lambda_slow(y, x, a, ia, Ll, c);
         set_lane(L, l, Ll);
         for (int k = 0; k < 3; ++k) {
             set_lane(cur.z[k], l, c.z[k]);

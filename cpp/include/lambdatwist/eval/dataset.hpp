@@ -33,7 +33,9 @@ enum class Dataset {
     narrow,           // AR marker: points within a tan(2 deg) square window, depth in [1, 50]
     near_degenerate,  // generic, then x3 moved to 1e-3 |x1 - x2| off the line x1 x2
     wide_depth,       // generic with depth in [0.1, 100]
+    extreme_depth,    // two points at depth [0.05, 1], one 1e4 to 3e4 times farther; (u, v) in [-1.5, 1.5]^2
 };
+constexpr int kDatasetCount = 5;
 
 constexpr int kSampleDoubles = 30;
 constexpr std::size_t kSampleBytes = kSampleDoubles * sizeof(double);

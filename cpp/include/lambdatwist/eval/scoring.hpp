@@ -22,8 +22,15 @@ double pose_error(const Sample& sample, const Eigen::Matrix3d& R, const Eigen::V
 // non-positive depth (R x_i + t) . y_i, or any value is not finite.
 bool pose_is_valid(const Sample& sample, const Eigen::Matrix3d& R, const Eigen::Vector3d& t);
 
+// Scale-free success: some valid pose has a rotation error (the angle of R_gen^T R) of at most
+// 1e-6 rad and |t - t_gen| at most 1e-6 max_i |x_i - c| (c = -R_gen^T t_gen, the camera centre),
+// so that a scene of 1 km is not judged by the absolute 1e-6 of pose_error.
+constexpr double kScaleFreeThreshold = 1e-6;
+bool scale_free_success(const Sample& sample, const Eigen::Matrix3d& R, const Eigen::Vector3d& t);
+
 struct SampleScore {
     double error;  // min pose error over valid poses; +inf if there is none
+    bool scale_free;  // scale_free_success for some valid pose
     int solutions;
     int unique;
     int duplicates;
@@ -35,6 +42,7 @@ SampleScore score_sample(const Sample& sample, const CameraPose* poses, int coun
 
 struct AccuracyReport {
     std::uint64_t samples = 0, successes = 0, failures = 0;
+    std::uint64_t scale_free_failures = 0;  // samples with no scale-free success
     std::uint64_t solutions = 0, unique = 0, duplicates = 0, invalid = 0;
     double mean_solutions = 0;
     // Percentiles of the per-sample error (+inf when that many samples have no valid pose).
