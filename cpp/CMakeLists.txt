@@ -43,6 +43,26 @@ if(LAMBDATWIST_BUILD_TOOLS)
   target_compile_options(lambdatwist-native PRIVATE ${LAMBDATWIST_FP_FLAGS})
 endif()
 
+# lambdatwist-peers: PoseLib's P3P (Ding et al., BSD) beside lambdatwist::p3p, for measurement
+# only. Compiled from a PoseLib source tree, by default the files in ../shared/peers/poselib (set
+# POSELIB_DIR, as a CMake or environment variable, to a PoseLib checkout instead), into this
+# tool alone: never into the library, and never installed. PoseLib gets the library's flags.
+if(DEFINED ENV{POSELIB_DIR} AND NOT DEFINED POSELIB_DIR)
+  set(POSELIB_DIR "$ENV{POSELIB_DIR}")
+endif()
+set(POSELIB_DIR "${PROJECT_SOURCE_DIR}/../shared/peers/poselib" CACHE PATH "PoseLib source tree for lambdatwist-peers")
+if(LAMBDATWIST_BUILD_TOOLS AND EXISTS "${POSELIB_DIR}/PoseLib/solvers/p3p.cc")
+  add_executable(lambdatwist-peers tools/peers/lambdatwist_peers.cpp
+    "${POSELIB_DIR}/PoseLib/solvers/p3p.cc" "${POSELIB_DIR}/PoseLib/misc/univariate.cc")
+  target_include_directories(lambdatwist-peers PRIVATE "${POSELIB_DIR}")
+  target_link_libraries(lambdatwist-peers PRIVATE lambdatwist)
+  target_compile_options(lambdatwist-peers PRIVATE ${LAMBDATWIST_FP_FLAGS})
+  target_compile_definitions(lambdatwist-peers PRIVATE EIGEN_DONT_VECTORIZE)
+  message(STATUS "lambdatwist-peers: PoseLib from ${POSELIB_DIR}")
+elseif(LAMBDATWIST_BUILD_TOOLS)
+  message(STATUS "lambdatwist-peers not built: no PoseLib at POSELIB_DIR=${POSELIB_DIR}")
+endif()
+
 # Installed package: find_package(lambdatwist) then link lambdatwist::lambdatwist.
 include(CMakePackageConfigHelpers)
 install(TARGETS lambdatwist EXPORT lambdatwistTargets

@@ -43,7 +43,7 @@ const char* kUsage =
     "             the robust estimator on every case (default 500 trials, seed 1), or on case I\n"
     "             from a trial file, writing its estimates (pnp_scoring.hpp's file format)\n"
     "\n"
-    "datasets: generic, narrow, near-degenerate, wide-depth, extreme-depth (default generic)\n"
+    "datasets: generic, narrow, near-degenerate, wide-depth, extreme-depth, narrow-far (default generic)\n"
     "solver options (accuracy, bench, quaternion, solve): --cubic closed-form|newton,\n"
     "  --quaternion rotation|correspondences, --planes adjugate|eigen,\n"
     "  --refine N (max Newton steps, default 5)\n";

@@ -19,6 +19,10 @@ gtest_discover_tests(lambdatwist-tests DISCOVERY_TIMEOUT 60)
 # The native tool end to end, and the CMake package as another project would use it.
 add_test(NAME native_tool
   COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/tool_test.sh $<TARGET_FILE:lambdatwist-native>)
+# lambdatwist-peers (built where a PoseLib tree is found, cpp/CMakeLists.txt).
+if(TARGET lambdatwist-peers)
+  add_test(NAME peers_tool COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/peers_test.sh $<TARGET_FILE:lambdatwist-peers>)
+endif()
 add_test(NAME cmake_package_consumers
   COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/consumer/consumer_test.sh ${PROJECT_SOURCE_DIR}
           ${CMAKE_CURRENT_BINARY_DIR}/consumer-work)

@@ -33,11 +33,12 @@ const char* to_string(Dataset dataset) {
         case Dataset::near_degenerate: return "near-degenerate";
         case Dataset::wide_depth: return "wide-depth";
         case Dataset::extreme_depth: return "extreme-depth";
+        case Dataset::narrow_far: return "narrow-far";
     }
     return "unknown";
 }
 
-const char* dataset_names() { return "generic, narrow, near-degenerate, wide-depth, extreme-depth"; }
+const char* dataset_names() { return "generic, narrow, near-degenerate, wide-depth, extreme-depth, narrow-far"; }
 
 bool parse_dataset(const std::string& name, Dataset* dataset) {
     for (int k = 0; k < kDatasetCount; ++k) {
@@ -50,7 +51,11 @@ bool parse_dataset(const std::string& name, Dataset* dataset) {
     return false;
 }
 
-SampleGenerator::SampleGenerator(Dataset dataset, std::uint64_t seed) : dataset_(dataset), rng_(seed) {}
+SampleGenerator::SampleGenerator(Dataset dataset, std::uint64_t seed)
+    : dataset_(dataset), family_draw_(dataset == Dataset::narrow_far), family_(kNarrowFar), rng_(seed) {}
+
+SampleGenerator::SampleGenerator(const SceneFamily& family, std::uint64_t seed)
+    : dataset_(Dataset::generic), family_draw_(true), family_(family), rng_(seed) {}
 
 double SampleGenerator::uniform(double lo, double hi) { return rng_.uniform(lo, hi); }
 
@@ -72,6 +77,7 @@ double SampleGenerator::normal() {  // Marsaglia's polar method
 }
 
 bool SampleGenerator::draw(Sample& s) {
+    if (family_draw_) return draw_family(s);
     // Uniform rotation: a normalised isotropic 4D Gaussian (Muller), as in Sect. 4.1.
     double q[4];
     for (double& c : q) c = normal();
@@ -149,6 +155,53 @@ bool SampleGenerator::draw(Sample& s) {
     return check_p3p_input(s.y, s.x) == P3PStatus::ok;
 }
 
+bool SampleGenerator::draw_family(Sample& s) {
+    const SceneFamily& f = family_;
+    double q[4];
+    for (double& c : q) c = normal();
+    const double qn2 = q[0] * q[0] + q[1] * q[1] + q[2] * q[2] + q[3] * q[3];
+    if (!(qn2 > 1e-20)) return false;
+    const double inv = 1.0 / std::sqrt(qn2);
+    const Mat3 R = rotation_of_unit_quaternion(q[0] * inv, q[1] * inv, q[2] * inv, q[3] * inv);
+    V3 t;
+    for (double& c : t.v) c = normal();
+    const double half = f.window * f.fov, reach = f.fov - half;
+    const double cu = uniform(-reach, reach), cv = uniform(-reach, reach);
+    const int far = f.far_ratio > 1 ? static_cast<int>(detail::min2(uniform(0, 3), 2.0)) : -1;
+    V3 x[3], y[3];
+    for (int i = 0; i < 3; ++i) {
+        const double u = cu + uniform(-half, half), v = cv + uniform(-half, half);
+        double z = uniform(f.z_near, f.z_near * f.depth_ratio);
+        if (i == far) z *= f.far_ratio;
+        const V3 yh = {{u, v, 1.0}};
+        x[i] = detail::mul_transposed(R, yh * z - t);
+        y[i] = detail::normalized(yh);
+    }
+    if (f.line_offset < 1) {  // as near-degenerate, at line_offset
+        const V3 d = x[1] - x[0];
+        const double len = std::sqrt(detail::norm2(d));
+        const V3 dir = d * (1.0 / len);
+        const double alpha = uniform(-0.5, 1.5);
+        V3 g;
+        for (double& c : g.v) c = normal();
+        const V3 perp = g - dir * detail::dot(g, dir);
+        const double pn2 = detail::norm2(perp);
+        if (!(pn2 > 1e-20)) return false;
+        x[2] = (x[0] + d * alpha) + perp * (f.line_offset * len / std::sqrt(pn2));
+        const V3 cam = R * x[2] + t;
+        if (!(cam.v[2] > 0)) return false;
+        y[2] = detail::normalized(cam);
+    }
+    for (int i = 0; i < 3; ++i) {
+        s.x[i] = detail::to_eigen(x[i]);
+        s.y[i] = detail::to_eigen(y[i]);
+    }
+    for (int r = 0; r < 3; ++r)
+        for (int c = 0; c < 3; ++c) s.R(r, c) = R(r, c);
+    s.t = detail::to_eigen(t);
+    return check_p3p_input(s.y, s.x) == P3PStatus::ok;
+}
+
 Sample SampleGenerator::next() {
     Sample s;
     while (!draw(s)) {
@@ -170,6 +223,16 @@ void FourthPointGenerator::next(const Sample& s, Eigen::Vector3d* y4, Eigen::Vec
         u = cu / 3 + rng_.uniform(-0.5 * kTan2Deg, 0.5 * kTan2Deg);
         v = cv / 3 + rng_.uniform(-0.5 * kTan2Deg, 0.5 * kTan2Deg);
         z = rng_.uniform(1.0, 50.0);
+    } else if (dataset_ == Dataset::narrow_far) {  // a fourth point of the near window
+        double cu = 0, cv = 0;
+        for (int i = 0; i < 3; ++i) {
+            cu += s.y[i](0) / s.y[i](2);
+            cv += s.y[i](1) / s.y[i](2);
+        }
+        const double half = kNarrowFar.window * kNarrowFar.fov;
+        u = cu / 3 + rng_.uniform(-half, half);
+        v = cv / 3 + rng_.uniform(-half, half);
+        z = rng_.uniform(kNarrowFar.z_near, kNarrowFar.z_near * kNarrowFar.depth_ratio);
     } else if (dataset_ == Dataset::extreme_depth) {  // a fourth near point (the marker's)
         u = rng_.uniform(-1.5, 1.5);
         v = rng_.uniform(-1.5, 1.5);

@@ -202,7 +202,27 @@ int p3p(const Vector3d bearings[3], const Vector3d points[3], CameraPose poses[4
     for (int r = 0; r < 3; ++r)
         for (int c = 0; c < 3; ++c) D0(r, c) = w1 * D1(r, c) + w2 * D2(r, c);
     const Mat3* const D1_or_D2[2] = {&D2, &D1};
-    const Mat3& D = *D1_or_D2[quadratic_on_d1];
+    Mat3 D = *D1_or_D2[quadratic_on_d1];
+    // Balanced unknowns where the depths differ by orders of magnitude (a far point beside near
+    // ones: lambda_far / lambda_near up to 1e4 and more): with Lambda = S mu, S = diag(s_i),
+    // the planes and the tau quadratic are solved in mu, on S D0 S and S D S (the cubic is the
+    // same, det(S D0 S) = det(S)^2 det D0). Unbalanced, a plane's coefficient of lambda_far is
+    // 1e-4 of the others and carries that much less precision: the close pair of solutions on it
+    // turned complex (narrow-far: 1.5e-4 of samples no_solution). s_i = sqrt(min_j a_ij), the
+    // shortest edge at x_i, estimates lambda_i's scale; used only when the s_i^2 spread past 1e4
+    // (never in generic data), s = 1 otherwise.
+    const double balance[3] = {detail::min2(a12, a13), detail::min2(a12, a23), detail::min2(a13, a23)};
+    const double bmax = detail::max2(detail::max2(balance[0], balance[1]), balance[2]);
+    double s[3] = {1, 1, 1};
+    if (bmax > 1e4 * detail::min2(detail::min2(balance[0], balance[1]), balance[2])) {
+        for (int k = 0; k < 3; ++k) s[k] = std::sqrt(balance[k] / bmax);
+        for (int r = 0; r < 3; ++r)
+            for (int c = 0; c < 3; ++c) {
+                const double src = s[r] * s[c];
+                D0(r, c) = D0(r, c) * src;
+                D(r, c) = D(r, c) * src;
+            }
+    }
 
     // Sect. 3.5-3.6: Lambda^T D0 Lambda = 0 is a pair of planes n . Lambda = 0. The paper finds
     // them from the eigen-decomposition D0 = sigma_b v_b v_b^T + sigma_s v_s v_s^T (signs
@@ -284,8 +304,9 @@ int p3p(const Vector3d bearings[3], const Vector3d points[3], CameraPose poses[4
             const double tau = taus[r];
             if (!(tau > 0 && tau < DBL_MAX)) continue;
             Vec3 L;
-            L[i] = 1, L[j] = tau, L[k] = alpha + beta * tau;
+            L[i] = 1, L[j] = tau, L[k] = alpha + beta * tau;  // mu
             if (!(L[k] > 0)) continue;
+            L[0] = L[0] * s[0], L[1] = L[1] * s[1], L[2] = L[2] * s[2];  // Lambda = S mu
             // Scale from Eq. (4), all three at once: sum_ij |l_i y_i - l_j y_j|^2 = sum_ij a_ij.
             const double q_sum = 2 * (L[0] * L[0] + L[1] * L[1] + L[2] * L[2]) -
                                  2 * (b12 * L[0] * L[1] + b13 * L[0] * L[2] + b23 * L[1] * L[2]);

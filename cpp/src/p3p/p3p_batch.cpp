@@ -165,7 +165,7 @@ struct Candidates {
 // The tau quadratic of one plane for both lanes; appends each lane's valid roots.
 template <class F, class Mk>
 LAMBDATWIST_INLINE void plane_candidates(const V3<F>& n, const M3<F>& D, Mk active, const F b[3], F a_sum, F looseness,
-                                         Candidates cand[]) {
+                                         const F s[3], Candidates cand[]) {
     const F a0 = fabs(n[0]), a1 = fabs(n[1]), a2 = fabs(n[2]);
     const Choice3<Mk> k = choice_of_first_max3(a0, a1, a2);  // argmax_abs of p3p.cpp
     const Mk k0 = k.is0, k1 = k.is1, k2 = ~k0 & ~k1;
@@ -201,7 +201,8 @@ LAMBDATWIST_INLINE void plane_candidates(const V3<F>& n, const M3<F>& D, Mk acti
         const Mk ok = has[r] & (tau > 0) & (tau < DBL_MAX) & (Lk > 0);
         if (!any(ok)) continue;
         const F one = broadcast<F>(1.0);
-        V3<F> L = {{select(k0, Lk, one), select(k0, one, select(k1, Lk, tau)), select(k2, Lk, tau)}};
+        V3<F> L = {{select(k0, Lk, one), select(k0, one, select(k1, Lk, tau)), select(k2, Lk, tau)}};  // mu
+        L = {{L[0] * s[0], L[1] * s[1], L[2] * s[2]}};  // Lambda = S mu
         const F q_sum = 2 * (L[0] * L[0] + L[1] * L[1] + L[2] * L[2]) -
                          2 * (b[0] * L[0] * L[1] + b[1] * L[0] * L[2] + b[2] * L[1] * L[2]);
         L = L * sqrt(a_sum / q_sum);
@@ -457,11 +458,19 @@ LAMBDATWIST_INLINE void solve_lanes(const double* const y[], const double* const
     const F one = broadcast<F>(1.0);  // NOLINT
     const F w1 = select(forward, one, root), w2 = select(forward, root, one);
     const Mk quadratic_on_d1 = select(forward, Mk(fabs(w2) > 1), Mk(fabs(w1) <= 1));
+    // The balance of p3p.cpp (s = 1 where the lane's spread is below 1e4: x * 1 is exact, so the
+    // same values as the scalar solver's skipped scaling).
+    const F bal[3] = {min2(a[0], a[1]), min2(a[0], a[2]), min2(a[1], a[2])};
+    const F bmax = max2(max2(bal[0], bal[1]), bal[2]);
+    const Mk balanced = bmax > 1e4 * min2(min2(bal[0], bal[1]), bal[2]);
+    F s[3];
+    for (int k = 0; k < 3; ++k) s[k] = select(balanced, sqrt(bal[k] / bmax), broadcast<F>(1.0));
     M3<F> D0, D;
     for (int r = 0; r < 3; ++r)
         for (int col = 0; col < 3; ++col) {
-            D0(r, col) = w1 * D1(r, col) + w2 * D2(r, col);
-            D(r, col) = select(quadratic_on_d1, D1(r, col), D2(r, col));
+            const F src = s[r] * s[col];
+            D0(r, col) = (w1 * D1(r, col) + w2 * D2(r, col)) * src;
+            D(r, col) = select(quadratic_on_d1, D1(r, col), D2(r, col)) * src;
         }
     V3<F> normals[2];
     Mk two_planes, no_planes;
@@ -489,8 +498,8 @@ LAMBDATWIST_INLINE void solve_lanes(const double* const y[], const double* const
     const F looseness = select(two_planes, sin2 * (a[0] / f.amax), F{});
     Candidates cand[N];
     const Mk live = fast & ~no_planes;
-    plane_candidates(normals[0], D, live, b, f.a_sum, looseness, cand);
-    plane_candidates(normals[1], D, live & two_planes, b, f.a_sum, looseness, cand);
+    plane_candidates(normals[0], D, live, b, f.a_sum, looseness, s, cand);
+    plane_candidates(normals[1], D, live & two_planes, b, f.a_sum, looseness, s, cand);
     int rounds = 0;
     for (int l = 0; l < N; ++l) {
         if (get(fast, l)) *out[l].count = 0;

@@ -2,8 +2,8 @@
 import { describe, LambdaTwistError } from '../errors.js';
 
 /** Datasets of the core's generator (see the README for each protocol). */
-export type DatasetName = 'generic' | 'narrow' | 'near-degenerate' | 'wide-depth' | 'extreme-depth';
-export const DATASETS: readonly DatasetName[] = ['generic', 'narrow', 'near-degenerate', 'wide-depth', 'extreme-depth'];
+export type DatasetName = 'generic' | 'narrow' | 'near-degenerate' | 'wide-depth' | 'extreme-depth' | 'narrow-far';
+export const DATASETS: readonly DatasetName[] = ['generic', 'narrow', 'near-degenerate', 'wide-depth', 'extreme-depth', 'narrow-far'];
 
 /** float64 values per sample: y1 y2 y3, x1 x2 x3, R (row-major), t. */
 export const SAMPLE_DOUBLES = 30;

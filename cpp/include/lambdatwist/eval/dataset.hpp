@@ -34,8 +34,9 @@ enum class Dataset {
     near_degenerate,  // generic, then x3 moved to 1e-3 |x1 - x2| off the line x1 x2
     wide_depth,       // generic with depth in [0.1, 100]
     extreme_depth,    // two points at depth [0.05, 1], one 1e4 to 3e4 times farther; (u, v) in [-1.5, 1.5]^2
+    narrow_far,       // found by search (kNarrowFar below): a +-5 deg view, one point 1e4 times deeper
 };
-constexpr int kDatasetCount = 5;
+constexpr int kDatasetCount = 6;
 
 constexpr int kSampleDoubles = 30;
 constexpr std::size_t kSampleBytes = kSampleDoubles * sizeof(double);
@@ -45,9 +46,34 @@ bool parse_dataset(const std::string& name, Dataset* dataset);  // "generic", "n
 // Comma-separated list of the names parse_dataset accepts.
 const char* dataset_names();
 
+// A family of scenes with six knobs, spanning the datasets above and the space between them:
+// the configuration search of lambdatwist-peers (cpp/tools/peers) draws families and keeps
+// the one where lambdatwist does worst against PoseLib's Ding et al.; SEARCHED_FAMILY below is
+// that family, the `searched` dataset. Image points (u, v) lie in a square window of half-side
+// `window` fov centred anywhere in [-fov, fov]^2; depths are uniform in [z_near, z_near *
+// depth_ratio]; one point (index drawn) is then moved far_ratio times deeper; if line_offset
+// < 1, x3 is moved to line_offset |x2 - x1| off the line x1 x2 (as near-degenerate).
+struct SceneFamily {
+    double fov = 1;          // half-width of the image, tan of the half angle
+    double window = 1;       // (0, 1]: the points' window, relative to fov
+    double z_near = 0.1;     // > 0
+    double depth_ratio = 100;  // >= 1
+    double far_ratio = 1;    // >= 1: one point this much deeper
+    double line_offset = 1;  // (0, 1]: below 1, x3 this close to the line x1 x2
+};
+
+// narrow-far: the family where lambdatwist did worst against PoseLib's Ding et al. in
+// `lambdatwist-peers search --seed 1 --candidates 150 --samples 20000` (300 families of 2e4
+// samples: fov 0.086, window 0.198, z_near 0.505, depth_ratio 32.2, far_ratio 1e4, line_offset
+// 0.99), rounded: a telephoto view (+-4.9 deg, the points within +-1 deg of each other), depths
+// 0.5 to 16, one point 1e4 times deeper. Neither solver fails there; their p99 errors are about
+// equal, the smallest margin the search found (elsewhere lambdatwist's errors are smaller).
+inline constexpr SceneFamily kNarrowFar = {0.086, 0.2, 0.5, 32, 1e4, 1};
+
 class SampleGenerator {
 public:
     SampleGenerator(Dataset dataset, std::uint64_t seed);
+    SampleGenerator(const SceneFamily& family, std::uint64_t seed);
     Sample next();
     double uniform(double lo, double hi);  // [lo, hi)
     // Standard Gaussian from the same stream (also drawn by the PnP bench scenario).
@@ -55,8 +81,11 @@ public:
 
 private:
     bool draw(Sample& s);  // one attempt; false if rejected
+    bool draw_family(Sample& s);
 
     Dataset dataset_;
+    bool family_draw_ = false;
+    SceneFamily family_;
     Xoshiro256 rng_;
     bool has_spare_ = false;
     double spare_ = 0;
