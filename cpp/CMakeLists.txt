@@ -54,7 +54,7 @@ set(POSELIB_DIR "${PROJECT_SOURCE_DIR}/../shared/peers/poselib" CACHE PATH "Pose
 if(LAMBDATWIST_BUILD_TOOLS AND EXISTS "${POSELIB_DIR}/PoseLib/solvers/p3p.cc")
   add_executable(lambdatwist-peers tools/peers/lambdatwist_peers.cpp
     "${POSELIB_DIR}/PoseLib/solvers/p3p.cc" "${POSELIB_DIR}/PoseLib/misc/univariate.cc")
-  target_include_directories(lambdatwist-peers PRIVATE "${POSELIB_DIR}")
+  target_include_directories(lambdatwist-peers PRIVATE "${POSELIB_DIR}" "${CMAKE_CURRENT_SOURCE_DIR}/tools")
   target_link_libraries(lambdatwist-peers PRIVATE lambdatwist)
   target_compile_options(lambdatwist-peers PRIVATE ${LAMBDATWIST_FP_FLAGS})
   target_compile_definitions(lambdatwist-peers PRIVATE EIGEN_DONT_VECTORIZE)

@@ -333,7 +333,7 @@ describe('batches with random and malformed arguments', () => {
 // --- generator, fourth points, accuracy, dataset bytes
 
 const datasetArg = fc.oneof(
-  fc.constantFrom('generic', 'narrow', 'near-degenerate', 'wide-depth', 'extreme-depth').map((d) => ({ d: d as unknown, ok: true })),
+  fc.constantFrom('generic', 'narrow', 'near-degenerate', 'wide-depth', 'extreme-depth', 'narrow-far').map((d) => ({ d: d as unknown, ok: true })),
   fc.constantFrom('Generic', '', 'narrow ', null, undefined, 0, 1, {}, Symbol('d'), ['generic']).map((d) => ({ d, ok: false })),
 );
 const seedArg = fc.oneof(

@@ -44,7 +44,7 @@ describe('lambdatwist bench', () => {
       { encoding: 'utf8', maxBuffer: 1 << 26 });
     expect(r.status, r.stderr).toBe(0);
     const result = JSON.parse(r.stdout);
-    expect(result.rows.length).toBe(5 * SOLVERS.length);  // five datasets
+    expect(result.rows.length).toBe(6 * SOLVERS.length);  // six datasets
     for (const row of result.rows) {
       for (const key of ['name', 'samples', 'mean_ns', 'successes', 'failures', 'unique', 'duplicates', 'invalid']) {
         expect(row, `${row.name}: ${row.note}`).toHaveProperty(key);
@@ -55,7 +55,7 @@ describe('lambdatwist bench', () => {
       expect(row.successes + row.failures).toBe(row.samples);
     }
     // lambdatwist rows agree with each other exactly (one core, one scorer).
-    for (const ds of ['generic', 'narrow', 'near-degenerate', 'wide-depth', 'extreme-depth']) {
+    for (const ds of ['generic', 'narrow', 'near-degenerate', 'wide-depth', 'extreme-depth', 'narrow-far']) {
       const lt = result.rows.filter((x: { dataset: string; solver: string }) => x.dataset === ds && x.solver.startsWith('lt-'));
       expect(new Set(lt.map((x: { failures: number; unique: number }) => `${x.failures}/${x.unique}`)).size).toBe(1);
     }

@@ -7,7 +7,7 @@ import { bytesToSamples, init, samplesToBytes } from '../../dist/index.js';
 import { cli, runCli, runNative, tempDir } from './helpers.js';
 
 describe('dataset files', () => {
-  it.each(['generic', 'narrow', 'near-degenerate', 'wide-depth', 'extreme-depth'])('%s: CLI and native generate identical bytes', (dataset) => {
+  it.each(['generic', 'narrow', 'near-degenerate', 'wide-depth', 'extreme-depth', 'narrow-far'])('%s: CLI and native generate identical bytes', (dataset) => {
     const dir = tempDir();
     runCli(['generate', '--dataset', dataset, '--samples', '20000', '--seed', '11', '--output', path.join(dir, 'w.bin')]);
     runNative(['generate', '--dataset', dataset, '--samples', '20000', '--seed', '11', '--output', path.join(dir, 'n.bin')]);

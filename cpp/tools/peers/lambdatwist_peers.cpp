@@ -7,6 +7,9 @@
 //   accuracy --dataset D --samples N --seed S              both solvers through the core's scorer
 //   search   --seed S --candidates C --samples M            seeded random search over SceneFamily
 //            (eval/dataset.hpp) for where lambdatwist does worst against PoseLib
+//   solve    --input FILE --output FILE                     PoseLib's poses, in lambdatwist-native
+//            solve's layout (per sample the count, then 4 poses of 19 float64; q and centre 0)
+// bench and accuracy also take --input FILE (a dataset file) instead of --dataset.
 // Options: --json. Every sample goes through the same scorer (lambdatwist/eval/scoring.hpp).
 #include <PoseLib/solvers/p3p.h>
 
@@ -24,6 +27,7 @@
 #include "lambdatwist/eval/scoring.hpp"
 #include "lambdatwist/p3p.hpp"
 #include "lambdatwist/random.hpp"
+#include "tools.hpp"
 
 using namespace lambdatwist;
 
@@ -33,7 +37,9 @@ const char* kUsage =
     "usage: lambdatwist-peers <command> [options]\n"
     "  bench    [--dataset D] [--samples N] [--seed S] [--passes K] [--json]\n"
     "  accuracy [--dataset D] [--samples N] [--seed S] [--json]\n"
-    "  search   [--seed S] [--candidates C] [--samples M] [--json]\n";
+    "  search   [--seed S] [--candidates C] [--samples M] [--json]\n"
+    "  solve    --input FILE --output FILE\n"
+    "  (bench and accuracy: --input FILE instead of --dataset)\n";
 
 int fail(const std::string& message) {
     std::fprintf(stderr, "lambdatwist-peers: %s\n", message.c_str());
@@ -156,11 +162,27 @@ double time_pass(const std::vector<Problem>& problems, Solve solve) {
     return std::chrono::duration<double, std::nano>(t1 - t0).count() / static_cast<double>(problems.size());
 }
 
+// The samples: a dataset file (--input) or the generator.
+bool load_samples(Args& a, Dataset d, unsigned long long n, unsigned long long seed, std::vector<Sample>* samples) {
+    if (!a.values.count("input")) {
+        *samples = generate_samples(d, n, seed);
+        return true;
+    }
+    std::string error;
+    if (!read_dataset_file(a.values["input"], samples, &error)) {
+        a.ok = false, a.error = error;
+        return false;
+    }
+    if (samples->empty()) a.ok = false, a.error = "no samples in " + a.values["input"];
+    return a.ok;
+}
+
 int bench(Args& a, Dataset d) {
     const auto n = a.number("samples", 1000000), seed = a.number("seed", 1), passes = a.number("passes", 7);
     if (!a.ok) return fail(a.error);
     if (n == 0 || passes == 0) return fail("--samples and --passes must be positive");
-    const std::vector<Sample> samples = generate_samples(d, n, seed);
+    std::vector<Sample> samples;
+    if (!load_samples(a, d, n, seed, &samples)) return fail(a.error);
     const std::vector<Problem> problems = problems_of(samples);
     std::vector<poselib::CameraPose> out;
     std::vector<double> lt, pl;
@@ -169,12 +191,16 @@ int bench(Args& a, Dataset d) {
         pl.push_back(time_pass(problems, [&](const Problem& p, CameraPose* poses) { return solve_poselib(p, out, poses); }));
     }
     const double mlt = median(lt), mpl = median(pl);
+    double mean_pl = 0;
+    for (double v : pl) mean_pl += v / static_cast<double>(pl.size());
     if (a.json) {
-        std::printf("{\"dataset\":\"%s\",\"samples\":%llu,\"seed\":%llu,\"passes\":%llu,"
-                    "\"lambdatwist_median_ns\":%.2f,\"poselib_median_ns\":%.2f,\"ratio\":%.4f}\n",
-                    to_string(d), n, seed, passes, mlt, mpl, mlt / mpl);
+        std::printf("{\"dataset\":\"%s\",\"samples\":%zu,\"seed\":%llu,\"passes\":%llu,"
+                    "\"lambdatwist_median_ns\":%.2f,\"poselib_median_ns\":%.2f,\"poselib_mean_ns\":%.2f,"
+                    "\"poselib_min_ns\":%.2f,\"poselib_max_ns\":%.2f,\"ratio\":%.4f}\n",
+                    a.values.count("input") ? "input" : to_string(d), samples.size(), seed, passes, mlt, mpl, mean_pl,
+                    *std::min_element(pl.begin(), pl.end()), *std::max_element(pl.begin(), pl.end()), mlt / mpl);
     } else {
-        std::printf("%s, %llu samples, %llu interleaved passes\n", to_string(d), n, passes);
+        std::printf("%s, %zu samples, %llu interleaved passes\n", to_string(d), samples.size(), passes);
         std::printf("lambdatwist p3p()      median %8.1f ns/solve\n", mlt);
         std::printf("PoseLib p3p (Ding)     median %8.1f ns/solve\n", mpl);
         std::printf("ratio lambdatwist / PoseLib  %.3f\n", mlt / mpl);
@@ -185,11 +211,36 @@ int bench(Args& a, Dataset d) {
 int accuracy(Args& a, Dataset d) {
     const auto n = a.number("samples", 100000), seed = a.number("seed", 1);
     if (!a.ok) return fail(a.error);
-    const std::vector<Sample> samples = generate_samples(d, n, seed);
+    std::vector<Sample> samples;
+    if (!load_samples(a, d, n, seed, &samples)) return fail(a.error);
     const std::vector<Problem> problems = problems_of(samples);
     const Scored lt = score_lambdatwist(samples, problems), pl = score_poselib(samples, problems);
-    std::printf("{\"dataset\":\"%s\",\"samples\":%llu,\"seed\":%llu,\"lambdatwist\":%s,\"poselib\":%s}\n", to_string(d),
-                n, seed, scored_json(lt).c_str(), scored_json(pl).c_str());
+    std::printf("{\"dataset\":\"%s\",\"samples\":%zu,\"seed\":%llu,\"lambdatwist\":%s,\"poselib\":%s}\n",
+                a.values.count("input") ? "input" : to_string(d), samples.size(), seed, scored_json(lt).c_str(),
+                scored_json(pl).c_str());
+    return 0;
+}
+
+int solve(Args& a) {
+    if (!a.values.count("input") || !a.values.count("output")) return fail("solve needs --input FILE --output FILE");
+    std::vector<Sample> samples;
+    if (!load_samples(a, Dataset::generic, 0, 0, &samples)) return fail(a.error);
+    const std::vector<Problem> problems = problems_of(samples);
+    std::vector<double> out(samples.size() * (1 + 4 * kPoseDoubles), 0.0);
+    std::vector<poselib::CameraPose> result;
+    CameraPose poses[4];
+    for (std::size_t i = 0; i < problems.size(); ++i) {
+        const int n = solve_poselib(problems[i], result, poses);
+        double* o = &out[i * (1 + 4 * kPoseDoubles)];
+        o[0] = n;
+        for (int k = 0; k < n; ++k) {  // R row-major and t; q and the centre stay 0
+            for (int r = 0; r < 3; ++r)
+                for (int c = 0; c < 3; ++c) o[1 + k * kPoseDoubles + 3 * r + c] = poses[k].R(r, c);
+            for (int c = 0; c < 3; ++c) o[1 + k * kPoseDoubles + 9 + c] = poses[k].t(c);
+        }
+    }
+    if (tools::write_float64_file(a.values["output"], out) != tools::WriteStatus::ok)
+        return fail("cannot write " + a.values["output"]);
     return 0;
 }
 
@@ -292,7 +343,8 @@ int main(int argc, char** argv) {
         }
         if (s.rfind("--", 0) != 0 || i + 1 >= argc) return fail("unexpected argument '" + s + "'");
         const std::string key = s.substr(2);
-        if (key != "dataset" && key != "samples" && key != "seed" && key != "passes" && key != "candidates")
+        if (key != "dataset" && key != "samples" && key != "seed" && key != "passes" && key != "candidates" &&
+            key != "input" && key != "output")
             return fail("unknown option " + s);
         a.values[key] = argv[++i];
     }
@@ -302,5 +354,6 @@ int main(int argc, char** argv) {
     if (a.command == "bench") return bench(a, d);
     if (a.command == "accuracy") return accuracy(a, d);
     if (a.command == "search") return search(a);
+    if (a.command == "solve") return solve(a);
     return fail("unknown command '" + a.command + "'");
 }

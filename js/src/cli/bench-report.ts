@@ -21,11 +21,11 @@ export function formatText(r: BenchResult): string {
     const rows = r.rows.filter((row) => row.dataset === ds);
     const w = Math.max(...rows.map((row) => row.name.length), 6);
     lines.push(`\nTable 1: ${ds} (seed ${r.seed}; mean ns per solve, one timer around the whole loop, mean of ${r.repeat} passes)`);
-    lines.push(`${'solver'.padEnd(w)} ${'samples'.padStart(8)} ${'mean ns'.padStart(9)} ${'successes'.padStart(10)} ${'failures'.padStart(9)} ${'unique'.padStart(9)} ${'dups'.padStart(6)} ${'invalid'.padStart(8)}`);
+    lines.push(`${'solver'.padEnd(w)} ${'samples'.padStart(8)} ${'mean ns'.padStart(9)} ${'successes'.padStart(10)} ${'failures'.padStart(9)} ${'scale-free'.padStart(10)} ${'unique'.padStart(9)} ${'dups'.padStart(6)} ${'invalid'.padStart(8)}`);
     for (const row of rows) {
       const sub = row.failures_on_peer_samples;
       const extra = sub ? `  (${sub.failures} in the first ${sub.samples})` : row.mean_ns === null ? `  ${row.note}` : '';
-      lines.push(`${row.name.padEnd(w)} ${String(row.samples).padStart(8)} ${fmt(row.mean_ns).padStart(9)} ${int(row.successes).padStart(10)} ${int(row.failures).padStart(9)} ${int(row.unique).padStart(9)} ${int(row.duplicates).padStart(6)} ${int(row.invalid).padStart(8)}${extra}`);
+      lines.push(`${row.name.padEnd(w)} ${String(row.samples).padStart(8)} ${fmt(row.mean_ns).padStart(9)} ${int(row.successes).padStart(10)} ${int(row.failures).padStart(9)} ${int(row.scale_free_failures).padStart(10)} ${int(row.unique).padStart(9)} ${int(row.duplicates).padStart(6)} ${int(row.invalid).padStart(8)}${extra}`);
     }
     lines.push(`\nTable 2: ${ds} (ns per solve: median, min, max of the per-pass means over ${r.repeat} passes)`);
     lines.push(`${'solver'.padEnd(w)} ${'median'.padStart(9)} ${'min'.padStart(9)} ${'max'.padStart(9)}  note`);
@@ -63,6 +63,7 @@ function p3pSections(r: BenchResult): string[] {
       ['solver', (x) => x.name], ['samples', (x) => String(x.samples)], ['mean ns', (x) => fmt(x.mean_ns)],
       ['successes', (x) => int(x.successes)],
       ['failures', (x) => int(x.failures) + (x.failures_on_peer_samples ? ` (${x.failures_on_peer_samples.failures} in the first ${x.failures_on_peer_samples.samples})` : '')],
+      ['scale-free failures', (x) => int(x.scale_free_failures)],
       ['unique', (x) => int(x.unique)],
       ['duplicates', (x) => int(x.duplicates)], ['invalid', (x) => int(x.invalid)], ['note', (x) => x.note],
     ]);

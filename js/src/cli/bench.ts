@@ -20,7 +20,7 @@ const PER_SAMPLE_TIMES = 20_000;
 export const SOLVERS = [
   'lt-wasm-simd-single', 'lt-wasm-simd-batch', 'lt-wasm-simd-batch-scalar', 'lt-wasm-baseline-single',
   'lt-wasm-baseline-batch', 'lt-native', 'lt-native-batch',
-  'opencvjs-ap3p', 'opencvjs-p3p', 'opencv-ap3p', 'opencv-p3p', 'poselib-p3p',
+  'poselib-native', 'opencvjs-ap3p', 'opencvjs-p3p', 'opencv-ap3p', 'opencv-p3p', 'poselib-p3p',
 ] as const;
 export type SolverName = (typeof SOLVERS)[number];
 
@@ -32,6 +32,7 @@ const LABELS: Record<SolverName, string> = {
   'lt-wasm-baseline-batch': 'lambdatwist wasm baseline, batch',
   'lt-native': 'lambdatwist native (C++)',
   'lt-native-batch': 'lambdatwist native (C++), SIMD batch',
+  'poselib-native': 'PoseLib p3p (Ding), C++, same flags',
   'opencvjs-ap3p': 'opencv.js solvePnP AP3P (Ke), 4 pts',
   'opencvjs-p3p': 'opencv.js solvePnP P3P, 4 pts',
   'opencv-ap3p': 'OpenCV solveP3P AP3P (Ke), Python',
@@ -63,6 +64,8 @@ export interface BenchRow {
   max_ns: number | null;
   successes: number | null;
   failures: number | null;
+  /** Samples with no pose within 1e-6 rad and 1e-6 of the scene's extent (the core's scale-free criterion). */
+  scale_free_failures: number | null;
   unique: number | null;
   duplicates: number | null;
   invalid: number | null;
@@ -119,7 +122,7 @@ function passStats(passes: number[]) {
 function emptyRow(solver: SolverName, dataset: string, samples: number, note: string): BenchRow {
   return {
     name: LABELS[solver], solver, dataset, samples, mean_ns: null, median_ns: null, min_ns: null, max_ns: null,
-    successes: null, failures: null, unique: null, duplicates: null, invalid: null, mean_solutions: null, note,
+    successes: null, failures: null, scale_free_failures: null, unique: null, duplicates: null, invalid: null, mean_solutions: null, note,
   };
 }
 
@@ -145,7 +148,7 @@ function scoredRow(lt: LambdaTwist, solver: SolverName, dataset: string, samples
   const row: BenchRow = {
     ...emptyRow(solver, dataset, r.samples, note),
     ...(passes.length ? passStats(passes) : {}),
-    successes: r.successes, failures: r.failures, unique: r.unique, duplicates: r.duplicates, invalid: r.invalid,
+    successes: r.successes, failures: r.failures, scale_free_failures: r.scale_free_failures, unique: r.unique, duplicates: r.duplicates, invalid: r.invalid,
     mean_solutions: r.mean_solutions,
   };
   row.error_hist = histogram(errors, ERROR_BINS, true);
@@ -232,6 +235,16 @@ export function nativeTool(): string | null {
   return candidates.find((p) => existsSync(p)) ?? null;
 }
 
+// lambdatwist-peers: PoseLib's P3P compiled beside the core (cpp/CMakeLists.txt), where a PoseLib
+// tree was found at build time.
+export function peersTool(): string | null {
+  const candidates = [
+    process.env.LAMBDATWIST_PEERS,
+    path.join(packageRoot, 'build', 'native', 'cpp', 'lambdatwist-peers'),
+  ].filter((p): p is string => !!p);
+  return candidates.find((p) => existsSync(p)) ?? null;
+}
+
 export function readF64(file: string): Float64Array {
   const b = readFileSync(file);
   const out = new Float64Array(b.length / 8);
@@ -262,6 +275,37 @@ function nativeRow(lt: LambdaTwist, solver: 'lt-native' | 'lt-native-batch', dat
   const how = solver === 'lt-native' ? 'p3p() per problem' : `p3p_batch (${t.isa ?? '?'})`;
   const row = scoredRow(lt, solver, dataset, samples, poses, counts, [], `lambdatwist-native bench on the same file, ${how}`);
   Object.assign(row, { mean_ns: t.mean_ns, median_ns: t.median_ns, min_ns: t.min_ns, max_ns: t.max_ns });
+  return row;
+}
+
+// PoseLib's Ding et al. natively: its poses through the core's scorer, its time from passes
+// interleaved with lambdatwist's p3p() on the same file (the ratio in the note).
+function poselibNativeRow(lt: LambdaTwist, dataset: string, samples: Float64Array, file: string, work: string,
+  repeat: number): BenchRow {
+  const tool = peersTool();
+  const n = samples.length / SAMPLE_DOUBLES;
+  if (!tool) {
+    return emptyRow('poselib-native', dataset, n,
+      'not built: needs a PoseLib source tree at POSELIB_DIR (default ../shared/peers/poselib), then npm run build:native');
+  }
+  const out = path.join(work, 'poselib.poses');
+  const s = spawnSync(tool, ['solve', '--input', file, '--output', out], { encoding: 'utf8' });
+  if (s.status !== 0) return emptyRow('poselib-native', dataset, n, `solve failed: ${s.stderr.trim()}`);
+  const raw = readF64(out);
+  const per = 1 + PROBLEM_POSES;
+  const poses = new Float64Array(PROBLEM_POSES * n);
+  const counts = new Uint8Array(n);
+  for (let i = 0; i < n; ++i) {
+    counts[i] = raw[per * i];
+    poses.set(raw.subarray(per * i + 1, per * (i + 1)), PROBLEM_POSES * i);
+  }
+  const b = spawnSync(tool, ['bench', '--input', file, '--passes', String(Math.max(repeat, 3)), '--json'], { encoding: 'utf8' });
+  if (b.status !== 0) return emptyRow('poselib-native', dataset, n, `bench failed: ${b.stderr.trim()}`);
+  const t = JSON.parse(b.stdout);
+  const note = `lambdatwist-peers, ${t.passes} passes interleaved with lambdatwist p3p(): `
+    + `median ${t.poselib_median_ns.toFixed(1)} vs ${t.lambdatwist_median_ns.toFixed(1)} ns, ratio lambdatwist/PoseLib ${t.ratio.toFixed(3)}`;
+  const row = scoredRow(lt, 'poselib-native', dataset, samples, poses, counts, [], note);
+  Object.assign(row, { mean_ns: t.poselib_mean_ns, median_ns: t.poselib_median_ns, min_ns: t.poselib_min_ns, max_ns: t.poselib_max_ns });
   return row;
 }
 
@@ -447,6 +491,7 @@ export async function runBench(options: BenchOptions, getSamples: (dataset: Data
       for (const s of ['lt-native', 'lt-native-batch'] as const) {
         if (want(s)) result.rows.push(nativeRow(lt, s, ds, samples, file, work, options.repeat));
       }
+      if (want('poselib-native')) result.rows.push(poselibNativeRow(lt, ds, samples, file, work, options.repeat));
       for (const s of ['opencvjs-ap3p', 'opencvjs-p3p'] as const) {
         if (!want(s)) continue;
         if (typeof cv === 'string') result.rows.push(emptyRow(s, ds, peerN, cv));
