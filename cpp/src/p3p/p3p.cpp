@@ -75,15 +75,25 @@ void set_points(Problem& pb) {
 // with sqrt(eps)-sized errors and the planes miss the solutions (7 % of such triples came back
 // no_solution). With that point as x3, the crowd sits at mu = 1/gamma = 0 instead, where the
 // reversed cubic resolves it to rounding. Cheap, and the same cubic for every other triangle.
+// The new edges are old ones, up to sign, so e, a and b are permuted rather than recomputed:
+// the same bits (x_j - x_i = -(x_i - x_j) exactly, and a dot product is symmetric), fewer steps
+// on the way to the cubic.
 void relabel(Problem& pb) {
     const int shortest = detail::index_of_first_max3(-pb.a[0], -pb.a[1], -pb.a[2]);  // the first smallest
     static constexpr int kOrder[3][3] = {{0, 1, 2}, {0, 2, 1}, {1, 2, 0}};  // for a12, a13, a23 shortest
+    static constexpr int kEdge[3][3] = {{0, 1, 2}, {1, 0, 2}, {2, 0, 1}};   // new edge k is old kEdge[.][k]
+    static constexpr double kSign[3][3] = {{1, 1, 1}, {1, 1, -1}, {1, -1, -1}};
     const int* p = kOrder[shortest];
-    const Vec3 y[3] = {pb.y[0], pb.y[1], pb.y[2]}, x[3] = {pb.x[0], pb.x[1], pb.x[2]};
-    for (int i = 0; i < 3; ++i) pb.y[i] = y[p[i]], pb.x[i] = x[p[i]];
-    set_points(pb);
-    for (int k = 0; k < 3; ++k) pb.ia[k] = 1 / pb.a[k];
-    pb.b[0] = dot(pb.y[0], pb.y[1]), pb.b[1] = dot(pb.y[0], pb.y[2]), pb.b[2] = dot(pb.y[1], pb.y[2]);
+    const int* edge = kEdge[shortest];
+    const double* sign = kSign[shortest];
+    const Vec3 y[3] = {pb.y[0], pb.y[1], pb.y[2]}, x[3] = {pb.x[0], pb.x[1], pb.x[2]}, e[3] = {pb.e[0], pb.e[1], pb.e[2]};
+    const double a[3] = {pb.a[0], pb.a[1], pb.a[2]}, b[3] = {pb.b[0], pb.b[1], pb.b[2]};
+    for (int k = 0; k < 3; ++k) {
+        pb.y[k] = y[p[k]], pb.x[k] = x[p[k]];
+        pb.e[k] = e[edge[k]] * sign[k];
+        pb.a[k] = a[edge[k]], pb.b[k] = b[edge[k]];
+        pb.ia[k] = 1 / pb.a[k];
+    }
 }
 
 // The checks are arranged so that the common case costs a few comparisons: a NaN or an
