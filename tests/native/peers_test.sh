@@ -6,7 +6,7 @@ tool="$1"
 fail() { echo "FAIL: $*" >&2; exit 1; }
 
 # lambdatwist loses no pose on exact input and fails no more often than PoseLib (measured at
-# 1e6: extreme-depth 53 vs 1,221, near-degenerate 7 vs 15,977, narrow-far 3,656 vs 21,063).
+# 1e6: extreme-depth 53 vs 1,221, near-degenerate 7 vs 15,977, narrow-far 4,849 vs 21,063).
 for d in extreme-depth near-degenerate narrow-far generic; do
   json=$("$tool" accuracy --dataset "$d" --samples 20000 --seed 2)
   python3 - "$json" <<'PY' || fail "$d: $json"

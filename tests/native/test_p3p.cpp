@@ -132,8 +132,8 @@ TEST(P3P, NeverNoSolutionOnExactInputOfAnyDataset) {
             scale_free_failures += !score_sample(sample, poses, n).scale_free;
         }
         EXPECT_EQ(lost, 0);
-        // Measured at seed 1: 0 per 10^5 on every dataset but narrow-far (6 per 10^5; 48 per
-        // 10^6, against PoseLib's 3,192) and extreme-depth (6 per 10^6).
+        // Measured at seed 1: 0 per 10^5 on every dataset but narrow-far (74 per 10^6, against
+        // PoseLib's 3,192) and extreme-depth (6 per 10^6).
         EXPECT_LE(scale_free_failures, dataset == Dataset::narrow_far ? 12 : 2);
     }
 }

@@ -30,6 +30,12 @@ using LambdaResidual = LambdaResidualT<double>;
 inline constexpr double kConvergedNorm2 = 9e-28;
 // A refined root is a solution of Eq. (4) only if norm2 is at most (3e-5)^2.
 inline constexpr double kSolutionNorm2 = 9e-10;
+// The slow path is for roots that Newton brought near a solution but not onto it (1e-2 of a_ij
+// per equation, norm2 1e-4): farther, the start was no solution's (the mean of a complex pair
+// taken for a close real one, p3p.cpp's looseness), and 40 double-double steps and a fold
+// split would only cost time: 22 us per solve on narrow-far without this bound, 0.5 us with
+// it, the same poses on every other dataset.
+inline constexpr double kSlowPathNorm2 = 1e-4;
 
 // ia = (1/a12, 1/a13, 1/a23).
 template <class T>
@@ -251,7 +257,7 @@ inline void refine_lambda_slow(const Vec3 y[3], const Vec3 x[3], const double a[
     for (int m = 0; m < ns; ++m) {
         Vec3 l = L + v * s[m];
         double rl[3];
-        if (polish(l, rl) > converged * converged) continue;
+        if (!(polish(l, rl) <= converged * converged)) continue;  // NaN too (v = 0 and s = inf)
         const double d = norm2(l - start);
         if (!found || d < nearest) best = l, nearest = d, found = true;
     }
@@ -287,6 +293,7 @@ LAMBDATWIST_INLINE void refine_lambda(const Vec3 y[3], const Vec3 x[3], const do
     }
     if (max_steps <= 0) return;
     if (!(cur.norm2 > kConvergedNorm2) && well_conditioned(terms)) return;
+    if (!(cur.norm2 <= kSlowPathNorm2)) return;
     refine_lambda_slow(y, x, a, ia, L, cur);
 }
 
