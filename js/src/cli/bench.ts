@@ -252,6 +252,19 @@ export function readF64(file: string): Float64Array {
   return out;
 }
 
+// A `solve` output file (lambdatwist-native's layout: per problem the count, then 4 poses).
+function readSolveFile(file: string, n: number): { poses: Float64Array; counts: Uint8Array } {
+  const raw = readF64(file);
+  const per = 1 + PROBLEM_POSES;
+  const poses = new Float64Array(PROBLEM_POSES * n);
+  const counts = new Uint8Array(n);
+  for (let i = 0; i < n; ++i) {
+    counts[i] = raw[per * i];
+    poses.set(raw.subarray(per * i + 1, per * (i + 1)), PROBLEM_POSES * i);
+  }
+  return { poses, counts };
+}
+
 function nativeRow(lt: LambdaTwist, solver: 'lt-native' | 'lt-native-batch', dataset: string, samples: Float64Array,
   file: string, work: string, repeat: number): BenchRow {
   const tool = nativeTool();
@@ -261,14 +274,7 @@ function nativeRow(lt: LambdaTwist, solver: 'lt-native' | 'lt-native-batch', dat
   const out = path.join(work, 'native.poses');
   const s = spawnSync(tool, ['solve', '--input', file, '--output', out, ...pathArgs], { encoding: 'utf8' });
   if (s.status !== 0) return emptyRow(solver, dataset, n, `solve failed: ${s.stderr.trim()}`);
-  const raw = readF64(out);
-  const per = 1 + PROBLEM_POSES;
-  const poses = new Float64Array(PROBLEM_POSES * n);
-  const counts = new Uint8Array(n);
-  for (let i = 0; i < n; ++i) {
-    counts[i] = raw[per * i];
-    poses.set(raw.subarray(per * i + 1, per * (i + 1)), PROBLEM_POSES * i);
-  }
+  const { poses, counts } = readSolveFile(out, n);
   const b = spawnSync(tool, ['bench', '--input', file, '--repeat', String(repeat), '--json', ...pathArgs], { encoding: 'utf8' });
   if (b.status !== 0) return emptyRow(solver, dataset, n, `bench failed: ${b.stderr.trim()}`);
   const t = JSON.parse(b.stdout);
@@ -291,14 +297,7 @@ function poselibNativeRow(lt: LambdaTwist, dataset: string, samples: Float64Arra
   const out = path.join(work, 'poselib.poses');
   const s = spawnSync(tool, ['solve', '--input', file, '--output', out], { encoding: 'utf8' });
   if (s.status !== 0) return emptyRow('poselib-native', dataset, n, `solve failed: ${s.stderr.trim()}`);
-  const raw = readF64(out);
-  const per = 1 + PROBLEM_POSES;
-  const poses = new Float64Array(PROBLEM_POSES * n);
-  const counts = new Uint8Array(n);
-  for (let i = 0; i < n; ++i) {
-    counts[i] = raw[per * i];
-    poses.set(raw.subarray(per * i + 1, per * (i + 1)), PROBLEM_POSES * i);
-  }
+  const { poses, counts } = readSolveFile(out, n);
   const b = spawnSync(tool, ['bench', '--input', file, '--passes', String(Math.max(repeat, 3)), '--json'], { encoding: 'utf8' });
   if (b.status !== 0) return emptyRow('poselib-native', dataset, n, `bench failed: ${b.stderr.trim()}`);
   const t = JSON.parse(b.stdout);

@@ -68,6 +68,8 @@ struct SceneFamily {
 // 0.99), rounded: a telephoto view (+-4.9 deg, the points within +-1 deg of each other), depths
 // 0.5 to 16, one point 1e4 times deeper. Neither solver fails there; their p99 errors are about
 // equal, the smallest margin the search found (elsewhere lambdatwist's errors are smaller).
+// The same command on the solver of 2026-12-16 evening (the slow-path bound) picks a family of
+// the same kind: fov 0.112, window 0.249, z_near 0.60, depth_ratio 111, far_ratio 6315.
 inline constexpr SceneFamily kNarrowFar = {0.086, 0.2, 0.5, 32, 1e4, 1};
 
 class SampleGenerator {
