@@ -286,11 +286,11 @@ int p3p(const Vector3d bearings[3], const Vector3d points[3], CameraPose poses[4
     // beside them for Newton (which also splits the pair, lambda_refine.hpp). A double plane
     // always gives its pair. Measured: 1e6 samples per dataset lost 30 near-degenerate poses,
     // 0 generic; the looser bound sends a complex pair to Newton in < 1e-5 of generic problems.
-    double looseness = 0;
+    // looseness = sin^2 (a12 / amax) = loose_num / loose_den; a12 is the shortest edge (relabel).
+    double loose_num = 0, loose_den = 1;
     if (num_planes == 2) {
-        const double sin2 = detail::norm2(cross(normals[0], normals[1])) /
-                            (detail::norm2(normals[0]) * detail::norm2(normals[1]));
-        looseness = sin2 * (a12 / amax);  // a12 is the shortest edge (relabel)
+        loose_num = detail::norm2(cross(normals[0], normals[1])) * a12;
+        loose_den = detail::norm2(normals[0]) * detail::norm2(normals[1]) * amax;
     }
     int count = 0;
     for (int plane = 0; plane < num_planes; ++plane) {
@@ -309,7 +309,7 @@ int p3p(const Vector3d bearings[3], const Vector3d points[3], CameraPose poses[4
         const double B = D(i, j) + alpha * D(k, j) + beta * (D(i, k) + alpha * D(k, k));
         const double C = D(i, i) + alpha * (2 * D(i, k) + alpha * D(k, k));
         double taus[2];
-        const int num_taus = detail::real_quadratic_roots(A, B, C, taus, looseness);
+        const int num_taus = detail::real_quadratic_roots(A, B, C, taus, loose_num, loose_den);
         for (int r = 0; r < num_taus; ++r) {
             const double tau = taus[r];
             if (!(tau > 0 && tau < DBL_MAX)) continue;

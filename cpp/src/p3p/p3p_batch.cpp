@@ -164,8 +164,8 @@ struct Candidates {
 
 // The tau quadratic of one plane for both lanes; appends each lane's valid roots.
 template <class F, class Mk>
-LAMBDATWIST_INLINE void plane_candidates(const V3<F>& n, const M3<F>& D, Mk active, const F b[3], F a_sum, F looseness,
-                                         const F s[3], Candidates cand[]) {
+LAMBDATWIST_INLINE void plane_candidates(const V3<F>& n, const M3<F>& D, Mk active, const F b[3], F a_sum, F loose_num,
+                                         F loose_den, const F s[3], Candidates cand[]) {
     const F a0 = fabs(n[0]), a1 = fabs(n[1]), a2 = fabs(n[2]);
     const Choice3<Mk> k = choice_of_first_max3(a0, a1, a2);  // argmax_abs of p3p.cpp
     const Mk k0 = k.is0, k1 = k.is1, k2 = ~k0 & ~k1;
@@ -185,7 +185,7 @@ LAMBDATWIST_INLINE void plane_candidates(const V3<F>& n, const M3<F>& D, Mk acti
     // real_quadratic_roots (p3p_steps.hpp), all three cases.
     const F disc = B * B - A * C;
     const Mk negative = disc < 0, zero = disc == 0;
-    const Mk none = negative & (disc * looseness < -1e-12 * (B * B + fabs(A * C)));
+    const Mk none = negative & (disc * loose_num < -1e-12 * (B * B + fabs(A * C)) * loose_den);
     if (!any(active & ~none)) return;  // common: this plane's roots are complex in every lane
     const F q = -(B + copysign(sqrt(disc), B));
     F roots[2] = {q / A, C / q};
@@ -494,12 +494,12 @@ LAMBDATWIST_INLINE void solve_lanes(const double* const y[], const double* const
     f.a_sum = a[0] + a[1] + a[2];
 
     // The looseness of p3p.cpp's tau quadratics.
-    const F sin2 = norm2(cross(normals[0], normals[1])) / (norm2(normals[0]) * norm2(normals[1]));
-    const F looseness = select(two_planes, sin2 * (a[0] / f.amax), F{});
+    const F loose_num = select(two_planes, norm2(cross(normals[0], normals[1])) * a[0], F{});
+    const F loose_den = select(two_planes, norm2(normals[0]) * norm2(normals[1]) * f.amax, broadcast<F>(1.0));
     Candidates cand[N];
     const Mk live = fast & ~no_planes;
-    plane_candidates(normals[0], D, live, b, f.a_sum, looseness, s, cand);
-    plane_candidates(normals[1], D, live & two_planes, b, f.a_sum, looseness, s, cand);
+    plane_candidates(normals[0], D, live, b, f.a_sum, loose_num, loose_den, s, cand);
+    plane_candidates(normals[1], D, live & two_planes, b, f.a_sum, loose_num, loose_den, s, cand);
     int rounds = 0;
     for (int l = 0; l < N; ++l) {
         if (get(fast, l)) *out[l].count = 0;

@@ -39,14 +39,16 @@ LAMBDATWIST_INLINE void cubic_coefficients(const T a[3], const T b[3], T c[4]) {
 // 2 sqrt|disc| / A at most. Both -B/A +- sqrt|disc| / A are returned, so that Newton on Eq. (4)
 // can reach both of two close solutions; where they are one (a double root), the solver keeps
 // it once (its duplicate check). An exactly zero discriminant gives one root.
-// `looseness` (in (0, 1]) divides that 1e-12 when A, B, C carry more than rounding: the solver
-// passes it from the conditioning of the plane they come from (p3p.cpp). The roots of a pair
-// that is truly complex are no solutions: Newton on Eq. (4) then does not converge from them,
-// and the solver drops them; so a looser bound costs time, never a wrong pose.
-inline int real_quadratic_roots(double A, double B, double C, double roots[2], double looseness = 1) {
+// A looseness num / den (in [0, 1]) divides that 1e-12 when A, B, C carry more than rounding:
+// the solver passes it from the conditioning of the plane they come from (p3p.cpp), as a
+// fraction so that no division waits on it. The roots of a pair that is truly complex are no
+// solutions: Newton on Eq. (4) then does not converge from them, and the solver drops them; so a
+// looser bound costs time, never a wrong pose.
+inline int real_quadratic_roots(double A, double B, double C, double roots[2], double loose_num = 1,
+                                double loose_den = 1) {
     double disc = B * B - A * C;
     if (disc < 0) {
-        if (disc * looseness < -1e-12 * (B * B + std::fabs(A * C))) return 0;
+        if (disc * loose_num < -1e-12 * (B * B + std::fabs(A * C)) * loose_den) return 0;
         const double t = -B / A, h = std::sqrt(-disc) / A;
         roots[0] = t - h;
         roots[1] = t + h;
