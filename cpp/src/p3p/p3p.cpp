@@ -56,6 +56,9 @@ struct Problem {
     Vec3 e[3];     // x1 - x2, x1 - x3, x2 - x3
     double a[3];   // a12, a13, a23
     double ia[3];  // 1 / a
+    double ap[3], bp[3];  // a and b of the pencil's labelling (shortest edge first)
+    int order[3];         // pencil label k is point order[k]
+    int shortest;
     double b[3];   // b12, b13, b23
     double scale;  // x_input = scale * x
     double xmax2;  // largest |x_i|^2 of the (scaled) points
@@ -67,31 +70,23 @@ void set_points(Problem& pb) {
     for (int k = 0; k < 3; ++k) pb.a[k] = detail::norm2(pb.e[k]);
 }
 
-// Relabels the correspondences so that the shortest edge is x1 x2 (a12), and sets ia and b for
-// the new order. Why: the pencil D1 + gamma D2 (Eqs. 5-6) eliminates the conic of x2 x3. When
-// the point off the shortest edge is far from the other two (edges 12 and 13 long, 23 short:
-// a far landmark beside a near marker), the conics of 12 and 13 are nearly one and all three
-// degenerate members crowd in at gamma = -1, where D1 - D2 cancels: the cubic's root comes
-// with sqrt(eps)-sized errors and the planes miss the solutions (7 % of such triples came back
-// no_solution). With that point as x3, the crowd sits at mu = 1/gamma = 0 instead, where the
-// reversed cubic resolves it to rounding. Cheap, and the same cubic for every other triangle.
-// The new edges are old ones, up to sign, so e, a and b are permuted rather than recomputed:
-// the same bits (x_j - x_i = -(x_i - x_j) exactly, and a dot product is symmetric), fewer steps
-// on the way to the cubic.
+// The pencil's labelling: the shortest edge as x1 x2 (a12). Why: the pencil D1 + gamma D2
+// (Eqs. 5-6) eliminates the conic of x2 x3. When the point off the shortest edge is far from the
+// other two (edges 12 and 13 long, 23 short: a far landmark beside a near marker), the conics of
+// 12 and 13 are nearly one and all three degenerate members crowd in at gamma = -1, where
+// D1 - D2 cancels: the cubic's root comes with sqrt(eps)-sized errors and the planes miss the
+// solutions (7 % of such triples came back no_solution). With that point as x3, the crowd sits
+// at mu = 1/gamma = 0 instead, where the reversed cubic resolves it to rounding. Only the pencil
+// (a, b for the cubic, the planes and tau) is relabelled: each candidate's Lambda is put back in
+// the caller's order, so the data, refinement and frames keep it (moving the points cost 18 ns).
 void relabel(Problem& pb) {
     const int shortest = detail::index_of_first_max3(-pb.a[0], -pb.a[1], -pb.a[2]);  // the first smallest
     static constexpr int kOrder[3][3] = {{0, 1, 2}, {0, 2, 1}, {1, 2, 0}};  // for a12, a13, a23 shortest
-    static constexpr int kEdge[3][3] = {{0, 1, 2}, {1, 0, 2}, {2, 0, 1}};   // new edge k is old kEdge[.][k]
-    static constexpr double kSign[3][3] = {{1, 1, 1}, {1, 1, -1}, {1, -1, -1}};
-    const int* p = kOrder[shortest];
-    const int* edge = kEdge[shortest];
-    const double* sign = kSign[shortest];
-    const Vec3 y[3] = {pb.y[0], pb.y[1], pb.y[2]}, x[3] = {pb.x[0], pb.x[1], pb.x[2]}, e[3] = {pb.e[0], pb.e[1], pb.e[2]};
-    const double a[3] = {pb.a[0], pb.a[1], pb.a[2]}, b[3] = {pb.b[0], pb.b[1], pb.b[2]};
+    static constexpr int kEdge[3][3] = {{0, 1, 2}, {1, 0, 2}, {2, 0, 1}};   // pencil edge k is edge kEdge[.][k]
+    pb.shortest = shortest;
     for (int k = 0; k < 3; ++k) {
-        pb.y[k] = y[p[k]], pb.x[k] = x[p[k]];
-        pb.e[k] = e[edge[k]] * sign[k];
-        pb.a[k] = a[edge[k]], pb.b[k] = b[edge[k]];
+        pb.order[k] = kOrder[shortest][k];
+        pb.ap[k] = pb.a[kEdge[shortest][k]], pb.bp[k] = pb.b[kEdge[shortest][k]];
         pb.ia[k] = 1 / pb.a[k];
     }
 }
@@ -174,13 +169,14 @@ int p3p(const Vector3d bearings[3], const Vector3d points[3], CameraPose poses[4
     }
     const Vec3* y = pb.y;
     const double a12 = pb.a[0], a13 = pb.a[1], a23 = pb.a[2];
-    const double b12 = pb.b[0], b13 = pb.b[1], b23 = pb.b[2];
+    const double pa12 = pb.ap[0], pa13 = pb.ap[1], pa23 = pb.ap[2];  // the pencil's labelling
+    const double pb12 = pb.bp[0], pb13 = pb.bp[1], pb23 = pb.bp[2];
 
     // Eqs. (5)-(10): the two conics and the cubic det(D1 + gamma D2) = 0.
     Mat3 D1, D2;
-    detail::conic_matrices(pb.a, pb.b, D1, D2);
+    detail::conic_matrices(pb.ap, pb.bp, D1, D2);
     double cc[4];
-    detail::cubic_coefficients(pb.a, pb.b, cc);
+    detail::cubic_coefficients(pb.ap, pb.bp, cc);
     const double c0 = cc[0], c3 = cc[3];
 
     // D0 = D1 + gamma D2, or mu D1 + D2 when |c3| < |c0| (the reversed cubic in mu = 1/gamma is
@@ -221,7 +217,7 @@ int p3p(const Vector3d bearings[3], const Vector3d points[3], CameraPose poses[4
     // turned complex (narrow-far: 1.5e-4 of samples no_solution). s_i = sqrt(min_j a_ij), the
     // shortest edge at x_i, estimates lambda_i's scale; used only when the s_i^2 spread past 1e4
     // (never in generic data), s = 1 otherwise.
-    const double balance[3] = {detail::min2(a12, a13), detail::min2(a12, a23), detail::min2(a13, a23)};
+    const double balance[3] = {detail::min2(pa12, pa13), detail::min2(pa12, pa23), detail::min2(pa13, pa23)};
     const double bmax = detail::max2(detail::max2(balance[0], balance[1]), balance[2]);
     double s[3] = {1, 1, 1};
     if (bmax > 1e4 * detail::min2(detail::min2(balance[0], balance[1]), balance[2])) {
@@ -263,7 +259,9 @@ int p3p(const Vector3d bearings[3], const Vector3d points[3], CameraPose poses[4
     // is built the same way from z_ij = lambda_i y_i - lambda_j y_j = R e_ij, whose lengths are
     // known here, so each pose needs no square root.
     const int primary = detail::index_of_first_max3(a12, a13, a23);
-    const int secondary = primary == 0 ? 1 : 0;
+    // The second edge is the shortest: for a thin triangle (a far point) long x short is the
+    // well-conditioned normal, where two long edges are nearly parallel.
+    const int secondary = pb.shortest != primary ? pb.shortest : (primary == 0 ? 1 : 0);
     const Vec3 g3 = cross(pb.e[primary], pb.e[secondary]);
     const double area2 = detail::norm2(g3);
     const double inv_len_p = 1 / std::sqrt(pb.a[primary]);
@@ -286,10 +284,10 @@ int p3p(const Vector3d bearings[3], const Vector3d points[3], CameraPose poses[4
     // beside them for Newton (which also splits the pair, lambda_refine.hpp). A double plane
     // always gives its pair. Measured: 1e6 samples per dataset lost 30 near-degenerate poses,
     // 0 generic; the looser bound sends a complex pair to Newton in < 1e-5 of generic problems.
-    // looseness = sin^2 (a12 / amax) = loose_num / loose_den; a12 is the shortest edge (relabel).
+    // looseness = sin^2 (amin / amax) = loose_num / loose_den (pa12 is the shortest edge).
     double loose_num = 0, loose_den = 1;
     if (num_planes == 2) {
-        loose_num = detail::norm2(cross(normals[0], normals[1])) * a12;
+        loose_num = detail::norm2(cross(normals[0], normals[1])) * pa12;
         loose_den = detail::norm2(normals[0]) * detail::norm2(normals[1]) * amax;
     }
     int count = 0;
@@ -316,11 +314,12 @@ int p3p(const Vector3d bearings[3], const Vector3d points[3], CameraPose poses[4
             Vec3 L;
             L[i] = 1, L[j] = tau, L[k] = alpha + beta * tau;  // mu
             if (!(L[k] > 0)) continue;
-            L[0] = L[0] * s[0], L[1] = L[1] * s[1], L[2] = L[2] * s[2];  // Lambda = S mu
+            const Vec3 Lp = {{L[0] * s[0], L[1] * s[1], L[2] * s[2]}};  // Lambda = S mu, pencil labels
             // Scale from Eq. (4), all three at once: sum_ij |l_i y_i - l_j y_j|^2 = sum_ij a_ij.
-            const double q_sum = 2 * (L[0] * L[0] + L[1] * L[1] + L[2] * L[2]) -
-                                 2 * (b12 * L[0] * L[1] + b13 * L[0] * L[2] + b23 * L[1] * L[2]);
-            L = L * std::sqrt(a_sum / q_sum);
+            const double q_sum = 2 * (Lp[0] * Lp[0] + Lp[1] * Lp[1] + Lp[2] * Lp[2]) -
+                                 2 * (pb12 * Lp[0] * Lp[1] + pb13 * Lp[0] * Lp[2] + pb23 * Lp[1] * Lp[2]);
+            const double scale = std::sqrt(a_sum / q_sum);
+            L[pb.order[0]] = Lp[0] * scale, L[pb.order[1]] = Lp[1] * scale, L[pb.order[2]] = Lp[2] * scale;
             detail::LambdaResidual res;
             detail::refine_lambda(y, pb.x, pb.a, pb.ia, pb.b, L, options.refine_iterations, res);
             // A root that Newton could not bring onto Eq. (4) is not a solution, nor is one with

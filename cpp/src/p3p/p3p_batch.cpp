@@ -165,7 +165,7 @@ struct Candidates {
 // The tau quadratic of one plane for both lanes; appends each lane's valid roots.
 template <class F, class Mk>
 LAMBDATWIST_INLINE void plane_candidates(const V3<F>& n, const M3<F>& D, Mk active, const F b[3], F a_sum, F loose_num,
-                                         F loose_den, const F s[3], Candidates cand[]) {
+                                         F loose_den, const F s[3], const Choice3<Mk>& sh, Candidates cand[]) {
     const F a0 = fabs(n[0]), a1 = fabs(n[1]), a2 = fabs(n[2]);
     const Choice3<Mk> k = choice_of_first_max3(a0, a1, a2);  // argmax_abs of p3p.cpp
     const Mk k0 = k.is0, k1 = k.is1, k2 = ~k0 & ~k1;
@@ -201,11 +201,15 @@ LAMBDATWIST_INLINE void plane_candidates(const V3<F>& n, const M3<F>& D, Mk acti
         const Mk ok = has[r] & (tau > 0) & (tau < DBL_MAX) & (Lk > 0);
         if (!any(ok)) continue;
         const F one = broadcast<F>(1.0);
-        V3<F> L = {{select(k0, Lk, one), select(k0, one, select(k1, Lk, tau)), select(k2, Lk, tau)}};  // mu
-        L = {{L[0] * s[0], L[1] * s[1], L[2] * s[2]}};  // Lambda = S mu
-        const F q_sum = 2 * (L[0] * L[0] + L[1] * L[1] + L[2] * L[2]) -
-                         2 * (b[0] * L[0] * L[1] + b[1] * L[0] * L[2] + b[2] * L[1] * L[2]);
-        L = L * sqrt(a_sum / q_sum);
+        V3<F> Lp = {{select(k0, Lk, one), select(k0, one, select(k1, Lk, tau)), select(k2, Lk, tau)}};  // mu
+        Lp = {{Lp[0] * s[0], Lp[1] * s[1], Lp[2] * s[2]}};  // Lambda = S mu, pencil labels
+        const F q_sum = 2 * (Lp[0] * Lp[0] + Lp[1] * Lp[1] + Lp[2] * Lp[2]) -
+                         2 * (b[0] * Lp[0] * Lp[1] + b[1] * Lp[0] * Lp[2] + b[2] * Lp[1] * Lp[2]);
+        const F scale = sqrt(a_sum / q_sum);
+        Lp = {{Lp[0] * scale, Lp[1] * scale, Lp[2] * scale}};
+        // Back to the caller's labels: pencil label k is point (0 1 2), (0 2 1) or (1 2 0)[k].
+        const Mk sh2 = ~sh.is0 & ~sh.is1;
+        const V3<F> L = {{select(sh2, Lp[2], Lp[0]), select3(sh, Lp[1], Lp[2], Lp[0]), select(sh.is0, Lp[2], Lp[1])}};
         for (int l = 0; l < LaneTraits<F>::N; ++l) {  // no branch: whether a lane has a root is data
             cand[l].L[cand[l].n] = lane(L, l);
             cand[l].n += get(ok, l);
@@ -219,8 +223,9 @@ struct Frame {
     using Mk = typename LaneTraits<F>::Mask;
     V3<F> y[3], x[3];
     F a[3], ia[3], b[3];
-    Choice3<Mk> primary;  // the primary edge (0, 1 or 2)
-    Mk secondary0;        // the secondary edge is 0 (else 1)
+    Choice3<Mk> primary;    // the primary edge (0, 1 or 2)
+    Choice3<Mk> secondary;  // the secondary edge
+    Choice3<Mk> shortest;   // the shortest edge (the pencil's a12)
     F inv_len_p, inv_a_p, inv_len_n, a_sum, xmax2, amax;
     V3<F> G[3], x_sum;
 };
@@ -315,7 +320,7 @@ LAMBDATWIST_INLINE void finish_round(const Frame<F>& f, Mk active, V3<F> L, cons
     kept.kept[round] = Mk{};
     if (!any(active)) return;
     const V3<F> zp = select3(f.primary, res.z[0], res.z[1], res.z[2]);
-    const V3<F> zs = select(f.secondary0, res.z[0], res.z[1]);
+    const V3<F> zs = select3(f.secondary, res.z[0], res.z[1], res.z[2]);
     const F rp = select3(f.primary, res.r[0], res.r[1], res.r[2]);
     const V3<F> f1 = zp * (f.inv_len_p * inv_sqrt_near_one(1 + rp * f.inv_a_p));
     V3<F> f3 = cross(zp, zs) * f.inv_len_n;
@@ -416,25 +421,18 @@ LAMBDATWIST_INLINE void solve_lanes(const double* const y[], const double* const
     f.xmax2 = max2(max2(n0, n1), n2);
     fast &= amin > 1e-18 * f.xmax2;
     fast &= norm2(cross(e[0], e[1])) > kDegenerate * kDegenerate * a[0] * a[1];
-    // relabel() of p3p.cpp: the shortest edge becomes x1 x2, then e, a, 1/a and b anew.
-    {
-        const Choice3<Mk> s = choice_of_first_max3(-a[0], -a[1], -a[2]);  // orders (0 1 2), (0 2 1), (1 2 0)
-        const Mk s2 = ~s.is0 & ~s.is1;
-        for (V3<F>* v : {f.y, f.x}) {
-            const V3<F> v0 = v[0], v1 = v[1], v2 = v[2];
-            v[0] = select(s2, v1, v0);
-            v[1] = select(s.is0, v1, v2);
-            v[2] = select3(s, v2, v1, v0);
-        }
-        e[0] = f.x[0] - f.x[1], e[1] = f.x[0] - f.x[2], e[2] = f.x[1] - f.x[2];
-        for (int k = 0; k < 3; ++k) a[k] = norm2(e[k]), f.ia[k] = 1 / a[k];
-        b[0] = dot(f.y[0], f.y[1]), b[1] = dot(f.y[0], f.y[2]), b[2] = dot(f.y[1], f.y[2]);
-    }
+    // relabel() of p3p.cpp: the pencil's a and b with the shortest edge first (edges (0 1 2),
+    // (1 0 2) or (2 0 1)); the points keep their order.
+    f.shortest = choice_of_first_max3(-a[0], -a[1], -a[2]);
+    for (int k = 0; k < 3; ++k) f.ia[k] = 1 / a[k];
+    const Choice3<Mk>& sh = f.shortest;
+    const F pa[3] = {select3(sh, a[0], a[1], a[2]), select(sh.is0, a[1], a[0]), select(sh.is0, a[2], select(sh.is1, a[2], a[1]))};
+    const F pbv[3] = {select3(sh, b[0], b[1], b[2]), select(sh.is0, b[1], b[0]), select(sh.is0, b[2], select(sh.is1, b[2], b[1]))};
 
     M3<F> D1, D2;
-    conic_matrices(a, b, D1, D2);
+    conic_matrices(pa, pbv, D1, D2);
     F c[4];
-    cubic_coefficients(a, b, c);
+    cubic_coefficients(pa, pbv, c);
     fast &= (c[3] != 0) & (c[0] != 0);
     for (int l = 0; l < N; ++l)
         if (!get(fast, l)) solve_scalar(y[l], x[l], out[l]);
@@ -460,7 +458,7 @@ LAMBDATWIST_INLINE void solve_lanes(const double* const y[], const double* const
     const Mk quadratic_on_d1 = select(forward, Mk(fabs(w2) > 1), Mk(fabs(w1) <= 1));
     // The balance of p3p.cpp (s = 1 where the lane's spread is below 1e4: x * 1 is exact, so the
     // same values as the scalar solver's skipped scaling).
-    const F bal[3] = {min2(a[0], a[1]), min2(a[0], a[2]), min2(a[1], a[2])};
+    const F bal[3] = {min2(pa[0], pa[1]), min2(pa[0], pa[2]), min2(pa[1], pa[2])};
     const F bmax = max2(max2(bal[0], bal[1]), bal[2]);
     const Mk balanced = bmax > 1e4 * min2(min2(bal[0], bal[1]), bal[2]);
     F s[3];
@@ -478,8 +476,12 @@ LAMBDATWIST_INLINE void solve_lanes(const double* const y[], const double* const
 
     // The frames (p3p.cpp): primary = longest edge, secondary = the first other one.
     f.primary = choice_of_first_max3(a[0], a[1], a[2]);
-    f.secondary0 = ~f.primary.is0;
-    const V3<F> ep = select3(f.primary, e[0], e[1], e[2]), es = select(f.secondary0, e[0], e[1]);
+    {  // the shortest edge, or where it is the primary one (all equal) the first other one
+        const Choice3<Mk>& p = f.primary;
+        const Mk same = (sh.is0 & p.is0) | (sh.is1 & p.is1) | (~sh.is0 & ~sh.is1 & ~p.is0 & ~p.is1);
+        f.secondary = {(same & ~p.is0) | (~same & sh.is0), (same & p.is0) | (~same & sh.is1)};
+    }
+    const V3<F> ep = select3(f.primary, e[0], e[1], e[2]), es = select3(f.secondary, e[0], e[1], e[2]);
     const V3<F> g3 = cross(ep, es);
     const F area2 = norm2(g3);
     const F ap = select3(f.primary, a[0], a[1], a[2]);
@@ -494,12 +496,12 @@ LAMBDATWIST_INLINE void solve_lanes(const double* const y[], const double* const
     f.a_sum = a[0] + a[1] + a[2];
 
     // The looseness of p3p.cpp's tau quadratics.
-    const F loose_num = select(two_planes, norm2(cross(normals[0], normals[1])) * a[0], F{});
+    const F loose_num = select(two_planes, norm2(cross(normals[0], normals[1])) * pa[0], F{});
     const F loose_den = select(two_planes, norm2(normals[0]) * norm2(normals[1]) * f.amax, broadcast<F>(1.0));
     Candidates cand[N];
     const Mk live = fast & ~no_planes;
-    plane_candidates(normals[0], D, live, b, f.a_sum, loose_num, loose_den, s, cand);
-    plane_candidates(normals[1], D, live & two_planes, b, f.a_sum, loose_num, loose_den, s, cand);
+    plane_candidates(normals[0], D, live, pbv, f.a_sum, loose_num, loose_den, s, sh, cand);
+    plane_candidates(normals[1], D, live & two_planes, pbv, f.a_sum, loose_num, loose_den, s, sh, cand);
     int rounds = 0;
     for (int l = 0; l < N; ++l) {
         if (get(fast, l)) *out[l].count = 0;
