@@ -284,12 +284,10 @@ int p3p(const Vector3d bearings[3], const Vector3d points[3], CameraPose poses[4
     // beside them for Newton (which also splits the pair, lambda_refine.hpp). A double plane
     // always gives its pair. Measured: 1e6 samples per dataset lost 30 near-degenerate poses,
     // 0 generic; the looser bound sends a complex pair to Newton in < 1e-5 of generic problems.
-    // looseness = sin^2 (amin / amax) = loose_num / loose_den (pa12 is the shortest edge).
+    // looseness = sin^2 (amin / amax) = loose_num / loose_den (pa12 is the shortest edge), worked
+    // out only once a plane's discriminant is negative (where real_quadratic_roots reads it).
     double loose_num = 0, loose_den = 1;
-    if (num_planes == 2) {
-        loose_num = detail::norm2(cross(normals[0], normals[1])) * pa12;
-        loose_den = detail::norm2(normals[0]) * detail::norm2(normals[1]) * amax;
-    }
+    bool loose_known = num_planes != 2;  // a double plane: looseness 0
     int count = 0;
     for (int plane = 0; plane < num_planes; ++plane) {
         const Vec3& n = normals[plane];
@@ -307,6 +305,11 @@ int p3p(const Vector3d bearings[3], const Vector3d points[3], CameraPose poses[4
         const double B = D(i, j) + alpha * D(k, j) + beta * (D(i, k) + alpha * D(k, k));
         const double C = D(i, i) + alpha * (2 * D(i, k) + alpha * D(k, k));
         double taus[2];
+        if (!loose_known && B * B - A * C < 0) {
+            loose_num = detail::norm2(cross(normals[0], normals[1])) * pa12;
+            loose_den = detail::norm2(normals[0]) * detail::norm2(normals[1]) * amax;
+            loose_known = true;
+        }
         const int num_taus = detail::real_quadratic_roots(A, B, C, taus, loose_num, loose_den);
         for (int r = 0; r < num_taus; ++r) {
             const double tau = taus[r];
