@@ -24,50 +24,6 @@ Mat3 rotation_of_unit_quaternion(double w, double x, double y, double z) {
 // tan(2 degrees): the side of the narrow dataset's image window.
 constexpr double kTan2Deg = 0.034920769491747730;
 
-// A uniform rotation (a normalised isotropic 4D Gaussian, Muller; Sect. 4.1) and t ~ N(0, I).
-bool draw_pose(SampleGenerator& g, Mat3& R, V3& t) {
-    double q[4];
-    for (double& c : q) c = g.normal();
-    const double qn2 = q[0] * q[0] + q[1] * q[1] + q[2] * q[2] + q[3] * q[3];
-    if (!(qn2 > 1e-20)) return false;
-    const double inv = 1.0 / std::sqrt(qn2);
-    R = rotation_of_unit_quaternion(q[0] * inv, q[1] * inv, q[2] * inv, q[3] * inv);
-    for (double& c : t.v) c = g.normal();
-    return true;
-}
-
-// x3 = x1 + alpha (x2 - x1) + offset |x2 - x1| p, p a random unit vector normal to the line;
-// y3 anew. False if rejected (x3 behind the camera).
-bool move_off_line(SampleGenerator& g, const Mat3& R, const V3& t, double offset, V3 x[3], V3 y[3]) {
-    const V3 d = x[1] - x[0];
-    const double len = std::sqrt(detail::norm2(d));
-    const V3 dir = d * (1.0 / len);
-    const double alpha = g.uniform(-0.5, 1.5);
-    V3 n;
-    for (double& c : n.v) c = g.normal();
-    const V3 perp = n - dir * detail::dot(n, dir);
-    const double pn2 = detail::norm2(perp);
-    if (!(pn2 > 1e-20)) return false;
-    const V3 p = perp * (1.0 / std::sqrt(pn2));
-    x[2] = (x[0] + d * alpha) + p * (offset * len);
-    const V3 cam = R * x[2] + t;
-    if (!(cam.v[2] > 0)) return false;  // behind the camera
-    y[2] = detail::normalized(cam);
-    return true;
-}
-
-// Fills s; false for configurations degenerate by the solver's own definition (removed).
-bool store(Sample& s, const V3 x[3], const V3 y[3], const Mat3& R, const V3& t) {
-    for (int i = 0; i < 3; ++i) {
-        s.x[i] = detail::to_eigen(x[i]);
-        s.y[i] = detail::to_eigen(y[i]);
-    }
-    for (int r = 0; r < 3; ++r)
-        for (int c = 0; c < 3; ++c) s.R(r, c) = R(r, c);
-    s.t = detail::to_eigen(t);
-    return check_p3p_input(s.y, s.x) == P3PStatus::ok;
-}
-
 }  // namespace
 
 const char* to_string(Dataset dataset) {
@@ -122,9 +78,15 @@ double SampleGenerator::normal() {  // Marsaglia's polar method
 
 bool SampleGenerator::draw(Sample& s) {
     if (family_draw_) return draw_family(s);
-    Mat3 R;
+    // Uniform rotation: a normalised isotropic 4D Gaussian (Muller), as in Sect. 4.1.
+    double q[4];
+    for (double& c : q) c = normal();
+    const double qn2 = q[0] * q[0] + q[1] * q[1] + q[2] * q[2] + q[3] * q[3];
+    if (!(qn2 > 1e-20)) return false;
+    const double inv = 1.0 / std::sqrt(qn2);
+    const Mat3 R = rotation_of_unit_quaternion(q[0] * inv, q[1] * inv, q[2] * inv, q[3] * inv);
     V3 t;
-    if (!draw_pose(*this, R, t)) return false;
+    for (double& c : t.v) c = normal();
 
     const bool narrow = dataset_ == Dataset::narrow;
     const double zmin = narrow ? 1.0 : 0.1;
@@ -164,15 +126,45 @@ bool SampleGenerator::draw(Sample& s) {
         y[i] = detail::normalized(yh);
     }
 
-    if (dataset_ == Dataset::near_degenerate && !move_off_line(*this, R, t, 1e-3, x, y)) return false;
-    return store(s, x, y, R, t);
+    if (dataset_ == Dataset::near_degenerate) {
+        // x3 = x1 + alpha (x2 - x1) + 1e-3 |x2 - x1| p, p a random unit vector normal to the line.
+        const V3 d = x[1] - x[0];
+        const double len = std::sqrt(detail::norm2(d));
+        const V3 dir = d * (1.0 / len);
+        const double alpha = uniform(-0.5, 1.5);
+        V3 g;
+        for (double& c : g.v) c = normal();
+        const V3 perp = g - dir * detail::dot(g, dir);
+        const double pn2 = detail::norm2(perp);
+        if (!(pn2 > 1e-20)) return false;
+        const V3 p = perp * (1.0 / std::sqrt(pn2));
+        x[2] = (x[0] + d * alpha) + p * (1e-3 * len);
+        const V3 cam = R * x[2] + t;
+        if (!(cam.v[2] > 0)) return false;  // behind the camera
+        y[2] = detail::normalized(cam);
+    }
+
+    for (int i = 0; i < 3; ++i) {
+        s.x[i] = detail::to_eigen(x[i]);
+        s.y[i] = detail::to_eigen(y[i]);
+    }
+    for (int r = 0; r < 3; ++r)
+        for (int c = 0; c < 3; ++c) s.R(r, c) = R(r, c);
+    s.t = detail::to_eigen(t);
+    // Remove exactly degenerate configurations with the solver's own definition.
+    return check_p3p_input(s.y, s.x) == P3PStatus::ok;
 }
 
 bool SampleGenerator::draw_family(Sample& s) {
     const SceneFamily& f = family_;
-    Mat3 R;
+    double q[4];
+    for (double& c : q) c = normal();
+    const double qn2 = q[0] * q[0] + q[1] * q[1] + q[2] * q[2] + q[3] * q[3];
+    if (!(qn2 > 1e-20)) return false;
+    const double inv = 1.0 / std::sqrt(qn2);
+    const Mat3 R = rotation_of_unit_quaternion(q[0] * inv, q[1] * inv, q[2] * inv, q[3] * inv);
     V3 t;
-    if (!draw_pose(*this, R, t)) return false;
+    for (double& c : t.v) c = normal();
     const double half = f.window * f.fov, reach = f.fov - half;
     const double cu = uniform(-reach, reach), cv = uniform(-reach, reach);
     const int far = f.far_ratio > 1 ? static_cast<int>(detail::min2(uniform(0, 3), 2.0)) : -1;
@@ -185,8 +177,29 @@ bool SampleGenerator::draw_family(Sample& s) {
         x[i] = detail::mul_transposed(R, yh * z - t);
         y[i] = detail::normalized(yh);
     }
-    if (f.line_offset < 1 && !move_off_line(*this, R, t, f.line_offset, x, y)) return false;
-    return store(s, x, y, R, t);
+    if (f.line_offset < 1) {  // as near-degenerate, at line_offset
+        const V3 d = x[1] - x[0];
+        const double len = std::sqrt(detail::norm2(d));
+        const V3 dir = d * (1.0 / len);
+        const double alpha = uniform(-0.5, 1.5);
+        V3 g;
+        for (double& c : g.v) c = normal();
+        const V3 perp = g - dir * detail::dot(g, dir);
+        const double pn2 = detail::norm2(perp);
+        if (!(pn2 > 1e-20)) return false;
+        x[2] = (x[0] + d * alpha) + perp * (f.line_offset * len / std::sqrt(pn2));
+        const V3 cam = R * x[2] + t;
+        if (!(cam.v[2] > 0)) return false;
+        y[2] = detail::normalized(cam);
+    }
+    for (int i = 0; i < 3; ++i) {
+        s.x[i] = detail::to_eigen(x[i]);
+        s.y[i] = detail::to_eigen(y[i]);
+    }
+    for (int r = 0; r < 3; ++r)
+        for (int c = 0; c < 3; ++c) s.R(r, c) = R(r, c);
+    s.t = detail::to_eigen(t);
+    return check_p3p_input(s.y, s.x) == P3PStatus::ok;
 }
 
 Sample SampleGenerator::next() {
