@@ -2,11 +2,11 @@
 // modules, TypeScript), run every suite (ctest, vitest incl. the packaging and browser test, the
 // type test), and end with "N passed, N failed".
 import { spawnSync } from 'node:child_process';
-import { readFileSync, rmSync } from 'node:fs';
 import path from 'node:path';
 import { buildNative, nativeBuildDir, root } from './build-native.mjs';
 import { build } from './build.mjs';
 import { ensureDeps } from './deps.mjs';
+import { runVitest } from './vitest-count.mjs';
 
 let passed = 0;
 let failed = 0;
@@ -76,19 +76,10 @@ suite('build (wasm + TypeScript)', () => {
 
 suite('vitest (Node API, CLI, packaging, Chromium)', () => {
   if (!built) throw new Error('the build failed');
-  const out = path.join(root, 'build', 'vitest.json');
-  rmSync(out, { force: true });
-  const vitest = path.join(root, 'node_modules', 'vitest', 'vitest.mjs');
-  spawnSync(process.execPath, [vitest, 'run', '--reporter=default', '--reporter=json', `--outputFile.json=${out}`],
-    { cwd: root, stdio: 'inherit', env: { ...process.env, NO_COLOR: '1' } });
-  const report = JSON.parse(readFileSync(out, 'utf8'));
-  if (report.numTotalTests === 0) throw new Error('vitest ran no test');
-  passed += report.numPassedTests;
-  failed += report.numFailedTests + (report.numTotalTests - report.numPassedTests - report.numFailedTests - report.numPendingTests);
-  if (report.numPendingTests > 0) {
-    console.error(`${report.numPendingTests} tests skipped: counted as failed`);
-    failed += report.numPendingTests;
-  }
+  const c = runVitest({ out: path.join(root, 'build', 'vitest.json') });
+  for (const p of c.problems) console.error(p);
+  passed += c.passed;
+  failed += c.failed;
 });
 
 suite('types (tsc against the shipped .d.ts)', () => {

@@ -1,0 +1,2 @@
+// Defines no test: vitest fails the file.
+export const nothing = 0;
