@@ -3,6 +3,7 @@
 #include <gtest/gtest.h>
 
 #include <Eigen/Dense>
+#include <algorithm>
 #include <cmath>
 #include <cstring>
 #include <limits>
@@ -289,4 +290,109 @@ TEST(P3P, StatusNamesAreDistinct) {
     std::set<std::string> names;
     for (int s = 0; s <= 7; ++s) names.insert(to_string(static_cast<P3PStatus>(s)));
     EXPECT_EQ(names.size(), 8u);
+}
+
+// Each P3POptions field alone against the defaults, on 20,000 samples: where it must change
+// the output (some bits differ, or accuracy drops), and where it must not (the same poses to
+// rounding, or bit for bit). An option the solver ignored would fail the first half.
+namespace {
+
+struct OptionComparison {
+    int samples = 0;
+    int count_differs = 0;  // problems with another number of poses
+    int bits_differ = 0;    // problems with any bit of R, t or q different
+    int rt_bits_differ = 0; // problems with any bit of R or t different
+    double max_rt = 0, max_q = 0;  // largest |difference| after matching poses by rotation
+    std::size_t failures_default = 0, failures_option = 0;
+};
+
+OptionComparison compare_with_defaults(const P3POptions& options, Dataset dataset, int samples = 20000) {
+    OptionComparison c;
+    SampleGenerator gen(dataset, 5);
+    AccuracyAccumulator acc_default, acc_option;
+    CameraPose a[4], b[4];
+    for (int s = 0; s < samples; ++s) {
+        const Sample sample = gen.next();
+        const int na = p3p(sample.y, sample.x, a);
+        const int nb = p3p(sample.y, sample.x, b, options);
+        acc_default.add(score_sample(sample, a, na));
+        acc_option.add(score_sample(sample, b, nb));
+        ++c.samples;
+        if (na != nb) {
+            ++c.count_differs;
+            continue;
+        }
+        bool bits = false, rt_bits = false;
+        for (int k = 0; k < na; ++k) {
+            rt_bits |= std::memcmp(a[k].R.data(), b[k].R.data(), 9 * sizeof(double)) != 0 ||
+                       std::memcmp(a[k].t.data(), b[k].t.data(), 3 * sizeof(double)) != 0;
+            bits |= rt_bits || std::memcmp(a[k].q.data(), b[k].q.data(), 4 * sizeof(double)) != 0;
+            // Matched by rotation (the order may differ when the roots differ).
+            int best = 0;
+            for (int m = 1; m < nb; ++m)
+                if ((b[m].R - a[k].R).norm() < (b[best].R - a[k].R).norm()) best = m;
+            c.max_rt = std::max({c.max_rt, (b[best].R - a[k].R).cwiseAbs().maxCoeff(),
+                                 (b[best].t - a[k].t).cwiseAbs().maxCoeff() / (1 + a[k].t.norm())});
+            c.max_q = std::max(c.max_q, (b[best].q - a[k].q).cwiseAbs().maxCoeff());
+        }
+        c.bits_differ += bits;
+        c.rt_bits_differ += rt_bits;
+    }
+    c.failures_default = acc_default.report().failures;
+    c.failures_option = acc_option.report().failures;
+    return c;
+}
+
+}  // namespace
+
+TEST(P3POptionsEach, PlanesEigenGivesTheSamePosesThroughOtherArithmetic) {
+    P3POptions o;
+    o.planes = PlaneMethod::eigen;
+    const OptionComparison c = compare_with_defaults(o, Dataset::generic);
+    EXPECT_EQ(c.count_differs, 0);
+    EXPECT_LE(c.max_rt, 1e-8);                  // must not change: the same poses
+    EXPECT_GT(c.bits_differ, c.samples / 10);   // must change: computed another way (measured 91 %)
+}
+
+TEST(P3POptionsEach, CubicNewtonGivesTheSamePosesThroughOtherArithmetic) {
+    P3POptions o;
+    o.cubic = CubicRootMethod::newton;
+    const OptionComparison c = compare_with_defaults(o, Dataset::generic);
+    EXPECT_EQ(c.count_differs, 0);
+    EXPECT_LE(c.max_rt, 1e-8);
+    EXPECT_GT(c.bits_differ, c.samples / 100);  // measured 13 %: only the root's last bits move
+}
+
+TEST(P3POptionsEach, QuaternionFromCorrespondencesChangesOnlyQ) {
+    P3POptions o;
+    o.quaternion = QuaternionMethod::from_correspondences;
+    const OptionComparison c = compare_with_defaults(o, Dataset::generic);
+    EXPECT_EQ(c.count_differs, 0);
+    EXPECT_EQ(c.rt_bits_differ, 0);             // must not change: R and t bit for bit
+    EXPECT_LE(c.max_q, 1e-12);
+    EXPECT_GT(c.bits_differ, c.samples / 2);    // must change: q's last bits (measured ~100 %)
+}
+
+TEST(P3POptionsEach, RefineIterationsZeroLosesAccuracyAndMoreThanNeededChangeNothing) {
+    P3POptions none;
+    none.refine_iterations = 0;
+    const OptionComparison c0 = compare_with_defaults(none, Dataset::near_degenerate);
+    // Must change: without Newton (and so without the slow path) the roots keep their
+    // closed-form error: measured 564 failures in 20,000 near-degenerate samples against 3.
+    EXPECT_GT(c0.failures_option, 10 * (c0.failures_default + 1)) << c0.failures_option << " vs " << c0.failures_default;
+    EXPECT_GT(c0.rt_bits_differ, c0.samples / 2);
+    P3POptions one;
+    one.refine_iterations = 1;
+    EXPECT_GT(compare_with_defaults(one, Dataset::narrow).rt_bits_differ, 0);  // measured 208 of 20,000
+    // Must not change: the steps stop once converged, so a larger budget gives the default's
+    // bits (generic and narrow samples converge within 3 steps, near-degenerate within 4).
+    for (int k : {10, 50}) {
+        P3POptions more;
+        more.refine_iterations = k;
+        for (Dataset d : {Dataset::generic, Dataset::narrow, Dataset::near_degenerate}) {
+            const OptionComparison c = compare_with_defaults(more, d);
+            EXPECT_EQ(c.count_differs, 0) << k << " " << to_string(d);
+            EXPECT_EQ(c.bits_differ, 0) << k << " " << to_string(d);
+        }
+    }
 }

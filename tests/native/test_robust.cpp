@@ -210,30 +210,171 @@ TEST(Ransac, DeterministicForASeed) {
     EXPECT_TRUE(differs);
 }
 
-TEST(Ransac, MinAndMaxIterationsAreHonoured) {
-    const Scene s = make_scene(43, 50, 0, 0.5);
-    RansacOptions o;
+// Each RansacOptions field alone against the defaults: a case where it must change the result
+// or the iteration count, and one where it must not (seed: DeterministicForASeed above). The
+// noisy scene: 100 points, 50 % outliers, 1 px noise, where the defaults stop adaptively after
+// 143 iterations (w = 0.5: log(1e-4) / log(1 - 0.5^4)).
+namespace {
+
+struct Outcome {
+    PnPStatus status;
     RansacResult r;
-    ASSERT_EQ(estimate_absolute_pose(s.pixels.data(), s.points.data(), 50, s.camera, o, &r), PnPStatus::ok);
-    EXPECT_LT(r.iterations, 10);  // all inliers: the adaptive count stops almost at once
-    o.min_iterations = 300;
-    ASSERT_EQ(estimate_absolute_pose(s.pixels.data(), s.points.data(), 50, s.camera, o, &r), PnPStatus::ok);
-    EXPECT_EQ(r.iterations, 300);
-    const Scene hard = make_scene(44, 200, 0.75, 1.0);
-    o = RansacOptions{};
-    o.max_iterations = 7;
-    estimate_absolute_pose(hard.pixels.data(), hard.points.data(), 200, hard.camera, o, &r);
-    EXPECT_LE(r.iterations, 7);
+};
+
+Outcome run_with(const Scene& s, const RansacOptions& o) {
+    Outcome out;
+    const int n = static_cast<int>(s.outlier.size());
+    out.status = estimate_absolute_pose(s.pixels.data(), s.points.data(), n, s.camera, o, &out.r);
+    return out;
 }
 
-TEST(Ransac, RefineOffSkipsEveryRefinement) {
-    const Scene s = make_scene(45, 100, 0.25, 1.0);
+bool same_bits(const RansacResult& a, const RansacResult& b) {
+    return std::memcmp(a.pose.R.data(), b.pose.R.data(), 9 * sizeof(double)) == 0 &&
+           std::memcmp(a.pose.t.data(), b.pose.t.data(), 3 * sizeof(double)) == 0 && a.inliers == b.inliers &&
+           a.iterations == b.iterations && a.refinements == b.refinements && a.score == b.score;
+}
+
+const Scene& noisy_scene() {
+    static const Scene s = make_scene(40, 100, 0.5, 1.0);
+    return s;
+}
+
+const Scene& exact_scene() {  // every point an inlier, no noise
+    static const Scene s = make_scene(43, 50, 0, 0);
+    return s;
+}
+
+}  // namespace
+
+TEST(RansacOptionsEach, DefaultsOnTheNoisySceneStopAdaptively) {
+    const Outcome d = run_with(noisy_scene(), RansacOptions{});
+    ASSERT_EQ(d.status, PnPStatus::ok);
+    EXPECT_GT(d.r.iterations, 100);
+    EXPECT_LT(d.r.iterations, 300);
+    EXPECT_LT(rotation_error_deg(d.r.pose.R, noisy_scene().truth.R), 1);
+}
+
+TEST(RansacOptionsEach, Threshold) {
+    const Outcome d = run_with(noisy_scene(), RansacOptions{});
     RansacOptions o;
+    o.threshold = 2;  // must change: 1 px noise puts some true inliers beyond 2 px
+    const Outcome t = run_with(noisy_scene(), o);
+    ASSERT_EQ(t.status, PnPStatus::ok);
+    EXPECT_LT(t.r.num_inliers, d.r.num_inliers);
+    EXPECT_LT(t.r.score, 4.0 * t.r.inliers.size());  // the MSAC score is capped at threshold^2 per point
+    // Must not change: exact data, all inliers: the truth and every point, at any threshold.
+    for (double threshold : {1.0, 4.0, 16.0}) {
+        o.threshold = threshold;
+        const Outcome e = run_with(exact_scene(), o);
+        ASSERT_EQ(e.status, PnPStatus::ok) << threshold;
+        EXPECT_LT(pose_distance(e.r.pose, exact_scene().truth), 1e-9) << threshold;
+        EXPECT_EQ(e.r.num_inliers, 50) << threshold;
+    }
+}
+
+TEST(RansacOptionsEach, Confidence) {
+    const Outcome d = run_with(noisy_scene(), RansacOptions{});
+    RansacOptions o;
+    // Must change: a lower confidence needs fewer samples (0.99: 72 at w = 0.5).
+    for (double confidence : {0.5, 0.99}) {
+        o.confidence = confidence;
+        const Outcome c = run_with(noisy_scene(), o);
+        ASSERT_EQ(c.status, PnPStatus::ok) << confidence;
+        EXPECT_LT(c.r.iterations, d.r.iterations) << confidence;
+    }
+    o.confidence = 0.99;
+    EXPECT_EQ(run_with(noisy_scene(), o).r.iterations, 72);
+    // Must not change: with every point an inlier the count needed is 0 after the first model,
+    // whatever the confidence, so the same bits.
+    const Outcome e = run_with(exact_scene(), RansacOptions{});
+    ASSERT_EQ(e.status, PnPStatus::ok);
+    for (double confidence : {0.1, 0.5, 0.999999}) {
+        o.confidence = confidence;
+        EXPECT_TRUE(same_bits(run_with(exact_scene(), o).r, e.r)) << confidence;
+    }
+}
+
+TEST(RansacOptionsEach, MinIterations) {
+    const Outcome d = run_with(noisy_scene(), RansacOptions{});
+    RansacOptions o;
+    o.min_iterations = 300;  // must change: more than the adaptive count
+    const Outcome m = run_with(noisy_scene(), o);
+    ASSERT_EQ(m.status, PnPStatus::ok);
+    EXPECT_EQ(m.r.iterations, 300);
+    o.min_iterations = 500;
+    EXPECT_EQ(run_with(exact_scene(), o).r.iterations, 500);  // even where 1 would do
+    o.min_iterations = 5;  // must not change: fewer than the adaptive count
+    EXPECT_TRUE(same_bits(run_with(noisy_scene(), o).r, d.r));
+}
+
+TEST(RansacOptionsEach, MaxIterations) {
+    const Outcome d = run_with(noisy_scene(), RansacOptions{});
+    ASSERT_GT(d.r.iterations, 40);
+    RansacOptions o;
+    // Must change: the loop stops at the cap with a model found (the branch where the cap, not
+    // the adaptive count, ends the search), and returns that model.
+    o.max_iterations = 40;
+    const Outcome m = run_with(noisy_scene(), o);
+    ASSERT_EQ(m.status, PnPStatus::ok);
+    EXPECT_EQ(m.r.iterations, 40);
+    EXPECT_GE(m.r.refinements, 2);
+    EXPECT_LT(rotation_error_deg(m.r.pose.R, noisy_scene().truth.R), 1);
+    // A cap of one sample: a model only if that sample was clean; never more iterations.
+    o.max_iterations = 1;
+    const Outcome one = run_with(noisy_scene(), o);
+    EXPECT_EQ(one.r.iterations, 1);
+    EXPECT_TRUE(one.status == PnPStatus::ok || one.status == PnPStatus::no_model);
+    // Must not change: a cap above the adaptive count.
+    o.max_iterations = 1000;
+    EXPECT_TRUE(same_bits(run_with(noisy_scene(), o).r, d.r));
+}
+
+TEST(RansacOptionsEach, Loss) {
+    const Scene s = make_scene(41, 100, 0.25, 1.0);
+    // Must change: refine_pose runs the LM on every point, outliers included, so each loss
+    // converges elsewhere; in the estimator (LM on the current inliers only) Cauchy still moves
+    // the pose, Huber (quadratic within the threshold) does not there.
+    RansacOptions o;
+    std::vector<Eigen::Vector3d> t_refined;
+    for (RobustLoss loss : {RobustLoss::truncated, RobustLoss::huber, RobustLoss::cauchy}) {
+        o.loss = loss;
+        RansacResult r;
+        ASSERT_EQ(refine_pose(s.pixels.data(), s.points.data(), 100, s.camera, s.truth, o, &r), PnPStatus::ok);
+        for (const auto& t : t_refined) EXPECT_GT((r.pose.t - t).norm(), 1e-6) << static_cast<int>(loss);
+        t_refined.push_back(r.pose.t);
+    }
+    o = RansacOptions{};
+    const Outcome truncated = run_with(s, o);
+    o.loss = RobustLoss::cauchy;
+    const Outcome cauchy = run_with(s, o);
+    ASSERT_EQ(cauchy.status, PnPStatus::ok);
+    EXPECT_FALSE(same_bits(cauchy.r, truncated.r));
+    // Must not change: without refinement no loss is used (the MSAC score selects).
+    o = RansacOptions{};
     o.refine = false;
-    RansacResult r;
-    ASSERT_EQ(estimate_absolute_pose(s.pixels.data(), s.points.data(), 100, s.camera, o, &r), PnPStatus::ok);
-    EXPECT_EQ(r.refinements, 0);
-    EXPECT_LT(rotation_error_deg(r.pose.R, s.truth.R), 5);
+    const Outcome plain = run_with(s, o);
+    for (RobustLoss loss : {RobustLoss::huber, RobustLoss::cauchy}) {
+        o.loss = loss;
+        EXPECT_TRUE(same_bits(run_with(s, o).r, plain.r)) << static_cast<int>(loss);
+    }
+}
+
+TEST(RansacOptionsEach, Refine) {
+    const Outcome d = run_with(noisy_scene(), RansacOptions{});
+    RansacOptions o;
+    o.refine = false;  // must change: no LM run, and the best minimal sample scores worse
+    const Outcome r = run_with(noisy_scene(), o);
+    ASSERT_EQ(r.status, PnPStatus::ok);
+    EXPECT_EQ(r.r.refinements, 0);
+    EXPECT_GE(d.r.refinements, 2);
+    EXPECT_GT(r.r.score, d.r.score);
+    EXPECT_LT(rotation_error_deg(r.r.pose.R, noisy_scene().truth.R), 5);
+    // Must not change: on exact data the minimal sample is already the truth.
+    const Outcome e = run_with(exact_scene(), o);
+    ASSERT_EQ(e.status, PnPStatus::ok);
+    EXPECT_EQ(e.r.refinements, 0);
+    EXPECT_LT(pose_distance(e.r.pose, exact_scene().truth), 1e-9);
+    EXPECT_LT(pose_distance(run_with(exact_scene(), RansacOptions{}).r.pose, exact_scene().truth), 1e-9);
 }
 
 TEST(Ransac, BearingVariantRecoversTheTruth) {

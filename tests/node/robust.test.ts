@@ -3,7 +3,7 @@
 import { writeFileSync } from 'node:fs';
 import path from 'node:path';
 import { beforeAll, describe, expect, it } from 'vitest';
-import { LambdaTwistError, init, type Camera, type LambdaTwist, type Pose } from '../../dist/index.js';
+import { init, type Camera, type LambdaTwist, type Pose } from '../../dist/index.js';
 import { expectErrorCode, readFloat64, runNative, tempDir } from './helpers.js';
 
 let lt: LambdaTwist;
@@ -156,15 +156,24 @@ describe('estimateAbsolutePose', () => {
     expect(new Set(raw).size).toBeGreaterThan(1);
   });
 
-  it('honours minIterations, maxIterations and refine', () => {
+  it('honours minIterations, maxIterations and refine (each where it must change the result, and where it must not)', () => {
     const s = scene(8, 50, 0, 1);
     expect(lt.estimateAbsolutePose(s.px, s.X, CAM, { minIterations: 123 }).iterations).toBe(123);
-    const hard = scene(9, 200, 0.75, 1);
-    try {  // 3 samples at 75% outliers: a pose or NO_MODEL, never more iterations
-      expect(lt.estimateAbsolutePose(hard.px, hard.X, CAM, { maxIterations: 3 }).iterations).toBeLessThanOrEqual(3);
-    } catch (e) {
-      expect((e as LambdaTwistError).code).toBe('NO_MODEL');
-    }
+    // 50 % outliers: the defaults stop adaptively after 143 samples (w = 0.5, confidence 0.9999).
+    const mid = scene(9, 100, 0.5, 1);
+    const d = lt.estimateAbsolutePose(mid.px, mid.X, CAM);
+    expect(d.iterations).toBe(143);
+    // A cap below that ends the search at the cap with the best model so far (a pose, not NO_MODEL).
+    const capped = lt.estimateAbsolutePose(mid.px, mid.X, CAM, { maxIterations: 40 });
+    expect(capped.iterations).toBe(40);
+    expect(capped.numInliers).toBeGreaterThanOrEqual(40);
+    expect(poseError(capped.pose, mid)).toBeLessThan(0.05);
+    // A cap or a minimum that the adaptive count does not reach changes nothing.
+    expect(lt.estimateAbsolutePose(mid.px, mid.X, CAM, { maxIterations: 1000 })).toEqual(d);
+    expect(lt.estimateAbsolutePose(mid.px, mid.X, CAM, { minIterations: 5 })).toEqual(d);
+    // confidence: lower needs fewer samples; on an all-inlier scene it changes nothing.
+    expect(lt.estimateAbsolutePose(mid.px, mid.X, CAM, { confidence: 0.99 }).iterations).toBe(72);
+    expect(lt.estimateAbsolutePose(s.px, s.X, CAM, { confidence: 0.5 })).toEqual(lt.estimateAbsolutePose(s.px, s.X, CAM));
     expect(lt.estimateAbsolutePose(s.px, s.X, CAM, { refine: false }).refinements).toBe(0);
   });
 
