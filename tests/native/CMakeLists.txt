@@ -22,3 +22,14 @@ add_test(NAME native_tool
 add_test(NAME cmake_package_consumers
   COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/consumer/consumer_test.sh ${PROJECT_SOURCE_DIR}
           ${CMAKE_CURRENT_BINARY_DIR}/consumer-work)
+
+# The batch tests again with the SSE2 loop forced (LAMBDATWIST_FORCE_SSE2=1): on an AVX2 host
+# the default run covers only the AVX2 loop. The ISA check proves the variable reached them.
+gtest_discover_tests(lambdatwist-tests DISCOVERY_TIMEOUT 60
+  TEST_FILTER "*BatchEqualsScalar.*:BatchSolver.*"
+  TEST_PREFIX "force_sse2."
+  PROPERTIES ENVIRONMENT "LAMBDATWIST_FORCE_SSE2=1")
+add_test(NAME force_sse2_reaches_the_batch_solver
+  COMMAND lambdatwist-tests --gtest_filter=BatchSolver.IsaFollowsTheCpuAndLAMBDATWIST_FORCE_SSE2)
+set_tests_properties(force_sse2_reaches_the_batch_solver PROPERTIES
+  ENVIRONMENT "LAMBDATWIST_FORCE_SSE2=1" PASS_REGULAR_EXPRESSION "p3p_batch_isa: sse2")

@@ -3,7 +3,10 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <cstdlib>
 #include <cstring>
+#include <iostream>
+#include <string>
 #include <limits>
 #include <vector>
 
@@ -74,37 +77,87 @@ INSTANTIATE_TEST_SUITE_P(Datasets, BatchEqualsScalar,
                              return s;
                          });
 
-TEST(BatchSolver, BadInputInEitherLane) {
+// Every kind of bad problem in every lane position: each variant once in each slot of a group
+// of four good ones, then the same batch shifted by 0 to 3 good problems in front, so that each
+// bad problem meets every lane of the two-lane (SSE2, wasm) and the four-lane (AVX2) loop,
+// with every neighbour arrangement; and whole groups of bad problems, and a ragged tail.
+TEST(BatchSolver, BadInputInEveryLane) {
     const auto samples = generate_samples(Dataset::generic, 64, 3);
     const double nan = std::numeric_limits<double>::quiet_NaN(), inf = std::numeric_limits<double>::infinity();
-    Flat f;
+    constexpr int kVariants = 10, kGroup = 4;
+    auto spoil = [&](Sample& s, int variant) {
+        switch (variant) {
+            case 0: s.y[1](2) = nan; break;
+            case 1: s.x[2](0) = inf; break;
+            case 2: s.y[0].setZero(); break;
+            case 3: s.y[2] = s.y[0]; break;
+            case 4: s.x[1] = s.x[0]; break;
+            case 5: s.x[2] = 0.25 * s.x[0] + 0.75 * s.x[1]; break;
+            case 6: s.y[0] *= 1e-200; break;                   // rescaled bearing
+            case 7: for (auto& x : s.x) x *= 1e160; break;       // rescaled points
+            case 8: for (auto& x : s.x) x = x * 1e-6 + Eigen::Vector3d(1e4, 0, 0); break;
+            case 9: s.y[1] = -s.y[1]; break;                     // no valid pose, likely
+        }
+    };
     int k = 0;
-    // Each bad problem once in lane 0 and once in lane 1, next to a good one.
-    for (int variant = 0; variant < 10; ++variant)
-        for (int slot = 0; slot < 2; ++slot) {
-            for (int p = 0; p < 2; ++p) {
-                Sample s = samples[k++ % samples.size()];
-                if (p == slot) {
-                    switch (variant) {
-                        case 0: s.y[1](2) = nan; break;
-                        case 1: s.x[2](0) = inf; break;
-                        case 2: s.y[0].setZero(); break;
-                        case 3: s.y[2] = s.y[0]; break;
-                        case 4: s.x[1] = s.x[0]; break;
-                        case 5: s.x[2] = 0.25 * s.x[0] + 0.75 * s.x[1]; break;
-                        case 6: s.y[0] *= 1e-200; break;                   // rescaled bearing
-                        case 7: for (auto& x : s.x) x *= 1e160; break;       // rescaled points
-                        case 8: for (auto& x : s.x) x = x * 1e-6 + Eigen::Vector3d(1e4, 0, 0); break;
-                        case 9: s.y[1] = -s.y[1]; break;                     // no valid pose, likely
-                    }
+    auto next = [&] { return samples[k++ % samples.size()]; };
+    for (int offset = 0; offset < kGroup; ++offset) {
+        SCOPED_TRACE("offset " + std::to_string(offset));
+        Flat f;
+        std::vector<std::pair<int, int>> bad_at;  // problem index and variant of each bad problem
+        for (int g = 0; g < offset; ++g) {
+            const Sample s = next();
+            f.add(s.y, s.x);
+        }
+        for (int variant = 0; variant < kVariants; ++variant)
+            for (int slot = 0; slot < kGroup; ++slot)
+                for (int p = 0; p < kGroup; ++p) {
+                    Sample s = next();
+                    if (p == slot) spoil(s, variant), bad_at.push_back({f.n(), variant});
+                    f.add(s.y, s.x);
                 }
+        for (int variant = 0; variant < kVariants; ++variant)  // a whole group bad, mixed kinds
+            for (int p = 0; p < kGroup; ++p) {
+                Sample s = next();
+                spoil(s, (variant + p) % kVariants);
+                bad_at.push_back({f.n(), (variant + p) % kVariants});
                 f.add(s.y, s.x);
             }
+        for (int variant = 0; variant < 3; ++variant) {  // a ragged tail: the scalar remainder
+            Sample s = next();
+            spoil(s, variant);
+            bad_at.push_back({f.n(), variant});
+            f.add(s.y, s.x);
         }
-    EXPECT_EQ(mismatches(f), 0);
-    const Result r = run(f, true);
-    for (int i = 0; i < f.n(); ++i)
-        for (int j = 0; j < 4 * kPoseDoubles * r.counts[i]; ++j) EXPECT_TRUE(std::isfinite(r.poses[4 * kPoseDoubles * i + j]));
+        EXPECT_EQ(mismatches(f), 0);
+        const Result r = run(f, true);
+        int lanes_hit[kGroup] = {0, 0, 0, 0};
+        for (const auto& [i, variant] : bad_at) {
+            ++lanes_hit[i % kGroup];
+            // Variants 0-5 are rejected input (no pose); 6-8 rescaled but valid; 9 may have one.
+            if (variant <= 5) EXPECT_NE(r.statuses[i], static_cast<std::uint8_t>(P3PStatus::ok)) << i;
+            if (variant <= 5) EXPECT_EQ(r.counts[i], 0) << i;
+        }
+        for (int lane = 0; lane < kGroup; ++lane) EXPECT_GE(lanes_hit[lane], kVariants) << "lane " << lane;
+        for (int i = 0; i < f.n(); ++i)
+            for (int j = 0; j < kPoseDoubles * r.counts[i]; ++j) EXPECT_TRUE(std::isfinite(r.poses[4 * kPoseDoubles * i + j]));
+    }
+}
+
+// The ISA that p3p_batch runs on: AVX2 where the CPU has it, SSE2 when LAMBDATWIST_FORCE_SSE2=1
+// (ctest runs this file's batch tests a second time with it: see tests/native/CMakeLists.txt).
+TEST(BatchSolver, IsaFollowsTheCpuAndLAMBDATWIST_FORCE_SSE2) {
+    const std::string isa = p3p_batch_isa();
+    std::cout << "p3p_batch_isa: " << isa << std::endl;
+#if defined(__x86_64__) && !defined(LAMBDATWIST_NO_AVX2) && !defined(__AVX2__)
+    const char* force = std::getenv("LAMBDATWIST_FORCE_SSE2");
+    if (force && std::string(force) == "1")
+        EXPECT_EQ(isa, "sse2");
+    else
+        EXPECT_EQ(isa, __builtin_cpu_supports("avx2") ? "avx2" : "sse2");
+#else
+    EXPECT_NE(isa, "");
+#endif
 }
 
 TEST(BatchSolver, EmptyAndSingle) {

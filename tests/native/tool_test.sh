@@ -40,6 +40,22 @@ pnp=$("$tool" bench-pnp --case 4 --input "$work/planar.trials" --output "$work/p
 [ "$(stat -c %s "$work/planar.estimates")" = $((7 * (14 + 50) * 8)) ] || fail "pnp estimate file size"
 python3 -c 'import json,sys; d=json.loads(sys.argv[1]); r=d["cases"][0]["rows"][0]; assert d["cases"][0]["name"].startswith("planar") and r["trials"]==7 and 0 <= r["success"] <= 1 and r["median_ms"] > 0, d' "$pnp" || fail "bench-pnp: $pnp"
 
+# solve: every path writes the same bytes, the batch path also with the SSE2 loop forced
+# (LAMBDATWIST_FORCE_SSE2=1), and bench --path batch then says sse2.
+"$tool" generate --dataset near-degenerate --samples 5001 --seed 4 --output "$work/nd.bin" 2>/dev/null
+for input in narrow nd; do
+  "$tool" solve --input "$work/$input.bin" --output "$work/$input.single" --path single
+  "$tool" solve --input "$work/$input.bin" --output "$work/$input.batch" --path batch
+  LAMBDATWIST_FORCE_SSE2=1 "$tool" solve --input "$work/$input.bin" --output "$work/$input.sse2" --path batch
+  "$tool" solve --input "$work/$input.bin" --output "$work/$input.bscalar" --path batch-scalar
+  for p in batch sse2 bscalar; do cmp -s "$work/$input.single" "$work/$input.$p" || fail "solve $input: --path $p differs from single"; done
+done
+isa_of() { python3 -c 'import json,sys; print(json.loads(sys.argv[1])["isa"])' "$1"; }
+isa=$(isa_of "$(LAMBDATWIST_FORCE_SSE2=1 "$tool" bench --input "$work/narrow.bin" --repeat 1 --path batch --json)")
+case $(uname -m) in
+  x86_64) [ "$isa" = sse2 ] || fail "LAMBDATWIST_FORCE_SSE2=1: isa $isa" ;;
+esac
+
 # Bad arguments: exit code 2 and a message, never a crash.
 for args in "accuracy --dataset nope" "accuracy --samples -4" "generate --samples 10" "frobnicate" \
             "accuracy --input $work/missing.bin" "bench --cubic sideways" "bench-pnp --case 5" \

@@ -64,8 +64,9 @@ int p3p(const std::vector<Eigen::Vector3d>& bearings, const std::vector<Eigen::V
 // poses + (4 i + k) kPoseDoubles in the flat pose layout (pose.hpp), its count to counts[i],
 // its status (a P3PStatus value) to statuses[i] if statuses is not null. Returns the total
 // number of poses. Default options. Several problems per vector: four per 256-bit vector on
-// x86-64 CPUs with AVX2 (chosen at run time), else two per 128-bit vector (SSE2, wasm_simd128
-// in the SIMD module); with exactly the poses, counts and statuses of p3p().
+// x86-64 CPUs with AVX2 (chosen at run time; LAMBDATWIST_FORCE_SSE2=1 in the environment,
+// read once, forces SSE2), else two per 128-bit vector (SSE2, wasm_simd128 in the SIMD
+// module); with exactly the poses, counts and statuses of p3p().
 int p3p_batch(const double* bearings, const double* points, int n, double* poses, std::uint8_t* counts,
               std::uint8_t* statuses = nullptr);
 // The instruction set p3p_batch runs on here: "avx2" or "sse2" (x86-64, chosen at run time),

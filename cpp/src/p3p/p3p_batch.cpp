@@ -11,6 +11,7 @@
 // 1's r-th together, so no problem waits for a whole pass over the other's roots.
 #include <cfloat>
 #include <cmath>
+#include <cstdlib>
 #include <cstring>
 
 #include "p3p/lambda_refine.hpp"
@@ -553,10 +554,24 @@ LAMBDATWIST_BATCH_LOOP(batch_loop_avx2, __attribute__((target("avx2"))), F4)
 
 }  // namespace
 
+#ifdef LAMBDATWIST_HAVE_AVX2_LOOP
+namespace {
+// AVX2 where the CPU has it, unless the environment says LAMBDATWIST_FORCE_SSE2=1: then the
+// SSE2 loop, so that tests (and measurements) can run it on an AVX2 host. Read once, at the
+// first call of p3p_batch or p3p_batch_isa, and fixed for the process from then on.
+bool use_avx2() {
+    static const bool avx2 = [] {
+        const char* force = std::getenv("LAMBDATWIST_FORCE_SSE2");
+        return __builtin_cpu_supports("avx2") && !(force && std::strcmp(force, "1") == 0);
+    }();
+    return avx2;
+}
+}  // namespace
+#endif
+
 const char* p3p_batch_isa() {
 #ifdef LAMBDATWIST_HAVE_AVX2_LOOP
-    if (__builtin_cpu_supports("avx2")) return "avx2";
-    return "sse2";
+    return use_avx2() ? "avx2" : "sse2";
 #elif defined(__wasm_simd128__)
     return "wasm-simd128";
 #elif defined(__AVX2__)
@@ -571,8 +586,7 @@ const char* p3p_batch_isa() {
 int p3p_batch(const double* bearings, const double* points, int n, double* poses, std::uint8_t* counts,
               std::uint8_t* statuses) {
 #ifdef LAMBDATWIST_HAVE_AVX2_LOOP
-    static const bool avx2 = __builtin_cpu_supports("avx2");
-    (avx2 ? batch_loop_avx2 : batch_loop_baseline)(bearings, points, n, poses, counts, statuses);
+    (use_avx2() ? batch_loop_avx2 : batch_loop_baseline)(bearings, points, n, poses, counts, statuses);
 #else
     batch_loop_baseline(bearings, points, n, poses, counts, statuses);
 #endif
