@@ -173,6 +173,40 @@ describe('lambdatwist bench-pnp', () => {
     expect(json).toEqual(result);
   });
 
+  // The figures a regression would change (README, bench-pnp "Measured": lambdatwist 100 % on
+  // the four non-planar cases, 99.8 % planar; every peer >= 99.8 % on the non-planar cases,
+  // median rotation errors 0.13-0.82 deg). At TRIALS trials per case: every trial on the clean
+  // (non-planar) cases, which is >= 99 %.
+  it(`--trials ${TRIALS}: lambdatwist succeeds on >= 99 % of the clean cases, and every row's figures are sane`, () => {
+    const { result: bench } = runBenchOnce();
+    const cases = bench.pnp.cases as { name: string; rows: Record<string, number | string | null>[] }[];
+    expect(cases.length).toBe(5);
+    for (const c of cases) {
+      const clean = !c.name.startsWith('planar');
+      for (const row of c.rows) {
+        const what = `${c.name} / ${row.solver}: ${row.note}`;
+        const lt = String(row.solver).startsWith('lt-');
+        const success = row.success as number;
+        expect(row.successes, what).toBe(Math.round(success * TRIALS));
+        if (lt) expect(success, what).toBeGreaterThanOrEqual(clean ? 0.99 : 0.9);
+        else if (clean) expect(success, what).toBeGreaterThanOrEqual(0.9);
+        if (clean) {
+          expect(row.no_pose, what).toBe(0);
+          expect(row.median_rot_deg, what).toBeLessThan(lt ? 0.5 : 2);
+          expect(row.median_pos_rel, what).toBeLessThan(lt ? 0.01 : 0.03);
+          expect(row.recall, what).toBeGreaterThanOrEqual(lt ? 0.95 : 0.9);
+          expect(row.precision, what).toBeGreaterThanOrEqual(lt ? 0.95 : 0.9);
+        }
+        for (const key of ['recall', 'precision']) {
+          expect(row[key], what).toBeGreaterThanOrEqual(0);
+          expect(row[key], what).toBeLessThanOrEqual(1);
+        }
+        if (row.median_rot_deg !== null && row.p90_rot_deg !== null) expect(row.p90_rot_deg, what).toBeGreaterThanOrEqual(row.median_rot_deg as number);
+        expect(Number.isFinite(row.mean_ms) && (row.mean_ms as number) > 0, what).toBe(true);
+      }
+    }
+  });
+
   it('is the second table of lambdatwist bench', () => {
     const { result, out } = runBenchOnce();
     expect(result.rows.length).toBe(1);

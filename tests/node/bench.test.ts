@@ -5,7 +5,7 @@ import { readFileSync } from 'node:fs';
 import path from 'node:path';
 import { init } from '../../dist/index.js';
 import { SOLVERS, scorePoses } from '../../dist/cli/bench.js';
-import { cli, tempDir } from './helpers.js';
+import { cli, root, tempDir } from './helpers.js';
 
 describe('bench scoring (the paper\'s post-processing, then Table 1)', () => {
   it('counts a known failure, a duplicate, an invalid pose and NaN correctly', async () => {
@@ -37,6 +37,53 @@ describe('bench scoring (the paper\'s post-processing, then Table 1)', () => {
   });
 });
 
+type Row = { dataset: string; solver: string; samples: number; successes: number; failures: number; unique: number;
+  duplicates: number; invalid: number; mean_ns: number; median_ns: number; min_ns: number; max_ns: number; note: string };
+type Solver = (typeof SOLVERS)[number];
+let benchResult: { seed: number; rows: Row[] } | undefined;
+// The first test's run; if that test failed before keeping it, the same command again.
+function ranBench() {
+  if (!benchResult) {
+    const r = spawnSync(process.execPath, [cli, 'bench', '--samples', '2000', '--repeat', '2', '--pnp-trials', '0', '--json', '--out', tempDir(), '--quiet'],
+      { encoding: 'utf8', maxBuffer: 1 << 26 });
+    expect(r.status, r.stderr).toBe(0);
+    benchResult = JSON.parse(r.stdout);
+  }
+  return benchResult!;
+}
+
+// The README's column for each solver of the bench.
+const README_COLUMN: Record<Solver, string> = {
+  'lt-wasm-simd-single': 'lambdatwist', 'lt-wasm-simd-batch': 'lambdatwist', 'lt-wasm-simd-batch-scalar': 'lambdatwist',
+  'lt-wasm-baseline-single': 'lambdatwist', 'lt-wasm-baseline-batch': 'lambdatwist', 'lt-native': 'lambdatwist',
+  'lt-native-batch': 'lambdatwist', 'opencvjs-ap3p': 'opencv.js AP3P', 'opencvjs-p3p': 'opencv.js P3P',
+  'opencv-ap3p': 'OpenCV AP3P', 'opencv-p3p': 'OpenCV P3P', 'poselib-p3p': 'PoseLib',
+};
+
+/** The README's failures table: dataset -> column -> failures on the samples every solver ran. */
+function readmeFailures(): Record<string, Record<string, number>> {
+  const readme = readFileSync(path.join(root, 'README.md'), 'utf8');
+  const at = readme.indexOf('Failures on the samples every solver ran');
+  expect(at, 'README table "Failures on the samples every solver ran"').toBeGreaterThan(0);
+  const lines = readme.slice(at).split('\n').filter((l) => l.startsWith('|'));
+  const cells = (l: string) => l.split('|').slice(1, -1).map((c) => c.trim());
+  const header = cells(lines[0]);
+  expect(header.slice(1)).toEqual(['lambdatwist', 'opencv.js AP3P', 'opencv.js P3P', 'OpenCV AP3P', 'OpenCV P3P', 'PoseLib']);
+  const table: Record<string, Record<string, number>> = {};
+  for (const line of lines.slice(2)) {
+    const row = cells(line);
+    if (row.length !== header.length) break;
+    const figures: Record<string, number> = {};
+    header.slice(1).forEach((col, i) => {
+      const m = /^(\d[\d,]*)/.exec(row[i + 1]);
+      expect(m, `README failures table: ${line}`).not.toBeNull();
+      figures[col] = Number(m![1].replace(/,/g, ''));
+    });
+    table[row[0].split(' ')[0]] = figures;
+  }
+  return table;
+}
+
 describe('lambdatwist bench', () => {
   it('bench --samples 2000 --json runs end to end with every row, and writes report.html', () => {
     const out = tempDir();
@@ -63,6 +110,63 @@ describe('lambdatwist bench', () => {
     expect(html).toContain('Fig. 2a');
     expect(html).toContain('new Chart(');
     expect(JSON.parse(readFileSync(path.join(out, 'bench.json'), 'utf8')).rows.length).toBe(result.rows.length);
+    benchResult = result;
+  });
+
+  // The same run's figures against the README's table "Failures on the samples every solver
+  // ran" (seed 1; the first 10^5 generic and 10^4 stress samples; lambdatwist's own count over
+  // 10^5 in brackets). Sample k does not depend on how many are asked for, so the first 2,000
+  // samples of seed 1 fail at most as often as the README's first 10^4 (or 10^5): a solver
+  // or scorer that got worse would exceed it. Every solver is deterministic on a fixed input.
+  it('every solver\'s failures per dataset are at most the README\'s figures (lambdatwist: 0 except near-degenerate)', () => {
+    const result = ranBench();
+    const table = readmeFailures();
+    expect(Object.keys(table).sort()).toEqual(expect.arrayContaining(['generic', 'narrow', 'near-degenerate', 'wide-depth']));
+    expect(result.seed).toBe(1);
+    const datasets = [...new Set(result.rows.map((x: Row) => x.dataset))] as string[];
+    expect(datasets.length).toBeGreaterThanOrEqual(4);
+    for (const ds of datasets) {
+      const rows = result.rows.filter((x: Row) => x.dataset === ds);
+      expect(rows.map((x: Row) => x.solver).sort(), ds).toEqual([...SOLVERS].sort());
+      const limits = table[ds];
+      for (const row of rows) {
+        const what = `${ds} / ${row.solver}`;
+        expect(row.samples).toBeLessThanOrEqual(ds === 'generic' ? 100_000 : 10_000);  // a prefix of the README's samples
+        // A dataset the README has no row for (a newer one) gets the bound of 1 % failures.
+        const limit = limits ? limits[README_COLUMN[row.solver as Solver]] : Math.floor(row.samples / 100);
+        expect(row.failures, what).toBeLessThanOrEqual(limit);
+      }
+    }
+  });
+
+  it('peer rows are present and sane: poses from every sample, all solutions where the peer returns all', () => {
+    const result = ranBench();
+    for (const ds of new Set(result.rows.map((x: Row) => x.dataset)) as Set<string>) {
+      const rows: Row[] = result.rows.filter((x: Row) => x.dataset === ds);
+      const lt = rows.find((x) => x.solver === 'lt-native')!;
+      expect(lt.duplicates + lt.invalid, ds).toBe(0);
+      // About 1.7 solutions per sample: every lambdatwist row finds them all.
+      expect(lt.unique / lt.samples).toBeGreaterThan(1.5);
+      expect(lt.unique / lt.samples).toBeLessThan(2.1);
+      for (const row of rows) {
+        const what = `${ds} / ${row.solver}: ${row.note}`;
+        expect(Number.isFinite(row.mean_ns) && row.mean_ns > 0, what).toBe(true);
+        expect(row.median_ns, what).toBeGreaterThan(0);
+        expect(row.min_ns, what).toBeLessThanOrEqual(row.max_ns);
+        expect(row.successes, what).toBeGreaterThanOrEqual(0.95 * row.samples);
+        expect(row.duplicates, what).toBe(0);
+        if (row.solver.startsWith('opencvjs-')) {
+          // solvePnP on four points: one pose per sample.
+          expect(row.unique, what).toBeGreaterThanOrEqual(0.99 * row.samples);
+          expect(row.unique, what).toBeLessThanOrEqual(row.samples);
+        } else {
+          // solveP3P and PoseLib return every solution: lambdatwist's count to 1 %.
+          expect(Math.abs(row.unique - lt.unique), what).toBeLessThanOrEqual(0.01 * lt.unique);
+        }
+        // Invalid poses (non-SO(3), negative depth) only from OpenCV's AP3P (measured 66 % there).
+        if (row.solver !== 'opencv-ap3p') expect(row.invalid, what).toBe(0);
+      }
+    }
   });
 
   it('rejects unknown solvers and bad files with exit 2', () => {
