@@ -1,7 +1,7 @@
 // The public API: every input form, batch = single, errors with their codes, state intact.
 import { beforeAll, describe, expect, it } from 'vitest';
 import {
-  POSE_DOUBLES, POSE_Q, POSE_R, createBatchResult, init, samplesToProblems, simdSupported, type LambdaTwist,
+  DATASETS, P3P_STATUS, POSE_DOUBLES, POSE_Q, POSE_R, createBatchResult, init, samplesToProblems, simdSupported, type LambdaTwist,
 } from '../../dist/index.js';
 import { expectErrorCode } from './helpers.js';
 
@@ -310,6 +310,131 @@ describe('createBatch / solveBatch (in module memory)', () => {
     bad[4] = NaN;
     expectError(() => lt.solveP3PInto(bad, new Float64Array(9), a), 'NON_FINITE');
     expect(lt.lastStatus).toBe('non_finite_input');
+    expectHealthy();
+  });
+});
+
+// The pose returned as a unit quaternion (w, x, y, z), as a rotation matrix (row-major).
+function rotationOf(q: ArrayLike<number>): number[] {
+  const [w, x, y, z] = [q[0], q[1], q[2], q[3]];
+  return [1 - 2 * (y * y + z * z), 2 * (x * y - w * z), 2 * (x * z + w * y),
+    2 * (x * y + w * z), 1 - 2 * (x * x + z * z), 2 * (y * z - w * x),
+    2 * (x * z - w * y), 2 * (y * z + w * x), 1 - 2 * (x * x + y * y)];
+}
+
+function expectQuaternionOfR(q: ArrayLike<number>, R: ArrayLike<number>, what: string) {
+  expect(Math.hypot(q[0], q[1], q[2], q[3]), what).toBeCloseTo(1, 13);
+  expect(q[0], what).toBeGreaterThanOrEqual(0);
+  const Rq = rotationOf(q);
+  for (let k = 0; k < 9; ++k) expect(Math.abs(Rq[k] - R[k]), `${what} R[${k}]`).toBeLessThan(1e-12);
+}
+
+describe('values checked from JS', () => {
+  it('fourthPoints: each fourth point reprojects onto its bearing under the sample\'s pose, at the dataset\'s depths', () => {
+    const depth: Record<string, [number, number]> = { generic: [0.1, 10], narrow: [1, 50], 'near-degenerate': [0.1, 10], 'wide-depth': [0.1, 100] };
+    const n = 500;
+    for (const dataset of DATASETS) {
+      const samples = lt.generate(dataset, n, 7);
+      const fourth = lt.fourthPoints(dataset, 7, samples);
+      expect(fourth.length).toBe(6 * n);
+      expect(lt.fourthPoints(dataset, 7, samples)).toEqual(fourth);
+      expect(lt.fourthPoints(dataset, 8, samples)).not.toEqual(fourth);
+      let worst = 0;
+      for (let i = 0; i < n; ++i) {
+        const s = samples.subarray(30 * i, 30 * i + 30);
+        const y4 = fourth.subarray(6 * i, 6 * i + 3), x4 = fourth.subarray(6 * i + 3, 6 * i + 6);
+        const v = [0, 1, 2].map((r) => s[18 + 3 * r] * x4[0] + s[19 + 3 * r] * x4[1] + s[20 + 3 * r] * x4[2] + s[27 + r]);
+        expect(Math.hypot(...y4)).toBeCloseTo(1, 13);
+        const along = v[0] * y4[0] + v[1] * y4[1] + v[2] * y4[2];
+        expect(along, `${dataset} ${i}: in front`).toBeGreaterThan(0);
+        const off = Math.hypot(v[0] - along * y4[0], v[1] - along * y4[1], v[2] - along * y4[2]) / Math.hypot(...v);
+        worst = Math.max(worst, off);
+        const range = depth[dataset];  // a dataset added later: reprojection and depth > 0 only
+        if (range) {
+          expect(v[2], `${dataset} ${i}: depth`).toBeGreaterThanOrEqual(range[0] * (1 - 1e-9));
+          expect(v[2], `${dataset} ${i}: depth`).toBeLessThanOrEqual(range[1] * (1 + 1e-9));
+        }
+        // Not one of the sample's own points.
+        for (let p = 0; p < 3; ++p) expect(Math.hypot(x4[0] - s[9 + 3 * p], x4[1] - s[10 + 3 * p], x4[2] - s[11 + 3 * p])).toBeGreaterThan(0);
+      }
+      expect(worst, dataset).toBeLessThan(1e-12);
+    }
+    expect(Object.keys(depth).every((d) => (DATASETS as readonly string[]).includes(d))).toBe(true);
+  });
+
+  it('q is the quaternion of R (w first, w >= 0) for solveP3P, the batch, estimateAbsolutePose and solveP4P', () => {
+    const n = 2000;
+    const samples = lt.generate('generic', n, 12);
+    const { bearings, points } = samplesToProblems(samples);
+    let checked = 0;
+    for (let i = 0; i < n; ++i) {
+      for (const p of lt.solveP3P(bearings.subarray(9 * i, 9 * i + 9), points.subarray(9 * i, 9 * i + 9))) {
+        expectQuaternionOfR(p.q, p.R, `sample ${i}`);
+        ++checked;
+      }
+    }
+    expect(checked).toBeGreaterThan(1.5 * n);
+    const batch = lt.solveP3PBatch(bearings, points);
+    for (let i = 0; i < n; ++i) {
+      for (let k = 0; k < batch.counts[i]; ++k) {
+        const at = (4 * i + k) * POSE_DOUBLES;
+        expectQuaternionOfR(batch.poses.subarray(at + POSE_Q, at + POSE_Q + 4), batch.poses.subarray(at + POSE_R, at + POSE_R + 9), `batch ${i}/${k}`);
+      }
+    }
+    // A robust estimate and a P4P pose: camera 4 units back from the points, turned 30 degrees about y.
+    const a = Math.PI / 6;
+    const R = [Math.cos(a), 0, Math.sin(a), 0, 1, 0, -Math.sin(a), 0, Math.cos(a)];
+    const t = [0.2, -0.1, 4];
+    const cam = { fx: 500, fy: 500, cx: 320, cy: 240 };
+    const X = new Float64Array(3 * 20), px = new Float64Array(2 * 20);
+    for (let j = 0; j < 20; ++j) {
+      const P = [Math.sin(j), Math.cos(3 * j), Math.sin(5 * j + 1)];
+      X.set(P, 3 * j);
+      const v = [0, 1, 2].map((r) => R[3 * r] * P[0] + R[3 * r + 1] * P[1] + R[3 * r + 2] * P[2] + t[r]);
+      px.set([cam.fx * v[0] / v[2] + cam.cx, cam.fy * v[1] / v[2] + cam.cy], 2 * j);
+    }
+    const est = lt.estimateAbsolutePose(px, X, cam);
+    for (let k = 0; k < 9; ++k) expect(est.pose.R[k]).toBeCloseTo(R[k], 9);
+    expectQuaternionOfR(est.pose.q, est.pose.R, 'estimateAbsolutePose');
+    expectQuaternionOfR(est.pose.q, R, 'estimateAbsolutePose vs the true R');
+    const p4 = lt.solveP4P(px.subarray(0, 8), X.subarray(0, 12), cam);
+    expectQuaternionOfR(p4.q, p4.R, 'solveP4P');
+    // The true rotation's quaternion, by hand: 30 degrees about y is (cos 15, 0, sin 15, 0).
+    for (const [k, v] of [Math.cos(a / 2), 0, Math.sin(a / 2), 0].entries()) expect(est.pose.q[k]).toBeCloseTo(v, 9);
+  });
+
+  // Orthogonal bearings: |l_i y_i - l_j y_j|^2 = l_i^2 + l_j^2 = a_ij, so l_1^2 = (a12 + a13 - a23) / 2,
+  // negative for a triangle obtuse at x1: valid input with no pose at all.
+  it('no_solution: valid input with no pose gives [] and lastStatus no_solution (also with degenerate: throw), status 1 in a batch', async () => {
+    const y = [[1, 0, 0], [0, 1, 0], [0, 0, 1]];
+    const obtuse = [[0, 0, 0], [1, 0, 0], [-1, 0.1, 0]];  // a23 = 4.01 > a12 + a13 = 2.01
+    const acute = [[0, 0, 0], [1, 0, 0], [0.5, 1, 0]];
+    expect(lt.solveP3P(y, obtuse)).toEqual([]);
+    expect(lt.lastStatus).toBe('no_solution');
+    const out = new Float64Array(76);
+    expect(lt.solveP3PInto(y, obtuse, out)).toBe(0);
+    expect(lt.lastStatus).toBe('no_solution');
+    // The contrast: an acute triangle has a pose, each point on its bearing.
+    const poses = lt.solveP3P(y, acute);
+    expect(lt.lastStatus).toBe('ok');
+    expect(poses.length).toBeGreaterThanOrEqual(1);
+    for (const p of poses) {
+      for (let i = 0; i < 3; ++i) {
+        const v = [0, 1, 2].map((r) => p.R[3 * r] * acute[i][0] + p.R[3 * r + 1] * acute[i][1] + p.R[3 * r + 2] * acute[i][2] + p.t[r]);
+        expect(v[i]).toBeGreaterThan(0);
+        expect(Math.hypot(...v.filter((_, k) => k !== i))).toBeLessThan(1e-12);
+      }
+    }
+    // Not degenerate input: degenerate 'throw' still returns [].
+    const strict = await init({ degenerate: 'throw' });
+    expect(strict.solveP3P(y, obtuse)).toEqual([]);
+    expect(strict.lastStatus).toBe('no_solution');
+    strict.dispose();
+    const flat = (v: number[][]) => v.flat();
+    const r = lt.solveP3PBatch(new Float64Array([...flat(y), ...flat(y), ...flat(y)]), new Float64Array([...flat(acute), ...flat(obtuse), ...flat(acute)]));
+    expect(Array.from(r.status)).toEqual([P3P_STATUS.indexOf('ok'), P3P_STATUS.indexOf('no_solution'), P3P_STATUS.indexOf('ok')]);
+    expect(P3P_STATUS[r.status[1]]).toBe('no_solution');
+    expect(r.counts[1]).toBe(0);
     expectHealthy();
   });
 });
