@@ -3,8 +3,9 @@
 # seconds (default 60, fixed seed) from its seed corpus in tests/fuzz/corpus/<harness>/.
 # Usage: run.sh [SECONDS] [HARNESS...]   (harnesses: p3p batch dataset robust; default all)
 #        run.sh --list                   (prints the harnesses: long.sh's default)
-# FUZZ_OUT (default build/fuzz) holds the binaries, the growing corpora, the logs and any crash
-# input. Prints each harness's execs and "fuzz PASS|FAIL <harness>"; exits non-zero if any failed.
+# FUZZ_OUT (default build/fuzz) holds the binaries, each run's corpus (a fresh copy of the
+# committed one plus what the run found; FUZZ_KEEP_CORPUS=1 keeps growing it across runs), the
+# logs and any crash input. Prints each harness's execs and "fuzz PASS|FAIL <harness>"; exits non-zero if any failed.
 set -euo pipefail
 all=(p3p batch dataset robust)
 if [ "${1:-}" = --list ]; then echo "${all[@]}"; exit 0; fi
@@ -40,12 +41,24 @@ for harness in "${harnesses[@]}"; do
     *) echo "unknown harness $harness"; exit 1 ;;
   esac
   "$CXX" "${flags[@]}" "$here/fuzz_$harness.cpp" "${src[@]}" -o "$out/fuzz_$harness"
+  # Each run starts from a fresh copy of the committed corpus (what a run adds is kept in
+  # $work until the next run), so that runs with the fixed seed start alike; FUZZ_KEEP_CORPUS=1
+  # keeps growing the previous run's corpus instead.
   work="$out/corpus_$harness"
+  [ "${FUZZ_KEEP_CORPUS:-0}" = 1 ] || rm -rf "$work"
   mkdir -p "$work"
-  cp -n "$here/corpus/$harness/"* "$work/" 2>/dev/null || true
+  cp -n "$here/corpus/$harness/"* "$work/"
+  committed=$(find "$here/corpus/$harness" -type f | wc -l)
   if "$out/fuzz_$harness" "$work" -seed=1 -max_total_time="$seconds" -print_final_stats=1 -max_len="$max_len" \
        -artifact_prefix="$out/$harness-" 2> "$out/$harness.log"; then
     grep -E "stat::number_of_executed_units|stat::average_exec_per_sec" "$out/$harness.log" | sed "s/^/$harness: /"
+    seeded=$(sed -n 's/.*INFO: seed corpus: files: \([0-9]*\) .*/\1/p' "$out/$harness.log" | head -1)
+    if [ "${FUZZ_KEEP_CORPUS:-0}" != 1 ] && [ "$seeded" != "$committed" ]; then
+      echo "fuzz FAIL $harness (started from ${seeded:-?} corpus files, not the $committed committed ones)"
+      failed=1
+      continue
+    fi
+    echo "$harness: started from the $committed committed corpus files"
     echo "fuzz PASS $harness"
   else
     tail -40 "$out/$harness.log"
