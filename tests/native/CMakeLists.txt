@@ -16,6 +16,11 @@ target_include_directories(lambdatwist-tests PRIVATE ${PROJECT_SOURCE_DIR}/cpp/s
 target_compile_options(lambdatwist-tests PRIVATE ${LAMBDATWIST_FP_FLAGS} -Wno-psabi)
 gtest_discover_tests(lambdatwist-tests DISCOVERY_TIMEOUT 60)
 
+# The core's camera model on the command line, for tests/node/distortion.test.ts.
+add_executable(lambdatwist-camera-probe camera_probe.cpp)
+target_link_libraries(lambdatwist-camera-probe PRIVATE lambdatwist)
+target_compile_options(lambdatwist-camera-probe PRIVATE ${LAMBDATWIST_FP_FLAGS})
+
 # The native tool end to end, and the CMake package as another project would use it.
 add_test(NAME native_tool
   COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/tool_test.sh $<TARGET_FILE:lambdatwist-native>)
