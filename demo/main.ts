@@ -412,7 +412,28 @@ renderer.setAnimationLoop(() => {
 Object.assign(window, {
   __demo: {
     presets: Object.keys(PRESETS),
+    presetInfo: (name: string) => ({ label: PRESETS[name].label, solutions: PRESETS[name].solutions, R: PRESETS[name].R, t: PRESETS[name].t }),
     loadPreset,
+    // What the scene draws: the world matrix (three.js, column-major) of each visible candidate
+    // frustum in candidate order, of the estimated (robust) frustum and of the true camera.
+    drawn: () => {
+      scene.updateMatrixWorld(true);
+      const world = (o: THREE.Object3D) => Array.from(o.matrixWorld.elements);
+      return {
+        candidates: candidates.map((f, k) => ({ k, visible: f.visible, matrix: world(f),
+          color: (f.material as THREE.LineBasicMaterial).color.getHex() })).filter((f) => f.visible),
+        estimated: estimated.visible ? world(estimated) : null,
+        truth: world(truth),
+      };
+    },
+    // The 3D view as rendered (the WebGL canvas alone, no overlays), scaled to w x h, as a PNG data URL.
+    canvasPng: (w: number, h: number) => {
+      const c = document.createElement('canvas');
+      c.width = w;
+      c.height = h;
+      c.getContext('2d')!.drawImage(renderer.domElement, 0, 0, w, h);
+      return c.toDataURL('image/png');
+    },
     problem: () => ({ pixels: pixelsOf().slice(0, 3), points: state.points.slice(0, 3), K }),
     result: () => last.candidates.map((c) => ({ R: Array.from(c.pose.R), t: Array.from(c.pose.t), isTruth: c.isTruth })),
     pick: () => last.pick,
