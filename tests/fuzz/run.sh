@@ -48,7 +48,7 @@ for harness in "${harnesses[@]}"; do
   [ "${FUZZ_KEEP_CORPUS:-0}" = 1 ] || rm -rf "$work"
   mkdir -p "$work"
   cp -n "$here/corpus/$harness/"* "$work/"
-  committed=$(find "$here/corpus/$harness" -type f | wc -l)
+  committed=$(find "$here/corpus/$harness" -type f ! -empty | wc -l)  # libFuzzer skips empty files
   if "$out/fuzz_$harness" "$work" -seed=1 -max_total_time="$seconds" -print_final_stats=1 -max_len="$max_len" \
        -artifact_prefix="$out/$harness-" 2> "$out/$harness.log"; then
     grep -E "stat::number_of_executed_units|stat::average_exec_per_sec" "$out/$harness.log" | sed "s/^/$harness: /"
@@ -58,7 +58,7 @@ for harness in "${harnesses[@]}"; do
       failed=1
       continue
     fi
-    echo "$harness: started from the $committed committed corpus files"
+    echo "$harness: started from the $committed committed (non-empty) corpus files"
     echo "fuzz PASS $harness"
   else
     tail -40 "$out/$harness.log"
