@@ -24,6 +24,50 @@ Mat3 rotation_of_unit_quaternion(double w, double x, double y, double z) {
 // tan(2 degrees): the side of the narrow dataset's image window.
 constexpr double kTan2Deg = 0.034920769491747730;
 
+// A uniform rotation (a normalised isotropic 4D Gaussian, Muller; Sect. 4.1) and t ~ N(0, I).
+bool draw_pose(SampleGenerator& g, Mat3& R, V3& t) {
+    double q[4];
+    for (double& c : q) c = g.normal();
+    const double qn2 = q[0] * q[0] + q[1] * q[1] + q[2] * q[2] + q[3] * q[3];
+    if (!(qn2 > 1e-20)) return false;
+    const double inv = 1.0 / std::sqrt(qn2);
+    R = rotation_of_unit_quaternion(q[0] * inv, q[1] * inv, q[2] * inv, q[3] * inv);
+    for (double& c : t.v) c = g.normal();
+    return true;
+}
+
+// x3 = x1 + alpha (x2 - x1) + offset |x2 - x1| p, p a random unit vector normal to the line;
+// y3 anew. False if rejected (x3 behind the camera).
+bool move_off_line(SampleGenerator& g, const Mat3& R, const V3& t, double offset, V3 x[3], V3 y[3]) {
+    const V3 d = x[1] - x[0];
+    const double len = std::sqrt(detail::norm2(d));
+    const V3 dir = d * (1.0 / len);
+    const double alpha = g.uniform(-0.5, 1.5);
+    V3 n;
+    for (double& c : n.v) c = g.normal();
+    const V3 perp = n - dir * detail::dot(n, dir);
+    const double pn2 = detail::norm2(perp);
+    if (!(pn2 > 1e-20)) return false;
+    const V3 p = perp * (1.0 / std::sqrt(pn2));
+    x[2] = (x[0] + d * alpha) + p * (offset * len);
+    const V3 cam = R * x[2] + t;
+    if (!(cam.v[2] > 0)) return false;  // behind the camera
+    y[2] = detail::normalized(cam);
+    return true;
+}
+
+// Fills s; false for configurations degenerate by the solver's own definition (removed).
+bool store(Sample& s, const V3 x[3], const V3 y[3], const Mat3& R, const V3& t) {
+    for (int i = 0; i < 3; ++i) {
+        s.x[i] = detail::to_eigen(x[i]);
+        s.y[i] = detail::to_eigen(y[i]);
+    }
+    for (int r = 0; r < 3; ++r)
+        for (int c = 0; c < 3; ++c) s.R(r, c) = R(r, c);
+    s.t = detail::to_eigen(t);
+    return check_p3p_input(s.y, s.x) == P3PStatus::ok;
+}
+
 }  // namespace
 
 const char* to_string(Dataset dataset) {
@@ -32,14 +76,17 @@ const char* to_string(Dataset dataset) {
         case Dataset::narrow: return "narrow";
         case Dataset::near_degenerate: return "near-degenerate";
         case Dataset::wide_depth: return "wide-depth";
+        case Dataset::extreme_depth: return "extreme-depth";
+        case Dataset::narrow_far: return "narrow-far";
     }
     return "unknown";
 }
 
-const char* dataset_names() { return "generic, narrow, near-degenerate, wide-depth"; }
+const char* dataset_names() { return "generic, narrow, near-degenerate, wide-depth, extreme-depth, narrow-far"; }
 
 bool parse_dataset(const std::string& name, Dataset* dataset) {
-    for (Dataset d : {Dataset::generic, Dataset::narrow, Dataset::near_degenerate, Dataset::wide_depth}) {
+    for (int k = 0; k < kDatasetCount; ++k) {
+        const Dataset d = static_cast<Dataset>(k);
         if (name == to_string(d)) {
             *dataset = d;
             return true;
@@ -48,7 +95,11 @@ bool parse_dataset(const std::string& name, Dataset* dataset) {
     return false;
 }
 
-SampleGenerator::SampleGenerator(Dataset dataset, std::uint64_t seed) : dataset_(dataset), rng_(seed) {}
+SampleGenerator::SampleGenerator(Dataset dataset, std::uint64_t seed)
+    : dataset_(dataset), family_draw_(dataset == Dataset::narrow_far), family_(kNarrowFar), rng_(seed) {}
+
+SampleGenerator::SampleGenerator(const SceneFamily& family, std::uint64_t seed)
+    : dataset_(Dataset::generic), family_draw_(true), family_(family), rng_(seed) {}
 
 double SampleGenerator::uniform(double lo, double hi) { return rng_.uniform(lo, hi); }
 
@@ -70,15 +121,10 @@ double SampleGenerator::normal() {  // Marsaglia's polar method
 }
 
 bool SampleGenerator::draw(Sample& s) {
-    // Uniform rotation: a normalised isotropic 4D Gaussian (Muller), as in Sect. 4.1.
-    double q[4];
-    for (double& c : q) c = normal();
-    const double qn2 = q[0] * q[0] + q[1] * q[1] + q[2] * q[2] + q[3] * q[3];
-    if (!(qn2 > 1e-20)) return false;
-    const double inv = 1.0 / std::sqrt(qn2);
-    const Mat3 R = rotation_of_unit_quaternion(q[0] * inv, q[1] * inv, q[2] * inv, q[3] * inv);
+    if (family_draw_) return draw_family(s);
+    Mat3 R;
     V3 t;
-    for (double& c : t.v) c = normal();
+    if (!draw_pose(*this, R, t)) return false;
 
     const bool narrow = dataset_ == Dataset::narrow;
     const double zmin = narrow ? 1.0 : 0.1;
@@ -89,48 +135,58 @@ bool SampleGenerator::draw(Sample& s) {
         cv = uniform(-1, 1);
     }
     V3 x[3], y[3];
+    // extreme-depth: two points near the camera and one 1e4 to 3e4 times as deep as the deeper of
+    // them (a marker at arm's length and a landmark kilometres away in one minimal sample), in a
+    // +-56 degree field of view; the far point's index is drawn too.
+    double z_extreme[3] = {0, 0, 0};
+    if (dataset_ == Dataset::extreme_depth) {
+        const int far = static_cast<int>(detail::min2(uniform(0, 3), 2.0));
+        double deeper = 0;
+        for (int i = 0; i < 3; ++i)
+            if (i != far) deeper = detail::max2(deeper, z_extreme[i] = uniform(0.05, 1.0));
+        z_extreme[far] = deeper * uniform(1e4, 3e4);
+    }
     for (int i = 0; i < 3; ++i) {
         double u, v;
-        if (narrow) {
+        if (dataset_ == Dataset::extreme_depth) {
+            u = uniform(-1.5, 1.5);
+            v = uniform(-1.5, 1.5);
+        } else if (narrow) {
             u = cu + uniform(-0.5 * kTan2Deg, 0.5 * kTan2Deg);
             v = cv + uniform(-0.5 * kTan2Deg, 0.5 * kTan2Deg);
         } else {
             u = uniform(-1, 1);
             v = uniform(-1, 1);
         }
-        const double z = uniform(zmin, zmax);
+        const double z = dataset_ == Dataset::extreme_depth ? z_extreme[i] : uniform(zmin, zmax);
         const V3 yh = {{u, v, 1.0}};
         x[i] = detail::mul_transposed(R, yh * z - t);  // x = R^T (z (u, v, 1) - t)
         y[i] = detail::normalized(yh);
     }
 
-    if (dataset_ == Dataset::near_degenerate) {
-        // x3 = x1 + alpha (x2 - x1) + 1e-3 |x2 - x1| p, p a random unit vector normal to the line.
-        const V3 d = x[1] - x[0];
-        const double len = std::sqrt(detail::norm2(d));
-        const V3 dir = d * (1.0 / len);
-        const double alpha = uniform(-0.5, 1.5);
-        V3 g;
-        for (double& c : g.v) c = normal();
-        const V3 perp = g - dir * detail::dot(g, dir);
-        const double pn2 = detail::norm2(perp);
-        if (!(pn2 > 1e-20)) return false;
-        const V3 p = perp * (1.0 / std::sqrt(pn2));
-        x[2] = (x[0] + d * alpha) + p * (1e-3 * len);
-        const V3 cam = R * x[2] + t;
-        if (!(cam.v[2] > 0)) return false;  // behind the camera
-        y[2] = detail::normalized(cam);
-    }
+    if (dataset_ == Dataset::near_degenerate && !move_off_line(*this, R, t, 1e-3, x, y)) return false;
+    return store(s, x, y, R, t);
+}
 
+bool SampleGenerator::draw_family(Sample& s) {
+    const SceneFamily& f = family_;
+    Mat3 R;
+    V3 t;
+    if (!draw_pose(*this, R, t)) return false;
+    const double half = f.window * f.fov, reach = f.fov - half;
+    const double cu = uniform(-reach, reach), cv = uniform(-reach, reach);
+    const int far = f.far_ratio > 1 ? static_cast<int>(detail::min2(uniform(0, 3), 2.0)) : -1;
+    V3 x[3], y[3];
     for (int i = 0; i < 3; ++i) {
-        s.x[i] = detail::to_eigen(x[i]);
-        s.y[i] = detail::to_eigen(y[i]);
+        const double u = cu + uniform(-half, half), v = cv + uniform(-half, half);
+        double z = uniform(f.z_near, f.z_near * f.depth_ratio);
+        if (i == far) z *= f.far_ratio;
+        const V3 yh = {{u, v, 1.0}};
+        x[i] = detail::mul_transposed(R, yh * z - t);
+        y[i] = detail::normalized(yh);
     }
-    for (int r = 0; r < 3; ++r)
-        for (int c = 0; c < 3; ++c) s.R(r, c) = R(r, c);
-    s.t = detail::to_eigen(t);
-    // Remove exactly degenerate configurations with the solver's own definition.
-    return check_p3p_input(s.y, s.x) == P3PStatus::ok;
+    if (f.line_offset < 1 && !move_off_line(*this, R, t, f.line_offset, x, y)) return false;
+    return store(s, x, y, R, t);
 }
 
 Sample SampleGenerator::next() {
@@ -154,6 +210,20 @@ void FourthPointGenerator::next(const Sample& s, Eigen::Vector3d* y4, Eigen::Vec
         u = cu / 3 + rng_.uniform(-0.5 * kTan2Deg, 0.5 * kTan2Deg);
         v = cv / 3 + rng_.uniform(-0.5 * kTan2Deg, 0.5 * kTan2Deg);
         z = rng_.uniform(1.0, 50.0);
+    } else if (dataset_ == Dataset::narrow_far) {  // a fourth point of the near window
+        double cu = 0, cv = 0;
+        for (int i = 0; i < 3; ++i) {
+            cu += s.y[i](0) / s.y[i](2);
+            cv += s.y[i](1) / s.y[i](2);
+        }
+        const double half = kNarrowFar.window * kNarrowFar.fov;
+        u = cu / 3 + rng_.uniform(-half, half);
+        v = cv / 3 + rng_.uniform(-half, half);
+        z = rng_.uniform(kNarrowFar.z_near, kNarrowFar.z_near * kNarrowFar.depth_ratio);
+    } else if (dataset_ == Dataset::extreme_depth) {  // a fourth near point (the marker's)
+        u = rng_.uniform(-1.5, 1.5);
+        v = rng_.uniform(-1.5, 1.5);
+        z = rng_.uniform(0.05, 1.0);
     } else {
         u = rng_.uniform(-1, 1);
         v = rng_.uniform(-1, 1);

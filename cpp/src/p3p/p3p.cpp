@@ -55,6 +55,7 @@ struct Problem {
     Vec3 x[3];
     Vec3 e[3];     // x1 - x2, x1 - x3, x2 - x3
     double a[3];   // a12, a13, a23
+    double ia[3];  // 1 / a
     double b[3];   // b12, b13, b23
     double scale;  // x_input = scale * x
     double xmax2;  // largest |x_i|^2 of the (scaled) points
@@ -64,6 +65,35 @@ struct Problem {
 void set_points(Problem& pb) {
     pb.e[0] = pb.x[0] - pb.x[1], pb.e[1] = pb.x[0] - pb.x[2], pb.e[2] = pb.x[1] - pb.x[2];
     for (int k = 0; k < 3; ++k) pb.a[k] = detail::norm2(pb.e[k]);
+}
+
+// Relabels the correspondences so that the shortest edge is x1 x2 (a12), and sets ia and b for
+// the new order. Why: the pencil D1 + gamma D2 (Eqs. 5-6) eliminates the conic of x2 x3. When
+// the point off the shortest edge is far from the other two (edges 12 and 13 long, 23 short:
+// a far landmark beside a near marker), the conics of 12 and 13 are nearly one and all three
+// degenerate members crowd in at gamma = -1, where D1 - D2 cancels: the cubic's root comes
+// with sqrt(eps)-sized errors and the planes miss the solutions (7 % of such triples came back
+// no_solution). With that point as x3, the crowd sits at mu = 1/gamma = 0 instead, where the
+// reversed cubic resolves it to rounding. Cheap, and the same cubic for every other triangle.
+// The new edges are old ones, up to sign, so e, a and b are permuted rather than recomputed:
+// the same bits (x_j - x_i = -(x_i - x_j) exactly, and a dot product is symmetric), fewer steps
+// on the way to the cubic.
+void relabel(Problem& pb) {
+    const int shortest = detail::index_of_first_max3(-pb.a[0], -pb.a[1], -pb.a[2]);  // the first smallest
+    static constexpr int kOrder[3][3] = {{0, 1, 2}, {0, 2, 1}, {1, 2, 0}};  // for a12, a13, a23 shortest
+    static constexpr int kEdge[3][3] = {{0, 1, 2}, {1, 0, 2}, {2, 0, 1}};   // new edge k is old kEdge[.][k]
+    static constexpr double kSign[3][3] = {{1, 1, 1}, {1, 1, -1}, {1, -1, -1}};
+    const int* p = kOrder[shortest];
+    const int* edge = kEdge[shortest];
+    const double* sign = kSign[shortest];
+    const Vec3 y[3] = {pb.y[0], pb.y[1], pb.y[2]}, x[3] = {pb.x[0], pb.x[1], pb.x[2]}, e[3] = {pb.e[0], pb.e[1], pb.e[2]};
+    const double a[3] = {pb.a[0], pb.a[1], pb.a[2]}, b[3] = {pb.b[0], pb.b[1], pb.b[2]};
+    for (int k = 0; k < 3; ++k) {
+        pb.y[k] = y[p[k]], pb.x[k] = x[p[k]];
+        pb.e[k] = e[edge[k]] * sign[k];
+        pb.a[k] = a[edge[k]], pb.b[k] = b[edge[k]];
+        pb.ia[k] = 1 / pb.a[k];
+    }
 }
 
 // The checks are arranged so that the common case costs a few comparisons: a NaN or an
@@ -114,6 +144,7 @@ P3PStatus prepare(const Vector3d bearings[3], const Vector3d points[3], Problem&
     pb.amax = amax;
     if (!(detail::norm2(cross(pb.e[0], pb.e[1])) > kDegenerate * kDegenerate * pb.a[0] * pb.a[1]))
         return P3PStatus::collinear_points;
+    relabel(pb);
     return P3PStatus::ok;
 }
 
@@ -181,7 +212,27 @@ int p3p(const Vector3d bearings[3], const Vector3d points[3], CameraPose poses[4
     for (int r = 0; r < 3; ++r)
         for (int c = 0; c < 3; ++c) D0(r, c) = w1 * D1(r, c) + w2 * D2(r, c);
     const Mat3* const D1_or_D2[2] = {&D2, &D1};
-    const Mat3& D = *D1_or_D2[quadratic_on_d1];
+    Mat3 D = *D1_or_D2[quadratic_on_d1];
+    // Balanced unknowns where the depths differ by orders of magnitude (a far point beside near
+    // ones: lambda_far / lambda_near up to 1e4 and more): with Lambda = S mu, S = diag(s_i),
+    // the planes and the tau quadratic are solved in mu, on S D0 S and S D S (the cubic is the
+    // same, det(S D0 S) = det(S)^2 det D0). Unbalanced, a plane's coefficient of lambda_far is
+    // 1e-4 of the others and carries that much less precision: the close pair of solutions on it
+    // turned complex (narrow-far: 1.5e-4 of samples no_solution). s_i = sqrt(min_j a_ij), the
+    // shortest edge at x_i, estimates lambda_i's scale; used only when the s_i^2 spread past 1e4
+    // (never in generic data), s = 1 otherwise.
+    const double balance[3] = {detail::min2(a12, a13), detail::min2(a12, a23), detail::min2(a13, a23)};
+    const double bmax = detail::max2(detail::max2(balance[0], balance[1]), balance[2]);
+    double s[3] = {1, 1, 1};
+    if (bmax > 1e4 * detail::min2(detail::min2(balance[0], balance[1]), balance[2])) {
+        for (int k = 0; k < 3; ++k) s[k] = std::sqrt(balance[k] / bmax);
+        for (int r = 0; r < 3; ++r)
+            for (int c = 0; c < 3; ++c) {
+                const double src = s[r] * s[c];
+                D0(r, c) = D0(r, c) * src;
+                D(r, c) = D(r, c) * src;
+            }
+    }
 
     // Sect. 3.5-3.6: Lambda^T D0 Lambda = 0 is a pair of planes n . Lambda = 0. The paper finds
     // them from the eigen-decomposition D0 = sigma_b v_b v_b^T + sigma_s v_s v_s^T (signs
@@ -227,6 +278,20 @@ int p3p(const Vector3d bearings[3], const Vector3d points[3], CameraPose poses[4
     const double a_sum = a12 + a13 + a23;
     const double xmax2 = pb.xmax2, amax = pb.amax;
 
+    // How far A, B, C of the tau quadratics may be off, as a factor on the 1e-12 rounding bound
+    // of real_quadratic_roots (p3p_steps.hpp): for two nearly equal planes (sin^2 of their angle
+    // small) the adjugate split divides D0's errors by that sine, and a spread of edge lengths
+    // (amin/amax small) brings cancellation into the cubic's coefficients, so a near-tangent
+    // plane's pair of close solutions turns complex. Such a pair's mean is still a start
+    // beside them for Newton (which also splits the pair, lambda_refine.hpp). A double plane
+    // always gives its pair. Measured: 1e6 samples per dataset lost 30 near-degenerate poses,
+    // 0 generic; the looser bound sends a complex pair to Newton in < 1e-5 of generic problems.
+    // looseness = sin^2 (a12 / amax) = loose_num / loose_den; a12 is the shortest edge (relabel).
+    double loose_num = 0, loose_den = 1;
+    if (num_planes == 2) {
+        loose_num = detail::norm2(cross(normals[0], normals[1])) * a12;
+        loose_den = detail::norm2(normals[0]) * detail::norm2(normals[1]) * amax;
+    }
     int count = 0;
     for (int plane = 0; plane < num_planes; ++plane) {
         const Vec3& n = normals[plane];
@@ -244,24 +309,25 @@ int p3p(const Vector3d bearings[3], const Vector3d points[3], CameraPose poses[4
         const double B = D(i, j) + alpha * D(k, j) + beta * (D(i, k) + alpha * D(k, k));
         const double C = D(i, i) + alpha * (2 * D(i, k) + alpha * D(k, k));
         double taus[2];
-        const int num_taus = detail::real_quadratic_roots(A, B, C, taus);
+        const int num_taus = detail::real_quadratic_roots(A, B, C, taus, loose_num, loose_den);
         for (int r = 0; r < num_taus; ++r) {
             const double tau = taus[r];
             if (!(tau > 0 && tau < DBL_MAX)) continue;
             Vec3 L;
-            L[i] = 1, L[j] = tau, L[k] = alpha + beta * tau;
+            L[i] = 1, L[j] = tau, L[k] = alpha + beta * tau;  // mu
             if (!(L[k] > 0)) continue;
+            L[0] = L[0] * s[0], L[1] = L[1] * s[1], L[2] = L[2] * s[2];  // Lambda = S mu
             // Scale from Eq. (4), all three at once: sum_ij |l_i y_i - l_j y_j|^2 = sum_ij a_ij.
             const double q_sum = 2 * (L[0] * L[0] + L[1] * L[1] + L[2] * L[2]) -
                                  2 * (b12 * L[0] * L[1] + b13 * L[0] * L[2] + b23 * L[1] * L[2]);
             L = L * std::sqrt(a_sum / q_sum);
             detail::LambdaResidual res;
-            detail::refine_lambda(y, pb.x, pb.a, pb.b, L, options.refine_iterations, res);
+            detail::refine_lambda(y, pb.x, pb.a, pb.ia, pb.b, L, options.refine_iterations, res);
             // A root that Newton could not bring onto Eq. (4) is not a solution, nor is one with
             // a point at the camera centre (lambda ~ 0: an exact boundary solution of Eq. 4 when a
             // right angle at x_i meets perpendicular bearings; found by the fuzzer).
             const double lambda_min = 1e-10 * (L[0] + L[1] + L[2]);
-            if (!(L[0] > lambda_min && L[1] > lambda_min && L[2] > lambda_min && res.norm2 <= 1e-10 * a_sum * a_sum))
+            if (!(L[0] > lambda_min && L[1] > lambda_min && L[2] > lambda_min && res.norm2 <= detail::kSolutionNorm2))
                 continue;
 
             // F: f1 = z_p / |e_p|, f3 = (z_p x z_s) / |e_p x e_s|, each corrected to unit length
