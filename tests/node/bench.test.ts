@@ -37,7 +37,7 @@ describe('bench scoring (the paper\'s post-processing, then Table 1)', () => {
   });
 });
 
-type Row = { dataset: string; solver: string; samples: number; successes: number; failures: number; unique: number;
+type Row = { dataset: string; solver: string; samples: number; successes: number; failures: number; scale_free_failures: number; unique: number;
   duplicates: number; invalid: number; mean_ns: number; median_ns: number; min_ns: number; max_ns: number; note: string };
 type Solver = (typeof SOLVERS)[number];
 let benchResult: { seed: number; rows: Row[] } | undefined;
@@ -52,37 +52,35 @@ function ranBench() {
   return benchResult!;
 }
 
-// The README's column for each solver of the bench.
-const README_COLUMN: Record<Solver, string> = {
-  'lt-wasm-simd-single': 'lambdatwist', 'lt-wasm-simd-batch': 'lambdatwist', 'lt-wasm-simd-batch-scalar': 'lambdatwist',
-  'lt-wasm-baseline-single': 'lambdatwist', 'lt-wasm-baseline-batch': 'lambdatwist', 'lt-native': 'lambdatwist',
-  'lt-native-batch': 'lambdatwist', 'opencvjs-ap3p': 'opencv.js AP3P', 'opencvjs-p3p': 'opencv.js P3P',
-  'opencv-ap3p': 'OpenCV AP3P', 'opencv-p3p': 'OpenCV P3P', 'poselib-p3p': 'PoseLib',
-};
-
-/** The README's failures table: dataset -> column -> failures on the samples every solver ran. */
-function readmeFailures(): Record<string, Record<string, number>> {
+// The README's tables, parsed: rows by their first cell's first word, columns by header.
+function readmeTable(title: string): { header: string[]; rows: Record<string, string[]> } {
   const readme = readFileSync(path.join(root, 'README.md'), 'utf8');
-  const at = readme.indexOf('Failures on the samples every solver ran');
-  expect(at, 'README table "Failures on the samples every solver ran"').toBeGreaterThan(0);
-  const lines = readme.slice(at).split('\n').filter((l) => l.startsWith('|'));
+  const at = readme.indexOf(title);
+  expect(at, `README table after "${title}"`).toBeGreaterThan(0);
+  const lines = readme.slice(at).split('\n');
+  const first = lines.findIndex((l) => l.startsWith('|'));
   const cells = (l: string) => l.split('|').slice(1, -1).map((c) => c.trim());
-  const header = cells(lines[0]);
-  expect(header.slice(1)).toEqual(['lambdatwist', 'opencv.js AP3P', 'opencv.js P3P', 'OpenCV AP3P', 'OpenCV P3P', 'PoseLib']);
-  const table: Record<string, Record<string, number>> = {};
-  for (const line of lines.slice(2)) {
+  const header = cells(lines[first]);
+  const rows: Record<string, string[]> = {};
+  for (const line of lines.slice(first + 2)) {
+    if (!line.startsWith('|')) break;
     const row = cells(line);
-    if (row.length !== header.length) break;
-    const figures: Record<string, number> = {};
-    header.slice(1).forEach((col, i) => {
-      const m = /^(\d[\d,]*)/.exec(row[i + 1]);
-      expect(m, `README failures table: ${line}`).not.toBeNull();
-      figures[col] = Number(m![1].replace(/,/g, ''));
-    });
-    table[row[0].split(' ')[0]] = figures;
+    rows[row[0].split(' ')[0]] = row;
   }
-  return table;
+  return { header, rows };
 }
+// The first count in a cell ("53 / 6", "367 / – (3,656 / 48)¹", "4,849").
+function firstCount(cell: string, what: string): number {
+  const m = /^(\d[\d,]*)/.exec(cell);
+  expect(m, `README ${what}: "${cell}"`).not.toBeNull();
+  return Number(m![1].replace(/,/g, ''));
+}
+const PAPER_DATASETS = ['generic', 'narrow', 'near-degenerate', 'wide-depth'];
+// Each peer's column in the README's table of the hard datasets.
+const HARD_COLUMN: Partial<Record<Solver, string>> = {
+  'poselib-native': 'PoseLib C++ (10⁶)', 'opencvjs-ap3p': 'opencv.js AP3P', 'opencvjs-p3p': 'opencv.js P3P',
+  'opencv-ap3p': 'OpenCV AP3P', 'opencv-p3p': 'OpenCV P3P', 'poselib-p3p': 'PoseLib (Python)',
+};
 
 describe('lambdatwist bench', () => {
   it('bench --samples 2000 --json runs end to end with every row, and writes report.html', () => {
@@ -113,28 +111,35 @@ describe('lambdatwist bench', () => {
     benchResult = result;
   });
 
-  // The same run's figures against the README's table "Failures on the samples every solver
-  // ran" (seed 1; the first 10^5 generic and 10^4 stress samples; lambdatwist's own count over
-  // 10^5 in brackets). Sample k does not depend on how many are asked for, so the first 2,000
-  // samples of seed 1 fail at most as often as the README's first 10^4 (or 10^5): a solver
-  // or scorer that got worse would exceed it. Every solver is deterministic on a fixed input.
-  it('every solver\'s failures per dataset are at most the README\'s figures (lambdatwist: 0 except near-degenerate)', () => {
+  // The same run's figures against the README's. Its tables count failures over the first 10^6
+  // (lambdatwist's "Native accuracy" table) or the first P samples (the peers on the hard
+  // datasets) of seed 1, and sample k does not depend on how many are asked for, so the run's
+  // first 2,000 samples of seed 1 fail at most that often: a solver or scorer that got worse
+  // would exceed it. Every solver is deterministic on a fixed input.
+  it('lambdatwist\'s failures (absolute and scale-free) per dataset are at most the README\'s, and the peers\' on the hard datasets too', () => {
     const result = ranBench();
-    const table = readmeFailures();
-    expect(Object.keys(table).sort()).toEqual(expect.arrayContaining(['generic', 'narrow', 'near-degenerate', 'wide-depth']));
     expect(result.seed).toBe(1);
+    const native = readmeTable('Native accuracy on 10⁶ samples per dataset');
+    expect(native.header.slice(0, 3)).toEqual(['dataset', 'failures', 'scale-free']);
+    const hard = readmeTable('The hard datasets after those fixes');
     const datasets = [...new Set(result.rows.map((x: Row) => x.dataset))] as string[];
-    expect(datasets.length).toBeGreaterThanOrEqual(4);
+    expect(datasets).toEqual(expect.arrayContaining(PAPER_DATASETS));
     for (const ds of datasets) {
       const rows = result.rows.filter((x: Row) => x.dataset === ds);
       expect(rows.map((x: Row) => x.solver).sort(), ds).toEqual([...SOLVERS].sort());
-      const limits = table[ds];
+      const figures = native.rows[ds];
+      expect(figures, `README "Native accuracy" has no row for ${ds}`).toBeDefined();
       for (const row of rows) {
         const what = `${ds} / ${row.solver}`;
-        expect(row.samples).toBeLessThanOrEqual(ds === 'generic' ? 100_000 : 10_000);  // a prefix of the README's samples
-        // A dataset the README has no row for (a newer one) gets the bound of 1 % failures.
-        const limit = limits ? limits[README_COLUMN[row.solver as Solver]] : Math.floor(row.samples / 100);
-        expect(row.failures, what).toBeLessThanOrEqual(limit);
+        expect(row.samples).toBeLessThanOrEqual(1_000_000);  // a prefix of the README's samples
+        if (row.solver.startsWith('lt-')) {
+          expect(row.failures, what).toBeLessThanOrEqual(firstCount(figures[1], `${ds} failures`));
+          expect(row.scale_free_failures, what).toBeLessThanOrEqual(firstCount(figures[2], `${ds} scale-free`));
+        } else if (hard.rows[ds]) {
+          const col = hard.header.indexOf(HARD_COLUMN[row.solver as Solver] ?? '?');
+          expect(col, `${what}: a column in the README's hard-dataset table`).toBeGreaterThan(0);
+          expect(row.failures, what).toBeLessThanOrEqual(firstCount(hard.rows[ds][col], `${ds} ${hard.header[col]}`));
+        }
       }
     }
   });
@@ -142,27 +147,27 @@ describe('lambdatwist bench', () => {
   it('peer rows are present and sane: poses from every sample, all solutions where the peer returns all', () => {
     const result = ranBench();
     for (const ds of new Set(result.rows.map((x: Row) => x.dataset)) as Set<string>) {
+      const paper = PAPER_DATASETS.includes(ds);
       const rows: Row[] = result.rows.filter((x: Row) => x.dataset === ds);
       const lt = rows.find((x) => x.solver === 'lt-native')!;
       expect(lt.duplicates + lt.invalid, ds).toBe(0);
-      // About 1.7 solutions per sample: every lambdatwist row finds them all.
-      expect(lt.unique / lt.samples).toBeGreaterThan(1.5);
+      // About 1.7 solutions per sample on the paper's datasets (1.1-1.25 on the hard ones).
+      expect(lt.unique / lt.samples).toBeGreaterThan(paper ? 1.5 : 1);
       expect(lt.unique / lt.samples).toBeLessThan(2.1);
       for (const row of rows) {
         const what = `${ds} / ${row.solver}: ${row.note}`;
         expect(Number.isFinite(row.mean_ns) && row.mean_ns > 0, what).toBe(true);
         expect(row.median_ns, what).toBeGreaterThan(0);
         expect(row.min_ns, what).toBeLessThanOrEqual(row.max_ns);
-        expect(row.successes, what).toBeGreaterThanOrEqual(0.95 * row.samples);
         expect(row.duplicates, what).toBe(0);
-        if (row.solver.startsWith('opencvjs-')) {
-          // solvePnP on four points: one pose per sample.
-          expect(row.unique, what).toBeGreaterThanOrEqual(0.99 * row.samples);
-          expect(row.unique, what).toBeLessThanOrEqual(row.samples);
-        } else {
-          // solveP3P and PoseLib return every solution: lambdatwist's count to 1 %.
-          expect(Math.abs(row.unique - lt.unique), what).toBeLessThanOrEqual(0.01 * lt.unique);
-        }
+        expect(row.scale_free_failures, what).toBeLessThanOrEqual(row.failures);
+        const onePose = row.solver.startsWith('opencvjs-');  // solvePnP on four points: one pose per sample
+        expect(row.unique, what).toBeLessThanOrEqual(onePose ? row.samples : 1.01 * lt.unique);
+        if (!paper) continue;  // the hard datasets: the README's figures above
+        expect(row.successes, what).toBeGreaterThanOrEqual(0.95 * row.samples);
+        if (onePose) expect(row.unique, what).toBeGreaterThanOrEqual(0.99 * row.samples);
+        // solveP3P and PoseLib return every solution: lambdatwist's count to 1 %.
+        else expect(Math.abs(row.unique - lt.unique), what).toBeLessThanOrEqual(0.01 * lt.unique);
         // Invalid poses (non-SO(3), negative depth) only from OpenCV's AP3P (measured 66 % there).
         if (row.solver !== 'opencv-ap3p') expect(row.invalid, what).toBe(0);
       }
