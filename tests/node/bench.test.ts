@@ -5,7 +5,7 @@ import { readFileSync } from 'node:fs';
 import path from 'node:path';
 import { init } from '../../dist/index.js';
 import { SOLVERS, scorePoses } from '../../dist/cli/bench.js';
-import { cli, tempDir } from './helpers.js';
+import { cli, root, tempDir } from './helpers.js';
 
 describe('bench scoring (the paper\'s post-processing, then Table 1)', () => {
   it('counts a known failure, a duplicate, an invalid pose and NaN correctly', async () => {
@@ -37,6 +37,51 @@ describe('bench scoring (the paper\'s post-processing, then Table 1)', () => {
   });
 });
 
+type Row = { dataset: string; solver: string; samples: number; successes: number; failures: number; scale_free_failures: number; unique: number;
+  duplicates: number; invalid: number; mean_ns: number; median_ns: number; min_ns: number; max_ns: number; note: string };
+type Solver = (typeof SOLVERS)[number];
+let benchResult: { seed: number; rows: Row[] } | undefined;
+// The first test's run; if that test failed before keeping it, the same command again.
+function ranBench() {
+  if (!benchResult) {
+    const r = spawnSync(process.execPath, [cli, 'bench', '--samples', '2000', '--repeat', '2', '--pnp-trials', '0', '--json', '--out', tempDir(), '--quiet'],
+      { encoding: 'utf8', maxBuffer: 1 << 26 });
+    expect(r.status, r.stderr).toBe(0);
+    benchResult = JSON.parse(r.stdout);
+  }
+  return benchResult!;
+}
+
+// The README's tables, parsed: rows by their first cell's first word, columns by header.
+function readmeTable(title: string): { header: string[]; rows: Record<string, string[]> } {
+  const readme = readFileSync(path.join(root, 'README.md'), 'utf8');
+  const at = readme.indexOf(title);
+  expect(at, `README table after "${title}"`).toBeGreaterThan(0);
+  const lines = readme.slice(at).split('\n');
+  const first = lines.findIndex((l) => l.startsWith('|'));
+  const cells = (l: string) => l.split('|').slice(1, -1).map((c) => c.trim());
+  const header = cells(lines[first]);
+  const rows: Record<string, string[]> = {};
+  for (const line of lines.slice(first + 2)) {
+    if (!line.startsWith('|')) break;
+    const row = cells(line);
+    rows[row[0].split(' ')[0]] = row;
+  }
+  return { header, rows };
+}
+// The first count in a cell ("53 / 6", "367 / – (3,656 / 48)¹", "4,849").
+function firstCount(cell: string, what: string): number {
+  const m = /^(\d[\d,]*)/.exec(cell);
+  expect(m, `README ${what}: "${cell}"`).not.toBeNull();
+  return Number(m![1].replace(/,/g, ''));
+}
+const PAPER_DATASETS = ['generic', 'narrow', 'near-degenerate', 'wide-depth'];
+// Each peer's column in the README's table of the hard datasets.
+const HARD_COLUMN: Partial<Record<Solver, string>> = {
+  'poselib-native': 'PoseLib C++ (10⁶)', 'opencvjs-ap3p': 'opencv.js AP3P', 'opencvjs-p3p': 'opencv.js P3P',
+  'opencv-ap3p': 'OpenCV AP3P', 'opencv-p3p': 'OpenCV P3P', 'poselib-p3p': 'PoseLib (Python)',
+};
+
 describe('lambdatwist bench', () => {
   it('bench --samples 2000 --json runs end to end with every row, and writes report.html', () => {
     const out = tempDir();
@@ -63,6 +108,70 @@ describe('lambdatwist bench', () => {
     expect(html).toContain('Fig. 2a');
     expect(html).toContain('new Chart(');
     expect(JSON.parse(readFileSync(path.join(out, 'bench.json'), 'utf8')).rows.length).toBe(result.rows.length);
+    benchResult = result;
+  });
+
+  // The same run's figures against the README's. Its tables count failures over the first 10^6
+  // (lambdatwist's "Native accuracy" table) or the first P samples (the peers on the hard
+  // datasets) of seed 1, and sample k does not depend on how many are asked for, so the run's
+  // first 2,000 samples of seed 1 fail at most that often: a solver or scorer that got worse
+  // would exceed it. Every solver is deterministic on a fixed input.
+  it('lambdatwist\'s failures (absolute and scale-free) per dataset are at most the README\'s, and the peers\' on the hard datasets too', () => {
+    const result = ranBench();
+    expect(result.seed).toBe(1);
+    const native = readmeTable('Native accuracy on 10⁶ samples per dataset');
+    expect(native.header.slice(0, 3)).toEqual(['dataset', 'failures', 'scale-free']);
+    const hard = readmeTable('The hard datasets after those fixes');
+    const datasets = [...new Set(result.rows.map((x: Row) => x.dataset))] as string[];
+    expect(datasets).toEqual(expect.arrayContaining(PAPER_DATASETS));
+    for (const ds of datasets) {
+      const rows = result.rows.filter((x: Row) => x.dataset === ds);
+      expect(rows.map((x: Row) => x.solver).sort(), ds).toEqual([...SOLVERS].sort());
+      const figures = native.rows[ds];
+      expect(figures, `README "Native accuracy" has no row for ${ds}`).toBeDefined();
+      for (const row of rows) {
+        const what = `${ds} / ${row.solver}`;
+        expect(row.samples).toBeLessThanOrEqual(1_000_000);  // a prefix of the README's samples
+        if (row.solver.startsWith('lt-')) {
+          expect(row.failures, what).toBeLessThanOrEqual(firstCount(figures[1], `${ds} failures`));
+          expect(row.scale_free_failures, what).toBeLessThanOrEqual(firstCount(figures[2], `${ds} scale-free`));
+        } else if (hard.rows[ds]) {
+          const col = hard.header.indexOf(HARD_COLUMN[row.solver as Solver] ?? '?');
+          expect(col, `${what}: a column in the README's hard-dataset table`).toBeGreaterThan(0);
+          expect(row.failures, what).toBeLessThanOrEqual(firstCount(hard.rows[ds][col], `${ds} ${hard.header[col]}`));
+        }
+      }
+    }
+  });
+
+  it('peer rows are present and sane: poses from every sample, all solutions where the peer returns all', () => {
+    const result = ranBench();
+    for (const ds of new Set(result.rows.map((x: Row) => x.dataset)) as Set<string>) {
+      const paper = PAPER_DATASETS.includes(ds);
+      const rows: Row[] = result.rows.filter((x: Row) => x.dataset === ds);
+      const lt = rows.find((x) => x.solver === 'lt-native')!;
+      expect(lt.duplicates + lt.invalid, ds).toBe(0);
+      // About 1.7 solutions per sample on the paper's datasets (1.1-1.25 on the hard ones).
+      expect(lt.unique / lt.samples).toBeGreaterThan(paper ? 1.5 : 1);
+      expect(lt.unique / lt.samples).toBeLessThan(2.1);
+      for (const row of rows) {
+        const what = `${ds} / ${row.solver}: ${row.note}`;
+        expect(Number.isFinite(row.mean_ns) && row.mean_ns > 0, what).toBe(true);
+        expect(row.median_ns, what).toBeGreaterThan(0);
+        expect(row.min_ns, what).toBeLessThanOrEqual(row.max_ns);
+        expect(row.duplicates, what).toBe(0);
+        expect(row.scale_free_failures, what).toBeLessThanOrEqual(row.failures);
+        const onePose = row.solver.startsWith('opencvjs-');  // solvePnP on four points: one pose per sample
+        expect(row.unique, what).toBeLessThanOrEqual(onePose ? row.samples : 1.01 * lt.unique);
+        if (!paper) continue;  // the hard datasets: the README's figures above
+        expect(row.successes, what).toBeGreaterThanOrEqual(0.95 * row.samples);
+        if (onePose) expect(row.unique, what).toBeGreaterThanOrEqual(0.99 * row.samples);
+        // solveP3P and PoseLib return every solution: lambdatwist's count to 1 %.
+        else expect(Math.abs(row.unique - lt.unique), what).toBeLessThanOrEqual(0.01 * lt.unique);
+        // Invalid poses (non-SO(3), negative depth) only from OpenCV's AP3P (measured 66 % there).
+        if (row.solver !== 'opencv-ap3p') expect(row.invalid, what).toBe(0);
+      }
+    }
   });
 
   it('rejects unknown solvers and bad files with exit 2', () => {
