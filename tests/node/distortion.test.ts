@@ -10,7 +10,7 @@ import path from 'node:path';
 import { beforeAll, describe, expect, it } from 'vitest';
 import { init, type Camera, type LambdaTwist } from '../../dist/index.js';
 import { distortNormalized, projectPoint, undistortNormalized, type BrownConrady } from './brown-conrady.js';
-import { root } from './helpers.js';
+import { rng, root } from './helpers.js';
 
 const probe = path.join(root, 'build', 'native', 'tests', 'native', 'lambdatwist-camera-probe');
 
@@ -24,16 +24,6 @@ const CAMERAS: BrownConrady[] = [
 const swapped = (c: BrownConrady): BrownConrady => ({ ...c, p1: c.p2, p2: c.p1 });
 const coefficients = (c: BrownConrady) => [c.fx, c.fy, c.cx, c.cy, c.k1, c.k2, c.p1, c.p2, c.k3];
 
-function rng(seed: number) {
-  let s = seed >>> 0;
-  return () => {
-    s = (s + 0x6d2b79f5) >>> 0;
-    let t = s;
-    t = Math.imul(t ^ (t >>> 15), t | 1);
-    t ^= t + Math.imul(t ^ (t >>> 7), t | 61);
-    return ((t ^ (t >>> 14)) >>> 0) / 4294967296;
-  };
-}
 
 /** R (row-major) of the rotation vector w (Rodrigues' formula). */
 function rotation(w: number[]): number[] {

@@ -53,3 +53,15 @@ export function outcome(fn: () => unknown): Outcome {
     return e.code;
   }
 }
+
+// A small seeded generator for test scenes (the benchmark has its own in the core): uniform in [0, 1).
+export function rng(seed: number) {
+  let s = seed >>> 0;
+  return () => {
+    s = (s + 0x6d2b79f5) >>> 0;
+    let t = s;
+    t = Math.imul(t ^ (t >>> 15), t | 1);
+    t ^= t + Math.imul(t ^ (t >>> 7), t | 61);
+    return ((t ^ (t >>> 14)) >>> 0) / 4294967296;
+  };
+}

@@ -4,7 +4,7 @@ import { writeFileSync } from 'node:fs';
 import path from 'node:path';
 import { beforeAll, describe, expect, it } from 'vitest';
 import { init, type Camera, type LambdaTwist, type Pose } from '../../dist/index.js';
-import { expectErrorCode, readFloat64, runNative, tempDir } from './helpers.js';
+import { expectErrorCode, readFloat64, rng, runNative, tempDir } from './helpers.js';
 
 let lt: LambdaTwist;
 beforeAll(async () => {
@@ -13,17 +13,6 @@ beforeAll(async () => {
 
 const CAM: Camera = { fx: 500, fy: 500, cx: 320, cy: 240 };
 
-// A small seeded generator for test scenes (the benchmark has its own in the core).
-function rng(seed: number) {
-  let s = seed >>> 0;
-  return () => {
-    s = (s + 0x6d2b79f5) >>> 0;
-    let t = s;
-    t = Math.imul(t ^ (t >>> 15), t | 1);
-    t ^= t + Math.imul(t ^ (t >>> 7), t | 61);
-    return ((t ^ (t >>> 14)) >>> 0) / 4294967296;
-  };
-}
 
 interface Scene { px: Float64Array; X: Float64Array; R: number[]; t: number[]; outlier: Uint8Array }
 

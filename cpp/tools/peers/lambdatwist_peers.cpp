@@ -100,12 +100,14 @@ int solve_poselib(const Problem& p, std::vector<poselib::CameraPose>& out, Camer
     return n;
 }
 
-Scored score_lambdatwist(const std::vector<Sample>& samples, const std::vector<Problem>& problems) {
+// One solver over every sample through the core's scorer; solve(problem, poses) returns the count.
+template <class Solve>
+Scored score(const std::vector<Sample>& samples, const std::vector<Problem>& problems, Solve solve) {
     AccuracyAccumulator acc;
     Scored s;
     CameraPose poses[4];
     for (std::size_t i = 0; i < samples.size(); ++i) {
-        const int n = solve_lambdatwist(problems[i], poses);
+        const int n = solve(problems[i], poses);
         s.no_solution += n == 0;
         acc.add(score_sample(samples[i], poses, n));
     }
@@ -113,18 +115,13 @@ Scored score_lambdatwist(const std::vector<Sample>& samples, const std::vector<P
     return s;
 }
 
+Scored score_lambdatwist(const std::vector<Sample>& samples, const std::vector<Problem>& problems) {
+    return score(samples, problems, solve_lambdatwist);
+}
+
 Scored score_poselib(const std::vector<Sample>& samples, const std::vector<Problem>& problems) {
-    AccuracyAccumulator acc;
-    Scored s;
-    CameraPose poses[4];
     std::vector<poselib::CameraPose> out;
-    for (std::size_t i = 0; i < samples.size(); ++i) {
-        const int n = solve_poselib(problems[i], out, poses);
-        s.no_solution += n == 0;
-        acc.add(score_sample(samples[i], poses, n));
-    }
-    s.report = acc.report();
-    return s;
+    return score(samples, problems, [&](const Problem& p, CameraPose* poses) { return solve_poselib(p, out, poses); });
 }
 
 std::string scored_json(const Scored& s) {
