@@ -1,15 +1,11 @@
 find_package(Eigen3 3.3 REQUIRED NO_MODULE)
 include(GNUInstallDirs)
 
+# What an app links: the P3P solver and the robust estimator.
 add_library(lambdatwist
   src/p3p/p3p.cpp
   src/p3p/p3p_batch.cpp
   src/p3p/quaternion.cpp
-  src/eval/dataset.cpp
-  src/eval/dataset_file.cpp
-  src/eval/scoring.cpp
-  src/eval/pnp_scenario.cpp
-  src/eval/pnp_scoring.cpp
   src/robust/camera.cpp
   src/robust/pnp_problem.cpp
   src/robust/robust_lm.cpp
@@ -25,21 +21,36 @@ target_include_directories(lambdatwist PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src)
 target_link_libraries(lambdatwist PUBLIC Eigen3::Eigen)
 set_target_properties(lambdatwist PROPERTIES POSITION_INDEPENDENT_CODE ON)
 
+# The evaluation code, for the benchmark, the tools and the tests: the paper's datasets and
+# scorer, the fourth-point generator, the PnP scenario and its scorer
+# (include/lambdatwist/eval/). The same sources build the evaluation wasm module.
+add_library(lambdatwist_eval
+  src/eval/dataset.cpp
+  src/eval/dataset_file.cpp
+  src/eval/scoring.cpp
+  src/eval/pnp_scenario.cpp
+  src/eval/pnp_scoring.cpp)
+add_library(lambdatwist::eval ALIAS lambdatwist_eval)
+target_include_directories(lambdatwist_eval PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src)
+target_link_libraries(lambdatwist_eval PUBLIC lambdatwist)
+set_target_properties(lambdatwist_eval PROPERTIES POSITION_INDEPENDENT_CODE ON EXPORT_NAME eval)
+
 # The wasm build's floating-point semantics: no fused multiply-add, so native and wasm round
 # identically. -fno-math-errno and -fno-trapping-math only let sqrt and comparisons compile to
 # single instructions and branchless selects; results are unchanged.
 if(CMAKE_CXX_COMPILER_ID MATCHES "GNU|Clang")
-  target_compile_options(lambdatwist PRIVATE ${LAMBDATWIST_FP_FLAGS} -Wall -Wextra
-    -Wno-psabi)
-  target_compile_definitions(lambdatwist PRIVATE EIGEN_DONT_VECTORIZE)
-  if(LAMBDATWIST_NATIVE_ARCH)
-    target_compile_options(lambdatwist PRIVATE -march=native)
-  endif()
+  foreach(target lambdatwist lambdatwist_eval)
+    target_compile_options(${target} PRIVATE ${LAMBDATWIST_FP_FLAGS} -Wall -Wextra -Wno-psabi)
+    target_compile_definitions(${target} PRIVATE EIGEN_DONT_VECTORIZE)
+    if(LAMBDATWIST_NATIVE_ARCH)
+      target_compile_options(${target} PRIVATE -march=native)
+    endif()
+  endforeach()
 endif()
 
 if(LAMBDATWIST_BUILD_TOOLS)
   add_executable(lambdatwist-native tools/lambdatwist_native.cpp tools/robust_command.cpp tools/pnp_bench.cpp)
-  target_link_libraries(lambdatwist-native PRIVATE lambdatwist)
+  target_link_libraries(lambdatwist-native PRIVATE lambdatwist_eval)
   target_compile_options(lambdatwist-native PRIVATE ${LAMBDATWIST_FP_FLAGS})
 endif()
 
@@ -55,7 +66,7 @@ if(LAMBDATWIST_BUILD_TOOLS AND EXISTS "${POSELIB_DIR}/PoseLib/solvers/p3p.cc")
   add_executable(lambdatwist-peers tools/peers/lambdatwist_peers.cpp
     "${POSELIB_DIR}/PoseLib/solvers/p3p.cc" "${POSELIB_DIR}/PoseLib/misc/univariate.cc")
   target_include_directories(lambdatwist-peers PRIVATE "${POSELIB_DIR}" "${CMAKE_CURRENT_SOURCE_DIR}/tools")
-  target_link_libraries(lambdatwist-peers PRIVATE lambdatwist)
+  target_link_libraries(lambdatwist-peers PRIVATE lambdatwist_eval)
   target_compile_options(lambdatwist-peers PRIVATE ${LAMBDATWIST_FP_FLAGS})
   target_compile_definitions(lambdatwist-peers PRIVATE EIGEN_DONT_VECTORIZE)
   message(STATUS "lambdatwist-peers: PoseLib from ${POSELIB_DIR}")
@@ -63,9 +74,10 @@ elseif(LAMBDATWIST_BUILD_TOOLS)
   message(STATUS "lambdatwist-peers not built: no PoseLib at POSELIB_DIR=${POSELIB_DIR}")
 endif()
 
-# Installed package: find_package(lambdatwist) then link lambdatwist::lambdatwist.
+# Installed package: find_package(lambdatwist) then link lambdatwist::lambdatwist (and
+# lambdatwist::eval for the datasets and scorers).
 include(CMakePackageConfigHelpers)
-install(TARGETS lambdatwist EXPORT lambdatwistTargets
+install(TARGETS lambdatwist lambdatwist_eval EXPORT lambdatwistTargets
   ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR}
   LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR})
 install(DIRECTORY include/lambdatwist DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})

@@ -10,9 +10,12 @@ const root = path.resolve(path.dirname(fileURLToPath(import.meta.url)), '..');
 const nativeTool = path.join(root, 'build', 'native', 'cpp', 'lambdatwist-native');
 
 export async function benchWasm({ samples = 1_000_000, repeat = 5 } = {}) {
-  const { init, samplesToBytes, samplesToProblems } = await import(pathToFileURL(path.join(root, 'dist', 'index.js')).href);
+  const { init } = await import(pathToFileURL(path.join(root, 'dist', 'index.js')).href);
+  const { initEval, samplesToBytes, samplesToProblems } = await import(pathToFileURL(path.join(root, 'dist', 'eval', 'index.js')).href);
   const lt = await init();
-  const data = lt.generate('generic', samples, 1);
+  const ev = await initEval();
+  const data = ev.generate('generic', samples, 1);
+  ev.dispose();
   const dir = mkdtempSync(path.join(tmpdir(), 'lambdatwist-bench-'));
   const file = path.join(dir, 'generic.bin');
   writeFileSync(file, samplesToBytes(data));

@@ -10,7 +10,7 @@ import { ensureDeps } from './deps.mjs';
 try {
   ensureDeps({ browser: false });
   buildNative();
-  build();
+  await build();
 } catch (e) {
   console.error(e.message);
   process.exit(1);

@@ -14,16 +14,14 @@ export function buildJs() {
   chmodSync(path.join(root, 'dist', 'cli', 'cli.js'), 0o755);
 }
 
-export function build() {
-  buildWasm();
+export async function build() {
+  await buildWasm();
   buildJs();
 }
 
 if (process.argv[1] === fileURLToPath(import.meta.url)) {
-  try {
-    build();
-  } catch (e) {
+  build().catch((e) => {
     console.error(e.message);
     process.exit(1);
-  }
+  });
 }

@@ -8,7 +8,7 @@ import { root } from './build-native.mjs';
 
 try {
   ensureDeps({ browser: false });
-  build();
+  await build();
 } catch (e) {
   console.error(e.message);
   process.exit(1);

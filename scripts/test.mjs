@@ -11,17 +11,17 @@ import { runVitest } from './vitest-count.mjs';
 let passed = 0;
 let failed = 0;
 
-function suite(name, fn) {
+async function suite(name, fn) {
   console.log(`\n=== ${name}`);
   try {
-    fn();
+    await fn();
   } catch (e) {
     console.error(`${name} could not run: ${e.message}`);
     failed += 1;
   }
 }
 
-suite('dependencies', () => ensureDeps());
+await suite('dependencies', () => ensureDeps());
 
 // Runs ctest in `dir` and adds its counts.
 function ctest(dir, args = [], env = process.env, quiet = false) {
@@ -35,12 +35,12 @@ function ctest(dir, args = [], env = process.env, quiet = false) {
   failed += Number(m[2]);
 }
 
-suite('native (ctest)', () => {
+await suite('native (ctest)', () => {
   buildNative();
   ctest(nativeBuildDir);
 });
 
-suite('native under ASan + UBSan (ctest)', () => {
+await suite('native under ASan + UBSan (ctest)', () => {
   const dir = path.join(root, 'build', 'asan');
   const san = '-fsanitize=address,undefined -fno-sanitize-recover=all -fno-omit-frame-pointer';
   const gen = spawnSync('sh', ['-c', 'command -v ninja'], { stdio: 'ignore' }).status === 0 ? ['-G', 'Ninja'] : [];
@@ -56,7 +56,7 @@ suite('native under ASan + UBSan (ctest)', () => {
 });
 
 // One count per harness: p3p, batch (lt_p3p_batch), dataset (file reader), robust (estimator).
-suite('fuzz (libFuzzer + ASan + UBSan, 60 s per harness, fixed seed)', () => {
+await suite('fuzz (libFuzzer + ASan + UBSan, 60 s per harness, fixed seed)', () => {
   const harnesses = ['p3p', 'batch', 'dataset', 'robust'];
   const r = spawnSync('bash', [path.join(root, 'tests', 'fuzz', 'run.sh'), '60', ...harnesses], { cwd: root, encoding: 'utf8' });
   process.stdout.write(r.stdout ?? '');
@@ -69,12 +69,12 @@ suite('fuzz (libFuzzer + ASan + UBSan, 60 s per harness, fixed seed)', () => {
 
 // The wasm modules and dist/ are rebuilt on every run, so no test sees a stale artifact.
 let built = false;
-suite('build (wasm + TypeScript)', () => {
-  build();
+await suite('build (wasm + TypeScript)', async () => {
+  await build();
   built = true;
 });
 
-suite('vitest (Node API, CLI, packaging, Chromium)', () => {
+await suite('vitest (Node API, CLI, packaging, Chromium)', () => {
   if (!built) throw new Error('the build failed');
   const c = runVitest({ out: path.join(root, 'build', 'vitest.json') });
   for (const p of c.problems) console.error(p);
@@ -82,7 +82,7 @@ suite('vitest (Node API, CLI, packaging, Chromium)', () => {
   failed += c.failed;
 });
 
-suite('types (tsc against the shipped .d.ts)', () => {
+await suite('types (tsc against the shipped .d.ts)', () => {
   if (!built) throw new Error('the build failed');
   const tsc = path.join(root, 'node_modules', 'typescript', 'bin', 'tsc');
   const r = spawnSync(process.execPath, [tsc, '-p', path.join(root, 'tests', 'types', 'tsconfig.json')], { stdio: 'inherit' });

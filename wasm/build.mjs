@@ -1,7 +1,9 @@
-// Builds the two wasm modules from the C++ core (no solver code is compiled twice or copied):
-// dist/lambdatwist-simd.wasm (-msimd128) and dist/lambdatwist-baseline.wasm. Standalone modules
-// with no emscripten JS glue; js/src/loader.ts instantiates them.
-import { spawnSync } from 'node:child_process';
+// Builds the wasm modules from the C++ core (the same sources as the native build; nothing is
+// copied): the production module, dist/lambdatwist-simd.wasm (-msimd128) and
+// dist/lambdatwist-baseline.wasm, and the evaluation module, dist/lambdatwist-eval.wasm.
+// Standalone modules with no emscripten JS glue; js/src/loader.ts instantiates them.
+import { spawn } from 'node:child_process';
+import { availableParallelism } from 'node:os';
 import { mkdirSync, statSync } from 'node:fs';
 import { gzipSync } from 'node:zlib';
 import { readFileSync } from 'node:fs';
@@ -11,51 +13,108 @@ import { fileURLToPath } from 'node:url';
 const root = path.resolve(path.dirname(fileURLToPath(import.meta.url)), '..');
 const dist = path.join(root, 'dist');
 
-export const EXPORTS = [
-  'lt_alloc', 'lt_free', 'lt_pose_doubles', 'lt_sample_doubles', 'lt_p3p', 'lt_p3p_batch', 'lt_p3p_batch_scalar',
-  'lt_generator_new', 'lt_generator_next', 'lt_generator_delete',
-  'lt_accuracy_new', 'lt_accuracy_add_samples', 'lt_accuracy_add_poses', 'lt_accuracy_report', 'lt_accuracy_delete',
-  'lt_accuracy_count', 'lt_accuracy_errors', 'lt_fourth_points',
-  'lt_pnp_case_count', 'lt_pnp_case', 'lt_pnp_camera', 'lt_pnp_generate',
-  'lt_pnp_score_new', 'lt_pnp_score_add', 'lt_pnp_score_report', 'lt_pnp_score_delete',
-  'lt_estimate_absolute_pose', 'lt_estimate_absolute_pose_bearings', 'lt_refine_pose', 'lt_solve_p4p',
-];
+// The modules and what each exports: the one list that the build and the export test read.
+// The production module (init()) holds the solver and the robust estimator and nothing else; the
+// evaluation module (initEval(), lambdatwist/eval) the generators, scorers and the PnP scenario,
+// built once without SIMD (it is not on any timed path).
+const SHARED = ['lt_alloc', 'lt_free', 'lt_pose_doubles'];
+export const MODULES = {
+  production: {
+    files: [['simd', 'lambdatwist-simd.wasm', true], ['baseline', 'lambdatwist-baseline.wasm', false]],
+    exports: [...SHARED, 'lt_p3p', 'lt_p3p_batch', 'lt_p3p_batch_scalar',
+      'lt_estimate_absolute_pose', 'lt_estimate_absolute_pose_bearings', 'lt_refine_pose', 'lt_solve_p4p'],
+    sources: ['cpp/src/p3p/p3p.cpp', 'cpp/src/p3p/p3p_batch.cpp', 'cpp/src/p3p/quaternion.cpp', 'cpp/src/robust/camera.cpp',
+      'cpp/src/robust/pnp_problem.cpp', 'cpp/src/robust/robust_lm.cpp', 'cpp/src/robust/ransac.cpp', 'cpp/src/robust/p4p.cpp',
+      'wasm/wasm_memory.cpp', 'wasm/lambdatwist_wasm.cpp'],
+  },
+  eval: {
+    files: [['eval', 'lambdatwist-eval.wasm', false]],
+    exports: [...SHARED, 'lt_sample_doubles', 'lt_generator_new', 'lt_generator_next', 'lt_generator_delete', 'lt_fourth_points',
+      'lt_accuracy_new', 'lt_accuracy_add_poses', 'lt_accuracy_report', 'lt_accuracy_count', 'lt_accuracy_errors',
+      'lt_accuracy_delete', 'lt_pnp_case_count', 'lt_pnp_case', 'lt_pnp_camera', 'lt_pnp_generate', 'lt_pnp_score_new',
+      'lt_pnp_score_add', 'lt_pnp_score_report', 'lt_pnp_score_delete'],
+    // p3p.cpp for check_p3p_input (the generator's validity test) only: no solver is linked in.
+    sources: ['cpp/src/p3p/p3p.cpp', 'cpp/src/p3p/quaternion.cpp', 'cpp/src/eval/dataset.cpp', 'cpp/src/eval/scoring.cpp',
+      'cpp/src/robust/camera.cpp', 'cpp/src/eval/pnp_scenario.cpp', 'cpp/src/eval/pnp_scoring.cpp',
+      'wasm/wasm_memory.cpp', 'wasm/lambdatwist_eval_wasm.cpp', 'wasm/lambdatwist_pnp_bench_wasm.cpp'],
+  },
+};
+// The robust estimator's own code (LM, RANSAC, P4P, the camera model): -Os keeps the production
+// module at 60 % of the size it had with the evaluation code; its time is measured in
+// docs/design.md (the P3P solver inside RANSAC stays at -O3).
+const SIZE_OPTIMIZED = ['cpp/src/robust/camera.cpp', 'cpp/src/robust/pnp_problem.cpp', 'cpp/src/robust/robust_lm.cpp',
+  'cpp/src/robust/ransac.cpp', 'cpp/src/robust/p4p.cpp'];
 
-const SOURCES = ['cpp/src/p3p/p3p.cpp', 'cpp/src/p3p/p3p_batch.cpp', 'cpp/src/p3p/quaternion.cpp', 'cpp/src/eval/dataset.cpp',
-  'cpp/src/eval/scoring.cpp', 'cpp/src/robust/camera.cpp', 'cpp/src/robust/pnp_problem.cpp', 'cpp/src/robust/robust_lm.cpp',
-  'cpp/src/robust/ransac.cpp', 'cpp/src/robust/p4p.cpp', 'cpp/src/eval/pnp_scenario.cpp', 'cpp/src/eval/pnp_scoring.cpp',
-  'wasm/lambdatwist_wasm.cpp', 'wasm/lambdatwist_pnp_bench_wasm.cpp'];
+// What emscripten's standalone runtime adds to every module beside our exports.
+export const RUNTIME_EXPORTS = ['memory', '_initialize', '__indirect_function_table', '__errno_location', 'stackSave',
+  'stackRestore', 'stackAlloc'];
 
 // The native build's floating-point semantics (wasm has no fused multiply-add in any case).
-const FLAGS = ['-O3', '-std=c++17', '-fno-exceptions', '-fno-rtti', '-ffp-contract=off', '-fno-math-errno', '-fno-trapping-math',
+const FLAGS = ['-std=c++17', '-fno-exceptions', '-fno-rtti', '-ffp-contract=off', '-fno-math-errno', '-fno-trapping-math',
   '-DEIGEN_DONT_VECTORIZE', '-DNDEBUG', '-flto', '-I', 'cpp/include', '-I', 'cpp/src', '-I', '/usr/include/eigen3'];
 
-const LINK = ['--no-entry', '-sSTANDALONE_WASM', '-sMALLOC=emmalloc', '-sALLOW_MEMORY_GROWTH=1',
-  '-sINITIAL_MEMORY=2MB', '-sTOTAL_STACK=256KB', `-sEXPORTED_FUNCTIONS=${JSON.stringify(EXPORTS.map((e) => `_${e}`))}`];
+// The SIMD build also uses two features that every engine with wasm SIMD has (saturating
+// float-to-int, sign extension: shorter code). The baseline build, for engines without SIMD,
+// keeps to the MVP. (Bulk memory would save more, but wasm-ld 14 then asks for atomics.)
+const SIMD_FLAGS = ['-msimd128', '-mnontrapping-fptoint', '-msign-ext'];
 
-export function buildWasm({ quiet = false } = {}) {
+const LINK = ['--no-entry', '-sSTANDALONE_WASM', '-sMALLOC=emmalloc', '-sALLOW_MEMORY_GROWTH=1',
+  '-sINITIAL_MEMORY=2MB', '-sTOTAL_STACK=256KB'];
+
+function run(cmd, args, env) {
+  return new Promise((resolve, reject) => {
+    const child = spawn(cmd, args, { cwd: root, env, stdio: ['ignore', 'ignore', 'pipe'] });
+    let stderr = '';
+    child.stderr.on('data', (d) => { stderr += d; });
+    child.on('error', (e) => reject(new Error(`em++ not found (apt-get install -y emscripten node-acorn): ${e.message}`)));
+    child.on('close', (code) => (code === 0 ? resolve() : reject(new Error(`em++ ${args.at(-1)} failed:\n${stderr}`))));
+  });
+}
+
+// Runs the jobs (functions returning promises) at most `width` at a time.
+async function pool(jobs, width) {
+  const queue = [...jobs];
+  await Promise.all(Array.from({ length: width }, async () => {
+    while (queue.length) await queue.shift()();
+  }));
+}
+
+// Each source is compiled to LLVM bitcode on its own (-flto; in parallel), then each module is
+// linked and optimised as a whole. SIZE_OPTIMIZED files get -Os: a function attribute that the
+// link-time optimiser keeps, so those functions stay small while the solver stays at -O3.
+export async function buildWasm({ quiet = false } = {}) {
   mkdirSync(dist, { recursive: true });
+  const objects = path.join(root, 'build', 'wasm-objects');
+  mkdirSync(objects, { recursive: true });
   const env = { ...process.env, NODE_PATH: process.env.NODE_PATH ?? '/usr/share/nodejs' };
-  const sizes = {};
-  for (const [name, simd] of [['simd', true], ['baseline', false]]) {
-    const out = path.join(dist, `lambdatwist-${name}.wasm`);
-    const args = [...FLAGS, ...(simd ? ['-msimd128'] : []), ...SOURCES, ...LINK, '-o', out];
-    const r = spawnSync('em++', args, { cwd: root, env, encoding: 'utf8' });
-    if (r.error) throw new Error(`em++ not found (apt-get install -y emscripten node-acorn): ${r.error.message}`);
-    if (r.status !== 0) throw new Error(`em++ failed for ${name}:\n${r.stderr}`);
-    sizes[name] = { raw: statSync(out).size, gzip: gzipSync(readFileSync(out), { level: 9 }).length };
+  const variants = Object.values(MODULES).flatMap((m) => m.files.map(([name, file, simd]) => ({ m, name, file, simd })));
+  const objectOf = (source, simd) => path.join(objects, `${source.replace(/[/.]/g, '_')}${simd ? '-simd' : ''}.o`);
+  const compiles = new Map();
+  for (const { m, simd } of variants) {
+    for (const source of m.sources) {
+      const out = objectOf(source, simd);
+      const opt = SIZE_OPTIMIZED.includes(source) ? '-Os' : '-O3';
+      compiles.set(out, () => run('em++', [...FLAGS, opt, ...(simd ? SIMD_FLAGS : []), '-c', source, '-o', out], env));
+    }
   }
+  await pool([...compiles.values()], Math.max(1, availableParallelism()));
+  const sizes = {};
+  await pool(variants.map(({ m, file, simd }) => async () => {
+    const out = path.join(dist, file);
+    const exported = `-sEXPORTED_FUNCTIONS=${JSON.stringify(m.exports.map((e) => `_${e}`))}`;
+    await run('em++', ['-O3', '-flto', ...(simd ? SIMD_FLAGS : []), ...m.sources.map((s) => objectOf(s, simd)), ...LINK,
+      exported, '-o', out], env);
+    sizes[file] = { raw: statSync(out).size, gzip: gzipSync(readFileSync(out), { level: 9 }).length };
+  }), Math.max(1, availableParallelism()));
   if (!quiet) {
-    for (const [name, s] of Object.entries(sizes)) console.log(`dist/lambdatwist-${name}.wasm: ${s.raw} bytes, ${s.gzip} gzipped`);
+    for (const { file } of variants) console.log(`dist/${file}: ${sizes[file].raw} bytes, ${sizes[file].gzip} gzipped`);
   }
   return sizes;
 }
 
 if (process.argv[1] === fileURLToPath(import.meta.url)) {
-  try {
-    buildWasm();
-  } catch (e) {
+  buildWasm().catch((e) => {
     console.error(e.message);
     process.exit(1);
-  }
+  });
 }

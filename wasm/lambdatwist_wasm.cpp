@@ -1,22 +1,19 @@
-// The C ABI of the wasm module: thin wrappers over the C++ core (no solver code here).
+// The C ABI of the production wasm module (what init() loads): thin wrappers over the solver and
+// the robust estimator, nothing else (the evaluation code is in lambdatwist_eval_wasm.cpp).
 //
 // Every array crosses as a pointer into the module's memory, allocated once by the JS side
-// with lt_alloc and reused. Layouts:
+// with lt_alloc and reused (wasm_memory.cpp). Layouts:
 //   problem: 18 float64 = bearings y1 y2 y3 (9), then points x1 x2 x3 (9)
 //   pose:    19 float64 = R (9, row-major), t (3), q (4, w first), camera centre (3)
-//   sample:  30 float64 = the dataset file format (see lambdatwist/eval/dataset.hpp)
 #include <cstdint>
-#include <cstdlib>
 #include <cstring>
-#include <string>
 
-#include "lambdatwist/eval/dataset.hpp"
 #include "lambdatwist/p3p.hpp"
 #include "lambdatwist/robust_pose.hpp"
-#include "lambdatwist/eval/scoring.hpp"
 #include "wasm_abi.hpp"
 
 using namespace lambdatwist;
+using lambdatwist::wasm::decode_pose_rt;
 
 namespace {
 
@@ -36,19 +33,7 @@ int solve_into(const double* y9, const double* x9, double* poses_out) {
     return n | (static_cast<int>(status) << 4);
 }
 
-// Sets R and t of *pose from a pose in the 19-double layout (the rest is not read).
-void decode_pose_rt(const double* v, CameraPose* pose) {
-    for (int i = 0; i < 9; ++i) pose->R(i / 3, i % 3) = v[i];
-    pose->t = Eigen::Vector3d(v[9], v[10], v[11]);
-}
-
 }  // namespace
-
-LT_EXPORT void* lt_alloc(std::uint32_t bytes) { return std::malloc(bytes); }
-LT_EXPORT void lt_free(void* p) { std::free(p); }
-
-LT_EXPORT std::int32_t lt_pose_doubles() { return kPoseDoubles; }
-LT_EXPORT std::int32_t lt_sample_doubles() { return kSampleDoubles; }
 
 // One problem at `problem` (18 doubles); up to 4 poses written to `poses_out` (76 doubles).
 LT_EXPORT std::int32_t lt_p3p(const double* problem, double* poses_out) {
@@ -67,68 +52,6 @@ LT_EXPORT std::int32_t lt_p3p_batch_scalar(const double* bearings, const double*
                                            double* poses_out, std::uint8_t* counts, std::uint8_t* statuses) {
     return p3p_batch_scalar(bearings, points, n, poses_out, counts, statuses);
 }
-
-// Generators: a handle keeps the stream, so samples can be drawn in chunks.
-LT_EXPORT SampleGenerator* lt_generator_new(std::int32_t dataset, std::uint32_t seed_lo, std::uint32_t seed_hi) {
-    if (dataset < 0 || dataset >= kDatasetCount) return nullptr;
-    const std::uint64_t seed = (static_cast<std::uint64_t>(seed_hi) << 32) | seed_lo;
-    return new SampleGenerator(static_cast<Dataset>(dataset), seed);
-}
-LT_EXPORT void lt_generator_next(SampleGenerator* g, std::int32_t n, double* samples_out) {
-    for (std::int32_t i = 0; i < n; ++i) encode_sample(g->next(), samples_out + kSampleDoubles * i);
-}
-LT_EXPORT void lt_generator_delete(SampleGenerator* g) { delete g; }
-
-// A fourth correspondence per sample (6 doubles: y4, x4), from the same pose.
-LT_EXPORT void lt_fourth_points(std::int32_t dataset, std::uint32_t seed_lo, std::uint32_t seed_hi, const double* samples,
-                                std::int32_t n, double* out) {
-    if (dataset < 0 || dataset >= kDatasetCount) return;
-    FourthPointGenerator gen(static_cast<Dataset>(dataset), (static_cast<std::uint64_t>(seed_hi) << 32) | seed_lo);
-    Eigen::Vector3d y4, x4;
-    for (std::int32_t i = 0; i < n; ++i) {
-        gen.next(decode_sample(samples + kSampleDoubles * i), &y4, &x4);
-        for (int k = 0; k < 3; ++k) {
-            out[6 * i + k] = y4(k);
-            out[6 * i + 3 + k] = x4(k);
-        }
-    }
-}
-
-// Accuracy (paper Table 1) with the core's scorer, fed in chunks of samples.
-LT_EXPORT AccuracyAccumulator* lt_accuracy_new() { return new AccuracyAccumulator(); }
-LT_EXPORT void lt_accuracy_add_samples(AccuracyAccumulator* acc, const double* samples, std::int32_t n) {
-    CameraPose poses[4];
-    for (std::int32_t i = 0; i < n; ++i) {
-        const Sample s = decode_sample(samples + kSampleDoubles * i);
-        acc->add(score_sample(s, poses, p3p(s.y, s.x, poses)));
-    }
-}
-// Scores given poses (19 doubles each, R and t read) against samples: for peers' output.
-LT_EXPORT void lt_accuracy_add_poses(AccuracyAccumulator* acc, const double* samples, std::int32_t n,
-                                     const double* poses, const std::uint8_t* counts) {
-    for (std::int32_t i = 0; i < n; ++i) {
-        const Sample s = decode_sample(samples + kSampleDoubles * i);
-        CameraPose p[4];
-        const int c = counts[i] > 4 ? 4 : counts[i];
-        for (int k = 0; k < c; ++k) decode_pose_rt(poses + (4 * i + k) * kPoseDoubles, &p[k]);
-        acc->add(score_sample(s, p, c));
-    }
-}
-// Writes the report as JSON (json != 0, with `extra` after the brace) or text into out (cap
-// bytes, NUL-terminated). Returns the full length; a result >= cap means it was cut.
-LT_EXPORT std::int32_t lt_accuracy_report(AccuracyAccumulator* acc, std::int32_t json, const char* extra, char* out,
-                                          std::int32_t cap) {
-    const AccuracyReport r = acc->report();
-    return wasm::copy_string_out(json ? to_json(r, extra ? extra : "") : to_text(r), out, cap);
-}
-// Per-sample errors in the order added (+inf where a sample has no valid pose).
-LT_EXPORT std::int32_t lt_accuracy_count(AccuracyAccumulator* acc) {
-    return static_cast<std::int32_t>(acc->errors().size());
-}
-LT_EXPORT void lt_accuracy_errors(AccuracyAccumulator* acc, double* out) {
-    std::memcpy(out, acc->errors().data(), acc->errors().size() * sizeof(double));
-}
-LT_EXPORT void lt_accuracy_delete(AccuracyAccumulator* acc) { delete acc; }
 
 // Robust pose (lambdatwist/robust_pose.hpp). Layouts:
 //   camera:  9 float64 = fx fy cx cy k1 k2 p1 p2 k3

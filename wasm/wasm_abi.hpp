@@ -1,9 +1,11 @@
-// What the wasm module's C ABI files share.
+// What the wasm modules' C ABI files share.
 #pragma once
 
 #include <cstdint>
 #include <cstring>
 #include <string>
+
+#include "lambdatwist/pose.hpp"
 
 #define LT_EXPORT extern "C" __attribute__((used, visibility("default")))
 
@@ -18,6 +20,12 @@ inline std::int32_t copy_string_out(const std::string& s, char* out, std::int32_
         out[n] = 0;
     }
     return static_cast<std::int32_t>(s.size());
+}
+
+// Sets R and t of *pose from a pose in the 19-double layout (the rest is not read).
+inline void decode_pose_rt(const double* v, CameraPose* pose) {
+    for (int i = 0; i < 9; ++i) pose->R(i / 3, i % 3) = v[i];
+    pose->t = Eigen::Vector3d(v[9], v[10], v[11]);
 }
 
 }  // namespace lambdatwist::wasm

@@ -40,3 +40,17 @@ export function describe(v: unknown): string {
   const length = (v as { length?: unknown }).length;
   return `${typeof name === 'string' ? `a ${name}` : 'an object'}${typeof length === 'number' ? ` of length ${length}` : ''}`;
 }
+
+/** Throws INVALID_ARGUMENT unless v is a `type` (e.g. Float64Array): wrong types are not wrong lengths. */
+export function requireType(v: unknown, type: Float64ArrayConstructor | Uint8ArrayConstructor, name: string): void {
+  if (!(v instanceof type)) throw new LambdaTwistError('INVALID_ARGUMENT', `${name} must be a ${type.name}, got ${describe(v)}`);
+}
+
+// A typed array of n elements; INVALID_ARGUMENT (not a RangeError) when the engine cannot make one.
+export function jsArray<T>(type: new (n: number) => T, n: number): T {
+  try {
+    return new type(n);
+  } catch (e) {
+    throw new LambdaTwistError('INVALID_ARGUMENT', `cannot allocate ${n} values: ${(e as Error).message}`);
+  }
+}

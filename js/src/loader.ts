@@ -1,31 +1,24 @@
-// Fetches, compiles and instantiates the standalone wasm module (no emscripten glue), and the
-// views and allocation over its memory that the solver and the PnP scenario share.
+// Fetches, compiles and instantiates the standalone wasm modules (no emscripten glue), and the
+// views and allocation over their memory that the solver and the evaluation API share.
 import { LambdaTwistError } from './errors.js';
 
 /** Where the module comes from: a URL or path, bytes, a compiled module, or a fetch Response. */
 export type WasmSource = string | URL | ArrayBuffer | ArrayBufferView | WebAssembly.Module | Response;
 
-export interface WasmExports {
+/** What both modules export: memory, allocation and the pose layout's size. */
+export interface ModuleExports {
   memory: WebAssembly.Memory;
   _initialize(): void;
   lt_alloc(bytes: number): number;
   lt_free(ptr: number): void;
   lt_pose_doubles(): number;
-  lt_sample_doubles(): number;
+}
+
+/** The production module's exports (wasm/build.mjs MODULES.production). */
+export interface WasmExports extends ModuleExports {
   lt_p3p(problem: number, poses: number): number;
   lt_p3p_batch(bearings: number, points: number, n: number, poses: number, counts: number, status: number): number;
   lt_p3p_batch_scalar(bearings: number, points: number, n: number, poses: number, counts: number, status: number): number;
-  lt_generator_new(dataset: number, seedLo: number, seedHi: number): number;
-  lt_generator_next(gen: number, n: number, out: number): void;
-  lt_generator_delete(gen: number): void;
-  lt_accuracy_new(): number;
-  lt_accuracy_add_samples(acc: number, samples: number, n: number): void;
-  lt_accuracy_add_poses(acc: number, samples: number, n: number, poses: number, counts: number): void;
-  lt_accuracy_report(acc: number, json: number, extra: number, out: number, cap: number): number;
-  lt_accuracy_delete(acc: number): void;
-  lt_accuracy_count(acc: number): number;
-  lt_accuracy_errors(acc: number, out: number): void;
-  lt_fourth_points(dataset: number, seedLo: number, seedHi: number, samples: number, n: number, out: number): void;
   lt_estimate_absolute_pose(points2d: number, points3d: number, n: number, camera: number, options: number, pose: number,
     inliers: number, stats: number): number;
   lt_estimate_absolute_pose_bearings(bearings: number, points3d: number, n: number, options: number, pose: number,
@@ -34,6 +27,9 @@ export interface WasmExports {
     pose: number, inliers: number, stats: number): number;
   lt_solve_p4p(points2d: number, points3d: number, camera: number, pose: number): number;
 }
+
+/** Exports that identify the production module (loadModule's default check). */
+export const PRODUCTION_REQUIRED = ['lt_p3p', 'lt_p3p_batch', 'lt_estimate_absolute_pose'] as const;
 
 // (module (func (result v128) v128.const i64x2 0 0)): validates only where SIMD is supported.
 const SIMD_PROBE = new Uint8Array([
@@ -95,8 +91,8 @@ async function compile(source: WasmSource): Promise<WebAssembly.Module> {
   return compile(response);
 }
 
-export interface LoadedModule {
-  exports: WasmExports;
+export interface LoadedModule<T extends ModuleExports = WasmExports> {
+  exports: T;
   /** Set to true by the module whenever its memory grows (views must be remade). */
   grown: { value: boolean };
 }
@@ -111,9 +107,13 @@ export async function compileModule(source: WasmSource): Promise<WebAssembly.Mod
 
 const moduleCache = new Map<string, Promise<WebAssembly.Module>>();
 
-/** The packaged module (defaultWasmUrl), compiled once per URL; each caller still gets its own instance and memory. */
+/** The packaged production module (defaultWasmUrl), compiled once; each caller still gets its own instance and memory. */
 export function defaultModule(simd: boolean): Promise<WebAssembly.Module> {
-  const url = defaultWasmUrl(simd);
+  return cachedModule(defaultWasmUrl(simd));
+}
+
+/** The module at `url`, compiled once per URL. */
+export function cachedModule(url: URL): Promise<WebAssembly.Module> {
   const key = url.href;
   let compiled = moduleCache.get(key);
   if (!compiled) {
@@ -124,7 +124,12 @@ export function defaultModule(simd: boolean): Promise<WebAssembly.Module> {
   return compiled;
 }
 
-export async function loadModule(source: WasmSource): Promise<LoadedModule> {
+/**
+ * Instantiates a module and checks that it is the expected one: it must export `required` (by
+ * default the production module's calls) besides memory and allocation.
+ */
+export async function loadModule<T extends ModuleExports = WasmExports>(source: WasmSource,
+  required: readonly string[] = PRODUCTION_REQUIRED, what = 'lambdatwist module'): Promise<LoadedModule<T>> {
   const module = await compileModule(source);
   const grown = { value: false };
   const imports: WebAssembly.Imports = {
@@ -146,10 +151,10 @@ export async function loadModule(source: WasmSource): Promise<LoadedModule> {
   } catch (e) {
     throw new LambdaTwistError('WASM_LOAD_FAILED', `cannot instantiate the wasm module: ${(e as Error).message}`);
   }
-  const exports = instance.exports as unknown as WasmExports;
+  const exports = instance.exports as unknown as T;
   // Any valid module instantiates with these imports; only ours has these exports.
-  for (const name of ['memory', '_initialize', 'lt_alloc', 'lt_p3p', 'lt_p3p_batch', 'lt_pose_doubles', 'lt_sample_doubles'] as const) {
-    if (!(name in exports)) throw new LambdaTwistError('WASM_LOAD_FAILED', `the wasm module has no export ${name}: not a lambdatwist module`);
+  for (const name of ['memory', '_initialize', 'lt_alloc', 'lt_free', 'lt_pose_doubles', ...required]) {
+    if (!(name in exports)) throw new LambdaTwistError('WASM_LOAD_FAILED', `the wasm module has no export ${name}: not a ${what}`);
   }
   exports._initialize();
   return { exports, grown };
@@ -159,7 +164,7 @@ export async function loadModule(source: WasmSource): Promise<LoadedModule> {
 // wrap around as lt_alloc's uint32 argument and allocate a wrong, small block.
 const MAX_ALLOC_BYTES = 2 ** 31 - 1;
 
-export function wasmAlloc(wasm: WasmExports, bytes: number): number {
+export function wasmAlloc(wasm: ModuleExports, bytes: number): number {
   const p = bytes <= MAX_ALLOC_BYTES ? wasm.lt_alloc(bytes) : 0;
   if (p === 0) throw new LambdaTwistError('INVALID_ARGUMENT', `out of wasm memory allocating ${bytes} bytes`);
   return p;
@@ -169,15 +174,15 @@ export function wasmAlloc(wasm: WasmExports, bytes: number): number {
  * An instance's memory: typed-array views, remade after the memory grows (which detaches the old
  * buffer), and allocation. After dispose, live() throws NOT_INITIALIZED ("this <what> was disposed").
  */
-export class ModuleMemory {
-  readonly wasm: WasmExports;
+export class ModuleMemory<T extends ModuleExports = WasmExports> {
+  readonly wasm: T;
   f64!: Float64Array;
   u8!: Uint8Array;
   disposed = false;
   protected readonly grown: { value: boolean };
   private readonly what: string;
 
-  constructor(wasm: WasmExports, grown: { value: boolean }, what: string) {
+  constructor(wasm: T, grown: { value: boolean }, what: string) {
     this.wasm = wasm;
     this.grown = grown;
     this.what = what;

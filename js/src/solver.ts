@@ -1,6 +1,5 @@
 // The solver object: typed arrays in, typed arrays out, one crossing into wasm per call.
-import { DATASETS, datasetIndex, requireType, SAMPLE_DOUBLES, type DatasetName } from './eval/dataset.js';
-import { describe, LambdaTwistError } from './errors.js';
+import { describe, jsArray, LambdaTwistError } from './errors.js';
 import { RobustCalls } from './robust.js';
 import type { Camera, RansacOptions, RansacResult } from './robust-types.js';
 import { defaultModule, loadModule, ModuleMemory, simdSupported, wasmAlloc, type WasmExports, type WasmSource } from './loader.js';
@@ -78,15 +77,6 @@ export function createBatchResult(capacity: number): BatchResult {
   };
 }
 
-// A typed array of n elements; INVALID_ARGUMENT (not a RangeError) when the engine cannot make one.
-function jsArray<T>(type: new (n: number) => T, n: number): T {
-  try {
-    return new type(n);
-  } catch (e) {
-    throw new LambdaTwistError('INVALID_ARGUMENT', `cannot allocate ${n} values: ${(e as Error).message}`);
-  }
-}
-
 function isBatchResult(v: unknown): v is BatchResult {
   const r = v as BatchResult;
   return typeof v === 'object' && v !== null && r.counts instanceof Uint8Array && r.status instanceof Uint8Array &&
@@ -115,23 +105,6 @@ export interface Batch {
   dispose(): void;
 }
 
-/** The paper's Table 1 metrics, as the core's scorer reports them (same keys as lambdatwist-native). */
-export interface AccuracyReport {
-  samples: number;
-  successes: number;
-  failures: number;
-  /** Samples with no pose within 1e-6 rad and 1e-6 of the scene's extent from the camera (scale-free). */
-  scale_free_failures: number;
-  solutions: number;
-  mean_solutions: number;
-  unique: number;
-  duplicates: number;
-  invalid: number;
-  /** null where that many samples have no valid pose. */
-  error_percentiles: { p50: number | null; p90: number | null; p99: number | null; 'p99.9': number | null };
-  max_error: number | null;
-}
-
 export interface InitOptions {
   /** 'auto' (default): the SIMD module where the engine supports it, else the baseline one. */
   simd?: boolean | 'auto';
@@ -139,27 +112,6 @@ export interface InitOptions {
   wasm?: WasmSource;
   /** Degenerate geometry: an empty result (default) or a LambdaTwistError('DEGENERATE'). */
   degenerate?: 'empty' | 'throw';
-}
-
-/** A stream of samples from the core's generator (identical to lambdatwist-native's). */
-export interface SampleStream {
-  /** The next n samples, 30 float64 each (the dataset file layout). */
-  next(n: number): Float64Array;
-  dispose(): void;
-}
-
-/** Table 1 metrics accumulated over samples, with the core's scorer. */
-export interface AccuracyRun {
-  /** Solves each sample with lambdatwist and scores the poses. */
-  addSamples(samples: Float64Array): void;
-  /** Scores someone else's poses (only R and t are read) against the samples. */
-  addPoses(samples: Float64Array, poses: Float64Array, counts: Uint8Array): void;
-  report(): AccuracyReport;
-  /** Per-sample pose error in the order added (+Infinity where no valid pose). */
-  errors(): Float64Array;
-  /** The report exactly as lambdatwist-native prints it: text, or JSON with `extra` after "{". */
-  format(json: boolean, extra?: string): string;
-  dispose(): void;
 }
 
 export interface LambdaTwist {
@@ -189,17 +141,6 @@ export interface LambdaTwist {
   createBatch(capacity: number): Batch;
   /** Solves the first n (default: capacity) problems of a batch; returns the number of poses. */
   solveBatch(batch: Batch, n?: number, options?: BatchOptions): number;
-  /** n samples of a dataset (30 float64 each), identical to lambdatwist-native generate. */
-  generate(dataset: DatasetName, n: number, seed: number | bigint): Float64Array;
-  createSampleStream(dataset: DatasetName, seed: number | bigint): SampleStream;
-  /**
-   * A fourth correspondence per sample from the same pose and the dataset's protocol (6 values
-   * each: y4, x4), for solvers that need four points. Deterministic for (dataset, seed).
-   */
-  fourthPoints(dataset: DatasetName, seed: number | bigint, samples: Float64Array): Float64Array;
-  /** Table 1 metrics of lambdatwist on these samples. */
-  accuracy(samples: Float64Array): AccuracyReport;
-  createAccuracyRun(): AccuracyRun;
   /**
    * Robust pose from n >= 4 matches (points2D: 2n pixels, points3D: 3n): Lambda Twist P3P in
    * LO-RANSAC, then robust Levenberg-Marquardt. Throws LambdaTwistError on bad input
@@ -223,21 +164,6 @@ export interface LambdaTwist {
 // Three entries of which one is an object: meant as three points (a non-object among them is then a wrong type).
 function isNestedTriple(v: unknown): v is readonly [ArrayLike<number>, ArrayLike<number>, ArrayLike<number>] {
   return Array.isArray(v) && v.length === 3 && v.some((p) => typeof p === 'object' && p !== null);
-}
-
-function seedWords(seed: number | bigint): [number, number] {
-  if (typeof seed === 'bigint') {
-    if (seed < 0n || seed >= 1n << 64n) throw new LambdaTwistError('INVALID_ARGUMENT', `seed ${describe(seed)} is outside [0, 2^64)`);
-    return [Number(seed & 0xffffffffn), Number(seed >> 32n)];
-  }
-  if (!Number.isSafeInteger(seed) || seed < 0) {
-    throw new LambdaTwistError('INVALID_ARGUMENT', `seed must be a non-negative safe integer or a bigint, got ${describe(seed)}`);
-  }
-  return [seed % 2 ** 32, Math.floor(seed / 2 ** 32)];
-}
-
-function checkCount(n: number, what: string): void {
-  if (!Number.isSafeInteger(n) || n < 0) throw new LambdaTwistError('INVALID_ARGUMENT', `${what} must be a non-negative integer, got ${describe(n)}`);
 }
 
 // One allocation: bearings, points, poses (float64), then counts and statuses (bytes).
@@ -318,7 +244,7 @@ class Solver extends ModuleMemory implements LambdaTwist {
     super(wasm, grown, 'solver');
     this.simd = simd;
     this.throwOnDegenerate = throwOnDegenerate;
-    if (wasm.lt_pose_doubles() !== POSE_DOUBLES || wasm.lt_sample_doubles() !== SAMPLE_DOUBLES) {
+    if (wasm.lt_pose_doubles() !== POSE_DOUBLES) {
       throw new LambdaTwistError('WASM_LOAD_FAILED', 'the wasm module does not match this version of the JS API');
     }
     this.problemPtr = this.alloc((18 + PROBLEM_POSES) * 8);
@@ -511,173 +437,6 @@ class Solver extends ModuleMemory implements LambdaTwist {
     this.live();
   }
 
-  createSampleStream(dataset: DatasetName, seed: number | bigint): SampleStream {
-    this.live();
-    const index = datasetIndex(dataset);
-    const [lo, hi] = seedWords(seed);
-    const gen = this.wasm.lt_generator_new(index, lo >>> 0, hi >>> 0);
-    let alive = true;
-    const self = this;
-    return {
-      next(n: number): Float64Array {
-        if (!alive) throw new LambdaTwistError('NOT_INITIALIZED', 'this sample stream was disposed');
-        self.live();
-        checkCount(n, 'n');
-        const out = jsArray(Float64Array, n * SAMPLE_DOUBLES);
-        const chunk = 65536;
-        const buf = self.alloc(Math.min(n, chunk) * SAMPLE_DOUBLES * 8 || 8);
-        try {
-          for (let done = 0; done < n; done += chunk) {
-            const m = Math.min(chunk, n - done);
-            self.wasm.lt_generator_next(gen, m, buf);
-            self.live();
-            out.set(self.f64.subarray(buf / 8, buf / 8 + m * SAMPLE_DOUBLES), done * SAMPLE_DOUBLES);
-          }
-        } finally {
-          self.wasm.lt_free(buf);
-        }
-        return out;
-      },
-      dispose(): void {
-        if (alive) self.wasm.lt_generator_delete(gen);
-        alive = false;
-      },
-    };
-  }
-
-  fourthPoints(dataset: DatasetName, seed: number | bigint, samples: Float64Array): Float64Array {
-    this.live();
-    const index = datasetIndex(dataset);
-    const [lo, hi] = seedWords(seed);
-    requireType(samples, Float64Array, 'samples');
-    if (samples.length % SAMPLE_DOUBLES !== 0) {
-      throw new LambdaTwistError('WRONG_LENGTH', 'samples must be a Float64Array of 30 values per sample');
-    }
-    const n = samples.length / SAMPLE_DOUBLES;
-    const buf = this.alloc(Math.max(1, n) * (SAMPLE_DOUBLES + 6) * 8);
-    try {
-      this.live();
-      this.f64.set(samples, buf / 8);
-      const out = buf + n * SAMPLE_DOUBLES * 8;
-      this.wasm.lt_fourth_points(index, lo >>> 0, hi >>> 0, buf, n, out);
-      return this.f64.slice(out / 8, out / 8 + 6 * n);
-    } finally {
-      this.wasm.lt_free(buf);
-    }
-  }
-
-  generate(dataset: DatasetName, n: number, seed: number | bigint): Float64Array {
-    checkCount(n, 'n');
-    const stream = this.createSampleStream(dataset, seed);
-    try {
-      return stream.next(n);
-    } finally {
-      stream.dispose();
-    }
-  }
-
-  createAccuracyRun(): AccuracyRun {
-    this.live();
-    const acc = this.wasm.lt_accuracy_new();
-    let alive = true;
-    const self = this;
-    const check = (samples: Float64Array): number => {
-      if (!alive) throw new LambdaTwistError('NOT_INITIALIZED', 'this accuracy run was disposed');
-      self.live();
-      requireType(samples, Float64Array, 'samples');
-      if (samples.length % SAMPLE_DOUBLES !== 0) {
-        throw new LambdaTwistError('WRONG_LENGTH', `samples must be a Float64Array of 30 values per sample`);
-      }
-      return samples.length / SAMPLE_DOUBLES;
-    };
-    // Copies samples (and poses) into the module in chunks, then calls fn on each chunk.
-    const chunked = (samples: Float64Array, perSample: number, fn: (ptr: number, m: number, first: number) => void) => {
-      const n = samples.length / SAMPLE_DOUBLES;
-      const chunk = 32768;
-      const buf = self.alloc(Math.max(1, Math.min(n, chunk)) * perSample * 8);
-      try {
-        for (let done = 0; done < n; done += chunk) {
-          const m = Math.min(chunk, n - done);
-          self.live();
-          self.f64.set(samples.subarray(done * SAMPLE_DOUBLES, (done + m) * SAMPLE_DOUBLES), buf / 8);
-          fn(buf, m, done);
-        }
-      } finally {
-        self.wasm.lt_free(buf);
-      }
-    };
-    return {
-      addSamples(samples: Float64Array): void {
-        check(samples);
-        chunked(samples, SAMPLE_DOUBLES, (ptr, m) => self.wasm.lt_accuracy_add_samples(acc, ptr, m));
-      },
-      addPoses(samples: Float64Array, poses: Float64Array, counts: Uint8Array): void {
-        const n = check(samples);
-        requireType(poses, Float64Array, 'poses');
-        requireType(counts, Uint8Array, 'counts');
-        if (poses.length < n * PROBLEM_POSES || counts.length < n) {
-          throw new LambdaTwistError('WRONG_LENGTH', `poses need ${PROBLEM_POSES} values and counts 1 per sample`);
-        }
-        // Layout per chunk: samples, then poses, then counts.
-        const per = SAMPLE_DOUBLES + PROBLEM_POSES + 1;
-        chunked(samples, per, (ptr, m, first) => {
-          const posesAt = ptr / 8 + m * SAMPLE_DOUBLES;
-          self.f64.set(poses.subarray(first * PROBLEM_POSES, (first + m) * PROBLEM_POSES), posesAt);
-          const countsPtr = (posesAt + m * PROBLEM_POSES) * 8;
-          self.u8.set(counts.subarray(first, first + m), countsPtr);
-          self.wasm.lt_accuracy_add_poses(acc, ptr, m, posesAt * 8, countsPtr);
-        });
-      },
-      report(): AccuracyReport {
-        return JSON.parse(this.format(true)) as AccuracyReport;
-      },
-      errors(): Float64Array {
-        if (!alive) throw new LambdaTwistError('NOT_INITIALIZED', 'this accuracy run was disposed');
-        const n = self.wasm.lt_accuracy_count(acc);
-        const buf = self.alloc(Math.max(1, n) * 8);
-        try {
-          self.wasm.lt_accuracy_errors(acc, buf);
-          self.live();
-          return self.f64.slice(buf / 8, buf / 8 + n);
-        } finally {
-          self.wasm.lt_free(buf);
-        }
-      },
-      format(json: boolean, extra = ''): string {
-        if (!alive) throw new LambdaTwistError('NOT_INITIALIZED', 'this accuracy run was disposed');
-        if (typeof extra !== 'string') throw new LambdaTwistError('INVALID_ARGUMENT', `extra must be a string, got ${describe(extra)}`);
-        const extraBytes = new TextEncoder().encode(extra);
-        const cap = 4096 + extraBytes.length;
-        const buf = self.alloc(extraBytes.length + 1 + cap);
-        try {
-          self.live();
-          self.u8.set(extraBytes, buf);
-          self.u8[buf + extraBytes.length] = 0;
-          const outPtr = buf + extraBytes.length + 1;
-          const len = self.wasm.lt_accuracy_report(acc, json ? 1 : 0, buf, outPtr, cap);
-          self.live();
-          return new TextDecoder().decode(self.u8.subarray(outPtr, outPtr + Math.min(len, cap - 1)));
-        } finally {
-          self.wasm.lt_free(buf);
-        }
-      },
-      dispose(): void {
-        if (alive) self.wasm.lt_accuracy_delete(acc);
-        alive = false;
-      },
-    };
-  }
-
-  accuracy(samples: Float64Array): AccuracyReport {
-    const run = this.createAccuracyRun();
-    try {
-      run.addSamples(samples);
-      return run.report();
-    } finally {
-      run.dispose();
-    }
-  }
-
   estimateAbsolutePose(points2D: Float64Array, points3D: Float64Array, camera: Camera, options?: RansacOptions): RansacResult {
     return this.robust.estimate(points2D, points3D, camera, options);
   }
@@ -724,4 +483,3 @@ export async function init(options: InitOptions | null = {}): Promise<LambdaTwis
   return new Solver(exports, grown, simd, options.degenerate === 'throw');
 }
 
-export { DATASETS };

@@ -8,14 +8,15 @@ import { root, tempDir } from '../node/helpers.js';
 
 // Shared by the page and its workers: solve every problem of a seeded dataset, with bad calls
 // in between (they must throw LambdaTwistError and change nothing), and return the flat poses.
-const SOLVE_JS = `import { init, LambdaTwistError, samplesToProblems } from './dist/index.js';
+const SOLVE_JS = `import { init, LambdaTwistError } from './dist/index.js';
+import { initEval, samplesToProblems } from './dist/eval/index.js';
 // The handler is set before the module is ready, so that no early message is lost.
-let lt;
-export const ready = init().then((solver) => { lt = solver; });
+let lt, ev;
+export const ready = Promise.all([init(), initEval()]).then(([solver, evaluation]) => { lt = solver; ev = evaluation; });
 export const routines = {
   // Single solves of n generic samples (seed), then the same as one batch: poses and counts.
   solveAll({ n, seed }) {
-    const { bearings, points } = samplesToProblems(lt.generate('generic', n, seed));
+    const { bearings, points } = samplesToProblems(ev.generate('generic', n, seed));
     const singles = new Float64Array(76 * n), counts = new Uint8Array(n), out = new Float64Array(76);
     const bad = new Float64Array(9).fill(NaN);
     let rejected = 0;
@@ -36,7 +37,7 @@ export const routines = {
   },
   // n single solves cycling over 10^4 problems, wasm memory sampled every n / 10.
   soak({ n }) {
-    const { bearings, points } = samplesToProblems(lt.generate('generic', 10000, 5));
+    const { bearings, points } = samplesToProblems(ev.generate('generic', 10000, 5));
     const out = new Float64Array(76), memory = [];
     const t0 = performance.now();
     for (let i = 0; i < n; ++i) {

@@ -10,7 +10,7 @@ add_executable(lambdatwist-tests
   test_pnp_scenario.cpp
   test_robust.cpp
   test_robust_fuzz_regressions.cpp)
-target_link_libraries(lambdatwist-tests PRIVATE lambdatwist GTest::gtest_main)
+target_link_libraries(lambdatwist-tests PRIVATE lambdatwist_eval GTest::gtest_main)
 # The tests reach the solver's internal steps (cpp/src) to check each against an independent one.
 target_include_directories(lambdatwist-tests PRIVATE ${PROJECT_SOURCE_DIR}/cpp/src)
 target_compile_options(lambdatwist-tests PRIVATE ${LAMBDATWIST_FP_FLAGS} -Wno-psabi)

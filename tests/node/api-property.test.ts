@@ -5,21 +5,21 @@
 // FC_SEED=<n> explores other inputs (the default seed keeps CI deterministic).
 import fc from 'fast-check';
 import { beforeAll, describe, expect, it } from 'vitest';
-import {
-  LambdaTwistError, POSE_DOUBLES, bytesToSamples, createBatchResult, init, samplesToBytes, samplesToProblems,
-  type LambdaTwist,
-} from '../../dist/index.js';
+import { LambdaTwistError, POSE_DOUBLES, createBatchResult, init, type LambdaTwist } from '../../dist/index.js';
+import { bytesToSamples, initEval, samplesToBytes, samplesToProblems, type Evaluation } from '../../dist/eval/index.js';
 import { outcome, type Outcome } from './helpers.js';
 
 fc.configureGlobal({ seed: Number(process.env.FC_SEED ?? 20261213), numRuns: Number(process.env.FC_RUNS ?? 300) });
 
 let lt: LambdaTwist;
+let ev: Evaluation;
 let strict: LambdaTwist;
 let samples: Float64Array;  // 200 generic samples: exact, well-conditioned problems
 beforeAll(async () => {
   lt = await init();
+  ev = await initEval();
   strict = await init({ degenerate: 'throw' });
-  samples = lt.generate('generic', 200, 77);
+  samples = ev.generate('generic', 200, 77);
 });
 
 // A fixed problem with a known answer: the identity pose (camera at the origin, bearings = points).
@@ -350,13 +350,13 @@ describe('generator, fourth points, accuracy and dataset bytes with random and m
   it('generate / createSampleStream: INVALID_ARGUMENT for a bad dataset, count or seed; otherwise n unit-bearing samples', () => {
     fc.assert(fc.property(datasetArg, countArg, seedArg, ({ d, ok: dOk }, { n, ok: nOk }, { s, ok: sOk }) => {
       let out: Float64Array | undefined;
-      expect(outcome(() => { out = lt.generate(d as never, n as number, s as number); })).toBe(dOk && nOk && sOk ? 'ok' : 'INVALID_ARGUMENT');
+      expect(outcome(() => { out = ev.generate(d as never, n as number, s as number); })).toBe(dOk && nOk && sOk ? 'ok' : 'INVALID_ARGUMENT');
       if (out) {
         expect(out.length).toBe(30 * (n as number));
         for (let i = 0; i < (n as number); ++i) expect(Math.hypot(out[30 * i], out[30 * i + 1], out[30 * i + 2])).toBeCloseTo(1, 12);
       }
       const streamOutcome = outcome(() => {
-        const stream = lt.createSampleStream(d as never, s as number);
+        const stream = ev.createSampleStream(d as never, s as number);
         try {
           expect(outcome(() => stream.next(n as number))).toBe(nOk ? 'ok' : 'INVALID_ARGUMENT');
         } finally {
@@ -385,7 +385,7 @@ describe('generator, fourth points, accuracy and dataset bytes with random and m
   it('fourthPoints: 6 values per sample, the right code for bad arguments', () => {
     fc.assert(fc.property(datasetArg, seedArg, samplesArg, ({ d, ok: dOk }, { s, ok: sOk }, { v, want }) => {
       let out: Float64Array | undefined;
-      const got = outcome(() => { out = lt.fourthPoints(d as never, s as number, v as Float64Array); });
+      const got = outcome(() => { out = ev.fourthPoints(d as never, s as number, v as Float64Array); });
       expect(got).toBe(!dOk || !sOk ? 'INVALID_ARGUMENT' : want);
       if (got === 'ok') expect(out!.length).toBe(6 * ((v as Float64Array).length / 30));
       expectHealthy();
@@ -396,8 +396,8 @@ describe('generator, fourth points, accuracy and dataset bytes with random and m
     const posesArg = fc.tuple(fc.array(fc.double(), { maxLength: 40 }), fc.array(fc.integer({ min: 0, max: 255 }), { maxLength: 40 }));
     fc.assert(fc.property(samplesArg, posesArg, fc.string({ maxLength: 30 }), ({ v, want }, [poseValues, countValues], extra) => {
       let report: ReturnType<LambdaTwist['accuracy']> | undefined;
-      expect(outcome(() => { report = lt.accuracy(v as Float64Array); })).toBe(want);
-      const run = lt.createAccuracyRun();
+      expect(outcome(() => { report = ev.accuracy(v as Float64Array, lt); })).toBe(want);
+      const run = ev.createAccuracyRun(lt);
       try {
         if (want !== 'ok') {
           expect(outcome(() => run.addSamples(v as Float64Array))).toBe(want);
@@ -454,18 +454,23 @@ describe('generator, fourth points, accuracy and dataset bytes with random and m
 describe('disposed solvers and several instances', () => {
   it('every call of a disposed solver throws NOT_INITIALIZED, and other instances are unaffected', async () => {
     const gone = await init();
+    const goneEval = await initEval();
     const batch = gone.createBatch(4);
-    const stream = gone.createSampleStream('generic', 1);
-    const run = gone.createAccuracyRun();
+    const stream = goneEval.createSampleStream('generic', 1);
+    const run = goneEval.createAccuracyRun(lt);
+    const runOfGoneSolver = ev.createAccuracyRun(gone);
     gone.dispose();
     gone.dispose();  // twice is fine
+    goneEval.dispose();
+    goneEval.dispose();
+    const one = samples.subarray(0, 30);
     const calls: Array<() => unknown> = [
       () => gone.solveP3P(X, X), () => gone.solveP3PInto(X, X, new Float64Array(76)),
       () => gone.solveP3PInto(new Float64Array(9), new Float64Array(9), new Float64Array(76)),
       () => gone.solveP3PBatch(new Float64Array(9), new Float64Array(9)), () => gone.createBatch(1), () => gone.solveBatch(batch),
-      () => gone.generate('generic', 1, 1), () => gone.createSampleStream('generic', 1), () => stream.next(1), () => stream.next(0),
-      () => gone.fourthPoints('generic', 1, samples.subarray(0, 30)), () => gone.accuracy(samples.subarray(0, 30)),
-      () => gone.createAccuracyRun(), () => run.addSamples(samples.subarray(0, 30)), () => run.report(),
+      () => goneEval.generate('generic', 1, 1), () => goneEval.createSampleStream('generic', 1), () => stream.next(1), () => stream.next(0),
+      () => goneEval.fourthPoints('generic', 1, one), () => goneEval.accuracy(one, lt), () => ev.accuracy(one, gone),
+      () => goneEval.createAccuracyRun(), () => run.addSamples(one), () => run.report(), () => runOfGoneSolver.addSamples(one),
     ];
     fc.assert(fc.property(fc.array(fc.integer({ min: 0, max: calls.length - 1 }), { minLength: 1, maxLength: 20 }), (order) => {
       for (const i of order) expect(outcome(calls[i])).toBe('NOT_INITIALIZED');

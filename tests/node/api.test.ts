@@ -1,13 +1,16 @@
 // The public API: every input form, batch = single, errors with their codes, state intact.
 import { beforeAll, describe, expect, it } from 'vitest';
 import {
-  DATASETS, P3P_STATUS, POSE_DOUBLES, POSE_Q, POSE_R, createBatchResult, init, samplesToProblems, simdSupported, type LambdaTwist,
+  P3P_STATUS, POSE_DOUBLES, POSE_Q, POSE_R, createBatchResult, init, simdSupported, type LambdaTwist,
 } from '../../dist/index.js';
+import { DATASETS, initEval, samplesToProblems, type Evaluation } from '../../dist/eval/index.js';
 import { expectErrorCode } from './helpers.js';
 
 let lt: LambdaTwist;
+let ev: Evaluation;
 beforeAll(async () => {
   lt = await init();
+  ev = await initEval();
 });
 
 // Camera at the origin looking down +z: the bearings are the points themselves.
@@ -102,11 +105,11 @@ describe('bad input', () => {
     ['batch not a multiple of 9', () => lt.solveP3PBatch(new Float64Array(10), new Float64Array(10)), 'WRONG_LENGTH'],
     ['batch of plain arrays', () => lt.solveP3PBatch([1] as never, [1] as never), 'INVALID_ARGUMENT'],
     ['batch result too small', () => lt.solveP3PBatch(new Float64Array(18), new Float64Array(18), createBatchResult(1)), 'WRONG_LENGTH'],
-    ['unknown dataset', () => lt.generate('nope' as never, 1, 1), 'INVALID_ARGUMENT'],
-    ['negative sample count', () => lt.generate('generic', -1, 1), 'INVALID_ARGUMENT'],
-    ['fractional seed', () => lt.generate('generic', 1, 0.5), 'INVALID_ARGUMENT'],
-    ['bigint seed out of range', () => lt.generate('generic', 1, 1n << 64n), 'INVALID_ARGUMENT'],
-    ['accuracy of 29 values', () => lt.accuracy(new Float64Array(29)), 'WRONG_LENGTH'],
+    ['unknown dataset', () => ev.generate('nope' as never, 1, 1), 'INVALID_ARGUMENT'],
+    ['negative sample count', () => ev.generate('generic', -1, 1), 'INVALID_ARGUMENT'],
+    ['fractional seed', () => ev.generate('generic', 1, 0.5), 'INVALID_ARGUMENT'],
+    ['bigint seed out of range', () => ev.generate('generic', 1, 1n << 64n), 'INVALID_ARGUMENT'],
+    ['accuracy of 29 values', () => ev.accuracy(new Float64Array(29), lt), 'WRONG_LENGTH'],
   ];
   it.each(cases)('%s', (_name, fn, code) => {
     expectError(fn, code);
@@ -138,9 +141,22 @@ describe('bad input', () => {
     other.dispose();
     expectError(() => other.solveP3P(X, X), 'NOT_INITIALIZED');
     expectError(() => other.solveP3PBatch(new Float64Array(9), new Float64Array(9)), 'NOT_INITIALIZED');
-    expectError(() => other.generate('generic', 1, 1), 'NOT_INITIALIZED');
     other.dispose();  // idempotent
     expectHealthy();
+    const otherEval = await initEval();
+    otherEval.dispose();
+    expectError(() => otherEval.generate('generic', 1, 1), 'NOT_INITIALIZED');
+    expect(ev.generate('generic', 1, 1).length).toBe(30);
+  });
+
+  it('each module is recognised: the evaluation module is not a solver, nor the solver an evaluation module', async () => {
+    const url = (name: string) => new URL(`../../dist/${name}`, import.meta.url);
+    await expect(init({ wasm: url('lambdatwist-eval.wasm'), simd: false })).rejects.toMatchObject({ code: 'WASM_LOAD_FAILED' });
+    await expect(initEval({ wasm: url('lambdatwist-baseline.wasm') })).rejects.toMatchObject({ code: 'WASM_LOAD_FAILED' });
+    const other = await initEval({ wasm: url('lambdatwist-eval.wasm') });
+    expect(other.generate('narrow', 10, 3)).toEqual(ev.generate('narrow', 10, 3));
+    expectError(() => other.createAccuracyRun().addSamples(other.generate('generic', 1, 1)), 'INVALID_ARGUMENT');
+    expectError(() => other.createAccuracyRun({} as LambdaTwist), 'INVALID_ARGUMENT');
   });
 
   it('init accepts the module as bytes, a file URL, a path or a compiled WebAssembly.Module', async () => {
@@ -165,7 +181,7 @@ describe('bad input', () => {
 describe('solveP3PBatch', () => {
   it('equals single solves bit for bit, reuses its result arrays, and flags bad problems', () => {
     const n = 2000;
-    const { bearings, points } = samplesToProblems(lt.generate('generic', n, 3));
+    const { bearings, points } = samplesToProblems(ev.generate('generic', n, 3));
     bearings[9 * 5 + 1] = NaN;  // problem 5: non-finite
     points.set([1, 1, 1, 2, 2, 2, 3, 3, 3], 9 * 7);  // problem 7: collinear
     const out = createBatchResult(n);
@@ -220,22 +236,22 @@ describe('two instances', () => {
 
 describe('generate and accuracy', () => {
   it('gives the same samples for a seed as a number or a bigint, and a prefix-stable stream', () => {
-    const a = lt.generate('narrow', 100, 42);
-    const b = lt.generate('narrow', 100, 42n);
+    const a = ev.generate('narrow', 100, 42);
+    const b = ev.generate('narrow', 100, 42n);
     expect(b).toEqual(a);
-    const s = lt.createSampleStream('narrow', 42);
+    const s = ev.createSampleStream('narrow', 42);
     const first = s.next(30);
     const rest = s.next(70);
     s.dispose();
     expect(first).toEqual(a.subarray(0, 30 * 30));
     expect(rest).toEqual(a.subarray(30 * 30));
-    expect(lt.generate('narrow', 100, 43)).not.toEqual(a);
+    expect(ev.generate('narrow', 100, 43)).not.toEqual(a);
     expectError(() => s.next(1), 'NOT_INITIALIZED');
   });
 
   it('scores samples and foreign poses with the core scorer', () => {
-    const samples = lt.generate('generic', 5000, 9);
-    const report = lt.accuracy(samples);
+    const samples = ev.generate('generic', 5000, 9);
+    const report = ev.accuracy(samples, lt);
     expect(report.samples).toBe(5000);
     expect(report.failures).toBe(0);
     expect(report.duplicates).toBe(0);
@@ -247,7 +263,7 @@ describe('generate and accuracy', () => {
       poses.set(samples.subarray(30 * i + 18, 30 * i + 27), 76 * i);
       poses.set(samples.subarray(30 * i + 27, 30 * i + 30), 76 * i + 9);
     }
-    const run = lt.createAccuracyRun();
+    const run = ev.createAccuracyRun(lt);
     run.addPoses(samples, poses, counts);
     const r = run.report();
     run.dispose();
@@ -259,7 +275,7 @@ describe('generate and accuracy', () => {
 describe('createBatch / solveBatch (in module memory)', () => {
   it('solves in place, equals solveP3PBatch, survives memory growth, and checks its arguments', () => {
     const n = 3000;
-    const samples = lt.generate('wide-depth', n, 8);
+    const samples = ev.generate('wide-depth', n, 8);
     const batch = lt.createBatch(n);
     expect(batch.capacity).toBe(n);
     for (let i = 0; i < n; ++i) {
@@ -297,7 +313,7 @@ describe('createBatch / solveBatch (in module memory)', () => {
   });
 
   it('the Float64Array fast path of solveP3PInto equals the general path bit for bit', () => {
-    const samples = lt.generate('narrow', 500, 4);
+    const samples = ev.generate('narrow', 500, 4);
     const a = new Float64Array(76), b = new Float64Array(76);
     for (let i = 0; i < 500; ++i) {
       const y = samples.slice(30 * i, 30 * i + 9), x = samples.slice(30 * i + 9, 30 * i + 18);
@@ -334,11 +350,11 @@ describe('values checked from JS', () => {
     const depth: Record<string, [number, number]> = { generic: [0.1, 10], narrow: [1, 50], 'near-degenerate': [0.1, 10], 'wide-depth': [0.1, 100] };
     const n = 500;
     for (const dataset of DATASETS) {
-      const samples = lt.generate(dataset, n, 7);
-      const fourth = lt.fourthPoints(dataset, 7, samples);
+      const samples = ev.generate(dataset, n, 7);
+      const fourth = ev.fourthPoints(dataset, 7, samples);
       expect(fourth.length).toBe(6 * n);
-      expect(lt.fourthPoints(dataset, 7, samples)).toEqual(fourth);
-      expect(lt.fourthPoints(dataset, 8, samples)).not.toEqual(fourth);
+      expect(ev.fourthPoints(dataset, 7, samples)).toEqual(fourth);
+      expect(ev.fourthPoints(dataset, 8, samples)).not.toEqual(fourth);
       let worst = 0;
       for (let i = 0; i < n; ++i) {
         const s = samples.subarray(30 * i, 30 * i + 30);
@@ -364,7 +380,7 @@ describe('values checked from JS', () => {
 
   it('q is the quaternion of R (w first, w >= 0) for solveP3P, the batch, estimateAbsolutePose and solveP4P', () => {
     const n = 2000;
-    const samples = lt.generate('generic', n, 12);
+    const samples = ev.generate('generic', n, 12);
     const { bearings, points } = samplesToProblems(samples);
     let checked = 0;
     for (let i = 0; i < n; ++i) {

@@ -3,14 +3,14 @@ import { describe, expect, it } from 'vitest';
 import { spawnSync } from 'node:child_process';
 import { readFileSync } from 'node:fs';
 import path from 'node:path';
-import { init } from '../../dist/index.js';
+import { initEval } from '../../dist/eval/index.js';
 import { SOLVERS, scorePoses } from '../../dist/cli/bench.js';
 import { cli, root, tempDir } from './helpers.js';
 
 describe('bench scoring (the paper\'s post-processing, then Table 1)', () => {
   it('counts a known failure, a duplicate, an invalid pose and NaN correctly', async () => {
-    const lt = await init();
-    const samples = lt.generate('generic', 5, 21);
+    const ev = await initEval();
+    const samples = ev.generate('generic', 5, 21);
     const poses = new Float64Array(5 * 76);
     const counts = new Uint8Array(5);
     const truth = (i: number, slot: number) => {
@@ -22,7 +22,7 @@ describe('bench scoring (the paper\'s post-processing, then Table 1)', () => {
     truth(2, 0); truth(2, 1); counts[2] = 2;                              // the truth twice: a duplicate
     truth(3, 0); truth(3, 1); for (let k = 0; k < 9; ++k) poses[3 * 76 + 19 + k] *= 1.1; counts[3] = 2;  // + non-SO(3)
     truth(4, 0); poses[4 * 76 + 4] = NaN; counts[4] = 1;                  // NaN: invalid, and a failure
-    const { report, errors } = scorePoses(lt, samples, poses, counts);
+    const { report, errors } = scorePoses(ev, samples, poses, counts);
     expect(report.samples).toBe(5);
     expect(report.successes).toBe(3);
     expect(report.failures).toBe(2);
@@ -33,7 +33,7 @@ describe('bench scoring (the paper\'s post-processing, then Table 1)', () => {
     expect(errors[0]).toBe(0);
     expect(errors[1]).toBeCloseTo(1e-3, 12);
     expect(errors[4]).toBe(Infinity);
-    lt.dispose();
+    ev.dispose();
   });
 });
 

@@ -3,7 +3,7 @@ import { describe, expect, it } from 'vitest';
 import { spawnSync } from 'node:child_process';
 import { readFileSync, writeFileSync } from 'node:fs';
 import path from 'node:path';
-import { bytesToSamples, init, samplesToBytes } from '../../dist/index.js';
+import { bytesToSamples, initEval, samplesToBytes } from '../../dist/eval/index.js';
 import { cli, runCli, runNative, tempDir } from './helpers.js';
 
 describe('dataset files', () => {
@@ -29,8 +29,8 @@ describe('dataset files', () => {
   });
 
   it('samplesToBytes and bytesToSamples round-trip and match the generator', async () => {
-    const lt = await init();
-    const s = lt.generate('generic', 500, 1);
+    const ev = await initEval();
+    const s = ev.generate('generic', 500, 1);
     const bytes = samplesToBytes(s);
     expect(bytes.length).toBe(500 * 240);
     expect(bytesToSamples(bytes)).toEqual(s);
@@ -39,7 +39,7 @@ describe('dataset files', () => {
     runNative(['generate', '--dataset', 'generic', '--samples', '500', '--seed', '1', '--output', path.join(dir, 'n.bin')]);
     expect(readFileSync(path.join(dir, 'n.bin')).equals(Buffer.from(bytes))).toBe(true);
     expect(() => bytesToSamples(new Uint8Array(241))).toThrow(/not a multiple of 240/);
-    lt.dispose();
+    ev.dispose();
   });
 });
 

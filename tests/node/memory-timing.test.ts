@@ -6,11 +6,17 @@
 // idle (README), 0.74-0.86 at load 2 and up to 1.0 with two busy loops beside it; so these
 // bounds catch only gross regressions (a path 2-3x slower, a per-call re-instantiation), and
 // the speedups themselves are the README's measured tables, not assertions that would flake.
-import { describe, expect, it } from 'vitest';
-import { init, samplesToProblems } from '../../dist/index.js';
+import { beforeAll, describe, expect, it } from 'vitest';
+import { init } from '../../dist/index.js';
+import { initEval, samplesToProblems, type Evaluation } from '../../dist/eval/index.js';
 
-function problems(lt: Awaited<ReturnType<typeof init>>, n: number) {
-  return samplesToProblems(lt.generate('generic', n, 5));
+let ev: Evaluation;
+beforeAll(async () => {
+  ev = await initEval();
+});
+
+function problems(_lt: Awaited<ReturnType<typeof init>>, n: number) {
+  return samplesToProblems(ev.generate('generic', n, 5));
 }
 
 describe('memory', () => {
@@ -26,7 +32,7 @@ describe('memory', () => {
     }
     for (let i = 0; i < 200; ++i) lt.solveP3PBatch(bearings, points);
     for (let i = 0; i < 100_000; ++i) lt.solveP3P(bearings.subarray(0, 9), points.subarray(0, 9));
-    for (let i = 0; i < 100; ++i) lt.accuracy(lt.generate('narrow', 1000, i));
+    for (let i = 0; i < 100; ++i) ev.accuracy(ev.generate('narrow', 1000, i), lt);
     expect(lt.memoryBytes).toBe(before);
     lt.dispose();
   });

@@ -3,7 +3,8 @@
 import { describe, expect, it } from 'vitest';
 import { readFileSync } from 'node:fs';
 import path from 'node:path';
-import { DATASETS, POSE_DOUBLES, init, samplesToProblems } from '../../dist/index.js';
+import { POSE_DOUBLES, init } from '../../dist/index.js';
+import { DATASETS, initEval, samplesToProblems } from '../../dist/eval/index.js';
 import { readFloat64, runNative, tempDir } from './helpers.js';
 
 const N = 100_000;
@@ -23,7 +24,8 @@ describe.each(DATASETS)('%s', (dataset) => {
 
     for (const [simd, scalar] of [[true, false], [true, true], [false, false]]) {
       const lt = await init({ simd });
-      const { bearings, points } = samplesToProblems(lt.generate(dataset, N, 1));
+      const ev = await initEval();
+      const { bearings, points } = samplesToProblems(ev.generate(dataset, N, 1));
       const result = lt.solveP3PBatch(bearings, points, undefined, { scalar });
       let maxDiff = 0;
       let bitIdentical = 0;

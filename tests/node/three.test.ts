@@ -3,11 +3,13 @@
 import { expect, it } from 'vitest';
 import * as THREE from 'three';
 import { init } from '../../dist/index.js';
+import { initEval } from '../../dist/eval/index.js';
 import { applyPoseToObject3D, object3DToPose } from '../../dist/three.js';
 
 it('places a three.js camera so that both projections agree, and round-trips', async () => {
   const lt = await init();
-  const samples = lt.generate('generic', 200, 13);
+  const ev = await initEval();
+  const samples = ev.generate('generic', 200, 13);
   const fov = 60;
   const f = 1 / Math.tan((fov * Math.PI) / 360);  // focal length in NDC units (aspect 1)
   for (let i = 0; i < 200; ++i) {

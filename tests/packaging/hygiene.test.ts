@@ -42,7 +42,7 @@ describe('package hygiene', () => {
   it('npm pack ships only what users need, and everything the package refers to', () => {
     const out = execFileSync('npm', ['pack', '--dry-run', '--json', '--ignore-scripts'], { cwd: root, encoding: 'utf8' });
     const files: string[] = JSON.parse(out)[0].files.map((f: { path: string }) => f.path);
-    const allowed = [/^dist\/((eval|cli)\/)?[\w-]+\.(js|d\.ts)$/, /^dist\/lambdatwist-(simd|baseline)\.wasm$/, /^(README\.md|LICENSE|package\.json)$/, /^bench\/(pnp_)?peers\.py$/];  // the bench CLI's Python peer rows
+    const allowed = [/^dist\/((eval|cli)\/)?[\w-]+\.(js|d\.ts)$/, /^dist\/lambdatwist-(simd|baseline|eval)\.wasm$/, /^(README\.md|LICENSE|package\.json)$/, /^bench\/(pnp_)?peers\.py$/];  // the bench CLI's Python peer rows
     expect(files.filter((f) => !allowed.some((re) => re.test(f)))).toEqual([]);
     // Entry points: main, types, every export condition, the CLI.
     const entries = [pkg.main, pkg.types, ...Object.values(pkg.exports as Record<string, string | Record<string, string>>)

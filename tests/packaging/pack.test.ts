@@ -71,7 +71,9 @@ describe('npm package', () => {
     run('node', [vite, 'build', '--logLevel', 'warn'], app, PATH);
     const distDir = path.join(app, 'dist');
     const assets = readdirSync(path.join(distDir, 'assets'));
+    // The two production modules, and not the evaluation module (lambdatwist/eval) an app never imports.
     expect(assets.filter((f) => f.endsWith('.wasm')).length).toBe(2);
+    expect(assets.filter((f) => f.includes('eval'))).toEqual([]);
 
     // Vite's dev server, with the package excluded from dependency pre-bundling (README).
     writeFileSync(path.join(app, 'vite.config.js'), "export default { optimizeDeps: { exclude: ['lambdatwist'] } };\n");

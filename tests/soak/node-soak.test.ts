@@ -3,7 +3,8 @@
 // allocates every buffer once, the wasm memory must not change at all and the process RSS must
 // stay within 64 MB of its first reading (a leak of one pose per solve would be 600 MB per 10^6).
 import { describe, expect, it } from 'vitest';
-import { init, samplesToProblems, type LambdaTwist } from '../../dist/index.js';
+import { init, type LambdaTwist } from '../../dist/index.js';
+import { initEval, samplesToProblems } from '../../dist/eval/index.js';
 import { FULL, report } from './figures.js';
 
 const SINGLES = FULL ? 10_000_000 : 1_000_000;
@@ -17,7 +18,8 @@ const read = (lt: LambdaTwist): Reading => ({ wasm: lt.memoryBytes, rss: process
 describe('soak (Node)', () => {
   it(`${SINGLES} single solves and ${BATCHES} batches of ${BATCH}: wasm memory and RSS flat`, async () => {
     const lt = await init();
-    const { bearings, points } = samplesToProblems(lt.generate('generic', BATCH, 21));
+    const ev = await initEval();
+    const { bearings, points } = samplesToProblems(ev.generate('generic', BATCH, 21));
     const out = new Float64Array(76);
     const result = lt.solveP3PBatch(bearings, points);
     const batch = lt.createBatch(BATCH);

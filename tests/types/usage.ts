@@ -2,12 +2,13 @@
 // and misuse does not type-check (each @ts-expect-error must be an error, or tsc fails).
 import {
   init, createBatchResult, LambdaTwistError, POSE_DOUBLES, type LambdaTwist, type Pose, type BatchResult,
-  type AccuracyReport, type LambdaTwistErrorCode, type P3PStatus, type DatasetName, type BatchOptions, type Camera,
-  type RansacOptions, type RansacResult,
+  type LambdaTwistErrorCode, type P3PStatus, type BatchOptions, type Camera, type RansacOptions, type RansacResult,
 } from 'lambdatwist';
+import { initEval, type AccuracyReport, type DatasetName, type Evaluation } from 'lambdatwist/eval';
 
 async function main(): Promise<void> {
   const lt: LambdaTwist = await init({ simd: 'auto', degenerate: 'empty' });
+  const ev: Evaluation = await initEval();
   const poses: Pose[] = lt.solveP3P([[0, 0, 5], [1, 0, 6], [0, 1, 4]], new Float64Array(9));
   const r: Float64Array = poses[0].R;
   const q: Float64Array = poses[0].q;
@@ -21,7 +22,7 @@ async function main(): Promise<void> {
   const total: number = lt.solveBatch(batch, 2, { scalar: false });
   const n: number = lt.solveP3PInto(new Float64Array(9), new Float64Array(9), new Float64Array(4 * POSE_DOUBLES));
   const d: DatasetName = 'near-degenerate';
-  const report: AccuracyReport = lt.accuracy(lt.generate(d, 10, 1n));
+  const report: AccuracyReport = ev.accuracy(ev.generate(d, 10, 1n), lt);
   const p999: number | null = report.error_percentiles['p99.9'];
   try {
     lt.dispose();
@@ -34,7 +35,11 @@ async function main(): Promise<void> {
   // @ts-expect-error: simd takes a boolean or 'auto'
   await init({ simd: 'yes' });
   // @ts-expect-error: unknown dataset names are rejected
-  lt.generate('random', 10, 1);
+  ev.generate('random', 10, 1);
+  // @ts-expect-error: the evaluation calls are not on the solver an app gets
+  lt.generate('generic', 10, 1);
+  // @ts-expect-error: accuracy needs the solver to score
+  ev.accuracy(new Float64Array(30));
   // @ts-expect-error: batches take Float64Arrays
   lt.solveP3PBatch([1, 2, 3], [1, 2, 3]);
   // @ts-expect-error: the batch option is a boolean

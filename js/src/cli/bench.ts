@@ -9,6 +9,7 @@ import path from 'node:path';
 import { fileURLToPath } from 'node:url';
 import { SAMPLE_DOUBLES, samplesToBytes, samplesToProblems, type DatasetName } from '../eval/dataset.js';
 import { createBatchResult, init, POSE_DOUBLES, type LambdaTwist } from '../solver.js';
+import { initEval, type Evaluation } from '../eval/evaluation.js';
 
 const here = path.dirname(fileURLToPath(import.meta.url));
 const packageRoot = path.resolve(here, '..', '..');
@@ -131,8 +132,8 @@ function emptyRow(solver: SolverName, dataset: string, samples: number, note: st
  * after the paper's post-processing: invalid poses (lambda <= 0, not in SO(3) to 1e-6, NaN)
  * are counted and removed before the error is taken.
  */
-export function scorePoses(lt: LambdaTwist, samples: Float64Array, poses: Float64Array, counts: Uint8Array) {
-  const run = lt.createAccuracyRun();
+export function scorePoses(ev: Evaluation, samples: Float64Array, poses: Float64Array, counts: Uint8Array) {
+  const run = ev.createAccuracyRun();
   try {
     run.addPoses(samples, poses, counts);
     return { report: run.report(), errors: run.errors() };
@@ -142,9 +143,9 @@ export function scorePoses(lt: LambdaTwist, samples: Float64Array, poses: Float6
 }
 
 // Scores poses (76 per sample) with the core's scorer and fills a row.
-function scoredRow(lt: LambdaTwist, solver: SolverName, dataset: string, samples: Float64Array, poses: Float64Array,
+function scoredRow(ev: Evaluation, solver: SolverName, dataset: string, samples: Float64Array, poses: Float64Array,
   counts: Uint8Array, passes: number[], note: string, times?: ArrayLike<number>): BenchRow {
-  const { report: r, errors } = scorePoses(lt, samples, poses, counts);
+  const { report: r, errors } = scorePoses(ev, samples, poses, counts);
   const row: BenchRow = {
     ...emptyRow(solver, dataset, r.samples, note),
     ...(passes.length ? passStats(passes) : {}),
@@ -157,7 +158,7 @@ function scoredRow(lt: LambdaTwist, solver: SolverName, dataset: string, samples
   return row;
 }
 
-function lambdatwistRows(lt: LambdaTwist, simd: boolean, want: (s: SolverName) => boolean, dataset: string,
+function lambdatwistRows(ev: Evaluation, lt: LambdaTwist, simd: boolean, want: (s: SolverName) => boolean, dataset: string,
   samples: Float64Array, repeat: number, progress: BenchOptions['progress']): BenchRow[] {
   const rows: BenchRow[] = [];
   const { n, bearings, points } = samplesToProblems(samples);
@@ -193,7 +194,7 @@ function lambdatwistRows(lt: LambdaTwist, simd: boolean, want: (s: SolverName) =
       times[i] = Number(process.hrtime.bigint() - t0);
     }
     progress?.(`${dataset}: ${LABELS[singleName]}`, repeat + 1, repeat + 1);
-    rows.push(scoredRow(lt, singleName, dataset, samples, poses, counts, passes, 'solveP3PInto per problem, from JS', times));
+    rows.push(scoredRow(ev, singleName, dataset, samples, poses, counts, passes, 'solveP3PInto per problem, from JS', times));
   }
   const batches: [SolverName, boolean][] = [[batchName, false]];
   if (simd) batches.push(['lt-wasm-simd-batch-scalar', true]);
@@ -222,7 +223,7 @@ function lambdatwistRows(lt: LambdaTwist, simd: boolean, want: (s: SolverName) =
       counts.set(result.counts.subarray(0, m), i);
     }
     const how = scalar ? 'one problem at a time' : simd ? 'two problems per SIMD vector' : 'scalar loop (no SIMD)';
-    rows.push(scoredRow(lt, name, dataset, samples, poses, counts, passes, `solveP3PBatch, ${chunk} per call, ${how}`));
+    rows.push(scoredRow(ev, name, dataset, samples, poses, counts, passes, `solveP3PBatch, ${chunk} per call, ${how}`));
   }
   return rows;
 }
@@ -265,7 +266,7 @@ function readSolveFile(file: string, n: number): { poses: Float64Array; counts: 
   return { poses, counts };
 }
 
-function nativeRow(lt: LambdaTwist, solver: 'lt-native' | 'lt-native-batch', dataset: string, samples: Float64Array,
+function nativeRow(ev: Evaluation, solver: 'lt-native' | 'lt-native-batch', dataset: string, samples: Float64Array,
   file: string, work: string, repeat: number): BenchRow {
   const tool = nativeTool();
   const n = samples.length / SAMPLE_DOUBLES;
@@ -279,14 +280,14 @@ function nativeRow(lt: LambdaTwist, solver: 'lt-native' | 'lt-native-batch', dat
   if (b.status !== 0) return emptyRow(solver, dataset, n, `bench failed: ${b.stderr.trim()}`);
   const t = JSON.parse(b.stdout);
   const how = solver === 'lt-native' ? 'p3p() per problem' : `p3p_batch (${t.isa ?? '?'})`;
-  const row = scoredRow(lt, solver, dataset, samples, poses, counts, [], `lambdatwist-native bench on the same file, ${how}`);
+  const row = scoredRow(ev, solver, dataset, samples, poses, counts, [], `lambdatwist-native bench on the same file, ${how}`);
   Object.assign(row, { mean_ns: t.mean_ns, median_ns: t.median_ns, min_ns: t.min_ns, max_ns: t.max_ns });
   return row;
 }
 
 // PoseLib's Ding et al. natively: its poses through the core's scorer, its time from passes
 // interleaved with lambdatwist's p3p() on the same file (the ratio in the note).
-function poselibNativeRow(lt: LambdaTwist, dataset: string, samples: Float64Array, file: string, work: string,
+function poselibNativeRow(ev: Evaluation, dataset: string, samples: Float64Array, file: string, work: string,
   repeat: number): BenchRow {
   const tool = peersTool();
   const n = samples.length / SAMPLE_DOUBLES;
@@ -303,7 +304,7 @@ function poselibNativeRow(lt: LambdaTwist, dataset: string, samples: Float64Arra
   const t = JSON.parse(b.stdout);
   const note = `lambdatwist-peers, ${t.passes} passes interleaved with lambdatwist p3p(): `
     + `median ${t.poselib_median_ns.toFixed(1)} vs ${t.lambdatwist_median_ns.toFixed(1)} ns, ratio lambdatwist/PoseLib ${t.ratio.toFixed(3)}`;
-  const row = scoredRow(lt, 'poselib-native', dataset, samples, poses, counts, [], note);
+  const row = scoredRow(ev, 'poselib-native', dataset, samples, poses, counts, [], note);
   Object.assign(row, { mean_ns: t.poselib_mean_ns, median_ns: t.poselib_median_ns, min_ns: t.poselib_min_ns, max_ns: t.poselib_max_ns });
   return row;
 }
@@ -339,11 +340,11 @@ export async function loadOpenCv(): Promise<OpenCv | string> {
   }
 }
 
-function opencvJsRow(lt: LambdaTwist, cv: OpenCv, solver: 'opencvjs-ap3p' | 'opencvjs-p3p', dataset: DatasetName | 'input',
+function opencvJsRow(ev: Evaluation, cv: OpenCv, solver: 'opencvjs-ap3p' | 'opencvjs-p3p', dataset: DatasetName | 'input',
   samples: Float64Array, seed: number, repeat: number, progress: BenchOptions['progress']): BenchRow {
   const n = samples.length / SAMPLE_DOUBLES;
   // The fourth point, from the same pose and protocol (generic's for an input file).
-  const fourth = lt.fourthPoints(dataset === 'input' ? 'generic' : dataset, seed, samples);
+  const fourth = ev.fourthPoints(dataset === 'input' ? 'generic' : dataset, seed, samples);
   const flag = solver === 'opencvjs-ap3p' ? cv.SOLVEPNP_AP3P : cv.SOLVEPNP_P3P;
   const K = cv.matFromArray(3, 3, cv.CV_64F, [1, 0, 0, 0, 1, 0, 0, 0, 1]);
   const dist = cv.matFromArray(4, 1, cv.CV_64F, [0, 0, 0, 0]);
@@ -402,7 +403,7 @@ function opencvJsRow(lt: LambdaTwist, cv: OpenCv, solver: 'opencvjs-ap3p' | 'ope
   K.delete();
   dist.delete();
   const note = `one pose from 4 points; R by Rodrigues (costs a few failures near 180 deg); times include Mat handling${failedCalls ? `; ${failedCalls} calls returned no pose` : ''}`;
-  return scoredRow(lt, solver, dataset, samples, poses, counts, passes, note, times);
+  return scoredRow(ev, solver, dataset, samples, poses, counts, passes, note, times);
 }
 
 export const PEER_REQUIREMENTS = ['opencv-python-headless==5.1.0.95', 'poselib==2.0.5', 'numpy'];
@@ -429,7 +430,7 @@ export function peerPython(progress: BenchOptions['progress']): { python: string
   return { python };
 }
 
-function pythonRows(lt: LambdaTwist, peers: SolverName[], dataset: string, samples: Float64Array, file: string, work: string,
+function pythonRows(ev: Evaluation, peers: SolverName[], dataset: string, samples: Float64Array, file: string, work: string,
   repeat: number, versions: Record<string, string>, progress: BenchOptions['progress']): BenchRow[] {
   const n = samples.length / SAMPLE_DOUBLES;
   const env = peerPython(progress);
@@ -450,7 +451,7 @@ function pythonRows(lt: LambdaTwist, peers: SolverName[], dataset: string, sampl
     const note = p.name.startsWith('opencv')
       ? 'times include the Python binding; R by Rodrigues (costs a few failures near 180 deg)'
       : 'times include the Python binding';
-    return scoredRow(lt, p.name, dataset, samples, poses, counts, p.pass_ns ?? [], note, times);
+    return scoredRow(ev, p.name, dataset, samples, poses, counts, p.pass_ns ?? [], note, times);
   });
 }
 
@@ -463,6 +464,7 @@ export function machineInfo() {
 export async function runBench(options: BenchOptions, getSamples: (dataset: DatasetName, n: number) => Float64Array): Promise<BenchResult> {
   const lt = await init({ simd: true });
   const base = await init({ simd: false });
+  const ev = await initEval();
   const want = (s: SolverName) => options.solvers.includes(s);
   const versions: Record<string, string> = { lambdatwist: JSON.parse(readFileSync(path.join(packageRoot, 'package.json'), 'utf8')).version };
   const { cores: _cores, ...machine } = machineInfo();
@@ -485,19 +487,19 @@ export async function runBench(options: BenchOptions, getSamples: (dataset: Data
 
       const progress = options.progress;
       const ds = options.input ? `input ${path.basename(options.input)}` : name;
-      result.rows.push(...lambdatwistRows(lt, true, want, ds, samples, options.repeat, progress));
-      result.rows.push(...lambdatwistRows(base, false, want, ds, samples, options.repeat, progress));
+      result.rows.push(...lambdatwistRows(ev, lt, true, want, ds, samples, options.repeat, progress));
+      result.rows.push(...lambdatwistRows(ev, base, false, want, ds, samples, options.repeat, progress));
       for (const s of ['lt-native', 'lt-native-batch'] as const) {
-        if (want(s)) result.rows.push(nativeRow(lt, s, ds, samples, file, work, options.repeat));
+        if (want(s)) result.rows.push(nativeRow(ev, s, ds, samples, file, work, options.repeat));
       }
-      if (want('poselib-native')) result.rows.push(poselibNativeRow(lt, ds, samples, file, work, options.repeat));
+      if (want('poselib-native')) result.rows.push(poselibNativeRow(ev, ds, samples, file, work, options.repeat));
       for (const s of ['opencvjs-ap3p', 'opencvjs-p3p'] as const) {
         if (!want(s)) continue;
         if (typeof cv === 'string') result.rows.push(emptyRow(s, ds, peerN, cv));
-        else result.rows.push(opencvJsRow(lt, cv, s, options.input ? 'input' : name, peerSamples, options.seed, options.repeat, progress));
+        else result.rows.push(opencvJsRow(ev, cv, s, options.input ? 'input' : name, peerSamples, options.seed, options.repeat, progress));
       }
       const py = (['opencv-ap3p', 'opencv-p3p', 'poselib-p3p'] as const).filter(want);
-      if (py.length) result.rows.push(...pythonRows(lt, [...py], ds, peerSamples, peerFile, work, options.repeat, versions, progress));
+      if (py.length) result.rows.push(...pythonRows(ev, [...py], ds, peerSamples, peerFile, work, options.repeat, versions, progress));
       // The peers' failure counts are over their (first) samples: give ours over the same ones.
       for (const row of result.rows) {
         if (row.dataset !== ds || !row.errors) continue;
@@ -521,6 +523,7 @@ export async function runBench(options: BenchOptions, getSamples: (dataset: Data
     rmSync(work, { recursive: true, force: true });
     lt.dispose();
     base.dispose();
+    ev.dispose();
   }
   return result;
 }

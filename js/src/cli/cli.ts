@@ -5,6 +5,7 @@ import { closeSync, openSync, readSync, fstatSync, writeSync } from 'node:fs';
 import { DATASETS, SAMPLE_BYTES, bytesToSamples, samplesToBytes, type DatasetName } from '../eval/dataset.js';
 import { LambdaTwistError } from '../errors.js';
 import { init, type LambdaTwist } from '../solver.js';
+import { initEval, type Evaluation } from '../eval/evaluation.js';
 import { SOLVERS, runBench, type SolverName } from './bench.js';
 import { ReportError, formatHtml, formatJson, formatText } from './bench-report.js';
 import { PNP_SOLVERS, runPnpBench, type PnpBenchResult, type PnpSolverName } from './bench-pnp.js';
@@ -103,12 +104,12 @@ function sourceJson(args: Args): string {
 
 const CHUNK = 65536;
 
-function generate(lt: LambdaTwist, args: Args): void {
+function generate(ev: Evaluation, args: Args): void {
   const output = args.values.get('output');
   if (output === undefined) throw new UsageError('generate needs --output FILE');
   const name = dataset(args);
   const n = number(args, 'samples', 100000);
-  const stream = lt.createSampleStream(name, number(args, 'seed', 1));
+  const stream = ev.createSampleStream(name, number(args, 'seed', 1));
   let fd: number;
   try {
     fd = openSync(output, 'w');
@@ -127,8 +128,8 @@ function generate(lt: LambdaTwist, args: Args): void {
   process.stderr.write(`wrote ${n} ${name} samples to ${output}\n`);
 }
 
-function accuracy(lt: LambdaTwist, args: Args): void {
-  const run = lt.createAccuracyRun();
+function accuracy(ev: Evaluation, lt: LambdaTwist, args: Args): void {
+  const run = ev.createAccuracyRun(lt);
   try {
     const input = args.values.get('input');
     if (input !== undefined) {
@@ -160,7 +161,7 @@ function accuracy(lt: LambdaTwist, args: Args): void {
       }
     } else {
       const n = number(args, 'samples', 100000);
-      const stream = lt.createSampleStream(dataset(args), number(args, 'seed', 1));
+      const stream = ev.createSampleStream(dataset(args), number(args, 'seed', 1));
       try {
         for (let done = 0; done < n; done += CHUNK) run.addSamples(stream.next(Math.min(CHUNK, n - done)));
       } finally {
@@ -233,7 +234,7 @@ async function bench(args: Args): Promise<void> {
   }
   const pnpTrials = number(args, 'pnp-trials', 500);
   const bar = await progressBar(args.quiet);
-  const lt = await init();
+  const ev = await initEval();
   let result;
   let pnp: PnpBenchResult | undefined;
   try {
@@ -241,12 +242,12 @@ async function bench(args: Args): Promise<void> {
       { datasets: suite, input, seed, repeat, solvers,
         peerSamples: args.values.has('peer-samples') ? number(args, 'peer-samples', 0) : (d) => (d === 'generic' ? 100_000 : 10_000),
         progress: bar ? (label, done, total) => bar.update(label, done, total) : undefined },
-      (d, n) => fromFile ?? lt.generate(d, n, seed),
+      (d, n) => fromFile ?? ev.generate(d, n, seed),
     );
     if (pnpTrials > 0) pnp = await runPnpBench({ trials: pnpTrials, seed, solvers: [...PNP_SOLVERS], progress: bar?.update });
   } finally {
     bar?.stop();
-    lt.dispose();
+    ev.dispose();
   }
   const p3pJson = formatJson(result);  // one object and a newline, with no key "pnp"
   if (args.json) {
@@ -298,10 +299,15 @@ async function main(argv: string[]): Promise<number> {
       await benchPnp(args);
       return 0;
     }
-    const lt = await init({ simd: args.simd });
-    if (args.command === 'generate') generate(lt, args);
-    else accuracy(lt, args);
-    lt.dispose();
+    const ev = await initEval();
+    if (args.command === 'generate') {
+      generate(ev, args);
+    } else {
+      const lt = await init({ simd: args.simd });
+      accuracy(ev, lt, args);
+      lt.dispose();
+    }
+    ev.dispose();
     return 0;
   } catch (e) {
     if (e instanceof UsageError) {

@@ -1,5 +1,5 @@
 // The dataset file format and the data generator's names.
-import { describe, LambdaTwistError } from '../errors.js';
+import { describe, LambdaTwistError, requireType } from '../errors.js';
 
 /** Datasets of the core's generator (see the README for each protocol). */
 export type DatasetName = 'generic' | 'narrow' | 'near-degenerate' | 'wide-depth' | 'extreme-depth' | 'narrow-far';
@@ -15,10 +15,6 @@ export function datasetIndex(name: string): number {
   return i;
 }
 
-/** Throws INVALID_ARGUMENT unless v is a `type` (e.g. Float64Array): wrong types are not wrong lengths. */
-export function requireType(v: unknown, type: Float64ArrayConstructor | Uint8ArrayConstructor, name: string): void {
-  if (!(v instanceof type)) throw new LambdaTwistError('INVALID_ARGUMENT', `${name} must be a ${type.name}, got ${describe(v)}`);
-}
 
 const littleEndianHost = new Uint8Array(new Float64Array([1]).buffer)[7] === 0x3f;
 

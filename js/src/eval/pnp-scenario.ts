@@ -1,10 +1,11 @@
 // The PnP bench scenario and scorer of the C++ core (cpp/include/lambdatwist/eval/pnp_scenario.hpp,
-// pnp_scoring.hpp), through their C ABI in the wasm module: trials are generated and every
-// estimator's output is scored by the same code as in lambdatwist-native.
+// pnp_scoring.hpp), through their C ABI in the evaluation wasm module: trials are generated and
+// every estimator's output is scored by the same code as in lambdatwist-native.
 import { LambdaTwistError } from '../errors.js';
-import { defaultModule, loadModule, ModuleMemory, simdSupported, type WasmExports } from '../loader.js';
+import { cachedModule, loadModule, ModuleMemory } from '../loader.js';
+import { EVAL_REQUIRED, evalWasmUrl, type EvalExports } from './evaluation.js';
 
-interface PnpExports extends WasmExports {
+interface PnpExports extends EvalExports {
   lt_pnp_case_count(): number;
   lt_pnp_case(c: number, out: number): number;
   lt_pnp_camera(out: number): void;
@@ -94,11 +95,11 @@ export function writeEstimate(c: PnpCase, out: Float64Array, k: number, pose: { 
 }
 
 export async function createPnpScenario(): Promise<PnpScenario> {
-  // The module compiled once (shared with init()); an instance of its own.
-  const { exports, grown } = await loadModule(await defaultModule(simdSupported()));
-  const w = exports as PnpExports;
+  // The evaluation module, compiled once (shared with initEval()); an instance of its own.
+  const { exports: w, grown } = await loadModule<PnpExports>(await cachedModule(evalWasmUrl()), [...EVAL_REQUIRED, 'lt_pnp_generate'],
+    'lambdatwist evaluation module');
   if (typeof w.lt_pnp_generate !== 'function') throw new LambdaTwistError('WASM_LOAD_FAILED', 'the wasm module has no PnP scenario');
-  const m = new ModuleMemory(w, grown, 'scenario');
+  const m = new ModuleMemory<PnpExports>(w, grown, 'scenario');
   const alloc = (bytes: number) => m.alloc(Math.max(8, bytes));
   const cstring = (p: number) => {
     let end = p;

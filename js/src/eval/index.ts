@@ -1,0 +1,9 @@
+// lambdatwist/eval: what the benchmark, the CLI and the tests use beside the solver (the core's
+// dataset generator, the Table 1 scorer, the PnP bench scenario), in a wasm module of its own.
+// An app that only solves imports 'lambdatwist' and never loads this.
+export { initEval, evalWasmUrl } from './evaluation.js';
+export type { Evaluation, EvalOptions, AccuracyReport, AccuracyRun, SampleStream } from './evaluation.js';
+export { DATASETS, SAMPLE_DOUBLES, SAMPLE_BYTES, samplesToBytes, bytesToSamples, samplesToProblems } from './dataset.js';
+export type { DatasetName } from './dataset.js';
+export { createPnpScenario, trialView, writeEstimate } from './pnp-scenario.js';
+export type { PnpCase, PnpReport, PnpCamera, PnpTrialView, PnpScenario } from './pnp-scenario.js';
