@@ -1,7 +1,8 @@
 // Property tests (fast-check) of every public call with random and malformed arguments: each
 // call either returns a well-formed result or throws a LambdaTwistError with the code the
-// README gives for that kind of bad argument (never a TypeError, RangeError or a NaN pose), and
-// after every call, failed or not, a valid solve still returns the right answer.
+// API reference (docs/api.md) gives for that kind of bad argument (never a TypeError,
+// RangeError or a NaN pose), and after every call, failed or not, a valid solve still returns
+// the right answer.
 // FC_SEED=<n> explores other inputs (the default seed keeps CI deterministic).
 import fc from 'fast-check';
 import { beforeAll, describe, expect, it } from 'vitest';

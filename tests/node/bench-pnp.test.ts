@@ -173,7 +173,7 @@ describe('lambdatwist bench-pnp', () => {
     expect(json).toEqual(result);
   });
 
-  // The figures a regression would change (README, bench-pnp "Measured": lambdatwist 100 % on
+  // The figures a regression would change (docs/benchmarks.md, bench-pnp "Measured": lambdatwist 100 % on
   // the four non-planar cases, 99.8 % planar; every peer >= 99.8 % on the non-planar cases,
   // median rotation errors 0.13-0.82 deg). At TRIALS trials per case: every trial on the clean
   // (non-planar) cases, which is >= 99 %.

@@ -1,7 +1,7 @@
 // lambdatwist bench: its scoring on hand-made peer output, and the whole command end to end.
 import { describe, expect, it } from 'vitest';
 import { spawnSync } from 'node:child_process';
-import { readFileSync } from 'node:fs';
+import { readdirSync, readFileSync } from 'node:fs';
 import path from 'node:path';
 import { init } from '../../dist/index.js';
 import { SOLVERS, scorePoses } from '../../dist/cli/bench.js';
@@ -52,12 +52,21 @@ function ranBench() {
   return benchResult!;
 }
 
-// The README's tables, parsed: rows by their first cell's first word, columns by header.
-function readmeTable(title: string): { header: string[]; rows: Record<string, string[]> } {
-  const readme = readFileSync(path.join(root, 'README.md'), 'utf8');
-  const at = readme.indexOf(title);
-  expect(at, `README table after "${title}"`).toBeGreaterThan(0);
-  const lines = readme.slice(at).split('\n');
+// The documentation: README.md, then docs/*.md (the measured tables are in docs/benchmarks.md).
+function docs(): { file: string; text: string }[] {
+  const dir = path.join(root, 'docs');
+  return ['README.md', ...readdirSync(dir).filter((f) => f.endsWith('.md')).sort().map((f) => path.join('docs', f))]
+    .map((file) => ({ file, text: readFileSync(path.join(root, file), 'utf8') }));
+}
+// The documentation's tables, parsed: rows by their first cell's first word, columns by header.
+// The title must occur in exactly one file, once.
+function docTable(title: string): { header: string[]; rows: Record<string, string[]> } {
+  const found = docs().filter((d) => d.text.includes(title));
+  expect(found.map((d) => d.file), `the one doc file with a table after "${title}"`).toHaveLength(1);
+  const { text } = found[0];
+  const at = text.indexOf(title);
+  expect(text.indexOf(title, at + 1), `"${title}" twice in ${found[0].file}`).toBe(-1);
+  const lines = text.slice(at).split('\n');
   const first = lines.findIndex((l) => l.startsWith('|'));
   const cells = (l: string) => l.split('|').slice(1, -1).map((c) => c.trim());
   const header = cells(lines[first]);
@@ -72,11 +81,11 @@ function readmeTable(title: string): { header: string[]; rows: Record<string, st
 // The first count in a cell ("53 / 6", "367 / – (3,656 / 48)¹", "4,849").
 function firstCount(cell: string, what: string): number {
   const m = /^(\d[\d,]*)/.exec(cell);
-  expect(m, `README ${what}: "${cell}"`).not.toBeNull();
+  expect(m, `docs ${what}: "${cell}"`).not.toBeNull();
   return Number(m![1].replace(/,/g, ''));
 }
 const PAPER_DATASETS = ['generic', 'narrow', 'near-degenerate', 'wide-depth'];
-// Each peer's column in the README's table of the hard datasets.
+// Each peer's column in the table of the hard datasets (docs/benchmarks.md).
 const HARD_COLUMN: Partial<Record<Solver, string>> = {
   'poselib-native': 'PoseLib C++ (10⁶)', 'opencvjs-ap3p': 'opencv.js AP3P', 'opencvjs-p3p': 'opencv.js P3P',
   'opencv-ap3p': 'OpenCV AP3P', 'opencv-p3p': 'OpenCV P3P', 'poselib-p3p': 'PoseLib (Python)',
@@ -111,33 +120,33 @@ describe('lambdatwist bench', () => {
     benchResult = result;
   });
 
-  // The same run's figures against the README's. Its tables count failures over the first 10^6
+  // The same run's figures against docs/benchmarks.md's. Its tables count failures over the first 10^6
   // (lambdatwist's "Native accuracy" table) or the first P samples (the peers on the hard
   // datasets) of seed 1, and sample k does not depend on how many are asked for, so the run's
   // first 2,000 samples of seed 1 fail at most that often: a solver or scorer that got worse
   // would exceed it. Every solver is deterministic on a fixed input.
-  it('lambdatwist\'s failures (absolute and scale-free) per dataset are at most the README\'s, and the peers\' on the hard datasets too', () => {
+  it('lambdatwist\'s failures (absolute and scale-free) per dataset are at most the documented ones (docs/benchmarks.md), and the peers\' on the hard datasets too', () => {
     const result = ranBench();
     expect(result.seed).toBe(1);
-    const native = readmeTable('Native accuracy on 10⁶ samples per dataset');
+    const native = docTable('Native accuracy on 10⁶ samples per dataset');
     expect(native.header.slice(0, 3)).toEqual(['dataset', 'failures', 'scale-free']);
-    const hard = readmeTable('The hard datasets after those fixes');
+    const hard = docTable('The hard datasets after those fixes');
     const datasets = [...new Set(result.rows.map((x: Row) => x.dataset))] as string[];
     expect(datasets).toEqual(expect.arrayContaining(PAPER_DATASETS));
     for (const ds of datasets) {
       const rows = result.rows.filter((x: Row) => x.dataset === ds);
       expect(rows.map((x: Row) => x.solver).sort(), ds).toEqual([...SOLVERS].sort());
       const figures = native.rows[ds];
-      expect(figures, `README "Native accuracy" has no row for ${ds}`).toBeDefined();
+      expect(figures, `docs "Native accuracy" has no row for ${ds}`).toBeDefined();
       for (const row of rows) {
         const what = `${ds} / ${row.solver}`;
-        expect(row.samples).toBeLessThanOrEqual(1_000_000);  // a prefix of the README's samples
+        expect(row.samples).toBeLessThanOrEqual(1_000_000);  // a prefix of the documented samples
         if (row.solver.startsWith('lt-')) {
           expect(row.failures, what).toBeLessThanOrEqual(firstCount(figures[1], `${ds} failures`));
           expect(row.scale_free_failures, what).toBeLessThanOrEqual(firstCount(figures[2], `${ds} scale-free`));
         } else if (hard.rows[ds]) {
           const col = hard.header.indexOf(HARD_COLUMN[row.solver as Solver] ?? '?');
-          expect(col, `${what}: a column in the README's hard-dataset table`).toBeGreaterThan(0);
+          expect(col, `${what}: a column in the documented hard-dataset table`).toBeGreaterThan(0);
           expect(row.failures, what).toBeLessThanOrEqual(firstCount(hard.rows[ds][col], `${ds} ${hard.header[col]}`));
         }
       }
@@ -163,7 +172,7 @@ describe('lambdatwist bench', () => {
         expect(row.scale_free_failures, what).toBeLessThanOrEqual(row.failures);
         const onePose = row.solver.startsWith('opencvjs-');  // solvePnP on four points: one pose per sample
         expect(row.unique, what).toBeLessThanOrEqual(onePose ? row.samples : 1.01 * lt.unique);
-        if (!paper) continue;  // the hard datasets: the README's figures above
+        if (!paper) continue;  // the hard datasets: the documented figures above
         expect(row.successes, what).toBeGreaterThanOrEqual(0.95 * row.samples);
         if (onePose) expect(row.unique, what).toBeGreaterThanOrEqual(0.99 * row.samples);
         // solveP3P and PoseLib return every solution: lambdatwist's count to 1 %.

@@ -3,9 +3,10 @@
 // idle or loaded by other tenants (both figures in the title), on the side a regression moves
 // it, and the title says what is asserted. Load slows the vector code more than the scalar
 // code, so the ratios move a lot: the two-lane batch's time over the scalar batch's was 0.6
-// idle (README), 0.74-0.86 at load 2 and up to 1.0 with two busy loops beside it; so these
-// bounds catch only gross regressions (a path 2-3x slower, a per-call re-instantiation), and
-// the speedups themselves are the README's measured tables, not assertions that would flake.
+// idle (docs/design.md, Batch solver), 0.74-0.86 at load 2 and up to 1.0 with two busy loops
+// beside it; so these bounds catch only gross regressions (a path 2-3x slower, a per-call
+// re-instantiation), and the speedups themselves are the measured tables of docs/design.md and
+// docs/benchmarks.md, not assertions that would flake.
 import { describe, expect, it } from 'vitest';
 import { init, samplesToProblems } from '../../dist/index.js';
 
@@ -33,8 +34,8 @@ describe('memory', () => {
 });
 
 describe('timing', () => {
-  // Measured (ns per problem, generic, best of 3): idle (README) single 570, batch 285; at
-  // load 2 single 590-650, batch 540-580; with two busy loops beside it single up to 1,850,
+  // Measured (ns per problem, generic, best of 3): idle (docs/benchmarks.md) single 570, batch
+  // 285; at load 2 single 590-650, batch 540-580; with two busy loops beside it single up to 1,850,
   // batch up to 1,660 (batch / single 0.5 to 0.97).
   it('a batch problem costs under 1.5x a single solve (measured 0.5-0.97x), neither over 5 us (measured 0.29-1.9 us)', async () => {
     const lt = await init();

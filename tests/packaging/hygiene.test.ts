@@ -1,7 +1,8 @@
 // Package hygiene: no runtime dependencies (three only an optional peer), the lockfile committed
 // and holding dev packages only, npm audit of the production tree clean, and npm pack shipping
 // only what users need: the built JS, its types, the two wasm modules, the bench's Python peer
-// script, README, LICENSE; every relative import and entry point of the package inside it.
+// script, README, LICENSE (not docs/: the README links it in the repository); every relative
+// import and entry point of the package inside it.
 import { execFileSync, spawnSync } from 'node:child_process';
 import { readFileSync } from 'node:fs';
 import path from 'node:path';

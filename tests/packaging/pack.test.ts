@@ -73,7 +73,7 @@ describe('npm package', () => {
     const assets = readdirSync(path.join(distDir, 'assets'));
     expect(assets.filter((f) => f.endsWith('.wasm')).length).toBe(2);
 
-    // Vite's dev server, with the package excluded from dependency pre-bundling (README).
+    // Vite's dev server, with the package excluded from dependency pre-bundling (README, Browser support).
     writeFileSync(path.join(app, 'vite.config.js'), "export default { optimizeDeps: { exclude: ['lambdatwist'] } };\n");
     const { spawn } = await import('node:child_process');
     const dev = spawn(process.execPath, [vite, '--host', '127.0.0.1', '--port', '0', '--strictPort', 'false'],
