@@ -32,14 +32,33 @@ export async function benchWasm({ samples = 1_000_000, repeat = 5 } = {}) {
     return j.median_ns;
   };
   const out = new Float64Array(76);
+  // The JS calls are timed on problems a caller already holds (a Float64Array(9) each, 10^4 of
+  // them, cycled), so that what is timed is the call; making two subarray views per call, as a
+  // caller slicing one big array would, costs ~100-150 ns more (the "views" row).
+  const cycle = 10_000;
+  const ys = [], xs = [];
+  for (let i = 0; i < cycle; ++i) {
+    ys.push(bearings.slice(9 * i, 9 * i + 9));
+    xs.push(points.slice(9 * i, 9 * i + 9));
+  }
   const single = () => {
+    const t0 = performance.now();
+    for (let i = 0; i < samples; ++i) lt.solveP3PInto(ys[i % cycle], xs[i % cycle], out);
+    return ((performance.now() - t0) * 1e6) / samples;
+  };
+  const singleViews = () => {
     const t0 = performance.now();
     for (let i = 0; i < samples; ++i) lt.solveP3PInto(bearings.subarray(9 * i, 9 * i + 9), points.subarray(9 * i, 9 * i + 9), out);
     return ((performance.now() - t0) * 1e6) / samples;
   };
-  const objects = () => {
+  let sink = 0;
+  const objects = (read) => {
     const t0 = performance.now();
-    for (let i = 0; i < samples; ++i) lt.solveP3P(bearings.subarray(9 * i, 9 * i + 9), points.subarray(9 * i, 9 * i + 9));
+    for (let i = 0; i < samples; ++i) {
+      const poses = lt.solveP3P(ys[i % cycle], xs[i % cycle]);
+      if (read) for (const p of poses) sink += p.R[0] + p.t[2];
+      else sink += poses.length;
+    }
     return ((performance.now() - t0) * 1e6) / samples;
   };
   const chunk = 10_000;
@@ -63,19 +82,33 @@ export async function benchWasm({ samples = 1_000_000, repeat = 5 } = {}) {
     b.points.set(points.subarray(9 * i, 9 * (i + m)));
     batches.push(b);
   }
+  // The same module's one-at-a-time solve (the scalar batch) in module memory, on the same 10^4
+  // problems as the JS calls: the baseline of the JS path's cost.
+  const cycleBatch = lt.createBatch(cycle);
+  cycleBatch.bearings.set(bearings.subarray(0, 9 * cycle));
+  cycleBatch.points.set(points.subarray(0, 9 * cycle));
+  const inModuleCycle = () => {
+    const t0 = performance.now();
+    for (let i = 0; i < samples; i += cycle) lt.solveBatch(cycleBatch, cycle, { scalar: true });
+    return ((performance.now() - t0) * 1e6) / samples;
+  };
   const inPlace = (scalar = false) => {
     const t0 = performance.now();
     for (const b of batches) lt.solveBatch(b, b.capacity, { scalar });
     return ((performance.now() - t0) * 1e6) / samples;
   };
   // Interleave the passes so that machine noise hits every row alike.
-  const t = { native: [], nativeBatch: [], single: [], objects: [], batch: [], batchScalar: [], batchBase: [], inPlace: [], inPlaceScalar: [] };
+  const t = { native: [], nativeBatch: [], single: [], singleViews: [], objects: [], objectsRead: [], inModule: [], batch: [], batchScalar: [],
+    batchBase: [], inPlace: [], inPlaceScalar: [] };
   for (let k = 0; k < repeat; ++k) {
     t.native.push(nativeRun());
     t.nativeBatch.push(nativeRun('batch'));
     t.batchScalar.push(batch(lt, true));
+    t.inModule.push(inModuleCycle());
     t.single.push(single());
-    t.objects.push(objects());
+    t.singleViews.push(singleViews());
+    t.objects.push(objects(false));
+    t.objectsRead.push(objects(true));
     t.batch.push(batch(lt));
     t.batchBase.push(batch(base));
     t.inPlace.push(inPlace());
@@ -83,8 +116,11 @@ export async function benchWasm({ samples = 1_000_000, repeat = 5 } = {}) {
   }
   const native = median(t.native);
   rows.push(['native (lambdatwist-native bench, median of passes)', native]);
-  rows.push(['wasm SIMD, solveP3PInto from JS', median(t.single)]);
-  rows.push(['wasm SIMD, solveP3P (Pose objects)', median(t.objects)]);
+  rows.push(['wasm SIMD, one-at-a-time solve in module memory (10^4 cycled)', median(t.inModule)]);
+  rows.push(['wasm SIMD, solveP3PInto from JS (10^4 cycled)', median(t.single)]);
+  rows.push(['wasm SIMD, solveP3PInto, two subarray views made per call', median(t.singleViews)]);
+  rows.push(['wasm SIMD, solveP3P (Pose objects, 10^4 cycled)', median(t.objects)]);
+  rows.push(['wasm SIMD, solveP3P, R and t of every pose read', median(t.objectsRead)]);
   rows.push([`native p3p_batch (${isa})`, median(t.nativeBatch)]);
   rows.push(['wasm SIMD, solveP3PBatch (chunks of 10^4, two lanes)', median(t.batch)]);
   rows.push(['wasm SIMD module, solveP3PBatch { scalar: true }', median(t.batchScalar)]);
@@ -103,6 +139,8 @@ console.log(JSON.stringify({ importMs: t1 - t0, initMs: t2 - t1 }));`;
   }
   rmSync(dir, { recursive: true, force: true });
   for (const b of batches) b.dispose();
+  cycleBatch.dispose();
+  if (Number.isNaN(sink)) console.log('');  // keeps the reads live
   lt.dispose();
   base.dispose();
   return {
@@ -120,6 +158,12 @@ console.log(JSON.stringify({ importMs: t1 - t0, initMs: t2 - t1 }));`;
       native_batch_vs_native_scalar: native / median(t.nativeBatch),
       native_isa: isa,
     },
+    // What the JS path adds to the module's own one-at-a-time solve, measured in the same run.
+    js_call: {
+      into_over_module_ns: median(t.single) - median(t.inModule),
+      objects_over_module_ns: median(t.objects) - median(t.inModule),
+      objects_read_over_module_ns: median(t.objectsRead) - median(t.inModule),
+    },
     cold_init_ms: median(cold.map((c) => c.initMs)),
     cold_import_ms: median(cold.map((c) => c.importMs)),
   };
@@ -134,6 +178,9 @@ export function printWasmBench(r) {
   console.log(`  SIMD batch: wasm two-lane ${b.wasm_lanes_vs_wasm_scalar_in_place.toFixed(2)}x the wasm scalar batch in module memory, ` +
     `${b.wasm_lanes_vs_wasm_scalar.toFixed(2)}x with solveP3PBatch's copies (${b.wasm_lanes_vs_wasm_baseline.toFixed(2)}x the baseline module's), ` +
     `${b.wasm_lanes_time_over_native_scalar.toFixed(2)}x native scalar's time; native batch (${b.native_isa}) ${b.native_batch_vs_native_scalar.toFixed(2)}x native scalar`);
+  const j = r.js_call;
+  console.log(`  the JS call over the module's own solve: solveP3PInto +${j.into_over_module_ns.toFixed(0)} ns, ` +
+    `solveP3P +${j.objects_over_module_ns.toFixed(0)} ns (+${j.objects_read_over_module_ns.toFixed(0)} ns with R and t read)`);
   console.log(`  cold init() in a fresh Node process: ${r.cold_init_ms.toFixed(1)} ms (import of the package ${r.cold_import_ms.toFixed(1)} ms)`);
 }
 

@@ -20,12 +20,38 @@ export interface Pose {
   center: Float64Array;
 }
 
-/** The pose stored flat at f[o .. o + POSE_DOUBLES), as a Pose of copied arrays. */
-export function poseAt(f: Float64Array, o: number): Pose {
-  return {
-    R: f.slice(o + POSE_R, o + POSE_R + 9),
-    t: f.slice(o + POSE_T, o + POSE_T + 3),
-    q: f.slice(o + POSE_Q, o + POSE_Q + 4),
-    center: f.slice(o + POSE_CENTER, o + POSE_CENTER + 3),
-  };
+const BLOCK_DOUBLES = 1024;  // 8 KB: 53 poses
+let block = new ArrayBuffer(0);
+let blockUsed = 0;  // doubles
+
+/**
+ * A copy of the pose stored flat at f[o .. o + 19) as a Pose: a plain object whose four
+ * arrays are views into a shared 8 KB block (a new block every 53 poses).
+ *
+ * Why: in V8 every typed array over 64 bytes gets a backing store of its own, which costs
+ * ~300-500 ns to allocate and collect, and `subarray` goes through the species lookup; four
+ * arrays of their own per pose made a solve's result cost several times the solve. Views made
+ * with the constructor on one block cost ~60 ns a pose (docs/design.md, "The JS call"). A
+ * consequence: `pose.R.buffer` is the shared block, so post or transfer a copy
+ * (`pose.R.slice()`), never the buffer itself.
+ */
+export function copyPose(f: Float64Array, o: number): Pose {
+  if (blockUsed + POSE_DOUBLES > BLOCK_DOUBLES || block.byteLength === 0) {
+    block = new ArrayBuffer(BLOCK_DOUBLES * 8);
+    blockUsed = 0;
+  }
+  const at = blockUsed * 8;
+  blockUsed += POSE_DOUBLES;
+  const R = new Float64Array(block, at + POSE_R * 8, 9);
+  const t = new Float64Array(block, at + POSE_T * 8, 3);
+  const q = new Float64Array(block, at + POSE_Q * 8, 4);
+  const center = new Float64Array(block, at + POSE_CENTER * 8, 3);
+  for (let i = 0; i < 9; ++i) R[i] = f[o + POSE_R + i];
+  t[0] = f[o + POSE_T]; t[1] = f[o + POSE_T + 1]; t[2] = f[o + POSE_T + 2];
+  q[0] = f[o + POSE_Q]; q[1] = f[o + POSE_Q + 1]; q[2] = f[o + POSE_Q + 2]; q[3] = f[o + POSE_Q + 3];
+  center[0] = f[o + POSE_CENTER]; center[1] = f[o + POSE_CENTER + 1]; center[2] = f[o + POSE_CENTER + 2];
+  return { R, t, q, center };
 }
+
+/** The pose stored flat at f[o .. o + POSE_DOUBLES), copied. */
+export const poseAt = copyPose;

@@ -4,7 +4,7 @@ import { RobustCalls } from './robust.js';
 import type { Camera, RansacOptions, RansacResult } from './robust-types.js';
 import { defaultModule, loadModule, ModuleMemory, simdSupported, wasmAlloc, type WasmExports, type WasmSource } from './loader.js';
 
-import { POSE_DOUBLES, poseAt, type Pose } from './pose.js';
+import { copyPose, POSE_DOUBLES, type Pose } from './pose.js';
 export { POSE_DOUBLES, POSE_R, POSE_T, POSE_Q, POSE_CENTER } from './pose.js';
 export type { Pose } from './pose.js';
 const PROBLEM_POSES = 4 * POSE_DOUBLES;
@@ -235,6 +235,9 @@ class Solver extends ModuleMemory implements LambdaTwist {
   // Single solve: 18 doubles of input, then 76 of output.
   private readonly problemPtr: number;
   private readonly posesPtr: number;
+  // Views of the single solve's first 0..4 poses in module memory (remade when memory grows):
+  // solveP3PInto copies out with one set() of the right length.
+  private outViews: Float64Array[] = [];
   // solveP3PBatch's buffers in module memory: a batch grown on demand (doubling), reused.
   private scratch: ModuleBatch | null = null;
   // estimateAbsolutePose & co.: their own buffers in module memory, grown on demand.
@@ -258,6 +261,14 @@ class Solver extends ModuleMemory implements LambdaTwist {
       u8: () => self.u8,
       alloc: (bytes: number) => self.alloc(bytes),
     });
+  }
+
+  protected override views(): void {
+    super.views();
+    // (Also called by the base constructor, before posesPtr is set.)
+    if (this.posesPtr === undefined) return;
+    const buffer = this.wasm.memory.buffer;
+    this.outViews = [0, 1, 2, 3, 4].map((n) => new Float64Array(buffer, this.posesPtr, n * POSE_DOUBLES));
   }
 
   get memoryBytes(): number {
@@ -341,11 +352,31 @@ class Solver extends ModuleMemory implements LambdaTwist {
     }
   }
 
-  solveP3P(observations: Points3 | Points2, points: Points3, intrinsics?: Intrinsics): Pose[] {
-    const n = this.solveOnce(observations, points, intrinsics);
+  // The per-frame fast path: two Float64Array(9) and no intrinsics, copied element by element
+  // into module memory, one call into wasm. -1 where it does not apply (the general path then
+  // checks and converts). NaN needs no check here: the core reports it as a status.
+  private solveDirect(observations: Points3 | Points2, points: Points3): number {
+    if (!(observations instanceof Float64Array && observations.length === 9 && points instanceof Float64Array &&
+      points.length === 9) || this.disposed || this.grown.value) return -1;
     const f = this.f64;
+    const at = this.problemPtr >> 3;
+    for (let k = 0; k < 9; ++k) {
+      f[at + k] = observations[k];
+      f[at + 9 + k] = points[k];
+    }
+    const r = this.wasm.lt_p3p(this.problemPtr, this.posesPtr);
+    if (r >> 4 !== 0) this.afterStatus(r >> 4);
+    else this.lastStatus = 'ok';
+    return r & 15;
+  }
+
+  solveP3P(observations: Points3 | Points2, points: Points3, intrinsics?: Intrinsics): Pose[] {
+    let n = intrinsics === undefined ? this.solveDirect(observations, points) : -1;
+    if (n < 0) n = this.solveOnce(observations, points, intrinsics);
     const poses: Pose[] = [];
-    for (let k = 0; k < n; ++k) poses.push(poseAt(f, this.posesPtr / 8 + k * POSE_DOUBLES));
+    const f = this.f64;
+    const o = this.posesPtr >> 3;
+    for (let k = 0; k < n; ++k) poses.push(copyPose(f, o + k * POSE_DOUBLES));
     return poses;
   }
 
@@ -353,27 +384,9 @@ class Solver extends ModuleMemory implements LambdaTwist {
     if (!(out instanceof Float64Array && out.length >= PROBLEM_POSES)) {
       throw new LambdaTwistError('WRONG_LENGTH', `out must be a Float64Array of at least ${PROBLEM_POSES} values`);
     }
-    // The RANSAC fast path: two Float64Array(9), no intrinsics; element copies, one call.
-    if (intrinsics === undefined && observations instanceof Float64Array && observations.length === 9 &&
-        points instanceof Float64Array && points.length === 9 && !this.disposed && !this.grown.value) {
-      const f = this.f64;
-      const at = this.problemPtr >> 3;
-      for (let k = 0; k < 9; ++k) {
-        f[at + k] = observations[k];
-        f[at + 9 + k] = points[k];
-      }
-      const r = this.wasm.lt_p3p(this.problemPtr, this.posesPtr);
-      const n = r & 15;
-      if (r >> 4 !== 0) this.afterStatus(r >> 4);
-      else this.lastStatus = 'ok';
-      const o = this.posesPtr >> 3;
-      for (let v = 0, end = n * POSE_DOUBLES; v < end; ++v) out[v] = f[o + v];
-      return n;
-    }
-    const n = this.solveOnce(observations, points, intrinsics);
-    const f = this.f64;
-    const o = this.posesPtr / 8;
-    for (let v = 0, end = n * POSE_DOUBLES; v < end; ++v) out[v] = f[o + v];
+    let n = intrinsics === undefined ? this.solveDirect(observations, points) : -1;
+    if (n < 0) n = this.solveOnce(observations, points, intrinsics);
+    out.set(this.outViews[n]);
     return n;
   }
 

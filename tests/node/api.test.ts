@@ -159,6 +159,25 @@ describe('bad input', () => {
     expectError(() => other.createAccuracyRun({} as LambdaTwist), 'INVALID_ARGUMENT');
   });
 
+  it('returned poses stay as they were across later solves (over several of the shared 8 KB blocks), and behave as plain objects', () => {
+    const { bearings, points } = samplesToProblems(ev.generate('generic', 200, 31));
+    const kept: { pose: ReturnType<LambdaTwist['solveP3P']>[number]; copy: number[] }[] = [];
+    for (let i = 0; i < 200; ++i) {
+      for (const pose of lt.solveP3P(bearings.subarray(9 * i, 9 * i + 9), points.subarray(9 * i, 9 * i + 9))) {
+        kept.push({ pose, copy: [...pose.R, ...pose.t, ...pose.q, ...pose.center] });
+      }
+    }
+    expect(kept.length).toBeGreaterThan(3 * 53);  // more poses than three blocks hold
+    for (const { pose, copy } of kept) expect([...pose.R, ...pose.t, ...pose.q, ...pose.center]).toEqual(copy);
+    const p = kept[0].pose;
+    expect(Object.keys(p)).toEqual(['R', 't', 'q', 'center']);
+    expect({ ...p }.R).toBe(p.R);
+    expect(JSON.parse(JSON.stringify(p)).t).toEqual({ 0: p.t[0], 1: p.t[1], 2: p.t[2] });
+    p.R[0] = 7;  // writes stay in that pose
+    expect(kept[1].pose.R[0]).toBe(kept[1].copy[0]);
+    expect(kept[0].pose.t).toEqual(new Float64Array(kept[0].copy.slice(9, 12)));
+  });
+
   it('init accepts the module as bytes, a file URL, a path or a compiled WebAssembly.Module', async () => {
     const { readFileSync } = await import('node:fs');
     const url = new URL('../../dist/lambdatwist-baseline.wasm', import.meta.url);

@@ -71,6 +71,43 @@ describe('timing', () => {
     lt.dispose();
   });
 
+  // The JS path's own cost (issue 17): the same 2,000 problems, held as Float64Array(9) each,
+  // through solveP3PInto and solveP3P, against the module's one-at-a-time solve in module memory
+  // (the scalar batch). Measured idle 1.10-1.15x and 1.6-1.9x; before the thin call (4 arrays of
+  // their own per pose, element copies) solveP3P took 4.5x.
+  it('solveP3PInto takes under 1.8x the module\'s own solve and solveP3P under 3.2x (measured 1.1x and 1.6-1.9x)', async () => {
+    const lt = await init({ simd: true });
+    const n = 2000;
+    const { bearings, points } = problems(lt, n);
+    const ys = Array.from({ length: n }, (_, i) => bearings.slice(9 * i, 9 * i + 9));
+    const xs = Array.from({ length: n }, (_, i) => points.slice(9 * i, 9 * i + 9));
+    const batch = lt.createBatch(n);
+    batch.bearings.set(bearings);
+    batch.points.set(points);
+    const out = new Float64Array(76);
+    let sink = 0;
+    const time = (fn: () => void) => {
+      const t0 = performance.now();
+      for (let r = 0; r < 10; ++r) fn();
+      return performance.now() - t0;
+    };
+    const module = () => { lt.solveBatch(batch, n, { scalar: true }); };
+    const into = () => { for (let i = 0; i < n; ++i) sink += lt.solveP3PInto(ys[i], xs[i], out); };
+    const objects = () => { for (let i = 0; i < n; ++i) sink += lt.solveP3P(ys[i], xs[i]).length; };
+    for (const fn of [module, into, objects]) time(fn);  // warm up
+    const best = { module: Infinity, into: Infinity, objects: Infinity };
+    for (let k = 0; k < 7; ++k) {  // interleaved, best of 7 each
+      best.module = Math.min(best.module, time(module));
+      best.into = Math.min(best.into, time(into));
+      best.objects = Math.min(best.objects, time(objects));
+    }
+    expect(sink).toBeGreaterThan(0);
+    expect(best.into / best.module).toBeLessThan(1.8);
+    expect(best.objects / best.module).toBeLessThan(3.2);
+    batch.dispose();
+    lt.dispose();
+  });
+
   it('the two-lane SIMD batch takes under 1.5x the scalar batch\'s time in the same module (measured 0.53-1.0x)', async () => {
     const lt = await init({ simd: true });
     const n = 20_000;
