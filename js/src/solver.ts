@@ -373,11 +373,15 @@ class Solver extends ModuleMemory implements LambdaTwist {
   solveP3P(observations: Points3 | Points2, points: Points3, intrinsics?: Intrinsics): Pose[] {
     let n = intrinsics === undefined ? this.solveDirect(observations, points) : -1;
     if (n < 0) n = this.solveOnce(observations, points, intrinsics);
-    const poses: Pose[] = [];
     const f = this.f64;
     const o = this.posesPtr >> 3;
-    for (let k = 0; k < n; ++k) poses.push(copyPose(f, o + k * POSE_DOUBLES));
-    return poses;
+    switch (n) {  // array literals of a fixed length: no growth, one allocation
+      case 0: return [];
+      case 1: return [copyPose(f, o)];
+      case 2: return [copyPose(f, o), copyPose(f, o + POSE_DOUBLES)];
+      case 3: return [copyPose(f, o), copyPose(f, o + POSE_DOUBLES), copyPose(f, o + 2 * POSE_DOUBLES)];
+      default: return [copyPose(f, o), copyPose(f, o + POSE_DOUBLES), copyPose(f, o + 2 * POSE_DOUBLES), copyPose(f, o + 3 * POSE_DOUBLES)];
+    }
   }
 
   solveP3PInto(observations: Points3 | Points2, points: Points3, out: Float64Array, intrinsics?: Intrinsics): number {
