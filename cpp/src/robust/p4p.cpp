@@ -1,13 +1,343 @@
-// Four points (e.g. the corners of a planar marker): P3P on each triple, the candidate with
-// the smallest reprojection error on all four, then least-squares LM on the four.
+// Four points (e.g. the corners of a planar marker).
+//
+// solve_p4p: P3P on each triple, the candidate with the smallest reprojection error on all four,
+// then least-squares LM on the four; for coplanar points also both poses of the planar
+// ambiguity (below), each refined, keeping the lowest error.
+//
+// The planar poses (solve_planar_p4p, solve_square_marker), derived as follows. In a frame of
+// the plane (origin at the points' centroid, axes e1, e2 in it), a plane point p = (p1, p2)
+// maps to the camera point P(p) = R_p (p1, p2, 0) + t_p and to the normalised image point
+// m(p) = (P_x, P_y) / P_z, a homography H of p. At p = 0, P(0) = t_p: t_p = d v with
+// v = (m0, 1) / |(m0, 1)| the unit direction of the image m0 of the centroid, d > 0 its
+// distance. Let Q be the rotation with Q v = (0, 0, 1). In the camera turned by Q the centroid
+// is on the axis, and there the Jacobian of the image point with respect to p is
+//     J' = (1 / d) [Q R_p]_{2x2}   (the top-left 2x2 block of the rotation Q R_p),
+// while the chain rule through m' = proj(Q (m, 1)) gives J' = (1 / |(m0, 1)|) Q_{2x2} J from
+// the homography's Jacobian J = dm/dp at 0. The 2x2 block B of a rotation has singular values
+// 1 and cos(tilt), so d = 1 / sigma_max(J') and B = d J'. The first two columns of the rotation
+// are (B_j, b_j) with B^T B + b b^T = I: b b^T = I - B^T B has rank one and b is fixed up to
+// its sign, which is the two-fold ambiguity. The third column is the cross product of the
+// first two; R_p = Q^T [B; b^T | ...], t_p = d v, and back to the world by the plane frame.
+// Each is then refined by least-squares LM on the four points.
 #include <cmath>
+#include <limits>
 
+#include "lambdatwist/marker.hpp"
 #include "lambdatwist/p3p.hpp"
 #include "lambdatwist/robust_pose.hpp"
+#include "robust/planar.hpp"
 #include "robust/pnp_problem.hpp"
 #include "robust/robust_lm.hpp"
 
 namespace lambdatwist {
+
+namespace detail {
+
+namespace {
+
+void cross3(const double* a, const double* b, double* c) {
+    c[0] = a[1] * b[2] - a[2] * b[1];
+    c[1] = a[2] * b[0] - a[0] * b[2];
+    c[2] = a[0] * b[1] - a[1] * b[0];
+}
+
+// det [a b c] for columns a, b, c.
+double det3(const double* a, const double* b, const double* c) {
+    double bc[3];
+    cross3(b, c, bc);
+    return dot3(a, bc);
+}
+
+// 3x3 row-major products and the adjugate (the inverse up to the determinant).
+void mul3(const double* A, const double* B, double* C) {
+    for (int r = 0; r < 3; ++r)
+        for (int c = 0; c < 3; ++c) C[3 * r + c] = A[3 * r] * B[c] + A[3 * r + 1] * B[3 + c] + A[3 * r + 2] * B[6 + c];
+}
+
+void adjugate3(const double* A, double* adj) {
+    adj[0] = A[4] * A[8] - A[5] * A[7];
+    adj[1] = A[2] * A[7] - A[1] * A[8];
+    adj[2] = A[1] * A[5] - A[2] * A[4];
+    adj[3] = A[5] * A[6] - A[3] * A[8];
+    adj[4] = A[0] * A[8] - A[2] * A[6];
+    adj[5] = A[2] * A[3] - A[0] * A[5];
+    adj[6] = A[3] * A[7] - A[4] * A[6];
+    adj[7] = A[1] * A[6] - A[0] * A[7];
+    adj[8] = A[0] * A[4] - A[1] * A[3];
+}
+
+// The 3x3 matrix with columns c0 c1 c2 scaled by s0 s1 s2 (homogeneous 2D points (x, y, 1)),
+// i.e. the projective basis of three points scaled so that the fourth is their sum.
+// Returns false if any three of the four points are (to tol) on one line.
+bool projective_basis(const double pts[4][2], double tol, double M[9]) {
+    double h[4][3];
+    for (int i = 0; i < 4; ++i) {
+        h[i][0] = pts[i][0];
+        h[i][1] = pts[i][1];
+        h[i][2] = 1;
+    }
+    // [h0 h1 h2] s = h3 by Cramer's rule; each determinant is twice a triangle's signed area.
+    const double D = det3(h[0], h[1], h[2]);
+    const double D0 = det3(h[3], h[1], h[2]), D1 = det3(h[0], h[3], h[2]), D2 = det3(h[0], h[1], h[3]);
+    if (!(std::fabs(D) > tol && std::fabs(D0) > tol && std::fabs(D1) > tol && std::fabs(D2) > tol)) return false;
+    const double s[3] = {D0 / D, D1 / D, D2 / D};
+    for (int r = 0; r < 3; ++r)
+        for (int c = 0; c < 3; ++c) M[3 * r + c] = h[c][r] * s[c];
+    return true;
+}
+
+// Centre the 2D points on their centroid and scale them to a largest distance of 1; false if
+// they all coincide.
+bool normalise2(const double in[4][2], double out[4][2], double centre[2], double* scale) {
+    centre[0] = 0.25 * (in[0][0] + in[1][0] + in[2][0] + in[3][0]);
+    centre[1] = 0.25 * (in[0][1] + in[1][1] + in[2][1] + in[3][1]);
+    double m2 = 0;
+    for (int i = 0; i < 4; ++i) {
+        const double dx = in[i][0] - centre[0], dy = in[i][1] - centre[1];
+        m2 = std::fmax(m2, dx * dx + dy * dy);
+    }
+    if (!(m2 > 0) || !std::isfinite(m2)) return false;
+    *scale = std::sqrt(m2);
+    const double inv = 1 / *scale;
+    for (int i = 0; i < 4; ++i) {
+        out[i][0] = (in[i][0] - centre[0]) * inv;
+        out[i][1] = (in[i][1] - centre[1]) * inv;
+    }
+    return true;
+}
+
+// Below this (twice a triangle's area relative to the squared spread) three points are on a line.
+constexpr double kCollinearTolerance = 1e-9;
+
+bool finite_pose(const PoseRt& P) { return all_finite(P.R, 9) && all_finite(P.t, 3); }
+
+// The pose as solve_p4p returns it (re-orthonormalised), back in the hot-loop form.
+PoseRt normalised(const PoseRt& P) { return to_rt(to_camera_pose(P)); }
+
+}  // namespace
+
+bool plane_frame(const PnPProblem& pb, PlaneFrame* f) {
+    const int n = pb.size();
+    if (n < 3) return false;
+    for (int k = 0; k < 3; ++k) {
+        double s = 0;
+        for (int i = 0; i < n; ++i) s += pb.pts[i].X[k];
+        f->c[k] = s / n;
+    }
+    int far = -1;
+    double far2 = 0;
+    for (int i = 0; i < n; ++i) {
+        const double* X = pb.pts[i].X;
+        const double d[3] = {X[0] - f->c[0], X[1] - f->c[1], X[2] - f->c[2]};
+        const double d2 = dot3(d, d);
+        if (d2 > far2) {
+            far2 = d2;
+            far = i;
+        }
+    }
+    if (far < 0 || !std::isfinite(far2)) return false;
+    f->spread = std::sqrt(far2);
+    for (int k = 0; k < 3; ++k) f->e1[k] = (pb.pts[far].X[k] - f->c[k]) / f->spread;
+    // The normal: e1 x (X_i - c) of largest norm.
+    double best2 = 0, w[3];
+    for (int i = 0; i < n; ++i) {
+        const double* X = pb.pts[i].X;
+        const double d[3] = {X[0] - f->c[0], X[1] - f->c[1], X[2] - f->c[2]};
+        cross3(f->e1, d, w);
+        const double w2 = dot3(w, w);
+        if (w2 > best2) {
+            best2 = w2;
+            for (int k = 0; k < 3; ++k) f->n[k] = w[k];
+        }
+    }
+    if (!(best2 > 1e-18 * far2)) return false;  // collinear
+    const double inv = 1 / std::sqrt(best2);
+    for (double& v : f->n) v *= inv;
+    cross3(f->n, f->e1, f->e2);
+    double off = 0;
+    for (int i = 0; i < n; ++i) {
+        const double* X = pb.pts[i].X;
+        const double d[3] = {X[0] - f->c[0], X[1] - f->c[1], X[2] - f->c[2]};
+        off = std::fmax(off, std::fabs(dot3(f->n, d)));
+    }
+    f->off_plane = off / f->spread;
+    return true;
+}
+
+int planar_seeds(const PnPProblem& pb, const PlaneFrame& f, PoseRt seeds[2]) {
+    if (pb.size() != 4) return 0;
+    // Plane coordinates and normalised image points (from the unit bearings, which must point
+    // forward: for pixels they do unless the pixel could not be undistorted).
+    double plane[4][2], image[4][2];
+    for (int i = 0; i < 4; ++i) {
+        const Correspondence& k = pb.pts[i];
+        if (!(dot3(k.c, k.c) > 0 && k.y[2] > 0)) return 0;
+        const double d[3] = {k.X[0] - f.c[0], k.X[1] - f.c[1], k.X[2] - f.c[2]};
+        plane[i][0] = dot3(f.e1, d);
+        plane[i][1] = dot3(f.e2, d);
+        image[i][0] = k.y[0] / k.y[2];
+        image[i][1] = k.y[1] / k.y[2];
+    }
+    // The homography from normalised plane points q = p / ps to normalised image points
+    // m~ = (m - mc) / ms: H~ = Bm adj(Bq), with Bq, Bm the projective bases of the four points.
+    double q[4][2], mt[4][2], qc[2], mc[2], ps, ms;
+    if (!normalise2(plane, q, qc, &ps) || !normalise2(image, mt, mc, &ms)) return 0;
+    double Bq[9], Bm[9], adj[9], Ht[9];
+    if (!projective_basis(q, kCollinearTolerance, Bq) || !projective_basis(mt, kCollinearTolerance, Bm)) return 0;
+    adjugate3(Bq, adj);
+    mul3(Bm, adj, Ht);
+    // Undo the image normalisation: H = [[ms, 0, mcx], [0, ms, mcy], [0, 0, 1]] H~. The plane
+    // points are centred already (qc = 0 up to rounding: the frame's origin is their centroid),
+    // so the Jacobian is taken at q = -qc / ps, the plane frame's origin.
+    double H[9];
+    for (int c = 0; c < 3; ++c) {
+        H[c] = ms * Ht[c] + mc[0] * Ht[6 + c];
+        H[3 + c] = ms * Ht[3 + c] + mc[1] * Ht[6 + c];
+        H[6 + c] = Ht[6 + c];
+    }
+    const double q0[2] = {-qc[0] / ps, -qc[1] / ps};
+    double hom[3];
+    for (int r = 0; r < 3; ++r) hom[r] = H[3 * r] * q0[0] + H[3 * r + 1] * q0[1] + H[3 * r + 2];
+    if (!(std::fabs(hom[2]) > 0)) return 0;
+    const double m0[2] = {hom[0] / hom[2], hom[1] / hom[2]};
+    if (!std::isfinite(m0[0]) || !std::isfinite(m0[1])) return 0;
+    // J = dm/dp (2x2, row-major) at the origin, p = ps q + (plane centroid).
+    double J[4];
+    for (int r = 0; r < 2; ++r)
+        for (int c = 0; c < 2; ++c) J[2 * r + c] = (H[3 * r + c] - m0[r] * H[6 + c]) / (hom[2] * ps);
+    // v and Q (Q v = e3): Q = I + [k]x + [k]x^2 / (1 + vz), k = v x e3.
+    const double s = std::sqrt(1 + m0[0] * m0[0] + m0[1] * m0[1]);
+    const double v[3] = {m0[0] / s, m0[1] / s, 1 / s};
+    const double g = 1 / (1 + v[2]);
+    const double Q[9] = {1 - v[0] * v[0] * g, -v[0] * v[1] * g, -v[0],
+                         -v[0] * v[1] * g,    1 - v[1] * v[1] * g, -v[1],
+                         v[0],                v[1],                v[2]};
+    // J' = (1 / s) Q_{2x2} J.
+    double Jp[4];
+    for (int r = 0; r < 2; ++r)
+        for (int c = 0; c < 2; ++c) Jp[2 * r + c] = (Q[3 * r] * J[c] + Q[3 * r + 1] * J[2 + c]) / s;
+    const double a = Jp[0], b = Jp[1], cc = Jp[2], dd = Jp[3];
+    const double sigma_max =
+        0.5 * (std::sqrt((a + dd) * (a + dd) + (b - cc) * (b - cc)) + std::sqrt((a - dd) * (a - dd) + (b + cc) * (b + cc)));
+    if (!(sigma_max > 0) || !std::isfinite(sigma_max)) return 0;
+    const double dist = 1 / sigma_max;
+    const double B[4] = {a * dist, b * dist, cc * dist, dd * dist};
+    // b b^T = I - B^T B, from its larger diagonal entry.
+    const double g00 = std::fmax(0.0, 1 - (B[0] * B[0] + B[2] * B[2]));
+    const double g11 = std::fmax(0.0, 1 - (B[1] * B[1] + B[3] * B[3]));
+    const double g01 = -(B[0] * B[1] + B[2] * B[3]);
+    double b0, b1;
+    if (g00 >= g11) {
+        b0 = std::sqrt(g00);
+        b1 = b0 > 0 ? g01 / b0 : 0;
+    } else {
+        b1 = std::sqrt(g11);
+        b0 = g01 / b1;
+    }
+    const double F[9] = {f.e1[0], f.e1[1], f.e1[2], f.e2[0], f.e2[1], f.e2[2], f.n[0], f.n[1], f.n[2]};  // rows
+    for (int branch = 0; branch < 2; ++branch) {
+        const double sg = branch == 0 ? 1.0 : -1.0;
+        const double col0[3] = {B[0], B[2], sg * b0}, col1[3] = {B[1], B[3], sg * b1};
+        double col2[3];
+        cross3(col0, col1, col2);
+        const double Rq[9] = {col0[0], col1[0], col2[0], col0[1], col1[1], col2[1], col0[2], col1[2], col2[2]};
+        // R_p = Q^T Rq; R_world = R_p F (F's rows: e1, e2, n); t = d v - R_world c.
+        double Qt[9], Rp[9];
+        for (int r = 0; r < 3; ++r)
+            for (int c = 0; c < 3; ++c) Qt[3 * r + c] = Q[3 * c + r];
+        mul3(Qt, Rq, Rp);
+        PoseRt P;
+        mul3(Rp, F, P.R);
+        double Rc[3];
+        for (int r = 0; r < 3; ++r) Rc[r] = P.R[3 * r] * f.c[0] + P.R[3 * r + 1] * f.c[1] + P.R[3 * r + 2] * f.c[2];
+        for (int r = 0; r < 3; ++r) P.t[r] = dist * v[r] - Rc[r];
+        if (!finite_pose(P)) return 0;
+        seeds[branch] = normalised(P);  // an exact rotation for the LM's multiplicative update
+        if (!finite_pose(seeds[branch])) return 0;
+    }
+    return 2;
+}
+
+double sum_squared_errors(const PnPProblem& pb, const PoseRt& P) {
+    double cost = 0;
+    for (const Correspondence& k : pb.pts) cost += squared_error(k, P, pb.s1, pb.s2);
+    return cost;
+}
+
+void least_squares_lm(const PnPProblem& pb, PoseRt* P) {
+    // Plain least squares: a huge threshold makes the truncated loss quadratic everywhere.
+    robust_lm(pb, {50, 1e150, RobustLoss::truncated}, P);
+}
+
+bool p4p_best(const PnPProblem& pb, PoseRt* out, int* lm_runs) {
+    int runs_ = 0;
+    int& runs = lm_runs ? *lm_runs : runs_;
+    runs = 0;
+    PoseRt best{};
+    double best_cost = std::numeric_limits<double>::infinity();
+    Eigen::Vector3d y[3], x[3];
+    CameraPose poses[4];
+    for (int skip = 0; skip < 4; ++skip) {
+        for (int j = 0, m = 0; j < 4; ++j) {
+            if (j == skip) continue;
+            const Correspondence& k = pb.pts[j];
+            y[m] = Eigen::Vector3d(k.y[0], k.y[1], k.y[2]);
+            x[m] = Eigen::Vector3d(k.X[0], k.X[1], k.X[2]);
+            ++m;
+        }
+        const int count = p3p(y, x, poses);
+        for (int c = 0; c < count; ++c) {
+            const PoseRt P = to_rt(poses[c]);
+            const double cost = sum_squared_errors(pb, P);
+            if (cost < best_cost) {
+                best_cost = cost;
+                best = P;
+            }
+        }
+    }
+    if (!std::isfinite(best_cost)) {
+        // No P3P candidate has all four points in front; for planar points a planar seed may.
+        PlaneFrame f;
+        PoseRt seeds[2];
+        if (!(plane_frame(pb, &f) && f.off_plane <= kPlanarTolerance && planar_seeds(pb, f, seeds) == 2)) return false;
+        for (const PoseRt& S : seeds) {
+            PoseRt P = S;
+            least_squares_lm(pb, &P);
+            ++runs;
+            const double cost = sum_squared_errors(pb, P);
+            if (cost < best_cost && finite_pose(P)) {
+                best_cost = cost;
+                best = P;
+            }
+        }
+        if (!std::isfinite(best_cost)) return false;
+        *out = best;
+        return true;
+    }
+    least_squares_lm(pb, &best);
+    ++runs;
+    // Coplanar points: also both poses of the planar ambiguity, refined; the lowest error wins
+    // (ties keep the P3P pose, so the result is never worse than without them).
+    PlaneFrame f;
+    PoseRt seeds[2];
+    if (plane_frame(pb, &f) && f.off_plane <= kPlanarTolerance && planar_seeds(pb, f, seeds) == 2) {
+        best_cost = sum_squared_errors(pb, best);
+        for (const PoseRt& S : seeds) {
+            PoseRt P = S;
+            least_squares_lm(pb, &P);
+            ++runs;
+            const double cost = sum_squared_errors(pb, P);
+            if (cost < best_cost && finite_pose(P)) {
+                best_cost = cost;
+                best = P;
+            }
+        }
+    }
+    *out = best;
+    return true;
+}
+
+}  // namespace detail
 
 PnPStatus solve_p4p(const double* points2d, const double* points3d, const Camera& camera, CameraPose* pose) {
     if (!pose) return PnPStatus::invalid_argument;
@@ -15,34 +345,78 @@ PnPStatus solve_p4p(const double* points2d, const double* points3d, const Camera
     pb.pts.reserve(4);
     const PnPStatus s = detail::prepare_pixels(points2d, points3d, 4, camera, &pb);
     if (s != PnPStatus::ok) return s;
-    detail::PoseRt best{};
-    double best_cost = std::numeric_limits<double>::infinity();
-    Eigen::Vector3d y[3], x[3];
-    CameraPose poses[4];
-    for (int skip = 0; skip < 4; ++skip) {
-        for (int j = 0, m = 0; j < 4; ++j) {
-            if (j == skip) continue;
-            const detail::Correspondence& k = pb.pts[j];
-            y[m] = Eigen::Vector3d(k.y[0], k.y[1], k.y[2]);
-            x[m] = Eigen::Vector3d(k.X[0], k.X[1], k.X[2]);
-            ++m;
-        }
-        const int count = p3p(y, x, poses);
-        for (int c = 0; c < count; ++c) {
-            const detail::PoseRt P = detail::to_rt(poses[c]);
-            double cost = 0;
-            for (const auto& k : pb.pts) cost += detail::squared_error(k, P, pb.s1, pb.s2);
-            if (cost < best_cost) {
-                best_cost = cost;
-                best = P;
-            }
-        }
-    }
-    if (!std::isfinite(best_cost)) return PnPStatus::no_model;
-    // Plain least squares: a huge threshold makes the truncated loss quadratic everywhere.
-    detail::robust_lm(pb, {50, 1e150, RobustLoss::truncated}, &best);
+    detail::PoseRt best;
+    if (!detail::p4p_best(pb, &best)) return PnPStatus::no_model;
     *pose = detail::to_camera_pose(best);
     return PnPStatus::ok;
+}
+
+namespace {
+
+int fail(PnPStatus s, PnPStatus* status) {
+    if (status) *status = s;
+    return 0;
+}
+
+// Two refined poses are the same to 1e-6 (rotation entries, translation relative to its size).
+bool same_pose(const CameraPose& a, const CameraPose& b) {
+    const double dR = (a.R - b.R).cwiseAbs().maxCoeff();
+    const double dt = (a.t - b.t).norm();
+    return dR < 1e-6 && dt <= 1e-6 * (a.t.norm() + b.t.norm());
+}
+
+}  // namespace
+
+int solve_planar_p4p(const double* points2d, const double* points3d, const Camera& camera, MarkerPose out[2],
+                     PnPStatus* status) {
+    if (!out) return fail(PnPStatus::invalid_argument, status);
+    detail::PnPProblem pb;
+    pb.pts.reserve(4);
+    const PnPStatus s = detail::prepare_pixels(points2d, points3d, 4, camera, &pb);
+    if (s != PnPStatus::ok) return fail(s, status);
+    detail::PlaneFrame f;
+    if (!detail::plane_frame(pb, &f)) return fail(PnPStatus::degenerate_points, status);
+    if (!(f.off_plane <= detail::kPlanarTolerance)) return fail(PnPStatus::invalid_argument, status);
+    for (const detail::Correspondence& k : pb.pts)
+        if (!(k.c[2] > 0)) return fail(PnPStatus::no_model, status);  // a pixel beyond the distortion's fold
+    detail::PoseRt seeds[2];
+    if (detail::planar_seeds(pb, f, seeds) != 2) return fail(PnPStatus::degenerate_points, status);
+    MarkerPose found[2];
+    int count = 0;
+    for (const detail::PoseRt& S : seeds) {
+        detail::PoseRt P = S;
+        detail::least_squares_lm(pb, &P);
+        if (!detail::finite_pose(P)) continue;
+        MarkerPose m;
+        m.pose = detail::to_camera_pose(P);
+        const double cost = detail::sum_squared_errors(pb, detail::to_rt(m.pose));  // of the pose as returned
+        if (!std::isfinite(cost)) continue;  // a point behind the camera
+        m.rms_error = std::sqrt(0.25 * cost);
+        if (count == 1 && same_pose(found[0].pose, m.pose)) {
+            if (m.rms_error < found[0].rms_error) found[0] = m;
+            continue;
+        }
+        found[count++] = m;
+    }
+    if (count == 0) return fail(PnPStatus::no_model, status);
+    if (count == 2 && found[1].rms_error < found[0].rms_error) {
+        const MarkerPose tmp = found[0];
+        found[0] = found[1];
+        found[1] = tmp;
+    }
+    for (int i = 0; i < count; ++i) out[i] = found[i];
+    if (status) *status = PnPStatus::ok;
+    return count;
+}
+
+int solve_square_marker(const double* corners, double size, const Camera& camera, MarkerPose out[2],
+                        PnPStatus* status) {
+    if (!corners || !out) return fail(PnPStatus::invalid_argument, status);
+    if (!std::isfinite(size)) return fail(PnPStatus::non_finite_input, status);
+    if (!(size > 0)) return fail(PnPStatus::invalid_argument, status);
+    const double h = 0.5 * size;
+    const double X[12] = {-h, h, 0, h, h, 0, h, -h, 0, -h, -h, 0};
+    return solve_planar_p4p(corners, X, camera, out, status);
 }
 
 }  // namespace lambdatwist

@@ -10,6 +10,7 @@
 #include "lambdatwist/robust_pose.hpp"
 #include "robust/pnp_problem.hpp"
 #include "math/portable_math.hpp"
+#include "robust/planar.hpp"
 #include "robust/robust_lm.hpp"
 
 namespace lambdatwist {
@@ -35,6 +36,28 @@ using detail::PoseRt;
 
 constexpr int kLocalIterations = 10;   // LM iterations of one local optimisation
 constexpr int kFinalIterations = 50;   // of the final refinement
+constexpr int kSmallN = 6;             // up to this many points, the least-squares fallback always runs
+constexpr int kFallbackSeeds = 4;      // P3P candidates the fallback refines
+
+// The few candidates of lowest MSAC score, kept sorted (ties keep the earlier one).
+struct Seeds {
+    PoseRt pose[kFallbackSeeds];
+    double score[kFallbackSeeds];
+    int count = 0;
+    double worst() const {
+        return count < kFallbackSeeds ? std::numeric_limits<double>::infinity() : score[count - 1];
+    }
+    void offer(const PoseRt& P, double s) {
+        if (!(s < worst())) return;
+        int i = count < kFallbackSeeds ? count++ : count - 1;
+        for (; i > 0 && s < score[i - 1]; --i) {
+            pose[i] = pose[i - 1];
+            score[i] = score[i - 1];
+        }
+        pose[i] = P;
+        score[i] = s;
+    }
+};
 
 // Iterations needed to draw, with probability `confidence`, one sample whose 3 points and
 // fourth check point are all inliers, at inlier ratio w.
@@ -90,6 +113,55 @@ void clear(RansacResult* result, int n) {
     result->score = 0;
 }
 
+// Least-squares LM on all points from the best seeds (for n <= kSmallN the P3P candidates of
+// every triple, else those kept during sampling) and, for n = 4, the solve_p4p pose; each
+// replaces *best if its MSAC score is lower with 4 or more inliers. Returns the LM runs.
+int least_squares_fallback(const PnPProblem& pb, double T, Seeds seeds, PoseRt* best, double* best_score) {
+    const int n = pb.size();
+    int runs = 0;
+    auto consider = [&](const PoseRt& P) {
+        if (!(detail::all_finite(P.R, 9) && detail::all_finite(P.t, 3))) return;
+        int inliers;
+        const double score = detail::msac_score(pb, P, T, *best_score, &inliers);
+        if (score < *best_score && inliers >= 4) {
+            *best = P;
+            *best_score = score;
+        }
+    };
+    if (n <= kSmallN) {
+        seeds = Seeds();
+        Eigen::Vector3d y[3], x[3];
+        CameraPose poses[4];
+        for (int i = 0; i < n; ++i)
+            for (int j = i + 1; j < n; ++j)
+                for (int k = j + 1; k < n; ++k) {
+                    load(pb.pts[i], &y[0], &x[0]);
+                    load(pb.pts[j], &y[1], &x[1]);
+                    load(pb.pts[k], &y[2], &x[2]);
+                    const int m = p3p(y, x, poses);
+                    for (int c = 0; c < m; ++c) {
+                        const PoseRt P = detail::to_rt(poses[c]);
+                        int unused;
+                        seeds.offer(P, detail::msac_score(pb, P, T, seeds.worst(), &unused));
+                    }
+                }
+    }
+    if (n == 4) {
+        PoseRt P;
+        int p4p_runs = 0;
+        const bool found = detail::p4p_best(pb, &P, &p4p_runs);
+        runs += p4p_runs;
+        if (found) consider(detail::to_rt(detail::to_camera_pose(P)));
+    }
+    for (int s = 0; s < seeds.count; ++s) {
+        PoseRt P = seeds.pose[s];
+        detail::least_squares_lm(pb, &P);
+        ++runs;
+        consider(P);
+    }
+    return runs;
+}
+
 // LO and the final refinement run on the inliers of the model they start from, so that even
 // the Huber and Cauchy losses see no gross outliers.
 PnPStatus ransac(PnPProblem& pb, const RansacOptions& o, RansacResult* result) {
@@ -104,18 +176,31 @@ PnPStatus ransac(PnPProblem& pb, const RansacOptions& o, RansacResult* result) {
     Eigen::Vector3d y[3], x[3];
     CameraPose poses[4];
     int idx[4];
+    Seeds seeds;
     for (; iterations < o.max_iterations && (iterations < o.min_iterations || iterations < needed); ++iterations) {
         draw_sample(rng, static_cast<std::uint32_t>(n), idx);
         for (int j = 0; j < 3; ++j) load(pb.pts[idx[j]], &y[j], &x[j]);
         const int m = p3p(y, x, poses);
         for (int c = 0; c < m; ++c) {
             PoseRt P = detail::to_rt(poses[c]);
-            if (!(detail::squared_error(pb.pts[idx[3]], P, pb.s1, pb.s2) < T)) continue;  // the fourth point
+            // While there is no model (and n is above kSmallN, where the fallback draws its own
+            // seeds), remember the best-scoring candidates for the least-squares fallback.
+            const bool track = n > kSmallN && !std::isfinite(best_score);
+            if (!(detail::squared_error(pb.pts[idx[3]], P, pb.s1, pb.s2) < T)) {  // the fourth point
+                if (track) {
+                    int unused;
+                    seeds.offer(P, detail::msac_score(pb, P, T, seeds.worst(), &unused));
+                }
+                continue;
+            }
             int inliers;
             double score = detail::msac_score(pb, P, T, best_score, &inliers);
             // A model needs 4 inliers (no_model otherwise): a sample can hold a point that is
             // never an inlier (one that cannot be undistorted), leaving only 3.
-            if (!(score < best_score) || inliers < 4) continue;
+            if (!(score < best_score) || inliers < 4) {
+                if (track) seeds.offer(P, score);
+                continue;
+            }
             if (o.refine) {  // local optimisation: keep it only if it scores better
                 PoseRt L = P;
                 detail::mark_inliers(pb, P, T, pb.active.data());
@@ -135,6 +220,11 @@ PnPStatus ransac(PnPProblem& pb, const RansacOptions& o, RansacResult* result) {
         }
     }
     result->iterations = iterations;
+    // Few points, or no hypothesis passed: minimal samples fit 3 points exactly and may predict
+    // every other one beyond the threshold (4 noisy marker corners), while a least-squares fit
+    // of all points fits them all. Score such fits too.
+    if (o.refine && (n <= kSmallN || !std::isfinite(best_score)))
+        refinements += least_squares_fallback(pb, T, seeds, &best, &best_score);
     if (!std::isfinite(best_score)) {
         result->refinements = refinements;
         return PnPStatus::no_model;

@@ -1,0 +1,40 @@
+// Four-point solvers on a prepared problem (p4p.cpp), shared by solve_p4p, the planar solvers
+// and RANSAC's few-point fallback (ransac.cpp).
+#pragma once
+
+#include "robust/pnp_problem.hpp"
+
+namespace lambdatwist::detail {
+
+// Above this off-plane distance (relative to the points' spread) four points are not planar.
+constexpr double kPlanarTolerance = 1e-3;
+
+// An orthonormal frame of the plane of the points: origin c (their centroid), axes e1, e2 in
+// the plane, normal n = e1 x e2; plane coordinates p_i = (e1.(X_i - c), e2.(X_i - c)).
+struct PlaneFrame {
+    double c[3], e1[3], e2[3], n[3];
+    double spread = 0;    // max |X_i - c|
+    double off_plane = 0; // max |n.(X_i - c)| / spread
+};
+// False when the points are identical or collinear.
+bool plane_frame(const PnPProblem& pb, PlaneFrame* frame);
+
+// The two poses of the planar ambiguity from the homography of four points in (near) the plane
+// of `frame` (IPPE-like, at the centroid), as exact rotations, not refined. Returns 2, or 0 when
+// three of the image points or of the plane points are on one line, a point has no usable
+// image direction, or the geometry is otherwise unusable.
+int planar_seeds(const PnPProblem& pb, const PlaneFrame& frame, PoseRt seeds[2]);
+
+// Sum of squared errors over all points (+inf when one is not in front of the camera).
+double sum_squared_errors(const PnPProblem& pb, const PoseRt& P);
+
+// Least-squares LM on all points of pb (the refinement of every four-point solution).
+void least_squares_lm(const PnPProblem& pb, PoseRt* P);
+
+// The solve_p4p pose of a 4-point problem: the best P3P candidate of the four triples refined
+// by least squares, and for planar points (kPlanarTolerance) also both planar seeds refined,
+// keeping the lowest sum of squared errors. False when no candidate has all points in front.
+// *lm_runs (if given) gets the number of LM runs.
+bool p4p_best(const PnPProblem& pb, PoseRt* best, int* lm_runs = nullptr);
+
+}  // namespace lambdatwist::detail
