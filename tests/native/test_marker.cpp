@@ -47,7 +47,13 @@ struct MarkerScene {
     double exact[8], pixels[8];
 };
 
-MarkerScene make_marker(std::mt19937_64& rng, double noise_px, double max_tilt_deg = 70) {
+struct MarkerRange {
+    double min_distance = 0.3, max_distance = 3;  // of the marker's centre, m
+    double min_size = 0.05, max_size = 0.2;       // side, m
+    double max_tilt_deg = 70;
+};
+
+MarkerScene make_marker(std::mt19937_64& rng, double noise_px, const MarkerRange& range = {}) {
     std::uniform_real_distribution<double> U(0, 1);
     std::normal_distribution<double> N(0, 1);
     MarkerScene s;
@@ -56,10 +62,10 @@ MarkerScene make_marker(std::mt19937_64& rng, double noise_px, double max_tilt_d
     s.height = hd ? 1080 : 720;
     const double f = 1000 + 400 * U(rng);
     s.camera = Camera{f, f, 0.5 * s.width + 10 * (U(rng) - 0.5), 0.5 * s.height + 10 * (U(rng) - 0.5)};
-    s.size = 0.05 + 0.15 * U(rng);
+    s.size = range.min_size + (range.max_size - range.min_size) * U(rng);
     marker_corners(s.size, s.X);
     for (;;) {
-        const double d = 0.3 + 2.7 * U(rng);
+        const double d = range.min_distance + (range.max_distance - range.min_distance) * U(rng);
         const double u = s.width * U(rng), v = s.height * U(rng);
         const Eigen::Vector3d l =
             Eigen::Vector3d((u - s.camera.cx) / s.camera.fx, (v - s.camera.cy) / s.camera.fy, 1).normalized();
@@ -67,7 +73,7 @@ MarkerScene make_marker(std::mt19937_64& rng, double noise_px, double max_tilt_d
         // Marker facing the camera (its +z towards it), tilted about an axis normal to the line
         // of sight, turned in its plane, and the camera axis turned onto the line of sight.
         const Eigen::Matrix3d R0 = Eigen::Vector3d(1, -1, -1).asDiagonal();
-        const double az = 2 * M_PI * U(rng), tilt = max_tilt_deg * M_PI / 180 * U(rng), roll = 2 * M_PI * U(rng);
+        const double az = 2 * M_PI * U(rng), tilt = range.max_tilt_deg * M_PI / 180 * U(rng), roll = 2 * M_PI * U(rng);
         const Eigen::Matrix3d Rtilt = Eigen::AngleAxisd(tilt, Eigen::Vector3d(std::cos(az), std::sin(az), 0)).toRotationMatrix();
         const Eigen::Matrix3d Rl = Eigen::Quaterniond::FromTwoVectors(Eigen::Vector3d::UnitZ(), l).toRotationMatrix();
         s.truth.R = Rl * Rtilt * R0 * Eigen::AngleAxisd(roll, Eigen::Vector3d::UnitZ()).toRotationMatrix();
@@ -197,42 +203,64 @@ TEST(SquareMarker, FrontalViewGivesOnePose) {
     EXPECT_LT(px[1], px[7]);
 }
 
+// sigma 0, 0.3, 1 px over 2,000 seeded trials each, in two ranges: a 15-20 cm marker at
+// 0.3-0.8 m (side 100-1000 px), where the four corners fix the rotation to a few degrees, and
+// 5-20 cm at 0.3-3 m (side 11-900 px), where for small markers the least-squares pose itself is
+// often more than 5 deg off (there, the check is against LM started from the truth).
 TEST(SquareMarker, NoisyCornersOneOfTheTwoPosesIsRight) {
     const int trials = 2000;
-    for (double sigma : {0.3, 1.0}) {
-        std::mt19937_64 rng(1600 + static_cast<int>(10 * sigma));
-        int either = 0, first_ok = 0, flips = 0, ordered = 0, count2 = 0;
-        for (int trial = 0; trial < trials; ++trial) {
-            const MarkerScene s = make_marker(rng, sigma);
-            MarkerPose out[2];
-            PnPStatus st;
-            const int count = solve_square_marker(s.pixels, s.size, s.camera, out, &st);
-            ASSERT_EQ(st, PnPStatus::ok);
-            ASSERT_GE(count, 1);
-            count2 += count == 2;
-            bool any = false;
-            for (int i = 0; i < count; ++i) {
-                ASSERT_TRUE(finite(out[i].pose));
-                ASSERT_TRUE(std::isfinite(out[i].rms_error));
-                // rms_error is the pixel rms of the pose as returned.
-                EXPECT_NEAR(out[i].rms_error, rms(s.camera, out[i].pose, s.X, s.pixels), 1e-9);
-                any = any || rotation_error_deg(out[i].pose.R, s.truth.R) < 5;
+    MarkerRange near_range;
+    near_range.min_distance = 0.3;
+    near_range.max_distance = 0.8;
+    near_range.min_size = 0.15;
+    near_range.max_size = 0.2;
+    const MarkerRange wide_range;
+    for (int wide = 0; wide < 2; ++wide) {
+        for (double sigma : {0.0, 0.3, 1.0}) {
+            std::mt19937_64 rng(1600 + static_cast<int>(10 * sigma) + 100 * wide);
+            int either = 0, flips = 0, ordered = 0, count2 = 0, truth_basin = 0, missed = 0;
+            for (int trial = 0; trial < trials; ++trial) {
+                const MarkerScene s = make_marker(rng, sigma, wide ? wide_range : near_range);
+                MarkerPose out[2];
+                PnPStatus st;
+                const int count = solve_square_marker(s.pixels, s.size, s.camera, out, &st);
+                ASSERT_EQ(st, PnPStatus::ok);
+                ASSERT_GE(count, 1);
+                count2 += count == 2;
+                bool any = false;
+                for (int i = 0; i < count; ++i) {
+                    ASSERT_TRUE(finite(out[i].pose));
+                    ASSERT_TRUE(std::isfinite(out[i].rms_error));
+                    // rms_error is the pixel rms of the pose as returned.
+                    EXPECT_NEAR(out[i].rms_error, rms(s.camera, out[i].pose, s.X, s.pixels), 1e-9);
+                    any = any || rotation_error_deg(out[i].pose.R, s.truth.R) < 5;
+                }
+                ordered += count == 1 || out[0].rms_error <= out[1].rms_error;
+                either += any;
+                flips += !(rotation_error_deg(out[0].pose.R, s.truth.R) < 5);
+                // The least-squares minimum of the truth's basin: LM from the truth.
+                RansacOptions o;
+                o.threshold = 1e6;
+                RansacResult r;
+                ASSERT_EQ(refine_pose(s.pixels, s.X, 4, s.camera, s.truth, o, &r), PnPStatus::ok);
+                const bool reachable = rotation_error_deg(r.pose.R, s.truth.R) < 5;
+                truth_basin += reachable;
+                missed += reachable && !any;
             }
-            ordered += count == 1 || out[0].rms_error <= out[1].rms_error;
-            const bool first = rotation_error_deg(out[0].pose.R, s.truth.R) < 5;
-            either += any;
-            first_ok += first;
-            flips += !first;
+            std::printf("%s range, sigma %.1f px: one of the poses within 5 deg %d / %d (%.2f %%), first-pose flip rate "
+                        "(> 5 deg) %.2f %%, two poses %d; LM from the truth within 5 deg %d, of which missed %d\n",
+                        wide ? "wide" : "near", sigma, either, trials, 100.0 * either / trials, 100.0 * flips / trials,
+                        count2, truth_basin, missed);
+            EXPECT_EQ(ordered, trials);
+            // Where the rotation is observable, one of the two poses is right.
+            if (!wide || sigma == 0) EXPECT_GE(either, static_cast<int>(std::ceil(0.995 * trials)));
+            // The solver finds the truth's least-squares pose whenever it is within 5 deg.
+            EXPECT_LE(missed, trials / 400);
+            // The first pose is the better fit, so usually the right one near the marker; a flip
+            // rate near 50 % would mean the ordering carries no information.
+            if (!wide) EXPECT_LT(flips, trials / 50);
+            if (sigma == 0) EXPECT_EQ(flips, 0);
         }
-        std::printf("sigma %.1f px: one of the poses within 5 deg %d / %d (%.2f %%), first pose %.2f %%, "
-                    "first-pose flip rate (> 5 deg) %.2f %%, two poses %d\n",
-                    sigma, either, trials, 100.0 * either / trials, 100.0 * first_ok / trials, 100.0 * flips / trials,
-                    count2);
-        EXPECT_EQ(ordered, trials);
-        EXPECT_GE(either, static_cast<int>(std::ceil(0.995 * trials)));
-        // The first pose is the better fit, so usually right; a flip rate near 50 % would mean
-        // the ordering carries no information.
-        EXPECT_LT(flips, trials / 4);
     }
 }
 

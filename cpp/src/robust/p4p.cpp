@@ -234,28 +234,61 @@ int planar_seeds(const PnPProblem& pb, const PlaneFrame& f, PoseRt seeds[2]) {
         b1 = std::sqrt(g11);
         b0 = g01 / b1;
     }
-    const double F[9] = {f.e1[0], f.e1[1], f.e1[2], f.e2[0], f.e2[1], f.e2[2], f.n[0], f.n[1], f.n[2]};  // rows
     for (int branch = 0; branch < 2; ++branch) {
         const double sg = branch == 0 ? 1.0 : -1.0;
         const double col0[3] = {B[0], B[2], sg * b0}, col1[3] = {B[1], B[3], sg * b1};
         double col2[3];
         cross3(col0, col1, col2);
         const double Rq[9] = {col0[0], col1[0], col2[0], col0[1], col1[1], col2[1], col0[2], col1[2], col2[2]};
-        // R_p = Q^T Rq; R_world = R_p F (F's rows: e1, e2, n); t = d v - R_world c.
-        double Qt[9], Rp[9];
+        // R_p = Q^T Rq, t_p = d v.
+        double Qt[9];
         for (int r = 0; r < 3; ++r)
             for (int c = 0; c < 3; ++c) Qt[3 * r + c] = Q[3 * c + r];
-        mul3(Qt, Rq, Rp);
         PoseRt P;
-        mul3(Rp, F, P.R);
-        double Rc[3];
-        for (int r = 0; r < 3; ++r) Rc[r] = P.R[3 * r] * f.c[0] + P.R[3 * r + 1] * f.c[1] + P.R[3 * r + 2] * f.c[2];
-        for (int r = 0; r < 3; ++r) P.t[r] = dist * v[r] - Rc[r];
+        mul3(Qt, Rq, P.R);
+        for (int r = 0; r < 3; ++r) P.t[r] = dist * v[r];
         if (!finite_pose(P)) return 0;
         seeds[branch] = normalised(P);  // an exact rotation for the LM's multiplicative update
         if (!finite_pose(seeds[branch])) return 0;
     }
     return 2;
+}
+
+void plane_problem(const PnPProblem& pb, const PlaneFrame& f, PnPProblem* out) {
+    out->pts = pb.pts;
+    out->s1 = pb.s1;
+    out->s2 = pb.s2;
+    for (Correspondence& k : out->pts) {
+        const double d[3] = {k.X[0] - f.c[0], k.X[1] - f.c[1], k.X[2] - f.c[2]};
+        k.X[0] = dot3(f.e1, d);
+        k.X[1] = dot3(f.e2, d);
+        k.X[2] = dot3(f.n, d);
+    }
+}
+
+PoseRt plane_to_world(const PlaneFrame& f, const PoseRt& Pp) {
+    // X_plane = F (X - c) with F's rows e1, e2, n: R_w = R_p F, t_w = t_p - R_w c.
+    const double F[9] = {f.e1[0], f.e1[1], f.e1[2], f.e2[0], f.e2[1], f.e2[2], f.n[0], f.n[1], f.n[2]};
+    PoseRt P;
+    mul3(Pp.R, F, P.R);
+    for (int r = 0; r < 3; ++r)
+        P.t[r] = Pp.t[r] - (P.R[3 * r] * f.c[0] + P.R[3 * r + 1] * f.c[1] + P.R[3 * r + 2] * f.c[2]);
+    return P;
+}
+
+int planar_poses(const PnPProblem& pb, const PlaneFrame& f, PoseRt poses[2]) {
+    PoseRt seeds[2];
+    if (planar_seeds(pb, f, seeds) != 2) return 0;
+    PnPProblem local;
+    plane_problem(pb, f, &local);
+    int count = 0;
+    for (const PoseRt& S : seeds) {
+        PoseRt P = S;
+        least_squares_lm(local, &P);
+        P = plane_to_world(f, P);
+        if (finite_pose(P)) poses[count++] = P;
+    }
+    return count;
 }
 
 double sum_squared_errors(const PnPProblem& pb, const PoseRt& P) {
@@ -298,16 +331,15 @@ bool p4p_best(const PnPProblem& pb, PoseRt* out, int* lm_runs) {
     if (!std::isfinite(best_cost)) {
         // No P3P candidate has all four points in front; for planar points a planar seed may.
         PlaneFrame f;
-        PoseRt seeds[2];
-        if (!(plane_frame(pb, &f) && f.off_plane <= kPlanarTolerance && planar_seeds(pb, f, seeds) == 2)) return false;
-        for (const PoseRt& S : seeds) {
-            PoseRt P = S;
-            least_squares_lm(pb, &P);
-            ++runs;
-            const double cost = sum_squared_errors(pb, P);
-            if (cost < best_cost && finite_pose(P)) {
+        PoseRt planar[2];
+        int count = 0;
+        if (plane_frame(pb, &f) && f.off_plane <= kPlanarTolerance) count = planar_poses(pb, f, planar);
+        runs += count;
+        for (int i = 0; i < count; ++i) {
+            const double cost = sum_squared_errors(pb, planar[i]);
+            if (cost < best_cost) {
                 best_cost = cost;
-                best = P;
+                best = planar[i];
             }
         }
         if (!std::isfinite(best_cost)) return false;
@@ -319,17 +351,16 @@ bool p4p_best(const PnPProblem& pb, PoseRt* out, int* lm_runs) {
     // Coplanar points: also both poses of the planar ambiguity, refined; the lowest error wins
     // (ties keep the P3P pose, so the result is never worse than without them).
     PlaneFrame f;
-    PoseRt seeds[2];
-    if (plane_frame(pb, &f) && f.off_plane <= kPlanarTolerance && planar_seeds(pb, f, seeds) == 2) {
+    if (plane_frame(pb, &f) && f.off_plane <= kPlanarTolerance) {
+        PoseRt planar[2];
+        const int count = planar_poses(pb, f, planar);
+        runs += count;
         best_cost = sum_squared_errors(pb, best);
-        for (const PoseRt& S : seeds) {
-            PoseRt P = S;
-            least_squares_lm(pb, &P);
-            ++runs;
-            const double cost = sum_squared_errors(pb, P);
-            if (cost < best_cost && finite_pose(P)) {
+        for (int i = 0; i < count; ++i) {
+            const double cost = sum_squared_errors(pb, planar[i]);
+            if (cost < best_cost) {
                 best_cost = cost;
-                best = P;
+                best = planar[i];
             }
         }
     }
@@ -379,14 +410,13 @@ int solve_planar_p4p(const double* points2d, const double* points3d, const Camer
     if (!(f.off_plane <= detail::kPlanarTolerance)) return fail(PnPStatus::invalid_argument, status);
     for (const detail::Correspondence& k : pb.pts)
         if (!(k.c[2] > 0)) return fail(PnPStatus::no_model, status);  // a pixel beyond the distortion's fold
-    detail::PoseRt seeds[2];
+    detail::PoseRt seeds[2], refined[2];
     if (detail::planar_seeds(pb, f, seeds) != 2) return fail(PnPStatus::degenerate_points, status);
+    const int n_refined = detail::planar_poses(pb, f, refined);
     MarkerPose found[2];
     int count = 0;
-    for (const detail::PoseRt& S : seeds) {
-        detail::PoseRt P = S;
-        detail::least_squares_lm(pb, &P);
-        if (!detail::finite_pose(P)) continue;
+    for (int r = 0; r < n_refined; ++r) {
+        const detail::PoseRt& P = refined[r];
         MarkerPose m;
         m.pose = detail::to_camera_pose(P);
         const double cost = detail::sum_squared_errors(pb, detail::to_rt(m.pose));  // of the pose as returned

@@ -20,10 +20,20 @@ struct PlaneFrame {
 bool plane_frame(const PnPProblem& pb, PlaneFrame* frame);
 
 // The two poses of the planar ambiguity from the homography of four points in (near) the plane
-// of `frame` (IPPE-like, at the centroid), as exact rotations, not refined. Returns 2, or 0 when
+// of `frame` (IPPE-like, at the centroid), as exact rotations, not refined, in plane
+// coordinates (see plane_problem). Returns 2, or 0 when
 // three of the image points or of the plane points are on one line, a point has no usable
 // image direction, or the geometry is otherwise unusable.
 int planar_seeds(const PnPProblem& pb, const PlaneFrame& frame, PoseRt seeds[2]);
+
+// The problem with its points in plane coordinates F (X - c) (F's rows e1, e2, n), where the LM's
+// rotation is about the plane's centroid, and a pose of it back in the world.
+void plane_problem(const PnPProblem& pb, const PlaneFrame& frame, PnPProblem* out);
+PoseRt plane_to_world(const PlaneFrame& frame, const PoseRt& plane_pose);
+
+// Both planar seeds refined by least-squares LM (in plane coordinates), as world poses; returns
+// how many (0 when planar_seeds finds none, fewer than 2 if an LM result is not finite).
+int planar_poses(const PnPProblem& pb, const PlaneFrame& frame, PoseRt poses[2]);
 
 // Sum of squared errors over all points (+inf when one is not in front of the camera).
 double sum_squared_errors(const PnPProblem& pb, const PoseRt& P);
