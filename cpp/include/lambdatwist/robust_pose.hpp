@@ -64,6 +64,15 @@ struct RansacResult {
 };
 
 // points2d: 2n doubles (pixels), points3d: 3n doubles.
+//
+// Few points: a minimal-sample pose fits its 3 points exactly and, under noise, can predict all
+// the others beyond the threshold (e.g. the fourth corner of a marker 4-6 px off at 1 px noise)
+// although a least-squares pose fits every point. So, with refine on, when n <= 6 or when no
+// minimal-sample hypothesis has 4 inliers, least-squares LM fits of all n points are scored by the
+// same MSAC score too, started from the best-scoring P3P candidates (for n <= 6 those of every
+// triple, else those drawn during sampling) and, for n = 4, the solve_p4p pose; the best score
+// wins as usual, before the final refinement. no_model then means that none of these poses has
+// 4 inliers. For n > 6 with a hypothesis found, results are the same bits as without this step.
 PnPStatus estimate_absolute_pose(const double* points2d, const double* points3d, int n, const Camera& camera,
                                  const RansacOptions& options, RansacResult* result);
 
@@ -81,6 +90,10 @@ PnPStatus refine_pose(const double* points2d, const double* points3d, int n, con
 
 // Exactly 4 correspondences (e.g. the corners of a planar marker): P3P on each of the four
 // triples, the pose with the smallest reprojection error on all four, then least squares LM.
+// For coplanar points (off their plane by at most 1e-3 of their spread) also both poses of the
+// planar ambiguity (see marker.hpp), each refined; the lowest sum of squared errors wins, ties to
+// the P3P pose, so the result never fits worse than the P3P one. Non-planar points: unchanged.
+// (solve_planar_p4p and solve_square_marker in marker.hpp return both planar poses.)
 PnPStatus solve_p4p(const double* points2d, const double* points3d, const Camera& camera, CameraPose* pose);  // exactly 4
 
 // The camera model, for callers and tests: forward distortion of normalised coordinates, and
