@@ -462,6 +462,36 @@ TEST(PlanarP4P, RandomAndExtremeInputNeverGivesANonFinitePose) {
         solved += count > 0;
     }
     std::printf("random input: %d / 4000 with a pose\n", solved);
+
+    // Valid scenes with one corner moved by 1e-12 .. 1e12 px (near-coincident, near-collinear,
+    // folded or absurd quadrilaterals), and every solver on the four points.
+    int with_pose = 0;
+    for (int trial = 0; trial < 4000; ++trial) {
+        MarkerScene s = make_marker(rng, 0);
+        const int k = static_cast<int>(rng() % 8);
+        s.pixels[k] += U(rng) * std::pow(10.0, -12 + 24 * std::fabs(U(rng)));
+        if (trial % 4 == 0) s.pixels[k ^ 2] = s.pixels[k] + 1e-9 * U(rng);  // near another corner
+        MarkerPose out[2];
+        PnPStatus st;
+        const int count = solve_square_marker(s.pixels, s.size, s.camera, out, &st);
+        EXPECT_EQ(count > 0, st == PnPStatus::ok);
+        for (int i = 0; i < count; ++i) {
+            EXPECT_TRUE(finite(out[i].pose)) << "trial " << trial;
+            EXPECT_TRUE(std::isfinite(out[i].rms_error)) << "trial " << trial;
+        }
+        with_pose += count > 0;
+        CameraPose p;
+        if (solve_p4p(s.pixels, s.X, s.camera, &p) == PnPStatus::ok) EXPECT_TRUE(finite(p)) << "trial " << trial;
+        RansacResult r;
+        RansacOptions o;
+        o.seed = static_cast<std::uint64_t>(trial);
+        o.max_iterations = 200;
+        if (estimate_absolute_pose(s.pixels, s.X, 4, s.camera, o, &r) == PnPStatus::ok) {
+            EXPECT_TRUE(finite(r.pose)) << "trial " << trial;
+            EXPECT_EQ(r.num_inliers, 4);
+        }
+    }
+    std::printf("perturbed corners: %d / 4000 with a pose\n", with_pose);
 }
 
 TEST(P4P, PlanarIsNeverWorseThanBeforeAndNonPlanarIsUnchanged) {
