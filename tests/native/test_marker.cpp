@@ -205,7 +205,7 @@ TEST(SquareMarker, FrontalViewGivesOnePose) {
 
 // sigma 0, 0.3, 1 px over 2,000 seeded trials each, in two ranges: a 15-20 cm marker at
 // 0.3-0.8 m (side 100-1000 px), where the four corners fix the rotation to a few degrees, and
-// 5-20 cm at 0.3-3 m (side 11-900 px), where for small markers the least-squares pose itself is
+// 5-20 cm at 0.3-3 m (side about 10-900 px), where for small markers the least-squares pose itself is
 // often more than 5 deg off (there, the check is against LM started from the truth).
 TEST(SquareMarker, NoisyCornersOneOfTheTwoPosesIsRight) {
     const int trials = 2000;

@@ -35,7 +35,8 @@ namespace lambdatwist {
 // SSE or wasm SIMD; 32 with AVX), so arrays of it pass between differently compiled code.
 struct alignas(32) MarkerPose {
     CameraPose pose;
-    double rms_error = 0;  // root mean square reprojection error of the four points, in pixels
+    double rms_error = 0;  // root mean square reprojection error of the four points, in pixels (of
+                           // the undistorted image, as above), of `pose` as returned
 };
 
 // Four correspondences whose 3D points lie in one plane (any plane of the world, any order of
@@ -54,7 +55,7 @@ int solve_planar_p4p(const double* points2d, const double* points3d, const Camer
 //   corner 2: (+size/2, -size/2, 0)   bottom right
 //   corner 3: (-size/2, -size/2, 0)   bottom left
 // (x right, y up on the marker; clockwise as seen from the front, +z, with y up). The pose maps
-// marker coordinates to the camera: lambda * y = R * x + t. Same results and statuses as
+// marker coordinates to the camera: lambda * y = R * x + t. The results and statuses of
 // solve_planar_p4p on those four points (size not finite: non_finite_input; size <= 0:
 // invalid_argument).
 int solve_square_marker(const double* corners, double size, const Camera& camera, MarkerPose out[2],

@@ -18,7 +18,11 @@
 // are (B_j, b_j) with B^T B + b b^T = I: b b^T = I - B^T B has rank one and b is fixed up to
 // its sign, which is the two-fold ambiguity. The third column is the cross product of the
 // first two; R_p = Q^T [B; b^T | ...], t_p = d v, and back to the world by the plane frame.
-// Each is then refined by least-squares LM on the four points.
+// Each is then refined by least-squares LM on the four points, run in plane coordinates so that
+// the LM's rotation turns the target about its centroid (the same path whatever the world frame).
+// The homography comes from the four points' projective bases (no 8x8 solve): with Bq, Bm the
+// 3x3 matrices whose columns are three points scaled so that they sum to the fourth, H ~ Bm Bq^-1,
+// all in centred and scaled coordinates.
 #include <cmath>
 #include <limits>
 

@@ -20,10 +20,10 @@ struct PlaneFrame {
 bool plane_frame(const PnPProblem& pb, PlaneFrame* frame);
 
 // The two poses of the planar ambiguity from the homography of four points in (near) the plane
-// of `frame` (IPPE-like, at the centroid), as exact rotations, not refined, in plane
-// coordinates (see plane_problem). Returns 2, or 0 when
-// three of the image points or of the plane points are on one line, a point has no usable
-// image direction, or the geometry is otherwise unusable.
+// of `frame` (IPPE-like, at the centroid; p4p.cpp), as exact rotations, not refined, in plane
+// coordinates (see plane_problem). Returns 2, or 0 when three of the image points or of the
+// plane points are on one line, a point has no usable image direction, or the geometry is
+// otherwise unusable.
 int planar_seeds(const PnPProblem& pb, const PlaneFrame& frame, PoseRt seeds[2]);
 
 // The problem with its points in plane coordinates F (X - c) (F's rows e1, e2, n), where the LM's
