@@ -16,6 +16,7 @@
 #include "lambdatwist/robust_pose.hpp"
 #include "robust/pnp_problem.hpp"
 #include "robust/robust_lm.hpp"
+#include "robust_scene.hpp"
 
 using namespace lambdatwist;
 
@@ -571,4 +572,40 @@ TEST(Ransac, FourNoisyMarkerCornersNeverGiveNoModelWhenALeastSquaresPoseFits) {
                 no_model, trials, p4p_fits, violations, close);
     EXPECT_EQ(violations, 0);
     EXPECT_GT(p4p_fits, trials * 9 / 10);
+}
+
+// Few points, thresholds near the noise: no_model only where not even the least-squares pose
+// (LM from the truth on all points) has 4 inliers. Before the least-squares fallback these 500
+// scenes per case gave no_model 180 / 9 / 0 / 39 / 5 times, 172 / 7 / 0 / 1 / 1 of them with a
+// fitting least-squares pose.
+TEST(Ransac, FewPointsGiveNoModelOnlyWithoutAFittingPose) {
+    struct Case { int n; double threshold; };
+    for (const Case c : {Case{4, 2.0}, Case{5, 2.0}, Case{6, 2.0}, Case{7, 0.7}, Case{7, 1.0}}) {
+        int no_model = 0, violations = 0;
+        for (int trial = 0; trial < 500; ++trial) {
+            const robust_test::Scene s = robust_test::make_scene(77000 + trial + 1000 * c.n, c.n, 0.0, 1.0, trial % 2 == 0);
+            RansacOptions o;
+            o.threshold = c.threshold;
+            o.seed = static_cast<std::uint64_t>(trial);
+            o.max_iterations = 2000;
+            RansacResult r;
+            const PnPStatus st = estimate_absolute_pose(s.pixels.data(), s.points.data(), c.n, s.camera, o, &r);
+            RansacOptions ls_options;
+            ls_options.threshold = 1e6;
+            RansacResult ls;
+            ASSERT_EQ(refine_pose(s.pixels.data(), s.points.data(), c.n, s.camera, s.truth, ls_options, &ls), PnPStatus::ok);
+            int inliers = 0;
+            for (int i = 0; i < c.n; ++i) {
+                double uv[2];
+                inliers += project(s.camera, ls.pose, &s.points[3 * i], uv) &&
+                           std::hypot(uv[0] - s.pixels[2 * i], uv[1] - s.pixels[2 * i + 1]) < c.threshold;
+            }
+            no_model += st == PnPStatus::no_model;
+            violations += st == PnPStatus::no_model && inliers >= 4;
+            if (st == PnPStatus::ok) EXPECT_GE(r.num_inliers, 4);
+        }
+        std::printf("n %d, threshold %.1f px, sigma 1 px: no_model %d / 500, where the least-squares pose has 4 "
+                    "inliers %d\n", c.n, c.threshold, no_model, violations);
+        EXPECT_EQ(violations, 0);
+    }
 }
