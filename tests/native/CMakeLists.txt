@@ -9,8 +9,8 @@ add_executable(lambdatwist-tests
   test_p3p_batch.cpp
   test_pnp_scenario.cpp
   test_robust.cpp
-  test_robust_fuzz_regressions.cpp
-  test_marker.cpp)
+  test_marker.cpp
+  test_robust_fuzz_regressions.cpp)
 target_link_libraries(lambdatwist-tests PRIVATE lambdatwist GTest::gtest_main)
 # The tests reach the solver's internal steps (cpp/src) to check each against an independent one.
 target_include_directories(lambdatwist-tests PRIVATE ${PROJECT_SOURCE_DIR}/cpp/src)
