@@ -259,10 +259,13 @@ int planar_seeds(const PnPProblem& pb, const PlaneFrame& f, PoseRt seeds[2]) {
 }
 
 void plane_problem(const PnPProblem& pb, const PlaneFrame& f, PnPProblem* out) {
-    out->pts = pb.pts;
+    const int n = pb.size();
+    out->pts.resize(n);
     out->s1 = pb.s1;
     out->s2 = pb.s2;
-    for (Correspondence& k : out->pts) {
+    for (int i = 0; i < n; ++i) {
+        Correspondence& k = out->pts[i];
+        k = pb.pts[i];
         const double d[3] = {k.X[0] - f.c[0], k.X[1] - f.c[1], k.X[2] - f.c[2]};
         k.X[0] = dot3(f.e1, d);
         k.X[1] = dot3(f.e2, d);
@@ -332,34 +335,19 @@ bool p4p_best(const PnPProblem& pb, PoseRt* out, int* lm_runs) {
             }
         }
     }
-    if (!std::isfinite(best_cost)) {
-        // No P3P candidate has all four points in front; for planar points a planar seed may.
-        PlaneFrame f;
-        PoseRt planar[2];
-        int count = 0;
-        if (plane_frame(pb, &f) && f.off_plane <= kPlanarTolerance) count = planar_poses(pb, f, planar);
-        runs += count;
-        for (int i = 0; i < count; ++i) {
-            const double cost = sum_squared_errors(pb, planar[i]);
-            if (cost < best_cost) {
-                best_cost = cost;
-                best = planar[i];
-            }
-        }
-        if (!std::isfinite(best_cost)) return false;
-        *out = best;
-        return true;
+    if (std::isfinite(best_cost)) {
+        least_squares_lm(pb, &best);
+        ++runs;
     }
-    least_squares_lm(pb, &best);
-    ++runs;
     // Coplanar points: also both poses of the planar ambiguity, refined; the lowest error wins
-    // (ties keep the P3P pose, so the result is never worse than without them).
+    // (ties keep the P3P pose, so the result is never worse than without them; and a planar pose
+    // may exist where no P3P candidate has all four points in front).
     PlaneFrame f;
     if (plane_frame(pb, &f) && f.off_plane <= kPlanarTolerance) {
         PoseRt planar[2];
         const int count = planar_poses(pb, f, planar);
         runs += count;
-        best_cost = sum_squared_errors(pb, best);
+        if (std::isfinite(best_cost)) best_cost = sum_squared_errors(pb, best);
         for (int i = 0; i < count; ++i) {
             const double cost = sum_squared_errors(pb, planar[i]);
             if (cost < best_cost) {
@@ -368,6 +356,7 @@ bool p4p_best(const PnPProblem& pb, PoseRt* out, int* lm_runs) {
             }
         }
     }
+    if (!std::isfinite(best_cost)) return false;
     *out = best;
     return true;
 }
