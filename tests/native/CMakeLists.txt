@@ -9,6 +9,7 @@ add_executable(lambdatwist-tests
   test_p3p_batch.cpp
   test_pnp_scenario.cpp
   test_robust.cpp
+  test_marker.cpp
   test_robust_fuzz_regressions.cpp)
 target_link_libraries(lambdatwist-tests PRIVATE lambdatwist_eval GTest::gtest_main)
 # The tests reach the solver's internal steps (cpp/src) to check each against an independent one.
