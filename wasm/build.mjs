@@ -39,11 +39,15 @@ export const MODULES = {
       'wasm/wasm_memory.cpp', 'wasm/lambdatwist_eval_wasm.cpp', 'wasm/lambdatwist_pnp_bench_wasm.cpp'],
   },
 };
-// The robust estimator's own code (LM, RANSAC, P4P, the camera model): -Os keeps the production
-// module at 60 % of the size it had with the evaluation code; its time is measured in
-// docs/design.md (the P3P solver inside RANSAC stays at -O3).
-const SIZE_OPTIMIZED = ['cpp/src/robust/camera.cpp', 'cpp/src/robust/pnp_problem.cpp', 'cpp/src/robust/robust_lm.cpp',
-  'cpp/src/robust/ransac.cpp', 'cpp/src/robust/p4p.cpp'];
+// Compiled for size: the P4P and square-marker solvers and the camera model, which run once per
+// call, not per RANSAC hypothesis (-2.1 KB, time unchanged). The rest of the robust estimator at
+// -Os was measured 2x slower (LM, RANSAC's scoring), so it stays at -O3 (docs/design.md,
+// "Module size").
+const SIZE_OPTIMIZED = ['cpp/src/robust/p4p.cpp', 'cpp/src/robust/camera.cpp'];
+
+// The link at -O3: at -Os the module was 4.5 KB smaller but p3p() from JS 60 % slower and the
+// robust estimator 2-3x slower (LTO optimises every function with the link's pipeline).
+const LINK_OPT = '-O3';
 
 // What emscripten's standalone runtime adds to every module beside our exports.
 export const RUNTIME_EXPORTS = ['memory', '_initialize', '__indirect_function_table', '__errno_location', 'stackSave',
@@ -102,7 +106,7 @@ export async function buildWasm({ quiet = false } = {}) {
   await pool(variants.map(({ m, file, simd }) => async () => {
     const out = path.join(dist, file);
     const exported = `-sEXPORTED_FUNCTIONS=${JSON.stringify(m.exports.map((e) => `_${e}`))}`;
-    await run('em++', ['-O3', '-flto', ...(simd ? SIMD_FLAGS : []), ...m.sources.map((s) => objectOf(s, simd)), ...LINK,
+    await run('em++', [LINK_OPT, '-flto', ...(simd ? SIMD_FLAGS : []), ...m.sources.map((s) => objectOf(s, simd)), ...LINK,
       exported, '-o', out], env);
     sizes[file] = { raw: statSync(out).size, gzip: gzipSync(readFileSync(out), { level: 9 }).length };
   }), Math.max(1, availableParallelism()));
