@@ -74,6 +74,49 @@ def versions():
     return out
 
 
+def make_solver(name):
+    if name == "opencv-ap3p":
+        import cv2
+        return opencv_solver(cv2.SOLVEPNP_AP3P)
+    if name == "opencv-p3p":
+        import cv2
+        return opencv_solver(cv2.SOLVEPNP_P3P)
+    if name == "poselib-p3p":
+        return poselib_solver()
+    raise ValueError("unknown peer")
+
+
+def timed_pass(solve, inputs):
+    """One timed pass over every sample, one timer around the loop; ns per solve."""
+    t0 = time.perf_counter_ns()
+    for args in inputs:
+        solve(args)
+    return (time.perf_counter_ns() - t0) / max(1, len(inputs))
+
+
+def write_outputs(name, solve, inputs, prefix):
+    """The untimed pass that keeps the poses, and the per-sample times (Fig. 2b) in their own pass."""
+    n = len(inputs)
+    poses = np.zeros((n, 4, 19))
+    counts = np.zeros(n, dtype=np.uint8)
+    for i in range(n):
+        sols = solve(inputs[i])
+        c = min(len(sols), 4)
+        counts[i] = c
+        for j in range(c):
+            R, t = sols[j]
+            poses[i, j, 0:9] = np.asarray(R).reshape(9)
+            poses[i, j, 9:12] = np.asarray(t).reshape(3)
+    per_sample = np.zeros(min(n, 20000))
+    for i in range(len(per_sample)):
+        t0 = time.perf_counter_ns()
+        solve(inputs[i])
+        per_sample[i] = time.perf_counter_ns() - t0
+    poses.astype("<f8").tofile(prefix + ".poses")
+    counts.tofile(prefix + ".counts")
+    per_sample.astype("<f8").tofile(prefix + ".times")
+
+
 def main():
     ap = argparse.ArgumentParser()
     ap.add_argument("--input", required=True)
@@ -81,57 +124,43 @@ def main():
     ap.add_argument("--solvers", default="opencv-ap3p,opencv-p3p,poselib-p3p")
     ap.add_argument("--repeat", type=int, default=1)
     ap.add_argument("--limit", type=int, default=0)
+    # --serve: after loading, one timed pass of every solver per "pass" line on stdin (a JSON
+    # line of ns per solve back), the outputs on "finish": so that the bench interleaves these
+    # passes with its other rows' passes.
+    ap.add_argument("--serve", action="store_true")
     args = ap.parse_args()
 
     y, x = load(args.input, args.limit)
     n = len(y)
     results = []
+    ready = []
     for name in args.solvers.split(","):
         try:
-            if name == "opencv-ap3p":
-                import cv2
-                prepare, solve = opencv_solver(cv2.SOLVEPNP_AP3P)
-            elif name == "opencv-p3p":
-                import cv2
-                prepare, solve = opencv_solver(cv2.SOLVEPNP_P3P)
-            elif name == "poselib-p3p":
-                prepare, solve = poselib_solver()
-            else:
-                results.append({"name": name, "error": "unknown peer"})
-                continue
+            prepare, solve = make_solver(name)
         except Exception as e:  # noqa: BLE001
             results.append({"name": name, "error": f"{type(e).__name__}: {e}"})
             continue
         inputs = [prepare(y[i], x[i]) for i in range(n)]
-        poses = np.zeros((n, 4, 19))
-        counts = np.zeros(n, dtype=np.uint8)
-        # Timed passes solve only (one timer around the whole loop); an untimed pass keeps the poses.
-        pass_ns = []
+        entry = {"name": name, "samples": n, "pass_ns": [], "prefix": f"{args.out_prefix}.{name}"}
+        results.append(entry)
+        ready.append((entry, solve, inputs))
+    if args.serve:
+        print(json.dumps({"ready": [e["name"] for e, _, _ in ready]}), flush=True)
+        for line in sys.stdin:
+            if line.strip() != "pass":
+                break
+            ns = {}
+            for entry, solve, inputs in ready:
+                ns[entry["name"]] = timed_pass(solve, inputs)
+                entry["pass_ns"].append(ns[entry["name"]])
+            print(json.dumps({"pass_ns": ns}), flush=True)
+    else:
         for _ in range(max(1, args.repeat)):
-            t0 = time.perf_counter_ns()
-            for i in range(n):
-                solve(inputs[i])
-            pass_ns.append((time.perf_counter_ns() - t0) / n)
-        for i in range(n):
-            sols = solve(inputs[i])
-            c = min(len(sols), 4)
-            counts[i] = c
-            for j in range(c):
-                R, t = sols[j]
-                poses[i, j, 0:9] = np.asarray(R).reshape(9)
-                poses[i, j, 9:12] = np.asarray(t).reshape(3)
-        # Per-sample times (Fig. 2b), a separate pass so that the timer calls do not weigh on Table 1.
-        per_sample = np.zeros(min(n, 20000))
-        for i in range(len(per_sample)):
-            t0 = time.perf_counter_ns()
-            solve(inputs[i])
-            per_sample[i] = time.perf_counter_ns() - t0
-        prefix = f"{args.out_prefix}.{name}"
-        poses.astype("<f8").tofile(prefix + ".poses")
-        counts.tofile(prefix + ".counts")
-        per_sample.astype("<f8").tofile(prefix + ".times")
-        results.append({"name": name, "samples": n, "pass_ns": pass_ns, "prefix": prefix})
-    json.dump({"versions": versions(), "peers": results}, sys.stdout)
+            for entry, solve, inputs in ready:
+                entry["pass_ns"].append(timed_pass(solve, inputs))
+    for entry, solve, inputs in ready:
+        write_outputs(entry["name"], solve, inputs, entry["prefix"])
+    print(json.dumps({"versions": versions(), "peers": results}), flush=True)
 
 
 if __name__ == "__main__":

@@ -105,31 +105,24 @@ PEERS = {
 }
 
 
-def main():
-    ap = argparse.ArgumentParser()
-    ap.add_argument("--input", required=True, help="trial file")
-    ap.add_argument("--points", type=int, required=True, help="points per trial")
-    ap.add_argument("--camera", required=True, help="fx,fy,cx,cy,width,height")
-    ap.add_argument("--out-prefix", required=True)
-    ap.add_argument("--solvers", default=",".join(PEERS))
-    ap.add_argument("--warmup", type=int, default=3, help="untimed calls before the timed ones")
-    args = ap.parse_args()
-
-    n = args.points
-    camera = [float(v) for v in args.camera.split(",")]
-    trials = load(args.input, n)
+def run_peers(input_path, n, camera, out_prefix, solvers, warmup, cache):
+    """Runs each peer on every trial of the file; writes its estimates; returns the results."""
+    trials = load(input_path, n)
     results = []
-    for name in args.solvers.split(","):
+    for name in solvers:
         if name not in PEERS:
             results.append({"name": name, "error": "unknown peer"})
             continue
+        key = (name, tuple(camera))
         try:
-            run = PEERS[name](camera)
+            if key not in cache:
+                cache[key] = PEERS[name](camera)
+                for x, X in trials[:warmup]:  # untimed, once per peer and camera
+                    cache[key](x, X)
+            run = cache[key]
         except Exception as e:  # noqa: BLE001
             results.append({"name": name, "error": f"{type(e).__name__}: {e}"})
             continue
-        for x, X in trials[:args.warmup]:
-            run(x, X)
         out = np.zeros((len(trials), 14 + n))
         for k, (x, X) in enumerate(trials):
             pose, ms, mask = run(x, X)
@@ -140,10 +133,40 @@ def main():
                 out[k, 10:13] = np.asarray(pose[1]).reshape(3)
                 if mask is not None:
                     out[k, 14:] = mask
-        path = f"{args.out_prefix}.{name}.estimates"
+        path = f"{out_prefix}.{name}.estimates"
         out.astype("<f8").tofile(path)
         results.append({"name": name, "trials": len(trials), "estimates": path})
-    json.dump({"versions": versions(), "peers": results}, sys.stdout)
+    return results
+
+
+def main():
+    ap = argparse.ArgumentParser()
+    ap.add_argument("--input", help="trial file")
+    ap.add_argument("--points", type=int, help="points per trial")
+    ap.add_argument("--camera", help="fx,fy,cx,cy,width,height")
+    ap.add_argument("--out-prefix")
+    ap.add_argument("--solvers", default=",".join(PEERS))
+    ap.add_argument("--warmup", type=int, default=3, help="untimed calls before the timed ones")
+    # --serve: one JSON command per stdin line ({"input", "points", "camera", "out_prefix",
+    # "solvers"}), one JSON result line back: the bench sends a round of trials at a time, so
+    # that these peers' calls interleave with its other rows'.
+    ap.add_argument("--serve", action="store_true")
+    args = ap.parse_args()
+
+    cache = {}
+    if args.serve:
+        print(json.dumps({"versions": versions()}), flush=True)
+        for line in sys.stdin:
+            if not line.strip():
+                break
+            cmd = json.loads(line)
+            camera = [float(v) for v in cmd["camera"]]
+            peers = run_peers(cmd["input"], int(cmd["points"]), camera, cmd["out_prefix"], cmd["solvers"], args.warmup, cache)
+            print(json.dumps({"peers": peers}), flush=True)
+        return
+    camera = [float(v) for v in args.camera.split(",")]
+    peers = run_peers(args.input, args.points, camera, args.out_prefix, args.solvers.split(","), args.warmup, cache)
+    json.dump({"versions": versions(), "peers": peers}, sys.stdout)
 
 
 if __name__ == "__main__":

@@ -217,6 +217,21 @@ describe('lambdatwist bench-pnp', () => {
     expect(html.indexOf('Robust pose (PnP) bench')).toBeGreaterThan(html.indexOf('Fig. 2a'));
   });
 
+  it('--trials 6 --slow-trials 2: the slow rows run the first 2 trials and say so, the fast rows all 6', () => {
+    const r = spawnSync(process.execPath, [cli, 'bench-pnp', '--trials', '6', '--slow-trials', '2', '--solvers', 'lt-wasm,opencvjs-ap3p',
+      '--json', '--quiet'], { encoding: 'utf8', maxBuffer: 1 << 26 });
+    expect(r.status, r.stderr).toBe(0);
+    const result = JSON.parse(r.stdout);
+    expect(result.slow_trials).toBe(2);
+    for (const c of result.cases) {
+      const [fast, slow] = c.rows;
+      expect([fast.solver, fast.trials]).toEqual(['lt-wasm', 6]);
+      expect([slow.solver, slow.trials]).toEqual(['opencvjs-ap3p', 2]);
+      expect(slow.note).toContain('the first 2 of the 6 trials');
+      expect(fast.note).not.toContain('of the 6 trials');
+    }
+  });
+
   it('--trials 2 --solvers lt-wasm,lt-native --json: its own JSON, report.html and bench-pnp.json', () => {
     const out = tempDir();
     const r = spawnSync(process.execPath, [cli, 'bench-pnp', '--trials', '2', '--solvers', 'lt-wasm,lt-native', '--json', '--out', out, '--quiet'],

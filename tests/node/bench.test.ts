@@ -183,6 +183,32 @@ describe('lambdatwist bench', () => {
     }
   });
 
+  it('interleaves the timed passes across rows: pass k of every row before pass k + 1 of any', async () => {
+    const { runBench } = await import('../../dist/cli/bench.js');
+    const { initEval } = await import('../../dist/eval/index.js');
+    const ev = await initEval();
+    const labels: string[] = [];
+    const solvers = ['lt-wasm-simd-single', 'lt-wasm-simd-batch', 'lt-native', 'poselib-native'] as const;
+    const r = await runBench({ datasets: [{ name: 'generic', samples: 500 }], seed: 3, repeat: 3, solvers: [...solvers], peerSamples: 100,
+      progress: (label) => labels.push(label) }, (d, n) => ev.generate(d, n, 3));
+    expect(r.rows.map((x: { solver: string }) => x.solver)).toEqual([...solvers]);
+    const pass = (l: string) => Number(/\(pass (\d+) of 3\)/.exec(l)?.[1]);
+    expect(labels.length).toBe(3 * solvers.length);
+    expect(labels.map(pass)).toEqual([1, 1, 1, 1, 2, 2, 2, 2, 3, 3, 3, 3]);
+    for (const row of r.rows) expect(row.median_ns, row.name).toBeGreaterThan(0);
+  });
+
+  it('prints a line per finished row on stderr when it is not a terminal, and its total time', () => {
+    const r = spawnSync(process.execPath, [cli, 'bench', '--dataset', 'narrow', '--samples', '300', '--repeat', '1', '--pnp-trials', '2',
+      '--solvers', 'lt-wasm-simd-single,lt-native'], { encoding: 'utf8', maxBuffer: 1 << 26 });
+    expect(r.status, r.stderr).toBe(0);
+    const lines = r.stderr.trim().split('\n');
+    expect(lines.filter((l) => /^\[\d+\.\d s\] narrow: lambdatwist wasm SIMD, single: [\d.]+ ns, 0 failures$/.test(l))).toHaveLength(1);
+    expect(lines.filter((l) => /^\[\d+\.\d s\] narrow: lambdatwist native \(C\+\+\): [\d.]+ ns/.test(l))).toHaveLength(1);
+    expect(lines.filter((l) => /^\[\d+\.\d s\] PnP .*: lambdatwist wasm SIMD: success/.test(l))).toHaveLength(5);  // one per case
+    expect(lines.at(-1)).toMatch(/^lambdatwist bench: finished in \d+\.\d s$/);
+  });
+
   it('rejects unknown solvers and bad files with exit 2', () => {
     const bad = spawnSync(process.execPath, [cli, 'bench', '--solvers', 'nope'], { encoding: 'utf8' });
     expect(bad.status).toBe(2);

@@ -1,7 +1,8 @@
 // lambdatwist bench-pnp: the issue-7 scenario (robust pose from noisy matches with outliers) for
 // lambdatwist's robust estimator (wasm, native) and its peers (opencv.js solvePnPRansac; PyPI
 // PoseLib and OpenCV), every estimate scored by the core's PnP scorer.
-import { spawnSync } from 'node:child_process';
+import { spawn, spawnSync } from 'node:child_process';
+import { createInterface } from 'node:readline';
 import { mkdtempSync, readFileSync, rmSync, writeFileSync } from 'node:fs';
 import { createRequire } from 'node:module';
 import { loadavg, tmpdir } from 'node:os';
@@ -69,6 +70,7 @@ export interface PnpCaseResult {
 export interface PnpBenchResult {
   seed: number;
   trials: number;
+  slow_trials: number;
   threshold_px: number;
   machine: { node: string; platform: string; cpu: string; cores: number; loadavg_start: number[]; loadavg_end: number[] };
   versions: Record<string, string>;
@@ -85,11 +87,19 @@ export interface PnpTarget {
 }
 
 export interface PnpBenchOptions {
+  /** Trials per case. */
   trials: number;
+  /** Trials per case for the slow rows (SLOW_PNP_SOLVERS): the first ones. */
+  slowTrials: number;
   seed: number;
   solvers: PnpSolverName[];
   progress?: (label: string, done: number, total: number) => void;
+  /** Called with each row as its case is finished. */
+  onRow?: (caseName: string, row: PnpRow) => void;
 }
+
+/** Rows at hundreds of ms per call on the 75 % case: by default they run fewer trials. */
+export const SLOW_PNP_SOLVERS: readonly PnpSolverName[] = ['opencvjs-ap3p', 'opencvjs-epnp', 'opencv-ap3p', 'opencv-sqpnp'];
 
 function emptyRow(solver: PnpSolverName, trials: number, note: string): PnpRow {
   return { name: PNP_LABELS[solver], solver, trials, note };
@@ -100,7 +110,20 @@ function scoredRow(scenario: PnpScenario, c: PnpCase, solver: PnpSolverName, tri
   return { name: PNP_LABELS[solver], solver, ...scenario.score(c.index, trials, estimates), note };
 }
 
-function ltWasmRow(lt: LambdaTwist, scenario: PnpScenario, c: PnpCase, trials: Float64Array, count: number): PnpRow {
+/**
+ * One row of a case, run in rounds so that the bench interleaves every row's calls: round r
+ * solves the r-th fifth of each row's trials for every row in turn, then round r + 1. `run`
+ * solves trials [from, to) and keeps their estimates; `finish` scores them.
+ */
+interface PnpJob {
+  solver: PnpSolverName;
+  /** Trials this row runs (the first ones of the case). */
+  count: number;
+  run(from: number, to: number): void | Promise<void>;
+  finish(): PnpRow;
+}
+
+function ltWasmJob(lt: LambdaTwist, scenario: PnpScenario, c: PnpCase, trials: Float64Array, count: number): PnpJob {
   const camera = { fx: scenario.camera.fx, fy: scenario.camera.fy, cx: scenario.camera.cx, cy: scenario.camera.cy };
   const options = { threshold: PNP_THRESHOLD };
   const estimates = new Float64Array(count * c.estimateDoubles);
@@ -120,26 +143,51 @@ function ltWasmRow(lt: LambdaTwist, scenario: PnpScenario, c: PnpCase, trials: F
     writeEstimate(c, estimates, k, result ? result.pose : null, ms, result?.inliers);
   };
   warmUp(count, (k) => solve(k, false));
-  for (let k = 0; k < count; ++k) solve(k, true);
-  return scoredRow(scenario, c, 'lt-wasm', trials, estimates,
-    `estimateAbsolutePose (threshold 4 px, defaults), timed around the call from JS${noModel ? `; ${noModel} calls threw` : ''}`);
+  return {
+    solver: 'lt-wasm',
+    count,
+    run(from, to) {
+      for (let k = from; k < to; ++k) solve(k, true);
+    },
+    finish: () => scoredRow(scenario, c, 'lt-wasm', trials.subarray(0, count * c.trialDoubles), estimates,
+      `estimateAbsolutePose (threshold 4 px, defaults), timed around the call from JS${noModel ? `; ${noModel} calls threw` : ''}`),
+  };
 }
 
-function ltNativeRow(scenario: PnpScenario, c: PnpCase, trials: Float64Array, file: string, work: string, count: number): PnpRow {
+// Trials [from, to) of a case as a trial file (for the native tool and the Python peers).
+function writeTrials(file: string, c: PnpCase, trials: Float64Array, from: number, to: number): void {
+  const part = trials.subarray(from * c.trialDoubles, to * c.trialDoubles);
+  writeFileSync(file, new Uint8Array(part.buffer, part.byteOffset, part.byteLength));
+}
+
+function ltNativeJob(scenario: PnpScenario, c: PnpCase, trials: Float64Array, work: string, count: number): PnpJob {
   const tool = nativeTool();
-  if (!tool) return emptyRow('lt-native', count, 'not built (npm run build:native)');
-  const out = path.join(work, `native-${c.index}.estimates`);
-  const r = spawnSync(tool, ['bench-pnp', '--case', String(c.index), '--input', file, '--output', out, '--json'], { encoding: 'utf8' });
-  if (r.status !== 0) return emptyRow('lt-native', count, `lambdatwist-native bench-pnp failed: ${(r.stderr || String(r.error)).trim()}`);
-  return scoredRow(scenario, c, 'lt-native', trials, readF64(out), 'lambdatwist-native bench-pnp on the same trial file, timed around the C++ call');
+  const estimates = new Float64Array(count * c.estimateDoubles);
+  let failure = tool ? '' : 'not built (npm run build:native)';
+  return {
+    solver: 'lt-native',
+    count,
+    run(from, to) {
+      if (failure || to <= from) return;
+      const file = path.join(work, `native-${c.index}.trials`);
+      const out = path.join(work, `native-${c.index}.estimates`);
+      writeTrials(file, c, trials, from, to);
+      const r = spawnSync(tool!, ['bench-pnp', '--case', String(c.index), '--input', file, '--output', out, '--json'], { encoding: 'utf8' });
+      if (r.status !== 0) failure = `lambdatwist-native bench-pnp failed: ${(r.stderr || String(r.error)).trim()}`;
+      else estimates.set(readF64(out), from * c.estimateDoubles);
+    },
+    finish: () => (failure ? emptyRow('lt-native', count, failure)
+      : scoredRow(scenario, c, 'lt-native', trials.subarray(0, count * c.trialDoubles), estimates,
+        'lambdatwist-native bench-pnp on the same trials (one file per round), timed around the C++ call')),
+  };
 }
 
 interface CvMat { delete(): void; data64F: Float64Array; data32S: Int32Array; rows: number; cols: number }
 
-function opencvJsRow(cv: OpenCv, scenario: PnpScenario, c: PnpCase, solver: 'opencvjs-ap3p' | 'opencvjs-epnp' | 'opencvjs-usac',
-  trials: Float64Array, count: number): PnpRow {
+function opencvJsJob(cv: OpenCv, scenario: PnpScenario, c: PnpCase, solver: 'opencvjs-ap3p' | 'opencvjs-epnp' | 'opencvjs-usac',
+  trials: Float64Array, count: number, note: string): PnpJob {
   const flag = { 'opencvjs-ap3p': cv.SOLVEPNP_AP3P, 'opencvjs-epnp': cv.SOLVEPNP_EPNP, 'opencvjs-usac': cv.USAC_DEFAULT }[solver];
-  if (typeof flag !== 'number') return emptyRow(solver, count, 'this opencv.js build lacks the flag');
+  if (typeof flag !== 'number') return emptyJob(solver, count, 'this opencv.js build lacks the flag');
   const k = scenario.camera;
   const K = cv.matFromArray(3, 3, cv.CV_64F, [k.fx, 0, k.cx, 0, k.fy, k.cy, 0, 0, 1]);
   const dist = cv.matFromArray(4, 1, cv.CV_64F, [0, 0, 0, 0]);
@@ -177,33 +225,97 @@ function opencvJsRow(cv: OpenCv, scenario: PnpScenario, c: PnpCase, solver: 'ope
     for (const m of [obj, img, rvec, tvec, inliers, R]) m.delete();
   };
   warmUp(count, (i) => solve(i, false));
-  for (let i = 0; i < count; ++i) solve(i, true);
-  K.delete();
-  dist.delete();
   const how = solver === 'opencvjs-usac' ? 'flags = USAC_DEFAULT' : `flags = SOLVEPNP_${solver === 'opencvjs-ap3p' ? 'AP3P' : 'EPNP'}`;
-  return scoredRow(scenario, c, solver, trials, estimates,
-    `${how}, 10000 iterations, confidence 0.9999, 4 px; timed around the call (Mats built before)${failed ? `; ${failed} calls returned no pose` : ''}`);
+  return {
+    solver,
+    count,
+    run(from, to) {
+      for (let i = from; i < to; ++i) solve(i, true);
+    },
+    finish() {
+      K.delete();
+      dist.delete();
+      return scoredRow(scenario, c, solver, trials.subarray(0, count * c.trialDoubles), estimates,
+        `${how}, 10000 iterations, confidence 0.9999, 4 px; timed around the call (Mats built before)${failed ? `; ${failed} calls returned no pose` : ''}${note}`);
+    },
+  };
 }
 
-function pythonRows(scenario: PnpScenario, c: PnpCase, peers: PnpSolverName[], trials: Float64Array, file: string, work: string,
-  count: number, versions: Record<string, string>, progress: PnpBenchOptions['progress']): PnpRow[] {
-  const env = peerPython(progress);
-  if ('error' in env) throw new LambdaTwistError('INVALID_ARGUMENT', `the Python peers cannot run: ${env.error}`);
-  const k = scenario.camera;
-  const r = spawnSync(env.python, [path.join(packageRoot, 'bench', 'pnp_peers.py'), '--input', file, '--points', String(c.points),
-    '--camera', [k.fx, k.fy, k.cx, k.cy, k.width, k.height].join(','), '--out-prefix', path.join(work, `peer-${c.index}`),
-    '--solvers', peers.join(',')], { encoding: 'utf8', maxBuffer: 1 << 26 });
-  if (r.status !== 0) return peers.map((p) => emptyRow(p, count, `pnp_peers.py failed: ${(r.stderr || String(r.error)).trim().split('\n').slice(-1)[0]}`));
-  const out = JSON.parse(r.stdout) as { versions: Record<string, string>; peers: { name: PnpSolverName; error?: string; estimates?: string }[] };
-  Object.assign(versions, out.versions);
-  return out.peers.map((p) => {
-    if (p.error || !p.estimates) return emptyRow(p.name, count, p.error ?? 'no output');
-    const note = p.name.startsWith('poselib')
-      ? `max_reproj_error 4 px${p.name === 'poselib-min0' ? ', min_iterations 0' : ''}, other RansacOptions defaults; timed around the call, binding included`
-      : `${p.name === 'opencv-usac' ? 'UsacParams() with threshold 4, confidence 0.9999, maxIterations 10000' : '10000 iterations, confidence 0.9999, 4 px'}; timed around the call, binding included`;
-    return scoredRow(scenario, c, p.name, trials, readF64(p.estimates), note);
-  });
+function emptyJob(solver: PnpSolverName, count: number, note: string): PnpJob {
+  return { solver, count, run: () => undefined, finish: () => emptyRow(solver, count, note) };
 }
+
+// bench/pnp_peers.py --serve: one process for the whole bench; a command per round of trials.
+class PythonPeers {
+  private readonly child: ReturnType<typeof spawn>;
+  private readonly lines: AsyncIterator<string>;
+  private stderr = '';
+  versions: Record<string, string> = {};
+
+  constructor(python: string) {
+    this.child = spawn(python, [path.join(packageRoot, 'bench', 'pnp_peers.py'), '--serve'], { stdio: ['pipe', 'pipe', 'pipe'] });
+    this.child.stderr!.on('data', (d) => { this.stderr += d; });
+    this.lines = createInterface({ input: this.child.stdout! })[Symbol.asyncIterator]();
+  }
+
+  private async next(): Promise<Record<string, unknown>> {
+    const r = await this.lines.next();
+    if (r.done) throw new Error(`pnp_peers.py failed: ${this.stderr.trim().split('\n').slice(-1)[0]}`);
+    return JSON.parse(r.value);
+  }
+
+  async start(): Promise<void> {
+    this.versions = (await this.next()).versions as Record<string, string>;
+  }
+
+  async run(cmd: { input: string; points: number; camera: number[]; out_prefix: string; solvers: string[] }) {
+    this.child.stdin!.write(`${JSON.stringify(cmd)}\n`);
+    return (await this.next()).peers as { name: PnpSolverName; error?: string; estimates?: string }[];
+  }
+
+  stop(): void {
+    this.child.stdin!.end('\n');
+  }
+}
+
+// The Python peers of a case whose rows run `count` trials: one command per round.
+function pythonJobs(server: PythonPeers | string, scenario: PnpScenario, c: PnpCase, peers: PnpSolverName[], trials: Float64Array,
+  work: string, count: number, note: string): PnpJob[] {
+  if (typeof server === 'string') return peers.map((p) => emptyJob(p, count, `the Python peers cannot run: ${server}`));
+  const estimates = new Map(peers.map((p) => [p, new Float64Array(count * c.estimateDoubles)]));
+  const errors = new Map<PnpSolverName, string>();
+  const k = scenario.camera;
+  let pending: Promise<void> | null = null;
+  const jobs = peers.map((p, i): PnpJob => ({
+    solver: p,
+    count,
+    // The first peer's job runs the round for all of them (one command); the others' are no-ops.
+    run(from, to) {
+      if (i !== 0 || to <= from) return pending ?? undefined;
+      const file = path.join(work, `peer-${c.index}-${count}.trials`);
+      writeTrials(file, c, trials, from, to);
+      pending = server.run({ input: file, points: c.points, camera: [k.fx, k.fy, k.cx, k.cy, k.width, k.height],
+        out_prefix: path.join(work, `peer-${c.index}-${count}`), solvers: peers }).then((out) => {
+        for (const r of out) {
+          if (r.error || !r.estimates) errors.set(r.name, r.error ?? 'no output');
+          else estimates.get(r.name)?.set(readF64(r.estimates), from * c.estimateDoubles);
+        }
+      });
+      return pending;
+    },
+    finish() {
+      if (errors.has(p)) return emptyRow(p, count, errors.get(p)!);
+      const how = p.startsWith('poselib')
+        ? `max_reproj_error 4 px${p === 'poselib-min0' ? ', min_iterations 0' : ''}, other RansacOptions defaults; timed around the call, binding included`
+        : `${p === 'opencv-usac' ? 'UsacParams() with threshold 4, confidence 0.9999, maxIterations 10000' : '10000 iterations, confidence 0.9999, 4 px'}; timed around the call, binding included`;
+      return scoredRow(scenario, c, p, trials.subarray(0, count * c.trialDoubles), estimates.get(p)!, how + note);
+    },
+  }));
+  return jobs;
+}
+
+// Rounds per case: each row's trials in fifths, interleaved across rows.
+const ROUNDS = 5;
 
 export async function runPnpBench(options: PnpBenchOptions): Promise<PnpBenchResult> {
   const want = (s: PnpSolverName) => options.solvers.includes(s);
@@ -221,36 +333,47 @@ export async function runPnpBench(options: PnpBenchOptions): Promise<PnpBenchRes
     }
   }
   const work = mkdtempSync(path.join(tmpdir(), 'lambdatwist-bench-pnp-'));
-  const result: PnpBenchResult = { seed: options.seed, trials: options.trials, threshold_px: PNP_THRESHOLD, machine, versions, cases: [], targets: [] };
+  const result: PnpBenchResult = { seed: options.seed, trials: options.trials, slow_trials: options.slowTrials, threshold_px: PNP_THRESHOLD,
+    machine, versions, cases: [], targets: [] };
+  const py = PYTHON_PEERS.filter(want);
+  let server: PythonPeers | string = 'not requested';
+  if (py.length) {
+    const env = peerPython(options.progress);
+    if ('error' in env) {
+      server = env.error;
+    } else {
+      server = new PythonPeers(env.python);
+      await server.start();
+      Object.assign(versions, server.versions);
+    }
+  }
   try {
     for (const c of scenario.cases) {
       const count = options.trials;
+      const slow = Math.min(count, options.slowTrials);
+      const countOf = (s: PnpSolverName) => (SLOW_PNP_SOLVERS.includes(s) ? slow : count);
+      const noteOf = (s: PnpSolverName) => (countOf(s) < count ? `; the first ${countOf(s)} of the ${count} trials (a slow row; --full runs all)` : '');
       const trials = scenario.generate(c.index, options.seed, 0, count);
-      const file = path.join(work, `case-${c.index}.trials`);
-      writeFileSync(file, new Uint8Array(trials.buffer, trials.byteOffset, trials.byteLength));
-      const rows: PnpRow[] = [];
-      const step = (label: string) => options.progress?.(`${c.name}: ${label}`, rows.length, options.solvers.length);
-      if (want('lt-wasm')) {
-        step(PNP_LABELS['lt-wasm']);
-        rows.push(ltWasmRow(lt, scenario, c, trials, count));
-      }
-      if (want('lt-native')) {
-        step(PNP_LABELS['lt-native']);
-        rows.push(ltNativeRow(scenario, c, trials, file, work, count));
-      }
+      const jobs: PnpJob[] = [];
+      if (want('lt-wasm')) jobs.push(ltWasmJob(lt, scenario, c, trials, count));
+      if (want('lt-native')) jobs.push(ltNativeJob(scenario, c, trials, work, count));
       for (const s of ['opencvjs-ap3p', 'opencvjs-epnp', 'opencvjs-usac'] as const) {
         if (!want(s)) continue;
-        step(PNP_LABELS[s]);
-        rows.push(typeof cv === 'string' ? emptyRow(s, count, cv) : opencvJsRow(cv, scenario, c, s, trials, count));
+        jobs.push(typeof cv === 'string' ? emptyJob(s, countOf(s), cv) : opencvJsJob(cv, scenario, c, s, trials, countOf(s), noteOf(s)));
       }
-      const py = PYTHON_PEERS.filter(want);
-      if (py.length) {
-        step('Python peers');
-        rows.push(...pythonRows(scenario, c, [...py], trials, file, work, count, versions, options.progress));
+      for (const group of [py.filter((s) => !SLOW_PNP_SOLVERS.includes(s)), py.filter((s) => SLOW_PNP_SOLVERS.includes(s))]) {
+        if (group.length) jobs.push(...pythonJobs(server, scenario, c, group, trials, work, countOf(group[0]), noteOf(group[0])));
       }
+      for (let r = 0; r < ROUNDS; ++r) {
+        options.progress?.(`${c.name}: round ${r + 1} of ${ROUNDS}`, r, ROUNDS);
+        for (const j of jobs) await j.run(Math.floor((r * j.count) / ROUNDS), Math.floor(((r + 1) * j.count) / ROUNDS));
+      }
+      const rows = jobs.map((j) => j.finish()).sort((a, b) => PNP_SOLVERS.indexOf(a.solver) - PNP_SOLVERS.indexOf(b.solver));
+      for (const row of rows) options.onRow?.(c.name, row);
       result.cases.push({ name: c.name, points: c.points, outlier_fraction: c.outlierFraction, planar: c.planar, rows });
     }
   } finally {
+    if (typeof server !== 'string') server.stop();
     rmSync(work, { recursive: true, force: true });
     lt.dispose();
     scenario.dispose();

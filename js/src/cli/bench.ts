@@ -1,7 +1,8 @@
 // lambdatwist bench: the paper's Tables 1 and 2 and Fig. 2 for lambdatwist (wasm, native) and
 // its peers (opencv.js; OpenCV and PoseLib from PyPI), on the same samples, scored by the one
 // scorer of the C++ core.
-import { spawnSync } from 'node:child_process';
+import { spawn, spawnSync } from 'node:child_process';
+import { createInterface } from 'node:readline';
 import { existsSync, mkdtempSync, readFileSync, rmSync, writeFileSync } from 'node:fs';
 import { createRequire } from 'node:module';
 import { availableParallelism, homedir, tmpdir } from 'node:os';
@@ -52,6 +53,8 @@ export interface BenchOptions {
   peerSamples: number | ((dataset: DatasetName) => number);
   /** Progress callback: (label, done, total). */
   progress?: (label: string, done: number, total: number) => void;
+  /** Called with each row as it is finished. */
+  onRow?: (row: BenchRow) => void;
 }
 
 export interface BenchRow {
@@ -158,43 +161,56 @@ function scoredRow(ev: Evaluation, solver: SolverName, dataset: string, samples:
   return row;
 }
 
-function lambdatwistRows(ev: Evaluation, lt: LambdaTwist, simd: boolean, want: (s: SolverName) => boolean, dataset: string,
-  samples: Float64Array, repeat: number, progress: BenchOptions['progress']): BenchRow[] {
-  const rows: BenchRow[] = [];
+/**
+ * One row of the table, run in three steps so that the bench can interleave the timed passes of
+ * every row (pass 1 of each, then pass 2, ...): a machine whose load changes then slows every
+ * row alike. `pass` times one pass (ns per solve); `finish` collects the poses untimed, scores
+ * them and builds the row(s) from the passes.
+ */
+interface RowJob {
+  label: string;
+  pass(): number | Promise<number>;
+  finish(passes: number[]): BenchRow[] | Promise<BenchRow[]>;
+}
+
+function lambdatwistJobs(ev: Evaluation, lt: LambdaTwist, simd: boolean, want: (s: SolverName) => boolean, dataset: string,
+  samples: Float64Array): RowJob[] {
+  const jobs: RowJob[] = [];
   const { n, bearings, points } = samplesToProblems(samples);
   const tag = simd ? 'simd' : 'baseline';
   const singleName = `lt-wasm-${tag}-single` as SolverName;
   const batchName = `lt-wasm-${tag}-batch` as SolverName;
   if (want(singleName)) {
-    const poses = new Float64Array(PROBLEM_POSES * n);
-    const counts = new Uint8Array(n);
     const out = new Float64Array(PROBLEM_POSES);
-    const passes: number[] = [];
     // One untimed warm-up pass, so that every timed pass runs optimised code.
     for (let i = 0; i < Math.min(n, WARMUP); ++i) {
       lt.solveP3PInto(bearings.subarray(9 * i, 9 * i + 9), points.subarray(9 * i, 9 * i + 9), out);
     }
-    // Timed passes solve only; the poses for scoring are collected in an untimed pass.
-    for (let k = 0; k < repeat; ++k) {
-      const t0 = performance.now();
-      for (let i = 0; i < n; ++i) lt.solveP3PInto(bearings.subarray(9 * i, 9 * i + 9), points.subarray(9 * i, 9 * i + 9), out);
-      passes.push(((performance.now() - t0) * 1e6) / n);
-      progress?.(`${dataset}: ${LABELS[singleName]}`, k + 1, repeat + 1);
-    }
-    for (let i = 0; i < n; ++i) {
-      const c = lt.solveP3PInto(bearings.subarray(9 * i, 9 * i + 9), points.subarray(9 * i, 9 * i + 9), out);
-      counts[i] = c;
-      poses.set(out.subarray(0, c * POSE_DOUBLES), PROBLEM_POSES * i);
-    }
-    // Per-sample times (Fig. 2b) in their own pass.
-    const times = new Float64Array(Math.min(n, PER_SAMPLE_TIMES));
-    for (let i = 0; i < times.length; ++i) {
-      const t0 = process.hrtime.bigint();
-      lt.solveP3PInto(bearings.subarray(9 * i, 9 * i + 9), points.subarray(9 * i, 9 * i + 9), out);
-      times[i] = Number(process.hrtime.bigint() - t0);
-    }
-    progress?.(`${dataset}: ${LABELS[singleName]}`, repeat + 1, repeat + 1);
-    rows.push(scoredRow(ev, singleName, dataset, samples, poses, counts, passes, 'solveP3PInto per problem, from JS', times));
+    jobs.push({
+      label: `${dataset}: ${LABELS[singleName]}`,
+      pass() {
+        const t0 = performance.now();
+        for (let i = 0; i < n; ++i) lt.solveP3PInto(bearings.subarray(9 * i, 9 * i + 9), points.subarray(9 * i, 9 * i + 9), out);
+        return ((performance.now() - t0) * 1e6) / n;
+      },
+      finish(passes) {
+        // The poses for scoring from an untimed pass; per-sample times (Fig. 2b) in their own.
+        const poses = new Float64Array(PROBLEM_POSES * n);
+        const counts = new Uint8Array(n);
+        for (let i = 0; i < n; ++i) {
+          const c = lt.solveP3PInto(bearings.subarray(9 * i, 9 * i + 9), points.subarray(9 * i, 9 * i + 9), out);
+          counts[i] = c;
+          poses.set(out.subarray(0, c * POSE_DOUBLES), PROBLEM_POSES * i);
+        }
+        const times = new Float64Array(Math.min(n, PER_SAMPLE_TIMES));
+        for (let i = 0; i < times.length; ++i) {
+          const t0 = process.hrtime.bigint();
+          lt.solveP3PInto(bearings.subarray(9 * i, 9 * i + 9), points.subarray(9 * i, 9 * i + 9), out);
+          times[i] = Number(process.hrtime.bigint() - t0);
+        }
+        return [scoredRow(ev, singleName, dataset, samples, poses, counts, passes, 'solveP3PInto per problem, from JS', times)];
+      },
+    });
   }
   const batches: [SolverName, boolean][] = [[batchName, false]];
   if (simd) batches.push(['lt-wasm-simd-batch-scalar', true]);
@@ -202,30 +218,38 @@ function lambdatwistRows(ev: Evaluation, lt: LambdaTwist, simd: boolean, want: (
     if (!want(name)) continue;
     const chunk = 10_000;
     const result = createBatchResult(chunk);
-    const poses = new Float64Array(PROBLEM_POSES * n);
-    const counts = new Uint8Array(n);
-    const passes: number[] = [];
     const options = { scalar };
     lt.solveP3PBatch(bearings.subarray(0, 9 * Math.min(n, chunk)), points.subarray(0, 9 * Math.min(n, chunk)), result, options);  // warm-up
-    for (let k = 0; k < repeat; ++k) {
-      const t0 = performance.now();
-      for (let i = 0; i < n; i += chunk) {
-        const m = Math.min(chunk, n - i);
-        lt.solveP3PBatch(bearings.subarray(9 * i, 9 * (i + m)), points.subarray(9 * i, 9 * (i + m)), result, options);
-      }
-      passes.push(((performance.now() - t0) * 1e6) / n);
-      progress?.(`${dataset}: ${LABELS[name]}`, k + 1, repeat);
-    }
-    for (let i = 0; i < n; i += chunk) {  // untimed: collect the poses for scoring
-      const m = Math.min(chunk, n - i);
-      lt.solveP3PBatch(bearings.subarray(9 * i, 9 * (i + m)), points.subarray(9 * i, 9 * (i + m)), result, options);
-      poses.set(result.poses.subarray(0, PROBLEM_POSES * m), PROBLEM_POSES * i);
-      counts.set(result.counts.subarray(0, m), i);
-    }
     const how = scalar ? 'one problem at a time' : simd ? 'two problems per SIMD vector' : 'scalar loop (no SIMD)';
-    rows.push(scoredRow(ev, name, dataset, samples, poses, counts, passes, `solveP3PBatch, ${chunk} per call, ${how}`));
+    jobs.push({
+      label: `${dataset}: ${LABELS[name]}`,
+      pass() {
+        const t0 = performance.now();
+        for (let i = 0; i < n; i += chunk) {
+          const m = Math.min(chunk, n - i);
+          lt.solveP3PBatch(bearings.subarray(9 * i, 9 * (i + m)), points.subarray(9 * i, 9 * (i + m)), result, options);
+        }
+        return ((performance.now() - t0) * 1e6) / n;
+      },
+      finish(passes) {
+        const poses = new Float64Array(PROBLEM_POSES * n);
+        const counts = new Uint8Array(n);
+        for (let i = 0; i < n; i += chunk) {  // untimed: collect the poses for scoring
+          const m = Math.min(chunk, n - i);
+          lt.solveP3PBatch(bearings.subarray(9 * i, 9 * (i + m)), points.subarray(9 * i, 9 * (i + m)), result, options);
+          poses.set(result.poses.subarray(0, PROBLEM_POSES * m), PROBLEM_POSES * i);
+          counts.set(result.counts.subarray(0, m), i);
+        }
+        return [scoredRow(ev, name, dataset, samples, poses, counts, passes, `solveP3PBatch, ${chunk} per call, ${how}`)];
+      },
+    });
   }
-  return rows;
+  return jobs;
+}
+
+// A row that could not run: no passes, its reason as the note.
+function emptyJob(solver: SolverName, dataset: string, n: number, note: string): RowJob {
+  return { label: `${dataset}: ${LABELS[solver]}`, pass: () => NaN, finish: () => [emptyRow(solver, dataset, n, note)] };
 }
 
 export function nativeTool(): string | null {
@@ -266,47 +290,76 @@ function readSolveFile(file: string, n: number): { poses: Float64Array; counts: 
   return { poses, counts };
 }
 
-function nativeRow(ev: Evaluation, solver: 'lt-native' | 'lt-native-batch', dataset: string, samples: Float64Array,
-  file: string, work: string, repeat: number): BenchRow {
+function nativeJob(ev: Evaluation, solver: 'lt-native' | 'lt-native-batch', dataset: string, samples: Float64Array,
+  file: string, work: string): RowJob {
   const tool = nativeTool();
   const n = samples.length / SAMPLE_DOUBLES;
-  if (!tool) return emptyRow(solver, dataset, n, 'not built (npm run build:native)');
+  if (!tool) return emptyJob(solver, dataset, n, 'not built (npm run build:native)');
   const pathArgs = ['--path', solver === 'lt-native' ? 'single' : 'batch'];
-  const out = path.join(work, 'native.poses');
-  const s = spawnSync(tool, ['solve', '--input', file, '--output', out, ...pathArgs], { encoding: 'utf8' });
-  if (s.status !== 0) return emptyRow(solver, dataset, n, `solve failed: ${s.stderr.trim()}`);
-  const { poses, counts } = readSolveFile(out, n);
-  const b = spawnSync(tool, ['bench', '--input', file, '--repeat', String(repeat), '--json', ...pathArgs], { encoding: 'utf8' });
-  if (b.status !== 0) return emptyRow(solver, dataset, n, `bench failed: ${b.stderr.trim()}`);
-  const t = JSON.parse(b.stdout);
-  const how = solver === 'lt-native' ? 'p3p() per problem' : `p3p_batch (${t.isa ?? '?'})`;
-  const row = scoredRow(ev, solver, dataset, samples, poses, counts, [], `lambdatwist-native bench on the same file, ${how}`);
-  Object.assign(row, { mean_ns: t.mean_ns, median_ns: t.median_ns, min_ns: t.min_ns, max_ns: t.max_ns });
-  return row;
+  let isa = '?';
+  let failure = '';
+  return {
+    label: `${dataset}: ${LABELS[solver]}`,
+    pass() {  // one timed pass of the native tool on the same file
+      const b = spawnSync(tool, ['bench', '--input', file, '--repeat', '1', '--json', ...pathArgs], { encoding: 'utf8' });
+      if (b.status !== 0) {
+        failure = `bench failed: ${b.stderr.trim()}`;
+        return NaN;
+      }
+      const t = JSON.parse(b.stdout);
+      isa = t.isa ?? isa;
+      return t.median_ns;
+    },
+    finish(passes) {
+      if (failure) return [emptyRow(solver, dataset, n, failure)];
+      const out = path.join(work, 'native.poses');
+      const s = spawnSync(tool, ['solve', '--input', file, '--output', out, ...pathArgs], { encoding: 'utf8' });
+      if (s.status !== 0) return [emptyRow(solver, dataset, n, `solve failed: ${s.stderr.trim()}`)];
+      const { poses, counts } = readSolveFile(out, n);
+      const how = solver === 'lt-native' ? 'p3p() per problem' : `p3p_batch (${isa})`;
+      return [scoredRow(ev, solver, dataset, samples, poses, counts, passes,
+        `lambdatwist-native bench on the same file, one pass per round, ${how}`)];
+    },
+  };
 }
 
 // PoseLib's Ding et al. natively: its poses through the core's scorer, its time from passes
-// interleaved with lambdatwist's p3p() on the same file (the ratio in the note).
-function poselibNativeRow(ev: Evaluation, dataset: string, samples: Float64Array, file: string, work: string,
-  repeat: number): BenchRow {
+// interleaved with lambdatwist's p3p() on the same file (one of each per round; the ratio of the
+// medians in the note).
+function poselibNativeJob(ev: Evaluation, dataset: string, samples: Float64Array, file: string, work: string): RowJob {
   const tool = peersTool();
   const n = samples.length / SAMPLE_DOUBLES;
   if (!tool) {
-    return emptyRow('poselib-native', dataset, n,
+    return emptyJob('poselib-native', dataset, n,
       'not built: needs a PoseLib source tree at POSELIB_DIR (default ../shared/peers/poselib), then npm run build:native');
   }
-  const out = path.join(work, 'poselib.poses');
-  const s = spawnSync(tool, ['solve', '--input', file, '--output', out], { encoding: 'utf8' });
-  if (s.status !== 0) return emptyRow('poselib-native', dataset, n, `solve failed: ${s.stderr.trim()}`);
-  const { poses, counts } = readSolveFile(out, n);
-  const b = spawnSync(tool, ['bench', '--input', file, '--passes', String(Math.max(repeat, 3)), '--json'], { encoding: 'utf8' });
-  if (b.status !== 0) return emptyRow('poselib-native', dataset, n, `bench failed: ${b.stderr.trim()}`);
-  const t = JSON.parse(b.stdout);
-  const note = `lambdatwist-peers, ${t.passes} passes interleaved with lambdatwist p3p(): `
-    + `median ${t.poselib_median_ns.toFixed(1)} vs ${t.lambdatwist_median_ns.toFixed(1)} ns, ratio lambdatwist/PoseLib ${t.ratio.toFixed(3)}`;
-  const row = scoredRow(ev, 'poselib-native', dataset, samples, poses, counts, [], note);
-  Object.assign(row, { mean_ns: t.poselib_mean_ns, median_ns: t.poselib_median_ns, min_ns: t.poselib_min_ns, max_ns: t.poselib_max_ns });
-  return row;
+  const ours: number[] = [];
+  let failure = '';
+  return {
+    label: `${dataset}: ${LABELS['poselib-native']}`,
+    pass() {
+      const b = spawnSync(tool, ['bench', '--input', file, '--passes', '1', '--json'], { encoding: 'utf8' });
+      if (b.status !== 0) {
+        failure = `bench failed: ${b.stderr.trim()}`;
+        return NaN;
+      }
+      const t = JSON.parse(b.stdout);
+      ours.push(t.lambdatwist_median_ns);
+      return t.poselib_median_ns;
+    },
+    finish(passes) {
+      if (failure) return [emptyRow('poselib-native', dataset, n, failure)];
+      const out = path.join(work, 'poselib.poses');
+      const s = spawnSync(tool, ['solve', '--input', file, '--output', out], { encoding: 'utf8' });
+      if (s.status !== 0) return [emptyRow('poselib-native', dataset, n, `solve failed: ${s.stderr.trim()}`)];
+      const { poses, counts } = readSolveFile(out, n);
+      const theirs = passStats(passes).median_ns;
+      const mine = passStats(ours).median_ns;
+      const note = `lambdatwist-peers, ${passes.length} rounds of one PoseLib and one lambdatwist p3p() pass: `
+        + `median ${theirs.toFixed(1)} vs ${mine.toFixed(1)} ns, ratio lambdatwist/PoseLib ${(mine / theirs).toFixed(3)}`;
+      return [scoredRow(ev, 'poselib-native', dataset, samples, poses, counts, passes, note)];
+    },
+  };
 }
 
 export interface OpenCv {
@@ -340,8 +393,8 @@ export async function loadOpenCv(): Promise<OpenCv | string> {
   }
 }
 
-function opencvJsRow(ev: Evaluation, cv: OpenCv, solver: 'opencvjs-ap3p' | 'opencvjs-p3p', dataset: DatasetName | 'input',
-  samples: Float64Array, seed: number, repeat: number, progress: BenchOptions['progress']): BenchRow {
+function opencvJsJob(ev: Evaluation, cv: OpenCv, solver: 'opencvjs-ap3p' | 'opencvjs-p3p', dataset: DatasetName | 'input',
+  label: string, samples: Float64Array, seed: number): RowJob {
   const n = samples.length / SAMPLE_DOUBLES;
   // The fourth point, from the same pose and protocol (generic's for an input file).
   const fourth = ev.fourthPoints(dataset === 'input' ? 'generic' : dataset, seed, samples);
@@ -384,26 +437,28 @@ function opencvJsRow(ev: Evaluation, cv: OpenCv, solver: 'opencvjs-ap3p' | 'open
     }
     obj.delete(); img.delete(); rvec.delete(); tvec.delete(); R.delete();
   };
-  const passes: number[] = [];
   for (let i = 0; i < Math.min(n, WARMUP / 10); ++i) solveOne(i, false);  // warm-up
-  for (let k = 0; k < repeat; ++k) {
-    const t0 = performance.now();
-    for (let i = 0; i < n; ++i) solveOne(i, false);
-    passes.push(((performance.now() - t0) * 1e6) / n);
-    progress?.(`${dataset}: ${LABELS[solver]}`, k + 1, repeat + 1);
-  }
-  for (let i = 0; i < n; ++i) solveOne(i, true);  // untimed: collect the poses for scoring
-  const times = new Float64Array(Math.min(n, PER_SAMPLE_TIMES));
-  for (let i = 0; i < times.length; ++i) {
-    const t0 = process.hrtime.bigint();
-    solveOne(i, false);
-    times[i] = Number(process.hrtime.bigint() - t0);
-  }
-  progress?.(`${dataset}: ${LABELS[solver]}`, repeat + 1, repeat + 1);
-  K.delete();
-  dist.delete();
-  const note = `one pose from 4 points; R by Rodrigues (costs a few failures near 180 deg); times include Mat handling${failedCalls ? `; ${failedCalls} calls returned no pose` : ''}`;
-  return scoredRow(ev, solver, dataset, samples, poses, counts, passes, note, times);
+  return {
+    label: `${label}: ${LABELS[solver]}`,
+    pass() {
+      const t0 = performance.now();
+      for (let i = 0; i < n; ++i) solveOne(i, false);
+      return ((performance.now() - t0) * 1e6) / n;
+    },
+    finish(passes) {
+      for (let i = 0; i < n; ++i) solveOne(i, true);  // untimed: collect the poses for scoring
+      const times = new Float64Array(Math.min(n, PER_SAMPLE_TIMES));
+      for (let i = 0; i < times.length; ++i) {
+        const t0 = process.hrtime.bigint();
+        solveOne(i, false);
+        times[i] = Number(process.hrtime.bigint() - t0);
+      }
+      K.delete();
+      dist.delete();
+      const note = `one pose from 4 points; R by Rodrigues (costs a few failures near 180 deg); times include Mat handling${failedCalls ? `; ${failedCalls} calls returned no pose` : ''}`;
+      return [scoredRow(ev, solver, label, samples, poses, counts, passes, note, times)];
+    },
+  };
 }
 
 export const PEER_REQUIREMENTS = ['opencv-python-headless==5.1.0.95', 'poselib==2.0.5', 'numpy'];
@@ -430,29 +485,54 @@ export function peerPython(progress: BenchOptions['progress']): { python: string
   return { python };
 }
 
-function pythonRows(ev: Evaluation, peers: SolverName[], dataset: string, samples: Float64Array, file: string, work: string,
-  repeat: number, versions: Record<string, string>, progress: BenchOptions['progress']): BenchRow[] {
+// The Python peers in one process (bench/peers.py --serve), one timed pass of each per round
+// on request, so that their passes interleave with the other rows'.
+async function pythonJob(ev: Evaluation, peers: SolverName[], dataset: string, samples: Float64Array, file: string, work: string,
+  versions: Record<string, string>, progress: BenchOptions['progress']): Promise<RowJob> {
   const n = samples.length / SAMPLE_DOUBLES;
+  const failAll = (why: string): RowJob => ({ label: `${dataset}: Python peers`, pass: () => NaN,
+    finish: () => peers.map((p) => emptyRow(p, dataset, n, why)) });
   const env = peerPython(progress);
-  if ('error' in env) return peers.map((p) => emptyRow(p, dataset, n, env.error));
-  progress?.(`${dataset}: Python peers`, 0, 1);
+  if ('error' in env) return failAll(env.error);
   const script = path.join(packageRoot, 'bench', 'peers.py');
-  const r = spawnSync(env.python, [script, '--input', file, '--out-prefix', path.join(work, 'peer'), '--solvers', peers.join(','),
-    '--repeat', String(repeat), '--limit', String(n)], { encoding: 'utf8', maxBuffer: 1 << 26 });
-  progress?.(`${dataset}: Python peers`, 1, 1);
-  if (r.status !== 0) return peers.map((p) => emptyRow(p, dataset, n, `peers.py failed: ${r.stderr.trim().split('\n').slice(-1)[0]}`));
-  const out = JSON.parse(r.stdout) as { versions: Record<string, string>; peers: { name: SolverName; error?: string; pass_ns?: number[]; prefix?: string }[] };
-  Object.assign(versions, out.versions);
-  return out.peers.map((p) => {
-    if (p.error || !p.prefix) return emptyRow(p.name, dataset, n, p.error ?? 'no output');
-    const poses = readF64(`${p.prefix}.poses`);
-    const counts = new Uint8Array(readFileSync(`${p.prefix}.counts`));
-    const times = readF64(`${p.prefix}.times`);
-    const note = p.name.startsWith('opencv')
-      ? 'times include the Python binding; R by Rodrigues (costs a few failures near 180 deg)'
-      : 'times include the Python binding';
-    return scoredRow(ev, p.name, dataset, samples, poses, counts, p.pass_ns ?? [], note, times);
-  });
+  const child = spawn(env.python, [script, '--input', file, '--out-prefix', path.join(work, 'peer'), '--solvers', peers.join(','),
+    '--limit', String(n), '--serve'], { stdio: ['pipe', 'pipe', 'pipe'] });
+  let stderr = '';
+  child.stderr.on('data', (d) => { stderr += d; });
+  const lines = createInterface({ input: child.stdout })[Symbol.asyncIterator]();
+  const next = async (): Promise<Record<string, unknown> | null> => {
+    const r = await lines.next();
+    return r.done ? null : JSON.parse(r.value);
+  };
+  const ready = await next();
+  if (!ready) return failAll(`peers.py failed: ${stderr.trim().split('\n').slice(-1)[0]}`);
+  const perPass = new Map<string, number[]>(peers.map((p) => [p, []]));
+  return {
+    label: `${dataset}: Python peers`,
+    async pass() {
+      child.stdin.write('pass\n');
+      const r = await next();
+      const ns = (r?.pass_ns ?? {}) as Record<string, number>;
+      for (const [k, v] of Object.entries(ns)) perPass.get(k)?.push(v);
+      return NaN;  // the row's passes are kept per peer
+    },
+    async finish() {
+      child.stdin.end('finish\n');
+      const out = await next() as { versions: Record<string, string>; peers: { name: SolverName; error?: string; prefix?: string }[] } | null;
+      if (!out) return peers.map((p) => emptyRow(p, dataset, n, `peers.py failed: ${stderr.trim().split('\n').slice(-1)[0]}`));
+      Object.assign(versions, out.versions);
+      return out.peers.map((p) => {
+        if (p.error || !p.prefix) return emptyRow(p.name, dataset, n, p.error ?? 'no output');
+        const poses = readF64(`${p.prefix}.poses`);
+        const counts = new Uint8Array(readFileSync(`${p.prefix}.counts`));
+        const times = readF64(`${p.prefix}.times`);
+        const note = p.name.startsWith('opencv')
+          ? 'times include the Python binding; R by Rodrigues (costs a few failures near 180 deg)'
+          : 'times include the Python binding';
+        return scoredRow(ev, p.name, dataset, samples, poses, counts, perPass.get(p.name) ?? [], note, times);
+      });
+    },
+  };
 }
 
 /** Node, platform and CPU model of this machine (for the bench's outputs). */
@@ -487,19 +567,32 @@ export async function runBench(options: BenchOptions, getSamples: (dataset: Data
 
       const progress = options.progress;
       const ds = options.input ? `input ${path.basename(options.input)}` : name;
-      result.rows.push(...lambdatwistRows(ev, lt, true, want, ds, samples, options.repeat, progress));
-      result.rows.push(...lambdatwistRows(ev, base, false, want, ds, samples, options.repeat, progress));
-      for (const s of ['lt-native', 'lt-native-batch'] as const) {
-        if (want(s)) result.rows.push(nativeRow(ev, s, ds, samples, file, work, options.repeat));
-      }
-      if (want('poselib-native')) result.rows.push(poselibNativeRow(ev, ds, samples, file, work, options.repeat));
+      const jobs: RowJob[] = [
+        ...lambdatwistJobs(ev, lt, true, want, ds, samples),
+        ...lambdatwistJobs(ev, base, false, want, ds, samples),
+      ];
+      for (const s of ['lt-native', 'lt-native-batch'] as const) if (want(s)) jobs.push(nativeJob(ev, s, ds, samples, file, work));
+      if (want('poselib-native')) jobs.push(poselibNativeJob(ev, ds, samples, file, work));
       for (const s of ['opencvjs-ap3p', 'opencvjs-p3p'] as const) {
         if (!want(s)) continue;
-        if (typeof cv === 'string') result.rows.push(emptyRow(s, ds, peerN, cv));
-        else result.rows.push(opencvJsRow(ev, cv, s, options.input ? 'input' : name, peerSamples, options.seed, options.repeat, progress));
+        jobs.push(typeof cv === 'string' ? emptyJob(s, ds, peerN, cv)
+          : opencvJsJob(ev, cv, s, options.input ? 'input' : name, ds, peerSamples, options.seed));
       }
       const py = (['opencv-ap3p', 'opencv-p3p', 'poselib-p3p'] as const).filter(want);
-      if (py.length) result.rows.push(...pythonRows(ev, [...py], ds, peerSamples, peerFile, work, options.repeat, versions, progress));
+      if (py.length) jobs.push(await pythonJob(ev, [...py], ds, peerSamples, peerFile, work, versions, progress));
+      // Pass k of every row, then pass k + 1: a change in the machine's load hits every row alike.
+      const passes = jobs.map(() => [] as number[]);
+      for (let k = 0; k < options.repeat; ++k) {
+        for (let j = 0; j < jobs.length; ++j) {
+          progress?.(`${jobs[j].label} (pass ${k + 1} of ${options.repeat})`, k * jobs.length + j, options.repeat * jobs.length);
+          passes[j].push(await jobs[j].pass());
+        }
+      }
+      for (let j = 0; j < jobs.length; ++j) {
+        const rows = await jobs[j].finish(passes[j]);
+        result.rows.push(...rows);
+        for (const row of rows) options.onRow?.(row);
+      }
       // The peers' failure counts are over their (first) samples: give ours over the same ones.
       for (const row of result.rows) {
         if (row.dataset !== ds || !row.errors) continue;

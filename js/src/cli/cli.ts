@@ -8,7 +8,7 @@ import { init, type LambdaTwist } from '../solver.js';
 import { initEval, type Evaluation } from '../eval/evaluation.js';
 import { SOLVERS, runBench, type SolverName } from './bench.js';
 import { ReportError, formatHtml, formatJson, formatText } from './bench-report.js';
-import { PNP_SOLVERS, runPnpBench, type PnpBenchResult, type PnpSolverName } from './bench-pnp.js';
+import { PNP_SOLVERS, SLOW_PNP_SOLVERS, runPnpBench, type PnpBenchResult, type PnpSolverName } from './bench-pnp.js';
 import { formatPnpJson, formatPnpText } from './bench-pnp-report.js';
 import { mkdirSync, readFileSync, writeFileSync } from 'node:fs';
 import path from 'node:path';
@@ -18,15 +18,19 @@ const USAGE = `usage: lambdatwist <command> [options]
 commands:
   generate   --dataset NAME --samples N --seed S --output FILE
   accuracy   (--input FILE | --dataset NAME --samples N --seed S) [--json]
-  bench      [--dataset NAME --samples N | --input FILE] [--seed S] [--repeat K]
+  bench      [--dataset NAME --samples N | --input FILE] [--seed S] [--repeat K] [--full]
              [--solvers LIST] [--peer-samples N] [--json] [--out DIR] [--quiet]
              Tables 1-2 and Fig. 2 of the paper for lambdatwist and its peers; with no
-             dataset: generic (10^6) and each stress dataset (10^5); the slow peers on the
-             first --peer-samples (default 10^5 of generic, 10^4 of the others). Solvers: ${SOLVERS.join(', ')}
-             Then the PnP bench as the second table (--pnp-trials N, default 500; 0 skips it).
-  bench-pnp  [--trials N] [--seed S] [--solvers LIST] [--json] [--out DIR] [--quiet]
+             dataset: generic (2*10^5; --full 10^6) and each stress dataset (2*10^4; --full
+             10^5); the slow peers on the first --peer-samples (default 2*10^4 of generic and
+             10^4 of the others; --full 10^5 and 10^4). Solvers: ${SOLVERS.join(', ')}
+             Then the PnP bench as the second table (--pnp-trials N, default 100, the slow
+             rows 10; --full 500 for every row; 0 skips it). Timed passes are interleaved
+             across rows; a line per finished row goes to stderr when it is not a terminal.
+  bench-pnp  [--trials N] [--slow-trials N] [--full] [--seed S] [--solvers LIST] [--json] [--out DIR] [--quiet]
              robust pose from noisy matches with outliers (issue 7): 5 cases, N trials each
-             (default 500, seed 1). Solvers: ${PNP_SOLVERS.join(', ')}
+             (default 100, the slow rows ${SLOW_PNP_SOLVERS.join(', ')} 10; --full 500 for
+             every row; seed 1). Solvers: ${PNP_SOLVERS.join(', ')}
 
 datasets: ${DATASETS.join(', ')} (default generic)
 options: --simd | --no-simd (default: SIMD where the engine has it)
@@ -39,14 +43,17 @@ interface Args {
   values: Map<string, string>;
   json: boolean;
   quiet: boolean;
+  /** --full: the sample and trial counts of the figures in docs/benchmarks.md. */
+  full: boolean;
   simd: boolean | 'auto';
 }
 
-const VALUED = ['dataset', 'samples', 'seed', 'output', 'input', 'repeat', 'solvers', 'out', 'peer-samples', 'trials', 'pnp-trials'];
+const VALUED = ['dataset', 'samples', 'seed', 'output', 'input', 'repeat', 'solvers', 'out', 'peer-samples', 'trials', 'pnp-trials',
+  'slow-trials'];
 
 function parseArgs(argv: string[]): Args {
   if (argv.length === 0) throw new UsageError('');
-  const args: Args = { command: argv[0], values: new Map(), json: false, quiet: false, simd: 'auto' };
+  const args: Args = { command: argv[0], values: new Map(), json: false, quiet: false, full: false, simd: 'auto' };
   if (['--help', '-h', 'help'].includes(args.command)) {
     process.stdout.write(USAGE);
     process.exit(0);
@@ -55,6 +62,7 @@ function parseArgs(argv: string[]): Args {
     const a = argv[i];
     if (a === '--json') args.json = true;
     else if (a === '--quiet') args.quiet = true;
+    else if (a === '--full') args.full = true;
     else if (a === '--simd') args.simd = true;
     else if (a === '--no-simd') args.simd = false;
     else if (a === '--help' || a === '-h') {
@@ -227,24 +235,31 @@ async function bench(args: Args): Promise<void> {
     suite = [{ name: 'generic', samples: fromFile.length / 30 }];
   } else if (args.values.has('dataset')) {
     const d = dataset(args);
-    suite = [{ name: d, samples: number(args, 'samples', d === 'generic' ? 1_000_000 : 100_000) }];
+    suite = [{ name: d, samples: number(args, 'samples', defaultSamples(d, args.full)) }];
   } else {
     const n = args.values.has('samples') ? number(args, 'samples', 0) : undefined;
-    suite = DATASETS.map((d) => ({ name: d, samples: n ?? (d === 'generic' ? 1_000_000 : 100_000) }));
+    suite = DATASETS.map((d) => ({ name: d, samples: n ?? defaultSamples(d, args.full) }));
   }
-  const pnpTrials = number(args, 'pnp-trials', 500);
+  const pnpTrials = number(args, 'pnp-trials', args.full ? 500 : 100);
+  const started = performance.now();
   const bar = await progressBar(args.quiet);
+  const lines = rowLines(args.quiet || !!bar, started);
   const ev = await initEval();
   let result;
   let pnp: PnpBenchResult | undefined;
   try {
     result = await runBench(
       { datasets: suite, input, seed, repeat, solvers,
-        peerSamples: args.values.has('peer-samples') ? number(args, 'peer-samples', 0) : (d) => (d === 'generic' ? 100_000 : 10_000),
-        progress: bar ? (label, done, total) => bar.update(label, done, total) : undefined },
+        peerSamples: args.values.has('peer-samples') ? number(args, 'peer-samples', 0)
+          : (d) => (d === 'generic' ? (args.full ? 100_000 : 20_000) : 10_000),
+        progress: bar ? (label, done, total) => bar.update(label, done, total) : undefined,
+        onRow: lines ? (row) => lines(`${row.dataset}: ${row.name}`, row.median_ns === null ? row.note : `${row.median_ns.toFixed(1)} ns, ${row.failures} failures`) : undefined },
       (d, n) => fromFile ?? ev.generate(d, n, seed),
     );
-    if (pnpTrials > 0) pnp = await runPnpBench({ trials: pnpTrials, seed, solvers: [...PNP_SOLVERS], progress: bar?.update });
+    if (pnpTrials > 0) {
+      pnp = await runPnpBench({ trials: pnpTrials, slowTrials: slowTrials(args, pnpTrials), seed, solvers: [...PNP_SOLVERS], progress: bar?.update,
+        onRow: lines ? (c, row) => lines(`PnP ${c}: ${row.name}`, row.success === undefined ? row.note : `success ${row.success.toFixed(3)}, ${row.median_ms!.toFixed(3)} ms`) : undefined });
+    }
   } finally {
     bar?.stop();
     ev.dispose();
@@ -257,6 +272,23 @@ async function bench(args: Args): Promise<void> {
     process.stdout.write(formatText(result) + (pnp ? formatPnpText(pnp) : ''));
   }
   writeOutputs(args, formatHtml(result, pnp), { 'bench.json': p3pJson, ...(pnp ? { 'bench-pnp.json': formatPnpJson(pnp) } : {}) });
+  if (!args.quiet) process.stderr.write(`lambdatwist bench: finished in ${((performance.now() - started) / 1000).toFixed(1)} s\n`);
+}
+
+// The default sample counts (--full: those of docs/benchmarks.md).
+function defaultSamples(d: DatasetName, full: boolean): number {
+  if (d === 'generic') return full ? 1_000_000 : 200_000;
+  return full ? 100_000 : 20_000;
+}
+
+function slowTrials(args: Args, trials: number): number {
+  return number(args, 'slow-trials', args.full ? trials : Math.min(trials, 10));
+}
+
+// A line per finished row on stderr (when there is no progress bar: stderr not a terminal).
+function rowLines(off: boolean, started: number): ((what: string, result: string) => void) | undefined {
+  if (off) return undefined;
+  return (what, result) => process.stderr.write(`[${((performance.now() - started) / 1000).toFixed(1)} s] ${what}: ${result}\n`);
 }
 
 // --out DIR: report.html and the JSON files.
@@ -271,17 +303,21 @@ function writeOutputs(args: Args, html: string, json: Record<string, string>): v
 
 async function benchPnp(args: Args): Promise<void> {
   const solvers = solverList<PnpSolverName>(args, PNP_SOLVERS);
-  const trials = number(args, 'trials', 500);
+  const trials = number(args, 'trials', args.full ? 500 : 100);
   if (trials < 1) throw new UsageError('--trials needs at least 1');
+  const started = performance.now();
   const bar = await progressBar(args.quiet);
+  const lines = rowLines(args.quiet || !!bar, started);
   let pnp: PnpBenchResult;
   try {
-    pnp = await runPnpBench({ trials, seed: number(args, 'seed', 1), solvers, progress: bar?.update });
+    pnp = await runPnpBench({ trials, slowTrials: slowTrials(args, trials), seed: number(args, 'seed', 1), solvers, progress: bar?.update,
+      onRow: lines ? (c, row) => lines(`${c}: ${row.name}`, row.success === undefined ? row.note : `success ${row.success.toFixed(3)}, ${row.median_ms!.toFixed(3)} ms`) : undefined });
   } finally {
     bar?.stop();
   }
   process.stdout.write(args.json ? formatPnpJson(pnp) : formatPnpText(pnp));
   writeOutputs(args, formatHtml(null, pnp), { 'bench-pnp.json': formatPnpJson(pnp) });
+  if (!args.quiet) process.stderr.write(`lambdatwist bench-pnp: finished in ${((performance.now() - started) / 1000).toFixed(1)} s\n`);
 }
 
 async function main(argv: string[]): Promise<number> {
