@@ -1,12 +1,14 @@
-// npm run bench: build everything, then `lambdatwist bench` with its defaults (10^6 generic and
-// 10^5 of each stress dataset; the slow peers on the first 10^5 / 10^4; then the PnP bench,
-// 500 trials per case), writing build/bench/report.html too.
+// npm run bench: build everything, then `lambdatwist bench` with its defaults (2*10^5 generic and
+// 2*10^4 of each stress dataset; the slow peers on the first 2*10^4 / 10^4; then the PnP bench,
+// 100 trials per case, the slow rows 10; `npm run bench -- --full` for the counts of
+// docs/benchmarks.md), writing build/bench/report.html too, and the time of it all.
 import { spawnSync } from 'node:child_process';
 import path from 'node:path';
 import { buildNative, root } from './build-native.mjs';
 import { build } from './build.mjs';
 import { ensureDeps } from './deps.mjs';
 
+const started = performance.now();
 try {
   ensureDeps({ browser: false });
   buildNative();
@@ -17,5 +19,8 @@ try {
 }
 const args = process.argv.slice(2);
 const out = args.includes('--out') ? [] : ['--out', path.join(root, 'build', 'bench')];
+const built = performance.now();
 const r = spawnSync(process.execPath, [path.join(root, 'dist', 'cli', 'cli.js'), 'bench', ...out, ...args], { stdio: 'inherit' });
+const s = (ms) => (ms / 1000).toFixed(1);
+console.error(`npm run bench: ${s(performance.now() - started)} s in all (dependencies and build ${s(built - started)} s)`);
 process.exit(r.status ?? 1);
