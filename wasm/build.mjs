@@ -22,7 +22,8 @@ export const MODULES = {
   production: {
     files: [['simd', 'lambdatwist-simd.wasm', true], ['baseline', 'lambdatwist-baseline.wasm', false]],
     exports: [...SHARED, 'lt_p3p', 'lt_p3p_batch', 'lt_p3p_batch_scalar',
-      'lt_estimate_absolute_pose', 'lt_estimate_absolute_pose_bearings', 'lt_refine_pose', 'lt_solve_p4p'],
+      'lt_estimate_absolute_pose', 'lt_estimate_absolute_pose_bearings', 'lt_refine_pose', 'lt_solve_p4p',
+      'lt_solve_square_marker', 'lt_solve_planar_p4p'],
     sources: ['cpp/src/p3p/p3p.cpp', 'cpp/src/p3p/p3p_batch.cpp', 'cpp/src/p3p/quaternion.cpp', 'cpp/src/robust/camera.cpp',
       'cpp/src/robust/pnp_problem.cpp', 'cpp/src/robust/robust_lm.cpp', 'cpp/src/robust/ransac.cpp', 'cpp/src/robust/p4p.cpp',
       'wasm/wasm_memory.cpp', 'wasm/lambdatwist_wasm.cpp'],

@@ -8,6 +8,7 @@
 #include <cstdint>
 #include <cstring>
 
+#include "lambdatwist/marker.hpp"
 #include "lambdatwist/p3p.hpp"
 #include "lambdatwist/robust_pose.hpp"
 #include "wasm_abi.hpp"
@@ -59,11 +60,15 @@ LT_EXPORT std::int32_t lt_p3p_batch_scalar(const double* bearings, const double*
 //            loss (0 truncated, 1 huber, 2 cauchy) refine (0/1)
 //   stats:   4 float64 = num_inliers iterations refinements score
 // Each returns the PnPStatus; pose (19) and inliers (n bytes) are written on `ok` only.
+// LT_ONCE: argument decoding and result copying, run once a call: one small copy shared by the
+// wrappers (not inlined into each at the link's -O3), for the production module's size bound.
+#define LT_ONCE __attribute__((noinline, minsize))
+
 namespace {
 
 Camera decode_camera(const double* c) { return Camera{c[0], c[1], c[2], c[3], c[4], c[5], c[6], c[7], c[8]}; }
 
-void decode_options(const double* o, RansacOptions* out) {
+LT_ONCE void decode_options(const double* o, RansacOptions* out) {
     // Out-of-range counts or losses become invalid values the core rejects.
     const auto to_int = [](double v) { return v >= -1 && v <= 2147483647.0 ? static_cast<int>(v) : -1; };
     out->threshold = o[0];
@@ -81,7 +86,7 @@ RansacResult& shared_result() {
     return result;
 }
 
-std::int32_t write_result(PnPStatus status, const RansacResult& r, std::int32_t n, double* pose_out,
+LT_ONCE std::int32_t write_result(PnPStatus status, const RansacResult& r, std::int32_t n, double* pose_out,
                           std::uint8_t* inliers_out, double* stats) {
     stats[0] = r.num_inliers;
     stats[1] = r.iterations;
@@ -129,10 +134,49 @@ LT_EXPORT std::int32_t lt_refine_pose(const double* points2d, const double* poin
     return write_result(s, r, n, pose_out, inliers_out, stats);
 }
 
-LT_EXPORT std::int32_t lt_solve_p4p(const double* points2d, const double* points3d, const double* camera,
+LT_EXPORT __attribute__((minsize)) std::int32_t lt_solve_p4p(const double* points2d, const double* points3d, const double* camera,
                                     double* pose_out) {
     CameraPose pose;
     const PnPStatus s = solve_p4p(points2d, points3d, decode_camera(camera), &pose);
     if (s == PnPStatus::ok) encode_pose(pose, pose_out);
     return static_cast<std::int32_t>(s);
+}
+
+// Both poses of a planar four-point target (lambdatwist/marker.hpp). Layout of poses_out:
+// 2 x 20 float64, pose k at 20 k: the 19-double pose, then its rms reprojection error (pixels).
+// Returns count | status << 4: count 0..2 poses written (best, lowest rms, first), status the
+// PnPStatus (ok when count > 0; else why not, and poses_out is untouched).
+namespace {
+
+constexpr int kMarkerDoubles = kPoseDoubles + 1;
+
+// Both exports in one function (one MarkerPose pair, one copy-out), optimised for size
+// (LT_ONCE: also what LTO inlines into it, as p4p.cpp is). points3d null: the square marker of
+// side `size`.
+LT_ONCE std::int32_t planar_into(const double* points2d, const double* points3d, double size, const double* camera9,
+                                 double* poses_out) {
+    MarkerPose found[2];
+    PnPStatus status = PnPStatus::ok;
+    const Camera camera = decode_camera(camera9);
+    const int count = points3d ? solve_planar_p4p(points2d, points3d, camera, found, &status)
+                               : solve_square_marker(points2d, size, camera, found, &status);
+    for (int k = 0; k < count; ++k) {
+        encode_pose(found[k].pose, poses_out + k * kMarkerDoubles);
+        poses_out[k * kMarkerDoubles + kPoseDoubles] = found[k].rms_error;
+    }
+    return count | (static_cast<std::int32_t>(status) << 4);
+}
+
+}  // namespace
+
+// corners8: u0 v0 .. u3 v3 in OpenCV's SOLVEPNP_IPPE_SQUARE order; size: the side (world units).
+LT_EXPORT std::int32_t lt_solve_square_marker(const double* corners8, double size, const double* camera9,
+                                              double* poses_out) {
+    return planar_into(corners8, nullptr, size, camera9, poses_out);
+}
+
+// points2d8: 4 pixels; points3d12: 4 coplanar world points (never null: JS passes its buffer).
+LT_EXPORT std::int32_t lt_solve_planar_p4p(const double* points2d8, const double* points3d12, const double* camera9,
+                                           double* poses_out) {
+    return planar_into(points2d8, points3d12, 0, camera9, poses_out);
 }

@@ -5,7 +5,7 @@ export { init, createBatchResult, POSE_DOUBLES, POSE_R, POSE_T, POSE_Q, POSE_CEN
 export type {
   LambdaTwist, InitOptions, Pose, P3PStatus, Intrinsics, Points3, Points2, Batch, BatchOptions, BatchResult,
 } from './solver.js';
-export type { Camera, RansacOptions, RansacResult, RobustLoss } from './robust-types.js';
+export type { Camera, MarkerCorners, MarkerPose, RansacOptions, RansacResult, RobustLoss } from './robust-types.js';
 export { LambdaTwistError } from './errors.js';
 export type { LambdaTwistErrorCode } from './errors.js';
 export { simdSupported } from './loader.js';

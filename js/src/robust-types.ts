@@ -1,4 +1,5 @@
-// Types of the robust estimator (estimateAbsolutePose, refinePose, solveP4P).
+// Types of the robust estimator (estimateAbsolutePose, refinePose, solveP4P) and of the planar
+// four-point poses (solveSquareMarker, solvePlanarP4P).
 import type { Pose } from './pose.js';
 
 /** Pinhole camera with optional Brown-Conrady distortion (OpenCV's k1, k2, p1, p2, k3). */
@@ -45,3 +46,23 @@ export interface RansacResult {
   /** MSAC score of the pose: sum over points of min(e^2, threshold^2), pixels^2. */
   score: number;
 }
+
+/**
+ * One pose of a planar four-point target (solveSquareMarker, solvePlanarP4P): a plain Pose
+ * object plus its fit.
+ */
+export interface MarkerPose extends Pose {
+  /**
+   * Root mean square reprojection error of the four points under this pose, pixels (of the
+   * undistorted image: fx (X/Z - x), fy (Y/Z - y); plain pixels without distortion).
+   */
+  rmsError: number;
+}
+
+/**
+ * The four corners of a square marker in pixels: 8 numbers u0 v0 u1 v1 u2 v2 u3 v3 (a
+ * Float64Array or any array-like), or four [u, v] pairs.
+ */
+export type MarkerCorners =
+  | ArrayLike<number>
+  | readonly [ArrayLike<number>, ArrayLike<number>, ArrayLike<number>, ArrayLike<number>];

@@ -1,9 +1,22 @@
-// estimateAbsolutePose, refinePose and solveP4P: argument checks, one copy into module memory,
-// one call into the core (lambdatwist/robust_pose.hpp), one copy out.
-import { LambdaTwistError, type LambdaTwistErrorCode } from './errors.js';
+// estimateAbsolutePose, refinePose, solveP4P, solveSquareMarker and solvePlanarP4P: argument
+// checks, one copy into module memory, one call into the core (lambdatwist/robust_pose.hpp,
+// lambdatwist/marker.hpp), one copy out.
+import { describe, LambdaTwistError, type LambdaTwistErrorCode } from './errors.js';
 import type { WasmExports } from './loader.js';
 import { POSE_DOUBLES, poseAt, type Pose } from './pose.js';
-import type { Camera, RansacOptions, RansacResult } from './robust-types.js';
+import type { Camera, MarkerCorners, MarkerPose, RansacOptions, RansacResult } from './robust-types.js';
+
+// The production module's planar four-point exports (wasm/lambdatwist_wasm.cpp): each writes
+// count (0..2) poses of MARKER_DOUBLES (the 19-double pose, then its rms error) and returns
+// count | status << 4 (status: the PnPStatus).
+interface MarkerExports {
+  lt_solve_square_marker(corners: number, size: number, camera: number, poses: number): number;
+  lt_solve_planar_p4p(points2d: number, points3d: number, camera: number, poses: number): number;
+}
+const MARKER_DOUBLES = POSE_DOUBLES + 1;
+// The planar calls' fixed block in module memory, in doubles: pixels (8), points (12), camera
+// (9), then two poses out.
+const MK_PX = 0, MK_PTS = 8, MK_CAM = 20, MK_OUT = 29, MK_DOUBLES = MK_OUT + 2 * MARKER_DOUBLES;
 
 /** What the robust calls need from their solver: the module, fresh views, allocation. */
 export interface ModuleAccess {
@@ -26,6 +39,16 @@ const STATUS_ERRORS: readonly [LambdaTwistErrorCode, string][] = [
   ['INVALID_ARGUMENT', 'an option is out of range (or refinePose: initial.R is not a rotation)'],
   ['NO_MODEL', 'no pose has 4 or more inliers'],
 ];
+// The same statuses with what they mean for the planar calls (marker.hpp).
+const MARKER_ERRORS: readonly [LambdaTwistErrorCode, string][] = [
+  ['NO_MODEL', 'no pose'],
+  ['TOO_FEW_POINTS', 'exactly 4 correspondences are needed'],
+  ['NON_FINITE', 'a pixel, a point or the marker size is NaN or infinite'],
+  ['DEGENERATE', 'three of the four points are on one line (or the 3D points are identical or collinear): no homography'],
+  ['INVALID_CAMERA', 'fx and fy must be finite and > 0, cx, cy and the distortion finite'],
+  ['INVALID_ARGUMENT', 'the marker size must be > 0 (solvePlanarP4P: the 3D points must be coplanar)'],
+  ['NO_MODEL', 'no refined pose has all four points in front of the camera (or a pixel cannot be undistorted)'],
+];
 const CAMERA_KEYS = ['fx', 'fy', 'cx', 'cy', 'k1', 'k2', 'p1', 'p2', 'k3'] as const;
 const DISTORTION_KEYS: ReadonlySet<string> = new Set(['k1', 'k2', 'p1', 'p2', 'k3']);
 
@@ -38,6 +61,7 @@ export class RobustCalls {
   private readonly m: ModuleAccess;
   private ptr = 0;
   private capacity = 0;
+  private markerPtr = 0;
 
   constructor(m: ModuleAccess) {
     this.m = m;
@@ -154,10 +178,59 @@ export class RobustCalls {
     return poseAt(this.m.f64(), L.pose);
   }
 
+  squareMarker(corners: MarkerCorners, size: number, camera: Camera): MarkerPose[] {
+    this.m.live();
+    if (typeof size !== 'number') throw new LambdaTwistError('INVALID_ARGUMENT', `size must be a number, got ${describe(size)}`);
+    checkCamera(camera);
+    const at = this.markerBlock();
+    const f = this.m.f64();
+    writeCorners(f, at + MK_PX, corners);
+    writeCamera(f, at + MK_CAM, camera);
+    const r = (this.m.wasm as unknown as MarkerExports).lt_solve_square_marker((at + MK_PX) * 8, size, (at + MK_CAM) * 8,
+      (at + MK_OUT) * 8);
+    return this.markerPoses(r, at);
+  }
+
+  planarP4P(points2D: Float64Array, points3D: Float64Array, camera: Camera): MarkerPose[] {
+    this.m.live();
+    const n = this.points(points2D, points3D, 2);
+    if (n !== 4) throw new LambdaTwistError('WRONG_LENGTH', `solvePlanarP4P needs exactly 4 correspondences (8 and 12 values), got ${n}`);
+    checkCamera(camera);
+    const at = this.markerBlock();
+    const f = this.m.f64();
+    f.set(points2D, at + MK_PX);
+    f.set(points3D, at + MK_PTS);
+    writeCamera(f, at + MK_CAM, camera);
+    const r = (this.m.wasm as unknown as MarkerExports).lt_solve_planar_p4p((at + MK_PX) * 8, (at + MK_PTS) * 8,
+      (at + MK_CAM) * 8, (at + MK_OUT) * 8);
+    return this.markerPoses(r, at);
+  }
+
+  // The planar calls' block (allocated once), in doubles from the start of memory; the views are live.
+  private markerBlock(): number {
+    if (this.markerPtr === 0) this.markerPtr = this.m.alloc(MK_DOUBLES * 8);
+    this.m.live();
+    return this.markerPtr / 8;
+  }
+
+  private markerPoses(r: number, at: number): MarkerPose[] {
+    this.m.live();
+    const count = r & 15, status = r >> 4;
+    if (count === 0 || count > 2 || status !== 0) {
+      const [code, message] = MARKER_ERRORS[status] ?? ['INVALID_ARGUMENT', `status ${status}`];
+      throw new LambdaTwistError(code, message);
+    }
+    const f = this.m.f64();
+    const o = at + MK_OUT;
+    return count === 1 ? [markerPoseAt(f, o)] : [markerPoseAt(f, o), markerPoseAt(f, o + MARKER_DOUBLES)];
+  }
+
   dispose(): void {
     if (this.ptr !== 0) this.m.wasm.lt_free(this.ptr);
+    if (this.markerPtr !== 0) this.m.wasm.lt_free(this.markerPtr);
     this.ptr = 0;
     this.capacity = 0;
+    this.markerPtr = 0;
   }
 }
 
@@ -174,6 +247,44 @@ function checkStatus(status: number): void {
 function isNumberArray(v: unknown): v is Float64Array {
   if (Array.isArray(v)) return true;
   return ArrayBuffer.isView(v) && !(v instanceof DataView) && !(v instanceof BigInt64Array) && !(v instanceof BigUint64Array);
+}
+
+// The pose and rms error stored at f[o .. o + MARKER_DOUBLES), copied into a plain object.
+function markerPoseAt(f: Float64Array, o: number): MarkerPose {
+  const p = poseAt(f, o);
+  return { R: p.R, t: p.t, q: p.q, center: p.center, rmsError: f[o + POSE_DOUBLES] };
+}
+
+// Four corners, 8 numbers or four [u, v] pairs, into f[at .. at + 8). Non-numbers are
+// INVALID_ARGUMENT; NaN and infinities are left to the core (NON_FINITE).
+function writeCorners(f: Float64Array, at: number, corners: MarkerCorners): void {
+  if (corners instanceof Float64Array && corners.length === 8) {
+    f.set(corners, at);
+    return;
+  }
+  if (corners === null || typeof corners !== 'object' || typeof corners.length !== 'number') {
+    throw new LambdaTwistError('INVALID_ARGUMENT', `corners must be 8 numbers or 4 [u, v] pairs, got ${describe(corners)}`);
+  }
+  const nested = Array.isArray(corners) && corners.some((p) => typeof p === 'object' && p !== null);
+  if (nested ? corners.length !== 4 : corners.length !== 8) {
+    throw new LambdaTwistError('WRONG_LENGTH', `corners needs 8 numbers or 4 [u, v] pairs, got length ${corners.length}`);
+  }
+  for (let i = 0; i < 4; ++i) {
+    let u: unknown, v: unknown;
+    if (nested) {
+      const p = (corners as readonly ArrayLike<number>[])[i];
+      if (p === null || typeof p !== 'object') throw new LambdaTwistError('INVALID_ARGUMENT', `corners[${i}] must be [u, v], got ${describe(p)}`);
+      if (p.length !== 2) throw new LambdaTwistError('WRONG_LENGTH', `corners[${i}] must have 2 numbers, got length ${describe(p.length)}`);
+      u = p[0];
+      v = p[1];
+    } else {
+      u = (corners as ArrayLike<number>)[2 * i];
+      v = (corners as ArrayLike<number>)[2 * i + 1];
+    }
+    if (typeof u !== 'number' || typeof v !== 'number') throw new LambdaTwistError('INVALID_ARGUMENT', 'corners must hold numbers');
+    f[at + 2 * i] = u;
+    f[at + 2 * i + 1] = v;
+  }
 }
 
 function checkCamera(camera: Camera): void {

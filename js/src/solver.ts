@@ -1,7 +1,7 @@
 // The solver object: typed arrays in, typed arrays out, one crossing into wasm per call.
 import { describe, jsArray, LambdaTwistError } from './errors.js';
 import { RobustCalls } from './robust.js';
-import type { Camera, RansacOptions, RansacResult } from './robust-types.js';
+import type { Camera, MarkerCorners, MarkerPose, RansacOptions, RansacResult } from './robust-types.js';
 import { defaultModule, loadModule, ModuleMemory, simdSupported, wasmAlloc, type WasmExports, type WasmSource } from './loader.js';
 
 import { copyPose, POSE_DOUBLES, type Pose } from './pose.js';
@@ -157,6 +157,41 @@ export interface LambdaTwist {
   refinePose(points2D: Float64Array, points3D: Float64Array, camera: Camera, initial: Pose, options?: RansacOptions): RansacResult;
   /** Exactly four matches (points2D 8 values, points3D 12), e.g. marker corners; planar is fine. */
   solveP4P(points2D: Float64Array, points3D: Float64Array, camera: Camera): Pose;
+  /**
+   * Both poses of a square marker of side `size` (world units; t comes out in them) from its
+   * four corner pixels, best (lowest rmsError) first: 1 or 2 poses (two branches that converge
+   * to the same pose, to 1e-6, are returned once). The two are the planar ambiguity, the marker
+   * tilted one way or the other about the line of sight, each refined by least-squares
+   * Levenberg-Marquardt on the four reprojection errors; the ratio
+   * `poses[1].rmsError / poses[0].rmsError` says how clearly the first one wins (near 1:
+   * ambiguous).
+   *
+   * `corners`: 8 pixels u0 v0 u1 v1 u2 v2 u3 v3 (Float64Array or any array of numbers) or
+   * `[[u0, v0], [u1, v1], [u2, v2], [u3, v3]]`, in the order of OpenCV's SOLVEPNP_IPPE_SQUARE,
+   * i.e. of the marker's corners in its own frame (z = 0, the marker's centre at the origin):
+   * - corner 0: (-size/2, +size/2, 0)   top left
+   * - corner 1: (+size/2, +size/2, 0)   top right
+   * - corner 2: (+size/2, -size/2, 0)   bottom right
+   * - corner 3: (-size/2, -size/2, 0)   bottom left
+   *
+   * (x right, y up on the marker; clockwise as seen from the front, +z, with y up). The pose
+   * maps marker coordinates to the camera: lambda * y = R * x + t. Pixels are undistorted with
+   * the camera's k1, k2, p1, p2, k3 first.
+   *
+   * Throws LambdaTwistError: WRONG_LENGTH (not 8 numbers or 4 pairs of 2), NON_FINITE (NaN or
+   * infinity in a corner or the size), INVALID_ARGUMENT (size <= 0 or not a number, corners not
+   * numbers), INVALID_CAMERA, DEGENERATE (three corners on one line), NO_MODEL (no pose with all
+   * four corners in front of the camera, or a pixel that cannot be undistorted).
+   */
+  solveSquareMarker(corners: MarkerCorners, size: number, camera: Camera): MarkerPose[];
+  /**
+   * The same for any four coplanar points (any plane of the world, any order, no three on one
+   * line): points2D 8 pixels, points3D 12 values; 1 or 2 poses, best first. Throws as
+   * solveSquareMarker (WRONG_LENGTH / TOO_FEW_POINTS for other than 4 points, INVALID_ARGUMENT
+   * when the points are not coplanar to 1e-3 of their spread, DEGENERATE when the 3D points are
+   * identical or collinear).
+   */
+  solvePlanarP4P(points2D: Float64Array, points3D: Float64Array, camera: Camera): MarkerPose[];
   /** Frees the module's buffers; every later call throws NOT_INITIALIZED. */
   dispose(): void;
 }
@@ -468,6 +503,14 @@ class Solver extends ModuleMemory implements LambdaTwist {
 
   solveP4P(points2D: Float64Array, points3D: Float64Array, camera: Camera): Pose {
     return this.robust.p4p(points2D, points3D, camera);
+  }
+
+  solveSquareMarker(corners: MarkerCorners, size: number, camera: Camera): MarkerPose[] {
+    return this.robust.squareMarker(corners, size, camera);
+  }
+
+  solvePlanarP4P(points2D: Float64Array, points3D: Float64Array, camera: Camera): MarkerPose[] {
+    return this.robust.planarP4P(points2D, points3D, camera);
   }
 
   dispose(): void {
