@@ -3,6 +3,7 @@
 import {
   init, createBatchResult, LambdaTwistError, POSE_DOUBLES, type LambdaTwist, type Pose, type BatchResult,
   type LambdaTwistErrorCode, type P3PStatus, type BatchOptions, type Camera, type RansacOptions, type RansacResult,
+  type MarkerPose, type MarkerCorners,
 } from 'lambdatwist';
 import { initEval, type AccuracyReport, type DatasetName, type Evaluation } from 'lambdatwist/eval';
 
@@ -60,6 +61,21 @@ async function main(): Promise<void> {
   lt.estimateAbsolutePose(new Float64Array(8), new Float64Array(12), camera, { loss: 'l1' });
   // @ts-expect-error: the camera needs cx and cy
   lt.solveP4P(new Float64Array(8), new Float64Array(12), { fx: 1, fy: 1 });
-  void [r, q, s, counts, n, p999, wrong, mask, refined, marker, code, total];
+  // Square markers: 8 numbers or four [u, v] pairs; MarkerPose is a Pose with rmsError.
+  const squares: MarkerPose[] = lt.solveSquareMarker(new Float64Array(8), 0.1, camera);
+  const best: Pose = squares[0];
+  const ratio: number = squares.length === 2 ? squares[1].rmsError / squares[0].rmsError : Infinity;
+  lt.solveSquareMarker([10, 20, 30, 20, 30, 40, 10, 40], 0.1, camera);
+  const corners: MarkerCorners = [[10, 20], [30, 20], [30, 40], [10, 40]];
+  lt.solveSquareMarker(corners, 0.1, { fx: 800, fy: 800, cx: 320, cy: 240 });
+  const planar: MarkerPose[] = lt.solvePlanarP4P(new Float64Array(8), new Float64Array(12), camera);
+  const err: number = planar[0].rmsError;
+  // @ts-expect-error: three corners are not a marker
+  lt.solveSquareMarker([[10, 20], [30, 20], [30, 40]], 0.1, camera);
+  // @ts-expect-error: the size is a number
+  lt.solveSquareMarker(corners, '0.1', camera);
+  // @ts-expect-error: a plain Pose has no rmsError
+  const notMarker: MarkerPose = lt.solveP4P(new Float64Array(8), new Float64Array(12), camera);
+  void [r, q, s, counts, n, p999, wrong, mask, refined, marker, code, total, best, ratio, err, notMarker];
 }
 void main;
