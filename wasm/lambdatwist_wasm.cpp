@@ -134,8 +134,9 @@ LT_EXPORT std::int32_t lt_refine_pose(const double* points2d, const double* poin
     return write_result(s, r, n, pose_out, inliers_out, stats);
 }
 
-LT_EXPORT __attribute__((minsize)) std::int32_t lt_solve_p4p(const double* points2d, const double* points3d, const double* camera,
-                                    double* pose_out) {
+// minsize, as p4p.cpp's -Os: the P4P solve runs once a call (the inlined part then stays small).
+LT_EXPORT __attribute__((minsize)) std::int32_t lt_solve_p4p(const double* points2d, const double* points3d,
+                                                             const double* camera, double* pose_out) {
     CameraPose pose;
     const PnPStatus s = solve_p4p(points2d, points3d, decode_camera(camera), &pose);
     if (s == PnPStatus::ok) encode_pose(pose, pose_out);
@@ -151,15 +152,15 @@ namespace {
 constexpr int kMarkerDoubles = kPoseDoubles + 1;
 
 // Both exports in one function (one MarkerPose pair, one copy-out), optimised for size
-// (LT_ONCE: also what LTO inlines into it, as p4p.cpp is). points3d null: the square marker of
-// side `size`.
-LT_ONCE std::int32_t planar_into(const double* points2d, const double* points3d, double size, const double* camera9,
-                                 double* poses_out) {
+// (LT_ONCE: also what LTO inlines into it, as p4p.cpp is). square: the square marker of side
+// `size` (points3d unused), else solve_planar_p4p on points3d (a null pointer: invalid_argument).
+LT_ONCE std::int32_t planar_into(bool square, const double* points2d, const double* points3d, double size,
+                                 const double* camera9, double* poses_out) {
     MarkerPose found[2];
     PnPStatus status = PnPStatus::ok;
     const Camera camera = decode_camera(camera9);
-    const int count = points3d ? solve_planar_p4p(points2d, points3d, camera, found, &status)
-                               : solve_square_marker(points2d, size, camera, found, &status);
+    const int count = square ? solve_square_marker(points2d, size, camera, found, &status)
+                             : solve_planar_p4p(points2d, points3d, camera, found, &status);
     for (int k = 0; k < count; ++k) {
         encode_pose(found[k].pose, poses_out + k * kMarkerDoubles);
         poses_out[k * kMarkerDoubles + kPoseDoubles] = found[k].rms_error;
@@ -172,11 +173,11 @@ LT_ONCE std::int32_t planar_into(const double* points2d, const double* points3d,
 // corners8: u0 v0 .. u3 v3 in OpenCV's SOLVEPNP_IPPE_SQUARE order; size: the side (world units).
 LT_EXPORT std::int32_t lt_solve_square_marker(const double* corners8, double size, const double* camera9,
                                               double* poses_out) {
-    return planar_into(corners8, nullptr, size, camera9, poses_out);
+    return planar_into(true, corners8, nullptr, size, camera9, poses_out);
 }
 
-// points2d8: 4 pixels; points3d12: 4 coplanar world points (never null: JS passes its buffer).
+// points2d8: 4 pixels; points3d12: 4 coplanar world points.
 LT_EXPORT std::int32_t lt_solve_planar_p4p(const double* points2d8, const double* points3d12, const double* camera9,
                                            double* poses_out) {
-    return planar_into(points2d8, points3d12, 0, camera9, poses_out);
+    return planar_into(false, points2d8, points3d12, 0, camera9, poses_out);
 }
