@@ -1,0 +1,335 @@
+// The live marker AR page: frames from a camera (getUserMedia) or from a synthetic source
+// (three.js renders the printable marker at a known pose), js-aruco2 finds the marker's
+// corners, lt.solveSquareMarker gives both planar poses, three.js draws a cube and axes on the
+// marker with the best one (and the second as a translucent ghost when the view is ambiguous).
+import * as THREE from 'three';
+import { AR } from './aruco.js';
+import { init, type MarkerPose } from 'lambdatwist';
+import { applyPoseToObject3D, poseToMatrix4 } from 'lambdatwist/three';
+
+// The frame the detector and the solver see (a camera's frames are scaled to this width).
+let W = 640, H = 480;
+const MARKER_ID = 0;                 // ARUCO_MIP_36h12 id 0 (demo/public/aruco-mip36h12-id0.svg)
+const DICTIONARY = 'ARUCO_MIP_36h12'; // js-aruco2's default dictionary
+const GHOST_RATIO = 2;               // second pose drawn when rms[1] / rms[0] < this
+const TIMING_REPEATS = 20;           // solves per frame for the µs figure (performance.now is coarse)
+
+const lt = await init();
+const detector = new AR.Detector({ dictionaryName: DICTIONARY });
+const dictionary = new AR.Dictionary(DICTIONARY);
+
+const $ = <T extends HTMLElement>(id: string) => document.getElementById(id) as T;
+const sourceSelect = $<HTMLSelectElement>('source');
+const fovSlider = $<HTMLInputElement>('fov');
+const fovValue = $('fovValue');
+const sizeInput = $<HTMLInputElement>('size');
+const ghostBox = $<HTMLInputElement>('ghost');
+const stats = $('stats');
+const status = $('status');
+
+// --- camera model: square pixels, principal point at the image centre with pixel centres at
+// integer coordinates (js-aruco2's corners are pixel indices), fx from the horizontal fov.
+function intrinsics() {
+  const hfov = Number(fovSlider.value) * Math.PI / 180;
+  const fx = (W / 2) / Math.tan(hfov / 2);
+  return { fx, fy: fx, cx: (W - 1) / 2, cy: (H - 1) / 2 };
+}
+// three.js's vertical fov (degrees) for the same projection.
+function fovY(): number {
+  return 2 * Math.atan((H / 2) / intrinsics().fy) * 180 / Math.PI;
+}
+const markerSize = () => Math.max(1e-6, Number(sizeInput.value) || 40);
+
+// --- the frame: a 2D canvas the source is drawn into and the detector reads.
+const frameCanvas = document.createElement('canvas');
+const frameCtx = frameCanvas.getContext('2d', { willReadFrequently: true })!;
+
+// --- the AR view: the frame as background, the scene in marker coordinates, the three.js
+// camera placed by the pose (lambdatwist/three) with the intrinsics' field of view.
+const renderer = new THREE.WebGLRenderer({ antialias: true, preserveDrawingBuffer: true });
+$('view').appendChild(renderer.domElement);
+const scene = new THREE.Scene();
+const background = new THREE.CanvasTexture(frameCanvas);
+background.colorSpace = THREE.SRGBColorSpace;
+scene.background = background;
+const camera = new THREE.PerspectiveCamera(50, W / H, 0.1, 1e6);
+scene.add(new THREE.HemisphereLight(0xffffff, 0x334455, 2.5));
+const dirLight = new THREE.DirectionalLight(0xffffff, 1.2);
+dirLight.position.set(1, 2, 3);
+scene.add(dirLight);
+
+// A cube standing on the marker (z from 0 to s, towards the viewer) with its edges, and axes:
+// x red (right), y green (up), z blue (out of the marker).
+function cube(color: number, opacity: number): THREE.Group {
+  const g = new THREE.Group();
+  const box = new THREE.BoxGeometry(1, 1, 1);
+  box.translate(0, 0, 0.5);
+  g.add(new THREE.Mesh(box, new THREE.MeshStandardMaterial({ color, transparent: true, opacity, depthWrite: opacity > 0.5 })));
+  g.add(new THREE.LineSegments(new THREE.EdgesGeometry(box), new THREE.LineBasicMaterial({ color: 0xffffff, transparent: true, opacity: Math.min(1, opacity + 0.3) })));
+  return g;
+}
+const marker = new THREE.Group();     // marker frame = three.js world
+const best = cube(0x4fa3ff, 0.55);
+const axes = new THREE.AxesHelper(1);
+(axes.material as THREE.LineBasicMaterial).linewidth = 2;
+marker.add(best, axes);
+scene.add(marker);
+// The second pose's marker, seen through the first pose's camera: world matrix C0 C1^-1.
+const ghost = cube(0xff7a45, 0.25);
+ghost.matrixAutoUpdate = false;
+scene.add(ghost);
+marker.visible = false;
+ghost.visible = false;
+
+// --- sources
+type SourceName = 'synthetic' | 'camera';
+let source: SourceName = 'synthetic';
+let video: HTMLVideoElement | null = null;
+let stream: MediaStream | null = null;
+
+// The synthetic source: the printable marker (white margin of one cell, black square of 8
+// cells, 6 x 6 bits of the dictionary's code) on a plane at z = 0, marker x right / y up, seen
+// by a three.js camera with the page's intrinsics at the true pose (lambda y = R x + t).
+function markerCanvas(id: number, cell = 32): HTMLCanvasElement {
+  const code: string = dictionary.codeList[id];
+  const n = dictionary.markSize - 2;   // 6 bits a side
+  const c = document.createElement('canvas');
+  c.width = c.height = (n + 4) * cell;
+  const g = c.getContext('2d')!;
+  g.fillStyle = '#fff';
+  g.fillRect(0, 0, c.width, c.height);
+  g.fillStyle = '#000';
+  g.fillRect(cell, cell, (n + 2) * cell, (n + 2) * cell);
+  g.fillStyle = '#fff';
+  for (let y = 0; y < n; ++y) for (let x = 0; x < n; ++x) if (code[y * n + x] === '1') g.fillRect((x + 2) * cell, (y + 2) * cell, cell, cell);
+  return c;
+}
+const synth = (() => {
+  const r = new THREE.WebGLRenderer({ antialias: true, preserveDrawingBuffer: true });
+  const s = new THREE.Scene();
+  s.background = new THREE.Color(0x8a8f99);
+  const tex = new THREE.CanvasTexture(markerCanvas(MARKER_ID));
+  tex.colorSpace = THREE.SRGBColorSpace;
+  tex.anisotropy = r.capabilities.getMaxAnisotropy();
+  // The plane is the whole printed square (10 cells), the black square (8 cells) is `size`.
+  const plane = new THREE.Mesh(new THREE.PlaneGeometry(1, 1), new THREE.MeshBasicMaterial({ map: tex, side: THREE.DoubleSide }));
+  s.add(plane);
+  const cam = new THREE.PerspectiveCamera(50, W / H, 0.1, 1e6);
+  return { renderer: r, scene: s, plane, camera: cam };
+})();
+let truth: { R: number[]; t: number[] } = { R: [1, 0, 0, 0, -1, 0, 0, 0, -1], t: [0, 0, 200] };
+let animate = true;
+const t0 = performance.now();
+// A slow tumble in front of the camera when the synthetic source runs on its own.
+function animatedTruth(ms: number): { R: number[]; t: number[] } {
+  const a = ms / 1000;
+  const s = markerSize();
+  const m = new THREE.Matrix4().makeRotationFromEuler(new THREE.Euler(Math.PI + 0.55 * Math.sin(0.7 * a), 0.5 * Math.sin(0.45 * a), 0.6 * a, 'XYZ'));
+  const e = m.elements;  // column-major: R[r][c] = e[4c + r]
+  const R = [e[0], e[4], e[8], e[1], e[5], e[9], e[2], e[6], e[10]];
+  return { R, t: [0.6 * s * Math.sin(0.3 * a), 0.4 * s * Math.cos(0.4 * a), s * (5 + 1.5 * Math.sin(0.25 * a))] };
+}
+function renderSynthetic(): void {
+  const r = synth.renderer;
+  if (r.domElement.width !== W || r.domElement.height !== H) r.setSize(W, H, false);
+  synth.plane.scale.set(markerSize() * 10 / 8, markerSize() * 10 / 8, 1);
+  synth.camera.fov = fovY();
+  synth.camera.aspect = W / H;
+  synth.camera.updateProjectionMatrix();
+  applyPoseToObject3D(truth, synth.camera);
+  r.render(synth.scene, synth.camera);
+}
+
+async function setSource(name: SourceName): Promise<void> {
+  source = name;
+  sourceSelect.value = name;
+  status.textContent = '';
+  if (name === 'camera') {
+    try {
+      stream ??= await navigator.mediaDevices.getUserMedia({ video: { width: { ideal: 640 }, height: { ideal: 480 }, facingMode: 'environment' }, audio: false });
+      video ??= Object.assign(document.createElement('video'), { muted: true, playsInline: true });
+      video.srcObject = stream;
+      await video.play();
+    } catch (e) {
+      status.textContent = `no camera (${(e as Error).message}): back to the synthetic source`;
+      source = 'synthetic';
+      sourceSelect.value = 'synthetic';
+    }
+  } else if (stream) {
+    stream.getTracks().forEach((tr) => tr.stop());
+    stream = null;
+  }
+  resize();
+}
+sourceSelect.addEventListener('change', () => { void setSource(sourceSelect.value as SourceName); });
+
+function resize(): void {
+  if (source === 'camera' && video && video.videoWidth > 0) {
+    W = Math.min(640, video.videoWidth);
+    H = Math.round(W * video.videoHeight / video.videoWidth);
+  } else {
+    W = 640;
+    H = 480;
+  }
+  if (frameCanvas.width !== W || frameCanvas.height !== H) {
+    frameCanvas.width = W;
+    frameCanvas.height = H;
+    renderer.setSize(W, H);
+  }
+}
+
+// --- per frame: grab, detect, order the corners, solve, draw.
+// js-aruco2's corner order: AR.Detector makes each candidate quad clockwise on screen (image y
+// down: clockwiseCorners), then rotates it so that corner 0 is where the code's first bit row
+// and column begin, i.e. the printed marker's top-left corner (generateSVG writes code[y*6+x]
+// with y down); so its corners are top-left, top-right, bottom-right, bottom-left of the
+// printed marker. solveSquareMarker wants OpenCV's SOLVEPNP_IPPE_SQUARE order: 0 (-s/2,+s/2),
+// 1 (+s/2,+s/2), 2 (+s/2,-s/2), 3 (-s/2,-s/2) with marker y up: the same four corners in the
+// same order. The browser test checks it: on noise-free synthetic frames these corners are the
+// projections of the IPPE corners under the true pose (to a pixel).
+const ARUCO_TO_IPPE = [0, 1, 2, 3];   // IPPE corner k is js-aruco2's corner ARUCO_TO_IPPE[k]
+const corners = new Float64Array(8);
+let lastPoses: MarkerPose[] = [];
+let lastCorners: number[] | null = null;
+let lastError = '';
+let frames = 0, framesWithMarker = 0, framesSolved = 0;
+let solveMicros = NaN;        // µs per solve, this frame (mean of TIMING_REPEATS)
+let solveMicrosMean = 0, timedFrames = 0;
+const frameTimes: number[] = [];
+
+function grab(): boolean {
+  resize();
+  if (source === 'synthetic') {
+    renderSynthetic();
+    frameCtx.drawImage(synth.renderer.domElement, 0, 0, W, H);
+    return true;
+  }
+  if (!video || video.readyState < 2) return false;
+  frameCtx.drawImage(video, 0, 0, W, H);
+  return true;
+}
+
+function step(): void {
+  if (!grab()) return;
+  frames++;
+  const image = frameCtx.getImageData(0, 0, W, H);
+  const found = (detector.detect(image) as { id: number; corners: { x: number; y: number }[] }[]).filter((m) => m.id === MARKER_ID);
+  lastPoses = [];
+  lastCorners = null;
+  lastError = '';
+  if (found.length > 0) {
+    framesWithMarker++;
+    const c = found[0].corners;
+    for (let k = 0; k < 4; ++k) {
+      corners[2 * k] = c[ARUCO_TO_IPPE[k]].x;
+      corners[2 * k + 1] = c[ARUCO_TO_IPPE[k]].y;
+    }
+    lastCorners = Array.from(corners);
+    const K = intrinsics(), s = markerSize();
+    try {
+      lastPoses = lt.solveSquareMarker(corners, s, K);
+      const a = performance.now();
+      for (let i = 0; i < TIMING_REPEATS; ++i) lt.solveSquareMarker(corners, s, K);
+      solveMicros = (performance.now() - a) * 1000 / TIMING_REPEATS;
+      solveMicrosMean += (solveMicros - solveMicrosMean) / ++timedFrames;
+      framesSolved++;
+    } catch (e) {
+      lastError = (e as Error).message;
+    }
+  }
+  draw();
+}
+
+const C0 = new THREE.Matrix4(), C1 = new THREE.Matrix4();
+function draw(): void {
+  background.needsUpdate = true;
+  camera.fov = fovY();
+  camera.aspect = W / H;
+  camera.near = markerSize() / 20;
+  camera.far = markerSize() * 1e4;
+  camera.updateProjectionMatrix();
+  const s = markerSize();
+  best.scale.setScalar(s);
+  axes.scale.setScalar(s);
+  const p = lastPoses;
+  marker.visible = p.length > 0;
+  ghost.visible = false;
+  if (p.length > 0) {
+    applyPoseToObject3D(p[0], camera);
+    if (p.length > 1 && ghostBox.checked && p[1].rmsError < GHOST_RATIO * p[0].rmsError) {
+      poseToMatrix4(p[0], C0);
+      poseToMatrix4(p[1], C1);
+      ghost.matrix.copy(C0).multiply(C1.invert()).multiply(new THREE.Matrix4().makeScale(s, s, s));
+      ghost.visible = true;
+    }
+  }
+  renderer.render(scene, camera);
+  showStats();
+}
+
+function showStats(): void {
+  const K = intrinsics();
+  const now = performance.now();
+  frameTimes.push(now);
+  while (frameTimes.length > 0 && now - frameTimes[0] > 1000) frameTimes.shift();
+  const p = lastPoses;
+  const lines = [
+    `camera   ${W} x ${H}, hfov ${fovSlider.value}° → fx = fy = ${K.fx.toFixed(1)} px, cx ${K.cx}, cy ${K.cy}`,
+    `fps      ${frameTimes.length}   (frames ${frames}, marker in ${framesWithMarker}, solved ${framesSolved})`,
+    `solve    ${Number.isFinite(solveMicros) ? solveMicros.toFixed(1) : '–'} µs (mean ${solveMicrosMean.toFixed(1)} µs, ${TIMING_REPEATS} solves a frame)`,
+  ];
+  if (p.length > 0) {
+    const ratio = p.length > 1 ? p[1].rmsError / Math.max(p[0].rmsError, 1e-12) : Infinity;
+    lines.push(`pose     t = (${Array.from(p[0].t, (v) => v.toFixed(1)).join(', ')}) mm, rms ${p[0].rmsError.toFixed(2)} px`);
+    lines.push(`second   ${p.length > 1 ? `rms ${p[1].rmsError.toFixed(2)} px, ratio ${ratio > 1e3 ? '>1000' : ratio.toFixed(2)}${ratio < GHOST_RATIO ? ' ambiguous: ghost' : ''}` : 'none'}`);
+    if (source === 'synthetic') lines.push(`truth    rotation error ${rotationErrorDeg(p[0].R, truth.R).toFixed(3)}°`);
+  } else {
+    lines.push(lastError ? `solve failed: ${lastError}` : 'no marker in this frame');
+  }
+  stats.textContent = lines.join('\n');
+  fovValue.textContent = `${fovSlider.value}°`;
+}
+
+function rotationErrorDeg(A: ArrayLike<number>, B: ArrayLike<number>): number {
+  let tr = 0;
+  for (let i = 0; i < 9; ++i) tr += A[i] * B[i];   // trace(A^T B)
+  return Math.acos(Math.min(1, Math.max(-1, (tr - 1) / 2))) * 180 / Math.PI;
+}
+
+resize();
+renderer.setAnimationLoop(() => {
+  if (source === 'synthetic' && animate) truth = animatedTruth(performance.now() - t0);
+  step();
+});
+const wanted = new URLSearchParams(location.search).get('source');
+void setSource(wanted === 'camera' ? 'camera' : 'synthetic');
+
+// The test hook: counters, the last corners (IPPE order) and poses, the synthetic source's
+// truth, one frame on demand.
+Object.assign(window, {
+  __marker: {
+    get frames() { return frames; },
+    get framesWithMarker() { return framesWithMarker; },
+    get framesSolved() { return framesSolved; },
+    get source() { return source; },
+    markerId: MARKER_ID,
+    dictionary: DICTIONARY,
+    size: () => markerSize(),
+    camera: () => ({ width: W, height: H, ...intrinsics() }),
+    lastCorners: () => lastCorners,
+    lastPose: () => (lastPoses.length > 0 ? { R: Array.from(lastPoses[0].R), t: Array.from(lastPoses[0].t), rmsError: lastPoses[0].rmsError } : null),
+    lastPoses: () => lastPoses.map((p) => ({ R: Array.from(p.R), t: Array.from(p.t), rmsError: p.rmsError })),
+    ghostVisible: () => ghost.visible,
+    lastError: () => lastError,
+    solveMicros: () => solveMicrosMean,
+    setSource,
+    // Stops the synthetic animation and renders the marker at this pose from now on.
+    setTruth: (pose: { R: number[]; t: number[] }) => { animate = false; truth = { R: pose.R.slice(), t: pose.t.slice() }; },
+    resume: () => { animate = true; },
+    resetCounters: () => { frames = framesWithMarker = framesSolved = 0; },
+    // One frame now (grab, detect, solve, draw), outside the animation loop.
+    step: () => { step(); return { corners: lastCorners, poses: lastPoses.length }; },
+    setFov: (deg: number) => { fovSlider.value = String(deg); },
+  },
+});
+document.body.dataset.ready = '1';

@@ -1,0 +1,148 @@
+// The live marker AR page (demo/marker.html) in headless Chromium, on its synthetic source:
+// three.js renders the printable ArUco marker at known poses into the page's frame, js-aruco2
+// finds its corners and lt.solveSquareMarker the pose. Per pose: the corners the page hands the
+// solver are the projections of the IPPE_SQUARE corners (the corner order), and the page's best
+// pose is the truth (median rotation error < 1° over 24 poses); every frame where js-aruco2
+// found the marker was solved, and it found it in >= 90 % of the frames. The ghost (second
+// pose) shows exactly when the two poses' rms errors are within a factor of 2. No console
+// errors. Screenshots in test-results/marker/.
+import { describe, expect, it } from 'vitest';
+import { spawnSync } from 'node:child_process';
+import { mkdirSync, readFileSync } from 'node:fs';
+import path from 'node:path';
+import { launchChromium, serveDir } from '../node/browser.js';
+import { root } from '../node/helpers.js';
+
+const shots = path.join(root, 'test-results', 'marker');
+
+type Hook = {
+  frames: number; framesWithMarker: number; framesSolved: number; size(): number;
+  camera(): { width: number; height: number; fx: number; fy: number; cx: number; cy: number };
+  setTruth(p: { R: number[]; t: number[] }): void; resetCounters(): void;
+  step(): { corners: number[] | null; poses: number };
+  lastCorners(): number[] | null; lastPose(): { R: number[]; t: number[]; rmsError: number } | null;
+  lastPoses(): { R: number[]; t: number[]; rmsError: number }[]; ghostVisible(): boolean; lastError(): string;
+  solveMicros(): number;
+};
+type Mat3 = number[];  // row-major
+
+const mul = (A: Mat3, B: Mat3): Mat3 => [0, 1, 2].flatMap((r) => [0, 1, 2].map((c) => A[3 * r] * B[c] + A[3 * r + 1] * B[3 + c] + A[3 * r + 2] * B[6 + c]));
+function axisAngle(axis: number[], angle: number): Mat3 {
+  const n = Math.hypot(...axis), [x, y, z] = axis.map((v) => v / n), c = Math.cos(angle), s = Math.sin(angle), C = 1 - c;
+  return [c + x * x * C, x * y * C - z * s, x * z * C + y * s, y * x * C + z * s, c + y * y * C, y * z * C - x * s, z * x * C - y * s, z * y * C + x * s, c + z * z * C];
+}
+function rotationErrorDeg(A: Mat3, B: Mat3): number {
+  let tr = 0;
+  for (let i = 0; i < 9; ++i) tr += A[i] * B[i];
+  return Math.acos(Math.min(1, Math.max(-1, (tr - 1) / 2))) * 180 / Math.PI;
+}
+// A small seeded generator: the same poses every run.
+function rng(seed: number) {
+  let s = seed >>> 0;
+  return () => ((s = (Math.imul(s, 1664525) + 1013904223) >>> 0) / 2 ** 32);
+}
+
+// Poses of the marker in front of the camera: turned in its own plane by any angle (so that
+// js-aruco2's rotation of its corners is exercised), facing the camera (marker y up = camera
+// -y, marker z = camera -z), tilted 10°..55° about an axis across the line of sight, 3.5 to 6
+// marker sides away, off the image centre.
+function poses(n: number, size: number): { R: Mat3; t: number[] }[] {
+  const r = rng(16);
+  const facing: Mat3 = [1, 0, 0, 0, -1, 0, 0, 0, -1];
+  const out = [];
+  for (let i = 0; i < n; ++i) {
+    const spin = axisAngle([0, 0, 1], 2 * Math.PI * r());
+    const phi = 2 * Math.PI * r();
+    const tilt = axisAngle([Math.cos(phi), Math.sin(phi), 0], (10 + 45 * r()) * Math.PI / 180);
+    const d = size * (3.5 + 2.5 * r());
+    out.push({ R: mul(tilt, mul(facing, spin)), t: [(r() - 0.5) * 0.5 * d, (r() - 0.5) * 0.35 * d, d] });
+  }
+  return out;
+}
+
+// The IPPE_SQUARE corners of a marker of side s, projected with the camera at a pose.
+function projectCorners(p: { R: Mat3; t: number[] }, s: number, K: ReturnType<Hook['camera']>): number[] {
+  const h = s / 2;
+  const X = [[-h, h], [h, h], [h, -h], [-h, -h]];
+  return X.flatMap(([x, y]) => {
+    const c = [0, 1, 2].map((k) => p.R[3 * k] * x + p.R[3 * k + 1] * y + p.t[k]);
+    return [K.fx * c[0] / c[2] + K.cx, K.fy * c[1] / c[2] + K.cy];
+  });
+}
+
+const median = (v: number[]) => { const s = [...v].sort((a, b) => a - b); return s.length % 2 ? s[(s.length - 1) / 2] : (s[s.length / 2 - 1] + s[s.length / 2]) / 2; };
+
+describe('marker AR page', () => {
+  it('finds the marker, orders its corners and solves the true pose on synthetic frames', async () => {
+    const vite = path.join(root, 'node_modules', 'vite', 'bin', 'vite.js');
+    const b = spawnSync(process.execPath, [vite, 'build', '--config', path.join(root, 'demo', 'vite.config.ts'), '--logLevel', 'warn'],
+      { cwd: path.join(root, 'demo'), encoding: 'utf8' });
+    expect(b.status, b.stderr).toBe(0);
+    // The main page links the marker page, which links the printable marker.
+    expect(readFileSync(path.join(root, 'build', 'demo', 'index.html'), 'utf8')).toContain('href="./marker.html"');
+    const svg = readFileSync(path.join(root, 'build', 'demo', 'aruco-mip36h12-id0.svg'), 'utf8');
+    expect(svg).toContain('<svg');
+    const { url, server } = await serveDir(path.join(root, 'build', 'demo'));
+    const browser = await launchChromium();
+    mkdirSync(shots, { recursive: true });
+    try {
+      const page = await browser.newPage({ viewport: { width: 1100, height: 560 } });
+      const errors: string[] = [];
+      page.on('console', (m) => { if (m.type() === 'error') errors.push(m.text()); });
+      page.on('pageerror', (e) => errors.push(e.message));
+      await page.goto(`${url}marker.html`);
+      await page.waitForSelector('body[data-ready="1"]', { state: 'attached', timeout: 30_000 });
+      expect(await page.locator('a[href="./aruco-mip36h12-id0.svg"]').count()).toBe(1);
+      // The animated synthetic source runs on its own: frames go by, the marker is found.
+      await page.waitForFunction(() => (window as unknown as { __marker: Hook }).__marker.framesSolved >= 5, null, { timeout: 30_000 });
+      await page.screenshot({ path: path.join(shots, 'animated.png') });
+
+      const size = await page.evaluate(() => (window as unknown as { __marker: Hook }).__marker.size());
+      const K = await page.evaluate(() => (window as unknown as { __marker: Hook }).__marker.camera());
+      expect(K.fx).toBeCloseTo(320 / Math.tan(Math.PI / 6), 6);  // 60° horizontal on 640 px
+      await page.evaluate(() => (window as unknown as { __marker: Hook }).__marker.resetCounters());
+      const truths = poses(24, size);
+      const rotErr: number[] = [], cornerErr: number[] = [], rows: string[] = [];
+      let ghosts = 0;
+      for (const [i, truth] of truths.entries()) {
+        const got = await page.evaluate((p) => {
+          const m = (window as unknown as { __marker: Hook }).__marker;
+          m.setTruth(p);
+          m.step();
+          return { corners: m.lastCorners(), poses: m.lastPoses(), ghost: m.ghostVisible(), error: m.lastError() };
+        }, truth);
+        if (i % 6 === 0) await page.screenshot({ path: path.join(shots, `pose-${String(i).padStart(2, '0')}.png`) });
+        if (!got.corners) { rows.push(`${i}: not found`); continue; }
+        const want = projectCorners(truth, size, K);
+        const e = Math.max(...[0, 1, 2, 3].map((k) => Math.hypot(got.corners![2 * k] - want[2 * k], got.corners![2 * k + 1] - want[2 * k + 1])));
+        cornerErr.push(e);
+        expect(got.error, `pose ${i}`).toBe('');
+        expect(got.poses.length, `pose ${i}: poses`).toBeGreaterThan(0);
+        const re = rotationErrorDeg(got.poses[0].R, truth.R);
+        rotErr.push(re);
+        const ambiguous = got.poses.length > 1 && got.poses[1].rmsError < 2 * got.poses[0].rmsError;
+        expect(got.ghost, `pose ${i}: ghost iff ambiguous`).toBe(ambiguous);
+        if (ambiguous) ghosts++;
+        rows.push(`${i}: corners ${e.toFixed(2)} px, rotation ${re.toFixed(3)}°, t err ${Math.hypot(...got.poses[0].t.map((v, k) => v - truth.t[k])).toFixed(2)} mm, rms ${got.poses.map((p) => p.rmsError.toFixed(3)).join(' / ')}`);
+      }
+      const c = await page.evaluate(() => { const m = (window as unknown as { __marker: Hook }).__marker; return { frames: m.frames, withMarker: m.framesWithMarker, solved: m.framesSolved, us: m.solveMicros() }; });
+      console.log(`marker page: ${rows.join('\n')}\nmedian rotation error ${median(rotErr).toFixed(3)}° (max ${Math.max(...rotErr).toFixed(3)}°), median corner error ${median(cornerErr).toFixed(2)} px, frames ${c.frames}, with marker ${c.withMarker}, solved ${c.solved}, ghosts ${ghosts}/${truths.length}, ${c.us.toFixed(1)} µs per solve`);
+      // The corner order: each corner handed to the solver is the projection of its IPPE corner
+      // (js-aruco2's corners are whole pixels on the dark side of the edge: about a pixel off).
+      expect(cornerErr.length, 'poses where the marker was found').toBeGreaterThanOrEqual(0.9 * truths.length);
+      expect(median(cornerErr), 'median corner error, px').toBeLessThan(1.5);
+      expect(Math.max(...cornerErr), 'worst corner error, px').toBeLessThan(3);
+      expect(rotErr.length).toBeGreaterThanOrEqual(20);
+      expect(median(rotErr), 'median rotation error, degrees').toBeLessThan(1);
+      expect(c.solved, 'frames solved = frames with the marker').toBe(c.withMarker);
+      expect(c.withMarker, 'frames with the marker').toBeGreaterThanOrEqual(0.9 * c.frames);
+      expect(c.frames).toBeGreaterThanOrEqual(truths.length);
+      expect(c.us).toBeGreaterThan(0);
+      expect(await page.locator('#stats').textContent()).toMatch(/fx = fy = 554\.3 px/);
+      expect(errors).toEqual([]);
+    } finally {
+      await browser.close();
+      server.close();
+    }
+  });
+});
