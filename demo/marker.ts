@@ -69,9 +69,11 @@ function cube(color: number, opacity: number): THREE.Group {
   return g;
 }
 const marker = new THREE.Group();     // marker frame = three.js world
-const best = cube(0x4fa3ff, 0.55);
-const axes = new THREE.AxesHelper(1);
-(axes.material as THREE.LineBasicMaterial).linewidth = 2;
+const best = cube(0x4fa3ff, 0.45);
+// Axes 1.5 sides long, drawn over the cube (no depth test) so that they stay visible.
+const axes = new THREE.AxesHelper(1.5);
+(axes.material as THREE.LineBasicMaterial).depthTest = false;
+axes.renderOrder = 1;
 marker.add(best, axes);
 scene.add(marker);
 // The second pose's marker, seen through the first pose's camera: world matrix C0 C1^-1.
@@ -274,7 +276,8 @@ function showStats(): void {
   while (frameTimes.length > 0 && now - frameTimes[0] > 1000) frameTimes.shift();
   const p = lastPoses;
   const lines = [
-    `camera   ${W} x ${H}, hfov ${fovSlider.value}° → fx = fy = ${K.fx.toFixed(1)} px, cx ${K.cx}, cy ${K.cy}`,
+    `camera   ${W} x ${H}, hfov ${fovSlider.value}° → fx = fy = ${K.fx.toFixed(1)} px`,
+    `         cx ${K.cx}, cy ${K.cy} (pixel centres at integers)`,
     `fps      ${frameTimes.length}   (frames ${frames}, marker in ${framesWithMarker}, solved ${framesSolved})`,
     `solve    ${Number.isFinite(solveMicros) ? solveMicros.toFixed(1) : '–'} µs (mean ${solveMicrosMean.toFixed(1)} µs, ${TIMING_REPEATS} solves a frame)`,
   ];

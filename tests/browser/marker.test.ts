@@ -60,6 +60,21 @@ function poses(n: number, size: number): { R: Mat3; t: number[] }[] {
   return out;
 }
 
+// 8 to 11 sides away, tilted 0°..10°: 50 to 70 px wide.
+function farPoses(n: number, size: number): { R: Mat3; t: number[] }[] {
+  const r = rng(5);
+  const facing: Mat3 = [1, 0, 0, 0, -1, 0, 0, 0, -1];
+  const out = [];
+  for (let i = 0; i < n; ++i) {
+    const spin = axisAngle([0, 0, 1], 2 * Math.PI * r());
+    const phi = 2 * Math.PI * r();
+    const tilt = axisAngle([Math.cos(phi), Math.sin(phi), 0], 10 * r() * Math.PI / 180);
+    const d = size * (8 + 3 * r());
+    out.push({ R: mul(tilt, mul(facing, spin)), t: [(r() - 0.5) * 0.3 * d, (r() - 0.5) * 0.2 * d, d] });
+  }
+  return out;
+}
+
 // The IPPE_SQUARE corners of a marker of side s, projected with the camera at a pose.
 function projectCorners(p: { R: Mat3; t: number[] }, s: number, K: ReturnType<Hook['camera']>): number[] {
   const h = s / 2;
@@ -126,7 +141,26 @@ describe('marker AR page', () => {
         rows.push(`${i}: corners ${e.toFixed(2)} px, rotation ${re.toFixed(3)}°, t err ${Math.hypot(...got.poses[0].t.map((v, k) => v - truth.t[k])).toFixed(2)} mm, rms ${got.poses.map((p) => p.rmsError.toFixed(3)).join(' / ')}`);
       }
       const c = await page.evaluate(() => { const m = (window as unknown as { __marker: Hook }).__marker; return { frames: m.frames, withMarker: m.framesWithMarker, solved: m.framesSolved, us: m.solveMicros() }; });
-      console.log(`marker page: ${rows.join('\n')}\nmedian rotation error ${median(rotErr).toFixed(3)}° (max ${Math.max(...rotErr).toFixed(3)}°), median corner error ${median(cornerErr).toFixed(2)} px, frames ${c.frames}, with marker ${c.withMarker}, solved ${c.solved}, ghosts ${ghosts}/${truths.length}, ${c.us.toFixed(1)} µs per solve`);
+      // Far and nearly frontal: the planar ambiguity, where the second pose fits about as well
+      // (the ghost shows); not in the rotation figures, the two poses may swap there.
+      let farGhosts = 0, farFound = 0;
+      for (const [i, truth] of farPoses(8, size).entries()) {
+        const got = await page.evaluate((p) => {
+          const m = (window as unknown as { __marker: Hook }).__marker;
+          m.setTruth(p);
+          m.step();
+          return { poses: m.lastPoses(), ghost: m.ghostVisible(), found: m.lastCorners() !== null };
+        }, truth);
+        if (!got.found) continue;
+        farFound++;
+        const ambiguous = got.poses.length > 1 && got.poses[1].rmsError < 2 * got.poses[0].rmsError;
+        expect(got.ghost, `far pose ${i}: ghost iff ambiguous`).toBe(ambiguous);
+        if (ambiguous) {
+          if (farGhosts === 0) await page.screenshot({ path: path.join(shots, 'ghost.png') });
+          farGhosts++;
+        }
+      }
+      console.log(`marker page: ${rows.join('\n')}\nmedian rotation error ${median(rotErr).toFixed(3)}° (max ${Math.max(...rotErr).toFixed(3)}°), median corner error ${median(cornerErr).toFixed(2)} px, frames ${c.frames}, with marker ${c.withMarker}, solved ${c.solved}, ghosts ${ghosts}/${truths.length} (far: found ${farFound}/8, ghosts ${farGhosts}), ${c.us.toFixed(1)} µs per solve`);
       // The corner order: each corner handed to the solver is the projection of its IPPE corner
       // (js-aruco2's corners are whole pixels on the dark side of the edge: about a pixel off).
       expect(cornerErr.length, 'poses where the marker was found').toBeGreaterThanOrEqual(0.9 * truths.length);
@@ -138,6 +172,8 @@ describe('marker AR page', () => {
       expect(c.withMarker, 'frames with the marker').toBeGreaterThanOrEqual(0.9 * c.frames);
       expect(c.frames).toBeGreaterThanOrEqual(truths.length);
       expect(c.us).toBeGreaterThan(0);
+      expect(farFound, 'far poses found').toBeGreaterThanOrEqual(6);
+      expect(farGhosts, 'far poses drawn with a ghost').toBeGreaterThanOrEqual(1);
       expect(await page.locator('#stats').textContent()).toMatch(/fx = fy = 554\.3 px/);
       expect(errors).toEqual([]);
     } finally {
