@@ -8,9 +8,10 @@
 // errors. Screenshots in test-results/marker/.
 import { describe, expect, it } from 'vitest';
 import { spawnSync } from 'node:child_process';
-import { mkdirSync, readFileSync } from 'node:fs';
+import { mkdirSync, readFileSync, writeFileSync } from 'node:fs';
+import { createRequire } from 'node:module';
 import path from 'node:path';
-import { launchChromium, serveDir } from '../node/browser.js';
+import { CHROMIUM, launchChromium, serveDir } from '../node/browser.js';
 import { root } from '../node/helpers.js';
 
 const shots = path.join(root, 'test-results', 'marker');
@@ -83,6 +84,44 @@ function projectCorners(p: { R: Mat3; t: number[] }, s: number, K: ReturnType<Ho
     const c = [0, 1, 2].map((k) => p.R[3 * k] * x + p.R[3 * k + 1] * y + p.t[k]);
     return [K.fx * c[0] / c[2] + K.cx, K.fy * c[1] / c[2] + K.cy];
   });
+}
+
+// The printed marker (ARUCO_MIP_36h12 id 0: a white margin cell, the black square of 8 cells,
+// 6 x 6 code bits, y down) imaged by a pinhole camera at a pose, 4 x 4 samples a pixel, as a
+// grey Y4M frame (limited range: black 16, white 235, background 130). Pixel centres at
+// integer coordinates, as the page's camera model.
+function markerY4M(p: { R: Mat3; t: number[] }, size: number, K: { fx: number; fy: number; cx: number; cy: number }, W: number, H: number, frames: number): Buffer {
+  const { AR } = createRequire(import.meta.url)('js-aruco2') as { AR: { Dictionary: new (n: string) => { codeList: string[] } } };
+  const code = new AR.Dictionary('ARUCO_MIP_36h12').codeList[0];
+  const R = p.R, t = p.t, cell = size / 8;
+  const n3 = [R[2], R[5], R[8]];  // the marker's normal (its z axis) in the camera
+  const nt = n3[0] * t[0] + n3[1] * t[1] + n3[2] * t[2];
+  const Y = Buffer.alloc(W * H);
+  const S = 4;
+  for (let v = 0; v < H; ++v) for (let u = 0; u < W; ++u) {
+    let acc = 0;
+    for (let sy = 0; sy < S; ++sy) for (let sx = 0; sx < S; ++sx) {
+      const ray = [(u - 0.5 + (sx + 0.5) / S - K.cx) / K.fx, (v - 0.5 + (sy + 0.5) / S - K.cy) / K.fy, 1];
+      const lambda = nt / (n3[0] * ray[0] + n3[1] * ray[1] + n3[2] * ray[2]);
+      let g = 130;
+      if (lambda > 0) {
+        const c = [0, 1, 2].map((k) => lambda * ray[k] - t[k]);
+        const x = R[0] * c[0] + R[3] * c[1] + R[6] * c[2], y = R[1] * c[0] + R[4] * c[1] + R[7] * c[2];
+        const col = Math.floor((x + 5 * cell) / cell), row = Math.floor((5 * cell - y) / cell);
+        if (col >= 0 && col < 10 && row >= 0 && row < 10) {
+          const border = col === 0 || col === 9 || row === 0 || row === 9;
+          const frame = col === 1 || col === 8 || row === 1 || row === 8;
+          g = border ? 235 : frame ? 16 : code[(row - 2) * 6 + (col - 2)] === '1' ? 235 : 16;
+        }
+      }
+      acc += g;
+    }
+    Y[v * W + u] = Math.round(acc / (S * S));
+  }
+  const chroma = Buffer.alloc((W / 2) * (H / 2) * 2, 128);
+  const parts: Buffer[] = [Buffer.from(`YUV4MPEG2 W${W} H${H} F30:1 Ip A1:1 C420jpeg\n`)];
+  for (let f = 0; f < frames; ++f) parts.push(Buffer.from('FRAME\n'), Y, chroma);
+  return Buffer.concat(parts);
 }
 
 const median = (v: number[]) => { const s = [...v].sort((a, b) => a - b); return s.length % 2 ? s[(s.length - 1) / 2] : (s[s.length / 2 - 1] + s[s.length / 2]) / 2; };
@@ -175,6 +214,56 @@ describe('marker AR page', () => {
       expect(farFound, 'far poses found').toBeGreaterThanOrEqual(6);
       expect(farGhosts, 'far poses drawn with a ghost').toBeGreaterThanOrEqual(1);
       expect(await page.locator('#stats').textContent()).toMatch(/fx = fy = 554\.3 px/);
+      expect(errors).toEqual([]);
+    } finally {
+      await browser.close();
+      server.close();
+    }
+  });
+
+  it('solves the marker in camera frames (getUserMedia on a fake device playing a Y4M of the marker)', async () => {
+    // demo/ built by the test above (same file, run in order).
+    const W = 640, H = 480, size = 40;
+    const K = { fx: 320 / Math.tan(Math.PI / 6), fy: 320 / Math.tan(Math.PI / 6), cx: (W - 1) / 2, cy: (H - 1) / 2 };
+    const truth = poses(3, size)[2];
+    mkdirSync(shots, { recursive: true });
+    const y4m = path.join(shots, 'marker.y4m');
+    writeFileSync(y4m, markerY4M(truth, size, K, W, H, 2));
+    const { url, server } = await serveDir(path.join(root, 'build', 'demo'));
+    const { chromium } = await import('playwright-core');
+    const browser = await chromium.launch({
+      executablePath: CHROMIUM,
+      args: ['--no-sandbox', '--disable-quic', '--no-first-run', '--disable-background-networking', '--disable-component-update',
+        '--disable-sync', '--use-angle=swiftshader', '--enable-unsafe-swiftshader',
+        '--use-fake-device-for-media-stream', '--use-fake-ui-for-media-stream', `--use-file-for-fake-video-capture=${y4m}`],
+    });
+    try {
+      const page = await browser.newPage({ viewport: { width: 1100, height: 560 } });
+      const errors: string[] = [];
+      page.on('console', (m) => { if (m.type() === 'error') errors.push(m.text()); });
+      page.on('pageerror', (e) => errors.push(e.message));
+      await page.goto(`${url}marker.html?source=camera`);
+      await page.waitForSelector('body[data-ready="1"]', { state: 'attached', timeout: 30_000 });
+      await page.waitForFunction(() => (window as unknown as { __marker: Hook & { source: string } }).__marker.source === 'camera'
+        && (window as unknown as { __marker: Hook }).__marker.framesSolved >= 3, null, { timeout: 30_000 });
+      await page.evaluate(() => (window as unknown as { __marker: Hook }).__marker.resetCounters());
+      await page.waitForFunction(() => (window as unknown as { __marker: Hook }).__marker.frames >= 15, null, { timeout: 60_000 });
+      const got = await page.evaluate(() => {
+        const m = (window as unknown as { __marker: Hook & { source: string } }).__marker;
+        return { source: m.source, camera: m.camera(), pose: m.lastPose(), corners: m.lastCorners(), frames: m.frames, withMarker: m.framesWithMarker, solved: m.framesSolved };
+      });
+      await page.screenshot({ path: path.join(shots, 'camera.png') });
+      expect(got.source).toBe('camera');
+      expect([got.camera.width, got.camera.height]).toEqual([W, H]);
+      expect(got.pose, 'a pose from the camera frames').not.toBeNull();
+      const want = projectCorners(truth, size, got.camera);
+      const e = Math.max(...[0, 1, 2, 3].map((k) => Math.hypot(got.corners![2 * k] - want[2 * k], got.corners![2 * k + 1] - want[2 * k + 1])));
+      const re = rotationErrorDeg(got.pose!.R, truth.R);
+      console.log(`camera source: corners ${e.toFixed(2)} px, rotation ${re.toFixed(3)}°, t (${got.pose!.t.map((v) => v.toFixed(1))}) vs (${truth.t.map((v) => v.toFixed(1))}), frames ${got.frames}, with marker ${got.withMarker}, solved ${got.solved}`);
+      expect(e, 'corner error, px').toBeLessThan(3);
+      expect(re, 'rotation error, degrees').toBeLessThan(1.5);
+      expect(got.solved).toBe(got.withMarker);
+      expect(got.withMarker).toBeGreaterThanOrEqual(0.9 * got.frames);
       expect(errors).toEqual([]);
     } finally {
       await browser.close();
