@@ -4,6 +4,7 @@
 // marker with the best one (and the second as a translucent ghost when the view is ambiguous).
 import * as THREE from 'three';
 import { AR } from './aruco.js';
+import { refineCorners, type Grey } from './refine.js';
 import { init, type MarkerPose } from 'lambdatwist';
 import { applyPoseToObject3D, poseToMatrix4 } from 'lambdatwist/three';
 
@@ -24,6 +25,7 @@ const fovSlider = $<HTMLInputElement>('fov');
 const fovValue = $('fovValue');
 const sizeInput = $<HTMLInputElement>('size');
 const ghostBox = $<HTMLInputElement>('ghost');
+const refineBox = $<HTMLInputElement>('refine');
 const stats = $('stats');
 const status = $('status');
 
@@ -192,7 +194,9 @@ function resize(): void {
 const ARUCO_TO_IPPE = [0, 1, 2, 3];   // IPPE corner k is js-aruco2's corner ARUCO_TO_IPPE[k]
 const corners = new Float64Array(8);
 let lastPoses: MarkerPose[] = [];
-let lastCorners: number[] | null = null;
+let lastCorners: number[] | null = null;   // handed to the solver (refined when on)
+let rawCorners: number[] | null = null;    // js-aruco2's, in IPPE order
+let refined = 0;                           // corners the sub-pixel fit moved
 let lastError = '';
 let frames = 0, framesWithMarker = 0, framesSolved = 0;
 let solveMicros = NaN;        // µs per solve, this frame (mean of TIMING_REPEATS)
@@ -218,6 +222,8 @@ function step(): void {
   const found = (detector.detect(image) as { id: number; corners: { x: number; y: number }[] }[]).filter((m) => m.id === MARKER_ID);
   lastPoses = [];
   lastCorners = null;
+  rawCorners = null;
+  refined = 0;
   lastError = '';
   if (found.length > 0) {
     framesWithMarker++;
@@ -226,6 +232,8 @@ function step(): void {
       corners[2 * k] = c[ARUCO_TO_IPPE[k]].x;
       corners[2 * k + 1] = c[ARUCO_TO_IPPE[k]].y;
     }
+    rawCorners = Array.from(corners);
+    refined = refineBox.checked ? refineCorners((detector as unknown as { grey: Grey }).grey, corners) : 0;
     lastCorners = Array.from(corners);
     const K = intrinsics(), s = markerSize();
     try {
@@ -283,6 +291,7 @@ function showStats(): void {
   ];
   if (p.length > 0) {
     const ratio = p.length > 1 ? p[1].rmsError / Math.max(p[0].rmsError, 1e-12) : Infinity;
+    lines.push(`corners  ${refineBox.checked ? `${refined} of 4 refined to sub-pixel` : 'js-aruco2\'s (whole pixels)'}`);
     lines.push(`pose     t = (${Array.from(p[0].t, (v) => v.toFixed(1)).join(', ')}) mm, rms ${p[0].rmsError.toFixed(2)} px`);
     lines.push(`second   ${p.length > 1 ? `rms ${p[1].rmsError.toFixed(2)} px, ratio ${ratio > 1e3 ? '>1000' : ratio.toFixed(2)}${ratio < GHOST_RATIO ? ' ambiguous: ghost' : ''}` : 'none'}`);
     if (source === 'synthetic') lines.push(`truth    rotation error ${rotationErrorDeg(p[0].R, truth.R).toFixed(3)}°`);
@@ -320,6 +329,8 @@ Object.assign(window, {
     size: () => markerSize(),
     camera: () => ({ width: W, height: H, ...intrinsics() }),
     lastCorners: () => lastCorners,
+    rawCorners: () => rawCorners,
+    setRefine: (on: boolean) => { refineBox.checked = on; },
     lastPose: () => (lastPoses.length > 0 ? { R: Array.from(lastPoses[0].R), t: Array.from(lastPoses[0].t), rmsError: lastPoses[0].rmsError } : null),
     lastPoses: () => lastPoses.map((p) => ({ R: Array.from(p.R), t: Array.from(p.t), rmsError: p.rmsError })),
     ghostVisible: () => ghost.visible,

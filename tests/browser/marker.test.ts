@@ -156,32 +156,43 @@ describe('marker AR page', () => {
       expect(K.fx).toBeCloseTo(320 / Math.tan(Math.PI / 6), 6);  // 60° horizontal on 640 px
       await page.evaluate(() => (window as unknown as { __marker: Hook }).__marker.resetCounters());
       const truths = poses(24, size);
-      const rotErr: number[] = [], cornerErr: number[] = [], rows: string[] = [];
-      let ghosts = 0;
-      for (const [i, truth] of truths.entries()) {
-        const got = await page.evaluate((p) => {
-          const m = (window as unknown as { __marker: Hook }).__marker;
-          m.setTruth(p);
-          m.step();
-          return { corners: m.lastCorners(), poses: m.lastPoses(), ghost: m.ghostVisible(), error: m.lastError() };
-        }, truth);
-        if (i % 6 === 0) await page.screenshot({ path: path.join(shots, `pose-${String(i).padStart(2, '0')}.png`) });
-        if (!got.corners) { rows.push(`${i}: not found`); continue; }
-        const want = projectCorners(truth, size, K);
-        const e = Math.max(...[0, 1, 2, 3].map((k) => Math.hypot(got.corners![2 * k] - want[2 * k], got.corners![2 * k + 1] - want[2 * k + 1])));
-        cornerErr.push(e);
-        expect(got.error, `pose ${i}`).toBe('');
-        expect(got.poses.length, `pose ${i}: poses`).toBeGreaterThan(0);
-        const re = rotationErrorDeg(got.poses[0].R, truth.R);
-        rotErr.push(re);
-        const ambiguous = got.poses.length > 1 && got.poses[1].rmsError < 2 * got.poses[0].rmsError;
-        expect(got.ghost, `pose ${i}: ghost iff ambiguous`).toBe(ambiguous);
-        if (ambiguous) ghosts++;
-        rows.push(`${i}: corners ${e.toFixed(2)} px, rotation ${re.toFixed(3)}°, t err ${Math.hypot(...got.poses[0].t.map((v, k) => v - truth.t[k])).toFixed(2)} mm, rms ${got.poses.map((p) => p.rmsError.toFixed(3)).join(' / ')}`);
-      }
+      // The 24 poses with js-aruco2's own corners, then with the page's sub-pixel refit.
+      const run = async (refine: boolean) => {
+        await page.evaluate((on) => (window as unknown as { __marker: Hook & { setRefine(on: boolean): void } }).__marker.setRefine(on), refine);
+        const rotErr: number[] = [], cornerErr: number[] = [], rows: string[] = [];
+        let ghosts = 0;
+        for (const [i, truth] of truths.entries()) {
+          const got = await page.evaluate((p) => {
+            const m = (window as unknown as { __marker: Hook }).__marker;
+            m.setTruth(p);
+            m.step();
+            return { corners: m.lastCorners(), poses: m.lastPoses(), ghost: m.ghostVisible(), error: m.lastError() };
+          }, truth);
+          if (i % 6 === 0) await page.screenshot({ path: path.join(shots, `pose-${String(i).padStart(2, '0')}${refine ? '-refined' : ''}.png`) });
+          if (!got.corners) { rows.push(`${i}: not found`); continue; }
+          const want = projectCorners(truth, size, K);
+          const e = Math.max(...[0, 1, 2, 3].map((k) => Math.hypot(got.corners![2 * k] - want[2 * k], got.corners![2 * k + 1] - want[2 * k + 1])));
+          cornerErr.push(e);
+          expect(got.error, `pose ${i}`).toBe('');
+          expect(got.poses.length, `pose ${i}: poses`).toBeGreaterThan(0);
+          const re = rotationErrorDeg(got.poses[0].R, truth.R);
+          rotErr.push(re);
+          const ambiguous = got.poses.length > 1 && got.poses[1].rmsError < 2 * got.poses[0].rmsError;
+          expect(got.ghost, `pose ${i}: ghost iff ambiguous`).toBe(ambiguous);
+          if (ambiguous) ghosts++;
+          rows.push(`${i}: corners ${e.toFixed(2)} px, rotation ${re.toFixed(3)}°, t err ${Math.hypot(...got.poses[0].t.map((v, k) => v - truth.t[k])).toFixed(2)} mm, rms ${got.poses.map((p) => p.rmsError.toFixed(3)).join(' / ')}`);
+        }
+        console.log(`marker page, ${refine ? 'refined' : 'js-aruco2'} corners:\n${rows.join('\n')}\nmedian rotation error ${median(rotErr).toFixed(3)}° (max ${Math.max(...rotErr).toFixed(3)}°), median corner error ${median(cornerErr).toFixed(2)} px (max ${Math.max(...cornerErr).toFixed(2)}), found ${cornerErr.length}/${truths.length}, ghosts ${ghosts}`);
+        return { rotErr, cornerErr };
+      };
+      const raw = await run(false);
+      const fit = await run(true);
       const c = await page.evaluate(() => { const m = (window as unknown as { __marker: Hook }).__marker; return { frames: m.frames, withMarker: m.framesWithMarker, solved: m.framesSolved, us: m.solveMicros() }; });
       // Far and nearly frontal: the planar ambiguity, where the second pose fits about as well
-      // (the ghost shows); not in the rotation figures, the two poses may swap there.
+      // (the ghost shows); not in the rotation figures, the two poses may swap there. With
+      // js-aruco2's whole-pixel corners (with the refit they are exact enough to tell the two
+      // apart on these noise-free frames).
+      await page.evaluate(() => (window as unknown as { __marker: Hook & { setRefine(on: boolean): void } }).__marker.setRefine(false));
       let farGhosts = 0, farFound = 0;
       for (const [i, truth] of farPoses(8, size).entries()) {
         const got = await page.evaluate((p) => {
@@ -199,14 +210,18 @@ describe('marker AR page', () => {
           farGhosts++;
         }
       }
-      console.log(`marker page: ${rows.join('\n')}\nmedian rotation error ${median(rotErr).toFixed(3)}° (max ${Math.max(...rotErr).toFixed(3)}°), median corner error ${median(cornerErr).toFixed(2)} px, frames ${c.frames}, with marker ${c.withMarker}, solved ${c.solved}, ghosts ${ghosts}/${truths.length} (far: found ${farFound}/8, ghosts ${farGhosts}), ${c.us.toFixed(1)} µs per solve`);
+      console.log(`marker page: frames ${c.frames}, with marker ${c.withMarker}, solved ${c.solved}; far: found ${farFound}/8, ghosts ${farGhosts}; ${c.us.toFixed(1)} µs per solve`);
       // The corner order: each corner handed to the solver is the projection of its IPPE corner
       // (js-aruco2's corners are whole pixels on the dark side of the edge: about a pixel off).
-      expect(cornerErr.length, 'poses where the marker was found').toBeGreaterThanOrEqual(0.9 * truths.length);
-      expect(median(cornerErr), 'median corner error, px').toBeLessThan(1.5);
-      expect(Math.max(...cornerErr), 'worst corner error, px').toBeLessThan(3);
-      expect(rotErr.length).toBeGreaterThanOrEqual(20);
-      expect(median(rotErr), 'median rotation error, degrees').toBeLessThan(1);
+      for (const [what, r] of [['js-aruco2 corners', raw], ['refined corners', fit]] as const) {
+        expect(r.cornerErr.length, `${what}: poses where the marker was found`).toBeGreaterThanOrEqual(0.9 * truths.length);
+        expect(median(r.cornerErr), `${what}: median corner error, px`).toBeLessThan(1.5);
+        expect(Math.max(...r.cornerErr), `${what}: worst corner error, px`).toBeLessThan(3);
+        expect(r.rotErr.length).toBeGreaterThanOrEqual(20);
+        expect(median(r.rotErr), `${what}: median rotation error, degrees`).toBeLessThan(1);
+      }
+      // The refit is closer to the true corners than js-aruco2's whole pixels.
+      expect(median(fit.cornerErr)).toBeLessThan(median(raw.cornerErr));
       expect(c.solved, 'frames solved = frames with the marker').toBe(c.withMarker);
       expect(c.withMarker, 'frames with the marker').toBeGreaterThanOrEqual(0.9 * c.frames);
       expect(c.frames).toBeGreaterThanOrEqual(truths.length);
@@ -260,8 +275,9 @@ describe('marker AR page', () => {
       const e = Math.max(...[0, 1, 2, 3].map((k) => Math.hypot(got.corners![2 * k] - want[2 * k], got.corners![2 * k + 1] - want[2 * k + 1])));
       const re = rotationErrorDeg(got.pose!.R, truth.R);
       console.log(`camera source: corners ${e.toFixed(2)} px, rotation ${re.toFixed(3)}°, t (${got.pose!.t.map((v) => v.toFixed(1))}) vs (${truth.t.map((v) => v.toFixed(1))}), frames ${got.frames}, with marker ${got.withMarker}, solved ${got.solved}`);
-      expect(e, 'corner error, px').toBeLessThan(3);
-      expect(re, 'rotation error, degrees').toBeLessThan(1.5);
+      // The page refits the corners by default: measured 0.01 px and 0.015° here.
+      expect(e, 'corner error, px').toBeLessThan(1);
+      expect(re, 'rotation error, degrees').toBeLessThan(0.5);
       expect(got.solved).toBe(got.withMarker);
       expect(got.withMarker).toBeGreaterThanOrEqual(0.9 * got.frames);
       expect(errors).toEqual([]);
