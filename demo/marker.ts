@@ -287,7 +287,8 @@ function showStats(): void {
     `camera   ${W} x ${H}, hfov ${fovSlider.value}° → fx = fy = ${K.fx.toFixed(1)} px`,
     `         cx ${K.cx}, cy ${K.cy} (pixel centres at integers)`,
     `fps      ${frameTimes.length}   (frames ${frames}, marker in ${framesWithMarker}, solved ${framesSolved})`,
-    `solve    ${Number.isFinite(solveMicros) ? solveMicros.toFixed(1) : '–'} µs (mean ${solveMicrosMean.toFixed(1)} µs, ${TIMING_REPEATS} solves a frame)`,
+    // One frame's figure is coarse (performance.now ticks of up to 100 µs over 20 solves): the mean.
+    `solve    ${timedFrames > 0 ? solveMicrosMean.toFixed(1) : '–'} µs (mean over ${timedFrames} frames of ${TIMING_REPEATS} solves)`,
   ];
   if (p.length > 0) {
     const ratio = p.length > 1 ? p[1].rmsError / Math.max(p[0].rmsError, 1e-12) : Infinity;
