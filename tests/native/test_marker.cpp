@@ -609,3 +609,23 @@ TEST(Ransac, FewPointsGiveNoModelOnlyWithoutAFittingPose) {
         EXPECT_EQ(violations, 0);
     }
 }
+
+// Up to 6 points the least-squares fallback tries every triple, so sampling stops at 100
+// minimal samples: with no sample passing the fourth-point test it used to run all
+// max_iterations (~6 ms a call from JS on 4 noisy corners). Beyond 6 points it does not.
+TEST(Ransac, FewPointsSampleAtMost100MinimalSamples) {
+    for (const int n : {4, 7}) {
+        for (int trial = 0; trial < 20; ++trial) {
+            // Pixel noise of 1 px and a threshold of 0.01 px: no minimal sample passes.
+            const robust_test::Scene s = robust_test::make_scene(91000 + trial + 1000 * n, n, 0.0, 1.0, false);
+            RansacOptions o;
+            o.threshold = 0.01;
+            o.max_iterations = 1000;
+            o.seed = static_cast<std::uint64_t>(trial);
+            RansacResult r;
+            estimate_absolute_pose(s.pixels.data(), s.points.data(), n, s.camera, o, &r);
+            if (n == 4) EXPECT_EQ(r.iterations, 100) << "trial " << trial;
+            else EXPECT_GT(r.iterations, 100) << "trial " << trial;  // the cap is for few points only
+        }
+    }
+}

@@ -69,10 +69,12 @@ struct RansacResult {
 // the others beyond the threshold (e.g. the fourth corner of a marker 4-6 px off at 1 px noise)
 // although a least-squares pose fits every point. So, with refine on, when n <= 6 or when no
 // minimal-sample hypothesis has 4 inliers, least-squares LM fits of all n points are scored by the
-// same MSAC score too, started from the best-scoring P3P candidates (for n <= 6 those of every
-// triple, else those drawn during sampling) and, for n = 4, the solve_p4p pose; the best score
-// wins as usual, before the final refinement. no_model then means that none of these poses has
-// 4 inliers. For n > 6 with a hypothesis found, results are the same bits as without this step.
+// same MSAC score too: for n = 4 the solve_p4p pose (itself the least-squares fit from every
+// triple and both planar branches), for 5 <= n <= 6 LM from the best P3P candidates of every
+// triple, else from those drawn during sampling; the best score wins as usual, before the final
+// refinement. no_model then means that none of these poses has 4 inliers. For n <= 6 sampling
+// stops after 100 minimal samples (or min_iterations, if more), since the fallback covers every
+// triple. For n > 6 with a hypothesis found, results are the same bits as without this step.
 PnPStatus estimate_absolute_pose(const double* points2d, const double* points3d, int n, const Camera& camera,
                                  const RansacOptions& options, RansacResult* result);
 

@@ -2,6 +2,7 @@
 // candidate must fit before full MSAC scoring, an adaptive iteration count from the best
 // inlier ratio, robust LM on each new best (local optimisation) and a final one.
 #include <Eigen/Geometry>
+#include <algorithm>
 #include <cmath>
 #include <limits>
 
@@ -38,6 +39,7 @@ constexpr int kLocalIterations = 10;   // LM iterations of one local optimisatio
 constexpr int kFinalIterations = 50;   // of the final refinement
 constexpr int kSmallN = 6;             // up to this many points, the least-squares fallback always runs
 constexpr int kFallbackSeeds = 4;      // P3P candidates the fallback refines
+constexpr int kSmallNIterations = 100;  // up to kSmallN points, at most this many minimal samples
 
 // The few candidates of lowest MSAC score, kept sorted (ties keep the earlier one).
 struct Seeds {
@@ -128,7 +130,9 @@ int least_squares_fallback(const PnPProblem& pb, double T, Seeds seeds, PoseRt* 
             *best_score = score;
         }
     };
-    if (n <= kSmallN) {
+    // n = 4: solve_p4p's pose (P3P on the triples, both planar branches, LM on all four) is the
+    // least-squares fit; LM from the triples' candidates as well doubled the call's time.
+    if (n > 4 && n <= kSmallN) {
         seeds = Seeds();
         Eigen::Vector3d y[3], x[3];
         CameraPose poses[4];
@@ -177,7 +181,11 @@ PnPStatus ransac(PnPProblem& pb, const RansacOptions& o, RansacResult* result) {
     CameraPose poses[4];
     int idx[4];
     Seeds seeds;
-    for (; iterations < o.max_iterations && (iterations < o.min_iterations || iterations < needed); ++iterations) {
+    // Up to kSmallN points the fallback below tries every triple anyway: sampling more than
+    // kSmallNIterations minimal samples there (all max_iterations when none passes the fourth-point
+    // test, ~6 ms on 4 noisy marker corners) adds nothing.
+    const int cap = n <= kSmallN ? std::min(o.max_iterations, std::max(o.min_iterations, kSmallNIterations)) : o.max_iterations;
+    for (; iterations < cap && (iterations < o.min_iterations || iterations < needed); ++iterations) {
         draw_sample(rng, static_cast<std::uint32_t>(n), idx);
         for (int j = 0; j < 3; ++j) load(pb.pts[idx[j]], &y[j], &x[j]);
         const int m = p3p(y, x, poses);
