@@ -31,7 +31,7 @@ describe('wasm modules', () => {
   });
 
   // A regression bound, not the target (60 % of 107,891 = 64,734 bytes, missed: see
-  // docs/design.md, "Module size"). Measured 81,009 bytes (33,690 gzipped) with emscripten
+  // docs/design.md, "Module size"). Measured 81,020 bytes (33,719 gzipped) with emscripten
   // 3.1.6, the square-marker solver and its exports included; the size is deterministic for a compiler, so this
   // catches code pulled back in (e.g. an export that drags in the dataset generator: +50 KB).
   it('the SIMD production module is at most 81,920 bytes', () => {

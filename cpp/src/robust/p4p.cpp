@@ -283,9 +283,11 @@ PoseRt plane_to_world(const PlaneFrame& f, const PoseRt& Pp) {
     return P;
 }
 
-int planar_poses(const PnPProblem& pb, const PlaneFrame& f, PoseRt poses[2]) {
+int planar_poses(const PnPProblem& pb, const PlaneFrame& f, PoseRt poses[2], int* seed_count) {
     PoseRt seeds[2];
-    if (planar_seeds(pb, f, seeds) != 2) return 0;
+    const int found = planar_seeds(pb, f, seeds);
+    if (seed_count) *seed_count = found;
+    if (found != 2) return 0;
     PnPProblem local;
     plane_problem(pb, f, &local);
     int count = 0;
@@ -410,9 +412,10 @@ int solve_planar_p4p(const double* points2d, const double* points3d, const Camer
     if (!(f.off_plane <= detail::kPlanarTolerance)) return fail(PnPStatus::invalid_argument, status);
     for (const detail::Correspondence& k : pb.pts)
         if (!(k.c[2] > 0)) return fail(PnPStatus::no_model, status);  // a pixel beyond the distortion's fold
-    detail::PoseRt seeds[2], refined[2];
-    if (detail::planar_seeds(pb, f, seeds) != 2) return fail(PnPStatus::degenerate_points, status);
-    const int n_refined = detail::planar_poses(pb, f, refined);
+    detail::PoseRt refined[2];
+    int seeds = 0;
+    const int n_refined = detail::planar_poses(pb, f, refined, &seeds);
+    if (seeds != 2) return fail(PnPStatus::degenerate_points, status);
     MarkerPose found[2];
     int count = 0;
     for (int r = 0; r < n_refined; ++r) {

@@ -33,7 +33,8 @@ PoseRt plane_to_world(const PlaneFrame& frame, const PoseRt& plane_pose);
 
 // Both planar seeds refined by least-squares LM (in plane coordinates), as world poses; returns
 // how many (0 when planar_seeds finds none, fewer than 2 if an LM result is not finite).
-int planar_poses(const PnPProblem& pb, const PlaneFrame& frame, PoseRt poses[2]);
+// *seeds (if given) gets planar_seeds' count, so that a caller need not compute them again.
+int planar_poses(const PnPProblem& pb, const PlaneFrame& frame, PoseRt poses[2], int* seeds = nullptr);
 
 // Sum of squared errors over all points (+inf when one is not in front of the camera).
 double sum_squared_errors(const PnPProblem& pb, const PoseRt& P);
