@@ -1,15 +1,14 @@
 // lambdatwist bench-pnp: the issue-7 scenario (robust pose from noisy matches with outliers) for
 // lambdatwist's robust estimator (wasm, native) and its peers (opencv.js solvePnPRansac; PyPI
 // PoseLib and OpenCV), every estimate scored by the core's PnP scorer.
-import { spawn, spawnSync } from 'node:child_process';
-import { createInterface } from 'node:readline';
+import { spawnSync } from 'node:child_process';
 import { mkdtempSync, readFileSync, rmSync, writeFileSync } from 'node:fs';
 import { createRequire } from 'node:module';
 import { loadavg, tmpdir } from 'node:os';
 import path from 'node:path';
 import { fileURLToPath } from 'node:url';
 import { LambdaTwistError } from '../errors.js';
-import { loadOpenCv, machineInfo, nativeTool, peerPython, readF64, type OpenCv } from './bench.js';
+import { JsonLineProcess, loadOpenCv, machineInfo, nativeTool, peerPython, readF64, type OpenCv } from './bench.js';
 import { createPnpScenario, trialView, writeEstimate, type PnpCase, type PnpReport, type PnpScenario } from '../eval/pnp-scenario.js';
 import { init, type LambdaTwist } from '../solver.js';
 
@@ -247,34 +246,24 @@ function emptyJob(solver: PnpSolverName, count: number, note: string): PnpJob {
 
 // bench/pnp_peers.py --serve: one process for the whole bench; a command per round of trials.
 class PythonPeers {
-  private readonly child: ReturnType<typeof spawn>;
-  private readonly lines: AsyncIterator<string>;
-  private stderr = '';
+  private readonly process: JsonLineProcess;
   versions: Record<string, string> = {};
 
   constructor(python: string) {
-    this.child = spawn(python, [path.join(packageRoot, 'bench', 'pnp_peers.py'), '--serve'], { stdio: ['pipe', 'pipe', 'pipe'] });
-    this.child.stderr!.on('data', (d) => { this.stderr += d; });
-    this.lines = createInterface({ input: this.child.stdout! })[Symbol.asyncIterator]();
-  }
-
-  private async next(): Promise<Record<string, unknown>> {
-    const r = await this.lines.next();
-    if (r.done) throw new Error(`pnp_peers.py failed: ${this.stderr.trim().split('\n').slice(-1)[0]}`);
-    return JSON.parse(r.value);
+    this.process = new JsonLineProcess(python, [path.join(packageRoot, 'bench', 'pnp_peers.py'), '--serve'], 'pnp_peers.py');
   }
 
   async start(): Promise<void> {
-    this.versions = (await this.next()).versions as Record<string, string>;
+    this.versions = (await this.process.next<{ versions: Record<string, string> }>()).versions;
   }
 
   async run(cmd: { input: string; points: number; camera: number[]; out_prefix: string; solvers: string[] }) {
-    this.child.stdin!.write(`${JSON.stringify(cmd)}\n`);
-    return (await this.next()).peers as { name: PnpSolverName; error?: string; estimates?: string }[];
+    this.process.send(JSON.stringify(cmd));
+    return (await this.process.next<{ peers: { name: PnpSolverName; error?: string; estimates?: string }[] }>()).peers;
   }
 
   stop(): void {
-    this.child.stdin!.end('\n');
+    this.process.end('');
   }
 }
 
@@ -285,23 +274,20 @@ function pythonJobs(server: PythonPeers | string, scenario: PnpScenario, c: PnpC
   const estimates = new Map(peers.map((p) => [p, new Float64Array(count * c.estimateDoubles)]));
   const errors = new Map<PnpSolverName, string>();
   const k = scenario.camera;
-  let pending: Promise<void> | null = null;
   const jobs = peers.map((p, i): PnpJob => ({
     solver: p,
     count,
     // The first peer's job runs the round for all of them (one command); the others' are no-ops.
-    run(from, to) {
-      if (i !== 0 || to <= from) return pending ?? undefined;
+    async run(from, to) {
+      if (i !== 0 || to <= from) return;
       const file = path.join(work, `peer-${c.index}-${count}.trials`);
       writeTrials(file, c, trials, from, to);
-      pending = server.run({ input: file, points: c.points, camera: [k.fx, k.fy, k.cx, k.cy, k.width, k.height],
-        out_prefix: path.join(work, `peer-${c.index}-${count}`), solvers: peers }).then((out) => {
-        for (const r of out) {
-          if (r.error || !r.estimates) errors.set(r.name, r.error ?? 'no output');
-          else estimates.get(r.name)?.set(readF64(r.estimates), from * c.estimateDoubles);
-        }
-      });
-      return pending;
+      const out = await server.run({ input: file, points: c.points, camera: [k.fx, k.fy, k.cx, k.cy, k.width, k.height],
+        out_prefix: path.join(work, `peer-${c.index}-${count}`), solvers: peers });
+      for (const r of out) {
+        if (r.error || !r.estimates) errors.set(r.name, r.error ?? 'no output');
+        else estimates.get(r.name)?.set(readF64(r.estimates), from * c.estimateDoubles);
+      }
     },
     finish() {
       if (errors.has(p)) return emptyRow(p, count, errors.get(p)!);

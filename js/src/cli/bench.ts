@@ -1,7 +1,7 @@
 // lambdatwist bench: the paper's Tables 1 and 2 and Fig. 2 for lambdatwist (wasm, native) and
 // its peers (opencv.js; OpenCV and PoseLib from PyPI), on the same samples, scored by the one
 // scorer of the C++ core.
-import { spawn, spawnSync } from 'node:child_process';
+import { spawn, spawnSync, type ChildProcessWithoutNullStreams } from 'node:child_process';
 import { createInterface } from 'node:readline';
 import { existsSync, mkdtempSync, readFileSync, rmSync, writeFileSync } from 'node:fs';
 import { createRequire } from 'node:module';
@@ -252,22 +252,20 @@ function emptyJob(solver: SolverName, dataset: string, n: number, note: string):
   return { label: `${dataset}: ${LABELS[solver]}`, pass: () => NaN, finish: () => [emptyRow(solver, dataset, n, note)] };
 }
 
-export function nativeTool(): string | null {
-  const candidates = [
-    process.env.LAMBDATWIST_NATIVE,
-    path.join(packageRoot, 'build', 'native', 'cpp', 'lambdatwist-native'),
-  ].filter((p): p is string => !!p);
+// A tool of the native build: the environment variable's path if set, else the build's.
+function builtTool(fromEnv: string | undefined, name: string): string | null {
+  const candidates = [fromEnv, path.join(packageRoot, 'build', 'native', 'cpp', name)].filter((p): p is string => !!p);
   return candidates.find((p) => existsSync(p)) ?? null;
+}
+
+export function nativeTool(): string | null {
+  return builtTool(process.env.LAMBDATWIST_NATIVE, 'lambdatwist-native');
 }
 
 // lambdatwist-peers: PoseLib's P3P compiled beside the core (cpp/CMakeLists.txt), where a PoseLib
 // tree was found at build time.
 export function peersTool(): string | null {
-  const candidates = [
-    process.env.LAMBDATWIST_PEERS,
-    path.join(packageRoot, 'build', 'native', 'cpp', 'lambdatwist-peers'),
-  ].filter((p): p is string => !!p);
-  return candidates.find((p) => existsSync(p)) ?? null;
+  return builtTool(process.env.LAMBDATWIST_PEERS, 'lambdatwist-peers');
 }
 
 export function readF64(file: string): Float64Array {
@@ -275,6 +273,38 @@ export function readF64(file: string): Float64Array {
   const out = new Float64Array(b.length / 8);
   new Uint8Array(out.buffer).set(b);
   return out;
+}
+
+/**
+ * A child process that answers one JSON object per line on stdout (the --serve modes of
+ * bench/peers.py and bench/pnp_peers.py). `next` is the next object, or throws with the last
+ * line of its stderr once it has exited.
+ */
+export class JsonLineProcess {
+  private readonly child: ChildProcessWithoutNullStreams;
+  private readonly lines: AsyncIterator<string>;
+  private stderr = '';
+
+  constructor(command: string, args: string[], private readonly name: string) {
+    this.child = spawn(command, args, { stdio: ['pipe', 'pipe', 'pipe'] });
+    this.child.stderr.on('data', (d) => { this.stderr += d; });
+    this.lines = createInterface({ input: this.child.stdout })[Symbol.asyncIterator]();
+  }
+
+  async next<T = Record<string, unknown>>(): Promise<T> {
+    const r = await this.lines.next();
+    if (r.done) throw new Error(`${this.name} failed: ${this.stderr.trim().split('\n').slice(-1)[0]}`);
+    return JSON.parse(r.value) as T;
+  }
+
+  send(line: string): void {
+    this.child.stdin.write(`${line}\n`);
+  }
+
+  /** Sends a last line and closes the process's stdin. */
+  end(line: string): void {
+    this.child.stdin.end(`${line}\n`);
+  }
 }
 
 // A `solve` output file (lambdatwist-native's layout: per problem the count, then 4 poses).
@@ -494,32 +524,31 @@ async function pythonJob(ev: Evaluation, peers: SolverName[], dataset: string, s
     finish: () => peers.map((p) => emptyRow(p, dataset, n, why)) });
   const env = peerPython(progress);
   if ('error' in env) return failAll(env.error);
-  const script = path.join(packageRoot, 'bench', 'peers.py');
-  const child = spawn(env.python, [script, '--input', file, '--out-prefix', path.join(work, 'peer'), '--solvers', peers.join(','),
-    '--limit', String(n), '--serve'], { stdio: ['pipe', 'pipe', 'pipe'] });
-  let stderr = '';
-  child.stderr.on('data', (d) => { stderr += d; });
-  const lines = createInterface({ input: child.stdout })[Symbol.asyncIterator]();
-  const next = async (): Promise<Record<string, unknown> | null> => {
-    const r = await lines.next();
-    return r.done ? null : JSON.parse(r.value);
-  };
-  const ready = await next();
-  if (!ready) return failAll(`peers.py failed: ${stderr.trim().split('\n').slice(-1)[0]}`);
+  const peer = new JsonLineProcess(env.python, [path.join(packageRoot, 'bench', 'peers.py'), '--input', file,
+    '--out-prefix', path.join(work, 'peer'), '--solvers', peers.join(','), '--limit', String(n), '--serve'], 'peers.py');
+  try {
+    await peer.next();  // ready
+  } catch (e) {
+    return failAll((e as Error).message);
+  }
   const perPass = new Map<string, number[]>(peers.map((p) => [p, []]));
   return {
     label: `${dataset}: Python peers`,
     async pass() {
-      child.stdin.write('pass\n');
-      const r = await next();
-      const ns = (r?.pass_ns ?? {}) as Record<string, number>;
-      for (const [k, v] of Object.entries(ns)) perPass.get(k)?.push(v);
+      peer.send('pass');
+      // A peer process that died shows in finish(), as every row's note.
+      const r = await peer.next<{ pass_ns: Record<string, number> }>().catch(() => ({ pass_ns: {} }));
+      for (const [k, v] of Object.entries(r.pass_ns)) perPass.get(k)?.push(v);
       return NaN;  // the row's passes are kept per peer
     },
     async finish() {
-      child.stdin.end('finish\n');
-      const out = await next() as { versions: Record<string, string>; peers: { name: SolverName; error?: string; prefix?: string }[] } | null;
-      if (!out) return peers.map((p) => emptyRow(p, dataset, n, `peers.py failed: ${stderr.trim().split('\n').slice(-1)[0]}`));
+      peer.end('finish');
+      let out: { versions: Record<string, string>; peers: { name: SolverName; error?: string; prefix?: string }[] };
+      try {
+        out = await peer.next();
+      } catch (e) {
+        return peers.map((p) => emptyRow(p, dataset, n, (e as Error).message));
+      }
       Object.assign(versions, out.versions);
       return out.peers.map((p) => {
         if (p.error || !p.prefix) return emptyRow(p.name, dataset, n, p.error ?? 'no output');

@@ -8,7 +8,7 @@ import { init, type LambdaTwist } from '../solver.js';
 import { initEval, type Evaluation } from '../eval/evaluation.js';
 import { SOLVERS, runBench, type SolverName } from './bench.js';
 import { ReportError, formatHtml, formatJson, formatText } from './bench-report.js';
-import { PNP_SOLVERS, SLOW_PNP_SOLVERS, runPnpBench, type PnpBenchResult, type PnpSolverName } from './bench-pnp.js';
+import { PNP_SOLVERS, SLOW_PNP_SOLVERS, runPnpBench, type PnpBenchResult, type PnpRow, type PnpSolverName } from './bench-pnp.js';
 import { formatPnpJson, formatPnpText } from './bench-pnp-report.js';
 import { mkdirSync, readFileSync, writeFileSync } from 'node:fs';
 import path from 'node:path';
@@ -258,7 +258,7 @@ async function bench(args: Args): Promise<void> {
     );
     if (pnpTrials > 0) {
       pnp = await runPnpBench({ trials: pnpTrials, slowTrials: slowTrials(args, pnpTrials), seed, solvers: [...PNP_SOLVERS], progress: bar?.update,
-        onRow: lines ? (c, row) => lines(`PnP ${c}: ${row.name}`, row.success === undefined ? row.note : `success ${row.success.toFixed(3)}, ${row.median_ms!.toFixed(3)} ms`) : undefined });
+        onRow: lines ? (c, row) => lines(`PnP ${c}: ${row.name}`, pnpRowResult(row)) : undefined });
     }
   } finally {
     bar?.stop();
@@ -283,6 +283,11 @@ function defaultSamples(d: DatasetName, full: boolean): number {
 
 function slowTrials(args: Args, trials: number): number {
   return number(args, 'slow-trials', args.full ? trials : Math.min(trials, 10));
+}
+
+// What a finished PnP row's line says.
+function pnpRowResult(row: PnpRow): string {
+  return row.success === undefined ? row.note : `success ${row.success.toFixed(3)}, ${row.median_ms!.toFixed(3)} ms`;
 }
 
 // A line per finished row on stderr (when there is no progress bar: stderr not a terminal).
@@ -311,7 +316,7 @@ async function benchPnp(args: Args): Promise<void> {
   let pnp: PnpBenchResult;
   try {
     pnp = await runPnpBench({ trials, slowTrials: slowTrials(args, trials), seed: number(args, 'seed', 1), solvers, progress: bar?.update,
-      onRow: lines ? (c, row) => lines(`${c}: ${row.name}`, row.success === undefined ? row.note : `success ${row.success.toFixed(3)}, ${row.median_ms!.toFixed(3)} ms`) : undefined });
+      onRow: lines ? (c, row) => lines(`${c}: ${row.name}`, pnpRowResult(row)) : undefined });
   } finally {
     bar?.stop();
   }
