@@ -26,6 +26,10 @@ export interface WasmExports extends ModuleExports {
   lt_refine_pose(points2d: number, points3d: number, n: number, camera: number, options: number, initial: number,
     pose: number, inliers: number, stats: number): number;
   lt_solve_p4p(points2d: number, points3d: number, camera: number, pose: number): number;
+  // The planar four-point calls: each writes count (0..2) poses of 20 doubles (the 19-double pose,
+  // then its rms error) and returns count | status << 4 (status: the PnPStatus).
+  lt_solve_square_marker(corners: number, size: number, camera: number, poses: number): number;
+  lt_solve_planar_p4p(points2d: number, points3d: number, camera: number, poses: number): number;
 }
 
 /** Exports that identify the production module (loadModule's default check). */

@@ -35,7 +35,7 @@ let blockUsed = 0;  // doubles
  * consequence: `pose.R.buffer` is the shared block, so post or transfer a copy
  * (`pose.R.slice()`), never the buffer itself.
  */
-export function copyPose(f: Float64Array, o: number): Pose {
+export function poseAt(f: Float64Array, o: number): Pose {
   if (blockUsed + POSE_DOUBLES > BLOCK_DOUBLES || block.byteLength === 0) {
     block = new ArrayBuffer(BLOCK_DOUBLES * 8);
     blockUsed = 0;
@@ -52,6 +52,3 @@ export function copyPose(f: Float64Array, o: number): Pose {
   center[0] = f[o + POSE_CENTER]; center[1] = f[o + POSE_CENTER + 1]; center[2] = f[o + POSE_CENTER + 2];
   return { R, t, q, center };
 }
-
-/** The pose stored flat at f[o .. o + POSE_DOUBLES), copied. */
-export const poseAt = copyPose;

@@ -6,13 +6,8 @@ import type { WasmExports } from './loader.js';
 import { POSE_DOUBLES, poseAt, type Pose } from './pose.js';
 import type { Camera, MarkerCorners, MarkerPose, RansacOptions, RansacResult } from './robust-types.js';
 
-// The production module's planar four-point exports (wasm/lambdatwist_wasm.cpp): each writes
-// count (0..2) poses of MARKER_DOUBLES (the 19-double pose, then its rms error) and returns
-// count | status << 4 (status: the PnPStatus).
-interface MarkerExports {
-  lt_solve_square_marker(corners: number, size: number, camera: number, poses: number): number;
-  lt_solve_planar_p4p(points2d: number, points3d: number, camera: number, poses: number): number;
-}
+// A planar call's pose in module memory (lt_solve_square_marker, lt_solve_planar_p4p): the
+// 19-double pose, then its rms error.
 const MARKER_DOUBLES = POSE_DOUBLES + 1;
 // The planar calls' fixed block in module memory, in doubles: pixels (8), points (12), camera
 // (9), then two poses out.
@@ -186,7 +181,7 @@ export class RobustCalls {
     const f = this.m.f64();
     writeCorners(f, at + MK_PX, corners);
     writeCamera(f, at + MK_CAM, camera);
-    const r = (this.m.wasm as unknown as MarkerExports).lt_solve_square_marker((at + MK_PX) * 8, size, (at + MK_CAM) * 8,
+    const r = this.m.wasm.lt_solve_square_marker((at + MK_PX) * 8, size, (at + MK_CAM) * 8,
       (at + MK_OUT) * 8);
     return this.markerPoses(r, at);
   }
@@ -201,7 +196,7 @@ export class RobustCalls {
     f.set(points2D, at + MK_PX);
     f.set(points3D, at + MK_PTS);
     writeCamera(f, at + MK_CAM, camera);
-    const r = (this.m.wasm as unknown as MarkerExports).lt_solve_planar_p4p((at + MK_PX) * 8, (at + MK_PTS) * 8,
+    const r = this.m.wasm.lt_solve_planar_p4p((at + MK_PX) * 8, (at + MK_PTS) * 8,
       (at + MK_CAM) * 8, (at + MK_OUT) * 8);
     return this.markerPoses(r, at);
   }

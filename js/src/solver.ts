@@ -4,7 +4,7 @@ import { RobustCalls } from './robust.js';
 import type { Camera, MarkerCorners, MarkerPose, RansacOptions, RansacResult } from './robust-types.js';
 import { defaultModule, loadModule, ModuleMemory, simdSupported, wasmAlloc, type WasmExports, type WasmSource } from './loader.js';
 
-import { copyPose, POSE_DOUBLES, type Pose } from './pose.js';
+import { POSE_DOUBLES, poseAt, type Pose } from './pose.js';
 export { POSE_DOUBLES, POSE_R, POSE_T, POSE_Q, POSE_CENTER } from './pose.js';
 export type { Pose } from './pose.js';
 const PROBLEM_POSES = 4 * POSE_DOUBLES;
@@ -412,10 +412,10 @@ class Solver extends ModuleMemory implements LambdaTwist {
     const o = this.posesPtr >> 3;
     switch (n) {  // array literals of a fixed length: no growth, one allocation
       case 0: return [];
-      case 1: return [copyPose(f, o)];
-      case 2: return [copyPose(f, o), copyPose(f, o + POSE_DOUBLES)];
-      case 3: return [copyPose(f, o), copyPose(f, o + POSE_DOUBLES), copyPose(f, o + 2 * POSE_DOUBLES)];
-      default: return [copyPose(f, o), copyPose(f, o + POSE_DOUBLES), copyPose(f, o + 2 * POSE_DOUBLES), copyPose(f, o + 3 * POSE_DOUBLES)];
+      case 1: return [poseAt(f, o)];
+      case 2: return [poseAt(f, o), poseAt(f, o + POSE_DOUBLES)];
+      case 3: return [poseAt(f, o), poseAt(f, o + POSE_DOUBLES), poseAt(f, o + 2 * POSE_DOUBLES)];
+      default: return [poseAt(f, o), poseAt(f, o + POSE_DOUBLES), poseAt(f, o + 2 * POSE_DOUBLES), poseAt(f, o + 3 * POSE_DOUBLES)];
     }
   }
 
