@@ -21,6 +21,19 @@ Mat3 rotation_of_unit_quaternion(double w, double x, double y, double z) {
              {2 * (x * z - w * y), 2 * (y * z + w * x), 1 - 2 * (x * x + y * y)}}};
 }
 
+// Writes a drawn sample (points, bearings, the pose) into s; false for an exactly degenerate
+// configuration by the solver's own definition, which the generator then draws again.
+bool store(const V3 x[3], const V3 y[3], const Mat3& R, const V3& t, Sample& s) {
+    for (int i = 0; i < 3; ++i) {
+        s.x[i] = detail::to_eigen(x[i]);
+        s.y[i] = detail::to_eigen(y[i]);
+    }
+    for (int r = 0; r < 3; ++r)
+        for (int c = 0; c < 3; ++c) s.R(r, c) = R(r, c);
+    s.t = detail::to_eigen(t);
+    return check_p3p_input(s.y, s.x) == P3PStatus::ok;
+}
+
 // tan(2 degrees): the side of the narrow dataset's image window.
 constexpr double kTan2Deg = 0.034920769491747730;
 
@@ -144,15 +157,7 @@ bool SampleGenerator::draw(Sample& s) {
         y[2] = detail::normalized(cam);
     }
 
-    for (int i = 0; i < 3; ++i) {
-        s.x[i] = detail::to_eigen(x[i]);
-        s.y[i] = detail::to_eigen(y[i]);
-    }
-    for (int r = 0; r < 3; ++r)
-        for (int c = 0; c < 3; ++c) s.R(r, c) = R(r, c);
-    s.t = detail::to_eigen(t);
-    // Remove exactly degenerate configurations with the solver's own definition.
-    return check_p3p_input(s.y, s.x) == P3PStatus::ok;
+    return store(x, y, R, t, s);
 }
 
 bool SampleGenerator::draw_family(Sample& s) {
@@ -192,14 +197,7 @@ bool SampleGenerator::draw_family(Sample& s) {
         if (!(cam.v[2] > 0)) return false;
         y[2] = detail::normalized(cam);
     }
-    for (int i = 0; i < 3; ++i) {
-        s.x[i] = detail::to_eigen(x[i]);
-        s.y[i] = detail::to_eigen(y[i]);
-    }
-    for (int r = 0; r < 3; ++r)
-        for (int c = 0; c < 3; ++c) s.R(r, c) = R(r, c);
-    s.t = detail::to_eigen(t);
-    return check_p3p_input(s.y, s.x) == P3PStatus::ok;
+    return store(x, y, R, t, s);
 }
 
 Sample SampleGenerator::next() {
