@@ -8,6 +8,7 @@ add_library(lambdatwist
   src/p3p/quaternion.cpp
   src/robust/camera.cpp
   src/robust/pnp_problem.cpp
+  src/robust/point_loops.cpp
   src/robust/robust_lm.cpp
   src/robust/ransac.cpp
   src/robust/p4p.cpp)

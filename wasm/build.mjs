@@ -25,8 +25,8 @@ export const MODULES = {
       'lt_estimate_absolute_pose', 'lt_estimate_absolute_pose_bearings', 'lt_refine_pose', 'lt_solve_p4p',
       'lt_solve_square_marker', 'lt_solve_planar_p4p'],
     sources: ['cpp/src/p3p/p3p.cpp', 'cpp/src/p3p/p3p_batch.cpp', 'cpp/src/p3p/quaternion.cpp', 'cpp/src/robust/camera.cpp',
-      'cpp/src/robust/pnp_problem.cpp', 'cpp/src/robust/robust_lm.cpp', 'cpp/src/robust/ransac.cpp', 'cpp/src/robust/p4p.cpp',
-      'wasm/wasm_memory.cpp', 'wasm/lambdatwist_wasm.cpp'],
+      'cpp/src/robust/pnp_problem.cpp', 'cpp/src/robust/point_loops.cpp', 'cpp/src/robust/robust_lm.cpp', 'cpp/src/robust/ransac.cpp', 'cpp/src/robust/p4p.cpp',
+      'wasm/wasm_memory.cpp', 'wasm/lambdatwist_wasm.cpp', 'wasm/robust_wasm.cpp'],
   },
   eval: {
     files: [['eval', 'lambdatwist-eval.wasm', false]],
@@ -40,11 +40,15 @@ export const MODULES = {
       'wasm/wasm_memory.cpp', 'wasm/lambdatwist_eval_wasm.cpp', 'wasm/lambdatwist_pnp_bench_wasm.cpp'],
   },
 };
-// Compiled for size: the P4P and square-marker solvers and the camera model, which run once per
-// call, not per RANSAC hypothesis (-2.1 KB, time unchanged). The rest of the robust estimator at
-// -Os was measured 2x slower (LM, RANSAC's scoring), so it stays at -O3 (docs/design.md,
-// "Module size").
-const SIZE_OPTIMIZED = ['cpp/src/robust/p4p.cpp', 'cpp/src/robust/camera.cpp'];
+// Compiled for size: what runs once per call (argument decoding, the problem's preparation and
+// checks, P4P and the square-marker solver's setup, the camera model). The robust estimator's
+// per-hypothesis and per-iteration code (ransac.cpp, robust_lm.cpp) stays at -O3, its cold
+// parts marked LAMBDATWIST_COLD, and the loops over all points are in point_loops.cpp, never
+// inlined into size-optimised callers. Measured: RANSAC and LM at -Os made the 200-point PnP
+// case and solveSquareMarker 10-20 % slower; -Os on the P3P solver or the SIMD batch made them
+// larger here, not smaller (docs/design.md, "Module size").
+const SIZE_OPTIMIZED = ['cpp/src/robust/camera.cpp', 'cpp/src/robust/pnp_problem.cpp', 'cpp/src/robust/p4p.cpp',
+  'wasm/robust_wasm.cpp'];
 
 // The link at -O3: at -Os the module was 4.5 KB smaller but p3p() from JS 60 % slower and the
 // robust estimator 2-3x slower (LTO optimises every function with the link's pipeline).

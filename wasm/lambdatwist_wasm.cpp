@@ -1,44 +1,25 @@
-// The C ABI of the production wasm module (what init() loads): thin wrappers over the solver and
-// the robust estimator, nothing else (the evaluation code is in lambdatwist_eval_wasm.cpp).
+// The C ABI of the production wasm module (what init() loads), its P3P part: thin wrappers over
+// the solver and the batch solver (the robust estimator's are in robust_wasm.cpp, the
+// evaluation code's in lambdatwist_eval_wasm.cpp).
 //
 // Every array crosses as a pointer into the module's memory, allocated once by the JS side
 // with lt_alloc and reused (wasm_memory.cpp). Layouts:
 //   problem: 18 float64 = bearings y1 y2 y3 (9), then points x1 x2 x3 (9)
 //   pose:    19 float64 = R (9, row-major), t (3), q (4, w first), camera centre (3)
 #include <cstdint>
-#include <cstring>
 
-#include "lambdatwist/marker.hpp"
 #include "lambdatwist/p3p.hpp"
-#include "lambdatwist/robust_pose.hpp"
 #include "wasm_abi.hpp"
 
 using namespace lambdatwist;
-using lambdatwist::wasm::decode_pose_rt;
-
-namespace {
-
-void load3(const double* v, Eigen::Vector3d out[3]) {
-    for (int i = 0; i < 3; ++i) out[i] = Eigen::Vector3d(v[3 * i], v[3 * i + 1], v[3 * i + 2]);
-}
-
-// Solves one problem; returns count | status << 4.
-int solve_into(const double* y9, const double* x9, double* poses_out) {
-    Eigen::Vector3d y[3], x[3];
-    load3(y9, y);
-    load3(x9, x);
-    CameraPose poses[4];
-    P3PStatus status;
-    const int n = p3p(y, x, poses, &status);
-    for (int k = 0; k < n; ++k) encode_pose(poses[k], poses_out + k * kPoseDoubles);
-    return n | (static_cast<int>(status) << 4);
-}
-
-}  // namespace
 
 // One problem at `problem` (18 doubles); up to 4 poses written to `poses_out` (76 doubles).
 LT_EXPORT std::int32_t lt_p3p(const double* problem, double* poses_out) {
-    return solve_into(problem, problem + 9, poses_out);
+    // Through the batch's one-at-a-time path: the same poses as p3p(), and one copy of the
+    // argument loading and pose encoding in the module.
+    std::uint8_t count, status;
+    p3p_batch_scalar(problem, problem + 9, 1, poses_out, &count, &status);
+    return count | (status << 4);
 }
 
 // n problems: bearings (9 n), points (9 n); poses_out (76 n, problem i's pose k at
@@ -52,132 +33,4 @@ LT_EXPORT std::int32_t lt_p3p_batch(const double* bearings, const double* points
 LT_EXPORT std::int32_t lt_p3p_batch_scalar(const double* bearings, const double* points, std::int32_t n,
                                            double* poses_out, std::uint8_t* counts, std::uint8_t* statuses) {
     return p3p_batch_scalar(bearings, points, n, poses_out, counts, statuses);
-}
-
-// Robust pose (lambdatwist/robust_pose.hpp). Layouts:
-//   camera:  9 float64 = fx fy cx cy k1 k2 p1 p2 k3
-//   options: 8 float64 = threshold confidence min_iterations max_iterations seed_lo seed_hi
-//            loss (0 truncated, 1 huber, 2 cauchy) refine (0/1)
-//   stats:   4 float64 = num_inliers iterations refinements score
-// Each returns the PnPStatus; pose (19) and inliers (n bytes) are written on `ok` only.
-// LT_ONCE: argument decoding and result copying, run once a call: one small copy shared by the
-// wrappers (not inlined into each at the link's -O3), for the production module's size bound.
-#define LT_ONCE __attribute__((noinline, minsize))
-
-namespace {
-
-Camera decode_camera(const double* c) { return Camera{c[0], c[1], c[2], c[3], c[4], c[5], c[6], c[7], c[8]}; }
-
-LT_ONCE void decode_options(const double* o, RansacOptions* out) {
-    // Out-of-range counts or losses become invalid values the core rejects.
-    const auto to_int = [](double v) { return v >= -1 && v <= 2147483647.0 ? static_cast<int>(v) : -1; };
-    out->threshold = o[0];
-    out->confidence = o[1];
-    out->min_iterations = to_int(o[2]);
-    out->max_iterations = to_int(o[3]);
-    out->seed = (static_cast<std::uint64_t>(o[5]) << 32) | static_cast<std::uint64_t>(o[4]);
-    out->loss = static_cast<RobustLoss>(o[6] >= 0 && o[6] <= 2 ? static_cast<int>(o[6]) : 99);
-    out->refine = o[7] != 0;
-}
-
-// Reused across calls: its inlier vector keeps its capacity.
-RansacResult& shared_result() {
-    static RansacResult result;
-    return result;
-}
-
-LT_ONCE std::int32_t write_result(PnPStatus status, const RansacResult& r, std::int32_t n, double* pose_out,
-                          std::uint8_t* inliers_out, double* stats) {
-    stats[0] = r.num_inliers;
-    stats[1] = r.iterations;
-    stats[2] = r.refinements;
-    stats[3] = r.score;
-    if (status == PnPStatus::ok) {
-        encode_pose(r.pose, pose_out);
-        std::memcpy(inliers_out, r.inliers.data(), static_cast<std::size_t>(n));
-    }
-    return static_cast<std::int32_t>(status);
-}
-
-}  // namespace
-
-LT_EXPORT std::int32_t lt_estimate_absolute_pose(const double* points2d, const double* points3d, std::int32_t n,
-                                                 const double* camera, const double* options, double* pose_out,
-                                                 std::uint8_t* inliers_out, double* stats) {
-    RansacOptions o;
-    decode_options(options, &o);
-    RansacResult& r = shared_result();
-    const PnPStatus s = estimate_absolute_pose(points2d, points3d, n, decode_camera(camera), o, &r);
-    return write_result(s, r, n, pose_out, inliers_out, stats);
-}
-
-LT_EXPORT std::int32_t lt_estimate_absolute_pose_bearings(const double* bearings, const double* points3d, std::int32_t n,
-                                                          const double* options, double* pose_out,
-                                                          std::uint8_t* inliers_out, double* stats) {
-    RansacOptions o;
-    decode_options(options, &o);
-    RansacResult& r = shared_result();
-    const PnPStatus s = estimate_absolute_pose_bearings(bearings, points3d, n, o, &r);
-    return write_result(s, r, n, pose_out, inliers_out, stats);
-}
-
-// initial: a pose in the 19-double layout (R and t read).
-LT_EXPORT std::int32_t lt_refine_pose(const double* points2d, const double* points3d, std::int32_t n,
-                                      const double* camera, const double* options, const double* initial,
-                                      double* pose_out, std::uint8_t* inliers_out, double* stats) {
-    RansacOptions o;
-    decode_options(options, &o);
-    CameraPose start;
-    decode_pose_rt(initial, &start);
-    RansacResult& r = shared_result();
-    const PnPStatus s = refine_pose(points2d, points3d, n, decode_camera(camera), start, o, &r);
-    return write_result(s, r, n, pose_out, inliers_out, stats);
-}
-
-// minsize, as p4p.cpp's -Os: the P4P solve runs once a call (the inlined part then stays small).
-LT_EXPORT __attribute__((minsize)) std::int32_t lt_solve_p4p(const double* points2d, const double* points3d,
-                                                             const double* camera, double* pose_out) {
-    CameraPose pose;
-    const PnPStatus s = solve_p4p(points2d, points3d, decode_camera(camera), &pose);
-    if (s == PnPStatus::ok) encode_pose(pose, pose_out);
-    return static_cast<std::int32_t>(s);
-}
-
-// Both poses of a planar four-point target (lambdatwist/marker.hpp). Layout of poses_out:
-// 2 x 20 float64, pose k at 20 k: the 19-double pose, then its rms reprojection error (pixels).
-// Returns count | status << 4: count 0..2 poses written (best, lowest rms, first), status the
-// PnPStatus (ok when count > 0; else why not, and poses_out is untouched).
-namespace {
-
-constexpr int kMarkerDoubles = kPoseDoubles + 1;
-
-// Both exports in one function (one MarkerPose pair, one copy-out), optimised for size
-// (LT_ONCE: also what LTO inlines into it, as p4p.cpp is). square: the square marker of side
-// `size` (points3d unused), else solve_planar_p4p on points3d (a null pointer: invalid_argument).
-LT_ONCE std::int32_t planar_into(bool square, const double* points2d, const double* points3d, double size,
-                                 const double* camera9, double* poses_out) {
-    MarkerPose found[2];
-    PnPStatus status = PnPStatus::ok;
-    const Camera camera = decode_camera(camera9);
-    const int count = square ? solve_square_marker(points2d, size, camera, found, &status)
-                             : solve_planar_p4p(points2d, points3d, camera, found, &status);
-    for (int k = 0; k < count; ++k) {
-        encode_pose(found[k].pose, poses_out + k * kMarkerDoubles);
-        poses_out[k * kMarkerDoubles + kPoseDoubles] = found[k].rms_error;
-    }
-    return count | (static_cast<std::int32_t>(status) << 4);
-}
-
-}  // namespace
-
-// corners8: u0 v0 .. u3 v3 in OpenCV's SOLVEPNP_IPPE_SQUARE order; size: the side (world units).
-LT_EXPORT std::int32_t lt_solve_square_marker(const double* corners8, double size, const double* camera9,
-                                              double* poses_out) {
-    return planar_into(true, corners8, nullptr, size, camera9, poses_out);
-}
-
-// points2d8: 4 pixels; points3d12: 4 coplanar world points.
-LT_EXPORT std::int32_t lt_solve_planar_p4p(const double* points2d8, const double* points3d12, const double* camera9,
-                                           double* poses_out) {
-    return planar_into(false, points2d8, points3d12, 0, camera9, poses_out);
 }

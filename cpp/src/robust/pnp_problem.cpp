@@ -145,32 +145,4 @@ PnPStatus prepare_bearings(const double* bearings, const double* points3d, int n
     return PnPStatus::ok;
 }
 
-bool residual_jacobian(const Correspondence& k, const PoseRt& P, double s1, double s2, double r[2], double J[12]) {
-    const double* X = k.X;
-    const double q[3] = {P.R[0] * X[0] + P.R[1] * X[1] + P.R[2] * X[2],
-                         P.R[3] * X[0] + P.R[4] * X[1] + P.R[5] * X[2],
-                         P.R[6] * X[0] + P.R[7] * X[1] + P.R[8] * X[2]};
-    const double p[3] = {q[0] + P.t[0], q[1] + P.t[1], q[2] + P.t[2]};
-    const double d = dot3(k.c, p);
-    if (!(d > 0)) return false;
-    const double inv = 1 / d;
-    const double* a[2] = {k.a1, k.a2};
-    const double s[2] = {s1, s2};
-    for (int row = 0; row < 2; ++row) {
-        const double n = dot3(a[row], p) * inv;  // unscaled error
-        r[row] = s[row] * n;
-        // d r / d p = s (a - n c) / d; d p / d w = -[q]x, so d r / d w = q x (d r / d p).
-        const double g[3] = {s[row] * (a[row][0] - n * k.c[0]) * inv, s[row] * (a[row][1] - n * k.c[1]) * inv,
-                             s[row] * (a[row][2] - n * k.c[2]) * inv};
-        double* Jr = J + 6 * row;
-        Jr[0] = q[1] * g[2] - q[2] * g[1];
-        Jr[1] = q[2] * g[0] - q[0] * g[2];
-        Jr[2] = q[0] * g[1] - q[1] * g[0];
-        Jr[3] = g[0];
-        Jr[4] = g[1];
-        Jr[5] = g[2];
-    }
-    return true;
-}
-
 }  // namespace lambdatwist::detail

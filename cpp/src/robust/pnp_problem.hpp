@@ -75,36 +75,32 @@ inline double squared_error(const Correspondence& k, const PoseRt& P, double s1,
 
 // Error r (2) and its Jacobian J (2 rows of 6, row-major) for the update R <- Exp([w]x) R,
 // t <- t + v, columns (w, v). False when the point is not in front.
-bool residual_jacobian(const Correspondence& k, const PoseRt& P, double s1, double s2, double r[2], double J[12]);
-
-// MSAC: sum of min(e^2, T) with T = threshold^2, stopping early once above `stop_above`;
-// *inliers counts the points with e^2 < T (only meaningful when the sum was not cut short).
-inline double msac_score(const PnPProblem& pb, const PoseRt& P, double T, double stop_above, int* inliers) {
-    double score = 0;
-    int count = 0;
-    for (const Correspondence& k : pb.pts) {
-        const double e2 = squared_error(k, P, pb.s1, pb.s2);
-        if (e2 < T) {
-            score += e2;
-            ++count;
-        } else {
-            score += T;
-        }
-        if (score > stop_above) break;
+inline bool residual_jacobian(const Correspondence& k, const PoseRt& P, double s1, double s2, double r[2], double J[12]) {
+    const double* X = k.X;
+    const double q[3] = {P.R[0] * X[0] + P.R[1] * X[1] + P.R[2] * X[2],
+                         P.R[3] * X[0] + P.R[4] * X[1] + P.R[5] * X[2],
+                         P.R[6] * X[0] + P.R[7] * X[1] + P.R[8] * X[2]};
+    const double p[3] = {q[0] + P.t[0], q[1] + P.t[1], q[2] + P.t[2]};
+    const double d = dot3(k.c, p);
+    if (!(d > 0)) return false;
+    const double inv = 1 / d;
+    const double* a[2] = {k.a1, k.a2};
+    const double s[2] = {s1, s2};
+    for (int row = 0; row < 2; ++row) {
+        const double n = dot3(a[row], p) * inv;  // unscaled error
+        r[row] = s[row] * n;
+        // d r / d p = s (a - n c) / d; d p / d w = -[q]x, so d r / d w = q x (d r / d p).
+        const double g[3] = {s[row] * (a[row][0] - n * k.c[0]) * inv, s[row] * (a[row][1] - n * k.c[1]) * inv,
+                             s[row] * (a[row][2] - n * k.c[2]) * inv};
+        double* Jr = J + 6 * row;
+        Jr[0] = q[1] * g[2] - q[2] * g[1];
+        Jr[1] = q[2] * g[0] - q[0] * g[2];
+        Jr[2] = q[0] * g[1] - q[1] * g[0];
+        Jr[3] = g[0];
+        Jr[4] = g[1];
+        Jr[5] = g[2];
     }
-    *inliers = count;
-    return score;
-}
-
-// active[i] = 1 where e^2 < T; returns the count.
-inline int mark_inliers(const PnPProblem& pb, const PoseRt& P, double T, std::uint8_t* active) {
-    int count = 0;
-    const int n = pb.size();
-    for (int i = 0; i < n; ++i) {
-        active[i] = squared_error(pb.pts[i], P, pb.s1, pb.s2) < T;
-        count += active[i];
-    }
-    return count;
+    return true;
 }
 
 }  // namespace lambdatwist::detail

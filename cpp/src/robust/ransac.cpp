@@ -12,11 +12,12 @@
 #include "robust/pnp_problem.hpp"
 #include "math/portable_math.hpp"
 #include "robust/planar.hpp"
+#include "robust/point_loops.hpp"
 #include "robust/robust_lm.hpp"
 
 namespace lambdatwist {
 
-const char* to_string(PnPStatus status) {
+LAMBDATWIST_COLD const char* to_string(PnPStatus status) {
     switch (status) {
         case PnPStatus::ok: return "ok";
         case PnPStatus::too_few_points: return "too_few_points";
@@ -87,7 +88,7 @@ void load(const Correspondence& k, Eigen::Vector3d* y, Eigen::Vector3d* x) {
     *x = Eigen::Vector3d(k.X[0], k.X[1], k.X[2]);
 }
 
-void fill_result(const PnPProblem& pb, const PoseRt& P, double T, RansacResult* result) {
+LAMBDATWIST_COLD void fill_result(const PnPProblem& pb, const PoseRt& P, double T, RansacResult* result) {
     const int n = pb.size();
     result->pose = detail::to_camera_pose(P);
     const PoseRt Q = detail::to_rt(result->pose);  // score the pose as returned
@@ -108,7 +109,7 @@ void fill_result(const PnPProblem& pb, const PoseRt& P, double T, RansacResult* 
     result->score = score;
 }
 
-void clear(RansacResult* result, int n) {
+LAMBDATWIST_COLD void clear(RansacResult* result, int n) {
     result->pose = CameraPose();
     result->inliers.assign(n > 0 ? n : 0, 0);
     result->num_inliers = result->iterations = result->refinements = 0;
@@ -118,7 +119,7 @@ void clear(RansacResult* result, int n) {
 // Least-squares LM on all points from the best seeds (for n <= kSmallN the P3P candidates of
 // every triple, else those kept during sampling) and, for n = 4, the solve_p4p pose; each
 // replaces *best if its MSAC score is lower with 4 or more inliers. Returns the LM runs.
-int least_squares_fallback(const PnPProblem& pb, double T, Seeds seeds, PoseRt* best, double* best_score) {
+LAMBDATWIST_COLD int least_squares_fallback(const PnPProblem& pb, double T, Seeds seeds, PoseRt* best, double* best_score) {
     const int n = pb.size();
     int runs = 0;
     auto consider = [&](const PoseRt& P) {
@@ -291,7 +292,7 @@ PnPStatus estimate_absolute_pose_bearings(const double* bearings, const double* 
     });
 }
 
-PnPStatus refine_pose(const double* points2d, const double* points3d, int n, const Camera& camera,
+LAMBDATWIST_COLD PnPStatus refine_pose(const double* points2d, const double* points3d, int n, const Camera& camera,
                       const CameraPose& initial, const RansacOptions& options, RansacResult* result) {
     if (!result) return PnPStatus::invalid_argument;
     clear(result, n);

@@ -1,47 +1,12 @@
 #include "robust/robust_lm.hpp"
 
-#include <Eigen/Core>
 #include <cmath>
 #include <cstdint>
 
 #include "math/portable_math.hpp"
+#include "robust/point_loops.hpp"
 
 namespace lambdatwist::detail {
-
-double robust_cost(RobustLoss loss, double e2, double T) {
-    switch (loss) {
-        case RobustLoss::truncated: return e2 < T ? e2 : T;
-        case RobustLoss::huber: return e2 <= T ? e2 : 2 * std::sqrt(e2 * T) - T;
-        case RobustLoss::cauchy: {
-            // log(1 + x) by its series while 1 + x would round x away (near convergence).
-            const double x = e2 / T;
-            return T * (x < 1e-4 ? x * (1 - x * (0.5 - x * (1.0 / 3 - 0.25 * x))) : portable_log(1 + x));
-        }
-    }
-    return e2;
-}
-
-double robust_weight(RobustLoss loss, double e2, double T) {
-    switch (loss) {
-        case RobustLoss::truncated: return e2 < T ? 1 : 0;
-        case RobustLoss::huber: return e2 <= T ? 1 : std::sqrt(T / e2);
-        case RobustLoss::cauchy: return 1 / (1 + e2 / T);
-    }
-    return 1;
-}
-
-double total_cost(const PnPProblem& pb, const PoseRt& P, RobustLoss loss, double T, const std::uint8_t* active) {
-    const double behind = robust_cost(loss, 1e4 * T, T);
-    double cost = 0;
-    const int n = pb.size();
-    for (int i = 0; i < n; ++i) {
-        if (active && !active[i]) continue;
-        const Correspondence& k = pb.pts[i];
-        const double e2 = squared_error(k, P, pb.s1, pb.s2);
-        cost += std::isfinite(e2) ? robust_cost(loss, e2, T) : behind;
-    }
-    return cost;
-}
 
 void apply_update(const double delta[6], PoseRt* P) {
     // Exp([w]x) as the unit quaternion (cos(a/2), sin(a/2) w/a), a = |w|.
@@ -67,71 +32,68 @@ void apply_update(const double delta[6], PoseRt* P) {
 
 namespace {
 
-// Solves A x = b for a symmetric positive definite 6x6 A by Cholesky (A is overwritten);
-// false if A is not positive definite (too few active points to fix all six parameters).
-bool solve_spd6(Eigen::Matrix<double, 6, 6>& A, const Eigen::Matrix<double, 6, 1>& b, Eigen::Matrix<double, 6, 1>* x) {
+// Solves A x = b for a symmetric positive definite 6x6 A (row-major, lower triangle read) by
+// Cholesky, A overwritten by L; false if A is not positive definite (too few active points to
+// fix all six parameters).
+bool solve_spd6(double A[36], const double b[6], double x[6]) {
     for (int j = 0; j < 6; ++j) {
-        double d = A(j, j);
-        for (int k = 0; k < j; ++k) d -= A(j, k) * A(j, k);
+        double d = A[7 * j];
+        for (int k = 0; k < j; ++k) d -= A[6 * j + k] * A[6 * j + k];
         if (!(d > 0)) return false;
-        A(j, j) = std::sqrt(d);
+        A[7 * j] = std::sqrt(d);
         for (int i = j + 1; i < 6; ++i) {
-            double v = A(i, j);
-            for (int k = 0; k < j; ++k) v -= A(i, k) * A(j, k);
-            A(i, j) = v / A(j, j);
+            double v = A[6 * i + j];
+            for (int k = 0; k < j; ++k) v -= A[6 * i + k] * A[6 * j + k];
+            A[6 * i + j] = v / A[7 * j];
         }
     }
-    Eigen::Matrix<double, 6, 1>& y = *x;
     for (int i = 0; i < 6; ++i) {  // L y = b
-        double v = b(i);
-        for (int k = 0; k < i; ++k) v -= A(i, k) * y(k);
-        y(i) = v / A(i, i);
+        double v = b[i];
+        for (int k = 0; k < i; ++k) v -= A[6 * i + k] * x[k];
+        x[i] = v / A[7 * i];
     }
     for (int i = 5; i >= 0; --i) {  // L^T x = y
-        double v = y(i);
-        for (int k = i + 1; k < 6; ++k) v -= A(k, i) * y(k);
-        y(i) = v / A(i, i);
+        double v = x[i];
+        for (int k = i + 1; k < 6; ++k) v -= A[6 * k + i] * x[k];
+        x[i] = v / A[7 * i];
     }
     return true;
 }
 
+// |v|^2 of 3 values, summed as Eigen's squaredNorm() sums them (the convergence test's
+// figures stay bit for bit those of the Eigen version).
+double norm2_3(const double* v) { return v[0] * v[0] + (v[1] * v[1] + v[2] * v[2]); }
+
 }  // namespace
 
+// Plain arrays, no Eigen: this runs once per LM iteration, and the wasm build compiles it for
+// size (Eigen's expression templates at -Os leave many small out-of-line functions).
 int robust_lm(const PnPProblem& pb, const LMSettings& s, PoseRt* pose, const std::uint8_t* active) {
-    using Mat6 = Eigen::Matrix<double, 6, 6>;
-    using Vec6 = Eigen::Matrix<double, 6, 1>;
     const double T = s.threshold * s.threshold;
     double cost = total_cost(pb, *pose, s.loss, T, active);
-    const int n = pb.size();
     double lambda = 1e-4;  // Marquardt damping, relative to diag(H)
     int it = 0;
     for (; it < s.max_iterations; ++it) {
-        Mat6 H = Mat6::Zero();
-        Vec6 g = Vec6::Zero();
-        double r[2], J[12];
-        for (int i = 0; i < n; ++i) {
-            if (active && !active[i]) continue;
-            if (!residual_jacobian(pb.pts[i], *pose, pb.s1, pb.s2, r, J)) continue;
-            const double wt = robust_weight(s.loss, r[0] * r[0] + r[1] * r[1], T);
-            if (wt == 0) continue;
-            for (int a = 0; a < 6; ++a) {
-                const double ja0 = wt * J[a], ja1 = wt * J[6 + a];
-                g(a) += ja0 * r[0] + ja1 * r[1];
-                for (int b = a; b < 6; ++b) H(a, b) += ja0 * J[b] + ja1 * J[6 + b];
-            }
-        }
-        if (!(H.trace() > 0) || !(g.cwiseAbs().maxCoeff() > 0)) break;  // nothing to fit, or at the optimum
+        double H[36], g[6];  // row-major, upper triangle filled, mirrored below
+        normal_equations(pb, *pose, s.loss, T, active, H, g);
+        double trace = 0;
+        bool moving = false, nan = false;
+        for (int a = 0; a < 6; ++a) trace += H[7 * a], moving |= g[a] != 0, nan |= std::isnan(g[a]);
+        if (!(trace > 0) || !moving || nan) break;  // nothing to fit, at the optimum, or lost
         for (int a = 0; a < 6; ++a)
-            for (int b = 0; b < a; ++b) H(a, b) = H(b, a);
+            for (int b = 0; b < a; ++b) H[6 * a + b] = H[6 * b + a];
+        double minus_g[6];
+        for (int a = 0; a < 6; ++a) minus_g[a] = -g[a];
         bool accepted = false;
-        Vec6 step;
+        double step[6];
         double new_cost = cost;
         while (lambda < 1e8) {
-            Mat6 A = H;
-            for (int a = 0; a < 6; ++a) A(a, a) += lambda * H(a, a) + 1e-300;
-            if (!solve_spd6(A, -g, &step)) break;  // rank-deficient: no step to take
+            double A[36];
+            for (int a = 0; a < 36; ++a) A[a] = H[a];
+            for (int a = 0; a < 6; ++a) A[7 * a] += lambda * H[7 * a] + 1e-300;
+            if (!solve_spd6(A, minus_g, step)) break;  // rank-deficient: no step to take
             PoseRt trial = *pose;
-            apply_update(step.data(), &trial);
+            apply_update(step, &trial);
             // A step that overflowed is never taken (its cost could look low: NaN errors
             // count as points behind the camera).
             const bool finite = all_finite(trial.R, 9) && all_finite(trial.t, 3);
@@ -148,7 +110,7 @@ int robust_lm(const PnPProblem& pb, const LMSettings& s, PoseRt* pose, const std
         const double decrease = cost - new_cost;
         cost = new_cost;
         const double t2 = pose->t[0] * pose->t[0] + pose->t[1] * pose->t[1] + pose->t[2] * pose->t[2];
-        const double step_rot2 = step.head<3>().squaredNorm(), step_t2 = step.tail<3>().squaredNorm();
+        const double step_rot2 = norm2_3(step), step_t2 = norm2_3(step + 3);
         if (step_rot2 < 1e-28 && step_t2 < 1e-28 * (1 + t2)) break;  // converged to rounding
         if (decrease <= 1e-14 * cost) break;  // no relative progress left
     }
