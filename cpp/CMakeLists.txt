@@ -22,14 +22,15 @@ target_link_libraries(lambdatwist PUBLIC Eigen3::Eigen)
 set_target_properties(lambdatwist PROPERTIES POSITION_INDEPENDENT_CODE ON)
 
 # The evaluation code, for the benchmark, the tools and the tests: the paper's datasets and
-# scorer, the fourth-point generator, the PnP scenario and its scorer
+# scorer, the fourth-point generator, the PnP and square-marker scenarios and their scorers
 # (include/lambdatwist/eval/). The same sources build the evaluation wasm module.
 add_library(lambdatwist_eval
   src/eval/dataset.cpp
   src/eval/dataset_file.cpp
   src/eval/scoring.cpp
   src/eval/pnp_scenario.cpp
-  src/eval/pnp_scoring.cpp)
+  src/eval/pnp_scoring.cpp
+  src/eval/marker_scenario.cpp)
 add_library(lambdatwist::eval ALIAS lambdatwist_eval)
 target_include_directories(lambdatwist_eval PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src)
 target_link_libraries(lambdatwist_eval PUBLIC lambdatwist)
@@ -49,7 +50,8 @@ if(CMAKE_CXX_COMPILER_ID MATCHES "GNU|Clang")
 endif()
 
 if(LAMBDATWIST_BUILD_TOOLS)
-  add_executable(lambdatwist-native tools/lambdatwist_native.cpp tools/robust_command.cpp tools/pnp_bench.cpp)
+  add_executable(lambdatwist-native tools/lambdatwist_native.cpp tools/robust_command.cpp tools/pnp_bench.cpp
+    tools/marker_bench.cpp)
   target_link_libraries(lambdatwist-native PRIVATE lambdatwist_eval)
   target_compile_options(lambdatwist-native PRIVATE ${LAMBDATWIST_FP_FLAGS})
 endif()

@@ -15,7 +15,7 @@ const dist = path.join(root, 'dist');
 
 // The modules and what each exports: the one list that the build and the export test read.
 // The production module (init()) holds the solver and the robust estimator and nothing else; the
-// evaluation module (initEval(), lambdatwist/eval) the generators, scorers and the PnP scenario,
+// evaluation module (initEval(), lambdatwist/eval) the generators, scorers and the PnP and marker scenarios,
 // built once without SIMD (it is not on any timed path).
 const SHARED = ['lt_alloc', 'lt_free', 'lt_pose_doubles'];
 export const MODULES = {
@@ -33,11 +33,13 @@ export const MODULES = {
     exports: [...SHARED, 'lt_sample_doubles', 'lt_generator_new', 'lt_generator_next', 'lt_generator_delete', 'lt_fourth_points',
       'lt_accuracy_new', 'lt_accuracy_add_poses', 'lt_accuracy_report', 'lt_accuracy_count', 'lt_accuracy_errors',
       'lt_accuracy_delete', 'lt_pnp_case_count', 'lt_pnp_case', 'lt_pnp_camera', 'lt_pnp_generate', 'lt_pnp_score_new',
-      'lt_pnp_score_add', 'lt_pnp_score_report', 'lt_pnp_score_delete'],
+      'lt_pnp_score_add', 'lt_pnp_score_report', 'lt_pnp_score_delete', 'lt_marker_scenario', 'lt_marker_generate',
+      'lt_marker_score'],
     // p3p.cpp for check_p3p_input (the generator's validity test) only: no solver is linked in.
     sources: ['cpp/src/p3p/p3p.cpp', 'cpp/src/p3p/quaternion.cpp', 'cpp/src/eval/dataset.cpp', 'cpp/src/eval/scoring.cpp',
       'cpp/src/robust/camera.cpp', 'cpp/src/eval/pnp_scenario.cpp', 'cpp/src/eval/pnp_scoring.cpp',
-      'wasm/wasm_memory.cpp', 'wasm/lambdatwist_eval_wasm.cpp', 'wasm/lambdatwist_pnp_bench_wasm.cpp'],
+      'cpp/src/eval/marker_scenario.cpp', 'wasm/wasm_memory.cpp', 'wasm/lambdatwist_eval_wasm.cpp',
+      'wasm/lambdatwist_pnp_bench_wasm.cpp', 'wasm/lambdatwist_marker_bench_wasm.cpp'],
   },
 };
 // Compiled for size: the P4P and square-marker solvers and the camera model, which run once per

@@ -42,6 +42,8 @@ const char* kUsage =
     "  bench-pnp  [--case I] [--trials N] [--seed S] [--json]  [--input FILE] [--output FILE]\n"
     "             the robust estimator on every case (default 500 trials, seed 1), or on case I\n"
     "             from a trial file, writing its estimates (pnp_scoring.hpp's file format)\n"
+    "  marker-generate --trials N --seed S --sigma PX --output FILE\n"
+    "             the square-marker bench scenario's trials at noise PX (see marker_scenario.hpp)\n"
     "\n"
     "datasets: generic, narrow, near-degenerate, wide-depth, extreme-depth, narrow-far (default generic)\n"
     "solver options (accuracy, bench, quaternion, solve): --cubic closed-form|newton,\n"
@@ -81,7 +83,7 @@ Args parse_args(int argc, char** argv) {
         std::exit(0);
     }
     static const char* kValued[] = {"dataset", "samples", "seed", "output", "input",
-                                    "repeat", "path", "cubic", "quaternion", "refine", "planes", "case", "trials"};
+                                    "repeat", "path", "cubic", "quaternion", "refine", "planes", "case", "trials", "sigma"};
     for (int i = 2; i < argc; ++i) {
         std::string a = argv[i];
         if (a == "--json") {
@@ -392,6 +394,17 @@ int main(int argc, char** argv) {
         p.output = args.get("output", "");
         p.json = args.json;
         return args.command == "bench-pnp" ? tools::bench_pnp(p) : tools::pnp_generate(p);
+    }
+    if (args.command == "marker-generate") {
+        tools::MarkerGenerateArgs m;
+        m.trials = args.number("trials", 1000);
+        m.seed = args.number("seed", 1);
+        const std::string sigma = args.get("sigma", "0");
+        char* end = nullptr;
+        m.sigma = std::strtod(sigma.c_str(), &end);
+        if (end == sigma.c_str() || *end != '\0') fail("--sigma needs a number, got '" + sigma + "'");
+        m.output = args.get("output", "");
+        return tools::marker_generate(m);
     }
     if (args.command == "robust") {
         if (!args.has("input") || !args.has("output")) fail("robust needs --input FILE --output FILE");

@@ -82,4 +82,12 @@ struct PnPBenchArgs {
 int pnp_generate(const PnPBenchArgs& args);
 int bench_pnp(const PnPBenchArgs& args);
 
+// marker-generate (marker_bench.cpp, issue 16): the square-marker scenario's trials.
+struct MarkerGenerateArgs {
+    std::uint64_t trials = 1000, seed = 1;
+    double sigma = 0;
+    std::string output;
+};
+int marker_generate(const MarkerGenerateArgs& args);
+
 }  // namespace lambdatwist::tools

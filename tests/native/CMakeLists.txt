@@ -8,6 +8,7 @@ add_executable(lambdatwist-tests
   test_scoring.cpp
   test_p3p_batch.cpp
   test_pnp_scenario.cpp
+  test_marker_scenario.cpp
   test_robust.cpp
   test_marker.cpp
   test_robust_fuzz_regressions.cpp)

@@ -3,38 +3,15 @@
 #include <algorithm>
 #include <cmath>
 
-#include "lambdatwist/eval/dataset.hpp"
-#include "math/vec3.hpp"
+#include "eval/scenario_random.hpp"
 
 namespace lambdatwist {
 
 namespace {
 
+using detail::random_angle;
+using detail::random_direction;
 using detail::Vec3;
-
-// A uniformly random unit vector (a normalised isotropic Gaussian: no trigonometry, so every
-// platform rounds identically).
-Vec3 random_direction(SampleGenerator& rng) {
-    for (;;) {
-        const Vec3 g = {{rng.normal(), rng.normal(), rng.normal()}};
-        const double n2 = detail::norm2(g);
-        if (n2 > 1e-12) return g * (1 / std::sqrt(n2));
-    }
-}
-
-// A uniformly random unit 2-vector (cos, sin) of an angle.
-void random_angle(SampleGenerator& rng, double* c, double* s) {
-    for (;;) {
-        const double a = rng.normal(), b = rng.normal();
-        const double n2 = a * a + b * b;
-        if (n2 > 1e-12) {
-            const double inv = 1 / std::sqrt(n2);
-            *c = a * inv;
-            *s = b * inv;
-            return;
-        }
-    }
-}
 
 // Uniform on the spherical cap z >= zmin (Archimedes: z is uniform on the cap).
 Vec3 random_cap_direction(SampleGenerator& rng, double zmin) {
@@ -43,12 +20,6 @@ Vec3 random_cap_direction(SampleGenerator& rng, double zmin) {
     random_angle(rng, &c, &s);
     const double r = std::sqrt(1 - z * z);
     return {{r * c, r * s, z}};
-}
-
-// Trial seed from (case, seed, index): each trial its own stream (the generator's splitmix64
-// seeding spreads these nearby integers over the whole state).
-std::uint64_t trial_seed(std::size_t case_index, std::uint64_t seed, std::uint64_t index) {
-    return seed * 0x9e3779b97f4a7c15ull + (static_cast<std::uint64_t>(case_index) << 48) + index;
 }
 
 }  // namespace
@@ -69,7 +40,7 @@ int pnp_outlier_count(const PnPCase& c) { return static_cast<int>(std::lround(c.
 PnPTrial generate_pnp_trial(std::size_t case_index, std::uint64_t seed, std::uint64_t index) {
     const PnPCase& c = pnp_cases()[case_index];
     // The data sets' stream and Gaussian (xoshiro256**, Marsaglia), used as a plain source here.
-    SampleGenerator rng(Dataset::generic, trial_seed(case_index, seed, index));
+    SampleGenerator rng(Dataset::generic, detail::trial_seed(case_index, seed, index));
     const PnPScenarioCamera& cam = kPnPCamera;
 
     // Camera centre, optical axis towards the origin, random roll about it.
