@@ -11,6 +11,12 @@ Every peer gets the same inlier threshold (4 px); the RANSAC loops of OpenCV get
 confidence (0.9999) and iteration cap (10000) as lambdatwist's defaults; PoseLib runs with its
 defaults (and with min_iterations = 0). The time of a call is measured around the call itself
 (inputs prepared beforehand) and includes the Python binding.
+
+Marker mode (a --serve command with "mode": "marker", issue 16): the square-marker trials of
+cpp/include/lambdatwist/eval/marker_scenario.hpp (20 float64 per trial: R (9), t (3), corner
+pixels (8)), solved by OpenCV's solvePnP on the four corners with the marker's object points in
+IPPE_SQUARE order (the scenario's own order); results in the scenario's result layout (26
+float64 per trial: pose count, R0 (9), t0 (3), R1 (9), t1 (3), microseconds per call).
 """
 import argparse
 import json
@@ -105,6 +111,74 @@ PEERS = {
 }
 
 
+def marker_peer(kind, camera, size):
+    """OpenCV on the four corners of a marker of side `size`: a function (corners 4x2) -> (poses, us)."""
+    import cv2
+
+    K = np.array([[camera[0], 0, camera[2]], [0, camera[1], camera[3]], [0, 0, 1.0]])
+    dist = np.zeros(4)
+    h = size / 2
+    obj = np.array([[-h, h, 0], [h, h, 0], [h, -h, 0], [-h, -h, 0]], dtype=np.float64)
+    flag = {"ippe-square": cv2.SOLVEPNP_IPPE_SQUARE, "sqpnp": cv2.SOLVEPNP_SQPNP, "iterative": cv2.SOLVEPNP_ITERATIVE}[kind]
+
+    def run(x):
+        t0 = time.perf_counter_ns()
+        try:
+            if kind == "ippe-square":  # both poses of the ambiguity, with their rms errors
+                n, rvecs, tvecs, errors = cv2.solvePnPGeneric(obj, x, K, dist, flags=flag)
+            else:
+                ok, rvec, tvec = cv2.solvePnP(obj, x, K, dist, flags=flag)
+                n, rvecs, tvecs, errors = (1, [rvec], [tvec], None) if ok else (0, [], [], None)
+        except cv2.error:
+            n = 0
+        us = (time.perf_counter_ns() - t0) * 1e-3
+        if not n:
+            return [], us
+        order = range(n) if errors is None else np.argsort(np.asarray(errors).ravel(), kind="stable")
+        poses = [(cv2.Rodrigues(rvecs[i])[0], np.asarray(tvecs[i]).ravel()) for i in list(order)[:2]]
+        return poses, us
+
+    return run
+
+
+MARKER_PEERS = {f"opencv-{k}": k for k in ("ippe-square", "sqpnp", "iterative")}
+
+
+def run_marker_peers(input_path, camera, size, out_prefix, solvers, warmup, cache):
+    """Runs each marker peer on every trial of the file; writes its results; returns the results."""
+    data = np.fromfile(input_path, dtype="<f8")
+    if data.size % 20:
+        sys.exit(f"{input_path}: not a whole number of marker trials")
+    corners = [np.ascontiguousarray(row[12:20].reshape(4, 2)) for row in data.reshape(-1, 20)]
+    results = []
+    for name in solvers:
+        if name not in MARKER_PEERS:
+            results.append({"name": name, "error": "unknown peer"})
+            continue
+        key = (name, "marker", tuple(camera), size)
+        try:
+            if key not in cache:
+                cache[key] = marker_peer(MARKER_PEERS[name], camera, size)
+                for x in corners[:warmup]:  # untimed, once per peer, camera and size
+                    cache[key](x)
+            run = cache[key]
+        except Exception as e:  # noqa: BLE001
+            results.append({"name": name, "error": f"{type(e).__name__}: {e}"})
+            continue
+        out = np.zeros((len(corners), 26))
+        for k, x in enumerate(corners):
+            poses, us = run(x)
+            out[k, 0] = len(poses)
+            for p, (R, t) in enumerate(poses):
+                out[k, 1 + 12 * p:10 + 12 * p] = np.asarray(R).reshape(9)
+                out[k, 10 + 12 * p:13 + 12 * p] = t
+            out[k, 25] = us
+        path = f"{out_prefix}.{name}.results"
+        out.astype("<f8").tofile(path)
+        results.append({"name": name, "trials": len(corners), "results": path})
+    return results
+
+
 def run_peers(input_path, n, camera, out_prefix, solvers, warmup, cache):
     """Runs each peer on every trial of the file; writes its estimates; returns the results."""
     trials = load(input_path, n)
@@ -148,7 +222,8 @@ def main():
     ap.add_argument("--solvers", default=",".join(PEERS))
     ap.add_argument("--warmup", type=int, default=3, help="untimed calls before the timed ones")
     # --serve: one JSON command per stdin line ({"input", "points", "camera", "out_prefix",
-    # "solvers"}), one JSON result line back: the bench sends a round of trials at a time, so
+    # "solvers"}, or {"mode": "marker", "input", "camera", "size", "out_prefix", "solvers",
+    # "warmup"}), one JSON result line back: the bench sends a round of trials at a time, so
     # that these peers' calls interleave with its other rows'.
     ap.add_argument("--serve", action="store_true")
     args = ap.parse_args()
@@ -161,7 +236,11 @@ def main():
                 break
             cmd = json.loads(line)
             camera = [float(v) for v in cmd["camera"]]
-            peers = run_peers(cmd["input"], int(cmd["points"]), camera, cmd["out_prefix"], cmd["solvers"], args.warmup, cache)
+            if cmd.get("mode") == "marker":
+                peers = run_marker_peers(cmd["input"], camera, float(cmd["size"]), cmd["out_prefix"], cmd["solvers"],
+                                         int(cmd.get("warmup", args.warmup)), cache)
+            else:
+                peers = run_peers(cmd["input"], int(cmd["points"]), camera, cmd["out_prefix"], cmd["solvers"], args.warmup, cache)
             print(json.dumps({"peers": peers}), flush=True)
         return
     camera = [float(v) for v in args.camera.split(",")]

@@ -26,9 +26,9 @@ export const PNP_MAX_ITERATIONS = 10000;
 const WARMUP_CALLS = 20;
 const WARMUP_MS = 500;
 
-function warmUp(count: number, solve: (k: number) => void): void {
+export function warmUp(count: number, solve: (k: number) => void, calls = WARMUP_CALLS): void {
   const t0 = performance.now();
-  for (let i = 0; i < WARMUP_CALLS && performance.now() - t0 < WARMUP_MS; ++i) solve(i % count);
+  for (let i = 0; i < calls && performance.now() - t0 < WARMUP_MS; ++i) solve(i % count);
 }
 
 export const PNP_SOLVERS = [
@@ -244,8 +244,9 @@ function emptyJob(solver: PnpSolverName, count: number, note: string): PnpJob {
   return { solver, count, run: () => undefined, finish: () => emptyRow(solver, count, note) };
 }
 
-// bench/pnp_peers.py --serve: one process for the whole bench; a command per round of trials.
-class PythonPeers {
+// bench/pnp_peers.py --serve: one process for the whole bench (PnP or marker table); a command
+// per round of trials.
+export class PythonPeers {
   private readonly process: JsonLineProcess;
   versions: Record<string, string> = {};
 
@@ -257,9 +258,10 @@ class PythonPeers {
     this.versions = (await this.process.next<{ versions: Record<string, string> }>()).versions;
   }
 
-  async run(cmd: { input: string; points: number; camera: number[]; out_prefix: string; solvers: string[] }) {
+  async run<P = { name: PnpSolverName; error?: string; estimates?: string }>(cmd: { input: string; camera: number[]; out_prefix: string;
+    solvers: string[]; points?: number; mode?: 'marker'; size?: number; warmup?: number }): Promise<P[]> {
     this.process.send(JSON.stringify(cmd));
-    return (await this.process.next<{ peers: { name: PnpSolverName; error?: string; estimates?: string }[] }>()).peers;
+    return (await this.process.next<{ peers: P[] }>()).peers;
   }
 
   stop(): void {

@@ -5,6 +5,8 @@ import path from 'node:path';
 import { ERROR_BINS, TIME_BINS, type BenchResult, type BenchRow } from './bench.js';
 import type { PnpBenchResult } from './bench-pnp.js';
 import { PNP_CHART_SCRIPT, esc, formatPnpHtmlSection } from './bench-pnp-report.js';
+import type { MarkerBenchResult } from './bench-marker.js';
+import { formatMarkerHtmlSection } from './bench-marker-report.js';
 
 export class ReportError extends Error {}
 
@@ -84,9 +86,9 @@ plot('time${d}', ${JSON.stringify(timeLabels)}, ${JSON.stringify(timeSets)}, 'lo
 
 /**
  * report.html: the P3P tables and Fig. 2a/2b per dataset, then the PnP bench's tables and
- * plots (either may be absent), drawn by Chart.js (inlined).
+ * plots, then the square-marker bench's (any may be absent), drawn by Chart.js (inlined).
  */
-export function formatHtml(r: BenchResult | null, pnp?: PnpBenchResult): string {
+export function formatHtml(r: BenchResult | null, pnp?: PnpBenchResult, marker?: MarkerBenchResult): string {
   let chartJs: string;
   try {
     // The UMD build sits beside the CommonJS entry (the exports map does not expose it).
@@ -108,6 +110,7 @@ ${r ? `<p>seed ${r.seed}, ${r.repeat} passes; ${esc(r.machine.cpu)}, ${esc(r.mac
 ${esc(Object.entries(r.versions).map(([k, v]) => `${k} ${v}`).join(', '))}</p>` : ''}
 ${(r ? p3pSections(r) : []).join('\n')}
 ${pnp ? formatPnpHtmlSection(pnp) : ''}
+${marker ? formatMarkerHtmlSection(marker) : ''}
 </body></html>
 `;
 }

@@ -10,8 +10,15 @@ import { SOLVERS, runBench, type SolverName } from './bench.js';
 import { ReportError, formatHtml, formatJson, formatText } from './bench-report.js';
 import { PNP_SOLVERS, SLOW_PNP_SOLVERS, runPnpBench, type PnpBenchResult, type PnpRow, type PnpSolverName } from './bench-pnp.js';
 import { formatPnpJson, formatPnpText } from './bench-pnp-report.js';
+import { MARKER_SOLVERS, runMarkerBench, type MarkerBenchResult, type MarkerRow, type MarkerSolverName } from './bench-marker.js';
+import { formatMarkerJson, formatMarkerText } from './bench-marker-report.js';
 import { mkdirSync, readFileSync, writeFileSync } from 'node:fs';
 import path from 'node:path';
+
+// Trials per sigma of the square-marker bench (every row runs all of them): by default about
+// 10 s on 2 cores; --full the figures of docs/benchmarks.md.
+const MARKER_TRIALS = 5000;
+const MARKER_TRIALS_FULL = 50_000;
 
 const USAGE = `usage: lambdatwist <command> [options]
 
@@ -25,12 +32,17 @@ commands:
              10^5); the slow peers on the first --peer-samples (default 2*10^4 of generic and
              10^4 of the others; --full 10^5 and 10^4). Solvers: ${SOLVERS.join(', ')}
              Then the PnP bench as the second table (--pnp-trials N, default 100, the slow
-             rows 10; --full 500 for every row; 0 skips it). Timed passes are interleaved
-             across rows; a line per finished row goes to stderr when it is not a terminal.
+             rows 10; --full 500 for every row; 0 skips it), and the square-marker bench as
+             the third (--marker-trials N per sigma, default ${MARKER_TRIALS}; --full ${MARKER_TRIALS_FULL};
+             0 skips it). Timed passes are interleaved across rows; a line per finished row
+             goes to stderr when it is not a terminal.
   bench-pnp  [--trials N] [--slow-trials N] [--full] [--seed S] [--solvers LIST] [--json] [--out DIR] [--quiet]
              robust pose from noisy matches with outliers (issue 7): 5 cases, N trials each
              (default 100, the slow rows ${SLOW_PNP_SOLVERS.join(', ')} 10; --full 500 for
              every row; seed 1). Solvers: ${PNP_SOLVERS.join(', ')}
+  bench-marker [--trials N] [--full] [--seed S] [--solvers LIST] [--json] [--out DIR] [--quiet]
+             one square marker's four corners (issue 16) at sigma 0, 0.3 and 1 px, N trials
+             each (default ${MARKER_TRIALS}; --full ${MARKER_TRIALS_FULL}; seed 1). Solvers: ${MARKER_SOLVERS.join(', ')}
 
 datasets: ${DATASETS.join(', ')} (default generic)
 options: --simd | --no-simd (default: SIMD where the engine has it)
@@ -49,7 +61,7 @@ interface Args {
 }
 
 const VALUED = ['dataset', 'samples', 'seed', 'output', 'input', 'repeat', 'solvers', 'out', 'peer-samples', 'trials', 'pnp-trials',
-  'slow-trials'];
+  'slow-trials', 'marker-trials'];
 
 function parseArgs(argv: string[]): Args {
   if (argv.length === 0) throw new UsageError('');
@@ -241,12 +253,14 @@ async function bench(args: Args): Promise<void> {
     suite = DATASETS.map((d) => ({ name: d, samples: n ?? defaultSamples(d, args.full) }));
   }
   const pnpTrials = number(args, 'pnp-trials', args.full ? 500 : 100);
+  const markerTrials = number(args, 'marker-trials', args.full ? MARKER_TRIALS_FULL : MARKER_TRIALS);
   const started = performance.now();
   const bar = await progressBar(args.quiet);
   const lines = rowLines(args.quiet || !!bar, started);
   const ev = await initEval();
   let result;
   let pnp: PnpBenchResult | undefined;
+  let marker: MarkerBenchResult | undefined;
   try {
     result = await runBench(
       { datasets: suite, input, seed, repeat, solvers,
@@ -260,18 +274,24 @@ async function bench(args: Args): Promise<void> {
       pnp = await runPnpBench({ trials: pnpTrials, slowTrials: slowTrials(args, pnpTrials), seed, solvers: [...PNP_SOLVERS], progress: bar?.update,
         onRow: lines ? (c, row) => lines(`PnP ${c}: ${row.name}`, pnpRowResult(row)) : undefined });
     }
+    if (markerTrials > 0) {
+      marker = await runMarkerBench({ trials: markerTrials, seed, solvers: [...MARKER_SOLVERS], progress: bar?.update,
+        onRow: lines ? (sigma, row) => lines(`marker sigma ${sigma} px: ${row.name}`, markerRowResult(row)) : undefined });
+    }
   } finally {
     bar?.stop();
     ev.dispose();
   }
-  const p3pJson = formatJson(result);  // one object and a newline, with no key "pnp"
+  const p3pJson = formatJson(result);  // one object and a newline, with no key "pnp" or "marker"
   if (args.json) {
-    // With the PnP bench, its result is the object's last key.
-    process.stdout.write(pnp ? `${p3pJson.slice(0, -2)},"pnp":${JSON.stringify(pnp)}}\n` : p3pJson);
+    // With the PnP and marker benches, their results are the object's last keys.
+    const more = `${pnp ? `,"pnp":${JSON.stringify(pnp)}` : ''}${marker ? `,"marker":${JSON.stringify(marker)}` : ''}`;
+    process.stdout.write(more ? `${p3pJson.slice(0, -2)}${more}}\n` : p3pJson);
   } else {
-    process.stdout.write(formatText(result) + (pnp ? formatPnpText(pnp) : ''));
+    process.stdout.write(formatText(result) + (pnp ? formatPnpText(pnp) : '') + (marker ? formatMarkerText(marker) : ''));
   }
-  writeOutputs(args, formatHtml(result, pnp), { 'bench.json': p3pJson, ...(pnp ? { 'bench-pnp.json': formatPnpJson(pnp) } : {}) });
+  writeOutputs(args, formatHtml(result, pnp, marker), { 'bench.json': p3pJson, ...(pnp ? { 'bench-pnp.json': formatPnpJson(pnp) } : {}),
+    ...(marker ? { 'bench-marker.json': formatMarkerJson(marker) } : {}) });
   if (!args.quiet) process.stderr.write(`lambdatwist bench: finished in ${((performance.now() - started) / 1000).toFixed(1)} s\n`);
 }
 
@@ -288,6 +308,12 @@ function slowTrials(args: Args, trials: number): number {
 // What a finished PnP row's line says.
 function pnpRowResult(row: PnpRow): string {
   return row.success === undefined ? row.note : `success ${row.success.toFixed(3)}, ${row.median_ms!.toFixed(3)} ms`;
+}
+
+// What a finished marker row's line says.
+function markerRowResult(row: MarkerRow): string {
+  return row.flip_rate === undefined ? row.note
+    : `flip ${(100 * row.flip_rate).toFixed(2)}%, 1 of 2 within 5° ${(100 * row.within_rate!).toFixed(2)}%, ${row.median_us!.toFixed(1)} µs`;
 }
 
 // A line per finished row on stderr (when there is no progress bar: stderr not a terminal).
@@ -325,11 +351,30 @@ async function benchPnp(args: Args): Promise<void> {
   if (!args.quiet) process.stderr.write(`lambdatwist bench-pnp: finished in ${((performance.now() - started) / 1000).toFixed(1)} s\n`);
 }
 
+async function benchMarker(args: Args): Promise<void> {
+  const solvers = solverList<MarkerSolverName>(args, MARKER_SOLVERS);
+  const trials = number(args, 'trials', args.full ? MARKER_TRIALS_FULL : MARKER_TRIALS);
+  if (trials < 1) throw new UsageError('--trials needs at least 1');
+  const started = performance.now();
+  const bar = await progressBar(args.quiet);
+  const lines = rowLines(args.quiet || !!bar, started);
+  let marker: MarkerBenchResult;
+  try {
+    marker = await runMarkerBench({ trials, seed: number(args, 'seed', 1), solvers, progress: bar?.update,
+      onRow: lines ? (sigma, row) => lines(`sigma ${sigma} px: ${row.name}`, markerRowResult(row)) : undefined });
+  } finally {
+    bar?.stop();
+  }
+  process.stdout.write(args.json ? formatMarkerJson(marker) : formatMarkerText(marker));
+  writeOutputs(args, formatHtml(null, undefined, marker), { 'bench-marker.json': formatMarkerJson(marker) });
+  if (!args.quiet) process.stderr.write(`lambdatwist bench-marker: finished in ${((performance.now() - started) / 1000).toFixed(1)} s\n`);
+}
+
 async function main(argv: string[]): Promise<number> {
   let args: Args;
   try {
     args = parseArgs(argv);
-    if (!['generate', 'accuracy', 'bench', 'bench-pnp'].includes(args.command)) {
+    if (!['generate', 'accuracy', 'bench', 'bench-pnp', 'bench-marker'].includes(args.command)) {
       throw new UsageError(`unknown command '${args.command}'\n${USAGE}`);
     }
     if (args.command === 'bench') {
@@ -338,6 +383,10 @@ async function main(argv: string[]): Promise<number> {
     }
     if (args.command === 'bench-pnp') {
       await benchPnp(args);
+      return 0;
+    }
+    if (args.command === 'bench-marker') {
+      await benchMarker(args);
       return 0;
     }
     const ev = await initEval();

@@ -1,5 +1,6 @@
 // lambdatwist/eval: what the benchmark, the CLI and the tests use beside the solver (the core's
-// dataset generator, the Table 1 scorer, the PnP bench scenario), in a wasm module of its own.
+// dataset generator, the Table 1 scorer, the PnP and square-marker bench scenarios), in a wasm
+// module of its own.
 // An app that only solves imports 'lambdatwist' and never loads this.
 export { initEval, evalWasmUrl } from './evaluation.js';
 export type { Evaluation, EvalOptions, AccuracyReport, AccuracyRun, SampleStream } from './evaluation.js';
@@ -7,3 +8,6 @@ export { DATASETS, SAMPLE_DOUBLES, SAMPLE_BYTES, samplesToBytes, bytesToSamples,
 export type { DatasetName } from './dataset.js';
 export { createPnpScenario, trialView, writeEstimate } from './pnp-scenario.js';
 export type { PnpCase, PnpReport, PnpCamera, PnpTrialView, PnpScenario } from './pnp-scenario.js';
+export { createMarkerScenario, markerTrialView, writeMarkerResult, MARKER_TRIAL_DOUBLES, MARKER_RESULT_DOUBLES, MARKER_SCORE_VALUES }
+  from './marker-scenario.js';
+export type { MarkerScenario, MarkerReport, MarkerScores } from './marker-scenario.js';

@@ -1,0 +1,154 @@
+// The square-marker bench scenario and scorer of the C++ core
+// (cpp/include/lambdatwist/eval/marker_scenario.hpp), through their C ABI in the evaluation wasm
+// module: trials are generated and every estimator's poses are scored by the same code as in
+// lambdatwist-native.
+import { describe, LambdaTwistError } from '../errors.js';
+import { cachedModule, loadModule, ModuleMemory } from '../loader.js';
+import { EVAL_REQUIRED, evalWasmUrl, type EvalExports } from './evaluation.js';
+
+interface MarkerExports extends EvalExports {
+  lt_marker_scenario(out: number): number;
+  lt_marker_generate(seedLo: number, seedHi: number, sigma: number, first: number, count: number, out: number): number;
+  lt_marker_score(trials: number, results: number, count: number, perTrial: number, out: number, cap: number): number;
+}
+
+/** float64 per trial in a trial file: R (9, row-major), t (3), corner pixels (8). */
+export const MARKER_TRIAL_DOUBLES = 20;
+/** float64 per trial in a result file: pose count, R0 (9), t0 (3), R1 (9), t1 (3), µs per call. */
+export const MARKER_RESULT_DOUBLES = 26;
+/** Values per trial in MarkerScores.perTrial. */
+export const MARKER_SCORE_VALUES = 4;
+
+/** The core's MarkerReport; null where a value is infinite. Rates are fractions of all trials. */
+export interface MarkerReport {
+  trials: number;
+  failures: number;
+  /** Trials whose first pose is more than flipDeg off in rotation. */
+  flips: number;
+  /** Trials with one of the returned poses within flipDeg of the truth. */
+  within: number;
+  failure_rate: number;
+  flip_rate: number;
+  within_rate: number;
+  median_rot_deg: number | null;
+  p90_rot_deg: number | null;
+  /** |t_est - t_true| / |t_true| of the first pose. */
+  median_pos_rel: number | null;
+  median_us: number;
+  mean_us: number;
+}
+
+export interface MarkerScores {
+  report: MarkerReport;
+  /**
+   * Per trial (MARKER_SCORE_VALUES each): the first pose's rotation error (deg), the better
+   * returned pose's, the first pose's relative position error, and its largest reprojection
+   * error over the four corners (px, against the noisy corners); +Infinity without a pose.
+   */
+  perTrial: Float64Array;
+}
+
+export interface MarkerScenario {
+  readonly camera: { fx: number; fy: number; cx: number; cy: number; width: number; height: number };
+  /** The marker's side, metres. */
+  readonly size: number;
+  readonly minDistance: number;
+  readonly maxDistance: number;
+  readonly maxTiltDeg: number;
+  /** A first pose more than this far off in rotation is a flip (5 deg). */
+  readonly flipDeg: number;
+  /** The bench's noise levels, px: 0, 0.3, 1. */
+  readonly sigmas: readonly number[];
+  /** Trials first .. first + count - 1 at noise sigma (trial file layout), bit-identical to lambdatwist-native marker-generate. */
+  generate(seed: number, sigma: number, first: number, count: number): Float64Array;
+  /** Scores results (result file layout) against the trials they were made from. */
+  score(trials: Float64Array, results: Float64Array): MarkerScores;
+  dispose(): void;
+}
+
+/** Trial k's parts, as views into the trial array. */
+export function markerTrialView(trials: Float64Array, k: number): { R: Float64Array; t: Float64Array; corners: Float64Array } {
+  const o = k * MARKER_TRIAL_DOUBLES;
+  return { R: trials.subarray(o, o + 9), t: trials.subarray(o + 9, o + 12), corners: trials.subarray(o + 12, o + 20) };
+}
+
+/** Writes trial k's result: up to two poses (R row-major, t), the first the estimator's choice, and the call's µs. */
+export function writeMarkerResult(out: Float64Array, k: number, poses: readonly { R: ArrayLike<number>; t: ArrayLike<number> }[],
+  us: number): void {
+  const o = k * MARKER_RESULT_DOUBLES;
+  out.fill(0, o, o + MARKER_RESULT_DOUBLES);
+  const n = Math.min(2, poses.length);
+  out[o] = n;
+  for (let p = 0; p < n; ++p) {
+    for (let i = 0; i < 9; ++i) out[o + 1 + 12 * p + i] = poses[p].R[i];
+    for (let i = 0; i < 3; ++i) out[o + 10 + 12 * p + i] = poses[p].t[i];
+  }
+  out[o + 25] = us;
+}
+
+export async function createMarkerScenario(): Promise<MarkerScenario> {
+  // The evaluation module, compiled once (shared with initEval()); an instance of its own.
+  const { exports: w, grown } = await loadModule<MarkerExports>(await cachedModule(evalWasmUrl()), [...EVAL_REQUIRED, 'lt_marker_generate'],
+    'lambdatwist evaluation module');
+  const m = new ModuleMemory<MarkerExports>(w, grown, 'marker scenario');
+  const tmp = m.alloc(8 * 16);
+  const count = w.lt_marker_scenario(tmp);
+  m.live();
+  const v = m.f64.slice(tmp / 8, tmp / 8 + count);
+  w.lt_free(tmp);
+  const check = (value: number, what: string) => {
+    if (!Number.isSafeInteger(value) || value < 0) throw new LambdaTwistError('INVALID_ARGUMENT', `${what} must be a non-negative integer, got ${describe(value)}`);
+  };
+  return {
+    camera: { fx: v[0], fy: v[1], cx: v[2], cy: v[3], width: v[4], height: v[5] },
+    size: v[6],
+    minDistance: v[7],
+    maxDistance: v[8],
+    maxTiltDeg: v[9],
+    flipDeg: v[10],
+    sigmas: [...v.subarray(12, 12 + v[11])],
+    generate(seed, sigma, first, n) {
+      m.live();
+      check(seed, 'seed');
+      check(first, 'first');
+      check(n, 'count');
+      if (typeof sigma !== 'number' || !(sigma >= 0) || !Number.isFinite(sigma)) {
+        throw new LambdaTwistError('INVALID_ARGUMENT', `sigma must be a finite number >= 0, got ${describe(sigma)}`);
+      }
+      if (first + n > 2 ** 32) throw new LambdaTwistError('INVALID_ARGUMENT', 'trial indices must stay below 2^32');
+      const p = m.alloc(Math.max(8, 8 * n * MARKER_TRIAL_DOUBLES));
+      try {
+        w.lt_marker_generate(seed % 2 ** 32, Math.floor(seed / 2 ** 32), sigma, first, n, p);
+        m.live();
+        return m.f64.slice(p / 8, p / 8 + n * MARKER_TRIAL_DOUBLES);
+      } finally {
+        w.lt_free(p);
+      }
+    },
+    score(trials, results) {
+      m.live();
+      const n = trials.length / MARKER_TRIAL_DOUBLES;
+      if (!Number.isInteger(n) || results.length !== n * MARKER_RESULT_DOUBLES) {
+        throw new LambdaTwistError('WRONG_LENGTH', `trials (${trials.length} values) and results (${results.length}) do not match`);
+      }
+      const cap = 4096;
+      const doubles = trials.length + results.length + MARKER_SCORE_VALUES * n;
+      const p = m.alloc(8 * doubles + cap);
+      try {
+        m.f64.set(trials, p / 8);
+        m.f64.set(results, p / 8 + trials.length);
+        const per = p + 8 * (trials.length + results.length);
+        const out = p + 8 * doubles;
+        const len = w.lt_marker_score(p, p + 8 * trials.length, n, per, out, cap);
+        m.live();
+        const report = JSON.parse(new TextDecoder().decode(m.u8.subarray(out, out + Math.min(len, cap - 1)))) as MarkerReport;
+        return { report, perTrial: m.f64.slice(per / 8, per / 8 + MARKER_SCORE_VALUES * n) };
+      } finally {
+        w.lt_free(p);
+      }
+    },
+    dispose() {
+      m.disposed = true;
+    },
+  };
+}
