@@ -44,7 +44,7 @@ let benchResult: { seed: number; rows: Row[] } | undefined;
 // The first test's run; if that test failed before keeping it, the same command again.
 function ranBench() {
   if (!benchResult) {
-    const r = spawnSync(process.execPath, [cli, 'bench', '--samples', '2000', '--repeat', '2', '--pnp-trials', '0', '--json', '--out', tempDir(), '--quiet'],
+    const r = spawnSync(process.execPath, [cli, 'bench', '--samples', '2000', '--repeat', '2', '--pnp-trials', '0', '--marker-trials', '0', '--json', '--out', tempDir(), '--quiet'],
       { encoding: 'utf8', maxBuffer: 1 << 26 });
     expect(r.status, r.stderr).toBe(0);
     benchResult = JSON.parse(r.stdout);
@@ -94,7 +94,7 @@ const HARD_COLUMN: Partial<Record<Solver, string>> = {
 describe('lambdatwist bench', () => {
   it('bench --samples 2000 --json runs end to end with every row, and writes report.html', () => {
     const out = tempDir();
-    const r = spawnSync(process.execPath, [cli, 'bench', '--samples', '2000', '--repeat', '2', '--pnp-trials', '0', '--json', '--out', out, '--quiet'],
+    const r = spawnSync(process.execPath, [cli, 'bench', '--samples', '2000', '--repeat', '2', '--pnp-trials', '0', '--marker-trials', '0', '--json', '--out', out, '--quiet'],
       { encoding: 'utf8', maxBuffer: 1 << 26 });
     expect(r.status, r.stderr).toBe(0);
     const result = JSON.parse(r.stdout);
@@ -199,7 +199,7 @@ describe('lambdatwist bench', () => {
   });
 
   it('prints a line per finished row on stderr when it is not a terminal, and its total time', () => {
-    const r = spawnSync(process.execPath, [cli, 'bench', '--dataset', 'narrow', '--samples', '300', '--repeat', '1', '--pnp-trials', '2',
+    const r = spawnSync(process.execPath, [cli, 'bench', '--dataset', 'narrow', '--samples', '300', '--repeat', '1', '--pnp-trials', '2', '--marker-trials', '0',
       '--solvers', 'lt-wasm-simd-single,lt-native'], { encoding: 'utf8', maxBuffer: 1 << 26 });
     expect(r.status, r.stderr).toBe(0);
     const lines = r.stderr.trim().split('\n');

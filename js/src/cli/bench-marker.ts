@@ -3,7 +3,7 @@
 // estimateAbsolutePose (wasm SIMD, from JS) and their peers (js-aruco2's POSIT; opencv.js and PyPI
 // OpenCV solvePnP with IPPE_SQUARE, SQPNP and ITERATIVE), at sigma = 0, 0.3 and 1 px, every pose
 // scored by the core's marker scorer.
-import { mkdtempSync, readFileSync, rmSync, writeFileSync } from 'node:fs';
+import { mkdtempSync, readFileSync, writeFileSync } from 'node:fs';
 import { createRequire } from 'node:module';
 import { loadavg, tmpdir } from 'node:os';
 import path from 'node:path';
@@ -14,8 +14,8 @@ import {
   type MarkerReport, type MarkerScenario,
 } from '../eval/marker-scenario.js';
 import { init, type LambdaTwist } from '../solver.js';
-import { loadOpenCv, machineInfo, peerPython, readF64, type OpenCv } from './bench.js';
-import { num, PythonPeers, warmUp } from './bench-pnp.js';
+import { loadOpenCv, machineInfo, readF64, type OpenCv } from './bench.js';
+import { closeBench, num, PythonPeers, warmUp, type BenchMachine, type BenchProgress } from './bench-pnp.js';
 
 const packageRoot = path.resolve(path.dirname(fileURLToPath(import.meta.url)), '..', '..');
 
@@ -79,7 +79,7 @@ export interface MarkerBenchResult {
   trials: number;
   threshold_px: number;
   scenario: { camera: MarkerScenario['camera']; size: number; min_distance: number; max_distance: number; max_tilt_deg: number; flip_deg: number };
-  machine: { node: string; platform: string; cpu: string; cores: number; loadavg_start: number[]; loadavg_end: number[] };
+  machine: BenchMachine;
   versions: Record<string, string>;
   sigmas: MarkerSigmaResult[];
   targets: MarkerTarget[];
@@ -90,7 +90,7 @@ export interface MarkerBenchOptions {
   trials: number;
   seed: number;
   solvers: MarkerSolverName[];
-  progress?: (label: string, done: number, total: number) => void;
+  progress?: BenchProgress;
   /** Called with each row as its sigma is finished. */
   onRow?: (sigma: number, row: MarkerRow) => void;
 }
@@ -338,7 +338,7 @@ export async function runMarkerBench(options: MarkerBenchOptions): Promise<Marke
   const Posit = want('posit') ? loadPosit() : 'not requested';
   if (typeof Posit !== 'string') versions['js-aruco2'] = versionOf('js-aruco2') ?? '?';
   const py = PYTHON_PEERS.filter(want);
-  let server: PythonPeers | string = 'not requested';
+  let server: PythonPeers | string = 'not requested';  // started in the try: stopped by its finally
   const work = mkdtempSync(path.join(tmpdir(), 'lambdatwist-bench-marker-'));
   const result: MarkerBenchResult = {
     seed: options.seed, trials: options.trials, threshold_px: MARKER_THRESHOLD,
@@ -347,17 +347,8 @@ export async function runMarkerBench(options: MarkerBenchOptions): Promise<Marke
     machine, versions, sigmas: [], targets: [],
   };
   try {
-    if (py.length) {
-      const env = peerPython(options.progress);
-      if ('error' in env) {
-        server = env.error;
-      } else {
-        server = new PythonPeers(env.python);
-        await server.start();
-        versions.python = server.versions.python;
-        versions.opencv = server.versions.opencv;
-      }
-    }
+    if (py.length) server = await PythonPeers.open(options.progress);
+    if (typeof server !== 'string') Object.assign(versions, { python: server.versions.python, opencv: server.versions.opencv });
     const count = options.trials;
     for (const [si, sigma] of scenario.sigmas.entries()) {
       const trials = scenario.generate(options.seed, sigma, 0, count);
@@ -396,10 +387,7 @@ export async function runMarkerBench(options: MarkerBenchOptions): Promise<Marke
       result.sigmas.push({ sigma, rows });
     }
   } finally {
-    if (typeof server !== 'string') server.stop();
-    rmSync(work, { recursive: true, force: true });
-    lt.dispose();
-    scenario.dispose();
+    closeBench(server, work, lt, scenario);
   }
   machine.loadavg_end = loadavg();
   result.targets = markerTargets(result.sigmas);

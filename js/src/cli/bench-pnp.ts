@@ -66,12 +66,16 @@ export interface PnpCaseResult {
   rows: PnpRow[];
 }
 
+/** The machine a bench ran on, with its load average before and after. */
+export type BenchMachine = { node: string; platform: string; cpu: string; cores: number; loadavg_start: number[]; loadavg_end: number[] };
+export type BenchProgress = (label: string, done: number, total: number) => void;
+
 export interface PnpBenchResult {
   seed: number;
   trials: number;
   slow_trials: number;
   threshold_px: number;
-  machine: { node: string; platform: string; cpu: string; cores: number; loadavg_start: number[]; loadavg_end: number[] };
+  machine: BenchMachine;
   versions: Record<string, string>;
   cases: PnpCaseResult[];
   targets: PnpTarget[];
@@ -92,7 +96,7 @@ export interface PnpBenchOptions {
   slowTrials: number;
   seed: number;
   solvers: PnpSolverName[];
-  progress?: (label: string, done: number, total: number) => void;
+  progress?: BenchProgress;
   /** Called with each row as its case is finished. */
   onRow?: (caseName: string, row: PnpRow) => void;
 }
@@ -267,6 +271,15 @@ export class PythonPeers {
   stop(): void {
     this.process.end('');
   }
+
+  /** The peers' process, started (the virtual environment created on first use), or why it cannot run. */
+  static async open(progress?: BenchProgress): Promise<PythonPeers | string> {
+    const env = peerPython(progress);
+    if ('error' in env) return env.error;
+    const server = new PythonPeers(env.python);
+    await server.start();
+    return server;
+  }
 }
 
 // The Python peers of a case whose rows run `count` trials: one command per round.
@@ -302,6 +315,13 @@ function pythonJobs(server: PythonPeers | string, scenario: PnpScenario, c: PnpC
   return jobs;
 }
 
+/** What a bench run leaves behind: the Python peers' process, its work directory, its wasm instances. */
+export function closeBench(server: PythonPeers | string, work: string, ...modules: { dispose(): void }[]): void {
+  if (typeof server !== 'string') server.stop();
+  rmSync(work, { recursive: true, force: true });
+  for (const m of modules) m.dispose();
+}
+
 // Rounds per case: each row's trials in fifths, interleaved across rows.
 const ROUNDS = 5;
 
@@ -324,17 +344,8 @@ export async function runPnpBench(options: PnpBenchOptions): Promise<PnpBenchRes
   const result: PnpBenchResult = { seed: options.seed, trials: options.trials, slow_trials: options.slowTrials, threshold_px: PNP_THRESHOLD,
     machine, versions, cases: [], targets: [] };
   const py = PYTHON_PEERS.filter(want);
-  let server: PythonPeers | string = 'not requested';
-  if (py.length) {
-    const env = peerPython(options.progress);
-    if ('error' in env) {
-      server = env.error;
-    } else {
-      server = new PythonPeers(env.python);
-      await server.start();
-      Object.assign(versions, server.versions);
-    }
-  }
+  const server = py.length ? await PythonPeers.open(options.progress) : 'not requested';
+  if (typeof server !== 'string') Object.assign(versions, server.versions);
   try {
     for (const c of scenario.cases) {
       const count = options.trials;
@@ -361,10 +372,7 @@ export async function runPnpBench(options: PnpBenchOptions): Promise<PnpBenchRes
       result.cases.push({ name: c.name, points: c.points, outlier_fraction: c.outlierFraction, planar: c.planar, rows });
     }
   } finally {
-    if (typeof server !== 'string') server.stop();
-    rmSync(work, { recursive: true, force: true });
-    lt.dispose();
-    scenario.dispose();
+    closeBench(server, work, lt, scenario);
   }
   machine.loadavg_end = loadavg();
   result.targets = pnpTargets(result.cases);
