@@ -40,6 +40,14 @@ pnp=$("$tool" bench-pnp --case 4 --input "$work/planar.trials" --output "$work/p
 [ "$(stat -c %s "$work/planar.estimates")" = $((7 * (14 + 50) * 8)) ] || fail "pnp estimate file size"
 python3 -c 'import json,sys; d=json.loads(sys.argv[1]); r=d["cases"][0]["rows"][0]; assert d["cases"][0]["name"].startswith("planar") and r["trials"]==7 and 0 <= r["success"] <= 1 and r["median_ms"] > 0, d' "$pnp" || fail "bench-pnp: $pnp"
 
+# The square-marker scenario: 20 float64 per trial, the same markers at every sigma (R, t: the
+# first 12 values of each trial), other pixels.
+"$tool" marker-generate --trials 5 --seed 3 --sigma 0 --output "$work/m0.trials"
+"$tool" marker-generate --trials 5 --seed 3 --sigma 1 --output "$work/m1.trials"
+[ "$(stat -c %s "$work/m1.trials")" = $((5 * 20 * 8)) ] || fail "marker trial file size"
+python3 -c 'import struct,sys; a,b=[struct.unpack("<100d", open(f,"rb").read()) for f in sys.argv[1:]]; assert all(a[20*k:20*k+12]==b[20*k:20*k+12] and a[20*k+12:20*k+20]!=b[20*k+12:20*k+20] for k in range(5))' \
+  "$work/m0.trials" "$work/m1.trials" || fail "marker-generate: sigma changes the markers"
+
 # solve: every path writes the same bytes, the batch path also with the SSE2 loop forced
 # (LAMBDATWIST_FORCE_SSE2=1), and bench --path batch then says sse2.
 "$tool" generate --dataset near-degenerate --samples 5001 --seed 4 --output "$work/nd.bin" 2>/dev/null
@@ -59,7 +67,8 @@ esac
 # Bad arguments: exit code 2 and a message, never a crash.
 for args in "accuracy --dataset nope" "accuracy --samples -4" "generate --samples 10" "frobnicate" \
             "accuracy --input $work/missing.bin" "bench --cubic sideways" "bench-pnp --case 5" \
-            "pnp-generate --trials 3" "bench-pnp --output $work/x.est" "bench-pnp --case 0 --input $work/narrow.bin"; do
+            "pnp-generate --trials 3" "bench-pnp --output $work/x.est" "bench-pnp --case 0 --input $work/narrow.bin" \
+            "marker-generate --trials 3" "marker-generate --sigma -1 --output $work/x.m" "marker-generate --sigma nope --output $work/x.m"; do
   set +e
   msg=$("$tool" $args 2>&1 >/dev/null)
   code=$?
