@@ -44,6 +44,9 @@ const char* kUsage =
     "             from a trial file, writing its estimates (pnp_scoring.hpp's file format)\n"
     "  marker-generate --trials N --seed S --sigma PX --output FILE\n"
     "             the square-marker bench scenario's trials at noise PX (see marker_scenario.hpp)\n"
+    "  bench-marker [--trials N] [--seed S] [--json]\n"
+    "             solve_square_marker, solve_p4p and estimate_absolute_pose (4 px) on its trials\n"
+    "             at sigma 0, 0.3 and 1 px (default 5000 each, seed 1), scored by its scorer\n"
     "\n"
     "datasets: generic, narrow, near-degenerate, wide-depth, extreme-depth, narrow-far (default generic)\n"
     "solver options (accuracy, bench, quaternion, solve): --cubic closed-form|newton,\n"
@@ -394,6 +397,12 @@ int main(int argc, char** argv) {
         p.output = args.get("output", "");
         p.json = args.json;
         return args.command == "bench-pnp" ? tools::bench_pnp(p) : tools::pnp_generate(p);
+    }
+    if (args.command == "bench-marker") {
+        tools::MarkerGenerateArgs m;
+        m.trials = args.number("trials", 5000);
+        m.seed = args.number("seed", 1);
+        return tools::bench_marker(m, args.json);
     }
     if (args.command == "marker-generate") {
         tools::MarkerGenerateArgs m;

@@ -82,12 +82,14 @@ struct PnPBenchArgs {
 int pnp_generate(const PnPBenchArgs& args);
 int bench_pnp(const PnPBenchArgs& args);
 
-// marker-generate (marker_bench.cpp, issue 16): the square-marker scenario's trials.
+// marker-generate and bench-marker (marker_bench.cpp, issue 16): the square-marker scenario's
+// trials at one sigma, and the three lambdatwist rows of its table natively at every sigma.
 struct MarkerGenerateArgs {
     std::uint64_t trials = 1000, seed = 1;
     double sigma = 0;
     std::string output;
 };
 int marker_generate(const MarkerGenerateArgs& args);
+int bench_marker(const MarkerGenerateArgs& args, bool json);  // sigma and output unused
 
 }  // namespace lambdatwist::tools

@@ -213,6 +213,24 @@ describe('lambdatwist bench-marker', () => {
     expect(lines.at(-1)).toMatch(/^lambdatwist bench-marker: finished in \d+\.\d s$/);
   });
 
+  // One core: the wasm rows from JS and lambdatwist-native bench-marker solve the same trials to the
+  // same bits, so every accuracy figure is equal (the times are not).
+  it('its lambdatwist rows score as lambdatwist-native bench-marker\'s on the same trials', () => {
+    const r = spawnSync(process.execPath, [cli, 'bench-marker', '--trials', '300', '--solvers', 'lt-square,lt-p4p,lt-ransac', '--json', '--quiet'],
+      { encoding: 'utf8', maxBuffer: 1 << 26 });
+    expect(r.status, r.stderr).toBe(0);
+    const wasm = JSON.parse(r.stdout);
+    const native = JSON.parse(runNative(['bench-marker', '--trials', '300', '--json']));
+    const keys = ['trials', 'failures', 'flips', 'within', 'median_rot_deg', 'p90_rot_deg', 'median_pos_rel'];
+    const pick = (row: MarkerRowJson) => Object.fromEntries(keys.map((k) => [k, row[k]]));
+    expect(native.sigmas.length).toBe(3);
+    for (const [i, s] of (wasm.sigmas as { sigma: number; rows: MarkerRowJson[] }[]).entries()) {
+      expect(native.sigmas[i].sigma).toBe(s.sigma);
+      expect(s.rows.map(pick), `sigma ${s.sigma}`).toEqual(native.sigmas[i].rows.map(pick));
+    }
+    expect(wasm.sigmas[2].rows[0].flips).toBeGreaterThan(0);  // a comparison with something to compare
+  });
+
   it('rejects bad arguments with exit 2', () => {
     for (const args of [['--solvers', 'nope'], ['--trials', '0'], ['--trials', '-3']]) {
       const r = spawnSync(process.execPath, [cli, 'bench-marker', ...args], { encoding: 'utf8' });
