@@ -1,6 +1,6 @@
 #!/usr/bin/env bash
-# Builds the libFuzzer harnesses (clang++-14, libFuzzer + ASan + UBSan) and runs each for $1
-# seconds (default 60, fixed seed) from its seed corpus in tests/fuzz/corpus/<harness>/.
+# Builds the libFuzzer harnesses (clang++-14, libFuzzer + ASan + UBSan) and runs each for $1 seconds,
+# two at a time (default 60, fixed seed), from its seed corpus in tests/fuzz/corpus/<harness>/.
 # Usage: run.sh [SECONDS] [HARNESS...]   (harnesses: p3p batch dataset robust; default all)
 #        run.sh --list                   (prints the harnesses: long.sh's default)
 # FUZZ_OUT (default build/fuzz) holds the binaries, each run's corpus (a fresh copy of the
@@ -31,16 +31,26 @@ printf '%s\n' "$root"/cpp/src/*/*.cpp "$root/wasm/lambdatwist_wasm.cpp" |
   xargs -P 2 -I{} sh -c 'cxx=$0 obj=$1; shift; exec "$cxx" "$@" -c "{}" -o "$obj/$(basename "{}" .cpp).o"' "$CXX" "$out/obj" "${flags[@]}"
 core=()
 for f in "$root"/cpp/src/*/*.cpp; do core+=("$out/obj/$(basename "$f" .cpp).o"); done
-for harness in "${harnesses[@]}"; do
-  src=("${core[@]}")
-  case $harness in
-    p3p) max_len=256 ;;
-    batch) max_len=4096; src+=("$out/obj/lambdatwist_wasm.o") ;;
-    dataset) max_len=4800 ;;
-    robust) max_len=1024 ;;
-    *) echo "unknown harness $harness"; exit 1 ;;
+max_len_of() {
+  case $1 in
+    p3p) echo 256 ;;
+    batch) echo 4096 ;;
+    dataset) echo 4800 ;;
+    robust) echo 1024 ;;
+    *) return 1 ;;
   esac
+}
+for harness in "${harnesses[@]}"; do
+  max_len_of "$harness" >/dev/null || { echo "unknown harness $harness"; exit 1; }
+  src=("${core[@]}")
+  [ "$harness" = batch ] && src+=("$out/obj/lambdatwist_wasm.o")
   "$CXX" "${flags[@]}" "$here/fuzz_$harness.cpp" "${src[@]}" -o "$out/fuzz_$harness"
+done
+
+# One harness's run; its report goes to $out/<harness>.result, its last line "fuzz PASS|FAIL".
+run_one() {
+  local harness=$1 max_len work committed seeded
+  max_len=$(max_len_of "$harness")
   # Each run starts from a fresh copy of the committed corpus (what a run adds is kept in
   # $work until the next run), so that runs with the fixed seed start alike; FUZZ_KEEP_CORPUS=1
   # keeps growing the previous run's corpus instead.
@@ -55,15 +65,24 @@ for harness in "${harnesses[@]}"; do
     seeded=$(sed -n 's/.*INFO: seed corpus: files: \([0-9]*\) .*/\1/p' "$out/$harness.log" | head -1)
     if [ "${FUZZ_KEEP_CORPUS:-0}" != 1 ] && [ "$seeded" != "$committed" ]; then
       echo "fuzz FAIL $harness (started from ${seeded:-?} corpus files, not the $committed committed ones)"
-      failed=1
-      continue
+      return
     fi
     echo "$harness: started from the $committed committed (non-empty) corpus files"
     echo "fuzz PASS $harness"
   else
     tail -40 "$out/$harness.log"
     echo "fuzz FAIL $harness (input in $out/$harness-*)"
-    failed=1
   fi
+}
+
+# Two harnesses at a time (one per core), each for the full $seconds; reports in the given order.
+for ((k = 0; k < ${#harnesses[@]}; k += 2)); do
+  for harness in "${harnesses[@]:k:2}"; do run_one "$harness" > "$out/$harness.result" 2>&1 & done
+  wait
 done
-exit "${failed:-0}"
+failed=0
+for harness in "${harnesses[@]}"; do
+  cat "$out/$harness.result"
+  tail -1 "$out/$harness.result" | grep -q "^fuzz PASS $harness$" || failed=1
+done
+exit "$failed"
