@@ -42,15 +42,15 @@ export const MODULES = {
       'wasm/lambdatwist_pnp_bench_wasm.cpp', 'wasm/lambdatwist_marker_bench_wasm.cpp'],
   },
 };
-// Compiled for size: what runs once per call (argument decoding, the problem's preparation and
-// checks, P4P and the square-marker solver's setup, the camera model). The robust estimator's
-// per-hypothesis and per-iteration code (ransac.cpp, robust_lm.cpp) stays at -O3, its cold
+// Compiled for size: what runs once per call: the robust estimator's C ABI (argument decoding,
+// result copying), P4P and the square-marker solver, the camera model. The per-hypothesis and
+// per-iteration code (ransac.cpp, robust_lm.cpp, pnp_problem.cpp) stays at -O3, RANSAC's cold
 // parts marked LAMBDATWIST_COLD, and the loops over all points are in point_loops.cpp, never
-// inlined into size-optimised callers. Measured: RANSAC and LM at -Os made the 200-point PnP
-// case and solveSquareMarker 10-20 % slower; -Os on the P3P solver or the SIMD batch made them
-// larger here, not smaller (docs/design.md, "Module size").
-const SIZE_OPTIMIZED = ['cpp/src/robust/camera.cpp', 'cpp/src/robust/pnp_problem.cpp', 'cpp/src/robust/p4p.cpp',
-  'wasm/robust_wasm.cpp'];
+// inlined into size-optimised callers. Measured (interleaved A/B from JS): ransac.cpp and
+// robust_lm.cpp at -Os made the 200-point / 75 % PnP case 12-19 % and solveSquareMarker 11-22 %
+// slower, pnp_problem.cpp at -Os the PnP case 8-11 %; -Os on the P3P solver or the SIMD batch
+// made them larger here, not smaller (docs/design.md, "Module size").
+const SIZE_OPTIMIZED = ['cpp/src/robust/camera.cpp', 'cpp/src/robust/p4p.cpp', 'wasm/robust_wasm.cpp'];
 
 // The link at -O3: at -Os the module was 4.5 KB smaller but p3p() from JS 60 % slower and the
 // robust estimator 2-3x slower (LTO optimises every function with the link's pipeline).

@@ -14,6 +14,7 @@
 #include "lambdatwist/marker.hpp"
 #include "lambdatwist/p3p.hpp"
 #include "lambdatwist/robust_pose.hpp"
+#include "robust/planar.hpp"
 #include "robust/pnp_problem.hpp"
 #include "robust/robust_lm.hpp"
 #include "robust_scene.hpp"
@@ -116,7 +117,8 @@ double max_error(const Camera& cam, const CameraPose& pose, const double* X, con
 bool finite(const CameraPose& p) { return p.R.allFinite() && p.t.allFinite() && p.q.allFinite(); }
 
 // solve_p4p as it was before the planar branches (P3P on each triple, the candidate of least
-// error on all four, least-squares LM), rebuilt from the library's parts.
+// error on all four, least-squares LM), rebuilt from the library's parts (its LM is the
+// library's, so that only the planar branches differ).
 PnPStatus old_solve_p4p(const double* points2d, const double* points3d, const Camera& camera, CameraPose* pose) {
     detail::PnPProblem pb;
     const PnPStatus s = detail::prepare_pixels(points2d, points3d, 4, camera, &pb);
@@ -145,7 +147,7 @@ PnPStatus old_solve_p4p(const double* points2d, const double* points3d, const Ca
         }
     }
     if (!std::isfinite(best_cost)) return PnPStatus::no_model;
-    detail::robust_lm(pb, {50, 1e150, RobustLoss::truncated}, &best);
+    detail::least_squares_lm(pb, &best);  // the same refinement as solve_p4p's
     *pose = detail::to_camera_pose(best);
     return PnPStatus::ok;
 }

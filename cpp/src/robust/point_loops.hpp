@@ -11,10 +11,16 @@
 
 #if defined(__GNUC__)
 #define LAMBDATWIST_NOINLINE __attribute__((noinline))
-// Code that runs once per call, beside hot code in the same file: kept small and out of line.
-#define LAMBDATWIST_COLD __attribute__((noinline, minsize))
 #else
 #define LAMBDATWIST_NOINLINE
+#endif
+// Code that runs once per call, beside hot code in the same file: kept out of line, and small
+// where the compiler can be told so (clang's minsize; the wasm build).
+#if defined(__clang__)
+#define LAMBDATWIST_COLD __attribute__((noinline, minsize))
+#elif defined(__GNUC__)
+#define LAMBDATWIST_COLD __attribute__((noinline))
+#else
 #define LAMBDATWIST_COLD
 #endif
 

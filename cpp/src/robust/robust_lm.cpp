@@ -82,9 +82,10 @@ int robust_lm(const PnPProblem& pb, const LMSettings& s, PoseRt* pose, const std
         if (!(trace > 0) || !moving || nan) break;  // nothing to fit, at the optimum, or lost
         for (int a = 0; a < 6; ++a)
             for (int b = 0; b < a; ++b) H[6 * a + b] = H[6 * b + a];
+        const double t2 = pose->t[0] * pose->t[0] + pose->t[1] * pose->t[1] + pose->t[2] * pose->t[2];
         double minus_g[6];
         for (int a = 0; a < 6; ++a) minus_g[a] = -g[a];
-        bool accepted = false;
+        bool accepted = false, converged = false;
         double step[6];
         double new_cost = cost;
         while (lambda < 1e8) {
@@ -92,6 +93,12 @@ int robust_lm(const PnPProblem& pb, const LMSettings& s, PoseRt* pose, const std
             for (int a = 0; a < 36; ++a) A[a] = H[a];
             for (int a = 0; a < 6; ++a) A[7 * a] += lambda * H[7 * a] + 1e-300;
             if (!solve_spd6(A, minus_g, step)) break;  // rank-deficient: no step to take
+            // A step below the tolerance: converged. (Trying it, or ever more damped ones, only
+            // meets rounding: up to 12 rejected steps until lambda reaches 1e8.)
+            if (norm2_3(step) < s.step_tolerance2 && norm2_3(step + 3) < s.step_tolerance2 * (1 + t2)) {
+                converged = true;
+                break;
+            }
             PoseRt trial = *pose;
             apply_update(step, &trial);
             // A step that overflowed is never taken (its cost could look low: NaN errors
@@ -106,13 +113,12 @@ int robust_lm(const PnPProblem& pb, const LMSettings& s, PoseRt* pose, const std
             }
             lambda *= 10;
         }
-        if (!accepted) break;
+        if (!accepted || converged) break;
         const double decrease = cost - new_cost;
         cost = new_cost;
-        const double t2 = pose->t[0] * pose->t[0] + pose->t[1] * pose->t[1] + pose->t[2] * pose->t[2];
-        const double step_rot2 = norm2_3(step), step_t2 = norm2_3(step + 3);
-        if (step_rot2 < 1e-28 && step_t2 < 1e-28 * (1 + t2)) break;  // converged to rounding
-        if (decrease <= 1e-14 * cost) break;  // no relative progress left
+        const double t2_new = pose->t[0] * pose->t[0] + pose->t[1] * pose->t[1] + pose->t[2] * pose->t[2];
+        if (norm2_3(step) < s.step_tolerance2 && norm2_3(step + 3) < s.step_tolerance2 * (1 + t2_new)) break;  // converged
+        if (decrease <= s.decrease_tolerance * cost) break;  // no relative progress left
     }
     return it + (it < s.max_iterations ? 1 : 0);
 }

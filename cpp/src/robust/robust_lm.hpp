@@ -10,6 +10,11 @@ struct LMSettings {
     int max_iterations = 50;
     double threshold = 4;  // the loss's scale, in the problem's error units
     RobustLoss loss = RobustLoss::truncated;
+    // Converged: a step below sqrt(step_tolerance2) (rotation, rad; translation relative to
+    // 1 + |t|), or a relative cost decrease at or below decrease_tolerance. The defaults are
+    // rounding level.
+    double step_tolerance2 = 1e-28;
+    double decrease_tolerance = 1e-14;
 };
 
 // R <- Exp([w]x) R, t <- t + v for delta = (w, v); the exponential map from + - * / sqrt only.
