@@ -286,6 +286,12 @@ function checkCamera(camera: Camera): void {
   if (camera === null || typeof camera !== 'object') {
     throw new LambdaTwistError('INVALID_CAMERA', 'camera must be { fx, fy, cx, cy, k1?, k2?, p1?, p2?, k3? }');
   }
+  const c = camera;
+  // The common case in one expression (this runs on every call); the loop only finds the key.
+  if (typeof c.fx === 'number' && typeof c.fy === 'number' && typeof c.cx === 'number' && typeof c.cy === 'number' &&
+    (c.k1 === undefined || typeof c.k1 === 'number') && (c.k2 === undefined || typeof c.k2 === 'number') &&
+    (c.p1 === undefined || typeof c.p1 === 'number') && (c.p2 === undefined || typeof c.p2 === 'number') &&
+    (c.k3 === undefined || typeof c.k3 === 'number')) return;
   for (const key of CAMERA_KEYS) {
     const v = camera[key];
     if (DISTORTION_KEYS.has(key) && v === undefined) continue;
@@ -293,10 +299,9 @@ function checkCamera(camera: Camera): void {
   }
 }
 
-function writeCamera(f: Float64Array, at: number, camera: Camera): void {
-  CAMERA_KEYS.forEach((key, i) => {
-    f[at + i] = camera[key] ?? 0;
-  });
+function writeCamera(f: Float64Array, at: number, c: Camera): void {
+  f[at] = c.fx; f[at + 1] = c.fy; f[at + 2] = c.cx; f[at + 3] = c.cy;
+  f[at + 4] = c.k1 ?? 0; f[at + 5] = c.k2 ?? 0; f[at + 6] = c.p1 ?? 0; f[at + 7] = c.p2 ?? 0; f[at + 8] = c.k3 ?? 0;
 }
 
 function writeOptions(f: Float64Array, at: number, o: RansacOptions | undefined): void {

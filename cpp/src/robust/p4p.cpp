@@ -288,7 +288,8 @@ int planar_poses(const PnPProblem& pb, const PlaneFrame& f, PoseRt poses[2], int
     const int found = planar_seeds(pb, f, seeds);
     if (seed_count) *seed_count = found;
     if (found != 2) return 0;
-    PnPProblem local;
+    // Reused across calls, like RANSAC's problem: no allocation after the first call.
+    static thread_local PnPProblem local;
     plane_problem(pb, f, &local);
     int count = 0;
     for (const PoseRt& S : seeds) {
@@ -371,8 +372,7 @@ bool p4p_best(const PnPProblem& pb, PoseRt* out, int* lm_runs) {
 
 PnPStatus solve_p4p(const double* points2d, const double* points3d, const Camera& camera, CameraPose* pose) {
     if (!pose) return PnPStatus::invalid_argument;
-    detail::PnPProblem pb;
-    pb.pts.reserve(4);
+    static thread_local detail::PnPProblem pb;  // reused: no allocation after the first call
     const PnPStatus s = detail::prepare_pixels(points2d, points3d, 4, camera, &pb);
     if (s != PnPStatus::ok) return s;
     detail::PoseRt best;
@@ -407,8 +407,7 @@ bool same_pose(const CameraPose& a, const CameraPose& b) {
 int solve_planar_p4p(const double* points2d, const double* points3d, const Camera& camera, MarkerPose out[2],
                      PnPStatus* status) {
     if (!out) return fail(PnPStatus::invalid_argument, status);
-    detail::PnPProblem pb;
-    pb.pts.reserve(4);
+    static thread_local detail::PnPProblem pb;  // reused: no allocation after the first call
     const PnPStatus s = detail::prepare_pixels(points2d, points3d, 4, camera, &pb);
     if (s != PnPStatus::ok) return fail(s, status);
     detail::PlaneFrame f;
