@@ -69,7 +69,7 @@ TEST_P(BatchEqualsScalar, BitForBitOn100kSamples) {
 
 INSTANTIATE_TEST_SUITE_P(Datasets, BatchEqualsScalar,
                          ::testing::Values(Dataset::generic, Dataset::narrow, Dataset::near_degenerate,
-                                           Dataset::wide_depth, Dataset::extreme_depth),
+                                           Dataset::wide_depth, Dataset::extreme_depth, Dataset::narrow_far),
                          [](const auto& info) {
                              std::string s = to_string(info.param);
                              for (char& c : s)

@@ -265,6 +265,19 @@ inline void refine_lambda_slow(const Vec3 y[3], const Vec3 x[3], const double a[
     cur = lambda_residual(y, a, ia, L);
 }
 
+// Depths spanning three orders of magnitude (a far point beside near ones): then the far pairs'
+// equations (a_ij ~ lambda_far^2) are known in double only to an ulp of a_ij, and their
+// difference, which fixes the near lambdas along the far bearing, to ~ulp / lambda_far; with the
+// near pair's equation that can leave the near lambdas 1e-8 off at a residual of rounding level
+// (norm2 ~ 1e-31: converged for the test above), so the pose 1e-6 rad off (found on
+// extreme-depth: 45 of its 51 failures per 10^6, 5 of its 6 scale-free ones). The slow path's
+// double-double residual resolves it. Rare on other data (generic depths span 100 at most).
+inline constexpr double kWideSpread = 1e3;
+template <class T>
+LAMBDATWIST_INLINE auto wide_spread(const V3<T>& L) {
+    return max2(max2(L[0], L[1]), L[2]) > kWideSpread * min2(min2(L[0], L[1]), L[2]);
+}
+
 // Refines L in place and leaves in `cur` the residual at the final L (its z_ij give the
 // rotation). b = (b12, b13, b23), ia = (1/a12, 1/a13, 1/a23).
 //
@@ -292,7 +305,7 @@ LAMBDATWIST_INLINE void refine_lambda(const Vec3 y[3], const Vec3 x[3], const do
         if (step <= 1e-10 * (L[0] + L[1] + L[2])) break;
     }
     if (max_steps <= 0) return;
-    if (!(cur.norm2 > kConvergedNorm2) && well_conditioned(terms)) return;
+    if (!(cur.norm2 > kConvergedNorm2) && well_conditioned(terms) && !wide_spread(L)) return;
     if (!(cur.norm2 <= kSlowPathNorm2)) return;
     refine_lambda_slow(y, x, a, ia, L, cur);
 }

@@ -266,7 +266,8 @@ LAMBDATWIST_INLINE void refine_lanes(const Frame<F>& f, Mk active, V3<F>& L, Lam
     }
     // cur is the residual of the final L in every lane (computed where that L was; as the
     // scalar loop keeps it), so it is not recomputed.
-    const Mk slow = present & ((cur.norm2 > kConvergedNorm2) | ~well_conditioned(terms)) & (cur.norm2 <= kSlowPathNorm2);
+    const Mk slow = present & ((cur.norm2 > kConvergedNorm2) | ~well_conditioned(terms) | wide_spread(L)) &
+                    (cur.norm2 <= kSlowPathNorm2);
     if (!any(slow)) return;
     for (int l = 0; l < LaneTraits<F>::N; ++l) {
         if (!get(slow, l)) continue;
