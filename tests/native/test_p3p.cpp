@@ -139,10 +139,10 @@ TEST(P3P, NeverNoSolutionOnExactInputOfAnyDataset) {
     }
 }
 
-// Triples that an earlier solver lost (no_solution, or the true pose off by 1e-4; the last four
+// Triples that an earlier solver lost (no_solution, or the true pose off by 1e-4; the last six
 // 1e-6 rad off), by dataset, seed 1 and index: each cause had its own fix (p3p.cpp's relabel and
 // tau-quadratic bound, lambda_refine.hpp's relative residuals, fold split, floor-relative
-// convergence, and the slow path for depths spanning 1e3: wide_spread).
+// convergence, the slow path for depths spanning 1e3 (wide_spread) and its two-step look-ahead).
 TEST(P3P, RegressionTriplesFindTheirTruePose) {
     struct Case {
         Dataset d;
@@ -152,7 +152,8 @@ TEST(P3P, RegressionTriplesFindTheirTruePose) {
                           Case{Dataset::near_degenerate, 150309}, Case{Dataset::near_degenerate, 267778},
                           Case{Dataset::narrow, 831895}, Case{Dataset::extreme_depth, 241603},
                           Case{Dataset::extreme_depth, 287271}, Case{Dataset::extreme_depth, 301236},
-                          Case{Dataset::extreme_depth, 857669},
+                          Case{Dataset::extreme_depth, 857669}, Case{Dataset::extreme_depth, 977528},
+                          Case{Dataset::extreme_depth, 341559},
                           Case{Dataset::narrow_far, 19784}, Case{Dataset::narrow_far, 44209}}) {
         SCOPED_TRACE(std::string(to_string(c.d)) + " " + std::to_string(c.index));
         SampleGenerator gen(c.d, 1);

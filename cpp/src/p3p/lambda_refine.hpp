@@ -214,6 +214,7 @@ inline void refine_lambda_slow(const Vec3 y[3], const Vec3 x[3], const double a[
             // ill-conditioned J near a double root overshoots).
             const int halvings = n2 > converged * converged ? 6 : 1;
             bool improved = false;
+            const Vec3 full = delta;
             for (int h = 0; h < halvings && !improved; ++h) {
                 const Vec3 next = l - delta;
                 double rn[3];
@@ -225,6 +226,28 @@ inline void refine_lambda_slow(const Vec3 y[3], const Vec3 x[3], const double a[
                     improved = true;
                 }
                 delta = delta * 0.5;
+            }
+            if (!improved && halvings == 1) {
+                // At rounding level a step can trade one equation's rounding for another's: with a
+                // far point, the step that fixes the near lambdas (the far pairs' difference) rounds
+                // the near pair's residual up, and the ulp of lambda_far moves both far residuals.
+                // One more Newton step from there, both kept if together they help.
+                const Vec3 next = l - full;
+                double rn[3];
+                accurate(next, rn);
+                Vec3 d2;
+                if (newton_step_accurate(y, next, rn, d2)) {
+                    const Vec3 next2 = next - d2;
+                    double rn2[3];
+                    const double nn2 = accurate(next2, rn2);
+                    if (nn2 < n2) {
+                        l = next2;
+                        n2 = nn2;
+                        for (int k = 0; k < 3; ++k) r[k] = rn2[k];
+                        improved = true;
+                        delta = d2 * 0.5;  // the step test below reads delta halved once
+                    }
+                }
             }
             if (!improved) break;
             const double step = std::fabs(delta[0]) + std::fabs(delta[1]) + std::fabs(delta[2]);  // halved once
