@@ -243,7 +243,7 @@ TEST(LambdaRefine, ConvergesToExactDepthsAndNeverIncreasesTheResidual) {
         Vec3 L = {{lam[0] * (1 + 1e-6 * N(rng)), lam[1] * (1 + 1e-6 * N(rng)), lam[2] * (1 + 1e-6 * N(rng))}};
         const double before = lambda_residual(y, a, ia, L).norm2;
         LambdaResidual res;
-        refine_lambda(y, p, a, ia, b, L, 5, res);
+        refine_lambda(y, p, a, ia, b, L, 5, false, res);
         EXPECT_LE(res.norm2, before);
         for (int k = 0; k < 3; ++k) EXPECT_NEAR(L[k], lam[k], 1e-10 * lam[k]);
         EXPECT_NEAR(res.norm2, lambda_residual(y, a, ia, L).norm2, 1e-30 + 1e-12 * res.norm2);

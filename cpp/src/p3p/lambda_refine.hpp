@@ -214,17 +214,19 @@ inline void refine_lambda_slow(const Vec3 y[3], const Vec3 x[3], const double a[
             // ill-conditioned J near a double root overshoots).
             const int halvings = n2 > converged * converged ? 6 : 1;
             bool improved = false;
-            const Vec3 full = delta;
-            for (int h = 0; h < halvings && !improved; ++h) {
-                const Vec3 next = l - delta;
+            // Moves l to `next` if its residual is lower.
+            const auto try_step = [&](const Vec3& next) {
                 double rn[3];
                 const double nn = accurate(next, rn);
-                if (nn < n2) {
-                    l = next;
-                    n2 = nn;
-                    for (int k = 0; k < 3; ++k) r[k] = rn[k];
-                    improved = true;
-                }
+                if (!(nn < n2)) return false;
+                l = next;
+                n2 = nn;
+                for (int k = 0; k < 3; ++k) r[k] = rn[k];
+                return improved = true;
+            };
+            const Vec3 full = delta;
+            for (int h = 0; h < halvings && !improved; ++h) {
+                try_step(l - delta);
                 delta = delta * 0.5;
             }
             if (!improved && halvings == 1) {
@@ -236,18 +238,8 @@ inline void refine_lambda_slow(const Vec3 y[3], const Vec3 x[3], const double a[
                 double rn[3];
                 accurate(next, rn);
                 Vec3 d2;
-                if (newton_step_accurate(y, next, rn, d2)) {
-                    const Vec3 next2 = next - d2;
-                    double rn2[3];
-                    const double nn2 = accurate(next2, rn2);
-                    if (nn2 < n2) {
-                        l = next2;
-                        n2 = nn2;
-                        for (int k = 0; k < 3; ++k) r[k] = rn2[k];
-                        improved = true;
-                        delta = d2 * 0.5;  // the step test below reads delta halved once
-                    }
-                }
+                if (newton_step_accurate(y, next, rn, d2) && try_step(next - d2))
+                    delta = d2 * 0.5;  // the step test below reads delta halved once
             }
             if (!improved) break;
             const double step = std::fabs(delta[0]) + std::fabs(delta[1]) + std::fabs(delta[2]);  // halved once
@@ -288,17 +280,20 @@ inline void refine_lambda_slow(const Vec3 y[3], const Vec3 x[3], const double a[
     cur = lambda_residual(y, a, ia, L);
 }
 
-// Depths spanning three orders of magnitude (a far point beside near ones): then the far pairs'
-// equations (a_ij ~ lambda_far^2) are known in double only to an ulp of a_ij, and their
-// difference, which fixes the near lambdas along the far bearing, to ~ulp / lambda_far; with the
-// near pair's equation that can leave the near lambdas 1e-8 off at a residual of rounding level
-// (norm2 ~ 1e-31: converged for the test above), so the pose 1e-6 rad off (found on
-// extreme-depth: 45 of its 51 failures per 10^6, 5 of its 6 scale-free ones). The slow path's
-// double-double residual resolves it. Rare on other data (generic depths span 100 at most).
-inline constexpr double kWideSpread = 1e3;
+// A far point beside near ones (depths spanning 1e3 or more): then the far pairs' equations
+// (a_ij ~ lambda_far^2) are known in double only to an ulp of a_ij, and their difference, which
+// fixes the near lambdas along the far bearing, to ~ulp / lambda_far; with the near pair's
+// equation that can leave the near lambdas 1e-8 off at a residual of rounding level (norm2 ~
+// 1e-31: converged for the test below), so the pose 1e-6 rad off (found on extreme-depth: 45 of
+// its 51 failures per 10^6, 5 of its 6 scale-free ones). The slow path's double-double residual
+// resolves it. Tested once per problem on the edges: depths spanning 1e3 make the longest edge at
+// least ~500 times the shortest (lambda_far - lambda_near against at most 2 lambda_near), so
+// a_max > 2.5e5 a_min covers them (and, rarely, a pair of close points among far ones, which
+// then pays the slow path too). Generic data: about 1 problem in 10^5.
+inline constexpr double kWideEdgeSpread2 = 2.5e5;
 template <class T>
-LAMBDATWIST_INLINE auto wide_spread(const V3<T>& L) {
-    return max2(max2(L[0], L[1]), L[2]) > kWideSpread * min2(min2(L[0], L[1]), L[2]);
+LAMBDATWIST_INLINE auto wide_spread(T amax, T amin) {
+    return amax > kWideEdgeSpread2 * amin;
 }
 
 // Refines L in place and leaves in `cur` the residual at the final L (its z_ij give the
@@ -313,7 +308,7 @@ LAMBDATWIST_INLINE auto wide_spread(const V3<T>& L) {
 // (refine_lambda_slow); so does a well-converged but ill-conditioned J (|det J| below 1e-5 of
 // its terms), where the double residual's rounding limits lambda.
 LAMBDATWIST_INLINE void refine_lambda(const Vec3 y[3], const Vec3 x[3], const double a[3], const double ia[3],
-                                      const double b[3], Vec3& L, int max_steps, LambdaResidual& cur) {
+                                      const double b[3], Vec3& L, int max_steps, bool wide, LambdaResidual& cur) {
     cur = lambda_residual(y, a, ia, L);
     Vec3 delta;
     JacobianTerms<double> terms = {1, 0};  // conditioning 1 until a step is taken
@@ -328,7 +323,7 @@ LAMBDATWIST_INLINE void refine_lambda(const Vec3 y[3], const Vec3 x[3], const do
         if (step <= 1e-10 * (L[0] + L[1] + L[2])) break;
     }
     if (max_steps <= 0) return;
-    if (!(cur.norm2 > kConvergedNorm2) && well_conditioned(terms) && !wide_spread(L)) return;
+    if (!(cur.norm2 > kConvergedNorm2) && well_conditioned(terms) && !wide) return;
     if (!(cur.norm2 <= kSlowPathNorm2)) return;
     refine_lambda_slow(y, x, a, ia, L, cur);
 }

@@ -63,9 +63,10 @@ struct Problem {
     double scale;  // x_input = scale * x
     double xmax2;  // largest |x_i|^2 of the (scaled) points
     double amax;   // largest squared distance between them
+    bool wide;     // a far point beside near ones (lambda_refine.hpp, wide_spread)
 };
 
-void set_points(Problem& pb) {
+LAMBDATWIST_INLINE void set_points(Problem& pb) {
     pb.e[0] = pb.x[0] - pb.x[1], pb.e[1] = pb.x[0] - pb.x[2], pb.e[2] = pb.x[1] - pb.x[2];
     for (int k = 0; k < 3; ++k) pb.a[k] = detail::norm2(pb.e[k]);
 }
@@ -79,7 +80,7 @@ void set_points(Problem& pb) {
 // at mu = 1/gamma = 0 instead, where the reversed cubic resolves it to rounding. Only the pencil
 // (a, b for the cubic, the planes and tau) is relabelled: each candidate's Lambda is put back in
 // the caller's order, so the data, refinement and frames keep it (moving the points cost 18 ns).
-void relabel(Problem& pb) {
+LAMBDATWIST_INLINE void relabel(Problem& pb) {
     const int shortest = detail::index_of_first_max3(-pb.a[0], -pb.a[1], -pb.a[2]);  // the first smallest
     static constexpr int kOrder[3][3] = {{0, 1, 2}, {0, 2, 1}, {1, 2, 0}};  // for a12, a13, a23 shortest
     static constexpr int kEdge[3][3] = {{0, 1, 2}, {1, 0, 2}, {2, 0, 1}};   // pencil edge k is edge kEdge[.][k]
@@ -94,7 +95,7 @@ void relabel(Problem& pb) {
 // The checks are arranged so that the common case costs a few comparisons: a NaN or an
 // infinity anywhere makes one of the range tests fail, and only then is the input examined
 // value by value.
-P3PStatus prepare(const Vector3d bearings[3], const Vector3d points[3], Problem& pb) {
+LAMBDATWIST_INLINE P3PStatus prepare(const Vector3d bearings[3], const Vector3d points[3], Problem& pb) {
     for (int i = 0; i < 3; ++i) {
         const Vec3 b = detail::vec3(bearings[i]);
         const double n2 = detail::norm2(b);
@@ -137,6 +138,7 @@ P3PStatus prepare(const Vector3d bearings[3], const Vector3d points[3], Problem&
     if (!(amin > 1e-18 * xmax2)) return P3PStatus::coincident_points;
     pb.xmax2 = xmax2;
     pb.amax = amax;
+    pb.wide = detail::wide_spread(amax, amin);
     if (!(detail::norm2(cross(pb.e[0], pb.e[1])) > kDegenerate * kDegenerate * pb.a[0] * pb.a[1]))
         return P3PStatus::collinear_points;
     relabel(pb);
@@ -324,7 +326,7 @@ int p3p(const Vector3d bearings[3], const Vector3d points[3], CameraPose poses[4
             const double scale = std::sqrt(a_sum / q_sum);
             L[pb.order[0]] = Lp[0] * scale, L[pb.order[1]] = Lp[1] * scale, L[pb.order[2]] = Lp[2] * scale;
             detail::LambdaResidual res;
-            detail::refine_lambda(y, pb.x, pb.a, pb.ia, pb.b, L, options.refine_iterations, res);
+            detail::refine_lambda(y, pb.x, pb.a, pb.ia, pb.b, L, options.refine_iterations, pb.wide, res);
             // A root that Newton could not bring onto Eq. (4) is not a solution, nor is one with
             // a point at the camera centre (lambda ~ 0: an exact boundary solution of Eq. 4 when a
             // right angle at x_i meets perpendicular bearings; found by the fuzzer).

@@ -228,6 +228,7 @@ struct Frame {
     Choice3<Mk> secondary;  // the secondary edge
     Choice3<Mk> shortest;   // the shortest edge (the pencil's a12)
     F inv_len_p, inv_a_p, inv_len_n, a_sum, xmax2, amax;
+    Mk wide;  // wide_spread (lambda_refine.hpp), per lane
     V3<F> G[3], x_sum;
 };
 
@@ -266,7 +267,7 @@ LAMBDATWIST_INLINE void refine_lanes(const Frame<F>& f, Mk active, V3<F>& L, Lam
     }
     // cur is the residual of the final L in every lane (computed where that L was; as the
     // scalar loop keeps it), so it is not recomputed.
-    const Mk slow = present & ((cur.norm2 > kConvergedNorm2) | ~well_conditioned(terms) | wide_spread(L)) &
+    const Mk slow = present & ((cur.norm2 > kConvergedNorm2) | ~well_conditioned(terms) | f.wide) &
                     (cur.norm2 <= kSlowPathNorm2);
     if (!any(slow)) return;
     for (int l = 0; l < LaneTraits<F>::N; ++l) {
@@ -419,6 +420,7 @@ LAMBDATWIST_INLINE void solve_lanes(const double* const y[], const double* const
     f.amax = max2(max2(a[0], a[1]), a[2]);
     const F amin = min2(min2(a[0], a[1]), a[2]);
     fast &= amin > kDegenerate * kDegenerate * f.amax;
+    f.wide = wide_spread(f.amax, amin);
     const F n0 = norm2(f.x[0]), n1 = norm2(f.x[1]), n2 = norm2(f.x[2]);
     f.xmax2 = max2(max2(n0, n1), n2);
     fast &= amin > 1e-18 * f.xmax2;
