@@ -289,7 +289,8 @@ inline void refine_lambda_slow(const Vec3 y[3], const Vec3 x[3], const double a[
 // resolves it. Tested once per problem on the edges: depths spanning 1e3 make the longest edge at
 // least ~500 times the shortest (lambda_far - lambda_near against at most 2 lambda_near), so
 // a_max > 2.5e5 a_min covers them (and, rarely, a pair of close points among far ones, which
-// then pays the slow path too). Generic data: about 1 problem in 10^5.
+// then pays the slow path too). Of 10^6 problems (seed 1): generic 0, wide-depth 5, narrow 426,
+// near-degenerate 3,662, narrow-far 999,273, extreme-depth all.
 inline constexpr double kWideEdgeSpread2 = 2.5e5;
 template <class T>
 LAMBDATWIST_INLINE auto wide_spread(T amax, T amin) {
