@@ -8,9 +8,9 @@ import { init, type LambdaTwist } from '../solver.js';
 import { initEval, type Evaluation } from '../eval/evaluation.js';
 import { SOLVERS, runBench, type SolverName } from './bench.js';
 import { ReportError, formatHtml, formatJson, formatText } from './bench-report.js';
-import { PNP_SOLVERS, SLOW_PNP_SOLVERS, runPnpBench, type PnpBenchResult, type PnpRow, type PnpSolverName } from './bench-pnp.js';
+import { PNP_SOLVERS, SLOW_PNP_SOLVERS, runPnpBench, type PnpRow, type PnpSolverName } from './bench-pnp.js';
 import { formatPnpJson, formatPnpText } from './bench-pnp-report.js';
-import { MARKER_SOLVERS, runMarkerBench, type MarkerBenchResult, type MarkerRow, type MarkerSolverName } from './bench-marker.js';
+import { MARKER_SOLVERS, runMarkerBench, type MarkerRow, type MarkerSolverName } from './bench-marker.js';
 import { formatMarkerJson, formatMarkerText } from './bench-marker-report.js';
 import { mkdirSync, readFileSync, writeFileSync } from 'node:fs';
 import path from 'node:path';
@@ -254,45 +254,37 @@ async function bench(args: Args): Promise<void> {
   }
   const pnpTrials = number(args, 'pnp-trials', args.full ? 500 : 100);
   const markerTrials = number(args, 'marker-trials', args.full ? MARKER_TRIALS_FULL : MARKER_TRIALS);
-  const started = performance.now();
-  const bar = await progressBar(args.quiet);
-  const lines = rowLines(args.quiet || !!bar, started);
-  const ev = await initEval();
-  let result;
-  let pnp: PnpBenchResult | undefined;
-  let marker: MarkerBenchResult | undefined;
-  try {
-    result = await runBench(
-      { datasets: suite, input, seed, repeat, solvers,
-        peerSamples: args.values.has('peer-samples') ? number(args, 'peer-samples', 0)
-          : (d) => (d === 'generic' ? (args.full ? 100_000 : 20_000) : 10_000),
-        progress: bar ? (label, done, total) => bar.update(label, done, total) : undefined,
-        onRow: lines ? (row) => lines(`${row.dataset}: ${row.name}`, row.median_ns === null ? row.note : `${row.median_ns.toFixed(1)} ns, ${row.failures} failures`) : undefined },
-      (d, n) => fromFile ?? ev.generate(d, n, seed),
-    );
-    if (pnpTrials > 0) {
-      pnp = await runPnpBench({ trials: pnpTrials, slowTrials: slowTrials(args, pnpTrials), seed, solvers: [...PNP_SOLVERS], progress: bar?.update,
-        onRow: lines ? (c, row) => lines(`PnP ${c}: ${row.name}`, pnpRowResult(row)) : undefined });
+  await timedBench(args, 'bench', async (progress, lines) => {
+    const ev = await initEval();
+    try {
+      const result = await runBench(
+        { datasets: suite, input, seed, repeat, solvers,
+          peerSamples: args.values.has('peer-samples') ? number(args, 'peer-samples', 0)
+            : (d) => (d === 'generic' ? (args.full ? 100_000 : 20_000) : 10_000),
+          progress,
+          onRow: lines ? (row) => lines(`${row.dataset}: ${row.name}`, row.median_ns === null ? row.note : `${row.median_ns.toFixed(1)} ns, ${row.failures} failures`) : undefined },
+        (d, n) => fromFile ?? ev.generate(d, n, seed),
+      );
+      const pnp = pnpTrials > 0 ? await runPnpBench({ trials: pnpTrials, slowTrials: slowTrials(args, pnpTrials), seed, solvers: [...PNP_SOLVERS], progress,
+        onRow: lines ? (c, row) => lines(`PnP ${c}: ${row.name}`, pnpRowResult(row)) : undefined }) : undefined;
+      const marker = markerTrials > 0 ? await runMarkerBench({ trials: markerTrials, seed, solvers: [...MARKER_SOLVERS], progress,
+        onRow: lines ? (sigma, row) => lines(`marker sigma ${sigma} px: ${row.name}`, markerRowResult(row)) : undefined }) : undefined;
+      return { result, pnp, marker };
+    } finally {
+      ev.dispose();
     }
-    if (markerTrials > 0) {
-      marker = await runMarkerBench({ trials: markerTrials, seed, solvers: [...MARKER_SOLVERS], progress: bar?.update,
-        onRow: lines ? (sigma, row) => lines(`marker sigma ${sigma} px: ${row.name}`, markerRowResult(row)) : undefined });
+  }, ({ result, pnp, marker }) => {
+    const p3pJson = formatJson(result);  // one object and a newline, with no key "pnp" or "marker"
+    if (args.json) {
+      // With the PnP and marker benches, their results are the object's last keys.
+      const more = `${pnp ? `,"pnp":${JSON.stringify(pnp)}` : ''}${marker ? `,"marker":${JSON.stringify(marker)}` : ''}`;
+      process.stdout.write(more ? `${p3pJson.slice(0, -2)}${more}}\n` : p3pJson);
+    } else {
+      process.stdout.write(formatText(result) + (pnp ? formatPnpText(pnp) : '') + (marker ? formatMarkerText(marker) : ''));
     }
-  } finally {
-    bar?.stop();
-    ev.dispose();
-  }
-  const p3pJson = formatJson(result);  // one object and a newline, with no key "pnp" or "marker"
-  if (args.json) {
-    // With the PnP and marker benches, their results are the object's last keys.
-    const more = `${pnp ? `,"pnp":${JSON.stringify(pnp)}` : ''}${marker ? `,"marker":${JSON.stringify(marker)}` : ''}`;
-    process.stdout.write(more ? `${p3pJson.slice(0, -2)}${more}}\n` : p3pJson);
-  } else {
-    process.stdout.write(formatText(result) + (pnp ? formatPnpText(pnp) : '') + (marker ? formatMarkerText(marker) : ''));
-  }
-  writeOutputs(args, formatHtml(result, pnp, marker), { 'bench.json': p3pJson, ...(pnp ? { 'bench-pnp.json': formatPnpJson(pnp) } : {}),
-    ...(marker ? { 'bench-marker.json': formatMarkerJson(marker) } : {}) });
-  if (!args.quiet) process.stderr.write(`lambdatwist bench: finished in ${((performance.now() - started) / 1000).toFixed(1)} s\n`);
+    writeOutputs(args, formatHtml(result, pnp, marker), { 'bench.json': p3pJson, ...(pnp ? { 'bench-pnp.json': formatPnpJson(pnp) } : {}),
+      ...(marker ? { 'bench-marker.json': formatMarkerJson(marker) } : {}) });
+  });
 }
 
 // The default sample counts (--full: those of docs/benchmarks.md).
@@ -322,6 +314,26 @@ function rowLines(off: boolean, started: number): ((what: string, result: string
   return (what, result) => process.stderr.write(`[${((performance.now() - started) / 1000).toFixed(1)} s] ${what}: ${result}\n`);
 }
 
+type RowLines = ReturnType<typeof rowLines>;
+type Progress = (label: string, done: number, total: number) => void;
+
+// The frame of every bench command: a progress bar on a terminal, else a line per finished row
+// on stderr (none with --quiet); the run; its output; then the total time.
+async function timedBench<R>(args: Args, command: string, run: (progress: Progress | undefined, lines: RowLines) => Promise<R>,
+  output: (result: R) => void): Promise<void> {
+  const started = performance.now();
+  const bar = await progressBar(args.quiet);
+  const lines = rowLines(args.quiet || !!bar, started);
+  let result: R;
+  try {
+    result = await run(bar ? (label, done, total) => bar.update(label, done, total) : undefined, lines);
+  } finally {
+    bar?.stop();
+  }
+  output(result);
+  if (!args.quiet) process.stderr.write(`lambdatwist ${command}: finished in ${((performance.now() - started) / 1000).toFixed(1)} s\n`);
+}
+
 // --out DIR: report.html and the JSON files.
 function writeOutputs(args: Args, html: string, json: Record<string, string>): void {
   const out = args.values.get('out');
@@ -336,38 +348,26 @@ async function benchPnp(args: Args): Promise<void> {
   const solvers = solverList<PnpSolverName>(args, PNP_SOLVERS);
   const trials = number(args, 'trials', args.full ? 500 : 100);
   if (trials < 1) throw new UsageError('--trials needs at least 1');
-  const started = performance.now();
-  const bar = await progressBar(args.quiet);
-  const lines = rowLines(args.quiet || !!bar, started);
-  let pnp: PnpBenchResult;
-  try {
-    pnp = await runPnpBench({ trials, slowTrials: slowTrials(args, trials), seed: number(args, 'seed', 1), solvers, progress: bar?.update,
-      onRow: lines ? (c, row) => lines(`${c}: ${row.name}`, pnpRowResult(row)) : undefined });
-  } finally {
-    bar?.stop();
-  }
-  process.stdout.write(args.json ? formatPnpJson(pnp) : formatPnpText(pnp));
-  writeOutputs(args, formatHtml(null, pnp), { 'bench-pnp.json': formatPnpJson(pnp) });
-  if (!args.quiet) process.stderr.write(`lambdatwist bench-pnp: finished in ${((performance.now() - started) / 1000).toFixed(1)} s\n`);
+  await timedBench(args, 'bench-pnp',
+    (progress, lines) => runPnpBench({ trials, slowTrials: slowTrials(args, trials), seed: number(args, 'seed', 1), solvers, progress,
+      onRow: lines ? (c, row) => lines(`${c}: ${row.name}`, pnpRowResult(row)) : undefined }),
+    (pnp) => {
+      process.stdout.write(args.json ? formatPnpJson(pnp) : formatPnpText(pnp));
+      writeOutputs(args, formatHtml(null, pnp), { 'bench-pnp.json': formatPnpJson(pnp) });
+    });
 }
 
 async function benchMarker(args: Args): Promise<void> {
   const solvers = solverList<MarkerSolverName>(args, MARKER_SOLVERS);
   const trials = number(args, 'trials', args.full ? MARKER_TRIALS_FULL : MARKER_TRIALS);
   if (trials < 1) throw new UsageError('--trials needs at least 1');
-  const started = performance.now();
-  const bar = await progressBar(args.quiet);
-  const lines = rowLines(args.quiet || !!bar, started);
-  let marker: MarkerBenchResult;
-  try {
-    marker = await runMarkerBench({ trials, seed: number(args, 'seed', 1), solvers, progress: bar?.update,
-      onRow: lines ? (sigma, row) => lines(`sigma ${sigma} px: ${row.name}`, markerRowResult(row)) : undefined });
-  } finally {
-    bar?.stop();
-  }
-  process.stdout.write(args.json ? formatMarkerJson(marker) : formatMarkerText(marker));
-  writeOutputs(args, formatHtml(null, undefined, marker), { 'bench-marker.json': formatMarkerJson(marker) });
-  if (!args.quiet) process.stderr.write(`lambdatwist bench-marker: finished in ${((performance.now() - started) / 1000).toFixed(1)} s\n`);
+  await timedBench(args, 'bench-marker',
+    (progress, lines) => runMarkerBench({ trials, seed: number(args, 'seed', 1), solvers, progress,
+      onRow: lines ? (sigma, row) => lines(`sigma ${sigma} px: ${row.name}`, markerRowResult(row)) : undefined }),
+    (marker) => {
+      process.stdout.write(args.json ? formatMarkerJson(marker) : formatMarkerText(marker));
+      writeOutputs(args, formatHtml(null, undefined, marker), { 'bench-marker.json': formatMarkerJson(marker) });
+    });
 }
 
 async function main(argv: string[]): Promise<number> {
