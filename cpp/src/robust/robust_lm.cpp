@@ -64,6 +64,11 @@ bool solve_spd6(double A[36], const double b[6], double x[6]) {
 // figures stay bit for bit those of the Eigen version).
 double norm2_3(const double* v) { return v[0] * v[0] + (v[1] * v[1] + v[2] * v[2]); }
 
+// A step (w, v) below the tolerance: |w|^2 < tol2 and |v|^2 < tol2 (1 + |t|^2).
+bool below_tolerance(const double step[6], const double t[3], double tol2) {
+    return norm2_3(step) < tol2 && norm2_3(step + 3) < tol2 * (1 + dot3(t, t));
+}
+
 }  // namespace
 
 // Plain arrays, no Eigen: this runs once per LM iteration, and the wasm build compiles it for
@@ -82,7 +87,6 @@ int robust_lm(const PnPProblem& pb, const LMSettings& s, PoseRt* pose, const std
         if (!(trace > 0) || !moving || nan) break;  // nothing to fit, at the optimum, or lost
         for (int a = 0; a < 6; ++a)
             for (int b = 0; b < a; ++b) H[6 * a + b] = H[6 * b + a];
-        const double t2 = pose->t[0] * pose->t[0] + pose->t[1] * pose->t[1] + pose->t[2] * pose->t[2];
         double minus_g[6];
         for (int a = 0; a < 6; ++a) minus_g[a] = -g[a];
         bool accepted = false, converged = false;
@@ -95,7 +99,7 @@ int robust_lm(const PnPProblem& pb, const LMSettings& s, PoseRt* pose, const std
             if (!solve_spd6(A, minus_g, step)) break;  // rank-deficient: no step to take
             // A step below the tolerance: converged. (Trying it, or ever more damped ones, only
             // meets rounding: up to 12 rejected steps until lambda reaches 1e8.)
-            if (norm2_3(step) < s.step_tolerance2 && norm2_3(step + 3) < s.step_tolerance2 * (1 + t2)) {
+            if (below_tolerance(step, pose->t, s.step_tolerance2)) {
                 converged = true;
                 break;
             }
@@ -116,8 +120,7 @@ int robust_lm(const PnPProblem& pb, const LMSettings& s, PoseRt* pose, const std
         if (!accepted || converged) break;
         const double decrease = cost - new_cost;
         cost = new_cost;
-        const double t2_new = pose->t[0] * pose->t[0] + pose->t[1] * pose->t[1] + pose->t[2] * pose->t[2];
-        if (norm2_3(step) < s.step_tolerance2 && norm2_3(step + 3) < s.step_tolerance2 * (1 + t2_new)) break;  // converged
+        if (below_tolerance(step, pose->t, s.step_tolerance2)) break;  // converged
         if (decrease <= s.decrease_tolerance * cost) break;  // no relative progress left
     }
     return it + (it < s.max_iterations ? 1 : 0);
