@@ -130,6 +130,14 @@ LAMBDATWIST_INLINE auto solve_jacobian(T p, T q, T c, T d, T e, T f, const T r[3
     return det != 0;
 }
 
+// The terms of det J at L (J from the b_ij, as newton_step builds it).
+template <class T>
+LAMBDATWIST_INLINE JacobianTerms<T> jacobian_terms(const T b[3], const V3<T>& L) {
+    const T p = L[0] - b[0] * L[1], q = L[1] - b[0] * L[0], c = L[0] - b[1] * L[2];
+    const T d = L[2] - b[1] * L[0], e = L[1] - b[2] * L[2], f = L[2] - b[2] * L[1];
+    return {p * d * e, q * c * f};
+}
+
 // J from the b_ij: cheap, and accurate enough to steer while J is well conditioned.
 template <class T>
 LAMBDATWIST_INLINE auto newton_step(const T b[3], const V3<T>& L, const T r[3], V3<T>& delta,
@@ -297,6 +305,18 @@ LAMBDATWIST_INLINE auto wide_spread(T amax, T amin) {
     return amax > kWideEdgeSpread2 * amin;
 }
 
+// No Newton step where the root is already at rounding level: norm2 at most 1e-28 (1e-14 of
+// a_ij per equation) with J well conditioned (|det J| above 1e-2 of its terms) and no far point.
+// On generic data most candidates qualify, and the step they used to take moved Lambda by
+// rounding noise only (10^6 samples per dataset: the same failures everywhere; generic p50
+// error 7.4e-15 -> 9.9e-15; p3p() 12 % faster). Tighter conditioning (1e-5) or the converged
+// bound 9e-28 lost near-degenerate poses (4 -> 335 and 4 -> 6 failures).
+inline constexpr double kSkipNorm2 = 1e-28;
+template <class T>
+LAMBDATWIST_INLINE auto skip_newton(const LambdaResidualT<T>& cur, const JacobianTerms<T>& j) {
+    return (cur.norm2 <= kSkipNorm2) & (fabs(j.pde + j.qcf) > 1e-2 * (fabs(j.pde) + fabs(j.qcf)));
+}
+
 // Refines L in place and leaves in `cur` the residual at the final L (its z_ij give the
 // rotation). b = (b12, b13, b23), ia = (1/a12, 1/a13, 1/a23).
 //
@@ -311,6 +331,8 @@ LAMBDATWIST_INLINE auto wide_spread(T amax, T amin) {
 LAMBDATWIST_INLINE void refine_lambda(const Vec3 y[3], const Vec3 x[3], const double a[3], const double ia[3],
                                       const double b[3], Vec3& L, int max_steps, bool wide, LambdaResidual& cur) {
     cur = lambda_residual(y, a, ia, L);
+    if (max_steps <= 0) return;
+    if (!wide && skip_newton(cur, jacobian_terms(b, L))) return;
     Vec3 delta;
     JacobianTerms<double> terms = {1, 0};  // conditioning 1 until a step is taken
     for (int it = 0; it < max_steps && cur.norm2 > 0; ++it) {

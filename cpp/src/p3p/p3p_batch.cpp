@@ -239,7 +239,7 @@ LAMBDATWIST_INLINE void refine_lanes(const Frame<F>& f, Mk active, V3<F>& L, Lam
     cur = lambda_residual(f.y, f.a, f.ia, L);
     JacobianTerms<F> terms = {broadcast<F>(1.0), F{}};
     const Mk present = active;
-    active &= cur.norm2 > 0;
+    active &= (cur.norm2 > 0) & ~(skip_newton(cur, jacobian_terms(f.b, L)) & ~f.wide);
     for (int it = 0; it < 5 && any(active); ++it) {
         V3<F> delta;
         JacobianTerms<F> step_terms;
