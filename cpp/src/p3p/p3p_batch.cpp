@@ -100,10 +100,7 @@ LAMBDATWIST_INLINE Q4<F> quaternion_lanes(const M3<F>& R) {
     const Mk use_a = Kaa >= Kbb;
     const Q4<F> row = select(use_a, select(first, Q4<F>{{d0, k01, k02, k03}}, Q4<F>{{k01, d1, k12, k13}}),
                           select(third, Q4<F>{{k02, k12, d2, k23}}, Q4<F>{{k03, k13, k23, d3}}));
-    F f = 0.5 / sqrt(max2(Kaa, Kbb));  // NOLINT
-    const F n2 = (row.v[0] * row.v[0] + row.v[1] * row.v[1] + row.v[2] * row.v[2] + row.v[3] * row.v[3]) * (f * f);
-    f *= inv_sqrt_near_one(n2);
-    f = copysign(f, row.v[0]);
+    const F f = copysign(0.5 / sqrt(max2(Kaa, Kbb)), row.v[0]);  // NOLINT
     return {{row.v[0] * f, row.v[1] * f, row.v[2] * f, row.v[3] * f}};
 }
 
