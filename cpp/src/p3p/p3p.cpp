@@ -391,12 +391,20 @@ int p3p(const Vector3d bearings[3], const Vector3d points[3], CameraPose poses[4
             for (int row = 0; row < 3; ++row)
                 for (int col = 0; col < 3; ++col) pose.R(row, col) = R(row, col);
             pose.t = detail::to_eigen(t_out);
-            pose.q = options.quaternion == QuaternionMethod::from_rotation
-                         ? quaternion_of(R)
-                         : quaternion_from_correspondences(detail::to_eigen(f1), detail::to_eigen(G[0]),
-                                                           detail::to_eigen(f3), detail::to_eigen(G[2]));
+            if (options.quaternion != QuaternionMethod::from_rotation)
+                pose.q = quaternion_from_correspondences(detail::to_eigen(f1), detail::to_eigen(G[0]),
+                                                         detail::to_eigen(f3), detail::to_eigen(G[2]));
         }
     }
+    // The quaternions after the loop: each is a chain of a root and a division at the end of its
+    // candidate, and here the chains of all poses overlap.
+    if (options.quaternion == QuaternionMethod::from_rotation)
+        for (int m = 0; m < count; ++m) {
+            Mat3 R;
+            for (int row = 0; row < 3; ++row)
+                for (int col = 0; col < 3; ++col) R(row, col) = poses[m].R(row, col);
+            poses[m].q = quaternion_of(R);
+        }
     if (status) *status = static_cast<P3PStatus>(detail::pick(count > 0, static_cast<int>(P3PStatus::ok),
                                                               static_cast<int>(P3PStatus::no_solution)));
     return count;
