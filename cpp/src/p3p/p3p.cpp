@@ -290,7 +290,8 @@ int p3p(const Vector3d bearings[3], const Vector3d points[3], CameraPose poses[4
     // out only once a plane's discriminant is negative (where real_quadratic_roots reads it).
     double loose_num = 0, loose_den = 1;
     bool loose_known = num_planes != 2;  // a double plane: looseness 0
-    int count = 0;
+    Vec3 candidates[4];  // two planes, two roots of tau each
+    int num_candidates = 0;
     for (int plane = 0; plane < num_planes; ++plane) {
         const Vec3& n = normals[plane];
         // Solve the plane for its largest coefficient (the paper always takes lambda_1, whose
@@ -324,77 +325,84 @@ int p3p(const Vector3d bearings[3], const Vector3d points[3], CameraPose poses[4
             const double q_sum = 2 * (Lp[0] * Lp[0] + Lp[1] * Lp[1] + Lp[2] * Lp[2]) -
                                  2 * (pb12 * Lp[0] * Lp[1] + pb13 * Lp[0] * Lp[2] + pb23 * Lp[1] * Lp[2]);
             const double scale = std::sqrt(a_sum / q_sum);
-            L[pb.order[0]] = Lp[0] * scale, L[pb.order[1]] = Lp[1] * scale, L[pb.order[2]] = Lp[2] * scale;
-            detail::LambdaResidual res;
-            detail::refine_lambda(y, pb.x, pb.a, pb.ia, pb.b, L, options.refine_iterations, pb.wide, res);
-            // A root that Newton could not bring onto Eq. (4) is not a solution, nor is one with
-            // a point at the camera centre (lambda ~ 0: an exact boundary solution of Eq. 4 when a
-            // right angle at x_i meets perpendicular bearings; found by the fuzzer).
-            const double lambda_min = 1e-10 * (L[0] + L[1] + L[2]);
-            if (!(L[0] > lambda_min && L[1] > lambda_min && L[2] > lambda_min && res.norm2 <= detail::kSolutionNorm2))
-                continue;
-
-            // F: f1 = z_p / |e_p|, f3 = (z_p x z_s) / |e_p x e_s|, each corrected to unit length
-            // by one Newton step (|z_p|^2 = a_p + r_p is known from the residual).
-            const Vec3& zp = res.z[primary];
-            const Vec3 f1 = zp * (inv_len_p * inv_sqrt_near_one(1 + res.r[primary] * inv_a_p));
-            Vec3 f3 = cross(zp, res.z[secondary]) * inv_len_n;
-            // For a thin triangle the computed cross product is off-normal by ~eps / sin(angle):
-            // one Gram-Schmidt step keeps F orthonormal to rounding whatever the shape.
-            f3 = f3 - f1 * dot(f3, f1);
-            // |z_p x z_s| = |e_p x e_s| for a true solution; far from it, the camera-side triangle
-            // is degenerate at double precision and the "solution" is noise (found by the fuzzer).
-            const double n3 = detail::norm2(f3);
-            if (!(std::fabs(n3 - 1) < 1e-3)) continue;
-            f3 = f3 * inv_sqrt_near_one(n3);
-            const Vec3 f2 = cross(f3, f1);
-            // R = F G^T.
-            Mat3 R;
-            for (int row = 0; row < 3; ++row)
-                for (int col = 0; col < 3; ++col)
-                    R(row, col) = f1[row] * G[0][col] + f2[row] * G[1][col] + f3[row] * G[2][col];
-            // t from all three points: t = mean(lambda_i y_i - R x_i).
-            const Vec3 t = (y[0] * L[0] + y[1] * L[1] + y[2] * L[2] - R * x_sum) * (1.0 / 3.0);
-            double finite = t[0] + t[1] + t[2];
-            for (int row = 0; row < 3; ++row) finite += R(row, 0) + R(row, 1) + R(row, 2);
-            if (!std::isfinite(finite)) continue;
-            bool duplicate = false;
-            for (int m = 0; m < count && !duplicate; ++m) {
-                double d = 0;
-                for (int row = 0; row < 3; ++row)
-                    for (int col = 0; col < 3; ++col) d += std::fabs(poses[m].R(row, col) - R(row, col));
-                duplicate = d <= 1e-6;
-            }
-            if (duplicate) continue;
-            // Near-boundary solutions (a point almost at the camera centre) and scenes far from
-            // the origin relative to their size leave depths at the rounding level of R x + t:
-            // there, check them on the pose as returned (found by the fuzzer). Rare on real data.
-            const double lmin = detail::min2(detail::min2(L[0], L[1]), L[2]);  // L finite and positive here
-            if (lmin < 1e-3 * (L[0] + L[1] + L[2]) || xmax2 > 1e8 * amax) {
-                bool clear = true;
-                for (int i = 0; i < 3 && clear; ++i) {
-                    const Vec3 c = R * pb.x[i] + t;
-                    clear = dot(c, y[i]) > 1e-9 * (std::sqrt(xmax2) + std::sqrt(detail::norm2(t)));
-                }
-                if (!clear) continue;
-            }
-            const Vec3 t_out = t * pb.scale;
-            if (pb.scale != 1) {
-                // Rescaled input (coordinates near the ends of the double range): t may have
-                // under- or overflowed on the way back, so check the depths on the caller's data.
-                bool in_front = std::isfinite(t_out[0] + t_out[1] + t_out[2]);
-                for (int i = 0; i < 3 && in_front; ++i)
-                    in_front = dot(R * detail::vec3(points[i]) + t_out, y[i]) > 0;
-                if (!in_front) continue;
-            }
-            CameraPose& pose = poses[count++];
-            for (int row = 0; row < 3; ++row)
-                for (int col = 0; col < 3; ++col) pose.R(row, col) = R(row, col);
-            pose.t = detail::to_eigen(t_out);
-            if (options.quaternion != QuaternionMethod::from_rotation)
-                pose.q = quaternion_from_correspondences(detail::to_eigen(f1), detail::to_eigen(G[0]),
-                                                         detail::to_eigen(f3), detail::to_eigen(G[2]));
+            Vec3& Lc = candidates[num_candidates++];
+            Lc[pb.order[0]] = Lp[0] * scale, Lc[pb.order[1]] = Lp[1] * scale, Lc[pb.order[2]] = Lp[2] * scale;
         }
+    }
+    // Each candidate root refined and made a pose, after all are found: the chains of roots and
+    // divisions that scale the candidates overlap then, instead of waiting on the previous pose.
+    int count = 0;
+    for (int c = 0; c < num_candidates; ++c) {
+        Vec3 L = candidates[c];
+        detail::LambdaResidual res;
+        detail::refine_lambda(y, pb.x, pb.a, pb.ia, pb.b, L, options.refine_iterations, pb.wide, res);
+        // A root that Newton could not bring onto Eq. (4) is not a solution, nor is one with
+        // a point at the camera centre (lambda ~ 0: an exact boundary solution of Eq. 4 when a
+        // right angle at x_i meets perpendicular bearings; found by the fuzzer).
+        const double lambda_min = 1e-10 * (L[0] + L[1] + L[2]);
+        if (!(L[0] > lambda_min && L[1] > lambda_min && L[2] > lambda_min && res.norm2 <= detail::kSolutionNorm2))
+            continue;
+
+        // F: f1 = z_p / |e_p|, f3 = (z_p x z_s) / |e_p x e_s|, each corrected to unit length
+        // by one Newton step (|z_p|^2 = a_p + r_p is known from the residual).
+        const Vec3& zp = res.z[primary];
+        const Vec3 f1 = zp * (inv_len_p * inv_sqrt_near_one(1 + res.r[primary] * inv_a_p));
+        Vec3 f3 = cross(zp, res.z[secondary]) * inv_len_n;
+        // For a thin triangle the computed cross product is off-normal by ~eps / sin(angle):
+        // one Gram-Schmidt step keeps F orthonormal to rounding whatever the shape.
+        f3 = f3 - f1 * dot(f3, f1);
+        // |z_p x z_s| = |e_p x e_s| for a true solution; far from it, the camera-side triangle
+        // is degenerate at double precision and the "solution" is noise (found by the fuzzer).
+        const double n3 = detail::norm2(f3);
+        if (!(std::fabs(n3 - 1) < 1e-3)) continue;
+        f3 = f3 * inv_sqrt_near_one(n3);
+        const Vec3 f2 = cross(f3, f1);
+        // R = F G^T.
+        Mat3 R;
+        for (int row = 0; row < 3; ++row)
+            for (int col = 0; col < 3; ++col)
+                R(row, col) = f1[row] * G[0][col] + f2[row] * G[1][col] + f3[row] * G[2][col];
+        // t from all three points: t = mean(lambda_i y_i - R x_i).
+        const Vec3 t = (y[0] * L[0] + y[1] * L[1] + y[2] * L[2] - R * x_sum) * (1.0 / 3.0);
+        double finite = t[0] + t[1] + t[2];
+        for (int row = 0; row < 3; ++row) finite += R(row, 0) + R(row, 1) + R(row, 2);
+        if (!std::isfinite(finite)) continue;
+        bool duplicate = false;
+        for (int m = 0; m < count && !duplicate; ++m) {
+            double d = 0;
+            for (int row = 0; row < 3; ++row)
+                for (int col = 0; col < 3; ++col) d += std::fabs(poses[m].R(row, col) - R(row, col));
+            duplicate = d <= 1e-6;
+        }
+        if (duplicate) continue;
+        // Near-boundary solutions (a point almost at the camera centre) and scenes far from
+        // the origin relative to their size leave depths at the rounding level of R x + t:
+        // there, check them on the pose as returned (found by the fuzzer). Rare on real data.
+        const double lmin = detail::min2(detail::min2(L[0], L[1]), L[2]);  // L finite and positive here
+        if (lmin < 1e-3 * (L[0] + L[1] + L[2]) || xmax2 > 1e8 * amax) {
+            bool clear = true;
+            for (int i = 0; i < 3 && clear; ++i) {
+                const Vec3 c = R * pb.x[i] + t;
+                clear = dot(c, y[i]) > 1e-9 * (std::sqrt(xmax2) + std::sqrt(detail::norm2(t)));
+            }
+            if (!clear) continue;
+        }
+        const Vec3 t_out = t * pb.scale;
+        if (pb.scale != 1) {
+            // Rescaled input (coordinates near the ends of the double range): t may have
+            // under- or overflowed on the way back, so check the depths on the caller's data.
+            bool in_front = std::isfinite(t_out[0] + t_out[1] + t_out[2]);
+            for (int i = 0; i < 3 && in_front; ++i)
+                in_front = dot(R * detail::vec3(points[i]) + t_out, y[i]) > 0;
+            if (!in_front) continue;
+        }
+        CameraPose& pose = poses[count++];
+        for (int row = 0; row < 3; ++row)
+            for (int col = 0; col < 3; ++col) pose.R(row, col) = R(row, col);
+        pose.t = detail::to_eigen(t_out);
+        if (options.quaternion != QuaternionMethod::from_rotation)
+            pose.q = quaternion_from_correspondences(detail::to_eigen(f1), detail::to_eigen(G[0]),
+                                                     detail::to_eigen(f3), detail::to_eigen(G[2]));
     }
     // The quaternions after the loop: each is a chain of a root and a division at the end of its
     // candidate, and here the chains of all poses overlap.
