@@ -331,11 +331,14 @@ int p3p(const Vector3d bearings[3], const Vector3d points[3], CameraPose poses[4
     }
     // Each candidate root refined and made a pose, after all are found: the chains of roots and
     // divisions that scale the candidates overlap then, instead of waiting on the previous pose.
+    detail::LambdaResidual residuals[4];
+    for (int c = 0; c < num_candidates; ++c)
+        detail::refine_lambda(y, pb.x, pb.a, pb.ia, pb.b, candidates[c], options.refine_iterations, pb.wide,
+                              residuals[c]);
     int count = 0;
     for (int c = 0; c < num_candidates; ++c) {
-        Vec3 L = candidates[c];
-        detail::LambdaResidual res;
-        detail::refine_lambda(y, pb.x, pb.a, pb.ia, pb.b, L, options.refine_iterations, pb.wide, res);
+        const Vec3& L = candidates[c];
+        const detail::LambdaResidual& res = residuals[c];
         // A root that Newton could not bring onto Eq. (4) is not a solution, nor is one with
         // a point at the camera centre (lambda ~ 0: an exact boundary solution of Eq. 4 when a
         // right angle at x_i meets perpendicular bearings; found by the fuzzer).
