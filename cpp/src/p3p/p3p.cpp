@@ -335,7 +335,11 @@ int p3p(const Vector3d bearings[3], const Vector3d points[3], CameraPose poses[4
     for (int c = 0; c < num_candidates; ++c)
         detail::refine_lambda(y, pb.x, pb.a, pb.ia, pb.b, candidates[c], options.refine_iterations, pb.wide,
                               residuals[c]);
-    int count = 0;
+    // Then each one's rotation and translation (again independent chains), and only then the
+    // checks against the poses kept before it.
+    Mat3 rotations[4];
+    Vec3 translations[4], frame1[4], frame3[4];
+    bool candidate[4];
     for (int c = 0; c < num_candidates; ++c) {
         const Vec3& L = candidates[c];
         const detail::LambdaResidual& res = residuals[c];
@@ -343,8 +347,8 @@ int p3p(const Vector3d bearings[3], const Vector3d points[3], CameraPose poses[4
         // a point at the camera centre (lambda ~ 0: an exact boundary solution of Eq. 4 when a
         // right angle at x_i meets perpendicular bearings; found by the fuzzer).
         const double lambda_min = 1e-10 * (L[0] + L[1] + L[2]);
-        if (!(L[0] > lambda_min && L[1] > lambda_min && L[2] > lambda_min && res.norm2 <= detail::kSolutionNorm2))
-            continue;
+        candidate[c] = L[0] > lambda_min && L[1] > lambda_min && L[2] > lambda_min && res.norm2 <= detail::kSolutionNorm2;
+        if (!candidate[c]) continue;
 
         // F: f1 = z_p / |e_p|, f3 = (z_p x z_s) / |e_p x e_s|, each corrected to unit length
         // by one Newton step (|z_p|^2 = a_p + r_p is known from the residual).
@@ -357,16 +361,25 @@ int p3p(const Vector3d bearings[3], const Vector3d points[3], CameraPose poses[4
         // |z_p x z_s| = |e_p x e_s| for a true solution; far from it, the camera-side triangle
         // is degenerate at double precision and the "solution" is noise (found by the fuzzer).
         const double n3 = detail::norm2(f3);
-        if (!(std::fabs(n3 - 1) < 1e-3)) continue;
+        candidate[c] = std::fabs(n3 - 1) < 1e-3;
+        if (!candidate[c]) continue;
         f3 = f3 * inv_sqrt_near_one(n3);
         const Vec3 f2 = cross(f3, f1);
         // R = F G^T.
-        Mat3 R;
+        Mat3& R = rotations[c];
         for (int row = 0; row < 3; ++row)
             for (int col = 0; col < 3; ++col)
                 R(row, col) = f1[row] * G[0][col] + f2[row] * G[1][col] + f3[row] * G[2][col];
         // t from all three points: t = mean(lambda_i y_i - R x_i).
-        const Vec3 t = (y[0] * L[0] + y[1] * L[1] + y[2] * L[2] - R * x_sum) * (1.0 / 3.0);
+        translations[c] = (y[0] * L[0] + y[1] * L[1] + y[2] * L[2] - R * x_sum) * (1.0 / 3.0);
+        frame1[c] = f1, frame3[c] = f3;
+    }
+    int count = 0;
+    for (int c = 0; c < num_candidates; ++c) {
+        if (!candidate[c]) continue;
+        const Vec3& L = candidates[c];
+        const Mat3& R = rotations[c];
+        const Vec3& t = translations[c];
         double finite = t[0] + t[1] + t[2];
         for (int row = 0; row < 3; ++row) finite += R(row, 0) + R(row, 1) + R(row, 2);
         if (!std::isfinite(finite)) continue;
@@ -404,8 +417,8 @@ int p3p(const Vector3d bearings[3], const Vector3d points[3], CameraPose poses[4
             for (int col = 0; col < 3; ++col) pose.R(row, col) = R(row, col);
         pose.t = detail::to_eigen(t_out);
         if (options.quaternion != QuaternionMethod::from_rotation)
-            pose.q = quaternion_from_correspondences(detail::to_eigen(f1), detail::to_eigen(G[0]),
-                                                     detail::to_eigen(f3), detail::to_eigen(G[2]));
+            pose.q = quaternion_from_correspondences(detail::to_eigen(frame1[c]), detail::to_eigen(G[0]),
+                                                     detail::to_eigen(frame3[c]), detail::to_eigen(G[2]));
     }
     // The quaternions after the loop: each is a chain of a root and a division at the end of its
     // candidate, and here the chains of all poses overlap.
