@@ -375,14 +375,15 @@ int p3p(const Vector3d bearings[3], const Vector3d points[3], CameraPose poses[4
         frame1[c] = f1, frame3[c] = f3;
     }
     int count = 0;
+    int source[4];  // pose m is candidate source[m]
     for (int c = 0; c < num_candidates; ++c) {
         if (!candidate[c]) continue;
         const Vec3& L = candidates[c];
         const Mat3& R = rotations[c];
         const Vec3& t = translations[c];
-        double finite = t[0] + t[1] + t[2];
-        for (int row = 0; row < 3; ++row) finite += R(row, 0) + R(row, 1) + R(row, 2);
-        if (!std::isfinite(finite)) continue;
+        // Finite t means finite R: every R(row, .) enters t[row] times x_sum, and IEEE makes an
+        // infinity or a NaN times anything (0 included), and any sum holding one, non-finite.
+        if (!std::isfinite(t[0] + t[1] + t[2])) continue;
         bool duplicate = false;
         for (int m = 0; m < count && !duplicate; ++m) {
             double d = 0;
@@ -412,6 +413,7 @@ int p3p(const Vector3d bearings[3], const Vector3d points[3], CameraPose poses[4
                 in_front = dot(R * detail::vec3(points[i]) + t_out, y[i]) > 0;
             if (!in_front) continue;
         }
+        source[count] = c;
         CameraPose& pose = poses[count++];
         for (int row = 0; row < 3; ++row)
             for (int col = 0; col < 3; ++col) pose.R(row, col) = R(row, col);
@@ -423,12 +425,7 @@ int p3p(const Vector3d bearings[3], const Vector3d points[3], CameraPose poses[4
     // The quaternions after the loop: each is a chain of a root and a division at the end of its
     // candidate, and here the chains of all poses overlap.
     if (options.quaternion == QuaternionMethod::from_rotation)
-        for (int m = 0; m < count; ++m) {
-            Mat3 R;
-            for (int row = 0; row < 3; ++row)
-                for (int col = 0; col < 3; ++col) R(row, col) = poses[m].R(row, col);
-            poses[m].q = quaternion_of(R);
-        }
+        for (int m = 0; m < count; ++m) poses[m].q = quaternion_of(rotations[source[m]]);
     if (status) *status = static_cast<P3PStatus>(detail::pick(count > 0, static_cast<int>(P3PStatus::ok),
                                                               static_cast<int>(P3PStatus::no_solution)));
     return count;

@@ -333,9 +333,7 @@ LAMBDATWIST_INLINE void finish_round(const Frame<F>& f, Mk active, V3<F> L, cons
     for (int row = 0; row < 3; ++row)
         for (int col = 0; col < 3; ++col) R(row, col) = f1[row] * f.G[0][col] + f2[row] * f.G[1][col] + f3[row] * f.G[2][col];
     const V3<F> t = (f.y[0] * L[0] + f.y[1] * L[1] + f.y[2] * L[2] - R * f.x_sum) * (1.0 / 3.0);
-    F finite = t[0] + t[1] + t[2];
-    for (int row = 0; row < 3; ++row) finite += R(row, 0) + R(row, 1) + R(row, 2);
-    active &= isfinite(finite);
+    active &= isfinite(t[0] + t[1] + t[2]);  // finite t means finite R (p3p.cpp)
     // Duplicates of a pose the lane kept in an earlier round (the scalar check, both lanes at once).
     for (int k = 0; k < round; ++k) {
         if (!any(kept.kept[k] & active)) continue;
