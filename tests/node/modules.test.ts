@@ -31,11 +31,12 @@ describe('wasm modules', () => {
   });
 
   // A regression bound, not the target (60 % of 107,891 = 64,734 bytes, missed: see
-  // docs/design.md, "Module size"). Measured 75,411 bytes (31,958 gzipped) with emscripten
-  // 3.1.6, the square-marker solver and its exports included; the size is deterministic for a
-  // compiler, so this catches code pulled back in (e.g. an export that drags in the dataset
-  // generator: +50 KB) or a size-optimised file compiled at -O3 again (+3 KB).
-  it('the SIMD production module is at most 76,800 bytes', () => {
-    expect(readFileSync(path.join(root, 'dist', 'lambdatwist-simd.wasm')).length).toBeLessThanOrEqual(76_800);
+  // docs/design.md, "Module size"). Measured 77,038 bytes (33,026 gzipped) with emscripten
+  // 3.1.6, the square-marker solver and its exports included (76,052 before the P3P solver's
+  // candidates were staged in arrays, 2026-12-16: +986 bytes for a ~14 % faster p3p()); the size
+  // is deterministic for a compiler, so this catches code pulled back in (e.g. an export that
+  // drags in the dataset generator: +50 KB) or a size-optimised file compiled at -O3 again (+3 KB).
+  it('the SIMD production module is at most 77,600 bytes', () => {
+    expect(readFileSync(path.join(root, 'dist', 'lambdatwist-simd.wasm')).length).toBeLessThanOrEqual(77_600);
   });
 });
