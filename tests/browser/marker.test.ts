@@ -43,38 +43,29 @@ function rng(seed: number) {
   return () => ((s = (Math.imul(s, 1664525) + 1013904223) >>> 0) / 2 ** 32);
 }
 
-// Poses of the marker in front of the camera: turned in its own plane by any angle (so that
-// js-aruco2's rotation of its corners is exercised), facing the camera (marker y up = camera
-// -y, marker z = camera -z), tilted 10°..55° about an axis across the line of sight, 3.5 to 6
-// marker sides away, off the image centre.
-function poses(n: number, size: number): { R: Mat3; t: number[] }[] {
-  const r = rng(16);
+// Poses of the marker in front of the camera, facing it (marker y up = camera -y, marker z =
+// camera -z) and turned in its own plane by any angle (so that js-aruco2's rotation of its
+// corners is exercised): tilted by tiltDeg(r) about an axis across the line of sight, at
+// distance(r) marker sides, off the image centre by up to offset * distance.
+function posesFacing(n: number, size: number, seed: number, tiltDeg: (r: number) => number, sides: (r: number) => number,
+  offset: [number, number]): { R: Mat3; t: number[] }[] {
+  const r = rng(seed);
   const facing: Mat3 = [1, 0, 0, 0, -1, 0, 0, 0, -1];
   const out = [];
   for (let i = 0; i < n; ++i) {
     const spin = axisAngle([0, 0, 1], 2 * Math.PI * r());
     const phi = 2 * Math.PI * r();
-    const tilt = axisAngle([Math.cos(phi), Math.sin(phi), 0], (10 + 45 * r()) * Math.PI / 180);
-    const d = size * (3.5 + 2.5 * r());
-    out.push({ R: mul(tilt, mul(facing, spin)), t: [(r() - 0.5) * 0.5 * d, (r() - 0.5) * 0.35 * d, d] });
+    const tilt = axisAngle([Math.cos(phi), Math.sin(phi), 0], tiltDeg(r()) * Math.PI / 180);
+    const d = size * sides(r());
+    out.push({ R: mul(tilt, mul(facing, spin)), t: [(r() - 0.5) * offset[0] * d, (r() - 0.5) * offset[1] * d, d] });
   }
   return out;
 }
 
+// Tilted 10°..55°, 3.5 to 6 marker sides away.
+const poses = (n: number, size: number) => posesFacing(n, size, 16, (u) => 10 + 45 * u, (u) => 3.5 + 2.5 * u, [0.5, 0.35]);
 // 8 to 11 sides away, tilted 0°..10°: 50 to 70 px wide.
-function farPoses(n: number, size: number): { R: Mat3; t: number[] }[] {
-  const r = rng(5);
-  const facing: Mat3 = [1, 0, 0, 0, -1, 0, 0, 0, -1];
-  const out = [];
-  for (let i = 0; i < n; ++i) {
-    const spin = axisAngle([0, 0, 1], 2 * Math.PI * r());
-    const phi = 2 * Math.PI * r();
-    const tilt = axisAngle([Math.cos(phi), Math.sin(phi), 0], 10 * r() * Math.PI / 180);
-    const d = size * (8 + 3 * r());
-    out.push({ R: mul(tilt, mul(facing, spin)), t: [(r() - 0.5) * 0.3 * d, (r() - 0.5) * 0.2 * d, d] });
-  }
-  return out;
-}
+const farPoses = (n: number, size: number) => posesFacing(n, size, 5, (u) => 10 * u, (u) => 8 + 3 * u, [0.3, 0.2]);
 
 // The IPPE_SQUARE corners of a marker of side s, projected with the camera at a pose.
 function projectCorners(p: { R: Mat3; t: number[] }, s: number, K: ReturnType<Hook['camera']>): number[] {

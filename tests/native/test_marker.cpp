@@ -31,6 +31,13 @@ double pose_distance(const CameraPose& a, const CameraPose& b) {
     return std::max((a.R - b.R).cwiseAbs().maxCoeff(), (a.t - b.t).norm() / std::max(1e-300, b.t.norm()));
 }
 
+// Whether one of the first `count` poses is within `tol` of the truth (pose_distance).
+bool any_near(const MarkerPose* poses, int count, const CameraPose& truth, double tol) {
+    for (int i = 0; i < count; ++i)
+        if (pose_distance(poses[i].pose, truth) < tol) return true;
+    return false;
+}
+
 void marker_corners(double size, double X[12]) {
     const double h = 0.5 * size;
     const double c[12] = {-h, h, 0, h, h, 0, h, -h, 0, -h, -h, 0};
@@ -280,9 +287,7 @@ TEST(SquareMarker, NoiseFreeWithDistortion) {
         MarkerPose out[2];
         const int count = solve_square_marker(s.pixels, s.size, s.camera, out);
         ASSERT_GE(count, 1);
-        bool hit = false;
-        for (int i = 0; i < count; ++i) hit = hit || pose_distance(out[i].pose, s.truth) < 1e-8;
-        matched += hit;
+        matched += any_near(out, count, s.truth, 1e-8);
     }
     EXPECT_EQ(matched, 300);
 }
@@ -320,9 +325,7 @@ TEST(PlanarP4P, AnyPlaneAndAnyPlanarQuadrilateral) {
             same_as_marker += same;
         }
         if (trial % 2 == 0) {
-            bool hit = false;
-            for (int i = 0; i < cw; ++i) hit = hit || pose_distance(ow[i].pose, truth_w) < 1e-8;
-            matched += hit;
+            matched += any_near(ow, cw, truth_w, 1e-8);
         }
     }
     EXPECT_EQ(matched, trials / 2);
@@ -341,9 +344,7 @@ TEST(PlanarP4P, AnyPlaneAndAnyPlanarQuadrilateral) {
         ASSERT_TRUE(visible);
         MarkerPose out[2];
         const int count = solve_planar_p4p(s.pixels, s.X, s.camera, out);
-        bool hit = false;
-        for (int i = 0; i < count; ++i) hit = hit || pose_distance(out[i].pose, s.truth) < 1e-8;
-        quads += hit;
+        quads += any_near(out, count, s.truth, 1e-8);
     }
     EXPECT_EQ(quads, 500);
 }

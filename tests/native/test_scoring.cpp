@@ -26,14 +26,18 @@ Eigen::Matrix3d small_rotation(double angle) {
 
 }  // namespace
 
+void expect_counts(const SampleScore& score, int unique, int duplicates, int invalid) {
+    EXPECT_EQ(score.unique, unique);
+    EXPECT_EQ(score.duplicates, duplicates);
+    EXPECT_EQ(score.invalid, invalid);
+}
+
 TEST(Scoring, ExactPoseIsASuccessWithZeroError) {
     const Sample s = a_sample();
     const CameraPose p = pose_of(s);
     const SampleScore score = score_sample(s, &p, 1);
     EXPECT_EQ(score.error, 0);
-    EXPECT_EQ(score.unique, 1);
-    EXPECT_EQ(score.duplicates, 0);
-    EXPECT_EQ(score.invalid, 0);
+    expect_counts(score, 1, 0, 0);
 }
 
 TEST(Scoring, ErrorIsTheL1SumOfRotationAndTranslationDifferences) {
@@ -57,9 +61,7 @@ TEST(Scoring, MinimumOverPosesDuplicatesAndInvalid) {
     const SampleScore score = score_sample(s, poses, 4);
     EXPECT_LT(score.error, 1e-7);
     EXPECT_EQ(score.solutions, 4);
-    EXPECT_EQ(score.unique, 2);
-    EXPECT_EQ(score.duplicates, 1);
-    EXPECT_EQ(score.invalid, 1);
+    expect_counts(score, 2, 1, 1);
 }
 
 TEST(Scoring, PointBehindTheCameraOrNaNIsInvalid) {
