@@ -130,21 +130,30 @@ LAMBDATWIST_INLINE auto solve_jacobian(T p, T q, T c, T d, T e, T f, const T r[3
     return det != 0;
 }
 
-// The terms of det J at L (J from the b_ij, as newton_step builds it).
+// J's six entries p, q, c, d, e, f (above) from the b_ij: cheap, and accurate enough to steer
+// while J is well conditioned.
 template <class T>
-LAMBDATWIST_INLINE JacobianTerms<T> jacobian_terms(const T b[3], const V3<T>& L) {
-    const T p = L[0] - b[0] * L[1], q = L[1] - b[0] * L[0], c = L[0] - b[1] * L[2];
-    const T d = L[2] - b[1] * L[0], e = L[1] - b[2] * L[2], f = L[2] - b[2] * L[1];
-    return {p * d * e, q * c * f};
+struct JacobianB {
+    T p, q, c, d, e, f;
+};
+template <class T>
+LAMBDATWIST_INLINE JacobianB<T> jacobian_b(const T b[3], const V3<T>& L) {
+    return {2 * (L[0] - b[0] * L[1]), 2 * (L[1] - b[0] * L[0]), 2 * (L[0] - b[1] * L[2]),
+            2 * (L[2] - b[1] * L[0]), 2 * (L[1] - b[2] * L[2]), 2 * (L[2] - b[2] * L[1])};
 }
 
-// J from the b_ij: cheap, and accurate enough to steer while J is well conditioned.
+// The terms of det J at L, as solve_jacobian forms them.
+template <class T>
+LAMBDATWIST_INLINE JacobianTerms<T> jacobian_terms(const T b[3], const V3<T>& L) {
+    const JacobianB<T> j = jacobian_b(b, L);
+    return {j.p * j.d * j.e, j.q * j.c * j.f};
+}
+
 template <class T>
 LAMBDATWIST_INLINE auto newton_step(const T b[3], const V3<T>& L, const T r[3], V3<T>& delta,
                                     JacobianTerms<T>* terms = nullptr) {
-    return solve_jacobian<T>(2 * (L[0] - b[0] * L[1]), 2 * (L[1] - b[0] * L[0]), 2 * (L[0] - b[1] * L[2]),
-                             2 * (L[2] - b[1] * L[0]), 2 * (L[1] - b[2] * L[2]), 2 * (L[2] - b[2] * L[1]), r, delta,
-                             terms);
+    const JacobianB<T> j = jacobian_b(b, L);
+    return solve_jacobian<T>(j.p, j.q, j.c, j.d, j.e, j.f, r, delta, terms);
 }
 
 // J from the z_ij (2 z_ij . y_i, -2 z_ij . y_j): l_i - b_ij l_j cancels for nearly parallel
@@ -345,7 +354,6 @@ LAMBDATWIST_INLINE void refine_lambda(const Vec3 y[3], const Vec3 x[3], const do
         const double step = std::fabs(delta[0]) + std::fabs(delta[1]) + std::fabs(delta[2]);
         if (step <= 1e-10 * (L[0] + L[1] + L[2])) break;
     }
-    if (max_steps <= 0) return;
     if (!(cur.norm2 > kConvergedNorm2) && well_conditioned(terms) && !wide) return;
     if (!(cur.norm2 <= kSlowPathNorm2)) return;
     refine_lambda_slow(y, x, a, ia, L, cur);

@@ -338,7 +338,7 @@ int p3p(const Vector3d bearings[3], const Vector3d points[3], CameraPose poses[4
     // Then each one's rotation and translation (again independent chains), and only then the
     // checks against the poses kept before it.
     Mat3 rotations[4];
-    Vec3 translations[4], frame1[4], frame3[4];
+    Vec3 translations[4], frame1[4], frame3[4];  // frame1, frame3: F's f1, f3, for the correspondences quaternion
     bool candidate[4];
     for (int c = 0; c < num_candidates; ++c) {
         const Vec3& L = candidates[c];
@@ -372,7 +372,7 @@ int p3p(const Vector3d bearings[3], const Vector3d points[3], CameraPose poses[4
                 R(row, col) = f1[row] * G[0][col] + f2[row] * G[1][col] + f3[row] * G[2][col];
         // t from all three points: t = mean(lambda_i y_i - R x_i).
         translations[c] = (y[0] * L[0] + y[1] * L[1] + y[2] * L[2] - R * x_sum) * (1.0 / 3.0);
-        frame1[c] = f1, frame3[c] = f3;
+        if (options.quaternion != QuaternionMethod::from_rotation) frame1[c] = f1, frame3[c] = f3;
     }
     int count = 0;
     int source[4];  // pose m is candidate source[m]
