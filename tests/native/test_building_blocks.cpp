@@ -225,6 +225,23 @@ TEST(TauQuadratic, DoubleRootPushedNegativeByRoundingIsKept) {
     EXPECT_EQ(t[0], 1);
 }
 
+TEST(TauQuadratic, LoosenessWidensTheBoundOnlyNearZero) {
+    // disc = 0.09 - 3 * 0.03 (1 + 1e-6) = -9e-8, its terms 0.18: -5e-7 of them. Beyond the plain
+    // 1e-12 bound (dropped), within a looseness of 1e-6 (kept: the pair's mean is a start for
+    // Newton).
+    double t[2];
+    const double C = 0.03 * (1 + 1e-6);
+    EXPECT_EQ(real_quadratic_roots(3, -0.3, C, t), 0);
+    ASSERT_EQ(real_quadratic_roots(3, -0.3, C, t, 1e-6, 1), 2);
+    EXPECT_NEAR(0.5 * (t[0] + t[1]), 0.1, 1e-12);
+    // t^2 + 1: disc -1, all of its terms. Strongly complex (below -1e-4 of the terms): dropped
+    // whatever the looseness, so the solver needs none for it.
+    EXPECT_TRUE(strongly_complex(-1.0, 1.0));
+    EXPECT_FALSE(strongly_complex(-9e-8, 0.18));
+    EXPECT_EQ(real_quadratic_roots(1, 0, 1, t, 1e-13, 1), 0);
+    EXPECT_EQ(real_quadratic_roots(1, 0, 1, t, 0, 1), 0);
+}
+
 TEST(LambdaRefine, ConvergesToExactDepthsAndNeverIncreasesTheResidual) {
     std::mt19937_64 rng(7);
     std::normal_distribution<double> N(0, 1);

@@ -284,10 +284,13 @@ int p3p(const Vector3d bearings[3], const Vector3d points[3], CameraPose poses[4
     // (amin/amax small) brings cancellation into the cubic's coefficients, so a near-tangent
     // plane's pair of close solutions turns complex. Such a pair's mean is still a start
     // beside them for Newton (which also splits the pair, lambda_refine.hpp). A double plane
-    // always gives its pair. Measured: 1e6 samples per dataset lost 30 near-degenerate poses,
-    // 0 generic; the looser bound sends a complex pair to Newton in < 1e-5 of generic problems.
-    // looseness = sin^2 (amin / amax) = loose_num / loose_den (pa12 is the shortest edge), worked
-    // out only once a plane's discriminant is negative (where real_quadratic_roots reads it).
+    // gives its pair unless it is strongly complex. Measured: 1e6 samples per dataset lost 30
+    // near-degenerate poses, 0 generic; the looser bound sends a complex pair to Newton in < 1e-5
+    // of generic problems. looseness = sin^2 (amin / amax) = loose_num / loose_den (pa12 is the
+    // shortest edge), worked out only once a plane's discriminant is negative but not strongly
+    // complex (the only case where real_quadratic_roots reads it; on generic data most complex
+    // pairs are strongly complex, and skipping the looseness for them left every pose of 10^6
+    // samples per dataset the same bit for bit).
     double loose_num = 0, loose_den = 1;
     bool loose_known = num_planes != 2;  // a double plane: looseness 0
     Vec3 candidates[4];  // two planes, two roots of tau each
@@ -308,7 +311,8 @@ int p3p(const Vector3d bearings[3], const Vector3d points[3], CameraPose poses[4
         const double B = D(i, j) + alpha * D(k, j) + beta * (D(i, k) + alpha * D(k, k));
         const double C = D(i, i) + alpha * (2 * D(i, k) + alpha * D(k, k));
         double taus[2];
-        if (!loose_known && B * B - A * C < 0) {
+        const double disc = B * B - A * C;  // as real_quadratic_roots computes it
+        if (!loose_known && disc < 0 && !detail::strongly_complex(disc, B * B + std::fabs(A * C))) {
             loose_num = detail::norm2(cross(normals[0], normals[1])) * pa12;
             loose_den = detail::norm2(normals[0]) * detail::norm2(normals[1]) * amax;
             loose_known = true;

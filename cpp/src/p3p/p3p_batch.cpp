@@ -183,7 +183,8 @@ LAMBDATWIST_INLINE void plane_candidates(const V3<F>& n, const M3<F>& D, Mk acti
     // real_quadratic_roots (p3p_steps.hpp), all three cases.
     const F disc = B * B - A * C;
     const Mk negative = disc < 0, zero = disc == 0;
-    const Mk none = negative & (disc * loose_num < -1e-12 * (B * B + fabs(A * C)) * loose_den);
+    const F terms = B * B + fabs(A * C);
+    const Mk none = negative & (strongly_complex(disc, terms) | (disc * loose_num < -1e-12 * terms * loose_den));
     if (!any(active & ~none)) return;  // common: this plane's roots are complex in every lane
     const F q = -(B + copysign(sqrt(disc), B));
     F roots[2] = {q / A, C / q};

@@ -44,11 +44,18 @@ LAMBDATWIST_INLINE void cubic_coefficients(const T a[3], const T b[3], T c[4]) {
 // fraction so that no division waits on it. The roots of a pair that is truly complex are no
 // solutions: Newton on Eq. (4) then does not converge from them, and the solver drops them; so a
 // looser bound costs time, never a wrong pose.
+// A discriminant below -1e-4 of its terms is a complex pair whatever the looseness: the looseness
+// would have to be below 1e-8 to keep it. Tested first, so that the solver works the looseness
+// out only for a discriminant near zero (p3p.cpp), not for every plane whose roots are complex.
+inline constexpr double kStronglyComplex = 1e-4;
+template <class T>
+LAMBDATWIST_INLINE auto strongly_complex(T disc, T terms) { return disc < -kStronglyComplex * terms; }
 inline int real_quadratic_roots(double A, double B, double C, double roots[2], double loose_num = 1,
                                 double loose_den = 1) {
     double disc = B * B - A * C;
     if (disc < 0) {
-        if (disc * loose_num < -1e-12 * (B * B + std::fabs(A * C)) * loose_den) return 0;
+        const double terms = B * B + std::fabs(A * C);
+        if (strongly_complex(disc, terms) || disc * loose_num < -1e-12 * terms * loose_den) return 0;
         const double t = -B / A, h = std::sqrt(-disc) / A;
         roots[0] = t - h;
         roots[1] = t + h;
