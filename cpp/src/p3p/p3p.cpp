@@ -184,33 +184,38 @@ int p3p(const Vector3d bearings[3], const Vector3d points[3], CameraPose poses[4
     // D0 = D1 + gamma D2, or mu D1 + D2 when |c3| < |c0| (the reversed cubic in mu = 1/gamma is
     // the better conditioned one). The tau quadratic uses whichever of D1, D2 is farther from
     // D0: on the planes of D0, D1 = -gamma D2, so the nearer one nearly vanishes there.
-    double w1 = 1, w2 = 0;  // D0 = w1 D1 + w2 D2
+    // D0 = unit + w * scaled: D1 + w D2 or D2 + w D1 (the same values as w1 D1 + w2 D2 with one
+    // of w1, w2 equal to 1: 1 x is x, and a sum does not depend on its order).
+    const Mat3* const D2_or_D1[2] = {&D2, &D1};
+    int f = 1;  // unit = D2_or_D1[f]
+    double w = 0;
     bool quadratic_on_d1 = false;
     auto root = [&](double a, double b, double c) {
         return options.cubic == CubicRootMethod::closed_form ? detail::cubic_root_closed_form(a, b, c)
                                                              : detail::cubic_root_newton(a, b, c);
     };
     if (c3 == 0) {
-        w1 = 0, w2 = 1, quadratic_on_d1 = true;
+        f = 0, quadratic_on_d1 = true;  // D0 = D2
     } else if (c0 == 0) {
-        w1 = 1, w2 = 0;
+        f = 1;  // D0 = D1
     } else {
-        // Forward: w2 = root(c2/c3, c1/c3, c0/c3); reversed: w1 = root(c1/c0, c2/c0, c3/c0). The
-        // choice is data (unpredictable), so it is made by indexing, not by a branch.
+        // Forward: D0 = D1 + w D2, w = root(c2/c3, c1/c3, c0/c3); reversed: D0 = D2 + w D1,
+        // w = root(c1/c0, c2/c0, c3/c0). The choice is data (unpredictable), so it is made by
+        // indexing, not by a branch.
         const bool forward = std::fabs(c3) >= std::fabs(c0);
-        const int f = forward;
+        f = forward;
         const double inv = 1 / cc[3 * f];
         const double r = root(cc[1 + f] * inv, cc[2 - f] * inv, cc[3 - 3 * f] * inv);
-        const double w[2] = {r, 1};
-        w1 = w[f], w2 = w[1 - f];
+        w = r;
         const bool big = std::fabs(r) > 1, small = std::fabs(r) <= 1;
         quadratic_on_d1 = (forward & big) | (!forward & small);
     }
     Mat3 D0;
+    const Mat3& unit = *D2_or_D1[f];
+    const Mat3& scaled = *D2_or_D1[1 - f];
     for (int r = 0; r < 3; ++r)
-        for (int c = 0; c < 3; ++c) D0(r, c) = w1 * D1(r, c) + w2 * D2(r, c);
-    const Mat3* const D1_or_D2[2] = {&D2, &D1};
-    Mat3 D = *D1_or_D2[quadratic_on_d1];
+        for (int c = 0; c < 3; ++c) D0(r, c) = unit(r, c) + w * scaled(r, c);
+    const Mat3* Dq = D2_or_D1[quadratic_on_d1];  // the tau quadratic's conic, read in place
     // Balanced unknowns where the depths differ by orders of magnitude (a far point beside near
     // ones: lambda_far / lambda_near up to 1e4 and more): with Lambda = S mu, S = diag(s_i),
     // the planes and the tau quadratic are solved in mu, on S D0 S and S D S (the cubic is the
@@ -222,15 +227,18 @@ int p3p(const Vector3d bearings[3], const Vector3d points[3], CameraPose poses[4
     const double balance[3] = {detail::min2(pa12, pa13), detail::min2(pa12, pa23), detail::min2(pa13, pa23)};
     const double bmax = detail::max2(detail::max2(balance[0], balance[1]), balance[2]);
     double s[3] = {1, 1, 1};
+    Mat3 Dbalanced;
     if (bmax > 1e4 * detail::min2(detail::min2(balance[0], balance[1]), balance[2])) {
         for (int k = 0; k < 3; ++k) s[k] = std::sqrt(balance[k] / bmax);
         for (int r = 0; r < 3; ++r)
             for (int c = 0; c < 3; ++c) {
                 const double src = s[r] * s[c];
                 D0(r, c) = D0(r, c) * src;
-                D(r, c) = D(r, c) * src;
+                Dbalanced(r, c) = (*Dq)(r, c) * src;
             }
+        Dq = &Dbalanced;
     }
+    const Mat3& D = *Dq;
 
     // Sect. 3.5-3.6: Lambda^T D0 Lambda = 0 is a pair of planes n . Lambda = 0. The paper finds
     // them from the eigen-decomposition D0 = sigma_b v_b v_b^T + sigma_s v_s v_s^T (signs
