@@ -7,6 +7,7 @@
 # and the median of the per-round ratios to the first build. The load average is printed before
 # and after: time only on a quiet machine. The patched builds are measurements only.
 # usage: scripts/variant-costs.sh PATCH ROUNDS NAME=FLAGS [NAME=FLAGS ...]
+# (VARIANT_COSTS_TIMES=FILE keeps every round's times.)
 set -euo pipefail
 root=$(cd "$(dirname "$0")/.." && pwd)
 patch=$(cd "$(dirname "$1")" && pwd)/$(basename "$1")
@@ -43,6 +44,7 @@ for r in $(seq "$rounds"); do
   done
 done
 echo "load after: $(cut -d' ' -f1-3 /proc/loadavg)"
+[ -n "${VARIANT_COSTS_TIMES:-}" ] && cp "$work/times" "$VARIANT_COSTS_TIMES"  # round, build, ns per line
 python3 - "$work/times" "${names[@]}" <<'PY'
 import statistics, sys
 rows = [line.split() for line in open(sys.argv[1])]
