@@ -130,7 +130,7 @@ describe('lambdatwist bench', () => {
     expect(result.seed).toBe(1);
     const native = docTable('Native accuracy on 10⁶ samples per dataset');
     expect(native.header.slice(0, 3)).toEqual(['dataset', 'failures', 'scale-free']);
-    const hard = docTable('The hard datasets after those fixes');
+    const hard = docTable('The hard datasets on today\'s solver');
     const datasets = [...new Set(result.rows.map((x: Row) => x.dataset))] as string[];
     expect(datasets).toEqual(expect.arrayContaining(PAPER_DATASETS));
     for (const ds of datasets) {
