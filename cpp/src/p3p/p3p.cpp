@@ -398,6 +398,9 @@ int p3p(const Vector3d bearings[3], const Vector3d points[3], CameraPose poses[4
         if (!std::isfinite(t[0] + t[1] + t[2])) continue;
         bool duplicate = false;
         for (int m = 0; m < count && !duplicate; ++m) {
+            // d below is a rounded sum of non-negative terms, so at least its first: where that
+            // alone is above the bound (most pairs of distinct poses), the pair is not one.
+            if (std::fabs(poses[m].R(0, 0) - R(0, 0)) > 1e-6) continue;
             double d = 0;
             for (int row = 0; row < 3; ++row)
                 for (int col = 0; col < 3; ++col) d += std::fabs(poses[m].R(row, col) - R(row, col));
