@@ -319,8 +319,7 @@ int p3p(const Vector3d bearings[3], const Vector3d points[3], CameraPose poses[4
         const double B = D(i, j) + alpha * D(k, j) + beta * (D(i, k) + alpha * D(k, k));
         const double C = D(i, i) + alpha * (2 * D(i, k) + alpha * D(k, k));
         double taus[2];
-        const double disc = B * B - A * C;  // as real_quadratic_roots computes it
-        if (!loose_known && disc < 0 && !detail::strongly_complex(disc, B * B + std::fabs(A * C))) {
+        if (!loose_known && detail::reads_looseness(A, B, C)) {
             loose_num = detail::norm2(cross(normals[0], normals[1])) * pa12;
             loose_den = detail::norm2(normals[0]) * detail::norm2(normals[1]) * amax;
             loose_known = true;

@@ -50,6 +50,12 @@ LAMBDATWIST_INLINE void cubic_coefficients(const T a[3], const T b[3], T c[4]) {
 inline constexpr double kStronglyComplex = 1e-4;
 template <class T>
 LAMBDATWIST_INLINE auto strongly_complex(T disc, T terms) { return disc < -kStronglyComplex * terms; }
+// Whether real_quadratic_roots reads its looseness for these A, B, C: a negative discriminant
+// that is not strongly complex (so the caller can work the looseness out only then).
+LAMBDATWIST_INLINE bool reads_looseness(double A, double B, double C) {
+    const double disc = B * B - A * C;
+    return disc < 0 && !strongly_complex(disc, B * B + std::fabs(A * C));
+}
 inline int real_quadratic_roots(double A, double B, double C, double roots[2], double loose_num = 1,
                                 double loose_den = 1) {
     double disc = B * B - A * C;
