@@ -12,10 +12,16 @@ namespace lambdatwist::tools {
 
 namespace {
 
-// The three lambdatwist rows of the square-marker table, natively: each call timed alone.
-enum class MarkerSolver { square_marker, p4p, ransac };
-constexpr const char* kSolverNames[3] = {"lambdatwist solve_square_marker (C++)", "lambdatwist solve_p4p (C++)",
-                                         "lambdatwist estimate_absolute_pose, 4 px (C++)"};
+// The three lambdatwist rows of the square-marker table, natively: each call timed alone; then
+// a bound, not an estimator: least squares on the four noisy corners started from the true pose,
+// i.e. the local minimum of the reprojection error nearest the truth. An estimator that ends on
+// a least-squares minimum (every row here but POSIT) can have a pose within 5 degrees no more
+// often than this row does, unless the other minimum is itself within 5 degrees.
+enum class MarkerSolver { square_marker, p4p, ransac, truth_lm };
+constexpr int kMarkerSolvers = 4;
+constexpr const char* kSolverNames[kMarkerSolvers] = {
+    "lambdatwist solve_square_marker (C++)", "lambdatwist solve_p4p (C++)",
+    "lambdatwist estimate_absolute_pose, 4 px (C++)", "bound: least squares from the true pose (C++)"};
 
 MarkerResult solve(MarkerSolver which, const MarkerTrial& trial, const double* object) {
     const Camera camera{kMarkerCamera.fx, kMarkerCamera.fy, kMarkerCamera.cx, kMarkerCamera.cy};
@@ -30,15 +36,22 @@ MarkerResult solve(MarkerSolver which, const MarkerTrial& trial, const double* o
         r.count = solve_square_marker(trial.pixels, kMarkerSize, camera, two);
     } else if (which == MarkerSolver::p4p) {
         r.count = solve_p4p(trial.pixels, object, camera, &one) == PnPStatus::ok ? 1 : 0;
-    } else {
+    } else if (which == MarkerSolver::ransac) {
         r.count = estimate_absolute_pose(trial.pixels, object, 4, camera, options, &ransac) == PnPStatus::ok ? 1 : 0;
+    } else {
+        CameraPose truth;
+        truth.R = trial.R;
+        truth.t = trial.t;
+        truth.q = rotation_to_quaternion(trial.R);
+        options.threshold = 1e4;  // truncated loss beyond every corner's error: plain least squares
+        r.count = refine_pose(trial.pixels, object, 4, camera, truth, options, &ransac) == PnPStatus::ok ? 1 : 0;
     }
     const auto t1 = std::chrono::steady_clock::now();
     r.us = std::chrono::duration<double, std::micro>(t1 - t0).count();
     for (int p = 0; p < r.count; ++p) {
         const CameraPose& pose = which == MarkerSolver::square_marker ? two[p].pose
                                  : which == MarkerSolver::p4p        ? one
-                                                                     : ransac.pose;
+                                                                     : ransac.pose;  // also truth_lm
         r.R[p] = pose.R;
         r.t[p] = pose.t;
     }
@@ -70,7 +83,7 @@ int bench_marker(const MarkerGenerateArgs& args, bool json) {
         std::snprintf(head, sizeof head, "%s{\"sigma\":%g,\"rows\":[", s ? "," : "", sigma);
         out += head;
         if (!json) std::printf("sigma = %g px\n", sigma);
-        for (int w = 0; w < 3; ++w) {
+        for (int w = 0; w < kMarkerSolvers; ++w) {
             MarkerAccumulator acc;
             for (const MarkerTrial& t : trials) acc.add(score_marker_trial(t, solve(static_cast<MarkerSolver>(w), t, object)));
             const MarkerReport r = acc.report();

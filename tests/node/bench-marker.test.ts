@@ -216,7 +216,7 @@ describe('lambdatwist bench-marker', () => {
   // One core: the wasm rows from JS and lambdatwist-native bench-marker solve the same trials to the
   // same bits, so every accuracy figure is equal (the times are not).
   it('its lambdatwist rows score as lambdatwist-native bench-marker\'s on the same trials', () => {
-    const r = spawnSync(process.execPath, [cli, 'bench-marker', '--trials', '300', '--solvers', 'lt-square,lt-p4p,lt-ransac', '--json', '--quiet'],
+    const r = spawnSync(process.execPath, [cli, 'bench-marker', '--trials', '300', '--solvers', 'lt-square,lt-p4p,lt-ransac,bound-truth-lm', '--json', '--quiet'],
       { encoding: 'utf8', maxBuffer: 1 << 26 });
     expect(r.status, r.stderr).toBe(0);
     const wasm = JSON.parse(r.stdout);
@@ -229,6 +229,13 @@ describe('lambdatwist bench-marker', () => {
       expect(s.rows.map(pick), `sigma ${s.sigma}`).toEqual(native.sigmas[i].rows.map(pick));
     }
     expect(wasm.sigmas[2].rows[0].flips).toBeGreaterThan(0);  // a comparison with something to compare
+    // The bound row (least squares from the true pose) stays on the truth without noise and, under
+    // noise, never on the other planar branch: no more flips than solveSquareMarker, and a p90
+    // rotation error below it at 1 px (where the wrong branch is what makes the tail).
+    const bound = (i: number) => wasm.sigmas[i].rows.find((r: MarkerRowJson) => r.name.startsWith('bound:')) as MarkerRowJson;
+    expect(bound(0).p90_rot_deg as number).toBeLessThan(1e-6);
+    for (const i of [1, 2]) expect(bound(i).flips as number).toBeLessThanOrEqual(wasm.sigmas[i].rows[0].flips as number);
+    expect(bound(2).p90_rot_deg as number).toBeLessThan(wasm.sigmas[2].rows[0].p90_rot_deg as number);
   });
 
   it('rejects bad arguments with exit 2', () => {

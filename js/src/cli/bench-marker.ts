@@ -14,6 +14,7 @@ import {
   type MarkerReport, type MarkerScenario,
 } from '../eval/marker-scenario.js';
 import { init, type LambdaTwist } from '../solver.js';
+import type { Pose } from '../pose.js';
 import { loadOpenCv, machineInfo, readF64, type OpenCv } from './bench.js';
 import { closeBench, num, PythonPeers, warmUp, type BenchMachine, type BenchProgress } from './bench-pnp.js';
 
@@ -29,13 +30,13 @@ const ROUNDS = 5;
 
 export const MARKER_SOLVERS = [
   'lt-square', 'lt-p4p', 'lt-ransac', 'posit', 'opencvjs-ippe-square', 'opencvjs-sqpnp', 'opencvjs-iterative',
-  'opencv-ippe-square', 'opencv-sqpnp', 'opencv-iterative',
+  'opencv-ippe-square', 'opencv-sqpnp', 'opencv-iterative', 'bound-truth-lm',
 ] as const;
 export type MarkerSolverName = (typeof MARKER_SOLVERS)[number];
 const PYTHON_PEERS: readonly MarkerSolverName[] = ['opencv-ippe-square', 'opencv-sqpnp', 'opencv-iterative'];
 const OPENCVJS: readonly MarkerSolverName[] = ['opencvjs-ippe-square', 'opencvjs-sqpnp', 'opencvjs-iterative'];
-/** The rows that are not lambdatwist's. */
-export const MARKER_PEERS: readonly MarkerSolverName[] = MARKER_SOLVERS.filter((s) => !s.startsWith('lt-'));
+/** The rows that are not lambdatwist's (the bound row is no estimator: it starts from the truth). */
+export const MARKER_PEERS: readonly MarkerSolverName[] = MARKER_SOLVERS.filter((s) => !s.startsWith('lt-') && s !== 'bound-truth-lm');
 
 export const MARKER_LABELS: Record<MarkerSolverName, string> = {
   'lt-square': 'lambdatwist solveSquareMarker',
@@ -48,6 +49,7 @@ export const MARKER_LABELS: Record<MarkerSolverName, string> = {
   'opencv-ippe-square': 'OpenCV solvePnPGeneric IPPE_SQUARE (Python)',
   'opencv-sqpnp': 'OpenCV solvePnP SQPNP (Python)',
   'opencv-iterative': 'OpenCV solvePnP ITERATIVE (Python)',
+  'bound-truth-lm': 'bound: least squares from the true pose',
 };
 
 export interface MarkerRow extends Partial<MarkerReport> {
@@ -156,23 +158,30 @@ function ltCall(call: () => PoseRt[]): { poses: PoseRt[]; us: number; error?: st
   }
 }
 
-function ltJob(lt: LambdaTwist, scenario: MarkerScenario, solver: 'lt-square' | 'lt-p4p' | 'lt-ransac', trials: Float64Array,
+function ltJob(lt: LambdaTwist, scenario: MarkerScenario, solver: 'lt-square' | 'lt-p4p' | 'lt-ransac' | 'bound-truth-lm', trials: Float64Array,
   count: number): MarkerJob {
   const { fx, fy, cx, cy } = scenario.camera;
   const camera = { fx, fy, cx, cy };
   const size = scenario.size;
   const object = markerObjectPoints(size);
-  const corners = Array.from({ length: count }, (_, k) => markerTrialView(trials, k).corners);
+  const views = Array.from({ length: count }, (_, k) => markerTrialView(trials, k));
+  const corners = views.map((v) => v.corners);
   const options = { threshold: MARKER_THRESHOLD };
+  // The bound: the local least-squares minimum nearest the truth (refinePose from the true pose; a
+  // truncated loss beyond every corner's error is plain least squares).
+  const truth = views.map((v) => ({ R: v.R, t: v.t }) as Pose);
+  const plain = { threshold: 1e4 };
   const solve: Solve = {
     'lt-square': (k: number) => ltCall(() => lt.solveSquareMarker(corners[k], size, camera)),
     'lt-p4p': (k: number) => ltCall(() => [lt.solveP4P(corners[k], object, camera)]),
     'lt-ransac': (k: number) => ltCall(() => [lt.estimateAbsolutePose(corners[k], object, camera, options).pose]),
+    'bound-truth-lm': (k: number) => ltCall(() => [lt.refinePose(corners[k], object, camera, truth[k], plain).pose]),
   }[solver];
   const how = {
     'lt-square': 'both poses, best first',
     'lt-p4p': 'one pose',
     'lt-ransac': `the 4 corners, threshold ${MARKER_THRESHOLD} px, other options default; one pose`,
+    'bound-truth-lm': 'refinePose from the true pose, plain least squares: no estimator, the best a least-squares fit can be; one pose',
   }[solver];
   return jsJob(solver, count, solve, (errors) => `wasm SIMD from JS, ${how}; timed around the call${errors ? `; threw ${errors}` : ''}`);
 }
@@ -353,7 +362,7 @@ export async function runMarkerBench(options: MarkerBenchOptions): Promise<Marke
     for (const [si, sigma] of scenario.sigmas.entries()) {
       const trials = scenario.generate(options.seed, sigma, 0, count);
       const jobs: MarkerJob[] = [];
-      for (const s of ['lt-square', 'lt-p4p', 'lt-ransac'] as const) if (want(s)) jobs.push(ltJob(lt, scenario, s, trials, count));
+      for (const s of ['lt-square', 'lt-p4p', 'lt-ransac', 'bound-truth-lm'] as const) if (want(s)) jobs.push(ltJob(lt, scenario, s, trials, count));
       if (want('posit')) jobs.push(typeof Posit === 'string' ? failedJob('posit', Posit) : positJob(Posit, scenario, trials, count));
       for (const s of OPENCVJS.filter(want)) jobs.push(typeof cv === 'string' ? failedJob(s, cv) : opencvJsJob(cv, scenario, s, trials, count));
       if (py.length) jobs.push(...pythonJobs(server, scenario, py, trials, work, count, si));
@@ -418,7 +427,9 @@ export function markerTargets(sigmas: MarkerSigmaResult[]): MarkerTarget[] {
     add('solveSquareMarker flip rate <= every peer\'s', `${pct(sq?.flip_rate)} vs lowest peer ${pct(lowest?.flip_rate)} (${lowest?.name ?? '-'})${ran}`,
       sq && lowest ? peers.every((r) => sq.flip_rate! <= r.flip_rate!) : null);
     if (s.sigma === 1) {
-      add('solveSquareMarker: one of its poses within 5° in >= 99.5 %', pct(sq?.within_rate), sq ? sq.within_rate! >= 0.995 : null);
+      const bound = row('bound-truth-lm');
+      const ceiling = bound ? `; least squares from the true pose: ${pct(bound.within_rate)} within 5°` : '';
+      add('solveSquareMarker: one of its poses within 5° in >= 99.5 %', `${pct(sq?.within_rate)}${ceiling}`, sq ? sq.within_rate! >= 0.995 : null);
     }
     add(`estimateAbsolutePose: no NO_MODEL where solveP4P fits all 4 corners within ${MARKER_THRESHOLD} px`,
       `${ransac?.no_model_p4p_fits ?? '-'} (of ${ransac?.no_model ?? '-'} NO_MODEL)`,
