@@ -48,7 +48,7 @@ python3 -c 'import json,sys; d=json.loads(sys.argv[1]); r=d["cases"][0]["rows"][
 python3 -c 'import struct,sys; a,b=[struct.unpack("<100d", open(f,"rb").read()) for f in sys.argv[1:]]; assert all(a[20*k:20*k+12]==b[20*k:20*k+12] and a[20*k+12:20*k+20]!=b[20*k+12:20*k+20] for k in range(5))' \
   "$work/m0.trials" "$work/m1.trials" || fail "marker-generate: sigma changes the markers"
 marker=$("$tool" bench-marker --trials 6 --json)
-python3 -c 'import json,sys; d=json.loads(sys.argv[1]); assert [s["sigma"] for s in d["sigmas"]]==[0,0.3,1] and all(len(s["rows"])==3 and all(r["trials"]==6 and 0<=r["flip_rate"]<=1 and r["median_us"]>0 for r in s["rows"]) for s in d["sigmas"]) and all(r["flips"]==0 and r["within"]==6 for r in d["sigmas"][0]["rows"]), d' "$marker" || fail "bench-marker: $marker"
+python3 -c 'import json,sys; d=json.loads(sys.argv[1]); assert [s["sigma"] for s in d["sigmas"]]==[0,0.3,1] and all(len(s["rows"])==4 and s["rows"][3]["name"].startswith("bound:") and all(r["trials"]==6 and 0<=r["flip_rate"]<=1 and r["median_us"]>0 for r in s["rows"]) for s in d["sigmas"]) and all(r["flips"]==0 and r["within"]==6 for r in d["sigmas"][0]["rows"]), d' "$marker" || fail "bench-marker: $marker"
 
 # solve: every path writes the same bytes, the batch path also with the SSE2 loop forced
 # (LAMBDATWIST_FORCE_SSE2=1), and bench --path batch then says sse2.
