@@ -16,6 +16,15 @@
 #elif defined(__SSE2__)
 #include <emmintrin.h>
 #endif
+// Whether p3p() refines and builds its candidate poses two at a time in F2 lanes
+// (candidate_lanes.hpp): on x86-64 (SSE2), 1.5-2 % faster natively (41 interleaved rounds). Not
+// in wasm: there the lanes' code made the SIMD module 5.3 KB larger (77,206 -> 82,484 bytes)
+// for no time difference measurable from JS; nor where F2 is plain scalar code (the baseline).
+#if defined(__SSE2__) && !defined(__wasm__)
+#define LAMBDATWIST_CANDIDATE_LANES 1
+#else
+#define LAMBDATWIST_CANDIDATE_LANES 0
+#endif
 
 #if defined(__GNUC__) || defined(__clang__)
 #define LAMBDATWIST_LANE_INLINE inline __attribute__((always_inline))

@@ -10,6 +10,7 @@
 #include "p3p/cubic.hpp"
 #include "p3p/eig3x3known0.hpp"
 #include "math/vec3.hpp"
+#include "p3p/candidate_lanes.hpp"
 #include "p3p/lambda_refine.hpp"
 #include "p3p/p3p_common.hpp"
 #include "p3p/p3p_steps.hpp"
@@ -342,16 +343,26 @@ int p3p(const Vector3d bearings[3], const Vector3d points[3], CameraPose poses[4
     }
     // Each candidate root refined and made a pose, after all are found: the chains of roots and
     // divisions that scale the candidates overlap then, instead of waiting on the previous pose.
-    detail::LambdaResidual residuals[4];
-    for (int c = 0; c < num_candidates; ++c)
-        detail::refine_lambda(y, pb.x, pb.a, pb.ia, pb.b, candidates[c], options.refine_iterations, pb.wide,
-                              residuals[c]);
-    // Then each one's rotation and translation (again independent chains), and only then the
-    // checks against the poses kept before it.
+    // Two candidates at a time in two float64 lanes on x86-64 (lanes.hpp says where and why;
+    // candidate_lanes.hpp: the same operations per lane, so the same bits); an odd last one, every
+    // candidate under non-default refinement or quaternion options, and every one elsewhere, in
+    // scalar code.
     Mat3 rotations[4];
     Vec3 translations[4], frame1[4], frame3[4];  // frame1, frame3: F's f1, f3, for the correspondences quaternion
     bool candidate[4];
-    for (int c = 0; c < num_candidates; ++c) {
+    int c = 0;
+#if LAMBDATWIST_CANDIDATE_LANES
+    if (num_candidates >= 2 && options.refine_iterations == 5 && options.quaternion == QuaternionMethod::from_rotation)
+        c = detail::candidate_pairs(pb.y, pb.x, pb.a, pb.ia, pb.b, pb.wide, primary, secondary, inv_len_p, inv_a_p,
+                                    inv_len_n, G, x_sum, candidates, num_candidates, rotations, translations, candidate);
+#endif
+    detail::LambdaResidual residuals[4];
+    for (int k = c; k < num_candidates; ++k)
+        detail::refine_lambda(y, pb.x, pb.a, pb.ia, pb.b, candidates[k], options.refine_iterations, pb.wide,
+                              residuals[k]);
+    // Then each one's rotation and translation (again independent chains), and only then the
+    // checks against the poses kept before it.
+    for (; c < num_candidates; ++c) {
         const Vec3& L = candidates[c];
         const detail::LambdaResidual& res = residuals[c];
         // A root that Newton could not bring onto Eq. (4) is not a solution, nor is one with
@@ -360,30 +371,9 @@ int p3p(const Vector3d bearings[3], const Vector3d points[3], CameraPose poses[4
         const double lambda_min = 1e-10 * (L[0] + L[1] + L[2]);
         candidate[c] = L[0] > lambda_min && L[1] > lambda_min && L[2] > lambda_min && res.norm2 <= detail::kSolutionNorm2;
         if (!candidate[c]) continue;
-
-        // F: f1 = z_p / |e_p|, f3 = (z_p x z_s) / |e_p x e_s|, each corrected to unit length
-        // by one Newton step (|z_p|^2 = a_p + r_p is known from the residual).
-        const Vec3& zp = res.z[primary];
-        const Vec3 f1 = zp * (inv_len_p * inv_sqrt_near_one(1 + res.r[primary] * inv_a_p));
-        Vec3 f3 = cross(zp, res.z[secondary]) * inv_len_n;
-        // For a thin triangle the computed cross product is off-normal by ~eps / sin(angle):
-        // one Gram-Schmidt step keeps F orthonormal to rounding whatever the shape.
-        f3 = f3 - f1 * dot(f3, f1);
-        // |z_p x z_s| = |e_p x e_s| for a true solution; far from it, the camera-side triangle
-        // is degenerate at double precision and the "solution" is noise (found by the fuzzer).
-        const double n3 = detail::norm2(f3);
-        candidate[c] = std::fabs(n3 - 1) < 1e-3;
-        if (!candidate[c]) continue;
-        f3 = f3 * inv_sqrt_near_one(n3);
-        const Vec3 f2 = cross(f3, f1);
-        // R = F G^T.
-        Mat3& R = rotations[c];
-        for (int row = 0; row < 3; ++row)
-            for (int col = 0; col < 3; ++col)
-                R(row, col) = f1[row] * G[0][col] + f2[row] * G[1][col] + f3[row] * G[2][col];
-        // t from all three points: t = mean(lambda_i y_i - R x_i).
-        translations[c] = (y[0] * L[0] + y[1] * L[1] + y[2] * L[2] - R * x_sum) * (1.0 / 3.0);
-        if (options.quaternion != QuaternionMethod::from_rotation) frame1[c] = f1, frame3[c] = f3;
+        candidate[c] = detail::candidate_pose(res.z[primary], res.z[secondary], res.r[primary], inv_len_p, inv_a_p,
+                                              inv_len_n, G, y, L, x_sum, rotations[c], translations[c], frame1[c],
+                                              frame3[c]);
     }
     int count = 0;
     int source[4];  // pose m is candidate source[m]

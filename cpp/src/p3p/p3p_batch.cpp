@@ -14,6 +14,7 @@
 #include <cstdlib>
 #include <cstring>
 
+#include "p3p/candidate_lanes.hpp"
 #include "p3p/lambda_refine.hpp"
 #include "lambdatwist/p3p.hpp"
 #include "p3p/p3p_common.hpp"
@@ -70,12 +71,6 @@ LAMBDATWIST_INLINE V3<F> load3(const double* const p[], int offset) {
         v[c] = LaneTraits<F>::make(t);
     }
     return v;
-}
-template <class F>
-LAMBDATWIST_INLINE Vec3 lane(const V3<F>& v, int l) { return {{get(v[0], l), get(v[1], l), get(v[2], l)}}; }
-template <class F>
-LAMBDATWIST_INLINE void set_lane(V3<F>& v, int l, const Vec3& s) {
-    for (int c = 0; c < 3; ++c) put(v[c], l, s[c]);
 }
 
 template <class F>
@@ -218,73 +213,14 @@ LAMBDATWIST_INLINE void plane_candidates(const V3<F>& n, const M3<F>& D, Mk acti
 
 // The problem data the per-solution stage needs, every lane.
 template <class F>
-struct Frame {
+struct Frame : LaneProblem<F> {
     using Mk = typename LaneTraits<F>::Mask;
-    V3<F> y[3], x[3];
-    F a[3], ia[3], b[3];
     Choice3<Mk> primary;    // the primary edge (0, 1 or 2)
     Choice3<Mk> secondary;  // the secondary edge
     Choice3<Mk> shortest;   // the shortest edge (the pencil's a12)
     F inv_len_p, inv_a_p, inv_len_n, a_sum, xmax2, amax;
-    Mk wide;  // wide_spread (lambda_refine.hpp), per lane
     V3<F> G[3], x_sum;
 };
-
-// refine_lambda (lambda_refine.hpp) for both lanes in lockstep: a lane stops where the scalar
-// loop breaks, and keeps its value from then on.
-template <class F, class Mk>
-LAMBDATWIST_INLINE void refine_lanes(const Frame<F>& f, Mk active, V3<F>& L, LambdaResidualT<F>& cur) {
-    cur = lambda_residual(f.y, f.a, f.ia, L);
-    JacobianTerms<F> terms = {broadcast<F>(1.0), F{}};
-    const Mk present = active;
-    active &= (cur.norm2 > 0) & ~(skip_newton(cur, jacobian_terms(f.b, L)) & ~f.wide);
-    for (int it = 0; it < 5 && any(active); ++it) {
-        V3<F> delta;
-        JacobianTerms<F> step_terms;
-        const Mk invertible = newton_step(f.b, L, cur.r, delta, &step_terms);
-        const V3<F> next = L - delta;
-        const LambdaResidualT<F> res = lambda_residual(f.y, f.a, f.ia, next);
-        const Mk accept = active & invertible & (res.norm2 < cur.norm2);
-        if (all(accept)) {  // the common case: no blends
-            terms = step_terms;
-            L = next;
-            cur = res;
-        } else {
-            // Kept<F> before the singular-J exit, as in the scalar loop.
-            terms = {select(active, step_terms.pde, terms.pde), select(active, step_terms.qcf, terms.qcf)};
-            L = select(accept, next, L);
-            for (int k = 0; k < 3; ++k) {
-                cur.z[k] = select(accept, res.z[k], cur.z[k]);
-                cur.r[k] = select(accept, res.r[k], cur.r[k]);
-            }
-            cur.norm2 = select(accept, res.norm2, cur.norm2);
-        }
-        active = accept;
-        const F step = fabs(delta[0]) + fabs(delta[1]) + fabs(delta[2]);
-        active &= ~(step <= 1e-10 * (L[0] + L[1] + L[2])) & (cur.norm2 > 0);
-    }
-    // cur is the residual of the final L in every lane (computed where that L was; as the
-    // scalar loop keeps it), so it is not recomputed.
-    const Mk slow = present & ((cur.norm2 > kConvergedNorm2) | ~well_conditioned(terms) | f.wide) &
-                    (cur.norm2 <= kSlowPathNorm2);
-    if (!any(slow)) return;
-    for (int l = 0; l < LaneTraits<F>::N; ++l) {
-        if (!get(slow, l)) continue;
-        const Vec3 y[3] = {lane(f.y[0], l), lane(f.y[1], l), lane(f.y[2], l)};
-        const Vec3 x[3] = {lane(f.x[0], l), lane(f.x[1], l), lane(f.x[2], l)};
-        const double a[3] = {get(f.a[0], l), get(f.a[1], l), get(f.a[2], l)};
-        const double ia[3] = {get(f.ia[0], l), get(f.ia[1], l), get(f.ia[2], l)};
-        Vec3 Ll = lane(L, l);
-        LambdaResidual c;
-        refine_lambda_slow(y, x, a, ia, Ll, c);
-        set_lane(L, l, Ll);
-        for (int k = 0; k < 3; ++k) {
-            set_lane(cur.z[k], l, c.z[k]);
-            put(cur.r[k], l, c.r[k]);
-        }
-        put(cur.norm2, l, c.norm2);
-    }
-}
 
 // Lane l's pose (its 19 values at v[k][l]) appended to its output: two values per store.
 template <int l>
@@ -323,17 +259,9 @@ LAMBDATWIST_INLINE void finish_round(const Frame<F>& f, Mk active, V3<F> L, cons
     const V3<F> zp = select3(f.primary, res.z[0], res.z[1], res.z[2]);
     const V3<F> zs = select3(f.secondary, res.z[0], res.z[1], res.z[2]);
     const F rp = select3(f.primary, res.r[0], res.r[1], res.r[2]);
-    const V3<F> f1 = zp * (f.inv_len_p * inv_sqrt_near_one(1 + rp * f.inv_a_p));
-    V3<F> f3 = cross(zp, zs) * f.inv_len_n;
-    f3 = f3 - f1 * dot(f3, f1);
-    const F n3 = norm2(f3);
-    active &= fabs(n3 - 1) < 1e-3;
-    f3 = f3 * inv_sqrt_near_one(n3);
-    const V3<F> f2 = cross(f3, f1);
     M3<F>& R = kept.R[round];
-    for (int row = 0; row < 3; ++row)
-        for (int col = 0; col < 3; ++col) R(row, col) = f1[row] * f.G[0][col] + f2[row] * f.G[1][col] + f3[row] * f.G[2][col];
-    const V3<F> t = (f.y[0] * L[0] + f.y[1] * L[1] + f.y[2] * L[2] - R * f.x_sum) * (1.0 / 3.0);
+    V3<F> t, f1, f3;
+    active &= candidate_pose(zp, zs, rp, f.inv_len_p, f.inv_a_p, f.inv_len_n, f.G, f.y, L, f.x_sum, R, t, f1, f3);
     active &= isfinite(t[0] + t[1] + t[2]);  // finite t means finite R (p3p.cpp)
     // Duplicates of a pose the lane kept in an earlier round (the scalar check, both lanes at once).
     for (int k = 0; k < round; ++k) {

@@ -1,0 +1,153 @@
+// The per-candidate work of a solve in two (or four) float64 lanes, shared by the batch solver
+// (p3p_batch.cpp: lane l holds problem l's r-th candidate root) and the scalar p3p() (p3p.cpp:
+// the two lanes hold two candidate roots of one problem). Each lane performs exactly the scalar
+// refine_lambda's and pose's operations in the same order, branches turned into per-lane
+// selects, so both callers return the scalar solver's poses bit for bit.
+#pragma once
+
+#include "math/lanes.hpp"
+#include "p3p/p3p_common.hpp"
+#include "math/vec3.hpp"
+#include "p3p/lambda_refine.hpp"
+
+namespace lambdatwist::detail {
+
+template <class F>
+LAMBDATWIST_INLINE Vec3 lane(const V3<F>& v, int l) { return {{get(v[0], l), get(v[1], l), get(v[2], l)}}; }
+template <class F>
+LAMBDATWIST_INLINE void set_lane(V3<F>& v, int l, const Vec3& s) {
+    for (int c = 0; c < 3; ++c) put(v[c], l, s[c]);
+}
+
+// The problem data refinement reads, every lane (a problem per lane, or one problem broadcast).
+template <class F>
+struct LaneProblem {
+    using Mk = typename LaneTraits<F>::Mask;
+    V3<F> y[3], x[3];
+    F a[3], ia[3], b[3];
+    Mk wide;  // wide_spread (lambda_refine.hpp), per lane
+};
+
+// refine_lambda (lambda_refine.hpp, default max_steps 5) for every lane in lockstep: a lane
+// stops where the scalar loop breaks, and keeps its value from then on.
+template <class F, class Mk>
+LAMBDATWIST_INLINE void refine_lanes(const LaneProblem<F>& f, Mk active, V3<F>& L, LambdaResidualT<F>& cur) {
+    cur = lambda_residual(f.y, f.a, f.ia, L);
+    JacobianTerms<F> terms = {broadcast<F>(1.0), F{}};
+    const Mk present = active;
+    active &= (cur.norm2 > 0) & ~(skip_newton(cur, jacobian_terms(f.b, L)) & ~f.wide);
+    for (int it = 0; it < 5 && any(active); ++it) {
+        V3<F> delta;
+        JacobianTerms<F> step_terms;
+        const Mk invertible = newton_step(f.b, L, cur.r, delta, &step_terms);
+        const V3<F> next = L - delta;
+        const LambdaResidualT<F> res = lambda_residual(f.y, f.a, f.ia, next);
+        const Mk accept = active & invertible & (res.norm2 < cur.norm2);
+        if (all(accept)) {  // the common case: no blends
+            terms = step_terms;
+            L = next;
+            cur = res;
+        } else {
+            // Kept before the singular-J exit, as in the scalar loop.
+            terms = {select(active, step_terms.pde, terms.pde), select(active, step_terms.qcf, terms.qcf)};
+            L = select(accept, next, L);
+            for (int k = 0; k < 3; ++k) {
+                cur.z[k] = select(accept, res.z[k], cur.z[k]);
+                cur.r[k] = select(accept, res.r[k], cur.r[k]);
+            }
+            cur.norm2 = select(accept, res.norm2, cur.norm2);
+        }
+        active = accept;
+        const F step = fabs(delta[0]) + fabs(delta[1]) + fabs(delta[2]);
+        active &= ~(step <= 1e-10 * (L[0] + L[1] + L[2])) & (cur.norm2 > 0);
+    }
+    // cur is the residual of the final L in every lane (computed where that L was; as the
+    // scalar loop keeps it), so it is not recomputed.
+    const Mk slow = present & ((cur.norm2 > kConvergedNorm2) | ~well_conditioned(terms) | f.wide) &
+                    (cur.norm2 <= kSlowPathNorm2);
+    if (!any(slow)) return;
+    for (int l = 0; l < LaneTraits<F>::N; ++l) {
+        if (!get(slow, l)) continue;
+        const Vec3 y[3] = {lane(f.y[0], l), lane(f.y[1], l), lane(f.y[2], l)};
+        const Vec3 x[3] = {lane(f.x[0], l), lane(f.x[1], l), lane(f.x[2], l)};
+        const double a[3] = {get(f.a[0], l), get(f.a[1], l), get(f.a[2], l)};
+        const double ia[3] = {get(f.ia[0], l), get(f.ia[1], l), get(f.ia[2], l)};
+        Vec3 Ll = lane(L, l);
+        LambdaResidual c;
+        refine_lambda_slow(y, x, a, ia, Ll, c);
+        set_lane(L, l, Ll);
+        for (int k = 0; k < 3; ++k) {
+            set_lane(cur.z[k], l, c.z[k]);
+            put(cur.r[k], l, c.r[k]);
+        }
+        put(cur.norm2, l, c.norm2);
+    }
+}
+
+// The pose of a refined root (T = double, or per lane). F: f1 = z_p / |e_p|, f3 = (z_p x z_s) /
+// |e_p x e_s|, each corrected to unit length by one Newton step (|z_p|^2 = a_p + r_p is known
+// from the residual); one Gram-Schmidt step keeps F orthonormal to rounding for a thin triangle,
+// where the computed cross product is off-normal by ~eps / sin(angle). R = F G^T (G the world
+// frame, columns G[0..2]); t from all three points, t = mean(lambda_i y_i - R x_i). Returns
+// (per lane) whether the camera-side triangle has the world one's area: |z_p x z_s| = |e_p x
+// e_s| for a true solution, and far from it the "solution" is noise (found by the fuzzer).
+template <class T>
+LAMBDATWIST_INLINE auto candidate_pose(const V3<T>& zp, const V3<T>& zs, T rp, T inv_len_p, T inv_a_p, T inv_len_n,
+                                       const V3<T> G[3], const V3<T> y[3], const V3<T>& L, const V3<T>& x_sum,
+                                       M3<T>& R, V3<T>& t, V3<T>& f1, V3<T>& f3) {
+    f1 = zp * (inv_len_p * inv_sqrt_near_one(1 + rp * inv_a_p));
+    f3 = cross(zp, zs) * inv_len_n;
+    f3 = f3 - f1 * dot(f3, f1);
+    const T n3 = norm2(f3);
+    const auto area_ok = fabs(n3 - 1) < 1e-3;
+    f3 = f3 * inv_sqrt_near_one(n3);
+    const V3<T> f2 = cross(f3, f1);
+    for (int row = 0; row < 3; ++row)
+        for (int col = 0; col < 3; ++col) R(row, col) = f1[row] * G[0][col] + f2[row] * G[1][col] + f3[row] * G[2][col];
+    t = (y[0] * L[0] + y[1] * L[1] + y[2] * L[2] - R * x_sum) * (1.0 / 3.0);
+    return area_ok;
+}
+
+#if LAMBDATWIST_CANDIDATE_LANES
+// p3p()'s candidates [0, 2 floor(n / 2)) refined and made poses two at a time, one problem
+// broadcast to both lanes (F2; the arguments are p3p.cpp's problem and world frame). Writes the
+// refined roots back to L, and R, t and whether each is a candidate pose so far (Newton brought
+// it onto Eq. 4, no lambda ~ 0, the camera triangle's area right), as p3p()'s scalar loop
+// would. Returns the first candidate it left to the scalar code.
+LAMBDATWIST_INLINE int candidate_pairs(const Vec3 y[3], const Vec3 x[3], const double a[3], const double ia[3],
+                                       const double b[3], bool wide, int primary, int secondary, double inv_len_p,
+                                       double inv_a_p, double inv_len_n, const Vec3 G[3], const Vec3& x_sum,
+                                       Vec3 L[4], int n, Mat3 R[4], Vec3 t[4], bool candidate[4]) {
+    auto splat3 = [](const Vec3& v) { return V3<F2>{{splat(v[0]), splat(v[1]), splat(v[2])}}; };
+    LaneProblem<F2> lp;
+    for (int i = 0; i < 3; ++i) {
+        lp.y[i] = splat3(y[i]), lp.x[i] = splat3(x[i]);
+        lp.a[i] = splat(a[i]), lp.ia[i] = splat(ia[i]), lp.b[i] = splat(b[i]);
+    }
+    lp.wide = wide ? ~M2{} : M2{};
+    const V3<F2> G2[3] = {splat3(G[0]), splat3(G[1]), splat3(G[2])};
+    const V3<F2> x_sum2 = splat3(x_sum);
+    int c = 0;
+    for (; c + 1 < n; c += 2) {
+        V3<F2> L2 = {{F2{L[c][0], L[c + 1][0]}, F2{L[c][1], L[c + 1][1]}, F2{L[c][2], L[c + 1][2]}}};
+        LambdaResidualT<F2> res;
+        refine_lanes(lp, ~M2{}, L2, res);
+        const F2 lambda_min = 1e-10 * (L2[0] + L2[1] + L2[2]);
+        M2 ok = (L2[0] > lambda_min) & (L2[1] > lambda_min) & (L2[2] > lambda_min) & (res.norm2 <= kSolutionNorm2);
+        M3<F2> R2;
+        V3<F2> t2, f1, f3;
+        ok &= candidate_pose(res.z[primary], res.z[secondary], res.r[primary], splat(inv_len_p), splat(inv_a_p),
+                             splat(inv_len_n), G2, lp.y, L2, x_sum2, R2, t2, f1, f3);
+        for (int l = 0; l < 2; ++l) {
+            L[c + l] = lane(L2, l);
+            candidate[c + l] = get(ok, l);
+            t[c + l] = lane(t2, l);
+            for (int row = 0; row < 3; ++row)
+                for (int col = 0; col < 3; ++col) R[c + l](row, col) = get(R2(row, col), l);
+        }
+    }
+    return c;
+}
+#endif
+
+}  // namespace lambdatwist::detail
