@@ -428,8 +428,14 @@ int p3p(const Vector3d bearings[3], const Vector3d points[3], CameraPose poses[4
     }
     // The quaternions after the loop: each is a chain of a root and a division at the end of its
     // candidate, and here the chains of all poses overlap.
-    if (options.quaternion == QuaternionMethod::from_rotation)
-        for (int m = 0; m < count; ++m) poses[m].q = quaternion_of(rotations[source[m]]);
+    if (options.quaternion == QuaternionMethod::from_rotation) {
+        int m = 0;
+#if LAMBDATWIST_CANDIDATE_LANES
+        for (; m + 1 < count; m += 2)
+            detail::quaternion_pair(rotations[source[m]], rotations[source[m + 1]], poses[m].q, poses[m + 1].q);
+#endif
+        for (; m < count; ++m) poses[m].q = quaternion_of(rotations[source[m]]);
+    }
     if (status) *status = static_cast<P3PStatus>(detail::pick(count > 0, static_cast<int>(P3PStatus::ok),
                                                               static_cast<int>(P3PStatus::no_solution)));
     return count;
