@@ -45,7 +45,10 @@ await suite('native under ASan + UBSan (ctest)', () => {
   const san = '-fsanitize=address,undefined -fno-sanitize-recover=all -fno-omit-frame-pointer';
   const gen = spawnSync('sh', ['-c', 'command -v ninja'], { stdio: 'ignore' }).status === 0 ? ['-G', 'Ninja'] : [];
   for (const args of [
-    ['-S', root, '-B', dir, ...gen, '-DCMAKE_BUILD_TYPE=RelWithDebInfo', `-DCMAKE_CXX_FLAGS=${san}`, `-DCMAKE_EXE_LINKER_FLAGS=${san}`],
+    // -O1 -g1 (line tables: stack traces keep file:line), the sanitizers' usual level: this
+    // build took 226 s of a 13-minute CI run at -O2 -g, 121 s like this (2026-12-17).
+    ['-S', root, '-B', dir, ...gen, '-DCMAKE_BUILD_TYPE=RelWithDebInfo', '-DCMAKE_CXX_FLAGS_RELWITHDEBINFO=-O1 -g1 -DNDEBUG',
+      `-DCMAKE_CXX_FLAGS=${san}`, `-DCMAKE_EXE_LINKER_FLAGS=${san}`],
     ['--build', dir, '--parallel'],
   ]) {
     const r = spawnSync('cmake', args, { cwd: root, stdio: ['ignore', 'ignore', 'inherit'] });
