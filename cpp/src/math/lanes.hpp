@@ -16,10 +16,12 @@
 #elif defined(__SSE2__)
 #include <emmintrin.h>
 #endif
-// Whether p3p() refines and builds its candidate poses two at a time in F2 lanes
-// (candidate_lanes.hpp): on x86-64 (SSE2), 1.5-2 % faster natively (41 interleaved rounds). Not
-// in wasm: there the lanes' code made the SIMD module 5.3 KB larger (77,206 -> 82,484 bytes)
-// for no time difference measurable from JS; nor where F2 is plain scalar code (the baseline).
+// Whether p3p() refines and builds its candidate poses, and makes its quaternions, two at a time
+// in F2 lanes (candidate_lanes.hpp): on x86-64 (SSE2), where it made p3p() ~2.5 % and then ~1.3 %
+// faster natively (median per-round ratios 0.974-0.979 and 0.987 against the build before, 21-41
+// interleaved rounds; docs/design.md, Cost). Not in wasm: there the lanes' code made the SIMD
+// module 5.3 KB larger (77,206 -> 82,484 bytes) for no time difference measurable from JS; nor
+// where F2 is plain scalar code (the baseline).
 #if defined(__SSE2__) && !defined(__wasm__)
 #define LAMBDATWIST_CANDIDATE_LANES 1
 #else
