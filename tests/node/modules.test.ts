@@ -31,7 +31,7 @@ describe('wasm modules', () => {
   });
 
   // A regression bound, not the target (60 % of 107,891 = 64,734 bytes, missed: see
-  // docs/design.md, "Module size"). Measured 77,200 bytes (33,056 gzipped) with emscripten
+  // docs/design.md, "Module size"). Measured 77,170 bytes (33,049 gzipped) with emscripten
   // 3.1.6, the square-marker solver and its exports included (76,052 before the P3P solver's
   // candidates were staged in arrays, 2026-12-16: +986 bytes for a ~14 % faster p3p()); the size
   // is deterministic for a compiler, so this catches code pulled back in (e.g. an export that

@@ -84,6 +84,15 @@ LAMBDATWIST_INLINE void refine_lanes(const LaneProblem<F>& f, Mk active, V3<F>& 
     }
 }
 
+// Whether a refined root is a solution (T = double, or per lane): Newton brought it onto Eq. (4),
+// and no point is at the camera centre (lambda ~ 0: an exact boundary solution of Eq. 4 when a
+// right angle at x_i meets perpendicular bearings; found by the fuzzer).
+template <class T>
+LAMBDATWIST_INLINE auto is_solution_root(const V3<T>& L, T norm2) {
+    const T lambda_min = 1e-10 * (L[0] + L[1] + L[2]);
+    return (L[0] > lambda_min) & (L[1] > lambda_min) & (L[2] > lambda_min) & (norm2 <= kSolutionNorm2);
+}
+
 // The pose of a refined root (T = double, or per lane). F: f1 = z_p / |e_p|, f3 = (z_p x z_s) /
 // |e_p x e_s|, each corrected to unit length by one Newton step (|z_p|^2 = a_p + r_p is known
 // from the residual); one Gram-Schmidt step keeps F orthonormal to rounding for a thin triangle,
@@ -158,8 +167,7 @@ LAMBDATWIST_INLINE int candidate_pairs(const Vec3 y[3], const Vec3 x[3], const d
         V3<F2> L2 = {{F2{L[c][0], L[c + 1][0]}, F2{L[c][1], L[c + 1][1]}, F2{L[c][2], L[c + 1][2]}}};
         LambdaResidualT<F2> res;
         refine_lanes(lp, ~M2{}, L2, res);
-        const F2 lambda_min = 1e-10 * (L2[0] + L2[1] + L2[2]);
-        M2 ok = (L2[0] > lambda_min) & (L2[1] > lambda_min) & (L2[2] > lambda_min) & (res.norm2 <= kSolutionNorm2);
+        M2 ok = is_solution_root(L2, res.norm2);
         M3<F2> R2;
         V3<F2> t2, f1, f3;
         ok &= candidate_pose(res.z[primary], res.z[secondary], res.r[primary], splat(inv_len_p), splat(inv_a_p),

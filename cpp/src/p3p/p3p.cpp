@@ -365,11 +365,7 @@ int p3p(const Vector3d bearings[3], const Vector3d points[3], CameraPose poses[4
     for (; c < num_candidates; ++c) {
         const Vec3& L = candidates[c];
         const detail::LambdaResidual& res = residuals[c];
-        // A root that Newton could not bring onto Eq. (4) is not a solution, nor is one with
-        // a point at the camera centre (lambda ~ 0: an exact boundary solution of Eq. 4 when a
-        // right angle at x_i meets perpendicular bearings; found by the fuzzer).
-        const double lambda_min = 1e-10 * (L[0] + L[1] + L[2]);
-        candidate[c] = L[0] > lambda_min && L[1] > lambda_min && L[2] > lambda_min && res.norm2 <= detail::kSolutionNorm2;
+        candidate[c] = detail::is_solution_root(L, res.norm2);
         if (!candidate[c]) continue;
         candidate[c] = detail::candidate_pose(res.z[primary], res.z[secondary], res.r[primary], inv_len_p, inv_a_p,
                                               inv_len_n, G, y, L, x_sum, rotations[c], translations[c], frame1[c],

@@ -226,8 +226,7 @@ LAMBDATWIST_INLINE void finish_round(const Frame<F>& f, Mk active, V3<F> L, cons
     constexpr int N = LaneTraits<F>::N;
     LambdaResidualT<F> res;
     refine_lanes(f, active, L, res);
-    const F lambda_min = 1e-10 * (L[0] + L[1] + L[2]);
-    active &= (L[0] > lambda_min) & (L[1] > lambda_min) & (L[2] > lambda_min) & (res.norm2 <= kSolutionNorm2);
+    active &= is_solution_root(L, res.norm2);
     const int round = kept.rounds++;
     kept.kept[round] = Mk{};
     if (!any(active)) return;

@@ -169,7 +169,7 @@ function ltJob(lt: LambdaTwist, scenario: MarkerScenario, solver: 'lt-square' | 
   const options = { threshold: MARKER_THRESHOLD };
   // The bound: the local least-squares minimum nearest the truth (refinePose from the true pose; a
   // truncated loss beyond every corner's error is plain least squares).
-  const truth = views.map((v) => ({ R: v.R, t: v.t }) as Pose);
+  const truth = solver === 'bound-truth-lm' ? views.map((v) => ({ R: v.R, t: v.t }) as Pose) : [];
   const plain = { threshold: 1e4 };
   const solve: Solve = {
     'lt-square': (k: number) => ltCall(() => lt.solveSquareMarker(corners[k], size, camera)),
