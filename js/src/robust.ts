@@ -3,7 +3,7 @@
 // lambdatwist/marker.hpp), one copy out.
 import { describe, LambdaTwistError, type LambdaTwistErrorCode } from './errors.js';
 import type { WasmExports } from './loader.js';
-import { POSE_DOUBLES, poseAt, type Pose } from './pose.js';
+import { POSE_DOUBLES, poseAt, type Pose, type PoseInput } from './pose.js';
 import type { Camera, MarkerCorners, MarkerPose, RansacOptions, RansacResult } from './robust-types.js';
 
 // A planar call's pose in module memory (lt_solve_square_marker, lt_solve_planar_p4p): the
@@ -140,7 +140,7 @@ export class RobustCalls {
     return this.finish(s, L, n);
   }
 
-  refine(points2D: Float64Array, points3D: Float64Array, camera: Camera, initial: Pose, options?: RansacOptions): RansacResult {
+  refine(points2D: Float64Array, points3D: Float64Array, camera: Camera, initial: PoseInput, options?: RansacOptions): RansacResult {
     this.m.live();
     const n = this.points(points2D, points3D, 2);
     checkCamera(camera);

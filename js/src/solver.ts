@@ -4,9 +4,9 @@ import { RobustCalls } from './robust.js';
 import type { Camera, MarkerCorners, MarkerPose, RansacOptions, RansacResult } from './robust-types.js';
 import { defaultModule, loadModule, ModuleMemory, simdSupported, wasmAlloc, type WasmExports, type WasmSource } from './loader.js';
 
-import { POSE_DOUBLES, poseAt, type Pose } from './pose.js';
+import { POSE_DOUBLES, poseAt, type Pose, type PoseInput } from './pose.js';
 export { POSE_DOUBLES, POSE_R, POSE_T, POSE_Q, POSE_CENTER } from './pose.js';
-export type { Pose } from './pose.js';
+export type { Pose, PoseInput } from './pose.js';
 const PROBLEM_POSES = 4 * POSE_DOUBLES;
 
 /** Why a solve returned what it did (the core's P3PStatus). */
@@ -32,10 +32,13 @@ export interface Intrinsics {
   cy: number;
 }
 
-/** Three 3-vectors: [[x, y, z], [x, y, z], [x, y, z]] or a flat array of 9 numbers. */
-export type Points3 = ArrayLike<number> | readonly [ArrayLike<number>, ArrayLike<number>, ArrayLike<number>];
+/**
+ * Three 3-vectors: [[x, y, z], [x, y, z], [x, y, z]] or a flat array of 9 numbers. Any array of
+ * vectors type-checks (a `number[][]` too); other than three is a WRONG_LENGTH error at run time.
+ */
+export type Points3 = ArrayLike<number> | readonly ArrayLike<number>[];
 /** Three 2-vectors (pixels): [[u, v], [u, v], [u, v]] or a flat array of 6 numbers. */
-export type Points2 = ArrayLike<number> | readonly [ArrayLike<number>, ArrayLike<number>, ArrayLike<number>];
+export type Points2 = ArrayLike<number> | readonly ArrayLike<number>[];
 
 /** How a batch is solved. */
 export interface BatchOptions {
@@ -154,7 +157,7 @@ export interface LambdaTwist {
    */
   estimateAbsolutePoseBearings(bearings: Float64Array, points3D: Float64Array, options?: RansacOptions): RansacResult;
   /** The same robust Levenberg-Marquardt from `initial`, on all points. */
-  refinePose(points2D: Float64Array, points3D: Float64Array, camera: Camera, initial: Pose, options?: RansacOptions): RansacResult;
+  refinePose(points2D: Float64Array, points3D: Float64Array, camera: Camera, initial: PoseInput, options?: RansacOptions): RansacResult;
   /** Exactly four matches (points2D 8 values, points3D 12), e.g. marker corners; planar is fine. */
   solveP4P(points2D: Float64Array, points3D: Float64Array, camera: Camera): Pose;
   /**
@@ -499,7 +502,7 @@ class Solver extends ModuleMemory implements LambdaTwist {
     return this.robust.estimateBearings(bearings, points3D, options);
   }
 
-  refinePose(points2D: Float64Array, points3D: Float64Array, camera: Camera, initial: Pose, options?: RansacOptions): RansacResult {
+  refinePose(points2D: Float64Array, points3D: Float64Array, camera: Camera, initial: PoseInput, options?: RansacOptions): RansacResult {
     return this.robust.refine(points2D, points3D, camera, initial, options);
   }
 

@@ -39,7 +39,10 @@ describe('solveP3P', () => {
     expect(Array.from(id!.R)).toEqual([1, 0, 0, 0, 1, 0, 0, 0, 1].map((v, i) => expect.closeTo(v, 12) as unknown as number));
     expect(Math.abs(id!.q[0] - 1)).toBeLessThan(1e-12);
     for (const p of poses) {
-      expect(p.R).toBeInstanceOf(Float64Array);
+      // Plain arrays of its own: a pose survives JSON and structuredClone as it is.
+      for (const a of [p.R, p.t, p.q, p.center]) expect(Array.isArray(a)).toBe(true);
+      expect(JSON.parse(JSON.stringify(p))).toEqual(p);
+      expect(structuredClone(p)).toEqual(p);
       expect(p.R.length).toBe(9);
       expect(p.t.length).toBe(3);
       expect(p.q.length).toBe(4);
@@ -159,7 +162,7 @@ describe('bad input', () => {
     expectError(() => other.createAccuracyRun({} as LambdaTwist), 'INVALID_ARGUMENT');
   });
 
-  it('returned poses stay as they were across later solves (over several of the shared 8 KB blocks), and behave as plain objects', () => {
+  it('returned poses stay as they were across later solves (hundreds of them), and behave as plain objects', () => {
     const { bearings, points } = samplesToProblems(ev.generate('generic', 200, 31));
     const kept: { pose: ReturnType<LambdaTwist['solveP3P']>[number]; copy: number[] }[] = [];
     for (let i = 0; i < 200; ++i) {
@@ -167,15 +170,15 @@ describe('bad input', () => {
         kept.push({ pose, copy: [...pose.R, ...pose.t, ...pose.q, ...pose.center] });
       }
     }
-    expect(kept.length).toBeGreaterThan(3 * 53);  // more poses than three blocks hold
+    expect(kept.length).toBeGreaterThan(3 * 53);
     for (const { pose, copy } of kept) expect([...pose.R, ...pose.t, ...pose.q, ...pose.center]).toEqual(copy);
     const p = kept[0].pose;
     expect(Object.keys(p)).toEqual(['R', 't', 'q', 'center']);
     expect({ ...p }.R).toBe(p.R);
-    expect(JSON.parse(JSON.stringify(p)).t).toEqual({ 0: p.t[0], 1: p.t[1], 2: p.t[2] });
+    expect(JSON.parse(JSON.stringify(p)).t).toEqual([p.t[0], p.t[1], p.t[2]]);
     p.R[0] = 7;  // writes stay in that pose
     expect(kept[1].pose.R[0]).toBe(kept[1].copy[0]);
-    expect(kept[0].pose.t).toEqual(new Float64Array(kept[0].copy.slice(9, 12)));
+    expect(kept[0].pose.t).toEqual(kept[0].copy.slice(9, 12));
   });
 
   it('init accepts the module as bytes, a file URL, a path or a compiled WebAssembly.Module', async () => {

@@ -108,7 +108,7 @@ function expectWellFormed(p: MarkerPose): void {
   expect(Object.getPrototypeOf(p)).toBe(Object.prototype);
   expect(Object.keys(p)).toEqual(['R', 't', 'q', 'center', 'rmsError']);
   expect([p.R.length, p.t.length, p.q.length, p.center.length]).toEqual([9, 3, 4, 3]);
-  for (const a of [p.R, p.t, p.q, p.center]) expect(a).toBeInstanceOf(Float64Array);
+  for (const a of [p.R, p.t, p.q, p.center]) expect(Array.isArray(a)).toBe(true);
   for (const v of [...p.R, ...p.t, ...p.q, ...p.center, p.rmsError]) expect(Number.isFinite(v)).toBe(true);
   expect(p.rmsError).toBeGreaterThanOrEqual(0);
   expect(Math.hypot(...p.q)).toBeCloseTo(1, 12);

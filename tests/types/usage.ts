@@ -11,8 +11,9 @@ async function main(): Promise<void> {
   const lt: LambdaTwist = await init({ simd: 'auto', degenerate: 'empty' });
   const ev: Evaluation = await initEval();
   const poses: Pose[] = lt.solveP3P([[0, 0, 5], [1, 0, 6], [0, 1, 4]], new Float64Array(9));
-  const r: Float64Array = poses[0].R;
-  const q: Float64Array = poses[0].q;
+  const r: number[] = poses[0].R;
+  const q: number[] = poses[0].q;
+  lt.refinePose(new Float64Array(8), new Float64Array(12), { fx: 1, fy: 1, cx: 0, cy: 0 }, { R: new Float64Array(9), t: [0, 0, 1] });
   const s: P3PStatus = lt.lastStatus;
   lt.solveP3P([[10, 20], [30, 40], [50, 60]], [[0, 0, 5], [1, 0, 6], [0, 1, 4]], { fx: 800, fy: 800, cx: 320, cy: 240 });
   const out: BatchResult = lt.solveP3PBatch(new Float64Array(9), new Float64Array(9), createBatchResult(1));

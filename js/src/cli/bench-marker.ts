@@ -14,7 +14,7 @@ import {
   type MarkerReport, type MarkerScenario,
 } from '../eval/marker-scenario.js';
 import { init, type LambdaTwist } from '../solver.js';
-import type { Pose } from '../pose.js';
+import type { PoseInput } from '../pose.js';
 import { loadOpenCv, machineInfo, readF64, type OpenCv } from './bench.js';
 import { closeBench, num, PythonPeers, warmUp, type BenchMachine, type BenchProgress } from './bench-pnp.js';
 
@@ -169,7 +169,7 @@ function ltJob(lt: LambdaTwist, scenario: MarkerScenario, solver: 'lt-square' | 
   const options = { threshold: MARKER_THRESHOLD };
   // The bound: the local least-squares minimum nearest the truth (refinePose from the true pose; a
   // truncated loss beyond every corner's error is plain least squares).
-  const truth = solver === 'bound-truth-lm' ? views.map((v) => ({ R: v.R, t: v.t }) as Pose) : [];
+  const truth = solver === 'bound-truth-lm' ? views.map((v): PoseInput => ({ R: v.R, t: v.t })) : [];
   const plain = { threshold: 1e4 };
   const solve: Solve = {
     'lt-square': (k: number) => ltCall(() => lt.solveSquareMarker(corners[k], size, camera)),
