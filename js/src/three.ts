@@ -35,13 +35,16 @@ export function applyPoseToObject3D<T extends Object3D>(pose: PoseLike, object: 
   return object;
 }
 
-/** The lambdatwist pose (R row-major, t) of a three.js camera-like Object3D's world matrix. */
-export function object3DToPose(object: Object3D): { R: Float64Array; t: Float64Array } {
+/**
+ * The lambdatwist pose (R row-major, t; plain arrays, as a solved Pose's) of a three.js
+ * camera-like Object3D's world matrix.
+ */
+export function object3DToPose(object: Object3D): { R: number[]; t: number[] } {
   object.updateMatrixWorld(true);
   const e = object.matrixWorld.elements;  // column-major
   // World matrix columns: x axis (R row 0), -y axis (R row 1 negated), -z axis, centre.
-  const R = new Float64Array([e[0], e[1], e[2], -e[4], -e[5], -e[6], -e[8], -e[9], -e[10]]);
+  const R = [e[0], e[1], e[2], -e[4], -e[5], -e[6], -e[8], -e[9], -e[10]];
   const c = [e[12], e[13], e[14]];
-  const t = new Float64Array([0, 1, 2].map((r) => -(R[3 * r] * c[0] + R[3 * r + 1] * c[1] + R[3 * r + 2] * c[2])));
+  const t = [0, 1, 2].map((r) => -(R[3 * r] * c[0] + R[3 * r + 1] * c[1] + R[3 * r + 2] * c[2]));
   return { R, t };
 }
