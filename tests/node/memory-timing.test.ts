@@ -73,9 +73,10 @@ describe('timing', () => {
 
   // The JS path's own cost (issue 17): the same 2,000 problems, held as Float64Array(9) each,
   // through solveP3PInto and solveP3P, against the module's one-at-a-time solve in module memory
-  // (the scalar batch). Measured idle 1.10-1.15x and 1.6-1.9x; before the thin call (4 arrays of
-  // their own per pose, element copies) solveP3P took 4.5x.
-  it('solveP3PInto takes under 1.8x the module\'s own solve and solveP3P under 3.2x (measured 1.1x and 1.6-1.9x)', async () => {
+  // (the scalar batch). Measured idle 1.10-1.15x and 1.6-1.9x with the poses' arrays as views on a
+  // shared block, 1.0-1.2x and 1.4-1.7x with plain arrays (2026-12-17, three runs); before the thin
+  // call (4 arrays of their own per pose, element copies) solveP3P took 4.5x.
+  it('solveP3PInto takes under 1.8x the module\'s own solve and solveP3P under 3.2x (measured 1.0-1.2x and 1.4-1.7x)', async () => {
     const lt = await init({ simd: true });
     const n = 2000;
     const { bearings, points } = problems(lt, n);
