@@ -158,7 +158,10 @@ function ltCall(call: () => PoseRt[]): { poses: PoseRt[]; us: number; error?: st
   }
 }
 
-function ltJob(lt: LambdaTwist, scenario: MarkerScenario, solver: 'lt-square' | 'lt-p4p' | 'lt-ransac' | 'bound-truth-lm', trials: Float64Array,
+// The rows solved by this package's own calls (the bound row too: refinePose from the truth).
+const LT_ROWS = ['lt-square', 'lt-p4p', 'lt-ransac', 'bound-truth-lm'] as const;
+
+function ltJob(lt: LambdaTwist, scenario: MarkerScenario, solver: (typeof LT_ROWS)[number], trials: Float64Array,
   count: number): MarkerJob {
   const { fx, fy, cx, cy } = scenario.camera;
   const camera = { fx, fy, cx, cy };
@@ -362,7 +365,7 @@ export async function runMarkerBench(options: MarkerBenchOptions): Promise<Marke
     for (const [si, sigma] of scenario.sigmas.entries()) {
       const trials = scenario.generate(options.seed, sigma, 0, count);
       const jobs: MarkerJob[] = [];
-      for (const s of ['lt-square', 'lt-p4p', 'lt-ransac', 'bound-truth-lm'] as const) if (want(s)) jobs.push(ltJob(lt, scenario, s, trials, count));
+      for (const s of LT_ROWS) if (want(s)) jobs.push(ltJob(lt, scenario, s, trials, count));
       if (want('posit')) jobs.push(typeof Posit === 'string' ? failedJob('posit', Posit) : positJob(Posit, scenario, trials, count));
       for (const s of OPENCVJS.filter(want)) jobs.push(typeof cv === 'string' ? failedJob(s, cv) : opencvJsJob(cv, scenario, s, trials, count));
       if (py.length) jobs.push(...pythonJobs(server, scenario, py, trials, work, count, si));
