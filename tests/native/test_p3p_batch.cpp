@@ -198,3 +198,68 @@ TEST(BatchSolver, LaneCubeRootIsTheScalarOne) {
     }
     EXPECT_GT(checked, 30000);
 }
+
+#include "p3p/p3p_steps.hpp"
+
+namespace {
+// A view of three points from the origin (R = I, t = 0) with a mirror symmetry that makes one
+// end coefficient of the cubic exactly zero: c3 (= a13 (a23 s13 - a13 s23)) when a13 = a23 and
+// b13 = b23, c0 (= a12 (a23 s12 - a12 s23)) when a12 = a23 and b12 = b23, with a12 the shortest
+// edge (the pencil's labelling, p3p.cpp). x -> -x mirrors the pairs exactly in floating point.
+// `shift` moves the camera along the mirror plane (y axis), so each copy is another problem.
+void mirrored_view(bool c3_zero, double shift, Eigen::Vector3d y[3], Eigen::Vector3d x[3]) {
+    if (c3_zero) {
+        x[0] = {-1, shift, 5}, x[1] = {1, shift, 5}, x[2] = {0, 3 + shift, 6};
+    } else {
+        x[0] = {-1, shift, 5}, x[1] = {0, 1 + shift, 6}, x[2] = {1, shift, 5};
+    }
+    for (int i = 0; i < 3; ++i) y[i] = x[i].normalized();
+}
+}  // namespace
+
+// The cubic's exactly vanishing end coefficients (p3p.cpp's c3 == 0 and c0 == 0 branches), which
+// the lanes handle as selects: in every lane position, among generic problems, the scalar
+// solver's poses bit for bit, and the true pose among them.
+TEST(BatchSolver, ExactlyVanishingCubicCoefficientInEveryLane) {
+    using namespace lambdatwist::detail;
+    const auto samples = generate_samples(Dataset::generic, 64, 9);
+    for (const bool c3_zero : {true, false}) {
+        SCOPED_TRACE(c3_zero ? "c3 = 0" : "c0 = 0");
+        Eigen::Vector3d y[3], x[3];
+        for (double shift : {0.0, 0.25, -0.5}) {
+            mirrored_view(c3_zero, shift, y, x);
+            // The construction does what it says: the coefficient is exactly zero.
+            double a[3] = {(x[0] - x[1]).squaredNorm(), (x[0] - x[2]).squaredNorm(), (x[1] - x[2]).squaredNorm()};
+            double b[3] = {y[0].dot(y[1]), y[0].dot(y[2]), y[1].dot(y[2])};
+            ASSERT_LT(a[0], std::min(a[1], a[2]) + (c3_zero ? 0 : 1e-12));  // a12 the (first) shortest
+            double c[4];
+            cubic_coefficients(a, b, c);
+            EXPECT_EQ(c[c3_zero ? 3 : 0], 0.0);
+            EXPECT_NE(c[c3_zero ? 0 : 3], 0.0);
+        }
+        for (int slot = 0; slot < 4; ++slot) {
+            Flat f;
+            for (int p = 0; p < 8; ++p) {
+                if (p % 4 == slot) {
+                    mirrored_view(c3_zero, 0.125 * p, y, x);
+                    f.add(y, x);
+                } else {
+                    f.add(samples[p + 8 * slot].y, samples[p + 8 * slot].x);
+                }
+            }
+            EXPECT_EQ(mismatches(f), 0) << "slot " << slot;
+            const Result r = run(f, true);
+            for (int p = slot; p < 8; p += 4) {
+                ASSERT_EQ(r.statuses[p], static_cast<std::uint8_t>(P3PStatus::ok)) << p;
+                double best = 1e300;  // the true pose is R = I, t = 0
+                for (int k = 0; k < r.counts[p]; ++k) {
+                    const double* pose = &r.poses[(4 * p + k) * kPoseDoubles];
+                    double d = 0;
+                    for (int j = 0; j < 12; ++j) d += std::fabs(pose[j] - (j < 9 && j % 4 == 0 ? 1.0 : 0.0));
+                    best = std::min(best, d);
+                }
+                EXPECT_LT(best, 1e-9) << p;
+            }
+        }
+    }
+}

@@ -28,6 +28,30 @@
 #define LAMBDATWIST_CANDIDATE_LANES 0
 #endif
 
+// Whether p3p() itself runs on the batch solver's lanes (p3p_batch.cpp: one problem in both
+// lanes of F2, its candidate roots two per round): in the SIMD wasm module, where the scalar
+// solver would otherwise be a second copy of the whole solver beside the batch's (11.7 KB of
+// the module's 77 KB). The same poses bit for bit either way (tests/node/native-equivalence,
+// tests/node/hostile-equivalence). Natively p3p() stays the scalar code (issue 15's speed).
+#if defined(__wasm_simd128__)
+#define LAMBDATWIST_P3P_VIA_LANES 1
+#else
+#define LAMBDATWIST_P3P_VIA_LANES 0
+#endif
+
+// Pieces of the lanes' solver that are called more than once (or per lane, which the compiler
+// unrolls into one copy per lane): out of line in the SIMD wasm module, for its size (the one
+// copy of the solver there). Natively always inlined: an F4 function out of line has no
+// target("avx2") of its own, and its 256-bit arguments would travel by another ABI than its
+// AVX2 caller passes them (gcc's -Wpsabi).
+#if LAMBDATWIST_P3P_VIA_LANES
+#define LAMBDATWIST_WASM_OUTLINE __attribute__((noinline))
+#elif defined(__GNUC__) || defined(__clang__)
+#define LAMBDATWIST_WASM_OUTLINE inline __attribute__((always_inline))
+#else
+#define LAMBDATWIST_WASM_OUTLINE inline
+#endif
+
 #if defined(__GNUC__) || defined(__clang__)
 #define LAMBDATWIST_LANE_INLINE inline __attribute__((always_inline))
 #else

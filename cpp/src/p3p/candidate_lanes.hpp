@@ -28,6 +28,25 @@ struct LaneProblem {
     Mk wide;  // wide_spread (lambda_refine.hpp), per lane
 };
 
+// refine_lambda_slow for lane l (the rare double-double path: J nearly singular, the residual
+// not yet at rounding level, or a far point).
+template <class F>
+LAMBDATWIST_WASM_OUTLINE void refine_lane_slow(const LaneProblem<F>& f, int l, V3<F>& L, LambdaResidualT<F>& cur) {
+    const Vec3 y[3] = {lane(f.y[0], l), lane(f.y[1], l), lane(f.y[2], l)};
+    const Vec3 x[3] = {lane(f.x[0], l), lane(f.x[1], l), lane(f.x[2], l)};
+    const double a[3] = {get(f.a[0], l), get(f.a[1], l), get(f.a[2], l)};
+    const double ia[3] = {get(f.ia[0], l), get(f.ia[1], l), get(f.ia[2], l)};
+    Vec3 Ll = lane(L, l);
+    LambdaResidual c;
+    refine_lambda_slow(y, x, a, ia, Ll, c);
+    set_lane(L, l, Ll);
+    for (int k = 0; k < 3; ++k) {
+        set_lane(cur.z[k], l, c.z[k]);
+        put(cur.r[k], l, c.r[k]);
+    }
+    put(cur.norm2, l, c.norm2);
+}
+
 // refine_lambda (lambda_refine.hpp, default max_steps 5) for every lane in lockstep: a lane
 // stops where the scalar loop breaks, and keeps its value from then on.
 template <class F, class Mk>
@@ -66,22 +85,8 @@ LAMBDATWIST_INLINE void refine_lanes(const LaneProblem<F>& f, Mk active, V3<F>& 
     const Mk slow = present & ((cur.norm2 > kConvergedNorm2) | ~well_conditioned(terms) | f.wide) &
                     (cur.norm2 <= kSlowPathNorm2);
     if (!any(slow)) return;
-    for (int l = 0; l < LaneTraits<F>::N; ++l) {
-        if (!get(slow, l)) continue;
-        const Vec3 y[3] = {lane(f.y[0], l), lane(f.y[1], l), lane(f.y[2], l)};
-        const Vec3 x[3] = {lane(f.x[0], l), lane(f.x[1], l), lane(f.x[2], l)};
-        const double a[3] = {get(f.a[0], l), get(f.a[1], l), get(f.a[2], l)};
-        const double ia[3] = {get(f.ia[0], l), get(f.ia[1], l), get(f.ia[2], l)};
-        Vec3 Ll = lane(L, l);
-        LambdaResidual c;
-        refine_lambda_slow(y, x, a, ia, Ll, c);
-        set_lane(L, l, Ll);
-        for (int k = 0; k < 3; ++k) {
-            set_lane(cur.z[k], l, c.z[k]);
-            put(cur.r[k], l, c.r[k]);
-        }
-        put(cur.norm2, l, c.norm2);
-    }
+    for (int l = 0; l < LaneTraits<F>::N; ++l)
+        if (get(slow, l)) refine_lane_slow(f, l, L, cur);
 }
 
 // Whether a refined root is a solution (T = double, or per lane): Newton brought it onto Eq. (4),

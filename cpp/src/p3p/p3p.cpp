@@ -158,8 +158,29 @@ P3PStatus check_p3p_input(const Vector3d bearings[3], const Vector3d points[3]) 
     return prepare(bearings, points, pb);
 }
 
+namespace detail {
+LAMBDATWIST_COLD P3PStatus prepare_flat(const double y9[9], const double x9[9], double y_out[9], double x_out[9], double* scale) {
+    Vector3d bearings[3], points[3];
+    for (int i = 0; i < 3; ++i) {
+        bearings[i] = Vector3d(y9[3 * i], y9[3 * i + 1], y9[3 * i + 2]);
+        points[i] = Vector3d(x9[3 * i], x9[3 * i + 1], x9[3 * i + 2]);
+    }
+    Problem pb;
+    const P3PStatus status = prepare(bearings, points, pb);
+    if (status != P3PStatus::ok) return status;
+    for (int i = 0; i < 3; ++i)
+        for (int c = 0; c < 3; ++c) y_out[3 * i + c] = pb.y[i][c], x_out[3 * i + c] = pb.x[i][c];
+    *scale = pb.scale;
+    return status;
+}
+}  // namespace detail
+
 int p3p(const Vector3d bearings[3], const Vector3d points[3], CameraPose poses[4], P3PStatus* status) {
+#if LAMBDATWIST_P3P_VIA_LANES
+    return detail::p3p_via_lanes(bearings, points, poses, status);
+#else
     return p3p(bearings, points, poses, P3POptions(), status);
+#endif
 }
 
 int p3p(const Vector3d bearings[3], const Vector3d points[3], CameraPose poses[4], const P3POptions& options,

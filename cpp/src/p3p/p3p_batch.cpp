@@ -60,6 +60,10 @@ LAMBDATWIST_INLINE V3<F> select3(const Choice3<Mk>& c, const V3<F>& v0, const V3
     return select(c.is0, v0, select(c.is1, v1, v2));
 }
 
+// The two lanes exchanged.
+LAMBDATWIST_INLINE F2 swap_lanes(F2 v) { return __builtin_shufflevector(v, v, 1, 0); }
+LAMBDATWIST_INLINE M2 swap_lanes(M2 v) { return __builtin_shufflevector(v, v, 1, 0); }
+
 // Component c of each lane's 3-vector, the lanes' vectors at p[l].
 template <class F>
 LAMBDATWIST_INLINE V3<F> load3(const double* const p[], int offset) {
@@ -81,7 +85,12 @@ struct Out {
     std::uint8_t* status;
 };
 
-void solve_scalar(const double* y9, const double* x9, const Out& out) {
+// One problem, whole: p3p() (the scalar solver), or where p3p() runs on the lanes (the SIMD wasm
+// module, lanes.hpp) the lanes' one-problem mode, defined after solve_lanes.
+#if LAMBDATWIST_P3P_VIA_LANES
+void solve_one(const double* y9, const double* x9, const Out& out);
+#else
+void solve_one(const double* y9, const double* x9, const Out& out) {
     Eigen::Vector3d y[3], x[3];
     for (int i = 0; i < 3; ++i) {
         y[i] = Eigen::Vector3d(y9[3 * i], y9[3 * i + 1], y9[3 * i + 2]);
@@ -94,6 +103,7 @@ void solve_scalar(const double* y9, const double* x9, const Out& out) {
     *out.count = static_cast<std::uint8_t>(n);
     if (out.status) *out.status = static_cast<std::uint8_t>(status);
 }
+#endif
 
 // The lanes of the scalar split_degenerate_conic (p3p_steps.hpp): the same expressions, its
 // index choices as selects. planes = 0, 1 or 2 per lane.
@@ -132,7 +142,7 @@ struct Candidates {
 
 // The tau quadratic of one plane for both lanes; appends each lane's valid roots.
 template <class F, class Mk>
-LAMBDATWIST_INLINE void plane_candidates(const V3<F>& n, const M3<F>& D, Mk active, const F b[3], F a_sum, F loose_num,
+LAMBDATWIST_WASM_OUTLINE void plane_candidates(const V3<F>& n, const M3<F>& D, Mk active, const F b[3], F a_sum, F loose_num,
                                          F loose_den, const F s[3], const Choice3<Mk>& sh, Candidates cand[]) {
     const F a0 = fabs(n[0]), a1 = fabs(n[1]), a2 = fabs(n[2]);
     const Choice3<Mk> k = choice_of_first_max3(a0, a1, a2);  // argmax_abs of p3p.cpp
@@ -195,6 +205,10 @@ struct Frame : LaneProblem<F> {
     Choice3<Mk> shortest;   // the shortest edge (the pencil's a12)
     F inv_len_p, inv_a_p, inv_len_n, a_sum, xmax2, amax;
     V3<F> G[3], x_sum;
+    // Input that prepare_flat rescaled (one problem in both lanes): x = points / scale, and
+    // `points` the caller's, for the depth check on the pose as returned. Else scale 1, no points.
+    double scale = 1;
+    const double* points = nullptr;
 };
 
 // Lane l's pose (its 19 values at v[k][l]) appended to its output: two values per store.
@@ -219,10 +233,49 @@ struct Kept {
     int rounds = 0;
 };
 
+// Lane l of R.
+template <class F>
+LAMBDATWIST_INLINE Mat3 lane(const M3<F>& R, int l) {
+    Mat3 Rl;
+    for (int row = 0; row < 3; ++row)
+        for (int col = 0; col < 3; ++col) Rl(row, col) = get(R(row, col), l);
+    return Rl;
+}
+
+// The depth re-check of p3p.cpp for lane l's pose (near-boundary solutions, scenes far from the
+// origin: rare).
+template <class F>
+LAMBDATWIST_WASM_OUTLINE bool lane_depths_clear(const Frame<F>& f, const M3<F>& R, const V3<F>& t, int l) {
+    const Mat3 Rl = lane(R, l);
+    const Vec3 tl = lane(t, l);
+    const double xmax2 = get(f.xmax2, l);
+    for (int i = 0; i < 3; ++i) {
+        const Vec3 ci = Rl * lane(f.x[i], l) + tl;
+        if (!(dot(ci, lane(f.y[i], l)) > 1e-9 * (std::sqrt(xmax2) + std::sqrt(norm2(tl))))) return false;
+    }
+    return true;
+}
+
+// Rescaled input (p3p.cpp): t may have under- or overflowed on the way back, so lane l's depths
+// on the caller's data.
+template <class F>
+LAMBDATWIST_WASM_OUTLINE bool lane_in_front(const Frame<F>& f, const M3<F>& R, const V3<F>& t_out, int l) {
+    const Mat3 Rl = lane(R, l);
+    const Vec3 tl = lane(t_out, l);
+    if (!std::isfinite(tl[0] + tl[1] + tl[2])) return false;
+    for (int i = 0; i < 3; ++i) {
+        const Vec3 xi = {{f.points[3 * i], f.points[3 * i + 1], f.points[3 * i + 2]}};
+        if (!(dot(Rl * xi + tl, lane(f.y[i], l)) > 0)) return false;
+    }
+    return true;
+}
+
 // One round of candidates (one per lane where `active`): refine, build the pose, and append it
-// to the lane's output unless it is a duplicate or fails a check.
+// to the lane's output unless it is a duplicate or fails a check. `single`: both lanes hold one
+// problem (N = 2), lane 0 its candidate 2r and lane 1 its candidate 2r + 1, both poses to out[0].
 template <class F, class Mk>
-LAMBDATWIST_INLINE void finish_round(const Frame<F>& f, Mk active, V3<F> L, const Out out[], Kept<F>& kept) {
+LAMBDATWIST_INLINE void finish_round(const Frame<F>& f, Mk active, V3<F> L, const Out out[], Kept<F>& kept,
+                                     bool single) {
     constexpr int N = LaneTraits<F>::N;
     LambdaResidualT<F> res;
     refine_lanes(f, active, L, res);
@@ -237,33 +290,42 @@ LAMBDATWIST_INLINE void finish_round(const Frame<F>& f, Mk active, V3<F> L, cons
     V3<F> t, f1, f3;
     active &= candidate_pose(zp, zs, rp, f.inv_len_p, f.inv_a_p, f.inv_len_n, f.G, f.y, L, f.x_sum, R, t, f1, f3);
     active &= isfinite(t[0] + t[1] + t[2]);  // finite t means finite R (p3p.cpp)
-    // Duplicates of a pose the lane kept in an earlier round (the scalar check, both lanes at once).
+    // Duplicates of a pose the lane kept in an earlier round (the scalar check, both lanes at once);
+    // one problem in both lanes: of a pose either lane kept (|a - b| = |b - a|, so the lanes
+    // swapped give the same sums).
     for (int k = 0; k < round; ++k) {
-        if (!any(kept.kept[k] & active)) continue;
+        if (!any(kept.kept[k] & active) && !single) continue;
         F d{};
         for (int row = 0; row < 3; ++row)
             for (int col = 0; col < 3; ++col) d += fabs(kept.R[k](row, col) - R(row, col));
         active &= ~(kept.kept[k] & (d <= 1e-6));
+        if constexpr (N == 2) {
+            if (!single) continue;
+            F dx{};
+            for (int row = 0; row < 3; ++row)
+                for (int col = 0; col < 3; ++col) dx += fabs(swap_lanes(kept.R[k](row, col)) - R(row, col));
+            active &= ~(swap_lanes(kept.kept[k]) & (dx <= 1e-6));
+        }
     }
     if (!any(active)) return;
     // Near-boundary solutions and scenes far from the origin: the depth re-check of p3p.cpp, per
     // lane (rare).
     const F lmin = min2(min2(L[0], L[1]), L[2]);  // as p3p.cpp (L finite and positive in active lanes)
     const Mk recheck = active & ((lmin < 1e-3 * (L[0] + L[1] + L[2])) | (f.xmax2 > 1e8 * f.amax));
-    if (any(recheck)) {
-        for (int l = 0; l < N; ++l) {
-            if (!get(recheck, l)) continue;
-            Mat3 Rl;
+    if (any(recheck))
+        for (int l = 0; l < N; ++l)
+            if (get(recheck, l) && !lane_depths_clear(f, R, t, l)) clear_lane(active, l);
+    t = t * f.scale;  // t_out of p3p.cpp (times 1, exact, where the input was not rescaled)
+    if (f.points && f.scale != 1)
+        for (int l = 0; l < N; ++l)
+            if (get(active, l) && !lane_in_front(f, R, t, l)) clear_lane(active, l);
+    if constexpr (N == 2) {
+        // One problem: candidate 2r + 1 against 2r, kept in this round (the scalar check's sum).
+        if (single && get(active, 0) && get(active, 1)) {
+            double d = 0;
             for (int row = 0; row < 3; ++row)
-                for (int col = 0; col < 3; ++col) Rl(row, col) = get(R(row, col), l);
-            const Vec3 tl = lane(t, l);
-            const double xmax2 = get(f.xmax2, l);
-            bool clear = true;
-            for (int i = 0; i < 3 && clear; ++i) {
-                const Vec3 ci = Rl * lane(f.x[i], l) + tl;
-                clear = dot(ci, lane(f.y[i], l)) > 1e-9 * (std::sqrt(xmax2) + std::sqrt(norm2(tl)));
-            }
-            if (!clear) clear_lane(active, l);
+                for (int col = 0; col < 3; ++col) d += std::fabs(get(R(row, col), 0) - get(R(row, col), 1));
+            if (d <= 1e-6) clear_lane(active, 1);
         }
     }
     kept.kept[round] = active;
@@ -277,7 +339,7 @@ LAMBDATWIST_INLINE void finish_round(const Frame<F>& f, Mk active, V3<F> L, cons
         const F2 v[kPoseDoubles] = {R(0, 0), R(0, 1), R(0, 2), R(1, 0), R(1, 1), R(1, 2), R(2, 0), R(2, 1), R(2, 2),
                                     t[0], t[1], t[2], q.v[0], q.v[1], q.v[2], q.v[3], c[0], c[1], c[2]};
         if (get(active, 0)) store_pose_lane<0>(v, out[0]);
-        if (get(active, 1)) store_pose_lane<1>(v, out[1]);
+        if (get(active, 1)) store_pose_lane<1>(v, out[single ? 0 : 1]);
     } else {
         for (int l = 0; l < N; ++l) {
             if (!get(active, l)) continue;
@@ -292,11 +354,26 @@ LAMBDATWIST_INLINE void finish_round(const Frame<F>& f, Mk active, V3<F> L, cons
     }
 }
 
-// N problems, lane l's bearings at y[l] and points at x[l].
+// How solve_lanes takes its problems. Batch: N problems, lane l's. Single: one problem in both
+// lanes of F2, its candidate roots two per round (lane 0 the even ones), every pose to out[0];
+// with `scale`, the problem as prepare_flat left it (unit bearings, points divided by *scale) and
+// `points` the caller's.
+struct LaneJob {
+    bool single = false;
+    const double* scale = nullptr;
+    const double* points = nullptr;
+};
+
+// N problems, lane l's bearings at y[l] and points at x[l]. Returns false, writing nothing, where
+// a single problem is one the lanes do not take (bad, tiny or huge input: solve_one then prepares
+// it); in a batch such lanes go through solve_one here.
 template <class F>
-LAMBDATWIST_INLINE void solve_lanes(const double* const y[], const double* const x[], const Out out[]) {
+LAMBDATWIST_WASM_OUTLINE bool solve_lanes(const double* const y[], const double* const x[], const Out out[],
+                                          const LaneJob& job) {
     LAMBDATWIST_LANES(F);
     Frame<F> f;
+    const bool single = N == 2 && job.single;
+    if (job.scale) f.scale = *job.scale, f.points = job.points;
     // prepare() of p3p.cpp, its common case only: every test below that fails sends the lane to
     // the scalar solver, which then returns the exact status.
     Mk fast = ~Mk{};
@@ -304,7 +381,7 @@ LAMBDATWIST_INLINE void solve_lanes(const double* const y[], const double* const
         const V3<F> b = load3<F>(y, 3 * i);
         const F n2 = norm2(b);
         fast &= (n2 > DBL_MIN) & (n2 < DBL_MAX);
-        f.y[i] = b * inv_sqrt_near_one(n2);
+        f.y[i] = job.scale ? b : b * inv_sqrt_near_one(n2);  // prepared bearings are unit already
         f.x[i] = load3<F>(x, 3 * i);
     }
     V3<F> e[3] = {f.x[0] - f.x[1], f.x[0] - f.x[2], f.x[1] - f.x[2]};
@@ -335,10 +412,10 @@ LAMBDATWIST_INLINE void solve_lanes(const double* const y[], const double* const
     conic_matrices(pa, pbv, D1, D2);
     F c[4];
     cubic_coefficients(pa, pbv, c);
-    fast &= (c[3] != 0) & (c[0] != 0);
+    if (single && !get(fast, 0)) return false;
     for (int l = 0; l < N; ++l)
-        if (!get(fast, l)) solve_scalar(y[l], x[l], out[l]);
-    if (!any(fast)) return;
+        if (!get(fast, l)) solve_one(y[l], x[l], out[l]);
+    if (!any(fast)) return true;
 
     // The better conditioned of the cubic in gamma and the reversed one in mu = 1/gamma.
     const Mk forward = fabs(c[3]) >= fabs(c[0]);
@@ -350,14 +427,21 @@ LAMBDATWIST_INLINE void solve_lanes(const double* const y[], const double* const
     const F p3 = dc.p * (1.0 / 3), half_Q = 0.5 * dc.Q;  // as cubic_root_closed_form
     const F disc = half_Q * half_Q + p3 * p3 * p3;
     const Mk one_real = disc > 0;
-    F u;
-    if (all(one_real | ~fast)) u = depressed_root_one_real(half_Q, p3, disc);
-    else if (!any(one_real & fast)) u = depressed_root_three_real(dc.p, dc.Q, p3);
-    else u = select(one_real, depressed_root_one_real(half_Q, p3, disc), depressed_root_three_real(dc.p, dc.Q, p3));
+    // Each case computed only where a lane needs it, and each written once (a lane takes its
+    // own case's value, so the same values as computing both).
+    F u1{}, u3{};
+    if (any(one_real & fast)) u1 = depressed_root_one_real(half_Q, p3, disc);
+    if (any(~one_real & fast)) u3 = depressed_root_three_real(dc.p, dc.Q, p3);
+    const F u = select(one_real, u1, u3);
     const F root = polish_cubic_root(dc.xi + dc.sign * u, ca, cb, cc);
     const F one = broadcast<F>(1.0);  // NOLINT
-    const F w1 = select(forward, one, root), w2 = select(forward, root, one);
-    const Mk quadratic_on_d1 = select(forward, Mk(fabs(w2) > 1), Mk(fabs(w1) <= 1));
+    // An exactly vanishing end coefficient, as p3p.cpp: c3 = 0 gives D0 = D2 (0 D1 + D2: the
+    // same sum) and the tau quadratic on D1; else c0 = 0 gives D0 = D1, the quadratic on D2.
+    const Mk c3_zero = c[3] == 0, c0_zero = ~c3_zero & (c[0] == 0);
+    const F w1 = select(c3_zero, F{}, select(c0_zero, one, select(forward, one, root)));
+    const F w2 = select(c3_zero, one, select(c0_zero, F{}, select(forward, root, one)));
+    const Mk quadratic_on_d1 =
+        c3_zero | (~c0_zero & select(forward, Mk(fabs(w2) > 1), Mk(fabs(w1) <= 1)));
     // The balance of p3p.cpp (s = 1 where the lane's spread is below 1e4: x * 1 is exact, so the
     // same values as the scalar solver's skipped scaling).
     const F bal[3] = {min2(pa[0], pa[1]), min2(pa[0], pa[2]), min2(pa[1], pa[2])};
@@ -409,28 +493,57 @@ LAMBDATWIST_INLINE void solve_lanes(const double* const y[], const double* const
         if (get(fast, l)) *out[l].count = 0;
         rounds = cand[l].n > rounds ? cand[l].n : rounds;
     }
+    if (single) rounds = (cand[0].n + 1) / 2;
     Kept<F> kept;
     for (int r = 0; r < rounds; ++r) {
         bool present[N];
         double Lc[3][N];
         for (int l = 0; l < N; ++l) {
-            present[l] = cand[l].n > r;
-            const Vec3& Ll = cand[l].L[present[l] ? r : 0];  // an absent lane repeats a value: harmless
+            const Candidates& cl = cand[single ? 0 : l];
+            const int k = single ? 2 * r + l : r;
+            present[l] = cl.n > k;
+            const Vec3& Ll = cl.L[present[l] ? k : 0];  // an absent lane repeats a value: harmless
             for (int c = 0; c < 3; ++c) Lc[c][l] = Ll[c];
         }
         const V3<F> L = {{LaneTraits<F>::make(Lc[0]), LaneTraits<F>::make(Lc[1]), LaneTraits<F>::make(Lc[2])}};
-        finish_round(f, LaneTraits<F>::mask(present), L, out, kept);
+        finish_round(f, LaneTraits<F>::mask(present), L, out, kept, single);
     }
     for (int l = 0; l < N; ++l)
         if (get(fast, l) && out[l].status)
             *out[l].status = static_cast<std::uint8_t>(*out[l].count > 0 ? P3PStatus::ok : P3PStatus::no_solution);
+    return true;
 }
+
+#if LAMBDATWIST_P3P_VIA_LANES
+void solve_one(const double* y9, const double* x9, const Out& out) {
+    const double* y[2] = {y9, y9};
+    const double* x[2] = {x9, x9};
+    const Out both[2] = {out, out};
+    LaneJob job;
+    job.single = true;
+    if (solve_lanes<F2>(y, x, both, job)) return;
+    // Input the quick checks turned away: its status, or the problem prepared as p3p() would.
+    double yp[9], xp[9], scale = 1;
+    const P3PStatus status = prepare_flat(y9, x9, yp, xp, &scale);
+    *out.count = 0;
+    if (out.status) *out.status = static_cast<std::uint8_t>(status);
+    if (status != P3PStatus::ok) return;
+    const double* const ypp[2] = {yp, yp};
+    const double* const xpp[2] = {xp, xp};
+    job.scale = &scale;
+    job.points = x9;
+    // Prepared input passes every quick check (unit bearings, points in range, and the checks
+    // prepare made on the same values): no second fallback.
+    if (!solve_lanes<F2>(ypp, xpp, both, job) && out.status)
+        *out.status = static_cast<std::uint8_t>(P3PStatus::no_solution);
+}
+#endif
 
 // Problems [begin, end) one at a time through the scalar solver.
 void solve_scalar_range(const double* bearings, const double* points, int begin, int end, double* poses,
                         std::uint8_t* counts, std::uint8_t* statuses) {
     for (int i = begin; i < end; ++i)
-        solve_scalar(bearings + 9 * i, points + 9 * i, {poses + 4 * kPoseDoubles * i, counts + i, statuses ? statuses + i : nullptr});
+        solve_one(bearings + 9 * i, points + 9 * i, {poses + 4 * kPoseDoubles * i, counts + i, statuses ? statuses + i : nullptr});
 }
 
 int total_poses(const std::uint8_t* counts, int n) {
@@ -453,7 +566,7 @@ LAMBDATWIST_INLINE void batch_lanes(const double* bearings, const double* points
             y[l] = bearings + 9 * (i + l), x[l] = points + 9 * (i + l);
             out[l] = {poses + 4 * kPoseDoubles * (i + l), counts + i + l, statuses ? statuses + i + l : nullptr};
         }
-        solve_lanes<F>(y, x, out);
+        solve_lanes<F>(y, x, out, LaneJob{});
     }
     solve_scalar_range(bearings, points, i, n, poses, counts, statuses);
 }
@@ -521,6 +634,54 @@ int p3p_batch(const double* bearings, const double* points, int n, double* poses
     batch_loop_baseline(bearings, points, n, poses, counts, statuses);
 #endif
     return total_poses(counts, n);
+}
+
+#if LAMBDATWIST_P3P_VIA_LANES
+int detail::p3p_via_lanes(const Eigen::Vector3d bearings[3], const Eigen::Vector3d points[3], CameraPose poses[4],
+                          P3PStatus* status) {
+    double y9[9], x9[9], flat[4 * kPoseDoubles];
+    for (int i = 0; i < 3; ++i)
+        for (int c = 0; c < 3; ++c) y9[3 * i + c] = bearings[i][c], x9[3 * i + c] = points[i][c];
+    std::uint8_t count, st;
+    solve_one(y9, x9, {flat, &count, &st});
+    for (int k = 0; k < count; ++k) {
+        const double* p = flat + k * kPoseDoubles;
+        for (int row = 0; row < 3; ++row)
+            for (int col = 0; col < 3; ++col) poses[k].R(row, col) = p[3 * row + col];
+        poses[k].t = Eigen::Vector3d(p[9], p[10], p[11]);
+        poses[k].q = Eigen::Vector4d(p[12], p[13], p[14], p[15]);
+    }
+    if (status) *status = static_cast<P3PStatus>(st);
+    return count;
+}
+#endif
+
+int detail::p3p_rt(const double y9[9], const double x9[9], PoseRt poses[4]) {
+#if LAMBDATWIST_P3P_VIA_LANES
+    double flat[4 * kPoseDoubles];
+    std::uint8_t count;
+    solve_one(y9, x9, {flat, &count, nullptr});
+    for (int k = 0; k < count; ++k) {
+        const double* p = flat + k * kPoseDoubles;
+        for (int j = 0; j < 9; ++j) poses[k].R[j] = p[j];
+        for (int j = 0; j < 3; ++j) poses[k].t[j] = p[9 + j];
+    }
+    return count;
+#else
+    Eigen::Vector3d y[3], x[3];
+    for (int i = 0; i < 3; ++i) {
+        y[i] = Eigen::Vector3d(y9[3 * i], y9[3 * i + 1], y9[3 * i + 2]);
+        x[i] = Eigen::Vector3d(x9[3 * i], x9[3 * i + 1], x9[3 * i + 2]);
+    }
+    CameraPose found[4];
+    const int count = p3p(y, x, found);
+    for (int k = 0; k < count; ++k)
+        for (int r = 0; r < 3; ++r) {
+            for (int c = 0; c < 3; ++c) poses[k].R[3 * r + c] = found[k].R(r, c);
+            poses[k].t[r] = found[k].t(r);
+        }
+    return count;
+#endif
 }
 
 int p3p_batch_scalar(const double* bearings, const double* points, int n, double* poses, std::uint8_t* counts,

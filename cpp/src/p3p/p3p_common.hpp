@@ -5,9 +5,32 @@
 #include <cfloat>
 #include <cmath>
 
+#include "lambdatwist/p3p.hpp"
+#include "math/lanes.hpp"
+#include "math/pose_rt.hpp"
 #include "math/vec3.hpp"
 
 namespace lambdatwist::detail {
+
+// p3p()'s input checks (prepare() of p3p.cpp) on flat arrays: the status, and for valid input
+// the unit bearings and the points divided by *scale (a power of two; 1 unless they were near
+// the ends of the double range), as the scalar solver goes on with them. Only for input that the
+// lanes' quick checks turned away (p3p_batch.cpp): bad, tiny or huge.
+P3PStatus prepare_flat(const double y9[9], const double x9[9], double y_out[9], double x_out[9], double* scale);
+
+// p3p() with the default options on flat arrays, for the robust estimator: y9 the three
+// bearings, x9 the three points; returns the number of poses, written as R and t. The same
+// poses as p3p(); in the SIMD wasm module straight from the lanes' own layout (no Eigen poses
+// in between; measured there: RANSAC at 75 % outliers 1.02x the scalar solver's time through
+// p3p_rt, 1.08x with a memcpy call per pose, 1.04x through p3p()).
+int p3p_rt(const double y9[9], const double x9[9], PoseRt poses[4]);
+
+#if LAMBDATWIST_P3P_VIA_LANES
+// p3p() with the default options, run on the batch solver's lanes (p3p_batch.cpp; lanes.hpp says
+// where and why).
+int p3p_via_lanes(const Eigen::Vector3d bearings[3], const Eigen::Vector3d points[3], CameraPose poses[4],
+                  P3PStatus* status);
+#endif
 
 // Relative size below which a configuration counts as exactly degenerate: distances between
 // points relative to the largest, and the sine of the triangle's angle at x1. Exact data

@@ -15,6 +15,7 @@
 
 #include "lambdatwist/pose.hpp"
 #include "lambdatwist/robust_pose.hpp"
+#include "math/pose_rt.hpp"
 
 namespace lambdatwist::detail {
 
@@ -31,11 +32,6 @@ struct PnPProblem {
     int size() const { return static_cast<int>(pts.size()); }
 };
 
-// Row-major R and t: the form the hot loops use.
-struct PoseRt {
-    double R[9];
-    double t[3];
-};
 PoseRt to_rt(const CameraPose& pose);
 CameraPose to_camera_pose(const PoseRt& pose);  // R re-orthonormalised through its quaternion
 

@@ -7,22 +7,9 @@
 #include <cstdint>
 
 #include "lambdatwist/robust_pose.hpp"
+#include "math/vec3.hpp"
 #include "robust/pnp_problem.hpp"
 
-#if defined(__GNUC__)
-#define LAMBDATWIST_NOINLINE __attribute__((noinline))
-#else
-#define LAMBDATWIST_NOINLINE
-#endif
-// Code that runs once per call, beside hot code in the same file: kept out of line, and small
-// where the compiler can be told so (clang's minsize; the wasm build).
-#if defined(__clang__)
-#define LAMBDATWIST_COLD __attribute__((noinline, minsize))
-#elif defined(__GNUC__)
-#define LAMBDATWIST_COLD __attribute__((noinline))
-#else
-#define LAMBDATWIST_COLD
-#endif
 
 namespace lambdatwist::detail {
 

@@ -11,6 +11,7 @@
 #include "lambdatwist/robust_pose.hpp"
 #include "robust/pnp_problem.hpp"
 #include "math/portable_math.hpp"
+#include "p3p/p3p_common.hpp"
 #include "robust/planar.hpp"
 #include "robust/point_loops.hpp"
 #include "robust/robust_lm.hpp"
@@ -83,16 +84,21 @@ void draw_sample(Xoshiro256& rng, std::uint32_t n, int idx[4]) {
     }
 }
 
-void load(const Correspondence& k, Eigen::Vector3d* y, Eigen::Vector3d* x) {
-    *y = Eigen::Vector3d(k.y[0], k.y[1], k.y[2]);
-    *x = Eigen::Vector3d(k.X[0], k.X[1], k.X[2]);
+// The P3P candidates of three correspondences.
+int p3p_candidates(const Correspondence& k0, const Correspondence& k1, const Correspondence& k2, PoseRt poses[4]) {
+    double y9[9], x9[9];
+    const Correspondence* k[3] = {&k0, &k1, &k2};
+    for (int i = 0; i < 3; ++i)
+        for (int c = 0; c < 3; ++c) y9[3 * i + c] = k[i]->y[c], x9[3 * i + c] = k[i]->X[c];
+    return detail::p3p_rt(y9, x9, poses);
 }
 
 LAMBDATWIST_COLD void fill_result(const PnPProblem& pb, const PoseRt& P, double T, RansacResult* result) {
     const int n = pb.size();
     result->pose = detail::to_camera_pose(P);
     const PoseRt Q = detail::to_rt(result->pose);  // score the pose as returned
-    result->inliers.assign(n, 0);
+    result->inliers.clear();
+    result->inliers.resize(n);
     int count = 0;
     double score = 0;
     for (int i = 0; i < n; ++i) {
@@ -111,7 +117,8 @@ LAMBDATWIST_COLD void fill_result(const PnPProblem& pb, const PoseRt& P, double 
 
 LAMBDATWIST_COLD void clear(RansacResult* result, int n) {
     result->pose = CameraPose();
-    result->inliers.assign(n > 0 ? n : 0, 0);
+    result->inliers.clear();
+    result->inliers.resize(n > 0 ? n : 0);
     result->num_inliers = result->iterations = result->refinements = 0;
     result->score = 0;
 }
@@ -135,17 +142,13 @@ LAMBDATWIST_COLD int least_squares_fallback(const PnPProblem& pb, double T, Seed
     // least-squares fit; LM from the triples' candidates as well doubled the call's time.
     if (n > 4 && n <= kSmallN) {
         seeds = Seeds();
-        Eigen::Vector3d y[3], x[3];
-        CameraPose poses[4];
+        PoseRt poses[4];
         for (int i = 0; i < n; ++i)
             for (int j = i + 1; j < n; ++j)
                 for (int k = j + 1; k < n; ++k) {
-                    load(pb.pts[i], &y[0], &x[0]);
-                    load(pb.pts[j], &y[1], &x[1]);
-                    load(pb.pts[k], &y[2], &x[2]);
-                    const int m = p3p(y, x, poses);
+                    const int m = p3p_candidates(pb.pts[i], pb.pts[j], pb.pts[k], poses);
                     for (int c = 0; c < m; ++c) {
-                        const PoseRt P = detail::to_rt(poses[c]);
+                        const PoseRt& P = poses[c];
                         int unused;
                         seeds.offer(P, detail::msac_score(pb, P, T, seeds.worst(), &unused));
                     }
@@ -178,8 +181,7 @@ PnPStatus ransac(PnPProblem& pb, const RansacOptions& o, RansacResult* result) {
     PoseRt best{};
     double best_score = std::numeric_limits<double>::infinity();
     int needed = o.max_iterations, iterations = 0, refinements = 0;
-    Eigen::Vector3d y[3], x[3];
-    CameraPose poses[4];
+    PoseRt poses[4];
     int idx[4];
     Seeds seeds;
     // Up to kSmallN points the fallback below tries every triple anyway: sampling more than
@@ -188,10 +190,9 @@ PnPStatus ransac(PnPProblem& pb, const RansacOptions& o, RansacResult* result) {
     const int cap = n <= kSmallN ? std::min(o.max_iterations, std::max(o.min_iterations, kSmallNIterations)) : o.max_iterations;
     for (; iterations < cap && (iterations < o.min_iterations || iterations < needed); ++iterations) {
         draw_sample(rng, static_cast<std::uint32_t>(n), idx);
-        for (int j = 0; j < 3; ++j) load(pb.pts[idx[j]], &y[j], &x[j]);
-        const int m = p3p(y, x, poses);
+        const int m = p3p_candidates(pb.pts[idx[0]], pb.pts[idx[1]], pb.pts[idx[2]], poses);
         for (int c = 0; c < m; ++c) {
-            PoseRt P = detail::to_rt(poses[c]);
+            PoseRt& P = poses[c];  // each candidate once: refined in place
             // While there is no model (and n is above kSmallN, where the fallback draws its own
             // seeds), remember the best-scoring candidates for the least-squares fallback.
             const bool track = n > kSmallN && !std::isfinite(best_score);
