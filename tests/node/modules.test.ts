@@ -30,13 +30,14 @@ describe('wasm modules', () => {
     for (const e of MODULES.eval.exports) expect(e).not.toMatch(/p3p|estimate|refine|solve/);
   });
 
-  // A regression bound, not the target (60 % of 107,891 = 64,734 bytes, missed: see
-  // docs/design.md, "Module size"). Measured 77,170 bytes (33,049 gzipped) with emscripten
-  // 3.1.6, the square-marker solver and its exports included (76,052 before the P3P solver's
-  // candidates were staged in arrays, 2026-12-16: +986 bytes for a ~14 % faster p3p()); the size
-  // is deterministic for a compiler, so this catches code pulled back in (e.g. an export that
-  // drags in the dataset generator: +50 KB) or a size-optimised file compiled at -O3 again (+3 KB).
-  it('the SIMD production module is at most 77,600 bytes', () => {
-    expect(readFileSync(path.join(root, 'dist', 'lambdatwist-simd.wasm')).length).toBeLessThanOrEqual(77_600);
+  // The target: 60 % of 107,891 (the module before the evaluation code left it) = 64,734
+  // bytes. Measured 64,362 bytes (28,123 gzipped) with emscripten 3.1.6, the square-marker solver
+  // and its exports included, since p3p() runs on the batch solver's lanes there (77,170 before:
+  // a scalar copy of the solver beside the batch's; docs/design.md, "Module size"). The size is
+  // deterministic for a compiler, so this catches code pulled back in (e.g. an export that drags
+  // in the dataset generator: +50 KB, the scalar solver: +11 KB) or a size-optimised file compiled
+  // at -O3 again (+3 KB).
+  it('the SIMD production module is at most 64,734 bytes', () => {
+    expect(readFileSync(path.join(root, 'dist', 'lambdatwist-simd.wasm')).length).toBeLessThanOrEqual(64_734);
   });
 });

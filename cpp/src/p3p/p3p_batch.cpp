@@ -233,43 +233,6 @@ struct Kept {
     int rounds = 0;
 };
 
-// Lane l of R.
-template <class F>
-LAMBDATWIST_INLINE Mat3 lane(const M3<F>& R, int l) {
-    Mat3 Rl;
-    for (int row = 0; row < 3; ++row)
-        for (int col = 0; col < 3; ++col) Rl(row, col) = get(R(row, col), l);
-    return Rl;
-}
-
-// The depth re-check of p3p.cpp for lane l's pose (near-boundary solutions, scenes far from the
-// origin: rare).
-template <class F>
-LAMBDATWIST_WASM_OUTLINE bool lane_depths_clear(const Frame<F>& f, const M3<F>& R, const V3<F>& t, int l) {
-    const Mat3 Rl = lane(R, l);
-    const Vec3 tl = lane(t, l);
-    const double xmax2 = get(f.xmax2, l);
-    for (int i = 0; i < 3; ++i) {
-        const Vec3 ci = Rl * lane(f.x[i], l) + tl;
-        if (!(dot(ci, lane(f.y[i], l)) > 1e-9 * (std::sqrt(xmax2) + std::sqrt(norm2(tl))))) return false;
-    }
-    return true;
-}
-
-// Rescaled input (p3p.cpp): t may have under- or overflowed on the way back, so lane l's depths
-// on the caller's data.
-template <class F>
-LAMBDATWIST_WASM_OUTLINE bool lane_in_front(const Frame<F>& f, const M3<F>& R, const V3<F>& t_out, int l) {
-    const Mat3 Rl = lane(R, l);
-    const Vec3 tl = lane(t_out, l);
-    if (!std::isfinite(tl[0] + tl[1] + tl[2])) return false;
-    for (int i = 0; i < 3; ++i) {
-        const Vec3 xi = {{f.points[3 * i], f.points[3 * i + 1], f.points[3 * i + 2]}};
-        if (!(dot(Rl * xi + tl, lane(f.y[i], l)) > 0)) return false;
-    }
-    return true;
-}
-
 // One round of candidates (one per lane where `active`): refine, build the pose, and append it
 // to the lane's output unless it is a duplicate or fails a check. `single`: both lanes hold one
 // problem (N = 2), lane 0 its candidate 2r and lane 1 its candidate 2r + 1, both poses to out[0].
@@ -312,13 +275,43 @@ LAMBDATWIST_INLINE void finish_round(const Frame<F>& f, Mk active, V3<F> L, cons
     // lane (rare).
     const F lmin = min2(min2(L[0], L[1]), L[2]);  // as p3p.cpp (L finite and positive in active lanes)
     const Mk recheck = active & ((lmin < 1e-3 * (L[0] + L[1] + L[2])) | (f.xmax2 > 1e8 * f.amax));
-    if (any(recheck))
-        for (int l = 0; l < N; ++l)
-            if (get(recheck, l) && !lane_depths_clear(f, R, t, l)) clear_lane(active, l);
+    // (Written out here: as a function of its own, inlined, clang 14 at -O1 with UBSan computed a
+    // NaN depth in the AVX2 loop on a fuzzer input, where gcc, clang without UBSan, and this
+    // form are right. Cause not found; the input is in the committed batch corpus, tests/fuzz.)
+    if (any(recheck)) {
+        for (int l = 0; l < N; ++l) {
+            if (!get(recheck, l)) continue;
+            Mat3 Rl;
+            for (int row = 0; row < 3; ++row)
+                for (int col = 0; col < 3; ++col) Rl(row, col) = get(R(row, col), l);
+            const Vec3 tl = lane(t, l);
+            const double xmax2 = get(f.xmax2, l);
+            bool clear = true;
+            for (int i = 0; i < 3 && clear; ++i) {
+                const Vec3 ci = Rl * lane(f.x[i], l) + tl;
+                clear = dot(ci, lane(f.y[i], l)) > 1e-9 * (std::sqrt(xmax2) + std::sqrt(norm2(tl)));
+            }
+            if (!clear) clear_lane(active, l);
+        }
+    }
     t = t * f.scale;  // t_out of p3p.cpp (times 1, exact, where the input was not rescaled)
-    if (f.points && f.scale != 1)
-        for (int l = 0; l < N; ++l)
-            if (get(active, l) && !lane_in_front(f, R, t, l)) clear_lane(active, l);
+    if (f.points && f.scale != 1) {
+        // Rescaled input (p3p.cpp): t may have under- or overflowed on the way back, so the depths
+        // on the caller's data.
+        for (int l = 0; l < N; ++l) {
+            if (!get(active, l)) continue;
+            Mat3 Rl;
+            for (int row = 0; row < 3; ++row)
+                for (int col = 0; col < 3; ++col) Rl(row, col) = get(R(row, col), l);
+            const Vec3 tl = lane(t, l);
+            bool in_front = std::isfinite(tl[0] + tl[1] + tl[2]);
+            for (int i = 0; i < 3 && in_front; ++i) {
+                const Vec3 xi = {{f.points[3 * i], f.points[3 * i + 1], f.points[3 * i + 2]}};
+                in_front = dot(Rl * xi + tl, lane(f.y[i], l)) > 0;
+            }
+            if (!in_front) clear_lane(active, l);
+        }
+    }
     if constexpr (N == 2) {
         // One problem: candidate 2r + 1 against 2r, kept in this round (the scalar check's sum).
         if (single && get(active, 0) && get(active, 1)) {
