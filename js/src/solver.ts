@@ -44,8 +44,9 @@ export type Points2 = ArrayLike<number> | readonly ArrayLike<number>[];
 export interface BatchOptions {
   /**
    * false (default): two problems per SIMD vector (the C++ core's p3p_batch). true: one at a
-   * time through the scalar solver. Both return the same poses bit for bit; the scalar path is
-   * there for comparisons. In the baseline (non-SIMD) module both are the scalar loop.
+   * time, as solveP3P (in the SIMD module on the batch solver's lanes, one problem in both).
+   * Both return the same poses bit for bit; one at a time is there for comparisons. In the
+   * baseline (non-SIMD) module both are the scalar loop.
    */
   scalar?: boolean;
 }
