@@ -142,8 +142,7 @@ LAMBDATWIST_INLINE P3PStatus prepare(const Vector3d bearings[3], const Vector3d 
     pb.wide = detail::wide_spread(amax, amin);
     if (!(detail::norm2(cross(pb.e[0], pb.e[1])) > kDegenerate * kDegenerate * pb.a[0] * pb.a[1]))
         return P3PStatus::collinear_points;
-    relabel(pb);
-    return P3PStatus::ok;
+    return P3PStatus::ok;  // relabel() is the solver's next step; check_p3p_input and prepare_flat stop here
 }
 
 // Index of the largest |v_k|.
@@ -191,6 +190,7 @@ int p3p(const Vector3d bearings[3], const Vector3d points[3], CameraPose poses[4
         if (status) *status = input;
         return 0;
     }
+    relabel(pb);
     const Vec3* y = pb.y;
     const double a12 = pb.a[0], a13 = pb.a[1], a23 = pb.a[2];
     const double pa12 = pb.ap[0], pa13 = pb.ap[1], pa23 = pb.ap[2];  // the pencil's labelling

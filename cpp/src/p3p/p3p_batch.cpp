@@ -677,6 +677,27 @@ int detail::p3p_rt(const double y9[9], const double x9[9], PoseRt poses[4]) {
 #endif
 }
 
+void detail::p3p_rt_pair(const double y9[2][9], const double x9[2][9], PoseRt poses[2][4], int counts[2]) {
+#if defined(__SSE2__) || defined(__wasm_simd128__) || defined(__ARM_NEON)
+    double flat[2][4 * kPoseDoubles];
+    std::uint8_t count[2];
+    const double* const y[2] = {y9[0], y9[1]};
+    const double* const x[2] = {x9[0], x9[1]};
+    const Out out[2] = {{flat[0], &count[0], nullptr}, {flat[1], &count[1], nullptr}};
+    solve_lanes<F2>(y, x, out, LaneJob{});
+    for (int k = 0; k < 2; ++k) {
+        counts[k] = count[k];
+        for (int c = 0; c < count[k]; ++c) {
+            const double* p = flat[k] + c * kPoseDoubles;
+            for (int j = 0; j < 9; ++j) poses[k][c].R[j] = p[j];
+            for (int j = 0; j < 3; ++j) poses[k][c].t[j] = p[9 + j];
+        }
+    }
+#else
+    for (int k = 0; k < 2; ++k) counts[k] = p3p_rt(y9[k], x9[k], poses[k]);
+#endif
+}
+
 int p3p_batch_scalar(const double* bearings, const double* points, int n, double* poses, std::uint8_t* counts,
                      std::uint8_t* statuses) {
     solve_scalar_range(bearings, points, 0, n, poses, counts, statuses);

@@ -29,6 +29,7 @@
 #include "lambdatwist/marker.hpp"
 #include "lambdatwist/p3p.hpp"
 #include "lambdatwist/robust_pose.hpp"
+#include "p3p/p3p_common.hpp"
 #include "robust/planar.hpp"
 #include "robust/pnp_problem.hpp"
 #include "robust/robust_lm.hpp"
@@ -322,25 +323,26 @@ bool p4p_best(const PnPProblem& pb, PoseRt* out, int* lm_runs) {
     runs = 0;
     PoseRt best{};
     double best_cost = std::numeric_limits<double>::infinity();
-    Eigen::Vector3d y[3], x[3];
-    CameraPose poses[4];
-    for (int skip = 0; skip < 4; ++skip) {
-        for (int j = 0, m = 0; j < 4; ++j) {
-            if (j == skip) continue;
-            const Correspondence& k = pb.pts[j];
-            y[m] = Eigen::Vector3d(k.y[0], k.y[1], k.y[2]);
-            x[m] = Eigen::Vector3d(k.X[0], k.X[1], k.X[2]);
-            ++m;
-        }
-        const int count = p3p(y, x, poses);
-        for (int c = 0; c < count; ++c) {
-            const PoseRt P = to_rt(poses[c]);
-            const double cost = sum_squared_errors(pb, P);
-            if (cost < best_cost) {
-                best_cost = cost;
-                best = P;
+    // The four triples (each leaving one point out), two at a time (p3p_rt_pair), in order.
+    for (int first = 0; first < 4; first += 2) {
+        double y9[2][9], x9[2][9];
+        for (int q = 0; q < 2; ++q)
+            for (int j = 0, m = 0; j < 4; ++j) {
+                if (j == first + q) continue;
+                for (int c = 0; c < 3; ++c) y9[q][3 * m + c] = pb.pts[j].y[c], x9[q][3 * m + c] = pb.pts[j].X[c];
+                ++m;
             }
-        }
+        PoseRt poses[2][4];
+        int counts[2];
+        p3p_rt_pair(y9, x9, poses, counts);
+        for (int q = 0; q < 2; ++q)
+            for (int c = 0; c < counts[q]; ++c) {
+                const double cost = sum_squared_errors(pb, poses[q][c]);
+                if (cost < best_cost) {
+                    best_cost = cost;
+                    best = poses[q][c];
+                }
+            }
     }
     if (std::isfinite(best_cost)) {
         least_squares_lm(pb, &best);

@@ -84,14 +84,36 @@ void draw_sample(Xoshiro256& rng, std::uint32_t n, int idx[4]) {
     }
 }
 
-// The P3P candidates of three correspondences.
-int p3p_candidates(const Correspondence& k0, const Correspondence& k1, const Correspondence& k2, PoseRt poses[4]) {
-    double y9[9], x9[9];
+// The bearings and points of three correspondences, as p3p_rt reads them.
+void gather(const Correspondence& k0, const Correspondence& k1, const Correspondence& k2, double y9[9], double x9[9]) {
     const Correspondence* k[3] = {&k0, &k1, &k2};
     for (int i = 0; i < 3; ++i)
         for (int c = 0; c < 3; ++c) y9[3 * i + c] = k[i]->y[c], x9[3 * i + c] = k[i]->X[c];
-    return detail::p3p_rt(y9, x9, poses);
 }
+
+// Minimal samples drawn and solved two at a time (p3p_rt_pair: two problems per SIMD vector),
+// handed out one at a time. The generator is used for nothing else, so drawing the next sample
+// early changes no result; at most one sample is solved and not used, when the loop ends.
+struct SamplePairs {
+    int idx[2][4];
+    PoseRt poses[2][4];
+    int counts[2];
+    int next = 2;
+    // Sample k's indices and candidates; m its number of candidates.
+    void take(Xoshiro256& rng, const PnPProblem& pb, const int*& idx_out, PoseRt*& poses_out, int& m) {
+        if (next == 2) {
+            double y9[2][9], x9[2][9];
+            for (int k = 0; k < 2; ++k) {
+                draw_sample(rng, static_cast<std::uint32_t>(pb.size()), idx[k]);
+                gather(pb.pts[idx[k][0]], pb.pts[idx[k][1]], pb.pts[idx[k][2]], y9[k], x9[k]);
+            }
+            detail::p3p_rt_pair(y9, x9, poses, counts);
+            next = 0;
+        }
+        idx_out = idx[next], poses_out = poses[next], m = counts[next];
+        ++next;
+    }
+};
 
 LAMBDATWIST_COLD void fill_result(const PnPProblem& pb, const PoseRt& P, double T, RansacResult* result) {
     const int n = pb.size();
@@ -142,17 +164,27 @@ LAMBDATWIST_COLD int least_squares_fallback(const PnPProblem& pb, double T, Seed
     // least-squares fit; LM from the triples' candidates as well doubled the call's time.
     if (n > 4 && n <= kSmallN) {
         seeds = Seeds();
-        PoseRt poses[4];
+        // Every triple, two at a time (p3p_rt_pair), offered in their order.
+        double y9[2][9], x9[2][9];
+        PoseRt poses[2][4];
+        int counts[2], pending = 0;
+        auto flush = [&] {
+            if (pending == 1) std::copy(y9[0], y9[0] + 9, y9[1]), std::copy(x9[0], x9[0] + 9, x9[1]);
+            detail::p3p_rt_pair(y9, x9, poses, counts);
+            for (int q = 0; q < pending; ++q)
+                for (int c = 0; c < counts[q]; ++c) {
+                    int unused;
+                    seeds.offer(poses[q][c], detail::msac_score(pb, poses[q][c], T, seeds.worst(), &unused));
+                }
+            pending = 0;
+        };
         for (int i = 0; i < n; ++i)
             for (int j = i + 1; j < n; ++j)
                 for (int k = j + 1; k < n; ++k) {
-                    const int m = p3p_candidates(pb.pts[i], pb.pts[j], pb.pts[k], poses);
-                    for (int c = 0; c < m; ++c) {
-                        const PoseRt& P = poses[c];
-                        int unused;
-                        seeds.offer(P, detail::msac_score(pb, P, T, seeds.worst(), &unused));
-                    }
+                    gather(pb.pts[i], pb.pts[j], pb.pts[k], y9[pending], x9[pending]);
+                    if (++pending == 2) flush();
                 }
+        if (pending) flush();
     }
     if (n == 4) {
         PoseRt P;
@@ -181,16 +213,17 @@ PnPStatus ransac(PnPProblem& pb, const RansacOptions& o, RansacResult* result) {
     PoseRt best{};
     double best_score = std::numeric_limits<double>::infinity();
     int needed = o.max_iterations, iterations = 0, refinements = 0;
-    PoseRt poses[4];
-    int idx[4];
+    SamplePairs samples;
     Seeds seeds;
     // Up to kSmallN points the fallback below tries every triple anyway: sampling more than
     // kSmallNIterations minimal samples there (all max_iterations when none passes the fourth-point
     // test, ~6 ms on 4 noisy marker corners) adds nothing.
     const int cap = n <= kSmallN ? std::min(o.max_iterations, std::max(o.min_iterations, kSmallNIterations)) : o.max_iterations;
     for (; iterations < cap && (iterations < o.min_iterations || iterations < needed); ++iterations) {
-        draw_sample(rng, static_cast<std::uint32_t>(n), idx);
-        const int m = p3p_candidates(pb.pts[idx[0]], pb.pts[idx[1]], pb.pts[idx[2]], poses);
+        const int* idx;
+        PoseRt* poses;
+        int m;
+        samples.take(rng, pb, idx, poses, m);
         for (int c = 0; c < m; ++c) {
             PoseRt& P = poses[c];  // each candidate once: refined in place
             // While there is no model (and n is above kSmallN, where the fallback draws its own
