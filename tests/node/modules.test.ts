@@ -31,7 +31,7 @@ describe('wasm modules', () => {
   });
 
   // The target: 60 % of 107,891 (the module before the evaluation code left it) = 64,734
-  // bytes. Measured 64,354 bytes (28,167 gzipped) with emscripten 3.1.6, the square-marker solver
+  // bytes. Measured 64,149 bytes (28,136 gzipped) with emscripten 3.1.6, the square-marker solver
   // and its exports included, since p3p() runs on the batch solver's lanes there (77,170 before:
   // a scalar copy of the solver beside the batch's; docs/design.md, "Module size"). The size is
   // deterministic for a compiler, so this catches code pulled back in (e.g. an export that drags

@@ -271,47 +271,42 @@ LAMBDATWIST_INLINE void finish_round(const Frame<F>& f, Mk active, V3<F> L, cons
         }
     }
     if (!any(active)) return;
-    // Near-boundary solutions and scenes far from the origin: the depth re-check of p3p.cpp, per
-    // lane (rare).
     const F lmin = min2(min2(L[0], L[1]), L[2]);  // as p3p.cpp (L finite and positive in active lanes)
     const Mk recheck = active & ((lmin < 1e-3 * (L[0] + L[1] + L[2])) | (f.xmax2 > 1e8 * f.amax));
-    // (Written out here: as a function of its own, inlined, clang 14 at -O1 with UBSan computed a
-    // NaN depth in the AVX2 loop on a fuzzer input, where gcc, clang without UBSan, and this
-    // form are right. Cause not found; the input is in the committed batch corpus, tests/fuzz.)
-    if (any(recheck)) {
-        for (int l = 0; l < N; ++l) {
-            if (!get(recheck, l)) continue;
-            Mat3 Rl;
-            for (int row = 0; row < 3; ++row)
-                for (int col = 0; col < 3; ++col) Rl(row, col) = get(R(row, col), l);
-            const Vec3 tl = lane(t, l);
-            const double xmax2 = get(f.xmax2, l);
-            bool clear = true;
-            for (int i = 0; i < 3 && clear; ++i) {
-                const Vec3 ci = Rl * lane(f.x[i], l) + tl;
-                clear = dot(ci, lane(f.y[i], l)) > 1e-9 * (std::sqrt(xmax2) + std::sqrt(norm2(tl)));
-            }
-            if (!clear) clear_lane(active, l);
-        }
-    }
-    t = t * f.scale;  // t_out of p3p.cpp (times 1, exact, where the input was not rescaled)
-    if (f.points && f.scale != 1) {
-        // Rescaled input (p3p.cpp): t may have under- or overflowed on the way back, so the depths
-        // on the caller's data.
+    // Near-boundary solutions and scenes far from the origin: the depth re-check of p3p.cpp, per
+    // lane (rare); and for rescaled input (p3p.cpp: t may have under- or overflowed on the way
+    // back) the depths on the caller's data, with t_out = t * scale. (Written out here, in one
+    // loop: with either check as a function of its own, or R's lane taken by one, inlined, clang 14
+    // at -O1 with UBSan computed a NaN depth in the AVX2 loop on a committed batch-fuzzer corpus
+    // input, where gcc, clang without UBSan, and this form are right. Cause not found.)
+    const bool rescaled = f.points && f.scale != 1;
+    if (any(recheck) || rescaled) {
         for (int l = 0; l < N; ++l) {
             if (!get(active, l)) continue;
             Mat3 Rl;
             for (int row = 0; row < 3; ++row)
                 for (int col = 0; col < 3; ++col) Rl(row, col) = get(R(row, col), l);
             const Vec3 tl = lane(t, l);
-            bool in_front = std::isfinite(tl[0] + tl[1] + tl[2]);
-            for (int i = 0; i < 3 && in_front; ++i) {
-                const Vec3 xi = {{f.points[3 * i], f.points[3 * i + 1], f.points[3 * i + 2]}};
-                in_front = dot(Rl * xi + tl, lane(f.y[i], l)) > 0;
+            bool keep = true;
+            if (get(recheck, l)) {
+                const double xmax2 = get(f.xmax2, l);
+                for (int i = 0; i < 3 && keep; ++i) {
+                    const Vec3 ci = Rl * lane(f.x[i], l) + tl;
+                    keep = dot(ci, lane(f.y[i], l)) > 1e-9 * (std::sqrt(xmax2) + std::sqrt(norm2(tl)));
+                }
             }
-            if (!in_front) clear_lane(active, l);
+            if (keep && rescaled) {
+                const Vec3 t_out = tl * f.scale;  // the same product as t * scale below, per lane
+                keep = std::isfinite(t_out[0] + t_out[1] + t_out[2]);
+                for (int i = 0; i < 3 && keep; ++i) {
+                    const Vec3 xi = {{f.points[3 * i], f.points[3 * i + 1], f.points[3 * i + 2]}};
+                    keep = dot(Rl * xi + t_out, lane(f.y[i], l)) > 0;
+                }
+            }
+            if (!keep) clear_lane(active, l);
         }
     }
+    t = t * f.scale;  // t_out of p3p.cpp (times 1, exact, where the input was not rescaled)
     if constexpr (N == 2) {
         // One problem: candidate 2r + 1 against 2r, kept in this round (the scalar check's sum).
         if (single && get(active, 0) && get(active, 1)) {
