@@ -14,8 +14,9 @@ export function buildJs() {
   chmodSync(path.join(root, 'dist', 'cli', 'cli.js'), 0o755);
 }
 
-export async function build() {
-  await buildWasm();
+// force: every wasm object and module rebuilt (npm test), else only what changed (bench, demo).
+export async function build({ force = false } = {}) {
+  await buildWasm({ force });
   buildJs();
 }
 

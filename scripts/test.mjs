@@ -73,7 +73,7 @@ await suite('fuzz (libFuzzer + ASan + UBSan, 60 s per harness, fixed seed)', () 
 // The wasm modules and dist/ are rebuilt on every run, so no test sees a stale artifact.
 let built = false;
 await suite('build (wasm + TypeScript)', async () => {
-  await build();
+  await build({ force: true });
   built = true;
 });
 

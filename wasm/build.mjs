@@ -4,7 +4,7 @@
 // Standalone modules with no emscripten JS glue; js/src/loader.ts instantiates them.
 import { spawn } from 'node:child_process';
 import { availableParallelism } from 'node:os';
-import { mkdirSync, readFileSync, statSync } from 'node:fs';
+import { existsSync, mkdirSync, readFileSync, statSync, writeFileSync } from 'node:fs';
 import { gzipSync } from 'node:zlib';
 import path from 'node:path';
 import { fileURLToPath } from 'node:url';
@@ -89,10 +89,35 @@ async function pool(jobs, width) {
   }));
 }
 
+// Up to date: `out` exists, was made by the same command (its stamp file), and is newer than
+// every input (for a compile, the source and the headers its depfile lists). So that
+// `npm run bench` after a change rebuilds only what the change touches (the whole wasm build is
+// ~64 s on this 2-core machine); `force` (npm test) rebuilds everything.
+function upToDate(out, stamp, command, inputs) {
+  if (!existsSync(out) || !existsSync(stamp) || readFileSync(stamp, 'utf8') !== command) return false;
+  const made = statSync(out).mtimeMs;
+  return inputs.every((f) => existsSync(f) && statSync(f).mtimeMs <= made);
+}
+
+// The files a compile read, from its depfile (-MMD -MF; make syntax: "target: a b \ c").
+function depfileInputs(depfile) {
+  if (!existsSync(depfile)) return null;
+  const text = readFileSync(depfile, 'utf8').replace(/\\\r?\n/g, ' ');
+  return text.slice(text.indexOf(':') + 1).split(/\s+/).filter(Boolean).map((f) => path.resolve(root, f));
+}
+
+// Runs the build step unless its output is up to date, then records its command in `stamp`.
+async function step({ out, stamp, args, inputs, env, force }) {
+  const command = JSON.stringify(args);
+  if (!force && inputs && upToDate(out, stamp, command, inputs)) return;
+  await run('em++', args, env);
+  writeFileSync(stamp, command);
+}
+
 // Each source is compiled to LLVM bitcode on its own (-flto; in parallel), then each module is
 // linked and optimised as a whole. SIZE_OPTIMIZED files get -Os: a function attribute that the
 // link-time optimiser keeps, so those functions stay small while the solver stays at -O3.
-export async function buildWasm({ quiet = false } = {}) {
+export async function buildWasm({ quiet = false, force = false } = {}) {
   mkdirSync(dist, { recursive: true });
   const objects = path.join(root, 'build', 'wasm-objects');
   mkdirSync(objects, { recursive: true });
@@ -104,7 +129,8 @@ export async function buildWasm({ quiet = false } = {}) {
     for (const source of m.sources) {
       const out = objectOf(source, simd);
       const opt = SIZE_OPTIMIZED.includes(source) ? '-Os' : '-O3';
-      compiles.set(out, () => run('em++', [...FLAGS, opt, ...(simd ? SIMD_FLAGS : []), '-c', source, '-o', out], env));
+      const args = [...FLAGS, opt, ...(simd ? SIMD_FLAGS : []), '-MMD', '-MF', `${out}.d`, '-c', source, '-o', out];
+      compiles.set(out, () => step({ out, stamp: `${out}.cmd`, args, inputs: depfileInputs(`${out}.d`), env, force }));
     }
   }
   await pool([...compiles.values()], Math.max(1, availableParallelism()));
@@ -112,8 +138,10 @@ export async function buildWasm({ quiet = false } = {}) {
   await pool(variants.map(({ m, file, simd }) => async () => {
     const out = path.join(dist, file);
     const exported = `-sEXPORTED_FUNCTIONS=${JSON.stringify(m.exports.map((e) => `_${e}`))}`;
-    await run('em++', [LINK_OPT, '-flto', ...(simd ? SIMD_FLAGS : []), ...m.sources.map((s) => objectOf(s, simd)), ...LINK,
-      exported, '-o', out], env);
+    const inputs = m.sources.map((s) => objectOf(s, simd));
+    // The link's stamp beside the objects, not in dist/ (which is what the package ships).
+    const args = [LINK_OPT, '-flto', ...(simd ? SIMD_FLAGS : []), ...inputs, ...LINK, exported, '-o', out];
+    await step({ out, stamp: path.join(objects, `${file}.cmd`), args, inputs, env, force });
     sizes[file] = { raw: statSync(out).size, gzip: gzipSync(readFileSync(out), { level: 9 }).length };
   }), Math.max(1, availableParallelism()));
   if (!quiet) {

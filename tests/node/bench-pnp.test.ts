@@ -128,7 +128,8 @@ function runBenchOnce(): BenchRun {
   if (!benchRun) {
     const out = tempDir();
     const r = spawnSync(process.execPath, [cli, 'bench', '--dataset', 'generic', '--samples', '500', '--repeat', '1',
-      '--solvers', 'lt-wasm-simd-batch', '--pnp-trials', String(TRIALS), '--marker-trials', '0', '--json', '--out', out, '--quiet'], { encoding: 'utf8', maxBuffer: 1 << 26 });
+      '--solvers', 'lt-wasm-simd-batch', '--pnp-trials', String(TRIALS), '--slow-trials', String(TRIALS), '--marker-trials', '0', '--json',
+      '--out', out, '--quiet'], { encoding: 'utf8', maxBuffer: 1 << 26 });  // (--slow-trials: every row all TRIALS, the default caps the slow ones at 5)
     expect(r.status, r.stderr).toBe(0);
     benchRun = { result: JSON.parse(r.stdout), out };
   }

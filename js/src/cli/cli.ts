@@ -260,7 +260,7 @@ async function bench(args: Args): Promise<void> {
       const result = await runBench(
         { datasets: suite, input, seed, repeat, solvers,
           peerSamples: args.values.has('peer-samples') ? number(args, 'peer-samples', 0)
-            : (d) => (d === 'generic' ? (args.full ? 100_000 : 20_000) : 10_000),
+            : (d) => (d === 'generic' ? (args.full ? 100_000 : 10_000) : (args.full ? 10_000 : 5_000)),
           progress,
           onRow: lines ? (row) => lines(`${row.dataset}: ${row.name}`, row.median_ns === null ? row.note : `${row.median_ns.toFixed(1)} ns, ${row.failures} failures`) : undefined },
         (d, n) => fromFile ?? ev.generate(d, n, seed),
@@ -294,7 +294,7 @@ function defaultSamples(d: DatasetName, full: boolean): number {
 }
 
 function slowTrials(args: Args, trials: number): number {
-  return number(args, 'slow-trials', args.full ? trials : Math.min(trials, 10));
+  return number(args, 'slow-trials', args.full ? trials : Math.min(trials, 5));
 }
 
 // What a finished PnP row's line says.
