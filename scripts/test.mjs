@@ -11,14 +11,18 @@ import { runVitest } from './vitest-count.mjs';
 let passed = 0;
 let failed = 0;
 
+// Each suite's wall time is printed after it, so that a slow CI run shows where its time went.
+const started = performance.now();
 async function suite(name, fn) {
   console.log(`\n=== ${name}`);
+  const t0 = performance.now();
   try {
     await fn();
   } catch (e) {
     console.error(`${name} could not run: ${e.message}`);
     failed += 1;
   }
+  console.log(`(${name}: ${((performance.now() - t0) / 1000).toFixed(1)} s)`);
 }
 
 await suite('dependencies', () => ensureDeps());
@@ -93,5 +97,6 @@ await suite('types (tsc against the shipped .d.ts)', () => {
   else failed += 1;
 });
 
+console.log(`\nnpm test: ${((performance.now() - started) / 1000).toFixed(1)} s in all`);
 console.log(`\n${passed} passed, ${failed} failed`);
 process.exit(failed === 0 ? 0 : 1);
