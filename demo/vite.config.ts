@@ -11,5 +11,5 @@ export default defineConfig({
   optimizeDeps: { exclude: ['lambdatwist'] },
   build: { outDir: '../build/demo', emptyOutDir: true, target: 'es2022', chunkSizeWarningLimit: 1000,
     rollupOptions: { input: { index: path.join(__dirname, 'index.html'), marker: path.join(__dirname, 'marker.html') } } },
-  esbuild: { target: 'es2022' },
+  oxc: { target: 'es2022' },  // Vite 8 transforms with Oxc (its `esbuild` option is deprecated and typed without target)
 });

@@ -89,12 +89,15 @@ await suite('vitest (Node API, CLI, packaging, Chromium)', () => {
   failed += c.failed;
 });
 
-await suite('types (tsc against the shipped .d.ts)', () => {
+// Two counts: a consumer's code against the shipped .d.ts, and the demo (app and vite.config.ts).
+await suite('types (tsc against the shipped .d.ts, and the demo)', () => {
   if (!built) throw new Error('the build failed');
   const tsc = path.join(root, 'node_modules', 'typescript', 'bin', 'tsc');
-  const r = spawnSync(process.execPath, [tsc, '-p', path.join(root, 'tests', 'types', 'tsconfig.json')], { stdio: 'inherit' });
-  if (r.status === 0) passed += 1;
-  else failed += 1;
+  for (const project of [path.join(root, 'tests', 'types', 'tsconfig.json'), path.join(root, 'demo', 'tsconfig.json')]) {
+    const r = spawnSync(process.execPath, [tsc, '-p', project], { stdio: 'inherit' });
+    if (r.status === 0) passed += 1;
+    else failed += 1;
+  }
 });
 
 console.log(`\nnpm test: ${((performance.now() - started) / 1000).toFixed(1)} s in all`);
