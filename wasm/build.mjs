@@ -92,7 +92,8 @@ async function pool(jobs, width) {
 // Up to date: `out` exists, was made by the same command (its stamp file), and is newer than
 // every input (for a compile, the source and the headers its depfile lists). So that
 // `npm run bench` after a change rebuilds only what the change touches (the whole wasm build is
-// ~64 s on this 2-core machine); `force` (npm test) rebuilds everything.
+// ~64 s on this 2-core machine); `force` (npm test) rebuilds everything. A new em++ with the
+// same command line is not noticed: npm test, or deleting build/wasm-objects, rebuilds then.
 function upToDate(out, stamp, command, inputs) {
   if (!existsSync(out) || !existsSync(stamp) || readFileSync(stamp, 'utf8') !== command) return false;
   const made = statSync(out).mtimeMs;
