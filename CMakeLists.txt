@@ -4,8 +4,12 @@ project(lambdatwist VERSION 0.1.0 DESCRIPTION "Lambda Twist P3P solver" LANGUAGE
 option(LAMBDATWIST_BUILD_TOOLS "Build lambdatwist-native" ${PROJECT_IS_TOP_LEVEL})
 option(LAMBDATWIST_BUILD_TESTS "Build the GoogleTest suite" ${PROJECT_IS_TOP_LEVEL})
 option(LAMBDATWIST_NATIVE_ARCH "Compile with -march=native (not portable; may use FMA)" OFF)
+option(LAMBDATWIST_BUILD_PEERS "Build lambdatwist-peers where a PoseLib tree is found (measurement only)" ON)
+set(LAMBDATWIST_TEST_FLAGS "" CACHE STRING "Extra compile options for the GoogleTest program alone")
 
-if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
+# Release unless told otherwise, when this is the top-level project (a parent project's build
+# type is the parent's to choose).
+if(PROJECT_IS_TOP_LEVEL AND NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
   set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
 endif()
 

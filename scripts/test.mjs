@@ -51,8 +51,13 @@ await suite('native under ASan + UBSan (ctest)', () => {
   for (const args of [
     // -O1 -g1 (line tables: stack traces keep file:line), the sanitizers' usual level: this
     // build took 226 s of a 13-minute CI run at -O2 -g, 121 s like this (2026-12-17).
+    // The library and the tools get both sanitizers. The GoogleTest program, whose code only
+    // calls them, gets ASan alone: gcc's UBSan doubled its compile time (test_marker.cpp 51 s
+    // against 26 s), over half of this suite's wall time. PoseLib's peer tool is not built here:
+    // it is measurement code around a peer's solver, and the plain suite runs it.
     ['-S', root, '-B', dir, ...gen, '-DCMAKE_BUILD_TYPE=RelWithDebInfo', '-DCMAKE_CXX_FLAGS_RELWITHDEBINFO=-O1 -g1 -DNDEBUG',
-      `-DCMAKE_CXX_FLAGS=${san}`, `-DCMAKE_EXE_LINKER_FLAGS=${san}`],
+      `-DCMAKE_CXX_FLAGS=${san}`, `-DCMAKE_EXE_LINKER_FLAGS=${san}`, '-DLAMBDATWIST_TEST_FLAGS=-fno-sanitize=undefined',
+      '-DLAMBDATWIST_BUILD_PEERS=OFF'],
     ['--build', dir, '--parallel'],
   ]) {
     const r = spawnSync('cmake', args, { cwd: root, stdio: ['ignore', 'ignore', 'inherit'] });

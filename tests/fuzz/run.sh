@@ -25,9 +25,15 @@ flags=(-O1 -g -std=c++17 -fsanitize=fuzzer,address,undefined -fno-sanitize-recov
        -I "$root/cpp/include" -I "$root/cpp/src" -I /usr/include/eigen3)
 # Every core source, so that what the core adds (e.g. a SIMD batch path behind lt_p3p_batch)
 # is in each harness without editing this list.
-# Compiled once into objects (two at a time), then linked into each harness.
+# Compiled once into objects (two at a time, the harnesses' own sources with them), then linked
+# into each harness.
 mkdir -p "$out/obj"
-printf '%s\n' "$root"/cpp/src/*/*.cpp "$root/wasm/lambdatwist_wasm.cpp" |
+sources=("$root"/cpp/src/*/*.cpp "$root/wasm/lambdatwist_wasm.cpp")
+for harness in "${harnesses[@]}"; do
+  [ -f "$here/fuzz_$harness.cpp" ] || { echo "unknown harness $harness"; exit 1; }
+  sources+=("$here/fuzz_$harness.cpp")
+done
+printf '%s\n' "${sources[@]}" |
   xargs -P 2 -I{} sh -c 'cxx=$0 obj=$1; shift; exec "$cxx" "$@" -c "{}" -o "$obj/$(basename "{}" .cpp).o"' "$CXX" "$out/obj" "${flags[@]}"
 core=()
 for f in "$root"/cpp/src/*/*.cpp; do core+=("$out/obj/$(basename "$f" .cpp).o"); done
@@ -44,7 +50,7 @@ for harness in "${harnesses[@]}"; do
   max_len_of "$harness" >/dev/null || { echo "unknown harness $harness"; exit 1; }
   src=("${core[@]}")
   [ "$harness" = batch ] && src+=("$out/obj/lambdatwist_wasm.o")
-  "$CXX" "${flags[@]}" "$here/fuzz_$harness.cpp" "${src[@]}" -o "$out/fuzz_$harness"
+  "$CXX" "${flags[@]}" "$out/obj/fuzz_$harness.o" "${src[@]}" -o "$out/fuzz_$harness"
 done
 
 # One harness's run; its report goes to $out/<harness>.result, its last line "fuzz PASS|FAIL".

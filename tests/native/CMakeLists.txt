@@ -16,6 +16,9 @@ target_link_libraries(lambdatwist-tests PRIVATE lambdatwist_eval GTest::gtest_ma
 # The tests reach the solver's internal steps (cpp/src) to check each against an independent one.
 target_include_directories(lambdatwist-tests PRIVATE ${PROJECT_SOURCE_DIR}/cpp/src)
 target_compile_options(lambdatwist-tests PRIVATE ${LAMBDATWIST_FP_FLAGS} -Wno-psabi)
+# e.g. -fno-sanitize=undefined from npm test's ASan + UBSan build (scripts/test.mjs says why).
+separate_arguments(lambdatwist_test_flags UNIX_COMMAND "${LAMBDATWIST_TEST_FLAGS}")
+target_compile_options(lambdatwist-tests PRIVATE ${lambdatwist_test_flags})
 gtest_discover_tests(lambdatwist-tests DISCOVERY_TIMEOUT 60)
 
 # The core's camera model on the command line, for tests/node/distortion.test.ts.
@@ -32,7 +35,7 @@ if(TARGET lambdatwist-peers)
 endif()
 add_test(NAME cmake_package_consumers
   COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/consumer/consumer_test.sh ${PROJECT_SOURCE_DIR}
-          ${CMAKE_CURRENT_BINARY_DIR}/consumer-work)
+          ${CMAKE_CURRENT_BINARY_DIR}/consumer-work ${PROJECT_BINARY_DIR})
 
 # The batch tests again with the SSE2 loop forced (LAMBDATWIST_FORCE_SSE2=1): on an AVX2 host
 # the default run covers only the AVX2 loop. The ISA check proves the variable reached them.

@@ -22,17 +22,22 @@ describe.each(DATASETS)('%s', (dataset) => {
     runNative(['solve', '--dataset', dataset, '--samples', String(N), '--seed', '1', '--output', batchFile, '--path', 'batch']);
     expect(Buffer.compare(readFileSync(file), readFileSync(batchFile))).toBe(0);
 
+    const ev = await initEval();
+    const { bearings, points } = samplesToProblems(ev.generate(dataset, N, 1));
     for (const [simd, scalar] of [[true, false], [true, true], [false, false]]) {
       const lt = await init({ simd });
-      const ev = await initEval();
-      const { bearings, points } = samplesToProblems(ev.generate(dataset, N, 1));
       const result = lt.solveP3PBatch(bearings, points, undefined, { scalar });
       let maxDiff = 0;
       let bitIdentical = 0;
       let values = 0;
+      // One expect for the counts (an expect per sample took most of this test's time).
+      let firstCountMismatch = -1;
       for (let i = 0; i < N; ++i) {
         const count = native[PER * i];
-        expect(result.counts[i], `sample ${i}`).toBe(count);
+        if (result.counts[i] !== count) {
+          if (firstCountMismatch < 0) firstCountMismatch = i;
+          continue;
+        }
         for (let v = 0; v < count * POSE_DOUBLES; ++v) {
           const a = native[PER * i + 1 + v];
           const b = result.poses[4 * POSE_DOUBLES * i + v];
@@ -41,6 +46,7 @@ describe.each(DATASETS)('%s', (dataset) => {
           ++values;
         }
       }
+      expect(firstCountMismatch, `first sample whose pose count differs (simd ${simd}, scalar ${scalar})`).toBe(-1);
       expect(maxDiff).toBeLessThanOrEqual(1e-12);
       // Same floating-point semantics in both builds (no FMA, portable cube root and log).
       expect(bitIdentical).toBe(values);
