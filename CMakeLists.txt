@@ -5,6 +5,7 @@ option(LAMBDATWIST_BUILD_TOOLS "Build lambdatwist-native" ${PROJECT_IS_TOP_LEVEL
 option(LAMBDATWIST_BUILD_TESTS "Build the GoogleTest suite" ${PROJECT_IS_TOP_LEVEL})
 option(LAMBDATWIST_NATIVE_ARCH "Compile with -march=native (not portable; may use FMA)" OFF)
 option(LAMBDATWIST_BUILD_PEERS "Build lambdatwist-peers where a PoseLib tree is found (measurement only)" ON)
+option(LAMBDATWIST_BUILD_FUZZERS "Build the libFuzzer harnesses (clang; see CMakePresets.json)" OFF)
 set(LAMBDATWIST_TEST_FLAGS "" CACHE STRING "Extra compile options for the GoogleTest program alone")
 
 # Release unless told otherwise, when this is the top-level project (a parent project's build
@@ -23,4 +24,7 @@ add_subdirectory(cpp)
 if(LAMBDATWIST_BUILD_TESTS)
   enable_testing()
   add_subdirectory(tests/native)
+endif()
+if(LAMBDATWIST_BUILD_FUZZERS)
+  add_subdirectory(tests/fuzz)
 endif()

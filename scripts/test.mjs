@@ -2,6 +2,7 @@
 // modules, TypeScript), run every suite (ctest, vitest incl. the packaging and browser test, the
 // type test), and end with "N passed, N failed".
 import { spawnSync } from 'node:child_process';
+import { existsSync, readFileSync, rmSync } from 'node:fs';
 import path from 'node:path';
 import { buildNative, nativeBuildDir, root } from './build-native.mjs';
 import { build } from './build.mjs';
@@ -44,22 +45,14 @@ await suite('native (ctest)', () => {
   ctest(nativeBuildDir);
 });
 
+// CMakePresets.json's "sanitize" tree (clang 14, ASan + UBSan, build/asan): the GoogleTest suite
+// and the native tool here, and the libFuzzer harnesses from the same objects in the next suite.
 await suite('native under ASan + UBSan (ctest)', () => {
   const dir = path.join(root, 'build', 'asan');
-  const san = '-fsanitize=address,undefined -fno-sanitize-recover=all -fno-omit-frame-pointer';
-  const gen = spawnSync('sh', ['-c', 'command -v ninja'], { stdio: 'ignore' }).status === 0 ? ['-G', 'Ninja'] : [];
-  for (const args of [
-    // -O1 -g1 (line tables: stack traces keep file:line), the sanitizers' usual level: this
-    // build took 226 s of a 13-minute CI run at -O2 -g, 121 s like this (2026-12-17).
-    // The library and the tools get both sanitizers. The GoogleTest program, whose code only
-    // calls them, gets ASan alone: gcc's UBSan doubled its compile time (test_marker.cpp 51 s
-    // against 26 s), over half of this suite's wall time. PoseLib's peer tool is not built here:
-    // it is measurement code around a peer's solver, and the plain suite runs it.
-    ['-S', root, '-B', dir, ...gen, '-DCMAKE_BUILD_TYPE=RelWithDebInfo', '-DCMAKE_CXX_FLAGS_RELWITHDEBINFO=-O1 -g1 -DNDEBUG',
-      `-DCMAKE_CXX_FLAGS=${san}`, `-DCMAKE_EXE_LINKER_FLAGS=${san}`, '-DLAMBDATWIST_TEST_FLAGS=-fno-sanitize=undefined',
-      '-DLAMBDATWIST_BUILD_PEERS=OFF'],
-    ['--build', dir, '--parallel'],
-  ]) {
+  // A tree from before the preset (gcc, no harnesses) cannot be reconfigured with clang in place.
+  const cache = path.join(dir, 'CMakeCache.txt');
+  if (existsSync(cache) && !readFileSync(cache, 'utf8').includes('LAMBDATWIST_BUILD_FUZZERS:BOOL=ON')) rmSync(dir, { recursive: true });
+  for (const args of [['--preset', 'sanitize', '-S', root, '-B', dir], ['--build', dir, '--parallel']]) {
     const r = spawnSync('cmake', args, { cwd: root, stdio: ['ignore', 'ignore', 'inherit'] });
     if (r.status !== 0) throw new Error(`cmake ${args.join(' ')} failed`);
   }

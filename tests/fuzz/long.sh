@@ -10,8 +10,10 @@ shift || true
 harnesses=("$@")
 [ ${#harnesses[@]} -gt 0 ] || read -r -a harnesses <<< "$(bash "$here/run.sh" --list)"
 mkdir -p "$root/build/fuzz-long"
+# One build (build/asan) before the runs, which then share its binaries.
+FUZZ_OUT="$root/build/fuzz-long" bash "$here/run.sh" --build "${harnesses[@]}" || exit 1
 for h in "${harnesses[@]}"; do
-  FUZZ_OUT="$root/build/fuzz-long/$h" nice -n 19 bash "$here/run.sh" "$seconds" "$h" > "$root/build/fuzz-long/$h.out" 2>&1 &
+  FUZZ_PREBUILT=1 FUZZ_OUT="$root/build/fuzz-long/$h" nice -n 19 bash "$here/run.sh" "$seconds" "$h" > "$root/build/fuzz-long/$h.out" 2>&1 &
 done
 wait
 grep -H . "$root"/build/fuzz-long/*.out

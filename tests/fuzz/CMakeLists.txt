@@ -1,0 +1,18 @@
+# The libFuzzer harnesses (LAMBDATWIST_BUILD_FUZZERS, clang only), built in the sanitizer tree of
+# CMakePresets.json ("sanitize": clang, ASan + UBSan, and -fsanitize=fuzzer-no-link everywhere so
+# the library's objects carry libFuzzer's coverage): the same objects serve the GoogleTest suite
+# under the sanitizers and the harnesses, compiled once. tests/fuzz/run.sh builds and runs them.
+if(NOT CMAKE_CXX_COMPILER_ID MATCHES "Clang")
+  message(FATAL_ERROR "LAMBDATWIST_BUILD_FUZZERS needs clang (libFuzzer); use cmake --preset sanitize")
+endif()
+foreach(harness p3p batch dataset robust)
+  add_executable(fuzz_${harness} fuzz_${harness}.cpp)
+  target_link_libraries(fuzz_${harness} PRIVATE lambdatwist_eval)
+  target_include_directories(fuzz_${harness} PRIVATE ${PROJECT_SOURCE_DIR}/cpp/src)
+  # The library's floating-point flags and Eigen setting, so that bit-identity checks hold.
+  target_compile_options(fuzz_${harness} PRIVATE ${LAMBDATWIST_FP_FLAGS} -Wno-psabi)
+  target_compile_definitions(fuzz_${harness} PRIVATE EIGEN_DONT_VECTORIZE)
+  target_link_options(fuzz_${harness} PRIVATE -fsanitize=fuzzer)
+endforeach()
+# The batch harness calls the wasm module's C ABI (lt_p3p_batch), compiled natively.
+target_sources(fuzz_batch PRIVATE ${PROJECT_SOURCE_DIR}/wasm/lambdatwist_wasm.cpp)
