@@ -19,6 +19,8 @@ target_compile_options(lambdatwist-tests PRIVATE ${LAMBDATWIST_FP_FLAGS} -Wno-ps
 # e.g. -fno-sanitize=undefined from npm test's ASan + UBSan build (scripts/test.mjs says why).
 separate_arguments(lambdatwist_test_flags UNIX_COMMAND "${LAMBDATWIST_TEST_FLAGS}")
 target_compile_options(lambdatwist-tests PRIVATE ${lambdatwist_test_flags})
+# The headers every test file parses, parsed once (each file's own templates still cost the most).
+target_precompile_headers(lambdatwist-tests PRIVATE <gtest/gtest.h> <Eigen/Dense> <Eigen/Geometry> <random> <vector>)
 gtest_discover_tests(lambdatwist-tests DISCOVERY_TIMEOUT 60)
 
 # The core's camera model on the command line, for tests/node/distortion.test.ts.
