@@ -77,6 +77,14 @@ elseif(LAMBDATWIST_BUILD_TOOLS AND LAMBDATWIST_BUILD_PEERS)
   message(STATUS "lambdatwist-peers not built: no PoseLib at POSELIB_DIR=${POSELIB_DIR}")
 endif()
 
+# What `npm run bench` needs built (the native rows): the tool, and the peer tool where built.
+if(LAMBDATWIST_BUILD_TOOLS)
+  add_custom_target(lambdatwist-bench-tools DEPENDS lambdatwist-native)
+  if(TARGET lambdatwist-peers)
+    add_dependencies(lambdatwist-bench-tools lambdatwist-peers)
+  endif()
+endif()
+
 # Installed package: find_package(lambdatwist) then link lambdatwist::lambdatwist (and
 # lambdatwist::eval for the datasets and scorers).
 include(CMakePackageConfigHelpers)

@@ -12,7 +12,8 @@ import { ensureDeps } from './deps.mjs';
 const started = performance.now();
 try {
   ensureDeps({ browser: false });
-  buildNative();
+  // The native rows' tools only (the GoogleTest program is npm test's: a minute of compiling).
+  buildNative({ target: 'lambdatwist-bench-tools' });
   await build();
 } catch (e) {
   console.error(e.message);

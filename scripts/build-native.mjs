@@ -19,13 +19,14 @@ function has(cmd) {
   return spawnSync('sh', ['-c', `command -v ${cmd}`], { stdio: 'ignore' }).status === 0;
 }
 
-export function buildNative() {
+/** Configures build/native if new and builds it: everything, or only `target` (a CMake target). */
+export function buildNative({ target } = {}) {
   if (!has('cmake')) throw new Error('cmake not found: apt-get install -y cmake g++ libeigen3-dev libgtest-dev (see README)');
   const generator = has('ninja') ? ['-G', 'Ninja'] : [];
   if (!existsSync(path.join(nativeBuildDir, 'CMakeCache.txt'))) {
     run('cmake', ['-S', root, '-B', nativeBuildDir, ...generator, '-DCMAKE_BUILD_TYPE=Release']);
   }
-  run('cmake', ['--build', nativeBuildDir, '--parallel']);
+  run('cmake', ['--build', nativeBuildDir, '--parallel', ...(target ? ['--target', target] : [])]);
 }
 
 if (process.argv[1] === fileURLToPath(import.meta.url)) {
