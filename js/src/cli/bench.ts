@@ -3,7 +3,7 @@
 // scorer of the C++ core.
 import { spawn, spawnSync, type ChildProcessWithoutNullStreams } from 'node:child_process';
 import { createInterface } from 'node:readline';
-import { existsSync, mkdtempSync, readFileSync, rmSync, writeFileSync } from 'node:fs';
+import { existsSync, mkdirSync, mkdtempSync, readFileSync, rmSync, statSync, writeFileSync } from 'node:fs';
 import { createRequire } from 'node:module';
 import { availableParallelism, homedir, tmpdir } from 'node:os';
 import path from 'node:path';
@@ -499,12 +499,39 @@ function venvDir(): string {
   return path.join(homedir(), '.cache', 'lambdatwist', 'peers-venv');
 }
 
-// Creates the virtual environment on first use; returns its python, or why it cannot.
+// Creates the virtual environment on first use; returns its python, or why it cannot. Several
+// processes may ask at once (npm test runs two test files at a time): the first takes a lock
+// (a directory beside the venv: mkdir is atomic) and builds it, the others wait for the lock to
+// go, then find the finished venv.
 export function peerPython(progress: BenchOptions['progress']): { python: string } | { error: string } {
   const dir = venvDir();
   const python = path.join(dir, 'bin', 'python');
   const marker = path.join(dir, 'lambdatwist-peers.txt');
-  if (existsSync(marker) && readFileSync(marker, 'utf8') === PEER_REQUIREMENTS.join('\n')) return { python };
+  const ready = () => existsSync(marker) && readFileSync(marker, 'utf8') === PEER_REQUIREMENTS.join('\n');
+  if (ready()) return { python };
+  const lock = `${dir}.lock`;
+  mkdirSync(path.dirname(dir), { recursive: true });
+  const sleeper = new Int32Array(new SharedArrayBuffer(4));
+  for (;;) {
+    try {
+      mkdirSync(lock);
+      break;
+    } catch {
+      // A lock older than 15 min is left by a process that died: take it over.
+      const age = existsSync(lock) ? Date.now() - statSync(lock).mtimeMs : 0;
+      if (age > 15 * 60_000) rmSync(lock, { recursive: true, force: true });
+      else Atomics.wait(sleeper, 0, 0, 250);
+    }
+  }
+  try {
+    if (ready()) return { python };
+    return createPeerVenv(dir, python, marker, progress);
+  } finally {
+    rmSync(lock, { recursive: true, force: true });
+  }
+}
+
+function createPeerVenv(dir: string, python: string, marker: string, progress: BenchOptions['progress']): { python: string } | { error: string } {
   progress?.('creating the Python peers environment', 0, 1);
   const sys = spawnSync('python3', ['-m', 'venv', dir], { encoding: 'utf8' });
   if (sys.status !== 0) return { error: `python3 -m venv failed (apt-get install python3-venv): ${(sys.stderr || String(sys.error)).trim()}` };
