@@ -11,6 +11,7 @@
 #include "lambdatwist/pose.hpp"
 #include "p3p/p3p_steps.hpp"
 #include "math/portable_math.hpp"
+#include "random_draws.hpp"
 
 using namespace lambdatwist;
 using namespace lambdatwist::detail;
@@ -155,7 +156,8 @@ TEST(Eig3x3Known0, MatchesSelfAdjointEigenSolver) {
     std::normal_distribution<double> N(0, 1);
     for (int i = 0; i < 20000; ++i) {
         // Random orthonormal basis, eigenvalues (s1 > 0, s2 < 0, 0) of random magnitudes.
-        Eigen::Quaterniond q(N(rng), N(rng), N(rng), N(rng));
+        const Eigen::Vector4d wxyz = test_draws::draw4(N, rng);
+        Eigen::Quaterniond q(wxyz(0), wxyz(1), wxyz(2), wxyz(3));
         q.normalize();
         const Eigen::Matrix3d V = q.toRotationMatrix();
         const double s1 = log_uniform(rng, -4, 4), s2 = -log_uniform(rng, -4, 4);
@@ -271,7 +273,7 @@ TEST(Quaternion, ShepperdAndAppendixA2AgreeWithTheRotation) {
     std::mt19937_64 rng(8);
     std::normal_distribution<double> N(0, 1);
     for (int i = 0; i < 20000; ++i) {
-        Eigen::Vector4d q(N(rng), N(rng), N(rng), N(rng));
+        Eigen::Vector4d q = test_draws::draw4(N, rng);
         if (i < 4) q = Eigen::Vector4d::Unit(i);  // the four branches of Shepperd's method
         q.normalize();
         if (q(0) < 0) q = -q;
@@ -280,8 +282,8 @@ TEST(Quaternion, ShepperdAndAppendixA2AgreeWithTheRotation) {
         const Eigen::Vector4d q1 = rotation_to_quaternion(R);
         EXPECT_LE((q1 - q).cwiseAbs().maxCoeff(), 1e-14) << q.transpose();
         // Two correspondences a_i = R b_i.
-        const Eigen::Vector3d b1 = Eigen::Vector3d(N(rng), N(rng), N(rng)).normalized();
-        const Eigen::Vector3d b2 = b1.cross(Eigen::Vector3d(N(rng), N(rng), N(rng))).normalized();
+        const Eigen::Vector3d b1 = test_draws::draw3(N, rng).normalized();
+        const Eigen::Vector3d b2 = b1.cross(test_draws::draw3(N, rng)).normalized();
         const Eigen::Vector4d q2 = quaternion_from_correspondences(R * b1, b1, R * b2, b2);
         EXPECT_LE((q2 - q).cwiseAbs().maxCoeff(), 1e-12) << q.transpose();
         EXPECT_NEAR(q2.norm(), 1, 1e-15);

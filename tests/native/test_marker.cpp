@@ -18,6 +18,7 @@
 #include "robust/pnp_problem.hpp"
 #include "robust/robust_lm.hpp"
 #include "robust_scene.hpp"
+#include "random_draws.hpp"
 
 using namespace lambdatwist;
 
@@ -301,8 +302,9 @@ TEST(PlanarP4P, AnyPlaneAndAnyPlanarQuadrilateral) {
         const MarkerScene s = make_marker(rng, trial % 2 ? 0.5 : 0);
         // The marker's points moved into an arbitrary plane of the world: X_w = A X_m + b, so
         // the camera pose of the world is R A^T, t - R A^T b.
-        const Eigen::Matrix3d A = Eigen::Quaterniond(U(rng), U(rng), U(rng), U(rng)).normalized().toRotationMatrix();
-        const Eigen::Vector3d b(10 * U(rng), 10 * U(rng), 10 * U(rng));
+        const Eigen::Vector4d wxyz = test_draws::draw4(U, rng);
+        const Eigen::Matrix3d A = Eigen::Quaterniond(wxyz(0), wxyz(1), wxyz(2), wxyz(3)).normalized().toRotationMatrix();
+        const Eigen::Vector3d b = 10 * test_draws::draw3(U, rng);
         double Xw[12];
         for (int i = 0; i < 4; ++i) Eigen::Map<Eigen::Vector3d>(Xw + 3 * i) = A * Eigen::Map<const Eigen::Vector3d>(s.X + 3 * i) + b;
         CameraPose truth_w;
@@ -448,10 +450,13 @@ TEST(PlanarP4P, RandomAndExtremeInputNeverGivesANonFinitePose) {
     int solved = 0;
     for (int trial = 0; trial < 4000; ++trial) {
         double px[8];
-        for (double& v : px) v = U(rng) * scales[rng() % 9];
-        const double size = std::fabs(U(rng)) * scales[rng() % 9];
-        Camera cam{std::fabs(U(rng)) * scales[rng() % 9], std::fabs(U(rng)) * scales[rng() % 9], U(rng) * 1000,
-                   U(rng) * 1000};
+        // A value, then its scale: one draw per statement (see random_draws.hpp).
+        const auto scaled = [&](double v) { return v * scales[rng() % 9]; };
+        for (double& v : px) v = scaled(U(rng));
+        const double size = scaled(std::fabs(U(rng)));
+        const double fx = scaled(std::fabs(U(rng)));
+        const double fy = scaled(std::fabs(U(rng)));
+        Camera cam{fx, fy, U(rng) * 1000, U(rng) * 1000};
         if (trial % 3 == 0) cam.k1 = U(rng);
         MarkerPose out[2];
         PnPStatus st = PnPStatus::ok;
@@ -473,7 +478,8 @@ TEST(PlanarP4P, RandomAndExtremeInputNeverGivesANonFinitePose) {
     for (int trial = 0; trial < 4000; ++trial) {
         MarkerScene s = make_marker(rng, 0);
         const int k = static_cast<int>(rng() % 8);
-        s.pixels[k] += U(rng) * std::pow(10.0, -12 + 24 * std::fabs(U(rng)));
+        const double sign = U(rng);
+        s.pixels[k] += sign * std::pow(10.0, -12 + 24 * std::fabs(U(rng)));
         if (trial % 4 == 0) s.pixels[k ^ 2] = s.pixels[k] + 1e-9 * U(rng);  // near another corner
         MarkerPose out[2];
         PnPStatus st;

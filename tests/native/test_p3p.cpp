@@ -14,6 +14,7 @@
 #include "lambdatwist/eval/dataset.hpp"
 #include "lambdatwist/p3p.hpp"
 #include "lambdatwist/eval/scoring.hpp"
+#include "random_draws.hpp"
 
 using namespace lambdatwist;
 using Eigen::Vector3d;
@@ -347,8 +348,8 @@ TEST(P3P, StatusIsNoSolutionExactlyWhenValidInputHasNoPose) {
     for (int s = 0; s < 20000; ++s) {
         Vector3d y[3], x[3];
         for (int i = 0; i < 3; ++i) {
-            y[i] = Vector3d(N(rng), N(rng), N(rng));
-            x[i] = Vector3d(N(rng), N(rng), N(rng));
+            y[i] = test_draws::draw3(N, rng);
+            x[i] = test_draws::draw3(N, rng);
         }
         P3PStatus status;
         const int n = p3p(y, x, poses, &status);

@@ -13,6 +13,7 @@
 #include "robust/pnp_problem.hpp"
 #include "robust/robust_lm.hpp"
 #include "robust_scene.hpp"
+#include "random_draws.hpp"
 
 using namespace lambdatwist;
 using robust_test::make_scene;
@@ -29,10 +30,10 @@ double pose_distance(const CameraPose& a, const CameraPose& b) {
 
 CameraPose perturbed(const CameraPose& p, std::mt19937_64& rng, double rot_rad, double trans) {
     std::normal_distribution<double> N(0, 1);
-    const Eigen::Vector3d axis = Eigen::Vector3d(N(rng), N(rng), N(rng)).normalized();
+    const Eigen::Vector3d axis = test_draws::draw3(N, rng).normalized();
     CameraPose q = p;
     q.R = Eigen::AngleAxisd(rot_rad, axis).toRotationMatrix() * p.R;
-    q.t = p.t + trans * Eigen::Vector3d(N(rng), N(rng), N(rng)).normalized();
+    q.t = p.t + trans * test_draws::draw3(N, rng).normalized();
     return q;
 }
 
