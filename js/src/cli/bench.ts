@@ -284,16 +284,25 @@ export class JsonLineProcess {
   private readonly child: ChildProcessWithoutNullStreams;
   private readonly lines: AsyncIterator<string>;
   private stderr = '';
+  // How the process ended (after its stderr is read to the end: its last line says why).
+  private readonly closed: Promise<string>;
 
   constructor(command: string, args: string[], private readonly name: string) {
     this.child = spawn(command, args, { stdio: ['pipe', 'pipe', 'pipe'] });
     this.child.stderr.on('data', (d) => { this.stderr += d; });
+    this.closed = new Promise((resolve) => {
+      this.child.on('error', (e) => resolve(e.message));
+      this.child.on('close', (code, signal) => resolve(signal ? `killed by ${signal}` : `exit ${code}`));
+    });
     this.lines = createInterface({ input: this.child.stdout })[Symbol.asyncIterator]();
   }
 
   async next<T = Record<string, unknown>>(): Promise<T> {
     const r = await this.lines.next();
-    if (r.done) throw new Error(`${this.name} failed: ${this.stderr.trim().split('\n').slice(-1)[0]}`);
+    if (r.done) {
+      const how = await this.closed;
+      throw new Error(`${this.name} failed (${how}): ${this.stderr.trim().split('\n').slice(-1)[0]}`);
+    }
     return JSON.parse(r.value) as T;
   }
 
