@@ -16,7 +16,7 @@ if [ "${1:-}" = --list ]; then echo "${all[@]}"; exit 0; fi
 here=$(cd "$(dirname "$0")" && pwd)
 root=$(cd "$here/../.." && pwd)
 build_only=0
-if [ "${1:-}" = --build ]; then build_only=1; shift; seconds=0
+if [ "${1:-}" = --build ]; then build_only=1; shift
 else seconds=${1:-60}; shift || true; fi
 harnesses=("$@")
 [ ${#harnesses[@]} -gt 0 ] || harnesses=("${all[@]}")

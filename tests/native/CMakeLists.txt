@@ -16,7 +16,7 @@ target_link_libraries(lambdatwist-tests PRIVATE lambdatwist_eval GTest::gtest_ma
 # The tests reach the solver's internal steps (cpp/src) to check each against an independent one.
 target_include_directories(lambdatwist-tests PRIVATE ${PROJECT_SOURCE_DIR}/cpp/src)
 target_compile_options(lambdatwist-tests PRIVATE ${LAMBDATWIST_FP_FLAGS} -Wno-psabi)
-# e.g. -fno-sanitize=undefined from npm test's ASan + UBSan build (scripts/test.mjs says why).
+# e.g. -fno-sanitize=undefined from the sanitize preset (CMakePresets.json says why).
 separate_arguments(lambdatwist_test_flags UNIX_COMMAND "${LAMBDATWIST_TEST_FLAGS}")
 target_compile_options(lambdatwist-tests PRIVATE ${lambdatwist_test_flags})
 # The headers every test file parses, parsed once (each file's own templates still cost the most).

@@ -12,6 +12,7 @@
 #include <vector>
 
 #include "lambdatwist/robust_pose.hpp"
+#include "random_draws.hpp"
 
 namespace robust_test {
 
@@ -26,11 +27,10 @@ inline lambdatwist::CameraPose look_at_origin(std::mt19937_64& rng, bool planar)
     std::uniform_real_distribution<double> U(-1, 1);
     Eigen::Vector3d dir;
     do {
-        // Drawn one statement each: the order in which a call's arguments are evaluated is
-        // unspecified (gcc: last first, clang: first first), and the scenes' figures (e.g.
-        // 72 RANSAC iterations) must not depend on the compiler. This is gcc's order.
-        const double dz = U(rng), dy = U(rng), dx = U(rng);
-        dir = Eigen::Vector3d(dx, dy, dz);
+        // z drawn first (random_draws.hpp): the order gcc gave the former
+        // Vector3d(U(rng), U(rng), U(rng)), which the scenes' figures (e.g. 72 RANSAC
+        // iterations) come from.
+        dir = test_draws::draw3(U, rng).reverse();
     } while (dir.norm() > 1 || dir.norm() < 1e-3 || (planar && dir.normalized().z() < 0.5));
     const Eigen::Vector3d C = dir.normalized() * (2 + 3 * (U(rng) + 1));
     const Eigen::Vector3d z = -C.normalized();
