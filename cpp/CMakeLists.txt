@@ -50,11 +50,17 @@ if(CMAKE_CXX_COMPILER_ID MATCHES "GNU|Clang")
   endforeach()
 endif()
 
+# Eigen parsed once per target instead of once per source (about 2 s of each compile here; the
+# objects are the same bytes). CMAKE_DISABLE_PRECOMPILE_HEADERS=ON turns it off.
+target_precompile_headers(lambdatwist PRIVATE <Eigen/Core> <Eigen/Geometry> <Eigen/LU>)
+target_precompile_headers(lambdatwist_eval REUSE_FROM lambdatwist)
+
 if(LAMBDATWIST_BUILD_TOOLS)
   add_executable(lambdatwist-native tools/lambdatwist_native.cpp tools/robust_command.cpp tools/pnp_bench.cpp
     tools/marker_bench.cpp)
   target_link_libraries(lambdatwist-native PRIVATE lambdatwist_eval)
   target_compile_options(lambdatwist-native PRIVATE ${LAMBDATWIST_FP_FLAGS})
+  target_precompile_headers(lambdatwist-native PRIVATE <Eigen/Core> <Eigen/Geometry> <Eigen/LU> <vector> <string>)
 endif()
 
 # lambdatwist-peers: PoseLib's P3P (Ding et al., BSD) beside lambdatwist::p3p, for measurement

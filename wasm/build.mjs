@@ -51,6 +51,9 @@ export const MODULES = {
 // made them larger here, not smaller (docs/design.md, "Module size").
 const SIZE_OPTIMIZED = ['cpp/src/robust/camera.cpp', 'cpp/src/robust/p4p.cpp', 'wasm/robust_wasm.cpp'];
 
+// Parsed once per flag set instead of once per compile (wasm/precompiled.hpp).
+const PRECOMPILED = 'wasm/precompiled.hpp';
+
 // The link at -O3: at -Os the module was 4.5 KB smaller but p3p() from JS 60 % slower and the
 // robust estimator 2-3x slower (LTO optimises every function with the link's pipeline).
 const LINK_OPT = '-O3';
@@ -125,16 +128,26 @@ export async function buildWasm({ quiet = false, force = false } = {}) {
   const env = { ...process.env, NODE_PATH: process.env.NODE_PATH ?? '/usr/share/nodejs' };
   const variants = Object.values(MODULES).flatMap((m) => m.files.map(([name, file, simd]) => ({ m, name, file, simd })));
   const objectOf = (source, simd) => path.join(objects, `${source.replace(/[/.]/g, '_')}${simd ? '-simd' : ''}.o`);
+  const width = Math.max(1, availableParallelism());
+  // The precompiled headers first, one per flag set of the -O3 compiles (a PCH must match its
+  // user's optimisation level and target features; the few -Os files parse the headers).
+  const pchOf = (simd) => path.join(objects, `precompiled${simd ? '-simd' : ''}.pch`);
+  const simdSets = [...new Set(variants.map((v) => v.simd))];
+  await pool(simdSets.map((simd) => () => {
+    const out = pchOf(simd);
+    const args = [...FLAGS, '-O3', ...(simd ? SIMD_FLAGS : []), '-MMD', '-MF', `${out}.d`, '-x', 'c++-header', PRECOMPILED, '-o', out];
+    return step({ out, stamp: `${out}.cmd`, args, inputs: depfileInputs(`${out}.d`), env, force });
+  }), width);
   const compiles = new Map();
   for (const { m, simd } of variants) {
     for (const source of m.sources) {
       const out = objectOf(source, simd);
-      const opt = SIZE_OPTIMIZED.includes(source) ? '-Os' : '-O3';
-      const args = [...FLAGS, opt, ...(simd ? SIMD_FLAGS : []), '-MMD', '-MF', `${out}.d`, '-c', source, '-o', out];
+      const opt = SIZE_OPTIMIZED.includes(source) ? ['-Os'] : ['-O3', '-include-pch', pchOf(simd)];
+      const args = [...FLAGS, ...opt, ...(simd ? SIMD_FLAGS : []), '-MMD', '-MF', `${out}.d`, '-c', source, '-o', out];
       compiles.set(out, () => step({ out, stamp: `${out}.cmd`, args, inputs: depfileInputs(`${out}.d`), env, force }));
     }
   }
-  await pool([...compiles.values()], Math.max(1, availableParallelism()));
+  await pool([...compiles.values()], width);
   const sizes = {};
   await pool(variants.map(({ m, file, simd }) => async () => {
     const out = path.join(dist, file);
@@ -144,7 +157,7 @@ export async function buildWasm({ quiet = false, force = false } = {}) {
     const args = [LINK_OPT, '-flto', ...(simd ? SIMD_FLAGS : []), ...inputs, ...LINK, exported, '-o', out];
     await step({ out, stamp: path.join(objects, `${file}.cmd`), args, inputs, env, force });
     sizes[file] = { raw: statSync(out).size, gzip: gzipSync(readFileSync(out), { level: 9 }).length };
-  }), Math.max(1, availableParallelism()));
+  }), width);
   if (!quiet) {
     for (const { file } of variants) console.log(`dist/${file}: ${sizes[file].raw} bytes, ${sizes[file].gzip} gzipped`);
   }
