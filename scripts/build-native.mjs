@@ -1,5 +1,5 @@
 // Configure and build the C++ core, its native tool and its tests (Release, portable flags).
-import { spawnSync } from 'node:child_process';
+import { spawn, spawnSync } from 'node:child_process';
 import { existsSync } from 'node:fs';
 import { fileURLToPath } from 'node:url';
 import path from 'node:path';
@@ -19,14 +19,35 @@ function has(cmd) {
   return spawnSync('sh', ['-c', `command -v ${cmd}`], { stdio: 'ignore' }).status === 0;
 }
 
-/** Configures build/native if new and builds it: everything, or only `target` (a CMake target). */
-export function buildNative({ target } = {}) {
+// The cmake commands that configure build/native if new and build it (all, or `target`).
+function nativeCommands(target) {
   if (!has('cmake')) throw new Error('cmake not found: apt-get install -y cmake g++ libeigen3-dev libgtest-dev (see README)');
   const generator = has('ninja') ? ['-G', 'Ninja'] : [];
-  if (!existsSync(path.join(nativeBuildDir, 'CMakeCache.txt'))) {
-    run('cmake', ['-S', root, '-B', nativeBuildDir, ...generator, '-DCMAKE_BUILD_TYPE=Release']);
-  }
-  run('cmake', ['--build', nativeBuildDir, '--parallel', ...(target ? ['--target', target] : [])]);
+  const configure = existsSync(path.join(nativeBuildDir, 'CMakeCache.txt')) ? []
+    : [['-S', root, '-B', nativeBuildDir, ...generator, '-DCMAKE_BUILD_TYPE=Release']];
+  return [...configure, ['--build', nativeBuildDir, '--parallel', ...(target ? ['--target', target] : [])]];
+}
+
+/** Configures build/native if new and builds it: everything, or only `target` (a CMake target). */
+export function buildNative({ target } = {}) {
+  for (const args of nativeCommands(target)) run('cmake', args);
+}
+
+/**
+ * buildNative in the background (npm run bench runs it beside the other build steps): its output
+ * is kept and shown only if it fails; resolves to the seconds it took.
+ */
+export function buildNativeAsync({ target } = {}) {
+  const commands = nativeCommands(target);
+  const started = performance.now();
+  return commands.reduce((previous, args) => previous.then(() => new Promise((resolve, reject) => {
+    const child = spawn('cmake', args, { cwd: root, stdio: ['ignore', 'pipe', 'pipe'] });
+    let output = '';
+    child.stdout.on('data', (d) => { output += d; });
+    child.stderr.on('data', (d) => { output += d; });
+    child.on('error', (e) => reject(new Error(`cmake: ${e.message} (is it installed? see README)`)));
+    child.on('close', (code) => (code === 0 ? resolve() : reject(new Error(`${output}\ncmake ${args.join(' ')} exited with ${code}`))));
+  })), Promise.resolve()).then(() => (performance.now() - started) / 1000);
 }
 
 if (process.argv[1] === fileURLToPath(import.meta.url)) {

@@ -26,7 +26,7 @@ const APT = [
   [() => has('clang++-14') && existsSync('/usr/lib/llvm-14/lib/clang'), 'clang-14'],
 ];
 
-export function ensureDeps({ browser = true } = {}) {
+export function ensureDeps({ browser = true, npm = true } = {}) {
   const missing = APT.filter(([ok, pkg]) => !(pkg === 'chromium' && !browser) && !ok()).map(([, pkg]) => pkg);
   if (missing.length > 0) {
     const isRoot = typeof process.getuid === 'function' && process.getuid() === 0;
@@ -41,6 +41,11 @@ export function ensureDeps({ browser = true } = {}) {
       if (r.status !== 0) throw new Error(`apt-get ${args.join(' ')} failed; run: ${command}`);
     }
   }
+  if (npm) ensureNpmDeps();
+}
+
+// The npm dev dependencies from the lockfile, when node_modules lacks them.
+export function ensureNpmDeps() {
   if (!existsSync(path.join(root, 'node_modules', 'vitest'))) {
     console.log('installing npm dev dependencies (npm ci)');
     const r = spawnSync('npm', ['ci', '--no-audit', '--no-fund'], { cwd: root, stdio: 'inherit' });
