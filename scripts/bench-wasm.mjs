@@ -41,10 +41,10 @@ export async function benchWasm({ samples = 1_000_000, repeat = 5 } = {}) {
     ys.push(bearings.slice(9 * i, 9 * i + 9));
     xs.push(points.slice(9 * i, 9 * i + 9));
   }
-  const single = () => {
+  const single = (n = samples) => {
     const t0 = performance.now();
-    for (let i = 0; i < samples; ++i) lt.solveP3PInto(ys[i % cycle], xs[i % cycle], out);
-    return ((performance.now() - t0) * 1e6) / samples;
+    for (let i = 0; i < n; ++i) lt.solveP3PInto(ys[i % cycle], xs[i % cycle], out);
+    return ((performance.now() - t0) * 1e6) / n;
   };
   const singleViews = () => {
     const t0 = performance.now();
@@ -52,14 +52,14 @@ export async function benchWasm({ samples = 1_000_000, repeat = 5 } = {}) {
     return ((performance.now() - t0) * 1e6) / samples;
   };
   let sink = 0;
-  const objects = (read) => {
+  const objects = (read, n = samples) => {
     const t0 = performance.now();
-    for (let i = 0; i < samples; ++i) {
+    for (let i = 0; i < n; ++i) {
       const poses = lt.solveP3P(ys[i % cycle], xs[i % cycle]);
       if (read) for (const p of poses) sink += p.R[0] + p.t[2];
       else sink += poses.length;
     }
-    return ((performance.now() - t0) * 1e6) / samples;
+    return ((performance.now() - t0) * 1e6) / n;
   };
   const chunk = 10_000;
   const result = (await import(pathToFileURL(path.join(root, 'dist', 'index.js')).href)).createBatchResult(chunk);
@@ -87,10 +87,10 @@ export async function benchWasm({ samples = 1_000_000, repeat = 5 } = {}) {
   const cycleBatch = lt.createBatch(cycle);
   cycleBatch.bearings.set(bearings.subarray(0, 9 * cycle));
   cycleBatch.points.set(points.subarray(0, 9 * cycle));
-  const inModuleCycle = () => {
+  const inModuleCycle = (n = samples) => {
     const t0 = performance.now();
-    for (let i = 0; i < samples; i += cycle) lt.solveBatch(cycleBatch, cycle, { scalar: true });
-    return ((performance.now() - t0) * 1e6) / samples;
+    for (let i = 0; i < n; i += cycle) lt.solveBatch(cycleBatch, cycle, { scalar: true });
+    return ((performance.now() - t0) * 1e6) / (Math.ceil(n / cycle) * cycle);
   };
   const inPlace = (scalar = false) => {
     const t0 = performance.now();
@@ -114,6 +114,25 @@ export async function benchWasm({ samples = 1_000_000, repeat = 5 } = {}) {
     t.inPlace.push(inPlace());
     t.inPlaceScalar.push(inPlace(true));
   }
+  // What the JS path adds, measured apart: shorter passes, each JS pass beside a pass of the
+  // module's own solve, the order reversed every other round; the figure is the median of the
+  // per-round differences. This machine's speed drifts by up to +-30 % from pass to pass (the
+  // module's own solve read 550-950 ns within one run): a difference of two medians over
+  // different passes carries that drift, a difference within a round mostly cancels it.
+  const paired = { inModule: [], single: [], objects: [], objectsRead: [] };
+  const pairedSamples = Math.min(samples, 200_000);
+  const pairedPasses = {
+    inModule: () => inModuleCycle(pairedSamples), single: () => single(pairedSamples),
+    objects: () => objects(false, pairedSamples), objectsRead: () => objects(true, pairedSamples),
+  };
+  const pairedRounds = 4 * repeat + 1;
+  for (let k = 0; k < pairedRounds; ++k) {
+    const order = Object.keys(pairedPasses);
+    if (k % 2) order.reverse();
+    for (const name of order) paired[name].push(pairedPasses[name]());
+  }
+  const pairedOver = (name) => median(paired[name].map((v, k) => v - paired.inModule[k]));
+
   const native = median(t.native);
   rows.push(['native (lambdatwist-native bench, median of passes)', native]);
   rows.push(['wasm SIMD, one-at-a-time solve in module memory (10^4 cycled)', median(t.inModule)]);
@@ -160,9 +179,18 @@ console.log(JSON.stringify({ importMs: t1 - t0, initMs: t2 - t1 }));`;
     },
     // What the JS path adds to the module's own one-at-a-time solve, measured in the same run.
     js_call: {
-      into_over_module_ns: median(t.single) - median(t.inModule),
-      objects_over_module_ns: median(t.objects) - median(t.inModule),
-      objects_read_over_module_ns: median(t.objectsRead) - median(t.inModule),
+      rounds: pairedRounds,
+      samples_per_pass: pairedSamples,
+      module_ns: median(paired.inModule),
+      into_over_module_ns: pairedOver('single'),
+      objects_over_module_ns: pairedOver('objects'),
+      objects_read_over_module_ns: pairedOver('objectsRead'),
+      // The same figures as a difference of the medians of the main passes (above), as before.
+      medians_difference: {
+        into_over_module_ns: median(t.single) - median(t.inModule),
+        objects_over_module_ns: median(t.objects) - median(t.inModule),
+        objects_read_over_module_ns: median(t.objectsRead) - median(t.inModule),
+      },
     },
     cold_init_ms: median(cold.map((c) => c.initMs)),
     cold_import_ms: median(cold.map((c) => c.importMs)),
@@ -179,8 +207,12 @@ export function printWasmBench(r) {
     `${b.wasm_lanes_vs_wasm_scalar.toFixed(2)}x with solveP3PBatch's copies (${b.wasm_lanes_vs_wasm_baseline.toFixed(2)}x the baseline module's), ` +
     `${b.wasm_lanes_time_over_native_scalar.toFixed(2)}x native scalar's time; native batch (${b.native_isa}) ${b.native_batch_vs_native_scalar.toFixed(2)}x native scalar`);
   const j = r.js_call;
-  console.log(`  the JS call over the module's own solve: solveP3PInto +${j.into_over_module_ns.toFixed(0)} ns, ` +
-    `solveP3P +${j.objects_over_module_ns.toFixed(0)} ns (+${j.objects_read_over_module_ns.toFixed(0)} ns with R and t read)`);
+  const m = j.medians_difference;
+  console.log(`  the JS call over the module's own solve (${j.module_ns.toFixed(1)} ns), median of ${j.rounds} rounds' differences ` +
+    `(${j.samples_per_pass} solves a pass): solveP3PInto +${j.into_over_module_ns.toFixed(0)} ns, ` +
+    `solveP3P +${j.objects_over_module_ns.toFixed(0)} ns (+${j.objects_read_over_module_ns.toFixed(0)} ns with R and t read); ` +
+    `as the difference of the medians above: +${m.into_over_module_ns.toFixed(0)}, +${m.objects_over_module_ns.toFixed(0)}, ` +
+    `+${m.objects_read_over_module_ns.toFixed(0)} ns`);
   console.log(`  cold init() in a fresh Node process: ${r.cold_init_ms.toFixed(1)} ms (import of the package ${r.cold_import_ms.toFixed(1)} ms)`);
 }
 
