@@ -35,7 +35,8 @@ import json, sys
 d = json.loads(sys.argv[1])
 assert d["passes"] == 3 and d["lambdatwist_median_ns"] > 0 and d["poselib_median_ns"] > 0, d
 assert abs(d["ratio"] - d["lambdatwist_median_ns"] / d["poselib_median_ns"]) < 1e-3, d
-assert d["ratio"] < 10, d' "$bench" || fail "bench: $bench"
+assert d["ratio"] < 10, d
+assert 0 < d["paired_ratio"] < 10, d' "$bench" || fail "bench: $bench"
 
 "$tool" accuracy --dataset nope 2>/dev/null && fail "unknown dataset accepted"
 "$tool" frobnicate 2>/dev/null && fail "unknown command accepted"

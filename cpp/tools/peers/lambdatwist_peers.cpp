@@ -190,17 +190,22 @@ int bench(Args& a, Dataset d) {
     const double mlt = median(lt), mpl = median(pl);
     double mean_pl = 0;
     for (double v : pl) mean_pl += v / static_cast<double>(pl.size());
+    // Also the median of each pass pair's ratio: the machine's speed can change between passes
+    // (by up to 30 % on a 2-vCPU VM), and the two passes of a pair share its state.
+    std::vector<double> pair_ratios;
+    for (std::size_t k = 0; k < lt.size(); ++k) pair_ratios.push_back(lt[k] / pl[k]);
+    const double paired = median(pair_ratios);
     if (a.json) {
         std::printf("{\"dataset\":\"%s\",\"samples\":%zu,\"seed\":%llu,\"passes\":%llu,"
                     "\"lambdatwist_median_ns\":%.2f,\"poselib_median_ns\":%.2f,\"poselib_mean_ns\":%.2f,"
-                    "\"poselib_min_ns\":%.2f,\"poselib_max_ns\":%.2f,\"ratio\":%.4f}\n",
+                    "\"poselib_min_ns\":%.2f,\"poselib_max_ns\":%.2f,\"ratio\":%.4f,\"paired_ratio\":%.4f}\n",
                     a.values.count("input") ? "input" : to_string(d), samples.size(), seed, passes, mlt, mpl, mean_pl,
-                    *std::min_element(pl.begin(), pl.end()), *std::max_element(pl.begin(), pl.end()), mlt / mpl);
+                    *std::min_element(pl.begin(), pl.end()), *std::max_element(pl.begin(), pl.end()), mlt / mpl, paired);
     } else {
         std::printf("%s, %zu samples, %llu interleaved passes\n", to_string(d), samples.size(), passes);
         std::printf("lambdatwist p3p()      median %8.1f ns/solve\n", mlt);
         std::printf("PoseLib p3p (Ding)     median %8.1f ns/solve\n", mpl);
-        std::printf("ratio lambdatwist / PoseLib  %.3f\n", mlt / mpl);
+        std::printf("ratio lambdatwist / PoseLib  %.3f (median of the pass pairs' ratios %.3f)\n", mlt / mpl, paired);
     }
     return 0;
 }
