@@ -41,7 +41,26 @@ export function buildNativeAsync({ target } = {}) {
   const commands = nativeCommands(target);
   const started = performance.now();
   return commands.reduce((previous, args) => previous.then(() => new Promise((resolve, reject) => {
-    const child = spawn('cmake', args, { cwd: root, stdio: ['ignore', 'pipe', 'pipe'] });
+    // In a process group of its own, so that stopping it stops ninja and the compilers too: when
+    // this process exits first (another build step failed) or is interrupted.
+    const child = spawn('cmake', args, { cwd: root, stdio: ['ignore', 'pipe', 'pipe'], detached: true });
+    const stop = () => {
+      try {
+        process.kill(-child.pid, 'SIGTERM');
+      } catch {}  // (already gone)
+    };
+    const interrupted = (signal) => {
+      stop();
+      process.exit(signal === 'SIGINT' ? 130 : 143);
+    };
+    process.on('exit', stop);
+    process.on('SIGINT', interrupted);
+    process.on('SIGTERM', interrupted);
+    child.on('close', () => {
+      process.off('exit', stop);
+      process.off('SIGINT', interrupted);
+      process.off('SIGTERM', interrupted);
+    });
     let output = '';
     child.stdout.on('data', (d) => { output += d; });
     child.stderr.on('data', (d) => { output += d; });
