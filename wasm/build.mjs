@@ -129,21 +129,22 @@ export async function buildWasm({ quiet = false, force = false } = {}) {
   const variants = Object.values(MODULES).flatMap((m) => m.files.map(([name, file, simd]) => ({ m, name, file, simd })));
   const objectOf = (source, simd) => path.join(objects, `${source.replace(/[/.]/g, '_')}${simd ? '-simd' : ''}.o`);
   const width = Math.max(1, availableParallelism());
-  // The precompiled headers first, one per flag set of the -O3 compiles (a PCH must match its
-  // user's optimisation level and target features; the few -Os files parse the headers).
-  const pchOf = (simd) => path.join(objects, `precompiled${simd ? '-simd' : ''}.pch`);
-  const simdSets = [...new Set(variants.map((v) => v.simd))];
-  await pool(simdSets.map((simd) => () => {
-    const out = pchOf(simd);
-    const args = [...FLAGS, '-O3', ...(simd ? SIMD_FLAGS : []), '-MMD', '-MF', `${out}.d`, '-x', 'c++-header', PRECOMPILED, '-o', out];
+  // The precompiled headers first, one per flag set (a PCH must match its user's optimisation
+  // level and target features): -O3 and -Os, SIMD or not.
+  const optOf = (source) => (SIZE_OPTIMIZED.includes(source) ? '-Os' : '-O3');
+  const pchOf = (opt, simd) => path.join(objects, `precompiled${opt}${simd ? '-simd' : ''}.pch`);
+  const flagSets = new Map();
+  for (const { m, simd } of variants) for (const source of m.sources) flagSets.set(pchOf(optOf(source), simd), [optOf(source), simd]);
+  await pool([...flagSets].map(([out, [opt, simd]]) => () => {
+    const args = [...FLAGS, opt, ...(simd ? SIMD_FLAGS : []), '-MMD', '-MF', `${out}.d`, '-x', 'c++-header', PRECOMPILED, '-o', out];
     return step({ out, stamp: `${out}.cmd`, args, inputs: depfileInputs(`${out}.d`), env, force });
   }), width);
   const compiles = new Map();
   for (const { m, simd } of variants) {
     for (const source of m.sources) {
       const out = objectOf(source, simd);
-      const opt = SIZE_OPTIMIZED.includes(source) ? ['-Os'] : ['-O3', '-include-pch', pchOf(simd)];
-      const args = [...FLAGS, ...opt, ...(simd ? SIMD_FLAGS : []), '-MMD', '-MF', `${out}.d`, '-c', source, '-o', out];
+      const opt = optOf(source);
+      const args = [...FLAGS, opt, '-include-pch', pchOf(opt, simd), ...(simd ? SIMD_FLAGS : []), '-MMD', '-MF', `${out}.d`, '-c', source, '-o', out];
       compiles.set(out, () => step({ out, stamp: `${out}.cmd`, args, inputs: depfileInputs(`${out}.d`), env, force }));
     }
   }
