@@ -1,6 +1,6 @@
 // Configure and build the C++ core, its native tool and its tests (Release, portable flags).
 import { spawn, spawnSync } from 'node:child_process';
-import { existsSync } from 'node:fs';
+import { closeSync, existsSync, mkdirSync, openSync, readFileSync } from 'node:fs';
 import { fileURLToPath } from 'node:url';
 import path from 'node:path';
 
@@ -35,15 +35,21 @@ export function buildNative({ target } = {}) {
 
 /**
  * buildNative in the background (npm run bench runs it beside the other build steps): its output
- * is kept and shown only if it fails; resolves to the seconds it took.
+ * goes to build/native-build.log (a file, not a pipe: the other steps block this process's event
+ * loop, and a full pipe would stall the build), shown only if it fails; resolves to the seconds
+ * it took.
  */
 export function buildNativeAsync({ target } = {}) {
   const commands = nativeCommands(target);
   const started = performance.now();
+  mkdirSync(path.join(root, 'build'), { recursive: true });
+  const logFile = path.join(root, 'build', 'native-build.log');
+  const log = openSync(logFile, 'w');
+  const tail = () => readFileSync(logFile, 'utf8').split('\n').slice(-60).join('\n');
   return commands.reduce((previous, args) => previous.then(() => new Promise((resolve, reject) => {
     // In a process group of its own, so that stopping it stops ninja and the compilers too: when
     // this process exits first (another build step failed) or is interrupted.
-    const child = spawn('cmake', args, { cwd: root, stdio: ['ignore', 'pipe', 'pipe'], detached: true });
+    const child = spawn('cmake', args, { cwd: root, stdio: ['ignore', log, log], detached: true });
     const stop = () => {
       try {
         process.kill(-child.pid, 'SIGTERM');
@@ -56,17 +62,17 @@ export function buildNativeAsync({ target } = {}) {
     process.on('exit', stop);
     process.on('SIGINT', interrupted);
     process.on('SIGTERM', interrupted);
-    child.on('close', () => {
+    child.on('error', (e) => reject(new Error(`cmake: ${e.message} (is it installed? see README)`)));
+    child.on('close', (code) => {
       process.off('exit', stop);
       process.off('SIGINT', interrupted);
       process.off('SIGTERM', interrupted);
+      if (code === 0) resolve();
+      else reject(new Error(`${tail()}\ncmake ${args.join(' ')} exited with ${code} (log: ${logFile})`));
     });
-    let output = '';
-    child.stdout.on('data', (d) => { output += d; });
-    child.stderr.on('data', (d) => { output += d; });
-    child.on('error', (e) => reject(new Error(`cmake: ${e.message} (is it installed? see README)`)));
-    child.on('close', (code) => (code === 0 ? resolve() : reject(new Error(`${output}\ncmake ${args.join(' ')} exited with ${code}`))));
-  })), Promise.resolve()).then(() => (performance.now() - started) / 1000);
+  })), Promise.resolve()).then(
+    () => { closeSync(log); return (performance.now() - started) / 1000; },
+    (e) => { closeSync(log); throw e; });
 }
 
 if (process.argv[1] === fileURLToPath(import.meta.url)) {
