@@ -60,9 +60,16 @@ await suite('native under ASan + UBSan (ctest)', () => {
   ctest(dir, ['-E', 'cmake_package_consumers'], { ...process.env, ASAN_OPTIONS: 'detect_leaks=1', UBSAN_OPTIONS: 'print_stacktrace=1' }, true);
 });
 
-// One count per harness: p3p, batch (lt_p3p_batch), dataset (file reader), robust (estimator).
+// One count per harness (tests/fuzz/fuzz_<name>.cpp: p3p, batch (lt_p3p_batch), dataset (file
+// reader), robust (estimator)), as run.sh --list names them.
 await suite('fuzz (libFuzzer + ASan + UBSan, 60 s per harness, fixed seed)', () => {
-  const harnesses = ['p3p', 'batch', 'dataset', 'robust'];
+  const list = spawnSync('bash', [path.join(root, 'tests', 'fuzz', 'run.sh'), '--list'], { encoding: 'utf8' });
+  const harnesses = (list.stdout ?? '').trim().split(/\s+/).filter(Boolean);
+  if (list.status !== 0 || harnesses.length === 0) {
+    failed += 1;
+    console.error(`run.sh --list named no harness: ${list.stderr}`);
+    return;
+  }
   const r = spawnSync('bash', [path.join(root, 'tests', 'fuzz', 'run.sh'), '60', ...harnesses], { cwd: root, encoding: 'utf8' });
   process.stdout.write(r.stdout ?? '');
   process.stderr.write(r.stderr ?? '');

@@ -5,7 +5,11 @@
 if(NOT CMAKE_CXX_COMPILER_ID MATCHES "Clang")
   message(FATAL_ERROR "LAMBDATWIST_BUILD_FUZZERS needs clang (libFuzzer); use cmake --preset sanitize")
 endif()
-foreach(harness p3p batch dataset robust)
+# A harness a file tests/fuzz/fuzz_<name>.cpp: the one list (run.sh and npm test read it too).
+file(GLOB harness_sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/fuzz_*.cpp)
+foreach(source ${harness_sources})
+  get_filename_component(stem ${source} NAME_WE)
+  string(REGEX REPLACE "^fuzz_" "" harness ${stem})
   add_executable(fuzz_${harness} fuzz_${harness}.cpp)
   target_link_libraries(fuzz_${harness} PRIVATE lambdatwist_eval)
   target_include_directories(fuzz_${harness} PRIVATE ${PROJECT_SOURCE_DIR}/cpp/src)

@@ -11,9 +11,10 @@
 # across runs), the logs and any crash input. Prints each harness's execs and
 # "fuzz PASS|FAIL <harness>"; exits non-zero if any failed.
 set -euo pipefail
-all=(p3p batch dataset robust)
-if [ "${1:-}" = --list ]; then echo "${all[@]}"; exit 0; fi
 here=$(cd "$(dirname "$0")" && pwd)
+all=()  # a harness a file fuzz_<name>.cpp here (as tests/fuzz/CMakeLists.txt builds them)
+for f in "$here"/fuzz_*.cpp; do n=${f##*/fuzz_}; all+=("${n%.cpp}"); done
+if [ "${1:-}" = --list ]; then echo "${all[@]}"; exit 0; fi
 root=$(cd "$here/../.." && pwd)
 build_only=0
 if [ "${1:-}" = --build ]; then build_only=1; shift
