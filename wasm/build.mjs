@@ -51,8 +51,8 @@ export const MODULES = {
 // made them larger here, not smaller (docs/design.md, "Module size").
 const SIZE_OPTIMIZED = ['cpp/src/robust/camera.cpp', 'cpp/src/robust/p4p.cpp', 'wasm/robust_wasm.cpp'];
 
-// Parsed once per flag set instead of once per compile (wasm/precompiled.hpp).
-const PRECOMPILED = 'wasm/precompiled.hpp';
+// Parsed once per flag set instead of once per compile (cpp/src/precompiled.hpp).
+const PRECOMPILED = 'cpp/src/precompiled.hpp';
 
 // The link at -O3: at -Os the module was 4.5 KB smaller but p3p() from JS 60 % slower and the
 // robust estimator 2-3x slower (LTO optimises every function with the link's pipeline).
