@@ -51,8 +51,9 @@ if(CMAKE_CXX_COMPILER_ID MATCHES "GNU|Clang")
 endif()
 
 # Eigen parsed once per target instead of once per source (about 2 s of each compile here; the
-# objects are the same bytes). CMAKE_DISABLE_PRECOMPILE_HEADERS=ON turns it off.
-target_precompile_headers(lambdatwist PRIVATE <Eigen/Core> <Eigen/Geometry> <Eigen/LU>)
+# objects are the same bytes): src/precompiled.hpp, the wasm build's list too.
+# CMAKE_DISABLE_PRECOMPILE_HEADERS=ON turns it off.
+target_precompile_headers(lambdatwist PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src/precompiled.hpp)
 target_precompile_headers(lambdatwist_eval REUSE_FROM lambdatwist)
 
 if(LAMBDATWIST_BUILD_TOOLS)
@@ -60,7 +61,7 @@ if(LAMBDATWIST_BUILD_TOOLS)
     tools/marker_bench.cpp)
   target_link_libraries(lambdatwist-native PRIVATE lambdatwist_eval)
   target_compile_options(lambdatwist-native PRIVATE ${LAMBDATWIST_FP_FLAGS})
-  target_precompile_headers(lambdatwist-native PRIVATE <Eigen/Core> <Eigen/Geometry> <Eigen/LU> <vector> <string>)
+  target_precompile_headers(lambdatwist-native PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src/precompiled.hpp)
 endif()
 
 # lambdatwist-peers: PoseLib's P3P (Ding et al., BSD) beside lambdatwist::p3p, for measurement
