@@ -79,9 +79,25 @@ function run(cmd, args, env) {
     const child = spawn(cmd, args, { cwd: root, env, stdio: ['ignore', 'ignore', 'pipe'] });
     let stderr = '';
     child.stderr.on('data', (d) => { stderr += d; });
-    child.on('error', (e) => reject(new Error(`em++ not found (apt-get install -y emscripten node-acorn): ${e.message}`)));
-    child.on('close', (code) => (code === 0 ? resolve() : reject(new Error(`em++ ${args.at(-1)} failed:\n${stderr}`))));
+    child.on('error', (e) => reject(new Error(`${cmd} not found (apt-get install -y emscripten node-acorn): ${e.message}`)));
+    child.on('close', (code) => (code === 0 ? resolve(stderr) : reject(new Error(`${cmd} ${args.at(-1)} failed:\n${stderr}`))));
   });
+}
+
+// em++ is a Python script that starts up in ~0.3 s here before it runs clang: ~10 of the build's
+// ~50 CPU-seconds over its ~35 compiles. So the compiles (C++ to LLVM bitcode, -flto) run em++'s
+// clang directly, with the flags em++ gives it for that flag set (-Os adds
+// -fno-inline-functions, for one), read from `em++ -v` on an empty source, once per flag set and
+// only when a compile is due (which also lets em++ set up its sysroot first). The links (wasm-ld,
+// wasm-opt, the standalone runtime) stay with em++. The objects are the same bytes as em++'s
+// (checked with cmp). Falls back to em++ itself if its output has no clang command line.
+async function compilerOf(flags, env, probe) {
+  writeFileSync(`${probe}.cpp`, '');
+  const log = await run('em++', ['-v', ...flags, '-c', `${probe}.cpp`, '-o', `${probe}.o`], env);
+  const line = log.split('\n').find((l) => /^\s*"[^"]*clang\+\+[^"]*"\s/.test(l));
+  const tokens = line ? [...line.matchAll(/"([^"]*)"|(\S+)/g)].map((m) => m[1] ?? m[2]) : [];
+  const v = tokens.indexOf('-v');
+  return v > 1 ? { cmd: tokens[0], prefix: tokens.slice(1, v) } : { cmd: 'em++', prefix: [] };
 }
 
 // Runs the jobs (functions returning promises) at most `width` at a time.
@@ -110,11 +126,13 @@ function depfileInputs(depfile) {
   return text.slice(text.indexOf(':') + 1).split(/\s+/).filter(Boolean).map((f) => path.resolve(root, f));
 }
 
-// Runs the build step unless its output is up to date, then records its command in `stamp`.
-async function step({ out, stamp, args, inputs, env, force }) {
+// Runs the build step (em++, or for a compile the clang of `compiler()`) unless its output is up to
+// date, then records its command (em++'s arguments) in `stamp`.
+async function step({ out, stamp, args, inputs, env, force, compiler }) {
   const command = JSON.stringify(args);
   if (!force && inputs && upToDate(out, stamp, command, inputs)) return;
-  await run('em++', args, env);
+  const { cmd, prefix } = compiler ? await compiler() : { cmd: 'em++', prefix: [] };
+  await run(cmd, [...prefix, ...args], env);
   writeFileSync(stamp, command);
 }
 
@@ -129,6 +147,13 @@ export async function buildWasm({ quiet = false, force = false } = {}) {
   const variants = Object.values(MODULES).flatMap((m) => m.files.map(([name, file, simd]) => ({ m, name, file, simd })));
   const objectOf = (source, simd) => path.join(objects, `${source.replace(/[/.]/g, '_')}${simd ? '-simd' : ''}.o`);
   const width = Math.max(1, availableParallelism());
+  const probes = new Map();
+  // em++'s clang and its flags for a flag set (opt, simd), probed once when first needed.
+  const compilerFor = (opt, simd) => () => {
+    const key = `${opt}${simd ? '-simd' : ''}`;
+    if (!probes.has(key)) probes.set(key, compilerOf(['-flto', opt, ...(simd ? SIMD_FLAGS : [])], env, path.join(objects, `probe${key}`)));
+    return probes.get(key);
+  };
   // The precompiled headers first, one per flag set (a PCH must match its user's optimisation
   // level and target features): -O3 and -Os, SIMD or not.
   const optOf = (source) => (SIZE_OPTIMIZED.includes(source) ? '-Os' : '-O3');
@@ -137,7 +162,7 @@ export async function buildWasm({ quiet = false, force = false } = {}) {
   for (const { m, simd } of variants) for (const source of m.sources) flagSets.set(pchOf(optOf(source), simd), [optOf(source), simd]);
   await pool([...flagSets].map(([out, [opt, simd]]) => () => {
     const args = [...FLAGS, opt, ...(simd ? SIMD_FLAGS : []), '-MMD', '-MF', `${out}.d`, '-x', 'c++-header', PRECOMPILED, '-o', out];
-    return step({ out, stamp: `${out}.cmd`, args, inputs: depfileInputs(`${out}.d`), env, force });
+    return step({ out, stamp: `${out}.cmd`, args, inputs: depfileInputs(`${out}.d`), env, force, compiler: compilerFor(opt, simd) });
   }), width);
   const compiles = new Map();
   for (const { m, simd } of variants) {
@@ -145,7 +170,8 @@ export async function buildWasm({ quiet = false, force = false } = {}) {
       const out = objectOf(source, simd);
       const opt = optOf(source);
       const args = [...FLAGS, opt, '-include-pch', pchOf(opt, simd), ...(simd ? SIMD_FLAGS : []), '-MMD', '-MF', `${out}.d`, '-c', source, '-o', out];
-      compiles.set(out, () => step({ out, stamp: `${out}.cmd`, args, inputs: depfileInputs(`${out}.d`), env, force }));
+      compiles.set(out, () => step({ out, stamp: `${out}.cmd`, args, inputs: depfileInputs(`${out}.d`), env, force,
+        compiler: compilerFor(opt, simd) }));
     }
   }
   await pool([...compiles.values()], width);
