@@ -61,6 +61,10 @@ if(LAMBDATWIST_BUILD_TOOLS)
     tools/marker_bench.cpp)
   target_link_libraries(lambdatwist-native PRIVATE lambdatwist_eval)
   target_compile_options(lambdatwist-native PRIVATE ${LAMBDATWIST_FP_FLAGS})
+  # Eigen unvectorised as in the library and the wasm build (only the quaternion command's
+  # angle statistics moved, by rounding: a few ties of 5000 the other way); the peer tool, built
+  # the same way, reuses this target's precompiled header (the library's is built for -fPIC).
+  target_compile_definitions(lambdatwist-native PRIVATE EIGEN_DONT_VECTORIZE)
   target_precompile_headers(lambdatwist-native PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src/precompiled.hpp)
 endif()
 
@@ -79,6 +83,7 @@ if(LAMBDATWIST_BUILD_TOOLS AND LAMBDATWIST_BUILD_PEERS AND EXISTS "${POSELIB_DIR
   target_link_libraries(lambdatwist-peers PRIVATE lambdatwist_eval)
   target_compile_options(lambdatwist-peers PRIVATE ${LAMBDATWIST_FP_FLAGS})
   target_compile_definitions(lambdatwist-peers PRIVATE EIGEN_DONT_VECTORIZE)
+  target_precompile_headers(lambdatwist-peers REUSE_FROM lambdatwist-native)
   message(STATUS "lambdatwist-peers: PoseLib from ${POSELIB_DIR}")
 elseif(LAMBDATWIST_BUILD_TOOLS AND LAMBDATWIST_BUILD_PEERS)
   message(STATUS "lambdatwist-peers not built: no PoseLib at POSELIB_DIR=${POSELIB_DIR}")
