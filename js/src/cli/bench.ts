@@ -540,11 +540,22 @@ export function peerPython(progress: BenchOptions['progress']): { python: string
   }
 }
 
+// pip 22.3 and later installs into another interpreter's environment (--python): then the venv
+// is made without a pip of its own, whose install (ensurepip) took ~5 of the ~11 CPU-seconds here.
+function hostPipTakesPython(): boolean {
+  const v = spawnSync('python3', ['-m', 'pip', '--version'], { encoding: 'utf8' });
+  const m = v.status === 0 ? /^pip (\d+)\.(\d+)/.exec(v.stdout) : null;
+  return m !== null && (Number(m[1]) > 22 || (Number(m[1]) === 22 && Number(m[2]) >= 3));
+}
+
 function createPeerVenv(dir: string, python: string, marker: string, progress: BenchOptions['progress']): { python: string } | { error: string } {
   progress?.('creating the Python peers environment', 0, 1);
-  const sys = spawnSync('python3', ['-m', 'venv', dir], { encoding: 'utf8' });
+  const hostPip = hostPipTakesPython();
+  const sys = spawnSync('python3', ['-m', 'venv', ...(hostPip ? ['--without-pip'] : []), dir], { encoding: 'utf8' });
   if (sys.status !== 0) return { error: `python3 -m venv failed (apt-get install python3-venv): ${(sys.stderr || String(sys.error)).trim()}` };
-  const pip = spawnSync(python, ['-m', 'pip', 'install', '--quiet', '--disable-pip-version-check', ...PEER_REQUIREMENTS], { encoding: 'utf8' });
+  const install = ['install', '--quiet', '--disable-pip-version-check', ...PEER_REQUIREMENTS];
+  const pip = hostPip ? spawnSync('python3', ['-m', 'pip', '--python', python, ...install], { encoding: 'utf8' })
+    : spawnSync(python, ['-m', 'pip', ...install], { encoding: 'utf8' });
   if (pip.status !== 0) return { error: `pip install ${PEER_REQUIREMENTS.join(' ')} failed (PyPI unreachable?): ${pip.stderr.trim().split('\n').slice(-1)[0]}` };
   writeFileSync(marker, PEER_REQUIREMENTS.join('\n'));
   progress?.('creating the Python peers environment', 1, 1);
