@@ -46,6 +46,13 @@ export async function benchWasm({ samples = 1_000_000, repeat = 5 } = {}) {
     for (let i = 0; i < n; ++i) lt.solveP3PInto(ys[i % cycle], xs[i % cycle], out);
     return ((performance.now() - t0) * 1e6) / n;
   };
+  // solveP3PInto into the module's own output (lt.poseView, read once: this loop grows no memory).
+  const intoView = (n = samples) => {
+    const view = lt.poseView;
+    const t0 = performance.now();
+    for (let i = 0; i < n; ++i) lt.solveP3PInto(ys[i % cycle], xs[i % cycle], view);
+    return ((performance.now() - t0) * 1e6) / n;
+  };
   const singleViews = () => {
     const t0 = performance.now();
     for (let i = 0; i < samples; ++i) lt.solveP3PInto(bearings.subarray(9 * i, 9 * i + 9), points.subarray(9 * i, 9 * i + 9), out);
@@ -98,7 +105,7 @@ export async function benchWasm({ samples = 1_000_000, repeat = 5 } = {}) {
     return ((performance.now() - t0) * 1e6) / samples;
   };
   // Interleave the passes so that machine noise hits every row alike.
-  const t = { native: [], nativeBatch: [], single: [], singleViews: [], objects: [], objectsRead: [], inModule: [], batch: [], batchScalar: [],
+  const t = { native: [], nativeBatch: [], single: [], intoView: [], singleViews: [], objects: [], objectsRead: [], inModule: [], batch: [], batchScalar: [],
     batchBase: [], inPlace: [], inPlaceScalar: [] };
   for (let k = 0; k < repeat; ++k) {
     t.native.push(nativeRun());
@@ -106,6 +113,7 @@ export async function benchWasm({ samples = 1_000_000, repeat = 5 } = {}) {
     t.batchScalar.push(batch(lt, true));
     t.inModule.push(inModuleCycle());
     t.single.push(single());
+    t.intoView.push(intoView());
     t.singleViews.push(singleViews());
     t.objects.push(objects(false));
     t.objectsRead.push(objects(true));
@@ -119,10 +127,10 @@ export async function benchWasm({ samples = 1_000_000, repeat = 5 } = {}) {
   // per-round differences. This machine's speed drifts by up to +-30 % from pass to pass (the
   // module's own solve read 550-950 ns within one run): a difference of two medians over
   // different passes carries that drift, a difference within a round mostly cancels it.
-  const paired = { inModule: [], single: [], objects: [], objectsRead: [] };
+  const paired = { inModule: [], single: [], intoView: [], objects: [], objectsRead: [] };
   const pairedSamples = Math.min(samples, 200_000);
   const pairedPasses = {
-    inModule: () => inModuleCycle(pairedSamples), single: () => single(pairedSamples),
+    inModule: () => inModuleCycle(pairedSamples), single: () => single(pairedSamples), intoView: () => intoView(pairedSamples),
     objects: () => objects(false, pairedSamples), objectsRead: () => objects(true, pairedSamples),
   };
   const pairedRounds = 4 * repeat + 1;
@@ -137,6 +145,7 @@ export async function benchWasm({ samples = 1_000_000, repeat = 5 } = {}) {
   rows.push(['native (lambdatwist-native bench, median of passes)', native]);
   rows.push(['wasm SIMD, one-at-a-time solve in module memory (10^4 cycled)', median(t.inModule)]);
   rows.push(['wasm SIMD, solveP3PInto from JS (10^4 cycled)', median(t.single)]);
+  rows.push(['wasm SIMD, solveP3PInto into lt.poseView (no copy)', median(t.intoView)]);
   rows.push(['wasm SIMD, solveP3PInto, two subarray views made per call', median(t.singleViews)]);
   rows.push(['wasm SIMD, solveP3P (Pose objects, 10^4 cycled)', median(t.objects)]);
   rows.push(['wasm SIMD, solveP3P, R and t of every pose read', median(t.objectsRead)]);
@@ -183,11 +192,13 @@ console.log(JSON.stringify({ importMs: t1 - t0, initMs: t2 - t1 }));`;
       samples_per_pass: pairedSamples,
       module_ns: median(paired.inModule),
       into_over_module_ns: pairedOver('single'),
+      into_view_over_module_ns: pairedOver('intoView'),
       objects_over_module_ns: pairedOver('objects'),
       objects_read_over_module_ns: pairedOver('objectsRead'),
       // The same figures as a difference of the medians of the main passes (above), as before.
       medians_difference: {
         into_over_module_ns: median(t.single) - median(t.inModule),
+        into_view_over_module_ns: median(t.intoView) - median(t.inModule),
         objects_over_module_ns: median(t.objects) - median(t.inModule),
         objects_read_over_module_ns: median(t.objectsRead) - median(t.inModule),
       },
@@ -196,6 +207,9 @@ console.log(JSON.stringify({ importMs: t1 - t0, initMs: t2 - t1 }));`;
     cold_import_ms: median(cold.map((c) => c.importMs)),
   };
 }
+
+// A difference in ns with its sign (a paired estimate can come out below zero: noise).
+const signed = (ns) => `${ns < 0 ? '-' : '+'}${Math.abs(ns).toFixed(0)}`;
 
 export function printWasmBench(r) {
   console.log(`\nwasm vs native, generic, ${r.samples} samples, median of ${r.repeat} interleaved passes:`);
@@ -209,10 +223,11 @@ export function printWasmBench(r) {
   const j = r.js_call;
   const m = j.medians_difference;
   console.log(`  the JS call over the module's own solve (${j.module_ns.toFixed(1)} ns), median of ${j.rounds} rounds' differences ` +
-    `(${j.samples_per_pass} solves a pass): solveP3PInto +${j.into_over_module_ns.toFixed(0)} ns, ` +
-    `solveP3P +${j.objects_over_module_ns.toFixed(0)} ns (+${j.objects_read_over_module_ns.toFixed(0)} ns with R and t read); ` +
-    `as the difference of the medians above: +${m.into_over_module_ns.toFixed(0)}, +${m.objects_over_module_ns.toFixed(0)}, ` +
-    `+${m.objects_read_over_module_ns.toFixed(0)} ns`);
+    `(${j.samples_per_pass} solves a pass): solveP3PInto ${signed(j.into_over_module_ns)} ns ` +
+    `(${signed(j.into_view_over_module_ns)} ns into lt.poseView, no copy), ` +
+    `solveP3P ${signed(j.objects_over_module_ns)} ns (${signed(j.objects_read_over_module_ns)} ns with R and t read); ` +
+    `as the difference of the medians above: ${signed(m.into_over_module_ns)}, ${signed(m.objects_over_module_ns)}, ` +
+    `${signed(m.objects_read_over_module_ns)} ns`);
   console.log(`  cold init() in a fresh Node process: ${r.cold_init_ms.toFixed(1)} ms (import of the package ${r.cold_import_ms.toFixed(1)} ms)`);
 }
 

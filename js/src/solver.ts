@@ -131,8 +131,19 @@ export interface LambdaTwist {
    * degenerate geometry gives [] (see lastStatus) unless init({ degenerate: 'throw' }).
    */
   solveP3P(observations: Points3 | Points2, points: Points3, intrinsics?: Intrinsics): Pose[];
-  /** Like solveP3P without allocating: poses written flat into out (76 values); returns the count. */
+  /**
+   * Like solveP3P without allocating: poses written flat into out (76 values, 19 per pose);
+   * returns the count. With out = poseView the module writes them there itself: no copy.
+   */
   solveP3PInto(observations: Points3 | Points2, points: Points3, out: Float64Array, intrinsics?: Intrinsics): number;
+  /**
+   * The single solves' output in the module's memory (76 values, 19 per pose), overwritten by
+   * every single solve: solveP3PInto's fastest out. A view that dies when the module's memory
+   * grows (a larger batch or robust problem than any before it): read this property again after
+   * such calls, or every frame (a getter; no allocation). A dead view given as out is a
+   * WRONG_LENGTH error, never stale poses.
+   */
+  readonly poseView: Float64Array;
   /**
    * N problems: bearings and points 9 N values each. Never throws for a bad problem: its
    * status says why it has no pose. Results go into `out` (reused) or a new BatchResult.
@@ -425,13 +436,22 @@ class Solver extends ModuleMemory implements LambdaTwist {
     }
   }
 
+  get poseView(): Float64Array {
+    this.live();
+    return this.outViews[4];
+  }
+
   solveP3PInto(observations: Points3 | Points2, points: Points3, out: Float64Array, intrinsics?: Intrinsics): number {
-    if (!(out instanceof Float64Array && out.length >= PROBLEM_POSES)) {
-      throw new LambdaTwistError('WRONG_LENGTH', `out must be a Float64Array of at least ${PROBLEM_POSES} values`);
+    // The live poseView: the module writes the poses there. (A view from before the memory grew
+    // has length 0, and fails the check below.)
+    const inPlace = out === this.outViews[4] && out.length === PROBLEM_POSES;
+    if (!inPlace && !(out instanceof Float64Array && out.length >= PROBLEM_POSES)) {
+      const dead = out instanceof Float64Array && out.length === 0 ? ' (a poseView from before the module\'s memory grew? read poseView again)' : '';
+      throw new LambdaTwistError('WRONG_LENGTH', `out must be a Float64Array of at least ${PROBLEM_POSES} values${dead}`);
     }
     let n = intrinsics === undefined ? this.solveDirect(observations, points) : -1;
     if (n < 0) n = this.solveOnce(observations, points, intrinsics);
-    out.set(this.outViews[n]);
+    if (!inPlace) out.set(this.outViews[n]);
     return n;
   }
 

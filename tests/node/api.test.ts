@@ -88,6 +88,37 @@ describe('solveP3P', () => {
     }
     expectError(() => lt.solveP3PInto(X, X, new Float64Array(75)), 'WRONG_LENGTH');
   });
+
+  it('solveP3PInto into poseView: the same poses without a copy; a view from before memory grew is refused', async () => {
+    const own = await init();  // its own module: this test grows its memory
+    const samples = ev.generate('generic', 200, 5);
+    const { bearings, points } = samplesToProblems(samples);
+    const out = new Float64Array(76);
+    const view = own.poseView;
+    expect(view.length).toBe(76);
+    expect(own.poseView === view).toBe(true);  // one view, not one per read
+    for (let i = 0; i < 200; ++i) {
+      const y = bearings.slice(9 * i, 9 * i + 9), x = points.slice(9 * i, 9 * i + 9);
+      const n = own.solveP3PInto(y, x, out);
+      expect(own.solveP3PInto(y, x, view)).toBe(n);
+      for (let v = 0; v < n * POSE_DOUBLES; ++v) expect(Object.is(view[v], out[v])).toBe(true);
+    }
+    // Writes went to the module's output: a copy into out sees the same values after each call.
+    expect(own.solveP3PInto(Array.from(bearings.subarray(0, 9)), Array.from(points.subarray(0, 9)), view))
+      .toBe(own.solveP3PInto(bearings.subarray(0, 9), points.subarray(0, 9), out));
+    const big = own.createBatch(200_000);  // grows the module's memory
+    expect(view.length).toBe(0);
+    expectError(() => own.solveP3PInto(X, X, view), 'WRONG_LENGTH');
+    const fresh = own.poseView;
+    expect(fresh === view).toBe(false);
+    expect(fresh.length).toBe(76);
+    const n = own.solveP3PInto(X, X, fresh);
+    expect(n).toBe(own.solveP3PInto(X, X, out));
+    for (let v = 0; v < n * POSE_DOUBLES; ++v) expect(Object.is(fresh[v], out[v])).toBe(true);
+    big.dispose();
+    own.dispose();
+    expectError(() => own.poseView, 'NOT_INITIALIZED');
+  });
 });
 
 describe('bad input', () => {
