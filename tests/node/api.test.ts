@@ -103,7 +103,7 @@ describe('solveP3P', () => {
       expect(own.solveP3PInto(y, x, view)).toBe(n);
       for (let v = 0; v < n * POSE_DOUBLES; ++v) expect(Object.is(view[v], out[v])).toBe(true);
     }
-    // Writes went to the module's output: a copy into out sees the same values after each call.
+    // The general path (plain arrays) into the view too.
     expect(own.solveP3PInto(Array.from(bearings.subarray(0, 9)), Array.from(points.subarray(0, 9)), view))
       .toBe(own.solveP3PInto(bearings.subarray(0, 9), points.subarray(0, 9), out));
     const big = own.createBatch(200_000);  // grows the module's memory
