@@ -41,18 +41,13 @@ export async function benchWasm({ samples = 1_000_000, repeat = 5 } = {}) {
     ys.push(bearings.slice(9 * i, 9 * i + 9));
     xs.push(points.slice(9 * i, 9 * i + 9));
   }
-  const single = (n = samples) => {
+  const single = (n = samples, into = out) => {
     const t0 = performance.now();
-    for (let i = 0; i < n; ++i) lt.solveP3PInto(ys[i % cycle], xs[i % cycle], out);
+    for (let i = 0; i < n; ++i) lt.solveP3PInto(ys[i % cycle], xs[i % cycle], into);
     return ((performance.now() - t0) * 1e6) / n;
   };
-  // solveP3PInto into the module's own output (lt.poseView, read once: this loop grows no memory).
-  const intoView = (n = samples) => {
-    const view = lt.poseView;
-    const t0 = performance.now();
-    for (let i = 0; i < n; ++i) lt.solveP3PInto(ys[i % cycle], xs[i % cycle], view);
-    return ((performance.now() - t0) * 1e6) / n;
-  };
+  // solveP3PInto into the module's own output (lt.poseView, read once a pass: it grows no memory).
+  const intoView = (n = samples) => single(n, lt.poseView);
   const singleViews = () => {
     const t0 = performance.now();
     for (let i = 0; i < samples; ++i) lt.solveP3PInto(bearings.subarray(9 * i, 9 * i + 9), points.subarray(9 * i, 9 * i + 9), out);

@@ -147,17 +147,19 @@ export async function buildWasm({ quiet = false, force = false } = {}) {
   const variants = Object.values(MODULES).flatMap((m) => m.files.map(([name, file, simd]) => ({ m, name, file, simd })));
   const objectOf = (source, simd) => path.join(objects, `${source.replace(/[/.]/g, '_')}${simd ? '-simd' : ''}.o`);
   const width = Math.max(1, availableParallelism());
+  // A flag set: the optimisation level and whether SIMD, named e.g. "-O3-simd".
+  const flagSet = (opt, simd) => `${opt}${simd ? '-simd' : ''}`;
   const probes = new Map();
-  // em++'s clang and its flags for a flag set (opt, simd), probed once when first needed.
+  // em++'s clang and its flags for a flag set, probed once when first needed.
   const compilerFor = (opt, simd) => () => {
-    const key = `${opt}${simd ? '-simd' : ''}`;
+    const key = flagSet(opt, simd);
     if (!probes.has(key)) probes.set(key, compilerOf(['-flto', opt, ...(simd ? SIMD_FLAGS : [])], env, path.join(objects, `probe${key}`)));
     return probes.get(key);
   };
   // The precompiled headers first, one per flag set (a PCH must match its user's optimisation
   // level and target features): -O3 and -Os, SIMD or not.
   const optOf = (source) => (SIZE_OPTIMIZED.includes(source) ? '-Os' : '-O3');
-  const pchOf = (opt, simd) => path.join(objects, `precompiled${opt}${simd ? '-simd' : ''}.pch`);
+  const pchOf = (opt, simd) => path.join(objects, `precompiled${flagSet(opt, simd)}.pch`);
   const flagSets = new Map();
   for (const { m, simd } of variants) for (const source of m.sources) flagSets.set(pchOf(optOf(source), simd), [optOf(source), simd]);
   await pool([...flagSets].map(([out, [opt, simd]]) => () => {
