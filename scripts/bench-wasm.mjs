@@ -34,20 +34,26 @@ export async function benchWasm({ samples = 1_000_000, repeat = 5 } = {}) {
   const out = new Float64Array(76);
   // The JS calls are timed on problems a caller already holds (a Float64Array(9) each, 10^4 of
   // them, cycled), so that what is timed is the call; making two subarray views per call, as a
-  // caller slicing one big array would, costs ~100-150 ns more (the "views" row).
+  // caller slicing one big array would, costs ~100-150 ns more (the "views" row). The held arrays
+  // are views made once on one buffer: the same data in the same contiguous layout as the
+  // module's own solve reads (the baseline). 2 x 10^4 arrays of their own each (slice()) read
+  // 30-50 ns slower on this machine, from where the data sits, not from the call: the "sliced" row.
   const cycle = 10_000;
-  const ys = [], xs = [];
+  const ys = [], xs = [], ysSliced = [], xsSliced = [];
   for (let i = 0; i < cycle; ++i) {
-    ys.push(bearings.slice(9 * i, 9 * i + 9));
-    xs.push(points.slice(9 * i, 9 * i + 9));
+    ys.push(bearings.subarray(9 * i, 9 * i + 9));
+    xs.push(points.subarray(9 * i, 9 * i + 9));
+    ysSliced.push(bearings.slice(9 * i, 9 * i + 9));
+    xsSliced.push(points.slice(9 * i, 9 * i + 9));
   }
-  const single = (n = samples, into = out) => {
+  const single = (n = samples, into = out, y = ys, x = xs) => {
     const t0 = performance.now();
-    for (let i = 0; i < n; ++i) lt.solveP3PInto(ys[i % cycle], xs[i % cycle], into);
+    for (let i = 0; i < n; ++i) lt.solveP3PInto(y[i % cycle], x[i % cycle], into);
     return ((performance.now() - t0) * 1e6) / n;
   };
   // solveP3PInto into the module's own output (lt.poseView, read once a pass: it grows no memory).
   const intoView = (n = samples) => single(n, lt.poseView);
+  const intoViewSliced = (n = samples) => single(n, lt.poseView, ysSliced, xsSliced);
   const singleViews = () => {
     const t0 = performance.now();
     for (let i = 0; i < samples; ++i) lt.solveP3PInto(bearings.subarray(9 * i, 9 * i + 9), points.subarray(9 * i, 9 * i + 9), out);
@@ -100,7 +106,7 @@ export async function benchWasm({ samples = 1_000_000, repeat = 5 } = {}) {
     return ((performance.now() - t0) * 1e6) / samples;
   };
   // Interleave the passes so that machine noise hits every row alike.
-  const t = { native: [], nativeBatch: [], single: [], intoView: [], singleViews: [], objects: [], objectsRead: [], inModule: [], batch: [], batchScalar: [],
+  const t = { native: [], nativeBatch: [], single: [], intoView: [], intoViewSliced: [], singleViews: [], objects: [], objectsRead: [], inModule: [], batch: [], batchScalar: [],
     batchBase: [], inPlace: [], inPlaceScalar: [] };
   for (let k = 0; k < repeat; ++k) {
     t.native.push(nativeRun());
@@ -109,6 +115,7 @@ export async function benchWasm({ samples = 1_000_000, repeat = 5 } = {}) {
     t.inModule.push(inModuleCycle());
     t.single.push(single());
     t.intoView.push(intoView());
+    t.intoViewSliced.push(intoViewSliced());
     t.singleViews.push(singleViews());
     t.objects.push(objects(false));
     t.objectsRead.push(objects(true));
@@ -122,10 +129,11 @@ export async function benchWasm({ samples = 1_000_000, repeat = 5 } = {}) {
   // per-round differences. This machine's speed drifts by up to +-30 % from pass to pass (the
   // module's own solve read 550-950 ns within one run): a difference of two medians over
   // different passes carries that drift, a difference within a round mostly cancels it.
-  const paired = { inModule: [], single: [], intoView: [], objects: [], objectsRead: [] };
+  const paired = { inModule: [], single: [], intoView: [], intoViewSliced: [], objects: [], objectsRead: [] };
   const pairedSamples = Math.min(samples, 200_000);
   const pairedPasses = {
     inModule: () => inModuleCycle(pairedSamples), single: () => single(pairedSamples), intoView: () => intoView(pairedSamples),
+    intoViewSliced: () => intoViewSliced(pairedSamples),
     objects: () => objects(false, pairedSamples), objectsRead: () => objects(true, pairedSamples),
   };
   const pairedRounds = 4 * repeat + 1;
@@ -141,6 +149,7 @@ export async function benchWasm({ samples = 1_000_000, repeat = 5 } = {}) {
   rows.push(['wasm SIMD, one-at-a-time solve in module memory (10^4 cycled)', median(t.inModule)]);
   rows.push(['wasm SIMD, solveP3PInto from JS (10^4 cycled)', median(t.single)]);
   rows.push(['wasm SIMD, solveP3PInto into lt.poseView (no copy)', median(t.intoView)]);
+  rows.push(['wasm SIMD, the same, inputs sliced (an ArrayBuffer each)', median(t.intoViewSliced)]);
   rows.push(['wasm SIMD, solveP3PInto, two subarray views made per call', median(t.singleViews)]);
   rows.push(['wasm SIMD, solveP3P (Pose objects, 10^4 cycled)', median(t.objects)]);
   rows.push(['wasm SIMD, solveP3P, R and t of every pose read', median(t.objectsRead)]);
@@ -188,6 +197,7 @@ console.log(JSON.stringify({ importMs: t1 - t0, initMs: t2 - t1 }));`;
       module_ns: median(paired.inModule),
       into_over_module_ns: pairedOver('single'),
       into_view_over_module_ns: pairedOver('intoView'),
+      into_view_sliced_over_module_ns: pairedOver('intoViewSliced'),
       objects_over_module_ns: pairedOver('objects'),
       objects_read_over_module_ns: pairedOver('objectsRead'),
       // The same figures as a difference of the medians of the main passes (above), as before.
@@ -219,7 +229,7 @@ export function printWasmBench(r) {
   const m = j.medians_difference;
   console.log(`  the JS call over the module's own solve (${j.module_ns.toFixed(1)} ns), median of ${j.rounds} rounds' differences ` +
     `(${j.samples_per_pass} solves a pass): solveP3PInto ${signed(j.into_over_module_ns)} ns ` +
-    `(${signed(j.into_view_over_module_ns)} ns into lt.poseView, no copy), ` +
+    `(${signed(j.into_view_over_module_ns)} ns into lt.poseView, no copy; ${signed(j.into_view_sliced_over_module_ns)} ns so with sliced inputs), ` +
     `solveP3P ${signed(j.objects_over_module_ns)} ns (${signed(j.objects_read_over_module_ns)} ns with R and t read); ` +
     `as the difference of the medians above: ${signed(m.into_over_module_ns)}, ${signed(m.objects_over_module_ns)}, ` +
     `${signed(m.objects_read_over_module_ns)} ns`);
