@@ -95,23 +95,23 @@ def timed_pass(solve, inputs):
 
 
 def write_outputs(name, solve, inputs, prefix):
-    """The untimed pass that keeps the poses, and the per-sample times (Fig. 2b) in their own pass."""
+    """The pass that keeps the poses, with the per-sample times (Fig. 2b) of its first 20000 calls
+    (the call alone: the poses are stored outside the timer)."""
     n = len(inputs)
     poses = np.zeros((n, 4, 19))
     counts = np.zeros(n, dtype=np.uint8)
+    per_sample = np.zeros(min(n, 20000))
     for i in range(n):
+        t0 = time.perf_counter_ns()
         sols = solve(inputs[i])
+        if i < len(per_sample):
+            per_sample[i] = time.perf_counter_ns() - t0
         c = min(len(sols), 4)
         counts[i] = c
         for j in range(c):
             R, t = sols[j]
             poses[i, j, 0:9] = np.asarray(R).reshape(9)
             poses[i, j, 9:12] = np.asarray(t).reshape(3)
-    per_sample = np.zeros(min(n, 20000))
-    for i in range(len(per_sample)):
-        t0 = time.perf_counter_ns()
-        solve(inputs[i])
-        per_sample[i] = time.perf_counter_ns() - t0
     poses.astype("<f8").tofile(prefix + ".poses")
     counts.tofile(prefix + ".counts")
     per_sample.astype("<f8").tofile(prefix + ".times")

@@ -445,7 +445,10 @@ function opencvJsJob(ev: Evaluation, cv: OpenCv, solver: 'opencvjs-ap3p' | 'open
   const objData = new Float64Array(12);
   const imgData = new Float64Array(8);
   let failedCalls = 0;
-  const solveOne = (i: number, keep: boolean) => {
+  // keep: store the pose for scoring; timed: return the ns of the call without that store (the
+  // per-sample times, Fig. 2b, come from the pass that keeps the poses: one pass fewer).
+  const solveOne = (i: number, keep: boolean, timed = false): number => {
+    const t0 = timed ? process.hrtime.bigint() : 0n;
     for (let p = 0; p < 4; ++p) {
       const y = p < 3 ? samples.subarray(30 * i + 3 * p, 30 * i + 3 * p + 3) : fourth.subarray(6 * i, 6 * i + 3);
       const x = p < 3 ? samples.subarray(30 * i + 9 + 3 * p, 30 * i + 12 + 3 * p) : fourth.subarray(6 * i + 3, 6 * i + 6);
@@ -465,7 +468,9 @@ function opencvJsJob(ev: Evaluation, cv: OpenCv, solver: 'opencvjs-ap3p' | 'open
     } catch {
       ok = false;
     }
+    let kept = 0n;
     if (keep) {
+      const k0 = timed ? process.hrtime.bigint() : 0n;
       if (ok) {
         poses.set(R.data64F.subarray(0, 9), PROBLEM_POSES * i);
         poses.set(tvec.data64F.subarray(0, 3), PROBLEM_POSES * i + 9);
@@ -473,8 +478,10 @@ function opencvJsJob(ev: Evaluation, cv: OpenCv, solver: 'opencvjs-ap3p' | 'open
       } else {
         ++failedCalls;
       }
+      if (timed) kept = process.hrtime.bigint() - k0;
     }
     obj.delete(); img.delete(); rvec.delete(); tvec.delete(); R.delete();
+    return timed ? Number(process.hrtime.bigint() - t0 - kept) : 0;
   };
   for (let i = 0; i < Math.min(n, WARMUP / 10); ++i) solveOne(i, false);  // warm-up
   return {
@@ -485,12 +492,10 @@ function opencvJsJob(ev: Evaluation, cv: OpenCv, solver: 'opencvjs-ap3p' | 'open
       return ((performance.now() - t0) * 1e6) / n;
     },
     finish(passes) {
-      for (let i = 0; i < n; ++i) solveOne(i, true);  // untimed: collect the poses for scoring
       const times = new Float64Array(Math.min(n, PER_SAMPLE_TIMES));
-      for (let i = 0; i < times.length; ++i) {
-        const t0 = process.hrtime.bigint();
-        solveOne(i, false);
-        times[i] = Number(process.hrtime.bigint() - t0);
+      for (let i = 0; i < n; ++i) {  // the poses for scoring, and the first samples' times
+        const ns = solveOne(i, true, i < times.length);
+        if (i < times.length) times[i] = ns;
       }
       K.delete();
       dist.delete();

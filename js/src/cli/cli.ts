@@ -15,10 +15,15 @@ import { formatMarkerJson, formatMarkerText } from './bench-marker-report.js';
 import { mkdirSync, readFileSync, writeFileSync } from 'node:fs';
 import path from 'node:path';
 
-// Trials per sigma of the square-marker bench (every row runs all of them): by default about
-// 10 s on 2 cores; --full the figures of docs/benchmarks.md.
-const MARKER_TRIALS = 5000;
+// The defaults keep `npm run bench` near a minute on 2 cores; --full gives the counts of
+// docs/benchmarks.md. Trials per sigma of the square-marker bench (every row runs all of them):
+const MARKER_TRIALS = 2500;
 const MARKER_TRIALS_FULL = 50_000;
+// Samples of the P3P table's slow peers (opencv.js, Python): the first of each dataset's.
+const PEER_SAMPLES = { generic: 5000, other: 2500 };
+const PEER_SAMPLES_FULL = { generic: 100_000, other: 10_000 };
+// Trials per case of the PnP table's slow rows (SLOW_PNP_SOLVERS; --full: every row's).
+const SLOW_PNP_TRIALS = 5;
 
 const USAGE = `usage: lambdatwist <command> [options]
 
@@ -29,16 +34,16 @@ commands:
              [--solvers LIST] [--peer-samples N] [--json] [--out DIR] [--quiet]
              Tables 1-2 and Fig. 2 of the paper for lambdatwist and its peers; with no
              dataset: generic (2*10^5; --full 10^6) and each stress dataset (2*10^4; --full
-             10^5); the slow peers on the first --peer-samples (default 2*10^4 of generic and
-             10^4 of the others; --full 10^5 and 10^4). Solvers: ${SOLVERS.join(', ')}
+             10^5); the slow peers on the first --peer-samples (default ${PEER_SAMPLES.generic} of generic and
+             ${PEER_SAMPLES.other} of the others; --full ${PEER_SAMPLES_FULL.generic} and ${PEER_SAMPLES_FULL.other}). Solvers: ${SOLVERS.join(', ')}
              Then the PnP bench as the second table (--pnp-trials N, default 100, the slow
-             rows 10; --full 500 for every row; 0 skips it), and the square-marker bench as
+             rows ${SLOW_PNP_TRIALS}; --full 500 for every row; 0 skips it), and the square-marker bench as
              the third (--marker-trials N per sigma, default ${MARKER_TRIALS}; --full ${MARKER_TRIALS_FULL};
              0 skips it). Timed passes are interleaved across rows; a line per finished row
              goes to stderr when it is not a terminal.
   bench-pnp  [--trials N] [--slow-trials N] [--full] [--seed S] [--solvers LIST] [--json] [--out DIR] [--quiet]
              robust pose from noisy matches with outliers (issue 7): 5 cases, N trials each
-             (default 100, the slow rows ${SLOW_PNP_SOLVERS.join(', ')} 10; --full 500 for
+             (default 100, the slow rows ${SLOW_PNP_SOLVERS.join(', ')} ${SLOW_PNP_TRIALS}; --full 500 for
              every row; seed 1). Solvers: ${PNP_SOLVERS.join(', ')}
   bench-marker [--trials N] [--full] [--seed S] [--solvers LIST] [--json] [--out DIR] [--quiet]
              one square marker's four corners (issue 16) at sigma 0, 0.3 and 1 px, N trials
@@ -260,7 +265,7 @@ async function bench(args: Args): Promise<void> {
       const result = await runBench(
         { datasets: suite, input, seed, repeat, solvers,
           peerSamples: args.values.has('peer-samples') ? number(args, 'peer-samples', 0)
-            : (d) => (d === 'generic' ? (args.full ? 100_000 : 10_000) : (args.full ? 10_000 : 5_000)),
+            : (d) => (args.full ? PEER_SAMPLES_FULL : PEER_SAMPLES)[d === 'generic' ? 'generic' : 'other'],
           progress,
           onRow: lines ? (row) => lines(`${row.dataset}: ${row.name}`, row.median_ns === null ? row.note : `${row.median_ns.toFixed(1)} ns, ${row.failures} failures`) : undefined },
         (d, n) => fromFile ?? ev.generate(d, n, seed),
@@ -294,7 +299,7 @@ function defaultSamples(d: DatasetName, full: boolean): number {
 }
 
 function slowTrials(args: Args, trials: number): number {
-  return number(args, 'slow-trials', args.full ? trials : Math.min(trials, 5));
+  return number(args, 'slow-trials', args.full ? trials : Math.min(trials, SLOW_PNP_TRIALS));
 }
 
 // What a finished PnP row's line says.
