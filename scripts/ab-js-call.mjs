@@ -1,7 +1,7 @@
 // The JS call of two builds of the package in one process: node scripts/ab-js-call.mjs DIST_A DIST_B
 // [rounds=21] [solves per pass=200000]. For each build, solveP3PInto and solveP3P on 10^4 held
-// problems (Float64Array(9) each, cycled) beside the module's own one-at-a-time solve in module
-// memory; the order reversed every other round. Prints each figure's median and its median
+// problems (Float64Array(9) views on one buffer, cycled) beside the module's own one-at-a-time
+// solve in module memory; the order reversed every other round. Prints each figure's median and its median
 // per-round difference to the module's solve, and B/A per round. (To keep a build as A:
 // cp -r dist /tmp/dist-a before changing js/src.) The poses of A and B are compared first.
 import path from 'node:path';
@@ -17,8 +17,8 @@ const ev = await initEval();
 const { bearings, points } = samplesToProblems(ev.generate('generic', cycle, 1));
 const ys = [], xs = [];
 for (let i = 0; i < cycle; ++i) {
-  ys.push(bearings.slice(9 * i, 9 * i + 9));
-  xs.push(points.slice(9 * i, 9 * i + 9));
+  ys.push(bearings.subarray(9 * i, 9 * i + 9));  // views on one buffer: the baseline's layout (bench-wasm.mjs)
+  xs.push(points.subarray(9 * i, 9 * i + 9));
 }
 const oa = new Float64Array(76), ob = new Float64Array(76);
 for (let i = 0; i < cycle; ++i) {
