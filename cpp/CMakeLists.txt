@@ -39,11 +39,16 @@ set_target_properties(lambdatwist_eval PROPERTIES POSITION_INDEPENDENT_CODE ON E
 
 # The wasm build's floating-point semantics: no fused multiply-add, so native and wasm round
 # identically. -fno-math-errno and -fno-trapping-math only let sqrt and comparisons compile to
-# single instructions and branchless selects; results are unchanged.
+# single instructions and branchless selects; results are unchanged. Eigen unvectorised, as in
+# the wasm build. For the libraries and the tools alike (the tools inline the solver's headers).
+function(lambdatwist_fp_semantics target)
+  target_compile_options(${target} PRIVATE ${LAMBDATWIST_FP_FLAGS})
+  target_compile_definitions(${target} PRIVATE EIGEN_DONT_VECTORIZE)
+endfunction()
 if(CMAKE_CXX_COMPILER_ID MATCHES "GNU|Clang")
   foreach(target lambdatwist lambdatwist_eval)
-    target_compile_options(${target} PRIVATE ${LAMBDATWIST_FP_FLAGS} -Wall -Wextra -Wno-psabi)
-    target_compile_definitions(${target} PRIVATE EIGEN_DONT_VECTORIZE)
+    lambdatwist_fp_semantics(${target})
+    target_compile_options(${target} PRIVATE -Wall -Wextra -Wno-psabi)
     if(LAMBDATWIST_NATIVE_ARCH)
       target_compile_options(${target} PRIVATE -march=native)
     endif()
@@ -60,11 +65,10 @@ if(LAMBDATWIST_BUILD_TOOLS)
   add_executable(lambdatwist-native tools/lambdatwist_native.cpp tools/robust_command.cpp tools/pnp_bench.cpp
     tools/marker_bench.cpp)
   target_link_libraries(lambdatwist-native PRIVATE lambdatwist_eval)
-  target_compile_options(lambdatwist-native PRIVATE ${LAMBDATWIST_FP_FLAGS})
-  # Eigen unvectorised as in the library and the wasm build (only the quaternion command's
-  # angle statistics moved, by rounding: a few ties of 5000 the other way); the peer tool, built
-  # the same way, reuses this target's precompiled header (the library's is built for -fPIC).
-  target_compile_definitions(lambdatwist-native PRIVATE EIGEN_DONT_VECTORIZE)
+  # Built as the library is (unvectorised Eigen moved only the quaternion command's angle
+  # statistics, by rounding: a few ties of 5000 the other way); the peer tool, built the same
+  # way, reuses this target's precompiled header (the library's is built for -fPIC).
+  lambdatwist_fp_semantics(lambdatwist-native)
   target_precompile_headers(lambdatwist-native PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src/precompiled.hpp)
 endif()
 
@@ -81,8 +85,7 @@ if(LAMBDATWIST_BUILD_TOOLS AND LAMBDATWIST_BUILD_PEERS AND EXISTS "${POSELIB_DIR
     "${POSELIB_DIR}/PoseLib/solvers/p3p.cc" "${POSELIB_DIR}/PoseLib/misc/univariate.cc")
   target_include_directories(lambdatwist-peers PRIVATE "${POSELIB_DIR}" "${CMAKE_CURRENT_SOURCE_DIR}/tools")
   target_link_libraries(lambdatwist-peers PRIVATE lambdatwist_eval)
-  target_compile_options(lambdatwist-peers PRIVATE ${LAMBDATWIST_FP_FLAGS})
-  target_compile_definitions(lambdatwist-peers PRIVATE EIGEN_DONT_VECTORIZE)
+  lambdatwist_fp_semantics(lambdatwist-peers)
   target_precompile_headers(lambdatwist-peers REUSE_FROM lambdatwist-native)
   message(STATUS "lambdatwist-peers: PoseLib from ${POSELIB_DIR}")
 elseif(LAMBDATWIST_BUILD_TOOLS AND LAMBDATWIST_BUILD_PEERS)
