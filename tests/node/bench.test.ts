@@ -3,6 +3,7 @@ import { describe, expect, it } from 'vitest';
 import { spawnSync } from 'node:child_process';
 import { readdirSync, readFileSync } from 'node:fs';
 import path from 'node:path';
+import { pathToFileURL } from 'node:url';
 import { initEval } from '../../dist/eval/index.js';
 import { SOLVERS, scorePoses } from '../../dist/cli/bench.js';
 import { cli, root, tempDir } from './helpers.js';
@@ -180,6 +181,36 @@ describe('lambdatwist bench', () => {
         // Invalid poses (non-SO(3), negative depth) only from OpenCV's AP3P (measured 66 % there).
         if (row.solver !== 'opencv-ap3p') expect(row.invalid, what).toBe(0);
       }
+    }
+  });
+
+  // Fig. 2b's per-sample times come from the pass that keeps the poses (the peers: with the pose
+  // stores outside the timer): the middle of their distribution must sit near the timed passes'.
+  // In a process of its own: opencv.js does not load under vitest's module loader. The ratio of
+  // the two read 0.47-2.2 in seven runs here (one pass, this machine's noise); a lost timer (0 ns)
+  // or a unit slip (ns against us) is off by far more than 5x.
+  it('the peers\' per-sample times (Fig. 2b) agree with their timed passes within 5x', () => {
+    const dist = pathToFileURL(path.join(root, 'dist')).href;
+    const code = `const { runBench, TIME_BINS } = await import('${dist}/cli/bench.js');
+const { initEval } = await import('${dist}/eval/index.js');
+const ev = await initEval();
+const r = await runBench({ datasets: [{ name: 'narrow', samples: 2000 }], seed: 1, repeat: 1,
+  solvers: ['opencvjs-p3p', 'opencv-p3p', 'poselib-p3p'], peerSamples: 600 }, (d, n) => ev.generate(d, n, 1));
+console.log(JSON.stringify({ bins: TIME_BINS, rows: r.rows.map(({ name, solver, median_ns, time_hist, note }) => ({ name, solver, median_ns, time_hist, note })) }));`;
+    const p = spawnSync(process.execPath, ['--input-type=module', '-e', code], { encoding: 'utf8', maxBuffer: 1 << 24 });
+    expect(p.status, p.stderr).toBe(0);
+    const { bins, rows } = JSON.parse(p.stdout.trim().split('\n').pop()!);
+    expect(rows.map((x: Row) => x.solver)).toEqual(['opencvjs-p3p', 'opencv-p3p', 'poselib-p3p']);
+    for (const row of rows) {
+      const h = row.time_hist as number[];
+      expect(h, `${row.name}: ${row.note}`).toBeDefined();
+      expect(h.reduce((a, b) => a + b, 0), row.name).toBeCloseTo(1, 6);
+      let below = 0, k = 0;
+      for (; k < h.length && below < 0.5; ++k) below += h[k];
+      const medianNs = 10 ** (bins.from + k * bins.step);
+      const what = `${row.name}: per-sample ~${medianNs.toFixed(0)} ns, passes ${row.median_ns.toFixed(0)} ns`;
+      expect(medianNs / row.median_ns, what).toBeGreaterThan(1 / 5);
+      expect(medianNs / row.median_ns, what).toBeLessThan(5);
     }
   });
 
