@@ -186,17 +186,18 @@ describe('lambdatwist bench', () => {
 
   // Fig. 2b's per-sample times come from the pass that keeps the poses (the peers: with the pose
   // stores outside the timer): the middle of their distribution must sit near the timed passes'.
-  // In a process of its own: opencv.js does not load under vitest's module loader. The ratio of
-  // the two read 0.47-2.2 in seven runs here (one pass, this machine's noise); a lost timer (0 ns)
-  // or a unit slip (ns against us) is off by far more than 5x.
+  // In a process of its own: opencv.js does not load under vitest's module loader. Against the
+  // fastest of three passes (a pass that a busy neighbour slowed is not the one compared): the
+  // ratio read 0.49-1.68 in eight runs beside a CPU-bound process here (against one pass: down to
+  // 0.26); a lost timer (0 ns) or a unit slip (ns against us) is off by far more than 5x.
   it('the peers\' per-sample times (Fig. 2b) agree with their timed passes within 5x', () => {
     const dist = pathToFileURL(path.join(root, 'dist')).href;
     const code = `const { runBench, TIME_BINS } = await import('${dist}/cli/bench.js');
 const { initEval } = await import('${dist}/eval/index.js');
 const ev = await initEval();
-const r = await runBench({ datasets: [{ name: 'narrow', samples: 2000 }], seed: 1, repeat: 1,
+const r = await runBench({ datasets: [{ name: 'narrow', samples: 2000 }], seed: 1, repeat: 3,
   solvers: ['opencvjs-p3p', 'opencv-p3p', 'poselib-p3p'], peerSamples: 600 }, (d, n) => ev.generate(d, n, 1));
-console.log(JSON.stringify({ bins: TIME_BINS, rows: r.rows.map(({ name, solver, median_ns, time_hist, note }) => ({ name, solver, median_ns, time_hist, note })) }));`;
+console.log(JSON.stringify({ bins: TIME_BINS, rows: r.rows.map(({ name, solver, min_ns, time_hist, note }) => ({ name, solver, min_ns, time_hist, note })) }));`;
     const p = spawnSync(process.execPath, ['--input-type=module', '-e', code], { encoding: 'utf8', maxBuffer: 1 << 24 });
     expect(p.status, p.stderr).toBe(0);
     const { bins, rows } = JSON.parse(p.stdout.trim().split('\n').pop()!);
@@ -208,9 +209,9 @@ console.log(JSON.stringify({ bins: TIME_BINS, rows: r.rows.map(({ name, solver, 
       let below = 0, k = 0;
       for (; k < h.length && below < 0.5; ++k) below += h[k];
       const medianNs = 10 ** (bins.from + k * bins.step);
-      const what = `${row.name}: per-sample ~${medianNs.toFixed(0)} ns, passes ${row.median_ns.toFixed(0)} ns`;
-      expect(medianNs / row.median_ns, what).toBeGreaterThan(1 / 5);
-      expect(medianNs / row.median_ns, what).toBeLessThan(5);
+      const what = `${row.name}: per-sample ~${medianNs.toFixed(0)} ns, fastest pass ${row.min_ns.toFixed(0)} ns`;
+      expect(medianNs / row.min_ns, what).toBeGreaterThan(1 / 5);
+      expect(medianNs / row.min_ns, what).toBeLessThan(5);
     }
   });
 
