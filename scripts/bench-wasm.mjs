@@ -37,7 +37,7 @@ export async function benchWasm({ samples = 1_000_000, repeat = 5 } = {}) {
   // caller slicing one big array would, costs ~100-150 ns more (the "views" row). The held arrays
   // are views made once on one buffer: the same data in the same contiguous layout as the
   // module's own solve reads (the baseline). 2 x 10^4 arrays of their own each (slice()) read
-  // 30-50 ns slower on this machine, from where the data sits, not from the call: the "sliced" row.
+  // 30-60 ns slower on this machine, from where the data sits, not from the call: the "sliced" row.
   const cycle = 10_000;
   const ys = [], xs = [], ysSliced = [], xsSliced = [];
   for (let i = 0; i < cycle; ++i) {

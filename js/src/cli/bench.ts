@@ -194,19 +194,17 @@ function lambdatwistJobs(ev: Evaluation, lt: LambdaTwist, simd: boolean, want: (
         return ((performance.now() - t0) * 1e6) / n;
       },
       finish(passes) {
-        // The poses for scoring from an untimed pass; per-sample times (Fig. 2b) in their own.
+        // The poses for scoring, and the first samples' times (Fig. 2b) around the call alone,
+        // from one pass (as the peers' rows).
         const poses = new Float64Array(PROBLEM_POSES * n);
         const counts = new Uint8Array(n);
+        const times = new Float64Array(Math.min(n, PER_SAMPLE_TIMES));
         for (let i = 0; i < n; ++i) {
+          const t0 = i < times.length ? process.hrtime.bigint() : 0n;
           const c = lt.solveP3PInto(bearings.subarray(9 * i, 9 * i + 9), points.subarray(9 * i, 9 * i + 9), out);
+          if (i < times.length) times[i] = Number(process.hrtime.bigint() - t0);
           counts[i] = c;
           poses.set(out.subarray(0, c * POSE_DOUBLES), PROBLEM_POSES * i);
-        }
-        const times = new Float64Array(Math.min(n, PER_SAMPLE_TIMES));
-        for (let i = 0; i < times.length; ++i) {
-          const t0 = process.hrtime.bigint();
-          lt.solveP3PInto(bearings.subarray(9 * i, 9 * i + 9), points.subarray(9 * i, 9 * i + 9), out);
-          times[i] = Number(process.hrtime.bigint() - t0);
         }
         return [scoredRow(ev, singleName, dataset, samples, poses, counts, passes, 'solveP3PInto per problem, from JS', times)];
       },
