@@ -10,8 +10,15 @@ import { root } from './helpers.js';
 const dir = path.join(root, 'bench', 'experiments');
 const patches = readdirSync(dir).filter((f) => f.endsWith('.patch'));
 
-it('bench/experiments holds the three measurement patches', () => {
-  expect(patches.sort()).toEqual(['no-fixes.patch', 'stage-stops.patch', 'strip-extras.patch']);
+it('bench/experiments holds the measurement patches', () => {
+  expect(patches.sort()).toEqual([
+    'all-candidates-in-lanes.patch',
+    'default-options-instance.patch',
+    'no-fixes.patch',
+    'skip-second-plane.patch',
+    'stage-stops.patch',
+    'strip-extras.patch',
+  ]);
 });
 
 it.each(patches)('%s applies to the committed sources', (file) => {
