@@ -42,7 +42,8 @@ for k in "${!names[@]}"; do
   cmake --build "$work/b$k" --target "${targets[@]}" >/dev/null
 done
 tool() { echo "$work/b$1/cpp/lambdatwist-native"; }
-"$(tool 0)" generate --dataset generic --samples 1000000 --seed 1 --output "$work/generic.bin" >/dev/null 2>&1
+# The timed data set (the peer tool makes its own).
+[ "$peers" = 1 ] || "$(tool 0)" generate --dataset generic --samples 1000000 --seed 1 --output "$work/generic.bin" >/dev/null 2>&1
 
 declare -A instr hot
 for k in "${!names[@]}"; do
@@ -75,21 +76,21 @@ done
 echo "load before: $(cut -d' ' -f1-3 /proc/loadavg)"
 for r in $(seq "$rounds"); do
   for k in "${!names[@]}"; do
-    if [ "$peers" = 1 ]; then
-      ns=$("$work/b$k/cpp/lambdatwist-peers" bench --dataset generic --samples 1000000 --passes 9 --json | grep -o '"ratio":[0-9.]*' | cut -d: -f2)
-    else
-      ns=$("$(tool "$k")" bench --input "$work/generic.bin" --repeat 3 --json --path single | grep -o '"median_ns":[0-9.]*' | cut -d: -f2)
+    if [ "$peers" = 1 ]; then  # the ratio to Ding
+      value=$("$work/b$k/cpp/lambdatwist-peers" bench --dataset generic --samples 1000000 --passes 9 --json | grep -o '"ratio":[0-9.]*' | cut -d: -f2)
+    else  # ns per solve
+      value=$("$(tool "$k")" bench --input "$work/generic.bin" --repeat 3 --json --path single | grep -o '"median_ns":[0-9.]*' | cut -d: -f2)
     fi
-    echo "$r $k $ns" >>"$work/times"
+    echo "$r $k $value" >>"$work/times"
   done
 done
 echo "load after: $(cut -d' ' -f1-3 /proc/loadavg)"
-[ -n "${VARIANT_COSTS_TIMES:-}" ] && cp "$work/times" "$VARIANT_COSTS_TIMES"  # round, build, ns per line
+[ -n "${VARIANT_COSTS_TIMES:-}" ] && cp "$work/times" "$VARIANT_COSTS_TIMES"  # round, build, ns (peers: ratio) per line
 python3 - "$work/times" "$peers" "${names[@]}" <<'PY'
 import statistics, sys
 rows = [line.split() for line in open(sys.argv[1])]
 names = sys.argv[3:]
-t = {(int(r), int(k)): float(ns) for r, k, ns in rows}
+t = {(int(r), int(k)): float(v) for r, k, v in rows}
 rounds = sorted({r for r, _ in t})
 peers = sys.argv[2] == '1'
 unit = ('to_Ding', 'min') if peers else ('median_ns', 'min_ns')
