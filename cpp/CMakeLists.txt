@@ -5,13 +5,16 @@ include(GNUInstallDirs)
 add_library(lambdatwist
   src/p3p/p3p.cpp
   src/p3p/p3p_batch.cpp
-  src/p3p/quaternion.cpp
+  src/pose.cpp
+  src/planar/plane_pose.cpp
+  src/planar/p4p.cpp
+  src/planar/marker.cpp
   src/robust/camera.cpp
   src/robust/pnp_problem.cpp
   src/robust/point_loops.cpp
   src/robust/robust_lm.cpp
   src/robust/ransac.cpp
-  src/robust/p4p.cpp)
+  src/robust/pnp_status.cpp)
 add_library(lambdatwist::lambdatwist ALIAS lambdatwist)
 target_compile_features(lambdatwist PUBLIC cxx_std_17)
 target_include_directories(lambdatwist PUBLIC

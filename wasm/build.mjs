@@ -23,8 +23,9 @@ export const MODULES = {
     exports: [...SHARED, 'lt_p3p', 'lt_p3p_batch', 'lt_p3p_batch_scalar',
       'lt_estimate_absolute_pose', 'lt_estimate_absolute_pose_bearings', 'lt_refine_pose', 'lt_solve_p4p',
       'lt_solve_square_marker', 'lt_solve_planar_p4p'],
-    sources: ['cpp/src/p3p/p3p.cpp', 'cpp/src/p3p/p3p_batch.cpp', 'cpp/src/p3p/quaternion.cpp', 'cpp/src/robust/camera.cpp',
-      'cpp/src/robust/pnp_problem.cpp', 'cpp/src/robust/point_loops.cpp', 'cpp/src/robust/robust_lm.cpp', 'cpp/src/robust/ransac.cpp', 'cpp/src/robust/p4p.cpp',
+    sources: ['cpp/src/p3p/p3p.cpp', 'cpp/src/p3p/p3p_batch.cpp', 'cpp/src/pose.cpp', 'cpp/src/robust/camera.cpp',
+      'cpp/src/robust/pnp_problem.cpp', 'cpp/src/robust/point_loops.cpp', 'cpp/src/robust/robust_lm.cpp', 'cpp/src/robust/ransac.cpp', 'cpp/src/robust/pnp_status.cpp',
+      'cpp/src/planar/plane_pose.cpp', 'cpp/src/planar/p4p.cpp', 'cpp/src/planar/marker.cpp',
       'wasm/wasm_memory.cpp', 'wasm/lambdatwist_wasm.cpp', 'wasm/robust_wasm.cpp'],
   },
   eval: {
@@ -35,7 +36,7 @@ export const MODULES = {
       'lt_pnp_score_add', 'lt_pnp_score_report', 'lt_pnp_score_delete', 'lt_marker_scenario', 'lt_marker_generate',
       'lt_marker_score'],
     // p3p.cpp for check_p3p_input (the generator's validity test) only: no solver is linked in.
-    sources: ['cpp/src/p3p/p3p.cpp', 'cpp/src/p3p/quaternion.cpp', 'cpp/src/eval/dataset.cpp', 'cpp/src/eval/scoring.cpp',
+    sources: ['cpp/src/p3p/p3p.cpp', 'cpp/src/pose.cpp', 'cpp/src/eval/dataset.cpp', 'cpp/src/eval/scoring.cpp',
       'cpp/src/robust/camera.cpp', 'cpp/src/eval/pnp_scenario.cpp', 'cpp/src/eval/pnp_scoring.cpp',
       'cpp/src/eval/marker_scenario.cpp', 'wasm/wasm_memory.cpp', 'wasm/lambdatwist_eval_wasm.cpp',
       'wasm/lambdatwist_pnp_bench_wasm.cpp', 'wasm/lambdatwist_marker_bench_wasm.cpp'],
@@ -49,7 +50,8 @@ export const MODULES = {
 // robust_lm.cpp at -Os made the 200-point / 75 % PnP case 12-19 % and solveSquareMarker 11-22 %
 // slower, pnp_problem.cpp at -Os the PnP case 8-11 %; -Os on the P3P solver or the SIMD batch
 // made them larger here, not smaller (docs/design.md, "Module size").
-const SIZE_OPTIMIZED = ['cpp/src/robust/camera.cpp', 'cpp/src/robust/p4p.cpp', 'wasm/robust_wasm.cpp'];
+const SIZE_OPTIMIZED = ['cpp/src/robust/camera.cpp', 'cpp/src/planar/plane_pose.cpp', 'cpp/src/planar/p4p.cpp',
+  'cpp/src/planar/marker.cpp', 'wasm/robust_wasm.cpp'];
 
 // Parsed once per flag set instead of once per compile (cpp/src/precompiled.hpp).
 const PRECOMPILED = 'cpp/src/precompiled.hpp';

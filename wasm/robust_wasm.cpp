@@ -110,7 +110,7 @@ namespace {
 constexpr int kMarkerDoubles = kPoseDoubles + 1;
 
 // Both exports in one function (one MarkerPose pair, one copy-out), optimised for size
-// (LT_ONCE: also what LTO inlines into it, as p4p.cpp is). square: the square marker of side
+// (LT_ONCE: also what LTO inlines into it, as cpp/src/planar/ is). square: the square marker of side
 // `size` (points3d unused), else solve_planar_p4p on points3d (a null pointer: invalid_argument).
 LT_ONCE std::int32_t planar_into(bool square, const double* points2d, const double* points3d, double size,
                                  const double* camera9, double* poses_out) {

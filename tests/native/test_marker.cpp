@@ -14,7 +14,7 @@
 #include "lambdatwist/marker.hpp"
 #include "lambdatwist/p3p.hpp"
 #include "lambdatwist/robust_pose.hpp"
-#include "robust/planar.hpp"
+#include "planar/planar.hpp"
 #include "robust/pnp_problem.hpp"
 #include "robust/robust_lm.hpp"
 #include "robust_scene.hpp"

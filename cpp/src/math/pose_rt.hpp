@@ -1,5 +1,5 @@
 // A pose as row-major R and t: the form the robust estimator's hot loops use, and the one
-// p3p_rt (p3p_common.hpp) writes for them.
+// p3p_rt (p3p/p3p_rt.hpp) writes for them.
 #pragma once
 
 namespace lambdatwist::detail {

@@ -7,7 +7,7 @@
 
 #include "lambdatwist/p3p.hpp"
 #include "math/lanes.hpp"
-#include "math/pose_rt.hpp"
+#include "p3p/p3p_rt.hpp"
 #include "math/vec3.hpp"
 
 namespace lambdatwist::detail {
@@ -17,17 +17,6 @@ namespace lambdatwist::detail {
 // the ends of the double range), as the scalar solver goes on with them. Only for input that the
 // lanes' quick checks turned away (p3p_batch.cpp): bad, tiny or huge.
 P3PStatus prepare_flat(const double y9[9], const double x9[9], double y_out[9], double x_out[9], double* scale);
-
-// p3p() with the default options on flat arrays, for the robust estimator: y9 the three
-// bearings, x9 the three points; returns the number of poses, written as R and t. The same
-// poses as p3p(); in the SIMD wasm module straight from the lanes' own layout (no Eigen poses
-// in between; measured there: RANSAC at 75 % outliers 1.02x the scalar solver's time through
-// p3p_rt, 1.08x with a memcpy call per pose, 1.04x through p3p()).
-int p3p_rt(const double y9[9], const double x9[9], PoseRt poses[4]);
-// Two problems at once (two per SIMD vector where there is a vector unit: the batch solver's
-// lanes, natively SSE2 and wasm simd128; else two p3p_rt calls): problem k's poses at
-// poses[k], their number at counts[k]. The same poses as p3p_rt on each.
-void p3p_rt_pair(const double y9[2][9], const double x9[2][9], PoseRt poses[2][4], int counts[2]);
 
 #if LAMBDATWIST_P3P_VIA_LANES
 // p3p() with the default options, run on the batch solver's lanes (p3p_batch.cpp; lanes.hpp says

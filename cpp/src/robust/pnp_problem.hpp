@@ -15,6 +15,7 @@
 
 #include "lambdatwist/pose.hpp"
 #include "lambdatwist/robust_pose.hpp"
+#include "math/mat3.hpp"
 #include "math/pose_rt.hpp"
 
 namespace lambdatwist::detail {
@@ -50,7 +51,6 @@ inline bool all_finite(const double* v, long count) {
     return true;
 }
 
-inline double dot3(const double* a, const double* b) { return a[0] * b[0] + a[1] * b[1] + a[2] * b[2]; }
 
 inline void transform(const PoseRt& P, const double* X, double p[3]) {
     p[0] = P.R[0] * X[0] + P.R[1] * X[1] + P.R[2] * X[2] + P.t[0];

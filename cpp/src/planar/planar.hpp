@@ -1,4 +1,4 @@
-// Four-point solvers on a prepared problem (p4p.cpp), shared by solve_p4p, the planar solvers
+// Four-point solvers on a prepared problem (plane_pose.cpp, p4p.cpp), shared by solve_p4p, the planar solvers
 // and RANSAC's few-point fallback (ransac.cpp).
 #pragma once
 
@@ -20,7 +20,7 @@ struct PlaneFrame {
 bool plane_frame(const PnPProblem& pb, PlaneFrame* frame);
 
 // The two poses of the planar ambiguity from the homography of four points in (near) the plane
-// of `frame` (IPPE-like, at the centroid; p4p.cpp), as exact rotations, not refined, in plane
+// of `frame` (IPPE-like, at the centroid; plane_pose.cpp), as exact rotations, not refined, in plane
 // coordinates (see plane_problem). Returns 2, or 0 when three of the image points or of the
 // plane points are on one line, a point has no usable image direction, or the geometry is
 // otherwise unusable.

@@ -1,8 +1,5 @@
-// Four points (e.g. the corners of a planar marker).
-//
-// solve_p4p: P3P on each triple, the candidate with the smallest reprojection error on all four,
-// then least-squares LM on the four; for coplanar points also both poses of the planar
-// ambiguity (below), each refined, keeping the lowest error.
+// The two poses of the planar ambiguity from four points (IPPE-like, at the centroid), for
+// solve_planar_p4p, solve_square_marker and solve_p4p.
 //
 // The planar poses (solve_planar_p4p, solve_square_marker), derived as follows. In a frame of
 // the plane (origin at the points' centroid, axes e1, e2 in it), a plane point p = (p1, p2)
@@ -24,52 +21,14 @@
 // 3x3 matrices whose columns are three points scaled so that they sum to the fourth, H ~ Bm Bq^-1,
 // all in centred and scaled coordinates.
 #include <cmath>
-#include <limits>
 
-#include "lambdatwist/marker.hpp"
-#include "lambdatwist/p3p.hpp"
-#include "lambdatwist/robust_pose.hpp"
-#include "p3p/p3p_common.hpp"
-#include "robust/planar.hpp"
+#include "math/mat3.hpp"
+#include "planar/planar.hpp"
 #include "robust/pnp_problem.hpp"
-#include "robust/robust_lm.hpp"
 
-namespace lambdatwist {
-
-namespace detail {
+namespace lambdatwist::detail {
 
 namespace {
-
-void cross3(const double* a, const double* b, double* c) {
-    c[0] = a[1] * b[2] - a[2] * b[1];
-    c[1] = a[2] * b[0] - a[0] * b[2];
-    c[2] = a[0] * b[1] - a[1] * b[0];
-}
-
-// det [a b c] for columns a, b, c.
-double det3(const double* a, const double* b, const double* c) {
-    double bc[3];
-    cross3(b, c, bc);
-    return dot3(a, bc);
-}
-
-// 3x3 row-major products and the adjugate (the inverse up to the determinant).
-void mul3(const double* A, const double* B, double* C) {
-    for (int r = 0; r < 3; ++r)
-        for (int c = 0; c < 3; ++c) C[3 * r + c] = A[3 * r] * B[c] + A[3 * r + 1] * B[3 + c] + A[3 * r + 2] * B[6 + c];
-}
-
-void adjugate3(const double* A, double* adj) {
-    adj[0] = A[4] * A[8] - A[5] * A[7];
-    adj[1] = A[2] * A[7] - A[1] * A[8];
-    adj[2] = A[1] * A[5] - A[2] * A[4];
-    adj[3] = A[5] * A[6] - A[3] * A[8];
-    adj[4] = A[0] * A[8] - A[2] * A[6];
-    adj[5] = A[2] * A[3] - A[0] * A[5];
-    adj[6] = A[3] * A[7] - A[4] * A[6];
-    adj[7] = A[1] * A[6] - A[0] * A[7];
-    adj[8] = A[0] * A[4] - A[1] * A[3];
-}
 
 // The 3x3 matrix with columns c0 c1 c2 scaled by s0 s1 s2 (homogeneous 2D points (x, y, 1)),
 // i.e. the projective basis of three points scaled so that the fourth is their sum.
@@ -302,159 +261,4 @@ int planar_poses(const PnPProblem& pb, const PlaneFrame& f, PoseRt poses[2], int
     return count;
 }
 
-double sum_squared_errors(const PnPProblem& pb, const PoseRt& P) {
-    double cost = 0;
-    for (const Correspondence& k : pb.pts) cost += squared_error(k, P, pb.s1, pb.s2);
-    return cost;
-}
-
-void least_squares_lm(const PnPProblem& pb, PoseRt* P) {
-    // Plain least squares: a huge threshold makes the truncated loss quadratic everywhere.
-    // Converged at a step below 1e-12 (rad; relative for t) or a relative decrease of 1e-12: on
-    // the bench's square markers at sigma = 1 px, 5.3 iterations instead of 6.5 and 40 % less
-    // time than at rounding level (1e-14), with the poses within 1e-4 degrees and 2e-7 of the
-    // distance of those, the rms errors within 1e-10 px.
-    robust_lm(pb, {50, 1e150, RobustLoss::truncated, 1e-24, 1e-12}, P);
-}
-
-bool p4p_best(const PnPProblem& pb, PoseRt* out, int* lm_runs) {
-    int runs_ = 0;
-    int& runs = lm_runs ? *lm_runs : runs_;
-    runs = 0;
-    PoseRt best{};
-    double best_cost = std::numeric_limits<double>::infinity();
-    // The four triples (each leaving one point out), two at a time (p3p_rt_pair), in order.
-    for (int first = 0; first < 4; first += 2) {
-        double y9[2][9], x9[2][9];
-        for (int q = 0; q < 2; ++q)
-            for (int j = 0, m = 0; j < 4; ++j) {
-                if (j == first + q) continue;
-                for (int c = 0; c < 3; ++c) y9[q][3 * m + c] = pb.pts[j].y[c], x9[q][3 * m + c] = pb.pts[j].X[c];
-                ++m;
-            }
-        PoseRt poses[2][4];
-        int counts[2];
-        p3p_rt_pair(y9, x9, poses, counts);
-        for (int q = 0; q < 2; ++q)
-            for (int c = 0; c < counts[q]; ++c) {
-                const double cost = sum_squared_errors(pb, poses[q][c]);
-                if (cost < best_cost) {
-                    best_cost = cost;
-                    best = poses[q][c];
-                }
-            }
-    }
-    if (std::isfinite(best_cost)) {
-        least_squares_lm(pb, &best);
-        ++runs;
-    }
-    // Coplanar points: also both poses of the planar ambiguity, refined; the lowest error wins
-    // (ties keep the P3P pose, so the result is never worse than without them; and a planar pose
-    // may exist where no P3P candidate has all four points in front).
-    PlaneFrame f;
-    if (plane_frame(pb, &f) && f.off_plane <= kPlanarTolerance) {
-        PoseRt planar[2];
-        const int count = planar_poses(pb, f, planar);
-        runs += count;
-        if (std::isfinite(best_cost)) best_cost = sum_squared_errors(pb, best);
-        for (int i = 0; i < count; ++i) {
-            const double cost = sum_squared_errors(pb, planar[i]);
-            if (cost < best_cost) {
-                best_cost = cost;
-                best = planar[i];
-            }
-        }
-    }
-    if (!std::isfinite(best_cost)) return false;
-    *out = best;
-    return true;
-}
-
-}  // namespace detail
-
-PnPStatus solve_p4p(const double* points2d, const double* points3d, const Camera& camera, CameraPose* pose) {
-    if (!pose) return PnPStatus::invalid_argument;
-    static thread_local detail::PnPProblem pb;  // reused: no allocation after the first call
-    const PnPStatus s = detail::prepare_pixels(points2d, points3d, 4, camera, &pb);
-    if (s != PnPStatus::ok) return s;
-    detail::PoseRt best;
-    if (!detail::p4p_best(pb, &best)) return PnPStatus::no_model;
-    *pose = detail::to_camera_pose(best);
-    return PnPStatus::ok;
-}
-
-namespace {
-
-int fail(PnPStatus s, PnPStatus* status) {
-    if (status) *status = s;
-    return 0;
-}
-
-// Two refined poses are the same to 1e-6 (rotation entries, translation relative to its size).
-// Plain scalar arithmetic, so that the decision is the same in every build.
-bool same_pose(const CameraPose& a, const CameraPose& b) {
-    double dR = 0, dt2 = 0, a2 = 0, b2 = 0;
-    for (int r = 0; r < 3; ++r) {
-        for (int c = 0; c < 3; ++c) dR = std::fmax(dR, std::fabs(a.R(r, c) - b.R(r, c)));
-        const double d = a.t(r) - b.t(r);
-        dt2 += d * d;
-        a2 += a.t(r) * a.t(r);
-        b2 += b.t(r) * b.t(r);
-    }
-    return dR < 1e-6 && std::sqrt(dt2) <= 1e-6 * (std::sqrt(a2) + std::sqrt(b2));
-}
-
-}  // namespace
-
-int solve_planar_p4p(const double* points2d, const double* points3d, const Camera& camera, MarkerPose out[2],
-                     PnPStatus* status) {
-    if (!out) return fail(PnPStatus::invalid_argument, status);
-    static thread_local detail::PnPProblem pb;  // reused: no allocation after the first call
-    const PnPStatus s = detail::prepare_pixels(points2d, points3d, 4, camera, &pb);
-    if (s != PnPStatus::ok) return fail(s, status);
-    detail::PlaneFrame f;
-    if (!detail::plane_frame(pb, &f)) return fail(PnPStatus::degenerate_points, status);
-    if (!(f.off_plane <= detail::kPlanarTolerance)) return fail(PnPStatus::invalid_argument, status);
-    for (const detail::Correspondence& k : pb.pts)
-        if (!(k.c[2] > 0)) return fail(PnPStatus::no_model, status);  // a pixel beyond the distortion's fold
-    detail::PoseRt refined[2];
-    int seeds = 0;
-    const int n_refined = detail::planar_poses(pb, f, refined, &seeds);
-    if (seeds != 2) return fail(PnPStatus::degenerate_points, status);
-    MarkerPose found[2];
-    int count = 0;
-    for (int r = 0; r < n_refined; ++r) {
-        const detail::PoseRt& P = refined[r];
-        MarkerPose m;
-        m.pose = detail::to_camera_pose(P);
-        const double cost = detail::sum_squared_errors(pb, detail::to_rt(m.pose));  // of the pose as returned
-        if (!std::isfinite(cost)) continue;  // a point behind the camera
-        m.rms_error = std::sqrt(0.25 * cost);
-        if (count == 1 && same_pose(found[0].pose, m.pose)) {
-            if (m.rms_error < found[0].rms_error) found[0] = m;
-            continue;
-        }
-        found[count++] = m;
-    }
-    if (count == 0) return fail(PnPStatus::no_model, status);
-    if (count == 2 && found[1].rms_error < found[0].rms_error) {
-        const MarkerPose tmp = found[0];
-        found[0] = found[1];
-        found[1] = tmp;
-    }
-    for (int i = 0; i < count; ++i) out[i] = found[i];
-    if (status) *status = PnPStatus::ok;
-    return count;
-}
-
-int solve_square_marker(const double* corners, double size, const Camera& camera, MarkerPose out[2],
-                        PnPStatus* status) {
-    if (!corners || !out) return fail(PnPStatus::invalid_argument, status);
-    if (!std::isfinite(size)) return fail(PnPStatus::non_finite_input, status);
-    if (!(size > 0)) return fail(PnPStatus::invalid_argument, status);
-    const double h = 0.5 * size;
-    const double X[12] = {-h, h, 0, h, h, 0, h, -h, 0, -h, -h, 0};
-    return solve_planar_p4p(corners, X, camera, out, status);
-}
-
-}  // namespace lambdatwist
+}  // namespace lambdatwist::detail
