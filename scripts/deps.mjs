@@ -24,6 +24,7 @@ const APT = [
   [() => spawnSync('python3', ['-m', 'venv', '--help'], { stdio: 'ignore' }).status === 0, 'python3-venv'],
   [() => existsSync('/usr/bin/chromium'), 'chromium'],
   [() => has('clang++-14') && existsSync('/usr/lib/llvm-14/lib/clang'), 'clang-14'],
+  [() => has('clang-format-14'), 'clang-format-14'],
 ];
 
 export function ensureDeps({ browser = true, npm = true } = {}) {
