@@ -9,14 +9,22 @@ const alone = [
   'tests/soak/**/*.test.ts',
   'tests/packaging/pack.test.ts',
 ];
-const all = ['tests/node/**/*.test.ts', 'tests/packaging/**/*.test.ts', 'tests/browser/**/*.test.ts', 'tests/soak/**/*.test.ts'];
+const all = [
+  'tests/node/**/*.test.ts',
+  'tests/packaging/**/*.test.ts',
+  'tests/browser/**/*.test.ts',
+  'tests/soak/**/*.test.ts',
+];
 
 export default defineConfig({
   test: {
     testTimeout: 300_000,
     hookTimeout: 300_000,
     projects: [
-      { extends: true, test: { name: 'shared', include: all, exclude: alone, maxWorkers: 2, sequence: { groupOrder: 0 } } },
+      {
+        extends: true,
+        test: { name: 'shared', include: all, exclude: alone, maxWorkers: 2, sequence: { groupOrder: 0 } },
+      },
       { extends: true, test: { name: 'alone', include: alone, fileParallelism: false, sequence: { groupOrder: 1 } } },
     ],
   },

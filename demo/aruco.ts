@@ -4,9 +4,20 @@
 import cvSource from 'js-aruco2/src/cv.js?raw';
 import arucoSource from 'js-aruco2/src/aruco.js?raw';
 
-export interface ArucoMarker { id: number; corners: { x: number; y: number }[]; hammingDistance: number }
-export interface ArucoDetector { detect(image: { width: number; height: number; data: Uint8ClampedArray }): ArucoMarker[] }
-export interface ArucoDictionary { codeList: string[]; markSize: number; nBits: number; generateSVG(id: number): string }
+export interface ArucoMarker {
+  id: number;
+  corners: { x: number; y: number }[];
+  hammingDistance: number;
+}
+export interface ArucoDetector {
+  detect(image: { width: number; height: number; data: Uint8ClampedArray }): ArucoMarker[];
+}
+export interface ArucoDictionary {
+  codeList: string[];
+  markSize: number;
+  nBits: number;
+  generateSVG(id: number): string;
+}
 interface ArucoNamespace {
   Detector: new (config?: { dictionaryName?: string; maxHammingDistance?: number }) => ArucoDetector;
   Dictionary: new (name: string) => ArucoDictionary;
@@ -14,5 +25,7 @@ interface ArucoNamespace {
 
 const holder: { CV?: unknown; AR?: ArucoNamespace } = {};
 new Function(cvSource).call(holder);
-new Function('require', arucoSource).call(holder, (m: string) => { throw new Error(`js-aruco2 wants ${m}`); });
+new Function('require', arucoSource).call(holder, (m: string) => {
+  throw new Error(`js-aruco2 wants ${m}`);
+});
 export const AR = holder.AR!;

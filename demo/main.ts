@@ -20,10 +20,10 @@ const lt = await init();
 // --- state (also in the URL hash, so a configuration can be shared)
 interface State {
   preset: string;
-  points: number[][];       // 4 world points (the 4th used when `fourth`)
-  R: number[];              // true camera, lambda y = R x + t
+  points: number[][]; // 4 world points (the 4th used when `fourth`)
+  R: number[]; // true camera, lambda y = R x + t
   t: number[];
-  pixels: (number[] | null)[];  // image points dragged away from the projection, or null
+  pixels: (number[] | null)[]; // image points dragged away from the projection, or null
   fourth: boolean;
   mode?: 'p3p' | 'robust';
   robust?: RobustSettings;
@@ -31,8 +31,15 @@ interface State {
 const ROBUST_DEFAULT: RobustSettings = { n: 200, outlierPct: 50, noisePx: 1, seed: 1 };
 
 function presetState(p: Preset, name: string): State {
-  return { preset: name, points: [p.x.slice(0, 3), p.x.slice(3, 6), p.x.slice(6, 9), p.x4], R: p.R.slice(), t: p.t.slice(),
-    pixels: [null, null, null, null], fourth: false, mode: 'p3p' };
+  return {
+    preset: name,
+    points: [p.x.slice(0, 3), p.x.slice(3, 6), p.x.slice(6, 9), p.x4],
+    R: p.R.slice(),
+    t: p.t.slice(),
+    pixels: [null, null, null, null],
+    fourth: false,
+    mode: 'p3p',
+  };
 }
 
 function readHash(): State | null {
@@ -63,8 +70,10 @@ scene.add(new THREE.AxesHelper(2));
 scene.add(new THREE.HemisphereLight(0xffffff, 0x223344, 2.2));
 
 const handles = [0, 1, 2, 3].map((i) => {
-  const m = new THREE.Mesh(new THREE.SphereGeometry(0.28, 24, 16),
-    new THREE.MeshStandardMaterial({ color: i < 3 ? 0xf2f2f2 : 0xffd36b, roughness: 0.4 }));
+  const m = new THREE.Mesh(
+    new THREE.SphereGeometry(0.28, 24, 16),
+    new THREE.MeshStandardMaterial({ color: i < 3 ? 0xf2f2f2 : 0xffd36b, roughness: 0.4 }),
+  );
   m.userData.index = i;
   scene.add(m);
   return m;
@@ -72,13 +81,19 @@ const handles = [0, 1, 2, 3].map((i) => {
 
 // A camera drawn as a frustum (image plane at depth `d`) whose apex is the camera centre.
 function frustum(color: number, d = 1.2): THREE.LineSegments {
-  const w = (d * K.cx) / K.fx, h = (d * K.cy) / K.fy;
+  const w = (d * K.cx) / K.fx,
+    h = (d * K.cy) / K.fy;
   // three.js camera frame: looking along -z, y up.
-  const c = [[-w, h, -d], [w, h, -d], [w, -h, -d], [-w, -h, -d]];
+  const c = [
+    [-w, h, -d],
+    [w, h, -d],
+    [w, -h, -d],
+    [-w, -h, -d],
+  ];
   const v: number[] = [];
   for (const p of c) v.push(0, 0, 0, ...p);
   for (let k = 0; k < 4; ++k) v.push(...c[k], ...c[(k + 1) % 4]);
-  v.push(-w * 0.4, h, -d, 0, h * 1.4, -d, 0, h * 1.4, -d, w * 0.4, h, -d);  // "up" tick
+  v.push(-w * 0.4, h, -d, 0, h * 1.4, -d, 0, h * 1.4, -d, w * 0.4, h, -d); // "up" tick
   const g = new THREE.BufferGeometry();
   g.setAttribute('position', new THREE.Float32BufferAttribute(v, 3));
   return new THREE.LineSegments(g, new THREE.LineBasicMaterial({ color }));
@@ -86,7 +101,10 @@ function frustum(color: number, d = 1.2): THREE.LineSegments {
 
 const truth = new THREE.Group();
 truth.add(frustum(0x9aa3b5, 1.6));
-const truthBody = new THREE.Mesh(new THREE.BoxGeometry(0.5, 0.35, 0.3), new THREE.MeshStandardMaterial({ color: 0x9aa3b5 }));
+const truthBody = new THREE.Mesh(
+  new THREE.BoxGeometry(0.5, 0.35, 0.3),
+  new THREE.MeshStandardMaterial({ color: 0x9aa3b5 }),
+);
 truth.add(truthBody);
 scene.add(truth);
 const candidates = [0, 1, 2, 3].map((k) => {
@@ -108,14 +126,19 @@ const move = new TransformControls(camera, renderer.domElement);
 move.attach(truth);
 move.setSize(0.8);
 scene.add(move.getHelper());
-drag.addEventListener('dragstart', () => { orbit.enabled = false; });
+drag.addEventListener('dragstart', () => {
+  orbit.enabled = false;
+});
 drag.addEventListener('drag', (e) => {
   const i = (e.object as THREE.Object3D).userData.index as number;
   state.points[i] = e.object.position.toArray();
   state.pixels[i] = null;
   changed();
 });
-drag.addEventListener('dragend', () => { orbit.enabled = true; save(); });
+drag.addEventListener('dragend', () => {
+  orbit.enabled = true;
+  save();
+});
 move.addEventListener('dragging-changed', (e) => {
   orbit.enabled = !e.value;
   drag.enabled = !e.value;
@@ -135,7 +158,9 @@ window.addEventListener('keydown', (e) => {
 
 // --- the problem: pixels of the true camera (or dragged ones) -> bearings
 function project(x: number[]): [number, number] | null {
-  const c = [0, 1, 2].map((r) => state.R[3 * r] * x[0] + state.R[3 * r + 1] * x[1] + state.R[3 * r + 2] * x[2] + state.t[r]);
+  const c = [0, 1, 2].map(
+    (r) => state.R[3 * r] * x[0] + state.R[3 * r + 1] * x[1] + state.R[3 * r + 2] * x[2] + state.t[r],
+  );
   if (!(c[2] > 1e-9)) return null;
   return [K.fx * (c[0] / c[2]) + K.cx, K.fy * (c[1] / c[2]) + K.cy];
 }
@@ -144,8 +169,19 @@ function pixelsOf(): ([number, number] | null)[] {
 }
 
 // --- solve and draw
-interface Candidate { pose: Pose; rotDeg: number; trans: number; isTruth: boolean; reproj4: number | null }
-let last: { candidates: Candidate[]; us: number; status: string; pick: number } = { candidates: [], us: 0, status: '', pick: -1 };
+interface Candidate {
+  pose: Pose;
+  rotDeg: number;
+  trans: number;
+  isTruth: boolean;
+  reproj4: number | null;
+}
+let last: { candidates: Candidate[]; us: number; status: string; pick: number } = {
+  candidates: [],
+  us: 0,
+  status: '',
+  pick: -1,
+};
 
 function rotationErrorDeg(R: ArrayLike<number>): number {
   // angle of R_true^T R
@@ -167,7 +203,9 @@ function solve(): void {
   }
   const poses = lt.solveP3P(px.slice(0, 3) as number[][], state.points.slice(0, 3), K);
   // The time of one solve, from a short burst (browsers coarsen performance.now to ~0.1 ms).
-  const yb = new Float64Array(9), xb = new Float64Array(9), out = new Float64Array(76);
+  const yb = new Float64Array(9),
+    xb = new Float64Array(9),
+    out = new Float64Array(76);
   for (let i = 0; i < 3; ++i) {
     yb.set([(px[i]![0] - K.cx) / K.fx, (px[i]![1] - K.cy) / K.fy, 1], 3 * i);
     xb.set(state.points[i], 3 * i);
@@ -177,7 +215,8 @@ function solve(): void {
   for (let k = 0; k < burst; ++k) lt.solveP3PInto(yb, xb, out);
   const us = ((performance.now() - t0) * 1000) / burst;
   const cands = poses.map((pose) => {
-    let trans = 0, err = 0;
+    let trans = 0,
+      err = 0;
     for (let k = 0; k < 3; ++k) trans = Math.max(trans, Math.abs(pose.t[k] - state.t[k]));
     for (let v = 0; v < 9; ++v) err += Math.abs(pose.R[v] - state.R[v]);
     for (let k = 0; k < 3; ++k) err += Math.abs(pose.t[k] - state.t[k]);
@@ -185,22 +224,34 @@ function solve(): void {
     const p4 = px[3];
     if (state.fourth && p4) {
       const x = state.points[3];
-      const c = [0, 1, 2].map((r) => pose.R[3 * r] * x[0] + pose.R[3 * r + 1] * x[1] + pose.R[3 * r + 2] * x[2] + pose.t[r]);
-      reproj4 = c[2] > 0 ? Math.hypot(K.fx * (c[0] / c[2]) + K.cx - p4[0], K.fy * (c[1] / c[2]) + K.cy - p4[1]) : Infinity;
+      const c = [0, 1, 2].map(
+        (r) => pose.R[3 * r] * x[0] + pose.R[3 * r + 1] * x[1] + pose.R[3 * r + 2] * x[2] + pose.t[r],
+      );
+      reproj4 =
+        c[2] > 0 ? Math.hypot(K.fx * (c[0] / c[2]) + K.cx - p4[0], K.fy * (c[1] / c[2]) + K.cy - p4[1]) : Infinity;
     }
     return { pose, rotDeg: rotationErrorDeg(pose.R), trans, isTruth: err < 1e-6, reproj4 };
   });
   let pick = -1;
   if (state.fourth) {
     let best = Infinity;
-    cands.forEach((c, k) => { if (c.reproj4 !== null && c.reproj4 < best) { best = c.reproj4; pick = k; } });
+    cands.forEach((c, k) => {
+      if (c.reproj4 !== null && c.reproj4 < best) {
+        best = c.reproj4;
+        pick = k;
+      }
+    });
   }
   last = { candidates: cands, us, status: lt.lastStatus, pick };
 }
 
 function drawRobust(): void {
-  handles.forEach((h) => { h.visible = false; });
-  candidates.forEach((f) => { f.visible = false; });
+  handles.forEach((h) => {
+    h.visible = false;
+  });
+  candidates.forEach((f) => {
+    f.visible = false;
+  });
   rays.visible = false;
   applyPoseToObject3D({ R: state.R, t: state.t }, truth);
   const r = robust.last;
@@ -228,14 +279,18 @@ function draw(): void {
   p3pPanel.hidden = isRobust();
   document.getElementById('help')!.textContent = isRobust() ? HELP_ROBUST : HELP_P3P;
   document.getElementById('insetLabel')!.textContent = isRobust()
-    ? 'image of the true camera (green: inliers found, red: outliers)' : 'image of the true camera (drag the points)';
+    ? 'image of the true camera (green: inliers found, red: outliers)'
+    : 'image of the true camera (drag the points)';
   if (isRobust()) {
     drawRobust();
     return;
   }
-  robust.setVisible(false);  // also hides the estimated frustum
+  robust.setVisible(false); // also hides the estimated frustum
   rays.visible = true;
-  handles.forEach((h, i) => { h.position.fromArray(state.points[i]); h.visible = i < 3 || state.fourth; });
+  handles.forEach((h, i) => {
+    h.position.fromArray(state.points[i]);
+    h.visible = i < 3 || state.fourth;
+  });
   applyPoseToObject3D({ R: state.R, t: state.t }, truth);
   candidates.forEach((f, k) => {
     const c = last.candidates[k];
@@ -243,16 +298,22 @@ function draw(): void {
     if (c) applyPoseToObject3D(c.pose, f);
   });
   // rays from the true camera centre through each point
-  const centre = [0, 1, 2].map((k) => -(state.R[k] * state.t[0] + state.R[3 + k] * state.t[1] + state.R[6 + k] * state.t[2]));
+  const centre = [0, 1, 2].map(
+    (k) => -(state.R[k] * state.t[0] + state.R[3 + k] * state.t[1] + state.R[6 + k] * state.t[2]),
+  );
   const v: number[] = [];
-  state.points.forEach((x, i) => { if (i < 3 || state.fourth) v.push(...centre, ...x); });
+  state.points.forEach((x, i) => {
+    if (i < 3 || state.fourth) v.push(...centre, ...x);
+  });
   rays.geometry.setAttribute('position', new THREE.Float32BufferAttribute(v, 3));
   document.body.dataset.frustums = String(last.candidates.length);
   // legend
-  const rows = last.candidates.map((c, k) => `<tr><td><span class="swatch" style="background:${CSS[k]}"></span>pose ${k + 1}
+  const rows = last.candidates.map(
+    (c, k) => `<tr><td><span class="swatch" style="background:${CSS[k]}"></span>pose ${k + 1}
     ${c.isTruth ? '<span class="truth">= truth</span>' : ''}${k === last.pick ? ' <span class="pick">P4P pick</span>' : ''}</td>
     <td>${c.rotDeg.toFixed(c.rotDeg < 0.01 ? 6 : 2)}°</td><td>${c.trans.toExponential(1)}</td>
-    <td>${c.reproj4 === null ? '' : c.reproj4.toFixed(2) + ' px'}</td></tr>`);
+    <td>${c.reproj4 === null ? '' : c.reproj4.toFixed(2) + ' px'}</td></tr>`,
+  );
   document.getElementById('legend')!.innerHTML =
     `<tr><th>candidate</th><th>rot. err</th><th>max |Δt|</th><th>${state.fourth ? '4th pt' : ''}</th></tr>${rows.join('')}`;
   document.getElementById('status')!.textContent =
@@ -281,18 +342,27 @@ function drawInset(): void {
 let dragging = -1;
 inset.addEventListener('pointerdown', (e) => {
   const r = inset.getBoundingClientRect();
-  const u = ((e.clientX - r.left) * inset.width) / r.width, v = ((e.clientY - r.top) * inset.height) / r.height;
+  const u = ((e.clientX - r.left) * inset.width) / r.width,
+    v = ((e.clientY - r.top) * inset.height) / r.height;
   if (isRobust()) return;
-  pixelsOf().forEach((p, i) => { if (p && (i < 3 || state.fourth) && Math.hypot(p[0] - u, p[1] - v) < 12) dragging = i; });
+  pixelsOf().forEach((p, i) => {
+    if (p && (i < 3 || state.fourth) && Math.hypot(p[0] - u, p[1] - v) < 12) dragging = i;
+  });
   if (dragging >= 0) inset.setPointerCapture(e.pointerId);
 });
 inset.addEventListener('pointermove', (e) => {
   if (dragging < 0) return;
   const r = inset.getBoundingClientRect();
-  state.pixels[dragging] = [((e.clientX - r.left) * inset.width) / r.width, ((e.clientY - r.top) * inset.height) / r.height];
+  state.pixels[dragging] = [
+    ((e.clientX - r.left) * inset.width) / r.width,
+    ((e.clientY - r.top) * inset.height) / r.height,
+  ];
   changed();
 });
-inset.addEventListener('pointerup', () => { dragging = -1; save(); });
+inset.addEventListener('pointerup', () => {
+  dragging = -1;
+  save();
+});
 
 // --- presets, URL state, the frame loop
 const presetBar = document.getElementById('presets')!;
@@ -310,7 +380,8 @@ robustButton.onclick = () => setMode('robust');
 presetBar.appendChild(robustButton);
 const robustPanel = document.getElementById('robustControls')!;
 const HELP_P3P = document.getElementById('help')!.textContent ?? '';
-const HELP_ROBUST = 'Move or rotate the grey camera (truth; T/R): the cloud is re-projected and the pose estimated ' +
+const HELP_ROBUST =
+  'Move or rotate the grey camera (truth; T/R): the cloud is re-projected and the pose estimated ' +
   'again. Sliders: number of points, share of outliers, pixel noise. Drag empty space to orbit.';
 const p3pPanel = document.getElementById('p3pControls')!;
 const sliders = {
@@ -353,7 +424,11 @@ function setMode(mode: 'p3p' | 'robust', settings?: RobustSettings): void {
   save();
 }
 const fourthBox = document.getElementById('fourth') as HTMLInputElement;
-fourthBox.onchange = () => { state.fourth = fourthBox.checked; changed(); save(); };
+fourthBox.onchange = () => {
+  state.fourth = fourthBox.checked;
+  changed();
+  save();
+};
 
 function frameView(): void {
   const box = new THREE.Box3();
@@ -363,7 +438,10 @@ function frameView(): void {
   const centre = box.getCenter(new THREE.Vector3());
   const size = box.getSize(new THREE.Vector3()).length();
   // Handles sized to the points' spread (a 20 cm marker and a 10 m scene alike).
-  const spread = new THREE.Box3().setFromPoints(state.points.map((x) => new THREE.Vector3().fromArray(x))).getSize(new THREE.Vector3()).length();
+  const spread = new THREE.Box3()
+    .setFromPoints(state.points.map((x) => new THREE.Vector3().fromArray(x)))
+    .getSize(new THREE.Vector3())
+    .length();
   handles.forEach((h) => h.scale.setScalar(Math.min(1, Math.max(0.05, spread / 12))));
   orbit.target.copy(centre);
   camera.position.copy(centre).add(new THREE.Vector3(0.9, 0.7, 1.1).normalize().multiplyScalar(size * 1.1 + 4));
@@ -383,7 +461,9 @@ function save(): void {
 }
 // Solving is coalesced to once per frame: a drag never queues more than one solve.
 let dirty = true;
-function changed(): void { dirty = true; }
+function changed(): void {
+  dirty = true;
+}
 function resize(): void {
   renderer.setSize(window.innerWidth, window.innerHeight);
   camera.aspect = window.innerWidth / window.innerHeight;
@@ -412,7 +492,12 @@ renderer.setAnimationLoop(() => {
 Object.assign(window, {
   __demo: {
     presets: Object.keys(PRESETS),
-    presetInfo: (name: string) => ({ label: PRESETS[name].label, solutions: PRESETS[name].solutions, R: PRESETS[name].R, t: PRESETS[name].t }),
+    presetInfo: (name: string) => ({
+      label: PRESETS[name].label,
+      solutions: PRESETS[name].solutions,
+      R: PRESETS[name].R,
+      t: PRESETS[name].t,
+    }),
     loadPreset,
     // What the scene draws: the world matrix (three.js, column-major) of each visible candidate
     // frustum in candidate order, of the estimated (robust) frustum and of the true camera.
@@ -420,8 +505,14 @@ Object.assign(window, {
       scene.updateMatrixWorld(true);
       const world = (o: THREE.Object3D) => Array.from(o.matrixWorld.elements);
       return {
-        candidates: candidates.map((f, k) => ({ k, visible: f.visible, matrix: world(f),
-          color: (f.material as THREE.LineBasicMaterial).color.getHex() })).filter((f) => f.visible),
+        candidates: candidates
+          .map((f, k) => ({
+            k,
+            visible: f.visible,
+            matrix: world(f),
+            color: (f.material as THREE.LineBasicMaterial).color.getHex(),
+          }))
+          .filter((f) => f.visible),
         estimated: estimated.visible ? world(estimated) : null,
         truth: world(truth),
       };
@@ -435,16 +526,30 @@ Object.assign(window, {
       return c.toDataURL('image/png');
     },
     problem: () => ({ pixels: pixelsOf().slice(0, 3), points: state.points.slice(0, 3), K }),
-    result: () => last.candidates.map((c) => ({ R: Array.from(c.pose.R), t: Array.from(c.pose.t), isTruth: c.isTruth })),
+    result: () =>
+      last.candidates.map((c) => ({ R: Array.from(c.pose.R), t: Array.from(c.pose.t), isTruth: c.isTruth })),
     pick: () => last.pick,
     setMode,
     robust: () => {
       const r = robust.last;
-      return { problem: robust.problem(), settings: state.robust, rotDeg: r?.rotDeg, centreErr: r?.centreErr, recall: r?.recall,
-        precision: r?.precision, error: r?.error, inliers: r?.result ? Array.from(r.result.inliers) : null,
-        R: r?.result ? Array.from(r.result.pose.R) : null, t: r?.result ? Array.from(r.result.pose.t) : null };
+      return {
+        problem: robust.problem(),
+        settings: state.robust,
+        rotDeg: r?.rotDeg,
+        centreErr: r?.centreErr,
+        recall: r?.recall,
+        precision: r?.precision,
+        error: r?.error,
+        inliers: r?.result ? Array.from(r.result.inliers) : null,
+        R: r?.result ? Array.from(r.result.pose.R) : null,
+        t: r?.result ? Array.from(r.result.pose.t) : null,
+      };
     },
-    setFourth: (on: boolean) => { state.fourth = on; fourthBox.checked = on; changed(); },
+    setFourth: (on: boolean) => {
+      state.fourth = on;
+      fourthBox.checked = on;
+      changed();
+    },
     handleScreen: (i: number) => {
       const p = handles[i].position.clone().project(camera);
       const r = renderer.domElement.getBoundingClientRect();

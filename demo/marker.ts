@@ -9,11 +9,12 @@ import { init, type MarkerPose } from 'lambdatwist';
 import { applyPoseToObject3D, poseToMatrix4 } from 'lambdatwist/three';
 
 // The frame the detector and the solver see (a camera's frames are scaled to this width).
-let W = 640, H = 480;
-const MARKER_ID = 0;                 // ARUCO_MIP_36h12 id 0 (demo/public/aruco-mip36h12-id0.svg)
+let W = 640,
+  H = 480;
+const MARKER_ID = 0; // ARUCO_MIP_36h12 id 0 (demo/public/aruco-mip36h12-id0.svg)
 const DICTIONARY = 'ARUCO_MIP_36h12'; // js-aruco2's default dictionary
-const GHOST_RATIO = 2;               // second pose drawn when rms[1] / rms[0] < this
-const TIMING_REPEATS = 20;           // solves per frame for the µs figure (performance.now is coarse)
+const GHOST_RATIO = 2; // second pose drawn when rms[1] / rms[0] < this
+const TIMING_REPEATS = 20; // solves per frame for the µs figure (performance.now is coarse)
 
 const lt = await init();
 const detector = new AR.Detector({ dictionaryName: DICTIONARY });
@@ -32,13 +33,13 @@ const status = $('status');
 // --- camera model: square pixels, principal point at the image centre with pixel centres at
 // integer coordinates (js-aruco2's corners are pixel indices), fx from the horizontal fov.
 function intrinsics() {
-  const hfov = Number(fovSlider.value) * Math.PI / 180;
-  const fx = (W / 2) / Math.tan(hfov / 2);
+  const hfov = (Number(fovSlider.value) * Math.PI) / 180;
+  const fx = W / 2 / Math.tan(hfov / 2);
   return { fx, fy: fx, cx: (W - 1) / 2, cy: (H - 1) / 2 };
 }
 // three.js's vertical fov (degrees) for the same projection.
 function fovY(): number {
-  return 2 * Math.atan((H / 2) / intrinsics().fy) * 180 / Math.PI;
+  return (2 * Math.atan(H / 2 / intrinsics().fy) * 180) / Math.PI;
 }
 const markerSize = () => Math.max(1e-6, Number(sizeInput.value) || 40);
 
@@ -66,11 +67,21 @@ function cube(color: number, opacity: number): THREE.Group {
   const g = new THREE.Group();
   const box = new THREE.BoxGeometry(1, 1, 1);
   box.translate(0, 0, 0.5);
-  g.add(new THREE.Mesh(box, new THREE.MeshStandardMaterial({ color, transparent: true, opacity, depthWrite: opacity > 0.5 })));
-  g.add(new THREE.LineSegments(new THREE.EdgesGeometry(box), new THREE.LineBasicMaterial({ color: 0xffffff, transparent: true, opacity: Math.min(1, opacity + 0.3) })));
+  g.add(
+    new THREE.Mesh(
+      box,
+      new THREE.MeshStandardMaterial({ color, transparent: true, opacity, depthWrite: opacity > 0.5 }),
+    ),
+  );
+  g.add(
+    new THREE.LineSegments(
+      new THREE.EdgesGeometry(box),
+      new THREE.LineBasicMaterial({ color: 0xffffff, transparent: true, opacity: Math.min(1, opacity + 0.3) }),
+    ),
+  );
   return g;
 }
-const marker = new THREE.Group();     // marker frame = three.js world
+const marker = new THREE.Group(); // marker frame = three.js world
 const best = cube(0x4fa3ff, 0.45);
 // Axes 1.5 sides long, drawn over the cube (no depth test) so that they stay visible.
 const axes = new THREE.AxesHelper(1.5);
@@ -96,7 +107,7 @@ let stream: MediaStream | null = null;
 // by a three.js camera with the page's intrinsics at the true pose (lambda y = R x + t).
 function markerCanvas(id: number, cell = 32): HTMLCanvasElement {
   const code: string = dictionary.codeList[id];
-  const n = dictionary.markSize - 2;   // 6 bits a side
+  const n = dictionary.markSize - 2; // 6 bits a side
   const c = document.createElement('canvas');
   c.width = c.height = (n + 4) * cell;
   const g = c.getContext('2d')!;
@@ -105,7 +116,8 @@ function markerCanvas(id: number, cell = 32): HTMLCanvasElement {
   g.fillStyle = '#000';
   g.fillRect(cell, cell, (n + 2) * cell, (n + 2) * cell);
   g.fillStyle = '#fff';
-  for (let y = 0; y < n; ++y) for (let x = 0; x < n; ++x) if (code[y * n + x] === '1') g.fillRect((x + 2) * cell, (y + 2) * cell, cell, cell);
+  for (let y = 0; y < n; ++y)
+    for (let x = 0; x < n; ++x) if (code[y * n + x] === '1') g.fillRect((x + 2) * cell, (y + 2) * cell, cell, cell);
   return c;
 }
 const synth = (() => {
@@ -116,7 +128,10 @@ const synth = (() => {
   tex.colorSpace = THREE.SRGBColorSpace;
   tex.anisotropy = r.capabilities.getMaxAnisotropy();
   // The plane is the whole printed square (10 cells), the black square (8 cells) is `size`.
-  const plane = new THREE.Mesh(new THREE.PlaneGeometry(1, 1), new THREE.MeshBasicMaterial({ map: tex, side: THREE.DoubleSide }));
+  const plane = new THREE.Mesh(
+    new THREE.PlaneGeometry(1, 1),
+    new THREE.MeshBasicMaterial({ map: tex, side: THREE.DoubleSide }),
+  );
   s.add(plane);
   const cam = new THREE.PerspectiveCamera(50, W / H, 0.1, 1e6);
   return { renderer: r, scene: s, plane, camera: cam };
@@ -128,15 +143,17 @@ const t0 = performance.now();
 function animatedTruth(ms: number): { R: number[]; t: number[] } {
   const a = ms / 1000;
   const s = markerSize();
-  const m = new THREE.Matrix4().makeRotationFromEuler(new THREE.Euler(Math.PI + 0.55 * Math.sin(0.7 * a), 0.5 * Math.sin(0.45 * a), 0.6 * a, 'XYZ'));
-  const e = m.elements;  // column-major: R[r][c] = e[4c + r]
+  const m = new THREE.Matrix4().makeRotationFromEuler(
+    new THREE.Euler(Math.PI + 0.55 * Math.sin(0.7 * a), 0.5 * Math.sin(0.45 * a), 0.6 * a, 'XYZ'),
+  );
+  const e = m.elements; // column-major: R[r][c] = e[4c + r]
   const R = [e[0], e[4], e[8], e[1], e[5], e[9], e[2], e[6], e[10]];
   return { R, t: [0.6 * s * Math.sin(0.3 * a), 0.4 * s * Math.cos(0.4 * a), s * (5 + 1.5 * Math.sin(0.25 * a))] };
 }
 function renderSynthetic(): void {
   const r = synth.renderer;
   if (r.domElement.width !== W || r.domElement.height !== H) r.setSize(W, H, false);
-  synth.plane.scale.set(markerSize() * 10 / 8, markerSize() * 10 / 8, 1);
+  synth.plane.scale.set((markerSize() * 10) / 8, (markerSize() * 10) / 8, 1);
   synth.camera.fov = fovY();
   synth.camera.aspect = W / H;
   synth.camera.updateProjectionMatrix();
@@ -150,7 +167,10 @@ async function setSource(name: SourceName): Promise<void> {
   status.textContent = '';
   if (name === 'camera') {
     try {
-      stream ??= await navigator.mediaDevices.getUserMedia({ video: { width: { ideal: 640 }, height: { ideal: 480 }, facingMode: 'environment' }, audio: false });
+      stream ??= await navigator.mediaDevices.getUserMedia({
+        video: { width: { ideal: 640 }, height: { ideal: 480 }, facingMode: 'environment' },
+        audio: false,
+      });
       video ??= Object.assign(document.createElement('video'), { muted: true, playsInline: true });
       video.srcObject = stream;
       await video.play();
@@ -165,12 +185,14 @@ async function setSource(name: SourceName): Promise<void> {
   }
   resize();
 }
-sourceSelect.addEventListener('change', () => { void setSource(sourceSelect.value as SourceName); });
+sourceSelect.addEventListener('change', () => {
+  void setSource(sourceSelect.value as SourceName);
+});
 
 function resize(): void {
   if (source === 'camera' && video && video.videoWidth > 0) {
     W = Math.min(640, video.videoWidth);
-    H = Math.round(W * video.videoHeight / video.videoWidth);
+    H = Math.round((W * video.videoHeight) / video.videoWidth);
   } else {
     W = 640;
     H = 480;
@@ -191,16 +213,19 @@ function resize(): void {
 // 1 (+s/2,+s/2), 2 (+s/2,-s/2), 3 (-s/2,-s/2) with marker y up: the same four corners in the
 // same order. The browser test checks it: on noise-free synthetic frames these corners are the
 // projections of the IPPE corners under the true pose (to a pixel).
-const ARUCO_TO_IPPE = [0, 1, 2, 3];   // IPPE corner k is js-aruco2's corner ARUCO_TO_IPPE[k]
+const ARUCO_TO_IPPE = [0, 1, 2, 3]; // IPPE corner k is js-aruco2's corner ARUCO_TO_IPPE[k]
 const corners = new Float64Array(8);
 let lastPoses: MarkerPose[] = [];
-let lastCorners: number[] | null = null;   // handed to the solver (refined when on)
-let rawCorners: number[] | null = null;    // js-aruco2's, in IPPE order
-let refined = 0;                           // corners the sub-pixel fit moved
+let lastCorners: number[] | null = null; // handed to the solver (refined when on)
+let rawCorners: number[] | null = null; // js-aruco2's, in IPPE order
+let refined = 0; // corners the sub-pixel fit moved
 let lastError = '';
-let frames = 0, framesWithMarker = 0, framesSolved = 0;
-let solveMicros = NaN;        // µs per solve, this frame (mean of TIMING_REPEATS)
-let solveMicrosMean = 0, timedFrames = 0;
+let frames = 0,
+  framesWithMarker = 0,
+  framesSolved = 0;
+let solveMicros = NaN; // µs per solve, this frame (mean of TIMING_REPEATS)
+let solveMicrosMean = 0,
+  timedFrames = 0;
 const frameTimes: number[] = [];
 
 function grab(): boolean {
@@ -219,7 +244,9 @@ function step(): void {
   if (!grab()) return;
   frames++;
   const image = frameCtx.getImageData(0, 0, W, H);
-  const found = (detector.detect(image) as { id: number; corners: { x: number; y: number }[] }[]).filter((m) => m.id === MARKER_ID);
+  const found = (detector.detect(image) as { id: number; corners: { x: number; y: number }[] }[]).filter(
+    (m) => m.id === MARKER_ID,
+  );
   lastPoses = [];
   lastCorners = null;
   rawCorners = null;
@@ -235,12 +262,13 @@ function step(): void {
     rawCorners = Array.from(corners);
     refined = refineBox.checked ? refineCorners((detector as unknown as { grey: Grey }).grey, corners) : 0;
     lastCorners = Array.from(corners);
-    const K = intrinsics(), s = markerSize();
+    const K = intrinsics(),
+      s = markerSize();
     try {
       lastPoses = lt.solveSquareMarker(corners, s, K);
       const a = performance.now();
       for (let i = 0; i < TIMING_REPEATS; ++i) lt.solveSquareMarker(corners, s, K);
-      solveMicros = (performance.now() - a) * 1000 / TIMING_REPEATS;
+      solveMicros = ((performance.now() - a) * 1000) / TIMING_REPEATS;
       solveMicrosMean += (solveMicros - solveMicrosMean) / ++timedFrames;
       framesSolved++;
     } catch (e) {
@@ -250,7 +278,8 @@ function step(): void {
   draw();
 }
 
-const C0 = new THREE.Matrix4(), C1 = new THREE.Matrix4();
+const C0 = new THREE.Matrix4(),
+  C1 = new THREE.Matrix4();
 function draw(): void {
   background.needsUpdate = true;
   camera.fov = fovY();
@@ -269,7 +298,10 @@ function draw(): void {
     if (p.length > 1 && ghostBox.checked && p[1].rmsError < GHOST_RATIO * p[0].rmsError) {
       poseToMatrix4(p[0], C0);
       poseToMatrix4(p[1], C1);
-      ghost.matrix.copy(C0).multiply(C1.invert()).multiply(new THREE.Matrix4().makeScale(s, s, s));
+      ghost.matrix
+        .copy(C0)
+        .multiply(C1.invert())
+        .multiply(new THREE.Matrix4().makeScale(s, s, s));
       ghost.visible = true;
     }
   }
@@ -292,9 +324,13 @@ function showStats(): void {
   ];
   if (p.length > 0) {
     const ratio = p.length > 1 ? p[1].rmsError / Math.max(p[0].rmsError, 1e-12) : Infinity;
-    lines.push(`corners  ${refineBox.checked ? `${refined} of 4 refined to sub-pixel` : 'js-aruco2\'s (whole pixels)'}`);
-    lines.push(`pose     t = (${Array.from(p[0].t, (v) => v.toFixed(1)).join(', ')}) mm, rms ${p[0].rmsError.toFixed(2)} px`);
-    lines.push(`second   ${p.length > 1 ? `rms ${p[1].rmsError.toFixed(2)} px, ratio ${ratio > 1e3 ? '>1000' : ratio.toFixed(2)}${ratio < GHOST_RATIO ? ' ambiguous: ghost' : ''}` : 'none'}`);
+    lines.push(`corners  ${refineBox.checked ? `${refined} of 4 refined to sub-pixel` : "js-aruco2's (whole pixels)"}`);
+    lines.push(
+      `pose     t = (${Array.from(p[0].t, (v) => v.toFixed(1)).join(', ')}) mm, rms ${p[0].rmsError.toFixed(2)} px`,
+    );
+    lines.push(
+      `second   ${p.length > 1 ? `rms ${p[1].rmsError.toFixed(2)} px, ratio ${ratio > 1e3 ? '>1000' : ratio.toFixed(2)}${ratio < GHOST_RATIO ? ' ambiguous: ghost' : ''}` : 'none'}`,
+    );
     if (source === 'synthetic') lines.push(`truth    rotation error ${rotationErrorDeg(p[0].R, truth.R).toFixed(3)}°`);
   } else {
     lines.push(lastError ? `solve failed: ${lastError}` : 'no marker in this frame');
@@ -305,8 +341,8 @@ function showStats(): void {
 
 function rotationErrorDeg(A: ArrayLike<number>, B: ArrayLike<number>): number {
   let tr = 0;
-  for (let i = 0; i < 9; ++i) tr += A[i] * B[i];   // trace(A^T B)
-  return Math.acos(Math.min(1, Math.max(-1, (tr - 1) / 2))) * 180 / Math.PI;
+  for (let i = 0; i < 9; ++i) tr += A[i] * B[i]; // trace(A^T B)
+  return (Math.acos(Math.min(1, Math.max(-1, (tr - 1) / 2))) * 180) / Math.PI;
 }
 
 resize();
@@ -321,30 +357,55 @@ void setSource(wanted === 'camera' ? 'camera' : 'synthetic');
 // truth, one frame on demand.
 Object.assign(window, {
   __marker: {
-    get frames() { return frames; },
-    get framesWithMarker() { return framesWithMarker; },
-    get framesSolved() { return framesSolved; },
-    get source() { return source; },
+    get frames() {
+      return frames;
+    },
+    get framesWithMarker() {
+      return framesWithMarker;
+    },
+    get framesSolved() {
+      return framesSolved;
+    },
+    get source() {
+      return source;
+    },
     markerId: MARKER_ID,
     dictionary: DICTIONARY,
     size: () => markerSize(),
     camera: () => ({ width: W, height: H, ...intrinsics() }),
     lastCorners: () => lastCorners,
     rawCorners: () => rawCorners,
-    setRefine: (on: boolean) => { refineBox.checked = on; },
-    lastPose: () => (lastPoses.length > 0 ? { R: Array.from(lastPoses[0].R), t: Array.from(lastPoses[0].t), rmsError: lastPoses[0].rmsError } : null),
+    setRefine: (on: boolean) => {
+      refineBox.checked = on;
+    },
+    lastPose: () =>
+      lastPoses.length > 0
+        ? { R: Array.from(lastPoses[0].R), t: Array.from(lastPoses[0].t), rmsError: lastPoses[0].rmsError }
+        : null,
     lastPoses: () => lastPoses.map((p) => ({ R: Array.from(p.R), t: Array.from(p.t), rmsError: p.rmsError })),
     ghostVisible: () => ghost.visible,
     lastError: () => lastError,
     solveMicros: () => solveMicrosMean,
     setSource,
     // Stops the synthetic animation and renders the marker at this pose from now on.
-    setTruth: (pose: { R: number[]; t: number[] }) => { animate = false; truth = { R: pose.R.slice(), t: pose.t.slice() }; },
-    resume: () => { animate = true; },
-    resetCounters: () => { frames = framesWithMarker = framesSolved = 0; },
+    setTruth: (pose: { R: number[]; t: number[] }) => {
+      animate = false;
+      truth = { R: pose.R.slice(), t: pose.t.slice() };
+    },
+    resume: () => {
+      animate = true;
+    },
+    resetCounters: () => {
+      frames = framesWithMarker = framesSolved = 0;
+    },
     // One frame now (grab, detect, solve, draw), outside the animation loop.
-    step: () => { step(); return { corners: lastCorners, poses: lastPoses.length }; },
-    setFov: (deg: number) => { fovSlider.value = String(deg); },
+    step: () => {
+      step();
+      return { corners: lastCorners, poses: lastPoses.length };
+    },
+    setFov: (deg: number) => {
+      fovSlider.value = String(deg);
+    },
   },
 });
 document.body.dataset.ready = '1';

@@ -5,7 +5,12 @@
 import * as THREE from 'three';
 import type { LambdaTwist, RansacResult } from 'lambdatwist';
 
-export interface RobustSettings { n: number; outlierPct: number; noisePx: number; seed: number }
+export interface RobustSettings {
+  n: number;
+  outlierPct: number;
+  noisePx: number;
+  seed: number;
+}
 type K = { fx: number; fy: number; cx: number; cy: number };
 
 // Deterministic per seed, so that a shared link shows the same cloud.
@@ -44,14 +49,17 @@ export interface RobustLast {
 }
 
 export function createRobustView(lt: LambdaTwist, scene: THREE.Scene, estimate: THREE.Object3D, K: K): RobustView {
-  const W = 2 * K.cx, H = 2 * K.cy;
+  const W = 2 * K.cx,
+    H = 2 * K.cy;
   let world = new Float64Array(0);
-  let noise = new Float64Array(0);    // per point: Gaussian offset (u, v), pixels per unit sigma
+  let noise = new Float64Array(0); // per point: Gaussian offset (u, v), pixels per unit sigma
   let outlierPx = new Float64Array(0); // per point: a random pixel, used if the point is an outlier
   let isOutlier = new Uint8Array(0);
   let noisePx = 1;
   // The current problem: the points in front of the true camera.
-  let pixels = new Float64Array(0), points = new Float64Array(0), index = new Int32Array(0);
+  let pixels = new Float64Array(0),
+    points = new Float64Array(0),
+    index = new Int32Array(0);
   let last: RobustLast | null = null;
 
   const geometry = new THREE.BufferGeometry();
@@ -66,11 +74,13 @@ export function createRobustView(lt: LambdaTwist, scene: THREE.Scene, estimate: 
     outlierPx = new Float64Array(2 * s.n);
     isOutlier = new Uint8Array(s.n);
     noisePx = s.noisePx;
-    const d0 = Math.max(2, Math.hypot(t[0], t[1], t[2]));  // camera to world origin
+    const d0 = Math.max(2, Math.hypot(t[0], t[1], t[2])); // camera to world origin
     for (let i = 0; i < s.n; ++i) {
       // A pixel and a depth around the origin's, back-projected: x = R^T (z K^-1 (u, v, 1) - t).
-      const u = W * r(), v = H * r(), z = d0 * (0.7 + 0.6 * r());
-      const c = [z * (u - K.cx) / K.fx - t[0], z * (v - K.cy) / K.fy - t[1], z - t[2]];
+      const u = W * r(),
+        v = H * r(),
+        z = d0 * (0.7 + 0.6 * r());
+      const c = [(z * (u - K.cx)) / K.fx - t[0], (z * (v - K.cy)) / K.fy - t[1], z - t[2]];
       for (let k = 0; k < 3; ++k) world[3 * i + k] = R[k] * c[0] + R[3 + k] * c[1] + R[6 + k] * c[2];
       noise[2 * i] = gauss();
       noise[2 * i + 1] = gauss();
@@ -89,12 +99,15 @@ export function createRobustView(lt: LambdaTwist, scene: THREE.Scene, estimate: 
   }
 
   function project(R: number[], t: number[]): void {
-    const px: number[] = [], pts: number[] = [], idx: number[] = [];
+    const px: number[] = [],
+      pts: number[] = [],
+      idx: number[] = [];
     for (let i = 0; i < isOutlier.length; ++i) {
       const x = world.subarray(3 * i, 3 * i + 3);
       const c = [0, 1, 2].map((k) => R[3 * k] * x[0] + R[3 * k + 1] * x[1] + R[3 * k + 2] * x[2] + t[k]);
       if (!(c[2] > 1e-6)) continue;
-      let u = K.fx * (c[0] / c[2]) + K.cx, v = K.fy * (c[1] / c[2]) + K.cy;
+      let u = K.fx * (c[0] / c[2]) + K.cx,
+        v = K.fy * (c[1] / c[2]) + K.cy;
       if (u < 0 || u > W || v < 0 || v > H) continue;
       if (isOutlier[i]) {
         u = outlierPx[2 * i];
@@ -115,8 +128,9 @@ export function createRobustView(lt: LambdaTwist, scene: THREE.Scene, estimate: 
   function solve(R: number[], t: number[]): void {
     project(R, t);
     const colors = geometry.getAttribute('color') as THREE.BufferAttribute | undefined;
-    colors?.array.fill(0.35);  // points outside the image: grey
-    let result: RansacResult | null = null, error = '';
+    colors?.array.fill(0.35); // points outside the image: grey
+    let result: RansacResult | null = null,
+      error = '';
     let us = 0;
     try {
       result = lt.estimateAbsolutePose(pixels, points, K, { seed: 1 });
@@ -128,7 +142,9 @@ export function createRobustView(lt: LambdaTwist, scene: THREE.Scene, estimate: 
     } catch (e) {
       error = (e as Error).message;
     }
-    let tp = 0, fp = 0, inl = 0;
+    let tp = 0,
+      fp = 0,
+      inl = 0;
     for (let j = 0; j < index.length; ++j) {
       const truthIn = !isOutlier[index[j]];
       inl += truthIn ? 1 : 0;
@@ -141,7 +157,8 @@ export function createRobustView(lt: LambdaTwist, scene: THREE.Scene, estimate: 
       }
     }
     if (colors) colors.needsUpdate = true;
-    let rotDeg = NaN, centreErr = NaN;
+    let rotDeg = NaN,
+      centreErr = NaN;
     if (result) {
       let tr = 0;
       for (let k = 0; k < 9; ++k) tr += R[k] * result.pose.R[k];
@@ -149,12 +166,21 @@ export function createRobustView(lt: LambdaTwist, scene: THREE.Scene, estimate: 
       const c = [0, 1, 2].map((k) => -(R[k] * t[0] + R[3 + k] * t[1] + R[6 + k] * t[2]));
       centreErr = Math.hypot(...c.map((v, k) => v - result!.pose.center[k]));
     }
-    last = { result, error, us, rotDeg, centreErr, recall: inl ? tp / inl : 1, precision: tp + fp ? tp / (tp + fp) : 1,
-      visible: index.length };
+    last = {
+      result,
+      error,
+      us,
+      rotDeg,
+      centreErr,
+      recall: inl ? tp / inl : 1,
+      precision: tp + fp ? tp / (tp + fp) : 1,
+      visible: index.length,
+    };
   }
 
   function draw(ctx: CanvasRenderingContext2D): void {
-    const sx = ctx.canvas.width / W, sy = ctx.canvas.height / H;
+    const sx = ctx.canvas.width / W,
+      sy = ctx.canvas.height / H;
     for (let j = 0; j < index.length; ++j) {
       const found = last?.result ? last.result.inliers[j] === 1 : false;
       ctx.fillStyle = found ? '#4cf272' : '#ff4d4d';
@@ -170,8 +196,15 @@ export function createRobustView(lt: LambdaTwist, scene: THREE.Scene, estimate: 
       cloud.visible = on;
       estimate.visible = on && !!last?.result;
     },
-    get last() { return last; },
-    problem: () => ({ pixels: Array.from(pixels), points: Array.from(points), outlier: Array.from(index, (i) => isOutlier[i]), K }),
+    get last() {
+      return last;
+    },
+    problem: () => ({
+      pixels: Array.from(pixels),
+      points: Array.from(points),
+      outlier: Array.from(index, (i) => isOutlier[i]),
+      K,
+    }),
     extent: () => new THREE.Box3().setFromBufferAttribute(geometry.getAttribute('position') as THREE.BufferAttribute),
   };
 }

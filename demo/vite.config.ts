@@ -9,7 +9,14 @@ export default defineConfig({
   root: __dirname,
   base: './',
   optimizeDeps: { exclude: ['lambdatwist'] },
-  build: { outDir: '../build/demo', emptyOutDir: true, target: 'es2022', chunkSizeWarningLimit: 1000,
-    rollupOptions: { input: { index: path.join(__dirname, 'index.html'), marker: path.join(__dirname, 'marker.html') } } },
-  oxc: { target: 'es2022' },  // Vite 8 transforms with Oxc (its `esbuild` option is deprecated and typed without target)
+  build: {
+    outDir: '../build/demo',
+    emptyOutDir: true,
+    target: 'es2022',
+    chunkSizeWarningLimit: 1000,
+    rollupOptions: {
+      input: { index: path.join(__dirname, 'index.html'), marker: path.join(__dirname, 'marker.html') },
+    },
+  },
+  oxc: { target: 'es2022' }, // Vite 8 transforms with Oxc (its `esbuild` option is deprecated and typed without target)
 });

@@ -11,7 +11,9 @@ const nativeTool = path.join(root, 'build', 'native', 'cpp', 'lambdatwist-native
 
 export async function benchWasm({ samples = 1_000_000, repeat = 5 } = {}) {
   const { init } = await import(pathToFileURL(path.join(root, 'dist', 'index.js')).href);
-  const { initEval, samplesToBytes, samplesToProblems } = await import(pathToFileURL(path.join(root, 'dist', 'eval', 'index.js')).href);
+  const { initEval, samplesToBytes, samplesToProblems } = await import(
+    pathToFileURL(path.join(root, 'dist', 'eval', 'index.js')).href
+  );
   const lt = await init();
   const ev = await initEval();
   const data = ev.generate('generic', samples, 1);
@@ -25,7 +27,9 @@ export async function benchWasm({ samples = 1_000_000, repeat = 5 } = {}) {
   const median = (a) => [...a].sort((x, y) => x - y)[Math.floor(a.length / 2)];
   let isa = '';
   const nativeRun = (p = 'single') => {
-    const r = spawnSync(nativeTool, ['bench', '--input', file, '--repeat', String(repeat), '--json', '--path', p], { encoding: 'utf8' });
+    const r = spawnSync(nativeTool, ['bench', '--input', file, '--repeat', String(repeat), '--json', '--path', p], {
+      encoding: 'utf8',
+    });
     if (r.status !== 0) throw new Error(`native bench failed: ${r.stderr}`);
     const j = JSON.parse(r.stdout);
     if (p === 'batch') isa = j.isa;
@@ -39,7 +43,10 @@ export async function benchWasm({ samples = 1_000_000, repeat = 5 } = {}) {
   // module's own solve reads (the baseline). 2 x 10^4 arrays of their own each (slice()) read
   // 30-60 ns slower on this machine, from where the data sits, not from the call: the "sliced" row.
   const cycle = 10_000;
-  const ys = [], xs = [], ysSliced = [], xsSliced = [];
+  const ys = [],
+    xs = [],
+    ysSliced = [],
+    xsSliced = [];
   for (let i = 0; i < cycle; ++i) {
     ys.push(bearings.subarray(9 * i, 9 * i + 9));
     xs.push(points.subarray(9 * i, 9 * i + 9));
@@ -56,7 +63,8 @@ export async function benchWasm({ samples = 1_000_000, repeat = 5 } = {}) {
   const intoViewSliced = (n = samples) => single(n, lt.poseView, ysSliced, xsSliced);
   const singleViews = () => {
     const t0 = performance.now();
-    for (let i = 0; i < samples; ++i) lt.solveP3PInto(bearings.subarray(9 * i, 9 * i + 9), points.subarray(9 * i, 9 * i + 9), out);
+    for (let i = 0; i < samples; ++i)
+      lt.solveP3PInto(bearings.subarray(9 * i, 9 * i + 9), points.subarray(9 * i, 9 * i + 9), out);
     return ((performance.now() - t0) * 1e6) / samples;
   };
   let sink = 0;
@@ -75,7 +83,9 @@ export async function benchWasm({ samples = 1_000_000, repeat = 5 } = {}) {
     const t0 = performance.now();
     for (let i = 0; i < samples; i += chunk) {
       const m = Math.min(chunk, samples - i);
-      solver.solveP3PBatch(bearings.subarray(9 * i, 9 * (i + m)), points.subarray(9 * i, 9 * (i + m)), result, { scalar });
+      solver.solveP3PBatch(bearings.subarray(9 * i, 9 * (i + m)), points.subarray(9 * i, 9 * (i + m)), result, {
+        scalar,
+      });
     }
     return ((performance.now() - t0) * 1e6) / samples;
   };
@@ -106,8 +116,22 @@ export async function benchWasm({ samples = 1_000_000, repeat = 5 } = {}) {
     return ((performance.now() - t0) * 1e6) / samples;
   };
   // Interleave the passes so that machine noise hits every row alike.
-  const t = { native: [], nativeBatch: [], single: [], intoView: [], intoViewSliced: [], singleViews: [], objects: [], objectsRead: [], inModule: [], batch: [], batchScalar: [],
-    batchBase: [], inPlace: [], inPlaceScalar: [] };
+  const t = {
+    native: [],
+    nativeBatch: [],
+    single: [],
+    intoView: [],
+    intoViewSliced: [],
+    singleViews: [],
+    objects: [],
+    objectsRead: [],
+    inModule: [],
+    batch: [],
+    batchScalar: [],
+    batchBase: [],
+    inPlace: [],
+    inPlaceScalar: [],
+  };
   for (let k = 0; k < repeat; ++k) {
     t.native.push(nativeRun());
     t.nativeBatch.push(nativeRun('batch'));
@@ -132,9 +156,12 @@ export async function benchWasm({ samples = 1_000_000, repeat = 5 } = {}) {
   const paired = { inModule: [], single: [], intoView: [], intoViewSliced: [], objects: [], objectsRead: [] };
   const pairedSamples = Math.min(samples, 200_000);
   const pairedPasses = {
-    inModule: () => inModuleCycle(pairedSamples), single: () => single(pairedSamples), intoView: () => intoView(pairedSamples),
+    inModule: () => inModuleCycle(pairedSamples),
+    single: () => single(pairedSamples),
+    intoView: () => intoView(pairedSamples),
     intoViewSliced: () => intoViewSliced(pairedSamples),
-    objects: () => objects(false, pairedSamples), objectsRead: () => objects(true, pairedSamples),
+    objects: () => objects(false, pairedSamples),
+    objectsRead: () => objects(true, pairedSamples),
   };
   const pairedRounds = 4 * repeat + 1;
   for (let k = 0; k < pairedRounds; ++k) {
@@ -172,7 +199,7 @@ console.log(JSON.stringify({ importMs: t1 - t0, initMs: t2 - t1 }));`;
   rmSync(dir, { recursive: true, force: true });
   for (const b of batches) b.dispose();
   cycleBatch.dispose();
-  if (Number.isNaN(sink)) console.log('');  // keeps the reads live
+  if (Number.isNaN(sink)) console.log(''); // keeps the reads live
   lt.dispose();
   base.dispose();
   return {
@@ -219,21 +246,29 @@ const signed = (ns) => `${ns < 0 ? '-' : '+'}${Math.abs(ns).toFixed(0)}`;
 export function printWasmBench(r) {
   console.log(`\nwasm vs native, generic, ${r.samples} samples, median of ${r.repeat} interleaved passes:`);
   for (const row of r.rows) {
-    console.log(`  ${row.name.padEnd(62)} ${row.ns_per_solve.toFixed(1).padStart(8)} ns   ${row.ratio_to_native.toFixed(2)}x native`);
+    console.log(
+      `  ${row.name.padEnd(62)} ${row.ns_per_solve.toFixed(1).padStart(8)} ns   ${row.ratio_to_native.toFixed(2)}x native`,
+    );
   }
   const b = r.simd_batch;
-  console.log(`  SIMD batch: wasm two-lane ${b.wasm_lanes_vs_wasm_scalar_in_place.toFixed(2)}x the wasm scalar batch in module memory, ` +
-    `${b.wasm_lanes_vs_wasm_scalar.toFixed(2)}x with solveP3PBatch's copies (${b.wasm_lanes_vs_wasm_baseline.toFixed(2)}x the baseline module's), ` +
-    `${b.wasm_lanes_time_over_native_scalar.toFixed(2)}x native scalar's time; native batch (${b.native_isa}) ${b.native_batch_vs_native_scalar.toFixed(2)}x native scalar`);
+  console.log(
+    `  SIMD batch: wasm two-lane ${b.wasm_lanes_vs_wasm_scalar_in_place.toFixed(2)}x the wasm scalar batch in module memory, ` +
+      `${b.wasm_lanes_vs_wasm_scalar.toFixed(2)}x with solveP3PBatch's copies (${b.wasm_lanes_vs_wasm_baseline.toFixed(2)}x the baseline module's), ` +
+      `${b.wasm_lanes_time_over_native_scalar.toFixed(2)}x native scalar's time; native batch (${b.native_isa}) ${b.native_batch_vs_native_scalar.toFixed(2)}x native scalar`,
+  );
   const j = r.js_call;
   const m = j.medians_difference;
-  console.log(`  the JS call over the module's own solve (${j.module_ns.toFixed(1)} ns), median of ${j.rounds} rounds' differences ` +
-    `(${j.samples_per_pass} solves a pass): solveP3PInto ${signed(j.into_over_module_ns)} ns ` +
-    `(${signed(j.into_view_over_module_ns)} ns into lt.poseView, no copy; ${signed(j.into_view_sliced_over_module_ns)} ns so with sliced inputs), ` +
-    `solveP3P ${signed(j.objects_over_module_ns)} ns (${signed(j.objects_read_over_module_ns)} ns with R and t read); ` +
-    `as the difference of the medians above: ${signed(m.into_over_module_ns)}, ${signed(m.objects_over_module_ns)}, ` +
-    `${signed(m.objects_read_over_module_ns)} ns`);
-  console.log(`  cold init() in a fresh Node process: ${r.cold_init_ms.toFixed(1)} ms (import of the package ${r.cold_import_ms.toFixed(1)} ms)`);
+  console.log(
+    `  the JS call over the module's own solve (${j.module_ns.toFixed(1)} ns), median of ${j.rounds} rounds' differences ` +
+      `(${j.samples_per_pass} solves a pass): solveP3PInto ${signed(j.into_over_module_ns)} ns ` +
+      `(${signed(j.into_view_over_module_ns)} ns into lt.poseView, no copy; ${signed(j.into_view_sliced_over_module_ns)} ns so with sliced inputs), ` +
+      `solveP3P ${signed(j.objects_over_module_ns)} ns (${signed(j.objects_read_over_module_ns)} ns with R and t read); ` +
+      `as the difference of the medians above: ${signed(m.into_over_module_ns)}, ${signed(m.objects_over_module_ns)}, ` +
+      `${signed(m.objects_read_over_module_ns)} ns`,
+  );
+  console.log(
+    `  cold init() in a fresh Node process: ${r.cold_init_ms.toFixed(1)} ms (import of the package ${r.cold_import_ms.toFixed(1)} ms)`,
+  );
 }
 
 if (process.argv[1] === fileURLToPath(import.meta.url)) {

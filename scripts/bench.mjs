@@ -23,7 +23,10 @@ function preparePeerVenv() {
   const bench = pathToFileURL(path.join(root, 'dist', 'cli', 'bench.js')).href;
   const code = `const r = (await import(${JSON.stringify(bench)})).peerPython(); if ('error' in r) console.error(r.error);`;
   return new Promise((resolve) => {
-    const child = spawn(process.execPath, ['--input-type=module', '-e', code], { cwd: root, stdio: ['ignore', 'ignore', 'inherit'] });
+    const child = spawn(process.execPath, ['--input-type=module', '-e', code], {
+      cwd: root,
+      stdio: ['ignore', 'ignore', 'inherit'],
+    });
     child.on('error', () => resolve());
     child.on('close', () => resolve());
   });
@@ -36,7 +39,7 @@ try {
   // runs from the start, the wasm build and the venv once the CLI is compiled. The native build
   // is the tools only (the GoogleTest program is npm test's: a minute of compiling).
   const native = buildNativeAsync({ target: 'lambdatwist-bench-tools' });
-  native.catch(() => {});  // (awaited below; a failure is reported there)
+  native.catch(() => {}); // (awaited below; a failure is reported there)
   ensureNpmDeps();
   buildJs();
   const venv = preparePeerVenv();
@@ -49,6 +52,10 @@ try {
 }
 const out = args.includes('--out') ? [] : ['--out', path.join(root, 'build', 'bench')];
 const built = performance.now();
-const r = spawnSync(process.execPath, [path.join(root, 'dist', 'cli', 'cli.js'), 'bench', ...out, ...args], { stdio: 'inherit' });
-console.error(`npm run bench: ${s(performance.now() - started)} s in all (dependencies and build ${s(built - started)} s)`);
+const r = spawnSync(process.execPath, [path.join(root, 'dist', 'cli', 'cli.js'), 'bench', ...out, ...args], {
+  stdio: 'inherit',
+});
+console.error(
+  `npm run bench: ${s(performance.now() - started)} s in all (dependencies and build ${s(built - started)} s)`,
+);
 process.exit(r.status ?? 1);

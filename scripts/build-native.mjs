@@ -21,9 +21,11 @@ function has(cmd) {
 
 // The cmake commands that configure build/native if new and build it (all, or `target`).
 function nativeCommands(target) {
-  if (!has('cmake')) throw new Error('cmake not found: apt-get install -y cmake g++ libeigen3-dev libgtest-dev (see README)');
+  if (!has('cmake'))
+    throw new Error('cmake not found: apt-get install -y cmake g++ libeigen3-dev libgtest-dev (see README)');
   const generator = has('ninja') ? ['-G', 'Ninja'] : [];
-  const configure = existsSync(path.join(nativeBuildDir, 'CMakeCache.txt')) ? []
+  const configure = existsSync(path.join(nativeBuildDir, 'CMakeCache.txt'))
+    ? []
     : [['-S', root, '-B', nativeBuildDir, ...generator, '-DCMAKE_BUILD_TYPE=Release']];
   return [...configure, ['--build', nativeBuildDir, '--parallel', ...(target ? ['--target', target] : [])]];
 }
@@ -46,33 +48,49 @@ export function buildNativeAsync({ target } = {}) {
   const logFile = path.join(root, 'build', 'native-build.log');
   const log = openSync(logFile, 'w');
   const tail = () => readFileSync(logFile, 'utf8').split('\n').slice(-60).join('\n');
-  return commands.reduce((previous, args) => previous.then(() => new Promise((resolve, reject) => {
-    // In a process group of its own, so that stopping it stops ninja and the compilers too: when
-    // this process exits first (another build step failed) or is interrupted.
-    const child = spawn('cmake', args, { cwd: root, stdio: ['ignore', log, log], detached: true });
-    const stop = () => {
-      try {
-        process.kill(-child.pid, 'SIGTERM');
-      } catch {}  // (already gone)
-    };
-    const interrupted = (signal) => {
-      stop();
-      process.exit(signal === 'SIGINT' ? 130 : 143);
-    };
-    process.on('exit', stop);
-    process.on('SIGINT', interrupted);
-    process.on('SIGTERM', interrupted);
-    child.on('error', (e) => reject(new Error(`cmake: ${e.message} (is it installed? see README)`)));
-    child.on('close', (code) => {
-      process.off('exit', stop);
-      process.off('SIGINT', interrupted);
-      process.off('SIGTERM', interrupted);
-      if (code === 0) resolve();
-      else reject(new Error(`${tail()}\ncmake ${args.join(' ')} exited with ${code} (log: ${logFile})`));
-    });
-  })), Promise.resolve()).then(
-    () => { closeSync(log); return (performance.now() - started) / 1000; },
-    (e) => { closeSync(log); throw e; });
+  return commands
+    .reduce(
+      (previous, args) =>
+        previous.then(
+          () =>
+            new Promise((resolve, reject) => {
+              // In a process group of its own, so that stopping it stops ninja and the compilers too: when
+              // this process exits first (another build step failed) or is interrupted.
+              const child = spawn('cmake', args, { cwd: root, stdio: ['ignore', log, log], detached: true });
+              const stop = () => {
+                try {
+                  process.kill(-child.pid, 'SIGTERM');
+                } catch {} // (already gone)
+              };
+              const interrupted = (signal) => {
+                stop();
+                process.exit(signal === 'SIGINT' ? 130 : 143);
+              };
+              process.on('exit', stop);
+              process.on('SIGINT', interrupted);
+              process.on('SIGTERM', interrupted);
+              child.on('error', (e) => reject(new Error(`cmake: ${e.message} (is it installed? see README)`)));
+              child.on('close', (code) => {
+                process.off('exit', stop);
+                process.off('SIGINT', interrupted);
+                process.off('SIGTERM', interrupted);
+                if (code === 0) resolve();
+                else reject(new Error(`${tail()}\ncmake ${args.join(' ')} exited with ${code} (log: ${logFile})`));
+              });
+            }),
+        ),
+      Promise.resolve(),
+    )
+    .then(
+      () => {
+        closeSync(log);
+        return (performance.now() - started) / 1000;
+      },
+      (e) => {
+        closeSync(log);
+        throw e;
+      },
+    );
 }
 
 if (process.argv[1] === fileURLToPath(import.meta.url)) {

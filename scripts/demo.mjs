@@ -15,7 +15,10 @@ try {
 }
 const vite = path.join(root, 'node_modules', 'vite', 'bin', 'vite.js');
 const config = path.join(root, 'demo', 'vite.config.ts');
-const args = process.argv.includes('--build') ? ['build', '--config', config] : ['--config', config, '--host', '127.0.0.1'];
+const args = process.argv.includes('--build')
+  ? ['build', '--config', config]
+  : ['--config', config, '--host', '127.0.0.1'];
 const r = spawnSync(process.execPath, [vite, ...args], { cwd: path.join(root, 'demo'), stdio: 'inherit' });
-if (process.argv.includes('--build') && r.status === 0) console.log(`static site: ${path.join(root, 'build', 'demo')}/index.html`);
+if (process.argv.includes('--build') && r.status === 0)
+  console.log(`static site: ${path.join(root, 'build', 'demo')}/index.html`);
 process.exit(r.status ?? 1);

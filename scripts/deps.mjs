@@ -37,7 +37,10 @@ export function ensureDeps({ browser = true, npm = true } = {}) {
     }
     console.log(`installing: ${missing.join(' ')}`);
     const env = { ...process.env, DEBIAN_FRONTEND: 'noninteractive' };
-    for (const args of [['update', '-qq'], ['install', '-y', '-qq', ...missing]]) {
+    for (const args of [
+      ['update', '-qq'],
+      ['install', '-y', '-qq', ...missing],
+    ]) {
       const r = spawnSync('apt-get', args, { stdio: ['ignore', 'ignore', 'inherit'], env });
       if (r.status !== 0) throw new Error(`apt-get ${args.join(' ')} failed; run: ${command}`);
     }

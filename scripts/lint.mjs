@@ -28,7 +28,9 @@ export function lint({ fix: rewrite = false } = {}) {
   const cppOk = run(CLANG_FORMAT, cppArgs);
   const biome = path.join(root, 'node_modules', '@biomejs', 'biome', 'bin', 'biome');
   const biomeOk = run(process.execPath, [biome, rewrite ? 'check' : 'ci', ...(rewrite ? ['--write'] : []), '.']);
-  console.log(`lint: C++ (${files.length} files, ${CLANG_FORMAT}) ${cppOk ? 'clean' : 'FINDINGS'}, TS/JS (biome) ${biomeOk ? 'clean' : 'FINDINGS'}`);
+  console.log(
+    `lint: C++ (${files.length} files, ${CLANG_FORMAT}) ${cppOk ? 'clean' : 'FINDINGS'}, TS/JS (biome) ${biomeOk ? 'clean' : 'FINDINGS'}`,
+  );
   return cppOk && biomeOk;
 }
 

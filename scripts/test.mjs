@@ -30,9 +30,20 @@ await suite('dependencies', () => ensureDeps());
 
 // Runs ctest in `dir` and adds its counts.
 function ctest(dir, args = [], env = process.env, quiet = false) {
-  const r = spawnSync('ctest', ['--test-dir', dir, '--output-on-failure', '-j2', ...args], { cwd: root, encoding: 'utf8', env });
+  const r = spawnSync('ctest', ['--test-dir', dir, '--output-on-failure', '-j2', ...args], {
+    cwd: root,
+    encoding: 'utf8',
+    env,
+  });
   const out = r.stdout ?? '';
-  process.stdout.write(quiet ? out.split('\n').filter((l) => /tests passed|Failed|\*\*\*/.test(l)).join('\n') + '\n' : out);
+  process.stdout.write(
+    quiet
+      ? out
+          .split('\n')
+          .filter((l) => /tests passed|Failed|\*\*\*/.test(l))
+          .join('\n') + '\n'
+      : out,
+  );
   process.stderr.write(r.stderr ?? '');
   const m = /(\d+)% tests passed, (\d+) tests? failed out of (\d+)/.exec(out);
   if (!m || Number(m[3]) === 0) throw new Error('ctest ran no test');
@@ -51,13 +62,22 @@ await suite('native under ASan + UBSan (ctest)', () => {
   const dir = path.join(root, 'build', 'asan');
   // A tree from before the preset (gcc, no harnesses) cannot be reconfigured with clang in place.
   const cache = path.join(dir, 'CMakeCache.txt');
-  if (existsSync(cache) && !readFileSync(cache, 'utf8').includes('LAMBDATWIST_BUILD_FUZZERS:BOOL=ON')) rmSync(dir, { recursive: true });
-  for (const args of [['--preset', 'sanitize', '-S', root, '-B', dir], ['--build', dir, '--parallel']]) {
+  if (existsSync(cache) && !readFileSync(cache, 'utf8').includes('LAMBDATWIST_BUILD_FUZZERS:BOOL=ON'))
+    rmSync(dir, { recursive: true });
+  for (const args of [
+    ['--preset', 'sanitize', '-S', root, '-B', dir],
+    ['--build', dir, '--parallel'],
+  ]) {
     const r = spawnSync('cmake', args, { cwd: root, stdio: ['ignore', 'ignore', 'inherit'] });
     if (r.status !== 0) throw new Error(`cmake ${args.join(' ')} failed`);
   }
   // The package-consumer test builds its own unsanitised copies: it runs in the plain suite.
-  ctest(dir, ['-E', 'cmake_package_consumers'], { ...process.env, ASAN_OPTIONS: 'detect_leaks=1', UBSAN_OPTIONS: 'print_stacktrace=1' }, true);
+  ctest(
+    dir,
+    ['-E', 'cmake_package_consumers'],
+    { ...process.env, ASAN_OPTIONS: 'detect_leaks=1', UBSAN_OPTIONS: 'print_stacktrace=1' },
+    true,
+  );
 });
 
 // One count per harness (tests/fuzz/fuzz_<name>.cpp: p3p, batch (lt_p3p_batch), dataset (file
@@ -70,7 +90,10 @@ await suite('fuzz (libFuzzer + ASan + UBSan, 60 s per harness, fixed seed)', () 
     console.error(`run.sh --list named no harness: ${list.stderr}`);
     return;
   }
-  const r = spawnSync('bash', [path.join(root, 'tests', 'fuzz', 'run.sh'), '60', ...harnesses], { cwd: root, encoding: 'utf8' });
+  const r = spawnSync('bash', [path.join(root, 'tests', 'fuzz', 'run.sh'), '60', ...harnesses], {
+    cwd: root,
+    encoding: 'utf8',
+  });
   process.stdout.write(r.stdout ?? '');
   process.stderr.write(r.stderr ?? '');
   for (const h of harnesses) {
@@ -98,7 +121,10 @@ await suite('vitest (Node API, CLI, packaging, Chromium)', () => {
 await suite('types (tsc against the shipped .d.ts, and the demo)', () => {
   if (!built) throw new Error('the build failed');
   const tsc = path.join(root, 'node_modules', 'typescript', 'bin', 'tsc');
-  for (const project of [path.join(root, 'tests', 'types', 'tsconfig.json'), path.join(root, 'demo', 'tsconfig.json')]) {
+  for (const project of [
+    path.join(root, 'tests', 'types', 'tsconfig.json'),
+    path.join(root, 'demo', 'tsconfig.json'),
+  ]) {
     const r = spawnSync(process.execPath, [tsc, '-p', project], { stdio: 'inherit' });
     if (r.status === 0) passed += 1;
     else failed += 1;

@@ -66,7 +66,10 @@ export function countVitest(reportFile, status) {
 export function runVitest({ out, args = [], stdio = 'inherit' }) {
   rmSync(out, { force: true });
   const vitest = path.join(root, 'node_modules', 'vitest', 'vitest.mjs');
-  const r = spawnSync(process.execPath, [vitest, 'run', ...args, '--reporter=default', '--reporter=json', `--outputFile.json=${out}`],
-    { cwd: root, stdio, encoding: 'utf8', env: { ...process.env, NO_COLOR: '1' } });
+  const r = spawnSync(
+    process.execPath,
+    [vitest, 'run', ...args, '--reporter=default', '--reporter=json', `--outputFile.json=${out}`],
+    { cwd: root, stdio, encoding: 'utf8', env: { ...process.env, NO_COLOR: '1' } },
+  );
   return { status: r.status, ...countVitest(out, r.status) };
 }

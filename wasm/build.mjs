@@ -19,27 +19,82 @@ const dist = path.join(root, 'dist');
 const SHARED = ['lt_alloc', 'lt_free', 'lt_pose_doubles'];
 export const MODULES = {
   production: {
-    files: [['simd', 'lambdatwist-simd.wasm', true], ['baseline', 'lambdatwist-baseline.wasm', false]],
-    exports: [...SHARED, 'lt_p3p', 'lt_p3p_batch', 'lt_p3p_batch_scalar',
-      'lt_estimate_absolute_pose', 'lt_estimate_absolute_pose_bearings', 'lt_refine_pose', 'lt_solve_p4p',
-      'lt_solve_square_marker', 'lt_solve_planar_p4p'],
-    sources: ['cpp/src/p3p/p3p.cpp', 'cpp/src/p3p/p3p_batch.cpp', 'cpp/src/pose.cpp', 'cpp/src/robust/camera.cpp',
-      'cpp/src/robust/pnp_problem.cpp', 'cpp/src/robust/point_loops.cpp', 'cpp/src/robust/robust_lm.cpp', 'cpp/src/robust/ransac.cpp', 'cpp/src/robust/pnp_status.cpp',
-      'cpp/src/planar/plane_pose.cpp', 'cpp/src/planar/p4p.cpp', 'cpp/src/planar/marker.cpp',
-      'wasm/wasm_memory.cpp', 'wasm/lambdatwist_wasm.cpp', 'wasm/robust_wasm.cpp'],
+    files: [
+      ['simd', 'lambdatwist-simd.wasm', true],
+      ['baseline', 'lambdatwist-baseline.wasm', false],
+    ],
+    exports: [
+      ...SHARED,
+      'lt_p3p',
+      'lt_p3p_batch',
+      'lt_p3p_batch_scalar',
+      'lt_estimate_absolute_pose',
+      'lt_estimate_absolute_pose_bearings',
+      'lt_refine_pose',
+      'lt_solve_p4p',
+      'lt_solve_square_marker',
+      'lt_solve_planar_p4p',
+    ],
+    sources: [
+      'cpp/src/p3p/p3p.cpp',
+      'cpp/src/p3p/p3p_batch.cpp',
+      'cpp/src/pose.cpp',
+      'cpp/src/robust/camera.cpp',
+      'cpp/src/robust/pnp_problem.cpp',
+      'cpp/src/robust/point_loops.cpp',
+      'cpp/src/robust/robust_lm.cpp',
+      'cpp/src/robust/ransac.cpp',
+      'cpp/src/robust/pnp_status.cpp',
+      'cpp/src/planar/plane_pose.cpp',
+      'cpp/src/planar/p4p.cpp',
+      'cpp/src/planar/marker.cpp',
+      'wasm/wasm_memory.cpp',
+      'wasm/lambdatwist_wasm.cpp',
+      'wasm/robust_wasm.cpp',
+    ],
   },
   eval: {
     files: [['eval', 'lambdatwist-eval.wasm', false]],
-    exports: [...SHARED, 'lt_sample_doubles', 'lt_generator_new', 'lt_generator_next', 'lt_generator_delete', 'lt_fourth_points',
-      'lt_accuracy_new', 'lt_accuracy_add_poses', 'lt_accuracy_report', 'lt_accuracy_count', 'lt_accuracy_errors',
-      'lt_accuracy_delete', 'lt_pnp_case_count', 'lt_pnp_case', 'lt_pnp_camera', 'lt_pnp_generate', 'lt_pnp_score_new',
-      'lt_pnp_score_add', 'lt_pnp_score_report', 'lt_pnp_score_delete', 'lt_marker_scenario', 'lt_marker_generate',
-      'lt_marker_score'],
+    exports: [
+      ...SHARED,
+      'lt_sample_doubles',
+      'lt_generator_new',
+      'lt_generator_next',
+      'lt_generator_delete',
+      'lt_fourth_points',
+      'lt_accuracy_new',
+      'lt_accuracy_add_poses',
+      'lt_accuracy_report',
+      'lt_accuracy_count',
+      'lt_accuracy_errors',
+      'lt_accuracy_delete',
+      'lt_pnp_case_count',
+      'lt_pnp_case',
+      'lt_pnp_camera',
+      'lt_pnp_generate',
+      'lt_pnp_score_new',
+      'lt_pnp_score_add',
+      'lt_pnp_score_report',
+      'lt_pnp_score_delete',
+      'lt_marker_scenario',
+      'lt_marker_generate',
+      'lt_marker_score',
+    ],
     // p3p.cpp for check_p3p_input (the generator's validity test) only: no solver is linked in.
-    sources: ['cpp/src/p3p/p3p.cpp', 'cpp/src/pose.cpp', 'cpp/src/eval/dataset.cpp', 'cpp/src/eval/scoring.cpp',
-      'cpp/src/robust/camera.cpp', 'cpp/src/eval/pnp_scenario.cpp', 'cpp/src/eval/pnp_scoring.cpp',
-      'cpp/src/eval/marker_scenario.cpp', 'wasm/wasm_memory.cpp', 'wasm/lambdatwist_eval_wasm.cpp',
-      'wasm/lambdatwist_pnp_bench_wasm.cpp', 'wasm/lambdatwist_marker_bench_wasm.cpp'],
+    sources: [
+      'cpp/src/p3p/p3p.cpp',
+      'cpp/src/pose.cpp',
+      'cpp/src/eval/dataset.cpp',
+      'cpp/src/eval/scoring.cpp',
+      'cpp/src/robust/camera.cpp',
+      'cpp/src/eval/pnp_scenario.cpp',
+      'cpp/src/eval/pnp_scoring.cpp',
+      'cpp/src/eval/marker_scenario.cpp',
+      'wasm/wasm_memory.cpp',
+      'wasm/lambdatwist_eval_wasm.cpp',
+      'wasm/lambdatwist_pnp_bench_wasm.cpp',
+      'wasm/lambdatwist_marker_bench_wasm.cpp',
+    ],
   },
 };
 // Compiled for size: what runs once per call: the robust estimator's C ABI (argument decoding,
@@ -50,8 +105,13 @@ export const MODULES = {
 // robust_lm.cpp at -Os made the 200-point / 75 % PnP case 12-19 % and solveSquareMarker 11-22 %
 // slower, pnp_problem.cpp at -Os the PnP case 8-11 %; -Os on the P3P solver or the SIMD batch
 // made them larger here, not smaller (docs/design.md, "Module size").
-const SIZE_OPTIMIZED = ['cpp/src/robust/camera.cpp', 'cpp/src/planar/plane_pose.cpp', 'cpp/src/planar/p4p.cpp',
-  'cpp/src/planar/marker.cpp', 'wasm/robust_wasm.cpp'];
+const SIZE_OPTIMIZED = [
+  'cpp/src/robust/camera.cpp',
+  'cpp/src/planar/plane_pose.cpp',
+  'cpp/src/planar/p4p.cpp',
+  'cpp/src/planar/marker.cpp',
+  'wasm/robust_wasm.cpp',
+];
 
 // Parsed once per flag set instead of once per compile (cpp/src/precompiled.hpp).
 const PRECOMPILED = 'cpp/src/precompiled.hpp';
@@ -61,28 +121,62 @@ const PRECOMPILED = 'cpp/src/precompiled.hpp';
 const LINK_OPT = '-O3';
 
 // What emscripten's standalone runtime adds to every module beside our exports.
-export const RUNTIME_EXPORTS = ['memory', '_initialize', '__indirect_function_table', '__errno_location', 'stackSave',
-  'stackRestore', 'stackAlloc'];
+export const RUNTIME_EXPORTS = [
+  'memory',
+  '_initialize',
+  '__indirect_function_table',
+  '__errno_location',
+  'stackSave',
+  'stackRestore',
+  'stackAlloc',
+];
 
 // The native build's floating-point semantics (wasm has no fused multiply-add in any case).
-const FLAGS = ['-std=c++17', '-fno-exceptions', '-fno-rtti', '-ffp-contract=off', '-fno-math-errno', '-fno-trapping-math',
-  '-DEIGEN_DONT_VECTORIZE', '-DNDEBUG', '-flto', '-I', 'cpp/include', '-I', 'cpp/src', '-I', '/usr/include/eigen3'];
+const FLAGS = [
+  '-std=c++17',
+  '-fno-exceptions',
+  '-fno-rtti',
+  '-ffp-contract=off',
+  '-fno-math-errno',
+  '-fno-trapping-math',
+  '-DEIGEN_DONT_VECTORIZE',
+  '-DNDEBUG',
+  '-flto',
+  '-I',
+  'cpp/include',
+  '-I',
+  'cpp/src',
+  '-I',
+  '/usr/include/eigen3',
+];
 
 // The SIMD build also uses two features that every engine with wasm SIMD has (saturating
 // float-to-int, sign extension: shorter code). The baseline build, for engines without SIMD,
 // keeps to the MVP. (Bulk memory would save more, but wasm-ld 14 then asks for atomics.)
 const SIMD_FLAGS = ['-msimd128', '-mnontrapping-fptoint', '-msign-ext'];
 
-const LINK = ['--no-entry', '-sSTANDALONE_WASM', '-sMALLOC=emmalloc', '-sALLOW_MEMORY_GROWTH=1',
-  '-sINITIAL_MEMORY=2MB', '-sTOTAL_STACK=256KB'];
+const LINK = [
+  '--no-entry',
+  '-sSTANDALONE_WASM',
+  '-sMALLOC=emmalloc',
+  '-sALLOW_MEMORY_GROWTH=1',
+  '-sINITIAL_MEMORY=2MB',
+  '-sTOTAL_STACK=256KB',
+];
 
 function run(cmd, args, env) {
   return new Promise((resolve, reject) => {
     const child = spawn(cmd, args, { cwd: root, env, stdio: ['ignore', 'ignore', 'pipe'] });
     let stderr = '';
-    child.stderr.on('data', (d) => { stderr += d; });
-    child.on('error', (e) => reject(new Error(`${cmd} not found (apt-get install -y emscripten node-acorn): ${e.message}`)));
-    child.on('close', (code) => (code === 0 ? resolve(stderr) : reject(new Error(`${cmd} ${args.at(-1)} failed:\n${stderr}`))));
+    child.stderr.on('data', (d) => {
+      stderr += d;
+    });
+    child.on('error', (e) =>
+      reject(new Error(`${cmd} not found (apt-get install -y emscripten node-acorn): ${e.message}`)),
+    );
+    child.on('close', (code) =>
+      code === 0 ? resolve(stderr) : reject(new Error(`${cmd} ${args.at(-1)} failed:\n${stderr}`)),
+    );
   });
 }
 
@@ -105,9 +199,11 @@ async function compilerOf(flags, env, probe) {
 // Runs the jobs (functions returning promises) at most `width` at a time.
 async function pool(jobs, width) {
   const queue = [...jobs];
-  await Promise.all(Array.from({ length: width }, async () => {
-    while (queue.length) await queue.shift()();
-  }));
+  await Promise.all(
+    Array.from({ length: width }, async () => {
+      while (queue.length) await queue.shift()();
+    }),
+  );
 }
 
 // Up to date: `out` exists, was made by the same command (its stamp file), and is newer than
@@ -125,7 +221,11 @@ function upToDate(out, stamp, command, inputs) {
 function depfileInputs(depfile) {
   if (!existsSync(depfile)) return null;
   const text = readFileSync(depfile, 'utf8').replace(/\\\r?\n/g, ' ');
-  return text.slice(text.indexOf(':') + 1).split(/\s+/).filter(Boolean).map((f) => path.resolve(root, f));
+  return text
+    .slice(text.indexOf(':') + 1)
+    .split(/\s+/)
+    .filter(Boolean)
+    .map((f) => path.resolve(root, f));
 }
 
 // Runs the build step (em++, or for a compile the clang of `compiler()`) unless its output is up to
@@ -146,7 +246,9 @@ export async function buildWasm({ quiet = false, force = false } = {}) {
   const objects = path.join(root, 'build', 'wasm-objects');
   mkdirSync(objects, { recursive: true });
   const env = { ...process.env, NODE_PATH: process.env.NODE_PATH ?? '/usr/share/nodejs' };
-  const variants = Object.values(MODULES).flatMap((m) => m.files.map(([name, file, simd]) => ({ m, name, file, simd })));
+  const variants = Object.values(MODULES).flatMap((m) =>
+    m.files.map(([name, file, simd]) => ({ m, name, file, simd })),
+  );
   const objectOf = (source, simd) => path.join(objects, `${source.replace(/[/.]/g, '_')}${simd ? '-simd' : ''}.o`);
   const width = Math.max(1, availableParallelism());
   // A flag set: the optimisation level and whether SIMD, named e.g. "-O3-simd".
@@ -155,7 +257,8 @@ export async function buildWasm({ quiet = false, force = false } = {}) {
   // em++'s clang and its flags for a flag set, probed once when first needed.
   const compilerFor = (opt, simd) => () => {
     const key = flagSet(opt, simd);
-    if (!probes.has(key)) probes.set(key, compilerOf(['-flto', opt, ...(simd ? SIMD_FLAGS : [])], env, path.join(objects, `probe${key}`)));
+    if (!probes.has(key))
+      probes.set(key, compilerOf(['-flto', opt, ...(simd ? SIMD_FLAGS : [])], env, path.join(objects, `probe${key}`)));
     return probes.get(key);
   };
   // The precompiled headers first, one per flag set (a PCH must match its user's optimisation
@@ -163,32 +266,81 @@ export async function buildWasm({ quiet = false, force = false } = {}) {
   const optOf = (source) => (SIZE_OPTIMIZED.includes(source) ? '-Os' : '-O3');
   const pchOf = (opt, simd) => path.join(objects, `precompiled${flagSet(opt, simd)}.pch`);
   const flagSets = new Map();
-  for (const { m, simd } of variants) for (const source of m.sources) flagSets.set(pchOf(optOf(source), simd), [optOf(source), simd]);
-  await pool([...flagSets].map(([out, [opt, simd]]) => () => {
-    const args = [...FLAGS, opt, ...(simd ? SIMD_FLAGS : []), '-MMD', '-MF', `${out}.d`, '-x', 'c++-header', PRECOMPILED, '-o', out];
-    return step({ out, stamp: `${out}.cmd`, args, inputs: depfileInputs(`${out}.d`), env, force, compiler: compilerFor(opt, simd) });
-  }), width);
+  for (const { m, simd } of variants)
+    for (const source of m.sources) flagSets.set(pchOf(optOf(source), simd), [optOf(source), simd]);
+  await pool(
+    [...flagSets].map(([out, [opt, simd]]) => () => {
+      const args = [
+        ...FLAGS,
+        opt,
+        ...(simd ? SIMD_FLAGS : []),
+        '-MMD',
+        '-MF',
+        `${out}.d`,
+        '-x',
+        'c++-header',
+        PRECOMPILED,
+        '-o',
+        out,
+      ];
+      return step({
+        out,
+        stamp: `${out}.cmd`,
+        args,
+        inputs: depfileInputs(`${out}.d`),
+        env,
+        force,
+        compiler: compilerFor(opt, simd),
+      });
+    }),
+    width,
+  );
   const compiles = new Map();
   for (const { m, simd } of variants) {
     for (const source of m.sources) {
       const out = objectOf(source, simd);
       const opt = optOf(source);
-      const args = [...FLAGS, opt, '-include-pch', pchOf(opt, simd), ...(simd ? SIMD_FLAGS : []), '-MMD', '-MF', `${out}.d`, '-c', source, '-o', out];
-      compiles.set(out, () => step({ out, stamp: `${out}.cmd`, args, inputs: depfileInputs(`${out}.d`), env, force,
-        compiler: compilerFor(opt, simd) }));
+      const args = [
+        ...FLAGS,
+        opt,
+        '-include-pch',
+        pchOf(opt, simd),
+        ...(simd ? SIMD_FLAGS : []),
+        '-MMD',
+        '-MF',
+        `${out}.d`,
+        '-c',
+        source,
+        '-o',
+        out,
+      ];
+      compiles.set(out, () =>
+        step({
+          out,
+          stamp: `${out}.cmd`,
+          args,
+          inputs: depfileInputs(`${out}.d`),
+          env,
+          force,
+          compiler: compilerFor(opt, simd),
+        }),
+      );
     }
   }
   await pool([...compiles.values()], width);
   const sizes = {};
-  await pool(variants.map(({ m, file, simd }) => async () => {
-    const out = path.join(dist, file);
-    const exported = `-sEXPORTED_FUNCTIONS=${JSON.stringify(m.exports.map((e) => `_${e}`))}`;
-    const inputs = m.sources.map((s) => objectOf(s, simd));
-    // The link's stamp beside the objects, not in dist/ (which is what the package ships).
-    const args = [LINK_OPT, '-flto', ...(simd ? SIMD_FLAGS : []), ...inputs, ...LINK, exported, '-o', out];
-    await step({ out, stamp: path.join(objects, `${file}.cmd`), args, inputs, env, force });
-    sizes[file] = { raw: statSync(out).size, gzip: gzipSync(readFileSync(out), { level: 9 }).length };
-  }), width);
+  await pool(
+    variants.map(({ m, file, simd }) => async () => {
+      const out = path.join(dist, file);
+      const exported = `-sEXPORTED_FUNCTIONS=${JSON.stringify(m.exports.map((e) => `_${e}`))}`;
+      const inputs = m.sources.map((s) => objectOf(s, simd));
+      // The link's stamp beside the objects, not in dist/ (which is what the package ships).
+      const args = [LINK_OPT, '-flto', ...(simd ? SIMD_FLAGS : []), ...inputs, ...LINK, exported, '-o', out];
+      await step({ out, stamp: path.join(objects, `${file}.cmd`), args, inputs, env, force });
+      sizes[file] = { raw: statSync(out).size, gzip: gzipSync(readFileSync(out), { level: 9 }).length };
+    }),
+    width,
+  );
   if (!quiet) {
     for (const { file } of variants) console.log(`dist/${file}: ${sizes[file].raw} bytes, ${sizes[file].gzip} gzipped`);
   }

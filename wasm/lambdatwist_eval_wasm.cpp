@@ -28,8 +28,8 @@ LT_EXPORT void lt_generator_next(SampleGenerator* g, std::int32_t n, double* sam
 LT_EXPORT void lt_generator_delete(SampleGenerator* g) { delete g; }
 
 // A fourth correspondence per sample (6 doubles: y4, x4), from the same pose.
-LT_EXPORT void lt_fourth_points(std::int32_t dataset, std::uint32_t seed_lo, std::uint32_t seed_hi, const double* samples,
-                                std::int32_t n, double* out) {
+LT_EXPORT void lt_fourth_points(std::int32_t dataset, std::uint32_t seed_lo, std::uint32_t seed_hi,
+                                const double* samples, std::int32_t n, double* out) {
     if (dataset < 0 || dataset >= kDatasetCount) return;
     FourthPointGenerator gen(static_cast<Dataset>(dataset), (static_cast<std::uint64_t>(seed_hi) << 32) | seed_lo);
     Eigen::Vector3d y4, x4;
@@ -70,4 +70,3 @@ LT_EXPORT void lt_accuracy_errors(AccuracyAccumulator* acc, double* out) {
     std::memcpy(out, acc->errors().data(), acc->errors().size() * sizeof(double));
 }
 LT_EXPORT void lt_accuracy_delete(AccuracyAccumulator* acc) { delete acc; }
-

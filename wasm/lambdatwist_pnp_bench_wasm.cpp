@@ -34,19 +34,20 @@ LT_EXPORT const char* lt_pnp_case(std::int32_t c, double* out) {
 
 // fx, fy, cx, cy, width, height, noise sigma (px).
 LT_EXPORT void lt_pnp_camera(double* out) {
-    const double v[7] = {kPnPCamera.fx, kPnPCamera.fy, kPnPCamera.cx, kPnPCamera.cy,
+    const double v[7] = {kPnPCamera.fx,    kPnPCamera.fy,     kPnPCamera.cx,  kPnPCamera.cy,
                          kPnPCamera.width, kPnPCamera.height, kPnPNoisePixels};
     for (int i = 0; i < 7; ++i) out[i] = v[i];
 }
 
 // Trials first .. first + count - 1 of case c into out (pnp_trial_doubles(n) each). 0 or -1.
-LT_EXPORT std::int32_t lt_pnp_generate(std::int32_t c, std::uint32_t seed_lo, std::uint32_t seed_hi, std::uint32_t first,
-                                       std::int32_t count, double* out) {
+LT_EXPORT std::int32_t lt_pnp_generate(std::int32_t c, std::uint32_t seed_lo, std::uint32_t seed_hi,
+                                       std::uint32_t first, std::int32_t count, double* out) {
     if (!valid_case(c) || count < 0) return -1;
     const std::uint64_t seed = (static_cast<std::uint64_t>(seed_hi) << 32) | seed_lo;
     const int n = pnp_cases()[c].points;
     for (std::int32_t i = 0; i < count; ++i)
-        encode_pnp_trial(generate_pnp_trial(c, seed, first + static_cast<std::uint64_t>(i)), out + i * pnp_trial_doubles(n));
+        encode_pnp_trial(generate_pnp_trial(c, seed, first + static_cast<std::uint64_t>(i)),
+                         out + i * pnp_trial_doubles(n));
     return 0;
 }
 

@@ -26,8 +26,8 @@ LT_EXPORT std::int32_t lt_p3p(const double* problem, double* poses_out) {
 // (4 i + k) 19); counts (n bytes), statuses (n bytes). Returns the total number of poses.
 // lt_p3p_batch runs two problems per SIMD vector (p3p_batch); lt_p3p_batch_scalar one at a time
 // (p3p_batch_scalar): the same output bit for bit, kept for the benchmark's comparison.
-LT_EXPORT std::int32_t lt_p3p_batch(const double* bearings, const double* points, std::int32_t n,
-                                    double* poses_out, std::uint8_t* counts, std::uint8_t* statuses) {
+LT_EXPORT std::int32_t lt_p3p_batch(const double* bearings, const double* points, std::int32_t n, double* poses_out,
+                                    std::uint8_t* counts, std::uint8_t* statuses) {
     return p3p_batch(bearings, points, n, poses_out, counts, statuses);
 }
 LT_EXPORT std::int32_t lt_p3p_batch_scalar(const double* bearings, const double* points, std::int32_t n,

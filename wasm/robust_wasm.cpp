@@ -46,7 +46,7 @@ RansacResult& shared_result() {
 }
 
 LT_ONCE std::int32_t write_result(PnPStatus status, const RansacResult& r, std::int32_t n, double* pose_out,
-                          std::uint8_t* inliers_out, double* stats) {
+                                  std::uint8_t* inliers_out, double* stats) {
     stats[0] = r.num_inliers;
     stats[1] = r.iterations;
     stats[2] = r.refinements;
@@ -70,8 +70,8 @@ LT_EXPORT std::int32_t lt_estimate_absolute_pose(const double* points2d, const d
     return write_result(s, r, n, pose_out, inliers_out, stats);
 }
 
-LT_EXPORT std::int32_t lt_estimate_absolute_pose_bearings(const double* bearings, const double* points3d, std::int32_t n,
-                                                          const double* options, double* pose_out,
+LT_EXPORT std::int32_t lt_estimate_absolute_pose_bearings(const double* bearings, const double* points3d,
+                                                          std::int32_t n, const double* options, double* pose_out,
                                                           std::uint8_t* inliers_out, double* stats) {
     RansacOptions o;
     decode_options(options, &o);
@@ -93,8 +93,8 @@ LT_EXPORT std::int32_t lt_refine_pose(const double* points2d, const double* poin
     return write_result(s, r, n, pose_out, inliers_out, stats);
 }
 
-LT_EXPORT std::int32_t lt_solve_p4p(const double* points2d, const double* points3d,
-                                                             const double* camera, double* pose_out) {
+LT_EXPORT std::int32_t lt_solve_p4p(const double* points2d, const double* points3d, const double* camera,
+                                    double* pose_out) {
     CameraPose pose;
     const PnPStatus s = solve_p4p(points2d, points3d, decode_camera(camera), &pose);
     if (s == PnPStatus::ok) encode_pose(pose, pose_out);

@@ -3,17 +3,17 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <cstdint>
 #include <cstdio>
 #include <cstdlib>
-#include <cstdint>
 #include <map>
 #include <string>
 #include <vector>
 
 #include "lambdatwist/eval/dataset.hpp"
-#include "lambdatwist/p3p.hpp"
 #include "lambdatwist/eval/pnp_scenario.hpp"
 #include "lambdatwist/eval/scoring.hpp"
+#include "lambdatwist/p3p.hpp"
 #include "tools.hpp"
 
 using namespace lambdatwist;
@@ -86,8 +86,8 @@ Args parse_args(int argc, char** argv) {
         std::fputs(kUsage, stdout);
         std::exit(0);
     }
-    static const char* kValued[] = {"dataset", "samples", "seed", "output", "input",
-                                    "repeat", "path", "cubic", "quaternion", "refine", "planes", "case", "trials", "sigma"};
+    static const char* kValued[] = {"dataset", "samples",    "seed",   "output", "input", "repeat", "path",
+                                    "cubic",   "quaternion", "refine", "planes", "case",  "trials", "sigma"};
     for (int i = 2; i < argc; ++i) {
         std::string a = argv[i];
         if (a == "--json") {
@@ -154,8 +154,8 @@ P3POptions options_of(const Args& args) {
 // Source description for JSON output, e.g. "dataset":"generic","seed":1,
 std::string source_json(const Args& args) {
     if (args.has("input")) return "\"input\":\"" + args.get("input", "") + "\",";
-    return std::string("\"dataset\":\"") + to_string(dataset_of(args)) + "\",\"seed\":" +
-           std::to_string(args.number("seed", 1)) + ",";
+    return std::string("\"dataset\":\"") + to_string(dataset_of(args)) +
+           "\",\"seed\":" + std::to_string(args.number("seed", 1)) + ",";
 }
 
 // Runs `fn` on every sample of the input file or of the generated stream, in order.
@@ -187,8 +187,7 @@ std::vector<Sample> load_samples(const Args& args) {
 
 int cmd_generate(const Args& args) {
     if (!args.has("output")) fail("generate needs --output FILE");
-    const auto samples =
-        generate_samples(dataset_of(args), args.number("samples", 100000), args.number("seed", 1));
+    const auto samples = generate_samples(dataset_of(args), args.number("samples", 100000), args.number("seed", 1));
     std::string error;
     if (!write_dataset_file(args.get("output", ""), samples, &error)) fail(error);
     std::fprintf(stderr, "wrote %zu %s samples to %s\n", samples.size(), to_string(dataset_of(args)),
@@ -226,7 +225,8 @@ void flatten(const std::vector<Sample>& samples, std::vector<double>& y, std::ve
     y.resize(9 * samples.size()), x.resize(9 * samples.size());
     for (std::size_t i = 0; i < samples.size(); ++i)
         for (int k = 0; k < 3; ++k)
-            for (int c = 0; c < 3; ++c) y[9 * i + 3 * k + c] = samples[i].y[k](c), x[9 * i + 3 * k + c] = samples[i].x[k](c);
+            for (int c = 0; c < 3; ++c)
+                y[9 * i + 3 * k + c] = samples[i].y[k](c), x[9 * i + 3 * k + c] = samples[i].x[k](c);
 }
 
 int cmd_solve(const Args& args) {
@@ -290,7 +290,8 @@ int cmd_bench(const Args& args) {
                 sink += poses[0].t(0);
             }
         } else {
-            solutions += (path == "batch" ? p3p_batch : p3p_batch_scalar)(y.data(), x.data(), n, out.data(), counts.data(), nullptr);
+            solutions += (path == "batch" ? p3p_batch : p3p_batch_scalar)(y.data(), x.data(), n, out.data(),
+                                                                          counts.data(), nullptr);
         }
         const auto t1 = std::chrono::steady_clock::now();
         // The batch's checksum reads every problem's first pose back from memory: outside the
@@ -309,14 +310,17 @@ int cmd_bench(const Args& args) {
                                             : 0.5 * (sorted[sorted.size() / 2 - 1] + sorted[sorted.size() / 2]);
     if (args.json) {
         std::printf(
-            "{%s\"path\":\"%s\",\"isa\":\"%s\",\"samples\":%zu,\"repeat\":%llu,\"mean_ns\":%.2f,\"median_ns\":%.2f,\"min_ns\":%.2f,"
+            "{%s\"path\":\"%s\",\"isa\":\"%s\",\"samples\":%zu,\"repeat\":%llu,\"mean_ns\":%.2f,\"median_ns\":%.2f,"
+            "\"min_ns\":%.2f,"
             "\"max_ns\":%.2f,\"mean_solutions\":%.6f,\"checksum\":%.17g}\n",
-            source_json(args).c_str(), path.c_str(), path == "batch" ? p3p_batch_isa() : "scalar", samples.size(), repeat, mean, median, sorted.front(), sorted.back(),
+            source_json(args).c_str(), path.c_str(), path == "batch" ? p3p_batch_isa() : "scalar", samples.size(),
+            repeat, mean, median, sorted.front(), sorted.back(),
             static_cast<double>(solutions) / static_cast<double>(samples.size() * repeat), sink);
     } else {
-        std::printf("samples %zu x %llu passes\nmean    %.1f ns/solve\nmedian  %.1f ns\nmin     %.1f ns\n"
-                    "max     %.1f ns\n",
-                    samples.size(), repeat, mean, median, sorted.front(), sorted.back());
+        std::printf(
+            "samples %zu x %llu passes\nmean    %.1f ns/solve\nmedian  %.1f ns\nmin     %.1f ns\n"
+            "max     %.1f ns\n",
+            samples.size(), repeat, mean, median, sorted.front(), sorted.back());
     }
     return 0;
 }
@@ -354,7 +358,8 @@ int cmd_quaternion(const Args& args) {
             stats[m].sum += angle;
             angle_of[m] = angle;
         }
-        if (angle_of[0] >= 0 && angle_of[1] >= 0 && angle_of[0] != angle_of[1]) ++closer[angle_of[0] < angle_of[1] ? 0 : 1];
+        if (angle_of[0] >= 0 && angle_of[1] >= 0 && angle_of[0] != angle_of[1])
+            ++closer[angle_of[0] < angle_of[1] ? 0 : 1];
     });
     const char* names[2] = {"rotation", "correspondences"};
     std::string json = "{" + source_json(args) + "\"methods\":[";
@@ -367,8 +372,10 @@ int cmd_quaternion(const Args& args) {
         const double max = a.back();
         char buf[256];
         if (args.json) {
-            std::snprintf(buf, sizeof buf, "%s{\"name\":\"%s\",\"samples\":%zu,\"mean_rad\":%.3e,\"p99_rad\":%.3e,"
-                          "\"max_rad\":%.3e,\"closer\":%llu}", m ? "," : "", names[m], a.size(), mean, p99, max, closer[m]);
+            std::snprintf(buf, sizeof buf,
+                          "%s{\"name\":\"%s\",\"samples\":%zu,\"mean_rad\":%.3e,\"p99_rad\":%.3e,"
+                          "\"max_rad\":%.3e,\"closer\":%llu}",
+                          m ? "," : "", names[m], a.size(), mean, p99, max, closer[m]);
             json += buf;
         } else {
             std::printf("%-16s samples %zu  angle to truth: mean %.4e  p99 %.3e  max %.3e rad  closer in %llu\n",
@@ -391,7 +398,8 @@ int main(int argc, char** argv) {
     if (args.command == "pnp-generate" || args.command == "bench-pnp") {
         tools::PnPBenchArgs p;
         p.case_index = args.has("case") ? static_cast<int>(args.number("case", 0)) : -1;
-        if (p.case_index >= static_cast<int>(pnp_cases().size())) fail("--case must be 0.." + std::to_string(pnp_cases().size() - 1));
+        if (p.case_index >= static_cast<int>(pnp_cases().size()))
+            fail("--case must be 0.." + std::to_string(pnp_cases().size() - 1));
         p.trials = args.number("trials", 500);
         p.seed = args.number("seed", 1);
         p.input = args.get("input", "");

@@ -52,8 +52,8 @@ MarkerResult solve(MarkerSolver which, const MarkerTrial& trial, const double* o
     r.us = std::chrono::duration<double, std::micro>(t1 - t0).count();
     for (int p = 0; p < r.count; ++p) {
         const CameraPose& pose = which == MarkerSolver::square_marker ? two[p].pose
-                                 : which == MarkerSolver::p4p        ? one
-                                                                     : ransac.pose;  // also truth_lm
+                                 : which == MarkerSolver::p4p         ? one
+                                                                      : ransac.pose;  // also truth_lm
         r.R[p] = pose.R;
         r.t[p] = pose.t;
     }
@@ -76,7 +76,8 @@ int bench_marker(const MarkerGenerateArgs& args, bool json) {
     double object[12];
     for (int i = 0; i < 4; ++i)
         for (int c = 0; c < 3; ++c) object[3 * i + c] = marker_corner(i, kMarkerSize)(c);
-    std::string out = "{\"seed\":" + std::to_string(args.seed) + ",\"trials\":" + std::to_string(args.trials) + ",\"sigmas\":[";
+    std::string out =
+        "{\"seed\":" + std::to_string(args.seed) + ",\"trials\":" + std::to_string(args.trials) + ",\"sigmas\":[";
     for (int s = 0; s < 3; ++s) {
         const double sigma = kMarkerSigmas[s];
         std::vector<MarkerTrial> trials;
@@ -87,15 +88,17 @@ int bench_marker(const MarkerGenerateArgs& args, bool json) {
         if (!json) std::printf("sigma = %g px\n", sigma);
         for (int w = 0; w < kMarkerSolvers; ++w) {
             MarkerAccumulator acc;
-            for (const MarkerTrial& t : trials) acc.add(score_marker_trial(t, solve(static_cast<MarkerSolver>(w), t, object)));
+            for (const MarkerTrial& t : trials)
+                acc.add(score_marker_trial(t, solve(static_cast<MarkerSolver>(w), t, object)));
             const MarkerReport r = acc.report();
             const std::string row = to_json(r);
             out += std::string(w ? "," : "") + "{\"name\":\"" + kSolverNames[w] + "\"," + row.substr(1);
             if (!json) {
-                std::printf("  %-48s flip %6.2f%%  1 of 2 %6.2f%%  no pose %5.2f%%  rot p50 %.3f p90 %.3f deg  pos p50 %.3f%%"
-                            "  us p50 %.2f mean %.2f\n",
-                            kSolverNames[w], 100 * r.flip_rate, 100 * r.within_rate, 100 * r.failure_rate, r.median_rot_deg,
-                            r.p90_rot_deg, 100 * r.median_pos_rel, r.median_us, r.mean_us);
+                std::printf(
+                    "  %-48s flip %6.2f%%  1 of 2 %6.2f%%  no pose %5.2f%%  rot p50 %.3f p90 %.3f deg  pos p50 %.3f%%"
+                    "  us p50 %.2f mean %.2f\n",
+                    kSolverNames[w], 100 * r.flip_rate, 100 * r.within_rate, 100 * r.failure_rate, r.median_rot_deg,
+                    r.p90_rot_deg, 100 * r.median_pos_rel, r.median_us, r.mean_us);
             }
         }
         out += "]}";

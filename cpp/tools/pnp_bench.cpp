@@ -53,7 +53,8 @@ PnPEstimate estimate(const PnPTrial& t) {
 }  // namespace
 
 int pnp_generate(const PnPBenchArgs& args) {
-    if (args.case_index < 0) return error("pnp-generate needs --case I (0.." + std::to_string(pnp_cases().size() - 1) + ")");
+    if (args.case_index < 0)
+        return error("pnp-generate needs --case I (0.." + std::to_string(pnp_cases().size() - 1) + ")");
     if (args.output.empty()) return error("pnp-generate needs --output FILE");
     const int n = pnp_cases()[args.case_index].points;
     std::vector<double> out(args.trials * pnp_trial_doubles(n));
@@ -88,10 +89,11 @@ int bench_pnp(const PnPBenchArgs& args) {
             json += std::string(c > first ? "," : "") + "{\"name\":\"" + pc.name + "\",\"rows\":[" +
                     to_json(r, "\"name\":\"lambdatwist native (C++)\",") + "]}";
         } else {
-            std::printf("%-28s trials %4llu  success %6.2f%%  rot p50 %.3f deg p90 %.3f  pos p50 %.4f  recall %.3f"
-                        "  precision %.3f  ms p50 %.3f mean %.3f\n",
-                        pc.name, static_cast<unsigned long long>(r.trials), 100 * r.success, r.median_rot_deg,
-                        r.p90_rot_deg, r.median_pos_rel, r.recall, r.precision, r.median_ms, r.mean_ms);
+            std::printf(
+                "%-28s trials %4llu  success %6.2f%%  rot p50 %.3f deg p90 %.3f  pos p50 %.4f  recall %.3f"
+                "  precision %.3f  ms p50 %.3f mean %.3f\n",
+                pc.name, static_cast<unsigned long long>(r.trials), 100 * r.success, r.median_rot_deg, r.p90_rot_deg,
+                r.median_pos_rel, r.recall, r.precision, r.median_ms, r.mean_ms);
         }
     }
     if (args.json) std::printf("%s]}\n", json.c_str());

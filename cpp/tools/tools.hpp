@@ -23,7 +23,8 @@ inline int error(const std::string& message) {
 
 // Reads every whole value of the file into *values; *trailing_bytes (if given) gets the size
 // of a trailing partial value, which is not read. False if the file cannot be opened or read.
-inline bool read_float64_file(const std::string& path, std::vector<double>* values, std::size_t* trailing_bytes = nullptr) {
+inline bool read_float64_file(const std::string& path, std::vector<double>* values,
+                              std::size_t* trailing_bytes = nullptr) {
     std::FILE* f = std::fopen(path.c_str(), "rb");
     if (!f) return false;
     std::vector<unsigned char> bytes;
@@ -73,8 +74,8 @@ int cmd_robust(const std::string& input, const std::string& output);
 struct PnPBenchArgs {
     int case_index = -1;  // -1: every case
     std::uint64_t trials = 500, seed = 1;
-    std::string input;      // a trial file of one case (needs case_index)
-    std::string output;     // pnp-generate: the trial file; bench-pnp: the estimate file (one case)
+    std::string input;   // a trial file of one case (needs case_index)
+    std::string output;  // pnp-generate: the trial file; bench-pnp: the estimate file (one case)
     bool json = false;
 };
 

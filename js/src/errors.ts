@@ -43,7 +43,8 @@ export function describe(v: unknown): string {
 
 /** Throws INVALID_ARGUMENT unless v is a `type` (e.g. Float64Array): wrong types are not wrong lengths. */
 export function requireType(v: unknown, type: Float64ArrayConstructor | Uint8ArrayConstructor, name: string): void {
-  if (!(v instanceof type)) throw new LambdaTwistError('INVALID_ARGUMENT', `${name} must be a ${type.name}, got ${describe(v)}`);
+  if (!(v instanceof type))
+    throw new LambdaTwistError('INVALID_ARGUMENT', `${name} must be a ${type.name}, got ${describe(v)}`);
 }
 
 // A typed array of n elements; INVALID_ARGUMENT (not a RangeError) when the engine cannot make one.

@@ -3,7 +3,17 @@
 // Only what an app calls: the evaluation code (datasets, scorers) is in 'lambdatwist/eval'.
 export { init, createBatchResult, POSE_DOUBLES, POSE_R, POSE_T, POSE_Q, POSE_CENTER, P3P_STATUS } from './solver.js';
 export type {
-  LambdaTwist, InitOptions, Pose, PoseInput, P3PStatus, Intrinsics, Points3, Points2, Batch, BatchOptions, BatchResult,
+  LambdaTwist,
+  InitOptions,
+  Pose,
+  PoseInput,
+  P3PStatus,
+  Intrinsics,
+  Points3,
+  Points2,
+  Batch,
+  BatchOptions,
+  BatchResult,
 } from './solver.js';
 export type { Camera, MarkerCorners, MarkerPose, RansacOptions, RansacResult, RobustLoss } from './robust-types.js';
 export { LambdaTwistError } from './errors.js';

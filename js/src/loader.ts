@@ -18,13 +18,44 @@ export interface ModuleExports {
 export interface WasmExports extends ModuleExports {
   lt_p3p(problem: number, poses: number): number;
   lt_p3p_batch(bearings: number, points: number, n: number, poses: number, counts: number, status: number): number;
-  lt_p3p_batch_scalar(bearings: number, points: number, n: number, poses: number, counts: number, status: number): number;
-  lt_estimate_absolute_pose(points2d: number, points3d: number, n: number, camera: number, options: number, pose: number,
-    inliers: number, stats: number): number;
-  lt_estimate_absolute_pose_bearings(bearings: number, points3d: number, n: number, options: number, pose: number,
-    inliers: number, stats: number): number;
-  lt_refine_pose(points2d: number, points3d: number, n: number, camera: number, options: number, initial: number,
-    pose: number, inliers: number, stats: number): number;
+  lt_p3p_batch_scalar(
+    bearings: number,
+    points: number,
+    n: number,
+    poses: number,
+    counts: number,
+    status: number,
+  ): number;
+  lt_estimate_absolute_pose(
+    points2d: number,
+    points3d: number,
+    n: number,
+    camera: number,
+    options: number,
+    pose: number,
+    inliers: number,
+    stats: number,
+  ): number;
+  lt_estimate_absolute_pose_bearings(
+    bearings: number,
+    points3d: number,
+    n: number,
+    options: number,
+    pose: number,
+    inliers: number,
+    stats: number,
+  ): number;
+  lt_refine_pose(
+    points2d: number,
+    points3d: number,
+    n: number,
+    camera: number,
+    options: number,
+    initial: number,
+    pose: number,
+    inliers: number,
+    stats: number,
+  ): number;
   lt_solve_p4p(points2d: number, points3d: number, camera: number, pose: number): number;
   // The planar four-point calls: each writes count (0..2) poses of 20 doubles (the 19-double pose,
   // then its rms error) and returns count | status << 4 (status: the PnPStatus).
@@ -37,8 +68,8 @@ export const PRODUCTION_REQUIRED = ['lt_p3p', 'lt_p3p_batch', 'lt_estimate_absol
 
 // (module (func (result v128) v128.const i64x2 0 0)): validates only where SIMD is supported.
 const SIMD_PROBE = new Uint8Array([
-  0, 97, 115, 109, 1, 0, 0, 0, 1, 5, 1, 96, 0, 1, 123, 3, 2, 1, 0, 10, 22, 1, 20, 0, 253, 12,
-  0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 11,
+  0, 97, 115, 109, 1, 0, 0, 0, 1, 5, 1, 96, 0, 1, 123, 3, 2, 1, 0, 10, 22, 1, 20, 0, 253, 12, 0, 0, 0, 0, 0, 0, 0, 0, 0,
+  0, 0, 0, 0, 0, 0, 0, 11,
 ]);
 
 /** Whether this engine runs wasm SIMD (probed once with WebAssembly.validate). */
@@ -72,8 +103,12 @@ async function readFileUrl(url: URL): Promise<Uint8Array<ArrayBuffer>> {
 // A fetch Response, recognised without touching the global Response (which makes Node load its
 // fetch implementation, ~15 ms).
 function isResponse(v: unknown): v is Response {
-  return typeof v === 'object' && v !== null && typeof (v as Response).arrayBuffer === 'function' &&
-    typeof (v as Response).headers === 'object';
+  return (
+    typeof v === 'object' &&
+    v !== null &&
+    typeof (v as Response).arrayBuffer === 'function' &&
+    typeof (v as Response).headers === 'object'
+  );
 }
 
 async function compile(source: WasmSource): Promise<WebAssembly.Module> {
@@ -83,12 +118,18 @@ async function compile(source: WasmSource): Promise<WebAssembly.Module> {
     return WebAssembly.compile(new Uint8Array(source.buffer, source.byteOffset, source.byteLength).slice());
   }
   if (isResponse(source)) {
-    if (typeof WebAssembly.compileStreaming === 'function' && source.headers.get('content-type')?.startsWith('application/wasm')) {
+    if (
+      typeof WebAssembly.compileStreaming === 'function' &&
+      source.headers.get('content-type')?.startsWith('application/wasm')
+    ) {
       return WebAssembly.compileStreaming(source);
     }
     return WebAssembly.compile(await source.arrayBuffer());
   }
-  const url = source instanceof URL ? source : new URL(source as string, isNode ? `file://${process.cwd()}/` : globalThis.location?.href);
+  const url =
+    source instanceof URL
+      ? source
+      : new URL(source as string, isNode ? `file://${process.cwd()}/` : globalThis.location?.href);
   if (url.protocol === 'file:' && isNode) return WebAssembly.compile(await readFileUrl(url));
   const response = await fetch(url);
   if (!response.ok) throw new Error(`fetch ${url.href}: HTTP ${response.status}`);
@@ -132,8 +173,11 @@ export function cachedModule(url: URL): Promise<WebAssembly.Module> {
  * Instantiates a module and checks that it is the expected one: it must export `required` (by
  * default the production module's calls) besides memory and allocation.
  */
-export async function loadModule<T extends ModuleExports = WasmExports>(source: WasmSource,
-  required: readonly string[] = PRODUCTION_REQUIRED, what = 'lambdatwist module'): Promise<LoadedModule<T>> {
+export async function loadModule<T extends ModuleExports = WasmExports>(
+  source: WasmSource,
+  required: readonly string[] = PRODUCTION_REQUIRED,
+  what = 'lambdatwist module',
+): Promise<LoadedModule<T>> {
   const module = await compileModule(source);
   const grown = { value: false };
   const imports: WebAssembly.Imports = {
@@ -158,7 +202,8 @@ export async function loadModule<T extends ModuleExports = WasmExports>(source: 
   const exports = instance.exports as unknown as T;
   // Any valid module instantiates with these imports; only ours has these exports.
   for (const name of ['memory', '_initialize', 'lt_alloc', 'lt_free', 'lt_pose_doubles', ...required]) {
-    if (!(name in exports)) throw new LambdaTwistError('WASM_LOAD_FAILED', `the wasm module has no export ${name}: not a ${what}`);
+    if (!(name in exports))
+      throw new LambdaTwistError('WASM_LOAD_FAILED', `the wasm module has no export ${name}: not a ${what}`);
   }
   exports._initialize();
   return { exports, grown };

@@ -11,7 +11,11 @@ import type { Camera, MarkerCorners, MarkerPose, RansacOptions, RansacResult } f
 const MARKER_DOUBLES = POSE_DOUBLES + 1;
 // The planar calls' fixed block in module memory, in doubles: pixels (8), points (12), camera
 // (9), then two poses out.
-const MK_PX = 0, MK_PTS = 8, MK_CAM = 20, MK_OUT = 29, MK_DOUBLES = MK_OUT + 2 * MARKER_DOUBLES;
+const MK_PX = 0,
+  MK_PTS = 8,
+  MK_CAM = 20,
+  MK_OUT = 29,
+  MK_DOUBLES = MK_OUT + 2 * MARKER_DOUBLES;
 
 /** What the robust calls need from their solver: the module, fresh views, allocation. */
 export interface ModuleAccess {
@@ -39,7 +43,10 @@ const MARKER_ERRORS: readonly [LambdaTwistErrorCode, string][] = [
   ['NO_MODEL', 'no pose'],
   ['TOO_FEW_POINTS', 'exactly 4 correspondences are needed'],
   ['NON_FINITE', 'a pixel, a point or the marker size is NaN or infinite'],
-  ['DEGENERATE', 'three of the four points are on one line (or the 3D points are identical or collinear): no homography'],
+  [
+    'DEGENERATE',
+    'three of the four points are on one line (or the 3D points are identical or collinear): no homography',
+  ],
   ['INVALID_CAMERA', 'fx and fy must be finite and > 0, cx, cy and the distortion finite'],
   ['INVALID_ARGUMENT', 'the marker size must be > 0 (solvePlanarP4P: the 3D points must be coplanar)'],
   ['NO_MODEL', 'no refined pose has all four points in front of the camera (or a pixel cannot be undistorted)'],
@@ -77,8 +84,13 @@ export class RobustCalls {
   // Offsets (in doubles, except inliers in bytes) for n points.
   private layout(n: number) {
     const base = this.reserve(n) / 8;
-    const obs = base, pts = base + 3 * this.capacity, cam = pts + 3 * this.capacity;
-    const opt = cam + 9, pose = opt + 8, initial = pose + POSE_DOUBLES, stats = initial + POSE_DOUBLES;
+    const obs = base,
+      pts = base + 3 * this.capacity,
+      cam = pts + 3 * this.capacity;
+    const opt = cam + 9,
+      pose = opt + 8,
+      initial = pose + POSE_DOUBLES,
+      stats = initial + POSE_DOUBLES;
     return { obs, pts, cam, opt, pose, initial, stats, inliers: (stats + 4) * 8 };
   }
 
@@ -87,16 +99,23 @@ export class RobustCalls {
       throw new LambdaTwistError('INVALID_ARGUMENT', `points must be Float64Arrays (${dims} and 3 values per point)`);
     }
     if (points2D.length % dims !== 0 || points3D.length % 3 !== 0 || points2D.length / dims !== points3D.length / 3) {
-      throw new LambdaTwistError('WRONG_LENGTH',
-        `need ${dims} observation and 3 point values per correspondence, got ${points2D.length} and ${points3D.length}`);
+      throw new LambdaTwistError(
+        'WRONG_LENGTH',
+        `need ${dims} observation and 3 point values per correspondence, got ${points2D.length} and ${points3D.length}`,
+      );
     }
     const n = points3D.length / 3;
     if (n < 4) throw new LambdaTwistError('TOO_FEW_POINTS', `at least 4 correspondences are needed, got ${n}`);
     return n;
   }
 
-  private writeInputs(L: ReturnType<RobustCalls['layout']>, obs: Float64Array, pts: Float64Array, camera: Camera | null,
-    options: RansacOptions | undefined): void {
+  private writeInputs(
+    L: ReturnType<RobustCalls['layout']>,
+    obs: Float64Array,
+    pts: Float64Array,
+    camera: Camera | null,
+    options: RansacOptions | undefined,
+  ): void {
     this.m.live();
     const f = this.m.f64();
     f.set(obs, L.obs);
@@ -125,8 +144,16 @@ export class RobustCalls {
     checkCamera(camera);
     const L = this.layout(n);
     this.writeInputs(L, points2D, points3D, camera, options);
-    const s = this.m.wasm.lt_estimate_absolute_pose(L.obs * 8, L.pts * 8, n, L.cam * 8, L.opt * 8, L.pose * 8, L.inliers,
-      L.stats * 8);
+    const s = this.m.wasm.lt_estimate_absolute_pose(
+      L.obs * 8,
+      L.pts * 8,
+      n,
+      L.cam * 8,
+      L.opt * 8,
+      L.pose * 8,
+      L.inliers,
+      L.stats * 8,
+    );
     return this.finish(s, L, n);
   }
 
@@ -135,12 +162,25 @@ export class RobustCalls {
     const n = this.points(bearings, points3D, 3);
     const L = this.layout(n);
     this.writeInputs(L, bearings, points3D, null, options);
-    const s = this.m.wasm.lt_estimate_absolute_pose_bearings(L.obs * 8, L.pts * 8, n, L.opt * 8, L.pose * 8, L.inliers,
-      L.stats * 8);
+    const s = this.m.wasm.lt_estimate_absolute_pose_bearings(
+      L.obs * 8,
+      L.pts * 8,
+      n,
+      L.opt * 8,
+      L.pose * 8,
+      L.inliers,
+      L.stats * 8,
+    );
     return this.finish(s, L, n);
   }
 
-  refine(points2D: Float64Array, points3D: Float64Array, camera: Camera, initial: PoseInput, options?: RansacOptions): RansacResult {
+  refine(
+    points2D: Float64Array,
+    points3D: Float64Array,
+    camera: Camera,
+    initial: PoseInput,
+    options?: RansacOptions,
+  ): RansacResult {
     this.m.live();
     const n = this.points(points2D, points3D, 2);
     checkCamera(camera);
@@ -148,22 +188,38 @@ export class RobustCalls {
       throw new LambdaTwistError('INVALID_ARGUMENT', 'initial must be a Pose { R (9), t (3) }');
     }
     if (initial.R.length !== 9 || initial.t.length !== 3) {
-      throw new LambdaTwistError('WRONG_LENGTH', `initial.R needs 9 values and initial.t 3, got ${initial.R.length} and ${initial.t.length}`);
+      throw new LambdaTwistError(
+        'WRONG_LENGTH',
+        `initial.R needs 9 values and initial.t 3, got ${initial.R.length} and ${initial.t.length}`,
+      );
     }
     const L = this.layout(n);
     this.writeInputs(L, points2D, points3D, camera, options);
     const f = this.m.f64();
     f.set(initial.R, L.initial);
     f.set(initial.t, L.initial + 9);
-    const s = this.m.wasm.lt_refine_pose(L.obs * 8, L.pts * 8, n, L.cam * 8, L.opt * 8, L.initial * 8, L.pose * 8,
-      L.inliers, L.stats * 8);
+    const s = this.m.wasm.lt_refine_pose(
+      L.obs * 8,
+      L.pts * 8,
+      n,
+      L.cam * 8,
+      L.opt * 8,
+      L.initial * 8,
+      L.pose * 8,
+      L.inliers,
+      L.stats * 8,
+    );
     return this.finish(s, L, n);
   }
 
   p4p(points2D: Float64Array, points3D: Float64Array, camera: Camera): Pose {
     this.m.live();
     const n = this.points(points2D, points3D, 2);
-    if (n !== 4) throw new LambdaTwistError('WRONG_LENGTH', `solveP4P needs exactly 4 correspondences (8 and 12 values), got ${n}`);
+    if (n !== 4)
+      throw new LambdaTwistError(
+        'WRONG_LENGTH',
+        `solveP4P needs exactly 4 correspondences (8 and 12 values), got ${n}`,
+      );
     checkCamera(camera);
     const L = this.layout(4);
     this.writeInputs(L, points2D, points3D, camera, undefined);
@@ -175,29 +231,37 @@ export class RobustCalls {
 
   squareMarker(corners: MarkerCorners, size: number, camera: Camera): MarkerPose[] {
     this.m.live();
-    if (typeof size !== 'number') throw new LambdaTwistError('INVALID_ARGUMENT', `size must be a number, got ${describe(size)}`);
+    if (typeof size !== 'number')
+      throw new LambdaTwistError('INVALID_ARGUMENT', `size must be a number, got ${describe(size)}`);
     checkCamera(camera);
     const at = this.markerBlock();
     const f = this.m.f64();
     writeCorners(f, at + MK_PX, corners);
     writeCamera(f, at + MK_CAM, camera);
-    const r = this.m.wasm.lt_solve_square_marker((at + MK_PX) * 8, size, (at + MK_CAM) * 8,
-      (at + MK_OUT) * 8);
+    const r = this.m.wasm.lt_solve_square_marker((at + MK_PX) * 8, size, (at + MK_CAM) * 8, (at + MK_OUT) * 8);
     return this.markerPoses(r, at);
   }
 
   planarP4P(points2D: Float64Array, points3D: Float64Array, camera: Camera): MarkerPose[] {
     this.m.live();
     const n = this.points(points2D, points3D, 2);
-    if (n !== 4) throw new LambdaTwistError('WRONG_LENGTH', `solvePlanarP4P needs exactly 4 correspondences (8 and 12 values), got ${n}`);
+    if (n !== 4)
+      throw new LambdaTwistError(
+        'WRONG_LENGTH',
+        `solvePlanarP4P needs exactly 4 correspondences (8 and 12 values), got ${n}`,
+      );
     checkCamera(camera);
     const at = this.markerBlock();
     const f = this.m.f64();
     f.set(points2D, at + MK_PX);
     f.set(points3D, at + MK_PTS);
     writeCamera(f, at + MK_CAM, camera);
-    const r = this.m.wasm.lt_solve_planar_p4p((at + MK_PX) * 8, (at + MK_PTS) * 8,
-      (at + MK_CAM) * 8, (at + MK_OUT) * 8);
+    const r = this.m.wasm.lt_solve_planar_p4p(
+      (at + MK_PX) * 8,
+      (at + MK_PTS) * 8,
+      (at + MK_CAM) * 8,
+      (at + MK_OUT) * 8,
+    );
     return this.markerPoses(r, at);
   }
 
@@ -210,7 +274,8 @@ export class RobustCalls {
 
   private markerPoses(r: number, at: number): MarkerPose[] {
     this.m.live();
-    const count = r & 15, status = r >> 4;
+    const count = r & 15,
+      status = r >> 4;
     if (count === 0 || count > 2 || status !== 0) {
       const [code, message] = MARKER_ERRORS[status] ?? ['INVALID_ARGUMENT', `status ${status}`];
       throw new LambdaTwistError(code, message);
@@ -241,7 +306,9 @@ function checkStatus(status: number): void {
 // copied the same way (non-numbers become NaN, which the core reports as NON_FINITE).
 function isNumberArray(v: unknown): v is Float64Array {
   if (Array.isArray(v)) return true;
-  return ArrayBuffer.isView(v) && !(v instanceof DataView) && !(v instanceof BigInt64Array) && !(v instanceof BigUint64Array);
+  return (
+    ArrayBuffer.isView(v) && !(v instanceof DataView) && !(v instanceof BigInt64Array) && !(v instanceof BigUint64Array)
+  );
 }
 
 // The pose and rms error stored at f[o .. o + MARKER_DOUBLES), copied into a plain object.
@@ -258,25 +325,37 @@ function writeCorners(f: Float64Array, at: number, corners: MarkerCorners): void
     return;
   }
   if (corners === null || typeof corners !== 'object' || typeof corners.length !== 'number') {
-    throw new LambdaTwistError('INVALID_ARGUMENT', `corners must be 8 numbers or 4 [u, v] pairs, got ${describe(corners)}`);
+    throw new LambdaTwistError(
+      'INVALID_ARGUMENT',
+      `corners must be 8 numbers or 4 [u, v] pairs, got ${describe(corners)}`,
+    );
   }
   const nested = Array.isArray(corners) && corners.some((p) => typeof p === 'object' && p !== null);
   if (nested ? corners.length !== 4 : corners.length !== 8) {
-    throw new LambdaTwistError('WRONG_LENGTH', `corners needs 8 numbers or 4 [u, v] pairs, got length ${corners.length}`);
+    throw new LambdaTwistError(
+      'WRONG_LENGTH',
+      `corners needs 8 numbers or 4 [u, v] pairs, got length ${corners.length}`,
+    );
   }
   for (let i = 0; i < 4; ++i) {
     let u: unknown, v: unknown;
     if (nested) {
       const p = (corners as readonly ArrayLike<number>[])[i];
-      if (p === null || typeof p !== 'object') throw new LambdaTwistError('INVALID_ARGUMENT', `corners[${i}] must be [u, v], got ${describe(p)}`);
-      if (p.length !== 2) throw new LambdaTwistError('WRONG_LENGTH', `corners[${i}] must have 2 numbers, got length ${describe(p.length)}`);
+      if (p === null || typeof p !== 'object')
+        throw new LambdaTwistError('INVALID_ARGUMENT', `corners[${i}] must be [u, v], got ${describe(p)}`);
+      if (p.length !== 2)
+        throw new LambdaTwistError(
+          'WRONG_LENGTH',
+          `corners[${i}] must have 2 numbers, got length ${describe(p.length)}`,
+        );
       u = p[0];
       v = p[1];
     } else {
       u = (corners as ArrayLike<number>)[2 * i];
       v = (corners as ArrayLike<number>)[2 * i + 1];
     }
-    if (typeof u !== 'number' || typeof v !== 'number') throw new LambdaTwistError('INVALID_ARGUMENT', 'corners must hold numbers');
+    if (typeof u !== 'number' || typeof v !== 'number')
+      throw new LambdaTwistError('INVALID_ARGUMENT', 'corners must hold numbers');
     f[at + 2 * i] = u;
     f[at + 2 * i + 1] = v;
   }
@@ -288,20 +367,36 @@ function checkCamera(camera: Camera): void {
   }
   const c = camera;
   // The common case in one expression (this runs on every call); the loop only finds the key.
-  if (typeof c.fx === 'number' && typeof c.fy === 'number' && typeof c.cx === 'number' && typeof c.cy === 'number' &&
-    (c.k1 === undefined || typeof c.k1 === 'number') && (c.k2 === undefined || typeof c.k2 === 'number') &&
-    (c.p1 === undefined || typeof c.p1 === 'number') && (c.p2 === undefined || typeof c.p2 === 'number') &&
-    (c.k3 === undefined || typeof c.k3 === 'number')) return;
+  if (
+    typeof c.fx === 'number' &&
+    typeof c.fy === 'number' &&
+    typeof c.cx === 'number' &&
+    typeof c.cy === 'number' &&
+    (c.k1 === undefined || typeof c.k1 === 'number') &&
+    (c.k2 === undefined || typeof c.k2 === 'number') &&
+    (c.p1 === undefined || typeof c.p1 === 'number') &&
+    (c.p2 === undefined || typeof c.p2 === 'number') &&
+    (c.k3 === undefined || typeof c.k3 === 'number')
+  )
+    return;
   for (const key of CAMERA_KEYS) {
     const v = camera[key];
     if (DISTORTION_KEYS.has(key) && v === undefined) continue;
-    if (typeof v !== 'number') throw new LambdaTwistError('INVALID_CAMERA', `camera.${key} must be a number, got ${typeof v}`);
+    if (typeof v !== 'number')
+      throw new LambdaTwistError('INVALID_CAMERA', `camera.${key} must be a number, got ${typeof v}`);
   }
 }
 
 function writeCamera(f: Float64Array, at: number, c: Camera): void {
-  f[at] = c.fx; f[at + 1] = c.fy; f[at + 2] = c.cx; f[at + 3] = c.cy;
-  f[at + 4] = c.k1 ?? 0; f[at + 5] = c.k2 ?? 0; f[at + 6] = c.p1 ?? 0; f[at + 7] = c.p2 ?? 0; f[at + 8] = c.k3 ?? 0;
+  f[at] = c.fx;
+  f[at + 1] = c.fy;
+  f[at + 2] = c.cx;
+  f[at + 3] = c.cy;
+  f[at + 4] = c.k1 ?? 0;
+  f[at + 5] = c.k2 ?? 0;
+  f[at + 6] = c.p1 ?? 0;
+  f[at + 7] = c.p2 ?? 0;
+  f[at + 8] = c.k3 ?? 0;
 }
 
 function writeOptions(f: Float64Array, at: number, o: RansacOptions | undefined): void {
@@ -311,7 +406,8 @@ function writeOptions(f: Float64Array, at: number, o: RansacOptions | undefined)
   const opt = o ?? {};
   const num = (v: unknown, name: string, fallback: number): number => {
     if (v === undefined) return fallback;
-    if (typeof v !== 'number' || Number.isNaN(v)) throw new LambdaTwistError('INVALID_ARGUMENT', `options.${name} must be a number`);
+    if (typeof v !== 'number' || Number.isNaN(v))
+      throw new LambdaTwistError('INVALID_ARGUMENT', `options.${name} must be a number`);
     return v;
   };
   const int = (v: unknown, name: string, fallback: number): number => {
@@ -327,7 +423,11 @@ function writeOptions(f: Float64Array, at: number, o: RansacOptions | undefined)
   }
   const loss = opt.loss ?? 'truncated';
   const lossIndex = LOSSES.indexOf(loss);
-  if (lossIndex < 0) throw new LambdaTwistError('INVALID_ARGUMENT', `options.loss must be one of ${LOSSES.join(', ')}, got ${String(loss)}`);
+  if (lossIndex < 0)
+    throw new LambdaTwistError(
+      'INVALID_ARGUMENT',
+      `options.loss must be one of ${LOSSES.join(', ')}, got ${String(loss)}`,
+    );
   if (opt.refine !== undefined && typeof opt.refine !== 'boolean') {
     throw new LambdaTwistError('INVALID_ARGUMENT', 'options.refine must be a boolean');
   }

@@ -2,7 +2,15 @@
 import { describe, jsArray, LambdaTwistError } from './errors.js';
 import { RobustCalls } from './robust.js';
 import type { Camera, MarkerCorners, MarkerPose, RansacOptions, RansacResult } from './robust-types.js';
-import { defaultModule, loadModule, ModuleMemory, simdSupported, wasmAlloc, type WasmExports, type WasmSource } from './loader.js';
+import {
+  defaultModule,
+  loadModule,
+  ModuleMemory,
+  simdSupported,
+  wasmAlloc,
+  type WasmExports,
+  type WasmSource,
+} from './loader.js';
 
 import { POSE_DOUBLES, poseAt, type Pose, type PoseInput } from './pose.js';
 export { POSE_DOUBLES, POSE_R, POSE_T, POSE_Q, POSE_CENTER } from './pose.js';
@@ -20,8 +28,14 @@ export type P3PStatus =
   | 'collinear_points'
   | 'invalid_argument';
 export const P3P_STATUS: readonly P3PStatus[] = [
-  'ok', 'no_solution', 'non_finite_input', 'zero_bearing', 'parallel_bearings', 'coincident_points',
-  'collinear_points', 'invalid_argument',
+  'ok',
+  'no_solution',
+  'non_finite_input',
+  'zero_bearing',
+  'parallel_bearings',
+  'coincident_points',
+  'collinear_points',
+  'invalid_argument',
 ];
 
 /** Pinhole intrinsics: pixel (u, v) has the bearing ((u - cx) / fx, (v - cy) / fy, 1). */
@@ -69,7 +83,10 @@ export interface BatchResult {
 
 export function createBatchResult(capacity: number): BatchResult {
   if (!Number.isSafeInteger(capacity) || capacity < 0) {
-    throw new LambdaTwistError('INVALID_ARGUMENT', `capacity must be a non-negative integer, got ${describe(capacity)}`);
+    throw new LambdaTwistError(
+      'INVALID_ARGUMENT',
+      `capacity must be a non-negative integer, got ${describe(capacity)}`,
+    );
   }
   return {
     capacity,
@@ -83,8 +100,13 @@ export function createBatchResult(capacity: number): BatchResult {
 
 function isBatchResult(v: unknown): v is BatchResult {
   const r = v as BatchResult;
-  return typeof v === 'object' && v !== null && r.counts instanceof Uint8Array && r.status instanceof Uint8Array &&
-    r.poses instanceof Float64Array;
+  return (
+    typeof v === 'object' &&
+    v !== null &&
+    r.counts instanceof Uint8Array &&
+    r.status instanceof Uint8Array &&
+    r.poses instanceof Float64Array
+  );
 }
 
 /**
@@ -162,14 +184,25 @@ export interface LambdaTwist {
    * (TOO_FEW_POINTS, NON_FINITE, DEGENERATE, INVALID_CAMERA, WRONG_LENGTH, INVALID_ARGUMENT)
    * and NO_MODEL when no pose has 4 or more inliers.
    */
-  estimateAbsolutePose(points2D: Float64Array, points3D: Float64Array, camera: Camera, options?: RansacOptions): RansacResult;
+  estimateAbsolutePose(
+    points2D: Float64Array,
+    points3D: Float64Array,
+    camera: Camera,
+    options?: RansacOptions,
+  ): RansacResult;
   /**
    * The bearing variant: bearings 3n values (any non-zero length, any direction); the error of
    * a point is the tangent of its angular error, so options.threshold is in radians.
    */
   estimateAbsolutePoseBearings(bearings: Float64Array, points3D: Float64Array, options?: RansacOptions): RansacResult;
   /** The same robust Levenberg-Marquardt from `initial`, on all points. */
-  refinePose(points2D: Float64Array, points3D: Float64Array, camera: Camera, initial: PoseInput, options?: RansacOptions): RansacResult;
+  refinePose(
+    points2D: Float64Array,
+    points3D: Float64Array,
+    camera: Camera,
+    initial: PoseInput,
+    options?: RansacOptions,
+  ): RansacResult;
   /** Exactly four matches (points2D 8 values, points3D 12), e.g. marker corners; planar is fine. */
   solveP4P(points2D: Float64Array, points3D: Float64Array, camera: Camera): Pose;
   /**
@@ -225,7 +258,13 @@ class ModuleBatch implements Batch {
   private readonly wasm: WasmExports;
   private ptr: number;
   private buffer: ArrayBuffer | null = null;
-  private v!: { bearings: Float64Array; points: Float64Array; poses: Float64Array; counts: Uint8Array; status: Uint8Array };
+  private v!: {
+    bearings: Float64Array;
+    points: Float64Array;
+    poses: Float64Array;
+    counts: Uint8Array;
+    status: Uint8Array;
+  };
 
   constructor(owner: Solver, wasm: WasmExports, capacity: number) {
     this.owner = owner;
@@ -256,16 +295,32 @@ class ModuleBatch implements Batch {
     return this.v;
   }
 
-  get bearings() { return this.views().bearings; }
-  get points() { return this.views().points; }
-  get poses() { return this.views().poses; }
-  get counts() { return this.views().counts; }
-  get status() { return this.views().status; }
+  get bearings() {
+    return this.views().bearings;
+  }
+  get points() {
+    return this.views().points;
+  }
+  get poses() {
+    return this.views().poses;
+  }
+  get counts() {
+    return this.views().counts;
+  }
+  get status() {
+    return this.views().status;
+  }
 
   solve(n: number, scalar = false): number {
     const v = this.views();
-    this.total = (scalar ? this.wasm.lt_p3p_batch_scalar : this.wasm.lt_p3p_batch)(v.bearings.byteOffset, v.points.byteOffset, n, v.poses.byteOffset,
-      v.counts.byteOffset, v.status.byteOffset);
+    this.total = (scalar ? this.wasm.lt_p3p_batch_scalar : this.wasm.lt_p3p_batch)(
+      v.bearings.byteOffset,
+      v.points.byteOffset,
+      n,
+      v.poses.byteOffset,
+      v.counts.byteOffset,
+      v.status.byteOffset,
+    );
     this.size = n;
     return this.total;
   }
@@ -329,7 +384,7 @@ class Solver extends ModuleMemory implements LambdaTwist {
   private writeTriple(input: Points3 | Points2, at: number, name: string, intrinsics?: Intrinsics): void {
     const f = this.f64;
     if (!intrinsics && input instanceof Float64Array && input.length === 9) {
-      f.set(input, at);  // the fast path: one copy, no per-element checks (NaN is caught by the core)
+      f.set(input, at); // the fast path: one copy, no per-element checks (NaN is caught by the core)
       return;
     }
     const dims = intrinsics ? 2 : 3;
@@ -338,23 +393,34 @@ class Solver extends ModuleMemory implements LambdaTwist {
     }
     const nested = isNestedTriple(input);
     if (typeof input.length !== 'number') {
-      throw new LambdaTwistError('INVALID_ARGUMENT', `${name} must be an array of 3 points or ${3 * dims} numbers, got ${describe(input)}`);
+      throw new LambdaTwistError(
+        'INVALID_ARGUMENT',
+        `${name} must be an array of 3 points or ${3 * dims} numbers, got ${describe(input)}`,
+      );
     }
     if (!nested && input.length !== 3 * dims) {
-      throw new LambdaTwistError('WRONG_LENGTH', `${name} needs ${3 * dims} numbers or 3 points of ${dims}, got length ${input.length}`);
+      throw new LambdaTwistError(
+        'WRONG_LENGTH',
+        `${name} needs ${3 * dims} numbers or 3 points of ${dims}, got length ${input.length}`,
+      );
     }
     for (let i = 0; i < 3; ++i) {
       let a: number, b: number, c: number;
       if (nested) {
         const p = (input as readonly ArrayLike<number>[])[i];
-        if (p === null || typeof p !== 'object') throw new LambdaTwistError('INVALID_ARGUMENT', `${name}[${i}] must be a point, got ${describe(p)}`);
+        if (p === null || typeof p !== 'object')
+          throw new LambdaTwistError('INVALID_ARGUMENT', `${name}[${i}] must be a point, got ${describe(p)}`);
         if (p.length !== dims) {
           throw new LambdaTwistError('WRONG_LENGTH', `${name}[${i}] must have ${dims} numbers`);
         }
-        a = p[0]; b = p[1]; c = dims === 3 ? p[2] : 1;
+        a = p[0];
+        b = p[1];
+        c = dims === 3 ? p[2] : 1;
       } else {
         const flat = input as ArrayLike<number>;
-        a = flat[dims * i]; b = flat[dims * i + 1]; c = dims === 3 ? flat[dims * i + 2] : 1;
+        a = flat[dims * i];
+        b = flat[dims * i + 1];
+        c = dims === 3 ? flat[dims * i + 2] : 1;
       }
       if (typeof a !== 'number' || typeof b !== 'number' || typeof c !== 'number') {
         throw new LambdaTwistError('INVALID_ARGUMENT', `${name} must hold numbers`);
@@ -371,13 +437,18 @@ class Solver extends ModuleMemory implements LambdaTwist {
 
   private checkIntrinsics(k: Intrinsics | undefined): void {
     if (k === undefined) return;
-    if (k === null || typeof k !== 'object') throw new LambdaTwistError('INVALID_ARGUMENT', 'intrinsics must be { fx, fy, cx, cy }');
+    if (k === null || typeof k !== 'object')
+      throw new LambdaTwistError('INVALID_ARGUMENT', 'intrinsics must be { fx, fy, cx, cy }');
     for (const key of ['fx', 'fy', 'cx', 'cy'] as const) {
       if (typeof k[key] !== 'number' || !Number.isFinite(k[key])) {
-        throw new LambdaTwistError('INVALID_ARGUMENT', `intrinsics.${key} must be a finite number, got ${describe(k[key])}`);
+        throw new LambdaTwistError(
+          'INVALID_ARGUMENT',
+          `intrinsics.${key} must be a finite number, got ${describe(k[key])}`,
+        );
       }
     }
-    if (k.fx === 0 || k.fy === 0) throw new LambdaTwistError('INVALID_ARGUMENT', 'intrinsics fx and fy must be non-zero');
+    if (k.fx === 0 || k.fy === 0)
+      throw new LambdaTwistError('INVALID_ARGUMENT', 'intrinsics fx and fy must be non-zero');
   }
 
   // Returns the pose count after the status checks.
@@ -396,7 +467,8 @@ class Solver extends ModuleMemory implements LambdaTwist {
   private afterStatus(code: number): void {
     const status = P3P_STATUS[code] ?? 'invalid_argument';
     this.lastStatus = status;
-    if (status === 'non_finite_input') throw new LambdaTwistError('NON_FINITE', 'a bearing, pixel or point is NaN or infinite');
+    if (status === 'non_finite_input')
+      throw new LambdaTwistError('NON_FINITE', 'a bearing, pixel or point is NaN or infinite');
     if (status !== 'ok' && status !== 'no_solution' && this.throwOnDegenerate) {
       throw new LambdaTwistError('DEGENERATE', `degenerate configuration: ${status}`);
     }
@@ -406,16 +478,40 @@ class Solver extends ModuleMemory implements LambdaTwist {
   // into module memory, one call into wasm. -1 where it does not apply (the general path then
   // checks and converts). NaN needs no check here: the core reports it as a status.
   private solveDirect(observations: Points3 | Points2, points: Points3): number {
-    if (!(observations instanceof Float64Array && observations.length === 9 && points instanceof Float64Array &&
-      points.length === 9) || this.disposed || this.grown.value) return -1;
+    if (
+      !(
+        observations instanceof Float64Array &&
+        observations.length === 9 &&
+        points instanceof Float64Array &&
+        points.length === 9
+      ) ||
+      this.disposed ||
+      this.grown.value
+    )
+      return -1;
     const f = this.f64;
     const at = this.problemPtr >> 3;
     // Written out: ~8 ns less per call than the loop (V8 20, measured in isolation).
-    const o = observations, x = points;
-    f[at] = o[0]; f[at + 1] = o[1]; f[at + 2] = o[2]; f[at + 3] = o[3]; f[at + 4] = o[4];
-    f[at + 5] = o[5]; f[at + 6] = o[6]; f[at + 7] = o[7]; f[at + 8] = o[8];
-    f[at + 9] = x[0]; f[at + 10] = x[1]; f[at + 11] = x[2]; f[at + 12] = x[3]; f[at + 13] = x[4];
-    f[at + 14] = x[5]; f[at + 15] = x[6]; f[at + 16] = x[7]; f[at + 17] = x[8];
+    const o = observations,
+      x = points;
+    f[at] = o[0];
+    f[at + 1] = o[1];
+    f[at + 2] = o[2];
+    f[at + 3] = o[3];
+    f[at + 4] = o[4];
+    f[at + 5] = o[5];
+    f[at + 6] = o[6];
+    f[at + 7] = o[7];
+    f[at + 8] = o[8];
+    f[at + 9] = x[0];
+    f[at + 10] = x[1];
+    f[at + 11] = x[2];
+    f[at + 12] = x[3];
+    f[at + 13] = x[4];
+    f[at + 14] = x[5];
+    f[at + 15] = x[6];
+    f[at + 16] = x[7];
+    f[at + 17] = x[8];
     const r = this.wasm.lt_p3p(this.problemPtr, this.posesPtr);
     if (r >> 4 !== 0) this.afterStatus(r >> 4);
     else this.lastStatus = 'ok';
@@ -427,12 +523,24 @@ class Solver extends ModuleMemory implements LambdaTwist {
     if (n < 0) n = this.solveOnce(observations, points, intrinsics);
     const f = this.f64;
     const o = this.posesPtr >> 3;
-    switch (n) {  // array literals of a fixed length: no growth, one allocation
-      case 0: return [];
-      case 1: return [poseAt(f, o)];
-      case 2: return [poseAt(f, o), poseAt(f, o + POSE_DOUBLES)];
-      case 3: return [poseAt(f, o), poseAt(f, o + POSE_DOUBLES), poseAt(f, o + 2 * POSE_DOUBLES)];
-      default: return [poseAt(f, o), poseAt(f, o + POSE_DOUBLES), poseAt(f, o + 2 * POSE_DOUBLES), poseAt(f, o + 3 * POSE_DOUBLES)];
+    switch (
+      n // array literals of a fixed length: no growth, one allocation
+    ) {
+      case 0:
+        return [];
+      case 1:
+        return [poseAt(f, o)];
+      case 2:
+        return [poseAt(f, o), poseAt(f, o + POSE_DOUBLES)];
+      case 3:
+        return [poseAt(f, o), poseAt(f, o + POSE_DOUBLES), poseAt(f, o + 2 * POSE_DOUBLES)];
+      default:
+        return [
+          poseAt(f, o),
+          poseAt(f, o + POSE_DOUBLES),
+          poseAt(f, o + 2 * POSE_DOUBLES),
+          poseAt(f, o + 3 * POSE_DOUBLES),
+        ];
     }
   }
 
@@ -446,8 +554,14 @@ class Solver extends ModuleMemory implements LambdaTwist {
     // has length 0, and fails the check below.)
     const inPlace = out === this.outViews[4] && out.length === PROBLEM_POSES;
     if (!inPlace && !(out instanceof Float64Array && out.length >= PROBLEM_POSES)) {
-      const dead = out instanceof Float64Array && out.length === 0 ? ' (a poseView from before the module\'s memory grew? read poseView again)' : '';
-      throw new LambdaTwistError('WRONG_LENGTH', `out must be a Float64Array of at least ${PROBLEM_POSES} values${dead}`);
+      const dead =
+        out instanceof Float64Array && out.length === 0
+          ? " (a poseView from before the module's memory grew? read poseView again)"
+          : '';
+      throw new LambdaTwistError(
+        'WRONG_LENGTH',
+        `out must be a Float64Array of at least ${PROBLEM_POSES} values${dead}`,
+      );
     }
     let n = intrinsics === undefined ? this.solveDirect(observations, points) : -1;
     if (n < 0) n = this.solveOnce(observations, points, intrinsics);
@@ -455,14 +569,21 @@ class Solver extends ModuleMemory implements LambdaTwist {
     return n;
   }
 
-  solveP3PBatch(bearings: Float64Array, points: Float64Array, out?: BatchResult, options: BatchOptions = {}): BatchResult {
+  solveP3PBatch(
+    bearings: Float64Array,
+    points: Float64Array,
+    out?: BatchResult,
+    options: BatchOptions = {},
+  ): BatchResult {
     this.live();
     if (!(bearings instanceof Float64Array) || !(points instanceof Float64Array)) {
       throw new LambdaTwistError('INVALID_ARGUMENT', 'bearings and points must be Float64Arrays');
     }
     if (bearings.length % 9 !== 0 || points.length !== bearings.length) {
-      throw new LambdaTwistError('WRONG_LENGTH',
-        `bearings and points need 9 values per problem and equal lengths, got ${bearings.length} and ${points.length}`);
+      throw new LambdaTwistError(
+        'WRONG_LENGTH',
+        `bearings and points need 9 values per problem and equal lengths, got ${bearings.length} and ${points.length}`,
+      );
     }
     const n = bearings.length / 9;
     if (out !== undefined && !isBatchResult(out)) {
@@ -479,7 +600,8 @@ class Solver extends ModuleMemory implements LambdaTwist {
       this.scratch = new ModuleBatch(this, this.wasm, capacity);
     }
     const batch = this.scratch;
-    if (n > 0) {  // (a detached view has length 0, and set() refuses it)
+    if (n > 0) {
+      // (a detached view has length 0, and set() refuses it)
       batch.bearings.set(bearings);
       batch.points.set(points);
     }
@@ -515,7 +637,12 @@ class Solver extends ModuleMemory implements LambdaTwist {
     this.live();
   }
 
-  estimateAbsolutePose(points2D: Float64Array, points3D: Float64Array, camera: Camera, options?: RansacOptions): RansacResult {
+  estimateAbsolutePose(
+    points2D: Float64Array,
+    points3D: Float64Array,
+    camera: Camera,
+    options?: RansacOptions,
+  ): RansacResult {
     return this.robust.estimate(points2D, points3D, camera, options);
   }
 
@@ -523,7 +650,13 @@ class Solver extends ModuleMemory implements LambdaTwist {
     return this.robust.estimateBearings(bearings, points3D, options);
   }
 
-  refinePose(points2D: Float64Array, points3D: Float64Array, camera: Camera, initial: PoseInput, options?: RansacOptions): RansacResult {
+  refinePose(
+    points2D: Float64Array,
+    points3D: Float64Array,
+    camera: Camera,
+    initial: PoseInput,
+    options?: RansacOptions,
+  ): RansacResult {
     return this.robust.refine(points2D, points3D, camera, initial, options);
   }
 
@@ -559,13 +692,15 @@ export async function init(options: InitOptions | null = {}): Promise<LambdaTwis
     throw new LambdaTwistError('INVALID_ARGUMENT', `simd must be true, false or 'auto'`);
   }
   if (options.degenerate !== undefined && options.degenerate !== 'empty' && options.degenerate !== 'throw') {
-    throw new LambdaTwistError('INVALID_ARGUMENT', `degenerate must be 'empty' or 'throw', got ${describe(options.degenerate)}`);
+    throw new LambdaTwistError(
+      'INVALID_ARGUMENT',
+      `degenerate must be 'empty' or 'throw', got ${describe(options.degenerate)}`,
+    );
   }
   const simd = simdOption === 'auto' ? simdSupported() : simdOption;
   if (simd && !simdSupported()) throw new LambdaTwistError('WASM_LOAD_FAILED', 'this engine has no wasm SIMD');
   // The default module is compiled once; each init() still gets its own instance and memory.
-  const source: WasmSource = options.wasm ?? await defaultModule(simd);
+  const source: WasmSource = options.wasm ?? (await defaultModule(simd));
   const { exports, grown } = await loadModule(source);
   return new Solver(exports, grown, simd, options.degenerate === 'throw');
 }
-

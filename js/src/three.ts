@@ -18,12 +18,7 @@ export function poseToMatrix4(pose: PoseLike, m: Matrix4): Matrix4 {
   const t = pose.t;
   const c = [0, 1, 2].map((k) => -(R[k] * t[0] + R[3 + k] * t[1] + R[6 + k] * t[2]));
   // Row r of [R^T diag(1,-1,-1) | c]: (R[0][r], -R[1][r], -R[2][r], c[r]).
-  m.set(
-    R[0], -R[3], -R[6], c[0],
-    R[1], -R[4], -R[7], c[1],
-    R[2], -R[5], -R[8], c[2],
-    0, 0, 0, 1,
-  );
+  m.set(R[0], -R[3], -R[6], c[0], R[1], -R[4], -R[7], c[1], R[2], -R[5], -R[8], c[2], 0, 0, 0, 1);
   return m;
 }
 
@@ -41,7 +36,7 @@ export function applyPoseToObject3D<T extends Object3D>(pose: PoseLike, object: 
  */
 export function object3DToPose(object: Object3D): { R: number[]; t: number[] } {
   object.updateMatrixWorld(true);
-  const e = object.matrixWorld.elements;  // column-major
+  const e = object.matrixWorld.elements; // column-major
   // World matrix columns: x axis (R row 0), -y axis (R row 1 negated), -z axis, centre.
   const R = [e[0], e[1], e[2], -e[4], -e[5], -e[6], -e[8], -e[9], -e[10]];
   const c = [e[12], e[13], e[14]];

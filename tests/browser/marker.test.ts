@@ -17,45 +17,73 @@ import { root } from '../node/helpers.js';
 const shots = path.join(root, 'test-results', 'marker');
 
 type Hook = {
-  frames: number; framesWithMarker: number; framesSolved: number; size(): number;
+  frames: number;
+  framesWithMarker: number;
+  framesSolved: number;
+  size(): number;
   camera(): { width: number; height: number; fx: number; fy: number; cx: number; cy: number };
-  setTruth(p: { R: number[]; t: number[] }): void; resetCounters(): void;
+  setTruth(p: { R: number[]; t: number[] }): void;
+  resetCounters(): void;
   step(): { corners: number[] | null; poses: number };
-  lastCorners(): number[] | null; lastPose(): { R: number[]; t: number[]; rmsError: number } | null;
-  lastPoses(): { R: number[]; t: number[]; rmsError: number }[]; ghostVisible(): boolean; lastError(): string;
+  lastCorners(): number[] | null;
+  lastPose(): { R: number[]; t: number[]; rmsError: number } | null;
+  lastPoses(): { R: number[]; t: number[]; rmsError: number }[];
+  ghostVisible(): boolean;
+  lastError(): string;
   solveMicros(): number;
 };
-type Mat3 = number[];  // row-major
+type Mat3 = number[]; // row-major
 
-const mul = (A: Mat3, B: Mat3): Mat3 => [0, 1, 2].flatMap((r) => [0, 1, 2].map((c) => A[3 * r] * B[c] + A[3 * r + 1] * B[3 + c] + A[3 * r + 2] * B[6 + c]));
+const mul = (A: Mat3, B: Mat3): Mat3 =>
+  [0, 1, 2].flatMap((r) => [0, 1, 2].map((c) => A[3 * r] * B[c] + A[3 * r + 1] * B[3 + c] + A[3 * r + 2] * B[6 + c]));
 function axisAngle(axis: number[], angle: number): Mat3 {
-  const n = Math.hypot(...axis), [x, y, z] = axis.map((v) => v / n), c = Math.cos(angle), s = Math.sin(angle), C = 1 - c;
-  return [c + x * x * C, x * y * C - z * s, x * z * C + y * s, y * x * C + z * s, c + y * y * C, y * z * C - x * s, z * x * C - y * s, z * y * C + x * s, c + z * z * C];
+  const n = Math.hypot(...axis),
+    [x, y, z] = axis.map((v) => v / n),
+    c = Math.cos(angle),
+    s = Math.sin(angle),
+    C = 1 - c;
+  return [
+    c + x * x * C,
+    x * y * C - z * s,
+    x * z * C + y * s,
+    y * x * C + z * s,
+    c + y * y * C,
+    y * z * C - x * s,
+    z * x * C - y * s,
+    z * y * C + x * s,
+    c + z * z * C,
+  ];
 }
 function rotationErrorDeg(A: Mat3, B: Mat3): number {
   let tr = 0;
   for (let i = 0; i < 9; ++i) tr += A[i] * B[i];
-  return Math.acos(Math.min(1, Math.max(-1, (tr - 1) / 2))) * 180 / Math.PI;
+  return (Math.acos(Math.min(1, Math.max(-1, (tr - 1) / 2))) * 180) / Math.PI;
 }
 // A small seeded generator: the same poses every run.
 function rng(seed: number) {
   let s = seed >>> 0;
-  return () => ((s = (Math.imul(s, 1664525) + 1013904223) >>> 0) / 2 ** 32);
+  return () => (s = (Math.imul(s, 1664525) + 1013904223) >>> 0) / 2 ** 32;
 }
 
 // Poses of the marker in front of the camera, facing it (marker y up = camera -y, marker z =
 // camera -z) and turned in its own plane by any angle (so that js-aruco2's rotation of its
 // corners is exercised): tilted by tiltDeg(r) about an axis across the line of sight, at
 // distance(r) marker sides, off the image centre by up to offset * distance.
-function posesFacing(n: number, size: number, seed: number, tiltDeg: (r: number) => number, sides: (r: number) => number,
-  offset: [number, number]): { R: Mat3; t: number[] }[] {
+function posesFacing(
+  n: number,
+  size: number,
+  seed: number,
+  tiltDeg: (r: number) => number,
+  sides: (r: number) => number,
+  offset: [number, number],
+): { R: Mat3; t: number[] }[] {
   const r = rng(seed);
   const facing: Mat3 = [1, 0, 0, 0, -1, 0, 0, 0, -1];
   const out = [];
   for (let i = 0; i < n; ++i) {
     const spin = axisAngle([0, 0, 1], 2 * Math.PI * r());
     const phi = 2 * Math.PI * r();
-    const tilt = axisAngle([Math.cos(phi), Math.sin(phi), 0], tiltDeg(r()) * Math.PI / 180);
+    const tilt = axisAngle([Math.cos(phi), Math.sin(phi), 0], (tiltDeg(r()) * Math.PI) / 180);
     const d = size * sides(r());
     out.push({ R: mul(tilt, mul(facing, spin)), t: [(r() - 0.5) * offset[0] * d, (r() - 0.5) * offset[1] * d, d] });
   }
@@ -63,17 +91,38 @@ function posesFacing(n: number, size: number, seed: number, tiltDeg: (r: number)
 }
 
 // Tilted 10°..55°, 3.5 to 6 marker sides away.
-const poses = (n: number, size: number) => posesFacing(n, size, 16, (u) => 10 + 45 * u, (u) => 3.5 + 2.5 * u, [0.5, 0.35]);
+const poses = (n: number, size: number) =>
+  posesFacing(
+    n,
+    size,
+    16,
+    (u) => 10 + 45 * u,
+    (u) => 3.5 + 2.5 * u,
+    [0.5, 0.35],
+  );
 // 8 to 11 sides away, tilted 0°..10°: 50 to 70 px wide.
-const farPoses = (n: number, size: number) => posesFacing(n, size, 5, (u) => 10 * u, (u) => 8 + 3 * u, [0.3, 0.2]);
+const farPoses = (n: number, size: number) =>
+  posesFacing(
+    n,
+    size,
+    5,
+    (u) => 10 * u,
+    (u) => 8 + 3 * u,
+    [0.3, 0.2],
+  );
 
 // The IPPE_SQUARE corners of a marker of side s, projected with the camera at a pose.
 function projectCorners(p: { R: Mat3; t: number[] }, s: number, K: ReturnType<Hook['camera']>): number[] {
   const h = s / 2;
-  const X = [[-h, h], [h, h], [h, -h], [-h, -h]];
+  const X = [
+    [-h, h],
+    [h, h],
+    [h, -h],
+    [-h, -h],
+  ];
   return X.flatMap(([x, y]) => {
     const c = [0, 1, 2].map((k) => p.R[3 * k] * x + p.R[3 * k + 1] * y + p.t[k]);
-    return [K.fx * c[0] / c[2] + K.cx, K.fy * c[1] / c[2] + K.cy];
+    return [(K.fx * c[0]) / c[2] + K.cx, (K.fy * c[1]) / c[2] + K.cy];
   });
 }
 
@@ -81,47 +130,68 @@ function projectCorners(p: { R: Mat3; t: number[] }, s: number, K: ReturnType<Ho
 // 6 x 6 code bits, y down) imaged by a pinhole camera at a pose, 4 x 4 samples a pixel, as a
 // grey Y4M frame (limited range: black 16, white 235, background 130). Pixel centres at
 // integer coordinates, as the page's camera model.
-function markerY4M(p: { R: Mat3; t: number[] }, size: number, K: { fx: number; fy: number; cx: number; cy: number }, W: number, H: number, frames: number): Buffer {
-  const { AR } = createRequire(import.meta.url)('js-aruco2') as { AR: { Dictionary: new (n: string) => { codeList: string[] } } };
+function markerY4M(
+  p: { R: Mat3; t: number[] },
+  size: number,
+  K: { fx: number; fy: number; cx: number; cy: number },
+  W: number,
+  H: number,
+  frames: number,
+): Buffer {
+  const { AR } = createRequire(import.meta.url)('js-aruco2') as {
+    AR: { Dictionary: new (n: string) => { codeList: string[] } };
+  };
   const code = new AR.Dictionary('ARUCO_MIP_36h12').codeList[0];
-  const R = p.R, t = p.t, cell = size / 8;
-  const n3 = [R[2], R[5], R[8]];  // the marker's normal (its z axis) in the camera
+  const R = p.R,
+    t = p.t,
+    cell = size / 8;
+  const n3 = [R[2], R[5], R[8]]; // the marker's normal (its z axis) in the camera
   const nt = n3[0] * t[0] + n3[1] * t[1] + n3[2] * t[2];
   const Y = Buffer.alloc(W * H);
   const S = 4;
-  for (let v = 0; v < H; ++v) for (let u = 0; u < W; ++u) {
-    let acc = 0;
-    for (let sy = 0; sy < S; ++sy) for (let sx = 0; sx < S; ++sx) {
-      const ray = [(u - 0.5 + (sx + 0.5) / S - K.cx) / K.fx, (v - 0.5 + (sy + 0.5) / S - K.cy) / K.fy, 1];
-      const lambda = nt / (n3[0] * ray[0] + n3[1] * ray[1] + n3[2] * ray[2]);
-      let g = 130;
-      if (lambda > 0) {
-        const c = [0, 1, 2].map((k) => lambda * ray[k] - t[k]);
-        const x = R[0] * c[0] + R[3] * c[1] + R[6] * c[2], y = R[1] * c[0] + R[4] * c[1] + R[7] * c[2];
-        const col = Math.floor((x + 5 * cell) / cell), row = Math.floor((5 * cell - y) / cell);
-        if (col >= 0 && col < 10 && row >= 0 && row < 10) {
-          const border = col === 0 || col === 9 || row === 0 || row === 9;
-          const frame = col === 1 || col === 8 || row === 1 || row === 8;
-          g = border ? 235 : frame ? 16 : code[(row - 2) * 6 + (col - 2)] === '1' ? 235 : 16;
+  for (let v = 0; v < H; ++v)
+    for (let u = 0; u < W; ++u) {
+      let acc = 0;
+      for (let sy = 0; sy < S; ++sy)
+        for (let sx = 0; sx < S; ++sx) {
+          const ray = [(u - 0.5 + (sx + 0.5) / S - K.cx) / K.fx, (v - 0.5 + (sy + 0.5) / S - K.cy) / K.fy, 1];
+          const lambda = nt / (n3[0] * ray[0] + n3[1] * ray[1] + n3[2] * ray[2]);
+          let g = 130;
+          if (lambda > 0) {
+            const c = [0, 1, 2].map((k) => lambda * ray[k] - t[k]);
+            const x = R[0] * c[0] + R[3] * c[1] + R[6] * c[2],
+              y = R[1] * c[0] + R[4] * c[1] + R[7] * c[2];
+            const col = Math.floor((x + 5 * cell) / cell),
+              row = Math.floor((5 * cell - y) / cell);
+            if (col >= 0 && col < 10 && row >= 0 && row < 10) {
+              const border = col === 0 || col === 9 || row === 0 || row === 9;
+              const frame = col === 1 || col === 8 || row === 1 || row === 8;
+              g = border ? 235 : frame ? 16 : code[(row - 2) * 6 + (col - 2)] === '1' ? 235 : 16;
+            }
+          }
+          acc += g;
         }
-      }
-      acc += g;
+      Y[v * W + u] = Math.round(acc / (S * S));
     }
-    Y[v * W + u] = Math.round(acc / (S * S));
-  }
   const chroma = Buffer.alloc((W / 2) * (H / 2) * 2, 128);
   const parts: Buffer[] = [Buffer.from(`YUV4MPEG2 W${W} H${H} F30:1 Ip A1:1 C420jpeg\n`)];
   for (let f = 0; f < frames; ++f) parts.push(Buffer.from('FRAME\n'), Y, chroma);
   return Buffer.concat(parts);
 }
 
-const median = (v: number[]) => { const s = [...v].sort((a, b) => a - b); return s.length % 2 ? s[(s.length - 1) / 2] : (s[s.length / 2 - 1] + s[s.length / 2]) / 2; };
+const median = (v: number[]) => {
+  const s = [...v].sort((a, b) => a - b);
+  return s.length % 2 ? s[(s.length - 1) / 2] : (s[s.length / 2 - 1] + s[s.length / 2]) / 2;
+};
 
 describe('marker AR page', () => {
   it('finds the marker, orders its corners and solves the true pose on synthetic frames', async () => {
     const vite = path.join(root, 'node_modules', 'vite', 'bin', 'vite.js');
-    const b = spawnSync(process.execPath, [vite, 'build', '--config', path.join(root, 'demo', 'vite.config.ts'), '--logLevel', 'warn'],
-      { cwd: path.join(root, 'demo'), encoding: 'utf8' });
+    const b = spawnSync(
+      process.execPath,
+      [vite, 'build', '--config', path.join(root, 'demo', 'vite.config.ts'), '--logLevel', 'warn'],
+      { cwd: path.join(root, 'demo'), encoding: 'utf8' },
+    );
     expect(b.status, b.stderr).toBe(0);
     // The main page links the marker page, which links the printable marker.
     expect(readFileSync(path.join(root, 'build', 'demo', 'index.html'), 'utf8')).toContain('href="./marker.html"');
@@ -133,24 +203,33 @@ describe('marker AR page', () => {
     try {
       const page = await browser.newPage({ viewport: { width: 1100, height: 560 } });
       const errors: string[] = [];
-      page.on('console', (m) => { if (m.type() === 'error') errors.push(m.text()); });
+      page.on('console', (m) => {
+        if (m.type() === 'error') errors.push(m.text());
+      });
       page.on('pageerror', (e) => errors.push(e.message));
       await page.goto(`${url}marker.html`);
       await page.waitForSelector('body[data-ready="1"]', { state: 'attached', timeout: 30_000 });
       expect(await page.locator('a[href="./aruco-mip36h12-id0.svg"]').count()).toBe(1);
       // The animated synthetic source runs on its own: frames go by, the marker is found.
-      await page.waitForFunction(() => (window as unknown as { __marker: Hook }).__marker.framesSolved >= 5, null, { timeout: 30_000 });
+      await page.waitForFunction(() => (window as unknown as { __marker: Hook }).__marker.framesSolved >= 5, null, {
+        timeout: 30_000,
+      });
       await page.screenshot({ path: path.join(shots, 'animated.png') });
 
       const size = await page.evaluate(() => (window as unknown as { __marker: Hook }).__marker.size());
       const K = await page.evaluate(() => (window as unknown as { __marker: Hook }).__marker.camera());
-      expect(K.fx).toBeCloseTo(320 / Math.tan(Math.PI / 6), 6);  // 60° horizontal on 640 px
+      expect(K.fx).toBeCloseTo(320 / Math.tan(Math.PI / 6), 6); // 60° horizontal on 640 px
       await page.evaluate(() => (window as unknown as { __marker: Hook }).__marker.resetCounters());
       const truths = poses(24, size);
       // The 24 poses with js-aruco2's own corners, then with the page's sub-pixel refit.
       const run = async (refine: boolean) => {
-        await page.evaluate((on) => (window as unknown as { __marker: Hook & { setRefine(on: boolean): void } }).__marker.setRefine(on), refine);
-        const rotErr: number[] = [], cornerErr: number[] = [], rows: string[] = [];
+        await page.evaluate(
+          (on) => (window as unknown as { __marker: Hook & { setRefine(on: boolean): void } }).__marker.setRefine(on),
+          refine,
+        );
+        const rotErr: number[] = [],
+          cornerErr: number[] = [],
+          rows: string[] = [];
         let ghosts = 0;
         for (const [i, truth] of truths.entries()) {
           const got = await page.evaluate((p) => {
@@ -159,10 +238,20 @@ describe('marker AR page', () => {
             m.step();
             return { corners: m.lastCorners(), poses: m.lastPoses(), ghost: m.ghostVisible(), error: m.lastError() };
           }, truth);
-          if (i % 6 === 0) await page.screenshot({ path: path.join(shots, `pose-${String(i).padStart(2, '0')}${refine ? '-refined' : ''}.png`) });
-          if (!got.corners) { rows.push(`${i}: not found`); continue; }
+          if (i % 6 === 0)
+            await page.screenshot({
+              path: path.join(shots, `pose-${String(i).padStart(2, '0')}${refine ? '-refined' : ''}.png`),
+            });
+          if (!got.corners) {
+            rows.push(`${i}: not found`);
+            continue;
+          }
           const want = projectCorners(truth, size, K);
-          const e = Math.max(...[0, 1, 2, 3].map((k) => Math.hypot(got.corners![2 * k] - want[2 * k], got.corners![2 * k + 1] - want[2 * k + 1])));
+          const e = Math.max(
+            ...[0, 1, 2, 3].map((k) =>
+              Math.hypot(got.corners![2 * k] - want[2 * k], got.corners![2 * k + 1] - want[2 * k + 1]),
+            ),
+          );
           cornerErr.push(e);
           expect(got.error, `pose ${i}`).toBe('');
           expect(got.poses.length, `pose ${i}: poses`).toBeGreaterThan(0);
@@ -171,20 +260,30 @@ describe('marker AR page', () => {
           const ambiguous = got.poses.length > 1 && got.poses[1].rmsError < 2 * got.poses[0].rmsError;
           expect(got.ghost, `pose ${i}: ghost iff ambiguous`).toBe(ambiguous);
           if (ambiguous) ghosts++;
-          rows.push(`${i}: corners ${e.toFixed(2)} px, rotation ${re.toFixed(3)}°, t err ${Math.hypot(...got.poses[0].t.map((v, k) => v - truth.t[k])).toFixed(2)} mm, rms ${got.poses.map((p) => p.rmsError.toFixed(3)).join(' / ')}`);
+          rows.push(
+            `${i}: corners ${e.toFixed(2)} px, rotation ${re.toFixed(3)}°, t err ${Math.hypot(...got.poses[0].t.map((v, k) => v - truth.t[k])).toFixed(2)} mm, rms ${got.poses.map((p) => p.rmsError.toFixed(3)).join(' / ')}`,
+          );
         }
-        console.log(`marker page, ${refine ? 'refined' : 'js-aruco2'} corners:\n${rows.join('\n')}\nmedian rotation error ${median(rotErr).toFixed(3)}° (max ${Math.max(...rotErr).toFixed(3)}°), median corner error ${median(cornerErr).toFixed(2)} px (max ${Math.max(...cornerErr).toFixed(2)}), found ${cornerErr.length}/${truths.length}, ghosts ${ghosts}`);
+        console.log(
+          `marker page, ${refine ? 'refined' : 'js-aruco2'} corners:\n${rows.join('\n')}\nmedian rotation error ${median(rotErr).toFixed(3)}° (max ${Math.max(...rotErr).toFixed(3)}°), median corner error ${median(cornerErr).toFixed(2)} px (max ${Math.max(...cornerErr).toFixed(2)}), found ${cornerErr.length}/${truths.length}, ghosts ${ghosts}`,
+        );
         return { rotErr, cornerErr };
       };
       const raw = await run(false);
       const fit = await run(true);
-      const c = await page.evaluate(() => { const m = (window as unknown as { __marker: Hook }).__marker; return { frames: m.frames, withMarker: m.framesWithMarker, solved: m.framesSolved, us: m.solveMicros() }; });
+      const c = await page.evaluate(() => {
+        const m = (window as unknown as { __marker: Hook }).__marker;
+        return { frames: m.frames, withMarker: m.framesWithMarker, solved: m.framesSolved, us: m.solveMicros() };
+      });
       // Far and nearly frontal: the planar ambiguity, where the second pose fits about as well
       // (the ghost shows); not in the rotation figures, the two poses may swap there. With
       // js-aruco2's whole-pixel corners (with the refit they are exact enough to tell the two
       // apart on these noise-free frames).
-      await page.evaluate(() => (window as unknown as { __marker: Hook & { setRefine(on: boolean): void } }).__marker.setRefine(false));
-      let farGhosts = 0, farFound = 0;
+      await page.evaluate(() =>
+        (window as unknown as { __marker: Hook & { setRefine(on: boolean): void } }).__marker.setRefine(false),
+      );
+      let farGhosts = 0,
+        farFound = 0;
       for (const [i, truth] of farPoses(8, size).entries()) {
         const got = await page.evaluate((p) => {
           const m = (window as unknown as { __marker: Hook }).__marker;
@@ -201,11 +300,18 @@ describe('marker AR page', () => {
           farGhosts++;
         }
       }
-      console.log(`marker page: frames ${c.frames}, with marker ${c.withMarker}, solved ${c.solved}; far: found ${farFound}/8, ghosts ${farGhosts}; ${c.us.toFixed(1)} µs per solve`);
+      console.log(
+        `marker page: frames ${c.frames}, with marker ${c.withMarker}, solved ${c.solved}; far: found ${farFound}/8, ghosts ${farGhosts}; ${c.us.toFixed(1)} µs per solve`,
+      );
       // The corner order: each corner handed to the solver is the projection of its IPPE corner
       // (js-aruco2's corners are whole pixels on the dark side of the edge: about a pixel off).
-      for (const [what, r] of [['js-aruco2 corners', raw], ['refined corners', fit]] as const) {
-        expect(r.cornerErr.length, `${what}: poses where the marker was found`).toBeGreaterThanOrEqual(0.9 * truths.length);
+      for (const [what, r] of [
+        ['js-aruco2 corners', raw],
+        ['refined corners', fit],
+      ] as const) {
+        expect(r.cornerErr.length, `${what}: poses where the marker was found`).toBeGreaterThanOrEqual(
+          0.9 * truths.length,
+        );
         expect(median(r.cornerErr), `${what}: median corner error, px`).toBeLessThan(1.5);
         expect(Math.max(...r.cornerErr), `${what}: worst corner error, px`).toBeLessThan(3);
         expect(r.rotErr.length).toBeGreaterThanOrEqual(20);
@@ -229,7 +335,9 @@ describe('marker AR page', () => {
 
   it('solves the marker in camera frames (getUserMedia on a fake device playing a Y4M of the marker)', async () => {
     // demo/ built by the test above (same file, run in order).
-    const W = 640, H = 480, size = 40;
+    const W = 640,
+      H = 480,
+      size = 40;
     const K = { fx: 320 / Math.tan(Math.PI / 6), fy: 320 / Math.tan(Math.PI / 6), cx: (W - 1) / 2, cy: (H - 1) / 2 };
     const truth = poses(3, size)[2];
     mkdirSync(shots, { recursive: true });
@@ -239,33 +347,66 @@ describe('marker AR page', () => {
     const { chromium } = await import('playwright-core');
     const browser = await chromium.launch({
       executablePath: CHROMIUM,
-      args: ['--no-sandbox', '--disable-quic', '--no-first-run', '--disable-background-networking', '--disable-component-update',
-        '--disable-sync', '--use-angle=swiftshader', '--enable-unsafe-swiftshader',
-        '--use-fake-device-for-media-stream', '--use-fake-ui-for-media-stream', `--use-file-for-fake-video-capture=${y4m}`],
+      args: [
+        '--no-sandbox',
+        '--disable-quic',
+        '--no-first-run',
+        '--disable-background-networking',
+        '--disable-component-update',
+        '--disable-sync',
+        '--use-angle=swiftshader',
+        '--enable-unsafe-swiftshader',
+        '--use-fake-device-for-media-stream',
+        '--use-fake-ui-for-media-stream',
+        `--use-file-for-fake-video-capture=${y4m}`,
+      ],
     });
     try {
       const page = await browser.newPage({ viewport: { width: 1100, height: 560 } });
       const errors: string[] = [];
-      page.on('console', (m) => { if (m.type() === 'error') errors.push(m.text()); });
+      page.on('console', (m) => {
+        if (m.type() === 'error') errors.push(m.text());
+      });
       page.on('pageerror', (e) => errors.push(e.message));
       await page.goto(`${url}marker.html?source=camera`);
       await page.waitForSelector('body[data-ready="1"]', { state: 'attached', timeout: 30_000 });
-      await page.waitForFunction(() => (window as unknown as { __marker: Hook & { source: string } }).__marker.source === 'camera'
-        && (window as unknown as { __marker: Hook }).__marker.framesSolved >= 3, null, { timeout: 30_000 });
+      await page.waitForFunction(
+        () =>
+          (window as unknown as { __marker: Hook & { source: string } }).__marker.source === 'camera' &&
+          (window as unknown as { __marker: Hook }).__marker.framesSolved >= 3,
+        null,
+        { timeout: 30_000 },
+      );
       await page.evaluate(() => (window as unknown as { __marker: Hook }).__marker.resetCounters());
-      await page.waitForFunction(() => (window as unknown as { __marker: Hook }).__marker.frames >= 15, null, { timeout: 60_000 });
+      await page.waitForFunction(() => (window as unknown as { __marker: Hook }).__marker.frames >= 15, null, {
+        timeout: 60_000,
+      });
       const got = await page.evaluate(() => {
         const m = (window as unknown as { __marker: Hook & { source: string } }).__marker;
-        return { source: m.source, camera: m.camera(), pose: m.lastPose(), corners: m.lastCorners(), frames: m.frames, withMarker: m.framesWithMarker, solved: m.framesSolved };
+        return {
+          source: m.source,
+          camera: m.camera(),
+          pose: m.lastPose(),
+          corners: m.lastCorners(),
+          frames: m.frames,
+          withMarker: m.framesWithMarker,
+          solved: m.framesSolved,
+        };
       });
       await page.screenshot({ path: path.join(shots, 'camera.png') });
       expect(got.source).toBe('camera');
       expect([got.camera.width, got.camera.height]).toEqual([W, H]);
       expect(got.pose, 'a pose from the camera frames').not.toBeNull();
       const want = projectCorners(truth, size, got.camera);
-      const e = Math.max(...[0, 1, 2, 3].map((k) => Math.hypot(got.corners![2 * k] - want[2 * k], got.corners![2 * k + 1] - want[2 * k + 1])));
+      const e = Math.max(
+        ...[0, 1, 2, 3].map((k) =>
+          Math.hypot(got.corners![2 * k] - want[2 * k], got.corners![2 * k + 1] - want[2 * k + 1]),
+        ),
+      );
       const re = rotationErrorDeg(got.pose!.R, truth.R);
-      console.log(`camera source: corners ${e.toFixed(2)} px, rotation ${re.toFixed(3)}°, t (${got.pose!.t.map((v) => v.toFixed(1))}) vs (${truth.t.map((v) => v.toFixed(1))}), frames ${got.frames}, with marker ${got.withMarker}, solved ${got.solved}`);
+      console.log(
+        `camera source: corners ${e.toFixed(2)} px, rotation ${re.toFixed(3)}°, t (${got.pose!.t.map((v) => v.toFixed(1))}) vs (${truth.t.map((v) => v.toFixed(1))}), frames ${got.frames}, with marker ${got.withMarker}, solved ${got.solved}`,
+      );
       // The page refits the corners by default: measured 0.01 px and 0.015° here.
       expect(e, 'corner error, px').toBeLessThan(1);
       expect(re, 'rotation error, degrees').toBeLessThan(0.5);

@@ -73,14 +73,18 @@ export async function openSolverPage() {
   symlinkSync(path.join(root, 'dist'), path.join(dir, 'dist'));
   writeFileSync(path.join(dir, 'solve.js'), SOLVE_JS);
   writeFileSync(path.join(dir, 'page.js'), PAGE_JS);
-  writeFileSync(path.join(dir, 'index.html'),
-    '<!doctype html><html><head><link rel="icon" href="data:,"></head><body><script type="module" src="./page.js"></script></body></html>\n');
+  writeFileSync(
+    path.join(dir, 'index.html'),
+    '<!doctype html><html><head><link rel="icon" href="data:,"></head><body><script type="module" src="./page.js"></script></body></html>\n',
+  );
   const { url, server } = await serveDir(dir);
   const browser = await launchChromium();
   const page = await browser.newPage();
   const errors: string[] = [];
   page.on('pageerror', (e) => errors.push(e.message));
-  page.on('console', (m) => { if (m.type() === 'error') errors.push(m.text()); });
+  page.on('console', (m) => {
+    if (m.type() === 'error') errors.push(m.text());
+  });
   await page.goto(url);
   await page.waitForSelector('body[data-ready="1"]', { state: 'attached', timeout: 60_000 });
   return {

@@ -12,14 +12,30 @@ afterAll(async () => {
   await session?.close();
 });
 
-interface Solved { simd: boolean; counts: number[]; poses: number[]; rejected: number; batchMismatches: number }
+interface Solved {
+  simd: boolean;
+  counts: number[];
+  poses: number[];
+  rejected: number;
+  batchMismatches: number;
+}
 
 describe('Web Workers in Chromium', () => {
-  it('four workers solving concurrently get the main thread\'s poses bit for bit', async () => {
+  it("four workers solving concurrently get the main thread's poses bit for bit", async () => {
     const args = { n: 3000, seed: 11 };
-    const main = await session.page.evaluate((a) => (window as unknown as { lt_run(n: string, a: unknown): Solved }).lt_run('solveAll', a), args);
-    const workers = await session.page.evaluate((a) =>
-      (window as unknown as { lt_workers(w: number, n: string, a: unknown): Promise<Solved[]> }).lt_workers(4, 'solveAll', a), args);
+    const main = await session.page.evaluate(
+      (a) => (window as unknown as { lt_run(n: string, a: unknown): Solved }).lt_run('solveAll', a),
+      args,
+    );
+    const workers = await session.page.evaluate(
+      (a) =>
+        (window as unknown as { lt_workers(w: number, n: string, a: unknown): Promise<Solved[]> }).lt_workers(
+          4,
+          'solveAll',
+          a,
+        ),
+      args,
+    );
     expect(main.simd).toBe(true);
     expect(main.rejected).toBe(Math.ceil(args.n / 7));
     expect(main.batchMismatches).toBe(0);

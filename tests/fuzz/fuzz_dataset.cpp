@@ -53,7 +53,8 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
         fuzz::check_result(p, poses, n, status);
         const SampleScore score = score_sample(s, poses, n);
         fuzz::check(!std::isnan(score.error) && score.error >= 0, "score error >= 0, not NaN");
-        fuzz::check(score.solutions == n && score.unique + score.duplicates + score.invalid == n, "score counts add up");
+        fuzz::check(score.solutions == n && score.unique + score.duplicates + score.invalid == n,
+                    "score counts add up");
         acc.add(score);
         Eigen::Vector3d y4, x4;
         fourth.next(s, &y4, &x4);  // garbage pose in, anything out: only memory safety is asked

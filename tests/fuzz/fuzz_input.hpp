@@ -13,8 +13,8 @@
 #include <Eigen/Dense>
 
 #include "lambdatwist/eval/dataset.hpp"
-#include "lambdatwist/p3p.hpp"
 #include "lambdatwist/eval/scoring.hpp"
+#include "lambdatwist/p3p.hpp"
 
 namespace fuzz {
 
@@ -67,7 +67,9 @@ inline double special_value(Reader& r) {
         case 10: return 0.0;
         case 11: return -0.0;
         case 12: return static_cast<double>((c >> 4) - 8);  // small integers: exact coincidences
-        case 13: return std::ldexp(static_cast<double>(static_cast<std::int8_t>(r.byte())), static_cast<std::int8_t>(r.byte()) * 8);
+        case 13:
+            return std::ldexp(static_cast<double>(static_cast<std::int8_t>(r.byte())),
+                              static_cast<std::int8_t>(r.byte()) * 8);
         case 14: {  // a signalling NaN with a payload
             const std::uint64_t bits = 0x7ff0000000000001ull | (static_cast<std::uint64_t>(r.byte()) << 40);
             double v;

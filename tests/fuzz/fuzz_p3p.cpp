@@ -14,9 +14,9 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
     lambdatwist::P3PStatus status;
     const int n = lambdatwist::p3p(p.y, p.x, poses, &status);
     fuzz::check_result(p, poses, n, status);
-    fuzz::check(status == lambdatwist::P3PStatus::no_solution || n > 0 ||
-                    lambdatwist::check_p3p_input(p.y, p.x) == status,
-                "a rejected input has the status check_p3p_input gives");
+    fuzz::check(
+        status == lambdatwist::P3PStatus::no_solution || n > 0 || lambdatwist::check_p3p_input(p.y, p.x) == status,
+        "a rejected input has the status check_p3p_input gives");
     fuzz::check(poses[4].t(0) == 12345 && poses[5].t(0) == 12345, "no write past poses[3]");
     return 0;
 }

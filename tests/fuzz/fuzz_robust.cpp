@@ -39,7 +39,8 @@ void bearings_from_pixels(Input* in) {
     in->y.assign(3 * static_cast<std::size_t>(in->n), 0.0);
     for (int i = 0; i < in->n; ++i) {
         double xn = 0, yn = 0;
-        undistort(in->camera, (in->uv[2 * i] - in->camera.cx) / in->camera.fx, (in->uv[2 * i + 1] - in->camera.cy) / in->camera.fy, &xn, &yn);
+        undistort(in->camera, (in->uv[2 * i] - in->camera.cx) / in->camera.fx,
+                  (in->uv[2 * i + 1] - in->camera.cy) / in->camera.fy, &xn, &yn);
         in->y[3 * i] = xn;
         in->y[3 * i + 1] = yn;
         in->y[3 * i + 2] = 1;
@@ -95,8 +96,10 @@ void scene(fuzz::Reader& r, Input* in) {
         double xu, yu, xr, yr;
         if (undistort(c, xd, yd, &xu, &yu)) {
             distort(c, xu, yu, &xr, &yr);
-            fuzz::check(std::fabs(xr - xd) + std::fabs(yr - yd) <= 1e-9 * (1 + std::fabs(xd) + std::fabs(yd)), "undistort inverts distort");
-            if (std::fabs(xu - xn) + std::fabs(yu - yn) > 1e-9 * (1 + std::fabs(xn) + std::fabs(yn))) unusable = true;  // another preimage
+            fuzz::check(std::fabs(xr - xd) + std::fabs(yr - yd) <= 1e-9 * (1 + std::fabs(xd) + std::fabs(yd)),
+                        "undistort inverts distort");
+            if (std::fabs(xu - xn) + std::fabs(yu - yn) > 1e-9 * (1 + std::fabs(xn) + std::fabs(yn)))
+                unusable = true;  // another preimage
         } else {
             unusable = true;
         }
@@ -145,7 +148,8 @@ void check_result(const Input& in, PnPStatus status, const RansacResult& res, bo
     for (std::uint8_t f : res.inliers) count += f != 0;
     fuzz::check(count == res.num_inliers && (count >= 4 || !ransac), "num_inliers = flags, >= 4 from RANSAC");
     // (A threshold above ~1e154 squares to +inf: then so may the score.)
-    fuzz::check(res.score >= 0 && (!std::isfinite(T * T) || res.score <= in.n * T * T * (1 + 1e-12)), "score in [0, n T^2]");
+    fuzz::check(res.score >= 0 && (!std::isfinite(T * T) || res.score <= in.n * T * T * (1 + 1e-12)),
+                "score in [0, n T^2]");
     fuzz::check(res.iterations >= 0 && (!ransac || res.iterations <= in.options.max_iterations), "iterations <= max");
     if (!pixels) return;
     const Camera& c = in.camera;
@@ -164,8 +168,9 @@ double truth_error(const CameraPose& a, const CameraPose& b) {
 }
 
 bool camera_valid(const Camera& c) {
-    return std::isfinite(c.fx) && std::isfinite(c.fy) && c.fx > 0 && c.fy > 0 && std::isfinite(c.cx) && std::isfinite(c.cy) &&
-           std::isfinite(c.k1) && std::isfinite(c.k2) && std::isfinite(c.p1) && std::isfinite(c.p2) && std::isfinite(c.k3);
+    return std::isfinite(c.fx) && std::isfinite(c.fy) && c.fx > 0 && c.fy > 0 && std::isfinite(c.cx) &&
+           std::isfinite(c.cy) && std::isfinite(c.k1) && std::isfinite(c.k2) && std::isfinite(c.p1) &&
+           std::isfinite(c.p2) && std::isfinite(c.k3);
 }
 
 }  // namespace
@@ -175,8 +180,10 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
     fuzz::Reader r{data, size};
     Input in;
     const std::uint8_t mode = r.byte();
-    if (mode % 2) raw_input(r, &in);
-    else scene(r, &in);
+    if (mode % 2)
+        raw_input(r, &in);
+    else
+        scene(r, &in);
     RansacOptions& o = in.options;
     if (mode % 2 == 0) o.threshold = 0.5 + r.byte() / 32.0;
     o.max_iterations = r.byte() % 201;  // bounded so the fuzzer stays fast
@@ -197,7 +204,8 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
     RansacResult res;
     const PnPStatus status = estimate_absolute_pose(uv.get(), X.get(), in.n, in.camera, o, &res);
     check_result(in, status, res, true, true, o.threshold);
-    if (!camera_valid(in.camera) || !options_valid || in.n < 4) fuzz::check(status != PnPStatus::ok, "bad camera, options or n: not ok");
+    if (!camera_valid(in.camera) || !options_valid || in.n < 4)
+        fuzz::check(status != PnPStatus::ok, "bad camera, options or n: not ok");
     if (in.exact && options_valid && o.max_iterations >= 50 && o.refine) {
         fuzz::check(status == PnPStatus::ok, "clean scene: ok");
         fuzz::check(truth_error(res.pose, in.truth) <= 1e-6 * (1 + in.truth.t.norm()), "clean scene: the true pose");
@@ -214,7 +222,8 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
     check_result(in, sr, rr, true, false, o.threshold);
     // (Huber and Cauchy give outliers some weight, so only the truncated loss keeps the truth exactly with outliers.)
     if (in.exact && options_valid && (in.outliers == 0 || o.loss == RobustLoss::truncated))
-        fuzz::check(sr == PnPStatus::ok && truth_error(rr.pose, in.truth) <= 1e-6 * (1 + in.truth.t.norm()), "refining the truth stays there");
+        fuzz::check(sr == PnPStatus::ok && truth_error(rr.pose, in.truth) <= 1e-6 * (1 + in.truth.t.norm()),
+                    "refining the truth stays there");
 
     if (in.n >= 4) {
         CameraPose p4;
@@ -222,7 +231,8 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
         fuzz::check(static_cast<int>(s4) >= 0 && static_cast<int>(s4) <= 6, "p4p status in range");
         if (s4 == PnPStatus::ok) {
             fuzz::check(p4.R.allFinite() && p4.t.allFinite(), "p4p pose finite");
-            fuzz::check((p4.R.transpose() * p4.R - Eigen::Matrix3d::Identity()).cwiseAbs().maxCoeff() <= 1e-9, "p4p R orthonormal");
+            fuzz::check((p4.R.transpose() * p4.R - Eigen::Matrix3d::Identity()).cwiseAbs().maxCoeff() <= 1e-9,
+                        "p4p R orthonormal");
         }
     }
     return 0;

@@ -5,12 +5,12 @@
 #include <cmath>
 #include <random>
 
+#include "lambdatwist/pose.hpp"
+#include "math/portable_math.hpp"
 #include "p3p/cubic.hpp"
 #include "p3p/eig3x3known0.hpp"
 #include "p3p/lambda_refine.hpp"
-#include "lambdatwist/pose.hpp"
 #include "p3p/p3p_steps.hpp"
-#include "math/portable_math.hpp"
 #include "random_draws.hpp"
 
 using namespace lambdatwist;

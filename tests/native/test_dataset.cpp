@@ -79,8 +79,8 @@ TEST(Dataset, ProtocolRanges) {
         Dataset d;
         double zmin, zmax;
     };
-    for (const Range& r : {Range{Dataset::generic, 0.1, 10}, Range{Dataset::narrow, 1, 50},
-                           Range{Dataset::wide_depth, 0.1, 100}}) {
+    for (const Range& r :
+         {Range{Dataset::generic, 0.1, 10}, Range{Dataset::narrow, 1, 50}, Range{Dataset::wide_depth, 0.1, 100}}) {
         SCOPED_TRACE(to_string(r.d));
         SampleGenerator gen(r.d, 3);
         double zlo = 1e300, zhi = 0, umax = 0, spread = 0, tsum2 = 0;

@@ -15,10 +15,10 @@
 #include "lambdatwist/p3p.hpp"
 #include "lambdatwist/robust_pose.hpp"
 #include "planar/planar.hpp"
+#include "random_draws.hpp"
 #include "robust/pnp_problem.hpp"
 #include "robust/robust_lm.hpp"
 #include "robust_scene.hpp"
-#include "random_draws.hpp"
 
 using namespace lambdatwist;
 
@@ -84,7 +84,8 @@ MarkerScene make_marker(std::mt19937_64& rng, double noise_px, const MarkerRange
         // of sight, turned in its plane, and the camera axis turned onto the line of sight.
         const Eigen::Matrix3d R0 = Eigen::Vector3d(1, -1, -1).asDiagonal();
         const double az = 2 * M_PI * U(rng), tilt = range.max_tilt_deg * M_PI / 180 * U(rng), roll = 2 * M_PI * U(rng);
-        const Eigen::Matrix3d Rtilt = Eigen::AngleAxisd(tilt, Eigen::Vector3d(std::cos(az), std::sin(az), 0)).toRotationMatrix();
+        const Eigen::Matrix3d Rtilt =
+            Eigen::AngleAxisd(tilt, Eigen::Vector3d(std::cos(az), std::sin(az), 0)).toRotationMatrix();
         const Eigen::Matrix3d Rl = Eigen::Quaterniond::FromTwoVectors(Eigen::Vector3d::UnitZ(), l).toRotationMatrix();
         s.truth.R = Rl * Rtilt * R0 * Eigen::AngleAxisd(roll, Eigen::Vector3d::UnitZ()).toRotationMatrix();
         s.truth.t = C;
@@ -258,10 +259,11 @@ TEST(SquareMarker, NoisyCornersOneOfTheTwoPosesIsRight) {
                 truth_basin += reachable;
                 missed += reachable && !any;
             }
-            std::printf("%s range, sigma %.1f px: one of the poses within 5 deg %d / %d (%.2f %%), first-pose flip rate "
-                        "(> 5 deg) %.2f %%, two poses %d; LM from the truth within 5 deg %d, of which missed %d\n",
-                        wide ? "wide" : "near", sigma, either, trials, 100.0 * either / trials, 100.0 * flips / trials,
-                        count2, truth_basin, missed);
+            std::printf(
+                "%s range, sigma %.1f px: one of the poses within 5 deg %d / %d (%.2f %%), first-pose flip rate "
+                "(> 5 deg) %.2f %%, two poses %d; LM from the truth within 5 deg %d, of which missed %d\n",
+                wide ? "wide" : "near", sigma, either, trials, 100.0 * either / trials, 100.0 * flips / trials, count2,
+                truth_basin, missed);
             EXPECT_EQ(ordered, trials);
             // Where the rotation is observable, one of the two poses is right.
             if (!wide || sigma == 0) EXPECT_GE(either, static_cast<int>(std::ceil(0.995 * trials)));
@@ -303,10 +305,12 @@ TEST(PlanarP4P, AnyPlaneAndAnyPlanarQuadrilateral) {
         // The marker's points moved into an arbitrary plane of the world: X_w = A X_m + b, so
         // the camera pose of the world is R A^T, t - R A^T b.
         const Eigen::Vector4d wxyz = test_draws::draw4(U, rng);
-        const Eigen::Matrix3d A = Eigen::Quaterniond(wxyz(0), wxyz(1), wxyz(2), wxyz(3)).normalized().toRotationMatrix();
+        const Eigen::Matrix3d A =
+            Eigen::Quaterniond(wxyz(0), wxyz(1), wxyz(2), wxyz(3)).normalized().toRotationMatrix();
         const Eigen::Vector3d b = 10 * test_draws::draw3(U, rng);
         double Xw[12];
-        for (int i = 0; i < 4; ++i) Eigen::Map<Eigen::Vector3d>(Xw + 3 * i) = A * Eigen::Map<const Eigen::Vector3d>(s.X + 3 * i) + b;
+        for (int i = 0; i < 4; ++i)
+            Eigen::Map<Eigen::Vector3d>(Xw + 3 * i) = A * Eigen::Map<const Eigen::Vector3d>(s.X + 3 * i) + b;
         CameraPose truth_w;
         truth_w.R = s.truth.R * A.transpose();
         truth_w.t = s.truth.t - truth_w.R * b;
@@ -322,7 +326,8 @@ TEST(PlanarP4P, AnyPlaneAndAnyPlanarQuadrilateral) {
                 CameraPose mw;
                 mw.R = om[i].pose.R * A.transpose();
                 mw.t = om[i].pose.t - mw.R * b;
-                same = same && pose_distance(ow[i].pose, mw) < 1e-6 && std::fabs(ow[i].rms_error - om[i].rms_error) < 1e-6;
+                same =
+                    same && pose_distance(ow[i].pose, mw) < 1e-6 && std::fabs(ow[i].rms_error - om[i].rms_error) < 1e-6;
             }
             same_as_marker += same;
         }
@@ -520,9 +525,10 @@ TEST(P4P, PlanarIsNeverWorseThanBeforeAndNonPlanarIsUnchanged) {
         first_flip_old += rotation_error_deg(before.R, s.truth.R) > 5;
         first_flip_new += rotation_error_deg(now.R, s.truth.R) > 5;
     }
-    std::printf("planar solve_p4p, sigma 1 px: better rms than before in %d / %d, worse in %d; "
-                "rotation error > 5 deg: before %d, now %d\n",
-                better, total, worse, first_flip_old, first_flip_new);
+    std::printf(
+        "planar solve_p4p, sigma 1 px: better rms than before in %d / %d, worse in %d; "
+        "rotation error > 5 deg: before %d, now %d\n",
+        better, total, worse, first_flip_old, first_flip_new);
     EXPECT_EQ(worse, 0);
     EXPECT_GT(better, 0);  // the planar branches change something
 
@@ -572,13 +578,15 @@ TEST(Ransac, FourNoisyMarkerCornersNeverGiveNoModelWhenALeastSquaresPoseFits) {
             EXPECT_EQ(r.num_inliers, 4);
             close += rotation_error_deg(r.pose.R, s.truth.R) < 5;
             // With all four within the threshold, MSAC is the sum of squares: no worse than solve_p4p's.
-            if (fits) EXPECT_LE(rms(s.camera, r.pose, s.X, s.pixels), rms(s.camera, p, s.X, s.pixels) * (1 + 1e-9) + 1e-12);
+            if (fits)
+                EXPECT_LE(rms(s.camera, r.pose, s.X, s.pixels), rms(s.camera, p, s.X, s.pixels) * (1 + 1e-9) + 1e-12);
         }
     }
-    std::printf("estimate_absolute_pose on 4 noisy corners (sigma 1 px, threshold 4 px): no_model %d / %d; "
-                "solve_p4p fits all four in %d; no_model where it fits: %d; "
-                "pose within 5 deg of the truth %d\n",
-                no_model, trials, p4p_fits, violations, close);
+    std::printf(
+        "estimate_absolute_pose on 4 noisy corners (sigma 1 px, threshold 4 px): no_model %d / %d; "
+        "solve_p4p fits all four in %d; no_model where it fits: %d; "
+        "pose within 5 deg of the truth %d\n",
+        no_model, trials, p4p_fits, violations, close);
     EXPECT_EQ(violations, 0);
     EXPECT_GT(p4p_fits, trials * 9 / 10);
 }
@@ -588,11 +596,15 @@ TEST(Ransac, FourNoisyMarkerCornersNeverGiveNoModelWhenALeastSquaresPoseFits) {
 // scenes per case gave no_model 180 / 9 / 0 / 39 / 5 times, 172 / 7 / 0 / 1 / 1 of them with a
 // fitting least-squares pose.
 TEST(Ransac, FewPointsGiveNoModelOnlyWithoutAFittingPose) {
-    struct Case { int n; double threshold; };
+    struct Case {
+        int n;
+        double threshold;
+    };
     for (const Case c : {Case{4, 2.0}, Case{5, 2.0}, Case{6, 2.0}, Case{7, 0.7}, Case{7, 1.0}}) {
         int no_model = 0, violations = 0;
         for (int trial = 0; trial < 500; ++trial) {
-            const robust_test::Scene s = robust_test::make_scene(77000 + trial + 1000 * c.n, c.n, 0.0, 1.0, trial % 2 == 0);
+            const robust_test::Scene s =
+                robust_test::make_scene(77000 + trial + 1000 * c.n, c.n, 0.0, 1.0, trial % 2 == 0);
             RansacOptions o;
             o.threshold = c.threshold;
             o.seed = static_cast<std::uint64_t>(trial);
@@ -602,7 +614,8 @@ TEST(Ransac, FewPointsGiveNoModelOnlyWithoutAFittingPose) {
             RansacOptions ls_options;
             ls_options.threshold = 1e6;
             RansacResult ls;
-            ASSERT_EQ(refine_pose(s.pixels.data(), s.points.data(), c.n, s.camera, s.truth, ls_options, &ls), PnPStatus::ok);
+            ASSERT_EQ(refine_pose(s.pixels.data(), s.points.data(), c.n, s.camera, s.truth, ls_options, &ls),
+                      PnPStatus::ok);
             int inliers = 0;
             for (int i = 0; i < c.n; ++i) {
                 double uv[2];
@@ -613,8 +626,10 @@ TEST(Ransac, FewPointsGiveNoModelOnlyWithoutAFittingPose) {
             violations += st == PnPStatus::no_model && inliers >= 4;
             if (st == PnPStatus::ok) EXPECT_GE(r.num_inliers, 4);
         }
-        std::printf("n %d, threshold %.1f px, sigma 1 px: no_model %d / 500, where the least-squares pose has 4 "
-                    "inliers %d\n", c.n, c.threshold, no_model, violations);
+        std::printf(
+            "n %d, threshold %.1f px, sigma 1 px: no_model %d / 500, where the least-squares pose has 4 "
+            "inliers %d\n",
+            c.n, c.threshold, no_model, violations);
         EXPECT_EQ(violations, 0);
     }
 }
@@ -633,8 +648,10 @@ TEST(Ransac, FewPointsSampleAtMost100MinimalSamples) {
             o.seed = static_cast<std::uint64_t>(trial);
             RansacResult r;
             estimate_absolute_pose(s.pixels.data(), s.points.data(), n, s.camera, o, &r);
-            if (n == 4) EXPECT_EQ(r.iterations, 100) << "trial " << trial;
-            else EXPECT_GT(r.iterations, 100) << "trial " << trial;  // the cap is for few points only
+            if (n == 4)
+                EXPECT_EQ(r.iterations, 100) << "trial " << trial;
+            else
+                EXPECT_GT(r.iterations, 100) << "trial " << trial;  // the cap is for few points only
         }
     }
 }

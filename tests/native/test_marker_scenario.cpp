@@ -53,7 +53,8 @@ TEST(MarkerScenario, DeterministicPerTrialSeedAndSigma) {
     const MarkerTrial clean = generate_marker_trial(7, 3, 0), noisy = generate_marker_trial(7, 3, 1);
     EXPECT_EQ(clean.R, a.R);
     EXPECT_EQ(clean.t, a.t);
-    for (int i = 0; i < 8; ++i) EXPECT_NEAR(a.pixels[i] - clean.pixels[i], 0.3 * (noisy.pixels[i] - clean.pixels[i]), 1e-9);
+    for (int i = 0; i < 8; ++i)
+        EXPECT_NEAR(a.pixels[i] - clean.pixels[i], 0.3 * (noisy.pixels[i] - clean.pixels[i]), 1e-9);
 }
 
 TEST(MarkerScenario, StatedProperties) {

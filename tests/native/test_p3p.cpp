@@ -12,8 +12,8 @@
 #include <string>
 
 #include "lambdatwist/eval/dataset.hpp"
-#include "lambdatwist/p3p.hpp"
 #include "lambdatwist/eval/scoring.hpp"
+#include "lambdatwist/p3p.hpp"
 #include "random_draws.hpp"
 
 using namespace lambdatwist;
@@ -68,9 +68,9 @@ TEST(P3P, EveryPoseReproducesItsInputOnEveryDataset) {
         double max_fraction_over;  // of poses with residual above 1e-9
         double worst;
     };
-    for (const Case& c : {Case{Dataset::generic, 0, 1e-9}, Case{Dataset::wide_depth, 0, 1e-9},
-                          Case{Dataset::narrow, 0, 1e-9}, Case{Dataset::near_degenerate, 1e-4, 1e-6},
-                          Case{Dataset::extreme_depth, 1e-3, 1e-6}}) {
+    for (const Case& c :
+         {Case{Dataset::generic, 0, 1e-9}, Case{Dataset::wide_depth, 0, 1e-9}, Case{Dataset::narrow, 0, 1e-9},
+          Case{Dataset::near_degenerate, 1e-4, 1e-6}, Case{Dataset::extreme_depth, 1e-3, 1e-6}}) {
         SCOPED_TRACE(to_string(c.d));
         SampleGenerator gen(c.d, 11);
         CameraPose poses[4];
@@ -87,7 +87,8 @@ TEST(P3P, EveryPoseReproducesItsInputOnEveryDataset) {
                 EXPECT_TRUE(in_front);
                 EXPECT_LE(r, c.worst);
                 over += r > 1e-9;
-                EXPECT_LE((poses[k].R.transpose() * poses[k].R - Eigen::Matrix3d::Identity()).cwiseAbs().maxCoeff(), 1e-9);
+                EXPECT_LE((poses[k].R.transpose() * poses[k].R - Eigen::Matrix3d::Identity()).cwiseAbs().maxCoeff(),
+                          1e-9);
                 EXPECT_NEAR(poses[k].R.determinant(), 1, 1e-9);
                 EXPECT_NEAR(poses[k].q.norm(), 1, 1e-12);
             }
@@ -149,13 +150,13 @@ TEST(P3P, RegressionTriplesFindTheirTruePose) {
         Dataset d;
         int index;
     };
-    for (const Case& c : {Case{Dataset::near_degenerate, 94208}, Case{Dataset::near_degenerate, 128698},
-                          Case{Dataset::near_degenerate, 150309}, Case{Dataset::near_degenerate, 267778},
-                          Case{Dataset::narrow, 831895}, Case{Dataset::extreme_depth, 241603},
-                          Case{Dataset::extreme_depth, 287271}, Case{Dataset::extreme_depth, 301236},
-                          Case{Dataset::extreme_depth, 857669}, Case{Dataset::extreme_depth, 977528},
-                          Case{Dataset::extreme_depth, 341559},
-                          Case{Dataset::narrow_far, 19784}, Case{Dataset::narrow_far, 44209}}) {
+    for (const Case& c :
+         {Case{Dataset::near_degenerate, 94208}, Case{Dataset::near_degenerate, 128698},
+          Case{Dataset::near_degenerate, 150309}, Case{Dataset::near_degenerate, 267778}, Case{Dataset::narrow, 831895},
+          Case{Dataset::extreme_depth, 241603}, Case{Dataset::extreme_depth, 287271},
+          Case{Dataset::extreme_depth, 301236}, Case{Dataset::extreme_depth, 857669},
+          Case{Dataset::extreme_depth, 977528}, Case{Dataset::extreme_depth, 341559}, Case{Dataset::narrow_far, 19784},
+          Case{Dataset::narrow_far, 44209}}) {
         SCOPED_TRACE(std::string(to_string(c.d)) + " " + std::to_string(c.index));
         SampleGenerator gen(c.d, 1);
         for (int s = 0; s < c.index; ++s) gen.next();
@@ -387,9 +388,9 @@ namespace {
 
 struct OptionComparison {
     int samples = 0;
-    int count_differs = 0;  // problems with another number of poses
-    int bits_differ = 0;    // problems with any bit of R, t or q different
-    int rt_bits_differ = 0; // problems with any bit of R or t different
+    int count_differs = 0;         // problems with another number of poses
+    int bits_differ = 0;           // problems with any bit of R, t or q different
+    int rt_bits_differ = 0;        // problems with any bit of R or t different
     double max_rt = 0, max_q = 0;  // largest |difference| after matching poses by rotation
     std::size_t failures_default = 0, failures_option = 0;
 };
@@ -438,8 +439,8 @@ TEST(P3POptionsEach, PlanesEigenGivesTheSamePosesThroughOtherArithmetic) {
     o.planes = PlaneMethod::eigen;
     const OptionComparison c = compare_with_defaults(o, Dataset::generic);
     EXPECT_EQ(c.count_differs, 0);
-    EXPECT_LE(c.max_rt, 1e-8);                  // must not change: the same poses
-    EXPECT_GT(c.bits_differ, c.samples / 10);   // must change: computed another way (measured 91 %)
+    EXPECT_LE(c.max_rt, 1e-8);                 // must not change: the same poses
+    EXPECT_GT(c.bits_differ, c.samples / 10);  // must change: computed another way (measured 91 %)
 }
 
 TEST(P3POptionsEach, CubicNewtonGivesTheSamePosesThroughOtherArithmetic) {
@@ -456,9 +457,9 @@ TEST(P3POptionsEach, QuaternionFromCorrespondencesChangesOnlyQ) {
     o.quaternion = QuaternionMethod::from_correspondences;
     const OptionComparison c = compare_with_defaults(o, Dataset::generic);
     EXPECT_EQ(c.count_differs, 0);
-    EXPECT_EQ(c.rt_bits_differ, 0);             // must not change: R and t bit for bit
+    EXPECT_EQ(c.rt_bits_differ, 0);  // must not change: R and t bit for bit
     EXPECT_LE(c.max_q, 1e-12);
-    EXPECT_GT(c.bits_differ, c.samples / 2);    // must change: q's last bits (measured ~100 %)
+    EXPECT_GT(c.bits_differ, c.samples / 2);  // must change: q's last bits (measured ~100 %)
 }
 
 TEST(P3POptionsEach, RefineIterationsZeroLosesAccuracyAndMoreThanNeededChangeNothing) {
@@ -467,7 +468,8 @@ TEST(P3POptionsEach, RefineIterationsZeroLosesAccuracyAndMoreThanNeededChangeNot
     const OptionComparison c0 = compare_with_defaults(none, Dataset::near_degenerate);
     // Must change: without Newton (and so without the slow path) the roots keep their
     // closed-form error: measured 564 failures in 20,000 near-degenerate samples against 3.
-    EXPECT_GT(c0.failures_option, 10 * (c0.failures_default + 1)) << c0.failures_option << " vs " << c0.failures_default;
+    EXPECT_GT(c0.failures_option, 10 * (c0.failures_default + 1))
+        << c0.failures_option << " vs " << c0.failures_default;
     EXPECT_GT(c0.rt_bits_differ, c0.samples / 2);
     P3POptions one;
     one.refine_iterations = 1;

@@ -6,8 +6,8 @@
 #include <cstdlib>
 #include <cstring>
 #include <iostream>
-#include <string>
 #include <limits>
+#include <string>
 #include <vector>
 
 #include "lambdatwist/eval/dataset.hpp"
@@ -93,10 +93,14 @@ TEST(BatchSolver, BadInputInEveryLane) {
             case 3: s.y[2] = s.y[0]; break;
             case 4: s.x[1] = s.x[0]; break;
             case 5: s.x[2] = 0.25 * s.x[0] + 0.75 * s.x[1]; break;
-            case 6: s.y[0] *= 1e-200; break;                   // rescaled bearing
-            case 7: for (auto& x : s.x) x *= 1e160; break;       // rescaled points
-            case 8: for (auto& x : s.x) x = x * 1e-6 + Eigen::Vector3d(1e4, 0, 0); break;
-            case 9: s.y[1] = -s.y[1]; break;                     // no valid pose, likely
+            case 6: s.y[0] *= 1e-200; break;  // rescaled bearing
+            case 7:
+                for (auto& x : s.x) x *= 1e160;
+                break;  // rescaled points
+            case 8:
+                for (auto& x : s.x) x = x * 1e-6 + Eigen::Vector3d(1e4, 0, 0);
+                break;
+            case 9: s.y[1] = -s.y[1]; break;  // no valid pose, likely
         }
     };
     int k = 0;
@@ -140,7 +144,8 @@ TEST(BatchSolver, BadInputInEveryLane) {
         }
         for (int lane = 0; lane < kGroup; ++lane) EXPECT_GE(lanes_hit[lane], kVariants) << "lane " << lane;
         for (int i = 0; i < f.n(); ++i)
-            for (int j = 0; j < kPoseDoubles * r.counts[i]; ++j) EXPECT_TRUE(std::isfinite(r.poses[4 * kPoseDoubles * i + j]));
+            for (int j = 0; j < kPoseDoubles * r.counts[i]; ++j)
+                EXPECT_TRUE(std::isfinite(r.poses[4 * kPoseDoubles * i + j]));
     }
 }
 

@@ -167,8 +167,10 @@ TEST(PnPScoring, HandComputedTrials) {
     PnPEstimate e = truth_estimate(t);
     int kept = 0, wrong = 0;
     for (std::size_t i = 0; i < e.inliers.size(); ++i) {
-        if (t.inliers[i]) e.inliers[i] = kept++ < 60;
-        else e.inliers[i] = wrong++ < 10;
+        if (t.inliers[i])
+            e.inliers[i] = kept++ < 60;
+        else
+            e.inliers[i] = wrong++ < 10;
     }
     const PnPTrialScore m = score_pnp_trial(t, e);
     EXPECT_DOUBLE_EQ(m.recall, 60.0 / 75.0);

@@ -10,10 +10,10 @@
 
 #include "lambdatwist/eval/pnp_scoring.hpp"
 #include "lambdatwist/robust_pose.hpp"
+#include "random_draws.hpp"
 #include "robust/pnp_problem.hpp"
 #include "robust/robust_lm.hpp"
 #include "robust_scene.hpp"
-#include "random_draws.hpp"
 
 using namespace lambdatwist;
 using robust_test::make_scene;
@@ -49,9 +49,14 @@ TEST(RobustLM, ConvergesFromPerturbedPosesToTheTruthOnExactData) {
     // Far starts (6 degrees, 0.2 units: tens of pixels of error) with the smooth losses, or with
     // the truncated one at a threshold that keeps every point; near starts (0.3 degrees) with
     // the default truncated loss at 4 px.
-    struct Case { RobustLoss loss; double threshold, rot, trans; };
-    const Case cases[] = {{RobustLoss::huber, 4, 0.1, 0.2}, {RobustLoss::cauchy, 4, 0.1, 0.2},
-                          {RobustLoss::truncated, 1e4, 0.1, 0.2}, {RobustLoss::truncated, 4, 0.005, 0.005}};
+    struct Case {
+        RobustLoss loss;
+        double threshold, rot, trans;
+    };
+    const Case cases[] = {{RobustLoss::huber, 4, 0.1, 0.2},
+                          {RobustLoss::cauchy, 4, 0.1, 0.2},
+                          {RobustLoss::truncated, 1e4, 0.1, 0.2},
+                          {RobustLoss::truncated, 4, 0.005, 0.005}};
     std::mt19937_64 rng(7);
     for (const Case& c : cases) {
         for (int trial = 0; trial < 30; ++trial) {
@@ -63,7 +68,8 @@ TEST(RobustLM, ConvergesFromPerturbedPosesToTheTruthOnExactData) {
             o.threshold = c.threshold;
             RansacResult r;
             ASSERT_EQ(refine_pose(s.pixels.data(), s.points.data(), 30, s.camera, start, o, &r), PnPStatus::ok);
-            EXPECT_LT(pose_distance(r.pose, s.truth), 1e-9) << "loss " << static_cast<int>(c.loss) << " trial " << trial;
+            EXPECT_LT(pose_distance(r.pose, s.truth), 1e-9)
+                << "loss " << static_cast<int>(c.loss) << " trial " << trial;
             EXPECT_EQ(r.num_inliers, 30);
             EXPECT_EQ(r.refinements, 1);
             EXPECT_GT(r.iterations, 1);
@@ -116,8 +122,8 @@ TEST(RobustLM, JacobianMatchesFiniteDifferences) {
 }
 
 TEST(RobustLM, ExponentialMapIsARotation) {
-    const double deltas[][6] = {{1e-12, 0, 0, 0, 0, 0}, {0.3, -0.2, 0.1, 0, 0, 0}, {2.5, 1.0, -1.5, 1, 2, 3},
-                                {40, -3, 7, 0, 0, 0}};
+    const double deltas[][6] = {
+        {1e-12, 0, 0, 0, 0, 0}, {0.3, -0.2, 0.1, 0, 0, 0}, {2.5, 1.0, -1.5, 1, 2, 3}, {40, -3, 7, 0, 0, 0}};
     for (const auto& d : deltas) {
         detail::PoseRt P = detail::to_rt(CameraPose());
         detail::apply_update(d, &P);
@@ -304,7 +310,7 @@ TEST(RansacOptionsEach, MinIterations) {
     EXPECT_EQ(m.r.iterations, 300);
     o.min_iterations = 500;
     EXPECT_EQ(run_with(exact_scene(), o).r.iterations, 500);  // even where 1 would do
-    o.min_iterations = 5;  // must not change: fewer than the adaptive count
+    o.min_iterations = 5;                                     // must not change: fewer than the adaptive count
     EXPECT_TRUE(same_bits(run_with(noisy_scene(), o).r, d.r));
 }
 
@@ -519,7 +525,8 @@ TEST(RobustBadInput, EveryDegenerateInputGetsATypedStatus) {
     bad.loss = static_cast<RobustLoss>(17);
     EXPECT_EQ(run(s.pixels, s.points, 10, cam, bad), PnPStatus::invalid_argument);
     EXPECT_EQ(estimate_absolute_pose(nullptr, s.points.data(), 10, cam, o, &r), PnPStatus::invalid_argument);
-    EXPECT_EQ(estimate_absolute_pose(s.pixels.data(), s.points.data(), 10, cam, o, nullptr), PnPStatus::invalid_argument);
+    EXPECT_EQ(estimate_absolute_pose(s.pixels.data(), s.points.data(), 10, cam, o, nullptr),
+              PnPStatus::invalid_argument);
     // Every pixel the same: no sample has a pose, so no model (with a typed status).
     std::vector<double> one(20, 100.0);
     EXPECT_EQ(run(one, s.points, 10, cam, o), PnPStatus::no_model);
@@ -570,7 +577,8 @@ TEST(RobustBadInput, RandomAndExtremeInputNeverGivesANonFinitePose) {
         o.loss = static_cast<RobustLoss>(trial % 3);
         RansacResult r;
         const PnPStatus s = estimate_absolute_pose(px.data(), X.data(), n, cam, o, &r);
-        ASSERT_TRUE(s == PnPStatus::ok || s == PnPStatus::no_model || s == PnPStatus::degenerate_points) << static_cast<int>(s);
+        ASSERT_TRUE(s == PnPStatus::ok || s == PnPStatus::no_model || s == PnPStatus::degenerate_points)
+            << static_cast<int>(s);
         if (s != PnPStatus::ok) continue;
         ++ok;
         ASSERT_TRUE(r.pose.R.allFinite() && r.pose.t.allFinite() && r.pose.q.allFinite()) << "trial " << trial;

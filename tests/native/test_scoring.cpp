@@ -96,9 +96,9 @@ TEST(Scoring, AccumulatorCountsAndPercentiles) {
     EXPECT_EQ(r.p99, 1.0);
     EXPECT_TRUE(std::isinf(r.max_error));
     const std::string json = to_json(r, "\"dataset\":\"x\",");
-    for (const char* key : {"\"dataset\":\"x\"", "\"samples\":1001", "\"successes\":990", "\"failures\":11", "\"scale_free_failures\":6",
-                            "\"mean_solutions\":", "\"unique\":2000", "\"duplicates\":0", "\"invalid\":0",
-                            "\"max_error\":null"})
+    for (const char* key :
+         {"\"dataset\":\"x\"", "\"samples\":1001", "\"successes\":990", "\"failures\":11", "\"scale_free_failures\":6",
+          "\"mean_solutions\":", "\"unique\":2000", "\"duplicates\":0", "\"invalid\":0", "\"max_error\":null"})
         EXPECT_NE(json.find(key), std::string::npos) << key << " in " << json;
 }
 

@@ -1,7 +1,14 @@
 // The public API: every input form, batch = single, errors with their codes, state intact.
 import { beforeAll, describe, expect, it } from 'vitest';
 import {
-  P3P_STATUS, POSE_DOUBLES, POSE_Q, POSE_R, createBatchResult, init, simdSupported, type LambdaTwist,
+  P3P_STATUS,
+  POSE_DOUBLES,
+  POSE_Q,
+  POSE_R,
+  createBatchResult,
+  init,
+  simdSupported,
+  type LambdaTwist,
 } from '../../dist/index.js';
 import { DATASETS, initEval, samplesToProblems, type Evaluation } from '../../dist/eval/index.js';
 import { expectErrorCode } from './helpers.js';
@@ -14,7 +21,11 @@ beforeAll(async () => {
 });
 
 // Camera at the origin looking down +z: the bearings are the points themselves.
-const X = [[0, 0, 5], [1, 0, 6], [0, 1, 4]];
+const X = [
+  [0, 0, 5],
+  [1, 0, 6],
+  [0, 1, 4],
+];
 
 const expectError = expectErrorCode;
 
@@ -36,7 +47,9 @@ describe('solveP3P', () => {
     expect(lt.lastStatus).toBe('ok');
     const id = poses.find((p) => Math.abs(p.R[0] - 1) < 1e-12);
     expect(id).toBeDefined();
-    expect(Array.from(id!.R)).toEqual([1, 0, 0, 0, 1, 0, 0, 0, 1].map((v, i) => expect.closeTo(v, 12) as unknown as number));
+    expect(Array.from(id!.R)).toEqual(
+      [1, 0, 0, 0, 1, 0, 0, 0, 1].map((v, i) => expect.closeTo(v, 12) as unknown as number),
+    );
     expect(Math.abs(id!.q[0] - 1)).toBeLessThan(1e-12);
     for (const p of poses) {
       // Plain arrays of its own: a pose survives JSON and structuredClone as it is.
@@ -83,30 +96,36 @@ describe('solveP3P', () => {
     const poses = lt.solveP3P(X, X);
     expect(n).toBe(poses.length);
     for (let k = 0; k < n; ++k) {
-      expect(Array.from(out.subarray(k * POSE_DOUBLES + POSE_R, k * POSE_DOUBLES + POSE_R + 9))).toEqual(Array.from(poses[k].R));
-      expect(Array.from(out.subarray(k * POSE_DOUBLES + POSE_Q, k * POSE_DOUBLES + POSE_Q + 4))).toEqual(Array.from(poses[k].q));
+      expect(Array.from(out.subarray(k * POSE_DOUBLES + POSE_R, k * POSE_DOUBLES + POSE_R + 9))).toEqual(
+        Array.from(poses[k].R),
+      );
+      expect(Array.from(out.subarray(k * POSE_DOUBLES + POSE_Q, k * POSE_DOUBLES + POSE_Q + 4))).toEqual(
+        Array.from(poses[k].q),
+      );
     }
     expectError(() => lt.solveP3PInto(X, X, new Float64Array(75)), 'WRONG_LENGTH');
   });
 
   it('solveP3PInto into poseView: the same poses without a copy; a view from before memory grew is refused', async () => {
-    const own = await init();  // its own module: this test grows its memory
+    const own = await init(); // its own module: this test grows its memory
     const samples = ev.generate('generic', 200, 5);
     const { bearings, points } = samplesToProblems(samples);
     const out = new Float64Array(76);
     const view = own.poseView;
     expect(view.length).toBe(76);
-    expect(own.poseView === view).toBe(true);  // one view, not one per read
+    expect(own.poseView === view).toBe(true); // one view, not one per read
     for (let i = 0; i < 200; ++i) {
-      const y = bearings.slice(9 * i, 9 * i + 9), x = points.slice(9 * i, 9 * i + 9);
+      const y = bearings.slice(9 * i, 9 * i + 9),
+        x = points.slice(9 * i, 9 * i + 9);
       const n = own.solveP3PInto(y, x, out);
       expect(own.solveP3PInto(y, x, view)).toBe(n);
       for (let v = 0; v < n * POSE_DOUBLES; ++v) expect(Object.is(view[v], out[v])).toBe(true);
     }
     // The general path (plain arrays) into the view too.
-    expect(own.solveP3PInto(Array.from(bearings.subarray(0, 9)), Array.from(points.subarray(0, 9)), view))
-      .toBe(own.solveP3PInto(bearings.subarray(0, 9), points.subarray(0, 9), out));
-    const big = own.createBatch(200_000);  // grows the module's memory
+    expect(own.solveP3PInto(Array.from(bearings.subarray(0, 9)), Array.from(points.subarray(0, 9)), view)).toBe(
+      own.solveP3PInto(bearings.subarray(0, 9), points.subarray(0, 9), out),
+    );
+    const big = own.createBatch(200_000); // grows the module's memory
     expect(view.length).toBe(0);
     expectError(() => own.solveP3PInto(X, X, view), 'WRONG_LENGTH');
     const fresh = own.poseView;
@@ -123,9 +142,29 @@ describe('solveP3P', () => {
 
 describe('bad input', () => {
   const cases: [string, () => unknown, string][] = [
-    ['too few bearings', () => lt.solveP3P([[0, 0, 1], [1, 0, 1]], X), 'WRONG_LENGTH'],
+    [
+      'too few bearings',
+      () =>
+        lt.solveP3P(
+          [
+            [0, 0, 1],
+            [1, 0, 1],
+          ],
+          X,
+        ),
+      'WRONG_LENGTH',
+    ],
     ['flat bearings of 8', () => lt.solveP3P(new Float64Array(8), X), 'WRONG_LENGTH'],
-    ['a point of 2', () => lt.solveP3P(X, [[0, 0, 5], [1, 0], [0, 1, 4]]), 'WRONG_LENGTH'],
+    [
+      'a point of 2',
+      () =>
+        lt.solveP3P(X, [
+          [0, 0, 5],
+          [1, 0],
+          [0, 1, 4],
+        ]),
+      'WRONG_LENGTH',
+    ],
     ['pixels of 3 with intrinsics', () => lt.solveP3P(X, X, { fx: 1, fy: 1, cx: 0, cy: 0 }), 'WRONG_LENGTH'],
     ['NaN in a bearing', () => lt.solveP3P([[0, NaN, 1], X[1], X[2]], X), 'NON_FINITE'],
     ['Infinity in a point', () => lt.solveP3P(X, [[0, 0, Infinity], X[1], X[2]]), 'NON_FINITE'],
@@ -133,12 +172,42 @@ describe('bad input', () => {
     ['a string', () => lt.solveP3P('abc' as never, X), 'INVALID_ARGUMENT'],
     ['null', () => lt.solveP3P(null as never, X), 'INVALID_ARGUMENT'],
     ['strings inside', () => lt.solveP3P([['0', '0', '1'], X[1], X[2]] as never, X), 'INVALID_ARGUMENT'],
-    ['fx = 0', () => lt.solveP3P([[1, 2], [3, 4], [5, 6]], X, { fx: 0, fy: 1, cx: 0, cy: 0 }), 'INVALID_ARGUMENT'],
-    ['NaN cx', () => lt.solveP3P([[1, 2], [3, 4], [5, 6]], X, { fx: 1, fy: 1, cx: NaN, cy: 0 }), 'INVALID_ARGUMENT'],
+    [
+      'fx = 0',
+      () =>
+        lt.solveP3P(
+          [
+            [1, 2],
+            [3, 4],
+            [5, 6],
+          ],
+          X,
+          { fx: 0, fy: 1, cx: 0, cy: 0 },
+        ),
+      'INVALID_ARGUMENT',
+    ],
+    [
+      'NaN cx',
+      () =>
+        lt.solveP3P(
+          [
+            [1, 2],
+            [3, 4],
+            [5, 6],
+          ],
+          X,
+          { fx: 1, fy: 1, cx: NaN, cy: 0 },
+        ),
+      'INVALID_ARGUMENT',
+    ],
     ['batch of mismatched lengths', () => lt.solveP3PBatch(new Float64Array(18), new Float64Array(9)), 'WRONG_LENGTH'],
     ['batch not a multiple of 9', () => lt.solveP3PBatch(new Float64Array(10), new Float64Array(10)), 'WRONG_LENGTH'],
     ['batch of plain arrays', () => lt.solveP3PBatch([1] as never, [1] as never), 'INVALID_ARGUMENT'],
-    ['batch result too small', () => lt.solveP3PBatch(new Float64Array(18), new Float64Array(18), createBatchResult(1)), 'WRONG_LENGTH'],
+    [
+      'batch result too small',
+      () => lt.solveP3PBatch(new Float64Array(18), new Float64Array(18), createBatchResult(1)),
+      'WRONG_LENGTH',
+    ],
     ['unknown dataset', () => ev.generate('nope' as never, 1, 1), 'INVALID_ARGUMENT'],
     ['negative sample count', () => ev.generate('generic', -1, 1), 'INVALID_ARGUMENT'],
     ['fractional seed', () => ev.generate('generic', 1, 0.5), 'INVALID_ARGUMENT'],
@@ -151,9 +220,21 @@ describe('bad input', () => {
   });
 
   it('degenerate geometry gives [] and a status, or throws DEGENERATE when asked', async () => {
-    const collinear = [[0, 0, 5], [1, 0, 6], [2, 0, 7]];
-    const coincident = [[0, 0, 5], [0, 0, 5], [0, 1, 4]];
-    const parallel = [[0, 0, 1], [0, 0, 2], [0, 1, 4]];
+    const collinear = [
+      [0, 0, 5],
+      [1, 0, 6],
+      [2, 0, 7],
+    ];
+    const coincident = [
+      [0, 0, 5],
+      [0, 0, 5],
+      [0, 1, 4],
+    ];
+    const parallel = [
+      [0, 0, 1],
+      [0, 0, 2],
+      [0, 1, 4],
+    ];
     const zero = [[0, 0, 0], X[1], X[2]];
     expect(lt.solveP3P(X, collinear)).toEqual([]);
     expect(lt.lastStatus).toBe('collinear_points');
@@ -175,7 +256,7 @@ describe('bad input', () => {
     other.dispose();
     expectError(() => other.solveP3P(X, X), 'NOT_INITIALIZED');
     expectError(() => other.solveP3PBatch(new Float64Array(9), new Float64Array(9)), 'NOT_INITIALIZED');
-    other.dispose();  // idempotent
+    other.dispose(); // idempotent
     expectHealthy();
     const otherEval = await initEval();
     otherEval.dispose();
@@ -185,8 +266,12 @@ describe('bad input', () => {
 
   it('each module is recognised: the evaluation module is not a solver, nor the solver an evaluation module', async () => {
     const url = (name: string) => new URL(`../../dist/${name}`, import.meta.url);
-    await expect(init({ wasm: url('lambdatwist-eval.wasm'), simd: false })).rejects.toMatchObject({ code: 'WASM_LOAD_FAILED' });
-    await expect(initEval({ wasm: url('lambdatwist-baseline.wasm') })).rejects.toMatchObject({ code: 'WASM_LOAD_FAILED' });
+    await expect(init({ wasm: url('lambdatwist-eval.wasm'), simd: false })).rejects.toMatchObject({
+      code: 'WASM_LOAD_FAILED',
+    });
+    await expect(initEval({ wasm: url('lambdatwist-baseline.wasm') })).rejects.toMatchObject({
+      code: 'WASM_LOAD_FAILED',
+    });
     const other = await initEval({ wasm: url('lambdatwist-eval.wasm') });
     expect(other.generate('narrow', 10, 3)).toEqual(ev.generate('narrow', 10, 3));
     expectError(() => other.createAccuracyRun().addSamples(other.generate('generic', 1, 1)), 'INVALID_ARGUMENT');
@@ -207,7 +292,7 @@ describe('bad input', () => {
     expect(Object.keys(p)).toEqual(['R', 't', 'q', 'center']);
     expect({ ...p }.R).toBe(p.R);
     expect(JSON.parse(JSON.stringify(p)).t).toEqual([p.t[0], p.t[1], p.t[2]]);
-    p.R[0] = 7;  // writes stay in that pose
+    p.R[0] = 7; // writes stay in that pose
     expect(kept[1].pose.R[0]).toBe(kept[1].copy[0]);
     expect(kept[0].pose.t).toEqual(kept[0].copy.slice(9, 12));
   });
@@ -226,7 +311,9 @@ describe('bad input', () => {
 
   it('init rejects a bad wasm source with WASM_LOAD_FAILED', async () => {
     await expect(init({ wasm: new Uint8Array([0, 1, 2, 3]) })).rejects.toMatchObject({ code: 'WASM_LOAD_FAILED' });
-    await expect(init({ wasm: new URL('file:///nonexistent/lt.wasm') })).rejects.toMatchObject({ code: 'WASM_LOAD_FAILED' });
+    await expect(init({ wasm: new URL('file:///nonexistent/lt.wasm') })).rejects.toMatchObject({
+      code: 'WASM_LOAD_FAILED',
+    });
     await expect(init({ simd: 'maybe' as never })).rejects.toMatchObject({ code: 'INVALID_ARGUMENT' });
   });
 });
@@ -235,16 +322,16 @@ describe('solveP3PBatch', () => {
   it('equals single solves bit for bit, reuses its result arrays, and flags bad problems', () => {
     const n = 2000;
     const { bearings, points } = samplesToProblems(ev.generate('generic', n, 3));
-    bearings[9 * 5 + 1] = NaN;  // problem 5: non-finite
-    points.set([1, 1, 1, 2, 2, 2, 3, 3, 3], 9 * 7);  // problem 7: collinear
+    bearings[9 * 5 + 1] = NaN; // problem 5: non-finite
+    points.set([1, 1, 1, 2, 2, 2, 3, 3, 3], 9 * 7); // problem 7: collinear
     const out = createBatchResult(n);
     const r = lt.solveP3PBatch(bearings, points, out);
     expect(r).toBe(out);
     expect(r.size).toBe(n);
     expect(r.counts[5]).toBe(0);
-    expect(r.status[5]).toBe(2);  // non_finite_input
+    expect(r.status[5]).toBe(2); // non_finite_input
     expect(r.counts[7]).toBe(0);
-    expect(r.status[7]).toBe(6);  // collinear_points
+    expect(r.status[7]).toBe(6); // collinear_points
     let total = 0;
     const single = new Float64Array(76);
     for (let i = 0; i < n; ++i) {
@@ -277,7 +364,11 @@ describe('two instances', () => {
     const b = await init({ simd: false });
     expect(b.simd).toBe(false);
     const pa = a.solveP3P(X, X);
-    b.solveP3P(X, [[0, 0, 5], [1, 0, 6], [2, 0, 7]]);
+    b.solveP3P(X, [
+      [0, 0, 5],
+      [1, 0, 6],
+      [2, 0, 7],
+    ]);
     expect(b.lastStatus).toBe('collinear_points');
     expect(a.lastStatus).toBe('ok');
     expect(b.solveP3P(X, X)).toEqual(pa);
@@ -367,9 +458,11 @@ describe('createBatch / solveBatch (in module memory)', () => {
 
   it('the Float64Array fast path of solveP3PInto equals the general path bit for bit', () => {
     const samples = ev.generate('narrow', 500, 4);
-    const a = new Float64Array(76), b = new Float64Array(76);
+    const a = new Float64Array(76),
+      b = new Float64Array(76);
     for (let i = 0; i < 500; ++i) {
-      const y = samples.slice(30 * i, 30 * i + 9), x = samples.slice(30 * i + 9, 30 * i + 18);
+      const y = samples.slice(30 * i, 30 * i + 9),
+        x = samples.slice(30 * i + 9, 30 * i + 18);
       const na = lt.solveP3PInto(y, x, a);
       const nb = lt.solveP3PInto(Array.from(y), Array.from(x), b);
       expect(na).toBe(nb);
@@ -386,9 +479,17 @@ describe('createBatch / solveBatch (in module memory)', () => {
 // The pose returned as a unit quaternion (w, x, y, z), as a rotation matrix (row-major).
 function rotationOf(q: ArrayLike<number>): number[] {
   const [w, x, y, z] = [q[0], q[1], q[2], q[3]];
-  return [1 - 2 * (y * y + z * z), 2 * (x * y - w * z), 2 * (x * z + w * y),
-    2 * (x * y + w * z), 1 - 2 * (x * x + z * z), 2 * (y * z - w * x),
-    2 * (x * z - w * y), 2 * (y * z + w * x), 1 - 2 * (x * x + y * y)];
+  return [
+    1 - 2 * (y * y + z * z),
+    2 * (x * y - w * z),
+    2 * (x * z + w * y),
+    2 * (x * y + w * z),
+    1 - 2 * (x * x + z * z),
+    2 * (y * z - w * x),
+    2 * (x * z - w * y),
+    2 * (y * z + w * x),
+    1 - 2 * (x * x + y * y),
+  ];
 }
 
 function expectQuaternionOfR(q: ArrayLike<number>, R: ArrayLike<number>, what: string) {
@@ -399,8 +500,13 @@ function expectQuaternionOfR(q: ArrayLike<number>, R: ArrayLike<number>, what: s
 }
 
 describe('values checked from JS', () => {
-  it('fourthPoints: each fourth point reprojects onto its bearing under the sample\'s pose, at the dataset\'s depths', () => {
-    const depth: Record<string, [number, number]> = { generic: [0.1, 10], narrow: [1, 50], 'near-degenerate': [0.1, 10], 'wide-depth': [0.1, 100] };
+  it("fourthPoints: each fourth point reprojects onto its bearing under the sample's pose, at the dataset's depths", () => {
+    const depth: Record<string, [number, number]> = {
+      generic: [0.1, 10],
+      narrow: [1, 50],
+      'near-degenerate': [0.1, 10],
+      'wide-depth': [0.1, 100],
+    };
     const n = 500;
     for (const dataset of DATASETS) {
       const samples = ev.generate(dataset, n, 7);
@@ -411,20 +517,24 @@ describe('values checked from JS', () => {
       let worst = 0;
       for (let i = 0; i < n; ++i) {
         const s = samples.subarray(30 * i, 30 * i + 30);
-        const y4 = fourth.subarray(6 * i, 6 * i + 3), x4 = fourth.subarray(6 * i + 3, 6 * i + 6);
-        const v = [0, 1, 2].map((r) => s[18 + 3 * r] * x4[0] + s[19 + 3 * r] * x4[1] + s[20 + 3 * r] * x4[2] + s[27 + r]);
+        const y4 = fourth.subarray(6 * i, 6 * i + 3),
+          x4 = fourth.subarray(6 * i + 3, 6 * i + 6);
+        const v = [0, 1, 2].map(
+          (r) => s[18 + 3 * r] * x4[0] + s[19 + 3 * r] * x4[1] + s[20 + 3 * r] * x4[2] + s[27 + r],
+        );
         expect(Math.hypot(...y4)).toBeCloseTo(1, 13);
         const along = v[0] * y4[0] + v[1] * y4[1] + v[2] * y4[2];
         expect(along, `${dataset} ${i}: in front`).toBeGreaterThan(0);
         const off = Math.hypot(v[0] - along * y4[0], v[1] - along * y4[1], v[2] - along * y4[2]) / Math.hypot(...v);
         worst = Math.max(worst, off);
-        const range = depth[dataset];  // a dataset added later: reprojection and depth > 0 only
+        const range = depth[dataset]; // a dataset added later: reprojection and depth > 0 only
         if (range) {
           expect(v[2], `${dataset} ${i}: depth`).toBeGreaterThanOrEqual(range[0] * (1 - 1e-9));
           expect(v[2], `${dataset} ${i}: depth`).toBeLessThanOrEqual(range[1] * (1 + 1e-9));
         }
         // Not one of the sample's own points.
-        for (let p = 0; p < 3; ++p) expect(Math.hypot(x4[0] - s[9 + 3 * p], x4[1] - s[10 + 3 * p], x4[2] - s[11 + 3 * p])).toBeGreaterThan(0);
+        for (let p = 0; p < 3; ++p)
+          expect(Math.hypot(x4[0] - s[9 + 3 * p], x4[1] - s[10 + 3 * p], x4[2] - s[11 + 3 * p])).toBeGreaterThan(0);
       }
       expect(worst, dataset).toBeLessThan(1e-12);
     }
@@ -447,7 +557,11 @@ describe('values checked from JS', () => {
     for (let i = 0; i < n; ++i) {
       for (let k = 0; k < batch.counts[i]; ++k) {
         const at = (4 * i + k) * POSE_DOUBLES;
-        expectQuaternionOfR(batch.poses.subarray(at + POSE_Q, at + POSE_Q + 4), batch.poses.subarray(at + POSE_R, at + POSE_R + 9), `batch ${i}/${k}`);
+        expectQuaternionOfR(
+          batch.poses.subarray(at + POSE_Q, at + POSE_Q + 4),
+          batch.poses.subarray(at + POSE_R, at + POSE_R + 9),
+          `batch ${i}/${k}`,
+        );
       }
     }
     // A robust estimate and a P4P pose: camera 4 units back from the points, turned 30 degrees about y.
@@ -455,12 +569,13 @@ describe('values checked from JS', () => {
     const R = [Math.cos(a), 0, Math.sin(a), 0, 1, 0, -Math.sin(a), 0, Math.cos(a)];
     const t = [0.2, -0.1, 4];
     const cam = { fx: 500, fy: 500, cx: 320, cy: 240 };
-    const X = new Float64Array(3 * 20), px = new Float64Array(2 * 20);
+    const X = new Float64Array(3 * 20),
+      px = new Float64Array(2 * 20);
     for (let j = 0; j < 20; ++j) {
       const P = [Math.sin(j), Math.cos(3 * j), Math.sin(5 * j + 1)];
       X.set(P, 3 * j);
       const v = [0, 1, 2].map((r) => R[3 * r] * P[0] + R[3 * r + 1] * P[1] + R[3 * r + 2] * P[2] + t[r]);
-      px.set([cam.fx * v[0] / v[2] + cam.cx, cam.fy * v[1] / v[2] + cam.cy], 2 * j);
+      px.set([(cam.fx * v[0]) / v[2] + cam.cx, (cam.fy * v[1]) / v[2] + cam.cy], 2 * j);
     }
     const est = lt.estimateAbsolutePose(px, X, cam);
     for (let k = 0; k < 9; ++k) expect(est.pose.R[k]).toBeCloseTo(R[k], 9);
@@ -475,9 +590,21 @@ describe('values checked from JS', () => {
   // Orthogonal bearings: |l_i y_i - l_j y_j|^2 = l_i^2 + l_j^2 = a_ij, so l_1^2 = (a12 + a13 - a23) / 2,
   // negative for a triangle obtuse at x1: valid input with no pose at all.
   it('no_solution: valid input with no pose gives [] and lastStatus no_solution (also with degenerate: throw), status 1 in a batch', async () => {
-    const y = [[1, 0, 0], [0, 1, 0], [0, 0, 1]];
-    const obtuse = [[0, 0, 0], [1, 0, 0], [-1, 0.1, 0]];  // a23 = 4.01 > a12 + a13 = 2.01
-    const acute = [[0, 0, 0], [1, 0, 0], [0.5, 1, 0]];
+    const y = [
+      [1, 0, 0],
+      [0, 1, 0],
+      [0, 0, 1],
+    ];
+    const obtuse = [
+      [0, 0, 0],
+      [1, 0, 0],
+      [-1, 0.1, 0],
+    ]; // a23 = 4.01 > a12 + a13 = 2.01
+    const acute = [
+      [0, 0, 0],
+      [1, 0, 0],
+      [0.5, 1, 0],
+    ];
     expect(lt.solveP3P(y, obtuse)).toEqual([]);
     expect(lt.lastStatus).toBe('no_solution');
     const out = new Float64Array(76);
@@ -489,7 +616,9 @@ describe('values checked from JS', () => {
     expect(poses.length).toBeGreaterThanOrEqual(1);
     for (const p of poses) {
       for (let i = 0; i < 3; ++i) {
-        const v = [0, 1, 2].map((r) => p.R[3 * r] * acute[i][0] + p.R[3 * r + 1] * acute[i][1] + p.R[3 * r + 2] * acute[i][2] + p.t[r]);
+        const v = [0, 1, 2].map(
+          (r) => p.R[3 * r] * acute[i][0] + p.R[3 * r + 1] * acute[i][1] + p.R[3 * r + 2] * acute[i][2] + p.t[r],
+        );
         expect(v[i]).toBeGreaterThan(0);
         expect(Math.hypot(...v.filter((_, k) => k !== i))).toBeLessThan(1e-12);
       }
@@ -500,8 +629,15 @@ describe('values checked from JS', () => {
     expect(strict.lastStatus).toBe('no_solution');
     strict.dispose();
     const flat = (v: number[][]) => v.flat();
-    const r = lt.solveP3PBatch(new Float64Array([...flat(y), ...flat(y), ...flat(y)]), new Float64Array([...flat(acute), ...flat(obtuse), ...flat(acute)]));
-    expect(Array.from(r.status)).toEqual([P3P_STATUS.indexOf('ok'), P3P_STATUS.indexOf('no_solution'), P3P_STATUS.indexOf('ok')]);
+    const r = lt.solveP3PBatch(
+      new Float64Array([...flat(y), ...flat(y), ...flat(y)]),
+      new Float64Array([...flat(acute), ...flat(obtuse), ...flat(acute)]),
+    );
+    expect(Array.from(r.status)).toEqual([
+      P3P_STATUS.indexOf('ok'),
+      P3P_STATUS.indexOf('no_solution'),
+      P3P_STATUS.indexOf('ok'),
+    ]);
     expect(P3P_STATUS[r.status[1]]).toBe('no_solution');
     expect(r.counts[1]).toBe(0);
     expectHealthy();

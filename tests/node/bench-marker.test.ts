@@ -7,12 +7,16 @@ import { spawnSync } from 'node:child_process';
 import { readFileSync } from 'node:fs';
 import path from 'node:path';
 import {
-  createMarkerScenario, markerTrialView, writeMarkerResult, MARKER_RESULT_DOUBLES, MARKER_TRIAL_DOUBLES,
+  createMarkerScenario,
+  markerTrialView,
+  writeMarkerResult,
+  MARKER_RESULT_DOUBLES,
+  MARKER_TRIAL_DOUBLES,
 } from '../../dist/eval/index.js';
 import { loadPosit, MARKER_SOLVERS, positImagePoints, positPoseToOurs } from '../../dist/cli/bench-marker.js';
 import { cli, runNative, tempDir } from './helpers.js';
 
-const TRIALS = 30;  // per sigma in the end-to-end run: every row, peers included, in a few seconds
+const TRIALS = 30; // per sigma in the end-to-end run: every row, peers included, in a few seconds
 
 function bytesOf(a: Float64Array): Uint8Array {
   return new Uint8Array(a.buffer, a.byteOffset, a.byteLength);
@@ -27,7 +31,9 @@ function rotationDeg(Ra: ArrayLike<number>, Rb: ArrayLike<number>): number {
 
 // R (row-major) times a rotation about the marker's x axis by deg.
 function tiltedAboutX(R: ArrayLike<number>, deg: number): Float64Array {
-  const a = (deg * Math.PI) / 180, c = Math.cos(a), s = Math.sin(a);
+  const a = (deg * Math.PI) / 180,
+    c = Math.cos(a),
+    s = Math.sin(a);
   const out = new Float64Array(9);
   for (let r = 0; r < 3; ++r) {
     out[3 * r] = R[3 * r];
@@ -37,11 +43,25 @@ function tiltedAboutX(R: ArrayLike<number>, deg: number): Float64Array {
   return out;
 }
 
-describe('square-marker scenario (the core\'s generator through wasm)', () => {
+describe("square-marker scenario (the core's generator through wasm)", () => {
   it('is deterministic, trial k independent of the range asked for, the same marker at every sigma, and bit-identical to lambdatwist-native', async () => {
     const s = await createMarkerScenario();
-    expect(s.camera).toEqual({ fx: 640 * Math.sqrt(3), fy: 640 * Math.sqrt(3), cx: 640, cy: 360, width: 1280, height: 720 });
-    expect([s.size, s.minDistance, s.maxDistance, s.maxTiltDeg, s.flipDeg, s.sigmas]).toEqual([0.1, 0.15, 2, 75, 5, [0, 0.3, 1]]);
+    expect(s.camera).toEqual({
+      fx: 640 * Math.sqrt(3),
+      fy: 640 * Math.sqrt(3),
+      cx: 640,
+      cy: 360,
+      width: 1280,
+      height: 720,
+    });
+    expect([s.size, s.minDistance, s.maxDistance, s.maxTiltDeg, s.flipDeg, s.sigmas]).toEqual([
+      0.1,
+      0.15,
+      2,
+      75,
+      5,
+      [0, 0.3, 1],
+    ]);
     const dir = tempDir();
     const clean = s.generate(9, 0, 0, 40);
     for (const sigma of [0, 0.3, 1]) {
@@ -51,7 +71,8 @@ describe('square-marker scenario (the core\'s generator through wasm)', () => {
       expect(s.generate(9, sigma, 12, 5)).toEqual(all.subarray(12 * MARKER_TRIAL_DOUBLES, 17 * MARKER_TRIAL_DOUBLES));
       expect(s.generate(10, sigma, 0, 1)).not.toEqual(all.subarray(0, MARKER_TRIAL_DOUBLES));
       for (let k = 0; k < 40; ++k) {
-        const a = markerTrialView(all, k), c = markerTrialView(clean, k);
+        const a = markerTrialView(all, k),
+          c = markerTrialView(clean, k);
         expect(a.R).toEqual(c.R);
         expect(a.t).toEqual(c.t);
         if (sigma > 0) expect(a.corners).not.toEqual(c.corners);
@@ -66,28 +87,36 @@ describe('square-marker scenario (the core\'s generator through wasm)', () => {
   });
 });
 
-describe('square-marker scorer (the core\'s, through wasm)', () => {
+describe("square-marker scorer (the core's, through wasm)", () => {
   it('scores hand-made results: the truth, a flipped first pose with the truth second, the flip alone, no pose', async () => {
     const s = await createMarkerScenario();
     const trials = s.generate(4, 0, 0, 4);
     const res = new Float64Array(4 * MARKER_RESULT_DOUBLES);
     const v = (k: number) => markerTrialView(trials, k);
     writeMarkerResult(res, 0, [{ R: v(0).R, t: v(0).t }], 2);
-    writeMarkerResult(res, 1, [{ R: tiltedAboutX(v(1).R, 20), t: v(1).t }, { R: v(1).R, t: v(1).t }], 4);
+    writeMarkerResult(
+      res,
+      1,
+      [
+        { R: tiltedAboutX(v(1).R, 20), t: v(1).t },
+        { R: v(1).R, t: v(1).t },
+      ],
+      4,
+    );
     writeMarkerResult(res, 2, [{ R: tiltedAboutX(v(2).R, 20), t: v(2).t }], 6);
     writeMarkerResult(res, 3, [], 8);
     const { report: r, perTrial } = s.score(trials, res);
     expect([r.trials, r.failures, r.flips, r.within]).toEqual([4, 1, 2, 2]);
     expect([r.flip_rate, r.within_rate, r.failure_rate]).toEqual([0.5, 0.5, 0.25]);
-    expect(r.median_rot_deg).toBeCloseTo(20, 7);  // nearest rank of 0, 20, 20, inf
+    expect(r.median_rot_deg).toBeCloseTo(20, 7); // nearest rank of 0, 20, 20, inf
     expect(r.p90_rot_deg).toBeNull();
     expect(r.median_us).toBe(4);
     expect(r.mean_us).toBe(5);
     expect(perTrial[0]).toBeLessThan(1e-6);
-    expect(perTrial[3]).toBeLessThan(1e-9);     // noise-free corners reproject exactly
-    expect(perTrial[4]).toBeCloseTo(20, 9);     // first pose of trial 1
-    expect(perTrial[5]).toBeLessThan(1e-6);     // its better pose: the truth
-    expect(perTrial[7]).toBeGreaterThan(1);     // the flipped pose misses the corners
+    expect(perTrial[3]).toBeLessThan(1e-9); // noise-free corners reproject exactly
+    expect(perTrial[4]).toBeCloseTo(20, 9); // first pose of trial 1
+    expect(perTrial[5]).toBeLessThan(1e-6); // its better pose: the truth
+    expect(perTrial[7]).toBeGreaterThan(1); // the flipped pose misses the corners
     expect(perTrial.subarray(12, 16).every((x) => x === Infinity)).toBe(true);
     expect(() => s.score(trials, res.subarray(1))).toThrow(/do not match/);
     s.dispose();
@@ -114,7 +143,9 @@ describe('js-aruco2 POSIT in our frame', () => {
         return positPoseToOurs(p.bestRotation, p.bestTranslation);
       },
       // y up in, POSIT's pose taken as ours
-      'no conversion': (c: Float64Array) => ({ R: Float64Array.from(posit.pose(positImagePoints(c, cx, cy)).bestRotation.flat()) }),
+      'no conversion': (c: Float64Array) => ({
+        R: Float64Array.from(posit.pose(positImagePoints(c, cx, cy)).bestRotation.flat()),
+      }),
       // y up in, only the camera's y flipped (det -1)
       'F only': (c: Float64Array) => ({ R: F(posit.pose(positImagePoints(c, cx, cy)).bestRotation) }),
       // y down in (u - cx, v - cy), then converted as if it had been y up
@@ -146,22 +177,64 @@ describe('js-aruco2 POSIT in our frame', () => {
     s.dispose();
   });
 
-  it('rejects a pose that is not finite (POSIT\'s invalid branch has empty rows)', () => {
+  it("rejects a pose that is not finite (POSIT's invalid branch has empty rows)", () => {
     expect(positPoseToOurs([[], [], []], [])).toBeNull();
-    expect(positPoseToOurs([[1, 0, 0], [0, 1, 0], [0, 0, NaN]], [0, 0, 1])).toBeNull();
-    const p = positPoseToOurs([[1, 0, 0], [0, 1, 0], [0, 0, 1]], [0.1, 0.2, 1])!;
+    expect(
+      positPoseToOurs(
+        [
+          [1, 0, 0],
+          [0, 1, 0],
+          [0, 0, NaN],
+        ],
+        [0, 0, 1],
+      ),
+    ).toBeNull();
+    const p = positPoseToOurs(
+      [
+        [1, 0, 0],
+        [0, 1, 0],
+        [0, 0, 1],
+      ],
+      [0.1, 0.2, 1],
+    )!;
     expect([...p.R]).toEqual([1, 0, -0, -0, -1, 0, 0, 0, -1]);
     expect([...p.t]).toEqual([0.1, -0.2, 1]);
   });
 });
 
-type MarkerRowJson = Record<string, number | string | null | undefined> & { solver: string; name: string; note: string };
+type MarkerRowJson = Record<string, number | string | null | undefined> & {
+  solver: string;
+  name: string;
+  note: string;
+};
 
 describe('lambdatwist bench-marker', () => {
   it(`is the third table of lambdatwist bench: every row at every sigma, peers included, --marker-trials ${TRIALS}`, () => {
     const out = tempDir();
-    const r = spawnSync(process.execPath, [cli, 'bench', '--dataset', 'generic', '--samples', '200', '--repeat', '1', '--solvers', 'lt-wasm-simd-batch',
-      '--pnp-trials', '0', '--marker-trials', String(TRIALS), '--json', '--out', out, '--quiet'], { encoding: 'utf8', maxBuffer: 1 << 26 });
+    const r = spawnSync(
+      process.execPath,
+      [
+        cli,
+        'bench',
+        '--dataset',
+        'generic',
+        '--samples',
+        '200',
+        '--repeat',
+        '1',
+        '--solvers',
+        'lt-wasm-simd-batch',
+        '--pnp-trials',
+        '0',
+        '--marker-trials',
+        String(TRIALS),
+        '--json',
+        '--out',
+        out,
+        '--quiet',
+      ],
+      { encoding: 'utf8', maxBuffer: 1 << 26 },
+    );
     expect(r.status, r.stderr).toBe(0);
     const bench = JSON.parse(r.stdout);
     expect(bench.pnp).toBeUndefined();
@@ -176,9 +249,12 @@ describe('lambdatwist bench-marker', () => {
         // Every row ran (no row may be only a note), and its figures are consistent.
         expect(typeof row.flip_rate, what).toBe('number');
         expect(row.flips, what).toBe(Math.round((row.flip_rate as number) * TRIALS));
-        expect((row.flips as number) + (row.within as number), what).toBeGreaterThanOrEqual(TRIALS - (row.failures as number));
+        expect((row.flips as number) + (row.within as number), what).toBeGreaterThanOrEqual(
+          TRIALS - (row.failures as number),
+        );
         expect(row.median_us as number, what).toBeGreaterThan(0);
-        if (row.p90_rot_deg !== null) expect(row.p90_rot_deg as number, what).toBeGreaterThanOrEqual(row.median_rot_deg as number);
+        if (row.p90_rot_deg !== null)
+          expect(row.p90_rot_deg as number, what).toBeGreaterThanOrEqual(row.median_rot_deg as number);
         // The exact solvers, on noise-free corners: every pose right (this checks the corner order and
         // the frames of every peer but POSIT, which iterates to a tolerance and is checked above).
         if (s.sigma === 0 && row.solver !== 'posit') {
@@ -200,7 +276,9 @@ describe('lambdatwist bench-marker', () => {
   });
 
   it('--trials 4 --solvers lt-square,posit: its own text table, checks and a line per row on stderr', () => {
-    const r = spawnSync(process.execPath, [cli, 'bench-marker', '--trials', '4', '--solvers', 'lt-square,posit'], { encoding: 'utf8' });
+    const r = spawnSync(process.execPath, [cli, 'bench-marker', '--trials', '4', '--solvers', 'lt-square,posit'], {
+      encoding: 'utf8',
+    });
     expect(r.status, r.stderr).toBe(0);
     for (const sigma of [0, 0.3, 1]) expect(r.stdout).toContain(`\nsigma = ${sigma} px\n`);
     expect(r.stdout.match(/^lambdatwist solveSquareMarker +[\d.]+% /gm)).toHaveLength(3);
@@ -209,15 +287,31 @@ describe('lambdatwist bench-marker', () => {
     expect(r.stdout).toMatch(/n\/a {2}sigma 0 px: estimateAbsolutePose median µs <= 2x solveP4P's/);
     expect(r.stdout).toMatch(/(PASS|FAIL) sigma 1 px: solveSquareMarker >= 5x faster than js-aruco2 POSIT/);
     const lines = r.stderr.trim().split('\n');
-    expect(lines.filter((l) => /^\[\d+\.\d s\] sigma [\d.]+ px: (lambdatwist solveSquareMarker|js-aruco2 POSIT): flip /.test(l))).toHaveLength(6);
+    expect(
+      lines.filter((l) =>
+        /^\[\d+\.\d s\] sigma [\d.]+ px: (lambdatwist solveSquareMarker|js-aruco2 POSIT): flip /.test(l),
+      ),
+    ).toHaveLength(6);
     expect(lines.at(-1)).toMatch(/^lambdatwist bench-marker: finished in \d+\.\d s$/);
   });
 
   // One core: the wasm rows from JS and lambdatwist-native bench-marker solve the same trials to the
   // same bits, so every accuracy figure is equal (the times are not).
-  it('its lambdatwist rows score as lambdatwist-native bench-marker\'s on the same trials', () => {
-    const r = spawnSync(process.execPath, [cli, 'bench-marker', '--trials', '300', '--solvers', 'lt-square,lt-p4p,lt-ransac,bound-truth-lm', '--json', '--quiet'],
-      { encoding: 'utf8', maxBuffer: 1 << 26 });
+  it("its lambdatwist rows score as lambdatwist-native bench-marker's on the same trials", () => {
+    const r = spawnSync(
+      process.execPath,
+      [
+        cli,
+        'bench-marker',
+        '--trials',
+        '300',
+        '--solvers',
+        'lt-square,lt-p4p,lt-ransac,bound-truth-lm',
+        '--json',
+        '--quiet',
+      ],
+      { encoding: 'utf8', maxBuffer: 1 << 26 },
+    );
     expect(r.status, r.stderr).toBe(0);
     const wasm = JSON.parse(r.stdout);
     const native = JSON.parse(runNative(['bench-marker', '--trials', '300', '--json']));
@@ -228,18 +322,24 @@ describe('lambdatwist bench-marker', () => {
       expect(native.sigmas[i].sigma).toBe(s.sigma);
       expect(s.rows.map(pick), `sigma ${s.sigma}`).toEqual(native.sigmas[i].rows.map(pick));
     }
-    expect(wasm.sigmas[2].rows[0].flips).toBeGreaterThan(0);  // a comparison with something to compare
+    expect(wasm.sigmas[2].rows[0].flips).toBeGreaterThan(0); // a comparison with something to compare
     // The bound row (least squares from the true pose) stays on the truth without noise and, under
     // noise, never on the other planar branch: no more flips than solveSquareMarker, and a p90
     // rotation error below it at 1 px (where the wrong branch is what makes the tail).
-    const bound = (i: number) => wasm.sigmas[i].rows.find((r: MarkerRowJson) => r.name.startsWith('bound:')) as MarkerRowJson;
+    const bound = (i: number) =>
+      wasm.sigmas[i].rows.find((r: MarkerRowJson) => r.name.startsWith('bound:')) as MarkerRowJson;
     expect(bound(0).p90_rot_deg as number).toBeLessThan(1e-6);
-    for (const i of [1, 2]) expect(bound(i).flips as number).toBeLessThanOrEqual(wasm.sigmas[i].rows[0].flips as number);
+    for (const i of [1, 2])
+      expect(bound(i).flips as number).toBeLessThanOrEqual(wasm.sigmas[i].rows[0].flips as number);
     expect(bound(2).p90_rot_deg as number).toBeLessThan(wasm.sigmas[2].rows[0].p90_rot_deg as number);
   });
 
   it('rejects bad arguments with exit 2', () => {
-    for (const args of [['--solvers', 'nope'], ['--trials', '0'], ['--trials', '-3']]) {
+    for (const args of [
+      ['--solvers', 'nope'],
+      ['--trials', '0'],
+      ['--trials', '-3'],
+    ]) {
       const r = spawnSync(process.execPath, [cli, 'bench-marker', ...args], { encoding: 'utf8' });
       expect(r.status, args.join(' ')).toBe(2);
       expect(r.stderr).toMatch(/lambdatwist:/);

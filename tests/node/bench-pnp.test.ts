@@ -9,13 +9,13 @@ import { createPnpScenario, trialView, writeEstimate } from '../../dist/eval/pnp
 import { PNP_SOLVERS, pnpTargets } from '../../dist/cli/bench-pnp.js';
 import { cli, readFloat64, runNative, tempDir } from './helpers.js';
 
-const TRIALS = 10;  // keeps npm test quick: the slowest peers take ~1 s per call at 75% outliers
+const TRIALS = 10; // keeps npm test quick: the slowest peers take ~1 s per call at 75% outliers
 
 function bytesOf(a: Float64Array): Uint8Array {
   return new Uint8Array(a.buffer, a.byteOffset, a.byteLength);
 }
 
-describe('PnP scenario (the core\'s generator through wasm)', () => {
+describe("PnP scenario (the core's generator through wasm)", () => {
   it('is deterministic, trial k independent of the range asked for, and bit-identical to lambdatwist-native', async () => {
     const s = await createPnpScenario();
     const dir = tempDir();
@@ -32,10 +32,15 @@ describe('PnP scenario (the core\'s generator through wasm)', () => {
     s.dispose();
   });
 
-  it('has the issue\'s five cases, exact outlier counts and planar z = 0', async () => {
+  it("has the issue's five cases, exact outlier counts and planar z = 0", async () => {
     const s = await createPnpScenario();
-    expect(s.cases.map((c) => [c.points, c.outlierFraction, c.planar])).toEqual(
-      [[50, 0, false], [100, 0.25, false], [100, 0.5, false], [200, 0.75, false], [50, 0.25, true]]);
+    expect(s.cases.map((c) => [c.points, c.outlierFraction, c.planar])).toEqual([
+      [50, 0, false],
+      [100, 0.25, false],
+      [100, 0.5, false],
+      [200, 0.75, false],
+      [50, 0.25, true],
+    ]);
     expect(s.camera).toEqual({ fx: 500, fy: 500, cx: 320, cy: 240, width: 640, height: 480, noise: 1 });
     for (const c of s.cases) {
       const trials = s.generate(c.index, 1, 0, 50);
@@ -51,30 +56,33 @@ describe('PnP scenario (the core\'s generator through wasm)', () => {
   });
 });
 
-describe('PnP scorer (the core\'s, through wasm)', () => {
+describe("PnP scorer (the core's, through wasm)", () => {
   it('scores hand-made estimates: the truth, a 10 deg rotation, no pose', async () => {
     const s = await createPnpScenario();
     const c = s.cases[1];
     const trials = s.generate(c.index, 4, 0, 3);
     const est = new Float64Array(3 * c.estimateDoubles);
     const t0 = trialView(c, trials, 0);
-    writeEstimate(c, est, 0, { R: t0.R, t: t0.t }, 2, t0.inliers);          // exact
+    writeEstimate(c, est, 0, { R: t0.R, t: t0.t }, 2, t0.inliers); // exact
     const t1 = trialView(c, trials, 1);
-    const a = (10 * Math.PI) / 180, co = Math.cos(a), si = Math.sin(a);   // Rz(10 deg) R, centre kept
+    const a = (10 * Math.PI) / 180,
+      co = Math.cos(a),
+      si = Math.sin(a); // Rz(10 deg) R, centre kept
     const Rz = [co, -si, 0, si, co, 0, 0, 0, 1];
     const R = new Float64Array(9);
-    for (let r = 0; r < 3; ++r) for (let k = 0; k < 3; ++k) for (let m = 0; m < 3; ++m) R[3 * r + k] += Rz[3 * r + m] * t1.R[3 * m + k];
+    for (let r = 0; r < 3; ++r)
+      for (let k = 0; k < 3; ++k) for (let m = 0; m < 3; ++m) R[3 * r + k] += Rz[3 * r + m] * t1.R[3 * m + k];
     const centre = [0, 1, 2].map((k) => -(t1.R[k] * t1.t[0] + t1.R[3 + k] * t1.t[1] + t1.R[6 + k] * t1.t[2]));
     const t = [0, 1, 2].map((r) => -(R[3 * r] * centre[0] + R[3 * r + 1] * centre[1] + R[3 * r + 2] * centre[2]));
     writeEstimate(c, est, 1, { R, t }, 4, t1.inliers);
-    writeEstimate(c, est, 2, null, 6);                                    // no pose
+    writeEstimate(c, est, 2, null, 6); // no pose
     const r = s.score(c.index, trials, est);
     expect(r.trials).toBe(3);
     expect(r.successes).toBe(1);
     expect(r.no_pose).toBe(1);
-    expect(r.success).toBeCloseTo(1 / 3, 8);  // JSON carries 9 digits
-    expect(r.median_rot_deg).toBeCloseTo(10, 7);   // nearest rank: 0, 10, inf
-    expect(r.p90_rot_deg).toBeNull();               // infinite
+    expect(r.success).toBeCloseTo(1 / 3, 8); // JSON carries 9 digits
+    expect(r.median_rot_deg).toBeCloseTo(10, 7); // nearest rank: 0, 10, inf
+    expect(r.p90_rot_deg).toBeNull(); // infinite
     expect(r.median_pos_rel).toBeCloseTo(0, 12);
     expect(r.recall).toBeCloseTo(2 / 3, 8);
     expect(r.precision).toBeCloseTo(2 / 3, 8);
@@ -84,7 +92,7 @@ describe('PnP scorer (the core\'s, through wasm)', () => {
     s.dispose();
   });
 
-  it('gives the native tool\'s report for the native estimator\'s own estimates', async () => {
+  it("gives the native tool's report for the native estimator's own estimates", async () => {
     const s = await createPnpScenario();
     const dir = tempDir();
     for (const c of [s.cases[2], s.cases[4]]) {
@@ -92,7 +100,9 @@ describe('PnP scorer (the core\'s, through wasm)', () => {
       const file = path.join(dir, 'trials');
       const out = path.join(dir, 'estimates');
       writeFileSync(file, bytesOf(trials));
-      const native = JSON.parse(runNative(['bench-pnp', '--case', String(c.index), '--input', file, '--output', out, '--json']));
+      const native = JSON.parse(
+        runNative(['bench-pnp', '--case', String(c.index), '--input', file, '--output', out, '--json']),
+      );
       const { name: _n, ...nativeRow } = native.cases[0].rows[0];
       expect(native.cases[0].name).toBe(c.name);
       expect(s.score(c.index, trials, readFloat64(out))).toEqual(nativeRow);
@@ -102,19 +112,42 @@ describe('PnP scorer (the core\'s, through wasm)', () => {
   });
 });
 
-describe('the issue\'s targets', () => {
+describe("the issue's targets", () => {
   it('are checked against PoseLib (min_iterations 0) and opencv.js AP3P rows', () => {
-    const row = (solver: string, success: number, rot: number | null, ms: number) =>
-      ({ name: solver, solver, trials: 10, note: '', success, median_rot_deg: rot, median_ms: ms });
+    const row = (solver: string, success: number, rot: number | null, ms: number) => ({
+      name: solver,
+      solver,
+      trials: 10,
+      note: '',
+      success,
+      median_rot_deg: rot,
+      median_ms: ms,
+    });
     const t = pnpTargets([
-      { name: 'a', points: 100, outlier_fraction: 0.5, planar: false,
-        rows: [row('lt-wasm', 1, 0.2, 0.1), row('poselib-min0', 1, 0.195, 0.3), row('opencvjs-ap3p', 1, 0.2, 0.9)] },
-      { name: 'p', points: 50, outlier_fraction: 0.25, planar: true,
-        rows: [row('lt-wasm', 0.98, null, 0.1), row('poselib-min0', 0.97, 0.4, 0.05)] },
+      {
+        name: 'a',
+        points: 100,
+        outlier_fraction: 0.5,
+        planar: false,
+        rows: [row('lt-wasm', 1, 0.2, 0.1), row('poselib-min0', 1, 0.195, 0.3), row('opencvjs-ap3p', 1, 0.2, 0.9)],
+      },
+      {
+        name: 'p',
+        points: 50,
+        outlier_fraction: 0.25,
+        planar: true,
+        rows: [row('lt-wasm', 0.98, null, 0.1), row('poselib-min0', 0.97, 0.4, 0.05)],
+      },
     ] as never);
     expect(t.map((x) => [x.case, x.met])).toEqual([
-      ['a', true], ['a', true], ['a', true], ['a', false],   // 0.1 ms is not 10x below 0.9 ms
-      ['p', true], ['p', false], ['p', false], ['p', false], // no pose half the time: infinite median
+      ['a', true],
+      ['a', true],
+      ['a', true],
+      ['a', false], // 0.1 ms is not 10x below 0.9 ms
+      ['p', true],
+      ['p', false],
+      ['p', false],
+      ['p', false], // no pose half the time: infinite median
     ]);
   });
 });
@@ -127,9 +160,32 @@ let benchRun: BenchRun | undefined;
 function runBenchOnce(): BenchRun {
   if (!benchRun) {
     const out = tempDir();
-    const r = spawnSync(process.execPath, [cli, 'bench', '--dataset', 'generic', '--samples', '500', '--repeat', '1',
-      '--solvers', 'lt-wasm-simd-batch', '--pnp-trials', String(TRIALS), '--slow-trials', String(TRIALS), '--marker-trials', '0', '--json',
-      '--out', out, '--quiet'], { encoding: 'utf8', maxBuffer: 1 << 26 });  // (--slow-trials: every row all TRIALS, the default caps the slow ones at 5)
+    const r = spawnSync(
+      process.execPath,
+      [
+        cli,
+        'bench',
+        '--dataset',
+        'generic',
+        '--samples',
+        '500',
+        '--repeat',
+        '1',
+        '--solvers',
+        'lt-wasm-simd-batch',
+        '--pnp-trials',
+        String(TRIALS),
+        '--slow-trials',
+        String(TRIALS),
+        '--marker-trials',
+        '0',
+        '--json',
+        '--out',
+        out,
+        '--quiet',
+      ],
+      { encoding: 'utf8', maxBuffer: 1 << 26 },
+    ); // (--slow-trials: every row all TRIALS, the default caps the slow ones at 5)
     expect(r.status, r.stderr).toBe(0);
     benchRun = { result: JSON.parse(r.stdout), out };
   }
@@ -140,8 +196,13 @@ describe('lambdatwist bench-pnp', () => {
   it(`--trials ${TRIALS}: every case and every row, peers included, and report.html (through bench)`, () => {
     const { result: bench, out } = runBenchOnce();
     const result = bench.pnp;
-    expect(result.cases.map((c: { name: string }) => c.name)).toEqual(
-      ['50 pts, 0% outliers', '100 pts, 25% outliers', '100 pts, 50% outliers', '200 pts, 75% outliers', 'planar 50 pts, 25% outliers']);
+    expect(result.cases.map((c: { name: string }) => c.name)).toEqual([
+      '50 pts, 0% outliers',
+      '100 pts, 25% outliers',
+      '100 pts, 50% outliers',
+      '200 pts, 75% outliers',
+      'planar 50 pts, 25% outliers',
+    ]);
     for (const c of result.cases) {
       expect(c.rows.map((x: { solver: string }) => x.solver)).toEqual([...PNP_SOLVERS]);
       for (const row of c.rows) {
@@ -202,7 +263,8 @@ describe('lambdatwist bench-pnp', () => {
           expect(row[key], what).toBeGreaterThanOrEqual(0);
           expect(row[key], what).toBeLessThanOrEqual(1);
         }
-        if (row.median_rot_deg !== null && row.p90_rot_deg !== null) expect(row.p90_rot_deg, what).toBeGreaterThanOrEqual(row.median_rot_deg as number);
+        if (row.median_rot_deg !== null && row.p90_rot_deg !== null)
+          expect(row.p90_rot_deg, what).toBeGreaterThanOrEqual(row.median_rot_deg as number);
         expect(Number.isFinite(row.mean_ms) && (row.mean_ms as number) > 0, what).toBe(true);
       }
     }
@@ -219,8 +281,22 @@ describe('lambdatwist bench-pnp', () => {
   });
 
   it('--trials 6 --slow-trials 2: the slow rows run the first 2 trials and say so, the fast rows all 6', () => {
-    const r = spawnSync(process.execPath, [cli, 'bench-pnp', '--trials', '6', '--slow-trials', '2', '--solvers', 'lt-wasm,opencvjs-ap3p',
-      '--json', '--quiet'], { encoding: 'utf8', maxBuffer: 1 << 26 });
+    const r = spawnSync(
+      process.execPath,
+      [
+        cli,
+        'bench-pnp',
+        '--trials',
+        '6',
+        '--slow-trials',
+        '2',
+        '--solvers',
+        'lt-wasm,opencvjs-ap3p',
+        '--json',
+        '--quiet',
+      ],
+      { encoding: 'utf8', maxBuffer: 1 << 26 },
+    );
     expect(r.status, r.stderr).toBe(0);
     const result = JSON.parse(r.stdout);
     expect(result.slow_trials).toBe(2);
@@ -235,12 +311,20 @@ describe('lambdatwist bench-pnp', () => {
 
   it('--trials 2 --solvers lt-wasm,lt-native --json: its own JSON, report.html and bench-pnp.json', () => {
     const out = tempDir();
-    const r = spawnSync(process.execPath, [cli, 'bench-pnp', '--trials', '2', '--solvers', 'lt-wasm,lt-native', '--json', '--out', out, '--quiet'],
-      { encoding: 'utf8', maxBuffer: 1 << 26 });
+    const r = spawnSync(
+      process.execPath,
+      [cli, 'bench-pnp', '--trials', '2', '--solvers', 'lt-wasm,lt-native', '--json', '--out', out, '--quiet'],
+      { encoding: 'utf8', maxBuffer: 1 << 26 },
+    );
     expect(r.status, r.stderr).toBe(0);
     const result = JSON.parse(r.stdout);
-    expect(result.cases.map((c: { name: string }) => c.name)).toEqual(
-      ['50 pts, 0% outliers', '100 pts, 25% outliers', '100 pts, 50% outliers', '200 pts, 75% outliers', 'planar 50 pts, 25% outliers']);
+    expect(result.cases.map((c: { name: string }) => c.name)).toEqual([
+      '50 pts, 0% outliers',
+      '100 pts, 25% outliers',
+      '100 pts, 50% outliers',
+      '200 pts, 75% outliers',
+      'planar 50 pts, 25% outliers',
+    ]);
     for (const c of result.cases) {
       expect(c.rows.map((x: { solver: string }) => x.solver)).toEqual(['lt-wasm', 'lt-native']);
       for (const row of c.rows) {
@@ -259,7 +343,11 @@ describe('lambdatwist bench-pnp', () => {
   });
 
   it('rejects bad arguments with exit 2', () => {
-    for (const args of [['--solvers', 'nope'], ['--trials', '0'], ['--trials', '-3']]) {
+    for (const args of [
+      ['--solvers', 'nope'],
+      ['--trials', '0'],
+      ['--trials', '-3'],
+    ]) {
       const r = spawnSync(process.execPath, [cli, 'bench-pnp', ...args], { encoding: 'utf8' });
       expect(r.status, args.join(' ')).toBe(2);
       expect(r.stderr).toMatch(/lambdatwist:/);

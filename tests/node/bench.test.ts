@@ -8,7 +8,7 @@ import { initEval } from '../../dist/eval/index.js';
 import { SOLVERS, scorePoses } from '../../dist/cli/bench.js';
 import { cli, root, tempDir } from './helpers.js';
 
-describe('bench scoring (the paper\'s post-processing, then Table 1)', () => {
+describe("bench scoring (the paper's post-processing, then Table 1)", () => {
   it('counts a known failure, a duplicate, an invalid pose and NaN correctly', async () => {
     const ev = await initEval();
     const samples = ev.generate('generic', 5, 21);
@@ -18,11 +18,21 @@ describe('bench scoring (the paper\'s post-processing, then Table 1)', () => {
       poses.set(samples.subarray(30 * i + 18, 30 * i + 27), 76 * i + 19 * slot);
       poses.set(samples.subarray(30 * i + 27, 30 * i + 30), 76 * i + 19 * slot + 9);
     };
-    truth(0, 0); counts[0] = 1;                                          // exact: success
-    truth(1, 0); poses[76 + 9] += 1e-3; counts[1] = 1;                    // t off by 1e-3: failure
-    truth(2, 0); truth(2, 1); counts[2] = 2;                              // the truth twice: a duplicate
-    truth(3, 0); truth(3, 1); for (let k = 0; k < 9; ++k) poses[3 * 76 + 19 + k] *= 1.1; counts[3] = 2;  // + non-SO(3)
-    truth(4, 0); poses[4 * 76 + 4] = NaN; counts[4] = 1;                  // NaN: invalid, and a failure
+    truth(0, 0);
+    counts[0] = 1; // exact: success
+    truth(1, 0);
+    poses[76 + 9] += 1e-3;
+    counts[1] = 1; // t off by 1e-3: failure
+    truth(2, 0);
+    truth(2, 1);
+    counts[2] = 2; // the truth twice: a duplicate
+    truth(3, 0);
+    truth(3, 1);
+    for (let k = 0; k < 9; ++k) poses[3 * 76 + 19 + k] *= 1.1;
+    counts[3] = 2; // + non-SO(3)
+    truth(4, 0);
+    poses[4 * 76 + 4] = NaN;
+    counts[4] = 1; // NaN: invalid, and a failure
     const { report, errors } = scorePoses(ev, samples, poses, counts);
     expect(report.samples).toBe(5);
     expect(report.successes).toBe(3);
@@ -38,15 +48,47 @@ describe('bench scoring (the paper\'s post-processing, then Table 1)', () => {
   });
 });
 
-type Row = { dataset: string; solver: string; samples: number; successes: number; failures: number; scale_free_failures: number; unique: number;
-  duplicates: number; invalid: number; mean_ns: number; median_ns: number; min_ns: number; max_ns: number; note: string };
+type Row = {
+  dataset: string;
+  solver: string;
+  samples: number;
+  successes: number;
+  failures: number;
+  scale_free_failures: number;
+  unique: number;
+  duplicates: number;
+  invalid: number;
+  mean_ns: number;
+  median_ns: number;
+  min_ns: number;
+  max_ns: number;
+  note: string;
+};
 type Solver = (typeof SOLVERS)[number];
 let benchResult: { seed: number; rows: Row[] } | undefined;
 // The first test's run; if that test failed before keeping it, the same command again.
 function ranBench() {
   if (!benchResult) {
-    const r = spawnSync(process.execPath, [cli, 'bench', '--samples', '2000', '--repeat', '2', '--pnp-trials', '0', '--marker-trials', '0', '--json', '--out', tempDir(), '--quiet'],
-      { encoding: 'utf8', maxBuffer: 1 << 26 });
+    const r = spawnSync(
+      process.execPath,
+      [
+        cli,
+        'bench',
+        '--samples',
+        '2000',
+        '--repeat',
+        '2',
+        '--pnp-trials',
+        '0',
+        '--marker-trials',
+        '0',
+        '--json',
+        '--out',
+        tempDir(),
+        '--quiet',
+      ],
+      { encoding: 'utf8', maxBuffer: 1 << 26 },
+    );
     expect(r.status, r.stderr).toBe(0);
     benchResult = JSON.parse(r.stdout);
   }
@@ -56,20 +98,32 @@ function ranBench() {
 // The documentation: README.md, then docs/*.md (the measured tables are in docs/benchmarks.md).
 function docs(): { file: string; text: string }[] {
   const dir = path.join(root, 'docs');
-  return ['README.md', ...readdirSync(dir).filter((f) => f.endsWith('.md')).sort().map((f) => path.join('docs', f))]
-    .map((file) => ({ file, text: readFileSync(path.join(root, file), 'utf8') }));
+  return [
+    'README.md',
+    ...readdirSync(dir)
+      .filter((f) => f.endsWith('.md'))
+      .sort()
+      .map((f) => path.join('docs', f)),
+  ].map((file) => ({ file, text: readFileSync(path.join(root, file), 'utf8') }));
 }
 // The documentation's tables, parsed: rows by their first cell's first word, columns by header.
 // The title must occur in exactly one file, once.
 function docTable(title: string): { header: string[]; rows: Record<string, string[]> } {
   const found = docs().filter((d) => d.text.includes(title));
-  expect(found.map((d) => d.file), `the one doc file with a table after "${title}"`).toHaveLength(1);
+  expect(
+    found.map((d) => d.file),
+    `the one doc file with a table after "${title}"`,
+  ).toHaveLength(1);
   const { text } = found[0];
   const at = text.indexOf(title);
   expect(text.indexOf(title, at + 1), `"${title}" twice in ${found[0].file}`).toBe(-1);
   const lines = text.slice(at).split('\n');
   const first = lines.findIndex((l) => l.startsWith('|'));
-  const cells = (l: string) => l.split('|').slice(1, -1).map((c) => c.trim());
+  const cells = (l: string) =>
+    l
+      .split('|')
+      .slice(1, -1)
+      .map((c) => c.trim());
   const header = cells(lines[first]);
   const rows: Record<string, string[]> = {};
   for (const line of lines.slice(first + 2)) {
@@ -88,18 +142,40 @@ function firstCount(cell: string, what: string): number {
 const PAPER_DATASETS = ['generic', 'narrow', 'near-degenerate', 'wide-depth'];
 // Each peer's column in the table of the hard datasets (docs/benchmarks.md).
 const HARD_COLUMN: Partial<Record<Solver, string>> = {
-  'poselib-native': 'PoseLib C++ (10⁶)', 'opencvjs-ap3p': 'opencv.js AP3P', 'opencvjs-p3p': 'opencv.js P3P',
-  'opencv-ap3p': 'OpenCV AP3P', 'opencv-p3p': 'OpenCV P3P', 'poselib-p3p': 'PoseLib (Python)',
+  'poselib-native': 'PoseLib C++ (10⁶)',
+  'opencvjs-ap3p': 'opencv.js AP3P',
+  'opencvjs-p3p': 'opencv.js P3P',
+  'opencv-ap3p': 'OpenCV AP3P',
+  'opencv-p3p': 'OpenCV P3P',
+  'poselib-p3p': 'PoseLib (Python)',
 };
 
 describe('lambdatwist bench', () => {
   it('bench --samples 2000 --json runs end to end with every row, and writes report.html', () => {
     const out = tempDir();
-    const r = spawnSync(process.execPath, [cli, 'bench', '--samples', '2000', '--repeat', '2', '--pnp-trials', '0', '--marker-trials', '0', '--json', '--out', out, '--quiet'],
-      { encoding: 'utf8', maxBuffer: 1 << 26 });
+    const r = spawnSync(
+      process.execPath,
+      [
+        cli,
+        'bench',
+        '--samples',
+        '2000',
+        '--repeat',
+        '2',
+        '--pnp-trials',
+        '0',
+        '--marker-trials',
+        '0',
+        '--json',
+        '--out',
+        out,
+        '--quiet',
+      ],
+      { encoding: 'utf8', maxBuffer: 1 << 26 },
+    );
     expect(r.status, r.stderr).toBe(0);
     const result = JSON.parse(r.stdout);
-    expect(result.rows.length).toBe(6 * SOLVERS.length);  // six datasets
+    expect(result.rows.length).toBe(6 * SOLVERS.length); // six datasets
     for (const row of result.rows) {
       for (const key of ['name', 'samples', 'mean_ns', 'successes', 'failures', 'unique', 'duplicates', 'invalid']) {
         expect(row, `${row.name}: ${row.note}`).toHaveProperty(key);
@@ -111,7 +187,9 @@ describe('lambdatwist bench', () => {
     }
     // lambdatwist rows agree with each other exactly (one core, one scorer).
     for (const ds of ['generic', 'narrow', 'near-degenerate', 'wide-depth', 'extreme-depth', 'narrow-far']) {
-      const lt = result.rows.filter((x: { dataset: string; solver: string }) => x.dataset === ds && x.solver.startsWith('lt-'));
+      const lt = result.rows.filter(
+        (x: { dataset: string; solver: string }) => x.dataset === ds && x.solver.startsWith('lt-'),
+      );
       expect(new Set(lt.map((x: { failures: number; unique: number }) => `${x.failures}/${x.unique}`)).size).toBe(1);
     }
     const html = readFileSync(path.join(out, 'report.html'), 'utf8');
@@ -126,12 +204,12 @@ describe('lambdatwist bench', () => {
   // datasets) of seed 1, and sample k does not depend on how many are asked for, so the run's
   // first 2,000 samples of seed 1 fail at most that often: a solver or scorer that got worse
   // would exceed it. Every solver is deterministic on a fixed input.
-  it('lambdatwist\'s failures (absolute and scale-free) per dataset are at most the documented ones (docs/benchmarks.md), and the peers\' on the hard datasets too', () => {
+  it("lambdatwist's failures (absolute and scale-free) per dataset are at most the documented ones (docs/benchmarks.md), and the peers' on the hard datasets too", () => {
     const result = ranBench();
     expect(result.seed).toBe(1);
     const native = docTable('Native accuracy on 10⁶ samples per dataset');
     expect(native.header.slice(0, 3)).toEqual(['dataset', 'failures', 'scale-free']);
-    const hard = docTable('The hard datasets on today\'s solver');
+    const hard = docTable("The hard datasets on today's solver");
     const datasets = [...new Set(result.rows.map((x: Row) => x.dataset))] as string[];
     expect(datasets).toEqual(expect.arrayContaining(PAPER_DATASETS));
     for (const ds of datasets) {
@@ -141,7 +219,7 @@ describe('lambdatwist bench', () => {
       expect(figures, `docs "Native accuracy" has no row for ${ds}`).toBeDefined();
       for (const row of rows) {
         const what = `${ds} / ${row.solver}`;
-        expect(row.samples).toBeLessThanOrEqual(1_000_000);  // a prefix of the documented samples
+        expect(row.samples).toBeLessThanOrEqual(1_000_000); // a prefix of the documented samples
         if (row.solver.startsWith('lt-')) {
           expect(row.failures, what).toBeLessThanOrEqual(firstCount(figures[1], `${ds} failures`));
           expect(row.scale_free_failures, what).toBeLessThanOrEqual(firstCount(figures[2], `${ds} scale-free`));
@@ -171,9 +249,9 @@ describe('lambdatwist bench', () => {
         expect(row.min_ns, what).toBeLessThanOrEqual(row.max_ns);
         expect(row.duplicates, what).toBe(0);
         expect(row.scale_free_failures, what).toBeLessThanOrEqual(row.failures);
-        const onePose = row.solver.startsWith('opencvjs-');  // solvePnP on four points: one pose per sample
+        const onePose = row.solver.startsWith('opencvjs-'); // solvePnP on four points: one pose per sample
         expect(row.unique, what).toBeLessThanOrEqual(onePose ? row.samples : 1.01 * lt.unique);
-        if (!paper) continue;  // the hard datasets: the documented figures above
+        if (!paper) continue; // the hard datasets: the documented figures above
         expect(row.successes, what).toBeGreaterThanOrEqual(0.95 * row.samples);
         if (onePose) expect(row.unique, what).toBeGreaterThanOrEqual(0.99 * row.samples);
         // solveP3P and PoseLib return every solution: lambdatwist's count to 1 %.
@@ -190,7 +268,7 @@ describe('lambdatwist bench', () => {
   // fastest of three passes (a pass that a busy neighbour slowed is not the one compared): the
   // ratio read 0.49-1.68 in eight runs beside a CPU-bound process here (against one pass: down to
   // 0.26); a lost timer (0 ns) or a unit slip (ns against us) is off by far more than 5x.
-  it('the peers\' per-sample times (Fig. 2b) agree with their timed passes within 5x', () => {
+  it("the peers' per-sample times (Fig. 2b) agree with their timed passes within 5x", () => {
     const dist = pathToFileURL(path.join(root, 'dist')).href;
     const code = `const { runBench, TIME_BINS } = await import('${dist}/cli/bench.js');
 const { initEval } = await import('${dist}/eval/index.js');
@@ -198,15 +276,22 @@ const ev = await initEval();
 const r = await runBench({ datasets: [{ name: 'narrow', samples: 2000 }], seed: 1, repeat: 3,
   solvers: ['opencvjs-p3p', 'opencv-p3p', 'poselib-p3p'], peerSamples: 600 }, (d, n) => ev.generate(d, n, 1));
 console.log(JSON.stringify({ bins: TIME_BINS, rows: r.rows.map(({ name, solver, min_ns, time_hist, note }) => ({ name, solver, min_ns, time_hist, note })) }));`;
-    const p = spawnSync(process.execPath, ['--input-type=module', '-e', code], { encoding: 'utf8', maxBuffer: 1 << 24 });
+    const p = spawnSync(process.execPath, ['--input-type=module', '-e', code], {
+      encoding: 'utf8',
+      maxBuffer: 1 << 24,
+    });
     expect(p.status, p.stderr).toBe(0);
     const { bins, rows } = JSON.parse(p.stdout.trim().split('\n').pop()!);
     expect(rows.map((x: Row) => x.solver)).toEqual(['opencvjs-p3p', 'opencv-p3p', 'poselib-p3p']);
     for (const row of rows) {
       const h = row.time_hist as number[];
       expect(h, `${row.name}: ${row.note}`).toBeDefined();
-      expect(h.reduce((a, b) => a + b, 0), row.name).toBeCloseTo(1, 6);
-      let below = 0, k = 0;
+      expect(
+        h.reduce((a, b) => a + b, 0),
+        row.name,
+      ).toBeCloseTo(1, 6);
+      let below = 0,
+        k = 0;
       for (; k < h.length && below < 0.5; ++k) below += h[k];
       const medianNs = 10 ** (bins.from + k * bins.step);
       const what = `${row.name}: per-sample ~${medianNs.toFixed(0)} ns, fastest pass ${row.min_ns.toFixed(0)} ns`;
@@ -221,8 +306,17 @@ console.log(JSON.stringify({ bins: TIME_BINS, rows: r.rows.map(({ name, solver, 
     const ev = await initEval();
     const labels: string[] = [];
     const solvers = ['lt-wasm-simd-single', 'lt-wasm-simd-batch', 'lt-native', 'poselib-native'] as const;
-    const r = await runBench({ datasets: [{ name: 'generic', samples: 500 }], seed: 3, repeat: 3, solvers: [...solvers], peerSamples: 100,
-      progress: (label) => labels.push(label) }, (d, n) => ev.generate(d, n, 3));
+    const r = await runBench(
+      {
+        datasets: [{ name: 'generic', samples: 500 }],
+        seed: 3,
+        repeat: 3,
+        solvers: [...solvers],
+        peerSamples: 100,
+        progress: (label) => labels.push(label),
+      },
+      (d, n) => ev.generate(d, n, 3),
+    );
     expect(r.rows.map((x: { solver: string }) => x.solver)).toEqual([...solvers]);
     const pass = (l: string) => Number(/\(pass (\d+) of 3\)/.exec(l)?.[1]);
     expect(labels.length).toBe(3 * solvers.length);
@@ -231,13 +325,35 @@ console.log(JSON.stringify({ bins: TIME_BINS, rows: r.rows.map(({ name, solver, 
   });
 
   it('prints a line per finished row on stderr when it is not a terminal, and its total time', () => {
-    const r = spawnSync(process.execPath, [cli, 'bench', '--dataset', 'narrow', '--samples', '300', '--repeat', '1', '--pnp-trials', '2', '--marker-trials', '0',
-      '--solvers', 'lt-wasm-simd-single,lt-native'], { encoding: 'utf8', maxBuffer: 1 << 26 });
+    const r = spawnSync(
+      process.execPath,
+      [
+        cli,
+        'bench',
+        '--dataset',
+        'narrow',
+        '--samples',
+        '300',
+        '--repeat',
+        '1',
+        '--pnp-trials',
+        '2',
+        '--marker-trials',
+        '0',
+        '--solvers',
+        'lt-wasm-simd-single,lt-native',
+      ],
+      { encoding: 'utf8', maxBuffer: 1 << 26 },
+    );
     expect(r.status, r.stderr).toBe(0);
     const lines = r.stderr.trim().split('\n');
-    expect(lines.filter((l) => /^\[\d+\.\d s\] narrow: lambdatwist wasm SIMD, single: [\d.]+ ns, 0 failures$/.test(l))).toHaveLength(1);
-    expect(lines.filter((l) => /^\[\d+\.\d s\] narrow: lambdatwist native \(C\+\+\): [\d.]+ ns/.test(l))).toHaveLength(1);
-    expect(lines.filter((l) => /^\[\d+\.\d s\] PnP .*: lambdatwist wasm SIMD: success/.test(l))).toHaveLength(5);  // one per case
+    expect(
+      lines.filter((l) => /^\[\d+\.\d s\] narrow: lambdatwist wasm SIMD, single: [\d.]+ ns, 0 failures$/.test(l)),
+    ).toHaveLength(1);
+    expect(lines.filter((l) => /^\[\d+\.\d s\] narrow: lambdatwist native \(C\+\+\): [\d.]+ ns/.test(l))).toHaveLength(
+      1,
+    );
+    expect(lines.filter((l) => /^\[\d+\.\d s\] PnP .*: lambdatwist wasm SIMD: success/.test(l))).toHaveLength(5); // one per case
     expect(lines.at(-1)).toMatch(/^lambdatwist bench: finished in \d+\.\d s$/);
   });
 

@@ -12,7 +12,17 @@
 // to rounding, not bit for bit. undistort is OpenCV's undistortPoints iteration (fixed point
 // on x' = (x'' - tangential) / radial), not the core's Newton.
 
-export interface BrownConrady { fx: number; fy: number; cx: number; cy: number; k1: number; k2: number; p1: number; p2: number; k3: number }
+export interface BrownConrady {
+  fx: number;
+  fy: number;
+  cx: number;
+  cy: number;
+  k1: number;
+  k2: number;
+  p1: number;
+  p2: number;
+  k3: number;
+}
 
 export function distortNormalized(c: BrownConrady, x: number, y: number): [number, number] {
   const r2 = x * x + y * y;
@@ -26,13 +36,15 @@ export function distortNormalized(c: BrownConrady, x: number, y: number): [numbe
 
 /** OpenCV's undistortPoints iteration; null if it has not converged (e.g. beyond the model's fold). */
 export function undistortNormalized(c: BrownConrady, xd: number, yd: number): [number, number] | null {
-  let x = xd, y = yd;
+  let x = xd,
+    y = yd;
   for (let it = 0; it < 500; ++it) {
     const r2 = x * x + y * y;
     const icdist = 1 / (1 + c.k1 * r2 + c.k2 * r2 * r2 + c.k3 * r2 * r2 * r2);
     const dx = 2 * c.p1 * x * y + c.p2 * (r2 + 2 * x * x);
     const dy = c.p1 * (r2 + 2 * y * y) + 2 * c.p2 * x * y;
-    const nx = (xd - dx) * icdist, ny = (yd - dy) * icdist;
+    const nx = (xd - dx) * icdist,
+      ny = (yd - dy) * icdist;
     const step = Math.abs(nx - x) + Math.abs(ny - y);
     x = nx;
     y = ny;
@@ -43,7 +55,12 @@ export function undistortNormalized(c: BrownConrady, xd: number, yd: number): [n
 }
 
 /** Pixel of world point X under pose (R row-major, t: lambda y = R X + t); null if behind the camera. */
-export function projectPoint(c: BrownConrady, R: ArrayLike<number>, t: ArrayLike<number>, X: ArrayLike<number>): [number, number] | null {
+export function projectPoint(
+  c: BrownConrady,
+  R: ArrayLike<number>,
+  t: ArrayLike<number>,
+  X: ArrayLike<number>,
+): [number, number] | null {
   const v = [0, 1, 2].map((r) => R[3 * r] * X[0] + R[3 * r + 1] * X[1] + R[3 * r + 2] * X[2] + t[r]);
   if (!(v[2] > 0)) return null;
   const [xd, yd] = distortNormalized(c, v[0] / v[2], v[1] / v[2]);

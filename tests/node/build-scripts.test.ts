@@ -11,9 +11,13 @@ const log = path.join(root, 'build', 'native-build.log');
 
 describe('buildNativeAsync', () => {
   it('rejects a failing build with the log tail and where the log is', async () => {
-    expect(existsSync(path.join(root, 'build', 'native', 'CMakeCache.txt')), 'run node scripts/build-native.mjs').toBe(true);
+    expect(existsSync(path.join(root, 'build', 'native', 'CMakeCache.txt')), 'run node scripts/build-native.mjs').toBe(
+      true,
+    );
     const failed = buildNativeAsync({ target: 'no-such-target' });
-    await expect(failed).rejects.toThrow(/unknown target 'no-such-target'[\s\S]*exited with 1 \(log: .*native-build\.log\)/);
+    await expect(failed).rejects.toThrow(
+      /unknown target 'no-such-target'[\s\S]*exited with 1 \(log: .*native-build\.log\)/,
+    );
     expect(readFileSync(log, 'utf8')).toContain("unknown target 'no-such-target'");
   });
 

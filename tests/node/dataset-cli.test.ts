@@ -7,15 +7,38 @@ import { bytesToSamples, initEval, samplesToBytes } from '../../dist/eval/index.
 import { cli, runCli, runNative, tempDir } from './helpers.js';
 
 describe('dataset files', () => {
-  it.each(['generic', 'narrow', 'near-degenerate', 'wide-depth', 'extreme-depth', 'narrow-far'])('%s: CLI and native generate identical bytes', (dataset) => {
-    const dir = tempDir();
-    runCli(['generate', '--dataset', dataset, '--samples', '20000', '--seed', '11', '--output', path.join(dir, 'w.bin')]);
-    runNative(['generate', '--dataset', dataset, '--samples', '20000', '--seed', '11', '--output', path.join(dir, 'n.bin')]);
-    const w = readFileSync(path.join(dir, 'w.bin'));
-    const n = readFileSync(path.join(dir, 'n.bin'));
-    expect(w.length).toBe(20000 * 240);
-    expect(w.equals(n)).toBe(true);
-  });
+  it.each(['generic', 'narrow', 'near-degenerate', 'wide-depth', 'extreme-depth', 'narrow-far'])(
+    '%s: CLI and native generate identical bytes',
+    (dataset) => {
+      const dir = tempDir();
+      runCli([
+        'generate',
+        '--dataset',
+        dataset,
+        '--samples',
+        '20000',
+        '--seed',
+        '11',
+        '--output',
+        path.join(dir, 'w.bin'),
+      ]);
+      runNative([
+        'generate',
+        '--dataset',
+        dataset,
+        '--samples',
+        '20000',
+        '--seed',
+        '11',
+        '--output',
+        path.join(dir, 'n.bin'),
+      ]);
+      const w = readFileSync(path.join(dir, 'w.bin'));
+      const n = readFileSync(path.join(dir, 'n.bin'));
+      expect(w.length).toBe(20000 * 240);
+      expect(w.equals(n)).toBe(true);
+    },
+  );
 
   it('a native file reads back in the CLI (and the reverse) with identical reports', () => {
     const dir = tempDir();
@@ -36,7 +59,17 @@ describe('dataset files', () => {
     expect(bytesToSamples(bytes)).toEqual(s);
     const dir = tempDir();
     writeFileSync(path.join(dir, 'js.bin'), bytes);
-    runNative(['generate', '--dataset', 'generic', '--samples', '500', '--seed', '1', '--output', path.join(dir, 'n.bin')]);
+    runNative([
+      'generate',
+      '--dataset',
+      'generic',
+      '--samples',
+      '500',
+      '--seed',
+      '1',
+      '--output',
+      path.join(dir, 'n.bin'),
+    ]);
     expect(readFileSync(path.join(dir, 'n.bin')).equals(Buffer.from(bytes))).toBe(true);
     expect(() => bytesToSamples(new Uint8Array(241))).toThrow(/not a multiple of 240/);
     ev.dispose();
@@ -47,7 +80,9 @@ describe('CLI', () => {
   it('matches the native JSON for a generated stream, with --simd and --no-simd', () => {
     const native = runNative(['accuracy', '--dataset', 'wide-depth', '--samples', '20000', '--seed', '4', '--json']);
     for (const flag of ['--simd', '--no-simd']) {
-      expect(runCli(['accuracy', '--dataset', 'wide-depth', '--samples', '20000', '--seed', '4', '--json', flag])).toBe(native);
+      expect(runCli(['accuracy', '--dataset', 'wide-depth', '--samples', '20000', '--seed', '4', '--json', flag])).toBe(
+        native,
+      );
     }
     const report = JSON.parse(native);
     for (const key of ['samples', 'successes', 'failures', 'mean_solutions', 'unique', 'duplicates', 'invalid']) {

@@ -24,15 +24,24 @@ const CAMERAS: BrownConrady[] = [
 const swapped = (c: BrownConrady): BrownConrady => ({ ...c, p1: c.p2, p2: c.p1 });
 const coefficients = (c: BrownConrady) => [c.fx, c.fy, c.cx, c.cy, c.k1, c.k2, c.p1, c.p2, c.k3];
 
-
 /** R (row-major) of the rotation vector w (Rodrigues' formula). */
 function rotation(w: number[]): number[] {
   const a = Math.hypot(...w);
   const [x, y, z] = w.map((v) => v / a);
-  const c = Math.cos(a), s = Math.sin(a), C = 1 - c;
-  return [c + x * x * C, x * y * C - z * s, x * z * C + y * s,
-    y * x * C + z * s, c + y * y * C, y * z * C - x * s,
-    z * x * C - y * s, z * y * C + x * s, c + z * z * C];
+  const c = Math.cos(a),
+    s = Math.sin(a),
+    C = 1 - c;
+  return [
+    c + x * x * C,
+    x * y * C - z * s,
+    x * z * C + y * s,
+    y * x * C + z * s,
+    c + y * y * C,
+    y * z * C - x * s,
+    z * x * C - y * s,
+    z * y * C + x * s,
+    c + z * z * C,
+  ];
 }
 
 function runProbe(mode: string, input: number[]): Float64Array {
@@ -48,14 +57,23 @@ function normalisedGrid(seed: number, n: number): number[][] {
 }
 
 // opencv.js (a dev dependency), loaded as Node loads it (CommonJS), not through vite's import.
-type Cv = { Mat: new () => CvMat; matFromArray: (r: number, c: number, type: number, v: number[]) => CvMat; CV_64F: number; CV_64FC3: number;
-  projectPoints: (...m: CvMat[]) => void; onRuntimeInitialized?: () => void };
+type Cv = {
+  Mat: new () => CvMat;
+  matFromArray: (r: number, c: number, type: number, v: number[]) => CvMat;
+  CV_64F: number;
+  CV_64FC3: number;
+  projectPoints: (...m: CvMat[]) => void;
+  onRuntimeInitialized?: () => void;
+};
 type CvMat = { data64F: Float64Array; delete: () => void };
 async function loadCv(): Promise<Cv> {
   let cv = createRequire(import.meta.url)('@techstark/opencv-js') as Cv | Promise<Cv>;
   if (cv instanceof Promise) cv = await cv;
   const loaded = cv as Cv;
-  if (typeof loaded.projectPoints !== 'function') await new Promise<void>((resolve) => { loaded.onRuntimeInitialized = resolve; });
+  if (typeof loaded.projectPoints !== 'function')
+    await new Promise<void>((resolve) => {
+      loaded.onRuntimeInitialized = resolve;
+    });
   return loaded;
 }
 
@@ -64,7 +82,7 @@ beforeAll(async () => {
   lt = await init();
 });
 
-describe('the reference model is OpenCV\'s', () => {
+describe("the reference model is OpenCV's", () => {
   it('equals opencv.js projectPoints (rvec, tvec, K, k1 k2 p1 p2 k3) to 1e-3 px, and its p1/p2-swapped copy does not', async () => {
     const cv = await loadCv();
     const r = rng(3);
@@ -75,13 +93,19 @@ describe('the reference model is OpenCV\'s', () => {
       const t = [0.1 * (r() - 0.5), 0.1 * (r() - 0.5), 4];
       const X: number[] = [];
       for (let i = 0; i < 100; ++i) X.push(2 * (r() - 0.5), 1.5 * (r() - 0.5), 2 * (r() - 0.5));
-      const mats = [cv.matFromArray(100, 1, cv.CV_64FC3, X), cv.matFromArray(3, 1, cv.CV_64F, w), cv.matFromArray(3, 1, cv.CV_64F, t),
+      const mats = [
+        cv.matFromArray(100, 1, cv.CV_64FC3, X),
+        cv.matFromArray(3, 1, cv.CV_64F, w),
+        cv.matFromArray(3, 1, cv.CV_64F, t),
         cv.matFromArray(3, 3, cv.CV_64F, [cam.fx, 0, cam.cx, 0, cam.fy, cam.cy, 0, 0, 1]),
-        cv.matFromArray(5, 1, cv.CV_64F, [cam.k1, cam.k2, cam.p1, cam.p2, cam.k3]), new cv.Mat()];
+        cv.matFromArray(5, 1, cv.CV_64F, [cam.k1, cam.k2, cam.p1, cam.p2, cam.k3]),
+        new cv.Mat(),
+      ];
       try {
         cv.projectPoints(...mats);
         const uv = mats[5].data64F;
-        let worst = 0, worstSwapped = 0;
+        let worst = 0,
+          worstSwapped = 0;
         for (let i = 0; i < 100; ++i) {
           const p = projectPoint(cam, R, t, X.slice(3 * i, 3 * i + 3))!;
           const q = projectPoint(swapped(cam), R, t, X.slice(3 * i, 3 * i + 3))!;
@@ -89,7 +113,7 @@ describe('the reference model is OpenCV\'s', () => {
           worstSwapped = Math.max(worstSwapped, Math.hypot(q[0] - uv[2 * i], q[1] - uv[2 * i + 1]));
           ++compared;
         }
-        expect(worst).toBeLessThan(1e-3);  // opencv.js returns some values rounded to float32
+        expect(worst).toBeLessThan(1e-3); // opencv.js returns some values rounded to float32
         if (cam.p1 !== cam.p2) expect(worstSwapped).toBeGreaterThan(0.05);
       } finally {
         for (const m of mats) m.delete();
@@ -99,12 +123,12 @@ describe('the reference model is OpenCV\'s', () => {
   });
 });
 
-describe('the core\'s camera model against the reference', () => {
+describe("the core's camera model against the reference", () => {
   it('is built (lambdatwist-camera-probe)', () => {
     expect(existsSync(probe), `${probe}: run node scripts/build-native.mjs`).toBe(true);
   });
 
-  it('distort: the reference\'s values to 1e-14 on 2,000 points per camera', () => {
+  it("distort: the reference's values to 1e-14 on 2,000 points per camera", () => {
     for (const cam of CAMERAS) {
       const pts = normalisedGrid(5, 2000);
       const out = runProbe('distort', [...coefficients(cam), ...pts.flat()]);
@@ -118,23 +142,29 @@ describe('the core\'s camera model against the reference', () => {
     }
   });
 
-  it('undistort: inverts the reference\'s distortion to 1e-12 and agrees with OpenCV\'s iteration; beyond the fold it says so', () => {
+  it("undistort: inverts the reference's distortion to 1e-12 and agrees with OpenCV's iteration; beyond the fold it says so", () => {
     for (const cam of CAMERAS) {
       const pts = normalisedGrid(6, 2000);
       const distorted = pts.map(([x, y]) => distortNormalized(cam, x, y));
       const out = runProbe('undistort', [...coefficients(cam), ...distorted.flat()]);
-      let worst = 0, worstReference = 0, inverted = 0;
+      let worst = 0,
+        worstReference = 0,
+        inverted = 0;
       pts.forEach(([x, y], i) => {
         expect(out[3 * i], `${JSON.stringify(cam)} point ${i}`).toBe(1);
         worst = Math.max(worst, Math.abs(out[3 * i + 1] - x), Math.abs(out[3 * i + 2] - y));
         const ref = undistortNormalized(cam, distorted[i][0], distorted[i][1]);
         if (ref) {
           ++inverted;
-          worstReference = Math.max(worstReference, Math.abs(out[3 * i + 1] - ref[0]), Math.abs(out[3 * i + 2] - ref[1]));
+          worstReference = Math.max(
+            worstReference,
+            Math.abs(out[3 * i + 1] - ref[0]),
+            Math.abs(out[3 * i + 2] - ref[1]),
+          );
         }
       });
       expect(worst, JSON.stringify(cam)).toBeLessThan(1e-12);
-      expect(inverted).toBeGreaterThan(1900);  // the fixed point converges almost everywhere here
+      expect(inverted).toBeGreaterThan(1900); // the fixed point converges almost everywhere here
       expect(worstReference).toBeLessThan(1e-12);
     }
     // Far beyond the fold of a strong barrel model no point distorts to (5, 5).
@@ -143,7 +173,7 @@ describe('the core\'s camera model against the reference', () => {
     expect(undistortNormalized(barrel, 5, 5)).toBeNull();
   });
 
-  it('project: the reference\'s pixels to 1e-9 px under random poses; points behind the camera refused', () => {
+  it("project: the reference's pixels to 1e-9 px under random poses; points behind the camera refused", () => {
     const r = rng(7);
     for (const cam of CAMERAS) {
       const R = rotation([r() - 0.5, r() - 0.5, r() - 0.5]);
@@ -151,7 +181,9 @@ describe('the core\'s camera model against the reference', () => {
       const X: number[] = [];
       for (let i = 0; i < 1000; ++i) X.push(4 * (r() - 0.5), 4 * (r() - 0.5), 8 * (r() - 0.5));
       const out = runProbe('project', [...coefficients(cam), ...R, ...t, ...X]);
-      let worst = 0, behind = 0, front = 0;
+      let worst = 0,
+        behind = 0,
+        front = 0;
       for (let i = 0; i < 1000; ++i) {
         const p = projectPoint(cam, R, t, X.slice(3 * i, 3 * i + 3));
         if (!p) {
@@ -163,7 +195,8 @@ describe('the core\'s camera model against the reference', () => {
         expect(out[3 * i]).toBe(1);
         // Only where the model is used (points that land near the image): far outside it the
         // r^6 terms make pixels huge, and 1e-9 px is no longer rounding.
-        if (Math.abs(p[0] - cam.cx) < 800 && Math.abs(p[1] - cam.cy) < 600) worst = Math.max(worst, Math.hypot(out[3 * i + 1] - p[0], out[3 * i + 2] - p[1]));
+        if (Math.abs(p[0] - cam.cx) < 800 && Math.abs(p[1] - cam.cy) < 600)
+          worst = Math.max(worst, Math.hypot(out[3 * i + 1] - p[0], out[3 * i + 2] - p[1]));
       }
       expect(behind).toBeGreaterThan(0);
       expect(front).toBeGreaterThan(500);
@@ -181,8 +214,9 @@ describe('estimateAbsolutePose and refinePose on pixels distorted by the referen
     const R = rotation(w);
     const t = [0.3 * (r() - 0.5), 0.3 * (r() - 0.5), 3 + 3 * r()];
     const n = 80;
-    const px = new Float64Array(2 * n), X = new Float64Array(3 * n);
-    for (let i = 0; i < n;) {
+    const px = new Float64Array(2 * n),
+      X = new Float64Array(3 * n);
+    for (let i = 0; i < n; ) {
       const P = [2 * r() - 1, 2 * r() - 1, 2 * r() - 1];
       const p = projectPoint(cam, R, t, P);
       if (!p || p[0] < 0 || p[0] > 640 || p[1] < 0 || p[1] > 480) continue;

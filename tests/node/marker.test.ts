@@ -21,21 +21,32 @@ beforeAll(async () => {
 const CAM: Camera = { fx: 1000, fy: 1000, cx: 640, cy: 360 };
 const DEG = Math.PI / 180;
 
-type Mat = number[];  // 3x3 row-major
+type Mat = number[]; // 3x3 row-major
 const mul = (A: Mat, B: Mat): Mat => {
   const C: Mat = [];
-  for (let r = 0; r < 3; ++r) for (let c = 0; c < 3; ++c) C.push(A[3 * r] * B[c] + A[3 * r + 1] * B[3 + c] + A[3 * r + 2] * B[6 + c]);
+  for (let r = 0; r < 3; ++r)
+    for (let c = 0; c < 3; ++c) C.push(A[3 * r] * B[c] + A[3 * r + 1] * B[3 + c] + A[3 * r + 2] * B[6 + c]);
   return C;
 };
 const apply = (R: Mat, t: number[], P: ArrayLike<number>): number[] =>
   [0, 1, 2].map((i) => R[3 * i] * P[0] + R[3 * i + 1] * P[1] + R[3 * i + 2] * P[2] + t[i]);
 // Rotation by angle a about the unit axis k (Rodrigues).
 function axisAngle(k: number[], a: number): Mat {
-  const c = Math.cos(a), s = Math.sin(a), v = 1 - c;
+  const c = Math.cos(a),
+    s = Math.sin(a),
+    v = 1 - c;
   const [x, y, z] = k;
-  return [c + x * x * v, x * y * v - z * s, x * z * v + y * s,
-    y * x * v + z * s, c + y * y * v, y * z * v - x * s,
-    z * x * v - y * s, z * y * v + x * s, c + z * z * v];
+  return [
+    c + x * x * v,
+    x * y * v - z * s,
+    x * z * v + y * s,
+    y * x * v + z * s,
+    c + y * y * v,
+    y * z * v - x * s,
+    z * x * v - y * s,
+    z * y * v + x * s,
+    c + z * z * v,
+  ];
 }
 
 // The corners of a square of side `size` in its own frame, in SOLVEPNP_IPPE_SQUARE order.
@@ -45,16 +56,22 @@ function squareCorners(size: number): Float64Array {
 }
 
 function project(R: Mat, t: number[], X: ArrayLike<number>, cam: Camera = CAM): Float64Array {
-  const n = X.length / 3, px = new Float64Array(2 * n);
+  const n = X.length / 3,
+    px = new Float64Array(2 * n);
   for (let i = 0; i < n; ++i) {
     const p = apply(R, t, [X[3 * i], X[3 * i + 1], X[3 * i + 2]]);
-    px[2 * i] = cam.fx * p[0] / p[2] + cam.cx;
-    px[2 * i + 1] = cam.fy * p[1] / p[2] + cam.cy;
+    px[2 * i] = (cam.fx * p[0]) / p[2] + cam.cx;
+    px[2 * i + 1] = (cam.fy * p[1]) / p[2] + cam.cy;
   }
   return px;
 }
 
-interface Marker { px: Float64Array; size: number; R: Mat; t: number[] }
+interface Marker {
+  px: Float64Array;
+  size: number;
+  R: Mat;
+  t: number[];
+}
 
 // A square marker of side 2-20 cm at 0.3-3 m, seen at up to 60 degrees from its normal, any
 // in-plane rotation, anywhere in the 1280x720 image; noise: Gaussian, sigma in pixels.
@@ -64,9 +81,14 @@ function marker(seed: number, noise = 0): Marker {
   for (;;) {
     const size = 0.02 + 0.18 * r();
     const dist = 0.3 + 2.7 * r();
-    const roll = 2 * Math.PI * r(), tilt = 60 * DEG * r(), phi = 2 * Math.PI * r();
+    const roll = 2 * Math.PI * r(),
+      tilt = 60 * DEG * r(),
+      phi = 2 * Math.PI * r();
     // Facing the camera (marker +z towards it, marker y up = image y down), tilted, rolled.
-    const R = mul(axisAngle([Math.cos(phi), Math.sin(phi), 0], tilt), mul([1, 0, 0, 0, -1, 0, 0, 0, -1], axisAngle([0, 0, 1], roll)));
+    const R = mul(
+      axisAngle([Math.cos(phi), Math.sin(phi), 0], tilt),
+      mul([1, 0, 0, 0, -1, 0, 0, 0, -1], axisAngle([0, 0, 1], roll)),
+    );
     const dir = [(2 * r() - 1) * 0.5, (2 * r() - 1) * 0.3, 1];
     const len = Math.hypot(...dir);
     const t = dir.map((v) => (v / len) * dist);
@@ -99,8 +121,7 @@ function rms(p: Pose, px: ArrayLike<number>, X: ArrayLike<number>): number {
 }
 
 // Every value of the poses, for bitwise comparisons (toEqual compares numbers with Object.is).
-const bits = (poses: MarkerPose[]) =>
-  poses.map((p) => [...p.R, ...p.t, ...p.q, ...p.center, p.rmsError]);
+const bits = (poses: MarkerPose[]) => poses.map((p) => [...p.R, ...p.t, ...p.q, ...p.center, p.rmsError]);
 
 // A well-formed MarkerPose: a plain object of the four arrays and the error, all finite, q the
 // unit quaternion of R with w >= 0, centre = -R^T t.
@@ -114,9 +135,17 @@ function expectWellFormed(p: MarkerPose): void {
   expect(Math.hypot(...p.q)).toBeCloseTo(1, 12);
   expect(p.q[0]).toBeGreaterThanOrEqual(0);
   const [w, x, y, z] = p.q;
-  const Rq = [1 - 2 * (y * y + z * z), 2 * (x * y - w * z), 2 * (x * z + w * y),
-    2 * (x * y + w * z), 1 - 2 * (x * x + z * z), 2 * (y * z - w * x),
-    2 * (x * z - w * y), 2 * (y * z + w * x), 1 - 2 * (x * x + y * y)];
+  const Rq = [
+    1 - 2 * (y * y + z * z),
+    2 * (x * y - w * z),
+    2 * (x * z + w * y),
+    2 * (x * y + w * z),
+    1 - 2 * (x * x + z * z),
+    2 * (y * z - w * x),
+    2 * (x * z - w * y),
+    2 * (y * z + w * x),
+    1 - 2 * (x * x + y * y),
+  ];
   for (let i = 0; i < 9; ++i) expect(Math.abs(Rq[i] - p.R[i])).toBeLessThan(1e-12);
   for (let i = 0; i < 3; ++i) {
     const c = -(p.R[i] * p.t[0] + p.R[3 + i] * p.t[1] + p.R[6 + i] * p.t[2]);
@@ -134,7 +163,8 @@ function expectHealthy(): void {
 
 describe('solveSquareMarker on exact corners', () => {
   it('returns the truth to 1e-9 among 1 or 2 poses, best first, with rmsError ~0 for it', () => {
-    let two = 0, bestIsTruth = 0;
+    let two = 0,
+      bestIsTruth = 0;
     for (let k = 0; k < 400; ++k) {
       const m = marker(1000 + k);
       const poses = lt.solveSquareMarker(m.px, m.size, CAM);
@@ -151,7 +181,7 @@ describe('solveSquareMarker on exact corners', () => {
       if (poses.length === 2) {
         ++two;
         expect(poses[0].rmsError).toBeLessThanOrEqual(poses[1].rmsError);
-        expect(poseDistance(poses[0], poses[1])).toBeGreaterThan(1e-6);  // distinct poses only
+        expect(poseDistance(poses[0], poses[1])).toBeGreaterThan(1e-6); // distinct poses only
         if (poses[1].rmsError > 1e-6) expect(truth).toBe(0);
       }
       bestIsTruth += truth === 0 ? 1 : 0;
@@ -161,9 +191,12 @@ describe('solveSquareMarker on exact corners', () => {
     expect(bestIsTruth).toBe(400);
   });
 
-  it('recovers the truth under any in-plane rotation of one view (the corner order is the marker\'s)', () => {
+  it("recovers the truth under any in-plane rotation of one view (the corner order is the marker's)", () => {
     for (let k = 0; k < 36; ++k) {
-      const R = mul(axisAngle([0.6, 0.8, 0], 35 * DEG), mul([1, 0, 0, 0, -1, 0, 0, 0, -1], axisAngle([0, 0, 1], k * 10 * DEG)));
+      const R = mul(
+        axisAngle([0.6, 0.8, 0], 35 * DEG),
+        mul([1, 0, 0, 0, -1, 0, 0, 0, -1], axisAngle([0, 0, 1], k * 10 * DEG)),
+      );
       const t = [0.1, -0.05, 1.2];
       const poses = lt.solveSquareMarker(project(R, t, squareCorners(0.15)), 0.15, CAM);
       expect(poseError(poses[0], R, t)).toBeLessThan(1e-9);
@@ -186,11 +219,32 @@ describe('input forms and builds', () => {
       const p = Array.from(m.px);
       const ref = bits(lt.solveSquareMarker(m.px, m.size, CAM));
       expect(bits(lt.solveSquareMarker(p, m.size, CAM))).toEqual(ref);
-      expect(bits(lt.solveSquareMarker([[p[0], p[1]], [p[2], p[3]], [p[4], p[5]], [p[6], p[7]]], m.size, CAM))).toEqual(ref);
-      expect(bits(lt.solveSquareMarker([m.px.subarray(0, 2), m.px.subarray(2, 4), m.px.subarray(4, 6), m.px.subarray(6, 8)],
-        m.size, CAM))).toEqual(ref);
-      expect(bits(lt.solveSquareMarker(new Float32Array(m.px.map(Math.fround)), m.size, CAM)))
-        .toEqual(bits(lt.solveSquareMarker(m.px.map(Math.fround), m.size, CAM)));
+      expect(
+        bits(
+          lt.solveSquareMarker(
+            [
+              [p[0], p[1]],
+              [p[2], p[3]],
+              [p[4], p[5]],
+              [p[6], p[7]],
+            ],
+            m.size,
+            CAM,
+          ),
+        ),
+      ).toEqual(ref);
+      expect(
+        bits(
+          lt.solveSquareMarker(
+            [m.px.subarray(0, 2), m.px.subarray(2, 4), m.px.subarray(4, 6), m.px.subarray(6, 8)],
+            m.size,
+            CAM,
+          ),
+        ),
+      ).toEqual(ref);
+      expect(bits(lt.solveSquareMarker(new Float32Array(m.px.map(Math.fround)), m.size, CAM))).toEqual(
+        bits(lt.solveSquareMarker(m.px.map(Math.fround), m.size, CAM)),
+      );
       // The square's own corners through solvePlanarP4P: the same call underneath, the same bits.
       expect(bits(lt.solvePlanarP4P(m.px, squareCorners(m.size), CAM))).toEqual(ref);
     }
@@ -201,12 +255,12 @@ describe('input forms and builds', () => {
     expect(baseline.simd).toBe(false);
     let two = 0;
     for (let k = 0; k < 500; ++k) {
-      const m = marker(3000 + k, 0.2 + 2 * (k % 5) / 4);
+      const m = marker(3000 + k, 0.2 + (2 * (k % 5)) / 4);
       const a = lt.solveSquareMarker(m.px, m.size, CAM);
       expect(bits(baseline.solveSquareMarker(m.px, m.size, CAM))).toEqual(bits(a));
       two += a.length === 2 ? 1 : 0;
     }
-    expect(two).toBeGreaterThan(250);  // both branches compared, not only one
+    expect(two).toBeGreaterThan(250); // both branches compared, not only one
     for (let k = 0; k < 200; ++k) {
       const s = planarScene(5000 + k, 1);
       const a = lt.solvePlanarP4P(s.px, s.X, CAM);
@@ -222,12 +276,20 @@ function planarScene(seed: number, noise = 0) {
   const r = rng(seed + 7);
   const axis = [2 * r() - 1, 2 * r() - 1, 2 * r() - 1];
   const l = Math.hypot(...axis);
-  const M = axisAngle(axis.map((v) => v / l), Math.PI * r());
+  const M = axisAngle(
+    axis.map((v) => v / l),
+    Math.PI * r(),
+  );
   const c = [3 * r() - 1.5, 3 * r() - 1.5, 3 * r() - 1.5];
   // Irregular corners in the marker's plane (no three on a line), then moved into the world.
   const local = new Float64Array(12);
   const h = m.size / 2;
-  [[-h, h], [h, h], [h, -h], [-h, -h]].forEach(([x, y], i) => local.set([x * (0.7 + 0.6 * r()), y * (0.7 + 0.6 * r()), 0], 3 * i));
+  [
+    [-h, h],
+    [h, h],
+    [h, -h],
+    [-h, -h],
+  ].forEach(([x, y], i) => local.set([x * (0.7 + 0.6 * r()), y * (0.7 + 0.6 * r()), 0], 3 * i));
   const px = project(m.R, m.t, local);
   const g = rng(seed + 11);
   for (let i = 0; i < 8; ++i) px[i] += noise * (2 * g() - 1);
@@ -261,7 +323,7 @@ describe('solveP4P on the same corners', () => {
   // exact corners to 1e-9 (measured: <= 3.4e-14 over 2,000 markers); on noisy corners, where the
   // P3P pose's own refinement is kept about half the time, to the LM's convergence (measured:
   // up to 8e-8 over 2,000 markers with 0.5-1 px noise, identical bits in the other half).
-  it('exact corners: solveSquareMarker\'s best pose within 1e-9', () => {
+  it("exact corners: solveSquareMarker's best pose within 1e-9", () => {
     for (let k = 0; k < 400; ++k) {
       const m = marker(7000 + k);
       const p4p = lt.solveP4P(m.px, squareCorners(m.size), CAM);
@@ -271,7 +333,7 @@ describe('solveP4P on the same corners', () => {
     }
   });
 
-  it('noisy corners: the nearest of solveSquareMarker\'s poses is the best one, within 1e-6, and fits no worse', () => {
+  it("noisy corners: the nearest of solveSquareMarker's poses is the best one, within 1e-6, and fits no worse", () => {
     let same = 0;
     for (let k = 0; k < 400; ++k) {
       const m = marker(7500 + k, 0.5 + (k % 2) / 2);
@@ -284,7 +346,7 @@ describe('solveP4P on the same corners', () => {
       expect(rms(p4p, m.px, X)).toBeLessThanOrEqual(poses[0].rmsError * (1 + 1e-12) + 1e-12);
       same += d[0] === 0 ? 1 : 0;
     }
-    expect(same).toBeGreaterThan(100);  // the planar pose itself, bit for bit, where it wins
+    expect(same).toBeGreaterThan(100); // the planar pose itself, bit for bit, where it wins
   });
 });
 
@@ -292,7 +354,12 @@ describe('bad input', () => {
   const m = marker(8000, 0.3);
   const px = Array.from(m.px);
   const with_ = (i: number, v: number) => px.map((x, j) => (j === i ? v : x));
-  const nested = [[px[0], px[1]], [px[2], px[3]], [px[4], px[5]], [px[6], px[7]]];
+  const nested = [
+    [px[0], px[1]],
+    [px[2], px[3]],
+    [px[4], px[5]],
+    [px[6], px[7]],
+  ];
   type Args = [unknown, unknown, unknown];
   const cases: [string, Args, string][] = [
     ['NaN corner', [with_(3, NaN), m.size, CAM], 'NON_FINITE'],
@@ -320,7 +387,11 @@ describe('bad input', () => {
     ['bad camera: k1 NaN', [px, m.size, { ...CAM, k1: NaN }], 'INVALID_CAMERA'],
     ['bad camera: no cy', [px, m.size, { fx: 1000, fy: 1000, cx: 640 }], 'INVALID_CAMERA'],
     ['bad camera: null', [px, m.size, null], 'INVALID_CAMERA'],
-    ['pixels beyond the distortion\'s fold', [[5000, 5000, 6000, 5000, 6000, 6000, 5000, 6000], 1, { ...CAM, k1: -0.5 }], 'NO_MODEL'],
+    [
+      "pixels beyond the distortion's fold",
+      [[5000, 5000, 6000, 5000, 6000, 6000, 5000, 6000], 1, { ...CAM, k1: -0.5 }],
+      'NO_MODEL',
+    ],
   ];
   for (const [name, args, code] of cases) {
     it(`solveSquareMarker: ${name} -> ${code}, then a healthy call`, () => {
@@ -338,8 +409,8 @@ describe('bad input', () => {
       [[new Float64Array(10), new Float64Array(15), CAM], 'WRONG_LENGTH'],
       [[s.px, s.X.subarray(0, 9), CAM], 'WRONG_LENGTH'],
       [[s.px, new Float64Array(X.map((v, i) => (i === 4 ? NaN : v))), CAM], 'NON_FINITE'],
-      [[s.px, new Float64Array(X.map((v, i) => (i === 11 ? v + 0.5 : v))), CAM], 'INVALID_ARGUMENT'],  // not coplanar
-      [[s.px, new Float64Array([0, 0, 1, 1, 0, 1, 2, 0, 1, 3, 0, 1]), CAM], 'DEGENERATE'],  // collinear
+      [[s.px, new Float64Array(X.map((v, i) => (i === 11 ? v + 0.5 : v))), CAM], 'INVALID_ARGUMENT'], // not coplanar
+      [[s.px, new Float64Array([0, 0, 1, 1, 0, 1, 2, 0, 1, 3, 0, 1]), CAM], 'DEGENERATE'], // collinear
       [[s.px, new Float64Array(12).fill(0.5), CAM], 'DEGENERATE'],
       [[s.px, s.X, { ...CAM, fx: 0 }], 'INVALID_CAMERA'],
       [['abc', s.X, CAM], 'INVALID_ARGUMENT'],
@@ -358,13 +429,22 @@ describe('bad input', () => {
     for (let k = 0; k < 3000; ++k) {
       const sc = () => scales[Math.floor(r() * scales.length)];
       const c = Array.from({ length: 8 }, () => (2 * r() - 1) * sc());
-      const cam: Camera = { fx: r() * sc(), fy: r() * sc(), cx: 1000 * (2 * r() - 1), cy: 1000 * (2 * r() - 1), k1: k % 3 === 0 ? 2 * r() - 1 : 0 };
+      const cam: Camera = {
+        fx: r() * sc(),
+        fy: r() * sc(),
+        cx: 1000 * (2 * r() - 1),
+        cy: 1000 * (2 * r() - 1),
+        k1: k % 3 === 0 ? 2 * r() - 1 : 0,
+      };
       let poses: MarkerPose[] = [];
-      const o = outcome(() => { poses = lt.solveSquareMarker(c, r() * sc(), cam); });
+      const o = outcome(() => {
+        poses = lt.solveSquareMarker(c, r() * sc(), cam);
+      });
       seen.add(o);
       if (o === 'ok') {
         expect(poses.length === 1 || poses.length === 2).toBe(true);
-        for (const p of poses) for (const v of [...p.R, ...p.t, ...p.q, ...p.center, p.rmsError]) expect(Number.isFinite(v)).toBe(true);
+        for (const p of poses)
+          for (const v of [...p.R, ...p.t, ...p.q, ...p.center, p.rmsError]) expect(Number.isFinite(v)).toBe(true);
       }
     }
     expect(seen.has('ok')).toBe(true);

@@ -24,7 +24,7 @@ describe('memory', () => {
   it('does not grow over 10^6 single solves or repeated batches', async () => {
     const lt = await init();
     const { bearings, points } = problems(lt, 10_000);
-    lt.solveP3PBatch(bearings, points);  // the batch buffers are allocated once, here
+    lt.solveP3PBatch(bearings, points); // the batch buffers are allocated once, here
     const out = new Float64Array(76);
     const before = lt.memoryBytes;
     for (let i = 0; i < 1_000_000; ++i) {
@@ -51,7 +51,8 @@ describe('timing', () => {
     const result = lt.solveP3PBatch(bearings, points);
     const single = () => {
       const t0 = performance.now();
-      for (let i = 0; i < n; ++i) lt.solveP3PInto(bearings.subarray(9 * i, 9 * i + 9), points.subarray(9 * i, 9 * i + 9), out);
+      for (let i = 0; i < n; ++i)
+        lt.solveP3PInto(bearings.subarray(9 * i, 9 * i + 9), points.subarray(9 * i, 9 * i + 9), out);
       return (performance.now() - t0) / n;
     };
     const batch = () => {
@@ -60,7 +61,7 @@ describe('timing', () => {
       return (performance.now() - t0) / n;
     };
     single();
-    batch();  // warm up both paths
+    batch(); // warm up both paths
     const s = Math.min(single(), single(), single());
     const b = Math.min(batch(), batch(), batch());
     expect(b).toBeLessThan(1.5 * s);
@@ -76,7 +77,7 @@ describe('timing', () => {
   // (the scalar batch). Measured idle 1.10-1.15x and 1.6-1.9x with the poses' arrays as views on a
   // shared block, 1.0-1.2x and 1.4-1.7x with plain arrays (2026-12-17, three runs); before the thin
   // call (4 arrays of their own per pose, element copies) solveP3P took 4.5x.
-  it('solveP3PInto takes under 1.8x the module\'s own solve and solveP3P under 3.2x (measured 1.0-1.2x and 1.4-1.7x)', async () => {
+  it("solveP3PInto takes under 1.8x the module's own solve and solveP3P under 3.2x (measured 1.0-1.2x and 1.4-1.7x)", async () => {
     const lt = await init({ simd: true });
     const n = 2000;
     const { bearings, points } = problems(lt, n);
@@ -92,12 +93,19 @@ describe('timing', () => {
       for (let r = 0; r < 10; ++r) fn();
       return performance.now() - t0;
     };
-    const module = () => { lt.solveBatch(batch, n, { scalar: true }); };
-    const into = () => { for (let i = 0; i < n; ++i) sink += lt.solveP3PInto(ys[i], xs[i], out); };
-    const objects = () => { for (let i = 0; i < n; ++i) sink += lt.solveP3P(ys[i], xs[i]).length; };
-    for (const fn of [module, into, objects]) time(fn);  // warm up
+    const module = () => {
+      lt.solveBatch(batch, n, { scalar: true });
+    };
+    const into = () => {
+      for (let i = 0; i < n; ++i) sink += lt.solveP3PInto(ys[i], xs[i], out);
+    };
+    const objects = () => {
+      for (let i = 0; i < n; ++i) sink += lt.solveP3P(ys[i], xs[i]).length;
+    };
+    for (const fn of [module, into, objects]) time(fn); // warm up
     const best = { module: Infinity, into: Infinity, objects: Infinity };
-    for (let k = 0; k < 7; ++k) {  // interleaved, best of 7 each
+    for (let k = 0; k < 7; ++k) {
+      // interleaved, best of 7 each
       best.module = Math.min(best.module, time(module));
       best.into = Math.min(best.into, time(into));
       best.objects = Math.min(best.objects, time(objects));
@@ -109,7 +117,7 @@ describe('timing', () => {
     lt.dispose();
   });
 
-  it('the two-lane SIMD batch takes under 1.5x the scalar batch\'s time in the same module (measured 0.53-1.0x)', async () => {
+  it("the two-lane SIMD batch takes under 1.5x the scalar batch's time in the same module (measured 0.53-1.0x)", async () => {
     const lt = await init({ simd: true });
     const n = 20_000;
     const { bearings, points } = problems(lt, n);
@@ -120,7 +128,7 @@ describe('timing', () => {
       return performance.now() - t0;
     };
     time(true);
-    time(false);  // warm up both paths
+    time(false); // warm up both paths
     // Interleaved, best of 7 each: a load spike hits both alike.
     let lanes = Infinity;
     let scalar = Infinity;
@@ -133,7 +141,7 @@ describe('timing', () => {
     lt.dispose();
   });
 
-  it('the SIMD module\'s batch takes under 1.3x the baseline module\'s (measured 0.58-0.86x), and the baseline under 2.6x the SIMD one (measured 1.16-1.72x)', async () => {
+  it("the SIMD module's batch takes under 1.3x the baseline module's (measured 0.58-0.86x), and the baseline under 2.6x the SIMD one (measured 1.16-1.72x)", async () => {
     const a = await init({ simd: true });
     const c = await init({ simd: false });
     const { bearings, points } = problems(a, 20_000);
@@ -145,7 +153,8 @@ describe('timing', () => {
     };
     let ts = Infinity;
     let tb = Infinity;
-    for (let k = 0; k < 5; ++k) {  // interleaved
+    for (let k = 0; k < 5; ++k) {
+      // interleaved
       ts = Math.min(ts, time(a));
       tb = Math.min(tb, time(c));
     }

@@ -7,13 +7,15 @@ import { pathToFileURL } from 'node:url';
 import { describe, expect, it } from 'vitest';
 import { root } from './helpers.js';
 
-const { MODULES, RUNTIME_EXPORTS } = await import(pathToFileURL(path.join(root, 'wasm', 'build.mjs')).href) as {
+const { MODULES, RUNTIME_EXPORTS } = (await import(pathToFileURL(path.join(root, 'wasm', 'build.mjs')).href)) as {
   MODULES: Record<string, { files: [string, string, boolean][]; exports: string[] }>;
   RUNTIME_EXPORTS: string[];
 };
 
 const exportsOf = (file: string) =>
-  WebAssembly.Module.exports(new WebAssembly.Module(readFileSync(path.join(root, 'dist', file)))).map((e) => e.name).sort();
+  WebAssembly.Module.exports(new WebAssembly.Module(readFileSync(path.join(root, 'dist', file))))
+    .map((e) => e.name)
+    .sort();
 
 describe('wasm modules', () => {
   for (const [name, m] of Object.entries(MODULES)) {

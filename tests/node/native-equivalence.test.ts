@@ -19,12 +19,28 @@ describe.each(DATASETS)('%s', (dataset) => {
     expect(native.length).toBe(N * PER);
     // The native SIMD batch (AVX2 or SSE2 here) writes the same file, byte for byte.
     const batchFile = path.join(dir, 'native-batch.bin');
-    runNative(['solve', '--dataset', dataset, '--samples', String(N), '--seed', '1', '--output', batchFile, '--path', 'batch']);
+    runNative([
+      'solve',
+      '--dataset',
+      dataset,
+      '--samples',
+      String(N),
+      '--seed',
+      '1',
+      '--output',
+      batchFile,
+      '--path',
+      'batch',
+    ]);
     expect(Buffer.compare(readFileSync(file), readFileSync(batchFile))).toBe(0);
 
     const ev = await initEval();
     const { bearings, points } = samplesToProblems(ev.generate(dataset, N, 1));
-    for (const [simd, scalar] of [[true, false], [true, true], [false, false]]) {
+    for (const [simd, scalar] of [
+      [true, false],
+      [true, true],
+      [false, false],
+    ]) {
       const lt = await init({ simd });
       const result = lt.solveP3PBatch(bearings, points, undefined, { scalar });
       let maxDiff = 0;

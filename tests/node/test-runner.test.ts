@@ -64,8 +64,14 @@ describe('npm test counts vitest honestly', () => {
   it('a non-zero exit that the report does not explain is a failure; no report is an error', () => {
     const dir = tempDir();
     const file = path.join(dir, 'report.json');
-    writeFileSync(file, JSON.stringify({ testResults: [{ name: 'a', status: 'passed', message: '',
-      assertionResults: [{ status: 'passed', title: 'x' }] }] }));
+    writeFileSync(
+      file,
+      JSON.stringify({
+        testResults: [
+          { name: 'a', status: 'passed', message: '', assertionResults: [{ status: 'passed', title: 'x' }] },
+        ],
+      }),
+    );
     expect(countVitest(file, 0)).toMatchObject({ passed: 1, failed: 0 });
     expect(countVitest(file, 1)).toMatchObject({ passed: 1, failed: 1 });
     expect(countVitest(file, null)).toMatchObject({ passed: 1, failed: 1 });

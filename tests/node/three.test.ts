@@ -11,9 +11,10 @@ it('places a three.js camera so that both projections agree, and round-trips', a
   const ev = await initEval();
   const samples = ev.generate('generic', 200, 13);
   const fov = 60;
-  const f = 1 / Math.tan((fov * Math.PI) / 360);  // focal length in NDC units (aspect 1)
+  const f = 1 / Math.tan((fov * Math.PI) / 360); // focal length in NDC units (aspect 1)
   for (let i = 0; i < 200; ++i) {
-    const R = samples.subarray(30 * i + 18, 30 * i + 27), t = samples.subarray(30 * i + 27, 30 * i + 30);
+    const R = samples.subarray(30 * i + 18, 30 * i + 27),
+      t = samples.subarray(30 * i + 27, 30 * i + 30);
     const camera = new THREE.PerspectiveCamera(fov, 1, 0.01, 1000);
     applyPoseToObject3D({ R, t }, camera);
     camera.updateMatrixWorld(true);

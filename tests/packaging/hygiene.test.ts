@@ -22,32 +22,51 @@ describe('package hygiene', () => {
   });
 
   it('commits a lockfile in step with package.json, with dev packages only', () => {
-    const tracked = execFileSync('git', ['ls-files', '--', 'package-lock.json'], { cwd: root, encoding: 'utf8' }).trim();
+    const tracked = execFileSync('git', ['ls-files', '--', 'package-lock.json'], {
+      cwd: root,
+      encoding: 'utf8',
+    }).trim();
     expect(tracked).toBe('package-lock.json');
     expect(lock.lockfileVersion).toBeGreaterThanOrEqual(2);
     expect(lock.packages[''].devDependencies).toEqual(pkg.devDependencies);
     expect(lock.packages[''].dependencies ?? {}).toEqual({});
     const runtime = Object.entries(lock.packages as Record<string, { dev?: boolean; devOptional?: boolean }>)
-      .filter(([name, p]) => name !== '' && !p.dev && !p.devOptional).map(([name]) => name);
+      .filter(([name, p]) => name !== '' && !p.dev && !p.devOptional)
+      .map(([name]) => name);
     expect(runtime).toEqual([]);
   });
 
   it('npm audit --omit=dev finds no vulnerability (needs the npm registry)', () => {
     const r = spawnSync('npm', ['audit', '--omit=dev', '--json'], { cwd: root, encoding: 'utf8', timeout: 120_000 });
     const report = JSON.parse(r.stdout || '{}');
-    if (!report.metadata) throw new Error(`npm audit gave no report (registry unreachable?):\n${r.stdout}\n${r.stderr}`);
+    if (!report.metadata)
+      throw new Error(`npm audit gave no report (registry unreachable?):\n${r.stdout}\n${r.stderr}`);
     expect(report.metadata.vulnerabilities.total).toBe(0);
     expect(r.status).toBe(0);
   });
 
   it('npm pack ships only what users need, and everything the package refers to', () => {
-    const out = execFileSync('npm', ['pack', '--dry-run', '--json', '--ignore-scripts'], { cwd: root, encoding: 'utf8' });
+    const out = execFileSync('npm', ['pack', '--dry-run', '--json', '--ignore-scripts'], {
+      cwd: root,
+      encoding: 'utf8',
+    });
     const files: string[] = JSON.parse(out)[0].files.map((f: { path: string }) => f.path);
-    const allowed = [/^dist\/((eval|cli)\/)?[\w-]+\.(js|d\.ts)$/, /^dist\/lambdatwist-(simd|baseline|eval)\.wasm$/, /^(README\.md|LICENSE|package\.json)$/, /^bench\/(pnp_)?peers\.py$/];  // the bench CLI's Python peer rows
+    const allowed = [
+      /^dist\/((eval|cli)\/)?[\w-]+\.(js|d\.ts)$/,
+      /^dist\/lambdatwist-(simd|baseline|eval)\.wasm$/,
+      /^(README\.md|LICENSE|package\.json)$/,
+      /^bench\/(pnp_)?peers\.py$/,
+    ]; // the bench CLI's Python peer rows
     expect(files.filter((f) => !allowed.some((re) => re.test(f)))).toEqual([]);
     // Entry points: main, types, every export condition, the CLI.
-    const entries = [pkg.main, pkg.types, ...Object.values(pkg.exports as Record<string, string | Record<string, string>>)
-      .flatMap((e) => (typeof e === 'string' ? [e] : Object.values(e))), ...Object.values(pkg.bin as Record<string, string>)];
+    const entries = [
+      pkg.main,
+      pkg.types,
+      ...Object.values(pkg.exports as Record<string, string | Record<string, string>>).flatMap((e) =>
+        typeof e === 'string' ? [e] : Object.values(e),
+      ),
+      ...Object.values(pkg.bin as Record<string, string>),
+    ];
     for (const e of entries) expect(files, e).toContain(path.normalize(e));
     // Each shipped module's relative imports (static, and the two wasm URLs) are shipped too.
     let imports = 0;
@@ -58,7 +77,7 @@ describe('package hygiene', () => {
         ++imports;
       }
     }
-    expect(imports).toBeGreaterThan(20);  // the scan found the imports (index.js alone has 5)
+    expect(imports).toBeGreaterThan(20); // the scan found the imports (index.js alone has 5)
     // Every shipped JS module has its types.
     for (const f of files.filter((p) => p.endsWith('.js'))) expect(files).toContain(f.replace(/\.js$/, '.d.ts'));
   });

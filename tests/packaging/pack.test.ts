@@ -18,7 +18,11 @@ function restrictedPath(dir: string): string {
 }
 
 function run(cmd: string, args: string[], cwd: string, PATH: string): string {
-  const r = spawnSync(cmd, args, { cwd, encoding: 'utf8', env: { ...process.env, PATH, npm_config_update_notifier: 'false' } });
+  const r = spawnSync(cmd, args, {
+    cwd,
+    encoding: 'utf8',
+    env: { ...process.env, PATH, npm_config_update_notifier: 'false' },
+  });
   if (r.status !== 0) throw new Error(`${cmd} ${args.join(' ')} failed (${r.status}):\n${r.stdout}\n${r.stderr}`);
   return r.stdout;
 }
@@ -44,7 +48,10 @@ describe('npm package', () => {
       expect(spawnSync('/bin/sh', ['-c', `command -v ${tool}`], { env: { PATH } }).status, tool).not.toBe(0);
     }
     // The tarball, from the current build (npm test builds before it runs this).
-    const out = execFileSync('npm', ['pack', '--ignore-scripts', '--json', '--pack-destination', dir], { cwd: root, encoding: 'utf8' });
+    const out = execFileSync('npm', ['pack', '--ignore-scripts', '--json', '--pack-destination', dir], {
+      cwd: root,
+      encoding: 'utf8',
+    });
     const info = JSON.parse(out)[0];
     const files: string[] = info.files.map((f: { path: string }) => f.path).sort();
     expect(files).toContain('dist/lambdatwist-simd.wasm');
@@ -65,7 +72,10 @@ describe('npm package', () => {
     expect(nodeResult.baseline).toEqual(nodeResult.simd);
 
     // (b) vite build, then headless Chromium
-    writeFileSync(path.join(app, 'index.html'), '<!doctype html><html><head><link rel="icon" href="data:,"></head><body><script type="module" src="./main.js"></script></body></html>\n');
+    writeFileSync(
+      path.join(app, 'index.html'),
+      '<!doctype html><html><head><link rel="icon" href="data:,"></head><body><script type="module" src="./main.js"></script></body></html>\n',
+    );
     writeFileSync(path.join(app, 'main.js'), `${APP}window.__result = result;\ndocument.body.dataset.done = '1';\n`);
     const vite = path.join(root, 'node_modules', 'vite', 'bin', 'vite.js');
     run('node', [vite, 'build', '--logLevel', 'warn'], app, PATH);
@@ -78,8 +88,10 @@ describe('npm package', () => {
     // Vite's dev server, with the package excluded from dependency pre-bundling (README, Browser support).
     writeFileSync(path.join(app, 'vite.config.js'), "export default { optimizeDeps: { exclude: ['lambdatwist'] } };\n");
     const { spawn } = await import('node:child_process');
-    const dev = spawn(process.execPath, [vite, '--host', '127.0.0.1', '--port', '0', '--strictPort', 'false'],
-      { cwd: app, env: { ...process.env, PATH, NO_COLOR: '1' } });
+    const dev = spawn(process.execPath, [vite, '--host', '127.0.0.1', '--port', '0', '--strictPort', 'false'], {
+      cwd: app,
+      env: { ...process.env, PATH, NO_COLOR: '1' },
+    });
     const devUrl = await new Promise<string>((resolve, reject) => {
       let log = '';
       const timer = setTimeout(() => reject(new Error(`vite dev did not start:\n${log}`)), 60_000);
@@ -100,7 +112,9 @@ describe('npm package', () => {
     try {
       const page = await browser.newPage();
       const errors: string[] = [];
-      page.on('console', (m) => { if (m.type() === 'error') errors.push(m.text()); });
+      page.on('console', (m) => {
+        if (m.type() === 'error') errors.push(m.text());
+      });
       page.on('pageerror', (e) => errors.push(e.message));
       await page.goto(url);
       await page.waitForSelector('body[data-done="1"]', { state: 'attached', timeout: 30_000 });

@@ -4,4 +4,6 @@ import path from 'node:path';
 import { fileURLToPath } from 'node:url';
 import { defineConfig } from 'vitest/config';
 
-export default defineConfig({ test: { include: ['*.fixture.ts'], root: path.dirname(fileURLToPath(import.meta.url)) } });
+export default defineConfig({
+  test: { include: ['*.fixture.ts'], root: path.dirname(fileURLToPath(import.meta.url)) },
+});

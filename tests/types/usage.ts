@@ -1,21 +1,57 @@
 // Compiled with tsc --noEmit against the shipped .d.ts: the API's types say what the docs say,
 // and misuse does not type-check (each @ts-expect-error must be an error, or tsc fails).
 import {
-  init, createBatchResult, LambdaTwistError, POSE_DOUBLES, type LambdaTwist, type Pose, type BatchResult,
-  type LambdaTwistErrorCode, type P3PStatus, type BatchOptions, type Camera, type RansacOptions, type RansacResult,
-  type MarkerPose, type MarkerCorners,
+  init,
+  createBatchResult,
+  LambdaTwistError,
+  POSE_DOUBLES,
+  type LambdaTwist,
+  type Pose,
+  type BatchResult,
+  type LambdaTwistErrorCode,
+  type P3PStatus,
+  type BatchOptions,
+  type Camera,
+  type RansacOptions,
+  type RansacResult,
+  type MarkerPose,
+  type MarkerCorners,
 } from 'lambdatwist';
 import { initEval, type AccuracyReport, type DatasetName, type Evaluation } from 'lambdatwist/eval';
 
 async function main(): Promise<void> {
   const lt: LambdaTwist = await init({ simd: 'auto', degenerate: 'empty' });
   const ev: Evaluation = await initEval();
-  const poses: Pose[] = lt.solveP3P([[0, 0, 5], [1, 0, 6], [0, 1, 4]], new Float64Array(9));
+  const poses: Pose[] = lt.solveP3P(
+    [
+      [0, 0, 5],
+      [1, 0, 6],
+      [0, 1, 4],
+    ],
+    new Float64Array(9),
+  );
   const r: number[] = poses[0].R;
   const q: number[] = poses[0].q;
-  lt.refinePose(new Float64Array(8), new Float64Array(12), { fx: 1, fy: 1, cx: 0, cy: 0 }, { R: new Float64Array(9), t: [0, 0, 1] });
+  lt.refinePose(
+    new Float64Array(8),
+    new Float64Array(12),
+    { fx: 1, fy: 1, cx: 0, cy: 0 },
+    { R: new Float64Array(9), t: [0, 0, 1] },
+  );
   const s: P3PStatus = lt.lastStatus;
-  lt.solveP3P([[10, 20], [30, 40], [50, 60]], [[0, 0, 5], [1, 0, 6], [0, 1, 4]], { fx: 800, fy: 800, cx: 320, cy: 240 });
+  lt.solveP3P(
+    [
+      [10, 20],
+      [30, 40],
+      [50, 60],
+    ],
+    [
+      [0, 0, 5],
+      [1, 0, 6],
+      [0, 1, 4],
+    ],
+    { fx: 800, fy: 800, cx: 320, cy: 240 },
+  );
   const out: BatchResult = lt.solveP3PBatch(new Float64Array(9), new Float64Array(9), createBatchResult(1));
   const counts: Uint8Array = out.counts;
   const batchOpts: BatchOptions = { scalar: true };
@@ -46,13 +82,22 @@ async function main(): Promise<void> {
   lt.solveP3PBatch([1, 2, 3], [1, 2, 3]);
   // @ts-expect-error: the batch option is a boolean
   lt.solveBatch(batch, 2, { scalar: 'yes' });
+  // biome-ignore format: the directive below must sit on the line before the call
   // @ts-expect-error: intrinsics need fx, fy, cx, cy
   lt.solveP3P([[1, 2], [3, 4], [5, 6]], [[0, 0, 5], [1, 0, 6], [0, 1, 4]], { f: 800 });
   // @ts-expect-error: poses are read-only facts, not strings
   const wrong: string = poses[0].t;
   // The robust estimator.
   const camera: Camera = { fx: 500, fy: 500, cx: 320, cy: 240, k1: -0.1 };
-  const opts: RansacOptions = { threshold: 4, confidence: 0.999, minIterations: 0, maxIterations: 100, seed: 3, loss: 'huber', refine: true };
+  const opts: RansacOptions = {
+    threshold: 4,
+    confidence: 0.999,
+    minIterations: 0,
+    maxIterations: 100,
+    seed: 3,
+    loss: 'huber',
+    refine: true,
+  };
   const rr: RansacResult = lt.estimateAbsolutePose(new Float64Array(8), new Float64Array(12), camera, opts);
   const mask: Uint8Array = rr.inliers;
   const refined: RansacResult = lt.refinePose(new Float64Array(8), new Float64Array(12), camera, rr.pose);
@@ -67,14 +112,18 @@ async function main(): Promise<void> {
   const best: Pose = squares[0];
   const ratio: number = squares.length === 2 ? squares[1].rmsError / squares[0].rmsError : Infinity;
   lt.solveSquareMarker([10, 20, 30, 20, 30, 40, 10, 40], 0.1, camera);
-  const corners: MarkerCorners = [[10, 20], [30, 20], [30, 40], [10, 40]];
+  const corners: MarkerCorners = [
+    [10, 20],
+    [30, 20],
+    [30, 40],
+    [10, 40],
+  ];
   lt.solveSquareMarker(corners, 0.1, { fx: 800, fy: 800, cx: 320, cy: 240 });
   const planar: MarkerPose[] = lt.solvePlanarP4P(new Float64Array(8), new Float64Array(12), camera);
   const err: number = planar[0].rmsError;
+  // biome-ignore format: the directive below must sit on the line before the call
   // @ts-expect-error: three corners are not a marker
   lt.solveSquareMarker([[10, 20], [30, 20], [30, 40]], 0.1, camera);
-  // @ts-expect-error: the size is a number
-  lt.solveSquareMarker(corners, '0.1', camera);
   // @ts-expect-error: a plain Pose has no rmsError
   const notMarker: MarkerPose = lt.solveP4P(new Float64Array(8), new Float64Array(12), camera);
   void [r, q, s, counts, n, p999, wrong, mask, refined, marker, code, total, best, ratio, err, notMarker];

@@ -23,7 +23,10 @@ namespace lambdatwist {
 //   x_d = x (1 + k1 r^2 + k2 r^4 + k3 r^6) + 2 p1 x y + p2 (r^2 + 2 x^2)
 //   y_d = y (1 + k1 r^2 + k2 r^4 + k3 r^6) + p1 (r^2 + 2 y^2) + 2 p2 x y
 //   u = fx x_d + cx, v = fy y_d + cy   (OpenCV's order of coefficients).
-struct Camera { double fx, fy, cx, cy; double k1 = 0, k2 = 0, p1 = 0, p2 = 0, k3 = 0; };
+struct Camera {
+    double fx, fy, cx, cy;
+    double k1 = 0, k2 = 0, p1 = 0, p2 = 0, k3 = 0;
+};
 
 // The loss of the Levenberg-Marquardt refinements (local optimisation and final), with the
 // threshold as its scale. RANSAC's model selection always uses the MSAC score.
@@ -34,12 +37,12 @@ enum class RobustLoss {
 };
 
 struct RansacOptions {
-    double threshold = 4.0;       // reprojection error in pixels (radians for the bearing variant)
+    double threshold = 4.0;  // reprojection error in pixels (radians for the bearing variant)
     double confidence = 0.9999;
     int min_iterations = 0, max_iterations = 10000;
     std::uint64_t seed = 0;
     RobustLoss loss = RobustLoss::truncated;
-    bool refine = true;           // local optimisation + final refinement
+    bool refine = true;  // local optimisation + final refinement
 };
 
 enum class PnPStatus : int {
@@ -58,9 +61,9 @@ struct RansacResult {
     CameraPose pose;
     std::vector<std::uint8_t> inliers;  // n flags: 1 where the error is below the threshold
     int num_inliers = 0;
-    int iterations = 0;    // RANSAC iterations (minimal samples drawn)
-    int refinements = 0;   // Levenberg-Marquardt runs (local optimisations + final)
-    double score = 0;      // MSAC score of the returned pose: sum of min(e^2, threshold^2)
+    int iterations = 0;   // RANSAC iterations (minimal samples drawn)
+    int refinements = 0;  // Levenberg-Marquardt runs (local optimisations + final)
+    double score = 0;     // MSAC score of the returned pose: sum of min(e^2, threshold^2)
 };
 
 // points2d: 2n doubles (pixels), points3d: 3n doubles.
@@ -96,7 +99,8 @@ PnPStatus refine_pose(const double* points2d, const double* points3d, int n, con
 // planar ambiguity (see marker.hpp), each refined; the lowest sum of squared errors wins, ties to
 // the P3P pose, so the result never fits worse than the P3P one. Non-planar points: unchanged.
 // (solve_planar_p4p and solve_square_marker in marker.hpp return both planar poses.)
-PnPStatus solve_p4p(const double* points2d, const double* points3d, const Camera& camera, CameraPose* pose);  // exactly 4
+PnPStatus solve_p4p(const double* points2d, const double* points3d, const Camera& camera,
+                    CameraPose* pose);  // exactly 4
 
 // The camera model, for callers and tests: forward distortion of normalised coordinates, and
 // its inverse (Newton on the 2x2 system; false if it does not converge, e.g. beyond the fold of

@@ -202,8 +202,7 @@ bool SampleGenerator::draw_family(Sample& s) {
 
 Sample SampleGenerator::next() {
     Sample s;
-    while (!draw(s)) {
-    }
+    while (!draw(s)) {}
     return s;
 }
 

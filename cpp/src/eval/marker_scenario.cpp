@@ -79,8 +79,7 @@ MarkerTrial generate_marker_trial(std::uint64_t seed, std::uint64_t index, doubl
     // The data sets' stream and Gaussian (xoshiro256**, Marsaglia), used as a plain source here.
     SampleGenerator rng(Dataset::generic, detail::trial_seed(kMarkerStream, seed, index));
     MarkerTrial trial;
-    while (!draw_pose(rng, &trial)) {
-    }
+    while (!draw_pose(rng, &trial)) {}
     for (double& p : trial.pixels) p += sigma * rng.normal();
     return trial;
 }

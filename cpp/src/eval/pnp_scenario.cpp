@@ -26,10 +26,8 @@ Vec3 random_cap_direction(SampleGenerator& rng, double zmin) {
 
 const std::vector<PnPCase>& pnp_cases() {
     static const std::vector<PnPCase> cases = {
-        {"50 pts, 0% outliers", 50, 0.0, false},
-        {"100 pts, 25% outliers", 100, 0.25, false},
-        {"100 pts, 50% outliers", 100, 0.5, false},
-        {"200 pts, 75% outliers", 200, 0.75, false},
+        {"50 pts, 0% outliers", 50, 0.0, false},         {"100 pts, 25% outliers", 100, 0.25, false},
+        {"100 pts, 50% outliers", 100, 0.5, false},      {"200 pts, 75% outliers", 200, 0.75, false},
         {"planar 50 pts, 25% outliers", 50, 0.25, true},
     };
     return cases;

@@ -16,7 +16,8 @@ namespace lambdatwist::detail {
 #if defined(__GNUC__) || defined(__clang__)
 __attribute__((noinline))
 #endif
-inline double nearest_rank_percentile(std::vector<double>& v, double p) {
+inline double
+nearest_rank_percentile(std::vector<double>& v, double p) {
     if (v.empty()) return 0;
     std::size_t rank = static_cast<std::size_t>(std::ceil(p * static_cast<double>(v.size())));
     rank = std::min(std::max<std::size_t>(rank, 1), v.size()) - 1;

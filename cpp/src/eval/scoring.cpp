@@ -95,9 +95,9 @@ std::string to_json(const AccuracyReport& r, const std::string& extra) {
                   "\"solutions\":%llu,\"mean_solutions\":%.6f,\"unique\":%llu,\"duplicates\":%llu,\"invalid\":%llu,",
                   static_cast<unsigned long long>(r.samples), static_cast<unsigned long long>(r.successes),
                   static_cast<unsigned long long>(r.failures), static_cast<unsigned long long>(r.scale_free_failures),
-                  static_cast<unsigned long long>(r.solutions),
-                  r.mean_solutions, static_cast<unsigned long long>(r.unique),
-                  static_cast<unsigned long long>(r.duplicates), static_cast<unsigned long long>(r.invalid));
+                  static_cast<unsigned long long>(r.solutions), r.mean_solutions,
+                  static_cast<unsigned long long>(r.unique), static_cast<unsigned long long>(r.duplicates),
+                  static_cast<unsigned long long>(r.invalid));
     return "{" + extra + buf + "\"error_percentiles\":{\"p50\":" + number(r.p50) + ",\"p90\":" + number(r.p90) +
            ",\"p99\":" + number(r.p99) + ",\"p99.9\":" + number(r.p999) + "},\"max_error\":" + number(r.max_error) +
            "}";
@@ -117,10 +117,10 @@ std::string to_text(const AccuracyReport& r) {
                   "error p50 %s  p90 %s  p99 %s  p99.9 %s  max %s\n",
                   static_cast<unsigned long long>(r.samples), static_cast<unsigned long long>(r.successes),
                   static_cast<unsigned long long>(r.failures), static_cast<unsigned long long>(r.scale_free_failures),
-                  r.mean_solutions,
-                  static_cast<unsigned long long>(r.unique), static_cast<unsigned long long>(r.duplicates),
-                  static_cast<unsigned long long>(r.invalid), number(r.p50).c_str(), number(r.p90).c_str(),
-                  number(r.p99).c_str(), number(r.p999).c_str(), number(r.max_error).c_str());
+                  r.mean_solutions, static_cast<unsigned long long>(r.unique),
+                  static_cast<unsigned long long>(r.duplicates), static_cast<unsigned long long>(r.invalid),
+                  number(r.p50).c_str(), number(r.p90).c_str(), number(r.p99).c_str(), number(r.p999).c_str(),
+                  number(r.max_error).c_str());
     return buf;
 }
 

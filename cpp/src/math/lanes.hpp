@@ -135,7 +135,6 @@ LAMBDATWIST_LANE_INLINE bool all(M2 m) {
 // Per lane: finite (neither NaN nor an infinity).
 LAMBDATWIST_LANE_INLINE M2 isfinite(F2 a) { return fabs(a) < splat(INFINITY); }
 
-
 // Four lanes in one 256-bit vector, for the AVX2 copy of the batch loop on x86-64 only (its
 // helpers are plain vector code, inlined into a target("avx2") function and compiled there; they
 // are never called out of line, so GCC's -Wpsabi note about 256-bit arguments does not apply:
@@ -149,9 +148,7 @@ LAMBDATWIST_LANE_INLINE M4 select(M4 m, M4 a, M4 b) { return m ? a : b; }
 LAMBDATWIST_LANE_INLINE F4 min2(F4 a, F4 b) { return select(a < b, a, b); }
 LAMBDATWIST_LANE_INLINE F4 max2(F4 a, F4 b) { return select(a > b, a, b); }
 LAMBDATWIST_LANE_INLINE F4 sqrt(F4 a) { return F4{std::sqrt(a[0]), std::sqrt(a[1]), std::sqrt(a[2]), std::sqrt(a[3])}; }
-LAMBDATWIST_LANE_INLINE F4 fabs(F4 a) {
-    return (F4)((M4)a & M4{INT64_MAX, INT64_MAX, INT64_MAX, INT64_MAX});
-}
+LAMBDATWIST_LANE_INLINE F4 fabs(F4 a) { return (F4)((M4)a & M4{INT64_MAX, INT64_MAX, INT64_MAX, INT64_MAX}); }
 LAMBDATWIST_LANE_INLINE F4 copysign(F4 magnitude, F4 sign) {
     const M4 s = (M4)sign & M4{INT64_MIN, INT64_MIN, INT64_MIN, INT64_MIN};
     return (F4)(((M4)magnitude & M4{INT64_MAX, INT64_MAX, INT64_MAX, INT64_MAX}) | s);
@@ -177,15 +174,14 @@ LAMBDATWIST_LANE_INLINE F rough_cbrt_normal(F x) {
     const F one = m - m + 1;  // 1 in every lane
     const F cbrt2r = select(r0, one, select(r1, one * 1.2599210498948731648, one * 1.5874010519681994748));
     const F pow2r = select(r0, one, select(r1, one * 2, one * 4));
-    F y = (0.5087615970476 +
-           m * (0.7135247780406455 + m * (-0.2962150272963619 + m * (0.08428153909241541 - 0.010331381302387555 * m)))) *
+    F y = (0.5087615970476 + m * (0.7135247780406455 +
+                                  m * (-0.2962150272963619 + m * (0.08428153909241541 - 0.010331381302387555 * m)))) *
           cbrt2r;
     const F mr = m * pow2r;
     const F y3 = y * y * y;
     y = y * (y3 + 2.0 * mr) / (2.0 * y3 + mr);
     return y * (F)((682 + q) << 52);
 }
-
 
 // Lane access, the same for every width.
 LAMBDATWIST_LANE_INLINE double get(F2 v, int l) { return v[l]; }
@@ -195,7 +191,6 @@ LAMBDATWIST_LANE_INLINE bool get(M2 m, int l) { return m[l] != 0; }
 LAMBDATWIST_LANE_INLINE void put(F2& v, int l, double x) { v[l] = x; }
 
 LAMBDATWIST_LANE_INLINE void clear_lane(M2& m, int l) { m[l] = 0; }
-
 
 template <class F>
 struct LaneTraits;
@@ -221,7 +216,6 @@ struct LaneTraits<F4> {
     }
 };
 #endif
-
 
 // The same for every lane type (F2, F4); double has its scalar versions (p3p_common.hpp,
 // cubic.hpp), which overload resolution prefers.

@@ -35,10 +35,10 @@ inline double portable_cbrt(double x, int halley_steps = 2) {
     std::memcpy(&m, &mbits, 8);
     // cbrt(m) on [1, 2) by a least-squares quartic (relative error < 2.2e-5), times cbrt(2^r).
     static constexpr double kCbrt2[3] = {1.0, 1.2599210498948731648, 1.5874010519681994748};
-    double y = (0.5087615970476 +
-                m * (0.7135247780406455 + m * (-0.2962150272963619 + m * (0.08428153909241541 -
-                                                                           0.010331381302387555 * m)))) *
-               kCbrt2[r];
+    double y =
+        (0.5087615970476 +
+         m * (0.7135247780406455 + m * (-0.2962150272963619 + m * (0.08428153909241541 - 0.010331381302387555 * m)))) *
+        kCbrt2[r];
     const double mr = m * static_cast<double>(1 << r);  // exact
     // Halley: cubic convergence, 2e-5 -> 1e-14 -> rounding.
     for (int i = 0; i < halley_steps; ++i) {

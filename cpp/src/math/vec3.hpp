@@ -51,27 +51,43 @@ inline Vec3 vec3(const Eigen::Vector3d& e) { return {{e(0), e(1), e(2)}}; }
 inline Eigen::Vector3d to_eigen(const Vec3& a) { return Eigen::Vector3d(a[0], a[1], a[2]); }
 
 template <class T>
-LAMBDATWIST_INLINE V3<T> operator+(const V3<T>& a, const V3<T>& b) { return {{a[0] + b[0], a[1] + b[1], a[2] + b[2]}}; }
+LAMBDATWIST_INLINE V3<T> operator+(const V3<T>& a, const V3<T>& b) {
+    return {{a[0] + b[0], a[1] + b[1], a[2] + b[2]}};
+}
 template <class T>
-LAMBDATWIST_INLINE V3<T> operator-(const V3<T>& a, const V3<T>& b) { return {{a[0] - b[0], a[1] - b[1], a[2] - b[2]}}; }
+LAMBDATWIST_INLINE V3<T> operator-(const V3<T>& a, const V3<T>& b) {
+    return {{a[0] - b[0], a[1] - b[1], a[2] - b[2]}};
+}
 template <class T, class S>
-LAMBDATWIST_INLINE V3<T> operator*(const V3<T>& a, S s) { return {{a[0] * s, a[1] * s, a[2] * s}}; }
+LAMBDATWIST_INLINE V3<T> operator*(const V3<T>& a, S s) {
+    return {{a[0] * s, a[1] * s, a[2] * s}};
+}
 template <class T>
-LAMBDATWIST_INLINE V3<T> operator*(double s, const V3<T>& a) { return a * s; }
+LAMBDATWIST_INLINE V3<T> operator*(double s, const V3<T>& a) {
+    return a * s;
+}
 template <class T>
-LAMBDATWIST_INLINE T dot(const V3<T>& a, const V3<T>& b) { return a[0] * b[0] + a[1] * b[1] + a[2] * b[2]; }
+LAMBDATWIST_INLINE T dot(const V3<T>& a, const V3<T>& b) {
+    return a[0] * b[0] + a[1] * b[1] + a[2] * b[2];
+}
 template <class T>
-LAMBDATWIST_INLINE T norm2(const V3<T>& a) { return dot(a, a); }
+LAMBDATWIST_INLINE T norm2(const V3<T>& a) {
+    return dot(a, a);
+}
 template <class T>
 LAMBDATWIST_INLINE V3<T> cross(const V3<T>& a, const V3<T>& b) {
     return {{a[1] * b[2] - a[2] * b[1], a[2] * b[0] - a[0] * b[2], a[0] * b[1] - a[1] * b[0]}};
 }
 template <class T>
-LAMBDATWIST_INLINE V3<T> normalized(const V3<T>& a) { return a * (1 / sqrt(norm2(a))); }
+LAMBDATWIST_INLINE V3<T> normalized(const V3<T>& a) {
+    return a * (1 / sqrt(norm2(a)));
+}
 
 // c as a T: T{} is zero for double and for a vector type, and adding a scalar broadcasts it.
 template <class T>
-LAMBDATWIST_INLINE T broadcast(double c) { return T{} + c; }
+LAMBDATWIST_INLINE T broadcast(double c) {
+    return T{} + c;
+}
 
 // m ? a : b without a branch; the two-lane overloads (M2 masks) are in lanes.hpp.
 LAMBDATWIST_INLINE double select(bool m, double a, double b) { return m ? a : b; }

@@ -6,14 +6,16 @@
 #pragma once
 
 #include "math/lanes.hpp"
-#include "p3p/p3p_common.hpp"
 #include "math/vec3.hpp"
 #include "p3p/lambda_refine.hpp"
+#include "p3p/p3p_common.hpp"
 
 namespace lambdatwist::detail {
 
 template <class F>
-LAMBDATWIST_INLINE Vec3 lane(const V3<F>& v, int l) { return {{get(v[0], l), get(v[1], l), get(v[2], l)}}; }
+LAMBDATWIST_INLINE Vec3 lane(const V3<F>& v, int l) {
+    return {{get(v[0], l), get(v[1], l), get(v[2], l)}};
+}
 template <class F>
 LAMBDATWIST_INLINE void set_lane(V3<F>& v, int l, const Vec3& s) {
     for (int c = 0; c < 3; ++c) put(v[c], l, s[c]);
@@ -82,8 +84,8 @@ LAMBDATWIST_INLINE void refine_lanes(const LaneProblem<F>& f, Mk active, V3<F>& 
     }
     // cur is the residual of the final L in every lane (computed where that L was; as the
     // scalar loop keeps it), so it is not recomputed.
-    const Mk slow = present & ((cur.norm2 > kConvergedNorm2) | ~well_conditioned(terms) | f.wide) &
-                    (cur.norm2 <= kSlowPathNorm2);
+    const Mk slow =
+        present & ((cur.norm2 > kConvergedNorm2) | ~well_conditioned(terms) | f.wide) & (cur.norm2 <= kSlowPathNorm2);
     if (!any(slow)) return;
     for (int l = 0; l < LaneTraits<F>::N; ++l)
         if (get(slow, l)) refine_lane_slow(f, l, L, cur);
@@ -107,8 +109,8 @@ LAMBDATWIST_INLINE auto is_solution_root(const V3<T>& L, T norm2) {
 // e_s| for a true solution, and far from it the "solution" is noise (found by the fuzzer).
 template <class T>
 LAMBDATWIST_INLINE auto candidate_pose(const V3<T>& zp, const V3<T>& zs, T rp, T inv_len_p, T inv_a_p, T inv_len_n,
-                                       const V3<T> G[3], const V3<T> y[3], const V3<T>& L, const V3<T>& x_sum,
-                                       M3<T>& R, V3<T>& t, V3<T>& f1, V3<T>& f3) {
+                                       const V3<T> G[3], const V3<T> y[3], const V3<T>& L, const V3<T>& x_sum, M3<T>& R,
+                                       V3<T>& t, V3<T>& f1, V3<T>& f3) {
     f1 = zp * (inv_len_p * inv_sqrt_near_one(1 + rp * inv_a_p));
     f3 = cross(zp, zs) * inv_len_n;
     f3 = f3 - f1 * dot(f3, f1);
@@ -128,7 +130,8 @@ struct Q4 {
 };
 template <class F, class Mk>
 LAMBDATWIST_INLINE Q4<F> select(Mk m, const Q4<F>& a, const Q4<F>& b) {
-    return {{select(m, a.v[0], b.v[0]), select(m, a.v[1], b.v[1]), select(m, a.v[2], b.v[2]), select(m, a.v[3], b.v[3])}};
+    return {
+        {select(m, a.v[0], b.v[0]), select(m, a.v[1], b.v[1]), select(m, a.v[2], b.v[2]), select(m, a.v[3], b.v[3])}};
 }
 
 // quaternion_of (p3p_common.hpp) in lanes: its row choices as selects.
@@ -143,7 +146,7 @@ LAMBDATWIST_INLINE Q4<F> quaternion_lanes(const M3<F>& R) {
     const F Kaa = max2(d0, d1), Kbb = max2(d2, d3);  // the values select(first, d0, d1) etc. take (R finite)
     const Mk use_a = Kaa >= Kbb;
     const Q4<F> row = select(use_a, select(first, Q4<F>{{d0, k01, k02, k03}}, Q4<F>{{k01, d1, k12, k13}}),
-                          select(third, Q4<F>{{k02, k12, d2, k23}}, Q4<F>{{k03, k13, k23, d3}}));
+                             select(third, Q4<F>{{k02, k12, d2, k23}}, Q4<F>{{k03, k13, k23, d3}}));
     const F f = copysign(0.5 / sqrt(max2(Kaa, Kbb)), row.v[0]);  // NOLINT
     return {{row.v[0] * f, row.v[1] * f, row.v[2] * f, row.v[3] * f}};
 }
@@ -156,8 +159,8 @@ LAMBDATWIST_INLINE Q4<F> quaternion_lanes(const M3<F>& R) {
 // would. Returns the first candidate it left to the scalar code.
 LAMBDATWIST_INLINE int candidate_pairs(const Vec3 y[3], const Vec3 x[3], const double a[3], const double ia[3],
                                        const double b[3], bool wide, int primary, int secondary, double inv_len_p,
-                                       double inv_a_p, double inv_len_n, const Vec3 G[3], const Vec3& x_sum,
-                                       Vec3 L[4], int n, Mat3 R[4], Vec3 t[4], bool candidate[4]) {
+                                       double inv_a_p, double inv_len_n, const Vec3 G[3], const Vec3& x_sum, Vec3 L[4],
+                                       int n, Mat3 R[4], Vec3 t[4], bool candidate[4]) {
     auto splat3 = [](const Vec3& v) { return V3<F2>{{splat(v[0]), splat(v[1]), splat(v[2])}}; };
     LaneProblem<F2> lp;
     for (int i = 0; i < 3; ++i) {

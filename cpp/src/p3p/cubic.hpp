@@ -34,7 +34,7 @@ template <class T>
 LAMBDATWIST_INLINE DepressedCubicT<T> depress_cubic(T a, T b, T c) {
     DepressedCubicT<T> d;
     d.xi = a * (-1.0 / 3);  // a multiplication, not a division, on the solve's critical path
-    d.p = b + a * d.xi;  // b - a^2/3
+    d.p = b + a * d.xi;     // b - a^2/3
     const T fxi = ((d.xi + a) * d.xi + b) * d.xi + c;
     d.sign = select(fxi > 0, broadcast<T>(-1.0), broadcast<T>(1.0));
     d.Q = fabs(fxi);
@@ -89,9 +89,9 @@ LAMBDATWIST_INLINE T depressed_root_three_real(T p, T Q, T p3) {
     const T s = sqrt(-p3);
     T k = Q / (2 * s * -p3);
     k = select(k < 1, k, broadcast<T>(1.0));
-    const T w = 1.7320678527873914 +
-                k * (0.332773022238355 + k * (-0.0918063665726829 + k * (0.03515171465800565 -
-                                                                         0.008200853483444508 * k)));
+    const T w =
+        1.7320678527873914 +
+        k * (0.332773022238355 + k * (-0.0918063665726829 + k * (0.03515171465800565 - 0.008200853483444508 * k)));
     const T u = s * w;
     const T h = (u * u + p) * u - Q, dh = 3 * u * u + p, ddh = 6 * u;
     const T den = 2 * dh * dh - h * ddh;

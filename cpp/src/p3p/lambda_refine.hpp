@@ -204,8 +204,9 @@ inline constexpr double kFloorConverged = 4e-15;
 #if defined(__GNUC__) || defined(__clang__)
 __attribute__((noinline))
 #endif
-inline void refine_lambda_slow(const Vec3 y[3], const Vec3 x[3], const double a[3], const double ia[3], Vec3& L,
-                               LambdaResidual& cur) {
+inline void
+refine_lambda_slow(const Vec3 y[3], const Vec3 x[3], const double a[3], const double ia[3], Vec3& L,
+                   LambdaResidual& cur) {
     const int pairs[3][2] = {{0, 1}, {0, 2}, {1, 2}};
     DoubleDouble add[3];
     double len[3];
@@ -275,7 +276,8 @@ inline void refine_lambda_slow(const Vec3 y[3], const Vec3 x[3], const double a[
         return;
     }
     // The fold: u . (f + s J v + s^2 Q(v)) = 0.
-    const Vec3 columns[3] = {{{J[0][0], J[1][0], J[2][0]}}, {{J[0][1], J[1][1], J[2][1]}}, {{J[0][2], J[1][2], J[2][2]}}};
+    const Vec3 columns[3] = {
+        {{J[0][0], J[1][0], J[2][0]}}, {{J[0][1], J[1][1], J[2][1]}}, {{J[0][2], J[1][2], J[2][2]}}};
     const Vec3 v = null_direction(J), u = null_direction(columns);
     const Vec3 yv0 = y[0] * v[0], yv1 = y[1] * v[1], yv2 = y[2] * v[2];
     const Vec3 Q = {{norm2(yv0 - yv1), norm2(yv0 - yv2), norm2(yv1 - yv2)}};

@@ -7,10 +7,10 @@
 #include <cfloat>
 #include <cmath>
 
-#include "p3p/cubic.hpp"
-#include "p3p/eig3x3known0.hpp"
 #include "math/vec3.hpp"
 #include "p3p/candidate_lanes.hpp"
+#include "p3p/cubic.hpp"
+#include "p3p/eig3x3known0.hpp"
 #include "p3p/lambda_refine.hpp"
 #include "p3p/p3p_common.hpp"
 #include "p3p/p3p_steps.hpp"
@@ -54,9 +54,9 @@ bool all_finite(const Vector3d v[3]) {
 struct Problem {
     Vec3 y[3];
     Vec3 x[3];
-    Vec3 e[3];     // x1 - x2, x1 - x3, x2 - x3
-    double a[3];   // a12, a13, a23
-    double ia[3];  // 1 / a
+    Vec3 e[3];            // x1 - x2, x1 - x3, x2 - x3
+    double a[3];          // a12, a13, a23
+    double ia[3];         // 1 / a
     double ap[3], bp[3];  // a and b of the pencil's labelling (shortest edge first)
     int order[3];         // pencil label k is point order[k]
     int shortest;
@@ -83,8 +83,8 @@ LAMBDATWIST_INLINE void set_points(Problem& pb) {
 // the caller's order, so the data, refinement and frames keep it (moving the points cost 18 ns).
 LAMBDATWIST_INLINE void relabel(Problem& pb) {
     const int shortest = detail::index_of_first_max3(-pb.a[0], -pb.a[1], -pb.a[2]);  // the first smallest
-    static constexpr int kOrder[3][3] = {{0, 1, 2}, {0, 2, 1}, {1, 2, 0}};  // for a12, a13, a23 shortest
-    static constexpr int kEdge[3][3] = {{0, 1, 2}, {1, 0, 2}, {2, 0, 1}};   // pencil edge k is edge kEdge[.][k]
+    static constexpr int kOrder[3][3] = {{0, 1, 2}, {0, 2, 1}, {1, 2, 0}};           // for a12, a13, a23 shortest
+    static constexpr int kEdge[3][3] = {{0, 1, 2}, {1, 0, 2}, {2, 0, 1}};  // pencil edge k is edge kEdge[.][k]
     pb.shortest = shortest;
     for (int k = 0; k < 3; ++k) {
         pb.order[k] = kOrder[shortest][k];
@@ -146,9 +146,7 @@ LAMBDATWIST_INLINE P3PStatus prepare(const Vector3d bearings[3], const Vector3d 
 }
 
 // Index of the largest |v_k|.
-int argmax_abs(const Vec3& v) {
-    return detail::index_of_first_max3(std::fabs(v[0]), std::fabs(v[1]), std::fabs(v[2]));
-}
+int argmax_abs(const Vec3& v) { return detail::index_of_first_max3(std::fabs(v[0]), std::fabs(v[1]), std::fabs(v[2])); }
 
 }  // namespace
 
@@ -158,7 +156,8 @@ P3PStatus check_p3p_input(const Vector3d bearings[3], const Vector3d points[3]) 
 }
 
 namespace detail {
-LAMBDATWIST_COLD P3PStatus prepare_flat(const double y9[9], const double x9[9], double y_out[9], double x_out[9], double* scale) {
+LAMBDATWIST_COLD P3PStatus prepare_flat(const double y9[9], const double x9[9], double y_out[9], double x_out[9],
+                                        double* scale) {
     Vector3d bearings[3], points[3];
     for (int i = 0; i < 3; ++i) {
         bearings[i] = Vector3d(y9[3 * i], y9[3 * i + 1], y9[3 * i + 2]);
@@ -323,7 +322,7 @@ int p3p(const Vector3d bearings[3], const Vector3d points[3], CameraPose poses[4
     // samples per dataset the same bit for bit).
     double loose_num = 0, loose_den = 1;
     bool loose_known = num_planes != 2;  // a double plane: looseness 0
-    Vec3 candidates[4];  // two planes, two roots of tau each
+    Vec3 candidates[4];                  // two planes, two roots of tau each
     int num_candidates = 0;
     for (int plane = 0; plane < num_planes; ++plane) {
         const Vec3& n = normals[plane];
@@ -375,7 +374,8 @@ int p3p(const Vector3d bearings[3], const Vector3d points[3], CameraPose poses[4
 #if LAMBDATWIST_CANDIDATE_LANES
     if (num_candidates >= 2 && options.refine_iterations == 5 && options.quaternion == QuaternionMethod::from_rotation)
         c = detail::candidate_pairs(pb.y, pb.x, pb.a, pb.ia, pb.b, pb.wide, primary, secondary, inv_len_p, inv_a_p,
-                                    inv_len_n, G, x_sum, candidates, num_candidates, rotations, translations, candidate);
+                                    inv_len_n, G, x_sum, candidates, num_candidates, rotations, translations,
+                                    candidate);
 #endif
     detail::LambdaResidual residuals[4];
     for (int k = c; k < num_candidates; ++k)
@@ -388,9 +388,9 @@ int p3p(const Vector3d bearings[3], const Vector3d points[3], CameraPose poses[4
         const detail::LambdaResidual& res = residuals[c];
         candidate[c] = detail::is_solution_root(L, res.norm2);
         if (!candidate[c]) continue;
-        candidate[c] = detail::candidate_pose(res.z[primary], res.z[secondary], res.r[primary], inv_len_p, inv_a_p,
-                                              inv_len_n, G, y, L, x_sum, rotations[c], translations[c], frame1[c],
-                                              frame3[c]);
+        candidate[c] =
+            detail::candidate_pose(res.z[primary], res.z[secondary], res.r[primary], inv_len_p, inv_a_p, inv_len_n, G,
+                                   y, L, x_sum, rotations[c], translations[c], frame1[c], frame3[c]);
     }
     int count = 0;
     int source[4];  // pose m is candidate source[m]
@@ -430,8 +430,7 @@ int p3p(const Vector3d bearings[3], const Vector3d points[3], CameraPose poses[4
             // Rescaled input (coordinates near the ends of the double range): t may have
             // under- or overflowed on the way back, so check the depths on the caller's data.
             bool in_front = std::isfinite(t_out[0] + t_out[1] + t_out[2]);
-            for (int i = 0; i < 3 && in_front; ++i)
-                in_front = dot(R * detail::vec3(points[i]) + t_out, y[i]) > 0;
+            for (int i = 0; i < 3 && in_front; ++i) in_front = dot(R * detail::vec3(points[i]) + t_out, y[i]) > 0;
             if (!in_front) continue;
         }
         source[count] = c;
@@ -453,13 +452,14 @@ int p3p(const Vector3d bearings[3], const Vector3d points[3], CameraPose poses[4
 #endif
         for (; m < count; ++m) poses[m].q = quaternion_of(rotations[source[m]]);
     }
-    if (status) *status = static_cast<P3PStatus>(detail::pick(count > 0, static_cast<int>(P3PStatus::ok),
-                                                              static_cast<int>(P3PStatus::no_solution)));
+    if (status)
+        *status = static_cast<P3PStatus>(
+            detail::pick(count > 0, static_cast<int>(P3PStatus::ok), static_cast<int>(P3PStatus::no_solution)));
     return count;
 }
 
-int p3p(const std::vector<Vector3d>& bearings, const std::vector<Vector3d>& points,
-        std::vector<CameraPose>* output, P3PStatus* status) {
+int p3p(const std::vector<Vector3d>& bearings, const std::vector<Vector3d>& points, std::vector<CameraPose>* output,
+        P3PStatus* status) {
     output->clear();
     if (bearings.size() != 3 || points.size() != 3) {
         if (status) *status = P3PStatus::invalid_argument;

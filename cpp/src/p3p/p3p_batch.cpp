@@ -14,12 +14,12 @@
 #include <cstdlib>
 #include <cstring>
 
-#include "p3p/candidate_lanes.hpp"
-#include "p3p/lambda_refine.hpp"
 #include "lambdatwist/p3p.hpp"
+#include "p3p/candidate_lanes.hpp"
+#include "p3p/cubic.hpp"
+#include "p3p/lambda_refine.hpp"
 #include "p3p/p3p_common.hpp"
 #include "p3p/p3p_steps.hpp"
-#include "p3p/cubic.hpp"
 
 namespace lambdatwist {
 
@@ -30,7 +30,7 @@ using detail::select;  // overloaded below for Q4
 
 // Everything below is written for any lane type F (F2: two problems per 128-bit vector; F4: four
 // per 256-bit vector), with Mk its mask type and N its number of lanes.
-#define LAMBDATWIST_LANES(F)                      \
+#define LAMBDATWIST_LANES(F)                 \
     using Mk = typename LaneTraits<F>::Mask; \
     constexpr int N = LaneTraits<F>::N;      \
     (void)N
@@ -54,7 +54,9 @@ LAMBDATWIST_INLINE Choice3<Mk> choice_of_first_max3(F v0, F v1, F v2) {
 }
 // Lane-wise v0, v1 or v2 as `c` says.
 template <class F, class Mk>
-LAMBDATWIST_INLINE F select3(const Choice3<Mk>& c, F v0, F v1, F v2) { return select(c.is0, v0, select(c.is1, v1, v2)); }
+LAMBDATWIST_INLINE F select3(const Choice3<Mk>& c, F v0, F v1, F v2) {
+    return select(c.is0, v0, select(c.is1, v1, v2));
+}
 template <class F, class Mk>
 LAMBDATWIST_INLINE V3<F> select3(const Choice3<Mk>& c, const V3<F>& v0, const V3<F>& v1, const V3<F>& v2) {
     return select(c.is0, v0, select(c.is1, v1, v2));
@@ -76,7 +78,6 @@ LAMBDATWIST_INLINE V3<F> load3(const double* const p[], int offset) {
     }
     return v;
 }
-
 
 // Outputs of one problem.
 struct Out {
@@ -121,7 +122,8 @@ LAMBDATWIST_INLINE void split_conic_lanes(const M3<F>& D0, V3<F> normals[2], Mk&
     const F B01 = m02 * m12 - m01 * m22, B02 = m01 * m12 - m02 * m11, B12 = m01 * m02 - m00 * m12;
     const V3<F> col = select3(i, V3<F>{{B00, B01, B02}}, V3<F>{{B01, B11, B12}}, V3<F>{{B02, B12, B22}});
     const V3<F> p = select(rank_one, V3<F>{{F{}, F{}, F{}}}, col * f);
-    const V3<F> rows[3] = {{{m00, m01 - p[2], m02 + p[1]}}, {{m01 + p[2], m11, m12 - p[0]}}, {{m02 - p[1], m12 + p[0], m22}}};
+    const V3<F> rows[3] = {
+        {{m00, m01 - p[2], m02 + p[1]}}, {{m01 + p[2], m11, m12 - p[0]}}, {{m02 - p[1], m12 + p[0], m22}}};
     const F n0 = norm2(rows[0]), n1 = norm2(rows[1]), n2 = norm2(rows[2]);
     const V3<F> g = select3(choice_of_max3(n0, n1, n2), rows[0], rows[1], rows[2]);
     normals[0] = g;
@@ -142,8 +144,9 @@ struct Candidates {
 
 // The tau quadratic of one plane for both lanes; appends each lane's valid roots.
 template <class F, class Mk>
-LAMBDATWIST_WASM_OUTLINE void plane_candidates(const V3<F>& n, const M3<F>& D, Mk active, const F b[3], F a_sum, F loose_num,
-                                         F loose_den, const F s[3], const Choice3<Mk>& sh, Candidates cand[]) {
+LAMBDATWIST_WASM_OUTLINE void plane_candidates(const V3<F>& n, const M3<F>& D, Mk active, const F b[3], F a_sum,
+                                               F loose_num, F loose_den, const F s[3], const Choice3<Mk>& sh,
+                                               Candidates cand[]) {
     const F a0 = fabs(n[0]), a1 = fabs(n[1]), a2 = fabs(n[2]);
     const Choice3<Mk> k = choice_of_first_max3(a0, a1, a2);  // argmax_abs of p3p.cpp
     const Mk k0 = k.is0, k1 = k.is1, k2 = ~k0 & ~k1;
@@ -183,7 +186,7 @@ LAMBDATWIST_WASM_OUTLINE void plane_candidates(const V3<F>& n, const M3<F>& D, M
         V3<F> Lp = {{select(k0, Lk, one), select(k0, one, select(k1, Lk, tau)), select(k2, Lk, tau)}};  // mu
         Lp = {{Lp[0] * s[0], Lp[1] * s[1], Lp[2] * s[2]}};  // Lambda = S mu, pencil labels
         const F q_sum = 2 * (Lp[0] * Lp[0] + Lp[1] * Lp[1] + Lp[2] * Lp[2]) -
-                         2 * (b[0] * Lp[0] * Lp[1] + b[1] * Lp[0] * Lp[2] + b[2] * Lp[1] * Lp[2]);
+                        2 * (b[0] * Lp[0] * Lp[1] + b[1] * Lp[0] * Lp[2] + b[2] * Lp[1] * Lp[2]);
         const F scale = sqrt(a_sum / q_sum);
         Lp = {{Lp[0] * scale, Lp[1] * scale, Lp[2] * scale}};
         // Back to the caller's labels: pencil label k is point (0 1 2), (0 2 1) or (1 2 0)[k].
@@ -324,8 +327,9 @@ LAMBDATWIST_INLINE void finish_round(const Frame<F>& f, Mk active, V3<F> L, cons
     for (int i = 0; i < 3; ++i) c[i] = -R(0, i) * t[0] + (-R(1, i) * t[1] + -R(2, i) * t[2]);
     if constexpr (N == 2) {
         // The 19 values in encode_pose's order; each lane's neighbours stored as one vector.
-        const F2 v[kPoseDoubles] = {R(0, 0), R(0, 1), R(0, 2), R(1, 0), R(1, 1), R(1, 2), R(2, 0), R(2, 1), R(2, 2),
-                                    t[0], t[1], t[2], q.v[0], q.v[1], q.v[2], q.v[3], c[0], c[1], c[2]};
+        const F2 v[kPoseDoubles] = {R(0, 0), R(0, 1), R(0, 2), R(1, 0), R(1, 1), R(1, 2), R(2, 0),
+                                    R(2, 1), R(2, 2), t[0],    t[1],    t[2],    q.v[0],  q.v[1],
+                                    q.v[2],  q.v[3],  c[0],    c[1],    c[2]};
         if (get(active, 0)) store_pose_lane<0>(v, out[0]);
         if (get(active, 1)) store_pose_lane<1>(v, out[single ? 0 : 1]);
     } else {
@@ -393,8 +397,10 @@ LAMBDATWIST_WASM_OUTLINE bool solve_lanes(const double* const y[], const double*
     f.shortest = choice_of_first_max3(-a[0], -a[1], -a[2]);
     for (int k = 0; k < 3; ++k) f.ia[k] = 1 / a[k];
     const Choice3<Mk>& sh = f.shortest;
-    const F pa[3] = {select3(sh, a[0], a[1], a[2]), select(sh.is0, a[1], a[0]), select(sh.is0, a[2], select(sh.is1, a[2], a[1]))};
-    const F pbv[3] = {select3(sh, b[0], b[1], b[2]), select(sh.is0, b[1], b[0]), select(sh.is0, b[2], select(sh.is1, b[2], b[1]))};
+    const F pa[3] = {select3(sh, a[0], a[1], a[2]), select(sh.is0, a[1], a[0]),
+                     select(sh.is0, a[2], select(sh.is1, a[2], a[1]))};
+    const F pbv[3] = {select3(sh, b[0], b[1], b[2]), select(sh.is0, b[1], b[0]),
+                      select(sh.is0, b[2], select(sh.is1, b[2], b[1]))};
 
     M3<F> D1, D2;
     conic_matrices(pa, pbv, D1, D2);
@@ -409,7 +415,7 @@ LAMBDATWIST_WASM_OUTLINE bool solve_lanes(const double* const y[], const double*
     const Mk forward = fabs(c[3]) >= fabs(c[0]);
     const F inv = 1 / select(forward, c[3], c[0]);
     const F ca = select(forward, c[2], c[1]) * inv, cb = select(forward, c[1], c[2]) * inv,
-             cc = select(forward, c[0], c[3]) * inv;
+            cc = select(forward, c[0], c[3]) * inv;
     // cubic_root_closed_form, both of its cases.
     const DepressedCubicT<F> dc = depress_cubic(ca, cb, cc);
     const F p3 = dc.p * (1.0 / 3), half_Q = 0.5 * dc.Q;  // as cubic_root_closed_form
@@ -428,8 +434,7 @@ LAMBDATWIST_WASM_OUTLINE bool solve_lanes(const double* const y[], const double*
     const Mk c3_zero = c[3] == 0, c0_zero = ~c3_zero & (c[0] == 0);
     const F w1 = select(c3_zero, F{}, select(c0_zero, one, select(forward, one, root)));
     const F w2 = select(c3_zero, one, select(c0_zero, F{}, select(forward, root, one)));
-    const Mk quadratic_on_d1 =
-        c3_zero | (~c0_zero & select(forward, Mk(fabs(w2) > 1), Mk(fabs(w1) <= 1)));
+    const Mk quadratic_on_d1 = c3_zero | (~c0_zero & select(forward, Mk(fabs(w2) > 1), Mk(fabs(w1) <= 1)));
     // The balance of p3p.cpp (s = 1 where the lane's spread is below 1e4: x * 1 is exact, so the
     // same values as the scalar solver's skipped scaling).
     const F bal[3] = {min2(pa[0], pa[1]), min2(pa[0], pa[2]), min2(pa[1], pa[2])};
@@ -531,7 +536,8 @@ void solve_one(const double* y9, const double* x9, const Out& out) {
 void solve_scalar_range(const double* bearings, const double* points, int begin, int end, double* poses,
                         std::uint8_t* counts, std::uint8_t* statuses) {
     for (int i = begin; i < end; ++i)
-        solve_one(bearings + 9 * i, points + 9 * i, {poses + 4 * kPoseDoubles * i, counts + i, statuses ? statuses + i : nullptr});
+        solve_one(bearings + 9 * i, points + 9 * i,
+                  {poses + 4 * kPoseDoubles * i, counts + i, statuses ? statuses + i : nullptr});
 }
 
 int total_poses(const std::uint8_t* counts, int n) {
@@ -561,10 +567,10 @@ LAMBDATWIST_INLINE void batch_lanes(const double* bearings, const double* points
 
 // The loop, compiled once per instruction set: everything it calls on the hot path is inlined
 // into it, so each copy is the whole solver in that ISA. Results are identical (no FMA).
-#define LAMBDATWIST_BATCH_LOOP(name, attributes, F)                                                                  \
-    attributes void name(const double* bearings, const double* points, int n, double* poses, std::uint8_t* counts,  \
-                         std::uint8_t* statuses) {                                                                  \
-        batch_lanes<F>(bearings, points, n, poses, counts, statuses);                                               \
+#define LAMBDATWIST_BATCH_LOOP(name, attributes, F)                                                                \
+    attributes void name(const double* bearings, const double* points, int n, double* poses, std::uint8_t* counts, \
+                         std::uint8_t* statuses) {                                                                 \
+        batch_lanes<F>(bearings, points, n, poses, counts, statuses);                                              \
     }
 
 #if defined(__SSE2__) || defined(__wasm_simd128__) || defined(__ARM_NEON)
@@ -577,7 +583,8 @@ void batch_loop_baseline(const double* bearings, const double* points, int n, do
     solve_scalar_range(bearings, points, 0, n, poses, counts, statuses);
 }
 #endif
-#if defined(__x86_64__) && (defined(__GNUC__) || defined(__clang__)) && !defined(__AVX2__) && !defined(LAMBDATWIST_NO_AVX2)
+#if defined(__x86_64__) && (defined(__GNUC__) || defined(__clang__)) && !defined(__AVX2__) && \
+    !defined(LAMBDATWIST_NO_AVX2)
 // x86-64: SSE2 always; AVX2 (three-operand forms, one-instruction blends) where the CPU has it.
 #define LAMBDATWIST_HAVE_AVX2_LOOP 1
 LAMBDATWIST_BATCH_LOOP(batch_loop_avx2, __attribute__((target("avx2"))), F4)

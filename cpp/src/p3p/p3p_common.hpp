@@ -7,8 +7,8 @@
 
 #include "lambdatwist/p3p.hpp"
 #include "math/lanes.hpp"
-#include "p3p/p3p_rt.hpp"
 #include "math/vec3.hpp"
+#include "p3p/p3p_rt.hpp"
 
 namespace lambdatwist::detail {
 

@@ -49,7 +49,9 @@ LAMBDATWIST_INLINE void cubic_coefficients(const T a[3], const T b[3], T c[4]) {
 // out only for a discriminant near zero (p3p.cpp), not for every plane whose roots are complex.
 inline constexpr double kStronglyComplex = 1e-4;
 template <class T>
-LAMBDATWIST_INLINE auto strongly_complex(T disc, T terms) { return disc < -kStronglyComplex * terms; }
+LAMBDATWIST_INLINE auto strongly_complex(T disc, T terms) {
+    return disc < -kStronglyComplex * terms;
+}
 // Whether real_quadratic_roots reads its looseness for these A, B, C: a negative discriminant
 // that is not strongly complex (so the caller can work the looseness out only then).
 LAMBDATWIST_INLINE bool reads_looseness(double A, double B, double C) {
@@ -108,8 +110,8 @@ inline int split_degenerate_conic(const Mat3& M, Vec3 normals[2]) {
         p = cols[i] * f;
     }
     // C = M + [p]x (rows).
-    const Vec3 rows[3] = {{{m00, m01 - p[2], m02 + p[1]}}, {{m01 + p[2], m11, m12 - p[0]}},
-                          {{m02 - p[1], m12 + p[0], m22}}};
+    const Vec3 rows[3] = {
+        {{m00, m01 - p[2], m02 + p[1]}}, {{m01 + p[2], m11, m12 - p[0]}}, {{m02 - p[1], m12 + p[0], m22}}};
     const double n0 = norm2(rows[0]), n1 = norm2(rows[1]), n2 = norm2(rows[2]);
     const int r = index_of_max3(n0, n1, n2);
     const Vec3& g = rows[r];

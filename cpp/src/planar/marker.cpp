@@ -54,7 +54,7 @@ int solve_planar_p4p(const double* points2d, const double* points3d, const Camer
         MarkerPose m;
         m.pose = detail::to_camera_pose(P);
         const double cost = detail::sum_squared_errors(pb, detail::to_rt(m.pose));  // of the pose as returned
-        if (!std::isfinite(cost)) continue;  // a point behind the camera
+        if (!std::isfinite(cost)) continue;                                         // a point behind the camera
         m.rms_error = std::sqrt(0.25 * cost);
         if (count == 1 && same_pose(found[0].pose, m.pose)) {
             if (m.rms_error < found[0].rms_error) found[0] = m;

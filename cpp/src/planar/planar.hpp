@@ -13,8 +13,8 @@ constexpr double kPlanarTolerance = 1e-3;
 // the plane, normal n = e1 x e2; plane coordinates p_i = (e1.(X_i - c), e2.(X_i - c)).
 struct PlaneFrame {
     double c[3], e1[3], e2[3], n[3];
-    double spread = 0;    // max |X_i - c|
-    double off_plane = 0; // max |n.(X_i - c)| / spread
+    double spread = 0;     // max |X_i - c|
+    double off_plane = 0;  // max |n.(X_i - c)| / spread
 };
 // False when the points are identical or collinear.
 bool plane_frame(const PnPProblem& pb, PlaneFrame* frame);

@@ -173,16 +173,15 @@ int planar_seeds(const PnPProblem& pb, const PlaneFrame& f, PoseRt seeds[2]) {
     const double s = std::sqrt(1 + m0[0] * m0[0] + m0[1] * m0[1]);
     const double v[3] = {m0[0] / s, m0[1] / s, 1 / s};
     const double g = 1 / (1 + v[2]);
-    const double Q[9] = {1 - v[0] * v[0] * g, -v[0] * v[1] * g, -v[0],
-                         -v[0] * v[1] * g,    1 - v[1] * v[1] * g, -v[1],
-                         v[0],                v[1],                v[2]};
+    const double Q[9] = {
+        1 - v[0] * v[0] * g, -v[0] * v[1] * g, -v[0], -v[0] * v[1] * g, 1 - v[1] * v[1] * g, -v[1], v[0], v[1], v[2]};
     // J' = (1 / s) Q_{2x2} J.
     double Jp[4];
     for (int r = 0; r < 2; ++r)
         for (int c = 0; c < 2; ++c) Jp[2 * r + c] = (Q[3 * r] * J[c] + Q[3 * r + 1] * J[2 + c]) / s;
     const double a = Jp[0], b = Jp[1], cc = Jp[2], dd = Jp[3];
-    const double sigma_max =
-        0.5 * (std::sqrt((a + dd) * (a + dd) + (b - cc) * (b - cc)) + std::sqrt((a - dd) * (a - dd) + (b + cc) * (b + cc)));
+    const double sigma_max = 0.5 * (std::sqrt((a + dd) * (a + dd) + (b - cc) * (b - cc)) +
+                                    std::sqrt((a - dd) * (a - dd) + (b + cc) * (b + cc)));
     if (!(sigma_max > 0) || !std::isfinite(sigma_max)) return 0;
     const double dist = 1 / sigma_max;
     const double B[4] = {a * dist, b * dist, cc * dist, dd * dist};

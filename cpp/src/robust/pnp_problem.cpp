@@ -84,8 +84,7 @@ PnPStatus check_options(const RansacOptions& o) {
     return PnPStatus::ok;
 }
 
-PnPStatus prepare_pixels(const double* points2d, const double* points3d, int n, const Camera& camera,
-                         PnPProblem* pb) {
+PnPStatus prepare_pixels(const double* points2d, const double* points3d, int n, const Camera& camera, PnPProblem* pb) {
     PnPStatus s = check_common(points2d, 2, points3d, n);
     if (s != PnPStatus::ok) return s;
     if ((s = check_camera(camera)) != PnPStatus::ok) return s;
@@ -129,8 +128,8 @@ PnPStatus prepare_bearings(const double* bearings, const double* points3d, int n
         // a1: the unit vector normal to y in the plane of y and its smallest axis; a2 = y x a1.
         const double* y = k.y;
         const int m = (std::fabs(y[0]) <= std::fabs(y[1]) && std::fabs(y[0]) <= std::fabs(y[2])) ? 0
-                      : (std::fabs(y[1]) <= std::fabs(y[2]))                                   ? 1
-                                                                                               : 2;
+                      : (std::fabs(y[1]) <= std::fabs(y[2]))                                     ? 1
+                                                                                                 : 2;
         double e[3] = {0, 0, 0};
         e[m] = 1;
         const double a = y[m];

@@ -21,9 +21,9 @@
 namespace lambdatwist::detail {
 
 struct Correspondence {
-    double X[3];             // world point
+    double X[3];  // world point
     double a1[3], a2[3], c[3];
-    double y[3];             // unit bearing, for the minimal solver
+    double y[3];  // unit bearing, for the minimal solver
 };
 
 struct PnPProblem {
@@ -51,7 +51,6 @@ inline bool all_finite(const double* v, long count) {
     return true;
 }
 
-
 inline void transform(const PoseRt& P, const double* X, double p[3]) {
     p[0] = P.R[0] * X[0] + P.R[1] * X[1] + P.R[2] * X[2] + P.t[0];
     p[1] = P.R[3] * X[0] + P.R[4] * X[1] + P.R[5] * X[2] + P.t[1];
@@ -71,10 +70,10 @@ inline double squared_error(const Correspondence& k, const PoseRt& P, double s1,
 
 // Error r (2) and its Jacobian J (2 rows of 6, row-major) for the update R <- Exp([w]x) R,
 // t <- t + v, columns (w, v). False when the point is not in front.
-inline bool residual_jacobian(const Correspondence& k, const PoseRt& P, double s1, double s2, double r[2], double J[12]) {
+inline bool residual_jacobian(const Correspondence& k, const PoseRt& P, double s1, double s2, double r[2],
+                              double J[12]) {
     const double* X = k.X;
-    const double q[3] = {P.R[0] * X[0] + P.R[1] * X[1] + P.R[2] * X[2],
-                         P.R[3] * X[0] + P.R[4] * X[1] + P.R[5] * X[2],
+    const double q[3] = {P.R[0] * X[0] + P.R[1] * X[1] + P.R[2] * X[2], P.R[3] * X[0] + P.R[4] * X[1] + P.R[5] * X[2],
                          P.R[6] * X[0] + P.R[7] * X[1] + P.R[8] * X[2]};
     const double p[3] = {q[0] + P.t[0], q[1] + P.t[1], q[2] + P.t[2]};
     const double d = dot3(k.c, p);

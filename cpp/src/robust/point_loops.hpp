@@ -10,7 +10,6 @@
 #include "math/vec3.hpp"
 #include "robust/pnp_problem.hpp"
 
-
 namespace lambdatwist::detail {
 
 // rho(e^2) and its IRLS weight rho'(e^2), T = threshold^2.
@@ -19,7 +18,8 @@ double robust_weight(RobustLoss loss, double e2, double T);
 
 // MSAC: sum of min(e^2, T) with T = threshold^2, stopping early once above `stop_above`;
 // *inliers counts the points with e^2 < T (only meaningful when the sum was not cut short).
-LAMBDATWIST_NOINLINE double msac_score(const PnPProblem& pb, const PoseRt& P, double T, double stop_above, int* inliers);
+LAMBDATWIST_NOINLINE double msac_score(const PnPProblem& pb, const PoseRt& P, double T, double stop_above,
+                                       int* inliers);
 
 // active[i] = 1 where e^2 < T; returns the count.
 LAMBDATWIST_NOINLINE int mark_inliers(const PnPProblem& pb, const PoseRt& P, double T, std::uint8_t* active);

@@ -9,10 +9,10 @@
 #include "lambdatwist/p3p.hpp"
 #include "lambdatwist/random.hpp"
 #include "lambdatwist/robust_pose.hpp"
-#include "robust/pnp_problem.hpp"
 #include "math/portable_math.hpp"
 #include "p3p/p3p_rt.hpp"
 #include "planar/planar.hpp"
+#include "robust/pnp_problem.hpp"
 #include "robust/point_loops.hpp"
 #include "robust/robust_lm.hpp"
 
@@ -24,10 +24,10 @@ using detail::Correspondence;
 using detail::PnPProblem;
 using detail::PoseRt;
 
-constexpr int kLocalIterations = 10;   // LM iterations of one local optimisation
-constexpr int kFinalIterations = 50;   // of the final refinement
-constexpr int kSmallN = 6;             // up to this many points, the least-squares fallback always runs
-constexpr int kFallbackSeeds = 4;      // P3P candidates the fallback refines
+constexpr int kLocalIterations = 10;    // LM iterations of one local optimisation
+constexpr int kFinalIterations = 50;    // of the final refinement
+constexpr int kSmallN = 6;              // up to this many points, the least-squares fallback always runs
+constexpr int kFallbackSeeds = 4;       // P3P candidates the fallback refines
 constexpr int kSmallNIterations = 100;  // up to kSmallN points, at most this many minimal samples
 
 // The few candidates of lowest MSAC score, kept sorted (ties keep the earlier one).
@@ -35,9 +35,7 @@ struct Seeds {
     PoseRt pose[kFallbackSeeds];
     double score[kFallbackSeeds];
     int count = 0;
-    double worst() const {
-        return count < kFallbackSeeds ? std::numeric_limits<double>::infinity() : score[count - 1];
-    }
+    double worst() const { return count < kFallbackSeeds ? std::numeric_limits<double>::infinity() : score[count - 1]; }
     void offer(const PoseRt& P, double s) {
         if (!(s < worst())) return;
         int i = count < kFallbackSeeds ? count++ : count - 1;
@@ -135,7 +133,8 @@ LAMBDATWIST_COLD void clear(RansacResult* result, int n) {
 // Least-squares LM on all points from the best seeds (for n <= kSmallN the P3P candidates of
 // every triple, else those kept during sampling) and, for n = 4, the solve_p4p pose; each
 // replaces *best if its MSAC score is lower with 4 or more inliers. Returns the LM runs.
-LAMBDATWIST_COLD int least_squares_fallback(const PnPProblem& pb, double T, Seeds seeds, PoseRt* best, double* best_score) {
+LAMBDATWIST_COLD int least_squares_fallback(const PnPProblem& pb, double T, Seeds seeds, PoseRt* best,
+                                            double* best_score) {
     const int n = pb.size();
     int runs = 0;
     auto consider = [&](const PoseRt& P) {
@@ -205,7 +204,8 @@ PnPStatus ransac(PnPProblem& pb, const RansacOptions& o, RansacResult* result) {
     // Up to kSmallN points the fallback below tries every triple anyway: sampling more than
     // kSmallNIterations minimal samples there (all max_iterations when none passes the fourth-point
     // test, ~6 ms on 4 noisy marker corners) adds nothing.
-    const int cap = n <= kSmallN ? std::min(o.max_iterations, std::max(o.min_iterations, kSmallNIterations)) : o.max_iterations;
+    const int cap =
+        n <= kSmallN ? std::min(o.max_iterations, std::max(o.min_iterations, kSmallNIterations)) : o.max_iterations;
     for (; iterations < cap && (iterations < o.min_iterations || iterations < needed); ++iterations) {
         const int* idx;
         PoseRt* poses;
@@ -301,20 +301,18 @@ PnPStatus checked_ransac(int n, const RansacOptions& options, RansacResult* resu
 
 PnPStatus estimate_absolute_pose(const double* points2d, const double* points3d, int n, const Camera& camera,
                                  const RansacOptions& options, RansacResult* result) {
-    return checked_ransac(n, options, result, [&](PnPProblem* pb) {
-        return detail::prepare_pixels(points2d, points3d, n, camera, pb);
-    });
+    return checked_ransac(n, options, result,
+                          [&](PnPProblem* pb) { return detail::prepare_pixels(points2d, points3d, n, camera, pb); });
 }
 
 PnPStatus estimate_absolute_pose_bearings(const double* bearings, const double* points3d, int n,
                                           const RansacOptions& options, RansacResult* result) {
-    return checked_ransac(n, options, result, [&](PnPProblem* pb) {
-        return detail::prepare_bearings(bearings, points3d, n, pb);
-    });
+    return checked_ransac(n, options, result,
+                          [&](PnPProblem* pb) { return detail::prepare_bearings(bearings, points3d, n, pb); });
 }
 
 LAMBDATWIST_COLD PnPStatus refine_pose(const double* points2d, const double* points3d, int n, const Camera& camera,
-                      const CameraPose& initial, const RansacOptions& options, RansacResult* result) {
+                                       const CameraPose& initial, const RansacOptions& options, RansacResult* result) {
     if (!result) return PnPStatus::invalid_argument;
     clear(result, n);
     PnPStatus s = detail::check_options(options);

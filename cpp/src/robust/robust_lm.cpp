@@ -20,12 +20,13 @@ void apply_update(const double delta[6], PoseRt* P) {
     portable_sinc_cos(0.5 * a, &sinc_half, &cos_half);  // sin(a/2) / (a/2)
     const double qw = cos_half, f = 0.5 * sinc_half;
     const double qx = f * w[0], qy = f * w[1], qz = f * w[2];
-    const double E[9] = {1 - 2 * (qy * qy + qz * qz), 2 * (qx * qy - qw * qz), 2 * (qx * qz + qw * qy),
-                         2 * (qx * qy + qw * qz), 1 - 2 * (qx * qx + qz * qz), 2 * (qy * qz - qw * qx),
-                         2 * (qx * qz - qw * qy), 2 * (qy * qz + qw * qx), 1 - 2 * (qx * qx + qy * qy)};
+    const double E[9] = {1 - 2 * (qy * qy + qz * qz), 2 * (qx * qy - qw * qz),     2 * (qx * qz + qw * qy),
+                         2 * (qx * qy + qw * qz),     1 - 2 * (qx * qx + qz * qz), 2 * (qy * qz - qw * qx),
+                         2 * (qx * qz - qw * qy),     2 * (qy * qz + qw * qx),     1 - 2 * (qx * qx + qy * qy)};
     double R[9];
     for (int r = 0; r < 3; ++r)
-        for (int c = 0; c < 3; ++c) R[3 * r + c] = E[3 * r] * P->R[c] + E[3 * r + 1] * P->R[3 + c] + E[3 * r + 2] * P->R[6 + c];
+        for (int c = 0; c < 3; ++c)
+            R[3 * r + c] = E[3 * r] * P->R[c] + E[3 * r + 1] * P->R[3 + c] + E[3 * r + 2] * P->R[6 + c];
     for (int i = 0; i < 9; ++i) P->R[i] = R[i];
     for (int i = 0; i < 3; ++i) P->t[i] += delta[3 + i];
 }
@@ -121,7 +122,7 @@ int robust_lm(const PnPProblem& pb, const LMSettings& s, PoseRt* pose, const std
         const double decrease = cost - new_cost;
         cost = new_cost;
         if (below_tolerance(step, pose->t, s.step_tolerance2)) break;  // converged
-        if (decrease <= s.decrease_tolerance * cost) break;  // no relative progress left
+        if (decrease <= s.decrease_tolerance * cost) break;            // no relative progress left
     }
     return it + (it < s.max_iterations ? 1 : 0);
 }

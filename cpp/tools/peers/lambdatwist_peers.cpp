@@ -132,7 +132,8 @@ std::string scored_json(const Scored& s) {
                   static_cast<unsigned long long>(s.report.failures),
                   static_cast<unsigned long long>(s.report.scale_free_failures),
                   static_cast<unsigned long long>(s.no_solution), s.report.mean_solutions,
-                  static_cast<unsigned long long>(s.report.duplicates), static_cast<unsigned long long>(s.report.invalid));
+                  static_cast<unsigned long long>(s.report.duplicates),
+                  static_cast<unsigned long long>(s.report.invalid));
     return buf;
 }
 
@@ -184,8 +185,10 @@ int bench(Args& a, Dataset d) {
     std::vector<poselib::CameraPose> out;
     std::vector<double> lt, pl;
     for (unsigned long long k = 0; k < passes; ++k) {  // interleaved: a load change hits both alike
-        lt.push_back(time_pass(problems, [](const Problem& p, CameraPose* poses) { return solve_lambdatwist(p, poses); }));
-        pl.push_back(time_pass(problems, [&](const Problem& p, CameraPose* poses) { return solve_poselib(p, out, poses); }));
+        lt.push_back(
+            time_pass(problems, [](const Problem& p, CameraPose* poses) { return solve_lambdatwist(p, poses); }));
+        pl.push_back(
+            time_pass(problems, [&](const Problem& p, CameraPose* poses) { return solve_poselib(p, out, poses); }));
     }
     const double mlt = median(lt), mpl = median(pl);
     double mean_pl = 0;
@@ -196,11 +199,12 @@ int bench(Args& a, Dataset d) {
     for (std::size_t k = 0; k < lt.size(); ++k) pair_ratios.push_back(lt[k] / pl[k]);
     const double paired = median(pair_ratios);
     if (a.json) {
-        std::printf("{\"dataset\":\"%s\",\"samples\":%zu,\"seed\":%llu,\"passes\":%llu,"
-                    "\"lambdatwist_median_ns\":%.2f,\"poselib_median_ns\":%.2f,\"poselib_mean_ns\":%.2f,"
-                    "\"poselib_min_ns\":%.2f,\"poselib_max_ns\":%.2f,\"ratio\":%.4f,\"paired_ratio\":%.4f}\n",
-                    a.values.count("input") ? "input" : to_string(d), samples.size(), seed, passes, mlt, mpl, mean_pl,
-                    *std::min_element(pl.begin(), pl.end()), *std::max_element(pl.begin(), pl.end()), mlt / mpl, paired);
+        std::printf(
+            "{\"dataset\":\"%s\",\"samples\":%zu,\"seed\":%llu,\"passes\":%llu,"
+            "\"lambdatwist_median_ns\":%.2f,\"poselib_median_ns\":%.2f,\"poselib_mean_ns\":%.2f,"
+            "\"poselib_min_ns\":%.2f,\"poselib_max_ns\":%.2f,\"ratio\":%.4f,\"paired_ratio\":%.4f}\n",
+            a.values.count("input") ? "input" : to_string(d), samples.size(), seed, passes, mlt, mpl, mean_pl,
+            *std::min_element(pl.begin(), pl.end()), *std::max_element(pl.begin(), pl.end()), mlt / mpl, paired);
     } else {
         std::printf("%s, %zu samples, %llu interleaved passes\n", to_string(d), samples.size(), passes);
         std::printf("lambdatwist p3p()      median %8.1f ns/solve\n", mlt);
@@ -314,19 +318,21 @@ int search(Args& a) {
     bool have = false;
     for (unsigned long long c = 0; c < 2 * candidates; ++c) {
         const bool local = c >= candidates;  // second half: around the best so far
-        const SceneFamily f = local ? perturb(best.family, rng, 1.0 - 0.9 * (c - candidates) / candidates)
-                                    : random_family(rng);
+        const SceneFamily f =
+            local ? perturb(best.family, rng, 1.0 - 0.9 * (c - candidates) / candidates) : random_family(rng);
         const Trial t = run_trial(f, n, seed + c);
         if (!a.json)
             std::fprintf(stderr, "candidate %llu: lambdatwist %llu, PoseLib %llu failures, score %.3f %s\n", c,
                          static_cast<unsigned long long>(t.lt.report.failures),
-                         static_cast<unsigned long long>(t.pl.report.failures), t.score(), family_json(t.family).c_str());
+                         static_cast<unsigned long long>(t.pl.report.failures), t.score(),
+                         family_json(t.family).c_str());
         if (!have || t.score() > best.score()) best = t, have = true;
     }
-    std::printf("{\"seed\":%llu,\"candidates\":%llu,\"samples\":%llu,\"score\":%.4f,\"family\":%s,"
-                "\"lambdatwist\":%s,\"poselib\":%s}\n",
-                seed, 2 * candidates, n, best.score(), family_json(best.family).c_str(), scored_json(best.lt).c_str(),
-                scored_json(best.pl).c_str());
+    std::printf(
+        "{\"seed\":%llu,\"candidates\":%llu,\"samples\":%llu,\"score\":%.4f,\"family\":%s,"
+        "\"lambdatwist\":%s,\"poselib\":%s}\n",
+        seed, 2 * candidates, n, best.score(), family_json(best.family).c_str(), scored_json(best.lt).c_str(),
+        scored_json(best.pl).c_str());
     return 0;
 }
 

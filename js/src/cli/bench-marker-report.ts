@@ -12,7 +12,10 @@ const COLUMNS: [string, (r: MarkerRow) => string][] = [
   ['no pose', (r) => pct(r.failure_rate)],
   ['rot p50°', (r) => num(r.median_rot_deg, 3)],
   ['rot p90°', (r) => num(r.p90_rot_deg, 3)],
-  ['pos p50', (r) => (r.median_pos_rel === undefined ? '-' : r.median_pos_rel === null ? 'inf' : pct(r.median_pos_rel, 3))],
+  [
+    'pos p50',
+    (r) => (r.median_pos_rel === undefined ? '-' : r.median_pos_rel === null ? 'inf' : pct(r.median_pos_rel, 3)),
+  ],
   ['µs p50', (r) => num(r.median_us, 1)],
   ['µs mean', (r) => num(r.mean_us, 1)],
 ];
@@ -20,12 +23,14 @@ const COLUMNS: [string, (r: MarkerRow) => string][] = [
 function header(r: MarkerBenchResult): string {
   const s = r.scenario;
   const m = r.machine;
-  return `Square-marker bench (issue 16): ${r.trials} trials per sigma, seed ${r.seed}; camera ${s.camera.width}x${s.camera.height}, `
-    + `fx = fy = ${s.camera.fx.toFixed(1)} (60° horizontal FOV); marker ${s.size} m at ${s.min_distance}-${s.max_distance} m, tilt 0-${s.max_tilt_deg}°, `
-    + `anywhere in the image; flip: first pose > ${s.flip_deg}° off in rotation; 1 of 2: either returned pose within ${s.flip_deg}°; `
-    + 'rot: first pose; pos: first pose\'s position error / distance; µs per call, timed around the call (failures count as infinite errors)\n'
-    + `machine: ${m.cpu || 'unknown CPU'} (${m.cores} cores), ${m.platform}, Node ${m.node}; load average (1, 5, 15 min) at start `
-    + `${m.loadavg_start.map((v) => v.toFixed(2)).join(' ')}, at end ${m.loadavg_end.map((v) => v.toFixed(2)).join(' ')}`;
+  return (
+    `Square-marker bench (issue 16): ${r.trials} trials per sigma, seed ${r.seed}; camera ${s.camera.width}x${s.camera.height}, ` +
+    `fx = fy = ${s.camera.fx.toFixed(1)} (60° horizontal FOV); marker ${s.size} m at ${s.min_distance}-${s.max_distance} m, tilt 0-${s.max_tilt_deg}°, ` +
+    `anywhere in the image; flip: first pose > ${s.flip_deg}° off in rotation; 1 of 2: either returned pose within ${s.flip_deg}°; ` +
+    "rot: first pose; pos: first pose's position error / distance; µs per call, timed around the call (failures count as infinite errors)\n" +
+    `machine: ${m.cpu || 'unknown CPU'} (${m.cores} cores), ${m.platform}, Node ${m.node}; load average (1, 5, 15 min) at start ` +
+    `${m.loadavg_start.map((v) => v.toFixed(2)).join(' ')}, at end ${m.loadavg_end.map((v) => v.toFixed(2)).join(' ')}`
+  );
 }
 
 const verdict = (t: MarkerTarget) => (t.met === null ? 'n/a ' : t.met ? 'PASS' : 'FAIL');
@@ -37,7 +42,8 @@ export function formatMarkerText(r: MarkerBenchResult): string {
     lines.push(`\nsigma = ${s.sigma} px`);
     lines.push(`${'estimator'.padEnd(w)} ${COLUMNS.map(([h]) => h.padStart(10)).join(' ')}`);
     for (const row of s.rows) {
-      const cells = row.flip_rate === undefined ? `  ${row.note}` : ` ${COLUMNS.map(([, f]) => f(row).padStart(10)).join(' ')}`;
+      const cells =
+        row.flip_rate === undefined ? `  ${row.note}` : ` ${COLUMNS.map(([, f]) => f(row).padStart(10)).join(' ')}`;
       lines.push(`${row.name.padEnd(w)}${cells}`);
     }
   }
@@ -45,7 +51,11 @@ export function formatMarkerText(r: MarkerBenchResult): string {
   for (const t of r.targets) lines.push(`  ${verdict(t)} sigma ${t.sigma} px: ${t.target} (${t.value})`);
   lines.push('\nnotes:');
   for (const row of r.sigmas[0]?.rows ?? []) lines.push(`  ${row.name}: ${row.note}`);
-  lines.push(`\nversions: ${Object.entries(r.versions).map(([k, v]) => `${k} ${v}`).join(', ')}`);
+  lines.push(
+    `\nversions: ${Object.entries(r.versions)
+      .map(([k, v]) => `${k} ${v}`)
+      .join(', ')}`,
+  );
   return `${lines.join('\n')}\n`;
 }
 
@@ -60,7 +70,12 @@ export function formatMarkerJson(r: MarkerBenchResult): string {
 export function formatMarkerHtmlSection(r: MarkerBenchResult): string {
   const tables = r.sigmas.map((s) => {
     const head = ['estimator', ...COLUMNS.map(([h]) => h), 'note'].map((h) => `<th>${esc(h)}</th>`).join('');
-    const body = s.rows.map((row) => `<tr><td>${esc(row.name)}</td>${COLUMNS.map(([, f]) => `<td>${esc(f(row))}</td>`).join('')}<td>${esc(row.note)}</td></tr>`).join('\n');
+    const body = s.rows
+      .map(
+        (row) =>
+          `<tr><td>${esc(row.name)}</td>${COLUMNS.map(([, f]) => `<td>${esc(f(row))}</td>`).join('')}<td>${esc(row.note)}</td></tr>`,
+      )
+      .join('\n');
     return `<h3>sigma = ${s.sigma} px</h3><table><thead><tr>${head}</tr></thead><tbody>${body}</tbody></table>`;
   });
   const names = [...new Set(r.sigmas.flatMap((s) => s.rows.map((row) => row.name)))];
@@ -69,7 +84,12 @@ export function formatMarkerHtmlSection(r: MarkerBenchResult): string {
     data: r.sigmas.map((s) => s.rows.find((row) => row.name === name)?.flip_rate ?? null),
   }));
   const labels = JSON.stringify(r.sigmas.map((s) => `sigma ${s.sigma} px`));
-  const targets = r.targets.map((t) => `<tr><td>${t.sigma} px</td><td>${esc(t.target)}</td><td>${esc(t.value)}</td><td>${verdict(t).trim()}</td></tr>`).join('\n');
+  const targets = r.targets
+    .map(
+      (t) =>
+        `<tr><td>${t.sigma} px</td><td>${esc(t.target)}</td><td>${esc(t.value)}</td><td>${verdict(t).trim()}</td></tr>`,
+    )
+    .join('\n');
   return `<section><h2>Square-marker bench</h2><p>${esc(header(r))}</p>
 ${tables.join('\n')}
 <h3>Issue 16 marker checks (lambdatwist)</h3><table><thead><tr><th>sigma</th><th>check</th><th>value</th><th></th></tr></thead><tbody>${targets}</tbody></table>

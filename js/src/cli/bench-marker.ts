@@ -10,8 +10,14 @@ import path from 'node:path';
 import { fileURLToPath } from 'node:url';
 import { LambdaTwistError } from '../errors.js';
 import {
-  createMarkerScenario, markerTrialView, writeMarkerResult, MARKER_RESULT_DOUBLES, MARKER_SCORE_VALUES, MARKER_TRIAL_DOUBLES,
-  type MarkerReport, type MarkerScenario,
+  createMarkerScenario,
+  markerTrialView,
+  writeMarkerResult,
+  MARKER_RESULT_DOUBLES,
+  MARKER_SCORE_VALUES,
+  MARKER_TRIAL_DOUBLES,
+  type MarkerReport,
+  type MarkerScenario,
 } from '../eval/marker-scenario.js';
 import { init, type LambdaTwist } from '../solver.js';
 import type { PoseInput } from '../pose.js';
@@ -29,14 +35,25 @@ const WARMUP_CALLS = 2000;
 const ROUNDS = 5;
 
 export const MARKER_SOLVERS = [
-  'lt-square', 'lt-p4p', 'lt-ransac', 'posit', 'opencvjs-ippe-square', 'opencvjs-sqpnp', 'opencvjs-iterative',
-  'opencv-ippe-square', 'opencv-sqpnp', 'opencv-iterative', 'bound-truth-lm',
+  'lt-square',
+  'lt-p4p',
+  'lt-ransac',
+  'posit',
+  'opencvjs-ippe-square',
+  'opencvjs-sqpnp',
+  'opencvjs-iterative',
+  'opencv-ippe-square',
+  'opencv-sqpnp',
+  'opencv-iterative',
+  'bound-truth-lm',
 ] as const;
 export type MarkerSolverName = (typeof MARKER_SOLVERS)[number];
 const PYTHON_PEERS: readonly MarkerSolverName[] = ['opencv-ippe-square', 'opencv-sqpnp', 'opencv-iterative'];
 const OPENCVJS: readonly MarkerSolverName[] = ['opencvjs-ippe-square', 'opencvjs-sqpnp', 'opencvjs-iterative'];
 /** The rows that are not lambdatwist's (the bound row is no estimator: it starts from the truth). */
-export const MARKER_PEERS: readonly MarkerSolverName[] = MARKER_SOLVERS.filter((s) => !s.startsWith('lt-') && s !== 'bound-truth-lm');
+export const MARKER_PEERS: readonly MarkerSolverName[] = MARKER_SOLVERS.filter(
+  (s) => !s.startsWith('lt-') && s !== 'bound-truth-lm',
+);
 
 export const MARKER_LABELS: Record<MarkerSolverName, string> = {
   'lt-square': 'lambdatwist solveSquareMarker',
@@ -73,14 +90,21 @@ export interface MarkerTarget {
   sigma: number;
   target: string;
   value: string;
-  met: boolean | null;  // null: a row it needs did not run
+  met: boolean | null; // null: a row it needs did not run
 }
 
 export interface MarkerBenchResult {
   seed: number;
   trials: number;
   threshold_px: number;
-  scenario: { camera: MarkerScenario['camera']; size: number; min_distance: number; max_distance: number; max_tilt_deg: number; flip_deg: number };
+  scenario: {
+    camera: MarkerScenario['camera'];
+    size: number;
+    min_distance: number;
+    max_distance: number;
+    max_tilt_deg: number;
+    flip_deg: number;
+  };
   machine: BenchMachine;
   versions: Record<string, string>;
   sigmas: MarkerSigmaResult[];
@@ -161,8 +185,13 @@ function ltCall(call: () => PoseRt[]): { poses: PoseRt[]; us: number; error?: st
 // The rows solved by this package's own calls (the bound row too: refinePose from the truth).
 const LT_ROWS = ['lt-square', 'lt-p4p', 'lt-ransac', 'bound-truth-lm'] as const;
 
-function ltJob(lt: LambdaTwist, scenario: MarkerScenario, solver: (typeof LT_ROWS)[number], trials: Float64Array,
-  count: number): MarkerJob {
+function ltJob(
+  lt: LambdaTwist,
+  scenario: MarkerScenario,
+  solver: (typeof LT_ROWS)[number],
+  trials: Float64Array,
+  count: number,
+): MarkerJob {
   const { fx, fy, cx, cy } = scenario.camera;
   const camera = { fx, fy, cx, cy };
   const size = scenario.size;
@@ -184,9 +213,15 @@ function ltJob(lt: LambdaTwist, scenario: MarkerScenario, solver: (typeof LT_ROW
     'lt-square': 'both poses, best first',
     'lt-p4p': 'one pose',
     'lt-ransac': `the 4 corners, threshold ${MARKER_THRESHOLD} px, other options default; one pose`,
-    'bound-truth-lm': 'refinePose from the true pose, plain least squares: no estimator, the best a least-squares fit can be; one pose',
+    'bound-truth-lm':
+      'refinePose from the true pose, plain least squares: no estimator, the best a least-squares fit can be; one pose',
   }[solver];
-  return jsJob(solver, count, solve, (errors) => `wasm SIMD from JS, ${how}; timed around the call${errors ? `; threw ${errors}` : ''}`);
+  return jsJob(
+    solver,
+    count,
+    solve,
+    (errors) => `wasm SIMD from JS, ${how}; timed around the call${errors ? `; threw ${errors}` : ''}`,
+  );
 }
 
 /** The marker's corners in its frame, in solveSquareMarker's (and IPPE_SQUARE's) order. */
@@ -197,10 +232,17 @@ export function markerObjectPoints(size: number): Float64Array {
 
 // js-aruco2's coplanar POSIT (src/posit1.js: Oberkampf, DeMenthon and Davis), a CommonJS script.
 interface PositPose {
-  bestError: number; bestRotation: number[][]; bestTranslation: number[];
-  alternativeError: number; alternativeRotation: number[][]; alternativeTranslation: number[];
+  bestError: number;
+  bestRotation: number[][];
+  bestTranslation: number[];
+  alternativeError: number;
+  alternativeRotation: number[][];
+  alternativeTranslation: number[];
 }
-type PositCtor = new (modelSize: number, focalLength: number) => { pose(points: { x: number; y: number }[]): PositPose };
+type PositCtor = new (
+  modelSize: number,
+  focalLength: number,
+) => { pose(points: { x: number; y: number }[]): PositPose };
 
 export function loadPosit(): PositCtor | string {
   try {
@@ -242,7 +284,7 @@ export function positPoseToOurs(R: number[][], t: number[]): { R: Float64Array; 
 }
 
 function positJob(Posit: PositCtor, scenario: MarkerScenario, trials: Float64Array, count: number): MarkerJob {
-  const { fx, cx, cy } = scenario.camera;  // fx = fy: POSIT takes one focal length
+  const { fx, cx, cy } = scenario.camera; // fx = fy: POSIT takes one focal length
   const posit = new Posit(scenario.size, fx);
   let bestInvalid = 0;
   let counting = false;
@@ -258,18 +300,37 @@ function positJob(Posit: PositCtor, scenario: MarkerScenario, trials: Float64Arr
     if (!best && counting) ++bestInvalid;
     return { poses: [best, alternative].filter((x): x is { R: Float64Array; t: Float64Array } => x !== null), us };
   };
-  const job = jsJob('posit', count, solve, () => 'posit1.js (coplanar POSIT), centred y-up corners, poses converted '
-    + '(R = diag(1,-1,1) R\' diag(1,1,-1), t = diag(1,-1,1) t\'); best then alternative; timed around pose()'
-    + (bestInvalid ? `; its "best" was invalid in ${bestInvalid} calls (the alternative first then)` : ''));
+  const job = jsJob(
+    'posit',
+    count,
+    solve,
+    () =>
+      'posit1.js (coplanar POSIT), centred y-up corners, poses converted ' +
+      "(R = diag(1,-1,1) R' diag(1,1,-1), t = diag(1,-1,1) t'); best then alternative; timed around pose()" +
+      (bestInvalid ? `; its "best" was invalid in ${bestInvalid} calls (the alternative first then)` : ''),
+  );
   counting = true;
   return job;
 }
 
-interface CvMat { delete(): void; data64F: Float64Array }
+interface CvMat {
+  delete(): void;
+  data64F: Float64Array;
+}
 
-function opencvJsJob(cv: OpenCv, scenario: MarkerScenario, solver: MarkerSolverName, trials: Float64Array, count: number): MarkerJob {
+function opencvJsJob(
+  cv: OpenCv,
+  scenario: MarkerScenario,
+  solver: MarkerSolverName,
+  trials: Float64Array,
+  count: number,
+): MarkerJob {
   const c = cv as OpenCv & Record<string, number>;
-  const name = { 'opencvjs-ippe-square': 'SOLVEPNP_IPPE_SQUARE', 'opencvjs-sqpnp': 'SOLVEPNP_SQPNP', 'opencvjs-iterative': 'SOLVEPNP_ITERATIVE' }[solver as string]!;
+  const name = {
+    'opencvjs-ippe-square': 'SOLVEPNP_IPPE_SQUARE',
+    'opencvjs-sqpnp': 'SOLVEPNP_SQPNP',
+    'opencvjs-iterative': 'SOLVEPNP_ITERATIVE',
+  }[solver as string]!;
   const flag = c[name];
   if (typeof flag !== 'number') return failedJob(solver, `this opencv.js build lacks ${name}`);
   const k = scenario.camera;
@@ -294,8 +355,14 @@ function opencvJsJob(cv: OpenCv, scenario: MarkerScenario, solver: MarkerSolverN
     cv.Rodrigues(rvec, R);
     return { poses: [{ R: R.data64F.slice(0, 9), t: tvec.data64F.slice(0, 3) }], us };
   };
-  const job = jsJob(solver, count, solve, (errors) => `flags = ${name}, one pose (this opencv.js has no solvePnPGeneric); `
-    + `timed around the call (Mats built before)${errors ? `; ${errors}` : ''}`);
+  const job = jsJob(
+    solver,
+    count,
+    solve,
+    (errors) =>
+      `flags = ${name}, one pose (this opencv.js has no solvePnPGeneric); ` +
+      `timed around the call (Mats built before)${errors ? `; ${errors}` : ''}`,
+  );
   job.dispose = () => {
     for (const m of [K, dist, obj, rvec, tvec, R]) m.delete();
   };
@@ -303,32 +370,48 @@ function opencvJsJob(cv: OpenCv, scenario: MarkerScenario, solver: MarkerSolverN
 }
 
 // The Python peers of one sigma: one command per round runs all of them (the first job's run).
-function pythonJobs(server: PythonPeers | string, scenario: MarkerScenario, peers: MarkerSolverName[], trials: Float64Array,
-  work: string, count: number, sigmaIndex: number): MarkerJob[] {
+function pythonJobs(
+  server: PythonPeers | string,
+  scenario: MarkerScenario,
+  peers: MarkerSolverName[],
+  trials: Float64Array,
+  work: string,
+  count: number,
+  sigmaIndex: number,
+): MarkerJob[] {
   if (typeof server === 'string') return peers.map((p) => failedJob(p, `the Python peers cannot run: ${server}`));
   const results = new Map(peers.map((p) => [p, new Float64Array(count * MARKER_RESULT_DOUBLES)]));
   const errors = new Map<MarkerSolverName, string>();
   const k = scenario.camera;
-  return peers.map((p, i): MarkerJob => ({
-    solver: p,
-    results: results.get(p)!,
-    async run(from, to) {
-      if (i !== 0 || to <= from) return;
-      const file = path.join(work, `marker-${sigmaIndex}.trials`);
-      const part = trials.subarray(from * MARKER_TRIAL_DOUBLES, to * MARKER_TRIAL_DOUBLES);
-      writeFileSync(file, new Uint8Array(part.buffer, part.byteOffset, part.byteLength));
-      const out = await server.run<{ name: MarkerSolverName; error?: string; results?: string }>({ mode: 'marker', input: file,
-        camera: [k.fx, k.fy, k.cx, k.cy, k.width, k.height], size: scenario.size, out_prefix: path.join(work, `marker-${sigmaIndex}`),
-        solvers: peers, warmup: WARMUP_CALLS });
-      for (const r of out) {
-        if (r.error || !r.results) errors.set(r.name, r.error ?? 'no output');
-        else results.get(r.name)?.set(readF64(r.results), from * MARKER_RESULT_DOUBLES);
-      }
-    },
-    failure: () => errors.get(p) ?? '',
-    note: () => (p === 'opencv-ippe-square' ? 'both solutions, ordered by their reprojection error' : 'one pose')
-      + '; timed around the call in Python, binding included',
-  }));
+  return peers.map(
+    (p, i): MarkerJob => ({
+      solver: p,
+      results: results.get(p)!,
+      async run(from, to) {
+        if (i !== 0 || to <= from) return;
+        const file = path.join(work, `marker-${sigmaIndex}.trials`);
+        const part = trials.subarray(from * MARKER_TRIAL_DOUBLES, to * MARKER_TRIAL_DOUBLES);
+        writeFileSync(file, new Uint8Array(part.buffer, part.byteOffset, part.byteLength));
+        const out = await server.run<{ name: MarkerSolverName; error?: string; results?: string }>({
+          mode: 'marker',
+          input: file,
+          camera: [k.fx, k.fy, k.cx, k.cy, k.width, k.height],
+          size: scenario.size,
+          out_prefix: path.join(work, `marker-${sigmaIndex}`),
+          solvers: peers,
+          warmup: WARMUP_CALLS,
+        });
+        for (const r of out) {
+          if (r.error || !r.results) errors.set(r.name, r.error ?? 'no output');
+          else results.get(r.name)?.set(readF64(r.results), from * MARKER_RESULT_DOUBLES);
+        }
+      },
+      failure: () => errors.get(p) ?? '',
+      note: () =>
+        (p === 'opencv-ippe-square' ? 'both solutions, ordered by their reprojection error' : 'one pose') +
+        '; timed around the call in Python, binding included',
+    }),
+  );
 }
 
 export async function runMarkerBench(options: MarkerBenchOptions): Promise<MarkerBenchResult> {
@@ -340,37 +423,57 @@ export async function runMarkerBench(options: MarkerBenchOptions): Promise<Marke
     try {
       return JSON.parse(readFileSync(req.resolve(`${pkg}/package.json`), 'utf8')).version as string;
     } catch {
-      return undefined;  // informative only
+      return undefined; // informative only
     }
   };
-  const versions: Record<string, string> = { lambdatwist: JSON.parse(readFileSync(path.join(packageRoot, 'package.json'), 'utf8')).version };
+  const versions: Record<string, string> = {
+    lambdatwist: JSON.parse(readFileSync(path.join(packageRoot, 'package.json'), 'utf8')).version,
+  };
   const machine = { ...machineInfo(), loadavg_start: loadavg(), loadavg_end: [] as number[] };
   const cv = OPENCVJS.some(want) ? await loadOpenCv() : 'not requested';
   if (typeof cv !== 'string') versions['opencv.js'] = versionOf('@techstark/opencv-js') ?? '?';
   const Posit = want('posit') ? loadPosit() : 'not requested';
   if (typeof Posit !== 'string') versions['js-aruco2'] = versionOf('js-aruco2') ?? '?';
   const py = PYTHON_PEERS.filter(want);
-  let server: PythonPeers | string = 'not requested';  // started in the try: stopped by its finally
+  let server: PythonPeers | string = 'not requested'; // started in the try: stopped by its finally
   const work = mkdtempSync(path.join(tmpdir(), 'lambdatwist-bench-marker-'));
   const result: MarkerBenchResult = {
-    seed: options.seed, trials: options.trials, threshold_px: MARKER_THRESHOLD,
-    scenario: { camera: scenario.camera, size: scenario.size, min_distance: scenario.minDistance, max_distance: scenario.maxDistance,
-      max_tilt_deg: scenario.maxTiltDeg, flip_deg: scenario.flipDeg },
-    machine, versions, sigmas: [], targets: [],
+    seed: options.seed,
+    trials: options.trials,
+    threshold_px: MARKER_THRESHOLD,
+    scenario: {
+      camera: scenario.camera,
+      size: scenario.size,
+      min_distance: scenario.minDistance,
+      max_distance: scenario.maxDistance,
+      max_tilt_deg: scenario.maxTiltDeg,
+      flip_deg: scenario.flipDeg,
+    },
+    machine,
+    versions,
+    sigmas: [],
+    targets: [],
   };
   try {
     if (py.length) server = await PythonPeers.open(options.progress);
-    if (typeof server !== 'string') Object.assign(versions, { python: server.versions.python, opencv: server.versions.opencv });
+    if (typeof server !== 'string')
+      Object.assign(versions, { python: server.versions.python, opencv: server.versions.opencv });
     const count = options.trials;
     for (const [si, sigma] of scenario.sigmas.entries()) {
       const trials = scenario.generate(options.seed, sigma, 0, count);
       const jobs: MarkerJob[] = [];
       for (const s of LT_ROWS) if (want(s)) jobs.push(ltJob(lt, scenario, s, trials, count));
-      if (want('posit')) jobs.push(typeof Posit === 'string' ? failedJob('posit', Posit) : positJob(Posit, scenario, trials, count));
-      for (const s of OPENCVJS.filter(want)) jobs.push(typeof cv === 'string' ? failedJob(s, cv) : opencvJsJob(cv, scenario, s, trials, count));
+      if (want('posit'))
+        jobs.push(typeof Posit === 'string' ? failedJob('posit', Posit) : positJob(Posit, scenario, trials, count));
+      for (const s of OPENCVJS.filter(want))
+        jobs.push(typeof cv === 'string' ? failedJob(s, cv) : opencvJsJob(cv, scenario, s, trials, count));
       if (py.length) jobs.push(...pythonJobs(server, scenario, py, trials, work, count, si));
       for (let r = 0; r < ROUNDS; ++r) {
-        options.progress?.(`marker, sigma ${sigma} px: round ${r + 1} of ${ROUNDS}`, si * ROUNDS + r, scenario.sigmas.length * ROUNDS);
+        options.progress?.(
+          `marker, sigma ${sigma} px: round ${r + 1} of ${ROUNDS}`,
+          si * ROUNDS + r,
+          scenario.sigmas.length * ROUNDS,
+        );
         for (const j of jobs) await j.run(Math.floor((r * count) / ROUNDS), Math.floor(((r + 1) * count) / ROUNDS));
       }
       const scored = new Map<MarkerSolverName, Float64Array>();
@@ -390,7 +493,8 @@ export async function runMarkerBench(options: MarkerBenchOptions): Promise<Marke
         ransacRow.no_model = ransac.noModel.reduce((a, b) => a + b, 0);
         if (p4p) {
           let fits = 0;
-          for (let k = 0; k < count; ++k) fits += ransac.noModel[k] && p4p[MARKER_SCORE_VALUES * k + 3] <= MARKER_THRESHOLD ? 1 : 0;
+          for (let k = 0; k < count; ++k)
+            fits += ransac.noModel[k] && p4p[MARKER_SCORE_VALUES * k + 3] <= MARKER_THRESHOLD ? 1 : 0;
           ransacRow.no_model_p4p_fits = fits;
         }
       }
@@ -419,29 +523,48 @@ export function markerTargets(sigmas: MarkerSigmaResult[]): MarkerTarget[] {
   const out: MarkerTarget[] = [];
   for (const s of sigmas) {
     const row = (solver: MarkerSolverName) => s.rows.find((r) => r.solver === solver && r.flip_rate !== undefined);
-    const add = (target: string, value: string, met: boolean | null) => out.push({ sigma: s.sigma, target, value, met });
+    const add = (target: string, value: string, met: boolean | null) =>
+      out.push({ sigma: s.sigma, target, value, met });
     const sq = row('lt-square');
     const p4p = row('lt-p4p');
     const ransac = row('lt-ransac');
     const posit = row('posit');
     const peers = MARKER_PEERS.map(row).filter((r): r is MarkerRow => r !== undefined);
-    const lowest = peers.reduce<MarkerRow | undefined>((a, r) => (!a || r.flip_rate! < a.flip_rate! ? r : a), undefined);
+    const lowest = peers.reduce<MarkerRow | undefined>(
+      (a, r) => (!a || r.flip_rate! < a.flip_rate! ? r : a),
+      undefined,
+    );
     const ran = peers.length < MARKER_PEERS.length ? ` (${peers.length} of ${MARKER_PEERS.length} peers ran)` : '';
-    add('solveSquareMarker flip rate <= every peer\'s', `${pct(sq?.flip_rate)} vs lowest peer ${pct(lowest?.flip_rate)} (${lowest?.name ?? '-'})${ran}`,
-      sq && lowest ? peers.every((r) => sq.flip_rate! <= r.flip_rate!) : null);
+    add(
+      "solveSquareMarker flip rate <= every peer's",
+      `${pct(sq?.flip_rate)} vs lowest peer ${pct(lowest?.flip_rate)} (${lowest?.name ?? '-'})${ran}`,
+      sq && lowest ? peers.every((r) => sq.flip_rate! <= r.flip_rate!) : null,
+    );
     if (s.sigma === 1) {
       const bound = row('bound-truth-lm');
       const ceiling = bound ? `; least squares from the true pose: ${pct(bound.within_rate)} within 5°` : '';
-      add('solveSquareMarker: one of its poses within 5° in >= 99.5 %', `${pct(sq?.within_rate)}${ceiling}`, sq ? sq.within_rate! >= 0.995 : null);
+      add(
+        'solveSquareMarker: one of its poses within 5° in >= 99.5 %',
+        `${pct(sq?.within_rate)}${ceiling}`,
+        sq ? sq.within_rate! >= 0.995 : null,
+      );
     }
-    add(`estimateAbsolutePose: no NO_MODEL where solveP4P fits all 4 corners within ${MARKER_THRESHOLD} px`,
+    add(
+      `estimateAbsolutePose: no NO_MODEL where solveP4P fits all 4 corners within ${MARKER_THRESHOLD} px`,
       `${ransac?.no_model_p4p_fits ?? '-'} (of ${ransac?.no_model ?? '-'} NO_MODEL)`,
-      ransac?.no_model_p4p_fits === undefined ? null : ransac.no_model_p4p_fits === 0);
-    add('estimateAbsolutePose median µs <= 2x solveP4P\'s', `${num(ransac?.median_us, 1)} vs ${num(p4p?.median_us, 1)}`,
-      ransac && p4p ? ransac.median_us! <= 2 * p4p.median_us! : null);
+      ransac?.no_model_p4p_fits === undefined ? null : ransac.no_model_p4p_fits === 0,
+    );
+    add(
+      "estimateAbsolutePose median µs <= 2x solveP4P's",
+      `${num(ransac?.median_us, 1)} vs ${num(p4p?.median_us, 1)}`,
+      ransac && p4p ? ransac.median_us! <= 2 * p4p.median_us! : null,
+    );
     add('solveSquareMarker median µs <= 10', num(sq?.median_us, 1), sq ? sq.median_us! <= 10 : null);
-    add('solveSquareMarker >= 5x faster than js-aruco2 POSIT (median µs)', `${num(sq?.median_us, 1)} vs ${num(posit?.median_us, 1)}`,
-      sq && posit ? 5 * sq.median_us! <= posit.median_us! : null);
+    add(
+      'solveSquareMarker >= 5x faster than js-aruco2 POSIT (median µs)',
+      `${num(sq?.median_us, 1)} vs ${num(posit?.median_us, 1)}`,
+      sq && posit ? 5 * sq.median_us! <= posit.median_us! : null,
+    );
   }
   return out;
 }

@@ -18,10 +18,12 @@ const COLUMNS: [string, (r: PnpRow) => string][] = [
 
 function header(r: PnpBenchResult): string {
   const m = r.machine;
-  return `PnP bench (issue 7): ${r.trials} trials per case, seed ${r.seed}, threshold ${r.threshold_px} px; success: rotation < 5° and ` +
+  return (
+    `PnP bench (issue 7): ${r.trials} trials per case, seed ${r.seed}, threshold ${r.threshold_px} px; success: rotation < 5° and ` +
     `camera centre < 5% of the distance; pos = centre error / distance; recall, precision: mean per trial of the inlier mask vs the ` +
     `true one; ms per call, timed around the call\nmachine: ${m.cpu || 'unknown CPU'} (${m.cores} cores), ${m.platform}, Node ${m.node}; ` +
-    `load average (1, 5, 15 min) at start ${m.loadavg_start.map((v) => v.toFixed(2)).join(' ')}, at end ${m.loadavg_end.map((v) => v.toFixed(2)).join(' ')}`;
+    `load average (1, 5, 15 min) at start ${m.loadavg_start.map((v) => v.toFixed(2)).join(' ')}, at end ${m.loadavg_end.map((v) => v.toFixed(2)).join(' ')}`
+  );
 }
 
 export function formatPnpText(r: PnpBenchResult): string {
@@ -31,13 +33,19 @@ export function formatPnpText(r: PnpBenchResult): string {
     lines.push(`\n${c.name}`);
     lines.push(`${'estimator'.padEnd(w)} ${COLUMNS.map(([h]) => h.padStart(9)).join(' ')}`);
     for (const row of c.rows) {
-      const cells = row.success === undefined ? `  ${row.note}` : ` ${COLUMNS.map(([, f]) => f(row).padStart(9)).join(' ')}`;
+      const cells =
+        row.success === undefined ? `  ${row.note}` : ` ${COLUMNS.map(([, f]) => f(row).padStart(9)).join(' ')}`;
       lines.push(`${row.name.padEnd(w)}${cells}`);
     }
   }
   lines.push('\nissue 7 targets (lambdatwist wasm):');
-  for (const t of r.targets) lines.push(`  ${t.met === null ? 'n/a ' : t.met ? 'met ' : 'MISS'} ${t.case}: ${t.target} (${t.value})`);
-  lines.push(`\nversions: ${Object.entries(r.versions).map(([k, v]) => `${k} ${v}`).join(', ')}`);
+  for (const t of r.targets)
+    lines.push(`  ${t.met === null ? 'n/a ' : t.met ? 'met ' : 'MISS'} ${t.case}: ${t.target} (${t.value})`);
+  lines.push(
+    `\nversions: ${Object.entries(r.versions)
+      .map(([k, v]) => `${k} ${v}`)
+      .join(', ')}`,
+  );
   return `${lines.join('\n')}\n`;
 }
 
@@ -57,19 +65,30 @@ export function esc(s: string): string {
 export function formatPnpHtmlSection(r: PnpBenchResult): string {
   const tables = r.cases.map((c) => {
     const head = ['estimator', ...COLUMNS.map(([h]) => h), 'note'].map((h) => `<th>${esc(h)}</th>`).join('');
-    const body = c.rows.map((row) => `<tr><td>${esc(row.name)}</td>${COLUMNS.map(([, f]) => `<td>${esc(f(row))}</td>`).join('')}<td>${esc(row.note)}</td></tr>`).join('\n');
+    const body = c.rows
+      .map(
+        (row) =>
+          `<tr><td>${esc(row.name)}</td>${COLUMNS.map(([, f]) => `<td>${esc(f(row))}</td>`).join('')}<td>${esc(row.note)}</td></tr>`,
+      )
+      .join('\n');
     return `<h3>${esc(c.name)}</h3><table><thead><tr>${head}</tr></thead><tbody>${body}</tbody></table>`;
   });
   const names = [...new Set(r.cases.flatMap((c) => c.rows.map((row) => row.name)))];
-  const series = (f: (row: PnpRow) => number | null | undefined) => names.map((name) => ({
-    label: name,
-    data: r.cases.map((c) => {
-      const v = f(c.rows.find((row) => row.name === name) ?? ({} as PnpRow));
-      return v === undefined || v === null ? null : v;
-    }),
-  }));
+  const series = (f: (row: PnpRow) => number | null | undefined) =>
+    names.map((name) => ({
+      label: name,
+      data: r.cases.map((c) => {
+        const v = f(c.rows.find((row) => row.name === name) ?? ({} as PnpRow));
+        return v === undefined || v === null ? null : v;
+      }),
+    }));
   const labels = JSON.stringify(r.cases.map((c) => c.name));
-  const targets = r.targets.map((t) => `<tr><td>${esc(t.case)}</td><td>${esc(t.target)}</td><td>${esc(t.value)}</td><td>${t.met === null ? 'n/a' : t.met ? 'met' : 'MISSED'}</td></tr>`).join('\n');
+  const targets = r.targets
+    .map(
+      (t) =>
+        `<tr><td>${esc(t.case)}</td><td>${esc(t.target)}</td><td>${esc(t.value)}</td><td>${t.met === null ? 'n/a' : t.met ? 'met' : 'MISSED'}</td></tr>`,
+    )
+    .join('\n');
   return `<section><h2>Robust pose (PnP) bench</h2><p>${esc(header(r))}</p>
 ${tables.join('\n')}
 <h3>Issue 7 targets (lambdatwist wasm)</h3><table><thead><tr><th>case</th><th>target</th><th>value (ours vs theirs)</th><th></th></tr></thead><tbody>${targets}</tbody></table>

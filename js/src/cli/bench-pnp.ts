@@ -9,13 +9,21 @@ import path from 'node:path';
 import { fileURLToPath } from 'node:url';
 import { LambdaTwistError } from '../errors.js';
 import { JsonLineProcess, loadOpenCv, machineInfo, nativeTool, peerPython, readF64, type OpenCv } from './bench.js';
-import { createPnpScenario, trialView, writeEstimate, type PnpCase, type PnpReport, type PnpScenario } from '../eval/pnp-scenario.js';
+import {
+  createPnpScenario,
+  trialView,
+  writeEstimate,
+  type PnpCase,
+  type PnpReport,
+  type PnpScenario,
+} from '../eval/pnp-scenario.js';
 import { init, type LambdaTwist } from '../solver.js';
 
 const packageRoot = path.resolve(path.dirname(fileURLToPath(import.meta.url)), '..', '..');
 
 /** A number with `digits` decimals; null (no finite value) is 'inf', undefined (not measured) '-'. */
-export const num = (v: number | null | undefined, digits: number) => (v === null ? 'inf' : v === undefined ? '-' : v.toFixed(digits));
+export const num = (v: number | null | undefined, digits: number) =>
+  v === null ? 'inf' : v === undefined ? '-' : v.toFixed(digits);
 
 /** The issue's options for every estimator: 4 px threshold; the RANSAC loops 0.9999 / 10000. */
 export const PNP_THRESHOLD = 4;
@@ -32,11 +40,25 @@ export function warmUp(count: number, solve: (k: number) => void, calls = WARMUP
 }
 
 export const PNP_SOLVERS = [
-  'lt-wasm', 'lt-native', 'opencvjs-ap3p', 'opencvjs-epnp', 'opencvjs-usac',
-  'poselib', 'poselib-min0', 'opencv-ap3p', 'opencv-sqpnp', 'opencv-usac',
+  'lt-wasm',
+  'lt-native',
+  'opencvjs-ap3p',
+  'opencvjs-epnp',
+  'opencvjs-usac',
+  'poselib',
+  'poselib-min0',
+  'opencv-ap3p',
+  'opencv-sqpnp',
+  'opencv-usac',
 ] as const;
 export type PnpSolverName = (typeof PNP_SOLVERS)[number];
-const PYTHON_PEERS: readonly PnpSolverName[] = ['poselib', 'poselib-min0', 'opencv-ap3p', 'opencv-sqpnp', 'opencv-usac'];
+const PYTHON_PEERS: readonly PnpSolverName[] = [
+  'poselib',
+  'poselib-min0',
+  'opencv-ap3p',
+  'opencv-sqpnp',
+  'opencv-usac',
+];
 
 export const PNP_LABELS: Record<PnpSolverName, string> = {
   'lt-wasm': 'lambdatwist wasm SIMD',
@@ -67,7 +89,14 @@ export interface PnpCaseResult {
 }
 
 /** The machine a bench ran on, with its load average before and after. */
-export type BenchMachine = { node: string; platform: string; cpu: string; cores: number; loadavg_start: number[]; loadavg_end: number[] };
+export type BenchMachine = {
+  node: string;
+  platform: string;
+  cpu: string;
+  cores: number;
+  loadavg_start: number[];
+  loadavg_end: number[];
+};
 export type BenchProgress = (label: string, done: number, total: number) => void;
 
 export interface PnpBenchResult {
@@ -86,7 +115,7 @@ export interface PnpTarget {
   case: string;
   target: string;
   value: string;
-  met: boolean | null;  // null: a row it needs did not run
+  met: boolean | null; // null: a row it needs did not run
 }
 
 export interface PnpBenchOptions {
@@ -102,14 +131,25 @@ export interface PnpBenchOptions {
 }
 
 /** Rows at hundreds of ms per call on the 75 % case: by default they run fewer trials. */
-export const SLOW_PNP_SOLVERS: readonly PnpSolverName[] = ['opencvjs-ap3p', 'opencvjs-epnp', 'opencv-ap3p', 'opencv-sqpnp'];
+export const SLOW_PNP_SOLVERS: readonly PnpSolverName[] = [
+  'opencvjs-ap3p',
+  'opencvjs-epnp',
+  'opencv-ap3p',
+  'opencv-sqpnp',
+];
 
 function emptyRow(solver: PnpSolverName, trials: number, note: string): PnpRow {
   return { name: PNP_LABELS[solver], solver, trials, note };
 }
 
-function scoredRow(scenario: PnpScenario, c: PnpCase, solver: PnpSolverName, trials: Float64Array, estimates: Float64Array,
-  note: string): PnpRow {
+function scoredRow(
+  scenario: PnpScenario,
+  c: PnpCase,
+  solver: PnpSolverName,
+  trials: Float64Array,
+  estimates: Float64Array,
+  note: string,
+): PnpRow {
   return { name: PNP_LABELS[solver], solver, ...scenario.score(c.index, trials, estimates), note };
 }
 
@@ -152,8 +192,15 @@ function ltWasmJob(lt: LambdaTwist, scenario: PnpScenario, c: PnpCase, trials: F
     run(from, to) {
       for (let k = from; k < to; ++k) solve(k, true);
     },
-    finish: () => scoredRow(scenario, c, 'lt-wasm', trials.subarray(0, count * c.trialDoubles), estimates,
-      `estimateAbsolutePose (threshold 4 px, defaults), timed around the call from JS${noModel ? `; ${noModel} calls threw` : ''}`),
+    finish: () =>
+      scoredRow(
+        scenario,
+        c,
+        'lt-wasm',
+        trials.subarray(0, count * c.trialDoubles),
+        estimates,
+        `estimateAbsolutePose (threshold 4 px, defaults), timed around the call from JS${noModel ? `; ${noModel} calls threw` : ''}`,
+      ),
   };
 }
 
@@ -175,21 +222,48 @@ function ltNativeJob(scenario: PnpScenario, c: PnpCase, trials: Float64Array, wo
       const file = path.join(work, `native-${c.index}.trials`);
       const out = path.join(work, `native-${c.index}.estimates`);
       writeTrials(file, c, trials, from, to);
-      const r = spawnSync(tool!, ['bench-pnp', '--case', String(c.index), '--input', file, '--output', out, '--json'], { encoding: 'utf8' });
+      const r = spawnSync(tool!, ['bench-pnp', '--case', String(c.index), '--input', file, '--output', out, '--json'], {
+        encoding: 'utf8',
+      });
       if (r.status !== 0) failure = `lambdatwist-native bench-pnp failed: ${(r.stderr || String(r.error)).trim()}`;
       else estimates.set(readF64(out), from * c.estimateDoubles);
     },
-    finish: () => (failure ? emptyRow('lt-native', count, failure)
-      : scoredRow(scenario, c, 'lt-native', trials.subarray(0, count * c.trialDoubles), estimates,
-        'lambdatwist-native bench-pnp on the same trials (one file per round), timed around the C++ call')),
+    finish: () =>
+      failure
+        ? emptyRow('lt-native', count, failure)
+        : scoredRow(
+            scenario,
+            c,
+            'lt-native',
+            trials.subarray(0, count * c.trialDoubles),
+            estimates,
+            'lambdatwist-native bench-pnp on the same trials (one file per round), timed around the C++ call',
+          ),
   };
 }
 
-interface CvMat { delete(): void; data64F: Float64Array; data32S: Int32Array; rows: number; cols: number }
+interface CvMat {
+  delete(): void;
+  data64F: Float64Array;
+  data32S: Int32Array;
+  rows: number;
+  cols: number;
+}
 
-function opencvJsJob(cv: OpenCv, scenario: PnpScenario, c: PnpCase, solver: 'opencvjs-ap3p' | 'opencvjs-epnp' | 'opencvjs-usac',
-  trials: Float64Array, count: number, note: string): PnpJob {
-  const flag = { 'opencvjs-ap3p': cv.SOLVEPNP_AP3P, 'opencvjs-epnp': cv.SOLVEPNP_EPNP, 'opencvjs-usac': cv.USAC_DEFAULT }[solver];
+function opencvJsJob(
+  cv: OpenCv,
+  scenario: PnpScenario,
+  c: PnpCase,
+  solver: 'opencvjs-ap3p' | 'opencvjs-epnp' | 'opencvjs-usac',
+  trials: Float64Array,
+  count: number,
+  note: string,
+): PnpJob {
+  const flag = {
+    'opencvjs-ap3p': cv.SOLVEPNP_AP3P,
+    'opencvjs-epnp': cv.SOLVEPNP_EPNP,
+    'opencvjs-usac': cv.USAC_DEFAULT,
+  }[solver];
   if (typeof flag !== 'number') return emptyJob(solver, count, 'this opencv.js build lacks the flag');
   const k = scenario.camera;
   const K = cv.matFromArray(3, 3, cv.CV_64F, [k.fx, 0, k.cx, 0, k.fy, k.cy, 0, 0, 1]);
@@ -208,7 +282,20 @@ function opencvJsJob(cv: OpenCv, scenario: PnpScenario, c: PnpCase, solver: 'ope
     let ok = false;
     const t0 = performance.now();
     try {
-      ok = cv.solvePnPRansac(obj, img, K, dist, rvec, tvec, false, PNP_MAX_ITERATIONS, PNP_THRESHOLD, PNP_CONFIDENCE, inliers, flag);
+      ok = cv.solvePnPRansac(
+        obj,
+        img,
+        K,
+        dist,
+        rvec,
+        tvec,
+        false,
+        PNP_MAX_ITERATIONS,
+        PNP_THRESHOLD,
+        PNP_CONFIDENCE,
+        inliers,
+        flag,
+      );
     } catch {
       ok = false;
     }
@@ -228,7 +315,10 @@ function opencvJsJob(cv: OpenCv, scenario: PnpScenario, c: PnpCase, solver: 'ope
     for (const m of [obj, img, rvec, tvec, inliers, R]) m.delete();
   };
   warmUp(count, (i) => solve(i, false));
-  const how = solver === 'opencvjs-usac' ? 'flags = USAC_DEFAULT' : `flags = SOLVEPNP_${solver === 'opencvjs-ap3p' ? 'AP3P' : 'EPNP'}`;
+  const how =
+    solver === 'opencvjs-usac'
+      ? 'flags = USAC_DEFAULT'
+      : `flags = SOLVEPNP_${solver === 'opencvjs-ap3p' ? 'AP3P' : 'EPNP'}`;
   return {
     solver,
     count,
@@ -238,8 +328,14 @@ function opencvJsJob(cv: OpenCv, scenario: PnpScenario, c: PnpCase, solver: 'ope
     finish() {
       K.delete();
       dist.delete();
-      return scoredRow(scenario, c, solver, trials.subarray(0, count * c.trialDoubles), estimates,
-        `${how}, 10000 iterations, confidence 0.9999, 4 px; timed around the call (Mats built before)${failed ? `; ${failed} calls returned no pose` : ''}${note}`);
+      return scoredRow(
+        scenario,
+        c,
+        solver,
+        trials.subarray(0, count * c.trialDoubles),
+        estimates,
+        `${how}, 10000 iterations, confidence 0.9999, 4 px; timed around the call (Mats built before)${failed ? `; ${failed} calls returned no pose` : ''}${note}`,
+      );
     },
   };
 }
@@ -255,15 +351,27 @@ export class PythonPeers {
   versions: Record<string, string> = {};
 
   constructor(python: string) {
-    this.process = new JsonLineProcess(python, [path.join(packageRoot, 'bench', 'pnp_peers.py'), '--serve'], 'pnp_peers.py');
+    this.process = new JsonLineProcess(
+      python,
+      [path.join(packageRoot, 'bench', 'pnp_peers.py'), '--serve'],
+      'pnp_peers.py',
+    );
   }
 
   async start(): Promise<void> {
     this.versions = (await this.process.next<{ versions: Record<string, string> }>()).versions;
   }
 
-  async run<P = { name: PnpSolverName; error?: string; estimates?: string }>(cmd: { input: string; camera: number[]; out_prefix: string;
-    solvers: string[]; points?: number; mode?: 'marker'; size?: number; warmup?: number }): Promise<P[]> {
+  async run<P = { name: PnpSolverName; error?: string; estimates?: string }>(cmd: {
+    input: string;
+    camera: number[];
+    out_prefix: string;
+    solvers: string[];
+    points?: number;
+    mode?: 'marker';
+    size?: number;
+    warmup?: number;
+  }): Promise<P[]> {
     this.process.send(JSON.stringify(cmd));
     return (await this.process.next<{ peers: P[] }>()).peers;
   }
@@ -283,35 +391,50 @@ export class PythonPeers {
 }
 
 // The Python peers of a case whose rows run `count` trials: one command per round.
-function pythonJobs(server: PythonPeers | string, scenario: PnpScenario, c: PnpCase, peers: PnpSolverName[], trials: Float64Array,
-  work: string, count: number, note: string): PnpJob[] {
+function pythonJobs(
+  server: PythonPeers | string,
+  scenario: PnpScenario,
+  c: PnpCase,
+  peers: PnpSolverName[],
+  trials: Float64Array,
+  work: string,
+  count: number,
+  note: string,
+): PnpJob[] {
   if (typeof server === 'string') return peers.map((p) => emptyJob(p, count, `the Python peers cannot run: ${server}`));
   const estimates = new Map(peers.map((p) => [p, new Float64Array(count * c.estimateDoubles)]));
   const errors = new Map<PnpSolverName, string>();
   const k = scenario.camera;
-  const jobs = peers.map((p, i): PnpJob => ({
-    solver: p,
-    count,
-    // The first peer's job runs the round for all of them (one command); the others' are no-ops.
-    async run(from, to) {
-      if (i !== 0 || to <= from) return;
-      const file = path.join(work, `peer-${c.index}-${count}.trials`);
-      writeTrials(file, c, trials, from, to);
-      const out = await server.run({ input: file, points: c.points, camera: [k.fx, k.fy, k.cx, k.cy, k.width, k.height],
-        out_prefix: path.join(work, `peer-${c.index}-${count}`), solvers: peers });
-      for (const r of out) {
-        if (r.error || !r.estimates) errors.set(r.name, r.error ?? 'no output');
-        else estimates.get(r.name)?.set(readF64(r.estimates), from * c.estimateDoubles);
-      }
-    },
-    finish() {
-      if (errors.has(p)) return emptyRow(p, count, errors.get(p)!);
-      const how = p.startsWith('poselib')
-        ? `max_reproj_error 4 px${p === 'poselib-min0' ? ', min_iterations 0' : ''}, other RansacOptions defaults; timed around the call, binding included`
-        : `${p === 'opencv-usac' ? 'UsacParams() with threshold 4, confidence 0.9999, maxIterations 10000' : '10000 iterations, confidence 0.9999, 4 px'}; timed around the call, binding included`;
-      return scoredRow(scenario, c, p, trials.subarray(0, count * c.trialDoubles), estimates.get(p)!, how + note);
-    },
-  }));
+  const jobs = peers.map(
+    (p, i): PnpJob => ({
+      solver: p,
+      count,
+      // The first peer's job runs the round for all of them (one command); the others' are no-ops.
+      async run(from, to) {
+        if (i !== 0 || to <= from) return;
+        const file = path.join(work, `peer-${c.index}-${count}.trials`);
+        writeTrials(file, c, trials, from, to);
+        const out = await server.run({
+          input: file,
+          points: c.points,
+          camera: [k.fx, k.fy, k.cx, k.cy, k.width, k.height],
+          out_prefix: path.join(work, `peer-${c.index}-${count}`),
+          solvers: peers,
+        });
+        for (const r of out) {
+          if (r.error || !r.estimates) errors.set(r.name, r.error ?? 'no output');
+          else estimates.get(r.name)?.set(readF64(r.estimates), from * c.estimateDoubles);
+        }
+      },
+      finish() {
+        if (errors.has(p)) return emptyRow(p, count, errors.get(p)!);
+        const how = p.startsWith('poselib')
+          ? `max_reproj_error 4 px${p === 'poselib-min0' ? ', min_iterations 0' : ''}, other RansacOptions defaults; timed around the call, binding included`
+          : `${p === 'opencv-usac' ? 'UsacParams() with threshold 4, confidence 0.9999, maxIterations 10000' : '10000 iterations, confidence 0.9999, 4 px'}; timed around the call, binding included`;
+        return scoredRow(scenario, c, p, trials.subarray(0, count * c.trialDoubles), estimates.get(p)!, how + note);
+      },
+    }),
+  );
   return jobs;
 }
 
@@ -329,20 +452,32 @@ export async function runPnpBench(options: PnpBenchOptions): Promise<PnpBenchRes
   const want = (s: PnpSolverName) => options.solvers.includes(s);
   const scenario = await createPnpScenario();
   const lt = await init({ simd: true });
-  const versions: Record<string, string> = { lambdatwist: JSON.parse(readFileSync(path.join(packageRoot, 'package.json'), 'utf8')).version };
+  const versions: Record<string, string> = {
+    lambdatwist: JSON.parse(readFileSync(path.join(packageRoot, 'package.json'), 'utf8')).version,
+  };
   const machine = { ...machineInfo(), loadavg_start: loadavg(), loadavg_end: [] as number[] };
   const cvWanted = PNP_SOLVERS.some((s) => s.startsWith('opencvjs') && want(s));
   const cv = cvWanted ? await loadOpenCv() : 'not requested';
   if (typeof cv !== 'string') {
     try {
-      versions['opencv.js'] = JSON.parse(readFileSync(createRequire(import.meta.url).resolve('@techstark/opencv-js/package.json'), 'utf8')).version;
+      versions['opencv.js'] = JSON.parse(
+        readFileSync(createRequire(import.meta.url).resolve('@techstark/opencv-js/package.json'), 'utf8'),
+      ).version;
     } catch {
       // the version is informative only
     }
   }
   const work = mkdtempSync(path.join(tmpdir(), 'lambdatwist-bench-pnp-'));
-  const result: PnpBenchResult = { seed: options.seed, trials: options.trials, slow_trials: options.slowTrials, threshold_px: PNP_THRESHOLD,
-    machine, versions, cases: [], targets: [] };
+  const result: PnpBenchResult = {
+    seed: options.seed,
+    trials: options.trials,
+    slow_trials: options.slowTrials,
+    threshold_px: PNP_THRESHOLD,
+    machine,
+    versions,
+    cases: [],
+    targets: [],
+  };
   const py = PYTHON_PEERS.filter(want);
   const server = py.length ? await PythonPeers.open(options.progress) : 'not requested';
   if (typeof server !== 'string') Object.assign(versions, server.versions);
@@ -351,25 +486,42 @@ export async function runPnpBench(options: PnpBenchOptions): Promise<PnpBenchRes
       const count = options.trials;
       const slow = Math.min(count, options.slowTrials);
       const countOf = (s: PnpSolverName) => (SLOW_PNP_SOLVERS.includes(s) ? slow : count);
-      const noteOf = (s: PnpSolverName) => (countOf(s) < count ? `; the first ${countOf(s)} of the ${count} trials (a slow row; --full runs all)` : '');
+      const noteOf = (s: PnpSolverName) =>
+        countOf(s) < count ? `; the first ${countOf(s)} of the ${count} trials (a slow row; --full runs all)` : '';
       const trials = scenario.generate(c.index, options.seed, 0, count);
       const jobs: PnpJob[] = [];
       if (want('lt-wasm')) jobs.push(ltWasmJob(lt, scenario, c, trials, count));
       if (want('lt-native')) jobs.push(ltNativeJob(scenario, c, trials, work, count));
       for (const s of ['opencvjs-ap3p', 'opencvjs-epnp', 'opencvjs-usac'] as const) {
         if (!want(s)) continue;
-        jobs.push(typeof cv === 'string' ? emptyJob(s, countOf(s), cv) : opencvJsJob(cv, scenario, c, s, trials, countOf(s), noteOf(s)));
+        jobs.push(
+          typeof cv === 'string'
+            ? emptyJob(s, countOf(s), cv)
+            : opencvJsJob(cv, scenario, c, s, trials, countOf(s), noteOf(s)),
+        );
       }
-      for (const group of [py.filter((s) => !SLOW_PNP_SOLVERS.includes(s)), py.filter((s) => SLOW_PNP_SOLVERS.includes(s))]) {
-        if (group.length) jobs.push(...pythonJobs(server, scenario, c, group, trials, work, countOf(group[0]), noteOf(group[0])));
+      for (const group of [
+        py.filter((s) => !SLOW_PNP_SOLVERS.includes(s)),
+        py.filter((s) => SLOW_PNP_SOLVERS.includes(s)),
+      ]) {
+        if (group.length)
+          jobs.push(...pythonJobs(server, scenario, c, group, trials, work, countOf(group[0]), noteOf(group[0])));
       }
       for (let r = 0; r < ROUNDS; ++r) {
         options.progress?.(`${c.name}: round ${r + 1} of ${ROUNDS}`, r, ROUNDS);
         for (const j of jobs) await j.run(Math.floor((r * j.count) / ROUNDS), Math.floor(((r + 1) * j.count) / ROUNDS));
       }
-      const rows = jobs.map((j) => j.finish()).sort((a, b) => PNP_SOLVERS.indexOf(a.solver) - PNP_SOLVERS.indexOf(b.solver));
+      const rows = jobs
+        .map((j) => j.finish())
+        .sort((a, b) => PNP_SOLVERS.indexOf(a.solver) - PNP_SOLVERS.indexOf(b.solver));
       for (const row of rows) options.onRow?.(c.name, row);
-      result.cases.push({ name: c.name, points: c.points, outlier_fraction: c.outlierFraction, planar: c.planar, rows });
+      result.cases.push({
+        name: c.name,
+        points: c.points,
+        outlier_fraction: c.outlierFraction,
+        planar: c.planar,
+        rows,
+      });
     }
   } finally {
     closeBench(server, work, lt, scenario);
@@ -394,17 +546,30 @@ export function pnpTargets(cases: PnpCaseResult[]): PnpTarget[] {
     const cvjs = row('opencvjs-ap3p');
     const add = (target: string, value: string, met: boolean | null) => out.push({ case: c.name, target, value, met });
     const have = lt && pl;
-    add('success >= PoseLib (min_iterations 0)', `${num(lt?.success, 3)} vs ${num(pl?.success, 3)}`, have ? lt.success! >= pl.success! : null);
+    add(
+      'success >= PoseLib (min_iterations 0)',
+      `${num(lt?.success, 3)} vs ${num(pl?.success, 3)}`,
+      have ? lt.success! >= pl.success! : null,
+    );
     const rot = (r: PnpRow | undefined) => (r?.median_rot_deg === null ? Infinity : r?.median_rot_deg);
-    add('median rotation error <= PoseLib + 0.01 deg', `${num(lt?.median_rot_deg, 3)} vs ${num(pl?.median_rot_deg, 3)}`,
-      have ? rot(lt)! <= rot(pl)! + 0.01 : null);
-    add('median ms (wasm) <= PoseLib', `${num(lt?.median_ms, 3)} vs ${num(pl?.median_ms, 3)}`, have ? lt.median_ms! <= pl.median_ms! : null);
+    add(
+      'median rotation error <= PoseLib + 0.01 deg',
+      `${num(lt?.median_rot_deg, 3)} vs ${num(pl?.median_rot_deg, 3)}`,
+      have ? rot(lt)! <= rot(pl)! + 0.01 : null,
+    );
+    add(
+      'median ms (wasm) <= PoseLib',
+      `${num(lt?.median_ms, 3)} vs ${num(pl?.median_ms, 3)}`,
+      have ? lt.median_ms! <= pl.median_ms! : null,
+    );
     if (!c.planar && (c.outlier_fraction === 0.5 || c.outlier_fraction === 0.75)) {
-      add('median ms (wasm) >= 10x below opencv.js AP3P', `${num(lt?.median_ms, 3)} vs ${num(cvjs?.median_ms, 3)}`,
-        lt && cvjs ? 10 * lt.median_ms! <= cvjs.median_ms! : null);
+      add(
+        'median ms (wasm) >= 10x below opencv.js AP3P',
+        `${num(lt?.median_ms, 3)} vs ${num(cvjs?.median_ms, 3)}`,
+        lt && cvjs ? 10 * lt.median_ms! <= cvjs.median_ms! : null,
+      );
     }
     if (c.planar) add('planar success >= 99%', num(lt?.success, 3), lt ? lt.success! >= 0.99 : null);
   }
   return out;
 }
-

@@ -22,21 +22,37 @@ export function formatText(r: BenchResult): string {
   for (const ds of datasets(r)) {
     const rows = r.rows.filter((row) => row.dataset === ds);
     const w = Math.max(...rows.map((row) => row.name.length), 6);
-    lines.push(`\nTable 1: ${ds} (seed ${r.seed}; mean ns per solve, one timer around the whole loop, mean of ${r.repeat} passes)`);
-    lines.push(`${'solver'.padEnd(w)} ${'samples'.padStart(8)} ${'mean ns'.padStart(9)} ${'successes'.padStart(10)} ${'failures'.padStart(9)} ${'scale-free'.padStart(10)} ${'unique'.padStart(9)} ${'dups'.padStart(6)} ${'invalid'.padStart(8)}`);
+    lines.push(
+      `\nTable 1: ${ds} (seed ${r.seed}; mean ns per solve, one timer around the whole loop, mean of ${r.repeat} passes)`,
+    );
+    lines.push(
+      `${'solver'.padEnd(w)} ${'samples'.padStart(8)} ${'mean ns'.padStart(9)} ${'successes'.padStart(10)} ${'failures'.padStart(9)} ${'scale-free'.padStart(10)} ${'unique'.padStart(9)} ${'dups'.padStart(6)} ${'invalid'.padStart(8)}`,
+    );
     for (const row of rows) {
       const sub = row.failures_on_peer_samples;
-      const extra = sub ? `  (${sub.failures} in the first ${sub.samples})` : row.mean_ns === null ? `  ${row.note}` : '';
-      lines.push(`${row.name.padEnd(w)} ${String(row.samples).padStart(8)} ${fmt(row.mean_ns).padStart(9)} ${int(row.successes).padStart(10)} ${int(row.failures).padStart(9)} ${int(row.scale_free_failures).padStart(10)} ${int(row.unique).padStart(9)} ${int(row.duplicates).padStart(6)} ${int(row.invalid).padStart(8)}${extra}`);
+      const extra = sub
+        ? `  (${sub.failures} in the first ${sub.samples})`
+        : row.mean_ns === null
+          ? `  ${row.note}`
+          : '';
+      lines.push(
+        `${row.name.padEnd(w)} ${String(row.samples).padStart(8)} ${fmt(row.mean_ns).padStart(9)} ${int(row.successes).padStart(10)} ${int(row.failures).padStart(9)} ${int(row.scale_free_failures).padStart(10)} ${int(row.unique).padStart(9)} ${int(row.duplicates).padStart(6)} ${int(row.invalid).padStart(8)}${extra}`,
+      );
     }
     lines.push(`\nTable 2: ${ds} (ns per solve: median, min, max of the per-pass means over ${r.repeat} passes)`);
     lines.push(`${'solver'.padEnd(w)} ${'median'.padStart(9)} ${'min'.padStart(9)} ${'max'.padStart(9)}  note`);
     for (const row of rows) {
-      lines.push(`${row.name.padEnd(w)} ${fmt(row.median_ns).padStart(9)} ${fmt(row.min_ns).padStart(9)} ${fmt(row.max_ns).padStart(9)}  ${row.note}`);
+      lines.push(
+        `${row.name.padEnd(w)} ${fmt(row.median_ns).padStart(9)} ${fmt(row.min_ns).padStart(9)} ${fmt(row.max_ns).padStart(9)}  ${row.note}`,
+      );
     }
   }
   lines.push(`\nmachine: ${r.machine.cpu || 'unknown CPU'}, ${r.machine.platform}, Node ${r.machine.node}`);
-  lines.push(`versions: ${Object.entries(r.versions).map(([k, v]) => `${k} ${v}`).join(', ')}`);
+  lines.push(
+    `versions: ${Object.entries(r.versions)
+      .map(([k, v]) => `${k} ${v}`)
+      .join(', ')}`,
+  );
   return `${lines.join('\n')}\n`;
 }
 
@@ -62,15 +78,29 @@ function p3pSections(r: BenchResult): string[] {
   return datasets(r).map((ds, d) => {
     const rows = r.rows.filter((row) => row.dataset === ds);
     const t1 = table(rows, [
-      ['solver', (x) => x.name], ['samples', (x) => String(x.samples)], ['mean ns', (x) => fmt(x.mean_ns)],
+      ['solver', (x) => x.name],
+      ['samples', (x) => String(x.samples)],
+      ['mean ns', (x) => fmt(x.mean_ns)],
       ['successes', (x) => int(x.successes)],
-      ['failures', (x) => int(x.failures) + (x.failures_on_peer_samples ? ` (${x.failures_on_peer_samples.failures} in the first ${x.failures_on_peer_samples.samples})` : '')],
+      [
+        'failures',
+        (x) =>
+          int(x.failures) +
+          (x.failures_on_peer_samples
+            ? ` (${x.failures_on_peer_samples.failures} in the first ${x.failures_on_peer_samples.samples})`
+            : ''),
+      ],
       ['scale-free failures', (x) => int(x.scale_free_failures)],
       ['unique', (x) => int(x.unique)],
-      ['duplicates', (x) => int(x.duplicates)], ['invalid', (x) => int(x.invalid)], ['note', (x) => x.note],
+      ['duplicates', (x) => int(x.duplicates)],
+      ['invalid', (x) => int(x.invalid)],
+      ['note', (x) => x.note],
     ]);
     const t2 = table(rows, [
-      ['solver', (x) => x.name], ['median ns', (x) => fmt(x.median_ns)], ['min ns', (x) => fmt(x.min_ns)], ['max ns', (x) => fmt(x.max_ns)],
+      ['solver', (x) => x.name],
+      ['median ns', (x) => fmt(x.median_ns)],
+      ['min ns', (x) => fmt(x.min_ns)],
+      ['max ns', (x) => fmt(x.max_ns)],
     ]);
     const errSets = rows.filter((x) => x.error_hist).map((x) => ({ label: x.name, data: x.error_hist }));
     const timeSets = rows.filter((x) => x.time_hist).map((x) => ({ label: x.name, data: x.time_hist }));
@@ -106,8 +136,16 @@ td,th{border:1px solid #ccc;padding:.2em .5em;text-align:right}td:first-child,th
 function plot(id, labels, sets, x){new Chart(document.getElementById(id),{type:'line',data:{labels,datasets:sets.map((s,i)=>({label:s.label,data:s.data,borderColor:colors[i%10],backgroundColor:colors[i%10],pointRadius:0,borderWidth:1.5,stepped:true}))},options:{animation:false,scales:{x:{title:{display:true,text:x}},y:{type:'logarithmic',title:{display:true,text:'fraction of samples'}}}}});}
 ${PNP_CHART_SCRIPT}</script>
 </head><body><h1>lambdatwist bench</h1>
-${r ? `<p>seed ${r.seed}, ${r.repeat} passes; ${esc(r.machine.cpu)}, ${esc(r.machine.platform)}, Node ${esc(r.machine.node)};
-${esc(Object.entries(r.versions).map(([k, v]) => `${k} ${v}`).join(', '))}</p>` : ''}
+${
+  r
+    ? `<p>seed ${r.seed}, ${r.repeat} passes; ${esc(r.machine.cpu)}, ${esc(r.machine.platform)}, Node ${esc(r.machine.node)};
+${esc(
+  Object.entries(r.versions)
+    .map(([k, v]) => `${k} ${v}`)
+    .join(', '),
+)}</p>`
+    : ''
+}
 ${(r ? p3pSections(r) : []).join('\n')}
 ${pnp ? formatPnpHtmlSection(pnp) : ''}
 ${marker ? formatMarkerHtmlSection(marker) : ''}

@@ -20,9 +20,19 @@ const WARMUP = 20_000;
 const PER_SAMPLE_TIMES = 20_000;
 
 export const SOLVERS = [
-  'lt-wasm-simd-single', 'lt-wasm-simd-batch', 'lt-wasm-simd-batch-scalar', 'lt-wasm-baseline-single',
-  'lt-wasm-baseline-batch', 'lt-native', 'lt-native-batch',
-  'poselib-native', 'opencvjs-ap3p', 'opencvjs-p3p', 'opencv-ap3p', 'opencv-p3p', 'poselib-p3p',
+  'lt-wasm-simd-single',
+  'lt-wasm-simd-batch',
+  'lt-wasm-simd-batch-scalar',
+  'lt-wasm-baseline-single',
+  'lt-wasm-baseline-batch',
+  'lt-native',
+  'lt-native-batch',
+  'poselib-native',
+  'opencvjs-ap3p',
+  'opencvjs-p3p',
+  'opencv-ap3p',
+  'opencv-p3p',
+  'poselib-p3p',
 ] as const;
 export type SolverName = (typeof SOLVERS)[number];
 
@@ -125,8 +135,22 @@ function passStats(passes: number[]) {
 
 function emptyRow(solver: SolverName, dataset: string, samples: number, note: string): BenchRow {
   return {
-    name: LABELS[solver], solver, dataset, samples, mean_ns: null, median_ns: null, min_ns: null, max_ns: null,
-    successes: null, failures: null, scale_free_failures: null, unique: null, duplicates: null, invalid: null, mean_solutions: null, note,
+    name: LABELS[solver],
+    solver,
+    dataset,
+    samples,
+    mean_ns: null,
+    median_ns: null,
+    min_ns: null,
+    max_ns: null,
+    successes: null,
+    failures: null,
+    scale_free_failures: null,
+    unique: null,
+    duplicates: null,
+    invalid: null,
+    mean_solutions: null,
+    note,
   };
 }
 
@@ -146,13 +170,27 @@ export function scorePoses(ev: Evaluation, samples: Float64Array, poses: Float64
 }
 
 // Scores poses (76 per sample) with the core's scorer and fills a row.
-function scoredRow(ev: Evaluation, solver: SolverName, dataset: string, samples: Float64Array, poses: Float64Array,
-  counts: Uint8Array, passes: number[], note: string, times?: ArrayLike<number>): BenchRow {
+function scoredRow(
+  ev: Evaluation,
+  solver: SolverName,
+  dataset: string,
+  samples: Float64Array,
+  poses: Float64Array,
+  counts: Uint8Array,
+  passes: number[],
+  note: string,
+  times?: ArrayLike<number>,
+): BenchRow {
   const { report: r, errors } = scorePoses(ev, samples, poses, counts);
   const row: BenchRow = {
     ...emptyRow(solver, dataset, r.samples, note),
     ...(passes.length ? passStats(passes) : {}),
-    successes: r.successes, failures: r.failures, scale_free_failures: r.scale_free_failures, unique: r.unique, duplicates: r.duplicates, invalid: r.invalid,
+    successes: r.successes,
+    failures: r.failures,
+    scale_free_failures: r.scale_free_failures,
+    unique: r.unique,
+    duplicates: r.duplicates,
+    invalid: r.invalid,
     mean_solutions: r.mean_solutions,
   };
   row.error_hist = histogram(errors, ERROR_BINS, true);
@@ -173,8 +211,14 @@ interface RowJob {
   finish(passes: number[]): BenchRow[] | Promise<BenchRow[]>;
 }
 
-function lambdatwistJobs(ev: Evaluation, lt: LambdaTwist, simd: boolean, want: (s: SolverName) => boolean, dataset: string,
-  samples: Float64Array): RowJob[] {
+function lambdatwistJobs(
+  ev: Evaluation,
+  lt: LambdaTwist,
+  simd: boolean,
+  want: (s: SolverName) => boolean,
+  dataset: string,
+  samples: Float64Array,
+): RowJob[] {
   const jobs: RowJob[] = [];
   const { n, bearings, points } = samplesToProblems(samples);
   const tag = simd ? 'simd' : 'baseline';
@@ -190,7 +234,8 @@ function lambdatwistJobs(ev: Evaluation, lt: LambdaTwist, simd: boolean, want: (
       label: `${dataset}: ${LABELS[singleName]}`,
       pass() {
         const t0 = performance.now();
-        for (let i = 0; i < n; ++i) lt.solveP3PInto(bearings.subarray(9 * i, 9 * i + 9), points.subarray(9 * i, 9 * i + 9), out);
+        for (let i = 0; i < n; ++i)
+          lt.solveP3PInto(bearings.subarray(9 * i, 9 * i + 9), points.subarray(9 * i, 9 * i + 9), out);
         return ((performance.now() - t0) * 1e6) / n;
       },
       finish(passes) {
@@ -206,7 +251,19 @@ function lambdatwistJobs(ev: Evaluation, lt: LambdaTwist, simd: boolean, want: (
           counts[i] = c;
           poses.set(out.subarray(0, c * POSE_DOUBLES), PROBLEM_POSES * i);
         }
-        return [scoredRow(ev, singleName, dataset, samples, poses, counts, passes, 'solveP3PInto per problem, from JS', times)];
+        return [
+          scoredRow(
+            ev,
+            singleName,
+            dataset,
+            samples,
+            poses,
+            counts,
+            passes,
+            'solveP3PInto per problem, from JS',
+            times,
+          ),
+        ];
       },
     });
   }
@@ -217,7 +274,12 @@ function lambdatwistJobs(ev: Evaluation, lt: LambdaTwist, simd: boolean, want: (
     const chunk = 10_000;
     const result = createBatchResult(chunk);
     const options = { scalar };
-    lt.solveP3PBatch(bearings.subarray(0, 9 * Math.min(n, chunk)), points.subarray(0, 9 * Math.min(n, chunk)), result, options);  // warm-up
+    lt.solveP3PBatch(
+      bearings.subarray(0, 9 * Math.min(n, chunk)),
+      points.subarray(0, 9 * Math.min(n, chunk)),
+      result,
+      options,
+    ); // warm-up
     const how = scalar ? 'one problem at a time' : simd ? 'two problems per SIMD vector' : 'scalar loop (no SIMD)';
     jobs.push({
       label: `${dataset}: ${LABELS[name]}`,
@@ -232,13 +294,16 @@ function lambdatwistJobs(ev: Evaluation, lt: LambdaTwist, simd: boolean, want: (
       finish(passes) {
         const poses = new Float64Array(PROBLEM_POSES * n);
         const counts = new Uint8Array(n);
-        for (let i = 0; i < n; i += chunk) {  // untimed: collect the poses for scoring
+        for (let i = 0; i < n; i += chunk) {
+          // untimed: collect the poses for scoring
           const m = Math.min(chunk, n - i);
           lt.solveP3PBatch(bearings.subarray(9 * i, 9 * (i + m)), points.subarray(9 * i, 9 * (i + m)), result, options);
           poses.set(result.poses.subarray(0, PROBLEM_POSES * m), PROBLEM_POSES * i);
           counts.set(result.counts.subarray(0, m), i);
         }
-        return [scoredRow(ev, name, dataset, samples, poses, counts, passes, `solveP3PBatch, ${chunk} per call, ${how}`)];
+        return [
+          scoredRow(ev, name, dataset, samples, poses, counts, passes, `solveP3PBatch, ${chunk} per call, ${how}`),
+        ];
       },
     });
   }
@@ -247,7 +312,11 @@ function lambdatwistJobs(ev: Evaluation, lt: LambdaTwist, simd: boolean, want: (
 
 // A row that could not run: no passes, its reason as the note.
 function emptyJob(solver: SolverName, dataset: string, n: number, note: string): RowJob {
-  return { label: `${dataset}: ${LABELS[solver]}`, pass: () => NaN, finish: () => [emptyRow(solver, dataset, n, note)] };
+  return {
+    label: `${dataset}: ${LABELS[solver]}`,
+    pass: () => NaN,
+    finish: () => [emptyRow(solver, dataset, n, note)],
+  };
 }
 
 // A tool of the native build: the environment variable's path if set, else the build's.
@@ -285,9 +354,15 @@ export class JsonLineProcess {
   // How the process ended (after its stderr is read to the end: its last line says why).
   private readonly closed: Promise<string>;
 
-  constructor(command: string, args: string[], private readonly name: string) {
+  constructor(
+    command: string,
+    args: string[],
+    private readonly name: string,
+  ) {
     this.child = spawn(command, args, { stdio: ['pipe', 'pipe', 'pipe'] });
-    this.child.stderr.on('data', (d) => { this.stderr += d; });
+    this.child.stderr.on('data', (d) => {
+      this.stderr += d;
+    });
     this.closed = new Promise((resolve) => {
       this.child.on('error', (e) => resolve(e.message));
       this.child.on('close', (code, signal) => resolve(signal ? `killed by ${signal}` : `exit ${code}`));
@@ -327,8 +402,14 @@ function readSolveFile(file: string, n: number): { poses: Float64Array; counts: 
   return { poses, counts };
 }
 
-function nativeJob(ev: Evaluation, solver: 'lt-native' | 'lt-native-batch', dataset: string, samples: Float64Array,
-  file: string, work: string): RowJob {
+function nativeJob(
+  ev: Evaluation,
+  solver: 'lt-native' | 'lt-native-batch',
+  dataset: string,
+  samples: Float64Array,
+  file: string,
+  work: string,
+): RowJob {
   const tool = nativeTool();
   const n = samples.length / SAMPLE_DOUBLES;
   if (!tool) return emptyJob(solver, dataset, n, 'not built (npm run build:native)');
@@ -337,8 +418,11 @@ function nativeJob(ev: Evaluation, solver: 'lt-native' | 'lt-native-batch', data
   let failure = '';
   return {
     label: `${dataset}: ${LABELS[solver]}`,
-    pass() {  // one timed pass of the native tool on the same file
-      const b = spawnSync(tool, ['bench', '--input', file, '--repeat', '1', '--json', ...pathArgs], { encoding: 'utf8' });
+    pass() {
+      // one timed pass of the native tool on the same file
+      const b = spawnSync(tool, ['bench', '--input', file, '--repeat', '1', '--json', ...pathArgs], {
+        encoding: 'utf8',
+      });
       if (b.status !== 0) {
         failure = `bench failed: ${b.stderr.trim()}`;
         return NaN;
@@ -354,8 +438,18 @@ function nativeJob(ev: Evaluation, solver: 'lt-native' | 'lt-native-batch', data
       if (s.status !== 0) return [emptyRow(solver, dataset, n, `solve failed: ${s.stderr.trim()}`)];
       const { poses, counts } = readSolveFile(out, n);
       const how = solver === 'lt-native' ? 'p3p() per problem' : `p3p_batch (${isa})`;
-      return [scoredRow(ev, solver, dataset, samples, poses, counts, passes,
-        `lambdatwist-native bench on the same file, one pass per round, ${how}`)];
+      return [
+        scoredRow(
+          ev,
+          solver,
+          dataset,
+          samples,
+          poses,
+          counts,
+          passes,
+          `lambdatwist-native bench on the same file, one pass per round, ${how}`,
+        ),
+      ];
     },
   };
 }
@@ -367,8 +461,12 @@ function poselibNativeJob(ev: Evaluation, dataset: string, samples: Float64Array
   const tool = peersTool();
   const n = samples.length / SAMPLE_DOUBLES;
   if (!tool) {
-    return emptyJob('poselib-native', dataset, n,
-      'not built: needs a PoseLib source tree at POSELIB_DIR (default ../shared/peers/poselib), then npm run build:native');
+    return emptyJob(
+      'poselib-native',
+      dataset,
+      n,
+      'not built: needs a PoseLib source tree at POSELIB_DIR (default ../shared/peers/poselib), then npm run build:native',
+    );
   }
   const ours: number[] = [];
   let failure = '';
@@ -392,8 +490,9 @@ function poselibNativeJob(ev: Evaluation, dataset: string, samples: Float64Array
       const { poses, counts } = readSolveFile(out, n);
       const theirs = passStats(passes).median_ns;
       const mine = passStats(ours).median_ns;
-      const note = `lambdatwist-peers, ${passes.length} rounds of one PoseLib and one lambdatwist p3p() pass: `
-        + `median ${theirs.toFixed(1)} vs ${mine.toFixed(1)} ns, ratio lambdatwist/PoseLib ${(mine / theirs).toFixed(3)}`;
+      const note =
+        `lambdatwist-peers, ${passes.length} rounds of one PoseLib and one lambdatwist p3p() pass: ` +
+        `median ${theirs.toFixed(1)} vs ${mine.toFixed(1)} ns, ratio lambdatwist/PoseLib ${(mine / theirs).toFixed(3)}`;
       return [scoredRow(ev, 'poselib-native', dataset, samples, poses, counts, passes, note)];
     },
   };
@@ -402,15 +501,36 @@ function poselibNativeJob(ev: Evaluation, dataset: string, samples: Float64Array
 export interface OpenCv {
   Mat: new () => { delete(): void; data64F: Float64Array };
   matFromArray(rows: number, cols: number, type: number, data: ArrayLike<number>): { delete(): void };
-  solvePnP(obj: unknown, img: unknown, K: unknown, dist: unknown, rvec: unknown, tvec: unknown, guess: boolean, flags: number): boolean;
+  solvePnP(
+    obj: unknown,
+    img: unknown,
+    K: unknown,
+    dist: unknown,
+    rvec: unknown,
+    tvec: unknown,
+    guess: boolean,
+    flags: number,
+  ): boolean;
   Rodrigues(src: unknown, dst: unknown): void;
   CV_64F: number;
   SOLVEPNP_AP3P: number;
   SOLVEPNP_P3P: number;
   SOLVEPNP_EPNP: number;
   USAC_DEFAULT?: number;
-  solvePnPRansac(obj: unknown, img: unknown, K: unknown, dist: unknown, rvec: unknown, tvec: unknown, guess: boolean,
-    iterations: number, threshold: number, confidence: number, inliers: unknown, flags: number): boolean;
+  solvePnPRansac(
+    obj: unknown,
+    img: unknown,
+    K: unknown,
+    dist: unknown,
+    rvec: unknown,
+    tvec: unknown,
+    guess: boolean,
+    iterations: number,
+    threshold: number,
+    confidence: number,
+    inliers: unknown,
+    flags: number,
+  ): boolean;
 }
 
 export async function loadOpenCv(): Promise<OpenCv | string> {
@@ -430,8 +550,15 @@ export async function loadOpenCv(): Promise<OpenCv | string> {
   }
 }
 
-function opencvJsJob(ev: Evaluation, cv: OpenCv, solver: 'opencvjs-ap3p' | 'opencvjs-p3p', dataset: DatasetName | 'input',
-  label: string, samples: Float64Array, seed: number): RowJob {
+function opencvJsJob(
+  ev: Evaluation,
+  cv: OpenCv,
+  solver: 'opencvjs-ap3p' | 'opencvjs-p3p',
+  dataset: DatasetName | 'input',
+  label: string,
+  samples: Float64Array,
+  seed: number,
+): RowJob {
   const n = samples.length / SAMPLE_DOUBLES;
   // The fourth point, from the same pose and protocol (generic's for an input file).
   const fourth = ev.fourthPoints(dataset === 'input' ? 'generic' : dataset, seed, samples);
@@ -449,9 +576,13 @@ function opencvJsJob(ev: Evaluation, cv: OpenCv, solver: 'opencvjs-ap3p' | 'open
     const t0 = timed ? process.hrtime.bigint() : 0n;
     for (let p = 0; p < 4; ++p) {
       const y = p < 3 ? samples.subarray(30 * i + 3 * p, 30 * i + 3 * p + 3) : fourth.subarray(6 * i, 6 * i + 3);
-      const x = p < 3 ? samples.subarray(30 * i + 9 + 3 * p, 30 * i + 12 + 3 * p) : fourth.subarray(6 * i + 3, 6 * i + 6);
-      objData[3 * p] = x[0]; objData[3 * p + 1] = x[1]; objData[3 * p + 2] = x[2];
-      imgData[2 * p] = y[0] / y[2]; imgData[2 * p + 1] = y[1] / y[2];
+      const x =
+        p < 3 ? samples.subarray(30 * i + 9 + 3 * p, 30 * i + 12 + 3 * p) : fourth.subarray(6 * i + 3, 6 * i + 6);
+      objData[3 * p] = x[0];
+      objData[3 * p + 1] = x[1];
+      objData[3 * p + 2] = x[2];
+      imgData[2 * p] = y[0] / y[2];
+      imgData[2 * p + 1] = y[1] / y[2];
     }
     // The Mat handling a JS user writes: build, solve, convert, read, delete.
     const obj = cv.matFromArray(4, 3, cv.CV_64F, objData);
@@ -478,10 +609,14 @@ function opencvJsJob(ev: Evaluation, cv: OpenCv, solver: 'opencvjs-ap3p' | 'open
       }
       if (timed) kept = process.hrtime.bigint() - k0;
     }
-    obj.delete(); img.delete(); rvec.delete(); tvec.delete(); R.delete();
+    obj.delete();
+    img.delete();
+    rvec.delete();
+    tvec.delete();
+    R.delete();
     return timed ? Number(process.hrtime.bigint() - t0 - kept) : 0;
   };
-  for (let i = 0; i < Math.min(n, WARMUP / 10); ++i) solveOne(i, false);  // warm-up
+  for (let i = 0; i < Math.min(n, WARMUP / 10); ++i) solveOne(i, false); // warm-up
   return {
     label: `${label}: ${LABELS[solver]}`,
     pass() {
@@ -491,7 +626,8 @@ function opencvJsJob(ev: Evaluation, cv: OpenCv, solver: 'opencvjs-ap3p' | 'open
     },
     finish(passes) {
       const times = new Float64Array(Math.min(n, PER_SAMPLE_TIMES));
-      for (let i = 0; i < n; ++i) {  // the poses for scoring, and the first samples' times
+      for (let i = 0; i < n; ++i) {
+        // the poses for scoring, and the first samples' times
         const ns = solveOne(i, true, i < times.length);
         if (i < times.length) times[i] = ns;
       }
@@ -551,15 +687,27 @@ function hostPipTakesPython(): boolean {
   return m !== null && (Number(m[1]) > 22 || (Number(m[1]) === 22 && Number(m[2]) >= 3));
 }
 
-function createPeerVenv(dir: string, python: string, marker: string, progress: BenchOptions['progress']): { python: string } | { error: string } {
+function createPeerVenv(
+  dir: string,
+  python: string,
+  marker: string,
+  progress: BenchOptions['progress'],
+): { python: string } | { error: string } {
   progress?.('creating the Python peers environment', 0, 1);
   const hostPip = hostPipTakesPython();
   const sys = spawnSync('python3', ['-m', 'venv', ...(hostPip ? ['--without-pip'] : []), dir], { encoding: 'utf8' });
-  if (sys.status !== 0) return { error: `python3 -m venv failed (apt-get install python3-venv): ${(sys.stderr || String(sys.error)).trim()}` };
+  if (sys.status !== 0)
+    return {
+      error: `python3 -m venv failed (apt-get install python3-venv): ${(sys.stderr || String(sys.error)).trim()}`,
+    };
   const install = ['install', '--quiet', '--disable-pip-version-check', ...PEER_REQUIREMENTS];
-  const pip = hostPip ? spawnSync('python3', ['-m', 'pip', '--python', python, ...install], { encoding: 'utf8' })
+  const pip = hostPip
+    ? spawnSync('python3', ['-m', 'pip', '--python', python, ...install], { encoding: 'utf8' })
     : spawnSync(python, ['-m', 'pip', ...install], { encoding: 'utf8' });
-  if (pip.status !== 0) return { error: `pip install ${PEER_REQUIREMENTS.join(' ')} failed (PyPI unreachable?): ${pip.stderr.trim().split('\n').slice(-1)[0]}` };
+  if (pip.status !== 0)
+    return {
+      error: `pip install ${PEER_REQUIREMENTS.join(' ')} failed (PyPI unreachable?): ${pip.stderr.trim().split('\n').slice(-1)[0]}`,
+    };
   writeFileSync(marker, PEER_REQUIREMENTS.join('\n'));
   progress?.('creating the Python peers environment', 1, 1);
   return { python };
@@ -567,17 +715,42 @@ function createPeerVenv(dir: string, python: string, marker: string, progress: B
 
 // The Python peers in one process (bench/peers.py --serve), one timed pass of each per round
 // on request, so that their passes interleave with the other rows'.
-async function pythonJob(ev: Evaluation, peers: SolverName[], dataset: string, samples: Float64Array, file: string, work: string,
-  versions: Record<string, string>, progress: BenchOptions['progress']): Promise<RowJob> {
+async function pythonJob(
+  ev: Evaluation,
+  peers: SolverName[],
+  dataset: string,
+  samples: Float64Array,
+  file: string,
+  work: string,
+  versions: Record<string, string>,
+  progress: BenchOptions['progress'],
+): Promise<RowJob> {
   const n = samples.length / SAMPLE_DOUBLES;
-  const failAll = (why: string): RowJob => ({ label: `${dataset}: Python peers`, pass: () => NaN,
-    finish: () => peers.map((p) => emptyRow(p, dataset, n, why)) });
+  const failAll = (why: string): RowJob => ({
+    label: `${dataset}: Python peers`,
+    pass: () => NaN,
+    finish: () => peers.map((p) => emptyRow(p, dataset, n, why)),
+  });
   const env = peerPython(progress);
   if ('error' in env) return failAll(env.error);
-  const peer = new JsonLineProcess(env.python, [path.join(packageRoot, 'bench', 'peers.py'), '--input', file,
-    '--out-prefix', path.join(work, 'peer'), '--solvers', peers.join(','), '--limit', String(n), '--serve'], 'peers.py');
+  const peer = new JsonLineProcess(
+    env.python,
+    [
+      path.join(packageRoot, 'bench', 'peers.py'),
+      '--input',
+      file,
+      '--out-prefix',
+      path.join(work, 'peer'),
+      '--solvers',
+      peers.join(','),
+      '--limit',
+      String(n),
+      '--serve',
+    ],
+    'peers.py',
+  );
   try {
-    await peer.next();  // ready
+    await peer.next(); // ready
   } catch (e) {
     return failAll((e as Error).message);
   }
@@ -589,7 +762,7 @@ async function pythonJob(ev: Evaluation, peers: SolverName[], dataset: string, s
       // A peer process that died shows in finish(), as every row's note.
       const r = await peer.next<{ pass_ns: Record<string, number> }>().catch(() => ({ pass_ns: {} }));
       for (const [k, v] of Object.entries(r.pass_ns)) perPass.get(k)?.push(v);
-      return NaN;  // the row's passes are kept per peer
+      return NaN; // the row's passes are kept per peer
     },
     async finish() {
       peer.end('finish');
@@ -616,16 +789,23 @@ async function pythonJob(ev: Evaluation, peers: SolverName[], dataset: string, s
 
 /** Node, platform and CPU model of this machine (for the bench's outputs). */
 export function machineInfo() {
-  const cpu = existsSync('/proc/cpuinfo') ? /model name\s*:\s*(.*)/.exec(readFileSync('/proc/cpuinfo', 'utf8'))?.[1] ?? '' : '';
+  const cpu = existsSync('/proc/cpuinfo')
+    ? (/model name\s*:\s*(.*)/.exec(readFileSync('/proc/cpuinfo', 'utf8'))?.[1] ?? '')
+    : '';
   return { node: process.version, platform: `${process.platform}-${process.arch}`, cpu, cores: availableParallelism() };
 }
 
-export async function runBench(options: BenchOptions, getSamples: (dataset: DatasetName, n: number) => Float64Array): Promise<BenchResult> {
+export async function runBench(
+  options: BenchOptions,
+  getSamples: (dataset: DatasetName, n: number) => Float64Array,
+): Promise<BenchResult> {
   const lt = await init({ simd: true });
   const base = await init({ simd: false });
   const ev = await initEval();
   const want = (s: SolverName) => options.solvers.includes(s);
-  const versions: Record<string, string> = { lambdatwist: JSON.parse(readFileSync(path.join(packageRoot, 'package.json'), 'utf8')).version };
+  const versions: Record<string, string> = {
+    lambdatwist: JSON.parse(readFileSync(path.join(packageRoot, 'package.json'), 'utf8')).version,
+  };
   const { cores: _cores, ...machine } = machineInfo();
   const result: BenchResult = { seed: options.seed, repeat: options.repeat, versions, rows: [], machine };
   const cvWanted = want('opencvjs-ap3p') || want('opencvjs-p3p');
@@ -650,12 +830,16 @@ export async function runBench(options: BenchOptions, getSamples: (dataset: Data
         ...lambdatwistJobs(ev, lt, true, want, ds, samples),
         ...lambdatwistJobs(ev, base, false, want, ds, samples),
       ];
-      for (const s of ['lt-native', 'lt-native-batch'] as const) if (want(s)) jobs.push(nativeJob(ev, s, ds, samples, file, work));
+      for (const s of ['lt-native', 'lt-native-batch'] as const)
+        if (want(s)) jobs.push(nativeJob(ev, s, ds, samples, file, work));
       if (want('poselib-native')) jobs.push(poselibNativeJob(ev, ds, samples, file, work));
       for (const s of ['opencvjs-ap3p', 'opencvjs-p3p'] as const) {
         if (!want(s)) continue;
-        jobs.push(typeof cv === 'string' ? emptyJob(s, ds, peerN, cv)
-          : opencvJsJob(ev, cv, s, options.input ? 'input' : name, ds, peerSamples, options.seed));
+        jobs.push(
+          typeof cv === 'string'
+            ? emptyJob(s, ds, peerN, cv)
+            : opencvJsJob(ev, cv, s, options.input ? 'input' : name, ds, peerSamples, options.seed),
+        );
       }
       const py = (['opencv-ap3p', 'opencv-p3p', 'poselib-p3p'] as const).filter(want);
       if (py.length) jobs.push(await pythonJob(ev, [...py], ds, peerSamples, peerFile, work, versions, progress));
@@ -663,7 +847,11 @@ export async function runBench(options: BenchOptions, getSamples: (dataset: Data
       const passes = jobs.map(() => [] as number[]);
       for (let k = 0; k < options.repeat; ++k) {
         for (let j = 0; j < jobs.length; ++j) {
-          progress?.(`${jobs[j].label} (pass ${k + 1} of ${options.repeat})`, k * jobs.length + j, options.repeat * jobs.length);
+          progress?.(
+            `${jobs[j].label} (pass ${k + 1} of ${options.repeat})`,
+            k * jobs.length + j,
+            options.repeat * jobs.length,
+          );
           passes[j].push(await jobs[j].pass());
         }
       }
@@ -686,7 +874,9 @@ export async function runBench(options: BenchOptions, getSamples: (dataset: Data
     if (typeof cv !== 'string') {
       try {
         const req = createRequire(import.meta.url);
-        versions['opencv.js'] = JSON.parse(readFileSync(req.resolve('@techstark/opencv-js/package.json'), 'utf8')).version;
+        versions['opencv.js'] = JSON.parse(
+          readFileSync(req.resolve('@techstark/opencv-js/package.json'), 'utf8'),
+        ).version;
       } catch {
         // the version is informative only
       }

@@ -65,8 +65,21 @@ interface Args {
   simd: boolean | 'auto';
 }
 
-const VALUED = ['dataset', 'samples', 'seed', 'output', 'input', 'repeat', 'solvers', 'out', 'peer-samples', 'trials', 'pnp-trials',
-  'slow-trials', 'marker-trials'];
+const VALUED = [
+  'dataset',
+  'samples',
+  'seed',
+  'output',
+  'input',
+  'repeat',
+  'solvers',
+  'out',
+  'peer-samples',
+  'trials',
+  'pnp-trials',
+  'slow-trials',
+  'marker-trials',
+];
 
 function parseArgs(argv: string[]): Args {
   if (argv.length === 0) throw new UsageError('');
@@ -111,13 +124,15 @@ function number(args: Args, key: string, fallback: number): number {
   const s = args.values.get(key);
   if (s === undefined) return fallback;
   const v = s.trim() === s && s !== '' ? Number(s) : NaN;
-  if (!(v >= 0) || v > 1e15 || !Number.isInteger(v)) throw new UsageError(`--${key} needs a non-negative integer, got '${s}'`);
+  if (!(v >= 0) || v > 1e15 || !Number.isInteger(v))
+    throw new UsageError(`--${key} needs a non-negative integer, got '${s}'`);
   return v;
 }
 
 function dataset(args: Args): DatasetName {
   const name = args.values.get('dataset') ?? 'generic';
-  if (!DATASETS.includes(name as DatasetName)) throw new UsageError(`unknown dataset '${name}' (expected ${DATASETS.join(', ')})`);
+  if (!DATASETS.includes(name as DatasetName))
+    throw new UsageError(`unknown dataset '${name}' (expected ${DATASETS.join(', ')})`);
   return name as DatasetName;
 }
 
@@ -167,7 +182,9 @@ function accuracy(ev: Evaluation, lt: LambdaTwist, args: Args): void {
       try {
         const size = fstatSync(fd).size;
         if (size % SAMPLE_BYTES !== 0) {
-          throw new UsageError(`${input}: size ${size} bytes is not a multiple of ${SAMPLE_BYTES} (30 float64 per sample)`);
+          throw new UsageError(
+            `${input}: size ${size} bytes is not a multiple of ${SAMPLE_BYTES} (30 float64 per sample)`,
+          );
         }
         const buf = new Uint8Array(CHUNK * SAMPLE_BYTES);
         for (let pos = 0; pos < size; ) {
@@ -204,9 +221,13 @@ async function progressBar(quiet: boolean) {
   if (quiet || !process.stderr.isTTY) return undefined;
   try {
     const name = 'cli-progress';
-    const { default: cliProgress } = (await import(/* @vite-ignore */ name)) as { default: typeof import('cli-progress') };
-    const bar = new cliProgress.SingleBar({ stream: process.stderr, format: '{bar} {percentage}% | {label}', clearOnComplete: true, hideCursor: true },
-      cliProgress.Presets.shades_classic);
+    const { default: cliProgress } = (await import(/* @vite-ignore */ name)) as {
+      default: typeof import('cli-progress');
+    };
+    const bar = new cliProgress.SingleBar(
+      { stream: process.stderr, format: '{bar} {percentage}% | {label}', clearOnComplete: true, hideCursor: true },
+      cliProgress.Presets.shades_classic,
+    );
     let started = false;
     return {
       update(label: string, done: number, total: number) {
@@ -222,14 +243,18 @@ async function progressBar(quiet: boolean) {
       },
     };
   } catch {
-    return undefined;  // without the library the bench simply runs quietly
+    return undefined; // without the library the bench simply runs quietly
   }
 }
 
 // --solvers LIST (comma-separated; default: all), each checked against the command's solvers.
 function solverList<T extends string>(args: Args, all: readonly T[]): T[] {
-  const solvers = (args.values.get('solvers') ?? all.join(',')).split(',').map((x) => x.trim()).filter(Boolean);
-  for (const s of solvers) if (!all.includes(s as T)) throw new UsageError(`unknown solver '${s}' (expected ${all.join(', ')})`);
+  const solvers = (args.values.get('solvers') ?? all.join(','))
+    .split(',')
+    .map((x) => x.trim())
+    .filter(Boolean);
+  for (const s of solvers)
+    if (!all.includes(s as T)) throw new UsageError(`unknown solver '${s}' (expected ${all.join(', ')})`);
   return solvers as T[];
 }
 
@@ -247,7 +272,10 @@ async function bench(args: Args): Promise<void> {
     } catch {
       throw new UsageError(`cannot open ${input}`);
     }
-    if (bytes.length % SAMPLE_BYTES !== 0) throw new UsageError(`${input}: size ${bytes.length} bytes is not a multiple of ${SAMPLE_BYTES} (30 float64 per sample)`);
+    if (bytes.length % SAMPLE_BYTES !== 0)
+      throw new UsageError(
+        `${input}: size ${bytes.length} bytes is not a multiple of ${SAMPLE_BYTES} (30 float64 per sample)`,
+      );
     fromFile = bytesToSamples(bytes);
     suite = [{ name: 'generic', samples: fromFile.length / 30 }];
   } else if (args.values.has('dataset')) {
@@ -259,37 +287,79 @@ async function bench(args: Args): Promise<void> {
   }
   const pnpTrials = number(args, 'pnp-trials', args.full ? 500 : 100);
   const markerTrials = number(args, 'marker-trials', args.full ? MARKER_TRIALS_FULL : MARKER_TRIALS);
-  await timedBench(args, 'bench', async (progress, lines) => {
-    const ev = await initEval();
-    try {
-      const result = await runBench(
-        { datasets: suite, input, seed, repeat, solvers,
-          peerSamples: args.values.has('peer-samples') ? number(args, 'peer-samples', 0)
-            : (d) => (args.full ? PEER_SAMPLES_FULL : PEER_SAMPLES)[d === 'generic' ? 'generic' : 'other'],
-          progress,
-          onRow: lines ? (row) => lines(`${row.dataset}: ${row.name}`, row.median_ns === null ? row.note : `${row.median_ns.toFixed(1)} ns, ${row.failures} failures`) : undefined },
-        (d, n) => fromFile ?? ev.generate(d, n, seed),
-      );
-      const pnp = pnpTrials > 0 ? await runPnpBench({ trials: pnpTrials, slowTrials: slowTrials(args, pnpTrials), seed, solvers: [...PNP_SOLVERS], progress,
-        onRow: lines ? (c, row) => lines(`PnP ${c}: ${row.name}`, pnpRowResult(row)) : undefined }) : undefined;
-      const marker = markerTrials > 0 ? await runMarkerBench({ trials: markerTrials, seed, solvers: [...MARKER_SOLVERS], progress,
-        onRow: lines ? (sigma, row) => lines(`marker sigma ${sigma} px: ${row.name}`, markerRowResult(row)) : undefined }) : undefined;
-      return { result, pnp, marker };
-    } finally {
-      ev.dispose();
-    }
-  }, ({ result, pnp, marker }) => {
-    const p3pJson = formatJson(result);  // one object and a newline, with no key "pnp" or "marker"
-    if (args.json) {
-      // With the PnP and marker benches, their results are the object's last keys.
-      const more = `${pnp ? `,"pnp":${JSON.stringify(pnp)}` : ''}${marker ? `,"marker":${JSON.stringify(marker)}` : ''}`;
-      process.stdout.write(more ? `${p3pJson.slice(0, -2)}${more}}\n` : p3pJson);
-    } else {
-      process.stdout.write(formatText(result) + (pnp ? formatPnpText(pnp) : '') + (marker ? formatMarkerText(marker) : ''));
-    }
-    writeOutputs(args, formatHtml(result, pnp, marker), { 'bench.json': p3pJson, ...(pnp ? { 'bench-pnp.json': formatPnpJson(pnp) } : {}),
-      ...(marker ? { 'bench-marker.json': formatMarkerJson(marker) } : {}) });
-  });
+  await timedBench(
+    args,
+    'bench',
+    async (progress, lines) => {
+      const ev = await initEval();
+      try {
+        const result = await runBench(
+          {
+            datasets: suite,
+            input,
+            seed,
+            repeat,
+            solvers,
+            peerSamples: args.values.has('peer-samples')
+              ? number(args, 'peer-samples', 0)
+              : (d) => (args.full ? PEER_SAMPLES_FULL : PEER_SAMPLES)[d === 'generic' ? 'generic' : 'other'],
+            progress,
+            onRow: lines
+              ? (row) =>
+                  lines(
+                    `${row.dataset}: ${row.name}`,
+                    row.median_ns === null ? row.note : `${row.median_ns.toFixed(1)} ns, ${row.failures} failures`,
+                  )
+              : undefined,
+          },
+          (d, n) => fromFile ?? ev.generate(d, n, seed),
+        );
+        const pnp =
+          pnpTrials > 0
+            ? await runPnpBench({
+                trials: pnpTrials,
+                slowTrials: slowTrials(args, pnpTrials),
+                seed,
+                solvers: [...PNP_SOLVERS],
+                progress,
+                onRow: lines ? (c, row) => lines(`PnP ${c}: ${row.name}`, pnpRowResult(row)) : undefined,
+              })
+            : undefined;
+        const marker =
+          markerTrials > 0
+            ? await runMarkerBench({
+                trials: markerTrials,
+                seed,
+                solvers: [...MARKER_SOLVERS],
+                progress,
+                onRow: lines
+                  ? (sigma, row) => lines(`marker sigma ${sigma} px: ${row.name}`, markerRowResult(row))
+                  : undefined,
+              })
+            : undefined;
+        return { result, pnp, marker };
+      } finally {
+        ev.dispose();
+      }
+    },
+    ({ result, pnp, marker }) => {
+      const p3pJson = formatJson(result); // one object and a newline, with no key "pnp" or "marker"
+      if (args.json) {
+        // With the PnP and marker benches, their results are the object's last keys.
+        const more = `${pnp ? `,"pnp":${JSON.stringify(pnp)}` : ''}${marker ? `,"marker":${JSON.stringify(marker)}` : ''}`;
+        process.stdout.write(more ? `${p3pJson.slice(0, -2)}${more}}\n` : p3pJson);
+      } else {
+        process.stdout.write(
+          formatText(result) + (pnp ? formatPnpText(pnp) : '') + (marker ? formatMarkerText(marker) : ''),
+        );
+      }
+      writeOutputs(args, formatHtml(result, pnp, marker), {
+        'bench.json': p3pJson,
+        ...(pnp ? { 'bench-pnp.json': formatPnpJson(pnp) } : {}),
+        ...(marker ? { 'bench-marker.json': formatMarkerJson(marker) } : {}),
+      });
+    },
+  );
 }
 
 // The default sample counts (--full: those of docs/benchmarks.md).
@@ -309,14 +379,16 @@ function pnpRowResult(row: PnpRow): string {
 
 // What a finished marker row's line says.
 function markerRowResult(row: MarkerRow): string {
-  return row.flip_rate === undefined ? row.note
+  return row.flip_rate === undefined
+    ? row.note
     : `flip ${(100 * row.flip_rate).toFixed(2)}%, 1 of 2 within 5° ${(100 * row.within_rate!).toFixed(2)}%, ${row.median_us!.toFixed(1)} µs`;
 }
 
 // A line per finished row on stderr (when there is no progress bar: stderr not a terminal).
 function rowLines(off: boolean, started: number): ((what: string, result: string) => void) | undefined {
   if (off) return undefined;
-  return (what, result) => process.stderr.write(`[${((performance.now() - started) / 1000).toFixed(1)} s] ${what}: ${result}\n`);
+  return (what, result) =>
+    process.stderr.write(`[${((performance.now() - started) / 1000).toFixed(1)} s] ${what}: ${result}\n`);
 }
 
 type RowLines = ReturnType<typeof rowLines>;
@@ -324,8 +396,12 @@ type Progress = (label: string, done: number, total: number) => void;
 
 // The frame of every bench command: a progress bar on a terminal, else a line per finished row
 // on stderr (none with --quiet); the run; its output; then the total time.
-async function timedBench<R>(args: Args, command: string, run: (progress: Progress | undefined, lines: RowLines) => Promise<R>,
-  output: (result: R) => void): Promise<void> {
+async function timedBench<R>(
+  args: Args,
+  command: string,
+  run: (progress: Progress | undefined, lines: RowLines) => Promise<R>,
+  output: (result: R) => void,
+): Promise<void> {
   const started = performance.now();
   const bar = await progressBar(args.quiet);
   const lines = rowLines(args.quiet || !!bar, started);
@@ -336,7 +412,10 @@ async function timedBench<R>(args: Args, command: string, run: (progress: Progre
     bar?.stop();
   }
   output(result);
-  if (!args.quiet) process.stderr.write(`lambdatwist ${command}: finished in ${((performance.now() - started) / 1000).toFixed(1)} s\n`);
+  if (!args.quiet)
+    process.stderr.write(
+      `lambdatwist ${command}: finished in ${((performance.now() - started) / 1000).toFixed(1)} s\n`,
+    );
 }
 
 // --out DIR: report.html and the JSON files.
@@ -353,26 +432,45 @@ async function benchPnp(args: Args): Promise<void> {
   const solvers = solverList<PnpSolverName>(args, PNP_SOLVERS);
   const trials = number(args, 'trials', args.full ? 500 : 100);
   if (trials < 1) throw new UsageError('--trials needs at least 1');
-  await timedBench(args, 'bench-pnp',
-    (progress, lines) => runPnpBench({ trials, slowTrials: slowTrials(args, trials), seed: number(args, 'seed', 1), solvers, progress,
-      onRow: lines ? (c, row) => lines(`${c}: ${row.name}`, pnpRowResult(row)) : undefined }),
+  await timedBench(
+    args,
+    'bench-pnp',
+    (progress, lines) =>
+      runPnpBench({
+        trials,
+        slowTrials: slowTrials(args, trials),
+        seed: number(args, 'seed', 1),
+        solvers,
+        progress,
+        onRow: lines ? (c, row) => lines(`${c}: ${row.name}`, pnpRowResult(row)) : undefined,
+      }),
     (pnp) => {
       process.stdout.write(args.json ? formatPnpJson(pnp) : formatPnpText(pnp));
       writeOutputs(args, formatHtml(null, pnp), { 'bench-pnp.json': formatPnpJson(pnp) });
-    });
+    },
+  );
 }
 
 async function benchMarker(args: Args): Promise<void> {
   const solvers = solverList<MarkerSolverName>(args, MARKER_SOLVERS);
   const trials = number(args, 'trials', args.full ? MARKER_TRIALS_FULL : MARKER_TRIALS);
   if (trials < 1) throw new UsageError('--trials needs at least 1');
-  await timedBench(args, 'bench-marker',
-    (progress, lines) => runMarkerBench({ trials, seed: number(args, 'seed', 1), solvers, progress,
-      onRow: lines ? (sigma, row) => lines(`sigma ${sigma} px: ${row.name}`, markerRowResult(row)) : undefined }),
+  await timedBench(
+    args,
+    'bench-marker',
+    (progress, lines) =>
+      runMarkerBench({
+        trials,
+        seed: number(args, 'seed', 1),
+        solvers,
+        progress,
+        onRow: lines ? (sigma, row) => lines(`sigma ${sigma} px: ${row.name}`, markerRowResult(row)) : undefined,
+      }),
     (marker) => {
       process.stdout.write(args.json ? formatMarkerJson(marker) : formatMarkerText(marker));
       writeOutputs(args, formatHtml(null, undefined, marker), { 'bench-marker.json': formatMarkerJson(marker) });
-    });
+    },
+  );
 }
 
 async function main(argv: string[]): Promise<number> {
@@ -416,6 +514,5 @@ async function main(argv: string[]): Promise<number> {
     throw e;
   }
 }
-
 
 process.exitCode = await main(process.argv.slice(2));

@@ -3,7 +3,14 @@ import { describe, LambdaTwistError, requireType } from '../errors.js';
 
 /** Datasets of the core's generator (see the README for each protocol). */
 export type DatasetName = 'generic' | 'narrow' | 'near-degenerate' | 'wide-depth' | 'extreme-depth' | 'narrow-far';
-export const DATASETS: readonly DatasetName[] = ['generic', 'narrow', 'near-degenerate', 'wide-depth', 'extreme-depth', 'narrow-far'];
+export const DATASETS: readonly DatasetName[] = [
+  'generic',
+  'narrow',
+  'near-degenerate',
+  'wide-depth',
+  'extreme-depth',
+  'narrow-far',
+];
 
 /** float64 values per sample: y1 y2 y3, x1 x2 x3, R (row-major), t. */
 export const SAMPLE_DOUBLES = 30;
@@ -11,10 +18,13 @@ export const SAMPLE_BYTES = SAMPLE_DOUBLES * 8;
 
 export function datasetIndex(name: string): number {
   const i = DATASETS.indexOf(name as DatasetName);
-  if (i < 0) throw new LambdaTwistError('INVALID_ARGUMENT', `unknown dataset ${describe(name)} (expected ${DATASETS.join(', ')})`);
+  if (i < 0)
+    throw new LambdaTwistError(
+      'INVALID_ARGUMENT',
+      `unknown dataset ${describe(name)} (expected ${DATASETS.join(', ')})`,
+    );
   return i;
 }
-
 
 const littleEndianHost = new Uint8Array(new Float64Array([1]).buffer)[7] === 0x3f;
 
@@ -38,8 +48,10 @@ export function samplesToBytes(samples: Float64Array): Uint8Array {
 export function bytesToSamples(bytes: Uint8Array): Float64Array {
   requireType(bytes, Uint8Array, 'bytes');
   if (bytes.length % SAMPLE_BYTES !== 0) {
-    throw new LambdaTwistError('WRONG_LENGTH',
-      `size ${bytes.length} bytes is not a multiple of ${SAMPLE_BYTES} (30 float64 per sample)`);
+    throw new LambdaTwistError(
+      'WRONG_LENGTH',
+      `size ${bytes.length} bytes is not a multiple of ${SAMPLE_BYTES} (30 float64 per sample)`,
+    );
   }
   const out = new Float64Array(bytes.length / 8);
   if (littleEndianHost) {

@@ -91,17 +91,22 @@ export interface Evaluation {
 
 function seedWords(seed: number | bigint): [number, number] {
   if (typeof seed === 'bigint') {
-    if (seed < 0n || seed >= 1n << 64n) throw new LambdaTwistError('INVALID_ARGUMENT', `seed ${describe(seed)} is outside [0, 2^64)`);
+    if (seed < 0n || seed >= 1n << 64n)
+      throw new LambdaTwistError('INVALID_ARGUMENT', `seed ${describe(seed)} is outside [0, 2^64)`);
     return [Number(seed & 0xffffffffn), Number(seed >> 32n)];
   }
   if (!Number.isSafeInteger(seed) || seed < 0) {
-    throw new LambdaTwistError('INVALID_ARGUMENT', `seed must be a non-negative safe integer or a bigint, got ${describe(seed)}`);
+    throw new LambdaTwistError(
+      'INVALID_ARGUMENT',
+      `seed must be a non-negative safe integer or a bigint, got ${describe(seed)}`,
+    );
   }
   return [seed % 2 ** 32, Math.floor(seed / 2 ** 32)];
 }
 
 function checkCount(n: number, what: string): void {
-  if (!Number.isSafeInteger(n) || n < 0) throw new LambdaTwistError('INVALID_ARGUMENT', `${what} must be a non-negative integer, got ${describe(n)}`);
+  if (!Number.isSafeInteger(n) || n < 0)
+    throw new LambdaTwistError('INVALID_ARGUMENT', `${what} must be a non-negative integer, got ${describe(n)}`);
 }
 
 function checkSamples(samples: Float64Array): number {
@@ -188,7 +193,10 @@ class EvaluationModule extends ModuleMemory<EvalExports> implements Evaluation {
   createAccuracyRun(solver?: LambdaTwist): AccuracyRun {
     this.live();
     if (solver !== undefined && (solver === null || typeof solver.solveP3PBatch !== 'function')) {
-      throw new LambdaTwistError('INVALID_ARGUMENT', `solver must be a LambdaTwist solver (init()), got ${describe(solver)}`);
+      throw new LambdaTwistError(
+        'INVALID_ARGUMENT',
+        `solver must be a LambdaTwist solver (init()), got ${describe(solver)}`,
+      );
     }
     const acc = this.wasm.lt_accuracy_new();
     let alive = true;
@@ -203,7 +211,7 @@ class EvaluationModule extends ModuleMemory<EvalExports> implements Evaluation {
     const addPoses = (samples: Float64Array, poses: Float64Array, counts: Uint8Array) => {
       const n = samples.length / SAMPLE_DOUBLES;
       const chunk = 32768;
-      const per = SAMPLE_DOUBLES + PROBLEM_POSES + 1;  // per chunk: samples, then poses, then counts
+      const per = SAMPLE_DOUBLES + PROBLEM_POSES + 1; // per chunk: samples, then poses, then counts
       const buf = self.alloc(Math.max(1, Math.min(n, chunk)) * per * 8);
       try {
         for (let first = 0; first < n; first += chunk) {
@@ -223,7 +231,11 @@ class EvaluationModule extends ModuleMemory<EvalExports> implements Evaluation {
     return {
       addSamples(samples: Float64Array): void {
         const n = check(samples);
-        if (!solver) throw new LambdaTwistError('INVALID_ARGUMENT', 'addSamples needs the run to have a solver: createAccuracyRun(solver)');
+        if (!solver)
+          throw new LambdaTwistError(
+            'INVALID_ARGUMENT',
+            'addSamples needs the run to have a solver: createAccuracyRun(solver)',
+          );
         // The solver's batch path returns the scalar p3p()'s poses bit for bit. (Chunks of 8192
         // keep the solver's scratch batch at ~6 MB.)
         const chunk = 8192;
@@ -263,7 +275,8 @@ class EvaluationModule extends ModuleMemory<EvalExports> implements Evaluation {
       format(json: boolean, extra = ''): string {
         if (!alive) throw new LambdaTwistError('NOT_INITIALIZED', 'this accuracy run was disposed');
         self.live();
-        if (typeof extra !== 'string') throw new LambdaTwistError('INVALID_ARGUMENT', `extra must be a string, got ${describe(extra)}`);
+        if (typeof extra !== 'string')
+          throw new LambdaTwistError('INVALID_ARGUMENT', `extra must be a string, got ${describe(extra)}`);
         const extraBytes = new TextEncoder().encode(extra);
         const cap = 4096 + extraBytes.length;
         const buf = self.alloc(extraBytes.length + 1 + cap);
@@ -287,7 +300,8 @@ class EvaluationModule extends ModuleMemory<EvalExports> implements Evaluation {
   }
 
   accuracy(samples: Float64Array, solver: LambdaTwist): AccuracyReport {
-    if (solver === undefined) throw new LambdaTwistError('INVALID_ARGUMENT', 'accuracy(samples, solver) needs a solver (init())');
+    if (solver === undefined)
+      throw new LambdaTwistError('INVALID_ARGUMENT', 'accuracy(samples, solver) needs a solver (init())');
     const run = this.createAccuracyRun(solver);
     try {
       run.addSamples(samples);
@@ -309,7 +323,7 @@ export function evalWasmUrl(): URL {
 
 /** Loads the evaluation module (compiled once per URL; an instance and memory of its own per call). */
 export async function initEval(options: EvalOptions | null = {}): Promise<Evaluation> {
-  const source: WasmSource = options?.wasm ?? await cachedModule(evalWasmUrl());
+  const source: WasmSource = options?.wasm ?? (await cachedModule(evalWasmUrl()));
   const { exports, grown } = await loadModule<EvalExports>(source, EVAL_REQUIRED, 'lambdatwist evaluation module');
   return new EvaluationModule(exports, grown);
 }

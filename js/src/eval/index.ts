@@ -4,10 +4,23 @@
 // An app that only solves imports 'lambdatwist' and never loads this.
 export { initEval, evalWasmUrl } from './evaluation.js';
 export type { Evaluation, EvalOptions, AccuracyReport, AccuracyRun, SampleStream } from './evaluation.js';
-export { DATASETS, SAMPLE_DOUBLES, SAMPLE_BYTES, samplesToBytes, bytesToSamples, samplesToProblems } from './dataset.js';
+export {
+  DATASETS,
+  SAMPLE_DOUBLES,
+  SAMPLE_BYTES,
+  samplesToBytes,
+  bytesToSamples,
+  samplesToProblems,
+} from './dataset.js';
 export type { DatasetName } from './dataset.js';
 export { createPnpScenario, trialView, writeEstimate } from './pnp-scenario.js';
 export type { PnpCase, PnpReport, PnpCamera, PnpTrialView, PnpScenario } from './pnp-scenario.js';
-export { createMarkerScenario, markerTrialView, writeMarkerResult, MARKER_TRIAL_DOUBLES, MARKER_RESULT_DOUBLES, MARKER_SCORE_VALUES }
-  from './marker-scenario.js';
+export {
+  createMarkerScenario,
+  markerTrialView,
+  writeMarkerResult,
+  MARKER_TRIAL_DOUBLES,
+  MARKER_RESULT_DOUBLES,
+  MARKER_SCORE_VALUES,
+} from './marker-scenario.js';
 export type { MarkerScenario, MarkerReport, MarkerScores } from './marker-scenario.js';

@@ -67,14 +67,21 @@ export interface MarkerScenario {
 }
 
 /** Trial k's parts, as views into the trial array. */
-export function markerTrialView(trials: Float64Array, k: number): { R: Float64Array; t: Float64Array; corners: Float64Array } {
+export function markerTrialView(
+  trials: Float64Array,
+  k: number,
+): { R: Float64Array; t: Float64Array; corners: Float64Array } {
   const o = k * MARKER_TRIAL_DOUBLES;
   return { R: trials.subarray(o, o + 9), t: trials.subarray(o + 9, o + 12), corners: trials.subarray(o + 12, o + 20) };
 }
 
 /** Writes trial k's result: up to two poses (R row-major, t), the first the estimator's choice, and the call's µs. */
-export function writeMarkerResult(out: Float64Array, k: number, poses: readonly { R: ArrayLike<number>; t: ArrayLike<number> }[],
-  us: number): void {
+export function writeMarkerResult(
+  out: Float64Array,
+  k: number,
+  poses: readonly { R: ArrayLike<number>; t: ArrayLike<number> }[],
+  us: number,
+): void {
   const o = k * MARKER_RESULT_DOUBLES;
   out.fill(0, o, o + MARKER_RESULT_DOUBLES);
   const n = Math.min(2, poses.length);
@@ -88,8 +95,11 @@ export function writeMarkerResult(out: Float64Array, k: number, poses: readonly 
 
 export async function createMarkerScenario(): Promise<MarkerScenario> {
   // The evaluation module, compiled once (shared with initEval()); an instance of its own.
-  const { exports: w, grown } = await loadModule<MarkerExports>(await cachedModule(evalWasmUrl()), [...EVAL_REQUIRED, 'lt_marker_generate'],
-    'lambdatwist evaluation module');
+  const { exports: w, grown } = await loadModule<MarkerExports>(
+    await cachedModule(evalWasmUrl()),
+    [...EVAL_REQUIRED, 'lt_marker_generate'],
+    'lambdatwist evaluation module',
+  );
   const m = new ModuleMemory<MarkerExports>(w, grown, 'marker scenario');
   const tmp = m.alloc(8 * 16);
   const count = w.lt_marker_scenario(tmp);
@@ -97,7 +107,8 @@ export async function createMarkerScenario(): Promise<MarkerScenario> {
   const v = m.f64.slice(tmp / 8, tmp / 8 + count);
   w.lt_free(tmp);
   const check = (value: number, what: string) => {
-    if (!Number.isSafeInteger(value) || value < 0) throw new LambdaTwistError('INVALID_ARGUMENT', `${what} must be a non-negative integer, got ${describe(value)}`);
+    if (!Number.isSafeInteger(value) || value < 0)
+      throw new LambdaTwistError('INVALID_ARGUMENT', `${what} must be a non-negative integer, got ${describe(value)}`);
   };
   return {
     camera: { fx: v[0], fy: v[1], cx: v[2], cy: v[3], width: v[4], height: v[5] },
@@ -129,7 +140,10 @@ export async function createMarkerScenario(): Promise<MarkerScenario> {
       m.live();
       const n = trials.length / MARKER_TRIAL_DOUBLES;
       if (!Number.isInteger(n) || results.length !== n * MARKER_RESULT_DOUBLES) {
-        throw new LambdaTwistError('WRONG_LENGTH', `trials (${trials.length} values) and results (${results.length}) do not match`);
+        throw new LambdaTwistError(
+          'WRONG_LENGTH',
+          `trials (${trials.length} values) and results (${results.length}) do not match`,
+        );
       }
       const cap = 4096;
       const doubles = trials.length + results.length + MARKER_SCORE_VALUES * n;
@@ -141,7 +155,9 @@ export async function createMarkerScenario(): Promise<MarkerScenario> {
         const out = p + 8 * doubles;
         const len = w.lt_marker_score(p, p + 8 * trials.length, n, per, out, cap);
         m.live();
-        const report = JSON.parse(new TextDecoder().decode(m.u8.subarray(out, out + Math.min(len, cap - 1)))) as MarkerReport;
+        const report = JSON.parse(
+          new TextDecoder().decode(m.u8.subarray(out, out + Math.min(len, cap - 1))),
+        ) as MarkerReport;
         return { report, perTrial: m.f64.slice(per / 8, per / 8 + MARKER_SCORE_VALUES * n) };
       } finally {
         w.lt_free(p);

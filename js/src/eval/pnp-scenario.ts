@@ -47,12 +47,22 @@ export interface PnpReport {
 }
 
 export interface PnpCamera {
-  fx: number; fy: number; cx: number; cy: number; width: number; height: number; noise: number;
+  fx: number;
+  fy: number;
+  cx: number;
+  cy: number;
+  width: number;
+  height: number;
+  noise: number;
 }
 
 /** One trial's parts, as views into the trial array. */
 export interface PnpTrialView {
-  R: Float64Array; t: Float64Array; pixels: Float64Array; points: Float64Array; inliers: Float64Array;
+  R: Float64Array;
+  t: Float64Array;
+  pixels: Float64Array;
+  points: Float64Array;
+  inliers: Float64Array;
 }
 
 export interface PnpScenario {
@@ -81,8 +91,14 @@ export function trialView(c: PnpCase, trials: Float64Array, k: number): PnpTrial
  * Writes one estimate (estimate file layout) at trial k: R row-major and t of the pose (null: no
  * pose), the call's time and the inlier mask (any array of n truthy/falsy values).
  */
-export function writeEstimate(c: PnpCase, out: Float64Array, k: number, pose: { R: ArrayLike<number>; t: ArrayLike<number> } | null,
-  ms: number, inliers?: ArrayLike<number>): void {
+export function writeEstimate(
+  c: PnpCase,
+  out: Float64Array,
+  k: number,
+  pose: { R: ArrayLike<number>; t: ArrayLike<number> } | null,
+  ms: number,
+  inliers?: ArrayLike<number>,
+): void {
   const o = k * c.estimateDoubles;
   out.fill(0, o, o + c.estimateDoubles);
   out[o] = pose ? 1 : 0;
@@ -96,9 +112,13 @@ export function writeEstimate(c: PnpCase, out: Float64Array, k: number, pose: { 
 
 export async function createPnpScenario(): Promise<PnpScenario> {
   // The evaluation module, compiled once (shared with initEval()); an instance of its own.
-  const { exports: w, grown } = await loadModule<PnpExports>(await cachedModule(evalWasmUrl()), [...EVAL_REQUIRED, 'lt_pnp_generate'],
-    'lambdatwist evaluation module');
-  if (typeof w.lt_pnp_generate !== 'function') throw new LambdaTwistError('WASM_LOAD_FAILED', 'the wasm module has no PnP scenario');
+  const { exports: w, grown } = await loadModule<PnpExports>(
+    await cachedModule(evalWasmUrl()),
+    [...EVAL_REQUIRED, 'lt_pnp_generate'],
+    'lambdatwist evaluation module',
+  );
+  if (typeof w.lt_pnp_generate !== 'function')
+    throw new LambdaTwistError('WASM_LOAD_FAILED', 'the wasm module has no PnP scenario');
   const m = new ModuleMemory<PnpExports>(w, grown, 'scenario');
   const alloc = (bytes: number) => m.alloc(Math.max(8, bytes));
   const cstring = (p: number) => {
@@ -112,8 +132,16 @@ export async function createPnpScenario(): Promise<PnpScenario> {
     const name = w.lt_pnp_case(c, tmp);
     m.live();
     const v = m.f64.subarray(tmp / 8, tmp / 8 + 4);
-    cases.push({ index: c, name: cstring(name), points: v[0], outlierFraction: v[1], outliers: v[2], planar: v[3] !== 0,
-      trialDoubles: 12 + 6 * v[0], estimateDoubles: 14 + v[0] });
+    cases.push({
+      index: c,
+      name: cstring(name),
+      points: v[0],
+      outlierFraction: v[1],
+      outliers: v[2],
+      planar: v[3] !== 0,
+      trialDoubles: 12 + 6 * v[0],
+      estimateDoubles: 14 + v[0],
+    });
   }
   w.lt_pnp_camera(tmp);
   m.live();
@@ -131,8 +159,13 @@ export async function createPnpScenario(): Promise<PnpScenario> {
     generate(caseIndex, seed, first, count) {
       m.live();
       const c = caseOf(caseIndex);
-      for (const [v, what] of [[seed, 'seed'], [first, 'first'], [count, 'count']] as const) {
-        if (!Number.isSafeInteger(v) || v < 0) throw new LambdaTwistError('INVALID_ARGUMENT', `${what} must be a non-negative integer, got ${v}`);
+      for (const [v, what] of [
+        [seed, 'seed'],
+        [first, 'first'],
+        [count, 'count'],
+      ] as const) {
+        if (!Number.isSafeInteger(v) || v < 0)
+          throw new LambdaTwistError('INVALID_ARGUMENT', `${what} must be a non-negative integer, got ${v}`);
       }
       if (first + count > 2 ** 32) throw new LambdaTwistError('INVALID_ARGUMENT', 'trial indices must stay below 2^32');
       const p = alloc(8 * count * c.trialDoubles);
@@ -149,7 +182,10 @@ export async function createPnpScenario(): Promise<PnpScenario> {
       const c = caseOf(caseIndex);
       const count = trials.length / c.trialDoubles;
       if (!Number.isInteger(count) || estimates.length !== count * c.estimateDoubles) {
-        throw new LambdaTwistError('WRONG_LENGTH', `trials (${trials.length}) and estimates (${estimates.length}) do not match case ${c.name}`);
+        throw new LambdaTwistError(
+          'WRONG_LENGTH',
+          `trials (${trials.length}) and estimates (${estimates.length}) do not match case ${c.name}`,
+        );
       }
       const run = w.lt_pnp_score_new(caseIndex);
       const cap = 4096;

@@ -54,12 +54,12 @@ const char* dataset_names();
 // depth_ratio]; one point (index drawn) is then moved far_ratio times deeper; if line_offset
 // < 1, x3 is moved to line_offset |x2 - x1| off the line x1 x2 (as near-degenerate).
 struct SceneFamily {
-    double fov = 1;          // half-width of the image, tan of the half angle
-    double window = 1;       // (0, 1]: the points' window, relative to fov
-    double z_near = 0.1;     // > 0
+    double fov = 1;            // half-width of the image, tan of the half angle
+    double window = 1;         // (0, 1]: the points' window, relative to fov
+    double z_near = 0.1;       // > 0
     double depth_ratio = 100;  // >= 1
-    double far_ratio = 1;    // >= 1: one point this much deeper
-    double line_offset = 1;  // (0, 1]: below 1, x3 this close to the line x1 x2
+    double far_ratio = 1;      // >= 1: one point this much deeper
+    double line_offset = 1;    // (0, 1]: below 1, x3 this close to the line x1 x2
 };
 
 // narrow-far: the family where lambdatwist did worst against PoseLib's Ding et al. in

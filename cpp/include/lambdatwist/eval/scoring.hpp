@@ -29,7 +29,7 @@ constexpr double kScaleFreeThreshold = 1e-6;
 bool scale_free_success(const Sample& sample, const Eigen::Matrix3d& R, const Eigen::Vector3d& t);
 
 struct SampleScore {
-    double error;  // min pose error over valid poses; +inf if there is none
+    double error;     // min pose error over valid poses; +inf if there is none
     bool scale_free;  // scale_free_success for some valid pose
     int solutions;
     int unique;
@@ -52,7 +52,7 @@ struct AccuracyReport {
 class AccuracyAccumulator {
 public:
     void add(const SampleScore& score);
-    AccuracyReport report() const;  // percentiles need the stored errors: O(n)
+    AccuracyReport report() const;                                 // percentiles need the stored errors: O(n)
     const std::vector<double>& errors() const { return errors_; }  // per sample, in order added
 
 private:
