@@ -1,13 +1,20 @@
 // npm test: install what is missing, build everything from source (C++ core, native tool, wasm
-// modules, TypeScript), run every suite (ctest, vitest incl. the packaging and browser test, the
-// type test), and end with "N passed, N failed".
+// modules, TypeScript), run every suite (lint, ctest, ctest under ASan + UBSan, the fuzz
+// harnesses on fixed inputs, vitest incl. the packaging, bundler and browser tests, the type
+// test), and end with "N passed, N failed".
+// npm run test:fast (--fast): the edit loop. Lint, the native build and ctest (without the
+// CMake-package consumers, which build their own copies), the wasm and TypeScript build (only
+// what changed), and the Node suites of tests/node; no sanitizers, fuzzing, browser or packing.
 import { spawnSync } from 'node:child_process';
 import { existsSync, readFileSync, rmSync } from 'node:fs';
 import path from 'node:path';
 import { buildNative, nativeBuildDir, root } from './build-native.mjs';
 import { build } from './build.mjs';
 import { ensureDeps } from './deps.mjs';
+import { lint } from './lint.mjs';
 import { runVitest } from './vitest-count.mjs';
+
+const fast = process.argv.includes('--fast');
 
 let passed = 0;
 let failed = 0;
@@ -26,7 +33,13 @@ async function suite(name, fn) {
   console.log(`(${name}: ${((performance.now() - t0) / 1000).toFixed(1)} s)`);
 }
 
-await suite('dependencies', () => ensureDeps());
+await suite('dependencies', () => ensureDeps({ browser: !fast }));
+
+// One count: the C++ (clang-format) and TypeScript/JavaScript (Biome) style and lint rules.
+await suite('lint (clang-format, Biome)', () => {
+  if (lint()) passed += 1;
+  else failed += 1;
+});
 
 // Runs ctest in `dir` and adds its counts.
 function ctest(dir, args = [], env = process.env, quiet = false) {
@@ -53,8 +66,19 @@ function ctest(dir, args = [], env = process.env, quiet = false) {
 
 await suite('native (ctest)', () => {
   buildNative();
-  ctest(nativeBuildDir);
+  ctest(nativeBuildDir, fast ? ['-E', 'cmake_package_consumers'] : []);
 });
+
+if (fast) {
+  await suite('build (wasm + TypeScript, what changed)', () => build());
+  await suite('vitest (tests/node)', () => {
+    const c = runVitest({ out: path.join(root, 'build', 'vitest-fast.json'), args: ['tests/node'] });
+    for (const p of c.problems) console.error(p);
+    passed += c.passed;
+    failed += c.failed;
+  });
+  finish();
+}
 
 // CMakePresets.json's "sanitize" tree (clang 14, ASan + UBSan, build/asan): the GoogleTest suite
 // and the native tool here, and the libFuzzer harnesses from the same objects in the next suite.
@@ -82,7 +106,7 @@ await suite('native under ASan + UBSan (ctest)', () => {
 
 // One count per harness (tests/fuzz/fuzz_<name>.cpp: p3p, batch (lt_p3p_batch), dataset (file
 // reader), robust (estimator)), as run.sh --list names them.
-await suite('fuzz (libFuzzer + ASan + UBSan, 60 s per harness, fixed seed)', () => {
+await suite('fuzz (libFuzzer + ASan + UBSan, a fixed number of inputs per harness, fixed seed)', () => {
   const list = spawnSync('bash', [path.join(root, 'tests', 'fuzz', 'run.sh'), '--list'], { encoding: 'utf8' });
   const harnesses = (list.stdout ?? '').trim().split(/\s+/).filter(Boolean);
   if (list.status !== 0 || harnesses.length === 0) {
@@ -90,7 +114,7 @@ await suite('fuzz (libFuzzer + ASan + UBSan, 60 s per harness, fixed seed)', () 
     console.error(`run.sh --list named no harness: ${list.stderr}`);
     return;
   }
-  const r = spawnSync('bash', [path.join(root, 'tests', 'fuzz', 'run.sh'), '60', ...harnesses], {
+  const r = spawnSync('bash', [path.join(root, 'tests', 'fuzz', 'run.sh'), '--runs', ...harnesses], {
     cwd: root,
     encoding: 'utf8',
   });
@@ -131,6 +155,12 @@ await suite('types (tsc against the shipped .d.ts, and the demo)', () => {
   }
 });
 
-console.log(`\nnpm test: ${((performance.now() - started) / 1000).toFixed(1)} s in all`);
-console.log(`\n${passed} passed, ${failed} failed`);
-process.exit(failed === 0 ? 0 : 1);
+finish();
+
+function finish() {
+  console.log(
+    `\nnpm ${fast ? 'run test:fast' : 'test'}: ${((performance.now() - started) / 1000).toFixed(1)} s in all`,
+  );
+  console.log(`\n${passed} passed, ${failed} failed`);
+  process.exit(failed === 0 ? 0 : 1);
+}

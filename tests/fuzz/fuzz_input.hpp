@@ -67,9 +67,11 @@ inline double special_value(Reader& r) {
         case 10: return 0.0;
         case 11: return -0.0;
         case 12: return static_cast<double>((c >> 4) - 8);  // small integers: exact coincidences
-        case 13:
-            return std::ldexp(static_cast<double>(static_cast<std::int8_t>(r.byte())),
-                              static_cast<std::int8_t>(r.byte()) * 8);
+        case 13: {  // mantissa byte, then exponent byte: read in sequence (argument order is unspecified)
+            const auto mantissa = static_cast<std::int8_t>(r.byte());
+            const auto exponent = static_cast<std::int8_t>(r.byte());
+            return std::ldexp(static_cast<double>(mantissa), exponent * 8);
+        }
         case 14: {  // a signalling NaN with a payload
             const std::uint64_t bits = 0x7ff0000000000001ull | (static_cast<std::uint64_t>(r.byte()) << 40);
             double v;
@@ -176,6 +178,97 @@ inline Eigen::Vector3d unit(const Eigen::Vector3d& y) {
     return m > 0 && std::isfinite(m) ? Eigen::Vector3d(y / m).normalized() : y;
 }
 
+// The exact solution of the data nearest the truth, and its pose. The data are the truth's
+// bearings and points rounded to double, so the truth solves them only to rounding: where the
+// three equations of Eq. (4), r_ij(L) = |l_i y_i - l_j y_j|^2 - |x_i - x_j|^2, have a nearly
+// singular Jacobian J (two solutions about to merge, sigma_min(J) / sigma_max(J) down to 1e-8),
+// that rounding moves the solutions by ~eps |L| sigma_max / sigma_min, and two distinct
+// solutions of the data can lie within 1e-6 of each other. Newton from the truth's depths, in
+// long double (x87: 64-bit mantissa, so ~1e-19 of |L| where the solver works at ~1e-16),
+// finds the solution of the data the truth stands for.
+struct ExactRoot {
+    bool converged = false;
+    Eigen::Matrix3d R;
+    Eigen::Vector3d t;
+};
+
+inline ExactRoot exact_root_near_truth(const Problem& p) {
+    using LD = long double;
+    using V = Eigen::Matrix<LD, 3, 1>;
+    V y[3], x[3];
+    for (int i = 0; i < 3; ++i) {
+        y[i] = unit(p.y[i]).cast<LD>();
+        y[i] /= y[i].norm();
+        x[i] = p.x[i].cast<LD>();
+    }
+    const int pair[3][2] = {{0, 1}, {0, 2}, {1, 2}};
+    LD a[3];
+    for (int k = 0; k < 3; ++k) a[k] = (x[pair[k][0]] - x[pair[k][1]]).squaredNorm();
+    V L;
+    for (int i = 0; i < 3; ++i) L(i) = (p.truth.R * p.x[i] + p.truth.t).template cast<LD>().norm();
+    ExactRoot root;
+    for (int it = 0; it < 60; ++it) {
+        Eigen::Matrix<LD, 3, 3> J;
+        V r;
+        J.setZero();
+        for (int k = 0; k < 3; ++k) {
+            const int i = pair[k][0], j = pair[k][1];
+            const V z = L(i) * y[i] - L(j) * y[j];
+            r(k) = z.squaredNorm() - a[k];
+            J(k, i) = 2 * z.dot(y[i]);
+            J(k, j) = -2 * z.dot(y[j]);
+        }
+        const V step = J.fullPivLu().solve(r);
+        if (!step.allFinite()) return root;
+        L -= step;
+        if (step.norm() <= 1e-17L * L.norm()) {
+            root.converged = true;
+            break;
+        }
+    }
+    if (!root.converged || !(L.minCoeff() > 0)) return {};
+    // The pose that maps x_i to L_i y_i: orthonormal frames of the two triangles.
+    V c[3];
+    for (int i = 0; i < 3; ++i) c[i] = L(i) * y[i];
+    auto frame = [](const V& p0, const V& p1, const V& p2) {
+        Eigen::Matrix<LD, 3, 3> F;
+        const V u = (p1 - p0).normalized();
+        const V w = u.cross(p2 - p0).normalized();
+        F << u, w.cross(u), w;
+        return F;
+    };
+    const Eigen::Matrix<LD, 3, 3> R = frame(c[0], c[1], c[2]) * frame(x[0], x[1], x[2]).transpose();
+    root.R = R.template cast<double>();
+    root.t = (c[0] - R * x[0]).template cast<double>();
+    return root;
+}
+
+// On exact input: the truth is within 1e-6 of a returned pose; or the data's own solution
+// nearest the truth (exact_root_near_truth) is within 1e-6 of the truth and within the
+// solver's uniqueness radius (sum |R_a - R_b| <= 1e-6, the paper's rule: poses that close are
+// reported once) of a returned pose. `best`: the smallest pose error to the truth.
+struct TruthCheck {
+    bool held = false;
+    double best = std::numeric_limits<double>::infinity();
+    double root_error = std::numeric_limits<double>::infinity();     // pose error of the data's solution
+    double root_distance = std::numeric_limits<double>::infinity();  // sum |R - R_root| to the nearest pose
+};
+
+inline TruthCheck truth_among(const Problem& p, const CameraPose* poses, int n) {
+    TruthCheck c;
+    for (int k = 0; k < n; ++k) c.best = std::fmin(c.best, lambdatwist::pose_error(p.truth, poses[k].R, poses[k].t));
+    if (c.best <= 1e-6) {
+        c.held = true;
+        return c;
+    }
+    const ExactRoot root = exact_root_near_truth(p);
+    if (!root.converged) return c;
+    c.root_error = lambdatwist::pose_error(p.truth, root.R, root.t);
+    for (int k = 0; k < n; ++k) c.root_distance = std::fmin(c.root_distance, (poses[k].R - root.R).cwiseAbs().sum());
+    c.held = c.root_error <= 1e-6 && c.root_distance <= 1e-6 + 1e-9;
+    return c;
+}
+
 // At most four poses, each finite, R in SO(3) to 1e-9, every depth positive; a count > 0
 // exactly when the status is ok; on exact input the truth among them.
 inline void check_result(const Problem& p, const CameraPose* poses, int n, P3PStatus status) {
@@ -189,11 +282,7 @@ inline void check_result(const Problem& p, const CameraPose* poses, int n, P3PSt
         check(std::fabs(q.R.determinant() - 1) <= 1e-9, "det R = 1");
         for (int i = 0; i < 3; ++i) check((q.R * p.x[i] + q.t).dot(unit(p.y[i])) > 0, "positive depth");
     }
-    if (p.exact) {
-        double best = std::numeric_limits<double>::infinity();
-        for (int k = 0; k < n; ++k) best = std::fmin(best, lambdatwist::pose_error(p.truth, poses[k].R, poses[k].t));
-        check(best <= 1e-6, "ground truth among the poses");
-    }
+    if (p.exact) check(truth_among(p, poses, n).held, "ground truth among the poses");
 }
 
 }  // namespace fuzz

@@ -30,7 +30,8 @@ struct Input {
 };
 
 Eigen::Matrix3d rotation(SampleGenerator& g) {
-    Eigen::Vector4d q(g.uniform(-1, 1), g.uniform(-1, 1), g.uniform(-1, 1), g.uniform(-1, 1));
+    Eigen::Vector4d q;  // drawn in sequence: the order of a call's arguments is unspecified
+    for (int k = 0; k < 4; ++k) q(k) = g.uniform(-1, 1);
     if (q.norm() < 1e-3) q = Eigen::Vector4d(1, 0, 0, 0);
     return quaternion_to_rotation(q.normalized());
 }
@@ -75,7 +76,7 @@ void scene(fuzz::Reader& r, Input* in) {
         c.p1 = (static_cast<int>(r.byte()) - 128) / 64000.0;
     }
     in->truth.R = rotation(g);
-    in->truth.t = Eigen::Vector3d(g.uniform(-2, 2), g.uniform(-2, 2), g.uniform(-4, 4));
+    for (int k = 0; k < 3; ++k) in->truth.t(k) = k < 2 ? g.uniform(-2, 2) : g.uniform(-4, 4);
     in->uv.resize(2 * in->n);
     in->X.resize(3 * in->n);
     const int outlier_percent = r.byte() % 31;
@@ -130,6 +131,18 @@ void scene(fuzz::Reader& r, Input* in) {
     bearings_from_pixels(in);
 }
 
+// The pixel error of point i under pose p, recomputed here from the public camera model in long
+// double (x87: 15-bit exponent). In double, X/Z can overflow where the error itself is small
+// (Z = 2e-300 beside Y = -8e8 with fy = 4e-309: Y/Z = -4e308 is beyond the range, fy Y/Z = -1.6),
+// and the check would read +inf for a point the estimator rightly flags.
+double reprojection_error(const Camera& c, const CameraPose& p, int i, const Input& in, double xu, double yu) {
+    using LD = long double;
+    const Eigen::Matrix<LD, 3, 1> X(in.X[3 * i], in.X[3 * i + 1], in.X[3 * i + 2]);
+    const Eigen::Matrix<LD, 3, 1> Xc = p.R.cast<LD>() * X + p.t.cast<LD>();
+    const LD ex = LD(c.fx) * (Xc(0) / Xc(2) - xu), ey = LD(c.fy) * (Xc(1) / Xc(2) - yu);
+    return static_cast<double>(std::sqrt(ex * ex + ey * ey));
+}
+
 // ransac: estimate_absolute_pose(_bearings), where ok means >= 4 inliers and iterations are
 // RANSAC's; refine_pose may return a pose with fewer (its iterations are LM's).
 // T: the threshold the call was given (pixels, or radians for the bearing variant).
@@ -157,8 +170,7 @@ void check_result(const Input& in, PnPStatus status, const RansacResult& res, bo
         if (!res.inliers[i]) continue;
         double xu, yu;
         if (!undistort(c, (in.uv[2 * i] - c.cx) / c.fx, (in.uv[2 * i + 1] - c.cy) / c.fy, &xu, &yu)) continue;
-        const Eigen::Vector3d Xc = p.R * Eigen::Vector3d(in.X[3 * i], in.X[3 * i + 1], in.X[3 * i + 2]) + p.t;
-        const double e = std::hypot(c.fx * (Xc(0) / Xc(2) - xu), c.fy * (Xc(1) / Xc(2) - yu));
+        const double e = reprojection_error(c, p, i, in, xu, yu);
         fuzz::check(e <= T * (1 + 1e-6) + 1e-9, "a flagged inlier is within the threshold");
     }
 }

@@ -1,7 +1,7 @@
 #!/usr/bin/env bash
 # The long fuzz runs: every harness at once for $1 seconds (default 1800) under nice -n 19,
 # each in build/fuzz-long/<harness>/ (log: <harness>.log there; summary: build/fuzz-long/<harness>.out).
-# Usage: long.sh [SECONDS] [HARNESS...]
+# Usage: [FUZZ_SEED=N] long.sh [SECONDS] [HARNESS...]   (FUZZ_SEED: a new seed, default 1)
 set -uo pipefail
 here=$(cd "$(dirname "$0")" && pwd)
 root=$(cd "$here/../.." && pwd)

@@ -1,8 +1,11 @@
 #!/usr/bin/env bash
 # Builds the libFuzzer harnesses (clang 14, libFuzzer + ASan + UBSan: CMakePresets.json's
-# "sanitize" tree, build/asan, the one npm test's sanitizer suite builds) and runs each for $1
-# seconds, two at a time (default 60, fixed seed), from its seed corpus in tests/fuzz/corpus/<harness>/.
-# Usage: run.sh [SECONDS] [HARNESS...]   (harnesses: p3p batch dataset robust; default all)
+# "sanitize" tree, build/asan, the one npm test's sanitizer suite builds) and runs each from its
+# seed corpus in tests/fuzz/corpus/<harness>/, two at a time, with a fixed seed (FUZZ_SEED, default 1).
+# Usage: run.sh --runs [HARNESS...]      (npm test: each harness a fixed number of inputs, runs_of
+#                                          below: the same inputs on any machine)
+#        run.sh [SECONDS] [HARNESS...]   (time-bounded, default 60 s: long.sh's long runs)
+#                                         (harnesses: p3p batch dataset robust; default all)
 #        run.sh --build [HARNESS...]     (builds them, runs nothing: long.sh, before its runs)
 #        run.sh --list                   (prints the harnesses: long.sh's default)
 # FUZZ_BUILD (default build/asan) is the CMake tree (configured with the preset if new);
@@ -17,8 +20,11 @@ for f in "$here"/fuzz_*.cpp; do n=${f##*/fuzz_}; all+=("${n%.cpp}"); done
 if [ "${1:-}" = --list ]; then echo "${all[@]}"; exit 0; fi
 root=$(cd "$here/../.." && pwd)
 build_only=0
+fixed_runs=0
 if [ "${1:-}" = --build ]; then build_only=1; shift
+elif [ "${1:-}" = --runs ]; then fixed_runs=1; shift
 else seconds=${1:-60}; shift || true; fi
+seed=${FUZZ_SEED:-1}
 harnesses=("$@")
 [ ${#harnesses[@]} -gt 0 ] || harnesses=("${all[@]}")
 for harness in "${harnesses[@]}"; do
@@ -44,6 +50,17 @@ max_len_of() {
   esac
 }
 
+# The fixed input counts of run.sh --runs (10-30 s per harness under ASan on a 2-core AMD EPYC).
+runs_of() {
+  case $1 in
+    p3p) echo 1000000 ;;
+    batch) echo 45000 ;;
+    dataset) echo 300000 ;;
+    robust) echo 50000 ;;
+    *) return 1 ;;
+  esac
+}
+
 # One harness's run; its report goes to $out/<harness>.result, its last line "fuzz PASS|FAIL".
 run_one() {
   local harness=$1 max_len work committed seeded
@@ -56,7 +73,9 @@ run_one() {
   mkdir -p "$work"
   cp -n "$here/corpus/$harness/"* "$work/"
   committed=$(find "$here/corpus/$harness" -type f ! -empty | wc -l)  # libFuzzer skips empty files
-  if "$build/tests/fuzz/fuzz_$harness" "$work" -seed=1 -max_total_time="$seconds" -print_final_stats=1 -max_len="$max_len" \
+  local budget
+  if [ "$fixed_runs" = 1 ]; then budget="-runs=$(runs_of "$harness")"; else budget="-max_total_time=$seconds"; fi
+  if "$build/tests/fuzz/fuzz_$harness" "$work" -seed="$seed" "$budget" -print_final_stats=1 -max_len="$max_len" \
        -artifact_prefix="$out/$harness-" 2> "$out/$harness.log"; then
     grep -E "stat::number_of_executed_units|stat::average_exec_per_sec" "$out/$harness.log" | sed "s/^/$harness: /"
     seeded=$(sed -n 's/.*INFO: seed corpus: files: \([0-9]*\) .*/\1/p' "$out/$harness.log" | head -1)
@@ -72,7 +91,7 @@ run_one() {
   fi
 }
 
-# Two harnesses at a time (one per core), each for the full $seconds; reports in the given order.
+# Two harnesses at a time (one per core); reports in the given order.
 for ((k = 0; k < ${#harnesses[@]}; k += 2)); do
   for harness in "${harnesses[@]:k:2}"; do run_one "$harness" > "$out/$harness.result" 2>&1 & done
   wait

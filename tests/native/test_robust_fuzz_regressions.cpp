@@ -58,3 +58,50 @@ TEST(RobustFuzzRegressions, RefineNeverReturnsANonFinitePose) {
         }
     }
 }
+
+// refine_pose on a raw input whose focal lengths are subnormal (fx 5.9e-312, fy 4.2e-309) and
+// whose third point sits at depth 2e-300 with Y = -7.9e8: the estimator flags it an inlier
+// (error 1.6 px, threshold 1.3e66), rightly. The harness's check recomputed the error as
+// fy (Y/Z - y) in double, where Y/Z = -3.9e308 overflows to -inf, and so read the flag as
+// wrong. The check now works in long double; here the flagged point's error, so computed, is
+// within the threshold, and the double form overflows where the long double one does not.
+TEST(RobustFuzzRegressions, FlaggedInlierWithAnOverflowingRatioIsWithinTheThreshold) {
+    Camera camera{0x0.00117000000a8p-1022, 0x0.300ff68p-1022, 0, 0, 0, 0, 0x0.1p-1022, 0, 0x0.0000008p-1022};
+    const double uv[8] = {0x0.0000001p-1022, 0, 0x0.00000000006p-1022,   -0x0.2p-1022, 0x0.6000000b1p-1022,
+                          0x0.00025p-1022,   0, -0x1.000002aaaaaa9p+1009};
+    const double X[12] = {0x1.c000000000001p+2,
+                          -0x1.2c05bca99d4eep-994,
+                          0,
+                          0x0.c7fa8a8p-1022,
+                          0x1.56e1fc2f8f359p-996,
+                          -0x1.4cp-658,
+                          -0x1p+3,
+                          -0x1.78p+29,
+                          0x1.56e1fc2f8f359p-996,
+                          0x1.56e1fc2f8f359p-996,
+                          0x1.56e1fc2f8f359p-996,
+                          0x1.56e1fc2f8f359p-996};
+    RansacOptions options;
+    options.threshold = 0x1.8a8a8a8a8a8a8p+219;
+    options.confidence = 0x1.bp-847;
+    options.max_iterations = 11;
+    options.min_iterations = 3;
+    options.seed = 3108435521112843ull;
+    options.loss = RobustLoss::huber;
+    options.refine = false;
+    RansacResult result;
+    ASSERT_EQ(refine_pose(uv, X, 4, camera, CameraPose(), options, &result), PnPStatus::ok);
+    ASSERT_EQ(result.num_inliers, 1);
+    ASSERT_EQ(result.inliers[2], 1);
+    double xu = 0, yu = 0;
+    ASSERT_TRUE(undistort(camera, (uv[4] - camera.cx) / camera.fx, (uv[5] - camera.cy) / camera.fy, &xu, &yu));
+    const Eigen::Vector3d Xc = result.pose.R * Eigen::Vector3d(X[6], X[7], X[8]) + result.pose.t;
+    EXPECT_FALSE(std::isfinite(camera.fy * (Xc(1) / Xc(2) - yu)));  // the old check's overflow
+    using LD = long double;
+    const Eigen::Matrix<LD, 3, 1> Xl =
+        result.pose.R.cast<LD>() * Eigen::Matrix<LD, 3, 1>(X[6], X[7], X[8]) + result.pose.t.cast<LD>();
+    const LD ex = LD(camera.fx) * (Xl(0) / Xl(2) - xu), ey = LD(camera.fy) * (Xl(1) / Xl(2) - yu);
+    const double e = static_cast<double>(std::sqrt(ex * ex + ey * ey));
+    EXPECT_TRUE(std::isfinite(e));
+    EXPECT_LE(e, options.threshold);
+}
