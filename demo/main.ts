@@ -312,7 +312,7 @@ function draw(): void {
     (c, k) => `<tr><td><span class="swatch" style="background:${CSS[k]}"></span>pose ${k + 1}
     ${c.isTruth ? '<span class="truth">= truth</span>' : ''}${k === last.pick ? ' <span class="pick">P4P pick</span>' : ''}</td>
     <td>${c.rotDeg.toFixed(c.rotDeg < 0.01 ? 6 : 2)}°</td><td>${c.trans.toExponential(1)}</td>
-    <td>${c.reproj4 === null ? '' : c.reproj4.toFixed(2) + ' px'}</td></tr>`,
+    <td>${c.reproj4 === null ? '' : `${c.reproj4.toFixed(2)} px`}</td></tr>`,
   );
   document.getElementById('legend')!.innerHTML =
     `<tr><th>candidate</th><th>rot. err</th><th>max |Δt|</th><th>${state.fourth ? '4th pt' : ''}</th></tr>${rows.join('')}`;
@@ -433,7 +433,7 @@ fourthBox.onchange = () => {
 function frameView(): void {
   const box = new THREE.Box3();
   if (isRobust()) box.union(robust.extent());
-  else state.points.forEach((x) => box.expandByPoint(new THREE.Vector3().fromArray(x)));
+  else for (const x of state.points) box.expandByPoint(new THREE.Vector3().fromArray(x));
   box.expandByPoint(truth.position);
   const centre = box.getCenter(new THREE.Vector3());
   const size = box.getSize(new THREE.Vector3()).length();
@@ -442,7 +442,7 @@ function frameView(): void {
     .setFromPoints(state.points.map((x) => new THREE.Vector3().fromArray(x)))
     .getSize(new THREE.Vector3())
     .length();
-  handles.forEach((h) => h.scale.setScalar(Math.min(1, Math.max(0.05, spread / 12))));
+  for (const h of handles) h.scale.setScalar(Math.min(1, Math.max(0.05, spread / 12)));
   orbit.target.copy(centre);
   camera.position.copy(centre).add(new THREE.Vector3(0.9, 0.7, 1.1).normalize().multiplyScalar(size * 1.1 + 4));
   orbit.update();
@@ -457,7 +457,7 @@ function loadPreset(name: string): void {
 }
 function save(): void {
   history.replaceState(null, '', `#s=${btoa(JSON.stringify(state))}`);
-  presetBar.querySelectorAll('button').forEach((b) => b.classList.toggle('active', b.dataset.preset === state.preset));
+  for (const b of presetBar.querySelectorAll('button')) b.classList.toggle('active', b.dataset.preset === state.preset);
 }
 // Solving is coalesced to once per frame: a drag never queues more than one solve.
 let dirty = true;

@@ -180,7 +180,7 @@ async function setSource(name: SourceName): Promise<void> {
       sourceSelect.value = 'synthetic';
     }
   } else if (stream) {
-    stream.getTracks().forEach((tr) => tr.stop());
+    for (const tr of stream.getTracks()) tr.stop();
     stream = null;
   }
   resize();

@@ -49,14 +49,8 @@ function ctest(dir, args = [], env = process.env, quiet = false) {
     env,
   });
   const out = r.stdout ?? '';
-  process.stdout.write(
-    quiet
-      ? out
-          .split('\n')
-          .filter((l) => /tests passed|Failed|\*\*\*/.test(l))
-          .join('\n') + '\n'
-      : out,
-  );
+  const summary = out.split('\n').filter((l) => /tests passed|Failed|\*\*\*/.test(l));
+  process.stdout.write(quiet ? `${summary.join('\n')}\n` : out);
   process.stderr.write(r.stderr ?? '');
   const m = /(\d+)% tests passed, (\d+) tests? failed out of (\d+)/.exec(out);
   if (!m || Number(m[3]) === 0) throw new Error('ctest ran no test');

@@ -358,13 +358,12 @@ class Solver extends ModuleMemory implements LambdaTwist {
     this.problemPtr = this.alloc((18 + PROBLEM_POSES) * 8);
     this.posesPtr = this.problemPtr + 18 * 8;
     this.views();
-    const self = this;
     this.robust = new RobustCalls({
       wasm,
-      live: () => self.live(),
-      f64: () => self.f64,
-      u8: () => self.u8,
-      alloc: (bytes: number) => self.alloc(bytes),
+      live: () => this.live(),
+      f64: () => this.f64,
+      u8: () => this.u8,
+      alloc: (bytes: number) => this.alloc(bytes),
     });
   }
 

@@ -62,7 +62,10 @@ function rotationErrorDeg(A: Mat3, B: Mat3): number {
 // A small seeded generator: the same poses every run.
 function rng(seed: number) {
   let s = seed >>> 0;
-  return () => (s = (Math.imul(s, 1664525) + 1013904223) >>> 0) / 2 ** 32;
+  return () => {
+    s = (Math.imul(s, 1664525) + 1013904223) >>> 0;
+    return s / 2 ** 32;
+  };
 }
 
 // Poses of the marker in front of the camera, facing it (marker y up = camera -y, marker z =

@@ -1,7 +1,7 @@
 // A static page that loads dist/ as an ES module in Chromium, for the Web Worker and soak tests:
 // window.lt_run(name, args) runs one of the page's routines (below) on the main thread and
 // returns its JSON result; solve.js also runs in module Web Workers (postMessage [name, args]).
-import { mkdirSync, symlinkSync, writeFileSync } from 'node:fs';
+import { symlinkSync, writeFileSync } from 'node:fs';
 import path from 'node:path';
 import { launchChromium, serveDir } from '../node/browser.js';
 import { root, tempDir } from '../node/helpers.js';

@@ -48,7 +48,7 @@ describe('solveP3P', () => {
     const id = poses.find((p) => Math.abs(p.R[0] - 1) < 1e-12);
     expect(id).toBeDefined();
     expect(Array.from(id!.R)).toEqual(
-      [1, 0, 0, 0, 1, 0, 0, 0, 1].map((v, i) => expect.closeTo(v, 12) as unknown as number),
+      [1, 0, 0, 0, 1, 0, 0, 0, 1].map((v) => expect.closeTo(v, 12) as unknown as number),
     );
     expect(Math.abs(id!.q[0] - 1)).toBeLessThan(1e-12);
     for (const p of poses) {
@@ -338,7 +338,7 @@ describe('solveP3PBatch', () => {
       let count = 0;
       try {
         count = lt.solveP3PInto(bearings.subarray(9 * i, 9 * i + 9), points.subarray(9 * i, 9 * i + 9), single);
-      } catch (e) {
+      } catch {
         expect(i).toBe(5);
       }
       expect(r.counts[i]).toBe(count);

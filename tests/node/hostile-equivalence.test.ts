@@ -105,13 +105,14 @@ describe('hostile input', () => {
       // pairs of hostile problems of two kinds
       const a = take(),
         b = take();
-      spoil(a, v), spoil(b, (v + 5) % VARIANTS);
+      spoil(a, v);
+      spoil(b, (v + 5) % VARIANTS);
       samples.push(a, b);
       variantOf.push(v, (v + 5) % VARIANTS);
     }
     const n = samples.length;
     const flat = new Float64Array(n * SAMPLE);
-    samples.forEach((s, i) => flat.set(s, SAMPLE * i));
+    for (const [i, s] of samples.entries()) flat.set(s, SAMPLE * i);
     const dir = tempDir();
     writeFileSync(path.join(dir, 'in.bin'), flat);
     runNative(['solve', '--input', path.join(dir, 'in.bin'), '--output', path.join(dir, 'out.bin')]);

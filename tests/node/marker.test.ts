@@ -289,7 +289,9 @@ function planarScene(seed: number, noise = 0) {
     [h, h],
     [h, -h],
     [-h, -h],
-  ].forEach(([x, y], i) => local.set([x * (0.7 + 0.6 * r()), y * (0.7 + 0.6 * r()), 0], 3 * i));
+  ].forEach(([x, y], i) => {
+    local.set([x * (0.7 + 0.6 * r()), y * (0.7 + 0.6 * r()), 0], 3 * i);
+  });
   const px = project(m.R, m.t, local);
   const g = rng(seed + 11);
   for (let i = 0; i < 8; ++i) px[i] += noise * (2 * g() - 1);

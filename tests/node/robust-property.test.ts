@@ -24,7 +24,10 @@ const camera = { fx: 500, fy: 500, cx: 320, cy: 240 };
 // A clean scene: camera 5 units from the origin looking at it, n points in [-1, 1]^3, exact pixels.
 function scene(n: number, seed: number) {
   let s = seed >>> 0 || 1;
-  const rnd = () => ((s = (s * 1664525 + 1013904223) >>> 0) / 2 ** 32) * 2 - 1;
+  const rnd = () => {
+    s = (s * 1664525 + 1013904223) >>> 0;
+    return (s / 2 ** 32) * 2 - 1;
+  };
   const a = rnd() * 0.3,
     b = rnd() * 0.3;
   const R = [
@@ -213,9 +216,9 @@ describe('robust estimator with random and malformed arguments', () => {
       ),
     );
     // Each call returns results too (24, 28 and 27 of the 200 runs at the default seed; at least 12 over FC_SEED 1..20).
-    ['estimateAbsolutePoseBearings', 'refinePose', 'solveP4P'].forEach((name, i) =>
-      expect(results[i], name).toBeGreaterThan(5),
-    );
+    for (const [i, name] of ['estimateAbsolutePoseBearings', 'refinePose', 'solveP4P'].entries()) {
+      expect(results[i], name).toBeGreaterThan(5);
+    }
   });
 
   it('on clean scenes of 4 to 60 points the truth comes back (1e-9), whatever the seed and loss', () => {

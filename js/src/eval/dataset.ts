@@ -39,7 +39,7 @@ export function samplesToBytes(samples: Float64Array): Uint8Array {
     bytes.set(new Uint8Array(samples.buffer, samples.byteOffset, samples.byteLength));
   } else {
     const view = new DataView(bytes.buffer);
-    samples.forEach((v, i) => view.setFloat64(8 * i, v, true));
+    for (let i = 0; i < samples.length; ++i) view.setFloat64(8 * i, samples[i], true);
   }
   return bytes;
 }
