@@ -79,8 +79,8 @@ endif()
 # only. Compiled from a PoseLib source tree, by default the files in ../shared/peers/poselib (set
 # POSELIB_DIR, as a CMake or environment variable, to a PoseLib checkout instead), into this
 # tool alone: never into the library, and never installed. PoseLib gets the library's flags.
-if(DEFINED ENV{POSELIB_DIR} AND NOT DEFINED POSELIB_DIR)
-  set(POSELIB_DIR "$ENV{POSELIB_DIR}")
+if(DEFINED ENV{POSELIB_DIR})
+  set(POSELIB_DIR "$ENV{POSELIB_DIR}" CACHE PATH "PoseLib source tree for lambdatwist-peers" FORCE)
 endif()
 set(POSELIB_DIR "${PROJECT_SOURCE_DIR}/../shared/peers/poselib" CACHE PATH "PoseLib source tree for lambdatwist-peers")
 if(LAMBDATWIST_BUILD_TOOLS AND LAMBDATWIST_BUILD_PEERS AND EXISTS "${POSELIB_DIR}/PoseLib/solvers/p3p.cc")

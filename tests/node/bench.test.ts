@@ -1,11 +1,11 @@
 // lambdatwist bench: its scoring on hand-made peer output, and the whole command end to end.
 import { describe, expect, it } from 'vitest';
 import { spawnSync } from 'node:child_process';
-import { readdirSync, readFileSync } from 'node:fs';
+import { existsSync, readdirSync, readFileSync } from 'node:fs';
 import path from 'node:path';
 import { pathToFileURL } from 'node:url';
 import { initEval } from '../../dist/eval/index.js';
-import { SOLVERS, scorePoses } from '../../dist/cli/bench.js';
+import { POSELIB_ABSENT, peersTool, SOLVERS, scorePoses } from '../../dist/cli/bench.js';
 import { cli, root, tempDir } from './helpers.js';
 
 describe("bench scoring (the paper's post-processing, then Table 1)", () => {
@@ -47,6 +47,12 @@ describe("bench scoring (the paper's post-processing, then Table 1)", () => {
     ev.dispose();
   });
 });
+
+// PoseLib's native row needs lambdatwist-peers, which CMake builds only where it found a PoseLib
+// source tree (POSELIB_DIR): a clone on its own has none, and that row then says how to add it.
+const POSELIB_NATIVE = peersTool() !== null;
+// A row that did not run because its optional peer is absent (checked by its own test below).
+const absentPeer = (row: { solver: string }) => row.solver === 'poselib-native' && !POSELIB_NATIVE;
 
 type Row = {
   dataset: string;
@@ -180,7 +186,12 @@ describe('lambdatwist bench', () => {
       for (const key of ['name', 'samples', 'mean_ns', 'successes', 'failures', 'unique', 'duplicates', 'invalid']) {
         expect(row, `${row.name}: ${row.note}`).toHaveProperty(key);
       }
-      // Every peer ran here (npm packages and PyPI are reachable on this machine).
+      if (absentPeer(row)) {
+        expect(row.note).toBe(POSELIB_ABSENT);
+        expect(row.mean_ns).toBeNull();
+        continue;
+      }
+      // Every other peer ran here (npm packages and PyPI are reachable on this machine).
       expect(typeof row.mean_ns, `${row.dataset} ${row.name}: ${row.note}`).toBe('number');
       expect(row.samples).toBe(2000);
       expect(row.successes + row.failures).toBe(row.samples);
@@ -219,6 +230,7 @@ describe('lambdatwist bench', () => {
       expect(figures, `docs "Native accuracy" has no row for ${ds}`).toBeDefined();
       for (const row of rows) {
         const what = `${ds} / ${row.solver}`;
+        if (absentPeer(row)) continue;
         expect(row.samples).toBeLessThanOrEqual(1_000_000); // a prefix of the documented samples
         if (row.solver.startsWith('lt-')) {
           expect(row.failures, what).toBeLessThanOrEqual(firstCount(figures[1], `${ds} failures`));
@@ -228,6 +240,27 @@ describe('lambdatwist bench', () => {
           expect(col, `${what}: a column in the documented hard-dataset table`).toBeGreaterThan(0);
           expect(row.failures, what).toBeLessThanOrEqual(firstCount(hard.rows[ds][col], `${ds} ${hard.header[col]}`));
         }
+      }
+    }
+  });
+
+  // Where CMake found a PoseLib tree the tool must exist (an absent row never hides a failed
+  // build); either way the row is in the table, with figures or with the way to add them.
+  it("PoseLib's native row: figures where lambdatwist-peers is built, else how to add it", () => {
+    const cache = path.join(root, 'build', 'native', 'CMakeCache.txt');
+    expect(existsSync(cache), 'npm test configures build/native first').toBe(true);
+    const dir = /^POSELIB_DIR:PATH=(.*)$/m.exec(readFileSync(cache, 'utf8'))?.[1] ?? '';
+    const found = dir !== '' && existsSync(path.join(dir, 'PoseLib', 'solvers', 'p3p.cc'));
+    expect(POSELIB_NATIVE, `POSELIB_DIR=${dir}: a tree ${found ? 'found' : 'absent'}`).toBe(found);
+    const rows = ranBench().rows.filter((x: Row) => x.solver === 'poselib-native');
+    expect(rows.length).toBe(6);
+    for (const row of rows) {
+      if (POSELIB_NATIVE) {
+        expect(row.mean_ns, row.note).toBeGreaterThan(0);
+        expect(row.note).toMatch(/ratio lambdatwist\/PoseLib \d/);
+      } else {
+        expect(row.note).toBe(POSELIB_ABSENT);
+        expect(row.successes).toBeNull();
       }
     }
   });
@@ -244,6 +277,7 @@ describe('lambdatwist bench', () => {
       expect(lt.unique / lt.samples).toBeLessThan(2.1);
       for (const row of rows) {
         const what = `${ds} / ${row.solver}: ${row.note}`;
+        if (absentPeer(row)) continue;
         expect(Number.isFinite(row.mean_ns) && row.mean_ns > 0, what).toBe(true);
         expect(row.median_ns, what).toBeGreaterThan(0);
         expect(row.min_ns, what).toBeLessThanOrEqual(row.max_ns);
@@ -305,7 +339,8 @@ console.log(JSON.stringify({ bins: TIME_BINS, rows: r.rows.map(({ name, solver, 
     const { initEval } = await import('../../dist/eval/index.js');
     const ev = await initEval();
     const labels: string[] = [];
-    const solvers = ['lt-wasm-simd-single', 'lt-wasm-simd-batch', 'lt-native', 'poselib-native'] as const;
+    const native = POSELIB_NATIVE ? 'poselib-native' : 'lt-native-batch';
+    const solvers = ['lt-wasm-simd-single', 'lt-wasm-simd-batch', 'lt-native', native] as const;
     const r = await runBench(
       {
         datasets: [{ name: 'generic', samples: 500 }],

@@ -330,7 +330,10 @@ export function nativeTool(): string | null {
 }
 
 // lambdatwist-peers: PoseLib's P3P compiled beside the core (cpp/CMakeLists.txt), where a PoseLib
-// tree was found at build time.
+// tree was found at build time. Where it was not, the row says how to add it.
+export const POSELIB_ABSENT =
+  'not built: no PoseLib source tree (github.com/PoseLib/PoseLib, BSD-3) at configure time; to add this row: ' +
+  'cmake -S . -B build/native -DPOSELIB_DIR=<PoseLib checkout> && npm run build:native';
 export function peersTool(): string | null {
   return builtTool(process.env.LAMBDATWIST_PEERS, 'lambdatwist-peers');
 }
@@ -461,12 +464,7 @@ function poselibNativeJob(ev: Evaluation, dataset: string, samples: Float64Array
   const tool = peersTool();
   const n = samples.length / SAMPLE_DOUBLES;
   if (!tool) {
-    return emptyJob(
-      'poselib-native',
-      dataset,
-      n,
-      'not built: needs a PoseLib source tree at POSELIB_DIR (default ../shared/peers/poselib), then npm run build:native',
-    );
+    return emptyJob('poselib-native', dataset, n, POSELIB_ABSENT);
   }
   const ours: number[] = [];
   let failure = '';
