@@ -76,9 +76,10 @@ if(LAMBDATWIST_BUILD_TOOLS)
 endif()
 
 # lambdatwist-peers: PoseLib's P3P (Ding et al., BSD) beside lambdatwist::p3p, for measurement
-# only. Compiled from a PoseLib source tree, by default the files in ../shared/peers/poselib (set
-# POSELIB_DIR, as a CMake or environment variable, to a PoseLib checkout instead), into this
-# tool alone: never into the library, and never installed. PoseLib gets the library's flags.
+# only. Compiled from a PoseLib source tree (POSELIB_DIR, a CMake or environment variable; by
+# default a tree beside the checkout where one is present) into this tool alone: never into the
+# library, and never installed. PoseLib gets the library's flags. Without one the bench's row
+# says how to add it.
 if(DEFINED ENV{POSELIB_DIR})
   set(POSELIB_DIR "$ENV{POSELIB_DIR}" CACHE PATH "PoseLib source tree for lambdatwist-peers" FORCE)
 endif()

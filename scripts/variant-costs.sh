@@ -9,8 +9,7 @@
 # usage: scripts/variant-costs.sh PATCH ROUNDS NAME=FLAGS [NAME=FLAGS ...]
 # (VARIANT_COSTS_TIMES=FILE keeps every round's times.)
 # VARIANT_COSTS_PEERS=1 times each build against PoseLib's Ding et al. instead: every build's
-# lambdatwist-peers (PoseLib from POSELIB_DIR, default ../shared/peers/poselib beside the
-# checkout), one `bench --dataset generic --samples 1000000 --passes 9` per build and round, its
+# lambdatwist-peers (PoseLib from POSELIB_DIR, or the tree the native build found), one `bench --dataset generic --samples 1000000 --passes 9` per build and round, its
 # ratio lambdatwist / Ding recorded (the machine's state, which moves both solvers, cancels in it).
 # Also printed per build: its hot code, the distinct instructions of p3p() that run in at least
 # half of the solves (callgrind --dump-instr), and the bytes of cache lines they span (both, like
@@ -30,7 +29,7 @@ mkdir "$work/src" && git -C "$root" archive HEAD | tar -x -C "$work/src"
 names=() flags=()
 for arg in "$@"; do names+=("${arg%%=*}"); flags+=("${arg#*=}"); done
 peers=${VARIANT_COSTS_PEERS:-0}
-poselib=${POSELIB_DIR:-$root/../shared/peers/poselib}
+poselib=${POSELIB_DIR:-$(sed -n "s/^POSELIB_DIR:PATH=//p" "$root/build/native/CMakeCache.txt" 2>/dev/null)}
 targets=(lambdatwist-native)
 if [ "$peers" = 1 ]; then
   [ -f "$poselib/PoseLib/solvers/p3p.cc" ] || { echo "variant-costs: no PoseLib tree at $poselib (set POSELIB_DIR)" >&2; exit 1; }

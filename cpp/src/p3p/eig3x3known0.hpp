@@ -2,7 +2,8 @@
 //
 // With one eigenvalue known to be 0, the other two are the roots of
 //   sigma^2 - trace(M) sigma + (sum of principal 2x2 minors) = 0
-// (Alg. 2 lines 11-12 as corrected in READING-NOTES). Eigenvectors come from cross products:
+// (Alg. 2 lines 11-12 print p1 = m1 - m5 - m9 and a p0 with m9 for m1 m9: the coefficients are
+// minus the trace and the sum of the principal minors). Eigenvectors come from cross products:
 // the rows of (M - sigma I) span the plane orthogonal to sigma's eigenvector, so the largest of
 // their three pairwise cross products is that eigenvector, whatever its components are (Alg. 2's
 // GETEIGVECTOR divides by a cofactor that vanishes when the third component does). The

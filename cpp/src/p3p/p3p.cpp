@@ -1,6 +1,7 @@
 // Lambda Twist P3P. Notation follows the paper: y_i unit bearings, x_i world points,
 // a_ij = |x_i - x_j|^2, b_ij = y_i . y_j, Lambda = (lambda_1, lambda_2, lambda_3).
-// Every formula here was re-derived; READING-NOTES.md lists where the printed text differs.
+// Every formula here was re-derived and checked numerically; where the printed paper differs
+// (Eq. 10's c1/c2, Alg. 2 lines 11-12), the comment at the formula says how.
 #include "lambdatwist/p3p.hpp"
 
 #include <Eigen/Geometry>

@@ -1,6 +1,6 @@
 // lambdatwist-peers: lambdatwist::p3p beside PoseLib's P3P (Ding et al., CVPR 2023; BSD), for
-// measurement only. PoseLib is compiled from a source tree (POSELIB_DIR; by default the files
-// in ../shared/peers/poselib) into this tool alone, never into the library or the package.
+// measurement only. PoseLib is compiled from a source tree (POSELIB_DIR, cpp/CMakeLists.txt)
+// into this tool alone, never into the library or the package.
 //
 //   bench    --dataset D --samples N --seed S --passes K   interleaved timing (pass k of each
 //            solver in turn), medians and their ratio
