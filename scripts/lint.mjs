@@ -1,6 +1,7 @@
 // npm run lint: the C++ sources against .clang-format (clang-format 14) and the TypeScript and
 // JavaScript against biome.json (Biome: format and lint rules). Exits non-zero on any finding.
-// npm run format (--fix): rewrites the files in place instead.
+// Also that wasm/abi.hpp and js/src/abi.ts are what their table, wasm/abi.json, gives
+// (scripts/gen-abi.mjs). npm run format (--fix): rewrites the files in place instead.
 import { spawnSync } from 'node:child_process';
 import path from 'node:path';
 import { fileURLToPath } from 'node:url';
@@ -28,10 +29,12 @@ export function lint({ fix: rewrite = false } = {}) {
   const cppOk = run(CLANG_FORMAT, cppArgs);
   const biome = path.join(root, 'node_modules', '@biomejs', 'biome', 'bin', 'biome');
   const biomeOk = run(process.execPath, [biome, rewrite ? 'check' : 'ci', ...(rewrite ? ['--write'] : []), '.']);
+  const abiOk = run(process.execPath, [path.join(root, 'scripts', 'gen-abi.mjs'), ...(rewrite ? [] : ['--check'])]);
   console.log(
-    `lint: C++ (${files.length} files, ${CLANG_FORMAT}) ${cppOk ? 'clean' : 'FINDINGS'}, TS/JS (biome) ${biomeOk ? 'clean' : 'FINDINGS'}`,
+    `lint: C++ (${files.length} files, ${CLANG_FORMAT}) ${cppOk ? 'clean' : 'FINDINGS'}, ` +
+      `TS/JS (biome) ${biomeOk ? 'clean' : 'FINDINGS'}, ABI files ${abiOk ? 'current' : 'STALE'}`,
   );
-  return cppOk && biomeOk;
+  return cppOk && biomeOk && abiOk;
 }
 
 if (process.argv[1] === fileURLToPath(import.meta.url)) process.exit(lint({ fix }) ? 0 : 1);

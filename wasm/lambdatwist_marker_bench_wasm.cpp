@@ -1,6 +1,6 @@
 // The C ABI of the square-marker bench scenario and scorer (cpp/include/lambdatwist/eval/
 // marker_scenario.hpp): thin wrappers, so that the JS bench generates and scores with the core.
-// Layouts are those of the trial and result files (see the header).
+// Layouts are those of the trial and result files (see the header), as in wasm/abi.json.
 #include <cstdint>
 
 #include "lambdatwist/eval/marker_scenario.hpp"
@@ -8,25 +8,29 @@
 
 using namespace lambdatwist;
 
-// fx, fy, cx, cy, width, height, marker size, min and max distance, max tilt (deg), flip
-// threshold (deg), the number of bench sigmas, then those sigmas (px): 12 + 3 values.
+static_assert(kMarkerTrialDoubles == c_abi::marker_trial::doubles, "abi.json: marker_trial");
+static_assert(kMarkerResultDoubles == c_abi::marker_result::doubles, "abi.json: marker_result");
+
+// The scenario's constants in the marker_scenario layout; returns its size.
 LT_EXPORT std::int32_t lt_marker_scenario(double* out) {
+    namespace s = c_abi::marker_scenario;
     const MarkerScenarioCamera& k = kMarkerCamera;
-    const double v[12] = {k.fx,
-                          k.fy,
-                          k.cx,
-                          k.cy,
-                          k.width,
-                          k.height,
-                          kMarkerSize,
-                          kMarkerMinDistance,
-                          kMarkerMaxDistance,
-                          kMarkerMaxTiltDeg,
-                          kMarkerFlipDeg,
-                          3};
-    for (int i = 0; i < 12; ++i) out[i] = v[i];
-    for (int i = 0; i < 3; ++i) out[12 + i] = kMarkerSigmas[i];
-    return 15;
+    out[s::fx] = k.fx;
+    out[s::fy] = k.fy;
+    out[s::cx] = k.cx;
+    out[s::cy] = k.cy;
+    out[s::width] = k.width;
+    out[s::height] = k.height;
+    out[s::marker_size] = kMarkerSize;
+    out[s::min_distance] = kMarkerMinDistance;
+    out[s::max_distance] = kMarkerMaxDistance;
+    out[s::max_tilt_deg] = kMarkerMaxTiltDeg;
+    out[s::flip_deg] = kMarkerFlipDeg;
+    constexpr int sigmas = sizeof(kMarkerSigmas) / sizeof(kMarkerSigmas[0]);
+    static_assert(s::sigmas + sigmas == s::doubles, "abi.json: marker_scenario's sigmas");
+    out[s::sigma_count] = sigmas;
+    for (int i = 0; i < sigmas; ++i) out[s::sigmas + i] = kMarkerSigmas[i];
+    return s::doubles;
 }
 
 // Trials first .. first + count - 1 at noise sigma (px) into out (20 doubles each). 0 or -1.
@@ -51,8 +55,12 @@ LT_EXPORT std::int32_t lt_marker_score(const double* trials, const double* resul
         const MarkerTrialScore s = score_marker_trial(decode_marker_trial(trials + i * kMarkerTrialDoubles),
                                                       decode_marker_result(results + i * kMarkerResultDoubles));
         acc.add(s);
-        const double v[4] = {s.rotation_deg, s.min_rotation_deg, s.position_rel, s.reprojection_px};
-        for (int k = 0; k < 4; ++k) per_trial[4 * i + k] = v[k];
+        namespace m = c_abi::marker_score;
+        double* v = per_trial + m::doubles * i;
+        v[m::rotation_deg] = s.rotation_deg;
+        v[m::min_rotation_deg] = s.min_rotation_deg;
+        v[m::position_rel] = s.position_rel;
+        v[m::reprojection_px] = s.reprojection_px;
     }
     return wasm::copy_string_out(to_json(acc.report()), out, cap);
 }

@@ -13,11 +13,8 @@
 using namespace lambdatwist;
 using lambdatwist::wasm::decode_pose_rt;
 
-// Robust pose (lambdatwist/robust_pose.hpp). Layouts:
-//   camera:  9 float64 = fx fy cx cy k1 k2 p1 p2 k3
-//   options: 8 float64 = threshold confidence min_iterations max_iterations seed_lo seed_hi
-//            loss (0 truncated, 1 huber, 2 cauchy) refine (0/1)
-//   stats:   4 float64 = num_inliers iterations refinements score
+// Robust pose (lambdatwist/robust_pose.hpp). Layouts (wasm/abi.json): camera, ransac_options
+// (loss by RobustLoss value, refine 0/1, the 64-bit seed as two 32-bit halves), ransac_stats.
 // Each returns the PnPStatus; pose (19) and inliers (n bytes) are written on `ok` only.
 // LT_ONCE: argument decoding and result copying, one copy shared by the wrappers (not inlined
 // into each).
@@ -25,18 +22,23 @@ using lambdatwist::wasm::decode_pose_rt;
 
 namespace {
 
-Camera decode_camera(const double* c) { return Camera{c[0], c[1], c[2], c[3], c[4], c[5], c[6], c[7], c[8]}; }
+Camera decode_camera(const double* c) {
+    namespace k = c_abi::camera;
+    return Camera{c[k::fx], c[k::fy], c[k::cx], c[k::cy], c[k::k1], c[k::k2], c[k::p1], c[k::p2], c[k::k3]};
+}
 
 LT_ONCE void decode_options(const double* o, RansacOptions* out) {
     // Out-of-range counts or losses become invalid values the core rejects.
     const auto to_int = [](double v) { return v >= -1 && v <= 2147483647.0 ? static_cast<int>(v) : -1; };
-    out->threshold = o[0];
-    out->confidence = o[1];
-    out->min_iterations = to_int(o[2]);
-    out->max_iterations = to_int(o[3]);
-    out->seed = (static_cast<std::uint64_t>(o[5]) << 32) | static_cast<std::uint64_t>(o[4]);
-    out->loss = static_cast<RobustLoss>(o[6] >= 0 && o[6] <= 2 ? static_cast<int>(o[6]) : 99);
-    out->refine = o[7] != 0;
+    namespace k = c_abi::ransac_options;
+    out->threshold = o[k::threshold];
+    out->confidence = o[k::confidence];
+    out->min_iterations = to_int(o[k::min_iterations]);
+    out->max_iterations = to_int(o[k::max_iterations]);
+    out->seed = (static_cast<std::uint64_t>(o[k::seed_hi]) << 32) | static_cast<std::uint64_t>(o[k::seed_lo]);
+    const double loss = o[k::loss];
+    out->loss = static_cast<RobustLoss>(loss >= 0 && loss < c_abi::robust_loss_count ? static_cast<int>(loss) : 99);
+    out->refine = o[k::refine] != 0;
 }
 
 // Reused across calls: its inlier vector keeps its capacity.
@@ -47,10 +49,11 @@ RansacResult& shared_result() {
 
 LT_ONCE std::int32_t write_result(PnPStatus status, const RansacResult& r, std::int32_t n, double* pose_out,
                                   std::uint8_t* inliers_out, double* stats) {
-    stats[0] = r.num_inliers;
-    stats[1] = r.iterations;
-    stats[2] = r.refinements;
-    stats[3] = r.score;
+    namespace k = c_abi::ransac_stats;
+    stats[k::num_inliers] = r.num_inliers;
+    stats[k::iterations] = r.iterations;
+    stats[k::refinements] = r.refinements;
+    stats[k::score] = r.score;
     if (status == PnPStatus::ok) {
         encode_pose(r.pose, pose_out);
         std::memcpy(inliers_out, r.inliers.data(), static_cast<std::size_t>(n));
@@ -107,7 +110,7 @@ LT_EXPORT std::int32_t lt_solve_p4p(const double* points2d, const double* points
 // PnPStatus (ok when count > 0; else why not, and poses_out is untouched).
 namespace {
 
-constexpr int kMarkerDoubles = kPoseDoubles + 1;
+constexpr int kMarkerDoubles = c_abi::marker_pose::doubles;
 
 // Both exports in one function (one MarkerPose pair, one copy-out), optimised for size
 // (LT_ONCE: also what LTO inlines into it, as cpp/src/planar/ is). square: the square marker of side
@@ -120,8 +123,8 @@ LT_ONCE std::int32_t planar_into(bool square, const double* points2d, const doub
     const int count = square ? solve_square_marker(points2d, size, camera, found, &status)
                              : solve_planar_p4p(points2d, points3d, camera, found, &status);
     for (int k = 0; k < count; ++k) {
-        encode_pose(found[k].pose, poses_out + k * kMarkerDoubles);
-        poses_out[k * kMarkerDoubles + kPoseDoubles] = found[k].rms_error;
+        encode_pose(found[k].pose, poses_out + k * kMarkerDoubles + c_abi::marker_pose::pose);
+        poses_out[k * kMarkerDoubles + c_abi::marker_pose::rms_error] = found[k].rms_error;
     }
     return count | (static_cast<std::int32_t>(status) << 4);
 }

@@ -5,6 +5,7 @@
 #include <cstring>
 #include <string>
 
+#include "abi.hpp"
 #include "lambdatwist/pose.hpp"
 
 #define LT_EXPORT extern "C" __attribute__((used, visibility("default")))

@@ -1,12 +1,13 @@
 // The pose type of the JS API and its flat layout (shared by every call that returns poses).
+import { POSE } from './abi.js';
 
 /** float64 values per pose in flat arrays: R (9, row-major), t (3), q (4, w first), centre (3). */
-export const POSE_DOUBLES = 19;
+export const POSE_DOUBLES: number = POSE.doubles;
 /** Offsets of each part inside a flat pose. */
-export const POSE_R = 0;
-export const POSE_T = 9;
-export const POSE_Q = 12;
-export const POSE_CENTER = 16;
+export const POSE_R: number = POSE.R;
+export const POSE_T: number = POSE.t;
+export const POSE_Q: number = POSE.q;
+export const POSE_CENTER: number = POSE.center;
 
 /** A camera pose: lambda * y = R * x + t (x world, y unit bearing), camera centre = -R^T t. */
 export interface Pose {

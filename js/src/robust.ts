@@ -1,20 +1,21 @@
 // estimateAbsolutePose, refinePose, solveP4P, solveSquareMarker and solvePlanarP4P: argument
 // checks, one copy into module memory, one call into the core (lambdatwist/robust_pose.hpp,
 // lambdatwist/marker.hpp), one copy out.
+import { CAMERA, MARKER_POSE, PNP_STATUS, RANSAC_OPTIONS, RANSAC_STATS, ROBUST_LOSS } from './abi.js';
 import { describe, LambdaTwistError, type LambdaTwistErrorCode } from './errors.js';
 import type { WasmExports } from './loader.js';
 import { POSE_DOUBLES, poseAt, type Pose, type PoseInput } from './pose.js';
 import type { Camera, MarkerCorners, MarkerPose, RansacOptions, RansacResult } from './robust-types.js';
 
 // A planar call's pose in module memory (lt_solve_square_marker, lt_solve_planar_p4p): the
-// 19-double pose, then its rms error.
-const MARKER_DOUBLES = POSE_DOUBLES + 1;
+// 19-double pose, then its rms error (wasm/abi.json's marker_pose).
+const MARKER_DOUBLES: number = MARKER_POSE.doubles;
 // The planar calls' fixed block in module memory, in doubles: pixels (8), points (12), camera
 // (9), then two poses out.
 const MK_PX = 0,
   MK_PTS = 8,
   MK_CAM = 20,
-  MK_OUT = 29,
+  MK_OUT = MK_CAM + CAMERA.doubles,
   MK_DOUBLES = MK_OUT + 2 * MARKER_DOUBLES;
 
 /** What the robust calls need from their solver: the module, fresh views, allocation. */
@@ -27,37 +28,53 @@ export interface ModuleAccess {
   alloc(bytes: number): number;
 }
 
-const LOSSES = ['truncated', 'huber', 'cauchy'] as const;
+const LOSSES = ROBUST_LOSS;
 // PnPStatus (robust_pose.hpp) -> error code; index 0 is ok.
-const STATUS_ERRORS: readonly [LambdaTwistErrorCode, string][] = [
-  ['INVALID_ARGUMENT', 'ok'],
-  ['TOO_FEW_POINTS', 'at least 4 correspondences are needed'],
-  ['NON_FINITE', 'a pixel, point or pose value is NaN or infinite'],
-  ['DEGENERATE', 'the 3D points are all identical or collinear (or a bearing is zero)'],
-  ['INVALID_CAMERA', 'fx and fy must be finite and > 0, cx, cy and the distortion finite'],
-  ['INVALID_ARGUMENT', 'an option is out of range (or refinePose: initial.R is not a rotation)'],
-  ['NO_MODEL', 'no pose has 4 or more inliers'],
-];
+const STATUS_ERRORS: Readonly<Record<(typeof PNP_STATUS)[number], [LambdaTwistErrorCode, string]>> = {
+  ok: ['INVALID_ARGUMENT', 'ok'],
+  too_few_points: ['TOO_FEW_POINTS', 'at least 4 correspondences are needed'],
+  non_finite_input: ['NON_FINITE', 'a pixel, point or pose value is NaN or infinite'],
+  degenerate_points: ['DEGENERATE', 'the 3D points are all identical or collinear (or a bearing is zero)'],
+  invalid_camera: ['INVALID_CAMERA', 'fx and fy must be finite and > 0, cx, cy and the distortion finite'],
+  invalid_argument: ['INVALID_ARGUMENT', 'an option is out of range (or refinePose: initial.R is not a rotation)'],
+  no_model: ['NO_MODEL', 'no pose has 4 or more inliers'],
+};
 // The same statuses with what they mean for the planar calls (marker.hpp).
-const MARKER_ERRORS: readonly [LambdaTwistErrorCode, string][] = [
-  ['NO_MODEL', 'no pose'],
-  ['TOO_FEW_POINTS', 'exactly 4 correspondences are needed'],
-  ['NON_FINITE', 'a pixel, a point or the marker size is NaN or infinite'],
-  [
+const MARKER_ERRORS: Readonly<Record<(typeof PNP_STATUS)[number], [LambdaTwistErrorCode, string]>> = {
+  ok: ['NO_MODEL', 'no pose'],
+  too_few_points: ['TOO_FEW_POINTS', 'exactly 4 correspondences are needed'],
+  non_finite_input: ['NON_FINITE', 'a pixel, a point or the marker size is NaN or infinite'],
+  degenerate_points: [
     'DEGENERATE',
     'three of the four points are on one line (or the 3D points are identical or collinear): no homography',
   ],
-  ['INVALID_CAMERA', 'fx and fy must be finite and > 0, cx, cy and the distortion finite'],
-  ['INVALID_ARGUMENT', 'the marker size must be > 0 (solvePlanarP4P: the 3D points must be coplanar)'],
-  ['NO_MODEL', 'no refined pose has all four points in front of the camera (or a pixel cannot be undistorted)'],
-];
-const CAMERA_KEYS = ['fx', 'fy', 'cx', 'cy', 'k1', 'k2', 'p1', 'p2', 'k3'] as const;
+  invalid_camera: ['INVALID_CAMERA', 'fx and fy must be finite and > 0, cx, cy and the distortion finite'],
+  invalid_argument: [
+    'INVALID_ARGUMENT',
+    'the marker size must be > 0 (solvePlanarP4P: the 3D points must be coplanar)',
+  ],
+  no_model: [
+    'NO_MODEL',
+    'no refined pose has all four points in front of the camera (or a pixel cannot be undistorted)',
+  ],
+};
+const CAMERA_KEYS = [
+  'fx',
+  'fy',
+  'cx',
+  'cy',
+  'k1',
+  'k2',
+  'p1',
+  'p2',
+  'k3',
+] as const satisfies readonly (keyof typeof CAMERA)[];
 const DISTORTION_KEYS: ReadonlySet<string> = new Set(['k1', 'k2', 'p1', 'p2', 'k3']);
 
 // Module-memory layout for up to `capacity` points, in doubles from the base: observations
 // (3n, room for bearings), points (3n), camera (9), options (8), pose out (19), initial pose
 // (19), stats (4); then the inlier mask (n bytes).
-const FIXED = 9 + 8 + 2 * POSE_DOUBLES + 4;
+const FIXED = CAMERA.doubles + RANSAC_OPTIONS.doubles + 2 * POSE_DOUBLES + RANSAC_STATS.doubles;
 
 export class RobustCalls {
   private readonly m: ModuleAccess;
@@ -87,11 +104,11 @@ export class RobustCalls {
     const obs = base,
       pts = base + 3 * this.capacity,
       cam = pts + 3 * this.capacity;
-    const opt = cam + 9,
-      pose = opt + 8,
+    const opt = cam + CAMERA.doubles,
+      pose = opt + RANSAC_OPTIONS.doubles,
       initial = pose + POSE_DOUBLES,
       stats = initial + POSE_DOUBLES;
-    return { obs, pts, cam, opt, pose, initial, stats, inliers: (stats + 4) * 8 };
+    return { obs, pts, cam, opt, pose, initial, stats, inliers: (stats + RANSAC_STATS.doubles) * 8 };
   }
 
   private points(points2D: Float64Array, points3D: Float64Array, dims: number): number {
@@ -131,10 +148,10 @@ export class RobustCalls {
     return {
       pose: poseAt(f, L.pose),
       inliers: this.m.u8().slice(L.inliers, L.inliers + n),
-      numInliers: f[L.stats],
-      iterations: f[L.stats + 1],
-      refinements: f[L.stats + 2],
-      score: f[L.stats + 3],
+      numInliers: f[L.stats + RANSAC_STATS.num_inliers],
+      iterations: f[L.stats + RANSAC_STATS.iterations],
+      refinements: f[L.stats + RANSAC_STATS.refinements],
+      score: f[L.stats + RANSAC_STATS.score],
     };
   }
 
@@ -277,7 +294,10 @@ export class RobustCalls {
     const count = r & 15,
       status = r >> 4;
     if (count === 0 || count > 2 || status !== 0) {
-      const [code, message] = MARKER_ERRORS[status] ?? ['INVALID_ARGUMENT', `status ${status}`];
+      const name = PNP_STATUS[status];
+      const [code, message]: [LambdaTwistErrorCode, string] = name
+        ? MARKER_ERRORS[name]
+        : ['INVALID_ARGUMENT', `status ${status}`];
       throw new LambdaTwistError(code, message);
     }
     const f = this.m.f64();
@@ -297,7 +317,10 @@ export class RobustCalls {
 // Throws the LambdaTwistError of a non-zero PnPStatus returned by the core.
 function checkStatus(status: number): void {
   if (status !== 0) {
-    const [code, message] = STATUS_ERRORS[status] ?? ['INVALID_ARGUMENT', `status ${status}`];
+    const name = PNP_STATUS[status];
+    const [code, message]: [LambdaTwistErrorCode, string] = name
+      ? STATUS_ERRORS[name]
+      : ['INVALID_ARGUMENT', `status ${status}`];
     throw new LambdaTwistError(code, message);
   }
 }
@@ -313,8 +336,8 @@ function isNumberArray(v: unknown): v is Float64Array {
 
 // The pose and rms error stored at f[o .. o + MARKER_DOUBLES), copied into a plain object.
 function markerPoseAt(f: Float64Array, o: number): MarkerPose {
-  const p = poseAt(f, o);
-  return { R: p.R, t: p.t, q: p.q, center: p.center, rmsError: f[o + POSE_DOUBLES] };
+  const p = poseAt(f, o + MARKER_POSE.pose);
+  return { R: p.R, t: p.t, q: p.q, center: p.center, rmsError: f[o + MARKER_POSE.rms_error] };
 }
 
 // Four corners, 8 numbers or four [u, v] pairs, into f[at .. at + 8). Non-numbers are
@@ -388,15 +411,15 @@ function checkCamera(camera: Camera): void {
 }
 
 function writeCamera(f: Float64Array, at: number, c: Camera): void {
-  f[at] = c.fx;
-  f[at + 1] = c.fy;
-  f[at + 2] = c.cx;
-  f[at + 3] = c.cy;
-  f[at + 4] = c.k1 ?? 0;
-  f[at + 5] = c.k2 ?? 0;
-  f[at + 6] = c.p1 ?? 0;
-  f[at + 7] = c.p2 ?? 0;
-  f[at + 8] = c.k3 ?? 0;
+  f[at + CAMERA.fx] = c.fx;
+  f[at + CAMERA.fy] = c.fy;
+  f[at + CAMERA.cx] = c.cx;
+  f[at + CAMERA.cy] = c.cy;
+  f[at + CAMERA.k1] = c.k1 ?? 0;
+  f[at + CAMERA.k2] = c.k2 ?? 0;
+  f[at + CAMERA.p1] = c.p1 ?? 0;
+  f[at + CAMERA.p2] = c.p2 ?? 0;
+  f[at + CAMERA.k3] = c.k3 ?? 0;
 }
 
 function writeOptions(f: Float64Array, at: number, o: RansacOptions | undefined): void {
@@ -431,12 +454,13 @@ function writeOptions(f: Float64Array, at: number, o: RansacOptions | undefined)
   if (opt.refine !== undefined && typeof opt.refine !== 'boolean') {
     throw new LambdaTwistError('INVALID_ARGUMENT', 'options.refine must be a boolean');
   }
-  f[at] = num(opt.threshold, 'threshold', 4);
-  f[at + 1] = num(opt.confidence, 'confidence', 0.9999);
-  f[at + 2] = int(opt.minIterations, 'minIterations', 0);
-  f[at + 3] = int(opt.maxIterations, 'maxIterations', 10000);
-  f[at + 4] = seed % 2 ** 32;
-  f[at + 5] = Math.floor(seed / 2 ** 32);
-  f[at + 6] = lossIndex;
-  f[at + 7] = opt.refine === false ? 0 : 1;
+  const k = RANSAC_OPTIONS;
+  f[at + k.threshold] = num(opt.threshold, 'threshold', 4);
+  f[at + k.confidence] = num(opt.confidence, 'confidence', 0.9999);
+  f[at + k.min_iterations] = int(opt.minIterations, 'minIterations', 0);
+  f[at + k.max_iterations] = int(opt.maxIterations, 'maxIterations', 10000);
+  f[at + k.seed_lo] = seed % 2 ** 32;
+  f[at + k.seed_hi] = Math.floor(seed / 2 ** 32);
+  f[at + k.loss] = lossIndex;
+  f[at + k.refine] = opt.refine === false ? 0 : 1;
 }

@@ -1,4 +1,5 @@
 // The solver object: typed arrays in, typed arrays out, one crossing into wasm per call.
+import { P3P_STATUS as ABI_P3P_STATUS } from './abi.js';
 import { describe, jsArray, LambdaTwistError } from './errors.js';
 import { RobustCalls } from './robust.js';
 import type { Camera, MarkerCorners, MarkerPose, RansacOptions, RansacResult } from './robust-types.js';
@@ -27,16 +28,7 @@ export type P3PStatus =
   | 'coincident_points'
   | 'collinear_points'
   | 'invalid_argument';
-export const P3P_STATUS: readonly P3PStatus[] = [
-  'ok',
-  'no_solution',
-  'non_finite_input',
-  'zero_bearing',
-  'parallel_bearings',
-  'coincident_points',
-  'collinear_points',
-  'invalid_argument',
-];
+export const P3P_STATUS: readonly P3PStatus[] = ABI_P3P_STATUS;
 
 /** Pinhole intrinsics: pixel (u, v) has the bearing ((u - cx) / fx, (v - cy) / fy, 1). */
 export interface Intrinsics {

@@ -12,12 +12,15 @@ add_executable(lambdatwist-tests
   test_robust.cpp
   test_marker.cpp
   test_robust_fuzz_regressions.cpp
-  test_p3p_fuzz_regressions.cpp)
+  test_p3p_fuzz_regressions.cpp
+  test_abi.cpp)
 target_link_libraries(lambdatwist-tests PRIVATE lambdatwist_eval GTest::gtest_main)
 # The tests reach the solver's internal steps (cpp/src) to check each against an independent one.
 target_include_directories(lambdatwist-tests PRIVATE ${PROJECT_SOURCE_DIR}/cpp/src)
 # The fuzz harnesses' decoder and invariants (fuzz_input.hpp), for their regression tests.
 target_include_directories(lambdatwist-tests PRIVATE ${PROJECT_SOURCE_DIR}/tests/fuzz)
+# The ABI table's C++ side (wasm/abi.hpp), for test_abi.cpp.
+target_include_directories(lambdatwist-tests PRIVATE ${PROJECT_SOURCE_DIR}/wasm)
 target_compile_options(lambdatwist-tests PRIVATE ${LAMBDATWIST_FP_FLAGS} -Wno-psabi)
 # e.g. -fno-sanitize=undefined from the sanitize preset (CMakePresets.json says why).
 separate_arguments(lambdatwist_test_flags UNIX_COMMAND "${LAMBDATWIST_TEST_FLAGS}")

@@ -2,6 +2,7 @@
 // (cpp/include/lambdatwist/eval/marker_scenario.hpp), through their C ABI in the evaluation wasm
 // module: trials are generated and every estimator's poses are scored by the same code as in
 // lambdatwist-native.
+import { MARKER_RESULT, MARKER_SCENARIO, MARKER_SCORE, MARKER_TRIAL } from '../abi.js';
 import { describe, LambdaTwistError } from '../errors.js';
 import { cachedModule, loadModule, ModuleMemory } from '../loader.js';
 import { EVAL_REQUIRED, evalWasmUrl, type EvalExports } from './evaluation.js';
@@ -13,11 +14,11 @@ interface MarkerExports extends EvalExports {
 }
 
 /** float64 per trial in a trial file: R (9, row-major), t (3), corner pixels (8). */
-export const MARKER_TRIAL_DOUBLES = 20;
+export const MARKER_TRIAL_DOUBLES: number = MARKER_TRIAL.doubles;
 /** float64 per trial in a result file: pose count, R0 (9), t0 (3), R1 (9), t1 (3), µs per call. */
-export const MARKER_RESULT_DOUBLES = 26;
+export const MARKER_RESULT_DOUBLES: number = MARKER_RESULT.doubles;
 /** Values per trial in MarkerScores.perTrial. */
-export const MARKER_SCORE_VALUES = 4;
+export const MARKER_SCORE_VALUES: number = MARKER_SCORE.doubles;
 
 /** The core's MarkerReport; null where a value is infinite. Rates are fractions of all trials. */
 export interface MarkerReport {
@@ -72,7 +73,12 @@ export function markerTrialView(
   k: number,
 ): { R: Float64Array; t: Float64Array; corners: Float64Array } {
   const o = k * MARKER_TRIAL_DOUBLES;
-  return { R: trials.subarray(o, o + 9), t: trials.subarray(o + 9, o + 12), corners: trials.subarray(o + 12, o + 20) };
+  const T = MARKER_TRIAL;
+  return {
+    R: trials.subarray(o + T.R, o + T.t),
+    t: trials.subarray(o + T.t, o + T.corners),
+    corners: trials.subarray(o + T.corners, o + T.doubles),
+  };
 }
 
 /** Writes trial k's result: up to two poses (R row-major, t), the first the estimator's choice, and the call's µs. */
@@ -85,12 +91,14 @@ export function writeMarkerResult(
   const o = k * MARKER_RESULT_DOUBLES;
   out.fill(0, o, o + MARKER_RESULT_DOUBLES);
   const n = Math.min(2, poses.length);
-  out[o] = n;
+  const M = MARKER_RESULT;
+  out[o + M.count] = n;
   for (let p = 0; p < n; ++p) {
-    for (let i = 0; i < 9; ++i) out[o + 1 + 12 * p + i] = poses[p].R[i];
-    for (let i = 0; i < 3; ++i) out[o + 10 + 12 * p + i] = poses[p].t[i];
+    const [r, t] = p === 0 ? [M.R0, M.t0] : [M.R1, M.t1];
+    for (let i = 0; i < 9; ++i) out[o + r + i] = poses[p].R[i];
+    for (let i = 0; i < 3; ++i) out[o + t + i] = poses[p].t[i];
   }
-  out[o + 25] = us;
+  out[o + M.us] = us;
 }
 
 export async function createMarkerScenario(): Promise<MarkerScenario> {
@@ -101,23 +109,24 @@ export async function createMarkerScenario(): Promise<MarkerScenario> {
     'lambdatwist evaluation module',
   );
   const m = new ModuleMemory<MarkerExports>(w, grown, 'marker scenario');
-  const tmp = m.alloc(8 * 16);
+  const tmp = m.alloc(8 * MARKER_SCENARIO.doubles);
   const count = w.lt_marker_scenario(tmp);
   m.live();
   const v = m.f64.slice(tmp / 8, tmp / 8 + count);
+  const S = MARKER_SCENARIO;
   w.lt_free(tmp);
   const check = (value: number, what: string) => {
     if (!Number.isSafeInteger(value) || value < 0)
       throw new LambdaTwistError('INVALID_ARGUMENT', `${what} must be a non-negative integer, got ${describe(value)}`);
   };
   return {
-    camera: { fx: v[0], fy: v[1], cx: v[2], cy: v[3], width: v[4], height: v[5] },
-    size: v[6],
-    minDistance: v[7],
-    maxDistance: v[8],
-    maxTiltDeg: v[9],
-    flipDeg: v[10],
-    sigmas: [...v.subarray(12, 12 + v[11])],
+    camera: { fx: v[S.fx], fy: v[S.fy], cx: v[S.cx], cy: v[S.cy], width: v[S.width], height: v[S.height] },
+    size: v[S.marker_size],
+    minDistance: v[S.min_distance],
+    maxDistance: v[S.max_distance],
+    maxTiltDeg: v[S.max_tilt_deg],
+    flipDeg: v[S.flip_deg],
+    sigmas: [...v.subarray(S.sigmas, S.sigmas + v[S.sigma_count])],
     generate(seed, sigma, first, n) {
       m.live();
       check(seed, 'seed');
