@@ -82,7 +82,9 @@ export function simdSupported(): boolean {
 }
 
 export function defaultWasmUrl(simd: boolean): URL {
-  // Two literal URLs, so that bundlers (Vite, webpack, esbuild) see and emit both files.
+  // Two literal URLs, so that bundlers that follow new URL(…, import.meta.url) (Vite, webpack,
+  // Rollup with a plugin) emit both files and rewrite the URLs to them. esbuild does not: there
+  // the app copies both files next to its bundle (docs/bundlers.md).
   return simd
     ? new URL('./lambdatwist-simd.wasm', import.meta.url)
     : new URL('./lambdatwist-baseline.wasm', import.meta.url);
@@ -90,18 +92,24 @@ export function defaultWasmUrl(simd: boolean): URL {
 
 const isNode = typeof process !== 'undefined' && typeof process.versions?.node === 'string';
 
+// Node only: compile() reads file: URLs with it, and browsers never call it.
 async function readFileUrl(url: URL): Promise<Uint8Array<ArrayBuffer>> {
-  // process.getBuiltinModule (Node >= 20.16) is synchronous and cheap; the variable specifier
-  // of the fallback keeps bundlers from resolving a Node module for the browser.
+  // process.getBuiltinModule (Node >= 20.16) is synchronous and cheap; older Node imports
+  // node:fs. The specifier is a variable, not the literal 'node:fs' (which fails esbuild's
+  // browser builds), so that no bundler resolves a Node module for the browser; the comments
+  // tell webpack (webpackIgnore: else it makes a context module of the directory and warns)
+  // and Vite (@vite-ignore) to leave the import as it is.
   type Fs = typeof import('node:fs');
   const getBuiltin = (process as unknown as { getBuiltinModule?: (id: string) => unknown }).getBuiltinModule;
   const fsName = 'node:fs';
-  const fs = (getBuiltin ? getBuiltin(fsName) : await import(/* @vite-ignore */ fsName)) as Fs;
+  const fs = (
+    getBuiltin ? getBuiltin(fsName) : await import(/* webpackIgnore: true */ /* @vite-ignore */ fsName)
+  ) as Fs;
   return new Uint8Array(fs.readFileSync(url));
 }
 
 // A fetch Response, recognised without touching the global Response (which makes Node load its
-// fetch implementation, ~15 ms).
+// fetch implementation).
 function isResponse(v: unknown): v is Response {
   return (
     typeof v === 'object' &&

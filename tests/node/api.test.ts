@@ -1,5 +1,6 @@
 // The public API: every input form, batch = single, errors with their codes, state intact.
 import { beforeAll, describe, expect, it } from 'vitest';
+import { execFileSync } from 'node:child_process';
 import {
   P3P_STATUS,
   POSE_DOUBLES,
@@ -307,6 +308,19 @@ describe('bad input', () => {
       expect(other.solveP3P(X, X)).toEqual(lt.solveP3P(X, X));
       other.dispose();
     }
+  });
+
+  it('init reads the packaged modules without process.getBuiltinModule (Node before 20.16), through import()', () => {
+    const index = new URL('../../dist/index.js', import.meta.url).href;
+    const script = `delete process.getBuiltinModule;
+const { init } = await import(${JSON.stringify(index)});
+const X = ${JSON.stringify(X)};
+const out = [];
+for (const simd of [true, false]) out.push((await init({ simd })).solveP3P(X, X));
+console.log(JSON.stringify(out));`;
+    const out = execFileSync(process.execPath, ['--input-type=module', '-e', script], { encoding: 'utf8' });
+    const expected = JSON.parse(JSON.stringify(lt.solveP3P(X, X)));
+    expect(JSON.parse(out)).toEqual([expected, expected]);
   });
 
   it('init rejects a bad wasm source with WASM_LOAD_FAILED', async () => {
