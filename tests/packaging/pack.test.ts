@@ -1,31 +1,12 @@
 // The package as users get it: npm pack, install into a scratch project with no compilers on
 // PATH, then (a) import and solve in Node ESM, (b) vite build a page and solve in Chromium.
 import { describe, expect, it } from 'vitest';
-import { execFileSync, spawnSync } from 'node:child_process';
-import { mkdirSync, readdirSync, symlinkSync, writeFileSync } from 'node:fs';
+import { spawnSync } from 'node:child_process';
+import { readdirSync, writeFileSync } from 'node:fs';
 import path from 'node:path';
 import { launchChromium, serveDir } from '../node/browser.js';
 import { root, tempDir } from '../node/helpers.js';
-
-function restrictedPath(dir: string): string {
-  // Only node and npm: no emcc, cmake or C++ compiler can be found.
-  const bin = path.join(dir, 'bin');
-  mkdirSync(bin);
-  symlinkSync(process.execPath, path.join(bin, 'node'));
-  const npmCli = execFileSync('sh', ['-c', 'readlink -f "$(command -v npm)"'], { encoding: 'utf8' }).trim();
-  symlinkSync(npmCli, path.join(bin, 'npm'));
-  return bin;
-}
-
-function run(cmd: string, args: string[], cwd: string, PATH: string): string {
-  const r = spawnSync(cmd, args, {
-    cwd,
-    encoding: 'utf8',
-    env: { ...process.env, PATH, npm_config_update_notifier: 'false' },
-  });
-  if (r.status !== 0) throw new Error(`${cmd} ${args.join(' ')} failed (${r.status}):\n${r.stdout}\n${r.stderr}`);
-  return r.stdout;
-}
+import { createApp, openPage, packTarball, restrictedPath, run } from './packed.js';
 
 const APP = `import { init } from 'lambdatwist';
 const X = [[0, 0, 5], [1, 0, 6], [0, 1, 4]];
@@ -48,26 +29,17 @@ describe('npm package', () => {
       expect(spawnSync('/bin/sh', ['-c', `command -v ${tool}`], { env: { PATH } }).status, tool).not.toBe(0);
     }
     // The tarball, from the current build (npm test builds before it runs this).
-    const out = execFileSync('npm', ['pack', '--ignore-scripts', '--json', '--pack-destination', dir], {
-      cwd: root,
-      encoding: 'utf8',
-    });
-    const info = JSON.parse(out)[0];
-    const files: string[] = info.files.map((f: { path: string }) => f.path).sort();
+    const { tarball, files } = packTarball(dir);
     expect(files).toContain('dist/lambdatwist-simd.wasm');
     expect(files).toContain('dist/lambdatwist-baseline.wasm');
     expect(files).toContain('dist/index.d.ts');
     expect(files.filter((f) => /\.(cpp|hpp|ts)$/.test(f) && !f.endsWith('.d.ts'))).toEqual([]);
-    const tarball = path.join(dir, info.filename);
 
-    const app = path.join(dir, 'app');
-    mkdirSync(app);
-    writeFileSync(path.join(app, 'package.json'), JSON.stringify({ name: 'app', private: true, type: 'module' }));
-    run('npm', ['install', '--no-audit', '--no-fund', '--offline', tarball], app, PATH);
+    const app = createApp(dir, 'app', tarball, PATH);
 
     // (a) Node ESM
     writeFileSync(path.join(app, 'node.mjs'), `${APP}console.log(JSON.stringify(result));\n`);
-    const nodeResult = JSON.parse(run('node', ['node.mjs'], app, PATH));
+    const nodeResult = JSON.parse(run('node', ['node.mjs'], app, PATH).stdout);
     expect(nodeResult.simd.identity).toBe(true);
     expect(nodeResult.baseline).toEqual(nodeResult.simd);
 
@@ -110,23 +82,12 @@ describe('npm package', () => {
     const { url, server } = await serveDir(distDir);
     const browser = await launchChromium();
     try {
-      const page = await browser.newPage();
-      const errors: string[] = [];
-      page.on('console', (m) => {
-        if (m.type() === 'error') errors.push(m.text());
-      });
-      page.on('pageerror', (e) => errors.push(e.message));
-      await page.goto(url);
-      await page.waitForSelector('body[data-done="1"]', { state: 'attached', timeout: 30_000 });
+      const { page, errors } = await openPage(browser, url);
       const browserResult = await page.evaluate(() => (window as unknown as { __result: unknown }).__result);
       expect(browserResult).toEqual(nodeResult);
       expect(errors).toEqual([]);
       // The same page under vite dev.
-      const devPage = await browser.newPage();
-      const devErrors: string[] = [];
-      devPage.on('pageerror', (e) => devErrors.push(e.message));
-      await devPage.goto(devUrl);
-      await devPage.waitForSelector('body[data-done="1"]', { state: 'attached', timeout: 60_000 });
+      const { page: devPage, errors: devErrors } = await openPage(browser, devUrl, 60_000);
       expect(await devPage.evaluate(() => (window as unknown as { __result: unknown }).__result)).toEqual(nodeResult);
       expect(devErrors).toEqual([]);
     } finally {
