@@ -8,6 +8,7 @@ const alone = [
   'tests/browser/**/*.test.ts',
   'tests/soak/**/*.test.ts',
   'tests/packaging/pack.test.ts',
+  'tests/packaging/bundlers.test.ts',
 ];
 const all = [
   'tests/node/**/*.test.ts',

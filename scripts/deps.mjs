@@ -1,6 +1,6 @@
 // What `npm test` and `npm run build` need on a machine, installed when missing (apt as root,
 // npm packages from the lockfile) or named exactly when it cannot be installed here.
-import { existsSync } from 'node:fs';
+import { existsSync, readFileSync } from 'node:fs';
 import { spawnSync } from 'node:child_process';
 import path from 'node:path';
 import { fileURLToPath } from 'node:url';
@@ -48,10 +48,14 @@ export function ensureDeps({ browser = true, npm = true } = {}) {
   if (npm) ensureNpmDeps();
 }
 
-// The npm dev dependencies from the lockfile, when node_modules lacks them.
+// The npm dev dependencies from the lockfile, when node_modules lacks any of them.
 export function ensureNpmDeps() {
-  if (!existsSync(path.join(root, 'node_modules', 'vitest'))) {
-    console.log('installing npm dev dependencies (npm ci)');
+  const { devDependencies } = JSON.parse(readFileSync(path.join(root, 'package.json'), 'utf8'));
+  const missing = Object.keys(devDependencies).filter(
+    (name) => !existsSync(path.join(root, 'node_modules', name, 'package.json')),
+  );
+  if (missing.length) {
+    console.log(`installing npm dev dependencies (npm ci; missing: ${missing.join(', ')})`);
     const r = spawnSync('npm', ['ci', '--no-audit', '--no-fund'], { cwd: root, stdio: 'inherit' });
     if (r.status !== 0) throw new Error('npm ci failed');
   }
