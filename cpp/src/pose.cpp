@@ -1,6 +1,7 @@
 #include <cmath>
 
 #include "lambdatwist/pose.hpp"
+#include "math/quaternion.hpp"
 
 namespace lambdatwist {
 
@@ -31,25 +32,13 @@ static Eigen::Vector4d canonical(Eigen::Vector4d q) {
     return q;
 }
 
+// The solver's formula (math/quaternion.hpp), then normalised: R need not be orthonormal here.
 Eigen::Vector4d rotation_to_quaternion(const Eigen::Matrix3d& R) {
-    const double tr = R(0, 0) + R(1, 1) + R(2, 2);
-    // 4 w^2, 4 x^2, 4 y^2, 4 z^2 (for an exact rotation); take the largest under the root.
-    const double cw = 1 + tr, cx = 1 + 2 * R(0, 0) - tr, cy = 1 + 2 * R(1, 1) - tr, cz = 1 + 2 * R(2, 2) - tr;
-    Eigen::Vector4d q;
-    if (cw >= cx && cw >= cy && cw >= cz) {
-        const double r = std::sqrt(cw), f = 0.5 / r;
-        q << 0.5 * r, (R(2, 1) - R(1, 2)) * f, (R(0, 2) - R(2, 0)) * f, (R(1, 0) - R(0, 1)) * f;
-    } else if (cx >= cy && cx >= cz) {
-        const double r = std::sqrt(cx), f = 0.5 / r;
-        q << (R(2, 1) - R(1, 2)) * f, 0.5 * r, (R(0, 1) + R(1, 0)) * f, (R(0, 2) + R(2, 0)) * f;
-    } else if (cy >= cz) {
-        const double r = std::sqrt(cy), f = 0.5 / r;
-        q << (R(0, 2) - R(2, 0)) * f, (R(0, 1) + R(1, 0)) * f, 0.5 * r, (R(1, 2) + R(2, 1)) * f;
-    } else {
-        const double r = std::sqrt(cz), f = 0.5 / r;
-        q << (R(1, 0) - R(0, 1)) * f, (R(0, 2) + R(2, 0)) * f, (R(1, 2) + R(2, 1)) * f, 0.5 * r;
-    }
-    return canonical(q);
+    detail::Mat3 M;
+    for (int r = 0; r < 3; ++r)
+        for (int c = 0; c < 3; ++c) M(r, c) = R(r, c);
+    const detail::Q4<double> q = detail::quaternion_from_rotation(M);
+    return canonical(Eigen::Vector4d(q.v[0], q.v[1], q.v[2], q.v[3]));
 }
 
 // a = q b q* is linear in q:  a q - q b = Z q = 0  with  d = a - b,  s = a + b,

@@ -6,6 +6,7 @@
 #pragma once
 
 #include "math/lanes.hpp"
+#include "math/quaternion.hpp"
 #include "math/vec3.hpp"
 #include "p3p/lambda_refine.hpp"
 #include "p3p/p3p_common.hpp"
@@ -124,33 +125,6 @@ LAMBDATWIST_INLINE auto candidate_pose(const V3<T>& zp, const V3<T>& zs, T rp, T
     return area_ok;
 }
 
-template <class F>
-struct Q4 {
-    F v[4];
-};
-template <class F, class Mk>
-LAMBDATWIST_INLINE Q4<F> select(Mk m, const Q4<F>& a, const Q4<F>& b) {
-    return {
-        {select(m, a.v[0], b.v[0]), select(m, a.v[1], b.v[1]), select(m, a.v[2], b.v[2]), select(m, a.v[3], b.v[3])}};
-}
-
-// quaternion_of (p3p_common.hpp) in lanes: its row choices as selects.
-template <class F>
-LAMBDATWIST_INLINE Q4<F> quaternion_lanes(const M3<F>& R) {
-    using Mk = typename LaneTraits<F>::Mask;
-    const F tr = R(0, 0) + R(1, 1) + R(2, 2);
-    const F d0 = 1 + tr, d1 = 1 + 2 * R(0, 0) - tr, d2 = 1 + 2 * R(1, 1) - tr, d3 = 1 + 2 * R(2, 2) - tr;
-    const F k01 = R(2, 1) - R(1, 2), k02 = R(0, 2) - R(2, 0), k03 = R(1, 0) - R(0, 1);
-    const F k12 = R(0, 1) + R(1, 0), k13 = R(0, 2) + R(2, 0), k23 = R(1, 2) + R(2, 1);
-    const Mk first = d0 >= d1, third = d2 >= d3;
-    const F Kaa = max2(d0, d1), Kbb = max2(d2, d3);  // the values select(first, d0, d1) etc. take (R finite)
-    const Mk use_a = Kaa >= Kbb;
-    const Q4<F> row = select(use_a, select(first, Q4<F>{{d0, k01, k02, k03}}, Q4<F>{{k01, d1, k12, k13}}),
-                             select(third, Q4<F>{{k02, k12, d2, k23}}, Q4<F>{{k03, k13, k23, d3}}));
-    const F f = copysign(0.5 / sqrt(max2(Kaa, Kbb)), row.v[0]);  // NOLINT
-    return {{row.v[0] * f, row.v[1] * f, row.v[2] * f, row.v[3] * f}};
-}
-
 #if LAMBDATWIST_CANDIDATE_LANES
 // p3p()'s candidates [0, 2 floor(n / 2)) refined and made poses two at a time, one problem
 // broadcast to both lanes (F2; the arguments are p3p.cpp's problem and world frame). Writes the
@@ -191,12 +165,12 @@ LAMBDATWIST_INLINE int candidate_pairs(const Vec3 y[3], const Vec3 x[3], const d
     return c;
 }
 
-// quaternion_of (p3p_common.hpp) of two rotations at once, the same bits.
+// quaternion_from_rotation (math/quaternion.hpp) of two rotations at once.
 LAMBDATWIST_INLINE void quaternion_pair(const Mat3& Ra, const Mat3& Rb, Eigen::Vector4d& qa, Eigen::Vector4d& qb) {
     M3<F2> R;
     for (int row = 0; row < 3; ++row)
         for (int col = 0; col < 3; ++col) R(row, col) = F2{Ra(row, col), Rb(row, col)};
-    const Q4<F2> q = quaternion_lanes(R);
+    const Q4<F2> q = quaternion_from_rotation(R);
     qa = Eigen::Vector4d(q.v[0][0], q.v[1][0], q.v[2][0], q.v[3][0]);
     qb = Eigen::Vector4d(q.v[0][1], q.v[1][1], q.v[2][1], q.v[3][1]);
 }

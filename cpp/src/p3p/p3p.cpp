@@ -41,7 +41,6 @@ using detail::inv_sqrt_near_one;
 using detail::kDegenerate;
 using detail::kParallelCosine;
 using detail::Mat3;
-using detail::quaternion_of;
 using detail::Vec3;
 
 bool all_finite(const Vector3d v[3]) {
@@ -451,7 +450,10 @@ int p3p(const Vector3d bearings[3], const Vector3d points[3], CameraPose poses[4
         for (; m + 1 < count; m += 2)
             detail::quaternion_pair(rotations[source[m]], rotations[source[m + 1]], poses[m].q, poses[m + 1].q);
 #endif
-        for (; m < count; ++m) poses[m].q = quaternion_of(rotations[source[m]]);
+        for (; m < count; ++m) {
+            const detail::Q4<double> q = detail::quaternion_from_rotation(rotations[source[m]]);
+            poses[m].q = Eigen::Vector4d(q.v[0], q.v[1], q.v[2], q.v[3]);
+        }
     }
     if (status)
         *status = static_cast<P3PStatus>(

@@ -321,7 +321,7 @@ LAMBDATWIST_INLINE void finish_round(const Frame<F>& f, Mk active, V3<F> L, cons
     }
     kept.kept[round] = active;
     if (!any(active)) return;
-    const Q4<F> q = quaternion_lanes<F>(R);
+    const Q4<F> q = quaternion_from_rotation<F>(R);
     // The camera centre -R^T t, summed as encode_pose (Eigen) sums it.
     V3<F> c;
     for (int i = 0; i < 3; ++i) c[i] = -R(0, i) * t[0] + (-R(1, i) * t[1] + -R(2, i) * t[2]);

@@ -39,25 +39,4 @@ LAMBDATWIST_INLINE double inv_sqrt_near_one(double s) {
     return std::fabs(d) < 1e-6 ? 1 - 0.5 * d * (1 - 0.75 * d) : 1 / std::sqrt(s);
 }
 
-// Unit quaternion (w >= 0) of an orthonormal R: Shepperd's method without its four-way branch.
-// For a rotation, K = [[1+tr, R21-R12, R02-R20, R10-R01], [., 1+2R00-tr, R01+R10, R02+R20],
-// [., ., 1+2R11-tr, R12+R21], [., ., ., 1+2R22-tr]] (symmetric) equals 4 q q^T, so its row with
-// the largest diagonal, divided by 2 sqrt(that diagonal), is +-q with no cancellation.
-inline Eigen::Vector4d quaternion_of(const Mat3& R) {
-    const double tr = R(0, 0) + R(1, 1) + R(2, 2);
-    const double d0 = 1 + tr, d1 = 1 + 2 * R(0, 0) - tr, d2 = 1 + 2 * R(1, 1) - tr, d3 = 1 + 2 * R(2, 2) - tr;
-    const double k01 = R(2, 1) - R(1, 2), k02 = R(0, 2) - R(2, 0), k03 = R(1, 0) - R(0, 1);
-    const double k12 = R(0, 1) + R(1, 0), k13 = R(0, 2) + R(2, 0), k23 = R(1, 2) + R(2, 1);
-    const double K[4][4] = {{d0, k01, k02, k03}, {k01, d1, k12, k13}, {k02, k12, d2, k23}, {k03, k13, k23, d3}};
-    const int a = pick(d0 >= d1, 0, 1), b = pick(d2 >= d3, 2, 3);  // branch-free: data (vec3.hpp)
-    const int k = pick(K[a][a] >= K[b][b], a, b);
-    const double* row = K[k];
-    // R is orthonormal to rounding (F and G are), and so the quaternion is unit to rounding
-    // without a normalising step: | |q| - 1 | <= 4.5e-16 on 10^5 samples of generic,
-    // near-degenerate and extreme-depth data, with or without one (which cost ~5 ns a solve).
-    // Then w >= 0.
-    const double f = std::copysign(0.5 / std::sqrt(row[k]), row[0]);
-    return Eigen::Vector4d(row[0] * f, row[1] * f, row[2] * f, row[3] * f);
-}
-
 }  // namespace lambdatwist::detail
