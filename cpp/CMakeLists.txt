@@ -58,7 +58,7 @@ if(CMAKE_CXX_COMPILER_ID MATCHES "GNU|Clang")
   endforeach()
 endif()
 
-# Eigen parsed once per target instead of once per source (about 2 s of each compile here; the
+# Eigen parsed once per target instead of once per source (most of a compile's time; the
 # objects are the same bytes): src/precompiled.hpp, the wasm build's list too.
 # CMAKE_DISABLE_PRECOMPILE_HEADERS=ON turns it off.
 target_precompile_headers(lambdatwist PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src/precompiled.hpp)
@@ -68,9 +68,9 @@ if(LAMBDATWIST_BUILD_TOOLS)
   add_executable(lambdatwist-native tools/lambdatwist_native.cpp tools/robust_command.cpp tools/pnp_bench.cpp
     tools/marker_bench.cpp)
   target_link_libraries(lambdatwist-native PRIVATE lambdatwist_eval)
-  # Built as the library is (unvectorised Eigen moved only the quaternion command's angle
-  # statistics, by rounding: a few ties of 5000 the other way); the peer tool, built the same
-  # way, reuses this target's precompiled header (the library's is built for -fPIC).
+  # Built as the library is (unvectorised Eigen, the same floating-point flags), so that the
+  # tool's figures are the library's; the peer tool, built the same way, reuses this target's
+  # precompiled header (the library's is built for -fPIC).
   lambdatwist_fp_semantics(lambdatwist-native)
   target_precompile_headers(lambdatwist-native PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src/precompiled.hpp)
 endif()

@@ -101,10 +101,10 @@ export const MODULES = {
 // result copying), P4P and the square-marker solver, the camera model. The per-hypothesis and
 // per-iteration code (ransac.cpp, robust_lm.cpp, pnp_problem.cpp) stays at -O3, RANSAC's cold
 // parts marked LAMBDATWIST_COLD, and the loops over all points are in point_loops.cpp, never
-// inlined into size-optimised callers. Measured (interleaved A/B from JS): ransac.cpp and
-// robust_lm.cpp at -Os made the 200-point / 75 % PnP case 12-19 % and solveSquareMarker 11-22 %
-// slower, pnp_problem.cpp at -Os the PnP case 8-11 %; -Os on the P3P solver or the SIMD batch
-// made them larger here, not smaller (docs/design.md, "Module size").
+// inlined into size-optimised callers: at -Os those would make the robust estimator and
+// solveSquareMarker markedly slower, and -Os on the P3P solver or the SIMD batch makes them
+// larger with this LLVM, not smaller (docs/design.md, "Module size"; the figures in
+// docs/benchmarks.md, "wasm modules: measurements").
 const SIZE_OPTIMIZED = [
   'cpp/src/robust/camera.cpp',
   'cpp/src/planar/plane_pose.cpp',
@@ -116,8 +116,8 @@ const SIZE_OPTIMIZED = [
 // Parsed once per flag set instead of once per compile (cpp/src/precompiled.hpp).
 const PRECOMPILED = 'cpp/src/precompiled.hpp';
 
-// The link at -O3: at -Os the module was 4.5 KB smaller but p3p() from JS 60 % slower and the
-// robust estimator 2-3x slower (LTO optimises every function with the link's pipeline).
+// The link at -O3: at -Os the module would be a little smaller but p3p() and the robust
+// estimator much slower (LTO optimises every function with the link's pipeline).
 const LINK_OPT = '-O3';
 
 // What emscripten's standalone runtime adds to every module beside our exports.
@@ -180,9 +180,9 @@ function run(cmd, args, env) {
   });
 }
 
-// em++ is a Python script that starts up in ~0.3 s here before it runs clang: ~10 of the build's
-// ~50 CPU-seconds over its ~35 compiles. So the compiles (C++ to LLVM bitcode, -flto) run em++'s
-// clang directly, with the flags em++ gives it for that flag set (-Os adds
+// em++ is a Python script whose start-up before it runs clang is a sizeable share of each
+// compile (docs/benchmarks.md, "Build: measurements"). So the compiles (C++ to LLVM bitcode,
+// -flto) run em++'s clang directly, with the flags em++ gives it for that flag set (-Os adds
 // -fno-inline-functions, for one), read from `em++ -v` on an empty source, once per flag set and
 // only when a compile is due (which also lets em++ set up its sysroot first). The links (wasm-ld,
 // wasm-opt, the standalone runtime) stay with em++. The objects are the same bytes as em++'s
@@ -208,8 +208,8 @@ async function pool(jobs, width) {
 
 // Up to date: `out` exists, was made by the same command (its stamp file), and is newer than
 // every input (for a compile, the source and the headers its depfile lists). So that
-// `npm run bench` after a change rebuilds only what the change touches (the whole wasm build is
-// ~64 s on this 2-core machine); `force` (npm test) rebuilds everything. A new em++ with the
+// `npm run bench` after a change rebuilds only what the change touches (the whole wasm build
+// takes about a minute on two cores); `force` (npm test) rebuilds everything. A new em++ with the
 // same command line is not noticed: npm test, or deleting build/wasm-objects, rebuilds then.
 function upToDate(out, stamp, command, inputs) {
   if (!existsSync(out) || !existsSync(stamp) || readFileSync(stamp, 'utf8') !== command) return false;

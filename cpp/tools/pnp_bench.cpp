@@ -28,7 +28,7 @@ bool trials_of(const PnPBenchArgs& args, int c, std::vector<PnPTrial>* trials, s
     return true;
 }
 
-// The native estimator with the options (threshold 4 px, defaults otherwise), each
+// The native estimator with the bench's options (threshold 4 px, defaults otherwise), each
 // call timed alone.
 PnPEstimate estimate(const PnPTrial& t) {
     const Camera camera{kPnPCamera.fx, kPnPCamera.fy, kPnPCamera.cx, kPnPCamera.cy};

@@ -69,7 +69,7 @@ inline WriteStatus write_float64_file(const std::string& path, const std::vector
 // exit code.
 int cmd_robust(const std::string& input, const std::string& output);
 
-// The PnP bench commands (pnp_bench.cpp, issue 7): the scenario's trials, and the native
+// The PnP bench commands (pnp_bench.cpp): the scenario's trials, and the native
 // robust estimator run on them, scored by the core's PnP scorer.
 struct PnPBenchArgs {
     int case_index = -1;  // -1: every case
@@ -83,7 +83,7 @@ struct PnPBenchArgs {
 int pnp_generate(const PnPBenchArgs& args);
 int bench_pnp(const PnPBenchArgs& args);
 
-// marker-generate and bench-marker (marker_bench.cpp, issue 16): the square-marker scenario's
+// marker-generate and bench-marker (marker_bench.cpp): the square-marker scenario's
 // trials at one sigma, and the three lambdatwist rows of its table natively at every sigma.
 struct MarkerGenerateArgs {
     std::uint64_t trials = 1000, seed = 1;

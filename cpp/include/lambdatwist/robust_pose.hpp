@@ -69,7 +69,7 @@ struct RansacResult {
 // points2d: 2n doubles (pixels), points3d: 3n doubles.
 //
 // Few points: a minimal-sample pose fits its 3 points exactly and, under noise, can predict all
-// the others beyond the threshold (e.g. the fourth corner of a marker 4-6 px off at 1 px noise)
+// the others beyond the threshold (e.g. the fourth corner of a marker, at 1 px noise, a few px off)
 // although a least-squares pose fits every point. So, with refine on, when n <= 6 or when no
 // minimal-sample hypothesis has 4 inliers, least-squares LM fits of all n points are scored by the
 // same MSAC score too: for n = 4 the solve_p4p pose (itself the least-squares fit from every

@@ -17,11 +17,10 @@
 #include <emmintrin.h>
 #endif
 // Whether p3p() refines and builds its candidate poses, and makes its quaternions, two at a time
-// in F2 lanes (candidate_lanes.hpp): on x86-64 (SSE2), where it made p3p() ~2.5 % and then ~1.3 %
-// faster natively (median per-round ratios 0.974-0.979 and 0.987 against the build before, 21-41
-// interleaved rounds; docs/design.md, Cost). Not in wasm: there the lanes' code made the SIMD
-// module 5.3 KB larger (77,206 -> 82,484 bytes) for no time difference measurable from JS; nor
-// where F2 is plain scalar code (the baseline).
+// in F2 lanes (candidate_lanes.hpp): on x86-64 (SSE2), where that makes p3p() faster natively.
+// Not in wasm, where the lanes' code makes the SIMD module larger for no time difference
+// measurable from JS; nor where F2 is plain scalar code (the baseline). The figures:
+// docs/benchmarks.md, "P3P solver: speed".
 #if defined(__SSE2__) && !defined(__wasm__)
 #define LAMBDATWIST_CANDIDATE_LANES 1
 #else
@@ -30,9 +29,10 @@
 
 // Whether p3p() itself runs on the batch solver's lanes (p3p_batch.cpp: one problem in both
 // lanes of F2, its candidate roots two per round): in the SIMD wasm module, where the scalar
-// solver would otherwise be a second copy of the whole solver beside the batch's (11.7 KB of
-// the module's 77 KB). The same poses bit for bit either way (tests/node/native-equivalence,
-// tests/node/hostile-equivalence). Natively p3p() stays the scalar code (issue 15's speed).
+// solver would otherwise be a second copy of the whole solver beside the batch's (docs/design.md,
+// "Module size"). The same poses bit for bit either way (tests/node/native-equivalence,
+// tests/node/hostile-equivalence). Natively p3p() stays the scalar code: on the lanes it is no
+// faster there.
 #if defined(__wasm_simd128__)
 #define LAMBDATWIST_P3P_VIA_LANES 1
 #else
@@ -85,7 +85,7 @@ LAMBDATWIST_LANE_INLINE F2 select(M2 m, F2 a, F2 b) {
 #endif
 }
 // Masks through the same code (a bit pattern either way). Not the other way round: GCC's SSE2
-// lowering of the int64 ternary costs the batch ~400 more instructions per problem.
+// lowering of the int64 ternary costs the batch many more instructions per problem.
 LAMBDATWIST_LANE_INLINE M2 select(M2 m, M2 a, M2 b) { return (M2)select(m, (F2)a, (F2)b); }
 // a < b ? a : b and a > b ? a : b, per lane: wasm's pmin/pmax compute exactly these (one
 // instruction each, against a compare and a bitselect).

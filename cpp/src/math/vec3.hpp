@@ -97,9 +97,9 @@ LAMBDATWIST_INLINE V3<T> select(Mask m, const V3<T>& a, const V3<T>& b) {
 }
 
 // Branch-free choices for the scalar solver. Which of three values is the largest is data,
-// and a branch on it is mispredicted about as often as not: with every branch of a solve
-// predictable it runs ~17% faster (measured: 313 against 375-391 ns). pick(c, a, b) is c ? a : b
-// as a mask, so the compiler emits no jump; max2/min2 are the maxsd/minsd forms.
+// and a branch on it is mispredicted about as often as not, at a cost that is a sizeable share
+// of a solve (docs/benchmarks.md, "P3P solver: speed"). pick(c, a, b) is c ? a : b as a mask, so
+// the compiler emits no jump; max2/min2 are the maxsd/minsd forms.
 LAMBDATWIST_INLINE int pick(bool c, int a, int b) { return b ^ ((a ^ b) & -static_cast<int>(c)); }
 LAMBDATWIST_INLINE double max2(double a, double b) { return a > b ? a : b; }
 LAMBDATWIST_INLINE double min2(double a, double b) { return a < b ? a : b; }

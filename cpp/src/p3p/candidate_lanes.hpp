@@ -93,7 +93,7 @@ LAMBDATWIST_INLINE void refine_lanes(const LaneProblem<F>& f, Mk active, V3<F>& 
 
 // Whether a refined root is a solution (T = double, or per lane): Newton brought it onto Eq. (4),
 // and no point is at the camera centre (lambda ~ 0: an exact boundary solution of Eq. 4 when a
-// right angle at x_i meets perpendicular bearings; found by the fuzzer).
+// right angle at x_i meets perpendicular bearings).
 template <class T>
 LAMBDATWIST_INLINE auto is_solution_root(const V3<T>& L, T norm2) {
     const T lambda_min = 1e-10 * (L[0] + L[1] + L[2]);
@@ -106,7 +106,7 @@ LAMBDATWIST_INLINE auto is_solution_root(const V3<T>& L, T norm2) {
 // where the computed cross product is off-normal by ~eps / sin(angle). R = F G^T (G the world
 // frame, columns G[0..2]); t from all three points, t = mean(lambda_i y_i - R x_i). Returns
 // (per lane) whether the camera-side triangle has the world one's area: |z_p x z_s| = |e_p x
-// e_s| for a true solution, and far from it the "solution" is noise (found by the fuzzer).
+// e_s| for a true solution, and far from it the "solution" is noise.
 template <class T>
 LAMBDATWIST_INLINE auto candidate_pose(const V3<T>& zp, const V3<T>& zs, T rp, T inv_len_p, T inv_a_p, T inv_len_n,
                                        const V3<T> G[3], const V3<T> y[3], const V3<T>& L, const V3<T>& x_sum, M3<T>& R,

@@ -20,21 +20,21 @@ struct LambdaResidualT {
     // sum_ij (r_ij / a_ij)^2: each equation relative to its own a_ij. With absolute residuals a
     // short edge beside two long ones (two near points and a far one) is judged at the long
     // ones' rounding (eps a_long), and Newton stops, or rejects its own step, while the short
-    // edge's lambdas are still off by 1e-8 (found on the extreme-depth dataset).
+    // edge's lambdas are still off by 1e-8 (extreme-depth data).
     T norm2;
 };
 using LambdaResidual = LambdaResidualT<double>;
 
-// Converged: norm2 at most (3e-14)^2, i.e. 3e-14 of a_ij per equation (for equal edges the
-// 1e-14 sum_ij a_ij of absolute residuals this replaces).
+// Converged: norm2 at most (3e-14)^2, i.e. 3e-14 of a_ij per equation (for equal edges, about
+// 1e-14 sum_ij a_ij in absolute residuals).
 inline constexpr double kConvergedNorm2 = 9e-28;
 // A refined root is a solution of Eq. (4) only if norm2 is at most (3e-5)^2.
 inline constexpr double kSolutionNorm2 = 9e-10;
 // The slow path is for roots that Newton brought near a solution but not onto it (1e-2 of a_ij
 // per equation, norm2 1e-4): farther, the start was no solution's (the mean of a complex pair
 // taken for a close real one, p3p.cpp's looseness), and 40 double-double steps and a fold
-// split would only cost time: 22 us per solve on narrow-far without this bound, 0.5 us with
-// it, the same poses on every other dataset.
+// split would only cost time, most of all on narrow-far data (docs/benchmarks.md, "P3P solver:
+// hard geometry").
 inline constexpr double kSlowPathNorm2 = 1e-4;
 
 // ia = (1/a12, 1/a13, 1/a23).
@@ -192,14 +192,14 @@ LAMBDATWIST_INLINE Vec3 null_direction(const Vec3 v[3]) {
 // With v J's null direction and u its left one, u . f(L + s v) = 0 is a quadratic in s whose two
 // roots put a start beside each solution of the pair; Newton from there converges to it. Of
 // the two, L becomes the one nearer the candidate root it started from (the other member of
-// the pair comes from the plane's other root). Found where the candidate roots of
-// near-degenerate and extreme-depth data were lost or left at 1e-6.
+// the pair comes from the plane's other root). This is what keeps the candidate roots of
+// near-degenerate and extreme-depth data that Newton alone would lose or leave at 1e-6.
 //
 // The double-double residual r_ij is exact to ~1e-30; what limits it is L itself, a double:
 // rounding lambda_i and lambda_j moves r_ij by about 2 eps |z_ij| (lambda_i + lambda_j). So each
 // equation is measured against that floor, r_ij / (|e_ij| (lambda_i + lambda_j)), and L counts
-// as converged within 4e-15 (~20 eps) of it. (An absolute bound, 1e-14 sum_ij a_ij, passed a
-// short edge beside two long ones with r_12 at 1 % of a_12: extreme-depth data.)
+// as converged within 4e-15 (~20 eps) of it. (An absolute bound, 1e-14 sum_ij a_ij, would pass
+// a short edge beside two long ones with r_12 at 1 % of a_12: extreme-depth data.)
 inline constexpr double kFloorConverged = 4e-15;
 #if defined(__GNUC__) || defined(__clang__)
 __attribute__((noinline))
@@ -303,13 +303,13 @@ refine_lambda_slow(const Vec3 y[3], const Vec3 x[3], const double a[3], const do
 // (a_ij ~ lambda_far^2) are known in double only to an ulp of a_ij, and their difference, which
 // fixes the near lambdas along the far bearing, to ~ulp / lambda_far; with the near pair's
 // equation that can leave the near lambdas 1e-8 off at a residual of rounding level (norm2 ~
-// 1e-31: converged for the test below), so the pose 1e-6 rad off (found on extreme-depth: 45 of
-// its 51 failures per 10^6, 5 of its 6 scale-free ones). The slow path's double-double residual
-// resolves it. Tested once per problem on the edges: depths spanning 1e3 make the longest edge at
-// least ~500 times the shortest (lambda_far - lambda_near against at most 2 lambda_near), so
-// a_max > 2.5e5 a_min covers them (and, rarely, a pair of close points among far ones, which
-// then pays the slow path too). Of 10^6 problems (seed 1): generic 0, wide-depth 5, narrow 426,
-// near-degenerate 3,662, narrow-far 999,273, extreme-depth all.
+// 1e-31: converged for the test below), so the pose 1e-6 rad off (most of extreme-depth's
+// failures without this test). The slow path's double-double residual resolves it. Tested once
+// per problem on the edges: depths spanning 1e3 make the longest edge at least ~500 times the
+// shortest (lambda_far - lambda_near against at most 2 lambda_near), so a_max > 2.5e5 a_min
+// covers them (and, rarely, a pair of close points among far ones, which then pays the slow path
+// too). Generic data practically never takes it, narrow-far and extreme-depth data nearly always
+// (the counts: docs/benchmarks.md, "P3P solver: hard geometry").
 inline constexpr double kWideEdgeSpread2 = 2.5e5;
 template <class T>
 LAMBDATWIST_INLINE auto wide_spread(T amax, T amin) {
@@ -318,10 +318,10 @@ LAMBDATWIST_INLINE auto wide_spread(T amax, T amin) {
 
 // No Newton step where the root is already at rounding level: norm2 at most 1e-28 (1e-14 of
 // a_ij per equation) with J well conditioned (|det J| above 1e-2 of its terms) and no far point.
-// On generic data most candidates qualify, and the step they used to take moved Lambda by
-// rounding noise only (10^6 samples per dataset: the same failures everywhere; generic p50
-// error 7.4e-15 -> 9.9e-15; p3p() 12 % faster). Tighter conditioning (1e-5) or the converged
-// bound 9e-28 lost near-degenerate poses (4 -> 335 and 4 -> 6 failures).
+// On generic data most candidates qualify, and a Newton step would move their Lambda by
+// rounding noise only: skipping it makes p3p() faster and changes no dataset's failures.
+// Skipping it for more candidates (|det J| down to 1e-5 of its terms, or norm2 up to 9e-28)
+// loses near-degenerate poses (docs/benchmarks.md, "P3P solver: speed").
 inline constexpr double kSkipNorm2 = 1e-28;
 template <class T>
 LAMBDATWIST_INLINE auto skip_newton(const LambdaResidualT<T>& cur, const JacobianTerms<T>& j) {

@@ -1,7 +1,8 @@
 // Lambda Twist P3P. Notation follows the paper: y_i unit bearings, x_i world points,
 // a_ij = |x_i - x_j|^2, b_ij = y_i . y_j, Lambda = (lambda_1, lambda_2, lambda_3).
-// Every formula here was re-derived and checked numerically; where the printed paper differs
-// (Eq. 10's c1/c2, Alg. 2 lines 11-12), the comment at the formula says how.
+// The formulas are the paper's, re-derived; where the printed paper differs (Eq. 10's c1/c2,
+// Alg. 2 lines 11-12), the comment at the formula says how. tests/native/test_building_blocks.cpp
+// checks each step against an independent computation.
 #include "lambdatwist/p3p.hpp"
 
 #include <Eigen/Geometry>
@@ -78,10 +79,11 @@ LAMBDATWIST_INLINE void set_points(Problem& pb) {
 // other two (edges 12 and 13 long, 23 short: a far landmark beside a near marker), the conics of
 // 12 and 13 are nearly one and all three degenerate members crowd in at gamma = -1, where
 // D1 - D2 cancels: the cubic's root comes with sqrt(eps)-sized errors and the planes miss the
-// solutions (7 % of such triples came back no_solution). With that point as x3, the crowd sits
-// at mu = 1/gamma = 0 instead, where the reversed cubic resolves it to rounding. Only the pencil
+// solutions (such triples would come back no_solution). With that point as x3, the crowd sits at
+// mu = 1/gamma = 0 instead, where the reversed cubic resolves it to rounding. Only the pencil
 // (a, b for the cubic, the planes and tau) is relabelled: each candidate's Lambda is put back in
-// the caller's order, so the data, refinement and frames keep it (moving the points cost 18 ns).
+// the caller's order, so the data, refinement and frames keep it (cheaper than moving the points;
+// docs/benchmarks.md, "P3P solver: hard geometry").
 LAMBDATWIST_INLINE void relabel(Problem& pb) {
     const int shortest = detail::index_of_first_max3(-pb.a[0], -pb.a[1], -pb.a[2]);  // the first smallest
     static constexpr int kOrder[3][3] = {{0, 1, 2}, {0, 2, 1}, {1, 2, 0}};           // for a12, a13, a23 shortest
@@ -134,7 +136,7 @@ LAMBDATWIST_INLINE P3PStatus prepare(const Vector3d bearings[3], const Vector3d 
     const double amin = detail::min2(detail::min2(a[0], a[1]), a[2]);
     if (!(amin > kDegenerate * kDegenerate * amax)) return P3PStatus::coincident_points;
     // Two points closer than 1e-9 of their coordinates' magnitude (~10^7 ulps; e.g. 1e-25 apart
-    // at 1e-13) leave the pose at the rounding level: coincident too (found by the fuzzer).
+    // at 1e-13) leave the pose at the rounding level: coincident too.
     const double n0 = detail::norm2(pb.x[0]), n1 = detail::norm2(pb.x[1]), n2 = detail::norm2(pb.x[2]);
     const double xmax2 = detail::max2(detail::max2(n0, n1), n2);  // largest |x_i|^2 (finite here)
     if (!(amin > 1e-18 * xmax2)) return P3PStatus::coincident_points;
@@ -243,7 +245,7 @@ int p3p(const Vector3d bearings[3], const Vector3d points[3], CameraPose poses[4
     // the planes and the tau quadratic are solved in mu, on S D0 S and S D S (the cubic is the
     // same, det(S D0 S) = det(S)^2 det D0). Unbalanced, a plane's coefficient of lambda_far is
     // 1e-4 of the others and carries that much less precision: the close pair of solutions on it
-    // turned complex (narrow-far: 1.5e-4 of samples no_solution). s_i = sqrt(min_j a_ij), the
+    // turns complex (narrow-far data: samples with no_solution). s_i = sqrt(min_j a_ij), the
     // shortest edge at x_i, estimates lambda_i's scale; used only when the s_i^2 spread past 1e4
     // (never in generic data), s = 1 otherwise.
     const double balance[3] = {detail::min2(pa12, pa13), detail::min2(pa12, pa23), detail::min2(pa13, pa23)};
@@ -314,13 +316,13 @@ int p3p(const Vector3d bearings[3], const Vector3d points[3], CameraPose poses[4
     // (amin/amax small) brings cancellation into the cubic's coefficients, so a near-tangent
     // plane's pair of close solutions turns complex. Such a pair's mean is still a start
     // beside them for Newton (which also splits the pair, lambda_refine.hpp). A double plane
-    // gives its pair unless it is strongly complex. Measured: 1e6 samples per dataset lost 30
-    // near-degenerate poses, 0 generic; the looser bound sends a complex pair to Newton in < 1e-5
-    // of generic problems. looseness = sin^2 (amin / amax) = loose_num / loose_den (pa12 is the
-    // shortest edge), worked out only once a plane's discriminant is negative but not strongly
-    // complex (the only case where real_quadratic_roots reads it; on generic data most complex
-    // pairs are strongly complex, and skipping the looseness for them left every pose of 10^6
-    // samples per dataset the same bit for bit).
+    // gives its pair unless it is strongly complex. Without the looseness near-degenerate data
+    // loses poses; with it a complex pair goes to Newton only rarely on generic data, and
+    // Newton then drops it (docs/benchmarks.md, "P3P solver: hard geometry"). looseness = sin^2
+    // (amin / amax) = loose_num / loose_den (pa12 is the shortest edge), worked out only once a
+    // plane's discriminant is negative but not strongly complex (the only case where
+    // real_quadratic_roots reads it: a strongly complex pair is rejected whatever its looseness,
+    // p3p_steps.hpp, and on generic data most complex pairs are strongly complex).
     double loose_num = 0, loose_den = 1;
     bool loose_known = num_planes != 2;  // a double plane: looseness 0
     Vec3 candidates[4];                  // two planes, two roots of tau each
@@ -416,7 +418,7 @@ int p3p(const Vector3d bearings[3], const Vector3d points[3], CameraPose poses[4
         if (duplicate) continue;
         // Near-boundary solutions (a point almost at the camera centre) and scenes far from
         // the origin relative to their size leave depths at the rounding level of R x + t:
-        // there, check them on the pose as returned (found by the fuzzer). Rare on real data.
+        // there, check them on the pose as returned. Rare on real data.
         const double lmin = detail::min2(detail::min2(L[0], L[1]), L[2]);  // L finite and positive here
         if (lmin < 1e-3 * (L[0] + L[1] + L[2]) || xmax2 > 1e8 * amax) {
             bool clear = true;

@@ -3,9 +3,9 @@
 // Every lane performs exactly the operations of the scalar solver (p3p.cpp) in the same order,
 // with branches turned into per-lane selects, so it returns the same poses bit for bit; the
 // formulas themselves are the templates shared with the scalar code (vec3.hpp, cubic.hpp,
-// p3p_steps.hpp, lambda_refine.hpp). Problems the fast path does not take (bad or rescaled
-// input, an exactly vanishing cubic coefficient) go through the scalar solver whole, and the
-// rare per-solution slow paths (the double-double refinement, the depth re-check) run per lane.
+// p3p_steps.hpp, lambda_refine.hpp). Problems the fast path does not take (bad input, or input
+// so tiny or huge that it is rescaled) go through solve_one whole, and the rare per-solution slow
+// paths (the double-double refinement, the depth re-check) run per lane.
 //
 // The per-solution work runs in rounds: round r refines lane 0's r-th candidate root and lane
 // 1's r-th together, so no problem waits for a whole pass over the other's roots.
@@ -280,8 +280,8 @@ LAMBDATWIST_INLINE void finish_round(const Frame<F>& f, Mk active, V3<F> L, cons
     // lane (rare); and for rescaled input (p3p.cpp: t may have under- or overflowed on the way
     // back) the depths on the caller's data, with t_out = t * scale. (Written out here, in one
     // loop: with either check as a function of its own, or R's lane taken by one, inlined, clang 14
-    // at -O1 with UBSan computed a NaN depth in the AVX2 loop on a committed batch-fuzzer corpus
-    // input, where gcc, clang without UBSan, and this form are right. Cause not found.)
+    // at -O1 with UBSan computes a NaN depth in the AVX2 loop on an input of the batch fuzzer's
+    // corpus, where gcc, clang without UBSan, and this form are right. The cause is not known.)
     const bool rescaled = f.points && f.scale != 1;
     if (any(recheck) || rescaled) {
         for (int l = 0; l < N; ++l) {
@@ -577,7 +577,7 @@ LAMBDATWIST_INLINE void batch_lanes(const double* bearings, const double* points
 LAMBDATWIST_BATCH_LOOP(batch_loop_baseline, , F2)
 #else
 // No vector unit (the baseline wasm module): two lanes would be two scalar streams with the
-// selects' extra work, measured slower than the scalar loop. Same results either way.
+// selects' extra work, slower than the scalar loop. Same results either way.
 void batch_loop_baseline(const double* bearings, const double* points, int n, double* poses, std::uint8_t* counts,
                          std::uint8_t* statuses) {
     solve_scalar_range(bearings, points, 0, n, poses, counts, statuses);

@@ -53,9 +53,8 @@ inline Eigen::Vector4d quaternion_of(const Mat3& R) {
     const int k = pick(K[a][a] >= K[b][b], a, b);
     const double* row = K[k];
     // R is orthonormal to rounding (F and G are), and so the quaternion is unit to rounding
-    // without a normalising step: | |q| - 1 | <= 4.5e-16 on 10^5 samples of generic,
-    // near-degenerate and extreme-depth data, with or without one (which cost ~5 ns a solve).
-    // Then w >= 0.
+    // without a normalising step, which would only cost time (docs/benchmarks.md, "P3P solver:
+    // speed"). Then w >= 0.
     const double f = std::copysign(0.5 / std::sqrt(row[k]), row[0]);
     return Eigen::Vector4d(row[0] * f, row[1] * f, row[2] * f, row[3] * f);
 }

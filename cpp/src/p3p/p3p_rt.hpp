@@ -9,8 +9,8 @@ namespace lambdatwist::detail {
 // p3p() with the default options on flat arrays, for the robust estimator: y9 the three
 // bearings, x9 the three points; returns the number of poses, written as R and t. The same
 // poses as p3p(); in the SIMD wasm module straight from the lanes' own layout (no Eigen poses
-// in between; measured there: RANSAC at 75 % outliers 1.02x the scalar solver's time through
-// p3p_rt, 1.08x with a memcpy call per pose, 1.04x through p3p()).
+// in between, and no memcpy call per pose), which keeps RANSAC's P3P calls about as fast there
+// as the scalar solver's (docs/benchmarks.md, "Robust estimator and planar solvers: measurements").
 int p3p_rt(const double y9[9], const double x9[9], PoseRt poses[4]);
 // Two problems at once (two per SIMD vector where there is a vector unit: the batch solver's
 // lanes, natively SSE2 and wasm simd128; else two p3p_rt calls): problem k's poses at

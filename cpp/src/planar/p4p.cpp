@@ -24,10 +24,10 @@ double sum_squared_errors(const PnPProblem& pb, const PoseRt& P) {
 
 void least_squares_lm(const PnPProblem& pb, PoseRt* P) {
     // Plain least squares: a huge threshold makes the truncated loss quadratic everywhere.
-    // Converged at a step below 1e-12 (rad; relative for t) or a relative decrease of 1e-12: on
-    // the bench's square markers at sigma = 1 px, 5.3 iterations instead of 6.5 and 40 % less
-    // time than at rounding level (1e-14), with the poses within 1e-4 degrees and 2e-7 of the
-    // distance of those, the rms errors within 1e-10 px.
+    // Converged at a step below 1e-12 (rad; relative for t) or a relative decrease of 1e-12:
+    // fewer iterations than at rounding level (1e-14), with poses and rms errors that differ
+    // from those only far below the noise of any pixel data (docs/benchmarks.md, "Robust
+    // estimator and planar solvers: measurements").
     robust_lm(pb, {50, 1e150, RobustLoss::truncated, 1e-24, 1e-12}, P);
 }
 

@@ -147,7 +147,7 @@ LAMBDATWIST_COLD int least_squares_fallback(const PnPProblem& pb, double T, Seed
         }
     };
     // n = 4: solve_p4p's pose (P3P on the triples, both planar branches, LM on all four) is the
-    // least-squares fit; LM from the triples' candidates as well doubled the call's time.
+    // least-squares fit; LM from the triples' candidates as well would only add time.
     if (n > 4 && n <= kSmallN) {
         seeds = Seeds();
         // Every triple, two at a time (p3p_rt_pair), offered in their order.
@@ -203,7 +203,7 @@ PnPStatus ransac(PnPProblem& pb, const RansacOptions& o, RansacResult* result) {
     Seeds seeds;
     // Up to kSmallN points the fallback below tries every triple anyway: sampling more than
     // kSmallNIterations minimal samples there (all max_iterations when none passes the fourth-point
-    // test, ~6 ms on 4 noisy marker corners) adds nothing.
+    // test, as on 4 noisy marker corners: milliseconds per call) adds nothing.
     const int cap =
         n <= kSmallN ? std::min(o.max_iterations, std::max(o.min_iterations, kSmallNIterations)) : o.max_iterations;
     for (; iterations < cap && (iterations < o.min_iterations || iterations < needed); ++iterations) {

@@ -194,7 +194,8 @@ int bench(Args& a, Dataset d) {
     double mean_pl = 0;
     for (double v : pl) mean_pl += v / static_cast<double>(pl.size());
     // Also the median of each pass pair's ratio: the machine's speed can change between passes
-    // (by up to 30 % on a 2-vCPU VM), and the two passes of a pair share its state.
+    // (markedly on a shared VM: docs/benchmarks.md, "Peer tool: lambdatwist-peers"), and the two
+    // passes of a pair share its state.
     std::vector<double> pair_ratios;
     for (std::size_t k = 0; k < lt.size(); ++k) pair_ratios.push_back(lt[k] / pl[k]);
     const double paired = median(pair_ratios);

@@ -62,14 +62,12 @@ struct SceneFamily {
     double line_offset = 1;    // (0, 1]: below 1, x3 this close to the line x1 x2
 };
 
-// narrow-far: the family where lambdatwist did worst against PoseLib's Ding et al. in
-// `lambdatwist-peers search --seed 1 --candidates 150 --samples 20000` (300 families of 2e4
-// samples: fov 0.086, window 0.198, z_near 0.505, depth_ratio 32.2, far_ratio 1e4, line_offset
-// 0.99), rounded: a telephoto view (+-4.9 deg, the points within +-1 deg of each other), depths
-// 0.5 to 16, one point 1e4 times deeper. Neither solver fails there; their p99 errors are about
-// equal, the smallest margin the search found (elsewhere lambdatwist's errors are smaller).
-// The same command on the solver of 2026-12-16 evening (the slow-path bound) picks a family of
-// the same kind: fov 0.112, window 0.249, z_near 0.60, depth_ratio 111, far_ratio 6315.
+// narrow-far: a telephoto view (+-4.9 deg, the points within +-1 deg of each other), depths 0.5
+// to 16, one point 1e4 times deeper: rounded, the family where `lambdatwist-peers search --seed 1
+// --candidates 150 --samples 20000` (300 families of 2e4 samples) found lambdatwist doing worst
+// against PoseLib's Ding et al. (fov 0.086, window 0.198, z_near 0.505, depth_ratio 32.2,
+// far_ratio 1e4, line_offset 0.99). The search's results: docs/benchmarks.md, "Datasets: the
+// narrow-far search".
 inline constexpr SceneFamily kNarrowFar = {0.086, 0.2, 0.5, 32, 1e4, 1};
 
 class SampleGenerator {

@@ -1,4 +1,4 @@
-// The square-marker bench scenario and its scorer (issue 16): seeded trials of one square marker
+// The square-marker bench scenario and its scorer: seeded trials of one square marker
 // seen by an HD web-AR camera, generated once here for every estimator the bench measures
 // (lambdatwist from JS, js-aruco2, opencv.js and PyPI OpenCV, which read the trials from a
 // file), and every estimator's poses scored by the same code.

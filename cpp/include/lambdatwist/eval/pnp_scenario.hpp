@@ -1,4 +1,4 @@
-// The PnP bench scenario (issue 7): synthetic 2D-3D matches with noise and outliers, generated
+// The PnP bench scenario: synthetic 2D-3D matches with noise and outliers, generated
 // once here for every estimator the bench measures (lambdatwist native and wasm, and the peers,
 // which read the trials from a file).
 //
@@ -41,7 +41,7 @@ struct PnPCase {
     bool planar;
 };
 
-// The five cases of the issue: 50/0%, 100/25%, 100/50%, 200/75%, planar 50/25%.
+// The bench's five cases: 50/0%, 100/25%, 100/50%, 200/75%, planar 50/25%.
 const std::vector<PnPCase>& pnp_cases();
 int pnp_outlier_count(const PnPCase& c);  // round(fraction * n)
 

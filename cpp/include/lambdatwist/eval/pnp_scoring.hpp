@@ -1,4 +1,4 @@
-// The PnP bench metrics (issue 7), computed once here for every estimator: lambdatwist native
+// The PnP bench metrics, computed once here for every estimator: lambdatwist native
 // and wasm, and the peers' poses read back from their result files.
 //
 // Per trial: rotation error (degrees, the angle of R_est R_true^T), camera-centre error relative
