@@ -2,7 +2,7 @@ import { defineConfig } from 'vitest/config';
 
 // Files that time things (ratios in one process), drive Chromium, or pack the package want the
 // machine to themselves: they run one at a time, after everything else. The rest run two at a
-// time (one per core of the 2-core CI machine); run serially they took 269 s of a 17-minute CI run.
+// time (one per core of the 2-core CI machine), which keeps npm test within its CI budget.
 const alone = [
   'tests/node/memory-timing.test.ts',
   'tests/browser/**/*.test.ts',

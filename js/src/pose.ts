@@ -26,9 +26,9 @@ export interface Pose {
  * arrays, its own (nothing shared with other poses or with module memory), so it survives
  * spread, JSON.stringify, structuredClone and postMessage as it is.
  *
- * Why arrays: V8 builds an array literal of doubles inline, ~40 ns a pose; a Float64Array view
- * costs ~30 ns each through the constructor (four a pose, ~130 ns), and a typed array of its own
- * over 64 bytes ~300-500 ns for its backing store (docs/design.md, "The JS call").
+ * Why arrays: V8 builds an array literal of doubles inline, the cheapest of the three; a
+ * Float64Array view goes through the constructor (four a pose), and a typed array of its own
+ * allocates a backing store (docs/design.md, "The JS call"; figures in docs/benchmarks.md).
  */
 export function poseAt(f: Float64Array, o: number): Pose {
   return {

@@ -482,7 +482,7 @@ class Solver extends ModuleMemory implements LambdaTwist {
       return -1;
     const f = this.f64;
     const at = this.problemPtr >> 3;
-    // Written out: ~8 ns less per call than the loop (V8 20, measured in isolation).
+    // Written out rather than as a loop: V8 runs it faster (docs/benchmarks.md, "The JS call: measurements").
     const o = observations,
       x = points;
     f[at] = o[0];
