@@ -5,7 +5,7 @@ import { existsSync, readdirSync, readFileSync } from 'node:fs';
 import path from 'node:path';
 import { pathToFileURL } from 'node:url';
 import { initEval } from '../../dist/eval/index.js';
-import { POSELIB_ABSENT, peersTool, SOLVERS, scorePoses } from '../../dist/cli/bench.js';
+import { POSELIB_ABSENT, peersTool, SOLVERS, scorePoses } from '../../dist/cli/bench-p3p.js';
 import { cli, root, tempDir } from './helpers.js';
 
 describe("bench scoring (the paper's post-processing, then Table 1)", () => {
@@ -304,7 +304,7 @@ describe('lambdatwist bench', () => {
   // 0.26); a lost timer (0 ns) or a unit slip (ns against us) is off by far more than 5x.
   it("the peers' per-sample times (Fig. 2b) agree with their timed passes within 5x", () => {
     const dist = pathToFileURL(path.join(root, 'dist')).href;
-    const code = `const { runBench, TIME_BINS } = await import('${dist}/cli/bench.js');
+    const code = `const { runBench, TIME_BINS } = await import('${dist}/cli/bench-p3p.js');
 const { initEval } = await import('${dist}/eval/index.js');
 const ev = await initEval();
 const r = await runBench({ datasets: [{ name: 'narrow', samples: 2000 }], seed: 1, repeat: 3,
@@ -335,7 +335,7 @@ console.log(JSON.stringify({ bins: TIME_BINS, rows: r.rows.map(({ name, solver, 
   });
 
   it('interleaves the timed passes across rows: pass k of every row before pass k + 1 of any', async () => {
-    const { runBench } = await import('../../dist/cli/bench.js');
+    const { runBench } = await import('../../dist/cli/bench-p3p.js');
     const { initEval } = await import('../../dist/eval/index.js');
     const ev = await initEval();
     const labels: string[] = [];

@@ -21,7 +21,7 @@ import {
 } from '../eval/marker-scenario.js';
 import { init, type LambdaTwist } from '../solver.js';
 import type { PoseInput } from '../pose.js';
-import { loadOpenCv, machineInfo, readF64, type OpenCv } from './bench.js';
+import { loadOpenCv, machineInfo, readF64, type OpenCv } from './bench-p3p.js';
 import { closeBench, num, PythonPeers, warmUp, type BenchMachine, type BenchProgress } from './bench-pnp.js';
 
 const packageRoot = path.resolve(path.dirname(fileURLToPath(import.meta.url)), '..', '..');

@@ -8,7 +8,7 @@ import { loadavg, tmpdir } from 'node:os';
 import path from 'node:path';
 import { fileURLToPath } from 'node:url';
 import { LambdaTwistError } from '../errors.js';
-import { JsonLineProcess, loadOpenCv, machineInfo, nativeTool, peerPython, readF64, type OpenCv } from './bench.js';
+import { JsonLineProcess, loadOpenCv, machineInfo, nativeTool, peerPython, readF64, type OpenCv } from './bench-p3p.js';
 import {
   createPnpScenario,
   trialView,

@@ -2,7 +2,7 @@
 import { readFileSync } from 'node:fs';
 import { createRequire } from 'node:module';
 import path from 'node:path';
-import { ERROR_BINS, TIME_BINS, type BenchResult, type BenchRow } from './bench.js';
+import { ERROR_BINS, TIME_BINS, type BenchResult, type BenchRow } from './bench-p3p.js';
 import type { PnpBenchResult } from './bench-pnp.js';
 import { PNP_CHART_SCRIPT, esc, formatPnpHtmlSection } from './bench-pnp-report.js';
 import type { MarkerBenchResult } from './bench-marker.js';

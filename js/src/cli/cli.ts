@@ -6,7 +6,7 @@ import { DATASETS, SAMPLE_BYTES, bytesToSamples, samplesToBytes, type DatasetNam
 import { LambdaTwistError } from '../errors.js';
 import { init, type LambdaTwist } from '../solver.js';
 import { initEval, type Evaluation } from '../eval/evaluation.js';
-import { SOLVERS, runBench, type SolverName } from './bench.js';
+import { SOLVERS, runBench, type SolverName } from './bench-p3p.js';
 import { ReportError, formatHtml, formatJson, formatText } from './bench-report.js';
 import { PNP_SOLVERS, SLOW_PNP_SOLVERS, runPnpBench, type PnpRow, type PnpSolverName } from './bench-pnp.js';
 import { formatPnpJson, formatPnpText } from './bench-pnp-report.js';
