@@ -20,8 +20,8 @@ const started = performance.now();
 // rows are chosen (--solvers): they may have no Python row.
 function preparePeerVenv() {
   if (args.includes('--solvers')) return Promise.resolve();
-  const bench = pathToFileURL(path.join(root, 'dist', 'cli', 'bench-p3p.js')).href;
-  const code = `const r = (await import(${JSON.stringify(bench)})).peerPython(); if ('error' in r) console.error(r.error);`;
+  const python = pathToFileURL(path.join(root, 'dist', 'cli', 'harness', 'python.js')).href;
+  const code = `const r = (await import(${JSON.stringify(python)})).peerPython(); if ('error' in r) console.error(r.error);`;
   return new Promise((resolve) => {
     const child = spawn(process.execPath, ['--input-type=module', '-e', code], {
       cwd: root,

@@ -5,7 +5,8 @@ import { existsSync, readdirSync, readFileSync } from 'node:fs';
 import path from 'node:path';
 import { pathToFileURL } from 'node:url';
 import { initEval } from '../../dist/eval/index.js';
-import { POSELIB_ABSENT, peersTool, SOLVERS, scorePoses } from '../../dist/cli/bench-p3p.js';
+import { SOLVERS, scorePoses } from '../../dist/cli/bench-p3p.js';
+import { POSELIB_ABSENT, peersTool } from '../../dist/cli/harness/native.js';
 import { cli, root, tempDir } from './helpers.js';
 
 describe("bench scoring (the paper's post-processing, then Table 1)", () => {

@@ -52,7 +52,7 @@ describe('package hygiene', () => {
     });
     const files: string[] = JSON.parse(out)[0].files.map((f: { path: string }) => f.path);
     const allowed = [
-      /^dist\/((eval|cli)\/)?[\w-]+\.(js|d\.ts)$/,
+      /^dist\/((eval|cli|cli\/harness)\/)?[\w-]+\.(js|d\.ts)$/,
       /^dist\/lambdatwist-(simd|baseline|eval)\.wasm$/,
       /^(README\.md|LICENSE|package\.json)$/,
       /^bench\/(pnp_)?peers\.py$/,

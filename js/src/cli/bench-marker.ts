@@ -1,13 +1,10 @@
-// lambdatwist bench-marker: the issue-16 square-marker scenario (one marker's four noisy corners,
-// seen by an HD web-AR camera) for lambdatwist's solveSquareMarker, solveP4P and
-// estimateAbsolutePose (wasm SIMD, from JS) and their peers (js-aruco2's POSIT; opencv.js and PyPI
-// OpenCV solvePnP with IPPE_SQUARE, SQPNP and ITERATIVE), at sigma = 0, 0.3 and 1 px, every pose
-// scored by the core's marker scorer.
-import { mkdtempSync, readFileSync, writeFileSync } from 'node:fs';
+// lambdatwist bench-marker: the square-marker scenario (one marker's four noisy corners, seen by
+// an HD web-AR camera) for lambdatwist's solveSquareMarker, solveP4P and estimateAbsolutePose
+// (wasm SIMD, from JS) and their peers (js-aruco2's POSIT; opencv.js and PyPI OpenCV solvePnP
+// with IPPE_SQUARE, SQPNP and ITERATIVE), at sigma = 0, 0.3 and 1 px, every pose scored by the
+// core's marker scorer. A group of the harness is a sigma; a round solves a fifth of the trials.
 import { createRequire } from 'node:module';
-import { loadavg, tmpdir } from 'node:os';
 import path from 'node:path';
-import { fileURLToPath } from 'node:url';
 import { LambdaTwistError } from '../errors.js';
 import {
   createMarkerScenario,
@@ -19,12 +16,31 @@ import {
   type MarkerReport,
   type MarkerScenario,
 } from '../eval/marker-scenario.js';
-import { init, type LambdaTwist } from '../solver.js';
 import type { PoseInput } from '../pose.js';
-import { loadOpenCv, machineInfo, readF64, type OpenCv } from './bench-p3p.js';
-import { closeBench, num, PythonPeers, warmUp, type BenchMachine, type BenchProgress } from './bench-pnp.js';
-
-const packageRoot = path.resolve(path.dirname(fileURLToPath(import.meta.url)), '..', '..');
+import { init, type LambdaTwist } from '../solver.js';
+import {
+  esc,
+  groupTablesHtml,
+  groupTablesText,
+  machineText,
+  num,
+  pct,
+  versionsText,
+  type Column,
+} from './harness/format.js';
+import {
+  noJob,
+  runGroups,
+  trialJob,
+  warmUp,
+  type BenchProgress,
+  type Job,
+  type TrialBench,
+} from './harness/harness.js';
+import { cameraMats, deleteMats, type OpenCv } from './harness/opencvjs.js';
+import { pythonTrialJob, type PythonPeers } from './harness/python.js';
+import { barSeries } from './harness/report-html.js';
+import { BenchSession, packageVersion, type BenchMachine } from './harness/session.js';
 
 /** estimateAbsolutePose's inlier threshold on the four corners (px). */
 export const MARKER_THRESHOLD = 4;
@@ -33,6 +49,8 @@ export const MARKER_THRESHOLD = 4;
 const WARMUP_CALLS = 2000;
 // Rounds per sigma: each row's trials in fifths, interleaved across rows.
 const ROUNDS = 5;
+// Trials per sigma (every row runs all of them): by default, and with --full.
+const TRIALS = { default: 2500, full: 50_000 };
 
 export const MARKER_SOLVERS = [
   'lt-square',
@@ -85,7 +103,7 @@ export interface MarkerSigmaResult {
   rows: MarkerRow[];
 }
 
-/** One of the issue's figures, checked on this run's rows. */
+/** One of the figures lambdatwist is held to, checked on this run's rows. */
 export interface MarkerTarget {
   sigma: number;
   target: string;
@@ -117,56 +135,80 @@ export interface MarkerBenchOptions {
   seed: number;
   solvers: MarkerSolverName[];
   progress?: BenchProgress;
-  /** Called with each row as its sigma is finished. */
-  onRow?: (sigma: number, row: MarkerRow) => void;
+  /** Called with each row as its sigma is finished ("sigma 0.3 px"). */
+  onRow?: (group: string, row: MarkerRow) => void;
 }
 
 type PoseRt = { R: ArrayLike<number>; t: ArrayLike<number> };
 
-/**
- * One row at one sigma, run in rounds so that the bench interleaves every row's calls: `run`
- * solves trials [from, to) into `results` (the scenario's result layout).
- */
-interface MarkerJob {
-  solver: MarkerSolverName;
-  results: Float64Array;
-  run(from: number, to: number): void | Promise<void>;
-  /** Why the row has no figures ('' when it ran). */
-  failure(): string;
-  note(): string;
-  /** lt-ransac: 1 where the call threw NO_MODEL. */
-  noModel?: Uint8Array;
-  dispose?(): void;
+/** What every row of one sigma shares: the scenario, the sigma's trials and their count. */
+interface Sigma {
+  scenario: MarkerScenario;
+  sigma: number;
+  trials: Float64Array;
+  count: number;
 }
 
-function failedJob(solver: MarkerSolverName, why: string): MarkerJob {
-  return { solver, results: new Float64Array(0), run: () => undefined, failure: () => why, note: () => why };
+/** A row's job; those solved in this process keep their per-trial scores for the group's last look. */
+interface MarkerJob extends Job<MarkerRow> {
+  solver?: MarkerSolverName;
+  perTrial?: Float64Array;
+  /** lt-ransac: 1 where the call threw NO_MODEL. */
+  noModel?: Uint8Array;
+}
+
+const label = (g: Sigma, what: string) => `sigma ${g.sigma} px: ${what}`;
+
+function failedRow(g: Sigma, solver: MarkerSolverName, why: string): MarkerRow {
+  return { name: MARKER_LABELS[solver], solver, trials: g.count, note: why };
+}
+
+const failedJob = (g: Sigma, solver: MarkerSolverName, why: string): MarkerJob =>
+  noJob(label(g, MARKER_LABELS[solver]), () => [failedRow(g, solver, why)]);
+
+// A row that ran: its results through the core's scorer.
+function scored(g: Sigma, solver: MarkerSolverName, results: Float64Array, note: string) {
+  const { report, perTrial } = g.scenario.score(g.trials, results);
+  return { row: { name: MARKER_LABELS[solver], solver, ...report, note } as MarkerRow, perTrial };
 }
 
 /** One call: the poses (first = the estimator's choice), its time, and the error code if it threw. */
 type Solve = (k: number) => { poses: PoseRt[]; us: number; error?: string };
 
 // A row solved in this process: warm-up calls, then each trial once, timed inside `solve`.
-function jsJob(solver: MarkerSolverName, count: number, solve: Solve, note: (errors: string) => string): MarkerJob {
-  const results = new Float64Array(count * MARKER_RESULT_DOUBLES);
+function jsJob(
+  g: Sigma,
+  solver: MarkerSolverName,
+  solve: Solve,
+  note: (errors: string) => string,
+  dispose?: () => void,
+): MarkerJob {
+  const results = new Float64Array(g.count * MARKER_RESULT_DOUBLES);
   const errors = new Map<string, number>();
-  const noModel = solver === 'lt-ransac' ? new Uint8Array(count) : undefined;
-  warmUp(count, solve, WARMUP_CALLS);
-  return {
-    solver,
-    results,
-    noModel,
-    run(from, to) {
-      for (let k = from; k < to; ++k) {
-        const r = solve(k);
-        writeMarkerResult(results, k, r.poses, r.us);
-        if (r.error) errors.set(r.error, (errors.get(r.error) ?? 0) + 1);
-        if (noModel && r.error === 'NO_MODEL') noModel[k] = 1;
-      }
-    },
-    failure: () => '',
-    note: () => note([...errors].map(([code, n]) => `${n} ${code}`).join(', ')),
+  const noModel = solver === 'lt-ransac' ? new Uint8Array(g.count) : undefined;
+  warmUp(g.count, solve, WARMUP_CALLS);
+  const run = (from: number, to: number) => {
+    for (let k = from; k < to; ++k) {
+      const r = solve(k);
+      writeMarkerResult(results, k, r.poses, r.us);
+      if (r.error) errors.set(r.error, (errors.get(r.error) ?? 0) + 1);
+      if (noModel && r.error === 'NO_MODEL') noModel[k] = 1;
+    }
   };
+  const job: MarkerJob = trialJob(label(g, MARKER_LABELS[solver]), g.count, run, () => {
+    dispose?.();
+    const { row, perTrial } = scored(
+      g,
+      solver,
+      results,
+      note([...errors].map(([code, n]) => `${n} ${code}`).join(', ')),
+    );
+    job.perTrial = perTrial;
+    return [row];
+  });
+  job.solver = solver;
+  job.noModel = noModel;
+  return job;
 }
 
 // Calls a lambdatwist method; its LambdaTwistError becomes the result's error code.
@@ -185,18 +227,12 @@ function ltCall(call: () => PoseRt[]): { poses: PoseRt[]; us: number; error?: st
 // The rows solved by this package's own calls (the bound row too: refinePose from the truth).
 const LT_ROWS = ['lt-square', 'lt-p4p', 'lt-ransac', 'bound-truth-lm'] as const;
 
-function ltJob(
-  lt: LambdaTwist,
-  scenario: MarkerScenario,
-  solver: (typeof LT_ROWS)[number],
-  trials: Float64Array,
-  count: number,
-): MarkerJob {
-  const { fx, fy, cx, cy } = scenario.camera;
+function ltJob(lt: LambdaTwist, g: Sigma, solver: (typeof LT_ROWS)[number]): MarkerJob {
+  const { fx, fy, cx, cy } = g.scenario.camera;
   const camera = { fx, fy, cx, cy };
-  const size = scenario.size;
+  const size = g.scenario.size;
   const object = markerObjectPoints(size);
-  const views = Array.from({ length: count }, (_, k) => markerTrialView(trials, k));
+  const views = Array.from({ length: g.count }, (_, k) => markerTrialView(g.trials, k));
   const corners = views.map((v) => v.corners);
   const options = { threshold: MARKER_THRESHOLD };
   // The bound: the local least-squares minimum nearest the truth (refinePose from the true pose; a
@@ -217,8 +253,8 @@ function ltJob(
       'refinePose from the true pose, plain least squares: no estimator, the best a least-squares fit can be; one pose',
   }[solver];
   return jsJob(
+    g,
     solver,
-    count,
     solve,
     (errors) => `wasm SIMD from JS, ${how}; timed around the call${errors ? `; threw ${errors}` : ''}`,
   );
@@ -283,13 +319,13 @@ export function positPoseToOurs(R: number[][], t: number[]): { R: Float64Array; 
   return out.every(Number.isFinite) && tt.every(Number.isFinite) ? { R: out, t: tt } : null;
 }
 
-function positJob(Posit: PositCtor, scenario: MarkerScenario, trials: Float64Array, count: number): MarkerJob {
-  const { fx, cx, cy } = scenario.camera; // fx = fy: POSIT takes one focal length
-  const posit = new Posit(scenario.size, fx);
+function positJob(Posit: PositCtor, g: Sigma): MarkerJob {
+  const { fx, cx, cy } = g.scenario.camera; // fx = fy: POSIT takes one focal length
+  const posit = new Posit(g.scenario.size, fx);
   let bestInvalid = 0;
   let counting = false;
   const solve: Solve = (k) => {
-    const points = positImagePoints(markerTrialView(trials, k).corners, cx, cy);
+    const points = positImagePoints(markerTrialView(g.trials, k).corners, cx, cy);
     const t0 = performance.now();
     const p = posit.pose(points);
     const us = (performance.now() - t0) * 1e3;
@@ -301,30 +337,19 @@ function positJob(Posit: PositCtor, scenario: MarkerScenario, trials: Float64Arr
     return { poses: [best, alternative].filter((x): x is { R: Float64Array; t: Float64Array } => x !== null), us };
   };
   const job = jsJob(
+    g,
     'posit',
-    count,
     solve,
     () =>
       'posit1.js (coplanar POSIT), centred y-up corners, poses converted ' +
       "(R = diag(1,-1,1) R' diag(1,1,-1), t = diag(1,-1,1) t'); best then alternative; timed around pose()" +
       (bestInvalid ? `; its "best" was invalid in ${bestInvalid} calls (the alternative first then)` : ''),
   );
-  counting = true;
+  counting = true; // from here on, the timed calls
   return job;
 }
 
-interface CvMat {
-  delete(): void;
-  data64F: Float64Array;
-}
-
-function opencvJsJob(
-  cv: OpenCv,
-  scenario: MarkerScenario,
-  solver: MarkerSolverName,
-  trials: Float64Array,
-  count: number,
-): MarkerJob {
+function opencvJsJob(cv: OpenCv, g: Sigma, solver: MarkerSolverName): MarkerJob {
   const c = cv as OpenCv & Record<string, number>;
   const name = {
     'opencvjs-ippe-square': 'SOLVEPNP_IPPE_SQUARE',
@@ -332,16 +357,18 @@ function opencvJsJob(
     'opencvjs-iterative': 'SOLVEPNP_ITERATIVE',
   }[solver as string]!;
   const flag = c[name];
-  if (typeof flag !== 'number') return failedJob(solver, `this opencv.js build lacks ${name}`);
-  const k = scenario.camera;
-  const K = cv.matFromArray(3, 3, cv.CV_64F, [k.fx, 0, k.cx, 0, k.fy, k.cy, 0, 0, 1]);
-  const dist = cv.matFromArray(4, 1, cv.CV_64F, [0, 0, 0, 0]);
-  const obj = cv.matFromArray(4, 3, cv.CV_64F, markerObjectPoints(scenario.size));
-  const rvec = new cv.Mat() as CvMat;
-  const tvec = new cv.Mat() as CvMat;
-  const R = new cv.Mat() as CvMat;
+  if (typeof flag !== 'number') return failedJob(g, solver, `this opencv.js build lacks ${name}`);
+  const k = g.scenario.camera;
+  const mats = [
+    ...cameraMats(cv, k.fx, k.fy, k.cx, k.cy),
+    cv.matFromArray(4, 3, cv.CV_64F, markerObjectPoints(g.scenario.size)),
+    new cv.Mat(),
+    new cv.Mat(),
+    new cv.Mat(),
+  ];
+  const [K, dist, obj, rvec, tvec, R] = mats;
   const solve: Solve = (i) => {
-    const img = cv.matFromArray(4, 2, cv.CV_64F, markerTrialView(trials, i).corners);
+    const img = cv.matFromArray(4, 2, cv.CV_64F, markerTrialView(g.trials, i).corners);
     let ok = false;
     const t0 = performance.now();
     try {
@@ -355,165 +382,124 @@ function opencvJsJob(
     cv.Rodrigues(rvec, R);
     return { poses: [{ R: R.data64F.slice(0, 9), t: tvec.data64F.slice(0, 3) }], us };
   };
-  const job = jsJob(
+  return jsJob(
+    g,
     solver,
-    count,
     solve,
     (errors) =>
       `flags = ${name}, one pose (this opencv.js has no solvePnPGeneric); ` +
       `timed around the call (Mats built before)${errors ? `; ${errors}` : ''}`,
+    () => deleteMats(mats),
   );
-  job.dispose = () => {
-    for (const m of [K, dist, obj, rvec, tvec, R]) m.delete();
-  };
-  return job;
 }
 
-// The Python peers of one sigma: one command per round runs all of them (the first job's run).
-function pythonJobs(
-  server: PythonPeers | string,
-  scenario: MarkerScenario,
-  peers: MarkerSolverName[],
-  trials: Float64Array,
-  work: string,
-  count: number,
-  sigmaIndex: number,
-): MarkerJob[] {
-  if (typeof server === 'string') return peers.map((p) => failedJob(p, `the Python peers cannot run: ${server}`));
-  const results = new Map(peers.map((p) => [p, new Float64Array(count * MARKER_RESULT_DOUBLES)]));
-  const errors = new Map<MarkerSolverName, string>();
-  const k = scenario.camera;
-  return peers.map(
-    (p, i): MarkerJob => ({
-      solver: p,
-      results: results.get(p)!,
-      async run(from, to) {
-        if (i !== 0 || to <= from) return;
-        const file = path.join(work, `marker-${sigmaIndex}.trials`);
-        const part = trials.subarray(from * MARKER_TRIAL_DOUBLES, to * MARKER_TRIAL_DOUBLES);
-        writeFileSync(file, new Uint8Array(part.buffer, part.byteOffset, part.byteLength));
-        const out = await server.run<{ name: MarkerSolverName; error?: string; results?: string }>({
-          mode: 'marker',
-          input: file,
-          camera: [k.fx, k.fy, k.cx, k.cy, k.width, k.height],
-          size: scenario.size,
-          out_prefix: path.join(work, `marker-${sigmaIndex}`),
-          solvers: peers,
-          warmup: WARMUP_CALLS,
-        });
-        for (const r of out) {
-          if (r.error || !r.results) errors.set(r.name, r.error ?? 'no output');
-          else results.get(r.name)?.set(readF64(r.results), from * MARKER_RESULT_DOUBLES);
-        }
-      },
-      failure: () => errors.get(p) ?? '',
-      note: () =>
-        (p === 'opencv-ippe-square' ? 'both solutions, ordered by their reprojection error' : 'one pose') +
-        '; timed around the call in Python, binding included',
+// The Python peers of one sigma: one command per round runs all of them.
+function pythonJob(server: PythonPeers | string, g: Sigma, peers: MarkerSolverName[], file: string): MarkerJob {
+  if (typeof server === 'string')
+    return noJob(label(g, 'Python peers'), () =>
+      peers.map((p) => failedRow(g, p, `the Python peers cannot run: ${server}`)),
+    );
+  const k = g.scenario.camera;
+  return pythonTrialJob({
+    label: label(g, 'Python peers'),
+    server,
+    peers,
+    count: g.count,
+    trials: g.trials,
+    trialDoubles: MARKER_TRIAL_DOUBLES,
+    outputDoubles: MARKER_RESULT_DOUBLES,
+    file,
+    output: 'results',
+    command: (input, outPrefix) => ({
+      mode: 'marker',
+      input,
+      camera: [k.fx, k.fy, k.cx, k.cy, k.width, k.height],
+      size: g.scenario.size,
+      out_prefix: outPrefix,
+      warmup: WARMUP_CALLS,
     }),
-  );
+    row: (peer, out) => {
+      const p = peer as MarkerSolverName;
+      if (!(out instanceof Float64Array)) return failedRow(g, p, out.error);
+      const note =
+        (p === 'opencv-ippe-square' ? 'both solutions, ordered by their reprojection error' : 'one pose') +
+        '; timed around the call in Python, binding included';
+      return scored(g, p, out, note).row;
+    },
+  });
+}
+
+// estimateAbsolutePose's NO_MODEL calls, and those where solveP4P's pose fits all four corners.
+function countNoModel(rows: MarkerRow[], jobs: MarkerJob[], count: number): void {
+  const ransac = jobs.find((j) => j.solver === 'lt-ransac' && j.perTrial);
+  const p4p = jobs.find((j) => j.solver === 'lt-p4p')?.perTrial;
+  const ransacRow = rows.find((row) => row.solver === 'lt-ransac' && row.flip_rate !== undefined);
+  if (!ransac?.noModel || !ransacRow) return;
+  ransacRow.no_model = ransac.noModel.reduce((a, b) => a + b, 0);
+  if (!p4p) return;
+  let fits = 0;
+  for (let k = 0; k < count; ++k)
+    fits += ransac.noModel[k] && p4p[MARKER_SCORE_VALUES * k + 3] <= MARKER_THRESHOLD ? 1 : 0;
+  ransacRow.no_model_p4p_fits = fits;
 }
 
 export async function runMarkerBench(options: MarkerBenchOptions): Promise<MarkerBenchResult> {
-  const want = (s: MarkerSolverName) => options.solvers.includes(s);
-  const scenario = await createMarkerScenario();
-  const lt = await init({ simd: true });
-  const req = createRequire(import.meta.url);
-  const versionOf = (pkg: string) => {
-    try {
-      return JSON.parse(readFileSync(req.resolve(`${pkg}/package.json`), 'utf8')).version as string;
-    } catch {
-      return undefined; // informative only
-    }
-  };
-  const versions: Record<string, string> = {
-    lambdatwist: JSON.parse(readFileSync(path.join(packageRoot, 'package.json'), 'utf8')).version,
-  };
-  const machine = { ...machineInfo(), loadavg_start: loadavg(), loadavg_end: [] as number[] };
-  const cv = OPENCVJS.some(want) ? await loadOpenCv() : 'not requested';
-  if (typeof cv !== 'string') versions['opencv.js'] = versionOf('@techstark/opencv-js') ?? '?';
-  const Posit = want('posit') ? loadPosit() : 'not requested';
-  if (typeof Posit !== 'string') versions['js-aruco2'] = versionOf('js-aruco2') ?? '?';
-  const py = PYTHON_PEERS.filter(want);
-  let server: PythonPeers | string = 'not requested'; // started in the try: stopped by its finally
-  const work = mkdtempSync(path.join(tmpdir(), 'lambdatwist-bench-marker-'));
-  const result: MarkerBenchResult = {
-    seed: options.seed,
-    trials: options.trials,
-    threshold_px: MARKER_THRESHOLD,
-    scenario: {
-      camera: scenario.camera,
-      size: scenario.size,
-      min_distance: scenario.minDistance,
-      max_distance: scenario.maxDistance,
-      max_tilt_deg: scenario.maxTiltDeg,
-      flip_deg: scenario.flipDeg,
-    },
-    machine,
-    versions,
-    sigmas: [],
-    targets: [],
-  };
-  try {
-    if (py.length) server = await PythonPeers.open(options.progress);
+  return BenchSession.run('bench-marker', options.progress, async (session) => {
+    const want = (s: MarkerSolverName) => options.solvers.includes(s);
+    const scenario = session.own(await createMarkerScenario());
+    const lt = session.own(await init({ simd: true }));
+    const { versions } = session;
+    const cv = OPENCVJS.some(want) ? await session.opencv() : 'not requested';
+    const Posit = want('posit') ? loadPosit() : 'not requested';
+    if (typeof Posit !== 'string') versions['js-aruco2'] = packageVersion('js-aruco2') ?? '?';
+    const py = PYTHON_PEERS.filter(want);
+    const server = py.length ? await session.pythonPeers() : 'not requested';
     if (typeof server !== 'string')
       Object.assign(versions, { python: server.versions.python, opencv: server.versions.opencv });
     const count = options.trials;
-    for (const [si, sigma] of scenario.sigmas.entries()) {
-      const trials = scenario.generate(options.seed, sigma, 0, count);
-      const jobs: MarkerJob[] = [];
-      for (const s of LT_ROWS) if (want(s)) jobs.push(ltJob(lt, scenario, s, trials, count));
-      if (want('posit'))
-        jobs.push(typeof Posit === 'string' ? failedJob('posit', Posit) : positJob(Posit, scenario, trials, count));
-      for (const s of OPENCVJS.filter(want))
-        jobs.push(typeof cv === 'string' ? failedJob(s, cv) : opencvJsJob(cv, scenario, s, trials, count));
-      if (py.length) jobs.push(...pythonJobs(server, scenario, py, trials, work, count, si));
-      for (let r = 0; r < ROUNDS; ++r) {
-        options.progress?.(
-          `marker, sigma ${sigma} px: round ${r + 1} of ${ROUNDS}`,
-          si * ROUNDS + r,
-          scenario.sigmas.length * ROUNDS,
-        );
-        for (const j of jobs) await j.run(Math.floor((r * count) / ROUNDS), Math.floor(((r + 1) * count) / ROUNDS));
-      }
-      const scored = new Map<MarkerSolverName, Float64Array>();
-      const rows = jobs.map((j): MarkerRow => {
-        j.dispose?.();
-        const why = j.failure();
-        if (why) return { name: MARKER_LABELS[j.solver], solver: j.solver, trials: count, note: why };
-        const { report, perTrial } = scenario.score(trials, j.results);
-        scored.set(j.solver, perTrial);
-        return { name: MARKER_LABELS[j.solver], solver: j.solver, ...report, note: j.note() };
-      });
-      // estimateAbsolutePose's NO_MODEL where solveP4P's pose fits all four corners.
-      const ransac = jobs.find((j) => j.solver === 'lt-ransac' && scored.has('lt-ransac'));
-      const p4p = scored.get('lt-p4p');
-      const ransacRow = rows.find((row) => row.solver === 'lt-ransac' && row.flip_rate !== undefined);
-      if (ransac?.noModel && ransacRow) {
-        ransacRow.no_model = ransac.noModel.reduce((a, b) => a + b, 0);
-        if (p4p) {
-          let fits = 0;
-          for (let k = 0; k < count; ++k)
-            fits += ransac.noModel[k] && p4p[MARKER_SCORE_VALUES * k + 3] <= MARKER_THRESHOLD ? 1 : 0;
-          ransacRow.no_model_p4p_fits = fits;
-        }
-      }
-      rows.sort((a, b) => MARKER_SOLVERS.indexOf(a.solver) - MARKER_SOLVERS.indexOf(b.solver));
-      for (const row of rows) options.onRow?.(sigma, row);
-      result.sigmas.push({ sigma, rows });
-    }
-  } finally {
-    closeBench(server, work, lt, scenario);
-  }
-  machine.loadavg_end = loadavg();
-  result.targets = markerTargets(result.sigmas);
-  return result;
+    const sigmas = scenario.sigmas.map((sigma) => ({ sigma, count, scenario }));
+    const groups = await runGroups(sigmas, {
+      rounds: ROUNDS,
+      unit: 'round',
+      order: MARKER_SOLVERS,
+      progress: options.progress,
+      jobs: (s, si) => {
+        const g: Sigma = { ...s, trials: scenario.generate(options.seed, s.sigma, 0, count) };
+        const jobs: MarkerJob[] = [];
+        for (const solver of LT_ROWS) if (want(solver)) jobs.push(ltJob(lt, g, solver));
+        if (want('posit')) jobs.push(typeof Posit === 'string' ? failedJob(g, 'posit', Posit) : positJob(Posit, g));
+        for (const solver of OPENCVJS.filter(want))
+          jobs.push(typeof cv === 'string' ? failedJob(g, solver, cv) : opencvJsJob(cv, g, solver));
+        if (py.length) jobs.push(pythonJob(server, g, py, path.join(session.work, `marker-${si}`)));
+        return jobs;
+      },
+      finished: (_, rows, jobs) => countNoModel(rows, jobs, count),
+      onRow: (s, row) => options.onRow?.(`sigma ${s.sigma} px`, row),
+    });
+    const result: MarkerBenchResult = {
+      seed: options.seed,
+      trials: options.trials,
+      threshold_px: MARKER_THRESHOLD,
+      scenario: {
+        camera: scenario.camera,
+        size: scenario.size,
+        min_distance: scenario.minDistance,
+        max_distance: scenario.maxDistance,
+        max_tilt_deg: scenario.maxTiltDeg,
+        flip_deg: scenario.flipDeg,
+      },
+      machine: session.machine,
+      versions,
+      sigmas: sigmas.map((s, i) => ({ sigma: s.sigma, rows: groups[i] })),
+      targets: [],
+    };
+    result.targets = markerTargets(result.sigmas);
+    return result;
+  });
 }
 
-const pct = (v: number | undefined) => (v === undefined ? '-' : `${(100 * v).toFixed(2)}%`);
-
 /**
- * The issue's figures for lambdatwist, at every sigma: solveSquareMarker's flip rate no higher
+ * The figures lambdatwist is held to, at every sigma: solveSquareMarker's flip rate no higher
  * than any peer's; estimateAbsolutePose never NO_MODEL where solveP4P's pose fits the four
  * corners within the threshold, and its median time at most 2x solveP4P's; solveSquareMarker at
  * most 10 us per call and at least 5x faster than js-aruco2's POSIT; and at sigma = 1 px one of
@@ -537,15 +523,15 @@ export function markerTargets(sigmas: MarkerSigmaResult[]): MarkerTarget[] {
     const ran = peers.length < MARKER_PEERS.length ? ` (${peers.length} of ${MARKER_PEERS.length} peers ran)` : '';
     add(
       "solveSquareMarker flip rate <= every peer's",
-      `${pct(sq?.flip_rate)} vs lowest peer ${pct(lowest?.flip_rate)} (${lowest?.name ?? '-'})${ran}`,
+      `${pct(sq?.flip_rate, 2)} vs lowest peer ${pct(lowest?.flip_rate, 2)} (${lowest?.name ?? '-'})${ran}`,
       sq && lowest ? peers.every((r) => sq.flip_rate! <= r.flip_rate!) : null,
     );
     if (s.sigma === 1) {
       const bound = row('bound-truth-lm');
-      const ceiling = bound ? `; least squares from the true pose: ${pct(bound.within_rate)} within 5°` : '';
+      const ceiling = bound ? `; least squares from the true pose: ${pct(bound.within_rate, 2)} within 5°` : '';
       add(
         'solveSquareMarker: one of its poses within 5° in >= 99.5 %',
-        `${pct(sq?.within_rate)}${ceiling}`,
+        `${pct(sq?.within_rate, 2)}${ceiling}`,
         sq ? sq.within_rate! >= 0.995 : null,
       );
     }
@@ -568,3 +554,97 @@ export function markerTargets(sigmas: MarkerSigmaResult[]): MarkerTarget[] {
   }
   return out;
 }
+
+const COLUMNS: Column<MarkerRow>[] = [
+  ['flip', (r) => pct(r.flip_rate, 2)],
+  ['1 of 2 ≤5°', (r) => pct(r.within_rate, 2)],
+  ['no pose', (r) => pct(r.failure_rate, 2)],
+  ['rot p50°', (r) => num(r.median_rot_deg, 3)],
+  ['rot p90°', (r) => num(r.p90_rot_deg, 3)],
+  ['pos p50', (r) => pct(r.median_pos_rel, 3)],
+  ['µs p50', (r) => num(r.median_us, 1)],
+  ['µs mean', (r) => num(r.mean_us, 1)],
+];
+
+function header(r: MarkerBenchResult): string {
+  const s = r.scenario;
+  return (
+    `Square-marker bench (issue 16): ${r.trials} trials per sigma, seed ${r.seed}; camera ${s.camera.width}x${s.camera.height}, ` +
+    `fx = fy = ${s.camera.fx.toFixed(1)} (60° horizontal FOV); marker ${s.size} m at ${s.min_distance}-${s.max_distance} m, tilt 0-${s.max_tilt_deg}°, ` +
+    `anywhere in the image; flip: first pose > ${s.flip_deg}° off in rotation; 1 of 2: either returned pose within ${s.flip_deg}°; ` +
+    "rot: first pose; pos: first pose's position error / distance; µs per call, timed around the call (failures count as infinite errors)\n" +
+    machineText(r.machine)
+  );
+}
+
+const verdict = (t: MarkerTarget) => (t.met === null ? 'n/a ' : t.met ? 'PASS' : 'FAIL');
+
+// The sigmas' tables: rows that did not run show their note.
+const tables = (r: MarkerBenchResult) => r.sigmas.map((s) => ({ heading: `sigma = ${s.sigma} px`, rows: s.rows }));
+
+export function formatMarkerText(r: MarkerBenchResult): string {
+  const lines = [
+    `\n${header(r)}`,
+    ...groupTablesText(tables(r), {
+      columns: COLUMNS,
+      minWidth: 9,
+      width: 10,
+      ran: (row) => row.flip_rate !== undefined,
+    }),
+  ];
+  lines.push('\nissue 16 marker checks (lambdatwist):');
+  for (const t of r.targets) lines.push(`  ${verdict(t)} sigma ${t.sigma} px: ${t.target} (${t.value})`);
+  lines.push('\nnotes:');
+  for (const row of r.sigmas[0]?.rows ?? []) lines.push(`  ${row.name}: ${row.note}`);
+  lines.push(`\nversions: ${versionsText(r.versions)}`);
+  return `${lines.join('\n')}\n`;
+}
+
+/**
+ * The marker section of report.html: one table per sigma, the checks, and a bar chart of the
+ * flip rate per sigma (one bar per estimator).
+ */
+export function formatMarkerHtmlSection(r: MarkerBenchResult): string {
+  const series = barSeries(
+    r.sigmas,
+    (s) => s.rows,
+    (row) => row.flip_rate,
+  );
+  const labels = JSON.stringify(r.sigmas.map((s) => `sigma ${s.sigma} px`));
+  const targets = r.targets
+    .map(
+      (t) =>
+        `<tr><td>${t.sigma} px</td><td>${esc(t.target)}</td><td>${esc(t.value)}</td><td>${verdict(t).trim()}</td></tr>`,
+    )
+    .join('\n');
+  return `<section><h2>Square-marker bench</h2><p>${esc(header(r))}</p>
+${groupTablesHtml(tables(r), COLUMNS)}
+<h3>Issue 16 marker checks (lambdatwist)</h3><table><thead><tr><th>sigma</th><th>check</th><th>value</th><th></th></tr></thead><tbody>${targets}</tbody></table>
+<div class="plots"><figure><canvas id="markerFlip"></canvas><figcaption>flip rate (first pose &gt; ${r.scenario.flip_deg}° off) per sigma, ${r.trials} trials each</figcaption></figure></div>
+<script>bars('markerFlip', ${labels}, ${JSON.stringify(series)}, 'linear', 'flip rate');</script></section>`;
+}
+
+// What a finished row's line says.
+function markerRowLine(row: MarkerRow): string {
+  return row.flip_rate === undefined
+    ? row.note
+    : `flip ${(100 * row.flip_rate).toFixed(2)}%, 1 of 2 within 5° ${(100 * row.within_rate!).toFixed(2)}%, ${row.median_us!.toFixed(1)} µs`;
+}
+
+/** lambdatwist bench-marker, and the third table of lambdatwist bench. */
+export const markerBench: TrialBench<MarkerSolverName, MarkerBenchResult, MarkerRow> = {
+  command: 'bench-marker',
+  key: 'marker',
+  title: 'marker',
+  usage:
+    "one square marker's four corners at sigma 0, 0.3 and 1 px, N trials each " +
+    `(default ${TRIALS.default};\n--full ${TRIALS.full}; seed 1)`,
+  solvers: MARKER_SOLVERS,
+  trials: TRIALS,
+  options: [],
+  run: (o) =>
+    runMarkerBench({ trials: o.trials, seed: o.seed, solvers: o.solvers, progress: o.progress, onRow: o.onRow }),
+  text: formatMarkerText,
+  html: formatMarkerHtmlSection,
+  rowLine: markerRowLine,
+};

@@ -1,20 +1,22 @@
 // lambdatwist bench: the paper's Tables 1 and 2 and Fig. 2 for lambdatwist (wasm, native) and
 // its peers (opencv.js; OpenCV and PoseLib from PyPI), on the same samples, scored by the one
-// scorer of the C++ core.
-import { spawn, spawnSync, type ChildProcessWithoutNullStreams } from 'node:child_process';
-import { createInterface } from 'node:readline';
-import { existsSync, mkdirSync, mkdtempSync, readFileSync, rmSync, statSync, writeFileSync } from 'node:fs';
-import { createRequire } from 'node:module';
-import { availableParallelism, homedir, tmpdir } from 'node:os';
+// scorer of the C++ core. A group of the harness is a dataset; a round is one timed pass of
+// every row over all its samples.
+import { readFileSync, writeFileSync } from 'node:fs';
 import path from 'node:path';
-import { fileURLToPath } from 'node:url';
 import { SAMPLE_DOUBLES, samplesToBytes, samplesToProblems, type DatasetName } from '../eval/dataset.js';
-import { createBatchResult, init, POSE_DOUBLES, type LambdaTwist } from '../solver.js';
 import { initEval, type Evaluation } from '../eval/evaluation.js';
+import { createBatchResult, init, POSE_DOUBLES, type LambdaTwist } from '../solver.js';
+import { esc, htmlTable, num, textTable, versionsText, type Column } from './harness/format.js';
+import { noJob, passJob, runGroups, warmUp, type BenchProgress, type Job } from './harness/harness.js';
+import { NATIVE_ABSENT, nativeTool, peersTool, POSELIB_ABSENT, readF64, runTool } from './harness/native.js';
+import { cameraMats, deleteMats, type OpenCv } from './harness/opencvjs.js';
+import { JsonLineProcess, peerPython } from './harness/python.js';
+import { BenchSession } from './harness/session.js';
+import { binLabels, histogram, passStats } from './harness/stats.js';
 
-const here = path.dirname(fileURLToPath(import.meta.url));
-const packageRoot = path.resolve(here, '..', '..');
 const PROBLEM_POSES = 4 * POSE_DOUBLES;
+// Untimed solves before the timed passes (the opencv.js rows a tenth of them).
 const WARMUP = 20_000;
 // Fig. 2b times each solve alone; a sample of this many is enough for the distribution.
 const PER_SAMPLE_TIMES = 20_000;
@@ -51,6 +53,7 @@ const LABELS: Record<SolverName, string> = {
   'opencv-p3p': 'OpenCV solveP3P P3P (Ding), Python',
   'poselib-p3p': 'PoseLib p3p (Ding), Python',
 };
+const PYTHON_PEERS = ['opencv-ap3p', 'opencv-p3p', 'poselib-p3p'] as const;
 
 export interface BenchOptions {
   /** Datasets with their sample counts, or an input file (then `datasets` holds one entry naming it). */
@@ -61,8 +64,7 @@ export interface BenchOptions {
   solvers: SolverName[];
   /** Samples for the slow peers (opencv.js and the Python rows): the first ones of each set. */
   peerSamples: number | ((dataset: DatasetName) => number);
-  /** Progress callback: (label, done, total). */
-  progress?: (label: string, done: number, total: number) => void;
+  progress?: BenchProgress;
   /** Called with each row as it is finished. */
   onRow?: (row: BenchRow) => void;
 }
@@ -91,47 +93,20 @@ export interface BenchRow {
   time_hist?: number[];
   /** Failures among the samples the slow peers ran on (lambdatwist rows, when those are fewer). */
   failures_on_peer_samples?: { samples: number; failures: number };
-  /** Per-sample errors (internal: dropped from the output). */
-  errors?: Float64Array;
 }
 
 export interface BenchResult {
   seed: number;
   repeat: number;
-  machine: { node: string; platform: string; cpu: string };
   versions: Record<string, string>;
   rows: BenchRow[];
+  machine: { node: string; platform: string; cpu: string };
 }
 
 export const ERROR_BINS = { from: -18, to: -6, step: 0.25 };
 export const TIME_BINS = { from: 1.5, to: 5.5, step: 0.05 };
-
-function histogram(values: ArrayLike<number>, bins: { from: number; to: number; step: number }, withFailures: boolean) {
-  const n = Math.round((bins.to - bins.from) / bins.step);
-  const h = new Array(n + (withFailures ? 1 : 0)).fill(0);
-  for (let i = 0; i < values.length; ++i) {
-    const v = values[i];
-    if (withFailures && !(v <= 1e-6)) {
-      h[n] += 1;
-      continue;
-    }
-    const l = v > 0 ? Math.log10(v) : bins.from;
-    const b = Math.min(n - 1, Math.max(0, Math.floor((l - bins.from) / bins.step)));
-    h[b] += 1;
-  }
-  return h.map((c) => c / Math.max(1, values.length));
-}
-
-function passStats(passes: number[]) {
-  const sorted = [...passes].sort((a, b) => a - b);
-  const mid = sorted.length >> 1;
-  return {
-    mean_ns: passes.reduce((a, b) => a + b, 0) / passes.length,
-    median_ns: sorted.length % 2 ? sorted[mid] : 0.5 * (sorted[mid - 1] + sorted[mid]),
-    min_ns: sorted[0],
-    max_ns: sorted[sorted.length - 1],
-  };
-}
+// The paper's criterion: a sample fails when no pose is within this error (Table 1, Fig. 2a).
+const FAILURE = 1e-6;
 
 function emptyRow(solver: SolverName, dataset: string, samples: number, note: string): BenchRow {
   return {
@@ -169,11 +144,25 @@ export function scorePoses(ev: Evaluation, samples: Float64Array, poses: Float64
   }
 }
 
-// Scores poses (76 per sample) with the core's scorer and fills a row.
+/** What every row of one dataset shares: the samples, their file, and the slow peers' first ones. */
+interface Dataset {
+  ev: Evaluation;
+  /** The dataset's name in the rows (or "input FILE"). */
+  label: string;
+  samples: Float64Array;
+  n: number;
+  file: string;
+  /** The slow peers' samples: the first peerN, and their file. */
+  peerN: number;
+  peerSamples: Float64Array;
+  peerFile: string;
+}
+
+// Scores poses (76 per sample) with the core's scorer and fills a row; with fewer samples for
+// the slow peers, the row's failures among those too.
 function scoredRow(
-  ev: Evaluation,
+  d: Dataset,
   solver: SolverName,
-  dataset: string,
   samples: Float64Array,
   poses: Float64Array,
   counts: Uint8Array,
@@ -181,9 +170,9 @@ function scoredRow(
   note: string,
   times?: ArrayLike<number>,
 ): BenchRow {
-  const { report: r, errors } = scorePoses(ev, samples, poses, counts);
+  const { report: r, errors } = scorePoses(d.ev, samples, poses, counts);
   const row: BenchRow = {
-    ...emptyRow(solver, dataset, r.samples, note),
+    ...emptyRow(solver, d.label, r.samples, note),
     ...(passes.length ? passStats(passes) : {}),
     successes: r.successes,
     failures: r.failures,
@@ -193,52 +182,40 @@ function scoredRow(
     invalid: r.invalid,
     mean_solutions: r.mean_solutions,
   };
-  row.error_hist = histogram(errors, ERROR_BINS, true);
-  row.errors = errors;
-  if (times) row.time_hist = histogram(times, TIME_BINS, false);
+  row.error_hist = histogram(errors, ERROR_BINS, FAILURE);
+  if (times) row.time_hist = histogram(times, TIME_BINS);
+  if (r.samples > d.peerN && d.peerN > 0) {
+    let f = 0;
+    for (let i = 0; i < d.peerN; ++i) f += errors[i] <= FAILURE ? 0 : 1;
+    row.failures_on_peer_samples = { samples: d.peerN, failures: f };
+  }
   return row;
 }
 
-/**
- * One row of the table, run in three steps so that the bench can interleave the timed passes of
- * every row (pass 1 of each, then pass 2, ...): a machine whose load changes then slows every
- * row alike. `pass` times one pass (ns per solve); `finish` collects the poses untimed, scores
- * them and builds the row(s) from the passes.
- */
-interface RowJob {
-  label: string;
-  pass(): number | Promise<number>;
-  finish(passes: number[]): BenchRow[] | Promise<BenchRow[]>;
-}
+const label = (d: Dataset, solver: SolverName) => `${d.label}: ${LABELS[solver]}`;
 
-function lambdatwistJobs(
-  ev: Evaluation,
-  lt: LambdaTwist,
-  simd: boolean,
-  want: (s: SolverName) => boolean,
-  dataset: string,
-  samples: Float64Array,
-): RowJob[] {
-  const jobs: RowJob[] = [];
-  const { n, bearings, points } = samplesToProblems(samples);
+function lambdatwistJobs(d: Dataset, lt: LambdaTwist, simd: boolean, want: (s: SolverName) => boolean) {
+  const jobs: Job<BenchRow>[] = [];
+  const { n, samples } = d;
+  const { bearings, points } = samplesToProblems(samples);
   const tag = simd ? 'simd' : 'baseline';
   const singleName = `lt-wasm-${tag}-single` as SolverName;
   const batchName = `lt-wasm-${tag}-batch` as SolverName;
   if (want(singleName)) {
     const out = new Float64Array(PROBLEM_POSES);
-    // One untimed warm-up pass, so that every timed pass runs optimised code.
-    for (let i = 0; i < Math.min(n, WARMUP); ++i) {
-      lt.solveP3PInto(bearings.subarray(9 * i, 9 * i + 9), points.subarray(9 * i, 9 * i + 9), out);
-    }
-    jobs.push({
-      label: `${dataset}: ${LABELS[singleName]}`,
-      pass() {
-        const t0 = performance.now();
-        for (let i = 0; i < n; ++i)
-          lt.solveP3PInto(bearings.subarray(9 * i, 9 * i + 9), points.subarray(9 * i, 9 * i + 9), out);
-        return ((performance.now() - t0) * 1e6) / n;
-      },
-      finish(passes) {
+    warmUp(
+      n,
+      (i) => lt.solveP3PInto(bearings.subarray(9 * i, 9 * i + 9), points.subarray(9 * i, 9 * i + 9), out),
+      Math.min(n, WARMUP),
+    );
+    const pass = () => {
+      const t0 = performance.now();
+      for (let i = 0; i < n; ++i)
+        lt.solveP3PInto(bearings.subarray(9 * i, 9 * i + 9), points.subarray(9 * i, 9 * i + 9), out);
+      return ((performance.now() - t0) * 1e6) / n;
+    };
+    jobs.push(
+      passJob(label(d, singleName), pass, (passes) => {
         // The poses for scoring, and the first samples' times (Fig. 2b) around the call alone,
         // from one pass (as the peers' rows).
         const poses = new Float64Array(PROBLEM_POSES * n);
@@ -251,21 +228,9 @@ function lambdatwistJobs(
           counts[i] = c;
           poses.set(out.subarray(0, c * POSE_DOUBLES), PROBLEM_POSES * i);
         }
-        return [
-          scoredRow(
-            ev,
-            singleName,
-            dataset,
-            samples,
-            poses,
-            counts,
-            passes,
-            'solveP3PInto per problem, from JS',
-            times,
-          ),
-        ];
-      },
-    });
+        return [scoredRow(d, singleName, samples, poses, counts, passes, 'solveP3PInto per problem, from JS', times)];
+      }),
+    );
   }
   const batches: [SolverName, boolean][] = [[batchName, false]];
   if (simd) batches.push(['lt-wasm-simd-batch-scalar', true]);
@@ -274,123 +239,36 @@ function lambdatwistJobs(
     const chunk = 10_000;
     const result = createBatchResult(chunk);
     const options = { scalar };
-    lt.solveP3PBatch(
-      bearings.subarray(0, 9 * Math.min(n, chunk)),
-      points.subarray(0, 9 * Math.min(n, chunk)),
-      result,
-      options,
-    ); // warm-up
+    const solveChunk = (i: number, m: number) =>
+      lt.solveP3PBatch(bearings.subarray(9 * i, 9 * (i + m)), points.subarray(9 * i, 9 * (i + m)), result, options);
+    solveChunk(0, Math.min(n, chunk)); // the warm-up: one call of a whole chunk
     const how = scalar ? 'one problem at a time' : simd ? 'two problems per SIMD vector' : 'scalar loop (no SIMD)';
-    jobs.push({
-      label: `${dataset}: ${LABELS[name]}`,
-      pass() {
-        const t0 = performance.now();
-        for (let i = 0; i < n; i += chunk) {
-          const m = Math.min(chunk, n - i);
-          lt.solveP3PBatch(bearings.subarray(9 * i, 9 * (i + m)), points.subarray(9 * i, 9 * (i + m)), result, options);
-        }
-        return ((performance.now() - t0) * 1e6) / n;
-      },
-      finish(passes) {
+    const pass = () => {
+      const t0 = performance.now();
+      for (let i = 0; i < n; i += chunk) solveChunk(i, Math.min(chunk, n - i));
+      return ((performance.now() - t0) * 1e6) / n;
+    };
+    jobs.push(
+      passJob(label(d, name), pass, (passes) => {
         const poses = new Float64Array(PROBLEM_POSES * n);
         const counts = new Uint8Array(n);
         for (let i = 0; i < n; i += chunk) {
           // untimed: collect the poses for scoring
           const m = Math.min(chunk, n - i);
-          lt.solveP3PBatch(bearings.subarray(9 * i, 9 * (i + m)), points.subarray(9 * i, 9 * (i + m)), result, options);
+          solveChunk(i, m);
           poses.set(result.poses.subarray(0, PROBLEM_POSES * m), PROBLEM_POSES * i);
           counts.set(result.counts.subarray(0, m), i);
         }
-        return [
-          scoredRow(ev, name, dataset, samples, poses, counts, passes, `solveP3PBatch, ${chunk} per call, ${how}`),
-        ];
-      },
-    });
+        return [scoredRow(d, name, samples, poses, counts, passes, `solveP3PBatch, ${chunk} per call, ${how}`)];
+      }),
+    );
   }
   return jobs;
 }
 
 // A row that could not run: no passes, its reason as the note.
-function emptyJob(solver: SolverName, dataset: string, n: number, note: string): RowJob {
-  return {
-    label: `${dataset}: ${LABELS[solver]}`,
-    pass: () => NaN,
-    finish: () => [emptyRow(solver, dataset, n, note)],
-  };
-}
-
-// A tool of the native build: the environment variable's path if set, else the build's.
-function builtTool(fromEnv: string | undefined, name: string): string | null {
-  const candidates = [fromEnv, path.join(packageRoot, 'build', 'native', 'cpp', name)].filter((p): p is string => !!p);
-  return candidates.find((p) => existsSync(p)) ?? null;
-}
-
-export function nativeTool(): string | null {
-  return builtTool(process.env.LAMBDATWIST_NATIVE, 'lambdatwist-native');
-}
-
-// lambdatwist-peers: PoseLib's P3P compiled beside the core (cpp/CMakeLists.txt), where a PoseLib
-// tree was found at build time. Where it was not, the row says how to add it.
-export const POSELIB_ABSENT =
-  'not built: no PoseLib source tree (github.com/PoseLib/PoseLib, BSD-3) at configure time; to add this row: ' +
-  'cmake -S . -B build/native -DPOSELIB_DIR=<PoseLib checkout> && npm run build:native';
-export function peersTool(): string | null {
-  return builtTool(process.env.LAMBDATWIST_PEERS, 'lambdatwist-peers');
-}
-
-export function readF64(file: string): Float64Array {
-  const b = readFileSync(file);
-  const out = new Float64Array(b.length / 8);
-  new Uint8Array(out.buffer).set(b);
-  return out;
-}
-
-/**
- * A child process that answers one JSON object per line on stdout (the --serve modes of
- * bench/peers.py and bench/pnp_peers.py). `next` is the next object, or throws with the last
- * line of its stderr once it has exited.
- */
-export class JsonLineProcess {
-  private readonly child: ChildProcessWithoutNullStreams;
-  private readonly lines: AsyncIterator<string>;
-  private stderr = '';
-  // How the process ended (after its stderr is read to the end: its last line says why).
-  private readonly closed: Promise<string>;
-
-  constructor(
-    command: string,
-    args: string[],
-    private readonly name: string,
-  ) {
-    this.child = spawn(command, args, { stdio: ['pipe', 'pipe', 'pipe'] });
-    this.child.stderr.on('data', (d) => {
-      this.stderr += d;
-    });
-    this.closed = new Promise((resolve) => {
-      this.child.on('error', (e) => resolve(e.message));
-      this.child.on('close', (code, signal) => resolve(signal ? `killed by ${signal}` : `exit ${code}`));
-    });
-    this.lines = createInterface({ input: this.child.stdout })[Symbol.asyncIterator]();
-  }
-
-  async next<T = Record<string, unknown>>(): Promise<T> {
-    const r = await this.lines.next();
-    if (r.done) {
-      const how = await this.closed;
-      throw new Error(`${this.name} failed (${how}): ${this.stderr.trim().split('\n').slice(-1)[0]}`);
-    }
-    return JSON.parse(r.value) as T;
-  }
-
-  send(line: string): void {
-    this.child.stdin.write(`${line}\n`);
-  }
-
-  /** Sends a last line and closes the process's stdin. */
-  end(line: string): void {
-    this.child.stdin.end(`${line}\n`);
-  }
-}
+const emptyJob = (d: Dataset, solver: SolverName, n: number, note: string) =>
+  noJob(label(d, solver), () => [emptyRow(solver, d.label, n, note)]);
 
 // A `solve` output file (lambdatwist-native's layout: per problem the count, then 4 poses).
 function readSolveFile(file: string, n: number): { poses: Float64Array; counts: Uint8Array } {
@@ -405,164 +283,96 @@ function readSolveFile(file: string, n: number): { poses: Float64Array; counts: 
   return { poses, counts };
 }
 
-function nativeJob(
-  ev: Evaluation,
-  solver: 'lt-native' | 'lt-native-batch',
-  dataset: string,
-  samples: Float64Array,
-  file: string,
+/**
+ * A row of a native tool: each round one timed pass of `bench` on the dataset's file (`time`
+ * reads its JSON), then `solve` for the poses, scored here. A tool that failed makes the row's note.
+ */
+function toolJob(
+  d: Dataset,
+  solver: SolverName,
   work: string,
-): RowJob {
+  tool: string,
+  o: {
+    bench: string[];
+    solve: string[];
+    time: (json: Record<string, unknown>) => number;
+    note: (passes: number[]) => string;
+  },
+): Job<BenchRow> {
+  let failure = '';
+  const pass = () => {
+    const b = runTool(tool, ['bench', '--input', d.file, ...o.bench]);
+    if ('error' in b) {
+      failure ||= `bench failed: ${b.error}`;
+      return NaN;
+    }
+    return o.time(JSON.parse(b.stdout));
+  };
+  return passJob(label(d, solver), pass, (passes) => {
+    if (failure) return [emptyRow(solver, d.label, d.n, failure)];
+    const out = path.join(work, `${solver}.poses`);
+    const s = runTool(tool, ['solve', '--input', d.file, '--output', out, ...o.solve]);
+    if ('error' in s) return [emptyRow(solver, d.label, d.n, `solve failed: ${s.error}`)];
+    const { poses, counts } = readSolveFile(out, d.n);
+    return [scoredRow(d, solver, d.samples, poses, counts, passes, o.note(passes))];
+  });
+}
+
+function nativeJob(d: Dataset, solver: 'lt-native' | 'lt-native-batch', work: string): Job<BenchRow> {
   const tool = nativeTool();
-  const n = samples.length / SAMPLE_DOUBLES;
-  if (!tool) return emptyJob(solver, dataset, n, 'not built (npm run build:native)');
+  if (!tool) return emptyJob(d, solver, d.n, NATIVE_ABSENT);
   const pathArgs = ['--path', solver === 'lt-native' ? 'single' : 'batch'];
   let isa = '?';
-  let failure = '';
-  return {
-    label: `${dataset}: ${LABELS[solver]}`,
-    pass() {
-      // one timed pass of the native tool on the same file
-      const b = spawnSync(tool, ['bench', '--input', file, '--repeat', '1', '--json', ...pathArgs], {
-        encoding: 'utf8',
-      });
-      if (b.status !== 0) {
-        failure = `bench failed: ${b.stderr.trim()}`;
-        return NaN;
-      }
-      const t = JSON.parse(b.stdout);
-      isa = t.isa ?? isa;
-      return t.median_ns;
+  return toolJob(d, solver, work, tool, {
+    bench: ['--repeat', '1', '--json', ...pathArgs],
+    solve: pathArgs,
+    time: (t) => {
+      if (typeof t.isa === 'string') isa = t.isa;
+      return Number(t.median_ns);
     },
-    finish(passes) {
-      if (failure) return [emptyRow(solver, dataset, n, failure)];
-      const out = path.join(work, 'native.poses');
-      const s = spawnSync(tool, ['solve', '--input', file, '--output', out, ...pathArgs], { encoding: 'utf8' });
-      if (s.status !== 0) return [emptyRow(solver, dataset, n, `solve failed: ${s.stderr.trim()}`)];
-      const { poses, counts } = readSolveFile(out, n);
-      const how = solver === 'lt-native' ? 'p3p() per problem' : `p3p_batch (${isa})`;
-      return [
-        scoredRow(
-          ev,
-          solver,
-          dataset,
-          samples,
-          poses,
-          counts,
-          passes,
-          `lambdatwist-native bench on the same file, one pass per round, ${how}`,
-        ),
-      ];
-    },
-  };
+    note: () =>
+      `lambdatwist-native bench on the same file, one pass per round, ${solver === 'lt-native' ? 'p3p() per problem' : `p3p_batch (${isa})`}`,
+  });
 }
 
 // PoseLib's Ding et al. natively: its poses through the core's scorer, its time from passes
 // interleaved with lambdatwist's p3p() on the same file (one of each per round; the ratio of the
 // medians in the note).
-function poselibNativeJob(ev: Evaluation, dataset: string, samples: Float64Array, file: string, work: string): RowJob {
+function poselibNativeJob(d: Dataset, work: string): Job<BenchRow> {
   const tool = peersTool();
-  const n = samples.length / SAMPLE_DOUBLES;
-  if (!tool) {
-    return emptyJob('poselib-native', dataset, n, POSELIB_ABSENT);
-  }
+  if (!tool) return emptyJob(d, 'poselib-native', d.n, POSELIB_ABSENT);
   const ours: number[] = [];
-  let failure = '';
-  return {
-    label: `${dataset}: ${LABELS['poselib-native']}`,
-    pass() {
-      const b = spawnSync(tool, ['bench', '--input', file, '--passes', '1', '--json'], { encoding: 'utf8' });
-      if (b.status !== 0) {
-        failure = `bench failed: ${b.stderr.trim()}`;
-        return NaN;
-      }
-      const t = JSON.parse(b.stdout);
-      ours.push(t.lambdatwist_median_ns);
-      return t.poselib_median_ns;
+  return toolJob(d, 'poselib-native', work, tool, {
+    bench: ['--passes', '1', '--json'],
+    solve: [],
+    time: (t) => {
+      ours.push(Number(t.lambdatwist_median_ns));
+      return Number(t.poselib_median_ns);
     },
-    finish(passes) {
-      if (failure) return [emptyRow('poselib-native', dataset, n, failure)];
-      const out = path.join(work, 'poselib.poses');
-      const s = spawnSync(tool, ['solve', '--input', file, '--output', out], { encoding: 'utf8' });
-      if (s.status !== 0) return [emptyRow('poselib-native', dataset, n, `solve failed: ${s.stderr.trim()}`)];
-      const { poses, counts } = readSolveFile(out, n);
+    note: (passes) => {
       const theirs = passStats(passes).median_ns;
       const mine = passStats(ours).median_ns;
-      const note =
+      return (
         `lambdatwist-peers, ${passes.length} rounds of one PoseLib and one lambdatwist p3p() pass: ` +
-        `median ${theirs.toFixed(1)} vs ${mine.toFixed(1)} ns, ratio lambdatwist/PoseLib ${(mine / theirs).toFixed(3)}`;
-      return [scoredRow(ev, 'poselib-native', dataset, samples, poses, counts, passes, note)];
+        `median ${theirs.toFixed(1)} vs ${mine.toFixed(1)} ns, ratio lambdatwist/PoseLib ${(mine / theirs).toFixed(3)}`
+      );
     },
-  };
-}
-
-export interface OpenCv {
-  Mat: new () => { delete(): void; data64F: Float64Array };
-  matFromArray(rows: number, cols: number, type: number, data: ArrayLike<number>): { delete(): void };
-  solvePnP(
-    obj: unknown,
-    img: unknown,
-    K: unknown,
-    dist: unknown,
-    rvec: unknown,
-    tvec: unknown,
-    guess: boolean,
-    flags: number,
-  ): boolean;
-  Rodrigues(src: unknown, dst: unknown): void;
-  CV_64F: number;
-  SOLVEPNP_AP3P: number;
-  SOLVEPNP_P3P: number;
-  SOLVEPNP_EPNP: number;
-  USAC_DEFAULT?: number;
-  solvePnPRansac(
-    obj: unknown,
-    img: unknown,
-    K: unknown,
-    dist: unknown,
-    rvec: unknown,
-    tvec: unknown,
-    guess: boolean,
-    iterations: number,
-    threshold: number,
-    confidence: number,
-    inliers: unknown,
-    flags: number,
-  ): boolean;
-}
-
-export async function loadOpenCv(): Promise<OpenCv | string> {
-  try {
-    const name = '@techstark/opencv-js';
-    const mod = (await import(/* @vite-ignore */ name)) as { default?: unknown };
-    let cv = (mod.default ?? mod) as OpenCv & { onRuntimeInitialized?: () => void; then?: unknown };
-    if (cv instanceof Promise) cv = await cv;
-    else if (typeof cv.solvePnP !== 'function') {
-      await new Promise<void>((resolve) => {
-        cv.onRuntimeInitialized = resolve;
-      });
-    }
-    return cv;
-  } catch (e) {
-    return `not installed (npm install -D @techstark/opencv-js): ${(e as Error).message.split('\n')[0]}`;
-  }
+  });
 }
 
 function opencvJsJob(
-  ev: Evaluation,
+  d: Dataset,
   cv: OpenCv,
   solver: 'opencvjs-ap3p' | 'opencvjs-p3p',
   dataset: DatasetName | 'input',
-  label: string,
-  samples: Float64Array,
   seed: number,
-): RowJob {
-  const n = samples.length / SAMPLE_DOUBLES;
+): Job<BenchRow> {
+  const samples = d.peerSamples;
+  const n = d.peerN;
   // The fourth point, from the same pose and protocol (generic's for an input file).
-  const fourth = ev.fourthPoints(dataset === 'input' ? 'generic' : dataset, seed, samples);
+  const fourth = d.ev.fourthPoints(dataset === 'input' ? 'generic' : dataset, seed, samples);
   const flag = solver === 'opencvjs-ap3p' ? cv.SOLVEPNP_AP3P : cv.SOLVEPNP_P3P;
-  const K = cv.matFromArray(3, 3, cv.CV_64F, [1, 0, 0, 0, 1, 0, 0, 0, 1]);
-  const dist = cv.matFromArray(4, 1, cv.CV_64F, [0, 0, 0, 0]);
+  const [K, dist] = cameraMats(cv, 1, 1, 0, 0);
   const poses = new Float64Array(PROBLEM_POSES * n);
   const counts = new Uint8Array(n);
   const objData = new Float64Array(12);
@@ -607,146 +417,53 @@ function opencvJsJob(
       }
       if (timed) kept = process.hrtime.bigint() - k0;
     }
-    obj.delete();
-    img.delete();
-    rvec.delete();
-    tvec.delete();
-    R.delete();
+    deleteMats([obj, img, rvec, tvec, R]);
     return timed ? Number(process.hrtime.bigint() - t0 - kept) : 0;
   };
-  for (let i = 0; i < Math.min(n, WARMUP / 10); ++i) solveOne(i, false); // warm-up
-  return {
-    label: `${label}: ${LABELS[solver]}`,
-    pass() {
-      const t0 = performance.now();
-      for (let i = 0; i < n; ++i) solveOne(i, false);
-      return ((performance.now() - t0) * 1e6) / n;
-    },
-    finish(passes) {
-      const times = new Float64Array(Math.min(n, PER_SAMPLE_TIMES));
-      for (let i = 0; i < n; ++i) {
-        // the poses for scoring, and the first samples' times
-        const ns = solveOne(i, true, i < times.length);
-        if (i < times.length) times[i] = ns;
-      }
-      K.delete();
-      dist.delete();
-      const note = `one pose from 4 points; R by Rodrigues (costs a few failures near 180 deg); times include Mat handling${failedCalls ? `; ${failedCalls} calls returned no pose` : ''}`;
-      return [scoredRow(ev, solver, label, samples, poses, counts, passes, note, times)];
-    },
+  warmUp(n, (i) => solveOne(i, false), Math.min(n, WARMUP / 10));
+  const pass = () => {
+    const t0 = performance.now();
+    for (let i = 0; i < n; ++i) solveOne(i, false);
+    return ((performance.now() - t0) * 1e6) / n;
   };
-}
-
-export const PEER_REQUIREMENTS = ['opencv-python-headless==5.1.0.95', 'poselib==2.0.5', 'numpy'];
-
-function venvDir(): string {
-  if (process.env.LAMBDATWIST_PEERS_VENV) return process.env.LAMBDATWIST_PEERS_VENV;
-  if (existsSync(path.join(packageRoot, 'CMakeLists.txt'))) return path.join(packageRoot, 'build', 'peers-venv');
-  return path.join(homedir(), '.cache', 'lambdatwist', 'peers-venv');
-}
-
-// Creates the virtual environment on first use; returns its python, or why it cannot. Several
-// processes may ask at once (npm test runs two test files at a time): the first takes a lock
-// (a directory beside the venv: mkdir is atomic) and builds it, the others wait for the lock to
-// go, then find the finished venv.
-export function peerPython(progress: BenchOptions['progress']): { python: string } | { error: string } {
-  const dir = venvDir();
-  const python = path.join(dir, 'bin', 'python');
-  const marker = path.join(dir, 'lambdatwist-peers.txt');
-  const ready = () => existsSync(marker) && readFileSync(marker, 'utf8') === PEER_REQUIREMENTS.join('\n');
-  if (ready()) return { python };
-  const lock = `${dir}.lock`;
-  mkdirSync(path.dirname(dir), { recursive: true });
-  const sleeper = new Int32Array(new SharedArrayBuffer(4));
-  for (;;) {
-    try {
-      mkdirSync(lock);
-      break;
-    } catch {
-      // A lock older than 15 min is left by a process that died: take it over.
-      const age = existsSync(lock) ? Date.now() - statSync(lock).mtimeMs : 0;
-      if (age > 15 * 60_000) rmSync(lock, { recursive: true, force: true });
-      else Atomics.wait(sleeper, 0, 0, 250);
+  return passJob(label(d, solver), pass, (passes) => {
+    const times = new Float64Array(Math.min(n, PER_SAMPLE_TIMES));
+    for (let i = 0; i < n; ++i) {
+      // the poses for scoring, and the first samples' times
+      const ns = solveOne(i, true, i < times.length);
+      if (i < times.length) times[i] = ns;
     }
-  }
-  try {
-    if (ready()) return { python };
-    return createPeerVenv(dir, python, marker, progress);
-  } finally {
-    rmSync(lock, { recursive: true, force: true });
-  }
-}
-
-// pip 22.3 and later installs into another interpreter's environment (--python): then the venv
-// is made without a pip of its own, whose install (ensurepip) took ~5 of the ~11 CPU-seconds here.
-function hostPipTakesPython(): boolean {
-  const v = spawnSync('python3', ['-m', 'pip', '--version'], { encoding: 'utf8' });
-  const m = v.status === 0 ? /^pip (\d+)\.(\d+)/.exec(v.stdout) : null;
-  return m !== null && (Number(m[1]) > 22 || (Number(m[1]) === 22 && Number(m[2]) >= 3));
-}
-
-function createPeerVenv(
-  dir: string,
-  python: string,
-  marker: string,
-  progress: BenchOptions['progress'],
-): { python: string } | { error: string } {
-  progress?.('creating the Python peers environment', 0, 1);
-  const hostPip = hostPipTakesPython();
-  const sys = spawnSync('python3', ['-m', 'venv', ...(hostPip ? ['--without-pip'] : []), dir], { encoding: 'utf8' });
-  if (sys.status !== 0)
-    return {
-      error: `python3 -m venv failed (apt-get install python3-venv): ${(sys.stderr || String(sys.error)).trim()}`,
-    };
-  const install = ['install', '--quiet', '--disable-pip-version-check', ...PEER_REQUIREMENTS];
-  const pip = hostPip
-    ? spawnSync('python3', ['-m', 'pip', '--python', python, ...install], { encoding: 'utf8' })
-    : spawnSync(python, ['-m', 'pip', ...install], { encoding: 'utf8' });
-  if (pip.status !== 0)
-    return {
-      error: `pip install ${PEER_REQUIREMENTS.join(' ')} failed (PyPI unreachable?): ${pip.stderr.trim().split('\n').slice(-1)[0]}`,
-    };
-  writeFileSync(marker, PEER_REQUIREMENTS.join('\n'));
-  progress?.('creating the Python peers environment', 1, 1);
-  return { python };
+    deleteMats([K, dist]);
+    const note = `one pose from 4 points; R by Rodrigues (costs a few failures near 180 deg); times include Mat handling${failedCalls ? `; ${failedCalls} calls returned no pose` : ''}`;
+    return [scoredRow(d, solver, samples, poses, counts, passes, note, times)];
+  });
 }
 
 // The Python peers in one process (bench/peers.py --serve), one timed pass of each per round
 // on request, so that their passes interleave with the other rows'.
 async function pythonJob(
-  ev: Evaluation,
+  d: Dataset,
   peers: SolverName[],
-  dataset: string,
-  samples: Float64Array,
-  file: string,
   work: string,
   versions: Record<string, string>,
-  progress: BenchOptions['progress'],
-): Promise<RowJob> {
-  const n = samples.length / SAMPLE_DOUBLES;
-  const failAll = (why: string): RowJob => ({
-    label: `${dataset}: Python peers`,
-    pass: () => NaN,
-    finish: () => peers.map((p) => emptyRow(p, dataset, n, why)),
-  });
+  progress: BenchProgress | undefined,
+): Promise<Job<BenchRow>> {
+  const n = d.peerN;
+  const rows = (why: string) => peers.map((p) => emptyRow(p, d.label, n, why));
+  const failAll = (why: string) => noJob(`${d.label}: Python peers`, () => rows(why));
   const env = peerPython(progress);
   if ('error' in env) return failAll(env.error);
-  const peer = new JsonLineProcess(
-    env.python,
-    [
-      path.join(packageRoot, 'bench', 'peers.py'),
-      '--input',
-      file,
-      '--out-prefix',
-      path.join(work, 'peer'),
-      '--solvers',
-      peers.join(','),
-      '--limit',
-      String(n),
-      '--serve',
-    ],
-    'peers.py',
-  );
+  const peer = JsonLineProcess.script(env.python, 'peers.py', [
+    '--input',
+    d.peerFile,
+    '--out-prefix',
+    path.join(work, 'peer'),
+    '--solvers',
+    peers.join(','),
+    '--limit',
+    String(n),
+    '--serve',
+  ]);
   try {
     await peer.next(); // ready
   } catch (e) {
@@ -754,13 +471,12 @@ async function pythonJob(
   }
   const perPass = new Map<string, number[]>(peers.map((p) => [p, []]));
   return {
-    label: `${dataset}: Python peers`,
-    async pass() {
+    label: `${d.label}: Python peers`,
+    async round() {
       peer.send('pass');
       // A peer process that died shows in finish(), as every row's note.
       const r = await peer.next<{ pass_ns: Record<string, number> }>().catch(() => ({ pass_ns: {} }));
       for (const [k, v] of Object.entries(r.pass_ns)) perPass.get(k)?.push(v);
-      return NaN; // the row's passes are kept per peer
     },
     async finish() {
       peer.end('finish');
@@ -768,122 +484,180 @@ async function pythonJob(
       try {
         out = await peer.next();
       } catch (e) {
-        return peers.map((p) => emptyRow(p, dataset, n, (e as Error).message));
+        return rows((e as Error).message);
       }
       Object.assign(versions, out.versions);
       return out.peers.map((p) => {
-        if (p.error || !p.prefix) return emptyRow(p.name, dataset, n, p.error ?? 'no output');
+        if (p.error || !p.prefix) return emptyRow(p.name, d.label, n, p.error ?? 'no output');
         const poses = readF64(`${p.prefix}.poses`);
         const counts = new Uint8Array(readFileSync(`${p.prefix}.counts`));
         const times = readF64(`${p.prefix}.times`);
         const note = p.name.startsWith('opencv')
           ? 'times include the Python binding; R by Rodrigues (costs a few failures near 180 deg)'
           : 'times include the Python binding';
-        return scoredRow(ev, p.name, dataset, samples, poses, counts, perPass.get(p.name) ?? [], note, times);
+        return scoredRow(d, p.name, d.peerSamples, poses, counts, perPass.get(p.name) ?? [], note, times);
       });
     },
   };
-}
-
-/** Node, platform and CPU model of this machine (for the bench's outputs). */
-export function machineInfo() {
-  const cpu = existsSync('/proc/cpuinfo')
-    ? (/model name\s*:\s*(.*)/.exec(readFileSync('/proc/cpuinfo', 'utf8'))?.[1] ?? '')
-    : '';
-  return { node: process.version, platform: `${process.platform}-${process.arch}`, cpu, cores: availableParallelism() };
 }
 
 export async function runBench(
   options: BenchOptions,
   getSamples: (dataset: DatasetName, n: number) => Float64Array,
 ): Promise<BenchResult> {
-  const lt = await init({ simd: true });
-  const base = await init({ simd: false });
-  const ev = await initEval();
-  const want = (s: SolverName) => options.solvers.includes(s);
-  const versions: Record<string, string> = {
-    lambdatwist: JSON.parse(readFileSync(path.join(packageRoot, 'package.json'), 'utf8')).version,
-  };
-  const { cores: _cores, ...machine } = machineInfo();
-  const result: BenchResult = { seed: options.seed, repeat: options.repeat, versions, rows: [], machine };
-  const cvWanted = want('opencvjs-ap3p') || want('opencvjs-p3p');
-  const cv = cvWanted ? await loadOpenCv() : 'not requested';
-  const work = mkdtempSync(path.join(tmpdir(), 'lambdatwist-bench-'));
-  try {
-    for (const { name, samples: count } of options.datasets) {
+  return BenchSession.run('bench', options.progress, async (session) => {
+    const lt = session.own(await init({ simd: true }));
+    const base = session.own(await init({ simd: false }));
+    const ev = session.own(await initEval());
+    const want = (s: SolverName) => options.solvers.includes(s);
+    const { work, versions } = session;
+    const { node, platform, cpu } = session.machine;
+    const cv = want('opencvjs-ap3p') || want('opencvjs-p3p') ? await session.opencv() : 'not requested';
+    const datasetJobs = async (name: DatasetName, count: number) => {
       const samples = getSamples(name, count);
-      const label = options.input ? 'input' : name;
-      const n = samples.length / SAMPLE_DOUBLES;
-      const file = path.join(work, `${label}.bin`);
+      const file = path.join(work, `${options.input ? 'input' : name}.bin`);
       writeFileSync(file, samplesToBytes(samples));
+      const n = samples.length / SAMPLE_DOUBLES;
       const cap = typeof options.peerSamples === 'function' ? options.peerSamples(name) : options.peerSamples;
       const peerN = Math.min(n, cap);
       const peerSamples = samples.subarray(0, peerN * SAMPLE_DOUBLES);
-      const peerFile = path.join(work, `${label}.peers.bin`);
+      const peerFile = file.replace(/\.bin$/, '.peers.bin');
       writeFileSync(peerFile, samplesToBytes(peerSamples));
-
-      const progress = options.progress;
-      const ds = options.input ? `input ${path.basename(options.input)}` : name;
-      const jobs: RowJob[] = [
-        ...lambdatwistJobs(ev, lt, true, want, ds, samples),
-        ...lambdatwistJobs(ev, base, false, want, ds, samples),
-      ];
-      for (const s of ['lt-native', 'lt-native-batch'] as const)
-        if (want(s)) jobs.push(nativeJob(ev, s, ds, samples, file, work));
-      if (want('poselib-native')) jobs.push(poselibNativeJob(ev, ds, samples, file, work));
+      const label = options.input ? `input ${path.basename(options.input)}` : name;
+      const d: Dataset = { ev, label, samples, n, file, peerN, peerSamples, peerFile };
+      const jobs = [...lambdatwistJobs(d, lt, true, want), ...lambdatwistJobs(d, base, false, want)];
+      for (const s of ['lt-native', 'lt-native-batch'] as const) if (want(s)) jobs.push(nativeJob(d, s, work));
+      if (want('poselib-native')) jobs.push(poselibNativeJob(d, work));
       for (const s of ['opencvjs-ap3p', 'opencvjs-p3p'] as const) {
         if (!want(s)) continue;
         jobs.push(
           typeof cv === 'string'
-            ? emptyJob(s, ds, peerN, cv)
-            : opencvJsJob(ev, cv, s, options.input ? 'input' : name, ds, peerSamples, options.seed),
+            ? emptyJob(d, s, peerN, cv)
+            : opencvJsJob(d, cv, s, options.input ? 'input' : name, options.seed),
         );
       }
-      const py = (['opencv-ap3p', 'opencv-p3p', 'poselib-p3p'] as const).filter(want);
-      if (py.length) jobs.push(await pythonJob(ev, [...py], ds, peerSamples, peerFile, work, versions, progress));
-      // Pass k of every row, then pass k + 1: a change in the machine's load hits every row alike.
-      const passes = jobs.map(() => [] as number[]);
-      for (let k = 0; k < options.repeat; ++k) {
-        for (let j = 0; j < jobs.length; ++j) {
-          progress?.(
-            `${jobs[j].label} (pass ${k + 1} of ${options.repeat})`,
-            k * jobs.length + j,
-            options.repeat * jobs.length,
-          );
-          passes[j].push(await jobs[j].pass());
-        }
-      }
-      for (let j = 0; j < jobs.length; ++j) {
-        const rows = await jobs[j].finish(passes[j]);
-        result.rows.push(...rows);
-        for (const row of rows) options.onRow?.(row);
-      }
-      // The peers' failure counts are over their (first) samples: give ours over the same ones.
-      for (const row of result.rows) {
-        if (row.dataset !== ds || !row.errors) continue;
-        if (row.samples > peerN && peerN > 0) {
-          let f = 0;
-          for (let i = 0; i < peerN; ++i) f += row.errors[i] <= 1e-6 ? 0 : 1;
-          row.failures_on_peer_samples = { samples: peerN, failures: f };
-        }
-        delete row.errors;
-      }
-    }
-    if (typeof cv !== 'string') {
-      try {
-        const req = createRequire(import.meta.url);
-        versions['opencv.js'] = JSON.parse(
-          readFileSync(req.resolve('@techstark/opencv-js/package.json'), 'utf8'),
-        ).version;
-      } catch {
-        // the version is informative only
-      }
-    }
-  } finally {
-    rmSync(work, { recursive: true, force: true });
-    lt.dispose();
-    base.dispose();
-    ev.dispose();
+      const py = PYTHON_PEERS.filter(want);
+      if (py.length) jobs.push(await pythonJob(d, [...py], work, versions, options.progress));
+      return jobs;
+    };
+    const rows = await runGroups(options.datasets, {
+      rounds: options.repeat,
+      unit: 'pass',
+      order: SOLVERS,
+      progress: options.progress,
+      jobs: ({ name, samples }) => datasetJobs(name, samples),
+      onRow: (_, row) => options.onRow?.(row),
+    });
+    return {
+      seed: options.seed,
+      repeat: options.repeat,
+      versions,
+      rows: rows.flat(),
+      machine: { node, platform, cpu },
+    };
+  });
+}
+
+const ns = (v: number | null) => num(v ?? undefined, 1);
+const int = (v: number | null) => (v === null ? '-' : String(v));
+// "(N in the first M)": a row's failures on the slow peers' samples.
+const onPeerSamples = (row: BenchRow) =>
+  row.failures_on_peer_samples
+    ? ` (${row.failures_on_peer_samples.failures} in the first ${row.failures_on_peer_samples.samples})`
+    : '';
+
+function datasets(r: BenchResult): string[] {
+  return [...new Set(r.rows.map((row) => row.dataset))];
+}
+
+export function formatText(r: BenchResult): string {
+  const lines: string[] = [];
+  for (const ds of datasets(r)) {
+    const rows = r.rows.filter((row) => row.dataset === ds);
+    lines.push(
+      `\nTable 1: ${ds} (seed ${r.seed}; mean ns per solve, one timer around the whole loop, mean of ${r.repeat} passes)`,
+    );
+    const table1: Column<BenchRow>[] = [
+      ['samples', (x) => String(x.samples), 8],
+      ['mean ns', (x) => ns(x.mean_ns), 9],
+      ['successes', (x) => int(x.successes), 10],
+      ['failures', (x) => int(x.failures), 9],
+      ['scale-free', (x) => int(x.scale_free_failures), 10],
+      ['unique', (x) => int(x.unique), 9],
+      ['dups', (x) => int(x.duplicates), 6],
+      ['invalid', (x) => int(x.invalid), 8],
+    ];
+    lines.push(
+      ...textTable(rows, {
+        nameHeader: 'solver',
+        minWidth: 6,
+        columns: table1,
+        tail: (x) => (x.failures_on_peer_samples ? ` ${onPeerSamples(x)}` : x.mean_ns === null ? `  ${x.note}` : ''),
+      }),
+    );
+    lines.push(`\nTable 2: ${ds} (ns per solve: median, min, max of the per-pass means over ${r.repeat} passes)`);
+    const table2: Column<BenchRow>[] = [
+      ['median', (x) => ns(x.median_ns), 9],
+      ['min', (x) => ns(x.min_ns), 9],
+      ['max', (x) => ns(x.max_ns), 9],
+    ];
+    lines.push(
+      ...textTable(rows, {
+        nameHeader: 'solver',
+        minWidth: 6,
+        columns: table2,
+        headTail: '  note',
+        tail: (x) => `  ${x.note}`,
+      }),
+    );
   }
-  return result;
+  lines.push(`\nmachine: ${r.machine.cpu || 'unknown CPU'}, ${r.machine.platform}, Node ${r.machine.node}`);
+  lines.push(`versions: ${versionsText(r.versions)}`);
+  return `${lines.join('\n')}\n`;
+}
+
+export function formatJson(r: BenchResult): string {
+  // Plot data stays out of the JSON rows (it is in report.html).
+  const rows = r.rows.map(({ error_hist: _e, time_hist: _t, ...row }) => row);
+  return `${JSON.stringify({ ...r, rows })}\n`;
+}
+
+/** The P3P bench's part of report.html: per dataset Tables 1-2 and Fig. 2a/2b. */
+export function formatHtmlSection(r: BenchResult): string {
+  const errorLabels = binLabels(ERROR_BINS, true);
+  const timeLabels = binLabels(TIME_BINS, false);
+  const sections = datasets(r).map((ds, d) => {
+    const rows = r.rows.filter((row) => row.dataset === ds);
+    const t1 = htmlTable(rows, [
+      ['solver', (x) => x.name],
+      ['samples', (x) => String(x.samples)],
+      ['mean ns', (x) => ns(x.mean_ns)],
+      ['successes', (x) => int(x.successes)],
+      ['failures', (x) => int(x.failures) + onPeerSamples(x)],
+      ['scale-free failures', (x) => int(x.scale_free_failures)],
+      ['unique', (x) => int(x.unique)],
+      ['duplicates', (x) => int(x.duplicates)],
+      ['invalid', (x) => int(x.invalid)],
+      ['note', (x) => x.note],
+    ]);
+    const t2 = htmlTable(rows, [
+      ['solver', (x) => x.name],
+      ['median ns', (x) => ns(x.median_ns)],
+      ['min ns', (x) => ns(x.min_ns)],
+      ['max ns', (x) => ns(x.max_ns)],
+    ]);
+    const errSets = rows.filter((x) => x.error_hist).map((x) => ({ label: x.name, data: x.error_hist }));
+    const timeSets = rows.filter((x) => x.time_hist).map((x) => ({ label: x.name, data: x.time_hist }));
+    return `<section><h2>${esc(ds)}</h2>
+<h3>Table 1 (mean of ${r.repeat} passes, one timer around the whole loop)</h3>${t1}
+<h3>Table 2 (per-pass means over ${r.repeat} passes)</h3>${t2}
+<div class="plots"><figure><canvas id="err${d}"></canvas><figcaption>Fig. 2a: likelihood of log10 pose error (failures, error &gt; 1e-6 or no pose, at the right)</figcaption></figure>
+<figure><canvas id="time${d}"></canvas><figcaption>Fig. 2b: distribution of per-sample time, log10 ns (single solves, each timed alone)</figcaption></figure></div>
+<script>plot('err${d}', ${JSON.stringify(errorLabels)}, ${JSON.stringify(errSets)}, 'log10 error');
+plot('time${d}', ${JSON.stringify(timeLabels)}, ${JSON.stringify(timeSets)}, 'log10 ns');</script></section>`;
+  });
+  const m = r.machine;
+  const intro = `<p>seed ${r.seed}, ${r.repeat} passes; ${esc(m.cpu)}, ${esc(m.platform)}, Node ${esc(m.node)};
+${esc(versionsText(r.versions))}</p>`;
+  return [intro, ...sections].join('\n');
 }

@@ -1,14 +1,9 @@
-// lambdatwist bench-pnp: the issue-7 scenario (robust pose from noisy matches with outliers) for
+// lambdatwist bench-pnp: the robust-pose scenario (pose from noisy matches with outliers) for
 // lambdatwist's robust estimator (wasm, native) and its peers (opencv.js solvePnPRansac; PyPI
-// PoseLib and OpenCV), every estimate scored by the core's PnP scorer.
-import { spawnSync } from 'node:child_process';
-import { mkdtempSync, readFileSync, rmSync, writeFileSync } from 'node:fs';
-import { createRequire } from 'node:module';
-import { loadavg, tmpdir } from 'node:os';
+// PoseLib and OpenCV), every estimate scored by the core's PnP scorer. A group of the harness is
+// a case; a round solves a fifth of every row's trials.
 import path from 'node:path';
-import { fileURLToPath } from 'node:url';
 import { LambdaTwistError } from '../errors.js';
-import { JsonLineProcess, loadOpenCv, machineInfo, nativeTool, peerPython, readF64, type OpenCv } from './bench-p3p.js';
 import {
   createPnpScenario,
   trialView,
@@ -18,26 +13,42 @@ import {
   type PnpScenario,
 } from '../eval/pnp-scenario.js';
 import { init, type LambdaTwist } from '../solver.js';
+import {
+  esc,
+  groupTablesHtml,
+  groupTablesText,
+  machineText,
+  num,
+  pct,
+  versionsText,
+  type Column,
+} from './harness/format.js';
+import {
+  noJob,
+  runGroups,
+  trialJob,
+  warmUp,
+  type BenchProgress,
+  type Job,
+  type TrialBench,
+} from './harness/harness.js';
+import { NATIVE_ABSENT, nativeTool, readF64, runTool, writeF64 } from './harness/native.js';
+import { cameraMats, deleteMats, type CvMat, type OpenCv } from './harness/opencvjs.js';
+import { pythonTrialJob, type PythonPeers } from './harness/python.js';
+import { barSeries } from './harness/report-html.js';
+import { BenchSession, type BenchMachine } from './harness/session.js';
 
-const packageRoot = path.resolve(path.dirname(fileURLToPath(import.meta.url)), '..', '..');
-
-/** A number with `digits` decimals; null (no finite value) is 'inf', undefined (not measured) '-'. */
-export const num = (v: number | null | undefined, digits: number) =>
-  v === null ? 'inf' : v === undefined ? '-' : v.toFixed(digits);
-
-/** The issue's options for every estimator: 4 px threshold; the RANSAC loops 0.9999 / 10000. */
+/** The options of every estimator: 4 px threshold; the RANSAC loops 0.9999 / 10000. */
 export const PNP_THRESHOLD = 4;
 export const PNP_CONFIDENCE = 0.9999;
 export const PNP_MAX_ITERATIONS = 10000;
-// Untimed calls before the timed ones (JS rows), so that the module and the JIT are warm: up
-// to this many, or until this long has been spent.
+// Untimed calls per row before the timed ones (the calls take up to a second).
 const WARMUP_CALLS = 20;
-const WARMUP_MS = 500;
-
-export function warmUp(count: number, solve: (k: number) => void, calls = WARMUP_CALLS): void {
-  const t0 = performance.now();
-  for (let i = 0; i < calls && performance.now() - t0 < WARMUP_MS; ++i) solve(i % count);
-}
+// Rounds per case: each row's trials in fifths, interleaved across rows.
+const ROUNDS = 5;
+// Trials per case: by default, and with --full; the slow rows (SLOW_PNP_SOLVERS) by default.
+const TRIALS = { default: 100, full: 500 };
+const SLOW_PNP_TRIALS = 5;
 
 export const PNP_SOLVERS = [
   'lt-wasm',
@@ -52,6 +63,7 @@ export const PNP_SOLVERS = [
   'opencv-usac',
 ] as const;
 export type PnpSolverName = (typeof PNP_SOLVERS)[number];
+const OPENCVJS = ['opencvjs-ap3p', 'opencvjs-epnp', 'opencvjs-usac'] as const;
 const PYTHON_PEERS: readonly PnpSolverName[] = [
   'poselib',
   'poselib-min0',
@@ -73,6 +85,14 @@ export const PNP_LABELS: Record<PnpSolverName, string> = {
   'opencv-usac': 'OpenCV solvePnPRansac UsacParams() (Python)',
 };
 
+/** Rows at hundreds of ms per call on the 75 % case: by default they run fewer trials. */
+export const SLOW_PNP_SOLVERS: readonly PnpSolverName[] = [
+  'opencvjs-ap3p',
+  'opencvjs-epnp',
+  'opencv-ap3p',
+  'opencv-sqpnp',
+];
+
 export interface PnpRow extends Partial<PnpReport> {
   name: string;
   solver: PnpSolverName;
@@ -88,17 +108,6 @@ export interface PnpCaseResult {
   rows: PnpRow[];
 }
 
-/** The machine a bench ran on, with its load average before and after. */
-export type BenchMachine = {
-  node: string;
-  platform: string;
-  cpu: string;
-  cores: number;
-  loadavg_start: number[];
-  loadavg_end: number[];
-};
-export type BenchProgress = (label: string, done: number, total: number) => void;
-
 export interface PnpBenchResult {
   seed: number;
   trials: number;
@@ -110,7 +119,7 @@ export interface PnpBenchResult {
   targets: PnpTarget[];
 }
 
-/** One of the issue's "figures it must reach", checked on this run's rows. */
+/** One of the figures the wasm estimator is held to, checked on this run's rows. */
 export interface PnpTarget {
   case: string;
   target: string;
@@ -130,49 +139,33 @@ export interface PnpBenchOptions {
   onRow?: (caseName: string, row: PnpRow) => void;
 }
 
-/** Rows at hundreds of ms per call on the 75 % case: by default they run fewer trials. */
-export const SLOW_PNP_SOLVERS: readonly PnpSolverName[] = [
-  'opencvjs-ap3p',
-  'opencvjs-epnp',
-  'opencv-ap3p',
-  'opencv-sqpnp',
-];
-
 function emptyRow(solver: PnpSolverName, trials: number, note: string): PnpRow {
   return { name: PNP_LABELS[solver], solver, trials, note };
 }
 
-function scoredRow(
-  scenario: PnpScenario,
-  c: PnpCase,
-  solver: PnpSolverName,
-  trials: Float64Array,
-  estimates: Float64Array,
-  note: string,
-): PnpRow {
-  return { name: PNP_LABELS[solver], solver, ...scenario.score(c.index, trials, estimates), note };
+/** What every row of one case shares: its trials (as many as the most any row runs). */
+interface Case {
+  scenario: PnpScenario;
+  c: PnpCase;
+  trials: Float64Array;
 }
 
-/**
- * One row of a case, run in rounds so that the bench interleaves every row's calls: round r
- * solves the r-th fifth of each row's trials for every row in turn, then round r + 1. `run`
- * solves trials [from, to) and keeps their estimates; `finish` scores them.
- */
-interface PnpJob {
-  solver: PnpSolverName;
-  /** Trials this row runs (the first ones of the case). */
-  count: number;
-  run(from: number, to: number): void | Promise<void>;
-  finish(): PnpRow;
+// A row that ran: its `count` estimates through the core's scorer.
+function scoredRow(k: Case, solver: PnpSolverName, count: number, estimates: Float64Array, note: string): PnpRow {
+  const trials = k.trials.subarray(0, count * k.c.trialDoubles);
+  return { name: PNP_LABELS[solver], solver, ...k.scenario.score(k.c.index, trials, estimates), note };
 }
 
-function ltWasmJob(lt: LambdaTwist, scenario: PnpScenario, c: PnpCase, trials: Float64Array, count: number): PnpJob {
+const label = (k: Case, solver: string) => `${k.c.name}: ${solver}`;
+
+function ltWasmJob(lt: LambdaTwist, k: Case, count: number): Job<PnpRow> {
+  const { c, scenario } = k;
   const camera = { fx: scenario.camera.fx, fy: scenario.camera.fy, cx: scenario.camera.cx, cy: scenario.camera.cy };
   const options = { threshold: PNP_THRESHOLD };
   const estimates = new Float64Array(count * c.estimateDoubles);
   let noModel = 0;
-  const solve = (k: number, keep: boolean) => {
-    const t = trialView(c, trials, k);
+  const solve = (i: number, keep: boolean) => {
+    const t = trialView(c, k.trials, i);
     const t0 = performance.now();
     let result = null;
     try {
@@ -183,102 +176,73 @@ function ltWasmJob(lt: LambdaTwist, scenario: PnpScenario, c: PnpCase, trials: F
     const ms = performance.now() - t0;
     if (!keep) return;
     if (!result) ++noModel;
-    writeEstimate(c, estimates, k, result ? result.pose : null, ms, result?.inliers);
+    writeEstimate(c, estimates, i, result ? result.pose : null, ms, result?.inliers);
   };
-  warmUp(count, (k) => solve(k, false));
-  return {
-    solver: 'lt-wasm',
+  warmUp(count, (i) => solve(i, false), WARMUP_CALLS);
+  return trialJob(
+    label(k, PNP_LABELS['lt-wasm']),
     count,
-    run(from, to) {
-      for (let k = from; k < to; ++k) solve(k, true);
+    (from, to) => {
+      for (let i = from; i < to; ++i) solve(i, true);
     },
-    finish: () =>
+    () => [
       scoredRow(
-        scenario,
-        c,
+        k,
         'lt-wasm',
-        trials.subarray(0, count * c.trialDoubles),
+        count,
         estimates,
         `estimateAbsolutePose (threshold 4 px, defaults), timed around the call from JS${noModel ? `; ${noModel} calls threw` : ''}`,
       ),
-  };
+    ],
+  );
 }
 
-// Trials [from, to) of a case as a trial file (for the native tool and the Python peers).
-function writeTrials(file: string, c: PnpCase, trials: Float64Array, from: number, to: number): void {
-  const part = trials.subarray(from * c.trialDoubles, to * c.trialDoubles);
-  writeFileSync(file, new Uint8Array(part.buffer, part.byteOffset, part.byteLength));
-}
-
-function ltNativeJob(scenario: PnpScenario, c: PnpCase, trials: Float64Array, work: string, count: number): PnpJob {
+// lambdatwist-native bench-pnp on each round's trials (a trial file per round).
+function ltNativeJob(k: Case, work: string, count: number): Job<PnpRow> {
+  const { c } = k;
   const tool = nativeTool();
   const estimates = new Float64Array(count * c.estimateDoubles);
-  let failure = tool ? '' : 'not built (npm run build:native)';
-  return {
-    solver: 'lt-native',
-    count,
-    run(from, to) {
-      if (failure || to <= from) return;
-      const file = path.join(work, `native-${c.index}.trials`);
-      const out = path.join(work, `native-${c.index}.estimates`);
-      writeTrials(file, c, trials, from, to);
-      const r = spawnSync(tool!, ['bench-pnp', '--case', String(c.index), '--input', file, '--output', out, '--json'], {
-        encoding: 'utf8',
-      });
-      if (r.status !== 0) failure = `lambdatwist-native bench-pnp failed: ${(r.stderr || String(r.error)).trim()}`;
-      else estimates.set(readF64(out), from * c.estimateDoubles);
-    },
-    finish: () =>
-      failure
-        ? emptyRow('lt-native', count, failure)
-        : scoredRow(
-            scenario,
-            c,
-            'lt-native',
-            trials.subarray(0, count * c.trialDoubles),
-            estimates,
-            'lambdatwist-native bench-pnp on the same trials (one file per round), timed around the C++ call',
-          ),
+  let failure = tool ? '' : NATIVE_ABSENT;
+  const run = (from: number, to: number) => {
+    if (failure || to <= from) return;
+    const file = path.join(work, `native-${c.index}.trials`);
+    const out = path.join(work, `native-${c.index}.estimates`);
+    writeF64(file, k.trials.subarray(from * c.trialDoubles, to * c.trialDoubles));
+    const r = runTool(tool!, ['bench-pnp', '--case', String(c.index), '--input', file, '--output', out, '--json']);
+    if ('error' in r) failure = `lambdatwist-native bench-pnp failed: ${r.error}`;
+    else estimates.set(readF64(out), from * c.estimateDoubles);
   };
+  return trialJob(label(k, PNP_LABELS['lt-native']), count, run, () => [
+    failure
+      ? emptyRow('lt-native', count, failure)
+      : scoredRow(
+          k,
+          'lt-native',
+          count,
+          estimates,
+          'lambdatwist-native bench-pnp on the same trials (one file per round), timed around the C++ call',
+        ),
+  ]);
 }
 
-interface CvMat {
-  delete(): void;
-  data64F: Float64Array;
-  data32S: Int32Array;
-  rows: number;
-  cols: number;
-}
-
-function opencvJsJob(
-  cv: OpenCv,
-  scenario: PnpScenario,
-  c: PnpCase,
-  solver: 'opencvjs-ap3p' | 'opencvjs-epnp' | 'opencvjs-usac',
-  trials: Float64Array,
-  count: number,
-  note: string,
-): PnpJob {
+function opencvJsJob(cv: OpenCv, k: Case, solver: (typeof OPENCVJS)[number], count: number, note: string): Job<PnpRow> {
+  const { c, scenario } = k;
   const flag = {
     'opencvjs-ap3p': cv.SOLVEPNP_AP3P,
     'opencvjs-epnp': cv.SOLVEPNP_EPNP,
     'opencvjs-usac': cv.USAC_DEFAULT,
   }[solver];
-  if (typeof flag !== 'number') return emptyJob(solver, count, 'this opencv.js build lacks the flag');
-  const k = scenario.camera;
-  const K = cv.matFromArray(3, 3, cv.CV_64F, [k.fx, 0, k.cx, 0, k.fy, k.cy, 0, 0, 1]);
-  const dist = cv.matFromArray(4, 1, cv.CV_64F, [0, 0, 0, 0]);
+  if (typeof flag !== 'number') return emptyJob(k, solver, count, 'this opencv.js build lacks the flag');
+  const cam = scenario.camera;
+  const [K, dist] = cameraMats(cv, cam.fx, cam.fy, cam.cx, cam.cy);
   const estimates = new Float64Array(count * c.estimateDoubles);
   const mask = new Uint8Array(c.points);
   let failed = 0;
   const solve = (i: number, keep: boolean) => {
-    const t = trialView(c, trials, i);
-    const obj = cv.matFromArray(c.points, 3, cv.CV_64F, t.points) as unknown as CvMat;
-    const img = cv.matFromArray(c.points, 2, cv.CV_64F, t.pixels) as unknown as CvMat;
-    const rvec = new cv.Mat() as unknown as CvMat;
-    const tvec = new cv.Mat() as unknown as CvMat;
-    const inliers = new cv.Mat() as unknown as CvMat;
-    const R = new cv.Mat() as unknown as CvMat;
+    const t = trialView(c, k.trials, i);
+    const obj = cv.matFromArray(c.points, 3, cv.CV_64F, t.points);
+    const img = cv.matFromArray(c.points, 2, cv.CV_64F, t.pixels);
+    const [rvec, tvec, inliers, R]: CvMat[] = [new cv.Mat(), new cv.Mat(), new cv.Mat(), new cv.Mat()];
     let ok = false;
     const t0 = performance.now();
     try {
@@ -312,230 +276,144 @@ function opencvJsJob(
         writeEstimate(c, estimates, i, null, ms);
       }
     }
-    for (const m of [obj, img, rvec, tvec, inliers, R]) m.delete();
+    deleteMats([obj, img, rvec, tvec, inliers, R]);
   };
-  warmUp(count, (i) => solve(i, false));
+  warmUp(count, (i) => solve(i, false), WARMUP_CALLS);
   const how =
     solver === 'opencvjs-usac'
       ? 'flags = USAC_DEFAULT'
       : `flags = SOLVEPNP_${solver === 'opencvjs-ap3p' ? 'AP3P' : 'EPNP'}`;
-  return {
-    solver,
+  return trialJob(
+    label(k, PNP_LABELS[solver]),
     count,
-    run(from, to) {
+    (from, to) => {
       for (let i = from; i < to; ++i) solve(i, true);
     },
-    finish() {
-      K.delete();
-      dist.delete();
-      return scoredRow(
-        scenario,
-        c,
-        solver,
-        trials.subarray(0, count * c.trialDoubles),
-        estimates,
-        `${how}, 10000 iterations, confidence 0.9999, 4 px; timed around the call (Mats built before)${failed ? `; ${failed} calls returned no pose` : ''}${note}`,
-      );
+    () => {
+      deleteMats([K, dist]);
+      return [
+        scoredRow(
+          k,
+          solver,
+          count,
+          estimates,
+          `${how}, 10000 iterations, confidence 0.9999, 4 px; timed around the call (Mats built before)${failed ? `; ${failed} calls returned no pose` : ''}${note}`,
+        ),
+      ];
     },
-  };
+  );
 }
 
-function emptyJob(solver: PnpSolverName, count: number, note: string): PnpJob {
-  return { solver, count, run: () => undefined, finish: () => emptyRow(solver, count, note) };
-}
-
-// bench/pnp_peers.py --serve: one process for the whole bench (PnP or marker table); a command
-// per round of trials.
-export class PythonPeers {
-  private readonly process: JsonLineProcess;
-  versions: Record<string, string> = {};
-
-  constructor(python: string) {
-    this.process = new JsonLineProcess(
-      python,
-      [path.join(packageRoot, 'bench', 'pnp_peers.py'), '--serve'],
-      'pnp_peers.py',
-    );
-  }
-
-  async start(): Promise<void> {
-    this.versions = (await this.process.next<{ versions: Record<string, string> }>()).versions;
-  }
-
-  async run<P = { name: PnpSolverName; error?: string; estimates?: string }>(cmd: {
-    input: string;
-    camera: number[];
-    out_prefix: string;
-    solvers: string[];
-    points?: number;
-    mode?: 'marker';
-    size?: number;
-    warmup?: number;
-  }): Promise<P[]> {
-    this.process.send(JSON.stringify(cmd));
-    return (await this.process.next<{ peers: P[] }>()).peers;
-  }
-
-  stop(): void {
-    this.process.end('');
-  }
-
-  /** The peers' process, started (the virtual environment created on first use), or why it cannot run. */
-  static async open(progress?: BenchProgress): Promise<PythonPeers | string> {
-    const env = peerPython(progress);
-    if ('error' in env) return env.error;
-    const server = new PythonPeers(env.python);
-    await server.start();
-    return server;
-  }
-}
+const emptyJob = (k: Case, solver: PnpSolverName, count: number, note: string) =>
+  noJob(label(k, PNP_LABELS[solver]), () => [emptyRow(solver, count, note)]);
 
 // The Python peers of a case whose rows run `count` trials: one command per round.
-function pythonJobs(
+function pythonJob(
   server: PythonPeers | string,
-  scenario: PnpScenario,
-  c: PnpCase,
+  k: Case,
   peers: PnpSolverName[],
-  trials: Float64Array,
   work: string,
   count: number,
   note: string,
-): PnpJob[] {
-  if (typeof server === 'string') return peers.map((p) => emptyJob(p, count, `the Python peers cannot run: ${server}`));
-  const estimates = new Map(peers.map((p) => [p, new Float64Array(count * c.estimateDoubles)]));
-  const errors = new Map<PnpSolverName, string>();
-  const k = scenario.camera;
-  const jobs = peers.map(
-    (p, i): PnpJob => ({
-      solver: p,
-      count,
-      // The first peer's job runs the round for all of them (one command); the others' are no-ops.
-      async run(from, to) {
-        if (i !== 0 || to <= from) return;
-        const file = path.join(work, `peer-${c.index}-${count}.trials`);
-        writeTrials(file, c, trials, from, to);
-        const out = await server.run({
-          input: file,
-          points: c.points,
-          camera: [k.fx, k.fy, k.cx, k.cy, k.width, k.height],
-          out_prefix: path.join(work, `peer-${c.index}-${count}`),
-          solvers: peers,
-        });
-        for (const r of out) {
-          if (r.error || !r.estimates) errors.set(r.name, r.error ?? 'no output');
-          else estimates.get(r.name)?.set(readF64(r.estimates), from * c.estimateDoubles);
-        }
-      },
-      finish() {
-        if (errors.has(p)) return emptyRow(p, count, errors.get(p)!);
-        const how = p.startsWith('poselib')
-          ? `max_reproj_error 4 px${p === 'poselib-min0' ? ', min_iterations 0' : ''}, other RansacOptions defaults; timed around the call, binding included`
-          : `${p === 'opencv-usac' ? 'UsacParams() with threshold 4, confidence 0.9999, maxIterations 10000' : '10000 iterations, confidence 0.9999, 4 px'}; timed around the call, binding included`;
-        return scoredRow(scenario, c, p, trials.subarray(0, count * c.trialDoubles), estimates.get(p)!, how + note);
-      },
+): Job<PnpRow> {
+  const { c, scenario } = k;
+  if (typeof server === 'string')
+    return noJob(label(k, 'Python peers'), () =>
+      peers.map((p) => emptyRow(p, count, `the Python peers cannot run: ${server}`)),
+    );
+  const cam = scenario.camera;
+  return pythonTrialJob({
+    label: label(k, 'Python peers'),
+    server,
+    peers,
+    count,
+    trials: k.trials,
+    trialDoubles: c.trialDoubles,
+    outputDoubles: c.estimateDoubles,
+    file: path.join(work, `peer-${c.index}-${count}`),
+    output: 'estimates',
+    command: (input, outPrefix) => ({
+      input,
+      points: c.points,
+      camera: [cam.fx, cam.fy, cam.cx, cam.cy, cam.width, cam.height],
+      out_prefix: outPrefix,
     }),
-  );
-  return jobs;
+    row: (peer, out) => {
+      const p = peer as PnpSolverName;
+      if (!(out instanceof Float64Array)) return emptyRow(p, count, out.error);
+      const how = p.startsWith('poselib')
+        ? `max_reproj_error 4 px${p === 'poselib-min0' ? ', min_iterations 0' : ''}, other RansacOptions defaults; timed around the call, binding included`
+        : `${p === 'opencv-usac' ? 'UsacParams() with threshold 4, confidence 0.9999, maxIterations 10000' : '10000 iterations, confidence 0.9999, 4 px'}; timed around the call, binding included`;
+      return scoredRow(k, p, count, out, how + note);
+    },
+  });
 }
-
-/** What a bench run leaves behind: the Python peers' process, its work directory, its wasm instances. */
-export function closeBench(server: PythonPeers | string, work: string, ...modules: { dispose(): void }[]): void {
-  if (typeof server !== 'string') server.stop();
-  rmSync(work, { recursive: true, force: true });
-  for (const m of modules) m.dispose();
-}
-
-// Rounds per case: each row's trials in fifths, interleaved across rows.
-const ROUNDS = 5;
 
 export async function runPnpBench(options: PnpBenchOptions): Promise<PnpBenchResult> {
-  const want = (s: PnpSolverName) => options.solvers.includes(s);
-  const scenario = await createPnpScenario();
-  const lt = await init({ simd: true });
-  const versions: Record<string, string> = {
-    lambdatwist: JSON.parse(readFileSync(path.join(packageRoot, 'package.json'), 'utf8')).version,
-  };
-  const machine = { ...machineInfo(), loadavg_start: loadavg(), loadavg_end: [] as number[] };
-  const cvWanted = PNP_SOLVERS.some((s) => s.startsWith('opencvjs') && want(s));
-  const cv = cvWanted ? await loadOpenCv() : 'not requested';
-  if (typeof cv !== 'string') {
-    try {
-      versions['opencv.js'] = JSON.parse(
-        readFileSync(createRequire(import.meta.url).resolve('@techstark/opencv-js/package.json'), 'utf8'),
-      ).version;
-    } catch {
-      // the version is informative only
-    }
-  }
-  const work = mkdtempSync(path.join(tmpdir(), 'lambdatwist-bench-pnp-'));
-  const result: PnpBenchResult = {
-    seed: options.seed,
-    trials: options.trials,
-    slow_trials: options.slowTrials,
-    threshold_px: PNP_THRESHOLD,
-    machine,
-    versions,
-    cases: [],
-    targets: [],
-  };
-  const py = PYTHON_PEERS.filter(want);
-  const server = py.length ? await PythonPeers.open(options.progress) : 'not requested';
-  if (typeof server !== 'string') Object.assign(versions, server.versions);
-  try {
-    for (const c of scenario.cases) {
-      const count = options.trials;
-      const slow = Math.min(count, options.slowTrials);
-      const countOf = (s: PnpSolverName) => (SLOW_PNP_SOLVERS.includes(s) ? slow : count);
-      const noteOf = (s: PnpSolverName) =>
-        countOf(s) < count ? `; the first ${countOf(s)} of the ${count} trials (a slow row; --full runs all)` : '';
-      const trials = scenario.generate(c.index, options.seed, 0, count);
-      const jobs: PnpJob[] = [];
-      if (want('lt-wasm')) jobs.push(ltWasmJob(lt, scenario, c, trials, count));
-      if (want('lt-native')) jobs.push(ltNativeJob(scenario, c, trials, work, count));
-      for (const s of ['opencvjs-ap3p', 'opencvjs-epnp', 'opencvjs-usac'] as const) {
-        if (!want(s)) continue;
-        jobs.push(
-          typeof cv === 'string'
-            ? emptyJob(s, countOf(s), cv)
-            : opencvJsJob(cv, scenario, c, s, trials, countOf(s), noteOf(s)),
-        );
-      }
-      for (const group of [
-        py.filter((s) => !SLOW_PNP_SOLVERS.includes(s)),
-        py.filter((s) => SLOW_PNP_SOLVERS.includes(s)),
-      ]) {
-        if (group.length)
-          jobs.push(...pythonJobs(server, scenario, c, group, trials, work, countOf(group[0]), noteOf(group[0])));
-      }
-      for (let r = 0; r < ROUNDS; ++r) {
-        options.progress?.(`${c.name}: round ${r + 1} of ${ROUNDS}`, r, ROUNDS);
-        for (const j of jobs) await j.run(Math.floor((r * j.count) / ROUNDS), Math.floor(((r + 1) * j.count) / ROUNDS));
-      }
-      const rows = jobs
-        .map((j) => j.finish())
-        .sort((a, b) => PNP_SOLVERS.indexOf(a.solver) - PNP_SOLVERS.indexOf(b.solver));
-      for (const row of rows) options.onRow?.(c.name, row);
-      result.cases.push({
+  return BenchSession.run('bench-pnp', options.progress, async (session) => {
+    const want = (s: PnpSolverName) => options.solvers.includes(s);
+    const scenario = session.own(await createPnpScenario());
+    const lt = session.own(await init({ simd: true }));
+    const cv = OPENCVJS.some(want) ? await session.opencv() : 'not requested';
+    const py = PYTHON_PEERS.filter(want);
+    const server = py.length ? await session.pythonPeers() : 'not requested';
+    if (typeof server !== 'string') Object.assign(session.versions, server.versions);
+    const count = options.trials;
+    const slow = Math.min(count, options.slowTrials);
+    const countOf = (s: PnpSolverName) => (SLOW_PNP_SOLVERS.includes(s) ? slow : count);
+    const noteOf = (s: PnpSolverName) =>
+      countOf(s) < count ? `; the first ${countOf(s)} of the ${count} trials (a slow row; --full runs all)` : '';
+    const groups = await runGroups(scenario.cases, {
+      rounds: ROUNDS,
+      unit: 'round',
+      order: PNP_SOLVERS,
+      progress: options.progress,
+      jobs: (c) => {
+        const k: Case = { scenario, c, trials: scenario.generate(c.index, options.seed, 0, count) };
+        const jobs: Job<PnpRow>[] = [];
+        if (want('lt-wasm')) jobs.push(ltWasmJob(lt, k, count));
+        if (want('lt-native')) jobs.push(ltNativeJob(k, session.work, count));
+        for (const s of OPENCVJS.filter(want))
+          jobs.push(
+            typeof cv === 'string' ? emptyJob(k, s, countOf(s), cv) : opencvJsJob(cv, k, s, countOf(s), noteOf(s)),
+          );
+        for (const group of [
+          py.filter((s) => !SLOW_PNP_SOLVERS.includes(s)),
+          py.filter((s) => SLOW_PNP_SOLVERS.includes(s)),
+        ]) {
+          if (group.length) jobs.push(pythonJob(server, k, group, session.work, countOf(group[0]), noteOf(group[0])));
+        }
+        return jobs;
+      },
+      onRow: (c, row) => options.onRow?.(c.name, row),
+    });
+    const cases = scenario.cases.map(
+      (c, i): PnpCaseResult => ({
         name: c.name,
         points: c.points,
         outlier_fraction: c.outlierFraction,
         planar: c.planar,
-        rows,
-      });
-    }
-  } finally {
-    closeBench(server, work, lt, scenario);
-  }
-  machine.loadavg_end = loadavg();
-  result.targets = pnpTargets(result.cases);
-  return result;
+        rows: groups[i],
+      }),
+    );
+    return {
+      seed: options.seed,
+      trials: options.trials,
+      slow_trials: options.slowTrials,
+      threshold_px: PNP_THRESHOLD,
+      machine: session.machine,
+      versions: session.versions,
+      cases,
+      targets: pnpTargets(cases),
+    };
+  });
 }
 
 /**
- * The issue's targets for the wasm estimator: success at least PoseLib's (min_iterations = 0)
- * and median rotation error at most PoseLib's + 0.01 deg on every case; median ms no higher than
- * PoseLib's on every case and at least 10x below opencv.js AP3P at 50% and 75% outliers; planar
- * success at least 99%.
+ * The targets for the wasm estimator: success at least PoseLib's (min_iterations = 0) and median
+ * rotation error at most PoseLib's + 0.01 deg on every case; median ms no higher than PoseLib's
+ * on every case and at least 10x below opencv.js AP3P at 50% and 75% outliers; planar success at
+ * least 99%.
  */
 export function pnpTargets(cases: PnpCaseResult[]): PnpTarget[] {
   const out: PnpTarget[] = [];
@@ -573,3 +451,92 @@ export function pnpTargets(cases: PnpCaseResult[]): PnpTarget[] {
   }
   return out;
 }
+
+const COLUMNS: Column<PnpRow>[] = [
+  ['success', (r) => pct(r.success, 1)],
+  ['rot p50°', (r) => num(r.median_rot_deg, 3)],
+  ['rot p90°', (r) => num(r.p90_rot_deg, 3)],
+  ['pos p50', (r) => num(r.median_pos_rel, 4)],
+  ['pos p90', (r) => num(r.p90_pos_rel, 4)],
+  ['recall', (r) => num(r.recall, 3)],
+  ['precision', (r) => num(r.precision, 3)],
+  ['ms p50', (r) => num(r.median_ms, 3)],
+  ['ms mean', (r) => num(r.mean_ms, 3)],
+];
+
+function header(r: PnpBenchResult): string {
+  return (
+    `PnP bench (issue 7): ${r.trials} trials per case, seed ${r.seed}, threshold ${r.threshold_px} px; success: rotation < 5° and ` +
+    `camera centre < 5% of the distance; pos = centre error / distance; recall, precision: mean per trial of the inlier mask vs the ` +
+    `true one; ms per call, timed around the call\n${machineText(r.machine)}`
+  );
+}
+
+// The cases' tables: rows that did not run show their note.
+const tables = (r: PnpBenchResult) => r.cases.map((c) => ({ heading: c.name, rows: c.rows }));
+
+export function formatPnpText(r: PnpBenchResult): string {
+  const lines = [
+    `\n${header(r)}`,
+    ...groupTablesText(tables(r), { columns: COLUMNS, minWidth: 6, width: 9, ran: (row) => row.success !== undefined }),
+  ];
+  lines.push('\nissue 7 targets (lambdatwist wasm):');
+  for (const t of r.targets)
+    lines.push(`  ${t.met === null ? 'n/a ' : t.met ? 'met ' : 'MISS'} ${t.case}: ${t.target} (${t.value})`);
+  lines.push(`\nversions: ${versionsText(r.versions)}`);
+  return `${lines.join('\n')}\n`;
+}
+
+/**
+ * The PnP section of report.html: one table per case and two bar charts (success and median ms
+ * per case, one bar per estimator).
+ */
+export function formatPnpHtmlSection(r: PnpBenchResult): string {
+  const series = (f: (row: PnpRow) => number | null | undefined) =>
+    JSON.stringify(barSeries(r.cases, (c) => c.rows, f));
+  const labels = JSON.stringify(r.cases.map((c) => c.name));
+  const targets = r.targets
+    .map(
+      (t) =>
+        `<tr><td>${esc(t.case)}</td><td>${esc(t.target)}</td><td>${esc(t.value)}</td><td>${t.met === null ? 'n/a' : t.met ? 'met' : 'MISSED'}</td></tr>`,
+    )
+    .join('\n');
+  return `<section><h2>Robust pose (PnP) bench</h2><p>${esc(header(r))}</p>
+${groupTablesHtml(tables(r), COLUMNS)}
+<h3>Issue 7 targets (lambdatwist wasm)</h3><table><thead><tr><th>case</th><th>target</th><th>value (ours vs theirs)</th><th></th></tr></thead><tbody>${targets}</tbody></table>
+<div class="plots"><figure><canvas id="pnpSuccess"></canvas><figcaption>success per case (fraction of ${r.trials} trials)</figcaption></figure>
+<figure><canvas id="pnpMs"></canvas><figcaption>median ms per call per case (log scale)</figcaption></figure></div>
+<script>bars('pnpSuccess', ${labels}, ${series((row) => row.success)}, 'linear', 'success');
+bars('pnpMs', ${labels}, ${series((row) => row.median_ms)}, 'logarithmic', 'median ms');</script></section>`;
+}
+
+// What a finished row's line says.
+function pnpRowLine(row: PnpRow): string {
+  return row.success === undefined ? row.note : `success ${row.success.toFixed(3)}, ${row.median_ms!.toFixed(3)} ms`;
+}
+
+/** lambdatwist bench-pnp, and the second table of lambdatwist bench. */
+export const pnpBench: TrialBench<PnpSolverName, PnpBenchResult, PnpRow> = {
+  command: 'bench-pnp',
+  key: 'pnp',
+  title: 'PnP',
+  usage:
+    `robust pose from noisy matches with outliers: 5 cases, N trials each (default ${TRIALS.default}, the slow\n` +
+    `rows ${SLOW_PNP_SOLVERS.join(', ')} ${SLOW_PNP_TRIALS}, --slow-trials N;\n` +
+    `--full ${TRIALS.full} for every row; seed 1)`,
+  solvers: PNP_SOLVERS,
+  trials: TRIALS,
+  options: ['slow-trials'],
+  run: (o) =>
+    runPnpBench({
+      trials: o.trials,
+      slowTrials: o.option('slow-trials', o.full ? o.trials : Math.min(o.trials, SLOW_PNP_TRIALS)),
+      seed: o.seed,
+      solvers: o.solvers,
+      progress: o.progress,
+      onRow: o.onRow,
+    }),
+  text: formatPnpText,
+  html: formatPnpHtmlSection,
+  rowLine: pnpRowLine,
+};

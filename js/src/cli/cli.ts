@@ -6,24 +6,34 @@ import { DATASETS, SAMPLE_BYTES, bytesToSamples, samplesToBytes, type DatasetNam
 import { LambdaTwistError } from '../errors.js';
 import { init, type LambdaTwist } from '../solver.js';
 import { initEval, type Evaluation } from '../eval/evaluation.js';
-import { SOLVERS, runBench, type SolverName } from './bench-p3p.js';
-import { ReportError, formatHtml, formatJson, formatText } from './bench-report.js';
-import { PNP_SOLVERS, SLOW_PNP_SOLVERS, runPnpBench, type PnpRow, type PnpSolverName } from './bench-pnp.js';
-import { formatPnpJson, formatPnpText } from './bench-pnp-report.js';
-import { MARKER_SOLVERS, runMarkerBench, type MarkerRow, type MarkerSolverName } from './bench-marker.js';
-import { formatMarkerJson, formatMarkerText } from './bench-marker-report.js';
+import { SOLVERS, formatHtmlSection, formatJson, formatText, runBench, type SolverName } from './bench-p3p.js';
+import { pnpBench } from './bench-pnp.js';
+import { markerBench } from './bench-marker.js';
+import type { BenchProgress, TrialBench } from './harness/harness.js';
+import { ReportError, reportHtml } from './harness/report-html.js';
 import { mkdirSync, readFileSync, writeFileSync } from 'node:fs';
 import path from 'node:path';
 
+// The benches of trials, each a command of its own and, in this order, a table of `lambdatwist
+// bench` after the P3P tables.
+type AnyTrialBench = TrialBench<string, unknown, unknown>;
+const TRIAL_BENCHES: AnyTrialBench[] = [pnpBench, markerBench];
+
 // The defaults keep `npm run bench` near a minute on 2 cores; --full gives the counts of
-// docs/benchmarks.md. Trials per sigma of the square-marker bench (every row runs all of them):
-const MARKER_TRIALS = 2500;
-const MARKER_TRIALS_FULL = 50_000;
-// Samples of the P3P table's slow peers (opencv.js, Python): the first of each dataset's.
+// docs/benchmarks.md. Samples of the P3P table's slow peers (opencv.js, Python): the first of
+// each dataset's.
 const PEER_SAMPLES = { generic: 5000, other: 2500 };
 const PEER_SAMPLES_FULL = { generic: 100_000, other: 10_000 };
-// Trials per case of the PnP table's slow rows (SLOW_PNP_SOLVERS; --full: every row's).
-const SLOW_PNP_TRIALS = 5;
+
+// A bench of trials in the usage: its command and options, then what it runs and its solvers.
+function trialUsage(b: AnyTrialBench): string {
+  const options = b.options.map((o) => ` [--${o} N]`).join('');
+  const indent = '\n             ';
+  return (
+    `  ${b.command.padEnd(10)} [--trials N]${options} [--full] [--seed S] [--solvers LIST] [--json] [--out DIR] [--quiet]` +
+    `${indent}${b.usage.split('\n').join(indent)}. Solvers: ${b.solvers.join(', ')}`
+  );
+}
 
 const USAGE = `usage: lambdatwist <command> [options]
 
@@ -36,18 +46,11 @@ commands:
              dataset: generic (2*10^5; --full 10^6) and each stress dataset (2*10^4; --full
              10^5); the slow peers on the first --peer-samples (default ${PEER_SAMPLES.generic} of generic and
              ${PEER_SAMPLES.other} of the others; --full ${PEER_SAMPLES_FULL.generic} and ${PEER_SAMPLES_FULL.other}). Solvers: ${SOLVERS.join(', ')}
-             Then the PnP bench as the second table (--pnp-trials N, default 100, the slow
-             rows ${SLOW_PNP_TRIALS}; --full 500 for every row; 0 skips it), and the square-marker bench as
-             the third (--marker-trials N per sigma, default ${MARKER_TRIALS}; --full ${MARKER_TRIALS_FULL};
-             0 skips it). Timed passes are interleaved across rows; a line per finished row
-             goes to stderr when it is not a terminal.
-  bench-pnp  [--trials N] [--slow-trials N] [--full] [--seed S] [--solvers LIST] [--json] [--out DIR] [--quiet]
-             robust pose from noisy matches with outliers (issue 7): 5 cases, N trials each
-             (default 100, the slow rows ${SLOW_PNP_SOLVERS.join(', ')} ${SLOW_PNP_TRIALS}; --full 500 for
-             every row; seed 1). Solvers: ${PNP_SOLVERS.join(', ')}
-  bench-marker [--trials N] [--full] [--seed S] [--solvers LIST] [--json] [--out DIR] [--quiet]
-             one square marker's four corners (issue 16) at sigma 0, 0.3 and 1 px, N trials
-             each (default ${MARKER_TRIALS}; --full ${MARKER_TRIALS_FULL}; seed 1). Solvers: ${MARKER_SOLVERS.join(', ')}
+             Then the tables of ${TRIAL_BENCHES.map((b) => b.command).join(' and ')}, in that order, with all
+             their solvers (${TRIAL_BENCHES.map((b) => `--${b.key}-trials N`).join(', ')}: each one's --trials, with its
+             defaults; 0 skips it). Timed passes are interleaved across rows; a line per
+             finished row goes to stderr when it is not a terminal.
+${TRIAL_BENCHES.map(trialUsage).join('\n')}
 
 datasets: ${DATASETS.join(', ')} (default generic)
 options: --simd | --no-simd (default: SIMD where the engine has it)
@@ -76,9 +79,7 @@ const VALUED = [
   'out',
   'peer-samples',
   'trials',
-  'pnp-trials',
-  'slow-trials',
-  'marker-trials',
+  ...TRIAL_BENCHES.flatMap((b) => [`${b.key}-trials`, ...b.options]),
 ];
 
 function parseArgs(argv: string[]): Args {
@@ -247,9 +248,10 @@ async function progressBar(quiet: boolean) {
   }
 }
 
-// --solvers LIST (comma-separated; default: all), each checked against the command's solvers.
-function solverList<T extends string>(args: Args, all: readonly T[]): T[] {
-  const solvers = (args.values.get('solvers') ?? all.join(','))
+// --solvers LIST (comma-separated; default: all), each checked against the command's solvers;
+// all of them where the list is another table's (lambdatwist bench's --solvers is the P3P one's).
+function solverList<T extends string>(args: Args, all: readonly T[], fromArgs = true): T[] {
+  const solvers = ((fromArgs ? args.values.get('solvers') : undefined) ?? all.join(','))
     .split(',')
     .map((x) => x.trim())
     .filter(Boolean);
@@ -285,15 +287,15 @@ async function bench(args: Args): Promise<void> {
     const n = args.values.has('samples') ? number(args, 'samples', 0) : undefined;
     suite = DATASETS.map((d) => ({ name: d, samples: n ?? defaultSamples(d, args.full) }));
   }
-  const pnpTrials = number(args, 'pnp-trials', args.full ? 500 : 100);
-  const markerTrials = number(args, 'marker-trials', args.full ? MARKER_TRIALS_FULL : MARKER_TRIALS);
+  const tables = TRIAL_BENCHES.map((b) => ({ b, trials: number(args, `${b.key}-trials`, trialDefault(b, args)) }));
   await timedBench(
     args,
     'bench',
     async (progress, lines) => {
       const ev = await initEval();
+      let result: Awaited<ReturnType<typeof runBench>>;
       try {
-        const result = await runBench(
+        result = await runBench(
           {
             datasets: suite,
             input,
@@ -314,49 +316,27 @@ async function bench(args: Args): Promise<void> {
           },
           (d, n) => fromFile ?? ev.generate(d, n, seed),
         );
-        const pnp =
-          pnpTrials > 0
-            ? await runPnpBench({
-                trials: pnpTrials,
-                slowTrials: slowTrials(args, pnpTrials),
-                seed,
-                solvers: [...PNP_SOLVERS],
-                progress,
-                onRow: lines ? (c, row) => lines(`PnP ${c}: ${row.name}`, pnpRowResult(row)) : undefined,
-              })
-            : undefined;
-        const marker =
-          markerTrials > 0
-            ? await runMarkerBench({
-                trials: markerTrials,
-                seed,
-                solvers: [...MARKER_SOLVERS],
-                progress,
-                onRow: lines
-                  ? (sigma, row) => lines(`marker sigma ${sigma} px: ${row.name}`, markerRowResult(row))
-                  : undefined,
-              })
-            : undefined;
-        return { result, pnp, marker };
       } finally {
         ev.dispose();
       }
-    },
-    ({ result, pnp, marker }) => {
-      const p3pJson = formatJson(result); // one object and a newline, with no key "pnp" or "marker"
-      if (args.json) {
-        // With the PnP and marker benches, their results are the object's last keys.
-        const more = `${pnp ? `,"pnp":${JSON.stringify(pnp)}` : ''}${marker ? `,"marker":${JSON.stringify(marker)}` : ''}`;
-        process.stdout.write(more ? `${p3pJson.slice(0, -2)}${more}}\n` : p3pJson);
-      } else {
-        process.stdout.write(
-          formatText(result) + (pnp ? formatPnpText(pnp) : '') + (marker ? formatMarkerText(marker) : ''),
-        );
+      const more: { b: AnyTrialBench; result: unknown }[] = [];
+      for (const { b, trials } of tables) {
+        if (trials > 0) more.push({ b, result: await runTrialBench(b, args, trials, progress, lines, `${b.title} `) });
       }
-      writeOutputs(args, formatHtml(result, pnp, marker), {
+      return { result, more };
+    },
+    ({ result, more }) => {
+      const p3pJson = formatJson(result); // one object and a newline, with no key of the other tables
+      if (args.json) {
+        // The other tables' results are the object's last keys.
+        const keys = more.map(({ b, result: r }) => `,"${b.key}":${JSON.stringify(r)}`).join('');
+        process.stdout.write(keys ? `${p3pJson.slice(0, -2)}${keys}}\n` : p3pJson);
+      } else {
+        process.stdout.write(formatText(result) + more.map(({ b, result: r }) => b.text(r)).join(''));
+      }
+      writeOutputs(args, reportHtml([formatHtmlSection(result), ...more.map(({ b, result: r }) => b.html(r))]), {
         'bench.json': p3pJson,
-        ...(pnp ? { 'bench-pnp.json': formatPnpJson(pnp) } : {}),
-        ...(marker ? { 'bench-marker.json': formatMarkerJson(marker) } : {}),
+        ...Object.fromEntries(more.map(({ b, result: r }) => [`bench-${b.key}.json`, `${JSON.stringify(r)}\n`])),
       });
     },
   );
@@ -368,20 +348,31 @@ function defaultSamples(d: DatasetName, full: boolean): number {
   return full ? 100_000 : 20_000;
 }
 
-function slowTrials(args: Args, trials: number): number {
-  return number(args, 'slow-trials', args.full ? trials : Math.min(trials, SLOW_PNP_TRIALS));
+function trialDefault(b: AnyTrialBench, args: Args): number {
+  return args.full ? b.trials.full : b.trials.default;
 }
 
-// What a finished PnP row's line says.
-function pnpRowResult(row: PnpRow): string {
-  return row.success === undefined ? row.note : `success ${row.success.toFixed(3)}, ${row.median_ms!.toFixed(3)} ms`;
-}
-
-// What a finished marker row's line says.
-function markerRowResult(row: MarkerRow): string {
-  return row.flip_rate === undefined
-    ? row.note
-    : `flip ${(100 * row.flip_rate).toFixed(2)}%, 1 of 2 within 5° ${(100 * row.within_rate!).toFixed(2)}%, ${row.median_us!.toFixed(1)} µs`;
+// A bench of trials with the command's options; each finished row's line prefixed by `prefix`
+// and its group.
+function runTrialBench(
+  b: AnyTrialBench,
+  args: Args,
+  trials: number,
+  progress: BenchProgress | undefined,
+  lines: RowLines,
+  prefix: string,
+): Promise<unknown> {
+  return b.run({
+    trials,
+    seed: number(args, 'seed', 1),
+    solvers: solverList(args, b.solvers, args.command === b.command),
+    full: args.full,
+    option: (key, fallback) => number(args, key, fallback),
+    progress,
+    onRow: lines
+      ? (group, row) => lines(`${prefix}${group}: ${(row as { name: string }).name}`, b.rowLine(row))
+      : undefined,
+  });
 }
 
 // A line per finished row on stderr (when there is no progress bar: stderr not a terminal).
@@ -392,14 +383,13 @@ function rowLines(off: boolean, started: number): ((what: string, result: string
 }
 
 type RowLines = ReturnType<typeof rowLines>;
-type Progress = (label: string, done: number, total: number) => void;
 
 // The frame of every bench command: a progress bar on a terminal, else a line per finished row
 // on stderr (none with --quiet); the run; its output; then the total time.
 async function timedBench<R>(
   args: Args,
   command: string,
-  run: (progress: Progress | undefined, lines: RowLines) => Promise<R>,
+  run: (progress: BenchProgress | undefined, lines: RowLines) => Promise<R>,
   output: (result: R) => void,
 ): Promise<void> {
   const started = performance.now();
@@ -428,47 +418,19 @@ function writeOutputs(args: Args, html: string, json: Record<string, string>): v
   if (!args.quiet) process.stderr.write(`wrote ${path.join(out, 'report.html')}\n`);
 }
 
-async function benchPnp(args: Args): Promise<void> {
-  const solvers = solverList<PnpSolverName>(args, PNP_SOLVERS);
-  const trials = number(args, 'trials', args.full ? 500 : 100);
+// lambdatwist bench-pnp, bench-marker, ...: one bench of trials on its own.
+async function trialBench(args: Args, b: AnyTrialBench): Promise<void> {
+  solverList(args, b.solvers);
+  const trials = number(args, 'trials', trialDefault(b, args));
   if (trials < 1) throw new UsageError('--trials needs at least 1');
   await timedBench(
     args,
-    'bench-pnp',
-    (progress, lines) =>
-      runPnpBench({
-        trials,
-        slowTrials: slowTrials(args, trials),
-        seed: number(args, 'seed', 1),
-        solvers,
-        progress,
-        onRow: lines ? (c, row) => lines(`${c}: ${row.name}`, pnpRowResult(row)) : undefined,
-      }),
-    (pnp) => {
-      process.stdout.write(args.json ? formatPnpJson(pnp) : formatPnpText(pnp));
-      writeOutputs(args, formatHtml(null, pnp), { 'bench-pnp.json': formatPnpJson(pnp) });
-    },
-  );
-}
-
-async function benchMarker(args: Args): Promise<void> {
-  const solvers = solverList<MarkerSolverName>(args, MARKER_SOLVERS);
-  const trials = number(args, 'trials', args.full ? MARKER_TRIALS_FULL : MARKER_TRIALS);
-  if (trials < 1) throw new UsageError('--trials needs at least 1');
-  await timedBench(
-    args,
-    'bench-marker',
-    (progress, lines) =>
-      runMarkerBench({
-        trials,
-        seed: number(args, 'seed', 1),
-        solvers,
-        progress,
-        onRow: lines ? (sigma, row) => lines(`sigma ${sigma} px: ${row.name}`, markerRowResult(row)) : undefined,
-      }),
-    (marker) => {
-      process.stdout.write(args.json ? formatMarkerJson(marker) : formatMarkerText(marker));
-      writeOutputs(args, formatHtml(null, undefined, marker), { 'bench-marker.json': formatMarkerJson(marker) });
+    b.command,
+    (progress, lines) => runTrialBench(b, args, trials, progress, lines, ''),
+    (result) => {
+      const json = `${JSON.stringify(result)}\n`;
+      process.stdout.write(args.json ? json : b.text(result));
+      writeOutputs(args, reportHtml([b.html(result)]), { [`bench-${b.key}.json`]: json });
     },
   );
 }
@@ -477,19 +439,16 @@ async function main(argv: string[]): Promise<number> {
   let args: Args;
   try {
     args = parseArgs(argv);
-    if (!['generate', 'accuracy', 'bench', 'bench-pnp', 'bench-marker'].includes(args.command)) {
+    const trial = TRIAL_BENCHES.find((b) => b.command === args.command);
+    if (!['generate', 'accuracy', 'bench'].includes(args.command) && !trial) {
       throw new UsageError(`unknown command '${args.command}'\n${USAGE}`);
     }
     if (args.command === 'bench') {
       await bench(args);
       return 0;
     }
-    if (args.command === 'bench-pnp') {
-      await benchPnp(args);
-      return 0;
-    }
-    if (args.command === 'bench-marker') {
-      await benchMarker(args);
+    if (trial) {
+      await trialBench(args, trial);
       return 0;
     }
     const ev = await initEval();

@@ -1,0 +1,153 @@
+// The bench harness: every row of a table runs as a job, the jobs of a group (a dataset, a
+// case, a sigma) in interleaved rounds, group after group; the warm-up before the timed calls;
+// and the shape of a bench of trials, so that a scenario file says only what its rows solve and
+// how its tables read. The session every bench runs in is session.ts.
+
+/** Progress callback: (label, done, total). */
+export type BenchProgress = (label: string, done: number, total: number) => void;
+
+/**
+ * One row of a table (or several, e.g. the Python peers of one process), run in rounds so that
+ * the harness interleaves every row's work: round r of every job, then round r + 1, so that a
+ * change in the machine's load hits every row alike. `finish` collects what the rounds left
+ * (untimed), scores it and builds the row(s).
+ */
+export interface Job<Row> {
+  /** What the progress line says while it runs. */
+  label: string;
+  round(r: number, rounds: number): void | Promise<void>;
+  finish(): Row[] | Promise<Row[]>;
+}
+
+/** The rows a job makes. */
+export type RowOf<J> = J extends Job<infer Row> ? Row : never;
+
+/** A job whose every round is one timed pass over all its samples (ns per solve). */
+export function passJob<Row>(
+  label: string,
+  pass: () => number | Promise<number>,
+  finish: (passes: number[]) => Row[] | Promise<Row[]>,
+): Job<Row> {
+  const passes: number[] = [];
+  return {
+    label,
+    async round() {
+      passes.push(await pass());
+    },
+    finish: () => finish(passes),
+  };
+}
+
+/** A job whose round r solves the r-th part of its `count` trials: [from, to). */
+export function trialJob<Row>(
+  label: string,
+  count: number,
+  run: (from: number, to: number) => void | Promise<void>,
+  finish: () => Row[] | Promise<Row[]>,
+): Job<Row> {
+  return {
+    label,
+    round: (r, rounds) => run(Math.floor((r * count) / rounds), Math.floor(((r + 1) * count) / rounds)),
+    finish,
+  };
+}
+
+/** A row that could not run: no rounds, its rows (with the reason as their note). */
+export function noJob<Row>(label: string, rows: () => Row[]): Job<Row> {
+  return { label, round: () => undefined, finish: rows };
+}
+
+// Untimed calls before the timed ones are capped at this long, however many were asked for.
+const WARMUP_MS = 500;
+
+/**
+ * Untimed calls before the timed ones, so that the module and the JIT are warm: `calls` of
+ * `solve` over the `count` problems in turn, or until WARMUP_MS have been spent.
+ */
+export function warmUp(count: number, solve: (k: number) => void, calls: number): void {
+  const t0 = performance.now();
+  for (let i = 0; i < calls && performance.now() - t0 < WARMUP_MS; ++i) solve(i % count);
+}
+
+/**
+ * Runs the groups one after the other: a group's jobs are made (and warmed up) when it starts,
+ * then run in `rounds` interleaved rounds, then finished. Each group's rows come out in
+ * `order` (by their solver), go through `finished` and then to `onRow`.
+ */
+export async function runGroups<G, J extends Job<{ solver: string }>>(
+  groups: readonly G[],
+  spec: {
+    rounds: number;
+    /** What a round is called in the progress labels ('pass', 'round'). */
+    unit: string;
+    order: readonly string[];
+    progress?: BenchProgress;
+    jobs(group: G, index: number): J[] | Promise<J[]>;
+    /** A last look across the group's rows (and its jobs), before they are reported. */
+    finished?(group: G, rows: RowOf<J>[], jobs: J[]): void;
+    onRow?(group: G, row: RowOf<J>): void;
+  },
+): Promise<RowOf<J>[][]> {
+  type Row = RowOf<J>;
+  const out: Row[][] = [];
+  for (const [g, group] of groups.entries()) {
+    const jobs = await spec.jobs(group, g);
+    const total = groups.length * spec.rounds * jobs.length;
+    for (let r = 0; r < spec.rounds; ++r) {
+      for (const [j, job] of jobs.entries()) {
+        spec.progress?.(
+          `${job.label} (${spec.unit} ${r + 1} of ${spec.rounds})`,
+          (g * spec.rounds + r) * jobs.length + j,
+          total,
+        );
+        await job.round(r, spec.rounds);
+      }
+    }
+    const rows: Row[] = [];
+    for (const job of jobs) rows.push(...((await job.finish()) as Row[]));
+    rows.sort((a, b) => spec.order.indexOf(a.solver) - spec.order.indexOf(b.solver));
+    spec.finished?.(group, rows, jobs);
+    for (const row of rows) spec.onRow?.(group, row);
+    out.push(rows);
+  }
+  return out;
+}
+
+/** What a bench of trials is given to run. */
+export interface TrialBenchOptions<Solver extends string, Row> {
+  /** Trials per group. */
+  trials: number;
+  seed: number;
+  solvers: Solver[];
+  /** --full: the counts of docs/benchmarks.md. */
+  full: boolean;
+  /** A non-negative integer option of the bench's own (`options`), or the fallback. */
+  option(key: string, fallback: number): number;
+  progress?: BenchProgress;
+  /** Called with each row as its group is finished (the group as its label says it). */
+  onRow?: (group: string, row: Row) => void;
+}
+
+/**
+ * A bench of seeded trials in groups (the PnP cases, the marker's sigmas, ...): a command of
+ * its own, `lambdatwist <command>`, and a table of `lambdatwist bench` (after the P3P tables,
+ * `--<key>-trials N`, 0 skipping it; its result under "<key>" in --json, bench-<key>.json).
+ */
+export interface TrialBench<Solver extends string, Result, Row> {
+  command: string;
+  key: string;
+  /** Its name in `lambdatwist bench`'s lines on stderr ("PnP", "marker"). */
+  title: string;
+  /** The usage after `lambdatwist <command> [--trials N] [--full] ...`: what it runs. */
+  usage: string;
+  solvers: readonly Solver[];
+  /** Trials per group: by default and with --full. */
+  trials: { default: number; full: number };
+  /** Options of its own, each taking a non-negative integer. */
+  options: string[];
+  run(o: TrialBenchOptions<Solver, Row>): Promise<Result>;
+  text(r: Result): string;
+  html(r: Result): string;
+  /** What the line of a finished row says on stderr. */
+  rowLine(row: Row): string;
+}
