@@ -1,4 +1,4 @@
-// lambdatwist bench-marker (issue 16): the core's square-marker scenario and scorer through wasm
+// lambdatwist bench-marker: the core's square-marker scenario and scorer through wasm
 // (equal to the native tool's trials), the conversion of js-aruco2's POSIT poses to our frame,
 // and the table end to end with every row (one small run of lambdatwist bench, whose third table
 // it is), plus a cheap run of the bench-marker command itself.
@@ -266,7 +266,7 @@ describe('lambdatwist bench-marker', () => {
       expect(typeof ransac.no_model).toBe('number');
       expect(ransac.no_model_p4p_fits).toBeLessThanOrEqual(ransac.no_model as number);
     }
-    expect(m.targets.length).toBe(3 * 5 + 1);
+    expect(m.comparisons.length).toBe(3 * 5); // every row they need ran
     expect(m.versions['js-aruco2']).toBe('2.0.0');
     expect(m.versions.opencv).toMatch(/^5\./);
     const html = readFileSync(path.join(out, 'report.html'), 'utf8');
@@ -275,7 +275,7 @@ describe('lambdatwist bench-marker', () => {
     expect(JSON.parse(readFileSync(path.join(out, 'bench-marker.json'), 'utf8'))).toEqual(m);
   });
 
-  it('--trials 4 --solvers lt-square,posit: its own text table, checks and a line per row on stderr', () => {
+  it('--trials 4 --solvers lt-square,posit: its own text table, comparisons and a line per row on stderr', () => {
     const r = spawnSync(process.execPath, [cli, 'bench-marker', '--trials', '4', '--solvers', 'lt-square,posit'], {
       encoding: 'utf8',
     });
@@ -283,9 +283,16 @@ describe('lambdatwist bench-marker', () => {
     for (const sigma of [0, 0.3, 1]) expect(r.stdout).toContain(`\nsigma = ${sigma} px\n`);
     expect(r.stdout.match(/^lambdatwist solveSquareMarker +[\d.]+% /gm)).toHaveLength(3);
     expect(r.stdout.match(/^js-aruco2 POSIT +[\d.]+% /gm)).toHaveLength(3);
-    // The checks that need a missing row say so; the others are decided.
-    expect(r.stdout).toMatch(/n\/a {2}sigma 0 px: estimateAbsolutePose median µs <= 2x solveP4P's/);
-    expect(r.stdout).toMatch(/(PASS|FAIL) sigma 1 px: solveSquareMarker >= 5x faster than js-aruco2 POSIT/);
+    // The comparisons are figures: those whose rows ran, with no verdict; and no issue is named.
+    expect(r.stdout).toMatch(
+      /^ {2}sigma 1 px: solveSquareMarker median µs vs js-aruco2 POSIT: [\d.]+ vs [\d.]+ \([\d.]+x (faster|slower)\)$/m,
+    );
+    expect(r.stdout.match(/^ {2}sigma [\d.]+ px: solveSquareMarker's flip rate vs the lowest peer's: /gm)).toHaveLength(
+      3,
+    );
+    expect(r.stdout).not.toMatch(/estimateAbsolutePose|least squares from the true pose/);
+    expect(r.stdout).not.toMatch(/\b(PASS|FAIL|MISS|MISSED)\b|^ +(met|n\/a) /m);
+    expect(r.stdout).not.toMatch(/issue/i);
     const lines = r.stderr.trim().split('\n');
     expect(
       lines.filter((l) =>
@@ -297,7 +304,7 @@ describe('lambdatwist bench-marker', () => {
 
   // One core: the wasm rows from JS and lambdatwist-native bench-marker solve the same trials to the
   // same bits, so every accuracy figure is equal (the times are not).
-  it("its lambdatwist rows score as lambdatwist-native bench-marker's on the same trials", () => {
+  it("its lambdatwist rows score as lambdatwist-native bench-marker's on the same trials, with no NO_MODEL where solveP4P fits", () => {
     const r = spawnSync(
       process.execPath,
       [
@@ -323,6 +330,13 @@ describe('lambdatwist bench-marker', () => {
       expect(s.rows.map(pick), `sigma ${s.sigma}`).toEqual(native.sigmas[i].rows.map(pick));
     }
     expect(wasm.sigmas[2].rows[0].flips).toBeGreaterThan(0); // a comparison with something to compare
+    // estimateAbsolutePose never gives NO_MODEL where solveP4P's pose fits all four corners within
+    // its threshold (the bench counts both; here the count is held to 0).
+    for (const s of wasm.sigmas as { sigma: number; rows: MarkerRowJson[] }[]) {
+      const ransac = s.rows.find((x) => x.solver === 'lt-ransac')!;
+      expect(typeof ransac.no_model, `sigma ${s.sigma}`).toBe('number');
+      expect(ransac.no_model_p4p_fits, `sigma ${s.sigma}`).toBe(0);
+    }
     // The bound row (least squares from the true pose) stays on the truth without noise and, under
     // noise, never on the other planar branch: no more flips than solveSquareMarker, and a p90
     // rotation error below it at 1 px (where the wrong branch is what makes the tail).

@@ -6,7 +6,7 @@ import { spawnSync } from 'node:child_process';
 import { readFileSync, writeFileSync } from 'node:fs';
 import path from 'node:path';
 import { createPnpScenario, trialView, writeEstimate } from '../../dist/eval/pnp-scenario.js';
-import { PNP_SOLVERS, pnpTargets } from '../../dist/cli/bench-pnp.js';
+import { PNP_SOLVERS, pnpComparisons } from '../../dist/cli/bench-pnp.js';
 import { cli, readFloat64, runNative, tempDir } from './helpers.js';
 
 const TRIALS = 10; // keeps npm test quick: the slowest peers take ~1 s per call at 75% outliers
@@ -112,8 +112,8 @@ describe("PnP scorer (the core's, through wasm)", () => {
   });
 });
 
-describe("the issue's targets", () => {
-  it('are checked against PoseLib (min_iterations 0) and opencv.js AP3P rows', () => {
+describe('the comparisons with the peers', () => {
+  it('are figures, lambdatwist wasm first, against PoseLib (min_iterations 0) and opencv.js AP3P where they ran', () => {
     const row = (solver: string, success: number, rot: number | null, ms: number) => ({
       name: solver,
       solver,
@@ -123,7 +123,7 @@ describe("the issue's targets", () => {
       median_rot_deg: rot,
       median_ms: ms,
     });
-    const t = pnpTargets([
+    const c = pnpComparisons([
       {
         name: 'a',
         points: 100,
@@ -139,15 +139,14 @@ describe("the issue's targets", () => {
         rows: [row('lt-wasm', 0.98, null, 0.1), row('poselib-min0', 0.97, 0.4, 0.05)],
       },
     ] as never);
-    expect(t.map((x) => [x.case, x.met])).toEqual([
-      ['a', true],
-      ['a', true],
-      ['a', true],
-      ['a', false], // 0.1 ms is not 10x below 0.9 ms
-      ['p', true],
-      ['p', false],
-      ['p', false],
-      ['p', false], // no pose half the time: infinite median
+    expect(c.map((x) => [x.group, x.figure, x.value])).toEqual([
+      ['a', 'success vs PoseLib (min_iterations 0)', '100.0% vs 100.0%'],
+      ['a', 'median rotation error vs PoseLib (min_iterations 0)', '0.200° vs 0.195°'],
+      ['a', 'median ms vs PoseLib (min_iterations 0)', '0.100 vs 0.300 (3.0x faster)'],
+      ['a', 'median ms vs opencv.js AP3P', '0.100 vs 0.900 (9.0x faster)'],
+      ['p', 'success vs PoseLib (min_iterations 0)', '98.0% vs 97.0%'],
+      ['p', 'median rotation error vs PoseLib (min_iterations 0)', 'inf° vs 0.400°'], // no pose half the time
+      ['p', 'median ms vs PoseLib (min_iterations 0)', '0.100 vs 0.050 (2.0x slower)'],
     ]);
   });
 });
@@ -224,7 +223,7 @@ describe('lambdatwist bench-pnp', () => {
       }
     }
     expect(result.machine.loadavg_start.length).toBe(3);
-    expect(result.targets.length).toBe(5 * 3 + 2 + 1);
+    expect(result.comparisons.length).toBe(5 * 4); // every peer they need ran
     expect(result.versions.poselib).toBe('2.0.5');
     const html = readFileSync(path.join(out, 'report.html'), 'utf8');
     expect(html).toContain('Robust pose (PnP) bench');
@@ -333,13 +332,38 @@ describe('lambdatwist bench-pnp', () => {
       }
     }
     expect(result.machine.loadavg_start.length).toBe(3);
-    expect(result.targets.length).toBe(5 * 3 + 2 + 1);
+    expect(result.comparisons).toEqual([]); // no peer ran
     const html = readFileSync(path.join(out, 'report.html'), 'utf8');
     expect(html).toContain('Robust pose (PnP) bench');
     expect(html).toContain("bars('pnpSuccess'");
     expect(html).toContain("bars('pnpMs'");
     expect(html).not.toContain('Fig. 2a');
     expect(JSON.parse(readFileSync(path.join(out, 'bench-pnp.json'), 'utf8'))).toEqual(result);
+  });
+
+  // The figures lambdatwist is held to on the bench's own scenario (seed 1, 500 trials per case,
+  // the count of docs/benchmarks.md's run, which measured 100 % on the clean cases and 99.8 %
+  // planar): every clean trial a success, and at least 99 % of the planar ones. The trials and the
+  // estimator are deterministic, so this is the same check on every run.
+  it('--trials 500 --solvers lt-wasm: every clean trial a success, and >= 99 % of the planar ones', () => {
+    const r = spawnSync(
+      process.execPath,
+      [cli, 'bench-pnp', '--trials', '500', '--solvers', 'lt-wasm', '--json', '--quiet'],
+      {
+        encoding: 'utf8',
+        maxBuffer: 1 << 26,
+      },
+    );
+    expect(r.status, r.stderr).toBe(0);
+    const cases = JSON.parse(r.stdout).cases as {
+      name: string;
+      planar: boolean;
+      rows: { success: number; note: string }[];
+    }[];
+    expect(cases.length).toBe(5);
+    for (const c of cases) {
+      expect(c.rows[0].success, `${c.name}: ${c.rows[0].note}`).toBeGreaterThanOrEqual(c.planar ? 0.99 : 1);
+    }
   });
 
   it('rejects bad arguments with exit 2', () => {

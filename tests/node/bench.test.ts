@@ -360,7 +360,7 @@ console.log(JSON.stringify({ bins: TIME_BINS, rows: r.rows.map(({ name, solver, 
     for (const row of r.rows) expect(row.median_ns, row.name).toBeGreaterThan(0);
   });
 
-  it('prints a line per finished row on stderr when it is not a terminal, and its total time', () => {
+  it('prints a line per finished row on stderr when it is not a terminal, and its total time; its tables hold figures, no verdicts', () => {
     const r = spawnSync(
       process.execPath,
       [
@@ -391,6 +391,10 @@ console.log(JSON.stringify({ bins: TIME_BINS, rows: r.rows.map(({ name, solver, 
     );
     expect(lines.filter((l) => /^\[\d+\.\d s\] PnP .*: lambdatwist wasm SIMD: success/.test(l))).toHaveLength(5); // one per case
     expect(lines.at(-1)).toMatch(/^lambdatwist bench: finished in \d+\.\d s$/);
+    // Figures for the reader: the comparisons with the peers, no verdicts, no issue named.
+    expect(r.stdout).toMatch(/^ {2}planar 50 pts, 25% outliers: median ms vs opencv\.js AP3P: [\d.]+ vs [\d.]+ \(/m);
+    expect(r.stdout).not.toMatch(/\b(PASS|FAIL|MISS|MISSED)\b|^ +(met|n\/a) /m);
+    expect(r.stdout).not.toMatch(/issue/i);
   });
 
   it('rejects unknown solvers and bad files with exit 2', () => {

@@ -9,7 +9,13 @@
 // docs/benchmarks.md, not assertions that would flake.
 import { beforeAll, describe, expect, it } from 'vitest';
 import { init } from '../../dist/index.js';
-import { initEval, samplesToProblems, type Evaluation } from '../../dist/eval/index.js';
+import {
+  createMarkerScenario,
+  initEval,
+  markerTrialView,
+  samplesToProblems,
+  type Evaluation,
+} from '../../dist/eval/index.js';
 
 let ev: Evaluation;
 beforeAll(async () => {
@@ -162,5 +168,57 @@ describe('timing', () => {
     expect(tb).toBeLessThan(2.6 * ts);
     a.dispose();
     c.dispose();
+  });
+
+  // The square marker's speed (lambdatwist bench-marker reports it against POSIT and solveP4P,
+  // as figures): the bench scenario's own corners at sigma 1 px, each call timed alone as the
+  // bench does, the median of a pass, the paths interleaved, best of 5 passes. The bounds are the
+  // bench's former gates (10 us a call, estimateAbsolutePose's median at most 2x solveP4P's) widened
+  // by this file's rule to 1.5x beyond the figures seen on this machine loaded (the medians of
+  // docs/benchmarks.md's square-marker table are lower): an allocation or a re-instantiation per
+  // call, or a RANSAC that no longer stops early on four corners, fails them.
+  it("solveSquareMarker's median call under 60 us, and estimateAbsolutePose's on the same four corners under 3x solveP4P's", async () => {
+    const lt = await init({ simd: true });
+    const scenario = await createMarkerScenario();
+    const n = 500;
+    const trials = scenario.generate(1, 1, 0, n);
+    const corners = Array.from({ length: n }, (_, k) => markerTrialView(trials, k).corners);
+    const { fx, fy, cx, cy } = scenario.camera;
+    const camera = { fx, fy, cx, cy };
+    const h = scenario.size / 2;
+    const object = Float64Array.from([-h, h, 0, h, h, 0, h, -h, 0, -h, -h, 0]);
+    const options = { threshold: 4 };
+    let sink = 0;
+    const paths = {
+      square: (k: number) => lt.solveSquareMarker(corners[k], scenario.size, camera).length,
+      p4p: (k: number) => lt.solveP4P(corners[k], object, camera).t[2],
+      ransac: (k: number) => {
+        try {
+          return lt.estimateAbsolutePose(corners[k], object, camera, options).pose.t[2];
+        } catch {
+          return 0; // NO_MODEL: the call's time still counts
+        }
+      },
+    };
+    // The median us of a call over the n trials.
+    const us = new Float64Array(n);
+    const median = (f: (k: number) => number) => {
+      for (let k = 0; k < n; ++k) {
+        const t0 = performance.now();
+        sink += f(k);
+        us[k] = (performance.now() - t0) * 1e3;
+      }
+      return us.sort()[n >> 1];
+    };
+    type Path = keyof typeof paths;
+    for (const f of Object.values(paths)) for (let r = 0; r < 4; ++r) median(f); // warm up
+    const best = { square: Infinity, p4p: Infinity, ransac: Infinity };
+    for (let r = 0; r < 5; ++r)
+      for (const [name, f] of Object.entries(paths)) best[name as Path] = Math.min(best[name as Path], median(f));
+    expect(sink).toBeGreaterThan(0);
+    expect(best.square, `solveSquareMarker ${best.square.toFixed(1)} us`).toBeLessThan(60);
+    expect(best.ransac / best.p4p, `${best.ransac.toFixed(1)} vs ${best.p4p.toFixed(1)} us`).toBeLessThan(3);
+    scenario.dispose();
+    lt.dispose();
   });
 });

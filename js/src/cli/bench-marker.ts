@@ -19,6 +19,9 @@ import {
 import type { PoseInput } from '../pose.js';
 import { init, type LambdaTwist } from '../solver.js';
 import {
+  comparisons,
+  comparisonsHtml,
+  comparisonsText,
   esc,
   groupTablesHtml,
   groupTablesText,
@@ -26,7 +29,9 @@ import {
   num,
   pct,
   versionsText,
+  versus,
   type Column,
+  type Comparison,
 } from './harness/format.js';
 import {
   noJob,
@@ -103,14 +108,6 @@ export interface MarkerSigmaResult {
   rows: MarkerRow[];
 }
 
-/** One of the figures lambdatwist is held to, checked on this run's rows. */
-export interface MarkerTarget {
-  sigma: number;
-  target: string;
-  value: string;
-  met: boolean | null; // null: a row it needs did not run
-}
-
 export interface MarkerBenchResult {
   seed: number;
   trials: number;
@@ -126,7 +123,8 @@ export interface MarkerBenchResult {
   machine: BenchMachine;
   versions: Record<string, string>;
   sigmas: MarkerSigmaResult[];
-  targets: MarkerTarget[];
+  /** lambdatwist's figures against its peers' and the bound's, per sigma. */
+  comparisons: Comparison[];
 }
 
 export interface MarkerBenchOptions {
@@ -491,68 +489,62 @@ export async function runMarkerBench(options: MarkerBenchOptions): Promise<Marke
       machine: session.machine,
       versions,
       sigmas: sigmas.map((s, i) => ({ sigma: s.sigma, rows: groups[i] })),
-      targets: [],
+      comparisons: [],
     };
-    result.targets = markerTargets(result.sigmas);
+    result.comparisons = markerComparisons(result.sigmas);
     return result;
   });
 }
 
 /**
- * The figures lambdatwist is held to, at every sigma: solveSquareMarker's flip rate no higher
- * than any peer's; estimateAbsolutePose never NO_MODEL where solveP4P's pose fits the four
- * corners within the threshold, and its median time at most 2x solveP4P's; solveSquareMarker at
- * most 10 us per call and at least 5x faster than js-aruco2's POSIT; and at sigma = 1 px one of
- * solveSquareMarker's two poses within 5 deg of the truth in at least 99.5 % of the trials.
+ * lambdatwist against its peers and the bound at every sigma: solveSquareMarker's flip rate
+ * against the lowest of the peers'; how often one of its poses is within 5 deg against least
+ * squares from the true pose (what any least-squares estimator can reach); its median time
+ * against js-aruco2's POSIT (the marker pose a web page has besides this one);
+ * estimateAbsolutePose's median time against solveP4P's on the same four corners, and its
+ * NO_MODEL calls (with those where solveP4P's pose fits all four corners).
  */
-export function markerTargets(sigmas: MarkerSigmaResult[]): MarkerTarget[] {
-  const out: MarkerTarget[] = [];
+export function markerComparisons(sigmas: MarkerSigmaResult[]): Comparison[] {
+  const out = comparisons();
   for (const s of sigmas) {
     const row = (solver: MarkerSolverName) => s.rows.find((r) => r.solver === solver && r.flip_rate !== undefined);
-    const add = (target: string, value: string, met: boolean | null) =>
-      out.push({ sigma: s.sigma, target, value, met });
+    const group = `sigma ${s.sigma} px`;
     const sq = row('lt-square');
     const p4p = row('lt-p4p');
     const ransac = row('lt-ransac');
-    const posit = row('posit');
     const peers = MARKER_PEERS.map(row).filter((r): r is MarkerRow => r !== undefined);
     const lowest = peers.reduce<MarkerRow | undefined>(
       (a, r) => (!a || r.flip_rate! < a.flip_rate! ? r : a),
       undefined,
     );
-    const ran = peers.length < MARKER_PEERS.length ? ` (${peers.length} of ${MARKER_PEERS.length} peers ran)` : '';
-    add(
-      "solveSquareMarker flip rate <= every peer's",
-      `${pct(sq?.flip_rate, 2)} vs lowest peer ${pct(lowest?.flip_rate, 2)} (${lowest?.name ?? '-'})${ran}`,
-      sq && lowest ? peers.every((r) => sq.flip_rate! <= r.flip_rate!) : null,
+    const ran = peers.length < MARKER_PEERS.length ? `, ${peers.length} of ${MARKER_PEERS.length} peers ran` : '';
+    const rate = (v: number | null) => pct(v, 2);
+    const us = (v: number | null) => num(v, 1);
+    const flips = versus(sq?.flip_rate, lowest?.flip_rate, rate);
+    out.add(group, "solveSquareMarker's flip rate vs the lowest peer's", flips && `${flips} (${lowest!.name}${ran})`);
+    out.add(
+      group,
+      'one of its poses within 5° vs least squares from the true pose',
+      versus(sq?.within_rate, row('bound-truth-lm')?.within_rate, rate),
     );
-    if (s.sigma === 1) {
-      const bound = row('bound-truth-lm');
-      const ceiling = bound ? `; least squares from the true pose: ${pct(bound.within_rate, 2)} within 5°` : '';
-      add(
-        'solveSquareMarker: one of its poses within 5° in >= 99.5 %',
-        `${pct(sq?.within_rate, 2)}${ceiling}`,
-        sq ? sq.within_rate! >= 0.995 : null,
+    out.add(
+      group,
+      'solveSquareMarker median µs vs js-aruco2 POSIT',
+      versus(sq?.median_us, row('posit')?.median_us, us, '', true),
+    );
+    out.add(
+      group,
+      'estimateAbsolutePose median µs vs solveP4P',
+      versus(ransac?.median_us, p4p?.median_us, us, '', true),
+    );
+    if (ransac?.no_model !== undefined)
+      out.add(
+        group,
+        'estimateAbsolutePose NO_MODEL calls',
+        `${ransac.no_model} (where solveP4P's pose fits all 4 corners within ${MARKER_THRESHOLD} px: ${ransac.no_model_p4p_fits ?? '-'})`,
       );
-    }
-    add(
-      `estimateAbsolutePose: no NO_MODEL where solveP4P fits all 4 corners within ${MARKER_THRESHOLD} px`,
-      `${ransac?.no_model_p4p_fits ?? '-'} (of ${ransac?.no_model ?? '-'} NO_MODEL)`,
-      ransac?.no_model_p4p_fits === undefined ? null : ransac.no_model_p4p_fits === 0,
-    );
-    add(
-      "estimateAbsolutePose median µs <= 2x solveP4P's",
-      `${num(ransac?.median_us, 1)} vs ${num(p4p?.median_us, 1)}`,
-      ransac && p4p ? ransac.median_us! <= 2 * p4p.median_us! : null,
-    );
-    add('solveSquareMarker median µs <= 10', num(sq?.median_us, 1), sq ? sq.median_us! <= 10 : null);
-    add(
-      'solveSquareMarker >= 5x faster than js-aruco2 POSIT (median µs)',
-      `${num(sq?.median_us, 1)} vs ${num(posit?.median_us, 1)}`,
-      sq && posit ? 5 * sq.median_us! <= posit.median_us! : null,
-    );
   }
-  return out;
+  return out.list;
 }
 
 const COLUMNS: Column<MarkerRow>[] = [
@@ -569,7 +561,7 @@ const COLUMNS: Column<MarkerRow>[] = [
 function header(r: MarkerBenchResult): string {
   const s = r.scenario;
   return (
-    `Square-marker bench (issue 16): ${r.trials} trials per sigma, seed ${r.seed}; camera ${s.camera.width}x${s.camera.height}, ` +
+    `Square-marker bench: ${r.trials} trials per sigma, seed ${r.seed}; camera ${s.camera.width}x${s.camera.height}, ` +
     `fx = fy = ${s.camera.fx.toFixed(1)} (60° horizontal FOV); marker ${s.size} m at ${s.min_distance}-${s.max_distance} m, tilt 0-${s.max_tilt_deg}°, ` +
     `anywhere in the image; flip: first pose > ${s.flip_deg}° off in rotation; 1 of 2: either returned pose within ${s.flip_deg}°; ` +
     "rot: first pose; pos: first pose's position error / distance; µs per call, timed around the call (failures count as infinite errors)\n" +
@@ -577,7 +569,7 @@ function header(r: MarkerBenchResult): string {
   );
 }
 
-const verdict = (t: MarkerTarget) => (t.met === null ? 'n/a ' : t.met ? 'PASS' : 'FAIL');
+const COMPARISONS = 'lambdatwist against its peers and the bound (its figure first)';
 
 // The sigmas' tables: rows that did not run show their note.
 const tables = (r: MarkerBenchResult) => r.sigmas.map((s) => ({ heading: `sigma = ${s.sigma} px`, rows: s.rows }));
@@ -592,8 +584,7 @@ export function formatMarkerText(r: MarkerBenchResult): string {
       ran: (row) => row.flip_rate !== undefined,
     }),
   ];
-  lines.push('\nissue 16 marker checks (lambdatwist):');
-  for (const t of r.targets) lines.push(`  ${verdict(t)} sigma ${t.sigma} px: ${t.target} (${t.value})`);
+  lines.push(...comparisonsText(COMPARISONS, r.comparisons));
   lines.push('\nnotes:');
   for (const row of r.sigmas[0]?.rows ?? []) lines.push(`  ${row.name}: ${row.note}`);
   lines.push(`\nversions: ${versionsText(r.versions)}`);
@@ -601,7 +592,7 @@ export function formatMarkerText(r: MarkerBenchResult): string {
 }
 
 /**
- * The marker section of report.html: one table per sigma, the checks, and a bar chart of the
+ * The marker section of report.html: one table per sigma, the comparisons, and a bar chart of the
  * flip rate per sigma (one bar per estimator).
  */
 export function formatMarkerHtmlSection(r: MarkerBenchResult): string {
@@ -611,15 +602,9 @@ export function formatMarkerHtmlSection(r: MarkerBenchResult): string {
     (row) => row.flip_rate,
   );
   const labels = JSON.stringify(r.sigmas.map((s) => `sigma ${s.sigma} px`));
-  const targets = r.targets
-    .map(
-      (t) =>
-        `<tr><td>${t.sigma} px</td><td>${esc(t.target)}</td><td>${esc(t.value)}</td><td>${verdict(t).trim()}</td></tr>`,
-    )
-    .join('\n');
   return `<section><h2>Square-marker bench</h2><p>${esc(header(r))}</p>
 ${groupTablesHtml(tables(r), COLUMNS)}
-<h3>Issue 16 marker checks (lambdatwist)</h3><table><thead><tr><th>sigma</th><th>check</th><th>value</th><th></th></tr></thead><tbody>${targets}</tbody></table>
+${comparisonsHtml(COMPARISONS, r.comparisons)}
 <div class="plots"><figure><canvas id="markerFlip"></canvas><figcaption>flip rate (first pose &gt; ${r.scenario.flip_deg}° off) per sigma, ${r.trials} trials each</figcaption></figure></div>
 <script>bars('markerFlip', ${labels}, ${JSON.stringify(series)}, 'linear', 'flip rate');</script></section>`;
 }

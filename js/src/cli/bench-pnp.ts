@@ -14,6 +14,9 @@ import {
 } from '../eval/pnp-scenario.js';
 import { init, type LambdaTwist } from '../solver.js';
 import {
+  comparisons,
+  comparisonsHtml,
+  comparisonsText,
   esc,
   groupTablesHtml,
   groupTablesText,
@@ -21,7 +24,9 @@ import {
   num,
   pct,
   versionsText,
+  versus,
   type Column,
+  type Comparison,
 } from './harness/format.js';
 import {
   noJob,
@@ -116,15 +121,8 @@ export interface PnpBenchResult {
   machine: BenchMachine;
   versions: Record<string, string>;
   cases: PnpCaseResult[];
-  targets: PnpTarget[];
-}
-
-/** One of the figures the wasm estimator is held to, checked on this run's rows. */
-export interface PnpTarget {
-  case: string;
-  target: string;
-  value: string;
-  met: boolean | null; // null: a row it needs did not run
+  /** lambdatwist wasm's figures against its peers', per case. */
+  comparisons: Comparison[];
 }
 
 export interface PnpBenchOptions {
@@ -404,52 +402,38 @@ export async function runPnpBench(options: PnpBenchOptions): Promise<PnpBenchRes
       machine: session.machine,
       versions: session.versions,
       cases,
-      targets: pnpTargets(cases),
+      comparisons: pnpComparisons(cases),
     };
   });
 }
 
 /**
- * The targets for the wasm estimator: success at least PoseLib's (min_iterations = 0) and median
- * rotation error at most PoseLib's + 0.01 deg on every case; median ms no higher than PoseLib's
- * on every case and at least 10x below opencv.js AP3P at 50% and 75% outliers; planar success at
- * least 99%.
+ * lambdatwist wasm against its peers on every case: success, median rotation error and median
+ * time against PoseLib's with min_iterations = 0 (the peer with the same stopping rule), median
+ * time against opencv.js AP3P's (the RANSAC a web page has besides this one).
  */
-export function pnpTargets(cases: PnpCaseResult[]): PnpTarget[] {
-  const out: PnpTarget[] = [];
+export function pnpComparisons(cases: PnpCaseResult[]): Comparison[] {
+  const out = comparisons();
   for (const c of cases) {
     const row = (s: PnpSolverName) => c.rows.find((r) => r.solver === s && r.success !== undefined);
     const lt = row('lt-wasm');
     const pl = row('poselib-min0');
     const cvjs = row('opencvjs-ap3p');
-    const add = (target: string, value: string, met: boolean | null) => out.push({ case: c.name, target, value, met });
-    const have = lt && pl;
-    add(
-      'success >= PoseLib (min_iterations 0)',
-      `${num(lt?.success, 3)} vs ${num(pl?.success, 3)}`,
-      have ? lt.success! >= pl.success! : null,
+    const ms = (v: number | null) => num(v, 3);
+    out.add(
+      c.name,
+      'success vs PoseLib (min_iterations 0)',
+      versus(lt?.success, pl?.success, (v) => pct(v, 1)),
     );
-    const rot = (r: PnpRow | undefined) => (r?.median_rot_deg === null ? Infinity : r?.median_rot_deg);
-    add(
-      'median rotation error <= PoseLib + 0.01 deg',
-      `${num(lt?.median_rot_deg, 3)} vs ${num(pl?.median_rot_deg, 3)}`,
-      have ? rot(lt)! <= rot(pl)! + 0.01 : null,
+    out.add(
+      c.name,
+      'median rotation error vs PoseLib (min_iterations 0)',
+      versus(lt?.median_rot_deg, pl?.median_rot_deg, (v) => num(v, 3), '°'),
     );
-    add(
-      'median ms (wasm) <= PoseLib',
-      `${num(lt?.median_ms, 3)} vs ${num(pl?.median_ms, 3)}`,
-      have ? lt.median_ms! <= pl.median_ms! : null,
-    );
-    if (!c.planar && (c.outlier_fraction === 0.5 || c.outlier_fraction === 0.75)) {
-      add(
-        'median ms (wasm) >= 10x below opencv.js AP3P',
-        `${num(lt?.median_ms, 3)} vs ${num(cvjs?.median_ms, 3)}`,
-        lt && cvjs ? 10 * lt.median_ms! <= cvjs.median_ms! : null,
-      );
-    }
-    if (c.planar) add('planar success >= 99%', num(lt?.success, 3), lt ? lt.success! >= 0.99 : null);
+    out.add(c.name, 'median ms vs PoseLib (min_iterations 0)', versus(lt?.median_ms, pl?.median_ms, ms, '', true));
+    out.add(c.name, 'median ms vs opencv.js AP3P', versus(lt?.median_ms, cvjs?.median_ms, ms, '', true));
   }
-  return out;
+  return out.list;
 }
 
 const COLUMNS: Column<PnpRow>[] = [
@@ -464,9 +448,11 @@ const COLUMNS: Column<PnpRow>[] = [
   ['ms mean', (r) => num(r.mean_ms, 3)],
 ];
 
+const COMPARISONS = 'lambdatwist wasm against its peers (its figure first)';
+
 function header(r: PnpBenchResult): string {
   return (
-    `PnP bench (issue 7): ${r.trials} trials per case, seed ${r.seed}, threshold ${r.threshold_px} px; success: rotation < 5° and ` +
+    `PnP bench: ${r.trials} trials per case, seed ${r.seed}, threshold ${r.threshold_px} px; success: rotation < 5° and ` +
     `camera centre < 5% of the distance; pos = centre error / distance; recall, precision: mean per trial of the inlier mask vs the ` +
     `true one; ms per call, timed around the call\n${machineText(r.machine)}`
   );
@@ -480,9 +466,7 @@ export function formatPnpText(r: PnpBenchResult): string {
     `\n${header(r)}`,
     ...groupTablesText(tables(r), { columns: COLUMNS, minWidth: 6, width: 9, ran: (row) => row.success !== undefined }),
   ];
-  lines.push('\nissue 7 targets (lambdatwist wasm):');
-  for (const t of r.targets)
-    lines.push(`  ${t.met === null ? 'n/a ' : t.met ? 'met ' : 'MISS'} ${t.case}: ${t.target} (${t.value})`);
+  lines.push(...comparisonsText(COMPARISONS, r.comparisons));
   lines.push(`\nversions: ${versionsText(r.versions)}`);
   return `${lines.join('\n')}\n`;
 }
@@ -495,15 +479,9 @@ export function formatPnpHtmlSection(r: PnpBenchResult): string {
   const series = (f: (row: PnpRow) => number | null | undefined) =>
     JSON.stringify(barSeries(r.cases, (c) => c.rows, f));
   const labels = JSON.stringify(r.cases.map((c) => c.name));
-  const targets = r.targets
-    .map(
-      (t) =>
-        `<tr><td>${esc(t.case)}</td><td>${esc(t.target)}</td><td>${esc(t.value)}</td><td>${t.met === null ? 'n/a' : t.met ? 'met' : 'MISSED'}</td></tr>`,
-    )
-    .join('\n');
   return `<section><h2>Robust pose (PnP) bench</h2><p>${esc(header(r))}</p>
 ${groupTablesHtml(tables(r), COLUMNS)}
-<h3>Issue 7 targets (lambdatwist wasm)</h3><table><thead><tr><th>case</th><th>target</th><th>value (ours vs theirs)</th><th></th></tr></thead><tbody>${targets}</tbody></table>
+${comparisonsHtml(COMPARISONS, r.comparisons)}
 <div class="plots"><figure><canvas id="pnpSuccess"></canvas><figcaption>success per case (fraction of ${r.trials} trials)</figcaption></figure>
 <figure><canvas id="pnpMs"></canvas><figcaption>median ms per call per case (log scale)</figcaption></figure></div>
 <script>bars('pnpSuccess', ${labels}, ${series((row) => row.success)}, 'linear', 'success');

@@ -101,21 +101,49 @@ export function machineText(m: BenchMachine): string {
   );
 }
 
-/** A figure comparing lambdatwist with a peer or a bound on one group of a bench (a case, a sigma). */
+/**
+ * A figure of one group of a bench (a case, a sigma): lambdatwist's against a peer's or a
+ * bound's ("a vs b"), for the reader to weigh (the tests hold lambdatwist to its figures).
+ */
 export interface Comparison {
   group: string;
   figure: string;
   value: string;
 }
 
-/** The comparisons as text lines under a heading. */
-export function comparisonsText(heading: string, comparisons: Comparison[]): string[] {
-  return [`\n${heading}:`, ...comparisons.map((c) => `  ${c.group}: ${c.figure}: ${c.value}`)];
+/** Collects comparisons, skipping those a missing row leaves without a value. */
+export function comparisons(): { add(group: string, figure: string, value: string | null): void; list: Comparison[] } {
+  const list: Comparison[] = [];
+  return { add: (group, figure, value) => value !== null && list.push({ group, figure, value }), list };
 }
 
-/** The comparisons as an HTML table under a heading. */
-export function comparisonsHtml(heading: string, comparisons: Comparison[]): string {
-  return `<h3>${esc(heading)}</h3>${htmlTable(comparisons, [
+/**
+ * "a vs b" of one figure of two rows (lambdatwist's first), with its unit; for times (`faster`)
+ * also how many times faster or slower the first is. Null where either is missing.
+ */
+export function versus(
+  a: number | null | undefined,
+  b: number | null | undefined,
+  format: (v: number | null) => string,
+  unit = '',
+  faster = false,
+): string | null {
+  if (a === undefined || b === undefined) return null;
+  const speed =
+    !faster || !a || !b ? '' : a <= b ? ` (${(b / a).toFixed(1)}x faster)` : ` (${(a / b).toFixed(1)}x slower)`;
+  return `${format(a)}${unit} vs ${format(b)}${unit}${speed}`;
+}
+
+/** The comparisons as text lines under a heading (none if there are none). */
+export function comparisonsText(heading: string, list: Comparison[]): string[] {
+  if (!list.length) return [];
+  return [`\n${heading}:`, ...list.map((c) => `  ${c.group}: ${c.figure}: ${c.value}`)];
+}
+
+/** The comparisons as an HTML table under a heading ('' if there are none). */
+export function comparisonsHtml(heading: string, list: Comparison[]): string {
+  if (!list.length) return '';
+  return `<h3>${esc(heading)}</h3>${htmlTable(list, [
     ['', (c) => c.group],
     ['figure', (c) => c.figure],
     ['value', (c) => c.value],
