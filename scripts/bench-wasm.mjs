@@ -9,6 +9,89 @@ import { fileURLToPath, pathToFileURL } from 'node:url';
 const root = path.resolve(path.dirname(fileURLToPath(import.meta.url)), '..');
 const nativeTool = path.join(root, 'build', 'native', 'cpp', 'lambdatwist-native');
 
+// What this script and scripts/ab-js-call.mjs share: the problems a caller holds, the JS calls
+// and the module's own solve timed on them, rounds in alternating order, their medians.
+
+export const median = (a) => [...a].sort((x, y) => x - y)[Math.floor(a.length / 2)];
+
+/**
+ * `cycle` problems as a caller holds them, a Float64Array(9) each for y and for x: views made
+ * once on one buffer, the same data in the same contiguous layout as the module's own solve
+ * reads, so that what is timed is the call.
+ */
+export function heldProblems(bearings, points, cycle) {
+  const ys = [];
+  const xs = [];
+  for (let i = 0; i < cycle; ++i) {
+    ys.push(bearings.subarray(9 * i, 9 * i + 9));
+    xs.push(points.subarray(9 * i, 9 * i + 9));
+  }
+  return { ys, xs };
+}
+
+/**
+ * Timed passes of n JS calls on held problems (cycled), in ns per solve: solveP3PInto into `out`
+ * (or another output), solveP3P (with R and t of every pose read, or only the count). `sink`
+ * keeps the results live.
+ */
+export function jsCalls(lt, held, out) {
+  const cycle = held.ys.length;
+  const calls = {
+    sink: 0,
+    into(n, into = out, ys = held.ys, xs = held.xs) {
+      const t0 = performance.now();
+      for (let i = 0; i < n; ++i) calls.sink += lt.solveP3PInto(ys[i % cycle], xs[i % cycle], into);
+      return ((performance.now() - t0) * 1e6) / n;
+    },
+    objects(n, read = false) {
+      const t0 = performance.now();
+      for (let i = 0; i < n; ++i) {
+        const poses = lt.solveP3P(held.ys[i % cycle], held.xs[i % cycle]);
+        if (read) for (const p of poses) calls.sink += p.R[0] + p.t[2];
+        else calls.sink += poses.length;
+      }
+      return ((performance.now() - t0) * 1e6) / n;
+    },
+  };
+  return calls;
+}
+
+/**
+ * The module's own one-at-a-time solve (the scalar batch) in module memory, on the first `cycle`
+ * problems: the baseline of the JS path's cost. `pass(n)` solves whole cycles, ns per solve.
+ */
+export function moduleSolve(lt, bearings, points, cycle) {
+  const batch = lt.createBatch(cycle);
+  batch.bearings.set(bearings.subarray(0, 9 * cycle));
+  batch.points.set(points.subarray(0, 9 * cycle));
+  return {
+    pass(n) {
+      const t0 = performance.now();
+      for (let i = 0; i < n; i += cycle) lt.solveBatch(batch, cycle, { scalar: true });
+      return ((performance.now() - t0) * 1e6) / (Math.ceil(n / cycle) * cycle);
+    },
+    dispose: () => batch.dispose(),
+  };
+}
+
+/**
+ * `rounds` rounds of the passes (name -> pass), the order reversed every other round; per name,
+ * its values by round. This machine's speed drifts from pass to pass: a difference within a
+ * round mostly cancels the drift that a difference of two medians over different passes carries.
+ */
+export function alternatingRounds(passes, rounds) {
+  const t = Object.fromEntries(Object.keys(passes).map((k) => [k, []]));
+  for (let r = 0; r < rounds; ++r) {
+    const order = Object.keys(passes);
+    if (r % 2) order.reverse();
+    for (const k of order) t[k].push(passes[k]());
+  }
+  return t;
+}
+
+/** The median over the rounds of `name`'s difference to `base` in the same round. */
+export const medianOver = (t, name, base) => median(t[name].map((v, k) => v - t[base][k]));
+
 export async function benchWasm({ samples = 1_000_000, repeat = 5 } = {}) {
   const { init } = await import(pathToFileURL(path.join(root, 'dist', 'index.js')).href);
   const { initEval, samplesToBytes, samplesToProblems } = await import(
@@ -24,7 +107,6 @@ export async function benchWasm({ samples = 1_000_000, repeat = 5 } = {}) {
   const { bearings, points } = samplesToProblems(data);
 
   const rows = [];
-  const median = (a) => [...a].sort((x, y) => x - y)[Math.floor(a.length / 2)];
   let isa = '';
   const nativeRun = (p = 'single') => {
     const r = spawnSync(nativeTool, ['bench', '--input', file, '--repeat', String(repeat), '--json', '--path', p], {
@@ -35,48 +117,29 @@ export async function benchWasm({ samples = 1_000_000, repeat = 5 } = {}) {
     if (p === 'batch') isa = j.isa;
     return j.median_ns;
   };
-  const out = new Float64Array(76);
-  // The JS calls are timed on problems a caller already holds (a Float64Array(9) each, 10^4 of
-  // them, cycled), so that what is timed is the call; making two subarray views per call, as a
-  // caller slicing one big array would, costs ~100-150 ns more (the "views" row). The held arrays
-  // are views made once on one buffer: the same data in the same contiguous layout as the
-  // module's own solve reads (the baseline). 2 x 10^4 arrays of their own each (slice()) read
-  // 30-60 ns slower on this machine, from where the data sits, not from the call: the "sliced" row.
+  // The JS calls are timed on problems a caller already holds (10^4 of them, cycled: see
+  // heldProblems). Two subarray views made per call, as a caller slicing one big array would:
+  // the "views" row; 2 x 10^4 arrays of their own (slice()), which differ from the held views
+  // only in where the data sits: the "sliced" row.
   const cycle = 10_000;
-  const ys = [],
-    xs = [],
-    ysSliced = [],
-    xsSliced = [];
-  for (let i = 0; i < cycle; ++i) {
-    ys.push(bearings.subarray(9 * i, 9 * i + 9));
-    xs.push(points.subarray(9 * i, 9 * i + 9));
-    ysSliced.push(bearings.slice(9 * i, 9 * i + 9));
-    xsSliced.push(points.slice(9 * i, 9 * i + 9));
-  }
-  const single = (n = samples, into = out, y = ys, x = xs) => {
-    const t0 = performance.now();
-    for (let i = 0; i < n; ++i) lt.solveP3PInto(y[i % cycle], x[i % cycle], into);
-    return ((performance.now() - t0) * 1e6) / n;
+  const held = heldProblems(bearings, points, cycle);
+  const sliced = {
+    ys: held.ys.map((y) => y.slice()),
+    xs: held.xs.map((x) => x.slice()),
   };
+  const calls = jsCalls(lt, held, new Float64Array(76));
+  const single = (n = samples) => calls.into(n);
   // solveP3PInto into the module's own output (lt.poseView, read once a pass: it grows no memory).
-  const intoView = (n = samples) => single(n, lt.poseView);
-  const intoViewSliced = (n = samples) => single(n, lt.poseView, ysSliced, xsSliced);
+  const intoView = (n = samples) => calls.into(n, lt.poseView);
+  const intoViewSliced = (n = samples) => calls.into(n, lt.poseView, sliced.ys, sliced.xs);
+  const out = new Float64Array(76);
   const singleViews = () => {
     const t0 = performance.now();
     for (let i = 0; i < samples; ++i)
       lt.solveP3PInto(bearings.subarray(9 * i, 9 * i + 9), points.subarray(9 * i, 9 * i + 9), out);
     return ((performance.now() - t0) * 1e6) / samples;
   };
-  let sink = 0;
-  const objects = (read, n = samples) => {
-    const t0 = performance.now();
-    for (let i = 0; i < n; ++i) {
-      const poses = lt.solveP3P(ys[i % cycle], xs[i % cycle]);
-      if (read) for (const p of poses) sink += p.R[0] + p.t[2];
-      else sink += poses.length;
-    }
-    return ((performance.now() - t0) * 1e6) / n;
-  };
+  const objects = (read, n = samples) => calls.objects(n, read);
   const chunk = 10_000;
   const result = (await import(pathToFileURL(path.join(root, 'dist', 'index.js')).href)).createBatchResult(chunk);
   const batch = (solver, scalar = false) => {
@@ -100,16 +163,10 @@ export async function benchWasm({ samples = 1_000_000, repeat = 5 } = {}) {
     b.points.set(points.subarray(9 * i, 9 * (i + m)));
     batches.push(b);
   }
-  // The same module's one-at-a-time solve (the scalar batch) in module memory, on the same 10^4
-  // problems as the JS calls: the baseline of the JS path's cost.
-  const cycleBatch = lt.createBatch(cycle);
-  cycleBatch.bearings.set(bearings.subarray(0, 9 * cycle));
-  cycleBatch.points.set(points.subarray(0, 9 * cycle));
-  const inModuleCycle = (n = samples) => {
-    const t0 = performance.now();
-    for (let i = 0; i < n; i += cycle) lt.solveBatch(cycleBatch, cycle, { scalar: true });
-    return ((performance.now() - t0) * 1e6) / (Math.ceil(n / cycle) * cycle);
-  };
+  // The same module's one-at-a-time solve in module memory, on the same 10^4 problems as the JS
+  // calls: the baseline of the JS path's cost.
+  const own = moduleSolve(lt, bearings, points, cycle);
+  const inModuleCycle = (n = samples) => own.pass(n);
   const inPlace = (scalar = false) => {
     const t0 = performance.now();
     for (const b of batches) lt.solveBatch(b, b.capacity, { scalar });
@@ -149,27 +206,22 @@ export async function benchWasm({ samples = 1_000_000, repeat = 5 } = {}) {
     t.inPlaceScalar.push(inPlace(true));
   }
   // What the JS path adds, measured apart: shorter passes, each JS pass beside a pass of the
-  // module's own solve, the order reversed every other round; the figure is the median of the
-  // per-round differences. This machine's speed drifts by up to +-30 % from pass to pass (the
-  // module's own solve read 550-950 ns within one run): a difference of two medians over
-  // different passes carries that drift, a difference within a round mostly cancels it.
-  const paired = { inModule: [], single: [], intoView: [], intoViewSliced: [], objects: [], objectsRead: [] };
+  // module's own solve in alternating rounds; the figure is the median of the per-round
+  // differences.
   const pairedSamples = Math.min(samples, 200_000);
-  const pairedPasses = {
-    inModule: () => inModuleCycle(pairedSamples),
-    single: () => single(pairedSamples),
-    intoView: () => intoView(pairedSamples),
-    intoViewSliced: () => intoViewSliced(pairedSamples),
-    objects: () => objects(false, pairedSamples),
-    objectsRead: () => objects(true, pairedSamples),
-  };
   const pairedRounds = 4 * repeat + 1;
-  for (let k = 0; k < pairedRounds; ++k) {
-    const order = Object.keys(pairedPasses);
-    if (k % 2) order.reverse();
-    for (const name of order) paired[name].push(pairedPasses[name]());
-  }
-  const pairedOver = (name) => median(paired[name].map((v, k) => v - paired.inModule[k]));
+  const paired = alternatingRounds(
+    {
+      inModule: () => inModuleCycle(pairedSamples),
+      single: () => single(pairedSamples),
+      intoView: () => intoView(pairedSamples),
+      intoViewSliced: () => intoViewSliced(pairedSamples),
+      objects: () => objects(false, pairedSamples),
+      objectsRead: () => objects(true, pairedSamples),
+    },
+    pairedRounds,
+  );
+  const pairedOver = (name) => medianOver(paired, name, 'inModule');
 
   const native = median(t.native);
   rows.push(['native (lambdatwist-native bench, median of passes)', native]);
@@ -198,15 +250,15 @@ console.log(JSON.stringify({ importMs: t1 - t0, initMs: t2 - t1 }));`;
   }
   rmSync(dir, { recursive: true, force: true });
   for (const b of batches) b.dispose();
-  cycleBatch.dispose();
-  if (Number.isNaN(sink)) console.log(''); // keeps the reads live
+  own.dispose();
+  if (Number.isNaN(calls.sink)) console.log(''); // keeps the reads live
   lt.dispose();
   base.dispose();
   return {
     samples,
     repeat,
     rows: rows.map(([name, ns]) => ({ name, ns_per_solve: ns, ratio_to_native: ns / native })),
-    // The SIMD batch's ratios (issue 6): throughput of the two-lane wasm batch over the scalar
+    // The SIMD batch's ratios: throughput of the two-lane wasm batch over the scalar
     // wasm batch (same module, and the baseline module), its time over native scalar, native
     // batch over native scalar.
     simd_batch: {
