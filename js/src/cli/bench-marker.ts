@@ -20,18 +20,15 @@ import type { PoseInput } from '../pose.js';
 import { init, type LambdaTwist } from '../solver.js';
 import {
   comparisons,
-  comparisonsHtml,
-  comparisonsText,
-  esc,
-  groupTablesHtml,
-  groupTablesText,
   machineText,
   num,
   pct,
-  versionsText,
+  trialReportHtml,
+  trialReportText,
   versus,
   type Column,
   type Comparison,
+  type TrialReport,
 } from './harness/format.js';
 import {
   noJob,
@@ -569,32 +566,26 @@ function header(r: MarkerBenchResult): string {
   );
 }
 
-const COMPARISONS = 'lambdatwist against its peers and the bound (its figure first)';
-
-// The sigmas' tables: rows that did not run show their note.
-const tables = (r: MarkerBenchResult) => r.sigmas.map((s) => ({ heading: `sigma = ${s.sigma} px`, rows: s.rows }));
-
-export function formatMarkerText(r: MarkerBenchResult): string {
-  const lines = [
-    `\n${header(r)}`,
-    ...groupTablesText(tables(r), {
-      columns: COLUMNS,
-      minWidth: 9,
-      width: 10,
-      ran: (row) => row.flip_rate !== undefined,
-    }),
-  ];
-  lines.push(...comparisonsText(COMPARISONS, r.comparisons));
-  lines.push('\nnotes:');
-  for (const row of r.sigmas[0]?.rows ?? []) lines.push(`  ${row.name}: ${row.note}`);
-  lines.push(`\nversions: ${versionsText(r.versions)}`);
-  return `${lines.join('\n')}\n`;
+// The text and the report section: a table per sigma, the comparisons, the rows' notes.
+function report(r: MarkerBenchResult): TrialReport<MarkerRow> {
+  return {
+    header: header(r),
+    groups: r.sigmas.map((s) => ({ heading: `sigma = ${s.sigma} px`, rows: s.rows })),
+    columns: COLUMNS,
+    minWidth: 9,
+    width: 10,
+    ran: (row) => row.flip_rate !== undefined,
+    comparisons: { heading: 'lambdatwist against its peers and the bound (its figure first)', list: r.comparisons },
+    notes: r.sigmas[0]?.rows ?? [],
+    versions: r.versions,
+  };
 }
 
-/**
- * The marker section of report.html: one table per sigma, the comparisons, and a bar chart of the
- * flip rate per sigma (one bar per estimator).
- */
+export function formatMarkerText(r: MarkerBenchResult): string {
+  return trialReportText(report(r));
+}
+
+/** The marker section of report.html, with a bar chart of the flip rate per sigma (one bar per estimator). */
 export function formatMarkerHtmlSection(r: MarkerBenchResult): string {
   const series = barSeries(
     r.sigmas,
@@ -602,11 +593,12 @@ export function formatMarkerHtmlSection(r: MarkerBenchResult): string {
     (row) => row.flip_rate,
   );
   const labels = JSON.stringify(r.sigmas.map((s) => `sigma ${s.sigma} px`));
-  return `<section><h2>Square-marker bench</h2><p>${esc(header(r))}</p>
-${groupTablesHtml(tables(r), COLUMNS)}
-${comparisonsHtml(COMPARISONS, r.comparisons)}
-<div class="plots"><figure><canvas id="markerFlip"></canvas><figcaption>flip rate (first pose &gt; ${r.scenario.flip_deg}° off) per sigma, ${r.trials} trials each</figcaption></figure></div>
-<script>bars('markerFlip', ${labels}, ${JSON.stringify(series)}, 'linear', 'flip rate');</script></section>`;
+  return trialReportHtml(
+    report(r),
+    'Square-marker bench',
+    `<div class="plots"><figure><canvas id="markerFlip"></canvas><figcaption>flip rate (first pose &gt; ${r.scenario.flip_deg}° off) per sigma, ${r.trials} trials each</figcaption></figure></div>
+<script>bars('markerFlip', ${labels}, ${JSON.stringify(series)}, 'linear', 'flip rate');</script>`,
+  );
 }
 
 // What a finished row's line says.

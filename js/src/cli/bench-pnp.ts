@@ -15,18 +15,15 @@ import {
 import { init, type LambdaTwist } from '../solver.js';
 import {
   comparisons,
-  comparisonsHtml,
-  comparisonsText,
-  esc,
-  groupTablesHtml,
-  groupTablesText,
   machineText,
   num,
   pct,
-  versionsText,
+  trialReportHtml,
+  trialReportText,
   versus,
   type Column,
   type Comparison,
+  type TrialReport,
 } from './harness/format.js';
 import {
   noJob,
@@ -448,8 +445,6 @@ const COLUMNS: Column<PnpRow>[] = [
   ['ms mean', (r) => num(r.mean_ms, 3)],
 ];
 
-const COMPARISONS = 'lambdatwist wasm against its peers (its figure first)';
-
 function header(r: PnpBenchResult): string {
   return (
     `PnP bench: ${r.trials} trials per case, seed ${r.seed}, threshold ${r.threshold_px} px; success: rotation < 5° and ` +
@@ -458,34 +453,37 @@ function header(r: PnpBenchResult): string {
   );
 }
 
-// The cases' tables: rows that did not run show their note.
-const tables = (r: PnpBenchResult) => r.cases.map((c) => ({ heading: c.name, rows: c.rows }));
-
-export function formatPnpText(r: PnpBenchResult): string {
-  const lines = [
-    `\n${header(r)}`,
-    ...groupTablesText(tables(r), { columns: COLUMNS, minWidth: 6, width: 9, ran: (row) => row.success !== undefined }),
-  ];
-  lines.push(...comparisonsText(COMPARISONS, r.comparisons));
-  lines.push(`\nversions: ${versionsText(r.versions)}`);
-  return `${lines.join('\n')}\n`;
+// The text and the report section: a table per case, the comparisons.
+function report(r: PnpBenchResult): TrialReport<PnpRow> {
+  return {
+    header: header(r),
+    groups: r.cases.map((c) => ({ heading: c.name, rows: c.rows })),
+    columns: COLUMNS,
+    minWidth: 6,
+    width: 9,
+    ran: (row) => row.success !== undefined,
+    comparisons: { heading: 'lambdatwist wasm against its peers (its figure first)', list: r.comparisons },
+    versions: r.versions,
+  };
 }
 
-/**
- * The PnP section of report.html: one table per case and two bar charts (success and median ms
- * per case, one bar per estimator).
- */
+export function formatPnpText(r: PnpBenchResult): string {
+  return trialReportText(report(r));
+}
+
+/** The PnP section of report.html, with two bar charts (success and median ms per case, one bar per estimator). */
 export function formatPnpHtmlSection(r: PnpBenchResult): string {
   const series = (f: (row: PnpRow) => number | null | undefined) =>
     JSON.stringify(barSeries(r.cases, (c) => c.rows, f));
   const labels = JSON.stringify(r.cases.map((c) => c.name));
-  return `<section><h2>Robust pose (PnP) bench</h2><p>${esc(header(r))}</p>
-${groupTablesHtml(tables(r), COLUMNS)}
-${comparisonsHtml(COMPARISONS, r.comparisons)}
-<div class="plots"><figure><canvas id="pnpSuccess"></canvas><figcaption>success per case (fraction of ${r.trials} trials)</figcaption></figure>
+  return trialReportHtml(
+    report(r),
+    'Robust pose (PnP) bench',
+    `<div class="plots"><figure><canvas id="pnpSuccess"></canvas><figcaption>success per case (fraction of ${r.trials} trials)</figcaption></figure>
 <figure><canvas id="pnpMs"></canvas><figcaption>median ms per call per case (log scale)</figcaption></figure></div>
 <script>bars('pnpSuccess', ${labels}, ${series((row) => row.success)}, 'linear', 'success');
-bars('pnpMs', ${labels}, ${series((row) => row.median_ms)}, 'logarithmic', 'median ms');</script></section>`;
+bars('pnpMs', ${labels}, ${series((row) => row.median_ms)}, 'logarithmic', 'median ms');</script>`,
+  );
 }
 
 // What a finished row's line says.

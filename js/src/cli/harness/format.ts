@@ -52,39 +52,6 @@ export function htmlTable<Row>(rows: Row[], columns: Column<Row>[]): string {
   return `<table><thead><tr>${head}</tr></thead><tbody>${body}</tbody></table>`;
 }
 
-/** The rows of one group of a bench (a case, a sigma) under its heading. */
-export type GroupRows<Row> = { heading: string; rows: Row[] };
-
-/**
- * The text tables of a bench of trials: per group its heading, then a line per row (a row for
- * which `ran` is false: its note instead of its cells).
- */
-export function groupTablesText<Row extends { name: string; note: string }>(
-  groups: GroupRows<Row>[],
-  o: { columns: Column<Row>[]; minWidth: number; width: number; ran: (row: Row) => boolean },
-): string[] {
-  return groups.flatMap((g) => [
-    `\n${g.heading}`,
-    ...textTable(g.rows, {
-      nameHeader: 'estimator',
-      minWidth: o.minWidth,
-      width: o.width,
-      columns: o.columns,
-      ran: o.ran,
-      tail: (row) => (o.ran(row) ? '' : `  ${row.note}`),
-    }),
-  ]);
-}
-
-/** The same tables in HTML, one per group under its heading, with the rows' notes. */
-export function groupTablesHtml<Row extends { name: string; note: string }>(
-  groups: GroupRows<Row>[],
-  columns: Column<Row>[],
-): string {
-  const all: Column<Row>[] = [['estimator', (row) => row.name], ...columns, ['note', (row) => row.note]];
-  return groups.map((g) => `<h3>${esc(g.heading)}</h3>${htmlTable(g.rows, all)}`).join('\n');
-}
-
 /** "k v, k v" of the versions a bench used. */
 export function versionsText(versions: Record<string, string>): string {
   return Object.entries(versions)
@@ -148,4 +115,61 @@ export function comparisonsHtml(heading: string, list: Comparison[]): string {
     ['figure', (c) => c.figure],
     ['value', (c) => c.value],
   ])}`;
+}
+
+/** The rows of one group of a bench (a case, a sigma) under its heading. */
+export type GroupRows<Row> = { heading: string; rows: Row[] };
+
+/**
+ * What the text and the report.html section of a bench of trials show: its header (what it
+ * measured, on which machine), a table per group (a row for which `ran` is false shows its note
+ * instead of its cells), the comparisons, the notes of `notes` (when the tables leave them out),
+ * the versions.
+ */
+export interface TrialReport<Row extends { name: string; note: string }> {
+  header: string;
+  groups: GroupRows<Row>[];
+  columns: Column<Row>[];
+  /** The text tables: the name column's least width, the cells' width. */
+  minWidth: number;
+  width: number;
+  ran: (row: Row) => boolean;
+  comparisons: { heading: string; list: Comparison[] };
+  notes?: Row[];
+  versions: Record<string, string>;
+}
+
+export function trialReportText<Row extends { name: string; note: string }>(r: TrialReport<Row>): string {
+  const lines = [`\n${r.header}`];
+  for (const g of r.groups) {
+    lines.push(`\n${g.heading}`);
+    lines.push(
+      ...textTable(g.rows, {
+        nameHeader: 'estimator',
+        minWidth: r.minWidth,
+        width: r.width,
+        columns: r.columns,
+        ran: r.ran,
+        tail: (row) => (r.ran(row) ? '' : `  ${row.note}`),
+      }),
+    );
+  }
+  lines.push(...comparisonsText(r.comparisons.heading, r.comparisons.list));
+  if (r.notes) lines.push('\nnotes:', ...r.notes.map((row) => `  ${row.name}: ${row.note}`));
+  lines.push(`\nversions: ${versionsText(r.versions)}`);
+  return `${lines.join('\n')}\n`;
+}
+
+/** The report.html section: its title, the header, the tables with the notes, the comparisons, then `charts`. */
+export function trialReportHtml<Row extends { name: string; note: string }>(
+  r: TrialReport<Row>,
+  title: string,
+  charts: string,
+): string {
+  const columns: Column<Row>[] = [['estimator', (row) => row.name], ...r.columns, ['note', (row) => row.note]];
+  const tables = r.groups.map((g) => `<h3>${esc(g.heading)}</h3>${htmlTable(g.rows, columns)}`).join('\n');
+  return `<section><h2>${esc(title)}</h2><p>${esc(r.header)}</p>
+${tables}
+${comparisonsHtml(r.comparisons.heading, r.comparisons.list)}
+${charts}</section>`;
 }
