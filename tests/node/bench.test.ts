@@ -5,7 +5,8 @@ import { existsSync, readdirSync, readFileSync } from 'node:fs';
 import path from 'node:path';
 import { pathToFileURL } from 'node:url';
 import { initEval } from '../../dist/eval/index.js';
-import { POSELIB_ABSENT, peersTool, SOLVERS, scorePoses } from '../../dist/cli/bench.js';
+import { SOLVERS, scorePoses } from '../../dist/cli/bench-p3p.js';
+import { POSELIB_ABSENT, peersTool } from '../../dist/cli/harness/native.js';
 import { cli, root, tempDir } from './helpers.js';
 
 describe("bench scoring (the paper's post-processing, then Table 1)", () => {
@@ -304,7 +305,7 @@ describe('lambdatwist bench', () => {
   // 0.26); a lost timer (0 ns) or a unit slip (ns against us) is off by far more than 5x.
   it("the peers' per-sample times (Fig. 2b) agree with their timed passes within 5x", () => {
     const dist = pathToFileURL(path.join(root, 'dist')).href;
-    const code = `const { runBench, TIME_BINS } = await import('${dist}/cli/bench.js');
+    const code = `const { runBench, TIME_BINS } = await import('${dist}/cli/bench-p3p.js');
 const { initEval } = await import('${dist}/eval/index.js');
 const ev = await initEval();
 const r = await runBench({ datasets: [{ name: 'narrow', samples: 2000 }], seed: 1, repeat: 3,
@@ -335,7 +336,7 @@ console.log(JSON.stringify({ bins: TIME_BINS, rows: r.rows.map(({ name, solver, 
   });
 
   it('interleaves the timed passes across rows: pass k of every row before pass k + 1 of any', async () => {
-    const { runBench } = await import('../../dist/cli/bench.js');
+    const { runBench } = await import('../../dist/cli/bench-p3p.js');
     const { initEval } = await import('../../dist/eval/index.js');
     const ev = await initEval();
     const labels: string[] = [];
@@ -359,7 +360,7 @@ console.log(JSON.stringify({ bins: TIME_BINS, rows: r.rows.map(({ name, solver, 
     for (const row of r.rows) expect(row.median_ns, row.name).toBeGreaterThan(0);
   });
 
-  it('prints a line per finished row on stderr when it is not a terminal, and its total time', () => {
+  it('prints a line per finished row on stderr when it is not a terminal, and its total time; its tables hold figures, no verdicts', () => {
     const r = spawnSync(
       process.execPath,
       [
@@ -390,6 +391,10 @@ console.log(JSON.stringify({ bins: TIME_BINS, rows: r.rows.map(({ name, solver, 
     );
     expect(lines.filter((l) => /^\[\d+\.\d s\] PnP .*: lambdatwist wasm SIMD: success/.test(l))).toHaveLength(5); // one per case
     expect(lines.at(-1)).toMatch(/^lambdatwist bench: finished in \d+\.\d s$/);
+    // Figures for the reader: the comparisons with the peers, no verdicts, no issue named.
+    expect(r.stdout).toMatch(/^ {2}planar 50 pts, 25% outliers: median ms vs opencv\.js AP3P: [\d.]+ vs [\d.]+ \(/m);
+    expect(r.stdout).not.toMatch(/\b(PASS|FAIL|MISS|MISSED)\b|^ +(met|n\/a) /m);
+    expect(r.stdout).not.toMatch(/issue/i);
   });
 
   it('rejects unknown solvers and bad files with exit 2', () => {
