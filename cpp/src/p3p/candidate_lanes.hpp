@@ -6,10 +6,10 @@
 #pragma once
 
 #include "math/lanes.hpp"
-#include "math/quaternion.hpp"
+#include "p3p/p3p_common.hpp"
 #include "math/vec3.hpp"
 #include "p3p/lambda_refine.hpp"
-#include "p3p/p3p_common.hpp"
+#include "math/quaternion.hpp"
 
 namespace lambdatwist::detail {
 

@@ -9,10 +9,10 @@
 #include <cfloat>
 #include <cmath>
 
-#include "math/vec3.hpp"
-#include "p3p/candidate_lanes.hpp"
 #include "p3p/cubic.hpp"
 #include "p3p/eig3x3known0.hpp"
+#include "math/vec3.hpp"
+#include "p3p/candidate_lanes.hpp"
 #include "p3p/lambda_refine.hpp"
 #include "p3p/p3p_common.hpp"
 #include "p3p/p3p_steps.hpp"

@@ -14,12 +14,12 @@
 #include <cstdlib>
 #include <cstring>
 
-#include "lambdatwist/p3p.hpp"
 #include "p3p/candidate_lanes.hpp"
-#include "p3p/cubic.hpp"
 #include "p3p/lambda_refine.hpp"
+#include "lambdatwist/p3p.hpp"
 #include "p3p/p3p_common.hpp"
 #include "p3p/p3p_steps.hpp"
+#include "p3p/cubic.hpp"
 
 namespace lambdatwist {
 
