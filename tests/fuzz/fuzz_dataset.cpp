@@ -7,6 +7,7 @@
 // adding up), whatever NaN or infinity the file holds.
 #include <unistd.h>
 
+#include <cstdio>
 #include <string>
 #include <vector>
 
@@ -17,7 +18,11 @@ using namespace lambdatwist;
 static std::string scratch_file() {
     // One file per fuzzing process (libFuzzer -jobs runs several), in tmpfs where available.
     const char* dir = access("/dev/shm", W_OK) == 0 ? "/dev/shm" : "/tmp";
-    return std::string(dir) + "/lambdatwist-fuzz-dataset-" + std::to_string(getpid()) + ".bin";
+    // The pid at a fixed width: the reader's messages quote the path, and a path whose length
+    // changed from run to run would change the code they run, and so libFuzzer's choices.
+    char pid[16];
+    std::snprintf(pid, sizeof pid, "%010d", static_cast<int>(getpid()));
+    return std::string(dir) + "/lambdatwist-fuzz-dataset-" + pid + ".bin";
 }
 
 extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {

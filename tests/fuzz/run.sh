@@ -3,7 +3,7 @@
 # "sanitize" tree, build/asan, the one npm test's sanitizer suite builds) and runs each from its
 # seed corpus in tests/fuzz/corpus/<harness>/, two at a time, with a fixed seed (FUZZ_SEED, default 1).
 # Usage: run.sh --runs [HARNESS...]      (npm test: each harness a fixed number of inputs, runs_of
-#                                          below: the same inputs on any machine)
+#                                          below: the same inputs on any machine and every run)
 #        run.sh [SECONDS] [HARNESS...]   (time-bounded, default 60 s: long.sh's long runs)
 #                                         (harnesses: p3p batch dataset robust; default all)
 #        run.sh --build [HARNESS...]     (builds them, runs nothing: long.sh, before its runs)
@@ -73,9 +73,13 @@ run_one() {
   mkdir -p "$work"
   cp -n "$here/corpus/$harness/"* "$work/"
   committed=$(find "$here/corpus/$harness" -type f ! -empty | wc -l)  # libFuzzer skips empty files
+  # --runs: the same inputs on every machine and run. libFuzzer's choices must then depend on the
+  # seed and the coverage alone: its corpus reloads and its input-length schedule also follow the
+  # clock, and its table of compared values differs from run to run, so all three are off.
   local budget
-  if [ "$fixed_runs" = 1 ]; then budget="-runs=$(runs_of "$harness")"; else budget="-max_total_time=$seconds"; fi
-  if "$build/tests/fuzz/fuzz_$harness" "$work" -seed="$seed" "$budget" -print_final_stats=1 -max_len="$max_len" \
+  if [ "$fixed_runs" = 1 ]; then budget=(-runs="$(runs_of "$harness")" -reload=0 -len_control=0 -use_cmp=0)
+  else budget=(-max_total_time="$seconds"); fi
+  if "$build/tests/fuzz/fuzz_$harness" "$work" -seed="$seed" "${budget[@]}" -print_final_stats=1 -max_len="$max_len" \
        -artifact_prefix="$out/$harness-" 2> "$out/$harness.log"; then
     grep -E "stat::number_of_executed_units|stat::average_exec_per_sec" "$out/$harness.log" | sed "s/^/$harness: /"
     seeded=$(sed -n 's/.*INFO: seed corpus: files: \([0-9]*\) .*/\1/p' "$out/$harness.log" | head -1)
@@ -84,6 +88,9 @@ run_one() {
       return
     fi
     echo "$harness: started from the $committed committed (non-empty) corpus files"
+    # The corpus the run ends with, as one fingerprint (its files are named by their contents'
+    # SHA-1): equal across runs exactly when libFuzzer made the same choices.
+    echo "$harness: corpus fingerprint $(ls "$work" | LC_ALL=C sort | sha1sum | cut -c1-12) ($(ls "$work" | wc -l) files)"
     echo "fuzz PASS $harness"
   else
     tail -40 "$out/$harness.log"
