@@ -58,6 +58,15 @@ const MARKER_ERRORS: Readonly<Record<(typeof PNP_STATUS)[number], [LambdaTwistEr
     'no refined pose has all four points in front of the camera (or a pixel cannot be undistorted)',
   ],
 };
+// The error a non-ok PnPStatus value stands for, from one of the tables above.
+function statusError(
+  table: Readonly<Record<(typeof PNP_STATUS)[number], [LambdaTwistErrorCode, string]>>,
+  status: number,
+): LambdaTwistError {
+  const name = PNP_STATUS[status];
+  const [code, message] = name ? table[name] : (['INVALID_ARGUMENT', `status ${status}`] as const);
+  return new LambdaTwistError(code, message);
+}
 const CAMERA_KEYS = [
   'fx',
   'fy',
@@ -294,11 +303,7 @@ export class RobustCalls {
     const count = r & 15,
       status = r >> 4;
     if (count === 0 || count > 2 || status !== 0) {
-      const name = PNP_STATUS[status];
-      const [code, message]: [LambdaTwistErrorCode, string] = name
-        ? MARKER_ERRORS[name]
-        : ['INVALID_ARGUMENT', `status ${status}`];
-      throw new LambdaTwistError(code, message);
+      throw statusError(MARKER_ERRORS, status);
     }
     const f = this.m.f64();
     const o = at + MK_OUT;
@@ -317,11 +322,7 @@ export class RobustCalls {
 // Throws the LambdaTwistError of a non-zero PnPStatus returned by the core.
 function checkStatus(status: number): void {
   if (status !== 0) {
-    const name = PNP_STATUS[status];
-    const [code, message]: [LambdaTwistErrorCode, string] = name
-      ? STATUS_ERRORS[name]
-      : ['INVALID_ARGUMENT', `status ${status}`];
-    throw new LambdaTwistError(code, message);
+    throw statusError(STATUS_ERRORS, status);
   }
 }
 
