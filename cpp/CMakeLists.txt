@@ -9,6 +9,8 @@ add_library(lambdatwist
   src/planar/plane_pose.cpp
   src/planar/p4p.cpp
   src/planar/marker.cpp
+  src/tracking/pose_filter.cpp
+  src/tracking/marker_tracker.cpp
   src/robust/camera.cpp
   src/robust/pnp_problem.cpp
   src/robust/point_loops.cpp
@@ -34,7 +36,8 @@ add_library(lambdatwist_eval
   src/eval/scoring.cpp
   src/eval/pnp_scenario.cpp
   src/eval/pnp_scoring.cpp
-  src/eval/marker_scenario.cpp)
+  src/eval/marker_scenario.cpp
+  src/eval/track_scenario.cpp)
 add_library(lambdatwist::eval ALIAS lambdatwist_eval)
 target_include_directories(lambdatwist_eval PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src)
 target_link_libraries(lambdatwist_eval PUBLIC lambdatwist)
@@ -66,7 +69,7 @@ target_precompile_headers(lambdatwist_eval REUSE_FROM lambdatwist)
 
 if(LAMBDATWIST_BUILD_TOOLS)
   add_executable(lambdatwist-native tools/lambdatwist_native.cpp tools/robust_command.cpp tools/pnp_bench.cpp
-    tools/marker_bench.cpp)
+    tools/marker_bench.cpp tools/track_bench.cpp)
   target_link_libraries(lambdatwist-native PRIVATE lambdatwist_eval)
   # Built as the library is (unvectorised Eigen, the same floating-point flags), so that the
   # tool's figures are the library's; the peer tool, built the same way, reuses this target's

@@ -45,6 +45,8 @@ const char* kUsage =
     "  marker-generate --trials N --seed S --sigma PX --output FILE\n"
     "             the square-marker bench scenario's trials at noise PX (see marker_scenario.hpp)\n"
     "  bench-marker [--trials N] [--seed S] [--json]\n"
+    "  bench-track [--sequences N] [--seed S] [--json]\n"
+    "  track-generate --sequences N --seed S --sigma PX --output FILE\n"
     "             solve_square_marker, solve_p4p and estimate_absolute_pose (4 px) on its trials,\n"
     "             then a bound (refine_pose from the true pose, plain least squares),\n"
     "             at sigma 0, 0.3 and 1 px (default 5000 each, seed 1), scored by its scorer\n"
@@ -86,8 +88,11 @@ Args parse_args(int argc, char** argv) {
         std::fputs(kUsage, stdout);
         std::exit(0);
     }
-    static const char* kValued[] = {"dataset", "samples",    "seed",   "output", "input", "repeat", "path",
-                                    "cubic",   "quaternion", "refine", "planes", "case",  "trials", "sigma"};
+    static const char* kValued[] = {
+        "dataset",       "samples", "seed",       "output",       "input",          "repeat",
+        "path",          "cubic",   "quaternion", "refine",       "planes",         "case",
+        "trials",        "sigma",   "sequences",  "corner-sigma", "rotation-noise", "translation-noise",
+        "switch-penalty"};
     for (int i = 2; i < argc; ++i) {
         std::string a = argv[i];
         if (a == "--json") {
@@ -412,6 +417,28 @@ int main(int argc, char** argv) {
         m.trials = args.number("trials", 5000);
         m.seed = args.number("seed", 1);
         return tools::bench_marker(m, args.json);
+    }
+    if (args.command == "bench-track" || args.command == "track-generate") {
+        tools::TrackArgs t;
+        t.sequences = args.number("sequences", args.command == "bench-track" ? 200 : 20);
+        t.seed = args.number("seed", 1);
+        const std::string sigma = args.get("sigma", "1");
+        char* end = nullptr;
+        t.sigma = std::strtod(sigma.c_str(), &end);
+        if (end == sigma.c_str() || *end != '\0') fail("--sigma needs a number, got '" + sigma + "'");
+        t.output = args.get("output", "");
+        const auto real = [&](const char* key) {
+            const std::string v = args.get(key, "-1");
+            char* e = nullptr;
+            const double x = std::strtod(v.c_str(), &e);
+            if (e == v.c_str() || *e != '\0') fail(std::string("--") + key + " needs a number, got '" + v + "'");
+            return x;
+        };
+        t.corner_sigma = real("corner-sigma");
+        t.rotation_noise = real("rotation-noise");
+        t.translation_noise = real("translation-noise");
+        t.switch_penalty = real("switch-penalty");
+        return args.command == "bench-track" ? tools::bench_track(t, args.json) : tools::track_generate(t);
     }
     if (args.command == "marker-generate") {
         tools::MarkerGenerateArgs m;

@@ -93,4 +93,16 @@ struct MarkerGenerateArgs {
 int marker_generate(const MarkerGenerateArgs& args);
 int bench_marker(const MarkerGenerateArgs& args, bool json);  // sigma and output unused
 
+// track-generate and bench-track (track_bench.cpp): the tracking scenario's sequences at one sigma,
+// and the lambdatwist rows of its table natively at every sigma.
+struct TrackArgs {
+    std::uint64_t sequences = 200, seed = 1;
+    double sigma = 1;
+    std::string output;
+    // The tracker's options (MarkerTrackerOptions' defaults when negative).
+    double corner_sigma = -1, rotation_noise = -1, translation_noise = -1, switch_penalty = -1;
+};
+int track_generate(const TrackArgs& args);
+int bench_track(const TrackArgs& args, bool json);  // sigma and output unused
+
 }  // namespace lambdatwist::tools

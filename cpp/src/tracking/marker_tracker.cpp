@@ -1,0 +1,261 @@
+// MarkerTracker (lambdatwist/marker_tracker.hpp): two branch hypotheses, each a constant-velocity
+// Kalman filter (pose_filter.hpp), scored frame by frame.
+#include "lambdatwist/marker_tracker.hpp"
+
+#include <cmath>
+
+#include "math/portable_math.hpp"
+#include "robust/pnp_problem.hpp"
+#include "planar/planar.hpp"
+#include "tracking/pose_filter.hpp"
+
+namespace lambdatwist {
+
+namespace {
+
+using Hypothesis = detail::TrackState;
+
+// An innovation beyond this Mahalanobis distance squared (6 degrees of freedom; p < 1e-4) is not
+// motion the filter explains: the hypothesis starts again at its candidate, and its score counts
+// the innovation as this value.
+constexpr double kGate = 28;
+constexpr double kMarginCap = 1e3;
+// The corner-variance estimate: each frame adds the best candidate's SSE / 2 (8 residuals, 6
+// parameters), old frames fade with this factor; a prior of 1 px^2 with the weight of 2 frames;
+// floored so that noise-free corners do not make the likelihood infinitely sharp.
+constexpr double kSigmaFade = 0.97;
+constexpr double kSigmaPriorWeight = 2;
+constexpr double kMinSigma2 = 0.05 * 0.05;
+
+bool finite_nonneg(double x) { return std::isfinite(x) && x >= 0; }
+
+// W = J^T J / sigma^2 of the four corners at pose m (J: 8 x 6, robust_lm's columns). False when a
+// corner is not in front of the camera.
+bool corner_information(const detail::PnPProblem& pb, const CameraPose& m, double sigma2, double W[36]) {
+    const detail::PoseRt P = detail::to_rt(m);
+    for (int i = 0; i < 36; ++i) W[i] = 0;
+    for (const detail::Correspondence& k : pb.pts) {
+        double r[2], J[12];
+        if (!detail::residual_jacobian(k, P, pb.s1, pb.s2, r, J)) return false;
+        for (int row = 0; row < 2; ++row)
+            for (int a = 0; a < 6; ++a)
+                for (int b = 0; b < 6; ++b) W[6 * a + b] += J[6 * row + a] * J[6 * row + b];
+    }
+    for (int i = 0; i < 36; ++i) W[i] /= sigma2;
+    return true;
+}
+
+// 3 - trace(Ra Rb^T): a monotonic function of the angle between two rotations.
+double rotation_distance(const double Ra[9], const double Rb[9]) {
+    double tr = 0;
+    for (int i = 0; i < 9; ++i) tr += Ra[i] * Rb[i];
+    return 3 - tr;
+}
+
+void to_array(const CameraPose& p, double R[9], double t[3]) {
+    for (int r = 0; r < 3; ++r) {
+        for (int c = 0; c < 3; ++c) R[3 * r + c] = p.R(r, c);
+        t[r] = p.t(r);
+    }
+}
+
+CameraPose to_pose(const double R[9], const double t[3]) {
+    detail::PoseRt P;
+    for (int i = 0; i < 9; ++i) P.R[i] = R[i];
+    for (int i = 0; i < 3; ++i) P.t[i] = t[i];
+    return detail::to_camera_pose(P);
+}
+
+}  // namespace
+
+PnPStatus MarkerTracker::check(const MarkerTrackerOptions& o) {
+    if (std::isnan(o.size)) return PnPStatus::non_finite_input;
+    if (!(std::isfinite(o.size) && o.size > 0)) return PnPStatus::invalid_argument;
+    if (detail::check_camera(o.camera) != PnPStatus::ok) return PnPStatus::invalid_camera;
+    if (!finite_nonneg(o.corner_sigma) || !finite_nonneg(o.rotation_noise) || !finite_nonneg(o.translation_noise) ||
+        !finite_nonneg(o.switch_penalty) || !finite_nonneg(o.settle_margin) || !finite_nonneg(o.max_gap_ms))
+        return PnPStatus::invalid_argument;
+    return PnPStatus::ok;
+}
+
+MarkerTracker::MarkerTracker(const MarkerTrackerOptions& options) : options_(options), options_status_(check(options)) {
+    reset();
+}
+
+void MarkerTracker::reset() {
+    tracking_ = false;
+    has_time_ = false;
+    last_time_ = last_seen_ = 0;
+    frames_ = 0;
+    chosen_ = 0;
+    sigma2_sum_ = 0;
+    sigma2_weight_ = 0;
+    for (Hypothesis& h : h_) detail::start(&h, CameraPose().R.data(), CameraPose().t.data(), 1, 1, 1, 1);
+}
+
+PnPStatus MarkerTracker::update(const double* corners, double time_ms, MarkerTrackResult* out) {
+    if (!out) return PnPStatus::invalid_argument;
+    *out = MarkerTrackResult();
+    if (options_status_ != PnPStatus::ok) return PnPStatus::invalid_argument;
+    if (!std::isfinite(time_ms)) return PnPStatus::non_finite_input;
+    if (corners && !detail::all_finite(corners, 8)) return PnPStatus::non_finite_input;
+    if (has_time_ && !(time_ms > last_time_)) return PnPStatus::invalid_argument;
+    has_time_ = true;
+    last_time_ = time_ms;
+
+    const MarkerTrackerOptions& o = options_;
+    const double sigma2_now = std::fmax(
+        kMinSigma2, o.corner_sigma > 0 ? o.corner_sigma * o.corner_sigma
+                                       : (sigma2_sum_ + kSigmaPriorWeight) / (sigma2_weight_ + kSigmaPriorWeight));
+    out->corner_sigma = std::sqrt(sigma2_now);
+    const bool within_gap = tracking_ && time_ms - last_seen_ <= o.max_gap_ms;
+    const double dt = (time_ms - last_seen_) * 1e-3;
+    const double q_rot = o.rotation_noise * o.rotation_noise;
+    const double q_trans = (o.translation_noise * o.size) * (o.translation_noise * o.size);
+
+    if (corners) {
+        out->count = solve_square_marker(corners, o.size, o.camera, out->poses, &out->frame_status);
+    } else {
+        out->frame_status = PnPStatus::ok;
+    }
+    static thread_local detail::PnPProblem pb;  // the corners as the robust solvers see them
+    double W[2][36];
+    bool usable = out->count > 0;
+    if (usable) {
+        const double h = 0.5 * o.size;
+        const double X[12] = {-h, h, 0, h, h, 0, h, -h, 0, -h, -h, 0};
+        usable = detail::prepare_pixels(corners, X, 4, o.camera, &pb) == PnPStatus::ok;
+        for (int j = 0; usable && j < out->count; ++j)
+            usable = corner_information(pb, out->poses[j].pose, sigma2_now, W[j]);
+        if (!usable) {
+            out->count = 0;
+            out->frame_status = PnPStatus::no_model;
+        }
+    }
+
+    if (!usable) {  // no pose this frame: predict the chosen branch, state unchanged
+        if (within_gap) {
+            Hypothesis h = h_[chosen_];
+            detail::predict(&h, dt, q_rot, q_trans);
+            out->smoothed = to_pose(h.R, h.t);
+            out->has_smoothed = out->predicted = true;
+            for (int i = 0; i < 3; ++i) out->angular_velocity[i] = h.w[i], out->velocity[i] = h.v[i];
+            out->frames = frames_;
+        }
+        return PnPStatus::ok;
+    }
+
+    // Candidates j: emission -SSE / (2 sigma^2); SSE = 4 rms^2.
+    double emission[2];
+    double Rc[2][9], tc[2][3];
+    for (int j = 0; j < out->count; ++j) {
+        const double rms = out->poses[j].rms_error;
+        emission[j] = -2 * rms * rms / sigma2_now;
+        to_array(out->poses[j].pose, Rc[j], tc[j]);
+    }
+    // Broad start: 0.5 rad, half the distance, 3 rad/s, 10 sides/s (standard deviations).
+    const double dist2 = tc[0][0] * tc[0][0] + tc[0][1] * tc[0][1] + tc[0][2] * tc[0][2];
+    const double rot2 = 0.25, trans2 = 0.25 * dist2, wvar = 9, vvar = 100 * o.size * o.size;
+
+    const bool restart = !within_gap;
+    if (restart) {
+        for (int i = 0; i < 2; ++i) {
+            const int j = i < out->count ? i : 0;
+            detail::start(&h_[i], Rc[j], tc[j], rot2, trans2, wvar, vvar);
+            double ld;
+            detail::fuse(&h_[i], Rc[j], tc[j], W[j], &ld);
+            h_[i].score = emission[j];
+        }
+        tracking_ = true;
+        frames_ = 0;
+        out->restarted = true;
+    } else {
+        own_used_[0] = own_used_[1] = false;
+        for (Hypothesis& h : h_) detail::predict(&h, dt, q_rot, q_trans);
+        // Hypothesis i follows candidate assign[i]: the pairing with the smaller total rotation
+        // distance to the predictions (one candidate: both follow it).
+        int assign[2] = {0, 0};
+        if (out->count == 2) {
+            const double straight = rotation_distance(h_[0].R, Rc[0]) + rotation_distance(h_[1].R, Rc[1]);
+            const double crossed = rotation_distance(h_[0].R, Rc[1]) + rotation_distance(h_[1].R, Rc[0]);
+            assign[0] = straight <= crossed ? 0 : 1;
+            assign[1] = 1 - assign[0];
+        }
+        const double best_old = std::fmax(h_[0].score, h_[1].score);
+        double score[2];
+        for (int i = 0; i < 2; ++i) {
+            const int j = assign[i];
+            const double* R = Rc[j];
+            const double* t = tc[j];
+            const double* Wi = W[j];
+            double em = emission[j];
+            Hypothesis moved = h_[i];
+            double log_det = 0;
+            double m = detail::fuse(&moved, R, t, Wi, &log_det);
+            // The candidate is far from this hypothesis' prediction, or the other branch is missing
+            // (solve_square_marker's two starts can fall into one minimum): the least-squares
+            // minimum nearest the prediction, if it is another one, is this hypothesis' candidate.
+            double own_R[9], own_t[3], own_W[36];
+            if (out->count == 1 || !(m <= kGate)) {
+                detail::PoseRt P;
+                for (int k = 0; k < 9; ++k) P.R[k] = h_[i].R[k];
+                for (int k = 0; k < 3; ++k) P.t[k] = h_[i].t[k];
+                detail::least_squares_lm(pb, &P);
+                const double cost = detail::sum_squared_errors(pb, P);
+                const CameraPose found = detail::to_camera_pose(P);
+                to_array(found, own_R, own_t);
+                if (std::isfinite(cost) && rotation_distance(own_R, R) > 1e-8 &&
+                    corner_information(pb, found, sigma2_now, own_W)) {
+                    R = own_R;
+                    t = own_t;
+                    Wi = own_W;
+                    em = -0.5 * cost / sigma2_now;
+                    moved = h_[i];
+                    m = detail::fuse(&moved, R, t, Wi, &log_det);
+                    own_[i] = MarkerPose{found, std::sqrt(0.25 * cost)};
+                    own_used_[i] = true;
+                }
+            }
+            if (!(m <= kGate)) {  // not motion this filter explains: start again at the candidate
+                detail::start(&moved, R, t, rot2, trans2, wvar, vvar);
+                double ld;
+                detail::fuse(&moved, R, t, Wi, &ld);
+                m = kGate;
+                if (!std::isfinite(log_det)) log_det = ld;
+            }
+            const double motion_w = std::getenv("MW") ? std::atof(std::getenv("MW")) : 1.0;
+            score[i] = em - motion_w * 0.5 * (m + log_det) + std::fmax(h_[i].score, best_old - o.switch_penalty);
+            h_[i] = moved;
+        }
+        const double top = std::fmax(score[0], score[1]);
+        for (int i = 0; i < 2; ++i) h_[i].score = score[i] - top;
+        if (h_[1 - chosen_].score > h_[chosen_].score) chosen_ = 1 - chosen_;
+        // Both hypotheses follow one candidate: they are the same branch now.
+        if (out->count == 1) chosen_ = h_[0].score >= h_[1].score ? 0 : 1;
+        out->branch = own_used_[chosen_] ? -1 : assign[chosen_];
+    }
+    if (restart) {
+        chosen_ = h_[0].score >= h_[1].score ? 0 : 1;
+        out->branch = out->count == 2 ? chosen_ : 0;
+    }
+    ++frames_;
+    last_seen_ = time_ms;
+    // The corner variance: the best candidate's SSE / 2 per frame.
+    const double best_rms = out->poses[0].rms_error;
+    sigma2_sum_ = kSigmaFade * sigma2_sum_ + 2 * best_rms * best_rms;
+    sigma2_weight_ = kSigmaFade * sigma2_weight_ + 1;
+
+    const Hypothesis& c = h_[chosen_];
+    out->has_pose = true;
+    out->pose = out->branch >= 0 ? out->poses[out->branch] : own_[chosen_];
+    out->has_smoothed = true;
+    out->smoothed = to_pose(c.R, c.t);
+    for (int i = 0; i < 3; ++i) out->angular_velocity[i] = c.w[i], out->velocity[i] = c.v[i];
+    const double margin = c.score - h_[1 - chosen_].score;
+    out->margin = std::fmin(margin, kMarginCap);
+    out->settled = out->count == 1 || margin >= o.settle_margin;
+    out->frames = frames_;
+    return PnPStatus::ok;
+}
+
+}  // namespace lambdatwist

@@ -1,0 +1,171 @@
+// The tracker's per-hypothesis Kalman filter (pose_filter.hpp).
+#include "tracking/pose_filter.hpp"
+
+#include <cmath>
+#include <limits>
+
+#include "math/portable_math.hpp"
+#include "math/rotation_log.hpp"
+#include "robust/robust_lm.hpp"
+
+namespace lambdatwist::detail {
+
+namespace {
+
+void symmetrize(double P[12][12]) {
+    for (int r = 0; r < 12; ++r)
+        for (int c = r + 1; c < 12; ++c) {
+            const double m = 0.5 * (P[r][c] + P[c][r]);
+            P[r][c] = m;
+            P[c][r] = m;
+        }
+}
+
+// Solves A X = B for 6 x 6 A and 6 right-hand sides (row-major, B overwritten by X) by Gaussian
+// elimination with partial pivoting; *log_det gets log |det A|. False when A is singular.
+bool solve6(double A[36], double B[36], double* log_det) {
+    double ld = 0;
+    for (int k = 0; k < 6; ++k) {
+        int p = k;
+        for (int r = k + 1; r < 6; ++r)
+            if (std::fabs(A[6 * r + k]) > std::fabs(A[6 * p + k])) p = r;
+        if (!(std::fabs(A[6 * p + k]) > 1e-300)) return false;
+        if (p != k)
+            for (int c = 0; c < 6; ++c) {
+                const double a = A[6 * k + c], b = B[6 * k + c];
+                A[6 * k + c] = A[6 * p + c];
+                A[6 * p + c] = a;
+                B[6 * k + c] = B[6 * p + c];
+                B[6 * p + c] = b;
+            }
+        const double pivot = A[6 * k + k];
+        ld += portable_log(std::fabs(pivot));
+        for (int r = k + 1; r < 6; ++r) {
+            const double f = A[6 * r + k] / pivot;
+            if (f == 0) continue;
+            for (int c = k; c < 6; ++c) A[6 * r + c] -= f * A[6 * k + c];
+            for (int c = 0; c < 6; ++c) B[6 * r + c] -= f * B[6 * k + c];
+        }
+    }
+    for (int k = 5; k >= 0; --k)
+        for (int c = 0; c < 6; ++c) {
+            double s = B[6 * k + c];
+            for (int j = k + 1; j < 6; ++j) s -= A[6 * k + j] * B[6 * j + c];
+            B[6 * k + c] = s / A[6 * k + k];
+        }
+    *log_det = ld;
+    return true;
+}
+
+}  // namespace
+
+void predict(TrackHypothesis* h, double dt, double q_rot, double q_trans) {
+    const double delta[6] = {h->w[0] * dt, h->w[1] * dt, h->w[2] * dt, h->v[0] * dt, h->v[1] * dt, h->v[2] * dt};
+    PoseRt P;
+    for (int i = 0; i < 9; ++i) P.R[i] = h->R[i];
+    for (int i = 0; i < 3; ++i) P.t[i] = h->t[i];
+    apply_update(delta, &P);
+    for (int i = 0; i < 9; ++i) h->R[i] = P.R[i];
+    for (int i = 0; i < 3; ++i) h->t[i] = P.t[i];
+    // F = [[I, dt I], [0, I]] on (pose, velocity): A += dt (B + B^T) + dt^2 C, B += dt C.
+    double(*M)[12] = h->P;
+    for (int r = 0; r < 6; ++r)
+        for (int c = 0; c < 6; ++c) M[r][c] += dt * (M[r][6 + c] + M[6 + r][c]) + dt * dt * M[6 + r][6 + c];
+    for (int r = 0; r < 6; ++r)
+        for (int c = 0; c < 6; ++c) {
+            M[r][6 + c] += dt * M[6 + r][6 + c];
+            M[6 + c][r] = M[r][6 + c];
+        }
+    const double dt2 = dt * dt, dt3 = dt2 * dt;
+    for (int i = 0; i < 6; ++i) {
+        const double q = i < 3 ? q_rot : q_trans;
+        M[i][i] += q * dt3 / 3;
+        M[i][6 + i] += q * dt2 / 2;
+        M[6 + i][i] += q * dt2 / 2;
+        M[6 + i][6 + i] += q * dt;
+    }
+    symmetrize(M);
+}
+
+double fuse(TrackHypothesis* h, const double Rc[9], const double tc[3], const double W[36], double* log_det) {
+    double nu[6];
+    rotation_log(Rc, h->R, nu);
+    for (int i = 0; i < 3; ++i) nu[3 + i] = tc[i] - h->t[i];
+    // G = (I + W P)^-1 W = (W^-1 + P)^-1, the innovation's information; K = P[:, pose] G.
+    double M[36], G[36];
+    for (int r = 0; r < 6; ++r)
+        for (int c = 0; c < 6; ++c) {
+            double s = r == c ? 1.0 : 0.0;
+            for (int k = 0; k < 6; ++k) s += W[6 * r + k] * h->P[k][c];
+            M[6 * r + c] = s;
+            G[6 * r + c] = W[6 * r + c];
+        }
+    double ld = 0;
+    if (!solve6(M, G, &ld)) {
+        *log_det = std::numeric_limits<double>::infinity();
+        return std::numeric_limits<double>::infinity();
+    }
+    double Gnu[6], mahalanobis = 0;
+    for (int r = 0; r < 6; ++r) {
+        double s = 0;
+        for (int c = 0; c < 6; ++c) s += G[6 * r + c] * nu[c];
+        Gnu[r] = s;
+        mahalanobis += nu[r] * s;
+    }
+    // K = P[:, 0:6] G (12 x 6); delta = K nu; P <- P - K P[0:6, :].
+    double K[12][6];
+    for (int r = 0; r < 12; ++r)
+        for (int c = 0; c < 6; ++c) {
+            double s = 0;
+            for (int k = 0; k < 6; ++k) s += h->P[r][k] * G[6 * k + c];
+            K[r][c] = s;
+        }
+    double delta[12];
+    for (int r = 0; r < 12; ++r) {
+        double s = 0;
+        for (int k = 0; k < 6; ++k) s += h->P[r][k] * Gnu[k];
+        delta[r] = s;
+    }
+    double Pn[12][12];
+    for (int r = 0; r < 12; ++r)
+        for (int c = 0; c < 12; ++c) {
+            double s = 0;
+            for (int k = 0; k < 6; ++k) s += K[r][k] * h->P[k][c];
+            Pn[r][c] = h->P[r][c] - s;
+        }
+    for (int r = 0; r < 12; ++r)
+        for (int c = 0; c < 12; ++c) h->P[r][c] = Pn[r][c];
+    symmetrize(h->P);
+    PoseRt pose;
+    for (int i = 0; i < 9; ++i) pose.R[i] = h->R[i];
+    for (int i = 0; i < 3; ++i) pose.t[i] = h->t[i];
+    apply_update(delta, &pose);
+    for (int i = 0; i < 9; ++i) h->R[i] = pose.R[i];
+    for (int i = 0; i < 3; ++i) {
+        h->t[i] = pose.t[i];
+        h->w[i] += delta[6 + i];
+        h->v[i] += delta[9 + i];
+    }
+    *log_det = ld;
+    return mahalanobis;
+}
+
+void start(TrackHypothesis* h, const double R[9], const double t[3], double rot2, double trans2, double wvar,
+           double vvar) {
+    for (int i = 0; i < 9; ++i) h->R[i] = R[i];
+    for (int i = 0; i < 3; ++i) {
+        h->t[i] = t[i];
+        h->w[i] = 0;
+        h->v[i] = 0;
+    }
+    for (auto& row : h->P)
+        for (double& x : row) x = 0;
+    for (int i = 0; i < 3; ++i) {
+        h->P[i][i] = rot2;
+        h->P[3 + i][3 + i] = trans2;
+        h->P[6 + i][6 + i] = wvar;
+        h->P[9 + i][9 + i] = vvar;
+    }
+}
+
+}  // namespace lambdatwist::detail

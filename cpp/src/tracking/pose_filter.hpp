@@ -1,0 +1,29 @@
+// The constant-velocity Kalman filter on a marker's pose that each hypothesis of the tracker runs
+// (marker_tracker.cpp). State: R, t, angular velocity w, velocity v; error state (dtheta, dt, dw,
+// dv) with R = Exp([dtheta]x) R_mean (rotation about the marker's centre, camera axes), so that
+// the update is robust_lm's apply_update.
+#pragma once
+
+#include "lambdatwist/marker_tracker.hpp"
+
+namespace lambdatwist::detail {
+
+using TrackHypothesis = TrackState;
+
+// Moves h by dt seconds: R <- Exp([w dt]x) R, t <- t + v dt, P <- F P F^T + Q, with white
+// acceleration noise of spectral densities q_rot (rad^2 / s^3) and q_trans (units^2 / s^3).
+void predict(TrackHypothesis* h, double dt, double q_rot, double q_trans);
+
+// A measured pose (Rc, tc) of information W (6 x 6, row-major; (rotation, translation) as in
+// the error state, W = J^T J / sigma^2, possibly singular) fused into h. Returns the innovation's
+// Mahalanobis distance squared, nu^T (P + W^-1)^-1 nu, and *log_det the log-determinant of
+// I + W P (so that the innovation's log density is -(mahalanobis + log_det) / 2 up to a constant
+// shared by every hypothesis). h unchanged (and +inf returned) when the system is singular.
+double fuse(TrackHypothesis* h, const double Rc[9], const double tc[3], const double W[36], double* log_det);
+
+// A fresh hypothesis at pose (R, t) with zero velocities and the broad covariance
+// diag(rot2, rot2, rot2, trans2 .., wvar .., vvar ..).
+void start(TrackHypothesis* h, const double R[9], const double t[3], double rot2, double trans2, double wvar,
+           double vvar);
+
+}  // namespace lambdatwist::detail
