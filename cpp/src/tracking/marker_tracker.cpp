@@ -20,6 +20,11 @@ using Hypothesis = detail::TrackState;
 // the innovation as this value.
 constexpr double kGate = 28;
 constexpr double kMarginCap = 1e3;
+// The weight of the innovation's log density in a hypothesis' score. The two branches' candidates
+// are fitted to the same noisy corners (nearly mirror images of each other), so their innovations
+// are not independent evidence: at full weight their noise outweighs the corners' fit, at a
+// half the branch choice is right more often (docs/benchmarks.md, tracking).
+constexpr double kMotionWeight = 0.5;
 // The corner-variance estimate: each frame adds the best candidate's SSE / 2 (8 residuals, 6
 // parameters), old frames fade with this factor; a prior of 1 px^2 with the weight of 2 frames;
 // floored so that noise-free corners do not make the likelihood infinitely sharp.
