@@ -114,6 +114,8 @@ private:
     detail::TrackState h_[2];
     MarkerPose own_[2];  // a hypothesis' own least-squares minimum, when solve_square_marker missed it
     bool own_used_[2] = {false, false};
+    MarkerPose prior_pose_;
+    bool use_prior_pose_ = false;
 };
 
 }  // namespace lambdatwist

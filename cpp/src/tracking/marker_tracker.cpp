@@ -25,6 +25,9 @@ constexpr double kMarginCap = 1e3;
 // are not independent evidence: at full weight their noise outweighs the corners' fit, at a
 // half the branch choice is right more often (docs/benchmarks.md, tracking).
 constexpr double kMotionWeight = 0.5;
+// pose's prior: the chosen hypothesis' prediction with its covariance times this (the smoothed
+// pose has it at 1); large enough that pose follows the corners wherever they fix it.
+constexpr double kPoseInflation = 16;
 // The corner-variance estimate: each frame adds the best candidate's SSE / 2 (8 residuals, 6
 // parameters), old frames fade with this factor; a prior of 1 px^2 with the weight of 2 frames;
 // floored so that noise-free corners do not make the likelihood infinitely sharp.
@@ -188,6 +191,9 @@ PnPStatus MarkerTracker::update(const double* corners, double time_ms, MarkerTra
         }
         const double best_old = std::fmax(h_[0].score, h_[1].score);
         double score[2];
+        Hypothesis predicted[2];
+        double meas_R[2][9], meas_t[2][3], meas_W[2][36];
+        bool fused[2];
         for (int i = 0; i < 2; ++i) {
             const int j = assign[i];
             const double* R = Rc[j];
@@ -197,6 +203,7 @@ PnPStatus MarkerTracker::update(const double* corners, double time_ms, MarkerTra
             Hypothesis moved = h_[i];
             double log_det = 0;
             double m = detail::fuse(&moved, R, t, Wi, &log_det);
+            predicted[i] = h_[i];
             // The candidate is far from this hypothesis' prediction, or the other branch is missing
             // (solve_square_marker's two starts can fall into one minimum): the least-squares
             // minimum nearest the prediction, if it is another one, is this hypothesis' candidate.
@@ -217,6 +224,7 @@ PnPStatus MarkerTracker::update(const double* corners, double time_ms, MarkerTra
                     em = -0.5 * cost / sigma2_now;
                     moved = h_[i];
                     m = detail::fuse(&moved, R, t, Wi, &log_det);
+                    predicted[i] = h_[i];
                     own_[i] = MarkerPose{found, std::sqrt(0.25 * cost)};
                     own_used_[i] = true;
                 }
@@ -228,8 +236,11 @@ PnPStatus MarkerTracker::update(const double* corners, double time_ms, MarkerTra
                 m = kGate;
                 if (!std::isfinite(log_det)) log_det = ld;
             }
-            const double motion_w = std::getenv("MW") ? std::atof(std::getenv("MW")) : 1.0;
-            score[i] = em - motion_w * 0.5 * (m + log_det) + std::fmax(h_[i].score, best_old - o.switch_penalty);
+            for (int k = 0; k < 9; ++k) meas_R[i][k] = R[k];
+            for (int k = 0; k < 3; ++k) meas_t[i][k] = t[k];
+            for (int k = 0; k < 36; ++k) meas_W[i][k] = Wi[k];
+            fused[i] = !(m >= kGate);
+            score[i] = em - kMotionWeight * 0.5 * (m + log_det) + std::fmax(h_[i].score, best_old - o.switch_penalty);
             h_[i] = moved;
         }
         const double top = std::fmax(score[0], score[1]);
@@ -238,6 +249,22 @@ PnPStatus MarkerTracker::update(const double* corners, double time_ms, MarkerTra
         // Both hypotheses follow one candidate: they are the same branch now.
         if (out->count == 1) chosen_ = h_[0].score >= h_[1].score ? 0 : 1;
         out->branch = own_used_[chosen_] ? -1 : assign[chosen_];
+        // pose: the chosen candidate fused with the prediction at kPoseInflation times its
+        // covariance: the candidate where the corners fix the pose, the prediction along what they
+        // barely fix (a far marker's tilt).
+        if (fused[chosen_]) {
+            Hypothesis q = predicted[chosen_];
+            for (auto& row : q.P)
+                for (double& x : row) x *= kPoseInflation;
+            double ld;
+            detail::fuse(&q, meas_R[chosen_], meas_t[chosen_], meas_W[chosen_], &ld);
+            const CameraPose fp = to_pose(q.R, q.t);
+            const double cost = detail::sum_squared_errors(pb, detail::to_rt(fp));
+            if (std::isfinite(cost)) {
+                prior_pose_ = MarkerPose{fp, std::sqrt(0.25 * cost)};
+                use_prior_pose_ = true;
+            }
+        }
     }
     if (restart) {
         chosen_ = h_[0].score >= h_[1].score ? 0 : 1;
@@ -252,7 +279,8 @@ PnPStatus MarkerTracker::update(const double* corners, double time_ms, MarkerTra
 
     const Hypothesis& c = h_[chosen_];
     out->has_pose = true;
-    out->pose = out->branch >= 0 ? out->poses[out->branch] : own_[chosen_];
+    out->pose = use_prior_pose_ ? prior_pose_ : out->branch >= 0 ? out->poses[out->branch] : own_[chosen_];
+    use_prior_pose_ = false;
     out->has_smoothed = true;
     out->smoothed = to_pose(c.R, c.t);
     for (int i = 0; i < 3; ++i) out->angular_velocity[i] = c.w[i], out->velocity[i] = c.v[i];
