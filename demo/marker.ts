@@ -1,11 +1,13 @@
 // The live marker AR page: frames from a camera (getUserMedia) or from a synthetic source
-// (three.js renders the printable marker at a known pose), js-aruco2 finds the marker's
-// corners, lt.solveSquareMarker gives both planar poses, three.js draws a cube and axes on the
-// marker with the best one (and the second as a translucent ghost when the view is ambiguous).
+// (three.js renders the printable marker at a known pose), js-aruco2 finds the markers' corners,
+// a lt.createMarkerTracker per marker id follows each marker over the frames (the branch of the
+// planar ambiguity chosen over time, a filtered pose for drawing), three.js draws a cube and axes
+// on the markers (the second planar pose as a translucent ghost when the view is ambiguous).
+// With tracking off, each frame's lt.solveSquareMarker best pose is drawn instead.
 import * as THREE from 'three';
 import { AR } from './aruco.js';
 import { refineCorners, type Grey } from './refine.js';
-import { init, type MarkerPose } from 'lambdatwist';
+import { init, type MarkerPose, type MarkerTracker, type MarkerTrackResult, type Pose } from 'lambdatwist';
 import { applyPoseToObject3D, poseToMatrix4 } from 'lambdatwist/three';
 
 // The frame the detector and the solver see (a camera's frames are scaled to this width).
@@ -27,6 +29,7 @@ const fovValue = $('fovValue');
 const sizeInput = $<HTMLInputElement>('size');
 const ghostBox = $<HTMLInputElement>('ghost');
 const refineBox = $<HTMLInputElement>('refine');
+const trackBox = $<HTMLInputElement>('track');
 const stats = $('stats');
 const status = $('status');
 
@@ -95,6 +98,9 @@ ghost.matrixAutoUpdate = false;
 scene.add(ghost);
 marker.visible = false;
 ghost.visible = false;
+// Other markers in view (ids other than the one that places the camera), each seen through the
+// camera's pose: world matrix C C_k^-1.
+const others = new Map<number, THREE.Group>();
 
 // --- sources
 type SourceName = 'synthetic' | 'camera';
@@ -216,6 +222,13 @@ function resize(): void {
 const ARUCO_TO_IPPE = [0, 1, 2, 3]; // IPPE corner k is js-aruco2's corner ARUCO_TO_IPPE[k]
 const corners = new Float64Array(8);
 let lastPoses: MarkerPose[] = [];
+// One tracker per marker id, made for the current intrinsics and size (remade when they change).
+const trackers = new Map<number, MarkerTracker>();
+let trackerKey = '';
+let lastTrack: MarkerTrackResult | null = null; // MARKER_ID's tracker, this frame
+const otherPoses = new Map<number, Pose>(); // the other ids' drawn poses, this frame
+let lastTime = -Infinity;
+let drawn: Pose | null = null; // the pose the cube is drawn with, this frame
 let lastCorners: number[] | null = null; // handed to the solver (refined when on)
 let rawCorners: number[] | null = null; // js-aruco2's, in IPPE order
 let refined = 0; // corners the sub-pixel fit moved
@@ -240,40 +253,78 @@ function grab(): boolean {
   return true;
 }
 
+// The trackers for the current camera model and size: all remade when either changed.
+function trackersFor(K: ReturnType<typeof intrinsics>, size: number): Map<number, MarkerTracker> {
+  const key = `${K.fx} ${K.cx} ${K.cy} ${size}`;
+  if (key !== trackerKey) {
+    for (const t of trackers.values()) t.dispose();
+    trackers.clear();
+    trackerKey = key;
+  }
+  return trackers;
+}
+
 function step(): void {
   if (!grab()) return;
   frames++;
+  // Frame times must increase; two frames within one performance.now() tick get 1 µs apart.
+  const now = Math.max(performance.now(), lastTime + 1e-3);
+  lastTime = now;
   const image = frameCtx.getImageData(0, 0, W, H);
-  const found = (detector.detect(image) as { id: number; corners: { x: number; y: number }[] }[]).filter(
-    (m) => m.id === MARKER_ID,
-  );
+  const all = detector.detect(image) as { id: number; corners: { x: number; y: number }[] }[];
+  const found = all.filter((m) => m.id === MARKER_ID);
   lastPoses = [];
   lastCorners = null;
   rawCorners = null;
   refined = 0;
   lastError = '';
-  if (found.length > 0) {
-    framesWithMarker++;
-    const c = found[0].corners;
+  lastTrack = null;
+  otherPoses.clear();
+  const K = intrinsics(),
+    s = markerSize();
+  const byId = trackersFor(K, s);
+  const seen = new Set<number>();
+  for (const m of all) {
+    if (seen.has(m.id)) continue; // one quad per id: the first
+    seen.add(m.id);
+    const c = m.corners;
+    const k8 = new Float64Array(8);
     for (let k = 0; k < 4; ++k) {
-      corners[2 * k] = c[ARUCO_TO_IPPE[k]].x;
-      corners[2 * k + 1] = c[ARUCO_TO_IPPE[k]].y;
+      k8[2 * k] = c[ARUCO_TO_IPPE[k]].x;
+      k8[2 * k + 1] = c[ARUCO_TO_IPPE[k]].y;
     }
-    rawCorners = Array.from(corners);
-    refined = refineBox.checked ? refineCorners((detector as unknown as { grey: Grey }).grey, corners) : 0;
-    lastCorners = Array.from(corners);
-    const K = intrinsics(),
-      s = markerSize();
-    try {
-      lastPoses = lt.solveSquareMarker(corners, s, K);
-      const a = performance.now();
-      for (let i = 0; i < TIMING_REPEATS; ++i) lt.solveSquareMarker(corners, s, K);
-      solveMicros = ((performance.now() - a) * 1000) / TIMING_REPEATS;
-      solveMicrosMean += (solveMicros - solveMicrosMean) / ++timedFrames;
-      framesSolved++;
-    } catch (e) {
-      lastError = (e as Error).message;
+    if (m.id === MARKER_ID) {
+      framesWithMarker++;
+      corners.set(k8);
+      rawCorners = Array.from(corners);
+      refined = refineBox.checked ? refineCorners((detector as unknown as { grey: Grey }).grey, corners) : 0;
+      lastCorners = Array.from(corners);
+      k8.set(corners);
+      try {
+        lastPoses = lt.solveSquareMarker(corners, s, K);
+        const a = performance.now();
+        for (let i = 0; i < TIMING_REPEATS; ++i) lt.solveSquareMarker(corners, s, K);
+        solveMicros = ((performance.now() - a) * 1000) / TIMING_REPEATS;
+        solveMicrosMean += (solveMicros - solveMicrosMean) / ++timedFrames;
+        framesSolved++;
+      } catch (e) {
+        lastError = (e as Error).message;
+      }
     }
+    let tracker = byId.get(m.id);
+    if (!tracker) {
+      tracker = lt.createMarkerTracker({ size: s, camera: K });
+      byId.set(m.id, tracker);
+    }
+    const r = tracker.update(k8, now);
+    if (m.id === MARKER_ID) lastTrack = r;
+    else if (r.smoothed) otherPoses.set(m.id, r.smoothed);
+  }
+  // Markers not in this frame: their trackers learn of the gap (and predict through short ones).
+  for (const [id, tracker] of byId) {
+    if (seen.has(id)) continue;
+    const r = tracker.update(null, now);
+    if (id === MARKER_ID) lastTrack = r;
   }
   draw();
 }
@@ -290,13 +341,34 @@ function draw(): void {
   const s = markerSize();
   best.scale.setScalar(s);
   axes.scale.setScalar(s);
-  const p = lastPoses;
-  marker.visible = p.length > 0;
+  const tracking = trackBox.checked;
+  // Tracking: the filtered pose (also a short prediction while the marker is missed); the ghost
+  // is the candidate the tracker did not choose. Off: this frame's best pose and its second.
+  const t = lastTrack;
+  drawn = tracking ? (t?.smoothed ?? null) : (lastPoses[0] ?? null);
+  const p = tracking && t && t.pose ? [t.pose, ...t.poses.filter((_, i) => i !== t.branch)] : lastPoses;
+  marker.visible = drawn !== null;
   ghost.visible = false;
-  if (p.length > 0) {
-    applyPoseToObject3D(p[0], camera);
+  for (const g of others.values()) g.visible = false;
+  if (drawn) {
+    applyPoseToObject3D(drawn, camera);
+    poseToMatrix4(drawn, C0);
+    for (const [id, q] of tracking ? otherPoses : []) {
+      let g = others.get(id);
+      if (!g) {
+        g = cube(0x7bd88f, 0.45);
+        g.matrixAutoUpdate = false;
+        scene.add(g);
+        others.set(id, g);
+      }
+      g.matrix
+        .copy(C0)
+        .multiply(poseToMatrix4(q, C1).invert())
+        .multiply(new THREE.Matrix4().makeScale(s, s, s));
+      g.visible = true;
+    }
     if (p.length > 1 && ghostBox.checked && p[1].rmsError < GHOST_RATIO * p[0].rmsError) {
-      poseToMatrix4(p[0], C0);
+      poseToMatrix4(drawn, C0);
       poseToMatrix4(p[1], C1);
       ghost.matrix
         .copy(C0)
@@ -332,7 +404,17 @@ function showStats(): void {
       `second   ${p.length > 1 ? `rms ${p[1].rmsError.toFixed(2)} px, ratio ${ratio > 1e3 ? '>1000' : ratio.toFixed(2)}${ratio < GHOST_RATIO ? ' ambiguous: ghost' : ''}` : 'none'}`,
     );
     if (source === 'synthetic') lines.push(`truth    rotation error ${rotationErrorDeg(p[0].R, truth.R).toFixed(3)}°`);
-  } else {
+  }
+  const t = lastTrack;
+  if (trackBox.checked && t) {
+    const state = t.predicted ? 'predicted (marker missed)' : t.settled ? 'settled' : 'not settled yet';
+    lines.push(
+      `tracker  ${state}, branch odds ${t.margin >= 1e3 ? '>1e3' : t.margin.toFixed(1)} (p ${t.branchProbability.toFixed(3)}), ${t.frames} frames, corner noise ${t.cornerSigma.toFixed(2)} px, markers ${trackers.size}`,
+    );
+    if (source === 'synthetic' && drawn)
+      lines.push(`drawn    rotation error ${rotationErrorDeg(drawn.R, truth.R).toFixed(3)}° (filtered)`);
+  }
+  if (p.length === 0) {
     lines.push(lastError ? `solve failed: ${lastError}` : 'no marker in this frame');
   }
   stats.textContent = lines.join('\n');
@@ -385,6 +467,23 @@ Object.assign(window, {
     lastPoses: () => lastPoses.map((p) => ({ R: Array.from(p.R), t: Array.from(p.t), rmsError: p.rmsError })),
     ghostVisible: () => ghost.visible,
     lastError: () => lastError,
+    // The pose the cube was drawn with (the tracker's filtered pose, or with tracking off the
+    // frame's best) and the tracker's state, this frame.
+    drawnPose: () => (drawn ? { R: Array.from(drawn.R), t: Array.from(drawn.t) } : null),
+    track: () =>
+      lastTrack
+        ? {
+            settled: lastTrack.settled,
+            margin: lastTrack.margin,
+            predicted: lastTrack.predicted,
+            branch: lastTrack.branch,
+            frames: lastTrack.frames,
+          }
+        : null,
+    trackers: () => trackers.size,
+    setTracking: (on: boolean) => {
+      trackBox.checked = on;
+    },
     solveMicros: () => solveMicrosMean,
     setSource,
     // Stops the synthetic animation and renders the marker at this pose from now on.

@@ -16,8 +16,10 @@
 //     a two-state Viterbi filter with that switching cost: a marker that really turns over is
 //     followed within a few frames once its corners say so;
 //   - the chosen branch is the one with the higher score; `pose` is that branch's candidate (the
-//     least-squares fit of this frame's corners: no lag), `smoothed` its filtered pose, whose gain
-//     follows each frame's own uncertainty.
+//     least-squares fit of this frame's corners) fused with the branch's prediction at 16 times
+//     its covariance: the candidate wherever the corners fix the pose (no lag), the prediction
+//     along what they barely fix (a far marker's tilt); `smoothed` is the branch's filtered pose
+//     (the prediction at its own covariance), whose gain follows each frame's own uncertainty.
 // A gap longer than max_gap_ms, or reset(), starts over. Convention as everywhere:
 // lambda * y = R * x + t, x in the marker's frame (marker.hpp's corner order).
 //
@@ -50,7 +52,7 @@ struct MarkerTrackerOptions {
 // layout whatever alignment Eigen gives CameraPose (see MarkerPose).
 struct alignas(32) MarkerTrackResult {
     MarkerPose poses[2];  // this frame's candidates, as solve_square_marker gives them (best fit first)
-    MarkerPose pose;      // this frame's pose on the chosen branch (== poses[branch]), when has_pose
+    MarkerPose pose;      // this frame's pose on the chosen branch (see above), when has_pose
     CameraPose smoothed;  // the chosen branch's filtered pose, when has_smoothed
     double angular_velocity[3] = {0, 0, 0};  // filtered, rad / s, camera axes (about the marker's centre)
     double velocity[3] = {0, 0, 0};          // filtered, world units / s, camera axes
@@ -58,10 +60,10 @@ struct alignas(32) MarkerTrackResult {
     double corner_sigma = 1;                 // the corner noise in use, pixels
     int count = 0;                           // number of candidates (0, 1, 2)
     PnPStatus frame_status = PnPStatus::ok;  // solve_square_marker's status (ok: count > 0)
-    int branch = 0;                          // index of the chosen candidate; -1: pose is the least-squares minimum
-                                             // nearest the chosen branch's prediction, which poses[] lacks
-    int frames = 0;                          // frames with corners in the current track
-    bool has_pose = false;                   // corners given and solved
+    int branch = 0;         // index of the chosen candidate in poses; -1: the chosen branch's candidate is the
+                            // least-squares minimum nearest its prediction, which poses lacks
+    int frames = 0;         // frames with corners in the current track
+    bool has_pose = false;  // corners given and solved
     bool has_smoothed = false;
     bool predicted = false;  // smoothed is a prediction (a frame without corners, within max_gap_ms)
     bool settled = false;    // margin >= settle_margin, or a single candidate
