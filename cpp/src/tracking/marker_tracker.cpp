@@ -7,6 +7,7 @@
 #include "math/portable_math.hpp"
 #include "robust/pnp_problem.hpp"
 #include "planar/planar.hpp"
+#include "robust/robust_lm.hpp"
 #include "tracking/pose_filter.hpp"
 
 namespace lambdatwist {
@@ -25,6 +26,10 @@ constexpr double kMarginCap = 1e3;
 // are not independent evidence: at full weight their noise outweighs the corners' fit, at a
 // half the branch choice is right more often (docs/benchmarks.md, tracking).
 constexpr double kMotionWeight = 0.5;
+// The LM from a hypothesis' prediction towards its own minimum: plain least squares (a huge
+// threshold), three iterations: the result is a measurement for the filter to fuse, and stopping
+// early keeps it in the basin of the prediction (docs/benchmarks.md, tracking).
+constexpr detail::LMSettings kRescueLM{3, 1e150, RobustLoss::truncated, 1e-16, 1e-8};
 // pose's prior: the chosen hypothesis' prediction with its covariance times this (the smoothed
 // pose has it at 1); large enough that pose follows the corners wherever they fix it.
 constexpr double kPoseInflation = 16;
@@ -212,7 +217,7 @@ PnPStatus MarkerTracker::update(const double* corners, double time_ms, MarkerTra
                 detail::PoseRt P;
                 for (int k = 0; k < 9; ++k) P.R[k] = h_[i].R[k];
                 for (int k = 0; k < 3; ++k) P.t[k] = h_[i].t[k];
-                detail::least_squares_lm(pb, &P);
+                detail::robust_lm(pb, kRescueLM, &P);
                 const double cost = detail::sum_squared_errors(pb, P);
                 const CameraPose found = detail::to_camera_pose(P);
                 to_array(found, own_R, own_t);
@@ -252,13 +257,10 @@ PnPStatus MarkerTracker::update(const double* corners, double time_ms, MarkerTra
         // pose: the chosen candidate fused with the prediction at kPoseInflation times its
         // covariance: the candidate where the corners fix the pose, the prediction along what they
         // barely fix (a far marker's tilt).
-        if (fused[chosen_]) {
-            Hypothesis q = predicted[chosen_];
-            for (auto& row : q.P)
-                for (double& x : row) x *= kPoseInflation;
-            double ld;
-            detail::fuse(&q, meas_R[chosen_], meas_t[chosen_], meas_W[chosen_], &ld);
-            const CameraPose fp = to_pose(q.R, q.t);
+        double fR[9], ft[3];
+        if (fused[chosen_] && detail::fused_pose(predicted[chosen_], kPoseInflation, meas_R[chosen_], meas_t[chosen_],
+                                                 meas_W[chosen_], fR, ft)) {
+            const CameraPose fp = to_pose(fR, ft);
             const double cost = detail::sum_squared_errors(pb, detail::to_rt(fp));
             if (std::isfinite(cost)) {
                 prior_pose_ = MarkerPose{fp, std::sqrt(0.25 * cost)};

@@ -24,7 +24,7 @@ void symmetrize(double P[12][12]) {
 // Solves A X = B for 6 x 6 A and 6 right-hand sides (row-major, B overwritten by X) by Gaussian
 // elimination with partial pivoting; *log_det gets log |det A|. False when A is singular.
 bool solve6(double A[36], double B[36], double* log_det) {
-    double ld = 0;
+    double det = 1;  // |det A| as the product of the pivots: one logarithm at the end
     for (int k = 0; k < 6; ++k) {
         int p = k;
         for (int r = k + 1; r < 6; ++r)
@@ -39,7 +39,7 @@ bool solve6(double A[36], double B[36], double* log_det) {
                 B[6 * p + c] = b;
             }
         const double pivot = A[6 * k + k];
-        ld += portable_log(std::fabs(pivot));
+        det *= std::fabs(pivot);
         for (int r = k + 1; r < 6; ++r) {
             const double f = A[6 * r + k] / pivot;
             if (f == 0) continue;
@@ -53,7 +53,7 @@ bool solve6(double A[36], double B[36], double* log_det) {
             for (int j = k + 1; j < 6; ++j) s -= A[6 * k + j] * B[6 * j + c];
             B[6 * k + c] = s / A[6 * k + k];
         }
-    *log_det = ld;
+    *log_det = portable_log(det);
     return true;
 }
 
@@ -87,67 +87,96 @@ void predict(TrackHypothesis* h, double dt, double q_rot, double q_trans) {
     symmetrize(M);
 }
 
-double fuse(TrackHypothesis* h, const double Rc[9], const double tc[3], const double W[36], double* log_det) {
-    double nu[6];
-    rotation_log(Rc, h->R, nu);
-    for (int i = 0; i < 3; ++i) nu[3 + i] = tc[i] - h->t[i];
-    // G = (I + W P)^-1 W = (W^-1 + P)^-1, the innovation's information; K = P[:, pose] G.
-    double M[36], G[36];
+namespace {
+
+// The innovation of the measured pose (Rc, tc) of information W against h's pose, with the pose
+// block of h's covariance times `scale`: nu (rotation log, translation difference), the
+// innovation's information G = (I + W P)^-1 W = (W^-1 + P)^-1, *log_det = log det(I + W P), and
+// G nu. False when I + W P is singular.
+bool innovation(const TrackHypothesis& h, double scale, const double Rc[9], const double tc[3], const double W[36],
+                double nu[6], double G[36], double Gnu[6], double* log_det) {
+    rotation_log(Rc, h.R, nu);
+    for (int i = 0; i < 3; ++i) nu[3 + i] = tc[i] - h.t[i];
+    double M[36];
     for (int r = 0; r < 6; ++r)
         for (int c = 0; c < 6; ++c) {
             double s = r == c ? 1.0 : 0.0;
-            for (int k = 0; k < 6; ++k) s += W[6 * r + k] * h->P[k][c];
+            for (int k = 0; k < 6; ++k) s += W[6 * r + k] * (scale * h.P[k][c]);
             M[6 * r + c] = s;
             G[6 * r + c] = W[6 * r + c];
         }
-    double ld = 0;
-    if (!solve6(M, G, &ld)) {
-        *log_det = std::numeric_limits<double>::infinity();
-        return std::numeric_limits<double>::infinity();
-    }
-    double Gnu[6], mahalanobis = 0;
+    if (!solve6(M, G, log_det)) return false;
     for (int r = 0; r < 6; ++r) {
         double s = 0;
         for (int c = 0; c < 6; ++c) s += G[6 * r + c] * nu[c];
         Gnu[r] = s;
-        mahalanobis += nu[r] * s;
     }
-    // K = P[:, 0:6] G (12 x 6); delta = K nu; P <- P - K P[0:6, :].
-    double K[12][6];
-    for (int r = 0; r < 12; ++r)
+    return true;
+}
+
+// R, t of h moved by the pose part of delta (robust_lm's update).
+void move_pose(const TrackHypothesis& h, const double delta[6], double R[9], double t[3]) {
+    PoseRt pose;
+    for (int i = 0; i < 9; ++i) pose.R[i] = h.R[i];
+    for (int i = 0; i < 3; ++i) pose.t[i] = h.t[i];
+    apply_update(delta, &pose);
+    for (int i = 0; i < 9; ++i) R[i] = pose.R[i];
+    for (int i = 0; i < 3; ++i) t[i] = pose.t[i];
+}
+
+}  // namespace
+
+double fuse(TrackHypothesis* h, const double Rc[9], const double tc[3], const double W[36], double* log_det) {
+    double nu[6], G[36], Gnu[6], ld = 0;
+    if (!innovation(*h, 1.0, Rc, tc, W, nu, G, Gnu, &ld)) {
+        *log_det = std::numeric_limits<double>::infinity();
+        return std::numeric_limits<double>::infinity();
+    }
+    double mahalanobis = 0;
+    for (int r = 0; r < 6; ++r) mahalanobis += nu[r] * Gnu[r];
+    // K = P[:, 0:6] G (12 x 6); delta = K nu; P <- P - K P[0:6, :] (symmetric: the upper triangle,
+    // mirrored).
+    double K[12][6], delta[12];
+    for (int r = 0; r < 12; ++r) {
         for (int c = 0; c < 6; ++c) {
             double s = 0;
             for (int k = 0; k < 6; ++k) s += h->P[r][k] * G[6 * k + c];
             K[r][c] = s;
         }
-    double delta[12];
-    for (int r = 0; r < 12; ++r) {
         double s = 0;
         for (int k = 0; k < 6; ++k) s += h->P[r][k] * Gnu[k];
         delta[r] = s;
     }
     double Pn[12][12];
     for (int r = 0; r < 12; ++r)
-        for (int c = 0; c < 12; ++c) {
+        for (int c = r; c < 12; ++c) {
             double s = 0;
             for (int k = 0; k < 6; ++k) s += K[r][k] * h->P[k][c];
             Pn[r][c] = h->P[r][c] - s;
         }
     for (int r = 0; r < 12; ++r)
-        for (int c = 0; c < 12; ++c) h->P[r][c] = Pn[r][c];
-    symmetrize(h->P);
-    PoseRt pose;
-    for (int i = 0; i < 9; ++i) pose.R[i] = h->R[i];
-    for (int i = 0; i < 3; ++i) pose.t[i] = h->t[i];
-    apply_update(delta, &pose);
-    for (int i = 0; i < 9; ++i) h->R[i] = pose.R[i];
+        for (int c = r; c < 12; ++c) h->P[r][c] = h->P[c][r] = Pn[r][c];
+    move_pose(*h, delta, h->R, h->t);
     for (int i = 0; i < 3; ++i) {
-        h->t[i] = pose.t[i];
         h->w[i] += delta[6 + i];
         h->v[i] += delta[9 + i];
     }
     *log_det = ld;
     return mahalanobis;
+}
+
+bool fused_pose(const TrackHypothesis& h, double scale, const double Rc[9], const double tc[3], const double W[36],
+                double R[9], double t[3]) {
+    double nu[6], G[36], Gnu[6], ld = 0;
+    if (!innovation(h, scale, Rc, tc, W, nu, G, Gnu, &ld)) return false;
+    double delta[6];
+    for (int r = 0; r < 6; ++r) {
+        double s = 0;
+        for (int k = 0; k < 6; ++k) s += (scale * h.P[r][k]) * Gnu[k];
+        delta[r] = s;
+    }
+    move_pose(h, delta, R, t);
+    return true;
 }
 
 void start(TrackHypothesis* h, const double R[9], const double t[3], double rot2, double trans2, double wvar,

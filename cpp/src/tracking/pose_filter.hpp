@@ -21,6 +21,11 @@ void predict(TrackHypothesis* h, double dt, double q_rot, double q_trans);
 // shared by every hypothesis). h unchanged (and +inf returned) when the system is singular.
 double fuse(TrackHypothesis* h, const double Rc[9], const double tc[3], const double W[36], double* log_det);
 
+// The pose fuse() would give with the pose block of h's covariance times `scale`, into R, t (h
+// unchanged). False when the system is singular.
+bool fused_pose(const TrackHypothesis& h, double scale, const double Rc[9], const double tc[3], const double W[36],
+                double R[9], double t[3]);
+
 // A fresh hypothesis at pose (R, t) with zero velocities and the broad covariance
 // diag(rot2, rot2, rot2, trans2 .., wvar .., vvar ..).
 void start(TrackHypothesis* h, const double R[9], const double t[3], double rot2, double trans2, double wvar,
