@@ -41,7 +41,7 @@ struct MarkerTrackerOptions {
     double corner_sigma = 0;
     // Process noise of the constant-velocity model: white angular acceleration, rad / s^2 per
     // sqrt(Hz), and linear acceleration in marker sides / s^2 per sqrt(Hz).
-    double rotation_noise = 1;
+    double rotation_noise = 0.5;
     double translation_noise = 10;
     double switch_penalty = 8;   // log-odds a change of branch costs per frame
     double settle_margin = 4.6;  // log-odds (about 99 to 1) from which the branch counts as settled
