@@ -114,10 +114,6 @@ private:
     double sigma2_sum_ = 0;  // running estimate of the corner variance (weighted sum, weight)
     double sigma2_weight_ = 0;
     detail::TrackState h_[2];
-    MarkerPose own_[2];  // a hypothesis' own least-squares minimum, when solve_square_marker missed it
-    bool own_used_[2] = {false, false};
-    MarkerPose prior_pose_;
-    bool use_prior_pose_ = false;
 };
 
 }  // namespace lambdatwist

@@ -79,6 +79,72 @@ CameraPose to_pose(const double R[9], const double t[3]) {
     return detail::to_camera_pose(P);
 }
 
+// This frame's candidates as every hypothesis sees them.
+struct Frame {
+    const detail::PnPProblem* pb;
+    int count;
+    double R[2][9], t[2][3], W[2][36], emission[2];
+    double sigma2;
+    double rot2, trans2, wvar, vvar;  // a fresh hypothesis' covariance
+};
+
+// Hypothesis `predicted` following candidate j of the frame.
+struct Step {
+    Hypothesis moved;
+    double R[9], t[3], W[36];  // the measurement it fused
+    double gain;               // this frame's log-likelihood: the fit and the weighted innovation density
+    bool fused;                // false: beyond the gate, started again at the measurement
+    bool own;                  // the measurement is its own minimum (own_pose), not candidate j
+    MarkerPose own_pose;
+};
+
+void follow(const Hypothesis& predicted, const Frame& f, int j, Step* s) {
+    const double* R = f.R[j];
+    const double* t = f.t[j];
+    const double* W = f.W[j];
+    double em = f.emission[j];
+    s->moved = predicted;
+    s->own = false;
+    double log_det = 0;
+    double m = detail::fuse(&s->moved, R, t, W, &log_det);
+    // The candidate is far from this hypothesis' prediction, or the other branch is missing
+    // (solve_square_marker's two starts can fall into one minimum): a few LM steps from the
+    // prediction, if they reach another pose, give this hypothesis' measurement.
+    double own_R[9], own_t[3], own_W[36];
+    if (f.count == 1 || !(m <= kGate)) {
+        detail::PoseRt P;
+        for (int k = 0; k < 9; ++k) P.R[k] = predicted.R[k];
+        for (int k = 0; k < 3; ++k) P.t[k] = predicted.t[k];
+        detail::robust_lm(*f.pb, kRescueLM, &P);
+        const double cost = detail::sum_squared_errors(*f.pb, P);
+        const CameraPose found = detail::to_camera_pose(P);
+        to_array(found, own_R, own_t);
+        if (std::isfinite(cost) && rotation_distance(own_R, R) > 1e-8 &&
+            corner_information(*f.pb, found, f.sigma2, own_W)) {
+            R = own_R;
+            t = own_t;
+            W = own_W;
+            em = -0.5 * cost / f.sigma2;
+            s->moved = predicted;
+            m = detail::fuse(&s->moved, R, t, W, &log_det);
+            s->own = true;
+            s->own_pose = MarkerPose{found, std::sqrt(0.25 * cost)};
+        }
+    }
+    if (!(m <= kGate)) {  // not motion this filter explains: start again at the measurement
+        detail::start(&s->moved, R, t, f.rot2, f.trans2, f.wvar, f.vvar);
+        double ld;
+        detail::fuse(&s->moved, R, t, W, &ld);
+        m = kGate;
+        if (!std::isfinite(log_det)) log_det = ld;
+    }
+    for (int k = 0; k < 9; ++k) s->R[k] = R[k];
+    for (int k = 0; k < 3; ++k) s->t[k] = t[k];
+    for (int k = 0; k < 36; ++k) s->W[k] = W[k];
+    s->fused = m < kGate;
+    s->gain = em - kMotionWeight * 0.5 * (m + log_det);
+}
+
 }  // namespace
 
 PnPStatus MarkerTracker::check(const MarkerTrackerOptions& o) {
@@ -159,113 +225,73 @@ PnPStatus MarkerTracker::update(const double* corners, double time_ms, MarkerTra
     }
 
     // Candidates j: emission -SSE / (2 sigma^2); SSE = 4 rms^2.
-    double emission[2];
-    double Rc[2][9], tc[2][3];
+    Frame f;
+    f.pb = &pb;
+    f.count = out->count;
+    f.sigma2 = sigma2_now;
     for (int j = 0; j < out->count; ++j) {
         const double rms = out->poses[j].rms_error;
-        emission[j] = -2 * rms * rms / sigma2_now;
-        to_array(out->poses[j].pose, Rc[j], tc[j]);
+        f.emission[j] = -2 * rms * rms / sigma2_now;
+        to_array(out->poses[j].pose, f.R[j], f.t[j]);
+        for (int k = 0; k < 36; ++k) f.W[j][k] = W[j][k];
     }
     // Broad start: 0.5 rad, half the distance, 3 rad/s, 10 sides/s (standard deviations).
-    const double dist2 = tc[0][0] * tc[0][0] + tc[0][1] * tc[0][1] + tc[0][2] * tc[0][2];
-    const double rot2 = 0.25, trans2 = 0.25 * dist2, wvar = 9, vvar = 100 * o.size * o.size;
+    const double dist2 = f.t[0][0] * f.t[0][0] + f.t[0][1] * f.t[0][1] + f.t[0][2] * f.t[0][2];
+    f.rot2 = 0.25;
+    f.trans2 = 0.25 * dist2;
+    f.wvar = 9;
+    f.vvar = 100 * o.size * o.size;
 
     const bool restart = !within_gap;
     if (restart) {
         for (int i = 0; i < 2; ++i) {
             const int j = i < out->count ? i : 0;
-            detail::start(&h_[i], Rc[j], tc[j], rot2, trans2, wvar, vvar);
+            detail::start(&h_[i], f.R[j], f.t[j], f.rot2, f.trans2, f.wvar, f.vvar);
             double ld;
-            detail::fuse(&h_[i], Rc[j], tc[j], W[j], &ld);
-            h_[i].score = emission[j];
+            detail::fuse(&h_[i], f.R[j], f.t[j], f.W[j], &ld);
+            h_[i].score = f.emission[j];
         }
         tracking_ = true;
         frames_ = 0;
         out->restarted = true;
     } else {
-        own_used_[0] = own_used_[1] = false;
-        for (Hypothesis& h : h_) detail::predict(&h, dt, q_rot, q_trans);
+        Hypothesis predicted[2] = {h_[0], h_[1]};
+        for (Hypothesis& h : predicted) detail::predict(&h, dt, q_rot, q_trans);
         // Hypothesis i follows candidate assign[i]: the pairing with the smaller total rotation
         // distance to the predictions (one candidate: both follow it).
         int assign[2] = {0, 0};
         if (out->count == 2) {
-            const double straight = rotation_distance(h_[0].R, Rc[0]) + rotation_distance(h_[1].R, Rc[1]);
-            const double crossed = rotation_distance(h_[0].R, Rc[1]) + rotation_distance(h_[1].R, Rc[0]);
+            const double straight =
+                rotation_distance(predicted[0].R, f.R[0]) + rotation_distance(predicted[1].R, f.R[1]);
+            const double crossed =
+                rotation_distance(predicted[0].R, f.R[1]) + rotation_distance(predicted[1].R, f.R[0]);
             assign[0] = straight <= crossed ? 0 : 1;
             assign[1] = 1 - assign[0];
         }
+        Step step[2];
+        for (int i = 0; i < 2; ++i) follow(predicted[i], f, assign[i], &step[i]);
         const double best_old = std::fmax(h_[0].score, h_[1].score);
         double score[2];
-        Hypothesis predicted[2];
-        double meas_R[2][9], meas_t[2][3], meas_W[2][36];
-        bool fused[2];
         for (int i = 0; i < 2; ++i) {
-            const int j = assign[i];
-            const double* R = Rc[j];
-            const double* t = tc[j];
-            const double* Wi = W[j];
-            double em = emission[j];
-            Hypothesis moved = h_[i];
-            double log_det = 0;
-            double m = detail::fuse(&moved, R, t, Wi, &log_det);
-            predicted[i] = h_[i];
-            // The candidate is far from this hypothesis' prediction, or the other branch is missing
-            // (solve_square_marker's two starts can fall into one minimum): the least-squares
-            // minimum nearest the prediction, if it is another one, is this hypothesis' candidate.
-            double own_R[9], own_t[3], own_W[36];
-            if (out->count == 1 || !(m <= kGate)) {
-                detail::PoseRt P;
-                for (int k = 0; k < 9; ++k) P.R[k] = h_[i].R[k];
-                for (int k = 0; k < 3; ++k) P.t[k] = h_[i].t[k];
-                detail::robust_lm(pb, kRescueLM, &P);
-                const double cost = detail::sum_squared_errors(pb, P);
-                const CameraPose found = detail::to_camera_pose(P);
-                to_array(found, own_R, own_t);
-                if (std::isfinite(cost) && rotation_distance(own_R, R) > 1e-8 &&
-                    corner_information(pb, found, sigma2_now, own_W)) {
-                    R = own_R;
-                    t = own_t;
-                    Wi = own_W;
-                    em = -0.5 * cost / sigma2_now;
-                    moved = h_[i];
-                    m = detail::fuse(&moved, R, t, Wi, &log_det);
-                    predicted[i] = h_[i];
-                    own_[i] = MarkerPose{found, std::sqrt(0.25 * cost)};
-                    own_used_[i] = true;
-                }
-            }
-            if (!(m <= kGate)) {  // not motion this filter explains: start again at the candidate
-                detail::start(&moved, R, t, rot2, trans2, wvar, vvar);
-                double ld;
-                detail::fuse(&moved, R, t, Wi, &ld);
-                m = kGate;
-                if (!std::isfinite(log_det)) log_det = ld;
-            }
-            for (int k = 0; k < 9; ++k) meas_R[i][k] = R[k];
-            for (int k = 0; k < 3; ++k) meas_t[i][k] = t[k];
-            for (int k = 0; k < 36; ++k) meas_W[i][k] = Wi[k];
-            fused[i] = !(m >= kGate);
-            score[i] = em - kMotionWeight * 0.5 * (m + log_det) + std::fmax(h_[i].score, best_old - o.switch_penalty);
-            h_[i] = moved;
+            score[i] = step[i].gain + std::fmax(h_[i].score, best_old - o.switch_penalty);
+            h_[i] = step[i].moved;
         }
         const double top = std::fmax(score[0], score[1]);
         for (int i = 0; i < 2; ++i) h_[i].score = score[i] - top;
         if (h_[1 - chosen_].score > h_[chosen_].score) chosen_ = 1 - chosen_;
         // Both hypotheses follow one candidate: they are the same branch now.
         if (out->count == 1) chosen_ = h_[0].score >= h_[1].score ? 0 : 1;
-        out->branch = own_used_[chosen_] ? -1 : assign[chosen_];
-        // pose: the chosen candidate fused with the prediction at kPoseInflation times its
-        // covariance: the candidate where the corners fix the pose, the prediction along what they
-        // barely fix (a far marker's tilt).
+        const Step& c = step[chosen_];
+        out->branch = c.own ? -1 : assign[chosen_];
+        // pose: the chosen measurement fused with the prediction at kPoseInflation times its
+        // covariance: the measurement where the corners fix the pose, the prediction along what
+        // they barely fix (a far marker's tilt).
         double fR[9], ft[3];
-        if (fused[chosen_] && detail::fused_pose(predicted[chosen_], kPoseInflation, meas_R[chosen_], meas_t[chosen_],
-                                                 meas_W[chosen_], fR, ft)) {
+        out->pose = c.own ? c.own_pose : out->poses[assign[chosen_]];
+        if (c.fused && detail::fused_pose(predicted[chosen_], kPoseInflation, c.R, c.t, c.W, fR, ft)) {
             const CameraPose fp = to_pose(fR, ft);
             const double cost = detail::sum_squared_errors(pb, detail::to_rt(fp));
-            if (std::isfinite(cost)) {
-                prior_pose_ = MarkerPose{fp, std::sqrt(0.25 * cost)};
-                use_prior_pose_ = true;
-            }
+            if (std::isfinite(cost)) out->pose = MarkerPose{fp, std::sqrt(0.25 * cost)};
         }
     }
     if (restart) {
@@ -281,8 +307,7 @@ PnPStatus MarkerTracker::update(const double* corners, double time_ms, MarkerTra
 
     const Hypothesis& c = h_[chosen_];
     out->has_pose = true;
-    out->pose = use_prior_pose_ ? prior_pose_ : out->branch >= 0 ? out->poses[out->branch] : own_[chosen_];
-    use_prior_pose_ = false;
+    if (restart) out->pose = out->poses[out->branch];
     out->has_smoothed = true;
     out->smoothed = to_pose(c.R, c.t);
     for (int i = 0; i < 3; ++i) out->angular_velocity[i] = c.w[i], out->velocity[i] = c.v[i];
