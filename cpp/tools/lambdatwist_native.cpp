@@ -75,6 +75,14 @@ struct Args {
             fail("--" + k + " needs a non-negative integer, got '" + s + "'");
         return static_cast<unsigned long long>(v);
     }
+    double real(const std::string& k, double fallback) const {
+        if (!has(k)) return fallback;
+        const std::string& s = values.at(k);
+        char* end = nullptr;
+        const double v = std::strtod(s.c_str(), &end);
+        if (end == s.c_str() || *end != '\0') fail("--" + k + " needs a number, got '" + s + "'");
+        return v;
+    }
 };
 
 Args parse_args(int argc, char** argv) {
@@ -422,32 +430,19 @@ int main(int argc, char** argv) {
         tools::TrackArgs t;
         t.sequences = args.number("sequences", args.command == "bench-track" ? 200 : 20);
         t.seed = args.number("seed", 1);
-        const std::string sigma = args.get("sigma", "1");
-        char* end = nullptr;
-        t.sigma = std::strtod(sigma.c_str(), &end);
-        if (end == sigma.c_str() || *end != '\0') fail("--sigma needs a number, got '" + sigma + "'");
+        t.sigma = args.real("sigma", 1);
         t.output = args.get("output", "");
-        const auto real = [&](const char* key) {
-            const std::string v = args.get(key, "-1");
-            char* e = nullptr;
-            const double x = std::strtod(v.c_str(), &e);
-            if (e == v.c_str() || *e != '\0') fail(std::string("--") + key + " needs a number, got '" + v + "'");
-            return x;
-        };
-        t.corner_sigma = real("corner-sigma");
-        t.rotation_noise = real("rotation-noise");
-        t.translation_noise = real("translation-noise");
-        t.switch_penalty = real("switch-penalty");
+        t.corner_sigma = args.real("corner-sigma", -1);
+        t.rotation_noise = args.real("rotation-noise", -1);
+        t.translation_noise = args.real("translation-noise", -1);
+        t.switch_penalty = args.real("switch-penalty", -1);
         return args.command == "bench-track" ? tools::bench_track(t, args.json) : tools::track_generate(t);
     }
     if (args.command == "marker-generate") {
         tools::MarkerGenerateArgs m;
         m.trials = args.number("trials", 1000);
         m.seed = args.number("seed", 1);
-        const std::string sigma = args.get("sigma", "0");
-        char* end = nullptr;
-        m.sigma = std::strtod(sigma.c_str(), &end);
-        if (end == sigma.c_str() || *end != '\0') fail("--sigma needs a number, got '" + sigma + "'");
+        m.sigma = args.real("sigma", 0);
         m.output = args.get("output", "");
         return tools::marker_generate(m);
     }
