@@ -104,6 +104,40 @@ constexpr int reprojection_px = 3;
 constexpr int doubles = 4;
 }  // namespace marker_score
 
+// marker_tracker_options: 16 float64 (offsets; a field of several values starts there)
+namespace marker_tracker_options {
+constexpr int size = 0;
+constexpr int camera = 1;
+constexpr int corner_sigma = 10;
+constexpr int rotation_noise = 11;
+constexpr int translation_noise = 12;
+constexpr int switch_penalty = 13;
+constexpr int settle_margin = 14;
+constexpr int max_gap_ms = 15;
+constexpr int doubles = 16;
+}  // namespace marker_tracker_options
+
+// marker_track_result: 96 float64 (offsets; a field of several values starts there)
+namespace marker_track_result {
+constexpr int poses = 0;
+constexpr int pose = 40;
+constexpr int smoothed = 60;
+constexpr int angular_velocity = 79;
+constexpr int velocity = 82;
+constexpr int margin = 85;
+constexpr int corner_sigma = 86;
+constexpr int count = 87;
+constexpr int frame_status = 88;
+constexpr int branch = 89;
+constexpr int frames = 90;
+constexpr int has_pose = 91;
+constexpr int has_smoothed = 92;
+constexpr int predicted = 93;
+constexpr int settled = 94;
+constexpr int restarted = 95;
+constexpr int doubles = 96;
+}  // namespace marker_track_result
+
 // P3PStatus by value.
 constexpr const char* p3p_status_names[] = {"ok",
                                             "no_solution",

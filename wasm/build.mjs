@@ -34,6 +34,11 @@ export const MODULES = {
       'lt_solve_p4p',
       'lt_solve_square_marker',
       'lt_solve_planar_p4p',
+      'lt_marker_tracker_check',
+      'lt_marker_tracker_new',
+      'lt_marker_tracker_update',
+      'lt_marker_tracker_reset',
+      'lt_marker_tracker_delete',
     ],
     sources: [
       'cpp/src/p3p/p3p.cpp',
@@ -48,9 +53,12 @@ export const MODULES = {
       'cpp/src/planar/plane_pose.cpp',
       'cpp/src/planar/p4p.cpp',
       'cpp/src/planar/marker.cpp',
+      'cpp/src/tracking/pose_filter.cpp',
+      'cpp/src/tracking/marker_tracker.cpp',
       'wasm/wasm_memory.cpp',
       'wasm/lambdatwist_wasm.cpp',
       'wasm/robust_wasm.cpp',
+      'wasm/tracker_wasm.cpp',
     ],
   },
   eval: {
@@ -98,7 +106,9 @@ export const MODULES = {
   },
 };
 // Compiled for size: what runs once per call: the robust estimator's C ABI (argument decoding,
-// result copying), P4P and the square-marker solver, the camera model. The per-hypothesis and
+// result copying), P4P and the square-marker solver, the camera model, and the marker tracker
+// (once a frame: its C ABI, its scoring and its Kalman filter, whose 12 x 12 loops at -O3 would
+// be unrolled into a sizeable share of the module). The per-hypothesis and
 // per-iteration code (ransac.cpp, robust_lm.cpp, pnp_problem.cpp) stays at -O3, RANSAC's cold
 // parts marked LAMBDATWIST_COLD, and the loops over all points are in point_loops.cpp, never
 // inlined into size-optimised callers: at -Os those would make the robust estimator and
@@ -110,7 +120,10 @@ const SIZE_OPTIMIZED = [
   'cpp/src/planar/plane_pose.cpp',
   'cpp/src/planar/p4p.cpp',
   'cpp/src/planar/marker.cpp',
+  'cpp/src/tracking/pose_filter.cpp',
+  'cpp/src/tracking/marker_tracker.cpp',
   'wasm/robust_wasm.cpp',
+  'wasm/tracker_wasm.cpp',
 ];
 
 // Parsed once per flag set instead of once per compile (cpp/src/precompiled.hpp).

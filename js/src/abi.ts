@@ -73,3 +73,35 @@ export const MARKER_SCORE = {
   reprojection_px: 3,
   doubles: 4,
 } as const;
+/** marker_tracker_options: each field's offset in float64, and the layout's size (doubles). */
+export const MARKER_TRACKER_OPTIONS = {
+  size: 0,
+  camera: 1,
+  corner_sigma: 10,
+  rotation_noise: 11,
+  translation_noise: 12,
+  switch_penalty: 13,
+  settle_margin: 14,
+  max_gap_ms: 15,
+  doubles: 16,
+} as const;
+/** marker_track_result: each field's offset in float64, and the layout's size (doubles). */
+export const MARKER_TRACK_RESULT = {
+  poses: 0,
+  pose: 40,
+  smoothed: 60,
+  angular_velocity: 79,
+  velocity: 82,
+  margin: 85,
+  corner_sigma: 86,
+  count: 87,
+  frame_status: 88,
+  branch: 89,
+  frames: 90,
+  has_pose: 91,
+  has_smoothed: 92,
+  predicted: 93,
+  settled: 94,
+  restarted: 95,
+  doubles: 96,
+} as const;

@@ -61,6 +61,14 @@ export interface WasmExports extends ModuleExports {
   // then its rms error) and returns count | status << 4 (status: the PnPStatus).
   lt_solve_square_marker(corners: number, size: number, camera: number, poses: number): number;
   lt_solve_planar_p4p(points2d: number, points3d: number, camera: number, poses: number): number;
+  // The marker tracker (wasm/tracker_wasm.cpp): options in the marker_tracker_options layout; a
+  // handle (0: the options failed the check, or no memory); update returns the PnPStatus and
+  // writes a marker_track_result on ok (corners 0: no corners this frame).
+  lt_marker_tracker_check(options: number): number;
+  lt_marker_tracker_new(options: number): number;
+  lt_marker_tracker_update(tracker: number, corners: number, timeMs: number, result: number): number;
+  lt_marker_tracker_reset(tracker: number): void;
+  lt_marker_tracker_delete(tracker: number): void;
 }
 
 /** Exports that identify the production module (loadModule's default check). */

@@ -32,14 +32,27 @@ describe('wasm modules', () => {
     for (const e of MODULES.eval.exports) expect(e).not.toMatch(/p3p|estimate|refine|solve/);
   });
 
-  // The issue's target: 60 % of 107,891 (the module before the evaluation code left it) = 64,734
-  // bytes. Measured 64,149 bytes (28,136 gzipped) with emscripten 3.1.6, the square-marker solver
-  // and its exports included, since p3p() runs on the batch solver's lanes there (77,170 before:
-  // a scalar copy of the solver beside the batch's; docs/design.md, "Module size"). The size is
-  // deterministic for a compiler, so this catches code pulled back in (e.g. an export that drags
-  // in the dataset generator: +50 KB, the scalar solver: +11 KB) or a size-optimised file compiled
-  // at -O3 again (+3 KB).
-  it('the SIMD production module is at most 64,734 bytes', () => {
-    expect(readFileSync(path.join(root, 'dist', 'lambdatwist-simd.wasm')).length).toBeLessThanOrEqual(64_734);
+  // The budget is the module's last measured size plus about 1 KB (docs/benchmarks.md, "wasm
+  // modules: measurements"): the solver, the robust estimator, the square-marker solver and the
+  // marker tracker. The size is deterministic for a compiler, so this catches code pulled back in
+  // (e.g. an export that drags in the dataset generator: +50 KB, the scalar solver: +11 KB, libc's
+  // strtod through a getenv/atof: +15 KB) or a size-optimised file compiled at -O3 again (the
+  // tracker's Kalman filter: +11 KB).
+  it('the SIMD production module is at most 74,500 bytes', () => {
+    expect(readFileSync(path.join(root, 'dist', 'lambdatwist-simd.wasm')).length).toBeLessThanOrEqual(74_500);
+  });
+
+  // loader.ts instantiates every module with these imports alone; any other (WASI's environment
+  // through a getenv, its clock, its files) would make init() fail with a LinkError.
+  it('every module imports only what loader.ts provides', () => {
+    for (const m of Object.values(MODULES)) {
+      for (const [, file] of m.files) {
+        const imports = WebAssembly.Module.imports(new WebAssembly.Module(readFileSync(path.join(root, 'dist', file))));
+        expect(imports.map((i) => `${i.module}.${i.name}`).sort(), file).toEqual([
+          'env.emscripten_notify_memory_growth',
+          'wasi_snapshot_preview1.proc_exit',
+        ]);
+      }
+    }
   });
 });

@@ -1,0 +1,96 @@
+// The C ABI of the production wasm module, its tracking part: MarkerTracker
+// (lambdatwist/marker_tracker.hpp) behind a handle. Layouts (wasm/abi.json):
+// marker_tracker_options in, marker_track_result out. Runs once a frame (decoding, copying), so
+// the wasm build compiles it for size; the tracker's own code stays at -O3 (wasm/build.mjs).
+#include <cstdint>
+#include <new>
+
+#include "lambdatwist/marker_tracker.hpp"
+#include "wasm_abi.hpp"
+
+using namespace lambdatwist;
+
+namespace {
+
+namespace opt = c_abi::marker_tracker_options;
+namespace res = c_abi::marker_track_result;
+
+static_assert(res::pose - res::poses == 2 * c_abi::marker_pose::doubles, "marker_track_result: two poses");
+static_assert(res::smoothed - res::pose == c_abi::marker_pose::doubles, "marker_track_result: pose");
+static_assert(res::angular_velocity - res::smoothed == c_abi::pose::doubles, "marker_track_result: smoothed");
+static_assert(opt::corner_sigma - opt::camera == c_abi::camera::doubles, "marker_tracker_options: camera");
+
+MarkerTrackerOptions decode_options(const double* o) {
+    namespace k = c_abi::camera;
+    const double* c = o + opt::camera;
+    MarkerTrackerOptions m;
+    m.size = o[opt::size];
+    m.camera = Camera{c[k::fx], c[k::fy], c[k::cx], c[k::cy], c[k::k1], c[k::k2], c[k::p1], c[k::p2], c[k::k3]};
+    m.corner_sigma = o[opt::corner_sigma];
+    m.rotation_noise = o[opt::rotation_noise];
+    m.translation_noise = o[opt::translation_noise];
+    m.switch_penalty = o[opt::switch_penalty];
+    m.settle_margin = o[opt::settle_margin];
+    m.max_gap_ms = o[opt::max_gap_ms];
+    return m;
+}
+
+void encode_marker_pose(const MarkerPose& p, double* out) {
+    encode_pose(p.pose, out + c_abi::marker_pose::pose);
+    out[c_abi::marker_pose::rms_error] = p.rms_error;
+}
+
+// Every field, whatever count and the flags say, so that each frame's block is fully defined.
+__attribute__((noinline)) void encode_result(const MarkerTrackResult& r, double* out) {
+    for (int k = 0; k < 2; ++k) encode_marker_pose(r.poses[k], out + res::poses + k * c_abi::marker_pose::doubles);
+    encode_marker_pose(r.pose, out + res::pose);
+    encode_pose(r.smoothed, out + res::smoothed);
+    for (int i = 0; i < 3; ++i) {
+        out[res::angular_velocity + i] = r.angular_velocity[i];
+        out[res::velocity + i] = r.velocity[i];
+    }
+    out[res::margin] = r.margin;
+    out[res::corner_sigma] = r.corner_sigma;
+    out[res::count] = r.count;
+    out[res::frame_status] = static_cast<int>(r.frame_status);
+    out[res::branch] = r.branch;
+    out[res::frames] = r.frames;
+    out[res::has_pose] = r.has_pose;
+    out[res::has_smoothed] = r.has_smoothed;
+    out[res::predicted] = r.predicted;
+    out[res::settled] = r.settled;
+    out[res::restarted] = r.restarted;
+}
+
+}  // namespace
+
+// The PnPStatus of MarkerTracker::check on the options: ok, invalid_argument, invalid_camera or
+// non_finite_input (size NaN).
+LT_EXPORT std::int32_t lt_marker_tracker_check(const double* options) {
+    return static_cast<std::int32_t>(MarkerTracker::check(decode_options(options)));
+}
+
+// A new tracker, or null when the options fail lt_marker_tracker_check or memory is exhausted.
+LT_EXPORT MarkerTracker* lt_marker_tracker_new(const double* options) {
+    const MarkerTrackerOptions o = decode_options(options);
+    if (MarkerTracker::check(o) != PnPStatus::ok) return nullptr;
+    return new (std::nothrow) MarkerTracker(o);
+}
+
+// One frame: corners8 (8 pixels, solve_square_marker's order) or null when the marker was not
+// seen, at time_ms. Returns the PnPStatus of MarkerTracker::update; since the options passed
+// lt_marker_tracker_new's check, invalid_argument means time_ms is not greater than the last
+// frame's. result (marker_track_result) is written on ok only; on anything else the tracker is
+// as before the call.
+LT_EXPORT std::int32_t lt_marker_tracker_update(MarkerTracker* tracker, const double* corners8, double time_ms,
+                                                double* result) {
+    MarkerTrackResult r;
+    const PnPStatus s = tracker->update(corners8, time_ms, &r);
+    if (s == PnPStatus::ok) encode_result(r, result);
+    return static_cast<std::int32_t>(s);
+}
+
+// Starts over: the next frame with corners starts a track, and any time is accepted.
+LT_EXPORT void lt_marker_tracker_reset(MarkerTracker* tracker) { tracker->reset(); }
+
+LT_EXPORT void lt_marker_tracker_delete(MarkerTracker* tracker) { delete tracker; }
