@@ -1,11 +1,12 @@
 // The C ABI of the production wasm module, its tracking part: MarkerTracker
-// (lambdatwist/marker_tracker.hpp) behind a handle. Layouts (wasm/abi.json):
-// marker_tracker_options in, marker_track_result out. Runs once a frame (decoding, copying), so
-// the wasm build compiles it for size; the tracker's own code stays at -O3 (wasm/build.mjs).
+// (lambdatwist/marker_tracker.hpp) behind a handle (tracker_wasm.hpp). Layouts (wasm/abi.json):
+// marker_tracker_options in, marker_track_result out. Runs once a frame, as the tracker does, so
+// the wasm build compiles both for size (wasm/build.mjs). Compiled natively too, into
+// lambdatwist-native (track-run) and the tracker fuzz harness.
 #include <cstdint>
 #include <new>
 
-#include "lambdatwist/marker_tracker.hpp"
+#include "tracker_wasm.hpp"
 #include "wasm_abi.hpp"
 
 using namespace lambdatwist;
@@ -64,24 +65,17 @@ __attribute__((noinline)) void encode_result(const MarkerTrackResult& r, double*
 
 }  // namespace
 
-// The PnPStatus of MarkerTracker::check on the options: ok, invalid_argument, invalid_camera or
-// non_finite_input (size NaN).
+// Declared, with what each does, in tracker_wasm.hpp.
 LT_EXPORT std::int32_t lt_marker_tracker_check(const double* options) {
     return static_cast<std::int32_t>(MarkerTracker::check(decode_options(options)));
 }
 
-// A new tracker, or null when the options fail lt_marker_tracker_check or memory is exhausted.
 LT_EXPORT MarkerTracker* lt_marker_tracker_new(const double* options) {
     const MarkerTrackerOptions o = decode_options(options);
     if (MarkerTracker::check(o) != PnPStatus::ok) return nullptr;
     return new (std::nothrow) MarkerTracker(o);
 }
 
-// One frame: corners8 (8 pixels, solve_square_marker's order) or null when the marker was not
-// seen, at time_ms. Returns the PnPStatus of MarkerTracker::update; since the options passed
-// lt_marker_tracker_new's check, invalid_argument means time_ms is not greater than the last
-// frame's. result (marker_track_result) is written on ok only; on anything else the tracker is
-// as before the call.
 LT_EXPORT std::int32_t lt_marker_tracker_update(MarkerTracker* tracker, const double* corners8, double time_ms,
                                                 double* result) {
     MarkerTrackResult r;
@@ -90,7 +84,6 @@ LT_EXPORT std::int32_t lt_marker_tracker_update(MarkerTracker* tracker, const do
     return static_cast<std::int32_t>(s);
 }
 
-// Starts over: the next frame with corners starts a track, and any time is accepted.
 LT_EXPORT void lt_marker_tracker_reset(MarkerTracker* tracker) { tracker->reset(); }
 
 LT_EXPORT void lt_marker_tracker_delete(MarkerTracker* tracker) { delete tracker; }

@@ -45,11 +45,15 @@ const char* kUsage =
     "  marker-generate --trials N --seed S --sigma PX --output FILE\n"
     "             the square-marker bench scenario's trials at noise PX (see marker_scenario.hpp)\n"
     "  bench-marker [--trials N] [--seed S] [--json]\n"
-    "  bench-track [--sequences N] [--seed S] [--json]\n"
-    "  track-generate --sequences N --seed S --sigma PX --output FILE\n"
     "             solve_square_marker, solve_p4p and estimate_absolute_pose (4 px) on its trials,\n"
     "             then a bound (refine_pose from the true pose, plain least squares),\n"
     "             at sigma 0, 0.3 and 1 px (default 5000 each, seed 1), scored by its scorer\n"
+    "  bench-track [--sequences N] [--seed S] [--json]\n"
+    "  track-generate --sequences N --seed S --sigma PX --output FILE\n"
+    "  track-run  --input FILE --output FILE [--corner-sigma PX] [--rotation-noise X]\n"
+    "             [--translation-noise X] [--switch-penalty X]\n"
+    "             the marker tracker through the wasm C ABI on a track-generate file: per frame\n"
+    "             the status, then the marker_track_result layout (wasm/abi.json)\n"
     "\n"
     "datasets: generic, narrow, near-degenerate, wide-depth, extreme-depth, narrow-far (default generic)\n"
     "solver options (accuracy, bench, quaternion, solve): --cubic closed-form|newton,\n"
@@ -426,16 +430,18 @@ int main(int argc, char** argv) {
         m.seed = args.number("seed", 1);
         return tools::bench_marker(m, args.json);
     }
-    if (args.command == "bench-track" || args.command == "track-generate") {
+    if (args.command == "bench-track" || args.command == "track-generate" || args.command == "track-run") {
         tools::TrackArgs t;
         t.sequences = args.number("sequences", args.command == "bench-track" ? 200 : 20);
         t.seed = args.number("seed", 1);
         t.sigma = args.real("sigma", 1);
+        t.input = args.get("input", "");
         t.output = args.get("output", "");
         t.corner_sigma = args.real("corner-sigma", -1);
         t.rotation_noise = args.real("rotation-noise", -1);
         t.translation_noise = args.real("translation-noise", -1);
         t.switch_penalty = args.real("switch-penalty", -1);
+        if (args.command == "track-run") return tools::track_run(t);
         return args.command == "bench-track" ? tools::bench_track(t, args.json) : tools::track_generate(t);
     }
     if (args.command == "marker-generate") {

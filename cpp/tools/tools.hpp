@@ -94,15 +94,19 @@ int marker_generate(const MarkerGenerateArgs& args);
 int bench_marker(const MarkerGenerateArgs& args, bool json);  // sigma and output unused
 
 // track-generate and bench-track (track_bench.cpp): the tracking scenario's sequences at one sigma,
-// and the lambdatwist rows of its table natively at every sigma.
+// and the lambdatwist rows of its table natively at every sigma. track-run: the tracker through the
+// wasm module's C ABI (wasm/tracker_wasm.cpp, compiled natively) on a track-generate file, a fresh
+// tracker per sequence; per frame the update's status, then its marker_track_result (wasm/abi.json),
+// as float64 (tests/node/tracker.test.ts compares the wasm module's results with them).
 struct TrackArgs {
     std::uint64_t sequences = 200, seed = 1;
     double sigma = 1;
-    std::string output;
+    std::string input, output;
     // The tracker's options (MarkerTrackerOptions' defaults when negative).
     double corner_sigma = -1, rotation_noise = -1, translation_noise = -1, switch_penalty = -1;
 };
 int track_generate(const TrackArgs& args);
 int bench_track(const TrackArgs& args, bool json);  // sigma and output unused
+int track_run(const TrackArgs& args);               // sequences, seed and sigma unused
 
 }  // namespace lambdatwist::tools

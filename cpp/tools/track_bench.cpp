@@ -2,10 +2,12 @@
 #include <cstdio>
 #include <vector>
 
+#include "abi.hpp"
 #include "lambdatwist/eval/track_scenario.hpp"
 #include "lambdatwist/marker.hpp"
 #include "lambdatwist/marker_tracker.hpp"
 #include "tools.hpp"
+#include "tracker_wasm.hpp"
 
 namespace lambdatwist::tools {
 
@@ -81,6 +83,45 @@ int track_generate(const TrackArgs& args) {
             encode_track_frame(f, v);
             out.insert(out.end(), v, v + kTrackFrameDoubles);
         }
+    if (write_float64_file(args.output, out) != WriteStatus::ok) return error("cannot write " + args.output);
+    return 0;
+}
+
+int track_run(const TrackArgs& args) {
+    if (args.input.empty() || args.output.empty()) return error("track-run needs --input FILE --output FILE");
+    std::vector<double> in;
+    std::size_t trailing = 0;
+    if (!read_float64_file(args.input, &in, &trailing)) return error("cannot read " + args.input);
+    constexpr std::size_t kSequenceDoubles = static_cast<std::size_t>(kTrackFrames) * kTrackFrameDoubles;
+    if (trailing != 0 || in.size() % kSequenceDoubles != 0)
+        return error(args.input + " is not whole sequences of " + std::to_string(kTrackFrames) + " frames");
+    // The options in the C ABI's layout, then the tracker as the wasm module runs it.
+    const MarkerTrackerOptions o = tracker_options(args);
+    namespace k = c_abi::marker_tracker_options;
+    double options[k::doubles];
+    options[k::size] = o.size;
+    const double camera[c_abi::camera::doubles] = {o.camera.fx, o.camera.fy, o.camera.cx, o.camera.cy, o.camera.k1,
+                                                   o.camera.k2, o.camera.p1, o.camera.p2, o.camera.k3};
+    std::copy(camera, camera + c_abi::camera::doubles, options + k::camera);
+    options[k::corner_sigma] = o.corner_sigma;
+    options[k::rotation_noise] = o.rotation_noise;
+    options[k::translation_noise] = o.translation_noise;
+    options[k::switch_penalty] = o.switch_penalty;
+    options[k::settle_margin] = o.settle_margin;
+    options[k::max_gap_ms] = o.max_gap_ms;
+    constexpr int kOut = 1 + c_abi::marker_track_result::doubles;
+    std::vector<double> out(in.size() / kTrackFrameDoubles * kOut, 0.0);
+    for (std::size_t s = 0; s < in.size() / kSequenceDoubles; ++s) {
+        MarkerTracker* tracker = lt_marker_tracker_new(options);
+        if (!tracker) return error("the tracker's options are invalid");
+        for (int f = 0; f < kTrackFrames; ++f) {
+            const std::size_t frame = s * kTrackFrames + f;
+            const TrackFrame t = decode_track_frame(&in[frame * kTrackFrameDoubles]);
+            double* o_frame = &out[frame * kOut];
+            o_frame[0] = lt_marker_tracker_update(tracker, t.detected ? t.corners : nullptr, t.time_ms, o_frame + 1);
+        }
+        lt_marker_tracker_delete(tracker);
+    }
     if (write_float64_file(args.output, out) != WriteStatus::ok) return error("cannot write " + args.output);
     return 0;
 }

@@ -50,6 +50,17 @@ python3 -c 'import struct,sys; a,b=[struct.unpack("<100d", open(f,"rb").read()) 
 marker=$("$tool" bench-marker --trials 6 --json)
 python3 -c 'import json,sys; d=json.loads(sys.argv[1]); assert [s["sigma"] for s in d["sigmas"]]==[0,0.3,1] and all(len(s["rows"])==4 and s["rows"][3]["name"].startswith("bound:") and all(r["trials"]==6 and 0<=r["flip_rate"]<=1 and r["median_us"]>0 for r in s["rows"]) for s in d["sigmas"]) and all(r["flips"]==0 and r["within"]==6 for r in d["sigmas"][0]["rows"]), d' "$marker" || fail "bench-marker: $marker"
 
+# track-run: per frame the status and the marker_track_result (1 + 96 float64), every status ok on
+# a generated file (times increase), the same bytes twice; the options change them.
+"$tool" track-generate --sequences 2 --seed 3 --sigma 0.5 --output "$work/t.seq"
+"$tool" track-run --input "$work/t.seq" --output "$work/t.run"
+"$tool" track-run --input "$work/t.seq" --output "$work/t.run2"
+"$tool" track-run --input "$work/t.seq" --output "$work/t.run3" --corner-sigma 0.5
+[ "$(stat -c %s "$work/t.run")" = $((2 * 300 * 97 * 8)) ] || fail "track-run file size"
+cmp -s "$work/t.run" "$work/t.run2" || fail "track-run: two runs differ"
+cmp -s "$work/t.run" "$work/t.run3" && fail "track-run: --corner-sigma changes nothing"
+python3 -c 'import struct,sys; b=open(sys.argv[1],"rb").read(); v=struct.unpack("<%dd" % (len(b)//8), b); assert all(v[97*k]==0 for k in range(600)), "statuses"' "$work/t.run" || fail "track-run: a status not ok"
+
 # solve: every path writes the same bytes, the batch path also with the SSE2 loop forced
 # (LAMBDATWIST_FORCE_SSE2=1), and bench --path batch then says sse2.
 "$tool" generate --dataset near-degenerate --samples 5001 --seed 4 --output "$work/nd.bin" 2>/dev/null
@@ -70,7 +81,10 @@ esac
 for args in "accuracy --dataset nope" "accuracy --samples -4" "generate --samples 10" "frobnicate" \
             "accuracy --input $work/missing.bin" "bench --cubic sideways" "bench-pnp --case 5" \
             "pnp-generate --trials 3" "bench-pnp --output $work/x.est" "bench-pnp --case 0 --input $work/narrow.bin" \
-            "marker-generate --trials 3" "marker-generate --sigma -1 --output $work/x.m" "marker-generate --sigma nope --output $work/x.m"; do
+            "marker-generate --trials 3" "marker-generate --sigma -1 --output $work/x.m" "marker-generate --sigma nope --output $work/x.m" \
+            "track-run --input $work/t.seq" "track-run --input $work/missing.seq --output $work/x.r" \
+            "track-run --input $work/narrow.bin --output $work/x.r" \
+            "track-run --input $work/t.seq --output $work/x.r --switch-penalty nope"; do
   set +e
   msg=$("$tool" $args 2>&1 >/dev/null)
   code=$?
