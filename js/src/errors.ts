@@ -19,6 +19,11 @@ export type LambdaTwistErrorCode =
   | 'INVALID_CAMERA'
   /** Robust estimation found no pose with 4 or more inliers. */
   | 'NO_MODEL'
+  /**
+   * A marker tracker's update at a time not greater than the previous frame's (equal, earlier,
+   * or after the tracker was given frames at a later time); the tracker is as before the call.
+   */
+  | 'TIME_NOT_INCREASING'
   /** The wasm module could not be fetched, compiled or instantiated. */
   | 'WASM_LOAD_FAILED';
 

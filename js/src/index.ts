@@ -15,7 +15,17 @@ export type {
   BatchOptions,
   BatchResult,
 } from './solver.js';
-export type { Camera, MarkerCorners, MarkerPose, RansacOptions, RansacResult, RobustLoss } from './robust-types.js';
+export type {
+  Camera,
+  MarkerCorners,
+  MarkerPose,
+  MarkerTracker,
+  MarkerTrackerOptions,
+  MarkerTrackResult,
+  RansacOptions,
+  RansacResult,
+  RobustLoss,
+} from './robust-types.js';
 export { LambdaTwistError } from './errors.js';
 export type { LambdaTwistErrorCode } from './errors.js';
 export { simdSupported } from './loader.js';

@@ -58,14 +58,19 @@ const MARKER_ERRORS: Readonly<Record<(typeof PNP_STATUS)[number], [LambdaTwistEr
     'no refined pose has all four points in front of the camera (or a pixel cannot be undistorted)',
   ],
 };
-// The error a non-ok PnPStatus value stands for, from one of the tables above.
-function statusError(
-  table: Readonly<Record<(typeof PNP_STATUS)[number], [LambdaTwistErrorCode, string]>>,
-  status: number,
-): LambdaTwistError {
+type StatusTable = Readonly<Record<(typeof PNP_STATUS)[number], [LambdaTwistErrorCode, string]>>;
+// The code and message a non-ok PnPStatus value stands for, from one of the tables above.
+function statusEntry(table: StatusTable, status: number): readonly [LambdaTwistErrorCode, string] {
   const name = PNP_STATUS[status];
-  const [code, message] = name ? table[name] : (['INVALID_ARGUMENT', `status ${status}`] as const);
+  return name ? table[name] : (['INVALID_ARGUMENT', `status ${status}`] as const);
+}
+function statusError(table: StatusTable, status: number): LambdaTwistError {
+  const [code, message] = statusEntry(table, status);
   return new LambdaTwistError(code, message);
+}
+/** The error code solveSquareMarker throws for a non-ok PnPStatus value. */
+export function markerStatusCode(status: number): LambdaTwistErrorCode {
+  return statusEntry(MARKER_ERRORS, status)[0];
 }
 const CAMERA_KEYS = [
   'fx',
@@ -336,14 +341,15 @@ function isNumberArray(v: unknown): v is Float64Array {
 }
 
 // The pose and rms error stored at f[o .. o + MARKER_DOUBLES), copied into a plain object.
-function markerPoseAt(f: Float64Array, o: number): MarkerPose {
+export function markerPoseAt(f: Float64Array, o: number): MarkerPose {
   const p = poseAt(f, o + MARKER_POSE.pose);
   return { R: p.R, t: p.t, q: p.q, center: p.center, rmsError: f[o + MARKER_POSE.rms_error] };
 }
 
-// Four corners, 8 numbers or four [u, v] pairs, into f[at .. at + 8). Non-numbers are
-// INVALID_ARGUMENT; NaN and infinities are left to the core (NON_FINITE).
-function writeCorners(f: Float64Array, at: number, corners: MarkerCorners): void {
+// Four corners, 8 numbers or four [u, v] pairs, into f[at .. at + 8) (solveSquareMarker and the
+// marker tracker). Non-numbers are INVALID_ARGUMENT; NaN and infinities are left to the core
+// (NON_FINITE).
+export function writeCorners(f: Float64Array, at: number, corners: MarkerCorners): void {
   if (corners instanceof Float64Array && corners.length === 8) {
     f.set(corners, at);
     return;
@@ -385,7 +391,7 @@ function writeCorners(f: Float64Array, at: number, corners: MarkerCorners): void
   }
 }
 
-function checkCamera(camera: Camera): void {
+export function checkCamera(camera: Camera): void {
   if (camera === null || typeof camera !== 'object') {
     throw new LambdaTwistError('INVALID_CAMERA', 'camera must be { fx, fy, cx, cy, k1?, k2?, p1?, p2?, k3? }');
   }
@@ -411,7 +417,7 @@ function checkCamera(camera: Camera): void {
   }
 }
 
-function writeCamera(f: Float64Array, at: number, c: Camera): void {
+export function writeCamera(f: Float64Array, at: number, c: Camera): void {
   f[at + CAMERA.fx] = c.fx;
   f[at + CAMERA.fy] = c.fy;
   f[at + CAMERA.cx] = c.cx;

@@ -1,8 +1,17 @@
 // The solver object: typed arrays in, typed arrays out, one crossing into wasm per call.
 import { P3P_STATUS as ABI_P3P_STATUS } from './abi.js';
 import { describe, jsArray, LambdaTwistError } from './errors.js';
-import { RobustCalls } from './robust.js';
-import type { Camera, MarkerCorners, MarkerPose, RansacOptions, RansacResult } from './robust-types.js';
+import { type ModuleAccess, RobustCalls } from './robust.js';
+import type {
+  Camera,
+  MarkerCorners,
+  MarkerPose,
+  MarkerTracker,
+  MarkerTrackerOptions,
+  RansacOptions,
+  RansacResult,
+} from './robust-types.js';
+import { MarkerTrackers } from './tracker.js';
 import {
   defaultModule,
   loadModule,
@@ -232,7 +241,17 @@ export interface LambdaTwist {
    * identical or collinear).
    */
   solvePlanarP4P(points2D: Float64Array, points3D: Float64Array, camera: Camera): MarkerPose[];
-  /** Frees the module's buffers; every later call throws NOT_INITIALIZED. */
+  /**
+   * A tracker of one square marker over the frames of a video: each frame's pose on the right
+   * branch of the planar ambiguity (solveSquareMarker's two poses, chosen by their history: two
+   * constant-velocity Kalman filters scored frame by frame), a filtered pose, and predictions
+   * over frames without corners. One tracker per marker; each owns its module memory until its
+   * dispose() (or this solver's). Throws LambdaTwistError: INVALID_ARGUMENT (size <= 0 or not
+   * a number, an option negative, infinite or not a number), NON_FINITE (size NaN),
+   * INVALID_CAMERA.
+   */
+  createMarkerTracker(options: MarkerTrackerOptions): MarkerTracker;
+  /** Frees the module's buffers and every tracker; every later call throws NOT_INITIALIZED. */
   dispose(): void;
 }
 
@@ -339,6 +358,8 @@ class Solver extends ModuleMemory implements LambdaTwist {
   private scratch: ModuleBatch | null = null;
   // estimateAbsolutePose & co.: their own buffers in module memory, grown on demand.
   private readonly robust: RobustCalls;
+  // createMarkerTracker's trackers, each with its own module memory.
+  private readonly trackers: MarkerTrackers;
 
   constructor(wasm: WasmExports, grown: { value: boolean }, simd: boolean, throwOnDegenerate: boolean) {
     super(wasm, grown, 'solver');
@@ -350,13 +371,15 @@ class Solver extends ModuleMemory implements LambdaTwist {
     this.problemPtr = this.alloc((18 + PROBLEM_POSES) * 8);
     this.posesPtr = this.problemPtr + 18 * 8;
     this.views();
-    this.robust = new RobustCalls({
+    const access: ModuleAccess = {
       wasm,
       live: () => this.live(),
       f64: () => this.f64,
       u8: () => this.u8,
       alloc: (bytes: number) => this.alloc(bytes),
-    });
+    };
+    this.robust = new RobustCalls(access);
+    this.trackers = new MarkerTrackers(access);
   }
 
   protected override views(): void {
@@ -663,10 +686,15 @@ class Solver extends ModuleMemory implements LambdaTwist {
     return this.robust.planarP4P(points2D, points3D, camera);
   }
 
+  createMarkerTracker(options: MarkerTrackerOptions): MarkerTracker {
+    return this.trackers.create(options);
+  }
+
   dispose(): void {
     if (this.disposed) return;
     this.scratch?.dispose();
     this.robust.dispose();
+    this.trackers.dispose();
     this.wasm.lt_free(this.problemPtr);
     this.disposed = true;
   }

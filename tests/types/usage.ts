@@ -16,6 +16,9 @@ import {
   type RansacResult,
   type MarkerPose,
   type MarkerCorners,
+  type MarkerTracker,
+  type MarkerTrackerOptions,
+  type MarkerTrackResult,
 } from 'lambdatwist';
 import { initEval, type AccuracyReport, type DatasetName, type Evaluation } from 'lambdatwist/eval';
 
@@ -126,6 +129,28 @@ async function main(): Promise<void> {
   lt.solveSquareMarker([[10, 20], [30, 20], [30, 40]], 0.1, camera);
   // @ts-expect-error: a plain Pose has no rmsError
   const notMarker: MarkerPose = lt.solveP4P(new Float64Array(8), new Float64Array(12), camera);
+  // The marker tracker: options with the tuning optional, corners or null per frame.
+  const trackerOptions: MarkerTrackerOptions = { size: 0.1, camera, switchPenalty: 4, maxGapMs: 300 };
+  const tracker: MarkerTracker = lt.createMarkerTracker(trackerOptions);
+  const frame: MarkerTrackResult = tracker.update(corners, 33.3);
+  const lost: MarkerTrackResult = tracker.update(null, 66.6);
+  const drawn: Pose | null = frame.smoothed;
+  const chosen: MarkerPose | null = frame.pose;
+  const probability: number = frame.branchProbability;
+  const spin: [number, number, number] = lost.angularVelocity;
+  const why: LambdaTwistErrorCode | null = frame.frameStatus;
+  const late: LambdaTwistErrorCode = 'TIME_NOT_INCREASING';
+  tracker.reset();
+  tracker.dispose();
+  // @ts-expect-error: the tracker needs the marker's size
+  lt.createMarkerTracker({ camera });
+  // @ts-expect-error: the time is a number (ms)
+  tracker.update(corners, '33');
+  // @ts-expect-error: no corners is null, not an omitted argument
+  tracker.update();
+  // @ts-expect-error: frame.pose may be null
+  const sure: MarkerPose = frame.pose;
   void [r, q, s, counts, n, p999, wrong, mask, refined, marker, code, total, best, ratio, err, notMarker];
+  void [drawn, chosen, probability, spin, why, late, sure];
 }
 void main;
