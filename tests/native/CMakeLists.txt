@@ -11,6 +11,7 @@ add_executable(lambdatwist-tests
   test_marker_scenario.cpp
   test_robust.cpp
   test_marker.cpp
+  test_marker_tracker.cpp
   test_robust_fuzz_regressions.cpp
   test_p3p_fuzz_regressions.cpp
   test_abi.cpp)
