@@ -99,7 +99,7 @@ await suite('native under ASan + UBSan (ctest)', () => {
 });
 
 // One count per harness (tests/fuzz/fuzz_<name>.cpp: p3p, batch (lt_p3p_batch), dataset (file
-// reader), robust (estimator)), as run.sh --list names them.
+// reader), robust (estimator), tracker (lt_marker_tracker_*)), as run.sh --list names them.
 await suite('fuzz (libFuzzer + ASan + UBSan, a fixed number of inputs per harness, fixed seed)', () => {
   const list = spawnSync('bash', [path.join(root, 'tests', 'fuzz', 'run.sh'), '--list'], { encoding: 'utf8' });
   const harnesses = (list.stdout ?? '').trim().split(/\s+/).filter(Boolean);

@@ -20,3 +20,6 @@ foreach(source ${harness_sources})
 endforeach()
 # The batch harness calls the wasm module's C ABI (lt_p3p_batch), compiled natively.
 target_sources(fuzz_batch PRIVATE ${PROJECT_SOURCE_DIR}/wasm/lambdatwist_wasm.cpp)
+# The tracker harness calls the wasm module's tracker C ABI, compiled natively.
+target_sources(fuzz_tracker PRIVATE ${PROJECT_SOURCE_DIR}/wasm/tracker_wasm.cpp)
+target_include_directories(fuzz_tracker PRIVATE ${PROJECT_SOURCE_DIR}/wasm)

@@ -5,7 +5,7 @@
 # Usage: run.sh --runs [HARNESS...]      (npm test: each harness a fixed number of inputs, runs_of
 #                                          below: the same inputs on any machine and every run)
 #        run.sh [SECONDS] [HARNESS...]   (time-bounded, default 60 s: long.sh's long runs)
-#                                         (harnesses: p3p batch dataset robust; default all)
+#                                         (harnesses: p3p batch dataset robust tracker; default all)
 #        run.sh --build [HARNESS...]     (builds them, runs nothing: long.sh, before its runs)
 #        run.sh --list                   (prints the harnesses: long.sh's default)
 # FUZZ_BUILD (default build/asan) is the CMake tree (configured with the preset if new);
@@ -46,6 +46,7 @@ max_len_of() {
     batch) echo 4096 ;;
     dataset) echo 4800 ;;
     robust) echo 1024 ;;
+    tracker) echo 2048 ;;
     *) return 1 ;;
   esac
 }
@@ -57,6 +58,7 @@ runs_of() {
     batch) echo 45000 ;;
     dataset) echo 300000 ;;
     robust) echo 50000 ;;
+    tracker) echo 1000 ;;
     *) return 1 ;;
   esac
 }
