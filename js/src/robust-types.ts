@@ -105,11 +105,14 @@ export interface MarkerTrackResult {
   smoothed: Pose | null;
   /** This frame's candidates as solveSquareMarker gives them (0, 1 or 2, best fit first). */
   poses: MarkerPose[];
-  /** pose's index in poses; -1 when pose is the tracker's own least-squares minimum, which poses lacks. */
+  /**
+   * pose's index in poses; -1 when pose is the tracker's own least-squares minimum near its
+   * prediction, which poses lacks (0 on frames without a pose).
+   */
   branch: number;
-  /** margin >= settleMargin, or a single candidate. */
+  /** margin >= settleMargin, or a single candidate (false on frames without a pose). */
   settled: boolean;
-  /** Log-odds of the chosen branch against the other (at most 1000). */
+  /** Log-odds of the chosen branch against the other (at most 1000; 0 on frames without a pose). */
   margin: number;
   /** 1 / (1 + exp(-margin)): the probability the tracker gives the chosen branch. */
   branchProbability: number;
