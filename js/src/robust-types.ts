@@ -79,11 +79,11 @@ export interface MarkerTrackerOptions {
   camera: Camera;
   /** Standard deviation of the corners' noise, pixels; 0 (default): estimated from the frames' residuals, starting at 1 px. */
   cornerSigma?: number;
-  /** Process noise: white angular acceleration, rad / s^2 per sqrt(Hz) (default 6). Larger: the smoothed pose follows the corners more closely. */
+  /** Process noise: white angular acceleration, rad / s^2 per sqrt(Hz) (default 0.5). Larger: the smoothed pose follows the corners more closely. */
   rotationNoise?: number;
   /** Process noise: white linear acceleration, marker sides / s^2 per sqrt(Hz) (default 10). */
   translationNoise?: number;
-  /** Log-odds a change of branch costs per frame (default 6); 0: each frame's own best-scoring branch. */
+  /** Log-odds a change of branch costs per frame (default 8); 0: each frame's own best-scoring branch. */
   switchPenalty?: number;
   /** Log-odds from which the branch counts as settled (default 4.6, about 99 to 1). */
   settleMargin?: number;
@@ -94,8 +94,10 @@ export interface MarkerTrackerOptions {
 /** One frame's output of MarkerTracker.update. */
 export interface MarkerTrackResult {
   /**
-   * This frame's pose on the chosen branch of the planar ambiguity: the least-squares fit of
-   * this frame's corners (no lag). null when the frame had no corners or they gave no pose.
+   * This frame's pose on the chosen branch of the planar ambiguity: the branch's least-squares
+   * fit of this frame's corners fused with its prediction at 16 times its covariance (the fit
+   * wherever the corners fix the pose, so no lag; the prediction along what they barely fix, a
+   * far marker's tilt). null when the frame had no corners or they gave no pose.
    */
   pose: MarkerPose | null;
   /**
@@ -106,8 +108,9 @@ export interface MarkerTrackResult {
   /** This frame's candidates as solveSquareMarker gives them (0, 1 or 2, best fit first). */
   poses: MarkerPose[];
   /**
-   * pose's index in poses; -1 when pose is the tracker's own least-squares minimum near its
-   * prediction, which poses lacks (0 on frames without a pose).
+   * The index in poses of the chosen branch's candidate (the fit pose starts from); -1 when that
+   * candidate is the tracker's own least-squares minimum near its prediction, which poses lacks
+   * (0 on frames without a pose).
    */
   branch: number;
   /** margin >= settleMargin, or a single candidate (false on frames without a pose). */

@@ -24,9 +24,9 @@ const OPT = 0,
 // against the native tool, which runs the C++ defaults.
 const DEFAULTS = {
   cornerSigma: 0,
-  rotationNoise: 6,
+  rotationNoise: 0.5,
   translationNoise: 10,
-  switchPenalty: 6,
+  switchPenalty: 8,
   settleMargin: 4.6,
   maxGapMs: 500,
 } as const;

@@ -8,7 +8,7 @@
 // is ok; each status is the one the header documents for the input (non_finite_input for a NaN or
 // infinite time or corner, invalid_argument for a time not greater than the last accepted one,
 // else ok); on ok every pose (candidates, pose, smoothed) is finite with R in SO(3), the flags and
-// counts agree (has_pose: 1 or 2 candidates and pose == poses[branch] unless branch is -1;
+// counts agree (has_pose: 1 or 2 candidates, branch -1 or one of them;
 // predicted: a smoothed pose and no pose; restarted: frames == 1), margin, sigma and velocities
 // finite; on anything else the result buffer is untouched and the tracker is unchanged: a copy
 // made before the call and the tracker after it give the same bits on the next valid frame.
@@ -60,11 +60,6 @@ void check_result(const double* r, bool corners_given, double sigma) {
     if (has_pose) {
         check_pose(r + res::pose, "finite pose");
         fuzz::check(branch == -1 || (branch >= 0 && branch < count), "branch -1 or a candidate");
-        if (branch >= 0)
-            fuzz::check(
-                std::memcmp(r + res::pose, r + res::poses + static_cast<int>(branch) * c_abi::marker_pose::doubles,
-                            c_abi::marker_pose::doubles * sizeof(double)) == 0,
-                "pose == poses[branch]");
         fuzz::check(has_smoothed, "a pose has a smoothed pose");
         fuzz::check(r[res::frames] >= 1, "frames >= 1 with a pose");
     }

@@ -38,8 +38,8 @@ describe('wasm modules', () => {
   // (e.g. an export that drags in the dataset generator: +50 KB, the scalar solver: +11 KB, libc's
   // strtod through a getenv/atof: +15 KB) or a size-optimised file compiled at -O3 again (the
   // tracker's Kalman filter: +11 KB).
-  it('the SIMD production module is at most 74,500 bytes', () => {
-    expect(readFileSync(path.join(root, 'dist', 'lambdatwist-simd.wasm')).length).toBeLessThanOrEqual(74_500);
+  it('the SIMD production module is at most 75,500 bytes', () => {
+    expect(readFileSync(path.join(root, 'dist', 'lambdatwist-simd.wasm')).length).toBeLessThanOrEqual(75_500);
   });
 
   // loader.ts instantiates every module with these imports alone; any other (WASI's environment
