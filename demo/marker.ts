@@ -264,15 +264,15 @@ function trackersFor(K: ReturnType<typeof intrinsics>, size: number): Map<number
   return trackers;
 }
 
-function step(): void {
+// One frame at timeMs (the tracker's clock; by default now).
+function step(timeMs?: number): void {
   if (!grab()) return;
   frames++;
   // Frame times must increase; two frames within one performance.now() tick get 1 µs apart.
-  const now = Math.max(performance.now(), lastTime + 1e-3);
+  const now = Math.max(timeMs ?? performance.now(), lastTime + 1e-3);
   lastTime = now;
   const image = frameCtx.getImageData(0, 0, W, H);
   const all = detector.detect(image) as { id: number; corners: { x: number; y: number }[] }[];
-  const found = all.filter((m) => m.id === MARKER_ID);
   lastPoses = [];
   lastCorners = null;
   rawCorners = null;
@@ -346,7 +346,7 @@ function draw(): void {
   // is the candidate the tracker did not choose. Off: this frame's best pose and its second.
   const t = lastTrack;
   drawn = tracking ? (t?.smoothed ?? null) : (lastPoses[0] ?? null);
-  const p = tracking && t && t.pose ? [t.pose, ...t.poses.filter((_, i) => i !== t.branch)] : lastPoses;
+  const p = tracking && t?.pose ? [t.pose, ...t.poses.filter((_, i) => i !== t.branch)] : lastPoses;
   marker.visible = drawn !== null;
   ghost.visible = false;
   for (const g of others.values()) g.visible = false;
@@ -491,6 +491,10 @@ Object.assign(window, {
       animate = false;
       truth = { R: pose.R.slice(), t: pose.t.slice() };
     },
+    // Stops the animation loop: from then on frames come only from step().
+    stopLoop: () => {
+      renderer.setAnimationLoop(null);
+    },
     resume: () => {
       animate = true;
     },
@@ -498,8 +502,9 @@ Object.assign(window, {
       frames = framesWithMarker = framesSolved = 0;
     },
     // One frame now (grab, detect, solve, draw), outside the animation loop.
-    step: () => {
-      step();
+    // timeMs: the frame's time for the trackers (a test plays frames at video rate).
+    step: (timeMs?: number) => {
+      step(timeMs);
       return { corners: lastCorners, poses: lastPoses.length };
     },
     setFov: (deg: number) => {

@@ -4,8 +4,9 @@
 // solver are the projections of the IPPE_SQUARE corners (the corner order), and the page's best
 // pose is the truth (median rotation error < 1° over 24 poses); every frame where js-aruco2
 // found the marker was solved, and it found it in >= 90 % of the frames. The ghost (second
-// pose) shows exactly when the two poses' rms errors are within a factor of 2. No console
-// errors. Screenshots in test-results/marker/.
+// pose) shows exactly when the two poses' rms errors are within a factor of 2. On a smooth moving
+// sequence with a detector miss, the drawn (tracked) pose is within 5 degrees of the truth on
+// every frame, predicted through the miss. No console errors. Screenshots in test-results/marker/.
 import { describe, expect, it } from 'vitest';
 import { spawnSync } from 'node:child_process';
 import { mkdirSync, readFileSync, writeFileSync } from 'node:fs';
@@ -182,6 +183,19 @@ function markerY4M(
   return Buffer.concat(parts);
 }
 
+// The page in a new tab, ready; `errors` collects its console errors and exceptions.
+async function openPage(browser: import('playwright-core').Browser, address: string) {
+  const page = await browser.newPage({ viewport: { width: 1100, height: 560 } });
+  const errors: string[] = [];
+  page.on('console', (m) => {
+    if (m.type() === 'error') errors.push(m.text());
+  });
+  page.on('pageerror', (e) => errors.push(e.message));
+  await page.goto(address);
+  await page.waitForSelector('body[data-ready="1"]', { state: 'attached', timeout: 30_000 });
+  return { page, errors };
+}
+
 const median = (v: number[]) => {
   const s = [...v].sort((a, b) => a - b);
   return s.length % 2 ? s[(s.length - 1) / 2] : (s[s.length / 2 - 1] + s[s.length / 2]) / 2;
@@ -204,14 +218,7 @@ describe('marker AR page', () => {
     const browser = await launchChromium();
     mkdirSync(shots, { recursive: true });
     try {
-      const page = await browser.newPage({ viewport: { width: 1100, height: 560 } });
-      const errors: string[] = [];
-      page.on('console', (m) => {
-        if (m.type() === 'error') errors.push(m.text());
-      });
-      page.on('pageerror', (e) => errors.push(e.message));
-      await page.goto(`${url}marker.html`);
-      await page.waitForSelector('body[data-ready="1"]', { state: 'attached', timeout: 30_000 });
+      const { page, errors } = await openPage(browser, `${url}marker.html`);
       expect(await page.locator('a[href="./aruco-mip36h12-id0.svg"]').count()).toBe(1);
       // The animated synthetic source runs on its own: frames go by, the marker is found.
       await page.waitForFunction(() => (window as unknown as { __marker: Hook }).__marker.framesSolved >= 5, null, {
@@ -226,6 +233,11 @@ describe('marker AR page', () => {
       const truths = poses(24, size);
       // The 24 poses with js-aruco2's own corners, then with the page's sub-pixel refit.
       const run = async (refine: boolean) => {
+        // These poses jump from one to the next: the per-frame solve is what is checked here (the
+        // tracked drawing has its own test below).
+        await page.evaluate(() =>
+          (window as unknown as { __marker: Hook & { setTracking(on: boolean): void } }).__marker.setTracking(false),
+        );
         await page.evaluate(
           (on) => (window as unknown as { __marker: Hook & { setRefine(on: boolean): void } }).__marker.setRefine(on),
           refine,
@@ -336,6 +348,89 @@ describe('marker AR page', () => {
     }
   });
 
+  it('tracks a moving marker: the drawn pose on every frame, through a miss', async () => {
+    // demo/ built by the first test (same file, run in order).
+    const { url, server } = await serveDir(path.join(root, 'build', 'demo'));
+    const browser = await launchChromium();
+    mkdirSync(shots, { recursive: true });
+    try {
+      const { page, errors } = await openPage(browser, `${url}marker.html`);
+      const size = await page.evaluate(() => (window as unknown as { __marker: Hook }).__marker.size());
+      // A smooth sequence: the marker 6 to 10 sides away, tilted 8 to 38 degrees about an axis that
+      // turns slowly, spinning in its plane; frames 70-74 put it out of view (a detector miss).
+      const facing: Mat3 = [1, 0, 0, 0, -1, 0, 0, 0, -1];
+      const frames = 140;
+      const seq = Array.from({ length: frames }, (_, k) => {
+        const a = k / frames;
+        const phi = 2 * Math.PI * (0.15 + 0.6 * a);
+        const tilt = axisAngle([Math.cos(phi), Math.sin(phi), 0], ((23 + 15 * Math.sin(5 * a)) * Math.PI) / 180);
+        const d = size * (8 + 2 * Math.sin(3 * a));
+        const away = k >= 70 && k < 75;
+        return {
+          R: mul(tilt, mul(facing, axisAngle([0, 0, 1], 0.8 * a))),
+          t: [away ? 10 * d : 0.15 * d * Math.sin(4 * a), 0.1 * d * Math.cos(3 * a), d],
+        };
+      });
+      // The frames at 30 fps on the page's clock, the animation loop stopped (so that only these
+      // frames reach the tracker).
+      const t0 = await page.evaluate(() => {
+        (window as unknown as { __marker: { stopLoop(): void } }).__marker.stopLoop();
+        return performance.now() + 1000;
+      });
+      const rows = [];
+      for (const [k, truth] of seq.entries()) {
+        rows.push(
+          await page.evaluate(
+            ([p, ms]) => {
+              const m = (
+                window as unknown as {
+                  __marker: Omit<Hook, 'step'> & {
+                    step(ms: number): void;
+                    drawnPose(): { R: number[]; t: number[] } | null;
+                    track(): { settled: boolean; predicted: boolean; frames: number } | null;
+                    trackers(): number;
+                  };
+                }
+              ).__marker;
+              m.setTruth(p);
+              m.step(ms);
+              return { drawn: m.drawnPose(), best: m.lastPose(), track: m.track(), trackers: m.trackers() };
+            },
+            [truth, t0 + (1000 / 30) * k] as const,
+          ),
+        );
+      }
+      await page.screenshot({ path: path.join(shots, 'tracked.png') });
+      const drawnErr: number[] = [],
+        bestErr: number[] = [];
+      for (const [k, r] of rows.entries()) {
+        const away = k >= 70 && k < 75;
+        expect(r.drawn, `frame ${k}: a drawn pose`).not.toBeNull();
+        expect(r.track, `frame ${k}: the tracker's state`).not.toBeNull();
+        expect(r.track!.predicted, `frame ${k}: predicted iff missed`).toBe(away);
+        if (away) continue;
+        const e = rotationErrorDeg(r.drawn!.R, seq[k].R);
+        drawnErr.push(e);
+        if (r.best) bestErr.push(rotationErrorDeg(r.best.R, seq[k].R));
+        if (k > 0) expect(e, `frame ${k}: drawn pose, degrees off`).toBeLessThan(5);
+        const dt = Math.hypot(...[0, 1, 2].map((c) => r.drawn!.t[c] - seq[k].t[c])) / Math.hypot(...seq[k].t);
+        if (k > 0) expect(dt, `frame ${k}: drawn position, relative error`).toBeLessThan(0.05);
+      }
+      console.log(
+        `tracked sequence: drawn pose median ${median(drawnErr).toFixed(3)}°, worst ${Math.max(...drawnErr.slice(1)).toFixed(3)}°; per-frame best pose median ${median(bestErr).toFixed(3)}°, worst ${Math.max(...bestErr).toFixed(3)}°`,
+      );
+      expect(median(drawnErr)).toBeLessThan(1);
+      expect(rows.filter((r) => r.track!.settled).length, 'frames settled').toBeGreaterThanOrEqual(0.8 * frames);
+      // A tracker per id js-aruco2 reported (the synthetic frames show id 0; the detector may
+      // decode a stray quad as another id now and then).
+      expect(rows[frames - 1].trackers, 'a tracker per id seen').toBeGreaterThanOrEqual(1);
+      expect(errors).toEqual([]);
+    } finally {
+      await browser.close();
+      server.close();
+    }
+  });
+
   it('solves the marker in camera frames (getUserMedia on a fake device playing a Y4M of the marker)', async () => {
     // demo/ built by the test above (same file, run in order).
     const W = 640,
@@ -365,14 +460,7 @@ describe('marker AR page', () => {
       ],
     });
     try {
-      const page = await browser.newPage({ viewport: { width: 1100, height: 560 } });
-      const errors: string[] = [];
-      page.on('console', (m) => {
-        if (m.type() === 'error') errors.push(m.text());
-      });
-      page.on('pageerror', (e) => errors.push(e.message));
-      await page.goto(`${url}marker.html?source=camera`);
-      await page.waitForSelector('body[data-ready="1"]', { state: 'attached', timeout: 30_000 });
+      const { page, errors } = await openPage(browser, `${url}marker.html?source=camera`);
       await page.waitForFunction(
         () =>
           (window as unknown as { __marker: Hook & { source: string } }).__marker.source === 'camera' &&

@@ -40,7 +40,7 @@ void check_pose(const double* p, const char* what) {
     fuzz::check(std::fabs(R.determinant() - 1) <= 1e-9, "det R = 1");
 }
 
-void check_result(const double* r, bool corners_given, double sigma) {
+void check_result(const double* r, bool corners_given) {
     const double count = r[res::count], branch = r[res::branch];
     const bool has_pose = r[res::has_pose] != 0, has_smoothed = r[res::has_smoothed] != 0;
     for (int f : {res::has_pose, res::has_smoothed, res::predicted, res::settled, res::restarted})
@@ -67,9 +67,7 @@ void check_result(const double* r, bool corners_given, double sigma) {
     fuzz::check(r[res::predicted] == 0 || (has_smoothed && !has_pose), "predicted: smoothed without a pose");
     fuzz::check(r[res::restarted] == 0 || (has_pose && r[res::frames] == 1), "restarted: a pose, frames 1");
     fuzz::check(std::isfinite(r[res::margin]) && r[res::margin] >= 0 && r[res::margin] <= 1e3, "margin in [0, 1e3]");
-    // (A fixed corner_sigma beyond sqrt(DBL_MAX) is accepted by the check, and its square is +inf.)
-    fuzz::check(r[res::corner_sigma] > 0 && (std::isfinite(r[res::corner_sigma]) || !std::isfinite(sigma * sigma)),
-                "corner_sigma > 0, finite unless the fixed one's square overflows");
+    fuzz::check(r[res::corner_sigma] > 0 && std::isfinite(r[res::corner_sigma]), "corner_sigma > 0 and finite");
     for (int i = 0; i < 3; ++i)
         fuzz::check(std::isfinite(r[res::angular_velocity + i]) && std::isfinite(r[res::velocity + i]),
                     "finite velocities");
@@ -241,7 +239,7 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
         else
             fuzz::check(status == 0, "valid frame: ok");
         if (status == 0) {
-            check_result(result.get(), c != nullptr, options[opt::corner_sigma]);
+            check_result(result.get(), c != nullptr);
             has_time = true;
             last_time = time;
             continue;

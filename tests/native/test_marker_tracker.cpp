@@ -219,6 +219,10 @@ TEST(MarkerTracker, BadOptionsGiveTheirStatus) {
         {[](MarkerTrackerOptions& o) { o.switch_penalty = kNaN; }, PnPStatus::invalid_argument},
         {[](MarkerTrackerOptions& o) { o.settle_margin = -kInf; }, PnPStatus::invalid_argument},
         {[](MarkerTrackerOptions& o) { o.max_gap_ms = -1; }, PnPStatus::invalid_argument},
+        // Bounded at 1e100, so that squares and products with the size stay finite.
+        {[](MarkerTrackerOptions& o) { o.size = 1e101; }, PnPStatus::invalid_argument},
+        {[](MarkerTrackerOptions& o) { o.corner_sigma = 1e300; }, PnPStatus::invalid_argument},
+        {[](MarkerTrackerOptions& o) { o.rotation_noise = 1e200; }, PnPStatus::invalid_argument},
     };
     const std::vector<TrackFrame> frames = static_marker(2, 0.5, 1);
     for (const Case& c : cases) {
@@ -238,6 +242,10 @@ TEST(MarkerTracker, BadOptionsGiveTheirStatus) {
     zero.corner_sigma = zero.rotation_noise = zero.translation_noise = 0;
     zero.switch_penalty = zero.settle_margin = zero.max_gap_ms = 0;
     EXPECT_EQ(MarkerTracker::check(zero), PnPStatus::ok);
+    MarkerTrackerOptions large = good;
+    large.corner_sigma = large.rotation_noise = large.translation_noise = 1e100;
+    large.switch_penalty = large.settle_margin = large.max_gap_ms = 1e100;
+    EXPECT_EQ(MarkerTracker::check(large), PnPStatus::ok);
 }
 
 TEST(MarkerTracker, BadFramesGiveTheirStatusAndLeaveTheStateUnchanged) {

@@ -84,8 +84,8 @@ struct TrackState {
 
 class MarkerTracker {
 public:
-    // ok, or why the options are unusable: invalid_argument (size not > 0, a noise, penalty,
-    // margin or gap negative or not finite), invalid_camera, non_finite_input (size NaN).
+    // ok, or why the options are unusable: invalid_argument (size not in (0, 1e100], a noise,
+    // penalty, margin or gap not in [0, 1e100]), invalid_camera, non_finite_input (size NaN).
     static PnPStatus check(const MarkerTrackerOptions& options);
 
     explicit MarkerTracker(const MarkerTrackerOptions& options);

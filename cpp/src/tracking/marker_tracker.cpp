@@ -40,7 +40,9 @@ constexpr double kSigmaFade = 0.97;
 constexpr double kSigmaPriorWeight = 2;
 constexpr double kMinSigma2 = 0.05 * 0.05;
 
-bool finite_nonneg(double x) { return std::isfinite(x) && x >= 0; }
+// Options are bounded so that their squares and products with the size stay finite.
+constexpr double kMaxOption = 1e100;
+bool in_range(double x) { return x >= 0 && x <= kMaxOption; }
 
 // W = J^T J / sigma^2 of the four corners at pose m (J: 8 x 6, robust_lm's columns). False when a
 // corner is not in front of the camera.
@@ -149,10 +151,10 @@ void follow(const Hypothesis& predicted, const Frame& f, int j, Step* s) {
 
 PnPStatus MarkerTracker::check(const MarkerTrackerOptions& o) {
     if (std::isnan(o.size)) return PnPStatus::non_finite_input;
-    if (!(std::isfinite(o.size) && o.size > 0)) return PnPStatus::invalid_argument;
+    if (!(o.size > 0 && o.size <= kMaxOption)) return PnPStatus::invalid_argument;
     if (detail::check_camera(o.camera) != PnPStatus::ok) return PnPStatus::invalid_camera;
-    if (!finite_nonneg(o.corner_sigma) || !finite_nonneg(o.rotation_noise) || !finite_nonneg(o.translation_noise) ||
-        !finite_nonneg(o.switch_penalty) || !finite_nonneg(o.settle_margin) || !finite_nonneg(o.max_gap_ms))
+    if (!in_range(o.corner_sigma) || !in_range(o.rotation_noise) || !in_range(o.translation_noise) ||
+        !in_range(o.switch_penalty) || !in_range(o.settle_margin) || !in_range(o.max_gap_ms))
         return PnPStatus::invalid_argument;
     return PnPStatus::ok;
 }
