@@ -138,6 +138,40 @@ constexpr int restarted = 95;
 constexpr int doubles = 96;
 }  // namespace marker_track_result
 
+// track_scenario: 12 float64 (offsets; a field of several values starts there)
+namespace track_scenario {
+constexpr int fx = 0;
+constexpr int fy = 1;
+constexpr int cx = 2;
+constexpr int cy = 3;
+constexpr int width = 4;
+constexpr int height = 5;
+constexpr int marker_size = 6;
+constexpr int frames = 7;
+constexpr int frame_ms = 8;
+constexpr int sigma_count = 9;
+constexpr int sigmas = 10;
+constexpr int doubles = 12;
+}  // namespace track_scenario
+
+// track_frame: 22 float64 (offsets; a field of several values starts there)
+namespace track_frame {
+constexpr int time_ms = 0;
+constexpr int detected = 1;
+constexpr int R = 2;
+constexpr int t = 11;
+constexpr int corners = 14;
+constexpr int doubles = 22;
+}  // namespace track_frame
+
+// track_estimate: 11 float64 (offsets; a field of several values starts there)
+namespace track_estimate {
+constexpr int has_pose = 0;
+constexpr int R = 1;
+constexpr int us = 10;
+constexpr int doubles = 11;
+}  // namespace track_estimate
+
 // P3PStatus by value.
 constexpr const char* p3p_status_names[] = {"ok",
                                             "no_solution",

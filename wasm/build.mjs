@@ -14,8 +14,8 @@ const dist = path.join(root, 'dist');
 
 // The modules and what each exports: the one list that the build and the export test read.
 // The production module (init()) holds the solver and the robust estimator and nothing else; the
-// evaluation module (initEval(), lambdatwist/eval) the generators, scorers and the PnP and marker scenarios,
-// built once without SIMD (it is not on any timed path).
+// evaluation module (initEval(), lambdatwist/eval) the generators, scorers and the PnP, marker and
+// tracking scenarios, built once without SIMD (it is not on any timed path).
 const SHARED = ['lt_alloc', 'lt_free', 'lt_pose_doubles'];
 export const MODULES = {
   production: {
@@ -87,6 +87,9 @@ export const MODULES = {
       'lt_marker_scenario',
       'lt_marker_generate',
       'lt_marker_score',
+      'lt_track_scenario',
+      'lt_track_generate',
+      'lt_track_score',
     ],
     // p3p.cpp for check_p3p_input (the generator's validity test) only: no solver is linked in.
     sources: [
@@ -98,10 +101,12 @@ export const MODULES = {
       'cpp/src/eval/pnp_scenario.cpp',
       'cpp/src/eval/pnp_scoring.cpp',
       'cpp/src/eval/marker_scenario.cpp',
+      'cpp/src/eval/track_scenario.cpp',
       'wasm/wasm_memory.cpp',
       'wasm/lambdatwist_eval_wasm.cpp',
       'wasm/lambdatwist_pnp_bench_wasm.cpp',
       'wasm/lambdatwist_marker_bench_wasm.cpp',
+      'wasm/lambdatwist_track_bench_wasm.cpp',
     ],
   },
 };

@@ -105,3 +105,22 @@ export const MARKER_TRACK_RESULT = {
   restarted: 95,
   doubles: 96,
 } as const;
+/** track_scenario: each field's offset in float64, and the layout's size (doubles). */
+export const TRACK_SCENARIO = {
+  fx: 0,
+  fy: 1,
+  cx: 2,
+  cy: 3,
+  width: 4,
+  height: 5,
+  marker_size: 6,
+  frames: 7,
+  frame_ms: 8,
+  sigma_count: 9,
+  sigmas: 10,
+  doubles: 12,
+} as const;
+/** track_frame: each field's offset in float64, and the layout's size (doubles). */
+export const TRACK_FRAME = { time_ms: 0, detected: 1, R: 2, t: 11, corners: 14, doubles: 22 } as const;
+/** track_estimate: each field's offset in float64, and the layout's size (doubles). */
+export const TRACK_ESTIMATE = { has_pose: 0, R: 1, us: 10, doubles: 11 } as const;

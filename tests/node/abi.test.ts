@@ -4,7 +4,13 @@ import { readFileSync } from 'node:fs';
 import path from 'node:path';
 import { describe, expect, it } from 'vitest';
 import { P3P_STATUS, POSE_CENTER, POSE_DOUBLES, POSE_Q, POSE_T } from '../../dist/index.js';
-import { MARKER_RESULT_DOUBLES, MARKER_SCORE_VALUES, MARKER_TRIAL_DOUBLES } from '../../dist/eval/index.js';
+import {
+  MARKER_RESULT_DOUBLES,
+  MARKER_SCORE_VALUES,
+  MARKER_TRIAL_DOUBLES,
+  TRACK_ESTIMATE_DOUBLES,
+  TRACK_FRAME_DOUBLES,
+} from '../../dist/eval/index.js';
 import { root } from './helpers.js';
 
 // @ts-expect-error: a plain .mjs module without types
@@ -38,5 +44,7 @@ describe('ABI table (wasm/abi.json)', () => {
     expect(MARKER_TRIAL_DOUBLES).toBe(gen.fields(table.layouts.marker_trial).size);
     expect(MARKER_RESULT_DOUBLES).toBe(gen.fields(table.layouts.marker_result).size);
     expect(MARKER_SCORE_VALUES).toBe(gen.fields(table.layouts.marker_score).size);
+    expect(TRACK_FRAME_DOUBLES).toBe(gen.fields(table.layouts.track_frame).size);
+    expect(TRACK_ESTIMATE_DOUBLES).toBe(gen.fields(table.layouts.track_estimate).size);
   });
 });

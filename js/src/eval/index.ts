@@ -1,6 +1,6 @@
 // lambdatwist/eval: what the benchmark, the CLI and the tests use beside the solver (the core's
-// dataset generator, the Table 1 scorer, the PnP and square-marker bench scenarios), in a wasm
-// module of its own.
+// dataset generator, the Table 1 scorer, the PnP, square-marker and marker-tracking bench
+// scenarios), in a wasm module of its own.
 // An app that only solves imports 'lambdatwist' and never loads this.
 export { initEval, evalWasmUrl } from './evaluation.js';
 export type { Evaluation, EvalOptions, AccuracyReport, AccuracyRun, SampleStream } from './evaluation.js';
@@ -24,3 +24,11 @@ export {
   MARKER_SCORE_VALUES,
 } from './marker-scenario.js';
 export type { MarkerScenario, MarkerReport, MarkerScores } from './marker-scenario.js';
+export {
+  createTrackScenario,
+  trackFrameView,
+  writeTrackEstimate,
+  TRACK_FRAME_DOUBLES,
+  TRACK_ESTIMATE_DOUBLES,
+} from './track-scenario.js';
+export type { TrackScenario, TrackReport, TrackFrameView } from './track-scenario.js';

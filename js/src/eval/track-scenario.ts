@@ -1,0 +1,167 @@
+// The marker-tracking bench scenario and scorer of the C++ core
+// (cpp/include/lambdatwist/eval/track_scenario.hpp), through their C ABI in the evaluation wasm
+// module: sequences are generated and every estimator's per-frame rotations are scored by the same
+// code as in lambdatwist-native bench-track.
+import { TRACK_ESTIMATE, TRACK_FRAME, TRACK_SCENARIO } from '../abi.js';
+import { describe, LambdaTwistError } from '../errors.js';
+import { cachedModule, loadModule, ModuleMemory } from '../loader.js';
+import { EVAL_REQUIRED, evalWasmUrl, type EvalExports } from './evaluation.js';
+
+interface TrackExports extends EvalExports {
+  lt_track_scenario(out: number): number;
+  lt_track_generate(seedLo: number, seedHi: number, sigma: number, first: number, count: number, out: number): number;
+  lt_track_score(frames: number, estimates: number, sequences: number, out: number, cap: number): number;
+}
+
+/** float64 per frame in a sequence file: time (ms), corners present (0 or 1), R (9), t (3), corners (8). */
+export const TRACK_FRAME_DOUBLES: number = TRACK_FRAME.doubles;
+/** float64 per frame of an estimator's estimates: has a pose (0 or 1), R (9, row-major), µs. */
+export const TRACK_ESTIMATE_DOUBLES: number = TRACK_ESTIMATE.doubles;
+
+/** The core's TrackReport; null where a value is infinite. Rates are fractions of the frames with corners. */
+export interface TrackReport {
+  sequences: number;
+  /** Frames with corners (the only ones scored). */
+  frames: number;
+  /** Frames with corners but no pose, beyond the first of each sequence. */
+  missing: number;
+  over5_rate: number;
+  over15_rate: number;
+  median_rot_deg: number | null;
+  p95_rot_deg: number | null;
+  /** rms over consecutive scored frames of the angle between the estimate's rotation change and the truth's. */
+  jitter_deg: number;
+  median_us: number;
+  mean_us: number;
+}
+
+/** A frame's parts, as views into the frames array (time and detection as numbers). */
+export interface TrackFrameView {
+  timeMs: number;
+  detected: boolean;
+  R: Float64Array;
+  t: Float64Array;
+  corners: Float64Array;
+}
+
+export interface TrackScenario {
+  readonly camera: { fx: number; fy: number; cx: number; cy: number; width: number; height: number };
+  /** The marker's side, metres. */
+  readonly size: number;
+  /** Frames per sequence (300). */
+  readonly frames: number;
+  /** The nominal time between frames, ms (1000 / 30). */
+  readonly frameMs: number;
+  /** The bench's noise levels, px: 0.5, 1. */
+  readonly sigmas: readonly number[];
+  /** Sequences first .. first + count - 1 at noise sigma (sequence file layout), bit-identical to lambdatwist-native track-generate. */
+  generate(seed: number, sigma: number, first: number, count: number): Float64Array;
+  /** Scores estimates (one per frame, TRACK_ESTIMATE_DOUBLES each) against the whole sequences they were made from. */
+  score(frames: Float64Array, estimates: Float64Array): TrackReport;
+  dispose(): void;
+}
+
+/** Frame k's parts (k counts over all sequences of the array). */
+export function trackFrameView(frames: Float64Array, k: number): TrackFrameView {
+  const o = k * TRACK_FRAME_DOUBLES;
+  const F = TRACK_FRAME;
+  return {
+    timeMs: frames[o + F.time_ms],
+    detected: frames[o + F.detected] === 1,
+    R: frames.subarray(o + F.R, o + F.t),
+    t: frames.subarray(o + F.t, o + F.corners),
+    corners: frames.subarray(o + F.corners, o + F.doubles),
+  };
+}
+
+/** Writes frame k's estimate: the rotation (row-major), or null for no pose, and the µs it took. */
+export function writeTrackEstimate(out: Float64Array, k: number, R: ArrayLike<number> | null, us: number): void {
+  const o = k * TRACK_ESTIMATE_DOUBLES;
+  const E = TRACK_ESTIMATE;
+  out.fill(0, o, o + TRACK_ESTIMATE_DOUBLES);
+  if (R) {
+    out[o + E.has_pose] = 1;
+    for (let i = 0; i < 9; ++i) out[o + E.R + i] = R[i];
+  }
+  out[o + E.us] = us;
+}
+
+export async function createTrackScenario(): Promise<TrackScenario> {
+  // The evaluation module, compiled once (shared with initEval()); an instance of its own.
+  const { exports: w, grown } = await loadModule<TrackExports>(
+    await cachedModule(evalWasmUrl()),
+    [...EVAL_REQUIRED, 'lt_track_generate'],
+    'lambdatwist evaluation module',
+  );
+  const m = new ModuleMemory<TrackExports>(w, grown, 'tracking scenario');
+  const tmp = m.alloc(8 * TRACK_SCENARIO.doubles);
+  const count = w.lt_track_scenario(tmp);
+  m.live();
+  const v = m.f64.slice(tmp / 8, tmp / 8 + count);
+  const S = TRACK_SCENARIO;
+  w.lt_free(tmp);
+  const frames = v[S.frames];
+  const check = (value: number, what: string) => {
+    if (!Number.isSafeInteger(value) || value < 0)
+      throw new LambdaTwistError('INVALID_ARGUMENT', `${what} must be a non-negative integer, got ${describe(value)}`);
+  };
+  return {
+    camera: { fx: v[S.fx], fy: v[S.fy], cx: v[S.cx], cy: v[S.cy], width: v[S.width], height: v[S.height] },
+    size: v[S.marker_size],
+    frames,
+    frameMs: v[S.frame_ms],
+    sigmas: [...v.subarray(S.sigmas, S.sigmas + v[S.sigma_count])],
+    generate(seed, sigma, first, n) {
+      m.live();
+      check(seed, 'seed');
+      check(first, 'first');
+      check(n, 'count');
+      if (typeof sigma !== 'number' || !(sigma >= 0) || !Number.isFinite(sigma)) {
+        throw new LambdaTwistError('INVALID_ARGUMENT', `sigma must be a finite number >= 0, got ${describe(sigma)}`);
+      }
+      if (first + n > 2 ** 32) throw new LambdaTwistError('INVALID_ARGUMENT', 'sequence indices must stay below 2^32');
+      const doubles = n * frames * TRACK_FRAME_DOUBLES;
+      const p = m.alloc(Math.max(8, 8 * doubles));
+      try {
+        w.lt_track_generate(seed % 2 ** 32, Math.floor(seed / 2 ** 32), sigma, first, n, p);
+        m.live();
+        return m.f64.slice(p / 8, p / 8 + doubles);
+      } finally {
+        w.lt_free(p);
+      }
+    },
+    score(seqFrames, estimates) {
+      m.live();
+      const n = seqFrames.length / TRACK_FRAME_DOUBLES;
+      const sequences = n / frames;
+      if (
+        !(seqFrames instanceof Float64Array) ||
+        !(estimates instanceof Float64Array) ||
+        !Number.isInteger(sequences) ||
+        estimates.length !== n * TRACK_ESTIMATE_DOUBLES
+      ) {
+        throw new LambdaTwistError(
+          'WRONG_LENGTH',
+          `frames (${seqFrames?.length} values: ${frames} frames of ${TRACK_FRAME_DOUBLES} per sequence) and ` +
+            `estimates (${estimates?.length}: ${TRACK_ESTIMATE_DOUBLES} per frame) do not match`,
+        );
+      }
+      const cap = 4096;
+      const doubles = seqFrames.length + estimates.length;
+      const p = m.alloc(8 * doubles + cap);
+      try {
+        m.f64.set(seqFrames, p / 8);
+        m.f64.set(estimates, p / 8 + seqFrames.length);
+        const out = p + 8 * doubles;
+        const len = w.lt_track_score(p, p + 8 * seqFrames.length, sequences, out, cap);
+        m.live();
+        return JSON.parse(new TextDecoder().decode(m.u8.subarray(out, out + Math.min(len, cap - 1)))) as TrackReport;
+      } finally {
+        w.lt_free(p);
+      }
+    },
+    dispose() {
+      m.disposed = true;
+    },
+  };
+}
