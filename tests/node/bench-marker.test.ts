@@ -228,6 +228,8 @@ describe('lambdatwist bench-marker', () => {
         '0',
         '--marker-trials',
         String(TRIALS),
+        '--track-sequences',
+        '0',
         '--json',
         '--out',
         out,

@@ -178,6 +178,8 @@ function runBenchOnce(): BenchRun {
         String(TRIALS),
         '--marker-trials',
         '0',
+        '--track-sequences',
+        '0',
         '--json',
         '--out',
         out,

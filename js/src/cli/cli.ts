@@ -9,6 +9,7 @@ import { initEval, type Evaluation } from '../eval/evaluation.js';
 import { SOLVERS, formatHtmlSection, formatJson, formatText, runBench, type SolverName } from './bench-p3p.js';
 import { pnpBench } from './bench-pnp.js';
 import { markerBench } from './bench-marker.js';
+import { trackBench } from './bench-track.js';
 import type { BenchProgress, TrialBench } from './harness/harness.js';
 import { ReportError, reportHtml } from './harness/report-html.js';
 import { mkdirSync, readFileSync, writeFileSync } from 'node:fs';
@@ -17,7 +18,10 @@ import path from 'node:path';
 // The benches of trials, each a command of its own and, in this order, a table of `lambdatwist
 // bench` after the P3P tables.
 type AnyTrialBench = TrialBench<string, unknown, unknown>;
-const TRIAL_BENCHES: AnyTrialBench[] = [pnpBench, markerBench];
+const TRIAL_BENCHES: AnyTrialBench[] = [pnpBench, markerBench, trackBench];
+
+// What a bench's trials are called in its options: --trials, or e.g. --sequences.
+const unitOf = (b: AnyTrialBench) => b.unit ?? 'trials';
 
 // The defaults keep `npm run bench` near a minute on 2 cores; --full gives the counts of
 // docs/benchmarks.md. Samples of the P3P table's slow peers (opencv.js, Python): the first of
@@ -30,7 +34,7 @@ function trialUsage(b: AnyTrialBench): string {
   const options = b.options.map((o) => ` [--${o} N]`).join('');
   const indent = '\n             ';
   return (
-    `  ${b.command.padEnd(10)} [--trials N]${options} [--full] [--seed S] [--solvers LIST] [--json] [--out DIR] [--quiet]` +
+    `  ${b.command.padEnd(10)} [--${unitOf(b)} N]${options} [--full] [--seed S] [--solvers LIST] [--json] [--out DIR] [--quiet]` +
     `${indent}${b.usage.split('\n').join(indent)}. Solvers: ${b.solvers.join(', ')}`
   );
 }
@@ -46,10 +50,11 @@ commands:
              dataset: generic (2*10^5; --full 10^6) and each stress dataset (2*10^4; --full
              10^5); the slow peers on the first --peer-samples (default ${PEER_SAMPLES.generic} of generic and
              ${PEER_SAMPLES.other} of the others; --full ${PEER_SAMPLES_FULL.generic} and ${PEER_SAMPLES_FULL.other}). Solvers: ${SOLVERS.join(', ')}
-             Then the tables of ${TRIAL_BENCHES.map((b) => b.command).join(' and ')}, in that order, with all
-             their solvers (${TRIAL_BENCHES.map((b) => `--${b.key}-trials N`).join(', ')}: each one's --trials, with its
-             defaults; 0 skips it). Timed passes are interleaved across rows; a line per
-             finished row goes to stderr when it is not a terminal.
+             Then the tables of ${TRIAL_BENCHES.map((b) => b.command).join(', ')}, in that order, with all
+             their solvers (${TRIAL_BENCHES.map((b) => `--${b.key}-${unitOf(b)} N`).join(', ')}: each one's
+             --trials or --sequences, with its defaults; 0 skips it). Timed passes are
+             interleaved across rows; a line per finished row goes to stderr when it is not a
+             terminal.
 ${TRIAL_BENCHES.map(trialUsage).join('\n')}
 
 datasets: ${DATASETS.join(', ')} (default generic)
@@ -79,7 +84,7 @@ const VALUED = [
   'out',
   'peer-samples',
   'trials',
-  ...TRIAL_BENCHES.flatMap((b) => [`${b.key}-trials`, ...b.options]),
+  ...TRIAL_BENCHES.flatMap((b) => [unitOf(b), `${b.key}-${unitOf(b)}`, ...b.options]),
 ];
 
 function parseArgs(argv: string[]): Args {
@@ -287,7 +292,10 @@ async function bench(args: Args): Promise<void> {
     const n = args.values.has('samples') ? number(args, 'samples', 0) : undefined;
     suite = DATASETS.map((d) => ({ name: d, samples: n ?? defaultSamples(d, args.full) }));
   }
-  const tables = TRIAL_BENCHES.map((b) => ({ b, trials: number(args, `${b.key}-trials`, trialDefault(b, args)) }));
+  const tables = TRIAL_BENCHES.map((b) => ({
+    b,
+    trials: number(args, `${b.key}-${unitOf(b)}`, trialDefault(b, args)),
+  }));
   await timedBench(
     args,
     'bench',
@@ -421,8 +429,11 @@ function writeOutputs(args: Args, html: string, json: Record<string, string>): v
 // lambdatwist bench-pnp, bench-marker, ...: one bench of trials on its own.
 async function trialBench(args: Args, b: AnyTrialBench): Promise<void> {
   solverList(args, b.solvers);
-  const trials = number(args, 'trials', trialDefault(b, args));
-  if (trials < 1) throw new UsageError('--trials needs at least 1');
+  const unit = unitOf(b);
+  for (const other of new Set(TRIAL_BENCHES.map(unitOf)))
+    if (other !== unit && args.values.has(other)) throw new UsageError(`${b.command} takes --${unit}, not --${other}`);
+  const trials = number(args, unit, trialDefault(b, args));
+  if (trials < 1) throw new UsageError(`--${unit} needs at least 1`);
   await timedBench(
     args,
     b.command,

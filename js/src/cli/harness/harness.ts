@@ -131,14 +131,20 @@ export interface TrialBenchOptions<Solver extends string, Row> {
 /**
  * A bench of seeded trials in groups (the PnP cases, the marker's sigmas, ...): a command of
  * its own, `lambdatwist <command>`, and a table of `lambdatwist bench` (after the P3P tables,
- * `--<key>-trials N`, 0 skipping it; its result under "<key>" in --json, bench-<key>.json).
+ * `--<key>-trials N` (or its unit), 0 skipping it; its result under "<key>" in --json,
+ * bench-<key>.json).
  */
 export interface TrialBench<Solver extends string, Result, Row> {
   command: string;
   key: string;
   /** Its name in `lambdatwist bench`'s lines on stderr ("PnP", "marker"). */
   title: string;
-  /** The usage after `lambdatwist <command> [--trials N] [--full] ...`: what it runs. */
+  /**
+   * What a trial is called in the options (default 'trials'): `--<unit> N` of its command,
+   * `--<key>-<unit> N` of `lambdatwist bench` ('sequences': --sequences, --track-sequences).
+   */
+  unit?: string;
+  /** The usage after `lambdatwist <command> [--<unit> N] [--full] ...`: what it runs. */
   usage: string;
   solvers: readonly Solver[];
   /** Trials per group: by default and with --full. */

@@ -1,0 +1,548 @@
+// lambdatwist bench-track: the marker-tracking scenario (seeded 10-second sequences of one square
+// marker moving in front of an HD camera, with missed frames) for per-frame choices among
+// solveSquareMarker's two poses, an oracle that takes the one nearest the truth, the core's
+// MarkerTracker (its pose and its smoothed pose) and PyPI OpenCV's solvePnPGeneric IPPE_SQUARE,
+// at sigma = 0.5 and 1 px, every frame's rotation scored by the core's tracking scorer. A group of
+// the harness is a sigma; a round runs a fifth of the sequences.
+import path from 'node:path';
+import { LambdaTwistError } from '../errors.js';
+import { MARKER_RESULT_DOUBLES, MARKER_TRIAL_DOUBLES } from '../eval/marker-scenario.js';
+import {
+  createTrackScenario,
+  trackFrameView,
+  writeTrackEstimate,
+  TRACK_ESTIMATE_DOUBLES,
+  TRACK_FRAME_DOUBLES,
+  type TrackReport,
+  type TrackScenario,
+} from '../eval/track-scenario.js';
+import { MARKER_RESULT } from '../abi.js';
+import { init, type LambdaTwist } from '../solver.js';
+import {
+  comparisons,
+  machineText,
+  num,
+  pct,
+  trialReportHtml,
+  trialReportText,
+  versus,
+  type Column,
+  type Comparison,
+  type TrialReport,
+} from './harness/format.js';
+import {
+  noJob,
+  runGroups,
+  trialJob,
+  warmUp,
+  type BenchProgress,
+  type Job,
+  type TrialBench,
+} from './harness/harness.js';
+import { pythonTrialJob, type PythonPeers } from './harness/python.js';
+import { barSeries } from './harness/report-html.js';
+import { BenchSession, type BenchMachine } from './harness/session.js';
+
+// Untimed calls (solveSquareMarker calls, tracker updates) per row before the timed ones.
+const WARMUP_CALLS = 2000;
+// Rounds per sigma: each row's sequences in fifths, interleaved across rows.
+const ROUNDS = 5;
+// Sequences per sigma (every row runs all of them; 300 frames each): by default, and with --full.
+const SEQUENCES = { default: 100, full: 1000 };
+
+export const TRACK_SOLVERS = [
+  'lt-lower-rms',
+  'lt-nearest-previous',
+  'oracle',
+  'lt-tracker-pose',
+  'lt-tracker-smoothed',
+  'opencv-ippe-square',
+] as const;
+export type TrackSolverName = (typeof TRACK_SOLVERS)[number];
+
+export const TRACK_LABELS: Record<TrackSolverName, string> = {
+  'lt-lower-rms': 'per frame: lower rms',
+  'lt-nearest-previous': 'per frame: nearest previous',
+  oracle: 'oracle: branch nearest the truth',
+  'lt-tracker-pose': 'lambdatwist MarkerTracker pose',
+  'lt-tracker-smoothed': 'lambdatwist MarkerTracker smoothed',
+  'opencv-ippe-square': 'OpenCV solvePnPGeneric IPPE_SQUARE per frame (Python)',
+};
+
+// The rows one job makes: the per-frame choices share their solveSquareMarker calls, the tracker
+// rows their updates.
+const PER_FRAME: readonly TrackSolverName[] = ['lt-lower-rms', 'lt-nearest-previous', 'oracle'];
+const TRACKER: readonly TrackSolverName[] = ['lt-tracker-pose', 'lt-tracker-smoothed'];
+
+export interface TrackRow extends Partial<TrackReport> {
+  name: string;
+  solver: TrackSolverName;
+  note: string;
+}
+
+export interface TrackSigmaResult {
+  sigma: number;
+  rows: TrackRow[];
+}
+
+export interface TrackBenchResult {
+  seed: number;
+  /** Sequences per sigma. */
+  sequences: number;
+  frames_per_sequence: number;
+  scenario: { camera: TrackScenario['camera']; size: number; frame_ms: number };
+  machine: BenchMachine;
+  versions: Record<string, string>;
+  sigmas: TrackSigmaResult[];
+  /** The tracker's figures against the per-frame choices' and the oracle's, per sigma. */
+  comparisons: Comparison[];
+}
+
+export interface TrackBenchOptions {
+  /** Sequences per sigma (every row runs all of them). */
+  sequences: number;
+  seed: number;
+  solvers: TrackSolverName[];
+  progress?: BenchProgress;
+  /** Called with each row as its sigma is finished ("sigma 1 px"). */
+  onRow?: (group: string, row: TrackRow) => void;
+}
+
+/** What the tracker rows run: one tracker per sequence, fed every frame in order. */
+export interface RowTracker {
+  /** A frame's corners (8 pixels) or null; the chosen branch's pose and the smoothed pose (R row-major), or null. */
+  update(
+    corners: Float64Array | null,
+    timeMs: number,
+  ): { pose: ArrayLike<number> | null; smoothed: ArrayLike<number> | null };
+  dispose(): void;
+}
+
+/** Makes the tracker rows' trackers, and says in the rows' notes what they are. */
+export interface TrackerSource {
+  create(): RowTracker;
+  note: string;
+}
+
+// lt.createMarkerTracker (wasm SIMD, from JS) on the scenario's camera and marker, default
+// options. Its smoothed pose counts only where it is no prediction, as natively.
+export function apiTrackers(lt: LambdaTwist, scenario: TrackScenario): TrackerSource {
+  const { fx, fy, cx, cy } = scenario.camera;
+  const options = { size: scenario.size, camera: { fx, fy, cx, cy } };
+  return {
+    create() {
+      const t = lt.createMarkerTracker(options);
+      return {
+        update(corners, timeMs) {
+          const r = t.update(corners, timeMs);
+          return { pose: r.pose?.R ?? null, smoothed: r.predicted ? null : (r.smoothed?.R ?? null) };
+        },
+        dispose: () => t.dispose(),
+      };
+    },
+    note: 'lt.createMarkerTracker (wasm SIMD, from JS), default options',
+  };
+}
+
+/** What every row of one sigma shares: the scenario, the sigma's sequences and the frames with corners. */
+interface Sigma {
+  scenario: TrackScenario;
+  sigma: number;
+  sequences: number;
+  frames: Float64Array;
+  /** Indices (over all the sigma's frames) of the frames with corners. */
+  detected: Int32Array;
+}
+
+type TrackJob = Job<TrackRow>;
+
+const label = (g: Sigma, what: string) => `sigma ${g.sigma} px: ${what}`;
+
+function failedRow(solver: TrackSolverName, why: string): TrackRow {
+  return { name: TRACK_LABELS[solver], solver, note: why };
+}
+
+// A row that ran: its estimates through the core's scorer.
+function scored(g: Sigma, solver: TrackSolverName, estimates: Float64Array, note: string): TrackRow {
+  return { name: TRACK_LABELS[solver], solver, ...g.scenario.score(g.frames, estimates), note };
+}
+
+// 3 - trace(A B^T): a monotonic function of the angle between two rotations (row-major).
+function rotationDistance(A: ArrayLike<number>, B: ArrayLike<number>): number {
+  let s = 0;
+  for (let i = 0; i < 9; ++i) s += A[i] * B[i];
+  return 3 - s;
+}
+
+// The per-frame rows: solveSquareMarker (wasm SIMD, from JS) on every frame with corners, timed
+// around the call; its first pose (the lower rms error), the pose nearest the previous frame's
+// choice (within the sequence), and the pose nearest the truth (the oracle).
+function perFrameJob(lt: LambdaTwist, g: Sigma, want: (s: TrackSolverName) => boolean): TrackJob {
+  const { fx, fy, cx, cy } = g.scenario.camera;
+  const camera = { fx, fy, cx, cy };
+  const size = g.scenario.size;
+  const perSequence = g.scenario.frames;
+  const n = g.sequences * perSequence;
+  const out = {
+    lower: new Float64Array(n * TRACK_ESTIMATE_DOUBLES),
+    previous: new Float64Array(n * TRACK_ESTIMATE_DOUBLES),
+    oracle: new Float64Array(n * TRACK_ESTIMATE_DOUBLES),
+  };
+  const errors = new Map<string, number>();
+  const call = (k: number) => {
+    const corners = trackFrameView(g.frames, k).corners;
+    const t0 = performance.now();
+    try {
+      const poses = lt.solveSquareMarker(corners, size, camera);
+      return { poses, us: (performance.now() - t0) * 1e3 };
+    } catch (e) {
+      const us = (performance.now() - t0) * 1e3;
+      if (!(e instanceof LambdaTwistError)) throw e;
+      errors.set(e.code, (errors.get(e.code) ?? 0) + 1);
+      return { poses: [], us };
+    }
+  };
+  if (g.detected.length) warmUp(g.detected.length, (i) => call(g.detected[i]), WARMUP_CALLS);
+  errors.clear();
+  const run = (from: number, to: number) => {
+    for (let s = from; s < to; ++s) {
+      let previous: ArrayLike<number> | null = null;
+      for (let k = s * perSequence; k < (s + 1) * perSequence; ++k) {
+        const f = trackFrameView(g.frames, k);
+        for (const a of Object.values(out)) writeTrackEstimate(a, k, null, 0);
+        if (!f.detected) continue;
+        const { poses, us } = call(k);
+        if (poses.length === 0) {
+          for (const a of Object.values(out)) writeTrackEstimate(a, k, null, us);
+          continue;
+        }
+        const second: ArrayLike<number> | null = poses.length === 2 ? poses[1].R : null;
+        writeTrackEstimate(out.lower, k, poses[0].R, us);
+        const near: ArrayLike<number> =
+          second && previous && rotationDistance(second, previous) < rotationDistance(poses[0].R, previous)
+            ? second
+            : poses[0].R;
+        writeTrackEstimate(out.previous, k, near, us);
+        previous = near;
+        const best = second && rotationDistance(second, f.R) < rotationDistance(poses[0].R, f.R) ? second : poses[0].R;
+        writeTrackEstimate(out.oracle, k, best, us);
+      }
+    }
+  };
+  return trialJob(label(g, 'solveSquareMarker per frame'), g.sequences, run, () => {
+    const threw = [...errors].map(([code, c]) => `${c} ${code}`).join(', ');
+    const how = `solveSquareMarker (wasm SIMD, from JS) on every frame with corners; timed around the call${threw ? `; threw ${threw}` : ''}`;
+    const rows: [TrackSolverName, Float64Array, string][] = [
+      ['lt-lower-rms', out.lower, `its first pose (the lower rms error); ${how}`],
+      [
+        'lt-nearest-previous',
+        out.previous,
+        `of its poses the one nearest the previous frame's choice in rotation; ${how}`,
+      ],
+      ['oracle', out.oracle, `no estimator: of its poses the one nearest the true rotation; ${how}`],
+    ];
+    return rows.filter(([s]) => want(s)).map(([s, est, note]) => scored(g, s, est, note));
+  });
+}
+
+// The tracker rows: a tracker per sequence fed every frame (null where the corners are missing),
+// each update timed around the call.
+function trackerJob(source: TrackerSource, g: Sigma, want: (s: TrackSolverName) => boolean): TrackJob {
+  const perSequence = g.scenario.frames;
+  const n = g.sequences * perSequence;
+  const pose = new Float64Array(n * TRACK_ESTIMATE_DOUBLES);
+  const smoothed = new Float64Array(n * TRACK_ESTIMATE_DOUBLES);
+  const errors = new Map<string, number>();
+  // Untimed: the first sequences' updates in order, a tracker each.
+  let warm: RowTracker | null = null;
+  warmUp(
+    n,
+    (k) => {
+      if (k % perSequence === 0) {
+        warm?.dispose();
+        warm = source.create();
+      }
+      const f = trackFrameView(g.frames, k);
+      warm!.update(f.detected ? f.corners : null, f.timeMs);
+    },
+    WARMUP_CALLS,
+  );
+  (warm as RowTracker | null)?.dispose();
+  const run = (from: number, to: number) => {
+    for (let s = from; s < to; ++s) {
+      const tracker = source.create();
+      try {
+        for (let k = s * perSequence; k < (s + 1) * perSequence; ++k) {
+          const f = trackFrameView(g.frames, k);
+          const corners = f.detected ? f.corners : null;
+          let r: ReturnType<RowTracker['update']> = { pose: null, smoothed: null };
+          const t0 = performance.now();
+          try {
+            r = tracker.update(corners, f.timeMs);
+          } catch (e) {
+            if (!(e instanceof LambdaTwistError)) throw e;
+            errors.set(e.code, (errors.get(e.code) ?? 0) + 1);
+          }
+          const us = (performance.now() - t0) * 1e3;
+          writeTrackEstimate(pose, k, r.pose, us);
+          writeTrackEstimate(smoothed, k, r.smoothed, us);
+        }
+      } finally {
+        tracker.dispose();
+      }
+    }
+  };
+  return trialJob(label(g, 'MarkerTracker'), g.sequences, run, () => {
+    const threw = [...errors].map(([code, c]) => `${c} ${code}`).join(', ');
+    const how = `${source.note}; a tracker per sequence, every frame; timed around each update${threw ? `; threw ${threw}` : ''}`;
+    const rows: [TrackSolverName, Float64Array, string][] = [
+      ['lt-tracker-pose', pose, `its pose: the frame's pose on the chosen branch; ${how}`],
+      [
+        'lt-tracker-smoothed',
+        smoothed,
+        `its smoothed pose: the chosen branch's filtered pose (none where it is a prediction); ${how}`,
+      ],
+    ];
+    return rows.filter(([s]) => want(s)).map(([s, est, note]) => scored(g, s, est, note));
+  });
+}
+
+// The Python peer of one sigma: the frames with corners as square-marker trials (R, t, corners) of
+// the tracking camera, one bench/pnp_peers.py --serve command per round.
+function pythonJob(server: PythonPeers | string, g: Sigma, file: string): TrackJob {
+  const peer: TrackSolverName = 'opencv-ippe-square';
+  if (typeof server === 'string')
+    return noJob(label(g, 'Python peers'), () => [failedRow(peer, `the Python peers cannot run: ${server}`)]);
+  const k = g.scenario.camera;
+  const trials = new Float64Array(g.detected.length * MARKER_TRIAL_DOUBLES);
+  for (const [i, frame] of g.detected.entries()) {
+    const f = trackFrameView(g.frames, frame);
+    const o = i * MARKER_TRIAL_DOUBLES;
+    trials.set(f.R, o);
+    trials.set(f.t, o + 9);
+    trials.set(f.corners, o + 12);
+  }
+  return pythonTrialJob({
+    label: label(g, 'Python peers'),
+    server,
+    peers: [peer],
+    count: g.detected.length,
+    trials,
+    trialDoubles: MARKER_TRIAL_DOUBLES,
+    outputDoubles: MARKER_RESULT_DOUBLES,
+    file,
+    output: 'results',
+    command: (input, outPrefix) => ({
+      mode: 'marker',
+      input,
+      camera: [k.fx, k.fy, k.cx, k.cy, k.width, k.height],
+      size: g.scenario.size,
+      out_prefix: outPrefix,
+      warmup: WARMUP_CALLS,
+    }),
+    row: (_, out) => {
+      if (!(out instanceof Float64Array)) return failedRow(peer, out.error);
+      const M = MARKER_RESULT;
+      const est = new Float64Array((g.frames.length / TRACK_FRAME_DOUBLES) * TRACK_ESTIMATE_DOUBLES);
+      for (const [i, frame] of g.detected.entries()) {
+        const o = i * MARKER_RESULT_DOUBLES;
+        const R = out[o + M.count] > 0 ? out.subarray(o + M.R0, o + M.R0 + 9) : null;
+        writeTrackEstimate(est, frame, R, out[o + M.us]);
+      }
+      return scored(
+        g,
+        peer,
+        est,
+        'per frame, the solution with the lower reprojection error; timed around the call in Python, binding included',
+      );
+    },
+  });
+}
+
+export async function runTrackBench(options: TrackBenchOptions): Promise<TrackBenchResult> {
+  return BenchSession.run('bench-track', options.progress, async (session) => {
+    const want = (s: TrackSolverName) => options.solvers.includes(s);
+    const scenario = session.own(await createTrackScenario());
+    const lt = session.own(await init({ simd: true }));
+    const source = apiTrackers(lt, scenario);
+    const { versions } = session;
+    const server = want('opencv-ippe-square') ? await session.pythonPeers() : 'not requested';
+    if (typeof server !== 'string')
+      Object.assign(versions, { python: server.versions.python, opencv: server.versions.opencv });
+    const sequences = options.sequences;
+    const groups = await runGroups(
+      scenario.sigmas.map((sigma) => ({ sigma })),
+      {
+        rounds: ROUNDS,
+        unit: 'round',
+        order: TRACK_SOLVERS,
+        progress: options.progress,
+        jobs: (s, si) => {
+          const frames = scenario.generate(options.seed, s.sigma, 0, sequences);
+          const detected: number[] = [];
+          for (let k = 0; k < sequences * scenario.frames; ++k)
+            if (trackFrameView(frames, k).detected) detected.push(k);
+          const g: Sigma = { scenario, sigma: s.sigma, sequences, frames, detected: Int32Array.from(detected) };
+          const jobs: TrackJob[] = [];
+          if (PER_FRAME.some(want)) jobs.push(perFrameJob(lt, g, want));
+          if (TRACKER.some(want)) jobs.push(trackerJob(source, g, want));
+          if (want('opencv-ippe-square')) jobs.push(pythonJob(server, g, path.join(session.work, `track-${si}`)));
+          return jobs;
+        },
+        onRow: (s, row) => options.onRow?.(`sigma ${s.sigma} px`, row),
+      },
+    );
+    const result: TrackBenchResult = {
+      seed: options.seed,
+      sequences,
+      frames_per_sequence: scenario.frames,
+      scenario: { camera: scenario.camera, size: scenario.size, frame_ms: scenario.frameMs },
+      machine: session.machine,
+      versions,
+      sigmas: scenario.sigmas.map((sigma, i) => ({ sigma, rows: groups[i] })),
+      comparisons: [],
+    };
+    result.comparisons = trackComparisons(result.sigmas);
+    return result;
+  });
+}
+
+// "a / b = r (a vs b)": a ratio of two figures with both, or null where either is missing.
+function ratio(a: number | null | undefined, b: number | null | undefined, digits: number, unit: string) {
+  if (a === undefined || b === undefined) return null;
+  const r = a !== null && b !== null && b > 0 ? `${(a / b).toFixed(2)}x` : '-';
+  return `${r} (${num(a, digits)}${unit} vs ${num(b, digits)}${unit})`;
+}
+
+/**
+ * The tracker against the per-frame choices and the oracle at every sigma: its pose's rate of
+ * frames beyond 15 deg against the lower-rms choice's and the oracle's; its pose's median error
+ * and jitter, and its smoothed pose's jitter, as ratios to the oracle's; its median time per
+ * update against solveSquareMarker's per call.
+ */
+export function trackComparisons(sigmas: TrackSigmaResult[]): Comparison[] {
+  const out = comparisons();
+  for (const s of sigmas) {
+    const row = (solver: TrackSolverName) => s.rows.find((r) => r.solver === solver && r.over15_rate !== undefined);
+    const group = `sigma ${s.sigma} px`;
+    const pose = row('lt-tracker-pose');
+    const smoothed = row('lt-tracker-smoothed');
+    const lower = row('lt-lower-rms');
+    const oracle = row('oracle');
+    const rate = (v: number | null) => pct(v, 2);
+    out.add(
+      group,
+      'MarkerTracker pose > 15° vs per frame: lower rms',
+      versus(pose?.over15_rate, lower?.over15_rate, rate),
+    );
+    out.add(group, 'MarkerTracker pose > 15° vs the oracle', versus(pose?.over15_rate, oracle?.over15_rate, rate));
+    out.add(
+      group,
+      "MarkerTracker pose median error / the oracle's",
+      ratio(pose?.median_rot_deg, oracle?.median_rot_deg, 3, '°'),
+    );
+    out.add(group, "MarkerTracker pose jitter / the oracle's", ratio(pose?.jitter_deg, oracle?.jitter_deg, 3, '°'));
+    out.add(
+      group,
+      "MarkerTracker smoothed jitter / the oracle's",
+      ratio(smoothed?.jitter_deg, oracle?.jitter_deg, 3, '°'),
+    );
+    out.add(
+      group,
+      'MarkerTracker median µs per update vs solveSquareMarker per call',
+      versus(pose?.median_us, lower?.median_us, (v) => num(v, 1), '', true),
+    );
+  }
+  return out.list;
+}
+
+const COLUMNS: Column<TrackRow>[] = [
+  ['>5°', (r) => pct(r.over5_rate, 2)],
+  ['>15°', (r) => pct(r.over15_rate, 2)],
+  ['rot p50°', (r) => num(r.median_rot_deg, 3)],
+  ['rot p95°', (r) => num(r.p95_rot_deg, 2)],
+  ['jitter°', (r) => num(r.jitter_deg, 3)],
+  ['missing', (r) => (r.missing === undefined ? '-' : String(r.missing))],
+  ['µs p50', (r) => num(r.median_us, 1)],
+  ['µs mean', (r) => num(r.mean_us, 1)],
+];
+
+function header(r: TrackBenchResult): string {
+  const s = r.scenario;
+  const frames = r.sigmas[0]?.rows.find((row) => row.frames !== undefined)?.frames;
+  return (
+    `Marker-tracking bench: ${r.sequences} sequences per sigma of ${r.frames_per_sequence} frames ` +
+    `(${((r.frames_per_sequence * s.frame_ms) / 1000).toFixed(0)} s at ${(1000 / s.frame_ms).toFixed(0)} fps` +
+    `${frames === undefined ? '' : `; ${frames} frames with corners`}), seed ${r.seed}; ` +
+    `camera ${s.camera.width}x${s.camera.height}, fx = fy = ${s.camera.fx}; a marker of ${s.size} m moving in front of it, ` +
+    'with missed frames and bursts; scored over the frames with corners (no pose: an infinite error): ' +
+    '>5°, >15°: frames whose rotation error exceeds it; rot: rotation error; jitter: rms angle between the ' +
+    "estimate's frame-to-frame rotation and the truth's; missing: frames with corners but no pose, " +
+    "beyond each sequence's first; µs: per solveSquareMarker call (per-frame rows), per update (tracker rows)\n" +
+    machineText(r.machine)
+  );
+}
+
+// The text and the report section: a table per sigma, the comparisons, the rows' notes.
+function report(r: TrackBenchResult): TrialReport<TrackRow> {
+  return {
+    header: header(r),
+    groups: r.sigmas.map((s) => ({ heading: `sigma = ${s.sigma} px`, rows: s.rows })),
+    columns: COLUMNS,
+    minWidth: 9,
+    width: 9,
+    ran: (row) => row.over15_rate !== undefined,
+    comparisons: {
+      heading: 'the tracker against the per-frame choices and the oracle (its figure first)',
+      list: r.comparisons,
+    },
+    notes: r.sigmas[0]?.rows ?? [],
+    versions: r.versions,
+  };
+}
+
+export function formatTrackText(r: TrackBenchResult): string {
+  return trialReportText(report(r));
+}
+
+/** The tracking section of report.html, with a bar chart of the > 15° rate per sigma (one bar per row). */
+export function formatTrackHtmlSection(r: TrackBenchResult): string {
+  const series = barSeries(
+    r.sigmas,
+    (s) => s.rows,
+    (row) => row.over15_rate,
+  );
+  const labels = JSON.stringify(r.sigmas.map((s) => `sigma ${s.sigma} px`));
+  return trialReportHtml(
+    report(r),
+    'Marker-tracking bench',
+    `<div class="plots"><figure><canvas id="trackOver15"></canvas><figcaption>frames more than 15° off in rotation, per sigma, ${r.sequences} sequences each</figcaption></figure></div>
+<script>bars('trackOver15', ${labels}, ${JSON.stringify(series)}, 'linear', 'frames > 15°');</script>`,
+  );
+}
+
+// What a finished row's line says.
+function trackRowLine(row: TrackRow): string {
+  return row.over15_rate === undefined
+    ? row.note
+    : `>15° ${(100 * row.over15_rate).toFixed(2)}%, jitter ${row.jitter_deg!.toFixed(3)}°, ${row.median_us!.toFixed(1)} µs`;
+}
+
+/** lambdatwist bench-track, and the fourth table of lambdatwist bench. */
+export const trackBench: TrialBench<TrackSolverName, TrackBenchResult, TrackRow> = {
+  command: 'bench-track',
+  key: 'track',
+  title: 'tracking',
+  unit: 'sequences',
+  usage:
+    'one moving square marker over 10-second sequences at sigma 0.5 and 1 px, N sequences each ' +
+    `(default ${SEQUENCES.default};\n--full ${SEQUENCES.full}; seed 1)`,
+  solvers: TRACK_SOLVERS,
+  trials: SEQUENCES,
+  options: [],
+  run: (o) =>
+    runTrackBench({ sequences: o.trials, seed: o.seed, solvers: o.solvers, progress: o.progress, onRow: o.onRow }),
+  text: formatTrackText,
+  html: formatTrackHtmlSection,
+  rowLine: trackRowLine,
+};
