@@ -111,9 +111,10 @@ export const MODULES = {
   },
 };
 // Compiled for size: what runs once per call: the robust estimator's C ABI (argument decoding,
-// result copying), P4P and the square-marker solver, the camera model, and the marker tracker
-// (once a frame: its C ABI, its scoring and its Kalman filter, whose 12 x 12 loops at -O3 would
-// be unrolled into a sizeable share of the module). The per-hypothesis and
+// result copying), P4P and the square-marker solver, the camera model, and the marker tracker's
+// C ABI and scoring (once a frame). Its Kalman filter (pose_filter.cpp) is at -O2 (BALANCED):
+// its 12 x 12 loops at -O3 would be unrolled into a sizeable share of the module, at -Os they make
+// a tracker update markedly slower. The per-hypothesis and
 // per-iteration code (ransac.cpp, robust_lm.cpp, pnp_problem.cpp) stays at -O3, RANSAC's cold
 // parts marked LAMBDATWIST_COLD, and the loops over all points are in point_loops.cpp, never
 // inlined into size-optimised callers: at -Os those would make the robust estimator and
@@ -125,11 +126,11 @@ const SIZE_OPTIMIZED = [
   'cpp/src/planar/plane_pose.cpp',
   'cpp/src/planar/p4p.cpp',
   'cpp/src/planar/marker.cpp',
-  'cpp/src/tracking/pose_filter.cpp',
   'cpp/src/tracking/marker_tracker.cpp',
   'wasm/robust_wasm.cpp',
   'wasm/tracker_wasm.cpp',
 ];
+const BALANCED = ['cpp/src/tracking/pose_filter.cpp'];
 
 // Parsed once per flag set instead of once per compile (cpp/src/precompiled.hpp).
 const PRECOMPILED = 'cpp/src/precompiled.hpp';
@@ -281,7 +282,7 @@ export async function buildWasm({ quiet = false, force = false } = {}) {
   };
   // The precompiled headers first, one per flag set (a PCH must match its user's optimisation
   // level and target features): -O3 and -Os, SIMD or not.
-  const optOf = (source) => (SIZE_OPTIMIZED.includes(source) ? '-Os' : '-O3');
+  const optOf = (source) => (SIZE_OPTIMIZED.includes(source) ? '-Os' : BALANCED.includes(source) ? '-O2' : '-O3');
   const pchOf = (opt, simd) => path.join(objects, `precompiled${flagSet(opt, simd)}.pch`);
   const flagSets = new Map();
   for (const { m, simd } of variants)

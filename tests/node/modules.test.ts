@@ -36,10 +36,10 @@ describe('wasm modules', () => {
   // modules: measurements"): the solver, the robust estimator, the square-marker solver and the
   // marker tracker. The size is deterministic for a compiler, so this catches code pulled back in
   // (e.g. an export that drags in the dataset generator: +50 KB, the scalar solver: +11 KB, libc's
-  // strtod through a getenv/atof: +15 KB) or a size-optimised file compiled at -O3 again (the
-  // tracker's Kalman filter: +11 KB).
-  it('the SIMD production module is at most 75,500 bytes', () => {
-    expect(readFileSync(path.join(root, 'dist', 'lambdatwist-simd.wasm')).length).toBeLessThanOrEqual(75_500);
+  // strtod through a getenv/atof: +15 KB) or a size-optimised file compiled at -O3 (the tracker's
+  // Kalman filter at -O3 instead of -O2: +8.7 KB).
+  it('the SIMD production module is at most 79,000 bytes', () => {
+    expect(readFileSync(path.join(root, 'dist', 'lambdatwist-simd.wasm')).length).toBeLessThanOrEqual(79_000);
   });
 
   // loader.ts instantiates every module with these imports alone; any other (WASI's environment
