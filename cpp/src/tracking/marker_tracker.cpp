@@ -200,14 +200,14 @@ PnPStatus MarkerTracker::update(const double* corners, double time_ms, MarkerTra
         out->frame_status = PnPStatus::ok;
     }
     static thread_local detail::PnPProblem pb;  // the corners as the robust solvers see them
-    double W[2][36];
+    Frame f;
     bool usable = out->count > 0;
     if (usable) {
         const double h = 0.5 * o.size;
         const double X[12] = {-h, h, 0, h, h, 0, h, -h, 0, -h, -h, 0};
         usable = detail::prepare_pixels(corners, X, 4, o.camera, &pb) == PnPStatus::ok;
         for (int j = 0; usable && j < out->count; ++j)
-            usable = corner_information(pb, out->poses[j].pose, sigma2_now, W[j]);
+            usable = corner_information(pb, out->poses[j].pose, sigma2_now, f.W[j]);
         if (!usable) {
             out->count = 0;
             out->frame_status = PnPStatus::no_model;
@@ -227,7 +227,6 @@ PnPStatus MarkerTracker::update(const double* corners, double time_ms, MarkerTra
     }
 
     // Candidates j: emission -SSE / (2 sigma^2); SSE = 4 rms^2.
-    Frame f;
     f.pb = &pb;
     f.count = out->count;
     f.sigma2 = sigma2_now;
@@ -235,7 +234,6 @@ PnPStatus MarkerTracker::update(const double* corners, double time_ms, MarkerTra
         const double rms = out->poses[j].rms_error;
         f.emission[j] = -2 * rms * rms / sigma2_now;
         to_array(out->poses[j].pose, f.R[j], f.t[j]);
-        for (int k = 0; k < 36; ++k) f.W[j][k] = W[j][k];
     }
     // Broad start: 0.5 rad, half the distance, 3 rad/s, 10 sides/s (standard deviations).
     const double dist2 = f.t[0][0] * f.t[0][0] + f.t[0][1] * f.t[0][1] + f.t[0][2] * f.t[0][2];
@@ -256,6 +254,9 @@ PnPStatus MarkerTracker::update(const double* corners, double time_ms, MarkerTra
         tracking_ = true;
         frames_ = 0;
         out->restarted = true;
+        chosen_ = h_[0].score >= h_[1].score ? 0 : 1;
+        out->branch = out->count == 2 ? chosen_ : 0;
+        out->pose = out->poses[out->branch];
     } else {
         Hypothesis predicted[2] = {h_[0], h_[1]};
         for (Hypothesis& h : predicted) detail::predict(&h, dt, q_rot, q_trans);
@@ -296,10 +297,6 @@ PnPStatus MarkerTracker::update(const double* corners, double time_ms, MarkerTra
             if (std::isfinite(cost)) out->pose = MarkerPose{fp, std::sqrt(0.25 * cost)};
         }
     }
-    if (restart) {
-        chosen_ = h_[0].score >= h_[1].score ? 0 : 1;
-        out->branch = out->count == 2 ? chosen_ : 0;
-    }
     ++frames_;
     last_seen_ = time_ms;
     // The corner variance: the best candidate's SSE / 2 per frame.
@@ -309,7 +306,6 @@ PnPStatus MarkerTracker::update(const double* corners, double time_ms, MarkerTra
 
     const Hypothesis& c = h_[chosen_];
     out->has_pose = true;
-    if (restart) out->pose = out->poses[out->branch];
     out->has_smoothed = true;
     out->smoothed = to_pose(c.R, c.t);
     for (int i = 0; i < 3; ++i) out->angular_velocity[i] = c.w[i], out->velocity[i] = c.v[i];
