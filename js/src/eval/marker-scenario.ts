@@ -3,9 +3,9 @@
 // module: trials are generated and every estimator's poses are scored by the same code as in
 // lambdatwist-native.
 import { MARKER_RESULT, MARKER_SCENARIO, MARKER_SCORE, MARKER_TRIAL } from '../abi.js';
-import { describe, LambdaTwistError } from '../errors.js';
-import { cachedModule, loadModule, ModuleMemory } from '../loader.js';
-import { EVAL_REQUIRED, evalWasmUrl, type EvalExports } from './evaluation.js';
+import { LambdaTwistError } from '../errors.js';
+import type { EvalExports } from './evaluation.js';
+import { checkGenerate, generated, reportAt, scenarioConstants, scenarioModule } from './scenario-module.js';
 
 interface MarkerExports extends EvalExports {
   lt_marker_scenario(out: number): number;
@@ -102,23 +102,10 @@ export function writeMarkerResult(
 }
 
 export async function createMarkerScenario(): Promise<MarkerScenario> {
-  // The evaluation module, compiled once (shared with initEval()); an instance of its own.
-  const { exports: w, grown } = await loadModule<MarkerExports>(
-    await cachedModule(evalWasmUrl()),
-    [...EVAL_REQUIRED, 'lt_marker_generate'],
-    'lambdatwist evaluation module',
-  );
-  const m = new ModuleMemory<MarkerExports>(w, grown, 'marker scenario');
-  const tmp = m.alloc(8 * MARKER_SCENARIO.doubles);
-  const count = w.lt_marker_scenario(tmp);
-  m.live();
-  const v = m.f64.slice(tmp / 8, tmp / 8 + count);
+  const m = await scenarioModule<MarkerExports>(['lt_marker_generate'], 'marker scenario');
+  const w = m.wasm;
+  const v = scenarioConstants(m, MARKER_SCENARIO.doubles, (out) => w.lt_marker_scenario(out));
   const S = MARKER_SCENARIO;
-  w.lt_free(tmp);
-  const check = (value: number, what: string) => {
-    if (!Number.isSafeInteger(value) || value < 0)
-      throw new LambdaTwistError('INVALID_ARGUMENT', `${what} must be a non-negative integer, got ${describe(value)}`);
-  };
   return {
     camera: { fx: v[S.fx], fy: v[S.fy], cx: v[S.cx], cy: v[S.cy], width: v[S.width], height: v[S.height] },
     size: v[S.marker_size],
@@ -129,21 +116,10 @@ export async function createMarkerScenario(): Promise<MarkerScenario> {
     sigmas: [...v.subarray(S.sigmas, S.sigmas + v[S.sigma_count])],
     generate(seed, sigma, first, n) {
       m.live();
-      check(seed, 'seed');
-      check(first, 'first');
-      check(n, 'count');
-      if (typeof sigma !== 'number' || !(sigma >= 0) || !Number.isFinite(sigma)) {
-        throw new LambdaTwistError('INVALID_ARGUMENT', `sigma must be a finite number >= 0, got ${describe(sigma)}`);
-      }
-      if (first + n > 2 ** 32) throw new LambdaTwistError('INVALID_ARGUMENT', 'trial indices must stay below 2^32');
-      const p = m.alloc(Math.max(8, 8 * n * MARKER_TRIAL_DOUBLES));
-      try {
-        w.lt_marker_generate(seed % 2 ** 32, Math.floor(seed / 2 ** 32), sigma, first, n, p);
-        m.live();
-        return m.f64.slice(p / 8, p / 8 + n * MARKER_TRIAL_DOUBLES);
-      } finally {
-        w.lt_free(p);
-      }
+      checkGenerate(seed, sigma, first, n, 'trial');
+      return generated(m, seed, n * MARKER_TRIAL_DOUBLES, (lo, hi, out) =>
+        w.lt_marker_generate(lo, hi, sigma, first, n, out),
+      );
     },
     score(trials, results) {
       m.live();
@@ -164,9 +140,7 @@ export async function createMarkerScenario(): Promise<MarkerScenario> {
         const out = p + 8 * doubles;
         const len = w.lt_marker_score(p, p + 8 * trials.length, n, per, out, cap);
         m.live();
-        const report = JSON.parse(
-          new TextDecoder().decode(m.u8.subarray(out, out + Math.min(len, cap - 1))),
-        ) as MarkerReport;
+        const report = reportAt<MarkerReport>(m, out, len, cap);
         return { report, perTrial: m.f64.slice(per / 8, per / 8 + MARKER_SCORE_VALUES * n) };
       } finally {
         w.lt_free(p);

@@ -2,8 +2,8 @@
 // pnp_scoring.hpp), through their C ABI in the evaluation wasm module: trials are generated and
 // every estimator's output is scored by the same code as in lambdatwist-native.
 import { LambdaTwistError } from '../errors.js';
-import { cachedModule, loadModule, ModuleMemory } from '../loader.js';
-import { EVAL_REQUIRED, evalWasmUrl, type EvalExports } from './evaluation.js';
+import type { EvalExports } from './evaluation.js';
+import { generated, reportAt, scenarioModule } from './scenario-module.js';
 
 interface PnpExports extends EvalExports {
   lt_pnp_case_count(): number;
@@ -111,15 +111,10 @@ export function writeEstimate(
 }
 
 export async function createPnpScenario(): Promise<PnpScenario> {
-  // The evaluation module, compiled once (shared with initEval()); an instance of its own.
-  const { exports: w, grown } = await loadModule<PnpExports>(
-    await cachedModule(evalWasmUrl()),
-    [...EVAL_REQUIRED, 'lt_pnp_generate'],
-    'lambdatwist evaluation module',
-  );
+  const m = await scenarioModule<PnpExports>(['lt_pnp_generate'], 'scenario');
+  const w = m.wasm;
   if (typeof w.lt_pnp_generate !== 'function')
     throw new LambdaTwistError('WASM_LOAD_FAILED', 'the wasm module has no PnP scenario');
-  const m = new ModuleMemory<PnpExports>(w, grown, 'scenario');
   const alloc = (bytes: number) => m.alloc(Math.max(8, bytes));
   const cstring = (p: number) => {
     let end = p;
@@ -168,14 +163,9 @@ export async function createPnpScenario(): Promise<PnpScenario> {
           throw new LambdaTwistError('INVALID_ARGUMENT', `${what} must be a non-negative integer, got ${v}`);
       }
       if (first + count > 2 ** 32) throw new LambdaTwistError('INVALID_ARGUMENT', 'trial indices must stay below 2^32');
-      const p = alloc(8 * count * c.trialDoubles);
-      try {
-        w.lt_pnp_generate(caseIndex, seed % 2 ** 32, Math.floor(seed / 2 ** 32), first, count, p);
-        m.live();
-        return m.f64.slice(p / 8, p / 8 + count * c.trialDoubles);
-      } finally {
-        w.lt_free(p);
-      }
+      return generated(m, seed, count * c.trialDoubles, (lo, hi, out) =>
+        w.lt_pnp_generate(caseIndex, lo, hi, first, count, out),
+      );
     },
     score(caseIndex, trials, estimates) {
       m.live();
@@ -197,7 +187,7 @@ export async function createPnpScenario(): Promise<PnpScenario> {
         const out = p + 8 * (trials.length + estimates.length);
         const len = w.lt_pnp_score_report(run, out, cap);
         m.live();
-        return JSON.parse(new TextDecoder().decode(m.u8.subarray(out, out + Math.min(len, cap - 1)))) as PnpReport;
+        return reportAt<PnpReport>(m, out, len, cap);
       } finally {
         w.lt_free(p);
         w.lt_pnp_score_delete(run);

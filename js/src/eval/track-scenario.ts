@@ -3,9 +3,9 @@
 // module: sequences are generated and every estimator's per-frame rotations are scored by the same
 // code as in lambdatwist-native bench-track.
 import { TRACK_ESTIMATE, TRACK_FRAME, TRACK_SCENARIO } from '../abi.js';
-import { describe, LambdaTwistError } from '../errors.js';
-import { cachedModule, loadModule, ModuleMemory } from '../loader.js';
-import { EVAL_REQUIRED, evalWasmUrl, type EvalExports } from './evaluation.js';
+import { LambdaTwistError } from '../errors.js';
+import type { EvalExports } from './evaluation.js';
+import { checkGenerate, generated, reportAt, scenarioConstants, scenarioModule } from './scenario-module.js';
 
 interface TrackExports extends EvalExports {
   lt_track_scenario(out: number): number;
@@ -87,24 +87,11 @@ export function writeTrackEstimate(out: Float64Array, k: number, R: ArrayLike<nu
 }
 
 export async function createTrackScenario(): Promise<TrackScenario> {
-  // The evaluation module, compiled once (shared with initEval()); an instance of its own.
-  const { exports: w, grown } = await loadModule<TrackExports>(
-    await cachedModule(evalWasmUrl()),
-    [...EVAL_REQUIRED, 'lt_track_generate'],
-    'lambdatwist evaluation module',
-  );
-  const m = new ModuleMemory<TrackExports>(w, grown, 'tracking scenario');
-  const tmp = m.alloc(8 * TRACK_SCENARIO.doubles);
-  const count = w.lt_track_scenario(tmp);
-  m.live();
-  const v = m.f64.slice(tmp / 8, tmp / 8 + count);
+  const m = await scenarioModule<TrackExports>(['lt_track_generate'], 'tracking scenario');
+  const w = m.wasm;
+  const v = scenarioConstants(m, TRACK_SCENARIO.doubles, (out) => w.lt_track_scenario(out));
   const S = TRACK_SCENARIO;
-  w.lt_free(tmp);
   const frames = v[S.frames];
-  const check = (value: number, what: string) => {
-    if (!Number.isSafeInteger(value) || value < 0)
-      throw new LambdaTwistError('INVALID_ARGUMENT', `${what} must be a non-negative integer, got ${describe(value)}`);
-  };
   return {
     camera: { fx: v[S.fx], fy: v[S.fy], cx: v[S.cx], cy: v[S.cy], width: v[S.width], height: v[S.height] },
     size: v[S.marker_size],
@@ -113,22 +100,10 @@ export async function createTrackScenario(): Promise<TrackScenario> {
     sigmas: [...v.subarray(S.sigmas, S.sigmas + v[S.sigma_count])],
     generate(seed, sigma, first, n) {
       m.live();
-      check(seed, 'seed');
-      check(first, 'first');
-      check(n, 'count');
-      if (typeof sigma !== 'number' || !(sigma >= 0) || !Number.isFinite(sigma)) {
-        throw new LambdaTwistError('INVALID_ARGUMENT', `sigma must be a finite number >= 0, got ${describe(sigma)}`);
-      }
-      if (first + n > 2 ** 32) throw new LambdaTwistError('INVALID_ARGUMENT', 'sequence indices must stay below 2^32');
-      const doubles = n * frames * TRACK_FRAME_DOUBLES;
-      const p = m.alloc(Math.max(8, 8 * doubles));
-      try {
-        w.lt_track_generate(seed % 2 ** 32, Math.floor(seed / 2 ** 32), sigma, first, n, p);
-        m.live();
-        return m.f64.slice(p / 8, p / 8 + doubles);
-      } finally {
-        w.lt_free(p);
-      }
+      checkGenerate(seed, sigma, first, n, 'sequence');
+      return generated(m, seed, n * frames * TRACK_FRAME_DOUBLES, (lo, hi, out) =>
+        w.lt_track_generate(lo, hi, sigma, first, n, out),
+      );
     },
     score(seqFrames, estimates) {
       m.live();
@@ -155,7 +130,7 @@ export async function createTrackScenario(): Promise<TrackScenario> {
         const out = p + 8 * doubles;
         const len = w.lt_track_score(p, p + 8 * seqFrames.length, sequences, out, cap);
         m.live();
-        return JSON.parse(new TextDecoder().decode(m.u8.subarray(out, out + Math.min(len, cap - 1)))) as TrackReport;
+        return reportAt<TrackReport>(m, out, len, cap);
       } finally {
         w.lt_free(p);
       }

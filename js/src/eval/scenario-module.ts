@@ -1,0 +1,67 @@
+// What the bench scenarios' wrappers (marker-scenario.ts, track-scenario.ts, pnp-scenario.ts)
+// share: an instance of the evaluation module of their own, the scenario's constants copied out
+// of it, the checks of generate()'s arguments, generated data copied out, and the JSON reports
+// the core's scorers write.
+import { describe, LambdaTwistError } from '../errors.js';
+import { cachedModule, loadModule, ModuleMemory } from '../loader.js';
+import { EVAL_REQUIRED, evalWasmUrl, type EvalExports } from './evaluation.js';
+
+/** The evaluation module, compiled once (shared with initEval()), in an instance of its own. */
+export async function scenarioModule<E extends EvalExports>(
+  required: readonly string[],
+  what: string,
+): Promise<ModuleMemory<E>> {
+  const { exports, grown } = await loadModule<E>(
+    await cachedModule(evalWasmUrl()),
+    [...EVAL_REQUIRED, ...required],
+    'lambdatwist evaluation module',
+  );
+  return new ModuleMemory<E>(exports, grown, what);
+}
+
+/** The values a scenario's constants export writes (it returns how many, at most `doubles`), copied out. */
+export function scenarioConstants(m: ModuleMemory<EvalExports>, doubles: number, write: (out: number) => number) {
+  const tmp = m.alloc(8 * doubles);
+  const count = write(tmp);
+  m.live();
+  const v = m.f64.slice(tmp / 8, tmp / 8 + count);
+  m.wasm.lt_free(tmp);
+  return v;
+}
+
+/** generate()'s arguments: seed, first and count non-negative integers, sigma finite and >= 0, first + count <= 2^32. */
+export function checkGenerate(seed: number, sigma: number, first: number, count: number, items: string): void {
+  const check = (value: number, what: string) => {
+    if (!Number.isSafeInteger(value) || value < 0)
+      throw new LambdaTwistError('INVALID_ARGUMENT', `${what} must be a non-negative integer, got ${describe(value)}`);
+  };
+  check(seed, 'seed');
+  check(first, 'first');
+  check(count, 'count');
+  if (typeof sigma !== 'number' || !(sigma >= 0) || !Number.isFinite(sigma)) {
+    throw new LambdaTwistError('INVALID_ARGUMENT', `sigma must be a finite number >= 0, got ${describe(sigma)}`);
+  }
+  if (first + count > 2 ** 32) throw new LambdaTwistError('INVALID_ARGUMENT', `${items} indices must stay below 2^32`);
+}
+
+/** `doubles` float64 that `fill(seedLo, seedHi, out)` writes at out, copied out. */
+export function generated(
+  m: ModuleMemory<EvalExports>,
+  seed: number,
+  doubles: number,
+  fill: (seedLo: number, seedHi: number, out: number) => void,
+): Float64Array {
+  const p = m.alloc(Math.max(8, 8 * doubles));
+  try {
+    fill(seed % 2 ** 32, Math.floor(seed / 2 ** 32), p);
+    m.live();
+    return m.f64.slice(p / 8, p / 8 + doubles);
+  } finally {
+    m.wasm.lt_free(p);
+  }
+}
+
+/** The JSON report a scorer wrote at out: `length` bytes, cut to a buffer of `cap` with its NUL. */
+export function reportAt<T>(m: ModuleMemory<EvalExports>, out: number, length: number, cap: number): T {
+  return JSON.parse(new TextDecoder().decode(m.u8.subarray(out, out + Math.min(length, cap - 1)))) as T;
+}
