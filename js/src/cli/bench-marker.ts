@@ -31,6 +31,7 @@ import {
   type TrialReport,
 } from './harness/format.js';
 import {
+  errorCounts,
   noJob,
   runGroups,
   trialJob,
@@ -179,25 +180,20 @@ function jsJob(
   dispose?: () => void,
 ): MarkerJob {
   const results = new Float64Array(g.count * MARKER_RESULT_DOUBLES);
-  const errors = new Map<string, number>();
+  const errors = errorCounts();
   const noModel = solver === 'lt-ransac' ? new Uint8Array(g.count) : undefined;
   warmUp(g.count, solve, WARMUP_CALLS);
   const run = (from: number, to: number) => {
     for (let k = from; k < to; ++k) {
       const r = solve(k);
       writeMarkerResult(results, k, r.poses, r.us);
-      if (r.error) errors.set(r.error, (errors.get(r.error) ?? 0) + 1);
+      if (r.error) errors.add(r.error);
       if (noModel && r.error === 'NO_MODEL') noModel[k] = 1;
     }
   };
   const job: MarkerJob = trialJob(label(g, MARKER_LABELS[solver]), g.count, run, () => {
     dispose?.();
-    const { row, perTrial } = scored(
-      g,
-      solver,
-      results,
-      note([...errors].map(([code, n]) => `${n} ${code}`).join(', ')),
-    );
+    const { row, perTrial } = scored(g, solver, results, note(errors.text()));
     job.perTrial = perTrial;
     return [row];
   });

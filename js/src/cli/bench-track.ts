@@ -31,6 +31,7 @@ import {
   type TrialReport,
 } from './harness/format.js';
 import {
+  errorCounts,
   noJob,
   runGroups,
   trialJob,
@@ -188,7 +189,7 @@ function perFrameJob(lt: LambdaTwist, g: Sigma, want: (s: TrackSolverName) => bo
     previous: new Float64Array(n * TRACK_ESTIMATE_DOUBLES),
     oracle: new Float64Array(n * TRACK_ESTIMATE_DOUBLES),
   };
-  const errors = new Map<string, number>();
+  const errors = errorCounts();
   const call = (k: number) => {
     const corners = trackFrameView(g.frames, k).corners;
     const t0 = performance.now();
@@ -198,7 +199,7 @@ function perFrameJob(lt: LambdaTwist, g: Sigma, want: (s: TrackSolverName) => bo
     } catch (e) {
       const us = (performance.now() - t0) * 1e3;
       if (!(e instanceof LambdaTwistError)) throw e;
-      errors.set(e.code, (errors.get(e.code) ?? 0) + 1);
+      errors.add(e.code);
       return { poses: [], us };
     }
   };
@@ -230,7 +231,7 @@ function perFrameJob(lt: LambdaTwist, g: Sigma, want: (s: TrackSolverName) => bo
     }
   };
   return trialJob(label(g, 'solveSquareMarker per frame'), g.sequences, run, () => {
-    const threw = [...errors].map(([code, c]) => `${c} ${code}`).join(', ');
+    const threw = errors.text();
     const how = `solveSquareMarker (wasm SIMD, from JS) on every frame with corners; timed around the call${threw ? `; threw ${threw}` : ''}`;
     const rows: [TrackSolverName, Float64Array, string][] = [
       ['lt-lower-rms', out.lower, `its first pose (the lower rms error); ${how}`],
@@ -252,7 +253,7 @@ function trackerJob(source: TrackerSource, g: Sigma, want: (s: TrackSolverName) 
   const n = g.sequences * perSequence;
   const pose = new Float64Array(n * TRACK_ESTIMATE_DOUBLES);
   const smoothed = new Float64Array(n * TRACK_ESTIMATE_DOUBLES);
-  const errors = new Map<string, number>();
+  const errors = errorCounts();
   // Untimed: the first sequences' updates in order, a tracker each.
   let warm: RowTracker | null = null;
   warmUp(
@@ -281,7 +282,7 @@ function trackerJob(source: TrackerSource, g: Sigma, want: (s: TrackSolverName) 
             r = tracker.update(corners, f.timeMs);
           } catch (e) {
             if (!(e instanceof LambdaTwistError)) throw e;
-            errors.set(e.code, (errors.get(e.code) ?? 0) + 1);
+            errors.add(e.code);
           }
           const us = (performance.now() - t0) * 1e3;
           writeTrackEstimate(pose, k, r.pose, us);
@@ -293,7 +294,7 @@ function trackerJob(source: TrackerSource, g: Sigma, want: (s: TrackSolverName) 
     }
   };
   return trialJob(label(g, 'MarkerTracker'), g.sequences, run, () => {
-    const threw = [...errors].map(([code, c]) => `${c} ${code}`).join(', ');
+    const threw = errors.text();
     const how = `${source.note}; a tracker per sequence, every frame; timed around each update${threw ? `; threw ${threw}` : ''}`;
     const rows: [TrackSolverName, Float64Array, string][] = [
       ['lt-tracker-pose', pose, `its pose: the frame's pose on the chosen branch; ${how}`],

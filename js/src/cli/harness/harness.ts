@@ -69,6 +69,16 @@ export function warmUp(count: number, solve: (k: number) => void, calls: number)
   for (let i = 0; i < calls && performance.now() - t0 < WARMUP_MS; ++i) solve(i % count);
 }
 
+/** How often a row's calls threw each error code, and that as a note's text ("3 NO_MODEL, 1 DEGENERATE"). */
+export function errorCounts(): { add(code: string): void; clear(): void; text(): string } {
+  const counts = new Map<string, number>();
+  return {
+    add: (code) => counts.set(code, (counts.get(code) ?? 0) + 1),
+    clear: () => counts.clear(),
+    text: () => [...counts].map(([code, n]) => `${n} ${code}`).join(', '),
+  };
+}
+
 /**
  * Runs the groups one after the other: a group's jobs are made (and warmed up) when it starts,
  * then run in `rounds` interleaved rounds, then finished. Each group's rows come out in
