@@ -34,6 +34,21 @@ inline void random_angle(SampleGenerator& rng, double* c, double* s) {
     }
 }
 
+// A log-uniform draw in [lo, hi) (0 < lo < hi): lo (hi / lo)^u for u uniform in [0, 1), the power
+// as the product of the repeated square roots of hi / lo that u's leading 30 bits select.
+inline double log_uniform(SampleGenerator& rng, double lo, double hi) {
+    double u = rng.uniform(0, 1), root = hi / lo, x = lo;
+    for (int bit = 0; bit < 30; ++bit) {
+        root = std::sqrt(root);
+        u *= 2;
+        if (u >= 1) {
+            x *= root;
+            u -= 1;
+        }
+    }
+    return x;
+}
+
 // Trial seed from (stream, seed, index): each trial its own stream (the generator's splitmix64
 // seeding spreads these nearby integers over the whole state). The PnP cases are streams 0-4.
 inline std::uint64_t trial_seed(std::uint64_t stream, std::uint64_t seed, std::uint64_t index) {

@@ -39,9 +39,8 @@ struct Knots {
 Knots draw_knots(SampleGenerator& rng, double* miss_rate, int* burst_start, int* burst_length) {
     const TrackScenarioCamera& k = kTrackCamera;
     Knots K;
-    const double d_mid = rng.uniform(0.3, 2.0), half = d_mid * rng.uniform(0.05, 0.3);
+    const double d_mid = detail::log_uniform(rng, 0.3, 2.0), half = d_mid * rng.uniform(0.05, 0.3);
     const double d_lo = std::fmax(0.3, d_mid - half), d_hi = std::fmin(2.0, d_mid + half);
-    const double tilt_cos = rng.uniform(0.34202014332566873, 0.96592582628906831);  // cos 70, cos 15 deg
     K.seconds = rng.uniform(0.7, 2.5);
     *miss_rate = rng.uniform(0, 0.08);
     const bool burst = rng.uniform(0, 1) < 0.4;
@@ -55,11 +54,11 @@ Knots draw_knots(SampleGenerator& rng, double* miss_rate, int* burst_start, int*
         K.distance.push_back(rng.uniform(d_lo, d_hi));
         K.u.push_back(rng.uniform(0.2, 0.8) * k.width);
         K.v.push_back(rng.uniform(0.2, 0.8) * k.height);
-        Vec3 g;
-        do {
-            g = detail::random_direction(rng);
-            if (g[2] < 0) g = g * -1.0;
-        } while (g[2] < tilt_cos);
+        const double gz = rng.uniform(0.3420201433256687, 0.9396926207859084);  // cos 70, cos 20 deg
+        double gc, gs;
+        detail::random_angle(rng, &gc, &gs);
+        const double gr = std::sqrt(1 - gz * gz);
+        const Vec3 g = {{gr * gc, gr * gs, gz}};
         K.tilt.push_back(g);
         double c, s;
         do detail::random_angle(rng, &c, &s);

@@ -6,14 +6,16 @@
 // Camera: pinhole 1280 x 720, fx = fy = 1000 px, principal point at the centre, no distortion.
 // Marker: a square of side 0.1 m, corners in solve_square_marker's order (marker.hpp).
 // A sequence (its own stream: depends only on (seed, index) and sigma):
-//   - its ranges: distance band [d_lo, d_hi] = [d - h, d + h] within [0.3, 2] m, d uniform in
-//     [0.3, 2) m, h = d times uniform [0.05, 0.3); the cosine of its largest tilt uniform in [cos 70, cos 15 deg); the time
-//     between its motion's knots uniform in [0.7, 2.5) s (its speed); its miss rate uniform in
-//     [0, 0.08); with probability 0.4 a burst of 3 to 45 missed frames starting in [30, 270);
+//   - its ranges: distance band [d_lo, d_hi] = [d - h, d + h] within [0.3, 2] m, d log-uniform in
+//     [0.3, 2) m, h = d times uniform [0.05, 0.3); the time between its motion's knots uniform in
+//     [0.7, 2.5) s (its speed); its miss rate uniform in [0, 0.08); with probability 0.4 a burst of
+//     3 to 45 missed frames starting in [30, 270);
 //   - the motion: uniform cubic B-splines (C2: smooth position, velocity and acceleration) through
 //     random knots of the distance (in the band), of the centre's pixel (the central 60 % of the
-//     image in each axis), of the tilt (a direction within the largest tilt's cone about the line of
-//     sight) and of the in-plane direction (turning by at most 90 degrees from knot to knot);
+//     image in each axis), of the tilt (the marker's normal from the line of sight: the angle's
+//     cosine uniform in [cos 70, cos 20 deg), its direction uniform; between knots the tilt passes
+//     nearer the line of sight, where the two branches meet) and of the in-plane direction
+//     (turning by at most 90 degrees from knot to knot);
 //   - frame k at k * 1000 / 30 ms plus a uniform jitter in [-3, 3) ms;
 //   - a frame's corners are missing when a corner leaves the image, at the miss rate and in the
 //     burst; otherwise they get Gaussian noise of standard deviation sigma (sigma times standard
