@@ -16,10 +16,11 @@ namespace {
 
 using Hypothesis = detail::TrackState;
 
-// An innovation beyond this Mahalanobis distance squared (6 degrees of freedom; p < 1e-4) is not
+// An innovation beyond this Mahalanobis distance squared (6 degrees of freedom; p < 1e-6) is not
 // motion the filter explains: the hypothesis starts again at its candidate, and its score counts
-// the innovation as this value.
-constexpr double kGate = 28;
+// the innovation as this value. Loose, because a far marker's candidates scatter in tilt well
+// beyond the Gaussian that the corners' information describes.
+constexpr double kGate = 40;
 constexpr double kMarginCap = 1e3;
 // The weight of the innovation's log density in a hypothesis' score. The two branches' candidates
 // are fitted to the same noisy corners (nearly mirror images of each other), so their innovations
@@ -31,8 +32,9 @@ constexpr double kMotionWeight = 0.5;
 // early keeps it in the basin of the prediction (docs/benchmarks.md, tracking).
 constexpr detail::LMSettings kRescueLM{3, 1e150, RobustLoss::truncated, 1e-16, 1e-8};
 // pose's prior: the chosen hypothesis' prediction with its covariance times this (the smoothed
-// pose has it at 1); large enough that pose follows the corners wherever they fix it.
-constexpr double kPoseInflation = 16;
+// pose has it at 1): large enough that pose follows the corners wherever they fix it, small
+// enough to hold a far marker's tilt, which they barely fix, near the motion's.
+constexpr double kPoseInflation = 6;
 // The corner-variance estimate: each frame adds the best candidate's SSE / 2 (8 residuals, 6
 // parameters), old frames fade with this factor; a prior of 1 px^2 with the weight of 2 frames;
 // floored so that noise-free corners do not make the likelihood infinitely sharp.
@@ -100,7 +102,7 @@ struct Step {
     MarkerPose own_pose;
 };
 
-void follow(const Hypothesis& predicted, const Frame& f, int j, Step* s) {
+void follow(const Hypothesis& predicted, const Frame& f, int j, bool seek_other, Step* s) {
     const double* R = f.R[j];
     const double* t = f.t[j];
     const double* W = f.W[j];
@@ -110,10 +112,11 @@ void follow(const Hypothesis& predicted, const Frame& f, int j, Step* s) {
     double log_det = 0;
     double m = detail::fuse(&s->moved, R, t, W, &log_det);
     // The candidate is far from this hypothesis' prediction, or the other branch is missing
-    // (solve_square_marker's two starts can fall into one minimum): a few LM steps from the
-    // prediction, if they reach another pose, give this hypothesis' measurement.
+    // (solve_square_marker's two starts can fall into one minimum) and this hypothesis is the
+    // one farther from the candidate: a few LM steps from the prediction, if they reach another
+    // pose, give this hypothesis' measurement.
     double own_R[9], own_t[3], own_W[36];
-    if (f.count == 1 || !(m <= kGate)) {
+    if (seek_other || !(m <= kGate)) {
         detail::PoseRt P;
         for (int k = 0; k < 9; ++k) P.R[k] = predicted.R[k];
         for (int k = 0; k < 3; ++k) P.t[k] = predicted.t[k];
@@ -263,7 +266,12 @@ PnPStatus MarkerTracker::update(const double* corners, double time_ms, MarkerTra
         // Hypothesis i follows candidate assign[i]: the pairing with the smaller total rotation
         // distance to the predictions (one candidate: both follow it).
         int assign[2] = {0, 0};
-        if (out->count == 2) {
+        bool seek_other[2] = {false, false};
+        if (out->count == 1) {
+            const double d0 = rotation_distance(predicted[0].R, f.R[0]);
+            const double d1 = rotation_distance(predicted[1].R, f.R[0]);
+            seek_other[d0 <= d1 ? 1 : 0] = true;
+        } else {
             const double straight =
                 rotation_distance(predicted[0].R, f.R[0]) + rotation_distance(predicted[1].R, f.R[1]);
             const double crossed =
@@ -272,7 +280,7 @@ PnPStatus MarkerTracker::update(const double* corners, double time_ms, MarkerTra
             assign[1] = 1 - assign[0];
         }
         Step step[2];
-        for (int i = 0; i < 2; ++i) follow(predicted[i], f, assign[i], &step[i]);
+        for (int i = 0; i < 2; ++i) follow(predicted[i], f, assign[i], seek_other[i], &step[i]);
         const double best_old = std::fmax(h_[0].score, h_[1].score);
         double score[2];
         for (int i = 0; i < 2; ++i) {
