@@ -139,9 +139,20 @@ const synth = (() => {
     new THREE.MeshBasicMaterial({ map: tex, side: THREE.DoubleSide }),
   );
   s.add(plane);
+  // A second marker (id 1) in the same plane, shown only when a test places it.
+  const tex2 = new THREE.CanvasTexture(markerCanvas(MARKER_ID + 1));
+  tex2.colorSpace = THREE.SRGBColorSpace;
+  const second = new THREE.Mesh(
+    new THREE.PlaneGeometry(1, 1),
+    new THREE.MeshBasicMaterial({ map: tex2, side: THREE.DoubleSide }),
+  );
+  second.visible = false;
+  s.add(second);
   const cam = new THREE.PerspectiveCamera(50, W / H, 0.1, 1e6);
-  return { renderer: r, scene: s, plane, camera: cam };
+  return { renderer: r, scene: s, plane, second, camera: cam };
 })();
+// Where the second marker's centre is in the first one's plane, in marker sides (null: hidden).
+let secondOffset: [number, number] | null = null;
 let truth: { R: number[]; t: number[] } = { R: [1, 0, 0, 0, -1, 0, 0, 0, -1], t: [0, 0, 200] };
 let animate = true;
 const t0 = performance.now();
@@ -160,6 +171,11 @@ function renderSynthetic(): void {
   const r = synth.renderer;
   if (r.domElement.width !== W || r.domElement.height !== H) r.setSize(W, H, false);
   synth.plane.scale.set((markerSize() * 10) / 8, (markerSize() * 10) / 8, 1);
+  synth.second.visible = secondOffset !== null;
+  if (secondOffset) {
+    synth.second.scale.copy(synth.plane.scale);
+    synth.second.position.set(secondOffset[0] * markerSize(), secondOffset[1] * markerSize(), 0);
+  }
   synth.camera.fov = fovY();
   synth.camera.aspect = W / H;
   synth.camera.updateProjectionMatrix();
@@ -481,6 +497,12 @@ Object.assign(window, {
           }
         : null,
     trackers: () => trackers.size,
+    // The other ids' drawn poses this frame (their trackers' filtered poses, marker to camera).
+    otherPoses: () => [...otherPoses].map(([id, q]) => ({ id, R: Array.from(q.R), t: Array.from(q.t) })),
+    // Shows a second marker (id 1) at this offset in the first one's plane (marker sides), or hides it.
+    setSecondMarker: (offset: [number, number] | null) => {
+      secondOffset = offset ? [offset[0], offset[1]] : null;
+    },
     setTracking: (on: boolean) => {
       trackBox.checked = on;
     },

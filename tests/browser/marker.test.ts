@@ -6,7 +6,9 @@
 // found the marker was solved, and it found it in >= 90 % of the frames. The ghost (second
 // pose) shows exactly when the two poses' rms errors are within a factor of 2. On a smooth moving
 // sequence with a detector miss, the drawn (tracked) pose is within 5 degrees of the truth on
-// every frame, predicted through the miss. No console errors. Screenshots in test-results/marker/.
+// every frame, predicted through the miss; with a second marker (id 1) beside the first, each has
+// its tracker and the second is drawn within 5 degrees of its true pose. No console errors.
+// Screenshots in test-results/marker/.
 import { describe, expect, it } from 'vitest';
 import { spawnSync } from 'node:child_process';
 import { mkdirSync, readFileSync, writeFileSync } from 'node:fs';
@@ -424,6 +426,84 @@ describe('marker AR page', () => {
       // A tracker per id js-aruco2 reported (the synthetic frames show id 0; the detector may
       // decode a stray quad as another id now and then).
       expect(rows[frames - 1].trackers, 'a tracker per id seen').toBeGreaterThanOrEqual(1);
+      expect(errors).toEqual([]);
+    } finally {
+      await browser.close();
+      server.close();
+    }
+  });
+
+  it('tracks two markers at once: a tracker per id, the second drawn where it is', async () => {
+    const { url, server } = await serveDir(path.join(root, 'build', 'demo'));
+    const browser = await launchChromium();
+    try {
+      const { page, errors } = await openPage(browser, `${url}marker.html`);
+      const size = await page.evaluate(() => (window as unknown as { __marker: Hook }).__marker.size());
+      // Marker 1 beside marker 0 in its plane (1.7 sides to its right); the pair centred in view,
+      // 8 sides away, tilted 20 to 30 degrees about a turning axis.
+      const offset = [1.7, 0] as const;
+      const facing: Mat3 = [1, 0, 0, 0, -1, 0, 0, 0, -1];
+      const frames = 60;
+      const seq = Array.from({ length: frames }, (_, k) => {
+        const a = k / frames;
+        const phi = 2 * Math.PI * (0.1 + 0.3 * a);
+        const R = mul(
+          axisAngle([Math.cos(phi), Math.sin(phi), 0], ((25 + 5 * Math.sin(4 * a)) * Math.PI) / 180),
+          facing,
+        );
+        const mid = [0, 1, 2].map((r) => R[3 * r] * 0.5 * offset[0] * size);
+        return { R, t: [-mid[0], -mid[1], 8 * size - mid[2]] };
+      });
+      const t0 = await page.evaluate((o) => {
+        const m = (window as unknown as { __marker: { stopLoop(): void; setSecondMarker(o: readonly number[]): void } })
+          .__marker;
+        m.stopLoop();
+        m.setSecondMarker(o);
+        return performance.now() + 1000;
+      }, offset);
+      const rows = [];
+      for (const [k, truth] of seq.entries()) {
+        rows.push(
+          await page.evaluate(
+            ([p, ms]) => {
+              const m = (
+                window as unknown as {
+                  __marker: Omit<Hook, 'step'> & {
+                    step(ms: number): void;
+                    drawnPose(): { R: number[]; t: number[] } | null;
+                    otherPoses(): { id: number; R: number[]; t: number[] }[];
+                    trackers(): number;
+                  };
+                }
+              ).__marker;
+              m.setTruth(p);
+              m.step(ms);
+              return { drawn: m.drawnPose(), others: m.otherPoses(), trackers: m.trackers() };
+            },
+            [truth, t0 + (1000 / 30) * k] as const,
+          ),
+        );
+      }
+      await page.screenshot({ path: path.join(shots, 'two-markers.png') });
+      const errs: number[] = [];
+      for (const [k, r] of rows.entries()) {
+        if (k < 3) continue; // the trackers' first frames
+        expect(r.drawn, `frame ${k}: marker 0 drawn`).not.toBeNull();
+        expect(rotationErrorDeg(r.drawn!.R, seq[k].R), `frame ${k}: marker 0, degrees off`).toBeLessThan(5);
+        const second = r.others.find((o) => o.id === 1);
+        expect(second, `frame ${k}: marker 1 tracked and drawn`).toBeDefined();
+        const { R, t } = seq[k];
+        const t1 = [0, 1, 2].map((c) => R[3 * c] * offset[0] * size + R[3 * c + 1] * offset[1] * size + t[c]);
+        const e = rotationErrorDeg(second!.R, R);
+        errs.push(e);
+        expect(e, `frame ${k}: marker 1, degrees off`).toBeLessThan(5);
+        const dt = Math.hypot(...[0, 1, 2].map((c) => second!.t[c] - t1[c])) / Math.hypot(...t1);
+        expect(dt, `frame ${k}: marker 1's position, relative error`).toBeLessThan(0.05);
+        expect(r.trackers, `frame ${k}: a tracker per id`).toBeGreaterThanOrEqual(2);
+      }
+      console.log(
+        `two markers: marker 1's drawn pose median ${median(errs).toFixed(3)}°, worst ${Math.max(...errs).toFixed(3)}°`,
+      );
       expect(errors).toEqual([]);
     } finally {
       await browser.close();
