@@ -92,14 +92,16 @@ struct Frame {
     double rot2, trans2, wvar, vvar;  // a fresh hypothesis' covariance
 };
 
-// Hypothesis `predicted` following candidate j of the frame.
+// Hypothesis `predicted` following candidate j of the frame: what it would fuse, computed without
+// changing it (the chosen hypothesis' prediction still gives pose its prior).
 struct Step {
-    Hypothesis moved;
-    double R[9], t[3], W[36];  // the measurement it fused
+    detail::Innovation in;     // of the measurement against the prediction (when fused)
+    double R[9], t[3], W[36];  // the measurement
     double gain;               // this frame's log-likelihood: the fit and the weighted innovation density
-    bool fused;                // false: beyond the gate, started again at the measurement
+    bool fused;                // false: beyond the gate, started again at the measurement (fresh)
     bool own;                  // the measurement is its own minimum (own_pose), not candidate j
     MarkerPose own_pose;
+    Hypothesis fresh;  // when not fused: the new start
 };
 
 void follow(const Hypothesis& predicted, const Frame& f, int j, bool seek_other, Step* s) {
@@ -107,10 +109,9 @@ void follow(const Hypothesis& predicted, const Frame& f, int j, bool seek_other,
     const double* t = f.t[j];
     const double* W = f.W[j];
     double em = f.emission[j];
-    s->moved = predicted;
     s->own = false;
-    double log_det = 0;
-    double m = detail::fuse(&s->moved, R, t, W, &log_det);
+    detail::innovate(predicted, R, t, W, &s->in);
+    double m = s->in.mahalanobis, log_det = s->in.log_det;
     // The candidate is far from this hypothesis' prediction, or the other branch is missing
     // (solve_square_marker's two starts can fall into one minimum) and this hypothesis is the
     // one farther from the candidate: a few LM steps from the prediction, if they reach another
@@ -130,16 +131,17 @@ void follow(const Hypothesis& predicted, const Frame& f, int j, bool seek_other,
             t = own_t;
             W = own_W;
             em = -0.5 * cost / f.sigma2;
-            s->moved = predicted;
-            m = detail::fuse(&s->moved, R, t, W, &log_det);
+            detail::innovate(predicted, R, t, W, &s->in);
+            m = s->in.mahalanobis;
+            log_det = s->in.log_det;
             s->own = true;
             s->own_pose = MarkerPose{found, std::sqrt(0.25 * cost)};
         }
     }
     if (!(m <= kGate)) {  // not motion this filter explains: start again at the measurement
-        detail::start(&s->moved, R, t, f.rot2, f.trans2, f.wvar, f.vvar);
+        detail::start(&s->fresh, R, t, f.rot2, f.trans2, f.wvar, f.vvar);
         double ld;
-        detail::fuse(&s->moved, R, t, W, &ld);
+        detail::fuse(&s->fresh, R, t, W, &ld);
         m = kGate;
         if (!std::isfinite(log_det)) log_det = ld;
     }
@@ -261,8 +263,9 @@ PnPStatus MarkerTracker::update(const double* corners, double time_ms, MarkerTra
         out->branch = out->count == 2 ? chosen_ : 0;
         out->pose = out->poses[out->branch];
     } else {
-        Hypothesis predicted[2] = {h_[0], h_[1]};
-        for (Hypothesis& h : predicted) detail::predict(&h, dt, q_rot, q_trans);
+        // Predicted in place: h_ holds the predictions until the chosen one has given pose its prior.
+        Hypothesis* predicted = h_;
+        for (int i = 0; i < 2; ++i) detail::predict(&h_[i], dt, q_rot, q_trans);
         // Hypothesis i follows candidate assign[i]: the pairing with the smaller total rotation
         // distance to the predictions (one candidate: both follow it).
         int assign[2] = {0, 0};
@@ -283,15 +286,12 @@ PnPStatus MarkerTracker::update(const double* corners, double time_ms, MarkerTra
         for (int i = 0; i < 2; ++i) follow(predicted[i], f, assign[i], seek_other[i], &step[i]);
         const double best_old = std::fmax(h_[0].score, h_[1].score);
         double score[2];
-        for (int i = 0; i < 2; ++i) {
-            score[i] = step[i].gain + std::fmax(h_[i].score, best_old - o.switch_penalty);
-            h_[i] = step[i].moved;
-        }
+        for (int i = 0; i < 2; ++i) score[i] = step[i].gain + std::fmax(h_[i].score, best_old - o.switch_penalty);
         const double top = std::fmax(score[0], score[1]);
-        for (int i = 0; i < 2; ++i) h_[i].score = score[i] - top;
-        if (h_[1 - chosen_].score > h_[chosen_].score) chosen_ = 1 - chosen_;
+        for (int i = 0; i < 2; ++i) score[i] -= top;
+        if (score[1 - chosen_] > score[chosen_]) chosen_ = 1 - chosen_;
         // Both hypotheses follow one candidate: they are the same branch now.
-        if (out->count == 1) chosen_ = h_[0].score >= h_[1].score ? 0 : 1;
+        if (out->count == 1) chosen_ = score[0] >= score[1] ? 0 : 1;
         const Step& c = step[chosen_];
         out->branch = c.own ? -1 : assign[chosen_];
         // pose: the chosen measurement fused with the prediction at kPoseInflation times its
@@ -303,6 +303,13 @@ PnPStatus MarkerTracker::update(const double* corners, double time_ms, MarkerTra
             const CameraPose fp = to_pose(fR, ft);
             const double cost = detail::sum_squared_errors(pb, detail::to_rt(fp));
             if (std::isfinite(cost)) out->pose = MarkerPose{fp, std::sqrt(0.25 * cost)};
+        }
+        for (int i = 0; i < 2; ++i) {
+            if (step[i].fused)
+                detail::apply(&h_[i], step[i].in);
+            else
+                h_[i] = step[i].fresh;
+            h_[i].score = score[i];
         }
     }
     ++frames_;

@@ -126,14 +126,20 @@ void move_pose(const TrackHypothesis& h, const double delta[6], double R[9], dou
 
 }  // namespace
 
-double fuse(TrackHypothesis* h, const double Rc[9], const double tc[3], const double W[36], double* log_det) {
-    double nu[6], G[36], Gnu[6], ld = 0;
-    if (!innovation(*h, 1.0, Rc, tc, W, nu, G, Gnu, &ld)) {
-        *log_det = std::numeric_limits<double>::infinity();
-        return std::numeric_limits<double>::infinity();
+void innovate(const TrackHypothesis& h, const double Rc[9], const double tc[3], const double W[36], Innovation* out) {
+    out->ok = innovation(h, 1.0, Rc, tc, W, out->nu, out->G, out->Gnu, &out->log_det);
+    if (!out->ok) {
+        out->mahalanobis = out->log_det = std::numeric_limits<double>::infinity();
+        return;
     }
     double mahalanobis = 0;
-    for (int r = 0; r < 6; ++r) mahalanobis += nu[r] * Gnu[r];
+    for (int r = 0; r < 6; ++r) mahalanobis += out->nu[r] * out->Gnu[r];
+    out->mahalanobis = mahalanobis;
+}
+
+void apply(TrackHypothesis* h, const Innovation& in) {
+    const double* G = in.G;
+    const double* Gnu = in.Gnu;
     // K = P[:, 0:6] G (12 x 6); delta = K nu; P <- P - K P[0:6, :] (symmetric: the upper triangle,
     // mirrored).
     double K[12][6], delta[12];
@@ -161,8 +167,14 @@ double fuse(TrackHypothesis* h, const double Rc[9], const double tc[3], const do
         h->w[i] += delta[6 + i];
         h->v[i] += delta[9 + i];
     }
-    *log_det = ld;
-    return mahalanobis;
+}
+
+double fuse(TrackHypothesis* h, const double Rc[9], const double tc[3], const double W[36], double* log_det) {
+    Innovation in;
+    innovate(*h, Rc, tc, W, &in);
+    *log_det = in.log_det;
+    if (in.ok) apply(h, in);
+    return in.mahalanobis;
 }
 
 bool fused_pose(const TrackHypothesis& h, double scale, const double Rc[9], const double tc[3], const double W[36],

@@ -15,10 +15,23 @@ using TrackHypothesis = TrackState;
 void predict(TrackHypothesis* h, double dt, double q_rot, double q_trans);
 
 // A measured pose (Rc, tc) of information W (6 x 6, row-major; (rotation, translation) as in
-// the error state, W = J^T J / sigma^2, possibly singular) fused into h. Returns the innovation's
-// Mahalanobis distance squared, nu^T (P + W^-1)^-1 nu, and *log_det the log-determinant of
-// I + W P (so that the innovation's log density is -(mahalanobis + log_det) / 2 up to a constant
-// shared by every hypothesis). h unchanged (and +inf returned) when the system is singular.
+// the error state, W = J^T J / sigma^2, possibly singular) against h's prediction: the innovation
+// nu (rotation log, translation difference), its information G = (I + W P)^-1 W = (P + W^-1)^-1,
+// G nu, the Mahalanobis distance squared nu^T G nu, and the log-determinant of I + W P (so that
+// the innovation's log density is -(mahalanobis + log_det) / 2 up to a constant shared by every
+// hypothesis). ok false (mahalanobis and log_det +inf) when I + W P is singular.
+struct Innovation {
+    double nu[6], G[36], Gnu[6];
+    double mahalanobis, log_det;
+    bool ok;
+};
+void innovate(const TrackHypothesis& h, const double Rc[9], const double tc[3], const double W[36], Innovation* out);
+
+// The Kalman update of h by a computed innovation (ok): its state and covariance.
+void apply(TrackHypothesis* h, const Innovation& in);
+
+// innovate and apply in one; h unchanged when the system is singular. Returns the Mahalanobis
+// distance squared (+inf when singular) and *log_det.
 double fuse(TrackHypothesis* h, const double Rc[9], const double tc[3], const double W[36], double* log_det);
 
 // The pose fuse() would give with the pose block of h's covariance times `scale`, into R, t (h
