@@ -32,10 +32,13 @@ bool same_pose(const CameraPose& a, const CameraPose& b) {
 
 }  // namespace
 
-int solve_planar_p4p(const double* points2d, const double* points3d, const Camera& camera, MarkerPose out[2],
-                     PnPStatus* status) {
+namespace detail {
+
+int planar_p4p(const double* points2d, const double* points3d, const Camera& camera, MarkerPose out[2],
+               PnPStatus* status, double (*H)[36], const PnPProblem** problem) {
     if (!out) return fail(PnPStatus::invalid_argument, status);
     static thread_local detail::PnPProblem pb;  // reused: no allocation after the first call
+    if (problem) *problem = &pb;
     const PnPStatus s = detail::prepare_pixels(points2d, points3d, 4, camera, &pb);
     if (s != PnPStatus::ok) return fail(s, status);
     detail::PlaneFrame f;
@@ -44,10 +47,12 @@ int solve_planar_p4p(const double* points2d, const double* points3d, const Camer
     for (const detail::Correspondence& k : pb.pts)
         if (!(k.c[2] > 0)) return fail(PnPStatus::no_model, status);  // a pixel beyond the distortion's fold
     detail::PoseRt refined[2];
+    double refined_H[2][36];
     int seeds = 0;
-    const int n_refined = detail::planar_poses(pb, f, refined, &seeds);
+    const int n_refined = detail::planar_poses(pb, f, refined, &seeds, H ? refined_H : nullptr);
     if (seeds != 2) return fail(PnPStatus::degenerate_points, status);
     MarkerPose found[2];
+    int from[2];  // the refined pose each found one is
     int count = 0;
     for (int r = 0; r < n_refined; ++r) {
         const detail::PoseRt& P = refined[r];
@@ -57,30 +62,44 @@ int solve_planar_p4p(const double* points2d, const double* points3d, const Camer
         if (!std::isfinite(cost)) continue;                                         // a point behind the camera
         m.rms_error = std::sqrt(0.25 * cost);
         if (count == 1 && same_pose(found[0].pose, m.pose)) {
-            if (m.rms_error < found[0].rms_error) found[0] = m;
+            if (m.rms_error < found[0].rms_error) found[0] = m, from[0] = r;
             continue;
         }
+        from[count] = r;
         found[count++] = m;
     }
     if (count == 0) return fail(PnPStatus::no_model, status);
-    if (count == 2 && found[1].rms_error < found[0].rms_error) {
-        const MarkerPose tmp = found[0];
-        found[0] = found[1];
-        found[1] = tmp;
+    const bool swap = count == 2 && found[1].rms_error < found[0].rms_error;
+    for (int i = 0; i < count; ++i) {
+        const int k = swap ? 1 - i : i;
+        out[i] = found[k];
+        if (H)
+            for (int a = 0; a < 36; ++a) H[i][a] = refined_H[from[k]][a];
     }
-    for (int i = 0; i < count; ++i) out[i] = found[i];
     if (status) *status = PnPStatus::ok;
     return count;
 }
 
-int solve_square_marker(const double* corners, double size, const Camera& camera, MarkerPose out[2],
-                        PnPStatus* status) {
+}  // namespace detail
+
+int solve_planar_p4p(const double* points2d, const double* points3d, const Camera& camera, MarkerPose out[2],
+                     PnPStatus* status) {
+    return detail::planar_p4p(points2d, points3d, camera, out, status, nullptr, nullptr);
+}
+
+int detail::square_marker(const double* corners, double size, const Camera& camera, MarkerPose out[2],
+                          PnPStatus* status, double (*H)[36], const PnPProblem** problem) {
     if (!corners || !out) return fail(PnPStatus::invalid_argument, status);
     if (!std::isfinite(size)) return fail(PnPStatus::non_finite_input, status);
     if (!(size > 0)) return fail(PnPStatus::invalid_argument, status);
     const double h = 0.5 * size;
     const double X[12] = {-h, h, 0, h, h, 0, h, -h, 0, -h, -h, 0};
-    return solve_planar_p4p(corners, X, camera, out, status);
+    return planar_p4p(corners, X, camera, out, status, H, problem);
+}
+
+int solve_square_marker(const double* corners, double size, const Camera& camera, MarkerPose out[2],
+                        PnPStatus* status) {
+    return detail::square_marker(corners, size, camera, out, status, nullptr, nullptr);
 }
 
 }  // namespace lambdatwist

@@ -2,6 +2,7 @@
 // and RANSAC's few-point fallback (ransac.cpp).
 #pragma once
 
+#include "lambdatwist/marker.hpp"
 #include "robust/pnp_problem.hpp"
 
 namespace lambdatwist::detail {
@@ -34,13 +35,25 @@ PoseRt plane_to_world(const PlaneFrame& frame, const PoseRt& plane_pose);
 // Both planar seeds refined by least-squares LM (in plane coordinates), as world poses; returns
 // how many (0 when planar_seeds finds none, fewer than 2 if an LM result is not finite).
 // *seeds (if given) gets planar_seeds' count, so that a caller need not compute them again.
-int planar_poses(const PnPProblem& pb, const PlaneFrame& frame, PoseRt poses[2], int* seeds = nullptr);
+// H (if given) gets each pose's Gauss-Newton matrix J^T J in world coordinates (robust_lm's
+// parametrization; the LM's last).
+int planar_poses(const PnPProblem& pb, const PlaneFrame& frame, PoseRt poses[2], int* seeds = nullptr,
+                 double (*H)[36] = nullptr);
 
 // Sum of squared errors over all points (+inf when one is not in front of the camera).
 double sum_squared_errors(const PnPProblem& pb, const PoseRt& P);
 
-// Least-squares LM on all points of pb (the refinement of every four-point solution).
-void least_squares_lm(const PnPProblem& pb, PoseRt* P);
+// Least-squares LM on all points of pb (the refinement of every four-point solution); H (if
+// given) gets the last iteration's J^T J (robust_lm).
+void least_squares_lm(const PnPProblem& pb, PoseRt* P, double* H = nullptr);
+
+// solve_planar_p4p (marker.hpp), with each returned pose's J^T J in H (planar_poses) and the
+// prepared problem in *problem (valid until the thread's next call).
+int planar_p4p(const double* points2d, const double* points3d, const Camera& camera, MarkerPose out[2],
+               PnPStatus* status, double (*H)[36], const PnPProblem** problem);
+// solve_square_marker the same way.
+int square_marker(const double* corners, double size, const Camera& camera, MarkerPose out[2], PnPStatus* status,
+                  double (*H)[36], const PnPProblem** problem);
 
 // The solve_p4p pose of a 4-point problem: the best P3P candidate of the four triples refined
 // by least squares, and for planar points (kPlanarTolerance) also both planar seeds refined,

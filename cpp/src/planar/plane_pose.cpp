@@ -242,7 +242,37 @@ PoseRt plane_to_world(const PlaneFrame& f, const PoseRt& Pp) {
     return P;
 }
 
-int planar_poses(const PnPProblem& pb, const PlaneFrame& f, PoseRt poses[2], int* seed_count) {
+namespace {
+
+// J^T J of a plane-coordinates pose as that of its world pose W (plane_to_world): the rotation
+// parameter is the same, the world translation t_w + v + [u]x w with u = R_w c, so that
+// H_w = T^-T H_p T^-1, T^-1 = [[I, 0], [A, I]], A = -[u]x.
+void plane_to_world_information(const PlaneFrame& f, const PoseRt& W, const double Hp[36], double Hw[36]) {
+    double u[3];
+    for (int r = 0; r < 3; ++r) u[r] = W.R[3 * r] * f.c[0] + W.R[3 * r + 1] * f.c[1] + W.R[3 * r + 2] * f.c[2];
+    const double A[9] = {0, u[2], -u[1], -u[2], 0, u[0], u[1], -u[0], 0};
+    // B = H_p T^-1: columns 0-2 are H[:, 0:3] + H[:, 3:6] A, columns 3-5 unchanged.
+    double B[36];
+    for (int r = 0; r < 6; ++r)
+        for (int c = 0; c < 6; ++c) {
+            double s = Hp[6 * r + c];
+            if (c < 3)
+                for (int k = 0; k < 3; ++k) s += Hp[6 * r + 3 + k] * A[3 * k + c];
+            B[6 * r + c] = s;
+        }
+    // H_w = T^-T B: rows 0-2 are B[0:3, :] + A^T B[3:6, :], rows 3-5 unchanged.
+    for (int r = 0; r < 6; ++r)
+        for (int c = 0; c < 6; ++c) {
+            double s = B[6 * r + c];
+            if (r < 3)
+                for (int k = 0; k < 3; ++k) s += A[3 * k + r] * B[6 * (3 + k) + c];
+            Hw[6 * r + c] = s;
+        }
+}
+
+}  // namespace
+
+int planar_poses(const PnPProblem& pb, const PlaneFrame& f, PoseRt poses[2], int* seed_count, double (*H)[36]) {
     PoseRt seeds[2];
     const int found = planar_seeds(pb, f, seeds);
     if (seed_count) *seed_count = found;
@@ -253,9 +283,12 @@ int planar_poses(const PnPProblem& pb, const PlaneFrame& f, PoseRt poses[2], int
     int count = 0;
     for (const PoseRt& S : seeds) {
         PoseRt P = S;
-        least_squares_lm(local, &P);
+        double Hp[36];
+        least_squares_lm(local, &P, H ? Hp : nullptr);
         P = plane_to_world(f, P);
-        if (finite_pose(P)) poses[count++] = P;
+        if (!finite_pose(P)) continue;
+        if (H) plane_to_world_information(f, P, Hp, H[count]);
+        poses[count++] = P;
     }
     return count;
 }

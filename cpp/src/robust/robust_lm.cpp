@@ -74,7 +74,7 @@ bool below_tolerance(const double step[6], const double t[3], double tol2) {
 
 // Plain arrays, no Eigen: this runs once per LM iteration, and the wasm build compiles it for
 // size (Eigen's expression templates at -Os leave many small out-of-line functions).
-int robust_lm(const PnPProblem& pb, const LMSettings& s, PoseRt* pose, const std::uint8_t* active) {
+int robust_lm(const PnPProblem& pb, const LMSettings& s, PoseRt* pose, const std::uint8_t* active, double* last_H) {
     const double T = s.threshold * s.threshold;
     double cost = total_cost(pb, *pose, s.loss, T, active);
     double lambda = 1e-4;  // Marquardt damping, relative to diag(H)
@@ -82,12 +82,14 @@ int robust_lm(const PnPProblem& pb, const LMSettings& s, PoseRt* pose, const std
     for (; it < s.max_iterations; ++it) {
         double H[36], g[6];  // row-major, upper triangle filled, mirrored below
         normal_equations(pb, *pose, s.loss, T, active, H, g);
+        for (int a = 0; a < 6; ++a)
+            for (int b = 0; b < a; ++b) H[6 * a + b] = H[6 * b + a];
+        if (last_H)
+            for (int a = 0; a < 36; ++a) last_H[a] = H[a];
         double trace = 0;
         bool moving = false, nan = false;
         for (int a = 0; a < 6; ++a) trace += H[7 * a], moving |= g[a] != 0, nan |= std::isnan(g[a]);
         if (!(trace > 0) || !moving || nan) break;  // nothing to fit, at the optimum, or lost
-        for (int a = 0; a < 6; ++a)
-            for (int b = 0; b < a; ++b) H[6 * a + b] = H[6 * b + a];
         double minus_g[6];
         for (int a = 0; a < 6; ++a) minus_g[a] = -g[a];
         bool accepted = false, converged = false;

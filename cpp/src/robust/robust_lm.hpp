@@ -22,6 +22,11 @@ void apply_update(const double delta[6], PoseRt* P);
 
 // Refines *pose in place on the points with active[i] != 0 (all if active is null); returns
 // the number of iterations it ran.
-int robust_lm(const PnPProblem& pb, const LMSettings& settings, PoseRt* pose, const std::uint8_t* active = nullptr);
+//
+// last_H (if given) gets the Gauss-Newton matrix J^T J (weighted by the loss; 6 x 6, row-major)
+// of the last iteration, at the returned pose or, when the last step stopped for too small a
+// decrease, one step before it.
+int robust_lm(const PnPProblem& pb, const LMSettings& settings, PoseRt* pose, const std::uint8_t* active = nullptr,
+              double* last_H = nullptr);
 
 }  // namespace lambdatwist::detail

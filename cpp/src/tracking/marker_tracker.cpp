@@ -199,25 +199,19 @@ PnPStatus MarkerTracker::update(const double* corners, double time_ms, MarkerTra
     const double q_rot = o.rotation_noise * o.rotation_noise;
     const double q_trans = (o.translation_noise * o.size) * (o.translation_noise * o.size);
 
+    // The candidates, each with its corners' J^T J from the solver's last LM iteration, and the
+    // corners as the solver prepared them (for the rescue LM and the fit of the fused pose).
+    Frame f;
+    const detail::PnPProblem* problem = nullptr;
     if (corners) {
-        out->count = solve_square_marker(corners, o.size, o.camera, out->poses, &out->frame_status);
+        double H[2][36];
+        out->count = detail::square_marker(corners, o.size, o.camera, out->poses, &out->frame_status, H, &problem);
+        for (int j = 0; j < out->count; ++j)
+            for (int k = 0; k < 36; ++k) f.W[j][k] = H[j][k] / sigma2_now;
     } else {
         out->frame_status = PnPStatus::ok;
     }
-    static thread_local detail::PnPProblem pb;  // the corners as the robust solvers see them
-    Frame f;
-    bool usable = out->count > 0;
-    if (usable) {
-        const double h = 0.5 * o.size;
-        const double X[12] = {-h, h, 0, h, h, 0, h, -h, 0, -h, -h, 0};
-        usable = detail::prepare_pixels(corners, X, 4, o.camera, &pb) == PnPStatus::ok;
-        for (int j = 0; usable && j < out->count; ++j)
-            usable = corner_information(pb, out->poses[j].pose, sigma2_now, f.W[j]);
-        if (!usable) {
-            out->count = 0;
-            out->frame_status = PnPStatus::no_model;
-        }
-    }
+    const bool usable = out->count > 0;
 
     if (!usable) {  // no pose this frame: predict the chosen branch, state unchanged
         if (within_gap) {
@@ -232,7 +226,8 @@ PnPStatus MarkerTracker::update(const double* corners, double time_ms, MarkerTra
     }
 
     // Candidates j: emission -SSE / (2 sigma^2); SSE = 4 rms^2.
-    f.pb = &pb;
+    f.pb = problem;
+    const detail::PnPProblem& pb = *problem;
     f.count = out->count;
     f.sigma2 = sigma2_now;
     for (int j = 0; j < out->count; ++j) {
