@@ -16,9 +16,13 @@ inline double portable_atan_nonneg(double x) {
     const bool inverted = x > 1;
     double y = inverted ? 1 / x : x;
     for (int k = 0; k < 3; ++k) y = y / (1 + std::sqrt(1 + y * y));
+    // 1 / (2k + 1), written out so that no build divides at run time (the same values: both
+    // round the quotient correctly).
+    constexpr double kInverseOdd[12] = {1.0,      1.0 / 3,  1.0 / 5,  1.0 / 7,  1.0 / 9,  1.0 / 11,
+                                        1.0 / 13, 1.0 / 15, 1.0 / 17, 1.0 / 19, 1.0 / 21, 1.0 / 23};
     const double y2 = y * y;
-    double s = 1.0 / 23.0;
-    for (int k = 10; k >= 0; --k) s = 1.0 / (2 * k + 1) - y2 * s;
+    double s = kInverseOdd[11];
+    for (int k = 10; k >= 0; --k) s = kInverseOdd[k] - y2 * s;
     const double a = 8 * y * s;
     return inverted ? kHalfPi - a : a;
 }
