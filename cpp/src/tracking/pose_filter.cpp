@@ -2,8 +2,10 @@
 #include "tracking/pose_filter.hpp"
 
 #include <cmath>
+#include <cstring>
 #include <limits>
 
+#include "math/lanes.hpp"
 #include "math/portable_math.hpp"
 #include "math/rotation_log.hpp"
 #include "robust/robust_lm.hpp"
@@ -11,6 +13,15 @@
 namespace lambdatwist::detail {
 
 namespace {
+
+// The products below run on pairs of adjacent columns in F2 lanes (each lane does the scalar
+// arithmetic in the scalar order, so every build gets the same bits).
+LAMBDATWIST_LANE_INLINE F2 pair(const double* p) {
+    F2 v;
+    std::memcpy(&v, p, sizeof v);
+    return v;
+}
+LAMBDATWIST_LANE_INLINE void store(double* p, F2 v) { std::memcpy(p, &v, sizeof v); }
 
 void symmetrize(double P[12][12]) {
     for (int r = 0; r < 12; ++r)
@@ -43,15 +54,17 @@ bool solve6(double A[36], double B[36], double* log_det) {
         for (int r = k + 1; r < 6; ++r) {
             const double f = A[6 * r + k] / pivot;
             if (f == 0) continue;
-            for (int c = k; c < 6; ++c) A[6 * r + c] -= f * A[6 * k + c];
-            for (int c = 0; c < 6; ++c) B[6 * r + c] -= f * B[6 * k + c];
+            const F2 fv = splat(f);
+            // Columns from k on (from k - 1 for odd k: that entry is below the diagonal, never read).
+            for (int c = k & ~1; c < 6; c += 2) store(A + 6 * r + c, pair(A + 6 * r + c) - fv * pair(A + 6 * k + c));
+            for (int c = 0; c < 6; c += 2) store(B + 6 * r + c, pair(B + 6 * r + c) - fv * pair(B + 6 * k + c));
         }
     }
     for (int k = 5; k >= 0; --k)
-        for (int c = 0; c < 6; ++c) {
-            double s = B[6 * k + c];
-            for (int j = k + 1; j < 6; ++j) s -= A[6 * k + j] * B[6 * j + c];
-            B[6 * k + c] = s / A[6 * k + k];
+        for (int c = 0; c < 6; c += 2) {
+            F2 s = pair(B + 6 * k + c);
+            for (int j = k + 1; j < 6; ++j) s -= splat(A[6 * k + j]) * pair(B + 6 * j + c);
+            store(B + 6 * k + c, s / splat(A[6 * k + k]));
         }
     *log_det = portable_log(det);
     return true;
@@ -98,12 +111,13 @@ bool innovation(const TrackHypothesis& h, double scale, const double Rc[9], cons
     rotation_log(Rc, h.R, nu);
     for (int i = 0; i < 3; ++i) nu[3 + i] = tc[i] - h.t[i];
     double M[36];
+    const F2 sv = splat(scale);
     for (int r = 0; r < 6; ++r)
-        for (int c = 0; c < 6; ++c) {
-            double s = r == c ? 1.0 : 0.0;
-            for (int k = 0; k < 6; ++k) s += W[6 * r + k] * (scale * h.P[k][c]);
-            M[6 * r + c] = s;
-            G[6 * r + c] = W[6 * r + c];
+        for (int c = 0; c < 6; c += 2) {
+            F2 s = F2{r == c ? 1.0 : 0.0, r == c + 1 ? 1.0 : 0.0};
+            for (int k = 0; k < 6; ++k) s += splat(W[6 * r + k]) * (sv * pair(&h.P[k][c]));
+            store(M + 6 * r + c, s);
+            store(G + 6 * r + c, pair(W + 6 * r + c));
         }
     if (!solve6(M, G, log_det)) return false;
     for (int r = 0; r < 6; ++r) {
@@ -144,10 +158,10 @@ void apply(TrackHypothesis* h, const Innovation& in) {
     // mirrored).
     double K[12][6], delta[12];
     for (int r = 0; r < 12; ++r) {
-        for (int c = 0; c < 6; ++c) {
-            double s = 0;
-            for (int k = 0; k < 6; ++k) s += h->P[r][k] * G[6 * k + c];
-            K[r][c] = s;
+        for (int c = 0; c < 6; c += 2) {
+            F2 s = splat(0);
+            for (int k = 0; k < 6; ++k) s += splat(h->P[r][k]) * pair(G + 6 * k + c);
+            store(&K[r][c], s);
         }
         double s = 0;
         for (int k = 0; k < 6; ++k) s += h->P[r][k] * Gnu[k];
@@ -155,10 +169,10 @@ void apply(TrackHypothesis* h, const Innovation& in) {
     }
     double Pn[12][12];
     for (int r = 0; r < 12; ++r)
-        for (int c = r; c < 12; ++c) {
-            double s = 0;
-            for (int k = 0; k < 6; ++k) s += K[r][k] * h->P[k][c];
-            Pn[r][c] = h->P[r][c] - s;
+        for (int c = r & ~1; c < 12; c += 2) {  // from r - 1 for odd r: unused, below the diagonal
+            F2 s = splat(0);
+            for (int k = 0; k < 6; ++k) s += splat(K[r][k]) * pair(&h->P[k][c]);
+            store(&Pn[r][c], pair(&h->P[r][c]) - s);
         }
     for (int r = 0; r < 12; ++r)
         for (int c = r; c < 12; ++c) h->P[r][c] = h->P[c][r] = Pn[r][c];
