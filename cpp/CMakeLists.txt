@@ -16,7 +16,11 @@ add_library(lambdatwist
   src/robust/point_loops.cpp
   src/robust/robust_lm.cpp
   src/robust/ransac.cpp
-  src/robust/pnp_status.cpp)
+  src/robust/pnp_status.cpp
+  src/calibration/homography.cpp
+  src/calibration/closed_form.cpp
+  src/calibration/calib_fit.cpp
+  src/calibration/calibration.cpp)
 add_library(lambdatwist::lambdatwist ALIAS lambdatwist)
 target_compile_features(lambdatwist PUBLIC cxx_std_17)
 target_include_directories(lambdatwist PUBLIC
@@ -37,7 +41,8 @@ add_library(lambdatwist_eval
   src/eval/pnp_scenario.cpp
   src/eval/pnp_scoring.cpp
   src/eval/marker_scenario.cpp
-  src/eval/track_scenario.cpp)
+  src/eval/track_scenario.cpp
+  src/eval/calib_scenario.cpp)
 add_library(lambdatwist::eval ALIAS lambdatwist_eval)
 target_include_directories(lambdatwist_eval PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src)
 target_link_libraries(lambdatwist_eval PUBLIC lambdatwist)
@@ -70,7 +75,7 @@ target_precompile_headers(lambdatwist_eval REUSE_FROM lambdatwist)
 if(LAMBDATWIST_BUILD_TOOLS)
   # track-run calls the wasm module's tracker C ABI, compiled natively (wasm/tracker_wasm.cpp).
   add_executable(lambdatwist-native tools/lambdatwist_native.cpp tools/robust_command.cpp tools/pnp_bench.cpp
-    tools/marker_bench.cpp tools/track_bench.cpp ${PROJECT_SOURCE_DIR}/wasm/tracker_wasm.cpp)
+    tools/marker_bench.cpp tools/track_bench.cpp tools/calib_bench.cpp ${PROJECT_SOURCE_DIR}/wasm/tracker_wasm.cpp)
   target_link_libraries(lambdatwist-native PRIVATE lambdatwist_eval)
   target_include_directories(lambdatwist-native PRIVATE ${PROJECT_SOURCE_DIR}/wasm)
   # Built as the library is (unvectorised Eigen, the same floating-point flags), so that the

@@ -49,6 +49,9 @@ const char* kUsage =
     "             then a bound (refine_pose from the true pose, plain least squares),\n"
     "             at sigma 0, 0.3 and 1 px (default 5000 each, seed 1), scored by its scorer\n"
     "  bench-track [--sequences N] [--seed S] [--json]\n"
+    "  bench-calib [--trials N] [--seed S] [--json] [--distortion none|k1|k1k2|k1k2p1p2|full]\n"
+    "             [--principal-point fixed|free] [--aspect fixed|free]\n"
+    "             calibrate_camera on the calibration scenario's cases (default 50 each, seed 1)\n"
     "  track-generate --sequences N --seed S --sigma PX --output FILE\n"
     "  track-run  --input FILE --output FILE [--corner-sigma PX] [--rotation-noise X]\n"
     "             [--translation-noise X] [--switch-penalty X]\n"
@@ -100,11 +103,14 @@ Args parse_args(int argc, char** argv) {
         std::fputs(kUsage, stdout);
         std::exit(0);
     }
-    static const char* kValued[] = {
-        "dataset",       "samples", "seed",       "output",       "input",          "repeat",
-        "path",          "cubic",   "quaternion", "refine",       "planes",         "case",
-        "trials",        "sigma",   "sequences",  "corner-sigma", "rotation-noise", "translation-noise",
-        "switch-penalty"};
+    static const char* kValued[] = {"dataset",        "samples",        "seed",
+                                    "output",         "input",          "repeat",
+                                    "path",           "cubic",          "quaternion",
+                                    "refine",         "planes",         "case",
+                                    "trials",         "sigma",          "sequences",
+                                    "corner-sigma",   "rotation-noise", "translation-noise",
+                                    "switch-penalty", "distortion",     "principal-point",
+                                    "aspect"};
     for (int i = 2; i < argc; ++i) {
         std::string a = argv[i];
         if (a == "--json") {
@@ -443,6 +449,20 @@ int main(int argc, char** argv) {
         t.switch_penalty = args.real("switch-penalty", -1);
         if (args.command == "track-run") return tools::track_run(t);
         return args.command == "bench-track" ? tools::bench_track(t, args.json) : tools::track_generate(t);
+    }
+    if (args.command == "bench-calib") {
+        tools::CalibBenchArgs c;
+        c.trials = args.number("trials", 50);
+        c.seed = args.number("seed", 1);
+        c.json = args.json;
+        if (!tools::parse_distortion(args.get("distortion", "k1k2"), &c.options.distortion))
+            fail("--distortion must be none, k1, k1k2, k1k2p1p2 or full");
+        const std::string pp = args.get("principal-point", "fixed"), aspect = args.get("aspect", "fixed");
+        if ((pp != "fixed" && pp != "free") || (aspect != "fixed" && aspect != "free"))
+            fail("--principal-point and --aspect must be fixed or free");
+        c.options.fix_principal_point = pp == "fixed";
+        c.options.fix_aspect_ratio = aspect == "fixed";
+        return tools::bench_calib(c);
     }
     if (args.command == "marker-generate") {
         tools::MarkerGenerateArgs m;

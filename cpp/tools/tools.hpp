@@ -10,6 +10,8 @@
 #include <string>
 #include <vector>
 
+#include "lambdatwist/calibration.hpp"
+
 namespace lambdatwist::tools {
 
 // Prints "lambdatwist-native: MESSAGE" to stderr; returns 2, the exit code of every error.
@@ -108,5 +110,15 @@ struct TrackArgs {
 int track_generate(const TrackArgs& args);
 int bench_track(const TrackArgs& args, bool json);  // sigma and output unused
 int track_run(const TrackArgs& args);               // sequences, seed and sigma unused
+
+// bench-calib (calib_bench.cpp): calibrate_camera on the calibration scenario's cases, with the
+// options given (--distortion, --principal-point, --aspect).
+struct CalibBenchArgs {
+    std::uint64_t trials = 50, seed = 1;
+    CalibrationOptions options;
+    bool json = false;
+};
+bool parse_distortion(const std::string& name, DistortionModel* model);  // none k1 k1k2 k1k2p1p2 full
+int bench_calib(const CalibBenchArgs& args);
 
 }  // namespace lambdatwist::tools

@@ -2,6 +2,7 @@
 #include <cmath>
 
 #include "lambdatwist/robust_pose.hpp"
+#include "robust/distortion_jacobian.hpp"
 #include "robust/pnp_problem.hpp"
 
 namespace lambdatwist {
@@ -35,12 +36,8 @@ bool undistort(const Camera& c, double xd, double yd, double* x, double* y) {
         fu -= xd;
         fv -= yd;
         if (!(std::isfinite(fu) && std::isfinite(fv))) return false;
-        const double r2 = u * u + v * v;
-        const double radial = 1 + r2 * (c.k1 + r2 * (c.k2 + r2 * c.k3));
-        const double dradial = c.k1 + r2 * (2 * c.k2 + 3 * r2 * c.k3);  // d radial / d r^2
-        const double j11 = radial + 2 * u * u * dradial + 2 * c.p1 * v + 6 * c.p2 * u;
-        const double j12 = 2 * u * v * dradial + 2 * c.p1 * u + 2 * c.p2 * v;
-        const double j22 = radial + 2 * v * v * dradial + 6 * c.p1 * v + 2 * c.p2 * u;
+        double j11, j12, j22;
+        detail::distortion_jacobian(c, u, v, &j11, &j12, &j22);
         const double det = j11 * j22 - j12 * j12;  // the Jacobian is symmetric
         if (std::fabs(fu) <= tol && std::fabs(fv) <= tol) {
             // Only a root where the model is locally orientation-preserving (positive definite

@@ -1,0 +1,95 @@
+// Camera calibration from views of a planar target (a square marker's corners, several markers, a
+// chessboard): the intrinsics and distortion of the project's Camera, every view's pose, and the
+// standard deviation of each estimated intrinsic.
+//
+// Method (Zhang's flexible technique): a homography per view by the normalised DLT; closed-form
+// intrinsics from the homographies' two constraints each on the image of the absolute conic (with
+// the principal point at the image centre and square pixels, one tilted view determines the
+// focal); then Levenberg-Marquardt over the free intrinsics and all view poses, the pose blocks
+// eliminated by the Schur complement. A view whose residuals are far above the others' is dropped
+// and the rest refitted (robust to one bad view). The deviations are sqrt of the diagonal of
+// sigma^2 S^-1, S the Schur complement of the final J^T J on the intrinsics and sigma^2 the residual
+// sum of squares over its degrees of freedom (2 sum n - free intrinsics - 6 per view).
+//
+// Convention as everywhere in lambdatwist: lambda * y = R * x + t, x a target point (z = 0).
+// Nothing here throws; every call returns a CalibrationStatus.
+#pragma once
+
+#include <vector>
+
+#include "lambdatwist/pose.hpp"
+#include "lambdatwist/robust_pose.hpp"
+
+namespace lambdatwist {
+
+// One view: n >= 4 pixels (2n doubles, u v) and their target points (3n doubles, x y z, z = 0).
+struct CalibrationView {
+    const double* pixels = nullptr;
+    const double* points = nullptr;
+    int n = 0;
+};
+
+// Which distortion coefficients are estimated (the others stay 0), in OpenCV's order.
+enum class DistortionModel : int {
+    none = 0,
+    k1 = 1,
+    k1_k2 = 2,
+    k1_k2_p1_p2 = 3,
+    full = 4,  // k1 k2 p1 p2 k3
+};
+
+struct CalibrationOptions {
+    bool fix_aspect_ratio = true;     // fx = fy (square pixels)
+    bool fix_principal_point = true;  // (cx, cy) = (width / 2, height / 2)
+    DistortionModel distortion = DistortionModel::k1_k2;
+    // With fewer residuals than the model needs (e.g. one four-point view), distortion terms are
+    // dropped from the end of the list (k3, p2 and p1, k2, k1) until the fit has at least one
+    // degree of freedom; result.distortion says which were estimated. Off: underdetermined.
+    bool reduce_model = true;
+    // A view is dropped when its residual sum of squares per degree of freedom exceeds
+    // outlier_ratio times the median view's; at most a quarter of the views, and only with 3 or
+    // more views. 0 keeps every view.
+    double outlier_ratio = 16;
+    int max_iterations = 100;
+};
+
+enum class CalibrationStatus : int {
+    ok = 0,
+    no_views,            // an empty view list
+    too_few_points,      // a view with fewer than 4 points
+    non_finite_input,    // a NaN or an infinity in a pixel or a point
+    non_planar_points,   // a target point with z != 0
+    degenerate_points,   // a view's points (or pixels) collinear or coincident: no homography
+    invalid_image_size,  // width or height not finite and > 0
+    invalid_argument,    // options out of range (max_iterations < 1, outlier_ratio < 0 or NaN)
+    underdetermined,     // more parameters than residuals even after reduce_model
+    degenerate_views,    // no camera from the closed form (e.g. only frontal views with a free focal)
+    no_convergence,      // the fit left points behind the camera or went non-finite
+};
+const char* to_string(CalibrationStatus status);
+
+struct CalibrationViewResult {
+    CameraPose pose;  // target to camera
+    double rms = 0;   // reprojection error of this view's points, px
+    bool used = true;  // false: dropped as an outlier (its pose fitted to the final camera alone)
+};
+
+struct CalibrationResult {
+    Camera camera{0, 0, 0, 0};
+    // Standard deviation of each estimated intrinsic (the same for fx and fy when the aspect
+    // ratio is fixed); 0 for a fixed one; +inf where the data do not determine it.
+    Camera stddev{0, 0, 0, 0};
+    DistortionModel distortion = DistortionModel::none;  // the model actually estimated
+    double rms = 0;                                      // over every used view's points, px
+    double sigma = 0;  // residual standard deviation: sqrt(sum of squares / degrees of freedom)
+    int degrees_of_freedom = 0;
+    int iterations = 0;  // LM iterations of the final fit
+    int views_used = 0;
+    std::vector<CalibrationViewResult> views;  // one per input view, in order
+};
+
+// width, height: the image size in pixels (the principal point's fixed value is its centre).
+CalibrationStatus calibrate_camera(const std::vector<CalibrationView>& views, double width, double height,
+                                   const CalibrationOptions& options, CalibrationResult* result);
+
+}  // namespace lambdatwist

@@ -1,0 +1,213 @@
+// calibrate_camera (calibration.hpp): input checks, the model, the closed-form start, the fit,
+// the rejection of a bad view, and the deviations.
+#include "lambdatwist/calibration.hpp"
+
+#include <Eigen/Dense>
+#include <algorithm>
+#include <cmath>
+#include <limits>
+
+#include "calibration/calibration_internal.hpp"
+#include "robust/pnp_problem.hpp"
+
+namespace lambdatwist {
+
+const char* to_string(CalibrationStatus status) {
+    switch (status) {
+        case CalibrationStatus::ok: return "ok";
+        case CalibrationStatus::no_views: return "no_views";
+        case CalibrationStatus::too_few_points: return "too_few_points";
+        case CalibrationStatus::non_finite_input: return "non_finite_input";
+        case CalibrationStatus::non_planar_points: return "non_planar_points";
+        case CalibrationStatus::degenerate_points: return "degenerate_points";
+        case CalibrationStatus::invalid_image_size: return "invalid_image_size";
+        case CalibrationStatus::invalid_argument: return "invalid_argument";
+        case CalibrationStatus::underdetermined: return "underdetermined";
+        case CalibrationStatus::degenerate_views: return "degenerate_views";
+        case CalibrationStatus::no_convergence: return "no_convergence";
+    }
+    return "unknown";
+}
+
+namespace {
+
+using detail::PoseRt;
+constexpr double kInf = std::numeric_limits<double>::infinity();
+
+CalibrationStatus check_view(const CalibrationView& view) {
+    if (view.n < 4 || !view.pixels || !view.points) return CalibrationStatus::too_few_points;
+    if (!detail::all_finite(view.pixels, 2L * view.n) || !detail::all_finite(view.points, 3L * view.n))
+        return CalibrationStatus::non_finite_input;
+    double extent = 0;
+    for (int i = 0; i < view.n; ++i)
+        extent = std::fmax(extent, std::fmax(std::fabs(view.points[3 * i]), std::fabs(view.points[3 * i + 1])));
+    for (int i = 0; i < view.n; ++i)
+        if (!(std::fabs(view.points[3 * i + 2]) <= 1e-12 * extent)) return CalibrationStatus::non_planar_points;
+    return CalibrationStatus::ok;
+}
+
+// The free intrinsics of the options and a distortion model.
+std::vector<int> model_params(const CalibrationOptions& o, DistortionModel d) {
+    std::vector<int> p;
+    if (o.fix_aspect_ratio) {
+        p.push_back(detail::kF);
+    } else {
+        p.push_back(detail::kFx);
+        p.push_back(detail::kFy);
+    }
+    if (!o.fix_principal_point) {
+        p.push_back(detail::kCx);
+        p.push_back(detail::kCy);
+    }
+    const int level = static_cast<int>(d);
+    if (level >= 1) p.push_back(detail::kK1);
+    if (level >= 2) p.push_back(detail::kK2);
+    if (level >= 3) p.push_back(detail::kP1), p.push_back(detail::kP2);
+    if (level >= 4) p.push_back(detail::kK3);
+    return p;
+}
+
+int residual_count(const std::vector<CalibrationView>& views) {
+    int n = 0;
+    for (const CalibrationView& v : views) n += 2 * v.n;
+    return n;
+}
+
+// The view to drop, or -1: the one whose sum of squares per degree of freedom is largest, when
+// it exceeds ratio times the median view's (and a floor far below any pixel noise, so that
+// rounding on exact data never counts).
+int outlier_view(const std::vector<CalibrationView>& views, const Camera& c, const std::vector<PoseRt>& poses,
+                 double ratio) {
+    const int nv = static_cast<int>(views.size());
+    std::vector<double> e(nv);
+    for (int v = 0; v < nv; ++v) e[v] = detail::view_cost(views[v], c, poses[v]) / std::max(2 * views[v].n - 6, 1);
+    std::vector<double> sorted = e;
+    std::nth_element(sorted.begin(), sorted.begin() + nv / 2, sorted.end());
+    const double median = std::fmax(sorted[nv / 2], 1e-6);
+    const int worst = static_cast<int>(std::max_element(e.begin(), e.end()) - e.begin());
+    return e[worst] > ratio * median ? worst : -1;
+}
+
+CameraPose to_pose(const PoseRt& P) { return detail::to_camera_pose(P); }
+
+}  // namespace
+
+CalibrationStatus calibrate_camera(const std::vector<CalibrationView>& views, double width, double height,
+                                   const CalibrationOptions& options, CalibrationResult* result) {
+    *result = CalibrationResult();
+    if (!(std::isfinite(width) && std::isfinite(height) && width > 0 && height > 0))
+        return CalibrationStatus::invalid_image_size;
+    if (!(options.max_iterations >= 1 && options.outlier_ratio >= 0) || static_cast<int>(options.distortion) < 0 ||
+        static_cast<int>(options.distortion) > 4)
+        return CalibrationStatus::invalid_argument;
+    if (views.empty()) return CalibrationStatus::no_views;
+    for (const CalibrationView& v : views) {
+        const CalibrationStatus s = check_view(v);
+        if (s != CalibrationStatus::ok) return s;
+    }
+    const int nv = static_cast<int>(views.size());
+    std::vector<Eigen::Matrix3d> H(nv);
+    for (int v = 0; v < nv; ++v)
+        if (!detail::fit_homography(views[v], &H[v])) return CalibrationStatus::degenerate_points;
+
+    // The model: distortion terms dropped from the end while the fit has no degree of freedom.
+    DistortionModel model = options.distortion;
+    std::vector<int> params = model_params(options, model);
+    const int residuals = residual_count(views);
+    while (residuals - static_cast<int>(params.size()) - 6 * nv < 1 && options.reduce_model &&
+           model != DistortionModel::none) {
+        model = static_cast<DistortionModel>(static_cast<int>(model) - 1);
+        params = model_params(options, model);
+    }
+    if (residuals - static_cast<int>(params.size()) - 6 * nv < 1) return CalibrationStatus::underdetermined;
+
+    // The closed-form start: the options' model, else (too few views, or no camera from them)
+    // the principal point at the centre and square pixels, which one tilted view determines.
+    Camera camera{0, 0, 0, 0};
+    if (!detail::closed_form_intrinsics(H, width, height, options.fix_aspect_ratio, options.fix_principal_point,
+                                        &camera) &&
+        !detail::closed_form_intrinsics(H, width, height, true, true, &camera))
+        return CalibrationStatus::degenerate_views;
+    if (options.fix_principal_point) camera.cx = width / 2, camera.cy = height / 2;
+    std::vector<PoseRt> poses(nv);
+    for (int v = 0; v < nv; ++v) poses[v] = detail::pose_from_homography(H[v], camera);
+
+    // The fit, then while a view is an outlier (at most a quarter of them, 3 or more views left
+    // to compare) that view dropped and the rest refitted.
+    std::vector<int> used(nv);
+    for (int v = 0; v < nv; ++v) used[v] = v;
+    std::vector<CalibrationView> fit_views = views;
+    int iterations = detail::fit_calibration(fit_views, params, options.max_iterations, &camera, &poses);
+    const int max_drops = nv / 4;
+    for (int drops = 0; drops < max_drops && options.outlier_ratio > 0 && fit_views.size() >= 4; ++drops) {
+        const int worst = outlier_view(fit_views, camera, poses, options.outlier_ratio);
+        if (worst < 0) break;
+        fit_views.erase(fit_views.begin() + worst);
+        poses.erase(poses.begin() + worst);
+        used.erase(used.begin() + worst);
+        const int dof = residual_count(fit_views) - static_cast<int>(params.size()) - 6 * static_cast<int>(used.size());
+        if (dof < 1) return CalibrationStatus::underdetermined;
+        iterations = detail::fit_calibration(fit_views, params, options.max_iterations, &camera, &poses);
+    }
+
+    // The result: every used view's pose and rms, the dropped views' poses fitted alone.
+    const int nu = static_cast<int>(used.size());
+    double total = 0;
+    int points = 0;
+    result->views.assign(nv, CalibrationViewResult());
+    for (int k = 0; k < nu; ++k) {
+        const double cost = detail::view_cost(fit_views[k], camera, poses[k]);
+        if (!std::isfinite(cost) || !camera.fx || !(camera.fx > 0 && camera.fy > 0))
+            return *result = CalibrationResult(), CalibrationStatus::no_convergence;
+        CalibrationViewResult& r = result->views[used[k]];
+        r.pose = to_pose(poses[k]);
+        r.rms = std::sqrt(cost / fit_views[k].n);
+        total += cost;
+        points += fit_views[k].n;
+    }
+    for (int v = 0, k = 0; v < nv; ++v) {
+        if (k < nu && used[k] == v) {
+            ++k;
+            continue;
+        }
+        std::vector<CalibrationView> one{views[v]};
+        std::vector<PoseRt> pose{detail::pose_from_homography(H[v], camera)};
+        detail::fit_calibration(one, {}, options.max_iterations, &camera, &pose);
+        CalibrationViewResult& r = result->views[v];
+        r.pose = to_pose(pose[0]);
+        r.rms = std::sqrt(detail::view_cost(one[0], camera, pose[0]) / views[v].n);
+        r.used = false;
+    }
+    const int m = static_cast<int>(params.size());
+    const int dof = 2 * points - m - 6 * nu;
+    result->camera = camera;
+    result->distortion = model;
+    result->rms = std::sqrt(total / points);
+    result->sigma = std::sqrt(total / dof);
+    result->degrees_of_freedom = dof;
+    result->iterations = iterations;
+    result->views_used = nu;
+
+    // The deviations: sigma^2 (J'J)^-1 on the intrinsics; +inf where J'J is singular.
+    Eigen::MatrixXd inverse;
+    const bool determined = detail::intrinsic_information_inverse(fit_views, params, camera, poses, &inverse);
+    Camera& sd = result->stddev;
+    for (int j = 0; j < m; ++j) {
+        const double s = determined ? result->sigma * std::sqrt(std::fmax(inverse(j, j), 0)) : kInf;
+        switch (params[j]) {
+            case detail::kF: sd.fx = sd.fy = s; break;
+            case detail::kFx: sd.fx = s; break;
+            case detail::kFy: sd.fy = s; break;
+            case detail::kCx: sd.cx = s; break;
+            case detail::kCy: sd.cy = s; break;
+            case detail::kK1: sd.k1 = s; break;
+            case detail::kK2: sd.k2 = s; break;
+            case detail::kP1: sd.p1 = s; break;
+            case detail::kP2: sd.p2 = s; break;
+            default: sd.k3 = s; break;
+        }
+    }
+    return CalibrationStatus::ok;
+}
+
+}  // namespace lambdatwist

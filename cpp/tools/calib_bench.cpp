@@ -1,0 +1,60 @@
+// bench-calib: calibrate_camera on the calibration scenario's problems (calib_scenario.hpp) of
+// every case, scored by its scorer.
+#include <chrono>
+#include <cstdio>
+
+#include "lambdatwist/calibration.hpp"
+#include "lambdatwist/eval/calib_scenario.hpp"
+#include "tools.hpp"
+
+namespace lambdatwist::tools {
+
+namespace {
+
+const char* target_name(CalibTarget t) { return t == CalibTarget::marker ? "marker (4 corners)" : "chessboard 9x6"; }
+
+}  // namespace
+
+bool parse_distortion(const std::string& name, DistortionModel* model) {
+    const char* names[5] = {"none", "k1", "k1k2", "k1k2p1p2", "full"};
+    for (int i = 0; i < 5; ++i)
+        if (name == names[i]) return *model = static_cast<DistortionModel>(i), true;
+    return false;
+}
+
+int bench_calib(const CalibBenchArgs& args) {
+    std::string json = "{\"trials\":" + std::to_string(args.trials) + ",\"cases\":[";
+    if (!args.json)
+        std::printf("%-20s %5s %5s | %8s %8s | %8s %8s | %8s | %7s\n", "target", "views", "sigma", "focal50",
+                    "focal90", "ray50 px", "ray90 px", "failures", "ms");
+    for (int k = 0; k < 4; ++k) {
+        const CalibCase& c = kCalibCases[k];
+        CalibAccumulator acc;
+        for (std::uint64_t i = 0; i < args.trials; ++i) {
+            const CalibProblem p = generate_calib_problem(c, args.seed, i);
+            const std::vector<CalibrationView> views = calib_views(p);
+            CalibrationResult r;
+            const auto t0 = std::chrono::steady_clock::now();
+            const CalibrationStatus s = calibrate_camera(views, p.width, p.height, args.options, &r);
+            const auto t1 = std::chrono::steady_clock::now();
+            const double ms = std::chrono::duration<double, std::milli>(t1 - t0).count();
+            acc.add(score_calibration(p, s == CalibrationStatus::ok, r.camera, ms));
+        }
+        const CalibReport rep = acc.report();
+        if (args.json) {
+            char head[96];
+            std::snprintf(head, sizeof head, "%s{\"target\":\"%s\",\"views\":%d,\"sigma\":%g,\"report\":", k ? "," : "",
+                          c.target == CalibTarget::marker ? "marker" : "chessboard", c.views, c.sigma);
+            json += head + to_json(rep) + "}";
+        } else {
+            std::printf("%-20s %5d %5.1f | %7.2f%% %7.2f%% | %8.2f %8.2f | %4llu/%-3llu | %7.3f\n", target_name(c.target),
+                        c.views, c.sigma, 100 * rep.median_focal_rel, 100 * rep.p90_focal_rel, rep.median_ray_px,
+                        rep.p90_ray_px, static_cast<unsigned long long>(rep.failures),
+                        static_cast<unsigned long long>(rep.trials), rep.median_ms);
+        }
+    }
+    if (args.json) std::printf("%s]}\n", json.c_str());
+    return 0;
+}
+
+}  // namespace lambdatwist::tools
