@@ -25,8 +25,8 @@ bool parse_distortion(const std::string& name, DistortionModel* model) {
 int bench_calib(const CalibBenchArgs& args) {
     std::string json = "{\"trials\":" + std::to_string(args.trials) + ",\"cases\":[";
     if (!args.json)
-        std::printf("%-20s %5s %5s | %8s %8s | %8s %8s | %8s | %7s\n", "target", "views", "sigma", "focal50",
-                    "focal90", "ray50 px", "ray90 px", "failures", "ms");
+        std::printf("%-20s %5s %5s | %8s %8s | %8s %8s | %8s | %7s | %s\n", "target", "views", "sigma", "focal50",
+                    "focal90", "ray50 px", "ray90 px", "failures", "ms", "|df|<=2sd");
     for (int k = 0; k < 4; ++k) {
         const CalibCase& c = kCalibCases[k];
         CalibAccumulator acc;
@@ -38,7 +38,7 @@ int bench_calib(const CalibBenchArgs& args) {
             const CalibrationStatus s = calibrate_camera(views, p.width, p.height, args.options, &r);
             const auto t1 = std::chrono::steady_clock::now();
             const double ms = std::chrono::duration<double, std::milli>(t1 - t0).count();
-            acc.add(score_calibration(p, s == CalibrationStatus::ok, r.camera, ms));
+            acc.add(score_calibration(p, s == CalibrationStatus::ok, r.camera, r.stddev.fx, ms));
         }
         const CalibReport rep = acc.report();
         if (args.json) {
@@ -47,10 +47,11 @@ int bench_calib(const CalibBenchArgs& args) {
                           c.target == CalibTarget::marker ? "marker" : "chessboard", c.views, c.sigma);
             json += head + to_json(rep) + "}";
         } else {
-            std::printf("%-20s %5d %5.1f | %7.2f%% %7.2f%% | %8.2f %8.2f | %4llu/%-3llu | %7.3f\n", target_name(c.target),
-                        c.views, c.sigma, 100 * rep.median_focal_rel, 100 * rep.p90_focal_rel, rep.median_ray_px,
-                        rep.p90_ray_px, static_cast<unsigned long long>(rep.failures),
-                        static_cast<unsigned long long>(rep.trials), rep.median_ms);
+            std::printf("%-20s %5d %5.1f | %7.2f%% %7.2f%% | %8.2f %8.2f | %4llu/%-3llu | %7.3f | %llu\n",
+                        target_name(c.target), c.views, c.sigma, 100 * rep.median_focal_rel, 100 * rep.p90_focal_rel,
+                        rep.median_ray_px, rep.p90_ray_px, static_cast<unsigned long long>(rep.failures),
+                        static_cast<unsigned long long>(rep.trials), rep.median_ms,
+                        static_cast<unsigned long long>(rep.within_2sd));
         }
     }
     if (args.json) std::printf("%s]}\n", json.c_str());

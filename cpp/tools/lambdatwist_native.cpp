@@ -50,7 +50,7 @@ const char* kUsage =
     "             at sigma 0, 0.3 and 1 px (default 5000 each, seed 1), scored by its scorer\n"
     "  bench-track [--sequences N] [--seed S] [--json]\n"
     "  bench-calib [--trials N] [--seed S] [--json] [--distortion none|k1|k1k2|k1k2p1p2|full]\n"
-    "             [--principal-point fixed|free] [--aspect fixed|free]\n"
+    "             [--principal-point free|fixed] [--aspect fixed|free] [--centre-prior F]\n"
     "             calibrate_camera on the calibration scenario's cases (default 50 each, seed 1)\n"
     "  track-generate --sequences N --seed S --sigma PX --output FILE\n"
     "  track-run  --input FILE --output FILE [--corner-sigma PX] [--rotation-noise X]\n"
@@ -110,7 +110,7 @@ Args parse_args(int argc, char** argv) {
                                     "trials",         "sigma",          "sequences",
                                     "corner-sigma",   "rotation-noise", "translation-noise",
                                     "switch-penalty", "distortion",     "principal-point",
-                                    "aspect"};
+                                    "centre-prior",   "aspect"};
     for (int i = 2; i < argc; ++i) {
         std::string a = argv[i];
         if (a == "--json") {
@@ -457,11 +457,12 @@ int main(int argc, char** argv) {
         c.json = args.json;
         if (!tools::parse_distortion(args.get("distortion", "k1k2"), &c.options.distortion))
             fail("--distortion must be none, k1, k1k2, k1k2p1p2 or full");
-        const std::string pp = args.get("principal-point", "fixed"), aspect = args.get("aspect", "fixed");
+        const std::string pp = args.get("principal-point", "free"), aspect = args.get("aspect", "fixed");
         if ((pp != "fixed" && pp != "free") || (aspect != "fixed" && aspect != "free"))
             fail("--principal-point and --aspect must be fixed or free");
         c.options.fix_principal_point = pp == "fixed";
         c.options.fix_aspect_ratio = aspect == "fixed";
+        c.options.principal_point_prior = args.real("centre-prior", c.options.principal_point_prior);
         return tools::bench_calib(c);
     }
     if (args.command == "marker-generate") {

@@ -112,7 +112,7 @@ int bench_track(const TrackArgs& args, bool json);  // sigma and output unused
 int track_run(const TrackArgs& args);               // sequences, seed and sigma unused
 
 // bench-calib (calib_bench.cpp): calibrate_camera on the calibration scenario's cases, with the
-// options given (--distortion, --principal-point, --aspect).
+// options given (--distortion, --principal-point, --aspect, --centre-prior).
 struct CalibBenchArgs {
     std::uint64_t trials = 50, seed = 1;
     CalibrationOptions options;

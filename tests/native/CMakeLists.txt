@@ -14,7 +14,8 @@ add_executable(lambdatwist-tests
   test_marker_tracker.cpp
   test_robust_fuzz_regressions.cpp
   test_p3p_fuzz_regressions.cpp
-  test_abi.cpp)
+  test_abi.cpp
+  test_calibration.cpp)
 target_link_libraries(lambdatwist-tests PRIVATE lambdatwist_eval GTest::gtest_main)
 # The tests reach the solver's internal steps (cpp/src) to check each against an independent one.
 target_include_directories(lambdatwist-tests PRIVATE ${PROJECT_SOURCE_DIR}/cpp/src)

@@ -50,6 +50,10 @@ python3 -c 'import struct,sys; a,b=[struct.unpack("<100d", open(f,"rb").read()) 
 marker=$("$tool" bench-marker --trials 6 --json)
 python3 -c 'import json,sys; d=json.loads(sys.argv[1]); assert [s["sigma"] for s in d["sigmas"]]==[0,0.3,1] and all(len(s["rows"])==4 and s["rows"][3]["name"].startswith("bound:") and all(r["trials"]==6 and 0<=r["flip_rate"]<=1 and r["median_us"]>0 for r in s["rows"]) for s in d["sigmas"]) and all(r["flips"]==0 and r["within"]==6 for r in d["sigmas"][0]["rows"]), d' "$marker" || fail "bench-marker: $marker"
 
+calib=$("$tool" bench-calib --trials 4 --json)
+python3 -c 'import json,sys; d=json.loads(sys.argv[1]); assert [(c["target"],c["views"],c["sigma"]) for c in d["cases"]]==[("marker",12,0.3),("marker",12,1),("chessboard",10,0.3),("chessboard",10,1)] and all(c["report"]["trials"]==4 and c["report"]["median_ms"]>0 and c["report"]["median_ray_px"]<20 for c in d["cases"]), d' "$calib" || fail "bench-calib: $calib"
+"$tool" bench-calib --trials 1 --distortion k9 >/dev/null 2>&1 && fail "bench-calib accepted --distortion k9"
+
 # track-run: per frame the status and the marker_track_result (1 + 96 float64), every status ok on
 # a generated file (times increase), the same bytes twice; the options change them.
 "$tool" track-generate --sequences 2 --seed 3 --sigma 0.5 --output "$work/t.seq"

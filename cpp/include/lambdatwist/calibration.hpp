@@ -39,12 +39,19 @@ enum class DistortionModel : int {
 };
 
 struct CalibrationOptions {
-    bool fix_aspect_ratio = true;     // fx = fy (square pixels)
-    bool fix_principal_point = true;  // (cx, cy) = (width / 2, height / 2)
+    bool fix_aspect_ratio = true;      // fx = fy (square pixels)
+    bool fix_principal_point = false;  // (cx, cy) = (width / 2, height / 2)
     DistortionModel distortion = DistortionModel::k1_k2;
-    // With fewer residuals than the model needs (e.g. one four-point view), distortion terms are
-    // dropped from the end of the list (k3, p2 and p1, k2, k1) until the fit has at least one
-    // degree of freedom; result.distortion says which were estimated. Off: underdetermined.
+    // A free principal point's prior: Gaussian about the image centre, its deviation on each axis
+    // this fraction of the image's larger side (a camera's centring tolerance); 0: none (the
+    // maximum-likelihood fit, exact on exact data). It steadies the centre where the views say
+    // little about it (four-point markers) and is outweighed where they say much (chessboards).
+    double principal_point_prior = 0.02;
+    // The model reduced to what the views support: with fewer than 3 views the principal point
+    // is fixed at the centre (two views do not determine it with the focal), and while the fit
+    // has no degree of freedom (e.g. one four-point view) distortion terms are dropped from the
+    // end of the list (k3, p2 and p1, k2, k1); result.distortion and
+    // result.principal_point_estimated say what was estimated. Off: underdetermined.
     bool reduce_model = true;
     // A view is dropped when its residual sum of squares per degree of freedom exceeds
     // outlier_ratio times the median view's; at most a quarter of the views, and only with 3 or
@@ -63,14 +70,15 @@ enum class CalibrationStatus : int {
     invalid_image_size,  // width or height not finite and > 0
     invalid_argument,    // options out of range (max_iterations < 1, outlier_ratio < 0 or NaN)
     underdetermined,     // more parameters than residuals even after reduce_model
-    degenerate_views,    // no camera from the closed form (e.g. only frontal views with a free focal)
+    degenerate_views,    // no camera from the closed form, or a focal above 100 image sides (only
+                         // frontal views with a free focal: no perspective to measure it by)
     no_convergence,      // the fit left points behind the camera or went non-finite
 };
 const char* to_string(CalibrationStatus status);
 
 struct CalibrationViewResult {
-    CameraPose pose;  // target to camera
-    double rms = 0;   // reprojection error of this view's points, px
+    CameraPose pose;   // target to camera
+    double rms = 0;    // reprojection error of this view's points, px
     bool used = true;  // false: dropped as an outlier (its pose fitted to the final camera alone)
 };
 
@@ -80,7 +88,8 @@ struct CalibrationResult {
     // ratio is fixed); 0 for a fixed one; +inf where the data do not determine it.
     Camera stddev{0, 0, 0, 0};
     DistortionModel distortion = DistortionModel::none;  // the model actually estimated
-    double rms = 0;                                      // over every used view's points, px
+    bool principal_point_estimated = false;
+    double rms = 0;    // over every used view's points, px
     double sigma = 0;  // residual standard deviation: sqrt(sum of squares / degrees of freedom)
     int degrees_of_freedom = 0;
     int iterations = 0;  // LM iterations of the final fit

@@ -99,8 +99,8 @@ struct Normal {
     std::vector<Vec6> gp;
 };
 
-bool build_normal(const std::vector<CalibrationView>& views, const std::vector<int>& params, const Camera& c,
-                  const std::vector<PoseRt>& poses, Normal* N) {
+bool build_normal(const std::vector<CalibrationView>& views, const std::vector<int>& params, const CentrePrior& prior,
+                  const Camera& c, const std::vector<PoseRt>& poses, Normal* N) {
     const int m = static_cast<int>(params.size());
     const int nv = static_cast<int>(views.size());
     N->V = Eigen::MatrixXd::Zero(m, m);
@@ -129,6 +129,12 @@ bool build_normal(const std::vector<CalibrationView>& views, const std::vector<i
             }
         }
         N->U[v] = N->U[v].selfadjointView<Eigen::Lower>();
+    }
+    for (int a = 0; a < m; ++a) {
+        if (params[a] != kCx && params[a] != kCy) continue;
+        const double w2 = prior.inv_sd * prior.inv_sd;
+        N->V(a, a) += w2;
+        N->gi(a) -= w2 * (params[a] == kCx ? c.cx - prior.cx0 : c.cy - prior.cy0);
     }
     N->V = N->V.selfadjointView<Eigen::Lower>();
     return true;
@@ -164,13 +170,23 @@ bool solve_step(const Normal& N, double lambda, Eigen::VectorXd* di, std::vector
     return di->allFinite();
 }
 
-double total_cost(const std::vector<CalibrationView>& views, const Camera& c, const std::vector<PoseRt>& poses) {
-    double cost = 0;
+double total_cost(const std::vector<CalibrationView>& views, const std::vector<int>& params, const CentrePrior& prior,
+                  const Camera& c, const std::vector<PoseRt>& poses) {
+    double cost = prior_cost(params, prior, c);
     for (std::size_t v = 0; v < views.size(); ++v) cost += view_cost(views[v], c, poses[v]);
     return cost;
 }
 
 }  // namespace
+
+double prior_cost(const std::vector<int>& params, const CentrePrior& prior, const Camera& c) {
+    double cost = 0;
+    for (int id : params) {
+        const double d = (id == kCx ? c.cx - prior.cx0 : id == kCy ? c.cy - prior.cy0 : 0) * prior.inv_sd;
+        cost += d * d;
+    }
+    return cost;
+}
 
 double view_cost(const CalibrationView& view, const Camera& c, const PoseRt& pose) {
     static const std::vector<int> none;
@@ -183,9 +199,9 @@ double view_cost(const CalibrationView& view, const Camera& c, const PoseRt& pos
     return std::isfinite(cost) ? cost : kInf;
 }
 
-int fit_calibration(const std::vector<CalibrationView>& views, const std::vector<int>& params, int max_iterations,
-                    Camera* camera, std::vector<PoseRt>* poses) {
-    double cost = total_cost(views, *camera, *poses);
+int fit_calibration(const std::vector<CalibrationView>& views, const std::vector<int>& params, const CentrePrior& prior,
+                    int max_iterations, Camera* camera, std::vector<PoseRt>* poses) {
+    double cost = total_cost(views, params, prior, *camera, *poses);
     if (!std::isfinite(cost)) return 0;
     double lambda = 1e-3;
     Normal N;
@@ -194,7 +210,7 @@ int fit_calibration(const std::vector<CalibrationView>& views, const std::vector
     int it = 0;
     while (it < max_iterations) {
         ++it;
-        if (!build_normal(views, params, *camera, *poses, &N)) break;
+        if (!build_normal(views, params, prior, *camera, *poses, &N)) break;
         bool accepted = false;
         double new_cost = cost;
         for (int attempt = 0; attempt < 12 && !accepted; ++attempt) {
@@ -203,7 +219,7 @@ int fit_calibration(const std::vector<CalibrationView>& views, const std::vector
                 for (std::size_t j = 0; j < params.size(); ++j) add_to_param(&trial_camera, params[j], di(j));
                 std::vector<PoseRt> trial_poses = *poses;
                 for (std::size_t v = 0; v < views.size(); ++v) apply_update(dp[v].data(), &trial_poses[v]);
-                new_cost = total_cost(views, trial_camera, trial_poses);
+                new_cost = total_cost(views, params, prior, trial_camera, trial_poses);
                 if (new_cost <= cost) {
                     *camera = trial_camera;
                     *poses = std::move(trial_poses);
@@ -223,9 +239,10 @@ int fit_calibration(const std::vector<CalibrationView>& views, const std::vector
 }
 
 bool intrinsic_information_inverse(const std::vector<CalibrationView>& views, const std::vector<int>& params,
-                                   const Camera& camera, const std::vector<PoseRt>& poses, Eigen::MatrixXd* inverse) {
+                                   const CentrePrior& prior, const Camera& camera, const std::vector<PoseRt>& poses,
+                                   Eigen::MatrixXd* inverse) {
     Normal N;
-    if (!build_normal(views, params, camera, poses, &N)) return false;
+    if (!build_normal(views, params, prior, camera, poses, &N)) return false;
     const int m = static_cast<int>(params.size());
     Eigen::MatrixXd S = N.V;
     for (std::size_t v = 0; v < views.size(); ++v) {

@@ -88,6 +88,22 @@ int outlier_view(const std::vector<CalibrationView>& views, const Camera& c, con
     return e[worst] > ratio * median ? worst : -1;
 }
 
+// The last start: the median of the focals that single views give (centred principal point,
+// square pixels), for when the views together give none (strong distortion bends the
+// homographies away from any one pinhole camera); false if no view gives one.
+bool median_view_focal(const std::vector<Eigen::Matrix3d>& H, double width, double height, Camera* camera) {
+    std::vector<double> focals;
+    for (const Eigen::Matrix3d& h : H) {
+        Camera c{0, 0, 0, 0};
+        if (detail::closed_form_intrinsics({h}, width, height, true, true, &c)) focals.push_back(c.fx);
+    }
+    if (focals.empty()) return false;
+    std::nth_element(focals.begin(), focals.begin() + focals.size() / 2, focals.end());
+    const double f = focals[focals.size() / 2];
+    *camera = Camera{f, f, width / 2, height / 2};
+    return true;
+}
+
 CameraPose to_pose(const PoseRt& P) { return detail::to_camera_pose(P); }
 
 }  // namespace
@@ -97,8 +113,9 @@ CalibrationStatus calibrate_camera(const std::vector<CalibrationView>& views, do
     *result = CalibrationResult();
     if (!(std::isfinite(width) && std::isfinite(height) && width > 0 && height > 0))
         return CalibrationStatus::invalid_image_size;
-    if (!(options.max_iterations >= 1 && options.outlier_ratio >= 0) || static_cast<int>(options.distortion) < 0 ||
-        static_cast<int>(options.distortion) > 4)
+    if (!(options.max_iterations >= 1 && options.outlier_ratio >= 0 && options.principal_point_prior >= 0 &&
+          std::isfinite(options.principal_point_prior)) ||
+        static_cast<int>(options.distortion) < 0 || static_cast<int>(options.distortion) > 4)
         return CalibrationStatus::invalid_argument;
     if (views.empty()) return CalibrationStatus::no_views;
     for (const CalibrationView& v : views) {
@@ -110,34 +127,44 @@ CalibrationStatus calibrate_camera(const std::vector<CalibrationView>& views, do
     for (int v = 0; v < nv; ++v)
         if (!detail::fit_homography(views[v], &H[v])) return CalibrationStatus::degenerate_points;
 
-    // The model: distortion terms dropped from the end while the fit has no degree of freedom.
+    // The model: the principal point fixed with fewer than 3 views, distortion terms dropped from
+    // the end while the fit has no degree of freedom.
+    CalibrationOptions model_options = options;
+    if (options.reduce_model && nv < 3) model_options.fix_principal_point = true;
     DistortionModel model = options.distortion;
-    std::vector<int> params = model_params(options, model);
+    std::vector<int> params = model_params(model_options, model);
     const int residuals = residual_count(views);
     while (residuals - static_cast<int>(params.size()) - 6 * nv < 1 && options.reduce_model &&
            model != DistortionModel::none) {
         model = static_cast<DistortionModel>(static_cast<int>(model) - 1);
-        params = model_params(options, model);
+        params = model_params(model_options, model);
     }
     if (residuals - static_cast<int>(params.size()) - 6 * nv < 1) return CalibrationStatus::underdetermined;
 
-    // The closed-form start: the options' model, else (too few views, or no camera from them)
-    // the principal point at the centre and square pixels, which one tilted view determines.
+    // The closed-form start: the model's, else (too few views, no camera from them, or a
+    // principal point outside the image) the principal point at the centre and square pixels,
+    // which one tilted view determines.
     Camera camera{0, 0, 0, 0};
-    if (!detail::closed_form_intrinsics(H, width, height, options.fix_aspect_ratio, options.fix_principal_point,
-                                        &camera) &&
-        !detail::closed_form_intrinsics(H, width, height, true, true, &camera))
+    const bool model_start = detail::closed_form_intrinsics(H, width, height, model_options.fix_aspect_ratio,
+                                                            model_options.fix_principal_point, &camera);
+    const bool inside = camera.cx >= 0 && camera.cx <= width && camera.cy >= 0 && camera.cy <= height;
+    if (!(model_start && inside) && !detail::closed_form_intrinsics(H, width, height, true, true, &camera) &&
+        !median_view_focal(H, width, height, &camera))
         return CalibrationStatus::degenerate_views;
-    if (options.fix_principal_point) camera.cx = width / 2, camera.cy = height / 2;
+    if (model_options.fix_principal_point) camera.cx = width / 2, camera.cy = height / 2;
     std::vector<PoseRt> poses(nv);
     for (int v = 0; v < nv; ++v) poses[v] = detail::pose_from_homography(H[v], camera);
+
+    detail::CentrePrior prior{width / 2, height / 2, 0};
+    if (options.principal_point_prior > 0)
+        prior.inv_sd = 1 / (options.principal_point_prior * std::fmax(width, height));
 
     // The fit, then while a view is an outlier (at most a quarter of them, 3 or more views left
     // to compare) that view dropped and the rest refitted.
     std::vector<int> used(nv);
     for (int v = 0; v < nv; ++v) used[v] = v;
     std::vector<CalibrationView> fit_views = views;
-    int iterations = detail::fit_calibration(fit_views, params, options.max_iterations, &camera, &poses);
+    int iterations = detail::fit_calibration(fit_views, params, prior, options.max_iterations, &camera, &poses);
     const int max_drops = nv / 4;
     for (int drops = 0; drops < max_drops && options.outlier_ratio > 0 && fit_views.size() >= 4; ++drops) {
         const int worst = outlier_view(fit_views, camera, poses, options.outlier_ratio);
@@ -147,7 +174,7 @@ CalibrationStatus calibrate_camera(const std::vector<CalibrationView>& views, do
         used.erase(used.begin() + worst);
         const int dof = residual_count(fit_views) - static_cast<int>(params.size()) - 6 * static_cast<int>(used.size());
         if (dof < 1) return CalibrationStatus::underdetermined;
-        iterations = detail::fit_calibration(fit_views, params, options.max_iterations, &camera, &poses);
+        iterations = detail::fit_calibration(fit_views, params, prior, options.max_iterations, &camera, &poses);
     }
 
     // The result: every used view's pose and rms, the dropped views' poses fitted alone.
@@ -157,7 +184,7 @@ CalibrationStatus calibrate_camera(const std::vector<CalibrationView>& views, do
     result->views.assign(nv, CalibrationViewResult());
     for (int k = 0; k < nu; ++k) {
         const double cost = detail::view_cost(fit_views[k], camera, poses[k]);
-        if (!std::isfinite(cost) || !camera.fx || !(camera.fx > 0 && camera.fy > 0))
+        if (!std::isfinite(cost) || !(camera.fx > 0 && camera.fy > 0))
             return *result = CalibrationResult(), CalibrationStatus::no_convergence;
         CalibrationViewResult& r = result->views[used[k]];
         r.pose = to_pose(poses[k]);
@@ -172,16 +199,22 @@ CalibrationStatus calibrate_camera(const std::vector<CalibrationView>& views, do
         }
         std::vector<CalibrationView> one{views[v]};
         std::vector<PoseRt> pose{detail::pose_from_homography(H[v], camera)};
-        detail::fit_calibration(one, {}, options.max_iterations, &camera, &pose);
+        detail::fit_calibration(one, {}, prior, options.max_iterations, &camera, &pose);
         CalibrationViewResult& r = result->views[v];
         r.pose = to_pose(pose[0]);
         r.rms = std::sqrt(detail::view_cost(one[0], camera, pose[0]) / views[v].n);
         r.used = false;
     }
+    // A focal above 100 image sides (a field of view below 0.6 degrees) is the orthographic limit
+    // that views without perspective (frontal ones) drift to, where f and the distances trade.
+    const double side = std::fmax(width, height);
+    if (!(camera.fx <= 100 * side && camera.fy <= 100 * side))
+        return *result = CalibrationResult(), CalibrationStatus::degenerate_views;
     const int m = static_cast<int>(params.size());
     const int dof = 2 * points - m - 6 * nu;
     result->camera = camera;
     result->distortion = model;
+    result->principal_point_estimated = !model_options.fix_principal_point;
     result->rms = std::sqrt(total / points);
     result->sigma = std::sqrt(total / dof);
     result->degrees_of_freedom = dof;
@@ -190,7 +223,7 @@ CalibrationStatus calibrate_camera(const std::vector<CalibrationView>& views, do
 
     // The deviations: sigma^2 (J'J)^-1 on the intrinsics; +inf where J'J is singular.
     Eigen::MatrixXd inverse;
-    const bool determined = detail::intrinsic_information_inverse(fit_views, params, camera, poses, &inverse);
+    const bool determined = detail::intrinsic_information_inverse(fit_views, params, prior, camera, poses, &inverse);
     Camera& sd = result->stddev;
     for (int j = 0; j < m; ++j) {
         const double s = determined ? result->sigma * std::sqrt(std::fmax(inverse(j, j), 0)) : kInf;

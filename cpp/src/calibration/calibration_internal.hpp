@@ -28,18 +28,27 @@ bool closed_form_intrinsics(const std::vector<Eigen::Matrix3d>& homographies, do
 // calib_fit.cpp. The intrinsics a fit estimates; F is fx = fy together.
 enum CalibParam : int { kF, kFx, kFy, kCx, kCy, kK1, kK2, kP1, kP2, kK3 };
 
+// A Gaussian prior on a free principal point: the residuals (cx - cx0, cy - cy0) * inv_sd join
+// the pixels' (inv_sd = 0: none).
+struct CentrePrior {
+    double cx0 = 0, cy0 = 0, inv_sd = 0;
+};
+
 // Sum of squared pixel residuals of one view; +inf if a point is behind the camera or the
 // projection is not finite.
 double view_cost(const CalibrationView& view, const Camera& camera, const PoseRt& pose);
 
 // Levenberg-Marquardt over the params of *camera and every pose (one per view) in place; returns
 // the iterations it ran.
-int fit_calibration(const std::vector<CalibrationView>& views, const std::vector<int>& params, int max_iterations,
-                    Camera* camera, std::vector<PoseRt>* poses);
+int fit_calibration(const std::vector<CalibrationView>& views, const std::vector<int>& params, const CentrePrior& prior,
+                    int max_iterations, Camera* camera, std::vector<PoseRt>* poses);
 
 // (J^T J)^-1 of the intrinsics after eliminating the poses (the Schur complement of the pose
 // blocks, undamped) at the given state, params x params; false where it is singular.
 bool intrinsic_information_inverse(const std::vector<CalibrationView>& views, const std::vector<int>& params,
-                                   const Camera& camera, const std::vector<PoseRt>& poses, Eigen::MatrixXd* inverse);
+                                   const CentrePrior& prior, const Camera& camera, const std::vector<PoseRt>& poses,
+                                   Eigen::MatrixXd* inverse);
+// The prior's share of the cost.
+double prior_cost(const std::vector<int>& params, const CentrePrior& prior, const Camera& camera);
 
 }  // namespace lambdatwist::detail

@@ -65,8 +65,7 @@ bool fit_homography(const CalibrationView& view, Eigen::Matrix3d* H) {
     if (!spans_plane(view.points, 3, n) || !spans_plane(view.pixels, 2, n)) return false;
     if (n == 4 && (!no_three_collinear(view.points, 3) || !no_three_collinear(view.pixels, 2))) return false;
     Eigen::Matrix3d Tp, Tx;
-    if (!normalising_transform(view.pixels, 2, n, &Tp) || !normalising_transform(view.points, 3, n, &Tx))
-        return false;
+    if (!normalising_transform(view.pixels, 2, n, &Tp) || !normalising_transform(view.points, 3, n, &Tx)) return false;
     Eigen::MatrixXd A = Eigen::MatrixXd::Zero(std::max(2 * n, 9), 9);
     for (int i = 0; i < n; ++i) {
         const Eigen::Vector3d x = Tx * Eigen::Vector3d(view.points[3 * i], view.points[3 * i + 1], 1);

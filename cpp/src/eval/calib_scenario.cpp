@@ -157,7 +157,8 @@ double ray_error_px(const Camera& truth, const Camera& est, double width, double
     return std::isfinite(e) ? e : kInf;
 }
 
-CalibTrialScore score_calibration(const CalibProblem& p, bool has_camera, const Camera& est, double ms) {
+CalibTrialScore score_calibration(const CalibProblem& p, bool has_camera, const Camera& est, double focal_sd,
+                                  double ms) {
     CalibTrialScore s;
     s.ms = ms;
     s.focal_rel = s.ray_px = kInf;
@@ -167,6 +168,7 @@ CalibTrialScore score_calibration(const CalibProblem& p, bool has_camera, const 
     s.focal_rel = std::fabs((est.fx + est.fy) / 2 - p.camera.fx) / p.camera.fx;
     s.ray_px = ray_error_px(p.camera, est, p.width, p.height);
     s.failed = !(s.ray_px <= kCalibFailPx);
+    s.within_2sd = std::fabs(est.fx - p.camera.fx) <= 2 * focal_sd;
     return s;
 }
 
@@ -178,6 +180,7 @@ CalibReport CalibAccumulator::report() const {
     std::vector<double> focal, ray, ms;
     for (const CalibTrialScore& s : scores_) {
         r.failures += s.failed;
+        r.within_2sd += s.within_2sd;
         focal.push_back(s.focal_rel);
         ray.push_back(s.ray_px);
         ms.push_back(s.ms);
@@ -192,9 +195,10 @@ CalibReport CalibAccumulator::report() const {
 
 std::string to_json(const CalibReport& r) {
     auto num = [](double v) { return detail::json_number(v, 9); };
-    char buf[96];
-    std::snprintf(buf, sizeof buf, "{\"trials\":%llu,\"failures\":%llu,", static_cast<unsigned long long>(r.trials),
-                  static_cast<unsigned long long>(r.failures));
+    char buf[128];
+    std::snprintf(buf, sizeof buf, "{\"trials\":%llu,\"failures\":%llu,\"within_2sd\":%llu,",
+                  static_cast<unsigned long long>(r.trials), static_cast<unsigned long long>(r.failures),
+                  static_cast<unsigned long long>(r.within_2sd));
     return buf + std::string("\"median_focal_rel\":") + num(r.median_focal_rel) +
            ",\"p90_focal_rel\":" + num(r.p90_focal_rel) + ",\"median_ray_px\":" + num(r.median_ray_px) +
            ",\"p90_ray_px\":" + num(r.p90_ray_px) + ",\"median_ms\":" + num(r.median_ms) + "}";

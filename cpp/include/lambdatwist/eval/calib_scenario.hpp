@@ -22,6 +22,7 @@
 // true and the estimated camera's rays through a 16 x 9 grid over the central 80 % of the image
 // after the rotation that best aligns the two bundles, times f (px); a failure is a calibration
 // that returned no camera or a ray error above 20 px (or one a grid pixel cannot be undistorted by).
+// The honesty of the stated deviation: whether |f_est - f| is within twice it.
 #pragma once
 
 #include <cstdint>
@@ -40,9 +41,10 @@ struct CalibCase {
     double sigma;  // px
 };
 // The bench's cases.
-constexpr CalibCase kCalibCases[4] = {
-    {CalibTarget::marker, 12, 0.3}, {CalibTarget::marker, 12, 1}, {CalibTarget::chessboard, 10, 0.3},
-    {CalibTarget::chessboard, 10, 1}};
+constexpr CalibCase kCalibCases[4] = {{CalibTarget::marker, 12, 0.3},
+                                      {CalibTarget::marker, 12, 1},
+                                      {CalibTarget::chessboard, 10, 0.3},
+                                      {CalibTarget::chessboard, 10, 1}};
 constexpr double kCalibWidth = 1280, kCalibHeight = 720;
 constexpr double kCalibFailPx = 20;
 
@@ -66,13 +68,17 @@ struct CalibTrialScore {
     double focal_rel = 0;  // +inf when no camera
     double ray_px = 0;     // +inf when no camera
     double ms = 0;
+    bool within_2sd = false;  // |f_est - f| <= 2 times the stated deviation of the focal
 };
-CalibTrialScore score_calibration(const CalibProblem& problem, bool has_camera, const Camera& estimate, double ms);
+// focal_sd: the estimate's stated standard deviation of the focal (fx's), +inf if unknown.
+CalibTrialScore score_calibration(const CalibProblem& problem, bool has_camera, const Camera& estimate, double focal_sd,
+                                  double ms);
 
 // Percentiles by nearest rank (the median of an even count is the lower middle value); failures
 // take part with their errors (infinite when no camera).
 struct CalibReport {
     std::uint64_t trials = 0, failures = 0;
+    std::uint64_t within_2sd = 0;  // trials whose focal error is within twice its stated deviation
     double median_focal_rel = 0, p90_focal_rel = 0, median_ray_px = 0, p90_ray_px = 0;
     double median_ms = 0;
 };
