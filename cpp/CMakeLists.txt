@@ -73,9 +73,11 @@ target_precompile_headers(lambdatwist PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src/pr
 target_precompile_headers(lambdatwist_eval REUSE_FROM lambdatwist)
 
 if(LAMBDATWIST_BUILD_TOOLS)
-  # track-run calls the wasm module's tracker C ABI, compiled natively (wasm/tracker_wasm.cpp).
+  # track-run and calib-run call the wasm module's tracker and calibration C ABIs, compiled
+  # natively (wasm/tracker_wasm.cpp, wasm/calibration_wasm.cpp).
   add_executable(lambdatwist-native tools/lambdatwist_native.cpp tools/robust_command.cpp tools/pnp_bench.cpp
-    tools/marker_bench.cpp tools/track_bench.cpp tools/calib_bench.cpp ${PROJECT_SOURCE_DIR}/wasm/tracker_wasm.cpp)
+    tools/marker_bench.cpp tools/track_bench.cpp tools/calib_bench.cpp ${PROJECT_SOURCE_DIR}/wasm/tracker_wasm.cpp
+    ${PROJECT_SOURCE_DIR}/wasm/calibration_wasm.cpp)
   target_link_libraries(lambdatwist-native PRIVATE lambdatwist_eval)
   target_include_directories(lambdatwist-native PRIVATE ${PROJECT_SOURCE_DIR}/wasm)
   # Built as the library is (unvectorised Eigen, the same floating-point flags), so that the

@@ -48,6 +48,7 @@ export function cppSource(table) {
     `// ${HEADER}`,
     '#pragma once',
     '',
+    '#include "lambdatwist/calibration.hpp"',
     '#include "lambdatwist/p3p.hpp"',
     '#include "lambdatwist/robust_pose.hpp"',
     '',

@@ -39,6 +39,7 @@ export const MODULES = {
       'lt_marker_tracker_update',
       'lt_marker_tracker_reset',
       'lt_marker_tracker_delete',
+      'lt_calibrate_camera',
     ],
     sources: [
       'cpp/src/p3p/p3p.cpp',
@@ -63,6 +64,7 @@ export const MODULES = {
       'wasm/lambdatwist_wasm.cpp',
       'wasm/robust_wasm.cpp',
       'wasm/tracker_wasm.cpp',
+      'wasm/calibration_wasm.cpp',
     ],
   },
   eval: {
@@ -134,6 +136,11 @@ const SIZE_OPTIMIZED = [
   'cpp/src/tracking/marker_tracker.cpp',
   'wasm/robust_wasm.cpp',
   'wasm/tracker_wasm.cpp',
+  'wasm/calibration_wasm.cpp',
+  'cpp/src/calibration/homography.cpp',
+  'cpp/src/calibration/closed_form.cpp',
+  'cpp/src/calibration/calib_fit.cpp',
+  'cpp/src/calibration/calibration.cpp',
 ];
 const BALANCED = ['cpp/src/tracking/pose_filter.cpp'];
 

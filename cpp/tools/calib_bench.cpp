@@ -3,9 +3,15 @@
 #include <chrono>
 #include <cstdio>
 
+#include "abi.hpp"
 #include "lambdatwist/calibration.hpp"
 #include "lambdatwist/eval/calib_scenario.hpp"
 #include "tools.hpp"
+
+// The wasm module's calibration C ABI (wasm/calibration_wasm.cpp), compiled natively.
+extern "C" std::int32_t lt_calibrate_camera(const double* pixels, const double* points, const std::int32_t* counts,
+                                            std::int32_t views, double width, double height, const double* options,
+                                            double* result, double* view_results);
 
 namespace lambdatwist::tools {
 
@@ -55,6 +61,33 @@ int bench_calib(const CalibBenchArgs& args) {
         }
     }
     if (args.json) std::printf("%s]}\n", json.c_str());
+    return 0;
+}
+
+int calib_run(const std::string& input, const std::string& output) {
+    std::vector<double> in;
+    if (!read_float64_file(input, &in)) return error("cannot read " + input);
+    const std::size_t head = 3;
+    if (in.size() < head || !(in[2] >= 0 && in[2] <= 1e6) || in[2] != static_cast<double>(static_cast<int>(in[2])))
+        return error("calib-run: bad header in " + input);
+    const int views = static_cast<int>(in[2]);
+    const std::size_t opt = head + views;
+    if (in.size() < opt + c_abi::calibration_options::doubles) return error("calib-run: truncated " + input);
+    std::vector<std::int32_t> counts(views);
+    long total = 0;
+    for (int k = 0; k < views; ++k) {
+        const double c = in[head + k];
+        if (!(c >= 0 && c <= 1e6) || c != static_cast<double>(static_cast<int>(c)))
+            return error("calib-run: bad point count in " + input);
+        counts[k] = static_cast<std::int32_t>(c);
+        total += counts[k];
+    }
+    const std::size_t px = opt + c_abi::calibration_options::doubles, pts = px + 2 * total;
+    if (in.size() != pts + 3 * total) return error("calib-run: " + input + " does not hold the counts' points");
+    std::vector<double> out(1 + c_abi::calibration_result::doubles + views * c_abi::calibration_view::doubles);
+    out[0] = lt_calibrate_camera(in.data() + px, in.data() + pts, counts.data(), views, in[0], in[1], in.data() + opt,
+                                 out.data() + 1, out.data() + 1 + c_abi::calibration_result::doubles);
+    if (write_float64_file(output, out) != WriteStatus::ok) return error("cannot write " + output);
     return 0;
 }
 

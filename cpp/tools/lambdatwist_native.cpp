@@ -52,6 +52,8 @@ const char* kUsage =
     "  bench-calib [--trials N] [--seed S] [--json] [--distortion none|k1|k1k2|k1k2p1p2|full]\n"
     "             [--principal-point free|fixed] [--aspect fixed|free] [--centre-prior F]\n"
     "             calibrate_camera on the calibration scenario's cases (default 50 each, seed 1)\n"
+    "  calib-run  --input FILE --output FILE\n"
+    "             the calibration C ABI (wasm/calibration_wasm.cpp) on one problem (cpp/tools/tools.hpp)\n"
     "  track-generate --sequences N --seed S --sigma PX --output FILE\n"
     "  track-run  --input FILE --output FILE [--corner-sigma PX] [--rotation-noise X]\n"
     "             [--translation-noise X] [--switch-penalty X]\n"
@@ -449,6 +451,10 @@ int main(int argc, char** argv) {
         t.switch_penalty = args.real("switch-penalty", -1);
         if (args.command == "track-run") return tools::track_run(t);
         return args.command == "bench-track" ? tools::bench_track(t, args.json) : tools::track_generate(t);
+    }
+    if (args.command == "calib-run") {
+        if (!args.has("input") || !args.has("output")) fail("calib-run needs --input FILE --output FILE");
+        return tools::calib_run(args.get("input", ""), args.get("output", ""));
     }
     if (args.command == "bench-calib") {
         tools::CalibBenchArgs c;

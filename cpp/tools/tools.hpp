@@ -120,5 +120,11 @@ struct CalibBenchArgs {
 };
 bool parse_distortion(const std::string& name, DistortionModel* model);  // none k1 k1k2 k1k2p1p2 full
 int bench_calib(const CalibBenchArgs& args);
+// calib-run: the wasm module's calibration C ABI (wasm/calibration_wasm.cpp, compiled natively)
+// on one problem. Input (float64): width, height, the view count V, V point counts, the
+// calibration_options layout (wasm/abi.json), then every view's pixels (2n each), then every
+// view's points (3n each). Output: the status, the calibration_result, V calibration_views
+// (tests/node/calibration.test.ts compares the wasm module's results with them).
+int calib_run(const std::string& input, const std::string& output);
 
 }  // namespace lambdatwist::tools

@@ -23,6 +23,22 @@ export const PNP_STATUS = [
 ] as const;
 /** The core's RobustLoss, by value. */
 export const ROBUST_LOSS = ['truncated', 'huber', 'cauchy'] as const;
+/** The core's CalibrationStatus, by value. */
+export const CALIBRATION_STATUS = [
+  'ok',
+  'no_views',
+  'too_few_points',
+  'non_finite_input',
+  'non_planar_points',
+  'degenerate_points',
+  'invalid_image_size',
+  'invalid_argument',
+  'underdetermined',
+  'degenerate_views',
+  'no_convergence',
+] as const;
+/** The core's DistortionModel, by value. */
+export const DISTORTION_MODEL = ['none', 'k1', 'k1_k2', 'k1_k2_p1_p2', 'full'] as const;
 
 /** pose: each field's offset in float64, and the layout's size (doubles). */
 export const POSE = { R: 0, t: 9, q: 12, center: 16, doubles: 19 } as const;
@@ -124,3 +140,29 @@ export const TRACK_SCENARIO = {
 export const TRACK_FRAME = { time_ms: 0, detected: 1, R: 2, t: 11, corners: 14, doubles: 22 } as const;
 /** track_estimate: each field's offset in float64, and the layout's size (doubles). */
 export const TRACK_ESTIMATE = { has_pose: 0, R: 1, us: 10, doubles: 11 } as const;
+/** calibration_options: each field's offset in float64, and the layout's size (doubles). */
+export const CALIBRATION_OPTIONS = {
+  fix_aspect_ratio: 0,
+  fix_principal_point: 1,
+  distortion: 2,
+  reduce_model: 3,
+  principal_point_prior: 4,
+  outlier_ratio: 5,
+  max_iterations: 6,
+  doubles: 7,
+} as const;
+/** calibration_result: each field's offset in float64, and the layout's size (doubles). */
+export const CALIBRATION_RESULT = {
+  camera: 0,
+  stddev: 9,
+  distortion: 18,
+  principal_point_estimated: 19,
+  rms: 20,
+  sigma: 21,
+  degrees_of_freedom: 22,
+  iterations: 23,
+  views_used: 24,
+  doubles: 25,
+} as const;
+/** calibration_view: each field's offset in float64, and the layout's size (doubles). */
+export const CALIBRATION_VIEW = { pose: 0, rms: 19, used: 20, doubles: 21 } as const;

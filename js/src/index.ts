@@ -26,6 +26,15 @@ export type {
   RansacResult,
   RobustLoss,
 } from './robust-types.js';
+export { markerViews } from './calibration.js';
+export type {
+  CalibrationOptions,
+  CalibrationResult,
+  CalibrationView,
+  CalibrationViewResult,
+  DistortionModel,
+  FullCamera,
+} from './calibration-types.js';
 export { LambdaTwistError } from './errors.js';
 export type { LambdaTwistErrorCode } from './errors.js';
 export { simdSupported } from './loader.js';

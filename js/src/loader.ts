@@ -69,6 +69,20 @@ export interface WasmExports extends ModuleExports {
   lt_marker_tracker_update(tracker: number, corners: number, timeMs: number, result: number): number;
   lt_marker_tracker_reset(tracker: number): void;
   lt_marker_tracker_delete(tracker: number): void;
+  // calibrate_camera (wasm/calibration_wasm.cpp): views' pixels and points one after another,
+  // int32 counts; writes a calibration_result and one calibration_view per view; returns the
+  // CalibrationStatus.
+  lt_calibrate_camera(
+    pixels: number,
+    points: number,
+    counts: number,
+    views: number,
+    width: number,
+    height: number,
+    options: number,
+    result: number,
+    viewResults: number,
+  ): number;
 }
 
 /** Exports that identify the production module (loadModule's default check). */

@@ -1,5 +1,7 @@
 // The solver object: typed arrays in, typed arrays out, one crossing into wasm per call.
 import { P3P_STATUS as ABI_P3P_STATUS } from './abi.js';
+import { CalibrationCalls } from './calibration.js';
+import type { CalibrationOptions, CalibrationResult, CalibrationView } from './calibration-types.js';
 import { describe, jsArray, LambdaTwistError } from './errors.js';
 import { type ModuleAccess, RobustCalls } from './robust.js';
 import type {
@@ -251,6 +253,23 @@ export interface LambdaTwist {
    * INVALID_CAMERA.
    */
   createMarkerTracker(options: MarkerTrackerOptions): MarkerTracker;
+  /**
+   * The camera (fx, fy, cx, cy, k1, k2, p1, p2, k3) from views of a planar target (a marker's
+   * corners, markerViews(); several markers; a chessboard), every view's pose, and the standard
+   * deviation of each estimated intrinsic, so that an app knows when it has seen enough views.
+   * Zhang's method: a homography per view, closed-form intrinsics, then Levenberg-Marquardt over
+   * the intrinsics and every pose; a view far worse than the others is dropped. One tilted view
+   * gives the focal (the principal point then at the centre, no distortion). Throws
+   * LambdaTwistError: TOO_FEW_POINTS (no views, a view with fewer than 4 points, or more
+   * unknowns than residuals), WRONG_LENGTH, NON_FINITE, INVALID_ARGUMENT (a point off z = 0, the
+   * image size, an option), DEGENERATE (a view's points collinear; views that do not determine a
+   * camera, e.g. only frontal ones), NO_MODEL.
+   */
+  calibrateCamera(
+    views: readonly CalibrationView[],
+    image: { width: number; height: number },
+    options?: CalibrationOptions,
+  ): CalibrationResult;
   /** Frees the module's buffers and every tracker; every later call throws NOT_INITIALIZED. */
   dispose(): void;
 }
@@ -360,6 +379,8 @@ class Solver extends ModuleMemory implements LambdaTwist {
   private readonly robust: RobustCalls;
   // createMarkerTracker's trackers, each with its own module memory.
   private readonly trackers: MarkerTrackers;
+  // calibrateCamera's buffers in module memory, grown on demand.
+  private readonly calibration: CalibrationCalls;
 
   constructor(wasm: WasmExports, grown: { value: boolean }, simd: boolean, throwOnDegenerate: boolean) {
     super(wasm, grown, 'solver');
@@ -380,6 +401,7 @@ class Solver extends ModuleMemory implements LambdaTwist {
     };
     this.robust = new RobustCalls(access);
     this.trackers = new MarkerTrackers(access);
+    this.calibration = new CalibrationCalls(access);
   }
 
   protected override views(): void {
@@ -690,11 +712,20 @@ class Solver extends ModuleMemory implements LambdaTwist {
     return this.trackers.create(options);
   }
 
+  calibrateCamera(
+    views: readonly CalibrationView[],
+    image: { width: number; height: number },
+    options?: CalibrationOptions,
+  ): CalibrationResult {
+    return this.calibration.calibrate(views, image, options);
+  }
+
   dispose(): void {
     if (this.disposed) return;
     this.scratch?.dispose();
     this.robust.dispose();
     this.trackers.dispose();
+    this.calibration.dispose();
     this.wasm.lt_free(this.problemPtr);
     this.disposed = true;
   }

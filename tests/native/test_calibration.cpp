@@ -5,6 +5,7 @@
 #include <limits>
 #include <vector>
 
+#include "calibration/small_linalg.hpp"
 #include "lambdatwist/calibration.hpp"
 #include "lambdatwist/eval/calib_scenario.hpp"
 
@@ -285,6 +286,70 @@ TEST(CalibScenario, IsSeededAndScoresTheTruthAsExact) {
     EXPECT_FALSE(exact.failed);
     EXPECT_EQ(exact.focal_rel, 0);
     EXPECT_TRUE(exact.within_2sd);
+}
+
+// The calibration's own small linear algebra against Eigen's.
+TEST(CalibrationLinalg, JacobiEigenMatchesEigensSolver) {
+    std::mt19937 gen(3);
+    std::normal_distribution<double> g;
+    for (int n : {2, 5, 9}) {
+        Eigen::MatrixXd B(n + 3, n);
+        for (int i = 0; i < B.size(); ++i) B.data()[i] = g(gen);
+        const Eigen::MatrixXd A = B.transpose() * B;
+        double a[81], w[9], V[81];
+        for (int i = 0; i < n; ++i)
+            for (int j = 0; j < n; ++j) a[n * i + j] = A(i, j);
+        detail::symmetric_eigen(a, n, w, V);
+        Eigen::MatrixXd Vm(n, n);
+        for (int i = 0; i < n; ++i)
+            for (int j = 0; j < n; ++j) Vm(i, j) = V[n * i + j];
+        const Eigen::MatrixXd back = Vm * Eigen::Map<Eigen::VectorXd>(w, n).asDiagonal() * Vm.transpose();
+        EXPECT_LT((back - A).norm(), 1e-12 * A.norm()) << n;
+        EXPECT_LT((Vm.transpose() * Vm - Eigen::MatrixXd::Identity(n, n)).norm(), 1e-12) << n;
+        const Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> ref(A);
+        std::vector<double> sorted(w, w + n);
+        std::sort(sorted.begin(), sorted.end());
+        for (int i = 0; i < n; ++i) EXPECT_NEAR(sorted[i], ref.eigenvalues()(i), 1e-12 * A.norm()) << n;
+        // The null vector of a rank-deficient matrix.
+        Eigen::MatrixXd C = A;
+        const Eigen::VectorXd z = ref.eigenvectors().col(0);
+        C -= ref.eigenvalues()(0) * z * z.transpose();
+        for (int i = 0; i < n; ++i)
+            for (int j = 0; j < n; ++j) a[n * i + j] = C(i, j);
+        double x[9], smallest, second, largest;
+        detail::null_vector(a, n, x, &smallest, &second, &largest);
+        EXPECT_NEAR(std::fabs(Eigen::Map<Eigen::VectorXd>(x, n).dot(z)), 1, 1e-10) << n;
+        EXPECT_LT(std::fabs(smallest), 1e-12 * largest);
+    }
+}
+
+TEST(CalibrationLinalg, NearestRotationIsThePolarFactor) {
+    std::mt19937 gen(5);
+    std::normal_distribution<double> g;
+    for (int k = 0; k < 20; ++k) {
+        Eigen::Matrix3d M;
+        for (int i = 0; i < 9; ++i) M.data()[i] = g(gen);
+        if (M.determinant() < 0) M.col(0) *= -1;
+        double m[9], r[9];
+        for (int i = 0; i < 9; ++i) m[i] = M(i / 3, i % 3);
+        detail::nearest_rotation(m, r);
+        const Eigen::JacobiSVD<Eigen::Matrix3d> svd(M, Eigen::ComputeFullU | Eigen::ComputeFullV);
+        const Eigen::Matrix3d ref = svd.matrixU() * svd.matrixV().transpose();
+        for (int i = 0; i < 9; ++i) EXPECT_NEAR(r[i], ref(i / 3, i % 3), 1e-12);
+    }
+}
+
+TEST(CalibrationLinalg, CholeskySolves) {
+    const double A[9] = {4, 2, 0.4, 2, 5, 1, 0.4, 1, 3}, b[3] = {1, -2, 0.5};
+    double L[9], x[3];
+    std::copy(A, A + 9, L);
+    ASSERT_TRUE(detail::cholesky(L, 3));
+    detail::cholesky_solve(L, 3, b, x);
+    for (int i = 0; i < 3; ++i) EXPECT_NEAR(A[3 * i] * x[0] + A[3 * i + 1] * x[1] + A[3 * i + 2] * x[2], b[i], 1e-14);
+    const double indefinite[4] = {1, 2, 2, 1};
+    double M[4];
+    std::copy(indefinite, indefinite + 4, M);
+    EXPECT_FALSE(detail::cholesky(M, 2));
 }
 
 }  // namespace

@@ -33,13 +33,13 @@ describe('wasm modules', () => {
   });
 
   // The budget is the module's last measured size plus about 1 KB (docs/benchmarks.md, "wasm
-  // modules: measurements"): the solver, the robust estimator, the square-marker solver and the
-  // marker tracker. The size is deterministic for a compiler, so this catches code pulled back in
+  // modules: measurements"): the solver, the robust estimator, the square-marker solver, the
+  // marker tracker and the camera calibration. The size is deterministic for a compiler, so this catches code pulled back in
   // (e.g. an export that drags in the dataset generator: +50 KB, the scalar solver: +11 KB, libc's
   // strtod through a getenv/atof: +15 KB) or a size-optimised file compiled at -O3 (the tracker's
   // Kalman filter at -O3 instead of -O2: +8.7 KB).
-  it('the SIMD production module is at most 79,000 bytes', () => {
-    expect(readFileSync(path.join(root, 'dist', 'lambdatwist-simd.wasm')).length).toBeLessThanOrEqual(79_000);
+  it('the SIMD production module is at most 107,000 bytes', () => {
+    expect(readFileSync(path.join(root, 'dist', 'lambdatwist-simd.wasm')).length).toBeLessThanOrEqual(107_000);
   });
 
   // loader.ts instantiates every module with these imports alone; any other (WASI's environment

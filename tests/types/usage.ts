@@ -19,6 +19,10 @@ import {
   type MarkerTracker,
   type MarkerTrackerOptions,
   type MarkerTrackResult,
+  markerViews,
+  type CalibrationResult,
+  type CalibrationView,
+  type DistortionModel,
 } from 'lambdatwist';
 import { initEval, type AccuracyReport, type DatasetName, type Evaluation } from 'lambdatwist/eval';
 
@@ -151,6 +155,18 @@ async function main(): Promise<void> {
   // @ts-expect-error: frame.pose may be null
   const sure: MarkerPose = frame.pose;
   void [r, q, s, counts, n, p999, wrong, mask, refined, marker, code, total, best, ratio, err, notMarker];
-  void [drawn, chosen, probability, spin, why, late, sure];
+  // Camera calibration: views of a planar target; the camera it returns is a Camera.
+  const calibViews: CalibrationView[] = markerViews([corners, new Float64Array(8)], 0.1);
+  calibViews.push({ pixels: new Float64Array(108), points: new Float64Array(162) });
+  const calib: CalibrationResult = lt.calibrateCamera(calibViews, { width: 1280, height: 720 }, { distortion: 'k1' });
+  const usable: Camera = calib.camera;
+  const focalSd: number = calib.stddev.fx;
+  const model: DistortionModel = calib.distortion;
+  lt.solveSquareMarker(corners, 0.1, calib.camera);
+  // @ts-expect-error: the image size is an object
+  lt.calibrateCamera(calibViews, 1280, 720);
+  // @ts-expect-error: no such distortion model
+  lt.calibrateCamera(calibViews, { width: 1280, height: 720 }, { distortion: 'k4' });
+  void [drawn, chosen, probability, spin, why, late, sure, usable, focalSd, model];
 }
 void main;

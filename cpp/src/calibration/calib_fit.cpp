@@ -1,10 +1,11 @@
 // Levenberg-Marquardt over the free intrinsics and every view's pose, the pose blocks eliminated
 // by the Schur complement: per step one m x m system (m <= 9 intrinsics) and a 6 x 6 one per view.
-#include <Eigen/Dense>
+#include <algorithm>
 #include <cmath>
 #include <limits>
 
 #include "calibration/calibration_internal.hpp"
+#include "calibration/small_linalg.hpp"
 #include "robust/distortion_jacobian.hpp"
 #include "robust/robust_lm.hpp"
 
@@ -12,8 +13,6 @@ namespace lambdatwist::detail {
 
 namespace {
 
-using Mat6 = Eigen::Matrix<double, 6, 6>;
-using Vec6 = Eigen::Matrix<double, 6, 1>;
 constexpr double kInf = std::numeric_limits<double>::infinity();
 
 double* param_ref(Camera* c, int id) {
@@ -90,27 +89,29 @@ bool project_point(const Camera& c, const PoseRt& P, const double* X, const std:
 }
 
 // The normal equations: V (m x m) of the intrinsics, per view U (6 x 6), W (m x 6) and the
-// gradients' negatives gi = -Ji' r, gp = -Jp' r.
+// gradients' negatives gi = -Ji' r, gp = -Jp' r. Row-major, full matrices.
 struct Normal {
-    Eigen::MatrixXd V;
-    Eigen::VectorXd gi;
-    std::vector<Mat6> U;
-    std::vector<Eigen::Matrix<double, Eigen::Dynamic, 6>> W;
-    std::vector<Vec6> gp;
+    int m = 0;
+    double V[kMaxParams * kMaxParams], gi[kMaxParams];
+    std::vector<double> U, W, gp;  // 36, 6 m and 6 per view
 };
 
 bool build_normal(const std::vector<CalibrationView>& views, const std::vector<int>& params, const CentrePrior& prior,
                   const Camera& c, const std::vector<PoseRt>& poses, Normal* N) {
     const int m = static_cast<int>(params.size());
-    const int nv = static_cast<int>(views.size());
-    N->V = Eigen::MatrixXd::Zero(m, m);
-    N->gi = Eigen::VectorXd::Zero(m);
-    N->U.assign(nv, Mat6::Zero());
-    N->W.assign(nv, Eigen::Matrix<double, Eigen::Dynamic, 6>::Zero(m, 6));
-    N->gp.assign(nv, Vec6::Zero());
-    double Ji[18], Jp[12], uv[2];
-    for (int v = 0; v < nv; ++v) {
+    const std::size_t nv = views.size();
+    N->m = m;
+    std::fill(N->V, N->V + m * m, 0.0);
+    std::fill(N->gi, N->gi + m, 0.0);
+    N->U.assign(36 * nv, 0.0);
+    N->W.assign(6 * m * nv, 0.0);
+    N->gp.assign(6 * nv, 0.0);
+    double Ji[2 * kMaxParams], Jp[12], uv[2];
+    for (std::size_t v = 0; v < nv; ++v) {
         const CalibrationView& view = views[v];
+        double* U = &N->U[36 * v];
+        double* W = &N->W[6 * m * v];
+        double* gp = &N->gp[6 * v];
         for (int i = 0; i < view.n; ++i) {
             if (!project_point(c, poses[v], view.points + 3 * i, params, uv, Ji, Jp)) return false;
             const double r[2] = {uv[0] - view.pixels[2 * i], uv[1] - view.pixels[2 * i + 1]};
@@ -118,56 +119,88 @@ bool build_normal(const std::vector<CalibrationView>& views, const std::vector<i
                 const double* ji = Ji + m * row;
                 const double* jp = Jp + 6 * row;
                 for (int a = 0; a < m; ++a) {
-                    N->gi(a) -= ji[a] * r[row];
-                    for (int b = 0; b <= a; ++b) N->V(a, b) += ji[a] * ji[b];
-                    for (int b = 0; b < 6; ++b) N->W[v](a, b) += ji[a] * jp[b];
+                    N->gi[a] -= ji[a] * r[row];
+                    for (int b = 0; b <= a; ++b) N->V[m * a + b] += ji[a] * ji[b];
+                    for (int b = 0; b < 6; ++b) W[6 * a + b] += ji[a] * jp[b];
                 }
                 for (int a = 0; a < 6; ++a) {
-                    N->gp[v](a) -= jp[a] * r[row];
-                    for (int b = 0; b <= a; ++b) N->U[v](a, b) += jp[a] * jp[b];
+                    gp[a] -= jp[a] * r[row];
+                    for (int b = 0; b <= a; ++b) U[6 * a + b] += jp[a] * jp[b];
                 }
             }
         }
-        N->U[v] = N->U[v].selfadjointView<Eigen::Lower>();
+        for (int a = 0; a < 6; ++a)
+            for (int b = 0; b < a; ++b) U[6 * b + a] = U[6 * a + b];
     }
     for (int a = 0; a < m; ++a) {
         if (params[a] != kCx && params[a] != kCy) continue;
         const double w2 = prior.inv_sd * prior.inv_sd;
-        N->V(a, a) += w2;
-        N->gi(a) -= w2 * (params[a] == kCx ? c.cx - prior.cx0 : c.cy - prior.cy0);
+        N->V[(m + 1) * a] += w2;
+        N->gi[a] -= w2 * (params[a] == kCx ? c.cx - prior.cx0 : c.cy - prior.cy0);
     }
-    N->V = N->V.selfadjointView<Eigen::Lower>();
+    for (int a = 0; a < m; ++a)
+        for (int b = 0; b < a; ++b) N->V[m * b + a] = N->V[m * a + b];
     return true;
 }
 
-// The damped step (Marquardt: diagonals times 1 + lambda); false if a system is not positive
-// definite.
-bool solve_step(const Normal& N, double lambda, Eigen::VectorXd* di, std::vector<Vec6>* dp) {
-    const int m = static_cast<int>(N.V.rows());
-    const int nv = static_cast<int>(N.U.size());
-    Eigen::MatrixXd S = N.V;
-    for (int a = 0; a < m; ++a) S(a, a) += lambda * N.V(a, a) + 1e-300;
-    Eigen::VectorXd b = N.gi;
-    std::vector<Eigen::LLT<Mat6>> chol(nv);
-    for (int v = 0; v < nv; ++v) {
-        Mat6 U = N.U[v];
-        for (int a = 0; a < 6; ++a) U(a, a) += lambda * N.U[v](a, a) + 1e-300;
-        chol[v].compute(U);
-        if (chol[v].info() != Eigen::Success) return false;
-        if (m == 0) continue;
-        const Eigen::Matrix<double, 6, Eigen::Dynamic> UinvWt = chol[v].solve(N.W[v].transpose());
-        S.noalias() -= N.W[v] * UinvWt;
-        b.noalias() -= UinvWt.transpose() * N.gp[v];
+// S = V - sum W U^-1 W^T and rhs = gi - sum W U^-1 gp with the diagonals of V and every U times
+// 1 + lambda; the views' factors of U kept in L (36 per view). False if a system is not
+// positive definite.
+bool reduce(const Normal& N, double lambda, double* S, double* rhs, std::vector<double>* L) {
+    const int m = N.m;
+    const std::size_t nv = N.U.size() / 36;
+    std::copy(N.V, N.V + m * m, S);
+    for (int a = 0; a < m; ++a) S[(m + 1) * a] += lambda * N.V[(m + 1) * a];
+    std::copy(N.gi, N.gi + m, rhs);
+    L->resize(36 * nv);
+    double Y[6 * kMaxParams];  // row a: U^-1 W_a^T
+    for (std::size_t v = 0; v < nv; ++v) {
+        double* Lv = &(*L)[36 * v];
+        std::copy(&N.U[36 * v], &N.U[36 * v] + 36, Lv);
+        for (int a = 0; a < 6; ++a) Lv[7 * a] += lambda * N.U[36 * v + 7 * a];
+        if (!cholesky(Lv, 6)) return false;
+        const double* W = &N.W[6 * m * v];
+        const double* gp = &N.gp[6 * v];
+        for (int a = 0; a < m; ++a) cholesky_solve(Lv, 6, W + 6 * a, Y + 6 * a);
+        for (int a = 0; a < m; ++a) {
+            for (int b = 0; b < m; ++b) {
+                double d = 0;
+                for (int k = 0; k < 6; ++k) d += W[6 * a + k] * Y[6 * b + k];
+                S[m * a + b] -= d;
+            }
+            double d = 0;
+            for (int k = 0; k < 6; ++k) d += Y[6 * a + k] * gp[k];
+            rhs[a] -= d;
+        }
     }
-    *di = Eigen::VectorXd::Zero(m);
+    return true;
+}
+
+// The damped step (Marquardt: diagonals times 1 + lambda) for the intrinsics (di, m) and the
+// poses (dp, 6 per view); false if a system is not positive definite.
+bool solve_step(const Normal& N, double lambda, double* di, std::vector<double>* dp) {
+    const int m = N.m;
+    const std::size_t nv = N.U.size() / 36;
+    double S[kMaxParams * kMaxParams], rhs[kMaxParams];
+    std::vector<double> L;
+    if (!reduce(N, lambda, S, rhs, &L)) return false;
     if (m > 0) {
-        const Eigen::LLT<Eigen::MatrixXd> cs(S);
-        if (cs.info() != Eigen::Success) return false;
-        *di = cs.solve(b);
+        if (!cholesky(S, m)) return false;
+        cholesky_solve(S, m, rhs, di);
     }
-    dp->resize(nv);
-    for (int v = 0; v < nv; ++v) (*dp)[v] = chol[v].solve(m > 0 ? Vec6(N.gp[v] - N.W[v].transpose() * *di) : N.gp[v]);
-    return di->allFinite();
+    dp->resize(6 * nv);
+    for (std::size_t v = 0; v < nv; ++v) {
+        double b[6];
+        const double* W = &N.W[6 * m * v];
+        for (int k = 0; k < 6; ++k) {
+            b[k] = N.gp[6 * v + k];
+            for (int a = 0; a < m; ++a) b[k] -= W[6 * a + k] * di[a];
+        }
+        cholesky_solve(&L[36 * v], 6, b, &(*dp)[6 * v]);
+    }
+    for (int a = 0; a < m; ++a)
+        if (!std::isfinite(di[a])) return false;
+    return true;
 }
 
 double total_cost(const std::vector<CalibrationView>& views, const std::vector<int>& params, const CentrePrior& prior,
@@ -205,8 +238,8 @@ int fit_calibration(const std::vector<CalibrationView>& views, const std::vector
     if (!std::isfinite(cost)) return 0;
     double lambda = 1e-3;
     Normal N;
-    Eigen::VectorXd di;
-    std::vector<Vec6> dp;
+    double di[kMaxParams];
+    std::vector<double> dp;
     int it = 0;
     while (it < max_iterations) {
         ++it;
@@ -214,11 +247,11 @@ int fit_calibration(const std::vector<CalibrationView>& views, const std::vector
         bool accepted = false;
         double new_cost = cost;
         for (int attempt = 0; attempt < 12 && !accepted; ++attempt) {
-            if (solve_step(N, lambda, &di, &dp)) {
+            if (solve_step(N, lambda, di, &dp)) {
                 Camera trial_camera = *camera;
-                for (std::size_t j = 0; j < params.size(); ++j) add_to_param(&trial_camera, params[j], di(j));
+                for (std::size_t j = 0; j < params.size(); ++j) add_to_param(&trial_camera, params[j], di[j]);
                 std::vector<PoseRt> trial_poses = *poses;
-                for (std::size_t v = 0; v < views.size(); ++v) apply_update(dp[v].data(), &trial_poses[v]);
+                for (std::size_t v = 0; v < views.size(); ++v) apply_update(&dp[6 * v], &trial_poses[v]);
                 new_cost = total_cost(views, params, prior, trial_camera, trial_poses);
                 if (new_cost <= cost) {
                     *camera = trial_camera;
@@ -240,29 +273,35 @@ int fit_calibration(const std::vector<CalibrationView>& views, const std::vector
 
 bool intrinsic_information_inverse(const std::vector<CalibrationView>& views, const std::vector<int>& params,
                                    const CentrePrior& prior, const Camera& camera, const std::vector<PoseRt>& poses,
-                                   Eigen::MatrixXd* inverse) {
+                                   double* inverse) {
     Normal N;
     if (!build_normal(views, params, prior, camera, poses, &N)) return false;
-    const int m = static_cast<int>(params.size());
-    Eigen::MatrixXd S = N.V;
-    for (std::size_t v = 0; v < views.size(); ++v) {
-        const Eigen::LLT<Mat6> chol(N.U[v]);
-        if (chol.info() != Eigen::Success) return false;
-        S.noalias() -= N.W[v] * chol.solve(N.W[v].transpose());
-    }
+    const int m = N.m;
+    double S[kMaxParams * kMaxParams], rhs[kMaxParams];
+    std::vector<double> L;
+    if (!reduce(N, 0, S, rhs, &L)) return false;
     // Scaled to a unit diagonal first, so that the test of definiteness does not depend on the
-    // parameters' units.
-    Eigen::VectorXd d(m);
+    // parameters' units: a pivot of the factor below 1e-7 (its square: the part of a column not
+    // explained by the others) is a singular S.
+    double d[kMaxParams];
     for (int a = 0; a < m; ++a) {
-        if (!(S(a, a) > 0)) return false;
-        d(a) = 1 / std::sqrt(S(a, a));
+        if (!(S[(m + 1) * a] > 0)) return false;
+        d[a] = 1 / std::sqrt(S[(m + 1) * a]);
     }
-    const Eigen::MatrixXd C = d.asDiagonal() * S * d.asDiagonal();
-    const Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> eig(C);
-    if (eig.info() != Eigen::Success || !(eig.eigenvalues()(0) > 1e-14 * eig.eigenvalues()(m - 1))) return false;
-    *inverse = d.asDiagonal() * eig.eigenvectors() * eig.eigenvalues().cwiseInverse().asDiagonal() *
-               eig.eigenvectors().transpose() * d.asDiagonal();
-    return inverse->allFinite();
+    for (int a = 0; a < m; ++a)
+        for (int b = 0; b < m; ++b) S[m * a + b] *= d[a] * d[b];
+    if (!cholesky(S, m)) return false;
+    for (int a = 0; a < m; ++a)
+        if (!(S[(m + 1) * a] > 1e-7)) return false;
+    for (int b = 0; b < m; ++b) {
+        double e[kMaxParams] = {}, col[kMaxParams];
+        e[b] = 1;
+        cholesky_solve(S, m, e, col);
+        for (int a = 0; a < m; ++a) inverse[m * a + b] = d[a] * col[a] * d[b];
+    }
+    for (int a = 0; a < m * m; ++a)
+        if (!std::isfinite(inverse[a])) return false;
+    return true;
 }
 
 }  // namespace lambdatwist::detail

@@ -73,6 +73,14 @@ int residual_count(const std::vector<CalibrationView>& views) {
     return n;
 }
 
+// The median (the upper middle value of an even count) by insertion sort: a few dozen values
+// at most, and std::nth_element's code would cost the wasm module more than the sort.
+double median(std::vector<double> v) {
+    for (std::size_t i = 1; i < v.size(); ++i)
+        for (std::size_t j = i; j > 0 && v[j] < v[j - 1]; --j) std::swap(v[j], v[j - 1]);
+    return v[v.size() / 2];
+}
+
 // The view to drop, or -1: the one whose sum of squares per degree of freedom is largest, when
 // it exceeds ratio times the median view's (and a floor far below any pixel noise, so that
 // rounding on exact data never counts).
@@ -81,11 +89,9 @@ int outlier_view(const std::vector<CalibrationView>& views, const Camera& c, con
     const int nv = static_cast<int>(views.size());
     std::vector<double> e(nv);
     for (int v = 0; v < nv; ++v) e[v] = detail::view_cost(views[v], c, poses[v]) / std::max(2 * views[v].n - 6, 1);
-    std::vector<double> sorted = e;
-    std::nth_element(sorted.begin(), sorted.begin() + nv / 2, sorted.end());
-    const double median = std::fmax(sorted[nv / 2], 1e-6);
+    const double typical = std::fmax(median(e), 1e-6);
     const int worst = static_cast<int>(std::max_element(e.begin(), e.end()) - e.begin());
-    return e[worst] > ratio * median ? worst : -1;
+    return e[worst] > ratio * typical ? worst : -1;
 }
 
 // The last start: the median of the focals that single views give (centred principal point,
@@ -98,8 +104,7 @@ bool median_view_focal(const std::vector<Eigen::Matrix3d>& H, double width, doub
         if (detail::closed_form_intrinsics({h}, width, height, true, true, &c)) focals.push_back(c.fx);
     }
     if (focals.empty()) return false;
-    std::nth_element(focals.begin(), focals.begin() + focals.size() / 2, focals.end());
-    const double f = focals[focals.size() / 2];
+    const double f = median(focals);
     *camera = Camera{f, f, width / 2, height / 2};
     return true;
 }
@@ -222,11 +227,11 @@ CalibrationStatus calibrate_camera(const std::vector<CalibrationView>& views, do
     result->views_used = nu;
 
     // The deviations: sigma^2 (J'J)^-1 on the intrinsics; +inf where J'J is singular.
-    Eigen::MatrixXd inverse;
-    const bool determined = detail::intrinsic_information_inverse(fit_views, params, prior, camera, poses, &inverse);
+    double inverse[detail::kMaxParams * detail::kMaxParams];
+    const bool determined = detail::intrinsic_information_inverse(fit_views, params, prior, camera, poses, inverse);
     Camera& sd = result->stddev;
     for (int j = 0; j < m; ++j) {
-        const double s = determined ? result->sigma * std::sqrt(std::fmax(inverse(j, j), 0)) : kInf;
+        const double s = determined ? result->sigma * std::sqrt(std::fmax(inverse[(m + 1) * j], 0)) : kInf;
         switch (params[j]) {
             case detail::kF: sd.fx = sd.fy = s; break;
             case detail::kFx: sd.fx = s; break;

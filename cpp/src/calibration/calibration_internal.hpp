@@ -27,6 +27,7 @@ bool closed_form_intrinsics(const std::vector<Eigen::Matrix3d>& homographies, do
 
 // calib_fit.cpp. The intrinsics a fit estimates; F is fx = fy together.
 enum CalibParam : int { kF, kFx, kFy, kCx, kCy, kK1, kK2, kP1, kP2, kK3 };
+constexpr int kMaxParams = 9;  // fx fy cx cy and five distortion terms
 
 // A Gaussian prior on a free principal point: the residuals (cx - cx0, cy - cy0) * inv_sd join
 // the pixels' (inv_sd = 0: none).
@@ -44,10 +45,11 @@ int fit_calibration(const std::vector<CalibrationView>& views, const std::vector
                     int max_iterations, Camera* camera, std::vector<PoseRt>* poses);
 
 // (J^T J)^-1 of the intrinsics after eliminating the poses (the Schur complement of the pose
-// blocks, undamped) at the given state, params x params; false where it is singular.
+// blocks, undamped) at the given state, params x params row-major into inverse; false where it is
+// singular.
 bool intrinsic_information_inverse(const std::vector<CalibrationView>& views, const std::vector<int>& params,
                                    const CentrePrior& prior, const Camera& camera, const std::vector<PoseRt>& poses,
-                                   Eigen::MatrixXd* inverse);
+                                   double* inverse);
 // The prior's share of the cost.
 double prior_cost(const std::vector<int>& params, const CentrePrior& prior, const Camera& camera);
 

@@ -4,6 +4,7 @@
 #include <cmath>
 
 #include "calibration/calibration_internal.hpp"
+#include "calibration/small_linalg.hpp"
 
 namespace lambdatwist::detail {
 
@@ -44,22 +45,28 @@ bool closed_form_intrinsics(const std::vector<Eigen::Matrix3d>& homographies, do
     const double s = (width + height) / 2;
     Eigen::Matrix3d N;
     N << 1 / s, 0, -width / (2 * s), 0, 1 / s, -height / (2 * s), 0, 0, 1;
-    Eigen::MatrixXd A = Eigen::MatrixXd::Zero(std::max(2 * views, k), k);
+    // The null vector of the stacked equations as the eigenvector of their normal matrix
+    // (k x k) with the smallest eigenvalue.
+    double AtA[25] = {};
     for (int v = 0; v < views; ++v) {
         Eigen::Matrix3d H = N * homographies[v];
         H /= H.norm();  // every view weighs alike
         const Eigen::Vector3d h1 = H.col(0), h2 = H.col(1);
+        double r1[5], r2[5];
         for (int j = 0; j < k; ++j) {
-            A(2 * v, j) = h1.dot(basis[j] * h2);
-            A(2 * v + 1, j) = h1.dot(basis[j] * h1) - h2.dot(basis[j] * h2);
+            r1[j] = h1.dot(basis[j] * h2);
+            r2[j] = h1.dot(basis[j] * h1) - h2.dot(basis[j] * h2);
         }
+        for (int a = 0; a < k; ++a)
+            for (int c = 0; c < k; ++c) AtA[k * a + c] += r1[a] * r1[c] + r2[a] * r2[c];
     }
-    const Eigen::JacobiSVD<Eigen::MatrixXd> svd(A, Eigen::ComputeFullV);
-    const Eigen::VectorXd& sv = svd.singularValues();
-    if (!(sv(0) > 0) || (k >= 2 && !(sv(k - 2) > 1e-9 * sv(0)))) return false;
-    const Eigen::VectorXd b = svd.matrixV().col(k - 1);
+    double b[5], smallest, second, largest;
+    null_vector(AtA, k, b, &smallest, &second, &largest);
+    if (!(largest > 0)) return false;
+    // A second null direction: the views do not determine the camera.
+    if (k >= 3 && !(second > 1e-14 * largest)) return false;
     Eigen::Matrix3d w = Eigen::Matrix3d::Zero();
-    for (int j = 0; j < k; ++j) w += b(j) * basis[j];
+    for (int j = 0; j < k; ++j) w += b[j] * basis[j];
     // w = mu K^-T K^-1: w11 = mu / fx^2, w22 = mu / fy^2, w13 = -mu cx / fx^2, w23 = -mu cy / fy^2,
     // w33 = mu (cx^2 / fx^2 + cy^2 / fy^2 + 1).
     const double cx = -w(0, 2) / w(0, 0), cy = -w(1, 2) / w(1, 1);

@@ -3,14 +3,15 @@
 #include <cmath>
 
 #include "calibration/calibration_internal.hpp"
+#include "calibration/small_linalg.hpp"
 
 namespace lambdatwist::detail {
 
 namespace {
 
-// The similarity that moves 2D points (stride apart in v) to their centroid at the origin with
-// mean distance sqrt(2); false if they all coincide.
-bool normalising_transform(const double* v, int stride, int n, Eigen::Matrix3d* T) {
+// The similarity T that moves 2D points (stride apart in v) to their centroid at the origin with
+// mean distance sqrt(2), and its inverse (when asked for); false if they all coincide.
+bool normalising_transform(const double* v, int stride, int n, Eigen::Matrix3d* T, Eigen::Matrix3d* inverse = nullptr) {
     double cx = 0, cy = 0;
     for (int i = 0; i < n; ++i) cx += v[stride * i], cy += v[stride * i + 1];
     cx /= n;
@@ -24,6 +25,7 @@ bool normalising_transform(const double* v, int stride, int n, Eigen::Matrix3d* 
     if (!(d > 0)) return false;
     const double s = std::sqrt(2.0) / d;
     *T << s, 0, -s * cx, 0, s, -s * cy, 0, 0, 1;
+    if (inverse) *inverse << 1 / s, 0, cx, 0, 1 / s, cy, 0, 0, 1;
     return true;
 }
 
@@ -64,23 +66,27 @@ bool fit_homography(const CalibrationView& view, Eigen::Matrix3d* H) {
     const int n = view.n;
     if (!spans_plane(view.points, 3, n) || !spans_plane(view.pixels, 2, n)) return false;
     if (n == 4 && (!no_three_collinear(view.points, 3) || !no_three_collinear(view.pixels, 2))) return false;
-    Eigen::Matrix3d Tp, Tx;
-    if (!normalising_transform(view.pixels, 2, n, &Tp) || !normalising_transform(view.points, 3, n, &Tx)) return false;
-    Eigen::MatrixXd A = Eigen::MatrixXd::Zero(std::max(2 * n, 9), 9);
+    Eigen::Matrix3d Tp, Tp_inverse, Tx;
+    if (!normalising_transform(view.pixels, 2, n, &Tp, &Tp_inverse) || !normalising_transform(view.points, 3, n, &Tx))
+        return false;
+    // The null vector of the 2n x 9 system as the eigenvector of A^T A with the smallest
+    // eigenvalue.
+    double AtA[81] = {};
     for (int i = 0; i < n; ++i) {
         const Eigen::Vector3d x = Tx * Eigen::Vector3d(view.points[3 * i], view.points[3 * i + 1], 1);
         const Eigen::Vector3d u = Tp * Eigen::Vector3d(view.pixels[2 * i], view.pixels[2 * i + 1], 1);
         // u x (H x) = 0: two independent rows.
-        A.row(2 * i) << -x(0), -x(1), -1, 0, 0, 0, u(0) * x(0), u(0) * x(1), u(0);
-        A.row(2 * i + 1) << 0, 0, 0, -x(0), -x(1), -1, u(1) * x(0), u(1) * x(1), u(1);
+        const double r1[9] = {-x(0), -x(1), -1, 0, 0, 0, u(0) * x(0), u(0) * x(1), u(0)};
+        const double r2[9] = {0, 0, 0, -x(0), -x(1), -1, u(1) * x(0), u(1) * x(1), u(1)};
+        for (int a = 0; a < 9; ++a)
+            for (int b = 0; b < 9; ++b) AtA[9 * a + b] += r1[a] * r1[b] + r2[a] * r2[b];
     }
-    const Eigen::JacobiSVD<Eigen::MatrixXd> svd(A, Eigen::ComputeFullV);
-    const Eigen::VectorXd& s = svd.singularValues();
-    if (!(s(7) > 1e-12 * s(0))) return false;  // more than one homography fits
-    const Eigen::VectorXd h = svd.matrixV().col(8);
+    double h[9], smallest, second, largest;
+    null_vector(AtA, 9, h, &smallest, &second, &largest);
+    if (!(second > 1e-13 * largest)) return false;  // more than one homography fits
     Eigen::Matrix3d Hn;
-    Hn << h(0), h(1), h(2), h(3), h(4), h(5), h(6), h(7), h(8);
-    *H = Tp.inverse() * Hn * Tx;
+    Hn << h[0], h[1], h[2], h[3], h[4], h[5], h[6], h[7], h[8];
+    *H = Tp_inverse * Hn * Tx;
     *H /= H->norm();
     return H->allFinite();
 }
@@ -92,16 +98,14 @@ PoseRt pose_from_homography(const Eigen::Matrix3d& H, const Camera& c) {
     double lambda = 2 / (M.col(0).norm() + M.col(1).norm());
     if (M(2, 2) < 0) lambda = -lambda;  // the target's origin in front of the camera
     const Eigen::Vector3d r1 = lambda * M.col(0), r2 = lambda * M.col(1);
-    Eigen::Matrix3d Q;
-    Q << r1, r2, r1.cross(r2);
-    const Eigen::JacobiSVD<Eigen::Matrix3d> svd(Q, Eigen::ComputeFullU | Eigen::ComputeFullV);
-    Eigen::Matrix3d D = Eigen::Matrix3d::Identity();
-    D(2, 2) = (svd.matrixU() * svd.matrixV().transpose()).determinant() < 0 ? -1 : 1;
-    const Eigen::Matrix3d R = svd.matrixU() * D * svd.matrixV().transpose();
+    const Eigen::Vector3d r3 = r1.cross(r2);
+    const double Q[9] = {r1(0), r2(0), r3(0), r1(1), r2(1), r3(1), r1(2), r2(2), r3(2)};
+    double Rr[9];
+    nearest_rotation(Q, Rr);
     const Eigen::Vector3d t = lambda * M.col(2);
     PoseRt P;
     for (int r = 0; r < 3; ++r) {
-        for (int k = 0; k < 3; ++k) P.R[3 * r + k] = R(r, k);
+        for (int k = 0; k < 3; ++k) P.R[3 * r + k] = Rr[3 * r + k];
         P.t[r] = t(r);
     }
     return P;

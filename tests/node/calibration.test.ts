@@ -1,0 +1,247 @@
+// calibrateCamera and markerViews from TypeScript: the wasm module's calibration gives
+// lambdatwist-native calib-run's result bit for bit (the same C ABI natively) in the SIMD and
+// baseline builds, recovers a camera exactly from noise-free views, gives the focal from one
+// tilted marker view, and throws a typed error for each kind of bad input.
+import { writeFileSync } from 'node:fs';
+import path from 'node:path';
+import { afterAll, beforeAll, describe, expect, it } from 'vitest';
+import { type CalibrationView, type FullCamera, init, type LambdaTwist, markerViews } from '../../dist/index.js';
+import { CALIBRATION_OPTIONS, CALIBRATION_RESULT, CALIBRATION_VIEW } from '../../dist/abi.js';
+import { distortNormalized } from './brown-conrady.js';
+import { expectErrorCode, readFloat64, rng, runNative, tempDir } from './helpers.js';
+
+const W = 1280,
+  H = 720;
+const TRUTH: FullCamera = { fx: 900, fy: 900, cx: 652, cy: 349, k1: -0.12, k2: 0.05, p1: 0, p2: 0, k3: 0 };
+
+// Rotation about a unit axis by an angle (Rodrigues), row-major.
+function rotation(axis: [number, number, number], angle: number): number[] {
+  const [x, y, z] = axis;
+  const c = Math.cos(angle),
+    s = Math.sin(angle),
+    k = 1 - c;
+  return [
+    c + x * x * k,
+    x * y * k - z * s,
+    x * z * k + y * s,
+    y * x * k + z * s,
+    c + y * y * k,
+    y * z * k - x * s,
+    z * x * k - y * s,
+    z * y * k + x * s,
+    c + z * z * k,
+  ];
+}
+
+// Views of a 10 cm marker (or a 7 x 5 grid) tilted 20-50 degrees, 0.3-0.7 m away, projected with
+// camera c, with uniform noise of +-noise px.
+function views(c: FullCamera, count: number, seed: number, grid: boolean, noise = 0): CalibrationView[] {
+  const r = rng(seed);
+  const target: number[] = [];
+  if (grid) for (let i = 0; i < 5; ++i) for (let j = 0; j < 7; ++j) target.push((j - 3) * 0.02, (i - 2) * 0.02, 0);
+  else target.push(-0.05, 0.05, 0, 0.05, 0.05, 0, 0.05, -0.05, 0, -0.05, -0.05, 0);
+  const out: CalibrationView[] = [];
+  while (out.length < count) {
+    const a = 2 * Math.PI * r();
+    const R = rotation([Math.cos(a), Math.sin(a), 0], ((20 + 30 * r()) * Math.PI) / 180);
+    const z = 0.3 + 0.4 * r();
+    const t = [(r() - 0.5) * 0.4 * z, (r() - 0.5) * 0.25 * z, z];
+    const pixels: number[] = [];
+    for (let i = 0; i < target.length / 3; ++i) {
+      const [X, Y, Z] = target.slice(3 * i, 3 * i + 3);
+      const p = [0, 1, 2].map((k) => R[3 * k] * X + R[3 * k + 1] * Y + R[3 * k + 2] * Z + t[k]);
+      const [xd, yd] = distortNormalized(c, p[0] / p[2], p[1] / p[2]);
+      pixels.push(c.fx * xd + c.cx + noise * (2 * r() - 1), c.fy * yd + c.cy + noise * (2 * r() - 1));
+    }
+    if (pixels.every((v, i) => v >= 0 && v < (i % 2 ? H : W))) out.push({ pixels, points: target.slice() });
+  }
+  return out;
+}
+
+describe('calibrateCamera', () => {
+  let lt: LambdaTwist, baseline: LambdaTwist;
+  beforeAll(async () => {
+    lt = await init();
+    baseline = await init({ simd: false });
+  });
+  afterAll(() => {
+    lt.dispose();
+    baseline.dispose();
+  });
+
+  it('gives lambdatwist-native calib-run bit for bit (SIMD and baseline modules)', () => {
+    const dir = tempDir();
+    const problem = views(TRUTH, 8, 3, false, 0.5);
+    const counts = problem.map((v) => v.points.length / 3);
+    const options = new Array(CALIBRATION_OPTIONS.doubles).fill(0);
+    const O = CALIBRATION_OPTIONS;
+    options[O.fix_aspect_ratio] = 1;
+    options[O.distortion] = 2;
+    options[O.reduce_model] = 1;
+    options[O.principal_point_prior] = 0.02;
+    options[O.outlier_ratio] = 16;
+    options[O.max_iterations] = 100;
+    const input = [W, H, problem.length, ...counts, ...options];
+    for (const v of problem) input.push(...Array.from(v.pixels));
+    for (const v of problem) input.push(...Array.from(v.points));
+    const file = path.join(dir, 'calib.in'),
+      out = path.join(dir, 'calib.out');
+    writeFileSync(file, new Uint8Array(new Float64Array(input).buffer));
+    runNative(['calib-run', '--input', file, '--output', out]);
+    const native = readFloat64(out);
+    expect(native[0]).toBe(0);
+    const R = CALIBRATION_RESULT;
+    for (const solver of [lt, baseline]) {
+      const r = solver.calibrateCamera(problem, { width: W, height: H });
+      const keys = ['fx', 'fy', 'cx', 'cy', 'k1', 'k2', 'p1', 'p2', 'k3'] as const;
+      keys.forEach((k, i) => {
+        expect(Object.is(r.camera[k], native[1 + R.camera + i]), `camera.${k}`).toBe(true);
+        expect(Object.is(r.stddev[k], native[1 + R.stddev + i]), `stddev.${k}`).toBe(true);
+      });
+      expect([r.rms, r.sigma, r.degreesOfFreedom, r.iterations, r.viewsUsed]).toEqual([
+        native[1 + R.rms],
+        native[1 + R.sigma],
+        native[1 + R.degrees_of_freedom],
+        native[1 + R.iterations],
+        native[1 + R.views_used],
+      ]);
+      r.views.forEach((v, k) => {
+        const at = 1 + R.doubles + k * CALIBRATION_VIEW.doubles;
+        expect([...v.pose.R, ...v.pose.t, ...v.pose.q, ...v.pose.center]).toEqual(
+          Array.from(native.subarray(at, at + 19)),
+        );
+        expect(v.rms).toBe(native[at + CALIBRATION_VIEW.rms]);
+        expect(v.used).toBe(native[at + CALIBRATION_VIEW.used] === 1);
+      });
+    }
+  });
+
+  it('recovers the camera exactly from noise-free views', () => {
+    for (const grid of [false, true]) {
+      const r = lt.calibrateCamera(views(TRUTH, 10, 7, grid), { width: W, height: H }, { principalPointPrior: 0 });
+      expect(r.distortion).toBe('k1k2');
+      expect(r.principalPointEstimated).toBe(true);
+      expect(Math.abs(r.camera.fx - TRUTH.fx)).toBeLessThan(1e-6);
+      expect(Math.abs(r.camera.cx - TRUTH.cx)).toBeLessThan(1e-6);
+      expect(Math.abs(r.camera.k1 - TRUTH.k1)).toBeLessThan(1e-8);
+      expect(r.rms).toBeLessThan(1e-8);
+      expect(r.views).toHaveLength(10);
+    }
+  });
+
+  it('gives the focal from one tilted marker view, with its deviation', () => {
+    const pinhole: FullCamera = { ...TRUTH, cx: W / 2, cy: H / 2, k1: 0, k2: 0 };
+    const corners = views(pinhole, 1, 11, false).map((v) => Array.from(v.pixels));
+    const r = lt.calibrateCamera(markerViews(corners, 0.1), { width: W, height: H });
+    expect(r.distortion).toBe('none');
+    expect(r.principalPointEstimated).toBe(false);
+    expect(Math.abs(r.camera.fx - 900)).toBeLessThan(1e-6);
+    const noisy = lt.calibrateCamera(
+      markerViews(
+        views(pinhole, 1, 11, false, 0.5).map((v) => Array.from(v.pixels)),
+        0.1,
+      ),
+      { width: W, height: H },
+    );
+    expect(noisy.stddev.fx).toBeGreaterThan(0);
+    expect(Number.isFinite(noisy.stddev.fx)).toBe(true);
+    expect(noisy.stddev.cx).toBe(0);
+  });
+
+  it('markerViews makes solveSquareMarker-ordered views', () => {
+    const [v] = markerViews(
+      [
+        [
+          [1, 2],
+          [3, 4],
+          [5, 6],
+          [7, 8],
+        ],
+      ],
+      0.2,
+    );
+    expect(Array.from(v.pixels)).toEqual([1, 2, 3, 4, 5, 6, 7, 8]);
+    expect(Array.from(v.points)).toEqual([-0.1, 0.1, 0, 0.1, 0.1, 0, 0.1, -0.1, 0, -0.1, -0.1, 0]);
+    expectErrorCode(() => markerViews([[1, 2, 3]], 0.1), 'WRONG_LENGTH');
+    expectErrorCode(() => markerViews([new Float64Array(8)], 0), 'INVALID_ARGUMENT');
+    expectErrorCode(() => markerViews('x' as never, 0.1), 'INVALID_ARGUMENT');
+  });
+
+  it('throws a typed error for each kind of bad input', () => {
+    const good = views(TRUTH, 3, 5, false, 0.3);
+    const image = { width: W, height: H };
+    const edit = (k: number, change: (v: { pixels: number[]; points: number[] }) => void) => {
+      const copy = good.map((v) => ({ pixels: Array.from(v.pixels), points: Array.from(v.points) }));
+      change(copy[k]);
+      return copy;
+    };
+    expect(lt.calibrateCamera(good, image).viewsUsed).toBe(3);
+    expectErrorCode(() => lt.calibrateCamera([], image), 'TOO_FEW_POINTS');
+    expectErrorCode(
+      () => lt.calibrateCamera([{ pixels: [1, 2, 3, 4, 5, 6], points: new Array(9).fill(0) }], image),
+      'TOO_FEW_POINTS',
+    );
+    expectErrorCode(
+      () =>
+        lt.calibrateCamera(
+          edit(1, (v) => v.pixels.pop()),
+          image,
+        ),
+      'WRONG_LENGTH',
+    );
+    expectErrorCode(
+      () =>
+        lt.calibrateCamera(
+          edit(1, (v) => (v.pixels[3] = Number.NaN)),
+          image,
+        ),
+      'NON_FINITE',
+    );
+    expectErrorCode(
+      () =>
+        lt.calibrateCamera(
+          edit(2, (v) => (v.points[0] = Infinity)),
+          image,
+        ),
+      'NON_FINITE',
+    );
+    expectErrorCode(
+      () =>
+        lt.calibrateCamera(
+          edit(0, (v) => (v.points[2] = 0.01)),
+          image,
+        ),
+      'INVALID_ARGUMENT',
+    );
+    const line = [0, 0, 0, 0.1, 0, 0, 0.2, 0, 0, 0.3, 0, 0];
+    expectErrorCode(
+      () =>
+        lt.calibrateCamera(
+          edit(0, (v) => v.points.splice(0, 12, ...line)),
+          image,
+        ),
+      'DEGENERATE',
+    );
+    expectErrorCode(() => lt.calibrateCamera(good, { width: 0, height: H }), 'INVALID_ARGUMENT');
+    expectErrorCode(() => lt.calibrateCamera(good, { width: W, height: Number.NaN }), 'INVALID_ARGUMENT');
+    expectErrorCode(() => lt.calibrateCamera(good, null as never), 'INVALID_ARGUMENT');
+    expectErrorCode(() => lt.calibrateCamera(null as never, image), 'INVALID_ARGUMENT');
+    expectErrorCode(() => lt.calibrateCamera([null as never], image), 'INVALID_ARGUMENT');
+    expectErrorCode(() => lt.calibrateCamera(good, image, { distortion: 'k4' as never }), 'INVALID_ARGUMENT');
+    expectErrorCode(() => lt.calibrateCamera(good, image, { maxIterations: 0 }), 'INVALID_ARGUMENT');
+    expectErrorCode(() => lt.calibrateCamera(good, image, { fixAspectRatio: 1 as never }), 'INVALID_ARGUMENT');
+    expectErrorCode(() => lt.calibrateCamera(good, image, { principalPointPrior: -1 }), 'INVALID_ARGUMENT');
+    expectErrorCode(() => lt.calibrateCamera([good[0]], image, { reduceModel: false }), 'TOO_FEW_POINTS');
+    // Frontal views: no perspective to measure the focal by.
+    const frontal: CalibrationView[] = [0, 1, 2].map((k) => {
+      const z = 0.4 + 0.1 * k;
+      const pts = [-0.05, 0.05, 0, 0.05, 0.05, 0, 0.05, -0.05, 0, -0.05, -0.05, 0];
+      const pixels: number[] = [];
+      for (let i = 0; i < 4; ++i) pixels.push((900 * pts[3 * i]) / z + 640, (900 * pts[3 * i + 1]) / z + 360);
+      return { pixels, points: pts };
+    });
+    expectErrorCode(() => lt.calibrateCamera(frontal, image, { distortion: 'none' }), 'DEGENERATE');
+    // A valid call still works after the errors.
+    expect(lt.calibrateCamera(good, image).viewsUsed).toBe(3);
+  });
+});

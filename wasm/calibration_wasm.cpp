@@ -1,0 +1,78 @@
+// The C ABI of the production wasm module, its calibration part: calibrate_camera
+// (lambdatwist/calibration.hpp). Layouts (wasm/abi.json): calibration_options in,
+// calibration_result and one calibration_view per view out. Runs once a calibration, so the wasm
+// build compiles it for size; the fit it calls stays at the default level. Compiled natively
+// too, into lambdatwist-native (calib-run), so that tests compare the module's bits with it.
+#include <cstdint>
+#include <vector>
+
+#include "lambdatwist/calibration.hpp"
+#include "wasm_abi.hpp"
+
+using namespace lambdatwist;
+
+namespace {
+
+namespace opt = c_abi::calibration_options;
+namespace res = c_abi::calibration_result;
+namespace view = c_abi::calibration_view;
+
+static_assert(res::stddev - res::camera == c_abi::camera::doubles, "calibration_result: camera");
+static_assert(view::rms - view::pose == c_abi::pose::doubles, "calibration_view: pose");
+
+CalibrationOptions decode_options(const double* o) {
+    // Out-of-range values become invalid ones the core rejects.
+    const double d = o[opt::distortion], it = o[opt::max_iterations];
+    CalibrationOptions c;
+    c.fix_aspect_ratio = o[opt::fix_aspect_ratio] != 0;
+    c.fix_principal_point = o[opt::fix_principal_point] != 0;
+    c.distortion = static_cast<DistortionModel>(d >= 0 && d < c_abi::distortion_model_count ? static_cast<int>(d) : 99);
+    c.reduce_model = o[opt::reduce_model] != 0;
+    c.principal_point_prior = o[opt::principal_point_prior];
+    c.outlier_ratio = o[opt::outlier_ratio];
+    c.max_iterations = it >= 1 && it <= 2147483647.0 ? static_cast<int>(it) : 0;
+    return c;
+}
+
+void encode_camera(const Camera& c, double* out) {
+    namespace k = c_abi::camera;
+    out[k::fx] = c.fx, out[k::fy] = c.fy, out[k::cx] = c.cx, out[k::cy] = c.cy;
+    out[k::k1] = c.k1, out[k::k2] = c.k2, out[k::p1] = c.p1, out[k::p2] = c.p2, out[k::k3] = c.k3;
+}
+
+}  // namespace
+
+// pixels: 2 sum(counts) doubles, points: 3 sum(counts), view k's after view k - 1's; counts: the
+// views' point counts. result: calibration_result; view_results: views x calibration_view. Both
+// are written whatever the status (zeros and identity poses where there is no calibration). Returns the
+// CalibrationStatus.
+LT_EXPORT std::int32_t lt_calibrate_camera(const double* pixels, const double* points, const std::int32_t* counts,
+                                           std::int32_t views, double width, double height, const double* options,
+                                           double* result, double* view_results) {
+    std::vector<CalibrationView> list;
+    long offset = 0;
+    for (std::int32_t k = 0; k < views; ++k) {
+        list.push_back({pixels + 2 * offset, points + 3 * offset, counts[k]});
+        offset += counts[k] > 0 ? counts[k] : 0;
+    }
+    CalibrationResult r;
+    const CalibrationStatus s = calibrate_camera(list, width, height, decode_options(options), &r);
+    encode_camera(r.camera, result + res::camera);
+    encode_camera(r.stddev, result + res::stddev);
+    result[res::distortion] = static_cast<int>(r.distortion);
+    result[res::principal_point_estimated] = r.principal_point_estimated;
+    result[res::rms] = r.rms;
+    result[res::sigma] = r.sigma;
+    result[res::degrees_of_freedom] = r.degrees_of_freedom;
+    result[res::iterations] = r.iterations;
+    result[res::views_used] = r.views_used;
+    for (std::int32_t k = 0; k < views; ++k) {
+        double* out = view_results + k * view::doubles;
+        const CalibrationViewResult v = k < static_cast<std::int32_t>(r.views.size()) ? r.views[k]
+                                                                                         : CalibrationViewResult{};
+        encode_pose(v.pose, out + view::pose);
+        out[view::rms] = v.rms;
+        out[view::used] = s == CalibrationStatus::ok && v.used;
+    }
+    return static_cast<std::int32_t>(s);
+}
