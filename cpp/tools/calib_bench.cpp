@@ -64,6 +64,32 @@ int bench_calib(const CalibBenchArgs& args) {
     return 0;
 }
 
+int calib_generate(const CalibBenchArgs& args, int case_index, const std::string& output) {
+    namespace o = c_abi::calibration_options;
+    const CalibrationOptions& c = args.options;
+    std::vector<double> out;
+    for (std::uint64_t i = 0; i < args.trials; ++i) {
+        const CalibProblem p = generate_calib_problem(kCalibCases[case_index], args.seed, i);
+        const int n = static_cast<int>(p.points.size() / 3);
+        out.insert(out.end(), {p.width, p.height, static_cast<double>(p.pixels.size())});
+        for (std::size_t v = 0; v < p.pixels.size(); ++v) out.push_back(n);
+        double options[o::doubles];
+        options[o::fix_aspect_ratio] = c.fix_aspect_ratio;
+        options[o::fix_principal_point] = c.fix_principal_point;
+        options[o::distortion] = static_cast<int>(c.distortion);
+        options[o::reduce_model] = c.reduce_model;
+        options[o::principal_point_prior] = c.principal_point_prior;
+        options[o::outlier_ratio] = c.outlier_ratio;
+        options[o::max_iterations] = c.max_iterations;
+        out.insert(out.end(), options, options + o::doubles);
+        for (const auto& px : p.pixels) out.insert(out.end(), px.begin(), px.end());
+        for (std::size_t v = 0; v < p.pixels.size(); ++v) out.insert(out.end(), p.points.begin(), p.points.end());
+        const Camera& k = p.camera;
+        out.insert(out.end(), {k.fx, k.fy, k.cx, k.cy, k.k1, k.k2, k.p1, k.p2, k.k3});
+    }
+    return write_float64_file(output, out) == WriteStatus::ok ? 0 : error("cannot write " + output);
+}
+
 int calib_run(const std::string& input, const std::string& output) {
     std::vector<double> in;
     if (!read_float64_file(input, &in)) return error("cannot read " + input);
@@ -83,7 +109,9 @@ int calib_run(const std::string& input, const std::string& output) {
         total += counts[k];
     }
     const std::size_t px = opt + c_abi::calibration_options::doubles, pts = px + 2 * total;
-    if (in.size() != pts + 3 * total) return error("calib-run: " + input + " does not hold the counts' points");
+    const std::size_t end = pts + 3 * total;  // then, from calib-generate, the true camera (9)
+    if (in.size() != end && in.size() != end + c_abi::camera::doubles)
+        return error("calib-run: " + input + " does not hold the counts' points");
     std::vector<double> out(1 + c_abi::calibration_result::doubles + views * c_abi::calibration_view::doubles);
     out[0] = lt_calibrate_camera(in.data() + px, in.data() + pts, counts.data(), views, in[0], in[1], in.data() + opt,
                                  out.data() + 1, out.data() + 1 + c_abi::calibration_result::doubles);

@@ -52,6 +52,9 @@ const char* kUsage =
     "  bench-calib [--trials N] [--seed S] [--json] [--distortion none|k1|k1k2|k1k2p1p2|full]\n"
     "             [--principal-point free|fixed] [--aspect fixed|free] [--centre-prior F]\n"
     "             calibrate_camera on the calibration scenario's cases (default 50 each, seed 1)\n"
+    "  calib-generate --case I [--trials N] [--seed S] [options of bench-calib] --output FILE\n"
+    "             the calibration scenario's problems of case I (0-3) as calib-run inputs, each\n"
+    "             followed by the true camera (9 float64)\n"
     "  calib-run  --input FILE --output FILE\n"
     "             the calibration C ABI (wasm/calibration_wasm.cpp) on one problem (cpp/tools/tools.hpp)\n"
     "  track-generate --sequences N --seed S --sigma PX --output FILE\n"
@@ -456,7 +459,7 @@ int main(int argc, char** argv) {
         if (!args.has("input") || !args.has("output")) fail("calib-run needs --input FILE --output FILE");
         return tools::calib_run(args.get("input", ""), args.get("output", ""));
     }
-    if (args.command == "bench-calib") {
+    if (args.command == "bench-calib" || args.command == "calib-generate") {
         tools::CalibBenchArgs c;
         c.trials = args.number("trials", 50);
         c.seed = args.number("seed", 1);
@@ -469,7 +472,10 @@ int main(int argc, char** argv) {
         c.options.fix_principal_point = pp == "fixed";
         c.options.fix_aspect_ratio = aspect == "fixed";
         c.options.principal_point_prior = args.real("centre-prior", c.options.principal_point_prior);
-        return tools::bench_calib(c);
+        if (args.command == "bench-calib") return tools::bench_calib(c);
+        const int k = static_cast<int>(args.number("case", 0));
+        if (k > 3 || !args.has("output")) fail("calib-generate needs --case 0..3 and --output FILE");
+        return tools::calib_generate(c, k, args.get("output", ""));
     }
     if (args.command == "marker-generate") {
         tools::MarkerGenerateArgs m;

@@ -123,8 +123,11 @@ int bench_calib(const CalibBenchArgs& args);
 // calib-run: the wasm module's calibration C ABI (wasm/calibration_wasm.cpp, compiled natively)
 // on one problem. Input (float64): width, height, the view count V, V point counts, the
 // calibration_options layout (wasm/abi.json), then every view's pixels (2n each), then every
-// view's points (3n each). Output: the status, the calibration_result, V calibration_views
+// view's points (3n each), optionally the true camera (9, as calib-generate writes). Output: the status, the calibration_result, V calibration_views
 // (tests/node/calibration.test.ts compares the wasm module's results with them).
 int calib_run(const std::string& input, const std::string& output);
+// calib-generate: the scenario's problems of one case (0-3, kCalibCases) with the options, each a
+// calib-run input followed by the true camera's 9 values (the camera layout).
+int calib_generate(const CalibBenchArgs& args, int case_index, const std::string& output);
 
 }  // namespace lambdatwist::tools

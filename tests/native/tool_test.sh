@@ -53,6 +53,12 @@ python3 -c 'import json,sys; d=json.loads(sys.argv[1]); assert [s["sigma"] for s
 calib=$("$tool" bench-calib --trials 4 --json)
 python3 -c 'import json,sys; d=json.loads(sys.argv[1]); assert [(c["target"],c["views"],c["sigma"]) for c in d["cases"]]==[("marker",12,0.3),("marker",12,1),("chessboard",10,0.3),("chessboard",10,1)] and all(c["report"]["trials"]==4 and c["report"]["median_ms"]>0 and c["report"]["median_ray_px"]<20 for c in d["cases"]), d' "$calib" || fail "bench-calib: $calib"
 "$tool" bench-calib --trials 1 --distortion k9 >/dev/null 2>&1 && fail "bench-calib accepted --distortion k9"
+# calib-generate then calib-run: status ok; a truncated input is exit 2.
+"$tool" calib-generate --case 0 --trials 1 --seed 2 --output "$work/c.in"
+"$tool" calib-run --input "$work/c.in" --output "$work/c.out"
+python3 -c 'import struct,sys; b=open(sys.argv[1],"rb").read(); v=struct.unpack("<%dd" % (len(b)//8), b); assert len(v)==1+25+12*21 and v[0]==0 and v[1]>0, v[:3]' "$work/c.out" || fail "calib-run output"
+head -c 200 "$work/c.in" > "$work/c.short"
+"$tool" calib-run --input "$work/c.short" --output "$work/c.out2" 2>/dev/null && fail "calib-run accepted a truncated file"
 
 # track-run: per frame the status and the marker_track_result (1 + 96 float64), every status ok on
 # a generated file (times increase), the same bytes twice; the options change them.

@@ -116,6 +116,39 @@ describe('calibrateCamera', () => {
     }
   });
 
+  it('gives calib-run bit for bit on the scenario problems of every case', () => {
+    const dir = tempDir();
+    for (let k = 0; k < 4; ++k) {
+      const file = path.join(dir, `case${k}.bin`),
+        out = path.join(dir, `case${k}.out`);
+      runNative(['calib-generate', '--case', String(k), '--trials', '1', '--seed', '5', '--output', file]);
+      runNative(['calib-run', '--input', file, '--output', out]);
+      const v = readFloat64(file),
+        native = readFloat64(out);
+      const count = v[2];
+      const counts = Array.from(v.subarray(3, 3 + count));
+      const total = counts.reduce((a, c) => a + c, 0);
+      let p = 3 + count + CALIBRATION_OPTIONS.doubles,
+        q = p + 2 * total;
+      const problem = counts.map((n) => {
+        const view = { pixels: v.slice(p, p + 2 * n), points: v.slice(q, q + 3 * n) };
+        p += 2 * n;
+        q += 3 * n;
+        return view;
+      });
+      const r = lt.calibrateCamera(problem, { width: v[0], height: v[1] });
+      expect(native[0]).toBe(0);
+      expect(r.camera.fx).toBe(native[1 + CALIBRATION_RESULT.camera]);
+      expect(r.camera.k2).toBe(native[1 + CALIBRATION_RESULT.camera + 5]);
+      expect(r.stddev.fx).toBe(native[1 + CALIBRATION_RESULT.stddev]);
+      expect(r.views.at(-1)?.pose.t[2]).toBe(
+        native[1 + CALIBRATION_RESULT.doubles + (count - 1) * CALIBRATION_VIEW.doubles + 11],
+      );
+      // The truth follows the problem: the estimate is near it.
+      expect(Math.abs(r.camera.fx - v[q]) / v[q]).toBeLessThan(0.1);
+    }
+  });
+
   it('recovers the camera exactly from noise-free views', () => {
     for (const grid of [false, true]) {
       const r = lt.calibrateCamera(views(TRUTH, 10, 7, grid), { width: W, height: H }, { principalPointPrior: 0 });
