@@ -68,8 +68,8 @@ LT_EXPORT std::int32_t lt_calibrate_camera(const double* pixels, const double* p
     result[res::views_used] = r.views_used;
     for (std::int32_t k = 0; k < views; ++k) {
         double* out = view_results + k * view::doubles;
-        const CalibrationViewResult v = k < static_cast<std::int32_t>(r.views.size()) ? r.views[k]
-                                                                                         : CalibrationViewResult{};
+        const CalibrationViewResult v =
+            k < static_cast<std::int32_t>(r.views.size()) ? r.views[k] : CalibrationViewResult{};
         encode_pose(v.pose, out + view::pose);
         out[view::rms] = v.rms;
         out[view::used] = s == CalibrationStatus::ok && v.used;

@@ -160,6 +160,41 @@ TEST(Calibration, FrontalViewsGiveAnErrorOrAHugeDeviation) {
     }
 }
 
+// Parallel views (one orientation, several positions) do not separate the focal from a free
+// principal point: a huge deviation without the centre's prior; with it, a finite one.
+TEST(Calibration, ParallelViewsGiveAHugeDeviationForAFreeCentre) {
+    const Camera c{900, 900, 652, 349};
+    std::vector<double> points;
+    for (int i = 0; i < 6; ++i)
+        for (int j = 0; j < 9; ++j) points.insert(points.end(), {(j - 4) * 0.025, (i - 2.5) * 0.025, 0});
+    CameraPose pose;
+    pose.R << 1, 0, 0, 0, std::cos(0.5), -std::sin(0.5), 0, std::sin(0.5), std::cos(0.5);
+    const double shifts[4][3] = {{0, 0, 0.5}, {0.05, 0.02, 0.55}, {-0.04, -0.03, 0.6}, {0.02, -0.05, 0.45}};
+    std::vector<std::vector<double>> pixels(4, std::vector<double>(108));
+    std::vector<CalibrationView> views;
+    for (int v = 0; v < 4; ++v) {
+        pose.t = Eigen::Vector3d(shifts[v][0], shifts[v][1], shifts[v][2]);
+        for (int i = 0; i < 54; ++i) project(c, pose, &points[3 * i], &pixels[v][2 * i]);
+        for (int i = 0; i < 108; ++i) pixels[v][i] += 0.3 * std::sin(17.0 * i + v);
+        views.push_back({pixels[v].data(), points.data(), 54});
+    }
+    CalibrationOptions o;
+    o.distortion = DistortionModel::none;
+    o.principal_point_prior = 0;
+    CalibrationResult r;
+    const CalibrationStatus s = calibrate_camera(views, 1280, 720, o, &r);
+    if (s == CalibrationStatus::ok) {
+        EXPECT_GT(r.stddev.fx, r.camera.fx);
+        EXPECT_GT(r.stddev.cy, 100);
+    } else {
+        EXPECT_EQ(s, CalibrationStatus::degenerate_views);
+    }
+    o.principal_point_prior = 0.02;
+    ASSERT_EQ(calibrate_camera(views, 1280, 720, o, &r), CalibrationStatus::ok);
+    EXPECT_LT(r.stddev.fx, 0.05 * r.camera.fx);
+    EXPECT_LE(std::fabs(r.camera.fx - 900), 3 * r.stddev.fx);
+}
+
 TEST(Calibration, BadInputGivesItsStatus) {
     const CalibProblem p = generate_calib_problem({CalibTarget::marker, 3, 0.3}, 1, 5);
     const CalibrationOptions o;
