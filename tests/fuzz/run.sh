@@ -5,7 +5,8 @@
 # Usage: run.sh --runs [HARNESS...]      (npm test: each harness a fixed number of inputs, runs_of
 #                                          below: the same inputs on any machine and every run)
 #        run.sh [SECONDS] [HARNESS...]   (time-bounded, default 60 s: long.sh's long runs)
-#                                         (harnesses: p3p batch dataset robust tracker; default all)
+#                                         (harnesses: p3p batch dataset robust tracker calibration;
+#                                          default all)
 #        run.sh --build [HARNESS...]     (builds them, runs nothing: long.sh, before its runs)
 #        run.sh --list                   (prints the harnesses: long.sh's default)
 # FUZZ_BUILD (default build/asan) is the CMake tree (configured with the preset if new);
@@ -47,6 +48,7 @@ max_len_of() {
     dataset) echo 4800 ;;
     robust) echo 1024 ;;
     tracker) echo 2048 ;;
+    calibration) echo 4096 ;;
     *) return 1 ;;
   esac
 }
@@ -59,6 +61,7 @@ runs_of() {
     dataset) echo 300000 ;;
     robust) echo 50000 ;;
     tracker) echo 1000 ;;
+    calibration) echo 5000 ;;
     *) return 1 ;;
   esac
 }

@@ -93,7 +93,7 @@ bool project_point(const Camera& c, const PoseRt& P, const double* X, const std:
 struct Normal {
     int m = 0;
     double V[kMaxParams * kMaxParams], gi[kMaxParams];
-    std::vector<double> U, W, gp;  // 36, 6 m and 6 per view
+    std::vector<double> U, W, gp;  // 36, 6 m and 6 per view (W empty when m = 0: read via data())
 };
 
 bool build_normal(const std::vector<CalibrationView>& views, const std::vector<int>& params, const CentrePrior& prior,
@@ -110,7 +110,7 @@ bool build_normal(const std::vector<CalibrationView>& views, const std::vector<i
     for (std::size_t v = 0; v < nv; ++v) {
         const CalibrationView& view = views[v];
         double* U = &N->U[36 * v];
-        double* W = &N->W[6 * m * v];
+        double* W = N->W.data() + 6 * m * v;
         double* gp = &N->gp[6 * v];
         for (int i = 0; i < view.n; ++i) {
             if (!project_point(c, poses[v], view.points + 3 * i, params, uv, Ji, Jp)) return false;
@@ -159,7 +159,7 @@ bool reduce(const Normal& N, double lambda, double* S, double* rhs, std::vector<
         std::copy(&N.U[36 * v], &N.U[36 * v] + 36, Lv);
         for (int a = 0; a < 6; ++a) Lv[7 * a] += lambda * N.U[36 * v + 7 * a];
         if (!cholesky(Lv, 6)) return false;
-        const double* W = &N.W[6 * m * v];
+        const double* W = N.W.data() + 6 * m * v;
         const double* gp = &N.gp[6 * v];
         for (int a = 0; a < m; ++a) cholesky_solve(Lv, 6, W + 6 * a, Y + 6 * a);
         for (int a = 0; a < m; ++a) {
@@ -191,7 +191,7 @@ bool solve_step(const Normal& N, double lambda, double* di, std::vector<double>*
     dp->resize(6 * nv);
     for (std::size_t v = 0; v < nv; ++v) {
         double b[6];
-        const double* W = &N.W[6 * m * v];
+        const double* W = N.W.data() + 6 * m * v;
         for (int k = 0; k < 6; ++k) {
             b[k] = N.gp[6 * v + k];
             for (int a = 0; a < m; ++a) b[k] -= W[6 * a + k] * di[a];
