@@ -1,14 +1,17 @@
 // calibrateCamera and markerViews from TypeScript: the wasm module's calibration gives
 // lambdatwist-native calib-run's result bit for bit (the same C ABI natively) in the SIMD and
 // baseline builds, recovers a camera exactly from noise-free views, gives the focal from one
-// tilted marker view, and throws a typed error for each kind of bad input.
+// tilted marker view, throws a typed error for each kind of bad input, and on random and
+// malformed arguments (fast-check; FC_SEED=<n> explores others) gives a well-formed result or a
+// LambdaTwistError with a documented code, after which a clean call gives the same bits.
 import { writeFileSync } from 'node:fs';
 import path from 'node:path';
+import fc from 'fast-check';
 import { afterAll, beforeAll, describe, expect, it } from 'vitest';
 import { type CalibrationView, type FullCamera, init, type LambdaTwist, markerViews } from '../../dist/index.js';
 import { CALIBRATION_OPTIONS, CALIBRATION_RESULT, CALIBRATION_VIEW } from '../../dist/abi.js';
 import { distortNormalized } from './brown-conrady.js';
-import { expectErrorCode, readFloat64, rng, runNative, tempDir } from './helpers.js';
+import { expectErrorCode, outcome, readFloat64, rng, runNative, tempDir } from './helpers.js';
 
 const W = 1280,
   H = 720;
@@ -179,6 +182,97 @@ describe('calibrateCamera', () => {
     expect(noisy.stddev.fx).toBeGreaterThan(0);
     expect(Number.isFinite(noisy.stddev.fx)).toBe(true);
     expect(noisy.stddev.cx).toBe(0);
+  });
+
+  it('random and malformed views: a well-formed result or a documented error, then the same clean result', () => {
+    const CODES = new Set([
+      'INVALID_ARGUMENT',
+      'WRONG_LENGTH',
+      'NON_FINITE',
+      'TOO_FEW_POINTS',
+      'DEGENERATE',
+      'NO_MODEL',
+    ]);
+    const image = { width: W, height: H };
+    const clean = views(TRUTH, 4, 9, false, 0.3);
+    const reference = lt.calibrateCamera(clean, image);
+    const value = fc.oneof(
+      fc.double({ min: -2000, max: 2000, noNaN: true }),
+      fc.constantFrom(Number.NaN, Infinity, -Infinity, 0, 1e300, -1e-300),
+    );
+    // n points: pixels mostly in the image, target points mostly on z = 0, lengths mostly right.
+    const pixel = fc.oneof(
+      { weight: 6, arbitrary: fc.double({ min: 0, max: 1280, noNaN: true }) },
+      { weight: 1, arbitrary: value },
+    );
+    const coordinate = fc.oneof(
+      { weight: 6, arbitrary: fc.double({ min: -0.2, max: 0.2, noNaN: true }) },
+      { weight: 1, arbitrary: value },
+    );
+    const view = fc.integer({ min: 0, max: 9 }).chain((n) =>
+      fc.record({
+        pixels: fc.oneof(
+          { weight: 8, arbitrary: fc.array(pixel, { minLength: 2 * n, maxLength: 2 * n }) },
+          { weight: 1, arbitrary: fc.array(pixel, { maxLength: 20 }) },
+        ),
+        points: fc.oneof(
+          {
+            weight: 8,
+            arbitrary: fc
+              .array(
+                fc.tuple(
+                  coordinate,
+                  coordinate,
+                  fc.oneof({ weight: 9, arbitrary: fc.constant(0) }, { weight: 1, arbitrary: value }),
+                ),
+                {
+                  minLength: n,
+                  maxLength: n,
+                },
+              )
+              .map((ps) => ps.flat()),
+          },
+          { weight: 1, arbitrary: fc.array(value, { maxLength: 30 }) },
+        ),
+      }),
+    );
+    const options = fc.record(
+      {
+        distortion: fc.constantFrom('none', 'k1', 'k1k2', 'k1k2p1p2', 'full', 'bad'),
+        fixAspectRatio: fc.boolean(),
+        fixPrincipalPoint: fc.boolean(),
+        outlierRatio: value,
+        principalPointPrior: value,
+        maxIterations: fc.integer({ min: -1, max: 30 }),
+      },
+      { requiredKeys: [] },
+    );
+    fc.assert(
+      fc.property(
+        fc.array(view, { maxLength: 5 }),
+        fc.oneof({ weight: 3, arbitrary: fc.constant(undefined) }, { weight: 1, arbitrary: options }),
+        fc.boolean(),
+        (vs, o, mixClean) => {
+          const input: CalibrationView[] = mixClean ? [...clean, ...vs] : vs;
+          let result: ReturnType<LambdaTwist['calibrateCamera']> | undefined;
+          const got = outcome(() => {
+            result = lt.calibrateCamera(input, image, o as never);
+          });
+          if (got === 'ok') {
+            const r = result as NonNullable<typeof result>;
+            expect(r.views).toHaveLength(input.length);
+            expect(Number.isFinite(r.camera.fx) && r.camera.fx > 0).toBe(true);
+            expect(Object.values(r.stddev).every((v) => v >= 0)).toBe(true);
+            for (const v of r.views) expect(v.pose.R.every(Number.isFinite)).toBe(true);
+          } else {
+            expect(CODES.has(got), got).toBe(true);
+          }
+          const again = lt.calibrateCamera(clean, image);
+          expect(again.camera).toEqual(reference.camera);
+        },
+      ),
+      { seed: Number(process.env.FC_SEED ?? 20261224), numRuns: 150 },
+    );
   });
 
   it('markerViews makes solveSquareMarker-ordered views', () => {
