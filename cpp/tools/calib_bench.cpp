@@ -2,6 +2,7 @@
 // every case, scored by its scorer.
 #include <chrono>
 #include <cstdio>
+#include <limits>
 
 #include "abi.hpp"
 #include "lambdatwist/calibration.hpp"
@@ -16,6 +17,8 @@ extern "C" std::int32_t lt_calibrate_camera(const double* pixels, const double* 
 namespace lambdatwist::tools {
 
 namespace {
+
+constexpr double kInfSd = std::numeric_limits<double>::infinity();
 
 const char* target_name(CalibTarget t) { return t == CalibTarget::marker ? "marker (4 corners)" : "chessboard 9x6"; }
 
@@ -88,6 +91,41 @@ int calib_generate(const CalibBenchArgs& args, int case_index, const std::string
         out.insert(out.end(), {k.fx, k.fy, k.cx, k.cy, k.k1, k.k2, k.p1, k.p2, k.k3});
     }
     return write_float64_file(output, out) == WriteStatus::ok ? 0 : error("cannot write " + output);
+}
+
+int calib_score(const std::string& input, const std::string& estimates, bool json) {
+    std::vector<double> in, est;
+    if (!read_float64_file(input, &in)) return error("cannot read " + input);
+    if (!read_float64_file(estimates, &est)) return error("cannot read " + estimates);
+    constexpr std::size_t kEst = 2 + c_abi::camera::doubles;  // ok, camera, ms
+    CalibAccumulator acc;
+    std::size_t o = 0, k = 0;
+    for (; o + 3 <= in.size(); ++k) {
+        CalibProblem p;
+        p.width = in[o];
+        p.height = in[o + 1];
+        const int views = static_cast<int>(in[o + 2]);
+        long total = 0;
+        for (int v = 0; v < views; ++v) total += static_cast<long>(in[o + 3 + v]);
+        o += 3 + views + c_abi::calibration_options::doubles + 5 * total;
+        if (o + 9 > in.size() || (k + 1) * kEst > est.size()) return error("calib-score: the files do not match");
+        const double* c = &in[o];
+        p.camera = Camera{c[0], c[1], c[2], c[3], c[4], c[5], c[6], c[7], c[8]};
+        o += 9;
+        const double* e = &est[k * kEst];
+        const Camera camera{e[1], e[2], e[3], e[4], e[5], e[6], e[7], e[8], e[9]};
+        acc.add(score_calibration(p, e[0] != 0, camera, kInfSd, e[10]));
+    }
+    const CalibReport r = acc.report();
+    if (json) {
+        std::printf("%s\n", to_json(r).c_str());
+    } else {
+        std::printf("focal %.2f%% / %.2f%%  ray %.2f / %.2f px  failures %llu/%llu  ms %.3f\n",
+                    100 * r.median_focal_rel, 100 * r.p90_focal_rel, r.median_ray_px, r.p90_ray_px,
+                    static_cast<unsigned long long>(r.failures), static_cast<unsigned long long>(r.trials),
+                    r.median_ms);
+    }
+    return 0;
 }
 
 int calib_run(const std::string& input, const std::string& output) {

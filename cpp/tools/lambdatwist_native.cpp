@@ -55,6 +55,9 @@ const char* kUsage =
     "  calib-generate --case I [--trials N] [--seed S] [options of bench-calib] --output FILE\n"
     "             the calibration scenario's problems of case I (0-3) as calib-run inputs, each\n"
     "             followed by the true camera (9 float64)\n"
+    "  calib-score --input FILE --estimates FILE [--json]\n"
+    "             another estimator's cameras for a calib-generate file (11 float64 each: ok,\n"
+    "             camera 9, ms) scored by the calibration scenario's scorer\n"
     "  calib-run  --input FILE --output FILE\n"
     "             the calibration C ABI (wasm/calibration_wasm.cpp) on one problem (cpp/tools/tools.hpp)\n"
     "  track-generate --sequences N --seed S --sigma PX --output FILE\n"
@@ -115,7 +118,7 @@ Args parse_args(int argc, char** argv) {
                                     "trials",         "sigma",          "sequences",
                                     "corner-sigma",   "rotation-noise", "translation-noise",
                                     "switch-penalty", "distortion",     "principal-point",
-                                    "centre-prior",   "aspect"};
+                                    "centre-prior",   "estimates",      "aspect"};
     for (int i = 2; i < argc; ++i) {
         std::string a = argv[i];
         if (a == "--json") {
@@ -454,6 +457,10 @@ int main(int argc, char** argv) {
         t.switch_penalty = args.real("switch-penalty", -1);
         if (args.command == "track-run") return tools::track_run(t);
         return args.command == "bench-track" ? tools::bench_track(t, args.json) : tools::track_generate(t);
+    }
+    if (args.command == "calib-score") {
+        if (!args.has("input") || !args.has("estimates")) fail("calib-score needs --input FILE --estimates FILE");
+        return tools::calib_score(args.get("input", ""), args.get("estimates", ""), args.json);
     }
     if (args.command == "calib-run") {
         if (!args.has("input") || !args.has("output")) fail("calib-run needs --input FILE --output FILE");

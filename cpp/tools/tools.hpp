@@ -129,5 +129,8 @@ int calib_run(const std::string& input, const std::string& output);
 // calib-generate: the scenario's problems of one case (0-3, kCalibCases) with the options, each a
 // calib-run input followed by the true camera's 9 values (the camera layout).
 int calib_generate(const CalibBenchArgs& args, int case_index, const std::string& output);
+// calib-score: another estimator's cameras for a calib-generate file scored by the scenario's
+// scorer. Estimates (float64, 11 per problem): ok (0 or 1), the camera (9, the camera layout), ms.
+int calib_score(const std::string& input, const std::string& estimates, bool json);
 
 }  // namespace lambdatwist::tools

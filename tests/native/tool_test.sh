@@ -57,6 +57,10 @@ python3 -c 'import json,sys; d=json.loads(sys.argv[1]); assert [(c["target"],c["
 "$tool" calib-generate --case 0 --trials 1 --seed 2 --output "$work/c.in"
 "$tool" calib-run --input "$work/c.in" --output "$work/c.out"
 python3 -c 'import struct,sys; b=open(sys.argv[1],"rb").read(); v=struct.unpack("<%dd" % (len(b)//8), b); assert len(v)==1+25+12*21 and v[0]==0 and v[1]>0, v[:3]' "$work/c.out" || fail "calib-run output"
+# calib-score: the true camera (the file's last 9 values) as the estimate scores as exact.
+python3 -c 'import struct,sys; b=open(sys.argv[1],"rb").read(); v=struct.unpack("<%dd" % (len(b)//8), b); open(sys.argv[2],"wb").write(struct.pack("<11d", 1, *v[-9:], 0.5))' "$work/c.in" "$work/c.est"
+score=$("$tool" calib-score --input "$work/c.in" --estimates "$work/c.est" --json)
+python3 -c 'import json,sys; d=json.loads(sys.argv[1]); assert d["trials"]==1 and d["failures"]==0 and d["median_ray_px"]<1e-9 and d["median_ms"]==0.5, d' "$score" || fail "calib-score: $score"
 head -c 200 "$work/c.in" > "$work/c.short"
 "$tool" calib-run --input "$work/c.short" --output "$work/c.out2" 2>/dev/null && fail "calib-run accepted a truncated file"
 
