@@ -29,8 +29,8 @@ export interface CalibrationOptions {
    */
   principalPointPrior?: number;
   /**
-   * A view is dropped when its residuals per degree of freedom exceed this many times the
-   * median view's (default 16; 0 keeps every view).
+   * A view is dropped when refitting without it lowers the others' residuals by more than this
+   * many times what a good view's own would (default 16; 0 keeps every view).
    */
   outlierRatio?: number;
   /** Levenberg-Marquardt iterations (default 100). */

@@ -53,9 +53,11 @@ struct CalibrationOptions {
     // end of the list (k3, p2 and p1, k2, k1); result.distortion and
     // result.principal_point_estimated say what was estimated. Off: underdetermined.
     bool reduce_model = true;
-    // A view is dropped when its residual sum of squares per degree of freedom exceeds
-    // outlier_ratio times the median view's; at most a quarter of the views, and only with 3 or
-    // more views. 0 keeps every view.
+    // A view is dropped when refitting without it lowers the others' residual sum of squares by
+    // more than outlier_ratio times its own degrees of freedom (2n - 6) times the others' noise
+    // variance (the candidate: the view with the largest sum of squares per degree of freedom,
+    // when above outlier_ratio / 4 times the median view's); at most a quarter of the views, and
+    // only while 3 or more remain. 0 keeps every view.
     double outlier_ratio = 16;
     int max_iterations = 100;
 };

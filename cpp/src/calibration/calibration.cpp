@@ -81,17 +81,24 @@ double median(std::vector<double> v) {
     return v[v.size() / 2];
 }
 
-// The view to drop, or -1: the one whose sum of squares per degree of freedom is largest, when
-// it exceeds ratio times the median view's (and a floor far below any pixel noise, so that
-// rounding on exact data never counts).
-int outlier_view(const std::vector<CalibrationView>& views, const Camera& c, const std::vector<PoseRt>& poses,
-                 double ratio) {
+// The candidate outlier, or -1: the view whose sum of squares per degree of freedom (2n - 6) is
+// largest, when it exceeds a quarter of `ratio` times the median view's (and a floor far below
+// any pixel noise, so that rounding on exact data never counts). Only a candidate: the drop is
+// confirmed by refitting without it (calibrate_camera).
+int outlier_candidate(const std::vector<CalibrationView>& views, const Camera& c, const std::vector<PoseRt>& poses,
+                      double ratio) {
     const int nv = static_cast<int>(views.size());
     std::vector<double> e(nv);
     for (int v = 0; v < nv; ++v) e[v] = detail::view_cost(views[v], c, poses[v]) / std::max(2 * views[v].n - 6, 1);
     const double typical = std::fmax(median(e), 1e-6);
     const int worst = static_cast<int>(std::max_element(e.begin(), e.end()) - e.begin());
-    return e[worst] > ratio * typical ? worst : -1;
+    return e[worst] > 0.25 * ratio * typical ? worst : -1;
+}
+
+double total_view_cost(const std::vector<CalibrationView>& views, const Camera& c, const std::vector<PoseRt>& poses) {
+    double cost = 0;
+    for (std::size_t v = 0; v < views.size(); ++v) cost += detail::view_cost(views[v], c, poses[v]);
+    return cost;
 }
 
 // The last start: the median of the focals that single views give (centred principal point,
@@ -146,40 +153,72 @@ CalibrationStatus calibrate_camera(const std::vector<CalibrationView>& views, do
     }
     if (residuals - static_cast<int>(params.size()) - 6 * nv < 1) return CalibrationStatus::underdetermined;
 
-    // The closed-form start: the model's, else (too few views, no camera from them, or a
-    // principal point outside the image) the principal point at the centre and square pixels,
-    // which one tilted view determines.
-    Camera camera{0, 0, 0, 0};
-    const bool model_start = detail::closed_form_intrinsics(H, width, height, model_options.fix_aspect_ratio,
-                                                            model_options.fix_principal_point, &camera);
-    const bool inside = camera.cx >= 0 && camera.cx <= width && camera.cy >= 0 && camera.cy <= height;
-    if (!(model_start && inside) && !detail::closed_form_intrinsics(H, width, height, true, true, &camera) &&
-        !median_view_focal(H, width, height, &camera))
-        return CalibrationStatus::degenerate_views;
-    if (model_options.fix_principal_point) camera.cx = width / 2, camera.cy = height / 2;
-    std::vector<PoseRt> poses(nv);
-    for (int v = 0; v < nv; ++v) poses[v] = detail::pose_from_homography(H[v], camera);
-
     detail::CentrePrior prior{width / 2, height / 2, 0};
     if (options.principal_point_prior > 0)
         prior.inv_sd = 1 / (options.principal_point_prior * std::fmax(width, height));
 
-    // The fit, then while a view is an outlier (at most a quarter of them, 3 or more views left
-    // to compare) that view dropped and the rest refitted.
+    // The closed-form starts: the model's (when its principal point is in the image) and the
+    // centred, square-pixel one, which one tilted view determines; the fit from each, the lower
+    // cost kept (four-point views leave the model's own start far enough off for a local
+    // minimum now and then). When the views together give no camera (strong distortion bends the
+    // homographies away from any pinhole camera): the median of single views' focals.
+    std::vector<Camera> starts;
+    Camera start{0, 0, 0, 0};
+    if (detail::closed_form_intrinsics(H, width, height, model_options.fix_aspect_ratio,
+                                       model_options.fix_principal_point, &start) &&
+        start.cx >= 0 && start.cx <= width && start.cy >= 0 && start.cy <= height)
+        starts.push_back(start);
+    const bool centred_model = model_options.fix_aspect_ratio && model_options.fix_principal_point;
+    if ((!centred_model || starts.empty()) && detail::closed_form_intrinsics(H, width, height, true, true, &start))
+        starts.push_back(start);
+    if (starts.empty() && median_view_focal(H, width, height, &start)) starts.push_back(start);
+    if (starts.empty()) return CalibrationStatus::degenerate_views;
+    Camera camera{0, 0, 0, 0};
+    std::vector<PoseRt> poses;
+    int iterations = 0;
+    double best = kInf;
+    for (Camera c : starts) {
+        if (model_options.fix_principal_point) c.cx = width / 2, c.cy = height / 2;
+        std::vector<PoseRt> p(nv);
+        for (int v = 0; v < nv; ++v) p[v] = detail::pose_from_homography(H[v], c);
+        const int it = detail::fit_calibration(views, params, prior, options.max_iterations, &c, &p);
+        const double cost = total_view_cost(views, c, p) + detail::prior_cost(params, prior, c);
+        if (cost < best || poses.empty()) best = cost, camera = c, poses = std::move(p), iterations = it;
+    }
+
+    // While a view is an outlier (at most a quarter of them, 3 or more views left to compare)
+    // that view dropped and the rest refitted.
     std::vector<int> used(nv);
     for (int v = 0; v < nv; ++v) used[v] = v;
     std::vector<CalibrationView> fit_views = views;
-    int iterations = detail::fit_calibration(fit_views, params, prior, options.max_iterations, &camera, &poses);
     const int max_drops = nv / 4;
+    const int m0 = static_cast<int>(params.size());
     for (int drops = 0; drops < max_drops && options.outlier_ratio > 0 && fit_views.size() >= 4; ++drops) {
-        const int worst = outlier_view(fit_views, camera, poses, options.outlier_ratio);
+        const int worst = outlier_candidate(fit_views, camera, poses, options.outlier_ratio);
         if (worst < 0) break;
-        fit_views.erase(fit_views.begin() + worst);
-        poses.erase(poses.begin() + worst);
+        // Refitted without it, the rest's residuals must fall by more than outlier_ratio times
+        // what a good view's own residuals (2n - 6 degrees of freedom) would account for, at the
+        // noise level of the rest: a bad view is far beyond the rest's noise, a good view with
+        // few degrees of freedom (a four-point view) is not.
+        std::vector<CalibrationView> rest = fit_views;
+        std::vector<PoseRt> rest_poses = poses;
+        rest.erase(rest.begin() + worst);
+        rest_poses.erase(rest_poses.begin() + worst);
+        const int dof = residual_count(rest) - m0 - 6 * static_cast<int>(rest.size());
+        if (dof < 1) break;
+        Camera rest_camera = camera;
+        const int rest_iterations =
+            detail::fit_calibration(rest, params, prior, options.max_iterations, &rest_camera, &rest_poses);
+        const double all_cost = total_view_cost(fit_views, camera, poses);
+        const double rest_cost = total_view_cost(rest, rest_camera, rest_poses);
+        const double rest_sigma2 = std::fmax(rest_cost / dof, 1e-12);
+        const int view_dof = std::max(2 * fit_views[worst].n - 6, 1);
+        if (!(all_cost - rest_cost > options.outlier_ratio * view_dof * rest_sigma2)) break;
+        fit_views = std::move(rest);
+        poses = std::move(rest_poses);
+        camera = rest_camera;
+        iterations = rest_iterations;
         used.erase(used.begin() + worst);
-        const int dof = residual_count(fit_views) - static_cast<int>(params.size()) - 6 * static_cast<int>(used.size());
-        if (dof < 1) return CalibrationStatus::underdetermined;
-        iterations = detail::fit_calibration(fit_views, params, prior, options.max_iterations, &camera, &poses);
     }
 
     // The result: every used view's pose and rms, the dropped views' poses fitted alone.
