@@ -39,6 +39,7 @@ export const MODULES = {
       'lt_marker_tracker_update',
       'lt_marker_tracker_reset',
       'lt_marker_tracker_delete',
+      'lt_calibrate_camera',
     ],
     sources: [
       'cpp/src/p3p/p3p.cpp',
@@ -55,10 +56,15 @@ export const MODULES = {
       'cpp/src/planar/marker.cpp',
       'cpp/src/tracking/pose_filter.cpp',
       'cpp/src/tracking/marker_tracker.cpp',
+      'cpp/src/calibration/homography.cpp',
+      'cpp/src/calibration/closed_form.cpp',
+      'cpp/src/calibration/calib_fit.cpp',
+      'cpp/src/calibration/calibration.cpp',
       'wasm/wasm_memory.cpp',
       'wasm/lambdatwist_wasm.cpp',
       'wasm/robust_wasm.cpp',
       'wasm/tracker_wasm.cpp',
+      'wasm/calibration_wasm.cpp',
     ],
   },
   eval: {
@@ -102,6 +108,7 @@ export const MODULES = {
       'cpp/src/eval/pnp_scoring.cpp',
       'cpp/src/eval/marker_scenario.cpp',
       'cpp/src/eval/track_scenario.cpp',
+      'cpp/src/eval/calib_scenario.cpp',
       'wasm/wasm_memory.cpp',
       'wasm/lambdatwist_eval_wasm.cpp',
       'wasm/lambdatwist_pnp_bench_wasm.cpp',
@@ -129,6 +136,11 @@ const SIZE_OPTIMIZED = [
   'cpp/src/tracking/marker_tracker.cpp',
   'wasm/robust_wasm.cpp',
   'wasm/tracker_wasm.cpp',
+  'wasm/calibration_wasm.cpp',
+  'cpp/src/calibration/homography.cpp',
+  'cpp/src/calibration/closed_form.cpp',
+  'cpp/src/calibration/calib_fit.cpp',
+  'cpp/src/calibration/calibration.cpp',
 ];
 const BALANCED = ['cpp/src/tracking/pose_filter.cpp'];
 

@@ -49,6 +49,17 @@ const char* kUsage =
     "             then a bound (refine_pose from the true pose, plain least squares),\n"
     "             at sigma 0, 0.3 and 1 px (default 5000 each, seed 1), scored by its scorer\n"
     "  bench-track [--sequences N] [--seed S] [--json]\n"
+    "  bench-calib [--trials N] [--seed S] [--json] [--distortion none|k1|k1k2|k1k2p1p2|full]\n"
+    "             [--principal-point free|fixed] [--aspect fixed|free] [--centre-prior F]\n"
+    "             calibrate_camera on the calibration scenario's cases (default 50 each, seed 1)\n"
+    "  calib-generate --case I [--trials N] [--seed S] [options of bench-calib] --output FILE\n"
+    "             the calibration scenario's problems of case I (0-3) as calib-run inputs, each\n"
+    "             followed by the true camera (9 float64)\n"
+    "  calib-score --input FILE --estimates FILE [--json]\n"
+    "             another estimator's cameras for a calib-generate file (11 float64 each: ok,\n"
+    "             camera 9, ms) scored by the calibration scenario's scorer\n"
+    "  calib-run  --input FILE --output FILE\n"
+    "             the calibration C ABI (wasm/calibration_wasm.cpp) on one problem (cpp/tools/tools.hpp)\n"
     "  track-generate --sequences N --seed S --sigma PX --output FILE\n"
     "  track-run  --input FILE --output FILE [--corner-sigma PX] [--rotation-noise X]\n"
     "             [--translation-noise X] [--switch-penalty X]\n"
@@ -100,11 +111,14 @@ Args parse_args(int argc, char** argv) {
         std::fputs(kUsage, stdout);
         std::exit(0);
     }
-    static const char* kValued[] = {
-        "dataset",       "samples", "seed",       "output",       "input",          "repeat",
-        "path",          "cubic",   "quaternion", "refine",       "planes",         "case",
-        "trials",        "sigma",   "sequences",  "corner-sigma", "rotation-noise", "translation-noise",
-        "switch-penalty"};
+    static const char* kValued[] = {"dataset",        "samples",        "seed",
+                                    "output",         "input",          "repeat",
+                                    "path",           "cubic",          "quaternion",
+                                    "refine",         "planes",         "case",
+                                    "trials",         "sigma",          "sequences",
+                                    "corner-sigma",   "rotation-noise", "translation-noise",
+                                    "switch-penalty", "distortion",     "principal-point",
+                                    "centre-prior",   "estimates",      "aspect"};
     for (int i = 2; i < argc; ++i) {
         std::string a = argv[i];
         if (a == "--json") {
@@ -443,6 +457,32 @@ int main(int argc, char** argv) {
         t.switch_penalty = args.real("switch-penalty", -1);
         if (args.command == "track-run") return tools::track_run(t);
         return args.command == "bench-track" ? tools::bench_track(t, args.json) : tools::track_generate(t);
+    }
+    if (args.command == "calib-score") {
+        if (!args.has("input") || !args.has("estimates")) fail("calib-score needs --input FILE --estimates FILE");
+        return tools::calib_score(args.get("input", ""), args.get("estimates", ""), args.json);
+    }
+    if (args.command == "calib-run") {
+        if (!args.has("input") || !args.has("output")) fail("calib-run needs --input FILE --output FILE");
+        return tools::calib_run(args.get("input", ""), args.get("output", ""));
+    }
+    if (args.command == "bench-calib" || args.command == "calib-generate") {
+        tools::CalibBenchArgs c;
+        c.trials = args.number("trials", 50);
+        c.seed = args.number("seed", 1);
+        c.json = args.json;
+        if (!tools::parse_distortion(args.get("distortion", "k1k2"), &c.options.distortion))
+            fail("--distortion must be none, k1, k1k2, k1k2p1p2 or full");
+        const std::string pp = args.get("principal-point", "free"), aspect = args.get("aspect", "fixed");
+        if ((pp != "fixed" && pp != "free") || (aspect != "fixed" && aspect != "free"))
+            fail("--principal-point and --aspect must be fixed or free");
+        c.options.fix_principal_point = pp == "fixed";
+        c.options.fix_aspect_ratio = aspect == "fixed";
+        c.options.principal_point_prior = args.real("centre-prior", c.options.principal_point_prior);
+        if (args.command == "bench-calib") return tools::bench_calib(c);
+        const int k = static_cast<int>(args.number("case", 0));
+        if (k > 3 || !args.has("output")) fail("calib-generate needs --case 0..3 and --output FILE");
+        return tools::calib_generate(c, k, args.get("output", ""));
     }
     if (args.command == "marker-generate") {
         tools::MarkerGenerateArgs m;

@@ -10,6 +10,8 @@
 #include <string>
 #include <vector>
 
+#include "lambdatwist/calibration.hpp"
+
 namespace lambdatwist::tools {
 
 // Prints "lambdatwist-native: MESSAGE" to stderr; returns 2, the exit code of every error.
@@ -108,5 +110,27 @@ struct TrackArgs {
 int track_generate(const TrackArgs& args);
 int bench_track(const TrackArgs& args, bool json);  // sigma and output unused
 int track_run(const TrackArgs& args);               // sequences, seed and sigma unused
+
+// bench-calib (calib_bench.cpp): calibrate_camera on the calibration scenario's cases, with the
+// options given (--distortion, --principal-point, --aspect, --centre-prior).
+struct CalibBenchArgs {
+    std::uint64_t trials = 50, seed = 1;
+    CalibrationOptions options;
+    bool json = false;
+};
+bool parse_distortion(const std::string& name, DistortionModel* model);  // none k1 k1k2 k1k2p1p2 full
+int bench_calib(const CalibBenchArgs& args);
+// calib-run: the wasm module's calibration C ABI (wasm/calibration_wasm.cpp, compiled natively)
+// on one problem. Input (float64): width, height, the view count V, V point counts, the
+// calibration_options layout (wasm/abi.json), then every view's pixels (2n each), then every
+// view's points (3n each), optionally the true camera (9, as calib-generate writes). Output: the status, the calibration_result, V calibration_views
+// (tests/node/calibration.test.ts compares the wasm module's results with them).
+int calib_run(const std::string& input, const std::string& output);
+// calib-generate: the scenario's problems of one case (0-3, kCalibCases) with the options, each a
+// calib-run input followed by the true camera's 9 values (the camera layout).
+int calib_generate(const CalibBenchArgs& args, int case_index, const std::string& output);
+// calib-score: another estimator's cameras for a calib-generate file scored by the scenario's
+// scorer. Estimates (float64, 11 per problem): ok (0 or 1), the camera (9, the camera layout), ms.
+int calib_score(const std::string& input, const std::string& estimates, bool json);
 
 }  // namespace lambdatwist::tools

@@ -50,6 +50,20 @@ python3 -c 'import struct,sys; a,b=[struct.unpack("<100d", open(f,"rb").read()) 
 marker=$("$tool" bench-marker --trials 6 --json)
 python3 -c 'import json,sys; d=json.loads(sys.argv[1]); assert [s["sigma"] for s in d["sigmas"]]==[0,0.3,1] and all(len(s["rows"])==4 and s["rows"][3]["name"].startswith("bound:") and all(r["trials"]==6 and 0<=r["flip_rate"]<=1 and r["median_us"]>0 for r in s["rows"]) for s in d["sigmas"]) and all(r["flips"]==0 and r["within"]==6 for r in d["sigmas"][0]["rows"]), d' "$marker" || fail "bench-marker: $marker"
 
+calib=$("$tool" bench-calib --trials 4 --json)
+python3 -c 'import json,sys; d=json.loads(sys.argv[1]); assert [(c["target"],c["views"],c["sigma"]) for c in d["cases"]]==[("marker",12,0.3),("marker",12,1),("chessboard",10,0.3),("chessboard",10,1)] and all(c["report"]["trials"]==4 and c["report"]["median_ms"]>0 and c["report"]["median_ray_px"]<20 for c in d["cases"]), d' "$calib" || fail "bench-calib: $calib"
+"$tool" bench-calib --trials 1 --distortion k9 >/dev/null 2>&1 && fail "bench-calib accepted --distortion k9"
+# calib-generate then calib-run: status ok; a truncated input is exit 2.
+"$tool" calib-generate --case 0 --trials 1 --seed 2 --output "$work/c.in"
+"$tool" calib-run --input "$work/c.in" --output "$work/c.out"
+python3 -c 'import struct,sys; b=open(sys.argv[1],"rb").read(); v=struct.unpack("<%dd" % (len(b)//8), b); assert len(v)==1+25+12*21 and v[0]==0 and v[1]>0, v[:3]' "$work/c.out" || fail "calib-run output"
+# calib-score: the true camera (the file's last 9 values) as the estimate scores as exact.
+python3 -c 'import struct,sys; b=open(sys.argv[1],"rb").read(); v=struct.unpack("<%dd" % (len(b)//8), b); open(sys.argv[2],"wb").write(struct.pack("<11d", 1, *v[-9:], 0.5))' "$work/c.in" "$work/c.est"
+score=$("$tool" calib-score --input "$work/c.in" --estimates "$work/c.est" --json)
+python3 -c 'import json,sys; d=json.loads(sys.argv[1]); assert d["trials"]==1 and d["failures"]==0 and d["median_ray_px"]<1e-9 and d["median_ms"]==0.5, d' "$score" || fail "calib-score: $score"
+head -c 200 "$work/c.in" > "$work/c.short"
+"$tool" calib-run --input "$work/c.short" --output "$work/c.out2" 2>/dev/null && fail "calib-run accepted a truncated file"
+
 # track-run: per frame the status and the marker_track_result (1 + 96 float64), every status ok on
 # a generated file (times increase), the same bytes twice; the options change them.
 "$tool" track-generate --sequences 2 --seed 3 --sigma 0.5 --output "$work/t.seq"
