@@ -6,8 +6,9 @@
 // With tracking off, each frame's lt.solveSquareMarker best pose is drawn instead.
 import * as THREE from 'three';
 import { AR } from './aruco.js';
+import { CalibrationSession, forgetCalibration, loadCalibration, saveCalibration } from './calibration.js';
 import { refineCorners, type Grey } from './refine.js';
-import { init, type MarkerPose, type MarkerTracker, type MarkerTrackResult, type Pose } from 'lambdatwist';
+import { init, type Camera, type MarkerPose, type MarkerTracker, type MarkerTrackResult, type Pose } from 'lambdatwist';
 import { applyPoseToObject3D, poseToMatrix4 } from 'lambdatwist/three';
 
 // The frame the detector and the solver see (a camera's frames are scaled to this width).
@@ -30,20 +31,28 @@ const sizeInput = $<HTMLInputElement>('size');
 const ghostBox = $<HTMLInputElement>('ghost');
 const refineBox = $<HTMLInputElement>('refine');
 const trackBox = $<HTMLInputElement>('track');
+const calibrateButton = $<HTMLButtonElement>('calibrate');
+const forgetButton = $<HTMLButtonElement>('forget');
 const stats = $('stats');
 const status = $('status');
 
-// --- camera model: square pixels, principal point at the image centre with pixel centres at
-// integer coordinates (js-aruco2's corners are pixel indices), fx from the horizontal fov.
-function intrinsics() {
+// --- camera model: the calibrated camera for this frame size when there is one (calibration
+// mode, kept in localStorage), else square pixels, principal point at the image centre with
+// pixel centres at integer coordinates (js-aruco2's corners are pixel indices), fx from the
+// horizontal fov slider.
+let calibrated: Camera | null = null;
+let calibration: CalibrationSession | null = null; // collecting views
+function intrinsics(): Camera {
+  if (calibrated) return calibrated;
   const hfov = (Number(fovSlider.value) * Math.PI) / 180;
   const fx = W / 2 / Math.tan(hfov / 2);
   return { fx, fy: fx, cx: (W - 1) / 2, cy: (H - 1) / 2 };
 }
-// three.js's vertical fov (degrees) for the same projection.
-function fovY(): number {
-  return (2 * Math.atan(H / 2 / intrinsics().fy) * 180) / Math.PI;
+// three.js's vertical fov (degrees) for a focal length fy (px).
+function fovYOf(fy: number): number {
+  return (2 * Math.atan(H / 2 / fy) * 180) / Math.PI;
 }
+const fovY = () => fovYOf(intrinsics().fy);
 const markerSize = () => Math.max(1e-6, Number(sizeInput.value) || 40);
 
 // --- the frame: a 2D canvas the source is drawn into and the detector reads.
@@ -153,6 +162,9 @@ const synth = (() => {
 })();
 // Where the second marker's centre is in the first one's plane, in marker sides (null: hidden).
 let secondOffset: [number, number] | null = null;
+// The synthetic camera's focal length (px) when a test sets one the page is not told; else it
+// renders with the page's own camera.
+let syntheticFocal: number | null = null;
 let truth: { R: number[]; t: number[] } = { R: [1, 0, 0, 0, -1, 0, 0, 0, -1], t: [0, 0, 200] };
 let animate = true;
 const t0 = performance.now();
@@ -176,7 +188,7 @@ function renderSynthetic(): void {
     synth.second.scale.copy(synth.plane.scale);
     synth.second.position.set(secondOffset[0] * markerSize(), secondOffset[1] * markerSize(), 0);
   }
-  synth.camera.fov = fovY();
+  synth.camera.fov = fovYOf(syntheticFocal ?? intrinsics().fy);
   synth.camera.aspect = W / H;
   synth.camera.updateProjectionMatrix();
   applyPoseToObject3D(truth, synth.camera);
@@ -223,6 +235,8 @@ function resize(): void {
     frameCanvas.width = W;
     frameCanvas.height = H;
     renderer.setSize(W, H);
+    calibrated = loadCalibration(W, H);
+    calibration = null;
   }
 }
 
@@ -270,8 +284,8 @@ function grab(): boolean {
 }
 
 // The trackers for the current camera model and size: all remade when either changed.
-function trackersFor(K: ReturnType<typeof intrinsics>, size: number): Map<number, MarkerTracker> {
-  const key = `${K.fx} ${K.cx} ${K.cy} ${size}`;
+function trackersFor(K: Camera, size: number): Map<number, MarkerTracker> {
+  const key = `${JSON.stringify(K)} ${size}`;
   if (key !== trackerKey) {
     for (const t of trackers.values()) t.dispose();
     trackers.clear();
@@ -279,6 +293,32 @@ function trackersFor(K: ReturnType<typeof intrinsics>, size: number): Map<number
   }
   return trackers;
 }
+
+// Calibration mode: a new view recalibrates; once the focal is certain enough the camera is kept
+// (localStorage) and used from the next frame on.
+function offerView(c: CalibrationSession, k8: ArrayLike<number>, pose: MarkerPose): void {
+  if (!c.offer(k8, pose) || !c.progress.done) return;
+  calibration = null;
+  calibrateButton.textContent = 'calibrate';
+  if (c.progress.camera && c.progress.error === '') {
+    calibrated = c.progress.camera;
+    saveCalibration(c.width, c.height, calibrated);
+  }
+}
+function startCalibration(): void {
+  calibration = new CalibrationSession(lt, W, H, markerSize());
+  calibrateButton.textContent = 'stop calibrating';
+}
+calibrateButton.addEventListener('click', () => {
+  if (calibration) {
+    calibration = null;
+    calibrateButton.textContent = 'calibrate';
+  } else startCalibration();
+});
+forgetButton.addEventListener('click', () => {
+  forgetCalibration();
+  calibrated = null;
+});
 
 // One frame at timeMs (the tracker's clock; by default now).
 function step(timeMs?: number): void {
@@ -318,6 +358,7 @@ function step(timeMs?: number): void {
       k8.set(corners);
       try {
         lastPoses = lt.solveSquareMarker(corners, s, K);
+        if (calibration && lastPoses.length > 0) offerView(calibration, corners, lastPoses[0]);
         const a = performance.now();
         for (let i = 0; i < TIMING_REPEATS; ++i) lt.solveSquareMarker(corners, s, K);
         solveMicros = ((performance.now() - a) * 1000) / TIMING_REPEATS;
@@ -404,8 +445,10 @@ function showStats(): void {
   while (frameTimes.length > 0 && now - frameTimes[0] > 1000) frameTimes.shift();
   const p = lastPoses;
   const lines = [
-    `camera   ${W} x ${H}, hfov ${fovSlider.value}° → fx = fy = ${K.fx.toFixed(1)} px`,
-    `         cx ${K.cx}, cy ${K.cy} (pixel centres at integers)`,
+    calibrated
+      ? `camera   ${W} x ${H}, calibrated: fx ${K.fx.toFixed(1)}, fy ${K.fy.toFixed(1)} px, k1 ${(K.k1 ?? 0).toFixed(3)}, k2 ${(K.k2 ?? 0).toFixed(3)}`
+      : `camera   ${W} x ${H}, hfov ${fovSlider.value}° → fx = fy = ${K.fx.toFixed(1)} px`,
+    `         cx ${K.cx.toFixed(1)}, cy ${K.cy.toFixed(1)} (pixel centres at integers)`,
     `fps      ${frameTimes.length}   (frames ${frames}, marker in ${framesWithMarker}, solved ${framesSolved})`,
     // One frame's figure is coarse (performance.now ticks of up to 100 µs over 20 solves): the mean.
     `solve    ${timedFrames > 0 ? solveMicrosMean.toFixed(1) : '–'} µs (mean over ${timedFrames} frames of ${TIMING_REPEATS} solves)`,
@@ -429,6 +472,13 @@ function showStats(): void {
     );
     if (source === 'synthetic' && drawn)
       lines.push(`drawn    rotation error ${rotationErrorDeg(drawn.R, truth.R).toFixed(3)}° (filtered)`);
+  }
+  const c = calibration?.progress;
+  if (c) {
+    const f = c.camera
+      ? `fx ${c.camera.fx.toFixed(1)} ± ${c.focalStd.toFixed(1)} px (${((100 * c.focalStd) / c.camera.fx).toFixed(2)} %), rms ${c.rmsError.toFixed(2)} px`
+      : 'no estimate yet';
+    lines.push(`calib    ${c.views} views (show the marker at new angles): ${f}${c.error ? `; ${c.error}` : ''}`);
   }
   if (p.length === 0) {
     lines.push(lastError ? `solve failed: ${lastError}` : 'no marker in this frame');
@@ -531,6 +581,19 @@ Object.assign(window, {
     },
     setFov: (deg: number) => {
       fovSlider.value = String(deg);
+    },
+    // Calibration mode: start it, its progress, the camera in use (calibrated or from the fov),
+    // the synthetic camera's own focal length (px; null: the page's), forgetting the stored one.
+    startCalibration,
+    calibration: () => (calibration ? { ...calibration.progress } : null),
+    calibrated: () => calibrated,
+    intrinsics: () => intrinsics(),
+    setSyntheticFocal: (fx: number | null) => {
+      syntheticFocal = fx;
+    },
+    forgetCalibration: () => {
+      forgetCalibration();
+      calibrated = null;
     },
   },
 });

@@ -7,7 +7,9 @@
 // pose) shows exactly when the two poses' rms errors are within a factor of 2. On a smooth moving
 // sequence with a detector miss, the drawn (tracked) pose is within 5 degrees of the truth on
 // every frame, predicted through the miss; with a second marker (id 1) beside the first, each has
-// its tracker and the second is drawn within 5 degrees of its true pose. No console errors.
+// its tracker and the second is drawn within 5 degrees of its true pose. The calibration mode,
+// shown the synthetic marker at a focal the page is not told, finds it within 1 %, keeps it
+// (localStorage) and tracks with it. No console errors.
 // Screenshots in test-results/marker/.
 import { describe, expect, it } from 'vitest';
 import { spawnSync } from 'node:child_process';
@@ -504,6 +506,86 @@ describe('marker AR page', () => {
       console.log(
         `two markers: marker 1's drawn pose median ${median(errs).toFixed(3)}°, worst ${Math.max(...errs).toFixed(3)}°`,
       );
+      expect(errors).toEqual([]);
+    } finally {
+      await browser.close();
+      server.close();
+    }
+  });
+
+  it('calibrates the synthetic camera at a focal it is not told, keeps it and tracks with it', async () => {
+    const { url, server } = await serveDir(path.join(root, 'build', 'demo'));
+    const browser = await launchChromium();
+    try {
+      const { page, errors } = await openPage(browser, `${url}marker.html`);
+      type CalHook = {
+        stopLoop(): void;
+        setSyntheticFocal(fx: number | null): void;
+        forgetCalibration(): void;
+        startCalibration(): void;
+        setTruth(p: { R: number[]; t: number[] }): void;
+        step(): unknown;
+        size(): number;
+        calibration(): { views: number; focalStd: number; done: boolean; error: string } | null;
+        calibrated(): { fx: number; fy: number; cx: number; cy: number } | null;
+        intrinsics(): { fx: number };
+        lastPose(): { R: number[]; t: number[] } | null;
+      };
+      // The page's own guess (its fov slider, 60 degrees) is fx = 554 px; the synthetic camera renders at 700.
+      const trueFx = 700;
+      const size = await page.evaluate((fx) => {
+        const m = (window as unknown as { __marker: CalHook }).__marker;
+        m.stopLoop();
+        m.forgetCalibration();
+        m.setSyntheticFocal(fx);
+        m.startCalibration();
+        return m.size();
+      }, trueFx);
+      // Views tilted 20-50 degrees about any axis, 5 to 8 sides away, each for one frame, until the
+      // page says it is done.
+      const views = posesFacing(
+        80,
+        size,
+        41,
+        (u) => 20 + 30 * u,
+        (u) => 5 + 3 * u,
+        [0.5, 0.35],
+      );
+      let frames = 0,
+        progress: ReturnType<CalHook['calibration']> = null;
+      for (const v of views) {
+        ++frames;
+        progress = await page.evaluate((p) => {
+          const m = (window as unknown as { __marker: CalHook }).__marker;
+          m.setTruth(p);
+          m.step();
+          return m.calibration();
+        }, v);
+        if (progress === null) break;
+      }
+      const cam = await page.evaluate(() => (window as unknown as { __marker: CalHook }).__marker.calibrated());
+      console.log(
+        `calibration: ${frames} frames, camera ${JSON.stringify(cam)} (true fx = fy = ${trueFx}, centre 319.5, 239.5)`,
+      );
+      expect(progress, 'the calibration finished').toBeNull();
+      expect(cam, 'a calibrated camera').not.toBeNull();
+      expect(Math.abs(cam!.fx / trueFx - 1), 'fx within 1 %').toBeLessThan(0.01);
+      expect(Math.abs(cam!.fy / trueFx - 1), 'fy within 1 %').toBeLessThan(0.01);
+      // Tracked with it: the pose's distance is the truth's (with the guessed 554 px it is 21 % short).
+      const truth = views[3];
+      const t = await page.evaluate((p) => {
+        const m = (window as unknown as { __marker: CalHook }).__marker;
+        m.setTruth(p);
+        m.step();
+        return m.lastPose()?.t ?? null;
+      }, truth);
+      expect(t).not.toBeNull();
+      expect(Math.abs(Math.hypot(...t!) / Math.hypot(...truth.t) - 1), 'distance within 1 %').toBeLessThan(0.01);
+      // Kept: a new page load uses it.
+      await page.reload();
+      await page.waitForSelector('body[data-ready="1"]', { state: 'attached', timeout: 30_000 });
+      const kept = await page.evaluate(() => (window as unknown as { __marker: CalHook }).__marker.intrinsics());
+      expect(kept.fx, 'the stored camera after a reload').toBe(cam!.fx);
       expect(errors).toEqual([]);
     } finally {
       await browser.close();
