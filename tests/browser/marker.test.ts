@@ -200,6 +200,20 @@ async function openPage(browser: import('playwright-core').Browser, address: str
   return { page, errors };
 }
 
+// The built page (demo/ built by the first test) in a fresh Chromium: fn gets the page and the
+// console errors collected so far.
+async function withMarkerPage(fn: (page: import('playwright-core').Page, errors: string[]) => Promise<void>) {
+  const { url, server } = await serveDir(path.join(root, 'build', 'demo'));
+  const browser = await launchChromium();
+  try {
+    const { page, errors } = await openPage(browser, `${url}marker.html`);
+    await fn(page, errors);
+  } finally {
+    await browser.close();
+    server.close();
+  }
+}
+
 const median = (v: number[]) => {
   const s = [...v].sort((a, b) => a - b);
   return s.length % 2 ? s[(s.length - 1) / 2] : (s[s.length / 2 - 1] + s[s.length / 2]) / 2;
@@ -435,11 +449,8 @@ describe('marker AR page', () => {
     }
   });
 
-  it('tracks two markers at once: a tracker per id, the second drawn where it is', async () => {
-    const { url, server } = await serveDir(path.join(root, 'build', 'demo'));
-    const browser = await launchChromium();
-    try {
-      const { page, errors } = await openPage(browser, `${url}marker.html`);
+  it('tracks two markers at once: a tracker per id, the second drawn where it is', async () =>
+    withMarkerPage(async (page, errors) => {
       const size = await page.evaluate(() => (window as unknown as { __marker: Hook }).__marker.size());
       // Marker 1 beside marker 0 in its plane (1.7 sides to its right); the pair centred in view,
       // 8 sides away, tilted 20 to 30 degrees about a turning axis.
@@ -507,17 +518,10 @@ describe('marker AR page', () => {
         `two markers: marker 1's drawn pose median ${median(errs).toFixed(3)}°, worst ${Math.max(...errs).toFixed(3)}°`,
       );
       expect(errors).toEqual([]);
-    } finally {
-      await browser.close();
-      server.close();
-    }
-  });
+    }));
 
-  it('calibrates the synthetic camera at a focal it is not told, keeps it and tracks with it', async () => {
-    const { url, server } = await serveDir(path.join(root, 'build', 'demo'));
-    const browser = await launchChromium();
-    try {
-      const { page, errors } = await openPage(browser, `${url}marker.html`);
+  it('calibrates the synthetic camera at a focal it is not told, keeps it and tracks with it', async () =>
+    withMarkerPage(async (page, errors) => {
       type CalHook = {
         stopLoop(): void;
         setSyntheticFocal(fx: number | null): void;
@@ -587,11 +591,7 @@ describe('marker AR page', () => {
       const kept = await page.evaluate(() => (window as unknown as { __marker: CalHook }).__marker.intrinsics());
       expect(kept.fx, 'the stored camera after a reload').toBe(cam!.fx);
       expect(errors).toEqual([]);
-    } finally {
-      await browser.close();
-      server.close();
-    }
-  });
+    }));
 
   it('solves the marker in camera frames (getUserMedia on a fake device playing a Y4M of the marker)', async () => {
     // demo/ built by the test above (same file, run in order).
