@@ -17,6 +17,9 @@ cpp/include/lambdatwist/eval/marker_scenario.hpp (20 float64 per trial: R (9), t
 pixels (8)), solved by OpenCV's solvePnP on the four corners with the marker's object points in
 IPPE_SQUARE order (the scenario's own order); results in the scenario's result layout (26
 float64 per trial: pose count, R0 (9), t0 (3), R1 (9), t1 (3), microseconds per call).
+
+Calibration mode (a --serve command with "mode": "calib", issue 34): bench/calib_peers.py's
+cv2.calibrateCamera models on a calib-generate file of problems.
 """
 import argparse
 import json
@@ -222,8 +225,9 @@ def main():
     ap.add_argument("--solvers", default=",".join(PEERS))
     ap.add_argument("--warmup", type=int, default=3, help="untimed calls before the timed ones")
     # --serve: one JSON command per stdin line ({"input", "points", "camera", "out_prefix",
-    # "solvers"}, or {"mode": "marker", "input", "camera", "size", "out_prefix", "solvers",
-    # "warmup"}), one JSON result line back: the bench sends a round of trials at a time, so
+    # "solvers"}, {"mode": "marker", "input", "camera", "size", "out_prefix", "solvers",
+    # "warmup"} or {"mode": "calib", "input", "out_prefix", "solvers", "warmup"}), one JSON
+    # result line back: the bench sends a round of trials at a time, so
     # that these peers' calls interleave with its other rows'.
     ap.add_argument("--serve", action="store_true")
     args = ap.parse_args()
@@ -235,6 +239,13 @@ def main():
             if not line.strip():
                 break
             cmd = json.loads(line)
+            if cmd.get("mode") == "calib":
+                from calib_peers import run_calib_peers
+
+                peers = run_calib_peers(cmd["input"], cmd["out_prefix"], cmd["solvers"], int(cmd.get("warmup", 3)),
+                                        cache.setdefault("calib", set()))
+                print(json.dumps({"peers": peers}), flush=True)
+                continue
             camera = [float(v) for v in cmd["camera"]]
             if cmd.get("mode") == "marker":
                 peers = run_marker_peers(cmd["input"], camera, float(cmd["size"]), cmd["out_prefix"], cmd["solvers"],

@@ -1,7 +1,8 @@
 // npm run bench: build what changed, then `lambdatwist bench` with its defaults (2*10^5 generic and
 // 2*10^4 of each stress dataset; the slow peers on the first 5*10^3 / 2.5*10^3; then the PnP bench,
 // 100 trials per case, the slow rows 5; then the square-marker bench, 2500 trials per sigma; then
-// the marker-tracking bench, 100 sequences per sigma;
+// the marker-tracking bench, 100 sequences per sigma; then the calibration bench, 50 problems per
+// case;
 // `npm run bench -- --full` for the counts of docs/benchmarks.md), writing
 // build/bench/report.html too, and the time of it all.
 import { spawn, spawnSync } from 'node:child_process';

@@ -207,6 +207,43 @@ constexpr int used = 20;
 constexpr int doubles = 21;
 }  // namespace calibration_view
 
+// calib_scenario: 20 float64 (offsets; a field of several values starts there)
+namespace calib_scenario {
+constexpr int width = 0;
+constexpr int height = 1;
+constexpr int fail_px = 2;
+constexpr int case_count = 3;
+constexpr int cases = 4;
+constexpr int doubles = 20;
+}  // namespace calib_scenario
+
+// calib_case: 4 float64 (offsets; a field of several values starts there)
+namespace calib_case {
+constexpr int target = 0;
+constexpr int views = 1;
+constexpr int sigma = 2;
+constexpr int points = 3;
+constexpr int doubles = 4;
+}  // namespace calib_case
+
+// calib_estimate: 12 float64 (offsets; a field of several values starts there)
+namespace calib_estimate {
+constexpr int ok = 0;
+constexpr int camera = 1;
+constexpr int ms = 10;
+constexpr int focal_sd = 11;
+constexpr int doubles = 12;
+}  // namespace calib_estimate
+
+// calib_score: 4 float64 (offsets; a field of several values starts there)
+namespace calib_score {
+constexpr int focal_rel = 0;
+constexpr int ray_px = 1;
+constexpr int failed = 2;
+constexpr int within_2sd = 3;
+constexpr int doubles = 4;
+}  // namespace calib_score
+
 // P3PStatus by value.
 constexpr const char* p3p_status_names[] = {"ok",
                                             "no_solution",

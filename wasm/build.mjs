@@ -14,8 +14,8 @@ const dist = path.join(root, 'dist');
 
 // The modules and what each exports: the one list that the build and the export test read.
 // The production module (init()) holds the solver and the robust estimator and nothing else; the
-// evaluation module (initEval(), lambdatwist/eval) the generators, scorers and the PnP, marker and
-// tracking scenarios, built once without SIMD (it is not on any timed path).
+// evaluation module (initEval(), lambdatwist/eval) the generators, scorers and the PnP, marker,
+// tracking and calibration scenarios, built once without SIMD (it is not on any timed path).
 const SHARED = ['lt_alloc', 'lt_free', 'lt_pose_doubles'];
 export const MODULES = {
   production: {
@@ -96,6 +96,10 @@ export const MODULES = {
       'lt_track_scenario',
       'lt_track_generate',
       'lt_track_score',
+      'lt_calib_scenario',
+      'lt_calib_problem_doubles',
+      'lt_calib_generate',
+      'lt_calib_score',
     ],
     // p3p.cpp for check_p3p_input (the generator's validity test) only: no solver is linked in.
     sources: [
@@ -114,6 +118,7 @@ export const MODULES = {
       'wasm/lambdatwist_pnp_bench_wasm.cpp',
       'wasm/lambdatwist_marker_bench_wasm.cpp',
       'wasm/lambdatwist_track_bench_wasm.cpp',
+      'wasm/lambdatwist_calib_bench_wasm.cpp',
     ],
   },
 };

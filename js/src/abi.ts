@@ -166,3 +166,11 @@ export const CALIBRATION_RESULT = {
 } as const;
 /** calibration_view: each field's offset in float64, and the layout's size (doubles). */
 export const CALIBRATION_VIEW = { pose: 0, rms: 19, used: 20, doubles: 21 } as const;
+/** calib_scenario: each field's offset in float64, and the layout's size (doubles). */
+export const CALIB_SCENARIO = { width: 0, height: 1, fail_px: 2, case_count: 3, cases: 4, doubles: 20 } as const;
+/** calib_case: each field's offset in float64, and the layout's size (doubles). */
+export const CALIB_CASE = { target: 0, views: 1, sigma: 2, points: 3, doubles: 4 } as const;
+/** calib_estimate: each field's offset in float64, and the layout's size (doubles). */
+export const CALIB_ESTIMATE = { ok: 0, camera: 1, ms: 10, focal_sd: 11, doubles: 12 } as const;
+/** calib_score: each field's offset in float64, and the layout's size (doubles). */
+export const CALIB_SCORE = { focal_rel: 0, ray_px: 1, failed: 2, within_2sd: 3, doubles: 4 } as const;

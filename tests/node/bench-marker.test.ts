@@ -230,6 +230,8 @@ describe('lambdatwist bench-marker', () => {
         String(TRIALS),
         '--track-sequences',
         '0',
+        '--calib-problems',
+        '0',
         '--json',
         '--out',
         out,

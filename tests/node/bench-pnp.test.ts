@@ -180,6 +180,8 @@ function runBenchOnce(): BenchRun {
         '0',
         '--track-sequences',
         '0',
+        '--calib-problems',
+        '0',
         '--json',
         '--out',
         out,

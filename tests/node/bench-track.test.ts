@@ -230,6 +230,8 @@ describe('lambdatwist bench-track', () => {
         '0',
         '--track-sequences',
         '4',
+        '--calib-problems',
+        '0',
         '--json',
         '--out',
         out,

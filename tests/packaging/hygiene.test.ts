@@ -55,7 +55,7 @@ describe('package hygiene', () => {
       /^dist\/((eval|cli|cli\/harness)\/)?[\w-]+\.(js|d\.ts)$/,
       /^dist\/lambdatwist-(simd|baseline|eval)\.wasm$/,
       /^(README\.md|LICENSE|package\.json)$/,
-      /^bench\/(pnp_)?peers\.py$/,
+      /^bench\/(pnp_|calib_)?peers\.py$/,
     ]; // the bench CLI's Python peer rows
     expect(files.filter((f) => !allowed.some((re) => re.test(f)))).toEqual([]);
     // Entry points: main, types, every export condition, the CLI.

@@ -10,6 +10,7 @@ import { SOLVERS, formatHtmlSection, formatJson, formatText, runBench, type Solv
 import { pnpBench } from './bench-pnp.js';
 import { markerBench } from './bench-marker.js';
 import { trackBench } from './bench-track.js';
+import { calibBench } from './bench-calib.js';
 import type { BenchProgress, TrialBench } from './harness/harness.js';
 import { ReportError, reportHtml } from './harness/report-html.js';
 import { mkdirSync, readFileSync, writeFileSync } from 'node:fs';
@@ -18,7 +19,7 @@ import path from 'node:path';
 // The benches of trials, each a command of its own and, in this order, a table of `lambdatwist
 // bench` after the P3P tables.
 type AnyTrialBench = TrialBench<string, unknown, unknown>;
-const TRIAL_BENCHES: AnyTrialBench[] = [pnpBench, markerBench, trackBench];
+const TRIAL_BENCHES: AnyTrialBench[] = [pnpBench, markerBench, trackBench, calibBench];
 
 // What a bench's trials are called in its options: --trials, or e.g. --sequences.
 const unitOf = (b: AnyTrialBench) => b.unit ?? 'trials';

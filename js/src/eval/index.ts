@@ -1,6 +1,6 @@
 // lambdatwist/eval: what the benchmark, the CLI and the tests use beside the solver (the core's
-// dataset generator, the Table 1 scorer, the PnP, square-marker and marker-tracking bench
-// scenarios), in a wasm module of its own.
+// dataset generator, the Table 1 scorer, the PnP, square-marker, marker-tracking and calibration
+// bench scenarios), in a wasm module of its own.
 // An app that only solves imports 'lambdatwist' and never loads this.
 export { initEval, evalWasmUrl } from './evaluation.js';
 export type { Evaluation, EvalOptions, AccuracyReport, AccuracyRun, SampleStream } from './evaluation.js';
@@ -32,3 +32,18 @@ export {
   TRACK_ESTIMATE_DOUBLES,
 } from './track-scenario.js';
 export type { TrackScenario, TrackReport, TrackFrameView } from './track-scenario.js';
+export {
+  createCalibScenario,
+  calibProblemView,
+  writeCalibEstimate,
+  CALIB_ESTIMATE_DOUBLES,
+  CALIB_SCORE_VALUES,
+} from './calib-scenario.js';
+export type {
+  CalibScenario,
+  CalibCase,
+  CalibReport,
+  CalibScores,
+  CalibProblemView,
+  CalibTarget,
+} from './calib-scenario.js';

@@ -12,15 +12,51 @@ export interface CvMat {
 // solvePnP's arguments up to `useExtrinsicGuess`; solvePnPRansac takes the same first ones.
 type PnPArgs = [obj: CvMat, img: CvMat, K: CvMat, dist: CvMat, rvec: CvMat, tvec: CvMat, guess: boolean];
 
+/** A std::vector<cv::Mat> of opencv.js. */
+export interface CvMatVector {
+  push_back(m: CvMat): void;
+  size(): number;
+  get(i: number): CvMat;
+  delete(): void;
+}
+
 export interface OpenCv {
   Mat: new () => CvMat;
+  MatVector: new () => CvMatVector;
+  Size: new (width: number, height: number) => unknown;
+  TermCriteria: new (type: number, maxCount: number, epsilon: number) => unknown;
   matFromArray(rows: number, cols: number, type: number, data: ArrayLike<number>): CvMat;
   solvePnP(...a: [...PnPArgs, flags: number]): boolean;
   solvePnPRansac(
     ...a: [...PnPArgs, iterations: number, threshold: number, confidence: number, inliers: CvMat, flags: number]
   ): boolean;
   Rodrigues(src: CvMat, dst: CvMat): void;
+  // calibrateCamera's only binding in opencv.js: with the deviations and the per-view errors.
+  calibrateCameraExtended(
+    ...a: [
+      objectPoints: CvMatVector,
+      imagePoints: CvMatVector,
+      size: unknown,
+      K: CvMat,
+      dist: CvMat,
+      rvecs: CvMatVector,
+      tvecs: CvMatVector,
+      sdIntrinsics: CvMat,
+      sdExtrinsics: CvMat,
+      perViewErrors: CvMat,
+      flags: number,
+      criteria: unknown,
+    ]
+  ): number;
   CV_64F: number;
+  CV_32FC2: number;
+  CV_32FC3: number;
+  CALIB_FIX_ASPECT_RATIO: number;
+  CALIB_ZERO_TANGENT_DIST: number;
+  CALIB_FIX_K3: number;
+  CALIB_FIX_PRINCIPAL_POINT: number;
+  TermCriteria_COUNT: number;
+  TermCriteria_EPS: number;
   SOLVEPNP_AP3P: number;
   SOLVEPNP_P3P: number;
   SOLVEPNP_EPNP: number;

@@ -1,0 +1,433 @@
+// lambdatwist bench-calib: the calibration scenario's problems (webcam-like cameras with radial
+// distortion, a square marker's corners or a 9 x 6 chessboard seen in several tilted views, sigma
+// 0.3 and 1 px) for lt.calibrateCamera, cv2.calibrateCamera with three models (Python) and
+// opencv.js calibrateCameraExtended, every camera scored by the core's calibration scorer. A group
+// of the harness is a case; a round runs a fifth of its problems.
+import path from 'node:path';
+import { LambdaTwistError } from '../errors.js';
+import {
+  calibProblemView,
+  createCalibScenario,
+  writeCalibEstimate,
+  CALIB_ESTIMATE_DOUBLES,
+  type CalibCase,
+  type CalibProblemView,
+  type CalibReport,
+  type CalibScenario,
+} from '../eval/calib-scenario.js';
+import { init, type LambdaTwist } from '../solver.js';
+import {
+  comparisons,
+  machineText,
+  num,
+  pct,
+  trialReportHtml,
+  trialReportText,
+  versus,
+  type Column,
+  type Comparison,
+  type TrialReport,
+} from './harness/format.js';
+import {
+  errorCounts,
+  noJob,
+  runGroups,
+  trialJob,
+  warmUp,
+  type BenchProgress,
+  type Job,
+  type TrialBench,
+} from './harness/harness.js';
+import { deleteMats, type CvMat, type OpenCv } from './harness/opencvjs.js';
+import { pythonTrialJob, type PythonPeers } from './harness/python.js';
+import { barSeries } from './harness/report-html.js';
+import { BenchSession, type BenchMachine } from './harness/session.js';
+
+// Untimed calibrations per row before the timed ones (at most 0.5 s).
+const WARMUP_CALLS = 5;
+// Rounds per case: each row's problems in fifths, interleaved across rows.
+const ROUNDS = 5;
+// Problems per case: by default, and with --full.
+const PROBLEMS = { default: 50, full: 500 };
+// float64 per problem of the Python peers' estimates (calib-score's layout: ok, camera, ms).
+const PYTHON_ESTIMATE_DOUBLES = 11;
+
+export const CALIB_SOLVERS = [
+  'lt-calibrate',
+  'opencv-default',
+  'opencv-k1k2',
+  'opencv-centre',
+  'opencvjs-k1k2',
+] as const;
+export type CalibSolverName = (typeof CALIB_SOLVERS)[number];
+
+export const CALIB_LABELS: Record<CalibSolverName, string> = {
+  'lt-calibrate': 'lambdatwist calibrateCamera',
+  'opencv-default': 'OpenCV calibrateCamera default (Python)',
+  'opencv-k1k2': 'OpenCV calibrateCamera square px, k1 k2 (Python)',
+  'opencv-centre': 'OpenCV calibrateCamera k1 k2, centre fixed (Python)',
+  'opencvjs-k1k2': 'opencv.js calibrateCameraExtended square px, k1 k2',
+};
+
+const PYTHON_PEERS: readonly CalibSolverName[] = ['opencv-default', 'opencv-k1k2', 'opencv-centre'];
+const OPENCV_ROWS: readonly CalibSolverName[] = [...PYTHON_PEERS, 'opencvjs-k1k2'];
+
+export interface CalibRow extends Partial<CalibReport> {
+  name: string;
+  solver: CalibSolverName;
+  note: string;
+}
+
+export interface CalibCaseResult extends CalibCase {
+  rows: CalibRow[];
+}
+
+export interface CalibBenchResult {
+  seed: number;
+  /** Problems per case. */
+  problems: number;
+  scenario: { width: number; height: number; fail_px: number };
+  machine: BenchMachine;
+  versions: Record<string, string>;
+  cases: CalibCaseResult[];
+  /** lambdatwist's figures against the best OpenCV row's, per case. */
+  comparisons: Comparison[];
+}
+
+export interface CalibBenchOptions {
+  problems: number;
+  seed: number;
+  solvers: CalibSolverName[];
+  progress?: BenchProgress;
+  onRow?: (group: string, row: CalibRow) => void;
+}
+
+/** What every row of one case shares: the scenario, the case and its problems. */
+interface Group {
+  scenario: CalibScenario;
+  c: CalibCase;
+  count: number;
+  doubles: number;
+  problems: Float64Array;
+}
+
+type CalibJob = Job<CalibRow>;
+
+export const caseName = (c: CalibCase) =>
+  `${c.target === 'marker' ? 'marker (4 corners)' : 'chessboard 9x6'}, ${c.views} views, sigma ${c.sigma} px`;
+
+const label = (g: Group, what: string) => `${caseName(g.c)}: ${what}`;
+
+function failedRow(solver: CalibSolverName, why: string): CalibRow {
+  return { name: CALIB_LABELS[solver], solver, note: why };
+}
+
+// A row that ran: its estimates through the core's scorer; within_2sd only where the estimator
+// states the focal's deviation.
+function scored(g: Group, solver: CalibSolverName, estimates: Float64Array, note: string, sd: boolean): CalibRow {
+  const { report } = g.scenario.score(g.c, g.problems, estimates);
+  const row: CalibRow = { name: CALIB_LABELS[solver], solver, ...report, note };
+  if (!sd) delete row.within_2sd;
+  return row;
+}
+
+// lt.calibrateCamera (wasm SIMD, from JS), default options, timed around the call.
+function ltJob(lt: LambdaTwist, g: Group): CalibJob {
+  const est = new Float64Array(g.count * CALIB_ESTIMATE_DOUBLES);
+  const errors = errorCounts();
+  const views = Array.from({ length: g.count }, (_, k) => calibProblemView(g.problems, k, g.doubles));
+  const call = (k: number) => {
+    const p = views[k];
+    const t0 = performance.now();
+    try {
+      const r = lt.calibrateCamera(p.views, { width: p.width, height: p.height });
+      const ms = performance.now() - t0;
+      const c = r.camera;
+      writeCalibEstimate(est, k, [c.fx, c.fy, c.cx, c.cy, c.k1, c.k2, c.p1, c.p2, c.k3], ms, r.stddev.fx);
+    } catch (e) {
+      const ms = performance.now() - t0;
+      if (!(e instanceof LambdaTwistError)) throw e;
+      errors.add(e.code);
+      writeCalibEstimate(est, k, null, ms);
+    }
+  };
+  warmUp(g.count, call, WARMUP_CALLS);
+  errors.clear();
+  const run = (from: number, to: number) => {
+    for (let k = from; k < to; ++k) call(k);
+  };
+  return trialJob(label(g, 'lambdatwist'), g.count, run, () => {
+    const threw = errors.text();
+    const note = `lt.calibrateCamera (wasm SIMD, from JS), default options (square pixels, free principal point with its prior, k1 k2); timed around the call${threw ? `; threw ${threw}` : ''}`;
+    return [scored(g, 'lt-calibrate', est, note, true)];
+  });
+}
+
+/** opencv.js's calibrateCameraExtended with cv2's k1k2 flags on one problem: the camera (9) and fx's deviation, or null. */
+export function opencvJsCalibrate(cv: OpenCv, p: CalibProblemView): { camera: number[]; focalSd: number } | null {
+  const mats: { delete(): void }[] = [];
+  const keep = <T extends { delete(): void }>(m: T) => {
+    mats.push(m);
+    return m;
+  };
+  try {
+    const objects = keep(new cv.MatVector());
+    const images = keep(new cv.MatVector());
+    for (const v of p.views) {
+      const n = v.points.length / 3;
+      // MatVector.push_back copies: the Mats are deleted with the rest.
+      objects.push_back(keep(cv.matFromArray(n, 1, cv.CV_32FC3, v.points)));
+      images.push_back(keep(cv.matFromArray(n, 1, cv.CV_32FC2, v.pixels)));
+    }
+    const K = keep(cv.matFromArray(3, 3, cv.CV_64F, [1, 0, 0, 0, 1, 0, 0, 0, 1]));
+    const D = keep(cv.matFromArray(5, 1, cv.CV_64F, [0, 0, 0, 0, 0]));
+    const out: CvMat[] = [new cv.Mat(), new cv.Mat(), new cv.Mat()].map(keep);
+    const [rvecs, tvecs] = [keep(new cv.MatVector()), keep(new cv.MatVector())];
+    const flags = cv.CALIB_FIX_ASPECT_RATIO | cv.CALIB_ZERO_TANGENT_DIST | cv.CALIB_FIX_K3;
+    // OpenCV's default criteria (30 iterations, epsilon DBL_EPSILON), as cv2's call gets.
+    const criteria = new cv.TermCriteria(cv.TermCriteria_COUNT + cv.TermCriteria_EPS, 30, Number.EPSILON);
+    const size = new cv.Size(p.width, p.height);
+    cv.calibrateCameraExtended(objects, images, size, K, D, rvecs, tvecs, out[0], out[1], out[2], flags, criteria);
+    const k = K.data64F;
+    const d = D.data64F;
+    // With the aspect ratio fixed OpenCV states fy's deviation and 0 for fx (= fy times the ratio).
+    const sd = out[0].data64F;
+    return { camera: [k[0], k[4], k[2], k[5], d[0], d[1], d[2], d[3], d[4] ?? 0], focalSd: Math.max(sd[0], sd[1]) };
+  } catch {
+    return null;
+  } finally {
+    deleteMats(mats as CvMat[]);
+  }
+}
+
+// opencv.js on every problem, timed around calibrateCameraExtended with its Mats' setup.
+function opencvJsJob(cv: OpenCv | string, g: Group): CalibJob {
+  const solver: CalibSolverName = 'opencvjs-k1k2';
+  if (typeof cv === 'string') return noJob(label(g, 'opencv.js'), () => [failedRow(solver, `opencv.js ${cv}`)]);
+  const est = new Float64Array(g.count * CALIB_ESTIMATE_DOUBLES);
+  const views = Array.from({ length: g.count }, (_, k) => calibProblemView(g.problems, k, g.doubles));
+  let failed = 0;
+  const call = (k: number) => {
+    const t0 = performance.now();
+    const r = opencvJsCalibrate(cv, views[k]);
+    const ms = performance.now() - t0;
+    if (!r) ++failed;
+    writeCalibEstimate(est, k, r?.camera ?? null, ms, r?.focalSd);
+  };
+  warmUp(g.count, call, WARMUP_CALLS);
+  failed = 0;
+  const run = (from: number, to: number) => {
+    for (let k = from; k < to; ++k) call(k);
+  };
+  return trialJob(label(g, 'opencv.js'), g.count, run, () => [
+    scored(
+      g,
+      solver,
+      est,
+      'the same flags as cv2 k1k2 (CALIB_FIX_ASPECT_RATIO | CALIB_ZERO_TANGENT_DIST | CALIB_FIX_K3), float32 points; ' +
+        `timed around the call with its Mats' setup${failed ? `; threw on ${failed}` : ''}`,
+      true,
+    ),
+  ]);
+}
+
+// The Python peers of one case: cv2.calibrateCamera with each model, one bench/pnp_peers.py
+// --serve command per round on the problems as calib-generate writes them.
+function pythonJob(server: PythonPeers | string, g: Group, peers: CalibSolverName[], file: string): CalibJob {
+  if (typeof server === 'string')
+    return noJob(label(g, 'Python peers'), () =>
+      peers.map((p) => failedRow(p, `the Python peers cannot run: ${server}`)),
+    );
+  return pythonTrialJob({
+    label: label(g, 'Python peers'),
+    server,
+    peers,
+    count: g.count,
+    trials: g.problems,
+    trialDoubles: g.doubles,
+    outputDoubles: PYTHON_ESTIMATE_DOUBLES,
+    file,
+    output: 'estimates',
+    command: (input, outPrefix) => ({ mode: 'calib', input, out_prefix: outPrefix, warmup: WARMUP_CALLS }),
+    row: (peer, out) => {
+      const solver = peer as CalibSolverName;
+      if (!(out instanceof Float64Array)) return failedRow(solver, out.error);
+      const est = new Float64Array(g.count * CALIB_ESTIMATE_DOUBLES);
+      for (let k = 0; k < g.count; ++k) {
+        const e = out.subarray(k * PYTHON_ESTIMATE_DOUBLES, (k + 1) * PYTHON_ESTIMATE_DOUBLES);
+        writeCalibEstimate(est, k, e[0] ? e.subarray(1, 10) : null, e[10]);
+      }
+      return scored(
+        g,
+        solver,
+        est,
+        'bench/calib_peers.py: float32 points, the identity as the initial camera; timed around the call in Python, binding included',
+        false,
+      );
+    },
+  });
+}
+
+export async function runCalibBench(options: CalibBenchOptions): Promise<CalibBenchResult> {
+  return BenchSession.run('bench-calib', options.progress, async (session) => {
+    const want = (s: CalibSolverName) => options.solvers.includes(s);
+    const scenario = session.own(await createCalibScenario());
+    const lt = session.own(await init({ simd: true }));
+    const { versions } = session;
+    const python = PYTHON_PEERS.filter(want);
+    const server = python.length ? await session.pythonPeers() : 'not requested';
+    if (typeof server !== 'string')
+      Object.assign(versions, { python: server.versions.python, opencv: server.versions.opencv });
+    const cv = want('opencvjs-k1k2') ? await session.opencv() : 'not requested';
+    const count = options.problems;
+    const groups = await runGroups(scenario.cases, {
+      rounds: ROUNDS,
+      unit: 'round',
+      order: CALIB_SOLVERS,
+      progress: options.progress,
+      jobs: (c, ci) => {
+        const g: Group = {
+          scenario,
+          c,
+          count,
+          doubles: scenario.problemDoubles(c),
+          problems: scenario.generate(c, options.seed, 0, count),
+        };
+        const jobs: CalibJob[] = [];
+        if (want('lt-calibrate')) jobs.push(ltJob(lt, g));
+        if (python.length) jobs.push(pythonJob(server, g, python, path.join(session.work, `calib-${ci}`)));
+        if (want('opencvjs-k1k2')) jobs.push(opencvJsJob(cv, g));
+        return jobs;
+      },
+      onRow: (c, row) => options.onRow?.(caseName(c), row),
+    });
+    const result: CalibBenchResult = {
+      seed: options.seed,
+      problems: count,
+      scenario: { width: scenario.width, height: scenario.height, fail_px: scenario.failPx },
+      machine: session.machine,
+      versions,
+      cases: scenario.cases.map((c, i) => ({ ...c, rows: groups[i] })),
+      comparisons: [],
+    };
+    result.comparisons = calibComparisons(result.cases);
+    return result;
+  });
+}
+
+/**
+ * lambdatwist against the OpenCV rows of every case: its median ray error against the best
+ * OpenCV row's (the lowest median ray error), its failures against the fewest of any OpenCV row,
+ * its median ms against the best row's.
+ */
+export function calibComparisons(cases: CalibCaseResult[]): Comparison[] {
+  const out = comparisons();
+  for (const c of cases) {
+    const ran = (r: CalibRow) => r.median_ray_px !== undefined;
+    const lt = c.rows.find((r) => r.solver === 'lt-calibrate' && ran(r));
+    const cv = c.rows.filter((r) => OPENCV_ROWS.includes(r.solver) && ran(r));
+    if (!lt || !cv.length) continue;
+    const ray = (r: CalibRow) => r.median_ray_px ?? Number.POSITIVE_INFINITY;
+    const best = cv.reduce((a, b) => (ray(b) < ray(a) ? b : a));
+    const fewest = cv.reduce((a, b) => (b.failures! < a.failures! ? b : a));
+    const group = caseName(c);
+    out.add(
+      group,
+      `median ray error vs the best OpenCV row (${best.name})`,
+      versus(lt.median_ray_px, best.median_ray_px, (v) => num(v, 2), ' px'),
+    );
+    out.add(
+      group,
+      `failures vs the fewest of an OpenCV row (${fewest.name})`,
+      versus(lt.failures, fewest.failures, (v) => num(v, 0)),
+    );
+    out.add(
+      group,
+      `median ms per calibration vs the best OpenCV row (${best.name})`,
+      versus(lt.median_ms, best.median_ms, (v) => num(v, 2), ' ms', true),
+    );
+  }
+  return out.list;
+}
+
+const COLUMNS: Column<CalibRow>[] = [
+  ['focal p50', (r) => pct(r.median_focal_rel, 2)],
+  ['focal p90', (r) => pct(r.p90_focal_rel, 2)],
+  ['ray p50 px', (r) => num(r.median_ray_px, 2)],
+  ['ray p90 px', (r) => num(r.p90_ray_px, 2)],
+  ['failures', (r) => (r.failures === undefined ? '-' : `${r.failures}/${r.trials}`)],
+  ['ms p50', (r) => num(r.median_ms, 2)],
+  ['|df|<=2sd', (r) => (r.within_2sd === undefined ? '-' : `${r.within_2sd}/${r.trials}`)],
+];
+
+function header(r: CalibBenchResult): string {
+  const s = r.scenario;
+  return (
+    `Calibration bench: ${r.problems} problems per case, seed ${r.seed}; cameras ${s.width}x${s.height}, ` +
+    'f 550-1500 px, the principal point within 25 px of the centre, radial k1 k2; views tilted 15-60 deg ' +
+    'at 0.25-0.9 m. focal: |f_est - f| / f; ray: the mean angle between the true and the estimated ' +
+    "camera's rays through a 16x9 grid over the central 80 % of the image, after the best-aligning " +
+    `rotation, times f (px); failures: no camera or a ray error above ${s.fail_px} px; ms: per calibration; ` +
+    '|df|<=2sd: problems whose focal error is within twice the stated deviation (rows that state one)\n' +
+    machineText(r.machine)
+  );
+}
+
+function report(r: CalibBenchResult): TrialReport<CalibRow> {
+  return {
+    header: header(r),
+    groups: r.cases.map((c) => ({ heading: caseName(c), rows: c.rows })),
+    columns: COLUMNS,
+    minWidth: 9,
+    width: 10,
+    ran: (row) => row.median_ray_px !== undefined,
+    comparisons: { heading: 'lambdatwist against the OpenCV rows (its figure first)', list: r.comparisons },
+    notes: r.cases[0]?.rows ?? [],
+    versions: r.versions,
+  };
+}
+
+export function formatCalibText(r: CalibBenchResult): string {
+  return trialReportText(report(r));
+}
+
+/** The calibration section of report.html, with a bar chart of the median ray error per case. */
+export function formatCalibHtmlSection(r: CalibBenchResult): string {
+  const series = barSeries(
+    r.cases,
+    (c) => c.rows,
+    (row) => row.median_ray_px,
+  );
+  const labels = JSON.stringify(r.cases.map(caseName));
+  return trialReportHtml(
+    report(r),
+    'Calibration bench',
+    `<div class="plots"><figure><canvas id="calibRay"></canvas><figcaption>median ray error (px) per case, ${r.problems} problems each</figcaption></figure></div>
+<script>bars('calibRay', ${labels}, ${JSON.stringify(series)}, 'linear', 'median ray error, px');</script>`,
+  );
+}
+
+function calibRowLine(row: CalibRow): string {
+  return row.median_ray_px === undefined
+    ? row.note
+    : `ray ${num(row.median_ray_px, 2)} px, ${row.failures} failures, ${row.median_ms!.toFixed(2)} ms`;
+}
+
+/** lambdatwist bench-calib, and the fifth table of lambdatwist bench. */
+export const calibBench: TrialBench<CalibSolverName, CalibBenchResult, CalibRow> = {
+  command: 'bench-calib',
+  key: 'calib',
+  title: 'calibration',
+  unit: 'problems',
+  usage:
+    'camera calibration from a marker (12 views) or a 9x6 chessboard (10 views) at sigma 0.3 and 1 px,\n' +
+    `N problems per case (default ${PROBLEMS.default}; --full ${PROBLEMS.full}; seed 1)`,
+  solvers: CALIB_SOLVERS,
+  trials: PROBLEMS,
+  options: [],
+  run: (o) =>
+    runCalibBench({ problems: o.trials, seed: o.seed, solvers: o.solvers, progress: o.progress, onRow: o.onRow }),
+  text: formatCalibText,
+  html: formatCalibHtmlSection,
+  rowLine: calibRowLine,
+};

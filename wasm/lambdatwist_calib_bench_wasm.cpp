@@ -1,0 +1,130 @@
+// The C ABI of the camera-calibration bench scenario and scorer (cpp/include/lambdatwist/eval/
+// calib_scenario.hpp): thin wrappers, so that the JS bench generates and scores with the same code
+// as lambdatwist-native bench-calib. A problem is written as lambdatwist-native calib-generate
+// writes it (docs/formats.md: width, height, the view count V, V point counts, the
+// calibration_options layout with the default options, every view's pixels, every view's points,
+// the true camera), so that the bench hands the same bytes to its peers. Layouts of the constants,
+// the estimates and the per-problem scores as in wasm/abi.json.
+#include <cstdint>
+#include <vector>
+
+#include "lambdatwist/eval/calib_scenario.hpp"
+#include "wasm_abi.hpp"
+
+using namespace lambdatwist;
+
+namespace {
+
+constexpr int kCases = sizeof(kCalibCases) / sizeof(kCalibCases[0]);
+static_assert(c_abi::calib_scenario::cases + kCases * c_abi::calib_case::doubles == c_abi::calib_scenario::doubles,
+              "abi.json: calib_scenario's cases");
+static_assert(c_abi::calib_estimate::ms == 1 + c_abi::camera::doubles, "abi.json: calib_estimate");
+
+void encode_problem(const CalibProblem& p, double* out) {
+    namespace o = c_abi::calibration_options;
+    const CalibrationOptions c;
+    const int n = static_cast<int>(p.points.size() / 3);
+    const std::size_t views = p.pixels.size();
+    *out++ = p.width;
+    *out++ = p.height;
+    *out++ = static_cast<double>(views);
+    for (std::size_t v = 0; v < views; ++v) *out++ = n;
+    out[o::fix_aspect_ratio] = c.fix_aspect_ratio;
+    out[o::fix_principal_point] = c.fix_principal_point;
+    out[o::distortion] = static_cast<int>(c.distortion);
+    out[o::reduce_model] = c.reduce_model;
+    out[o::principal_point_prior] = c.principal_point_prior;
+    out[o::outlier_ratio] = c.outlier_ratio;
+    out[o::max_iterations] = c.max_iterations;
+    out += o::doubles;
+    for (const auto& px : p.pixels)
+        for (double x : px) *out++ = x;
+    for (std::size_t v = 0; v < views; ++v)
+        for (double x : p.points) *out++ = x;
+    const Camera& k = p.camera;
+    for (double x : {k.fx, k.fy, k.cx, k.cy, k.k1, k.k2, k.p1, k.p2, k.k3}) *out++ = x;
+}
+
+}  // namespace
+
+// The scenario's constants in the calib_scenario layout (its cases in the calib_case layout);
+// returns its size.
+LT_EXPORT std::int32_t lt_calib_scenario(double* out) {
+    namespace s = c_abi::calib_scenario;
+    namespace k = c_abi::calib_case;
+    out[s::width] = kCalibWidth;
+    out[s::height] = kCalibHeight;
+    out[s::fail_px] = kCalibFailPx;
+    out[s::case_count] = kCases;
+    for (int i = 0; i < kCases; ++i) {
+        const CalibCase& c = kCalibCases[i];
+        double* v = out + s::cases + i * k::doubles;
+        v[k::target] = static_cast<int>(c.target);
+        v[k::views] = c.views;
+        v[k::sigma] = c.sigma;
+        v[k::points] = static_cast<double>(generate_calib_problem(c, 0, 0).points.size() / 3);
+    }
+    return s::doubles;
+}
+
+// Doubles of one problem of `views` views of a target of `points` points, as lt_calib_generate
+// writes it.
+LT_EXPORT std::int32_t lt_calib_problem_doubles(std::int32_t views, std::int32_t points) {
+    return 3 + views + c_abi::calibration_options::doubles + 5 * views * points + c_abi::camera::doubles;
+}
+
+// Problems first .. first + count - 1 of the case (target 0 marker or 1 chessboard, views >= 1,
+// noise sigma px) into out, one after the other. 0 or -1.
+LT_EXPORT std::int32_t lt_calib_generate(std::int32_t target, std::int32_t views, double sigma, std::uint32_t seed_lo,
+                                         std::uint32_t seed_hi, std::uint32_t first, std::int32_t count, double* out) {
+    if (count < 0 || views < 1 || views > 1000 || !(sigma >= 0) || (target != 0 && target != 1)) return -1;
+    const CalibCase c{static_cast<CalibTarget>(target), views, sigma};
+    const std::uint64_t seed = (static_cast<std::uint64_t>(seed_hi) << 32) | seed_lo;
+    for (std::int32_t i = 0; i < count; ++i) {
+        const CalibProblem p = generate_calib_problem(c, seed, first + static_cast<std::uint64_t>(i));
+        encode_problem(p, out);
+        out += lt_calib_problem_doubles(views, static_cast<std::int32_t>(p.points.size() / 3));
+    }
+    return 0;
+}
+
+// Scores count estimates (calib_estimate layout) against the problems they were made from (as
+// lt_calib_generate writes them, `doubles` in all) with the core's scorer: per problem the
+// calib_score layout into per_trial, the report's JSON into out (cap bytes, NUL-terminated).
+// Returns the JSON's full length, or -1 if the problems do not match count and doubles.
+LT_EXPORT std::int32_t lt_calib_score(const double* problems, std::int32_t doubles, const double* estimates,
+                                      std::int32_t count, double* per_trial, char* out, std::int32_t cap) {
+    namespace e = c_abi::calib_estimate;
+    namespace s = c_abi::calib_score;
+    CalibAccumulator acc;
+    std::int64_t o = 0;
+    for (std::int32_t i = 0; i < count; ++i) {
+        if (o + 3 > doubles) return -1;
+        const double* v = problems + o;
+        const double views = v[2];
+        if (!(views >= 0 && views <= 1000) || o + 3 + views > doubles) return -1;
+        double total = 0;
+        for (int k = 0; k < static_cast<int>(views); ++k) total += v[3 + k];
+        if (!(total >= 0 && total <= 1e7)) return -1;
+        o += 3 + static_cast<std::int64_t>(views) + c_abi::calibration_options::doubles +
+             5 * static_cast<std::int64_t>(total) + c_abi::camera::doubles;
+        if (o > doubles) return -1;
+        CalibProblem p;
+        p.width = v[0];
+        p.height = v[1];
+        const double* k = problems + o - c_abi::camera::doubles;
+        p.camera = Camera{k[0], k[1], k[2], k[3], k[4], k[5], k[6], k[7], k[8]};
+        const double* est = estimates + static_cast<std::int64_t>(i) * e::doubles;
+        const double* c = est + e::camera;
+        const Camera camera{c[0], c[1], c[2], c[3], c[4], c[5], c[6], c[7], c[8]};
+        const CalibTrialScore score = score_calibration(p, est[e::ok] != 0, camera, est[e::focal_sd], est[e::ms]);
+        acc.add(score);
+        double* r = per_trial + static_cast<std::int64_t>(i) * s::doubles;
+        r[s::focal_rel] = score.focal_rel;
+        r[s::ray_px] = score.ray_px;
+        r[s::failed] = score.failed;
+        r[s::within_2sd] = score.within_2sd;
+    }
+    if (o != doubles) return -1;
+    return wasm::copy_string_out(to_json(acc.report()), out, cap);
+}
