@@ -195,6 +195,40 @@ TEST(Calibration, ParallelViewsGiveAHugeDeviationForAFreeCentre) {
     EXPECT_LE(std::fabs(r.camera.fx - 900), 3 * r.stddev.fx);
 }
 
+// The principal point's prior applies only where the views determine the centre less well than it
+// does: where the maximum-likelihood fit's rms deviation of (cx, cy) is within the prior's, the
+// default call returns that fit bit for bit; beyond it, a fit with the prior (its centre's
+// deviation smaller than the maximum-likelihood fit's). Both occur among four-point views at 1 px.
+TEST(Calibration, CentrePriorOnlyWhereTheViewsSayLessThanIt) {
+    int with_prior = 0, without = 0;
+    for (const CalibCase c : {CalibCase{CalibTarget::marker, 12, 1}, CalibCase{CalibTarget::chessboard, 10, 0.3}}) {
+        for (std::uint64_t i = 0; i < 12; ++i) {
+            const CalibProblem p = generate_calib_problem(c, 3, i);
+            const std::vector<CalibrationView> views = calib_views(p);
+            CalibrationOptions ml;
+            ml.principal_point_prior = 0;
+            CalibrationResult a, b;
+            ASSERT_EQ(calibrate_camera(views, p.width, p.height, ml, &a), CalibrationStatus::ok);
+            ASSERT_EQ(calibrate_camera(views, p.width, p.height, CalibrationOptions(), &b), CalibrationStatus::ok);
+            const double prior_sd = CalibrationOptions().principal_point_prior * p.width;
+            if (std::sqrt((a.stddev.cx * a.stddev.cx + a.stddev.cy * a.stddev.cy) / 2) <= prior_sd) {
+                ++without;
+                EXPECT_EQ(b.camera.fx, a.camera.fx);
+                EXPECT_EQ(b.camera.cx, a.camera.cx);
+                EXPECT_EQ(b.camera.k2, a.camera.k2);
+                EXPECT_EQ(b.stddev.cy, a.stddev.cy);
+            } else {
+                ++with_prior;
+                EXPECT_NE(b.camera.cx, a.camera.cx);
+                EXPECT_LT(b.stddev.cx, a.stddev.cx);
+                EXPECT_LT(b.stddev.cy, a.stddev.cy);
+            }
+        }
+    }
+    EXPECT_GE(with_prior, 2);
+    EXPECT_GE(without, 12);
+}
+
 TEST(Calibration, BadInputGivesItsStatus) {
     const CalibProblem p = generate_calib_problem({CalibTarget::marker, 3, 0.3}, 1, 5);
     const CalibrationOptions o;

@@ -43,10 +43,13 @@ struct CalibrationOptions {
     bool fix_principal_point = false;  // (cx, cy) = (width / 2, height / 2)
     DistortionModel distortion = DistortionModel::k1_k2;
     // A free principal point's prior: Gaussian about the image centre, its deviation on each axis
-    // this fraction of the image's larger side (a camera's centring tolerance); 0: none (the
-    // maximum-likelihood fit, exact on exact data). It steadies the centre where the views say
-    // little about it (four-point markers) and is outweighed where they say much (chessboards).
-    double principal_point_prior = 0.02;
+    // this fraction of the image's larger side (a camera's centring: 0.01 is the spread of a
+    // principal point within 2 % of the side, 25 px at 1280, of the centre). Applied only where
+    // the views determine the centre less well than the prior does: when the maximum-likelihood
+    // fit's principal point deviation (the rms of sd_cx, sd_cy) exceeds the prior's, the fit is
+    // repeated with it (four-point markers at 1 px); otherwise the maximum-likelihood fit stands
+    // (chessboards, low noise). 0: never (the maximum-likelihood fit, exact on exact data).
+    double principal_point_prior = 0.01;
     // The model reduced to what the views support: with fewer than 3 views the principal point
     // is fixed at the centre (two views do not determine it with the focal), and while the fit
     // has no degree of freedom (e.g. one four-point view) distortion terms are dropped from the

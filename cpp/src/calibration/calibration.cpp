@@ -118,45 +118,20 @@ bool median_view_focal(const std::vector<Eigen::Matrix3d>& H, double width, doub
 
 CameraPose to_pose(const PoseRt& P) { return detail::to_camera_pose(P); }
 
-}  // namespace
+// The fit of one model under one prior: the closed-form starts, the fit from each (the lower
+// cost kept), then the rejection of bad views. False if no start exists (degenerate_views).
+struct Fit {
+    Camera camera{0, 0, 0, 0};
+    std::vector<PoseRt> poses;           // of the used views
+    std::vector<int> used;               // the used views' indices
+    std::vector<CalibrationView> views;  // the used views
+    int iterations = 0;
+};
 
-CalibrationStatus calibrate_camera(const std::vector<CalibrationView>& views, double width, double height,
-                                   const CalibrationOptions& options, CalibrationResult* result) {
-    *result = CalibrationResult();
-    if (!(std::isfinite(width) && std::isfinite(height) && width > 0 && height > 0))
-        return CalibrationStatus::invalid_image_size;
-    if (!(options.max_iterations >= 1 && options.outlier_ratio >= 0 && options.principal_point_prior >= 0 &&
-          std::isfinite(options.principal_point_prior)) ||
-        static_cast<int>(options.distortion) < 0 || static_cast<int>(options.distortion) > 4)
-        return CalibrationStatus::invalid_argument;
-    if (views.empty()) return CalibrationStatus::no_views;
-    for (const CalibrationView& v : views) {
-        const CalibrationStatus s = check_view(v);
-        if (s != CalibrationStatus::ok) return s;
-    }
+bool fit_model(const std::vector<CalibrationView>& views, const std::vector<Eigen::Matrix3d>& H, double width,
+               double height, const CalibrationOptions& options, const CalibrationOptions& model_options,
+               const std::vector<int>& params, const detail::CentrePrior& prior, Fit* fit) {
     const int nv = static_cast<int>(views.size());
-    std::vector<Eigen::Matrix3d> H(nv);
-    for (int v = 0; v < nv; ++v)
-        if (!detail::fit_homography(views[v], &H[v])) return CalibrationStatus::degenerate_points;
-
-    // The model: the principal point fixed with fewer than 3 views, distortion terms dropped from
-    // the end while the fit has no degree of freedom.
-    CalibrationOptions model_options = options;
-    if (options.reduce_model && nv < 3) model_options.fix_principal_point = true;
-    DistortionModel model = options.distortion;
-    std::vector<int> params = model_params(model_options, model);
-    const int residuals = residual_count(views);
-    while (residuals - static_cast<int>(params.size()) - 6 * nv < 1 && options.reduce_model &&
-           model != DistortionModel::none) {
-        model = static_cast<DistortionModel>(static_cast<int>(model) - 1);
-        params = model_params(model_options, model);
-    }
-    if (residuals - static_cast<int>(params.size()) - 6 * nv < 1) return CalibrationStatus::underdetermined;
-
-    detail::CentrePrior prior{width / 2, height / 2, 0};
-    if (options.principal_point_prior > 0)
-        prior.inv_sd = 1 / (options.principal_point_prior * std::fmax(width, height));
-
     // The closed-form starts: the model's (when its principal point is in the image) and the
     // centred, square-pixel one, which one tilted view determines; the fit from each, the lower
     // cost kept (four-point views leave the model's own start far enough off for a local
@@ -172,7 +147,7 @@ CalibrationStatus calibrate_camera(const std::vector<CalibrationView>& views, do
     if ((!centred_model || starts.empty()) && detail::closed_form_intrinsics(H, width, height, true, true, &start))
         starts.push_back(start);
     if (starts.empty() && median_view_focal(H, width, height, &start)) starts.push_back(start);
-    if (starts.empty()) return CalibrationStatus::degenerate_views;
+    if (starts.empty()) return false;
     Camera camera{0, 0, 0, 0};
     std::vector<PoseRt> poses;
     int iterations = 0;
@@ -220,6 +195,87 @@ CalibrationStatus calibrate_camera(const std::vector<CalibrationView>& views, do
         iterations = rest_iterations;
         used.erase(used.begin() + worst);
     }
+
+    fit->camera = camera;
+    fit->poses = std::move(poses);
+    fit->used = std::move(used);
+    fit->views = std::move(fit_views);
+    fit->iterations = iterations;
+    return true;
+}
+
+// The rms of the deviations of cx and cy of a fit (+inf where the views do not determine them).
+double principal_point_sd(const Fit& fit, const std::vector<int>& params, const detail::CentrePrior& prior) {
+    const int m = static_cast<int>(params.size());
+    int points = 0;
+    double cost = 0;
+    for (std::size_t k = 0; k < fit.views.size(); ++k) {
+        points += fit.views[k].n;
+        cost += detail::view_cost(fit.views[k], fit.camera, fit.poses[k]);
+    }
+    const int dof = 2 * points - m - 6 * static_cast<int>(fit.views.size());
+    double inverse[detail::kMaxParams * detail::kMaxParams];
+    if (dof < 1 || !detail::intrinsic_information_inverse(fit.views, params, prior, fit.camera, fit.poses, inverse))
+        return kInf;
+    double var = 0;
+    for (int j = 0; j < m; ++j)
+        if (params[j] == detail::kCx || params[j] == detail::kCy) var += inverse[(m + 1) * j] / 2;
+    return std::sqrt(cost / dof * var);
+}
+
+}  // namespace
+
+CalibrationStatus calibrate_camera(const std::vector<CalibrationView>& views, double width, double height,
+                                   const CalibrationOptions& options, CalibrationResult* result) {
+    *result = CalibrationResult();
+    if (!(std::isfinite(width) && std::isfinite(height) && width > 0 && height > 0))
+        return CalibrationStatus::invalid_image_size;
+    if (!(options.max_iterations >= 1 && options.outlier_ratio >= 0 && options.principal_point_prior >= 0 &&
+          std::isfinite(options.principal_point_prior)) ||
+        static_cast<int>(options.distortion) < 0 || static_cast<int>(options.distortion) > 4)
+        return CalibrationStatus::invalid_argument;
+    if (views.empty()) return CalibrationStatus::no_views;
+    for (const CalibrationView& v : views) {
+        const CalibrationStatus s = check_view(v);
+        if (s != CalibrationStatus::ok) return s;
+    }
+    const int nv = static_cast<int>(views.size());
+    std::vector<Eigen::Matrix3d> H(nv);
+    for (int v = 0; v < nv; ++v)
+        if (!detail::fit_homography(views[v], &H[v])) return CalibrationStatus::degenerate_points;
+
+    // The model: the principal point fixed with fewer than 3 views, distortion terms dropped from
+    // the end while the fit has no degree of freedom.
+    CalibrationOptions model_options = options;
+    if (options.reduce_model && nv < 3) model_options.fix_principal_point = true;
+    DistortionModel model = options.distortion;
+    std::vector<int> params = model_params(model_options, model);
+    const int residuals = residual_count(views);
+    while (residuals - static_cast<int>(params.size()) - 6 * nv < 1 && options.reduce_model &&
+           model != DistortionModel::none) {
+        model = static_cast<DistortionModel>(static_cast<int>(model) - 1);
+        params = model_params(model_options, model);
+    }
+    if (residuals - static_cast<int>(params.size()) - 6 * nv < 1) return CalibrationStatus::underdetermined;
+
+    // The principal point's prior (a free one's): applied only when the views determine the centre
+    // less well than the prior does, i.e. when the maximum-likelihood fit's own deviation of the
+    // principal point (the rms of its sd_cx and sd_cy) exceeds the prior's; otherwise that fit.
+    const double prior_sd = options.principal_point_prior * std::fmax(width, height);
+    detail::CentrePrior prior{width / 2, height / 2, 0};
+    Fit fit;
+    if (!fit_model(views, H, width, height, options, model_options, params, prior, &fit))
+        return CalibrationStatus::degenerate_views;
+    if (!model_options.fix_principal_point && prior_sd > 0 && !(principal_point_sd(fit, params, prior) <= prior_sd)) {
+        prior.inv_sd = 1 / prior_sd;
+        if (!fit_model(views, H, width, height, options, model_options, params, prior, &fit))
+            return CalibrationStatus::degenerate_views;
+    }
+    Camera camera = fit.camera;
+    const std::vector<PoseRt>& poses = fit.poses;
+    const std::vector<int>& used = fit.used;
+    const std::vector<CalibrationView>& fit_views = fit.views;
+    const int iterations = fit.iterations;
 
     // The result: every used view's pose and rms, the dropped views' poses fitted alone.
     const int nu = static_cast<int>(used.size());
