@@ -25,7 +25,10 @@ export interface CalibrationOptions {
   reduceModel?: boolean;
   /**
    * A free principal point's Gaussian prior about the image centre, its deviation this
-   * fraction of the image's larger side (default 0.02; 0: none, the maximum-likelihood fit).
+   * fraction of the image's larger side (default 0.01; 0: none, the maximum-likelihood fit).
+   * Applied only where the views determine the centre less well than it does (the
+   * maximum-likelihood fit's rms deviation of cx, cy above the prior's): then the fit is
+   * repeated with it; otherwise the maximum-likelihood fit is the result.
    */
   principalPointPrior?: number;
   /**

@@ -85,7 +85,7 @@ function writeOptions(f: Float64Array, at: number, options: CalibrationOptions |
   f[at + k.fix_principal_point] = bool(o.fixPrincipalPoint, 'fixPrincipalPoint', false);
   f[at + k.distortion] = model;
   f[at + k.reduce_model] = bool(o.reduceModel, 'reduceModel', true);
-  f[at + k.principal_point_prior] = num(o.principalPointPrior, 'principalPointPrior', 0.02);
+  f[at + k.principal_point_prior] = num(o.principalPointPrior, 'principalPointPrior', 0.01);
   f[at + k.outlier_ratio] = num(o.outlierRatio, 'outlierRatio', 16);
   f[at + k.max_iterations] = iterations;
 }

@@ -195,10 +195,10 @@ TEST(Calibration, ParallelViewsGiveAHugeDeviationForAFreeCentre) {
     EXPECT_LE(std::fabs(r.camera.fx - 900), 3 * r.stddev.fx);
 }
 
-// The principal point's prior applies only where the views determine the centre less well than it
+// The priors apply only where the views determine the centre less well than the centre's prior
 // does: where the maximum-likelihood fit's rms deviation of (cx, cy) is within the prior's, the
-// default call returns that fit bit for bit; beyond it, a fit with the prior (its centre's
-// deviation smaller than the maximum-likelihood fit's). Both occur among four-point views at 1 px.
+// default call returns that fit bit for bit; beyond it, a fit with the priors (its centre's
+// deviation smaller than the maximum-likelihood fit's, its k2 moved by the radial prior). Both occur among four-point views at 1 px.
 TEST(Calibration, CentrePriorOnlyWhereTheViewsSayLessThanIt) {
     int with_prior = 0, without = 0;
     for (const CalibCase c : {CalibCase{CalibTarget::marker, 12, 1}, CalibCase{CalibTarget::chessboard, 10, 0.3}}) {
@@ -219,6 +219,11 @@ TEST(Calibration, CentrePriorOnlyWhereTheViewsSayLessThanIt) {
                 EXPECT_EQ(b.stddev.cy, a.stddev.cy);
             } else {
                 ++with_prior;
+                CalibrationOptions centre_only;
+                centre_only.distortion_prior = 0;
+                CalibrationResult d;
+                ASSERT_EQ(calibrate_camera(views, p.width, p.height, centre_only, &d), CalibrationStatus::ok);
+                EXPECT_NE(d.camera.k2, b.camera.k2);  // the radial prior acts with the centre's
                 EXPECT_NE(b.camera.cx, a.camera.cx);
                 EXPECT_LT(b.stddev.cx, a.stddev.cx);
                 EXPECT_LT(b.stddev.cy, a.stddev.cy);
@@ -282,6 +287,11 @@ TEST(Calibration, BadInputGivesItsStatus) {
     bad.principal_point_prior = -0.1;
     EXPECT_EQ(status(good, 1280, 720, bad), CalibrationStatus::invalid_argument);
     bad.principal_point_prior = kInf;
+    EXPECT_EQ(status(good, 1280, 720, bad), CalibrationStatus::invalid_argument);
+    bad = o;
+    bad.distortion_prior = -0.5;
+    EXPECT_EQ(status(good, 1280, 720, bad), CalibrationStatus::invalid_argument);
+    bad.distortion_prior = kNaN;
     EXPECT_EQ(status(good, 1280, 720, bad), CalibrationStatus::invalid_argument);
     bad = o;
     bad.distortion = static_cast<DistortionModel>(7);

@@ -63,6 +63,13 @@ struct CalibrationOptions {
     // only while 3 or more remain. 0 keeps every view.
     double outlier_ratio = 16;
     int max_iterations = 100;
+    // With the principal point's prior (only when it is applied, above): a Gaussian prior about 0
+    // on each radial term's share of the radial scale at the image's corner (k1 r^2, k2 r^4,
+    // k3 r^6, r the corner's normalised radius at the fitted focal), its deviation this value:
+    // 0.5 says a lens does not move its corner by much more than half its radius. Weak, but it
+    // keeps four-point views at 1 px from a focal and k1, k2 that trade far off together. 0: none.
+    // (C++ only: the wasm ABI's calls use the default.)
+    double distortion_prior = 0.5;
 };
 
 enum class CalibrationStatus : int {
@@ -73,7 +80,7 @@ enum class CalibrationStatus : int {
     non_planar_points,   // a target point with z != 0
     degenerate_points,   // a view's points (or pixels) collinear or coincident: no homography
     invalid_image_size,  // width or height not finite and > 0
-    invalid_argument,    // options out of range (max_iterations < 1, outlier_ratio < 0 or NaN)
+    invalid_argument,    // options out of range (max_iterations < 1, outlier_ratio or a prior < 0 or NaN)
     underdetermined,     // more parameters than residuals even after reduce_model
     degenerate_views,    // no camera from the closed form, or a focal above 100 image sides (only
                          // frontal views with a free focal: no perspective to measure it by)

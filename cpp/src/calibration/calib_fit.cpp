@@ -15,6 +15,14 @@ namespace {
 
 constexpr double kInf = std::numeric_limits<double>::infinity();
 
+// The radial prior's weight on parameter id (0 for the others): its term's power of rc2 times
+// k_inv_sd (calibration_internal.hpp).
+double radial_prior_weight(int id, const CentrePrior& prior) {
+    const double r = prior.rc2;
+    const double power = id == kK1 ? r : id == kK2 ? r * r : id == kK3 ? r * r * r : 0;
+    return power * prior.k_inv_sd;
+}
+
 double* param_ref(Camera* c, int id) {
     switch (id) {
         case kF:
@@ -138,6 +146,13 @@ bool build_normal(const std::vector<CalibrationView>& views, const std::vector<i
         N->V[(m + 1) * a] += w2;
         N->gi[a] -= w2 * (params[a] == kCx ? c.cx - prior.cx0 : c.cy - prior.cy0);
     }
+    for (int a = 0; a < m; ++a) {
+        const double w = radial_prior_weight(params[a], prior);
+        if (w == 0) continue;
+        Camera copy = c;
+        N->V[(m + 1) * a] += w * w;
+        N->gi[a] -= w * w * *param_ref(&copy, params[a]);
+    }
     for (int a = 0; a < m; ++a)
         for (int b = 0; b < a; ++b) N->V[m * b + a] = N->V[m * a + b];
     return true;
@@ -216,7 +231,9 @@ double prior_cost(const std::vector<int>& params, const CentrePrior& prior, cons
     double cost = 0;
     for (int id : params) {
         const double d = (id == kCx ? c.cx - prior.cx0 : id == kCy ? c.cy - prior.cy0 : 0) * prior.inv_sd;
-        cost += d * d;
+        Camera copy = c;
+        const double k = radial_prior_weight(id, prior) * *param_ref(&copy, id);
+        cost += d * d + k * k;
     }
     return cost;
 }

@@ -126,11 +126,12 @@ struct Fit {
     std::vector<int> used;               // the used views' indices
     std::vector<CalibrationView> views;  // the used views
     int iterations = 0;
+    detail::CentrePrior prior;  // as applied (the radial prior's rc2 from the fit's focal)
 };
 
 bool fit_model(const std::vector<CalibrationView>& views, const std::vector<Eigen::Matrix3d>& H, double width,
                double height, const CalibrationOptions& options, const CalibrationOptions& model_options,
-               const std::vector<int>& params, const detail::CentrePrior& prior, Fit* fit) {
+               const std::vector<int>& params, const detail::CentrePrior& prior_in, Fit* fit) {
     const int nv = static_cast<int>(views.size());
     // The closed-form starts: the model's (when its principal point is in the image) and the
     // centred, square-pixel one, which one tilted view determines; the fit from each, the lower
@@ -152,17 +153,30 @@ bool fit_model(const std::vector<CalibrationView>& views, const std::vector<Eige
     std::vector<PoseRt> poses;
     int iterations = 0;
     double best = kInf;
+    // The radial prior's corner radius from each start's focal, then (below) from the fit's.
+    const double corner2 = (width * width + height * height) / 4;
+    detail::CentrePrior prior = prior_in, chosen = prior_in;
     for (Camera c : starts) {
         if (model_options.fix_principal_point) c.cx = width / 2, c.cy = height / 2;
+        prior.rc2 = corner2 / (c.fx * c.fx);
         std::vector<PoseRt> p(nv);
         for (int v = 0; v < nv; ++v) p[v] = detail::pose_from_homography(H[v], c);
         const int it = detail::fit_calibration(views, params, prior, options.max_iterations, &c, &p);
         const double cost = total_view_cost(views, c, p) + detail::prior_cost(params, prior, c);
-        if (cost < best || poses.empty()) best = cost, camera = c, poses = std::move(p), iterations = it;
+        if (cost < best || poses.empty())
+            best = cost, camera = c, poses = std::move(p), iterations = it, chosen = prior;
     }
 
     // While a view is an outlier (at most a quarter of them, 3 or more views left to compare)
     // that view dropped and the rest refitted.
+    // With the radial prior, refitted twice with its corner radius from the fitted focal (a
+    // start's focal can be far off, and the prior's weight goes as its inverse square or more).
+    prior = chosen;
+    for (int pass = 0; pass < 2 && prior.k_inv_sd > 0; ++pass) {
+        prior.rc2 = corner2 / (camera.fx * camera.fx);
+        iterations = detail::fit_calibration(views, params, prior, options.max_iterations, &camera, &poses);
+    }
+
     std::vector<int> used(nv);
     for (int v = 0; v < nv; ++v) used[v] = v;
     std::vector<CalibrationView> fit_views = views;
@@ -201,6 +215,7 @@ bool fit_model(const std::vector<CalibrationView>& views, const std::vector<Eige
     fit->used = std::move(used);
     fit->views = std::move(fit_views);
     fit->iterations = iterations;
+    fit->prior = prior;
     return true;
 }
 
@@ -231,7 +246,8 @@ CalibrationStatus calibrate_camera(const std::vector<CalibrationView>& views, do
     if (!(std::isfinite(width) && std::isfinite(height) && width > 0 && height > 0))
         return CalibrationStatus::invalid_image_size;
     if (!(options.max_iterations >= 1 && options.outlier_ratio >= 0 && options.principal_point_prior >= 0 &&
-          std::isfinite(options.principal_point_prior)) ||
+          std::isfinite(options.principal_point_prior) && options.distortion_prior >= 0 &&
+          std::isfinite(options.distortion_prior)) ||
         static_cast<int>(options.distortion) < 0 || static_cast<int>(options.distortion) > 4)
         return CalibrationStatus::invalid_argument;
     if (views.empty()) return CalibrationStatus::no_views;
@@ -258,20 +274,24 @@ CalibrationStatus calibrate_camera(const std::vector<CalibrationView>& views, do
     }
     if (residuals - static_cast<int>(params.size()) - 6 * nv < 1) return CalibrationStatus::underdetermined;
 
-    // The principal point's prior (a free one's): applied only when the views determine the centre
-    // less well than the prior does, i.e. when the maximum-likelihood fit's own deviation of the
-    // principal point (the rms of its sd_cx and sd_cy) exceeds the prior's; otherwise that fit.
+    // The priors (calibration.hpp), applied only where the views determine the centre less well
+    // than the principal point's prior does: when the maximum-likelihood fit's own deviation of
+    // the principal point (the rms of its sd_cx and sd_cy) exceeds the prior's, the fit is
+    // repeated with the centre's and the radial terms' priors; otherwise the first fit stands.
     const double prior_sd = options.principal_point_prior * std::fmax(width, height);
     detail::CentrePrior prior{width / 2, height / 2, 0};
     Fit fit;
     if (!fit_model(views, H, width, height, options, model_options, params, prior, &fit))
         return CalibrationStatus::degenerate_views;
-    if (!model_options.fix_principal_point && prior_sd > 0 && !(principal_point_sd(fit, params, prior) <= prior_sd)) {
+    if (!model_options.fix_principal_point && prior_sd > 0 &&
+        !(principal_point_sd(fit, params, fit.prior) <= prior_sd)) {
         prior.inv_sd = 1 / prior_sd;
+        if (options.distortion_prior > 0) prior.k_inv_sd = 1 / options.distortion_prior;
         if (!fit_model(views, H, width, height, options, model_options, params, prior, &fit))
             return CalibrationStatus::degenerate_views;
     }
     Camera camera = fit.camera;
+    prior = fit.prior;
     const std::vector<PoseRt>& poses = fit.poses;
     const std::vector<int>& used = fit.used;
     const std::vector<CalibrationView>& fit_views = fit.views;
