@@ -7,7 +7,9 @@
 // the principal point at the image centre and square pixels, one tilted view determines the
 // focal); then Levenberg-Marquardt over the free intrinsics and all view poses, the pose blocks
 // eliminated by the Schur complement. A view whose residuals are far above the others' is dropped
-// and the rest refitted (robust to one bad view). The deviations are sqrt of the diagonal of
+// and the rest refitted (robust to one bad view). That fit is the maximum-likelihood one; where its
+// principal point's deviation exceeds the centre's prior's, it is repeated with the priors on the
+// centre and on the radial terms (CalibrationOptions). The deviations are sqrt of the diagonal of
 // sigma^2 S^-1, S the Schur complement of the final J^T J on the intrinsics and sigma^2 the residual
 // sum of squares over its degrees of freedom (2 sum n - free intrinsics - 6 per view).
 //

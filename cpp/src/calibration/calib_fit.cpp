@@ -15,14 +15,6 @@ namespace {
 
 constexpr double kInf = std::numeric_limits<double>::infinity();
 
-// The radial prior's weight on parameter id (0 for the others): its term's power of rc2 times
-// k_inv_sd (calibration_internal.hpp).
-double radial_prior_weight(int id, const CentrePrior& prior) {
-    const double r = prior.rc2;
-    const double power = id == kK1 ? r : id == kK2 ? r * r : id == kK3 ? r * r * r : 0;
-    return power * prior.k_inv_sd;
-}
-
 double* param_ref(Camera* c, int id) {
     switch (id) {
         case kF:
@@ -41,6 +33,19 @@ double* param_ref(Camera* c, int id) {
 void add_to_param(Camera* c, int id, double delta) {
     *param_ref(c, id) += delta;
     if (id == kF) c->fy = c->fx;
+}
+
+// The priors' weight on parameter id (0: none) and into *offset its distance from the value they
+// pull it to: the centre for cx, cy; 0 for k1, k2 with the weight of each one's power of rc2
+// (calibration_internal.hpp).
+double prior_weight(int id, const CentrePrior& prior, const Camera& c, double* offset) {
+    Camera copy = c;
+    const double r = prior.rc2;
+    double w = (id == kK1 ? r : id == kK2 ? r * r : 0) * prior.k_inv_sd;
+    *offset = *param_ref(&copy, id);
+    if (id == kCx) w = prior.inv_sd, *offset -= prior.cx0;
+    if (id == kCy) w = prior.inv_sd, *offset -= prior.cy0;
+    return w;
 }
 
 // The projection of target point X (pixels) and, when Ji and Jp are given, its derivatives: Ji
@@ -141,17 +146,10 @@ bool build_normal(const std::vector<CalibrationView>& views, const std::vector<i
             for (int b = 0; b < a; ++b) U[6 * b + a] = U[6 * a + b];
     }
     for (int a = 0; a < m; ++a) {
-        if (params[a] != kCx && params[a] != kCy) continue;
-        const double w2 = prior.inv_sd * prior.inv_sd;
+        double d;
+        const double w = prior_weight(params[a], prior, c, &d), w2 = w * w;
         N->V[(m + 1) * a] += w2;
-        N->gi[a] -= w2 * (params[a] == kCx ? c.cx - prior.cx0 : c.cy - prior.cy0);
-    }
-    for (int a = 0; a < m; ++a) {
-        const double w = radial_prior_weight(params[a], prior);
-        if (w == 0) continue;
-        Camera copy = c;
-        N->V[(m + 1) * a] += w * w;
-        N->gi[a] -= w * w * *param_ref(&copy, params[a]);
+        N->gi[a] -= w2 * d;
     }
     for (int a = 0; a < m; ++a)
         for (int b = 0; b < a; ++b) N->V[m * b + a] = N->V[m * a + b];
@@ -230,10 +228,9 @@ double total_cost(const std::vector<CalibrationView>& views, const std::vector<i
 double prior_cost(const std::vector<int>& params, const CentrePrior& prior, const Camera& c) {
     double cost = 0;
     for (int id : params) {
-        const double d = (id == kCx ? c.cx - prior.cx0 : id == kCy ? c.cy - prior.cy0 : 0) * prior.inv_sd;
-        Camera copy = c;
-        const double k = radial_prior_weight(id, prior) * *param_ref(&copy, id);
-        cost += d * d + k * k;
+        double d;
+        const double w = prior_weight(id, prior, c, &d);
+        cost += w * w * d * d;
     }
     return cost;
 }

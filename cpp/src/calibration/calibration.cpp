@@ -118,21 +118,74 @@ bool median_view_focal(const std::vector<Eigen::Matrix3d>& H, double width, doub
 
 CameraPose to_pose(const PoseRt& P) { return detail::to_camera_pose(P); }
 
-// The fit of one model under one prior: the closed-form starts, the fit from each (the lower
-// cost kept), then the rejection of bad views. False if no start exists (degenerate_views).
-struct Fit {
-    Camera camera{0, 0, 0, 0};
-    std::vector<PoseRt> poses;           // of the used views
-    std::vector<int> used;               // the used views' indices
-    std::vector<CalibrationView> views;  // the used views
-    int iterations = 0;
-    detail::CentrePrior prior;  // as applied (the radial prior's rc2 from the fit's focal)
-};
+// The deviations of the intrinsics at a fit: sigma sqrt of the diagonal of (J'J)^-1 (+inf where
+// J'J is singular), sigma^2 the views' residual sum of squares over its degrees of freedom (into
+// *sigma).
+Camera deviations(const std::vector<CalibrationView>& views, const std::vector<int>& params,
+                  const detail::CentrePrior& prior, const Camera& camera, const std::vector<PoseRt>& poses,
+                  double* sigma) {
+    const int m = static_cast<int>(params.size());
+    int points = 0;
+    for (const CalibrationView& v : views) points += v.n;
+    *sigma = std::sqrt(total_view_cost(views, camera, poses) / (2 * points - m - 6 * static_cast<int>(views.size())));
+    double inverse[detail::kMaxParams * detail::kMaxParams];
+    const bool determined = detail::intrinsic_information_inverse(views, params, prior, camera, poses, inverse);
+    Camera sd{0, 0, 0, 0};
+    for (int j = 0; j < m; ++j) {
+        const double s = determined ? *sigma * std::sqrt(inverse[(m + 1) * j]) : kInf;
+        switch (params[j]) {
+            case detail::kF: sd.fx = sd.fy = s; break;
+            case detail::kFx: sd.fx = s; break;
+            case detail::kFy: sd.fy = s; break;
+            case detail::kCx: sd.cx = s; break;
+            case detail::kCy: sd.cy = s; break;
+            case detail::kK1: sd.k1 = s; break;
+            case detail::kK2: sd.k2 = s; break;
+            case detail::kP1: sd.p1 = s; break;
+            case detail::kP2: sd.p2 = s; break;
+            default: sd.k3 = s; break;
+        }
+    }
+    return sd;
+}
 
-bool fit_model(const std::vector<CalibrationView>& views, const std::vector<Eigen::Matrix3d>& H, double width,
-               double height, const CalibrationOptions& options, const CalibrationOptions& model_options,
-               const std::vector<int>& params, const detail::CentrePrior& prior_in, Fit* fit) {
+}  // namespace
+
+CalibrationStatus calibrate_camera(const std::vector<CalibrationView>& views, double width, double height,
+                                   const CalibrationOptions& options, CalibrationResult* result) {
+    *result = CalibrationResult();
+    if (!(std::isfinite(width) && std::isfinite(height) && width > 0 && height > 0))
+        return CalibrationStatus::invalid_image_size;
+    if (!(options.max_iterations >= 1 && options.outlier_ratio >= 0 && options.principal_point_prior >= 0 &&
+          std::isfinite(options.principal_point_prior) && options.distortion_prior >= 0) ||
+        static_cast<int>(options.distortion) < 0 || static_cast<int>(options.distortion) > 4)
+        return CalibrationStatus::invalid_argument;
+    if (views.empty()) return CalibrationStatus::no_views;
+    for (const CalibrationView& v : views) {
+        const CalibrationStatus s = check_view(v);
+        if (s != CalibrationStatus::ok) return s;
+    }
     const int nv = static_cast<int>(views.size());
+    std::vector<Eigen::Matrix3d> H(nv);
+    for (int v = 0; v < nv; ++v)
+        if (!detail::fit_homography(views[v], &H[v])) return CalibrationStatus::degenerate_points;
+
+    // The model: the principal point fixed with fewer than 3 views, distortion terms dropped from
+    // the end while the fit has no degree of freedom.
+    CalibrationOptions model_options = options;
+    if (options.reduce_model && nv < 3) model_options.fix_principal_point = true;
+    DistortionModel model = options.distortion;
+    std::vector<int> params = model_params(model_options, model);
+    const int residuals = residual_count(views);
+    while (residuals - static_cast<int>(params.size()) - 6 * nv < 1 && options.reduce_model &&
+           model != DistortionModel::none) {
+        model = static_cast<DistortionModel>(static_cast<int>(model) - 1);
+        params = model_params(model_options, model);
+    }
+    if (residuals - static_cast<int>(params.size()) - 6 * nv < 1) return CalibrationStatus::underdetermined;
+
+    detail::CentrePrior prior{width / 2, height / 2, 0};  // none in the first fit
+
     // The closed-form starts: the model's (when its principal point is in the image) and the
     // centred, square-pixel one, which one tilted view determines; the fit from each, the lower
     // cost kept (four-point views leave the model's own start far enough off for a local
@@ -148,35 +201,37 @@ bool fit_model(const std::vector<CalibrationView>& views, const std::vector<Eige
     if ((!centred_model || starts.empty()) && detail::closed_form_intrinsics(H, width, height, true, true, &start))
         starts.push_back(start);
     if (starts.empty() && median_view_focal(H, width, height, &start)) starts.push_back(start);
-    if (starts.empty()) return false;
+    if (starts.empty()) return CalibrationStatus::degenerate_views;
     Camera camera{0, 0, 0, 0};
     std::vector<PoseRt> poses;
     int iterations = 0;
     double best = kInf;
-    // The radial prior's corner radius from each start's focal, then (below) from the fit's.
-    const double corner2 = (width * width + height * height) / 4;
-    detail::CentrePrior prior = prior_in, chosen = prior_in;
     for (Camera c : starts) {
         if (model_options.fix_principal_point) c.cx = width / 2, c.cy = height / 2;
-        prior.rc2 = corner2 / (c.fx * c.fx);
         std::vector<PoseRt> p(nv);
         for (int v = 0; v < nv; ++v) p[v] = detail::pose_from_homography(H[v], c);
         const int it = detail::fit_calibration(views, params, prior, options.max_iterations, &c, &p);
         const double cost = total_view_cost(views, c, p) + detail::prior_cost(params, prior, c);
-        if (cost < best || poses.empty())
-            best = cost, camera = c, poses = std::move(p), iterations = it, chosen = prior;
+        if (cost < best || poses.empty()) best = cost, camera = c, poses = std::move(p), iterations = it;
+    }
+
+    // The priors (calibration.hpp), only where the views determine the centre less well than the
+    // principal point's prior does: when the maximum-likelihood fit's own deviation of the
+    // principal point (the rms of its sd_cx and sd_cy) exceeds the prior's, it is refitted from
+    // there with the centre's prior and the radial one (its corner radius at the fitted focal).
+    const double prior_sd = options.principal_point_prior * std::fmax(width, height);
+    double sigma = 0;
+    Camera sd = deviations(views, params, prior, camera, poses, &sigma);
+    if (!model_options.fix_principal_point && prior_sd > 0 &&
+        !(sd.cx * sd.cx + sd.cy * sd.cy <= 2 * prior_sd * prior_sd)) {
+        prior.inv_sd = 1 / prior_sd;
+        prior.rc2 = (width * width + height * height) / 4 / (camera.fx * camera.fx);
+        if (options.distortion_prior > 0) prior.k_inv_sd = 1 / options.distortion_prior;
+        iterations = detail::fit_calibration(views, params, prior, options.max_iterations, &camera, &poses);
     }
 
     // While a view is an outlier (at most a quarter of them, 3 or more views left to compare)
     // that view dropped and the rest refitted.
-    // With the radial prior, refitted twice with its corner radius from the fitted focal (a
-    // start's focal can be far off, and the prior's weight goes as its inverse square or more).
-    prior = chosen;
-    for (int pass = 0; pass < 2 && prior.k_inv_sd > 0; ++pass) {
-        prior.rc2 = corner2 / (camera.fx * camera.fx);
-        iterations = detail::fit_calibration(views, params, prior, options.max_iterations, &camera, &poses);
-    }
-
     std::vector<int> used(nv);
     for (int v = 0; v < nv; ++v) used[v] = v;
     std::vector<CalibrationView> fit_views = views;
@@ -209,93 +264,6 @@ bool fit_model(const std::vector<CalibrationView>& views, const std::vector<Eige
         iterations = rest_iterations;
         used.erase(used.begin() + worst);
     }
-
-    fit->camera = camera;
-    fit->poses = std::move(poses);
-    fit->used = std::move(used);
-    fit->views = std::move(fit_views);
-    fit->iterations = iterations;
-    fit->prior = prior;
-    return true;
-}
-
-// The rms of the deviations of cx and cy of a fit (+inf where the views do not determine them).
-double principal_point_sd(const Fit& fit, const std::vector<int>& params, const detail::CentrePrior& prior) {
-    const int m = static_cast<int>(params.size());
-    int points = 0;
-    double cost = 0;
-    for (std::size_t k = 0; k < fit.views.size(); ++k) {
-        points += fit.views[k].n;
-        cost += detail::view_cost(fit.views[k], fit.camera, fit.poses[k]);
-    }
-    const int dof = 2 * points - m - 6 * static_cast<int>(fit.views.size());
-    double inverse[detail::kMaxParams * detail::kMaxParams];
-    if (dof < 1 || !detail::intrinsic_information_inverse(fit.views, params, prior, fit.camera, fit.poses, inverse))
-        return kInf;
-    double var = 0;
-    for (int j = 0; j < m; ++j)
-        if (params[j] == detail::kCx || params[j] == detail::kCy) var += inverse[(m + 1) * j] / 2;
-    return std::sqrt(cost / dof * var);
-}
-
-}  // namespace
-
-CalibrationStatus calibrate_camera(const std::vector<CalibrationView>& views, double width, double height,
-                                   const CalibrationOptions& options, CalibrationResult* result) {
-    *result = CalibrationResult();
-    if (!(std::isfinite(width) && std::isfinite(height) && width > 0 && height > 0))
-        return CalibrationStatus::invalid_image_size;
-    if (!(options.max_iterations >= 1 && options.outlier_ratio >= 0 && options.principal_point_prior >= 0 &&
-          std::isfinite(options.principal_point_prior) && options.distortion_prior >= 0 &&
-          std::isfinite(options.distortion_prior)) ||
-        static_cast<int>(options.distortion) < 0 || static_cast<int>(options.distortion) > 4)
-        return CalibrationStatus::invalid_argument;
-    if (views.empty()) return CalibrationStatus::no_views;
-    for (const CalibrationView& v : views) {
-        const CalibrationStatus s = check_view(v);
-        if (s != CalibrationStatus::ok) return s;
-    }
-    const int nv = static_cast<int>(views.size());
-    std::vector<Eigen::Matrix3d> H(nv);
-    for (int v = 0; v < nv; ++v)
-        if (!detail::fit_homography(views[v], &H[v])) return CalibrationStatus::degenerate_points;
-
-    // The model: the principal point fixed with fewer than 3 views, distortion terms dropped from
-    // the end while the fit has no degree of freedom.
-    CalibrationOptions model_options = options;
-    if (options.reduce_model && nv < 3) model_options.fix_principal_point = true;
-    DistortionModel model = options.distortion;
-    std::vector<int> params = model_params(model_options, model);
-    const int residuals = residual_count(views);
-    while (residuals - static_cast<int>(params.size()) - 6 * nv < 1 && options.reduce_model &&
-           model != DistortionModel::none) {
-        model = static_cast<DistortionModel>(static_cast<int>(model) - 1);
-        params = model_params(model_options, model);
-    }
-    if (residuals - static_cast<int>(params.size()) - 6 * nv < 1) return CalibrationStatus::underdetermined;
-
-    // The priors (calibration.hpp), applied only where the views determine the centre less well
-    // than the principal point's prior does: when the maximum-likelihood fit's own deviation of
-    // the principal point (the rms of its sd_cx and sd_cy) exceeds the prior's, the fit is
-    // repeated with the centre's and the radial terms' priors; otherwise the first fit stands.
-    const double prior_sd = options.principal_point_prior * std::fmax(width, height);
-    detail::CentrePrior prior{width / 2, height / 2, 0};
-    Fit fit;
-    if (!fit_model(views, H, width, height, options, model_options, params, prior, &fit))
-        return CalibrationStatus::degenerate_views;
-    if (!model_options.fix_principal_point && prior_sd > 0 &&
-        !(principal_point_sd(fit, params, fit.prior) <= prior_sd)) {
-        prior.inv_sd = 1 / prior_sd;
-        if (options.distortion_prior > 0) prior.k_inv_sd = 1 / options.distortion_prior;
-        if (!fit_model(views, H, width, height, options, model_options, params, prior, &fit))
-            return CalibrationStatus::degenerate_views;
-    }
-    Camera camera = fit.camera;
-    prior = fit.prior;
-    const std::vector<PoseRt>& poses = fit.poses;
-    const std::vector<int>& used = fit.used;
-    const std::vector<CalibrationView>& fit_views = fit.views;
-    const int iterations = fit.iterations;
 
     // The result: every used view's pose and rms, the dropped views' poses fitted alone.
     const int nu = static_cast<int>(used.size());
@@ -336,30 +304,12 @@ CalibrationStatus calibrate_camera(const std::vector<CalibrationView>& views, do
     result->distortion = model;
     result->principal_point_estimated = !model_options.fix_principal_point;
     result->rms = std::sqrt(total / points);
-    result->sigma = std::sqrt(total / dof);
     result->degrees_of_freedom = dof;
     result->iterations = iterations;
     result->views_used = nu;
 
     // The deviations: sigma^2 (J'J)^-1 on the intrinsics; +inf where J'J is singular.
-    double inverse[detail::kMaxParams * detail::kMaxParams];
-    const bool determined = detail::intrinsic_information_inverse(fit_views, params, prior, camera, poses, inverse);
-    Camera& sd = result->stddev;
-    for (int j = 0; j < m; ++j) {
-        const double s = determined ? result->sigma * std::sqrt(std::fmax(inverse[(m + 1) * j], 0)) : kInf;
-        switch (params[j]) {
-            case detail::kF: sd.fx = sd.fy = s; break;
-            case detail::kFx: sd.fx = s; break;
-            case detail::kFy: sd.fy = s; break;
-            case detail::kCx: sd.cx = s; break;
-            case detail::kCy: sd.cy = s; break;
-            case detail::kK1: sd.k1 = s; break;
-            case detail::kK2: sd.k2 = s; break;
-            case detail::kP1: sd.p1 = s; break;
-            case detail::kP2: sd.p2 = s; break;
-            default: sd.k3 = s; break;
-        }
-    }
+    result->stddev = deviations(fit_views, params, prior, camera, poses, &result->sigma);
     return CalibrationStatus::ok;
 }
 
