@@ -28,7 +28,8 @@ export interface CalibrationOptions {
    * fraction of the image's larger side (default 0.01; 0: none, the maximum-likelihood fit).
    * Applied only where the views determine the centre less well than it does (the
    * maximum-likelihood fit's rms deviation of cx, cy above the prior's): then the fit is
-   * repeated with it; otherwise the maximum-likelihood fit is the result.
+   * continued with it and a weak prior on k1, k2 at the image's corner; otherwise the
+   * maximum-likelihood fit is the result.
    */
   principalPointPrior?: number;
   /**

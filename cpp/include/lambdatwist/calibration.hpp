@@ -7,9 +7,9 @@
 // the principal point at the image centre and square pixels, one tilted view determines the
 // focal); then Levenberg-Marquardt over the free intrinsics and all view poses, the pose blocks
 // eliminated by the Schur complement. A view whose residuals are far above the others' is dropped
-// and the rest refitted (robust to one bad view). That fit is the maximum-likelihood one; where its
-// principal point's deviation exceeds the centre's prior's, it is repeated with the priors on the
-// centre and on the radial terms (CalibrationOptions). The deviations are sqrt of the diagonal of
+// and the rest refitted (robust to one bad view). The fit is the maximum-likelihood one; where its
+// principal point's deviation exceeds the centre's prior's, it is continued with the priors on the
+// centre and on the radial terms (CalibrationOptions) before the test of a bad view. The deviations are sqrt of the diagonal of
 // sigma^2 S^-1, S the Schur complement of the final J^T J on the intrinsics and sigma^2 the residual
 // sum of squares over its degrees of freedom (2 sum n - free intrinsics - 6 per view).
 //
@@ -49,7 +49,7 @@ struct CalibrationOptions {
     // principal point within 2 % of the side, 25 px at 1280, of the centre). Applied only where
     // the views determine the centre less well than the prior does: when the maximum-likelihood
     // fit's principal point deviation (the rms of sd_cx, sd_cy) exceeds the prior's, the fit is
-    // repeated with it (four-point markers at 1 px); otherwise the maximum-likelihood fit stands
+    // continued with it (four-point markers at 1 px); otherwise the maximum-likelihood fit stands
     // (chessboards, low noise). 0: never (the maximum-likelihood fit, exact on exact data).
     double principal_point_prior = 0.01;
     // The model reduced to what the views support: with fewer than 3 views the principal point
@@ -66,8 +66,8 @@ struct CalibrationOptions {
     double outlier_ratio = 16;
     int max_iterations = 100;
     // With the principal point's prior (only when it is applied, above): a Gaussian prior about 0
-    // on each radial term's share of the radial scale at the image's corner (k1 r^2, k2 r^4,
-    // k3 r^6, r the corner's normalised radius at the fitted focal), its deviation this value:
+    // on each radial term's share of the radial scale at the image's corner (k1 r^2, k2 r^4, r the
+    // corner's normalised radius at the maximum-likelihood fit's focal), its deviation this value:
     // 0.5 says a lens does not move its corner by much more than half its radius. Weak, but it
     // keeps four-point views at 1 px from a focal and k1, k2 that trade far off together. 0: none.
     // (C++ only: the wasm ABI's calls use the default.)
