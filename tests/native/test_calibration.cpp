@@ -195,6 +195,45 @@ TEST(Calibration, ParallelViewsGiveAHugeDeviationForAFreeCentre) {
     EXPECT_LE(std::fabs(r.camera.fx - 900), 3 * r.stddev.fx);
 }
 
+// The priors apply only where the views determine the centre less well than the centre's prior
+// does: where the maximum-likelihood fit's rms deviation of (cx, cy) is within the prior's, the
+// default call returns that fit bit for bit; beyond it, a fit with the priors (its centre's
+// deviation smaller than the maximum-likelihood fit's, its k2 moved by the radial prior). Both occur among four-point views at 1 px.
+TEST(Calibration, CentrePriorOnlyWhereTheViewsSayLessThanIt) {
+    int with_prior = 0, without = 0;
+    for (const CalibCase c : {CalibCase{CalibTarget::marker, 12, 1}, CalibCase{CalibTarget::chessboard, 10, 0.3}}) {
+        for (std::uint64_t i = 0; i < 12; ++i) {
+            const CalibProblem p = generate_calib_problem(c, 3, i);
+            const std::vector<CalibrationView> views = calib_views(p);
+            CalibrationOptions ml;
+            ml.principal_point_prior = 0;
+            CalibrationResult a, b;
+            ASSERT_EQ(calibrate_camera(views, p.width, p.height, ml, &a), CalibrationStatus::ok);
+            ASSERT_EQ(calibrate_camera(views, p.width, p.height, CalibrationOptions(), &b), CalibrationStatus::ok);
+            const double prior_sd = CalibrationOptions().principal_point_prior * p.width;
+            if (std::sqrt((a.stddev.cx * a.stddev.cx + a.stddev.cy * a.stddev.cy) / 2) <= prior_sd) {
+                ++without;
+                EXPECT_EQ(b.camera.fx, a.camera.fx);
+                EXPECT_EQ(b.camera.cx, a.camera.cx);
+                EXPECT_EQ(b.camera.k2, a.camera.k2);
+                EXPECT_EQ(b.stddev.cy, a.stddev.cy);
+            } else {
+                ++with_prior;
+                CalibrationOptions centre_only;
+                centre_only.distortion_prior = 0;
+                CalibrationResult d;
+                ASSERT_EQ(calibrate_camera(views, p.width, p.height, centre_only, &d), CalibrationStatus::ok);
+                EXPECT_NE(d.camera.k2, b.camera.k2);  // the radial prior acts with the centre's
+                EXPECT_NE(b.camera.cx, a.camera.cx);
+                EXPECT_LT(b.stddev.cx, a.stddev.cx);
+                EXPECT_LT(b.stddev.cy, a.stddev.cy);
+            }
+        }
+    }
+    EXPECT_GE(with_prior, 2);
+    EXPECT_GE(without, 12);
+}
+
 TEST(Calibration, BadInputGivesItsStatus) {
     const CalibProblem p = generate_calib_problem({CalibTarget::marker, 3, 0.3}, 1, 5);
     const CalibrationOptions o;
@@ -248,6 +287,11 @@ TEST(Calibration, BadInputGivesItsStatus) {
     bad.principal_point_prior = -0.1;
     EXPECT_EQ(status(good, 1280, 720, bad), CalibrationStatus::invalid_argument);
     bad.principal_point_prior = kInf;
+    EXPECT_EQ(status(good, 1280, 720, bad), CalibrationStatus::invalid_argument);
+    bad = o;
+    bad.distortion_prior = -0.5;
+    EXPECT_EQ(status(good, 1280, 720, bad), CalibrationStatus::invalid_argument);
+    bad.distortion_prior = kNaN;
     EXPECT_EQ(status(good, 1280, 720, bad), CalibrationStatus::invalid_argument);
     bad = o;
     bad.distortion = static_cast<DistortionModel>(7);

@@ -7,7 +7,9 @@
 // the principal point at the image centre and square pixels, one tilted view determines the
 // focal); then Levenberg-Marquardt over the free intrinsics and all view poses, the pose blocks
 // eliminated by the Schur complement. A view whose residuals are far above the others' is dropped
-// and the rest refitted (robust to one bad view). The deviations are sqrt of the diagonal of
+// and the rest refitted (robust to one bad view). The fit is the maximum-likelihood one; where its
+// principal point's deviation exceeds the centre's prior's, it is continued with the priors on the
+// centre and on the radial terms (CalibrationOptions) before the test of a bad view. The deviations are sqrt of the diagonal of
 // sigma^2 S^-1, S the Schur complement of the final J^T J on the intrinsics and sigma^2 the residual
 // sum of squares over its degrees of freedom (2 sum n - free intrinsics - 6 per view).
 //
@@ -43,10 +45,13 @@ struct CalibrationOptions {
     bool fix_principal_point = false;  // (cx, cy) = (width / 2, height / 2)
     DistortionModel distortion = DistortionModel::k1_k2;
     // A free principal point's prior: Gaussian about the image centre, its deviation on each axis
-    // this fraction of the image's larger side (a camera's centring tolerance); 0: none (the
-    // maximum-likelihood fit, exact on exact data). It steadies the centre where the views say
-    // little about it (four-point markers) and is outweighed where they say much (chessboards).
-    double principal_point_prior = 0.02;
+    // this fraction of the image's larger side (a camera's centring: 0.01 is the spread of a
+    // principal point within 2 % of the side, 25 px at 1280, of the centre). Applied only where
+    // the views determine the centre less well than the prior does: when the maximum-likelihood
+    // fit's principal point deviation (the rms of sd_cx, sd_cy) exceeds the prior's, the fit is
+    // continued with it (four-point markers at 1 px); otherwise the maximum-likelihood fit stands
+    // (chessboards, low noise). 0: never (the maximum-likelihood fit, exact on exact data).
+    double principal_point_prior = 0.01;
     // The model reduced to what the views support: with fewer than 3 views the principal point
     // is fixed at the centre (two views do not determine it with the focal), and while the fit
     // has no degree of freedom (e.g. one four-point view) distortion terms are dropped from the
@@ -60,6 +65,13 @@ struct CalibrationOptions {
     // only while 3 or more remain. 0 keeps every view.
     double outlier_ratio = 16;
     int max_iterations = 100;
+    // With the principal point's prior (only when it is applied, above): a Gaussian prior about 0
+    // on each radial term's share of the radial scale at the image's corner (k1 r^2, k2 r^4, r the
+    // corner's normalised radius at the maximum-likelihood fit's focal), its deviation this value:
+    // 0.5 says a lens does not move its corner by much more than half its radius. Weak, but it
+    // keeps four-point views at 1 px from a focal and k1, k2 that trade far off together. 0: none.
+    // (C++ only: the wasm ABI's calls use the default.)
+    double distortion_prior = 0.5;
 };
 
 enum class CalibrationStatus : int {
@@ -70,7 +82,7 @@ enum class CalibrationStatus : int {
     non_planar_points,   // a target point with z != 0
     degenerate_points,   // a view's points (or pixels) collinear or coincident: no homography
     invalid_image_size,  // width or height not finite and > 0
-    invalid_argument,    // options out of range (max_iterations < 1, outlier_ratio < 0 or NaN)
+    invalid_argument,    // options out of range (max_iterations < 1, outlier_ratio or a prior < 0 or NaN)
     underdetermined,     // more parameters than residuals even after reduce_model
     degenerate_views,    // no camera from the closed form, or a focal above 100 image sides (only
                          // frontal views with a free focal: no perspective to measure it by)

@@ -118,6 +118,37 @@ bool median_view_focal(const std::vector<Eigen::Matrix3d>& H, double width, doub
 
 CameraPose to_pose(const PoseRt& P) { return detail::to_camera_pose(P); }
 
+// The deviations of the intrinsics at a fit: sigma sqrt of the diagonal of (J'J)^-1 (+inf where
+// J'J is singular), sigma^2 the views' residual sum of squares over its degrees of freedom (into
+// *sigma).
+Camera deviations(const std::vector<CalibrationView>& views, const std::vector<int>& params,
+                  const detail::CentrePrior& prior, const Camera& camera, const std::vector<PoseRt>& poses,
+                  double* sigma) {
+    const int m = static_cast<int>(params.size());
+    int points = 0;
+    for (const CalibrationView& v : views) points += v.n;
+    *sigma = std::sqrt(total_view_cost(views, camera, poses) / (2 * points - m - 6 * static_cast<int>(views.size())));
+    double inverse[detail::kMaxParams * detail::kMaxParams];
+    const bool determined = detail::intrinsic_information_inverse(views, params, prior, camera, poses, inverse);
+    Camera sd{0, 0, 0, 0};
+    for (int j = 0; j < m; ++j) {
+        const double s = determined ? *sigma * std::sqrt(inverse[(m + 1) * j]) : kInf;
+        switch (params[j]) {
+            case detail::kF: sd.fx = sd.fy = s; break;
+            case detail::kFx: sd.fx = s; break;
+            case detail::kFy: sd.fy = s; break;
+            case detail::kCx: sd.cx = s; break;
+            case detail::kCy: sd.cy = s; break;
+            case detail::kK1: sd.k1 = s; break;
+            case detail::kK2: sd.k2 = s; break;
+            case detail::kP1: sd.p1 = s; break;
+            case detail::kP2: sd.p2 = s; break;
+            default: sd.k3 = s; break;
+        }
+    }
+    return sd;
+}
+
 }  // namespace
 
 CalibrationStatus calibrate_camera(const std::vector<CalibrationView>& views, double width, double height,
@@ -126,7 +157,7 @@ CalibrationStatus calibrate_camera(const std::vector<CalibrationView>& views, do
     if (!(std::isfinite(width) && std::isfinite(height) && width > 0 && height > 0))
         return CalibrationStatus::invalid_image_size;
     if (!(options.max_iterations >= 1 && options.outlier_ratio >= 0 && options.principal_point_prior >= 0 &&
-          std::isfinite(options.principal_point_prior)) ||
+          std::isfinite(options.principal_point_prior) && options.distortion_prior >= 0) ||
         static_cast<int>(options.distortion) < 0 || static_cast<int>(options.distortion) > 4)
         return CalibrationStatus::invalid_argument;
     if (views.empty()) return CalibrationStatus::no_views;
@@ -153,9 +184,7 @@ CalibrationStatus calibrate_camera(const std::vector<CalibrationView>& views, do
     }
     if (residuals - static_cast<int>(params.size()) - 6 * nv < 1) return CalibrationStatus::underdetermined;
 
-    detail::CentrePrior prior{width / 2, height / 2, 0};
-    if (options.principal_point_prior > 0)
-        prior.inv_sd = 1 / (options.principal_point_prior * std::fmax(width, height));
+    detail::CentrePrior prior{width / 2, height / 2, 0};  // none in the first fit
 
     // The closed-form starts: the model's (when its principal point is in the image) and the
     // centred, square-pixel one, which one tilted view determines; the fit from each, the lower
@@ -184,6 +213,21 @@ CalibrationStatus calibrate_camera(const std::vector<CalibrationView>& views, do
         const int it = detail::fit_calibration(views, params, prior, options.max_iterations, &c, &p);
         const double cost = total_view_cost(views, c, p) + detail::prior_cost(params, prior, c);
         if (cost < best || poses.empty()) best = cost, camera = c, poses = std::move(p), iterations = it;
+    }
+
+    // The priors (calibration.hpp), only where the views determine the centre less well than the
+    // principal point's prior does: when the maximum-likelihood fit's own deviation of the
+    // principal point (the rms of its sd_cx and sd_cy) exceeds the prior's, it is refitted from
+    // there with the centre's prior and the radial one (its corner radius at the fitted focal).
+    const double prior_sd = options.principal_point_prior * std::fmax(width, height);
+    double sigma = 0;
+    Camera sd = deviations(views, params, prior, camera, poses, &sigma);
+    if (!model_options.fix_principal_point && prior_sd > 0 &&
+        !(sd.cx * sd.cx + sd.cy * sd.cy <= 2 * prior_sd * prior_sd)) {
+        prior.inv_sd = 1 / prior_sd;
+        prior.rc2 = (width * width + height * height) / 4 / (camera.fx * camera.fx);
+        if (options.distortion_prior > 0) prior.k_inv_sd = 1 / options.distortion_prior;
+        iterations = detail::fit_calibration(views, params, prior, options.max_iterations, &camera, &poses);
     }
 
     // While a view is an outlier (at most a quarter of them, 3 or more views left to compare)
@@ -260,30 +304,12 @@ CalibrationStatus calibrate_camera(const std::vector<CalibrationView>& views, do
     result->distortion = model;
     result->principal_point_estimated = !model_options.fix_principal_point;
     result->rms = std::sqrt(total / points);
-    result->sigma = std::sqrt(total / dof);
     result->degrees_of_freedom = dof;
     result->iterations = iterations;
     result->views_used = nu;
 
     // The deviations: sigma^2 (J'J)^-1 on the intrinsics; +inf where J'J is singular.
-    double inverse[detail::kMaxParams * detail::kMaxParams];
-    const bool determined = detail::intrinsic_information_inverse(fit_views, params, prior, camera, poses, inverse);
-    Camera& sd = result->stddev;
-    for (int j = 0; j < m; ++j) {
-        const double s = determined ? result->sigma * std::sqrt(std::fmax(inverse[(m + 1) * j], 0)) : kInf;
-        switch (params[j]) {
-            case detail::kF: sd.fx = sd.fy = s; break;
-            case detail::kFx: sd.fx = s; break;
-            case detail::kFy: sd.fy = s; break;
-            case detail::kCx: sd.cx = s; break;
-            case detail::kCy: sd.cy = s; break;
-            case detail::kK1: sd.k1 = s; break;
-            case detail::kK2: sd.k2 = s; break;
-            case detail::kP1: sd.p1 = s; break;
-            case detail::kP2: sd.p2 = s; break;
-            default: sd.k3 = s; break;
-        }
-    }
+    result->stddev = deviations(fit_views, params, prior, camera, poses, &result->sigma);
     return CalibrationStatus::ok;
 }
 
