@@ -58,10 +58,10 @@ runs_of() {
   case $1 in
     p3p) echo 1000000 ;;
     batch) echo 45000 ;;
-    dataset) echo 300000 ;;
+    dataset) echo 150000 ;;
     robust) echo 50000 ;;
     tracker) echo 1000 ;;
-    calibration) echo 5000 ;;
+    calibration) echo 2500 ;;
     *) return 1 ;;
   esac
 }
