@@ -16,7 +16,7 @@
 //     a two-state Viterbi filter with that switching cost: a marker that really turns over is
 //     followed within a few frames once its corners say so;
 //   - the chosen branch is the one with the higher score; `pose` is that branch's candidate (the
-//     least-squares fit of this frame's corners) fused with the branch's prediction at 16 times
+//     least-squares fit of this frame's corners) fused with the branch's prediction at 6 times
 //     its covariance: the candidate wherever the corners fix the pose (no lag), the prediction
 //     along what they barely fix (a far marker's tilt); `smoothed` is the branch's filtered pose
 //     (the prediction at its own covariance), whose gain follows each frame's own uncertainty.
