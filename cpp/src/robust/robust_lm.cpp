@@ -78,6 +78,7 @@ int robust_lm(const PnPProblem& pb, const LMSettings& s, PoseRt* pose, const std
     const double T = s.threshold * s.threshold;
     double cost = total_cost(pb, *pose, s.loss, T, active);
     double lambda = 1e-4;  // Marquardt damping, relative to diag(H)
+    double last_decrease = 0;
     int it = 0;
     for (; it < s.max_iterations; ++it) {
         double H[36], g[6];  // row-major, upper triangle filled, mirrored below
@@ -125,6 +126,12 @@ int robust_lm(const PnPProblem& pb, const LMSettings& s, PoseRt* pose, const std
         cost = new_cost;
         if (below_tolerance(step, pose->t, s.step_tolerance2)) break;  // converged
         if (decrease <= s.decrease_tolerance * cost) break;            // no relative progress left
+        // The decreases shrink by a ratio rho < 1 from step to step (quadratically near a
+        // zero-residual minimum, linearly where the residuals stay): what is left is about
+        // decrease rho / (1 - rho). Below the tolerance, the next iteration would only confirm it.
+        const double rho = decrease / last_decrease;
+        if (rho < 1 && decrease * rho <= (1 - rho) * s.decrease_tolerance * cost) break;
+        last_decrease = decrease;
     }
     return it + (it < s.max_iterations ? 1 : 0);
 }

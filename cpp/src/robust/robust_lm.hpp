@@ -11,8 +11,9 @@ struct LMSettings {
     double threshold = 4;  // the loss's scale, in the problem's error units
     RobustLoss loss = RobustLoss::truncated;
     // Converged: a step below sqrt(step_tolerance2) (rotation, rad; translation relative to
-    // 1 + |t|), or a relative cost decrease at or below decrease_tolerance. The defaults are
-    // rounding level.
+    // 1 + |t|), or a relative cost decrease at or below decrease_tolerance, or one whose
+    // geometric tail (the decreases to come, extrapolated from the last two) is. The defaults
+    // are rounding level.
     double step_tolerance2 = 1e-28;
     double decrease_tolerance = 1e-14;
 };
