@@ -15,6 +15,7 @@
 
 #include "lambdatwist/pose.hpp"
 #include "lambdatwist/robust_pose.hpp"
+#include "math/lanes.hpp"
 #include "math/mat3.hpp"
 #include "math/pose_rt.hpp"
 
@@ -68,32 +69,40 @@ inline double squared_error(const Correspondence& k, const PoseRt& P, double s1,
     return e1 * e1 + e2 * e2;
 }
 
-// Error r (2) and its Jacobian J (2 rows of 6, row-major) for the update R <- Exp([w]x) R,
-// t <- t + v, columns (w, v). False when the point is not in front.
-inline bool residual_jacobian(const Correspondence& k, const PoseRt& P, double s1, double s2, double r[2],
-                              double J[12]) {
+// The two error rows of one correspondence in the two lanes of F2 (row 0 in lane 0, s = (s1, s2)):
+// the errors r and the six Jacobian columns J for the update R <- Exp([w]x) R, t <- t + v,
+// columns (w, v). False when the point is not in front.
+LAMBDATWIST_LANE_INLINE bool error_rows(const Correspondence& k, const PoseRt& P, F2 s, F2* r, F2 J[6]) {
     const double* X = k.X;
     const double q[3] = {P.R[0] * X[0] + P.R[1] * X[1] + P.R[2] * X[2], P.R[3] * X[0] + P.R[4] * X[1] + P.R[5] * X[2],
                          P.R[6] * X[0] + P.R[7] * X[1] + P.R[8] * X[2]};
     const double p[3] = {q[0] + P.t[0], q[1] + P.t[1], q[2] + P.t[2]};
     const double d = dot3(k.c, p);
     if (!(d > 0)) return false;
-    const double inv = 1 / d;
-    const double* a[2] = {k.a1, k.a2};
-    const double s[2] = {s1, s2};
+    const F2 inv = splat(1 / d);
+    const F2 a0 = F2{k.a1[0], k.a2[0]}, a1 = F2{k.a1[1], k.a2[1]}, a2 = F2{k.a1[2], k.a2[2]};
+    const F2 n = (a0 * splat(p[0]) + a1 * splat(p[1]) + a2 * splat(p[2])) * inv;  // unscaled errors
+    *r = s * n;
+    // d r / d p = s (a - n c) / d; d p / d w = -[q]x, so d r / d w = q x (d r / d p).
+    const F2 g0 = s * (a0 - n * splat(k.c[0])) * inv, g1 = s * (a1 - n * splat(k.c[1])) * inv,
+             g2 = s * (a2 - n * splat(k.c[2])) * inv;
+    J[0] = splat(q[1]) * g2 - splat(q[2]) * g1;
+    J[1] = splat(q[2]) * g0 - splat(q[0]) * g2;
+    J[2] = splat(q[0]) * g1 - splat(q[1]) * g0;
+    J[3] = g0;
+    J[4] = g1;
+    J[5] = g2;
+    return true;
+}
+
+// Error r (2) and its Jacobian J (2 rows of 6, row-major): error_rows, row by row.
+inline bool residual_jacobian(const Correspondence& k, const PoseRt& P, double s1, double s2, double r[2],
+                              double J[12]) {
+    F2 rl, Jl[6];
+    if (!error_rows(k, P, F2{s1, s2}, &rl, Jl)) return false;
     for (int row = 0; row < 2; ++row) {
-        const double n = dot3(a[row], p) * inv;  // unscaled error
-        r[row] = s[row] * n;
-        // d r / d p = s (a - n c) / d; d p / d w = -[q]x, so d r / d w = q x (d r / d p).
-        const double g[3] = {s[row] * (a[row][0] - n * k.c[0]) * inv, s[row] * (a[row][1] - n * k.c[1]) * inv,
-                             s[row] * (a[row][2] - n * k.c[2]) * inv};
-        double* Jr = J + 6 * row;
-        Jr[0] = q[1] * g[2] - q[2] * g[1];
-        Jr[1] = q[2] * g[0] - q[0] * g[2];
-        Jr[2] = q[0] * g[1] - q[1] * g[0];
-        Jr[3] = g[0];
-        Jr[4] = g[1];
-        Jr[5] = g[2];
+        r[row] = rl[row];
+        for (int a = 0; a < 6; ++a) J[6 * row + a] = Jl[a][row];
     }
     return true;
 }

@@ -2,6 +2,7 @@
 
 #include <cmath>
 
+#include "math/lanes.hpp"
 #include "math/portable_math.hpp"
 
 namespace lambdatwist::detail {
@@ -68,22 +69,31 @@ double total_cost(const PnPProblem& pb, const PoseRt& P, RobustLoss loss, double
     return cost;
 }
 
+// Each point's two error rows in the two lanes of F2 (error_rows), and the sums of J^T J and
+// J^T r over the points in them, each lane on its own; the lanes are added at the end. Every build does the same operations in the same order, so every build gets the same bits.
 void normal_equations(const PnPProblem& pb, const PoseRt& P, RobustLoss loss, double T, const std::uint8_t* active,
                       double H[36], double g[6]) {
-    for (int a = 0; a < 36; ++a) H[a] = 0;
-    for (int a = 0; a < 6; ++a) g[a] = 0;
+    F2 h[21], gl[6];  // the upper triangle, row by row
+    for (F2& x : h) x = splat(0);
+    for (F2& x : gl) x = splat(0);
+    const F2 s = F2{pb.s1, pb.s2};
     const int n = pb.size();
-    double r[2], J[12];
     for (int i = 0; i < n; ++i) {
         if (active && !active[i]) continue;
-        if (!residual_jacobian(pb.pts[i], P, pb.s1, pb.s2, r, J)) continue;
+        F2 r, J[6];
+        if (!error_rows(pb.pts[i], P, s, &r, J)) continue;  // not in front of the camera
         const double wt = robust_weight(loss, r[0] * r[0] + r[1] * r[1], T);
         if (wt == 0) continue;
-        for (int a = 0; a < 6; ++a) {
-            const double ja0 = wt * J[a], ja1 = wt * J[6 + a];
-            g[a] += ja0 * r[0] + ja1 * r[1];
-            for (int b = a; b < 6; ++b) H[6 * a + b] += ja0 * J[b] + ja1 * J[6 + b];
+        const F2 w = splat(wt);
+        for (int a = 0, m = 0; a < 6; ++a) {
+            const F2 ja = w * J[a];
+            gl[a] += ja * r;
+            for (int b = a; b < 6; ++b) h[m++] += ja * J[b];
         }
+    }
+    for (int a = 0, m = 0; a < 6; ++a) {
+        g[a] = gl[a][0] + gl[a][1];
+        for (int b = a; b < 6; ++b, ++m) H[6 * a + b] = h[m][0] + h[m][1];
     }
 }
 
