@@ -186,10 +186,12 @@ const FLAGS = [
   '/usr/include/eigen3',
 ];
 
-// The SIMD build also uses two features that every engine with wasm SIMD has (saturating
-// float-to-int, sign extension: shorter code). The baseline build, for engines without SIMD,
-// keeps to the MVP. (Bulk memory would save more, but wasm-ld 14 then asks for atomics.)
-const SIMD_FLAGS = ['-msimd128', '-mnontrapping-fptoint', '-msign-ext'];
+// The SIMD build also uses three features that every engine with wasm SIMD has: saturating
+// float-to-int and sign extension (shorter code), and bulk memory (memcpy and memset as single
+// memory.copy / memory.fill instructions instead of calls to a byte loop; the core's scratch
+// problems are plain statics in wasm for it, see LAMBDATWIST_SCRATCH). The baseline build, for
+// engines without SIMD, keeps to the MVP.
+const SIMD_FLAGS = ['-msimd128', '-mnontrapping-fptoint', '-msign-ext', '-mbulk-memory'];
 
 const LINK = [
   '--no-entry',

@@ -37,7 +37,7 @@ namespace detail {
 int planar_p4p(const double* points2d, const double* points3d, const Camera& camera, MarkerPose out[2],
                PnPStatus* status, double (*H)[36], const PnPProblem** problem) {
     if (!out) return fail(PnPStatus::invalid_argument, status);
-    static thread_local detail::PnPProblem pb;  // reused: no allocation after the first call
+    LAMBDATWIST_SCRATCH detail::PnPProblem pb;  // reused: no allocation after the first call
     if (problem) *problem = &pb;
     const PnPStatus s = detail::prepare_pixels(points2d, points3d, 4, camera, &pb);
     if (s != PnPStatus::ok) return fail(s, status);

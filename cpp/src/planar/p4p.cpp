@@ -88,7 +88,7 @@ bool p4p_best(const PnPProblem& pb, PoseRt* out, int* lm_runs) {
 
 PnPStatus solve_p4p(const double* points2d, const double* points3d, const Camera& camera, CameraPose* pose) {
     if (!pose) return PnPStatus::invalid_argument;
-    static thread_local detail::PnPProblem pb;  // reused: no allocation after the first call
+    LAMBDATWIST_SCRATCH detail::PnPProblem pb;  // reused: no allocation after the first call
     const PnPStatus s = detail::prepare_pixels(points2d, points3d, 4, camera, &pb);
     if (s != PnPStatus::ok) return s;
     detail::PoseRt best;

@@ -278,7 +278,7 @@ int planar_poses(const PnPProblem& pb, const PlaneFrame& f, PoseRt poses[2], int
     if (seed_count) *seed_count = found;
     if (found != 2) return 0;
     // Reused across calls, like RANSAC's problem: no allocation after the first call.
-    static thread_local PnPProblem local;
+    LAMBDATWIST_SCRATCH PnPProblem local;
     plane_problem(pb, f, &local);
     int count = 0;
     for (const PoseRt& S : seeds) {

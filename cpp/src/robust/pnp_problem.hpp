@@ -27,6 +27,15 @@ struct Correspondence {
     double y[3];  // unit bearing, for the minimal solver
 };
 
+// A function's scratch problem, reused so that a call allocates nothing after the first: one per
+// thread. The wasm module runs on one thread, and thread-local storage there would make the
+// linker ask for atomics (with bulk memory).
+#if defined(__wasm__) && !defined(__wasm_atomics__)
+#define LAMBDATWIST_SCRATCH static
+#else
+#define LAMBDATWIST_SCRATCH static thread_local
+#endif
+
 struct PnPProblem {
     std::vector<Correspondence> pts;
     double s1 = 1, s2 = 1;

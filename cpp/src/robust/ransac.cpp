@@ -281,7 +281,7 @@ PnPStatus ransac(PnPProblem& pb, const RansacOptions& o, RansacResult* result) {
 // One problem buffer per thread, reused across calls: no allocation after the first call of a
 // given size.
 PnPProblem& scratch_problem() {
-    static thread_local PnPProblem problem;
+    LAMBDATWIST_SCRATCH PnPProblem problem;
     return problem;
 }
 
