@@ -6,6 +6,7 @@
 
 #include "math/portable_math.hpp"
 #include "robust/pnp_problem.hpp"
+#include "robust/point_loops.hpp"
 #include "planar/planar.hpp"
 #include "robust/robust_lm.hpp"
 #include "tracking/pose_filter.hpp"
@@ -46,20 +47,13 @@ constexpr double kMinSigma2 = 0.05 * 0.05;
 constexpr double kMaxOption = 1e100;
 bool in_range(double x) { return x >= 0 && x <= kMaxOption; }
 
-// W = J^T J / sigma^2 of the four corners at pose m (J: 8 x 6, robust_lm's columns). False when a
-// corner is not in front of the camera.
-bool corner_information(const detail::PnPProblem& pb, const CameraPose& m, double sigma2, double W[36]) {
-    const detail::PoseRt P = detail::to_rt(m);
-    for (int i = 0; i < 36; ++i) W[i] = 0;
-    for (const detail::Correspondence& k : pb.pts) {
-        double r[2], J[12];
-        if (!detail::residual_jacobian(k, P, pb.s1, pb.s2, r, J)) return false;
-        for (int row = 0; row < 2; ++row)
-            for (int a = 0; a < 6; ++a)
-                for (int b = 0; b < 6; ++b) W[6 * a + b] += J[6 * row + a] * J[6 * row + b];
-    }
-    for (int i = 0; i < 36; ++i) W[i] /= sigma2;
-    return true;
+// W = J^T J / sigma^2 of the corners at pose m (J: 8 x 6, robust_lm's columns), for a pose whose
+// corners are all in front of the camera (a finite sum of squared errors).
+void corner_information(const detail::PnPProblem& pb, const CameraPose& m, double sigma2, double W[36]) {
+    double g[6];
+    detail::normal_equations(pb, detail::to_rt(m), RobustLoss::truncated, 1e300, nullptr, W, g);
+    for (int a = 0; a < 6; ++a)
+        for (int b = a; b < 6; ++b) W[6 * a + b] = W[6 * b + a] = W[6 * a + b] / sigma2;
 }
 
 // 3 - trace(Ra Rb^T): a monotonic function of the angle between two rotations.
@@ -122,11 +116,11 @@ void follow(const Hypothesis& predicted, const Frame& f, int j, bool seek_other,
         for (int k = 0; k < 9; ++k) P.R[k] = predicted.R[k];
         for (int k = 0; k < 3; ++k) P.t[k] = predicted.t[k];
         detail::robust_lm(*f.pb, kRescueLM, &P);
-        const double cost = detail::sum_squared_errors(*f.pb, P);
         const CameraPose found = detail::to_camera_pose(P);
+        const double cost = detail::sum_squared_errors(*f.pb, detail::to_rt(found));  // finite: all in front
         to_array(found, own_R, own_t);
-        if (std::isfinite(cost) && rotation_distance(own_R, R) > 1e-8 &&
-            corner_information(*f.pb, found, f.sigma2, own_W)) {
+        if (std::isfinite(cost) && rotation_distance(own_R, R) > 1e-8) {
+            corner_information(*f.pb, found, f.sigma2, own_W);
             R = own_R;
             t = own_t;
             W = own_W;
