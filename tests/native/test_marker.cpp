@@ -11,6 +11,7 @@
 #include <random>
 
 #include "lambdatwist/eval/pnp_scoring.hpp"
+#include "lambdatwist/eval/track_scenario.hpp"
 #include "lambdatwist/marker.hpp"
 #include "lambdatwist/p3p.hpp"
 #include "lambdatwist/robust_pose.hpp"
@@ -193,6 +194,50 @@ TEST(SquareMarker, NoiseFreePosesMatchTheTruth) {
     EXPECT_EQ(matched, trials);
     EXPECT_EQ(first, trials);
     EXPECT_GT(two, trials / 2);  // the second branch is a distinct pose except near frontal views
+}
+
+// least_squares_lm stops on the decreases' geometric tail (robust_lm.hpp): on noisy marker corners,
+// from both planar seeds, its cost is within 1e-9 (relative) of the minimum an LM run to rounding
+// reaches from the same seed, except on the rare runs that reach its iteration cap.
+TEST(PlanarLM, StopsWithinTheToleranceOfTheMinimum) {
+    const double h = 0.05;
+    const double X[12] = {-h, h, 0, h, h, 0, h, -h, 0, -h, -h, 0};
+    const Camera cam{1000, 1000, 640, 360};
+    const detail::LMSettings to_rounding{200, 1e150, RobustLoss::truncated, 0, 0};
+    int runs = 0, capped = 0;
+    double worst = 0;
+    for (double sigma : {0.5, 1.0})
+        for (int seq = 0; seq < 8; ++seq)
+            for (const TrackFrame& f : generate_track_sequence(5, seq, sigma)) {
+                if (!f.detected) continue;
+                detail::PnPProblem pb, local;
+                ASSERT_EQ(detail::prepare_pixels(f.corners, X, 4, cam, &pb), PnPStatus::ok);
+                detail::PlaneFrame frame;
+                ASSERT_TRUE(detail::plane_frame(pb, &frame));
+                detail::PoseRt seeds[2];
+                if (detail::planar_seeds(pb, frame, seeds) != 2) continue;
+                detail::plane_problem(pb, frame, &local);
+                for (const detail::PoseRt& seed : seeds) {
+                    detail::PoseRt stopped = seed, converged = seed;
+                    const int its = detail::least_squares_lm(local, &stopped);
+                    detail::robust_lm(local, to_rounding, &converged);
+                    const double a = detail::sum_squared_errors(local, stopped);
+                    const double b = detail::sum_squared_errors(local, converged);
+                    ASSERT_TRUE(std::isfinite(a) && std::isfinite(b));
+                    ++runs;
+                    if (its >= 50) {  // the iteration cap: a seed crawling towards the other branch's minimum
+                        ++capped;
+                        continue;
+                    }
+                    worst = std::fmax(worst, (a - b) / b);
+                }
+            }
+    std::printf(
+        "planar LM: %d runs, %d at the iteration cap; the others' largest relative cost above the minimum %.2e\n", runs,
+        capped, worst);
+    EXPECT_GT(runs, 8000);
+    EXPECT_LT(capped, runs / 500);
+    EXPECT_LT(worst, 1e-9);
 }
 
 TEST(SquareMarker, FrontalViewGivesOnePose) {

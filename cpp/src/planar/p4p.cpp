@@ -22,13 +22,13 @@ double sum_squared_errors(const PnPProblem& pb, const PoseRt& P) {
     return cost;
 }
 
-void least_squares_lm(const PnPProblem& pb, PoseRt* P, double* H) {
+int least_squares_lm(const PnPProblem& pb, PoseRt* P, double* H) {
     // Plain least squares: a huge threshold makes the truncated loss quadratic everywhere.
     // Converged at a step below 1e-12 (rad; relative for t) or a relative decrease of 1e-12:
     // fewer iterations than at rounding level (1e-14), with poses and rms errors that differ
     // from those only far below the noise of any pixel data (docs/benchmarks.md, "Robust
     // estimator and planar solvers: measurements").
-    robust_lm(pb, {50, 1e150, RobustLoss::truncated, 1e-24, 1e-12}, P, nullptr, H);
+    return robust_lm(pb, {50, 1e150, RobustLoss::truncated, 1e-24, 1e-12}, P, nullptr, H);
 }
 
 bool p4p_best(const PnPProblem& pb, PoseRt* out, int* lm_runs) {

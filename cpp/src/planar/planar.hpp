@@ -45,7 +45,7 @@ double sum_squared_errors(const PnPProblem& pb, const PoseRt& P);
 
 // Least-squares LM on all points of pb (the refinement of every four-point solution); H (if
 // given) gets the last iteration's J^T J (robust_lm).
-void least_squares_lm(const PnPProblem& pb, PoseRt* P, double* H = nullptr);
+int least_squares_lm(const PnPProblem& pb, PoseRt* P, double* H = nullptr);
 
 // solve_planar_p4p (marker.hpp), with each returned pose's J^T J in H (planar_poses) and the
 // prepared problem in *problem (valid until the thread's next call).
