@@ -1,5 +1,5 @@
 #!/usr/bin/env python3
-"""OpenCV's cv2.calibrateCamera on the calibration scenario's problems (issue 34).
+"""OpenCV's cv2.calibrateCamera on the calibration scenario's problems.
 
 Reads a `lambdatwist-native calib-generate` file (docs/formats.md: per problem width, height, the
 view count V, V point counts, 7 option values, every view's pixels, every view's points, the true

@@ -1,5 +1,5 @@
 #!/usr/bin/env python3
-"""Python peers of `lambdatwist bench-pnp` (issue 7), run in the bench's virtual environment.
+"""Python peers of `lambdatwist bench-pnp`, run in the bench's virtual environment.
 
 Reads a PnP trial file (cpp/include/lambdatwist/eval/pnp_scenario.hpp: headerless little-endian
 float64, 12 + 6 n per trial: R (9), t (3), pixels (2 n), points (3 n), inlier mask (n)), runs each
@@ -12,13 +12,13 @@ confidence (0.9999) and iteration cap (10000) as lambdatwist's defaults; PoseLib
 defaults (and with min_iterations = 0). The time of a call is measured around the call itself
 (inputs prepared beforehand) and includes the Python binding.
 
-Marker mode (a --serve command with "mode": "marker", issue 16): the square-marker trials of
+Marker mode (a --serve command with "mode": "marker"): the square-marker trials of
 cpp/include/lambdatwist/eval/marker_scenario.hpp (20 float64 per trial: R (9), t (3), corner
 pixels (8)), solved by OpenCV's solvePnP on the four corners with the marker's object points in
 IPPE_SQUARE order (the scenario's own order); results in the scenario's result layout (26
 float64 per trial: pose count, R0 (9), t0 (3), R1 (9), t1 (3), microseconds per call).
 
-Calibration mode (a --serve command with "mode": "calib", issue 34): bench/calib_peers.py's
+Calibration mode (a --serve command with "mode": "calib"): bench/calib_peers.py's
 cv2.calibrateCamera models on a calib-generate file of problems.
 """
 import argparse

@@ -78,7 +78,7 @@ describe('timing', () => {
     lt.dispose();
   });
 
-  // The JS path's own cost (issue 17): the same 2,000 problems, held as Float64Array(9) each,
+  // The JS path's own cost: the same 2,000 problems, held as Float64Array(9) each,
   // through solveP3PInto and solveP3P, against the module's one-at-a-time solve in module memory
   // (the scalar batch). Measured idle 1.10-1.15x and 1.6-1.9x with the poses' arrays as views on a
   // shared block, 1.0-1.2x and 1.4-1.7x with plain arrays (2026-12-17, three runs); before the thin
