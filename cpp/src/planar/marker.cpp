@@ -18,14 +18,15 @@ int fail(PnPStatus s, PnPStatus* status) {
 
 // Two refined poses are the same to 1e-6 (rotation entries, translation relative to its size).
 // Plain scalar arithmetic, so that the decision is the same in every build.
-bool same_pose(const CameraPose& a, const CameraPose& b) {
+bool same_pose(const CameraPose& pa, const CameraPose& pb) {
+    const detail::PoseRt a = detail::to_rt(pa), b = detail::to_rt(pb);
     double dR = 0, dt2 = 0, a2 = 0, b2 = 0;
+    for (int i = 0; i < 9; ++i) dR = std::fmax(dR, std::fabs(a.R[i] - b.R[i]));
     for (int r = 0; r < 3; ++r) {
-        for (int c = 0; c < 3; ++c) dR = std::fmax(dR, std::fabs(a.R(r, c) - b.R(r, c)));
-        const double d = a.t(r) - b.t(r);
+        const double d = a.t[r] - b.t[r];
         dt2 += d * d;
-        a2 += a.t(r) * a.t(r);
-        b2 += b.t(r) * b.t(r);
+        a2 += a.t[r] * a.t[r];
+        b2 += b.t[r] * b.t[r];
     }
     return dR < 1e-6 && std::sqrt(dt2) <= 1e-6 * (std::sqrt(a2) + std::sqrt(b2));
 }

@@ -64,10 +64,9 @@ double rotation_distance(const double Ra[9], const double Rb[9]) {
 }
 
 void to_array(const CameraPose& p, double R[9], double t[3]) {
-    for (int r = 0; r < 3; ++r) {
-        for (int c = 0; c < 3; ++c) R[3 * r + c] = p.R(r, c);
-        t[r] = p.t(r);
-    }
+    const detail::PoseRt P = detail::to_rt(p);
+    for (int i = 0; i < 9; ++i) R[i] = P.R[i];
+    for (int i = 0; i < 3; ++i) t[i] = P.t[i];
 }
 
 CameraPose to_pose(const double R[9], const double t[3]) {
