@@ -14,22 +14,15 @@ static_assert(kMarkerResultDoubles == c_abi::marker_result::doubles, "abi.json: 
 // The scenario's constants in the marker_scenario layout; returns its size.
 LT_EXPORT std::int32_t lt_marker_scenario(double* out) {
     namespace s = c_abi::marker_scenario;
-    const MarkerScenarioCamera& k = kMarkerCamera;
-    out[s::fx] = k.fx;
-    out[s::fy] = k.fy;
-    out[s::cx] = k.cx;
-    out[s::cy] = k.cy;
-    out[s::width] = k.width;
-    out[s::height] = k.height;
+    static_assert(s::sigmas + sizeof(kMarkerSigmas) / sizeof(kMarkerSigmas[0]) == s::doubles,
+                  "abi.json: marker_scenario's sigmas");
+    wasm::encode_scenario_camera({s::fx, s::fy, s::cx, s::cy, s::width, s::height, s::sigma_count, s::sigmas},
+                                 kMarkerCamera, kMarkerSigmas, out);
     out[s::marker_size] = kMarkerSize;
     out[s::min_distance] = kMarkerMinDistance;
     out[s::max_distance] = kMarkerMaxDistance;
     out[s::max_tilt_deg] = kMarkerMaxTiltDeg;
     out[s::flip_deg] = kMarkerFlipDeg;
-    constexpr int sigmas = sizeof(kMarkerSigmas) / sizeof(kMarkerSigmas[0]);
-    static_assert(s::sigmas + sigmas == s::doubles, "abi.json: marker_scenario's sigmas");
-    out[s::sigma_count] = sigmas;
-    for (int i = 0; i < sigmas; ++i) out[s::sigmas + i] = kMarkerSigmas[i];
     return s::doubles;
 }
 

@@ -15,20 +15,13 @@ static_assert(kTrackFrameDoubles == c_abi::track_frame::doubles, "abi.json: trac
 // The scenario's constants in the track_scenario layout; returns its size.
 LT_EXPORT std::int32_t lt_track_scenario(double* out) {
     namespace s = c_abi::track_scenario;
-    const TrackScenarioCamera& k = kTrackCamera;
-    out[s::fx] = k.fx;
-    out[s::fy] = k.fy;
-    out[s::cx] = k.cx;
-    out[s::cy] = k.cy;
-    out[s::width] = k.width;
-    out[s::height] = k.height;
+    static_assert(s::sigmas + sizeof(kTrackSigmas) / sizeof(kTrackSigmas[0]) == s::doubles,
+                  "abi.json: track_scenario's sigmas");
+    wasm::encode_scenario_camera({s::fx, s::fy, s::cx, s::cy, s::width, s::height, s::sigma_count, s::sigmas},
+                                 kTrackCamera, kTrackSigmas, out);
     out[s::marker_size] = kTrackMarkerSize;
     out[s::frames] = kTrackFrames;
     out[s::frame_ms] = kTrackFrameMs;
-    constexpr int sigmas = sizeof(kTrackSigmas) / sizeof(kTrackSigmas[0]);
-    static_assert(s::sigmas + sigmas == s::doubles, "abi.json: track_scenario's sigmas");
-    out[s::sigma_count] = sigmas;
-    for (int i = 0; i < sigmas; ++i) out[s::sigmas + i] = kTrackSigmas[i];
     return s::doubles;
 }
 

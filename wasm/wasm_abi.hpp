@@ -29,4 +29,25 @@ inline void decode_pose_rt(const double* v, CameraPose* pose) {
     pose->t = Eigen::Vector3d(v[9], v[10], v[11]);
 }
 
+// Where a bench scenario's layout (marker_scenario, track_scenario) holds its camera and its
+// noise levels.
+struct ScenarioCameraLayout {
+    int fx, fy, cx, cy, width, height, sigma_count, sigmas;
+};
+
+// Writes the scenario camera k (fx, fy, cx, cy, width, height) and the noise levels (px) into out
+// at the layout's offsets.
+template <class Camera, int N>
+inline void encode_scenario_camera(const ScenarioCameraLayout& at, const Camera& k, const double (&sigmas)[N],
+                                   double* out) {
+    out[at.fx] = k.fx;
+    out[at.fy] = k.fy;
+    out[at.cx] = k.cx;
+    out[at.cy] = k.cy;
+    out[at.width] = k.width;
+    out[at.height] = k.height;
+    out[at.sigma_count] = N;
+    for (int i = 0; i < N; ++i) out[at.sigmas + i] = sigmas[i];
+}
+
 }  // namespace lambdatwist::wasm
