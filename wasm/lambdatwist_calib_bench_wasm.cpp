@@ -1,10 +1,9 @@
 // The C ABI of the camera-calibration bench scenario and scorer (cpp/include/lambdatwist/eval/
 // calib_scenario.hpp): thin wrappers, so that the JS bench generates and scores with the same code
-// as lambdatwist-native bench-calib. A problem is written as lambdatwist-native calib-generate
-// writes it (docs/formats.md: width, height, the view count V, V point counts, the
-// calibration_options layout with the default options, every view's pixels, every view's points,
-// the true camera), so that the bench hands the same bytes to its peers. Layouts of the constants,
-// the estimates and the per-problem scores as in wasm/abi.json.
+// as lambdatwist-native bench-calib. A problem is written by the scenario's encoder
+// (encode_calib_problem) with the default options, as lambdatwist-native calib-generate writes it,
+// so that the bench hands the same bytes to its peers. Layouts of the constants, the estimates and
+// the per-problem scores as in wasm/abi.json.
 #include <cstdint>
 #include <vector>
 
@@ -19,31 +18,6 @@ constexpr int kCases = sizeof(kCalibCases) / sizeof(kCalibCases[0]);
 static_assert(c_abi::calib_scenario::cases + kCases * c_abi::calib_case::doubles == c_abi::calib_scenario::doubles,
               "abi.json: calib_scenario's cases");
 static_assert(c_abi::calib_estimate::ms == 1 + c_abi::camera::doubles, "abi.json: calib_estimate");
-
-void encode_problem(const CalibProblem& p, double* out) {
-    namespace o = c_abi::calibration_options;
-    const CalibrationOptions c;
-    const int n = static_cast<int>(p.points.size() / 3);
-    const std::size_t views = p.pixels.size();
-    *out++ = p.width;
-    *out++ = p.height;
-    *out++ = static_cast<double>(views);
-    for (std::size_t v = 0; v < views; ++v) *out++ = n;
-    out[o::fix_aspect_ratio] = c.fix_aspect_ratio;
-    out[o::fix_principal_point] = c.fix_principal_point;
-    out[o::distortion] = static_cast<int>(c.distortion);
-    out[o::reduce_model] = c.reduce_model;
-    out[o::principal_point_prior] = c.principal_point_prior;
-    out[o::outlier_ratio] = c.outlier_ratio;
-    out[o::max_iterations] = c.max_iterations;
-    out += o::doubles;
-    for (const auto& px : p.pixels)
-        for (double x : px) *out++ = x;
-    for (std::size_t v = 0; v < views; ++v)
-        for (double x : p.points) *out++ = x;
-    const Camera& k = p.camera;
-    for (double x : {k.fx, k.fy, k.cx, k.cy, k.k1, k.k2, k.p1, k.p2, k.k3}) *out++ = x;
-}
 
 }  // namespace
 
@@ -70,7 +44,7 @@ LT_EXPORT std::int32_t lt_calib_scenario(double* out) {
 // Doubles of one problem of `views` views of a target of `points` points, as lt_calib_generate
 // writes it.
 LT_EXPORT std::int32_t lt_calib_problem_doubles(std::int32_t views, std::int32_t points) {
-    return 3 + views + c_abi::calibration_options::doubles + 5 * views * points + c_abi::camera::doubles;
+    return static_cast<std::int32_t>(calib_problem_doubles(views, points));
 }
 
 // Problems first .. first + count - 1 of the case (target 0 marker or 1 chessboard, views >= 1,
@@ -80,10 +54,11 @@ LT_EXPORT std::int32_t lt_calib_generate(std::int32_t target, std::int32_t views
     if (count < 0 || views < 1 || views > 1000 || !(sigma >= 0) || (target != 0 && target != 1)) return -1;
     const CalibCase c{static_cast<CalibTarget>(target), views, sigma};
     const std::uint64_t seed = (static_cast<std::uint64_t>(seed_hi) << 32) | seed_lo;
+    const CalibrationOptions defaults;
     for (std::int32_t i = 0; i < count; ++i) {
         const CalibProblem p = generate_calib_problem(c, seed, first + static_cast<std::uint64_t>(i));
-        encode_problem(p, out);
-        out += lt_calib_problem_doubles(views, static_cast<std::int32_t>(p.points.size() / 3));
+        encode_calib_problem(p, defaults, out);
+        out += calib_problem_doubles(views, static_cast<int>(p.points.size() / 3));
     }
     return 0;
 }

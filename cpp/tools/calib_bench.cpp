@@ -68,27 +68,13 @@ int bench_calib(const CalibBenchArgs& args) {
 }
 
 int calib_generate(const CalibBenchArgs& args, int case_index, const std::string& output) {
-    namespace o = c_abi::calibration_options;
-    const CalibrationOptions& c = args.options;
     std::vector<double> out;
     for (std::uint64_t i = 0; i < args.trials; ++i) {
         const CalibProblem p = generate_calib_problem(kCalibCases[case_index], args.seed, i);
-        const int n = static_cast<int>(p.points.size() / 3);
-        out.insert(out.end(), {p.width, p.height, static_cast<double>(p.pixels.size())});
-        for (std::size_t v = 0; v < p.pixels.size(); ++v) out.push_back(n);
-        double options[o::doubles];
-        options[o::fix_aspect_ratio] = c.fix_aspect_ratio;
-        options[o::fix_principal_point] = c.fix_principal_point;
-        options[o::distortion] = static_cast<int>(c.distortion);
-        options[o::reduce_model] = c.reduce_model;
-        options[o::principal_point_prior] = c.principal_point_prior;
-        options[o::outlier_ratio] = c.outlier_ratio;
-        options[o::max_iterations] = c.max_iterations;
-        out.insert(out.end(), options, options + o::doubles);
-        for (const auto& px : p.pixels) out.insert(out.end(), px.begin(), px.end());
-        for (std::size_t v = 0; v < p.pixels.size(); ++v) out.insert(out.end(), p.points.begin(), p.points.end());
-        const Camera& k = p.camera;
-        out.insert(out.end(), {k.fx, k.fy, k.cx, k.cy, k.k1, k.k2, k.p1, k.p2, k.k3});
+        const std::size_t at = out.size();
+        out.resize(at +
+                   calib_problem_doubles(static_cast<int>(p.pixels.size()), static_cast<int>(p.points.size() / 3)));
+        encode_calib_problem(p, args.options, out.data() + at);
     }
     return write_float64_file(output, out) == WriteStatus::ok ? 0 : error("cannot write " + output);
 }

@@ -14,6 +14,7 @@ import {
   CALIB_ESTIMATE_DOUBLES,
   CALIB_SCORE_VALUES,
 } from '../../dist/eval/index.js';
+import { CALIBRATION_OPTIONS } from '../../dist/abi.js';
 import { CALIB_SOLVERS } from '../../dist/cli/bench-calib.js';
 import { peerPython } from '../../dist/cli/harness/python.js';
 import { cli, expectErrorCode, readFloat64, root, runNative, tempDir } from './helpers.js';
@@ -55,6 +56,27 @@ describe("calibration scenario and scorer (the core's, through wasm)", () => {
       const file = path.join(dir, `case${i}.bin`);
       runNative(['calib-generate', '--case', String(i), '--trials', '3', '--seed', '5', '--output', file]);
       expect(Buffer.compare(readFileSync(file), Buffer.from(bytesOf(all))), `case ${i}`).toBe(0);
+      // Both write the problems with the one encoder: the options the tool is given are where the
+      // calibration_options layout puts them, and nothing else moves.
+      const k1 = path.join(dir, `case${i}-k1.bin`);
+      runNative([
+        'calib-generate',
+        '--case',
+        String(i),
+        '--trials',
+        '1',
+        '--seed',
+        '5',
+        '--distortion',
+        'k1',
+        '--output',
+        k1,
+      ]);
+      const withK1 = readFloat64(k1);
+      const at = 3 + c.views + CALIBRATION_OPTIONS.distortion;
+      expect([all[at], withK1[at]]).toEqual([2, 1]); // k1k2 by default, then k1
+      withK1[at] = all[at];
+      expect(withK1).toEqual(all.subarray(0, s.problemDoubles(c)));
       // Estimates: the truth, no camera, the truth with its focal 10 % off.
       const est = new Float64Array(3 * CALIB_ESTIMATE_DOUBLES);
       const truth = (k: number) => calibProblemView(all, k, s.problemDoubles(c)).camera;

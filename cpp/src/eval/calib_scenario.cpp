@@ -4,6 +4,7 @@
 #include <cmath>
 #include <limits>
 
+#include "../../../wasm/abi.hpp"  // the calibration_options and camera layouts of the encoding
 #include "eval/report_format.hpp"
 #include "eval/scenario_random.hpp"
 
@@ -11,7 +12,6 @@ namespace lambdatwist {
 
 namespace {
 
-using detail::cross;
 using detail::random_angle;
 using detail::Vec3;
 
@@ -66,32 +66,21 @@ Camera draw_camera(SampleGenerator& rng) {
     return c;
 }
 
+// A unit 2-vector (cos, sin) of an angle uniform in [15, 60] degrees: a uniform angle of the
+// circle, kept when it falls in that arc.
+void random_tilt(SampleGenerator& rng, double* c, double* s) {
+    do random_angle(rng, c, s);
+    while (!(*s >= 0 && *c >= kCos60 && *c <= kCos15));
+}
+
 // One draw of a view's geometry; false if a point is behind the camera or outside the image.
 bool draw_view(SampleGenerator& rng, const Camera& cam, const std::vector<double>& points, CameraPose* pose,
                std::vector<double>* pixels) {
     const double distance = rng.uniform(0.25, 0.9);
     const double u0 = rng.uniform(0, kCalibWidth), v0 = rng.uniform(0, kCalibHeight);
     const Vec3 ray = detail::normalized(Vec3{{(u0 - cam.cx) / cam.fx, (v0 - cam.cy) / cam.fy, 1.0}});
-    const Vec3 centre = ray * distance;
-    const Vec3 to_camera = ray * -1.0;
-    const Vec3 helper = std::fabs(to_camera[0]) < 0.9 ? Vec3{{1, 0, 0}} : Vec3{{0, 1, 0}};
-    const Vec3 a0 = detail::normalized(cross(helper, to_camera));
-    const Vec3 b0 = cross(to_camera, a0);
-    double ca, sa, ct, st, cr, sr;
-    random_angle(rng, &ca, &sa);  // direction of the tilt's axis
-    do random_angle(rng, &ct, &st);
-    while (!(st >= 0 && ct >= kCos60 && ct <= kCos15));
-    random_angle(rng, &cr, &sr);  // in-plane rotation
-    const Vec3 axis = a0 * ca + b0 * sa;
-    const Vec3 normal = to_camera * ct + cross(to_camera, axis) * st;
-    const Vec3 e2 = cross(normal, axis);
-    const Vec3 ex = axis * cr + e2 * sr;
-    const Vec3 ey = cross(normal, ex);
-    const Vec3 cols[3] = {ex, ey, normal};
-    for (int r = 0; r < 3; ++r) {
-        for (int c = 0; c < 3; ++c) pose->R(r, c) = cols[c][r];
-        pose->t(r) = centre[r];
-    }
+    const detail::TargetFrame f = detail::draw_target_frame(rng, ray, distance, random_tilt);
+    f.pose(&pose->R, &pose->t);
     const int n = static_cast<int>(points.size() / 3);
     pixels->resize(2 * n);
     for (int i = 0; i < n; ++i) {
@@ -126,6 +115,36 @@ std::vector<CalibrationView> calib_views(const CalibProblem& p) {
     const int n = static_cast<int>(p.points.size() / 3);
     for (const auto& px : p.pixels) views.push_back({px.data(), p.points.data(), n});
     return views;
+}
+
+std::size_t calib_problem_doubles(int views, int points) {
+    return 3 + static_cast<std::size_t>(views) * (1 + 5 * static_cast<std::size_t>(points)) +
+           c_abi::calibration_options::doubles + c_abi::camera::doubles;
+}
+
+void encode_calib_problem(const CalibProblem& p, const CalibrationOptions& c, double* out) {
+    namespace o = c_abi::calibration_options;
+    namespace k = c_abi::camera;
+    const std::size_t n = p.points.size() / 3, views = p.pixels.size();
+    *out++ = p.width;
+    *out++ = p.height;
+    *out++ = static_cast<double>(views);
+    for (std::size_t v = 0; v < views; ++v) *out++ = static_cast<double>(n);
+    out[o::fix_aspect_ratio] = c.fix_aspect_ratio;
+    out[o::fix_principal_point] = c.fix_principal_point;
+    out[o::distortion] = static_cast<int>(c.distortion);
+    out[o::reduce_model] = c.reduce_model;
+    out[o::principal_point_prior] = c.principal_point_prior;
+    out[o::outlier_ratio] = c.outlier_ratio;
+    out[o::max_iterations] = c.max_iterations;
+    out += o::doubles;
+    for (const auto& px : p.pixels)
+        for (double x : px) *out++ = x;
+    for (std::size_t v = 0; v < views; ++v)
+        for (double x : p.points) *out++ = x;
+    const Camera& t = p.camera;
+    out[k::fx] = t.fx, out[k::fy] = t.fy, out[k::cx] = t.cx, out[k::cy] = t.cy;
+    out[k::k1] = t.k1, out[k::k2] = t.k2, out[k::p1] = t.p1, out[k::p2] = t.p2, out[k::k3] = t.k3;
 }
 
 double ray_error_px(const Camera& truth, const Camera& est, double width, double height) {

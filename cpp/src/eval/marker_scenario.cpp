@@ -12,7 +12,6 @@ namespace lambdatwist {
 
 namespace {
 
-using detail::cross;
 using detail::random_angle;
 using detail::Vec3;
 
@@ -37,29 +36,11 @@ bool draw_pose(SampleGenerator& rng, MarkerTrial* trial) {
     const double distance = rng.uniform(kMarkerMinDistance, kMarkerMaxDistance);
     const double u0 = rng.uniform(0, k.width), v0 = rng.uniform(0, k.height);
     const Vec3 ray = detail::normalized(Vec3{{(u0 - k.cx) / k.fx, (v0 - k.cy) / k.fy, 1.0}});
-    const Vec3 centre = ray * distance;
-    const Vec3 to_camera = ray * -1.0;
-    // Two unit vectors spanning the plane perpendicular to the line of sight.
-    const Vec3 helper = std::fabs(to_camera[0]) < 0.9 ? Vec3{{1, 0, 0}} : Vec3{{0, 1, 0}};
-    const Vec3 a0 = detail::normalized(cross(helper, to_camera));
-    const Vec3 b0 = cross(to_camera, a0);
-    double ca, sa, ct, st, cr, sr;
-    random_angle(rng, &ca, &sa);  // direction of the tilt's axis
-    random_tilt(rng, &ct, &st);
-    random_angle(rng, &cr, &sr);  // in-plane rotation
-    const Vec3 axis = a0 * ca + b0 * sa;
-    const Vec3 normal = to_camera * ct + cross(to_camera, axis) * st;  // to_camera turned by the tilt about axis
-    const Vec3 e2 = cross(normal, axis);
-    const Vec3 ex = axis * cr + e2 * sr;
-    const Vec3 ey = cross(normal, ex);  // (ex, ey, normal) right-handed: det R = +1
-    const Vec3 cols[3] = {ex, ey, normal};
-    for (int r = 0; r < 3; ++r) {
-        for (int c = 0; c < 3; ++c) trial->R(r, c) = cols[c][r];
-        trial->t(r) = centre[r];
-    }
+    const detail::TargetFrame f = detail::draw_target_frame(rng, ray, distance, random_tilt);
+    f.pose(&trial->R, &trial->t);
     const double h = kMarkerSize / 2;
     for (int i = 0; i < 4; ++i) {
-        const Vec3 p = centre + ex * (kCornerSign[i][0] * h) + ey * (kCornerSign[i][1] * h);
+        const Vec3 p = f.centre + f.ex * (kCornerSign[i][0] * h) + f.ey * (kCornerSign[i][1] * h);
         if (!(p[2] > 0)) return false;
         const double u = k.fx * (p[0] / p[2]) + k.cx, v = k.fy * (p[1] / p[2]) + k.cy;
         if (!(u >= 0 && u < k.width && v >= 0 && v < k.height)) return false;

@@ -1,6 +1,7 @@
-// What the bench scenarios (pnp_scenario.cpp, marker_scenario.cpp) draw their geometry with:
-// random directions and angles from the data sets' stream, with no trigonometry (only + - * /
-// sqrt), so every platform rounds identically, and the seed of a trial's own stream.
+// What the bench scenarios (pnp_scenario.cpp, marker_scenario.cpp, calib_scenario.cpp) draw their
+// geometry with: random directions, angles and tilted planar targets from the data sets' stream,
+// with no trigonometry (only + - * / sqrt), so every platform rounds identically, and the seed of
+// a trial's own stream.
 #pragma once
 
 #include <cmath>
@@ -47,6 +48,45 @@ inline double log_uniform(SampleGenerator& rng, double lo, double hi) {
         }
     }
     return x;
+}
+
+// A planar target's frame in the camera: centre, its x and y axes and its normal ((ex, ey,
+// normal) right-handed, so the target-to-camera rotation's columns, det +1).
+struct TargetFrame {
+    Vec3 centre, ex, ey, normal;
+
+    void pose(Eigen::Matrix3d* R, Eigen::Vector3d* t) const {
+        const Vec3 cols[3] = {ex, ey, normal};
+        for (int r = 0; r < 3; ++r) {
+            for (int c = 0; c < 3; ++c) (*R)(r, c) = cols[c][r];
+            (*t)(r) = centre[r];
+        }
+    }
+};
+
+// A target's frame at `distance` on the unit `ray` from the camera, facing it tilted: the normal
+// is the line to the camera turned by the angle draw_tilt(rng, &cos, &sin) gives, about an axis
+// perpendicular to that line in a uniformly random direction; then the target is turned
+// uniformly about its normal. Draws the axis, the tilt and the turn, in that order.
+template <class DrawTilt>
+TargetFrame draw_target_frame(SampleGenerator& rng, const Vec3& ray, double distance, DrawTilt draw_tilt) {
+    TargetFrame f;
+    f.centre = ray * distance;
+    const Vec3 to_camera = ray * -1.0;
+    // Two unit vectors spanning the plane perpendicular to the line of sight.
+    const Vec3 helper = std::fabs(to_camera[0]) < 0.9 ? Vec3{{1, 0, 0}} : Vec3{{0, 1, 0}};
+    const Vec3 a0 = normalized(cross(helper, to_camera));
+    const Vec3 b0 = cross(to_camera, a0);
+    double ca, sa, ct, st, cr, sr;
+    random_angle(rng, &ca, &sa);  // direction of the tilt's axis
+    draw_tilt(rng, &ct, &st);
+    random_angle(rng, &cr, &sr);  // in-plane rotation
+    const Vec3 axis = a0 * ca + b0 * sa;
+    f.normal = to_camera * ct + cross(to_camera, axis) * st;  // to_camera turned by the tilt about axis
+    const Vec3 e2 = cross(f.normal, axis);
+    f.ex = axis * cr + e2 * sr;
+    f.ey = cross(f.normal, f.ex);
+    return f;
 }
 
 // Trial seed from (stream, seed, index): each trial its own stream (the generator's splitmix64

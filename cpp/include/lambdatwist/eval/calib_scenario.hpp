@@ -60,6 +60,15 @@ CalibProblem generate_calib_problem(const CalibCase& c, std::uint64_t seed, std:
 // Views over the problem's arrays (valid while it lives).
 std::vector<CalibrationView> calib_views(const CalibProblem& problem);
 
+// A problem as lambdatwist-native calib-generate writes it (docs/formats.md): width, height, the
+// view count V, V point counts, the options in the calibration_options layout (wasm/abi.json),
+// every view's pixels, every view's points, the true camera (camera layout). The JS bench's
+// problems (lt_calib_generate) are these bytes too, so that its peers read the same input.
+// calib_problem_doubles(views, points) doubles into out.
+void encode_calib_problem(const CalibProblem& problem, const CalibrationOptions& options, double* out);
+// The doubles of an encoded problem of `views` views of a target of `points` points.
+std::size_t calib_problem_doubles(int views, int points);
+
 // The ray error in px (+inf if a grid pixel cannot be undistorted by either camera).
 double ray_error_px(const Camera& truth, const Camera& estimate, double width, double height);
 
