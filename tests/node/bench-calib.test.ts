@@ -17,26 +17,25 @@ import {
 import { CALIBRATION_OPTIONS } from '../../dist/abi.js';
 import { CALIB_SOLVERS } from '../../dist/cli/bench-calib.js';
 import { peerPython } from '../../dist/cli/harness/python.js';
-import { cli, expectErrorCode, readFloat64, root, runNative, tempDir } from './helpers.js';
+import {
+  bytesOf,
+  expectBadArguments,
+  expectNativeFile,
+  runBenchJson,
+  runCommand,
+  type RowJson,
+  readJson,
+} from './bench-helpers.js';
+import { expectErrorCode, readFloat64, root, runNative, tempDir } from './helpers.js';
 
-type Row = Record<string, number | string | undefined> & { solver: string; name: string; note: string };
+type Row = RowJson;
 type CalibJson = { problems: number; cases: { target: string; sigma: number; rows: Row[] }[] } & Record<
   string,
   unknown
 >;
 const ACCURACY = ['trials', 'failures', 'median_focal_rel', 'p90_focal_rel', 'median_ray_px', 'p90_ray_px'];
 
-function bytesOf(a: Float64Array): Uint8Array {
-  return new Uint8Array(a.buffer, a.byteOffset, a.byteLength);
-}
-
-function runCalib(args: string[], env?: NodeJS.ProcessEnv) {
-  return spawnSync(process.execPath, [cli, 'bench-calib', ...args], {
-    encoding: 'utf8',
-    maxBuffer: 1 << 26,
-    env: env ?? process.env,
-  });
-}
+const runCalib = (args: string[], env?: NodeJS.ProcessEnv) => runCommand('bench-calib', args, env);
 
 describe("calibration scenario and scorer (the core's, through wasm)", () => {
   it("generates lambdatwist-native calib-generate's bytes and scores as calib-score does", async () => {
@@ -54,8 +53,13 @@ describe("calibration scenario and scorer (the core's, through wasm)", () => {
       expect(all.length).toBe(3 * s.problemDoubles(c));
       expect(s.generate(c, 5, 1, 2)).toEqual(all.subarray(s.problemDoubles(c)));
       const file = path.join(dir, `case${i}.bin`);
-      runNative(['calib-generate', '--case', String(i), '--trials', '3', '--seed', '5', '--output', file]);
-      expect(Buffer.compare(readFileSync(file), Buffer.from(bytesOf(all))), `case ${i}`).toBe(0);
+      expectNativeFile(
+        ['calib-generate', '--case', String(i), '--trials', '3', '--seed', '5'],
+        dir,
+        `case${i}.bin`,
+        all,
+        `case ${i}`,
+      );
       // Both write the problems with the one encoder: the options the tool is given are where the
       // calibration_options layout puts them, and nothing else moves.
       const k1 = path.join(dir, `case${i}-k1.bin`);
@@ -134,20 +138,7 @@ describe('lambdatwist bench-calib', () => {
   });
 
   it('is the fifth table of lambdatwist bench: every row of every case under "calib", with its comparisons', () => {
-    const out = tempDir();
-    const r = spawnSync(
-      process.execPath,
-      [
-        cli,
-        'bench',
-        ...['--dataset', 'generic', '--samples', '200', '--repeat', '1', '--solvers', 'lt-wasm-simd-batch'],
-        ...['--pnp-trials', '0', '--marker-trials', '0', '--track-sequences', '0', '--calib-problems', '3'],
-        ...['--json', '--out', out, '--quiet'],
-      ],
-      { encoding: 'utf8', maxBuffer: 1 << 26 },
-    );
-    expect(r.status, r.stderr).toBe(0);
-    const bench = JSON.parse(r.stdout);
+    const { result: bench, out } = runBenchJson({ calib: 3 });
     expect(bench.track).toBeUndefined();
     const t = bench.calib as CalibJson;
     expect(Object.keys(t)).toEqual(['seed', 'problems', 'scenario', 'machine', 'versions', 'cases', 'comparisons']);
@@ -167,20 +158,16 @@ describe('lambdatwist bench-calib', () => {
     expect(t.comparisons as unknown[]).toHaveLength(4 * 3);
     const html = readFileSync(path.join(out, 'report.html'), 'utf8');
     expect(html).toContain("bars('calibRay'");
-    expect(JSON.parse(readFileSync(path.join(out, 'bench-calib.json'), 'utf8'))).toEqual(t);
+    expect(readJson(out, 'bench-calib.json')).toEqual(t);
   });
 
   it('rejects bad arguments with exit 2', () => {
-    for (const args of [
+    expectBadArguments('bench-calib', [
       ['--solvers', 'nope'],
       ['--problems', '0'],
       ['--problems', '1.5'],
       ['--trials', '5'],
-    ]) {
-      const r = runCalib(args);
-      expect(r.status, args.join(' ')).toBe(2);
-      expect(r.stderr).toMatch(/lambdatwist:/);
-    }
+    ]);
   });
 
   it('reports the Python rows as absent, with the reason, where their peers cannot run', () => {

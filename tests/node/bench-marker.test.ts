@@ -3,7 +3,6 @@
 // and the table end to end with every row (one small run of lambdatwist bench, whose third table
 // it is), plus a cheap run of the bench-marker command itself.
 import { describe, expect, it } from 'vitest';
-import { spawnSync } from 'node:child_process';
 import { readFileSync } from 'node:fs';
 import path from 'node:path';
 import {
@@ -14,33 +13,24 @@ import {
   MARKER_TRIAL_DOUBLES,
 } from '../../dist/eval/index.js';
 import { loadPosit, MARKER_SOLVERS, positImagePoints, positPoseToOurs } from '../../dist/cli/bench-marker.js';
-import { cli, runNative, tempDir } from './helpers.js';
+import {
+  expectBadArguments,
+  expectNativeFile,
+  runBenchJson,
+  runCommand,
+  tiltedAboutX,
+  type RowJson,
+  readJson,
+} from './bench-helpers.js';
+import { runNative, tempDir } from './helpers.js';
 
 const TRIALS = 30; // per sigma in the end-to-end run: every row, peers included, in a few seconds
-
-function bytesOf(a: Float64Array): Uint8Array {
-  return new Uint8Array(a.buffer, a.byteOffset, a.byteLength);
-}
 
 // Angle of Ra Rb^T in degrees (row-major 3x3).
 function rotationDeg(Ra: ArrayLike<number>, Rb: ArrayLike<number>): number {
   let trace = 0;
   for (let i = 0; i < 3; ++i) for (let k = 0; k < 3; ++k) trace += Ra[3 * i + k] * Rb[3 * i + k];
   return (Math.acos(Math.min(1, Math.max(-1, (trace - 1) / 2))) * 180) / Math.PI;
-}
-
-// R (row-major) times a rotation about the marker's x axis by deg.
-function tiltedAboutX(R: ArrayLike<number>, deg: number): Float64Array {
-  const a = (deg * Math.PI) / 180,
-    c = Math.cos(a),
-    s = Math.sin(a);
-  const out = new Float64Array(9);
-  for (let r = 0; r < 3; ++r) {
-    out[3 * r] = R[3 * r];
-    out[3 * r + 1] = R[3 * r + 1] * c + R[3 * r + 2] * s;
-    out[3 * r + 2] = -R[3 * r + 1] * s + R[3 * r + 2] * c;
-  }
-  return out;
 }
 
 describe("square-marker scenario (the core's generator through wasm)", () => {
@@ -77,9 +67,8 @@ describe("square-marker scenario (the core's generator through wasm)", () => {
         expect(a.t).toEqual(c.t);
         if (sigma > 0) expect(a.corners).not.toEqual(c.corners);
       }
-      const file = path.join(dir, `sigma${sigma}.trials`);
-      runNative(['marker-generate', '--trials', '40', '--seed', '9', '--sigma', String(sigma), '--output', file]);
-      expect(Buffer.compare(readFileSync(file), Buffer.from(bytesOf(all))), `sigma ${sigma}`).toBe(0);
+      const args = ['marker-generate', '--trials', '40', '--seed', '9', '--sigma', String(sigma)];
+      expectNativeFile(args, dir, `sigma${sigma}.trials`, all, `sigma ${sigma}`);
     }
     expect(() => s.generate(-1, 0, 0, 1)).toThrow(/seed/);
     expect(() => s.generate(1, -0.5, 0, 1)).toThrow(/sigma/);
@@ -202,45 +191,11 @@ describe('js-aruco2 POSIT in our frame', () => {
   });
 });
 
-type MarkerRowJson = Record<string, number | string | null | undefined> & {
-  solver: string;
-  name: string;
-  note: string;
-};
+type MarkerRowJson = RowJson;
 
 describe('lambdatwist bench-marker', () => {
   it(`is the third table of lambdatwist bench: every row at every sigma, peers included, --marker-trials ${TRIALS}`, () => {
-    const out = tempDir();
-    const r = spawnSync(
-      process.execPath,
-      [
-        cli,
-        'bench',
-        '--dataset',
-        'generic',
-        '--samples',
-        '200',
-        '--repeat',
-        '1',
-        '--solvers',
-        'lt-wasm-simd-batch',
-        '--pnp-trials',
-        '0',
-        '--marker-trials',
-        String(TRIALS),
-        '--track-sequences',
-        '0',
-        '--calib-problems',
-        '0',
-        '--json',
-        '--out',
-        out,
-        '--quiet',
-      ],
-      { encoding: 'utf8', maxBuffer: 1 << 26 },
-    );
-    expect(r.status, r.stderr).toBe(0);
-    const bench = JSON.parse(r.stdout);
+    const { result: bench, out } = runBenchJson({ marker: TRIALS });
     expect(bench.pnp).toBeUndefined();
     const m = bench.marker;
     expect(m.trials).toBe(TRIALS);
@@ -276,13 +231,11 @@ describe('lambdatwist bench-marker', () => {
     const html = readFileSync(path.join(out, 'report.html'), 'utf8');
     expect(html.indexOf('Square-marker bench')).toBeGreaterThan(html.indexOf('Fig. 2a'));
     expect(html).toContain("bars('markerFlip'");
-    expect(JSON.parse(readFileSync(path.join(out, 'bench-marker.json'), 'utf8'))).toEqual(m);
+    expect(readJson(out, 'bench-marker.json')).toEqual(m);
   });
 
   it('--trials 4 --solvers lt-square,posit: its own text table, comparisons and a line per row on stderr', () => {
-    const r = spawnSync(process.execPath, [cli, 'bench-marker', '--trials', '4', '--solvers', 'lt-square,posit'], {
-      encoding: 'utf8',
-    });
+    const r = runCommand('bench-marker', ['--trials', '4', '--solvers', 'lt-square,posit']);
     expect(r.status, r.stderr).toBe(0);
     for (const sigma of [0, 0.3, 1]) expect(r.stdout).toContain(`\nsigma = ${sigma} px\n`);
     expect(r.stdout.match(/^lambdatwist solveSquareMarker +[\d.]+% /gm)).toHaveLength(3);
@@ -309,20 +262,8 @@ describe('lambdatwist bench-marker', () => {
   // One core: the wasm rows from JS and lambdatwist-native bench-marker solve the same trials to the
   // same bits, so every accuracy figure is equal (the times are not).
   it("its lambdatwist rows score as lambdatwist-native bench-marker's on the same trials, with no NO_MODEL where solveP4P fits", () => {
-    const r = spawnSync(
-      process.execPath,
-      [
-        cli,
-        'bench-marker',
-        '--trials',
-        '300',
-        '--solvers',
-        'lt-square,lt-p4p,lt-ransac,bound-truth-lm',
-        '--json',
-        '--quiet',
-      ],
-      { encoding: 'utf8', maxBuffer: 1 << 26 },
-    );
+    const lt = 'lt-square,lt-p4p,lt-ransac,bound-truth-lm';
+    const r = runCommand('bench-marker', ['--trials', '300', '--solvers', lt, '--json', '--quiet']);
     expect(r.status, r.stderr).toBe(0);
     const wasm = JSON.parse(r.stdout);
     const native = JSON.parse(runNative(['bench-marker', '--trials', '300', '--json']));
@@ -353,14 +294,10 @@ describe('lambdatwist bench-marker', () => {
   });
 
   it('rejects bad arguments with exit 2', () => {
-    for (const args of [
+    expectBadArguments('bench-marker', [
       ['--solvers', 'nope'],
       ['--trials', '0'],
       ['--trials', '-3'],
-    ]) {
-      const r = spawnSync(process.execPath, [cli, 'bench-marker', ...args], { encoding: 'utf8' });
-      expect(r.status, args.join(' ')).toBe(2);
-      expect(r.stderr).toMatch(/lambdatwist:/);
-    }
+    ]);
   });
 });

@@ -2,18 +2,25 @@
 // tool's), and the PnP bench end to end with every row, including the Python peers (one run of
 // lambdatwist bench, whose second table it is), plus a cheap run of the bench-pnp command itself.
 import { describe, expect, it } from 'vitest';
-import { spawnSync } from 'node:child_process';
 import { readFileSync, writeFileSync } from 'node:fs';
 import path from 'node:path';
 import { createPnpScenario, trialView, writeEstimate } from '../../dist/eval/pnp-scenario.js';
-import { PNP_SOLVERS, pnpComparisons } from '../../dist/cli/bench-pnp.js';
-import { cli, readFloat64, runNative, tempDir } from './helpers.js';
+import { PNP_SOLVERS, SLOW_PNP_SOLVERS, pnpComparisons } from '../../dist/cli/bench-pnp.js';
+import { bytesOf, expectBadArguments, expectNativeFile, runBenchJson, runCommand, readJson } from './bench-helpers.js';
+import { readFloat64, runNative, tempDir } from './helpers.js';
 
-const TRIALS = 10; // keeps npm test quick: the slowest peers take ~1 s per call at 75% outliers
-
-function bytesOf(a: Float64Array): Uint8Array {
-  return new Uint8Array(a.buffer, a.byteOffset, a.byteLength);
-}
+// Trials per case of the end-to-end run; its slow rows run bench's default share, the first
+// SLOW_TRIALS (they take up to ~1 s per call at 75% outliers).
+const TRIALS = 10;
+const SLOW_TRIALS = 5;
+// The scenario's cases, in order.
+const CASE_NAMES = [
+  '50 pts, 0% outliers',
+  '100 pts, 25% outliers',
+  '100 pts, 50% outliers',
+  '200 pts, 75% outliers',
+  'planar 50 pts, 25% outliers',
+];
 
 describe("PnP scenario (the core's generator through wasm)", () => {
   it('is deterministic, trial k independent of the range asked for, and bit-identical to lambdatwist-native', async () => {
@@ -25,9 +32,8 @@ describe("PnP scenario (the core's generator through wasm)", () => {
       expect(s.generate(c.index, 9, 0, 30)).toEqual(all);
       expect(s.generate(c.index, 9, 12, 5)).toEqual(all.subarray(12 * c.trialDoubles, 17 * c.trialDoubles));
       expect(s.generate(c.index, 10, 0, 1)).not.toEqual(all.subarray(0, c.trialDoubles));
-      const file = path.join(dir, `case${c.index}.trials`);
-      runNative(['pnp-generate', '--case', String(c.index), '--trials', '30', '--seed', '9', '--output', file]);
-      expect(Buffer.compare(readFileSync(file), Buffer.from(bytesOf(all))), c.name).toBe(0);
+      const args = ['pnp-generate', '--case', String(c.index), '--trials', '30', '--seed', '9'];
+      expectNativeFile(args, dir, `case${c.index}.trials`, all, c.name);
     }
     s.dispose();
   });
@@ -152,66 +158,31 @@ describe('the comparisons with the peers', () => {
 });
 
 // One run of lambdatwist bench (a one-row P3P table, then the PnP bench with every estimator,
-// peers included, at TRIALS trials) feeds the first two tests; bench-pnp itself runs the same
-// runPnpBench, and its own output is checked by a cheap run (two estimators) in the third.
+// peers included, at TRIALS trials; the slow rows at bench's default cap, their first
+// SLOW_TRIALS) feeds the first two tests; bench-pnp itself runs the same runPnpBench, and its own
+// output is checked by a cheap run (two estimators) in the third.
 type BenchRun = { result: ReturnType<typeof JSON.parse>; out: string };
 let benchRun: BenchRun | undefined;
 function runBenchOnce(): BenchRun {
-  if (!benchRun) {
-    const out = tempDir();
-    const r = spawnSync(
-      process.execPath,
-      [
-        cli,
-        'bench',
-        '--dataset',
-        'generic',
-        '--samples',
-        '500',
-        '--repeat',
-        '1',
-        '--solvers',
-        'lt-wasm-simd-batch',
-        '--pnp-trials',
-        String(TRIALS),
-        '--slow-trials',
-        String(TRIALS),
-        '--marker-trials',
-        '0',
-        '--track-sequences',
-        '0',
-        '--calib-problems',
-        '0',
-        '--json',
-        '--out',
-        out,
-        '--quiet',
-      ],
-      { encoding: 'utf8', maxBuffer: 1 << 26 },
-    ); // (--slow-trials: every row all TRIALS, the default caps the slow ones at 5)
-    expect(r.status, r.stderr).toBe(0);
-    benchRun = { result: JSON.parse(r.stdout), out };
-  }
+  if (!benchRun) benchRun = runBenchJson({ pnp: TRIALS });
   return benchRun;
 }
+// Trials a row of the run above solved: the slow rows the first SLOW_TRIALS.
+const trialsOf = (solver: string) => ((SLOW_PNP_SOLVERS as readonly string[]).includes(solver) ? SLOW_TRIALS : TRIALS);
 
 describe('lambdatwist bench-pnp', () => {
   it(`--trials ${TRIALS}: every case and every row, peers included, and report.html (through bench)`, () => {
     const { result: bench, out } = runBenchOnce();
     const result = bench.pnp;
-    expect(result.cases.map((c: { name: string }) => c.name)).toEqual([
-      '50 pts, 0% outliers',
-      '100 pts, 25% outliers',
-      '100 pts, 50% outliers',
-      '200 pts, 75% outliers',
-      'planar 50 pts, 25% outliers',
-    ]);
+    expect(result.cases.map((c: { name: string }) => c.name)).toEqual(CASE_NAMES);
     for (const c of result.cases) {
       expect(c.rows.map((x: { solver: string }) => x.solver)).toEqual([...PNP_SOLVERS]);
       for (const row of c.rows) {
         const what = `${c.name} / ${row.name}: ${row.note}`;
         expect(typeof row.name).toBe('string');
-        expect(row.trials, what).toBe(TRIALS);
+        expect(row.trials, what).toBe(trialsOf(row.solver));
+        if (trialsOf(row.solver) < TRIALS)
+          expect(row.note).toContain(`the first ${SLOW_TRIALS} of the ${TRIALS} trials`);
         // Every row ran (the peers venv is created by the bench; no row may be an empty note).
         expect(typeof row.success, what).toBe('number');
         expect(row.success).toBeGreaterThanOrEqual(0);
@@ -233,7 +204,7 @@ describe('lambdatwist bench-pnp', () => {
     expect(html).toContain('Robust pose (PnP) bench');
     expect(html).toContain("bars('pnpSuccess'");
     expect(html).toContain("bars('pnpMs'");
-    const json = JSON.parse(readFileSync(path.join(out, 'bench-pnp.json'), 'utf8'));
+    const json = readJson(out, 'bench-pnp.json');
     expect(json.cases.length).toBe(5);
     expect(json).toEqual(result);
   });
@@ -252,7 +223,7 @@ describe('lambdatwist bench-pnp', () => {
         const what = `${c.name} / ${row.solver}: ${row.note}`;
         const lt = String(row.solver).startsWith('lt-');
         const success = row.success as number;
-        expect(row.successes, what).toBe(Math.round(success * TRIALS));
+        expect(row.successes, what).toBe(Math.round(success * trialsOf(String(row.solver))));
         if (lt) expect(success, what).toBeGreaterThanOrEqual(clean ? 0.99 : 0.9);
         else if (clean) expect(success, what).toBeGreaterThanOrEqual(0.9);
         if (clean) {
@@ -284,22 +255,9 @@ describe('lambdatwist bench-pnp', () => {
   });
 
   it('--trials 6 --slow-trials 2: the slow rows run the first 2 trials and say so, the fast rows all 6', () => {
-    const r = spawnSync(
-      process.execPath,
-      [
-        cli,
-        'bench-pnp',
-        '--trials',
-        '6',
-        '--slow-trials',
-        '2',
-        '--solvers',
-        'lt-wasm,opencvjs-ap3p',
-        '--json',
-        '--quiet',
-      ],
-      { encoding: 'utf8', maxBuffer: 1 << 26 },
-    );
+    const r = runCommand('bench-pnp', [
+      ...['--trials', '6', '--slow-trials', '2', '--solvers', 'lt-wasm,opencvjs-ap3p', '--json', '--quiet'],
+    ]);
     expect(r.status, r.stderr).toBe(0);
     const result = JSON.parse(r.stdout);
     expect(result.slow_trials).toBe(2);
@@ -314,20 +272,12 @@ describe('lambdatwist bench-pnp', () => {
 
   it('--trials 2 --solvers lt-wasm,lt-native --json: its own JSON, report.html and bench-pnp.json', () => {
     const out = tempDir();
-    const r = spawnSync(
-      process.execPath,
-      [cli, 'bench-pnp', '--trials', '2', '--solvers', 'lt-wasm,lt-native', '--json', '--out', out, '--quiet'],
-      { encoding: 'utf8', maxBuffer: 1 << 26 },
-    );
+    const r = runCommand('bench-pnp', [
+      ...['--trials', '2', '--solvers', 'lt-wasm,lt-native', '--json', '--out', out, '--quiet'],
+    ]);
     expect(r.status, r.stderr).toBe(0);
     const result = JSON.parse(r.stdout);
-    expect(result.cases.map((c: { name: string }) => c.name)).toEqual([
-      '50 pts, 0% outliers',
-      '100 pts, 25% outliers',
-      '100 pts, 50% outliers',
-      '200 pts, 75% outliers',
-      'planar 50 pts, 25% outliers',
-    ]);
+    expect(result.cases.map((c: { name: string }) => c.name)).toEqual(CASE_NAMES);
     for (const c of result.cases) {
       expect(c.rows.map((x: { solver: string }) => x.solver)).toEqual(['lt-wasm', 'lt-native']);
       for (const row of c.rows) {
@@ -342,7 +292,7 @@ describe('lambdatwist bench-pnp', () => {
     expect(html).toContain("bars('pnpSuccess'");
     expect(html).toContain("bars('pnpMs'");
     expect(html).not.toContain('Fig. 2a');
-    expect(JSON.parse(readFileSync(path.join(out, 'bench-pnp.json'), 'utf8'))).toEqual(result);
+    expect(readJson(out, 'bench-pnp.json')).toEqual(result);
   });
 
   // The figures lambdatwist is held to on the bench's own scenario (seed 1, 500 trials per case,
@@ -350,14 +300,7 @@ describe('lambdatwist bench-pnp', () => {
   // planar): every clean trial a success, and at least 99 % of the planar ones. The trials and the
   // estimator are deterministic, so this is the same check on every run.
   it('--trials 500 --solvers lt-wasm: every clean trial a success, and >= 99 % of the planar ones', () => {
-    const r = spawnSync(
-      process.execPath,
-      [cli, 'bench-pnp', '--trials', '500', '--solvers', 'lt-wasm', '--json', '--quiet'],
-      {
-        encoding: 'utf8',
-        maxBuffer: 1 << 26,
-      },
-    );
+    const r = runCommand('bench-pnp', ['--trials', '500', '--solvers', 'lt-wasm', '--json', '--quiet']);
     expect(r.status, r.stderr).toBe(0);
     const cases = JSON.parse(r.stdout).cases as {
       name: string;
@@ -371,14 +314,10 @@ describe('lambdatwist bench-pnp', () => {
   });
 
   it('rejects bad arguments with exit 2', () => {
-    for (const args of [
+    expectBadArguments('bench-pnp', [
       ['--solvers', 'nope'],
       ['--trials', '0'],
       ['--trials', '-3'],
-    ]) {
-      const r = spawnSync(process.execPath, [cli, 'bench-pnp', ...args], { encoding: 'utf8' });
-      expect(r.status, args.join(' ')).toBe(2);
-      expect(r.stderr).toMatch(/lambdatwist:/);
-    }
+    ]);
   });
 });

@@ -4,7 +4,6 @@
 // the Python row when its peers cannot run, and the JSON of lambdatwist bench (whose fourth table
 // it is).
 import { describe, expect, it } from 'vitest';
-import { spawnSync } from 'node:child_process';
 import { mkdirSync, readFileSync } from 'node:fs';
 import path from 'node:path';
 import {
@@ -15,42 +14,23 @@ import {
   TRACK_FRAME_DOUBLES,
 } from '../../dist/eval/index.js';
 import { TRACK_SOLVERS } from '../../dist/cli/bench-track.js';
-import { cli, expectErrorCode, runNative, tempDir } from './helpers.js';
+import {
+  expectBadArguments,
+  expectNativeFile,
+  runBenchJson,
+  runCommand,
+  tiltedAboutX,
+  type RowJson,
+  readJson,
+} from './bench-helpers.js';
+import { expectErrorCode, runNative, tempDir } from './helpers.js';
 
 const FRAMES = 300;
 
-function bytesOf(a: Float64Array): Uint8Array {
-  return new Uint8Array(a.buffer, a.byteOffset, a.byteLength);
-}
-
-// R (row-major) times a rotation about the marker's x axis by deg.
-function tiltedAboutX(R: ArrayLike<number>, deg: number): Float64Array {
-  const a = (deg * Math.PI) / 180,
-    c = Math.cos(a),
-    s = Math.sin(a);
-  const out = new Float64Array(9);
-  for (let r = 0; r < 3; ++r) {
-    out[3 * r] = R[3 * r];
-    out[3 * r + 1] = R[3 * r + 1] * c + R[3 * r + 2] * s;
-    out[3 * r + 2] = -R[3 * r + 1] * s + R[3 * r + 2] * c;
-  }
-  return out;
-}
-
-type TrackRowJson = Record<string, number | string | null | undefined> & {
-  solver: string;
-  name: string;
-  note: string;
-};
+type TrackRowJson = RowJson;
 type TrackJson = { sequences: number; sigmas: { sigma: number; rows: TrackRowJson[] }[] } & Record<string, unknown>;
 
-function runTrack(args: string[], env?: NodeJS.ProcessEnv) {
-  return spawnSync(process.execPath, [cli, 'bench-track', ...args], {
-    encoding: 'utf8',
-    maxBuffer: 1 << 26,
-    env: env ?? process.env,
-  });
-}
+const runTrack = (args: string[], env?: NodeJS.ProcessEnv) => runCommand('bench-track', args, env);
 
 describe("marker-tracking scenario (the core's generator through wasm)", () => {
   it('is deterministic, sequence k independent of the range asked for, the same motion at every sigma, and bit-identical to lambdatwist-native', async () => {
@@ -80,9 +60,8 @@ describe("marker-tracking scenario (the core's generator through wasm)", () => {
       }
       expect(detected).toBeGreaterThan(0.5 * 6 * FRAMES);
       expect(detected).toBeLessThan(6 * FRAMES);
-      const file = path.join(dir, `sigma${sigma}.frames`);
-      runNative(['track-generate', '--sequences', '6', '--seed', '7', '--sigma', String(sigma), '--output', file]);
-      expect(Buffer.compare(readFileSync(file), Buffer.from(bytesOf(all))), `sigma ${sigma}`).toBe(0);
+      const args = ['track-generate', '--sequences', '6', '--seed', '7', '--sigma', String(sigma)];
+      expectNativeFile(args, dir, `sigma${sigma}.frames`, all, `sigma ${sigma}`);
     }
     expect(() => s.generate(-1, 1, 0, 1)).toThrow(/seed/);
     expect(() => s.generate(1, Number.NaN, 0, 1)).toThrow(/sigma/);
@@ -210,37 +189,7 @@ describe('lambdatwist bench-track', () => {
   });
 
   it('is the fourth table of lambdatwist bench: every row at every sigma, the Python peer included, under "track"', () => {
-    const out = tempDir();
-    const r = spawnSync(
-      process.execPath,
-      [
-        cli,
-        'bench',
-        '--dataset',
-        'generic',
-        '--samples',
-        '200',
-        '--repeat',
-        '1',
-        '--solvers',
-        'lt-wasm-simd-batch',
-        '--pnp-trials',
-        '0',
-        '--marker-trials',
-        '0',
-        '--track-sequences',
-        '4',
-        '--calib-problems',
-        '0',
-        '--json',
-        '--out',
-        out,
-        '--quiet',
-      ],
-      { encoding: 'utf8', maxBuffer: 1 << 26 },
-    );
-    expect(r.status, r.stderr).toBe(0);
-    const bench = JSON.parse(r.stdout);
+    const { result: bench, out } = runBenchJson({ track: 4 });
     expect(bench.pnp).toBeUndefined();
     expect(bench.marker).toBeUndefined();
     const t = bench.track as TrackJson;
@@ -285,7 +234,7 @@ describe('lambdatwist bench-track', () => {
     const html = readFileSync(path.join(out, 'report.html'), 'utf8');
     expect(html.indexOf('Marker-tracking bench')).toBeGreaterThan(html.indexOf('Fig. 2a'));
     expect(html).toContain("bars('trackOver15'");
-    expect(JSON.parse(readFileSync(path.join(out, 'bench-track.json'), 'utf8'))).toEqual(t);
+    expect(readJson(out, 'bench-track.json')).toEqual(t);
   });
 
   it('--sequences 2: its own text table, comparisons as figures, and a line per row on stderr', () => {
@@ -313,16 +262,12 @@ describe('lambdatwist bench-track', () => {
   });
 
   it('rejects bad arguments with exit 2', () => {
-    for (const args of [
+    expectBadArguments('bench-track', [
       ['--solvers', 'nope'],
       ['--sequences', '0'],
       ['--sequences', '-3'],
       ['--sequences', '1.5'],
       ['--trials', '5'],
-    ]) {
-      const r = runTrack(args);
-      expect(r.status, args.join(' ')).toBe(2);
-      expect(r.stderr).toMatch(/lambdatwist:/);
-    }
+    ]);
   });
 });

@@ -7,7 +7,8 @@ import { pathToFileURL } from 'node:url';
 import { initEval } from '../../dist/eval/index.js';
 import { SOLVERS, scorePoses } from '../../dist/cli/bench-p3p.js';
 import { POSELIB_ABSENT, peersTool } from '../../dist/cli/harness/native.js';
-import { cli, root, tempDir } from './helpers.js';
+import { runBenchJson, runCommand, tableArgs } from './bench-helpers.js';
+import { root } from './helpers.js';
 
 describe("bench scoring (the paper's post-processing, then Table 1)", () => {
   it('counts a known failure, a duplicate, an invalid pose and NaN correctly', async () => {
@@ -72,36 +73,13 @@ type Row = {
   note: string;
 };
 type Solver = (typeof SOLVERS)[number];
+// The P3P table of the end-to-end run: every solver on every dataset.
+const P3P_ARGS = ['--samples', '2000', '--repeat', '2'];
 let benchResult: { seed: number; rows: Row[] } | undefined;
 // The first test's run; if that test failed before keeping it, the same command again.
 function ranBench() {
   if (!benchResult) {
-    const r = spawnSync(
-      process.execPath,
-      [
-        cli,
-        'bench',
-        '--samples',
-        '2000',
-        '--repeat',
-        '2',
-        '--pnp-trials',
-        '0',
-        '--marker-trials',
-        '0',
-        '--track-sequences',
-        '0',
-        '--calib-problems',
-        '0',
-        '--json',
-        '--out',
-        tempDir(),
-        '--quiet',
-      ],
-      { encoding: 'utf8', maxBuffer: 1 << 26 },
-    );
-    expect(r.status, r.stderr).toBe(0);
-    benchResult = JSON.parse(r.stdout);
+    benchResult = runBenchJson({}, P3P_ARGS).result;
   }
   return benchResult!;
 }
@@ -163,33 +141,7 @@ const HARD_COLUMN: Partial<Record<Solver, string>> = {
 
 describe('lambdatwist bench', () => {
   it('bench --samples 2000 --json runs end to end with every row, and writes report.html', () => {
-    const out = tempDir();
-    const r = spawnSync(
-      process.execPath,
-      [
-        cli,
-        'bench',
-        '--samples',
-        '2000',
-        '--repeat',
-        '2',
-        '--pnp-trials',
-        '0',
-        '--marker-trials',
-        '0',
-        '--track-sequences',
-        '0',
-        '--calib-problems',
-        '0',
-        '--json',
-        '--out',
-        out,
-        '--quiet',
-      ],
-      { encoding: 'utf8', maxBuffer: 1 << 26 },
-    );
-    expect(r.status, r.stderr).toBe(0);
-    const result = JSON.parse(r.stdout);
+    const { result, out } = runBenchJson({}, P3P_ARGS);
     expect(result.rows.length).toBe(6 * SOLVERS.length); // six datasets
     for (const row of result.rows) {
       for (const key of ['name', 'samples', 'mean_ns', 'successes', 'failures', 'unique', 'duplicates', 'invalid']) {
@@ -369,30 +321,12 @@ console.log(JSON.stringify({ bins: TIME_BINS, rows: r.rows.map(({ name, solver, 
   });
 
   it('prints a line per finished row on stderr when it is not a terminal, and its total time; its tables hold figures, no verdicts', () => {
-    const r = spawnSync(
-      process.execPath,
-      [
-        cli,
-        'bench',
-        '--dataset',
-        'narrow',
-        '--samples',
-        '300',
-        '--repeat',
-        '1',
-        '--pnp-trials',
-        '2',
-        '--marker-trials',
-        '0',
-        '--track-sequences',
-        '0',
-        '--calib-problems',
-        '0',
-        '--solvers',
-        'lt-wasm-simd-single,lt-native',
-      ],
-      { encoding: 'utf8', maxBuffer: 1 << 26 },
-    );
+    // Two PnP trials, one on the slow rows: every row's line, and the comparison with opencv.js.
+    const r = runCommand('bench', [
+      ...['--dataset', 'narrow', '--samples', '300', '--repeat', '1'],
+      ...tableArgs({ pnp: 2, slow: 1 }),
+      ...['--solvers', 'lt-wasm-simd-single,lt-native'],
+    ]);
     expect(r.status, r.stderr).toBe(0);
     const lines = r.stderr.trim().split('\n');
     expect(
@@ -410,10 +344,10 @@ console.log(JSON.stringify({ bins: TIME_BINS, rows: r.rows.map(({ name, solver, 
   });
 
   it('rejects unknown solvers and bad files with exit 2', () => {
-    const bad = spawnSync(process.execPath, [cli, 'bench', '--solvers', 'nope'], { encoding: 'utf8' });
+    const bad = runCommand('bench', ['--solvers', 'nope']);
     expect(bad.status).toBe(2);
     expect(bad.stderr).toMatch(/unknown solver/);
-    const missing = spawnSync(process.execPath, [cli, 'bench', '--input', '/nonexistent.bin'], { encoding: 'utf8' });
+    const missing = runCommand('bench', ['--input', '/nonexistent.bin']);
     expect(missing.status).toBe(2);
   });
 });
