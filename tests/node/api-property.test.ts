@@ -758,6 +758,12 @@ describe('disposed solvers and several instances', () => {
     );
   });
 
+  // Whether a[from + v] and b[from + v] are the same float64 (Object.is) for v < count.
+  const sameValues = (a: Float64Array, b: Float64Array, from: number, count: number) => {
+    for (let v = from; v < from + count; ++v) if (!Object.is(a[v], b[v])) return false;
+    return true;
+  };
+
   it('two instances (SIMD and baseline) interleaving random good and bad calls give the answers of a fresh instance', async () => {
     const a = await init({ simd: true });
     const b = await init({ simd: false });
@@ -786,17 +792,18 @@ describe('disposed solvers and several instances', () => {
             if (kind === 'batch') {
               const r = solver.solveP3PBatch(reference.bearings, reference.points);
               expect(Array.from(r.counts)).toEqual(Array.from(truth.counts));
-              for (let i = 0; i < 200; ++i) {
-                // only the slots of returned poses are defined
-                for (let v = 0; v < r.counts[i] * POSE_DOUBLES; ++v)
-                  expect(Object.is(r.poses[76 * i + v], truth.poses[76 * i + v])).toBe(true);
-              }
+              // only the slots of returned poses are defined (one expect: an expect per value
+              // took most of this test's time)
+              let differs = -1;
+              for (let i = 0; i < 200 && differs < 0; ++i)
+                if (!sameValues(r.poses, truth.poses, 76 * i, r.counts[i] * POSE_DOUBLES)) differs = i;
+              expect(differs, 'the first sample whose poses differ from the fresh instance').toBe(-1);
               continue;
             }
             const out = new Float64Array(76);
             const n = solver.solveP3PInto(y, x, out);
             expect(n).toBe(truth.counts[s]);
-            for (let v = 0; v < n * POSE_DOUBLES; ++v) expect(Object.is(out[v], truth.poses[76 * s + v])).toBe(true);
+            expect(sameValues(out, truth.poses.subarray(76 * s), 0, n * POSE_DOUBLES), `sample ${s}`).toBe(true);
           }
         },
       ),
