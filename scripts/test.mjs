@@ -65,8 +65,14 @@ await suite('native (ctest)', () => {
 
 if (fast) {
   await suite('build (wasm + TypeScript, what changed)', () => build());
+  // LAMBDATWIST_TEST_FAST: the few sweeps that scale with a sample count run a smaller one in
+  // the edit loop (each names it); npm test runs them whole.
   await suite('vitest (tests/node)', () => {
-    const c = runVitest({ out: path.join(root, 'build', 'vitest-fast.json'), args: ['tests/node'] });
+    const c = runVitest({
+      out: path.join(root, 'build', 'vitest-fast.json'),
+      args: ['tests/node'],
+      env: { LAMBDATWIST_TEST_FAST: '1' },
+    });
     for (const p of c.problems) console.error(p);
     passed += c.passed;
     failed += c.failed;

@@ -61,15 +61,16 @@ export function countVitest(reportFile, status) {
 /**
  * Runs `vitest run` (from this checkout's node_modules) with its default and JSON reporters and
  * counts it as above: npm test's vitest suite, and tests/node/test-runner.test.ts on fixtures.
- * @param {{ out: string, args?: string[], stdio?: 'inherit' | 'pipe' }} o
+ * `env`: variables added to this process's for the run.
+ * @param {{ out: string, args?: string[], stdio?: 'inherit' | 'pipe', env?: Record<string, string> }} o
  */
-export function runVitest({ out, args = [], stdio = 'inherit' }) {
+export function runVitest({ out, args = [], stdio = 'inherit', env = {} }) {
   rmSync(out, { force: true });
   const vitest = path.join(root, 'node_modules', 'vitest', 'vitest.mjs');
   const r = spawnSync(
     process.execPath,
     [vitest, 'run', ...args, '--reporter=default', '--reporter=json', `--outputFile.json=${out}`],
-    { cwd: root, stdio, encoding: 'utf8', env: { ...process.env, NO_COLOR: '1' } },
+    { cwd: root, stdio, encoding: 'utf8', env: { ...process.env, ...env, NO_COLOR: '1' } },
   );
   return { status: r.status, ...countVitest(out, r.status) };
 }

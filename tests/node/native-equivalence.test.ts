@@ -7,7 +7,9 @@ import { POSE_DOUBLES, init } from '../../dist/index.js';
 import { DATASETS, initEval, samplesToProblems } from '../../dist/eval/index.js';
 import { readFloat64, runNative, tempDir } from './helpers.js';
 
-const N = 100_000;
+// Samples per dataset: 100,000 in npm test; npm run test:fast (LAMBDATWIST_TEST_FAST) the first
+// 20,000 of them (sample k does not depend on the count), a fifth of this file's time there.
+const N = process.env.LAMBDATWIST_TEST_FAST ? 20_000 : 100_000;
 const PER = 1 + 4 * POSE_DOUBLES;
 
 describe.each(DATASETS)('%s', (dataset) => {
