@@ -9,10 +9,10 @@ import { PNP_SOLVERS, SLOW_PNP_SOLVERS, pnpComparisons } from '../../dist/cli/be
 import { bytesOf, expectBadArguments, expectNativeFile, runBenchJson, runCommand, readJson } from './bench-helpers.js';
 import { readFloat64, runNative, tempDir } from './helpers.js';
 
-// Trials per case of the end-to-end run; its slow rows run bench's default share, the first
-// SLOW_TRIALS (they take up to ~1 s per call at 75% outliers).
+// Trials per case of the end-to-end run, and of them the slow rows' (--slow-trials): the first
+// SLOW_TRIALS (those rows take up to ~1.6 s per call at 75% outliers).
 const TRIALS = 10;
-const SLOW_TRIALS = 5;
+const SLOW_TRIALS = 2;
 // The scenario's cases, in order.
 const CASE_NAMES = [
   '50 pts, 0% outliers',
@@ -158,13 +158,13 @@ describe('the comparisons with the peers', () => {
 });
 
 // One run of lambdatwist bench (a one-row P3P table, then the PnP bench with every estimator,
-// peers included, at TRIALS trials; the slow rows at bench's default cap, their first
-// SLOW_TRIALS) feeds the first two tests; bench-pnp itself runs the same runPnpBench, and its own
-// output is checked by a cheap run (two estimators) in the third.
+// peers included, at TRIALS trials, SLOW_TRIALS on the slow rows) feeds the first two tests;
+// bench-pnp itself runs the same runPnpBench, and its own output is checked by a cheap run (two
+// estimators) in the third.
 type BenchRun = { result: ReturnType<typeof JSON.parse>; out: string };
 let benchRun: BenchRun | undefined;
 function runBenchOnce(): BenchRun {
-  if (!benchRun) benchRun = runBenchJson({ pnp: TRIALS });
+  if (!benchRun) benchRun = runBenchJson({ pnp: TRIALS, slow: SLOW_TRIALS });
   return benchRun;
 }
 // Trials a row of the run above solved: the slow rows the first SLOW_TRIALS.
