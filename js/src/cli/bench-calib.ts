@@ -4,7 +4,6 @@
 // opencv.js calibrateCameraExtended, every camera scored by the core's calibration scorer. A group
 // of the harness is a case; a round runs a fifth of its problems.
 import path from 'node:path';
-import { LambdaTwistError } from '../errors.js';
 import {
   calibProblemView,
   createCalibScenario,
@@ -29,11 +28,11 @@ import {
   type TrialReport,
 } from './harness/format.js';
 import {
+  callJob,
   errorCounts,
   noJob,
-  runGroups,
-  trialJob,
-  warmUp,
+  runTrialGroups,
+  timedCall,
   type BenchProgress,
   type Job,
   type TrialBench,
@@ -45,8 +44,6 @@ import { BenchSession, type BenchMachine } from './harness/session.js';
 
 // Untimed calibrations per row before the timed ones (at most 0.5 s).
 const WARMUP_CALLS = 5;
-// Rounds per case: each row's problems in fifths, interleaved across rows.
-const ROUNDS = 5;
 // Problems per case: by default, and with --full.
 const PROBLEMS = { default: 50, full: 500 };
 // float64 per problem of the Python peers' estimates (calib-score's layout: ok, camera, ms).
@@ -138,28 +135,23 @@ function ltJob(lt: LambdaTwist, g: Group): CalibJob {
   const views = Array.from({ length: g.count }, (_, k) => calibProblemView(g.problems, k, g.doubles));
   const call = (k: number) => {
     const p = views[k];
-    const t0 = performance.now();
-    try {
-      const r = lt.calibrateCamera(p.views, { width: p.width, height: p.height });
-      const ms = performance.now() - t0;
-      const c = r.camera;
-      writeCalibEstimate(est, k, [c.fx, c.fy, c.cx, c.cy, c.k1, c.k2, c.p1, c.p2, c.k3], ms, r.stddev.fx);
-    } catch (e) {
-      const ms = performance.now() - t0;
-      if (!(e instanceof LambdaTwistError)) throw e;
-      errors.add(e.code);
-      writeCalibEstimate(est, k, null, ms);
-    }
+    const r = timedCall(() => lt.calibrateCamera(p.views, { width: p.width, height: p.height }));
+    if (r.error) errors.add(r.error);
+    const c = r.value?.camera;
+    const camera = c ? [c.fx, c.fy, c.cx, c.cy, c.k1, c.k2, c.p1, c.p2, c.k3] : null;
+    writeCalibEstimate(est, k, camera, r.ms, r.value?.stddev.fx);
   };
-  warmUp(g.count, call, WARMUP_CALLS);
-  errors.clear();
-  const run = (from: number, to: number) => {
-    for (let k = from; k < to; ++k) call(k);
-  };
-  return trialJob(label(g, 'lambdatwist'), g.count, run, () => {
-    const threw = errors.text();
-    const note = `lt.calibrateCamera (wasm SIMD, from JS), default options (square pixels, free principal point with its prior, k1 k2); timed around the call${threw ? `; threw ${threw}` : ''}`;
-    return [scored(g, 'lt-calibrate', est, note, true)];
+  return callJob({
+    label: label(g, 'lambdatwist'),
+    count: g.count,
+    warmup: WARMUP_CALLS,
+    call,
+    reset: errors.clear,
+    finish: () => {
+      const threw = errors.text();
+      const note = `lt.calibrateCamera (wasm SIMD, from JS), default options (square pixels, free principal point with its prior, k1 k2); timed around the call${threw ? `; threw ${threw}` : ''}`;
+      return [scored(g, 'lt-calibrate', est, note, true)];
+    },
   });
 }
 
@@ -214,21 +206,25 @@ function opencvJsJob(cv: OpenCv | string, g: Group): CalibJob {
     if (!r) ++failed;
     writeCalibEstimate(est, k, r?.camera ?? null, ms, r?.focalSd);
   };
-  warmUp(g.count, call, WARMUP_CALLS);
-  failed = 0;
-  const run = (from: number, to: number) => {
-    for (let k = from; k < to; ++k) call(k);
-  };
-  return trialJob(label(g, 'opencv.js'), g.count, run, () => [
-    scored(
-      g,
-      solver,
-      est,
-      'the same flags as cv2 k1k2 (CALIB_FIX_ASPECT_RATIO | CALIB_ZERO_TANGENT_DIST | CALIB_FIX_K3), float32 points; ' +
-        `timed around the call with its Mats' setup${failed ? `; threw on ${failed}` : ''}`,
-      true,
-    ),
-  ]);
+  return callJob({
+    label: label(g, 'opencv.js'),
+    count: g.count,
+    warmup: WARMUP_CALLS,
+    call,
+    reset: () => {
+      failed = 0;
+    },
+    finish: () => [
+      scored(
+        g,
+        solver,
+        est,
+        'the same flags as cv2 k1k2 (CALIB_FIX_ASPECT_RATIO | CALIB_ZERO_TANGENT_DIST | CALIB_FIX_K3), float32 points; ' +
+          `timed around the call with its Mats' setup${failed ? `; threw on ${failed}` : ''}`,
+        true,
+      ),
+    ],
+  });
 }
 
 // The Python peers of one case: cv2.calibrateCamera with each model, one bench/pnp_peers.py
@@ -273,16 +269,11 @@ export async function runCalibBench(options: CalibBenchOptions): Promise<CalibBe
     const want = (s: CalibSolverName) => options.solvers.includes(s);
     const scenario = session.own(await createCalibScenario());
     const lt = session.own(await init({ simd: true }));
-    const { versions } = session;
     const python = PYTHON_PEERS.filter(want);
-    const server = python.length ? await session.pythonPeers() : 'not requested';
-    if (typeof server !== 'string')
-      Object.assign(versions, { python: server.versions.python, opencv: server.versions.opencv });
-    const cv = want('opencvjs-k1k2') ? await session.opencv() : 'not requested';
+    const server = await session.pythonPeersIf(python.length > 0);
+    const cv = await session.opencvIf(want('opencvjs-k1k2'));
     const count = options.problems;
-    const groups = await runGroups(scenario.cases, {
-      rounds: ROUNDS,
-      unit: 'round',
+    const groups = await runTrialGroups(scenario.cases, {
       order: CALIB_SOLVERS,
       progress: options.progress,
       jobs: (c, ci) => {
@@ -306,7 +297,7 @@ export async function runCalibBench(options: CalibBenchOptions): Promise<CalibBe
       problems: count,
       scenario: { width: scenario.width, height: scenario.height, fail_px: scenario.failPx },
       machine: session.machine,
-      versions,
+      versions: session.versions,
       cases: scenario.cases.map((c, i) => ({ ...c, rows: groups[i] })),
       comparisons: [],
     };

@@ -5,7 +5,6 @@
 // core's marker scorer. A group of the harness is a sigma; a round solves a fifth of the trials.
 import { createRequire } from 'node:module';
 import path from 'node:path';
-import { LambdaTwistError } from '../errors.js';
 import {
   createMarkerScenario,
   markerTrialView,
@@ -31,11 +30,11 @@ import {
   type TrialReport,
 } from './harness/format.js';
 import {
+  callJob,
   errorCounts,
   noJob,
-  runGroups,
-  trialJob,
-  warmUp,
+  runTrialGroups,
+  timedCall,
   type BenchProgress,
   type Job,
   type TrialBench,
@@ -50,8 +49,6 @@ export const MARKER_THRESHOLD = 4;
 // Untimed calls per row before the timed ones (the calls take microseconds: the JIT wants more
 // than the PnP rows' 20).
 const WARMUP_CALLS = 2000;
-// Rounds per sigma: each row's trials in fifths, interleaved across rows.
-const ROUNDS = 5;
 // Trials per sigma (every row runs all of them): by default, and with --full.
 const TRIALS = { default: 2500, full: 50_000 };
 
@@ -182,20 +179,24 @@ function jsJob(
   const results = new Float64Array(g.count * MARKER_RESULT_DOUBLES);
   const errors = errorCounts();
   const noModel = solver === 'lt-ransac' ? new Uint8Array(g.count) : undefined;
-  warmUp(g.count, solve, WARMUP_CALLS);
-  const run = (from: number, to: number) => {
-    for (let k = from; k < to; ++k) {
-      const r = solve(k);
-      writeMarkerResult(results, k, r.poses, r.us);
-      if (r.error) errors.add(r.error);
-      if (noModel && r.error === 'NO_MODEL') noModel[k] = 1;
-    }
+  const call = (k: number) => {
+    const r = solve(k);
+    writeMarkerResult(results, k, r.poses, r.us);
+    if (r.error) errors.add(r.error);
+    if (noModel) noModel[k] = r.error === 'NO_MODEL' ? 1 : 0;
   };
-  const job: MarkerJob = trialJob(label(g, MARKER_LABELS[solver]), g.count, run, () => {
-    dispose?.();
-    const { row, perTrial } = scored(g, solver, results, note(errors.text()));
-    job.perTrial = perTrial;
-    return [row];
+  const job: MarkerJob = callJob({
+    label: label(g, MARKER_LABELS[solver]),
+    count: g.count,
+    warmup: WARMUP_CALLS,
+    call,
+    reset: errors.clear,
+    finish: () => {
+      dispose?.();
+      const { row, perTrial } = scored(g, solver, results, note(errors.text()));
+      job.perTrial = perTrial;
+      return [row];
+    },
   });
   job.solver = solver;
   job.noModel = noModel;
@@ -204,15 +205,8 @@ function jsJob(
 
 // Calls a lambdatwist method; its LambdaTwistError becomes the result's error code.
 function ltCall(call: () => PoseRt[]): { poses: PoseRt[]; us: number; error?: string } {
-  const t0 = performance.now();
-  try {
-    const poses = call();
-    return { poses, us: (performance.now() - t0) * 1e3 };
-  } catch (e) {
-    const us = (performance.now() - t0) * 1e3;
-    if (!(e instanceof LambdaTwistError)) throw e;
-    return { poses: [], us, error: e.code };
-  }
+  const r = timedCall(call);
+  return { poses: r.value ?? [], us: r.ms * 1e3, error: r.error };
 }
 
 // The rows solved by this package's own calls (the bound row too: refinePose from the truth).
@@ -440,18 +434,14 @@ export async function runMarkerBench(options: MarkerBenchOptions): Promise<Marke
     const scenario = session.own(await createMarkerScenario());
     const lt = session.own(await init({ simd: true }));
     const { versions } = session;
-    const cv = OPENCVJS.some(want) ? await session.opencv() : 'not requested';
+    const cv = await session.opencvIf(OPENCVJS.some(want));
     const Posit = want('posit') ? loadPosit() : 'not requested';
     if (typeof Posit !== 'string') versions['js-aruco2'] = packageVersion('js-aruco2') ?? '?';
     const py = PYTHON_PEERS.filter(want);
-    const server = py.length ? await session.pythonPeers() : 'not requested';
-    if (typeof server !== 'string')
-      Object.assign(versions, { python: server.versions.python, opencv: server.versions.opencv });
+    const server = await session.pythonPeersIf(py.length > 0);
     const count = options.trials;
     const sigmas = scenario.sigmas.map((sigma) => ({ sigma, count, scenario }));
-    const groups = await runGroups(sigmas, {
-      rounds: ROUNDS,
-      unit: 'round',
+    const groups = await runTrialGroups(sigmas, {
       order: MARKER_SOLVERS,
       progress: options.progress,
       jobs: (s, si) => {

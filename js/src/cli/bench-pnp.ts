@@ -3,7 +3,6 @@
 // PoseLib and OpenCV), every estimate scored by the core's PnP scorer. A group of the harness is
 // a case; a round solves a fifth of every row's trials.
 import path from 'node:path';
-import { LambdaTwistError } from '../errors.js';
 import {
   createPnpScenario,
   trialView,
@@ -26,10 +25,11 @@ import {
   type TrialReport,
 } from './harness/format.js';
 import {
+  callJob,
   noJob,
-  runGroups,
+  runTrialGroups,
+  timedCall,
   trialJob,
-  warmUp,
   type BenchProgress,
   type Job,
   type TrialBench,
@@ -46,8 +46,6 @@ export const PNP_CONFIDENCE = 0.9999;
 export const PNP_MAX_ITERATIONS = 10000;
 // Untimed calls per row before the timed ones (the calls take up to a second).
 const WARMUP_CALLS = 20;
-// Rounds per case: each row's trials in fifths, interleaved across rows.
-const ROUNDS = 5;
 // Trials per case: by default, and with --full; the slow rows (SLOW_PNP_SOLVERS) by default.
 const TRIALS = { default: 100, full: 500 };
 const SLOW_PNP_TRIALS = 5;
@@ -159,28 +157,21 @@ function ltWasmJob(lt: LambdaTwist, k: Case, count: number): Job<PnpRow> {
   const options = { threshold: PNP_THRESHOLD };
   const estimates = new Float64Array(count * c.estimateDoubles);
   let noModel = 0;
-  const solve = (i: number, keep: boolean) => {
+  const call = (i: number) => {
     const t = trialView(c, k.trials, i);
-    const t0 = performance.now();
-    let result = null;
-    try {
-      result = lt.estimateAbsolutePose(t.pixels, t.points, camera, options);
-    } catch (e) {
-      if (!(e instanceof LambdaTwistError)) throw e;
-    }
-    const ms = performance.now() - t0;
-    if (!keep) return;
-    if (!result) ++noModel;
-    writeEstimate(c, estimates, i, result ? result.pose : null, ms, result?.inliers);
+    const r = timedCall(() => lt.estimateAbsolutePose(t.pixels, t.points, camera, options));
+    if (!r.value) ++noModel;
+    writeEstimate(c, estimates, i, r.value ? r.value.pose : null, r.ms, r.value?.inliers);
   };
-  warmUp(count, (i) => solve(i, false), WARMUP_CALLS);
-  return trialJob(
-    label(k, PNP_LABELS['lt-wasm']),
+  return callJob({
+    label: label(k, PNP_LABELS['lt-wasm']),
     count,
-    (from, to) => {
-      for (let i = from; i < to; ++i) solve(i, true);
+    warmup: WARMUP_CALLS,
+    call,
+    reset: () => {
+      noModel = 0;
     },
-    () => [
+    finish: () => [
       scoredRow(
         k,
         'lt-wasm',
@@ -189,7 +180,7 @@ function ltWasmJob(lt: LambdaTwist, k: Case, count: number): Job<PnpRow> {
         `estimateAbsolutePose (threshold 4 px, defaults), timed around the call from JS${noModel ? `; ${noModel} calls threw` : ''}`,
       ),
     ],
-  );
+  });
 }
 
 // lambdatwist-native bench-pnp on each round's trials (a trial file per round).
@@ -233,7 +224,7 @@ function opencvJsJob(cv: OpenCv, k: Case, solver: (typeof OPENCVJS)[number], cou
   const estimates = new Float64Array(count * c.estimateDoubles);
   const mask = new Uint8Array(c.points);
   let failed = 0;
-  const solve = (i: number, keep: boolean) => {
+  const call = (i: number) => {
     const t = trialView(c, k.trials, i);
     const obj = cv.matFromArray(c.points, 3, cv.CV_64F, t.points);
     const img = cv.matFromArray(c.points, 2, cv.CV_64F, t.pixels);
@@ -259,32 +250,31 @@ function opencvJsJob(cv: OpenCv, k: Case, solver: (typeof OPENCVJS)[number], cou
       ok = false;
     }
     const ms = performance.now() - t0;
-    if (keep) {
-      if (ok && rvec.rows * rvec.cols === 3) {
-        cv.Rodrigues(rvec, R);
-        mask.fill(0);
-        const idx = inliers.data32S;
-        for (let j = 0; j < idx.length; ++j) if (idx[j] >= 0 && idx[j] < c.points) mask[idx[j]] = 1;
-        writeEstimate(c, estimates, i, { R: R.data64F, t: tvec.data64F }, ms, mask);
-      } else {
-        ++failed;
-        writeEstimate(c, estimates, i, null, ms);
-      }
+    if (ok && rvec.rows * rvec.cols === 3) {
+      cv.Rodrigues(rvec, R);
+      mask.fill(0);
+      const idx = inliers.data32S;
+      for (let j = 0; j < idx.length; ++j) if (idx[j] >= 0 && idx[j] < c.points) mask[idx[j]] = 1;
+      writeEstimate(c, estimates, i, { R: R.data64F, t: tvec.data64F }, ms, mask);
+    } else {
+      ++failed;
+      writeEstimate(c, estimates, i, null, ms);
     }
     deleteMats([obj, img, rvec, tvec, inliers, R]);
   };
-  warmUp(count, (i) => solve(i, false), WARMUP_CALLS);
   const how =
     solver === 'opencvjs-usac'
       ? 'flags = USAC_DEFAULT'
       : `flags = SOLVEPNP_${solver === 'opencvjs-ap3p' ? 'AP3P' : 'EPNP'}`;
-  return trialJob(
-    label(k, PNP_LABELS[solver]),
+  return callJob({
+    label: label(k, PNP_LABELS[solver]),
     count,
-    (from, to) => {
-      for (let i = from; i < to; ++i) solve(i, true);
+    warmup: WARMUP_CALLS,
+    call,
+    reset: () => {
+      failed = 0;
     },
-    () => {
+    finish: () => {
       deleteMats([K, dist]);
       return [
         scoredRow(
@@ -296,7 +286,7 @@ function opencvJsJob(cv: OpenCv, k: Case, solver: (typeof OPENCVJS)[number], cou
         ),
       ];
     },
-  );
+  });
 }
 
 const emptyJob = (k: Case, solver: PnpSolverName, count: number, note: string) =>
@@ -349,18 +339,15 @@ export async function runPnpBench(options: PnpBenchOptions): Promise<PnpBenchRes
     const want = (s: PnpSolverName) => options.solvers.includes(s);
     const scenario = session.own(await createPnpScenario());
     const lt = session.own(await init({ simd: true }));
-    const cv = OPENCVJS.some(want) ? await session.opencv() : 'not requested';
+    const cv = await session.opencvIf(OPENCVJS.some(want));
     const py = PYTHON_PEERS.filter(want);
-    const server = py.length ? await session.pythonPeers() : 'not requested';
-    if (typeof server !== 'string') Object.assign(session.versions, server.versions);
+    const server = await session.pythonPeersIf(py.length > 0, 'all');
     const count = options.trials;
     const slow = Math.min(count, options.slowTrials);
     const countOf = (s: PnpSolverName) => (SLOW_PNP_SOLVERS.includes(s) ? slow : count);
     const noteOf = (s: PnpSolverName) =>
       countOf(s) < count ? `; the first ${countOf(s)} of the ${count} trials (a slow row; --full runs all)` : '';
-    const groups = await runGroups(scenario.cases, {
-      rounds: ROUNDS,
-      unit: 'round',
+    const groups = await runTrialGroups(scenario.cases, {
       order: PNP_SOLVERS,
       progress: options.progress,
       jobs: (c) => {

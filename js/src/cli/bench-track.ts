@@ -5,7 +5,6 @@
 // at sigma = 0.5 and 1 px, every frame's rotation scored by the core's tracking scorer. A group of
 // the harness is a sigma; a round runs a fifth of the sequences.
 import path from 'node:path';
-import { LambdaTwistError } from '../errors.js';
 import { MARKER_RESULT_DOUBLES, MARKER_TRIAL_DOUBLES } from '../eval/marker-scenario.js';
 import {
   createTrackScenario,
@@ -33,7 +32,8 @@ import {
 import {
   errorCounts,
   noJob,
-  runGroups,
+  runTrialGroups,
+  timedCall,
   trialJob,
   warmUp,
   type BenchProgress,
@@ -46,8 +46,6 @@ import { BenchSession, type BenchMachine } from './harness/session.js';
 
 // Untimed calls (solveSquareMarker calls, tracker updates) per row before the timed ones.
 const WARMUP_CALLS = 2000;
-// Rounds per sigma: each row's sequences in fifths, interleaved across rows.
-const ROUNDS = 5;
 // Sequences per sigma (every row runs all of them; 300 frames each): by default, and with --full.
 const SEQUENCES = { default: 100, full: 1000 };
 
@@ -192,16 +190,9 @@ function perFrameJob(lt: LambdaTwist, g: Sigma, want: (s: TrackSolverName) => bo
   const errors = errorCounts();
   const call = (k: number) => {
     const corners = trackFrameView(g.frames, k).corners;
-    const t0 = performance.now();
-    try {
-      const poses = lt.solveSquareMarker(corners, size, camera);
-      return { poses, us: (performance.now() - t0) * 1e3 };
-    } catch (e) {
-      const us = (performance.now() - t0) * 1e3;
-      if (!(e instanceof LambdaTwistError)) throw e;
-      errors.add(e.code);
-      return { poses: [], us };
-    }
+    const r = timedCall(() => lt.solveSquareMarker(corners, size, camera));
+    if (r.error) errors.add(r.error);
+    return { poses: r.value ?? [], us: r.ms * 1e3 };
   };
   if (g.detected.length) warmUp(g.detected.length, (i) => call(g.detected[i]), WARMUP_CALLS);
   errors.clear();
@@ -276,17 +267,11 @@ function trackerJob(source: TrackerSource, g: Sigma, want: (s: TrackSolverName) 
         for (let k = s * perSequence; k < (s + 1) * perSequence; ++k) {
           const f = trackFrameView(g.frames, k);
           const corners = f.detected ? f.corners : null;
-          let r: ReturnType<RowTracker['update']> = { pose: null, smoothed: null };
-          const t0 = performance.now();
-          try {
-            r = tracker.update(corners, f.timeMs);
-          } catch (e) {
-            if (!(e instanceof LambdaTwistError)) throw e;
-            errors.add(e.code);
-          }
-          const us = (performance.now() - t0) * 1e3;
-          writeTrackEstimate(pose, k, r.pose, us);
-          writeTrackEstimate(smoothed, k, r.smoothed, us);
+          const r = timedCall(() => tracker.update(corners, f.timeMs));
+          if (r.error) errors.add(r.error);
+          const us = r.ms * 1e3;
+          writeTrackEstimate(pose, k, r.value?.pose ?? null, us);
+          writeTrackEstimate(smoothed, k, r.value?.smoothed ?? null, us);
         }
       } finally {
         tracker.dispose();
@@ -366,16 +351,11 @@ export async function runTrackBench(options: TrackBenchOptions): Promise<TrackBe
     const scenario = session.own(await createTrackScenario());
     const lt = session.own(await init({ simd: true }));
     const source = apiTrackers(lt, scenario);
-    const { versions } = session;
-    const server = want('opencv-ippe-square') ? await session.pythonPeers() : 'not requested';
-    if (typeof server !== 'string')
-      Object.assign(versions, { python: server.versions.python, opencv: server.versions.opencv });
+    const server = await session.pythonPeersIf(want('opencv-ippe-square'));
     const sequences = options.sequences;
-    const groups = await runGroups(
+    const groups = await runTrialGroups(
       scenario.sigmas.map((sigma) => ({ sigma })),
       {
-        rounds: ROUNDS,
-        unit: 'round',
         order: TRACK_SOLVERS,
         progress: options.progress,
         jobs: (s, si) => {
@@ -399,7 +379,7 @@ export async function runTrackBench(options: TrackBenchOptions): Promise<TrackBe
       frames_per_sequence: scenario.frames,
       scenario: { camera: scenario.camera, size: scenario.size, frame_ms: scenario.frameMs },
       machine: session.machine,
-      versions,
+      versions: session.versions,
       sigmas: scenario.sigmas.map((sigma, i) => ({ sigma, rows: groups[i] })),
       comparisons: [],
     };

@@ -3,6 +3,8 @@
 // and the shape of a bench of trials, so that a scenario file says only what its rows solve and
 // how its tables read. The session every bench runs in is session.ts.
 
+import { LambdaTwistError } from '../../errors.js';
+
 /** Progress callback: (label, done, total). */
 export type BenchProgress = (label: string, done: number, total: number) => void;
 
@@ -50,6 +52,43 @@ export function trialJob<Row>(
     round: (r, rounds) => run(Math.floor((r * count) / rounds), Math.floor(((r + 1) * count) / rounds)),
     finish,
   };
+}
+
+/**
+ * A job of one call per trial, timed inside `call`: `warmup` untimed calls first (warmUp), then
+ * `reset` (what they counted is forgotten; what they wrote, the timed calls write again), then
+ * round r calls the r-th part of the `count` trials.
+ */
+export function callJob<Row>(spec: {
+  label: string;
+  count: number;
+  warmup: number;
+  call(k: number): void;
+  reset?(): void;
+  finish(): Row[] | Promise<Row[]>;
+}): Job<Row> {
+  warmUp(spec.count, spec.call, spec.warmup);
+  spec.reset?.();
+  const run = (from: number, to: number) => {
+    for (let k = from; k < to; ++k) spec.call(k);
+  };
+  return trialJob(spec.label, spec.count, run, spec.finish);
+}
+
+/** What a call timed around it returned: its value (null if it threw), ms, the error's code. */
+export type Timed<T> = { value: T | null; ms: number; error?: string };
+
+/** `call` timed around it (ms); a LambdaTwistError becomes its code, anything else is rethrown. */
+export function timedCall<T>(call: () => T): Timed<T> {
+  const t0 = performance.now();
+  try {
+    const value = call();
+    return { value, ms: performance.now() - t0 };
+  } catch (e) {
+    const ms = performance.now() - t0;
+    if (!(e instanceof LambdaTwistError)) throw e;
+    return { value: null, ms, error: e.code };
+  }
 }
 
 /** A row that could not run: no rounds, its rows (with the reason as their note). */
@@ -121,6 +160,17 @@ export async function runGroups<G, J extends Job<{ solver: string }>>(
     out.push(rows);
   }
   return out;
+}
+
+// The rounds of a group of a bench of trials: each row's trials in fifths, interleaved across rows.
+const TRIAL_ROUNDS = 5;
+
+/** runGroups for a bench of trials: TRIAL_ROUNDS rounds a group, called 'round' in the labels. */
+export function runTrialGroups<G, J extends Job<{ solver: string }>>(
+  groups: readonly G[],
+  spec: Omit<Parameters<typeof runGroups<G, J>>[1], 'rounds' | 'unit'>,
+): Promise<RowOf<J>[][]> {
+  return runGroups(groups, { ...spec, rounds: TRIAL_ROUNDS, unit: 'round' });
 }
 
 /** What a bench of trials is given to run. */

@@ -87,6 +87,26 @@ export class BenchSession {
     return this.python;
   }
 
+  /** opencv.js where it is wanted, else why not ('not requested'). */
+  opencvIf(wanted: boolean): Promise<OpenCv | string> {
+    return wanted ? this.opencv() : Promise.resolve('not requested');
+  }
+
+  /**
+   * The Python peers' process where they are wanted, else why not ('not requested'); where it
+   * runs, its versions go into `versions`: those named (by default Python's and OpenCV's), or all.
+   */
+  async pythonPeersIf(
+    wanted: boolean,
+    versions: readonly string[] | 'all' = ['python', 'opencv'],
+  ): Promise<PythonPeers | string> {
+    const server = wanted ? await this.pythonPeers() : 'not requested';
+    if (typeof server === 'string') return server;
+    if (versions === 'all') Object.assign(this.versions, server.versions);
+    else for (const key of versions) this.versions[key] = server.versions[key];
+    return server;
+  }
+
   async close(): Promise<void> {
     const python = await this.python?.catch(() => undefined);
     if (python && typeof python !== 'string') python.stop();
