@@ -39,7 +39,7 @@ import {
 } from './harness/harness.js';
 import { deleteMats, type CvMat, type OpenCv } from './harness/opencvjs.js';
 import { pythonTrialJob, type PythonPeers } from './harness/python.js';
-import { barSeries } from './harness/report-html.js';
+import { barCharts } from './harness/report-html.js';
 import { BenchSession, type BenchMachine } from './harness/session.js';
 
 // Untimed calibrations per row before the timed ones (at most 0.5 s).
@@ -384,18 +384,14 @@ export function formatCalibText(r: CalibBenchResult): string {
 
 /** The calibration section of report.html, with a bar chart of the median ray error per case. */
 export function formatCalibHtmlSection(r: CalibBenchResult): string {
-  const series = barSeries(
-    r.cases,
-    (c) => c.rows,
-    (row) => row.median_ray_px,
-  );
-  const labels = JSON.stringify(r.cases.map(caseName));
-  return trialReportHtml(
-    report(r),
-    'Calibration bench',
-    `<div class="plots"><figure><canvas id="calibRay"></canvas><figcaption>median ray error (px) per case, ${r.problems} problems each</figcaption></figure></div>
-<script>bars('calibRay', ${labels}, ${JSON.stringify(series)}, 'linear', 'median ray error, px');</script>`,
-  );
+  const ray = {
+    id: 'calibRay',
+    caption: `median ray error (px) per case, ${r.problems} problems each`,
+    axis: 'median ray error, px',
+    value: (row: CalibRow) => row.median_ray_px,
+  };
+  const charts = barCharts(r.cases, (c) => c.rows, r.cases.map(caseName), [ray]);
+  return trialReportHtml(report(r), 'Calibration bench', charts);
 }
 
 function calibRowLine(row: CalibRow): string {

@@ -41,7 +41,7 @@ import {
 } from './harness/harness.js';
 import { cameraMats, deleteMats, type OpenCv } from './harness/opencvjs.js';
 import { pythonTrialJob, type PythonPeers } from './harness/python.js';
-import { barSeries } from './harness/report-html.js';
+import { barCharts } from './harness/report-html.js';
 import { BenchSession, packageVersion, type BenchMachine } from './harness/session.js';
 
 /** estimateAbsolutePose's inlier threshold on the four corners (px). */
@@ -573,17 +573,17 @@ export function formatMarkerText(r: MarkerBenchResult): string {
 
 /** The marker section of report.html, with a bar chart of the flip rate per sigma (one bar per estimator). */
 export function formatMarkerHtmlSection(r: MarkerBenchResult): string {
-  const series = barSeries(
-    r.sigmas,
-    (s) => s.rows,
-    (row) => row.flip_rate,
-  );
-  const labels = JSON.stringify(r.sigmas.map((s) => `sigma ${s.sigma} px`));
+  const labels = r.sigmas.map((s) => `sigma ${s.sigma} px`);
+  const flip = {
+    id: 'markerFlip',
+    caption: `flip rate (first pose &gt; ${r.scenario.flip_deg}° off) per sigma, ${r.trials} trials each`,
+    axis: 'flip rate',
+    value: (row: MarkerRow) => row.flip_rate,
+  };
   return trialReportHtml(
     report(r),
     'Square-marker bench',
-    `<div class="plots"><figure><canvas id="markerFlip"></canvas><figcaption>flip rate (first pose &gt; ${r.scenario.flip_deg}° off) per sigma, ${r.trials} trials each</figcaption></figure></div>
-<script>bars('markerFlip', ${labels}, ${JSON.stringify(series)}, 'linear', 'flip rate');</script>`,
+    barCharts(r.sigmas, (s) => s.rows, labels, [flip]),
   );
 }
 

@@ -37,7 +37,7 @@ import {
 import { NATIVE_ABSENT, nativeTool, readF64, runTool, writeF64 } from './harness/native.js';
 import { cameraMats, deleteMats, type CvMat, type OpenCv } from './harness/opencvjs.js';
 import { pythonTrialJob, type PythonPeers } from './harness/python.js';
-import { barSeries } from './harness/report-html.js';
+import { barCharts } from './harness/report-html.js';
 import { BenchSession, type BenchMachine } from './harness/session.js';
 
 /** The options of every estimator: 4 px threshold; the RANSAC loops 0.9999 / 10000. */
@@ -460,17 +460,27 @@ export function formatPnpText(r: PnpBenchResult): string {
 
 /** The PnP section of report.html, with two bar charts (success and median ms per case, one bar per estimator). */
 export function formatPnpHtmlSection(r: PnpBenchResult): string {
-  const series = (f: (row: PnpRow) => number | null | undefined) =>
-    JSON.stringify(barSeries(r.cases, (c) => c.rows, f));
-  const labels = JSON.stringify(r.cases.map((c) => c.name));
-  return trialReportHtml(
-    report(r),
-    'Robust pose (PnP) bench',
-    `<div class="plots"><figure><canvas id="pnpSuccess"></canvas><figcaption>success per case (fraction of ${r.trials} trials)</figcaption></figure>
-<figure><canvas id="pnpMs"></canvas><figcaption>median ms per call per case (log scale)</figcaption></figure></div>
-<script>bars('pnpSuccess', ${labels}, ${series((row) => row.success)}, 'linear', 'success');
-bars('pnpMs', ${labels}, ${series((row) => row.median_ms)}, 'logarithmic', 'median ms');</script>`,
+  const charts = barCharts(
+    r.cases,
+    (c) => c.rows,
+    r.cases.map((c) => c.name),
+    [
+      {
+        id: 'pnpSuccess',
+        caption: `success per case (fraction of ${r.trials} trials)`,
+        axis: 'success',
+        value: (row) => row.success,
+      },
+      {
+        id: 'pnpMs',
+        caption: 'median ms per call per case (log scale)',
+        axis: 'median ms',
+        value: (row) => row.median_ms,
+        log: true,
+      },
+    ],
   );
+  return trialReportHtml(report(r), 'Robust pose (PnP) bench', charts);
 }
 
 // What a finished row's line says.

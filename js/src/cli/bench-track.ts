@@ -41,7 +41,7 @@ import {
   type TrialBench,
 } from './harness/harness.js';
 import { pythonTrialJob, type PythonPeers } from './harness/python.js';
-import { barSeries } from './harness/report-html.js';
+import { barCharts } from './harness/report-html.js';
 import { BenchSession, type BenchMachine } from './harness/session.js';
 
 // Untimed calls (solveSquareMarker calls, tracker updates) per row before the timed ones.
@@ -488,17 +488,17 @@ export function formatTrackText(r: TrackBenchResult): string {
 
 /** The tracking section of report.html, with a bar chart of the > 15° rate per sigma (one bar per row). */
 export function formatTrackHtmlSection(r: TrackBenchResult): string {
-  const series = barSeries(
-    r.sigmas,
-    (s) => s.rows,
-    (row) => row.over15_rate,
-  );
-  const labels = JSON.stringify(r.sigmas.map((s) => `sigma ${s.sigma} px`));
+  const labels = r.sigmas.map((s) => `sigma ${s.sigma} px`);
+  const over15 = {
+    id: 'trackOver15',
+    caption: `frames more than 15° off in rotation, per sigma, ${r.sequences} sequences each`,
+    axis: 'frames > 15°',
+    value: (row: TrackRow) => row.over15_rate,
+  };
   return trialReportHtml(
     report(r),
     'Marker-tracking bench',
-    `<div class="plots"><figure><canvas id="trackOver15"></canvas><figcaption>frames more than 15° off in rotation, per sigma, ${r.sequences} sequences each</figcaption></figure></div>
-<script>bars('trackOver15', ${labels}, ${JSON.stringify(series)}, 'linear', 'frames > 15°');</script>`,
+    barCharts(r.sigmas, (s) => s.rows, labels, [over15]),
   );
 }
 

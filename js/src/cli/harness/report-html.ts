@@ -51,3 +51,33 @@ export function barSeries<Row extends { name: string }, G>(
     }),
   }));
 }
+
+/** One bar chart of a section: a value per row (a bar each) in every group. */
+export interface BarChart<Row> {
+  /** The canvas's id. */
+  id: string;
+  /** The figure's caption (HTML). */
+  caption: string;
+  /** The y axis's title. */
+  axis: string;
+  value: (row: Row) => number | null | undefined;
+  /** A logarithmic y axis (else linear). */
+  log?: boolean;
+}
+
+/** A section's bar charts side by side, each over the groups (labelled `labels`), and the script that draws them. */
+export function barCharts<Row extends { name: string }, G>(
+  groups: G[],
+  rowsOf: (g: G) => Row[],
+  labels: string[],
+  charts: BarChart<Row>[],
+): string {
+  const figures = charts.map(
+    (c) => `<figure><canvas id="${c.id}"></canvas><figcaption>${c.caption}</figcaption></figure>`,
+  );
+  const draws = charts.map((c) => {
+    const series = JSON.stringify(barSeries(groups, rowsOf, c.value));
+    return `bars('${c.id}', ${JSON.stringify(labels)}, ${series}, '${c.log ? 'logarithmic' : 'linear'}', '${c.axis}');`;
+  });
+  return `<div class="plots">${figures.join('\n')}</div>\n<script>${draws.join('\n')}</script>`;
+}
