@@ -378,31 +378,40 @@ function opencvJsJob(cv: OpenCv, g: Sigma, solver: MarkerSolverName): MarkerJob 
   );
 }
 
+/**
+ * bench/pnp_peers.py's marker mode as a pythonTrialJob runs it (trials in the marker_trial layout,
+ * results in marker_result's), for a camera, a marker size and the untimed calls per peer.
+ */
+export function markerPeersSpec(k: MarkerScenario['camera'], size: number, warmup: number) {
+  return {
+    trialDoubles: MARKER_TRIAL_DOUBLES,
+    outputDoubles: MARKER_RESULT_DOUBLES,
+    output: 'results' as const,
+    command: (input: string, outPrefix: string) => ({
+      mode: 'marker',
+      input,
+      camera: [k.fx, k.fy, k.cx, k.cy, k.width, k.height],
+      size,
+      out_prefix: outPrefix,
+      warmup,
+    }),
+  };
+}
+
 // The Python peers of one sigma: one command per round runs all of them.
 function pythonJob(server: PythonPeers | string, g: Sigma, peers: MarkerSolverName[], file: string): MarkerJob {
   if (typeof server === 'string')
     return noJob(label(g, 'Python peers'), () =>
       peers.map((p) => failedRow(g, p, `the Python peers cannot run: ${server}`)),
     );
-  const k = g.scenario.camera;
   return pythonTrialJob({
     label: label(g, 'Python peers'),
     server,
     peers,
     count: g.count,
     trials: g.trials,
-    trialDoubles: MARKER_TRIAL_DOUBLES,
-    outputDoubles: MARKER_RESULT_DOUBLES,
     file,
-    output: 'results',
-    command: (input, outPrefix) => ({
-      mode: 'marker',
-      input,
-      camera: [k.fx, k.fy, k.cx, k.cy, k.width, k.height],
-      size: g.scenario.size,
-      out_prefix: outPrefix,
-      warmup: WARMUP_CALLS,
-    }),
+    ...markerPeersSpec(g.scenario.camera, g.scenario.size, WARMUP_CALLS),
     row: (peer, out) => {
       const p = peer as MarkerSolverName;
       if (!(out instanceof Float64Array)) return failedRow(g, p, out.error);

@@ -16,6 +16,7 @@ import {
   type TrackScenario,
 } from '../eval/track-scenario.js';
 import { MARKER_RESULT } from '../abi.js';
+import { markerPeersSpec } from './bench-marker.js';
 import { init, type LambdaTwist } from '../solver.js';
 import {
   comparisons,
@@ -299,7 +300,6 @@ function pythonJob(server: PythonPeers | string, g: Sigma, file: string): TrackJ
   const peer: TrackSolverName = 'opencv-ippe-square';
   if (typeof server === 'string')
     return noJob(label(g, 'Python peers'), () => [failedRow(peer, `the Python peers cannot run: ${server}`)]);
-  const k = g.scenario.camera;
   const trials = new Float64Array(g.detected.length * MARKER_TRIAL_DOUBLES);
   for (const [i, frame] of g.detected.entries()) {
     const f = trackFrameView(g.frames, frame);
@@ -314,18 +314,8 @@ function pythonJob(server: PythonPeers | string, g: Sigma, file: string): TrackJ
     peers: [peer],
     count: g.detected.length,
     trials,
-    trialDoubles: MARKER_TRIAL_DOUBLES,
-    outputDoubles: MARKER_RESULT_DOUBLES,
     file,
-    output: 'results',
-    command: (input, outPrefix) => ({
-      mode: 'marker',
-      input,
-      camera: [k.fx, k.fy, k.cx, k.cy, k.width, k.height],
-      size: g.scenario.size,
-      out_prefix: outPrefix,
-      warmup: WARMUP_CALLS,
-    }),
+    ...markerPeersSpec(g.scenario.camera, g.scenario.size, WARMUP_CALLS),
     row: (_, out) => {
       if (!(out instanceof Float64Array)) return failedRow(peer, out.error);
       const M = MARKER_RESULT;
