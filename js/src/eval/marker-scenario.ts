@@ -5,7 +5,7 @@
 import { MARKER_RESULT, MARKER_SCENARIO, MARKER_SCORE, MARKER_TRIAL } from '../abi.js';
 import { LambdaTwistError } from '../errors.js';
 import type { EvalExports } from './evaluation.js';
-import { checkGenerate, generated, reportAt, scenarioConstants, scenarioModule } from './scenario-module.js';
+import { reportAt, scenarioCamera, scenarioConstants, scenarioModule, sigmaGenerator } from './scenario-module.js';
 
 interface MarkerExports extends EvalExports {
   lt_marker_scenario(out: number): number;
@@ -107,20 +107,13 @@ export async function createMarkerScenario(): Promise<MarkerScenario> {
   const v = scenarioConstants(m, MARKER_SCENARIO.doubles, (out) => w.lt_marker_scenario(out));
   const S = MARKER_SCENARIO;
   return {
-    camera: { fx: v[S.fx], fy: v[S.fy], cx: v[S.cx], cy: v[S.cy], width: v[S.width], height: v[S.height] },
+    ...scenarioCamera(v, S),
     size: v[S.marker_size],
     minDistance: v[S.min_distance],
     maxDistance: v[S.max_distance],
     maxTiltDeg: v[S.max_tilt_deg],
     flipDeg: v[S.flip_deg],
-    sigmas: [...v.subarray(S.sigmas, S.sigmas + v[S.sigma_count])],
-    generate(seed, sigma, first, n) {
-      m.live();
-      checkGenerate(seed, sigma, first, n, 'trial');
-      return generated(m, seed, n * MARKER_TRIAL_DOUBLES, (lo, hi, out) =>
-        w.lt_marker_generate(lo, hi, sigma, first, n, out),
-      );
-    },
+    generate: sigmaGenerator(m, 'trial', MARKER_TRIAL_DOUBLES, w.lt_marker_generate),
     score(trials, results) {
       m.live();
       const n = trials.length / MARKER_TRIAL_DOUBLES;

@@ -1,7 +1,7 @@
-// What the bench scenarios' wrappers (marker-scenario.ts, track-scenario.ts, pnp-scenario.ts)
-// share: an instance of the evaluation module of their own, the scenario's constants copied out
-// of it, the checks of generate()'s arguments, generated data copied out, and the JSON reports
-// the core's scorers write.
+// What the bench scenarios' wrappers (marker-scenario.ts, track-scenario.ts, pnp-scenario.ts,
+// calib-scenario.ts) share: an instance of the evaluation module of their own, the scenario's
+// constants copied out of it (a camera and noise levels among them), the checks of generate()'s
+// arguments, generated data copied out, and the JSON reports the core's scorers write.
 import { describe, LambdaTwistError } from '../errors.js';
 import { cachedModule, loadModule, ModuleMemory } from '../loader.js';
 import { EVAL_REQUIRED, evalWasmUrl, type EvalExports } from './evaluation.js';
@@ -27,6 +27,43 @@ export function scenarioConstants(m: ModuleMemory<EvalExports>, doubles: number,
   const v = m.f64.slice(tmp / 8, tmp / 8 + count);
   m.wasm.lt_free(tmp);
   return v;
+}
+
+/** Where a scenario's constants hold its camera and its noise levels (marker_scenario, track_scenario). */
+interface CameraLayout {
+  fx: number;
+  fy: number;
+  cx: number;
+  cy: number;
+  width: number;
+  height: number;
+  sigma_count: number;
+  sigmas: number;
+}
+
+/** The camera and the noise levels (px) in a scenario's constants `v`, of layout `at`. */
+export function scenarioCamera(v: Float64Array, at: CameraLayout) {
+  return {
+    camera: { fx: v[at.fx], fy: v[at.fy], cx: v[at.cx], cy: v[at.cy], width: v[at.width], height: v[at.height] },
+    sigmas: [...v.subarray(at.sigmas, at.sigmas + v[at.sigma_count])],
+  };
+}
+
+/**
+ * A scenario's generate(seed, sigma, first, count): its arguments checked, then `perItem` float64
+ * per item that `fill` (the module's lt_*_generate) writes, copied out.
+ */
+export function sigmaGenerator(
+  m: ModuleMemory<EvalExports>,
+  items: string,
+  perItem: number,
+  fill: (seedLo: number, seedHi: number, sigma: number, first: number, count: number, out: number) => void,
+): (seed: number, sigma: number, first: number, count: number) => Float64Array {
+  return (seed, sigma, first, count) => {
+    m.live();
+    checkGenerate(seed, sigma, first, count, items);
+    return generated(m, seed, count * perItem, (lo, hi, out) => fill(lo, hi, sigma, first, count, out));
+  };
 }
 
 /** generate()'s arguments: seed, first and count non-negative integers, sigma finite and >= 0, first + count <= 2^32. */

@@ -5,7 +5,7 @@
 import { TRACK_ESTIMATE, TRACK_FRAME, TRACK_SCENARIO } from '../abi.js';
 import { LambdaTwistError } from '../errors.js';
 import type { EvalExports } from './evaluation.js';
-import { checkGenerate, generated, reportAt, scenarioConstants, scenarioModule } from './scenario-module.js';
+import { reportAt, scenarioCamera, scenarioConstants, scenarioModule, sigmaGenerator } from './scenario-module.js';
 
 interface TrackExports extends EvalExports {
   lt_track_scenario(out: number): number;
@@ -93,18 +93,11 @@ export async function createTrackScenario(): Promise<TrackScenario> {
   const S = TRACK_SCENARIO;
   const frames = v[S.frames];
   return {
-    camera: { fx: v[S.fx], fy: v[S.fy], cx: v[S.cx], cy: v[S.cy], width: v[S.width], height: v[S.height] },
+    ...scenarioCamera(v, S),
     size: v[S.marker_size],
     frames,
     frameMs: v[S.frame_ms],
-    sigmas: [...v.subarray(S.sigmas, S.sigmas + v[S.sigma_count])],
-    generate(seed, sigma, first, n) {
-      m.live();
-      checkGenerate(seed, sigma, first, n, 'sequence');
-      return generated(m, seed, n * frames * TRACK_FRAME_DOUBLES, (lo, hi, out) =>
-        w.lt_track_generate(lo, hi, sigma, first, n, out),
-      );
-    },
+    generate: sigmaGenerator(m, 'sequence', frames * TRACK_FRAME_DOUBLES, w.lt_track_generate),
     score(seqFrames, estimates) {
       m.live();
       const n = seqFrames.length / TRACK_FRAME_DOUBLES;
