@@ -5,7 +5,14 @@
 import { MARKER_RESULT, MARKER_SCENARIO, MARKER_SCORE, MARKER_TRIAL } from '../abi.js';
 import { LambdaTwistError } from '../errors.js';
 import type { EvalExports } from './evaluation.js';
-import { reportAt, scenarioCamera, scenarioConstants, scenarioModule, sigmaGenerator } from './scenario-module.js';
+import {
+  reportAt,
+  scenarioCamera,
+  scenarioConstants,
+  scenarioModule,
+  sigmaGenerator,
+  type ScenarioCamera,
+} from './scenario-module.js';
 
 interface MarkerExports extends EvalExports {
   lt_marker_scenario(out: number): number;
@@ -50,7 +57,7 @@ export interface MarkerScores {
 }
 
 export interface MarkerScenario {
-  readonly camera: { fx: number; fy: number; cx: number; cy: number; width: number; height: number };
+  readonly camera: ScenarioCamera;
   /** The marker's side, metres. */
   readonly size: number;
   readonly minDistance: number;

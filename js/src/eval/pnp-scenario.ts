@@ -3,7 +3,7 @@
 // every estimator's output is scored by the same code as in lambdatwist-native.
 import { LambdaTwistError } from '../errors.js';
 import type { EvalExports } from './evaluation.js';
-import { generated, reportAt, scenarioModule } from './scenario-module.js';
+import { generated, reportAt, scenarioModule, type ScenarioCamera } from './scenario-module.js';
 
 interface PnpExports extends EvalExports {
   lt_pnp_case_count(): number;
@@ -46,13 +46,7 @@ export interface PnpReport {
   mean_ms: number;
 }
 
-export interface PnpCamera {
-  fx: number;
-  fy: number;
-  cx: number;
-  cy: number;
-  width: number;
-  height: number;
+export interface PnpCamera extends ScenarioCamera {
   noise: number;
 }
 

@@ -29,20 +29,21 @@ export function scenarioConstants(m: ModuleMemory<EvalExports>, doubles: number,
   return v;
 }
 
-/** Where a scenario's constants hold its camera and its noise levels (marker_scenario, track_scenario). */
-interface CameraLayout {
+/** A bench scenario's pinhole camera (px) and image size. */
+export interface ScenarioCamera {
   fx: number;
   fy: number;
   cx: number;
   cy: number;
   width: number;
   height: number;
-  sigma_count: number;
-  sigmas: number;
 }
 
+/** Where a scenario's constants hold its camera and its noise levels (marker_scenario, track_scenario). */
+type CameraLayout = Record<keyof ScenarioCamera | 'sigma_count' | 'sigmas', number>;
+
 /** The camera and the noise levels (px) in a scenario's constants `v`, of layout `at`. */
-export function scenarioCamera(v: Float64Array, at: CameraLayout) {
+export function scenarioCamera(v: Float64Array, at: CameraLayout): { camera: ScenarioCamera; sigmas: number[] } {
   return {
     camera: { fx: v[at.fx], fy: v[at.fy], cx: v[at.cx], cy: v[at.cy], width: v[at.width], height: v[at.height] },
     sigmas: [...v.subarray(at.sigmas, at.sigmas + v[at.sigma_count])],

@@ -5,7 +5,14 @@
 import { TRACK_ESTIMATE, TRACK_FRAME, TRACK_SCENARIO } from '../abi.js';
 import { LambdaTwistError } from '../errors.js';
 import type { EvalExports } from './evaluation.js';
-import { reportAt, scenarioCamera, scenarioConstants, scenarioModule, sigmaGenerator } from './scenario-module.js';
+import {
+  reportAt,
+  scenarioCamera,
+  scenarioConstants,
+  scenarioModule,
+  sigmaGenerator,
+  type ScenarioCamera,
+} from './scenario-module.js';
 
 interface TrackExports extends EvalExports {
   lt_track_scenario(out: number): number;
@@ -45,7 +52,7 @@ export interface TrackFrameView {
 }
 
 export interface TrackScenario {
-  readonly camera: { fx: number; fy: number; cx: number; cy: number; width: number; height: number };
+  readonly camera: ScenarioCamera;
   /** The marker's side, metres. */
   readonly size: number;
   /** Frames per sequence (300). */
