@@ -12,7 +12,7 @@ import {
   type LambdaTwist,
 } from '../../dist/index.js';
 import { DATASETS, initEval, samplesToProblems, type Evaluation } from '../../dist/eval/index.js';
-import { expectErrorCode } from './helpers.js';
+import { expectErrorCode, rotationOf } from './helpers.js';
 
 let lt: LambdaTwist;
 let ev: Evaluation;
@@ -489,22 +489,6 @@ describe('createBatch / solveBatch (in module memory)', () => {
     expectHealthy();
   });
 });
-
-// The pose returned as a unit quaternion (w, x, y, z), as a rotation matrix (row-major).
-function rotationOf(q: ArrayLike<number>): number[] {
-  const [w, x, y, z] = [q[0], q[1], q[2], q[3]];
-  return [
-    1 - 2 * (y * y + z * z),
-    2 * (x * y - w * z),
-    2 * (x * z + w * y),
-    2 * (x * y + w * z),
-    1 - 2 * (x * x + z * z),
-    2 * (y * z - w * x),
-    2 * (x * z - w * y),
-    2 * (y * z + w * x),
-    1 - 2 * (x * x + y * y),
-  ];
-}
 
 function expectQuaternionOfR(q: ArrayLike<number>, R: ArrayLike<number>, what: string) {
   expect(Math.hypot(q[0], q[1], q[2], q[3]), what).toBeCloseTo(1, 13);

@@ -11,28 +11,9 @@ describe('dataset files', () => {
     '%s: CLI and native generate identical bytes',
     (dataset) => {
       const dir = tempDir();
-      runCli([
-        'generate',
-        '--dataset',
-        dataset,
-        '--samples',
-        '20000',
-        '--seed',
-        '11',
-        '--output',
-        path.join(dir, 'w.bin'),
-      ]);
-      runNative([
-        'generate',
-        '--dataset',
-        dataset,
-        '--samples',
-        '20000',
-        '--seed',
-        '11',
-        '--output',
-        path.join(dir, 'n.bin'),
-      ]);
+      const generate = ['generate', '--dataset', dataset, '--samples', '20000', '--seed', '11', '--output'];
+      runCli([...generate, path.join(dir, 'w.bin')]);
+      runNative([...generate, path.join(dir, 'n.bin')]);
       const w = readFileSync(path.join(dir, 'w.bin'));
       const n = readFileSync(path.join(dir, 'n.bin'));
       expect(w.length).toBe(20000 * 240);

@@ -65,3 +65,19 @@ export function rng(seed: number) {
     return ((t ^ (t >>> 14)) >>> 0) / 4294967296;
   };
 }
+
+/** The rotation matrix (row-major) of a unit quaternion (w, x, y, z). */
+export function rotationOf(q: ArrayLike<number>): number[] {
+  const [w, x, y, z] = [q[0], q[1], q[2], q[3]];
+  return [
+    1 - 2 * (y * y + z * z),
+    2 * (x * y - w * z),
+    2 * (x * z + w * y),
+    2 * (x * y + w * z),
+    1 - 2 * (x * x + z * z),
+    2 * (y * z - w * x),
+    2 * (x * z - w * y),
+    2 * (y * z + w * x),
+    1 - 2 * (x * x + y * y),
+  ];
+}

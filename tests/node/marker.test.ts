@@ -7,7 +7,7 @@
 // compiled from the same sources with different code generation, must agree bit for bit.)
 import { beforeAll, describe, expect, it } from 'vitest';
 import { init, type Camera, type LambdaTwist, type MarkerPose, type Pose } from '../../dist/index.js';
-import { expectErrorCode, outcome, rng } from './helpers.js';
+import { expectErrorCode, outcome, rng, rotationOf } from './helpers.js';
 
 let lt: LambdaTwist;
 let baseline: LambdaTwist;
@@ -134,18 +134,7 @@ function expectWellFormed(p: MarkerPose): void {
   expect(p.rmsError).toBeGreaterThanOrEqual(0);
   expect(Math.hypot(...p.q)).toBeCloseTo(1, 12);
   expect(p.q[0]).toBeGreaterThanOrEqual(0);
-  const [w, x, y, z] = p.q;
-  const Rq = [
-    1 - 2 * (y * y + z * z),
-    2 * (x * y - w * z),
-    2 * (x * z + w * y),
-    2 * (x * y + w * z),
-    1 - 2 * (x * x + z * z),
-    2 * (y * z - w * x),
-    2 * (x * z - w * y),
-    2 * (y * z + w * x),
-    1 - 2 * (x * x + y * y),
-  ];
+  const Rq = rotationOf(p.q);
   for (let i = 0; i < 9; ++i) expect(Math.abs(Rq[i] - p.R[i])).toBeLessThan(1e-12);
   for (let i = 0; i < 3; ++i) {
     const c = -(p.R[i] * p.t[0] + p.R[3 + i] * p.t[1] + p.R[6 + i] * p.t[2]);
