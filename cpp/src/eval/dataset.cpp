@@ -34,6 +34,29 @@ bool store(const V3 x[3], const V3 y[3], const Mat3& R, const V3& t, Sample& s) 
     return check_p3p_input(s.y, s.x) == P3PStatus::ok;
 }
 
+// Moves the third point off the line through the first two: x[2] = x[0] + alpha (x[1] - x[0]),
+// alpha uniform in [-0.5, 1.5), plus offset(perp, |perp|^2, |x[1] - x[0]|), perp a Gaussian
+// direction's part normal to the line (each dataset scales it with its own rounding); y[2] its
+// bearing. False where perp vanishes or the point is behind the camera (the sample is drawn
+// again).
+template <class Offset>
+bool third_point_off_line(SampleGenerator& rng, V3 x[3], V3 y[3], const Mat3& R, const V3& t, Offset offset) {
+    const V3 d = x[1] - x[0];
+    const double len = std::sqrt(detail::norm2(d));
+    const V3 dir = d * (1.0 / len);
+    const double alpha = rng.uniform(-0.5, 1.5);
+    V3 g;
+    for (double& c : g.v) c = rng.normal();
+    const V3 perp = g - dir * detail::dot(g, dir);
+    const double pn2 = detail::norm2(perp);
+    if (!(pn2 > 1e-20)) return false;
+    x[2] = (x[0] + d * alpha) + offset(perp, pn2, len);
+    const V3 cam = R * x[2] + t;
+    if (!(cam.v[2] > 0)) return false;  // behind the camera
+    y[2] = detail::normalized(cam);
+    return true;
+}
+
 // tan(2 degrees): the side of the narrow dataset's image window.
 constexpr double kTan2Deg = 0.034920769491747730;
 
@@ -139,23 +162,11 @@ bool SampleGenerator::draw(Sample& s) {
         y[i] = detail::normalized(yh);
     }
 
-    if (dataset_ == Dataset::near_degenerate) {
-        // x3 = x1 + alpha (x2 - x1) + 1e-3 |x2 - x1| p, p a random unit vector normal to the line.
-        const V3 d = x[1] - x[0];
-        const double len = std::sqrt(detail::norm2(d));
-        const V3 dir = d * (1.0 / len);
-        const double alpha = uniform(-0.5, 1.5);
-        V3 g;
-        for (double& c : g.v) c = normal();
-        const V3 perp = g - dir * detail::dot(g, dir);
-        const double pn2 = detail::norm2(perp);
-        if (!(pn2 > 1e-20)) return false;
-        const V3 p = perp * (1.0 / std::sqrt(pn2));
-        x[2] = (x[0] + d * alpha) + p * (1e-3 * len);
-        const V3 cam = R * x[2] + t;
-        if (!(cam.v[2] > 0)) return false;  // behind the camera
-        y[2] = detail::normalized(cam);
-    }
+    // x3 = x1 + alpha (x2 - x1) + 1e-3 |x2 - x1| p, p a random unit vector normal to the line.
+    const auto near_line = [](const V3& perp, double pn2, double len) {
+        return (perp * (1.0 / std::sqrt(pn2))) * (1e-3 * len);
+    };
+    if (dataset_ == Dataset::near_degenerate && !third_point_off_line(*this, x, y, R, t, near_line)) return false;
 
     return store(x, y, R, t, s);
 }
@@ -182,21 +193,11 @@ bool SampleGenerator::draw_family(Sample& s) {
         x[i] = detail::mul_transposed(R, yh * z - t);
         y[i] = detail::normalized(yh);
     }
-    if (f.line_offset < 1) {  // as near-degenerate, at line_offset
-        const V3 d = x[1] - x[0];
-        const double len = std::sqrt(detail::norm2(d));
-        const V3 dir = d * (1.0 / len);
-        const double alpha = uniform(-0.5, 1.5);
-        V3 g;
-        for (double& c : g.v) c = normal();
-        const V3 perp = g - dir * detail::dot(g, dir);
-        const double pn2 = detail::norm2(perp);
-        if (!(pn2 > 1e-20)) return false;
-        x[2] = (x[0] + d * alpha) + perp * (f.line_offset * len / std::sqrt(pn2));
-        const V3 cam = R * x[2] + t;
-        if (!(cam.v[2] > 0)) return false;
-        y[2] = detail::normalized(cam);
-    }
+    // As near-degenerate, at line_offset.
+    const auto off_line = [&f](const V3& perp, double pn2, double len) {
+        return perp * (f.line_offset * len / std::sqrt(pn2));
+    };
+    if (f.line_offset < 1 && !third_point_off_line(*this, x, y, R, t, off_line)) return false;
     return store(x, y, R, t, s);
 }
 
