@@ -213,14 +213,12 @@ CalibReport CalibAccumulator::report() const {
 }
 
 std::string to_json(const CalibReport& r) {
-    auto num = [](double v) { return detail::json_number(v, 9); };
-    char buf[128];
-    std::snprintf(buf, sizeof buf, "{\"trials\":%llu,\"failures\":%llu,\"within_2sd\":%llu,",
-                  static_cast<unsigned long long>(r.trials), static_cast<unsigned long long>(r.failures),
-                  static_cast<unsigned long long>(r.within_2sd));
-    return buf + std::string("\"median_focal_rel\":") + num(r.median_focal_rel) +
-           ",\"p90_focal_rel\":" + num(r.p90_focal_rel) + ",\"median_ray_px\":" + num(r.median_ray_px) +
-           ",\"p90_ray_px\":" + num(r.p90_ray_px) + ",\"median_ms\":" + num(r.median_ms) + "}";
+    return detail::json_report({{"trials", r.trials}, {"failures", r.failures}, {"within_2sd", r.within_2sd}},
+                               {{"median_focal_rel", r.median_focal_rel},
+                                {"p90_focal_rel", r.p90_focal_rel},
+                                {"median_ray_px", r.median_ray_px},
+                                {"p90_ray_px", r.p90_ray_px},
+                                {"median_ms", r.median_ms}});
 }
 
 }  // namespace lambdatwist

@@ -161,15 +161,16 @@ MarkerReport MarkerAccumulator::report() const {
 }
 
 std::string to_json(const MarkerReport& r) {
-    auto num = [](double v) { return detail::json_number(v, 9); };
-    char buf[128];
-    std::snprintf(buf, sizeof buf, "{\"trials\":%llu,\"failures\":%llu,\"flips\":%llu,\"within\":%llu,",
-                  static_cast<unsigned long long>(r.trials), static_cast<unsigned long long>(r.failures),
-                  static_cast<unsigned long long>(r.flips), static_cast<unsigned long long>(r.within));
-    return buf + std::string("\"failure_rate\":") + num(r.failure_rate) + ",\"flip_rate\":" + num(r.flip_rate) +
-           ",\"within_rate\":" + num(r.within_rate) + ",\"median_rot_deg\":" + num(r.median_rot_deg) +
-           ",\"p90_rot_deg\":" + num(r.p90_rot_deg) + ",\"median_pos_rel\":" + num(r.median_pos_rel) +
-           ",\"median_us\":" + num(r.median_us) + ",\"mean_us\":" + num(r.mean_us) + "}";
+    return detail::json_report(
+        {{"trials", r.trials}, {"failures", r.failures}, {"flips", r.flips}, {"within", r.within}},
+        {{"failure_rate", r.failure_rate},
+         {"flip_rate", r.flip_rate},
+         {"within_rate", r.within_rate},
+         {"median_rot_deg", r.median_rot_deg},
+         {"p90_rot_deg", r.p90_rot_deg},
+         {"median_pos_rel", r.median_pos_rel},
+         {"median_us", r.median_us},
+         {"mean_us", r.mean_us}});
 }
 
 }  // namespace lambdatwist

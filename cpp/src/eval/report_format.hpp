@@ -1,11 +1,15 @@
-// What the accuracy and PnP reports share: nearest-rank percentiles and JSON numbers.
+// What the accuracy, PnP and scenario reports share: nearest-rank percentiles, JSON numbers and
+// the scenario reports' JSON objects.
 #pragma once
 
 #include <algorithm>
 #include <cmath>
 #include <cstddef>
+#include <cstdint>
 #include <cstdio>
+#include <initializer_list>
 #include <string>
+#include <utility>
 #include <vector>
 
 namespace lambdatwist::detail {
@@ -31,6 +35,20 @@ inline std::string json_number(double v, int precision) {
     char buf[32];
     std::snprintf(buf, sizeof buf, "%.*g", precision, v);
     return buf;
+}
+
+// A scenario report's JSON object: its counts, then its figures (json_number, 9 significant
+// digits), each in the order given.
+inline std::string json_report(std::initializer_list<std::pair<const char*, std::uint64_t>> counts,
+                               std::initializer_list<std::pair<const char*, double>> figures) {
+    std::string s = "{";
+    for (const auto& c : counts) s += std::string("\"") + c.first + "\":" + std::to_string(c.second) + ",";
+    const char* sep = "";
+    for (const auto& f : figures) {
+        s += std::string(sep) + "\"" + f.first + "\":" + json_number(f.second, 9);
+        sep = ",";
+    }
+    return s + "}";
 }
 
 }  // namespace lambdatwist::detail

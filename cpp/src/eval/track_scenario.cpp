@@ -206,15 +206,14 @@ TrackReport TrackAccumulator::report() const {
 }
 
 std::string to_json(const TrackReport& r) {
-    auto num = [](double v) { return detail::json_number(v, 9); };
-    char buf[128];
-    std::snprintf(buf, sizeof buf, "{\"sequences\":%llu,\"frames\":%llu,\"missing\":%llu,",
-                  static_cast<unsigned long long>(r.sequences), static_cast<unsigned long long>(r.frames),
-                  static_cast<unsigned long long>(r.missing));
-    return buf + std::string("\"over5_rate\":") + num(r.over5_rate) + ",\"over15_rate\":" + num(r.over15_rate) +
-           ",\"median_rot_deg\":" + num(r.median_rot_deg) + ",\"p95_rot_deg\":" + num(r.p95_rot_deg) +
-           ",\"jitter_deg\":" + num(r.jitter_deg) + ",\"median_us\":" + num(r.median_us) +
-           ",\"mean_us\":" + num(r.mean_us) + "}";
+    return detail::json_report({{"sequences", r.sequences}, {"frames", r.frames}, {"missing", r.missing}},
+                               {{"over5_rate", r.over5_rate},
+                                {"over15_rate", r.over15_rate},
+                                {"median_rot_deg", r.median_rot_deg},
+                                {"p95_rot_deg", r.p95_rot_deg},
+                                {"jitter_deg", r.jitter_deg},
+                                {"median_us", r.median_us},
+                                {"mean_us", r.mean_us}});
 }
 
 }  // namespace lambdatwist
