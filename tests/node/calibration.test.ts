@@ -7,11 +7,11 @@
 import { writeFileSync } from 'node:fs';
 import path from 'node:path';
 import fc from 'fast-check';
-import { afterAll, beforeAll, describe, expect, it } from 'vitest';
-import { type CalibrationView, type FullCamera, init, type LambdaTwist, markerViews } from '../../dist/index.js';
+import { describe, expect, it } from 'vitest';
+import { type CalibrationView, type FullCamera, type LambdaTwist, markerViews } from '../../dist/index.js';
 import { CALIBRATION_OPTIONS, CALIBRATION_RESULT, CALIBRATION_VIEW } from '../../dist/abi.js';
 import { distortNormalized } from './brown-conrady.js';
-import { expectErrorCode, outcome, readFloat64, rng, runNative, tempDir } from './helpers.js';
+import { expectErrorCode, outcome, readFloat64, rng, runNative, simdAndBaseline, tempDir } from './helpers.js';
 
 const W = 1280,
   H = 720;
@@ -63,13 +63,9 @@ function views(c: FullCamera, count: number, seed: number, grid: boolean, noise 
 
 describe('calibrateCamera', () => {
   let lt: LambdaTwist, baseline: LambdaTwist;
-  beforeAll(async () => {
-    lt = await init();
-    baseline = await init({ simd: false });
-  });
-  afterAll(() => {
-    lt.dispose();
-    baseline.dispose();
+  simdAndBaseline((simd, base) => {
+    lt = simd;
+    baseline = base;
   });
 
   it('gives lambdatwist-native calib-run bit for bit (SIMD and baseline modules)', () => {

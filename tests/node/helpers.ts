@@ -3,8 +3,8 @@ import { mkdtempSync, readFileSync } from 'node:fs';
 import { tmpdir } from 'node:os';
 import path from 'node:path';
 import { fileURLToPath } from 'node:url';
-import { expect } from 'vitest';
-import { LambdaTwistError, type LambdaTwistErrorCode } from '../../dist/index.js';
+import { afterAll, beforeAll, expect } from 'vitest';
+import { init, type LambdaTwist, LambdaTwistError, type LambdaTwistErrorCode } from '../../dist/index.js';
 
 export const root = path.resolve(path.dirname(fileURLToPath(import.meta.url)), '..', '..');
 export const nativeTool = path.join(root, 'build', 'native', 'cpp', 'lambdatwist-native');
@@ -27,6 +27,21 @@ export function readFloat64(file: string): Float64Array {
   const out = new Float64Array(b.length / 8);
   new Uint8Array(out.buffer).set(b);
   return out;
+}
+
+/**
+ * A SIMD and a baseline instance for the tests of the file (or describe block) this is called in:
+ * made before them and handed to `set`, disposed of after them.
+ */
+export function simdAndBaseline(set: (simd: LambdaTwist, baseline: LambdaTwist) => void): void {
+  let made: LambdaTwist[] = [];
+  beforeAll(async () => {
+    made = [await init(), await init({ simd: false })];
+    set(made[0], made[1]);
+  });
+  afterAll(() => {
+    for (const m of made) m.dispose();
+  });
 }
 
 /** Asserts that fn throws a LambdaTwistError with this code. */

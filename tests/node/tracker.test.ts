@@ -4,7 +4,7 @@
 // unsolvable corners as the core does, throws a typed error for every kind of bad call with the
 // tracker as before the call, and several trackers live side by side, each freed by dispose().
 import path from 'node:path';
-import { afterAll, beforeAll, describe, expect, it } from 'vitest';
+import { describe, expect, it } from 'vitest';
 import {
   type Camera,
   init,
@@ -15,7 +15,7 @@ import {
   type Pose,
 } from '../../dist/index.js';
 import { MARKER_POSE, MARKER_TRACK_RESULT, PNP_STATUS } from '../../dist/abi.js';
-import { expectErrorCode, readFloat64, runNative, tempDir } from './helpers.js';
+import { expectErrorCode, readFloat64, runNative, simdAndBaseline, tempDir } from './helpers.js';
 
 // The tracking scenario's camera and marker (cpp/include/lambdatwist/eval/track_scenario.hpp).
 const CAM: Camera = { fx: 1000, fy: 1000, cx: 640, cy: 360 };
@@ -123,13 +123,9 @@ function run(tracker: MarkerTracker, frames: Frame[]): MarkerTrackResult[] {
 
 let lt: LambdaTwist;
 let baseline: LambdaTwist;
-beforeAll(async () => {
-  lt = await init();
-  baseline = await init({ simd: false });
-});
-afterAll(() => {
-  lt.dispose();
-  baseline.dispose();
+simdAndBaseline((simd, base) => {
+  lt = simd;
+  baseline = base;
 });
 
 describe('createMarkerTracker', () => {
