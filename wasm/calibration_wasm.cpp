@@ -34,12 +34,6 @@ CalibrationOptions decode_options(const double* o) {
     return c;
 }
 
-void encode_camera(const Camera& c, double* out) {
-    namespace k = c_abi::camera;
-    out[k::fx] = c.fx, out[k::fy] = c.fy, out[k::cx] = c.cx, out[k::cy] = c.cy;
-    out[k::k1] = c.k1, out[k::k2] = c.k2, out[k::p1] = c.p1, out[k::p2] = c.p2, out[k::k3] = c.k3;
-}
-
 }  // namespace
 
 // pixels: 2 sum(counts) doubles, points: 3 sum(counts), view k's after view k - 1's; counts: the
@@ -57,8 +51,8 @@ LT_EXPORT std::int32_t lt_calibrate_camera(const double* pixels, const double* p
     }
     CalibrationResult r;
     const CalibrationStatus s = calibrate_camera(list, width, height, decode_options(options), &r);
-    encode_camera(r.camera, result + res::camera);
-    encode_camera(r.stddev, result + res::stddev);
+    wasm::encode_camera(r.camera, result + res::camera);
+    wasm::encode_camera(r.stddev, result + res::stddev);
     result[res::distortion] = static_cast<int>(r.distortion);
     result[res::principal_point_estimated] = r.principal_point_estimated;
     result[res::rms] = r.rms;

@@ -23,6 +23,13 @@ inline std::int32_t copy_string_out(const std::string& s, char* out, std::int32_
     return static_cast<std::int32_t>(s.size());
 }
 
+// Writes c in the camera layout.
+inline void encode_camera(const Camera& c, double* out) {
+    namespace k = c_abi::camera;
+    out[k::fx] = c.fx, out[k::fy] = c.fy, out[k::cx] = c.cx, out[k::cy] = c.cy;
+    out[k::k1] = c.k1, out[k::k2] = c.k2, out[k::p1] = c.p1, out[k::p2] = c.p2, out[k::k3] = c.k3;
+}
+
 // Sets R and t of *pose from a pose in the 19-double layout (the rest is not read).
 inline void decode_pose_rt(const double* v, CameraPose* pose) {
     for (int i = 0; i < 9; ++i) pose->R(i / 3, i % 3) = v[i];

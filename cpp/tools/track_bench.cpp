@@ -8,6 +8,7 @@
 #include "lambdatwist/marker_tracker.hpp"
 #include "tools.hpp"
 #include "tracker_wasm.hpp"
+#include "wasm_abi.hpp"
 
 namespace lambdatwist::tools {
 
@@ -100,9 +101,7 @@ int track_run(const TrackArgs& args) {
     namespace k = c_abi::marker_tracker_options;
     double options[k::doubles];
     options[k::size] = o.size;
-    const double camera[c_abi::camera::doubles] = {o.camera.fx, o.camera.fy, o.camera.cx, o.camera.cy, o.camera.k1,
-                                                   o.camera.k2, o.camera.p1, o.camera.p2, o.camera.k3};
-    std::copy(camera, camera + c_abi::camera::doubles, options + k::camera);
+    wasm::encode_camera(o.camera, options + k::camera);
     options[k::corner_sigma] = o.corner_sigma;
     options[k::rotation_noise] = o.rotation_noise;
     options[k::translation_noise] = o.translation_noise;
