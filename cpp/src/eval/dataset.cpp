@@ -34,6 +34,20 @@ bool store(const V3 x[3], const V3 y[3], const Mat3& R, const V3& t, Sample& s) 
     return check_p3p_input(s.y, s.x) == P3PStatus::ok;
 }
 
+// A sample's pose: a uniform rotation, a normalised isotropic 4D Gaussian (Muller), as in the
+// paper's Sect. 4.1, then t a standard normal 3-vector. False (drawn again) where the Gaussian
+// is too short to normalise.
+bool draw_pose(SampleGenerator& rng, Mat3* R, V3* t) {
+    double q[4];
+    for (double& c : q) c = rng.normal();
+    const double qn2 = q[0] * q[0] + q[1] * q[1] + q[2] * q[2] + q[3] * q[3];
+    if (!(qn2 > 1e-20)) return false;
+    const double inv = 1.0 / std::sqrt(qn2);
+    *R = rotation_of_unit_quaternion(q[0] * inv, q[1] * inv, q[2] * inv, q[3] * inv);
+    for (double& c : t->v) c = rng.normal();
+    return true;
+}
+
 // Moves the third point off the line through the first two: x[2] = x[0] + alpha (x[1] - x[0]),
 // alpha uniform in [-0.5, 1.5), plus offset(perp, |perp|^2, |x[1] - x[0]|), perp a Gaussian
 // direction's part normal to the line (each dataset scales it with its own rounding); y[2] its
@@ -114,15 +128,9 @@ double SampleGenerator::normal() {  // Marsaglia's polar method
 
 bool SampleGenerator::draw(Sample& s) {
     if (family_draw_) return draw_family(s);
-    // Uniform rotation: a normalised isotropic 4D Gaussian (Muller), as in Sect. 4.1.
-    double q[4];
-    for (double& c : q) c = normal();
-    const double qn2 = q[0] * q[0] + q[1] * q[1] + q[2] * q[2] + q[3] * q[3];
-    if (!(qn2 > 1e-20)) return false;
-    const double inv = 1.0 / std::sqrt(qn2);
-    const Mat3 R = rotation_of_unit_quaternion(q[0] * inv, q[1] * inv, q[2] * inv, q[3] * inv);
+    Mat3 R;
     V3 t;
-    for (double& c : t.v) c = normal();
+    if (!draw_pose(*this, &R, &t)) return false;
 
     const bool narrow = dataset_ == Dataset::narrow;
     const double zmin = narrow ? 1.0 : 0.1;
@@ -173,14 +181,9 @@ bool SampleGenerator::draw(Sample& s) {
 
 bool SampleGenerator::draw_family(Sample& s) {
     const SceneFamily& f = family_;
-    double q[4];
-    for (double& c : q) c = normal();
-    const double qn2 = q[0] * q[0] + q[1] * q[1] + q[2] * q[2] + q[3] * q[3];
-    if (!(qn2 > 1e-20)) return false;
-    const double inv = 1.0 / std::sqrt(qn2);
-    const Mat3 R = rotation_of_unit_quaternion(q[0] * inv, q[1] * inv, q[2] * inv, q[3] * inv);
+    Mat3 R;
     V3 t;
-    for (double& c : t.v) c = normal();
+    if (!draw_pose(*this, &R, &t)) return false;
     const double half = f.window * f.fov, reach = f.fov - half;
     const double cu = uniform(-reach, reach), cv = uniform(-reach, reach);
     const int far = f.far_ratio > 1 ? static_cast<int>(detail::min2(uniform(0, 3), 2.0)) : -1;
