@@ -135,7 +135,8 @@ await suite('build (wasm + TypeScript)', async () => {
 
 await suite('vitest (Node API, CLI, packaging, Chromium)', () => {
   if (!built) throw new Error('the build failed');
-  const c = runVitest({ out: path.join(root, 'build', 'vitest.json') });
+  // Every sweep whole, whatever the caller's environment says (LAMBDATWIST_TEST_FAST: see --fast).
+  const c = runVitest({ out: path.join(root, 'build', 'vitest.json'), env: { LAMBDATWIST_TEST_FAST: '' } });
   for (const p of c.problems) console.error(p);
   passed += c.passed;
   failed += c.failed;
