@@ -23,10 +23,38 @@ inline std::int32_t copy_string_out(const std::string& s, char* out, std::int32_
     return static_cast<std::int32_t>(s.size());
 }
 
+// Writes c in the camera layout.
+inline void encode_camera(const Camera& c, double* out) {
+    namespace k = c_abi::camera;
+    out[k::fx] = c.fx, out[k::fy] = c.fy, out[k::cx] = c.cx, out[k::cy] = c.cy;
+    out[k::k1] = c.k1, out[k::k2] = c.k2, out[k::p1] = c.p1, out[k::p2] = c.p2, out[k::k3] = c.k3;
+}
+
 // Sets R and t of *pose from a pose in the 19-double layout (the rest is not read).
 inline void decode_pose_rt(const double* v, CameraPose* pose) {
     for (int i = 0; i < 9; ++i) pose->R(i / 3, i % 3) = v[i];
     pose->t = Eigen::Vector3d(v[9], v[10], v[11]);
+}
+
+// Where a bench scenario's layout (marker_scenario, track_scenario) holds its camera and its
+// noise levels.
+struct ScenarioCameraLayout {
+    int fx, fy, cx, cy, width, height, sigma_count, sigmas;
+};
+
+// Writes the scenario camera k (fx, fy, cx, cy, width, height) and the noise levels (px) into out
+// at the layout's offsets.
+template <class Camera, int N>
+inline void encode_scenario_camera(const ScenarioCameraLayout& at, const Camera& k, const double (&sigmas)[N],
+                                   double* out) {
+    out[at.fx] = k.fx;
+    out[at.fy] = k.fy;
+    out[at.cx] = k.cx;
+    out[at.cy] = k.cy;
+    out[at.width] = k.width;
+    out[at.height] = k.height;
+    out[at.sigma_count] = N;
+    for (int i = 0; i < N; ++i) out[at.sigmas + i] = sigmas[i];
 }
 
 }  // namespace lambdatwist::wasm

@@ -5,7 +5,6 @@
 // at sigma = 0.5 and 1 px, every frame's rotation scored by the core's tracking scorer. A group of
 // the harness is a sigma; a round runs a fifth of the sequences.
 import path from 'node:path';
-import { LambdaTwistError } from '../errors.js';
 import { MARKER_RESULT_DOUBLES, MARKER_TRIAL_DOUBLES } from '../eval/marker-scenario.js';
 import {
   createTrackScenario,
@@ -17,6 +16,7 @@ import {
   type TrackScenario,
 } from '../eval/track-scenario.js';
 import { MARKER_RESULT } from '../abi.js';
+import { markerPeersSpec } from './bench-marker.js';
 import { init, type LambdaTwist } from '../solver.js';
 import {
   comparisons,
@@ -33,7 +33,8 @@ import {
 import {
   errorCounts,
   noJob,
-  runGroups,
+  runTrialGroups,
+  timedCall,
   trialJob,
   warmUp,
   type BenchProgress,
@@ -41,13 +42,11 @@ import {
   type TrialBench,
 } from './harness/harness.js';
 import { pythonTrialJob, type PythonPeers } from './harness/python.js';
-import { barSeries } from './harness/report-html.js';
+import { barCharts } from './harness/report-html.js';
 import { BenchSession, type BenchMachine } from './harness/session.js';
 
 // Untimed calls (solveSquareMarker calls, tracker updates) per row before the timed ones.
 const WARMUP_CALLS = 2000;
-// Rounds per sigma: each row's sequences in fifths, interleaved across rows.
-const ROUNDS = 5;
 // Sequences per sigma (every row runs all of them; 300 frames each): by default, and with --full.
 const SEQUENCES = { default: 100, full: 1000 };
 
@@ -192,16 +191,9 @@ function perFrameJob(lt: LambdaTwist, g: Sigma, want: (s: TrackSolverName) => bo
   const errors = errorCounts();
   const call = (k: number) => {
     const corners = trackFrameView(g.frames, k).corners;
-    const t0 = performance.now();
-    try {
-      const poses = lt.solveSquareMarker(corners, size, camera);
-      return { poses, us: (performance.now() - t0) * 1e3 };
-    } catch (e) {
-      const us = (performance.now() - t0) * 1e3;
-      if (!(e instanceof LambdaTwistError)) throw e;
-      errors.add(e.code);
-      return { poses: [], us };
-    }
+    const r = timedCall(() => lt.solveSquareMarker(corners, size, camera));
+    if (r.error) errors.add(r.error);
+    return { poses: r.value ?? [], us: r.ms * 1e3 };
   };
   if (g.detected.length) warmUp(g.detected.length, (i) => call(g.detected[i]), WARMUP_CALLS);
   errors.clear();
@@ -276,17 +268,11 @@ function trackerJob(source: TrackerSource, g: Sigma, want: (s: TrackSolverName) 
         for (let k = s * perSequence; k < (s + 1) * perSequence; ++k) {
           const f = trackFrameView(g.frames, k);
           const corners = f.detected ? f.corners : null;
-          let r: ReturnType<RowTracker['update']> = { pose: null, smoothed: null };
-          const t0 = performance.now();
-          try {
-            r = tracker.update(corners, f.timeMs);
-          } catch (e) {
-            if (!(e instanceof LambdaTwistError)) throw e;
-            errors.add(e.code);
-          }
-          const us = (performance.now() - t0) * 1e3;
-          writeTrackEstimate(pose, k, r.pose, us);
-          writeTrackEstimate(smoothed, k, r.smoothed, us);
+          const r = timedCall(() => tracker.update(corners, f.timeMs));
+          if (r.error) errors.add(r.error);
+          const us = r.ms * 1e3;
+          writeTrackEstimate(pose, k, r.value?.pose ?? null, us);
+          writeTrackEstimate(smoothed, k, r.value?.smoothed ?? null, us);
         }
       } finally {
         tracker.dispose();
@@ -314,7 +300,6 @@ function pythonJob(server: PythonPeers | string, g: Sigma, file: string): TrackJ
   const peer: TrackSolverName = 'opencv-ippe-square';
   if (typeof server === 'string')
     return noJob(label(g, 'Python peers'), () => [failedRow(peer, `the Python peers cannot run: ${server}`)]);
-  const k = g.scenario.camera;
   const trials = new Float64Array(g.detected.length * MARKER_TRIAL_DOUBLES);
   for (const [i, frame] of g.detected.entries()) {
     const f = trackFrameView(g.frames, frame);
@@ -329,18 +314,8 @@ function pythonJob(server: PythonPeers | string, g: Sigma, file: string): TrackJ
     peers: [peer],
     count: g.detected.length,
     trials,
-    trialDoubles: MARKER_TRIAL_DOUBLES,
-    outputDoubles: MARKER_RESULT_DOUBLES,
     file,
-    output: 'results',
-    command: (input, outPrefix) => ({
-      mode: 'marker',
-      input,
-      camera: [k.fx, k.fy, k.cx, k.cy, k.width, k.height],
-      size: g.scenario.size,
-      out_prefix: outPrefix,
-      warmup: WARMUP_CALLS,
-    }),
+    ...markerPeersSpec(g.scenario.camera, g.scenario.size, WARMUP_CALLS),
     row: (_, out) => {
       if (!(out instanceof Float64Array)) return failedRow(peer, out.error);
       const M = MARKER_RESULT;
@@ -366,16 +341,11 @@ export async function runTrackBench(options: TrackBenchOptions): Promise<TrackBe
     const scenario = session.own(await createTrackScenario());
     const lt = session.own(await init({ simd: true }));
     const source = apiTrackers(lt, scenario);
-    const { versions } = session;
-    const server = want('opencv-ippe-square') ? await session.pythonPeers() : 'not requested';
-    if (typeof server !== 'string')
-      Object.assign(versions, { python: server.versions.python, opencv: server.versions.opencv });
+    const server = await session.pythonPeersIf(want('opencv-ippe-square'));
     const sequences = options.sequences;
-    const groups = await runGroups(
+    const groups = await runTrialGroups(
       scenario.sigmas.map((sigma) => ({ sigma })),
       {
-        rounds: ROUNDS,
-        unit: 'round',
         order: TRACK_SOLVERS,
         progress: options.progress,
         jobs: (s, si) => {
@@ -399,7 +369,7 @@ export async function runTrackBench(options: TrackBenchOptions): Promise<TrackBe
       frames_per_sequence: scenario.frames,
       scenario: { camera: scenario.camera, size: scenario.size, frame_ms: scenario.frameMs },
       machine: session.machine,
-      versions,
+      versions: session.versions,
       sigmas: scenario.sigmas.map((sigma, i) => ({ sigma, rows: groups[i] })),
       comparisons: [],
     };
@@ -508,17 +478,17 @@ export function formatTrackText(r: TrackBenchResult): string {
 
 /** The tracking section of report.html, with a bar chart of the > 15° rate per sigma (one bar per row). */
 export function formatTrackHtmlSection(r: TrackBenchResult): string {
-  const series = barSeries(
-    r.sigmas,
-    (s) => s.rows,
-    (row) => row.over15_rate,
-  );
-  const labels = JSON.stringify(r.sigmas.map((s) => `sigma ${s.sigma} px`));
+  const labels = r.sigmas.map((s) => `sigma ${s.sigma} px`);
+  const over15 = {
+    id: 'trackOver15',
+    caption: `frames more than 15° off in rotation, per sigma, ${r.sequences} sequences each`,
+    axis: 'frames > 15°',
+    value: (row: TrackRow) => row.over15_rate,
+  };
   return trialReportHtml(
     report(r),
     'Marker-tracking bench',
-    `<div class="plots"><figure><canvas id="trackOver15"></canvas><figcaption>frames more than 15° off in rotation, per sigma, ${r.sequences} sequences each</figcaption></figure></div>
-<script>bars('trackOver15', ${labels}, ${JSON.stringify(series)}, 'linear', 'frames > 15°');</script>`,
+    barCharts(r.sigmas, (s) => s.rows, labels, [over15]),
   );
 }
 
