@@ -44,7 +44,8 @@ add_library(lambdatwist_eval
   src/eval/track_scenario.cpp
   src/eval/calib_scenario.cpp)
 add_library(lambdatwist::eval ALIAS lambdatwist_eval)
-target_include_directories(lambdatwist_eval PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src)
+# The project root for wasm/abi.hpp: the ABI layouts that the eval encoders write.
+target_include_directories(lambdatwist_eval PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src ${PROJECT_SOURCE_DIR})
 target_link_libraries(lambdatwist_eval PUBLIC lambdatwist)
 set_target_properties(lambdatwist_eval PROPERTIES POSITION_INDEPENDENT_CODE ON EXPORT_NAME eval)
 

@@ -183,6 +183,8 @@ const FLAGS = [
   '-I',
   'cpp/src',
   '-I',
+  '.', // wasm/abi.hpp, the ABI's layouts, for the eval code's encoders
+  '-I',
   '/usr/include/eigen3',
 ];
 

@@ -4,7 +4,7 @@
 #include <cmath>
 #include <limits>
 
-#include "../../../wasm/abi.hpp"  // the calibration_options and camera layouts of the encoding
+#include "wasm/abi.hpp"  // the calibration_options and camera layouts of the encoding
 #include "eval/report_format.hpp"
 #include "eval/scenario_random.hpp"
 
