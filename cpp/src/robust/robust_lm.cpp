@@ -35,28 +35,30 @@ namespace {
 
 // Solves A x = b for a symmetric positive definite 6x6 A (row-major, lower triangle read) by
 // Cholesky, A overwritten by L; false if A is not positive definite (too few active points to
-// fix all six parameters).
+// fix all six parameters). Each pivot's reciprocal is taken once: six divisions, not 27.
 bool solve_spd6(double A[36], const double b[6], double x[6]) {
+    double inv[6];  // 1 / L_jj
     for (int j = 0; j < 6; ++j) {
         double d = A[7 * j];
         for (int k = 0; k < j; ++k) d -= A[6 * j + k] * A[6 * j + k];
         if (!(d > 0)) return false;
         A[7 * j] = std::sqrt(d);
+        inv[j] = 1 / A[7 * j];
         for (int i = j + 1; i < 6; ++i) {
             double v = A[6 * i + j];
             for (int k = 0; k < j; ++k) v -= A[6 * i + k] * A[6 * j + k];
-            A[6 * i + j] = v / A[7 * j];
+            A[6 * i + j] = v * inv[j];
         }
     }
     for (int i = 0; i < 6; ++i) {  // L y = b
         double v = b[i];
         for (int k = 0; k < i; ++k) v -= A[6 * i + k] * x[k];
-        x[i] = v / A[7 * i];
+        x[i] = v * inv[i];
     }
     for (int i = 5; i >= 0; --i) {  // L^T x = y
         double v = x[i];
         for (int k = i + 1; k < 6; ++k) v -= A[6 * k + i] * x[k];
-        x[i] = v / A[7 * i];
+        x[i] = v * inv[i];
     }
     return true;
 }
@@ -80,13 +82,13 @@ int robust_lm(const PnPProblem& pb, const LMSettings& s, PoseRt* pose, const std
     double lambda = 1e-4;  // Marquardt damping, relative to diag(H)
     double last_decrease = 0;
     int it = 0;
+    double H[36], g[6];  // row-major, upper triangle filled, mirrored below
+    bool have_H = false;
     for (; it < s.max_iterations; ++it) {
-        double H[36], g[6];  // row-major, upper triangle filled, mirrored below
         normal_equations(pb, *pose, s.loss, T, active, H, g);
+        have_H = true;
         for (int a = 0; a < 6; ++a)
             for (int b = 0; b < a; ++b) H[6 * a + b] = H[6 * b + a];
-        if (last_H)
-            for (int a = 0; a < 36; ++a) last_H[a] = H[a];
         double trace = 0;
         bool moving = false, nan = false;
         for (int a = 0; a < 6; ++a) trace += H[7 * a], moving |= g[a] != 0, nan |= std::isnan(g[a]);
@@ -133,6 +135,8 @@ int robust_lm(const PnPProblem& pb, const LMSettings& s, PoseRt* pose, const std
         if (rho < 1 && decrease * rho <= (1 - rho) * s.decrease_tolerance * cost) break;
         last_decrease = decrease;
     }
+    if (last_H && have_H)
+        for (int a = 0; a < 36; ++a) last_H[a] = H[a];
     return it + (it < s.max_iterations ? 1 : 0);
 }
 
