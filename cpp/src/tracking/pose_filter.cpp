@@ -36,6 +36,7 @@ void symmetrize(double P[12][12]) {
 // elimination with partial pivoting; *log_det gets log |det A|. False when A is singular.
 bool solve6(double A[36], double B[36], double* log_det) {
     double det = 1;  // |det A| as the product of the pivots: one logarithm at the end
+    double inv[6];   // the pivots' reciprocals: six divisions
     for (int k = 0; k < 6; ++k) {
         int p = k;
         for (int r = k + 1; r < 6; ++r)
@@ -51,8 +52,9 @@ bool solve6(double A[36], double B[36], double* log_det) {
             }
         const double pivot = A[6 * k + k];
         det *= std::fabs(pivot);
+        inv[k] = 1 / pivot;
         for (int r = k + 1; r < 6; ++r) {
-            const double f = A[6 * r + k] / pivot;
+            const double f = A[6 * r + k] * inv[k];
             if (f == 0) continue;
             const F2 fv = splat(f);
             // Columns from k on (from k - 1 for odd k: that entry is below the diagonal, never read).
@@ -64,7 +66,7 @@ bool solve6(double A[36], double B[36], double* log_det) {
         for (int c = 0; c < 6; c += 2) {
             F2 s = pair(B + 6 * k + c);
             for (int j = k + 1; j < 6; ++j) s -= splat(A[6 * k + j]) * pair(B + 6 * j + c);
-            store(B + 6 * k + c, s / splat(A[6 * k + k]));
+            store(B + 6 * k + c, s * splat(inv[k]));
         }
     *log_det = portable_log(det);
     return true;
