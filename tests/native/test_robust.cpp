@@ -97,9 +97,10 @@ TEST(RobustLM, JacobianMatchesFiniteDifferences) {
             ASSERT_EQ(detail::prepare_bearings(b.data(), s.points.data(), 20, &pb), PnPStatus::ok);
         }
         const detail::PoseRt P = detail::to_rt(perturbed(s.truth, rng, 0.05, 0.05));
+        const detail::F2 s12{pb.s1, pb.s2};
         for (const auto& k : pb.pts) {
-            double r[2], J[12];
-            ASSERT_TRUE(detail::residual_jacobian(k, P, pb.s1, pb.s2, r, J));
+            detail::F2 r, J[6];  // row 0 in lane 0, row 1 in lane 1
+            ASSERT_TRUE(detail::error_rows(k, P, s12, &r, J));
             EXPECT_NEAR(r[0] * r[0] + r[1] * r[1], detail::squared_error(k, P, pb.s1, pb.s2), 1e-9 * (1 + r[0] * r[0]));
             for (int c = 0; c < 6; ++c) {
                 const double h = 1e-6;
@@ -109,12 +110,12 @@ TEST(RobustLM, JacobianMatchesFiniteDifferences) {
                 detail::apply_update(d, &plus);
                 d[c] = -h;
                 detail::apply_update(d, &minus);
-                double rp[2], rm[2], Jd[12];
-                ASSERT_TRUE(detail::residual_jacobian(k, plus, pb.s1, pb.s2, rp, Jd));
-                ASSERT_TRUE(detail::residual_jacobian(k, minus, pb.s1, pb.s2, rm, Jd));
+                detail::F2 rp, rm, Jd[6];
+                ASSERT_TRUE(detail::error_rows(k, plus, s12, &rp, Jd));
+                ASSERT_TRUE(detail::error_rows(k, minus, s12, &rm, Jd));
                 for (int row = 0; row < 2; ++row) {
                     const double fd = (rp[row] - rm[row]) / (2 * h);
-                    EXPECT_NEAR(J[6 * row + c], fd, 1e-6 * (1 + std::fabs(fd))) << "mode " << mode << " col " << c;
+                    EXPECT_NEAR(J[c][row], fd, 1e-6 * (1 + std::fabs(fd))) << "mode " << mode << " col " << c;
                 }
             }
         }

@@ -104,16 +104,4 @@ LAMBDATWIST_LANE_INLINE bool error_rows(const Correspondence& k, const PoseRt& P
     return true;
 }
 
-// Error r (2) and its Jacobian J (2 rows of 6, row-major): error_rows, row by row.
-inline bool residual_jacobian(const Correspondence& k, const PoseRt& P, double s1, double s2, double r[2],
-                              double J[12]) {
-    F2 rl, Jl[6];
-    if (!error_rows(k, P, F2{s1, s2}, &rl, Jl)) return false;
-    for (int row = 0; row < 2; ++row) {
-        r[row] = rl[row];
-        for (int a = 0; a < 6; ++a) J[6 * row + a] = Jl[a][row];
-    }
-    return true;
-}
-
 }  // namespace lambdatwist::detail

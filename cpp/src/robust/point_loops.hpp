@@ -30,7 +30,7 @@ LAMBDATWIST_NOINLINE double total_cost(const PnPProblem& pb, const PoseRt& P, Ro
                                        const std::uint8_t* active);
 
 // The IRLS normal equations at P over the active points: H (6 x 6, row-major, upper triangle
-// only) and g, both zeroed first; columns (w, v) as in residual_jacobian.
+// only) and g, both zeroed first; columns (w, v) as in error_rows.
 LAMBDATWIST_NOINLINE void normal_equations(const PnPProblem& pb, const PoseRt& P, RobustLoss loss, double T,
                                            const std::uint8_t* active, double H[36], double g[6]);
 

@@ -83,10 +83,8 @@ int robust_lm(const PnPProblem& pb, const LMSettings& s, PoseRt* pose, const std
     double last_decrease = 0;
     int it = 0;
     double H[36], g[6];  // row-major, upper triangle filled, mirrored below
-    bool have_H = false;
     for (; it < s.max_iterations; ++it) {
         normal_equations(pb, *pose, s.loss, T, active, H, g);
-        have_H = true;
         for (int a = 0; a < 6; ++a)
             for (int b = 0; b < a; ++b) H[6 * a + b] = H[6 * b + a];
         double trace = 0;
@@ -135,7 +133,7 @@ int robust_lm(const PnPProblem& pb, const LMSettings& s, PoseRt* pose, const std
         if (rho < 1 && decrease * rho <= (1 - rho) * s.decrease_tolerance * cost) break;
         last_decrease = decrease;
     }
-    if (last_H && have_H)
+    if (last_H && s.max_iterations > 0)  // the last iteration's H
         for (int a = 0; a < 36; ++a) last_H[a] = H[a];
     return it + (it < s.max_iterations ? 1 : 0);
 }

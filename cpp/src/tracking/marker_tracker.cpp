@@ -49,9 +49,9 @@ bool in_range(double x) { return x >= 0 && x <= kMaxOption; }
 
 // W = J^T J / sigma^2 of the corners at pose m (J: 8 x 6, robust_lm's columns), for a pose whose
 // corners are all in front of the camera (a finite sum of squared errors).
-void corner_information(const detail::PnPProblem& pb, const CameraPose& m, double sigma2, double W[36]) {
+void corner_information(const detail::PnPProblem& pb, const detail::PoseRt& m, double sigma2, double W[36]) {
     double g[6];
-    detail::normal_equations(pb, detail::to_rt(m), RobustLoss::truncated, 1e300, nullptr, W, g);
+    detail::normal_equations(pb, m, RobustLoss::truncated, 1e300, nullptr, W, g);
     for (int a = 0; a < 6; ++a)
         for (int b = a; b < 6; ++b) W[6 * a + b] = W[6 * b + a] = W[6 * a + b] / sigma2;
 }
@@ -116,10 +116,12 @@ void follow(const Hypothesis& predicted, const Frame& f, int j, bool seek_other,
         for (int k = 0; k < 3; ++k) P.t[k] = predicted.t[k];
         detail::robust_lm(*f.pb, kRescueLM, &P);
         const CameraPose found = detail::to_camera_pose(P);
-        const double cost = detail::sum_squared_errors(*f.pb, detail::to_rt(found));  // finite: all in front
-        to_array(found, own_R, own_t);
+        const detail::PoseRt found_rt = detail::to_rt(found);
+        const double cost = detail::sum_squared_errors(*f.pb, found_rt);  // +inf: a corner behind the camera
+        for (int k = 0; k < 9; ++k) own_R[k] = found_rt.R[k];
+        for (int k = 0; k < 3; ++k) own_t[k] = found_rt.t[k];
         if (std::isfinite(cost) && rotation_distance(own_R, R) > 1e-8) {
-            corner_information(*f.pb, found, f.sigma2, own_W);
+            corner_information(*f.pb, found_rt, f.sigma2, own_W);
             R = own_R;
             t = own_t;
             W = own_W;
