@@ -11,30 +11,20 @@ import { describe, expect, it } from 'vitest';
 import { type CalibrationView, type FullCamera, type LambdaTwist, markerViews } from '../../dist/index.js';
 import { CALIBRATION_OPTIONS, CALIBRATION_RESULT, CALIBRATION_VIEW } from '../../dist/abi.js';
 import { distortNormalized } from './brown-conrady.js';
-import { expectErrorCode, outcome, readFloat64, rng, runNative, simdAndBaseline, tempDir } from './helpers.js';
+import {
+  axisAngle,
+  expectErrorCode,
+  outcome,
+  readFloat64,
+  rng,
+  runNative,
+  simdAndBaseline,
+  tempDir,
+} from './helpers.js';
 
 const W = 1280,
   H = 720;
 const TRUTH: FullCamera = { fx: 900, fy: 900, cx: 652, cy: 349, k1: -0.12, k2: 0.05, p1: 0, p2: 0, k3: 0 };
-
-// Rotation about a unit axis by an angle (Rodrigues), row-major.
-function rotation(axis: [number, number, number], angle: number): number[] {
-  const [x, y, z] = axis;
-  const c = Math.cos(angle),
-    s = Math.sin(angle),
-    k = 1 - c;
-  return [
-    c + x * x * k,
-    x * y * k - z * s,
-    x * z * k + y * s,
-    y * x * k + z * s,
-    c + y * y * k,
-    y * z * k - x * s,
-    z * x * k - y * s,
-    z * y * k + x * s,
-    c + z * z * k,
-  ];
-}
 
 // Views of a 10 cm marker (or a 7 x 5 grid) tilted 20-50 degrees, 0.3-0.7 m away, projected with
 // camera c, with uniform noise of +-noise px.
@@ -46,7 +36,7 @@ function views(c: FullCamera, count: number, seed: number, grid: boolean, noise 
   const out: CalibrationView[] = [];
   while (out.length < count) {
     const a = 2 * Math.PI * r();
-    const R = rotation([Math.cos(a), Math.sin(a), 0], ((20 + 30 * r()) * Math.PI) / 180);
+    const R = axisAngle([Math.cos(a), Math.sin(a), 0], ((20 + 30 * r()) * Math.PI) / 180);
     const z = 0.3 + 0.4 * r();
     const t = [(r() - 0.5) * 0.4 * z, (r() - 0.5) * 0.25 * z, z];
     const pixels: number[] = [];

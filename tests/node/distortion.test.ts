@@ -10,7 +10,7 @@ import path from 'node:path';
 import { beforeAll, describe, expect, it } from 'vitest';
 import { init, type Camera, type LambdaTwist } from '../../dist/index.js';
 import { distortNormalized, projectPoint, undistortNormalized, type BrownConrady } from './brown-conrady.js';
-import { rng, root } from './helpers.js';
+import { axisAngle, rng, root, unit } from './helpers.js';
 
 const probe = path.join(root, 'build', 'native', 'tests', 'native', 'lambdatwist-camera-probe');
 
@@ -24,25 +24,8 @@ const CAMERAS: BrownConrady[] = [
 const swapped = (c: BrownConrady): BrownConrady => ({ ...c, p1: c.p2, p2: c.p1 });
 const coefficients = (c: BrownConrady) => [c.fx, c.fy, c.cx, c.cy, c.k1, c.k2, c.p1, c.p2, c.k3];
 
-/** R (row-major) of the rotation vector w (Rodrigues' formula). */
-function rotation(w: number[]): number[] {
-  const a = Math.hypot(...w);
-  const [x, y, z] = w.map((v) => v / a);
-  const c = Math.cos(a),
-    s = Math.sin(a),
-    C = 1 - c;
-  return [
-    c + x * x * C,
-    x * y * C - z * s,
-    x * z * C + y * s,
-    y * x * C + z * s,
-    c + y * y * C,
-    y * z * C - x * s,
-    z * x * C - y * s,
-    z * y * C + x * s,
-    c + z * z * C,
-  ];
-}
+/** R (row-major) of the rotation vector w. */
+const rotation = (w: number[]): number[] => axisAngle(unit(w), Math.hypot(...w));
 
 function runProbe(mode: string, input: number[]): Float64Array {
   const bytes = Buffer.from(new Float64Array(input).buffer);

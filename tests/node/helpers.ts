@@ -96,3 +96,28 @@ export function rotationOf(q: ArrayLike<number>): number[] {
     1 - 2 * (x * x + y * y),
   ];
 }
+
+/** v scaled to unit length. */
+export function unit(v: readonly number[]): number[] {
+  const n = Math.hypot(...v);
+  return v.map((x) => x / n);
+}
+
+/** The rotation matrix (row-major) by `angle` radians about a unit `axis` (Rodrigues' formula). */
+export function axisAngle(axis: ArrayLike<number>, angle: number): number[] {
+  const [x, y, z] = [axis[0], axis[1], axis[2]];
+  const c = Math.cos(angle),
+    s = Math.sin(angle),
+    k = 1 - c;
+  return [
+    c + x * x * k,
+    x * y * k - z * s,
+    x * z * k + y * s,
+    y * x * k + z * s,
+    c + y * y * k,
+    y * z * k - x * s,
+    z * x * k - y * s,
+    z * y * k + x * s,
+    c + z * z * k,
+  ];
+}

@@ -7,7 +7,7 @@
 // compiled from the same sources with different code generation, must agree bit for bit.)
 import { beforeAll, describe, expect, it } from 'vitest';
 import { init, type Camera, type LambdaTwist, type MarkerPose, type Pose } from '../../dist/index.js';
-import { expectErrorCode, outcome, rng, rotationOf } from './helpers.js';
+import { axisAngle, expectErrorCode, outcome, rng, rotationOf } from './helpers.js';
 
 let lt: LambdaTwist;
 let baseline: LambdaTwist;
@@ -30,25 +30,6 @@ const mul = (A: Mat, B: Mat): Mat => {
 };
 const apply = (R: Mat, t: number[], P: ArrayLike<number>): number[] =>
   [0, 1, 2].map((i) => R[3 * i] * P[0] + R[3 * i + 1] * P[1] + R[3 * i + 2] * P[2] + t[i]);
-// Rotation by angle a about the unit axis k (Rodrigues).
-function axisAngle(k: number[], a: number): Mat {
-  const c = Math.cos(a),
-    s = Math.sin(a),
-    v = 1 - c;
-  const [x, y, z] = k;
-  return [
-    c + x * x * v,
-    x * y * v - z * s,
-    x * z * v + y * s,
-    y * x * v + z * s,
-    c + y * y * v,
-    y * z * v - x * s,
-    z * x * v - y * s,
-    z * y * v + x * s,
-    c + z * z * v,
-  ];
-}
-
 // The corners of a square of side `size` in its own frame, in SOLVEPNP_IPPE_SQUARE order.
 function squareCorners(size: number): Float64Array {
   const h = size / 2;
