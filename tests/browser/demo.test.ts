@@ -8,7 +8,6 @@
 // again here in Node), close to the truth, drawn where they are, and follow the sliders.
 // Screenshots and image diffs in test-results/demo/.
 import { describe, expect, it } from 'vitest';
-import { spawnSync } from 'node:child_process';
 import { existsSync, mkdirSync, readFileSync, writeFileSync } from 'node:fs';
 import path from 'node:path';
 import pixelmatch from 'pixelmatch';
@@ -16,6 +15,7 @@ import { PNG } from 'pngjs';
 import { init } from '../../dist/index.js';
 import { launchChromium, serveDir } from '../node/browser.js';
 import { root } from '../node/helpers.js';
+import { buildDemo, demoSite, openPage } from './demo-site.js';
 const shots = path.join(root, 'test-results', 'demo');
 const references = path.join(root, 'tests', 'browser', 'references');
 const SHOT = { width: 640, height: 400 }; // the 1280 x 800 view, halved: small committed files
@@ -145,26 +145,14 @@ async function expectLooksLike(
 
 describe('demo', () => {
   it('draws every candidate, follows drags, and has no console errors', async () => {
-    const vite = path.join(root, 'node_modules', 'vite', 'bin', 'vite.js');
-    const b = spawnSync(
-      process.execPath,
-      [vite, 'build', '--config', path.join(root, 'demo', 'vite.config.ts'), '--logLevel', 'warn'],
-      { cwd: path.join(root, 'demo'), encoding: 'utf8' },
-    );
+    const b = buildDemo();
     expect(b.status, b.stderr).toBe(0);
-    const { url, server } = await serveDir(path.join(root, 'build', 'demo'));
+    const { url, server } = await serveDir(demoSite);
     const browser = await launchChromium();
     const lt = await init();
     mkdirSync(shots, { recursive: true });
     try {
-      const page = await browser.newPage({ viewport: { width: 1280, height: 800 } });
-      const errors: string[] = [];
-      page.on('console', (m) => {
-        if (m.type() === 'error') errors.push(m.text());
-      });
-      page.on('pageerror', (e) => errors.push(e.message));
-      await page.goto(`${url}index.html`);
-      await page.waitForSelector('body[data-ready="1"]', { state: 'attached', timeout: 30_000 });
+      const { page, errors } = await openPage(browser, `${url}index.html`, { width: 1280, height: 800 });
       const presets = await page.evaluate(() => (window as unknown as { __demo: Demo }).__demo.presets);
       expect(presets.length).toBeGreaterThanOrEqual(6);
       for (const name of presets) {

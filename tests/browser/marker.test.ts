@@ -12,12 +12,13 @@
 // (localStorage) and tracks with it. No console errors.
 // Screenshots in test-results/marker/.
 import { describe, expect, it } from 'vitest';
-import { spawnSync } from 'node:child_process';
 import { mkdirSync, readFileSync, writeFileSync } from 'node:fs';
 import { createRequire } from 'node:module';
 import path from 'node:path';
-import { CHROMIUM, launchChromium, serveDir } from '../node/browser.js';
-import { root } from '../node/helpers.js';
+import type { Page } from 'playwright-core';
+import { launchChromium, serveDir } from '../node/browser.js';
+import { axisAngle, root, unit } from '../node/helpers.js';
+import { buildDemo, demoSite, openPage } from './demo-site.js';
 
 const shots = path.join(root, 'test-results', 'marker');
 
@@ -41,24 +42,6 @@ type Mat3 = number[]; // row-major
 
 const mul = (A: Mat3, B: Mat3): Mat3 =>
   [0, 1, 2].flatMap((r) => [0, 1, 2].map((c) => A[3 * r] * B[c] + A[3 * r + 1] * B[3 + c] + A[3 * r + 2] * B[6 + c]));
-function axisAngle(axis: number[], angle: number): Mat3 {
-  const n = Math.hypot(...axis),
-    [x, y, z] = axis.map((v) => v / n),
-    c = Math.cos(angle),
-    s = Math.sin(angle),
-    C = 1 - c;
-  return [
-    c + x * x * C,
-    x * y * C - z * s,
-    x * z * C + y * s,
-    y * x * C + z * s,
-    c + y * y * C,
-    y * z * C - x * s,
-    z * x * C - y * s,
-    z * y * C + x * s,
-    c + z * z * C,
-  ];
-}
 function rotationErrorDeg(A: Mat3, B: Mat3): number {
   let tr = 0;
   for (let i = 0; i < 9; ++i) tr += A[i] * B[i];
@@ -91,7 +74,7 @@ function posesFacing(
   for (let i = 0; i < n; ++i) {
     const spin = axisAngle([0, 0, 1], 2 * Math.PI * r());
     const phi = 2 * Math.PI * r();
-    const tilt = axisAngle([Math.cos(phi), Math.sin(phi), 0], (tiltDeg(r()) * Math.PI) / 180);
+    const tilt = axisAngle(unit([Math.cos(phi), Math.sin(phi), 0]), (tiltDeg(r()) * Math.PI) / 180);
     const d = size * sides(r());
     out.push({ R: mul(tilt, mul(facing, spin)), t: [(r() - 0.5) * offset[0] * d, (r() - 0.5) * offset[1] * d, d] });
   }
@@ -132,6 +115,13 @@ function projectCorners(p: { R: Mat3; t: number[] }, s: number, K: ReturnType<Ho
     const c = [0, 1, 2].map((k) => p.R[3 * k] * x + p.R[3 * k + 1] * y + p.t[k]);
     return [(K.fx * c[0]) / c[2] + K.cx, (K.fy * c[1]) / c[2] + K.cy];
   });
+}
+
+// The largest distance, px, between a found corner and its true one (8 numbers each).
+function cornerError(corners: number[], want: number[]): number {
+  return Math.max(
+    ...[0, 1, 2, 3].map((k) => Math.hypot(corners[2 * k] - want[2 * k], corners[2 * k + 1] - want[2 * k + 1])),
+  );
 }
 
 // The printed marker (ARUCO_MIP_36h12 id 0: a white margin cell, the black square of 8 cells,
@@ -187,31 +177,60 @@ function markerY4M(
   return Buffer.concat(parts);
 }
 
-// The page in a new tab, ready; `errors` collects its console errors and exceptions.
-async function openPage(browser: import('playwright-core').Browser, address: string) {
-  const page = await browser.newPage({ viewport: { width: 1100, height: 560 } });
-  const errors: string[] = [];
-  page.on('console', (m) => {
-    if (m.type() === 'error') errors.push(m.text());
-  });
-  page.on('pageerror', (e) => errors.push(e.message));
-  await page.goto(address);
-  await page.waitForSelector('body[data-ready="1"]', { state: 'attached', timeout: 30_000 });
-  return { page, errors };
-}
-
-// The built page (demo/ built by the first test) in a fresh Chromium: fn gets the page and the
-// console errors collected so far.
-async function withMarkerPage(fn: (page: import('playwright-core').Page, errors: string[]) => Promise<void>) {
-  const { url, server } = await serveDir(path.join(root, 'build', 'demo'));
-  const browser = await launchChromium();
+// The built page (demo/ built by the first test) in a fresh Chromium, the screenshot folder
+// made: fn gets the page and the console errors collected so far. query: after marker.html;
+// chromiumArgs: flags for this browser.
+async function withMarkerPage(
+  fn: (page: Page, errors: string[]) => Promise<void>,
+  query = '',
+  chromiumArgs: readonly string[] = [],
+) {
+  mkdirSync(shots, { recursive: true });
+  const { url, server } = await serveDir(demoSite);
+  const browser = await launchChromium(chromiumArgs);
   try {
-    const { page, errors } = await openPage(browser, `${url}marker.html`);
+    const { page, errors } = await openPage(browser, `${url}marker.html${query}`, { width: 1100, height: 560 });
     await fn(page, errors);
   } finally {
     await browser.close();
     server.close();
   }
+}
+
+// The tracking mode's hook: frames stepped at a given time on the page's clock, what it drew.
+type TrackHook = Omit<Hook, 'step'> & {
+  step(ms: number): void;
+  drawnPose(): { R: number[]; t: number[] } | null;
+  track(): { settled: boolean; predicted: boolean; frames: number } | null;
+  otherPoses(): { id: number; R: number[]; t: number[] }[];
+  trackers(): number;
+};
+
+// The poses of seq shown one a frame at 30 fps on the page's clock from t0 (the animation loop
+// stopped, so that only these frames reach the trackers): per frame, the pose drawn for marker
+// 0, its best per-frame pose, its tracker's state, the other ids' drawn poses, the trackers.
+async function showTracked(page: Page, seq: { R: Mat3; t: number[] }[], t0: number) {
+  const rows = [];
+  for (const [k, truth] of seq.entries()) {
+    rows.push(
+      await page.evaluate(
+        ([p, ms]) => {
+          const m = (window as unknown as { __marker: TrackHook }).__marker;
+          m.setTruth(p);
+          m.step(ms);
+          return {
+            drawn: m.drawnPose(),
+            best: m.lastPose(),
+            track: m.track(),
+            others: m.otherPoses(),
+            trackers: m.trackers(),
+          };
+        },
+        [truth, t0 + (1000 / 30) * k] as const,
+      ),
+    );
+  }
+  return rows;
 }
 
 const median = (v: number[]) => {
@@ -221,22 +240,13 @@ const median = (v: number[]) => {
 
 describe('marker AR page', () => {
   it('finds the marker, orders its corners and solves the true pose on synthetic frames', async () => {
-    const vite = path.join(root, 'node_modules', 'vite', 'bin', 'vite.js');
-    const b = spawnSync(
-      process.execPath,
-      [vite, 'build', '--config', path.join(root, 'demo', 'vite.config.ts'), '--logLevel', 'warn'],
-      { cwd: path.join(root, 'demo'), encoding: 'utf8' },
-    );
+    const b = buildDemo();
     expect(b.status, b.stderr).toBe(0);
     // The main page links the marker page, which links the printable marker.
-    expect(readFileSync(path.join(root, 'build', 'demo', 'index.html'), 'utf8')).toContain('href="./marker.html"');
-    const svg = readFileSync(path.join(root, 'build', 'demo', 'aruco-mip36h12-id0.svg'), 'utf8');
+    expect(readFileSync(path.join(demoSite, 'index.html'), 'utf8')).toContain('href="./marker.html"');
+    const svg = readFileSync(path.join(demoSite, 'aruco-mip36h12-id0.svg'), 'utf8');
     expect(svg).toContain('<svg');
-    const { url, server } = await serveDir(path.join(root, 'build', 'demo'));
-    const browser = await launchChromium();
-    mkdirSync(shots, { recursive: true });
-    try {
-      const { page, errors } = await openPage(browser, `${url}marker.html`);
+    await withMarkerPage(async (page, errors) => {
       expect(await page.locator('a[href="./aruco-mip36h12-id0.svg"]').count()).toBe(1);
       // The animated synthetic source runs on its own: frames go by, the marker is found.
       await page.waitForFunction(() => (window as unknown as { __marker: Hook }).__marker.framesSolved >= 5, null, {
@@ -279,12 +289,7 @@ describe('marker AR page', () => {
             rows.push(`${i}: not found`);
             continue;
           }
-          const want = projectCorners(truth, size, K);
-          const e = Math.max(
-            ...[0, 1, 2, 3].map((k) =>
-              Math.hypot(got.corners![2 * k] - want[2 * k], got.corners![2 * k + 1] - want[2 * k + 1]),
-            ),
-          );
+          const e = cornerError(got.corners, projectCorners(truth, size, K));
           cornerErr.push(e);
           expect(got.error, `pose ${i}`).toBe('');
           expect(got.poses.length, `pose ${i}: poses`).toBeGreaterThan(0);
@@ -360,19 +365,11 @@ describe('marker AR page', () => {
       expect(farGhosts, 'far poses drawn with a ghost').toBeGreaterThanOrEqual(1);
       expect(await page.locator('#stats').textContent()).toMatch(/fx = fy = 554\.3 px/);
       expect(errors).toEqual([]);
-    } finally {
-      await browser.close();
-      server.close();
-    }
+    });
   });
 
-  it('tracks a moving marker: the drawn pose on every frame, through a miss', async () => {
-    // demo/ built by the first test (same file, run in order).
-    const { url, server } = await serveDir(path.join(root, 'build', 'demo'));
-    const browser = await launchChromium();
-    mkdirSync(shots, { recursive: true });
-    try {
-      const { page, errors } = await openPage(browser, `${url}marker.html`);
+  it('tracks a moving marker: the drawn pose on every frame, through a miss', async () =>
+    withMarkerPage(async (page, errors) => {
       const size = await page.evaluate(() => (window as unknown as { __marker: Hook }).__marker.size());
       // A smooth sequence: the marker 6 to 10 sides away, tilted 8 to 38 degrees about an axis that
       // turns slowly, spinning in its plane; frames 70-74 put it out of view (a detector miss).
@@ -381,7 +378,7 @@ describe('marker AR page', () => {
       const seq = Array.from({ length: frames }, (_, k) => {
         const a = k / frames;
         const phi = 2 * Math.PI * (0.15 + 0.6 * a);
-        const tilt = axisAngle([Math.cos(phi), Math.sin(phi), 0], ((23 + 15 * Math.sin(5 * a)) * Math.PI) / 180);
+        const tilt = axisAngle(unit([Math.cos(phi), Math.sin(phi), 0]), ((23 + 15 * Math.sin(5 * a)) * Math.PI) / 180);
         const d = size * (8 + 2 * Math.sin(3 * a));
         const away = k >= 70 && k < 75;
         return {
@@ -395,29 +392,7 @@ describe('marker AR page', () => {
         (window as unknown as { __marker: { stopLoop(): void } }).__marker.stopLoop();
         return performance.now() + 1000;
       });
-      const rows = [];
-      for (const [k, truth] of seq.entries()) {
-        rows.push(
-          await page.evaluate(
-            ([p, ms]) => {
-              const m = (
-                window as unknown as {
-                  __marker: Omit<Hook, 'step'> & {
-                    step(ms: number): void;
-                    drawnPose(): { R: number[]; t: number[] } | null;
-                    track(): { settled: boolean; predicted: boolean; frames: number } | null;
-                    trackers(): number;
-                  };
-                }
-              ).__marker;
-              m.setTruth(p);
-              m.step(ms);
-              return { drawn: m.drawnPose(), best: m.lastPose(), track: m.track(), trackers: m.trackers() };
-            },
-            [truth, t0 + (1000 / 30) * k] as const,
-          ),
-        );
-      }
+      const rows = await showTracked(page, seq, t0);
       await page.screenshot({ path: path.join(shots, 'tracked.png') });
       const drawnErr: number[] = [],
         bestErr: number[] = [];
@@ -443,11 +418,7 @@ describe('marker AR page', () => {
       // decode a stray quad as another id now and then).
       expect(rows[frames - 1].trackers, 'a tracker per id seen').toBeGreaterThanOrEqual(1);
       expect(errors).toEqual([]);
-    } finally {
-      await browser.close();
-      server.close();
-    }
-  });
+    }));
 
   it('tracks two markers at once: a tracker per id, the second drawn where it is', async () =>
     withMarkerPage(async (page, errors) => {
@@ -461,7 +432,7 @@ describe('marker AR page', () => {
         const a = k / frames;
         const phi = 2 * Math.PI * (0.1 + 0.3 * a);
         const R = mul(
-          axisAngle([Math.cos(phi), Math.sin(phi), 0], ((25 + 5 * Math.sin(4 * a)) * Math.PI) / 180),
+          axisAngle(unit([Math.cos(phi), Math.sin(phi), 0]), ((25 + 5 * Math.sin(4 * a)) * Math.PI) / 180),
           facing,
         );
         const mid = [0, 1, 2].map((r) => R[3 * r] * 0.5 * offset[0] * size);
@@ -474,29 +445,7 @@ describe('marker AR page', () => {
         m.setSecondMarker(o);
         return performance.now() + 1000;
       }, offset);
-      const rows = [];
-      for (const [k, truth] of seq.entries()) {
-        rows.push(
-          await page.evaluate(
-            ([p, ms]) => {
-              const m = (
-                window as unknown as {
-                  __marker: Omit<Hook, 'step'> & {
-                    step(ms: number): void;
-                    drawnPose(): { R: number[]; t: number[] } | null;
-                    otherPoses(): { id: number; R: number[]; t: number[] }[];
-                    trackers(): number;
-                  };
-                }
-              ).__marker;
-              m.setTruth(p);
-              m.step(ms);
-              return { drawn: m.drawnPose(), others: m.otherPoses(), trackers: m.trackers() };
-            },
-            [truth, t0 + (1000 / 30) * k] as const,
-          ),
-        );
-      }
+      const rows = await showTracked(page, seq, t0);
       await page.screenshot({ path: path.join(shots, 'two-markers.png') });
       const errs: number[] = [];
       for (const [k, r] of rows.entries()) {
@@ -603,72 +552,54 @@ describe('marker AR page', () => {
     mkdirSync(shots, { recursive: true });
     const y4m = path.join(shots, 'marker.y4m');
     writeFileSync(y4m, markerY4M(truth, size, K, W, H, 2));
-    const { url, server } = await serveDir(path.join(root, 'build', 'demo'));
-    const { chromium } = await import('playwright-core');
-    const browser = await chromium.launch({
-      executablePath: CHROMIUM,
-      args: [
-        '--no-sandbox',
-        '--disable-quic',
-        '--no-first-run',
-        '--disable-background-networking',
-        '--disable-component-update',
-        '--disable-sync',
-        '--use-angle=swiftshader',
-        '--enable-unsafe-swiftshader',
-        '--use-fake-device-for-media-stream',
-        '--use-fake-ui-for-media-stream',
-        `--use-file-for-fake-video-capture=${y4m}`,
-      ],
-    });
-    try {
-      const { page, errors } = await openPage(browser, `${url}marker.html?source=camera`);
-      await page.waitForFunction(
-        () =>
-          (window as unknown as { __marker: Hook & { source: string } }).__marker.source === 'camera' &&
-          (window as unknown as { __marker: Hook }).__marker.framesSolved >= 3,
-        null,
-        { timeout: 30_000 },
-      );
-      await page.evaluate(() => (window as unknown as { __marker: Hook }).__marker.resetCounters());
-      await page.waitForFunction(() => (window as unknown as { __marker: Hook }).__marker.frames >= 15, null, {
-        timeout: 60_000,
-      });
-      const got = await page.evaluate(() => {
-        const m = (window as unknown as { __marker: Hook & { source: string } }).__marker;
-        return {
-          source: m.source,
-          camera: m.camera(),
-          pose: m.lastPose(),
-          corners: m.lastCorners(),
-          frames: m.frames,
-          withMarker: m.framesWithMarker,
-          solved: m.framesSolved,
-        };
-      });
-      await page.screenshot({ path: path.join(shots, 'camera.png') });
-      expect(got.source).toBe('camera');
-      expect([got.camera.width, got.camera.height]).toEqual([W, H]);
-      expect(got.pose, 'a pose from the camera frames').not.toBeNull();
-      const want = projectCorners(truth, size, got.camera);
-      const e = Math.max(
-        ...[0, 1, 2, 3].map((k) =>
-          Math.hypot(got.corners![2 * k] - want[2 * k], got.corners![2 * k + 1] - want[2 * k + 1]),
-        ),
-      );
-      const re = rotationErrorDeg(got.pose!.R, truth.R);
-      console.log(
-        `camera source: corners ${e.toFixed(2)} px, rotation ${re.toFixed(3)}°, t (${got.pose!.t.map((v) => v.toFixed(1))}) vs (${truth.t.map((v) => v.toFixed(1))}), frames ${got.frames}, with marker ${got.withMarker}, solved ${got.solved}`,
-      );
-      // The page refits the corners by default: measured 0.01 px and 0.015° here.
-      expect(e, 'corner error, px').toBeLessThan(1);
-      expect(re, 'rotation error, degrees').toBeLessThan(0.5);
-      expect(got.solved).toBe(got.withMarker);
-      expect(got.withMarker).toBeGreaterThanOrEqual(0.9 * got.frames);
-      expect(errors).toEqual([]);
-    } finally {
-      await browser.close();
-      server.close();
-    }
+    const fakeCamera = [
+      '--use-fake-device-for-media-stream',
+      '--use-fake-ui-for-media-stream',
+      `--use-file-for-fake-video-capture=${y4m}`,
+    ];
+    await withMarkerPage(
+      async (page, errors) => {
+        await page.waitForFunction(
+          () =>
+            (window as unknown as { __marker: Hook & { source: string } }).__marker.source === 'camera' &&
+            (window as unknown as { __marker: Hook }).__marker.framesSolved >= 3,
+          null,
+          { timeout: 30_000 },
+        );
+        await page.evaluate(() => (window as unknown as { __marker: Hook }).__marker.resetCounters());
+        await page.waitForFunction(() => (window as unknown as { __marker: Hook }).__marker.frames >= 15, null, {
+          timeout: 60_000,
+        });
+        const got = await page.evaluate(() => {
+          const m = (window as unknown as { __marker: Hook & { source: string } }).__marker;
+          return {
+            source: m.source,
+            camera: m.camera(),
+            pose: m.lastPose(),
+            corners: m.lastCorners(),
+            frames: m.frames,
+            withMarker: m.framesWithMarker,
+            solved: m.framesSolved,
+          };
+        });
+        await page.screenshot({ path: path.join(shots, 'camera.png') });
+        expect(got.source).toBe('camera');
+        expect([got.camera.width, got.camera.height]).toEqual([W, H]);
+        expect(got.pose, 'a pose from the camera frames').not.toBeNull();
+        const e = cornerError(got.corners!, projectCorners(truth, size, got.camera));
+        const re = rotationErrorDeg(got.pose!.R, truth.R);
+        console.log(
+          `camera source: corners ${e.toFixed(2)} px, rotation ${re.toFixed(3)}°, t (${got.pose!.t.map((v) => v.toFixed(1))}) vs (${truth.t.map((v) => v.toFixed(1))}), frames ${got.frames}, with marker ${got.withMarker}, solved ${got.solved}`,
+        );
+        // The page refits the corners by default: measured 0.01 px and 0.015° here.
+        expect(e, 'corner error, px').toBeLessThan(1);
+        expect(re, 'rotation error, degrees').toBeLessThan(0.5);
+        expect(got.solved).toBe(got.withMarker);
+        expect(got.withMarker).toBeGreaterThanOrEqual(0.9 * got.frames);
+        expect(errors).toEqual([]);
+      },
+      '?source=camera',
+      fakeCamera,
+    );
   });
 });

@@ -30,7 +30,8 @@ export async function serveDir(dir: string): Promise<{ url: string; server: Serv
   return { url: `http://127.0.0.1:${(server.address() as AddressInfo).port}/`, server };
 }
 
-export async function launchChromium() {
+// extraArgs: flags after the usual ones (e.g. a fake camera).
+export async function launchChromium(extraArgs: readonly string[] = []) {
   if (!existsSync(CHROMIUM)) throw new Error(`${CHROMIUM} is missing (apt-get install -y chromium)`);
   const { chromium } = await import('playwright-core');
   return chromium.launch({
@@ -44,6 +45,7 @@ export async function launchChromium() {
       '--disable-sync',
       '--use-angle=swiftshader',
       '--enable-unsafe-swiftshader',
+      ...extraArgs,
     ],
   });
 }
