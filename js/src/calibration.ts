@@ -8,7 +8,7 @@ import {
   CAMERA,
   DISTORTION_MODEL,
 } from './abi.js';
-import { describe, LambdaTwistError, type LambdaTwistErrorCode } from './errors.js';
+import { describe, LambdaTwistError, type StatusErrors, statusError } from './errors.js';
 import { poseAt } from './pose.js';
 import type { ModuleAccess } from './robust.js';
 import { writeCorners } from './robust.js';
@@ -27,7 +27,7 @@ const MODELS: readonly DistortionModel[] = ['none', 'k1', 'k1k2', 'k1k2p1p2', 'f
 if (MODELS.length !== DISTORTION_MODEL.length) throw new Error('calibration: DISTORTION_MODEL changed');
 
 // CalibrationStatus (calibration.hpp) -> error code; index 0 is ok.
-const STATUS_ERRORS: Readonly<Record<(typeof CALIBRATION_STATUS)[number], [LambdaTwistErrorCode, string]>> = {
+const STATUS_ERRORS: StatusErrors<(typeof CALIBRATION_STATUS)[number]> = {
   ok: ['INVALID_ARGUMENT', 'ok'],
   no_views: ['TOO_FEW_POINTS', 'no views'],
   too_few_points: ['TOO_FEW_POINTS', 'a view has fewer than 4 points'],
@@ -181,11 +181,7 @@ export class CalibrationCalls {
       out * 8,
     );
     this.m.live();
-    if (status !== 0) {
-      const name = CALIBRATION_STATUS[status];
-      const [code, message] = name ? STATUS_ERRORS[name] : (['INVALID_ARGUMENT', `status ${status}`] as const);
-      throw new LambdaTwistError(code, message);
-    }
+    if (status !== 0) throw statusError(CALIBRATION_STATUS, STATUS_ERRORS, status);
     const g = this.m.f64();
     const R = CALIBRATION_RESULT;
     const viewResults: CalibrationViewResult[] = [];

@@ -36,6 +36,32 @@ export class LambdaTwistError extends Error {
   }
 }
 
+/** The error each value of one of the core's status enums is thrown as, by the value's name. */
+export type StatusErrors<Name extends string> = Readonly<Record<Name, readonly [LambdaTwistErrorCode, string]>>;
+
+/**
+ * The code and message of the core's status value `status`: its entry in `table` by its name in
+ * `names` (the enum's names by value); INVALID_ARGUMENT for a value the enum has no name for.
+ */
+export function statusEntry<Name extends string>(
+  names: readonly Name[],
+  table: StatusErrors<Name>,
+  status: number,
+): readonly [LambdaTwistErrorCode, string] {
+  const name = names[status];
+  return name ? table[name] : (['INVALID_ARGUMENT', `status ${status}`] as const);
+}
+
+/** The LambdaTwistError that statusEntry describes. */
+export function statusError<Name extends string>(
+  names: readonly Name[],
+  table: StatusErrors<Name>,
+  status: number,
+): LambdaTwistError {
+  const [code, message] = statusEntry(names, table, status);
+  return new LambdaTwistError(code, message);
+}
+
 /** A short description of a value for an error message; never throws (symbols, prototype-less objects). */
 export function describe(v: unknown): string {
   if (typeof v === 'string') return `'${v.length > 40 ? `${v.slice(0, 40)}...` : v}'`;

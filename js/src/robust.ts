@@ -2,10 +2,18 @@
 // checks, one copy into module memory, one call into the core (lambdatwist/robust_pose.hpp,
 // lambdatwist/marker.hpp), one copy out.
 import { CAMERA, MARKER_POSE, PNP_STATUS, RANSAC_OPTIONS, RANSAC_STATS, ROBUST_LOSS } from './abi.js';
-import { describe, LambdaTwistError, type LambdaTwistErrorCode } from './errors.js';
+import {
+  describe,
+  LambdaTwistError,
+  type LambdaTwistErrorCode,
+  type StatusErrors,
+  statusEntry,
+  statusError,
+} from './errors.js';
 import type { WasmExports } from './loader.js';
 import { POSE_DOUBLES, poseAt, type Pose, type PoseInput } from './pose.js';
 import type { Camera, MarkerCorners, MarkerPose, RansacOptions, RansacResult } from './robust-types.js';
+import type { LambdaTwist } from './solver.js';
 
 // A planar call's pose in module memory (lt_solve_square_marker, lt_solve_planar_p4p): the
 // 19-double pose, then its rms error (wasm/abi.json's marker_pose).
@@ -30,7 +38,7 @@ export interface ModuleAccess {
 
 const LOSSES = ROBUST_LOSS;
 // PnPStatus (robust_pose.hpp) -> error code; index 0 is ok.
-const STATUS_ERRORS: Readonly<Record<(typeof PNP_STATUS)[number], [LambdaTwistErrorCode, string]>> = {
+const STATUS_ERRORS: StatusErrors<(typeof PNP_STATUS)[number]> = {
   ok: ['INVALID_ARGUMENT', 'ok'],
   too_few_points: ['TOO_FEW_POINTS', 'at least 4 correspondences are needed'],
   non_finite_input: ['NON_FINITE', 'a pixel, point or pose value is NaN or infinite'],
@@ -40,7 +48,7 @@ const STATUS_ERRORS: Readonly<Record<(typeof PNP_STATUS)[number], [LambdaTwistEr
   no_model: ['NO_MODEL', 'no pose has 4 or more inliers'],
 };
 // The same statuses with what they mean for the planar calls (marker.hpp).
-const MARKER_ERRORS: Readonly<Record<(typeof PNP_STATUS)[number], [LambdaTwistErrorCode, string]>> = {
+const MARKER_ERRORS: StatusErrors<(typeof PNP_STATUS)[number]> = {
   ok: ['NO_MODEL', 'no pose'],
   too_few_points: ['TOO_FEW_POINTS', 'exactly 4 correspondences are needed'],
   non_finite_input: ['NON_FINITE', 'a pixel, a point or the marker size is NaN or infinite'],
@@ -58,19 +66,9 @@ const MARKER_ERRORS: Readonly<Record<(typeof PNP_STATUS)[number], [LambdaTwistEr
     'no refined pose has all four points in front of the camera (or a pixel cannot be undistorted)',
   ],
 };
-type StatusTable = Readonly<Record<(typeof PNP_STATUS)[number], [LambdaTwistErrorCode, string]>>;
-// The code and message a non-ok PnPStatus value stands for, from one of the tables above.
-function statusEntry(table: StatusTable, status: number): readonly [LambdaTwistErrorCode, string] {
-  const name = PNP_STATUS[status];
-  return name ? table[name] : (['INVALID_ARGUMENT', `status ${status}`] as const);
-}
-function statusError(table: StatusTable, status: number): LambdaTwistError {
-  const [code, message] = statusEntry(table, status);
-  return new LambdaTwistError(code, message);
-}
 /** The error code solveSquareMarker throws for a non-ok PnPStatus value. */
 export function markerStatusCode(status: number): LambdaTwistErrorCode {
-  return statusEntry(MARKER_ERRORS, status)[0];
+  return statusEntry(PNP_STATUS, MARKER_ERRORS, status)[0];
 }
 const CAMERA_KEYS = [
   'fx',
@@ -141,7 +139,7 @@ export class RobustCalls {
   }
 
   private writeInputs(
-    L: ReturnType<RobustCalls['layout']>,
+    L: Layout,
     obs: Float64Array,
     pts: Float64Array,
     camera: Camera | null,
@@ -155,7 +153,7 @@ export class RobustCalls {
     writeOptions(f, L.opt, options);
   }
 
-  private finish(status: number, L: ReturnType<RobustCalls['layout']>, n: number): RansacResult {
+  private finish(status: number, L: Layout, n: number): RansacResult {
     this.m.live();
     checkStatus(status);
     const f = this.m.f64();
@@ -169,92 +167,68 @@ export class RobustCalls {
     };
   }
 
-  estimate(points2D: Float64Array, points3D: Float64Array, camera: Camera, options?: RansacOptions): RansacResult {
-    this.m.live();
-    const n = this.points(points2D, points3D, 2);
-    checkCamera(camera);
-    const L = this.layout(n);
-    this.writeInputs(L, points2D, points3D, camera, options);
-    const s = this.m.wasm.lt_estimate_absolute_pose(
-      L.obs * 8,
-      L.pts * 8,
-      n,
-      L.cam * 8,
-      L.opt * 8,
-      L.pose * 8,
-      L.inliers,
-      L.stats * 8,
+  estimate(...[points2D, points3D, camera, options]: Parameters<LambdaTwist['estimateAbsolutePose']>): RansacResult {
+    return this.ransac(2, points2D, points3D, camera, null, options, (p, n) =>
+      this.m.wasm.lt_estimate_absolute_pose(p.obs, p.pts, n, p.cam, p.opt, p.pose, p.inliers, p.stats),
     );
-    return this.finish(s, L, n);
   }
 
-  estimateBearings(bearings: Float64Array, points3D: Float64Array, options?: RansacOptions): RansacResult {
-    this.m.live();
-    const n = this.points(bearings, points3D, 3);
-    const L = this.layout(n);
-    this.writeInputs(L, bearings, points3D, null, options);
-    const s = this.m.wasm.lt_estimate_absolute_pose_bearings(
-      L.obs * 8,
-      L.pts * 8,
-      n,
-      L.opt * 8,
-      L.pose * 8,
-      L.inliers,
-      L.stats * 8,
+  estimateBearings(
+    ...[bearings, points3D, options]: Parameters<LambdaTwist['estimateAbsolutePoseBearings']>
+  ): RansacResult {
+    return this.ransac(3, bearings, points3D, null, null, options, (p, n) =>
+      this.m.wasm.lt_estimate_absolute_pose_bearings(p.obs, p.pts, n, p.opt, p.pose, p.inliers, p.stats),
     );
-    return this.finish(s, L, n);
   }
 
-  refine(
-    points2D: Float64Array,
-    points3D: Float64Array,
-    camera: Camera,
-    initial: PoseInput,
-    options?: RansacOptions,
+  refine(...[points2D, points3D, camera, initial, options]: Parameters<LambdaTwist['refinePose']>): RansacResult {
+    return this.ransac(2, points2D, points3D, camera, { pose: initial }, options, (p, n) =>
+      this.m.wasm.lt_refine_pose(p.obs, p.pts, n, p.cam, p.opt, p.initial, p.pose, p.inliers, p.stats),
+    );
+  }
+
+  // The robust calls' steps: the points checked (dims observation values each: 2 a pixel, 3 a
+  // bearing), with pixels the camera, then refinePose's initial pose (null: the estimators);
+  // everything copied in, `call` given the layout's byte addresses, its status checked.
+  private ransac(
+    dims: 2 | 3,
+    obs: Float64Array,
+    pts: Float64Array,
+    camera: Camera | null,
+    initial: { pose: PoseInput } | null,
+    options: RansacOptions | undefined,
+    call: (p: Layout, n: number) => number,
   ): RansacResult {
     this.m.live();
-    const n = this.points(points2D, points3D, 2);
-    checkCamera(camera);
-    if (initial === null || typeof initial !== 'object' || !isNumberArray(initial.R) || !isNumberArray(initial.t)) {
-      throw new LambdaTwistError('INVALID_ARGUMENT', 'initial must be a Pose { R (9), t (3) }');
-    }
-    if (initial.R.length !== 9 || initial.t.length !== 3) {
-      throw new LambdaTwistError(
-        'WRONG_LENGTH',
-        `initial.R needs 9 values and initial.t 3, got ${initial.R.length} and ${initial.t.length}`,
-      );
-    }
+    const n = this.points(obs, pts, dims);
+    if (dims === 2) checkCamera(camera as Camera);
+    if (initial !== null) checkInitial(initial.pose);
     const L = this.layout(n);
-    this.writeInputs(L, points2D, points3D, camera, options);
-    const f = this.m.f64();
-    f.set(initial.R, L.initial);
-    f.set(initial.t, L.initial + 9);
-    const s = this.m.wasm.lt_refine_pose(
-      L.obs * 8,
-      L.pts * 8,
-      n,
-      L.cam * 8,
-      L.opt * 8,
-      L.initial * 8,
-      L.pose * 8,
-      L.inliers,
-      L.stats * 8,
-    );
-    return this.finish(s, L, n);
+    this.writeInputs(L, obs, pts, camera, options);
+    if (initial !== null) {
+      const f = this.m.f64();
+      f.set(initial.pose.R, L.initial);
+      f.set(initial.pose.t, L.initial + 9);
+    }
+    return this.finish(call(addresses(L), n), L, n);
   }
 
-  p4p(points2D: Float64Array, points3D: Float64Array, camera: Camera): Pose {
+  // solveP4P's and solvePlanarP4P's checks (`name` the call's): the points, exactly four of
+  // them, the camera.
+  private fourPoints(name: string, points2D: Float64Array, points3D: Float64Array, camera: Camera): void {
     this.m.live();
     const n = this.points(points2D, points3D, 2);
     if (n !== 4)
-      throw new LambdaTwistError(
-        'WRONG_LENGTH',
-        `solveP4P needs exactly 4 correspondences (8 and 12 values), got ${n}`,
-      );
+      throw new LambdaTwistError('WRONG_LENGTH', `${name} needs exactly 4 correspondences (8 and 12 values), got ${n}`);
     checkCamera(camera);
+  }
+
+  p4p(points2D: Float64Array, points3D: Float64Array, camera: Camera): Pose {
+    this.fourPoints('solveP4P', points2D, points3D, camera);
     const L = this.layout(4);
     this.writeInputs(L, points2D, points3D, camera, undefined);
-    const s = this.m.wasm.lt_solve_p4p(L.obs * 8, L.pts * 8, L.cam * 8, L.pose * 8);
+    const p = addresses(L);
+    const s = this.m.wasm.lt_solve_p4p(p.obs, p.pts, p.cam, p.pose);
     this.m.live();
     checkStatus(s);
     return poseAt(this.m.f64(), L.pose);
@@ -274,14 +248,7 @@ export class RobustCalls {
   }
 
   planarP4P(points2D: Float64Array, points3D: Float64Array, camera: Camera): MarkerPose[] {
-    this.m.live();
-    const n = this.points(points2D, points3D, 2);
-    if (n !== 4)
-      throw new LambdaTwistError(
-        'WRONG_LENGTH',
-        `solvePlanarP4P needs exactly 4 correspondences (8 and 12 values), got ${n}`,
-      );
-    checkCamera(camera);
+    this.fourPoints('solvePlanarP4P', points2D, points3D, camera);
     const at = this.markerBlock();
     const f = this.m.f64();
     f.set(points2D, at + MK_PX);
@@ -308,7 +275,7 @@ export class RobustCalls {
     const count = r & 15,
       status = r >> 4;
     if (count === 0 || count > 2 || status !== 0) {
-      throw statusError(MARKER_ERRORS, status);
+      throw statusError(PNP_STATUS, MARKER_ERRORS, status);
     }
     const f = this.m.f64();
     const o = at + MK_OUT;
@@ -324,10 +291,39 @@ export class RobustCalls {
   }
 }
 
+type Layout = ReturnType<RobustCalls['layout']>;
+// The same blocks by byte address, as the C ABI takes them (inliers is one already).
+function addresses(L: Layout): Layout {
+  const { obs, pts, cam, opt, pose, initial, stats, inliers } = L;
+  return {
+    obs: obs * 8,
+    pts: pts * 8,
+    cam: cam * 8,
+    opt: opt * 8,
+    pose: pose * 8,
+    initial: initial * 8,
+    stats: stats * 8,
+    inliers,
+  };
+}
+
+// refinePose's initial pose: a Pose { R (9), t (3) } of numbers.
+function checkInitial(initial: PoseInput): void {
+  if (initial === null || typeof initial !== 'object' || !isNumberArray(initial.R) || !isNumberArray(initial.t)) {
+    throw new LambdaTwistError('INVALID_ARGUMENT', 'initial must be a Pose { R (9), t (3) }');
+  }
+  if (initial.R.length !== 9 || initial.t.length !== 3) {
+    throw new LambdaTwistError(
+      'WRONG_LENGTH',
+      `initial.R needs 9 values and initial.t 3, got ${initial.R.length} and ${initial.t.length}`,
+    );
+  }
+}
+
 // Throws the LambdaTwistError of a non-zero PnPStatus returned by the core.
 function checkStatus(status: number): void {
   if (status !== 0) {
-    throw statusError(STATUS_ERRORS, status);
+    throw statusError(PNP_STATUS, STATUS_ERRORS, status);
   }
 }
 

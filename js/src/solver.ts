@@ -673,51 +673,37 @@ class Solver extends ModuleMemory implements LambdaTwist {
     this.live();
   }
 
-  estimateAbsolutePose(
-    points2D: Float64Array,
-    points3D: Float64Array,
-    camera: Camera,
-    options?: RansacOptions,
-  ): RansacResult {
-    return this.robust.estimate(points2D, points3D, camera, options);
+  // The robust, planar and calibration calls, with the interface's parameters as they are.
+  estimateAbsolutePose(...args: Parameters<LambdaTwist['estimateAbsolutePose']>): RansacResult {
+    return this.robust.estimate(...args);
   }
 
-  estimateAbsolutePoseBearings(bearings: Float64Array, points3D: Float64Array, options?: RansacOptions): RansacResult {
-    return this.robust.estimateBearings(bearings, points3D, options);
+  estimateAbsolutePoseBearings(...args: Parameters<LambdaTwist['estimateAbsolutePoseBearings']>): RansacResult {
+    return this.robust.estimateBearings(...args);
   }
 
-  refinePose(
-    points2D: Float64Array,
-    points3D: Float64Array,
-    camera: Camera,
-    initial: PoseInput,
-    options?: RansacOptions,
-  ): RansacResult {
-    return this.robust.refine(points2D, points3D, camera, initial, options);
+  refinePose(...args: Parameters<LambdaTwist['refinePose']>): RansacResult {
+    return this.robust.refine(...args);
   }
 
-  solveP4P(points2D: Float64Array, points3D: Float64Array, camera: Camera): Pose {
-    return this.robust.p4p(points2D, points3D, camera);
+  solveP4P(...args: Parameters<LambdaTwist['solveP4P']>): Pose {
+    return this.robust.p4p(...args);
   }
 
-  solveSquareMarker(corners: MarkerCorners, size: number, camera: Camera): MarkerPose[] {
-    return this.robust.squareMarker(corners, size, camera);
+  solveSquareMarker(...args: Parameters<LambdaTwist['solveSquareMarker']>): MarkerPose[] {
+    return this.robust.squareMarker(...args);
   }
 
-  solvePlanarP4P(points2D: Float64Array, points3D: Float64Array, camera: Camera): MarkerPose[] {
-    return this.robust.planarP4P(points2D, points3D, camera);
+  solvePlanarP4P(...args: Parameters<LambdaTwist['solvePlanarP4P']>): MarkerPose[] {
+    return this.robust.planarP4P(...args);
   }
 
   createMarkerTracker(options: MarkerTrackerOptions): MarkerTracker {
     return this.trackers.create(options);
   }
 
-  calibrateCamera(
-    views: readonly CalibrationView[],
-    image: { width: number; height: number },
-    options?: CalibrationOptions,
-  ): CalibrationResult {
-    return this.calibration.calibrate(views, image, options);
+  calibrateCamera(...args: Parameters<LambdaTwist['calibrateCamera']>): CalibrationResult {
+    return this.calibration.calibrate(...args);
   }
 
   dispose(): void {
