@@ -308,31 +308,21 @@ export async function buildWasm({ quiet = false, force = false } = {}) {
   const flagSets = new Map();
   for (const { m, simd } of variants)
     for (const source of m.sources) flagSets.set(pchOf(optOf(source), simd), [optOf(source), simd]);
+  // One compile to `out` with a flag set: `before` ahead of the SIMD flags, `what` (the input
+  // and its kind) after the depfile's; the step's inputs are those the depfile names.
+  const compile = (out, opt, simd, before, what) =>
+    step({
+      out,
+      stamp: `${out}.cmd`,
+      args: [...FLAGS, opt, ...before, ...(simd ? SIMD_FLAGS : []), '-MMD', '-MF', `${out}.d`, ...what, '-o', out],
+      inputs: depfileInputs(`${out}.d`),
+      env,
+      force,
+      compiler: compilerFor(opt, simd),
+    });
+  const header = ([out, [opt, simd]]) => compile(out, opt, simd, [], ['-x', 'c++-header', PRECOMPILED]);
   await pool(
-    [...flagSets].map(([out, [opt, simd]]) => () => {
-      const args = [
-        ...FLAGS,
-        opt,
-        ...(simd ? SIMD_FLAGS : []),
-        '-MMD',
-        '-MF',
-        `${out}.d`,
-        '-x',
-        'c++-header',
-        PRECOMPILED,
-        '-o',
-        out,
-      ];
-      return step({
-        out,
-        stamp: `${out}.cmd`,
-        args,
-        inputs: depfileInputs(`${out}.d`),
-        env,
-        force,
-        compiler: compilerFor(opt, simd),
-      });
-    }),
+    [...flagSets].map((set) => () => header(set)),
     width,
   );
   const compiles = new Map();
@@ -340,31 +330,7 @@ export async function buildWasm({ quiet = false, force = false } = {}) {
     for (const source of m.sources) {
       const out = objectOf(source, simd);
       const opt = optOf(source);
-      const args = [
-        ...FLAGS,
-        opt,
-        '-include-pch',
-        pchOf(opt, simd),
-        ...(simd ? SIMD_FLAGS : []),
-        '-MMD',
-        '-MF',
-        `${out}.d`,
-        '-c',
-        source,
-        '-o',
-        out,
-      ];
-      compiles.set(out, () =>
-        step({
-          out,
-          stamp: `${out}.cmd`,
-          args,
-          inputs: depfileInputs(`${out}.d`),
-          env,
-          force,
-          compiler: compilerFor(opt, simd),
-        }),
-      );
+      compiles.set(out, () => compile(out, opt, simd, ['-include-pch', pchOf(opt, simd)], ['-c', source]));
     }
   }
   await pool([...compiles.values()], width);
