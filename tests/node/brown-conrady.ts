@@ -11,18 +11,10 @@
 // Written term by term (r^4 and r^6 as products, no Horner form), so it agrees with the core
 // to rounding, not bit for bit. undistort is OpenCV's undistortPoints iteration (fixed point
 // on x' = (x'' - tangential) / radial), not the core's Newton.
+import type { FullCamera } from '../../dist/index.js';
 
-export interface BrownConrady {
-  fx: number;
-  fy: number;
-  cx: number;
-  cy: number;
-  k1: number;
-  k2: number;
-  p1: number;
-  p2: number;
-  k3: number;
-}
+/** The coefficients: the API's FullCamera (only the type is the library's, not the formulas). */
+export type BrownConrady = FullCamera;
 
 export function distortNormalized(c: BrownConrady, x: number, y: number): [number, number] {
   const r2 = x * x + y * y;

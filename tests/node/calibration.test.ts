@@ -13,8 +13,9 @@ import { CALIBRATION_OPTIONS, CALIBRATION_RESULT, CALIBRATION_VIEW } from '../..
 import { distortNormalized } from './brown-conrady.js';
 import {
   axisAngle,
+  checkedOutcome,
   expectErrorCode,
-  outcome,
+  INPUT_ERROR_CODES,
   readFloat64,
   rng,
   runNative,
@@ -171,14 +172,7 @@ describe('calibrateCamera', () => {
   });
 
   it('random and malformed views: a well-formed result or a documented error, then the same clean result', () => {
-    const CODES = new Set([
-      'INVALID_ARGUMENT',
-      'WRONG_LENGTH',
-      'NON_FINITE',
-      'TOO_FEW_POINTS',
-      'DEGENERATE',
-      'NO_MODEL',
-    ]);
+    const CODES = new Set<string>(INPUT_ERROR_CODES);
     const image = { width: W, height: H };
     const clean = views(TRUTH, 4, 9, false, 0.3);
     const reference = lt.calibrateCamera(clean, image);
@@ -240,19 +234,16 @@ describe('calibrateCamera', () => {
         fc.boolean(),
         (vs, o, mixClean) => {
           const input: CalibrationView[] = mixClean ? [...clean, ...vs] : vs;
-          let result: ReturnType<LambdaTwist['calibrateCamera']> | undefined;
-          const got = outcome(() => {
-            result = lt.calibrateCamera(input, image, o as never);
-          });
-          if (got === 'ok') {
-            const r = result as NonNullable<typeof result>;
-            expect(r.views).toHaveLength(input.length);
-            expect(Number.isFinite(r.camera.fx) && r.camera.fx > 0).toBe(true);
-            expect(Object.values(r.stddev).every((v) => v >= 0)).toBe(true);
-            for (const v of r.views) expect(v.pose.R.every(Number.isFinite)).toBe(true);
-          } else {
-            expect(CODES.has(got), got).toBe(true);
-          }
+          checkedOutcome(
+            () => lt.calibrateCamera(input, image, o as never),
+            (r) => {
+              expect(r.views).toHaveLength(input.length);
+              expect(Number.isFinite(r.camera.fx) && r.camera.fx > 0).toBe(true);
+              expect(Object.values(r.stddev).every((v) => v >= 0)).toBe(true);
+              for (const v of r.views) expect(v.pose.R.every(Number.isFinite)).toBe(true);
+            },
+            CODES,
+          );
           const again = lt.calibrateCamera(clean, image);
           expect(again.camera).toEqual(reference.camera);
         },

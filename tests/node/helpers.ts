@@ -69,6 +69,36 @@ export function outcome(fn: () => unknown): Outcome {
   }
 }
 
+/**
+ * The codes a call throws on malformed or unsolvable input (every call with points; those that
+ * take a camera also INVALID_CAMERA).
+ */
+export const INPUT_ERROR_CODES: readonly LambdaTwistErrorCode[] = [
+  'INVALID_ARGUMENT',
+  'WRONG_LENGTH',
+  'NON_FINITE',
+  'TOO_FEW_POINTS',
+  'DEGENERATE',
+  'NO_MODEL',
+];
+
+/**
+ * Runs fn: 'ok' once check has passed on its result, or the code of the LambdaTwistError it
+ * threw, which must be one of `codes`. Anything else thrown fails the test.
+ */
+export function checkedOutcome<T>(fn: () => T, check: (r: T) => void, codes: ReadonlySet<string>): Outcome {
+  let r: T | undefined;
+  const got = outcome(() => {
+    r = fn();
+  });
+  if (got !== 'ok') {
+    expect(codes.has(got), got).toBe(true);
+    return got;
+  }
+  check(r as T);
+  return 'ok';
+}
+
 // A small seeded generator for test scenes (the benchmark has its own in the core): uniform in [0, 1).
 export function rng(seed: number) {
   let s = seed >>> 0;

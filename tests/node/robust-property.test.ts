@@ -6,19 +6,11 @@
 import fc from 'fast-check';
 import { beforeAll, describe, expect, it } from 'vitest';
 import { init, type LambdaTwist, type Pose } from '../../dist/index.js';
-import { outcome } from './helpers.js';
+import { checkedOutcome, INPUT_ERROR_CODES } from './helpers.js';
 
 fc.configureGlobal({ seed: Number(process.env.FC_SEED ?? 20261214), numRuns: Number(process.env.FC_RUNS ?? 200) });
 
-const CODES = new Set([
-  'INVALID_ARGUMENT',
-  'WRONG_LENGTH',
-  'NON_FINITE',
-  'TOO_FEW_POINTS',
-  'DEGENERATE',
-  'INVALID_CAMERA',
-  'NO_MODEL',
-]);
+const CODES = new Set<string>([...INPUT_ERROR_CODES, 'INVALID_CAMERA']);
 const camera = { fx: 500, fy: 500, cx: 320, cy: 240 };
 
 // A clean scene: camera 5 units from the origin looking at it, n points in [-1, 1]^3, exact pixels.
@@ -77,18 +69,7 @@ function expectPose(p: Pose) {
 }
 
 // Runs fn: a result (checked by check) or a LambdaTwistError with a documented code.
-function run<T>(fn: () => T, check: (r: T) => void): string {
-  let r: T | undefined;
-  const got = outcome(() => {
-    r = fn();
-  });
-  if (got !== 'ok') {
-    expect(CODES.has(got), got).toBe(true);
-    return got;
-  }
-  check(r as T);
-  return 'ok';
-}
+const run = <T>(fn: () => T, check: (r: T) => void): string => checkedOutcome(fn, check, CODES);
 
 function expectResult(r: ReturnType<LambdaTwist['estimateAbsolutePose']>, n: number) {
   expectPose(r.pose);
