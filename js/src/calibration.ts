@@ -13,6 +13,7 @@ import { poseAt } from './pose.js';
 import type { ModuleAccess } from './robust.js';
 import { writeCorners } from './robust.js';
 import type { MarkerCorners } from './robust-types.js';
+import type { LambdaTwist } from './solver.js';
 import type {
   CalibrationOptions,
   CalibrationResult,
@@ -112,11 +113,7 @@ export class CalibrationCalls {
     return this.ptr / 8;
   }
 
-  calibrate(
-    views: readonly CalibrationView[],
-    image: { width: number; height: number },
-    options?: CalibrationOptions,
-  ): CalibrationResult {
+  calibrate(...[views, image, options]: Parameters<LambdaTwist['calibrateCamera']>): CalibrationResult {
     this.m.live();
     if (!Array.isArray(views))
       throw new LambdaTwistError('INVALID_ARGUMENT', `views must be an array, got ${describe(views)}`);
