@@ -11,30 +11,21 @@ import { describe, expect, it } from 'vitest';
 import { type CalibrationView, type FullCamera, type LambdaTwist, markerViews } from '../../dist/index.js';
 import { CALIBRATION_OPTIONS, CALIBRATION_RESULT, CALIBRATION_VIEW } from '../../dist/abi.js';
 import { distortNormalized } from './brown-conrady.js';
-import { expectErrorCode, outcome, readFloat64, rng, runNative, simdAndBaseline, tempDir } from './helpers.js';
+import {
+  axisAngle,
+  checkedOutcome,
+  expectErrorCode,
+  INPUT_ERROR_CODES,
+  readFloat64,
+  rng,
+  runNative,
+  simdAndBaseline,
+  tempDir,
+} from './helpers.js';
 
 const W = 1280,
   H = 720;
 const TRUTH: FullCamera = { fx: 900, fy: 900, cx: 652, cy: 349, k1: -0.12, k2: 0.05, p1: 0, p2: 0, k3: 0 };
-
-// Rotation about a unit axis by an angle (Rodrigues), row-major.
-function rotation(axis: [number, number, number], angle: number): number[] {
-  const [x, y, z] = axis;
-  const c = Math.cos(angle),
-    s = Math.sin(angle),
-    k = 1 - c;
-  return [
-    c + x * x * k,
-    x * y * k - z * s,
-    x * z * k + y * s,
-    y * x * k + z * s,
-    c + y * y * k,
-    y * z * k - x * s,
-    z * x * k - y * s,
-    z * y * k + x * s,
-    c + z * z * k,
-  ];
-}
 
 // Views of a 10 cm marker (or a 7 x 5 grid) tilted 20-50 degrees, 0.3-0.7 m away, projected with
 // camera c, with uniform noise of +-noise px.
@@ -46,7 +37,7 @@ function views(c: FullCamera, count: number, seed: number, grid: boolean, noise 
   const out: CalibrationView[] = [];
   while (out.length < count) {
     const a = 2 * Math.PI * r();
-    const R = rotation([Math.cos(a), Math.sin(a), 0], ((20 + 30 * r()) * Math.PI) / 180);
+    const R = axisAngle([Math.cos(a), Math.sin(a), 0], ((20 + 30 * r()) * Math.PI) / 180);
     const z = 0.3 + 0.4 * r();
     const t = [(r() - 0.5) * 0.4 * z, (r() - 0.5) * 0.25 * z, z];
     const pixels: number[] = [];
@@ -181,14 +172,7 @@ describe('calibrateCamera', () => {
   });
 
   it('random and malformed views: a well-formed result or a documented error, then the same clean result', () => {
-    const CODES = new Set([
-      'INVALID_ARGUMENT',
-      'WRONG_LENGTH',
-      'NON_FINITE',
-      'TOO_FEW_POINTS',
-      'DEGENERATE',
-      'NO_MODEL',
-    ]);
+    const CODES = new Set<string>(INPUT_ERROR_CODES);
     const image = { width: W, height: H };
     const clean = views(TRUTH, 4, 9, false, 0.3);
     const reference = lt.calibrateCamera(clean, image);
@@ -250,19 +234,16 @@ describe('calibrateCamera', () => {
         fc.boolean(),
         (vs, o, mixClean) => {
           const input: CalibrationView[] = mixClean ? [...clean, ...vs] : vs;
-          let result: ReturnType<LambdaTwist['calibrateCamera']> | undefined;
-          const got = outcome(() => {
-            result = lt.calibrateCamera(input, image, o as never);
-          });
-          if (got === 'ok') {
-            const r = result as NonNullable<typeof result>;
-            expect(r.views).toHaveLength(input.length);
-            expect(Number.isFinite(r.camera.fx) && r.camera.fx > 0).toBe(true);
-            expect(Object.values(r.stddev).every((v) => v >= 0)).toBe(true);
-            for (const v of r.views) expect(v.pose.R.every(Number.isFinite)).toBe(true);
-          } else {
-            expect(CODES.has(got), got).toBe(true);
-          }
+          checkedOutcome(
+            () => lt.calibrateCamera(input, image, o as never),
+            (r) => {
+              expect(r.views).toHaveLength(input.length);
+              expect(Number.isFinite(r.camera.fx) && r.camera.fx > 0).toBe(true);
+              expect(Object.values(r.stddev).every((v) => v >= 0)).toBe(true);
+              for (const v of r.views) expect(v.pose.R.every(Number.isFinite)).toBe(true);
+            },
+            CODES,
+          );
           const again = lt.calibrateCamera(clean, image);
           expect(again.camera).toEqual(reference.camera);
         },

@@ -69,6 +69,36 @@ export function outcome(fn: () => unknown): Outcome {
   }
 }
 
+/**
+ * The codes a call throws on malformed or unsolvable input (every call with points; those that
+ * take a camera also INVALID_CAMERA).
+ */
+export const INPUT_ERROR_CODES: readonly LambdaTwistErrorCode[] = [
+  'INVALID_ARGUMENT',
+  'WRONG_LENGTH',
+  'NON_FINITE',
+  'TOO_FEW_POINTS',
+  'DEGENERATE',
+  'NO_MODEL',
+];
+
+/**
+ * Runs fn: 'ok' once check has passed on its result, or the code of the LambdaTwistError it
+ * threw, which must be one of `codes`. Anything else thrown fails the test.
+ */
+export function checkedOutcome<T>(fn: () => T, check: (r: T) => void, codes: ReadonlySet<string>): Outcome {
+  let r: T | undefined;
+  const got = outcome(() => {
+    r = fn();
+  });
+  if (got !== 'ok') {
+    expect(codes.has(got), got).toBe(true);
+    return got;
+  }
+  check(r as T);
+  return 'ok';
+}
+
 // A small seeded generator for test scenes (the benchmark has its own in the core): uniform in [0, 1).
 export function rng(seed: number) {
   let s = seed >>> 0;
@@ -94,5 +124,30 @@ export function rotationOf(q: ArrayLike<number>): number[] {
     2 * (x * z - w * y),
     2 * (y * z + w * x),
     1 - 2 * (x * x + y * y),
+  ];
+}
+
+/** v scaled to unit length. */
+export function unit(v: readonly number[]): number[] {
+  const n = Math.hypot(...v);
+  return v.map((x) => x / n);
+}
+
+/** The rotation matrix (row-major) by `angle` radians about a unit `axis` (Rodrigues' formula). */
+export function axisAngle(axis: ArrayLike<number>, angle: number): number[] {
+  const [x, y, z] = [axis[0], axis[1], axis[2]];
+  const c = Math.cos(angle),
+    s = Math.sin(angle),
+    k = 1 - c;
+  return [
+    c + x * x * k,
+    x * y * k - z * s,
+    x * z * k + y * s,
+    y * x * k + z * s,
+    c + y * y * k,
+    y * z * k - x * s,
+    z * x * k - y * s,
+    z * y * k + x * s,
+    c + z * z * k,
   ];
 }
