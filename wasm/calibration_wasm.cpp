@@ -7,32 +7,18 @@
 #include <vector>
 
 #include "lambdatwist/calibration.hpp"
+#include "calibration_abi.hpp"
 #include "wasm_abi.hpp"
 
 using namespace lambdatwist;
 
 namespace {
 
-namespace opt = c_abi::calibration_options;
 namespace res = c_abi::calibration_result;
 namespace view = c_abi::calibration_view;
 
 static_assert(res::stddev - res::camera == c_abi::camera::doubles, "calibration_result: camera");
 static_assert(view::rms - view::pose == c_abi::pose::doubles, "calibration_view: pose");
-
-CalibrationOptions decode_options(const double* o) {
-    // Out-of-range values become invalid ones the core rejects.
-    const double d = o[opt::distortion], it = o[opt::max_iterations];
-    CalibrationOptions c;
-    c.fix_aspect_ratio = o[opt::fix_aspect_ratio] != 0;
-    c.fix_principal_point = o[opt::fix_principal_point] != 0;
-    c.distortion = static_cast<DistortionModel>(d >= 0 && d < c_abi::distortion_model_count ? static_cast<int>(d) : 99);
-    c.reduce_model = o[opt::reduce_model] != 0;
-    c.principal_point_prior = o[opt::principal_point_prior];
-    c.outlier_ratio = o[opt::outlier_ratio];
-    c.max_iterations = it >= 1 && it <= 2147483647.0 ? static_cast<int>(it) : 0;
-    return c;
-}
 
 }  // namespace
 
@@ -50,7 +36,7 @@ LT_EXPORT std::int32_t lt_calibrate_camera(const double* pixels, const double* p
         offset += counts[k] > 0 ? counts[k] : 0;
     }
     CalibrationResult r;
-    const CalibrationStatus s = calibrate_camera(list, width, height, decode_options(options), &r);
+    const CalibrationStatus s = calibrate_camera(list, width, height, wasm::decode_calibration_options(options), &r);
     wasm::encode_camera(r.camera, result + res::camera);
     wasm::encode_camera(r.stddev, result + res::stddev);
     result[res::distortion] = static_cast<int>(r.distortion);

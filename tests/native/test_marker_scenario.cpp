@@ -58,7 +58,7 @@ TEST(MarkerScenario, DeterministicPerTrialSeedAndSigma) {
 }
 
 TEST(MarkerScenario, StatedProperties) {
-    const MarkerScenarioCamera& k = kMarkerCamera;
+    const ScenarioCamera& k = kMarkerCamera;
     double noise2 = 0, noise_sum = 0, min_d = 1e9, max_d = 0, max_tilt = 0, min_tilt = 90;
     int near_fronto = 0;
     for (int trial = 0; trial < kTrialsChecked; ++trial) {

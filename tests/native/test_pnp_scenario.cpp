@@ -55,7 +55,7 @@ TEST(PnPScenario, DeterministicPerTrialAndSeed) {
 }
 
 TEST(PnPScenario, StatedProperties) {
-    const PnPScenarioCamera& k = kPnPCamera;
+    const ScenarioCamera& k = kPnPCamera;
     for (std::size_t c = 0; c < pnp_cases().size(); ++c) {
         const PnPCase& pc = pnp_cases()[c];
         double noise2 = 0;

@@ -4,7 +4,8 @@
 #include <cmath>
 #include <limits>
 
-#include "wasm/abi.hpp"  // the calibration_options and camera layouts of the encoding
+#include "wasm/abi.hpp"  // the camera layout of the encoding
+#include "wasm/calibration_abi.hpp"
 #include "eval/report_format.hpp"
 #include "eval/scenario_random.hpp"
 
@@ -123,21 +124,14 @@ std::size_t calib_problem_doubles(int views, int points) {
 }
 
 void encode_calib_problem(const CalibProblem& p, const CalibrationOptions& c, double* out) {
-    namespace o = c_abi::calibration_options;
     namespace k = c_abi::camera;
     const std::size_t n = p.points.size() / 3, views = p.pixels.size();
     *out++ = p.width;
     *out++ = p.height;
     *out++ = static_cast<double>(views);
     for (std::size_t v = 0; v < views; ++v) *out++ = static_cast<double>(n);
-    out[o::fix_aspect_ratio] = c.fix_aspect_ratio;
-    out[o::fix_principal_point] = c.fix_principal_point;
-    out[o::distortion] = static_cast<int>(c.distortion);
-    out[o::reduce_model] = c.reduce_model;
-    out[o::principal_point_prior] = c.principal_point_prior;
-    out[o::outlier_ratio] = c.outlier_ratio;
-    out[o::max_iterations] = c.max_iterations;
-    out += o::doubles;
+    wasm::encode_calibration_options(c, out);
+    out += c_abi::calibration_options::doubles;
     for (const auto& px : p.pixels)
         for (double x : px) *out++ = x;
     for (std::size_t v = 0; v < views; ++v)
@@ -191,13 +185,10 @@ CalibTrialScore score_calibration(const CalibProblem& p, bool has_camera, const 
     return s;
 }
 
-void CalibAccumulator::add(const CalibTrialScore& score) { scores_.push_back(score); }
-
-CalibReport CalibAccumulator::report() const {
-    CalibReport r;
-    r.trials = scores_.size();
+void summarize(const std::vector<CalibTrialScore>& scores, CalibReport* report) {
+    CalibReport& r = *report;
     std::vector<double> focal, ray, ms;
-    for (const CalibTrialScore& s : scores_) {
+    for (const CalibTrialScore& s : scores) {
         r.failures += s.failed;
         r.within_2sd += s.within_2sd;
         focal.push_back(s.focal_rel);
@@ -209,7 +200,6 @@ CalibReport CalibAccumulator::report() const {
     r.median_ray_px = detail::nearest_rank_percentile(ray, 0.5);
     r.p90_ray_px = detail::nearest_rank_percentile(ray, 0.9);
     r.median_ms = detail::nearest_rank_percentile(ms, 0.5);
-    return r;
 }
 
 std::string to_json(const CalibReport& r) {

@@ -4,6 +4,7 @@
 #include <cstdio>
 #include <limits>
 
+#include "eval/pose_io.hpp"
 #include "eval/report_format.hpp"
 #include "eval/scenario_random.hpp"
 #include "lambdatwist/eval/pnp_scoring.hpp"
@@ -32,7 +33,7 @@ void random_tilt(SampleGenerator& rng, double* c, double* s) {
 
 // One draw of the geometry; false if a corner is behind the camera or outside the image.
 bool draw_pose(SampleGenerator& rng, MarkerTrial* trial) {
-    const MarkerScenarioCamera& k = kMarkerCamera;
+    const ScenarioCamera& k = kMarkerCamera;
     const double distance = rng.uniform(kMarkerMinDistance, kMarkerMaxDistance);
     const double u0 = rng.uniform(0, k.width), v0 = rng.uniform(0, k.height);
     const Vec3 ray = detail::normalized(Vec3{{(u0 - k.cx) / k.fx, (v0 - k.cy) / k.fy, 1.0}});
@@ -66,28 +67,20 @@ MarkerTrial generate_marker_trial(std::uint64_t seed, std::uint64_t index, doubl
 }
 
 void encode_marker_trial(const MarkerTrial& trial, double* out) {
-    for (int r = 0; r < 3; ++r)
-        for (int c = 0; c < 3; ++c) *out++ = trial.R(r, c);
-    for (int r = 0; r < 3; ++r) *out++ = trial.t(r);
+    detail::write_rt(trial.R, trial.t, out);
     for (double p : trial.pixels) *out++ = p;
 }
 
 MarkerTrial decode_marker_trial(const double* in) {
     MarkerTrial trial;
-    for (int r = 0; r < 3; ++r)
-        for (int c = 0; c < 3; ++c) trial.R(r, c) = *in++;
-    for (int r = 0; r < 3; ++r) trial.t(r) = *in++;
+    detail::read_rt(in, &trial.R, &trial.t);
     for (double& p : trial.pixels) p = *in++;
     return trial;
 }
 
 void encode_marker_result(const MarkerResult& m, double* out) {
     *out++ = m.count;
-    for (int p = 0; p < 2; ++p) {
-        for (int r = 0; r < 3; ++r)
-            for (int c = 0; c < 3; ++c) *out++ = m.R[p](r, c);
-        for (int r = 0; r < 3; ++r) *out++ = m.t[p](r);
-    }
+    for (int p = 0; p < 2; ++p) detail::write_rt(m.R[p], m.t[p], out);
     *out = m.us;
 }
 
@@ -95,11 +88,7 @@ MarkerResult decode_marker_result(const double* in) {
     MarkerResult m;
     const double count = *in++;
     m.count = count >= 2 ? 2 : count >= 1 ? 1 : 0;  // NaN or anything below 1: no pose
-    for (int p = 0; p < 2; ++p) {
-        for (int r = 0; r < 3; ++r)
-            for (int c = 0; c < 3; ++c) m.R[p](r, c) = *in++;
-        for (int r = 0; r < 3; ++r) m.t[p](r) = *in++;
-    }
+    for (int p = 0; p < 2; ++p) detail::read_rt(in, &m.R[p], &m.t[p]);
     m.us = *in;
     return m;
 }
@@ -117,7 +106,7 @@ MarkerTrialScore score_marker_trial(const MarkerTrial& trial, const MarkerResult
     }
     s.position_rel = (m.t[0] - trial.t).norm() / trial.t.norm();
     if (!std::isfinite(s.position_rel)) s.position_rel = kInf;
-    const MarkerScenarioCamera& k = kMarkerCamera;
+    const ScenarioCamera& k = kMarkerCamera;
     double worst = 0;
     for (int i = 0; i < 4; ++i) {
         const Eigen::Vector3d p = m.R[0] * marker_corner(i, kMarkerSize) + m.t[0];
@@ -131,15 +120,11 @@ MarkerTrialScore score_marker_trial(const MarkerTrial& trial, const MarkerResult
     return s;
 }
 
-void MarkerAccumulator::add(const MarkerTrialScore& score) { scores_.push_back(score); }
-
-MarkerReport MarkerAccumulator::report() const {
-    MarkerReport r;
-    r.trials = scores_.size();
-    if (r.trials == 0) return r;
+void summarize(const std::vector<MarkerTrialScore>& scores, MarkerReport* report) {
+    MarkerReport& r = *report;
     std::vector<double> rot, pos, us;
     double us_sum = 0;
-    for (const MarkerTrialScore& s : scores_) {
+    for (const MarkerTrialScore& s : scores) {
         r.failures += s.failed;
         r.flips += !s.failed && !(s.rotation_deg <= kMarkerFlipDeg);
         r.within += s.min_rotation_deg <= kMarkerFlipDeg;
@@ -157,7 +142,6 @@ MarkerReport MarkerAccumulator::report() const {
     r.median_pos_rel = detail::nearest_rank_percentile(pos, 0.5);
     r.median_us = detail::nearest_rank_percentile(us, 0.5);
     r.mean_us = us_sum / n;
-    return r;
 }
 
 std::string to_json(const MarkerReport& r) {

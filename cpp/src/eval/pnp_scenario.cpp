@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 
+#include "eval/pose_io.hpp"
 #include "eval/scenario_random.hpp"
 
 namespace lambdatwist {
@@ -39,7 +40,7 @@ PnPTrial generate_pnp_trial(std::size_t case_index, std::uint64_t seed, std::uin
     const PnPCase& c = pnp_cases()[case_index];
     // The data sets' stream and Gaussian (xoshiro256**, Marsaglia), used as a plain source here.
     SampleGenerator rng(Dataset::generic, detail::trial_seed(case_index, seed, index));
-    const PnPScenarioCamera& cam = kPnPCamera;
+    const ScenarioCamera& cam = kPnPCamera;
 
     // Camera centre, optical axis towards the origin, random roll about it.
     const double distance = rng.uniform(kPnPMinDistance, kPnPMaxDistance);
@@ -96,9 +97,7 @@ PnPTrial generate_pnp_trial(std::size_t case_index, std::uint64_t seed, std::uin
 
 void encode_pnp_trial(const PnPTrial& trial, double* out) {
     const int n = static_cast<int>(trial.inliers.size());
-    for (int r = 0; r < 3; ++r)
-        for (int k = 0; k < 3; ++k) *out++ = trial.R(r, k);
-    for (int r = 0; r < 3; ++r) *out++ = trial.t(r);
+    detail::write_rt(trial.R, trial.t, out);
     for (int i = 0; i < 2 * n; ++i) *out++ = trial.pixels[i];
     for (int i = 0; i < 3 * n; ++i) *out++ = trial.points[i];
     for (int i = 0; i < n; ++i) *out++ = trial.inliers[i];
@@ -106,9 +105,7 @@ void encode_pnp_trial(const PnPTrial& trial, double* out) {
 
 PnPTrial decode_pnp_trial(const double* in, int n) {
     PnPTrial trial;
-    for (int r = 0; r < 3; ++r)
-        for (int k = 0; k < 3; ++k) trial.R(r, k) = *in++;
-    for (int r = 0; r < 3; ++r) trial.t(r) = *in++;
+    detail::read_rt(in, &trial.R, &trial.t);
     trial.pixels.assign(in, in + 2 * n);
     in += 2 * n;
     trial.points.assign(in, in + 3 * n);

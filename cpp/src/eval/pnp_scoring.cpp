@@ -4,6 +4,7 @@
 #include <cstdio>
 #include <limits>
 
+#include "eval/pose_io.hpp"
 #include "eval/report_format.hpp"
 
 namespace lambdatwist {
@@ -16,9 +17,7 @@ constexpr double kInf = std::numeric_limits<double>::infinity();
 
 void encode_pnp_estimate(const PnPEstimate& e, int n, double* out) {
     *out++ = e.has_pose ? 1 : 0;
-    for (int r = 0; r < 3; ++r)
-        for (int k = 0; k < 3; ++k) *out++ = e.R(r, k);
-    for (int r = 0; r < 3; ++r) *out++ = e.t(r);
+    detail::write_rt(e.R, e.t, out);
     *out++ = e.ms;
     for (int i = 0; i < n; ++i) *out++ = i < static_cast<int>(e.inliers.size()) && e.inliers[i] ? 1 : 0;
 }
@@ -26,9 +25,7 @@ void encode_pnp_estimate(const PnPEstimate& e, int n, double* out) {
 PnPEstimate decode_pnp_estimate(const double* in, int n) {
     PnPEstimate e;
     e.has_pose = *in++ != 0;
-    for (int r = 0; r < 3; ++r)
-        for (int k = 0; k < 3; ++k) e.R(r, k) = *in++;
-    for (int r = 0; r < 3; ++r) e.t(r) = *in++;
+    detail::read_rt(in, &e.R, &e.t);
     e.ms = *in++;
     e.inliers.resize(n);
     for (int i = 0; i < n; ++i) e.inliers[i] = in[i] != 0;
@@ -65,15 +62,11 @@ PnPTrialScore score_pnp_trial(const PnPTrial& trial, const PnPEstimate& e) {
     return s;
 }
 
-void PnPAccumulator::add(const PnPTrialScore& score) { scores_.push_back(score); }
-
-PnPReport PnPAccumulator::report() const {
-    PnPReport r;
-    r.trials = scores_.size();
-    if (r.trials == 0) return r;
+void summarize(const std::vector<PnPTrialScore>& scores, PnPReport* report) {
+    PnPReport& r = *report;
     std::vector<double> rot, pos, ms;
     double recall = 0, precision = 0, ms_sum = 0;
-    for (const PnPTrialScore& s : scores_) {
+    for (const PnPTrialScore& s : scores) {
         r.successes += s.success;
         r.no_pose += std::isinf(s.rotation_deg);
         rot.push_back(s.rotation_deg);
@@ -93,7 +86,6 @@ PnPReport PnPAccumulator::report() const {
     r.precision = precision / n;
     r.median_ms = detail::nearest_rank_percentile(ms, 0.5);
     r.mean_ms = ms_sum / n;
-    return r;
 }
 
 // 9 significant digits: enough for any comparison the bench makes.

@@ -4,6 +4,7 @@
 #include <cstdio>
 #include <limits>
 
+#include "eval/pose_io.hpp"
 #include "eval/report_format.hpp"
 #include "eval/scenario_random.hpp"
 #include "math/rotation_log.hpp"
@@ -37,7 +38,7 @@ struct Knots {
 };
 
 Knots draw_knots(SampleGenerator& rng, double* miss_rate, int* burst_start, int* burst_length) {
-    const TrackScenarioCamera& k = kTrackCamera;
+    const ScenarioCamera& k = kTrackCamera;
     Knots K;
     const double d_mid = detail::log_uniform(rng, 0.3, 2.0), half = d_mid * rng.uniform(0.05, 0.3);
     const double d_lo = std::fmax(0.3, d_mid - half), d_hi = std::fmin(2.0, d_mid + half);
@@ -74,7 +75,7 @@ Knots draw_knots(SampleGenerator& rng, double* miss_rate, int* burst_start, int*
 
 // The true pose at time s (seconds).
 void pose_at(const Knots& K, double s, Eigen::Matrix3d* R, Eigen::Vector3d* t) {
-    const TrackScenarioCamera& k = kTrackCamera;
+    const ScenarioCamera& k = kTrackCamera;
     const double x = s / K.seconds;
     const int i = static_cast<int>(x);
     const double u = x - i;
@@ -105,7 +106,7 @@ std::vector<TrackFrame> generate_track_sequence(std::uint64_t seed, std::uint64_
     double miss_rate;
     int burst_start, burst_length;
     const Knots K = draw_knots(rng, &miss_rate, &burst_start, &burst_length);
-    const TrackScenarioCamera& k = kTrackCamera;
+    const ScenarioCamera& k = kTrackCamera;
     std::vector<TrackFrame> frames(kTrackFrames);
     for (int f = 0; f < kTrackFrames; ++f) {
         TrackFrame& fr = frames[f];
@@ -135,9 +136,7 @@ std::vector<TrackFrame> generate_track_sequence(std::uint64_t seed, std::uint64_
 void encode_track_frame(const TrackFrame& f, double* out) {
     *out++ = f.time_ms;
     *out++ = f.detected ? 1 : 0;
-    for (int r = 0; r < 3; ++r)
-        for (int c = 0; c < 3; ++c) *out++ = f.R(r, c);
-    for (int r = 0; r < 3; ++r) *out++ = f.t(r);
+    detail::write_rt(f.R, f.t, out);
     for (double c : f.corners) *out++ = c;
 }
 
@@ -145,9 +144,7 @@ TrackFrame decode_track_frame(const double* in) {
     TrackFrame f;
     f.time_ms = *in++;
     f.detected = *in++ == 1;
-    for (int r = 0; r < 3; ++r)
-        for (int c = 0; c < 3; ++c) f.R(r, c) = *in++;
-    for (int r = 0; r < 3; ++r) f.t(r) = *in++;
+    detail::read_rt(in, &f.R, &f.t);
     for (double& c : f.corners) c = *in++;
     return f;
 }

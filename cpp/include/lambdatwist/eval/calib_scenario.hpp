@@ -30,6 +30,7 @@
 #include <vector>
 
 #include "lambdatwist/calibration.hpp"
+#include "lambdatwist/eval/trial_accumulator.hpp"
 
 namespace lambdatwist {
 
@@ -92,14 +93,10 @@ struct CalibReport {
     double median_ms = 0;
 };
 
-class CalibAccumulator {
-public:
-    void add(const CalibTrialScore& score);
-    CalibReport report() const;
+// The report's figures over scores (at least one), `trials` already set.
+void summarize(const std::vector<CalibTrialScore>& scores, CalibReport* report);
 
-private:
-    std::vector<CalibTrialScore> scores_;
-};
+using CalibAccumulator = TrialAccumulator<CalibTrialScore, CalibReport>;
 
 std::string to_json(const CalibReport& report);
 

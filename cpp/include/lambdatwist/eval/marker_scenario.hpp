@@ -41,14 +41,13 @@
 #include <string>
 #include <vector>
 
+#include "lambdatwist/eval/scenario_camera.hpp"
+#include "lambdatwist/eval/trial_accumulator.hpp"
+
 namespace lambdatwist {
 
-struct MarkerScenarioCamera {
-    double fx = 1108.5125168440813, fy = 1108.5125168440813;  // 640 sqrt(3)
-    double cx = 640, cy = 360;
-    double width = 1280, height = 720;
-};
-constexpr MarkerScenarioCamera kMarkerCamera{};
+// fx = fy = 640 sqrt(3).
+constexpr ScenarioCamera kMarkerCamera{1108.5125168440813, 1108.5125168440813, 640, 360, 1280, 720};
 constexpr double kMarkerSize = 0.1;  // side, metres
 constexpr double kMarkerMinDistance = 0.15, kMarkerMaxDistance = 2.0;
 constexpr double kMarkerMaxTiltDeg = 75;
@@ -102,14 +101,10 @@ struct MarkerReport {
     double median_us = 0, mean_us = 0;
 };
 
-class MarkerAccumulator {
-public:
-    void add(const MarkerTrialScore& score);
-    MarkerReport report() const;
+// The report's figures over scores (at least one), `trials` already set.
+void summarize(const std::vector<MarkerTrialScore>& scores, MarkerReport* report);
 
-private:
-    std::vector<MarkerTrialScore> scores_;
-};
+using MarkerAccumulator = TrialAccumulator<MarkerTrialScore, MarkerReport>;
 
 // The report as one JSON object with the field names above (infinite values as null).
 std::string to_json(const MarkerReport& report);

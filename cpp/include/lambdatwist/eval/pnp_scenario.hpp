@@ -23,13 +23,11 @@
 #include <string>
 #include <vector>
 
+#include "lambdatwist/eval/scenario_camera.hpp"
+
 namespace lambdatwist {
 
-struct PnPScenarioCamera {
-    double fx = 500, fy = 500, cx = 320, cy = 240;
-    double width = 640, height = 480;
-};
-constexpr PnPScenarioCamera kPnPCamera{};
+constexpr ScenarioCamera kPnPCamera{500, 500, 320, 240, 640, 480};
 constexpr double kPnPNoisePixels = 1.0;
 constexpr double kPnPMinDistance = 2.0, kPnPMaxDistance = 8.0;
 constexpr double kPnPMinElevationSin = 0.5;  // sin(30 deg): planar cameras at least 30 deg above z = 0

@@ -17,6 +17,7 @@
 #include <vector>
 
 #include "lambdatwist/eval/pnp_scenario.hpp"
+#include "lambdatwist/eval/trial_accumulator.hpp"
 
 namespace lambdatwist {
 
@@ -59,14 +60,10 @@ struct PnPReport {
     double median_ms = 0, mean_ms = 0;
 };
 
-class PnPAccumulator {
-public:
-    void add(const PnPTrialScore& score);
-    PnPReport report() const;
+// The report's figures over scores (at least one), `trials` already set.
+void summarize(const std::vector<PnPTrialScore>& scores, PnPReport* report);
 
-private:
-    std::vector<PnPTrialScore> scores_;
-};
+using PnPAccumulator = TrialAccumulator<PnPTrialScore, PnPReport>;
 
 // The report as one JSON object with the field names above (infinite values as null); `extra`
 // goes verbatim after the opening brace (e.g. "\"name\":\"...\","). Every tool's rows use it.

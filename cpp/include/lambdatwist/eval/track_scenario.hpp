@@ -39,13 +39,11 @@
 #include <string>
 #include <vector>
 
+#include "lambdatwist/eval/scenario_camera.hpp"
+
 namespace lambdatwist {
 
-struct TrackScenarioCamera {
-    double fx = 1000, fy = 1000, cx = 640, cy = 360;
-    double width = 1280, height = 720;
-};
-constexpr TrackScenarioCamera kTrackCamera{};
+constexpr ScenarioCamera kTrackCamera{1000, 1000, 640, 360, 1280, 720};
 constexpr double kTrackMarkerSize = 0.1;
 constexpr int kTrackFrames = 300;
 constexpr double kTrackFrameMs = 1000.0 / 30.0;
