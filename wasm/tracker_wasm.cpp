@@ -21,18 +21,23 @@ static_assert(res::smoothed - res::pose == c_abi::marker_pose::doubles, "marker_
 static_assert(res::angular_velocity - res::smoothed == c_abi::pose::doubles, "marker_track_result: smoothed");
 static_assert(opt::corner_sigma - opt::camera == c_abi::camera::doubles, "marker_tracker_options: camera");
 
+// The options' fields besides the camera (all double), each at its offset in the layout: what
+// decode_options reads and wasm::encode_tracker_options writes.
+constexpr struct {
+    int at;
+    double MarkerTrackerOptions::*field;
+} kScalarOptions[] = {{opt::size, &MarkerTrackerOptions::size},
+                      {opt::corner_sigma, &MarkerTrackerOptions::corner_sigma},
+                      {opt::rotation_noise, &MarkerTrackerOptions::rotation_noise},
+                      {opt::translation_noise, &MarkerTrackerOptions::translation_noise},
+                      {opt::switch_penalty, &MarkerTrackerOptions::switch_penalty},
+                      {opt::settle_margin, &MarkerTrackerOptions::settle_margin},
+                      {opt::max_gap_ms, &MarkerTrackerOptions::max_gap_ms}};
+
 MarkerTrackerOptions decode_options(const double* o) {
-    namespace k = c_abi::camera;
-    const double* c = o + opt::camera;
     MarkerTrackerOptions m;
-    m.size = o[opt::size];
-    m.camera = Camera{c[k::fx], c[k::fy], c[k::cx], c[k::cy], c[k::k1], c[k::k2], c[k::p1], c[k::p2], c[k::k3]};
-    m.corner_sigma = o[opt::corner_sigma];
-    m.rotation_noise = o[opt::rotation_noise];
-    m.translation_noise = o[opt::translation_noise];
-    m.switch_penalty = o[opt::switch_penalty];
-    m.settle_margin = o[opt::settle_margin];
-    m.max_gap_ms = o[opt::max_gap_ms];
+    m.camera = wasm::decode_camera(o + opt::camera);
+    for (const auto& f : kScalarOptions) m.*f.field = o[f.at];
     return m;
 }
 
@@ -64,6 +69,11 @@ __attribute__((noinline)) void encode_result(const MarkerTrackResult& r, double*
 }
 
 }  // namespace
+
+void wasm::encode_tracker_options(const MarkerTrackerOptions& o, double* out) {
+    encode_camera(o.camera, out + opt::camera);
+    for (const auto& f : kScalarOptions) out[f.at] = o.*f.field;
+}
 
 // Declared, with what each does, in tracker_wasm.hpp.
 LT_EXPORT std::int32_t lt_marker_tracker_check(const double* options) {

@@ -29,3 +29,11 @@ void lt_marker_tracker_reset(lambdatwist::MarkerTracker* tracker);
 
 void lt_marker_tracker_delete(lambdatwist::MarkerTracker* tracker);
 }
+
+namespace lambdatwist::wasm {
+
+// o in the marker_tracker_options layout, as lt_marker_tracker_new and lt_marker_tracker_check
+// read it.
+void encode_tracker_options(const MarkerTrackerOptions& o, double* out);
+
+}  // namespace lambdatwist::wasm

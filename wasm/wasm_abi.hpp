@@ -30,6 +30,12 @@ inline void encode_camera(const Camera& c, double* out) {
     out[k::k1] = c.k1, out[k::k2] = c.k2, out[k::p1] = c.p1, out[k::p2] = c.p2, out[k::k3] = c.k3;
 }
 
+// The camera from its layout (encode_camera's inverse).
+inline Camera decode_camera(const double* c) {
+    namespace k = c_abi::camera;
+    return Camera{c[k::fx], c[k::fy], c[k::cx], c[k::cy], c[k::k1], c[k::k2], c[k::p1], c[k::p2], c[k::k3]};
+}
+
 // Sets R and t of *pose from a pose in the 19-double layout (the rest is not read).
 inline void decode_pose_rt(const double* v, CameraPose* pose) {
     for (int i = 0; i < 9; ++i) pose->R(i / 3, i % 3) = v[i];

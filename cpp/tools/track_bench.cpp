@@ -97,17 +97,8 @@ int track_run(const TrackArgs& args) {
     if (trailing != 0 || in.size() % kSequenceDoubles != 0)
         return error(args.input + " is not whole sequences of " + std::to_string(kTrackFrames) + " frames");
     // The options in the C ABI's layout, then the tracker as the wasm module runs it.
-    const MarkerTrackerOptions o = tracker_options(args);
-    namespace k = c_abi::marker_tracker_options;
-    double options[k::doubles];
-    options[k::size] = o.size;
-    wasm::encode_camera(o.camera, options + k::camera);
-    options[k::corner_sigma] = o.corner_sigma;
-    options[k::rotation_noise] = o.rotation_noise;
-    options[k::translation_noise] = o.translation_noise;
-    options[k::switch_penalty] = o.switch_penalty;
-    options[k::settle_margin] = o.settle_margin;
-    options[k::max_gap_ms] = o.max_gap_ms;
+    double options[c_abi::marker_tracker_options::doubles];
+    wasm::encode_tracker_options(tracker_options(args), options);
     constexpr int kOut = 1 + c_abi::marker_track_result::doubles;
     std::vector<double> out(in.size() / kTrackFrameDoubles * kOut, 0.0);
     for (std::size_t s = 0; s < in.size() / kSequenceDoubles; ++s) {
