@@ -1,6 +1,6 @@
 // Writes the two sides of the C ABI's contract from its one table, wasm/abi.json: wasm/abi.hpp
-// (C++: each layout's offsets and size, each status name by value, and static_asserts that the
-// core's enums have those values) and js/src/abi.ts (the same as TypeScript constants).
+// (C++: each layout's offsets and size, each status name by value, and for each enum one
+// static_assert that the core's enum has those values) and js/src/abi.ts (the same as TypeScript constants).
 // --check writes nothing and exits 1 if either file is not what the table gives (npm run lint).
 import { spawnSync } from 'node:child_process';
 import { readFileSync, writeFileSync } from 'node:fs';
@@ -53,12 +53,27 @@ export function cppSource(table) {
     '#include "lambdatwist/robust_pose.hpp"',
     '',
   ];
-  lines.push('namespace lambdatwist::c_abi {', '');
+  lines.push(
+    'namespace lambdatwist::c_abi {',
+    '',
+    '// True when the values are 0, 1, 2, ... in the order given: an enum numbered as its table lists it.',
+    'template <class... E>',
+    'constexpr bool numbered_in_order(E... values) {',
+    '    int i = 0;',
+    '    return ((static_cast<int>(values) == i++) && ...);',
+    '}',
+    '',
+  );
   for (const [name, spec] of Object.entries(table.layouts)) {
     const { fields: fs, size } = fields(spec);
-    lines.push(`// ${name}: ${size} float64 (offsets; a field of several values starts there)`, `namespace ${name} {`);
-    for (const f of fs) lines.push(`constexpr int ${f.name} = ${f.offset};`);
-    lines.push(`constexpr int doubles = ${size};`, `}  // namespace ${name}`, '');
+    const offsets = fs.map((f) => `${f.name} = ${f.offset}`).join(', ');
+    lines.push(
+      `// ${name}: ${size} float64 (offsets; a field of several values starts there)`,
+      `namespace ${name} {`,
+      `constexpr int ${offsets}, doubles = ${size};`,
+      `}  // namespace ${name}`,
+      '',
+    );
   }
   for (const [name, { cpp, values }] of Object.entries(table.enums)) {
     lines.push(
@@ -66,10 +81,10 @@ export function cppSource(table) {
       `constexpr const char* ${name}_names[] = {${values.map((v) => `"${v}"`).join(', ')}};`,
     );
     lines.push(`constexpr int ${name}_count = ${values.length};`);
-    for (const [i, v] of values.entries()) {
-      lines.push(`static_assert(static_cast<int>(${cpp}::${v}) == ${i}, "abi.json: ${cpp}::${v}");`);
-    }
-    lines.push('');
+    lines.push(
+      `static_assert(numbered_in_order(${values.map((v) => `${cpp}::${v}`).join(', ')}), "abi.json: ${cpp}'s values");`,
+      '',
+    );
   }
   lines.push('static_assert(pose::doubles == kPoseDoubles, "abi.json: the pose layout is pose.hpp\'s");', '');
   lines.push('}  // namespace lambdatwist::c_abi', '');

@@ -7,241 +7,124 @@
 
 namespace lambdatwist::c_abi {
 
+// True when the values are 0, 1, 2, ... in the order given: an enum numbered as its table lists it.
+template <class... E>
+constexpr bool numbered_in_order(E... values) {
+    int i = 0;
+    return ((static_cast<int>(values) == i++) && ...);
+}
+
 // pose: 19 float64 (offsets; a field of several values starts there)
 namespace pose {
-constexpr int R = 0;
-constexpr int t = 9;
-constexpr int q = 12;
-constexpr int center = 16;
-constexpr int doubles = 19;
+constexpr int R = 0, t = 9, q = 12, center = 16, doubles = 19;
 }  // namespace pose
 
 // marker_pose: 20 float64 (offsets; a field of several values starts there)
 namespace marker_pose {
-constexpr int pose = 0;
-constexpr int rms_error = 19;
-constexpr int doubles = 20;
+constexpr int pose = 0, rms_error = 19, doubles = 20;
 }  // namespace marker_pose
 
 // camera: 9 float64 (offsets; a field of several values starts there)
 namespace camera {
-constexpr int fx = 0;
-constexpr int fy = 1;
-constexpr int cx = 2;
-constexpr int cy = 3;
-constexpr int k1 = 4;
-constexpr int k2 = 5;
-constexpr int p1 = 6;
-constexpr int p2 = 7;
-constexpr int k3 = 8;
-constexpr int doubles = 9;
+constexpr int fx = 0, fy = 1, cx = 2, cy = 3, k1 = 4, k2 = 5, p1 = 6, p2 = 7, k3 = 8, doubles = 9;
 }  // namespace camera
 
 // ransac_options: 8 float64 (offsets; a field of several values starts there)
 namespace ransac_options {
-constexpr int threshold = 0;
-constexpr int confidence = 1;
-constexpr int min_iterations = 2;
-constexpr int max_iterations = 3;
-constexpr int seed_lo = 4;
-constexpr int seed_hi = 5;
-constexpr int loss = 6;
-constexpr int refine = 7;
-constexpr int doubles = 8;
+constexpr int threshold = 0, confidence = 1, min_iterations = 2, max_iterations = 3, seed_lo = 4, seed_hi = 5, loss = 6,
+              refine = 7, doubles = 8;
 }  // namespace ransac_options
 
 // ransac_stats: 4 float64 (offsets; a field of several values starts there)
 namespace ransac_stats {
-constexpr int num_inliers = 0;
-constexpr int iterations = 1;
-constexpr int refinements = 2;
-constexpr int score = 3;
-constexpr int doubles = 4;
+constexpr int num_inliers = 0, iterations = 1, refinements = 2, score = 3, doubles = 4;
 }  // namespace ransac_stats
 
 // marker_scenario: 15 float64 (offsets; a field of several values starts there)
 namespace marker_scenario {
-constexpr int fx = 0;
-constexpr int fy = 1;
-constexpr int cx = 2;
-constexpr int cy = 3;
-constexpr int width = 4;
-constexpr int height = 5;
-constexpr int marker_size = 6;
-constexpr int min_distance = 7;
-constexpr int max_distance = 8;
-constexpr int max_tilt_deg = 9;
-constexpr int flip_deg = 10;
-constexpr int sigma_count = 11;
-constexpr int sigmas = 12;
-constexpr int doubles = 15;
+constexpr int fx = 0, fy = 1, cx = 2, cy = 3, width = 4, height = 5, marker_size = 6, min_distance = 7,
+              max_distance = 8, max_tilt_deg = 9, flip_deg = 10, sigma_count = 11, sigmas = 12, doubles = 15;
 }  // namespace marker_scenario
 
 // marker_trial: 20 float64 (offsets; a field of several values starts there)
 namespace marker_trial {
-constexpr int R = 0;
-constexpr int t = 9;
-constexpr int corners = 12;
-constexpr int doubles = 20;
+constexpr int R = 0, t = 9, corners = 12, doubles = 20;
 }  // namespace marker_trial
 
 // marker_result: 26 float64 (offsets; a field of several values starts there)
 namespace marker_result {
-constexpr int count = 0;
-constexpr int R0 = 1;
-constexpr int t0 = 10;
-constexpr int R1 = 13;
-constexpr int t1 = 22;
-constexpr int us = 25;
-constexpr int doubles = 26;
+constexpr int count = 0, R0 = 1, t0 = 10, R1 = 13, t1 = 22, us = 25, doubles = 26;
 }  // namespace marker_result
 
 // marker_score: 4 float64 (offsets; a field of several values starts there)
 namespace marker_score {
-constexpr int rotation_deg = 0;
-constexpr int min_rotation_deg = 1;
-constexpr int position_rel = 2;
-constexpr int reprojection_px = 3;
-constexpr int doubles = 4;
+constexpr int rotation_deg = 0, min_rotation_deg = 1, position_rel = 2, reprojection_px = 3, doubles = 4;
 }  // namespace marker_score
 
 // marker_tracker_options: 16 float64 (offsets; a field of several values starts there)
 namespace marker_tracker_options {
-constexpr int size = 0;
-constexpr int camera = 1;
-constexpr int corner_sigma = 10;
-constexpr int rotation_noise = 11;
-constexpr int translation_noise = 12;
-constexpr int switch_penalty = 13;
-constexpr int settle_margin = 14;
-constexpr int max_gap_ms = 15;
-constexpr int doubles = 16;
+constexpr int size = 0, camera = 1, corner_sigma = 10, rotation_noise = 11, translation_noise = 12, switch_penalty = 13,
+              settle_margin = 14, max_gap_ms = 15, doubles = 16;
 }  // namespace marker_tracker_options
 
 // marker_track_result: 96 float64 (offsets; a field of several values starts there)
 namespace marker_track_result {
-constexpr int poses = 0;
-constexpr int pose = 40;
-constexpr int smoothed = 60;
-constexpr int angular_velocity = 79;
-constexpr int velocity = 82;
-constexpr int margin = 85;
-constexpr int corner_sigma = 86;
-constexpr int count = 87;
-constexpr int frame_status = 88;
-constexpr int branch = 89;
-constexpr int frames = 90;
-constexpr int has_pose = 91;
-constexpr int has_smoothed = 92;
-constexpr int predicted = 93;
-constexpr int settled = 94;
-constexpr int restarted = 95;
-constexpr int doubles = 96;
+constexpr int poses = 0, pose = 40, smoothed = 60, angular_velocity = 79, velocity = 82, margin = 85, corner_sigma = 86,
+              count = 87, frame_status = 88, branch = 89, frames = 90, has_pose = 91, has_smoothed = 92, predicted = 93,
+              settled = 94, restarted = 95, doubles = 96;
 }  // namespace marker_track_result
 
 // track_scenario: 12 float64 (offsets; a field of several values starts there)
 namespace track_scenario {
-constexpr int fx = 0;
-constexpr int fy = 1;
-constexpr int cx = 2;
-constexpr int cy = 3;
-constexpr int width = 4;
-constexpr int height = 5;
-constexpr int marker_size = 6;
-constexpr int frames = 7;
-constexpr int frame_ms = 8;
-constexpr int sigma_count = 9;
-constexpr int sigmas = 10;
-constexpr int doubles = 12;
+constexpr int fx = 0, fy = 1, cx = 2, cy = 3, width = 4, height = 5, marker_size = 6, frames = 7, frame_ms = 8,
+              sigma_count = 9, sigmas = 10, doubles = 12;
 }  // namespace track_scenario
 
 // track_frame: 22 float64 (offsets; a field of several values starts there)
 namespace track_frame {
-constexpr int time_ms = 0;
-constexpr int detected = 1;
-constexpr int R = 2;
-constexpr int t = 11;
-constexpr int corners = 14;
-constexpr int doubles = 22;
+constexpr int time_ms = 0, detected = 1, R = 2, t = 11, corners = 14, doubles = 22;
 }  // namespace track_frame
 
 // track_estimate: 11 float64 (offsets; a field of several values starts there)
 namespace track_estimate {
-constexpr int has_pose = 0;
-constexpr int R = 1;
-constexpr int us = 10;
-constexpr int doubles = 11;
+constexpr int has_pose = 0, R = 1, us = 10, doubles = 11;
 }  // namespace track_estimate
 
 // calibration_options: 7 float64 (offsets; a field of several values starts there)
 namespace calibration_options {
-constexpr int fix_aspect_ratio = 0;
-constexpr int fix_principal_point = 1;
-constexpr int distortion = 2;
-constexpr int reduce_model = 3;
-constexpr int principal_point_prior = 4;
-constexpr int outlier_ratio = 5;
-constexpr int max_iterations = 6;
-constexpr int doubles = 7;
+constexpr int fix_aspect_ratio = 0, fix_principal_point = 1, distortion = 2, reduce_model = 3,
+              principal_point_prior = 4, outlier_ratio = 5, max_iterations = 6, doubles = 7;
 }  // namespace calibration_options
 
 // calibration_result: 25 float64 (offsets; a field of several values starts there)
 namespace calibration_result {
-constexpr int camera = 0;
-constexpr int stddev = 9;
-constexpr int distortion = 18;
-constexpr int principal_point_estimated = 19;
-constexpr int rms = 20;
-constexpr int sigma = 21;
-constexpr int degrees_of_freedom = 22;
-constexpr int iterations = 23;
-constexpr int views_used = 24;
-constexpr int doubles = 25;
+constexpr int camera = 0, stddev = 9, distortion = 18, principal_point_estimated = 19, rms = 20, sigma = 21,
+              degrees_of_freedom = 22, iterations = 23, views_used = 24, doubles = 25;
 }  // namespace calibration_result
 
 // calibration_view: 21 float64 (offsets; a field of several values starts there)
 namespace calibration_view {
-constexpr int pose = 0;
-constexpr int rms = 19;
-constexpr int used = 20;
-constexpr int doubles = 21;
+constexpr int pose = 0, rms = 19, used = 20, doubles = 21;
 }  // namespace calibration_view
 
 // calib_scenario: 20 float64 (offsets; a field of several values starts there)
 namespace calib_scenario {
-constexpr int width = 0;
-constexpr int height = 1;
-constexpr int fail_px = 2;
-constexpr int case_count = 3;
-constexpr int cases = 4;
-constexpr int doubles = 20;
+constexpr int width = 0, height = 1, fail_px = 2, case_count = 3, cases = 4, doubles = 20;
 }  // namespace calib_scenario
 
 // calib_case: 4 float64 (offsets; a field of several values starts there)
 namespace calib_case {
-constexpr int target = 0;
-constexpr int views = 1;
-constexpr int sigma = 2;
-constexpr int points = 3;
-constexpr int doubles = 4;
+constexpr int target = 0, views = 1, sigma = 2, points = 3, doubles = 4;
 }  // namespace calib_case
 
 // calib_estimate: 12 float64 (offsets; a field of several values starts there)
 namespace calib_estimate {
-constexpr int ok = 0;
-constexpr int camera = 1;
-constexpr int ms = 10;
-constexpr int focal_sd = 11;
-constexpr int doubles = 12;
+constexpr int ok = 0, camera = 1, ms = 10, focal_sd = 11, doubles = 12;
 }  // namespace calib_estimate
 
 // calib_score: 4 float64 (offsets; a field of several values starts there)
 namespace calib_score {
-constexpr int focal_rel = 0;
-constexpr int ray_px = 1;
-constexpr int failed = 2;
-constexpr int within_2sd = 3;
-constexpr int doubles = 4;
+constexpr int focal_rel = 0, ray_px = 1, failed = 2, within_2sd = 3, doubles = 4;
 }  // namespace calib_score
 
 // P3PStatus by value.
@@ -254,33 +137,25 @@ constexpr const char* p3p_status_names[] = {"ok",
                                             "collinear_points",
                                             "invalid_argument"};
 constexpr int p3p_status_count = 8;
-static_assert(static_cast<int>(P3PStatus::ok) == 0, "abi.json: P3PStatus::ok");
-static_assert(static_cast<int>(P3PStatus::no_solution) == 1, "abi.json: P3PStatus::no_solution");
-static_assert(static_cast<int>(P3PStatus::non_finite_input) == 2, "abi.json: P3PStatus::non_finite_input");
-static_assert(static_cast<int>(P3PStatus::zero_bearing) == 3, "abi.json: P3PStatus::zero_bearing");
-static_assert(static_cast<int>(P3PStatus::parallel_bearings) == 4, "abi.json: P3PStatus::parallel_bearings");
-static_assert(static_cast<int>(P3PStatus::coincident_points) == 5, "abi.json: P3PStatus::coincident_points");
-static_assert(static_cast<int>(P3PStatus::collinear_points) == 6, "abi.json: P3PStatus::collinear_points");
-static_assert(static_cast<int>(P3PStatus::invalid_argument) == 7, "abi.json: P3PStatus::invalid_argument");
+static_assert(numbered_in_order(P3PStatus::ok, P3PStatus::no_solution, P3PStatus::non_finite_input,
+                                P3PStatus::zero_bearing, P3PStatus::parallel_bearings, P3PStatus::coincident_points,
+                                P3PStatus::collinear_points, P3PStatus::invalid_argument),
+              "abi.json: P3PStatus's values");
 
 // PnPStatus by value.
 constexpr const char* pnp_status_names[] = {
     "ok", "too_few_points", "non_finite_input", "degenerate_points", "invalid_camera", "invalid_argument", "no_model"};
 constexpr int pnp_status_count = 7;
-static_assert(static_cast<int>(PnPStatus::ok) == 0, "abi.json: PnPStatus::ok");
-static_assert(static_cast<int>(PnPStatus::too_few_points) == 1, "abi.json: PnPStatus::too_few_points");
-static_assert(static_cast<int>(PnPStatus::non_finite_input) == 2, "abi.json: PnPStatus::non_finite_input");
-static_assert(static_cast<int>(PnPStatus::degenerate_points) == 3, "abi.json: PnPStatus::degenerate_points");
-static_assert(static_cast<int>(PnPStatus::invalid_camera) == 4, "abi.json: PnPStatus::invalid_camera");
-static_assert(static_cast<int>(PnPStatus::invalid_argument) == 5, "abi.json: PnPStatus::invalid_argument");
-static_assert(static_cast<int>(PnPStatus::no_model) == 6, "abi.json: PnPStatus::no_model");
+static_assert(numbered_in_order(PnPStatus::ok, PnPStatus::too_few_points, PnPStatus::non_finite_input,
+                                PnPStatus::degenerate_points, PnPStatus::invalid_camera, PnPStatus::invalid_argument,
+                                PnPStatus::no_model),
+              "abi.json: PnPStatus's values");
 
 // RobustLoss by value.
 constexpr const char* robust_loss_names[] = {"truncated", "huber", "cauchy"};
 constexpr int robust_loss_count = 3;
-static_assert(static_cast<int>(RobustLoss::truncated) == 0, "abi.json: RobustLoss::truncated");
-static_assert(static_cast<int>(RobustLoss::huber) == 1, "abi.json: RobustLoss::huber");
-static_assert(static_cast<int>(RobustLoss::cauchy) == 2, "abi.json: RobustLoss::cauchy");
+static_assert(numbered_in_order(RobustLoss::truncated, RobustLoss::huber, RobustLoss::cauchy),
+              "abi.json: RobustLoss's values");
 
 // CalibrationStatus by value.
 constexpr const char* calibration_status_names[] = {"ok",
@@ -295,33 +170,19 @@ constexpr const char* calibration_status_names[] = {"ok",
                                                     "degenerate_views",
                                                     "no_convergence"};
 constexpr int calibration_status_count = 11;
-static_assert(static_cast<int>(CalibrationStatus::ok) == 0, "abi.json: CalibrationStatus::ok");
-static_assert(static_cast<int>(CalibrationStatus::no_views) == 1, "abi.json: CalibrationStatus::no_views");
-static_assert(static_cast<int>(CalibrationStatus::too_few_points) == 2, "abi.json: CalibrationStatus::too_few_points");
-static_assert(static_cast<int>(CalibrationStatus::non_finite_input) == 3,
-              "abi.json: CalibrationStatus::non_finite_input");
-static_assert(static_cast<int>(CalibrationStatus::non_planar_points) == 4,
-              "abi.json: CalibrationStatus::non_planar_points");
-static_assert(static_cast<int>(CalibrationStatus::degenerate_points) == 5,
-              "abi.json: CalibrationStatus::degenerate_points");
-static_assert(static_cast<int>(CalibrationStatus::invalid_image_size) == 6,
-              "abi.json: CalibrationStatus::invalid_image_size");
-static_assert(static_cast<int>(CalibrationStatus::invalid_argument) == 7,
-              "abi.json: CalibrationStatus::invalid_argument");
-static_assert(static_cast<int>(CalibrationStatus::underdetermined) == 8,
-              "abi.json: CalibrationStatus::underdetermined");
-static_assert(static_cast<int>(CalibrationStatus::degenerate_views) == 9,
-              "abi.json: CalibrationStatus::degenerate_views");
-static_assert(static_cast<int>(CalibrationStatus::no_convergence) == 10, "abi.json: CalibrationStatus::no_convergence");
+static_assert(numbered_in_order(CalibrationStatus::ok, CalibrationStatus::no_views, CalibrationStatus::too_few_points,
+                                CalibrationStatus::non_finite_input, CalibrationStatus::non_planar_points,
+                                CalibrationStatus::degenerate_points, CalibrationStatus::invalid_image_size,
+                                CalibrationStatus::invalid_argument, CalibrationStatus::underdetermined,
+                                CalibrationStatus::degenerate_views, CalibrationStatus::no_convergence),
+              "abi.json: CalibrationStatus's values");
 
 // DistortionModel by value.
 constexpr const char* distortion_model_names[] = {"none", "k1", "k1_k2", "k1_k2_p1_p2", "full"};
 constexpr int distortion_model_count = 5;
-static_assert(static_cast<int>(DistortionModel::none) == 0, "abi.json: DistortionModel::none");
-static_assert(static_cast<int>(DistortionModel::k1) == 1, "abi.json: DistortionModel::k1");
-static_assert(static_cast<int>(DistortionModel::k1_k2) == 2, "abi.json: DistortionModel::k1_k2");
-static_assert(static_cast<int>(DistortionModel::k1_k2_p1_p2) == 3, "abi.json: DistortionModel::k1_k2_p1_p2");
-static_assert(static_cast<int>(DistortionModel::full) == 4, "abi.json: DistortionModel::full");
+static_assert(numbered_in_order(DistortionModel::none, DistortionModel::k1, DistortionModel::k1_k2,
+                                DistortionModel::k1_k2_p1_p2, DistortionModel::full),
+              "abi.json: DistortionModel's values");
 
 static_assert(pose::doubles == kPoseDoubles, "abi.json: the pose layout is pose.hpp's");
 
