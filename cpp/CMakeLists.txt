@@ -1,6 +1,15 @@
 find_package(Eigen3 3.3 REQUIRED NO_MODULE)
 include(GNUInstallDirs)
 
+# What both libraries get: the name lambdatwist::<export_name>, in this build and once installed;
+# position-independent code (an app may link them into a shared library); their private headers
+# included by their path below src/ (e.g. "math/vec3.hpp").
+function(lambdatwist_library target export_name)
+  add_library(lambdatwist::${export_name} ALIAS ${target})
+  set_target_properties(${target} PROPERTIES POSITION_INDEPENDENT_CODE ON EXPORT_NAME ${export_name})
+  target_include_directories(${target} PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src)
+endfunction()
+
 # What an app links: the P3P solver and the robust estimator.
 add_library(lambdatwist
   src/p3p/p3p.cpp
@@ -21,15 +30,12 @@ add_library(lambdatwist
   src/calibration/closed_form.cpp
   src/calibration/calib_fit.cpp
   src/calibration/calibration.cpp)
-add_library(lambdatwist::lambdatwist ALIAS lambdatwist)
+lambdatwist_library(lambdatwist lambdatwist)
 target_compile_features(lambdatwist PUBLIC cxx_std_17)
 target_include_directories(lambdatwist PUBLIC
   $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
   $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
-# The private headers are included by their path below src/ (e.g. "math/vec3.hpp").
-target_include_directories(lambdatwist PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src)
 target_link_libraries(lambdatwist PUBLIC Eigen3::Eigen)
-set_target_properties(lambdatwist PROPERTIES POSITION_INDEPENDENT_CODE ON)
 
 # The evaluation code, for the benchmark, the tools and the tests: the paper's datasets and
 # scorer, the fourth-point generator, the PnP and square-marker scenarios and their scorers
@@ -43,11 +49,10 @@ add_library(lambdatwist_eval
   src/eval/marker_scenario.cpp
   src/eval/track_scenario.cpp
   src/eval/calib_scenario.cpp)
-add_library(lambdatwist::eval ALIAS lambdatwist_eval)
+lambdatwist_library(lambdatwist_eval eval)
 # The project root for wasm/abi.hpp: the ABI layouts that the eval encoders write.
-target_include_directories(lambdatwist_eval PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src ${PROJECT_SOURCE_DIR})
+target_include_directories(lambdatwist_eval PRIVATE ${PROJECT_SOURCE_DIR})
 target_link_libraries(lambdatwist_eval PUBLIC lambdatwist)
-set_target_properties(lambdatwist_eval PROPERTIES POSITION_INDEPENDENT_CODE ON EXPORT_NAME eval)
 
 # The wasm build's floating-point semantics: no fused multiply-add, so native and wasm round
 # identically. -fno-math-errno and -fno-trapping-math only let sqrt and comparisons compile to

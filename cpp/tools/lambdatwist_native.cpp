@@ -155,29 +155,23 @@ Dataset dataset_of(const Args& args) {
     return d;
 }
 
+// The value of option --key, given by one of its two names (first, the default, or second);
+// any other name fails.
+template <class E>
+E one_of(const Args& args, const std::string& key, const char* first, E first_value, const char* second,
+         E second_value) {
+    const std::string name = args.get(key, first);
+    if (name == first) return first_value;
+    if (name != second) fail("--" + key + " must be " + first + " or " + second);
+    return second_value;
+}
+
 P3POptions options_of(const Args& args) {
     P3POptions o;
-    const std::string cubic = args.get("cubic", "closed-form");
-    if (cubic == "closed-form")
-        o.cubic = CubicRootMethod::closed_form;
-    else if (cubic == "newton")
-        o.cubic = CubicRootMethod::newton;
-    else
-        fail("--cubic must be closed-form or newton");
-    const std::string quat = args.get("quaternion", "rotation");
-    if (quat == "rotation")
-        o.quaternion = QuaternionMethod::from_rotation;
-    else if (quat == "correspondences")
-        o.quaternion = QuaternionMethod::from_correspondences;
-    else
-        fail("--quaternion must be rotation or correspondences");
-    const std::string planes = args.get("planes", "adjugate");
-    if (planes == "adjugate")
-        o.planes = PlaneMethod::adjugate;
-    else if (planes == "eigen")
-        o.planes = PlaneMethod::eigen;
-    else
-        fail("--planes must be adjugate or eigen");
+    o.cubic = one_of(args, "cubic", "closed-form", CubicRootMethod::closed_form, "newton", CubicRootMethod::newton);
+    o.quaternion = one_of(args, "quaternion", "rotation", QuaternionMethod::from_rotation, "correspondences",
+                          QuaternionMethod::from_correspondences);
+    o.planes = one_of(args, "planes", "adjugate", PlaneMethod::adjugate, "eigen", PlaneMethod::eigen);
     o.refine_iterations = static_cast<int>(args.number("refine", 5));
     return o;
 }

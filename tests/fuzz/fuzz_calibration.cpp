@@ -100,11 +100,7 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
     if (size < 2) return 0;
     fuzz::Reader r{data, size};
     Input in;
-    const std::uint8_t mode = r.byte();
-    if (mode % 2)
-        raw_input(r, &in);
-    else
-        scene(r, &in);
+    fuzz::read_raw_or_scene(r, &in, raw_input, scene);
     CalibrationOptions& o = in.options;
     const std::uint8_t flags = r.byte();
     o.fix_aspect_ratio = flags & 1;

@@ -49,6 +49,19 @@ struct Reader {
     bool exhausted() const { return pos >= size; }
 };
 
+// For the harnesses with two kinds of input: the next byte picks one. Odd: raw(r, in), any
+// values; even: scene(r, in), a consistent problem that the fuzz bytes then edit. True for a
+// scene.
+template <class Input>
+bool read_raw_or_scene(Reader& r, Input* in, void (*raw)(Reader&, Input*), void (*scene)(Reader&, Input*)) {
+    if (r.byte() % 2) {
+        raw(r, in);
+        return false;
+    }
+    scene(r, in);
+    return true;
+}
+
 // One value from a class byte: raw bits, or a special a random double almost never is.
 inline double special_value(Reader& r) {
     const std::uint8_t c = r.byte();

@@ -191,13 +191,9 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
     if (size < 2) return 0;
     fuzz::Reader r{data, size};
     Input in;
-    const std::uint8_t mode = r.byte();
-    if (mode % 2)
-        raw_input(r, &in);
-    else
-        scene(r, &in);
+    const bool is_scene = fuzz::read_raw_or_scene(r, &in, raw_input, scene);
     RansacOptions& o = in.options;
-    if (mode % 2 == 0) o.threshold = 0.5 + r.byte() / 32.0;
+    if (is_scene) o.threshold = 0.5 + r.byte() / 32.0;
     o.max_iterations = r.byte() % 201;  // bounded so the fuzzer stays fast
     o.min_iterations = r.byte() % 8;
     o.seed = r.u64();

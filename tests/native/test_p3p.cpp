@@ -56,6 +56,21 @@ void simple_problem(Vector3d y[3], Vector3d x[3]) {
     for (int i = 0; i < 3; ++i) y[i] = x[i].normalized();
 }
 
+// The next sample of a dataset's stream, solved by p3p with the default options.
+struct Solved {
+    Sample sample;
+    CameraPose poses[4];
+    P3PStatus status;
+    int n;
+};
+
+Solved solve_next(SampleGenerator& gen) {
+    Solved got;
+    got.sample = gen.next();
+    got.n = p3p(got.sample.y, got.sample.x, got.poses, &got.status);
+    return got;
+}
+
 }  // namespace
 
 // Generic, wide-depth and narrow data: every pose meets the 1e-9 bound. Near-degenerate data (a
@@ -73,26 +88,23 @@ TEST(P3P, EveryPoseReproducesItsInputOnEveryDataset) {
           Case{Dataset::near_degenerate, 1e-4, 1e-6}, Case{Dataset::extreme_depth, 1e-3, 1e-6}}) {
         SCOPED_TRACE(to_string(c.d));
         SampleGenerator gen(c.d, 11);
-        CameraPose poses[4];
         int total = 0, over = 0;
         for (int s = 0; s < 50000; ++s) {
-            const Sample sample = gen.next();
-            P3PStatus status;
-            const int n = p3p(sample.y, sample.x, poses, &status);
-            ASSERT_LE(n, 4);
-            EXPECT_EQ(status, n > 0 ? P3PStatus::ok : P3PStatus::no_solution);
-            for (int k = 0; k < n; ++k) {
+            const Solved got = solve_next(gen);
+            ASSERT_LE(got.n, 4);
+            EXPECT_EQ(got.status, got.n > 0 ? P3PStatus::ok : P3PStatus::no_solution);
+            for (int k = 0; k < got.n; ++k) {
+                const CameraPose& p = got.poses[k];
                 bool in_front;
-                const double r = reprojection_residual(poses[k], sample.y, sample.x, &in_front);
+                const double r = reprojection_residual(p, got.sample.y, got.sample.x, &in_front);
                 EXPECT_TRUE(in_front);
                 EXPECT_LE(r, c.worst);
                 over += r > 1e-9;
-                EXPECT_LE((poses[k].R.transpose() * poses[k].R - Eigen::Matrix3d::Identity()).cwiseAbs().maxCoeff(),
-                          1e-9);
-                EXPECT_NEAR(poses[k].R.determinant(), 1, 1e-9);
-                EXPECT_NEAR(poses[k].q.norm(), 1, 1e-12);
+                EXPECT_LE((p.R.transpose() * p.R - Eigen::Matrix3d::Identity()).cwiseAbs().maxCoeff(), 1e-9);
+                EXPECT_NEAR(p.R.determinant(), 1, 1e-9);
+                EXPECT_NEAR(p.q.norm(), 1, 1e-12);
             }
-            total += n;
+            total += got.n;
             if (HasFailure()) return;
         }
         EXPECT_GT(total, 50000);
@@ -123,16 +135,13 @@ TEST(P3P, NeverNoSolutionOnExactInputOfAnyDataset) {
         const Dataset dataset = static_cast<Dataset>(d);
         SCOPED_TRACE(to_string(dataset));
         SampleGenerator gen(dataset, 1);
-        CameraPose poses[4];
         int lost = 0, scale_free_failures = 0;
         for (int s = 0; s < 100000; ++s) {
-            const Sample sample = gen.next();
-            P3PStatus status;
-            const int n = p3p(sample.y, sample.x, poses, &status);
-            if (n == 0 || status != P3PStatus::ok) {
-                if (++lost <= 3) ADD_FAILURE() << "sample " << s << ": " << to_string(status);
+            const Solved got = solve_next(gen);
+            if (got.n == 0 || got.status != P3PStatus::ok) {
+                if (++lost <= 3) ADD_FAILURE() << "sample " << s << ": " << to_string(got.status);
             }
-            scale_free_failures += !score_sample(sample, poses, n).scale_free;
+            scale_free_failures += !score_sample(got.sample, got.poses, got.n).scale_free;
         }
         EXPECT_EQ(lost, 0);
         // Measured at seed 1: 0 per 10^5 on every dataset but narrow-far (74 per 10^6, against
