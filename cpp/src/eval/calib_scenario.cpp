@@ -195,20 +195,16 @@ void summarize(const std::vector<CalibTrialScore>& scores, CalibReport* report) 
         ray.push_back(s.ray_px);
         ms.push_back(s.ms);
     }
-    r.median_focal_rel = detail::nearest_rank_percentile(focal, 0.5);
-    r.p90_focal_rel = detail::nearest_rank_percentile(focal, 0.9);
-    r.median_ray_px = detail::nearest_rank_percentile(ray, 0.5);
-    r.p90_ray_px = detail::nearest_rank_percentile(ray, 0.9);
+    detail::median_p90(focal, &r.median_focal_rel, &r.p90_focal_rel);
+    detail::median_p90(ray, &r.median_ray_px, &r.p90_ray_px);
     r.median_ms = detail::nearest_rank_percentile(ms, 0.5);
 }
 
 std::string to_json(const CalibReport& r) {
-    return detail::json_report({{"trials", r.trials}, {"failures", r.failures}, {"within_2sd", r.within_2sd}},
-                               {{"median_focal_rel", r.median_focal_rel},
-                                {"p90_focal_rel", r.p90_focal_rel},
-                                {"median_ray_px", r.median_ray_px},
-                                {"p90_ray_px", r.p90_ray_px},
-                                {"median_ms", r.median_ms}});
+    return detail::json_report(
+        {LT_JSON_FIELD(r, trials), LT_JSON_FIELD(r, failures), LT_JSON_FIELD(r, within_2sd)},
+        {LT_JSON_FIELD(r, median_focal_rel), LT_JSON_FIELD(r, p90_focal_rel), LT_JSON_FIELD(r, median_ray_px),
+         LT_JSON_FIELD(r, p90_ray_px), LT_JSON_FIELD(r, median_ms)});
 }
 
 }  // namespace lambdatwist

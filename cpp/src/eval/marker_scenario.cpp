@@ -67,14 +67,12 @@ MarkerTrial generate_marker_trial(std::uint64_t seed, std::uint64_t index, doubl
 }
 
 void encode_marker_trial(const MarkerTrial& trial, double* out) {
-    detail::write_rt(trial.R, trial.t, out);
-    for (double p : trial.pixels) *out++ = p;
+    detail::write_pose_corners(trial.R, trial.t, trial.pixels, out);
 }
 
 MarkerTrial decode_marker_trial(const double* in) {
     MarkerTrial trial;
-    detail::read_rt(in, &trial.R, &trial.t);
-    for (double& p : trial.pixels) p = *in++;
+    detail::read_pose_corners(in, &trial.R, &trial.t, trial.pixels);
     return trial;
 }
 
@@ -137,8 +135,7 @@ void summarize(const std::vector<MarkerTrialScore>& scores, MarkerReport* report
     r.failure_rate = static_cast<double>(r.failures) / n;
     r.flip_rate = static_cast<double>(r.flips) / n;
     r.within_rate = static_cast<double>(r.within) / n;
-    r.median_rot_deg = detail::nearest_rank_percentile(rot, 0.5);
-    r.p90_rot_deg = detail::nearest_rank_percentile(rot, 0.9);
+    detail::median_p90(rot, &r.median_rot_deg, &r.p90_rot_deg);
     r.median_pos_rel = detail::nearest_rank_percentile(pos, 0.5);
     r.median_us = detail::nearest_rank_percentile(us, 0.5);
     r.mean_us = us_sum / n;
@@ -146,15 +143,10 @@ void summarize(const std::vector<MarkerTrialScore>& scores, MarkerReport* report
 
 std::string to_json(const MarkerReport& r) {
     return detail::json_report(
-        {{"trials", r.trials}, {"failures", r.failures}, {"flips", r.flips}, {"within", r.within}},
-        {{"failure_rate", r.failure_rate},
-         {"flip_rate", r.flip_rate},
-         {"within_rate", r.within_rate},
-         {"median_rot_deg", r.median_rot_deg},
-         {"p90_rot_deg", r.p90_rot_deg},
-         {"median_pos_rel", r.median_pos_rel},
-         {"median_us", r.median_us},
-         {"mean_us", r.mean_us}});
+        {LT_JSON_FIELD(r, trials), LT_JSON_FIELD(r, failures), LT_JSON_FIELD(r, flips), LT_JSON_FIELD(r, within)},
+        {LT_JSON_FIELD(r, failure_rate), LT_JSON_FIELD(r, flip_rate), LT_JSON_FIELD(r, within_rate),
+         LT_JSON_FIELD(r, median_rot_deg), LT_JSON_FIELD(r, p90_rot_deg), LT_JSON_FIELD(r, median_pos_rel),
+         LT_JSON_FIELD(r, median_us), LT_JSON_FIELD(r, mean_us)});
 }
 
 }  // namespace lambdatwist

@@ -78,10 +78,8 @@ void summarize(const std::vector<PnPTrialScore>& scores, PnPReport* report) {
     }
     const double n = static_cast<double>(r.trials);
     r.success = static_cast<double>(r.successes) / n;
-    r.median_rot_deg = detail::nearest_rank_percentile(rot, 0.5);
-    r.p90_rot_deg = detail::nearest_rank_percentile(rot, 0.9);
-    r.median_pos_rel = detail::nearest_rank_percentile(pos, 0.5);
-    r.p90_pos_rel = detail::nearest_rank_percentile(pos, 0.9);
+    detail::median_p90(rot, &r.median_rot_deg, &r.p90_rot_deg);
+    detail::median_p90(pos, &r.median_pos_rel, &r.p90_pos_rel);
     r.recall = recall / n;
     r.precision = precision / n;
     r.median_ms = detail::nearest_rank_percentile(ms, 0.5);

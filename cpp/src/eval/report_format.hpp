@@ -15,7 +15,7 @@
 namespace lambdatwist::detail {
 
 // Nearest rank: the smallest value such that a fraction p of the values is at or below it;
-// 0 for no values. Reorders v (nth_element). Kept out of line: the reports call it at nine
+// 0 for no values. Reorders v (nth_element). Kept out of line: the reports call it at many
 // sites, none of them hot, and each inlined copy would cost wasm module bytes.
 #if defined(__GNUC__) || defined(__clang__)
 __attribute__((noinline))
@@ -29,6 +29,12 @@ nearest_rank_percentile(std::vector<double>& v, double p) {
     return v[rank];
 }
 
+// The median and the 90th percentile of v (nearest rank), the pair most reports give.
+inline void median_p90(std::vector<double>& v, double* median, double* p90) {
+    *median = nearest_rank_percentile(v, 0.5);
+    *p90 = nearest_rank_percentile(v, 0.9);
+}
+
 // v with `precision` significant digits (printf %.*g); null when not finite.
 inline std::string json_number(double v, int precision) {
     if (!std::isfinite(v)) return "null";
@@ -36,6 +42,9 @@ inline std::string json_number(double v, int precision) {
     std::snprintf(buf, sizeof buf, "%.*g", precision, v);
     return buf;
 }
+
+// A report's field as json_report takes it: its name (the JSON key) and its value.
+#define LT_JSON_FIELD(report, field) std::make_pair(#field, (report).field)
 
 // A scenario report's JSON object: its counts, then its figures (json_number, 9 significant
 // digits), each in the order given.

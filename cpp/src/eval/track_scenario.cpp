@@ -136,16 +136,14 @@ std::vector<TrackFrame> generate_track_sequence(std::uint64_t seed, std::uint64_
 void encode_track_frame(const TrackFrame& f, double* out) {
     *out++ = f.time_ms;
     *out++ = f.detected ? 1 : 0;
-    detail::write_rt(f.R, f.t, out);
-    for (double c : f.corners) *out++ = c;
+    detail::write_pose_corners(f.R, f.t, f.corners, out);
 }
 
 TrackFrame decode_track_frame(const double* in) {
     TrackFrame f;
     f.time_ms = *in++;
     f.detected = *in++ == 1;
-    detail::read_rt(in, &f.R, &f.t);
-    for (double& c : f.corners) c = *in++;
+    detail::read_pose_corners(in, &f.R, &f.t, f.corners);
     return f;
 }
 
@@ -203,14 +201,10 @@ TrackReport TrackAccumulator::report() const {
 }
 
 std::string to_json(const TrackReport& r) {
-    return detail::json_report({{"sequences", r.sequences}, {"frames", r.frames}, {"missing", r.missing}},
-                               {{"over5_rate", r.over5_rate},
-                                {"over15_rate", r.over15_rate},
-                                {"median_rot_deg", r.median_rot_deg},
-                                {"p95_rot_deg", r.p95_rot_deg},
-                                {"jitter_deg", r.jitter_deg},
-                                {"median_us", r.median_us},
-                                {"mean_us", r.mean_us}});
+    return detail::json_report({LT_JSON_FIELD(r, sequences), LT_JSON_FIELD(r, frames), LT_JSON_FIELD(r, missing)},
+                               {LT_JSON_FIELD(r, over5_rate), LT_JSON_FIELD(r, over15_rate),
+                                LT_JSON_FIELD(r, median_rot_deg), LT_JSON_FIELD(r, p95_rot_deg),
+                                LT_JSON_FIELD(r, jitter_deg), LT_JSON_FIELD(r, median_us), LT_JSON_FIELD(r, mean_us)});
 }
 
 }  // namespace lambdatwist
