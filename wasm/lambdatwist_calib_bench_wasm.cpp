@@ -53,7 +53,7 @@ LT_EXPORT std::int32_t lt_calib_generate(std::int32_t target, std::int32_t views
                                          std::uint32_t seed_hi, std::uint32_t first, std::int32_t count, double* out) {
     if (count < 0 || views < 1 || views > 1000 || !(sigma >= 0) || (target != 0 && target != 1)) return -1;
     const CalibCase c{static_cast<CalibTarget>(target), views, sigma};
-    const std::uint64_t seed = (static_cast<std::uint64_t>(seed_hi) << 32) | seed_lo;
+    const std::uint64_t seed = wasm::seed_of(seed_lo, seed_hi);
     const CalibrationOptions defaults;
     for (std::int32_t i = 0; i < count; ++i) {
         const CalibProblem p = generate_calib_problem(c, seed, first + static_cast<std::uint64_t>(i));
@@ -87,12 +87,10 @@ LT_EXPORT std::int32_t lt_calib_score(const double* problems, std::int32_t doubl
         CalibProblem p;
         p.width = v[0];
         p.height = v[1];
-        const double* k = problems + o - c_abi::camera::doubles;
-        p.camera = Camera{k[0], k[1], k[2], k[3], k[4], k[5], k[6], k[7], k[8]};
+        p.camera = wasm::decode_camera(problems + o - c_abi::camera::doubles);
         const double* est = estimates + static_cast<std::int64_t>(i) * e::doubles;
-        const double* c = est + e::camera;
-        const Camera camera{c[0], c[1], c[2], c[3], c[4], c[5], c[6], c[7], c[8]};
-        const CalibTrialScore score = score_calibration(p, est[e::ok] != 0, camera, est[e::focal_sd], est[e::ms]);
+        const CalibTrialScore score =
+            score_calibration(p, est[e::ok] != 0, wasm::decode_camera(est + e::camera), est[e::focal_sd], est[e::ms]);
         acc.add(score);
         double* r = per_trial + static_cast<std::int64_t>(i) * s::doubles;
         r[s::focal_rel] = score.focal_rel;

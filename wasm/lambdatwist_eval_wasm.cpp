@@ -19,7 +19,7 @@ LT_EXPORT std::int32_t lt_sample_doubles() { return kSampleDoubles; }
 // Generators: a handle keeps the stream, so samples can be drawn in chunks.
 LT_EXPORT SampleGenerator* lt_generator_new(std::int32_t dataset, std::uint32_t seed_lo, std::uint32_t seed_hi) {
     if (dataset < 0 || dataset >= kDatasetCount) return nullptr;
-    const std::uint64_t seed = (static_cast<std::uint64_t>(seed_hi) << 32) | seed_lo;
+    const std::uint64_t seed = wasm::seed_of(seed_lo, seed_hi);
     return new SampleGenerator(static_cast<Dataset>(dataset), seed);
 }
 LT_EXPORT void lt_generator_next(SampleGenerator* g, std::int32_t n, double* samples_out) {
@@ -31,7 +31,7 @@ LT_EXPORT void lt_generator_delete(SampleGenerator* g) { delete g; }
 LT_EXPORT void lt_fourth_points(std::int32_t dataset, std::uint32_t seed_lo, std::uint32_t seed_hi,
                                 const double* samples, std::int32_t n, double* out) {
     if (dataset < 0 || dataset >= kDatasetCount) return;
-    FourthPointGenerator gen(static_cast<Dataset>(dataset), (static_cast<std::uint64_t>(seed_hi) << 32) | seed_lo);
+    FourthPointGenerator gen(static_cast<Dataset>(dataset), wasm::seed_of(seed_lo, seed_hi));
     Eigen::Vector3d y4, x4;
     for (std::int32_t i = 0; i < n; ++i) {
         gen.next(decode_sample(samples + kSampleDoubles * i), &y4, &x4);

@@ -43,7 +43,7 @@ LT_EXPORT void lt_pnp_camera(double* out) {
 LT_EXPORT std::int32_t lt_pnp_generate(std::int32_t c, std::uint32_t seed_lo, std::uint32_t seed_hi,
                                        std::uint32_t first, std::int32_t count, double* out) {
     if (!valid_case(c) || count < 0) return -1;
-    const std::uint64_t seed = (static_cast<std::uint64_t>(seed_hi) << 32) | seed_lo;
+    const std::uint64_t seed = wasm::seed_of(seed_lo, seed_hi);
     const int n = pnp_cases()[c].points;
     for (std::int32_t i = 0; i < count; ++i)
         encode_pnp_trial(generate_pnp_trial(c, seed, first + static_cast<std::uint64_t>(i)),

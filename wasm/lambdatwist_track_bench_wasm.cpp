@@ -30,7 +30,7 @@ LT_EXPORT std::int32_t lt_track_scenario(double* out) {
 LT_EXPORT std::int32_t lt_track_generate(std::uint32_t seed_lo, std::uint32_t seed_hi, double sigma,
                                          std::uint32_t first, std::int32_t count, double* out) {
     if (count < 0 || !(sigma >= 0)) return -1;
-    const std::uint64_t seed = (static_cast<std::uint64_t>(seed_hi) << 32) | seed_lo;
+    const std::uint64_t seed = wasm::seed_of(seed_lo, seed_hi);
     for (std::int32_t i = 0; i < count; ++i) {
         const std::vector<TrackFrame> frames =
             generate_track_sequence(seed, first + static_cast<std::uint64_t>(i), sigma);

@@ -23,6 +23,9 @@ inline std::int32_t copy_string_out(const std::string& s, char* out, std::int32_
     return static_cast<std::int32_t>(s.size());
 }
 
+// The 64-bit seed that JavaScript passes as two 32-bit halves.
+inline std::uint64_t seed_of(std::uint32_t lo, std::uint32_t hi) { return (static_cast<std::uint64_t>(hi) << 32) | lo; }
+
 // Writes c in the camera layout.
 inline void encode_camera(const Camera& c, double* out) {
     namespace k = c_abi::camera;
