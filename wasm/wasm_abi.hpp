@@ -23,11 +23,20 @@ inline std::int32_t copy_string_out(const std::string& s, char* out, std::int32_
     return static_cast<std::int32_t>(s.size());
 }
 
+// The 64-bit seed that JavaScript passes as two 32-bit halves.
+inline std::uint64_t seed_of(std::uint32_t lo, std::uint32_t hi) { return (static_cast<std::uint64_t>(hi) << 32) | lo; }
+
 // Writes c in the camera layout.
 inline void encode_camera(const Camera& c, double* out) {
     namespace k = c_abi::camera;
     out[k::fx] = c.fx, out[k::fy] = c.fy, out[k::cx] = c.cx, out[k::cy] = c.cy;
     out[k::k1] = c.k1, out[k::k2] = c.k2, out[k::p1] = c.p1, out[k::p2] = c.p2, out[k::k3] = c.k3;
+}
+
+// The camera from its layout (encode_camera's inverse).
+inline Camera decode_camera(const double* c) {
+    namespace k = c_abi::camera;
+    return Camera{c[k::fx], c[k::fy], c[k::cx], c[k::cy], c[k::k1], c[k::k2], c[k::p1], c[k::p2], c[k::k3]};
 }
 
 // Sets R and t of *pose from a pose in the 19-double layout (the rest is not read).
