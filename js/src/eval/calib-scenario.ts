@@ -6,7 +6,14 @@
 import { CALIB_CASE, CALIB_ESTIMATE, CALIB_SCENARIO, CALIB_SCORE, CAMERA } from '../abi.js';
 import { describe, LambdaTwistError } from '../errors.js';
 import type { EvalExports } from './evaluation.js';
-import { checkGenerate, generated, reportAt, scenarioConstants, scenarioModule } from './scenario-module.js';
+import {
+  checkGenerate,
+  checkScoreInputs,
+  clearedRecord,
+  generated,
+  scenarioWithConstants,
+  scoreInModule,
+} from './scenario-module.js';
 
 interface CalibExports extends EvalExports {
   lt_calib_scenario(out: number): number;
@@ -121,22 +128,19 @@ export function writeCalibEstimate(
   ms: number,
   focalSd = Number.POSITIVE_INFINITY,
 ): void {
-  const o = k * CALIB_ESTIMATE_DOUBLES;
+  const e = clearedRecord(out, k, CALIB_ESTIMATE_DOUBLES);
   const E = CALIB_ESTIMATE;
-  out.fill(0, o, o + CALIB_ESTIMATE_DOUBLES);
   if (camera) {
-    out[o + E.ok] = 1;
-    for (let i = 0; i < CAMERA.doubles; ++i) out[o + E.camera + i] = camera[i];
+    e[E.ok] = 1;
+    for (let i = 0; i < CAMERA.doubles; ++i) e[E.camera + i] = camera[i];
   }
-  out[o + E.ms] = ms;
-  out[o + E.focal_sd] = focalSd;
+  e[E.ms] = ms;
+  e[E.focal_sd] = focalSd;
 }
 
 export async function createCalibScenario(): Promise<CalibScenario> {
-  const m = await scenarioModule<CalibExports>(['lt_calib_generate'], 'calibration scenario');
-  const w = m.wasm;
-  const v = scenarioConstants(m, CALIB_SCENARIO.doubles, (out) => w.lt_calib_scenario(out));
   const S = CALIB_SCENARIO;
+  const { m, w, v } = await scenarioWithConstants<CalibExports>('calibration scenario', 'lt_calib_scenario', S);
   const C = CALIB_CASE;
   const cases: CalibCase[] = [];
   for (let i = 0; i < v[S.case_count]; ++i) {
@@ -174,33 +178,25 @@ export async function createCalibScenario(): Promise<CalibScenario> {
       m.live();
       checkCase(c);
       const n = problems.length / problemDoubles(c);
-      if (
-        !(problems instanceof Float64Array) ||
-        !(estimates instanceof Float64Array) ||
-        !Number.isInteger(n) ||
-        estimates.length !== n * CALIB_ESTIMATE_DOUBLES
-      )
-        throw new LambdaTwistError(
-          'WRONG_LENGTH',
+      checkScoreInputs(
+        problems,
+        estimates,
+        n,
+        n * CALIB_ESTIMATE_DOUBLES,
+        () =>
           `problems (${problems?.length} values: ${problemDoubles(c)} per problem) and estimates ` +
-            `(${estimates?.length}: ${CALIB_ESTIMATE_DOUBLES} per problem) do not match`,
-        );
-      const cap = 4096;
-      const doubles = problems.length + estimates.length + CALIB_SCORE_VALUES * n;
-      const p = m.alloc(8 * doubles + cap);
-      try {
-        m.f64.set(problems, p / 8);
-        m.f64.set(estimates, p / 8 + problems.length);
-        const per = p + 8 * (problems.length + estimates.length);
-        const out = p + 8 * doubles;
-        const len = w.lt_calib_score(p, problems.length, p + 8 * problems.length, n, per, out, cap);
-        m.live();
-        if (len < 0) throw new LambdaTwistError('WRONG_LENGTH', 'the problems are not those of the case');
-        const report = reportAt<CalibReport>(m, out, len, cap);
-        return { report, perTrial: m.f64.slice(per / 8, per / 8 + CALIB_SCORE_VALUES * n) };
-      } finally {
-        w.lt_free(p);
-      }
+          `(${estimates?.length}: ${CALIB_ESTIMATE_DOUBLES} per problem) do not match`,
+      );
+      return scoreInModule<CalibReport>(
+        m,
+        [problems, estimates],
+        CALIB_SCORE_VALUES * n,
+        ([at, est], per, out, cap) => {
+          const len = w.lt_calib_score(at, problems.length, est, n, per, out, cap);
+          if (len < 0) throw new LambdaTwistError('WRONG_LENGTH', 'the problems are not those of the case');
+          return len;
+        },
+      );
     },
     dispose() {
       m.disposed = true;

@@ -6,17 +6,18 @@ import { MARKER_RESULT, MARKER_SCENARIO, MARKER_SCORE, MARKER_TRIAL } from '../a
 import { LambdaTwistError } from '../errors.js';
 import type { EvalExports } from './evaluation.js';
 import {
-  reportAt,
+  clearedRecord,
   scenarioCamera,
-  scenarioConstants,
-  scenarioModule,
+  scenarioWithConstants,
+  scoreInModule,
   sigmaGenerator,
   type ScenarioCamera,
+  type SigmaGenerate,
 } from './scenario-module.js';
 
 interface MarkerExports extends EvalExports {
   lt_marker_scenario(out: number): number;
-  lt_marker_generate(seedLo: number, seedHi: number, sigma: number, first: number, count: number, out: number): number;
+  lt_marker_generate: SigmaGenerate;
   lt_marker_score(trials: number, results: number, count: number, perTrial: number, out: number, cap: number): number;
 }
 
@@ -95,24 +96,21 @@ export function writeMarkerResult(
   poses: readonly { R: ArrayLike<number>; t: ArrayLike<number> }[],
   us: number,
 ): void {
-  const o = k * MARKER_RESULT_DOUBLES;
-  out.fill(0, o, o + MARKER_RESULT_DOUBLES);
+  const e = clearedRecord(out, k, MARKER_RESULT_DOUBLES);
   const n = Math.min(2, poses.length);
   const M = MARKER_RESULT;
-  out[o + M.count] = n;
+  e[M.count] = n;
   for (let p = 0; p < n; ++p) {
     const [r, t] = p === 0 ? [M.R0, M.t0] : [M.R1, M.t1];
-    for (let i = 0; i < 9; ++i) out[o + r + i] = poses[p].R[i];
-    for (let i = 0; i < 3; ++i) out[o + t + i] = poses[p].t[i];
+    for (let i = 0; i < 9; ++i) e[r + i] = poses[p].R[i];
+    for (let i = 0; i < 3; ++i) e[t + i] = poses[p].t[i];
   }
-  out[o + M.us] = us;
+  e[M.us] = us;
 }
 
 export async function createMarkerScenario(): Promise<MarkerScenario> {
-  const m = await scenarioModule<MarkerExports>(['lt_marker_generate'], 'marker scenario');
-  const w = m.wasm;
-  const v = scenarioConstants(m, MARKER_SCENARIO.doubles, (out) => w.lt_marker_scenario(out));
   const S = MARKER_SCENARIO;
+  const { m, w, v } = await scenarioWithConstants<MarkerExports>('marker scenario', 'lt_marker_scenario', S);
   return {
     ...scenarioCamera(v, S),
     size: v[S.marker_size],
@@ -130,21 +128,9 @@ export async function createMarkerScenario(): Promise<MarkerScenario> {
           `trials (${trials.length} values) and results (${results.length}) do not match`,
         );
       }
-      const cap = 4096;
-      const doubles = trials.length + results.length + MARKER_SCORE_VALUES * n;
-      const p = m.alloc(8 * doubles + cap);
-      try {
-        m.f64.set(trials, p / 8);
-        m.f64.set(results, p / 8 + trials.length);
-        const per = p + 8 * (trials.length + results.length);
-        const out = p + 8 * doubles;
-        const len = w.lt_marker_score(p, p + 8 * trials.length, n, per, out, cap);
-        m.live();
-        const report = reportAt<MarkerReport>(m, out, len, cap);
-        return { report, perTrial: m.f64.slice(per / 8, per / 8 + MARKER_SCORE_VALUES * n) };
-      } finally {
-        w.lt_free(p);
-      }
+      return scoreInModule<MarkerReport>(m, [trials, results], MARKER_SCORE_VALUES * n, ([t, r], per, out, cap) =>
+        w.lt_marker_score(t, r, n, per, out, cap),
+      );
     },
     dispose() {
       m.disposed = true;

@@ -3,7 +3,7 @@
 // every estimator's output is scored by the same code as in lambdatwist-native.
 import { LambdaTwistError } from '../errors.js';
 import type { EvalExports } from './evaluation.js';
-import { generated, reportAt, scenarioModule, type ScenarioCamera } from './scenario-module.js';
+import { clearedRecord, generated, scenarioModule, scoreInModule, type ScenarioCamera } from './scenario-module.js';
 
 interface PnpExports extends EvalExports {
   lt_pnp_case_count(): number;
@@ -93,15 +93,14 @@ export function writeEstimate(
   ms: number,
   inliers?: ArrayLike<number>,
 ): void {
-  const o = k * c.estimateDoubles;
-  out.fill(0, o, o + c.estimateDoubles);
-  out[o] = pose ? 1 : 0;
+  const e = clearedRecord(out, k, c.estimateDoubles);
+  e[0] = pose ? 1 : 0;
   if (pose) {
-    for (let i = 0; i < 9; ++i) out[o + 1 + i] = pose.R[i];
-    for (let i = 0; i < 3; ++i) out[o + 10 + i] = pose.t[i];
+    for (let i = 0; i < 9; ++i) e[1 + i] = pose.R[i];
+    for (let i = 0; i < 3; ++i) e[10 + i] = pose.t[i];
   }
-  out[o + 13] = ms;
-  if (pose && inliers) for (let i = 0; i < c.points; ++i) out[o + 14 + i] = inliers[i] ? 1 : 0;
+  e[13] = ms;
+  if (pose && inliers) for (let i = 0; i < c.points; ++i) e[14 + i] = inliers[i] ? 1 : 0;
 }
 
 export async function createPnpScenario(): Promise<PnpScenario> {
@@ -172,18 +171,13 @@ export async function createPnpScenario(): Promise<PnpScenario> {
         );
       }
       const run = w.lt_pnp_score_new(caseIndex);
-      const cap = 4096;
-      const p = alloc(8 * (trials.length + estimates.length) + cap);
       try {
-        m.f64.set(trials, p / 8);
-        m.f64.set(estimates, p / 8 + trials.length);
-        w.lt_pnp_score_add(run, p, p + 8 * trials.length, count);
-        const out = p + 8 * (trials.length + estimates.length);
-        const len = w.lt_pnp_score_report(run, out, cap);
-        m.live();
-        return reportAt<PnpReport>(m, out, len, cap);
+        const scored = scoreInModule<PnpReport>(m, [trials, estimates], 0, ([t, e], _, out, cap) => {
+          w.lt_pnp_score_add(run, t, e, count);
+          return w.lt_pnp_score_report(run, out, cap);
+        });
+        return scored.report;
       } finally {
-        w.lt_free(p);
         w.lt_pnp_score_delete(run);
       }
     },

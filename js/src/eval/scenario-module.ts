@@ -1,7 +1,8 @@
 // What the bench scenarios' wrappers (marker-scenario.ts, track-scenario.ts, pnp-scenario.ts,
 // calib-scenario.ts) share: an instance of the evaluation module of their own, the scenario's
 // constants copied out of it (a camera and noise levels among them), the checks of generate()'s
-// arguments, generated data copied out, and the JSON reports the core's scorers write.
+// arguments, generated data copied out, the records of an estimator's output, and the scorers'
+// calls: their inputs copied in, their JSON reports and per-trial values copied out.
 import { describe, LambdaTwistError } from '../errors.js';
 import { cachedModule, loadModule, ModuleMemory } from '../loader.js';
 import { EVAL_REQUIRED, evalWasmUrl, type EvalExports } from './evaluation.js';
@@ -19,14 +20,42 @@ export async function scenarioModule<E extends EvalExports>(
   return new ModuleMemory<E>(exports, grown, what);
 }
 
-/** The values a scenario's constants export writes (it returns how many, at most `doubles`), copied out. */
-export function scenarioConstants(m: ModuleMemory<EvalExports>, doubles: number, write: (out: number) => number) {
-  const tmp = m.alloc(8 * doubles);
-  const count = write(tmp);
+/**
+ * scenarioModule for a scenario with constants: the values its export `constants` (lt_*_scenario)
+ * writes (it returns how many, at most `layout.doubles`), copied out.
+ */
+export async function scenarioWithConstants<E extends EvalExports>(
+  what: string,
+  constants: keyof E & string,
+  layout: { doubles: number },
+): Promise<{ m: ModuleMemory<E>; w: E; v: Float64Array }> {
+  const m = await scenarioModule<E>([constants], what);
+  const tmp = m.alloc(8 * layout.doubles);
+  const count = (m.wasm[constants] as (out: number) => number)(tmp);
   m.live();
   const v = m.f64.slice(tmp / 8, tmp / 8 + count);
   m.wasm.lt_free(tmp);
-  return v;
+  return { m, w: m.wasm, v };
+}
+
+/**
+ * A scorer's inputs: two Float64Arrays, `whole` (how many items the first holds) an integer and
+ * the second `length` long; else WRONG_LENGTH, `message()` saying what they hold.
+ */
+export function checkScoreInputs(
+  items: unknown,
+  estimates: unknown,
+  whole: number,
+  length: number,
+  message: () => string,
+): void {
+  if (
+    !(items instanceof Float64Array) ||
+    !(estimates instanceof Float64Array) ||
+    !Number.isInteger(whole) ||
+    estimates.length !== length
+  )
+    throw new LambdaTwistError('WRONG_LENGTH', message());
 }
 
 /** A bench scenario's pinhole camera (px) and image size. */
@@ -50,6 +79,16 @@ export function scenarioCamera(v: Float64Array, at: CameraLayout): { camera: Sce
   };
 }
 
+/** A sigma scenario's lt_*_generate export: items first .. first + count - 1 at noise sigma, written at out. */
+export type SigmaGenerate = (
+  seedLo: number,
+  seedHi: number,
+  sigma: number,
+  first: number,
+  count: number,
+  out: number,
+) => number;
+
 /**
  * A scenario's generate(seed, sigma, first, count): its arguments checked, then `perItem` float64
  * per item that `fill` (the module's lt_*_generate) writes, copied out.
@@ -58,7 +97,7 @@ export function sigmaGenerator(
   m: ModuleMemory<EvalExports>,
   items: string,
   perItem: number,
-  fill: (seedLo: number, seedHi: number, sigma: number, first: number, count: number, out: number) => void,
+  fill: SigmaGenerate,
 ): (seed: number, sigma: number, first: number, count: number) => Float64Array {
   return (seed, sigma, first, count) => {
     m.live();
@@ -102,4 +141,45 @@ export function generated(
 /** The JSON report a scorer wrote at out: `length` bytes, cut to a buffer of `cap` with its NUL. */
 export function reportAt<T>(m: ModuleMemory<EvalExports>, out: number, length: number, cap: number): T {
   return JSON.parse(new TextDecoder().decode(m.u8.subarray(out, out + Math.min(length, cap - 1)))) as T;
+}
+
+// Bytes for a scorer's JSON report, its NUL included.
+const REPORT_CAP = 4096;
+
+/**
+ * A scorer's call in the module: `inputs` copied in one after the other, room for `perTrial`
+ * float64 after them and a report of up to REPORT_CAP bytes after those; `score(at, per, out,
+ * cap)` (`at`: the inputs' addresses) writes them and returns the report's length. The report,
+ * parsed, and the per-trial values, copied out.
+ */
+export function scoreInModule<T>(
+  m: ModuleMemory<EvalExports>,
+  inputs: readonly Float64Array[],
+  perTrial: number,
+  score: (at: number[], per: number, out: number, cap: number) => number,
+): { report: T; perTrial: Float64Array } {
+  const doubles = inputs.reduce((sum, a) => sum + a.length, 0);
+  const p = m.alloc(8 * (doubles + perTrial) + REPORT_CAP);
+  try {
+    const at: number[] = [];
+    let next = p;
+    for (const a of inputs) {
+      m.f64.set(a, next / 8);
+      at.push(next);
+      next += 8 * a.length;
+    }
+    const out = next + 8 * perTrial;
+    const len = score(at, next, out, REPORT_CAP);
+    m.live();
+    return { report: reportAt<T>(m, out, len, REPORT_CAP), perTrial: m.f64.slice(next / 8, next / 8 + perTrial) };
+  } finally {
+    m.wasm.lt_free(p);
+  }
+}
+
+/** Record k of `doubles` float64 in out, zeroed: the view to write it through. */
+export function clearedRecord(out: Float64Array, k: number, doubles: number): Float64Array {
+  const record = out.subarray(k * doubles, (k + 1) * doubles);
+  record.fill(0);
+  return record;
 }

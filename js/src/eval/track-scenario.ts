@@ -3,20 +3,21 @@
 // module: sequences are generated and every estimator's per-frame rotations are scored by the same
 // code as in lambdatwist-native bench-track.
 import { TRACK_ESTIMATE, TRACK_FRAME, TRACK_SCENARIO } from '../abi.js';
-import { LambdaTwistError } from '../errors.js';
 import type { EvalExports } from './evaluation.js';
 import {
-  reportAt,
+  checkScoreInputs,
+  clearedRecord,
   scenarioCamera,
-  scenarioConstants,
-  scenarioModule,
+  scenarioWithConstants,
+  scoreInModule,
   sigmaGenerator,
   type ScenarioCamera,
+  type SigmaGenerate,
 } from './scenario-module.js';
 
 interface TrackExports extends EvalExports {
   lt_track_scenario(out: number): number;
-  lt_track_generate(seedLo: number, seedHi: number, sigma: number, first: number, count: number, out: number): number;
+  lt_track_generate: SigmaGenerate;
   lt_track_score(frames: number, estimates: number, sequences: number, out: number, cap: number): number;
 }
 
@@ -83,21 +84,18 @@ export function trackFrameView(frames: Float64Array, k: number): TrackFrameView 
 
 /** Writes frame k's estimate: the rotation (row-major), or null for no pose, and the µs it took. */
 export function writeTrackEstimate(out: Float64Array, k: number, R: ArrayLike<number> | null, us: number): void {
-  const o = k * TRACK_ESTIMATE_DOUBLES;
+  const e = clearedRecord(out, k, TRACK_ESTIMATE_DOUBLES);
   const E = TRACK_ESTIMATE;
-  out.fill(0, o, o + TRACK_ESTIMATE_DOUBLES);
   if (R) {
-    out[o + E.has_pose] = 1;
-    for (let i = 0; i < 9; ++i) out[o + E.R + i] = R[i];
+    e[E.has_pose] = 1;
+    for (let i = 0; i < 9; ++i) e[E.R + i] = R[i];
   }
-  out[o + E.us] = us;
+  e[E.us] = us;
 }
 
 export async function createTrackScenario(): Promise<TrackScenario> {
-  const m = await scenarioModule<TrackExports>(['lt_track_generate'], 'tracking scenario');
-  const w = m.wasm;
-  const v = scenarioConstants(m, TRACK_SCENARIO.doubles, (out) => w.lt_track_scenario(out));
   const S = TRACK_SCENARIO;
+  const { m, w, v } = await scenarioWithConstants<TrackExports>('tracking scenario', 'lt_track_scenario', S);
   const frames = v[S.frames];
   return {
     ...scenarioCamera(v, S),
@@ -109,31 +107,19 @@ export async function createTrackScenario(): Promise<TrackScenario> {
       m.live();
       const n = seqFrames.length / TRACK_FRAME_DOUBLES;
       const sequences = n / frames;
-      if (
-        !(seqFrames instanceof Float64Array) ||
-        !(estimates instanceof Float64Array) ||
-        !Number.isInteger(sequences) ||
-        estimates.length !== n * TRACK_ESTIMATE_DOUBLES
-      ) {
-        throw new LambdaTwistError(
-          'WRONG_LENGTH',
+      checkScoreInputs(
+        seqFrames,
+        estimates,
+        sequences,
+        n * TRACK_ESTIMATE_DOUBLES,
+        () =>
           `frames (${seqFrames?.length} values: ${frames} frames of ${TRACK_FRAME_DOUBLES} per sequence) and ` +
-            `estimates (${estimates?.length}: ${TRACK_ESTIMATE_DOUBLES} per frame) do not match`,
-        );
-      }
-      const cap = 4096;
-      const doubles = seqFrames.length + estimates.length;
-      const p = m.alloc(8 * doubles + cap);
-      try {
-        m.f64.set(seqFrames, p / 8);
-        m.f64.set(estimates, p / 8 + seqFrames.length);
-        const out = p + 8 * doubles;
-        const len = w.lt_track_score(p, p + 8 * seqFrames.length, sequences, out, cap);
-        m.live();
-        return reportAt<TrackReport>(m, out, len, cap);
-      } finally {
-        w.lt_free(p);
-      }
+          `estimates (${estimates?.length}: ${TRACK_ESTIMATE_DOUBLES} per frame) do not match`,
+      );
+      const scored = scoreInModule<TrackReport>(m, [seqFrames, estimates], 0, ([f, e], _, out, cap) =>
+        w.lt_track_score(f, e, sequences, out, cap),
+      );
+      return scored.report;
     },
     dispose() {
       m.disposed = true;
