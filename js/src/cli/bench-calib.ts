@@ -14,18 +14,15 @@ import {
   type CalibReport,
   type CalibScenario,
 } from '../eval/calib-scenario.js';
-import { init, type LambdaTwist } from '../solver.js';
+import type { LambdaTwist } from '../solver.js';
 import {
-  comparisons,
-  machineText,
+  groupComparisons,
   num,
   pct,
-  trialReportHtml,
-  trialReportText,
   versus,
   type Column,
   type Comparison,
-  type TrialReport,
+  type TrialResult,
 } from './harness/format.js';
 import {
   callJob,
@@ -33,14 +30,15 @@ import {
   noJob,
   runTrialGroups,
   timedCall,
-  type BenchProgress,
+  trialRow,
   type Job,
-  type TrialBench,
+  trialBench,
+  type TrialBenchOptions,
+  type TrialRow,
 } from './harness/harness.js';
 import { deleteMats, type CvMat, type OpenCv } from './harness/opencvjs.js';
 import { pythonTrialJob, type PythonPeers } from './harness/python.js';
-import { barCharts } from './harness/report-html.js';
-import { BenchSession, type BenchMachine } from './harness/session.js';
+import { BenchSession } from './harness/session.js';
 
 // Untimed calibrations per row before the timed ones (at most 0.5 s).
 const WARMUP_CALLS = 5;
@@ -69,34 +67,18 @@ export const CALIB_LABELS: Record<CalibSolverName, string> = {
 const PYTHON_PEERS: readonly CalibSolverName[] = ['opencv-default', 'opencv-k1k2', 'opencv-centre'];
 const OPENCV_ROWS: readonly CalibSolverName[] = [...PYTHON_PEERS, 'opencvjs-k1k2'];
 
-export interface CalibRow extends Partial<CalibReport> {
-  name: string;
-  solver: CalibSolverName;
-  note: string;
-}
+export interface CalibRow extends Partial<CalibReport>, TrialRow<CalibSolverName> {}
 
 export interface CalibCaseResult extends CalibCase {
   rows: CalibRow[];
 }
 
-export interface CalibBenchResult {
-  seed: number;
+/** Its comparisons: lambdatwist's figures against the best OpenCV row's, per case. */
+export interface CalibBenchResult extends TrialResult {
   /** Problems per case. */
   problems: number;
   scenario: { width: number; height: number; fail_px: number };
-  machine: BenchMachine;
-  versions: Record<string, string>;
   cases: CalibCaseResult[];
-  /** lambdatwist's figures against the best OpenCV row's, per case. */
-  comparisons: Comparison[];
-}
-
-export interface CalibBenchOptions {
-  problems: number;
-  seed: number;
-  solvers: CalibSolverName[];
-  progress?: BenchProgress;
-  onRow?: (group: string, row: CalibRow) => void;
 }
 
 /** What every row of one case shares: the scenario, the case and its problems. */
@@ -115,15 +97,16 @@ export const caseName = (c: CalibCase) =>
 
 const label = (g: Group, what: string) => `${caseName(g.c)}: ${what}`;
 
-function failedRow(solver: CalibSolverName, why: string): CalibRow {
-  return { name: CALIB_LABELS[solver], solver, note: why };
-}
+const failedRow = (solver: CalibSolverName, why: string): CalibRow => trialRow(CALIB_LABELS, solver, {}, why);
+
+// A row ran where it has a ray error.
+const ran = (row: CalibRow) => row.median_ray_px !== undefined;
 
 // A row that ran: its estimates through the core's scorer; within_2sd only where the estimator
 // states the focal's deviation.
 function scored(g: Group, solver: CalibSolverName, estimates: Float64Array, note: string, sd: boolean): CalibRow {
   const { report } = g.scenario.score(g.c, g.problems, estimates);
-  const row: CalibRow = { name: CALIB_LABELS[solver], solver, ...report, note };
+  const row: CalibRow = trialRow(CALIB_LABELS, solver, report, note);
   if (!sd) delete row.within_2sd;
   return row;
 }
@@ -230,10 +213,6 @@ function opencvJsJob(cv: OpenCv | string, g: Group): CalibJob {
 // The Python peers of one case: cv2.calibrateCamera with each model, one bench/pnp_peers.py
 // --serve command per round on the problems as calib-generate writes them.
 function pythonJob(server: PythonPeers | string, g: Group, peers: CalibSolverName[], file: string): CalibJob {
-  if (typeof server === 'string')
-    return noJob(label(g, 'Python peers'), () =>
-      peers.map((p) => failedRow(p, `the Python peers cannot run: ${server}`)),
-    );
   return pythonTrialJob({
     label: label(g, 'Python peers'),
     server,
@@ -246,8 +225,6 @@ function pythonJob(server: PythonPeers | string, g: Group, peers: CalibSolverNam
     output: 'estimates',
     command: (input, outPrefix) => ({ mode: 'calib', input, out_prefix: outPrefix, warmup: WARMUP_CALLS }),
     row: (peer, out) => {
-      const solver = peer as CalibSolverName;
-      if (!(out instanceof Float64Array)) return failedRow(solver, out.error);
       const est = new Float64Array(g.count * CALIB_ESTIMATE_DOUBLES);
       for (let k = 0; k < g.count; ++k) {
         const e = out.subarray(k * PYTHON_ESTIMATE_DOUBLES, (k + 1) * PYTHON_ESTIMATE_DOUBLES);
@@ -255,34 +232,32 @@ function pythonJob(server: PythonPeers | string, g: Group, peers: CalibSolverNam
       }
       return scored(
         g,
-        solver,
+        peer,
         est,
         'bench/calib_peers.py: float32 points, the identity as the initial camera; timed around the call in Python, binding included',
         false,
       );
     },
+    failed: failedRow,
   });
 }
 
-export async function runCalibBench(options: CalibBenchOptions): Promise<CalibBenchResult> {
-  return BenchSession.run('bench-calib', options.progress, async (session) => {
-    const want = (s: CalibSolverName) => options.solvers.includes(s);
-    const scenario = session.own(await createCalibScenario());
-    const lt = session.own(await init({ simd: true }));
+export async function runCalibBench(o: TrialBenchOptions<CalibSolverName, CalibRow>): Promise<CalibBenchResult> {
+  return BenchSession.trials('bench-calib', o, createCalibScenario, async ({ session, scenario, lt, want }) => {
     const python = PYTHON_PEERS.filter(want);
     const server = await session.pythonPeersIf(python.length > 0);
     const cv = await session.opencvIf(want('opencvjs-k1k2'));
-    const count = options.problems;
-    const groups = await runTrialGroups(scenario.cases, {
+    const count = o.trials;
+    const groups = await runTrialGroups(scenario.cases, o, {
       order: CALIB_SOLVERS,
-      progress: options.progress,
+      name: caseName,
       jobs: (c, ci) => {
         const g: Group = {
           scenario,
           c,
           count,
           doubles: scenario.problemDoubles(c),
-          problems: scenario.generate(c, options.seed, 0, count),
+          problems: scenario.generate(c, o.seed, 0, count),
         };
         const jobs: CalibJob[] = [];
         if (want('lt-calibrate')) jobs.push(ltJob(lt, g));
@@ -290,19 +265,14 @@ export async function runCalibBench(options: CalibBenchOptions): Promise<CalibBe
         if (want('opencvjs-k1k2')) jobs.push(opencvJsJob(cv, g));
         return jobs;
       },
-      onRow: (c, row) => options.onRow?.(caseName(c), row),
     });
-    const result: CalibBenchResult = {
-      seed: options.seed,
+    const head = {
+      seed: o.seed,
       problems: count,
       scenario: { width: scenario.width, height: scenario.height, fail_px: scenario.failPx },
-      machine: session.machine,
-      versions: session.versions,
-      cases: scenario.cases.map((c, i) => ({ ...c, rows: groups[i] })),
-      comparisons: [],
     };
-    result.comparisons = calibComparisons(result.cases);
-    return result;
+    const cases = scenario.cases.map((c, i) => ({ ...c, rows: groups[i] }));
+    return session.result(head, { cases }, (r) => calibComparisons(r.cases));
   });
 }
 
@@ -312,33 +282,26 @@ export async function runCalibBench(options: CalibBenchOptions): Promise<CalibBe
  * its median ms against the best row's.
  */
 export function calibComparisons(cases: CalibCaseResult[]): Comparison[] {
-  const out = comparisons();
-  for (const c of cases) {
-    const ran = (r: CalibRow) => r.median_ray_px !== undefined;
-    const lt = c.rows.find((r) => r.solver === 'lt-calibrate' && ran(r));
-    const cv = c.rows.filter((r) => OPENCV_ROWS.includes(r.solver) && ran(r));
-    if (!lt || !cv.length) continue;
+  return groupComparisons(cases, caseName, ran, (add, row) => {
+    const lt = row('lt-calibrate');
+    const cv = OPENCV_ROWS.map(row).filter((r): r is CalibRow => r !== undefined);
+    if (!lt || !cv.length) return;
     const ray = (r: CalibRow) => r.median_ray_px ?? Number.POSITIVE_INFINITY;
     const best = cv.reduce((a, b) => (ray(b) < ray(a) ? b : a));
     const fewest = cv.reduce((a, b) => (b.failures! < a.failures! ? b : a));
-    const group = caseName(c);
-    out.add(
-      group,
+    add(
       `median ray error vs the best OpenCV row (${best.name})`,
       versus(lt.median_ray_px, best.median_ray_px, (v) => num(v, 2), ' px'),
     );
-    out.add(
-      group,
+    add(
       `failures vs the fewest of an OpenCV row (${fewest.name})`,
       versus(lt.failures, fewest.failures, (v) => num(v, 0)),
     );
-    out.add(
-      group,
+    add(
       `median ms per calibration vs the best OpenCV row (${best.name})`,
       versus(lt.median_ms, best.median_ms, (v) => num(v, 2), ' ms', true),
     );
-  }
-  return out.list;
+  });
 }
 
 const COLUMNS: Column<CalibRow>[] = [
@@ -359,49 +322,12 @@ function header(r: CalibBenchResult): string {
     'at 0.25-0.9 m. focal: |f_est - f| / f; ray: the mean angle between the true and the estimated ' +
     "camera's rays through a 16x9 grid over the central 80 % of the image, after the best-aligning " +
     `rotation, times f (px); failures: no camera or a ray error above ${s.fail_px} px; ms: per calibration; ` +
-    '|df|<=2sd: problems whose focal error is within twice the stated deviation (rows that state one)\n' +
-    machineText(r.machine)
+    '|df|<=2sd: problems whose focal error is within twice the stated deviation (rows that state one)'
   );
 }
 
-function report(r: CalibBenchResult): TrialReport<CalibRow> {
-  return {
-    header: header(r),
-    groups: r.cases.map((c) => ({ heading: caseName(c), rows: c.rows })),
-    columns: COLUMNS,
-    minWidth: 9,
-    width: 10,
-    ran: (row) => row.median_ray_px !== undefined,
-    comparisons: { heading: 'lambdatwist against the OpenCV rows (its figure first)', list: r.comparisons },
-    notes: r.cases[0]?.rows ?? [],
-    versions: r.versions,
-  };
-}
-
-export function formatCalibText(r: CalibBenchResult): string {
-  return trialReportText(report(r));
-}
-
-/** The calibration section of report.html, with a bar chart of the median ray error per case. */
-export function formatCalibHtmlSection(r: CalibBenchResult): string {
-  const ray = {
-    id: 'calibRay',
-    caption: `median ray error (px) per case, ${r.problems} problems each`,
-    axis: 'median ray error, px',
-    value: (row: CalibRow) => row.median_ray_px,
-  };
-  const charts = barCharts(r.cases, (c) => c.rows, r.cases.map(caseName), [ray]);
-  return trialReportHtml(report(r), 'Calibration bench', charts);
-}
-
-function calibRowLine(row: CalibRow): string {
-  return row.median_ray_px === undefined
-    ? row.note
-    : `ray ${num(row.median_ray_px, 2)} px, ${row.failures} failures, ${row.median_ms!.toFixed(2)} ms`;
-}
-
 /** lambdatwist bench-calib, and the fifth table of lambdatwist bench. */
-export const calibBench: TrialBench<CalibSolverName, CalibBenchResult, CalibRow> = {
+export const calibBench = trialBench({
   command: 'bench-calib',
   key: 'calib',
   title: 'calibration',
@@ -411,10 +337,27 @@ export const calibBench: TrialBench<CalibSolverName, CalibBenchResult, CalibRow>
     `N problems per case (default ${PROBLEMS.default}; --full ${PROBLEMS.full}; seed 1)`,
   solvers: CALIB_SOLVERS,
   trials: PROBLEMS,
-  options: [],
-  run: (o) =>
-    runCalibBench({ problems: o.trials, seed: o.seed, solvers: o.solvers, progress: o.progress, onRow: o.onRow }),
-  text: formatCalibText,
-  html: formatCalibHtmlSection,
-  rowLine: calibRowLine,
-};
+  run: runCalibBench,
+  // The text and the report section: a table per case, the comparisons, the rows' notes, a bar
+  // chart of the median ray error per case.
+  report: (r) => ({
+    title: 'Calibration bench',
+    header: header(r),
+    groups: r.cases.map((c) => ({ heading: caseName(c), label: caseName(c), rows: c.rows })),
+    columns: COLUMNS,
+    minWidth: 9,
+    width: 10,
+    comparisons: 'lambdatwist against the OpenCV rows (its figure first)',
+    notes: true,
+    charts: [
+      {
+        id: 'calibRay',
+        caption: `median ray error (px) per case, ${r.problems} problems each`,
+        axis: 'median ray error, px',
+        value: (row) => row.median_ray_px,
+      },
+    ],
+  }),
+  ran,
+  summary: (row) => `ray ${num(row.median_ray_px, 2)} px, ${row.failures} failures, ${row.median_ms!.toFixed(2)} ms`,
+});

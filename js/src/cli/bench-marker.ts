@@ -16,18 +16,20 @@ import {
   type MarkerScenario,
 } from '../eval/marker-scenario.js';
 import type { PoseInput } from '../pose.js';
-import { init, type LambdaTwist } from '../solver.js';
+import type { LambdaTwist } from '../solver.js';
 import {
-  comparisons,
-  machineText,
+  groupComparisons,
+  ROT_P50,
+  ROT_P90,
+  timeColumns,
   num,
   pct,
-  trialReportHtml,
-  trialReportText,
+  sigmaGroups,
+  sigmaName,
   versus,
   type Column,
   type Comparison,
-  type TrialReport,
+  type TrialResult,
 } from './harness/format.js';
 import {
   callJob,
@@ -35,14 +37,15 @@ import {
   noJob,
   runTrialGroups,
   timedCall,
-  type BenchProgress,
+  trialRow,
   type Job,
-  type TrialBench,
+  trialBench,
+  type TrialBenchOptions,
+  type TrialRow,
 } from './harness/harness.js';
 import { cameraMats, deleteMats, type OpenCv } from './harness/opencvjs.js';
 import { pythonTrialJob, type PythonPeers } from './harness/python.js';
-import { barCharts } from './harness/report-html.js';
-import { BenchSession, packageVersion, type BenchMachine } from './harness/session.js';
+import { BenchSession, packageVersion } from './harness/session.js';
 
 /** estimateAbsolutePose's inlier threshold on the four corners (px). */
 export const MARKER_THRESHOLD = 4;
@@ -87,11 +90,8 @@ export const MARKER_LABELS: Record<MarkerSolverName, string> = {
   'bound-truth-lm': 'bound: least squares from the true pose',
 };
 
-export interface MarkerRow extends Partial<MarkerReport> {
-  name: string;
-  solver: MarkerSolverName;
+export interface MarkerRow extends Partial<MarkerReport>, TrialRow<MarkerSolverName> {
   trials: number;
-  note: string;
   /** lt-ransac: calls that threw NO_MODEL ... */
   no_model?: number;
   /** ... and those of them in which solveP4P's pose has all four corners within the threshold. */
@@ -103,8 +103,8 @@ export interface MarkerSigmaResult {
   rows: MarkerRow[];
 }
 
-export interface MarkerBenchResult {
-  seed: number;
+/** Its comparisons: lambdatwist's figures against its peers' and the bound's, per sigma. */
+export interface MarkerBenchResult extends TrialResult {
   trials: number;
   threshold_px: number;
   scenario: {
@@ -115,21 +115,7 @@ export interface MarkerBenchResult {
     max_tilt_deg: number;
     flip_deg: number;
   };
-  machine: BenchMachine;
-  versions: Record<string, string>;
   sigmas: MarkerSigmaResult[];
-  /** lambdatwist's figures against its peers' and the bound's, per sigma. */
-  comparisons: Comparison[];
-}
-
-export interface MarkerBenchOptions {
-  /** Trials per sigma (every row runs all of them). */
-  trials: number;
-  seed: number;
-  solvers: MarkerSolverName[];
-  progress?: BenchProgress;
-  /** Called with each row as its sigma is finished ("sigma 0.3 px"). */
-  onRow?: (group: string, row: MarkerRow) => void;
 }
 
 type PoseRt = { R: ArrayLike<number>; t: ArrayLike<number> };
@@ -150,19 +136,26 @@ interface MarkerJob extends Job<MarkerRow> {
   noModel?: Uint8Array;
 }
 
-const label = (g: Sigma, what: string) => `sigma ${g.sigma} px: ${what}`;
+const label = (g: Sigma, what: string) => `${sigmaName(g.sigma)}: ${what}`;
 
-function failedRow(g: Sigma, solver: MarkerSolverName, why: string): MarkerRow {
-  return { name: MARKER_LABELS[solver], solver, trials: g.count, note: why };
-}
+const failedRow = (g: Sigma, solver: MarkerSolverName, why: string): MarkerRow =>
+  trialRow(MARKER_LABELS, solver, { trials: g.count }, why);
+
+// A row ran where it has a flip rate.
+const ran = (row: MarkerRow) => row.flip_rate !== undefined;
 
 const failedJob = (g: Sigma, solver: MarkerSolverName, why: string): MarkerJob =>
   noJob(label(g, MARKER_LABELS[solver]), () => [failedRow(g, solver, why)]);
 
 // A row that ran: its results through the core's scorer.
-function scored(g: Sigma, solver: MarkerSolverName, results: Float64Array, note: string) {
+function scored(
+  g: Sigma,
+  solver: MarkerSolverName,
+  results: Float64Array,
+  note: string,
+): { row: MarkerRow; perTrial: Float64Array } {
   const { report, perTrial } = g.scenario.score(g.trials, results);
-  return { row: { name: MARKER_LABELS[solver], solver, ...report, note } as MarkerRow, perTrial };
+  return { row: trialRow(MARKER_LABELS, solver, report, note), perTrial };
 }
 
 /** One call: the poses (first = the estimator's choice), its time, and the error code if it threw. */
@@ -400,10 +393,6 @@ export function markerPeersSpec(k: MarkerScenario['camera'], size: number, warmu
 
 // The Python peers of one sigma: one command per round runs all of them.
 function pythonJob(server: PythonPeers | string, g: Sigma, peers: MarkerSolverName[], file: string): MarkerJob {
-  if (typeof server === 'string')
-    return noJob(label(g, 'Python peers'), () =>
-      peers.map((p) => failedRow(g, p, `the Python peers cannot run: ${server}`)),
-    );
   return pythonTrialJob({
     label: label(g, 'Python peers'),
     server,
@@ -413,13 +402,12 @@ function pythonJob(server: PythonPeers | string, g: Sigma, peers: MarkerSolverNa
     file,
     ...markerPeersSpec(g.scenario.camera, g.scenario.size, WARMUP_CALLS),
     row: (peer, out) => {
-      const p = peer as MarkerSolverName;
-      if (!(out instanceof Float64Array)) return failedRow(g, p, out.error);
       const note =
-        (p === 'opencv-ippe-square' ? 'both solutions, ordered by their reprojection error' : 'one pose') +
+        (peer === 'opencv-ippe-square' ? 'both solutions, ordered by their reprojection error' : 'one pose') +
         '; timed around the call in Python, binding included';
-      return scored(g, p, out, note).row;
+      return scored(g, peer, out, note).row;
     },
+    failed: (peer, why) => failedRow(g, peer, why),
   });
 }
 
@@ -427,7 +415,7 @@ function pythonJob(server: PythonPeers | string, g: Sigma, peers: MarkerSolverNa
 function countNoModel(rows: MarkerRow[], jobs: MarkerJob[], count: number): void {
   const ransac = jobs.find((j) => j.solver === 'lt-ransac' && j.perTrial);
   const p4p = jobs.find((j) => j.solver === 'lt-p4p')?.perTrial;
-  const ransacRow = rows.find((row) => row.solver === 'lt-ransac' && row.flip_rate !== undefined);
+  const ransacRow = rows.find((row) => row.solver === 'lt-ransac' && ran(row));
   if (!ransac?.noModel || !ransacRow) return;
   ransacRow.no_model = ransac.noModel.reduce((a, b) => a + b, 0);
   if (!p4p) return;
@@ -437,24 +425,20 @@ function countNoModel(rows: MarkerRow[], jobs: MarkerJob[], count: number): void
   ransacRow.no_model_p4p_fits = fits;
 }
 
-export async function runMarkerBench(options: MarkerBenchOptions): Promise<MarkerBenchResult> {
-  return BenchSession.run('bench-marker', options.progress, async (session) => {
-    const want = (s: MarkerSolverName) => options.solvers.includes(s);
-    const scenario = session.own(await createMarkerScenario());
-    const lt = session.own(await init({ simd: true }));
-    const { versions } = session;
+export async function runMarkerBench(o: TrialBenchOptions<MarkerSolverName, MarkerRow>): Promise<MarkerBenchResult> {
+  return BenchSession.trials('bench-marker', o, createMarkerScenario, async ({ session, scenario, lt, want }) => {
     const cv = await session.opencvIf(OPENCVJS.some(want));
     const Posit = want('posit') ? loadPosit() : 'not requested';
-    if (typeof Posit !== 'string') versions['js-aruco2'] = packageVersion('js-aruco2') ?? '?';
+    if (typeof Posit !== 'string') session.versions['js-aruco2'] = packageVersion('js-aruco2') ?? '?';
     const py = PYTHON_PEERS.filter(want);
     const server = await session.pythonPeersIf(py.length > 0);
-    const count = options.trials;
+    const count = o.trials;
     const sigmas = scenario.sigmas.map((sigma) => ({ sigma, count, scenario }));
-    const groups = await runTrialGroups(sigmas, {
+    const groups = await runTrialGroups(sigmas, o, {
       order: MARKER_SOLVERS,
-      progress: options.progress,
+      name: (s) => sigmaName(s.sigma),
       jobs: (s, si) => {
-        const g: Sigma = { ...s, trials: scenario.generate(options.seed, s.sigma, 0, count) };
+        const g: Sigma = { ...s, trials: scenario.generate(o.seed, s.sigma, 0, count) };
         const jobs: MarkerJob[] = [];
         for (const solver of LT_ROWS) if (want(solver)) jobs.push(ltJob(lt, g, solver));
         if (want('posit')) jobs.push(typeof Posit === 'string' ? failedJob(g, 'posit', Posit) : positJob(Posit, g));
@@ -464,11 +448,10 @@ export async function runMarkerBench(options: MarkerBenchOptions): Promise<Marke
         return jobs;
       },
       finished: (_, rows, jobs) => countNoModel(rows, jobs, count),
-      onRow: (s, row) => options.onRow?.(`sigma ${s.sigma} px`, row),
     });
-    const result: MarkerBenchResult = {
-      seed: options.seed,
-      trials: options.trials,
+    const head = {
+      seed: o.seed,
+      trials: o.trials,
       threshold_px: MARKER_THRESHOLD,
       scenario: {
         camera: scenario.camera,
@@ -478,13 +461,9 @@ export async function runMarkerBench(options: MarkerBenchOptions): Promise<Marke
         max_tilt_deg: scenario.maxTiltDeg,
         flip_deg: scenario.flipDeg,
       },
-      machine: session.machine,
-      versions,
-      sigmas: sigmas.map((s, i) => ({ sigma: s.sigma, rows: groups[i] })),
-      comparisons: [],
     };
-    result.comparisons = markerComparisons(result.sigmas);
-    return result;
+    const results = sigmas.map((s, i) => ({ sigma: s.sigma, rows: groups[i] }));
+    return session.result(head, { sigmas: results }, (r) => markerComparisons(r.sigmas));
   });
 }
 
@@ -497,57 +476,51 @@ export async function runMarkerBench(options: MarkerBenchOptions): Promise<Marke
  * NO_MODEL calls (with those where solveP4P's pose fits all four corners).
  */
 export function markerComparisons(sigmas: MarkerSigmaResult[]): Comparison[] {
-  const out = comparisons();
-  for (const s of sigmas) {
-    const row = (solver: MarkerSolverName) => s.rows.find((r) => r.solver === solver && r.flip_rate !== undefined);
-    const group = `sigma ${s.sigma} px`;
-    const sq = row('lt-square');
-    const p4p = row('lt-p4p');
-    const ransac = row('lt-ransac');
-    const peers = MARKER_PEERS.map(row).filter((r): r is MarkerRow => r !== undefined);
-    const lowest = peers.reduce<MarkerRow | undefined>(
-      (a, r) => (!a || r.flip_rate! < a.flip_rate! ? r : a),
-      undefined,
-    );
-    const ran = peers.length < MARKER_PEERS.length ? `, ${peers.length} of ${MARKER_PEERS.length} peers ran` : '';
-    const rate = (v: number | null) => pct(v, 2);
-    const us = (v: number | null) => num(v, 1);
-    const flips = versus(sq?.flip_rate, lowest?.flip_rate, rate);
-    out.add(group, "solveSquareMarker's flip rate vs the lowest peer's", flips && `${flips} (${lowest!.name}${ran})`);
-    out.add(
-      group,
-      'one of its poses within 5° vs least squares from the true pose',
-      versus(sq?.within_rate, row('bound-truth-lm')?.within_rate, rate),
-    );
-    out.add(
-      group,
-      'solveSquareMarker median µs vs js-aruco2 POSIT',
-      versus(sq?.median_us, row('posit')?.median_us, us, '', true),
-    );
-    out.add(
-      group,
-      'estimateAbsolutePose median µs vs solveP4P',
-      versus(ransac?.median_us, p4p?.median_us, us, '', true),
-    );
-    if (ransac?.no_model !== undefined)
-      out.add(
-        group,
-        'estimateAbsolutePose NO_MODEL calls',
-        `${ransac.no_model} (where solveP4P's pose fits all 4 corners within ${MARKER_THRESHOLD} px: ${ransac.no_model_p4p_fits ?? '-'})`,
+  return groupComparisons(
+    sigmas,
+    (s) => sigmaName(s.sigma),
+    ran,
+    (add, row) => {
+      const sq = row('lt-square');
+      const p4p = row('lt-p4p');
+      const ransac = row('lt-ransac');
+      const peers = MARKER_PEERS.map(row).filter((r): r is MarkerRow => r !== undefined);
+      const lowest = peers.reduce<MarkerRow | undefined>(
+        (a, r) => (!a || r.flip_rate! < a.flip_rate! ? r : a),
+        undefined,
       );
-  }
-  return out.list;
+      const peersRan =
+        peers.length < MARKER_PEERS.length ? `, ${peers.length} of ${MARKER_PEERS.length} peers ran` : '';
+      const rate = (v: number | null) => pct(v, 2);
+      const us = (v: number | null) => num(v, 1);
+      const flips = versus(sq?.flip_rate, lowest?.flip_rate, rate);
+      add("solveSquareMarker's flip rate vs the lowest peer's", flips && `${flips} (${lowest!.name}${peersRan})`);
+      add(
+        'one of its poses within 5° vs least squares from the true pose',
+        versus(sq?.within_rate, row('bound-truth-lm')?.within_rate, rate),
+      );
+      add(
+        'solveSquareMarker median µs vs js-aruco2 POSIT',
+        versus(sq?.median_us, row('posit')?.median_us, us, '', true),
+      );
+      add('estimateAbsolutePose median µs vs solveP4P', versus(ransac?.median_us, p4p?.median_us, us, '', true));
+      if (ransac?.no_model !== undefined)
+        add(
+          'estimateAbsolutePose NO_MODEL calls',
+          `${ransac.no_model} (where solveP4P's pose fits all 4 corners within ${MARKER_THRESHOLD} px: ${ransac.no_model_p4p_fits ?? '-'})`,
+        );
+    },
+  );
 }
 
 const COLUMNS: Column<MarkerRow>[] = [
   ['flip', (r) => pct(r.flip_rate, 2)],
   ['1 of 2 ≤5°', (r) => pct(r.within_rate, 2)],
   ['no pose', (r) => pct(r.failure_rate, 2)],
-  ['rot p50°', (r) => num(r.median_rot_deg, 3)],
-  ['rot p90°', (r) => num(r.p90_rot_deg, 3)],
+  ROT_P50,
+  ROT_P90,
   ['pos p50', (r) => pct(r.median_pos_rel, 3)],
-  ['µs p50', (r) => num(r.median_us, 1)],
-  ['µs mean', (r) => num(r.mean_us, 1)],
+  ...timeColumns('us', 1),
 ];
 
 function header(r: MarkerBenchResult): string {
@@ -556,55 +529,12 @@ function header(r: MarkerBenchResult): string {
     `Square-marker bench: ${r.trials} trials per sigma, seed ${r.seed}; camera ${s.camera.width}x${s.camera.height}, ` +
     `fx = fy = ${s.camera.fx.toFixed(1)} (60° horizontal FOV); marker ${s.size} m at ${s.min_distance}-${s.max_distance} m, tilt 0-${s.max_tilt_deg}°, ` +
     `anywhere in the image; flip: first pose > ${s.flip_deg}° off in rotation; 1 of 2: either returned pose within ${s.flip_deg}°; ` +
-    "rot: first pose; pos: first pose's position error / distance; µs per call, timed around the call (failures count as infinite errors)\n" +
-    machineText(r.machine)
+    "rot: first pose; pos: first pose's position error / distance; µs per call, timed around the call (failures count as infinite errors)"
   );
-}
-
-// The text and the report section: a table per sigma, the comparisons, the rows' notes.
-function report(r: MarkerBenchResult): TrialReport<MarkerRow> {
-  return {
-    header: header(r),
-    groups: r.sigmas.map((s) => ({ heading: `sigma = ${s.sigma} px`, rows: s.rows })),
-    columns: COLUMNS,
-    minWidth: 9,
-    width: 10,
-    ran: (row) => row.flip_rate !== undefined,
-    comparisons: { heading: 'lambdatwist against its peers and the bound (its figure first)', list: r.comparisons },
-    notes: r.sigmas[0]?.rows ?? [],
-    versions: r.versions,
-  };
-}
-
-export function formatMarkerText(r: MarkerBenchResult): string {
-  return trialReportText(report(r));
-}
-
-/** The marker section of report.html, with a bar chart of the flip rate per sigma (one bar per estimator). */
-export function formatMarkerHtmlSection(r: MarkerBenchResult): string {
-  const labels = r.sigmas.map((s) => `sigma ${s.sigma} px`);
-  const flip = {
-    id: 'markerFlip',
-    caption: `flip rate (first pose &gt; ${r.scenario.flip_deg}° off) per sigma, ${r.trials} trials each`,
-    axis: 'flip rate',
-    value: (row: MarkerRow) => row.flip_rate,
-  };
-  return trialReportHtml(
-    report(r),
-    'Square-marker bench',
-    barCharts(r.sigmas, (s) => s.rows, labels, [flip]),
-  );
-}
-
-// What a finished row's line says.
-function markerRowLine(row: MarkerRow): string {
-  return row.flip_rate === undefined
-    ? row.note
-    : `flip ${(100 * row.flip_rate).toFixed(2)}%, 1 of 2 within 5° ${(100 * row.within_rate!).toFixed(2)}%, ${row.median_us!.toFixed(1)} µs`;
 }
 
 /** lambdatwist bench-marker, and the third table of lambdatwist bench. */
-export const markerBench: TrialBench<MarkerSolverName, MarkerBenchResult, MarkerRow> = {
+export const markerBench = trialBench({
   command: 'bench-marker',
   key: 'marker',
   title: 'marker',
@@ -613,10 +543,28 @@ export const markerBench: TrialBench<MarkerSolverName, MarkerBenchResult, Marker
     `(default ${TRIALS.default};\n--full ${TRIALS.full}; seed 1)`,
   solvers: MARKER_SOLVERS,
   trials: TRIALS,
-  options: [],
-  run: (o) =>
-    runMarkerBench({ trials: o.trials, seed: o.seed, solvers: o.solvers, progress: o.progress, onRow: o.onRow }),
-  text: formatMarkerText,
-  html: formatMarkerHtmlSection,
-  rowLine: markerRowLine,
-};
+  run: runMarkerBench,
+  // The text and the report section: a table per sigma, the comparisons, the rows' notes, a bar
+  // chart of the flip rate per sigma (one bar per estimator).
+  report: (r) => ({
+    title: 'Square-marker bench',
+    header: header(r),
+    groups: sigmaGroups(r.sigmas),
+    columns: COLUMNS,
+    minWidth: 9,
+    width: 10,
+    comparisons: 'lambdatwist against its peers and the bound (its figure first)',
+    notes: true,
+    charts: [
+      {
+        id: 'markerFlip',
+        caption: `flip rate (first pose &gt; ${r.scenario.flip_deg}° off) per sigma, ${r.trials} trials each`,
+        axis: 'flip rate',
+        value: (row) => row.flip_rate,
+      },
+    ],
+  }),
+  ran,
+  summary: (row) =>
+    `flip ${(100 * row.flip_rate!).toFixed(2)}%, 1 of 2 within 5° ${(100 * row.within_rate!).toFixed(2)}%, ${row.median_us!.toFixed(1)} µs`,
+});

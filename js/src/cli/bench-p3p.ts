@@ -506,7 +506,7 @@ export async function runBench(
   getSamples: (dataset: DatasetName, n: number) => Float64Array,
 ): Promise<BenchResult> {
   return BenchSession.run('bench', options.progress, async (session) => {
-    const lt = session.own(await init({ simd: true }));
+    const lt = await session.simd();
     const base = session.own(await init({ simd: false }));
     const ev = session.own(await initEval());
     const want = (s: SolverName) => options.solvers.includes(s);
@@ -574,6 +574,9 @@ export function formatText(r: BenchResult): string {
   const lines: string[] = [];
   for (const ds of datasets(r)) {
     const rows = r.rows.filter((row) => row.dataset === ds);
+    // A text table of the dataset's rows under the solver's name.
+    const table = (columns: Column<BenchRow>[], o: { headTail?: string; tail: (x: BenchRow) => string }) =>
+      textTable(rows, { nameHeader: 'solver', minWidth: 6, columns, ...o });
     lines.push(
       `\nTable 1: ${ds} (seed ${r.seed}; mean ns per solve, one timer around the whole loop, mean of ${r.repeat} passes)`,
     );
@@ -588,10 +591,7 @@ export function formatText(r: BenchResult): string {
       ['invalid', (x) => int(x.invalid), 8],
     ];
     lines.push(
-      ...textTable(rows, {
-        nameHeader: 'solver',
-        minWidth: 6,
-        columns: table1,
+      ...table(table1, {
         tail: (x) => (x.failures_on_peer_samples ? ` ${onPeerSamples(x)}` : x.mean_ns === null ? `  ${x.note}` : ''),
       }),
     );
@@ -601,15 +601,7 @@ export function formatText(r: BenchResult): string {
       ['min', (x) => ns(x.min_ns), 9],
       ['max', (x) => ns(x.max_ns), 9],
     ];
-    lines.push(
-      ...textTable(rows, {
-        nameHeader: 'solver',
-        minWidth: 6,
-        columns: table2,
-        headTail: '  note',
-        tail: (x) => `  ${x.note}`,
-      }),
-    );
+    lines.push(...table(table2, { headTail: '  note', tail: (x) => `  ${x.note}` }));
   }
   lines.push(`\nmachine: ${r.machine.cpu || 'unknown CPU'}, ${r.machine.platform}, Node ${r.machine.node}`);
   lines.push(`versions: ${versionsText(r.versions)}`);

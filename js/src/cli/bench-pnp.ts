@@ -11,18 +11,18 @@ import {
   type PnpReport,
   type PnpScenario,
 } from '../eval/pnp-scenario.js';
-import { init, type LambdaTwist } from '../solver.js';
+import type { LambdaTwist } from '../solver.js';
 import {
-  comparisons,
-  machineText,
+  groupComparisons,
+  ROT_P50,
+  ROT_P90,
+  timeColumns,
   num,
   pct,
-  trialReportHtml,
-  trialReportText,
   versus,
   type Column,
   type Comparison,
-  type TrialReport,
+  type TrialResult,
 } from './harness/format.js';
 import {
   callJob,
@@ -30,15 +30,16 @@ import {
   runTrialGroups,
   timedCall,
   trialJob,
-  type BenchProgress,
+  trialRow,
   type Job,
-  type TrialBench,
+  trialBench,
+  type TrialBenchOptions,
+  type TrialRow,
 } from './harness/harness.js';
 import { NATIVE_ABSENT, nativeTool, readF64, runTool, writeF64 } from './harness/native.js';
 import { cameraMats, deleteMats, type CvMat, type OpenCv } from './harness/opencvjs.js';
 import { pythonTrialJob, type PythonPeers } from './harness/python.js';
-import { barCharts } from './harness/report-html.js';
-import { BenchSession, type BenchMachine } from './harness/session.js';
+import { BenchSession } from './harness/session.js';
 
 /** The options of every estimator: 4 px threshold; the RANSAC loops 0.9999 / 10000. */
 export const PNP_THRESHOLD = 4;
@@ -93,11 +94,8 @@ export const SLOW_PNP_SOLVERS: readonly PnpSolverName[] = [
   'opencv-sqpnp',
 ];
 
-export interface PnpRow extends Partial<PnpReport> {
-  name: string;
-  solver: PnpSolverName;
+export interface PnpRow extends Partial<PnpReport>, TrialRow<PnpSolverName> {
   trials: number;
-  note: string;
 }
 
 export interface PnpCaseResult {
@@ -108,33 +106,20 @@ export interface PnpCaseResult {
   rows: PnpRow[];
 }
 
-export interface PnpBenchResult {
-  seed: number;
+/** Its comparisons: lambdatwist wasm's figures against its peers', per case. */
+export interface PnpBenchResult extends TrialResult {
   trials: number;
+  /** Trials per case of the slow rows (SLOW_PNP_SOLVERS): the first ones. */
   slow_trials: number;
   threshold_px: number;
-  machine: BenchMachine;
-  versions: Record<string, string>;
   cases: PnpCaseResult[];
-  /** lambdatwist wasm's figures against its peers', per case. */
-  comparisons: Comparison[];
 }
 
-export interface PnpBenchOptions {
-  /** Trials per case. */
-  trials: number;
-  /** Trials per case for the slow rows (SLOW_PNP_SOLVERS): the first ones. */
-  slowTrials: number;
-  seed: number;
-  solvers: PnpSolverName[];
-  progress?: BenchProgress;
-  /** Called with each row as its case is finished. */
-  onRow?: (caseName: string, row: PnpRow) => void;
-}
+const emptyRow = (solver: PnpSolverName, trials: number, note: string): PnpRow =>
+  trialRow(PNP_LABELS, solver, { trials }, note);
 
-function emptyRow(solver: PnpSolverName, trials: number, note: string): PnpRow {
-  return { name: PNP_LABELS[solver], solver, trials, note };
-}
+// A row ran where it has a success rate.
+const ran = (row: PnpRow) => row.success !== undefined;
 
 /** What every row of one case shares: its trials (as many as the most any row runs). */
 interface Case {
@@ -146,7 +131,7 @@ interface Case {
 // A row that ran: its `count` estimates through the core's scorer.
 function scoredRow(k: Case, solver: PnpSolverName, count: number, estimates: Float64Array, note: string): PnpRow {
   const trials = k.trials.subarray(0, count * k.c.trialDoubles);
-  return { name: PNP_LABELS[solver], solver, ...k.scenario.score(k.c.index, trials, estimates), note };
+  return trialRow(PNP_LABELS, solver, k.scenario.score(k.c.index, trials, estimates), note);
 }
 
 const label = (k: Case, solver: string) => `${k.c.name}: ${solver}`;
@@ -302,10 +287,6 @@ function pythonJob(
   note: string,
 ): Job<PnpRow> {
   const { c, scenario } = k;
-  if (typeof server === 'string')
-    return noJob(label(k, 'Python peers'), () =>
-      peers.map((p) => emptyRow(p, count, `the Python peers cannot run: ${server}`)),
-    );
   const cam = scenario.camera;
   return pythonTrialJob({
     label: label(k, 'Python peers'),
@@ -323,35 +304,32 @@ function pythonJob(
       camera: [cam.fx, cam.fy, cam.cx, cam.cy, cam.width, cam.height],
       out_prefix: outPrefix,
     }),
-    row: (peer, out) => {
-      const p = peer as PnpSolverName;
-      if (!(out instanceof Float64Array)) return emptyRow(p, count, out.error);
+    row: (p, out) => {
       const how = p.startsWith('poselib')
         ? `max_reproj_error 4 px${p === 'poselib-min0' ? ', min_iterations 0' : ''}, other RansacOptions defaults; timed around the call, binding included`
         : `${p === 'opencv-usac' ? 'UsacParams() with threshold 4, confidence 0.9999, maxIterations 10000' : '10000 iterations, confidence 0.9999, 4 px'}; timed around the call, binding included`;
       return scoredRow(k, p, count, out, how + note);
     },
+    failed: (p, why) => emptyRow(p, count, why),
   });
 }
 
-export async function runPnpBench(options: PnpBenchOptions): Promise<PnpBenchResult> {
-  return BenchSession.run('bench-pnp', options.progress, async (session) => {
-    const want = (s: PnpSolverName) => options.solvers.includes(s);
-    const scenario = session.own(await createPnpScenario());
-    const lt = session.own(await init({ simd: true }));
+export async function runPnpBench(o: TrialBenchOptions<PnpSolverName, PnpRow>): Promise<PnpBenchResult> {
+  return BenchSession.trials('bench-pnp', o, createPnpScenario, async ({ session, scenario, lt, want }) => {
     const cv = await session.opencvIf(OPENCVJS.some(want));
     const py = PYTHON_PEERS.filter(want);
     const server = await session.pythonPeersIf(py.length > 0, 'all');
-    const count = options.trials;
-    const slow = Math.min(count, options.slowTrials);
+    const count = o.trials;
+    const slowTrials = o.option('slow-trials', o.full ? count : Math.min(count, SLOW_PNP_TRIALS));
+    const slow = Math.min(count, slowTrials);
     const countOf = (s: PnpSolverName) => (SLOW_PNP_SOLVERS.includes(s) ? slow : count);
     const noteOf = (s: PnpSolverName) =>
       countOf(s) < count ? `; the first ${countOf(s)} of the ${count} trials (a slow row; --full runs all)` : '';
-    const groups = await runTrialGroups(scenario.cases, {
+    const groups = await runTrialGroups(scenario.cases, o, {
       order: PNP_SOLVERS,
-      progress: options.progress,
+      name: (c) => c.name,
       jobs: (c) => {
-        const k: Case = { scenario, c, trials: scenario.generate(c.index, options.seed, 0, count) };
+        const k: Case = { scenario, c, trials: scenario.generate(c.index, o.seed, 0, count) };
         const jobs: Job<PnpRow>[] = [];
         if (want('lt-wasm')) jobs.push(ltWasmJob(lt, k, count));
         if (want('lt-native')) jobs.push(ltNativeJob(k, session.work, count));
@@ -367,7 +345,6 @@ export async function runPnpBench(options: PnpBenchOptions): Promise<PnpBenchRes
         }
         return jobs;
       },
-      onRow: (c, row) => options.onRow?.(c.name, row),
     });
     const cases = scenario.cases.map(
       (c, i): PnpCaseResult => ({
@@ -378,16 +355,8 @@ export async function runPnpBench(options: PnpBenchOptions): Promise<PnpBenchRes
         rows: groups[i],
       }),
     );
-    return {
-      seed: options.seed,
-      trials: options.trials,
-      slow_trials: options.slowTrials,
-      threshold_px: PNP_THRESHOLD,
-      machine: session.machine,
-      versions: session.versions,
-      cases,
-      comparisons: pnpComparisons(cases),
-    };
+    const head = { seed: o.seed, trials: count, slow_trials: slowTrials, threshold_px: PNP_THRESHOLD };
+    return session.result(head, { cases }, (r) => pnpComparisons(r.cases));
   });
 }
 
@@ -397,74 +366,73 @@ export async function runPnpBench(options: PnpBenchOptions): Promise<PnpBenchRes
  * time against opencv.js AP3P's (the RANSAC a web page has besides this one).
  */
 export function pnpComparisons(cases: PnpCaseResult[]): Comparison[] {
-  const out = comparisons();
-  for (const c of cases) {
-    const row = (s: PnpSolverName) => c.rows.find((r) => r.solver === s && r.success !== undefined);
-    const lt = row('lt-wasm');
-    const pl = row('poselib-min0');
-    const cvjs = row('opencvjs-ap3p');
-    const ms = (v: number | null) => num(v, 3);
-    out.add(
-      c.name,
-      'success vs PoseLib (min_iterations 0)',
-      versus(lt?.success, pl?.success, (v) => pct(v, 1)),
-    );
-    out.add(
-      c.name,
-      'median rotation error vs PoseLib (min_iterations 0)',
-      versus(lt?.median_rot_deg, pl?.median_rot_deg, (v) => num(v, 3), '°'),
-    );
-    out.add(c.name, 'median ms vs PoseLib (min_iterations 0)', versus(lt?.median_ms, pl?.median_ms, ms, '', true));
-    out.add(c.name, 'median ms vs opencv.js AP3P', versus(lt?.median_ms, cvjs?.median_ms, ms, '', true));
-  }
-  return out.list;
+  return groupComparisons(
+    cases,
+    (c) => c.name,
+    ran,
+    (add, row) => {
+      const lt = row('lt-wasm');
+      const pl = row('poselib-min0');
+      const cvjs = row('opencvjs-ap3p');
+      const ms = (v: number | null) => num(v, 3);
+      add(
+        'success vs PoseLib (min_iterations 0)',
+        versus(lt?.success, pl?.success, (v) => pct(v, 1)),
+      );
+      add(
+        'median rotation error vs PoseLib (min_iterations 0)',
+        versus(lt?.median_rot_deg, pl?.median_rot_deg, (v) => num(v, 3), '°'),
+      );
+      add('median ms vs PoseLib (min_iterations 0)', versus(lt?.median_ms, pl?.median_ms, ms, '', true));
+      add('median ms vs opencv.js AP3P', versus(lt?.median_ms, cvjs?.median_ms, ms, '', true));
+    },
+  );
 }
 
 const COLUMNS: Column<PnpRow>[] = [
   ['success', (r) => pct(r.success, 1)],
-  ['rot p50°', (r) => num(r.median_rot_deg, 3)],
-  ['rot p90°', (r) => num(r.p90_rot_deg, 3)],
+  ROT_P50,
+  ROT_P90,
   ['pos p50', (r) => num(r.median_pos_rel, 4)],
   ['pos p90', (r) => num(r.p90_pos_rel, 4)],
   ['recall', (r) => num(r.recall, 3)],
   ['precision', (r) => num(r.precision, 3)],
-  ['ms p50', (r) => num(r.median_ms, 3)],
-  ['ms mean', (r) => num(r.mean_ms, 3)],
+  ...timeColumns('ms', 3),
 ];
 
 function header(r: PnpBenchResult): string {
   return (
     `PnP bench: ${r.trials} trials per case, seed ${r.seed}, threshold ${r.threshold_px} px; success: rotation < 5° and ` +
     `camera centre < 5% of the distance; pos = centre error / distance; recall, precision: mean per trial of the inlier mask vs the ` +
-    `true one; ms per call, timed around the call\n${machineText(r.machine)}`
+    'true one; ms per call, timed around the call'
   );
 }
 
-// The text and the report section: a table per case, the comparisons.
-function report(r: PnpBenchResult): TrialReport<PnpRow> {
-  return {
+/** lambdatwist bench-pnp, and the second table of lambdatwist bench. */
+export const pnpBench = trialBench({
+  command: 'bench-pnp',
+  key: 'pnp',
+  title: 'PnP',
+  usage:
+    `robust pose from noisy matches with outliers: 5 cases, N trials each (default ${TRIALS.default}, the slow\n` +
+    `rows ${SLOW_PNP_SOLVERS.join(', ')} ${SLOW_PNP_TRIALS}, --slow-trials N;\n` +
+    `--full ${TRIALS.full} for every row; seed 1)`,
+  solvers: PNP_SOLVERS,
+  trials: TRIALS,
+  options: ['slow-trials'],
+  run: runPnpBench,
+  // The text and the report section: a table per case, the comparisons, two bar charts (success
+  // and median ms per case, one bar per estimator).
+  report: (r) => ({
+    title: 'Robust pose (PnP) bench',
     header: header(r),
-    groups: r.cases.map((c) => ({ heading: c.name, rows: c.rows })),
+    groups: r.cases.map((c) => ({ heading: c.name, label: c.name, rows: c.rows })),
     columns: COLUMNS,
     minWidth: 6,
     width: 9,
-    ran: (row) => row.success !== undefined,
-    comparisons: { heading: 'lambdatwist wasm against its peers (its figure first)', list: r.comparisons },
-    versions: r.versions,
-  };
-}
-
-export function formatPnpText(r: PnpBenchResult): string {
-  return trialReportText(report(r));
-}
-
-/** The PnP section of report.html, with two bar charts (success and median ms per case, one bar per estimator). */
-export function formatPnpHtmlSection(r: PnpBenchResult): string {
-  const charts = barCharts(
-    r.cases,
-    (c) => c.rows,
-    r.cases.map((c) => c.name),
-    [
+    comparisons: 'lambdatwist wasm against its peers (its figure first)',
+    notes: false,
+    charts: [
       {
         id: 'pnpSuccess',
         caption: `success per case (fraction of ${r.trials} trials)`,
@@ -479,37 +447,7 @@ export function formatPnpHtmlSection(r: PnpBenchResult): string {
         log: true,
       },
     ],
-  );
-  return trialReportHtml(report(r), 'Robust pose (PnP) bench', charts);
-}
-
-// What a finished row's line says.
-function pnpRowLine(row: PnpRow): string {
-  return row.success === undefined ? row.note : `success ${row.success.toFixed(3)}, ${row.median_ms!.toFixed(3)} ms`;
-}
-
-/** lambdatwist bench-pnp, and the second table of lambdatwist bench. */
-export const pnpBench: TrialBench<PnpSolverName, PnpBenchResult, PnpRow> = {
-  command: 'bench-pnp',
-  key: 'pnp',
-  title: 'PnP',
-  usage:
-    `robust pose from noisy matches with outliers: 5 cases, N trials each (default ${TRIALS.default}, the slow\n` +
-    `rows ${SLOW_PNP_SOLVERS.join(', ')} ${SLOW_PNP_TRIALS}, --slow-trials N;\n` +
-    `--full ${TRIALS.full} for every row; seed 1)`,
-  solvers: PNP_SOLVERS,
-  trials: TRIALS,
-  options: ['slow-trials'],
-  run: (o) =>
-    runPnpBench({
-      trials: o.trials,
-      slowTrials: o.option('slow-trials', o.full ? o.trials : Math.min(o.trials, SLOW_PNP_TRIALS)),
-      seed: o.seed,
-      solvers: o.solvers,
-      progress: o.progress,
-      onRow: o.onRow,
-    }),
-  text: formatPnpText,
-  html: formatPnpHtmlSection,
-  rowLine: pnpRowLine,
-};
+  }),
+  ran,
+  summary: (row) => `success ${row.success!.toFixed(3)}, ${row.median_ms!.toFixed(3)} ms`,
+});

@@ -17,33 +17,34 @@ import {
 } from '../eval/track-scenario.js';
 import { MARKER_RESULT } from '../abi.js';
 import { markerPeersSpec } from './bench-marker.js';
-import { init, type LambdaTwist } from '../solver.js';
+import type { LambdaTwist } from '../solver.js';
 import {
-  comparisons,
-  machineText,
+  groupComparisons,
+  ROT_P50,
+  timeColumns,
   num,
   pct,
-  trialReportHtml,
-  trialReportText,
+  sigmaGroups,
+  sigmaName,
   versus,
   type Column,
   type Comparison,
-  type TrialReport,
+  type TrialResult,
 } from './harness/format.js';
 import {
   errorCounts,
-  noJob,
   runTrialGroups,
   timedCall,
   trialJob,
+  trialRow,
   warmUp,
-  type BenchProgress,
   type Job,
-  type TrialBench,
+  trialBench,
+  type TrialBenchOptions,
+  type TrialRow,
 } from './harness/harness.js';
 import { pythonTrialJob, type PythonPeers } from './harness/python.js';
-import { barCharts } from './harness/report-html.js';
-import { BenchSession, type BenchMachine } from './harness/session.js';
+import { BenchSession } from './harness/session.js';
 
 // Untimed calls (solveSquareMarker calls, tracker updates) per row before the timed ones.
 const WARMUP_CALLS = 2000;
@@ -74,38 +75,20 @@ export const TRACK_LABELS: Record<TrackSolverName, string> = {
 const PER_FRAME: readonly TrackSolverName[] = ['lt-lower-rms', 'lt-nearest-previous', 'oracle'];
 const TRACKER: readonly TrackSolverName[] = ['lt-tracker-pose', 'lt-tracker-smoothed'];
 
-export interface TrackRow extends Partial<TrackReport> {
-  name: string;
-  solver: TrackSolverName;
-  note: string;
-}
+export interface TrackRow extends Partial<TrackReport>, TrialRow<TrackSolverName> {}
 
 export interface TrackSigmaResult {
   sigma: number;
   rows: TrackRow[];
 }
 
-export interface TrackBenchResult {
-  seed: number;
+/** Its comparisons: the tracker's figures against the per-frame choices' and the oracle's, per sigma. */
+export interface TrackBenchResult extends TrialResult {
   /** Sequences per sigma. */
   sequences: number;
   frames_per_sequence: number;
   scenario: { camera: TrackScenario['camera']; size: number; frame_ms: number };
-  machine: BenchMachine;
-  versions: Record<string, string>;
   sigmas: TrackSigmaResult[];
-  /** The tracker's figures against the per-frame choices' and the oracle's, per sigma. */
-  comparisons: Comparison[];
-}
-
-export interface TrackBenchOptions {
-  /** Sequences per sigma (every row runs all of them). */
-  sequences: number;
-  seed: number;
-  solvers: TrackSolverName[];
-  progress?: BenchProgress;
-  /** Called with each row as its sigma is finished ("sigma 1 px"). */
-  onRow?: (group: string, row: TrackRow) => void;
 }
 
 /** What the tracker rows run: one tracker per sequence, fed every frame in order. */
@@ -156,15 +139,14 @@ interface Sigma {
 
 type TrackJob = Job<TrackRow>;
 
-const label = (g: Sigma, what: string) => `sigma ${g.sigma} px: ${what}`;
+const label = (g: Sigma, what: string) => `${sigmaName(g.sigma)}: ${what}`;
 
-function failedRow(solver: TrackSolverName, why: string): TrackRow {
-  return { name: TRACK_LABELS[solver], solver, note: why };
-}
+// A row ran where it has a rate of frames beyond 15 deg.
+const ran = (row: TrackRow) => row.over15_rate !== undefined;
 
 // A row that ran: its estimates through the core's scorer.
 function scored(g: Sigma, solver: TrackSolverName, estimates: Float64Array, note: string): TrackRow {
-  return { name: TRACK_LABELS[solver], solver, ...g.scenario.score(g.frames, estimates), note };
+  return trialRow(TRACK_LABELS, solver, g.scenario.score(g.frames, estimates), note);
 }
 
 // 3 - trace(A B^T): a monotonic function of the angle between two rotations (row-major).
@@ -298,8 +280,6 @@ function trackerJob(source: TrackerSource, g: Sigma, want: (s: TrackSolverName) 
 // the tracking camera, one bench/pnp_peers.py --serve command per round.
 function pythonJob(server: PythonPeers | string, g: Sigma, file: string): TrackJob {
   const peer: TrackSolverName = 'opencv-ippe-square';
-  if (typeof server === 'string')
-    return noJob(label(g, 'Python peers'), () => [failedRow(peer, `the Python peers cannot run: ${server}`)]);
   const trials = new Float64Array(g.detected.length * MARKER_TRIAL_DOUBLES);
   for (const [i, frame] of g.detected.entries()) {
     const f = trackFrameView(g.frames, frame);
@@ -317,7 +297,6 @@ function pythonJob(server: PythonPeers | string, g: Sigma, file: string): TrackJ
     file,
     ...markerPeersSpec(g.scenario.camera, g.scenario.size, WARMUP_CALLS),
     row: (_, out) => {
-      if (!(out instanceof Float64Array)) return failedRow(peer, out.error);
       const M = MARKER_RESULT;
       const est = new Float64Array((g.frames.length / TRACK_FRAME_DOUBLES) * TRACK_ESTIMATE_DOUBLES);
       for (const [i, frame] of g.detected.entries()) {
@@ -332,24 +311,23 @@ function pythonJob(server: PythonPeers | string, g: Sigma, file: string): TrackJ
         'per frame, the solution with the lower reprojection error; timed around the call in Python, binding included',
       );
     },
+    failed: (_, why) => trialRow(TRACK_LABELS, peer, {}, why),
   });
 }
 
-export async function runTrackBench(options: TrackBenchOptions): Promise<TrackBenchResult> {
-  return BenchSession.run('bench-track', options.progress, async (session) => {
-    const want = (s: TrackSolverName) => options.solvers.includes(s);
-    const scenario = session.own(await createTrackScenario());
-    const lt = session.own(await init({ simd: true }));
+export async function runTrackBench(o: TrialBenchOptions<TrackSolverName, TrackRow>): Promise<TrackBenchResult> {
+  return BenchSession.trials('bench-track', o, createTrackScenario, async ({ session, scenario, lt, want }) => {
     const source = apiTrackers(lt, scenario);
     const server = await session.pythonPeersIf(want('opencv-ippe-square'));
-    const sequences = options.sequences;
+    const sequences = o.trials;
     const groups = await runTrialGroups(
       scenario.sigmas.map((sigma) => ({ sigma })),
+      o,
       {
         order: TRACK_SOLVERS,
-        progress: options.progress,
+        name: (s) => sigmaName(s.sigma),
         jobs: (s, si) => {
-          const frames = scenario.generate(options.seed, s.sigma, 0, sequences);
+          const frames = scenario.generate(o.seed, s.sigma, 0, sequences);
           const detected: number[] = [];
           for (let k = 0; k < sequences * scenario.frames; ++k)
             if (trackFrameView(frames, k).detected) detected.push(k);
@@ -360,21 +338,16 @@ export async function runTrackBench(options: TrackBenchOptions): Promise<TrackBe
           if (want('opencv-ippe-square')) jobs.push(pythonJob(server, g, path.join(session.work, `track-${si}`)));
           return jobs;
         },
-        onRow: (s, row) => options.onRow?.(`sigma ${s.sigma} px`, row),
       },
     );
-    const result: TrackBenchResult = {
-      seed: options.seed,
+    const head = {
+      seed: o.seed,
       sequences,
       frames_per_sequence: scenario.frames,
       scenario: { camera: scenario.camera, size: scenario.size, frame_ms: scenario.frameMs },
-      machine: session.machine,
-      versions: session.versions,
-      sigmas: scenario.sigmas.map((sigma, i) => ({ sigma, rows: groups[i] })),
-      comparisons: [],
     };
-    result.comparisons = trackComparisons(result.sigmas);
-    return result;
+    const sigmas = scenario.sigmas.map((sigma, i) => ({ sigma, rows: groups[i] }));
+    return session.result(head, { sigmas }, (r) => trackComparisons(r.sigmas));
   });
 }
 
@@ -392,50 +365,40 @@ function ratio(a: number | null | undefined, b: number | null | undefined, digit
  * update against solveSquareMarker's per call.
  */
 export function trackComparisons(sigmas: TrackSigmaResult[]): Comparison[] {
-  const out = comparisons();
-  for (const s of sigmas) {
-    const row = (solver: TrackSolverName) => s.rows.find((r) => r.solver === solver && r.over15_rate !== undefined);
-    const group = `sigma ${s.sigma} px`;
-    const pose = row('lt-tracker-pose');
-    const smoothed = row('lt-tracker-smoothed');
-    const lower = row('lt-lower-rms');
-    const oracle = row('oracle');
-    const rate = (v: number | null) => pct(v, 2);
-    out.add(
-      group,
-      'MarkerTracker pose > 15° vs per frame: lower rms',
-      versus(pose?.over15_rate, lower?.over15_rate, rate),
-    );
-    out.add(group, 'MarkerTracker pose > 15° vs the oracle', versus(pose?.over15_rate, oracle?.over15_rate, rate));
-    out.add(
-      group,
-      "MarkerTracker pose median error / the oracle's",
-      ratio(pose?.median_rot_deg, oracle?.median_rot_deg, 3, '°'),
-    );
-    out.add(group, "MarkerTracker pose jitter / the oracle's", ratio(pose?.jitter_deg, oracle?.jitter_deg, 3, '°'));
-    out.add(
-      group,
-      "MarkerTracker smoothed jitter / the oracle's",
-      ratio(smoothed?.jitter_deg, oracle?.jitter_deg, 3, '°'),
-    );
-    out.add(
-      group,
-      'MarkerTracker median µs per update vs solveSquareMarker per call',
-      versus(pose?.median_us, lower?.median_us, (v) => num(v, 1), '', true),
-    );
-  }
-  return out.list;
+  return groupComparisons(
+    sigmas,
+    (s) => sigmaName(s.sigma),
+    ran,
+    (add, row) => {
+      const pose = row('lt-tracker-pose');
+      const smoothed = row('lt-tracker-smoothed');
+      const lower = row('lt-lower-rms');
+      const oracle = row('oracle');
+      const rate = (v: number | null) => pct(v, 2);
+      add('MarkerTracker pose > 15° vs per frame: lower rms', versus(pose?.over15_rate, lower?.over15_rate, rate));
+      add('MarkerTracker pose > 15° vs the oracle', versus(pose?.over15_rate, oracle?.over15_rate, rate));
+      add(
+        "MarkerTracker pose median error / the oracle's",
+        ratio(pose?.median_rot_deg, oracle?.median_rot_deg, 3, '°'),
+      );
+      add("MarkerTracker pose jitter / the oracle's", ratio(pose?.jitter_deg, oracle?.jitter_deg, 3, '°'));
+      add("MarkerTracker smoothed jitter / the oracle's", ratio(smoothed?.jitter_deg, oracle?.jitter_deg, 3, '°'));
+      add(
+        'MarkerTracker median µs per update vs solveSquareMarker per call',
+        versus(pose?.median_us, lower?.median_us, (v) => num(v, 1), '', true),
+      );
+    },
+  );
 }
 
 const COLUMNS: Column<TrackRow>[] = [
   ['>5°', (r) => pct(r.over5_rate, 2)],
   ['>15°', (r) => pct(r.over15_rate, 2)],
-  ['rot p50°', (r) => num(r.median_rot_deg, 3)],
+  ROT_P50,
   ['rot p95°', (r) => num(r.p95_rot_deg, 2)],
   ['jitter°', (r) => num(r.jitter_deg, 3)],
   ['missing', (r) => (r.missing === undefined ? '-' : String(r.missing))],
-  ['µs p50', (r) => num(r.median_us, 1)],
-  ['µs mean', (r) => num(r.mean_us, 1)],
+  ...timeColumns('us', 1),
 ];
 
 function header(r: TrackBenchResult): string {
@@ -449,58 +412,12 @@ function header(r: TrackBenchResult): string {
     'with missed frames and bursts; scored over the frames with corners (no pose: an infinite error): ' +
     '>5°, >15°: frames whose rotation error exceeds it; rot: rotation error; jitter: rms angle between the ' +
     "estimate's frame-to-frame rotation and the truth's; missing: frames with corners but no pose, " +
-    "beyond each sequence's first; µs: per solveSquareMarker call (per-frame rows), per update (tracker rows)\n" +
-    machineText(r.machine)
+    "beyond each sequence's first; µs: per solveSquareMarker call (per-frame rows), per update (tracker rows)"
   );
-}
-
-// The text and the report section: a table per sigma, the comparisons, the rows' notes.
-function report(r: TrackBenchResult): TrialReport<TrackRow> {
-  return {
-    header: header(r),
-    groups: r.sigmas.map((s) => ({ heading: `sigma = ${s.sigma} px`, rows: s.rows })),
-    columns: COLUMNS,
-    minWidth: 9,
-    width: 9,
-    ran: (row) => row.over15_rate !== undefined,
-    comparisons: {
-      heading: 'the tracker against the per-frame choices and the oracle (its figure first)',
-      list: r.comparisons,
-    },
-    notes: r.sigmas[0]?.rows ?? [],
-    versions: r.versions,
-  };
-}
-
-export function formatTrackText(r: TrackBenchResult): string {
-  return trialReportText(report(r));
-}
-
-/** The tracking section of report.html, with a bar chart of the > 15° rate per sigma (one bar per row). */
-export function formatTrackHtmlSection(r: TrackBenchResult): string {
-  const labels = r.sigmas.map((s) => `sigma ${s.sigma} px`);
-  const over15 = {
-    id: 'trackOver15',
-    caption: `frames more than 15° off in rotation, per sigma, ${r.sequences} sequences each`,
-    axis: 'frames > 15°',
-    value: (row: TrackRow) => row.over15_rate,
-  };
-  return trialReportHtml(
-    report(r),
-    'Marker-tracking bench',
-    barCharts(r.sigmas, (s) => s.rows, labels, [over15]),
-  );
-}
-
-// What a finished row's line says.
-function trackRowLine(row: TrackRow): string {
-  return row.over15_rate === undefined
-    ? row.note
-    : `>15° ${(100 * row.over15_rate).toFixed(2)}%, jitter ${row.jitter_deg!.toFixed(3)}°, ${row.median_us!.toFixed(1)} µs`;
 }
 
 /** lambdatwist bench-track, and the fourth table of lambdatwist bench. */
-export const trackBench: TrialBench<TrackSolverName, TrackBenchResult, TrackRow> = {
+export const trackBench = trialBench({
   command: 'bench-track',
   key: 'track',
   title: 'tracking',
@@ -510,10 +427,28 @@ export const trackBench: TrialBench<TrackSolverName, TrackBenchResult, TrackRow>
     `(default ${SEQUENCES.default};\n--full ${SEQUENCES.full}; seed 1)`,
   solvers: TRACK_SOLVERS,
   trials: SEQUENCES,
-  options: [],
-  run: (o) =>
-    runTrackBench({ sequences: o.trials, seed: o.seed, solvers: o.solvers, progress: o.progress, onRow: o.onRow }),
-  text: formatTrackText,
-  html: formatTrackHtmlSection,
-  rowLine: trackRowLine,
-};
+  run: runTrackBench,
+  // The text and the report section: a table per sigma, the comparisons, the rows' notes, a bar
+  // chart of the > 15° rate per sigma (one bar per row).
+  report: (r) => ({
+    title: 'Marker-tracking bench',
+    header: header(r),
+    groups: sigmaGroups(r.sigmas),
+    columns: COLUMNS,
+    minWidth: 9,
+    width: 9,
+    comparisons: 'the tracker against the per-frame choices and the oracle (its figure first)',
+    notes: true,
+    charts: [
+      {
+        id: 'trackOver15',
+        caption: `frames more than 15° off in rotation, per sigma, ${r.sequences} sequences each`,
+        axis: 'frames > 15°',
+        value: (row) => row.over15_rate,
+      },
+    ],
+  }),
+  ran,
+  summary: (row) =>
+    `>15° ${(100 * row.over15_rate!).toFixed(2)}%, jitter ${row.jitter_deg!.toFixed(3)}°, ${row.median_us!.toFixed(1)} µs`,
+});

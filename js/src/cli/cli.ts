@@ -32,7 +32,7 @@ const PEER_SAMPLES_FULL = { generic: 100_000, other: 10_000 };
 
 // A bench of trials in the usage: its command and options, then what it runs and its solvers.
 function trialUsage(b: AnyTrialBench): string {
-  const options = b.options.map((o) => ` [--${o} N]`).join('');
+  const options = (b.options ?? []).map((o) => ` [--${o} N]`).join('');
   const indent = '\n             ';
   return (
     `  ${b.command.padEnd(10)} [--${unitOf(b)} N]${options} [--full] [--seed S] [--solvers LIST] [--json] [--out DIR] [--quiet]` +
@@ -85,7 +85,7 @@ const VALUED = [
   'out',
   'peer-samples',
   'trials',
-  ...TRIAL_BENCHES.flatMap((b) => [unitOf(b), `${b.key}-${unitOf(b)}`, ...b.options]),
+  ...TRIAL_BENCHES.flatMap((b) => [unitOf(b), `${b.key}-${unitOf(b)}`, ...(b.options ?? [])]),
 ];
 
 function parseArgs(argv: string[]): Args {

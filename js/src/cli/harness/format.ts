@@ -1,5 +1,6 @@
 // The formatting every bench's output shares: numbers and rates, aligned text tables, HTML
 // tables, and the machine and versions lines.
+import { barCharts, type BarChart } from './report-html.js';
 import type { BenchMachine } from './session.js';
 
 /** A number with `digits` decimals; null (no finite value) is 'inf', undefined (not measured) '-'. */
@@ -17,6 +18,23 @@ export function esc(s: string): string {
 
 /** A column of a table: its header and its cell per row (and, in text, its width). */
 export type Column<Row> = [header: string, cell: (row: Row) => string, width?: number];
+
+/** The median rotation error's column (deg). */
+export const ROT_P50: Column<{ median_rot_deg?: number | null }> = ['rot p50°', (r) => num(r.median_rot_deg, 3)];
+/** The 90th percentile rotation error's column (deg). */
+export const ROT_P90: Column<{ p90_rot_deg?: number | null }> = ['rot p90°', (r) => num(r.p90_rot_deg, 3)];
+
+/** The columns of the median and the mean time per call, in µs ('us': median_us, mean_us) or ms. */
+export function timeColumns<Unit extends 'us' | 'ms'>(
+  unit: Unit,
+  digits: number,
+): Column<Partial<Record<`median_${Unit}` | `mean_${Unit}`, number>>>[] {
+  const shown = unit === 'us' ? 'µs' : 'ms';
+  return [
+    [`${shown} p50`, (r) => num(r[`median_${unit}`], digits)],
+    [`${shown} mean`, (r) => num(r[`mean_${unit}`], digits)],
+  ];
+}
 
 /**
  * An aligned text table, one line per row: the row's name padded to the longest (at least
@@ -78,10 +96,27 @@ export interface Comparison {
   value: string;
 }
 
-/** Collects comparisons, skipping those a missing row leaves without a value. */
-export function comparisons(): { add(group: string, figure: string, value: string | null): void; list: Comparison[] } {
+/**
+ * The comparisons of every group (named by `name`), skipping those a missing row leaves without
+ * a value: `compare` adds a group's figures, given its row of a solver where that row ran.
+ */
+export function groupComparisons<G extends { rows: Row[] }, Row extends { solver: string }>(
+  groups: readonly G[],
+  name: (g: G) => string,
+  ran: (row: Row) => boolean,
+  compare: (
+    add: (figure: string, value: string | null) => void,
+    row: (solver: string) => Row | undefined,
+    g: G,
+  ) => void,
+): Comparison[] {
   const list: Comparison[] = [];
-  return { add: (group, figure, value) => value !== null && list.push({ group, figure, value }), list };
+  for (const g of groups) {
+    const group = name(g);
+    const add = (figure: string, value: string | null) => value !== null && list.push({ group, figure, value });
+    compare(add, (solver) => g.rows.find((r) => r.solver === solver && ran(r)), g);
+  }
+  return list;
 }
 
 /**
@@ -117,30 +152,64 @@ export function comparisonsHtml(heading: string, list: Comparison[]): string {
   ])}`;
 }
 
-/** The rows of one group of a bench (a case, a sigma) under its heading. */
-export type GroupRows<Row> = { heading: string; rows: Row[] };
+/** The rows of one group of a bench (a case, a sigma) under its heading, and its label in the charts. */
+export type GroupRows<Row> = { heading: string; label: string; rows: Row[] };
+
+/** A sigma's name in the progress labels, the stderr lines, the comparisons and the charts. */
+export const sigmaName = (sigma: number) => `sigma ${sigma} px`;
+
+/** The groups of a bench of noise levels: "sigma = 0.3 px" over the tables, sigmaName in the charts. */
+export function sigmaGroups<Row>(sigmas: readonly { sigma: number; rows: Row[] }[]): GroupRows<Row>[] {
+  return sigmas.map((s) => ({ heading: `sigma = ${s.sigma} px`, label: sigmaName(s.sigma), rows: s.rows }));
+}
+
+/** What the result of every bench of trials holds beside its counts and its groups. */
+export interface TrialResult {
+  seed: number;
+  machine: BenchMachine;
+  versions: Record<string, string>;
+  /** lambdatwist's figures against its peers' and bounds', per group. */
+  comparisons: Comparison[];
+}
 
 /**
  * What the text and the report.html section of a bench of trials show: its header (what it
- * measured, on which machine), a table per group (a row for which `ran` is false shows its note
- * instead of its cells), the comparisons, the notes of `notes` (when the tables leave them out),
- * the versions.
+ * measured; the machine follows it), a table per group (a row that did not run shows its note
+ * instead of its cells), the comparisons, the notes of the first group's rows (where the tables
+ * leave them out), the versions; in report.html then the bar charts.
  */
-export interface TrialReport<Row extends { name: string; note: string }> {
+export interface TrialReport<Row> {
+  /** The section's heading in report.html. */
+  title: string;
   header: string;
   groups: GroupRows<Row>[];
   columns: Column<Row>[];
   /** The text tables: the name column's least width, the cells' width. */
   minWidth: number;
   width: number;
-  ran: (row: Row) => boolean;
-  comparisons: { heading: string; list: Comparison[] };
-  notes?: Row[];
-  versions: Record<string, string>;
+  /** The comparisons' heading. */
+  comparisons: string;
+  notes: boolean;
+  /** Bar charts of the groups, a bar per row. */
+  charts: BarChart<Row>[];
 }
 
-export function trialReportText<Row extends { name: string; note: string }>(r: TrialReport<Row>): string {
-  const lines = [`\n${r.header}`];
+/** A bench's report of a result, and whether a row ran (one that did not has a note saying why). */
+export interface TrialReporter<Result, Row> {
+  report(r: Result): TrialReport<Row>;
+  ran(row: Row): boolean;
+}
+
+// The header and the machine it ran on.
+const headerText = (header: string, result: TrialResult) => `${header}\n${machineText(result.machine)}`;
+
+/** A bench's text output of a result. */
+export function trialReportText<Result extends TrialResult, Row extends { name: string; note: string }>(
+  b: TrialReporter<Result, Row>,
+  result: Result,
+): string {
+  const r = b.report(result);
+  const lines = [`\n${headerText(r.header, result)}`];
   for (const g of r.groups) {
     lines.push(`\n${g.heading}`);
     lines.push(
@@ -149,27 +218,28 @@ export function trialReportText<Row extends { name: string; note: string }>(r: T
         minWidth: r.minWidth,
         width: r.width,
         columns: r.columns,
-        ran: r.ran,
-        tail: (row) => (r.ran(row) ? '' : `  ${row.note}`),
+        ran: b.ran,
+        tail: (row) => (b.ran(row) ? '' : `  ${row.note}`),
       }),
     );
   }
-  lines.push(...comparisonsText(r.comparisons.heading, r.comparisons.list));
-  if (r.notes) lines.push('\nnotes:', ...r.notes.map((row) => `  ${row.name}: ${row.note}`));
-  lines.push(`\nversions: ${versionsText(r.versions)}`);
+  lines.push(...comparisonsText(r.comparisons, result.comparisons));
+  if (r.notes) lines.push('\nnotes:', ...(r.groups[0]?.rows ?? []).map((row) => `  ${row.name}: ${row.note}`));
+  lines.push(`\nversions: ${versionsText(result.versions)}`);
   return `${lines.join('\n')}\n`;
 }
 
-/** The report.html section: its title, the header, the tables with the notes, the comparisons, then `charts`. */
-export function trialReportHtml<Row extends { name: string; note: string }>(
-  r: TrialReport<Row>,
-  title: string,
-  charts: string,
+/** A bench's report.html section of a result: its title, the header, the tables with the notes, the comparisons, the charts. */
+export function trialReportHtml<Result extends TrialResult, Row extends { name: string; note: string }>(
+  b: TrialReporter<Result, Row>,
+  result: Result,
 ): string {
+  const r = b.report(result);
   const columns: Column<Row>[] = [['estimator', (row) => row.name], ...r.columns, ['note', (row) => row.note]];
   const tables = r.groups.map((g) => `<h3>${esc(g.heading)}</h3>${htmlTable(g.rows, columns)}`).join('\n');
-  return `<section><h2>${esc(title)}</h2><p>${esc(r.header)}</p>
+  const labels = r.groups.map((g) => g.label);
+  return `<section><h2>${esc(r.title)}</h2><p>${esc(headerText(r.header, result))}</p>
 ${tables}
-${comparisonsHtml(r.comparisons.heading, r.comparisons.list)}
-${charts}</section>`;
+${comparisonsHtml(r.comparisons, result.comparisons)}
+${barCharts(r.groups, (g) => g.rows, labels, r.charts)}</section>`;
 }

@@ -4,6 +4,7 @@
 // how its tables read. The session every bench runs in is session.ts.
 
 import { LambdaTwistError } from '../../errors.js';
+import { trialReportHtml, trialReportText, type TrialReporter, type TrialResult } from './format.js';
 
 /** Progress callback: (label, done, total). */
 export type BenchProgress = (label: string, done: number, total: number) => void;
@@ -162,15 +163,48 @@ export async function runGroups<G, J extends Job<{ solver: string }>>(
   return out;
 }
 
+/** A row of a bench of trials: its estimator's label and solver, its figures (where it ran), its note. */
+export interface TrialRow<Solver extends string = string> {
+  name: string;
+  solver: Solver;
+  note: string;
+}
+
+/** The row of `solver` under its label, with `figures` (none where it did not run) and its note. */
+export function trialRow<Solver extends string, Figures extends object>(
+  labels: Record<Solver, string>,
+  solver: Solver,
+  figures: Figures,
+  note: string,
+): TrialRow<Solver> & Figures {
+  return { name: labels[solver], solver, ...figures, note };
+}
+
 // The rounds of a group of a bench of trials: each row's trials in fifths, interleaved across rows.
 const TRIAL_ROUNDS = 5;
 
-/** runGroups for a bench of trials: TRIAL_ROUNDS rounds a group, called 'round' in the labels. */
-export function runTrialGroups<G, J extends Job<{ solver: string }>>(
+/**
+ * runGroups for a bench of trials: TRIAL_ROUNDS rounds a group, called 'round' in the labels;
+ * the progress and the rows go to the bench's options, each row with its group's `name`.
+ */
+export function runTrialGroups<G, Row extends { solver: string }, J extends Job<Row>>(
   groups: readonly G[],
-  spec: Omit<Parameters<typeof runGroups<G, J>>[1], 'rounds' | 'unit'>,
-): Promise<RowOf<J>[][]> {
-  return runGroups(groups, { ...spec, rounds: TRIAL_ROUNDS, unit: 'round' });
+  o: { progress?: BenchProgress; onRow?: (group: string, row: Row) => void },
+  spec: {
+    order: readonly string[];
+    /** The group's name in the rows' lines. */
+    name(group: G): string;
+    jobs(group: G, index: number): J[] | Promise<J[]>;
+    finished?(group: G, rows: Row[], jobs: J[]): void;
+  },
+): Promise<Row[][]> {
+  return runGroups<G, J>(groups, {
+    ...spec,
+    rounds: TRIAL_ROUNDS,
+    unit: 'round',
+    progress: o.progress,
+    onRow: (g, row) => o.onRow?.(spec.name(g), row),
+  }) as Promise<Row[][]>;
 }
 
 /** What a bench of trials is given to run. */
@@ -185,7 +219,7 @@ export interface TrialBenchOptions<Solver extends string, Row> {
   option(key: string, fallback: number): number;
   progress?: BenchProgress;
   /** Called with each row as its group is finished (the group as its label says it). */
-  onRow?: (group: string, row: Row) => void;
+  onRow?(group: string, row: Row): void;
 }
 
 /**
@@ -209,11 +243,31 @@ export interface TrialBench<Solver extends string, Result, Row> {
   solvers: readonly Solver[];
   /** Trials per group: by default and with --full. */
   trials: { default: number; full: number };
-  /** Options of its own, each taking a non-negative integer. */
-  options: string[];
+  /** Options of its own, each taking a non-negative integer (default none). */
+  options?: string[];
   run(o: TrialBenchOptions<Solver, Row>): Promise<Result>;
   text(r: Result): string;
   html(r: Result): string;
   /** What the line of a finished row says on stderr. */
   rowLine(row: Row): string;
+}
+
+/** What a bench of trials says of itself: all but its outputs, its report (TrialReporter) instead. */
+export interface TrialBenchSpec<Solver extends string, Result extends TrialResult, Row extends TrialRow<Solver>>
+  extends Omit<TrialBench<Solver, Result, Row>, 'text' | 'html' | 'rowLine'>,
+    TrialReporter<Result, Row> {
+  /** The figures of a row that ran, in its line on stderr (one that did not shows its note). */
+  summary(row: Row): string;
+}
+
+/** A bench of trials whose text and report.html section are its report, its rows' lines their summary. */
+export function trialBench<Solver extends string, Result extends TrialResult, Row extends TrialRow<Solver>>(
+  spec: TrialBenchSpec<Solver, Result, Row>,
+): TrialBench<Solver, Result, Row> {
+  return {
+    ...spec,
+    text: (r) => trialReportText(spec, r),
+    html: (r) => trialReportHtml(spec, r),
+    rowLine: (row) => (spec.ran(row) ? spec.summary(row) : row.note),
+  };
 }

@@ -6,7 +6,7 @@ import { existsSync, mkdirSync, readFileSync, rmSync, statSync, writeFileSync } 
 import { homedir } from 'node:os';
 import path from 'node:path';
 import { createInterface } from 'node:readline';
-import { trialJob, type BenchProgress, type Job } from './harness.js';
+import { noJob, trialJob, type BenchProgress, type Job } from './harness.js';
 import { packageRoot, readF64, writeF64 } from './native.js';
 
 export const PEER_REQUIREMENTS = ['opencv-python-headless==5.1.0.95', 'poselib==2.0.5', 'numpy'];
@@ -175,12 +175,13 @@ export class PythonPeers {
  * The Python peers of one group as one job: round r writes the r-th part of the `count` trials
  * to a file and sends one command for all of them (`command`: the scenario's part of it), each
  * peer's output going into its own array at the trials' offset (`outputDoubles` per trial);
- * `row` makes each peer's row from its outputs, or from why it has none.
+ * `row` makes each peer's row from its outputs, `failed` from why it has none (the peers cannot
+ * run: `server` says why; or the peer's error).
  */
-export function pythonTrialJob<Row>(o: {
+export function pythonTrialJob<Row, Peer extends string>(o: {
   label: string;
-  server: PythonPeers;
-  peers: string[];
+  server: PythonPeers | string;
+  peers: readonly Peer[];
   count: number;
   trials: Float64Array;
   trialDoubles: number;
@@ -190,21 +191,25 @@ export function pythonTrialJob<Row>(o: {
   /** The answer's key of each peer's output file. */
   output: 'estimates' | 'results';
   command: (input: string, outPrefix: string) => Record<string, unknown>;
-  row: (peer: string, outputs: Float64Array | { error: string }) => Row;
+  row: (peer: Peer, outputs: Float64Array) => Row;
+  failed: (peer: Peer, why: string) => Row;
 }): Job<Row> {
-  const outputs = new Map(o.peers.map((p) => [p, new Float64Array(o.count * o.outputDoubles)]));
+  const server = o.server;
+  if (typeof server === 'string')
+    return noJob(o.label, () => o.peers.map((p) => o.failed(p, `the Python peers cannot run: ${server}`)));
+  const outputs = new Map(o.peers.map((p) => [p as string, new Float64Array(o.count * o.outputDoubles)]));
   const errors = new Map<string, string>();
   const run = async (from: number, to: number) => {
     if (to <= from) return;
     const input = `${o.file}.trials`;
     writeF64(input, o.trials.subarray(from * o.trialDoubles, to * o.trialDoubles));
-    for (const r of await o.server.run({ ...o.command(input, o.file), solvers: o.peers })) {
+    for (const r of await server.run({ ...o.command(input, o.file), solvers: o.peers })) {
       const file = r[o.output];
       if (r.error || !file) errors.set(r.name, r.error ?? 'no output');
       else outputs.get(r.name)?.set(readF64(file), from * o.outputDoubles);
     }
   };
   return trialJob(o.label, o.count, run, () =>
-    o.peers.map((p) => o.row(p, errors.has(p) ? { error: errors.get(p)! } : outputs.get(p)!)),
+    o.peers.map((p) => (errors.has(p) ? o.failed(p, errors.get(p)!) : o.row(p, outputs.get(p)!))),
   );
 }

@@ -5,6 +5,8 @@ import { mkdtempSync, readFileSync, rmSync } from 'node:fs';
 import { createRequire } from 'node:module';
 import { availableParallelism, loadavg, tmpdir } from 'node:os';
 import path from 'node:path';
+import { init, type LambdaTwist } from '../../solver.js';
+import type { Comparison } from './format.js';
 import type { BenchProgress } from './harness.js';
 import { packageRoot } from './native.js';
 import { loadOpenCv, type OpenCv } from './opencvjs.js';
@@ -73,6 +75,24 @@ export class BenchSession {
     return m;
   }
 
+  /** The SIMD module, disposed of when the session ends. */
+  async simd(): Promise<LambdaTwist> {
+    return this.own(await init({ simd: true }));
+  }
+
+  /**
+   * A bench's result in the order of its JSON: `head` (its seed, counts and scenario), the
+   * machine and the versions, `groups` (its groups' rows under their key), the comparisons of
+   * the groups.
+   */
+  result<Head extends object, Groups extends object>(
+    head: Head,
+    groups: Groups,
+    compare: (groups: Groups) => Comparison[],
+  ): Head & { machine: BenchMachine; versions: Record<string, string> } & Groups & { comparisons: Comparison[] } {
+    return { ...head, machine: this.machine, versions: this.versions, ...groups, comparisons: compare(groups) };
+  }
+
   opencv(): Promise<OpenCv | string> {
     this.cv ??= loadOpenCv().then((cv) => {
       if (typeof cv !== 'string') this.versions['opencv.js'] = packageVersion('@techstark/opencv-js') ?? '?';
@@ -113,6 +133,28 @@ export class BenchSession {
     rmSync(this.work, { recursive: true, force: true });
     for (const m of this.owned) m.dispose();
     this.machine.loadavg_end = loadavg();
+  }
+
+  /**
+   * Runs a bench of trials in a session: `body` gets the session, its scenario (made by
+   * `scenario`, disposed of at the end), the SIMD module, and which solvers the options want.
+   */
+  static trials<Solver extends string, Scenario extends { dispose(): void }, T>(
+    name: string,
+    o: { progress?: BenchProgress; solvers: readonly Solver[] },
+    scenario: () => Promise<Scenario>,
+    body: (s: {
+      session: BenchSession;
+      scenario: Scenario;
+      lt: LambdaTwist;
+      want: (solver: Solver) => boolean;
+    }) => Promise<T>,
+  ): Promise<T> {
+    return BenchSession.run(name, o.progress, async (session) => {
+      const made = session.own(await scenario());
+      const lt = await session.simd();
+      return body({ session, scenario: made, lt, want: (solver) => o.solvers.includes(solver) });
+    });
   }
 
   /** Runs `body` in a session, closed however `body` ends. */
