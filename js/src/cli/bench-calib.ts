@@ -15,30 +15,13 @@ import {
   type CalibScenario,
 } from '../eval/calib-scenario.js';
 import type { LambdaTwist } from '../solver.js';
-import {
-  groupComparisons,
-  num,
-  pct,
-  versus,
-  type Column,
-  type Comparison,
-  type TrialResult,
-} from './harness/format.js';
-import {
-  callJob,
-  errorCounts,
-  noJob,
-  runTrialGroups,
-  timedCall,
-  trialRow,
-  type Job,
-  trialBench,
-  type TrialBenchOptions,
-  type TrialRow,
-} from './harness/harness.js';
+import { num, pct, type Column } from './harness/format.js';
+import { callJob, errorCounts, noJob, timedCall, type Job } from './harness/harness.js';
 import { deleteMats, type CvMat, type OpenCv } from './harness/opencvjs.js';
 import { pythonTrialJob, type PythonPeers } from './harness/python.js';
 import { BenchSession } from './harness/session.js';
+import { runTrialGroups, trialBench, trialRow, type TrialBenchOptions, type TrialRow } from './harness/trial-bench.js';
+import { groupComparisons, versus, type Comparison, type TrialResult } from './harness/trial-report.js';
 
 // Untimed calibrations per row before the timed ones (at most 0.5 s).
 const WARMUP_CALLS = 5;
@@ -47,22 +30,16 @@ const PROBLEMS = { default: 50, full: 500 };
 // float64 per problem of the Python peers' estimates (calib-score's layout: ok, camera, ms).
 const PYTHON_ESTIMATE_DOUBLES = 11;
 
-export const CALIB_SOLVERS = [
-  'lt-calibrate',
-  'opencv-default',
-  'opencv-k1k2',
-  'opencv-centre',
-  'opencvjs-k1k2',
-] as const;
-export type CalibSolverName = (typeof CALIB_SOLVERS)[number];
-
-export const CALIB_LABELS: Record<CalibSolverName, string> = {
+/** The rows' estimators by solver name, in the order of the tables' rows. */
+export const CALIB_LABELS = {
   'lt-calibrate': 'lambdatwist calibrateCamera',
   'opencv-default': 'OpenCV calibrateCamera default (Python)',
   'opencv-k1k2': 'OpenCV calibrateCamera square px, k1 k2 (Python)',
   'opencv-centre': 'OpenCV calibrateCamera k1 k2, centre fixed (Python)',
   'opencvjs-k1k2': 'opencv.js calibrateCameraExtended square px, k1 k2',
 };
+export type CalibSolverName = keyof typeof CALIB_LABELS;
+export const CALIB_SOLVERS = Object.keys(CALIB_LABELS) as readonly CalibSolverName[];
 
 const PYTHON_PEERS: readonly CalibSolverName[] = ['opencv-default', 'opencv-k1k2', 'opencv-centre'];
 const OPENCV_ROWS: readonly CalibSolverName[] = [...PYTHON_PEERS, 'opencvjs-k1k2'];

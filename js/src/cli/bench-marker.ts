@@ -17,35 +17,20 @@ import {
 } from '../eval/marker-scenario.js';
 import type { PoseInput } from '../pose.js';
 import type { LambdaTwist } from '../solver.js';
-import {
-  groupComparisons,
-  ROT_P50,
-  ROT_P90,
-  timeColumns,
-  num,
-  pct,
-  sigmaGroups,
-  sigmaName,
-  versus,
-  type Column,
-  type Comparison,
-  type TrialResult,
-} from './harness/format.js';
-import {
-  callJob,
-  errorCounts,
-  noJob,
-  runTrialGroups,
-  timedCall,
-  trialRow,
-  type Job,
-  trialBench,
-  type TrialBenchOptions,
-  type TrialRow,
-} from './harness/harness.js';
+import { num, pct, ROT_P50, ROT_P90, timeColumns, type Column } from './harness/format.js';
+import { callJob, errorCounts, noJob, timedCall, type Job } from './harness/harness.js';
 import { cameraMats, deleteMats, type OpenCv } from './harness/opencvjs.js';
 import { pythonTrialJob, type PythonPeers } from './harness/python.js';
 import { BenchSession, packageVersion } from './harness/session.js';
+import { runTrialGroups, trialBench, trialRow, type TrialBenchOptions, type TrialRow } from './harness/trial-bench.js';
+import {
+  groupComparisons,
+  sigmaGroups,
+  sigmaName,
+  versus,
+  type Comparison,
+  type TrialResult,
+} from './harness/trial-report.js';
 
 /** estimateAbsolutePose's inlier threshold on the four corners (px). */
 export const MARKER_THRESHOLD = 4;
@@ -55,28 +40,8 @@ const WARMUP_CALLS = 2000;
 // Trials per sigma (every row runs all of them): by default, and with --full.
 const TRIALS = { default: 2500, full: 50_000 };
 
-export const MARKER_SOLVERS = [
-  'lt-square',
-  'lt-p4p',
-  'lt-ransac',
-  'posit',
-  'opencvjs-ippe-square',
-  'opencvjs-sqpnp',
-  'opencvjs-iterative',
-  'opencv-ippe-square',
-  'opencv-sqpnp',
-  'opencv-iterative',
-  'bound-truth-lm',
-] as const;
-export type MarkerSolverName = (typeof MARKER_SOLVERS)[number];
-const PYTHON_PEERS: readonly MarkerSolverName[] = ['opencv-ippe-square', 'opencv-sqpnp', 'opencv-iterative'];
-const OPENCVJS: readonly MarkerSolverName[] = ['opencvjs-ippe-square', 'opencvjs-sqpnp', 'opencvjs-iterative'];
-/** The rows that are not lambdatwist's (the bound row is no estimator: it starts from the truth). */
-export const MARKER_PEERS: readonly MarkerSolverName[] = MARKER_SOLVERS.filter(
-  (s) => !s.startsWith('lt-') && s !== 'bound-truth-lm',
-);
-
-export const MARKER_LABELS: Record<MarkerSolverName, string> = {
+/** The rows' estimators by solver name, in the order of the tables' rows. */
+export const MARKER_LABELS = {
   'lt-square': 'lambdatwist solveSquareMarker',
   'lt-p4p': 'lambdatwist solveP4P',
   'lt-ransac': 'lambdatwist estimateAbsolutePose (4 px)',
@@ -89,6 +54,15 @@ export const MARKER_LABELS: Record<MarkerSolverName, string> = {
   'opencv-iterative': 'OpenCV solvePnP ITERATIVE (Python)',
   'bound-truth-lm': 'bound: least squares from the true pose',
 };
+export type MarkerSolverName = keyof typeof MARKER_LABELS;
+export const MARKER_SOLVERS = Object.keys(MARKER_LABELS) as readonly MarkerSolverName[];
+
+const PYTHON_PEERS: readonly MarkerSolverName[] = ['opencv-ippe-square', 'opencv-sqpnp', 'opencv-iterative'];
+const OPENCVJS: readonly MarkerSolverName[] = ['opencvjs-ippe-square', 'opencvjs-sqpnp', 'opencvjs-iterative'];
+/** The rows that are not lambdatwist's (the bound row is no estimator: it starts from the truth). */
+export const MARKER_PEERS: readonly MarkerSolverName[] = MARKER_SOLVERS.filter(
+  (s) => !s.startsWith('lt-') && s !== 'bound-truth-lm',
+);
 
 export interface MarkerRow extends Partial<MarkerReport>, TrialRow<MarkerSolverName> {
   trials: number;
@@ -136,7 +110,7 @@ interface MarkerJob extends Job<MarkerRow> {
   noModel?: Uint8Array;
 }
 
-const label = (g: Sigma, what: string) => `${sigmaName(g.sigma)}: ${what}`;
+const label = (g: Sigma, what: string) => `${sigmaName(g)}: ${what}`;
 
 const failedRow = (g: Sigma, solver: MarkerSolverName, why: string): MarkerRow =>
   trialRow(MARKER_LABELS, solver, { trials: g.count }, why);
@@ -436,7 +410,7 @@ export async function runMarkerBench(o: TrialBenchOptions<MarkerSolverName, Mark
     const sigmas = scenario.sigmas.map((sigma) => ({ sigma, count, scenario }));
     const groups = await runTrialGroups(sigmas, o, {
       order: MARKER_SOLVERS,
-      name: (s) => sigmaName(s.sigma),
+      name: sigmaName,
       jobs: (s, si) => {
         const g: Sigma = { ...s, trials: scenario.generate(o.seed, s.sigma, 0, count) };
         const jobs: MarkerJob[] = [];
@@ -476,41 +450,32 @@ export async function runMarkerBench(o: TrialBenchOptions<MarkerSolverName, Mark
  * NO_MODEL calls (with those where solveP4P's pose fits all four corners).
  */
 export function markerComparisons(sigmas: MarkerSigmaResult[]): Comparison[] {
-  return groupComparisons(
-    sigmas,
-    (s) => sigmaName(s.sigma),
-    ran,
-    (add, row) => {
-      const sq = row('lt-square');
-      const p4p = row('lt-p4p');
-      const ransac = row('lt-ransac');
-      const peers = MARKER_PEERS.map(row).filter((r): r is MarkerRow => r !== undefined);
-      const lowest = peers.reduce<MarkerRow | undefined>(
-        (a, r) => (!a || r.flip_rate! < a.flip_rate! ? r : a),
-        undefined,
-      );
-      const peersRan =
-        peers.length < MARKER_PEERS.length ? `, ${peers.length} of ${MARKER_PEERS.length} peers ran` : '';
-      const rate = (v: number | null) => pct(v, 2);
-      const us = (v: number | null) => num(v, 1);
-      const flips = versus(sq?.flip_rate, lowest?.flip_rate, rate);
-      add("solveSquareMarker's flip rate vs the lowest peer's", flips && `${flips} (${lowest!.name}${peersRan})`);
+  return groupComparisons(sigmas, sigmaName, ran, (add, row) => {
+    const sq = row('lt-square');
+    const p4p = row('lt-p4p');
+    const ransac = row('lt-ransac');
+    const peers = MARKER_PEERS.map(row).filter((r): r is MarkerRow => r !== undefined);
+    const lowest = peers.reduce<MarkerRow | undefined>(
+      (a, r) => (!a || r.flip_rate! < a.flip_rate! ? r : a),
+      undefined,
+    );
+    const peersRan = peers.length < MARKER_PEERS.length ? `, ${peers.length} of ${MARKER_PEERS.length} peers ran` : '';
+    const rate = (v: number | null) => pct(v, 2);
+    const us = (v: number | null) => num(v, 1);
+    const flips = versus(sq?.flip_rate, lowest?.flip_rate, rate);
+    add("solveSquareMarker's flip rate vs the lowest peer's", flips && `${flips} (${lowest!.name}${peersRan})`);
+    add(
+      'one of its poses within 5° vs least squares from the true pose',
+      versus(sq?.within_rate, row('bound-truth-lm')?.within_rate, rate),
+    );
+    add('solveSquareMarker median µs vs js-aruco2 POSIT', versus(sq?.median_us, row('posit')?.median_us, us, '', true));
+    add('estimateAbsolutePose median µs vs solveP4P', versus(ransac?.median_us, p4p?.median_us, us, '', true));
+    if (ransac?.no_model !== undefined)
       add(
-        'one of its poses within 5° vs least squares from the true pose',
-        versus(sq?.within_rate, row('bound-truth-lm')?.within_rate, rate),
+        'estimateAbsolutePose NO_MODEL calls',
+        `${ransac.no_model} (where solveP4P's pose fits all 4 corners within ${MARKER_THRESHOLD} px: ${ransac.no_model_p4p_fits ?? '-'})`,
       );
-      add(
-        'solveSquareMarker median µs vs js-aruco2 POSIT',
-        versus(sq?.median_us, row('posit')?.median_us, us, '', true),
-      );
-      add('estimateAbsolutePose median µs vs solveP4P', versus(ransac?.median_us, p4p?.median_us, us, '', true));
-      if (ransac?.no_model !== undefined)
-        add(
-          'estimateAbsolutePose NO_MODEL calls',
-          `${ransac.no_model} (where solveP4P's pose fits all 4 corners within ${MARKER_THRESHOLD} px: ${ransac.no_model_p4p_fits ?? '-'})`,
-        );
-    },
-  );
+  });
 }
 
 const COLUMNS: Column<MarkerRow>[] = [

@@ -12,34 +12,14 @@ import {
   type PnpScenario,
 } from '../eval/pnp-scenario.js';
 import type { LambdaTwist } from '../solver.js';
-import {
-  groupComparisons,
-  ROT_P50,
-  ROT_P90,
-  timeColumns,
-  num,
-  pct,
-  versus,
-  type Column,
-  type Comparison,
-  type TrialResult,
-} from './harness/format.js';
-import {
-  callJob,
-  noJob,
-  runTrialGroups,
-  timedCall,
-  trialJob,
-  trialRow,
-  type Job,
-  trialBench,
-  type TrialBenchOptions,
-  type TrialRow,
-} from './harness/harness.js';
+import { num, pct, ROT_P50, ROT_P90, timeColumns, type Column } from './harness/format.js';
+import { callJob, noJob, timedCall, trialJob, type Job } from './harness/harness.js';
 import { NATIVE_ABSENT, nativeTool, readF64, runTool, writeF64 } from './harness/native.js';
 import { cameraMats, deleteMats, type CvMat, type OpenCv } from './harness/opencvjs.js';
 import { pythonTrialJob, type PythonPeers } from './harness/python.js';
 import { BenchSession } from './harness/session.js';
+import { runTrialGroups, trialBench, trialRow, type TrialBenchOptions, type TrialRow } from './harness/trial-bench.js';
+import { groupComparisons, versus, type Comparison, type TrialResult } from './harness/trial-report.js';
 
 /** The options of every estimator: 4 px threshold; the RANSAC loops 0.9999 / 10000. */
 export const PNP_THRESHOLD = 4;
@@ -51,19 +31,6 @@ const WARMUP_CALLS = 20;
 const TRIALS = { default: 100, full: 500 };
 const SLOW_PNP_TRIALS = 5;
 
-export const PNP_SOLVERS = [
-  'lt-wasm',
-  'lt-native',
-  'opencvjs-ap3p',
-  'opencvjs-epnp',
-  'opencvjs-usac',
-  'poselib',
-  'poselib-min0',
-  'opencv-ap3p',
-  'opencv-sqpnp',
-  'opencv-usac',
-] as const;
-export type PnpSolverName = (typeof PNP_SOLVERS)[number];
 const OPENCVJS = ['opencvjs-ap3p', 'opencvjs-epnp', 'opencvjs-usac'] as const;
 const PYTHON_PEERS: readonly PnpSolverName[] = [
   'poselib',
@@ -73,7 +40,8 @@ const PYTHON_PEERS: readonly PnpSolverName[] = [
   'opencv-usac',
 ];
 
-export const PNP_LABELS: Record<PnpSolverName, string> = {
+/** The rows' estimators by solver name, in the order of the tables' rows. */
+export const PNP_LABELS = {
   'lt-wasm': 'lambdatwist wasm SIMD',
   'lt-native': 'lambdatwist native (C++)',
   'opencvjs-ap3p': 'opencv.js solvePnPRansac AP3P',
@@ -85,6 +53,8 @@ export const PNP_LABELS: Record<PnpSolverName, string> = {
   'opencv-sqpnp': 'OpenCV solvePnPRansac SQPnP (Python)',
   'opencv-usac': 'OpenCV solvePnPRansac UsacParams() (Python)',
 };
+export type PnpSolverName = keyof typeof PNP_LABELS;
+export const PNP_SOLVERS = Object.keys(PNP_LABELS) as readonly PnpSolverName[];
 
 /** Rows at hundreds of ms per call on the 75 % case: by default they run fewer trials. */
 export const SLOW_PNP_SOLVERS: readonly PnpSolverName[] = [

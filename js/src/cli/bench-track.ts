@@ -18,50 +18,27 @@ import {
 import { MARKER_RESULT } from '../abi.js';
 import { markerPeersSpec } from './bench-marker.js';
 import type { LambdaTwist } from '../solver.js';
+import { num, pct, ROT_P50, timeColumns, type Column } from './harness/format.js';
+import { errorCounts, timedCall, trialJob, warmUp, type Job } from './harness/harness.js';
+import { pythonTrialJob, type PythonPeers } from './harness/python.js';
+import { BenchSession } from './harness/session.js';
+import { runTrialGroups, trialBench, trialRow, type TrialBenchOptions, type TrialRow } from './harness/trial-bench.js';
 import {
   groupComparisons,
-  ROT_P50,
-  timeColumns,
-  num,
-  pct,
   sigmaGroups,
   sigmaName,
   versus,
-  type Column,
   type Comparison,
   type TrialResult,
-} from './harness/format.js';
-import {
-  errorCounts,
-  runTrialGroups,
-  timedCall,
-  trialJob,
-  trialRow,
-  warmUp,
-  type Job,
-  trialBench,
-  type TrialBenchOptions,
-  type TrialRow,
-} from './harness/harness.js';
-import { pythonTrialJob, type PythonPeers } from './harness/python.js';
-import { BenchSession } from './harness/session.js';
+} from './harness/trial-report.js';
 
 // Untimed calls (solveSquareMarker calls, tracker updates) per row before the timed ones.
 const WARMUP_CALLS = 2000;
 // Sequences per sigma (every row runs all of them; 300 frames each): by default, and with --full.
 const SEQUENCES = { default: 100, full: 1000 };
 
-export const TRACK_SOLVERS = [
-  'lt-lower-rms',
-  'lt-nearest-previous',
-  'oracle',
-  'lt-tracker-pose',
-  'lt-tracker-smoothed',
-  'opencv-ippe-square',
-] as const;
-export type TrackSolverName = (typeof TRACK_SOLVERS)[number];
-
-export const TRACK_LABELS: Record<TrackSolverName, string> = {
+/** The rows' estimators by solver name, in the order of the tables' rows. */
+export const TRACK_LABELS = {
   'lt-lower-rms': 'per frame: lower rms',
   'lt-nearest-previous': 'per frame: nearest previous',
   oracle: 'oracle: branch nearest the truth',
@@ -69,6 +46,8 @@ export const TRACK_LABELS: Record<TrackSolverName, string> = {
   'lt-tracker-smoothed': 'lambdatwist MarkerTracker smoothed',
   'opencv-ippe-square': 'OpenCV solvePnPGeneric IPPE_SQUARE per frame (Python)',
 };
+export type TrackSolverName = keyof typeof TRACK_LABELS;
+export const TRACK_SOLVERS = Object.keys(TRACK_LABELS) as readonly TrackSolverName[];
 
 // The rows one job makes: the per-frame choices share their solveSquareMarker calls, the tracker
 // rows their updates.
@@ -139,7 +118,7 @@ interface Sigma {
 
 type TrackJob = Job<TrackRow>;
 
-const label = (g: Sigma, what: string) => `${sigmaName(g.sigma)}: ${what}`;
+const label = (g: Sigma, what: string) => `${sigmaName(g)}: ${what}`;
 
 // A row ran where it has a rate of frames beyond 15 deg.
 const ran = (row: TrackRow) => row.over15_rate !== undefined;
@@ -325,7 +304,7 @@ export async function runTrackBench(o: TrialBenchOptions<TrackSolverName, TrackR
       o,
       {
         order: TRACK_SOLVERS,
-        name: (s) => sigmaName(s.sigma),
+        name: sigmaName,
         jobs: (s, si) => {
           const frames = scenario.generate(o.seed, s.sigma, 0, sequences);
           const detected: number[] = [];
@@ -365,30 +344,22 @@ function ratio(a: number | null | undefined, b: number | null | undefined, digit
  * update against solveSquareMarker's per call.
  */
 export function trackComparisons(sigmas: TrackSigmaResult[]): Comparison[] {
-  return groupComparisons(
-    sigmas,
-    (s) => sigmaName(s.sigma),
-    ran,
-    (add, row) => {
-      const pose = row('lt-tracker-pose');
-      const smoothed = row('lt-tracker-smoothed');
-      const lower = row('lt-lower-rms');
-      const oracle = row('oracle');
-      const rate = (v: number | null) => pct(v, 2);
-      add('MarkerTracker pose > 15° vs per frame: lower rms', versus(pose?.over15_rate, lower?.over15_rate, rate));
-      add('MarkerTracker pose > 15° vs the oracle', versus(pose?.over15_rate, oracle?.over15_rate, rate));
-      add(
-        "MarkerTracker pose median error / the oracle's",
-        ratio(pose?.median_rot_deg, oracle?.median_rot_deg, 3, '°'),
-      );
-      add("MarkerTracker pose jitter / the oracle's", ratio(pose?.jitter_deg, oracle?.jitter_deg, 3, '°'));
-      add("MarkerTracker smoothed jitter / the oracle's", ratio(smoothed?.jitter_deg, oracle?.jitter_deg, 3, '°'));
-      add(
-        'MarkerTracker median µs per update vs solveSquareMarker per call',
-        versus(pose?.median_us, lower?.median_us, (v) => num(v, 1), '', true),
-      );
-    },
-  );
+  return groupComparisons(sigmas, sigmaName, ran, (add, row) => {
+    const pose = row('lt-tracker-pose');
+    const smoothed = row('lt-tracker-smoothed');
+    const lower = row('lt-lower-rms');
+    const oracle = row('oracle');
+    const rate = (v: number | null) => pct(v, 2);
+    add('MarkerTracker pose > 15° vs per frame: lower rms', versus(pose?.over15_rate, lower?.over15_rate, rate));
+    add('MarkerTracker pose > 15° vs the oracle', versus(pose?.over15_rate, oracle?.over15_rate, rate));
+    add("MarkerTracker pose median error / the oracle's", ratio(pose?.median_rot_deg, oracle?.median_rot_deg, 3, '°'));
+    add("MarkerTracker pose jitter / the oracle's", ratio(pose?.jitter_deg, oracle?.jitter_deg, 3, '°'));
+    add("MarkerTracker smoothed jitter / the oracle's", ratio(smoothed?.jitter_deg, oracle?.jitter_deg, 3, '°'));
+    add(
+      'MarkerTracker median µs per update vs solveSquareMarker per call',
+      versus(pose?.median_us, lower?.median_us, (v) => num(v, 1), '', true),
+    );
+  });
 }
 
 const COLUMNS: Column<TrackRow>[] = [

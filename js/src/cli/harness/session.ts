@@ -6,11 +6,11 @@ import { createRequire } from 'node:module';
 import { availableParallelism, loadavg, tmpdir } from 'node:os';
 import path from 'node:path';
 import { init, type LambdaTwist } from '../../solver.js';
-import type { Comparison } from './format.js';
 import type { BenchProgress } from './harness.js';
 import { packageRoot } from './native.js';
 import { loadOpenCv, type OpenCv } from './opencvjs.js';
 import { PythonPeers } from './python.js';
+import type { Comparison } from './trial-report.js';
 
 /** The machine a bench ran on, with its load average before and after. */
 export type BenchMachine = {
