@@ -4,7 +4,7 @@
 // Python rows reported absent where their peers cannot run), and opencv.js against cv2 on exact data.
 import { describe, expect, it } from 'vitest';
 import { spawnSync } from 'node:child_process';
-import { mkdirSync, readFileSync, writeFileSync } from 'node:fs';
+import { writeFileSync } from 'node:fs';
 import path from 'node:path';
 import { pathToFileURL } from 'node:url';
 import {
@@ -18,13 +18,14 @@ import { CALIBRATION_OPTIONS } from '../../dist/abi.js';
 import { CALIB_SOLVERS } from '../../dist/cli/bench-calib.js';
 import { peerPython } from '../../dist/cli/harness/python.js';
 import {
+  benchCommand,
   bytesOf,
   expectBadArguments,
   expectNativeFile,
+  expectTableOutputs,
+  noPeersEnv,
   runBenchJson,
-  runCommand,
   type RowJson,
-  readJson,
 } from './bench-helpers.js';
 import { expectErrorCode, readFloat64, root, runNative, tempDir } from './helpers.js';
 
@@ -35,7 +36,7 @@ type CalibJson = { problems: number; cases: { target: string; sigma: number; row
 >;
 const ACCURACY = ['trials', 'failures', 'median_focal_rel', 'p90_focal_rel', 'median_ray_px', 'p90_ray_px'];
 
-const runCalib = (args: string[], env?: NodeJS.ProcessEnv) => runCommand('bench-calib', args, env);
+const runCalib = benchCommand('bench-calib');
 
 describe("calibration scenario and scorer (the core's, through wasm)", () => {
   it("generates lambdatwist-native calib-generate's bytes and scores as calib-score does", async () => {
@@ -156,9 +157,7 @@ describe('lambdatwist bench-calib', () => {
       expect(lt.within_2sd as number).toBeGreaterThanOrEqual(0);
     }
     expect(t.comparisons as unknown[]).toHaveLength(4 * 3);
-    const html = readFileSync(path.join(out, 'report.html'), 'utf8');
-    expect(html).toContain("bars('calibRay'");
-    expect(readJson(out, 'bench-calib.json')).toEqual(t);
+    expectTableOutputs(out, 'calib', 'Calibration bench', 'calibRay', t);
   });
 
   it('rejects bad arguments with exit 2', () => {
@@ -171,9 +170,7 @@ describe('lambdatwist bench-calib', () => {
   });
 
   it('reports the Python rows as absent, with the reason, where their peers cannot run', () => {
-    const empty = path.join(tempDir(), 'bin');
-    mkdirSync(empty);
-    const env = { ...process.env, PATH: empty, LAMBDATWIST_PEERS_VENV: path.join(tempDir(), 'venv') };
+    const env = noPeersEnv();
     const r = runCalib(['--problems', '1', '--solvers', 'lt-calibrate,opencv-k1k2', '--json', '--quiet'], env);
     expect(r.status, r.stderr).toBe(0);
     for (const c of (JSON.parse(r.stdout) as CalibJson).cases) {

@@ -1,8 +1,8 @@
 // What the bench suites share: running a command of the CLI, lambdatwist bench with only the
-// tables a test wants, the byte comparison of a scenario with lambdatwist-native's files, and
+// tables a test wants, an environment without the Python peers, the byte comparison of a scenario with lambdatwist-native's files, and
 // the checks every bench command's arguments get.
 import { type SpawnSyncReturns, spawnSync } from 'node:child_process';
-import { readFileSync } from 'node:fs';
+import { mkdirSync, readFileSync } from 'node:fs';
 import path from 'node:path';
 import { expect } from 'vitest';
 import { cli, runNative, tempDir } from './helpers.js';
@@ -21,6 +21,18 @@ export function runCommand(command: string, args: string[], env?: NodeJS.Process
     maxBuffer: 1 << 26,
     env: env ?? process.env,
   });
+}
+
+/** A runner of `lambdatwist <command> ...args`, as runCommand. */
+export function benchCommand(command: string): (args: string[], env?: NodeJS.ProcessEnv) => SpawnSyncReturns<string> {
+  return (args, env) => runCommand(command, args, env);
+}
+
+/** An environment in which the Python peers cannot start: no python3 on the PATH and no environment made yet. */
+export function noPeersEnv(): NodeJS.ProcessEnv {
+  const empty = path.join(tempDir(), 'bin');
+  mkdirSync(empty);
+  return { ...process.env, PATH: empty, LAMBDATWIST_PEERS_VENV: path.join(tempDir(), 'venv') };
 }
 
 /** The trial counts of lambdatwist bench's tables after the P3P ones: 0 (the default) skips one. */
@@ -61,6 +73,18 @@ export function runBenchJson(
 /** A bench's file of its own in the --out directory, parsed. */
 export function readJson(out: string, file: string): ReturnType<typeof JSON.parse> {
   return JSON.parse(readFileSync(path.join(out, file), 'utf8'));
+}
+
+/**
+ * A table of lambdatwist bench in its --out directory: its report.html section (titled `title`)
+ * after the P3P figures, with the bar chart `chart`, and bench-<key>.json equal to `json`, its
+ * part of the bench's JSON.
+ */
+export function expectTableOutputs(out: string, key: string, title: string, chart: string, json: unknown): void {
+  const html = readFileSync(path.join(out, 'report.html'), 'utf8');
+  expect(html.indexOf(title)).toBeGreaterThan(html.indexOf('Fig. 2a'));
+  expect(html).toContain(`bars('${chart}'`);
+  expect(readJson(out, `bench-${key}.json`)).toEqual(json);
 }
 
 export function bytesOf(a: Float64Array): Uint8Array {

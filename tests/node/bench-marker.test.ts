@@ -3,8 +3,6 @@
 // and the table end to end with every row (one small run of lambdatwist bench, whose third table
 // it is), plus a cheap run of the bench-marker command itself.
 import { describe, expect, it } from 'vitest';
-import { readFileSync } from 'node:fs';
-import path from 'node:path';
 import {
   createMarkerScenario,
   markerTrialView,
@@ -14,17 +12,18 @@ import {
 } from '../../dist/eval/index.js';
 import { loadPosit, MARKER_SOLVERS, positImagePoints, positPoseToOurs } from '../../dist/cli/bench-marker.js';
 import {
+  benchCommand,
   expectBadArguments,
   expectNativeFile,
+  expectTableOutputs,
   runBenchJson,
-  runCommand,
   tiltedAboutX,
   type RowJson,
-  readJson,
 } from './bench-helpers.js';
 import { runNative, tempDir } from './helpers.js';
 
 const TRIALS = 30; // per sigma in the end-to-end run: every row, peers included, in a few seconds
+const runMarker = benchCommand('bench-marker');
 
 // Angle of Ra Rb^T in degrees (row-major 3x3).
 function rotationDeg(Ra: ArrayLike<number>, Rb: ArrayLike<number>): number {
@@ -228,14 +227,11 @@ describe('lambdatwist bench-marker', () => {
     expect(m.comparisons.length).toBe(3 * 5); // every row they need ran
     expect(m.versions['js-aruco2']).toBe('2.0.0');
     expect(m.versions.opencv).toMatch(/^5\./);
-    const html = readFileSync(path.join(out, 'report.html'), 'utf8');
-    expect(html.indexOf('Square-marker bench')).toBeGreaterThan(html.indexOf('Fig. 2a'));
-    expect(html).toContain("bars('markerFlip'");
-    expect(readJson(out, 'bench-marker.json')).toEqual(m);
+    expectTableOutputs(out, 'marker', 'Square-marker bench', 'markerFlip', m);
   });
 
   it('--trials 4 --solvers lt-square,posit: its own text table, comparisons and a line per row on stderr', () => {
-    const r = runCommand('bench-marker', ['--trials', '4', '--solvers', 'lt-square,posit']);
+    const r = runMarker(['--trials', '4', '--solvers', 'lt-square,posit']);
     expect(r.status, r.stderr).toBe(0);
     for (const sigma of [0, 0.3, 1]) expect(r.stdout).toContain(`\nsigma = ${sigma} px\n`);
     expect(r.stdout.match(/^lambdatwist solveSquareMarker +[\d.]+% /gm)).toHaveLength(3);
@@ -263,7 +259,7 @@ describe('lambdatwist bench-marker', () => {
   // same bits, so every accuracy figure is equal (the times are not).
   it("its lambdatwist rows score as lambdatwist-native bench-marker's on the same trials, with no NO_MODEL where solveP4P fits", () => {
     const lt = 'lt-square,lt-p4p,lt-ransac,bound-truth-lm';
-    const r = runCommand('bench-marker', ['--trials', '300', '--solvers', lt, '--json', '--quiet']);
+    const r = runMarker(['--trials', '300', '--solvers', lt, '--json', '--quiet']);
     expect(r.status, r.stderr).toBe(0);
     const wasm = JSON.parse(r.stdout);
     const native = JSON.parse(runNative(['bench-marker', '--trials', '300', '--json']));

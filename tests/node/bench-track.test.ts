@@ -4,8 +4,6 @@
 // the Python row when its peers cannot run, and the JSON of lambdatwist bench (whose fourth table
 // it is).
 import { describe, expect, it } from 'vitest';
-import { mkdirSync, readFileSync } from 'node:fs';
-import path from 'node:path';
 import {
   createTrackScenario,
   trackFrameView,
@@ -15,13 +13,14 @@ import {
 } from '../../dist/eval/index.js';
 import { TRACK_SOLVERS } from '../../dist/cli/bench-track.js';
 import {
+  benchCommand,
   expectBadArguments,
   expectNativeFile,
+  expectTableOutputs,
+  noPeersEnv,
   runBenchJson,
-  runCommand,
   tiltedAboutX,
   type RowJson,
-  readJson,
 } from './bench-helpers.js';
 import { expectErrorCode, runNative, tempDir } from './helpers.js';
 
@@ -30,7 +29,7 @@ const FRAMES = 300;
 type TrackRowJson = RowJson;
 type TrackJson = { sequences: number; sigmas: { sigma: number; rows: TrackRowJson[] }[] } & Record<string, unknown>;
 
-const runTrack = (args: string[], env?: NodeJS.ProcessEnv) => runCommand('bench-track', args, env);
+const runTrack = benchCommand('bench-track');
 
 describe("marker-tracking scenario (the core's generator through wasm)", () => {
   it('is deterministic, sequence k independent of the range asked for, the same motion at every sigma, and bit-identical to lambdatwist-native', async () => {
@@ -164,10 +163,7 @@ describe('lambdatwist bench-track', () => {
   });
 
   it('reports the Python row as absent, with the reason, where its peers cannot run, and the other rows as usual', () => {
-    const empty = path.join(tempDir(), 'bin');
-    mkdirSync(empty);
-    // No python3 on the PATH and no environment made yet: the peers cannot start.
-    const env = { ...process.env, PATH: empty, LAMBDATWIST_PEERS_VENV: path.join(tempDir(), 'venv') };
+    const env = noPeersEnv();
     const r = runTrack(['--sequences', '2', '--solvers', 'lt-lower-rms,opencv-ippe-square', '--json', '--quiet'], env);
     expect(r.status, r.stderr).toBe(0);
     const result = JSON.parse(r.stdout) as TrackJson;
@@ -231,10 +227,7 @@ describe('lambdatwist bench-track', () => {
     for (const c of t.comparisons as { group: string; figure: string; value: string }[])
       expect(Object.keys(c)).toEqual(['group', 'figure', 'value']);
     expect((t.versions as Record<string, string>).opencv).toMatch(/^5\./);
-    const html = readFileSync(path.join(out, 'report.html'), 'utf8');
-    expect(html.indexOf('Marker-tracking bench')).toBeGreaterThan(html.indexOf('Fig. 2a'));
-    expect(html).toContain("bars('trackOver15'");
-    expect(readJson(out, 'bench-track.json')).toEqual(t);
+    expectTableOutputs(out, 'track', 'Marker-tracking bench', 'trackOver15', t);
   });
 
   it('--sequences 2: its own text table, comparisons as figures, and a line per row on stderr', () => {
