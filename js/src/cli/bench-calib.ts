@@ -21,7 +21,7 @@ import { deleteMats, type CvMat, type OpenCv } from './harness/opencvjs.js';
 import { pythonTrialJob, type PythonPeers } from './harness/python.js';
 import { BenchSession } from './harness/session.js';
 import { runTrialGroups, trialBench, trialRow, type TrialBenchOptions, type TrialRow } from './harness/trial-bench.js';
-import { groupComparisons, versus, type Comparison, type TrialResult } from './harness/trial-report.js';
+import { groupComparisons, versus, type TrialResult } from './harness/trial-report.js';
 
 // Untimed calibrations per row before the timed ones (at most 0.5 s).
 const WARMUP_CALLS = 5;
@@ -258,7 +258,7 @@ export async function runCalibBench(o: TrialBenchOptions<CalibSolverName, CalibR
  * OpenCV row's (the lowest median ray error), its failures against the fewest of any OpenCV row,
  * its median ms against the best row's.
  */
-export function calibComparisons(cases: CalibCaseResult[]): Comparison[] {
+export function calibComparisons(cases: CalibCaseResult[]) {
   return groupComparisons(cases, caseName, ran, (add, row) => {
     const lt = row('lt-calibrate');
     const cv = OPENCV_ROWS.map(row).filter((r): r is CalibRow => r !== undefined);

@@ -23,14 +23,7 @@ import { cameraMats, deleteMats, type OpenCv } from './harness/opencvjs.js';
 import { pythonTrialJob, type PythonPeers } from './harness/python.js';
 import { BenchSession, packageVersion } from './harness/session.js';
 import { runTrialGroups, trialBench, trialRow, type TrialBenchOptions, type TrialRow } from './harness/trial-bench.js';
-import {
-  groupComparisons,
-  sigmaGroups,
-  sigmaName,
-  versus,
-  type Comparison,
-  type TrialResult,
-} from './harness/trial-report.js';
+import { groupComparisons, sigmaGroups, sigmaName, versus, type TrialResult } from './harness/trial-report.js';
 
 /** estimateAbsolutePose's inlier threshold on the four corners (px). */
 export const MARKER_THRESHOLD = 4;
@@ -449,7 +442,7 @@ export async function runMarkerBench(o: TrialBenchOptions<MarkerSolverName, Mark
  * estimateAbsolutePose's median time against solveP4P's on the same four corners, and its
  * NO_MODEL calls (with those where solveP4P's pose fits all four corners).
  */
-export function markerComparisons(sigmas: MarkerSigmaResult[]): Comparison[] {
+export function markerComparisons(sigmas: MarkerSigmaResult[]) {
   return groupComparisons(sigmas, sigmaName, ran, (add, row) => {
     const sq = row('lt-square');
     const p4p = row('lt-p4p');

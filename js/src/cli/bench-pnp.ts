@@ -19,7 +19,7 @@ import { cameraMats, deleteMats, type CvMat, type OpenCv } from './harness/openc
 import { pythonTrialJob, type PythonPeers } from './harness/python.js';
 import { BenchSession } from './harness/session.js';
 import { runTrialGroups, trialBench, trialRow, type TrialBenchOptions, type TrialRow } from './harness/trial-bench.js';
-import { groupComparisons, versus, type Comparison, type TrialResult } from './harness/trial-report.js';
+import { groupComparisons, versus, type TrialResult } from './harness/trial-report.js';
 
 /** The options of every estimator: 4 px threshold; the RANSAC loops 0.9999 / 10000. */
 export const PNP_THRESHOLD = 4;
@@ -335,7 +335,7 @@ export async function runPnpBench(o: TrialBenchOptions<PnpSolverName, PnpRow>): 
  * time against PoseLib's with min_iterations = 0 (the peer with the same stopping rule), median
  * time against opencv.js AP3P's (the RANSAC a web page has besides this one).
  */
-export function pnpComparisons(cases: PnpCaseResult[]): Comparison[] {
+export function pnpComparisons(cases: PnpCaseResult[]) {
   return groupComparisons(
     cases,
     (c) => c.name,

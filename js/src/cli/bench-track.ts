@@ -23,14 +23,7 @@ import { errorCounts, timedCall, trialJob, warmUp, type Job } from './harness/ha
 import { pythonTrialJob, type PythonPeers } from './harness/python.js';
 import { BenchSession } from './harness/session.js';
 import { runTrialGroups, trialBench, trialRow, type TrialBenchOptions, type TrialRow } from './harness/trial-bench.js';
-import {
-  groupComparisons,
-  sigmaGroups,
-  sigmaName,
-  versus,
-  type Comparison,
-  type TrialResult,
-} from './harness/trial-report.js';
+import { groupComparisons, sigmaGroups, sigmaName, versus, type TrialResult } from './harness/trial-report.js';
 
 // Untimed calls (solveSquareMarker calls, tracker updates) per row before the timed ones.
 const WARMUP_CALLS = 2000;
@@ -343,7 +336,7 @@ function ratio(a: number | null | undefined, b: number | null | undefined, digit
  * and jitter, and its smoothed pose's jitter, as ratios to the oracle's; its median time per
  * update against solveSquareMarker's per call.
  */
-export function trackComparisons(sigmas: TrackSigmaResult[]): Comparison[] {
+export function trackComparisons(sigmas: TrackSigmaResult[]) {
   return groupComparisons(sigmas, sigmaName, ran, (add, row) => {
     const pose = row('lt-tracker-pose');
     const smoothed = row('lt-tracker-smoothed');
