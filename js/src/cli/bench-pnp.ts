@@ -285,12 +285,13 @@ function pythonJob(
 }
 
 export async function runPnpBench(o: TrialBenchOptions<PnpSolverName, PnpRow>): Promise<PnpBenchResult> {
+  // --slow-trials, checked before anything is loaded.
+  const slowTrials = o.option('slow-trials', o.full ? o.trials : Math.min(o.trials, SLOW_PNP_TRIALS));
   return BenchSession.trials('bench-pnp', o, createPnpScenario, async ({ session, scenario, lt, want }) => {
     const cv = await session.opencvIf(OPENCVJS.some(want));
     const py = PYTHON_PEERS.filter(want);
     const server = await session.pythonPeersIf(py.length > 0, 'all');
     const count = o.trials;
-    const slowTrials = o.option('slow-trials', o.full ? count : Math.min(count, SLOW_PNP_TRIALS));
     const slow = Math.min(count, slowTrials);
     const countOf = (s: PnpSolverName) => (SLOW_PNP_SOLVERS.includes(s) ? slow : count);
     const noteOf = (s: PnpSolverName) =>
