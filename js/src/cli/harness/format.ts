@@ -1,5 +1,5 @@
-// The formatting every bench's output shares: numbers and rates, aligned text tables, HTML
-// tables, and the machine and versions lines.
+// The formatting every bench's output shares: numbers and rates, the columns several tables
+// show alike, aligned text tables, HTML tables, and the machine and versions lines.
 import type { BenchMachine } from './session.js';
 
 /** A number with `digits` decimals; null (no finite value) is 'inf', undefined (not measured) '-'. */

@@ -1,6 +1,6 @@
 // The session a bench runs in: its work directory, the versions and the machine it reports,
-// and the peers it shares across groups (opencv.js, the Python peers' process), each loaded once
-// and released when the bench ends.
+// and what it shares across groups (the SIMD module, a bench of trials' scenario, opencv.js, the
+// Python peers' process), each loaded once and released when the bench ends.
 import { mkdtempSync, readFileSync, rmSync } from 'node:fs';
 import { createRequire } from 'node:module';
 import { availableParallelism, loadavg, tmpdir } from 'node:os';
