@@ -15,7 +15,7 @@ import {
   CALIB_SCORE_VALUES,
 } from '../../dist/eval/index.js';
 import { CALIBRATION_OPTIONS } from '../../dist/abi.js';
-import { CALIB_SOLVERS } from '../../dist/cli/bench-calib.js';
+import { calibBench } from '../../dist/cli/bench-calib.js';
 import { peerPython } from '../../dist/cli/harness/python.js';
 import {
   benchCommand,
@@ -145,7 +145,7 @@ describe('lambdatwist bench-calib', () => {
     expect(Object.keys(t)).toEqual(['seed', 'problems', 'scenario', 'machine', 'versions', 'cases', 'comparisons']);
     expect(t.problems).toBe(3);
     for (const c of t.cases) {
-      expect(c.rows.map((x) => x.solver)).toEqual([...CALIB_SOLVERS]);
+      expect(c.rows.map((x) => x.solver)).toEqual([...calibBench.solvers]);
       for (const row of c.rows) {
         const what = `${c.target} ${c.sigma} / ${row.name}: ${row.note}`;
         // A row ran or says why not (the Python peers where they cannot run).

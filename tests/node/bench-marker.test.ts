@@ -10,7 +10,7 @@ import {
   MARKER_RESULT_DOUBLES,
   MARKER_TRIAL_DOUBLES,
 } from '../../dist/eval/index.js';
-import { loadPosit, MARKER_SOLVERS, positImagePoints, positPoseToOurs } from '../../dist/cli/bench-marker.js';
+import { loadPosit, markerBench, positImagePoints, positPoseToOurs } from '../../dist/cli/bench-marker.js';
 import {
   benchCommand,
   expectBadArguments,
@@ -200,7 +200,7 @@ describe('lambdatwist bench-marker', () => {
     expect(m.trials).toBe(TRIALS);
     expect(m.sigmas.map((s: { sigma: number }) => s.sigma)).toEqual([0, 0.3, 1]);
     for (const s of m.sigmas as { sigma: number; rows: MarkerRowJson[] }[]) {
-      expect(s.rows.map((x) => x.solver)).toEqual([...MARKER_SOLVERS]);
+      expect(s.rows.map((x) => x.solver)).toEqual([...markerBench.solvers]);
       for (const row of s.rows) {
         const what = `sigma ${s.sigma} / ${row.name}: ${row.note}`;
         expect(row.trials, what).toBe(TRIALS);

@@ -5,7 +5,7 @@ import { describe, expect, it } from 'vitest';
 import { readFileSync, writeFileSync } from 'node:fs';
 import path from 'node:path';
 import { createPnpScenario, trialView, writeEstimate } from '../../dist/eval/pnp-scenario.js';
-import { PNP_SOLVERS, SLOW_PNP_SOLVERS, pnpComparisons } from '../../dist/cli/bench-pnp.js';
+import { pnpBench, SLOW_PNP_SOLVERS, pnpComparisons } from '../../dist/cli/bench-pnp.js';
 import { bytesOf, expectBadArguments, expectNativeFile, runBenchJson, runCommand, readJson } from './bench-helpers.js';
 import { readFloat64, runNative, tempDir } from './helpers.js';
 
@@ -176,7 +176,7 @@ describe('lambdatwist bench-pnp', () => {
     const result = bench.pnp;
     expect(result.cases.map((c: { name: string }) => c.name)).toEqual(CASE_NAMES);
     for (const c of result.cases) {
-      expect(c.rows.map((x: { solver: string }) => x.solver)).toEqual([...PNP_SOLVERS]);
+      expect(c.rows.map((x: { solver: string }) => x.solver)).toEqual([...pnpBench.solvers]);
       for (const row of c.rows) {
         const what = `${c.name} / ${row.name}: ${row.note}`;
         expect(typeof row.name).toBe('string');
@@ -248,7 +248,7 @@ describe('lambdatwist bench-pnp', () => {
     const { result, out } = runBenchOnce();
     expect(result.rows.length).toBe(1);
     expect(result.pnp.cases.length).toBe(5);
-    expect(result.pnp.cases[0].rows.length).toBe(PNP_SOLVERS.length);
+    expect(result.pnp.cases[0].rows.length).toBe(pnpBench.solvers.length);
     const html = readFileSync(path.join(out, 'report.html'), 'utf8');
     expect(html.indexOf('Fig. 2a')).toBeGreaterThan(0);
     expect(html.indexOf('Robust pose (PnP) bench')).toBeGreaterThan(html.indexOf('Fig. 2a'));

@@ -11,7 +11,7 @@ import {
   TRACK_ESTIMATE_DOUBLES,
   TRACK_FRAME_DOUBLES,
 } from '../../dist/eval/index.js';
-import { TRACK_SOLVERS } from '../../dist/cli/bench-track.js';
+import { trackBench } from '../../dist/cli/bench-track.js';
 import {
   benchCommand,
   expectBadArguments,
@@ -135,7 +135,7 @@ describe('lambdatwist bench-track', () => {
   // One core: solveSquareMarker and createMarkerTracker from JS give the native bits, so every
   // accuracy figure equals lambdatwist-native bench-track's on the same sequences (the times do not).
   it("its lambdatwist and oracle rows score as lambdatwist-native bench-track's on the same sequences; the oracle is never worse than the lower-rms choice", () => {
-    const lt = TRACK_SOLVERS.filter((x) => x !== 'opencv-ippe-square');
+    const lt = trackBench.solvers.filter((x) => x !== 'opencv-ippe-square');
     const r = runTrack(['--sequences', '40', '--seed', '3', '--solvers', lt.join(','), '--json', '--quiet']);
     expect(r.status, r.stderr).toBe(0);
     const wasm = JSON.parse(r.stdout) as TrackJson;
@@ -209,7 +209,7 @@ describe('lambdatwist bench-track', () => {
     const frames = t.sigmas[0].rows[0].frames as number;
     expect(frames).toBeGreaterThan(0.5 * 4 * FRAMES);
     for (const s of t.sigmas) {
-      expect(s.rows.map((x) => x.solver)).toEqual([...TRACK_SOLVERS]);
+      expect(s.rows.map((x) => x.solver)).toEqual([...trackBench.solvers]);
       for (const row of s.rows) {
         const what = `sigma ${s.sigma} / ${row.name}: ${row.note}`;
         expect(Object.keys(row).sort(), what).toEqual(

@@ -39,7 +39,6 @@ export const CALIB_LABELS = {
   'opencvjs-k1k2': 'opencv.js calibrateCameraExtended square px, k1 k2',
 };
 export type CalibSolverName = keyof typeof CALIB_LABELS;
-export const CALIB_SOLVERS = Object.keys(CALIB_LABELS) as readonly CalibSolverName[];
 
 const PYTHON_PEERS: readonly CalibSolverName[] = ['opencv-default', 'opencv-k1k2', 'opencv-centre'];
 const OPENCV_ROWS: readonly CalibSolverName[] = [...PYTHON_PEERS, 'opencvjs-k1k2'];
@@ -226,7 +225,7 @@ export async function runCalibBench(o: TrialBenchOptions<CalibSolverName, CalibR
     const cv = await session.opencvIf(want('opencvjs-k1k2'));
     const count = o.trials;
     const groups = await runTrialGroups(scenario.cases, o, {
-      order: CALIB_SOLVERS,
+      order: Object.keys(CALIB_LABELS),
       name: caseName,
       jobs: (c, ci) => {
         const g: Group = {
@@ -312,7 +311,7 @@ export const calibBench = trialBench({
   usage:
     'camera calibration from a marker (12 views) or a 9x6 chessboard (10 views) at sigma 0.3 and 1 px,\n' +
     `N problems per case (default ${PROBLEMS.default}; --full ${PROBLEMS.full}; seed 1)`,
-  solvers: CALIB_SOLVERS,
+  labels: CALIB_LABELS,
   trials: PROBLEMS,
   run: runCalibBench,
   // The text and the report section: a table per case, the comparisons, the rows' notes, a bar

@@ -48,12 +48,11 @@ export const MARKER_LABELS = {
   'bound-truth-lm': 'bound: least squares from the true pose',
 };
 export type MarkerSolverName = keyof typeof MARKER_LABELS;
-export const MARKER_SOLVERS = Object.keys(MARKER_LABELS) as readonly MarkerSolverName[];
 
 const PYTHON_PEERS: readonly MarkerSolverName[] = ['opencv-ippe-square', 'opencv-sqpnp', 'opencv-iterative'];
 const OPENCVJS: readonly MarkerSolverName[] = ['opencvjs-ippe-square', 'opencvjs-sqpnp', 'opencvjs-iterative'];
 /** The rows that are not lambdatwist's (the bound row is no estimator: it starts from the truth). */
-export const MARKER_PEERS: readonly MarkerSolverName[] = MARKER_SOLVERS.filter(
+export const MARKER_PEERS: readonly MarkerSolverName[] = (Object.keys(MARKER_LABELS) as MarkerSolverName[]).filter(
   (s) => !s.startsWith('lt-') && s !== 'bound-truth-lm',
 );
 
@@ -402,7 +401,7 @@ export async function runMarkerBench(o: TrialBenchOptions<MarkerSolverName, Mark
     const count = o.trials;
     const sigmas = scenario.sigmas.map((sigma) => ({ sigma, count, scenario }));
     const groups = await runTrialGroups(sigmas, o, {
-      order: MARKER_SOLVERS,
+      order: Object.keys(MARKER_LABELS),
       name: sigmaName,
       jobs: (s, si) => {
         const g: Sigma = { ...s, trials: scenario.generate(o.seed, s.sigma, 0, count) };
@@ -499,7 +498,7 @@ export const markerBench = trialBench({
   usage:
     "one square marker's four corners at sigma 0, 0.3 and 1 px, N trials each " +
     `(default ${TRIALS.default};\n--full ${TRIALS.full}; seed 1)`,
-  solvers: MARKER_SOLVERS,
+  labels: MARKER_LABELS,
   trials: TRIALS,
   run: runMarkerBench,
   // The text and the report section: a table per sigma, the comparisons, the rows' notes, a bar

@@ -54,7 +54,6 @@ export const PNP_LABELS = {
   'opencv-usac': 'OpenCV solvePnPRansac UsacParams() (Python)',
 };
 export type PnpSolverName = keyof typeof PNP_LABELS;
-export const PNP_SOLVERS = Object.keys(PNP_LABELS) as readonly PnpSolverName[];
 
 /** Rows at hundreds of ms per call on the 75 % case: by default they run fewer trials. */
 export const SLOW_PNP_SOLVERS: readonly PnpSolverName[] = [
@@ -297,7 +296,7 @@ export async function runPnpBench(o: TrialBenchOptions<PnpSolverName, PnpRow>): 
     const noteOf = (s: PnpSolverName) =>
       countOf(s) < count ? `; the first ${countOf(s)} of the ${count} trials (a slow row; --full runs all)` : '';
     const groups = await runTrialGroups(scenario.cases, o, {
-      order: PNP_SOLVERS,
+      order: Object.keys(PNP_LABELS),
       name: (c) => c.name,
       jobs: (c) => {
         const k: Case = { scenario, c, trials: scenario.generate(c.index, o.seed, 0, count) };
@@ -388,7 +387,7 @@ export const pnpBench = trialBench({
     `robust pose from noisy matches with outliers: 5 cases, N trials each (default ${TRIALS.default}, the slow\n` +
     `rows ${SLOW_PNP_SOLVERS.join(', ')} ${SLOW_PNP_TRIALS}, --slow-trials N;\n` +
     `--full ${TRIALS.full} for every row; seed 1)`,
-  solvers: PNP_SOLVERS,
+  labels: PNP_LABELS,
   trials: TRIALS,
   options: ['slow-trials'],
   run: runPnpBench,

@@ -40,7 +40,6 @@ export const TRACK_LABELS = {
   'opencv-ippe-square': 'OpenCV solvePnPGeneric IPPE_SQUARE per frame (Python)',
 };
 export type TrackSolverName = keyof typeof TRACK_LABELS;
-export const TRACK_SOLVERS = Object.keys(TRACK_LABELS) as readonly TrackSolverName[];
 
 // The rows one job makes: the per-frame choices share their solveSquareMarker calls, the tracker
 // rows their updates.
@@ -296,7 +295,7 @@ export async function runTrackBench(o: TrialBenchOptions<TrackSolverName, TrackR
       scenario.sigmas.map((sigma) => ({ sigma })),
       o,
       {
-        order: TRACK_SOLVERS,
+        order: Object.keys(TRACK_LABELS),
         name: sigmaName,
         jobs: (s, si) => {
           const frames = scenario.generate(o.seed, s.sigma, 0, sequences);
@@ -389,7 +388,7 @@ export const trackBench = trialBench({
   usage:
     'one moving square marker over 10-second sequences at sigma 0.5 and 1 px, N sequences each ' +
     `(default ${SEQUENCES.default};\n--full ${SEQUENCES.full}; seed 1)`,
-  solvers: TRACK_SOLVERS,
+  labels: TRACK_LABELS,
   trials: SEQUENCES,
   run: runTrackBench,
   // The text and the report section: a table per sigma, the comparisons, the rows' notes, a bar

@@ -93,10 +93,17 @@ export interface TrialBench<Solver extends string, Result, Row> {
   rowLine(row: Row): string;
 }
 
-/** What a bench of trials says of itself: all but its outputs, its report (TrialReporter) instead. */
+/** The solvers of a bench's labels (its rows' estimators by solver), in their order: its tables' rows' order. */
+const solversOf = <Solver extends string>(labels: Record<Solver, string>): Solver[] => Object.keys(labels) as Solver[];
+
+/**
+ * What a bench of trials says of itself: all but its outputs, its report (TrialReporter) instead,
+ * and its solvers as the keys of its labels.
+ */
 export interface TrialBenchSpec<Solver extends string, Result extends TrialResult, Row extends TrialRow<Solver>>
-  extends Omit<TrialBench<Solver, Result, Row>, 'text' | 'html' | 'rowLine'>,
+  extends Omit<TrialBench<Solver, Result, Row>, 'solvers' | 'text' | 'html' | 'rowLine'>,
     TrialReporter<Result, Row> {
+  labels: Record<Solver, string>;
   /** The figures of a row that ran, in its line on stderr (one that did not shows its note). */
   summary(row: Row): string;
 }
@@ -107,6 +114,7 @@ export function trialBench<Solver extends string, Result extends TrialResult, Ro
 ): TrialBench<Solver, Result, Row> {
   return {
     ...spec,
+    solvers: solversOf(spec.labels),
     text: (r) => trialReportText(spec, r),
     html: (r) => trialReportHtml(spec, r),
     rowLine: (row) => (spec.ran(row) ? spec.summary(row) : row.note),
