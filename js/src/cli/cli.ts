@@ -11,7 +11,8 @@ import { pnpBench } from './bench-pnp.js';
 import { markerBench } from './bench-marker.js';
 import { trackBench } from './bench-track.js';
 import { calibBench } from './bench-calib.js';
-import type { BenchProgress, TrialBench } from './harness/harness.js';
+import type { BenchProgress } from './harness/harness.js';
+import type { TrialBench } from './harness/trial-bench.js';
 import { ReportError, reportHtml } from './harness/report-html.js';
 import { mkdirSync, readFileSync, writeFileSync } from 'node:fs';
 import path from 'node:path';
@@ -32,7 +33,7 @@ const PEER_SAMPLES_FULL = { generic: 100_000, other: 10_000 };
 
 // A bench of trials in the usage: its command and options, then what it runs and its solvers.
 function trialUsage(b: AnyTrialBench): string {
-  const options = b.options.map((o) => ` [--${o} N]`).join('');
+  const options = (b.options ?? []).map((o) => ` [--${o} N]`).join('');
   const indent = '\n             ';
   return (
     `  ${b.command.padEnd(10)} [--${unitOf(b)} N]${options} [--full] [--seed S] [--solvers LIST] [--json] [--out DIR] [--quiet]` +
@@ -85,7 +86,7 @@ const VALUED = [
   'out',
   'peer-samples',
   'trials',
-  ...TRIAL_BENCHES.flatMap((b) => [unitOf(b), `${b.key}-${unitOf(b)}`, ...b.options]),
+  ...TRIAL_BENCHES.flatMap((b) => [unitOf(b), `${b.key}-${unitOf(b)}`, ...(b.options ?? [])]),
 ];
 
 function parseArgs(argv: string[]): Args {

@@ -1,5 +1,5 @@
-// The formatting every bench's output shares: numbers and rates, aligned text tables, HTML
-// tables, and the machine and versions lines.
+// The formatting every bench's output shares: numbers and rates, the columns several tables
+// show alike, aligned text tables, HTML tables, and the machine and versions lines.
 import type { BenchMachine } from './session.js';
 
 /** A number with `digits` decimals; null (no finite value) is 'inf', undefined (not measured) '-'. */
@@ -17,6 +17,23 @@ export function esc(s: string): string {
 
 /** A column of a table: its header and its cell per row (and, in text, its width). */
 export type Column<Row> = [header: string, cell: (row: Row) => string, width?: number];
+
+/** The median rotation error's column (deg). */
+export const ROT_P50: Column<{ median_rot_deg?: number | null }> = ['rot p50°', (r) => num(r.median_rot_deg, 3)];
+/** The 90th percentile rotation error's column (deg). */
+export const ROT_P90: Column<{ p90_rot_deg?: number | null }> = ['rot p90°', (r) => num(r.p90_rot_deg, 3)];
+
+/** The columns of the median and the mean time per call, in µs ('us': median_us, mean_us) or ms. */
+export function timeColumns<Unit extends 'us' | 'ms'>(
+  unit: Unit,
+  digits: number,
+): Column<Partial<Record<`median_${Unit}` | `mean_${Unit}`, number>>>[] {
+  const shown = unit === 'us' ? 'µs' : 'ms';
+  return [
+    [`${shown} p50`, (r) => num(r[`median_${unit}`], digits)],
+    [`${shown} mean`, (r) => num(r[`mean_${unit}`], digits)],
+  ];
+}
 
 /**
  * An aligned text table, one line per row: the row's name padded to the longest (at least
@@ -66,110 +83,4 @@ export function machineText(m: BenchMachine): string {
     `machine: ${m.cpu || 'unknown CPU'} (${m.cores} cores), ${m.platform}, Node ${m.node}; ` +
     `load average (1, 5, 15 min) at start ${load(m.loadavg_start)}, at end ${load(m.loadavg_end)}`
   );
-}
-
-/**
- * A figure of one group of a bench (a case, a sigma): lambdatwist's against a peer's or a
- * bound's ("a vs b"), for the reader to weigh (the tests hold lambdatwist to its figures).
- */
-export interface Comparison {
-  group: string;
-  figure: string;
-  value: string;
-}
-
-/** Collects comparisons, skipping those a missing row leaves without a value. */
-export function comparisons(): { add(group: string, figure: string, value: string | null): void; list: Comparison[] } {
-  const list: Comparison[] = [];
-  return { add: (group, figure, value) => value !== null && list.push({ group, figure, value }), list };
-}
-
-/**
- * "a vs b" of one figure of two rows (lambdatwist's first), with its unit; for times (`faster`)
- * also how many times faster or slower the first is. Null where either is missing.
- */
-export function versus(
-  a: number | null | undefined,
-  b: number | null | undefined,
-  format: (v: number | null) => string,
-  unit = '',
-  faster = false,
-): string | null {
-  if (a === undefined || b === undefined) return null;
-  const speed =
-    !faster || !a || !b ? '' : a <= b ? ` (${(b / a).toFixed(1)}x faster)` : ` (${(a / b).toFixed(1)}x slower)`;
-  return `${format(a)}${unit} vs ${format(b)}${unit}${speed}`;
-}
-
-/** The comparisons as text lines under a heading (none if there are none). */
-export function comparisonsText(heading: string, list: Comparison[]): string[] {
-  if (!list.length) return [];
-  return [`\n${heading}:`, ...list.map((c) => `  ${c.group}: ${c.figure}: ${c.value}`)];
-}
-
-/** The comparisons as an HTML table under a heading ('' if there are none). */
-export function comparisonsHtml(heading: string, list: Comparison[]): string {
-  if (!list.length) return '';
-  return `<h3>${esc(heading)}</h3>${htmlTable(list, [
-    ['', (c) => c.group],
-    ['figure', (c) => c.figure],
-    ['value', (c) => c.value],
-  ])}`;
-}
-
-/** The rows of one group of a bench (a case, a sigma) under its heading. */
-export type GroupRows<Row> = { heading: string; rows: Row[] };
-
-/**
- * What the text and the report.html section of a bench of trials show: its header (what it
- * measured, on which machine), a table per group (a row for which `ran` is false shows its note
- * instead of its cells), the comparisons, the notes of `notes` (when the tables leave them out),
- * the versions.
- */
-export interface TrialReport<Row extends { name: string; note: string }> {
-  header: string;
-  groups: GroupRows<Row>[];
-  columns: Column<Row>[];
-  /** The text tables: the name column's least width, the cells' width. */
-  minWidth: number;
-  width: number;
-  ran: (row: Row) => boolean;
-  comparisons: { heading: string; list: Comparison[] };
-  notes?: Row[];
-  versions: Record<string, string>;
-}
-
-export function trialReportText<Row extends { name: string; note: string }>(r: TrialReport<Row>): string {
-  const lines = [`\n${r.header}`];
-  for (const g of r.groups) {
-    lines.push(`\n${g.heading}`);
-    lines.push(
-      ...textTable(g.rows, {
-        nameHeader: 'estimator',
-        minWidth: r.minWidth,
-        width: r.width,
-        columns: r.columns,
-        ran: r.ran,
-        tail: (row) => (r.ran(row) ? '' : `  ${row.note}`),
-      }),
-    );
-  }
-  lines.push(...comparisonsText(r.comparisons.heading, r.comparisons.list));
-  if (r.notes) lines.push('\nnotes:', ...r.notes.map((row) => `  ${row.name}: ${row.note}`));
-  lines.push(`\nversions: ${versionsText(r.versions)}`);
-  return `${lines.join('\n')}\n`;
-}
-
-/** The report.html section: its title, the header, the tables with the notes, the comparisons, then `charts`. */
-export function trialReportHtml<Row extends { name: string; note: string }>(
-  r: TrialReport<Row>,
-  title: string,
-  charts: string,
-): string {
-  const columns: Column<Row>[] = [['estimator', (row) => row.name], ...r.columns, ['note', (row) => row.note]];
-  const tables = r.groups.map((g) => `<h3>${esc(g.heading)}</h3>${htmlTable(g.rows, columns)}`).join('\n');
-  return `<section><h2>${esc(title)}</h2><p>${esc(r.header)}</p>
-${tables}
-${comparisonsHtml(r.comparisons.heading, r.comparisons.list)}
-${charts}</section>`;
 }

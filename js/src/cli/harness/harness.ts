@@ -1,7 +1,6 @@
 // The bench harness: every row of a table runs as a job, the jobs of a group (a dataset, a
-// case, a sigma) in interleaved rounds, group after group; the warm-up before the timed calls;
-// and the shape of a bench of trials, so that a scenario file says only what its rows solve and
-// how its tables read. The session every bench runs in is session.ts.
+// case, a sigma) in interleaved rounds, group after group; the warm-up before the timed calls.
+// The shape of a bench of trials is trial-bench.ts, the session every bench runs in session.ts.
 
 import { LambdaTwistError } from '../../errors.js';
 
@@ -160,60 +159,4 @@ export async function runGroups<G, J extends Job<{ solver: string }>>(
     out.push(rows);
   }
   return out;
-}
-
-// The rounds of a group of a bench of trials: each row's trials in fifths, interleaved across rows.
-const TRIAL_ROUNDS = 5;
-
-/** runGroups for a bench of trials: TRIAL_ROUNDS rounds a group, called 'round' in the labels. */
-export function runTrialGroups<G, J extends Job<{ solver: string }>>(
-  groups: readonly G[],
-  spec: Omit<Parameters<typeof runGroups<G, J>>[1], 'rounds' | 'unit'>,
-): Promise<RowOf<J>[][]> {
-  return runGroups(groups, { ...spec, rounds: TRIAL_ROUNDS, unit: 'round' });
-}
-
-/** What a bench of trials is given to run. */
-export interface TrialBenchOptions<Solver extends string, Row> {
-  /** Trials per group. */
-  trials: number;
-  seed: number;
-  solvers: Solver[];
-  /** --full: the counts of docs/benchmarks.md. */
-  full: boolean;
-  /** A non-negative integer option of the bench's own (`options`), or the fallback. */
-  option(key: string, fallback: number): number;
-  progress?: BenchProgress;
-  /** Called with each row as its group is finished (the group as its label says it). */
-  onRow?: (group: string, row: Row) => void;
-}
-
-/**
- * A bench of seeded trials in groups (the PnP cases, the marker's sigmas, ...): a command of
- * its own, `lambdatwist <command>`, and a table of `lambdatwist bench` (after the P3P tables,
- * `--<key>-trials N` (or its unit), 0 skipping it; its result under "<key>" in --json,
- * bench-<key>.json).
- */
-export interface TrialBench<Solver extends string, Result, Row> {
-  command: string;
-  key: string;
-  /** Its name in `lambdatwist bench`'s lines on stderr ("PnP", "marker"). */
-  title: string;
-  /**
-   * What a trial is called in the options (default 'trials'): `--<unit> N` of its command,
-   * `--<key>-<unit> N` of `lambdatwist bench` ('sequences': --sequences, --track-sequences).
-   */
-  unit?: string;
-  /** The usage after `lambdatwist <command> [--<unit> N] [--full] ...`: what it runs. */
-  usage: string;
-  solvers: readonly Solver[];
-  /** Trials per group: by default and with --full. */
-  trials: { default: number; full: number };
-  /** Options of its own, each taking a non-negative integer. */
-  options: string[];
-  run(o: TrialBenchOptions<Solver, Row>): Promise<Result>;
-  text(r: Result): string;
-  html(r: Result): string;
-  /** What the line of a finished row says on stderr. */
-  rowLine(row: Row): string;
 }
