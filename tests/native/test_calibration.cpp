@@ -160,24 +160,35 @@ TEST(Calibration, FrontalViewsGiveAnErrorOrAHugeDeviation) {
     }
 }
 
-// Parallel views (one orientation, several positions) do not separate the focal from a free
-// principal point: a huge deviation without the centre's prior; with it, a finite one.
-TEST(Calibration, ParallelViewsGiveAHugeDeviationForAFreeCentre) {
-    const Camera c{900, 900, 652, 349};
-    std::vector<double> points;
+// Four views of a chessboard in one orientation at several positions, the pixels of camera c moved
+// by amplitude times a fixed pattern (into *points and *pixels, which the views point into).
+std::vector<CalibrationView> parallel_views(const Camera& c, double amplitude, std::vector<double>* points,
+                                            std::vector<std::vector<double>>* pixels) {
+    points->clear();
     for (int i = 0; i < 6; ++i)
-        for (int j = 0; j < 9; ++j) points.insert(points.end(), {(j - 4) * 0.025, (i - 2.5) * 0.025, 0});
+        for (int j = 0; j < 9; ++j) points->insert(points->end(), {(j - 4) * 0.025, (i - 2.5) * 0.025, 0});
     CameraPose pose;
     pose.R << 1, 0, 0, 0, std::cos(0.5), -std::sin(0.5), 0, std::sin(0.5), std::cos(0.5);
     const double shifts[4][3] = {{0, 0, 0.5}, {0.05, 0.02, 0.55}, {-0.04, -0.03, 0.6}, {0.02, -0.05, 0.45}};
-    std::vector<std::vector<double>> pixels(4, std::vector<double>(108));
+    pixels->assign(4, std::vector<double>(108));
     std::vector<CalibrationView> views;
     for (int v = 0; v < 4; ++v) {
         pose.t = Eigen::Vector3d(shifts[v][0], shifts[v][1], shifts[v][2]);
-        for (int i = 0; i < 54; ++i) project(c, pose, &points[3 * i], &pixels[v][2 * i]);
-        for (int i = 0; i < 108; ++i) pixels[v][i] += 0.3 * std::sin(17.0 * i + v);
-        views.push_back({pixels[v].data(), points.data(), 54});
+        std::vector<double>& px = (*pixels)[v];
+        for (int i = 0; i < 54; ++i) project(c, pose, &(*points)[3 * i], &px[2 * i]);
+        for (int i = 0; i < 108; ++i) px[i] += amplitude * std::sin(17.0 * i + v);
+        views.push_back({px.data(), points->data(), 54});
     }
+    return views;
+}
+
+// Parallel views do not separate the focal from a free principal point: a huge deviation without
+// the centre's prior; with it, a finite one.
+TEST(Calibration, ParallelViewsGiveAHugeDeviationForAFreeCentre) {
+    const Camera c{900, 900, 652, 349};
+    std::vector<double> points;
+    std::vector<std::vector<double>> pixels;
+    const std::vector<CalibrationView> views = parallel_views(c, 0.3, &points, &pixels);
     CalibrationOptions o;
     o.distortion = DistortionModel::none;
     o.principal_point_prior = 0;
@@ -195,43 +206,40 @@ TEST(Calibration, ParallelViewsGiveAHugeDeviationForAFreeCentre) {
     EXPECT_LE(std::fabs(r.camera.fx - 900), 3 * r.stddev.fx);
 }
 
-// The priors apply only where the views determine the centre less well than the centre's prior
-// does: where the maximum-likelihood fit's rms deviation of (cx, cy) is within the prior's, the
-// default call returns that fit bit for bit; beyond it, a fit with the priors (its centre's
-// deviation smaller than the maximum-likelihood fit's, its k2 moved by the radial prior). Both occur among four-point views at 1 px.
-TEST(Calibration, CentrePriorOnlyWhereTheViewsSayLessThanIt) {
-    int with_prior = 0, without = 0;
-    for (const CalibCase c : {CalibCase{CalibTarget::marker, 12, 1}, CalibCase{CalibTarget::chessboard, 10, 0.3}}) {
-        for (std::uint64_t i = 0; i < 12; ++i) {
-            const CalibProblem p = generate_calib_problem(c, 3, i);
-            const std::vector<CalibrationView> views = calib_views(p);
-            CalibrationOptions ml;
-            ml.principal_point_prior = 0;
-            CalibrationResult a, b;
-            ASSERT_EQ(calibrate_camera(views, p.width, p.height, ml, &a), CalibrationStatus::ok);
-            ASSERT_EQ(calibrate_camera(views, p.width, p.height, CalibrationOptions(), &b), CalibrationStatus::ok);
-            const double prior_sd = CalibrationOptions().principal_point_prior * p.width;
-            if (std::sqrt((a.stddev.cx * a.stddev.cx + a.stddev.cy * a.stddev.cy) / 2) <= prior_sd) {
-                ++without;
-                EXPECT_EQ(b.camera.fx, a.camera.fx);
-                EXPECT_EQ(b.camera.cx, a.camera.cx);
-                EXPECT_EQ(b.camera.k2, a.camera.k2);
-                EXPECT_EQ(b.stddev.cy, a.stddev.cy);
-            } else {
-                ++with_prior;
-                CalibrationOptions centre_only;
-                centre_only.distortion_prior = 0;
-                CalibrationResult d;
-                ASSERT_EQ(calibrate_camera(views, p.width, p.height, centre_only, &d), CalibrationStatus::ok);
-                EXPECT_NE(d.camera.k2, b.camera.k2);  // the radial prior acts with the centre's
-                EXPECT_NE(b.camera.cx, a.camera.cx);
-                EXPECT_LT(b.stddev.cx, a.stddev.cx);
-                EXPECT_LT(b.stddev.cy, a.stddev.cy);
-            }
-        }
+// The centre's prior is a deviation in pixels whatever the pixels' noise: where the views say
+// almost nothing about the centre (parallel views), the stated deviation of cy is nearly the
+// prior's own at 0.03 px as at 0.3 px of noise (a prior weighed as if the noise were 1 px would
+// state a tenth or a hundredth of it), and the focal stays within its stated deviation.
+TEST(Calibration, TheCentresPriorSaysTheSameAtAnyNoise) {
+    const Camera c{900, 900, 652, 349};
+    const double prior_sd = CalibrationOptions().principal_point_prior * 1280;
+    for (const double amplitude : {0.03, 0.3}) {
+        std::vector<double> points;
+        std::vector<std::vector<double>> pixels;
+        const std::vector<CalibrationView> views = parallel_views(c, amplitude, &points, &pixels);
+        CalibrationOptions o;
+        o.distortion = DistortionModel::none;
+        CalibrationResult r;
+        ASSERT_EQ(calibrate_camera(views, 1280, 720, o, &r), CalibrationStatus::ok);
+        EXPECT_GT(r.stddev.cy, 0.8 * prior_sd) << amplitude;
+        EXPECT_LE(r.stddev.cy, prior_sd) << amplitude;
+        EXPECT_LE(std::fabs(r.camera.fx - 900), 3 * r.stddev.fx) << amplitude;
+        EXPECT_LE(std::fabs(r.camera.cy - 349), 3 * r.stddev.cy) << amplitude;
     }
-    EXPECT_GE(with_prior, 2);
-    EXPECT_GE(without, 12);
+}
+
+// Noise-free views: the priors vanish with the noise, and the default call gives the camera.
+TEST(Calibration, ThePriorsVanishOnExactViews) {
+    CalibProblem p = generate_calib_problem({CalibTarget::marker, 12, 1}, 3, 2);
+    Camera truth = p.camera;
+    truth.cx += 9, truth.cy -= 7;  // off the prior's centre
+    reproject(&p, truth);
+    CalibrationResult r;
+    ASSERT_EQ(calibrate_camera(calib_views(p), p.width, p.height, CalibrationOptions(), &r), CalibrationStatus::ok);
+    EXPECT_NEAR(r.camera.fx, truth.fx, 1e-6 * truth.fx);
+    EXPECT_NEAR(r.camera.cx, truth.cx, 1e-5);
+    EXPECT_NEAR(r.camera.cy, truth.cy, 1e-5);
+    EXPECT_NEAR(r.camera.k1, truth.k1, 1e-7);
 }
 
 TEST(Calibration, BadInputGivesItsStatus) {

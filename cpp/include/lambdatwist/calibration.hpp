@@ -7,11 +7,12 @@
 // the principal point at the image centre and square pixels, one tilted view determines the
 // focal); then Levenberg-Marquardt over the free intrinsics and all view poses, the pose blocks
 // eliminated by the Schur complement. A view whose residuals are far above the others' is dropped
-// and the rest refitted (robust to one bad view). The fit is the maximum-likelihood one; where its
-// principal point's deviation exceeds the centre's prior's, it is continued with the priors on the
-// centre and on the radial terms (CalibrationOptions) before the test of a bad view. The deviations are sqrt of the diagonal of
-// sigma^2 S^-1, S the Schur complement of the final J^T J on the intrinsics and sigma^2 the residual
-// sum of squares over its degrees of freedom (2 sum n - free intrinsics - 6 per view).
+// and the rest refitted (robust to one bad view). The maximum-likelihood fit is continued with the
+// priors on a free centre and on the radial terms (CalibrationOptions), weighed against the pixels
+// at that fit's noise level, before the test of a bad view. The deviations are sqrt of the
+// diagonal of sigma^2 S^-1, S the Schur complement of the final J^T J (the priors' rows included)
+// on the intrinsics and sigma^2 the residual sum of squares over its degrees of freedom
+// (2 sum n - free intrinsics - 6 per view).
 //
 // Convention as everywhere in lambdatwist: lambda * y = R * x + t, x a target point (z = 0).
 // Nothing here throws; every call returns a CalibrationStatus.
@@ -46,11 +47,11 @@ struct CalibrationOptions {
     DistortionModel distortion = DistortionModel::k1_k2;
     // A free principal point's prior: Gaussian about the image centre, its deviation on each axis
     // this fraction of the image's larger side (a camera's centring: 0.01 is the spread of a
-    // principal point within 2 % of the side, 25 px at 1280, of the centre). Applied only where
-    // the views determine the centre less well than the prior does: when the maximum-likelihood
-    // fit's principal point deviation (the rms of sd_cx, sd_cy) exceeds the prior's, the fit is
-    // continued with it (four-point markers at 1 px); otherwise the maximum-likelihood fit stands
-    // (chessboards, low noise). 0: never (the maximum-likelihood fit, exact on exact data).
+    // principal point within 2 % of the side, 25 px at 1280, of the centre), in pixels whatever
+    // the pixel noise: its weight against the views is the residual variance of the
+    // maximum-likelihood fit over its variance, so that it says the same at any noise level and
+    // nothing on exact data. Together with distortion_prior. 0: no priors (the
+    // maximum-likelihood fit).
     double principal_point_prior = 0.01;
     // The model reduced to what the views support: with fewer than 3 views the principal point
     // is fixed at the centre (two views do not determine it with the focal), and while the fit
@@ -65,12 +66,13 @@ struct CalibrationOptions {
     // only while 3 or more remain. 0 keeps every view.
     double outlier_ratio = 16;
     int max_iterations = 100;
-    // With the principal point's prior (only when it is applied, above): a Gaussian prior about 0
-    // on each radial term's share of the radial scale at the image's corner (k1 r^2, k2 r^4, r the
-    // corner's normalised radius at the maximum-likelihood fit's focal), its deviation this value:
-    // 0.5 says a lens does not move its corner by much more than half its radius. Weak, but it
-    // keeps four-point views at 1 px from a focal and k1, k2 that trade far off together. 0: none.
-    // (C++ only: the wasm ABI's calls use the default.)
+    // With the principal point's prior (a free principal point and principal_point_prior > 0;
+    // weighed the same way): a Gaussian prior about 0 on each radial term's share of the radial
+    // scale at the image's corner (k1 r^2, k2 r^4, r the corner's normalised radius at the
+    // maximum-likelihood fit's focal), its deviation this value: 0.5 says a lens does not move its
+    // corner by much more than half its radius. Weak, but it keeps four-point views at 1 px from a
+    // focal and k1, k2 that trade far off together. 0: none. (C++ only: the wasm ABI's calls use
+    // the default.)
     double distortion_prior = 0.5;
 };
 

@@ -118,16 +118,21 @@ bool median_view_focal(const std::vector<Eigen::Matrix3d>& H, double width, doub
 
 CameraPose to_pose(const PoseRt& P) { return detail::to_camera_pose(P); }
 
+// The residuals' standard deviation at a fit of m intrinsics: sqrt of the views' sum of squares
+// over its degrees of freedom.
+double noise_sigma(const std::vector<CalibrationView>& views, int m, const Camera& camera,
+                   const std::vector<PoseRt>& poses) {
+    const int dof = residual_count(views) - m - 6 * static_cast<int>(views.size());
+    return std::sqrt(total_view_cost(views, camera, poses) / dof);
+}
+
 // The deviations of the intrinsics at a fit: sigma sqrt of the diagonal of (J'J)^-1 (+inf where
-// J'J is singular), sigma^2 the views' residual sum of squares over its degrees of freedom (into
-// *sigma).
+// J'J is singular), sigma the residuals' deviation (noise_sigma, into *sigma).
 Camera deviations(const std::vector<CalibrationView>& views, const std::vector<int>& params,
                   const detail::CentrePrior& prior, const Camera& camera, const std::vector<PoseRt>& poses,
                   double* sigma) {
     const int m = static_cast<int>(params.size());
-    int points = 0;
-    for (const CalibrationView& v : views) points += v.n;
-    *sigma = std::sqrt(total_view_cost(views, camera, poses) / (2 * points - m - 6 * static_cast<int>(views.size())));
+    *sigma = noise_sigma(views, m, camera, poses);
     double inverse[detail::kMaxParams * detail::kMaxParams];
     const bool determined = detail::intrinsic_information_inverse(views, params, prior, camera, poses, inverse);
     Camera sd{0, 0, 0, 0};
@@ -215,18 +220,18 @@ CalibrationStatus calibrate_camera(const std::vector<CalibrationView>& views, do
         if (cost < best || poses.empty()) best = cost, camera = c, poses = std::move(p), iterations = it;
     }
 
-    // The priors (calibration.hpp), only where the views determine the centre less well than the
-    // principal point's prior does: when the maximum-likelihood fit's own deviation of the
-    // principal point (the rms of its sd_cx and sd_cy) exceeds the prior's, it is refitted from
-    // there with the centre's prior and the radial one (its corner radius at the fitted focal).
+    // The priors (calibration.hpp) on a free principal point and on the radial terms, from the
+    // maximum-likelihood fit. The cost is the pixels' sum of squares, not divided by the noise's
+    // variance, so a prior's residual is its offset over its deviation times the noise's deviation
+    // (sigma, from that fit): the prior then weighs against the views as a Gaussian of that
+    // deviation does against pixels of that noise, the same at any noise level (and nothing on
+    // exact data).
     const double prior_sd = options.principal_point_prior * std::fmax(width, height);
-    double sigma = 0;
-    Camera sd = deviations(views, params, prior, camera, poses, &sigma);
-    if (!model_options.fix_principal_point && prior_sd > 0 &&
-        !(sd.cx * sd.cx + sd.cy * sd.cy <= 2 * prior_sd * prior_sd)) {
-        prior.inv_sd = 1 / prior_sd;
+    const double sigma = noise_sigma(views, static_cast<int>(params.size()), camera, poses);
+    if (!model_options.fix_principal_point && prior_sd > 0 && std::isfinite(sigma)) {
+        prior.inv_sd = sigma / prior_sd;
         prior.rc2 = (width * width + height * height) / 4 / (camera.fx * camera.fx);
-        if (options.distortion_prior > 0) prior.k_inv_sd = 1 / options.distortion_prior;
+        if (options.distortion_prior > 0) prior.k_inv_sd = sigma / options.distortion_prior;
         iterations = detail::fit_calibration(views, params, prior, options.max_iterations, &camera, &poses);
     }
 

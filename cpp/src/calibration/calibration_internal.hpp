@@ -32,7 +32,8 @@ constexpr int kMaxParams = 9;  // fx fy cx cy and five distortion terms
 // The priors: on a free principal point, the residuals (cx - cx0, cy - cy0) * inv_sd (inv_sd = 0:
 // none); on the radial terms, each one's share of the radial scale at the image's corner,
 // k1 rc2 and k2 rc2^2 (rc2: the corner's squared normalised radius, (w^2 + h^2) / 4 / f^2, held
-// during a fit), times k_inv_sd (0: none).
+// during a fit), times k_inv_sd (0: none). Each weight is the noise's deviation over the prior's
+// (calibrate_camera), the cost being in squared pixels.
 struct CentrePrior {
     double cx0 = 0, cy0 = 0, inv_sd = 0;
     double k_inv_sd = 0, rc2 = 0;
