@@ -91,7 +91,7 @@ describe('calibrateCamera', () => {
     expect(native[0]).toBe(0);
     const R = CALIBRATION_RESULT;
     for (const solver of [lt, baseline]) {
-      const r = solver.calibrateCamera(problem, { width: W, height: H });
+      const r = solver.calibrateCamera(problem, { width: W, height: H }, { principalPointPrior: 0.02 });
       const keys = ['fx', 'fy', 'cx', 'cy', 'k1', 'k2', 'p1', 'p2', 'k3'] as const;
       keys.forEach((k, i) => {
         expect(Object.is(r.camera[k], native[1 + R.camera + i]), `camera.${k}`).toBe(true);
