@@ -242,6 +242,22 @@ TEST(Calibration, ThePriorsVanishOnExactViews) {
     EXPECT_NEAR(r.camera.k1, truth.k1, 1e-7);
 }
 
+// Scenario problems of four-point views at 0.3 px under strong barrel distortion (k1 near -0.3 at
+// a focal near 600 px) where the fits from both closed-form starts stop in a local minimum far
+// above the noise (a ray error of 36-55 px): the barrel start or the single views' median focal
+// reaches the camera.
+TEST(Calibration, StrongBarrelDistortionFromFourPointViews) {
+    const std::uint64_t seeds[3][2] = {{2, 90}, {7, 172}, {13, 234}};
+    for (const auto& s : seeds) {
+        const CalibProblem p = generate_calib_problem({CalibTarget::marker, 12, 0.3}, s[0], s[1]);
+        ASSERT_LT(p.camera.k1, -0.25);
+        CalibrationResult r;
+        ASSERT_EQ(calibrate_camera(calib_views(p), p.width, p.height, CalibrationOptions(), &r), CalibrationStatus::ok);
+        EXPECT_LT(r.sigma, 0.6) << s[0] << " " << s[1];
+        EXPECT_LT(ray_error_px(p.camera, r.camera, p.width, p.height), 8) << s[0] << " " << s[1];
+    }
+}
+
 TEST(Calibration, BadInputGivesItsStatus) {
     const CalibProblem p = generate_calib_problem({CalibTarget::marker, 3, 0.3}, 1, 5);
     const CalibrationOptions o;

@@ -191,22 +191,28 @@ CalibrationStatus calibrate_camera(const std::vector<CalibrationView>& views, do
 
     detail::CentrePrior prior{width / 2, height / 2, 0};  // none in the first fit
 
-    // The closed-form starts: the model's (when its principal point is in the image) and the
-    // centred, square-pixel one, which one tilted view determines; the fit from each, the lower
-    // cost kept (four-point views leave the model's own start far enough off for a local
-    // minimum now and then). When the views together give no camera (strong distortion bends the
-    // homographies away from any pinhole camera): the median of single views' focals.
+    // The starts: the model's closed form (when its principal point is in the image), the
+    // centred, square-pixel one, which one tilted view determines, and the median of single
+    // views' focals (what is left when strong distortion bends the homographies away from any
+    // one pinhole camera); with a radial term, the centred one again with a wide-angle lens's
+    // barrel (k1 drawing the image's corner in by a fifth of its radius). The fit from each, the
+    // lowest cost kept: four-point views leave a pinhole start far enough off for a local minimum
+    // now and then, most of all under strong barrel distortion.
     std::vector<Camera> starts;
-    Camera start{0, 0, 0, 0};
+    Camera start{0, 0, 0, 0}, centred{0, 0, 0, 0};
     if (detail::closed_form_intrinsics(H, width, height, model_options.fix_aspect_ratio,
                                        model_options.fix_principal_point, &start) &&
         start.cx >= 0 && start.cx <= width && start.cy >= 0 && start.cy <= height)
         starts.push_back(start);
     const bool centred_model = model_options.fix_aspect_ratio && model_options.fix_principal_point;
-    if ((!centred_model || starts.empty()) && detail::closed_form_intrinsics(H, width, height, true, true, &start))
-        starts.push_back(start);
-    if (starts.empty() && median_view_focal(H, width, height, &start)) starts.push_back(start);
+    const bool has_centred = detail::closed_form_intrinsics(H, width, height, true, true, &centred);
+    if (has_centred && (!centred_model || starts.empty())) starts.push_back(centred);
+    if (median_view_focal(H, width, height, &start)) starts.push_back(start);
     if (starts.empty()) return CalibrationStatus::degenerate_views;
+    if (has_centred && model != DistortionModel::none) {
+        centred.k1 = -0.2 * 4 * centred.fx * centred.fx / (width * width + height * height);
+        starts.push_back(centred);
+    }
     Camera camera{0, 0, 0, 0};
     std::vector<PoseRt> poses;
     int iterations = 0;
