@@ -118,16 +118,21 @@ bool median_view_focal(const std::vector<Eigen::Matrix3d>& H, double width, doub
 
 CameraPose to_pose(const PoseRt& P) { return detail::to_camera_pose(P); }
 
+// The residuals' standard deviation at a fit of m intrinsics: sqrt of the views' sum of squares
+// over its degrees of freedom.
+double noise_sigma(const std::vector<CalibrationView>& views, int m, const Camera& camera,
+                   const std::vector<PoseRt>& poses) {
+    const int dof = residual_count(views) - m - 6 * static_cast<int>(views.size());
+    return std::sqrt(total_view_cost(views, camera, poses) / dof);
+}
+
 // The deviations of the intrinsics at a fit: sigma sqrt of the diagonal of (J'J)^-1 (+inf where
-// J'J is singular), sigma^2 the views' residual sum of squares over its degrees of freedom (into
-// *sigma).
+// J'J is singular), sigma the residuals' deviation (noise_sigma, into *sigma).
 Camera deviations(const std::vector<CalibrationView>& views, const std::vector<int>& params,
                   const detail::CentrePrior& prior, const Camera& camera, const std::vector<PoseRt>& poses,
                   double* sigma) {
     const int m = static_cast<int>(params.size());
-    int points = 0;
-    for (const CalibrationView& v : views) points += v.n;
-    *sigma = std::sqrt(total_view_cost(views, camera, poses) / (2 * points - m - 6 * static_cast<int>(views.size())));
+    *sigma = noise_sigma(views, m, camera, poses);
     double inverse[detail::kMaxParams * detail::kMaxParams];
     const bool determined = detail::intrinsic_information_inverse(views, params, prior, camera, poses, inverse);
     Camera sd{0, 0, 0, 0};
@@ -186,22 +191,28 @@ CalibrationStatus calibrate_camera(const std::vector<CalibrationView>& views, do
 
     detail::CentrePrior prior{width / 2, height / 2, 0};  // none in the first fit
 
-    // The closed-form starts: the model's (when its principal point is in the image) and the
-    // centred, square-pixel one, which one tilted view determines; the fit from each, the lower
-    // cost kept (four-point views leave the model's own start far enough off for a local
-    // minimum now and then). When the views together give no camera (strong distortion bends the
-    // homographies away from any pinhole camera): the median of single views' focals.
+    // The starts: the model's closed form (when its principal point is in the image), the
+    // centred, square-pixel one, which one tilted view determines, and the median of single
+    // views' focals (what is left when strong distortion bends the homographies away from any
+    // one pinhole camera); with a radial term, the centred one again with a wide-angle lens's
+    // barrel (k1 drawing the image's corner in by a fifth of its radius). The fit from each, the
+    // lowest cost kept: four-point views leave a pinhole start far enough off for a local minimum
+    // now and then, most of all under strong barrel distortion.
     std::vector<Camera> starts;
-    Camera start{0, 0, 0, 0};
+    Camera start{0, 0, 0, 0}, centred{0, 0, 0, 0};
     if (detail::closed_form_intrinsics(H, width, height, model_options.fix_aspect_ratio,
                                        model_options.fix_principal_point, &start) &&
         start.cx >= 0 && start.cx <= width && start.cy >= 0 && start.cy <= height)
         starts.push_back(start);
     const bool centred_model = model_options.fix_aspect_ratio && model_options.fix_principal_point;
-    if ((!centred_model || starts.empty()) && detail::closed_form_intrinsics(H, width, height, true, true, &start))
-        starts.push_back(start);
-    if (starts.empty() && median_view_focal(H, width, height, &start)) starts.push_back(start);
+    const bool has_centred = detail::closed_form_intrinsics(H, width, height, true, true, &centred);
+    if (has_centred && (!centred_model || starts.empty())) starts.push_back(centred);
+    if (median_view_focal(H, width, height, &start)) starts.push_back(start);
     if (starts.empty()) return CalibrationStatus::degenerate_views;
+    if (has_centred && model != DistortionModel::none) {
+        centred.k1 = -0.2 * 4 * centred.fx * centred.fx / (width * width + height * height);
+        starts.push_back(centred);
+    }
     Camera camera{0, 0, 0, 0};
     std::vector<PoseRt> poses;
     int iterations = 0;
@@ -215,18 +226,18 @@ CalibrationStatus calibrate_camera(const std::vector<CalibrationView>& views, do
         if (cost < best || poses.empty()) best = cost, camera = c, poses = std::move(p), iterations = it;
     }
 
-    // The priors (calibration.hpp), only where the views determine the centre less well than the
-    // principal point's prior does: when the maximum-likelihood fit's own deviation of the
-    // principal point (the rms of its sd_cx and sd_cy) exceeds the prior's, it is refitted from
-    // there with the centre's prior and the radial one (its corner radius at the fitted focal).
+    // The priors (calibration.hpp) on a free principal point and on the radial terms, from the
+    // maximum-likelihood fit. The cost is the pixels' sum of squares, not divided by the noise's
+    // variance, so a prior's residual is its offset over its deviation times the noise's deviation
+    // (sigma, from that fit): the prior then weighs against the views as a Gaussian of that
+    // deviation does against pixels of that noise, the same at any noise level (and nothing on
+    // exact data).
     const double prior_sd = options.principal_point_prior * std::fmax(width, height);
-    double sigma = 0;
-    Camera sd = deviations(views, params, prior, camera, poses, &sigma);
-    if (!model_options.fix_principal_point && prior_sd > 0 &&
-        !(sd.cx * sd.cx + sd.cy * sd.cy <= 2 * prior_sd * prior_sd)) {
-        prior.inv_sd = 1 / prior_sd;
+    const double sigma = noise_sigma(views, static_cast<int>(params.size()), camera, poses);
+    if (!model_options.fix_principal_point && prior_sd > 0 && std::isfinite(sigma)) {
+        prior.inv_sd = sigma / prior_sd;
         prior.rc2 = (width * width + height * height) / 4 / (camera.fx * camera.fx);
-        if (options.distortion_prior > 0) prior.k_inv_sd = 1 / options.distortion_prior;
+        if (options.distortion_prior > 0) prior.k_inv_sd = sigma / options.distortion_prior;
         iterations = detail::fit_calibration(views, params, prior, options.max_iterations, &camera, &poses);
     }
 
