@@ -25,11 +25,10 @@ export interface CalibrationOptions {
   reduceModel?: boolean;
   /**
    * A free principal point's Gaussian prior about the image centre, its deviation this
-   * fraction of the image's larger side (default 0.01; 0: none, the maximum-likelihood fit).
-   * Applied only where the views determine the centre less well than it does (the
-   * maximum-likelihood fit's rms deviation of cx, cy above the prior's): then the fit is
-   * continued with it and a weak prior on k1, k2 at the image's corner; otherwise the
-   * maximum-likelihood fit is the result.
+   * fraction of the image's larger side (default 0.01; 0: none, the maximum-likelihood fit),
+   * with a weak prior on k1, k2 at the image's corner. Its deviation is in pixels at any noise
+   * level: it is weighed against the views at the maximum-likelihood fit's residual variance,
+   * so it says nothing on exact data.
    */
   principalPointPrior?: number;
   /**
