@@ -98,14 +98,56 @@ export function tsSource(table) {
     lines.push(`export const ${name.toUpperCase()} = [${values.map((v) => `'${v}'`).join(', ')}] as const;`);
   }
   lines.push('');
-  for (const [name, spec] of Object.entries(table.layouts)) {
-    const { fields: fs, size } = fields(spec);
+  const layouts = Object.entries(table.layouts).map(([name, spec]) => ({ name, ...fields(spec) }));
+  const heads = sharedHeads(layouts);
+  for (const { name, fields: fs, layouts: names } of heads) {
     const entries = fs.map((f) => `${f.name}: ${f.offset}`).join(', ');
+    lines.push(`// The leading fields of ${names.join(' and ')}, written once.`);
+    lines.push(`const ${name.toUpperCase()}_HEAD = { ${entries} } as const;`);
+  }
+  for (const { name, fields: fs, size } of layouts) {
+    const head = heads.find((h) => h.layouts.includes(name));
+    const own = head ? fs.slice(head.fields.length) : fs;
+    const entries = [
+      ...(head ? [`...${head.name.toUpperCase()}_HEAD`] : []),
+      ...own.map((f) => `${f.name}: ${f.offset}`),
+      `doubles: ${size}`,
+    ].join(', ');
     lines.push(`/** ${name}: each field's offset in float64, and the layout's size (doubles). */`);
-    lines.push(`export const ${name.toUpperCase()} = { ${entries}, doubles: ${size} } as const;`);
+    lines.push(`export const ${name.toUpperCase()} = { ${entries} } as const;`);
   }
   lines.push('');
   return lines.join('\n');
+}
+
+// Fields that start two layouts alike (same names, same sizes) for at least this many fields are
+// one shared object in the TypeScript, spread into both.
+const SHARED_HEAD_FIELDS = 6;
+
+/**
+ * The leading runs of fields two layouts share, each named by the last word the two layouts'
+ * names have in common (marker_scenario and track_scenario: scenario), with the layouts that
+ * start with it. A layout takes part in one run at the most.
+ */
+function sharedHeads(layouts) {
+  const heads = [];
+  const taken = new Set();
+  for (const [i, a] of layouts.entries()) {
+    for (const b of layouts.slice(i + 1)) {
+      if (taken.has(a.name) || taken.has(b.name)) continue;
+      let n = 0;
+      while (n < a.fields.length && n < b.fields.length && sameField(a.fields[n], b.fields[n])) n += 1;
+      const word = a.name.split('_').at(-1);
+      if (n < SHARED_HEAD_FIELDS || word !== b.name.split('_').at(-1) || heads.some((h) => h.name === word)) continue;
+      heads.push({ name: word, fields: a.fields.slice(0, n), layouts: [a.name, b.name] });
+      taken.add(a.name).add(b.name);
+    }
+  }
+  return heads;
+}
+
+function sameField(f, g) {
+  return f.name === g.name && f.offset === g.offset && f.count === g.count;
 }
 
 /** The generated files as the formatters leave them (so that npm run format changes nothing). */

@@ -40,6 +40,8 @@ export const CALIBRATION_STATUS = [
 /** The core's DistortionModel, by value. */
 export const DISTORTION_MODEL = ['none', 'k1', 'k1_k2', 'k1_k2_p1_p2', 'full'] as const;
 
+// The leading fields of marker_scenario and track_scenario, written once.
+const SCENARIO_HEAD = { fx: 0, fy: 1, cx: 2, cy: 3, width: 4, height: 5, marker_size: 6 } as const;
 /** pose: each field's offset in float64, and the layout's size (doubles). */
 export const POSE = { R: 0, t: 9, q: 12, center: 16, doubles: 19 } as const;
 /** marker_pose: each field's offset in float64, and the layout's size (doubles). */
@@ -62,13 +64,7 @@ export const RANSAC_OPTIONS = {
 export const RANSAC_STATS = { num_inliers: 0, iterations: 1, refinements: 2, score: 3, doubles: 4 } as const;
 /** marker_scenario: each field's offset in float64, and the layout's size (doubles). */
 export const MARKER_SCENARIO = {
-  fx: 0,
-  fy: 1,
-  cx: 2,
-  cy: 3,
-  width: 4,
-  height: 5,
-  marker_size: 6,
+  ...SCENARIO_HEAD,
   min_distance: 7,
   max_distance: 8,
   max_tilt_deg: 9,
@@ -123,13 +119,7 @@ export const MARKER_TRACK_RESULT = {
 } as const;
 /** track_scenario: each field's offset in float64, and the layout's size (doubles). */
 export const TRACK_SCENARIO = {
-  fx: 0,
-  fy: 1,
-  cx: 2,
-  cy: 3,
-  width: 4,
-  height: 5,
-  marker_size: 6,
+  ...SCENARIO_HEAD,
   frames: 7,
   frame_ms: 8,
   sigma_count: 9,

@@ -14,14 +14,10 @@ import type { ModuleAccess } from './robust.js';
 import { writeCorners } from './robust.js';
 import type { MarkerCorners } from './robust-types.js';
 import type { LambdaTwist } from './solver.js';
-import type {
-  CalibrationOptions,
-  CalibrationResult,
-  CalibrationView,
-  CalibrationViewResult,
-  DistortionModel,
-  FullCamera,
-} from './calibration-types.js';
+import type { CalibrationView, DistortionModel, FullCamera } from './calibration-types.js';
+
+// The call this file implements: its options, result and views are typed as LambdaTwist's.
+type Calibrate = LambdaTwist['calibrateCamera'];
 
 // The option names of the distortion models, in the core's order (wasm/abi.json).
 const MODELS: readonly DistortionModel[] = ['none', 'k1', 'k1k2', 'k1k2p1p2', 'full'];
@@ -57,7 +53,7 @@ function isNumbers(v: unknown): v is ArrayLike<number> {
   return Array.isArray(v) || (ArrayBuffer.isView(v) && !(v instanceof DataView));
 }
 
-function writeOptions(f: Float64Array, at: number, options: CalibrationOptions | undefined): void {
+function writeOptions(f: Float64Array, at: number, options: Parameters<Calibrate>[2]): void {
   if (options !== undefined && (options === null || typeof options !== 'object'))
     throw new LambdaTwistError('INVALID_ARGUMENT', 'options must be an object');
   const o = options ?? {};
@@ -113,7 +109,7 @@ export class CalibrationCalls {
     return this.ptr / 8;
   }
 
-  calibrate(...[views, image, options]: Parameters<LambdaTwist['calibrateCamera']>): CalibrationResult {
+  calibrate(...[views, image, options]: Parameters<Calibrate>): ReturnType<Calibrate> {
     this.m.live();
     if (!Array.isArray(views))
       throw new LambdaTwistError('INVALID_ARGUMENT', `views must be an array, got ${describe(views)}`);
@@ -181,7 +177,7 @@ export class CalibrationCalls {
     if (status !== 0) throw statusError(CALIBRATION_STATUS, STATUS_ERRORS, status);
     const g = this.m.f64();
     const R = CALIBRATION_RESULT;
-    const viewResults: CalibrationViewResult[] = [];
+    const viewResults: ReturnType<Calibrate>['views'] = [];
     for (let k = 0; k < nv; ++k) {
       const at = out + k * CALIBRATION_VIEW.doubles;
       viewResults.push({
