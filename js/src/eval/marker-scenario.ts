@@ -5,19 +5,10 @@
 import { MARKER_RESULT, MARKER_SCENARIO, MARKER_SCORE, MARKER_TRIAL } from '../abi.js';
 import { LambdaTwistError } from '../errors.js';
 import type { EvalExports } from './evaluation.js';
-import {
-  clearedRecord,
-  scenarioCamera,
-  scenarioWithConstants,
-  scoreInModule,
-  sigmaGenerator,
-  type ScenarioCamera,
-  type SigmaGenerate,
-} from './scenario-module.js';
+import { clearedRecord, markerScenarioModule, scoreInModule, type ScenarioCamera } from './scenario-module.js';
 
 interface MarkerExports extends EvalExports {
   lt_marker_scenario(out: number): number;
-  lt_marker_generate: SigmaGenerate;
   lt_marker_score(trials: number, results: number, count: number, perTrial: number, out: number, cap: number): number;
 }
 
@@ -110,15 +101,14 @@ export function writeMarkerResult(
 
 export async function createMarkerScenario(): Promise<MarkerScenario> {
   const S = MARKER_SCENARIO;
-  const { m, w, v } = await scenarioWithConstants<MarkerExports>('marker scenario', 'lt_marker_scenario', S);
+  const { m, w, v, base, generator } = await markerScenarioModule<MarkerExports>('marker scenario', 'marker', S);
   return {
-    ...scenarioCamera(v, S),
-    size: v[S.marker_size],
+    ...base,
     minDistance: v[S.min_distance],
     maxDistance: v[S.max_distance],
     maxTiltDeg: v[S.max_tilt_deg],
     flipDeg: v[S.flip_deg],
-    generate: sigmaGenerator(m, 'trial', MARKER_TRIAL_DOUBLES, w.lt_marker_generate),
+    generate: generator('trial', MARKER_TRIAL_DOUBLES),
     score(trials, results) {
       m.live();
       const n = trials.length / MARKER_TRIAL_DOUBLES;
@@ -131,9 +121,6 @@ export async function createMarkerScenario(): Promise<MarkerScenario> {
       return scoreInModule<MarkerReport>(m, [trials, results], MARKER_SCORE_VALUES * n, ([t, r], per, out, cap) =>
         w.lt_marker_score(t, r, n, per, out, cap),
       );
-    },
-    dispose() {
-      m.disposed = true;
     },
   };
 }

@@ -68,15 +68,28 @@ export interface ScenarioCamera {
   height: number;
 }
 
-/** Where a scenario's constants hold its camera and its noise levels (marker_scenario, track_scenario). */
-type CameraLayout = Record<keyof ScenarioCamera | 'sigma_count' | 'sigmas', number>;
+/** Where a square-marker scenario's constants hold its camera, marker side and noise levels. */
+type MarkerLayout = Record<keyof ScenarioCamera | 'marker_size' | 'sigma_count' | 'sigmas' | 'doubles', number>;
 
-/** The camera and the noise levels (px) in a scenario's constants `v`, of layout `at`. */
-export function scenarioCamera(v: Float64Array, at: CameraLayout): { camera: ScenarioCamera; sigmas: number[] } {
-  return {
+/**
+ * A square-marker scenario (marker_scenario, track_scenario) in a module of its own: its
+ * constants `v` (layout `at`, written by lt_<name>_scenario); `base`, what such scenarios have
+ * alike (the camera, the noise levels in px, the marker's side, dispose()); and `generator`, its
+ * generate() for `perItem` float64 per item written by lt_<name>_generate (a SigmaGenerate).
+ */
+export async function markerScenarioModule<E extends EvalExports>(what: string, name: string, at: MarkerLayout) {
+  const { m, w, v } = await scenarioWithConstants<E>(what, `lt_${name}_scenario` as keyof E & string, at);
+  const fill = (w as unknown as Record<string, SigmaGenerate>)[`lt_${name}_generate`];
+  const base = {
     camera: { fx: v[at.fx], fy: v[at.fy], cx: v[at.cx], cy: v[at.cy], width: v[at.width], height: v[at.height] },
     sigmas: [...v.subarray(at.sigmas, at.sigmas + v[at.sigma_count])],
+    size: v[at.marker_size],
+    dispose() {
+      m.disposed = true;
+    },
   };
+  const generator = (items: string, perItem: number) => sigmaGenerator(m, items, perItem, fill);
+  return { m, w, v, base, generator };
 }
 
 /** A sigma scenario's lt_*_generate export: items first .. first + count - 1 at noise sigma, written at out. */
@@ -93,7 +106,7 @@ export type SigmaGenerate = (
  * A scenario's generate(seed, sigma, first, count): its arguments checked, then `perItem` float64
  * per item that `fill` (the module's lt_*_generate) writes, copied out.
  */
-export function sigmaGenerator(
+function sigmaGenerator(
   m: ModuleMemory<EvalExports>,
   items: string,
   perItem: number,

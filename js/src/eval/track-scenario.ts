@@ -7,17 +7,13 @@ import type { EvalExports } from './evaluation.js';
 import {
   checkScoreInputs,
   clearedRecord,
-  scenarioCamera,
-  scenarioWithConstants,
+  markerScenarioModule,
   scoreInModule,
-  sigmaGenerator,
   type ScenarioCamera,
-  type SigmaGenerate,
 } from './scenario-module.js';
 
 interface TrackExports extends EvalExports {
   lt_track_scenario(out: number): number;
-  lt_track_generate: SigmaGenerate;
   lt_track_score(frames: number, estimates: number, sequences: number, out: number, cap: number): number;
 }
 
@@ -95,14 +91,13 @@ export function writeTrackEstimate(out: Float64Array, k: number, R: ArrayLike<nu
 
 export async function createTrackScenario(): Promise<TrackScenario> {
   const S = TRACK_SCENARIO;
-  const { m, w, v } = await scenarioWithConstants<TrackExports>('tracking scenario', 'lt_track_scenario', S);
+  const { m, w, v, base, generator } = await markerScenarioModule<TrackExports>('tracking scenario', 'track', S);
   const frames = v[S.frames];
   return {
-    ...scenarioCamera(v, S),
-    size: v[S.marker_size],
+    ...base,
     frames,
     frameMs: v[S.frame_ms],
-    generate: sigmaGenerator(m, 'sequence', frames * TRACK_FRAME_DOUBLES, w.lt_track_generate),
+    generate: generator('sequence', frames * TRACK_FRAME_DOUBLES),
     score(seqFrames, estimates) {
       m.live();
       const n = seqFrames.length / TRACK_FRAME_DOUBLES;
@@ -120,9 +115,6 @@ export async function createTrackScenario(): Promise<TrackScenario> {
         w.lt_track_score(f, e, sequences, out, cap),
       );
       return scored.report;
-    },
-    dispose() {
-      m.disposed = true;
     },
   };
 }
