@@ -10,8 +10,7 @@ import {
 } from './abi.js';
 import { describe, LambdaTwistError, type StatusErrors, statusError } from './errors.js';
 import { poseAt } from './pose.js';
-import type { ModuleAccess } from './robust.js';
-import { writeCorners } from './robust.js';
+import { GrowingBlock, type ModuleAccess, writeCorners } from './robust.js';
 import type { MarkerCorners } from './robust-types.js';
 import type { LambdaTwist } from './solver.js';
 import type { CalibrationView, DistortionModel, FullCamera } from './calibration-types.js';
@@ -90,23 +89,12 @@ function writeOptions(f: Float64Array, at: number, options: Parameters<Calibrate
 /** The calibration call's buffers in module memory, grown on demand. */
 export class CalibrationCalls {
   private readonly m: ModuleAccess;
-  private ptr = 0;
-  private capacity = 0; // doubles
+  // float64 items.
+  private readonly block: GrowingBlock;
 
   constructor(m: ModuleAccess) {
     this.m = m;
-  }
-
-  private reserve(doubles: number): number {
-    if (doubles > this.capacity) {
-      const capacity = Math.max(doubles, 2 * this.capacity, 1024);
-      if (this.ptr !== 0) this.m.wasm.lt_free(this.ptr);
-      this.ptr = 0;
-      this.capacity = 0;
-      this.ptr = this.m.alloc(capacity * 8);
-      this.capacity = capacity;
-    }
-    return this.ptr / 8;
+    this.block = new GrowingBlock(m, 1024, (doubles) => doubles * 8);
   }
 
   calibrate(...[views, image, options]: Parameters<Calibrate>): ReturnType<Calibrate> {
@@ -144,7 +132,7 @@ export class CalibrationCalls {
       CALIBRATION_OPTIONS.doubles +
       CALIBRATION_RESULT.doubles +
       nv * CALIBRATION_VIEW.doubles;
-    const base = this.reserve(size);
+    const base = this.block.reserve(size) / 8;
     const px = base,
       pts = px + 2 * total,
       cnt = pts + 3 * total,
@@ -201,9 +189,7 @@ export class CalibrationCalls {
   }
 
   dispose(): void {
-    if (this.ptr !== 0) this.m.wasm.lt_free(this.ptr);
-    this.ptr = 0;
-    this.capacity = 0;
+    this.block.dispose();
   }
 }
 

@@ -88,34 +88,64 @@ const DISTORTION_KEYS: ReadonlySet<string> = new Set(['k1', 'k2', 'p1', 'p2', 'k
 // (19), stats (4); then the inlier mask (n bytes).
 const FIXED = CAMERA.doubles + RANSAC_OPTIONS.doubles + 2 * POSE_DOUBLES + RANSAC_STATS.doubles;
 
-export class RobustCalls {
+/**
+ * A block of module memory for up to `capacity` items, `bytes(capacity)` long: grown on demand
+ * (the old block freed first) to the items asked for, twice the old capacity, or `least`,
+ * whichever is most; freed by dispose().
+ */
+export class GrowingBlock {
   private readonly m: ModuleAccess;
+  private readonly least: number;
+  private readonly bytes: (capacity: number) => number;
   private ptr = 0;
-  private capacity = 0;
-  private markerPtr = 0;
+  private items = 0;
 
-  constructor(m: ModuleAccess) {
+  constructor(m: ModuleAccess, least: number, bytes: (capacity: number) => number) {
     this.m = m;
+    this.least = least;
+    this.bytes = bytes;
   }
 
-  private reserve(n: number): number {
-    if (n > this.capacity) {
-      const capacity = Math.max(n, 2 * this.capacity, 64);
-      if (this.ptr !== 0) this.m.wasm.lt_free(this.ptr);
-      this.ptr = 0;
-      this.capacity = 0;
-      this.ptr = this.m.alloc((6 * capacity + FIXED) * 8 + capacity);
-      this.capacity = capacity;
+  /** The items the block has room for. */
+  get capacity(): number {
+    return this.items;
+  }
+
+  /** The block's byte address, with room for n items. */
+  reserve(n: number): number {
+    if (n > this.items) {
+      const capacity = Math.max(n, 2 * this.items, this.least);
+      this.dispose();
+      this.ptr = this.m.alloc(this.bytes(capacity));
+      this.items = capacity;
     }
     return this.ptr;
   }
 
+  dispose(): void {
+    if (this.ptr !== 0) this.m.wasm.lt_free(this.ptr);
+    this.ptr = 0;
+    this.items = 0;
+  }
+}
+
+export class RobustCalls {
+  private readonly m: ModuleAccess;
+  private readonly block: GrowingBlock;
+  private markerPtr = 0;
+
+  constructor(m: ModuleAccess) {
+    this.m = m;
+    this.block = new GrowingBlock(m, 64, (capacity) => (6 * capacity + FIXED) * 8 + capacity);
+  }
+
   // Offsets (in doubles, except inliers in bytes) for n points.
   private layout(n: number) {
-    const base = this.reserve(n) / 8;
+    const base = this.block.reserve(n) / 8;
+    const capacity = this.block.capacity;
     const obs = base,
-      pts = base + 3 * this.capacity,
-      cam = pts + 3 * this.capacity;
+      pts = base + 3 * capacity,
+      cam = pts + 3 * capacity;
     const opt = cam + CAMERA.doubles,
       pose = opt + RANSAC_OPTIONS.doubles,
       initial = pose + POSE_DOUBLES,
@@ -283,10 +313,8 @@ export class RobustCalls {
   }
 
   dispose(): void {
-    if (this.ptr !== 0) this.m.wasm.lt_free(this.ptr);
+    this.block.dispose();
     if (this.markerPtr !== 0) this.m.wasm.lt_free(this.markerPtr);
-    this.ptr = 0;
-    this.capacity = 0;
     this.markerPtr = 0;
   }
 }
