@@ -10,18 +10,13 @@ import {
 } from './abi.js';
 import { describe, LambdaTwistError, type StatusErrors, statusError } from './errors.js';
 import { poseAt } from './pose.js';
-import type { ModuleAccess } from './robust.js';
-import { writeCorners } from './robust.js';
+import { GrowingBlock, type ModuleAccess, writeCorners } from './robust.js';
 import type { MarkerCorners } from './robust-types.js';
 import type { LambdaTwist } from './solver.js';
-import type {
-  CalibrationOptions,
-  CalibrationResult,
-  CalibrationView,
-  CalibrationViewResult,
-  DistortionModel,
-  FullCamera,
-} from './calibration-types.js';
+import type { CalibrationView, DistortionModel, FullCamera } from './calibration-types.js';
+
+// The call this file implements: its options, result and views are typed as LambdaTwist's.
+type Calibrate = LambdaTwist['calibrateCamera'];
 
 // The option names of the distortion models, in the core's order (wasm/abi.json).
 const MODELS: readonly DistortionModel[] = ['none', 'k1', 'k1k2', 'k1k2p1p2', 'full'];
@@ -57,7 +52,7 @@ function isNumbers(v: unknown): v is ArrayLike<number> {
   return Array.isArray(v) || (ArrayBuffer.isView(v) && !(v instanceof DataView));
 }
 
-function writeOptions(f: Float64Array, at: number, options: CalibrationOptions | undefined): void {
+function writeOptions(f: Float64Array, at: number, options: Parameters<Calibrate>[2]): void {
   if (options !== undefined && (options === null || typeof options !== 'object'))
     throw new LambdaTwistError('INVALID_ARGUMENT', 'options must be an object');
   const o = options ?? {};
@@ -94,26 +89,15 @@ function writeOptions(f: Float64Array, at: number, options: CalibrationOptions |
 /** The calibration call's buffers in module memory, grown on demand. */
 export class CalibrationCalls {
   private readonly m: ModuleAccess;
-  private ptr = 0;
-  private capacity = 0; // doubles
+  // float64 items.
+  private readonly block: GrowingBlock;
 
   constructor(m: ModuleAccess) {
     this.m = m;
+    this.block = new GrowingBlock(m, 1024, (doubles) => doubles * 8);
   }
 
-  private reserve(doubles: number): number {
-    if (doubles > this.capacity) {
-      const capacity = Math.max(doubles, 2 * this.capacity, 1024);
-      if (this.ptr !== 0) this.m.wasm.lt_free(this.ptr);
-      this.ptr = 0;
-      this.capacity = 0;
-      this.ptr = this.m.alloc(capacity * 8);
-      this.capacity = capacity;
-    }
-    return this.ptr / 8;
-  }
-
-  calibrate(...[views, image, options]: Parameters<LambdaTwist['calibrateCamera']>): CalibrationResult {
+  calibrate(...[views, image, options]: Parameters<Calibrate>): ReturnType<Calibrate> {
     this.m.live();
     if (!Array.isArray(views))
       throw new LambdaTwistError('INVALID_ARGUMENT', `views must be an array, got ${describe(views)}`);
@@ -148,7 +132,7 @@ export class CalibrationCalls {
       CALIBRATION_OPTIONS.doubles +
       CALIBRATION_RESULT.doubles +
       nv * CALIBRATION_VIEW.doubles;
-    const base = this.reserve(size);
+    const base = this.block.reserve(size) / 8;
     const px = base,
       pts = px + 2 * total,
       cnt = pts + 3 * total,
@@ -181,7 +165,7 @@ export class CalibrationCalls {
     if (status !== 0) throw statusError(CALIBRATION_STATUS, STATUS_ERRORS, status);
     const g = this.m.f64();
     const R = CALIBRATION_RESULT;
-    const viewResults: CalibrationViewResult[] = [];
+    const viewResults: ReturnType<Calibrate>['views'] = [];
     for (let k = 0; k < nv; ++k) {
       const at = out + k * CALIBRATION_VIEW.doubles;
       viewResults.push({
@@ -205,9 +189,7 @@ export class CalibrationCalls {
   }
 
   dispose(): void {
-    if (this.ptr !== 0) this.m.wasm.lt_free(this.ptr);
-    this.ptr = 0;
-    this.capacity = 0;
+    this.block.dispose();
   }
 }
 
