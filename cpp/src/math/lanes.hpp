@@ -134,6 +134,7 @@ LAMBDATWIST_LANE_INLINE bool all(M2 m) {
 }
 // Per lane: finite (neither NaN nor an infinity).
 LAMBDATWIST_LANE_INLINE M2 isfinite(F2 a) { return fabs(a) < splat(INFINITY); }
+LAMBDATWIST_LANE_INLINE M2 lnot(M2 m) { return ~m; }
 
 // Four lanes in one 256-bit vector, for the AVX2 copy of the batch loop on x86-64 only (its
 // helpers are plain vector code, inlined into a target("avx2") function and compiled there; they
@@ -156,6 +157,7 @@ LAMBDATWIST_LANE_INLINE F4 copysign(F4 magnitude, F4 sign) {
 LAMBDATWIST_LANE_INLINE M4 isfinite(F4 a) { return fabs(a) < INFINITY; }
 LAMBDATWIST_LANE_INLINE bool any(M4 m) { return (m[0] | m[1] | m[2] | m[3]) != 0; }
 LAMBDATWIST_LANE_INLINE bool all(M4 m) { return (m[0] & m[1] & m[2] & m[3]) != 0; }
+LAMBDATWIST_LANE_INLINE M4 lnot(M4 m) { return ~m; }
 #endif
 
 // portable_cbrt(x, 1) of every lane at once, for normal positive x (the case of the cubic's
@@ -194,6 +196,12 @@ LAMBDATWIST_LANE_INLINE void clear_lane(M2& m, int l) { m[l] = 0; }
 
 template <class F>
 struct LaneTraits;
+// One lane: the scalar solver's type, for the steps written once for every lane type.
+template <>
+struct LaneTraits<double> {
+    static constexpr int N = 1;
+    using Mask = bool;
+};
 template <>
 struct LaneTraits<F2> {
     static constexpr int N = 2;

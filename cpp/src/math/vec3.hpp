@@ -42,7 +42,7 @@ using std::sqrt;
 template <class T>
 struct V3 {
     T v[3];
-    T operator[](int i) const { return v[i]; }
+    const T& operator[](int i) const { return v[i]; }
     T& operator[](int i) { return v[i]; }
 };
 using Vec3 = V3<double>;
@@ -91,6 +91,11 @@ LAMBDATWIST_INLINE T broadcast(double c) {
 
 // m ? a : b without a branch; the two-lane overloads (M2 masks) are in lanes.hpp.
 LAMBDATWIST_INLINE double select(bool m, double a, double b) { return m ? a : b; }
+// The mask operations of lanes.hpp for one lane (a bool), so that a step written for lanes also
+// compiles at T = double: lnot, not ~, since ~ of a bool is an int that is never zero.
+LAMBDATWIST_INLINE bool any(bool m) { return m; }
+LAMBDATWIST_INLINE bool all(bool m) { return m; }
+LAMBDATWIST_INLINE bool lnot(bool m) { return !m; }
 template <class Mask, class T>
 LAMBDATWIST_INLINE V3<T> select(Mask m, const V3<T>& a, const V3<T>& b) {
     return {{select(m, a[0], b[0]), select(m, a[1], b[1]), select(m, a[2], b[2])}};
@@ -116,7 +121,7 @@ LAMBDATWIST_INLINE int index_of_first_max3(double v0, double v1, double v2) {
 template <class T>
 struct M3 {
     T m[3][3];
-    T operator()(int r, int c) const { return m[r][c]; }
+    const T& operator()(int r, int c) const { return m[r][c]; }
     T& operator()(int r, int c) { return m[r][c]; }
 };
 using Mat3 = M3<double>;

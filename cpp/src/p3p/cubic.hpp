@@ -98,14 +98,22 @@ LAMBDATWIST_INLINE T depressed_root_three_real(T p, T Q, T p3) {
     return select(den != 0, u - 2 * h * dh / den, u);
 }
 
-inline double cubic_root_closed_form(double a, double b, double c) {
-    const DepressedCubic d = depress_cubic(a, b, c);
-    const double p3 = d.p * (1.0 / 3);
-    const double half_Q = 0.5 * d.Q;
-    const double disc = half_Q * half_Q + p3 * p3 * p3;
-    const double u = disc > 0 ? depressed_root_one_real(half_Q, p3, disc) : depressed_root_three_real(d.p, d.Q, p3);
+// The root by the closed forms (T = double, or per lane): each case computed only where an
+// `active` lane needs it, and a lane takes its own case's value.
+template <class T, class Mk>
+LAMBDATWIST_INLINE T cubic_root_closed_form(T a, T b, T c, Mk active) {
+    const DepressedCubicT<T> d = depress_cubic(a, b, c);
+    const T p3 = d.p * (1.0 / 3);
+    const T half_Q = 0.5 * d.Q;
+    const T disc = half_Q * half_Q + p3 * p3 * p3;
+    const Mk one_real = disc > 0;
+    T u1{}, u3{};
+    if (any(one_real & active)) u1 = depressed_root_one_real(half_Q, p3, disc);
+    if (any(lnot(one_real) & active)) u3 = depressed_root_three_real(d.p, d.Q, p3);
+    const T u = select(one_real, u1, u3);
     return polish_cubic_root(d.xi + d.sign * u, a, b, c);
 }
+inline double cubic_root_closed_form(double a, double b, double c) { return cubic_root_closed_form(a, b, c, true); }
 
 inline double cubic_root_newton(double a, double b, double c) {
     const DepressedCubic d = depress_cubic(a, b, c);
