@@ -26,9 +26,7 @@ using ChoiceOf = std::conditional_t<LaneTraits<T>::N == 1, int, Choice3<MaskOf<T
 // index_of_max3 and index_of_first_max3 (vec3.hpp): the same comparisons in every lane, so the
 // same index (NaN included).
 LAMBDATWIST_INLINE int choice_of_max3(double v0, double v1, double v2) { return index_of_max3(v0, v1, v2); }
-LAMBDATWIST_INLINE int choice_of_first_max3(double v0, double v1, double v2) {
-    return index_of_first_max3(v0, v1, v2);
-}
+LAMBDATWIST_INLINE int choice_of_first_max3(double v0, double v1, double v2) { return index_of_first_max3(v0, v1, v2); }
 template <class F, class Mk = MaskOf<F>>
 LAMBDATWIST_INLINE Choice3<Mk> choice_of_max3(F v0, F v1, F v2) {
     const Mk ge01 = v0 >= v1;

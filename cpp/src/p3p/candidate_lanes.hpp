@@ -50,43 +50,11 @@ LAMBDATWIST_WASM_OUTLINE void refine_lane_slow(const LaneProblem<F>& f, int l, V
     put(cur.norm2, l, c.norm2);
 }
 
-// refine_lambda (lambda_refine.hpp, default max_steps 5) for every lane in lockstep: a lane
-// stops where the scalar loop breaks, and keeps its value from then on.
+// refine_lambda (lambda_refine.hpp, default max_steps 5) for every lane in lockstep, its slow
+// path lane by lane.
 template <class F, class Mk>
 LAMBDATWIST_INLINE void refine_lanes(const LaneProblem<F>& f, Mk active, V3<F>& L, LambdaResidualT<F>& cur) {
-    cur = lambda_residual(f.y, f.a, f.ia, L);
-    JacobianTerms<F> terms = {broadcast<F>(1.0), F{}};
-    const Mk present = active;
-    active &= (cur.norm2 > 0) & ~(skip_newton(cur, jacobian_terms(f.b, L)) & ~f.wide);
-    for (int it = 0; it < 5 && any(active); ++it) {
-        V3<F> delta;
-        JacobianTerms<F> step_terms;
-        const Mk invertible = newton_step(f.b, L, cur.r, delta, &step_terms);
-        const V3<F> next = L - delta;
-        const LambdaResidualT<F> res = lambda_residual(f.y, f.a, f.ia, next);
-        const Mk accept = active & invertible & (res.norm2 < cur.norm2);
-        if (all(accept)) {  // the common case: no blends
-            terms = step_terms;
-            L = next;
-            cur = res;
-        } else {
-            // Kept before the singular-J exit, as in the scalar loop.
-            terms = {select(active, step_terms.pde, terms.pde), select(active, step_terms.qcf, terms.qcf)};
-            L = select(accept, next, L);
-            for (int k = 0; k < 3; ++k) {
-                cur.z[k] = select(accept, res.z[k], cur.z[k]);
-                cur.r[k] = select(accept, res.r[k], cur.r[k]);
-            }
-            cur.norm2 = select(accept, res.norm2, cur.norm2);
-        }
-        active = accept;
-        const F step = fabs(delta[0]) + fabs(delta[1]) + fabs(delta[2]);
-        active &= ~(step <= 1e-10 * (L[0] + L[1] + L[2])) & (cur.norm2 > 0);
-    }
-    // cur is the residual of the final L in every lane (computed where that L was; as the
-    // scalar loop keeps it), so it is not recomputed.
-    const Mk slow =
-        present & ((cur.norm2 > kConvergedNorm2) | ~well_conditioned(terms) | f.wide) & (cur.norm2 <= kSlowPathNorm2);
+    const Mk slow = refine_newton(f.y, f.a, f.ia, f.b, f.wide, 5, active, L, cur);
     if (!any(slow)) return;
     for (int l = 0; l < LaneTraits<F>::N; ++l)
         if (get(slow, l)) refine_lane_slow(f, l, L, cur);

@@ -8,6 +8,7 @@
 
 #include <cmath>
 
+#include "math/choice3.hpp"
 #include "math/vec3.hpp"
 #include "p3p/p3p_steps.hpp"
 
@@ -339,26 +340,50 @@ LAMBDATWIST_INLINE auto skip_newton(const LambdaResidualT<T>& cur, const Jacobia
 // backtracking on the double-double residual, and from the fold of the pair if it stalls
 // (refine_lambda_slow); so does a well-converged but ill-conditioned J (|det J| below 1e-5 of
 // its terms), where the double residual's rounding limits lambda.
+//
+// Written once for T = double and per lane (candidate_lanes.hpp): each lane stops where its own
+// iteration does, and keeps its value from then on. Returns, for the `present` lanes, where the
+// slow path is to run.
+template <class T, class Mk = MaskOf<T>>
+LAMBDATWIST_INLINE Mk refine_newton(const V3<T> y[3], const T a[3], const T ia[3], const T b[3], Mk wide, int max_steps,
+                                    Mk present, V3<T>& L, LambdaResidualT<T>& cur) {
+    cur = lambda_residual(y, a, ia, L);
+    if (max_steps <= 0) return Mk{};
+    JacobianTerms<T> terms = {broadcast<T>(1.0), T{}};  // conditioning 1 until a step is taken
+    Mk active = present & (cur.norm2 > 0) & lnot(skip_newton(cur, jacobian_terms(b, L)) & lnot(wide));
+    for (int it = 0; it < max_steps && any(active); ++it) {
+        V3<T> delta;
+        JacobianTerms<T> step_terms;
+        const Mk invertible = newton_step(b, L, cur.r, delta, &step_terms);
+        const V3<T> next = L - delta;
+        const LambdaResidualT<T> res = lambda_residual(y, a, ia, next);
+        const Mk accept = active & invertible & (res.norm2 < cur.norm2);
+        if (all(accept)) {  // the common case: no blends
+            terms = step_terms;
+            L = next;
+            cur = res;
+        } else {
+            // A step's terms are kept even where it is not taken (a singular J's among them).
+            terms = {select(active, step_terms.pde, terms.pde), select(active, step_terms.qcf, terms.qcf)};
+            L = select(accept, next, L);
+            for (int k = 0; k < 3; ++k) {
+                cur.z[k] = select(accept, res.z[k], cur.z[k]);
+                cur.r[k] = select(accept, res.r[k], cur.r[k]);
+            }
+            cur.norm2 = select(accept, res.norm2, cur.norm2);
+        }
+        active = accept;
+        const T step = fabs(delta[0]) + fabs(delta[1]) + fabs(delta[2]);
+        active &= lnot(step <= 1e-10 * (L[0] + L[1] + L[2])) & (cur.norm2 > 0);
+    }
+    // cur is the residual of the final L in every lane (computed where that L was), so it is
+    // not recomputed.
+    return present & ((cur.norm2 > kConvergedNorm2) | lnot(well_conditioned(terms)) | wide) &
+           (cur.norm2 <= kSlowPathNorm2);
+}
 LAMBDATWIST_INLINE void refine_lambda(const Vec3 y[3], const Vec3 x[3], const double a[3], const double ia[3],
                                       const double b[3], Vec3& L, int max_steps, bool wide, LambdaResidual& cur) {
-    cur = lambda_residual(y, a, ia, L);
-    if (max_steps <= 0) return;
-    if (!wide && skip_newton(cur, jacobian_terms(b, L))) return;
-    Vec3 delta;
-    JacobianTerms<double> terms = {1, 0};  // conditioning 1 until a step is taken
-    for (int it = 0; it < max_steps && cur.norm2 > 0; ++it) {
-        if (!newton_step(b, L, cur.r, delta, &terms)) break;
-        const Vec3 next = L - delta;
-        const LambdaResidual res = lambda_residual(y, a, ia, next);
-        if (!(res.norm2 < cur.norm2)) break;
-        L = next;
-        cur = res;
-        const double step = std::fabs(delta[0]) + std::fabs(delta[1]) + std::fabs(delta[2]);
-        if (step <= 1e-10 * (L[0] + L[1] + L[2])) break;
-    }
-    if (!(cur.norm2 > kConvergedNorm2) && well_conditioned(terms) && !wide) return;
-    if (!(cur.norm2 <= kSlowPathNorm2)) return;
-    refine_lambda_slow(y, x, a, ia, L, cur);
+    if (refine_newton(y, a, ia, b, wide, max_steps, true, L, cur)) refine_lambda_slow(y, x, a, ia, L, cur);
 }
 
 }  // namespace lambdatwist::detail
