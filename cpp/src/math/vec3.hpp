@@ -42,8 +42,8 @@ using std::sqrt;
 template <class T>
 struct V3 {
     T v[3];
-    T operator[](int i) const { return v[i]; }
-    T& operator[](int i) { return v[i]; }
+    LAMBDATWIST_INLINE T operator[](int i) const { return v[i]; }
+    LAMBDATWIST_INLINE T& operator[](int i) { return v[i]; }
 };
 using Vec3 = V3<double>;
 
@@ -121,8 +121,8 @@ LAMBDATWIST_INLINE int index_of_first_max3(double v0, double v1, double v2) {
 template <class T>
 struct M3 {
     T m[3][3];
-    T operator()(int r, int c) const { return m[r][c]; }
-    T& operator()(int r, int c) { return m[r][c]; }
+    LAMBDATWIST_INLINE T operator()(int r, int c) const { return m[r][c]; }
+    LAMBDATWIST_INLINE T& operator()(int r, int c) { return m[r][c]; }
 };
 using Mat3 = M3<double>;
 
