@@ -68,10 +68,12 @@ LAMBDATWIST_INLINE Mk same_choice(const Choice3<Mk>& a, const Choice3<Mk>& b) {
 }
 
 // v0, v1 or v2 as the choice says, per lane.
-// (The scalar form returns a reference, so that a choice among stored values is an address.)
+// (The scalar form chooses an address and returns a reference: no value is copied, and the
+// compiler can choose by conditional moves rather than a branch on the data.)
 template <class T>
 LAMBDATWIST_INLINE const T& select3(int c, const T& v0, const T& v1, const T& v2) {
-    return c == 0 ? v0 : (c == 1 ? v1 : v2);
+    const T* p = c == 1 ? &v1 : &v0;
+    return *(c == 2 ? &v2 : p);
 }
 template <class Mk, class T>
 LAMBDATWIST_INLINE T select3(const Choice3<Mk>& c, const T& v0, const T& v1, const T& v2) {
@@ -86,16 +88,6 @@ LAMBDATWIST_INLINE const T& element(int c, const T* v) {
 template <class Mk, class T>
 LAMBDATWIST_INLINE T element(const Choice3<Mk>& c, const T* v) {
     return select3(c, v[0], v[1], v[2]);
-}
-// D(r_c, c_c) of the three entries (r0, c0), (r1, c1), (r2, c2), per lane.
-template <int r0, int c0, int r1, int c1, int r2, int c2, class T>
-LAMBDATWIST_INLINE const T& entry3(const M3<T>& D, int c) {
-    static constexpr int row[3] = {r0, r1, r2}, col[3] = {c0, c1, c2};
-    return D.m[row[c]][col[c]];
-}
-template <int r0, int c0, int r1, int c1, int r2, int c2, class T, class Mk>
-LAMBDATWIST_INLINE T entry3(const M3<T>& D, const Choice3<Mk>& c) {
-    return select3(c, D(r0, c0), D(r1, c1), D(r2, c2));
 }
 
 }  // namespace lambdatwist::detail
