@@ -39,13 +39,13 @@ LT_EXPORT std::int32_t lt_calibrate_camera(const double* pixels, const double* p
     const CalibrationStatus s = calibrate_camera(list, width, height, wasm::decode_calibration_options(options), &r);
     wasm::encode_camera(r.camera, result + res::camera);
     wasm::encode_camera(r.stddev, result + res::stddev);
-    result[res::distortion] = static_cast<int>(r.distortion);
-    result[res::principal_point_estimated] = r.principal_point_estimated;
-    result[res::rms] = r.rms;
-    result[res::sigma] = r.sigma;
-    result[res::degrees_of_freedom] = r.degrees_of_freedom;
-    result[res::iterations] = r.iterations;
-    result[res::views_used] = r.views_used;
+    using R = CalibrationResult;
+    wasm::encode_fields(r, result, wasm::field_at(res::distortion, &R::distortion),
+                        wasm::field_at(res::principal_point_estimated, &R::principal_point_estimated),
+                        wasm::field_at(res::rms, &R::rms), wasm::field_at(res::sigma, &R::sigma),
+                        wasm::field_at(res::degrees_of_freedom, &R::degrees_of_freedom),
+                        wasm::field_at(res::iterations, &R::iterations),
+                        wasm::field_at(res::views_used, &R::views_used));
     for (std::int32_t k = 0; k < views; ++k) {
         double* out = view_results + k * view::doubles;
         const CalibrationViewResult v =

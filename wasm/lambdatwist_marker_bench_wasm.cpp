@@ -4,7 +4,7 @@
 #include <cstdint>
 
 #include "lambdatwist/eval/marker_scenario.hpp"
-#include "wasm_abi.hpp"
+#include "bench_scenario_wasm.hpp"
 
 using namespace lambdatwist;
 
@@ -14,27 +14,23 @@ static_assert(kMarkerResultDoubles == c_abi::marker_result::doubles, "abi.json: 
 // The scenario's constants in the marker_scenario layout; returns its size.
 LT_EXPORT std::int32_t lt_marker_scenario(double* out) {
     namespace s = c_abi::marker_scenario;
-    static_assert(s::sigmas + sizeof(kMarkerSigmas) / sizeof(kMarkerSigmas[0]) == s::doubles,
-                  "abi.json: marker_scenario's sigmas");
-    wasm::encode_scenario_camera({s::fx, s::fy, s::cx, s::cy, s::width, s::height, s::sigma_count, s::sigmas},
-                                 kMarkerCamera, kMarkerSigmas, out);
-    out[s::marker_size] = kMarkerSize;
-    out[s::min_distance] = kMarkerMinDistance;
-    out[s::max_distance] = kMarkerMaxDistance;
-    out[s::max_tilt_deg] = kMarkerMaxTiltDeg;
-    out[s::flip_deg] = kMarkerFlipDeg;
-    return s::doubles;
+    return wasm::encode_scenario<s::sigmas, s::doubles>(
+        {s::fx, s::fy, s::cx, s::cy, s::width, s::height, s::sigma_count}, kMarkerCamera, kMarkerSigmas,
+        {{s::marker_size, kMarkerSize},
+         {s::min_distance, kMarkerMinDistance},
+         {s::max_distance, kMarkerMaxDistance},
+         {s::max_tilt_deg, kMarkerMaxTiltDeg},
+         {s::flip_deg, kMarkerFlipDeg}},
+        out);
 }
 
 // Trials first .. first + count - 1 at noise sigma (px) into out (20 doubles each). 0 or -1.
 LT_EXPORT std::int32_t lt_marker_generate(std::uint32_t seed_lo, std::uint32_t seed_hi, double sigma,
                                           std::uint32_t first, std::int32_t count, double* out) {
-    if (count < 0 || !(sigma >= 0)) return -1;
-    const std::uint64_t seed = wasm::seed_of(seed_lo, seed_hi);
-    for (std::int32_t i = 0; i < count; ++i)
-        encode_marker_trial(generate_marker_trial(seed, first + static_cast<std::uint64_t>(i), sigma),
-                            out + i * kMarkerTrialDoubles);
-    return 0;
+    const auto trial = [](std::uint64_t seed, std::uint64_t index, double noise, double* at) {
+        encode_marker_trial(generate_marker_trial(seed, index, noise), at);
+    };
+    return wasm::generate_trials(seed_lo, seed_hi, sigma, first, count, kMarkerTrialDoubles, trial, out);
 }
 
 // Scores count results (26 doubles each) against their trials: per trial 4 values into

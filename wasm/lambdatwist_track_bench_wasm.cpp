@@ -6,7 +6,7 @@
 #include <vector>
 
 #include "lambdatwist/eval/track_scenario.hpp"
-#include "wasm_abi.hpp"
+#include "bench_scenario_wasm.hpp"
 
 using namespace lambdatwist;
 
@@ -15,29 +15,21 @@ static_assert(kTrackFrameDoubles == c_abi::track_frame::doubles, "abi.json: trac
 // The scenario's constants in the track_scenario layout; returns its size.
 LT_EXPORT std::int32_t lt_track_scenario(double* out) {
     namespace s = c_abi::track_scenario;
-    static_assert(s::sigmas + sizeof(kTrackSigmas) / sizeof(kTrackSigmas[0]) == s::doubles,
-                  "abi.json: track_scenario's sigmas");
-    wasm::encode_scenario_camera({s::fx, s::fy, s::cx, s::cy, s::width, s::height, s::sigma_count, s::sigmas},
-                                 kTrackCamera, kTrackSigmas, out);
-    out[s::marker_size] = kTrackMarkerSize;
-    out[s::frames] = kTrackFrames;
-    out[s::frame_ms] = kTrackFrameMs;
-    return s::doubles;
+    return wasm::encode_scenario<s::sigmas, s::doubles>(
+        {s::fx, s::fy, s::cx, s::cy, s::width, s::height, s::sigma_count}, kTrackCamera, kTrackSigmas,
+        {{s::marker_size, kTrackMarkerSize}, {s::frames, kTrackFrames}, {s::frame_ms, kTrackFrameMs}}, out);
 }
 
 // Sequences first .. first + count - 1 at noise sigma (px) into out (kTrackFrames frames of 22
 // doubles each). 0 or -1.
 LT_EXPORT std::int32_t lt_track_generate(std::uint32_t seed_lo, std::uint32_t seed_hi, double sigma,
                                          std::uint32_t first, std::int32_t count, double* out) {
-    if (count < 0 || !(sigma >= 0)) return -1;
-    const std::uint64_t seed = wasm::seed_of(seed_lo, seed_hi);
-    for (std::int32_t i = 0; i < count; ++i) {
-        const std::vector<TrackFrame> frames =
-            generate_track_sequence(seed, first + static_cast<std::uint64_t>(i), sigma);
-        for (int f = 0; f < kTrackFrames; ++f)
-            encode_track_frame(frames[f], out + (static_cast<std::size_t>(i) * kTrackFrames + f) * kTrackFrameDoubles);
-    }
-    return 0;
+    const auto sequence = [](std::uint64_t seed, std::uint64_t index, double noise, double* at) {
+        const std::vector<TrackFrame> frames = generate_track_sequence(seed, index, noise);
+        for (int f = 0; f < kTrackFrames; ++f) encode_track_frame(frames[f], at + f * kTrackFrameDoubles);
+    };
+    return wasm::generate_trials(seed_lo, seed_hi, sigma, first, count,
+                                 static_cast<std::size_t>(kTrackFrames) * kTrackFrameDoubles, sequence, out);
 }
 
 // Scores one estimator's estimates (track_estimate layout, one per frame) against `sequences`

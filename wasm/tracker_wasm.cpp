@@ -55,17 +55,14 @@ __attribute__((noinline)) void encode_result(const MarkerTrackResult& r, double*
         out[res::angular_velocity + i] = r.angular_velocity[i];
         out[res::velocity + i] = r.velocity[i];
     }
-    out[res::margin] = r.margin;
-    out[res::corner_sigma] = r.corner_sigma;
-    out[res::count] = r.count;
-    out[res::frame_status] = static_cast<int>(r.frame_status);
-    out[res::branch] = r.branch;
-    out[res::frames] = r.frames;
-    out[res::has_pose] = r.has_pose;
-    out[res::has_smoothed] = r.has_smoothed;
-    out[res::predicted] = r.predicted;
-    out[res::settled] = r.settled;
-    out[res::restarted] = r.restarted;
+    using R = MarkerTrackResult;
+    wasm::encode_fields(r, out, wasm::field_at(res::margin, &R::margin),
+                        wasm::field_at(res::corner_sigma, &R::corner_sigma), wasm::field_at(res::count, &R::count),
+                        wasm::field_at(res::frame_status, &R::frame_status), wasm::field_at(res::branch, &R::branch),
+                        wasm::field_at(res::frames, &R::frames), wasm::field_at(res::has_pose, &R::has_pose),
+                        wasm::field_at(res::has_smoothed, &R::has_smoothed),
+                        wasm::field_at(res::predicted, &R::predicted), wasm::field_at(res::settled, &R::settled),
+                        wasm::field_at(res::restarted, &R::restarted));
 }
 
 }  // namespace

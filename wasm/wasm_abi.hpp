@@ -4,6 +4,7 @@
 #include <cstdint>
 #include <cstring>
 #include <string>
+#include <type_traits>
 
 #include "abi.hpp"
 #include "lambdatwist/pose.hpp"
@@ -45,25 +46,28 @@ inline void decode_pose_rt(const double* v, CameraPose* pose) {
     pose->t = Eigen::Vector3d(v[9], v[10], v[11]);
 }
 
-// Where a bench scenario's layout (marker_scenario, track_scenario) holds its camera and its
-// noise levels.
-struct ScenarioCameraLayout {
-    int fx, fy, cx, cy, width, height, sigma_count, sigmas;
+// A field of struct S that is a number, a bool or an enum, and its offset in a layout of doubles.
+template <class S, class T>
+struct FieldAt {
+    int at;
+    T S::*member;
 };
 
-// Writes the scenario camera k (fx, fy, cx, cy, width, height) and the noise levels (px) into out
-// at the layout's offsets.
-template <class Camera, int N>
-inline void encode_scenario_camera(const ScenarioCameraLayout& at, const Camera& k, const double (&sigmas)[N],
-                                   double* out) {
-    out[at.fx] = k.fx;
-    out[at.fy] = k.fy;
-    out[at.cx] = k.cx;
-    out[at.cy] = k.cy;
-    out[at.width] = k.width;
-    out[at.height] = k.height;
-    out[at.sigma_count] = N;
-    for (int i = 0; i < N; ++i) out[at.sigmas + i] = sigmas[i];
+template <class S, class T>
+constexpr FieldAt<S, T> field_at(int at, T S::*member) {
+    return {at, member};
+}
+
+// Writes each field of s at its offset in out, as a double: a bool as 0 or 1, an enum by its value.
+template <class S, class... T>
+inline void encode_fields(const S& s, double* out, const FieldAt<S, T>&... fields) {
+    const auto as_double = [](auto v) -> double {
+        if constexpr (std::is_enum_v<decltype(v)>)
+            return static_cast<int>(v);
+        else
+            return v;
+    };
+    ((out[fields.at] = as_double(s.*fields.member)), ...);
 }
 
 }  // namespace lambdatwist::wasm
