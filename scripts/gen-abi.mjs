@@ -1,6 +1,6 @@
 // Writes the two sides of the C ABI's contract from its one table, wasm/abi.json: wasm/abi.hpp
-// (C++: each layout's offsets and size, each status name by value, and for each enum one
-// static_assert that the core's enum has those values) and js/src/abi.ts (the same as TypeScript constants).
+// (C++: each layout's offsets and size, and each status enum's names by value, built from its
+// enumerators so that the core's enum must have those values) and js/src/abi.ts (the same as TypeScript constants).
 // --check writes nothing and exits 1 if either file is not what the table gives (npm run lint).
 import { spawnSync } from 'node:child_process';
 import { readFileSync, writeFileSync } from 'node:fs';
@@ -56,12 +56,31 @@ export function cppSource(table) {
   lines.push(
     'namespace lambdatwist::c_abi {',
     '',
-    '// True when the values are 0, 1, 2, ... in the order given: an enum numbered as its table lists it.',
-    'template <class... E>',
-    'constexpr bool numbered_in_order(E... values) {',
-    '    int i = 0;',
-    '    return ((static_cast<int>(values) == i++) && ...);',
-    '}',
+    '// Not constexpr: a constant initialisation that reaches it does not compile.',
+    'inline void enum_values_out_of_order() {}',
+    '',
+    "// A status enum's names by value (names[i] is value i's), from its enumerators in order, each",
+    "// followed by its name. Constant-initialised, so an enumerator that is not the list's index does",
+    "// not compile: the enum's values are what abi.json lists.",
+    'template <class E, int N>',
+    'class EnumNames {',
+    'public:',
+    '    template <class... A>',
+    '    constexpr explicit EnumNames(A... enumerators_and_names) {',
+    '        static_assert(sizeof...(A) == 2 * N, "EnumNames: N enumerators, each followed by its name");',
+    '        add(0, enumerators_and_names...);',
+    '    }',
+    '    constexpr const char* operator[](int i) const { return names_[i]; }',
+    '',
+    'private:',
+    '    template <class... A>',
+    '    constexpr void add(int i, E value, const char* name, A... rest) {',
+    '        if (static_cast<int>(value) != i) enum_values_out_of_order();',
+    '        names_[i] = name;',
+    '        if constexpr (sizeof...(A) > 0) add(i + 1, rest...);',
+    '    }',
+    '    const char* names_[N] = {};',
+    '};',
     '',
   );
   for (const [name, spec] of Object.entries(table.layouts)) {
@@ -76,13 +95,11 @@ export function cppSource(table) {
     );
   }
   for (const [name, { cpp, values }] of Object.entries(table.enums)) {
+    const pairs = values.map((v) => `${cpp}::${v}, "${v}"`).join(', ');
     lines.push(
       `// ${cpp} by value.`,
-      `constexpr const char* ${name}_names[] = {${values.map((v) => `"${v}"`).join(', ')}};`,
-    );
-    lines.push(`constexpr int ${name}_count = ${values.length};`);
-    lines.push(
-      `static_assert(numbered_in_order(${values.map((v) => `${cpp}::${v}`).join(', ')}), "abi.json: ${cpp}'s values");`,
+      `constexpr EnumNames<${cpp}, ${values.length}> ${name}_names(${pairs});`,
+      `constexpr int ${name}_count = ${values.length};`,
       '',
     );
   }

@@ -7,12 +7,31 @@
 
 namespace lambdatwist::c_abi {
 
-// True when the values are 0, 1, 2, ... in the order given: an enum numbered as its table lists it.
-template <class... E>
-constexpr bool numbered_in_order(E... values) {
-    int i = 0;
-    return ((static_cast<int>(values) == i++) && ...);
-}
+// Not constexpr: a constant initialisation that reaches it does not compile.
+inline void enum_values_out_of_order() {}
+
+// A status enum's names by value (names[i] is value i's), from its enumerators in order, each
+// followed by its name. Constant-initialised, so an enumerator that is not the list's index does
+// not compile: the enum's values are what abi.json lists.
+template <class E, int N>
+class EnumNames {
+public:
+    template <class... A>
+    constexpr explicit EnumNames(A... enumerators_and_names) {
+        static_assert(sizeof...(A) == 2 * N, "EnumNames: N enumerators, each followed by its name");
+        add(0, enumerators_and_names...);
+    }
+    constexpr const char* operator[](int i) const { return names_[i]; }
+
+private:
+    template <class... A>
+    constexpr void add(int i, E value, const char* name, A... rest) {
+        if (static_cast<int>(value) != i) enum_values_out_of_order();
+        names_[i] = name;
+        if constexpr (sizeof...(A) > 0) add(i + 1, rest...);
+    }
+    const char* names_[N] = {};
+};
 
 // pose: 19 float64 (offsets; a field of several values starts there)
 namespace pose {
@@ -128,61 +147,45 @@ constexpr int focal_rel = 0, ray_px = 1, failed = 2, within_2sd = 3, doubles = 4
 }  // namespace calib_score
 
 // P3PStatus by value.
-constexpr const char* p3p_status_names[] = {"ok",
-                                            "no_solution",
-                                            "non_finite_input",
-                                            "zero_bearing",
-                                            "parallel_bearings",
-                                            "coincident_points",
-                                            "collinear_points",
-                                            "invalid_argument"};
+constexpr EnumNames<P3PStatus, 8> p3p_status_names(P3PStatus::ok, "ok", P3PStatus::no_solution, "no_solution",
+                                                   P3PStatus::non_finite_input, "non_finite_input",
+                                                   P3PStatus::zero_bearing, "zero_bearing",
+                                                   P3PStatus::parallel_bearings, "parallel_bearings",
+                                                   P3PStatus::coincident_points, "coincident_points",
+                                                   P3PStatus::collinear_points, "collinear_points",
+                                                   P3PStatus::invalid_argument, "invalid_argument");
 constexpr int p3p_status_count = 8;
-static_assert(numbered_in_order(P3PStatus::ok, P3PStatus::no_solution, P3PStatus::non_finite_input,
-                                P3PStatus::zero_bearing, P3PStatus::parallel_bearings, P3PStatus::coincident_points,
-                                P3PStatus::collinear_points, P3PStatus::invalid_argument),
-              "abi.json: P3PStatus's values");
 
 // PnPStatus by value.
-constexpr const char* pnp_status_names[] = {
-    "ok", "too_few_points", "non_finite_input", "degenerate_points", "invalid_camera", "invalid_argument", "no_model"};
+constexpr EnumNames<PnPStatus, 7> pnp_status_names(PnPStatus::ok, "ok", PnPStatus::too_few_points, "too_few_points",
+                                                   PnPStatus::non_finite_input, "non_finite_input",
+                                                   PnPStatus::degenerate_points, "degenerate_points",
+                                                   PnPStatus::invalid_camera, "invalid_camera",
+                                                   PnPStatus::invalid_argument, "invalid_argument", PnPStatus::no_model,
+                                                   "no_model");
 constexpr int pnp_status_count = 7;
-static_assert(numbered_in_order(PnPStatus::ok, PnPStatus::too_few_points, PnPStatus::non_finite_input,
-                                PnPStatus::degenerate_points, PnPStatus::invalid_camera, PnPStatus::invalid_argument,
-                                PnPStatus::no_model),
-              "abi.json: PnPStatus's values");
 
 // RobustLoss by value.
-constexpr const char* robust_loss_names[] = {"truncated", "huber", "cauchy"};
+constexpr EnumNames<RobustLoss, 3> robust_loss_names(RobustLoss::truncated, "truncated", RobustLoss::huber, "huber",
+                                                     RobustLoss::cauchy, "cauchy");
 constexpr int robust_loss_count = 3;
-static_assert(numbered_in_order(RobustLoss::truncated, RobustLoss::huber, RobustLoss::cauchy),
-              "abi.json: RobustLoss's values");
 
 // CalibrationStatus by value.
-constexpr const char* calibration_status_names[] = {"ok",
-                                                    "no_views",
-                                                    "too_few_points",
-                                                    "non_finite_input",
-                                                    "non_planar_points",
-                                                    "degenerate_points",
-                                                    "invalid_image_size",
-                                                    "invalid_argument",
-                                                    "underdetermined",
-                                                    "degenerate_views",
-                                                    "no_convergence"};
+constexpr EnumNames<CalibrationStatus, 11> calibration_status_names(
+    CalibrationStatus::ok, "ok", CalibrationStatus::no_views, "no_views", CalibrationStatus::too_few_points,
+    "too_few_points", CalibrationStatus::non_finite_input, "non_finite_input", CalibrationStatus::non_planar_points,
+    "non_planar_points", CalibrationStatus::degenerate_points, "degenerate_points",
+    CalibrationStatus::invalid_image_size, "invalid_image_size", CalibrationStatus::invalid_argument,
+    "invalid_argument", CalibrationStatus::underdetermined, "underdetermined", CalibrationStatus::degenerate_views,
+    "degenerate_views", CalibrationStatus::no_convergence, "no_convergence");
 constexpr int calibration_status_count = 11;
-static_assert(numbered_in_order(CalibrationStatus::ok, CalibrationStatus::no_views, CalibrationStatus::too_few_points,
-                                CalibrationStatus::non_finite_input, CalibrationStatus::non_planar_points,
-                                CalibrationStatus::degenerate_points, CalibrationStatus::invalid_image_size,
-                                CalibrationStatus::invalid_argument, CalibrationStatus::underdetermined,
-                                CalibrationStatus::degenerate_views, CalibrationStatus::no_convergence),
-              "abi.json: CalibrationStatus's values");
 
 // DistortionModel by value.
-constexpr const char* distortion_model_names[] = {"none", "k1", "k1_k2", "k1_k2_p1_p2", "full"};
+constexpr EnumNames<DistortionModel, 5> distortion_model_names(DistortionModel::none, "none", DistortionModel::k1, "k1",
+                                                               DistortionModel::k1_k2, "k1_k2",
+                                                               DistortionModel::k1_k2_p1_p2, "k1_k2_p1_p2",
+                                                               DistortionModel::full, "full");
 constexpr int distortion_model_count = 5;
-static_assert(numbered_in_order(DistortionModel::none, DistortionModel::k1, DistortionModel::k1_k2,
-                                DistortionModel::k1_k2_p1_p2, DistortionModel::full),
-              "abi.json: DistortionModel's values");
 
 static_assert(pose::doubles == kPoseDoubles, "abi.json: the pose layout is pose.hpp's");
 
