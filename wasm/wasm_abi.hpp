@@ -54,19 +54,23 @@ struct FieldAt {
 };
 
 template <class S, class T>
-constexpr FieldAt<S, T> field_at(int at, T S::*member) {
+__attribute__((always_inline)) constexpr FieldAt<S, T> field_at(int at, T S::*member) {
     return {at, member};
 }
 
-// Writes each field of s at its offset in out, as a double: a bool as 0 or 1, an enum by its value.
+// A field's value as a layout stores it: a bool as 0 or 1, an enum by its value.
+template <class T>
+__attribute__((always_inline)) constexpr double as_double(T v) {
+    if constexpr (std::is_enum_v<T>)
+        return static_cast<int>(v);
+    else
+        return v;
+}
+
+// Writes each field of s at its offset in out, as as_double gives it. Always inlined, so that
+// each field is one store, as if written out, also in callers compiled for size.
 template <class S, class... T>
-inline void encode_fields(const S& s, double* out, const FieldAt<S, T>&... fields) {
-    const auto as_double = [](auto v) -> double {
-        if constexpr (std::is_enum_v<decltype(v)>)
-            return static_cast<int>(v);
-        else
-            return v;
-    };
+__attribute__((always_inline)) inline void encode_fields(const S& s, double* out, const FieldAt<S, T>&... fields) {
     ((out[fields.at] = as_double(s.*fields.member)), ...);
 }
 
