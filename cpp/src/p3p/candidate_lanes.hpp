@@ -18,6 +18,13 @@ LAMBDATWIST_INLINE Vec3 lane(const V3<F>& v, int l) {
     return {{get(v[0], l), get(v[1], l), get(v[2], l)}};
 }
 template <class F>
+LAMBDATWIST_INLINE Mat3 lane(const M3<F>& m, int l) {
+    Mat3 r;
+    for (int row = 0; row < 3; ++row)
+        for (int col = 0; col < 3; ++col) r(row, col) = get(m(row, col), l);
+    return r;
+}
+template <class F>
 LAMBDATWIST_INLINE void set_lane(V3<F>& v, int l, const Vec3& s) {
     for (int c = 0; c < 3; ++c) put(v[c], l, s[c]);
 }
@@ -126,8 +133,7 @@ LAMBDATWIST_INLINE int candidate_pairs(const Vec3 y[3], const Vec3 x[3], const d
             L[c + l] = lane(L2, l);
             candidate[c + l] = get(ok, l);
             t[c + l] = lane(t2, l);
-            for (int row = 0; row < 3; ++row)
-                for (int col = 0; col < 3; ++col) R[c + l](row, col) = get(R2(row, col), l);
+            R[c + l] = lane(R2, l);
         }
     }
     return c;

@@ -188,9 +188,7 @@ LAMBDATWIST_INLINE void finish_round(const Frame<F>& f, Mk active, V3<F> L, cons
     if (any(recheck) || rescaled) {
         for (int l = 0; l < N; ++l) {
             if (!get(active, l)) continue;
-            Mat3 Rl;
-            for (int row = 0; row < 3; ++row)
-                for (int col = 0; col < 3; ++col) Rl(row, col) = get(R(row, col), l);
+            const Mat3 Rl = lane(R, l);
             const Vec3 tl = lane(t, l);
             const Vec3 yl[3] = {lane(f.y[0], l), lane(f.y[1], l), lane(f.y[2], l)};
             bool keep = true;
@@ -209,13 +207,9 @@ LAMBDATWIST_INLINE void finish_round(const Frame<F>& f, Mk active, V3<F> L, cons
     t = t * f.scale;  // t_out of p3p.cpp (times 1, exact, where the input was not rescaled)
     if constexpr (N == 2) {
         // One problem: candidate 2r + 1 against 2r, kept in this round (the scalar check's sum).
-        if (single && get(active, 0) && get(active, 1)) {
-            Mat3 R0, R1;
-            for (int row = 0; row < 3; ++row)
-                for (int col = 0; col < 3; ++col)
-                    R0(row, col) = get(R(row, col), 0), R1(row, col) = get(R(row, col), 1);
-            if (rotation_distance(R0, R1) <= kDuplicateRotation) clear_lane(active, 1);
-        }
+        if (single && get(active, 0) && get(active, 1) &&
+            rotation_distance(lane(R, 0), lane(R, 1)) <= kDuplicateRotation)
+            clear_lane(active, 1);
     }
     kept.kept[round] = active;
     if (!any(active)) return;
