@@ -21,6 +21,7 @@ export default defineConfig({
   test: {
     testTimeout: 300_000,
     hookTimeout: 300_000,
+    globalSetup: ['tests/global-setup.ts'],
     projects: [
       {
         extends: true,
