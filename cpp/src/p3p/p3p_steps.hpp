@@ -137,7 +137,7 @@ LAMBDATWIST_INLINE void split_conic(const M3<T>& M, V3<T> normals[2], Mk& two_pl
     const T n0 = norm2(rows[0]), n1 = norm2(rows[1]), n2 = norm2(rows[2]);
     const V3<T> g = element(choice_of_max3(n0, n1, n2), rows);
     normals[0] = normals[1] = g;
-    two_planes = lnot(no_planes) & lnot(rank_one);
+    two_planes = lnot(no_planes | rank_one);
     if (!any(two_planes)) return;
     const ChoiceOf<T> c = choice_of_max3(fabs(g[0]), fabs(g[1]), fabs(g[2]));
     normals[1] = {{element(c, rows[0].v), element(c, rows[1].v), element(c, rows[2].v)}};
