@@ -103,11 +103,15 @@ run_one() {
   fi
 }
 
-# Two harnesses at a time (one per core); reports in the given order.
-for ((k = 0; k < ${#harnesses[@]}; k += 2)); do
-  for harness in "${harnesses[@]:k:2}"; do run_one "$harness" > "$out/$harness.result" 2>&1 & done
-  wait
+# Two harnesses at a time (one per core), the next one started as soon as either finishes;
+# reports in the given order.
+running=0
+for harness in "${harnesses[@]}"; do
+  if [ "$running" -ge 2 ]; then wait -n || true; running=$((running - 1)); fi
+  run_one "$harness" > "$out/$harness.result" 2>&1 &
+  running=$((running + 1))
 done
+wait
 failed=0
 for harness in "${harnesses[@]}"; do
   cat "$out/$harness.result"
