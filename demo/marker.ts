@@ -271,11 +271,26 @@ let solveMicrosMean = 0,
   timedFrames = 0;
 const frameTimes: number[] = [];
 
+// The synthetic frame into the frame canvas: its WebGL pixels read once (readPixels, rows bottom
+// up) and put into the 2D canvas. Drawing the WebGL canvas into the 2D one instead makes the
+// detector's getImageData wait on a second, slower readback of the same pixels.
+let synthPixels: ImageData | null = null;
+let synthRows = new Uint8Array(0);
+function grabSynthetic(): void {
+  renderSynthetic();
+  const gl = synth.renderer.getContext();
+  if (!synthPixels || synthPixels.width !== W || synthPixels.height !== H) synthPixels = new ImageData(W, H);
+  if (synthRows.length !== 4 * W * H) synthRows = new Uint8Array(4 * W * H);
+  gl.readPixels(0, 0, W, H, gl.RGBA, gl.UNSIGNED_BYTE, synthRows);
+  const row = 4 * W;
+  for (let y = 0; y < H; ++y) synthPixels.data.set(synthRows.subarray((H - 1 - y) * row, (H - y) * row), y * row);
+  frameCtx.putImageData(synthPixels, 0, 0);
+}
+
 function grab(): boolean {
   resize();
   if (source === 'synthetic') {
-    renderSynthetic();
-    frameCtx.drawImage(synth.renderer.domElement, 0, 0, W, H);
+    grabSynthetic();
     return true;
   }
   if (!video || video.readyState < 2) return false;

@@ -257,7 +257,12 @@ describe('marker AR page', () => {
       const size = await page.evaluate(() => (window as unknown as { __marker: Hook }).__marker.size());
       const K = await page.evaluate(() => (window as unknown as { __marker: Hook }).__marker.camera());
       expect(K.fx).toBeCloseTo(320 / Math.tan(Math.PI / 6), 6); // 60° horizontal on 640 px
-      await page.evaluate(() => (window as unknown as { __marker: Hook }).__marker.resetCounters());
+      // From here on only the test's own frames: the animation loop stopped.
+      await page.evaluate(() => {
+        const m = (window as unknown as { __marker: Hook & { stopLoop(): void } }).__marker;
+        m.stopLoop();
+        m.resetCounters();
+      });
       const truths = poses(24, size);
       // The 24 poses with js-aruco2's own corners, then with the page's sub-pixel refit.
       const run = async (refine: boolean) => {
