@@ -95,10 +95,19 @@ await suite('native under ASan + UBSan (ctest)', () => {
     const r = spawnSync('cmake', args, { cwd: root, stdio: ['ignore', 'ignore', 'inherit'] });
     if (r.status !== 0) throw new Error(`cmake ${args.join(' ')} failed`);
   }
-  // The package-consumer test builds its own unsanitised copies: it runs in the plain suite.
+  // The package-consumer test builds its own unsanitised copies: it runs in the plain suite. So do
+  // three statistical sweeps (400 calibrations; 6 x 10^5 solves; option comparisons over 2 x 10^4
+  // samples each), whose code the other tests and the fuzzers run under the sanitizers: they were
+  // a quarter of this suite's test time.
+  const plainOnly = [
+    'cmake_package_consumers',
+    'Calibration.TheFocalDeviationIsHonest',
+    'P3P.NeverNoSolutionOnExactInputOfAnyDataset',
+    'P3POptionsEach.RefineIterationsZeroLosesAccuracyAndMoreThanNeededChangeNothing',
+  ];
   ctest(
     dir,
-    ['-E', 'cmake_package_consumers'],
+    ['-E', `^(${plainOnly.join('|')})$`],
     { ...process.env, ASAN_OPTIONS: 'detect_leaks=1', UBSAN_OPTIONS: 'print_stacktrace=1' },
     true,
   );
