@@ -8,12 +8,10 @@
 #include "calibration/small_linalg.hpp"
 #include "lambdatwist/calibration.hpp"
 #include "lambdatwist/eval/calib_scenario.hpp"
+#include "special_values.hpp"
 
 namespace lambdatwist {
 namespace {
-
-constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
-constexpr double kInf = std::numeric_limits<double>::infinity();
 
 // The problem's pixels made again from its poses under `camera`, without noise.
 void reproject(CalibProblem* p, const Camera& camera) {

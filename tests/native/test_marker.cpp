@@ -20,23 +20,21 @@
 #include "robust/pnp_problem.hpp"
 #include "robust/robust_lm.hpp"
 #include "robust_scene.hpp"
+#include "special_values.hpp"
 
 using namespace lambdatwist;
 
 namespace {
 
-constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
-constexpr double kInf = std::numeric_limits<double>::infinity();
-
 // Largest rotation-entry difference and translation difference relative to |t|.
-double pose_distance(const CameraPose& a, const CameraPose& b) {
+double relative_pose_distance(const CameraPose& a, const CameraPose& b) {
     return std::max((a.R - b.R).cwiseAbs().maxCoeff(), (a.t - b.t).norm() / std::max(1e-300, b.t.norm()));
 }
 
-// Whether one of the first `count` poses is within `tol` of the truth (pose_distance).
+// Whether one of the first `count` poses is within `tol` of the truth (relative_pose_distance).
 bool any_near(const MarkerPose* poses, int count, const CameraPose& truth, double tol) {
     for (int i = 0; i < count; ++i)
-        if (pose_distance(poses[i].pose, truth) < tol) return true;
+        if (relative_pose_distance(poses[i].pose, truth) < tol) return true;
     return false;
 }
 
@@ -180,10 +178,10 @@ TEST(SquareMarker, NoiseFreePosesMatchTheTruth) {
         bool hit = false;
         for (int i = 0; i < count; ++i) {
             ASSERT_TRUE(finite(out[i].pose));
-            hit = hit || pose_distance(out[i].pose, s.truth) < 1e-9;
+            hit = hit || relative_pose_distance(out[i].pose, s.truth) < 1e-9;
         }
-        first += pose_distance(out[0].pose, s.truth) < 1e-9;
-        EXPECT_TRUE(hit) << "trial " << trial << ": " << pose_distance(out[0].pose, s.truth);
+        first += relative_pose_distance(out[0].pose, s.truth) < 1e-9;
+        EXPECT_TRUE(hit) << "trial " << trial << ": " << relative_pose_distance(out[0].pose, s.truth);
         matched += hit;
         // The exact pose fits to rounding and comes first.
         EXPECT_LT(out[0].rms_error, 1e-6);
@@ -254,7 +252,7 @@ TEST(SquareMarker, FrontalViewGivesOnePose) {
     PnPStatus st;
     ASSERT_EQ(solve_square_marker(px, 0.1, cam, out, &st), 1);
     EXPECT_EQ(st, PnPStatus::ok);
-    EXPECT_LT(pose_distance(out[0].pose, truth), 1e-12);
+    EXPECT_LT(relative_pose_distance(out[0].pose, truth), 1e-12);
     // The order of the corners is the documented one: (-s/2, +s/2) is top left in the image.
     EXPECT_LT(px[0], px[2]);
     EXPECT_LT(px[1], px[7]);
@@ -371,8 +369,8 @@ TEST(PlanarP4P, AnyPlaneAndAnyPlanarQuadrilateral) {
                 CameraPose mw;
                 mw.R = om[i].pose.R * A.transpose();
                 mw.t = om[i].pose.t - mw.R * b;
-                same =
-                    same && pose_distance(ow[i].pose, mw) < 1e-6 && std::fabs(ow[i].rms_error - om[i].rms_error) < 1e-6;
+                same = same && relative_pose_distance(ow[i].pose, mw) < 1e-6 &&
+                       std::fabs(ow[i].rms_error - om[i].rms_error) < 1e-6;
             }
             same_as_marker += same;
         }

@@ -13,7 +13,7 @@ using namespace lambdatwist;
 
 namespace {
 
-constexpr int kTrialsChecked = 2000;
+constexpr int kMarkerTrialsChecked = 2000;
 constexpr double kPi = 3.14159265358979323846;
 
 MarkerResult result_of(const Eigen::Matrix3d& R0, const Eigen::Vector3d& t0, int count = 1,
@@ -61,7 +61,7 @@ TEST(MarkerScenario, StatedProperties) {
     const ScenarioCamera& k = kMarkerCamera;
     double noise2 = 0, noise_sum = 0, min_d = 1e9, max_d = 0, max_tilt = 0, min_tilt = 90;
     int near_fronto = 0;
-    for (int trial = 0; trial < kTrialsChecked; ++trial) {
+    for (int trial = 0; trial < kMarkerTrialsChecked; ++trial) {
         const MarkerTrial t = generate_marker_trial(1, trial, 0);
         const MarkerTrial n = generate_marker_trial(1, trial, 1);
         EXPECT_NEAR(t.R.determinant(), 1.0, 1e-12);
@@ -98,7 +98,7 @@ TEST(MarkerScenario, StatedProperties) {
         const double bx = t.pixels[6] - t.pixels[0], by = t.pixels[7] - t.pixels[1];
         EXPECT_GT(ax * by - ay * bx, 0) << "corner order (trial " << trial << ")";
     }
-    const double m = 8.0 * kTrialsChecked;
+    const double m = 8.0 * kMarkerTrialsChecked;
     EXPECT_NEAR(std::sqrt(noise2 / m), 1.0, 0.03);  // sigma 1 px: 16,000 values
     EXPECT_NEAR(noise_sum / m, 0.0, 0.03);
     // The ranges are covered (the near end thins out: close markers rarely fit in the image).
@@ -107,7 +107,7 @@ TEST(MarkerScenario, StatedProperties) {
     EXPECT_GT(max_tilt, 70);
     EXPECT_LT(min_tilt, 2);
     // Uniform tilt in [0, 75]: 10/75 of the trials below 10 deg (not 2 %, as uniform on the cap).
-    EXPECT_NEAR(near_fronto / static_cast<double>(kTrialsChecked), 10.0 / 75, 0.03);
+    EXPECT_NEAR(near_fronto / static_cast<double>(kMarkerTrialsChecked), 10.0 / 75, 0.03);
 }
 
 TEST(MarkerScenario, TrialAndResultRoundTrip) {

@@ -15,13 +15,12 @@
 #include "lambdatwist/marker.hpp"
 #include "lambdatwist/marker_tracker.hpp"
 #include "lambdatwist/random.hpp"
+#include "special_values.hpp"
 
 using namespace lambdatwist;
 
 namespace {
 
-constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
-constexpr double kInf = std::numeric_limits<double>::infinity();
 constexpr double kPi = 3.14159265358979323846;
 
 MarkerTrackerOptions scenario_options() {

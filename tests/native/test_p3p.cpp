@@ -15,14 +15,12 @@
 #include "lambdatwist/eval/scoring.hpp"
 #include "lambdatwist/p3p.hpp"
 #include "random_draws.hpp"
+#include "special_values.hpp"
 
 using namespace lambdatwist;
 using Eigen::Vector3d;
 
 namespace {
-
-constexpr double kInf = std::numeric_limits<double>::infinity();
-constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
 
 // Residual of Eq. (1) for one pose, relative: max_i |v_i - (v_i . y_i) y_i| / |v_i|, v_i = R x_i + t.
 double reprojection_residual(const CameraPose& p, const Vector3d y[3], const Vector3d x[3], bool* in_front) {

@@ -13,7 +13,7 @@ using namespace lambdatwist;
 
 namespace {
 
-constexpr int kTrialsChecked = 200;
+constexpr int kPnpTrialsChecked = 200;
 
 Eigen::Vector3d centre_of(const PnPTrial& t) { return -t.R.transpose() * t.t; }
 
@@ -60,7 +60,7 @@ TEST(PnPScenario, StatedProperties) {
         const PnPCase& pc = pnp_cases()[c];
         double noise2 = 0;
         int noise_n = 0;
-        for (int trial = 0; trial < kTrialsChecked; ++trial) {
+        for (int trial = 0; trial < kPnpTrialsChecked; ++trial) {
             const PnPTrial t = generate_pnp_trial(c, 1, trial);
             ASSERT_EQ(static_cast<int>(t.inliers.size()), pc.points);
             EXPECT_NEAR(t.R.determinant(), 1.0, 1e-12);

@@ -14,15 +14,13 @@
 #include "robust/pnp_problem.hpp"
 #include "robust/robust_lm.hpp"
 #include "robust_scene.hpp"
+#include "special_values.hpp"
 
 using namespace lambdatwist;
 using robust_test::make_scene;
 using robust_test::Scene;
 
 namespace {
-
-constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
-constexpr double kInf = std::numeric_limits<double>::infinity();
 
 double pose_distance(const CameraPose& a, const CameraPose& b) {
     return std::max((a.R - b.R).cwiseAbs().maxCoeff(), (a.t - b.t).cwiseAbs().maxCoeff());
