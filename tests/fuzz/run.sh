@@ -53,13 +53,14 @@ max_len_of() {
   esac
 }
 
-# The fixed input counts of run.sh --runs (10-30 s per harness under ASan on a 2-core AMD EPYC).
+# The fixed input counts of run.sh --runs (10-22 s per harness under ASan on a 2-core AMD EPYC):
+# npm test's regression run over the same inputs each time; long.sh's timed runs search further.
 runs_of() {
   case $1 in
-    p3p) echo 1000000 ;;
-    batch) echo 45000 ;;
+    p3p) echo 650000 ;;
+    batch) echo 30000 ;;
     dataset) echo 150000 ;;
-    robust) echo 50000 ;;
+    robust) echo 33000 ;;
     tracker) echo 1000 ;;
     calibration) echo 2500 ;;
     *) return 1 ;;
