@@ -64,9 +64,27 @@ const frameCtx = frameCanvas.getContext('2d', { willReadFrequently: true })!;
 const renderer = new THREE.WebGLRenderer({ antialias: true, preserveDrawingBuffer: true });
 $('view').appendChild(renderer.domElement);
 const scene = new THREE.Scene();
-const background = new THREE.CanvasTexture(frameCanvas);
-background.colorSpace = THREE.SRGBColorSpace;
+// The background is the frame's pixels as the detector read them (its ImageData), uploaded as
+// bytes: uploading the frame canvas itself reads the canvas back first, which costs more.
+function frameTexture(image: ImageData): THREE.DataTexture {
+  const t = new THREE.DataTexture(image.data, image.width, image.height);
+  t.colorSpace = THREE.SRGBColorSpace;
+  t.flipY = true; // ImageData rows run top down
+  t.needsUpdate = true;
+  return t;
+}
+let background = frameTexture(new ImageData(W, H));
 scene.background = background;
+function showFrame(image: ImageData): void {
+  if (background.image.width === image.width && background.image.height === image.height) {
+    background.image.data = image.data;
+    background.needsUpdate = true;
+    return;
+  }
+  background.dispose();
+  background = frameTexture(image);
+  scene.background = background;
+}
 const camera = new THREE.PerspectiveCamera(50, W / H, 0.1, 1e6);
 scene.add(new THREE.HemisphereLight(0xffffff, 0x334455, 2.5));
 const dirLight = new THREE.DirectionalLight(0xffffff, 1.2);
@@ -343,6 +361,7 @@ function step(timeMs?: number): void {
   const now = Math.max(timeMs ?? performance.now(), lastTime + 1e-3);
   lastTime = now;
   const image = frameCtx.getImageData(0, 0, W, H);
+  showFrame(image);
   const all = detector.detect(image) as { id: number; corners: { x: number; y: number }[] }[];
   lastPoses = [];
   lastCorners = null;
@@ -404,7 +423,6 @@ function step(timeMs?: number): void {
 const C0 = new THREE.Matrix4(),
   C1 = new THREE.Matrix4();
 function draw(): void {
-  background.needsUpdate = true;
   camera.fov = fovY();
   camera.aspect = W / H;
   camera.near = markerSize() / 20;
