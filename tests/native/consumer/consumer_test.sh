@@ -13,11 +13,12 @@ command -v ninja >/dev/null && gen=(-G Ninja)
 
 # (1) add_subdirectory, in a parent project that sets no build type: the library must leave it
 # unset (no -O flags: this copy of the library also builds fastest that way). Without the
-# precompiled Eigen headers, so that every source is seen to include what it uses.
+# precompiled Eigen headers, so that every source of the library the consumer links is seen to
+# include what it uses (the consumer target alone: the evaluation library is not built here).
 cmake -S "$here" -B "$work/sub" "${gen[@]}" -DLAMBDATWIST_SOURCE_DIR="$src" -DCMAKE_DISABLE_PRECOMPILE_HEADERS=ON >/dev/null
 grep -rq cmake_pch "$work/sub/build.ninja" "$work/sub/Makefile" 2>/dev/null && { echo "precompiled headers were not turned off"; exit 1; }
 grep -q '^CMAKE_BUILD_TYPE:STRING=$' "$work/sub/CMakeCache.txt" || { echo "add_subdirectory set the parent's build type"; exit 1; }
-cmake --build "$work/sub" >/dev/null
+cmake --build "$work/sub" --target consumer >/dev/null
 "$work/sub/consumer" | grep -q "poses:"
 
 # (2) install the tree ctest runs in (already built), then find_package from the prefix
