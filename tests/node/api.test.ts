@@ -29,6 +29,8 @@ const X = [
 ];
 
 const expectError = expectErrorCode;
+// Three points (or bearings) from their nine coordinates, point by point.
+const three = (...v: number[]) => [v.slice(0, 3), v.slice(3, 6), v.slice(6, 9)];
 
 function expectHealthy() {
   // A valid call still returns the right answer after any failure.
@@ -221,21 +223,9 @@ describe('bad input', () => {
   });
 
   it('degenerate geometry gives [] and a status, or throws DEGENERATE when asked', async () => {
-    const collinear = [
-      [0, 0, 5],
-      [1, 0, 6],
-      [2, 0, 7],
-    ];
-    const coincident = [
-      [0, 0, 5],
-      [0, 0, 5],
-      [0, 1, 4],
-    ];
-    const parallel = [
-      [0, 0, 1],
-      [0, 0, 2],
-      [0, 1, 4],
-    ];
+    const collinear = three(0, 0, 5, 1, 0, 6, 2, 0, 7);
+    const coincident = three(0, 0, 5, 0, 0, 5, 0, 1, 4);
+    const parallel = three(0, 0, 1, 0, 0, 2, 0, 1, 4);
     const zero = [[0, 0, 0], X[1], X[2]];
     expect(lt.solveP3P(X, collinear)).toEqual([]);
     expect(lt.lastStatus).toBe('collinear_points');
@@ -588,21 +578,9 @@ describe('values checked from JS', () => {
   // Orthogonal bearings: |l_i y_i - l_j y_j|^2 = l_i^2 + l_j^2 = a_ij, so l_1^2 = (a12 + a13 - a23) / 2,
   // negative for a triangle obtuse at x1: valid input with no pose at all.
   it('no_solution: valid input with no pose gives [] and lastStatus no_solution (also with degenerate: throw), status 1 in a batch', async () => {
-    const y = [
-      [1, 0, 0],
-      [0, 1, 0],
-      [0, 0, 1],
-    ];
-    const obtuse = [
-      [0, 0, 0],
-      [1, 0, 0],
-      [-1, 0.1, 0],
-    ]; // a23 = 4.01 > a12 + a13 = 2.01
-    const acute = [
-      [0, 0, 0],
-      [1, 0, 0],
-      [0.5, 1, 0],
-    ];
+    const y = three(1, 0, 0, 0, 1, 0, 0, 0, 1);
+    const obtuse = three(0, 0, 0, 1, 0, 0, -1, 0.1, 0); // a23 = 4.01 > a12 + a13 = 2.01
+    const acute = three(0, 0, 0, 1, 0, 0, 0.5, 1, 0);
     expect(lt.solveP3P(y, obtuse)).toEqual([]);
     expect(lt.lastStatus).toBe('no_solution');
     const out = new Float64Array(76);
