@@ -75,7 +75,7 @@ LAMBDATWIST_INLINE MaskOf<T> non_collinear(const V3<T> e[3], const T a[3]) {
 // that a far point beside a near pair brings sits at mu = 0, where the reversed cubic resolves it.
 template <class T, class C>
 LAMBDATWIST_INLINE void pencil_labels(const T a[3], const T b[3], const C& shortest, T pa[3], T pb[3]) {
-    pa[0] = select3(shortest, a[0], a[1], a[2]), pb[0] = select3(shortest, b[0], b[1], b[2]);
+    pa[0] = element(shortest, a), pb[0] = element(shortest, b);
     pa[1] = select(is_first(shortest), a[1], a[0]), pb[1] = select(is_first(shortest), b[1], b[0]);
     pa[2] = select(is_third(shortest), a[1], a[2]), pb[2] = select(is_third(shortest), b[1], b[2]);
 }
@@ -195,7 +195,7 @@ LAMBDATWIST_INLINE PlaneQuadratic<T> plane_quadratic(const V3<T>& n, const M3<T>
     PlaneQuadratic<T> q;
     q.k = choice_of_first_max3(fabs(n[0]), fabs(n[1]), fabs(n[2]));
     const ChoiceOf<T>& k = q.k;
-    const T nk = select3(k, n[0], n[1], n[2]);
+    const T nk = element(k, n.v);
     q.solvable = nk != 0;
     const T inv_nk = -1 / nk;
     q.alpha = select(is_first(k), n[1], n[0]) * inv_nk, q.beta = select(is_third(k), n[1], n[2]) * inv_nk;
@@ -252,10 +252,10 @@ LAMBDATWIST_INLINE void world_frame(const V3<T> e[3], const T a[3], const Choice
     using Mk = MaskOf<T>;
     w.secondary = make_choice(Mk((same & lnot(is_first(p))) | (lnot(same) & is_first(shortest))),
                               Mk((same & is_first(p)) | (lnot(same) & is_second(shortest))));
-    const V3<T> ep = select3(p, e[0], e[1], e[2]), es = select3(w.secondary, e[0], e[1], e[2]);
+    const V3<T> ep = element(p, e), es = element(w.secondary, e);
     const V3<T> g3 = cross(ep, es);
     const T area2 = norm2(g3);
-    w.inv_len_p = 1 / sqrt(select3(p, a[0], a[1], a[2]));
+    w.inv_len_p = 1 / sqrt(element(p, a));
     w.inv_a_p = w.inv_len_p * w.inv_len_p;
     w.inv_len_n = 1 / sqrt(area2);
     w.G[0] = ep * w.inv_len_p;
