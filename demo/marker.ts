@@ -55,7 +55,7 @@ function fovYOf(fy: number): number {
 const fovY = () => fovYOf(intrinsics().fy);
 const markerSize = () => Math.max(1e-6, Number(sizeInput.value) || 40);
 
-// --- the frame: a 2D canvas the source is drawn into and the detector reads.
+// --- the frame: a camera's frames are drawn into this 2D canvas to read their pixels.
 const frameCanvas = document.createElement('canvas');
 const frameCtx = frameCanvas.getContext('2d', { willReadFrequently: true })!;
 
@@ -289,12 +289,12 @@ let solveMicrosMean = 0,
   timedFrames = 0;
 const frameTimes: number[] = [];
 
-// The synthetic frame into the frame canvas: its WebGL pixels read once (readPixels, rows bottom
-// up) and put into the 2D canvas. Drawing the WebGL canvas into the 2D one instead makes the
-// detector's getImageData wait on a second, slower readback of the same pixels.
+// The synthetic frame's pixels, read once from its WebGL canvas (readPixels, rows bottom up) and
+// turned top down. Drawing the WebGL canvas into the 2D one and reading that back instead waits
+// on a second, slower readback of the same pixels.
 let synthPixels: ImageData | null = null;
 let synthRows = new Uint8Array(0);
-function grabSynthetic(): void {
+function grabSynthetic(): ImageData {
   renderSynthetic();
   const gl = synth.renderer.getContext();
   if (!synthPixels || synthPixels.width !== W || synthPixels.height !== H) synthPixels = new ImageData(W, H);
@@ -302,18 +302,16 @@ function grabSynthetic(): void {
   gl.readPixels(0, 0, W, H, gl.RGBA, gl.UNSIGNED_BYTE, synthRows);
   const row = 4 * W;
   for (let y = 0; y < H; ++y) synthPixels.data.set(synthRows.subarray((H - 1 - y) * row, (H - y) * row), y * row);
-  frameCtx.putImageData(synthPixels, 0, 0);
+  return synthPixels;
 }
 
-function grab(): boolean {
+// This frame's pixels (W x H), or null while the camera has no frame yet.
+function grab(): ImageData | null {
   resize();
-  if (source === 'synthetic') {
-    grabSynthetic();
-    return true;
-  }
-  if (!video || video.readyState < 2) return false;
+  if (source === 'synthetic') return grabSynthetic();
+  if (!video || video.readyState < 2) return null;
   frameCtx.drawImage(video, 0, 0, W, H);
-  return true;
+  return frameCtx.getImageData(0, 0, W, H);
 }
 
 // The trackers for the current camera model and size: all remade when either changed.
@@ -355,12 +353,12 @@ forgetButton.addEventListener('click', () => {
 
 // One frame at timeMs (the tracker's clock; by default now).
 function step(timeMs?: number): void {
-  if (!grab()) return;
+  const image = grab();
+  if (!image) return;
   frames++;
   // Frame times must increase; two frames within one performance.now() tick get 1 µs apart.
   const now = Math.max(timeMs ?? performance.now(), lastTime + 1e-3);
   lastTime = now;
-  const image = frameCtx.getImageData(0, 0, W, H);
   showFrame(image);
   const all = detector.detect(image) as { id: number; corners: { x: number; y: number }[] }[];
   lastPoses = [];
