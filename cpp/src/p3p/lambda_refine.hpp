@@ -351,6 +351,10 @@ LAMBDATWIST_INLINE Mk refine_newton(const V3<T> y[3], const T a[3], const T ia[3
     if (max_steps <= 0) return Mk{};
     JacobianTerms<T> terms = {broadcast<T>(1.0), T{}};  // conditioning 1 until a step is taken
     Mk active = present & (cur.norm2 > 0) & lnot(skip_newton(cur, jacobian_terms(b, L)) & lnot(wide));
+    // With no lane stepping, the test at the end reduces to this: the terms are still {1, 0} (well
+    // conditioned), and a lane that skipped Newton has norm2 <= kSkipNorm2 <= kConvergedNorm2.
+    static_assert(kSkipNorm2 <= kConvergedNorm2);
+    if (!any(active)) return present & wide & (cur.norm2 <= kSlowPathNorm2);
     for (int it = 0; it < max_steps && any(active); ++it) {
         V3<T> delta;
         JacobianTerms<T> step_terms;
