@@ -4,13 +4,7 @@ import { readFileSync } from 'node:fs';
 import path from 'node:path';
 import { describe, expect, it } from 'vitest';
 import { P3P_STATUS, POSE_CENTER, POSE_DOUBLES, POSE_Q, POSE_T } from '../../dist/index.js';
-import {
-  MARKER_RESULT_DOUBLES,
-  MARKER_SCORE_VALUES,
-  MARKER_TRIAL_DOUBLES,
-  TRACK_ESTIMATE_DOUBLES,
-  TRACK_FRAME_DOUBLES,
-} from '../../dist/eval/index.js';
+import * as evalApi from '../../dist/eval/index.js';
 import { root } from './helpers.js';
 
 // @ts-expect-error: a plain .mjs module without types
@@ -41,10 +35,17 @@ describe('ABI table (wasm/abi.json)', () => {
     const pose = gen.fields(table.layouts.pose);
     const at = (name: string) => pose.fields.find((f: { name: string }) => f.name === name).offset;
     expect([POSE_T, POSE_Q, POSE_CENTER, POSE_DOUBLES]).toEqual([at('t'), at('q'), at('center'), pose.size]);
-    expect(MARKER_TRIAL_DOUBLES).toBe(gen.fields(table.layouts.marker_trial).size);
-    expect(MARKER_RESULT_DOUBLES).toBe(gen.fields(table.layouts.marker_result).size);
-    expect(MARKER_SCORE_VALUES).toBe(gen.fields(table.layouts.marker_score).size);
-    expect(TRACK_FRAME_DOUBLES).toBe(gen.fields(table.layouts.track_frame).size);
-    expect(TRACK_ESTIMATE_DOUBLES).toBe(gen.fields(table.layouts.track_estimate).size);
+    // The evaluation API's record layouts: every field's offset and the size, as the table has them.
+    const layout = (name: string) => {
+      const { fields, size } = gen.fields(table.layouts[name]);
+      return {
+        ...Object.fromEntries(fields.map((f: { name: string; offset: number }) => [f.name, f.offset])),
+        doubles: size,
+      };
+    };
+    const names = 'marker_trial marker_result marker_score track_frame track_estimate calib_estimate calib_score';
+    for (const name of names.split(' ')) {
+      expect(evalApi[name.toUpperCase() as keyof typeof evalApi], name).toEqual(layout(name));
+    }
   });
 });

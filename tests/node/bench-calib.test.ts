@@ -11,8 +11,8 @@ import {
   calibProblemView,
   createCalibScenario,
   writeCalibEstimate,
-  CALIB_ESTIMATE_DOUBLES,
-  CALIB_SCORE_VALUES,
+  CALIB_ESTIMATE,
+  CALIB_SCORE,
 } from '../../dist/eval/index.js';
 import { CALIBRATION_OPTIONS } from '../../dist/abi.js';
 import { calibBench } from '../../dist/cli/bench-calib.js';
@@ -83,7 +83,7 @@ describe("calibration scenario and scorer (the core's, through wasm)", () => {
       withK1[at] = all[at];
       expect(withK1).toEqual(all.subarray(0, s.problemDoubles(c)));
       // Estimates: the truth, no camera, the truth with its focal 10 % off.
-      const est = new Float64Array(3 * CALIB_ESTIMATE_DOUBLES);
+      const est = new Float64Array(3 * CALIB_ESTIMATE.doubles);
       const truth = (k: number) => calibProblemView(all, k, s.problemDoubles(c)).camera;
       writeCalibEstimate(est, 0, truth(0), 1);
       writeCalibEstimate(est, 1, null, 2);
@@ -95,7 +95,7 @@ describe("calibration scenario and scorer (the core's, through wasm)", () => {
       // (without a stated deviation, Infinity, every camera is within it)
       expect([report.trials, report.within_2sd]).toEqual([3, 2]);
       expect(report.failures).toBe(1 + (perTrial[9] > 20 ? 1 : 0));
-      expect(perTrial.length).toBe(3 * CALIB_SCORE_VALUES);
+      expect(perTrial.length).toBe(3 * CALIB_SCORE.doubles);
       expect(perTrial[0]).toBe(0);
       expect(perTrial[1]).toBeLessThan(1e-6);
       expect([perTrial[4], perTrial[5], perTrial[6]]).toEqual([Infinity, Infinity, 1]);
@@ -103,7 +103,7 @@ describe("calibration scenario and scorer (the core's, through wasm)", () => {
       // The native scorer on the same estimates (its 11-value layout: no stated deviation, as here).
       const native = new Float64Array(3 * 11);
       for (let k = 0; k < 3; ++k)
-        native.set(est.subarray(k * CALIB_ESTIMATE_DOUBLES, k * CALIB_ESTIMATE_DOUBLES + 11), 11 * k);
+        native.set(est.subarray(k * CALIB_ESTIMATE.doubles, k * CALIB_ESTIMATE.doubles + 11), 11 * k);
       writeFileSync(path.join(dir, `est${i}`), bytesOf(native));
       const scored = JSON.parse(
         runNative(['calib-score', '--input', file, '--estimates', path.join(dir, `est${i}`), '--json']),

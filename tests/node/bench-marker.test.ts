@@ -7,8 +7,8 @@ import {
   createMarkerScenario,
   markerTrialView,
   writeMarkerResult,
-  MARKER_RESULT_DOUBLES,
-  MARKER_TRIAL_DOUBLES,
+  MARKER_RESULT,
+  MARKER_TRIAL,
 } from '../../dist/eval/index.js';
 import { loadPosit, markerBench, positImagePoints, positPoseToOurs } from '../../dist/cli/bench-marker.js';
 import {
@@ -55,10 +55,10 @@ describe("square-marker scenario (the core's generator through wasm)", () => {
     const clean = s.generate(9, 0, 0, 40);
     for (const sigma of [0, 0.3, 1]) {
       const all = s.generate(9, sigma, 0, 40);
-      expect(all.length).toBe(40 * MARKER_TRIAL_DOUBLES);
+      expect(all.length).toBe(40 * MARKER_TRIAL.doubles);
       expect(s.generate(9, sigma, 0, 40)).toEqual(all);
-      expect(s.generate(9, sigma, 12, 5)).toEqual(all.subarray(12 * MARKER_TRIAL_DOUBLES, 17 * MARKER_TRIAL_DOUBLES));
-      expect(s.generate(10, sigma, 0, 1)).not.toEqual(all.subarray(0, MARKER_TRIAL_DOUBLES));
+      expect(s.generate(9, sigma, 12, 5)).toEqual(all.subarray(12 * MARKER_TRIAL.doubles, 17 * MARKER_TRIAL.doubles));
+      expect(s.generate(10, sigma, 0, 1)).not.toEqual(all.subarray(0, MARKER_TRIAL.doubles));
       for (let k = 0; k < 40; ++k) {
         const a = markerTrialView(all, k),
           c = markerTrialView(clean, k);
@@ -79,7 +79,7 @@ describe("square-marker scorer (the core's, through wasm)", () => {
   it('scores hand-made results: the truth, a flipped first pose with the truth second, the flip alone, no pose', async () => {
     const s = await createMarkerScenario();
     const trials = s.generate(4, 0, 0, 4);
-    const res = new Float64Array(4 * MARKER_RESULT_DOUBLES);
+    const res = new Float64Array(4 * MARKER_RESULT.doubles);
     const v = (k: number) => markerTrialView(trials, k);
     writeMarkerResult(res, 0, [{ R: v(0).R, t: v(0).t }], 2);
     writeMarkerResult(

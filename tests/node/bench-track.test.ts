@@ -8,8 +8,8 @@ import {
   createTrackScenario,
   trackFrameView,
   writeTrackEstimate,
-  TRACK_ESTIMATE_DOUBLES,
-  TRACK_FRAME_DOUBLES,
+  TRACK_ESTIMATE,
+  TRACK_FRAME,
 } from '../../dist/eval/index.js';
 import { trackBench } from '../../dist/cli/bench-track.js';
 import {
@@ -37,7 +37,7 @@ describe("marker-tracking scenario (the core's generator through wasm)", () => {
     expect(s.camera).toEqual({ fx: 1000, fy: 1000, cx: 640, cy: 360, width: 1280, height: 720 });
     expect([s.size, s.frames, s.frameMs, s.sigmas]).toEqual([0.1, FRAMES, 1000 / 30, [0.5, 1]]);
     const dir = tempDir();
-    const seq = FRAMES * TRACK_FRAME_DOUBLES;
+    const seq = FRAMES * TRACK_FRAME.doubles;
     const at = (a: Float64Array, k: number) => a.subarray(k * seq, (k + 1) * seq);
     const first = s.generate(7, 0.5, 0, 6);
     for (const sigma of [0.5, 1]) {
@@ -74,7 +74,7 @@ describe("marker-tracking scorer (the core's, through wasm)", () => {
   it('scores hand-made estimates: the truth, one frame 20 deg off, one frame without a pose', async () => {
     const s = await createTrackScenario();
     const frames = s.generate(3, 1, 0, 1);
-    const est = new Float64Array(FRAMES * TRACK_ESTIMATE_DOUBLES);
+    const est = new Float64Array(FRAMES * TRACK_ESTIMATE.doubles);
     const detected = [...Array(FRAMES).keys()].filter((k) => trackFrameView(frames, k).detected);
     for (const k of detected) writeTrackEstimate(est, k, trackFrameView(frames, k).R, k);
     const truth = s.score(frames, est);
@@ -107,7 +107,7 @@ describe("marker-tracking scorer (the core's, through wasm)", () => {
     writeTrackEstimate(est, detected[0], null, 1);
     expect(s.score(frames, est).missing).toBe(0);
     expectErrorCode(() => s.score(frames, est.subarray(1)), 'WRONG_LENGTH');
-    expectErrorCode(() => s.score(frames.subarray(TRACK_FRAME_DOUBLES), est), 'WRONG_LENGTH');
+    expectErrorCode(() => s.score(frames.subarray(TRACK_FRAME.doubles), est), 'WRONG_LENGTH');
     s.dispose();
   });
 });

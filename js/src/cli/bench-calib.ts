@@ -8,12 +8,12 @@ import {
   calibProblemView,
   createCalibScenario,
   writeCalibEstimate,
-  CALIB_ESTIMATE_DOUBLES,
   type CalibCase,
   type CalibProblemView,
   type CalibReport,
   type CalibScenario,
 } from '../eval/calib-scenario.js';
+import { CALIB_ESTIMATE } from '../abi.js';
 import type { LambdaTwist } from '../solver.js';
 import { num, pct, type Column } from './harness/format.js';
 import { callJob, errorCounts, noJob, timedCall, type Job } from './harness/harness.js';
@@ -89,7 +89,7 @@ function scored(g: Group, solver: CalibSolverName, estimates: Float64Array, note
 
 // lt.calibrateCamera (wasm SIMD, from JS), default options, timed around the call.
 function ltJob(lt: LambdaTwist, g: Group): CalibJob {
-  const est = new Float64Array(g.count * CALIB_ESTIMATE_DOUBLES);
+  const est = new Float64Array(g.count * CALIB_ESTIMATE.doubles);
   const errors = errorCounts();
   const views = Array.from({ length: g.count }, (_, k) => calibProblemView(g.problems, k, g.doubles));
   const call = (k: number) => {
@@ -155,7 +155,7 @@ export function opencvJsCalibrate(cv: OpenCv, p: CalibProblemView): { camera: nu
 function opencvJsJob(cv: OpenCv | string, g: Group): CalibJob {
   const solver: CalibSolverName = 'opencvjs-k1k2';
   if (typeof cv === 'string') return noJob(label(g, 'opencv.js'), () => [failedRow(solver, `opencv.js ${cv}`)]);
-  const est = new Float64Array(g.count * CALIB_ESTIMATE_DOUBLES);
+  const est = new Float64Array(g.count * CALIB_ESTIMATE.doubles);
   const views = Array.from({ length: g.count }, (_, k) => calibProblemView(g.problems, k, g.doubles));
   let failed = 0;
   const call = (k: number) => {
@@ -201,7 +201,7 @@ function pythonJob(server: PythonPeers | string, g: Group, peers: CalibSolverNam
     output: 'estimates',
     command: (input, outPrefix) => ({ mode: 'calib', input, out_prefix: outPrefix, warmup: WARMUP_CALLS }),
     row: (peer, out) => {
-      const est = new Float64Array(g.count * CALIB_ESTIMATE_DOUBLES);
+      const est = new Float64Array(g.count * CALIB_ESTIMATE.doubles);
       for (let k = 0; k < g.count; ++k) {
         const e = out.subarray(k * PYTHON_ESTIMATE_DOUBLES, (k + 1) * PYTHON_ESTIMATE_DOUBLES);
         writeCalibEstimate(est, k, e[0] ? e.subarray(1, 10) : null, e[10]);

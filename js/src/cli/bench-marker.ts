@@ -9,12 +9,10 @@ import {
   createMarkerScenario,
   markerTrialView,
   writeMarkerResult,
-  MARKER_RESULT_DOUBLES,
-  MARKER_SCORE_VALUES,
-  MARKER_TRIAL_DOUBLES,
   type MarkerReport,
   type MarkerScenario,
 } from '../eval/marker-scenario.js';
+import { MARKER_RESULT, MARKER_SCORE, MARKER_TRIAL } from '../abi.js';
 import type { PoseInput } from '../pose.js';
 import type { LambdaTwist } from '../solver.js';
 import { num, pct, ROT_P50, ROT_P90, timeColumns, type Column } from './harness/format.js';
@@ -135,7 +133,7 @@ function jsJob(
   note: (errors: string) => string,
   dispose?: () => void,
 ): MarkerJob {
-  const results = new Float64Array(g.count * MARKER_RESULT_DOUBLES);
+  const results = new Float64Array(g.count * MARKER_RESULT.doubles);
   const errors = errorCounts();
   const noModel = solver === 'lt-ransac' ? new Uint8Array(g.count) : undefined;
   const call = (k: number) => {
@@ -343,8 +341,8 @@ function opencvJsJob(cv: OpenCv, g: Sigma, solver: MarkerSolverName): MarkerJob 
  */
 export function markerPeersSpec(k: MarkerScenario['camera'], size: number, warmup: number) {
   return {
-    trialDoubles: MARKER_TRIAL_DOUBLES,
-    outputDoubles: MARKER_RESULT_DOUBLES,
+    trialDoubles: MARKER_TRIAL.doubles,
+    outputDoubles: MARKER_RESULT.doubles,
     output: 'results' as const,
     command: (input: string, outPrefix: string) => ({
       mode: 'marker',
@@ -387,7 +385,7 @@ function countNoModel(rows: MarkerRow[], jobs: MarkerJob[], count: number): void
   if (!p4p) return;
   let fits = 0;
   for (let k = 0; k < count; ++k)
-    fits += ransac.noModel[k] && p4p[MARKER_SCORE_VALUES * k + 3] <= MARKER_THRESHOLD ? 1 : 0;
+    fits += ransac.noModel[k] && p4p[MARKER_SCORE.doubles * k + 3] <= MARKER_THRESHOLD ? 1 : 0;
   ransacRow.no_model_p4p_fits = fits;
 }
 

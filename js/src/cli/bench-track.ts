@@ -5,17 +5,14 @@
 // at sigma = 0.5 and 1 px, every frame's rotation scored by the core's tracking scorer. A group of
 // the harness is a sigma; a round runs a fifth of the sequences.
 import path from 'node:path';
-import { MARKER_RESULT_DOUBLES, MARKER_TRIAL_DOUBLES } from '../eval/marker-scenario.js';
 import {
   createTrackScenario,
   trackFrameView,
   writeTrackEstimate,
-  TRACK_ESTIMATE_DOUBLES,
-  TRACK_FRAME_DOUBLES,
   type TrackReport,
   type TrackScenario,
 } from '../eval/track-scenario.js';
-import { MARKER_RESULT } from '../abi.js';
+import { MARKER_RESULT, MARKER_TRIAL, TRACK_ESTIMATE, TRACK_FRAME } from '../abi.js';
 import { markerPeersSpec } from './bench-marker.js';
 import type { LambdaTwist } from '../solver.js';
 import { num, pct, ROT_P50, timeColumns, type Column } from './harness/format.js';
@@ -137,9 +134,9 @@ function perFrameJob(lt: LambdaTwist, g: Sigma, want: (s: TrackSolverName) => bo
   const perSequence = g.scenario.frames;
   const n = g.sequences * perSequence;
   const out = {
-    lower: new Float64Array(n * TRACK_ESTIMATE_DOUBLES),
-    previous: new Float64Array(n * TRACK_ESTIMATE_DOUBLES),
-    oracle: new Float64Array(n * TRACK_ESTIMATE_DOUBLES),
+    lower: new Float64Array(n * TRACK_ESTIMATE.doubles),
+    previous: new Float64Array(n * TRACK_ESTIMATE.doubles),
+    oracle: new Float64Array(n * TRACK_ESTIMATE.doubles),
   };
   const errors = errorCounts();
   const call = (k: number) => {
@@ -196,8 +193,8 @@ function perFrameJob(lt: LambdaTwist, g: Sigma, want: (s: TrackSolverName) => bo
 function trackerJob(source: TrackerSource, g: Sigma, want: (s: TrackSolverName) => boolean): TrackJob {
   const perSequence = g.scenario.frames;
   const n = g.sequences * perSequence;
-  const pose = new Float64Array(n * TRACK_ESTIMATE_DOUBLES);
-  const smoothed = new Float64Array(n * TRACK_ESTIMATE_DOUBLES);
+  const pose = new Float64Array(n * TRACK_ESTIMATE.doubles);
+  const smoothed = new Float64Array(n * TRACK_ESTIMATE.doubles);
   const errors = errorCounts();
   // Untimed: the first sequences' updates in order, a tracker each.
   let warm: RowTracker | null = null;
@@ -251,10 +248,10 @@ function trackerJob(source: TrackerSource, g: Sigma, want: (s: TrackSolverName) 
 // the tracking camera, one bench/pnp_peers.py --serve command per round.
 function pythonJob(server: PythonPeers | string, g: Sigma, file: string): TrackJob {
   const peer: TrackSolverName = 'opencv-ippe-square';
-  const trials = new Float64Array(g.detected.length * MARKER_TRIAL_DOUBLES);
+  const trials = new Float64Array(g.detected.length * MARKER_TRIAL.doubles);
   for (const [i, frame] of g.detected.entries()) {
     const f = trackFrameView(g.frames, frame);
-    const o = i * MARKER_TRIAL_DOUBLES;
+    const o = i * MARKER_TRIAL.doubles;
     trials.set(f.R, o);
     trials.set(f.t, o + 9);
     trials.set(f.corners, o + 12);
@@ -269,9 +266,9 @@ function pythonJob(server: PythonPeers | string, g: Sigma, file: string): TrackJ
     ...markerPeersSpec(g.scenario.camera, g.scenario.size, WARMUP_CALLS),
     row: (_, out) => {
       const M = MARKER_RESULT;
-      const est = new Float64Array((g.frames.length / TRACK_FRAME_DOUBLES) * TRACK_ESTIMATE_DOUBLES);
+      const est = new Float64Array((g.frames.length / TRACK_FRAME.doubles) * TRACK_ESTIMATE.doubles);
       for (const [i, frame] of g.detected.entries()) {
-        const o = i * MARKER_RESULT_DOUBLES;
+        const o = i * MARKER_RESULT.doubles;
         const R = out[o + M.count] > 0 ? out.subarray(o + M.R0, o + M.R0 + 9) : null;
         writeTrackEstimate(est, frame, R, out[o + M.us]);
       }

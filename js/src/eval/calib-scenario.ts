@@ -39,11 +39,6 @@ interface CalibExports extends EvalExports {
   ): number;
 }
 
-/** float64 per problem of an estimator's estimates: ok (0 or 1), camera (9), ms per call, the focal's stated deviation. */
-export const CALIB_ESTIMATE_DOUBLES: number = CALIB_ESTIMATE.doubles;
-/** Values per problem in CalibScores.perTrial: focal error, ray error (px), failed, within 2 sd (0 or 1). */
-export const CALIB_SCORE_VALUES: number = CALIB_SCORE.doubles;
-
 export type CalibTarget = 'marker' | 'chessboard';
 const TARGETS: readonly CalibTarget[] = ['marker', 'chessboard'];
 
@@ -72,7 +67,7 @@ export interface CalibReport {
 
 export interface CalibScores {
   report: CalibReport;
-  /** Per problem (CALIB_SCORE_VALUES each): focal error, ray error (px; +Infinity without a camera), failed, within 2 sd. */
+  /** Per problem (CALIB_SCORE.doubles each): focal error, ray error (px; +Infinity without a camera), failed, within 2 sd. */
   perTrial: Float64Array;
 }
 
@@ -97,7 +92,7 @@ export interface CalibScenario {
   problemDoubles(c: CalibCase): number;
   /** Problems first .. first + count - 1 of the case, bit-identical to lambdatwist-native calib-generate (the default options). */
   generate(c: CalibCase, seed: number, first: number, count: number): Float64Array;
-  /** Scores estimates (CALIB_ESTIMATE_DOUBLES per problem) against the problems of the case they were made from. */
+  /** Scores estimates (CALIB_ESTIMATE.doubles per problem) against the problems of the case they were made from. */
   score(c: CalibCase, problems: Float64Array, estimates: Float64Array): CalibScores;
   dispose(): void;
 }
@@ -128,7 +123,7 @@ export function writeCalibEstimate(
   ms: number,
   focalSd = Number.POSITIVE_INFINITY,
 ): void {
-  const e = clearedRecord(out, k, CALIB_ESTIMATE_DOUBLES);
+  const e = clearedRecord(out, k, CALIB_ESTIMATE.doubles);
   const E = CALIB_ESTIMATE;
   if (camera) {
     e[E.ok] = 1;
@@ -182,15 +177,15 @@ export async function createCalibScenario(): Promise<CalibScenario> {
         problems,
         estimates,
         n,
-        n * CALIB_ESTIMATE_DOUBLES,
+        n * CALIB_ESTIMATE.doubles,
         () =>
           `problems (${problems?.length} values: ${problemDoubles(c)} per problem) and estimates ` +
-          `(${estimates?.length}: ${CALIB_ESTIMATE_DOUBLES} per problem) do not match`,
+          `(${estimates?.length}: ${CALIB_ESTIMATE.doubles} per problem) do not match`,
       );
       return scoreInModule<CalibReport>(
         m,
         [problems, estimates],
-        CALIB_SCORE_VALUES * n,
+        CALIB_SCORE.doubles * n,
         ([at, est], per, out, cap) => {
           const len = w.lt_calib_score(at, problems.length, est, n, per, out, cap);
           if (len < 0) throw new LambdaTwistError('WRONG_LENGTH', 'the problems are not those of the case');

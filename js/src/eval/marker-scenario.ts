@@ -12,13 +12,6 @@ interface MarkerExports extends EvalExports {
   lt_marker_score(trials: number, results: number, count: number, perTrial: number, out: number, cap: number): number;
 }
 
-/** float64 per trial in a trial file: R (9, row-major), t (3), corner pixels (8). */
-export const MARKER_TRIAL_DOUBLES: number = MARKER_TRIAL.doubles;
-/** float64 per trial in a result file: pose count, R0 (9), t0 (3), R1 (9), t1 (3), µs per call. */
-export const MARKER_RESULT_DOUBLES: number = MARKER_RESULT.doubles;
-/** Values per trial in MarkerScores.perTrial. */
-export const MARKER_SCORE_VALUES: number = MARKER_SCORE.doubles;
-
 /** The core's MarkerReport; null where a value is infinite. Rates are fractions of all trials. */
 export interface MarkerReport {
   trials: number;
@@ -41,7 +34,7 @@ export interface MarkerReport {
 export interface MarkerScores {
   report: MarkerReport;
   /**
-   * Per trial (MARKER_SCORE_VALUES each): the first pose's rotation error (deg), the better
+   * Per trial (MARKER_SCORE.doubles each): the first pose's rotation error (deg), the better
    * returned pose's, the first pose's relative position error, and its largest reprojection
    * error over the four corners (px, against the noisy corners); +Infinity without a pose.
    */
@@ -71,7 +64,7 @@ export function markerTrialView(
   trials: Float64Array,
   k: number,
 ): { R: Float64Array; t: Float64Array; corners: Float64Array } {
-  const o = k * MARKER_TRIAL_DOUBLES;
+  const o = k * MARKER_TRIAL.doubles;
   const T = MARKER_TRIAL;
   return {
     R: trials.subarray(o + T.R, o + T.t),
@@ -87,7 +80,7 @@ export function writeMarkerResult(
   poses: readonly { R: ArrayLike<number>; t: ArrayLike<number> }[],
   us: number,
 ): void {
-  const e = clearedRecord(out, k, MARKER_RESULT_DOUBLES);
+  const e = clearedRecord(out, k, MARKER_RESULT.doubles);
   const n = Math.min(2, poses.length);
   const M = MARKER_RESULT;
   e[M.count] = n;
@@ -108,17 +101,17 @@ export async function createMarkerScenario(): Promise<MarkerScenario> {
     maxDistance: v[S.max_distance],
     maxTiltDeg: v[S.max_tilt_deg],
     flipDeg: v[S.flip_deg],
-    generate: generator('trial', MARKER_TRIAL_DOUBLES),
+    generate: generator('trial', MARKER_TRIAL.doubles),
     score(trials, results) {
       m.live();
-      const n = trials.length / MARKER_TRIAL_DOUBLES;
-      if (!Number.isInteger(n) || results.length !== n * MARKER_RESULT_DOUBLES) {
+      const n = trials.length / MARKER_TRIAL.doubles;
+      if (!Number.isInteger(n) || results.length !== n * MARKER_RESULT.doubles) {
         throw new LambdaTwistError(
           'WRONG_LENGTH',
           `trials (${trials.length} values) and results (${results.length}) do not match`,
         );
       }
-      return scoreInModule<MarkerReport>(m, [trials, results], MARKER_SCORE_VALUES * n, ([t, r], per, out, cap) =>
+      return scoreInModule<MarkerReport>(m, [trials, results], MARKER_SCORE.doubles * n, ([t, r], per, out, cap) =>
         w.lt_marker_score(t, r, n, per, out, cap),
       );
     },

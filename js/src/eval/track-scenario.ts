@@ -17,11 +17,6 @@ interface TrackExports extends EvalExports {
   lt_track_score(frames: number, estimates: number, sequences: number, out: number, cap: number): number;
 }
 
-/** float64 per frame in a sequence file: time (ms), corners present (0 or 1), R (9), t (3), corners (8). */
-export const TRACK_FRAME_DOUBLES: number = TRACK_FRAME.doubles;
-/** float64 per frame of an estimator's estimates: has a pose (0 or 1), R (9, row-major), µs. */
-export const TRACK_ESTIMATE_DOUBLES: number = TRACK_ESTIMATE.doubles;
-
 /** The core's TrackReport; null where a value is infinite. Rates are fractions of the frames with corners. */
 export interface TrackReport {
   sequences: number;
@@ -60,14 +55,14 @@ export interface TrackScenario {
   readonly sigmas: readonly number[];
   /** Sequences first .. first + count - 1 at noise sigma (sequence file layout), bit-identical to lambdatwist-native track-generate. */
   generate(seed: number, sigma: number, first: number, count: number): Float64Array;
-  /** Scores estimates (one per frame, TRACK_ESTIMATE_DOUBLES each) against the whole sequences they were made from. */
+  /** Scores estimates (one per frame, TRACK_ESTIMATE.doubles each) against the whole sequences they were made from. */
   score(frames: Float64Array, estimates: Float64Array): TrackReport;
   dispose(): void;
 }
 
 /** Frame k's parts (k counts over all sequences of the array). */
 export function trackFrameView(frames: Float64Array, k: number): TrackFrameView {
-  const o = k * TRACK_FRAME_DOUBLES;
+  const o = k * TRACK_FRAME.doubles;
   const F = TRACK_FRAME;
   return {
     timeMs: frames[o + F.time_ms],
@@ -80,7 +75,7 @@ export function trackFrameView(frames: Float64Array, k: number): TrackFrameView 
 
 /** Writes frame k's estimate: the rotation (row-major), or null for no pose, and the µs it took. */
 export function writeTrackEstimate(out: Float64Array, k: number, R: ArrayLike<number> | null, us: number): void {
-  const e = clearedRecord(out, k, TRACK_ESTIMATE_DOUBLES);
+  const e = clearedRecord(out, k, TRACK_ESTIMATE.doubles);
   const E = TRACK_ESTIMATE;
   if (R) {
     e[E.has_pose] = 1;
@@ -97,19 +92,19 @@ export async function createTrackScenario(): Promise<TrackScenario> {
     ...base,
     frames,
     frameMs: v[S.frame_ms],
-    generate: generator('sequence', frames * TRACK_FRAME_DOUBLES),
+    generate: generator('sequence', frames * TRACK_FRAME.doubles),
     score(seqFrames, estimates) {
       m.live();
-      const n = seqFrames.length / TRACK_FRAME_DOUBLES;
+      const n = seqFrames.length / TRACK_FRAME.doubles;
       const sequences = n / frames;
       checkScoreInputs(
         seqFrames,
         estimates,
         sequences,
-        n * TRACK_ESTIMATE_DOUBLES,
+        n * TRACK_ESTIMATE.doubles,
         () =>
-          `frames (${seqFrames?.length} values: ${frames} frames of ${TRACK_FRAME_DOUBLES} per sequence) and ` +
-          `estimates (${estimates?.length}: ${TRACK_ESTIMATE_DOUBLES} per frame) do not match`,
+          `frames (${seqFrames?.length} values: ${frames} frames of ${TRACK_FRAME.doubles} per sequence) and ` +
+          `estimates (${estimates?.length}: ${TRACK_ESTIMATE.doubles} per frame) do not match`,
       );
       const scored = scoreInModule<TrackReport>(m, [seqFrames, estimates], 0, ([f, e], _, out, cap) =>
         w.lt_track_score(f, e, sequences, out, cap),
