@@ -190,6 +190,26 @@ struct PlaneQuadratic {
     T alpha, beta, A, B, C;
     MaskOf<T> solvable;
 };
+// What a plane's quadratic reads: n_i, n_j and D's entries D(i, j) as d.ij, with i < j the two
+// indices other than the plane's k. The scalar form loads them by index: picked by select, they
+// become a branch on k (both gcc and clang duplicate the plane's code on k == 0), which
+// mispredicts, since k follows the data.
+template <class T>
+struct PlaneEntries {
+    T ni, nj, ii, jj, kk, ij, ik, jk, kj;
+};
+LAMBDATWIST_INLINE PlaneEntries<double> plane_entries(int k, const Vec3& n, const Mat3& D) {
+    const int i = k == 0, j = 2 - (k >> 1);
+    return {n[i], n[j], D(i, i), D(j, j), D(k, k), D(i, j), D(i, k), D(j, k), D(k, j)};
+}
+template <class Mk, class T>
+LAMBDATWIST_INLINE PlaneEntries<T> plane_entries(const Choice3<Mk>& k, const V3<T>& n, const M3<T>& D) {
+    return {select(is_first(k), n[1], n[0]),       select(is_third(k), n[1], n[2]),
+            select(is_first(k), D(1, 1), D(0, 0)), select(is_third(k), D(1, 1), D(2, 2)),
+            select3(k, D(0, 0), D(1, 1), D(2, 2)), select3(k, D(1, 2), D(0, 2), D(0, 1)),
+            select3(k, D(1, 0), D(0, 1), D(0, 2)), select3(k, D(2, 0), D(2, 1), D(1, 2)),
+            select3(k, D(0, 2), D(1, 2), D(2, 1))};
+}
 template <class T>
 LAMBDATWIST_INLINE PlaneQuadratic<T> plane_quadratic(const V3<T>& n, const M3<T>& D) {
     PlaneQuadratic<T> q;
@@ -198,16 +218,26 @@ LAMBDATWIST_INLINE PlaneQuadratic<T> plane_quadratic(const V3<T>& n, const M3<T>
     const T nk = element(k, n.v);
     q.solvable = nk != 0;
     const T inv_nk = -1 / nk;
-    q.alpha = select(is_first(k), n[1], n[0]) * inv_nk, q.beta = select(is_third(k), n[1], n[2]) * inv_nk;
-    const T Djj = select(is_third(k), D(1, 1), D(2, 2)), Dkk = select3(k, D(0, 0), D(1, 1), D(2, 2));
-    const T Djk = select3(k, D(2, 0), D(2, 1), D(1, 2)), Dkj = select3(k, D(0, 2), D(1, 2), D(2, 1));
-    const T Dij = select3(k, D(1, 2), D(0, 2), D(0, 1)), Dik = select3(k, D(1, 0), D(0, 1), D(0, 2));
-    const T Dii = select(is_first(k), D(1, 1), D(0, 0));
+    const PlaneEntries<T> d = plane_entries(k, n, D);
+    q.alpha = d.ni * inv_nk, q.beta = d.nj * inv_nk;
     const T alpha = q.alpha, beta = q.beta;
-    q.A = Djj + beta * (2 * Djk + beta * Dkk);
-    q.B = Dij + alpha * Dkj + beta * (Dik + alpha * Dkk);
-    q.C = Dii + alpha * (2 * Dik + alpha * Dkk);
+    q.A = d.jj + beta * (2 * d.jk + beta * d.kk);
+    q.B = d.ij + alpha * d.kj + beta * (d.ik + alpha * d.kk);
+    q.C = d.ii + alpha * (2 * d.ik + alpha * d.kk);
     return q;
+}
+// mu from mu_k and tau: mu_i = 1, mu_j = tau (i < j the indices other than k); the scalar form
+// by indexed stores, as plane_entries loads.
+template <class Mk, class T>
+LAMBDATWIST_INLINE V3<T> plane_coordinates(const Choice3<Mk>& k, T mk, T tau) {
+    const T one = broadcast<T>(1.0);
+    return {{select(is_first(k), mk, one), select(is_first(k), one, select(is_second(k), mk, tau)),
+             select(is_third(k), mk, tau)}};
+}
+LAMBDATWIST_INLINE Vec3 plane_coordinates(int k, double mk, double tau) {
+    Vec3 mu;
+    mu[k == 0] = 1, mu[2 - (k >> 1)] = tau, mu[k] = mk;
+    return mu;
 }
 // The plane's point mu for a root tau, and (ok narrowed to) where it is a candidate: tau and
 // mu_k positive and finite.
@@ -215,10 +245,7 @@ template <class T, class Mk = MaskOf<T>>
 LAMBDATWIST_INLINE V3<T> plane_point(const PlaneQuadratic<T>& q, T tau, Mk& ok) {
     const T mk = q.alpha + q.beta * tau;
     ok = ok & (tau > 0) & (tau < DBL_MAX) & (mk > 0);
-    const T one = broadcast<T>(1.0);
-    const ChoiceOf<T>& k = q.k;
-    return {{select(is_first(k), mk, one), select(is_first(k), one, select(is_second(k), mk, tau)),
-             select(is_third(k), mk, tau)}};
+    return plane_coordinates(q.k, mk, tau);
 }
 // The candidate Lambda of a plane point: Lambda = S mu scaled onto Eq. (4), all three equations
 // at once (sum_ij |l_i y_i - l_j y_j|^2 = sum_ij a_ij), in the caller's labels.
