@@ -252,9 +252,9 @@ function pythonJob(server: PythonPeers | string, g: Sigma, file: string): TrackJ
   for (const [i, frame] of g.detected.entries()) {
     const f = trackFrameView(g.frames, frame);
     const o = i * MARKER_TRIAL.doubles;
-    trials.set(f.R, o);
-    trials.set(f.t, o + 9);
-    trials.set(f.corners, o + 12);
+    trials.set(f.R, o + MARKER_TRIAL.R);
+    trials.set(f.t, o + MARKER_TRIAL.t);
+    trials.set(f.corners, o + MARKER_TRIAL.corners);
   }
   return pythonTrialJob({
     label: label(g, 'Python peers'),
