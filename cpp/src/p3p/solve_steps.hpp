@@ -198,8 +198,13 @@ template <class T>
 struct PlaneEntries {
     T ni, nj, ii, jj, kk, ij, ik, jk, kj;
 };
+// The two indices other than k, i < j: (1, 2), (0, 2) or (0, 1), by arithmetic.
+struct OtherIndices {
+    int i, j;
+};
+LAMBDATWIST_INLINE OtherIndices others_of(int k) { return {k == 0, 2 - (k >> 1)}; }
 LAMBDATWIST_INLINE PlaneEntries<double> plane_entries(int k, const Vec3& n, const Mat3& D) {
-    const int i = k == 0, j = 2 - (k >> 1);
+    const auto [i, j] = others_of(k);
     return {n[i], n[j], D(i, i), D(j, j), D(k, k), D(i, j), D(i, k), D(j, k), D(k, j)};
 }
 template <class Mk, class T>
@@ -235,8 +240,9 @@ LAMBDATWIST_INLINE V3<T> plane_coordinates(const Choice3<Mk>& k, T mk, T tau) {
              select(is_third(k), mk, tau)}};
 }
 LAMBDATWIST_INLINE Vec3 plane_coordinates(int k, double mk, double tau) {
+    const OtherIndices o = others_of(k);
     Vec3 mu;
-    mu[k == 0] = 1, mu[2 - (k >> 1)] = tau, mu[k] = mk;
+    mu[o.i] = 1, mu[o.j] = tau, mu[k] = mk;
     return mu;
 }
 // The plane's point mu for a root tau, and (ok narrowed to) where it is a candidate: tau and
