@@ -68,11 +68,8 @@ template <class T, class Mk = MaskOf<T>>
 LAMBDATWIST_INLINE void quadratic_roots(T A, T B, T C, T loose_num, T loose_den, Mk active, T roots[2], Mk has[2]) {
     const T disc = B * B - A * C;
     const Mk negative = disc < 0, zero = disc == 0;
-    Mk none{};
-    if (any(negative)) {
-        const T terms = B * B + fabs(A * C);
-        none = negative & (strongly_complex(disc, terms) | (disc * loose_num < -1e-12 * terms * loose_den));
-    }
+    const T terms = B * B + fabs(A * C);
+    const Mk none = negative & (strongly_complex(disc, terms) | (disc * loose_num < -1e-12 * terms * loose_den));
     has[0] = active & lnot(none);
     has[1] = has[0] & lnot(zero);
     if (!any(has[0])) {
