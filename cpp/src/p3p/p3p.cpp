@@ -233,13 +233,14 @@ int p3p(const Vector3d bearings[3], const Vector3d points[3], CameraPose poses[4
     for (int plane = 0; plane < num_planes; ++plane) {
         const detail::PlaneQuadratic<double> q = detail::plane_quadratic(normals[plane], D);
         if (!q.solvable) continue;
-        if (!loose_known && detail::reads_looseness(q.A, q.B, q.C)) {
+        const detail::Discriminant<double> d = detail::discriminant(q.A, q.B, q.C);
+        if (!loose_known && detail::reads_looseness(d)) {
             detail::looseness(normals, true, pb.ap[0], amax, loose_num, loose_den);
             loose_known = true;
         }
         double taus[2];
         bool has[2];
-        detail::quadratic_roots(q.A, q.B, q.C, loose_num, loose_den, true, taus, has);
+        detail::quadratic_roots(q.A, q.B, q.C, d, loose_num, loose_den, true, taus, has);
         for (int r = 0; r < 2 && has[r]; ++r) {
             bool ok = true;
             const Vec3 mu = detail::plane_point(q, taus[r], ok);

@@ -98,7 +98,7 @@ LAMBDATWIST_WASM_OUTLINE void plane_candidates(const V3<F>& n, const M3<F>& D, M
     if (!any(active)) return;
     F taus[2];
     Mk has[2];
-    quadratic_roots(q.A, q.B, q.C, loose_num, loose_den, active, taus, has);
+    quadratic_roots(q.A, q.B, q.C, discriminant(q.A, q.B, q.C), loose_num, loose_den, active, taus, has);
     for (int r = 0; r < 2; ++r) {
         Mk ok = has[r];
         const V3<F> mu = plane_point(q, taus[r], ok);

@@ -54,22 +54,31 @@ template <class T>
 LAMBDATWIST_INLINE auto strongly_complex(T disc, T terms) {
     return disc < -kStronglyComplex * terms;
 }
-// Whether quadratic_roots reads its looseness for these A, B, C: a negative discriminant
-// that is not strongly complex (so the caller can work the looseness out only then).
-LAMBDATWIST_INLINE bool reads_looseness(double A, double B, double C) {
-    const double disc = B * B - A * C;
-    return disc < 0 && !strongly_complex(disc, B * B + std::fabs(A * C));
+// B^2 - AC and its terms' size B^2 + |AC|, which every test on it is relative to.
+template <class T>
+struct Discriminant {
+    T disc, terms;
+};
+template <class T>
+LAMBDATWIST_INLINE Discriminant<T> discriminant(T A, T B, T C) {
+    return {B * B - A * C, B * B + fabs(A * C)};
 }
-// The roots for T = double or per lane: roots[0] where has[0], roots[1] where has[1] (the second
-// of two; absent for a double root); `active` lanes only. The stable form (q has the sign of
-// -B, the second root from the product C/A) where the discriminant is positive, and -B/A +-
-// sqrt|disc| / A for a near-zero one, computed only where a lane needs it.
+// Whether quadratic_roots reads its looseness: a negative discriminant that is not strongly
+// complex (so the caller can work the looseness out only then).
+LAMBDATWIST_INLINE bool reads_looseness(const Discriminant<double>& d) {
+    return d.disc < 0 && !strongly_complex(d.disc, d.terms);
+}
+// The roots for T = double or per lane, d = discriminant(A, B, C): roots[0] where has[0],
+// roots[1] where has[1] (the second of two; absent for a double root); `active` lanes only. The
+// stable form (q has the sign of -B, the second root from the product C/A) where the
+// discriminant is positive, and -B/A +- sqrt|disc| / A for a near-zero one, computed only where a
+// lane needs it.
 template <class T, class Mk = MaskOf<T>>
-LAMBDATWIST_INLINE void quadratic_roots(T A, T B, T C, T loose_num, T loose_den, Mk active, T roots[2], Mk has[2]) {
-    const T disc = B * B - A * C;
+LAMBDATWIST_INLINE void quadratic_roots(T A, T B, T C, const Discriminant<T>& d, T loose_num, T loose_den, Mk active,
+                                        T roots[2], Mk has[2]) {
+    const T disc = d.disc;
     const Mk negative = disc < 0, zero = disc == 0;
-    const T terms = B * B + fabs(A * C);
-    const Mk none = negative & (strongly_complex(disc, terms) | (disc * loose_num < -1e-12 * terms * loose_den));
+    const Mk none = negative & (strongly_complex(disc, d.terms) | (disc * loose_num < -1e-12 * d.terms * loose_den));
     has[0] = active & lnot(none);
     has[1] = has[0] & lnot(zero);
     if (!any(has[0])) {
@@ -88,7 +97,7 @@ LAMBDATWIST_INLINE void quadratic_roots(T A, T B, T C, T loose_num, T loose_den,
 inline int real_quadratic_roots(double A, double B, double C, double roots[2], double loose_num = 1,
                                 double loose_den = 1) {
     bool has[2];
-    quadratic_roots(A, B, C, loose_num, loose_den, true, roots, has);
+    quadratic_roots(A, B, C, discriminant(A, B, C), loose_num, loose_den, true, roots, has);
     return has[0] + has[1];
 }
 
