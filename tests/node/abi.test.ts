@@ -43,8 +43,16 @@ describe('ABI table (wasm/abi.json)', () => {
         doubles: size,
       };
     };
-    const names = 'marker_trial marker_result marker_score track_frame track_estimate calib_estimate calib_score';
-    for (const name of names.split(' ')) {
+    const names = [
+      'marker_trial',
+      'marker_result',
+      'marker_score',
+      'track_frame',
+      'track_estimate',
+      'calib_estimate',
+      'calib_score',
+    ];
+    for (const name of names) {
       expect(evalApi[name.toUpperCase() as keyof typeof evalApi], name).toEqual(layout(name));
     }
   });
