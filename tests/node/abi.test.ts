@@ -4,7 +4,15 @@ import { readFileSync } from 'node:fs';
 import path from 'node:path';
 import { describe, expect, it } from 'vitest';
 import { P3P_STATUS, POSE_CENTER, POSE_DOUBLES, POSE_Q, POSE_T } from '../../dist/index.js';
-import * as evalApi from '../../dist/eval/index.js';
+import {
+  CALIB_ESTIMATE,
+  CALIB_SCORE,
+  MARKER_RESULT,
+  MARKER_SCORE,
+  MARKER_TRIAL,
+  TRACK_ESTIMATE,
+  TRACK_FRAME,
+} from '../../dist/eval/index.js';
 import { root } from './helpers.js';
 
 // @ts-expect-error: a plain .mjs module without types
@@ -43,17 +51,15 @@ describe('ABI table (wasm/abi.json)', () => {
         doubles: size,
       };
     };
-    const names = [
-      'marker_trial',
-      'marker_result',
-      'marker_score',
-      'track_frame',
-      'track_estimate',
-      'calib_estimate',
-      'calib_score',
-    ];
-    for (const name of names) {
-      expect(evalApi[name.toUpperCase() as keyof typeof evalApi], name).toEqual(layout(name));
-    }
+    const exported = {
+      marker_trial: MARKER_TRIAL,
+      marker_result: MARKER_RESULT,
+      marker_score: MARKER_SCORE,
+      track_frame: TRACK_FRAME,
+      track_estimate: TRACK_ESTIMATE,
+      calib_estimate: CALIB_ESTIMATE,
+      calib_score: CALIB_SCORE,
+    };
+    for (const [name, value] of Object.entries(exported)) expect(value, name).toEqual(layout(name));
   });
 });
