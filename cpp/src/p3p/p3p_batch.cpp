@@ -100,7 +100,7 @@ LAMBDATWIST_WASM_OUTLINE void plane_candidates(const V3<F>& n, const M3<F>& D, M
     Mk has[2];
     quadratic_roots(q.A, q.B, q.C, discriminant(q.A, q.B, q.C), loose_num, loose_den, active, taus, has);
     for (int r = 0; r < 2; ++r) {
-        Mk ok = has[r];
+        Mk ok = has[r];  // tested once, with the point's own tests: one branch on the data per root
         const V3<F> mu = plane_point(q, taus[r], ok);
         if (!any(ok)) continue;
         const V3<F> L = candidate_lambda(mu, s, pb, a_sum, shortest);

@@ -78,6 +78,7 @@ LAMBDATWIST_INLINE void quadratic_roots(T A, T B, T C, const Discriminant<T>& d,
                                         T roots[2], Mk has[2]) {
     const T disc = d.disc;
     const Mk negative = disc < 0, zero = disc == 0;
+    // Computed for every sign: a test of `negative` first would be a branch on the data.
     const Mk none = negative & (strongly_complex(disc, d.terms) | (disc * loose_num < -1e-12 * d.terms * loose_den));
     has[0] = active & lnot(none);
     has[1] = has[0] & lnot(zero);
