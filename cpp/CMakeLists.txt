@@ -48,7 +48,8 @@ add_library(lambdatwist_eval
   src/eval/pnp_scoring.cpp
   src/eval/marker_scenario.cpp
   src/eval/track_scenario.cpp
-  src/eval/calib_scenario.cpp)
+  src/eval/calib_scenario.cpp
+  src/eval/calib_oracle.cpp)
 lambdatwist_library(lambdatwist_eval eval)
 # The project root for wasm/abi.hpp: the ABI layouts that the eval encoders write.
 target_include_directories(lambdatwist_eval PRIVATE ${PROJECT_SOURCE_DIR})

@@ -31,7 +31,36 @@ bool parse_distortion(const std::string& name, DistortionModel* model) {
     return false;
 }
 
+// --oracle: per case, calibrate_camera's row and the rows of the fits that know part of the truth
+// (oracle_calibration), on the same problems.
+int bench_calib_oracle(const CalibBenchArgs& args) {
+    const char* names[4] = {"calibrate_camera", "oracle: focal", "oracle: focal k1 k2", "oracle: focal cx cy k1 k2"};
+    std::printf("%-20s %5s %5s %-26s | %8s %8s | %8s %8s | %8s\n", "target", "views", "sigma", "fit", "focal50",
+                "focal90", "ray50 px", "ray90 px", "failures");
+    for (const CalibCase& c : kCalibCases) {
+        CalibAccumulator acc[4];
+        for (std::uint64_t i = 0; i < args.trials; ++i) {
+            const CalibProblem p = generate_calib_problem(c, args.seed, i);
+            CalibrationResult r;
+            const CalibrationStatus s = calibrate_camera(calib_views(p), p.width, p.height, args.options, &r);
+            acc[0].add(score_calibration(p, s == CalibrationStatus::ok, r.camera, r.stddev.fx, 0));
+            for (int k = 0; k < 3; ++k)
+                acc[k + 1].add(
+                    score_calibration(p, true, oracle_calibration(p, static_cast<CalibOracleFit>(k)), kInfSd, 0));
+        }
+        for (int k = 0; k < 4; ++k) {
+            const CalibReport rep = acc[k].report();
+            std::printf("%-20s %5d %5.1f %-26s | %7.2f%% %7.2f%% | %8.2f %8.2f | %4llu/%-3llu\n", target_name(c.target),
+                        c.views, c.sigma, names[k], 100 * rep.median_focal_rel, 100 * rep.p90_focal_rel,
+                        rep.median_ray_px, rep.p90_ray_px, static_cast<unsigned long long>(rep.failures),
+                        static_cast<unsigned long long>(rep.trials));
+        }
+    }
+    return 0;
+}
+
 int bench_calib(const CalibBenchArgs& args) {
+    if (args.oracle) return bench_calib_oracle(args);
     std::string json = "{\"trials\":" + std::to_string(args.trials) + ",\"cases\":[";
     if (!args.json)
         std::printf("%-20s %5s %5s | %8s %8s | %8s %8s | %8s | %7s | %s\n", "target", "views", "sigma", "focal50",

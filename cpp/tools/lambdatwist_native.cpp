@@ -51,7 +51,11 @@ const char* kUsage =
     "  bench-track [--sequences N] [--seed S] [--json]\n"
     "  bench-calib [--trials N] [--seed S] [--json] [--distortion none|k1|k1k2|k1k2p1p2|full]\n"
     "             [--principal-point free|fixed] [--aspect fixed|free] [--centre-prior F]\n"
-    "             calibrate_camera on the calibration scenario's cases (default 50 each, seed 1)\n"
+    "             [--distortion-prior F] [--oracle]\n"
+    "             calibrate_camera on the calibration scenario's cases (default 50 each, seed 1);\n"
+    "             --oracle: beside it the maximum-likelihood fits that know the principal point\n"
+    "             and the lens (fitting the focal), the principal point (focal, k1, k2) or\n"
+    "             nothing (focal, centre, k1, k2), each started at the truth\n"
     "  calib-generate --case I [--trials N] [--seed S] [options of bench-calib] --output FILE\n"
     "             the calibration scenario's problems of case I (0-3) as calib-run inputs, each\n"
     "             followed by the true camera (9 float64)\n"
@@ -111,18 +115,39 @@ Args parse_args(int argc, char** argv) {
         std::fputs(kUsage, stdout);
         std::exit(0);
     }
-    static const char* kValued[] = {"dataset",        "samples",        "seed",
-                                    "output",         "input",          "repeat",
-                                    "path",           "cubic",          "quaternion",
-                                    "refine",         "planes",         "case",
-                                    "trials",         "sigma",          "sequences",
-                                    "corner-sigma",   "rotation-noise", "translation-noise",
-                                    "switch-penalty", "distortion",     "principal-point",
-                                    "centre-prior",   "estimates",      "aspect"};
+    static const char* kValued[] = {"dataset",
+                                    "samples",
+                                    "seed",
+                                    "output",
+                                    "input",
+                                    "repeat",
+                                    "path",
+                                    "cubic",
+                                    "quaternion",
+                                    "refine",
+                                    "planes",
+                                    "case",
+                                    "trials",
+                                    "sigma",
+                                    "sequences",
+                                    "corner-sigma",
+                                    "rotation-noise",
+                                    "translation-noise",
+                                    "switch-penalty",
+                                    "distortion",
+                                    "principal-point",
+                                    "centre-prior",
+                                    "estimates",
+                                    "aspect",
+                                    "distortion-prior"};
     for (int i = 2; i < argc; ++i) {
         std::string a = argv[i];
         if (a == "--json") {
             args.json = true;
+            continue;
+        }
+        if (a == "--oracle") {  // bench-calib's flag, without a value
+            args.values["oracle"] = "";
             continue;
         }
         if (a == "--help" || a == "-h") {
@@ -473,6 +498,8 @@ int main(int argc, char** argv) {
         c.options.fix_principal_point = pp == "fixed";
         c.options.fix_aspect_ratio = aspect == "fixed";
         c.options.principal_point_prior = args.real("centre-prior", c.options.principal_point_prior);
+        c.options.distortion_prior = args.real("distortion-prior", c.options.distortion_prior);
+        c.oracle = args.has("oracle");
         if (args.command == "bench-calib") return tools::bench_calib(c);
         const int k = static_cast<int>(args.number("case", 0));
         if (k > 3 || !args.has("output")) fail("calib-generate needs --case 0..3 and --output FILE");

@@ -117,6 +117,7 @@ struct CalibBenchArgs {
     std::uint64_t trials = 50, seed = 1;
     CalibrationOptions options;
     bool json = false;
+    bool oracle = false;  // bench-calib --oracle: the information bound's rows beside calibrate_camera's
 };
 bool parse_distortion(const std::string& name, DistortionModel* model);  // none k1 k1k2 k1k2p1p2 full
 int bench_calib(const CalibBenchArgs& args);

@@ -389,6 +389,34 @@ TEST(CalibScenario, IsSeededAndScoresTheTruthAsExact) {
     EXPECT_TRUE(exact.within_2sd);
 }
 
+// The information bound's fits: each holds what it knows at the truth, recovers the truth from
+// exact views, and on noisy views the fit of the focal alone is closer than the fit of all.
+TEST(CalibScenario, OracleFitsHoldWhatTheyKnow) {
+    const CalibProblem exact = generate_calib_problem({CalibTarget::marker, 12, 0}, 5, 1);
+    for (int k = 0; k < 3; ++k) {
+        const Camera c = oracle_calibration(exact, static_cast<CalibOracleFit>(k));
+        EXPECT_NEAR(c.fx, exact.camera.fx, 1e-6 * exact.camera.fx) << k;
+        EXPECT_LT(ray_error_px(exact.camera, c, 1280, 720), 1e-6) << k;
+    }
+    double focal = 0, all = 0;
+    for (int i = 0; i < 20; ++i) {
+        const CalibProblem p = generate_calib_problem({CalibTarget::marker, 12, 1}, 5, i);
+        const Camera f = oracle_calibration(p, CalibOracleFit::focal);
+        const Camera d = oracle_calibration(p, CalibOracleFit::focal_k1k2);
+        const Camera a = oracle_calibration(p, CalibOracleFit::focal_centre_k1k2);
+        EXPECT_EQ(f.fy, f.fx);
+        EXPECT_EQ(f.cx, p.camera.cx);
+        EXPECT_EQ(f.k1, p.camera.k1);
+        EXPECT_EQ(f.k2, p.camera.k2);
+        EXPECT_EQ(d.cy, p.camera.cy);
+        EXPECT_NE(d.k1, p.camera.k1);
+        EXPECT_NE(a.cx, p.camera.cx);
+        focal += ray_error_px(p.camera, f, 1280, 720);
+        all += ray_error_px(p.camera, a, 1280, 720);
+    }
+    EXPECT_LT(focal, all);
+}
+
 // The calibration's own small linear algebra against Eigen's.
 TEST(CalibrationLinalg, JacobiEigenMatchesEigensSolver) {
     std::mt19937 gen(3);

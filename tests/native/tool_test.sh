@@ -53,6 +53,9 @@ python3 -c 'import json,sys; d=json.loads(sys.argv[1]); assert [s["sigma"] for s
 calib=$("$tool" bench-calib --trials 4 --json)
 python3 -c 'import json,sys; d=json.loads(sys.argv[1]); assert [(c["target"],c["views"],c["sigma"]) for c in d["cases"]]==[("marker",12,0.3),("marker",12,1),("chessboard",10,0.3),("chessboard",10,1)] and all(c["report"]["trials"]==4 and c["report"]["median_ms"]>0 and c["report"]["median_ray_px"]<20 for c in d["cases"]), d' "$calib" || fail "bench-calib: $calib"
 "$tool" bench-calib --trials 1 --distortion k9 >/dev/null 2>&1 && fail "bench-calib accepted --distortion k9"
+# --oracle: calibrate_camera's row and the three fits that know part of the truth, per case.
+oracle=$("$tool" bench-calib --oracle --trials 3)
+[ "$(grep -c 'oracle: focal' <<<"$oracle")" = 12 ] && [ "$(grep -c 'calibrate_camera' <<<"$oracle")" = 4 ] || fail "bench-calib --oracle: $oracle"
 # calib-generate then calib-run: status ok; a truncated input is exit 2.
 "$tool" calib-generate --case 0 --trials 1 --seed 2 --output "$work/c.in"
 "$tool" calib-run --input "$work/c.in" --output "$work/c.out"

@@ -61,6 +61,13 @@ CalibProblem generate_calib_problem(const CalibCase& c, std::uint64_t seed, std:
 // Views over the problem's arrays (valid while it lives).
 std::vector<CalibrationView> calib_views(const CalibProblem& problem);
 
+// The information bound of a problem (bench-calib --oracle): the maximum-likelihood fit (no
+// priors, square pixels) of what is named, the rest of the camera held at the truth, started at
+// the truth (the camera and every view's pose): what the views alone say of the focal when the
+// principal point and the lens are known, when the principal point is, and when nothing is.
+enum class CalibOracleFit : int { focal = 0, focal_k1k2 = 1, focal_centre_k1k2 = 2 };
+Camera oracle_calibration(const CalibProblem& problem, CalibOracleFit fit);
+
 // A problem as lambdatwist-native calib-generate writes it (docs/formats.md): width, height, the
 // view count V, V point counts, the options in the calibration_options layout (wasm/abi.json),
 // every view's pixels, every view's points, the true camera (camera layout). The JS bench's
