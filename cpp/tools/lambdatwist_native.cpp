@@ -500,6 +500,8 @@ int main(int argc, char** argv) {
         c.options.principal_point_prior = args.real("centre-prior", c.options.principal_point_prior);
         c.options.distortion_prior = args.real("distortion-prior", c.options.distortion_prior);
         c.oracle = args.has("oracle");
+        if (c.oracle && (args.json || args.command != "bench-calib"))
+            fail("--oracle is bench-calib's, and prints a text table only (no --json)");
         if (args.command == "bench-calib") return tools::bench_calib(c);
         const int k = static_cast<int>(args.number("case", 0));
         if (k > 3 || !args.has("output")) fail("calib-generate needs --case 0..3 and --output FILE");

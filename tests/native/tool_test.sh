@@ -56,6 +56,7 @@ python3 -c 'import json,sys; d=json.loads(sys.argv[1]); assert [(c["target"],c["
 # --oracle: calibrate_camera's row and the three fits that know part of the truth, per case.
 oracle=$("$tool" bench-calib --oracle --trials 3)
 [ "$(grep -c 'oracle: focal' <<<"$oracle")" = 12 ] && [ "$(grep -c 'calibrate_camera' <<<"$oracle")" = 4 ] || fail "bench-calib --oracle: $oracle"
+"$tool" bench-calib --oracle --json --trials 1 >/dev/null 2>&1 && fail "bench-calib accepted --oracle --json"
 # calib-generate then calib-run: status ok; a truncated input is exit 2.
 "$tool" calib-generate --case 0 --trials 1 --seed 2 --output "$work/c.in"
 "$tool" calib-run --input "$work/c.in" --output "$work/c.out"
