@@ -3,6 +3,7 @@
 // and scores, and links no calibration.
 #include "calibration/calibration_internal.hpp"
 #include "lambdatwist/eval/calib_scenario.hpp"
+#include "robust/pnp_problem.hpp"
 
 namespace lambdatwist {
 
@@ -12,12 +13,8 @@ Camera oracle_calibration(const CalibProblem& p, CalibOracleFit fit) {
     if (fit == CalibOracleFit::focal_centre_k1k2) params.insert(params.end(), {kCx, kCy});
     if (fit != CalibOracleFit::focal) params.insert(params.end(), {kK1, kK2});
     const std::vector<CalibrationView> views = calib_views(p);
-    std::vector<PoseRt> poses(views.size());
-    for (std::size_t v = 0; v < views.size(); ++v)
-        for (int r = 0; r < 3; ++r) {
-            for (int c = 0; c < 3; ++c) poses[v].R[3 * r + c] = p.poses[v].R(r, c);
-            poses[v].t[r] = p.poses[v].t(r);
-        }
+    std::vector<PoseRt> poses;
+    for (const CameraPose& pose : p.poses) poses.push_back(to_rt(pose));
     Camera camera = p.camera;
     fit_calibration(views, params, CentrePrior{}, 200, &camera, &poses);
     return camera;
