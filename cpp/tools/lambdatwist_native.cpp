@@ -79,6 +79,7 @@ struct Args {
     std::string command;
     std::map<std::string, std::string> values;
     bool json = false;
+    bool oracle = false;  // bench-calib --oracle
 
     bool has(const std::string& k) const { return values.count(k) != 0; }
     std::string get(const std::string& k, const std::string& fallback) const {
@@ -146,8 +147,8 @@ Args parse_args(int argc, char** argv) {
             args.json = true;
             continue;
         }
-        if (a == "--oracle") {  // bench-calib's flag, without a value
-            args.values["oracle"] = "";
+        if (a == "--oracle") {
+            args.oracle = true;
             continue;
         }
         if (a == "--help" || a == "-h") {
@@ -499,7 +500,7 @@ int main(int argc, char** argv) {
         c.options.fix_aspect_ratio = aspect == "fixed";
         c.options.principal_point_prior = args.real("centre-prior", c.options.principal_point_prior);
         c.options.distortion_prior = args.real("distortion-prior", c.options.distortion_prior);
-        c.oracle = args.has("oracle");
+        c.oracle = args.oracle;
         if (c.oracle && (args.json || args.command != "bench-calib"))
             fail("--oracle is bench-calib's, and prints a text table only (no --json)");
         if (args.command == "bench-calib") return tools::bench_calib(c);
