@@ -62,10 +62,18 @@ struct Out {
 
 // One problem, whole: p3p() (the scalar solver), or where p3p() runs on the lanes (the SIMD wasm
 // module, lanes.hpp) the lanes' one-problem mode, defined after solve_lanes.
+//
+// It takes the outputs as three pointers, not as an Out: its callers build their Out with three
+// 32-bit stores in wasm, and the copy of an Out it would make is one 64-bit load of two of them,
+// which the store buffer cannot forward; so it waits until the stores before it (the last
+// problem's poses) are written.
 #if LAMBDATWIST_P3P_VIA_LANES
-void solve_one(const double* y9, const double* x9, const Out& out);
+void solve_one(const double* y9, const double* x9, double* poses_out, std::uint8_t* count_out,
+               std::uint8_t* status_out);
 #else
-void solve_one(const double* y9, const double* x9, const Out& out) {
+void solve_one(const double* y9, const double* x9, double* poses_out, std::uint8_t* count_out,
+               std::uint8_t* status_out) {
+    const Out out = {poses_out, count_out, status_out};
     Eigen::Vector3d y[3], x[3];
     for (int i = 0; i < 3; ++i) {
         y[i] = Eigen::Vector3d(y9[3 * i], y9[3 * i + 1], y9[3 * i + 2]);
@@ -293,7 +301,7 @@ LAMBDATWIST_WASM_OUTLINE bool solve_lanes(const double* const y[], const double*
     cubic_coefficients(pa, pbv, c);
     if (single && !get(fast, 0)) return false;
     for (int l = 0; l < N; ++l)
-        if (!get(fast, l)) solve_one(y[l], x[l], out[l]);
+        if (!get(fast, l)) solve_one(y[l], x[l], out[l].poses, out[l].count, out[l].status);
     if (!any(fast)) return true;
 
     F monic[3];
@@ -346,27 +354,29 @@ LAMBDATWIST_WASM_OUTLINE bool solve_lanes(const double* const y[], const double*
 }
 
 #if LAMBDATWIST_P3P_VIA_LANES
-void solve_one(const double* y9, const double* x9, const Out& out) {
+void solve_one(const double* y9, const double* x9, double* poses_out, std::uint8_t* count_out,
+               std::uint8_t* status_out) {
     const double* y[2] = {y9, y9};
     const double* x[2] = {x9, x9};
+    const Out out = {poses_out, count_out, status_out};
     const Out both[2] = {out, out};
     LaneJob job;
     job.single = true;
     if (solve_lanes<F2>(y, x, both, job)) return;
     // Input the quick checks turned away: its status, or the problem prepared as p3p() would.
     double yp[9], xp[9], scale = 1;
-    const P3PStatus status = prepare_flat(y9, x9, yp, xp, &scale);
-    *out.count = 0;
-    if (out.status) *out.status = static_cast<std::uint8_t>(status);
-    if (status != P3PStatus::ok) return;
+    const P3PStatus input = prepare_flat(y9, x9, yp, xp, &scale);
+    *count_out = 0;
+    if (status_out) *status_out = static_cast<std::uint8_t>(input);
+    if (input != P3PStatus::ok) return;
     const double* const ypp[2] = {yp, yp};
     const double* const xpp[2] = {xp, xp};
     job.scale = &scale;
     job.points = x9;
     // Prepared input passes every quick check (unit bearings, points in range, and the checks
     // prepare made on the same values): no second fallback.
-    if (!solve_lanes<F2>(ypp, xpp, both, job) && out.status)
-        *out.status = static_cast<std::uint8_t>(P3PStatus::no_solution);
+    if (!solve_lanes<F2>(ypp, xpp, both, job) && status_out)
+        *status_out = static_cast<std::uint8_t>(P3PStatus::no_solution);
 }
 #endif
 
@@ -374,8 +384,8 @@ void solve_one(const double* y9, const double* x9, const Out& out) {
 void solve_scalar_range(const double* bearings, const double* points, int begin, int end, double* poses,
                         std::uint8_t* counts, std::uint8_t* statuses) {
     for (int i = begin; i < end; ++i)
-        solve_one(bearings + 9 * i, points + 9 * i,
-                  {poses + 4 * kPoseDoubles * i, counts + i, statuses ? statuses + i : nullptr});
+        solve_one(bearings + 9 * i, points + 9 * i, poses + 4 * kPoseDoubles * i, counts + i,
+                  statuses ? statuses + i : nullptr);
 }
 
 int total_poses(const std::uint8_t* counts, int n) {
@@ -476,7 +486,7 @@ int detail::p3p_via_lanes(const Eigen::Vector3d bearings[3], const Eigen::Vector
     for (int i = 0; i < 3; ++i)
         for (int c = 0; c < 3; ++c) y9[3 * i + c] = bearings[i][c], x9[3 * i + c] = points[i][c];
     std::uint8_t count, st;
-    solve_one(y9, x9, {flat, &count, &st});
+    solve_one(y9, x9, flat, &count, &st);
     for (int k = 0; k < count; ++k) {
         const double* p = flat + k * kPoseDoubles;
         for (int row = 0; row < 3; ++row)
@@ -493,7 +503,7 @@ int detail::p3p_rt(const double y9[9], const double x9[9], PoseRt poses[4]) {
 #if LAMBDATWIST_P3P_VIA_LANES
     double flat[4 * kPoseDoubles];
     std::uint8_t count;
-    solve_one(y9, x9, {flat, &count, nullptr});
+    solve_one(y9, x9, flat, &count, nullptr);
     for (int k = 0; k < count; ++k) {
         const double* p = flat + k * kPoseDoubles;
         for (int j = 0; j < 9; ++j) poses[k].R[j] = p[j];
