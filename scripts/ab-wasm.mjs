@@ -9,7 +9,8 @@
 // faster, and a process's placement moves a module by a few %, so one process's ratio carries a
 // few % of its own: only the balanced orders and the mean over processes resolve a difference of
 // 1-2 %. B/A in a process is the ratio of the means of B's and A's two positions, each position the
-// median over rounds of its time over the first position's.
+// median over rounds of its time over the first position's. Each process also checks that A and B
+// return the same counts and poses, bit for bit, on the problems it times.
 import { execFileSync } from 'node:child_process';
 import { copyFileSync, cpSync, mkdtempSync, rmSync } from 'node:fs';
 import { tmpdir } from 'node:os';
@@ -19,6 +20,17 @@ import { alternatingRounds, median, moduleSolve } from './bench-wasm.mjs';
 
 const root = path.resolve(path.dirname(fileURLToPath(import.meta.url)), '..');
 const cycle = 10_000;
+
+// The counts and poses of the one-at-a-time solve of `cycle` problems.
+function outputs(m, bearings, points) {
+  const batch = m.createBatch(cycle);
+  batch.bearings.set(bearings.subarray(0, 9 * cycle));
+  batch.points.set(points.subarray(0, 9 * cycle));
+  m.solveBatch(batch, cycle, { scalar: true });
+  const r = { counts: Uint8Array.from(batch.counts), poses: Float64Array.from(batch.poses) };
+  batch.dispose();
+  return r;
+}
 
 // One process: the modules in `order` (file paths), each dataset's position ratios as JSON.
 async function child(order, rounds, datasets) {
@@ -37,6 +49,9 @@ async function child(order, rounds, datasets) {
     const out = {};
     for (const ds of datasets) {
       const { bearings, points } = samplesToProblems(ev.generate(ds, cycle, 1));
+      const [x, y] = [modules[0], modules[1]].map((m) => outputs(m, bearings, points));
+      const same = (u, v) => u.length === v.length && u.every((e, i) => Object.is(e, v[i]));
+      if (!same(x.counts, y.counts) || !same(x.poses, y.poses)) throw new Error(`A and B differ on ${ds}`);
       const passes = Object.fromEntries(
         modules.map((m, i) => {
           const s = moduleSolve(m, bearings, points, cycle);
@@ -79,11 +94,14 @@ if (args[0] === '--child') {
     }
     console.log(`process ${p + 1} (${first === 'a' ? 'A B B A' : 'B A A B'}): ${cells.join(', ')}`);
   }
+  console.log('A and B returned the same counts and poses in every process');
   for (const [ds, v] of Object.entries(ratios)) {
     const mean = v.reduce((s, x) => s + x, 0) / v.length;
     const sd = Math.sqrt(v.reduce((s, x) => s + (x - mean) ** 2, 0) / Math.max(v.length - 1, 1));
+    const sorted = [...v].sort((x, y) => x - y);
+    const median = (sorted[(sorted.length - 1) >> 1] + sorted[sorted.length >> 1]) / 2;
     console.log(
-      `${ds.padEnd(16)} B/A mean ${mean.toFixed(4)} over ${v.length} processes (sd ${sd.toFixed(4)}, range ${Math.min(...v).toFixed(4)}-${Math.max(...v).toFixed(4)})`,
+      `${ds.padEnd(16)} B/A mean ${mean.toFixed(4)}, median ${median.toFixed(4)} over ${v.length} processes (sd ${sd.toFixed(4)}, range ${sorted[0].toFixed(4)}-${sorted.at(-1).toFixed(4)})`,
     );
   }
 }

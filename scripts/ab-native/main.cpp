@@ -1,0 +1,67 @@
+// scripts/ab-native.sh's program: p3p() of two builds (A, an earlier revision; B, this tree)
+// in one process, passes interleaved, after checking that both return the same bits.
+#include <Eigen/Core>
+#include <algorithm>
+#include <chrono>
+#include <cstdio>
+#include <cstdlib>
+#include <cstring>
+#include <string>
+#include <vector>
+
+#include "lambdatwist/eval/dataset.hpp"
+
+using Pass = double (*)(const Eigen::Vector3d*, const Eigen::Vector3d*, int);
+using Solve = void (*)(const Eigen::Vector3d*, const Eigen::Vector3d*, int, int*, double*);
+double a_pass(const Eigen::Vector3d*, const Eigen::Vector3d*, int);
+double b_pass(const Eigen::Vector3d*, const Eigen::Vector3d*, int);
+void a_solve(const Eigen::Vector3d*, const Eigen::Vector3d*, int, int*, double*);
+void b_solve(const Eigen::Vector3d*, const Eigen::Vector3d*, int, int*, double*);
+
+static double median(std::vector<double> v) {
+    std::sort(v.begin(), v.end());
+    const std::size_t h = v.size() / 2;
+    return v.size() % 2 ? v[h] : (v[h - 1] + v[h]) / 2;
+}
+
+int main(int argc, char** argv) {
+    const int rounds = argc > 1 ? std::atoi(argv[1]) : 201;
+    constexpr int n = 20000;  // problems per pass
+    for (int d = 2; d < argc || d == 2; ++d) {
+        const char* name = d < argc ? argv[d] : "generic";
+        lambdatwist::Dataset dataset;
+        if (!lambdatwist::parse_dataset(name, &dataset)) {
+            std::fprintf(stderr, "unknown dataset %s (%s)\n", name, lambdatwist::dataset_names());
+            return 2;
+        }
+        const std::vector<lambdatwist::Sample> s = lambdatwist::generate_samples(dataset, n, 1);
+        std::vector<Eigen::Vector3d> y(3 * n), x(3 * n);
+        for (int i = 0; i < n; ++i)
+            for (int k = 0; k < 3; ++k) y[3 * i + k] = s[i].y[k], x[3 * i + k] = s[i].x[k];
+        std::vector<int> ca(n), cb(n);
+        std::vector<double> pa(n * 64, 0.0), pb(n * 64, 0.0);
+        a_solve(y.data(), x.data(), n, ca.data(), pa.data());
+        b_solve(y.data(), x.data(), n, cb.data(), pb.data());
+        if (ca != cb || std::memcmp(pa.data(), pb.data(), pa.size() * sizeof(double)) != 0) {
+            std::printf("%s: A and B return different poses\n", name);
+            return 1;
+        }
+        const auto time = [&](Pass pass) {
+            const auto t0 = std::chrono::steady_clock::now();
+            volatile double sink = pass(y.data(), x.data(), n);
+            (void)sink;
+            return std::chrono::duration<double, std::nano>(std::chrono::steady_clock::now() - t0).count() / n;
+        };
+        for (int w = 0; w < 5; ++w) time(a_pass), time(b_pass);
+        std::vector<double> ta, tb, ratio;
+        for (int r = 0; r < rounds; ++r) {
+            const bool a_first = r % 2 == 0;  // A B, B A, A B, ...
+            const double first = time(a_first ? a_pass : b_pass), second = time(a_first ? b_pass : a_pass);
+            const double a = a_first ? first : second, b = a_first ? second : first;
+            ta.push_back(a), tb.push_back(b), ratio.push_back(b / a);
+        }
+        std::printf("%-16s same poses; A %.1f ns, B %.1f ns a solve; B/A median of %d rounds %.4f\n", name, median(ta),
+                    median(tb), rounds, median(ratio));
+    }
+    return 0;
+}
