@@ -1,6 +1,6 @@
 // Two builds of the SIMD module against each other: node scripts/ab-wasm.mjs A.wasm B.wasm
 // [processes=8] [rounds=21] [datasets=generic,narrow,near-degenerate]. Prints B/A per process and
-// dataset, and the mean over the processes.
+// dataset, and the mean and median over the processes.
 //
 // Each process loads the package from dist/ four times, each copy with A's or B's module in place
 // of lambdatwist-simd.wasm, in the order A B B A or, in every other process, B A A B. It solves
@@ -21,17 +21,6 @@ import { alternatingRounds, median, moduleSolve } from './bench-wasm.mjs';
 const root = path.resolve(path.dirname(fileURLToPath(import.meta.url)), '..');
 const cycle = 10_000;
 
-// The counts and poses of the one-at-a-time solve of `cycle` problems.
-function outputs(m, bearings, points) {
-  const batch = m.createBatch(cycle);
-  batch.bearings.set(bearings.subarray(0, 9 * cycle));
-  batch.points.set(points.subarray(0, 9 * cycle));
-  m.solveBatch(batch, cycle, { scalar: true });
-  const r = { counts: Uint8Array.from(batch.counts), poses: Float64Array.from(batch.poses) };
-  batch.dispose();
-  return r;
-}
-
 // One process: the modules in `order` (file paths), each dataset's position ratios as JSON.
 async function child(order, rounds, datasets) {
   const work = mkdtempSync(path.join(tmpdir(), 'ab-wasm-'));
@@ -49,15 +38,12 @@ async function child(order, rounds, datasets) {
     const out = {};
     for (const ds of datasets) {
       const { bearings, points } = samplesToProblems(ev.generate(ds, cycle, 1));
-      const [x, y] = [modules[0], modules[1]].map((m) => outputs(m, bearings, points));
+      const solves = modules.map((m) => moduleSolve(m, bearings, points, cycle));
+      // modules[0] and modules[1] are A and B in either order.
+      const [x, y] = solves.slice(0, 2).map((s) => (s.pass(cycle), s.batch));
       const same = (u, v) => u.length === v.length && u.every((e, i) => Object.is(e, v[i]));
       if (!same(x.counts, y.counts) || !same(x.poses, y.poses)) throw new Error(`A and B differ on ${ds}`);
-      const passes = Object.fromEntries(
-        modules.map((m, i) => {
-          const s = moduleSolve(m, bearings, points, cycle);
-          return [i, () => s.pass(200_000)];
-        }),
-      );
+      const passes = Object.fromEntries(solves.map((s, i) => [i, () => s.pass(200_000)]));
       const t = alternatingRounds(passes, rounds);
       out[ds] = modules.map((_, i) => median(t[i].map((v, k) => v / t[0][k])));
     }

@@ -65,6 +65,7 @@ export function moduleSolve(lt, bearings, points, cycle) {
   batch.bearings.set(bearings.subarray(0, 9 * cycle));
   batch.points.set(points.subarray(0, 9 * cycle));
   return {
+    batch, // its counts and poses are the last pass's
     pass(n) {
       const t0 = performance.now();
       for (let i = 0; i < n; i += cycle) lt.solveBatch(batch, cycle, { scalar: true });

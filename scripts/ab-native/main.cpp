@@ -6,13 +6,11 @@
 #include <cstdio>
 #include <cstdlib>
 #include <cstring>
-#include <string>
 #include <vector>
 
 #include "lambdatwist/eval/dataset.hpp"
 
 using Pass = double (*)(const Eigen::Vector3d*, const Eigen::Vector3d*, int);
-using Solve = void (*)(const Eigen::Vector3d*, const Eigen::Vector3d*, int, int*, double*);
 double a_pass(const Eigen::Vector3d*, const Eigen::Vector3d*, int);
 double b_pass(const Eigen::Vector3d*, const Eigen::Vector3d*, int);
 void a_solve(const Eigen::Vector3d*, const Eigen::Vector3d*, int, int*, double*);
