@@ -40,7 +40,10 @@ async function child(order, rounds, datasets) {
       const { bearings, points } = samplesToProblems(ev.generate(ds, cycle, 1));
       const solves = modules.map((m) => moduleSolve(m, bearings, points, cycle));
       // modules[0] and modules[1] are A and B in either order.
-      const [x, y] = solves.slice(0, 2).map((s) => (s.pass(cycle), s.batch));
+      const [x, y] = solves.slice(0, 2).map((s) => {
+        s.pass(cycle);
+        return s.batch;
+      });
       const same = (u, v) => u.length === v.length && u.every((e, i) => Object.is(e, v[i]));
       if (!same(x.counts, y.counts) || !same(x.poses, y.poses)) throw new Error(`A and B differ on ${ds}`);
       const passes = Object.fromEntries(solves.map((s, i) => [i, () => s.pass(200_000)]));
