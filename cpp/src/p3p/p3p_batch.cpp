@@ -119,6 +119,23 @@ LAMBDATWIST_WASM_OUTLINE void plane_candidates(const V3<F>& n, const M3<F>& D, M
     }
 }
 
+// One problem in both lanes of F2 (every value the same in both): both planes' tau quadratics in
+// one pass, the first plane in lane 0 and the second in lane 1 (where there is one), and their
+// candidates in the scalar order, the first plane's before the second's, in cand[0].
+template <class F, class Mk>
+LAMBDATWIST_INLINE void single_problem_candidates(const V3<F> normals[2], const M3<F>& D, Mk live, Mk two_planes,
+                                                  const F pb[3], F a_sum, F loose_num, F loose_den, const F s[3],
+                                                  const Choice3<Mk>& shortest, Candidates cand[]) {
+    if constexpr (LaneTraits<F>::N == 2) {
+        V3<F> n;
+        for (int c = 0; c < 3; ++c) n[c] = __builtin_shufflevector(normals[0][c], normals[1][c], 0, 3);
+        const Mk active = __builtin_shufflevector(live, live & two_planes, 0, 3);
+        plane_candidates(n, D, active, pb, a_sum, loose_num, loose_den, s, shortest, cand);
+        for (int k = 0; k < cand[1].n; ++k) cand[0].L[cand[0].n + k] = cand[1].L[k];
+        cand[0].n += cand[1].n;
+    }
+}
+
 // The problem data the per-solution stage needs, every lane.
 template <class F>
 struct Frame : LaneProblem<F>, WorldFrame<F> {
@@ -325,8 +342,12 @@ LAMBDATWIST_WASM_OUTLINE bool solve_lanes(const double* const y[], const double*
     looseness(normals, two_planes, pa[0], f.amax, loose_num, loose_den);
     Candidates cand[N];
     const Mk live = fast & ~no_planes;
-    plane_candidates(normals[0], D, live, pbv, f.a_sum, loose_num, loose_den, s, sh, cand);
-    plane_candidates(normals[1], D, live & two_planes, pbv, f.a_sum, loose_num, loose_den, s, sh, cand);
+    if (single) {
+        single_problem_candidates(normals, D, live, two_planes, pbv, f.a_sum, loose_num, loose_den, s, sh, cand);
+    } else {
+        plane_candidates(normals[0], D, live, pbv, f.a_sum, loose_num, loose_den, s, sh, cand);
+        plane_candidates(normals[1], D, live & two_planes, pbv, f.a_sum, loose_num, loose_den, s, sh, cand);
+    }
     int rounds = 0;
     for (int l = 0; l < N; ++l) {
         if (get(fast, l)) *out[l].count = 0;
