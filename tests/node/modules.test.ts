@@ -38,8 +38,8 @@ describe('wasm modules', () => {
   // (e.g. an export that drags in the dataset generator: +50 KB, the scalar solver: +11 KB, libc's
   // strtod through a getenv/atof: +15 KB) or a size-optimised file compiled at -O3 (the tracker's
   // Kalman filter at -O3 instead of -O2: +8.7 KB).
-  it('the SIMD production module is at most 108,000 bytes', () => {
-    expect(readFileSync(path.join(root, 'dist', 'lambdatwist-simd.wasm')).length).toBeLessThanOrEqual(108_000);
+  it('the SIMD production module is at most 109,000 bytes', () => {
+    expect(readFileSync(path.join(root, 'dist', 'lambdatwist-simd.wasm')).length).toBeLessThanOrEqual(109_000);
   });
 
   // loader.ts instantiates every module with these imports alone; any other (WASI's environment

@@ -90,13 +90,16 @@ LAMBDATWIST_INLINE DoubleDouble dd_distance2(const Vec3& xi, const Vec3& xj) {
     for (int c = 0; c < 3; ++c) s = dd_add(s, dd_square(two_sum(xi[c], -xj[c])));
     return s;
 }
-// r_ij = |l_i y_i - l_j y_j|^2 - a_ij, rounded once at the end.
-LAMBDATWIST_INLINE double dd_residual(const Vec3& yi, const Vec3& yj, double li, double lj, DoubleDouble a) {
+// p[i][c] = l_i y_i[c] exactly (two_prod).
+LAMBDATWIST_INLINE void dd_points(const Vec3 y[3], const Vec3& l, DoubleDouble p[3][3]) {
+    for (int i = 0; i < 3; ++i)
+        for (int c = 0; c < 3; ++c) p[i][c] = two_prod(l[i], y[i][c]);
+}
+// r_ij = |l_i y_i - l_j y_j|^2 - a_ij from pi = l_i y_i and pj = l_j y_j (dd_points), rounded
+// once at the end.
+LAMBDATWIST_INLINE double dd_residual(const DoubleDouble pi[3], const DoubleDouble pj[3], DoubleDouble a) {
     DoubleDouble s = {-a.hi, -a.lo};
-    for (int c = 0; c < 3; ++c) {
-        const DoubleDouble pi = two_prod(li, yi[c]), pj = two_prod(lj, yj[c]);
-        s = dd_add(s, dd_square(dd_add(pi, {-pj.hi, -pj.lo})));
-    }
+    for (int c = 0; c < 3; ++c) s = dd_add(s, dd_square(dd_add(pi[c], {-pj[c].hi, -pj[c].lo})));
     return s.hi + s.lo;
 }
 
@@ -214,10 +217,12 @@ refine_lambda_slow(const Vec3 y[3], const Vec3 x[3], const double a[3], const do
     for (int k = 0; k < 3; ++k) add[k] = dd_distance2(x[pairs[k][0]], x[pairs[k][1]]), len[k] = std::sqrt(a[k]);
     const double converged = kFloorConverged;
     auto accurate = [&](const Vec3& l, double r[3]) {
+        DoubleDouble p[3][3];
+        dd_points(y, l, p);
         double n2 = 0;
         for (int k = 0; k < 3; ++k) {
             const int i = pairs[k][0], j = pairs[k][1];
-            r[k] = dd_residual(y[i], y[j], l[i], l[j], add[k]);
+            r[k] = dd_residual(p[i], p[j], add[k]);
             const double w = r[k] / (len[k] * (l[i] + l[j]));
             n2 += w * w;
         }
