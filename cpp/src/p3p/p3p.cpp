@@ -319,6 +319,11 @@ int p3p(const Vector3d bearings[3], const Vector3d points[3], CameraPose poses[4
 #if LAMBDATWIST_CANDIDATE_LANES
         for (; m + 1 < count; m += 2)
             detail::quaternion_pair(rotations[source[m]], rotations[source[m + 1]], poses[m].q, poses[m + 1].q);
+        if (m < count) {  // an odd last one in both lanes: the lanes choose Shepperd's row without a branch
+            Eigen::Vector4d unused;
+            detail::quaternion_pair(rotations[source[m]], rotations[source[m]], poses[m].q, unused);
+            ++m;
+        }
 #endif
         for (; m < count; ++m) {
             const detail::Q4<double> q = detail::quaternion_from_rotation(rotations[source[m]]);
