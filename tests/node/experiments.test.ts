@@ -12,7 +12,6 @@ const patches = readdirSync(dir).filter((f) => f.endsWith('.patch'));
 
 it('bench/experiments holds the measurement patches', () => {
   expect(patches.sort()).toEqual([
-    'all-candidates-in-lanes.patch',
     'default-options-instance.patch',
     'no-fixes.patch',
     'skip-second-plane.patch',

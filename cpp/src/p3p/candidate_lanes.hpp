@@ -101,11 +101,11 @@ LAMBDATWIST_INLINE auto candidate_pose(const V3<T>& zp, const V3<T>& zs, T rp, T
 }
 
 #if LAMBDATWIST_CANDIDATE_LANES
-// p3p()'s candidates [0, 2 floor(n / 2)) refined and made poses two at a time, one problem
-// broadcast to both lanes (F2; the arguments are p3p.cpp's problem and world frame). Writes the
-// refined roots back to L, and R, t and whether each is a candidate pose so far (Newton brought
-// it onto Eq. 4, no lambda ~ 0, the camera triangle's area right), as p3p()'s scalar loop
-// would. Returns the first candidate it left to the scalar code.
+// p3p()'s n candidates refined and made poses two at a time, one problem broadcast to both lanes
+// (F2; the arguments are p3p.cpp's problem and world frame); an odd last one in lane 0, lane 1
+// idle beside it, so that no scalar refinement or pose code is hot. Writes the refined roots back
+// to L, and R, t and whether each is a candidate pose so far (Newton brought it onto Eq. 4, no
+// lambda ~ 0, the camera triangle's area right), as p3p()'s scalar loop would. Returns n.
 LAMBDATWIST_INLINE int candidate_pairs(const Vec3 y[3], const Vec3 x[3], const double a[3], const double ia[3],
                                        const double b[3], bool wide, int primary, int secondary, double inv_len_p,
                                        double inv_a_p, double inv_len_n, const Vec3 G[3], const Vec3& x_sum, Vec3 L[4],
@@ -120,16 +120,17 @@ LAMBDATWIST_INLINE int candidate_pairs(const Vec3 y[3], const Vec3 x[3], const d
     const V3<F2> G2[3] = {splat3(G[0]), splat3(G[1]), splat3(G[2])};
     const V3<F2> x_sum2 = splat3(x_sum);
     int c = 0;
-    for (; c + 1 < n; c += 2) {
-        V3<F2> L2 = {{F2{L[c][0], L[c + 1][0]}, F2{L[c][1], L[c + 1][1]}, F2{L[c][2], L[c + 1][2]}}};
+    for (; c < n; c += 2) {
+        const int c1 = c + 1 < n ? c + 1 : c;  // an odd last candidate: lane 1 repeats it, idle
+        V3<F2> L2 = {{F2{L[c][0], L[c1][0]}, F2{L[c][1], L[c1][1]}, F2{L[c][2], L[c1][2]}}};
         LambdaResidualT<F2> res;
-        refine_lanes(lp, ~M2{}, L2, res);
+        refine_lanes(lp, M2{-1, c1 != c ? -1 : 0}, L2, res);
         M2 ok = is_solution_root(L2, res.norm2);
         M3<F2> R2;
         V3<F2> t2, f1, f3;
         ok &= candidate_pose(res.z[primary], res.z[secondary], res.r[primary], splat(inv_len_p), splat(inv_a_p),
                              splat(inv_len_n), G2, lp.y, L2, x_sum2, R2, t2, f1, f3);
-        for (int l = 0; l < 2; ++l) {
+        for (int l = 0; l < 1 + (c1 != c); ++l) {
             L[c + l] = lane(L2, l);
             candidate[c + l] = get(ok, l);
             t[c + l] = lane(t2, l);

@@ -250,15 +250,15 @@ int p3p(const Vector3d bearings[3], const Vector3d points[3], CameraPose poses[4
     // Each candidate root refined and made a pose, after all are found: the chains of roots and
     // divisions that scale the candidates overlap then, instead of waiting on the previous pose.
     // Two candidates at a time in two float64 lanes on x86-64 (lanes.hpp says where and why;
-    // candidate_lanes.hpp: the same operations per lane, so the same bits); an odd last one, every
-    // candidate under non-default refinement or quaternion options, and every one elsewhere, in
-    // scalar code.
+    // candidate_lanes.hpp: the same operations per lane, so the same bits), an odd last one beside
+    // an idle lane; every candidate under non-default refinement or quaternion options, and every
+    // one elsewhere, in scalar code.
     Mat3 rotations[4];
     Vec3 translations[4], frame1[4], frame3[4];  // frame1, frame3: F's f1, f3, for the correspondences quaternion
     bool candidate[4];
     int c = 0;
 #if LAMBDATWIST_CANDIDATE_LANES
-    if (num_candidates >= 2 && options.refine_iterations == 5 && options.quaternion == QuaternionMethod::from_rotation)
+    if (options.refine_iterations == 5 && options.quaternion == QuaternionMethod::from_rotation)
         c = detail::candidate_pairs(pb.y, pb.x, pb.a, pb.ia, pb.b, pb.wide, primary, secondary, inv_len_p, inv_a_p,
                                     inv_len_n, G, x_sum, candidates, num_candidates, rotations, translations,
                                     candidate);
