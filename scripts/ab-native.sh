@@ -1,7 +1,8 @@
 #!/usr/bin/env bash
 # p3p() of an earlier revision (A) against this tree's (B), in one process with their passes
-# interleaved: bash scripts/ab-native.sh REV [rounds=201] [dataset ...] (default generic).
-# Both builds' p3p.cpp and pose.cpp are compiled with the library's flags, A's namespace renamed,
+# interleaved: bash scripts/ab-native.sh REV [rounds=201] [dataset ...] [--batch] (default
+# generic; --batch times p3p_batch() instead, on the CPU's instruction set).
+# Both builds' p3p.cpp, p3p_batch.cpp and pose.cpp are compiled with the library's flags, A's namespace renamed,
 # and linked with this tree's evaluation library for the datasets (npm run build:native first).
 # It checks that A and B return the same poses bit for bit, then prints B/A, the median over
 # rounds of the ratio within a round. A maintainer's tool: not shipped, not run by the tests.
@@ -21,7 +22,7 @@ build() {  # build TREE PREFIX [extra flags]
   local tree="$1" prefix="$2"
   shift 2
   mkdir -p "$work/$prefix"
-  for f in p3p/p3p.cpp pose.cpp; do
+  for f in p3p/p3p.cpp p3p/p3p_batch.cpp pose.cpp; do
     g++ "${flags[@]}" "$@" -I"$tree/src" -I"$tree/include" -c "$tree/src/$f" -o "$work/$prefix/$(basename "$f" .cpp).o" &
   done
   g++ "${flags[@]}" "$@" -DAB_PREFIX="$prefix" -I"$tree/include" -c "$src/runner.cpp" -o "$work/$prefix/runner.o" &

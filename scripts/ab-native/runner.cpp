@@ -1,6 +1,7 @@
 // One build's p3p() for the in-process comparison (scripts/ab-native.sh): compiled once against
 // each tree, its functions named by AB_PREFIX, so that both builds link into one program.
 #include <Eigen/Core>
+#include <cstdint>
 
 #include "lambdatwist/p3p.hpp"
 
@@ -32,4 +33,10 @@ void AB_CAT(AB_PREFIX, _solve)(const Eigen::Vector3d* y, const Eigen::Vector3d* 
             for (int c = 0; c < 4; ++c) o[12 + c] = p[k].q[c];
         }
     }
+}
+
+// One pass of p3p_batch() over the same n problems (flat: 9 bearings and 9 point coordinates a
+// problem; poses and counts as p3p_batch writes them).
+double AB_CAT(AB_PREFIX, _batch_pass)(const double* y, const double* x, int n, double* poses, std::uint8_t* counts) {
+    return lambdatwist::p3p_batch(y, x, n, poses, counts, nullptr);
 }
