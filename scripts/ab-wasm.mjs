@@ -1,6 +1,7 @@
 // Two builds of the SIMD module against each other: node scripts/ab-wasm.mjs A.wasm B.wasm
-// [processes=8] [rounds=21] [datasets=generic,narrow,near-degenerate]. Prints B/A per process and
-// dataset, and the mean and median over the processes.
+// [processes=8] [rounds=21] [datasets=generic,narrow,near-degenerate] [--batch]. Prints B/A per
+// process and dataset, and the mean and median over the processes. With --batch it times the
+// batch solve (two problems per vector) instead of the one-at-a-time one.
 //
 // Each process loads the package from dist/ four times, each copy with A's or B's module in place
 // of lambdatwist-simd.wasm, in the order A B B A or, in every other process, B A A B. It solves
@@ -22,7 +23,7 @@ const root = path.resolve(path.dirname(fileURLToPath(import.meta.url)), '..');
 const cycle = 10_000;
 
 // One process: the modules in `order` (file paths), each dataset's position ratios as JSON.
-async function child(order, rounds, datasets) {
+async function child(order, rounds, datasets, scalar) {
   const work = mkdtempSync(path.join(tmpdir(), 'ab-wasm-'));
   try {
     const modules = [];
@@ -38,7 +39,7 @@ async function child(order, rounds, datasets) {
     const out = {};
     for (const ds of datasets) {
       const { bearings, points } = samplesToProblems(ev.generate(ds, cycle, 1));
-      const solves = modules.map((m) => moduleSolve(m, bearings, points, cycle));
+      const solves = modules.map((m) => moduleSolve(m, bearings, points, cycle, scalar));
       // modules[0] and modules[1] are A and B in either order.
       const [x, y] = solves.slice(0, 2).map((s) => {
         s.pass(cycle);
@@ -56,11 +57,12 @@ async function child(order, rounds, datasets) {
   }
 }
 
-const args = process.argv.slice(2);
+const batch = process.argv.includes('--batch');
+const args = process.argv.slice(2).filter((a) => a !== '--batch');
 if (args[0] === '--child') {
   const [, a, b, first, rounds, datasets] = args;
   const order = first === 'a' ? [a, b, b, a] : [b, a, a, b];
-  console.log(JSON.stringify(await child(order, Number(rounds), datasets.split(','))));
+  console.log(JSON.stringify(await child(order, Number(rounds), datasets.split(','), !batch)));
 } else {
   const [a, b, processes = '8', rounds = '21', datasets = 'generic,narrow,near-degenerate'] = args;
   if (!a || !b) throw new Error('usage: node scripts/ab-wasm.mjs A.wasm B.wasm [processes] [rounds] [datasets]');
@@ -69,9 +71,11 @@ if (args[0] === '--child') {
     const first = p % 2 === 0 ? 'a' : 'b';
     const self = fileURLToPath(import.meta.url);
     const r = JSON.parse(
-      execFileSync(process.execPath, [self, '--child', path.resolve(a), path.resolve(b), first, rounds, datasets], {
-        encoding: 'utf8',
-      }),
+      execFileSync(
+        process.execPath,
+        [self, '--child', path.resolve(a), path.resolve(b), first, rounds, datasets, ...(batch ? ['--batch'] : [])],
+        { encoding: 'utf8' },
+      ),
     );
     const cells = [];
     for (const [ds, m] of Object.entries(r)) {
@@ -83,7 +87,7 @@ if (args[0] === '--child') {
     }
     console.log(`process ${p + 1} (${first === 'a' ? 'A B B A' : 'B A A B'}): ${cells.join(', ')}`);
   }
-  console.log('A and B returned the same counts and poses in every process');
+  console.log(`A and B returned the same counts and poses in every process (${batch ? 'batch' : 'one at a time'})`);
   for (const [ds, v] of Object.entries(ratios)) {
     const mean = v.reduce((s, x) => s + x, 0) / v.length;
     const sd = Math.sqrt(v.reduce((s, x) => s + (x - mean) ** 2, 0) / Math.max(v.length - 1, 1));

@@ -59,8 +59,9 @@ export function jsCalls(lt, held, out) {
 /**
  * The module's own one-at-a-time solve (the scalar batch) in module memory, on the first `cycle`
  * problems: the baseline of the JS path's cost. `pass(n)` solves whole cycles, ns per solve.
+ * With `scalar` false, the batch solve (two problems per vector) instead.
  */
-export function moduleSolve(lt, bearings, points, cycle) {
+export function moduleSolve(lt, bearings, points, cycle, scalar = true) {
   const batch = lt.createBatch(cycle);
   batch.bearings.set(bearings.subarray(0, 9 * cycle));
   batch.points.set(points.subarray(0, 9 * cycle));
@@ -68,7 +69,7 @@ export function moduleSolve(lt, bearings, points, cycle) {
     batch, // its counts and poses are the last pass's
     pass(n) {
       const t0 = performance.now();
-      for (let i = 0; i < n; i += cycle) lt.solveBatch(batch, cycle, { scalar: true });
+      for (let i = 0; i < n; i += cycle) lt.solveBatch(batch, cycle, { scalar });
       return ((performance.now() - t0) * 1e6) / (Math.ceil(n / cycle) * cycle);
     },
     dispose: () => batch.dispose(),
