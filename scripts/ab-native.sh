@@ -2,13 +2,14 @@
 # p3p() of an earlier revision (A) against this tree's (B), in one process with their passes
 # interleaved: bash scripts/ab-native.sh REV [rounds=201] [dataset ...] [--batch] (default
 # generic; --batch times p3p_batch() instead, on the CPU's instruction set).
-# Both builds' p3p.cpp, p3p_batch.cpp and pose.cpp are compiled with the library's flags, A's namespace renamed,
-# and linked with this tree's evaluation library for the datasets (npm run build:native first).
+# Both builds' p3p.cpp, p3p_batch.cpp and pose.cpp are compiled with the library's flags, A's
+# namespace renamed, and linked with this tree's evaluation library for the datasets (npm run
+# build:native first).
 # It checks that A and B return the same poses bit for bit, then prints B/A, the median over
 # rounds of the ratio within a round. A maintainer's tool: not shipped, not run by the tests.
 set -euo pipefail
 root="$(cd "$(dirname "$0")/.." && pwd)"
-rev="${1:?usage: bash scripts/ab-native.sh REV [rounds] [dataset ...]}"
+rev="${1:?usage: bash scripts/ab-native.sh REV [rounds] [dataset ...] [--batch]}"
 shift
 lib="$root/build/native/cpp"
 [[ -f "$lib/liblambdatwist_eval.a" ]] || { echo "run npm run build:native first" >&2; exit 2; }

@@ -12,7 +12,6 @@
 
 #include "lambdatwist/eval/dataset.hpp"
 
-using Pass = double (*)(const Eigen::Vector3d*, const Eigen::Vector3d*, int);
 double a_pass(const Eigen::Vector3d*, const Eigen::Vector3d*, int);
 double b_pass(const Eigen::Vector3d*, const Eigen::Vector3d*, int);
 void a_solve(const Eigen::Vector3d*, const Eigen::Vector3d*, int, int*, double*);
